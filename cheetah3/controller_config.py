@@ -1,0 +1,73 @@
+"""Typed configuration of the controller: one set of gains and weights for
+every gait. Loaded from YAML by `diagrams.scenario` with
+`pydrake.common.yaml.yaml_load_typed`; the defaults are the paper's Table I
+where the paper gives a value."""
+
+
+import dataclasses
+import typing
+
+SOLVERS = ("osqp", "clarabel")
+
+
+@dataclasses.dataclass
+class MpcConfig:
+    """Convex MPC settings (Sec. IV, Table I).
+
+    horizon: k, prediction steps. dt: prediction step and update period (s).
+    solver: "osqp" or "clarabel". state_weights: the 12 diagonal entries of Q
+    for (roll, pitch, yaw, x, y, z, omega_x, omega_y, omega_z, vx, vy, vz).
+    force_weight: alpha of K = alpha I. mu, f_min, f_max: eq. 22-24.
+    mass (kg) and inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
+    them from the model (the composite rigid body at the standing pose).
+    """
+
+    horizon: int = 10
+    dt: float = 0.033
+    solver: str = "osqp"
+    state_weights: list[float] = dataclasses.field(
+        default_factory=lambda: [1.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]
+    )
+    force_weight: float = 1e-6
+    mu: float = 0.6
+    f_min: float = 10.0
+    f_max: float = 666.0
+    mass: typing.Optional[float] = None
+    inertia: typing.Optional[list[float]] = None
+
+
+@dataclasses.dataclass
+class SwingConfig:
+    """Swing-leg control (eq. 1-3) and footstep placement (eq. 33).
+
+    natural_frequency: omega of eq. 3 per body axis (rad/s); the gains are
+    Kp = omega^2 Lambda_ii and Kd = 2 zeta omega Lambda_ii. damping_ratio: zeta.
+    velocity_feedback_gain: k of the footstep correction k (v - v_cmd) (s),
+    added to eq. 33 as in the MIT code. max_footstep_offset: clamp on the
+    velocity terms of the footstep (m). swing_height: default apex height (m)
+    when the gait table names none.
+    """
+
+    natural_frequency: list[float] = dataclasses.field(default_factory=lambda: [30.0, 30.0, 30.0])
+    damping_ratio: float = 0.8
+    velocity_feedback_gain: float = 0.03
+    max_footstep_offset: float = 0.3
+    swing_height: float = 0.1
+
+
+@dataclasses.dataclass
+class StanceConfig:
+    """Stance-leg control (eq. 4) plus a small Cartesian damping of the foot
+    velocity relative to the body (N s/m), as the MIT code adds."""
+
+    foot_damping: float = 0.0
+
+
+@dataclasses.dataclass
+class ControllerConfig:
+    """Everything the controller needs besides the robot model."""
+
+    mpc: MpcConfig = dataclasses.field(default_factory=MpcConfig)
+    swing: SwingConfig = dataclasses.field(default_factory=SwingConfig)
+    stance: StanceConfig = dataclasses.field(default_factory=StanceConfig)
+    leg_control_period: float = 0.001

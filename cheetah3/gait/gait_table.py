@@ -1,0 +1,103 @@
+"""Gait tables: which foot is on the ground when, for every behaviour.
+
+A gait is one cycle of `period` seconds; leg i's stance starts at the fraction
+`offsets[i]` of the cycle and lasts `duty_factors[i]` of it. A duty factor of
+1 keeps the leg in stance (stand); 0 keeps it in the air (the raised leg of a
+3-legged gait). Gaits may carry their own swing height and body height; the
+gains stay the same for every gait.
+"""
+
+
+import dataclasses
+import typing
+
+import numpy as np
+
+NUM_LEGS = 4
+
+
+@dataclasses.dataclass
+class GaitTable:
+    """name; period (s); offsets and duty_factors (4 each, fractions of the
+    cycle, legs FR, FL, HR, HL); optional swing_height and body_height (m)."""
+
+    name: str = "stand"
+    period: float = 0.33
+    offsets: list[float] = dataclasses.field(default_factory=lambda: [0.0] * NUM_LEGS)
+    duty_factors: list[float] = dataclasses.field(default_factory=lambda: [1.0] * NUM_LEGS)
+    swing_height: typing.Optional[float] = None
+    body_height: typing.Optional[float] = None
+
+    def __post_init__(self):
+        if not self.period > 0:
+            raise ValueError(f"gait {self.name}: period must be positive, got {self.period}")
+        for field in ("offsets", "duty_factors"):
+            values = getattr(self, field)
+            if len(values) != NUM_LEGS:
+                raise ValueError(f"gait {self.name}: {field} needs {NUM_LEGS} values, got {len(values)}")
+        if any(not 0.0 <= d <= 1.0 for d in self.duty_factors):
+            raise ValueError(f"gait {self.name}: duty_factors must lie in [0, 1], got {self.duty_factors}")
+        self._offsets = np.asarray(self.offsets, dtype=float) % 1.0
+        self._duty = np.asarray(self.duty_factors, dtype=float)
+
+    @property
+    def stance_durations(self) -> np.ndarray:
+        """(4,) seconds each leg spends on the ground per cycle."""
+        return self._duty * self.period
+
+    @property
+    def swing_durations(self) -> np.ndarray:
+        """(4,) seconds each leg spends in the air per cycle."""
+        return (1.0 - self._duty) * self.period
+
+    def cycle_progress(self, t: float) -> np.ndarray:
+        """(4,) fraction of the cycle since each leg's stance began."""
+        return (t / self.period - self._offsets) % 1.0
+
+    def contact_state(self, t: float) -> np.ndarray:
+        """(4,) 1.0 for legs scheduled in stance at time t, else 0.0."""
+        return self._in_stance(self.cycle_progress(t)).astype(float)
+
+    def _in_stance(self, progress: np.ndarray) -> np.ndarray:
+        return (progress < self._duty) | (self._duty >= 1.0)
+
+    def phase(self, t: float) -> np.ndarray:
+        """(4,) progress through the current stance or swing, in [0, 1)."""
+        progress = self.cycle_progress(t)
+        stance = self._in_stance(progress)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            stance_phase = np.where(self._duty > 0, progress / np.maximum(self._duty, 1e-12), 0.0)
+            swing_phase = (progress - self._duty) / np.maximum(1.0 - self._duty, 1e-12)
+        return np.clip(np.where(stance, stance_phase, swing_phase), 0.0, 1.0)
+
+    def time_to_touchdown(self, t: float) -> np.ndarray:
+        """(4,) seconds until each leg's next stance begins (for a leg in
+        stance: the rest of this stance plus the swing that follows)."""
+        return ((1.0 - self.cycle_progress(t)) % 1.0) * self.period
+
+    def contact_schedule(self, t: float, dt: float, horizon: int) -> np.ndarray:
+        """(horizon, 4) contact of each leg over the MPC steps starting at t,
+        each step sampled at its midpoint."""
+        times = t + dt * (np.arange(horizon) + 0.5)
+        progress = (times[:, None] / self.period - self._offsets[None, :]) % 1.0
+        return self._in_stance(progress).astype(float)
+
+
+def _gait_library() -> dict[str, GaitTable]:
+    return {
+        "stand": GaitTable("stand", 0.33, [0.0] * 4, [1.0] * 4),
+        # Cheetah 3 trot of the MIT code: 10 MPC steps of 33 ms, diagonal
+        # pairs (FR, HL) and (FL, HR) half a cycle apart.
+        "trot": GaitTable("trot", 0.33, [0.0, 0.5, 0.5, 0.0], [0.5] * 4),
+    }
+
+
+GAITS: dict[str, GaitTable] = _gait_library()
+
+
+def gait_by_name(name: str) -> GaitTable:
+    """The gait table called `name`; ValueError naming the known gaits otherwise."""
+    try:
+        return GAITS[name]
+    except KeyError:
+        raise ValueError(f"unknown gait {name!r}; known gaits: {', '.join(sorted(GAITS))}") from None

@@ -1,0 +1,171 @@
+"""The ground-reaction-force planner: the condensed QP of Sec. IV-D solved
+through persistent Drake MathematicalPrograms.
+
+Swing-foot forces are eliminated (Sec. IV-D), so the number of decision
+variables is 3 x (stance foot-steps in the horizon). One MathematicalProgram is
+built per such size the first time it is needed and reused afterwards: per
+solve only the cost coefficients (H, g) change, in place
+(`QuadraticCost.UpdateCoefficients`); the friction-pyramid constraint of a
+given size never changes. Each solve is warm-started from the previous plan,
+shifted by the steps that have elapsed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+from pydrake.solvers import ClarabelSolver, MathematicalProgram, OsqpSolver, SolverOptions
+
+from cheetah3.controller_config import SOLVERS, MpcConfig
+from cheetah3.mpc import single_rigid_body as srb
+from cheetah3.mpc.condensed_qp import condensed_cost, condensed_prediction, stance_columns
+from cheetah3.mpc.friction_pyramid import friction_pyramid
+
+NUM_FEET = 4
+
+
+class SolveStatus:
+    """Status codes of a force plan (the `status` output of ConvexMpc)."""
+
+    SOLVED = 0
+    FAILED = 1  # the solver failed; the plan is the fallback
+    NO_CONTACT = 2  # no foot in stance anywhere in the horizon: zero forces
+
+
+@dataclasses.dataclass
+class ForcePlan:
+    """forces (k, 4, 3) world-frame GRFs on the robot (N); status; solve_time
+    (s, the whole update: model, condensing, solve); num_variables."""
+
+    forces: np.ndarray
+    status: int
+    solve_time: float
+    num_variables: int
+
+
+@dataclasses.dataclass
+class _Program:
+    prog: MathematicalProgram
+    variables: np.ndarray
+    cost: object
+
+
+class CondensedForcePlanner:
+    """Plans the ground reaction forces over the horizon (eq. 18-32)."""
+
+    def __init__(self, config: MpcConfig, mass: float, inertia_body: np.ndarray, gravity: float = 9.81):
+        if config.solver not in SOLVERS:
+            raise ValueError(f"mpc.solver: unknown solver {config.solver!r}; choose one of {SOLVERS}")
+        if len(config.state_weights) != 12:
+            raise ValueError(f"mpc.state_weights: expected 12 weights, got {len(config.state_weights)}")
+        self.config = config
+        self.mass = float(mass)
+        self.inertia_body = np.asarray(inertia_body, dtype=float)
+        self.gravity = gravity
+        self._state_weights = np.tile(np.append(config.state_weights, 0.0), config.horizon)
+        self._solver = OsqpSolver() if config.solver == "osqp" else ClarabelSolver()
+        self._options = SolverOptions()
+        if config.solver == "osqp":
+            for name, value in (("eps_abs", 1e-5), ("eps_rel", 1e-5), ("max_iter", 4000), ("verbose", 0), ("polishing", 0)):
+                self._options.SetOption(OsqpSolver.id(), name, value)
+        self._programs: dict[int, _Program] = {}
+        self._previous_forces: np.ndarray | None = None
+
+    def _program(self, num_variables: int) -> _Program:
+        program = self._programs.get(num_variables)
+        if program is None:
+            prog = MathematicalProgram()
+            variables = prog.NewContinuousVariables(num_variables, "f")
+            cost = prog.AddQuadraticCost(np.eye(num_variables), np.zeros(num_variables), variables, is_convex=True)
+            C, lower, upper = friction_pyramid(num_variables // 3, self.config.mu, self.config.f_min, self.config.f_max)
+            prog.AddLinearConstraint(C, lower, upper, variables)
+            program = self._programs[num_variables] = _Program(prog, variables, cost)
+        return program
+
+    def prediction_matrices(
+        self, reference: np.ndarray, foot_positions_relative: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """A_qp, B_qp (eq. 27) for the reference (k, 13) and feet r (k, 4, 3).
+
+        A_c uses the average yaw of the reference; B_c of step j the yaw and
+        foot positions of step j (Sec. IV-C)."""
+        dt = self.config.dt
+        yaws = reference[:, 2]
+        A_c = srb.continuous_state_matrix(float(np.mean(yaws)))
+        A_d = None
+        B_steps = np.empty((self.config.horizon, srb.STATE_SIZE, 3 * NUM_FEET))
+        for j in range(self.config.horizon):
+            B_c = srb.continuous_input_matrix(yaws[j], foot_positions_relative[j], self.mass, self.inertia_body)
+            A_d, B_steps[j] = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
+        return condensed_prediction(A_d, B_steps)
+
+    def solve(
+        self,
+        x0: np.ndarray,
+        reference: np.ndarray,
+        contact_schedule: np.ndarray,
+        foot_positions_relative: np.ndarray,
+        steps_since_last_solve: int = 1,
+    ) -> ForcePlan:
+        """Solves eq. 29-30 and returns the force plan.
+
+        Args:
+          x0: the current 13-state.
+          reference: (k, 13) reference states x_{1..k, ref}.
+          contact_schedule: (k, 4) 1 where a foot is in stance at a step.
+          foot_positions_relative: (k, 4, 3) r_i per step, world frame (m).
+          steps_since_last_solve: how far to shift the last plan for the warm
+            start.
+        """
+        start = time.perf_counter()
+        k = self.config.horizon
+        contact_schedule = np.asarray(contact_schedule, dtype=float)
+        columns = stance_columns(contact_schedule)
+        forces = np.zeros(k * NUM_FEET * 3)
+        if len(columns) == 0:
+            return ForcePlan(forces.reshape(k, NUM_FEET, 3), SolveStatus.NO_CONTACT, time.perf_counter() - start, 0)
+        A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative)
+        H, g = condensed_cost(
+            A_qp,
+            B_qp[:, columns],
+            x0,
+            reference.ravel(),
+            self._state_weights,
+            np.full(len(columns), self.config.force_weight),
+        )
+        program = self._program(len(columns))
+        program.cost.evaluator().UpdateCoefficients(H, g, 0.0, is_convex=True)
+        guess = self._warm_start(contact_schedule, steps_since_last_solve)[columns]
+        result = self._solver.Solve(program.prog, guess, self._options)
+        if result.is_success():
+            forces[columns] = result.GetSolution(program.variables)
+            status = SolveStatus.SOLVED
+        else:
+            forces[columns] = guess
+            status = SolveStatus.FAILED
+        plan = forces.reshape(k, NUM_FEET, 3)
+        self._previous_forces = plan.copy()
+        return ForcePlan(plan, status, time.perf_counter() - start, len(columns))
+
+    def _warm_start(self, contact_schedule: np.ndarray, shift: int) -> np.ndarray:
+        """The previous plan shifted by `shift` steps, its last step repeated;
+        without one, the weight shared among the feet in stance."""
+        k = self.config.horizon
+        if self._previous_forces is None:
+            guess = self.fallback_plan(contact_schedule)
+        else:
+            shift = int(np.clip(shift, 0, k - 1))
+            guess = np.concatenate([self._previous_forces[shift:], np.repeat(self._previous_forces[-1:], shift, axis=0)])
+            missing = (guess[:, :, 2] < self.config.f_min) & (contact_schedule > 0.5)
+            guess[missing, 2] = self.config.f_min
+        return guess.ravel()
+
+    def fallback_plan(self, contact_schedule: np.ndarray) -> np.ndarray:
+        """Forces that hold the body still: weight shared among the feet in
+        stance at each step, (k, 4, 3)."""
+        stance = np.maximum(contact_schedule.sum(axis=1, keepdims=True), 1.0)
+        forces = np.zeros((self.config.horizon, NUM_FEET, 3))
+        forces[:, :, 2] = self.mass * self.gravity / stance * contact_schedule
+        return forces

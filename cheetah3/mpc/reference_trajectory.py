@@ -1,0 +1,71 @@
+"""The reference trajectory of Sec. IV-B.
+
+Non-zero only in xy velocity, xy position, z position, yaw and yaw rate; yaw
+and xy position are integrated from the commanded rates, starting at the
+measured state; roll, pitch, their rates and the z velocity are zero.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from cheetah3.mpc import single_rigid_body as srb
+
+
+@dataclasses.dataclass
+class OperatorCommand:
+    """vx, vy: velocity in the body heading frame (m/s); yaw_rate (rad/s);
+    body_height: height of the body origin above the ground (m)."""
+
+    vx: float = 0.0
+    vy: float = 0.0
+    yaw_rate: float = 0.0
+    body_height: float = 0.45
+
+    @classmethod
+    def from_vector(cls, vector: np.ndarray) -> OperatorCommand:
+        return cls(*map(float, vector[:4]))
+
+    def to_vector(self) -> np.ndarray:
+        return np.array([self.vx, self.vy, self.yaw_rate, self.body_height])
+
+
+def reference_trajectory(
+    x0: np.ndarray,
+    command: OperatorCommand,
+    dt: float,
+    horizon: int,
+    ground_height: float = 0.0,
+    com_height_offset: float = 0.0,
+) -> np.ndarray:
+    """(horizon, 13) reference states for steps 1..horizon.
+
+    Args:
+      x0: the measured 13-state (orientation, CoM position, ...).
+      command: the operator command.
+      dt: the MPC step (s).
+      ground_height: z of the ground the height is measured from (m).
+      com_height_offset: z of the centre of mass above the body origin (m).
+    """
+    steps = np.arange(1, horizon + 1)
+    yaws = x0[2] + command.yaw_rate * dt * steps
+    # Velocity in the body heading frame, rotated with the reference yaw;
+    # the positions integrate that velocity over each step exactly.
+    local_velocity = np.array([command.vx, command.vy])
+    world_velocity = np.stack(
+        [
+            np.cos(yaws) * local_velocity[0] - np.sin(yaws) * local_velocity[1],
+            np.sin(yaws) * local_velocity[0] + np.cos(yaws) * local_velocity[1],
+        ],
+        axis=1,
+    )
+    reference = np.zeros((horizon, srb.STATE_SIZE))
+    reference[:, 2] = yaws
+    reference[:, 3:5] = x0[3:5] + np.cumsum(world_velocity * dt, axis=0)
+    reference[:, 5] = ground_height + command.body_height + com_height_offset
+    reference[:, 8] = command.yaw_rate
+    reference[:, 9:11] = world_velocity
+    reference[:, srb.GRAVITY_STATE] = x0[srb.GRAVITY_STATE]
+    return reference

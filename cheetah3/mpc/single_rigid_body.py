@@ -1,0 +1,85 @@
+"""The single-rigid-body model of the paper (Sec. III) and its zero-order-hold
+discretisation (Sec. IV-C).
+
+State x (13) = [Theta (roll, pitch, yaw), p (3), omega (3, world), pdot (3),
+-g], with the constant gravity state of eq. 17. Input u (3n) = the world-frame
+ground reaction forces f_i on the robot, foot by foot.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from cheetah3.robot.robot_state import rotation_z
+
+STATE_SIZE = 13
+ORIENTATION = slice(0, 3)
+POSITION = slice(3, 6)
+ANGULAR_VELOCITY = slice(6, 9)
+LINEAR_VELOCITY = slice(9, 12)
+GRAVITY_STATE = 12
+
+
+def skew(vector: np.ndarray) -> np.ndarray:
+    """[v]x, the matrix with [v]x y = v x y."""
+    x, y, z = vector
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def continuous_state_matrix(yaw: float) -> np.ndarray:
+    """A_c(psi) of eq. 16-17 (13 x 13): Theta_dot = Rz(psi)^T omega (eq. 12),
+    p_dot = pdot, and pddot_z driven by the gravity state."""
+    A = np.zeros((STATE_SIZE, STATE_SIZE))
+    A[ORIENTATION, ANGULAR_VELOCITY] = rotation_z(yaw).T
+    A[POSITION, LINEAR_VELOCITY] = np.eye(3)
+    A[11, GRAVITY_STATE] = 1.0
+    return A
+
+
+def continuous_input_matrix(
+    yaw: float, foot_positions_relative: np.ndarray, mass: float, inertia_body: np.ndarray
+) -> np.ndarray:
+    """B_c(r_1..r_n, psi) of eq. 16-17 (13 x 3n).
+
+    Args:
+      yaw: psi (rad), used for the world inertia of eq. 15.
+      foot_positions_relative: (n, 3) r_i, from the centre of mass to foot i,
+        world frame (m).
+      mass: m (kg).
+      inertia_body: I_B (3 x 3) about the centre of mass, body axes (kg m^2).
+    """
+    yaw_rotation = rotation_z(yaw)
+    inertia_world_inverse = np.linalg.inv(yaw_rotation @ inertia_body @ yaw_rotation.T)
+    num_feet = len(foot_positions_relative)
+    B = np.zeros((STATE_SIZE, 3 * num_feet))
+    for i, r in enumerate(foot_positions_relative):
+        B[ANGULAR_VELOCITY, 3 * i : 3 * i + 3] = inertia_world_inverse @ skew(r)
+        B[LINEAR_VELOCITY, 3 * i : 3 * i + 3] = np.eye(3) / mass
+    return B
+
+
+def zero_order_hold(A_c: np.ndarray, B_c: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact discretisation through the matrix exponential of the extended
+    system of eq. 25: exp(dt [[A, B], [0, 0]]) = [[A_d, B_d], [0, I]]."""
+    n, m = B_c.shape
+    extended = np.zeros((n + m, n + m))
+    extended[:n, :n] = A_c
+    extended[:n, n:] = B_c
+    transition = scipy.linalg.expm(extended * dt)
+    return transition[:n, :n], transition[:n, n:]
+
+
+def zero_order_hold_nilpotent(A_c: np.ndarray, B_c: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The same discretisation as `zero_order_hold`, in closed form for the
+    model of eq. 16: its extended matrix M satisfies M^3 = 0 (orientation and
+    position are integrators of states that only the input drives), so
+    exp(M dt) = I + M dt + M^2 dt^2 / 2 exactly. About 50x cheaper than expm."""
+    A_d = np.eye(A_c.shape[0]) + A_c * dt + (A_c @ A_c) * (0.5 * dt * dt)
+    B_d = B_c * dt + (A_c @ B_c) * (0.5 * dt * dt)
+    return A_d, B_d
+
+
+def srb_state(rpy: np.ndarray, position: np.ndarray, angular_velocity: np.ndarray, velocity: np.ndarray, gravity: float):
+    """Assembles the 13-state of eq. 17 (the last entry is -g)."""
+    return np.concatenate([rpy, position, angular_velocity, velocity, [-gravity]])

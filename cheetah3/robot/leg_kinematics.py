@@ -1,0 +1,105 @@
+"""Per-leg kinematics and dynamics with Pinocchio, for all four legs at once.
+
+Everything is in the body frame and treats the body as fixed (the legs are a
+fixed-base tree rooted at the body), as the leg controllers of the paper do
+(Sec. II-D): foot position p_i, foot velocity v_i = J_i qdot_i relative to the
+body, the 3x3 foot Jacobian J_i, the operational-space inertia Lambda_i
+(eq. 2), the bias acceleration Jdot_i qdot_i and the Coriolis + gravity torque
+C_i qdot_i + G_i, with gravity expressed in the body frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pinocchio
+
+from cheetah3.robot.robot_description import (
+    FOOT_FRAME_NAMES,
+    GRAVITY,
+    NUM_LEGS,
+    RobotDescription,
+    build_leg_model,
+    pinocchio_permutation,
+)
+
+
+@dataclasses.dataclass
+class LegState:
+    """Kinematic and dynamic quantities of the four legs (leg index first).
+
+    foot_positions (4, 3) m, foot_velocities (4, 3) m/s, jacobians (4, 3, 3),
+    operational_space_inertias (4, 3, 3) kg, bias_accelerations (4, 3) m/s^2
+    (Jdot qdot), coriolis_gravity (4, 3) N m (C qdot + G of each leg).
+    """
+
+    foot_positions: np.ndarray
+    foot_velocities: np.ndarray
+    jacobians: np.ndarray
+    operational_space_inertias: np.ndarray
+    bias_accelerations: np.ndarray
+    coriolis_gravity: np.ndarray
+
+
+class LegKinematics:
+    """Pinocchio evaluation of the legs of one robot description.
+
+    Not thread safe: it owns one Pinocchio Data buffer.
+    """
+
+    def __init__(self, description: RobotDescription):
+        self.description = description
+        self._model = build_leg_model(description.urdf_path)
+        self._data = self._model.createData()
+        self._permutation = pinocchio_permutation(self._model)
+        self._foot_frame_ids = [self._model.getFrameId(name) for name in FOOT_FRAME_NAMES]
+        self._q = np.zeros(self._model.nq)
+        self._v = np.zeros(self._model.nv)
+
+    def _load(self, joint_positions: np.ndarray, joint_velocities: np.ndarray | None) -> None:
+        self._q[self._permutation] = joint_positions
+        if joint_velocities is None:
+            self._v[:] = 0.0
+        else:
+            self._v[self._permutation] = joint_velocities
+
+    def foot_positions(self, joint_positions: np.ndarray) -> np.ndarray:
+        """(4, 3) foot-sphere centres in the body frame (m)."""
+        self._load(joint_positions, None)
+        pinocchio.framesForwardKinematics(self._model, self._data, self._q)
+        return np.array([self._data.oMf[i].translation for i in self._foot_frame_ids])
+
+    def evaluate(
+        self,
+        joint_positions: np.ndarray,
+        joint_velocities: np.ndarray,
+        gravity_in_body: np.ndarray | None = None,
+    ) -> LegState:
+        """All per-leg quantities at (q, qdot); `gravity_in_body` is the
+        gravity acceleration vector in body coordinates (default: body level,
+        (0, 0, -9.81))."""
+        self._load(joint_positions, joint_velocities)
+        model, data = self._model, self._data
+        model.gravity.linear = np.array([0.0, 0.0, -GRAVITY]) if gravity_in_body is None else gravity_in_body
+        pinocchio.computeAllTerms(model, data, self._q, self._v)
+        pinocchio.updateFramePlacements(model, data)
+        mass_matrix = np.triu(data.M) + np.triu(data.M, 1).T
+        nonlinear = data.nle
+        world_aligned = pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        positions = np.empty((NUM_LEGS, 3))
+        jacobians = np.empty((NUM_LEGS, 3, 3))
+        bias = np.empty((NUM_LEGS, 3))
+        lambdas = np.empty((NUM_LEGS, 3, 3))
+        coriolis_gravity = np.empty((NUM_LEGS, 3))
+        for leg, frame_id in enumerate(self._foot_frame_ids):
+            columns = self._permutation[3 * leg : 3 * leg + 3]
+            positions[leg] = data.oMf[frame_id].translation
+            jacobians[leg] = pinocchio.getFrameJacobian(model, data, frame_id, world_aligned)[:3, columns]
+            bias[leg] = pinocchio.getFrameClassicalAcceleration(model, data, frame_id, world_aligned).linear
+            leg_mass = mass_matrix[np.ix_(columns, columns)]
+            inverse_lambda = jacobians[leg] @ np.linalg.solve(leg_mass, jacobians[leg].T)
+            lambdas[leg] = np.linalg.inv(inverse_lambda)
+            coriolis_gravity[leg] = nonlinear[columns]
+        velocities = np.einsum("lij,lj->li", jacobians, joint_velocities.reshape(NUM_LEGS, 3))
+        return LegState(positions, velocities, jacobians, lambdas, bias, coriolis_gravity)

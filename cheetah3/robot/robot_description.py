@@ -1,0 +1,207 @@
+"""The robot description: every physical number the controller needs, read
+from the model file (URDF) with Pinocchio, never restated as constants.
+
+Leg order and joint order are defined here once for the whole code base:
+legs FR, FL, HR, HL (0..3), each with joints abad, hip, knee; the 12-vector of
+joint quantities is ordered leg-major, ``[FR_abad, FR_hip, FR_knee, FL_abad,
+...]``. Sign conventions are those of the model file (see
+``models/generate_cheetah3_urdf.py``): abad about +x, hip and knee about -y.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+
+import numpy as np
+import pinocchio
+
+LEG_NAMES: tuple[str, ...] = ("FR", "FL", "HR", "HL")
+LEG_JOINT_NAMES: tuple[str, ...] = ("abad", "hip", "knee")
+NUM_LEGS = 4
+NUM_JOINTS = 12
+JOINT_NAMES: tuple[str, ...] = tuple(f"{leg}_{joint}" for leg in LEG_NAMES for joint in LEG_JOINT_NAMES)
+FOOT_FRAME_NAMES: tuple[str, ...] = tuple(f"{leg}_foot" for leg in LEG_NAMES)
+BODY_LINK_NAME = "body"
+GRAVITY = 9.81
+
+_DRAKE_NAMESPACE = "{http://drake.mit.edu}"
+
+
+class ModelError(ValueError):
+    """The model file lacks something the controller needs."""
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotDescription:
+    """Physical description of a quadruped, read from its URDF.
+
+    Attributes (SI units, body frame unless named otherwise):
+      urdf_path: the model file.
+      total_mass: mass of the whole robot (kg).
+      body_mass: mass of the body link and what is welded to it (kg).
+      abad_positions: (4, 3) ab/ad joint origins.
+      hip_positions: (4, 3) hip (pitch) joint origins at zero ab/ad angle.
+      thigh_length, shank_length: hip-to-knee and knee-to-foot distances (m).
+      foot_radius: radius of the foot sphere (m); the foot point is its centre.
+      joint_lower_limits, joint_upper_limits: (12,) position limits (rad).
+      effort_limits: (12,) joint torque limits (N m).
+      velocity_limits: (12,) joint speed limits (rad/s).
+      rotor_inertias, gear_ratios: (12,) from drake:rotor_inertia and
+        drake:gear_ratio; the reflected inertia is rotor_inertia * gear_ratio^2.
+    """
+
+    urdf_path: Path
+    total_mass: float
+    body_mass: float
+    abad_positions: np.ndarray
+    hip_positions: np.ndarray
+    thigh_length: float
+    shank_length: float
+    foot_radius: float
+    joint_lower_limits: np.ndarray
+    joint_upper_limits: np.ndarray
+    effort_limits: np.ndarray
+    velocity_limits: np.ndarray
+    rotor_inertias: np.ndarray
+    gear_ratios: np.ndarray
+
+    @property
+    def reflected_inertias(self) -> np.ndarray:
+        """(12,) rotor inertia reflected through the gearbox (kg m^2)."""
+        return self.rotor_inertias * self.gear_ratios**2
+
+    @classmethod
+    def from_urdf(cls, urdf_path: str | Path) -> RobotDescription:
+        """Reads the description from a URDF; raises ModelError on a missing part."""
+        urdf_path = Path(urdf_path)
+        if not urdf_path.is_file():
+            raise ModelError(f"robot model {urdf_path} does not exist")
+        model = build_leg_model(urdf_path)
+        data = model.createData()
+        q_zero = np.zeros(model.nq)
+        pinocchio.forwardKinematics(model, data, q_zero)
+        pinocchio.updateFramePlacements(model, data)
+        joint_ids = _pinocchio_joint_ids(model)
+
+        def joint_origin(name: str) -> np.ndarray:
+            return data.oMi[model.getJointId(name)].translation.copy()
+
+        abad = np.array([joint_origin(f"{leg}_abad") for leg in LEG_NAMES])
+        hip = np.array([joint_origin(f"{leg}_hip") for leg in LEG_NAMES])
+        knee = np.array([joint_origin(f"{leg}_knee") for leg in LEG_NAMES])
+        foot = np.array([data.oMf[model.getFrameId(name)].translation for name in FOOT_FRAME_NAMES])
+        thigh_lengths = np.linalg.norm(knee - hip, axis=1)
+        shank_lengths = np.linalg.norm(foot - knee, axis=1)
+        if np.ptp(thigh_lengths) > 1e-9 or np.ptp(shank_lengths) > 1e-9:
+            raise ModelError(f"{urdf_path}: the four legs have different link lengths")
+
+        idx_q = [model.joints[i].idx_q for i in joint_ids]
+        rotor_inertias, gear_ratios = _read_transmissions(urdf_path)
+        free_model = pinocchio.buildModelFromUrdf(str(urdf_path), pinocchio.JointModelFreeFlyer())
+        body_mass = free_model.inertias[1].mass
+        return cls(
+            urdf_path=urdf_path,
+            total_mass=float(sum(inertia.mass for inertia in free_model.inertias)),
+            body_mass=float(body_mass),
+            abad_positions=abad,
+            hip_positions=hip,
+            thigh_length=float(thigh_lengths[0]),
+            shank_length=float(shank_lengths[0]),
+            foot_radius=_read_foot_radius(urdf_path),
+            joint_lower_limits=model.lowerPositionLimit[idx_q].copy(),
+            joint_upper_limits=model.upperPositionLimit[idx_q].copy(),
+            effort_limits=model.effortLimit[idx_q].copy(),
+            velocity_limits=model.velocityLimit[idx_q].copy(),
+            rotor_inertias=rotor_inertias,
+            gear_ratios=gear_ratios,
+        )
+
+    def standing_joint_positions(self, body_height: float) -> np.ndarray:
+        """(12,) joint angles that put each foot straight below its hip joint
+        with the foot sphere touching flat ground `body_height` below the body
+        origin (planar two-link inverse kinematics, knee behind the foot)."""
+        reach = body_height - self.foot_radius
+        l2, l3 = self.thigh_length, self.shank_length
+        if not abs(l2 - l3) < reach < l2 + l3:
+            raise ValueError(f"body height {body_height} m is out of the legs' reach")
+        knee = np.arccos((reach**2 - l2**2 - l3**2) / (2 * l2 * l3))
+        # Foot x = l2 sin(hip) + l3 sin(hip + knee) = 0 with hip, knee about -y.
+        hip = -np.arctan2(l3 * np.sin(knee), l2 + l3 * np.cos(knee))
+        return np.tile([0.0, hip, knee], NUM_LEGS)
+
+
+def build_leg_model(urdf_path: str | Path) -> pinocchio.Model:
+    """The fixed-base Pinocchio model of the legs (the body is the root), with
+    the reflected rotor inertias as joint armature."""
+    model = pinocchio.buildModelFromUrdf(str(urdf_path))
+    missing = [name for name in JOINT_NAMES if not model.existJointName(name)]
+    missing += [name for name in FOOT_FRAME_NAMES if not model.existFrame(name)]
+    if missing:
+        raise ModelError(f"{urdf_path}: missing joints or frames {missing}")
+    rotor_inertias, gear_ratios = _read_transmissions(urdf_path)
+    for i, joint_id in enumerate(_pinocchio_joint_ids(model)):
+        model.armature[model.joints[joint_id].idx_v] = rotor_inertias[i] * gear_ratios[i] ** 2
+    return model
+
+
+def pinocchio_permutation(model: pinocchio.Model) -> np.ndarray:
+    """Index array p with ``q_canonical = q_pinocchio[p]`` (and so
+    ``q_pinocchio[p] = q_canonical``) for the leg model's 12 joints."""
+    return np.array([model.joints[joint_id].idx_q for joint_id in _pinocchio_joint_ids(model)])
+
+
+def _pinocchio_joint_ids(model: pinocchio.Model) -> list[int]:
+    return [model.getJointId(name) for name in JOINT_NAMES]
+
+
+def _read_transmissions(urdf_path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Rotor inertia and gear ratio per joint from the drake: actuator tags."""
+    root = ElementTree.parse(urdf_path).getroot()
+    rotor = dict.fromkeys(JOINT_NAMES, 0.0)
+    gear = dict.fromkeys(JOINT_NAMES, 1.0)
+    for transmission in root.iter("transmission"):
+        joint = transmission.find("joint")
+        actuator = transmission.find("actuator")
+        if joint is None or actuator is None or joint.get("name") not in rotor:
+            continue
+        for tag, table in (("rotor_inertia", rotor), ("gear_ratio", gear)):
+            element = actuator.find(f"{_DRAKE_NAMESPACE}{tag}")
+            if element is not None:
+                table[joint.get("name")] = float(element.get("value"))
+    return np.array([rotor[n] for n in JOINT_NAMES]), np.array([gear[n] for n in JOINT_NAMES])
+
+
+def _read_foot_radius(urdf_path: Path) -> float:
+    root = ElementTree.parse(urdf_path).getroot()
+    for link in root.iter("link"):
+        if link.get("name") == FOOT_FRAME_NAMES[0]:
+            sphere = link.find("collision/geometry/sphere")
+            if sphere is not None:
+                return float(sphere.get("radius"))
+    raise ModelError(f"{urdf_path}: link {FOOT_FRAME_NAMES[0]} has no collision sphere")
+
+
+@dataclasses.dataclass(frozen=True)
+class CompositeRigidBody:
+    """The whole robot lumped into one rigid body at a joint configuration:
+    mass (kg), centre of mass in the body frame (m) and rotational inertia
+    about that centre, in body axes (kg m^2)."""
+
+    mass: float
+    center_of_mass: np.ndarray
+    inertia: np.ndarray
+
+
+def composite_rigid_body(description: RobotDescription, joint_positions: np.ndarray) -> CompositeRigidBody:
+    """Lumps the model into the single rigid body of the MPC (Sec. III), with
+    the body frame at the world origin and the legs at `joint_positions`."""
+    model = pinocchio.buildModelFromUrdf(str(description.urdf_path), pinocchio.JointModelFreeFlyer())
+    data = model.createData()
+    q = pinocchio.neutral(model)
+    for i, name in enumerate(JOINT_NAMES):
+        q[model.joints[model.getJointId(name)].idx_q] = joint_positions[i]
+    pinocchio.ccrba(model, data, q, np.zeros(model.nv))
+    com = pinocchio.centerOfMass(model, data, q)
+    return CompositeRigidBody(mass=float(data.Ig.mass), center_of_mass=com.copy(), inertia=data.Ig.inertia.copy())

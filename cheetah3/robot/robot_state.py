@@ -1,0 +1,87 @@
+"""The robot-state vector that every controller system reads.
+
+One 37-vector, laid out as Drake's floating-base state so that a plant, a
+state estimator or the hardware interface can all produce it:
+
+  [0:4]   body orientation quaternion (w, x, y, z), body to world
+  [4:7]   body origin position in world (m)
+  [7:19]  joint positions, canonical order (rad)
+  [19:22] body angular velocity in world coordinates (rad/s)
+  [22:25] body origin velocity in world coordinates (m/s)
+  [25:37] joint velocities, canonical order (rad/s)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from cheetah3.robot.robot_description import GRAVITY
+
+ROBOT_STATE_SIZE = 37
+QUATERNION = slice(0, 4)
+POSITION = slice(4, 7)
+JOINT_POSITIONS = slice(7, 19)
+ANGULAR_VELOCITY = slice(19, 22)
+LINEAR_VELOCITY = slice(22, 25)
+JOINT_VELOCITIES = slice(25, 37)
+
+
+def rotation_from_quaternion(quaternion_wxyz: np.ndarray) -> np.ndarray:
+    """3x3 rotation matrix (body to world) of a (w, x, y, z) quaternion,
+    normalised first."""
+    w, x, y, z = np.asarray(quaternion_wxyz, dtype=float) / np.linalg.norm(quaternion_wxyz)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def roll_pitch_yaw(rotation: np.ndarray) -> np.ndarray:
+    """Z-Y-X Euler angles (roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll),
+    the paper's eq. 8."""
+    pitch = np.arcsin(np.clip(-rotation[2, 0], -1.0, 1.0))
+    roll = np.arctan2(rotation[2, 1], rotation[2, 2])
+    yaw = np.arctan2(rotation[1, 0], rotation[0, 0])
+    return np.array([roll, pitch, yaw])
+
+
+def rotation_z(yaw: float) -> np.ndarray:
+    """Rz(yaw), a positive rotation about the world z axis."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclasses.dataclass
+class RobotState:
+    """The robot-state vector unpacked, with the derived rotation and angles."""
+
+    rotation: np.ndarray
+    rpy: np.ndarray
+    position: np.ndarray
+    joint_positions: np.ndarray
+    angular_velocity: np.ndarray
+    linear_velocity: np.ndarray
+    joint_velocities: np.ndarray
+
+    @classmethod
+    def from_vector(cls, x: np.ndarray) -> RobotState:
+        rotation = rotation_from_quaternion(x[QUATERNION])
+        return cls(
+            rotation=rotation,
+            rpy=roll_pitch_yaw(rotation),
+            position=x[POSITION],
+            joint_positions=x[JOINT_POSITIONS],
+            angular_velocity=x[ANGULAR_VELOCITY],
+            linear_velocity=x[LINEAR_VELOCITY],
+            joint_velocities=x[JOINT_VELOCITIES],
+        )
+
+    @property
+    def gravity_in_body(self) -> np.ndarray:
+        """Gravity acceleration (0, 0, -9.81) expressed in body coordinates."""
+        return self.rotation.T @ np.array([0.0, 0.0, -GRAVITY])

@@ -1,0 +1,143 @@
+"""ConvexMpc: the predictive ground-reaction-force controller of Sec. IV as a
+periodic discrete update that holds its force plan in discrete state."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from cheetah3.controller_config import MpcConfig
+from cheetah3.mpc.force_planner import NUM_FEET, CondensedForcePlanner, SolveStatus
+from cheetah3.mpc.lumped_body import LumpedBody
+from cheetah3.mpc.single_rigid_body import POSITION, STATE_SIZE
+from cheetah3.robot.leg_kinematics import LegKinematics
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+
+
+@dataclasses.dataclass
+class MpcSolveRecord:
+    """One MPC update: time (s), solve_time (s), status, num_variables."""
+
+    time: float
+    solve_time: float
+    status: int
+    num_variables: int
+
+
+def horizon_foot_positions(
+    foot_positions_world: np.ndarray,
+    footholds: np.ndarray,
+    contact_schedule: np.ndarray,
+    com_positions: np.ndarray,
+) -> np.ndarray:
+    """(k, 4, 3) r_i per MPC step: from the CoM of that step to foot i.
+
+    A foot in stance from now until step j pushes where it stands now; a foot
+    that lands later in the horizon pushes at its planned foothold.
+
+    Args:
+      foot_positions_world: (4, 3) feet now. footholds: (4, 3) next touchdowns.
+      contact_schedule: (k, 4). com_positions: (k, 3) CoM at the start of each step.
+    """
+    in_stance_since_now = np.cumprod(contact_schedule > 0.5, axis=0).astype(bool)
+    feet = np.where(in_stance_since_now[:, :, None], foot_positions_world[None], footholds[None])
+    return feet - com_positions[:, None, :]
+
+
+class ConvexMpc(LeafSystem):
+    """Plans ground reaction forces every `config.dt` seconds.
+
+    Input ports:
+      robot_state (37): see cheetah3.robot.robot_state.
+      reference (13 k): from ReferenceTrajectory.
+      contact_schedule (4 k): from GaitClock.
+      footholds (12): from FootstepPlanner, world frame (m).
+    Output ports:
+      force_plan (12 k): world-frame GRFs on the robot per step and foot (N).
+      foot_forces (12): the plan's forces for the current step (N), held
+        between updates (zero-order hold).
+      solve_time (1): duration of the last update (ms).
+      status (1): SolveStatus of the last update.
+
+    Every update is also appended to `records` (a diagnostics side channel for
+    metrics; the outputs are the system's real interface).
+    """
+
+    def __init__(self, description, body: LumpedBody, config: MpcConfig):
+        super().__init__()
+        if config.horizon < 1:
+            raise ValueError(f"mpc.horizon: must be at least 1, got {config.horizon}")
+        if not config.dt > 0:
+            raise ValueError(f"mpc.dt: must be positive, got {config.dt}")
+        self._config = config
+        self._body = body
+        self._kinematics = LegKinematics(description)
+        self._planner = CondensedForcePlanner(config, body.mass, body.inertia, body.gravity)
+        self.records: list[MpcSolveRecord] = []
+        k = config.horizon
+        self._plan_size = 12 * k
+        self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
+        self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
+        self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_FEET * k)
+        self._footholds = self.DeclareVectorInputPort("footholds", 12)
+        initial = np.zeros(self._plan_size + 3)
+        initial[self._plan_size + 2] = -np.inf
+        self._state_index = self.DeclareDiscreteState(BasicVector(initial))
+        self.DeclarePeriodicDiscreteUpdateEvent(config.dt, 0.0, self._update_plan)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update_plan)
+        state_ticket = {self.discrete_state_ticket(self._state_index)}
+        self.DeclareVectorOutputPort(
+            "force_plan", self._plan_size, self._calc_force_plan, prerequisites_of_calc=state_ticket
+        )
+        self.DeclareVectorOutputPort(
+            "foot_forces", 12, self._calc_foot_forces, prerequisites_of_calc=state_ticket | {self.time_ticket()}
+        )
+        self.DeclareVectorOutputPort("solve_time", 1, self._calc_solve_time, prerequisites_of_calc=state_ticket)
+        self.DeclareVectorOutputPort("status", 1, self._calc_status, prerequisites_of_calc=state_ticket)
+
+    @property
+    def planner(self) -> CondensedForcePlanner:
+        return self._planner
+
+    def _update_plan(self, context, discrete_state):
+        k = self._config.horizon
+        robot = RobotState.from_vector(self._robot_state.Eval(context))
+        x0 = self._body.state(robot)
+        reference = self._reference.Eval(context).reshape(k, STATE_SIZE)
+        schedule = self._contact_schedule.Eval(context).reshape(k, NUM_FEET)
+        feet_now = robot.position + self._kinematics.foot_positions(robot.joint_positions) @ robot.rotation.T
+        footholds = self._footholds.Eval(context).reshape(NUM_FEET, 3)
+        com_positions = np.vstack([x0[POSITION], reference[:-1, POSITION]])
+        relative = horizon_foot_positions(feet_now, footholds, schedule, com_positions)
+        state = context.get_discrete_state(self._state_index).get_value()
+        last_time = state[self._plan_size + 2]
+        t = context.get_time()
+        shift = int(round((t - last_time) / self._config.dt)) if np.isfinite(last_time) else 0
+        plan = self._planner.solve(x0, reference, schedule, relative, steps_since_last_solve=shift)
+        self.records.append(MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables))
+        discrete_state.get_mutable_vector(self._state_index).set_value(
+            np.concatenate([plan.forces.ravel(), [plan.solve_time * 1e3, plan.status, t]])
+        )
+
+    def _state(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._state_index).get_value()
+
+    def _calc_force_plan(self, context, output):
+        output.SetFromVector(self._state(context)[: self._plan_size])
+
+    def _calc_foot_forces(self, context, output):
+        state = self._state(context)
+        elapsed = context.get_time() - state[self._plan_size + 2]
+        step = int(np.clip(np.floor(elapsed / self._config.dt + 1e-6), 0, self._config.horizon - 1))
+        output.SetFromVector(state[12 * step : 12 * step + 12])
+
+    def _calc_solve_time(self, context, output):
+        output.SetFromVector([self._state(context)[self._plan_size]])
+
+    def _calc_status(self, context, output):
+        output.SetFromVector([self._state(context)[self._plan_size + 1]])
+
+
+__all__ = ["ConvexMpc", "MpcSolveRecord", "SolveStatus", "horizon_foot_positions"]

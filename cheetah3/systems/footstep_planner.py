@@ -1,0 +1,54 @@
+"""FootstepPlanner: where each foot lands next (eq. 33)."""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import LeafSystem
+
+from cheetah3.controller_config import SwingConfig
+from cheetah3.legs.footstep_planner import footstep_targets
+from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.systems import gait_clock
+
+
+class FootstepPlanner(LeafSystem):
+    """Input ports:
+      robot_state (37), command (4), leg_schedule (21, from GaitClock).
+    Output ports:
+      footholds (12): next touchdown point of each foot, world frame (m),
+        foot-sphere centres (one foot radius above the ground).
+    """
+
+    def __init__(self, description: RobotDescription, config: SwingConfig, ground_height: float = 0.0):
+        super().__init__()
+        self._hips = description.hip_positions
+        self._config = config
+        self._foot_height = ground_height + description.foot_radius
+        self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
+        self._command = self.DeclareVectorInputPort("command", 4)
+        self._leg_schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)
+        self.DeclareVectorOutputPort(
+            "footholds",
+            12,
+            self._calc_footholds,
+            prerequisites_of_calc={self._robot_state.ticket(), self._command.ticket(), self._leg_schedule.ticket()},
+        )
+
+    def _calc_footholds(self, context, output):
+        robot = RobotState.from_vector(self._robot_state.Eval(context))
+        command = self._command.Eval(context)
+        schedule = self._leg_schedule.Eval(context)
+        targets = footstep_targets(
+            robot.position,
+            robot.rpy[2],
+            robot.linear_velocity,
+            command[:2],
+            command[2],
+            self._hips,
+            schedule[gait_clock.TIME_TO_TOUCHDOWN],
+            schedule[gait_clock.STANCE_DURATION],
+            self._config.velocity_feedback_gain,
+            self._config.max_footstep_offset,
+            ground_height=self._foot_height,
+        )
+        output.SetFromVector(targets.ravel())

@@ -1,0 +1,69 @@
+"""GaitClock: the contact schedule of the current gait, now and over the MPC
+horizon (Sec. II-C: fixed-timing foot placement and lift-off)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import Value
+from pydrake.systems.framework import LeafSystem
+
+from cheetah3.gait.gait_table import NUM_LEGS, GaitTable
+
+# Layout of the leg_schedule output (4 entries each, legs FR, FL, HR, HL).
+CONTACT = slice(0, 4)
+PHASE = slice(4, 8)
+STANCE_DURATION = slice(8, 12)
+SWING_DURATION = slice(12, 16)
+TIME_TO_TOUCHDOWN = slice(16, 20)
+SWING_HEIGHT = 20
+LEG_SCHEDULE_SIZE = 21
+
+
+class GaitClock(LeafSystem):
+    """Phases of the legs from time and the gait table.
+
+    Input ports:
+      gait (abstract GaitTable).
+    Output ports:
+      leg_schedule (21): contact state (1 stance, 0 swing), phase within the
+        current stance or swing [0, 1), stance and swing durations (s), time to
+        the next touchdown (s), each for the 4 legs; then the swing apex
+        height (m).
+      contact_schedule (4 k): contact of each leg at each of the k MPC steps
+        starting now, step-major.
+    """
+
+    def __init__(self, horizon: int, mpc_dt: float, default_swing_height: float):
+        super().__init__()
+        self._horizon = horizon
+        self._mpc_dt = mpc_dt
+        self._default_swing_height = default_swing_height
+        self._gait = self.DeclareAbstractInputPort("gait", Value(GaitTable()))
+        prerequisites = {self.time_ticket(), self._gait.ticket()}
+        self.DeclareVectorOutputPort(
+            "leg_schedule", LEG_SCHEDULE_SIZE, self._calc_leg_schedule, prerequisites_of_calc=prerequisites
+        )
+        self.DeclareVectorOutputPort(
+            "contact_schedule", NUM_LEGS * horizon, self._calc_contact_schedule, prerequisites_of_calc=prerequisites
+        )
+
+    def _calc_leg_schedule(self, context, output):
+        gait: GaitTable = self._gait.Eval(context)
+        t = context.get_time()
+        height = self._default_swing_height if gait.swing_height is None else gait.swing_height
+        output.SetFromVector(
+            np.concatenate(
+                [
+                    gait.contact_state(t),
+                    gait.phase(t),
+                    gait.stance_durations,
+                    gait.swing_durations,
+                    gait.time_to_touchdown(t),
+                    [height],
+                ]
+            )
+        )
+
+    def _calc_contact_schedule(self, context, output):
+        gait: GaitTable = self._gait.Eval(context)
+        output.SetFromVector(gait.contact_schedule(context.get_time(), self._mpc_dt, self._horizon).ravel())

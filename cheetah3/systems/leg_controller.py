@@ -1,0 +1,100 @@
+"""LegController: per leg, swing control (eq. 1-3) or ground-force control
+(eq. 4) by the contact schedule, 12 joint torques every control period."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from cheetah3.controller_config import ControllerConfig
+from cheetah3.legs.stance_controller import stance_leg_torques
+from cheetah3.legs.swing_leg_controller import swing_leg_torques
+from cheetah3.legs.swing_trajectory import swing_trajectory
+from cheetah3.robot.leg_kinematics import LegKinematics
+from cheetah3.robot.robot_description import NUM_JOINTS, NUM_LEGS, RobotDescription
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.systems import gait_clock
+
+
+class LegController(LeafSystem):
+    """Input ports:
+      robot_state (37), leg_schedule (21, GaitClock), foot_forces (12,
+      ConvexMpc, world-frame GRFs on the robot), footholds (12,
+      FootstepPlanner, world frame).
+    Output ports:
+      joint_torques (12): canonical joint order (N m), held for one period,
+        clipped to the model's effort limits.
+      swing_targets (12): world-frame swing-foot position references (m);
+        the foot's current position for legs in stance.
+
+    State: the torques; each foot's lift-off point and last contact state.
+    """
+
+    def __init__(self, description: RobotDescription, config: ControllerConfig):
+        super().__init__()
+        self._description = description
+        self._swing = config.swing
+        self._stance = config.stance
+        self._kinematics = LegKinematics(description)
+        self._effort_limits = description.effort_limits
+        self._natural_frequency = np.asarray(config.swing.natural_frequency, dtype=float)
+        self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
+        self._leg_schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)
+        self._foot_forces = self.DeclareVectorInputPort("foot_forces", 12)
+        self._footholds = self.DeclareVectorInputPort("footholds", 12)
+        self._torque_index = self.DeclareDiscreteState(NUM_JOINTS)
+        # Lift-off points (12, world) then last contact (4); contact starts at
+        # -1 meaning "not yet seen", so the first update latches the feet.
+        self._memory_index = self.DeclareDiscreteState(BasicVector(np.r_[np.zeros(12), -np.ones(NUM_LEGS)]))
+        self._swing_target_index = self.DeclareDiscreteState(12)
+        self.DeclarePeriodicDiscreteUpdateEvent(config.leg_control_period, 0.0, self._update)
+        self.DeclareStateOutputPort("joint_torques", self._torque_index)
+        self.DeclareStateOutputPort("swing_targets", self._swing_target_index)
+
+    def _update(self, context, discrete_state):
+        robot = RobotState.from_vector(self._robot_state.Eval(context))
+        schedule = self._leg_schedule.Eval(context)
+        legs = self._kinematics.evaluate(robot.joint_positions, robot.joint_velocities, robot.gravity_in_body)
+        rotation = robot.rotation
+        feet_world = robot.position + legs.foot_positions @ rotation.T
+
+        memory = context.get_discrete_state(self._memory_index).get_value()
+        liftoff = memory[:12].reshape(NUM_LEGS, 3).copy()
+        last_contact = memory[12:]
+        contact = schedule[gait_clock.CONTACT] > 0.5
+        # A foot's swing starts where it was when it left the ground.
+        latch = (last_contact != 0.0) & ~contact
+        liftoff[latch] = feet_world[latch]
+
+        stance_torques = stance_leg_torques(
+            legs.jacobians, rotation, self._foot_forces.Eval(context).reshape(NUM_LEGS, 3), legs.coriolis_gravity
+        )
+        if self._stance.foot_damping > 0:
+            stance_torques -= self._stance.foot_damping * np.einsum(
+                "lji,lj->li", legs.jacobians, legs.foot_velocities
+            )
+
+        p_ref, v_ref, a_ref = swing_trajectory(
+            liftoff,
+            self._footholds.Eval(context).reshape(NUM_LEGS, 3),
+            schedule[gait_clock.SWING_HEIGHT],
+            schedule[gait_clock.PHASE],
+            schedule[gait_clock.SWING_DURATION],
+        )
+        relative = p_ref - robot.position
+        omega = robot.angular_velocity
+        # Body-frame references relative to the (moving, turning) body.
+        p_body = relative @ rotation
+        v_body = (v_ref - robot.linear_velocity - np.cross(omega, relative)) @ rotation
+        a_body = a_ref @ rotation
+        swing_torques = swing_leg_torques(legs, p_body, v_body, a_body, self._natural_frequency, self._swing.damping_ratio)
+
+        torques = np.where(contact[:, None], stance_torques, swing_torques).ravel()
+        discrete_state.get_mutable_vector(self._torque_index).set_value(
+            np.clip(torques, -self._effort_limits, self._effort_limits)
+        )
+        discrete_state.get_mutable_vector(self._memory_index).set_value(
+            np.concatenate([liftoff.ravel(), contact.astype(float)])
+        )
+        targets = np.where(contact[:, None], feet_world, p_ref)
+        discrete_state.get_mutable_vector(self._swing_target_index).set_value(targets.ravel())

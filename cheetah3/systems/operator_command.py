@@ -1,0 +1,111 @@
+"""OperatorCommandSource: the operator's commands from a time schedule."""
+
+
+import dataclasses
+
+import numpy as np
+from pydrake.common.value import Value
+from pydrake.systems.framework import LeafSystem
+
+from cheetah3.gait.gait_table import GaitTable, gait_by_name
+
+
+@dataclasses.dataclass
+class CommandSegment:
+    """From `time` (s) on, walk with `gait` at (vx, vy) in the body heading
+    frame (m/s), turn at `yaw_rate` (rad/s), and hold the body origin
+    `body_height` (m) above the ground."""
+
+    time: float = 0.0
+    gait: str = "stand"
+    vx: float = 0.0
+    vy: float = 0.0
+    yaw_rate: float = 0.0
+    body_height: float = 0.45
+
+
+@dataclasses.dataclass
+class CommandRateLimits:
+    """How fast a new command is reached: linear acceleration (m/s^2), yaw
+    acceleration (rad/s^2) and height rate (m/s)."""
+
+    acceleration: float = 2.0
+    yaw_acceleration: float = 4.0
+    height_rate: float = 0.2
+
+
+def command_profile(
+    schedule: list[CommandSegment], limits: CommandRateLimits, initial_body_height: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Breakpoint times (m,) and values (m, 4) of the rate-limited command
+    (vx, vy, yaw_rate, body_height), linear between breakpoints.
+
+    Each segment's values are approached from the previous ones at the rate
+    limits, starting at the segment's time; the body starts at rest at
+    `initial_body_height`."""
+    rates = np.array([limits.acceleration, limits.acceleration, limits.yaw_acceleration, limits.height_rate])
+    value = np.array([0.0, 0.0, 0.0, initial_body_height])
+    times, values = [0.0], [value.copy()]
+    for index, segment in enumerate(schedule):
+        target = np.array([segment.vx, segment.vy, segment.yaw_rate, segment.body_height])
+        start = max(segment.time, times[-1])
+        end_of_segment = schedule[index + 1].time if index + 1 < len(schedule) else np.inf
+        ramp = float(np.max(np.abs(target - value) / rates))
+        if start > times[-1]:
+            times.append(start)
+            values.append(value.copy())
+        reach = min(start + ramp, end_of_segment)
+        fraction = 1.0 if ramp == 0 else (reach - start) / ramp
+        value = value + (target - value) * fraction
+        if reach > times[-1]:
+            times.append(reach)
+            values.append(value.copy())
+        else:
+            values[-1] = value.copy()
+    return np.array(times), np.array(values)
+
+
+class OperatorCommandSource(LeafSystem):
+    """The operator: a schedule of command segments, played back in time.
+
+    Output ports:
+      command (4): vx, vy (m/s, body heading frame), yaw_rate (rad/s),
+        body_height (m); rate-limited between segments.
+      gait (abstract GaitTable): the gait of the current segment.
+    """
+
+    def __init__(
+        self,
+        schedule: list[CommandSegment],
+        limits: CommandRateLimits | None = None,
+        initial_body_height: float | None = None,
+    ):
+        super().__init__()
+        if not schedule:
+            raise ValueError("commands: the schedule needs at least one segment")
+        times = [segment.time for segment in schedule]
+        if any(later < earlier for earlier, later in zip(times, times[1:])):
+            raise ValueError(f"commands: segment times must be in increasing order, got {times}")
+        self._segment_times = np.array(times)
+        self._gaits: list[GaitTable] = [gait_by_name(segment.gait) for segment in schedule]
+        height = schedule[0].body_height if initial_body_height is None else initial_body_height
+        self._profile_times, self._profile_values = command_profile(schedule, limits or CommandRateLimits(), height)
+        self.DeclareVectorOutputPort("command", 4, self._calc_command, prerequisites_of_calc={self.time_ticket()})
+        self.DeclareAbstractOutputPort(
+            "gait", lambda: Value(self._gaits[0]), self._calc_gait, prerequisites_of_calc={self.time_ticket()}
+        )
+
+    def command_at(self, t: float) -> np.ndarray:
+        """The (vx, vy, yaw_rate, body_height) command at time t."""
+        return np.array([np.interp(t, self._profile_times, column) for column in self._profile_values.T])
+
+    def gait_at(self, t: float) -> GaitTable:
+        """The gait table of the segment active at time t."""
+        index = max(int(np.searchsorted(self._segment_times, t, side="right")) - 1, 0)
+        return self._gaits[index]
+
+    def _calc_command(self, context, output):
+        output.SetFromVector(self.command_at(context.get_time()))
+
+    def _calc_gait(self, context, output):
+        output.set_value(self.gait_at(context.get_time()))

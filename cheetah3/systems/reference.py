@@ -1,0 +1,46 @@
+"""ReferenceTrajectory: the MPC's reference states from the operator command
+(Sec. IV-B)."""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import LeafSystem
+
+from cheetah3.mpc.lumped_body import LumpedBody
+from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
+from cheetah3.mpc.single_rigid_body import STATE_SIZE
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+
+
+class ReferenceTrajectory(LeafSystem):
+    """Input ports:
+      robot_state (37): see cheetah3.robot.robot_state.
+      command (4): vx, vy (body heading frame, m/s), yaw_rate, body_height.
+    Output ports:
+      reference (13 k): the reference 13-states of MPC steps 1..k, step-major.
+    """
+
+    def __init__(self, body: LumpedBody, horizon: int, dt: float):
+        super().__init__()
+        self._body = body
+        self._horizon = horizon
+        self._dt = dt
+        self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
+        self._command = self.DeclareVectorInputPort("command", 4)
+        self.DeclareVectorOutputPort(
+            "reference",
+            STATE_SIZE * horizon,
+            self._calc_reference,
+            prerequisites_of_calc={self._robot_state.ticket(), self._command.ticket()},
+        )
+
+    def _calc_reference(self, context, output):
+        robot = RobotState.from_vector(self._robot_state.Eval(context))
+        command = OperatorCommand.from_vector(self._command.Eval(context))
+        reference = reference_trajectory(
+            self._body.state(robot),
+            command,
+            self._dt,
+            self._horizon,
+            com_height_offset=float((robot.rotation @ self._body.center_of_mass)[2]),
+        )
+        output.SetFromVector(reference.ravel())

@@ -1,0 +1,87 @@
+"""The controller sub-diagram of the paper's Fig. 2, the same for simulation
+and hardware.
+
+Input ports:
+  robot_state (37): from the plant (ground truth) or a state estimator.
+Output ports:
+  joint_torques (12): canonical joint order (N m).
+  command (4), leg_schedule (21), foot_forces (12), force_plan (12 k),
+  footholds (12), swing_targets (12), mpc_solve_time (1), mpc_status (1):
+  signals for logging and analysis.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from cheetah3.controller_config import ControllerConfig
+from cheetah3.mpc.lumped_body import LumpedBody
+from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.systems.convex_mpc import ConvexMpc
+from cheetah3.systems.footstep_planner import FootstepPlanner
+from cheetah3.systems.gait_clock import GaitClock
+from cheetah3.systems.leg_controller import LegController
+from cheetah3.systems.operator_command import OperatorCommandSource
+from cheetah3.systems.reference import ReferenceTrajectory
+
+
+@dataclasses.dataclass
+class LocomotionController:
+    """The built controller diagram and handles to its systems."""
+
+    diagram: Diagram
+    operator: OperatorCommandSource
+    gait_clock: GaitClock
+    mpc: ConvexMpc
+    leg_controller: LegController
+    body: LumpedBody
+
+
+def make_locomotion_controller(
+    description: RobotDescription, config: ControllerConfig, operator: OperatorCommandSource
+) -> LocomotionController:
+    """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs."""
+    period = config.leg_control_period
+    steps = config.mpc.dt / period
+    if abs(steps - round(steps)) > 1e-6:
+        raise ValueError(f"mpc.dt: {config.mpc.dt} s is not a multiple of the leg control period {period} s")
+    body = LumpedBody.from_model(description, config.mpc)
+    builder = DiagramBuilder()
+    builder.AddNamedSystem("operator", operator)
+    reference = builder.AddNamedSystem("reference", ReferenceTrajectory(body, config.mpc.horizon, config.mpc.dt))
+    clock = builder.AddNamedSystem(
+        "gait_clock", GaitClock(config.mpc.horizon, config.mpc.dt, config.swing.swing_height)
+    )
+    footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
+    mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc))
+    legs = builder.AddNamedSystem("leg_controller", LegController(description, config))
+
+    connect = builder.Connect
+    connect(operator.GetOutputPort("command"), reference.GetInputPort("command"))
+    connect(operator.GetOutputPort("gait"), clock.GetInputPort("gait"))
+    connect(operator.GetOutputPort("command"), footsteps.GetInputPort("command"))
+    connect(clock.GetOutputPort("leg_schedule"), footsteps.GetInputPort("leg_schedule"))
+    connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))
+    connect(clock.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
+    connect(footsteps.GetOutputPort("footholds"), mpc.GetInputPort("footholds"))
+    connect(clock.GetOutputPort("leg_schedule"), legs.GetInputPort("leg_schedule"))
+    connect(mpc.GetOutputPort("foot_forces"), legs.GetInputPort("foot_forces"))
+    connect(footsteps.GetOutputPort("footholds"), legs.GetInputPort("footholds"))
+    builder.ExportInput(reference.GetInputPort("robot_state"), "robot_state")
+    for system in (footsteps, mpc, legs):
+        builder.ConnectInput("robot_state", system.GetInputPort("robot_state"))
+
+    builder.ExportOutput(legs.GetOutputPort("joint_torques"), "joint_torques")
+    builder.ExportOutput(operator.GetOutputPort("command"), "command")
+    builder.ExportOutput(clock.GetOutputPort("leg_schedule"), "leg_schedule")
+    builder.ExportOutput(mpc.GetOutputPort("foot_forces"), "foot_forces")
+    builder.ExportOutput(mpc.GetOutputPort("force_plan"), "force_plan")
+    builder.ExportOutput(footsteps.GetOutputPort("footholds"), "footholds")
+    builder.ExportOutput(legs.GetOutputPort("swing_targets"), "swing_targets")
+    builder.ExportOutput(mpc.GetOutputPort("solve_time"), "mpc_solve_time")
+    builder.ExportOutput(mpc.GetOutputPort("status"), "mpc_status")
+    diagram = builder.Build()
+    diagram.set_name("locomotion_controller")
+    return LocomotionController(diagram, operator, clock, mpc, legs, body)

@@ -1,0 +1,190 @@
+"""Scenario files: what to simulate, as typed dataclasses loaded from YAML
+with `pydrake.common.yaml.yaml_load_typed`.
+
+A bad file or value raises ScenarioError with one line that names the file,
+the field and what is wrong."""
+
+
+import dataclasses
+import math
+import typing
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from cheetah3 import REPOSITORY_ROOT
+from cheetah3.controller_config import SOLVERS, ControllerConfig
+from cheetah3.gait.gait_table import GAITS
+from cheetah3.systems.operator_command import CommandRateLimits, CommandSegment
+from diagrams.schema_check import SchemaError, check_against_schema
+
+TERRAIN_KINDS = ("flat",)
+STATE_SOURCES = ("ground_truth",)
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be run; the message is one line."""
+
+
+@dataclasses.dataclass
+class Terrain:
+    """kind: "flat" (stairs, slope and debris arrive with the estimator
+    work); friction: Coulomb coefficient of the ground."""
+
+    kind: str = "flat"
+    friction: float = 0.8
+
+
+@dataclasses.dataclass
+class Disturbance:
+    """A force (N) and torque (N m), world frame, on the body from `time` for
+    `duration` seconds (a kick)."""
+
+    time: float = 0.0
+    duration: float = 0.1
+    force: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    torque: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclasses.dataclass
+class Payload:
+    """An unmodelled point-like mass (kg) fixed to the body at `position`
+    (body frame, m); the controller is not told about it."""
+
+    mass: float = 0.0
+    position: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.1])
+
+
+@dataclasses.dataclass
+class Scenario:
+    """One simulation run.
+
+    robot_model: URDF path, relative to the repository root or absolute.
+    duration: simulated seconds. commands: the operator's schedule.
+    command_limits: how fast commands change. initial_body_height: where the
+    body starts (m; default: the first command's height). plant_time_step:
+    the MultibodyPlant step (s). state_source: what feeds the controller
+    ("ground_truth" until the state estimator lands). log_period: sampling
+    of the recorded signals (s).
+    """
+
+    robot_model: str = "models/cheetah3.urdf"
+    duration: float = 10.0
+    commands: list[CommandSegment] = dataclasses.field(default_factory=lambda: [CommandSegment()])
+    command_limits: CommandRateLimits = dataclasses.field(default_factory=CommandRateLimits)
+    initial_body_height: typing.Optional[float] = None
+    terrain: Terrain = dataclasses.field(default_factory=Terrain)
+    disturbances: list[Disturbance] = dataclasses.field(default_factory=list)
+    payload: typing.Optional[Payload] = None
+    controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    plant_time_step: float = 0.001
+    state_source: str = "ground_truth"
+    log_period: float = 0.01
+
+    @property
+    def robot_model_path(self) -> Path:
+        path = Path(self.robot_model)
+        return path if path.is_absolute() else REPOSITORY_ROOT / path
+
+
+def load_scenario(filename: str | Path) -> Scenario:
+    """Reads and validates a scenario file; ScenarioError on any problem."""
+    filename = Path(filename)
+    try:
+        text = filename.read_text()
+    except OSError as error:
+        raise ScenarioError(f"{filename}: cannot read the scenario ({error.strerror})") from None
+    return parse_scenario(text, str(filename))
+
+
+def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
+    """Parses and validates scenario YAML text; ScenarioError on any problem."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ScenarioError(f"{source}: not valid YAML{where}: {getattr(error, 'problem', error)}") from None
+    if data is None:
+        data = {}
+    try:
+        check_against_schema(data, Scenario)
+        scenario = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario())
+    except SchemaError as error:
+        raise ScenarioError(f"{source}: {error}") from None
+    except (RuntimeError, ValueError, TypeError) as error:
+        raise ScenarioError(f"{source}: {str(error).splitlines()[0]}") from None
+    try:
+        validate_scenario(scenario)
+    except ValueError as error:
+        raise ScenarioError(f"{source}: {error}") from None
+    return scenario
+
+
+def _require(condition: bool, message: str) -> None:
+    if not condition:
+        raise ValueError(message)
+
+
+def validate_scenario(scenario: Scenario) -> None:
+    """Checks values that the types alone do not; ValueError naming the field."""
+    _require(math.isfinite(scenario.duration) and scenario.duration > 0, f"duration: must be positive, got {scenario.duration}")
+    _require(scenario.robot_model_path.is_file(), f"robot_model: no such file {scenario.robot_model}")
+    _require(scenario.plant_time_step > 0, f"plant_time_step: must be positive, got {scenario.plant_time_step}")
+    _require(scenario.log_period > 0, f"log_period: must be positive, got {scenario.log_period}")
+    _require(
+        scenario.state_source in STATE_SOURCES,
+        f"state_source: {scenario.state_source!r} is not available; choose one of {STATE_SOURCES}",
+    )
+    _require(len(scenario.commands) > 0, "commands: the schedule needs at least one segment")
+    previous = -math.inf
+    for index, segment in enumerate(scenario.commands):
+        field = f"commands[{index}]"
+        _require(segment.gait in GAITS, f"{field}.gait: unknown gait {segment.gait!r}; known gaits: {', '.join(sorted(GAITS))}")
+        _require(segment.time >= previous, f"{field}.time: {segment.time} s comes before the previous segment's {previous} s")
+        _require(0.2 < segment.body_height < 0.65, f"{field}.body_height: {segment.body_height} m is outside (0.2, 0.65)")
+        previous = segment.time
+    if scenario.initial_body_height is not None:
+        _require(0.2 < scenario.initial_body_height < 0.65, "initial_body_height: must lie in (0.2, 0.65) m")
+    limits = scenario.command_limits
+    for name in ("acceleration", "yaw_acceleration", "height_rate"):
+        _require(getattr(limits, name) > 0, f"command_limits.{name}: must be positive")
+    _require(scenario.terrain.kind in TERRAIN_KINDS, f"terrain.kind: unknown terrain {scenario.terrain.kind!r}; known: {TERRAIN_KINDS}")
+    _require(scenario.terrain.friction > 0, f"terrain.friction: must be positive, got {scenario.terrain.friction}")
+    for index, disturbance in enumerate(scenario.disturbances):
+        field = f"disturbances[{index}]"
+        _require(disturbance.duration > 0, f"{field}.duration: must be positive")
+        _require(len(disturbance.force) == 3 and len(disturbance.torque) == 3, f"{field}: force and torque need 3 values")
+    if scenario.payload is not None:
+        _require(scenario.payload.mass >= 0, f"payload.mass: must not be negative, got {scenario.payload.mass}")
+        _require(len(scenario.payload.position) == 3, "payload.position: needs 3 values")
+    validate_controller(scenario.controller, scenario.plant_time_step)
+
+
+def validate_controller(config: ControllerConfig, plant_time_step: float) -> None:
+    """Checks the controller configuration; ValueError naming the field."""
+    mpc = config.mpc
+    _require(mpc.horizon >= 1, f"controller.mpc.horizon: must be at least 1, got {mpc.horizon}")
+    _require(mpc.dt > 0, f"controller.mpc.dt: must be positive, got {mpc.dt}")
+    _require(mpc.solver in SOLVERS, f"controller.mpc.solver: unknown solver {mpc.solver!r}; choose one of {SOLVERS}")
+    _require(len(mpc.state_weights) == 12, f"controller.mpc.state_weights: needs 12 values, got {len(mpc.state_weights)}")
+    _require(all(w >= 0 for w in mpc.state_weights), "controller.mpc.state_weights: must not be negative")
+    _require(mpc.force_weight > 0, f"controller.mpc.force_weight: must be positive, got {mpc.force_weight}")
+    _require(mpc.mu > 0, f"controller.mpc.mu: must be positive, got {mpc.mu}")
+    _require(0 <= mpc.f_min < mpc.f_max, f"controller.mpc: need 0 <= f_min < f_max, got {mpc.f_min}, {mpc.f_max}")
+    _require(mpc.mass is None or mpc.mass > 0, f"controller.mpc.mass: must be positive, got {mpc.mass}")
+    _require(mpc.inertia is None or len(mpc.inertia) == 3, "controller.mpc.inertia: needs 3 values (Ixx, Iyy, Izz)")
+    period = config.leg_control_period
+    _require(period > 0, f"controller.leg_control_period: must be positive, got {period}")
+    for name, value, base in (
+        ("controller.leg_control_period", period, plant_time_step),
+        ("controller.mpc.dt", mpc.dt, period),
+    ):
+        ratio = value / base
+        _require(abs(ratio - round(ratio)) < 1e-6 and round(ratio) >= 1, f"{name}: {value} s is not a multiple of {base} s")
+    swing = config.swing
+    _require(len(swing.natural_frequency) == 3, "controller.swing.natural_frequency: needs 3 values")
+    _require(all(w > 0 for w in swing.natural_frequency), "controller.swing.natural_frequency: must be positive")
+    _require(swing.damping_ratio > 0, "controller.swing.damping_ratio: must be positive")
+    _require(swing.swing_height > 0, "controller.swing.swing_height: must be positive")

@@ -1,0 +1,249 @@
+"""The simulation Diagram: a discrete MultibodyPlant of the Cheetah 3 on its
+terrain, the controller sub-diagram fed with ground-truth state, and loggers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+
+import numpy as np
+from pydrake.geometry import HalfSpace, ProximityProperties, RoleAssign, SceneGraphConfig
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
+from pydrake.multibody.tree import SpatialInertia, UnitInertia
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+
+from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES, NUM_JOINTS, RobotDescription
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
+from cheetah3.systems.operator_command import OperatorCommandSource
+from diagrams.contact_logger import FootContactLogger
+from diagrams.controller import LocomotionController, make_locomotion_controller
+from diagrams.scenario import Scenario
+
+LOGGED_SIGNALS = (
+    "command",
+    "leg_schedule",
+    "foot_forces",
+    "footholds",
+    "swing_targets",
+    "joint_torques",
+)
+FALL_HEIGHT = 0.25  # m: body origin below this means the robot has fallen
+FALL_TILT = 1.0  # rad: roll or pitch beyond this means the robot has fallen
+
+
+@dataclasses.dataclass
+class SimulationDiagram:
+    """The built diagram and the handles a run needs."""
+
+    scenario: Scenario
+    description: RobotDescription
+    diagram: object
+    plant: object
+    controller: LocomotionController
+    state_logger: object
+    signal_loggers: dict
+    contact_logger: FootContactLogger
+    drake_positions: np.ndarray
+    body: object
+
+
+def _state_permutation(plant, model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Drake state index of each canonical robot-state entry; Drake position
+    and actuation index of each canonical joint."""
+    body = plant.GetBodyByName("body", model)
+    nq = plant.num_positions()
+    joints = [plant.GetJointByName(name, model) for name in JOINT_NAMES]
+    q_index = np.array([joint.position_start() for joint in joints])
+    v_index = np.array([joint.velocity_start() for joint in joints])
+    base_q = body.floating_positions_start()
+    base_v = body.floating_velocities_start_in_v()
+    rows = np.concatenate(
+        [np.arange(base_q, base_q + 7), q_index, nq + np.arange(base_v, base_v + 6), nq + v_index]
+    )
+    actuation = np.array(
+        [plant.GetJointActuatorByName(f"{name}_motor", model).input_start() for name in JOINT_NAMES]
+    )
+    return rows, q_index, actuation
+
+
+def _permutation_matrix(rows: np.ndarray, columns: int) -> np.ndarray:
+    matrix = np.zeros((len(rows), columns))
+    matrix[np.arange(len(rows)), rows] = 1.0
+    return matrix
+
+
+def _set_robot_friction(plant, scene_graph, model, friction: float) -> None:
+    """Gives every robot collision geometry the terrain's friction, so that
+    the combined coefficient at a foot is exactly terrain.friction."""
+    inspector = scene_graph.model_inspector()
+    for body_index in plant.GetBodyIndices(model):
+        for geometry in plant.GetCollisionGeometriesForBody(plant.get_body(body_index)):
+            properties = ProximityProperties(inspector.GetProximityProperties(geometry))
+            properties.UpdateProperty("material", "coulomb_friction", CoulombFriction(friction, friction))
+            scene_graph.AssignRole(plant.get_source_id(), geometry, properties, RoleAssign.kReplace)
+
+
+def build_simulation(scenario: Scenario) -> SimulationDiagram:
+    """Assembles plant, terrain, controller and loggers for `scenario`."""
+    description = RobotDescription.from_urdf(scenario.robot_model_path)
+    builder = DiagramBuilder()
+    plant_config = MultibodyPlantConfig(
+        time_step=scenario.plant_time_step, discrete_contact_approximation="lagged", contact_model="point"
+    )
+    plant, scene_graph = AddMultibodyPlant(plant_config, SceneGraphConfig(), builder)
+    (model,) = Parser(plant).AddModels(str(scenario.robot_model_path))
+    friction = scenario.terrain.friction
+    plant.RegisterCollisionGeometry(
+        plant.world_body(), RigidTransform(), HalfSpace(), "ground", CoulombFriction(friction, friction)
+    )
+    body = plant.GetBodyByName("body", model)
+    if scenario.payload is not None and scenario.payload.mass > 0:
+        payload = plant.AddRigidBody(
+            "payload", model, SpatialInertia(scenario.payload.mass, np.zeros(3), UnitInertia.SolidSphere(0.05))
+        )
+        plant.WeldFrames(body.body_frame(), payload.body_frame(), RigidTransform(scenario.payload.position))
+    plant.Finalize()
+    _set_robot_friction(plant, scene_graph, model, friction)
+
+    state_rows, drake_positions, actuation_rows = _state_permutation(plant, model)
+    ground_truth = builder.AddNamedSystem(
+        "ground_truth_state", MatrixGain(_permutation_matrix(state_rows, plant.num_multibody_states()))
+    )
+    builder.Connect(plant.get_state_output_port(model), ground_truth.get_input_port())
+
+    operator = OperatorCommandSource(
+        scenario.commands, scenario.command_limits, initial_body_height=scenario.initial_body_height
+    )
+    controller = make_locomotion_controller(description, scenario.controller, operator)
+    control = builder.AddNamedSystem("controller", controller.diagram)
+    builder.Connect(ground_truth.get_output_port(), control.GetInputPort("robot_state"))
+    to_actuation = builder.AddNamedSystem(
+        "joint_torques_to_actuation", MatrixGain(_permutation_matrix(actuation_rows, NUM_JOINTS).T)
+    )
+    builder.Connect(control.GetOutputPort("joint_torques"), to_actuation.get_input_port())
+    builder.Connect(to_actuation.get_output_port(), plant.get_actuation_input_port(model))
+
+    if scenario.disturbances:
+        wrenches = [BodyWrench(d.time, d.duration, np.array(d.force), np.array(d.torque)) for d in scenario.disturbances]
+        kicker = builder.AddNamedSystem("disturbances", BodyWrenchSchedule(body.index(), wrenches))
+        builder.Connect(kicker.get_output_port(), plant.get_applied_spatial_force_input_port())
+
+    period = scenario.log_period
+    state_logger = LogVectorOutput(ground_truth.get_output_port(), builder, period)
+    signal_loggers = {name: LogVectorOutput(control.GetOutputPort(name), builder, period) for name in LOGGED_SIGNALS}
+    feet = [plant.GetBodyByName(name, model).index() for name in FOOT_FRAME_NAMES]
+    contact_logger = builder.AddNamedSystem("foot_contact_logger", FootContactLogger(feet, period))
+    builder.Connect(plant.get_contact_results_output_port(), contact_logger.get_input_port())
+
+    diagram = builder.Build()
+    diagram.set_name("cheetah3_simulation")
+    return SimulationDiagram(
+        scenario,
+        description,
+        diagram,
+        plant,
+        controller,
+        state_logger,
+        signal_loggers,
+        contact_logger,
+        drake_positions,
+        body,
+    )
+
+
+def set_initial_state(simulation: SimulationDiagram, context) -> None:
+    """The robot at rest, standing on flat ground at the initial height."""
+    scenario = simulation.scenario
+    height = scenario.initial_body_height or scenario.commands[0].body_height
+    plant = simulation.plant
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetFreeBodyPose(plant_context, simulation.body, RigidTransform([0.0, 0.0, height]))
+    positions = plant.GetPositions(plant_context)
+    positions[simulation.drake_positions] = simulation.description.standing_joint_positions(height)
+    plant.SetPositions(plant_context, positions)
+
+
+def has_fallen(robot_state: np.ndarray) -> bool:
+    """Fall criterion: body origin below FALL_HEIGHT or tilted past FALL_TILT."""
+    if not np.all(np.isfinite(robot_state)):
+        return True
+    robot = RobotState.from_vector(robot_state)
+    return bool(robot.position[2] < FALL_HEIGHT or np.any(np.abs(robot.rpy[:2]) > FALL_TILT))
+
+
+@dataclasses.dataclass
+class SimulationRun:
+    """What a run recorded: sample times, robot states (n, 37, canonical
+    layout), controller signals by name (n, size), foot contact forces and
+    points (n, 4, 3), MPC solve records, fall, wall-clock time."""
+
+    times: np.ndarray
+    robot_states: np.ndarray
+    signals: dict
+    contact_times: np.ndarray
+    contact_forces: np.ndarray
+    contact_points: np.ndarray
+    mpc_records: list
+    fell: bool
+    time_of_fall: float | None
+    duration: float
+    wall_time: float
+
+
+def run_simulation(
+    simulation: SimulationDiagram,
+    progress: Callable[[float, float], None] | None = None,
+    stop_on_fall: bool = True,
+) -> SimulationRun:
+    """Simulates the scenario's duration (stopping early after a fall) and
+    returns the recorded data. `progress(t, duration)` is called as it goes."""
+    scenario = simulation.scenario
+    simulator = Simulator(simulation.diagram)
+    context = simulator.get_mutable_context()
+    set_initial_state(simulation, context)
+    simulator.Initialize()
+    chunk = min(0.25, scenario.duration)
+    ground_truth = simulation.diagram.GetSubsystemByName("ground_truth_state")
+    start = time.perf_counter()
+    t = 0.0
+    fell_at = None
+    while t < scenario.duration - 1e-9:
+        t = min(t + chunk, scenario.duration)
+        simulator.AdvanceTo(t)
+        if progress is not None:
+            progress(t, scenario.duration)
+        state = ground_truth.get_output_port().Eval(ground_truth.GetMyContextFromRoot(context))
+        if has_fallen(state):
+            fell_at = t
+            if stop_on_fall:
+                break
+    wall_time = time.perf_counter() - start
+    state_log = simulation.state_logger.FindLog(context)
+    times = state_log.sample_times()
+    states = state_log.data().T.reshape(-1, ROBOT_STATE_SIZE)
+    signals = {name: logger.FindLog(context).data().T for name, logger in simulation.signal_loggers.items()}
+    time_of_fall = None
+    if fell_at is not None:
+        fallen = [i for i, x in enumerate(states) if has_fallen(x)]
+        time_of_fall = float(times[fallen[0]]) if fallen else fell_at
+    contact = simulation.contact_logger
+    return SimulationRun(
+        times=times,
+        robot_states=states,
+        signals=signals,
+        contact_times=np.array(contact.times),
+        contact_forces=contact.forces,
+        contact_points=contact.points,
+        mpc_records=list(simulation.controller.mpc.records),
+        fell=fell_at is not None,
+        time_of_fall=time_of_fall,
+        duration=float(context.get_time()),
+        wall_time=wall_time,
+    )
