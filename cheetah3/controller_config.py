@@ -3,7 +3,6 @@ every gait. Loaded from YAML by `diagrams.scenario` with
 `pydrake.common.yaml.yaml_load_typed`; the defaults are the paper's Table I
 where the paper gives a value."""
 
-
 import dataclasses
 import typing
 

@@ -4,7 +4,6 @@ with `pydrake.common.yaml.yaml_load_typed`.
 A bad file or value raises ScenarioError with one line that names the file,
 the field and what is wrong."""
 
-
 import dataclasses
 import math
 import typing
@@ -129,7 +128,10 @@ def _require(condition: bool, message: str) -> None:
 
 def validate_scenario(scenario: Scenario) -> None:
     """Checks values that the types alone do not; ValueError naming the field."""
-    _require(math.isfinite(scenario.duration) and scenario.duration > 0, f"duration: must be positive, got {scenario.duration}")
+    _require(
+        math.isfinite(scenario.duration) and scenario.duration > 0,
+        f"duration: must be positive, got {scenario.duration}",
+    )
     _require(scenario.robot_model_path.is_file(), f"robot_model: no such file {scenario.robot_model}")
     _require(scenario.plant_time_step > 0, f"plant_time_step: must be positive, got {scenario.plant_time_step}")
     _require(scenario.log_period > 0, f"log_period: must be positive, got {scenario.log_period}")
@@ -141,21 +143,33 @@ def validate_scenario(scenario: Scenario) -> None:
     previous = -math.inf
     for index, segment in enumerate(scenario.commands):
         field = f"commands[{index}]"
-        _require(segment.gait in GAITS, f"{field}.gait: unknown gait {segment.gait!r}; known gaits: {', '.join(sorted(GAITS))}")
-        _require(segment.time >= previous, f"{field}.time: {segment.time} s comes before the previous segment's {previous} s")
-        _require(0.2 < segment.body_height < 0.65, f"{field}.body_height: {segment.body_height} m is outside (0.2, 0.65)")
+        _require(
+            segment.gait in GAITS,
+            f"{field}.gait: unknown gait {segment.gait!r}; known gaits: {', '.join(sorted(GAITS))}",
+        )
+        _require(
+            segment.time >= previous, f"{field}.time: {segment.time} s comes before the previous segment's {previous} s"
+        )
+        _require(
+            0.2 < segment.body_height < 0.65, f"{field}.body_height: {segment.body_height} m is outside (0.2, 0.65)"
+        )
         previous = segment.time
     if scenario.initial_body_height is not None:
         _require(0.2 < scenario.initial_body_height < 0.65, "initial_body_height: must lie in (0.2, 0.65) m")
     limits = scenario.command_limits
     for name in ("acceleration", "yaw_acceleration", "height_rate"):
         _require(getattr(limits, name) > 0, f"command_limits.{name}: must be positive")
-    _require(scenario.terrain.kind in TERRAIN_KINDS, f"terrain.kind: unknown terrain {scenario.terrain.kind!r}; known: {TERRAIN_KINDS}")
+    _require(
+        scenario.terrain.kind in TERRAIN_KINDS,
+        f"terrain.kind: unknown terrain {scenario.terrain.kind!r}; known: {TERRAIN_KINDS}",
+    )
     _require(scenario.terrain.friction > 0, f"terrain.friction: must be positive, got {scenario.terrain.friction}")
     for index, disturbance in enumerate(scenario.disturbances):
         field = f"disturbances[{index}]"
         _require(disturbance.duration > 0, f"{field}.duration: must be positive")
-        _require(len(disturbance.force) == 3 and len(disturbance.torque) == 3, f"{field}: force and torque need 3 values")
+        _require(
+            len(disturbance.force) == 3 and len(disturbance.torque) == 3, f"{field}: force and torque need 3 values"
+        )
     if scenario.payload is not None:
         _require(scenario.payload.mass >= 0, f"payload.mass: must not be negative, got {scenario.payload.mass}")
         _require(len(scenario.payload.position) == 3, "payload.position: needs 3 values")
@@ -168,7 +182,9 @@ def validate_controller(config: ControllerConfig, plant_time_step: float) -> Non
     _require(mpc.horizon >= 1, f"controller.mpc.horizon: must be at least 1, got {mpc.horizon}")
     _require(mpc.dt > 0, f"controller.mpc.dt: must be positive, got {mpc.dt}")
     _require(mpc.solver in SOLVERS, f"controller.mpc.solver: unknown solver {mpc.solver!r}; choose one of {SOLVERS}")
-    _require(len(mpc.state_weights) == 12, f"controller.mpc.state_weights: needs 12 values, got {len(mpc.state_weights)}")
+    _require(
+        len(mpc.state_weights) == 12, f"controller.mpc.state_weights: needs 12 values, got {len(mpc.state_weights)}"
+    )
     _require(all(w >= 0 for w in mpc.state_weights), "controller.mpc.state_weights: must not be negative")
     _require(mpc.force_weight > 0, f"controller.mpc.force_weight: must be positive, got {mpc.force_weight}")
     _require(mpc.mu > 0, f"controller.mpc.mu: must be positive, got {mpc.mu}")
@@ -182,7 +198,9 @@ def validate_controller(config: ControllerConfig, plant_time_step: float) -> Non
         ("controller.mpc.dt", mpc.dt, period),
     ):
         ratio = value / base
-        _require(abs(ratio - round(ratio)) < 1e-6 and round(ratio) >= 1, f"{name}: {value} s is not a multiple of {base} s")
+        _require(
+            abs(ratio - round(ratio)) < 1e-6 and round(ratio) >= 1, f"{name}: {value} s is not a multiple of {base} s"
+        )
     swing = config.swing
     _require(len(swing.natural_frequency) == 3, "controller.swing.natural_frequency: needs 3 values")
     _require(all(w > 0 for w in swing.natural_frequency), "controller.swing.natural_frequency: must be positive")

@@ -33,7 +33,9 @@ def check_against_schema(data, schema, path: str = "") -> None:
         names = {field.name for field in dataclasses.fields(schema)}
         for key, value in data.items():
             if key not in names:
-                raise SchemaError(f"{path + '.' if path else ''}{key}: unknown field (known: {', '.join(sorted(names))})")
+                raise SchemaError(
+                    f"{path + '.' if path else ''}{key}: unknown field (known: {', '.join(sorted(names))})"
+                )
             check_against_schema(value, hints[key], f"{path + '.' if path else ''}{key}")
         return
     if origin is list:

@@ -64,12 +64,8 @@ def _state_permutation(plant, model) -> tuple[np.ndarray, np.ndarray, np.ndarray
     v_index = np.array([joint.velocity_start() for joint in joints])
     base_q = body.floating_positions_start()
     base_v = body.floating_velocities_start_in_v()
-    rows = np.concatenate(
-        [np.arange(base_q, base_q + 7), q_index, nq + np.arange(base_v, base_v + 6), nq + v_index]
-    )
-    actuation = np.array(
-        [plant.GetJointActuatorByName(f"{name}_motor", model).input_start() for name in JOINT_NAMES]
-    )
+    rows = np.concatenate([np.arange(base_q, base_q + 7), q_index, nq + np.arange(base_v, base_v + 6), nq + v_index])
+    actuation = np.array([plant.GetJointActuatorByName(f"{name}_motor", model).input_start() for name in JOINT_NAMES])
     return rows, q_index, actuation
 
 
@@ -131,7 +127,9 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
     builder.Connect(to_actuation.get_output_port(), plant.get_actuation_input_port(model))
 
     if scenario.disturbances:
-        wrenches = [BodyWrench(d.time, d.duration, np.array(d.force), np.array(d.torque)) for d in scenario.disturbances]
+        wrenches = [
+            BodyWrench(d.time, d.duration, np.array(d.force), np.array(d.torque)) for d in scenario.disturbances
+        ]
         kicker = builder.AddNamedSystem("disturbances", BodyWrenchSchedule(body.index(), wrenches))
         builder.Connect(kicker.get_output_port(), plant.get_applied_spatial_force_input_port())
 

@@ -172,7 +172,9 @@ def _leg_xml(leg: str) -> tuple[str, list[str]]:
             _link_xml(f"{leg}_abad_rotor", _rotor_inertial(0)),
             _joint_xml(f"{leg}_abad_rotor_mount", "fixed", "body", f"{leg}_abad_rotor", abad_xyz),
             _link_xml(f"{leg}_abad_link", sided(ABAD_LINK)),
-            _joint_xml(joints[0], "revolute", "body", f"{leg}_abad_link", abad_xyz, (1, 0, 0), JOINT_LIMITS[0], efforts[0]),
+            _joint_xml(
+                joints[0], "revolute", "body", f"{leg}_abad_link", abad_xyz, (1, 0, 0), JOINT_LIMITS[0], efforts[0]
+            ),
             _link_xml(f"{leg}_hip_rotor", _rotor_inertial(1)),
             _joint_xml(f"{leg}_hip_rotor_mount", "fixed", f"{leg}_abad_link", f"{leg}_hip_rotor", hip_xyz),
             _link_xml(
@@ -181,7 +183,14 @@ def _leg_xml(leg: str) -> tuple[str, list[str]]:
                 _cylinder_geometry(0.03, HIP_LINK_LENGTH - 0.06, -0.5 * HIP_LINK_LENGTH, collision=True),
             ),
             _joint_xml(
-                joints[1], "revolute", f"{leg}_abad_link", f"{leg}_thigh", hip_xyz, (0, -1, 0), JOINT_LIMITS[1], efforts[1]
+                joints[1],
+                "revolute",
+                f"{leg}_abad_link",
+                f"{leg}_thigh",
+                hip_xyz,
+                (0, -1, 0),
+                JOINT_LIMITS[1],
+                efforts[1],
             ),
             _link_xml(f"{leg}_knee_rotor", _rotor_inertial(2)),
             _joint_xml(f"{leg}_knee_rotor_mount", "fixed", f"{leg}_thigh", f"{leg}_knee_rotor", (0, 0, 0)),
@@ -246,7 +255,9 @@ def urdf_text() -> str:
         "     abad +x, hip -y, knee -y (positive hip/knee swing the foot forward). -->\n"
         '<robot name="cheetah3" xmlns:drake="http://drake.mit.edu">\n'
     )
-    return header + body + "".join(legs) + "".join(t for leg in transmissions for t in leg) + filter_group + "</robot>\n"
+    return (
+        header + body + "".join(legs) + "".join(t for leg in transmissions for t in leg) + filter_group + "</robot>\n"
+    )
 
 
 URDF_PATH = Path(__file__).with_name("cheetah3.urdf")
@@ -254,9 +265,7 @@ URDF_PATH = Path(__file__).with_name("cheetah3.urdf")
 
 def main() -> int:
     URDF_PATH.write_text(urdf_text())
-    total = BODY_MASS + 4 * (
-        ABAD_LINK.mass + THIGH_LINK.mass + SHANK_LINK.mass + float(np.sum(ROTOR_MASSES))
-    )
+    total = BODY_MASS + 4 * (ABAD_LINK.mass + THIGH_LINK.mass + SHANK_LINK.mass + float(np.sum(ROTOR_MASSES)))
     print(f"wrote {URDF_PATH} (total mass {total:.3f} kg)")
     return 0
 

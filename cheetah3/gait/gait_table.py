@@ -7,7 +7,6 @@ A gait is one cycle of `period` seconds; leg i's stance starts at the fraction
 gains stay the same for every gait.
 """
 
-
 import dataclasses
 import typing
 
@@ -68,7 +67,7 @@ class GaitTable:
         with np.errstate(divide="ignore", invalid="ignore"):
             stance_phase = np.where(self._duty > 0, progress / np.maximum(self._duty, 1e-12), 0.0)
             swing_phase = (progress - self._duty) / np.maximum(1.0 - self._duty, 1e-12)
-        return np.clip(np.where(stance, stance_phase, swing_phase), 0.0, 1.0)
+        return np.minimum(np.maximum(np.where(stance, stance_phase, swing_phase), 0.0), 1.0)
 
     def time_to_touchdown(self, t: float) -> np.ndarray:
         """(4,) seconds until each leg's next stance begins (for a leg in

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from cheetah3.robot.robot_state import rotation_z
-
 
 def footstep_targets(
     body_position: np.ndarray,
@@ -37,17 +35,28 @@ def footstep_targets(
       velocity_feedback_gain: k (s). max_offset: clamp on the velocity terms (m).
       ground_height: z of the target (m).
     """
-    command_world = rotation_z(yaw)[:2, :2] @ np.asarray(command_velocity, dtype=float)
+    cos_yaw, sin_yaw = np.cos(yaw), np.sin(yaw)
+    command_world = np.array(
+        [
+            cos_yaw * command_velocity[0] - sin_yaw * command_velocity[1],
+            sin_yaw * command_velocity[0] + cos_yaw * command_velocity[1],
+        ]
+    )
     velocity = np.asarray(body_velocity, dtype=float)[:2]
-    targets = np.empty((len(hip_positions), 3))
-    for leg, hip in enumerate(hip_positions):
-        t_touchdown = time_to_touchdown[leg]
-        yaw_touchdown = yaw + command_yaw_rate * t_touchdown
-        hip_offset = rotation_z(yaw_touchdown)[:2, :2] @ hip[:2]
-        hip_at_touchdown = body_position[:2] + command_world * t_touchdown + hip_offset
-        # The hip's own velocity while the body turns: v + omega x r.
-        hip_velocity = velocity + command_yaw_rate * np.array([-hip_offset[1], hip_offset[0]])
-        offset = hip_velocity * stance_durations[leg] / 2 + velocity_feedback_gain * (velocity - command_world)
-        targets[leg, :2] = hip_at_touchdown + np.clip(offset, -max_offset, max_offset)
-        targets[leg, 2] = ground_height
+    time_to_touchdown = np.asarray(time_to_touchdown, dtype=float)
+    yaw_touchdown = yaw + command_yaw_rate * time_to_touchdown
+    cos_td, sin_td = np.cos(yaw_touchdown), np.sin(yaw_touchdown)
+    hips = np.asarray(hip_positions, dtype=float)
+    hip_offset = np.stack(
+        [cos_td * hips[:, 0] - sin_td * hips[:, 1], sin_td * hips[:, 0] + cos_td * hips[:, 1]], axis=1
+    )
+    hip_at_touchdown = body_position[:2] + time_to_touchdown[:, None] * command_world + hip_offset
+    # The hip's own velocity while the body turns: v + omega x r.
+    hip_velocity = velocity + command_yaw_rate * np.stack([-hip_offset[:, 1], hip_offset[:, 0]], axis=1)
+    offset = hip_velocity * (np.asarray(stance_durations)[:, None] / 2) + velocity_feedback_gain * (
+        velocity - command_world
+    )
+    targets = np.empty((len(hips), 3))
+    targets[:, :2] = hip_at_touchdown + np.minimum(np.maximum(offset, -max_offset), max_offset)
+    targets[:, 2] = ground_height
     return targets

@@ -24,7 +24,7 @@ def swing_trajectory(
       duration: (n,) swing duration (s).
     """
     start, target = np.atleast_2d(start), np.atleast_2d(target)
-    phase = np.clip(np.asarray(phase, dtype=float), 0.0, 1.0)
+    phase = np.minimum(np.maximum(np.asarray(phase, dtype=float), 0.0), 1.0)
     duration = np.maximum(np.asarray(duration, dtype=float), 1e-6)
     b, db, ddb = _blend(phase)
     delta = target - start

@@ -68,7 +68,13 @@ class CondensedForcePlanner:
         self._solver = OsqpSolver() if config.solver == "osqp" else ClarabelSolver()
         self._options = SolverOptions()
         if config.solver == "osqp":
-            for name, value in (("eps_abs", 1e-5), ("eps_rel", 1e-5), ("max_iter", 4000), ("verbose", 0), ("polishing", 0)):
+            for name, value in (
+                ("eps_abs", 1e-5),
+                ("eps_rel", 1e-5),
+                ("max_iter", 4000),
+                ("verbose", 0),
+                ("polishing", 0),
+            ):
                 self._options.SetOption(OsqpSolver.id(), name, value)
         self._programs: dict[int, _Program] = {}
         self._previous_forces: np.ndarray | None = None
@@ -157,7 +163,9 @@ class CondensedForcePlanner:
             guess = self.fallback_plan(contact_schedule)
         else:
             shift = int(np.clip(shift, 0, k - 1))
-            guess = np.concatenate([self._previous_forces[shift:], np.repeat(self._previous_forces[-1:], shift, axis=0)])
+            guess = np.concatenate(
+                [self._previous_forces[shift:], np.repeat(self._previous_forces[-1:], shift, axis=0)]
+            )
             missing = (guess[:, :, 2] < self.config.f_min) & (contact_schedule > 0.5)
             guess[missing, 2] = self.config.f_min
         return guess.ravel()

@@ -80,6 +80,8 @@ def zero_order_hold_nilpotent(A_c: np.ndarray, B_c: np.ndarray, dt: float) -> tu
     return A_d, B_d
 
 
-def srb_state(rpy: np.ndarray, position: np.ndarray, angular_velocity: np.ndarray, velocity: np.ndarray, gravity: float):
+def srb_state(
+    rpy: np.ndarray, position: np.ndarray, angular_velocity: np.ndarray, velocity: np.ndarray, gravity: float
+):
     """Assembles the 13-state of eq. 17 (the last entry is -g)."""
     return np.concatenate([rpy, position, angular_velocity, velocity, [-gravity]])

@@ -54,6 +54,10 @@ class LegKinematics:
         self._data = self._model.createData()
         self._permutation = pinocchio_permutation(self._model)
         self._foot_frame_ids = [self._model.getFrameId(name) for name in FOOT_FRAME_NAMES]
+        self._leg_columns = self._permutation.reshape(NUM_LEGS, 3)
+        self._block_rows = self._leg_columns[:, :, None]
+        self._block_columns = self._leg_columns[:, None, :]
+        self._level_gravity = np.array([0.0, 0.0, -GRAVITY])
         self._q = np.zeros(self._model.nq)
         self._v = np.zeros(self._model.nv)
 
@@ -81,25 +85,26 @@ class LegKinematics:
         (0, 0, -9.81))."""
         self._load(joint_positions, joint_velocities)
         model, data = self._model, self._data
-        model.gravity.linear = np.array([0.0, 0.0, -GRAVITY]) if gravity_in_body is None else gravity_in_body
+        model.gravity.linear = self._level_gravity if gravity_in_body is None else gravity_in_body
         pinocchio.computeAllTerms(model, data, self._q, self._v)
         pinocchio.updateFramePlacements(model, data)
-        mass_matrix = np.triu(data.M) + np.triu(data.M, 1).T
-        nonlinear = data.nle
+        # computeAllTerms fills the upper triangle of M; the legs' 3x3 blocks
+        # are on the diagonal of the fixed-base mass matrix.
+        mass_blocks = np.triu(data.M)[self._block_rows, self._block_columns]
+        mass_blocks = mass_blocks + np.triu(mass_blocks, 1).transpose(0, 2, 1)
         world_aligned = pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED
         positions = np.empty((NUM_LEGS, 3))
         jacobians = np.empty((NUM_LEGS, 3, 3))
         bias = np.empty((NUM_LEGS, 3))
-        lambdas = np.empty((NUM_LEGS, 3, 3))
-        coriolis_gravity = np.empty((NUM_LEGS, 3))
         for leg, frame_id in enumerate(self._foot_frame_ids):
-            columns = self._permutation[3 * leg : 3 * leg + 3]
             positions[leg] = data.oMf[frame_id].translation
-            jacobians[leg] = pinocchio.getFrameJacobian(model, data, frame_id, world_aligned)[:3, columns]
+            jacobians[leg] = pinocchio.getFrameJacobian(model, data, frame_id, world_aligned)[
+                :3, self._leg_columns[leg]
+            ]
             bias[leg] = pinocchio.getFrameClassicalAcceleration(model, data, frame_id, world_aligned).linear
-            leg_mass = mass_matrix[np.ix_(columns, columns)]
-            inverse_lambda = jacobians[leg] @ np.linalg.solve(leg_mass, jacobians[leg].T)
-            lambdas[leg] = np.linalg.inv(inverse_lambda)
-            coriolis_gravity[leg] = nonlinear[columns]
+        # Lambda = (J M^-1 J^T)^-1 (eq. 2), batched over the legs.
+        inverse_lambda = jacobians @ np.linalg.solve(mass_blocks, jacobians.transpose(0, 2, 1))
+        lambdas = np.linalg.inv(inverse_lambda)
+        coriolis_gravity = data.nle[self._leg_columns]
         velocities = np.einsum("lij,lj->li", jacobians, joint_velocities.reshape(NUM_LEGS, 3))
         return LegState(positions, velocities, jacobians, lambdas, bias, coriolis_gravity)

@@ -45,6 +45,7 @@ class RobotDescription:
       hip_positions: (4, 3) hip (pitch) joint origins at zero ab/ad angle.
       thigh_length, shank_length: hip-to-knee and knee-to-foot distances (m).
       foot_radius: radius of the foot sphere (m); the foot point is its centre.
+      body_size: length, width, height of the body's collision box (m).
       joint_lower_limits, joint_upper_limits: (12,) position limits (rad).
       effort_limits: (12,) joint torque limits (N m).
       velocity_limits: (12,) joint speed limits (rad/s).
@@ -60,6 +61,7 @@ class RobotDescription:
     thigh_length: float
     shank_length: float
     foot_radius: float
+    body_size: tuple[float, float, float]
     joint_lower_limits: np.ndarray
     joint_upper_limits: np.ndarray
     effort_limits: np.ndarray
@@ -109,7 +111,8 @@ class RobotDescription:
             hip_positions=hip,
             thigh_length=float(thigh_lengths[0]),
             shank_length=float(shank_lengths[0]),
-            foot_radius=_read_foot_radius(urdf_path),
+            foot_radius=float(_read_collision_shape(urdf_path, FOOT_FRAME_NAMES[0], "sphere").get("radius")),
+            body_size=tuple(float(v) for v in _read_collision_shape(urdf_path, BODY_LINK_NAME, "box").get("size").split()),
             joint_lower_limits=model.lowerPositionLimit[idx_q].copy(),
             joint_upper_limits=model.upperPositionLimit[idx_q].copy(),
             effort_limits=model.effortLimit[idx_q].copy(),
@@ -173,14 +176,15 @@ def _read_transmissions(urdf_path: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array([rotor[n] for n in JOINT_NAMES]), np.array([gear[n] for n in JOINT_NAMES])
 
 
-def _read_foot_radius(urdf_path: Path) -> float:
+def _read_collision_shape(urdf_path: Path, link_name: str, shape: str) -> ElementTree.Element:
+    """The <shape> element of a link's collision geometry."""
     root = ElementTree.parse(urdf_path).getroot()
     for link in root.iter("link"):
-        if link.get("name") == FOOT_FRAME_NAMES[0]:
-            sphere = link.find("collision/geometry/sphere")
-            if sphere is not None:
-                return float(sphere.get("radius"))
-    raise ModelError(f"{urdf_path}: link {FOOT_FRAME_NAMES[0]} has no collision sphere")
+        if link.get("name") == link_name:
+            element = link.find(f"collision/geometry/{shape}")
+            if element is not None:
+                return element
+    raise ModelError(f"{urdf_path}: link {link_name} has no collision {shape}")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -14,6 +14,7 @@ state estimator or the hardware interface can all produce it:
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -31,7 +32,9 @@ JOINT_VELOCITIES = slice(25, 37)
 def rotation_from_quaternion(quaternion_wxyz: np.ndarray) -> np.ndarray:
     """3x3 rotation matrix (body to world) of a (w, x, y, z) quaternion,
     normalised first."""
-    w, x, y, z = np.asarray(quaternion_wxyz, dtype=float) / np.linalg.norm(quaternion_wxyz)
+    w, x, y, z = (float(value) for value in quaternion_wxyz)
+    norm = (w * w + x * x + y * y + z * z) ** 0.5
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
@@ -44,9 +47,9 @@ def rotation_from_quaternion(quaternion_wxyz: np.ndarray) -> np.ndarray:
 def roll_pitch_yaw(rotation: np.ndarray) -> np.ndarray:
     """Z-Y-X Euler angles (roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll),
     the paper's eq. 8."""
-    pitch = np.arcsin(np.clip(-rotation[2, 0], -1.0, 1.0))
-    roll = np.arctan2(rotation[2, 1], rotation[2, 2])
-    yaw = np.arctan2(rotation[1, 0], rotation[0, 0])
+    pitch = math.asin(min(1.0, max(-1.0, -float(rotation[2, 0]))))
+    roll = math.atan2(rotation[2, 1], rotation[2, 2])
+    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
     return np.array([roll, pitch, yaw])
 
 

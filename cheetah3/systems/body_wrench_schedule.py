@@ -24,9 +24,9 @@ class BodyWrench:
 
 class BodyWrenchSchedule(LeafSystem):
     """Output ports:
-      applied_spatial_force (abstract list[ExternallyAppliedSpatialForce]):
-        the wrenches active now, for MultibodyPlant's
-        applied_spatial_force input.
+    applied_spatial_force (abstract list[ExternallyAppliedSpatialForce]):
+      the wrenches active now, for MultibodyPlant's
+      applied_spatial_force input.
     """
 
     def __init__(self, body_index, wrenches: list[BodyWrench]):

@@ -70,9 +70,7 @@ class LegController(LeafSystem):
             legs.jacobians, rotation, self._foot_forces.Eval(context).reshape(NUM_LEGS, 3), legs.coriolis_gravity
         )
         if self._stance.foot_damping > 0:
-            stance_torques -= self._stance.foot_damping * np.einsum(
-                "lji,lj->li", legs.jacobians, legs.foot_velocities
-            )
+            stance_torques -= self._stance.foot_damping * np.einsum("lji,lj->li", legs.jacobians, legs.foot_velocities)
 
         p_ref, v_ref, a_ref = swing_trajectory(
             liftoff,
@@ -85,13 +83,23 @@ class LegController(LeafSystem):
         omega = robot.angular_velocity
         # Body-frame references relative to the (moving, turning) body.
         p_body = relative @ rotation
-        v_body = (v_ref - robot.linear_velocity - np.cross(omega, relative)) @ rotation
+        omega_cross_relative = np.stack(
+            [
+                omega[1] * relative[:, 2] - omega[2] * relative[:, 1],
+                omega[2] * relative[:, 0] - omega[0] * relative[:, 2],
+                omega[0] * relative[:, 1] - omega[1] * relative[:, 0],
+            ],
+            axis=1,
+        )
+        v_body = (v_ref - robot.linear_velocity - omega_cross_relative) @ rotation
         a_body = a_ref @ rotation
-        swing_torques = swing_leg_torques(legs, p_body, v_body, a_body, self._natural_frequency, self._swing.damping_ratio)
+        swing_torques = swing_leg_torques(
+            legs, p_body, v_body, a_body, self._natural_frequency, self._swing.damping_ratio
+        )
 
         torques = np.where(contact[:, None], stance_torques, swing_torques).ravel()
         discrete_state.get_mutable_vector(self._torque_index).set_value(
-            np.clip(torques, -self._effort_limits, self._effort_limits)
+            np.minimum(np.maximum(torques, -self._effort_limits), self._effort_limits)
         )
         discrete_state.get_mutable_vector(self._memory_index).set_value(
             np.concatenate([liftoff.ravel(), contact.astype(float)])

@@ -1,6 +1,5 @@
 """OperatorCommandSource: the operator's commands from a time schedule."""
 
-
 import dataclasses
 
 import numpy as np

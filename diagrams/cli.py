@@ -1,0 +1,110 @@
+"""The `cheetah3` command line.
+
+  cheetah3 simulate SCENARIO.yaml --out DIR
+
+runs one scenario and writes DIR/metrics.json, DIR/run.rrd (rerun) and PNG
+plots. Exit status 0 when the run completes (a fall is a result, recorded in
+the metrics), 2 with a one-line message for a bad scenario or argument.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from diagrams.scenario import ScenarioError, load_scenario
+
+EXIT_BAD_INPUT = 2
+
+
+class _ArgumentParser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2
+        print(f"cheetah3: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def _progress_printer(stream):
+    def show(t: float, duration: float) -> None:
+        width = 30
+        filled = int(width * t / duration)
+        stream.write(f"\r  simulating [{'#' * filled}{'.' * (width - filled)}] {t:6.2f} / {duration:.2f} s")
+        stream.flush()
+
+    return show
+
+
+def simulate(args) -> int:
+    # Imported here so that argument errors answer without loading Drake.
+    from diagrams.metrics import compute_metrics
+    from diagrams.plots import write_plots
+    from diagrams.recording import write_recording
+    from diagrams.simulation import build_simulation, run_simulation
+
+    try:
+        scenario = load_scenario(args.scenario)
+        if args.duration is not None:
+            if not args.duration > 0:
+                raise ScenarioError(f"--duration: must be positive, got {args.duration}")
+            scenario.duration = args.duration
+    except ScenarioError as error:
+        print(f"cheetah3: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        print(f"cheetah3: error: --out: cannot create {out} ({error.strerror})", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    name = Path(args.scenario).stem
+    print(f"cheetah3: {name}: {scenario.duration:g} s, MPC {scenario.controller.mpc.solver} "
+          f"every {scenario.controller.mpc.dt * 1e3:g} ms, horizon {scenario.controller.mpc.horizon}")
+    simulation = build_simulation(scenario)
+    run = run_simulation(simulation, progress=_progress_printer(sys.stdout))
+    print()
+    metrics = compute_metrics(scenario, run, name=name)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    write_plots(run, out)
+    if not args.no_recording:
+        write_recording(run, simulation.description, out / "run.rrd")
+    outcome = f"FELL at {metrics['time_of_fall']:.2f} s" if metrics["fell"] else "did not fall"
+    print(
+        f"  {outcome}; final position {[round(v, 2) for v in metrics['final_position']]} m; "
+        f"max |roll| {metrics['max_abs_roll'] * 57.2958:.1f} deg, max |pitch| {metrics['max_abs_pitch'] * 57.2958:.1f} deg"
+    )
+    for segment in metrics["segments"]:
+        if segment["mean_vx"] is None:
+            continue
+        command = segment["command"]
+        print(
+            f"  {segment['start']:5.1f}-{segment['end']:5.1f} s {segment['gait']:>6}: "
+            f"vx {segment['mean_vx']:+.2f} (cmd {command['vx']:+.2f}) m/s, "
+            f"vy {segment['mean_vy']:+.2f} (cmd {command['vy']:+.2f}) m/s, "
+            f"yaw rate {segment['mean_yaw_rate']:+.2f} (cmd {command['yaw_rate']:+.2f}) rad/s"
+        )
+    solve = metrics["mpc_solve_ms"]
+    print(
+        f"  MPC update median {solve['median']:.2f} ms, p99 {solve['p99']:.2f} ms, max {solve['max']:.2f} ms; "
+        f"{metrics['mpc_failures']} failures; real-time factor {metrics['real_time_factor']:.2f}"
+    )
+    print(f"  wrote {out}/metrics.json, run.rrd and plots")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _ArgumentParser(prog="cheetah3", description="MIT Cheetah 3 convex-MPC locomotion on Drake")
+    commands = parser.add_subparsers(dest="command", required=True)
+    simulate_parser = commands.add_parser("simulate", help="run one scenario in simulation")
+    simulate_parser.add_argument("scenario", help="scenario YAML file")
+    simulate_parser.add_argument("--out", required=True, help="output directory")
+    simulate_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")
+    simulate_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
+    args = parser.parse_args(argv)
+    if args.command == "simulate":
+        return simulate(args)
+    return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())
