@@ -1,0 +1,103 @@
+"""The force planner: standing forces, constraints, solver agreement and
+the persistent, in-place-updated programs."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from cheetah3.controller_config import MpcConfig
+from cheetah3.mpc import single_rigid_body as srb
+from cheetah3.mpc.force_planner import CondensedForcePlanner, SolveStatus
+from cheetah3.mpc.friction_pyramid import friction_pyramid, satisfies_friction_pyramid
+from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
+
+MASS, GRAVITY = 43.0, 9.81
+INERTIA = np.diag([0.41, 2.1, 2.1])
+FEET = np.array([[0.3, -0.17, -0.45], [0.3, 0.17, -0.45], [-0.3, -0.17, -0.45], [-0.3, 0.17, -0.45]])
+
+
+def _problem(config, command=None, x0=None):
+    x0 = srb.srb_state([0, 0, 0], [0, 0, 0.45], [0, 0, 0], [0, 0, 0], GRAVITY) if x0 is None else x0
+    reference = reference_trajectory(x0, command or OperatorCommand(body_height=0.45), config.dt, config.horizon)
+    feet = np.repeat(FEET[None], config.horizon, axis=0)
+    return x0, reference, feet
+
+
+@pytest.mark.parametrize("solver", ["osqp", "clarabel"])
+def test_standing_forces_hold_the_weight_equally(solver):
+    config = MpcConfig(solver=solver)
+    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+    x0, reference, feet = _problem(config)
+    plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet)
+    assert plan.status == SolveStatus.SOLVED
+    first = plan.forces[0]
+    np.testing.assert_allclose(first[:, 2], MASS * GRAVITY / 4, rtol=0.01)
+    np.testing.assert_allclose(first[:, :2], 0.0, atol=0.5)
+    assert satisfies_friction_pyramid(plan.forces.reshape(-1, 3), config.mu, config.f_min, config.f_max, 1e-3)
+
+
+def test_clarabel_and_osqp_agree_on_a_trotting_problem():
+    plans = {}
+    for solver in ("osqp", "clarabel"):
+        config = MpcConfig(solver=solver)
+        planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+        x0 = srb.srb_state([0.02, -0.03, 0.1], [0, 0, 0.43], [0.1, 0.2, 0], [0.3, 0.1, 0.05], GRAVITY)
+        x0, reference, feet = _problem(config, OperatorCommand(vx=1.0, yaw_rate=0.5), x0)
+        schedule = np.array([[1, 0, 0, 1]] * 5 + [[0, 1, 1, 0]] * 5, dtype=float)
+        plans[solver] = planner.solve(x0, reference, schedule, feet)
+        assert plans[solver].status == SolveStatus.SOLVED
+        swing = np.repeat(schedule[:, :, None] < 0.5, 3, axis=2)
+        assert np.all(plans[solver].forces[swing] == 0.0)
+        assert plans[solver].num_variables == 60
+    np.testing.assert_allclose(plans["osqp"].forces, plans["clarabel"].forces, atol=2.0)
+    np.testing.assert_allclose(plans["osqp"].forces[0], plans["clarabel"].forces[0], rtol=0.02, atol=0.5)
+
+
+def test_friction_pyramid_binds_when_the_reference_asks_for_too_much():
+    config = MpcConfig(solver="clarabel", mu=0.3)
+    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+    x0, reference, feet = _problem(config, OperatorCommand(vx=5.0))
+    plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet)
+    first = plan.forces[0]
+    # the planner pushes forward as hard as the pyramid allows
+    np.testing.assert_allclose(first[:, 0], config.mu * first[:, 2], rtol=1e-3)
+    assert satisfies_friction_pyramid(plan.forces.reshape(-1, 3), config.mu, config.f_min, config.f_max, 1e-4)
+
+
+def test_programs_are_built_once_and_updated_in_place():
+    config = MpcConfig()
+    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+    x0, reference, feet = _problem(config)
+    trot = np.array([[1, 0, 0, 1]] * 5 + [[0, 1, 1, 0]] * 5, dtype=float)
+    planner.solve(x0, reference, trot, feet)
+    program = planner._programs[60]
+    hessian_before = program.cost.evaluator().Q().copy()
+    moved = x0.copy()
+    moved[5] -= 0.05
+    planner.solve(moved, reference, trot, feet)
+    assert planner._programs[60] is program and len(planner._programs) == 1
+    assert not np.allclose(program.cost.evaluator().b(), 0.0)
+    np.testing.assert_allclose(program.cost.evaluator().Q(), hessian_before)  # same contact, same H
+
+
+def test_no_stance_foot_gives_zero_forces():
+    config = MpcConfig()
+    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+    x0, reference, feet = _problem(config)
+    plan = planner.solve(x0, reference, np.zeros((config.horizon, 4)), feet)
+    assert plan.status == SolveStatus.NO_CONTACT and np.all(plan.forces == 0.0)
+
+
+def test_friction_pyramid_rows():
+    C, lower, upper = friction_pyramid(2, 0.5, 10.0, 600.0)
+    assert C.shape == (10, 6)
+    inside = np.array([4.0, -4.0, 20.0, 0.0, 0.0, 10.0])
+    outside = np.array([6.0, 0.0, 10.0, 0.0, 0.0, 10.0])
+    assert np.all((C @ inside >= lower - 1e-12) & (C @ inside <= upper + 1e-12))
+    assert not np.all((C @ outside >= lower) & (C @ outside <= upper))
+
+
+def test_bad_configuration_is_named():
+    with pytest.raises(ValueError, match="mpc.solver"):
+        CondensedForcePlanner(dataclasses.replace(MpcConfig(), solver="qpoases"), MASS, INERTIA)

@@ -1,0 +1,114 @@
+"""Footstep heuristic (eq. 33), swing trajectory, swing and stance laws."""
+
+import numpy as np
+
+from cheetah3.legs.footstep_planner import footstep_targets
+from cheetah3.legs.stance_controller import stance_leg_torques
+from cheetah3.legs.swing_leg_controller import swing_gains, swing_leg_torques
+from cheetah3.legs.swing_trajectory import swing_trajectory
+from cheetah3.robot.robot_state import rotation_z
+
+HIPS = np.array([[0.3, -0.173, 0.0], [0.3, 0.173, 0.0], [-0.3, -0.173, 0.0], [-0.3, 0.173, 0.0]])
+
+
+def _targets(velocity, command, yaw_rate=0.0, yaw=0.0, time_to_touchdown=0.1, gain=0.03):
+    return footstep_targets(
+        np.array([1.0, 2.0, 0.45]),
+        yaw,
+        np.array([*velocity, 0.0]),
+        np.array(command),
+        yaw_rate,
+        HIPS,
+        np.full(4, time_to_touchdown),
+        np.full(4, 0.165),
+        gain,
+        0.3,
+    )
+
+
+def test_footstep_below_the_hip_at_rest():
+    targets = _targets([0, 0], [0, 0], time_to_touchdown=0.0)
+    np.testing.assert_allclose(targets[:, :2], HIPS[:, :2] + [1.0, 2.0])
+    np.testing.assert_allclose(targets[:, 2], 0.0)
+
+
+def test_footstep_raibert_and_velocity_terms():
+    # moving at 1 m/s as commanded: hip travels 0.1 s, then v dt/2
+    targets = _targets([1.0, 0.0], [1.0, 0.0])
+    np.testing.assert_allclose(targets[:, 0] - (HIPS[:, 0] + 1.0), 1.0 * 0.1 + 1.0 * 0.165 / 2)
+    # too slow by 0.5 m/s: step 0.03 * 0.5 m shorter than the symmetric point
+    slow = _targets([0.5, 0.0], [1.0, 0.0])
+    np.testing.assert_allclose(slow[:, 0] - (HIPS[:, 0] + 1.0), 1.0 * 0.1 + 0.5 * 0.165 / 2 - 0.03 * 0.5)
+
+
+def test_footstep_turns_with_the_body():
+    targets = _targets([0, 0], [0, 0], yaw_rate=1.0, yaw=0.3, time_to_touchdown=0.2, gain=0.0)
+    expected_hips = (rotation_z(0.5)[:2, :2] @ HIPS[:, :2].T).T
+    tangential = 1.0 * np.stack([-expected_hips[:, 1], expected_hips[:, 0]], axis=1) * 0.165 / 2
+    np.testing.assert_allclose(targets[:, :2], expected_hips + [1.0, 2.0] + tangential, atol=1e-12)
+
+
+def test_swing_trajectory_ends_apex_and_derivatives():
+    start = np.array([[0.0, 0.0, 0.02]] * 4)
+    target = np.array([[0.2, -0.1, 0.02]] * 4)
+    duration = np.full(4, 0.2)
+    p0, v0, _ = swing_trajectory(start, target, 0.1, np.zeros(4), duration)
+    p1, v1, _ = swing_trajectory(start, target, 0.1, np.ones(4), duration)
+    mid, _, _ = swing_trajectory(start, target, 0.1, np.full(4, 0.5), duration)
+    np.testing.assert_allclose(p0, start)
+    np.testing.assert_allclose(p1, target)
+    np.testing.assert_allclose(v0, 0.0, atol=1e-12)
+    np.testing.assert_allclose(v1, 0.0, atol=1e-12)
+    np.testing.assert_allclose(mid[:, 2], 0.12)
+    np.testing.assert_allclose(mid[:, :2], (start + target)[:, :2] / 2)
+    # velocity and acceleration are the time derivatives of the position
+    for phase in (0.2, 0.4, 0.7):
+        h = 1e-6
+        ahead, v_ahead, _ = swing_trajectory(start, target, 0.1, np.full(4, phase + h / 0.2), duration)
+        behind, v_behind, _ = swing_trajectory(start, target, 0.1, np.full(4, phase - h / 0.2), duration)
+        _, v, a = swing_trajectory(start, target, 0.1, np.full(4, phase), duration)
+        np.testing.assert_allclose(v, (ahead - behind) / (2 * h), rtol=1e-5, atol=1e-8)
+        np.testing.assert_allclose(a, (v_ahead - v_behind) / (2 * h), rtol=1e-4, atol=1e-5)
+
+
+def test_swing_gains_scale_with_apparent_mass(kinematics, description):
+    legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
+    kp, kd = swing_gains(legs.operational_space_inertias, [30.0, 30.0, 30.0], 0.8)
+    lambdas = np.diagonal(legs.operational_space_inertias, axis1=1, axis2=2)
+    np.testing.assert_allclose(kp, 900.0 * lambdas)  # eq. 3
+    np.testing.assert_allclose(kd, 2 * 0.8 * 30.0 * lambdas)
+
+
+def test_swing_torque_on_target_is_the_feedforward(kinematics, description, rng):
+    q = description.standing_joint_positions(0.45)
+    qd = rng.normal(0, 1, 12)
+    legs = kinematics.evaluate(q, qd)
+    acceleration = rng.normal(0, 2, (4, 3))
+    torque = swing_leg_torques(legs, legs.foot_positions, legs.foot_velocities, acceleration, np.full(3, 30.0), 0.8)
+    for leg in range(4):
+        J, Lambda = legs.jacobians[leg], legs.operational_space_inertias[leg]
+        expected = J.T @ Lambda @ (acceleration[leg] - legs.bias_accelerations[leg]) + legs.coriolis_gravity[leg]
+        np.testing.assert_allclose(torque[leg], expected, rtol=1e-10)  # eq. 2
+    pushed = swing_leg_torques(legs, legs.foot_positions + [0, 0, 0.01], legs.foot_velocities, acceleration, np.full(3, 30.0), 0.8)
+    kp, _ = swing_gains(legs.operational_space_inertias, np.full(3, 30.0), 0.8)
+    np.testing.assert_allclose(
+        pushed - torque, np.einsum("lji,lj->li", legs.jacobians, kp * [0, 0, 0.01]), rtol=1e-9, atol=1e-12
+    )
+
+
+def test_stance_torques_against_finite_difference_jacobian(kinematics, description, rng):
+    q = description.standing_joint_positions(0.45) + rng.uniform(-0.2, 0.2, 12)
+    legs = kinematics.evaluate(q, np.zeros(12))
+    rotation = rotation_z(0.4) @ np.array([[1, 0, 0], [0, np.cos(0.1), -np.sin(0.1)], [0, np.sin(0.1), np.cos(0.1)]])
+    forces = rng.normal(0, 30, (4, 3)) + [0, 0, 100]
+    torques = stance_leg_torques(legs.jacobians, rotation, forces, legs.coriolis_gravity)
+    step = 1e-6
+    for leg in range(4):
+        jacobian = np.empty((3, 3))
+        for joint in range(3):
+            dq = np.zeros(12)
+            dq[3 * leg + joint] = step
+            jacobian[:, joint] = (kinematics.foot_positions(q + dq) - kinematics.foot_positions(q - dq))[leg] / (2 * step)
+        # virtual work: the foot pushes the ground with -f, in body coordinates
+        expected = legs.coriolis_gravity[leg] + jacobian.T @ (rotation.T @ -forces[leg])
+        np.testing.assert_allclose(torques[leg], expected, rtol=1e-6, atol=1e-6)
