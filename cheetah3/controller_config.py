@@ -4,7 +4,6 @@ every gait. Loaded from YAML by `diagrams.scenario` with
 where the paper gives a value."""
 
 import dataclasses
-import typing
 
 SOLVERS = ("osqp", "clarabel")
 
@@ -31,8 +30,8 @@ class MpcConfig:
     mu: float = 0.6
     f_min: float = 10.0
     f_max: float = 666.0
-    mass: typing.Optional[float] = None
-    inertia: typing.Optional[list[float]] = None
+    mass: float | None = None
+    inertia: list[float] | None = None
 
 
 @dataclasses.dataclass

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -26,10 +27,20 @@ class _ArgumentParser(argparse.ArgumentParser):
 
 
 def _progress_printer(stream):
+    """A progress bar redrawn in place on a terminal; elsewhere (CI logs) a
+    line every tenth of the run."""
+    interactive = stream.isatty()
+    shown = {"tenth": -1}
+
     def show(t: float, duration: float) -> None:
         width = 30
         filled = int(width * t / duration)
-        stream.write(f"\r  simulating [{'#' * filled}{'.' * (width - filled)}] {t:6.2f} / {duration:.2f} s")
+        bar = f"  simulating [{'#' * filled}{'.' * (width - filled)}] {t:6.2f} / {duration:.2f} s"
+        if interactive:
+            stream.write("\r" + bar)
+        elif int(10 * t / duration) > shown["tenth"]:
+            shown["tenth"] = int(10 * t / duration)
+            stream.write(bar + "\n")
         stream.flush()
 
     return show
@@ -58,11 +69,14 @@ def simulate(args) -> int:
         print(f"cheetah3: error: --out: cannot create {out} ({error.strerror})", file=sys.stderr)
         return EXIT_BAD_INPUT
     name = Path(args.scenario).stem
-    print(f"cheetah3: {name}: {scenario.duration:g} s, MPC {scenario.controller.mpc.solver} "
-          f"every {scenario.controller.mpc.dt * 1e3:g} ms, horizon {scenario.controller.mpc.horizon}")
+    print(
+        f"cheetah3: {name}: {scenario.duration:g} s, MPC {scenario.controller.mpc.solver} "
+        f"every {scenario.controller.mpc.dt * 1e3:g} ms, horizon {scenario.controller.mpc.horizon}"
+    )
     simulation = build_simulation(scenario)
     run = run_simulation(simulation, progress=_progress_printer(sys.stdout))
-    print()
+    if sys.stdout.isatty():
+        print()
     metrics = compute_metrics(scenario, run, name=name)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     write_plots(run, out)
@@ -71,7 +85,8 @@ def simulate(args) -> int:
     outcome = f"FELL at {metrics['time_of_fall']:.2f} s" if metrics["fell"] else "did not fall"
     print(
         f"  {outcome}; final position {[round(v, 2) for v in metrics['final_position']]} m; "
-        f"max |roll| {metrics['max_abs_roll'] * 57.2958:.1f} deg, max |pitch| {metrics['max_abs_pitch'] * 57.2958:.1f} deg"
+        f"max |roll| {math.degrees(metrics['max_abs_roll']):.1f} deg, "
+        f"max |pitch| {math.degrees(metrics['max_abs_pitch']):.1f} deg"
     )
     for segment in metrics["segments"]:
         if segment["mean_vx"] is None:
@@ -88,7 +103,8 @@ def simulate(args) -> int:
         f"  MPC update median {solve['median']:.2f} ms, p99 {solve['p99']:.2f} ms, max {solve['max']:.2f} ms; "
         f"{metrics['mpc_failures']} failures; real-time factor {metrics['real_time_factor']:.2f}"
     )
-    print(f"  wrote {out}/metrics.json, run.rrd and plots")
+    written = "metrics.json, plots" + ("" if args.no_recording else ", run.rrd")
+    print(f"  wrote {written} in {out}")
     return 0
 
 

@@ -103,4 +103,3 @@ def compute_metrics(scenario: Scenario, run: SimulationRun, name: str = "") -> d
         "wall_time": float(run.wall_time),
         "segments": segment_metrics(scenario, run, motion),
     }
-

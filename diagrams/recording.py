@@ -23,7 +23,9 @@ def write_recording(run: SimulationRun, description: RobotDescription, path: Pat
     length, width, height = description.body_size
     recording.log("world/ground", rr.Boxes3D(centers=[[0, 0, -0.005]], half_sizes=[[20, 20, 0.005]]), static=True)
     recording.log(
-        "world/body/box", rr.Boxes3D(half_sizes=[[length / 2, width / 2, height / 2]], colors=[[90, 120, 200]]), static=True
+        "world/body/box",
+        rr.Boxes3D(half_sizes=[[length / 2, width / 2, height / 2]], colors=[[90, 120, 200]]),
+        static=True,
     )
     kinematics = LegKinematics(description)
     planned = run.signals["foot_forces"].reshape(-1, 4, 3)
@@ -62,4 +64,3 @@ def write_recording(run: SimulationRun, description: RobotDescription, path: Pat
         )
     recording.flush()
     return path
-

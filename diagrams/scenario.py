@@ -6,7 +6,6 @@ the field and what is wrong."""
 
 import dataclasses
 import math
-import typing
 from pathlib import Path
 
 import yaml
@@ -72,10 +71,10 @@ class Scenario:
     duration: float = 10.0
     commands: list[CommandSegment] = dataclasses.field(default_factory=lambda: [CommandSegment()])
     command_limits: CommandRateLimits = dataclasses.field(default_factory=CommandRateLimits)
-    initial_body_height: typing.Optional[float] = None
+    initial_body_height: float | None = None
     terrain: Terrain = dataclasses.field(default_factory=Terrain)
     disturbances: list[Disturbance] = dataclasses.field(default_factory=list)
-    payload: typing.Optional[Payload] = None
+    payload: Payload | None = None
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     plant_time_step: float = 0.001
     state_source: str = "ground_truth"

@@ -135,7 +135,8 @@ def _joint_xml(name: str, kind: str, parent: str, child: str, xyz, axis=None, li
     if axis is not None:
         lines.append(f'    <axis xyz="{_fmt(axis)}"/>')
         lines.append(
-            f'    <limit lower="{limits[0]}" upper="{limits[1]}" effort="{effort:.6g}" velocity="{JOINT_VELOCITY_LIMIT}"/>'
+            f'    <limit lower="{limits[0]}" upper="{limits[1]}" '
+            f'effort="{effort:.6g}" velocity="{JOINT_VELOCITY_LIMIT}"/>'
         )
         lines.append(f'    <dynamics damping="{JOINT_DAMPING}"/>')
     lines.append("  </joint>\n")

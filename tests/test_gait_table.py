@@ -9,7 +9,13 @@ from cheetah3.gait.gait_table import GaitTable, gait_by_name
 def test_trot_contact_sequence():
     trot = gait_by_name("trot")
     # FR and HL together, then FL and HR, each for half of 0.33 s.
-    for t, expected in ((0.01, [1, 0, 0, 1]), (0.16, [1, 0, 0, 1]), (0.17, [0, 1, 1, 0]), (0.32, [0, 1, 1, 0]), (0.34, [1, 0, 0, 1])):
+    for t, expected in (
+        (0.01, [1, 0, 0, 1]),
+        (0.16, [1, 0, 0, 1]),
+        (0.17, [0, 1, 1, 0]),
+        (0.32, [0, 1, 1, 0]),
+        (0.34, [1, 0, 0, 1]),
+    ):
         np.testing.assert_array_equal(trot.contact_state(t), expected)
     np.testing.assert_allclose(trot.stance_durations, 0.165)
     np.testing.assert_allclose(trot.swing_durations, 0.165)

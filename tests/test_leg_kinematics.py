@@ -59,7 +59,9 @@ def test_bias_acceleration_is_the_derivative_of_foot_velocity(kinematics, descri
     h = 1e-6
     ahead = kinematics.evaluate(q + h * qd, qd)
     behind = kinematics.evaluate(q - h * qd, qd)
-    np.testing.assert_allclose(legs.bias_accelerations, (ahead.foot_velocities - behind.foot_velocities) / (2 * h), atol=1e-5)
+    np.testing.assert_allclose(
+        legs.bias_accelerations, (ahead.foot_velocities - behind.foot_velocities) / (2 * h), atol=1e-5
+    )
 
 
 def test_gravity_torque_is_the_gradient_of_potential_energy(kinematics, description, pinocchio_legs):

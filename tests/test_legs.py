@@ -89,7 +89,9 @@ def test_swing_torque_on_target_is_the_feedforward(kinematics, description, rng)
         J, Lambda = legs.jacobians[leg], legs.operational_space_inertias[leg]
         expected = J.T @ Lambda @ (acceleration[leg] - legs.bias_accelerations[leg]) + legs.coriolis_gravity[leg]
         np.testing.assert_allclose(torque[leg], expected, rtol=1e-10)  # eq. 2
-    pushed = swing_leg_torques(legs, legs.foot_positions + [0, 0, 0.01], legs.foot_velocities, acceleration, np.full(3, 30.0), 0.8)
+    pushed = swing_leg_torques(
+        legs, legs.foot_positions + [0, 0, 0.01], legs.foot_velocities, acceleration, np.full(3, 30.0), 0.8
+    )
     kp, _ = swing_gains(legs.operational_space_inertias, np.full(3, 30.0), 0.8)
     np.testing.assert_allclose(
         pushed - torque, np.einsum("lji,lj->li", legs.jacobians, kp * [0, 0, 0.01]), rtol=1e-9, atol=1e-12
@@ -108,7 +110,9 @@ def test_stance_torques_against_finite_difference_jacobian(kinematics, descripti
         for joint in range(3):
             dq = np.zeros(12)
             dq[3 * leg + joint] = step
-            jacobian[:, joint] = (kinematics.foot_positions(q + dq) - kinematics.foot_positions(q - dq))[leg] / (2 * step)
+            jacobian[:, joint] = (kinematics.foot_positions(q + dq) - kinematics.foot_positions(q - dq))[leg] / (
+                2 * step
+            )
         # virtual work: the foot pushes the ground with -f, in body coordinates
         expected = legs.coriolis_gravity[leg] + jacobian.T @ (rotation.T @ -forces[leg])
         np.testing.assert_allclose(torques[leg], expected, rtol=1e-6, atol=1e-6)

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-import scipy.linalg
 
 from cheetah3.mpc import single_rigid_body as srb
 

@@ -8,7 +8,6 @@ gains stay the same for every gait.
 """
 
 import dataclasses
-import typing
 
 import numpy as np
 
@@ -24,8 +23,8 @@ class GaitTable:
     period: float = 0.33
     offsets: list[float] = dataclasses.field(default_factory=lambda: [0.0] * NUM_LEGS)
     duty_factors: list[float] = dataclasses.field(default_factory=lambda: [1.0] * NUM_LEGS)
-    swing_height: typing.Optional[float] = None
-    body_height: typing.Optional[float] = None
+    swing_height: float | None = None
+    body_height: float | None = None
 
     def __post_init__(self):
         if not self.period > 0:

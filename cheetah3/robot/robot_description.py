@@ -112,7 +112,9 @@ class RobotDescription:
             thigh_length=float(thigh_lengths[0]),
             shank_length=float(shank_lengths[0]),
             foot_radius=float(_read_collision_shape(urdf_path, FOOT_FRAME_NAMES[0], "sphere").get("radius")),
-            body_size=tuple(float(v) for v in _read_collision_shape(urdf_path, BODY_LINK_NAME, "box").get("size").split()),
+            body_size=tuple(
+                float(v) for v in _read_collision_shape(urdf_path, BODY_LINK_NAME, "box").get("size").split()
+            ),
             joint_lower_limits=model.lowerPositionLimit[idx_q].copy(),
             joint_upper_limits=model.upperPositionLimit[idx_q].copy(),
             effort_limits=model.effortLimit[idx_q].copy(),

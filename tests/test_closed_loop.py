@@ -1,0 +1,63 @@
+"""Closed-loop runs of the shipped scenarios: the robot really stands and
+trots (tracking, distance, orientation, not fallen)."""
+
+import numpy as np
+import pytest
+
+from diagrams import SCENARIOS_DIR
+from diagrams.metrics import compute_metrics
+from diagrams.scenario import load_scenario
+from diagrams.simulation import build_simulation, run_simulation
+
+
+def _run(name, duration=None, **controller_overrides):
+    scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
+    if duration is not None:
+        scenario.duration = duration
+    for key, value in controller_overrides.items():
+        setattr(scenario.controller.mpc, key, value)
+    run = run_simulation(build_simulation(scenario))
+    return compute_metrics(scenario, run), run
+
+
+@pytest.fixture(scope="module")
+def stand():
+    return _run("stand")
+
+
+@pytest.fixture(scope="module")
+def trot():
+    return _run("trot")
+
+
+def test_stand_holds_height_and_level(stand):
+    metrics, run = stand
+    assert not metrics["fell"] and metrics["duration"] == pytest.approx(10.0)
+    heights = run.robot_states[:, 6]
+    assert np.max(np.abs(heights[run.times > 1.0] - 0.45)) < 0.01
+    assert np.degrees(metrics["max_abs_roll"]) < 1.0
+    assert np.degrees(metrics["max_abs_pitch"]) < 1.0
+    assert np.linalg.norm(metrics["final_position"][:2]) < 0.02  # no creeping away
+
+
+def test_trot_tracks_every_segment(trot):
+    metrics, _ = trot
+    assert not metrics["fell"] and metrics["duration"] == pytest.approx(20.0)
+    forward, sideways, turning = metrics["segments"][1:]
+    assert forward["mean_vx"] == pytest.approx(1.0, abs=0.1)
+    assert abs(forward["mean_vy"]) < 0.1
+    assert sideways["mean_vy"] == pytest.approx(0.5, abs=0.05)
+    assert abs(sideways["mean_vx"]) < 0.05
+    assert turning["mean_yaw_rate"] == pytest.approx(np.pi / 2, abs=0.157)
+    assert np.hypot(turning["mean_vx"], turning["mean_vy"]) < 0.1
+    # 7 s at about 1 m/s, then 6 s at 0.5 m/s sideways
+    assert 6.5 < metrics["final_position"][0] < 8.0
+    assert 2.5 < metrics["final_position"][1] < 3.5
+    assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 10.0
+    assert metrics["mpc_failures"] == 0
+
+
+def test_short_trot_with_clarabel():
+    metrics, _ = _run("trot", duration=4.0, solver="clarabel")
+    assert not metrics["fell"]
+    assert metrics["segments"][1]["mean_vx"] == pytest.approx(1.0, abs=0.1)

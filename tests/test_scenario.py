@@ -1,0 +1,96 @@
+"""Scenario files and the command line: good files load, bad ones give one
+line that names the field, and exit code 2."""
+
+import json
+
+import pytest
+
+from diagrams import SCENARIOS_DIR
+from diagrams.cli import main
+from diagrams.scenario import ScenarioError, load_scenario, parse_scenario
+
+
+@pytest.mark.parametrize("name", ["stand", "trot", "demo"])
+def test_shipped_scenarios_load(name):
+    scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
+    assert scenario.duration > 0 and scenario.commands
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("durration: 3", "durration: unknown field"),
+        ("duration: fast", "duration: expected a number, got str 'fast'"),
+        ("duration: -1", "duration: must be positive"),
+        ("controller: {mpc: {horizon: 0}}", "controller.mpc.horizon: must be at least 1"),
+        ("controller: {mpc: {horizon: 2.5}}", "controller.mpc.horizon: expected an integer"),
+        ("controller: {mpc: {dt: 0.0333}}", "controller.mpc.dt: 0.0333 s is not a multiple of 0.001 s"),
+        ("controller: {mpc: {mu: 0}}", "controller.mpc.mu: must be positive"),
+        ("controller: {mpc: {solver: qpoases}}", "controller.mpc.solver: unknown solver 'qpoases'"),
+        ("commands: [{time: 0, gait: gallopp}]", "commands[0].gait: unknown gait 'gallopp'"),
+        ("commands: [{time: 2, gait: trot}, {time: 1, gait: stand}]", "commands[1].time: 1.0 s comes before"),
+        ("commands: [{time: 0, gait: trot, speed: 2}]", "commands[0].speed: unknown field"),
+        ("terrain: {friction: -0.5}", "terrain.friction: must be positive"),
+        ("payload: {mass: -3}", "payload.mass: must not be negative"),
+        ("state_source: estimator", "state_source: 'estimator' is not available"),
+        ("duration: [", "not valid YAML"),
+    ],
+)
+def test_bad_scenarios_name_the_field(text, message):
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario(text, "bad.yaml")
+    assert str(error.value).startswith("bad.yaml: ")
+    assert message in str(error.value)
+    assert "\n" not in str(error.value)
+
+
+def test_cli_rejects_a_bad_scenario_with_exit_code_2(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("commands: [{time: 0, gait: moonwalk}]\n")
+    assert main(["simulate", str(bad), "--out", str(tmp_path / "out")]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.count("\n") == 0 and "commands[0].gait: unknown gait 'moonwalk'" in error
+    assert main(["simulate", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "out")]) == 2
+    assert "cannot read the scenario" in capsys.readouterr().err
+    assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_cli_rejects_bad_arguments(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["simulate", str(SCENARIOS_DIR / "stand.yaml")])
+    assert exit_info.value.code == 2
+    assert "--out" in capsys.readouterr().err
+    assert main(["simulate", str(SCENARIOS_DIR / "stand.yaml"), "--out", str(tmp_path), "--duration", "-2"]) == 2
+
+
+def test_cli_writes_metrics_recording_and_plots(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["simulate", str(SCENARIOS_DIR / "demo.yaml"), "--out", str(out), "--duration", "1.5"]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    for key in (
+        "fell",
+        "time_of_fall",
+        "duration",
+        "mean_vx",
+        "mean_vy",
+        "mean_yaw_rate",
+        "rms_vx_error",
+        "rms_vy_error",
+        "rms_yaw_rate_error",
+        "max_abs_roll",
+        "max_abs_pitch",
+        "final_position",
+        "mpc_solve_ms",
+        "mpc_failures",
+        "real_time_factor",
+    ):
+        assert key in metrics
+    assert metrics["duration"] == pytest.approx(1.5)
+    assert metrics["fell"] is False and metrics["time_of_fall"] is None
+    # the demo starts crouched at 0.35 m and stands up towards 0.45 m
+    assert metrics["final_position"][2] > 0.40
+    assert set(metrics["mpc_solve_ms"]) == {"median", "p99", "max"} and metrics["mpc_failures"] == 0
+    assert (out / "run.rrd").stat().st_size > 10_000
+    for plot in ("velocity_tracking", "orientation", "ground_reaction_forces", "mpc_solve_times"):
+        assert (out / f"{plot}.png").stat().st_size > 10_000
+    assert "did not fall" in capsys.readouterr().out

@@ -1,0 +1,155 @@
+"""Every controller LeafSystem exercised through a context with fixed inputs."""
+
+import numpy as np
+import pytest
+from pydrake.common.value import Value
+from pydrake.multibody.tree import BodyIndex
+
+from cheetah3.controller_config import ControllerConfig, MpcConfig
+from cheetah3.gait.gait_table import GaitTable, gait_by_name
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
+from cheetah3.systems import gait_clock
+from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
+from cheetah3.systems.convex_mpc import ConvexMpc
+from cheetah3.systems.footstep_planner import FootstepPlanner
+from cheetah3.systems.gait_clock import GaitClock
+from cheetah3.systems.leg_controller import LegController
+from cheetah3.systems.operator_command import CommandSegment, OperatorCommandSource
+from cheetah3.systems.reference import ReferenceTrajectory
+
+
+def apply_discrete_update(system, context):
+    """Runs the system's periodic discrete update once and stores the result."""
+    context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context).Clone())
+
+
+def standing_state(description, height=0.45, velocity=(0.0, 0.0, 0.0)):
+    x = np.zeros(ROBOT_STATE_SIZE)
+    x[0] = 1.0
+    x[4:7] = [0.0, 0.0, height]
+    x[7:19] = description.standing_joint_positions(height)
+    x[22:25] = velocity
+    return x
+
+
+def test_operator_command_source_ramps_and_switches_gait():
+    source = OperatorCommandSource(
+        [CommandSegment(0.0, "stand"), CommandSegment(1.0, "trot", vx=1.0)], initial_body_height=0.45
+    )
+    context = source.CreateDefaultContext()
+    context.SetTime(0.5)
+    np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [0, 0, 0, 0.45])
+    assert source.GetOutputPort("gait").Eval(context).name == "stand"
+    context.SetTime(1.25)  # 2 m/s^2 for 0.25 s
+    np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [0.5, 0, 0, 0.45])
+    assert source.GetOutputPort("gait").Eval(context).name == "trot"
+    context.SetTime(3.0)
+    np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [1.0, 0, 0, 0.45])
+    with pytest.raises(ValueError, match="increasing order"):
+        OperatorCommandSource([CommandSegment(2.0), CommandSegment(1.0)])
+    with pytest.raises(ValueError, match="unknown gait"):
+        OperatorCommandSource([CommandSegment(0.0, "moonwalk")])
+
+
+def test_gait_clock_outputs():
+    clock = GaitClock(horizon=10, mpc_dt=0.033, default_swing_height=0.1)
+    context = clock.CreateDefaultContext()
+    clock.GetInputPort("gait").FixValue(context, Value(gait_by_name("trot")))
+    context.SetTime(0.2)
+    schedule = clock.GetOutputPort("leg_schedule").Eval(context)
+    np.testing.assert_array_equal(schedule[gait_clock.CONTACT], [0, 1, 1, 0])
+    assert schedule[gait_clock.SWING_HEIGHT] == 0.1
+    np.testing.assert_allclose(schedule[gait_clock.SWING_DURATION], 0.165)
+    contacts = clock.GetOutputPort("contact_schedule").Eval(context).reshape(10, 4)
+    np.testing.assert_array_equal(contacts[0], [0, 1, 1, 0])
+    clock.GetInputPort("gait").FixValue(context, Value(GaitTable("high", 0.33, [0, 0.5, 0.5, 0], [0.5] * 4, 0.2)))
+    assert clock.GetOutputPort("leg_schedule").Eval(context)[gait_clock.SWING_HEIGHT] == 0.2
+
+
+def test_reference_trajectory_system(lumped_body, description):
+    system = ReferenceTrajectory(lumped_body, horizon=10, dt=0.033)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("robot_state").FixValue(context, standing_state(description))
+    system.GetInputPort("command").FixValue(context, [1.0, 0.0, 0.5, 0.45])
+    reference = system.GetOutputPort("reference").Eval(context).reshape(10, 13)
+    np.testing.assert_allclose(reference[:, 2], 0.5 * 0.033 * np.arange(1, 11))  # yaw integrates
+    np.testing.assert_allclose(np.hypot(reference[:, 9], reference[:, 10]), 1.0)
+    np.testing.assert_allclose(reference[:, 8], 0.5)
+    assert reference[-1, 3] == pytest.approx(lumped_body.center_of_mass[0] + np.sum(0.033 * np.cos(reference[:, 2])))
+
+
+def test_footstep_planner_system(description):
+    system = FootstepPlanner(description, ControllerConfig().swing)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("robot_state").FixValue(context, standing_state(description))
+    system.GetInputPort("command").FixValue(context, [0.0, 0.0, 0.0, 0.45])
+    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
+    schedule[gait_clock.STANCE_DURATION] = 0.165
+    system.GetInputPort("leg_schedule").FixValue(context, schedule)
+    footholds = system.GetOutputPort("footholds").Eval(context).reshape(4, 3)
+    np.testing.assert_allclose(footholds[:, :2], description.hip_positions[:, :2])
+    np.testing.assert_allclose(footholds[:, 2], description.foot_radius)
+
+
+def _fixed_mpc(description, lumped_body, solver="osqp"):
+    config = MpcConfig(solver=solver)
+    mpc = ConvexMpc(description, lumped_body, config)
+    context = mpc.CreateDefaultContext()
+    state = standing_state(description)
+    reference = ReferenceTrajectory(lumped_body, config.horizon, config.dt)
+    reference_context = reference.CreateDefaultContext()
+    reference.GetInputPort("robot_state").FixValue(reference_context, state)
+    reference.GetInputPort("command").FixValue(reference_context, [0.0, 0.0, 0.0, 0.45])
+    mpc.GetInputPort("robot_state").FixValue(context, state)
+    mpc.GetInputPort("reference").FixValue(context, reference.GetOutputPort("reference").Eval(reference_context))
+    mpc.GetInputPort("contact_schedule").FixValue(context, np.ones(4 * config.horizon))
+    feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
+    mpc.GetInputPort("footholds").FixValue(context, feet.ravel())
+    return mpc, context
+
+
+def test_convex_mpc_update_holds_the_weight(description, lumped_body):
+    mpc, context = _fixed_mpc(description, lumped_body)
+    apply_discrete_update(mpc, context)
+    forces = mpc.GetOutputPort("foot_forces").Eval(context).reshape(4, 3)
+    assert forces[:, 2].sum() == pytest.approx(lumped_body.mass * 9.81, rel=0.02)
+    assert mpc.GetOutputPort("status").Eval(context)[0] == 0
+    assert mpc.GetOutputPort("solve_time").Eval(context)[0] > 0
+    assert mpc.GetOutputPort("force_plan").size() == 120
+    assert len(mpc.records) == 1
+    # the plan is held: later in the step the same forces come out
+    context.SetTime(context.get_time() + 0.02)
+    np.testing.assert_allclose(mpc.GetOutputPort("foot_forces").Eval(context).reshape(4, 3), forces)
+
+
+def test_leg_controller_stance_and_swing(description, lumped_body):
+    controller = LegController(description, ControllerConfig())
+    context = controller.CreateDefaultContext()
+    controller.GetInputPort("robot_state").FixValue(context, standing_state(description))
+    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
+    schedule[gait_clock.CONTACT] = [1, 0, 0, 1]
+    schedule[gait_clock.PHASE] = [0.5, 0.5, 0.5, 0.5]
+    schedule[gait_clock.SWING_DURATION] = 0.165
+    schedule[gait_clock.SWING_HEIGHT] = 0.1
+    controller.GetInputPort("leg_schedule").FixValue(context, schedule)
+    forces = np.tile([0.0, 0.0, lumped_body.mass * 9.81 / 2], 4)
+    controller.GetInputPort("foot_forces").FixValue(context, forces)
+    feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
+    controller.GetInputPort("footholds").FixValue(context, feet.ravel())
+    apply_discrete_update(controller, context)
+    torques = controller.GetOutputPort("joint_torques").Eval(context).reshape(4, 3)
+    # stance knees push (about 233 N on a 0.43 m leg); swing legs lift the foot
+    assert np.all(np.abs(torques[[0, 3], 2]) > 20.0)
+    targets = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3)
+    np.testing.assert_allclose(targets[[1, 2], 2], description.foot_radius + 0.1, atol=1e-9)
+    assert np.all(np.abs(torques) <= description.effort_limits.reshape(4, 3))
+
+
+def test_body_wrench_schedule():
+    kicker = BodyWrenchSchedule(BodyIndex(1), [BodyWrench(1.0, 0.1, np.array([0, 300.0, 0]), np.zeros(3))])
+    context = kicker.CreateDefaultContext()
+    context.SetTime(0.5)
+    assert kicker.get_output_port().Eval(context) == []
+    context.SetTime(1.05)
+    (push,) = kicker.get_output_port().Eval(context)
+    np.testing.assert_allclose(push.F_Bq_W.translational(), [0, 300.0, 0])
