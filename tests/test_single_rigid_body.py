@@ -60,3 +60,12 @@ def test_discretisation_matches_a_fine_euler_rollout():
         x = x + h * (A @ x + B @ u)
     np.testing.assert_allclose(A_d @ x0 + B_d @ u, x, atol=1e-5)
     assert not np.allclose(A_d @ x0 + B_d @ u, x0 + dt * (A @ x0 + B @ u), atol=1e-5)  # not just one Euler step
+
+
+def test_batched_input_matrices_equal_the_single_ones():
+    rng = np.random.default_rng(5)
+    yaws = rng.uniform(-3, 3, 6)
+    feet = rng.normal(0, 0.3, (6, 4, 3))
+    batched = srb.continuous_input_matrices(yaws, feet, MASS, np.linalg.inv(INERTIA))
+    for j in range(6):
+        np.testing.assert_allclose(batched[j], srb.continuous_input_matrix(yaws[j], feet[j], MASS, INERTIA), atol=1e-12)

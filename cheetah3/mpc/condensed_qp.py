@@ -24,16 +24,15 @@ def condensed_prediction(A: np.ndarray, B_steps: np.ndarray) -> tuple[np.ndarray
     j <= i and zero above the diagonal.
     """
     k, n, m = B_steps.shape
-    powers = [np.eye(n)]
-    for _ in range(k):
-        powers.append(A @ powers[-1])
-    A_qp = np.vstack(powers[1:])
+    powers = np.empty((k + 1, n, n))
+    powers[0] = np.eye(n)
+    for i in range(k):
+        powers[i + 1] = A @ powers[i]
+    A_qp = powers[1:].reshape(k * n, n)
     B_qp = np.zeros((k * n, k * m))
     for j in range(k):
-        column = B_steps[j]
-        for i in range(j, k):
-            B_qp[i * n : (i + 1) * n, j * m : (j + 1) * m] = column
-            column = A @ column
+        # column block j: A^0 B_j, A^1 B_j, ... down the rows i >= j
+        B_qp[j * n :, j * m : (j + 1) * m] = (powers[: k - j] @ B_steps[j]).reshape((k - j) * n, m)
     return A_qp, B_qp
 
 

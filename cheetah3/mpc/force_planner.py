@@ -63,6 +63,7 @@ class CondensedForcePlanner:
         self.config = config
         self.mass = float(mass)
         self.inertia_body = np.asarray(inertia_body, dtype=float)
+        self._inertia_body_inverse = np.linalg.inv(self.inertia_body)
         self.gravity = gravity
         self._state_weights = np.tile(np.append(config.state_weights, 0.0), config.horizon)
         self._solver = OsqpSolver() if config.solver == "osqp" else ClarabelSolver()
@@ -97,14 +98,10 @@ class CondensedForcePlanner:
 
         A_c uses the average yaw of the reference; B_c of step j the yaw and
         foot positions of step j (Sec. IV-C)."""
-        dt = self.config.dt
         yaws = reference[:, 2]
         A_c = srb.continuous_state_matrix(float(np.mean(yaws)))
-        A_d = None
-        B_steps = np.empty((self.config.horizon, srb.STATE_SIZE, 3 * NUM_FEET))
-        for j in range(self.config.horizon):
-            B_c = srb.continuous_input_matrix(yaws[j], foot_positions_relative[j], self.mass, self.inertia_body)
-            A_d, B_steps[j] = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
+        B_c = srb.continuous_input_matrices(yaws, foot_positions_relative, self.mass, self._inertia_body_inverse)
+        A_d, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, self.config.dt)
         return condensed_prediction(A_d, B_steps)
 
     def solve(

@@ -59,6 +59,31 @@ def continuous_input_matrix(
     return B
 
 
+def continuous_input_matrices(
+    yaws: np.ndarray, foot_positions_relative: np.ndarray, mass: float, inertia_body_inverse: np.ndarray
+) -> np.ndarray:
+    """B_c of every horizon step at once, (k, 13, 3n): the same matrices as
+    `continuous_input_matrix` for yaws (k,) and feet r (k, n, 3), with
+    I_world^-1 = Rz I_B^-1 Rz^T (eq. 15)."""
+    k, num_feet, _ = foot_positions_relative.shape
+    cos, sin = np.cos(yaws), np.sin(yaws)
+    yaw_rotations = np.zeros((k, 3, 3))
+    yaw_rotations[:, 0, 0], yaw_rotations[:, 0, 1] = cos, -sin
+    yaw_rotations[:, 1, 0], yaw_rotations[:, 1, 1] = sin, cos
+    yaw_rotations[:, 2, 2] = 1.0
+    inertia_world_inverse = yaw_rotations @ inertia_body_inverse @ yaw_rotations.transpose(0, 2, 1)
+    r = foot_positions_relative
+    skews = np.zeros((k, num_feet, 3, 3))
+    skews[..., 0, 1], skews[..., 0, 2] = -r[..., 2], r[..., 1]
+    skews[..., 1, 0], skews[..., 1, 2] = r[..., 2], -r[..., 0]
+    skews[..., 2, 0], skews[..., 2, 1] = -r[..., 1], r[..., 0]
+    B = np.zeros((k, STATE_SIZE, 3 * num_feet))
+    angular = inertia_world_inverse[:, None] @ skews  # (k, n, 3, 3)
+    B[:, ANGULAR_VELOCITY, :] = angular.transpose(0, 2, 1, 3).reshape(k, 3, 3 * num_feet)
+    B[:, LINEAR_VELOCITY, :] = np.tile(np.eye(3) / mass, num_feet)
+    return B
+
+
 def zero_order_hold(A_c: np.ndarray, B_c: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact discretisation through the matrix exponential of the extended
     system of eq. 25: exp(dt [[A, B], [0, 0]]) = [[A_d, B_d], [0, I]]."""
@@ -74,7 +99,8 @@ def zero_order_hold_nilpotent(A_c: np.ndarray, B_c: np.ndarray, dt: float) -> tu
     """The same discretisation as `zero_order_hold`, in closed form for the
     model of eq. 16: its extended matrix M satisfies M^3 = 0 (orientation and
     position are integrators of states that only the input drives), so
-    exp(M dt) = I + M dt + M^2 dt^2 / 2 exactly. About 50x cheaper than expm."""
+    exp(M dt) = I + M dt + M^2 dt^2 / 2 exactly. About 50x cheaper than expm.
+    B_c may be one matrix or a stack (k, 13, m) of them."""
     A_d = np.eye(A_c.shape[0]) + A_c * dt + (A_c @ A_c) * (0.5 * dt * dt)
     B_d = B_c * dt + (A_c @ B_c) * (0.5 * dt * dt)
     return A_d, B_d
