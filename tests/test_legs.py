@@ -3,7 +3,7 @@
 import numpy as np
 
 from cheetah3.legs.footstep_planner import footstep_targets
-from cheetah3.legs.stance_controller import stance_leg_torques
+from cheetah3.legs.stance_controller import StanceController, stance_leg_torques
 from cheetah3.legs.swing_leg_controller import swing_gains, swing_leg_torques
 from cheetah3.legs.swing_trajectory import swing_trajectory
 from cheetah3.robot.robot_state import rotation_z
@@ -116,3 +116,15 @@ def test_stance_torques_against_finite_difference_jacobian(kinematics, descripti
         # virtual work: the foot pushes the ground with -f, in body coordinates
         expected = legs.coriolis_gravity[leg] + jacobian.T @ (rotation.T @ -forces[leg])
         np.testing.assert_allclose(torques[leg], expected, rtol=1e-6, atol=1e-6)
+
+
+def test_stance_controller_damps_foot_motion(kinematics, description):
+    q = description.standing_joint_positions(0.45)
+    qd = np.tile([0.0, 0.5, -0.5], 4)
+    legs = kinematics.evaluate(q, qd)
+    forces = np.tile([0.0, 0.0, 116.0], (4, 1))
+    plain = StanceController().torques(legs, np.eye(3), forces)
+    damped = StanceController(foot_damping=7.0).torques(legs, np.eye(3), forces)
+    expected = -7.0 * np.einsum("lji,lj->li", legs.jacobians, legs.foot_velocities)
+    np.testing.assert_allclose(damped - plain, expected, atol=1e-12)
+    assert np.max(np.abs(expected)) > 0.1

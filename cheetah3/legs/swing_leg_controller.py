@@ -36,3 +36,29 @@ def swing_leg_torques(
     feedback = kp * (position_reference - legs.foot_positions) + kd * (velocity_reference - legs.foot_velocities)
     desired = np.einsum("lij,lj->li", legs.operational_space_inertias, acceleration_reference - legs.bias_accelerations)
     return np.einsum("lji,lj->li", legs.jacobians, feedback + desired) + legs.coriolis_gravity
+
+
+class SwingLegController:
+    """Eq. 1-3 with one configuration of natural frequency and damping ratio
+    for every gait (cheetah3.controller_config.SwingConfig)."""
+
+    def __init__(self, natural_frequency: np.ndarray, damping_ratio: float):
+        self.natural_frequency = np.asarray(natural_frequency, dtype=float)
+        self.damping_ratio = float(damping_ratio)
+
+    def torques(
+        self,
+        legs: LegState,
+        position_reference: np.ndarray,
+        velocity_reference: np.ndarray,
+        acceleration_reference: np.ndarray,
+    ) -> np.ndarray:
+        """(n, 3) joint torques tracking body-frame foot references."""
+        return swing_leg_torques(
+            legs,
+            position_reference,
+            velocity_reference,
+            acceleration_reference,
+            self.natural_frequency,
+            self.damping_ratio,
+        )

@@ -7,8 +7,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from cheetah3.controller_config import ControllerConfig
-from cheetah3.legs.stance_controller import stance_leg_torques
-from cheetah3.legs.swing_leg_controller import swing_leg_torques
+from cheetah3.legs.stance_controller import StanceController
+from cheetah3.legs.swing_leg_controller import SwingLegController
 from cheetah3.legs.swing_trajectory import swing_trajectory
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import NUM_JOINTS, NUM_LEGS, RobotDescription
@@ -33,11 +33,10 @@ class LegController(LeafSystem):
     def __init__(self, description: RobotDescription, config: ControllerConfig):
         super().__init__()
         self._description = description
-        self._swing = config.swing
-        self._stance = config.stance
+        self._swing = SwingLegController(config.swing.natural_frequency, config.swing.damping_ratio)
+        self._stance = StanceController(config.stance.foot_damping)
         self._kinematics = LegKinematics(description)
         self._effort_limits = description.effort_limits
-        self._natural_frequency = np.asarray(config.swing.natural_frequency, dtype=float)
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._leg_schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)
         self._foot_forces = self.DeclareVectorInputPort("foot_forces", 12)
@@ -66,11 +65,7 @@ class LegController(LeafSystem):
         latch = (last_contact != 0.0) & ~contact
         liftoff[latch] = feet_world[latch]
 
-        stance_torques = stance_leg_torques(
-            legs.jacobians, rotation, self._foot_forces.Eval(context).reshape(NUM_LEGS, 3), legs.coriolis_gravity
-        )
-        if self._stance.foot_damping > 0:
-            stance_torques -= self._stance.foot_damping * np.einsum("lji,lj->li", legs.jacobians, legs.foot_velocities)
+        stance_torques = self._stance.torques(legs, rotation, self._foot_forces.Eval(context).reshape(NUM_LEGS, 3))
 
         p_ref, v_ref, a_ref = swing_trajectory(
             liftoff,
@@ -93,9 +88,7 @@ class LegController(LeafSystem):
         )
         v_body = (v_ref - robot.linear_velocity - omega_cross_relative) @ rotation
         a_body = a_ref @ rotation
-        swing_torques = swing_leg_torques(
-            legs, p_body, v_body, a_body, self._natural_frequency, self._swing.damping_ratio
-        )
+        swing_torques = self._swing.torques(legs, p_body, v_body, a_body)
 
         torques = np.where(contact[:, None], stance_torques, swing_torques).ravel()
         discrete_state.get_mutable_vector(self._torque_index).set_value(
