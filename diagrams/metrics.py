@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from cheetah3.mpc.force_planner import SolveStatus
-from cheetah3.robot.robot_state import RobotState
+from cheetah3.robot.robot_state import POSITION, RobotState
 from diagrams.scenario import Scenario
 from diagrams.simulation import SimulationRun
 
@@ -29,7 +29,7 @@ def body_motion(run: SimulationRun) -> dict[str, np.ndarray]:
         "vx": cos_yaw * velocity[:, 0] + sin_yaw * velocity[:, 1],
         "vy": -sin_yaw * velocity[:, 0] + cos_yaw * velocity[:, 1],
         "yaw_rate": np.array([s.angular_velocity[2] for s in states]),
-        "height": run.robot_states[:, 5] if len(run.robot_states) else np.zeros(0),
+        "height": run.robot_states[:, POSITION][:, 2],
     }
 
 

@@ -38,6 +38,8 @@ def test_stand_holds_height_and_level(stand):
     assert np.degrees(metrics["max_abs_roll"]) < 1.0
     assert np.degrees(metrics["max_abs_pitch"]) < 1.0
     assert np.linalg.norm(metrics["final_position"][:2]) < 0.02  # no creeping away
+    assert metrics["rms_height_error"] < 0.005
+    assert metrics["segments"][0]["mean_height"] == pytest.approx(0.45, abs=0.005)
 
 
 def test_trot_tracks_every_segment(trot):
