@@ -52,7 +52,7 @@ def make_locomotion_controller(
     builder.AddNamedSystem("operator", operator)
     reference = builder.AddNamedSystem("reference", ReferenceTrajectory(body, config.mpc.horizon, config.mpc.dt))
     clock = builder.AddNamedSystem(
-        "gait_clock", GaitClock(config.mpc.horizon, config.mpc.dt, config.swing.swing_height)
+        "gait_clock", GaitClock(operator.gaits, config.mpc.horizon, config.mpc.dt, config.swing.swing_height)
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
     mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc))
@@ -60,7 +60,7 @@ def make_locomotion_controller(
 
     connect = builder.Connect
     connect(operator.GetOutputPort("command"), reference.GetInputPort("command"))
-    connect(operator.GetOutputPort("gait"), clock.GetInputPort("gait"))
+    connect(operator.GetOutputPort("gait_index"), clock.GetInputPort("gait_index"))
     connect(operator.GetOutputPort("command"), footsteps.GetInputPort("command"))
     connect(clock.GetOutputPort("leg_schedule"), footsteps.GetInputPort("leg_schedule"))
     connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))

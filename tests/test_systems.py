@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from pydrake.common.value import Value
 from pydrake.multibody.tree import BodyIndex
 
 from cheetah3.controller_config import ControllerConfig, MpcConfig
@@ -39,10 +38,11 @@ def test_operator_command_source_ramps_and_switches_gait():
     context = source.CreateDefaultContext()
     context.SetTime(0.5)
     np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [0, 0, 0, 0.45])
-    assert source.GetOutputPort("gait").Eval(context).name == "stand"
+    assert [gait.name for gait in source.gaits] == ["stand", "trot"]
+    assert source.GetOutputPort("gait_index").Eval(context)[0] == 0
     context.SetTime(1.25)  # 2 m/s^2 for 0.25 s
     np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [0.5, 0, 0, 0.45])
-    assert source.GetOutputPort("gait").Eval(context).name == "trot"
+    assert source.GetOutputPort("gait_index").Eval(context)[0] == 1 and source.gait_at(1.25).name == "trot"
     context.SetTime(3.0)
     np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [1.0, 0, 0, 0.45])
     with pytest.raises(ValueError, match="increasing order"):
@@ -52,9 +52,10 @@ def test_operator_command_source_ramps_and_switches_gait():
 
 
 def test_gait_clock_outputs():
-    clock = GaitClock(horizon=10, mpc_dt=0.033, default_swing_height=0.1)
+    high_trot = GaitTable("high", 0.33, [0, 0.5, 0.5, 0], [0.5] * 4, 0.2)
+    clock = GaitClock([gait_by_name("trot"), high_trot], horizon=10, mpc_dt=0.033, default_swing_height=0.1)
     context = clock.CreateDefaultContext()
-    clock.GetInputPort("gait").FixValue(context, Value(gait_by_name("trot")))
+    clock.GetInputPort("gait_index").FixValue(context, [0])
     context.SetTime(0.2)
     schedule = clock.GetOutputPort("leg_schedule").Eval(context)
     np.testing.assert_array_equal(schedule[gait_clock.CONTACT], [0, 1, 1, 0])
@@ -62,8 +63,11 @@ def test_gait_clock_outputs():
     np.testing.assert_allclose(schedule[gait_clock.SWING_DURATION], 0.165)
     contacts = clock.GetOutputPort("contact_schedule").Eval(context).reshape(10, 4)
     np.testing.assert_array_equal(contacts[0], [0, 1, 1, 0])
-    clock.GetInputPort("gait").FixValue(context, Value(GaitTable("high", 0.33, [0, 0.5, 0.5, 0], [0.5] * 4, 0.2)))
+    clock.GetInputPort("gait_index").FixValue(context, [1])
     assert clock.GetOutputPort("leg_schedule").Eval(context)[gait_clock.SWING_HEIGHT] == 0.2
+    clock.GetInputPort("gait_index").FixValue(context, [2])
+    with pytest.raises(ValueError, match="gait_index 2"):
+        clock.GetOutputPort("leg_schedule").Eval(context)
 
 
 def test_reference_trajectory_system(lumped_body, description):
@@ -153,3 +157,12 @@ def test_body_wrench_schedule():
     context.SetTime(1.05)
     (push,) = kicker.get_output_port().Eval(context)
     np.testing.assert_allclose(push.F_Bq_W.translational(), [0, 300.0, 0])
+
+
+def test_yaw_from_quaternion_matches_the_rotation_matrix(rng):
+    from cheetah3.robot.robot_state import roll_pitch_yaw, rotation_from_quaternion, yaw_from_quaternion
+
+    for _ in range(20):
+        quaternion = rng.normal(size=4)
+        quaternion /= np.linalg.norm(quaternion)
+        assert yaw_from_quaternion(quaternion) == pytest.approx(roll_pitch_yaw(rotation_from_quaternion(quaternion))[2])

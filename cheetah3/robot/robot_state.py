@@ -53,6 +53,12 @@ def roll_pitch_yaw(rotation: np.ndarray) -> np.ndarray:
     return np.array([roll, pitch, yaw])
 
 
+def yaw_from_quaternion(quaternion_wxyz: np.ndarray) -> float:
+    """The yaw of eq. 8 (Z-Y-X) straight from a (w, x, y, z) quaternion."""
+    w, x, y, z = (float(value) for value in quaternion_wxyz)
+    return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
+
+
 def rotation_z(yaw: float) -> np.ndarray:
     """Rz(yaw), a positive rotation about the world z axis."""
     c, s = np.cos(yaw), np.sin(yaw)

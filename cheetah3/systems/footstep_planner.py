@@ -7,7 +7,7 @@ from pydrake.systems.framework import LeafSystem
 from cheetah3.controller_config import SwingConfig
 from cheetah3.legs.footstep_planner import footstep_targets
 from cheetah3.robot.robot_description import RobotDescription
-from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.robot.robot_state import LINEAR_VELOCITY, POSITION, QUATERNION, ROBOT_STATE_SIZE, yaw_from_quaternion
 from cheetah3.systems import gait_clock
 
 
@@ -35,13 +35,13 @@ class FootstepPlanner(LeafSystem):
         )
 
     def _calc_footholds(self, context, output):
-        robot = RobotState.from_vector(self._robot_state.Eval(context))
+        state = self._robot_state.Eval(context)
         command = self._command.Eval(context)
         schedule = self._leg_schedule.Eval(context)
         targets = footstep_targets(
-            robot.position,
-            robot.rpy[2],
-            robot.linear_velocity,
+            state[POSITION],
+            yaw_from_quaternion(state[QUATERNION]),
+            state[LINEAR_VELOCITY],
             command[:2],
             command[2],
             self._hips,

@@ -4,7 +4,6 @@ horizon (Sec. II-C: fixed-timing foot placement and lift-off)."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
 
 from cheetah3.gait.gait_table import NUM_LEGS, GaitTable
@@ -20,10 +19,10 @@ LEG_SCHEDULE_SIZE = 21
 
 
 class GaitClock(LeafSystem):
-    """Phases of the legs from time and the gait table.
+    """Phases of the legs from time and the current gait table.
 
     Input ports:
-      gait (abstract GaitTable).
+      gait_index (1): which of the `gaits` given at construction is active.
     Output ports:
       leg_schedule (21): contact state (1 stance, 0 swing), phase within the
         current stance or swing [0, 1), stance and swing durations (s), time to
@@ -33,13 +32,16 @@ class GaitClock(LeafSystem):
         starting now, step-major.
     """
 
-    def __init__(self, horizon: int, mpc_dt: float, default_swing_height: float):
+    def __init__(self, gaits: list[GaitTable], horizon: int, mpc_dt: float, default_swing_height: float):
         super().__init__()
+        if not gaits:
+            raise ValueError("GaitClock needs at least one gait table")
+        self._gaits = list(gaits)
         self._horizon = horizon
         self._mpc_dt = mpc_dt
         self._default_swing_height = default_swing_height
-        self._gait = self.DeclareAbstractInputPort("gait", Value(GaitTable()))
-        prerequisites = {self.time_ticket(), self._gait.ticket()}
+        self._gait_index = self.DeclareVectorInputPort("gait_index", 1)
+        prerequisites = {self.time_ticket(), self._gait_index.ticket()}
         self.DeclareVectorOutputPort(
             "leg_schedule", LEG_SCHEDULE_SIZE, self._calc_leg_schedule, prerequisites_of_calc=prerequisites
         )
@@ -47,8 +49,14 @@ class GaitClock(LeafSystem):
             "contact_schedule", NUM_LEGS * horizon, self._calc_contact_schedule, prerequisites_of_calc=prerequisites
         )
 
+    def _gait(self, context) -> GaitTable:
+        index = int(self._gait_index.Eval(context)[0])
+        if not 0 <= index < len(self._gaits):
+            raise ValueError(f"gait_index {index} is not one of the {len(self._gaits)} gaits of this GaitClock")
+        return self._gaits[index]
+
     def _calc_leg_schedule(self, context, output):
-        gait: GaitTable = self._gait.Eval(context)
+        gait = self._gait(context)
         t = context.get_time()
         height = self._default_swing_height if gait.swing_height is None else gait.swing_height
         output.SetFromVector(
@@ -65,5 +73,5 @@ class GaitClock(LeafSystem):
         )
 
     def _calc_contact_schedule(self, context, output):
-        gait: GaitTable = self._gait.Eval(context)
+        gait = self._gait(context)
         output.SetFromVector(gait.contact_schedule(context.get_time(), self._mpc_dt, self._horizon).ravel())

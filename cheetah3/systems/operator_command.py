@@ -3,7 +3,6 @@
 import dataclasses
 
 import numpy as np
-from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
 
 from cheetah3.gait.gait_table import GaitTable, gait_by_name
@@ -70,7 +69,8 @@ class OperatorCommandSource(LeafSystem):
     Output ports:
       command (4): vx, vy (m/s, body heading frame), yaw_rate (rad/s),
         body_height (m); rate-limited between segments.
-      gait (abstract GaitTable): the gait of the current segment.
+      gait_index (1): index of the current segment's gait in `gaits`, the
+        gait tables this schedule uses (in order of first use).
     """
 
     def __init__(
@@ -86,25 +86,29 @@ class OperatorCommandSource(LeafSystem):
         if any(later < earlier for earlier, later in zip(times, times[1:])):
             raise ValueError(f"commands: segment times must be in increasing order, got {times}")
         self._segment_times = np.array(times)
-        self._gaits: list[GaitTable] = [gait_by_name(segment.gait) for segment in schedule]
+        names = list(dict.fromkeys(segment.gait for segment in schedule))
+        self.gaits: list[GaitTable] = [gait_by_name(name) for name in names]
+        self._segment_gait_indices = np.array([names.index(segment.gait) for segment in schedule], dtype=float)
         height = schedule[0].body_height if initial_body_height is None else initial_body_height
         self._profile_times, self._profile_values = command_profile(schedule, limits or CommandRateLimits(), height)
         self.DeclareVectorOutputPort("command", 4, self._calc_command, prerequisites_of_calc={self.time_ticket()})
-        self.DeclareAbstractOutputPort(
-            "gait", lambda: Value(self._gaits[0]), self._calc_gait, prerequisites_of_calc={self.time_ticket()}
-        )
+        self.DeclareVectorOutputPort("gait_index", 1, self._calc_gait_index, prerequisites_of_calc={self.time_ticket()})
 
     def command_at(self, t: float) -> np.ndarray:
         """The (vx, vy, yaw_rate, body_height) command at time t."""
         return np.array([np.interp(t, self._profile_times, column) for column in self._profile_values.T])
 
+    def gait_index_at(self, t: float) -> int:
+        """Index in `gaits` of the gait of the segment active at time t."""
+        segment = max(int(np.searchsorted(self._segment_times, t, side="right")) - 1, 0)
+        return int(self._segment_gait_indices[segment])
+
     def gait_at(self, t: float) -> GaitTable:
         """The gait table of the segment active at time t."""
-        index = max(int(np.searchsorted(self._segment_times, t, side="right")) - 1, 0)
-        return self._gaits[index]
+        return self.gaits[self.gait_index_at(t)]
 
     def _calc_command(self, context, output):
         output.SetFromVector(self.command_at(context.get_time()))
 
-    def _calc_gait(self, context, output):
-        output.set_value(self.gait_at(context.get_time()))
+    def _calc_gait_index(self, context, output):
+        output.SetAtIndex(0, self.gait_index_at(context.get_time()))
