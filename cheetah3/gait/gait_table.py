@@ -37,6 +37,8 @@ class GaitTable:
             raise ValueError(f"gait {self.name}: duty_factors must lie in [0, 1], got {self.duty_factors}")
         self._offsets = np.asarray(self.offsets, dtype=float) % 1.0
         self._duty = np.asarray(self.duty_factors, dtype=float)
+        self._inverse_duty = np.where(self._duty > 0, 1.0 / np.maximum(self._duty, 1e-12), 0.0)
+        self._inverse_swing = 1.0 / np.maximum(1.0 - self._duty, 1e-12)
 
     @property
     def stance_durations(self) -> np.ndarray:
@@ -61,12 +63,16 @@ class GaitTable:
 
     def phase(self, t: float) -> np.ndarray:
         """(4,) progress through the current stance or swing, in [0, 1)."""
+        return self.leg_state(t)[1]
+
+    def leg_state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Contact state (1 stance, 0 swing), phase and time to the next
+        touchdown (s) of the 4 legs at time t, computed together."""
         progress = self.cycle_progress(t)
         stance = self._in_stance(progress)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            stance_phase = np.where(self._duty > 0, progress / np.maximum(self._duty, 1e-12), 0.0)
-            swing_phase = (progress - self._duty) / np.maximum(1.0 - self._duty, 1e-12)
-        return np.minimum(np.maximum(np.where(stance, stance_phase, swing_phase), 0.0), 1.0)
+        phase = np.where(stance, progress * self._inverse_duty, (progress - self._duty) * self._inverse_swing)
+        time_to_touchdown = ((1.0 - progress) % 1.0) * self.period
+        return stance.astype(float), np.minimum(np.maximum(phase, 0.0), 1.0), time_to_touchdown
 
     def time_to_touchdown(self, t: float) -> np.ndarray:
         """(4,) seconds until each leg's next stance begins (for a leg in

@@ -57,6 +57,8 @@ class LegKinematics:
         self._leg_columns = self._permutation.reshape(NUM_LEGS, 3)
         self._block_rows = self._leg_columns[:, :, None]
         self._block_columns = self._leg_columns[:, None, :]
+        self._upper_mask = np.triu(np.ones((3, 3)))
+        self._diagonal_mask = np.eye(3)
         self._level_gravity = np.array([0.0, 0.0, -GRAVITY])
         self._q = np.zeros(self._model.nq)
         self._v = np.zeros(self._model.nv)
@@ -90,8 +92,8 @@ class LegKinematics:
         pinocchio.updateFramePlacements(model, data)
         # computeAllTerms fills the upper triangle of M; the legs' 3x3 blocks
         # are on the diagonal of the fixed-base mass matrix.
-        mass_blocks = np.triu(data.M)[self._block_rows, self._block_columns]
-        mass_blocks = mass_blocks + np.triu(mass_blocks, 1).transpose(0, 2, 1)
+        upper = data.M[self._block_rows, self._block_columns] * self._upper_mask
+        mass_blocks = upper + upper.transpose(0, 2, 1) - upper * self._diagonal_mask
         world_aligned = pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED
         positions = np.empty((NUM_LEGS, 3))
         jacobians = np.empty((NUM_LEGS, 3, 3))
@@ -102,9 +104,10 @@ class LegKinematics:
                 :3, self._leg_columns[leg]
             ]
             bias[leg] = pinocchio.getFrameClassicalAcceleration(model, data, frame_id, world_aligned).linear
-        # Lambda = (J M^-1 J^T)^-1 (eq. 2), batched over the legs.
-        inverse_lambda = jacobians @ np.linalg.solve(mass_blocks, jacobians.transpose(0, 2, 1))
-        lambdas = np.linalg.inv(inverse_lambda)
+        # Lambda = (J M^-1 J^T)^-1 = J^-T M J^-1 (eq. 2) for the square leg
+        # Jacobians, batched over the legs.
+        jacobian_inverses = np.linalg.inv(jacobians)
+        lambdas = jacobian_inverses.transpose(0, 2, 1) @ mass_blocks @ jacobian_inverses
         coriolis_gravity = data.nle[self._leg_columns]
-        velocities = np.einsum("lij,lj->li", jacobians, joint_velocities.reshape(NUM_LEGS, 3))
+        velocities = (jacobians @ joint_velocities.reshape(NUM_LEGS, 3, 1))[:, :, 0]
         return LegState(positions, velocities, jacobians, lambdas, bias, coriolis_gravity)

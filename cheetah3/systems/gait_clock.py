@@ -57,19 +57,10 @@ class GaitClock(LeafSystem):
 
     def _calc_leg_schedule(self, context, output):
         gait = self._gait(context)
-        t = context.get_time()
+        contact, phase, time_to_touchdown = gait.leg_state(context.get_time())
         height = self._default_swing_height if gait.swing_height is None else gait.swing_height
         output.SetFromVector(
-            np.concatenate(
-                [
-                    gait.contact_state(t),
-                    gait.phase(t),
-                    gait.stance_durations,
-                    gait.swing_durations,
-                    gait.time_to_touchdown(t),
-                    [height],
-                ]
-            )
+            np.concatenate([contact, phase, gait.stance_durations, gait.swing_durations, time_to_touchdown, [height]])
         )
 
     def _calc_contact_schedule(self, context, output):

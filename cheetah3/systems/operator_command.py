@@ -96,7 +96,14 @@ class OperatorCommandSource(LeafSystem):
 
     def command_at(self, t: float) -> np.ndarray:
         """The (vx, vy, yaw_rate, body_height) command at time t."""
-        return np.array([np.interp(t, self._profile_times, column) for column in self._profile_values.T])
+        times, values = self._profile_times, self._profile_values
+        i = int(np.searchsorted(times, t, side="right"))
+        if i == 0:
+            return values[0].copy()
+        if i == len(times):
+            return values[-1].copy()
+        fraction = (t - times[i - 1]) / (times[i] - times[i - 1])
+        return values[i - 1] + fraction * (values[i] - values[i - 1])
 
     def gait_index_at(self, t: float) -> int:
         """Index in `gaits` of the gait of the segment active at time t."""
