@@ -14,6 +14,7 @@ from pydrake.common.yaml import yaml_load_typed
 from cheetah3 import REPOSITORY_ROOT
 from cheetah3.controller_config import SOLVERS, ControllerConfig
 from cheetah3.gait.gait_table import GAITS
+from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.systems.operator_command import CommandRateLimits, CommandSegment
 from diagrams.schema_check import SchemaError, check_against_schema
 
@@ -76,6 +77,7 @@ class Scenario:
     disturbances: list[Disturbance] = dataclasses.field(default_factory=list)
     payload: Payload | None = None
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    actuators: ActuatorConfig = dataclasses.field(default_factory=ActuatorConfig)
     plant_time_step: float = 0.001
     state_source: str = "ground_truth"
     log_period: float = 0.01
@@ -172,6 +174,11 @@ def validate_scenario(scenario: Scenario) -> None:
     if scenario.payload is not None:
         _require(scenario.payload.mass >= 0, f"payload.mass: must not be negative, got {scenario.payload.mass}")
         _require(len(scenario.payload.position) == 3, "payload.position: needs 3 values")
+    actuators = scenario.actuators
+    _require(len(actuators.gear_ratios) == 3, "actuators.gear_ratios: needs 3 values (abad, hip, knee)")
+    for name in ("motor_torque_limit", "torque_constant", "resistance", "voltage"):
+        _require(getattr(actuators, name) > 0, f"actuators.{name}: must be positive, got {getattr(actuators, name)}")
+    _require(all(g > 0 for g in actuators.gear_ratios), "actuators.gear_ratios: must be positive")
     validate_controller(scenario.controller, scenario.plant_time_step)
 
 

@@ -20,6 +20,7 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES, NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.systems.actuators import Actuators
 from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
 from cheetah3.systems.operator_command import OperatorCommandSource
 from diagrams.contact_logger import FootContactLogger
@@ -120,10 +121,13 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
     controller = make_locomotion_controller(description, scenario.controller, operator)
     control = builder.AddNamedSystem("controller", controller.diagram)
     builder.Connect(ground_truth.get_output_port(), control.GetInputPort("robot_state"))
+    actuators = builder.AddNamedSystem("actuators", Actuators(scenario.actuators))
+    builder.Connect(control.GetOutputPort("joint_torques"), actuators.GetInputPort("commanded_torques"))
+    builder.Connect(ground_truth.get_output_port(), actuators.GetInputPort("robot_state"))
     to_actuation = builder.AddNamedSystem(
         "joint_torques_to_actuation", MatrixGain(_permutation_matrix(actuation_rows, NUM_JOINTS).T)
     )
-    builder.Connect(control.GetOutputPort("joint_torques"), to_actuation.get_input_port())
+    builder.Connect(actuators.GetOutputPort("joint_torques"), to_actuation.get_input_port())
     builder.Connect(to_actuation.get_output_port(), plant.get_actuation_input_port(model))
 
     if scenario.disturbances:

@@ -34,6 +34,7 @@ def test_shipped_scenarios_load(name):
         ("payload: {mass: -3}", "payload.mass: must not be negative"),
         ("state_source: estimator", "state_source: 'estimator' is not available"),
         ("duration: [", "not valid YAML"),
+        ("actuators: {voltage: 0}", "actuators.voltage: must be positive"),
     ],
 )
 def test_bad_scenarios_name_the_field(text, message):

@@ -88,11 +88,27 @@ class GaitTable:
 
 
 def _gait_library() -> dict[str, GaitTable]:
+    """The paper's eight behaviours. Timings from the paper's text where it
+    gives them (bound: 90 ms stance, 210 ms swing; pronk: 150 ms stance,
+    350 ms flight), otherwise from the MIT code's 10-segment tables of 33 ms
+    segments (cheetah-software-notes.md, section 3.2)."""
     return {
         "stand": GaitTable("stand", 0.33, [0.0] * 4, [1.0] * 4),
-        # Cheetah 3 trot of the MIT code: 10 MPC steps of 33 ms, diagonal
-        # pairs (FR, HL) and (FL, HR) half a cycle apart.
+        # Diagonal pairs (FR, HL) and (FL, HR) half a cycle apart.
         "trot": GaitTable("trot", 0.33, [0.0, 0.5, 0.5, 0.0], [0.5] * 4),
+        # The trot with a flight phase: 4 of 10 segments on the ground.
+        "flying_trot": GaitTable("flying_trot", 0.33, [0.0, 0.5, 0.5, 0.0], [0.4] * 4),
+        # Lateral pairs (FR, HR) and (FL, HL).
+        "pace": GaitTable("pace", 0.33, [0.5, 0.0, 0.5, 0.0], [0.5] * 4),
+        # Front pair, then hind pair: 90 ms stance, 210 ms swing (3.3 Hz).
+        "bound": GaitTable("bound", 0.3, [0.5, 0.5, 0.0, 0.0], [0.3] * 4),
+        # All four together: 150 ms stance, 350 ms flight.
+        "pronk": GaitTable("pronk", 0.5, [0.0] * 4, [0.3] * 4),
+        # A gallop: FR, FL, then HR, HL, each 4 of 10 segments on the ground.
+        "gallop": GaitTable("gallop", 0.33, [0.0, 0.2, 0.7, 0.9], [0.4] * 4),
+        # FR held up; the other three step in turn, two on the ground at a
+        # time (the MIT GaitScheduler's THREE_FOOT timing: 0.4 s, 2/3 duty).
+        "three_legged": GaitTable("three_legged", 0.4, [0.0, 2.0 / 3.0, 0.0, 1.0 / 3.0], [0.0] + [2.0 / 3.0] * 3),
     }
 
 
