@@ -52,7 +52,10 @@ def make_locomotion_controller(
     builder.AddNamedSystem("operator", operator)
     reference = builder.AddNamedSystem("reference", ReferenceTrajectory(body, config.mpc.horizon, config.mpc.dt))
     clock = builder.AddNamedSystem(
-        "gait_clock", GaitClock(operator.gaits, config.mpc.horizon, config.mpc.dt, config.swing.swing_height)
+        "gait_clock",
+        GaitClock(
+            operator.gaits, config.mpc.horizon, config.mpc.dt, config.swing.swing_height, config.leg_control_period
+        ),
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
     mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc))
@@ -76,6 +79,7 @@ def make_locomotion_controller(
     builder.ExportOutput(legs.GetOutputPort("joint_torques"), "joint_torques")
     builder.ExportOutput(operator.GetOutputPort("command"), "command")
     builder.ExportOutput(clock.GetOutputPort("leg_schedule"), "leg_schedule")
+    builder.ExportOutput(clock.GetOutputPort("active_gait"), "active_gait")
     builder.ExportOutput(mpc.GetOutputPort("foot_forces"), "foot_forces")
     builder.ExportOutput(mpc.GetOutputPort("force_plan"), "force_plan")
     builder.ExportOutput(footsteps.GetOutputPort("footholds"), "footholds")

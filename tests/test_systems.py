@@ -53,7 +53,7 @@ def test_operator_command_source_ramps_and_switches_gait():
 
 def test_gait_clock_outputs():
     high_trot = GaitTable("high", 0.33, [0, 0.5, 0.5, 0], [0.5] * 4, 0.2)
-    clock = GaitClock([gait_by_name("trot"), high_trot], horizon=10, mpc_dt=0.033, default_swing_height=0.1)
+    clock = GaitClock([gait_by_name("trot"), high_trot], 10, 0.033, default_swing_height=0.1, period=0.001)
     context = clock.CreateDefaultContext()
     clock.GetInputPort("gait_index").FixValue(context, [0])
     context.SetTime(0.2)
@@ -63,11 +63,30 @@ def test_gait_clock_outputs():
     np.testing.assert_allclose(schedule[gait_clock.SWING_DURATION], 0.165)
     contacts = clock.GetOutputPort("contact_schedule").Eval(context).reshape(10, 4)
     np.testing.assert_array_equal(contacts[0], [0, 1, 1, 0])
-    clock.GetInputPort("gait_index").FixValue(context, [1])
+    context.SetDiscreteState([1, 0.0])  # as after a switch to the high trot
     assert clock.GetOutputPort("leg_schedule").Eval(context)[gait_clock.SWING_HEIGHT] == 0.2
     clock.GetInputPort("gait_index").FixValue(context, [2])
     with pytest.raises(ValueError, match="gait_index 2"):
-        clock.GetOutputPort("leg_schedule").Eval(context)
+        clock.GetOutputPort("contact_schedule").Eval(context)
+
+
+def test_gait_clock_switches_at_the_end_of_a_cycle():
+    trot, bound = gait_by_name("trot"), gait_by_name("bound")
+    clock = GaitClock([trot, bound], 10, 0.033, default_swing_height=0.1, period=0.001)
+    context = clock.CreateDefaultContext()
+    clock.GetInputPort("gait_index").FixValue(context, [1])  # bound requested during a trot
+    context.SetTime(0.2)
+    apply_discrete_update(clock, context)
+    assert clock.GetOutputPort("active_gait").Eval(context)[0] == 0  # mid-cycle: still trotting
+    schedule = clock.GetOutputPort("contact_schedule").Eval(context).reshape(10, 4)
+    np.testing.assert_array_equal(schedule[0], trot.contact_state(0.2165))
+    # steps after the cycle ends at 0.33 s already follow the bound from its start
+    np.testing.assert_array_equal(schedule[4], bound.contact_state(0.2 + 4.5 * 0.033 - 0.33))
+    context.SetTime(0.33)
+    apply_discrete_update(clock, context)
+    assert list(clock.GetOutputPort("active_gait").Eval(context)) == [1, pytest.approx(0.33)]
+    context.SetTime(0.34)
+    np.testing.assert_array_equal(clock.GetOutputPort("leg_schedule").Eval(context)[:4], bound.contact_state(0.01))
 
 
 def test_reference_trajectory_system(lumped_body, description):

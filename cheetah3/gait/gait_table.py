@@ -1,7 +1,8 @@
 """Gait tables: which foot is on the ground when, for every behaviour.
 
 A gait is one cycle of `period` seconds; leg i's stance starts at the fraction
-`offsets[i]` of the cycle and lasts `duty_factors[i]` of it. A duty factor of
+`offsets[i]` of the cycle and lasts `duty_factors[i]` of it. Times given to a
+table's methods count from the start of the gait's first cycle. A duty factor of
 1 keeps the leg in stance (stand); 0 keeps it in the air (the raised leg of a
 3-legged gait). Gaits may carry their own swing height and body height; the
 gains stay the same for every gait.
@@ -79,12 +80,15 @@ class GaitTable:
         stance: the rest of this stance plus the swing that follows)."""
         return ((1.0 - self.cycle_progress(t)) % 1.0) * self.period
 
+    def contacts_at(self, times: np.ndarray) -> np.ndarray:
+        """(n, 4) contact state of each leg at each of the n times."""
+        progress = (np.asarray(times)[:, None] / self.period - self._offsets[None, :]) % 1.0
+        return self._in_stance(progress).astype(float)
+
     def contact_schedule(self, t: float, dt: float, horizon: int) -> np.ndarray:
         """(horizon, 4) contact of each leg over the MPC steps starting at t,
         each step sampled at its midpoint."""
-        times = t + dt * (np.arange(horizon) + 0.5)
-        progress = (times[:, None] / self.period - self._offsets[None, :]) % 1.0
-        return self._in_stance(progress).astype(float)
+        return self.contacts_at(t + dt * (np.arange(horizon) + 0.5))
 
 
 def _gait_library() -> dict[str, GaitTable]:

@@ -21,8 +21,13 @@ LEG_SCHEDULE_SIZE = 21
 class GaitClock(LeafSystem):
     """Phases of the legs from time and the current gait table.
 
+    A requested gait change waits for the end of the current gait's cycle,
+    so that a new gait always starts at the beginning of its own cycle (for
+    the trot family, with the feet that just landed carrying the body); the
+    contact schedule over the horizon already shows the change.
+
     Input ports:
-      gait_index (1): which of the `gaits` given at construction is active.
+      gait_index (1): which of the `gaits` given at construction is requested.
     Output ports:
       leg_schedule (21): contact state (1 stance, 0 swing), phase within the
         current stance or swing [0, 1), stance and swing durations (s), time to
@@ -30,9 +35,11 @@ class GaitClock(LeafSystem):
         height (m).
       contact_schedule (4 k): contact of each leg at each of the k MPC steps
         starting now, step-major.
+      active_gait (1): index of the gait being executed.
+    State: the active gait's index and the time its first cycle began.
     """
 
-    def __init__(self, gaits: list[GaitTable], horizon: int, mpc_dt: float, default_swing_height: float):
+    def __init__(self, gaits: list[GaitTable], horizon: int, mpc_dt: float, default_swing_height: float, period: float):
         super().__init__()
         if not gaits:
             raise ValueError("GaitClock needs at least one gait table")
@@ -41,28 +48,56 @@ class GaitClock(LeafSystem):
         self._mpc_dt = mpc_dt
         self._default_swing_height = default_swing_height
         self._gait_index = self.DeclareVectorInputPort("gait_index", 1)
-        prerequisites = {self.time_ticket(), self._gait_index.ticket()}
+        self._state_index = self.DeclareDiscreteState(2)  # active gait, cycle start time
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update_active_gait)
+        prerequisites = {self.time_ticket(), self._gait_index.ticket(), self.discrete_state_ticket(self._state_index)}
         self.DeclareVectorOutputPort(
             "leg_schedule", LEG_SCHEDULE_SIZE, self._calc_leg_schedule, prerequisites_of_calc=prerequisites
         )
         self.DeclareVectorOutputPort(
             "contact_schedule", NUM_LEGS * horizon, self._calc_contact_schedule, prerequisites_of_calc=prerequisites
         )
+        self.DeclareStateOutputPort("active_gait", self._state_index)
 
-    def _gait(self, context) -> GaitTable:
+    def _requested(self, context) -> int:
         index = int(self._gait_index.Eval(context)[0])
         if not 0 <= index < len(self._gaits):
             raise ValueError(f"gait_index {index} is not one of the {len(self._gaits)} gaits of this GaitClock")
-        return self._gaits[index]
+        return index
+
+    def _active(self, context) -> tuple[int, float]:
+        active, start = context.get_discrete_state(self._state_index).get_value()
+        return int(active), float(start)
+
+    def _next_boundary(self, context) -> float:
+        """End of the active gait's current cycle (s)."""
+        active, start = self._active(context)
+        period = self._gaits[active].period
+        return start + period * np.ceil((context.get_time() - start) / period - 1e-9)
+
+    def _update_active_gait(self, context, discrete_state):
+        active, _ = self._active(context)
+        requested = self._requested(context)
+        t = context.get_time()
+        if requested != active and t >= self._next_boundary(context) - 1e-9:
+            discrete_state.get_mutable_vector(self._state_index).set_value([requested, t])
 
     def _calc_leg_schedule(self, context, output):
-        gait = self._gait(context)
-        contact, phase, time_to_touchdown = gait.leg_state(context.get_time())
+        active, start = self._active(context)
+        gait = self._gaits[active]
+        contact, phase, time_to_touchdown = gait.leg_state(context.get_time() - start)
         height = self._default_swing_height if gait.swing_height is None else gait.swing_height
         output.SetFromVector(
             np.concatenate([contact, phase, gait.stance_durations, gait.swing_durations, time_to_touchdown, [height]])
         )
 
     def _calc_contact_schedule(self, context, output):
-        gait = self._gait(context)
-        output.SetFromVector(gait.contact_schedule(context.get_time(), self._mpc_dt, self._horizon).ravel())
+        active, start = self._active(context)
+        requested = self._requested(context)
+        times = context.get_time() + self._mpc_dt * (np.arange(self._horizon) + 0.5)
+        schedule = self._gaits[active].contacts_at(times - start)
+        if requested != active:
+            boundary = self._next_boundary(context)
+            later = times >= boundary
+            schedule[later] = self._gaits[requested].contacts_at(times[later] - boundary)
+        output.SetFromVector(schedule.ravel())
