@@ -12,7 +12,9 @@ SOLVERS = ("osqp", "clarabel")
 class MpcConfig:
     """Convex MPC settings (Sec. IV, Table I).
 
-    horizon: k, prediction steps. dt: prediction step and update period (s).
+    horizon: k, prediction steps. dt: prediction step and update period (s);
+    None takes each gait's own step (its period / segments: 33 ms for the
+    trot), a number forces one step for every gait (rate studies).
     solver: "osqp" or "clarabel". state_weights: the 12 diagonal entries of Q
     for (roll, pitch, yaw, x, y, z, omega_x, omega_y, omega_z, vx, vy, vz).
     force_weight: alpha of K = alpha I. mu, f_min, f_max: eq. 22-24.
@@ -21,7 +23,7 @@ class MpcConfig:
     """
 
     horizon: int = 10
-    dt: float = 0.033
+    dt: float | None = None
     solver: str = "osqp"
     state_weights: list[float] = dataclasses.field(
         default_factory=lambda: [1.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]
@@ -43,7 +45,10 @@ class SwingConfig:
     velocity_feedback_gain: k of the footstep correction k (v - v_cmd) (s),
     added to eq. 33 as in the MIT code. max_footstep_offset: clamp on the
     velocity terms of the footstep (m). swing_height: default apex height (m)
-    when the gait table names none.
+    when the gait table names none. raised_foot_depth: how far below its hip
+    a leg that never touches down (3-legged gait) is held (m).
+    touchdown_depth: how far below the ground the swing aims (m), so that a
+    foot that lags its trajectory still lands on schedule.
     """
 
     natural_frequency: list[float] = dataclasses.field(default_factory=lambda: [30.0, 30.0, 30.0])
@@ -51,6 +56,8 @@ class SwingConfig:
     velocity_feedback_gain: float = 0.03
     max_footstep_offset: float = 0.3
     swing_height: float = 0.1
+    raised_foot_depth: float = 0.25
+    touchdown_depth: float = 0.0
 
 
 @dataclasses.dataclass

@@ -69,10 +69,9 @@ def simulate(args) -> int:
         print(f"cheetah3: error: --out: cannot create {out} ({error.strerror})", file=sys.stderr)
         return EXIT_BAD_INPUT
     name = Path(args.scenario).stem
-    print(
-        f"cheetah3: {name}: {scenario.duration:g} s, MPC {scenario.controller.mpc.solver} "
-        f"every {scenario.controller.mpc.dt * 1e3:g} ms, horizon {scenario.controller.mpc.horizon}"
-    )
+    mpc = scenario.controller.mpc
+    step = "each gait's step" if mpc.dt is None else f"every {mpc.dt * 1e3:g} ms"
+    print(f"cheetah3: {name}: {scenario.duration:g} s, MPC {mpc.solver} {step}, horizon {mpc.horizon}")
     simulation = build_simulation(scenario)
     run = run_simulation(simulation, progress=_progress_printer(sys.stdout))
     if sys.stdout.isatty():

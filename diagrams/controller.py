@@ -44,13 +44,14 @@ def make_locomotion_controller(
 ) -> LocomotionController:
     """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs."""
     period = config.leg_control_period
-    steps = config.mpc.dt / period
-    if abs(steps - round(steps)) > 1e-6:
-        raise ValueError(f"mpc.dt: {config.mpc.dt} s is not a multiple of the leg control period {period} s")
+    steps = [gait.mpc_dt for gait in operator.gaits] if config.mpc.dt is None else [config.mpc.dt]
+    for dt in steps:
+        if abs(dt / period - round(dt / period)) > 1e-6:
+            raise ValueError(f"mpc.dt: {dt} s is not a multiple of the leg control period {period} s")
     body = LumpedBody.from_model(description, config.mpc)
     builder = DiagramBuilder()
     builder.AddNamedSystem("operator", operator)
-    reference = builder.AddNamedSystem("reference", ReferenceTrajectory(body, config.mpc.horizon, config.mpc.dt))
+    reference = builder.AddNamedSystem("reference", ReferenceTrajectory(body, config.mpc.horizon))
     clock = builder.AddNamedSystem(
         "gait_clock",
         GaitClock(
@@ -58,7 +59,7 @@ def make_locomotion_controller(
         ),
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
-    mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc))
+    mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period))
     legs = builder.AddNamedSystem("leg_controller", LegController(description, config))
 
     connect = builder.Connect
@@ -70,6 +71,8 @@ def make_locomotion_controller(
     connect(clock.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
     connect(footsteps.GetOutputPort("footholds"), mpc.GetInputPort("footholds"))
     connect(clock.GetOutputPort("leg_schedule"), legs.GetInputPort("leg_schedule"))
+    connect(clock.GetOutputPort("mpc_dt"), reference.GetInputPort("mpc_dt"))
+    connect(clock.GetOutputPort("mpc_dt"), mpc.GetInputPort("mpc_dt"))
     connect(mpc.GetOutputPort("foot_forces"), legs.GetInputPort("foot_forces"))
     connect(footsteps.GetOutputPort("footholds"), legs.GetInputPort("footholds"))
     builder.ExportInput(reference.GetInputPort("robot_state"), "robot_state")

@@ -186,7 +186,7 @@ def validate_controller(config: ControllerConfig, plant_time_step: float) -> Non
     """Checks the controller configuration; ValueError naming the field."""
     mpc = config.mpc
     _require(mpc.horizon >= 1, f"controller.mpc.horizon: must be at least 1, got {mpc.horizon}")
-    _require(mpc.dt > 0, f"controller.mpc.dt: must be positive, got {mpc.dt}")
+    _require(mpc.dt is None or mpc.dt > 0, f"controller.mpc.dt: must be positive, got {mpc.dt}")
     _require(mpc.solver in SOLVERS, f"controller.mpc.solver: unknown solver {mpc.solver!r}; choose one of {SOLVERS}")
     _require(
         len(mpc.state_weights) == 12, f"controller.mpc.state_weights: needs 12 values, got {len(mpc.state_weights)}"
@@ -199,10 +199,10 @@ def validate_controller(config: ControllerConfig, plant_time_step: float) -> Non
     _require(mpc.inertia is None or len(mpc.inertia) == 3, "controller.mpc.inertia: needs 3 values (Ixx, Iyy, Izz)")
     period = config.leg_control_period
     _require(period > 0, f"controller.leg_control_period: must be positive, got {period}")
-    for name, value, base in (
-        ("controller.leg_control_period", period, plant_time_step),
-        ("controller.mpc.dt", mpc.dt, period),
-    ):
+    multiples = [("controller.leg_control_period", period, plant_time_step)]
+    if mpc.dt is not None:
+        multiples.append(("controller.mpc.dt", mpc.dt, period))
+    for name, value, base in multiples:
         ratio = value / base
         _require(
             abs(ratio - round(ratio)) < 1e-6 and round(ratio) >= 1, f"{name}: {value} s is not a multiple of {base} s"

@@ -13,13 +13,14 @@ from cheetah3.mpc.friction_pyramid import friction_pyramid, satisfies_friction_p
 from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
 
 MASS, GRAVITY = 43.0, 9.81
+DT = 0.033
 INERTIA = np.diag([0.41, 2.1, 2.1])
 FEET = np.array([[0.3, -0.17, -0.45], [0.3, 0.17, -0.45], [-0.3, -0.17, -0.45], [-0.3, 0.17, -0.45]])
 
 
 def _problem(config, command=None, x0=None):
     x0 = srb.srb_state([0, 0, 0], [0, 0, 0.45], [0, 0, 0], [0, 0, 0], GRAVITY) if x0 is None else x0
-    reference = reference_trajectory(x0, command or OperatorCommand(body_height=0.45), config.dt, config.horizon)
+    reference = reference_trajectory(x0, command or OperatorCommand(body_height=0.45), DT, config.horizon)
     feet = np.repeat(FEET[None], config.horizon, axis=0)
     return x0, reference, feet
 
@@ -29,7 +30,7 @@ def test_standing_forces_hold_the_weight_equally(solver):
     config = MpcConfig(solver=solver)
     planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
     x0, reference, feet = _problem(config)
-    plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet)
+    plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet, DT)
     assert plan.status == SolveStatus.SOLVED
     first = plan.forces[0]
     np.testing.assert_allclose(first[:, 2], MASS * GRAVITY / 4, rtol=0.01)
@@ -45,7 +46,7 @@ def test_clarabel_and_osqp_agree_on_a_trotting_problem():
         x0 = srb.srb_state([0.02, -0.03, 0.1], [0, 0, 0.43], [0.1, 0.2, 0], [0.3, 0.1, 0.05], GRAVITY)
         x0, reference, feet = _problem(config, OperatorCommand(vx=1.0, yaw_rate=0.5), x0)
         schedule = np.array([[1, 0, 0, 1]] * 5 + [[0, 1, 1, 0]] * 5, dtype=float)
-        plans[solver] = planner.solve(x0, reference, schedule, feet)
+        plans[solver] = planner.solve(x0, reference, schedule, feet, DT)
         assert plans[solver].status == SolveStatus.SOLVED
         swing = np.repeat(schedule[:, :, None] < 0.5, 3, axis=2)
         assert np.all(plans[solver].forces[swing] == 0.0)
@@ -58,7 +59,7 @@ def test_friction_pyramid_binds_when_the_reference_asks_for_too_much():
     config = MpcConfig(solver="clarabel", mu=0.3)
     planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
     x0, reference, feet = _problem(config, OperatorCommand(vx=5.0))
-    plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet)
+    plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet, DT)
     first = plan.forces[0]
     # the planner pushes forward as hard as the pyramid allows
     np.testing.assert_allclose(first[:, 0], config.mu * first[:, 2], rtol=1e-3)
@@ -70,12 +71,12 @@ def test_programs_are_built_once_and_updated_in_place():
     planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
     x0, reference, feet = _problem(config)
     trot = np.array([[1, 0, 0, 1]] * 5 + [[0, 1, 1, 0]] * 5, dtype=float)
-    planner.solve(x0, reference, trot, feet)
+    planner.solve(x0, reference, trot, feet, DT)
     program = planner._programs[60]
     hessian_before = program.cost.evaluator().Q().copy()
     moved = x0.copy()
     moved[5] -= 0.05
-    planner.solve(moved, reference, trot, feet)
+    planner.solve(moved, reference, trot, feet, DT)
     assert planner._programs[60] is program and len(planner._programs) == 1
     assert not np.allclose(program.cost.evaluator().b(), 0.0)
     np.testing.assert_allclose(program.cost.evaluator().Q(), hessian_before)  # same contact, same H
@@ -85,7 +86,7 @@ def test_no_stance_foot_gives_zero_forces():
     config = MpcConfig()
     planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
     x0, reference, feet = _problem(config)
-    plan = planner.solve(x0, reference, np.zeros((config.horizon, 4)), feet)
+    plan = planner.solve(x0, reference, np.zeros((config.horizon, 4)), feet, DT)
     assert plan.status == SolveStatus.NO_CONTACT and np.all(plan.forces == 0.0)
 
 

@@ -53,9 +53,10 @@ def test_operator_command_source_ramps_and_switches_gait():
 
 def test_gait_clock_outputs():
     high_trot = GaitTable("high", 0.33, [0, 0.5, 0.5, 0], [0.5] * 4, 0.2)
-    clock = GaitClock([gait_by_name("trot"), high_trot], 10, 0.033, default_swing_height=0.1, period=0.001)
+    clock = GaitClock([gait_by_name("trot"), high_trot], 10, None, default_swing_height=0.1, period=0.001)
     context = clock.CreateDefaultContext()
     clock.GetInputPort("gait_index").FixValue(context, [0])
+    assert clock.GetOutputPort("mpc_dt").Eval(context)[0] == pytest.approx(0.033)
     context.SetTime(0.2)
     schedule = clock.GetOutputPort("leg_schedule").Eval(context)
     np.testing.assert_array_equal(schedule[gait_clock.CONTACT], [0, 1, 1, 0])
@@ -73,6 +74,7 @@ def test_gait_clock_outputs():
 def test_gait_clock_switches_at_the_end_of_a_cycle():
     trot, bound = gait_by_name("trot"), gait_by_name("bound")
     clock = GaitClock([trot, bound], 10, 0.033, default_swing_height=0.1, period=0.001)
+    assert clock.GetOutputPort("mpc_dt").Eval(clock.CreateDefaultContext())[0] == 0.033
     context = clock.CreateDefaultContext()
     clock.GetInputPort("gait_index").FixValue(context, [1])  # bound requested during a trot
     context.SetTime(0.2)
@@ -90,8 +92,9 @@ def test_gait_clock_switches_at_the_end_of_a_cycle():
 
 
 def test_reference_trajectory_system(lumped_body, description):
-    system = ReferenceTrajectory(lumped_body, horizon=10, dt=0.033)
+    system = ReferenceTrajectory(lumped_body, horizon=10)
     context = system.CreateDefaultContext()
+    system.GetInputPort("mpc_dt").FixValue(context, [0.033])
     system.GetInputPort("robot_state").FixValue(context, standing_state(description))
     system.GetInputPort("command").FixValue(context, [1.0, 0.0, 0.5, 0.45])
     reference = system.GetOutputPort("reference").Eval(context).reshape(10, 13)
@@ -116,11 +119,13 @@ def test_footstep_planner_system(description):
 
 def _fixed_mpc(description, lumped_body, solver="osqp"):
     config = MpcConfig(solver=solver)
-    mpc = ConvexMpc(description, lumped_body, config)
+    mpc = ConvexMpc(description, lumped_body, config, check_period=0.001)
     context = mpc.CreateDefaultContext()
+    mpc.GetInputPort("mpc_dt").FixValue(context, [0.033])
     state = standing_state(description)
-    reference = ReferenceTrajectory(lumped_body, config.horizon, config.dt)
+    reference = ReferenceTrajectory(lumped_body, config.horizon)
     reference_context = reference.CreateDefaultContext()
+    reference.GetInputPort("mpc_dt").FixValue(reference_context, [0.033])
     reference.GetInputPort("robot_state").FixValue(reference_context, state)
     reference.GetInputPort("command").FixValue(reference_context, [0.0, 0.0, 0.0, 0.45])
     mpc.GetInputPort("robot_state").FixValue(context, state)
@@ -153,6 +158,7 @@ def test_leg_controller_stance_and_swing(description, lumped_body):
     schedule[gait_clock.CONTACT] = [1, 0, 0, 1]
     schedule[gait_clock.PHASE] = [0.5, 0.5, 0.5, 0.5]
     schedule[gait_clock.SWING_DURATION] = 0.165
+    schedule[gait_clock.STANCE_DURATION] = [0.165, 0.165, 0.165, 0.0]  # HL would be a raised leg
     schedule[gait_clock.SWING_HEIGHT] = 0.1
     controller.GetInputPort("leg_schedule").FixValue(context, schedule)
     forces = np.tile([0.0, 0.0, lumped_body.mass * 9.81 / 2], 4)
@@ -165,6 +171,12 @@ def test_leg_controller_stance_and_swing(description, lumped_body):
     assert np.all(np.abs(torques[[0, 3], 2]) > 20.0)
     targets = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3)
     np.testing.assert_allclose(targets[[1, 2], 2], description.foot_radius + 0.1, atol=1e-9)
+    # HL is in stance now, so it pushes; raise it and it is held below its hip
+    schedule[gait_clock.CONTACT] = [1, 0, 0, 0]
+    controller.GetInputPort("leg_schedule").FixValue(context, schedule)
+    apply_discrete_update(controller, context)
+    raised = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3)[3]
+    np.testing.assert_allclose(raised, description.hip_positions[3] + [0.0, 0.0, 0.45 - 0.25], atol=1e-9)
     assert np.all(np.abs(torques) <= description.effort_limits.reshape(4, 3))
 
 

@@ -18,7 +18,10 @@ NUM_LEGS = 4
 @dataclasses.dataclass
 class GaitTable:
     """name; period (s); offsets and duty_factors (4 each, fractions of the
-    cycle, legs FR, FL, HR, HL); optional swing_height and body_height (m)."""
+    cycle, legs FR, FL, HR, HL); optional swing_height and body_height (m);
+    segments: the MPC steps per cycle, so that the MPC step is
+    period / segments and the gait's events fall on step boundaries (the
+    paper's horizon of one cycle in 10 to 16 steps, 25 to 50 Hz)."""
 
     name: str = "stand"
     period: float = 0.33
@@ -26,6 +29,7 @@ class GaitTable:
     duty_factors: list[float] = dataclasses.field(default_factory=lambda: [1.0] * NUM_LEGS)
     swing_height: float | None = None
     body_height: float | None = None
+    segments: int = 10
 
     def __post_init__(self):
         if not self.period > 0:
@@ -34,12 +38,19 @@ class GaitTable:
             values = getattr(self, field)
             if len(values) != NUM_LEGS:
                 raise ValueError(f"gait {self.name}: {field} needs {NUM_LEGS} values, got {len(values)}")
+        if self.segments < 1:
+            raise ValueError(f"gait {self.name}: segments must be at least 1, got {self.segments}")
         if any(not 0.0 <= d <= 1.0 for d in self.duty_factors):
             raise ValueError(f"gait {self.name}: duty_factors must lie in [0, 1], got {self.duty_factors}")
         self._offsets = np.asarray(self.offsets, dtype=float) % 1.0
         self._duty = np.asarray(self.duty_factors, dtype=float)
         self._inverse_duty = np.where(self._duty > 0, 1.0 / np.maximum(self._duty, 1e-12), 0.0)
         self._inverse_swing = 1.0 / np.maximum(1.0 - self._duty, 1e-12)
+
+    @property
+    def mpc_dt(self) -> float:
+        """The MPC step that divides this gait's cycle into `segments` (s)."""
+        return self.period / self.segments
 
     @property
     def stance_durations(self) -> np.ndarray:

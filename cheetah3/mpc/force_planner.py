@@ -92,7 +92,7 @@ class CondensedForcePlanner:
         return program
 
     def prediction_matrices(
-        self, reference: np.ndarray, foot_positions_relative: np.ndarray
+        self, reference: np.ndarray, foot_positions_relative: np.ndarray, dt: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """A_qp, B_qp (eq. 27) for the reference (k, 13) and feet r (k, 4, 3).
 
@@ -101,7 +101,7 @@ class CondensedForcePlanner:
         yaws = reference[:, 2]
         A_c = srb.continuous_state_matrix(float(np.mean(yaws)))
         B_c = srb.continuous_input_matrices(yaws, foot_positions_relative, self.mass, self._inertia_body_inverse)
-        A_d, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, self.config.dt)
+        A_d, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
         return condensed_prediction(A_d, B_steps)
 
     def solve(
@@ -110,6 +110,7 @@ class CondensedForcePlanner:
         reference: np.ndarray,
         contact_schedule: np.ndarray,
         foot_positions_relative: np.ndarray,
+        dt: float,
         steps_since_last_solve: int = 1,
     ) -> ForcePlan:
         """Solves eq. 29-30 and returns the force plan.
@@ -119,6 +120,7 @@ class CondensedForcePlanner:
           reference: (k, 13) reference states x_{1..k, ref}.
           contact_schedule: (k, 4) 1 where a foot is in stance at a step.
           foot_positions_relative: (k, 4, 3) r_i per step, world frame (m).
+          dt: the MPC step (s).
           steps_since_last_solve: how far to shift the last plan for the warm
             start.
         """
@@ -129,7 +131,7 @@ class CondensedForcePlanner:
         forces = np.zeros(k * NUM_FEET * 3)
         if len(columns) == 0:
             return ForcePlan(forces.reshape(k, NUM_FEET, 3), SolveStatus.NO_CONTACT, time.perf_counter() - start, 0)
-        A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative)
+        A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative, dt)
         H, g = condensed_cost(
             A_qp,
             B_qp[:, columns],

@@ -47,13 +47,19 @@ def horizon_foot_positions(
 
 
 class ConvexMpc(LeafSystem):
-    """Plans ground reaction forces every `config.dt` seconds.
+    """Plans ground reaction forces once per MPC step.
+
+    The step comes from the mpc_dt input (the gait's step, or the fixed one of
+    the configuration); the system checks every `check_period` seconds (the
+    leg-control period) whether a step has elapsed since the last plan, so
+    that the plans fall on the gait's step boundaries.
 
     Input ports:
       robot_state (37): see cheetah3.robot.robot_state.
       reference (13 k): from ReferenceTrajectory.
       contact_schedule (4 k): from GaitClock.
       footholds (12): from FootstepPlanner, world frame (m).
+      mpc_dt (1): the MPC step (s), from GaitClock.
     Output ports:
       force_plan (12 k): world-frame GRFs on the robot per step and foot (N).
       foot_forces (12): the plan's forces for the current step (N), held
@@ -65,11 +71,11 @@ class ConvexMpc(LeafSystem):
     metrics; the outputs are the system's real interface).
     """
 
-    def __init__(self, description, body: LumpedBody, config: MpcConfig):
+    def __init__(self, description, body: LumpedBody, config: MpcConfig, check_period: float):
         super().__init__()
         if config.horizon < 1:
             raise ValueError(f"mpc.horizon: must be at least 1, got {config.horizon}")
-        if not config.dt > 0:
+        if config.dt is not None and not config.dt > 0:
             raise ValueError(f"mpc.dt: must be positive, got {config.dt}")
         self._config = config
         self._body = body
@@ -82,10 +88,13 @@ class ConvexMpc(LeafSystem):
         self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
         self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_FEET * k)
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
-        initial = np.zeros(self._plan_size + 3)
+        self._mpc_dt = self.DeclareVectorInputPort("mpc_dt", 1)
+        # plan (12 k), solve time (ms), status, time of the plan, its step
+        initial = np.zeros(self._plan_size + 4)
         initial[self._plan_size + 2] = -np.inf
+        initial[self._plan_size + 3] = 1.0
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
-        self.DeclarePeriodicDiscreteUpdateEvent(config.dt, 0.0, self._update_plan)
+        self.DeclarePeriodicDiscreteUpdateEvent(check_period, 0.0, self._update_plan_when_due)
         self.DeclareInitializationDiscreteUpdateEvent(self._update_plan)
         state_ticket = {self.discrete_state_ticket(self._state_index)}
         self.DeclareVectorOutputPort(
@@ -101,8 +110,15 @@ class ConvexMpc(LeafSystem):
     def planner(self) -> CondensedForcePlanner:
         return self._planner
 
+    def _update_plan_when_due(self, context, discrete_state):
+        state = self._state(context)
+        last_time = state[self._plan_size + 2]
+        if context.get_time() >= last_time + float(self._mpc_dt.Eval(context)[0]) - 1e-9:
+            self._update_plan(context, discrete_state)
+
     def _update_plan(self, context, discrete_state):
         k = self._config.horizon
+        dt = float(self._mpc_dt.Eval(context)[0])
         robot = RobotState.from_vector(self._robot_state.Eval(context))
         x0 = self._body.state(robot)
         reference = self._reference.Eval(context).reshape(k, STATE_SIZE)
@@ -114,11 +130,11 @@ class ConvexMpc(LeafSystem):
         state = context.get_discrete_state(self._state_index).get_value()
         last_time = state[self._plan_size + 2]
         t = context.get_time()
-        shift = int(round((t - last_time) / self._config.dt)) if np.isfinite(last_time) else 0
-        plan = self._planner.solve(x0, reference, schedule, relative, steps_since_last_solve=shift)
+        shift = int(round((t - last_time) / state[self._plan_size + 3])) if np.isfinite(last_time) else 0
+        plan = self._planner.solve(x0, reference, schedule, relative, dt, steps_since_last_solve=shift)
         self.records.append(MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables))
         discrete_state.get_mutable_vector(self._state_index).set_value(
-            np.concatenate([plan.forces.ravel(), [plan.solve_time * 1e3, plan.status, t]])
+            np.concatenate([plan.forces.ravel(), [plan.solve_time * 1e3, plan.status, t, dt]])
         )
 
     def _state(self, context) -> np.ndarray:
@@ -130,7 +146,7 @@ class ConvexMpc(LeafSystem):
     def _calc_foot_forces(self, context, output):
         state = self._state(context)
         elapsed = context.get_time() - state[self._plan_size + 2]
-        step = int(np.clip(np.floor(elapsed / self._config.dt + 1e-6), 0, self._config.horizon - 1))
+        step = int(np.clip(np.floor(elapsed / state[self._plan_size + 3] + 1e-6), 0, self._config.horizon - 1))
         output.SetFromVector(state[12 * step : 12 * step + 12])
 
     def _calc_solve_time(self, context, output):

@@ -23,7 +23,7 @@ class FootstepPlanner(LeafSystem):
         super().__init__()
         self._hips = description.hip_positions
         self._config = config
-        self._foot_height = ground_height + description.foot_radius
+        self._foot_height = ground_height + description.foot_radius - config.touchdown_depth
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._command = self.DeclareVectorInputPort("command", 4)
         self._leg_schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)

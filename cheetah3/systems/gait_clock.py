@@ -35,17 +35,27 @@ class GaitClock(LeafSystem):
         height (m).
       contact_schedule (4 k): contact of each leg at each of the k MPC steps
         starting now, step-major.
-      active_gait (1): index of the gait being executed.
+      active_gait (1): index of the gait being executed (and the time its
+        first cycle began).
+      mpc_dt (1): the MPC step for the active gait (s): `fixed_mpc_dt` when
+        given, else the gait's period / segments.
     State: the active gait's index and the time its first cycle began.
     """
 
-    def __init__(self, gaits: list[GaitTable], horizon: int, mpc_dt: float, default_swing_height: float, period: float):
+    def __init__(
+        self,
+        gaits: list[GaitTable],
+        horizon: int,
+        fixed_mpc_dt: float | None,
+        default_swing_height: float,
+        period: float,
+    ):
         super().__init__()
         if not gaits:
             raise ValueError("GaitClock needs at least one gait table")
         self._gaits = list(gaits)
         self._horizon = horizon
-        self._mpc_dt = mpc_dt
+        self._fixed_mpc_dt = fixed_mpc_dt
         self._default_swing_height = default_swing_height
         self._gait_index = self.DeclareVectorInputPort("gait_index", 1)
         self._state_index = self.DeclareDiscreteState(2)  # active gait, cycle start time
@@ -58,6 +68,17 @@ class GaitClock(LeafSystem):
             "contact_schedule", NUM_LEGS * horizon, self._calc_contact_schedule, prerequisites_of_calc=prerequisites
         )
         self.DeclareStateOutputPort("active_gait", self._state_index)
+        self.DeclareVectorOutputPort(
+            "mpc_dt",
+            1,
+            lambda context, output: output.SetAtIndex(0, self._mpc_dt(context)),
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
+        )
+
+    def _mpc_dt(self, context) -> float:
+        if self._fixed_mpc_dt is not None:
+            return self._fixed_mpc_dt
+        return self._gaits[self._active(context)[0]].mpc_dt
 
     def _requested(self, context) -> int:
         index = int(self._gait_index.Eval(context)[0])
@@ -94,7 +115,7 @@ class GaitClock(LeafSystem):
     def _calc_contact_schedule(self, context, output):
         active, start = self._active(context)
         requested = self._requested(context)
-        times = context.get_time() + self._mpc_dt * (np.arange(self._horizon) + 0.5)
+        times = context.get_time() + self._mpc_dt(context) * (np.arange(self._horizon) + 0.5)
         schedule = self._gaits[active].contacts_at(times - start)
         if requested != active:
             boundary = self._next_boundary(context)

@@ -37,6 +37,7 @@ class LegController(LeafSystem):
         self._stance = StanceController(config.stance.foot_damping)
         self._kinematics = LegKinematics(description)
         self._effort_limits = description.effort_limits
+        self._raised_foot = description.hip_positions - [0.0, 0.0, config.swing.raised_foot_depth]
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._leg_schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)
         self._foot_forces = self.DeclareVectorInputPort("foot_forces", 12)
@@ -88,6 +89,14 @@ class LegController(LeafSystem):
         )
         v_body = (v_ref - robot.linear_velocity - omega_cross_relative) @ rotation
         a_body = a_ref @ rotation
+        # A leg that never touches down in this gait (the raised leg of the
+        # 3-legged gait) is held still below its hip instead.
+        raised = schedule[gait_clock.STANCE_DURATION] <= 0.0
+        if np.any(raised):
+            p_body[raised] = self._raised_foot[raised]
+            v_body[raised] = 0.0
+            a_body[raised] = 0.0
+            p_ref[raised] = robot.position + self._raised_foot[raised] @ rotation.T
         swing_torques = self._swing.torques(legs, p_body, v_body, a_body)
 
         torques = np.where(contact[:, None], stance_torques, swing_torques).ravel()

@@ -15,22 +15,23 @@ class ReferenceTrajectory(LeafSystem):
     """Input ports:
       robot_state (37): see cheetah3.robot.robot_state.
       command (4): vx, vy (body heading frame, m/s), yaw_rate, body_height.
+      mpc_dt (1): the MPC step (s), from GaitClock.
     Output ports:
       reference (13 k): the reference 13-states of MPC steps 1..k, step-major.
     """
 
-    def __init__(self, body: LumpedBody, horizon: int, dt: float):
+    def __init__(self, body: LumpedBody, horizon: int):
         super().__init__()
         self._body = body
         self._horizon = horizon
-        self._dt = dt
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._command = self.DeclareVectorInputPort("command", 4)
+        self._mpc_dt = self.DeclareVectorInputPort("mpc_dt", 1)
         self.DeclareVectorOutputPort(
             "reference",
             STATE_SIZE * horizon,
             self._calc_reference,
-            prerequisites_of_calc={self._robot_state.ticket(), self._command.ticket()},
+            prerequisites_of_calc={self._robot_state.ticket(), self._command.ticket(), self._mpc_dt.ticket()},
         )
 
     def _calc_reference(self, context, output):
@@ -39,7 +40,7 @@ class ReferenceTrajectory(LeafSystem):
         reference = reference_trajectory(
             self._body.state(robot),
             command,
-            self._dt,
+            float(self._mpc_dt.Eval(context)[0]),
             self._horizon,
             com_height_offset=float((robot.rotation @ self._body.center_of_mass)[2]),
         )
