@@ -9,8 +9,15 @@ from diagrams import SCENARIOS_DIR
 from diagrams.cli import main
 from diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 
+SHIPPED = sorted(path.stem for path in SCENARIOS_DIR.glob("*.yaml"))
 
-@pytest.mark.parametrize("name", ["stand", "trot", "demo"])
+
+def test_every_scenario_of_the_paper_is_shipped():
+    expected = {"stand", "trot", "demo", "flying_trot", "pace", "bound", "pronk", "gallop", "three_legged"}
+    assert expected | {"gallop_fast_legs", "gait_transitions"} <= set(SHIPPED)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_scenarios_load(name):
     scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
     assert scenario.duration > 0 and scenario.commands

@@ -1,0 +1,107 @@
+"""Closed-loop runs of the paper's gaits, shortened: with the one set of
+gains and weights of ControllerConfig, each gait holds its speed without a
+fall. (The full-length runs and the speed envelope are in
+analysis/gait_envelope.py.)"""
+
+import numpy as np
+import pytest
+
+from diagrams import SCENARIOS_DIR
+from diagrams.metrics import body_motion, compute_metrics
+from diagrams.scenario import load_scenario, parse_scenario
+from diagrams.simulation import build_simulation, run_simulation
+
+
+def _simulate(scenario):
+    run = run_simulation(build_simulation(scenario))
+    return compute_metrics(scenario, run), run
+
+
+def _shipped(name, duration):
+    scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
+    scenario.duration = duration
+    return _simulate(scenario)
+
+
+def _window_mean(run, key, start, end):
+    motion = body_motion(run)
+    mask = (motion["time"] >= start) & (motion["time"] <= end)
+    return float(np.mean(motion[key][mask]))
+
+
+def test_flying_trot_at_1_7_m_per_s():
+    metrics, run = _shipped("flying_trot", 5.0)
+    assert not metrics["fell"]
+    assert _window_mean(run, "vx", 3.0, 5.0) == pytest.approx(1.7, rel=0.1)
+    assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 15.0
+
+
+def test_flying_trot_spins_at_180_deg_per_s():
+    scenario = parse_scenario(
+        """
+duration: 4.0
+commands:
+  - {time: 0.0, gait: stand}
+  - {time: 0.5, gait: flying_trot}
+  - {time: 1.0, gait: flying_trot, yaw_rate: 3.1416}
+"""
+    )
+    metrics, run = _simulate(scenario)
+    assert not metrics["fell"]
+    assert _window_mean(run, "yaw_rate", 2.5, 4.0) == pytest.approx(np.pi, rel=0.1)
+
+
+def test_pace_at_1_m_per_s():
+    metrics, run = _shipped("pace", 5.0)
+    assert not metrics["fell"]
+    assert _window_mean(run, "vx", 3.0, 5.0) == pytest.approx(1.0, rel=0.1)
+    assert abs(_window_mean(run, "vy", 3.0, 5.0)) < 0.1
+
+
+def test_trot_targets_of_the_paper():
+    scenario = parse_scenario(
+        """
+duration: 12.0
+command_limits: {acceleration: 1.0, yaw_acceleration: 6.0}
+commands:
+  - {time: 0.0, gait: trot}
+  - {time: 0.5, gait: trot, vx: -1.0}
+  - {time: 2.5, gait: trot, vx: 1.0}
+  - {time: 5.0, gait: trot, vx: 1.2}
+  - {time: 6.5, gait: trot, vy: 1.0}
+  - {time: 9.0, gait: trot, yaw_rate: 2.8}
+"""
+    )
+    metrics, run = _simulate(scenario)
+    assert not metrics["fell"]
+    motion = body_motion(run)
+    t, vx = motion["time"], motion["vx"]
+    # -1 -> 1 m/s: commanded from 2.5 s, reached within 2 s (the paper's Fig. 5)
+    assert _window_mean(run, "vx", 2.0, 2.5) == pytest.approx(-1.0, abs=0.1)
+    reached = t[(t > 2.5) & (vx > 0.9)]
+    assert len(reached) > 0 and reached[0] - 2.5 < 2.0
+    assert _window_mean(run, "vx", 5.8, 6.5) == pytest.approx(1.2, rel=0.1)
+    assert _window_mean(run, "vy", 7.8, 9.0) == pytest.approx(1.0, rel=0.1)
+    assert np.degrees(_window_mean(run, "yaw_rate", 10.5, 12.0)) > 150.0
+
+
+def test_pronk_in_place():
+    metrics, run = _shipped("pronk", 6.0)
+    assert not metrics["fell"]
+    late = run.times > 2.0
+    heights = run.robot_states[late, 6]
+    assert heights.max() - heights.min() > 0.12  # the body rises and falls by over 12 cm
+    airborne = np.abs(run.contact_forces[run.contact_times > 2.0, :, 2]).sum(axis=1) < 1.0
+    assert airborne.mean() > 0.5  # in flight most of each 0.5 s cycle
+    assert np.linalg.norm(metrics["final_position"][:2]) < 0.3
+
+
+def test_gait_transitions_while_moving():
+    metrics, _ = _shipped("gait_transitions", 16.0)
+    assert not metrics["fell"]
+    moving = [segment for segment in metrics["segments"] if segment["command"]["vx"] == 1.0]
+    assert [segment["gait"] for segment in moving] == ["trot", "flying_trot", "bound", "gallop", "trot"]
+    for segment in moving:
+        assert segment["mean_vx"] == pytest.approx(1.0, rel=0.1), segment["gait"]
+    assert metrics["segments"][-1]["gait"] == "stand"
+    assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 25.0
