@@ -1,0 +1,174 @@
+"""The speed envelope of every gait, with the one set of gains and weights.
+
+For each gait, a staircase of forward-speed commands (and one of yaw rates)
+is run until the robot falls or the staircase ends; a level counts as held
+when the robot did not fall during it and its mean over the level, after a
+settling second, is within 10 % of the command. Prints a table beside the
+paper's numbers and writes gait_envelope.png.
+
+  .venv/bin/python analysis/gait_envelope.py [--out out/gait_envelope] [--workers 2] [--gaits trot bound]
+"""
+
+import argparse
+import dataclasses
+import json
+import multiprocessing
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from diagrams.metrics import body_motion  # noqa: E402
+from diagrams.scenario import parse_scenario  # noqa: E402
+from diagrams.simulation import build_simulation, run_simulation  # noqa: E402
+
+SETTLE = 1.0  # s at the start of a level left out of its mean
+TOLERANCE = 0.1  # a level is held within 10 % of its command
+
+
+@dataclasses.dataclass
+class Study:
+    """One gait's staircases and the paper's targets for it."""
+
+    gait: str
+    speeds: list[float]
+    yaw_rates: list[float]
+    target_speed: float | None
+    target_yaw_rate_deg: float | None
+    level_duration: float = 5.0
+    extra_yaml: str = ""
+    label: str = ""
+
+    @property
+    def name(self) -> str:
+        return self.label or self.gait
+
+
+STUDIES = [
+    Study("trot", [0.5, 1.0, 1.2, 1.5], [1.5, 2.8, 3.5], 1.2, 150),
+    Study("flying_trot", [1.0, 1.5, 1.7, 2.0], [2.0, 3.1416], 1.7, 180),
+    Study("pace", [0.5, 1.0, 1.25], [], 1.0, None),
+    Study("bound", [1.0, 1.5, 2.0, 2.5], [3.1416], 2.5, 180),
+    Study("pronk", [0.0], [], None, None, level_duration=30.0),
+    Study("gallop", [1.0, 2.0, 2.5, 3.0], [], 3.0, None),
+    Study(
+        "gallop", [3.0, 4.0, 5.0, 6.0], [], 6.0, None, extra_yaml="actuators: {voltage: 130.0}", label="gallop_30rad_s"
+    ),
+    Study("three_legged", [0.25, 0.5], [], 0.5, None, level_duration=10.0),
+]
+
+
+def staircase_scenario(study: Study, key: str, levels: list[float]) -> str:
+    """Scenario YAML: stand, start the gait, then hold each level in turn."""
+    lines = [
+        f"duration: {1.5 + study.level_duration * len(levels)}",
+        study.extra_yaml,
+        "command_limits: {acceleration: 1.0, yaw_acceleration: 4.0}",
+        "commands:",
+        "  - {time: 0.0, gait: stand}",
+        f"  - {{time: 0.5, gait: {study.gait}}}",
+    ]
+    for i, level in enumerate(levels):
+        lines.append(f"  - {{time: {1.5 + i * study.level_duration}, gait: {study.gait}, {key}: {level}}}")
+    return "\n".join(lines) + "\n"
+
+
+def run_staircase(study: Study, key: str, levels: list[float]) -> dict:
+    """Runs one staircase; returns the levels held and the orientation RMS."""
+    scenario = parse_scenario(staircase_scenario(study, key, levels), f"{study.name}-{key}")
+    run = run_simulation(build_simulation(scenario))
+    motion = body_motion(run)
+    measured = {"vx": motion["vx"], "yaw_rate": motion["yaw_rate"]}[key]
+    t = motion["time"]
+    held, means = [], []
+    for i, level in enumerate(levels):
+        start = 1.5 + i * study.level_duration
+        end = start + study.level_duration
+        if run.fell and run.time_of_fall < end:
+            break
+        mask = (t >= start + SETTLE) & (t <= end)
+        mean = float(np.mean(measured[mask]))
+        means.append(mean)
+        if abs(mean - level) <= TOLERANCE * max(abs(level), 0.5):
+            held.append(level)
+    moving = t >= 1.5
+    return {
+        "levels": levels,
+        "means": means,
+        "held": held,
+        "fell": run.fell,
+        "time_of_fall": run.time_of_fall,
+        "roll_rms_deg": float(np.degrees(np.sqrt(np.mean(motion["roll"][moving] ** 2)))),
+        "pitch_rms_deg": float(np.degrees(np.sqrt(np.mean(motion["pitch"][moving] ** 2)))),
+        "duration": run.duration,
+    }
+
+
+def _job(args):
+    study, key, levels = args
+    return study.name, key, run_staircase(study, key, levels)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/gait_envelope", help="output directory")
+    parser.add_argument("--workers", type=int, default=2, help="parallel simulations")
+    parser.add_argument("--gaits", nargs="*", help="only these studies (by name)")
+    args = parser.parse_args()
+    studies = [s for s in STUDIES if not args.gaits or s.name in args.gaits]
+    jobs = [(s, "vx", s.speeds) for s in studies] + [(s, "yaw_rate", s.yaw_rates) for s in studies if s.yaw_rates]
+    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+        results = {}
+        for name, key, result in pool.imap_unordered(_job, jobs):
+            results.setdefault(name, {})[key] = result
+            print(f"  done: {name} {key}: held {result['held']}, fell {result['fell']}", flush=True)
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "gait_envelope.json").write_text(json.dumps(results, indent=2) + "\n")
+    columns = ("gait", 16), ("max vx held", 12), ("paper", 6), ("max yaw held", 13), ("paper", 6)
+    columns += ("roll rms", 9), ("pitch rms", 10), ("fell", 6)
+    print(" ".join(f"{name:>{width}}" for name, width in columns))
+    rows = []
+    for study in studies:
+        result = results[study.name]
+        speed = max(result["vx"]["held"], default=None)
+        yaw = max(result.get("yaw_rate", {}).get("held", []), default=None)
+        rows.append((study, speed, yaw, result["vx"]))
+        fell = result["vx"]["fell"] or result.get("yaw_rate", {}).get("fell", False)
+        print(
+            f"{study.name:>16} {_fmt(speed, 'm/s'):>12} {_fmt(study.target_speed, ''):>6} "
+            f"{_fmt(None if yaw is None else np.degrees(yaw), 'deg/s'):>13} {_fmt(study.target_yaw_rate_deg, ''):>6} "
+            f"{result['vx']['roll_rms_deg']:8.1f}° {result['vx']['pitch_rms_deg']:9.1f}° {str(fell):>6}"
+        )
+    _plot(rows, out / "gait_envelope.png")
+    print(f"wrote {out}/gait_envelope.png and gait_envelope.json")
+
+
+def _fmt(value, unit: str) -> str:
+    return "-" if value is None else f"{value:.2f}{(' ' + unit) if unit else ''}"
+
+
+def _plot(rows, path: Path) -> None:
+    figure, axis = plt.subplots(figsize=(10, 4.5))
+    names = [study.name for study, *_ in rows]
+    held = [speed or 0.0 for _, speed, _, _ in rows]
+    targets = [study.target_speed or 0.0 for study, *_ in rows]
+    x = np.arange(len(rows))
+    axis.bar(x - 0.2, held, 0.4, label="highest speed held 5 s (simulation)")
+    axis.bar(x + 0.2, targets, 0.4, label="paper's target", alpha=0.5)
+    axis.set_xticks(x, names, rotation=20)
+    axis.set_ylabel("forward speed (m/s)")
+    axis.legend()
+    axis.grid(True, axis="y")
+    figure.suptitle("Gait speed envelope, one set of gains and weights")
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
+
+
+if __name__ == "__main__":
+    main()
