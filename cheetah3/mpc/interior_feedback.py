@@ -1,0 +1,75 @@
+"""The MPC's feedback law where no constraint is active, as a linear gain,
+and the closed loop it makes with the discrete single-rigid-body model.
+
+Without active constraints the condensed QP (eq. 29) is solved by
+U* = -H^-1 g, and g (eq. 32) is linear in x0 and x_ref, so the first step's
+forces are u0 = -K x0 + K_ref x_ref. With the plan applied for one MPC step
+(zero-order hold, eq. 26) the closed loop is x+ = (A - B K) x + B K_ref x_ref.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from cheetah3.controller_config import MpcConfig
+from cheetah3.mpc import single_rigid_body as srb
+from cheetah3.mpc.condensed_qp import condensed_prediction, stance_columns
+
+# Modes the standing MPC leaves alone by design: the gravity state, and x, y
+# and yaw, which Table I does not weigh (only yaw rate and velocity).
+NEUTRAL_STATES = (2, 3, 4, srb.GRAVITY_STATE)
+
+
+@dataclasses.dataclass
+class InteriorFeedback:
+    """K (m x 13) and K_ref (m x 13k) for the m first-step stance forces,
+    and the discrete model (A, B) of the first step, with B restricted to
+    those forces."""
+
+    K: np.ndarray
+    K_ref: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+
+    def closed_loop(self) -> np.ndarray:
+        """A - B K, the closed-loop state matrix at the MPC step."""
+        return self.A - self.B @ self.K
+
+    def spectral_radius(self) -> float:
+        """Largest |eigenvalue| of the closed loop once the neutral modes
+        (gravity state, x, y, yaw) are removed."""
+        keep = [i for i in range(srb.STATE_SIZE) if i not in NEUTRAL_STATES]
+        closed = self.closed_loop()[np.ix_(keep, keep)]
+        return float(np.max(np.abs(np.linalg.eigvals(closed))))
+
+
+def interior_feedback(
+    config: MpcConfig,
+    mass: float,
+    inertia_body: np.ndarray,
+    foot_positions: np.ndarray,
+    contact_schedule: np.ndarray,
+    dt: float,
+    yaw: float = 0.0,
+) -> InteriorFeedback:
+    """The unconstrained MPC law for feet at `foot_positions` (n, 3, from the
+    CoM, world frame, held over the horizon) and a (k, n) contact schedule."""
+    k = len(contact_schedule)
+    num_feet = foot_positions.shape[0]
+    yaws = np.full(k, yaw)
+    A_c = srb.continuous_state_matrix(yaw)
+    B_c = srb.continuous_input_matrices(
+        yaws, np.repeat(foot_positions[None], k, axis=0), mass, np.linalg.inv(inertia_body)
+    )
+    A, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
+    A_qp, B_qp = condensed_prediction(A, B_steps)
+    columns = stance_columns(contact_schedule)
+    B_stance = B_qp[:, columns]
+    state_weights = np.tile(np.append(config.state_weights, 0.0), k)
+    weighted = B_stance.T * state_weights
+    H = 2.0 * (weighted @ B_stance + config.force_weight * np.eye(len(columns)))
+    solve = np.linalg.solve(H, 2.0 * weighted)
+    first = np.arange(len(columns))[columns < 3 * num_feet]
+    K = (solve @ A_qp)[first]
+    K_ref = solve[first]
+    return InteriorFeedback(K=K, K_ref=K_ref, A=A, B=B_steps[0][:, columns[first]])
