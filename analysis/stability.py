@@ -24,7 +24,8 @@ from cheetah3.mpc import single_rigid_body as srb  # noqa: E402
 from cheetah3.mpc.interior_feedback import NEUTRAL_STATES, interior_feedback  # noqa: E402
 from cheetah3.mpc.lumped_body import LumpedBody  # noqa: E402
 from cheetah3.robot.leg_kinematics import LegKinematics  # noqa: E402
-from cheetah3.robot.robot_description import RobotDescription  # noqa: E402
+from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription  # noqa: E402
+from diagrams.linearization import linearize_standing, make_standing_analysis, settle  # noqa: E402
 
 STEPS = [0.01, 0.02, 0.033, 0.05, 0.075, 0.1, 0.15, 0.2, 0.3]
 HORIZONS = [1, 2, 3, 4, 6, 8, 10, 12, 16]
@@ -60,6 +61,18 @@ def main() -> None:
             print(f"{dt * 1e3:6.0f} " + "".join(f"{r:7.3f}" for r in row))
         unstable = [(dt, k) for dt, row in zip(STEPS, grid) for k, r in zip(HORIZONS, row) if r >= 1.0]
         print(f"  unstable (step ms, horizon): {[(round(d * 1e3), k) for d, k in unstable] or 'none'}")
+    print("\nfull MultibodyPlant (1 ms, SAP) standing under the stance controller with the MPC law (33 ms, k 10):")
+    analysis = make_standing_analysis(description)
+    context = settle(analysis, 2.0)
+    A = linearize_standing(analysis, context).A()
+    eigenvalues, vectors = np.linalg.eig(A)
+    names = ["roll", "pitch", "yaw", "x", "y", "z"] + [f"{joint}" for joint in JOINT_NAMES]
+    names += [f"d/dt {name}" for name in names]
+    for i in np.argsort(-np.abs(eigenvalues))[:8]:
+        vector = np.real(vectors[:, i]) / np.max(np.abs(vectors[:, i]))
+        dominant = ", ".join(f"{names[j]} {vector[j]:+.2f}" for j in np.argsort(-np.abs(vector))[:4])
+        rate = np.log(np.abs(eigenvalues[i])) / 1e-3
+        print(f"  |lambda| {np.abs(eigenvalues[i]):.6f} (growth {rate:+.2f} 1/s): {dominant}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     figure, axes = plt.subplots(1, len(grids), figsize=(11, 4.5))

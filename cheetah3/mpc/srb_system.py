@@ -28,7 +28,7 @@ from cheetah3.robot.robot_description import GRAVITY
 STATE_SIZE = 12
 
 
-def _rotation(roll, pitch, yaw):
+def rotation_from_euler_angles(roll, pitch, yaw):
     """R = Rz(yaw) Ry(pitch) Rx(roll) (eq. 8) for any scalar type."""
     cr, sr, cp, sp, cy, sy = cos(roll), sin(roll), cos(pitch), sin(pitch), cos(yaw), sin(yaw)
     return np.array(
@@ -79,7 +79,7 @@ def SingleRigidBodyDynamics_(T):
             feet = feet.reshape(self._num_feet, 3)
             roll, pitch, yaw = x[0], x[1], x[2]
             omega, velocity = x[6:9], x[9:12]
-            rotation = _rotation(roll, pitch, yaw)
+            rotation = rotation_from_euler_angles(roll, pitch, yaw)
             inertia_world = rotation @ self.inertia_body @ rotation.T  # eq. 14
             torque = sum(np.cross(feet[i], forces[i]) for i in range(self._num_feet))
             # eq. 6 with d/dt(I w) = I wdot + w x (I w)
