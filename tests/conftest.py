@@ -2,12 +2,17 @@
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from cheetah3 import CHEETAH3_URDF
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import RobotDescription
+
+# Property-based tests explore the same examples on every run (reproducible CI).
+settings.register_profile("cheetah3", derandomize=True, deadline=None, max_examples=300)
+settings.load_profile("cheetah3")
 
 
 @pytest.fixture(scope="session")

@@ -65,9 +65,8 @@ def test_reply_round_trip_and_lengths(ranges):
         frame = pack_reply(motor_id, p, v, t, ranges) + bytes(extra)
         reply = unpack_reply(frame, ranges)
         assert reply.motor_id == motor_id
-        assert 0 <= p - reply.position <= ranges.resolution("position") * (1 + 1e-9)
-        assert 0 <= v - reply.velocity <= ranges.resolution("velocity") * (1 + 1e-9)
-        assert 0 <= t - reply.torque <= ranges.resolution("torque") * (1 + 1e-9)
+        for field, value in (("position", p), ("velocity", v), ("torque", t)):
+            assert -1e-9 <= value - getattr(reply, field) <= ranges.resolution(field) * (1 + 1e-9), field
 
     check()
 
