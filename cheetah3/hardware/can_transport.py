@@ -1,0 +1,140 @@
+"""CanMotorTransport: the host side of the motor buses.
+
+Each tick it sends one frame to every motor (commands in joint space are
+turned into motor space by the layout, clamped and packed), then collects
+the replies until every motor has answered or a deadline passes, and keeps
+the last reply of each motor with its arrival time. Nothing raises on a bad
+bus: send errors, corrupt or unknown frames are counted and logged (once per
+kind and motor, so a 1 kHz loop does not flood the log), and a motor that
+stops answering shows as a growing reply age, which the safety supervisor
+turns into a fault.
+"""
+
+import dataclasses
+import logging
+import time
+
+import can
+import numpy as np
+
+from cheetah3.hardware.motor_layout import HOST_ID, MotorLayout
+from cheetah3.hardware.motor_protocol import MotorCommand, ProtocolError, pack_command, unpack_reply
+from cheetah3.hardware.safety_supervisor import JointMeasurements
+from cheetah3.robot.robot_description import NUM_JOINTS
+
+LOGGER = logging.getLogger("cheetah3.can")
+
+
+@dataclasses.dataclass
+class TransportCounters:
+    """Frames sent and received, and every kind of problem seen."""
+
+    sent: int = 0
+    received: int = 0
+    send_errors: int = 0
+    corrupt_frames: int = 0
+    unknown_ids: int = 0
+    missed_replies: int = 0
+
+
+class CanMotorTransport:
+    """Talks to the motors of `layout` over `buses` (channel -> python-can bus)."""
+
+    def __init__(self, layout: MotorLayout, buses: dict, clock=time.monotonic):
+        missing = [channel for channel in layout.channels if channel not in buses]
+        if missing:
+            raise ValueError(f"no CAN bus given for channels {missing}")
+        self.layout = layout
+        self.buses = buses
+        self.clock = clock
+        self.counters = TransportCounters()
+        self._joint_of = {(m.channel, m.can_id): m.joint for m in layout.motors}
+        self._motors = sorted(layout.motors, key=lambda m: m.joint)
+        self._reported: set = set()
+        nan = np.full(NUM_JOINTS, np.nan)
+        self.measurements = JointMeasurements(nan.copy(), nan.copy(), nan.copy(), np.full(NUM_JOINTS, -np.inf))
+        self._awaiting: set[int] = set()
+
+    def _report(self, key, message: str, *args) -> None:
+        if key not in self._reported:
+            self._reported.add(key)
+            LOGGER.warning(message, *args)
+
+    def send(self, commands: list[MotorCommand], special: list[bytes | None]) -> None:
+        """One frame per motor: `special[j]` if given, else `commands[j]`,
+        interleaved across the buses (abad of every leg, then hips, then knees)."""
+        order = sorted(self._motors, key=lambda m: (m.can_id, m.channel))
+        for motor in order:
+            j = motor.joint
+            if special[j] is not None:
+                data = special[j]
+            else:
+                c = commands[j]
+                data = pack_command(
+                    MotorCommand(
+                        motor.direction * c.position + motor.offset,
+                        motor.direction * c.velocity,
+                        c.kp,
+                        c.kd,
+                        motor.direction * c.torque,
+                    ),
+                    motor.ranges,
+                )
+            try:
+                self.buses[motor.channel].send(
+                    can.Message(arbitration_id=motor.can_id, data=data, is_extended_id=False)
+                )
+                self.counters.sent += 1
+                self._awaiting.add(j)
+            except (can.CanError, OSError) as error:
+                self.counters.send_errors += 1
+                self._report(("send", motor.channel), "CAN send failed on %s: %s", motor.channel, error)
+
+    def collect(self, deadline: float) -> JointMeasurements:
+        """Reads replies until every motor sent this tick has answered or
+        the clock passes `deadline`; returns the latest measurements."""
+        channels = self.layout.channels
+        while self._awaiting and self.clock() < deadline:
+            got_any = False
+            for channel in channels:
+                try:
+                    message = self.buses[channel].recv(0.0)
+                except (can.CanError, OSError) as error:
+                    self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
+                    continue
+                if message is not None:
+                    got_any = True
+                    self._handle(channel, message)
+            if not got_any:
+                time.sleep(20e-6)
+        self.counters.missed_replies += len(self._awaiting)
+        self._awaiting.clear()
+        return self.measurements
+
+    def _handle(self, channel: str, message: can.Message) -> None:
+        if message.is_error_frame or message.arbitration_id != HOST_ID:
+            return
+        data = bytes(message.data)
+        if len(data) < 6 or len(data) > 8:
+            self.counters.corrupt_frames += 1
+            self._report(("corrupt", channel), "corrupt reply on %s: %s", channel, data.hex() or "(empty)")
+            return
+        joint = self._joint_of.get((channel, data[0]))
+        if joint is None:
+            self.counters.unknown_ids += 1
+            self._report(("unknown", channel, data[0]), "reply from unknown motor id %d on %s", data[0], channel)
+            return
+        motor = self._motors[joint]
+        try:
+            reply = unpack_reply(data, motor.ranges)
+        except ProtocolError as error:
+            self.counters.corrupt_frames += 1
+            self._report(("corrupt", channel), "corrupt reply on %s: %s", channel, error)
+            return
+        m = self.measurements
+        m.position[joint] = motor.direction * (reply.position - motor.offset)
+        m.velocity[joint] = motor.direction * reply.velocity
+        m.torque[joint] = motor.direction * reply.torque
+        m.reply_time[joint] = self.clock()
+        self.counters.received += 1
+        self._awaiting.discard(joint)

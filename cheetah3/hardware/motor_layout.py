@@ -1,0 +1,97 @@
+"""Which motor drives which joint: bus, CAN id, direction and zero offset.
+
+Joint quantities are in the model's conventions (cheetah3.robot); motor
+quantities are what travels on the bus. For each joint:
+  motor_position = direction * joint_position + offset
+  motor_velocity = direction * joint_velocity
+  motor_torque   = direction * joint_torque
+The default layout is the Mini Cheetah's: 4 buses, one leg per bus, CAN ids
+1 (ab/ad), 2 (hip), 3 (knee), host id 0.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from cheetah3.hardware.motor_protocol import CHEETAH3_RANGES, MotorRanges
+from cheetah3.robot.robot_description import JOINT_NAMES, LEG_NAMES, NUM_JOINTS
+
+HOST_ID = 0
+
+
+@dataclasses.dataclass(frozen=True)
+class MotorAssignment:
+    """One motor: the bus `channel` it is on, its `can_id`, the canonical
+    joint index it drives, direction (+1 or -1), offset (rad) and ranges."""
+
+    channel: str
+    can_id: int
+    joint: int
+    direction: float = 1.0
+    offset: float = 0.0
+    ranges: MotorRanges = CHEETAH3_RANGES
+
+    def __post_init__(self):
+        if self.direction not in (1.0, -1.0):
+            raise ValueError(f"motor {self.name}: direction must be +1 or -1, got {self.direction}")
+        if not 1 <= self.can_id <= 0x7FF:
+            raise ValueError(f"motor {self.name}: CAN id {self.can_id} is not a standard id above the host's 0")
+
+    @property
+    def name(self) -> str:
+        return JOINT_NAMES[self.joint]
+
+
+@dataclasses.dataclass(frozen=True)
+class MotorLayout:
+    """All twelve motors."""
+
+    motors: tuple[MotorAssignment, ...]
+
+    def __post_init__(self):
+        joints = sorted(m.joint for m in self.motors)
+        if joints != list(range(NUM_JOINTS)):
+            raise ValueError(f"motor layout: every joint needs exactly one motor, got joints {joints}")
+        keys = [(m.channel, m.can_id) for m in self.motors]
+        if len(set(keys)) != len(keys):
+            raise ValueError("motor layout: two motors share a bus and CAN id")
+
+    @property
+    def channels(self) -> list[str]:
+        return sorted({m.channel for m in self.motors})
+
+    def on_channel(self, channel: str) -> list[MotorAssignment]:
+        return [m for m in self.motors if m.channel == channel]
+
+    def directions(self) -> np.ndarray:
+        return np.array([self._by_joint[j].direction for j in range(NUM_JOINTS)])
+
+    def offsets(self) -> np.ndarray:
+        return np.array([self._by_joint[j].offset for j in range(NUM_JOINTS)])
+
+    @property
+    def _by_joint(self) -> dict[int, MotorAssignment]:
+        return {m.joint: m for m in self.motors}
+
+    def to_motor(self, joint_positions, joint_velocities, joint_torques) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Joint quantities (canonical order) to motor quantities (same order)."""
+        d = self.directions()
+        return d * joint_positions + self.offsets(), d * joint_velocities, d * joint_torques
+
+    def to_joint(self, motor_positions, motor_velocities, motor_torques) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The inverse of to_motor."""
+        d = self.directions()
+        return d * (motor_positions - self.offsets()), d * motor_velocities, d * motor_torques
+
+
+def default_layout(ranges: MotorRanges = CHEETAH3_RANGES, channel_prefix: str = "leg") -> MotorLayout:
+    """4 buses (channel_prefix + leg name), ids 1/2/3, directions +1, no offsets."""
+    motors = []
+    for leg_index, leg in enumerate(LEG_NAMES):
+        for joint_in_leg in range(3):
+            motors.append(
+                MotorAssignment(
+                    f"{channel_prefix}_{leg}", joint_in_leg + 1, 3 * leg_index + joint_in_leg, ranges=ranges
+                )
+            )
+    return MotorLayout(tuple(motors))

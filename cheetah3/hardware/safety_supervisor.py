@@ -1,0 +1,217 @@
+"""The safety supervisor between the controller and the motors: every motor
+command passes through it, and on any fault it damps the joints and then
+takes the motors out of motor mode.
+
+States: DISABLED -> ENABLING (zero-gain frames that hold the measured
+position, so that the motors' stored command is harmless) -> RUNNING (the
+controller's commands, limited) -> DAMPING (kp = 0, kd = damping_kd, no
+feed-forward, for damping_duration) -> STOPPED (exit motor mode).
+
+Checks while running: e-stop, body roll or pitch beyond max_tilt, a motor
+whose last reply is older than stale_reply_time (missing or stopped motor),
+non-finite commands or measurements. Limits applied while running: joint
+torque (feed-forward and the torque the motor's PD will add, predicted from
+the last reply), velocity setpoints, soft stops near the position limits.
+"""
+
+import dataclasses
+import enum
+import logging
+
+import numpy as np
+
+from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, MotorCommand
+from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, RobotDescription
+
+LOGGER = logging.getLogger("cheetah3.safety")
+
+
+class SupervisorState(enum.Enum):
+    DISABLED = "disabled"
+    ENABLING = "enabling"
+    RUNNING = "running"
+    DAMPING = "damping"
+    STOPPED = "stopped"
+
+
+@dataclasses.dataclass
+class SafetyLimits:
+    """Joint limits (12 each, canonical order) and fault thresholds."""
+
+    torque: np.ndarray
+    position_lower: np.ndarray
+    position_upper: np.ndarray
+    velocity: np.ndarray
+    soft_stop_margin: float = 0.05  # rad inside the position limits
+    soft_stop_kp: float = 100.0  # N m / rad pushing back past a soft stop
+    soft_stop_kd: float = 2.0  # N m s / rad
+    max_tilt: float = 0.7  # rad of roll or pitch
+    stale_reply_time: float = 0.02  # s without a reply from a motor
+    damping_kd: float = 3.0  # N m s / rad while damping
+    damping_duration: float = 1.0  # s of damping before exiting motor mode
+
+    @classmethod
+    def from_model(cls, description: RobotDescription, **overrides) -> "SafetyLimits":
+        return cls(
+            torque=description.effort_limits.copy(),
+            position_lower=description.joint_lower_limits.copy(),
+            position_upper=description.joint_upper_limits.copy(),
+            velocity=description.velocity_limits.copy(),
+            **overrides,
+        )
+
+
+@dataclasses.dataclass
+class JointCommands:
+    """What the controller asks of the 12 joints: position and velocity
+    setpoints, PD gains and feed-forward torque (canonical order)."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    kp: np.ndarray
+    kd: np.ndarray
+    torque: np.ndarray
+
+    @classmethod
+    def torque_only(cls, torque: np.ndarray, position: np.ndarray) -> "JointCommands":
+        zeros = np.zeros(NUM_JOINTS)
+        return cls(np.asarray(position, float), zeros.copy(), zeros.copy(), zeros.copy(), np.asarray(torque, float))
+
+
+@dataclasses.dataclass
+class JointMeasurements:
+    """Last replies: position, velocity, torque, and the time of each motor's
+    last reply (s)."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    torque: np.ndarray
+    reply_time: np.ndarray
+
+
+@dataclasses.dataclass
+class SupervisorOutput:
+    """Per joint: the command to send, or a special frame (bytes) instead."""
+
+    commands: list[MotorCommand]
+    special: list[bytes | None]
+    state: SupervisorState
+    fault: str | None
+
+
+class SafetySupervisor:
+    """See the module docstring. Call `request_enable()`, then `step()` once
+    per control tick."""
+
+    def __init__(self, limits: SafetyLimits):
+        self.limits = limits
+        self.state = SupervisorState.DISABLED
+        self.fault: str | None = None
+        self._damping_since = 0.0
+        self._enable_requested = False
+
+    def request_enable(self) -> None:
+        if self.state == SupervisorState.DISABLED:
+            self._enable_requested = True
+
+    def trip(self, reason: str, now: float) -> None:
+        """Enters DAMPING for `reason` (first fault wins), logging one line."""
+        if self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED):
+            return
+        self.fault = reason
+        LOGGER.error("safety fault: %s; damping the joints, then leaving motor mode", reason)
+        if self.state in (SupervisorState.DISABLED, SupervisorState.ENABLING):
+            self.state = SupervisorState.STOPPED
+        else:
+            self.state = SupervisorState.DAMPING
+            self._damping_since = now
+
+    def step(
+        self,
+        now: float,
+        desired: JointCommands,
+        measured: JointMeasurements,
+        roll_pitch: tuple[float, float] = (0.0, 0.0),
+        estop: bool = False,
+    ) -> SupervisorOutput:
+        """The commands to send this tick."""
+        self._check(now, desired, measured, roll_pitch, estop)
+        special: list[bytes | None] = [None] * NUM_JOINTS
+        if self.state == SupervisorState.DISABLED:
+            if self._enable_requested and self._all_fresh(now, measured):
+                self.state = SupervisorState.ENABLING
+            commands = self._hold(measured)
+        elif self.state == SupervisorState.ENABLING:
+            special = [ENTER_MOTOR_MODE] * NUM_JOINTS
+            commands = self._hold(measured)
+            self.state = SupervisorState.RUNNING
+        elif self.state == SupervisorState.RUNNING:
+            commands = self._limit(desired, measured)
+        elif self.state == SupervisorState.DAMPING:
+            commands = [MotorCommand(position=float(p), kd=self.limits.damping_kd) for p in measured.position]
+            if now - self._damping_since >= self.limits.damping_duration:
+                self.state = SupervisorState.STOPPED
+                special = [EXIT_MOTOR_MODE] * NUM_JOINTS
+        else:
+            commands = self._hold(measured)
+            special = [EXIT_MOTOR_MODE] * NUM_JOINTS
+        return SupervisorOutput(commands, special, self.state, self.fault)
+
+    def _all_fresh(self, now: float, measured: JointMeasurements) -> bool:
+        return bool(np.all(now - measured.reply_time <= self.limits.stale_reply_time))
+
+    def _check(self, now, desired, measured, roll_pitch, estop) -> None:
+        if self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED):
+            return
+        if estop:
+            self.trip("e-stop pressed", now)
+            return
+        if self.state == SupervisorState.DISABLED:
+            return
+        stale = np.nonzero(now - measured.reply_time > self.limits.stale_reply_time)[0]
+        if len(stale):
+            ages = ", ".join(f"{JOINT_NAMES[j]} {1e3 * (now - measured.reply_time[j]):.0f} ms" for j in stale[:4])
+            self.trip(f"no reply from {len(stale)} motor(s): {ages}", now)
+        elif max(abs(roll_pitch[0]), abs(roll_pitch[1])) > self.limits.max_tilt:
+            self.trip(
+                f"body tilted to roll {np.degrees(roll_pitch[0]):.0f} deg, pitch {np.degrees(roll_pitch[1]):.0f} deg "
+                f"(limit {np.degrees(self.limits.max_tilt):.0f} deg)",
+                now,
+            )
+        elif not all(np.all(np.isfinite(a)) for a in (measured.position, measured.velocity)):
+            self.trip("non-finite joint measurement", now)
+        elif not all(
+            np.all(np.isfinite(a)) for a in (desired.position, desired.velocity, desired.kp, desired.kd, desired.torque)
+        ):
+            self.trip("non-finite command from the controller", now)
+
+    def _hold(self, measured: JointMeasurements) -> list[MotorCommand]:
+        """Zero-gain frames at the measured position: no torque."""
+        position = np.nan_to_num(measured.position)
+        return [MotorCommand(position=float(p)) for p in position]
+
+    def _limit(self, desired: JointCommands, measured: JointMeasurements) -> list[MotorCommand]:
+        limits = self.limits
+        q = measured.position
+        velocity = np.clip(desired.velocity, -limits.velocity, limits.velocity)
+        kp, kd = np.maximum(desired.kp, 0.0), np.maximum(desired.kd, 0.0)
+        # Cap the feed-forward so that the torque the motor will apply, with
+        # its PD at the last measured state, stays within the limit.
+        pd = kp * (desired.position - q) + kd * (velocity - measured.velocity)
+        torque = np.clip(desired.torque + pd, -limits.torque, limits.torque) - pd
+        position = desired.position.copy()
+        lower = limits.position_lower + limits.soft_stop_margin
+        upper = limits.position_upper - limits.soft_stop_margin
+        beyond = (q < lower) | (q > upper)
+        if np.any(beyond):
+            target = np.where(q < lower, lower, upper)
+            torque = np.where(beyond, limits.soft_stop_kp * (target - q), torque)
+            torque = np.clip(torque, -limits.torque, limits.torque)
+            kp = np.where(beyond, 0.0, kp)
+            kd = np.where(beyond, limits.soft_stop_kd, kd)
+            velocity = np.where(beyond, 0.0, velocity)
+            position = np.where(beyond, q, position)
+        return [
+            MotorCommand(float(p), float(v), float(g), float(d), float(t))
+            for p, v, g, d, t in zip(position, velocity, kp, kd, torque)
+        ]

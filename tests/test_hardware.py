@@ -1,0 +1,229 @@
+"""The hardware path against emulated motor controllers on python-can's
+virtual bus: the enable sequence, limits, and fault injection (each fault
+ends in the safe state with one clear log line and no exception)."""
+
+import logging
+
+import can
+import numpy as np
+import pytest
+
+from cheetah3.hardware.can_transport import CanMotorTransport
+from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
+from cheetah3.hardware.motor_layout import HOST_ID, default_layout
+from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, MotorCommand, pack_command
+from cheetah3.hardware.safety_supervisor import JointCommands, SafetyLimits, SafetySupervisor, SupervisorState
+
+TICK = 0.001
+
+
+class FakeClock:
+    """Time that moves 50 us per reading, so deadlines always pass."""
+
+    def __init__(self):
+        self.t = 0.0
+
+    def __call__(self):
+        self.t += 50e-6
+        return self.t
+
+
+class Rig:
+    """Host transport + supervisor + one emulated board per bus, run in
+    lock step: send, let the motors answer, collect."""
+
+    def __init__(self, description, channel_prefix):
+        self.clock = FakeClock()
+        self.layout = default_layout(channel_prefix=channel_prefix)
+        self.host_buses = {c: can.Bus(interface="virtual", channel=c) for c in self.layout.channels}
+        self.boards, self.motors = {}, {}
+        self.start_positions = description.standing_joint_positions(0.45) + 0.01 * np.arange(12)
+        for channel in self.layout.channels:
+            motors = [EmulatedMotor(m.can_id, m.ranges) for m in self.layout.on_channel(channel)]
+            for assignment, motor in zip(self.layout.on_channel(channel), motors):
+                motor.position = self.start_positions[assignment.joint]
+                self.motors[assignment.joint] = motor
+            self.boards[channel] = MotorBoardEmulator(can.Bus(interface="virtual", channel=channel), motors)
+        self.transport = CanMotorTransport(self.layout, self.host_buses, clock=self.clock)
+        self.supervisor = SafetySupervisor(SafetyLimits.from_model(description))
+        self.silent: set[int] = set()
+
+    def tick(self, desired=None, roll_pitch=(0.0, 0.0), estop=False):
+        now = self.clock()
+        measured = self.transport.measurements
+        if desired is None:
+            desired = JointCommands.torque_only(np.zeros(12), np.nan_to_num(measured.position))
+        output = self.supervisor.step(now, desired, measured, roll_pitch, estop)
+        self.transport.send(output.commands, output.special)
+        for channel, board in self.boards.items():
+            for assignment in self.layout.on_channel(channel):
+                board.motors[assignment.can_id].position = self.motors[assignment.joint].position
+            self._service(board, channel, now)
+        self.transport.collect(self.clock() + 0.0008)
+        self.clock.t += TICK
+        return output
+
+    def _service(self, board, channel, now):
+        while (message := board.bus.recv(0.0)) is not None:
+            joint = self.transport._joint_of.get((channel, message.arbitration_id))
+            reply = board.motors[message.arbitration_id].receive(message.data, now)
+            if joint in self.silent:
+                continue  # the frame was acted on, its reply is lost
+            board.bus.send(can.Message(arbitration_id=HOST_ID, data=reply, is_extended_id=False))
+
+    def close(self):
+        for bus in self.host_buses.values():
+            bus.shutdown()
+        for board in self.boards.values():
+            board.bus.shutdown()
+
+
+@pytest.fixture
+def rig(description, request):
+    rig = Rig(description, channel_prefix=request.node.name)
+    yield rig
+    rig.close()
+
+
+def run_until_running(rig):
+    rig.tick()  # zero-gain frames: the motors answer with their positions
+    rig.supervisor.request_enable()
+    for _ in range(3):
+        rig.tick()
+    assert rig.supervisor.state == SupervisorState.RUNNING
+
+
+def test_replies_give_joint_measurements(rig):
+    rig.tick()
+    np.testing.assert_allclose(rig.transport.measurements.position, rig.start_positions, atol=4e-4)
+    assert rig.transport.counters.received == 12 and rig.transport.counters.missed_replies == 0
+
+
+def test_enable_sequence_sends_zero_gains_before_motor_mode(rig):
+    rig.tick()
+    assert all(not m.motor_mode for m in rig.motors.values())
+    run_until_running(rig)
+    for motor in rig.motors.values():
+        assert motor.motor_mode
+        # the stored command when motor mode began held the position with no gain: no kick
+        assert motor.command.kp == 0.0 and abs(motor.torque(motor.last_command_time)) < 0.1
+
+
+def test_running_limits_torque_including_the_motor_pd(rig, description):
+    run_until_running(rig)
+    q = rig.transport.measurements.position.copy()
+    desired = JointCommands(q + 1.0, np.full(12, 100.0), np.full(12, 500.0), np.full(12, 5.0), np.full(12, 1000.0))
+    output = rig.tick(desired)
+    for j, command in enumerate(output.commands):
+        pd = command.kp * (command.position - q[j]) + command.kd * (command.velocity - 0.0)
+        assert abs(command.torque + pd) <= description.effort_limits[j] + 1e-6
+        assert abs(command.velocity) <= description.velocity_limits[j]
+
+
+def test_soft_stop_pushes_back_inside_the_limits(rig, description):
+    run_until_running(rig)
+    rig.motors[2].position = description.joint_upper_limits[2] + 0.1  # FR knee past its limit
+    rig.tick()
+    output = rig.tick(JointCommands.torque_only(np.full(12, 50.0), rig.transport.measurements.position))
+    knee = output.commands[2]
+    assert knee.kp == 0.0 and knee.velocity == 0.0 and knee.torque < 0.0
+    assert output.commands[5].torque == pytest.approx(50.0)  # others untouched
+
+
+def _assert_safe(rig, caplog, text):
+    assert rig.supervisor.state == SupervisorState.DAMPING
+    assert any(text in record.getMessage() for record in caplog.records if record.levelno >= logging.ERROR)
+    for _ in range(1100):  # damping_duration, then exit motor mode
+        output = rig.tick()
+    assert output.state == SupervisorState.STOPPED
+    assert all(not m.motor_mode for m in rig.motors.values())
+
+
+def test_motor_that_stops_replying(rig, caplog):
+    run_until_running(rig)
+    rig.silent = {4}
+    for _ in range(25):
+        rig.tick()
+    _assert_safe(rig, caplog, "no reply from 1 motor(s): FL_hip")
+    assert rig.transport.counters.missed_replies >= 20
+
+
+def test_dropped_replies_trip_only_when_stale(rig, caplog):
+    run_until_running(rig)
+    for i in range(40):
+        rig.silent = {7} if i % 4 == 0 else set()  # every fourth reply lost
+        rig.tick()
+    assert rig.supervisor.state == SupervisorState.RUNNING
+    rig.silent = {7}
+    for _ in range(25):
+        rig.tick()
+    _assert_safe(rig, caplog, "HR_hip")
+
+
+def test_corrupt_frame_and_unknown_id_are_logged_and_ignored(rig, caplog):
+    run_until_running(rig)
+    board = rig.boards[rig.layout.channels[0]]
+    board.bus.send(can.Message(arbitration_id=HOST_ID, data=bytes([1, 2, 3]), is_extended_id=False))
+    board.bus.send(can.Message(arbitration_id=HOST_ID, data=bytes([9, 0, 0, 0, 0, 0]), is_extended_id=False))
+    rig.tick()
+    counters = rig.transport.counters
+    assert counters.corrupt_frames == 1 and counters.unknown_ids == 1
+    assert rig.supervisor.state == SupervisorState.RUNNING
+    messages = [record.getMessage() for record in caplog.records]
+    assert any("corrupt reply" in m for m in messages) and any("unknown motor id 9" in m for m in messages)
+
+
+def test_bus_error_on_send(rig, caplog):
+    run_until_running(rig)
+    channel = rig.layout.channels[1]
+    broken = rig.host_buses[channel]
+
+    def failing_send(message, timeout=None):
+        raise can.CanOperationError("Transmit buffer full")
+
+    broken.send = failing_send
+    for _ in range(25):
+        rig.tick()
+    assert rig.transport.counters.send_errors > 0
+    assert any("CAN send failed" in record.getMessage() for record in caplog.records)
+    assert rig.supervisor.state in (SupervisorState.DAMPING, SupervisorState.STOPPED)
+    assert "no reply from" in rig.supervisor.fault and "FR_" in rig.supervisor.fault
+
+
+def test_estop(rig, caplog):
+    run_until_running(rig)
+    rig.tick(estop=True)
+    _assert_safe(rig, caplog, "e-stop pressed")
+
+
+def test_orientation_beyond_the_limit(rig, caplog):
+    run_until_running(rig)
+    rig.tick(roll_pitch=(0.1, 0.9))
+    _assert_safe(rig, caplog, "body tilted")
+
+
+def test_non_finite_command(rig, caplog):
+    run_until_running(rig)
+    bad = JointCommands.torque_only(np.full(12, np.nan), rig.transport.measurements.position)
+    rig.tick(bad)
+    _assert_safe(rig, caplog, "non-finite command")
+
+
+def test_emulated_motor_firmware_behaviour():
+    from cheetah3.hardware.motor_protocol import CHEETAH3_RANGES, EXIT_MOTOR_MODE, ZERO_POSITION
+
+    motor = EmulatedMotor(1, CHEETAH3_RANGES)
+    motor.position = 0.3
+    command = pack_command(MotorCommand(position=0.5, kp=100.0), CHEETAH3_RANGES)
+    motor.receive(command, 0.0)
+    assert motor.torque(0.0) == 0.0  # menu mode: stored, not applied
+    motor.receive(ZERO_POSITION, 0.001)
+    assert motor.zero_offset == pytest.approx(0.3)
+    motor.receive(ENTER_MOTOR_MODE, 0.002)
+    motor.receive(command, 0.003)
+    assert motor.torque(0.004) == pytest.approx(100.0 * 0.5, abs=0.2)  # position is now 0 after zeroing
+    motor.receive(ZERO_POSITION, 0.005)  # ignored in motor mode
+    assert motor.zero_offset == pytest.approx(0.3)
+    assert motor.torque(0.003 + 0.030) == 0.0  # the 25 ms watchdog went limp
+    motor.receive(EXIT_MOTOR_MODE, 0.04)
+    assert not motor.motor_mode and motor.command == MotorCommand()
