@@ -5,6 +5,8 @@ where the paper gives a value."""
 
 import dataclasses
 
+from cheetah3.estimation.position_velocity_filter import FilterNoise
+
 SOLVERS = ("osqp", "clarabel")
 
 
@@ -75,4 +77,5 @@ class ControllerConfig:
     mpc: MpcConfig = dataclasses.field(default_factory=MpcConfig)
     swing: SwingConfig = dataclasses.field(default_factory=SwingConfig)
     stance: StanceConfig = dataclasses.field(default_factory=StanceConfig)
+    estimator: FilterNoise = dataclasses.field(default_factory=FilterNoise)
     leg_control_period: float = 0.001

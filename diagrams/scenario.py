@@ -16,10 +16,11 @@ from cheetah3.controller_config import SOLVERS, ControllerConfig
 from cheetah3.gait.gait_table import GAITS
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.systems.operator_command import CommandRateLimits, CommandSegment
+from cheetah3.systems.simulated_sensors import EncoderConfig, ImuConfig
 from diagrams.schema_check import SchemaError, check_against_schema
 
 TERRAIN_KINDS = ("flat",)
-STATE_SOURCES = ("ground_truth",)
+STATE_SOURCES = ("ground_truth", "estimator")
 
 
 class ScenarioError(ValueError):
@@ -56,6 +57,15 @@ class Payload:
 
 
 @dataclasses.dataclass
+class Sensors:
+    """The simulated IMU and joint encoders (used when the estimator feeds
+    the controller)."""
+
+    imu: ImuConfig = dataclasses.field(default_factory=ImuConfig)
+    encoders: EncoderConfig = dataclasses.field(default_factory=EncoderConfig)
+
+
+@dataclasses.dataclass
 class Scenario:
     """One simulation run.
 
@@ -63,8 +73,9 @@ class Scenario:
     duration: simulated seconds. commands: the operator's schedule.
     command_limits: how fast commands change. initial_body_height: where the
     body starts (m; default: the first command's height). plant_time_step:
-    the MultibodyPlant step (s). state_source: what feeds the controller
-    ("ground_truth" until the state estimator lands). log_period: sampling
+    the MultibodyPlant step (s). state_source: what feeds the controller:
+    "ground_truth" (the plant's state) or "estimator" (the StateEstimator on
+    the simulated IMU and encoders, configured by `sensors`). log_period: sampling
     of the recorded signals (s).
     """
 
@@ -78,6 +89,7 @@ class Scenario:
     payload: Payload | None = None
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     actuators: ActuatorConfig = dataclasses.field(default_factory=ActuatorConfig)
+    sensors: Sensors = dataclasses.field(default_factory=Sensors)
     plant_time_step: float = 0.001
     state_source: str = "ground_truth"
     log_period: float = 0.01
@@ -138,7 +150,7 @@ def validate_scenario(scenario: Scenario) -> None:
     _require(scenario.log_period > 0, f"log_period: must be positive, got {scenario.log_period}")
     _require(
         scenario.state_source in STATE_SOURCES,
-        f"state_source: {scenario.state_source!r} is not available; choose one of {STATE_SOURCES}",
+        f"state_source: unknown source {scenario.state_source!r}; choose one of {STATE_SOURCES}",
     )
     _require(len(scenario.commands) > 0, "commands: the schedule needs at least one segment")
     previous = -math.inf
@@ -179,6 +191,14 @@ def validate_scenario(scenario: Scenario) -> None:
     for name in ("motor_torque_limit", "torque_constant", "resistance", "voltage"):
         _require(getattr(actuators, name) > 0, f"actuators.{name}: must be positive, got {getattr(actuators, name)}")
     _require(all(g > 0 for g in actuators.gear_ratios), "actuators.gear_ratios: must be positive")
+    imu = scenario.sensors.imu
+    _require(imu.period > 0, f"sensors.imu.period: must be positive, got {imu.period}")
+    for name in ("orientation_noise", "gyro_noise", "accelerometer_noise"):
+        _require(getattr(imu, name) >= 0, f"sensors.imu.{name}: must not be negative")
+    _require(len(imu.gyro_bias) == 3 and len(imu.accelerometer_bias) == 3, "sensors.imu: biases need 3 values")
+    encoders = scenario.sensors.encoders
+    for name in ("resolution", "position_noise", "velocity_noise"):
+        _require(getattr(encoders, name) >= 0, f"sensors.encoders.{name}: must not be negative")
     validate_controller(scenario.controller, scenario.plant_time_step)
 
 

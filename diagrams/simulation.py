@@ -23,6 +23,8 @@ from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 from cheetah3.systems.actuators import Actuators
 from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
 from cheetah3.systems.operator_command import OperatorCommandSource
+from cheetah3.systems.simulated_sensors import JointEncoders, SimulatedImu
+from cheetah3.systems.state_estimator import StateEstimator
 from diagrams.contact_logger import FootContactLogger
 from diagrams.controller import LocomotionController, make_locomotion_controller
 from diagrams.scenario import Scenario
@@ -53,6 +55,7 @@ class SimulationDiagram:
     contact_logger: FootContactLogger
     drake_positions: np.ndarray
     body: object
+    estimate_logger: object = None
 
 
 def _state_permutation(plant, model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -120,7 +123,22 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
     )
     controller = make_locomotion_controller(description, scenario.controller, operator)
     control = builder.AddNamedSystem("controller", controller.diagram)
-    builder.Connect(ground_truth.get_output_port(), control.GetInputPort("robot_state"))
+    estimator = None
+    if scenario.state_source == "estimator":
+        imu = builder.AddNamedSystem("imu", SimulatedImu(scenario.sensors.imu))
+        encoders = builder.AddNamedSystem("joint_encoders", JointEncoders(scenario.sensors.encoders))
+        estimator = builder.AddNamedSystem(
+            "state_estimator",
+            StateEstimator(description, scenario.controller.leg_control_period, scenario.controller.estimator),
+        )
+        builder.Connect(ground_truth.get_output_port(), imu.get_input_port())
+        builder.Connect(ground_truth.get_output_port(), encoders.get_input_port())
+        builder.Connect(imu.get_output_port(), estimator.GetInputPort("imu"))
+        builder.Connect(encoders.get_output_port(), estimator.GetInputPort("joint_encoders"))
+        builder.Connect(control.GetOutputPort("leg_schedule"), estimator.GetInputPort("leg_schedule"))
+        builder.Connect(estimator.get_output_port(), control.GetInputPort("robot_state"))
+    else:
+        builder.Connect(ground_truth.get_output_port(), control.GetInputPort("robot_state"))
     actuators = builder.AddNamedSystem("actuators", Actuators(scenario.actuators))
     builder.Connect(control.GetOutputPort("joint_torques"), actuators.GetInputPort("commanded_torques"))
     builder.Connect(ground_truth.get_output_port(), actuators.GetInputPort("robot_state"))
@@ -139,6 +157,7 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
 
     period = scenario.log_period
     state_logger = LogVectorOutput(ground_truth.get_output_port(), builder, period)
+    estimate_logger = None if estimator is None else LogVectorOutput(estimator.get_output_port(), builder, period)
     signal_loggers = {name: LogVectorOutput(control.GetOutputPort(name), builder, period) for name in LOGGED_SIGNALS}
     feet = [plant.GetBodyByName(name, model).index() for name in FOOT_FRAME_NAMES]
     contact_logger = builder.AddNamedSystem("foot_contact_logger", FootContactLogger(feet, period))
@@ -157,6 +176,7 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
         contact_logger,
         drake_positions,
         body,
+        estimate_logger,
     )
 
 
@@ -231,6 +251,8 @@ def run_simulation(
     times = state_log.sample_times()
     states = state_log.data().T.reshape(-1, ROBOT_STATE_SIZE)
     signals = {name: logger.FindLog(context).data().T for name, logger in simulation.signal_loggers.items()}
+    if simulation.estimate_logger is not None:
+        signals["estimated_state"] = simulation.estimate_logger.FindLog(context).data().T
     time_of_fall = None
     if fell_at is not None:
         fallen = [i for i, x in enumerate(states) if has_fallen(x)]

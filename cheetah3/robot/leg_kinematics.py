@@ -31,7 +31,8 @@ class LegState:
 
     foot_positions (4, 3) m, foot_velocities (4, 3) m/s, jacobians (4, 3, 3),
     operational_space_inertias (4, 3, 3) kg, bias_accelerations (4, 3) m/s^2
-    (Jdot qdot), coriolis_gravity (4, 3) N m (C qdot + G of each leg).
+    (Jdot qdot), coriolis_gravity (4, 3) N m (C qdot + G of each leg),
+    foot_angular_velocities (4, 3) rad/s (of the shank, relative to the body).
     """
 
     foot_positions: np.ndarray
@@ -40,6 +41,7 @@ class LegState:
     operational_space_inertias: np.ndarray
     bias_accelerations: np.ndarray
     coriolis_gravity: np.ndarray
+    foot_angular_velocities: np.ndarray
 
 
 class LegKinematics:
@@ -98,16 +100,18 @@ class LegKinematics:
         positions = np.empty((NUM_LEGS, 3))
         jacobians = np.empty((NUM_LEGS, 3, 3))
         bias = np.empty((NUM_LEGS, 3))
+        angular = np.empty((NUM_LEGS, 3))
         for leg, frame_id in enumerate(self._foot_frame_ids):
             positions[leg] = data.oMf[frame_id].translation
             jacobians[leg] = pinocchio.getFrameJacobian(model, data, frame_id, world_aligned)[
                 :3, self._leg_columns[leg]
             ]
             bias[leg] = pinocchio.getFrameClassicalAcceleration(model, data, frame_id, world_aligned).linear
+            angular[leg] = pinocchio.getFrameVelocity(model, data, frame_id, world_aligned).angular
         # Lambda = (J M^-1 J^T)^-1 = J^-T M J^-1 (eq. 2) for the square leg
         # Jacobians, batched over the legs.
         jacobian_inverses = np.linalg.inv(jacobians)
         lambdas = jacobian_inverses.transpose(0, 2, 1) @ mass_blocks @ jacobian_inverses
         coriolis_gravity = data.nle[self._leg_columns]
         velocities = (jacobians @ joint_velocities.reshape(NUM_LEGS, 3, 1))[:, :, 0]
-        return LegState(positions, velocities, jacobians, lambdas, bias, coriolis_gravity)
+        return LegState(positions, velocities, jacobians, lambdas, bias, coriolis_gravity, angular)
