@@ -1,15 +1,20 @@
 """The `cheetah3` command line.
 
   cheetah3 simulate SCENARIO.yaml --out DIR
+  cheetah3 hardware SCENARIO.yaml --emulate --out DIR
 
-runs one scenario and writes DIR/metrics.json, DIR/run.rrd (rerun) and PNG
+`simulate` runs one scenario in simulation and writes DIR/metrics.json, DIR/run.rrd (rerun) and PNG
 plots. Exit status 0 when the run completes (a fall is a result, recorded in
 the metrics), 2 with a one-line message for a bad scenario or argument.
+`hardware` runs the same controller over CAN through the safety supervisor
+(--emulate: against emulated motor controllers backed by a simulated robot)
+and adds the loop timing to metrics.json.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -46,13 +51,9 @@ def _progress_printer(stream):
     return show
 
 
-def simulate(args) -> int:
-    # Imported here so that argument errors answer without loading Drake.
-    from diagrams.metrics import compute_metrics
-    from diagrams.plots import write_plots
-    from diagrams.recording import write_recording
-    from diagrams.simulation import build_simulation, run_simulation
-
+def _prepare(args):
+    """Loads the scenario and creates the output folder; (scenario, out) or
+    an exit code after a one-line error."""
     try:
         scenario = load_scenario(args.scenario)
         if args.duration is not None:
@@ -68,19 +69,25 @@ def simulate(args) -> int:
     except OSError as error:
         print(f"cheetah3: error: --out: cannot create {out} ({error.strerror})", file=sys.stderr)
         return EXIT_BAD_INPUT
-    name = Path(args.scenario).stem
     mpc = scenario.controller.mpc
     step = "each gait's step" if mpc.dt is None else f"every {mpc.dt * 1e3:g} ms"
+    name = Path(args.scenario).stem
     print(f"cheetah3: {name}: {scenario.duration:g} s, MPC {mpc.solver} {step}, horizon {mpc.horizon}")
-    simulation = build_simulation(scenario)
-    run = run_simulation(simulation, progress=_progress_printer(sys.stdout))
-    if sys.stdout.isatty():
-        print()
-    metrics = compute_metrics(scenario, run, name=name)
+    return scenario, out
+
+
+def _write_outputs(args, scenario, run, description, out: Path, extra: dict | None = None) -> dict:
+    """metrics.json, plots and run.rrd, and the summary on stdout."""
+    from diagrams.metrics import compute_metrics
+    from diagrams.plots import write_plots
+    from diagrams.recording import write_recording
+
+    metrics = compute_metrics(scenario, run, name=Path(args.scenario).stem)
+    metrics.update(extra or {})
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     write_plots(run, out)
     if not args.no_recording:
-        write_recording(run, simulation.description, out / "run.rrd")
+        write_recording(run, description, out / "run.rrd")
     outcome = f"FELL at {metrics['time_of_fall']:.2f} s" if metrics["fell"] else "did not fall"
     print(
         f"  {outcome}; final position {[round(v, 2) for v in metrics['final_position']]} m; "
@@ -104,6 +111,65 @@ def simulate(args) -> int:
     )
     written = "metrics.json, plots" + ("" if args.no_recording else ", run.rrd")
     print(f"  wrote {written} in {out}")
+    return metrics
+
+
+def simulate(args) -> int:
+    # Imported here so that argument errors answer without loading Drake.
+    from diagrams.simulation import build_simulation, run_simulation
+
+    prepared = _prepare(args)
+    if isinstance(prepared, int):
+        return prepared
+    scenario, out = prepared
+    simulation = build_simulation(scenario)
+    run = run_simulation(simulation, progress=_progress_printer(sys.stdout))
+    if sys.stdout.isatty():
+        print()
+    _write_outputs(args, scenario, run, simulation.description, out)
+    return 0
+
+
+def hardware(args) -> int:
+    from diagrams.hardware import build_hardware, run_hardware
+
+    if not args.emulate:
+        print(
+            "cheetah3: error: hardware: no IMU driver is configured for a real robot yet; use --emulate",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    prepared = _prepare(args)
+    if isinstance(prepared, int):
+        return prepared
+    scenario, out = prepared
+    rig = build_hardware(scenario, emulate=True)
+    bar = _progress_printer(sys.stdout)
+    period = scenario.controller.leg_control_period
+
+    def progress(t, duration, timing):
+        bar(t, duration)
+        if int(4 * t) % 4 == 0:
+            sys.stdout.write(
+                f"    loop period p50 {timing.period_p50 * 1e3:.2f} ms (nominal {period * 1e3:g}), "
+                f"p99 {timing.period_p99 * 1e3:.2f} ms, missed {timing.missed_deadlines}; "
+                f"supervisor {rig.hardware.supervisor.state.value}\n"
+            )
+
+    run, timing = run_hardware(rig, progress=progress)
+    supervisor = rig.hardware.supervisor
+    extra = {
+        "loop_timing": timing.as_dict(),
+        "supervisor_state": supervisor.state.value,
+        "supervisor_fault": supervisor.fault,
+        "can_counters": dataclasses.asdict(rig.hardware.transport.counters),
+    }
+    _write_outputs(args, scenario, run, rig.description, out, extra)
+    print(
+        f"  loop: period p50 {timing.period_p50 * 1e3:.2f} ms, p99 {timing.period_p99 * 1e3:.2f} ms, "
+        f"max {timing.period_max * 1e3:.2f} ms; {timing.missed_deadlines} of {timing.ticks} periods over 1.5x; "
+        f"supervisor {supervisor.state.value}" + (f" ({supervisor.fault})" if supervisor.fault else "")
+    )
     return 0
 
 
@@ -115,10 +181,14 @@ def main(argv: list[str] | None = None) -> int:
     simulate_parser.add_argument("--out", required=True, help="output directory")
     simulate_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")
     simulate_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
+    hardware_parser = commands.add_parser("hardware", help="run the controller on the robot's CAN buses")
+    hardware_parser.add_argument("scenario", help="scenario YAML file (with its hardware section)")
+    hardware_parser.add_argument("--out", required=True, help="output directory")
+    hardware_parser.add_argument("--emulate", action="store_true", help="emulated motors backed by a simulated robot")
+    hardware_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")
+    hardware_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
     args = parser.parse_args(argv)
-    if args.command == "simulate":
-        return simulate(args)
-    return EXIT_BAD_INPUT
+    return {"simulate": simulate, "hardware": hardware}[args.command](args)
 
 
 if __name__ == "__main__":

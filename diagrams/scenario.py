@@ -66,6 +66,25 @@ class Sensors:
 
 
 @dataclasses.dataclass
+class HardwareSettings:
+    """The robot's buses, for `cheetah3 hardware`.
+
+    interface: the python-can interface ("virtual" for the emulator,
+    "socketcan" or any other for a robot). channels: one bus per leg (FR, FL,
+    HR, HL); empty means "<channel_prefix>_<leg>". ranges: "cheetah3" or
+    "mini_cheetah" motor encoding ranges. reply_budget: how long to wait for
+    the replies after sending (s). The loop runs at
+    controller.leg_control_period.
+    """
+
+    interface: str = "virtual"
+    channels: list[str] = dataclasses.field(default_factory=list)
+    channel_prefix: str = "leg"
+    ranges: str = "cheetah3"
+    reply_budget: float = 0.0006
+
+
+@dataclasses.dataclass
 class Scenario:
     """One simulation run.
 
@@ -90,6 +109,7 @@ class Scenario:
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     actuators: ActuatorConfig = dataclasses.field(default_factory=ActuatorConfig)
     sensors: Sensors = dataclasses.field(default_factory=Sensors)
+    hardware: HardwareSettings = dataclasses.field(default_factory=HardwareSettings)
     plant_time_step: float = 0.001
     state_source: str = "ground_truth"
     log_period: float = 0.01
@@ -199,6 +219,12 @@ def validate_scenario(scenario: Scenario) -> None:
     encoders = scenario.sensors.encoders
     for name in ("resolution", "position_noise", "velocity_noise"):
         _require(getattr(encoders, name) >= 0, f"sensors.encoders.{name}: must not be negative")
+    hardware = scenario.hardware
+    _require(hardware.ranges in ("cheetah3", "mini_cheetah"), f"hardware.ranges: unknown ranges {hardware.ranges!r}")
+    _require(
+        len(hardware.channels) in (0, 4), f"hardware.channels: needs 4 buses (FR, FL, HR, HL), got {hardware.channels}"
+    )
+    _require(hardware.reply_budget > 0, "hardware.reply_budget: must be positive")
     validate_controller(scenario.controller, scenario.plant_time_step)
 
 

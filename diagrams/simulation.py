@@ -90,33 +90,56 @@ def _set_robot_friction(plant, scene_graph, model, friction: float) -> None:
             scene_graph.AssignRole(plant.get_source_id(), geometry, properties, RoleAssign.kReplace)
 
 
-def build_simulation(scenario: Scenario) -> SimulationDiagram:
-    """Assembles plant, terrain, controller and loggers for `scenario`."""
-    description = RobotDescription.from_urdf(scenario.robot_model_path)
-    builder = DiagramBuilder()
+@dataclasses.dataclass
+class RobotOnTerrain:
+    """The plant with the robot on its terrain, and the index maps between
+    Drake's ordering and the canonical one."""
+
+    plant: object
+    scene_graph: object
+    model: object
+    body: object
+    drake_positions: np.ndarray
+    actuation_rows: np.ndarray
+    ground_truth: object  # MatrixGain: plant state -> canonical robot state (37)
+
+
+def add_robot_on_terrain(builder, description: RobotDescription, time_step: float, friction: float, payload=None):
+    """Adds a discrete MultibodyPlant (lagged, point contact) with flat
+    ground and the robot (plus an optional welded payload), and the
+    ground-truth robot-state output; returns a RobotOnTerrain."""
     plant_config = MultibodyPlantConfig(
-        time_step=scenario.plant_time_step, discrete_contact_approximation="lagged", contact_model="point"
+        time_step=time_step, discrete_contact_approximation="lagged", contact_model="point"
     )
     plant, scene_graph = AddMultibodyPlant(plant_config, SceneGraphConfig(), builder)
-    (model,) = Parser(plant).AddModels(str(scenario.robot_model_path))
-    friction = scenario.terrain.friction
+    (model,) = Parser(plant).AddModels(str(description.urdf_path))
     plant.RegisterCollisionGeometry(
         plant.world_body(), RigidTransform(), HalfSpace(), "ground", CoulombFriction(friction, friction)
     )
     body = plant.GetBodyByName("body", model)
-    if scenario.payload is not None and scenario.payload.mass > 0:
-        payload = plant.AddRigidBody(
-            "payload", model, SpatialInertia(scenario.payload.mass, np.zeros(3), UnitInertia.SolidSphere(0.05))
+    if payload is not None:
+        extra = plant.AddRigidBody(
+            "payload", model, SpatialInertia(payload.mass, np.zeros(3), UnitInertia.SolidSphere(0.05))
         )
-        plant.WeldFrames(body.body_frame(), payload.body_frame(), RigidTransform(scenario.payload.position))
+        plant.WeldFrames(body.body_frame(), extra.body_frame(), RigidTransform(payload.position))
     plant.Finalize()
     _set_robot_friction(plant, scene_graph, model, friction)
-
     state_rows, drake_positions, actuation_rows = _state_permutation(plant, model)
     ground_truth = builder.AddNamedSystem(
         "ground_truth_state", MatrixGain(_permutation_matrix(state_rows, plant.num_multibody_states()))
     )
     builder.Connect(plant.get_state_output_port(model), ground_truth.get_input_port())
+    return RobotOnTerrain(plant, scene_graph, model, body, drake_positions, actuation_rows, ground_truth)
+
+
+def build_simulation(scenario: Scenario) -> SimulationDiagram:
+    """Assembles plant, terrain, controller and loggers for `scenario`."""
+    description = RobotDescription.from_urdf(scenario.robot_model_path)
+    builder = DiagramBuilder()
+    payload = scenario.payload if scenario.payload is not None and scenario.payload.mass > 0 else None
+    robot = add_robot_on_terrain(builder, description, scenario.plant_time_step, scenario.terrain.friction, payload)
+    plant, body, drake_positions, ground_truth = robot.plant, robot.body, robot.drake_positions, robot.ground_truth
+    actuation_rows, model = robot.actuation_rows, robot.model
 
     operator = OperatorCommandSource(
         scenario.commands, scenario.command_limits, initial_body_height=scenario.initial_body_height
@@ -184,11 +207,18 @@ def set_initial_state(simulation: SimulationDiagram, context) -> None:
     """The robot at rest, standing on flat ground at the initial height."""
     scenario = simulation.scenario
     height = scenario.initial_body_height or scenario.commands[0].body_height
-    plant = simulation.plant
+    place_standing(
+        simulation.plant, simulation.body, simulation.drake_positions, simulation.description, context, height
+    )
+
+
+def place_standing(plant, body, drake_positions, description: RobotDescription, context, height: float) -> None:
+    """Puts the robot at rest, standing at `height` on flat ground, in the
+    plant's part of the root `context`."""
     plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.SetFreeBodyPose(plant_context, simulation.body, RigidTransform([0.0, 0.0, height]))
+    plant.SetFreeBodyPose(plant_context, body, RigidTransform([0.0, 0.0, height]))
     positions = plant.GetPositions(plant_context)
-    positions[simulation.drake_positions] = simulation.description.standing_joint_positions(height)
+    positions[drake_positions] = description.standing_joint_positions(height)
     plant.SetPositions(plant_context, positions)
 
 

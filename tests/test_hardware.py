@@ -227,3 +227,30 @@ def test_emulated_motor_firmware_behaviour():
     assert motor.torque(0.003 + 0.030) == 0.0  # the 25 ms watchdog went limp
     motor.receive(EXIT_MOTOR_MODE, 0.04)
     assert not motor.motor_mode and motor.command == MotorCommand()
+
+
+def test_emulated_robot_trots_through_the_can_codec():
+    from diagrams import SCENARIOS_DIR
+    from diagrams.hardware import build_hardware, run_hardware
+    from diagrams.metrics import compute_metrics
+    from diagrams.scenario import load_scenario
+
+    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
+    scenario.duration = 4.5
+    rig = build_hardware(scenario, emulate=True)
+    run, timing = run_hardware(rig)
+    metrics = compute_metrics(scenario, run)
+    assert not metrics["fell"]
+    assert rig.hardware.supervisor.state == SupervisorState.RUNNING and rig.hardware.supervisor.fault is None
+    assert metrics["segments"][-1]["mean_vx"] == pytest.approx(0.5, rel=0.2)
+    assert metrics["final_position"][0] > 0.6
+    assert rig.hardware.transport.counters.missed_replies == 0
+    assert timing.ticks > 2000 and timing.period_p50 > 0.0019
+
+
+def test_hardware_command_needs_emulation_without_an_imu_driver(tmp_path, capsys):
+    from diagrams import SCENARIOS_DIR
+    from diagrams.cli import main
+
+    assert main(["hardware", str(SCENARIOS_DIR / "hardware_trot.yaml"), "--out", str(tmp_path)]) == 2
+    assert "use --emulate" in capsys.readouterr().err

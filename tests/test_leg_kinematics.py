@@ -48,7 +48,7 @@ def test_operational_space_inertia(kinematics, description, rng, pinocchio_legs)
         block = mass[np.ix_(columns, columns)]
         J = legs.jacobians[leg]
         expected = np.linalg.inv(J @ np.linalg.solve(block, J.T))
-        np.testing.assert_allclose(legs.operational_space_inertias[leg], expected, rtol=1e-9)
+        np.testing.assert_allclose(legs.operational_space_inertias[leg], expected, rtol=1e-5)
         # The reflected rotor inertia (armature) is on the diagonal.
         assert np.all(np.diag(block) > description.reflected_inertias[3 * leg : 3 * leg + 3])
 

@@ -24,6 +24,8 @@ from cheetah3.robot.robot_description import (
     pinocchio_permutation,
 )
 
+SINGULARITY_REGULARIZATION = 1e-6  # 1/kg added to J M^-1 J^T
+
 
 @dataclasses.dataclass
 class LegState:
@@ -108,10 +110,11 @@ class LegKinematics:
             ]
             bias[leg] = pinocchio.getFrameClassicalAcceleration(model, data, frame_id, world_aligned).linear
             angular[leg] = pinocchio.getFrameVelocity(model, data, frame_id, world_aligned).angular
-        # Lambda = (J M^-1 J^T)^-1 = J^-T M J^-1 (eq. 2) for the square leg
-        # Jacobians, batched over the legs.
-        jacobian_inverses = np.linalg.inv(jacobians)
-        lambdas = jacobian_inverses.transpose(0, 2, 1) @ mass_blocks @ jacobian_inverses
+        # Lambda = (J M^-1 J^T)^-1 (eq. 2), batched over the legs, with a
+        # small regularisation so that a straight (singular) leg gives a
+        # large but finite apparent mass (at most 1e6 kg along the leg).
+        inverse_lambda = jacobians @ np.linalg.solve(mass_blocks, jacobians.transpose(0, 2, 1))
+        lambdas = np.linalg.inv(inverse_lambda + SINGULARITY_REGULARIZATION * np.eye(3))
         coriolis_gravity = data.nle[self._leg_columns]
         velocities = (jacobians @ joint_velocities.reshape(NUM_LEGS, 3, 1))[:, :, 0]
         return LegState(positions, velocities, jacobians, lambdas, bias, coriolis_gravity, angular)

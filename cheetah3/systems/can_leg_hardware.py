@@ -1,0 +1,107 @@
+"""CanLegHardware: the leg motors over CAN, behind the safety supervisor, as
+a Drake system with the same ports as the simulated encoders.
+
+Every period it passes the controller's joint torques through the
+SafetySupervisor (nothing reaches the motors otherwise), sends one frame to
+each motor, collects the replies until the reply deadline, and stores the
+measurements. It also records the loop's timing (period between updates and
+time spent in the update) for the run's statistics.
+
+Input ports:
+  joint_torques (12): from the controller (N m, canonical order).
+  imu (10): the IMU sample; its orientation feeds the tilt check.
+  estop (1): > 0.5 stops the motors (optional: unconnected means released).
+Output ports:
+  joint_encoders (24): measured joint positions, then velocities (the
+    layout of cheetah3.systems.simulated_sensors.JointEncoders); NaN for a
+    motor that has never answered.
+  measured_torques (12): the motors' torque estimates (N m).
+  reply_age (12): seconds since each motor's last reply.
+  supervisor_state (1): index of the SupervisorState.
+"""
+
+import time
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from cheetah3.hardware.can_transport import CanMotorTransport
+from cheetah3.hardware.safety_supervisor import JointCommands, SafetySupervisor, SupervisorState
+from cheetah3.robot.robot_state import roll_pitch_yaw, rotation_from_quaternion
+from cheetah3.systems.simulated_sensors import IMU_QUATERNION, IMU_SIZE
+
+STATES = list(SupervisorState)
+
+
+class CanLegHardware(LeafSystem):
+    def __init__(
+        self,
+        transport: CanMotorTransport,
+        supervisor: SafetySupervisor,
+        period: float,
+        reply_budget: float = 0.0006,
+        device_step=None,
+    ):
+        """device_step(now) is called between sending and collecting: the
+        emulated motors answer there (lock-step hardware-in-the-loop); None
+        on a real robot, whose motors answer by themselves."""
+        super().__init__()
+        self.transport = transport
+        self.supervisor = supervisor
+        self._period = period
+        self._reply_budget = reply_budget
+        self._device_step = device_step
+        self.tick_starts: list[float] = []
+        self.tick_durations: list[float] = []
+        self._torques = self.DeclareVectorInputPort("joint_torques", 12)
+        self._imu = self.DeclareVectorInputPort("imu", IMU_SIZE)
+        self._estop = self.DeclareVectorInputPort("estop", 1)
+        # q (12), qd (12), torque (12), reply age (12), supervisor state (1)
+        # Unknown (NaN) until the motors answer, so no consumer mistakes the
+        # start-up for a robot with straight legs.
+        initial = np.full(49, np.nan)
+        initial[48] = STATES.index(SupervisorState.DISABLED)
+        self._state = self.DeclareDiscreteState(BasicVector(initial))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._exchange)
+        self.DeclareInitializationDiscreteUpdateEvent(self._exchange)
+        ticket = {self.discrete_state_ticket(self._state)}
+        self.DeclareVectorOutputPort("joint_encoders", 24, self._calc(0, 24), ticket)
+        self.DeclareVectorOutputPort("measured_torques", 12, self._calc(24, 36), ticket)
+        self.DeclareVectorOutputPort("reply_age", 12, self._calc(36, 48), ticket)
+        self.DeclareVectorOutputPort("supervisor_state", 1, self._calc(48, 49), ticket)
+
+    def _calc(self, start: int, stop: int):
+        def calc(context, output):
+            output.SetFromVector(context.get_discrete_state(self._state).get_value()[start:stop])
+
+        return calc
+
+    def _exchange(self, context, discrete_state):
+        start = time.perf_counter()
+        now = self.transport.clock()
+        measured = self.transport.measurements
+        torques = self._torques.Eval(context)
+        imu = self._imu.Eval(context)
+        estop = bool(self._estop.HasValue(context) and self._estop.Eval(context)[0] > 0.5)
+        roll_pitch = (0.0, 0.0)
+        if np.all(np.isfinite(imu[IMU_QUATERNION])) and np.linalg.norm(imu[IMU_QUATERNION]) > 0.5:
+            roll_pitch = tuple(roll_pitch_yaw(rotation_from_quaternion(imu[IMU_QUATERNION]))[:2])
+        desired = JointCommands.torque_only(torques, np.nan_to_num(measured.position))
+        output = self.supervisor.step(now, desired, measured, roll_pitch, estop)
+        self.transport.send(output.commands, output.special)
+        if self._device_step is not None:
+            self._device_step(now)
+        measured = self.transport.collect(self.transport.clock() + self._reply_budget)
+        age = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
+        value = np.concatenate(
+            [
+                measured.position,
+                measured.velocity,
+                measured.torque,
+                age,
+                [STATES.index(output.state)],
+            ]
+        )
+        discrete_state.get_mutable_vector(self._state).set_value(value)
+        self.tick_starts.append(start)
+        self.tick_durations.append(time.perf_counter() - start)

@@ -1,0 +1,102 @@
+"""The hardware-in-the-loop rig: emulated motor controllers on python-can
+buses, backed by a MultibodyPlant of the robot.
+
+The host side (CanLegHardware) sends its frames, then calls `step(now)`:
+each emulated motor answers its frame with the state before it (as the
+firmware does), then the plant advances one control period under the
+motors' own law tau = kp (p_des - p) + kd (v_des - v) + tau_ff, recomputed at
+every plant step. The rig also serves the IMU samples the host reads, and
+the ground truth for the run's metrics.
+"""
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
+from cheetah3.hardware.motor_layout import MotorLayout
+from cheetah3.robot.robot_description import GRAVITY, RobotDescription
+from cheetah3.robot.robot_state import ANGULAR_VELOCITY, LINEAR_VELOCITY, QUATERNION, rotation_from_quaternion
+from diagrams.simulation import add_robot_on_terrain, place_standing
+
+
+class EmulatedRobot:
+    """See the module docstring. `device_buses`: channel -> python-can bus
+    (the motors' end of each bus)."""
+
+    def __init__(
+        self,
+        description: RobotDescription,
+        layout: MotorLayout,
+        device_buses: dict,
+        control_period: float,
+        plant_time_step: float = 0.001,
+        friction: float = 0.8,
+        body_height: float = 0.45,
+    ):
+        steps = control_period / plant_time_step
+        if abs(steps - round(steps)) > 1e-6:
+            raise ValueError(f"control period {control_period} s is not a multiple of the plant step {plant_time_step}")
+        self.layout = layout
+        self._steps_per_tick = int(round(steps))
+        self._dt = plant_time_step
+        builder = DiagramBuilder()
+        self._robot = add_robot_on_terrain(builder, description, plant_time_step, friction)
+        self._diagram = builder.Build()
+        self._simulator = Simulator(self._diagram)
+        self._context = self._simulator.get_mutable_context()
+        robot = self._robot
+        place_standing(robot.plant, robot.body, robot.drake_positions, description, self._context, body_height)
+        self._plant_context = robot.plant.GetMyMutableContextFromRoot(self._context)
+        self._truth_context = robot.ground_truth.GetMyContextFromRoot(self._context)
+        self._motors = {m.joint: EmulatedMotor(m.can_id, m.ranges) for m in layout.motors}
+        self.boards = [
+            MotorBoardEmulator(device_buses[channel], [self._motors[m.joint] for m in layout.on_channel(channel)])
+            for channel in layout.channels
+        ]
+        self._directions = layout.directions()
+        self._offsets = layout.offsets()
+        self._previous_velocity = np.zeros(3)
+        self._actuation = np.zeros(robot.plant.num_actuators())
+        self._simulator.Initialize()
+        self._sync_motors()
+
+    def robot_state(self) -> np.ndarray:
+        """Ground truth (37, canonical layout)."""
+        return self._robot.ground_truth.get_output_port().Eval(self._truth_context)
+
+    def imu_sample(self) -> np.ndarray:
+        """(10) quaternion, body angular velocity, body specific force."""
+        x = self.robot_state()
+        rotation = rotation_from_quaternion(x[QUATERNION])
+        acceleration = (x[LINEAR_VELOCITY] - self._previous_velocity) / (self._dt * self._steps_per_tick)
+        return np.concatenate(
+            [x[QUATERNION], rotation.T @ x[ANGULAR_VELOCITY], rotation.T @ (acceleration + [0.0, 0.0, GRAVITY])]
+        )
+
+    @property
+    def time(self) -> float:
+        return self._context.get_time()
+
+    def _sync_motors(self) -> None:
+        x = self.robot_state()
+        positions = self._directions * x[7:19] + self._offsets
+        velocities = self._directions * x[25:37]
+        for joint, motor in self._motors.items():
+            motor.position, motor.velocity = float(positions[joint]), float(velocities[joint])
+
+    def step(self, now: float) -> None:
+        """Answers the frames waiting on the buses, then advances the plant
+        by one control period under the motors' torques."""
+        self._sync_motors()
+        for board in self.boards:
+            board.service(now)
+        self._previous_velocity = self.robot_state()[LINEAR_VELOCITY].copy()
+        plant = self._robot.plant
+        for _ in range(self._steps_per_tick):
+            self._sync_motors()
+            torques = np.array([self._motors[j].torque(now) for j in range(12)]) * self._directions
+            self._actuation[self._robot.actuation_rows] = torques
+            plant.get_actuation_input_port(self._robot.model).FixValue(self._plant_context, self._actuation)
+            self._simulator.AdvanceTo(self._context.get_time() + self._dt)
+        self._sync_motors()

@@ -1,0 +1,12 @@
+# The hardware loop (run with: cheetah3 hardware diagrams/scenarios/hardware_trot.yaml --emulate --out DIR):
+# stand, then trot at 0.5 m/s, at a 500 Hz leg loop (the Mini Cheetah's rate;
+# the Python loop cannot hold 1 kHz together with the emulated robot) and a
+# 32 ms MPC step (a multiple of 2 ms).
+duration: 12.0
+controller:
+  leg_control_period: 0.002
+  mpc: {dt: 0.032}
+commands:
+  - {time: 0.0, gait: stand}
+  - {time: 1.0, gait: trot}
+  - {time: 2.0, gait: trot, vx: 0.5}
