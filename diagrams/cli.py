@@ -89,6 +89,8 @@ def _write_outputs(args, scenario, run, description, out: Path, extra: dict | No
     if not args.no_recording:
         write_recording(run, description, out / "run.rrd")
     outcome = f"FELL at {metrics['time_of_fall']:.2f} s" if metrics["fell"] else "did not fall"
+    if metrics["interrupted"]:
+        outcome = f"interrupted at {metrics['duration']:.2f} s; " + outcome
     print(
         f"  {outcome}; final position {[round(v, 2) for v in metrics['final_position']]} m; "
         f"max |roll| {math.degrees(metrics['max_abs_roll']):.1f} deg, "

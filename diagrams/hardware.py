@@ -172,6 +172,7 @@ def run_hardware(
     simulator.ResetStatistics()
     start = time.perf_counter()
     fell_at = None
+    interrupted = False
     gc.disable()  # no collector pauses inside the 1 kHz loop (see the real-time notes)
     try:
         t = 0.0
@@ -186,6 +187,15 @@ def run_hardware(
                 break
             if hardware.hardware.supervisor.state == SupervisorState.STOPPED:
                 break
+    except KeyboardInterrupt:
+        # Ctrl-C: damp the joints and leave motor mode before returning.
+        interrupted = True
+        supervisor = hardware.hardware.supervisor
+        supervisor.trip("operator interrupt (Ctrl-C)", hardware.hardware.transport.clock())
+        limit = context.get_time() + supervisor.limits.damping_duration + 10 * period
+        while supervisor.state != SupervisorState.STOPPED and context.get_time() < limit:
+            simulator.AdvanceTo(context.get_time() + period)
+        simulator.AdvanceTo(context.get_time() + 2 * period)  # the exit-motor-mode frames go out
     finally:
         gc.enable()
         for bus in hardware.buses:
@@ -211,6 +221,7 @@ def run_hardware(
         time_of_fall=fell_at,
         duration=float(context.get_time()),
         wall_time=wall_time,
+        interrupted=interrupted,
     )
     return run, loop_timing(hardware.hardware, period)
 

@@ -80,6 +80,7 @@ def compute_metrics(scenario: Scenario, run: SimulationRun, name: str = "") -> d
     return {
         "scenario": name,
         "fell": bool(run.fell),
+        "interrupted": bool(run.interrupted),
         "time_of_fall": run.time_of_fall,
         "duration": float(run.duration),
         "mean_vx": _mean(motion["vx"][:count], final),

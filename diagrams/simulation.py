@@ -234,7 +234,8 @@ def has_fallen(robot_state: np.ndarray) -> bool:
 class SimulationRun:
     """What a run recorded: sample times, robot states (n, 37, canonical
     layout), controller signals by name (n, size), foot contact forces and
-    points (n, 4, 3), MPC solve records, fall, wall-clock time."""
+    points (n, 4, 3), MPC solve records, fall, wall-clock time, and whether
+    the run was interrupted (Ctrl-C) before its end."""
 
     times: np.ndarray
     robot_states: np.ndarray
@@ -247,6 +248,7 @@ class SimulationRun:
     time_of_fall: float | None
     duration: float
     wall_time: float
+    interrupted: bool = False
 
 
 def run_simulation(
@@ -266,16 +268,21 @@ def run_simulation(
     start = time.perf_counter()
     t = 0.0
     fell_at = None
-    while t < scenario.duration - 1e-9:
-        t = min(t + chunk, scenario.duration)
-        simulator.AdvanceTo(t)
-        if progress is not None:
-            progress(t, scenario.duration)
-        state = ground_truth.get_output_port().Eval(ground_truth.GetMyContextFromRoot(context))
-        if has_fallen(state):
-            fell_at = t
-            if stop_on_fall:
-                break
+    interrupted = False
+    try:
+        while t < scenario.duration - 1e-9:
+            t = min(t + chunk, scenario.duration)
+            simulator.AdvanceTo(t)
+            if progress is not None:
+                progress(t, scenario.duration)
+            state = ground_truth.get_output_port().Eval(ground_truth.GetMyContextFromRoot(context))
+            if has_fallen(state):
+                fell_at = t
+                if stop_on_fall:
+                    break
+    except KeyboardInterrupt:
+        # Ctrl-C: stop here and hand back everything recorded so far.
+        interrupted = True
     wall_time = time.perf_counter() - start
     state_log = simulation.state_logger.FindLog(context)
     times = state_log.sample_times()
@@ -300,4 +307,5 @@ def run_simulation(
         time_of_fall=time_of_fall,
         duration=float(context.get_time()),
         wall_time=wall_time,
+        interrupted=interrupted,
     )

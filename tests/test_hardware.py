@@ -254,3 +254,24 @@ def test_hardware_command_needs_emulation_without_an_imu_driver(tmp_path, capsys
 
     assert main(["hardware", str(SCENARIOS_DIR / "hardware_trot.yaml"), "--out", str(tmp_path)]) == 2
     assert "use --emulate" in capsys.readouterr().err
+
+
+def test_ctrl_c_on_hardware_damps_then_leaves_motor_mode():
+    from diagrams import SCENARIOS_DIR
+    from diagrams.hardware import build_hardware, run_hardware
+    from diagrams.scenario import load_scenario
+
+    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
+    rig = build_hardware(scenario, emulate=True)
+    rig.hardware.supervisor.limits.damping_duration = 0.2
+
+    def interrupt(t, duration, timing):
+        if t >= 0.5:
+            raise KeyboardInterrupt
+
+    run, _ = run_hardware(rig, progress=interrupt)
+    assert run.interrupted and run.duration < 1.0
+    assert rig.hardware.supervisor.state == SupervisorState.STOPPED
+    assert "Ctrl-C" in rig.hardware.supervisor.fault
+    motors = [motor for board in rig.rig.boards for motor in board.motors.values()]
+    assert len(motors) == 12 and not any(motor.motor_mode for motor in motors)
