@@ -1,0 +1,168 @@
+"""The sweep runner: a base scenario, a grid of changes to it, every point
+simulated in parallel on Dask's distributed scheduler (a local cluster by
+default, or the cluster at `scheduler`), with the results kept in a CSV table
+that the next run resumes from.
+
+A point is a mapping from dotted paths into the scenario YAML to values,
+e.g. {"controller.mpc.dt": 0.02, "controller.mpc.horizon": 6,
+"commands.1.vx": 1.0} (integers index lists). Each finished point adds one
+row: its parameters, a key, and the run's metrics (fell, tracking errors,
+MPC solve times, real-time factor...).
+"""
+
+import copy
+import hashlib
+import itertools
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+METRIC_COLUMNS = (
+    "fell",
+    "time_of_fall",
+    "duration",
+    "mean_vx",
+    "mean_vy",
+    "mean_yaw_rate",
+    "rms_vx_error",
+    "rms_vy_error",
+    "rms_yaw_rate_error",
+    "rms_height_error",
+    "max_abs_roll",
+    "max_abs_pitch",
+    "mpc_failures",
+    "real_time_factor",
+)
+
+
+def grid(**axes) -> list[dict]:
+    """Every combination of the axes' values; axis names are dotted paths
+    (use `__` for `.` in keyword names: controller__mpc__dt)."""
+    names = [name.replace("__", ".") for name in axes]
+    return [dict(zip(names, values)) for values in itertools.product(*axes.values())]
+
+
+def point_key(point: dict) -> str:
+    """A stable identifier of a point's parameters."""
+    return hashlib.sha1(json.dumps(point, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
+def apply_point(base: dict, point: dict) -> dict:
+    """A copy of the scenario data `base` with the point's values set."""
+    data = copy.deepcopy(base)
+    for path, value in point.items():
+        parts = path.split(".")
+        node = data
+        for part in parts[:-1]:
+            key = int(part) if isinstance(node, list) else part
+            if isinstance(node, dict) and key not in node:
+                node[key] = {}
+            node = node[key]
+        last = int(parts[-1]) if isinstance(node, list) else parts[-1]
+        node[last] = value
+    return data
+
+
+def run_point(base: dict, point: dict) -> dict:
+    """Simulates one point (in a worker) and returns its result row."""
+    from diagrams.metrics import compute_metrics
+    from diagrams.scenario import ScenarioError, parse_scenario
+    from diagrams.simulation import build_simulation, run_simulation
+
+    row = {**point, "key": point_key(point), "error": ""}
+    try:
+        scenario = parse_scenario(yaml.safe_dump(apply_point(base, point)), f"point {row['key']}")
+        metrics = compute_metrics(scenario, run_simulation(build_simulation(scenario)))
+    except ScenarioError as error:
+        row["error"] = str(error)
+        return row
+    row.update({name: metrics[name] for name in METRIC_COLUMNS})
+    row["mpc_solve_ms_median"] = metrics["mpc_solve_ms"]["median"]
+    return row
+
+
+class SweepRunner:
+    """Runs the points of a sweep, skipping those already in `results`."""
+
+    def __init__(self, base_scenario: str | Path, points: list[dict], results: str | Path):
+        self.base = yaml.safe_load(Path(base_scenario).read_text()) or {}
+        self.points = points
+        self.results = Path(results)
+
+    def finished(self) -> pd.DataFrame:
+        """The rows already on disk (empty when none)."""
+        if self.results.exists() and self.results.stat().st_size > 0:
+            return pd.read_csv(self.results)
+        return pd.DataFrame()
+
+    def pending(self) -> list[dict]:
+        done = set(self.finished().get("key", pd.Series(dtype=str)).astype(str))
+        return [point for point in self.points if point_key(point) not in done]
+
+    def run(self, scheduler: str | None = None, workers: int = 2, progress: bool = True) -> pd.DataFrame:
+        """Computes the pending points and returns the whole table."""
+        from distributed import Client, LocalCluster, as_completed
+
+        todo = self.pending()
+        if todo:
+            self.results.parent.mkdir(parents=True, exist_ok=True)
+            cluster = None
+            if scheduler is None:
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+                client = Client(cluster)
+            else:
+                client = Client(scheduler)
+            try:
+                futures = [client.submit(run_point, self.base, point, pure=False) for point in todo]
+                for count, future in enumerate(as_completed(futures), start=1):
+                    self._append(future.result())
+                    if progress:
+                        bar = "#" * int(30 * count / len(todo))
+                        sys.stdout.write(f"\r  sweep [{bar:<30}] {count}/{len(todo)} points")
+                        sys.stdout.flush()
+                if progress:
+                    sys.stdout.write("\n")
+            finally:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+        return self.finished()
+
+    def _append(self, row: dict) -> None:
+        frame = pd.DataFrame([row])
+        header = not (self.results.exists() and self.results.stat().st_size > 0)
+        if not header:
+            columns = list(pd.read_csv(self.results, nrows=0).columns)
+            frame = frame.reindex(columns=columns + [c for c in frame.columns if c not in columns])
+            if list(frame.columns) != columns:  # new columns: rewrite the table with them
+                table = pd.concat([self.finished(), frame], ignore_index=True)
+                table.to_csv(self.results, index=False)
+                return
+        frame.to_csv(self.results, mode="a", header=header, index=False)
+
+
+def heat_map(table: pd.DataFrame, x: str, y: str, value: str, path: str | Path, title: str = "") -> Path:
+    """A PNG of `value` over the (x, y) grid (mean over any other axes)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pivot = table.pivot_table(index=y, columns=x, values=value, aggfunc="mean")
+    figure, axis = plt.subplots(figsize=(7, 5))
+    image = axis.imshow(pivot.values.astype(float), origin="lower", cmap="viridis", aspect="auto")
+    axis.set_xticks(range(len(pivot.columns)), [f"{c:g}" for c in pivot.columns])
+    axis.set_yticks(range(len(pivot.index)), [f"{i:g}" for i in pivot.index])
+    axis.set_xlabel(x)
+    axis.set_ylabel(y)
+    for (i, j), v in pd.DataFrame(pivot.values).stack().items():
+        axis.text(j, i, f"{v:.2g}", ha="center", va="center", color="white", fontsize=8)
+    figure.colorbar(image, ax=axis, label=value)
+    axis.set_title(title or value)
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
+    return Path(path)
