@@ -105,3 +105,16 @@ def test_gait_transitions_while_moving():
         assert segment["mean_vx"] == pytest.approx(1.0, rel=0.1), segment["gait"]
     assert metrics["segments"][-1]["gait"] == "stand"
     assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 25.0
+
+
+def test_kick_recovery():
+    metrics, run = _shipped("kick", 6.0)
+    assert not metrics["fell"]
+    motion = body_motion(run)
+    after = motion["time"] > 2.9
+    assert np.max(motion["vy"][after]) > 1.0  # pushed past 1 m/s sideways
+    assert abs(_window_mean(run, "vy", 5.0, 6.0)) < 0.1  # and back to the commanded standstill
+    # the paper keeps roll and pitch within 10 deg; this controller, with the
+    # model-derived body inertia, within about 20 deg
+    assert np.degrees(np.max(np.abs(motion["roll"][after]))) < 25.0
+    assert np.degrees(np.max(np.abs(motion["pitch"][after]))) < 15.0

@@ -14,7 +14,7 @@ SHIPPED = sorted(path.stem for path in SCENARIOS_DIR.glob("*.yaml"))
 
 def test_every_scenario_of_the_paper_is_shipped():
     expected = {"stand", "trot", "demo", "flying_trot", "pace", "bound", "pronk", "gallop", "three_legged"}
-    assert expected | {"gallop_fast_legs", "gait_transitions"} <= set(SHIPPED)
+    assert expected | {"gallop_fast_legs", "gait_transitions", "kick", "hardware_trot"} <= set(SHIPPED)
 
 
 @pytest.mark.parametrize("name", SHIPPED)
