@@ -50,7 +50,9 @@ class SwingConfig:
     when the gait table names none. raised_foot_depth: how far below its hip
     a leg that never touches down (3-legged gait) is held (m).
     touchdown_depth: how far below the ground the swing aims (m), so that a
-    foot that lags its trajectory still lands on schedule.
+    foot that lags its trajectory still lands on schedule. stance_width: the
+    lateral distance between left and right footholds (m); None places the
+    feet under the hips (0.346 m on the Cheetah 3).
     """
 
     natural_frequency: list[float] = dataclasses.field(default_factory=lambda: [30.0, 30.0, 30.0])
@@ -60,6 +62,7 @@ class SwingConfig:
     swing_height: float = 0.1
     raised_foot_depth: float = 0.25
     touchdown_depth: float = 0.0
+    stance_width: float | None = None
 
 
 @dataclasses.dataclass

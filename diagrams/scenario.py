@@ -258,3 +258,7 @@ def validate_controller(config: ControllerConfig, plant_time_step: float) -> Non
     _require(all(w > 0 for w in swing.natural_frequency), "controller.swing.natural_frequency: must be positive")
     _require(swing.damping_ratio > 0, "controller.swing.damping_ratio: must be positive")
     _require(swing.swing_height > 0, "controller.swing.swing_height: must be positive")
+    _require(
+        swing.stance_width is None or 0.0 <= swing.stance_width <= 0.6,
+        f"controller.swing.stance_width: must lie in [0, 0.6] m, got {swing.stance_width}",
+    )

@@ -118,3 +118,13 @@ def test_kick_recovery():
     # model-derived body inertia, within about 20 deg
     assert np.degrees(np.max(np.abs(motion["roll"][after]))) < 25.0
     assert np.degrees(np.max(np.abs(motion["pitch"][after]))) < 15.0
+
+
+def test_bound_with_feet_10_cm_apart():
+    metrics, run = _shipped("bound_narrow", 12.0)
+    assert not metrics["fell"]
+    footholds = run.signals["footholds"].reshape(-1, 4, 3)
+    spacing = footholds[:, 1, 1] - footholds[:, 0, 1]  # FL minus FR
+    assert np.median(spacing[run.times[: len(spacing)] > 1.0]) == pytest.approx(0.10, abs=0.03)
+    assert abs(_window_mean(run, "vy", 8.0, 12.0)) < 0.15
+    assert np.degrees(metrics["max_abs_roll"]) < 20.0

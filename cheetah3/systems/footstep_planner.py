@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from cheetah3.controller_config import SwingConfig
@@ -21,7 +22,9 @@ class FootstepPlanner(LeafSystem):
 
     def __init__(self, description: RobotDescription, config: SwingConfig, ground_height: float = 0.0):
         super().__init__()
-        self._hips = description.hip_positions
+        self._hips = description.hip_positions.copy()
+        if config.stance_width is not None:
+            self._hips[:, 1] = np.sign(self._hips[:, 1]) * config.stance_width / 2
         self._config = config
         self._foot_height = ground_height + description.foot_radius - config.touchdown_depth
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
