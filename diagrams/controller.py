@@ -5,7 +5,7 @@ Input ports:
   robot_state (37): from the plant (ground truth) or a state estimator.
 Output ports:
   joint_torques (12): canonical joint order (N m).
-  command (4), leg_schedule (21), foot_forces (12), force_plan (12 k),
+  command (4), leg_schedule (29), foot_forces (12), force_plan (12 k),
   footholds (12), swing_targets (12), mpc_solve_time (1), mpc_status (1):
   signals for logging and analysis.
 """

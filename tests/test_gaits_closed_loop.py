@@ -128,3 +128,11 @@ def test_bound_with_feet_10_cm_apart():
     assert np.median(spacing[run.times[: len(spacing)] > 1.0]) == pytest.approx(0.10, abs=0.03)
     assert abs(_window_mean(run, "vy", 8.0, 12.0)) < 0.15
     assert np.degrees(metrics["max_abs_roll"]) < 20.0
+
+
+def test_three_legged_gait_at_half_a_metre_per_second():
+    metrics, run = _shipped("three_legged", 8.0)
+    assert not metrics["fell"]
+    assert _window_mean(run, "vx", 4.0, 8.0) == pytest.approx(0.5, rel=0.1)
+    # the raised front-right foot stays off the ground the whole time
+    assert np.all(np.abs(run.contact_forces[run.contact_times > 1.0, 0, 2]) < 1.0)

@@ -197,3 +197,21 @@ def test_yaw_from_quaternion_matches_the_rotation_matrix(rng):
         quaternion = rng.normal(size=4)
         quaternion /= np.linalg.norm(quaternion)
         assert yaw_from_quaternion(quaternion) == pytest.approx(roll_pitch_yaw(rotation_from_quaternion(quaternion))[2])
+
+
+def test_gait_foothold_offsets_move_the_footholds(description):
+    three_legged = gait_by_name("three_legged")
+    clock = GaitClock([three_legged], 10, None, default_swing_height=0.1, period=0.001)
+    clock_context = clock.CreateDefaultContext()
+    clock.GetInputPort("gait_index").FixValue(clock_context, [0])
+    schedule = clock.GetOutputPort("leg_schedule").Eval(clock_context)
+    np.testing.assert_allclose(schedule[gait_clock.FOOTHOLD_OFFSETS], three_legged.foothold_offsets)
+    planner = FootstepPlanner(description, ControllerConfig().swing)
+    context = planner.CreateDefaultContext()
+    planner.GetInputPort("robot_state").FixValue(context, standing_state(description))
+    planner.GetInputPort("command").FixValue(context, [0.0, 0.0, 0.0, 0.45])
+    schedule[gait_clock.TIME_TO_TOUCHDOWN] = 0.0
+    planner.GetInputPort("leg_schedule").FixValue(context, schedule)
+    footholds = planner.GetOutputPort("footholds").Eval(context).reshape(4, 3)
+    assert footholds[1, 1] == pytest.approx(description.hip_positions[1, 1] - 0.17)
+    np.testing.assert_allclose(footholds[[0, 2, 3], :2], description.hip_positions[[0, 2, 3], :2])

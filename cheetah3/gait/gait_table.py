@@ -21,7 +21,9 @@ class GaitTable:
     cycle, legs FR, FL, HR, HL); optional swing_height and body_height (m);
     segments: the MPC steps per cycle, so that the MPC step is
     period / segments and the gait's events fall on step boundaries (the
-    paper's horizon of one cycle in 10 to 16 steps, 25 to 50 Hz)."""
+    paper's horizon of one cycle in 10 to 16 steps, 25 to 50 Hz);
+    foothold_offsets: 8 values, (x, y) per leg in the body frame (m), added
+    to the nominal footholds below the hips."""
 
     name: str = "stand"
     period: float = 0.33
@@ -30,6 +32,7 @@ class GaitTable:
     swing_height: float | None = None
     body_height: float | None = None
     segments: int = 10
+    foothold_offsets: list[float] | None = None
 
     def __post_init__(self):
         if not self.period > 0:
@@ -38,6 +41,8 @@ class GaitTable:
             values = getattr(self, field)
             if len(values) != NUM_LEGS:
                 raise ValueError(f"gait {self.name}: {field} needs {NUM_LEGS} values, got {len(values)}")
+        if self.foothold_offsets is not None and len(self.foothold_offsets) != 2 * NUM_LEGS:
+            raise ValueError(f"gait {self.name}: foothold_offsets needs 8 values, got {len(self.foothold_offsets)}")
         if self.segments < 1:
             raise ValueError(f"gait {self.name}: segments must be at least 1, got {self.segments}")
         if any(not 0.0 <= d <= 1.0 for d in self.duty_factors):
@@ -46,6 +51,13 @@ class GaitTable:
         self._duty = np.asarray(self.duty_factors, dtype=float)
         self._inverse_duty = np.where(self._duty > 0, 1.0 / np.maximum(self._duty, 1e-12), 0.0)
         self._inverse_swing = 1.0 / np.maximum(1.0 - self._duty, 1e-12)
+
+    @property
+    def foothold_offset_array(self) -> np.ndarray:
+        """(4, 2) foothold offsets (zeros when the table names none)."""
+        if self.foothold_offsets is None:
+            return np.zeros((NUM_LEGS, 2))
+        return np.asarray(self.foothold_offsets, dtype=float).reshape(NUM_LEGS, 2)
 
     @property
     def mpc_dt(self) -> float:
@@ -122,8 +134,15 @@ def _gait_library() -> dict[str, GaitTable]:
         # A gallop: FR, FL, then HR, HL, each 4 of 10 segments on the ground.
         "gallop": GaitTable("gallop", 0.33, [0.0, 0.2, 0.7, 0.9], [0.4] * 4),
         # FR held up; the other three step in turn, two on the ground at a
-        # time (the MIT GaitScheduler's THREE_FOOT timing: 0.4 s, 2/3 duty).
-        "three_legged": GaitTable("three_legged", 0.4, [0.0, 2.0 / 3.0, 0.0, 1.0 / 3.0], [0.0] + [2.0 / 3.0] * 3),
+        # time (the MIT GaitScheduler's THREE_FOOT timing: 0.4 s, 2/3 duty),
+        # with the front-left foot brought under the body's centre line.
+        "three_legged": GaitTable(
+            "three_legged",
+            0.4,
+            [0.0, 2.0 / 3.0, 0.0, 1.0 / 3.0],
+            [0.0] + [2.0 / 3.0] * 3,
+            foothold_offsets=[0.0, 0.0, 0.0, -0.17, 0.0, 0.0, 0.0, 0.0],
+        ),
     }
 
 

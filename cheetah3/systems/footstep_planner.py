@@ -14,7 +14,8 @@ from cheetah3.systems import gait_clock
 
 class FootstepPlanner(LeafSystem):
     """Input ports:
-      robot_state (37), command (4), leg_schedule (21, from GaitClock).
+      robot_state (37), command (4), leg_schedule (29, from GaitClock; its
+        foothold offsets shift the nominal footholds).
     Output ports:
       footholds (12): next touchdown point of each foot, world frame (m),
         foot-sphere centres (one foot radius above the ground).
@@ -47,7 +48,7 @@ class FootstepPlanner(LeafSystem):
             state[LINEAR_VELOCITY],
             command[:2],
             command[2],
-            self._hips,
+            self._hips + np.pad(schedule[gait_clock.FOOTHOLD_OFFSETS].reshape(4, 2), ((0, 0), (0, 1))),
             schedule[gait_clock.TIME_TO_TOUCHDOWN],
             schedule[gait_clock.STANCE_DURATION],
             self._config.velocity_feedback_gain,

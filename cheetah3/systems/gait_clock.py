@@ -15,7 +15,8 @@ STANCE_DURATION = slice(8, 12)
 SWING_DURATION = slice(12, 16)
 TIME_TO_TOUCHDOWN = slice(16, 20)
 SWING_HEIGHT = 20
-LEG_SCHEDULE_SIZE = 21
+FOOTHOLD_OFFSETS = slice(21, 29)
+LEG_SCHEDULE_SIZE = 29
 
 
 class GaitClock(LeafSystem):
@@ -29,10 +30,10 @@ class GaitClock(LeafSystem):
     Input ports:
       gait_index (1): which of the `gaits` given at construction is requested.
     Output ports:
-      leg_schedule (21): contact state (1 stance, 0 swing), phase within the
+      leg_schedule (29): contact state (1 stance, 0 swing), phase within the
         current stance or swing [0, 1), stance and swing durations (s), time to
         the next touchdown (s), each for the 4 legs; then the swing apex
-        height (m).
+        height (m); then the gait's foothold offsets, (x, y) per leg (m).
       contact_schedule (4 k): contact of each leg at each of the k MPC steps
         starting now, step-major.
       active_gait (1): index of the gait being executed (and the time its
@@ -109,7 +110,17 @@ class GaitClock(LeafSystem):
         contact, phase, time_to_touchdown = gait.leg_state(context.get_time() - start)
         height = self._default_swing_height if gait.swing_height is None else gait.swing_height
         output.SetFromVector(
-            np.concatenate([contact, phase, gait.stance_durations, gait.swing_durations, time_to_touchdown, [height]])
+            np.concatenate(
+                [
+                    contact,
+                    phase,
+                    gait.stance_durations,
+                    gait.swing_durations,
+                    time_to_touchdown,
+                    [height],
+                    gait.foothold_offset_array.ravel(),
+                ]
+            )
         )
 
     def _calc_contact_schedule(self, context, output):

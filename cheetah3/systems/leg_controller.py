@@ -18,7 +18,7 @@ from cheetah3.systems import gait_clock
 
 class LegController(LeafSystem):
     """Input ports:
-      robot_state (37), leg_schedule (21, GaitClock), foot_forces (12,
+      robot_state (37), leg_schedule (29, GaitClock), foot_forces (12,
       ConvexMpc, world-frame GRFs on the robot), footholds (12,
       FootstepPlanner, world frame).
     Output ports:
