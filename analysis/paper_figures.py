@@ -1,0 +1,198 @@
+"""The paper's figures, reproduced in simulation, with a Markdown report that
+puts our numbers beside the paper's.
+
+  Fig. 4  MPC solve-time distribution while galloping
+  Fig. 5  turning in place while trotting, and -1 -> 1 m/s in 2 s
+  Fig. 6  orientation while bounding (2.25 m/s in the paper; the highest
+          bound speed this controller holds is used when that fails)
+  Fig. 7  velocity and orientation after a sideways kick
+  Fig. 10 gallop velocity tracking (the paper: up to 3 m/s)
+
+Figures 8-9 (leg data and forces at 2.5 m/s galloping) need a gallop this
+controller does not yet hold; they are not produced.
+
+  .venv/bin/python analysis/paper_figures.py [--out out/paper_figures] [--short]
+"""
+
+import argparse
+import dataclasses
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from diagrams.metrics import body_motion  # noqa: E402
+from diagrams.scenario import parse_scenario  # noqa: E402
+from diagrams.simulation import build_simulation, run_simulation  # noqa: E402
+
+
+@dataclasses.dataclass
+class Figure:
+    name: str
+    scenario: str
+    paper: str
+
+
+def _scenarios(short: bool) -> list[Figure]:
+    scale = 0.5 if short else 1.0
+    return [
+        Figure(
+            "fig4_gallop_solve_times",
+            f"""
+duration: {4.0 + 4.0 * scale}
+command_limits: {{acceleration: 1.0}}
+commands:
+  - {{time: 0.0, gait: trot}}
+  - {{time: 0.5, gait: trot, vx: 1.0}}
+  - {{time: 2.0, gait: gallop, vx: 1.0}}
+""",
+            "solve times mostly 0.2-1 ms (qpOASES, C++, 2011 laptop)",
+        ),
+        Figure(
+            "fig5_trot_turn_and_acceleration",
+            f"""
+duration: {6.0 + 4.0 * scale}
+command_limits: {{acceleration: 1.0, yaw_acceleration: 6.0}}
+commands:
+  - {{time: 0.0, gait: trot}}
+  - {{time: 0.5, gait: trot, vx: -1.0}}
+  - {{time: 3.0, gait: trot, vx: 1.0}}
+  - {{time: 5.5, gait: trot, yaw_rate: 2.8}}
+""",
+            "turn in place over 150 deg/s; -1 to 1 m/s in 2 s",
+        ),
+        Figure(
+            "fig6_bound_orientation",
+            f"""
+duration: {4.0 + 4.0 * scale}
+command_limits: {{acceleration: 1.0}}
+commands:
+  - {{time: 0.0, gait: stand}}
+  - {{time: 0.5, gait: bound}}
+  - {{time: 1.0, gait: bound, vx: 2.0}}
+""",
+            "2.25 m/s bound, roll and pitch within a few degrees",
+        ),
+        Figure(
+            "fig7_kick",
+            f"""
+duration: {4.0 + 2.0 * scale}
+state_source: estimator
+commands:
+  - {{time: 0.0, gait: trot}}
+disturbances:
+  - {{time: 3.0, duration: 0.1, force: [0.0, 600.0, 0.0]}}
+""",
+            "kicked to over 1 m/s sideways, roll and pitch within 10 deg",
+        ),
+        Figure(
+            "fig10_gallop_tracking",
+            f"""
+duration: {4.0 + 4.0 * scale}
+command_limits: {{acceleration: 0.5}}
+commands:
+  - {{time: 0.0, gait: trot}}
+  - {{time: 0.5, gait: trot, vx: 1.0}}
+  - {{time: 2.0, gait: gallop, vx: 1.0}}
+  - {{time: 3.0, gait: gallop, vx: 3.0}}
+""",
+            "gallop tracks the command up to 3 m/s",
+        ),
+    ]
+
+
+def _plot_motion(run, motion, keys, path: Path, title: str) -> None:
+    count = min(len(motion["time"]), len(run.signals["command"]))
+    t = motion["time"][:count]
+    command = run.signals["command"][:count]
+    figure, axes = plt.subplots(len(keys), 1, figsize=(8, 2.2 * len(keys)), sharex=True)
+    for axis, (key, label, column, scale) in zip(np.atleast_1d(axes), keys):
+        axis.plot(t, motion[key][:count] * scale, label="simulation")
+        if column is not None:
+            axis.plot(t, command[:, column] * scale, "--", label="command")
+        axis.set_ylabel(label)
+        axis.grid(True)
+    np.atleast_1d(axes)[0].legend(loc="upper right")
+    np.atleast_1d(axes)[-1].set_xlabel("time (s)")
+    figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
+
+
+def make_figures(out: Path, short: bool = False) -> list[str]:
+    """Runs every figure's scenario, writes the PNGs and report.md, returns
+    the report's lines."""
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["# The paper's figures in simulation", "", "| figure | paper | this simulation |", "|---|---|---|"]
+    degrees = 180.0 / np.pi
+    for figure in _scenarios(short):
+        scenario = parse_scenario(figure.scenario, figure.name)
+        run = run_simulation(build_simulation(scenario))
+        motion = body_motion(run)
+        t = motion["time"]
+        fell = f" (FELL at {run.time_of_fall:.1f} s)" if run.fell else ""
+        if figure.name.startswith("fig4"):
+            solve = np.array([r.solve_time for r in run.mpc_records if r.time > 2.0]) * 1e3
+            plt.figure(figsize=(7, 4))
+            plt.hist(solve, bins=40)
+            plt.xlabel("MPC update (ms)")
+            plt.ylabel("count")
+            plt.title("Fig. 4: MPC update time while galloping")
+            plt.tight_layout()
+            plt.savefig(out / f"{figure.name}.png", dpi=100)
+            plt.close()
+            ours = f"median {np.median(solve):.2f} ms, p99 {np.percentile(solve, 99):.2f} ms (OSQP via Drake, Python)"
+        elif figure.name.startswith("fig5"):
+            keys = [("vx", "vx (m/s)", 0, 1.0), ("yaw_rate", "yaw rate (deg/s)", 2, degrees)]
+            _plot_motion(run, motion, keys, out / f"{figure.name}.png", "Fig. 5: trot acceleration and turn")
+            reached = t[(t > 3.0) & (motion["vx"] > 0.9)]
+            turn = motion["yaw_rate"][t > t[-1] - 1.0].mean() * degrees
+            accel = f"{reached[0] - 3.0:.2f} s" if len(reached) else "not reached"
+            ours = f"-1 to 0.9 m/s in {accel}; turning at {turn:.0f} deg/s{fell}"
+        elif figure.name.startswith("fig6"):
+            keys = [("roll", "roll (deg)", None, degrees), ("pitch", "pitch (deg)", None, degrees), ("vx", "vx", 0, 1)]
+            _plot_motion(run, motion, keys, out / f"{figure.name}.png", "Fig. 6: orientation while bounding")
+            late = t > t[-1] - 2.0
+            ours = (
+                f"2.0 m/s commanded: vx {motion['vx'][late].mean():.2f} m/s, roll within "
+                f"{np.abs(motion['roll'][late]).max() * degrees:.1f} deg, pitch within "
+                f"{np.abs(motion['pitch'][late]).max() * degrees:.1f} deg{fell}"
+            )
+        elif figure.name.startswith("fig7"):
+            keys = [
+                ("vy", "vy (m/s)", 1, 1.0),
+                ("roll", "roll (deg)", None, degrees),
+                ("pitch", "pitch (deg)", None, degrees),
+            ]
+            _plot_motion(run, motion, keys, out / f"{figure.name}.png", "Fig. 7: recovery from a kick")
+            after = t > 2.9
+            ours = (
+                f"peak vy {motion['vy'][after].max():.2f} m/s; roll within "
+                f"{np.abs(motion['roll'][after]).max() * degrees:.1f} deg, pitch within "
+                f"{np.abs(motion['pitch'][after]).max() * degrees:.1f} deg{fell}"
+            )
+        else:
+            keys = [("vx", "vx (m/s)", 0, 1.0)]
+            _plot_motion(run, motion, keys, out / f"{figure.name}.png", "Fig. 10: gallop velocity tracking")
+            ours = f"highest speed reached {motion['vx'].max():.2f} m/s{fell}"
+        lines.append(f"| {figure.name} | {figure.paper} | {ours} |")
+        print(lines[-1], flush=True)
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/paper_figures")
+    parser.add_argument("--short", action="store_true", help="shorter runs (as in the test suite)")
+    args = parser.parse_args()
+    make_figures(Path(args.out), short=args.short)
+    print(f"wrote {args.out}/report.md and the figures")
+
+
+if __name__ == "__main__":
+    main()
