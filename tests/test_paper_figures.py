@@ -10,6 +10,7 @@ def test_paper_figures_short(tmp_path):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
     assert (tmp_path / "fig10_gallop_tracking.png").exists()
     report = (tmp_path / "report.md").read_text()
-    assert report.count("| fig") == 5 and "FELL" not in report.split("fig10")[0]
+    rows = [line for line in report.splitlines() if line.startswith("| fig") and not line.startswith("| figure")]
+    assert len(rows) == 5 and "FELL" not in report.split("fig10")[0]
     assert "peak vy 1." in report  # the kick pushes past 1 m/s
     assert len(lines) == 9
