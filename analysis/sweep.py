@@ -5,7 +5,8 @@ that the next run resumes from.
 
 A point is a mapping from dotted paths into the scenario YAML to values,
 e.g. {"controller.mpc.dt": 0.02, "controller.mpc.horizon": 6,
-"commands.1.vx": 1.0} (integers index lists). Each finished point adds one
+"commands.1.vx": 1.0} (integers index lists); keys that start with "_" are
+labels, kept in the table but not applied. Each finished point adds one
 row: its parameters, a key, and the run's metrics (fell, tracking errors,
 MPC solve times, real-time factor...).
 """
@@ -54,6 +55,8 @@ def apply_point(base: dict, point: dict) -> dict:
     """A copy of the scenario data `base` with the point's values set."""
     data = copy.deepcopy(base)
     for path, value in point.items():
+        if path.startswith("_"):
+            continue
         parts = path.split(".")
         node = data
         for part in parts[:-1]:

@@ -21,6 +21,7 @@ def test_grid_and_apply_point():
     changed = apply_point(base, {"controller.mpc.horizon": 4, "commands.1.vx": 1.0})
     assert changed["controller"]["mpc"]["horizon"] == 4 and changed["commands"][1]["vx"] == 1.0
     assert base["commands"][1]["vx"] == 0.2  # the base is not modified
+    assert "_trial" not in apply_point(base, {"_trial": 3})  # labels are not applied
     assert point_key(points[0]) == point_key(dict(reversed(list(points[0].items()))))
 
 
