@@ -24,7 +24,7 @@ from cheetah3.hardware.motor_layout import MotorAssignment, MotorLayout, default
 from cheetah3.hardware.motor_protocol import CHEETAH3_RANGES, MINI_CHEETAH_RANGES
 from cheetah3.hardware.safety_supervisor import SafetyLimits, SafetySupervisor, SupervisorState
 from cheetah3.robot.robot_description import RobotDescription
-from cheetah3.systems.can_leg_hardware import STATES, CanLegHardware
+from cheetah3.systems.can_leg_hardware import CanLegHardware
 from cheetah3.systems.imu_input import ImuInput
 from cheetah3.systems.operator_command import OperatorCommandSource
 from cheetah3.systems.state_estimator import StateEstimator
@@ -226,4 +226,4 @@ def run_hardware(
     return run, loop_timing(hardware.hardware, period)
 
 
-__all__ = ["STATES", "build_hardware", "run_hardware", "loop_timing", "LoopTiming", "HardwareDiagram"]
+__all__ = ["build_hardware", "run_hardware", "loop_timing", "LoopTiming", "HardwareDiagram"]
