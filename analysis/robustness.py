@@ -30,16 +30,21 @@ disturbances:
   - {time: 3.0, duration: 0.1, force: [0.0, 0.0, 0.0]}
 payload: {mass: 0.0, position: [0.0, 0.0, 0.1]}
 """
-KICK_IMPULSES = [20.0, 40.0, 60.0, 80.0, 100.0]  # N s over 0.1 s
-FRICTIONS = [0.3, 0.4, 0.5, 0.7, 1.0]  # trotting at 1 m/s
-PAYLOADS = [0.0, 2.5, 5.0, 7.5, 10.0]  # kg
+KICK_IMPULSES = [20.0, 40.0, 60.0, 80.0, 100.0, 150.0, 200.0, 250.0]  # N s over 0.1 s
+FRICTIONS = [0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.7, 1.0]  # trotting at 1 m/s
+PAYLOADS = [0.0, 2.5, 5.0, 7.5, 10.0, 15.0, 20.0]  # kg
 
 
 def trial_points(trials: int, seed: int = 7) -> list[dict]:
     """Every (condition, level, trial) as a sweep point with its random draws."""
-    rng = np.random.default_rng(seed)
+
+    def rng_for(condition: int, level: float) -> np.random.Generator:
+        # one stream per (condition, level): adding levels leaves the others' draws alone
+        return np.random.default_rng([seed, condition, int(round(level * 1000))])
+
     points = []
     for impulse in KICK_IMPULSES:
+        rng = rng_for(0, impulse)
         for trial in range(trials):
             angle = rng.uniform(0, 2 * np.pi)
             force = [round(10 * impulse * math.cos(angle), 3), round(10 * impulse * math.sin(angle), 3), 0.0]
@@ -53,6 +58,7 @@ def trial_points(trials: int, seed: int = 7) -> list[dict]:
                 }
             )
     for friction in FRICTIONS:
+        rng = rng_for(1, friction)
         for trial in range(trials):
             points.append(
                 {
@@ -65,6 +71,7 @@ def trial_points(trials: int, seed: int = 7) -> list[dict]:
                 }
             )
     for mass in PAYLOADS:
+        rng = rng_for(2, mass)
         for trial in range(trials):
             position = [round(float(v), 3) for v in rng.uniform(-0.1, 0.1, 2)] + [0.1]
             points.append(
@@ -127,7 +134,7 @@ def main() -> None:
         selected = [r for r in rows if r[0] == condition]
         levels = [r[1] for r in selected]
         rates = [r[4] for r in selected]
-        errors = [[r[4] - r[5] for r in selected], [r[6] - r[4] for r in selected]]
+        errors = [[max(r[4] - r[5], 0.0) for r in selected], [max(r[6] - r[4], 0.0) for r in selected]]
         axis.errorbar(levels, rates, yerr=errors, fmt="o-", capsize=4)
         axis.axhline(0.95, color="red", linestyle="--", linewidth=1)
         axis.set_xlabel(label)
