@@ -87,7 +87,13 @@ class EmulatedRobot:
 
     def step(self, now: float) -> None:
         """Answers the frames waiting on the buses, then advances the plant
-        by one control period under the motors' torques."""
+        by one control period under the motors' torques.
+
+        The motors' own clock (their 25 ms watchdog) is the emulated time,
+        not the host's `now`: in lock step the host never stops sending, and
+        a host stall on a loaded machine must not make the emulation differ
+        from run to run."""
+        now = self._context.get_time()
         self._sync_motors()
         for board in self.boards:
             board.service(now)
@@ -95,7 +101,7 @@ class EmulatedRobot:
         plant = self._robot.plant
         for _ in range(self._steps_per_tick):
             self._sync_motors()
-            torques = np.array([self._motors[j].torque(now) for j in range(12)]) * self._directions
+            torques = np.array([self._motors[j].torque(self._context.get_time()) for j in range(12)]) * self._directions
             self._actuation[self._robot.actuation_rows] = torques
             plant.get_actuation_input_port(self._robot.model).FixValue(self._plant_context, self._actuation)
             self._simulator.AdvanceTo(self._context.get_time() + self._dt)

@@ -6,8 +6,8 @@ the replies until every motor has answered or a deadline passes, and keeps
 the last reply of each motor with its arrival time. Nothing raises on a bad
 bus: send errors, corrupt or unknown frames are counted and logged (once per
 kind and motor, so a 1 kHz loop does not flood the log), and a motor that
-stops answering shows as a growing reply age, which the safety supervisor
-turns into a fault.
+stops answering shows as a growing count of consecutive missed replies,
+which the safety supervisor turns into a fault.
 """
 
 import dataclasses
@@ -88,6 +88,7 @@ class CanMotorTransport:
                 self._awaiting.add(j)
             except (can.CanError, OSError) as error:
                 self.counters.send_errors += 1
+                self.measurements.missed[j] += 1  # no frame out, so no reply this exchange
                 self._report(("send", motor.channel), "CAN send failed on %s: %s", motor.channel, error)
 
     def collect(self, deadline: float) -> JointMeasurements:
@@ -108,6 +109,8 @@ class CanMotorTransport:
             if not got_any:
                 time.sleep(20e-6)
         self.counters.missed_replies += len(self._awaiting)
+        for joint in self._awaiting:
+            self.measurements.missed[joint] += 1
         self._awaiting.clear()
         return self.measurements
 
@@ -136,5 +139,6 @@ class CanMotorTransport:
         m.velocity[joint] = motor.direction * reply.velocity
         m.torque[joint] = motor.direction * reply.torque
         m.reply_time[joint] = self.clock()
+        m.missed[joint] = 0
         self.counters.received += 1
         self._awaiting.discard(joint)

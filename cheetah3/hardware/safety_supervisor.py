@@ -8,7 +8,8 @@ controller's commands, limited) -> DAMPING (kp = 0, kd = damping_kd, no
 feed-forward, for damping_duration) -> STOPPED (exit motor mode).
 
 Checks while running: e-stop, body roll or pitch beyond max_tilt, a motor
-whose last reply is older than stale_reply_time (missing or stopped motor),
+that missed max_missed_replies exchanges in a row (a missing or stopped
+motor, or a bus that cannot send),
 non-finite commands or measurements. Limits applied while running: joint
 torque (feed-forward and the torque the motor's PD will add, predicted from
 the last reply), velocity setpoints, soft stops near the position limits.
@@ -46,7 +47,7 @@ class SafetyLimits:
     soft_stop_kp: float = 100.0  # N m / rad pushing back past a soft stop
     soft_stop_kd: float = 2.0  # N m s / rad
     max_tilt: float = 0.7  # rad of roll or pitch
-    stale_reply_time: float = 0.02  # s without a reply from a motor
+    max_missed_replies: int = 10  # consecutive exchanges without a reply
     damping_kd: float = 3.0  # N m s / rad while damping
     damping_duration: float = 1.0  # s of damping before exiting motor mode
 
@@ -80,13 +81,14 @@ class JointCommands:
 
 @dataclasses.dataclass
 class JointMeasurements:
-    """Last replies: position, velocity, torque, and the time of each motor's
-    last reply (s)."""
+    """Last replies: position, velocity, torque, the time of each motor's last
+    reply (s), and how many exchanges in a row each motor has missed."""
 
     position: np.ndarray
     velocity: np.ndarray
     torque: np.ndarray
     reply_time: np.ndarray
+    missed: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(NUM_JOINTS, dtype=int))
 
 
 @dataclasses.dataclass
@@ -158,7 +160,7 @@ class SafetySupervisor:
         return SupervisorOutput(commands, special, self.state, self.fault)
 
     def _all_fresh(self, now: float, measured: JointMeasurements) -> bool:
-        return bool(np.all(now - measured.reply_time <= self.limits.stale_reply_time))
+        return bool(np.all(np.isfinite(measured.reply_time)) and np.all(measured.missed == 0))
 
     def _check(self, now, desired, measured, roll_pitch, estop) -> None:
         if self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED):
@@ -168,10 +170,10 @@ class SafetySupervisor:
             return
         if self.state == SupervisorState.DISABLED:
             return
-        stale = np.nonzero(now - measured.reply_time > self.limits.stale_reply_time)[0]
+        stale = np.nonzero(measured.missed >= self.limits.max_missed_replies)[0]
         if len(stale):
-            ages = ", ".join(f"{JOINT_NAMES[j]} {1e3 * (now - measured.reply_time[j]):.0f} ms" for j in stale[:4])
-            self.trip(f"no reply from {len(stale)} motor(s): {ages}", now)
+            missed = ", ".join(f"{JOINT_NAMES[j]} ({measured.missed[j]} missed)" for j in stale[:4])
+            self.trip(f"no reply from {len(stale)} motor(s): {missed}", now)
         elif max(abs(roll_pitch[0]), abs(roll_pitch[1])) > self.limits.max_tilt:
             self.trip(
                 f"body tilted to roll {np.degrees(roll_pitch[0]):.0f} deg, pitch {np.degrees(roll_pitch[1]):.0f} deg "
