@@ -83,3 +83,12 @@ def test_gravity_torque_is_the_gradient_of_potential_energy(kinematics, descript
         assert legs.coriolis_gravity[leg, joint] == pytest.approx(dV, abs=1e-5)
     tilted = kinematics.evaluate(q, np.zeros(12), gravity_in_body=np.array([0.0, 9.81, 0.0]))
     assert np.max(np.abs(legs.coriolis_gravity - tilted.coriolis_gravity)) > 1.0
+
+
+def test_foot_motion_matches_the_full_evaluation(kinematics, description, rng):
+    q, qd = _random_configuration(description, rng)
+    full = kinematics.evaluate(q, qd)
+    light = kinematics.foot_motion(q, qd)
+    np.testing.assert_allclose(light.foot_positions, full.foot_positions, atol=1e-12)
+    np.testing.assert_allclose(light.foot_velocities, full.foot_velocities, atol=1e-10)
+    np.testing.assert_allclose(light.foot_angular_velocities, full.foot_angular_velocities, atol=1e-10)

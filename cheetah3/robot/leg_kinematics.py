@@ -80,6 +80,25 @@ class LegKinematics:
         pinocchio.framesForwardKinematics(self._model, self._data, self._q)
         return np.array([self._data.oMf[i].translation for i in self._foot_frame_ids])
 
+    def foot_motion(self, joint_positions: np.ndarray, joint_velocities: np.ndarray) -> LegState:
+        """Only what the state estimator needs, without the dynamics: foot
+        positions, velocities (J qdot) and shank angular velocities; the other
+        LegState fields are left empty (None)."""
+        self._load(joint_positions, joint_velocities)
+        model, data = self._model, self._data
+        pinocchio.forwardKinematics(model, data, self._q, self._v)
+        pinocchio.updateFramePlacements(model, data)
+        world_aligned = pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        positions = np.empty((NUM_LEGS, 3))
+        velocities = np.empty((NUM_LEGS, 3))
+        angular = np.empty((NUM_LEGS, 3))
+        for leg, frame_id in enumerate(self._foot_frame_ids):
+            positions[leg] = data.oMf[frame_id].translation
+            motion = pinocchio.getFrameVelocity(model, data, frame_id, world_aligned)
+            velocities[leg] = motion.linear
+            angular[leg] = motion.angular
+        return LegState(positions, velocities, None, None, None, None, angular)
+
     def evaluate(
         self,
         joint_positions: np.ndarray,

@@ -80,7 +80,7 @@ class StateEstimator(LeafSystem):
         quaternion = imu[IMU_QUATERNION] / np.linalg.norm(imu[IMU_QUATERNION])
         rotation = rotation_from_quaternion(quaternion)
         gyro = imu[IMU_GYRO]
-        legs = self._kinematics.evaluate(q, qd, rotation.T @ np.array([0.0, 0.0, -GRAVITY]))
+        legs = self._kinematics.foot_motion(q, qd)
         # The stance foot's contact point, one foot radius below the sphere's
         # centre, is what stays still: the sphere rolls as the shank turns.
         down = rotation.T @ np.array([0.0, 0.0, -self._description.foot_radius])
