@@ -1,12 +1,13 @@
 """Monte Carlo robustness study on the sweep runner: random kicks (direction,
-magnitude, timing), ground friction, and an unmodelled payload, each over a
-range of levels with N random trials per level. Reports the success rate per
+magnitude, timing), ground friction, an unmodelled payload, and rough ground
+(random block heights up to an amplitude, a fresh layout each trial), each
+over a range of levels with N random trials per level. Reports the success rate per
 level with a 95 % Wilson interval, as a table and a plot.
 
 A trial succeeds when the robot does not fall and, at the end, walks within
 0.25 m/s of its command.
 
-  .venv/bin/python analysis/robustness.py [--trials 6] [--out out/robustness] [--scheduler ADDRESS]
+  .venv/bin/python analysis/robustness.py [--trials 20] [--out out/robustness] [--scheduler ADDRESS]
 """
 
 import argparse
@@ -30,9 +31,17 @@ disturbances:
   - {time: 3.0, duration: 0.1, force: [0.0, 0.0, 0.0]}
 payload: {mass: 0.0, position: [0.0, 0.0, 0.1]}
 """
-KICK_IMPULSES = [20.0, 40.0, 60.0, 80.0, 100.0, 150.0, 200.0, 250.0]  # N s over 0.1 s
-FRICTIONS = [0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.7, 1.0]  # trotting at 1 m/s
-PAYLOADS = [0.0, 2.5, 5.0, 7.5, 10.0, 15.0, 20.0]  # kg
+KICK_IMPULSES = [40.0, 60.0, 80.0, 100.0, 120.0, 150.0]  # N s over 0.1 s
+FRICTIONS = [0.3, 0.35, 0.4, 0.5, 0.7]  # trotting at 1 m/s
+PAYLOADS = [5.0, 10.0, 15.0, 20.0, 25.0]  # kg
+ROUGH_AMPLITUDES = [0.02, 0.04, 0.06, 0.08]  # m, trotting blind at 0.5 m/s
+# condition -> (axis label, whether a higher level is harder)
+CONDITIONS = {
+    "kick": ("kick impulse (N s)", True),
+    "friction": ("friction", False),
+    "payload": ("payload (kg)", True),
+    "rough": ("rough ground amplitude (m)", True),
+}
 
 
 def trial_points(trials: int, seed: int = 7) -> list[dict]:
@@ -83,7 +92,28 @@ def trial_points(trials: int, seed: int = 7) -> list[dict]:
                     "payload.position": position,
                 }
             )
+    for amplitude in ROUGH_AMPLITUDES:
+        rng = rng_for(3, amplitude)
+        for trial in range(trials):
+            points.append(
+                {
+                    "_condition": "rough",
+                    "_level": amplitude,
+                    "_trial": trial,
+                    "terrain.kind": "rough",
+                    "terrain.rough.amplitude": amplitude,
+                    "terrain.rough.seed": int(rng.integers(1_000_000)),
+                }
+            )
     return points
+
+
+def first_level_below(rows, condition: str, rate: float = 0.95) -> float | None:
+    """The easiest level of `condition` whose success rate is below `rate`
+    (levels ordered from easy to hard), or None if every level reaches it."""
+    harder_is_higher = CONDITIONS[condition][1]
+    levels = sorted((r for r in rows if r[0] == condition), key=lambda r: r[1], reverse=not harder_is_higher)
+    return next((r[1] for r in levels if r[4] < rate), None)
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
@@ -111,7 +141,7 @@ def summarize(table):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--trials", type=int, default=6)
+    parser.add_argument("--trials", type=int, default=20)
     parser.add_argument("--out", default="out/robustness")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--scheduler")
@@ -127,10 +157,12 @@ def main() -> None:
     print(f"\n{'condition':>10} {'level':>7} {'success':>9} {'rate':>6} {'95 % interval':>15}")
     for condition, level, successes, trials, rate, low, high in rows:
         print(f"{condition:>10} {level:7.2f} {successes:4d}/{trials:<4d} {rate:6.2f}   [{low:.2f}, {high:.2f}]")
-    figure, axes = plt.subplots(1, 3, figsize=(13, 4))
-    for axis, (condition, label) in zip(
-        axes, [("kick", "kick impulse (N s)"), ("friction", "friction"), ("payload", "payload (kg)")]
-    ):
+    print()
+    for condition in CONDITIONS:
+        level = first_level_below(rows, condition)
+        print(f"{condition:>10}: success first below 95 % at {'no level tried' if level is None else level}")
+    figure, axes = plt.subplots(1, len(CONDITIONS), figsize=(17, 4))
+    for axis, (condition, (label, _)) in zip(axes, CONDITIONS.items()):
         selected = [r for r in rows if r[0] == condition]
         levels = [r[1] for r in selected]
         rates = [r[4] for r in selected]

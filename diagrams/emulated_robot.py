@@ -17,7 +17,8 @@ from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import MotorLayout
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
 from cheetah3.robot.robot_state import ANGULAR_VELOCITY, LINEAR_VELOCITY, QUATERNION, rotation_from_quaternion
-from diagrams.simulation import add_robot_on_terrain, place_standing
+from diagrams.simulation import add_robot_on_terrain, place_debris, place_standing
+from diagrams.terrain import Terrain
 
 
 class EmulatedRobot:
@@ -31,7 +32,7 @@ class EmulatedRobot:
         device_buses: dict,
         control_period: float,
         plant_time_step: float = 0.001,
-        friction: float = 0.8,
+        terrain: Terrain | None = None,
         body_height: float = 0.45,
     ):
         steps = control_period / plant_time_step
@@ -41,12 +42,13 @@ class EmulatedRobot:
         self._steps_per_tick = int(round(steps))
         self._dt = plant_time_step
         builder = DiagramBuilder()
-        self._robot = add_robot_on_terrain(builder, description, plant_time_step, friction)
+        self._robot = add_robot_on_terrain(builder, description, plant_time_step, terrain)
         self._diagram = builder.Build()
         self._simulator = Simulator(self._diagram)
         self._context = self._simulator.get_mutable_context()
         robot = self._robot
         place_standing(robot.plant, robot.body, robot.drake_positions, description, self._context, body_height)
+        place_debris(robot.plant, robot.debris, robot.terrain, self._context)
         self._plant_context = robot.plant.GetMyMutableContextFromRoot(self._context)
         self._truth_context = robot.ground_truth.GetMyContextFromRoot(self._context)
         self._motors = {m.joint: EmulatedMotor(m.can_id, m.ranges) for m in layout.motors}

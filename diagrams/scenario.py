@@ -18,22 +18,13 @@ from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.systems.operator_command import CommandRateLimits, CommandSegment
 from cheetah3.systems.simulated_sensors import EncoderConfig, ImuConfig
 from diagrams.schema_check import SchemaError, check_against_schema
+from diagrams.terrain import Terrain, validate_terrain
 
-TERRAIN_KINDS = ("flat",)
 STATE_SOURCES = ("ground_truth", "estimator")
 
 
 class ScenarioError(ValueError):
     """A scenario file that cannot be run; the message is one line."""
-
-
-@dataclasses.dataclass
-class Terrain:
-    """kind: "flat" (stairs, slope and debris arrive with the estimator
-    work); friction: Coulomb coefficient of the ground."""
-
-    kind: str = "flat"
-    friction: float = 0.8
 
 
 @dataclasses.dataclass
@@ -192,11 +183,7 @@ def validate_scenario(scenario: Scenario) -> None:
     limits = scenario.command_limits
     for name in ("acceleration", "yaw_acceleration", "height_rate"):
         _require(getattr(limits, name) > 0, f"command_limits.{name}: must be positive")
-    _require(
-        scenario.terrain.kind in TERRAIN_KINDS,
-        f"terrain.kind: unknown terrain {scenario.terrain.kind!r}; known: {TERRAIN_KINDS}",
-    )
-    _require(scenario.terrain.friction > 0, f"terrain.friction: must be positive, got {scenario.terrain.friction}")
+    validate_terrain(scenario.terrain)
     for index, disturbance in enumerate(scenario.disturbances):
         field = f"disturbances[{index}]"
         _require(disturbance.duration > 0, f"{field}.duration: must be positive")

@@ -9,7 +9,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-from pydrake.geometry import HalfSpace, ProximityProperties, RoleAssign, SceneGraphConfig
+from pydrake.geometry import ProximityProperties, RoleAssign, SceneGraphConfig
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
@@ -28,6 +28,7 @@ from cheetah3.systems.state_estimator import StateEstimator
 from diagrams.contact_logger import FootContactLogger
 from diagrams.controller import LocomotionController, make_locomotion_controller
 from diagrams.scenario import Scenario
+from diagrams.terrain import Terrain, add_terrain, debris_poses
 
 LOGGED_SIGNALS = (
     "command",
@@ -56,19 +57,28 @@ class SimulationDiagram:
     drake_positions: np.ndarray
     body: object
     estimate_logger: object = None
+    debris: list = dataclasses.field(default_factory=list)
 
 
 def _state_permutation(plant, model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Drake state index of each canonical robot-state entry; Drake position
-    and actuation index of each canonical joint."""
+    """Index in the robot model instance's state of each canonical
+    robot-state entry; Drake (whole-plant) position and actuation index of
+    each canonical joint."""
     body = plant.GetBodyByName("body", model)
-    nq = plant.num_positions()
     joints = [plant.GetJointByName(name, model) for name in JOINT_NAMES]
     q_index = np.array([joint.position_start() for joint in joints])
     v_index = np.array([joint.velocity_start() for joint in joints])
     base_q = body.floating_positions_start()
     base_v = body.floating_velocities_start_in_v()
-    rows = np.concatenate([np.arange(base_q, base_q + 7), q_index, nq + np.arange(base_v, base_v + 6), nq + v_index])
+    # whole-plant index -> index within the model instance's own vectors
+    plant_q = plant.GetPositionsFromArray(model, np.arange(plant.num_positions(), dtype=float))
+    plant_v = plant.GetVelocitiesFromArray(model, np.arange(plant.num_velocities(), dtype=float))
+    model_q = {int(g): i for i, g in enumerate(plant_q)}
+    model_v = {int(g): i for i, g in enumerate(plant_v)}
+    nq = plant.num_positions(model)
+    position_rows = [model_q[g] for g in [*range(base_q, base_q + 7), *q_index]]
+    velocity_rows = [nq + model_v[g] for g in [*range(base_v, base_v + 6), *v_index]]
+    rows = np.array(position_rows + velocity_rows)
     actuation = np.array([plant.GetJointActuatorByName(f"{name}_motor", model).input_start() for name in JOINT_NAMES])
     return rows, q_index, actuation
 
@@ -102,20 +112,24 @@ class RobotOnTerrain:
     drake_positions: np.ndarray
     actuation_rows: np.ndarray
     ground_truth: object  # MatrixGain: plant state -> canonical robot state (37)
+    terrain: Terrain = dataclasses.field(default_factory=Terrain)
+    debris: list = dataclasses.field(default_factory=list)  # the debris bodies
 
 
-def add_robot_on_terrain(builder, description: RobotDescription, time_step: float, friction: float, payload=None):
-    """Adds a discrete MultibodyPlant (lagged, point contact) with flat
-    ground and the robot (plus an optional welded payload), and the
-    ground-truth robot-state output; returns a RobotOnTerrain."""
+def add_robot_on_terrain(
+    builder, description: RobotDescription, time_step: float, terrain: Terrain | None = None, payload=None
+):
+    """Adds a discrete MultibodyPlant (lagged, point contact) with the
+    terrain (default: flat ground) and the robot (plus an optional welded
+    payload), and the ground-truth robot-state output; returns a
+    RobotOnTerrain."""
+    terrain = Terrain() if terrain is None else terrain
     plant_config = MultibodyPlantConfig(
         time_step=time_step, discrete_contact_approximation="lagged", contact_model="point"
     )
     plant, scene_graph = AddMultibodyPlant(plant_config, SceneGraphConfig(), builder)
     (model,) = Parser(plant).AddModels(str(description.urdf_path))
-    plant.RegisterCollisionGeometry(
-        plant.world_body(), RigidTransform(), HalfSpace(), "ground", CoulombFriction(friction, friction)
-    )
+    debris = add_terrain(plant, terrain)
     body = plant.GetBodyByName("body", model)
     if payload is not None:
         extra = plant.AddRigidBody(
@@ -123,13 +137,15 @@ def add_robot_on_terrain(builder, description: RobotDescription, time_step: floa
         )
         plant.WeldFrames(body.body_frame(), extra.body_frame(), RigidTransform(payload.position))
     plant.Finalize()
-    _set_robot_friction(plant, scene_graph, model, friction)
+    _set_robot_friction(plant, scene_graph, model, terrain.friction)
     state_rows, drake_positions, actuation_rows = _state_permutation(plant, model)
     ground_truth = builder.AddNamedSystem(
-        "ground_truth_state", MatrixGain(_permutation_matrix(state_rows, plant.num_multibody_states()))
+        "ground_truth_state", MatrixGain(_permutation_matrix(state_rows, plant.num_multibody_states(model)))
     )
     builder.Connect(plant.get_state_output_port(model), ground_truth.get_input_port())
-    return RobotOnTerrain(plant, scene_graph, model, body, drake_positions, actuation_rows, ground_truth)
+    return RobotOnTerrain(
+        plant, scene_graph, model, body, drake_positions, actuation_rows, ground_truth, terrain, debris
+    )
 
 
 def build_simulation(scenario: Scenario) -> SimulationDiagram:
@@ -137,7 +153,7 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
     description = RobotDescription.from_urdf(scenario.robot_model_path)
     builder = DiagramBuilder()
     payload = scenario.payload if scenario.payload is not None and scenario.payload.mass > 0 else None
-    robot = add_robot_on_terrain(builder, description, scenario.plant_time_step, scenario.terrain.friction, payload)
+    robot = add_robot_on_terrain(builder, description, scenario.plant_time_step, scenario.terrain, payload)
     plant, body, drake_positions, ground_truth = robot.plant, robot.body, robot.drake_positions, robot.ground_truth
     actuation_rows, model = robot.actuation_rows, robot.model
 
@@ -200,16 +216,26 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
         drake_positions,
         body,
         estimate_logger,
+        robot.debris,
     )
 
 
 def set_initial_state(simulation: SimulationDiagram, context) -> None:
-    """The robot at rest, standing on flat ground at the initial height."""
+    """The robot at rest, standing at the initial height on the ground at
+    the origin, and the debris at its seeded random places."""
     scenario = simulation.scenario
     height = scenario.initial_body_height or scenario.commands[0].body_height
     place_standing(
         simulation.plant, simulation.body, simulation.drake_positions, simulation.description, context, height
     )
+    place_debris(simulation.plant, simulation.debris, scenario.terrain, context)
+
+
+def place_debris(plant, debris: list, terrain: Terrain, context) -> None:
+    """Puts each debris body at its seeded random pose on the terrain."""
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    for body, pose in zip(debris, debris_poses(terrain)):
+        plant.SetFreeBodyPose(plant_context, body, pose)
 
 
 def place_standing(plant, body, drake_positions, description: RobotDescription, context, height: float) -> None:
