@@ -31,10 +31,20 @@ from cheetah3.systems.standing_controller import StandingController
 
 @dataclasses.dataclass
 class StandingAnalysis:
+    """The diagram and its parts; gain: the law's K (12 x 13) that the
+    controller applies every plant step (time_step, s)."""
+
     diagram: object
     plant: object
     controller: object
     description: RobotDescription
+    gain: np.ndarray
+    time_step: float
+
+
+def _fix_inputs(analysis: StandingAnalysis, context) -> None:
+    if analysis.diagram.num_input_ports() > 0:
+        analysis.diagram.get_input_port(0).FixValue(context, np.zeros(12))
 
 
 def make_standing_analysis(
@@ -44,8 +54,11 @@ def make_standing_analysis(
     body_height: float = 0.45,
     time_step: float = 1e-3,
     friction: float = 0.8,
+    force_input: bool = False,
 ) -> StandingAnalysis:
-    """Builds the linearisable standing diagram (no inputs, no outputs)."""
+    """Builds the linearisable standing diagram: no inputs and no outputs,
+    or with `force_input` the foot-force perturbation (12, added to the
+    law's forces) as its input and the law's SRB state (13) as its output."""
     config = config or MpcConfig()
     builder = DiagramBuilder()
     plant_config = MultibodyPlantConfig(
@@ -83,12 +96,15 @@ def make_standing_analysis(
     )
     force_offset = law.K_ref @ np.tile(reference_state, config.horizon)
     controller = builder.AddNamedSystem(
-        "standing_controller", StandingController(plant, law.K, force_offset, body.center_of_mass)
+        "standing_controller", StandingController(plant, law.K, force_offset, body.center_of_mass, force_input)
     )
-    builder.Connect(plant.get_state_output_port(), controller.get_input_port())
-    builder.Connect(controller.get_output_port(), plant.get_actuation_input_port())
+    builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
+    builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    if force_input:
+        builder.ExportInput(controller.GetInputPort("force_perturbation"), "force_perturbation")
+        builder.ExportOutput(controller.GetOutputPort("srb_state"), "srb_state")
     diagram = builder.Build()
-    return StandingAnalysis(diagram, plant, controller, description)
+    return StandingAnalysis(diagram, plant, controller, description, law.K, time_step)
 
 
 def standing_state(analysis: StandingAnalysis, context, body_height: float = 0.45) -> None:
@@ -108,9 +124,11 @@ def settle(analysis: StandingAnalysis, seconds: float = 2.0):
     diagram context at the settled state with velocities zeroed."""
     simulator = Simulator(analysis.diagram)
     context = simulator.get_mutable_context()
+    _fix_inputs(analysis, context)
     standing_state(analysis, context)
     simulator.AdvanceTo(seconds)
     settled = analysis.diagram.CreateDefaultContext()
+    _fix_inputs(analysis, settled)
     settled.SetDiscreteState(context.get_discrete_state().Clone())
     plant_context = analysis.plant.GetMyMutableContextFromRoot(settled)
     analysis.plant.SetVelocities(plant_context, np.zeros(analysis.plant.num_velocities()))
@@ -135,3 +153,39 @@ def finite_difference_column(analysis: StandingAnalysis, context, index: int, st
         perturbed.SetDiscreteState(x + dx)
         columns.append(analysis.diagram.EvalUniquePeriodicDiscreteUpdate(perturbed).get_vector().CopyToVector())
     return (columns[0] - columns[1]) / (2 * step)
+
+
+@dataclasses.dataclass
+class ForceLinearization:
+    """The standing plant linearised with the foot forces held as an input:
+    x+ = A x + B f per plant step, and the SRB state the law sees,
+    x_srb = C x (deviations from the settled point)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    time_step: float
+
+
+def linearize_with_force_input(analysis: StandingAnalysis, context) -> ForceLinearization:
+    """Linearises a `force_input` analysis at `context` and removes the
+    law's own per-step feedback, leaving the plant and stance controller
+    with the foot forces as the input."""
+    linear = linearize_standing(analysis, context)
+    A_closed, B, C = linear.A(), linear.B(), linear.C()
+    return ForceLinearization(A_closed + B @ analysis.gain @ C, B, C, analysis.time_step)
+
+
+def sampled_data_closed_loop(linear: ForceLinearization, gain: np.ndarray, mpc_dt: float) -> np.ndarray:
+    """The state-transition matrix over one MPC step of the full plant when
+    the law f = -gain x_srb is evaluated once per step and held (zero-order
+    hold) for its mpc_dt / time_step plant steps."""
+    steps = int(round(mpc_dt / linear.time_step))
+    if steps < 1 or abs(steps * linear.time_step - mpc_dt) > 1e-9:
+        raise ValueError(f"mpc_dt {mpc_dt} s is not a multiple of the plant step {linear.time_step} s")
+    power = np.eye(len(linear.A))
+    accumulated = np.zeros_like(linear.A)
+    for _ in range(steps):
+        accumulated = accumulated + power
+        power = linear.A @ power
+    return power - accumulated @ linear.B @ gain @ linear.C

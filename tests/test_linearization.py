@@ -5,7 +5,17 @@ linearisation has the neutral modes it must have."""
 import numpy as np
 import pytest
 
-from diagrams.linearization import finite_difference_column, linearize_standing, make_standing_analysis, settle
+from analysis.stability import flip_boundary, flip_mode, standing_feet, standing_roll_growth
+from cheetah3.controller_config import MpcConfig
+from cheetah3.mpc.lumped_body import LumpedBody
+from diagrams.linearization import (
+    finite_difference_column,
+    linearize_standing,
+    linearize_with_force_input,
+    make_standing_analysis,
+    sampled_data_closed_loop,
+    settle,
+)
 
 
 @pytest.fixture(scope="module")
@@ -40,3 +50,32 @@ def test_horizontal_position_is_neutral(standing):
         expected = np.zeros(36)
         expected[index] = 1.0
         np.testing.assert_allclose(A[:, index], expected, atol=1e-9)
+
+
+@pytest.fixture(scope="module")
+def force_linearization(description):
+    analysis = make_standing_analysis(description, force_input=True)
+    context = settle(analysis, 1.5)
+    return analysis, linearize_with_force_input(analysis, context), linearize_standing(analysis, context).A()
+
+
+def test_sampled_data_loop_at_the_plant_step_is_the_linearised_closed_loop(force_linearization):
+    analysis, linear, closed = force_linearization
+    assert linear.B.shape == (36, 12) and linear.C.shape == (13, 36)
+    np.testing.assert_allclose(sampled_data_closed_loop(linear, analysis.gain, 0.001), closed, atol=1e-9)
+    with pytest.raises(ValueError, match="not a multiple of the plant step"):
+        sampled_data_closed_loop(linear, analysis.gain, 0.0335)
+
+
+def test_standing_loses_stability_past_67_ms_and_simulation_agrees(description, force_linearization):
+    _, linear, _ = force_linearization
+    body = LumpedBody.from_model(description, MpcConfig())
+    feet = standing_feet(description, body)
+    assert flip_mode(linear, body, feet, 50, 10) > -0.8
+    assert flip_mode(linear, body, feet, 100, 10) < -1.3
+    assert flip_boundary(linear, body, feet, 10, 50, 100) == pytest.approx(67, abs=2)
+    # the simulated robot: the roll sway after a push dies out at 50 ms and grows at 90 ms
+    growth, fell = standing_roll_growth(50, 10)
+    assert growth < 1.0 and not fell
+    growth, fell = standing_roll_growth(90, 10)
+    assert growth > 2.0 or fell

@@ -9,10 +9,13 @@ rates, 12 joint rates]) and computes, with the plant's own kinematics:
   f = f_ref - K (x_srb - x_srb,ref)        the MPC's first-step forces
   tau = -J^T f + G                         eq. 4 plus leg gravity
 
-Input port:
+Input ports:
   plant_state (36).
-Output port:
+  force_perturbation (12, only with force_input=True): added to f, for
+    linearising with respect to the foot forces (N, world frame).
+Output ports:
   actuation (12): for the plant's actuation input (N m).
+  srb_state (13): the single-rigid-body state x_srb the law feeds back.
 """
 
 import numpy as np
@@ -41,10 +44,11 @@ def _world_angular_velocity(rpy, rates):
 @TemplateSystem.define("StandingController_")
 def StandingController_(T):
     class Impl(LeafSystem_[T]):
-        def _construct(self, plant, gain, force_offset, center_of_mass, converter=None):
+        def _construct(self, plant, gain, force_offset, center_of_mass, force_input=False, converter=None):
             """plant: the double MultibodyPlant (RPY base); gain: K (12 x 13);
             force_offset: f applied at the SRB state 0, i.e. K_ref x_ref (12);
-            center_of_mass: CoM in the body frame (m)."""
+            center_of_mass: CoM in the body frame (m); force_input: declare
+            the force_perturbation input."""
             LeafSystem_[T].__init__(self, converter)
             self._plant_double = plant
             self._plant = plant if T is float else plant.ToScalarType[T]()
@@ -52,13 +56,14 @@ def StandingController_(T):
             self.gain = np.asarray(gain, dtype=float)
             self.force_offset = np.asarray(force_offset, dtype=float)
             self.center_of_mass = np.asarray(center_of_mass, dtype=float)
+            self.force_input = bool(force_input)
             self._feet = [self._plant.GetFrameByName(name) for name in FOOT_FRAME_NAMES]
             self._selection = self._plant_double.MakeActuationMatrix().T  # u = B^T tau
             nx = plant.num_multibody_states()
             self._state = self.DeclareVectorInputPort("plant_state", nx)
-            self.DeclareVectorOutputPort(
-                "actuation", plant.num_actuators(), self._calc_actuation, {self._state.ticket()}
-            )
+            self._perturbation = self.DeclareVectorInputPort("force_perturbation", 12) if force_input else None
+            self.DeclareVectorOutputPort("actuation", plant.num_actuators(), self._calc_actuation)
+            self.DeclareVectorOutputPort("srb_state", 13, self._calc_srb_state, {self._state.ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
@@ -67,20 +72,29 @@ def StandingController_(T):
                 other.gain,
                 other.force_offset,
                 other.center_of_mass,
+                other.force_input,
                 converter=converter,
             )
 
-        def _calc_actuation(self, context, output):
-            plant = self._plant
-            x = self._state.Eval(context)
-            nq = plant.num_positions()
+        def _srb_state(self, x):
+            nq = self._plant.num_positions()
             q, v = x[:nq], x[nq:]
             rpy, position = q[0:3], q[3:6]
             rotation = rotation_from_euler_angles(rpy[0], rpy[1], rpy[2])
             omega = _world_angular_velocity(rpy, v[0:3])
             offset = rotation @ self.center_of_mass
-            srb_state = np.concatenate([rpy, position + offset, omega, v[3:6] + np.cross(omega, offset), [-GRAVITY]])
-            forces = (self.force_offset - self.gain @ srb_state).reshape(4, 3)
+            return np.concatenate([rpy, position + offset, omega, v[3:6] + np.cross(omega, offset), [-GRAVITY]])
+
+        def _calc_srb_state(self, context, output):
+            output.SetFromVector(self._srb_state(self._state.Eval(context)))
+
+        def _calc_actuation(self, context, output):
+            plant = self._plant
+            x = self._state.Eval(context)
+            forces = self.force_offset - self.gain @ self._srb_state(x)
+            if self._perturbation is not None:
+                forces = forces + self._perturbation.Eval(context)
+            forces = forces.reshape(4, 3)
             plant.SetPositionsAndVelocities(self._context, x)
             world = plant.world_frame()
             generalized = -plant.CalcGravityGeneralizedForces(self._context)
