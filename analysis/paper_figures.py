@@ -6,10 +6,13 @@ puts our numbers beside the paper's.
   Fig. 6  orientation while bounding (2.25 m/s in the paper; the highest
           bound speed this controller holds is used when that fails)
   Fig. 7  velocity and orientation after a sideways kick
+  Fig. 8  leg data (joint speeds and torques against the actuator limits)
+          while galloping at 2.5 m/s
+  Fig. 9  commanded forces and estimated orientation, same run
   Fig. 10 gallop velocity tracking (the paper: up to 3 m/s)
 
-Figures 8-9 (leg data and forces at 2.5 m/s galloping) need a gallop this
-controller does not yet hold; they are not produced.
+Figures 8-9 show the last second of the gallop run (before the fall, if the
+robot falls before holding 2.5 m/s; the report says so).
 
   .venv/bin/python analysis/paper_figures.py [--out out/paper_figures] [--short]
 """
@@ -89,6 +92,20 @@ disturbances:
             "kicked to over 1 m/s sideways, roll and pitch within 10 deg",
         ),
         Figure(
+            "fig8_9_gallop_leg_data",
+            f"""
+duration: {5.0 + 4.0 * scale}
+state_source: estimator
+command_limits: {{acceleration: 0.5}}
+commands:
+  - {{time: 0.0, gait: trot}}
+  - {{time: 0.5, gait: trot, vx: 1.0}}
+  - {{time: 2.0, gait: gallop, vx: 1.0}}
+  - {{time: 3.0, gait: gallop, vx: 2.5}}
+""",
+            "2.5 m/s gallop; hips near their 15 rad/s limit; roll and pitch within about 10 deg",
+        ),
+        Figure(
             "fig10_gallop_tracking",
             f"""
 duration: {4.0 + 4.0 * scale}
@@ -121,6 +138,71 @@ def _plot_motion(run, motion, keys, path: Path, title: str) -> None:
     figure.tight_layout()
     figure.savefig(path, dpi=100)
     plt.close(figure)
+
+
+LEG_NAMES = ("FR", "FL", "HR", "HL")
+
+
+def _plot_gallop_leg_data(run, motion, out: Path) -> str:
+    """Fig. 8 (hip and knee speeds and torques of each leg against the
+    actuator limits) and Fig. 9 (commanded vertical forces, estimated roll
+    and pitch) over the last second of the run; returns the report cell."""
+    from cheetah3.robot.actuator_model import ActuatorConfig
+    from cheetah3.robot.robot_state import JOINT_VELOCITIES
+
+    count = min(len(run.times), len(run.signals["joint_torques"]))
+    t = run.times[:count]
+    end = t[-1] if run.time_of_fall is None else run.time_of_fall - 0.3
+    window = (t >= end - 1.0) & (t <= end)
+    speeds = run.robot_states[:count, JOINT_VELOCITIES].reshape(-1, 4, 3)
+    torques = run.signals["joint_torques"][:count].reshape(-1, 4, 3)
+    limits = ActuatorConfig().no_load_speeds()
+    figure, axes = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
+    for column, (joint, name) in enumerate(((1, "hip"), (2, "knee"))):
+        for leg, leg_name in enumerate(LEG_NAMES):
+            axes[0, column].plot(t[window], speeds[window, leg, joint], label=leg_name)
+            axes[1, column].plot(t[window], torques[window, leg, joint], label=leg_name)
+        for sign in (-1, 1):
+            axes[0, column].axhline(sign * limits[joint], color="red", linestyle="--", linewidth=1)
+        axes[0, column].set_ylabel(f"{name} speed (rad/s)")
+        axes[1, column].set_ylabel(f"{name} torque command (N m)")
+        axes[1, column].set_xlabel("time (s)")
+        for axis in axes[:, column]:
+            axis.grid(True)
+    axes[0, 0].legend(loc="upper right", ncol=4)
+    figure.suptitle(
+        f"Fig. 8: leg data while galloping at {motion['vx'][:count][window].mean():.2f} m/s (red: no-load speed)"
+    )
+    figure.tight_layout()
+    figure.savefig(out / "fig8_gallop_leg_data.png", dpi=100)
+    plt.close(figure)
+
+    forces = run.signals["foot_forces"][:count].reshape(-1, 4, 3)
+    estimated = body_motion(dataclasses.replace(run, robot_states=run.signals["estimated_state"][:count], times=t))
+    figure, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for leg, leg_name in enumerate(LEG_NAMES):
+        axes[0].plot(t[window], forces[window, leg, 2], label=leg_name)
+    axes[0].set_ylabel("commanded f_z (N)")
+    axes[0].legend(loc="upper right", ncol=4)
+    degrees = 180.0 / np.pi
+    axes[1].plot(t[window], estimated["roll"][window] * degrees, label="roll")
+    axes[1].plot(t[window], estimated["pitch"][window] * degrees, label="pitch")
+    axes[1].set_ylabel("estimated angle (deg)")
+    axes[1].set_xlabel("time (s)")
+    axes[1].legend(loc="upper right")
+    for axis in axes:
+        axis.grid(True)
+    figure.suptitle("Fig. 9: commanded forces and estimated orientation while galloping")
+    figure.tight_layout()
+    figure.savefig(out / "fig9_gallop_forces_orientation.png", dpi=100)
+    plt.close(figure)
+    hip_peak = np.abs(speeds[window, :, 1]).max()
+    return (
+        f"last second: vx {motion['vx'][:count][window].mean():.2f} m/s, hip speed peak {hip_peak:.1f} rad/s "
+        f"(no-load {limits[1]:.1f}), peak f_z {forces[window, :, 2].max():.0f} N, roll within "
+        f"{np.abs(estimated['roll'][window]).max() * degrees:.1f} deg, pitch within "
+        f"{np.abs(estimated['pitch'][window]).max() * degrees:.1f} deg"
+    )
 
 
 def make_figures(out: Path, short: bool = False) -> list[str]:
@@ -175,6 +257,8 @@ def make_figures(out: Path, short: bool = False) -> list[str]:
                 f"{np.abs(motion['roll'][after]).max() * degrees:.1f} deg, pitch within "
                 f"{np.abs(motion['pitch'][after]).max() * degrees:.1f} deg{fell}"
             )
+        elif figure.name.startswith("fig8"):
+            ours = _plot_gallop_leg_data(run, motion, out) + fell
         else:
             keys = [("vx", "vx (m/s)", 0, 1.0)]
             _plot_motion(run, motion, keys, out / f"{figure.name}.png", "Fig. 10: gallop velocity tracking")

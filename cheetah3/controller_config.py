@@ -22,6 +22,13 @@ class MpcConfig:
     force_weight: alpha of K = alpha I. mu, f_min, f_max: eq. 22-24.
     mass (kg) and inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
     them from the model (the composite rigid body at the standing pose).
+    torque_limits: also bound each stance foot's force so that eq. 4 stays
+    within the joint torques its actuators can deliver at their present speed
+    (for the feet in stance from now on, with their present Jacobians; a
+    fraction torque_margin of the limit), so that the plan is one the legs
+    can carry out. Off by default: it keeps a 2.5 m/s bound on its feet but
+    slows it to 1.5 m/s, and lifts the gallop's top speed only from 2.1 to
+    2.2 m/s (the swing legs, not the stance legs, reach their speed limit).
     """
 
     horizon: int = 10
@@ -36,6 +43,8 @@ class MpcConfig:
     f_max: float = 666.0
     mass: float | None = None
     inertia: list[float] | None = None
+    torque_limits: bool = False
+    torque_margin: float = 0.95
 
 
 @dataclasses.dataclass

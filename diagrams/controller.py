@@ -18,6 +18,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
+from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.systems.convex_mpc import ConvexMpc
 from cheetah3.systems.footstep_planner import FootstepPlanner
@@ -40,9 +41,14 @@ class LocomotionController:
 
 
 def make_locomotion_controller(
-    description: RobotDescription, config: ControllerConfig, operator: OperatorCommandSource
+    description: RobotDescription,
+    config: ControllerConfig,
+    operator: OperatorCommandSource,
+    actuators: ActuatorConfig | None = None,
 ) -> LocomotionController:
-    """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs."""
+    """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs;
+    `actuators` are the motors the MPC keeps its forces within (default: the
+    Cheetah 3's)."""
     period = config.leg_control_period
     steps = [gait.mpc_dt for gait in operator.gaits] if config.mpc.dt is None else [config.mpc.dt]
     for dt in steps:
@@ -59,7 +65,7 @@ def make_locomotion_controller(
         ),
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
-    mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period))
+    mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))
     legs = builder.AddNamedSystem("leg_controller", LegController(description, config))
 
     connect = builder.Connect

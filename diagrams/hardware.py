@@ -97,7 +97,7 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
         "state_estimator", StateEstimator(description, period, scenario.controller.estimator)
     )
     operator = OperatorCommandSource(scenario.commands, scenario.command_limits, scenario.initial_body_height)
-    controller = make_locomotion_controller(description, scenario.controller, operator)
+    controller = make_locomotion_controller(description, scenario.controller, operator, scenario.actuators)
     control = builder.AddNamedSystem("controller", controller.diagram)
     builder.Connect(imu.get_output_port(), estimator.GetInputPort("imu"))
     builder.Connect(imu.get_output_port(), hardware.GetInputPort("imu"))

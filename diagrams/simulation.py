@@ -160,7 +160,7 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
     operator = OperatorCommandSource(
         scenario.commands, scenario.command_limits, initial_body_height=scenario.initial_body_height
     )
-    controller = make_locomotion_controller(description, scenario.controller, operator)
+    controller = make_locomotion_controller(description, scenario.controller, operator, scenario.actuators)
     control = builder.AddNamedSystem("controller", controller.diagram)
     estimator = None
     if scenario.state_source == "estimator":

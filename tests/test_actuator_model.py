@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cheetah3.robot.actuator_model import ActuatorConfig, delivered_torques
+from cheetah3.robot.actuator_model import ActuatorConfig, delivered_torques, torque_limits
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.systems.actuators import Actuators
 
@@ -55,3 +55,18 @@ def test_actuators_system():
     passthrough.GetInputPort("robot_state").FixValue(context, state)
     passthrough.GetInputPort("commanded_torques").FixValue(context, np.full(12, 200.0))
     np.testing.assert_allclose(passthrough.GetOutputPort("joint_torques").Eval(context), 200.0)
+
+
+def test_torque_limits_follow_the_torque_speed_curve_and_the_effort_limits():
+    config = ActuatorConfig()
+    effort = np.tile([208.5, 208.5, 240.6], 4)
+    lower, upper = torque_limits(config, np.zeros(12), effort)
+    stall = np.minimum(config.joint_gear_ratios() * config.motor_torque_limit, effort)
+    np.testing.assert_allclose(upper, stall)
+    np.testing.assert_allclose(lower, -stall)
+    no_load = np.tile(config.no_load_speeds(), 4)
+    lower, upper = torque_limits(config, no_load, effort)
+    np.testing.assert_allclose(upper, 0.0, atol=1e-9)  # nothing left to drive faster
+    np.testing.assert_allclose(lower, -stall)  # braking still has full torque
+    lower, upper = torque_limits(ActuatorConfig(enabled=False), no_load, effort)
+    np.testing.assert_allclose(upper, effort)

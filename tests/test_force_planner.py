@@ -8,7 +8,7 @@ import pytest
 
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.mpc.force_planner import CondensedForcePlanner, SolveStatus
+from cheetah3.mpc.force_planner import CondensedForcePlanner, SolveStatus, TorqueBounds
 from cheetah3.mpc.friction_pyramid import friction_pyramid, satisfies_friction_pyramid
 from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
 
@@ -102,3 +102,23 @@ def test_friction_pyramid_rows():
 def test_bad_configuration_is_named():
     with pytest.raises(ValueError, match="mpc.solver"):
         CondensedForcePlanner(dataclasses.replace(MpcConfig(), solver="qpoases"), MASS, INERTIA)
+
+
+def test_torque_bounds_cap_the_planned_forces_where_they_apply():
+    config = MpcConfig(solver="clarabel")
+    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+    x0, reference, feet = _problem(config, OperatorCommand(vx=3.0))
+    rng = np.random.default_rng(3)
+    maps = rng.normal(0.0, 0.3, (4, 3, 3)) + np.eye(3) * 0.4  # stand-ins for J^T R^T (m)
+    # at most 40 N m through each "joint": binding for the 3 m/s push
+    lower, upper = np.full((4, 3), -40.0), np.full((4, 3), 40.0)
+    applies = np.zeros((config.horizon, 4), dtype=bool)
+    applies[:3] = True  # only the first three steps are bounded
+    bounds = TorqueBounds(maps, lower, upper, applies)
+    free = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet, DT)
+    plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet, DT, torque_bounds=bounds)
+    assert plan.status == SolveStatus.SOLVED
+    torques = np.einsum("fij,sfj->sfi", maps, plan.forces)
+    assert np.all(np.abs(torques[:3]) <= 40.0 + 1e-2)
+    assert np.abs(np.einsum("fij,sfj->sfi", maps, free.forces)[:3]).max() > 45.0  # the bound did bind
+    assert np.abs(torques[3:]).max() > 40.5  # later steps are left free

@@ -46,10 +46,23 @@ class ForcePlan:
 
 
 @dataclasses.dataclass
+class TorqueBounds:
+    """Joint-torque limits as linear bounds on the forces: for foot i,
+    lower_i <= maps_i f_i <= upper_i (maps (4, 3, 3), lower and upper (4, 3)),
+    applied at the foot-steps where `applies` (k, 4) is true."""
+
+    maps: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    applies: np.ndarray
+
+
+@dataclasses.dataclass
 class _Program:
     prog: MathematicalProgram
     variables: np.ndarray
     cost: object
+    torque: object
 
 
 class CondensedForcePlanner:
@@ -88,8 +101,29 @@ class CondensedForcePlanner:
             cost = prog.AddQuadraticCost(np.eye(num_variables), np.zeros(num_variables), variables, is_convex=True)
             C, lower, upper = friction_pyramid(num_variables // 3, self.config.mu, self.config.f_min, self.config.f_max)
             prog.AddLinearConstraint(C, lower, upper, variables)
-            program = self._programs[num_variables] = _Program(prog, variables, cost)
+            unbounded = np.full(num_variables, np.inf)
+            torque = prog.AddLinearConstraint(np.eye(num_variables), -unbounded, unbounded, variables)
+            program = self._programs[num_variables] = _Program(prog, variables, cost, torque)
         return program
+
+    @staticmethod
+    def _torque_rows(columns: np.ndarray, bounds: TorqueBounds | None):
+        """The block-diagonal constraint (n x n) and its bounds over the stance
+        variables: the torque map of each bounded foot-step, else free rows."""
+        n = len(columns)
+        matrix = np.eye(n)
+        lower = np.full(n, -np.inf)
+        upper = np.full(n, np.inf)
+        if bounds is not None:
+            foot_steps = columns[::3] // 3
+            steps, feet = np.divmod(foot_steps, NUM_FEET)
+            for row, (step, foot) in enumerate(zip(steps, feet)):
+                if bounds.applies[step, foot]:
+                    block = slice(3 * row, 3 * row + 3)
+                    matrix[block, block] = bounds.maps[foot]
+                    lower[block] = bounds.lower[foot]
+                    upper[block] = bounds.upper[foot]
+        return matrix, lower, upper
 
     def prediction_matrices(
         self, reference: np.ndarray, foot_positions_relative: np.ndarray, dt: float
@@ -112,6 +146,7 @@ class CondensedForcePlanner:
         foot_positions_relative: np.ndarray,
         dt: float,
         steps_since_last_solve: int = 1,
+        torque_bounds: TorqueBounds | None = None,
     ) -> ForcePlan:
         """Solves eq. 29-30 and returns the force plan.
 
@@ -123,6 +158,7 @@ class CondensedForcePlanner:
           dt: the MPC step (s).
           steps_since_last_solve: how far to shift the last plan for the warm
             start.
+          torque_bounds: joint-torque limits on the forces, or None.
         """
         start = time.perf_counter()
         k = self.config.horizon
@@ -142,6 +178,7 @@ class CondensedForcePlanner:
         )
         program = self._program(len(columns))
         program.cost.evaluator().UpdateCoefficients(H, g, 0.0, is_convex=True)
+        program.torque.evaluator().UpdateCoefficients(*self._torque_rows(columns, torque_bounds))
         guess = self._warm_start(contact_schedule, steps_since_last_solve)[columns]
         result = self._solver.Solve(program.prog, guess, self._options)
         if result.is_success():

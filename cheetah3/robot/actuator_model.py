@@ -64,3 +64,18 @@ def delivered_torques(config: ActuatorConfig, commanded: np.ndarray, joint_veloc
     motor_torque = 1.5 * kt * (voltage - back_emf) / resistance
     limit = config.motor_torque_limit
     return gear * np.minimum(np.maximum(motor_torque, -limit), limit)
+
+
+def torque_limits(
+    config: ActuatorConfig, joint_velocities: np.ndarray, effort_limits: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper), each (12,): the most negative and most positive joint
+    torques the actuators can deliver at these joint speeds (N m), also
+    within the joints' effort limits."""
+    effort_limits = np.asarray(effort_limits, dtype=float)
+    if not config.enabled:
+        return -effort_limits, effort_limits
+    saturating = 1e3 * effort_limits
+    upper = np.minimum(delivered_torques(config, saturating, joint_velocities), effort_limits)
+    lower = np.maximum(delivered_torques(config, -saturating, joint_velocities), -effort_limits)
+    return lower, upper

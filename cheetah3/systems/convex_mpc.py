@@ -9,9 +9,10 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from cheetah3.controller_config import MpcConfig
-from cheetah3.mpc.force_planner import NUM_FEET, CondensedForcePlanner, SolveStatus
+from cheetah3.mpc.force_planner import NUM_FEET, CondensedForcePlanner, SolveStatus, TorqueBounds
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.single_rigid_body import POSITION, STATE_SIZE
+from cheetah3.robot.actuator_model import ActuatorConfig, torque_limits
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 
@@ -71,8 +72,17 @@ class ConvexMpc(LeafSystem):
     metrics; the outputs are the system's real interface).
     """
 
-    def __init__(self, description, body: LumpedBody, config: MpcConfig, check_period: float):
+    def __init__(
+        self,
+        description,
+        body: LumpedBody,
+        config: MpcConfig,
+        check_period: float,
+        actuators: ActuatorConfig | None = None,
+    ):
         super().__init__()
+        self._effort_limits = description.effort_limits
+        self._actuators = ActuatorConfig() if actuators is None else actuators
         if config.horizon < 1:
             raise ValueError(f"mpc.horizon: must be at least 1, got {config.horizon}")
         if config.dt is not None and not config.dt > 0:
@@ -123,7 +133,12 @@ class ConvexMpc(LeafSystem):
         x0 = self._body.state(robot)
         reference = self._reference.Eval(context).reshape(k, STATE_SIZE)
         schedule = self._contact_schedule.Eval(context).reshape(k, NUM_FEET)
-        feet_now = robot.position + self._kinematics.foot_positions(robot.joint_positions) @ robot.rotation.T
+        if self._config.torque_limits:
+            legs = self._kinematics.evaluate(robot.joint_positions, robot.joint_velocities, robot.gravity_in_body)
+            feet_body = legs.foot_positions
+        else:
+            feet_body = self._kinematics.foot_positions(robot.joint_positions)
+        feet_now = robot.position + feet_body @ robot.rotation.T
         footholds = self._footholds.Eval(context).reshape(NUM_FEET, 3)
         com_positions = np.vstack([x0[POSITION], reference[:-1, POSITION]])
         relative = horizon_foot_positions(feet_now, footholds, schedule, com_positions)
@@ -131,11 +146,26 @@ class ConvexMpc(LeafSystem):
         last_time = state[self._plan_size + 2]
         t = context.get_time()
         shift = int(round((t - last_time) / state[self._plan_size + 3])) if np.isfinite(last_time) else 0
-        plan = self._planner.solve(x0, reference, schedule, relative, dt, steps_since_last_solve=shift)
+        bounds = self._torque_bounds(robot, legs, schedule) if self._config.torque_limits else None
+        plan = self._planner.solve(
+            x0, reference, schedule, relative, dt, steps_since_last_solve=shift, torque_bounds=bounds
+        )
         self.records.append(MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables))
         discrete_state.get_mutable_vector(self._state_index).set_value(
             np.concatenate([plan.forces.ravel(), [plan.solve_time * 1e3, plan.status, t, dt]])
         )
+
+    def _torque_bounds(self, robot: RobotState, legs, schedule: np.ndarray) -> TorqueBounds:
+        """Eq. 4, tau_i = C_i qdot_i + G_i - J_i^T R^T f_i, kept within what
+        the actuators deliver at the present joint speeds, for the feet in
+        stance from now on (their Jacobians hold while they stay down)."""
+        lower, upper = torque_limits(self._actuators, robot.joint_velocities, self._effort_limits)
+        margin = self._config.torque_margin
+        lower, upper = margin * lower.reshape(NUM_FEET, 3), margin * upper.reshape(NUM_FEET, 3)
+        maps = legs.jacobians.transpose(0, 2, 1) @ robot.rotation.T  # J_i^T R^T
+        bias = legs.coriolis_gravity
+        applies = np.cumprod(schedule > 0.5, axis=0).astype(bool)
+        return TorqueBounds(maps, bias - upper, bias - lower, applies)
 
     def _state(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state_index).get_value()
