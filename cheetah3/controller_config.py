@@ -5,6 +5,7 @@ where the paper gives a value."""
 
 import dataclasses
 
+from cheetah3.estimation.contact_detection import ContactDetectionConfig
 from cheetah3.estimation.position_velocity_filter import FilterNoise
 
 SOLVERS = ("osqp", "clarabel")
@@ -90,4 +91,5 @@ class ControllerConfig:
     swing: SwingConfig = dataclasses.field(default_factory=SwingConfig)
     stance: StanceConfig = dataclasses.field(default_factory=StanceConfig)
     estimator: FilterNoise = dataclasses.field(default_factory=FilterNoise)
+    contact_detection: ContactDetectionConfig = dataclasses.field(default_factory=ContactDetectionConfig)
     leg_control_period: float = 0.001

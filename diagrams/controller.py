@@ -5,9 +5,12 @@ Input ports:
   robot_state (37): from the plant (ground truth) or a state estimator.
 Output ports:
   joint_torques (12): canonical joint order (N m).
+  detected_leg_schedule (29): the gait schedule with the detected contacts
+    (for a state estimator).
   command (4), leg_schedule (29), foot_forces (12), force_plan (12 k),
-  footholds (12), swing_targets (12), mpc_solve_time (1), mpc_status (1):
-  signals for logging and analysis.
+  footholds (12), swing_targets (12), mpc_solve_time (1), mpc_status (1),
+  contact (4), contact_probability (4), ground_plane (3): signals for
+  logging and analysis.
 """
 
 from __future__ import annotations
@@ -19,7 +22,9 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.robot.actuator_model import ActuatorConfig
+from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.systems.contact_detector import ContactDetector
 from cheetah3.systems.convex_mpc import ConvexMpc
 from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.gait_clock import GaitClock
@@ -66,7 +71,14 @@ def make_locomotion_controller(
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
     mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))
-    legs = builder.AddNamedSystem("leg_controller", LegController(description, config))
+    # one kinematics evaluation per control period, shared by the leg
+    # controller and the contact detector
+    kinematics = LegKinematics(description)
+    legs = builder.AddNamedSystem("leg_controller", LegController(description, config, kinematics))
+    detector = builder.AddNamedSystem(
+        "contact_detector",
+        ContactDetector(description, config.contact_detection, config.mpc.horizon, period, kinematics),
+    )
 
     connect = builder.Connect
     connect(operator.GetOutputPort("command"), reference.GetInputPort("command"))
@@ -74,7 +86,13 @@ def make_locomotion_controller(
     connect(operator.GetOutputPort("command"), footsteps.GetInputPort("command"))
     connect(clock.GetOutputPort("leg_schedule"), footsteps.GetInputPort("leg_schedule"))
     connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))
-    connect(clock.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
+    connect(clock.GetOutputPort("leg_schedule"), detector.GetInputPort("leg_schedule"))
+    connect(clock.GetOutputPort("contact_schedule"), detector.GetInputPort("contact_schedule"))
+    connect(legs.GetOutputPort("joint_torques"), detector.GetInputPort("joint_torques"))
+    connect(detector.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
+    connect(detector.GetOutputPort("contact"), legs.GetInputPort("contact"))
+    connect(detector.GetOutputPort("ground_plane"), reference.GetInputPort("ground_plane"))
+    connect(detector.GetOutputPort("ground_plane"), footsteps.GetInputPort("ground_plane"))
     connect(footsteps.GetOutputPort("footholds"), mpc.GetInputPort("footholds"))
     connect(clock.GetOutputPort("leg_schedule"), legs.GetInputPort("leg_schedule"))
     connect(clock.GetOutputPort("mpc_dt"), reference.GetInputPort("mpc_dt"))
@@ -82,12 +100,16 @@ def make_locomotion_controller(
     connect(mpc.GetOutputPort("foot_forces"), legs.GetInputPort("foot_forces"))
     connect(footsteps.GetOutputPort("footholds"), legs.GetInputPort("footholds"))
     builder.ExportInput(reference.GetInputPort("robot_state"), "robot_state")
-    for system in (footsteps, mpc, legs):
+    for system in (footsteps, mpc, legs, detector):
         builder.ConnectInput("robot_state", system.GetInputPort("robot_state"))
 
     builder.ExportOutput(legs.GetOutputPort("joint_torques"), "joint_torques")
     builder.ExportOutput(operator.GetOutputPort("command"), "command")
     builder.ExportOutput(clock.GetOutputPort("leg_schedule"), "leg_schedule")
+    builder.ExportOutput(detector.GetOutputPort("leg_schedule"), "detected_leg_schedule")
+    builder.ExportOutput(detector.GetOutputPort("contact"), "contact")
+    builder.ExportOutput(detector.GetOutputPort("contact_probability"), "contact_probability")
+    builder.ExportOutput(detector.GetOutputPort("ground_plane"), "ground_plane")
     builder.ExportOutput(clock.GetOutputPort("active_gait"), "active_gait")
     builder.ExportOutput(mpc.GetOutputPort("foot_forces"), "foot_forces")
     builder.ExportOutput(mpc.GetOutputPort("force_plan"), "force_plan")

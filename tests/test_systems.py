@@ -97,11 +97,16 @@ def test_reference_trajectory_system(lumped_body, description):
     system.GetInputPort("mpc_dt").FixValue(context, [0.033])
     system.GetInputPort("robot_state").FixValue(context, standing_state(description))
     system.GetInputPort("command").FixValue(context, [1.0, 0.0, 0.5, 0.45])
+    system.GetInputPort("ground_plane").FixValue(context, [0.0, 0.0, 0.0])
     reference = system.GetOutputPort("reference").Eval(context).reshape(10, 13)
     np.testing.assert_allclose(reference[:, 2], 0.5 * 0.033 * np.arange(1, 11))  # yaw integrates
     np.testing.assert_allclose(np.hypot(reference[:, 9], reference[:, 10]), 1.0)
     np.testing.assert_allclose(reference[:, 8], 0.5)
     assert reference[-1, 3] == pytest.approx(lumped_body.center_of_mass[0] + np.sum(0.033 * np.cos(reference[:, 2])))
+    # on a stair 0.16 m up, the commanded height is above the stair
+    level = reference[:, 5].copy()
+    system.GetInputPort("ground_plane").FixValue(context, [0.16, 0.0, 0.0])
+    np.testing.assert_allclose(system.GetOutputPort("reference").Eval(context).reshape(10, 13)[:, 5], level + 0.16)
 
 
 def test_footstep_planner_system(description):
@@ -112,9 +117,14 @@ def test_footstep_planner_system(description):
     schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
     schedule[gait_clock.STANCE_DURATION] = 0.165
     system.GetInputPort("leg_schedule").FixValue(context, schedule)
+    system.GetInputPort("ground_plane").FixValue(context, [0.0, 0.0, 0.0])
     footholds = system.GetOutputPort("footholds").Eval(context).reshape(4, 3)
     np.testing.assert_allclose(footholds[:, :2], description.hip_positions[:, :2])
     np.testing.assert_allclose(footholds[:, 2], description.foot_radius)
+    # on a slope rising 0.2 m per m along x, the front feet land higher
+    system.GetInputPort("ground_plane").FixValue(context, [0.0, 0.2, 0.0])
+    sloped = system.GetOutputPort("footholds").Eval(context).reshape(4, 3)
+    np.testing.assert_allclose(sloped[:, 2], description.foot_radius + 0.2 * footholds[:, 0])
 
 
 def _fixed_mpc(description, lumped_body, solver="osqp"):
@@ -128,6 +138,7 @@ def _fixed_mpc(description, lumped_body, solver="osqp"):
     reference.GetInputPort("mpc_dt").FixValue(reference_context, [0.033])
     reference.GetInputPort("robot_state").FixValue(reference_context, state)
     reference.GetInputPort("command").FixValue(reference_context, [0.0, 0.0, 0.0, 0.45])
+    reference.GetInputPort("ground_plane").FixValue(reference_context, [0.0, 0.0, 0.0])
     mpc.GetInputPort("robot_state").FixValue(context, state)
     mpc.GetInputPort("reference").FixValue(context, reference.GetOutputPort("reference").Eval(reference_context))
     mpc.GetInputPort("contact_schedule").FixValue(context, np.ones(4 * config.horizon))
@@ -161,6 +172,7 @@ def test_leg_controller_stance_and_swing(description, lumped_body):
     schedule[gait_clock.STANCE_DURATION] = [0.165, 0.165, 0.165, 0.0]  # HL would be a raised leg
     schedule[gait_clock.SWING_HEIGHT] = 0.1
     controller.GetInputPort("leg_schedule").FixValue(context, schedule)
+    controller.GetInputPort("contact").FixValue(context, schedule[gait_clock.CONTACT])
     forces = np.tile([0.0, 0.0, lumped_body.mass * 9.81 / 2], 4)
     controller.GetInputPort("foot_forces").FixValue(context, forces)
     feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
@@ -174,10 +186,42 @@ def test_leg_controller_stance_and_swing(description, lumped_body):
     # HL is in stance now, so it pushes; raise it and it is held below its hip
     schedule[gait_clock.CONTACT] = [1, 0, 0, 0]
     controller.GetInputPort("leg_schedule").FixValue(context, schedule)
+    controller.GetInputPort("contact").FixValue(context, schedule[gait_clock.CONTACT])
     apply_discrete_update(controller, context)
     raised = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3)[3]
     np.testing.assert_allclose(raised, description.hip_positions[3] + [0.0, 0.0, 0.45 - 0.25], atol=1e-9)
     assert np.all(np.abs(torques) <= description.effort_limits.reshape(4, 3))
+
+
+def test_leg_controller_late_and_early_touchdown(description, lumped_body):
+    config = ControllerConfig()
+    controller = LegController(description, config)
+    context = controller.CreateDefaultContext()
+    controller.GetInputPort("robot_state").FixValue(context, standing_state(description))
+    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
+    schedule[gait_clock.CONTACT] = [1, 0, 1, 0]
+    schedule[gait_clock.PHASE] = 0.9
+    schedule[gait_clock.SWING_DURATION] = 0.165
+    schedule[gait_clock.STANCE_DURATION] = 0.165
+    schedule[gait_clock.SWING_HEIGHT] = 0.1
+    controller.GetInputPort("leg_schedule").FixValue(context, schedule)
+    controller.GetInputPort("foot_forces").FixValue(context, np.zeros(12))
+    feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
+    controller.GetInputPort("footholds").FixValue(context, feet.ravel())
+    controller.GetInputPort("contact").FixValue(context, [1, 0, 1, 0])
+    apply_discrete_update(controller, context)
+    before = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3).copy()
+    # FR is scheduled down but has not touched: its target keeps going down;
+    # FL touched early: it is in stance, its target is where the foot is
+    controller.GetInputPort("contact").FixValue(context, [0, 1, 1, 0])
+    for _ in range(10):
+        apply_discrete_update(controller, context)
+    after = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3)
+    speed = config.contact_detection.late_touchdown_speed
+    assert after[0, 2] == pytest.approx(before[0, 2] - 10 * 0.001 * speed)
+    np.testing.assert_allclose(after[0, :2], before[0, :2])
+    np.testing.assert_allclose(after[1], feet[1], atol=1e-6)  # standing: the foot is on the ground
+    assert before[1, 2] > feet[1, 2] + 0.01  # it was in swing, above the ground
 
 
 def test_body_wrench_schedule():
@@ -210,6 +254,7 @@ def test_gait_foothold_offsets_move_the_footholds(description):
     context = planner.CreateDefaultContext()
     planner.GetInputPort("robot_state").FixValue(context, standing_state(description))
     planner.GetInputPort("command").FixValue(context, [0.0, 0.0, 0.0, 0.45])
+    planner.GetInputPort("ground_plane").FixValue(context, [0.0, 0.0, 0.0])
     schedule[gait_clock.TIME_TO_TOUCHDOWN] = 0.0
     planner.GetInputPort("leg_schedule").FixValue(context, schedule)
     footholds = planner.GetOutputPort("footholds").Eval(context).reshape(4, 3)

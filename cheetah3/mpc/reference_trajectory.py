@@ -2,7 +2,9 @@
 
 Non-zero only in xy velocity, xy position, z position, yaw and yaw rate; yaw
 and xy position are integrated from the commanded rates, starting at the
-measured state; roll, pitch, their rates and the z velocity are zero.
+measured state; roll, pitch, their rates and the z velocity are zero, except
+that on sloped ground (stairs, ramps) the pitch follows the ground's slope
+along the heading, so that the legs keep their reach front and back.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ def reference_trajectory(
     horizon: int,
     ground_height: float = 0.0,
     com_height_offset: float = 0.0,
+    ground_slope: tuple[float, float] = (0.0, 0.0),
 ) -> np.ndarray:
     """(horizon, 13) reference states for steps 1..horizon.
 
@@ -48,6 +51,7 @@ def reference_trajectory(
       dt: the MPC step (s).
       ground_height: z of the ground the height is measured from (m).
       com_height_offset: z of the centre of mass above the body origin (m).
+      ground_slope: dz/dx and dz/dy of the ground (world frame).
     """
     steps = np.arange(1, horizon + 1)
     yaws = x0[2] + command.yaw_rate * dt * steps
@@ -63,6 +67,8 @@ def reference_trajectory(
     )
     reference = np.zeros((horizon, srb.STATE_SIZE))
     reference[:, 2] = yaws
+    # nose up (negative pitch) where the ground rises ahead
+    reference[:, 1] = -np.arctan(ground_slope[0] * np.cos(yaws) + ground_slope[1] * np.sin(yaws))
     reference[:, 3:5] = x0[3:5] + np.cumsum(world_velocity * dt, axis=0)
     reference[:, 5] = ground_height + command.body_height + com_height_offset
     reference[:, 8] = command.yaw_rate

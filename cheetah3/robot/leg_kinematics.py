@@ -49,6 +49,11 @@ class LegState:
 class LegKinematics:
     """Pinocchio evaluation of the legs of one robot description.
 
+    `evaluate` remembers its last result: systems that share one instance
+    and evaluate the same joint state in the same control period (the leg
+    controller and the contact detector) compute it once. The LegState it
+    returns is shared and must not be modified.
+
     Not thread safe: it owns one Pinocchio Data buffer.
     """
 
@@ -66,6 +71,8 @@ class LegKinematics:
         self._level_gravity = np.array([0.0, 0.0, -GRAVITY])
         self._q = np.zeros(self._model.nq)
         self._v = np.zeros(self._model.nv)
+        self._last_key: bytes | None = None
+        self._last_state: LegState | None = None
 
     def _load(self, joint_positions: np.ndarray, joint_velocities: np.ndarray | None) -> None:
         self._q[self._permutation] = joint_positions
@@ -108,9 +115,15 @@ class LegKinematics:
         """All per-leg quantities at (q, qdot); `gravity_in_body` is the
         gravity acceleration vector in body coordinates (default: body level,
         (0, 0, -9.81))."""
+        gravity = self._level_gravity if gravity_in_body is None else np.asarray(gravity_in_body, dtype=float)
+        key = b"".join(
+            np.ascontiguousarray(a, dtype=float).tobytes() for a in (joint_positions, joint_velocities, gravity)
+        )
+        if key == self._last_key:
+            return self._last_state
         self._load(joint_positions, joint_velocities)
         model, data = self._model, self._data
-        model.gravity.linear = self._level_gravity if gravity_in_body is None else gravity_in_body
+        model.gravity.linear = gravity
         pinocchio.computeAllTerms(model, data, self._q, self._v)
         pinocchio.updateFramePlacements(model, data)
         # computeAllTerms fills the upper triangle of M; the legs' 3x3 blocks
@@ -136,4 +149,6 @@ class LegKinematics:
         lambdas = np.linalg.inv(inverse_lambda + SINGULARITY_REGULARIZATION * np.eye(3))
         coriolis_gravity = data.nle[self._leg_columns]
         velocities = (jacobians @ joint_velocities.reshape(NUM_LEGS, 3, 1))[:, :, 0]
-        return LegState(positions, velocities, jacobians, lambdas, bias, coriolis_gravity, angular)
+        self._last_key = key
+        self._last_state = LegState(positions, velocities, jacobians, lambdas, bias, coriolis_gravity, angular)
+        return self._last_state

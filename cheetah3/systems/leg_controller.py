@@ -20,7 +20,10 @@ class LegController(LeafSystem):
     """Input ports:
       robot_state (37), leg_schedule (29, GaitClock), foot_forces (12,
       ConvexMpc, world-frame GRFs on the robot), footholds (12,
-      FootstepPlanner, world frame).
+      FootstepPlanner, world frame), contact (4, ContactDetector: the
+      detected contacts; a foot down earlier than scheduled is in stance at
+      once, a foot not yet down when its stance begins keeps moving down at
+      late_touchdown_speed from where its swing ended).
     Output ports:
       joint_torques (12): canonical joint order (N m), held for one period,
         clipped to the model's effort limits.
@@ -28,20 +31,26 @@ class LegController(LeafSystem):
         the foot's current position for legs in stance.
 
     State: the torques; each foot's lift-off point and last contact state.
+    `kinematics` may be shared with other systems (see LegKinematics).
     """
 
-    def __init__(self, description: RobotDescription, config: ControllerConfig):
+    def __init__(
+        self, description: RobotDescription, config: ControllerConfig, kinematics: LegKinematics | None = None
+    ):
         super().__init__()
+        self._late_speed = config.contact_detection.late_touchdown_speed
+        self._period = config.leg_control_period
         self._description = description
         self._swing = SwingLegController(config.swing.natural_frequency, config.swing.damping_ratio)
         self._stance = StanceController(config.stance.foot_damping)
-        self._kinematics = LegKinematics(description)
+        self._kinematics = LegKinematics(description) if kinematics is None else kinematics
         self._effort_limits = description.effort_limits
         self._raised_foot = description.hip_positions - [0.0, 0.0, config.swing.raised_foot_depth]
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._leg_schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)
         self._foot_forces = self.DeclareVectorInputPort("foot_forces", 12)
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
+        self._contact = self.DeclareVectorInputPort("contact", NUM_LEGS)
         self._torque_index = self.DeclareDiscreteState(NUM_JOINTS)
         # Lift-off points (12, world) then last contact (4); contact starts at
         # -1 meaning "not yet seen", so the first update latches the feet.
@@ -61,7 +70,8 @@ class LegController(LeafSystem):
         memory = context.get_discrete_state(self._memory_index).get_value()
         liftoff = memory[:12].reshape(NUM_LEGS, 3).copy()
         last_contact = memory[12:]
-        contact = schedule[gait_clock.CONTACT] > 0.5
+        contact = self._contact.Eval(context) > 0.5
+        late = (schedule[gait_clock.CONTACT] > 0.5) & ~contact
         # A foot's swing starts where it was when it left the ground.
         latch = (last_contact != 0.0) & ~contact
         liftoff[latch] = feet_world[latch]
@@ -97,6 +107,15 @@ class LegController(LeafSystem):
             v_body[raised] = 0.0
             a_body[raised] = 0.0
             p_ref[raised] = robot.position + self._raised_foot[raised] @ rotation.T
+        if np.any(late):
+            # A late foot goes on down from where its swing target last was.
+            previous = context.get_discrete_state(self._swing_target_index).get_value().reshape(NUM_LEGS, 3)
+            down = np.array([0.0, 0.0, -self._late_speed])
+            p_ref[late] = previous[late] + down * self._period
+            relative_late = p_ref[late] - robot.position
+            p_body[late] = relative_late @ rotation
+            v_body[late] = (down - robot.linear_velocity - np.cross(omega, relative_late)) @ rotation
+            a_body[late] = 0.0
         swing_torques = self._swing.torques(legs, p_body, v_body, a_body)
 
         torques = np.where(contact[:, None], stance_torques, swing_torques).ravel()

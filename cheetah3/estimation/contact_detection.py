@@ -1,0 +1,121 @@
+"""Contact detection by probabilistic fusion, in the spirit of the paper's
+ref. [25] (Bledt et al., "Contact Model Fusion for Event-Based Locomotion
+in Unstructured Terrains", ICRA 2018): three independent estimates of
+whether a foot is on the ground, each a probability, fused by multiplying
+their odds.
+
+* the gait schedule: in stance the foot is expected down except near the
+  ends of the stance, in swing expected up except near its ends;
+* the foot height above the estimated ground;
+* the vertical ground force the joint torques imply, f = -R J^-T (tau - C qdot - G)
+  (eq. 4 solved for the force).
+
+And the ground itself: a plane z = a + b x + c y through the points where
+the feet last stood, for the reference height and the footholds on stairs
+and slopes (the controller is told nothing of the terrain).
+"""
+
+import dataclasses
+
+import numpy as np
+from scipy.special import ndtr as _normal_cdf
+
+# Bounds on each estimate before fusion: the schedule and the foot height are
+# weak evidence (a foot can land early on a stair it did not know of, or late
+# off a step), the force implied by the torques is strong evidence.
+PRIOR_BOUNDS = (0.1, 0.9)
+FORCE_BOUNDS = (1e-3, 1.0 - 1e-3)
+
+
+@dataclasses.dataclass
+class ContactDetectionConfig:
+    """enabled: false passes the gait schedule through unchanged.
+    phase_sigma: width of the schedule's uncertainty at the ends of stance
+    and swing (fraction of the phase). height_sigma (m) and height_offset (m):
+    the foot counts as down below about height_offset above the ground.
+    force_threshold and force_sigma (N): the vertical force at which contact
+    is as likely as not, and its spread. late_touchdown_speed (m/s): how fast
+    a late foot keeps moving down; max_extension (m): how far below its
+    planned foothold it searches before it is put in stance anyway.
+    early_phase: a swing foot can land early from this swing phase on, and
+    only within early_height (m) above the ground plane.
+    """
+
+    enabled: bool = True
+    phase_sigma: float = 0.1
+    height_sigma: float = 0.015
+    height_offset: float = 0.02
+    force_threshold: float = 40.0
+    force_sigma: float = 15.0
+    late_touchdown_speed: float = 0.6
+    max_extension: float = 0.12
+    early_phase: float = 0.5
+    early_height: float = 0.2
+
+
+def phase_probability(scheduled_contact: np.ndarray, phase: np.ndarray, sigma: float) -> np.ndarray:
+    """P(contact) from the schedule: near 1 mid-stance, near 0 mid-swing,
+    one half at the scheduled touchdown and lift-off instants."""
+    phase = np.asarray(phase, dtype=float)
+    inside = _normal_cdf(phase / sigma) + _normal_cdf((1.0 - phase) / sigma) - 1.0
+    return np.where(np.asarray(scheduled_contact) > 0.5, 0.5 + 0.5 * inside, 0.5 - 0.5 * inside)
+
+
+def height_probability(height_above_ground: np.ndarray, offset: float, sigma: float) -> np.ndarray:
+    """P(contact) from the foot's height above the ground (m)."""
+    return 1.0 - _normal_cdf((np.asarray(height_above_ground, dtype=float) - offset) / sigma)
+
+
+def force_probability(normal_force: np.ndarray, threshold: float, sigma: float) -> np.ndarray:
+    """P(contact) from the estimated upward ground force on the foot (N)."""
+    return _normal_cdf((np.asarray(normal_force, dtype=float) - threshold) / sigma)
+
+
+def fuse(phase: np.ndarray, height: np.ndarray, force: np.ndarray) -> np.ndarray:
+    """The three estimates combined as independent evidence: the product of
+    their odds, each first bounded (PRIOR_BOUNDS, FORCE_BOUNDS)."""
+    stacked = np.array(
+        [np.clip(phase, *PRIOR_BOUNDS), np.clip(height, *PRIOR_BOUNDS), np.clip(force, *FORCE_BOUNDS)], dtype=float
+    )
+    yes = np.prod(stacked, axis=0)
+    no = np.prod(1.0 - stacked, axis=0)
+    return yes / (yes + no)
+
+
+def ground_forces(
+    jacobians: np.ndarray,
+    operational_space_inertias: np.ndarray,
+    rotation: np.ndarray,
+    joint_torques: np.ndarray,
+    coriolis_gravity: np.ndarray,
+    joint_accelerations: np.ndarray,
+) -> np.ndarray:
+    """(4, 3) world-frame forces of the ground on the feet (on the robot)
+    implied by the joint torques: the leg's dynamics
+    M qddot + C qdot + G = tau + J^T R^T f solved for f, with
+    J^-T M qddot = Lambda J qddot (square leg Jacobians)."""
+    residual = (np.asarray(joint_torques, dtype=float).reshape(-1, 3) - coriolis_gravity)[:, :, None]
+    operational = -np.linalg.solve(jacobians.transpose(0, 2, 1), residual)[:, :, 0]
+    foot_accelerations = (jacobians @ np.asarray(joint_accelerations, dtype=float).reshape(-1, 3, 1))[:, :, 0]
+    inertial = np.einsum("lij,lj->li", operational_space_inertias, foot_accelerations)
+    return (operational + inertial) @ rotation.T
+
+
+# Ridge penalties on the slopes (m^2): four footholds on a staircase fix the
+# slope along it, but the one across it only weakly; it is pulled to level.
+SLOPE_PRIOR = np.diag([0.0, 0.01, 0.2])
+
+
+def fit_ground_plane(points: np.ndarray) -> np.ndarray:
+    """(a, b, c) of z = a + b x + c y through (n, 3) points (x, y about
+    their mean), least squares with the slopes pulled towards level."""
+    points = np.asarray(points, dtype=float)
+    center = points[:, :2].mean(axis=0)
+    design = np.column_stack([np.ones(len(points)), points[:, :2] - center])
+    local = np.linalg.solve(design.T @ design + SLOPE_PRIOR, design.T @ points[:, 2])
+    return np.array([local[0] - local[1] * center[0] - local[2] * center[1], local[1], local[2]])
+
+
+def plane_height(plane: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """z of the plane (a, b, c) at (x, y)."""
+    return plane[0] + plane[1] * np.asarray(x) + plane[2] * np.asarray(y)

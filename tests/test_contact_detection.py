@@ -1,0 +1,159 @@
+"""Contact detection: the fused probability on synthetic schedule, height and
+force signals (on time, early, late), the force implied by the torques, the
+ground plane, and the ContactDetector's decisions."""
+
+import numpy as np
+import pytest
+
+from cheetah3.controller_config import ControllerConfig
+from cheetah3.estimation import contact_detection as detection
+from cheetah3.estimation.contact_detection import ContactDetectionConfig
+from cheetah3.robot.robot_state import RobotState
+from cheetah3.systems import gait_clock
+from cheetah3.systems.contact_detector import ContactDetector
+from tests.test_systems import apply_discrete_update, standing_state
+
+CONFIG = ContactDetectionConfig()
+
+
+def _fused(scheduled, phase, height, force):
+    return detection.fuse(
+        detection.phase_probability(np.array([scheduled]), np.array([phase]), CONFIG.phase_sigma),
+        detection.height_probability(np.array([height]), CONFIG.height_offset, CONFIG.height_sigma),
+        detection.force_probability(np.array([force]), CONFIG.force_threshold, CONFIG.force_sigma),
+    )[0]
+
+
+def test_the_schedule_alone_is_uncertain_at_the_ends_of_each_phase():
+    stance = detection.phase_probability(np.ones(3), np.array([0.0, 0.5, 1.0]), 0.1)
+    swing = detection.phase_probability(np.zeros(3), np.array([0.0, 0.5, 1.0]), 0.1)
+    np.testing.assert_allclose(stance, [0.75, 1.0, 0.75], atol=1e-6)
+    np.testing.assert_allclose(swing, [0.25, 0.0, 0.25], atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    "case, scheduled, phase, height, force, down",
+    [
+        ("on time, mid-stance", 1, 0.5, 0.0, 250.0, True),
+        ("on time, mid-swing", 0, 0.5, 0.12, 0.0, False),
+        ("early: on a stair it did not expect", 0, 0.8, 0.10, 120.0, True),
+        ("early: the force alone is not enough mid-swing", 0, 0.3, 0.10, 60.0, False),
+        ("late: stance began, the foot is still in the air", 1, 0.1, 0.04, 0.0, False),
+        ("late: lower than the plane, but no force yet", 1, 0.2, -0.05, 5.0, False),
+        ("late foot lands", 1, 0.25, -0.05, 90.0, True),
+    ],
+)
+def test_fused_probability_on_synthetic_signals(case, scheduled, phase, height, force, down):
+    assert (_fused(scheduled, phase, height, force) > 0.5) == down, case
+
+
+def test_ground_forces_invert_eq_4(kinematics, description, rng):
+    legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
+    rotation = RobotState.from_vector(standing_state(description)).rotation
+    forces = rng.normal(0.0, 50.0, (4, 3)) + [0.0, 0.0, 120.0]
+    torques = legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, forces @ rotation)
+    estimated = detection.ground_forces(
+        legs.jacobians, legs.operational_space_inertias, rotation, torques.ravel(), legs.coriolis_gravity, np.zeros(12)
+    )
+    np.testing.assert_allclose(estimated, forces, atol=1e-6)
+    # a swinging leg accelerating its foot upwards needs torque that is no ground force
+    accelerations = np.linalg.solve(legs.jacobians, np.tile([0.0, 0.0, 30.0], (4, 1))[:, :, None])[:, :, 0]
+    swing = legs.coriolis_gravity + np.einsum(
+        "lji,lj->li", legs.jacobians, np.einsum("lij,lj->li", legs.operational_space_inertias, [[0, 0, 30.0]] * 4)
+    )
+    estimated = detection.ground_forces(
+        legs.jacobians, legs.operational_space_inertias, rotation, swing.ravel(), legs.coriolis_gravity, accelerations
+    )
+    np.testing.assert_allclose(estimated, 0.0, atol=1e-3)
+
+
+def test_ground_plane_through_footholds_on_stairs():
+    # four feet on a staircase rising 0.16 m per 0.3 m tread
+    feet = np.array([[1.45, -0.17, 0.32], [1.75, 0.17, 0.48], [0.85, -0.17, 0.0], [1.15, 0.17, 0.16]])
+    plane = detection.fit_ground_plane(feet)
+    assert plane[1] == pytest.approx(0.16 / 0.3, rel=0.1)
+    assert abs(plane[2]) < 0.05
+    np.testing.assert_allclose(detection.plane_height(plane, feet[:, 0], feet[:, 1]), feet[:, 2], atol=0.04)
+    level = detection.fit_ground_plane(np.array([[0.3, 0.0, 0.1], [-0.3, 0.0, 0.1], [0.3, 0.2, 0.1], [0.0, 0.1, 0.1]]))
+    np.testing.assert_allclose(level, [0.1, 0.0, 0.0], atol=1e-9)
+
+
+def _detector(description, schedule_contact, phase, torques, state=None):
+    horizon = 10
+    detector = ContactDetector(description, CONFIG, horizon, 0.001)
+    context = detector.CreateDefaultContext()
+    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
+    schedule[gait_clock.CONTACT] = schedule_contact
+    schedule[gait_clock.PHASE] = phase
+    schedule[gait_clock.STANCE_DURATION] = 0.165
+    schedule[gait_clock.SWING_DURATION] = 0.165
+    detector.GetInputPort("robot_state").FixValue(context, standing_state(description) if state is None else state)
+    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
+    detector.GetInputPort("contact_schedule").FixValue(context, np.tile(schedule_contact, horizon).astype(float))
+    detector.GetInputPort("joint_torques").FixValue(context, torques)
+    return detector, context, schedule
+
+
+def test_detector_finds_an_early_and_a_late_foot(description, kinematics):
+    legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
+    # every foot stands on the ground; FL pushes with 120 N, the others carry the body
+    weight = np.array([[0, 0, 150.0], [0, 0, 120.0], [0, 0, 150.0], [0, 0, 0.0]])
+    torques = (legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, weight)).ravel()
+    # the schedule: FR in stance, FL late in its swing (it has landed early),
+    # HR in stance, HL in stance but carrying nothing: its foot is up (lifted 5 cm)
+    state = standing_state(description)
+    detector, context, _ = _detector(description, [1, 0, 1, 1], [0.5, 0.8, 0.5, 0.3], torques, state)
+    apply_discrete_update(detector, context)
+    contact = detector.GetOutputPort("contact").Eval(context)
+    probability = detector.GetOutputPort("contact_probability").Eval(context)
+    assert list(contact[:3]) == [1, 1, 1]
+    assert probability[1] > 0.5 and probability[3] < probability[0]
+    # the MPC's first step follows: FL joins the stance
+    first = detector.GetOutputPort("contact_schedule").Eval(context)[:4]
+    assert first[1] == 1.0
+    # the estimator's schedule carries the detection, the phases unchanged
+    schedule = detector.GetOutputPort("leg_schedule").Eval(context)
+    np.testing.assert_allclose(schedule[gait_clock.PHASE], [0.5, 0.8, 0.5, 0.3])
+    np.testing.assert_allclose(detector.GetOutputPort("ground_plane").Eval(context), 0.0, atol=1e-3)
+
+
+def test_detector_holds_a_late_foot_up_until_it_has_searched_far_enough(description, kinematics):
+    legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
+    torques = legs.coriolis_gravity.ravel()  # no foot pushes: all in the air as far as force goes
+    # standing first (the ground plane at z = 0), then a flight phase 6 cm up
+    detector, context, schedule = _detector(description, [1, 1, 1, 1], [0.5] * 4, torques)
+    apply_discrete_update(detector, context)
+    state = standing_state(description)
+    state[6] += 0.06
+    detector.GetInputPort("robot_state").FixValue(context, state)
+    schedule[gait_clock.CONTACT] = 0.0
+    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
+    apply_discrete_update(detector, context)
+    # stance begins with every foot still 6 cm above the ground: all late
+    schedule[gait_clock.CONTACT] = 1.0
+    schedule[gait_clock.PHASE] = 0.02
+    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
+    apply_discrete_update(detector, context)
+    apply_discrete_update(detector, context)
+    assert list(detector.GetOutputPort("contact").Eval(context)) == [0, 0, 0, 0]
+    # a late foot is put down once it has gone max_extension below its foothold
+    overdue = CONFIG.max_extension / CONFIG.late_touchdown_speed / 0.165 + 0.01
+    schedule[gait_clock.PHASE] = overdue
+    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
+    apply_discrete_update(detector, context)
+    assert list(detector.GetOutputPort("contact").Eval(context)) == [1, 1, 1, 1]
+
+
+def test_disabled_detection_passes_the_schedule_through(description):
+    config = ControllerConfig().contact_detection
+    config.enabled = False
+    detector = ContactDetector(description, config, 10, 0.001)
+    context = detector.CreateDefaultContext()
+    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
+    schedule[gait_clock.CONTACT] = [1, 0, 0, 1]
+    detector.GetInputPort("robot_state").FixValue(context, standing_state(description))
+    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
+    detector.GetInputPort("contact_schedule").FixValue(context, np.tile([1.0, 0, 0, 1], 10))
+    detector.GetInputPort("joint_torques").FixValue(context, np.zeros(12))
+    apply_discrete_update(detector, context)
+    assert list(detector.GetOutputPort("contact").Eval(context)) == [1, 0, 0, 1]
