@@ -37,6 +37,8 @@ LOGGED_SIGNALS = (
     "footholds",
     "swing_targets",
     "joint_torques",
+    "contact",
+    "ground_plane",
 )
 FALL_HEIGHT = 0.25  # m: body origin below this means the robot has fallen
 FALL_TILT = 1.0  # rad: roll or pitch beyond this means the robot has fallen

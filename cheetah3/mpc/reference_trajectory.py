@@ -3,8 +3,8 @@
 Non-zero only in xy velocity, xy position, z position, yaw and yaw rate; yaw
 and xy position are integrated from the commanded rates, starting at the
 measured state; roll, pitch, their rates and the z velocity are zero, except
-that on sloped ground (stairs, ramps) the pitch follows the ground's slope
-along the heading, so that the legs keep their reach front and back.
+that on sloped ground (stairs, ramps) the pitch follows half the ground's
+slope along the heading, so that the legs keep their reach front and back.
 """
 
 from __future__ import annotations
@@ -14,6 +14,12 @@ import dataclasses
 import numpy as np
 
 from cheetah3.mpc import single_rigid_body as srb
+
+# How much of the ground's slope the body pitch follows: half keeps the hind
+# legs within reach on a 28 deg staircase without loading the front feet so
+# far forward that they slip off the stair edges (1.0 fell in 3 of 3 debris
+# layouts, 0.5 climbed all 3).
+PITCH_WITH_SLOPE = 0.5
 
 
 @dataclasses.dataclass
@@ -68,7 +74,7 @@ def reference_trajectory(
     reference = np.zeros((horizon, srb.STATE_SIZE))
     reference[:, 2] = yaws
     # nose up (negative pitch) where the ground rises ahead
-    reference[:, 1] = -np.arctan(ground_slope[0] * np.cos(yaws) + ground_slope[1] * np.sin(yaws))
+    reference[:, 1] = -PITCH_WITH_SLOPE * np.arctan(ground_slope[0] * np.cos(yaws) + ground_slope[1] * np.sin(yaws))
     reference[:, 3:5] = x0[3:5] + np.cumsum(world_velocity * dt, axis=0)
     reference[:, 5] = ground_height + command.body_height + com_height_offset
     reference[:, 8] = command.yaw_rate

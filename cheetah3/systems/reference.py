@@ -19,7 +19,7 @@ class ReferenceTrajectory(LeafSystem):
       mpc_dt (1): the MPC step (s), from GaitClock.
       ground_plane (3): z = a + b x + c y of the ground (ContactDetector);
         the commanded body height is above it, under the body, and the
-        body pitches with its slope along the heading.
+        body pitches with half its slope along the heading.
     Output ports:
       reference (13 k): the reference 13-states of MPC steps 1..k, step-major.
     """
