@@ -95,7 +95,8 @@ def ground_forces(
     M qddot + C qdot + G = tau + J^T R^T f solved for f, with
     J^-T M qddot = Lambda J qddot (square leg Jacobians)."""
     residual = (np.asarray(joint_torques, dtype=float).reshape(-1, 3) - coriolis_gravity)[:, :, None]
-    operational = -np.linalg.solve(jacobians.transpose(0, 2, 1), residual)[:, :, 0]
+    # a pseudo-inverse: a straight (singular) leg gives a finite estimate
+    operational = -(np.linalg.pinv(jacobians.transpose(0, 2, 1), rcond=1e-6) @ residual)[:, :, 0]
     foot_accelerations = (jacobians @ np.asarray(joint_accelerations, dtype=float).reshape(-1, 3, 1))[:, :, 0]
     inertial = np.einsum("lij,lj->li", operational_space_inertias, foot_accelerations)
     return (operational + inertial) @ rotation.T

@@ -134,7 +134,11 @@ class ContactDetector(LeafSystem):
     def _update(self, context, discrete_state):
         state = self._values(context).copy()
         config = self._config
-        robot = RobotState.from_vector(self._robot_state.Eval(context))
+        robot_state = self._robot_state.Eval(context)
+        torques = self._joint_torques.Eval(context)
+        if not (np.all(np.isfinite(robot_state)) and np.all(np.isfinite(torques))):
+            return  # a bad sample: hold the last decisions (the estimator flags it)
+        robot = RobotState.from_vector(robot_state)
         schedule = self._leg_schedule.Eval(context)
         scheduled = schedule[gait_clock.CONTACT] > 0.5
         phase = schedule[gait_clock.PHASE]
@@ -160,7 +164,7 @@ class ContactDetector(LeafSystem):
             legs.jacobians,
             legs.operational_space_inertias,
             rotation,
-            self._joint_torques.Eval(context),
+            torques,
             legs.coriolis_gravity,
             state[_ACCELERATION],
         )
