@@ -4,7 +4,7 @@ alone and in the closed loop."""
 import numpy as np
 import pytest
 
-from cheetah3.estimation.position_velocity_filter import PositionVelocityFilter, contact_trust
+from cheetah3.estimation.position_velocity_filter import PositionVelocityFilter, contact_trust, slip_trust
 from cheetah3.robot.robot_state import RobotState
 from cheetah3.systems import gait_clock
 from cheetah3.systems.simulated_sensors import ImuConfig, SimulatedImu
@@ -18,6 +18,31 @@ from tests.test_systems import standing_state
 def test_contact_trust_window():
     trust = contact_trust(np.array([1, 1, 1, 0]), np.array([0.05, 0.5, 0.95, 0.5]), 0.2)
     np.testing.assert_allclose(trust, [0.25, 1.0, 0.25, 0.0])
+
+
+def test_a_slipping_foot_loses_its_trust():
+    velocities = np.array([[0.5, 0.0, 0.0], [0.52, 0.01, 0.0], [0.49, -0.01, 0.0], [1.4, 0.0, -0.5]])
+    trust = slip_trust(np.ones(4), velocities, 0.3)
+    assert np.all(trust[:3] > 0.99) and trust[3] < 0.02
+    # two feet cannot outvote each other; swing feet do not vote
+    np.testing.assert_array_equal(slip_trust(np.array([1.0, 0, 0, 0]), velocities, 0.3), [1.0, 0, 0, 0])
+
+
+def test_filter_rejects_a_slipping_foot():
+    dt = 0.001
+    kalman = PositionVelocityFilter(dt)
+    feet = np.array([[0.3, -0.17, 0.0], [0.3, 0.17, 0.0], [-0.3, -0.17, 0.0], [-0.3, 0.17, 0.0]])
+    velocity = np.array([0.5, 0.0, 0.0])
+    position = np.array([0.0, 0.0, 0.45])
+    x, P = kalman.initial(position, feet, velocity)
+    for _ in range(300):
+        position = position + velocity * dt
+        feet[3] += np.array([-1.0, 0.0, -0.3]) * dt  # the hind-left foot slides backwards and down
+        measured = np.tile(-velocity, (4, 1))
+        measured[3] += [-1.0, 0.0, -0.3]
+        trust = slip_trust(np.ones(4), -measured, 0.3)
+        x, P = kalman.step(x, P, np.zeros(3), feet - position, measured, trust)
+    np.testing.assert_allclose(x[3:6], velocity, atol=0.02)
 
 
 def test_filter_tracks_a_body_moving_over_planted_feet():

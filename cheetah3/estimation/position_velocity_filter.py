@@ -10,7 +10,9 @@ v = -(omega x R p_rel + R J qdot) for a foot that does not move. A foot's
 measurements are trusted according to its contact phase: in swing, or near
 touchdown and lift-off, its process and velocity noises grow by
 (1 + suspicion (1 - trust)) and its velocity measurement blends towards the
-current estimate.
+current estimate. A stance foot whose kinematic velocity disagrees with the
+other stance feet by more than about slip_speed is slipping (off a stair
+edge, on debris) and loses its trust the same way.
 """
 
 import dataclasses
@@ -35,6 +37,7 @@ class FilterNoise:
     measurement_velocity: float = 0.1
     trust_window: float = 0.2
     suspicion: float = 100.0
+    slip_speed: float = 0.3
 
 
 def contact_trust(contact: np.ndarray, phase: np.ndarray, window: float) -> np.ndarray:
@@ -43,6 +46,18 @@ def contact_trust(contact: np.ndarray, phase: np.ndarray, window: float) -> np.n
     rising = np.minimum(phase / window, 1.0)
     falling = np.minimum((1.0 - phase) / window, 1.0)
     return np.where(contact > 0.5, np.minimum(rising, falling), 0.0)
+
+
+def slip_trust(trust: np.ndarray, body_velocities: np.ndarray, slip_speed: float) -> np.ndarray:
+    """`trust` (4,) lowered for the feet whose implied body velocity (4, 3,
+    world) is far from the trusted feet's median (a slipping foot):
+    trust / (1 + (d / slip_speed)^4) for a disagreement d (m/s)."""
+    trusted = trust > 0.5
+    if np.count_nonzero(trusted) < 2:
+        return trust
+    consensus = np.median(body_velocities[trusted], axis=0)
+    disagreement = np.linalg.norm(body_velocities - consensus, axis=1)
+    return trust / (1.0 + (disagreement / slip_speed) ** 4)
 
 
 class PositionVelocityFilter:

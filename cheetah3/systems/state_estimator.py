@@ -27,6 +27,7 @@ from cheetah3.estimation.position_velocity_filter import (
     FilterNoise,
     PositionVelocityFilter,
     contact_trust,
+    slip_trust,
 )
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
@@ -102,9 +103,9 @@ class StateEstimator(LeafSystem):
         else:
             schedule = self._schedule.Eval(context)
             acceleration = rotation @ imu[IMU_ACCELEROMETER] - np.array([0.0, 0.0, GRAVITY])
-            trust = contact_trust(
-                schedule[gait_clock.CONTACT], schedule[gait_clock.PHASE], self._filter.noise.trust_window
-            )
+            noise = self._filter.noise
+            trust = contact_trust(schedule[gait_clock.CONTACT], schedule[gait_clock.PHASE], noise.trust_window)
+            trust = slip_trust(trust, -feet_velocity, noise.slip_speed)
             x, P = self._filter.step(
                 state[_X],
                 state[_P].reshape(FILTER_SIZE, FILTER_SIZE),
