@@ -4,6 +4,7 @@
 # told nothing of the stairs except a higher swing; contact detection and
 # the ground plane through its footholds do the rest.
 duration: 14.0
+state_source: estimator
 command_limits: {acceleration: 0.5}
 terrain:
   kind: stairs
