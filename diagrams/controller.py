@@ -91,6 +91,7 @@ def make_locomotion_controller(
     connect(legs.GetOutputPort("joint_torques"), detector.GetInputPort("joint_torques"))
     connect(detector.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
     connect(detector.GetOutputPort("contact"), legs.GetInputPort("contact"))
+    connect(detector.GetOutputPort("contact_surprise"), mpc.GetInputPort("contact_surprise"))
     connect(detector.GetOutputPort("ground_plane"), reference.GetInputPort("ground_plane"))
     connect(detector.GetOutputPort("ground_plane"), footsteps.GetInputPort("ground_plane"))
     connect(footsteps.GetOutputPort("footholds"), mpc.GetInputPort("footholds"))

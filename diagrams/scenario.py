@@ -84,8 +84,9 @@ class Scenario:
     command_limits: how fast commands change. initial_body_height: where the
     body starts (m; default: the first command's height). plant_time_step:
     the MultibodyPlant step (s). state_source: what feeds the controller:
-    "ground_truth" (the plant's state) or "estimator" (the StateEstimator on
-    the simulated IMU and encoders, configured by `sensors`). log_period: sampling
+    "estimator" (the default: the StateEstimator on the simulated IMU and
+    encoders, configured by `sensors`, as on the robot) or "ground_truth"
+    (the plant's state, for studies that leave estimation out). log_period: sampling
     of the recorded signals (s).
     """
 
@@ -102,7 +103,7 @@ class Scenario:
     sensors: Sensors = dataclasses.field(default_factory=Sensors)
     hardware: HardwareSettings = dataclasses.field(default_factory=HardwareSettings)
     plant_time_step: float = 0.001
-    state_source: str = "ground_truth"
+    state_source: str = "estimator"
     log_period: float = 0.01
 
     @property

@@ -142,6 +142,7 @@ def _fixed_mpc(description, lumped_body, solver="osqp"):
     mpc.GetInputPort("robot_state").FixValue(context, state)
     mpc.GetInputPort("reference").FixValue(context, reference.GetOutputPort("reference").Eval(reference_context))
     mpc.GetInputPort("contact_schedule").FixValue(context, np.ones(4 * config.horizon))
+    mpc.GetInputPort("contact_surprise").FixValue(context, np.zeros(4))
     feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
     mpc.GetInputPort("footholds").FixValue(context, feet.ravel())
     return mpc, context
@@ -159,6 +160,13 @@ def test_convex_mpc_update_holds_the_weight(description, lumped_body):
     # the plan is held: later in the step the same forces come out
     context.SetTime(context.get_time() + 0.02)
     np.testing.assert_allclose(mpc.GetOutputPort("foot_forces").Eval(context).reshape(4, 3), forces)
+    apply_discrete_update(mpc, context)
+    assert len(mpc.records) == 1  # not due yet
+    # a foot down early (a contact surprise) is planned for at once, once
+    mpc.GetInputPort("contact_surprise").FixValue(context, [0.0, 1.0, 0.0, 0.0])
+    apply_discrete_update(mpc, context)
+    apply_discrete_update(mpc, context)
+    assert len(mpc.records) == 2
 
 
 def test_leg_controller_stance_and_swing(description, lumped_body):

@@ -21,6 +21,8 @@ Output ports:
     schedule's own where it has changed since the last update, so that
     on-time feet switch without a period's delay).
   contact_probability (4): the fused probability.
+  contact_surprise (4): +1 for a foot down early, -1 for one late, 0 on
+    schedule (for the MPC, which replans when a new surprise appears).
   leg_schedule (29): the clock's schedule with its contact states replaced
     by the detected ones (for the state estimator's trust in each leg).
   contact_schedule (4 k): the clock's horizon schedule, its first step
@@ -80,6 +82,7 @@ class ContactDetector(LeafSystem):
         ticket_and_schedule = ticket | {self._leg_schedule.ticket()}
         self.DeclareVectorOutputPort("contact", 4, self._calc_contact, ticket_and_schedule)
         self.DeclareVectorOutputPort("contact_probability", 4, self._calc_probability, ticket)
+        self.DeclareVectorOutputPort("contact_surprise", 4, self._calc_surprise, ticket_and_schedule)
         self.DeclareVectorOutputPort(
             "leg_schedule",
             gait_clock.LEG_SCHEDULE_SIZE,
@@ -108,6 +111,11 @@ class ContactDetector(LeafSystem):
 
     def _calc_contact(self, context, output):
         output.SetFromVector(self._detected(context))
+
+    def _calc_surprise(self, context, output):
+        scheduled = self._leg_schedule.Eval(context)[gait_clock.CONTACT] > 0.5
+        detected = self._detected(context) > 0.5
+        output.SetFromVector(detected.astype(float) - scheduled.astype(float))
 
     def _calc_probability(self, context, output):
         output.SetFromVector(self._values(context)[_PROBABILITY])

@@ -61,6 +61,9 @@ class ConvexMpc(LeafSystem):
       contact_schedule (4 k): from GaitClock.
       footholds (12): from FootstepPlanner, world frame (m).
       mpc_dt (1): the MPC step (s), from GaitClock.
+      contact_surprise (4): from ContactDetector: +1 a foot down early, -1
+        late; a surprise not seen at the last plan triggers a new plan at
+        once (event-based replanning), which the next steps count from.
     Output ports:
       force_plan (12 k): world-frame GRFs on the robot per step and foot (N).
       foot_forces (12): the plan's forces for the current step (N), held
@@ -99,8 +102,10 @@ class ConvexMpc(LeafSystem):
         self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_FEET * k)
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
         self._mpc_dt = self.DeclareVectorInputPort("mpc_dt", 1)
-        # plan (12 k), solve time (ms), status, time of the plan, its step
-        initial = np.zeros(self._plan_size + 4)
+        self._surprise = self.DeclareVectorInputPort("contact_surprise", NUM_FEET)
+        # plan (12 k), solve time (ms), status, time of the plan, its step,
+        # then the contact surprises it was planned with (4)
+        initial = np.zeros(self._plan_size + 4 + NUM_FEET)
         initial[self._plan_size + 2] = -np.inf
         initial[self._plan_size + 3] = 1.0
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
@@ -123,7 +128,10 @@ class ConvexMpc(LeafSystem):
     def _update_plan_when_due(self, context, discrete_state):
         state = self._state(context)
         last_time = state[self._plan_size + 2]
-        if context.get_time() >= last_time + float(self._mpc_dt.Eval(context)[0]) - 1e-9:
+        surprise = self._surprise.Eval(context)
+        planned_with = state[self._plan_size + 4 :]
+        new_surprise = np.any((surprise != 0.0) & (surprise != planned_with))
+        if new_surprise or context.get_time() >= last_time + float(self._mpc_dt.Eval(context)[0]) - 1e-9:
             self._update_plan(context, discrete_state)
 
     def _update_plan(self, context, discrete_state):
@@ -152,7 +160,9 @@ class ConvexMpc(LeafSystem):
         )
         self.records.append(MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables))
         discrete_state.get_mutable_vector(self._state_index).set_value(
-            np.concatenate([plan.forces.ravel(), [plan.solve_time * 1e3, plan.status, t, dt]])
+            np.concatenate(
+                [plan.forces.ravel(), [plan.solve_time * 1e3, plan.status, t, dt], self._surprise.Eval(context)]
+            )
         )
 
     def _torque_bounds(self, robot: RobotState, legs, schedule: np.ndarray) -> TorqueBounds:

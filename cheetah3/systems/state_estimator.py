@@ -58,7 +58,10 @@ class StateEstimator(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         self.DeclareVectorOutputPort(
-            "robot_state", ROBOT_STATE_SIZE, self._calc_robot_state, {self.discrete_state_ticket(self._state)}
+            "robot_state",
+            ROBOT_STATE_SIZE,
+            self._calc_robot_state,
+            {self.discrete_state_ticket(self._state), self._imu.ticket(), self._encoders.ticket()},
         )
 
     def rejected_samples(self, context) -> int:
@@ -66,17 +69,25 @@ class StateEstimator(LeafSystem):
         return int(self.GetMyContextFromRoot(context).get_discrete_state(self._state).get_value()[_REJECTED])
 
     def _calc_robot_state(self, context, output):
-        output.SetFromVector(context.get_discrete_state(self._state).get_value()[_OUT])
+        state = context.get_discrete_state(self._state).get_value()
+        if state[_INITIALIZED] < 0.5:
+            # Before the first update (systems initialising at the same
+            # instant read this): the estimate the first update will make.
+            state = self._estimate(context, state.copy())
+        output.SetFromVector(state[_OUT])
 
     def _update(self, context, discrete_state):
-        state = context.get_discrete_state(self._state).get_value().copy()
+        state = self._estimate(context, context.get_discrete_state(self._state).get_value().copy())
+        discrete_state.get_mutable_vector(self._state).set_value(state)
+
+    def _estimate(self, context, state: np.ndarray) -> np.ndarray:
+        """The discrete state after one update from `state`."""
         imu = self._imu.Eval(context)
         encoders = self._encoders.Eval(context)
         valid = np.all(np.isfinite(imu)) and np.all(np.isfinite(encoders)) and np.linalg.norm(imu[IMU_QUATERNION]) > 0.5
         if not valid:
             state[_REJECTED] += 1
-            discrete_state.get_mutable_vector(self._state).set_value(state)
-            return
+            return state
         q, qd = encoders[:12], encoders[12:]
         quaternion = imu[IMU_QUATERNION] / np.linalg.norm(imu[IMU_QUATERNION])
         rotation = rotation_from_quaternion(quaternion)
@@ -116,4 +127,4 @@ class StateEstimator(LeafSystem):
             )
         state[_X], state[_P] = x, P.ravel()
         state[_OUT] = np.concatenate([quaternion, x[0:3], q, rotation @ gyro, x[3:6], qd])
-        discrete_state.get_mutable_vector(self._state).set_value(state)
+        return state
