@@ -38,7 +38,10 @@ class ContactDetectionConfig:
     a late foot keeps moving down; max_extension (m): how far below its
     planned foothold it searches before it is put in stance anyway.
     early_phase: a swing foot can land early from this swing phase on, and
-    only within early_height (m) above the ground plane.
+    only between early_min_height and early_height (m) above the ground
+    plane: on level ground a foot that lands a little before its time, at
+    the plane, stays on schedule (switching it to stance early cost a 1 m/s
+    bound 10 % of its speed); one stopped above the plane (a stair) does not.
     """
 
     enabled: bool = True
@@ -51,6 +54,7 @@ class ContactDetectionConfig:
     max_extension: float = 0.12
     early_phase: float = 0.5
     early_height: float = 0.2
+    early_min_height: float = 0.015
 
 
 def phase_probability(scheduled_contact: np.ndarray, phase: np.ndarray, sigma: float) -> np.ndarray:

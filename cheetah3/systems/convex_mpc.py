@@ -62,8 +62,10 @@ class ConvexMpc(LeafSystem):
       footholds (12): from FootstepPlanner, world frame (m).
       mpc_dt (1): the MPC step (s), from GaitClock.
       contact_surprise (4): from ContactDetector: +1 a foot down early, -1
-        late; a surprise not seen at the last plan triggers a new plan at
-        once (event-based replanning), which the next steps count from.
+        late; a change from the surprises of the last plan (a new early or
+        late foot, or a late foot landing) triggers a new plan at once
+        (event-based replanning); the regular plans keep their gait-aligned
+        times.
     Output ports:
       force_plan (12 k): world-frame GRFs on the robot per step and foot (N).
       foot_forces (12): the plan's forces for the current step (N), held
@@ -104,10 +106,12 @@ class ConvexMpc(LeafSystem):
         self._mpc_dt = self.DeclareVectorInputPort("mpc_dt", 1)
         self._surprise = self.DeclareVectorInputPort("contact_surprise", NUM_FEET)
         # plan (12 k), solve time (ms), status, time of the plan, its step,
-        # then the contact surprises it was planned with (4)
-        initial = np.zeros(self._plan_size + 4 + NUM_FEET)
+        # the contact surprises it was planned with (4), and the time of the
+        # last regular (not event) plan, which keeps the gait-aligned cadence
+        initial = np.zeros(self._plan_size + 5 + NUM_FEET)
         initial[self._plan_size + 2] = -np.inf
         initial[self._plan_size + 3] = 1.0
+        initial[-1] = -np.inf
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(check_period, 0.0, self._update_plan_when_due)
         self.DeclareInitializationDiscreteUpdateEvent(self._update_plan)
@@ -127,14 +131,16 @@ class ConvexMpc(LeafSystem):
 
     def _update_plan_when_due(self, context, discrete_state):
         state = self._state(context)
-        last_time = state[self._plan_size + 2]
+        regular_time = state[-1]
         surprise = self._surprise.Eval(context)
-        planned_with = state[self._plan_size + 4 :]
-        new_surprise = np.any((surprise != 0.0) & (surprise != planned_with))
-        if new_surprise or context.get_time() >= last_time + float(self._mpc_dt.Eval(context)[0]) - 1e-9:
-            self._update_plan(context, discrete_state)
+        planned_with = state[self._plan_size + 4 : self._plan_size + 4 + NUM_FEET]
+        # a foot down early, one late, or a late one landing at last
+        new_surprise = np.any(surprise != planned_with)
+        due = context.get_time() >= regular_time + float(self._mpc_dt.Eval(context)[0]) - 1e-9
+        if due or new_surprise:
+            self._update_plan(context, discrete_state, regular=due)
 
-    def _update_plan(self, context, discrete_state):
+    def _update_plan(self, context, discrete_state, regular: bool = True):
         k = self._config.horizon
         dt = float(self._mpc_dt.Eval(context)[0])
         robot = RobotState.from_vector(self._robot_state.Eval(context))
@@ -159,9 +165,15 @@ class ConvexMpc(LeafSystem):
             x0, reference, schedule, relative, dt, steps_since_last_solve=shift, torque_bounds=bounds
         )
         self.records.append(MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables))
+        regular_time = t if regular else state[-1]
         discrete_state.get_mutable_vector(self._state_index).set_value(
             np.concatenate(
-                [plan.forces.ravel(), [plan.solve_time * 1e3, plan.status, t, dt], self._surprise.Eval(context)]
+                [
+                    plan.forces.ravel(),
+                    [plan.solve_time * 1e3, plan.status, t, dt],
+                    self._surprise.Eval(context),
+                    [regular_time],
+                ]
             )
         )
 
