@@ -101,7 +101,7 @@ def standing_roll_growth(step_ms: int, horizon: int, seconds: float = 4.0) -> tu
     from diagrams.simulation import build_simulation, run_simulation
 
     scenario = parse_scenario(
-        f"duration: {seconds}\ncommands: [{{time: 0.0, gait: stand}}]\n{PUSH}\n"
+        f"duration: {seconds}\nstate_source: ground_truth\ncommands: [{{time: 0.0, gait: stand}}]\n{PUSH}\n"
         f"controller: {{mpc: {{dt: {step_ms / 1e3}, horizon: {horizon}}}}}"
     )
     run = run_simulation(build_simulation(scenario))

@@ -13,7 +13,9 @@ from cheetah3.systems import gait_clock
 from cheetah3.systems.contact_detector import ContactDetector
 from tests.test_systems import apply_discrete_update, standing_state
 
-CONFIG = ContactDetectionConfig()
+# early touchdowns on, and counted even at the ground plane's height (the
+# synthetic feet stand on level ground)
+CONFIG = ContactDetectionConfig(early_touchdown=True, early_min_height=-1.0)
 
 
 def _fused(scheduled, phase, height, force):
@@ -78,9 +80,9 @@ def test_ground_plane_through_footholds_on_stairs():
     np.testing.assert_allclose(level, [0.1, 0.0, 0.0], atol=1e-9)
 
 
-def _detector(description, schedule_contact, phase, torques, state=None):
+def _detector(description, schedule_contact, phase, torques, state=None, config=CONFIG):
     horizon = 10
-    detector = ContactDetector(description, CONFIG, horizon, 0.001)
+    detector = ContactDetector(description, config, horizon, 0.001)
     context = detector.CreateDefaultContext()
     schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
     schedule[gait_clock.CONTACT] = schedule_contact
@@ -115,6 +117,12 @@ def test_detector_finds_an_early_and_a_late_foot(description, kinematics):
     schedule = detector.GetOutputPort("leg_schedule").Eval(context)
     np.testing.assert_allclose(schedule[gait_clock.PHASE], [0.5, 0.8, 0.5, 0.3])
     np.testing.assert_allclose(detector.GetOutputPort("ground_plane").Eval(context), 0.0, atol=1e-3)
+    # by default a foot landing early at the ground plane's height stays on schedule, and
+    # with early touchdowns off altogether so does any swing foot
+    for config in (ContactDetectionConfig(early_touchdown=True), ContactDetectionConfig()):
+        detector, context, _ = _detector(description, [1, 0, 1, 1], [0.5, 0.8, 0.5, 0.3], torques, state, config)
+        apply_discrete_update(detector, context)
+        assert detector.GetOutputPort("contact").Eval(context)[1] == 0.0
 
 
 def test_detector_holds_a_late_foot_up_until_it_has_searched_far_enough(description, kinematics):

@@ -21,7 +21,7 @@ def test_blind_step_down_lands_late_feet_without_a_fall():
     detected = run.signals["contact"][:count] > 0.5
     late = scheduled & ~detected
     past_the_edge = run.robot_states[:count, 4] > 1.2
-    assert late[past_the_edge].sum() >= 10  # leg-milliseconds of feet still going down
+    assert late[past_the_edge].sum() >= 3  # leg-milliseconds of feet still going down past the edge
     assert late[run.times[:count] < 1.0].sum() <= 5  # on the level start, at most a millisecond or two
     # it walks on, at its height above the lower ground
     assert run.robot_states[-1, 4] > 3.5

@@ -30,6 +30,10 @@ FORCE_BOUNDS = (1e-3, 1.0 - 1e-3)
 @dataclasses.dataclass
 class ContactDetectionConfig:
     """enabled: false passes the gait schedule through unchanged.
+    early_touchdown: also put a swing foot that lands early in stance at
+    once. Off by default: together with the late-touchdown search it made a
+    2 m/s bound fall (at 3.7 s; either one alone keeps it up), and the blind
+    stairs succeed in about half the debris layouts with it or without it.
     phase_sigma: width of the schedule's uncertainty at the ends of stance
     and swing (fraction of the phase). height_sigma (m) and height_offset (m):
     the foot counts as down below about height_offset above the ground.
@@ -45,6 +49,7 @@ class ContactDetectionConfig:
     """
 
     enabled: bool = True
+    early_touchdown: bool = False
     phase_sigma: float = 0.1
     height_sigma: float = 0.015
     height_offset: float = 0.02

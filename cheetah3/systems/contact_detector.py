@@ -6,7 +6,8 @@ Per leg, every control period:
   * scheduled stance: the foot is down once the fused probability passes
     one half; until then it is late, and it is put down anyway once a late
     foot has searched max_extension below its foothold;
-  * scheduled swing: the foot is up, unless, from swing phase early_phase on
+  * scheduled swing: the foot is up, unless (with early_touchdown) from
+    swing phase early_phase on
     and between early_min_height and early_height above the ground plane,
     the fused probability passes one half: an early touchdown;
   * either decision holds until the schedule itself changes.
@@ -184,7 +185,7 @@ class ContactDetector(LeafSystem):
         latched = (state[_CONTACT] > 0.5) & ((state[_SCHEDULED] > 0.5) == scheduled)
         overdue = phase * schedule[gait_clock.STANCE_DURATION] * config.late_touchdown_speed > config.max_extension
         touched = probability > 0.5
-        early = touched & (phase >= config.early_phase)
+        early = touched & (phase >= config.early_phase) & config.early_touchdown
         early &= (heights > config.early_min_height) & (heights < config.early_height)
         detected = np.where(scheduled, latched | touched | overdue, latched | early)
         if not config.enabled:

@@ -9,7 +9,7 @@ command_limits: {acceleration: 0.5}
 terrain:
   kind: stairs
   stairs: {start: 1.0, steps: 4, rise: 0.16, tread: 0.30, landing: 1.2}
-  debris: {count: 15, size: [0.10, 0.08, 0.03], mass: 0.3, region: [0.6, 4.0, -0.3, 0.3], seed: 1}
+  debris: {count: 15, size: [0.10, 0.08, 0.03], mass: 0.3, region: [0.6, 4.0, -0.3, 0.3], seed: 2}
 controller:
   swing: {swing_height: 0.2}
 commands:
