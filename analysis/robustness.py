@@ -33,8 +33,8 @@ payload: {mass: 0.0, position: [0.0, 0.0, 0.1]}
 """
 KICK_IMPULSES = [40.0, 60.0, 80.0, 100.0, 120.0, 150.0]  # N s over 0.1 s
 FRICTIONS = [0.3, 0.35, 0.4, 0.5, 0.7]  # trotting at 1 m/s
-PAYLOADS = [5.0, 10.0, 15.0, 20.0, 25.0]  # kg
-ROUGH_AMPLITUDES = [0.02, 0.04, 0.06, 0.08]  # m, trotting blind at 0.5 m/s
+PAYLOADS = [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0]  # kg
+ROUGH_AMPLITUDES = [0.02, 0.04, 0.06, 0.08, 0.10, 0.12]  # m, trotting blind at 0.5 m/s
 # condition -> (axis label, whether a higher level is harder)
 CONDITIONS = {
     "kick": ("kick impulse (N s)", True),
