@@ -51,60 +51,38 @@ def trial_points(trials: int, seed: int = 7) -> list[dict]:
         # one stream per (condition, level): adding levels leaves the others' draws alone
         return np.random.default_rng([seed, condition, int(round(level * 1000))])
 
+    def kick(rng, impulse):
+        angle = rng.uniform(0, 2 * np.pi)
+        force = [round(10 * impulse * math.cos(angle), 3), round(10 * impulse * math.sin(angle), 3), 0.0]
+        return {"disturbances.0.force": force, "disturbances.0.time": round(float(rng.uniform(2.0, 4.0)), 3)}
+
+    def friction(rng, level):
+        return {
+            "terrain.friction": level,
+            "commands.1.vx": 1.0,
+            "commands.1.vy": round(float(rng.uniform(-0.2, 0.2)), 3),
+        }
+
+    def payload(rng, mass):
+        position = [round(float(v), 3) for v in rng.uniform(-0.1, 0.1, 2)] + [0.1]
+        return {"payload.mass": mass, "payload.position": position}
+
+    def rough(rng, amplitude):
+        seed = int(rng.integers(1_000_000))
+        return {"terrain.kind": "rough", "terrain.rough.amplitude": amplitude, "terrain.rough.seed": seed}
+
+    draws = [
+        ("kick", KICK_IMPULSES, kick),
+        ("friction", FRICTIONS, friction),
+        ("payload", PAYLOADS, payload),
+        ("rough", ROUGH_AMPLITUDES, rough),
+    ]
     points = []
-    for impulse in KICK_IMPULSES:
-        rng = rng_for(0, impulse)
-        for trial in range(trials):
-            angle = rng.uniform(0, 2 * np.pi)
-            force = [round(10 * impulse * math.cos(angle), 3), round(10 * impulse * math.sin(angle), 3), 0.0]
-            points.append(
-                {
-                    "_condition": "kick",
-                    "_level": impulse,
-                    "_trial": trial,
-                    "disturbances.0.force": force,
-                    "disturbances.0.time": round(float(rng.uniform(2.0, 4.0)), 3),
-                }
-            )
-    for friction in FRICTIONS:
-        rng = rng_for(1, friction)
-        for trial in range(trials):
-            points.append(
-                {
-                    "_condition": "friction",
-                    "_level": friction,
-                    "_trial": trial,
-                    "terrain.friction": friction,
-                    "commands.1.vx": 1.0,
-                    "commands.1.vy": round(float(rng.uniform(-0.2, 0.2)), 3),
-                }
-            )
-    for mass in PAYLOADS:
-        rng = rng_for(2, mass)
-        for trial in range(trials):
-            position = [round(float(v), 3) for v in rng.uniform(-0.1, 0.1, 2)] + [0.1]
-            points.append(
-                {
-                    "_condition": "payload",
-                    "_level": mass,
-                    "_trial": trial,
-                    "payload.mass": mass,
-                    "payload.position": position,
-                }
-            )
-    for amplitude in ROUGH_AMPLITUDES:
-        rng = rng_for(3, amplitude)
-        for trial in range(trials):
-            points.append(
-                {
-                    "_condition": "rough",
-                    "_level": amplitude,
-                    "_trial": trial,
-                    "terrain.kind": "rough",
-                    "terrain.rough.amplitude": amplitude,
-                    "terrain.rough.seed": int(rng.integers(1_000_000)),
-                }
-            )
+    for index, (condition, levels, draw) in enumerate(draws):
+        for level in levels:
+            rng = rng_for(index, level)
+            for trial in range(trials):
+                points.append({"_condition": condition, "_level": level, "_trial": trial, **draw(rng, level)})
     return points
 
 

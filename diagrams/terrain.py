@@ -205,15 +205,16 @@ def terrain_blocks(terrain: Terrain) -> list[TerrainBlock]:
     return []
 
 
-def ground_height(terrain: Terrain, x: float, y: float) -> float:
-    """Height of the static terrain surface at (x, y) (m), debris excluded."""
+def ground_height(terrain: Terrain, x: float, y: float, blocks: list[TerrainBlock] | None = None) -> float:
+    """Height of the static terrain surface at (x, y) (m), debris excluded;
+    `blocks`: terrain_blocks(terrain), when the caller already has them."""
     height = ground_base_height(terrain)
     if terrain.kind == "slope":
         slope = terrain.slope
         run = slope.length * math.cos(math.radians(slope.angle))
         along = min(max(x - slope.start, 0.0), run)
         return float(math.tan(math.radians(slope.angle)) * along)
-    for block in terrain_blocks(terrain):
+    for block in terrain_blocks(terrain) if blocks is None else blocks:
         low = block.center - block.size / 2
         high = block.center + block.size / 2
         if low[0] <= x <= high[0] and low[1] <= y <= high[1]:
@@ -265,8 +266,9 @@ def debris_poses(terrain: Terrain) -> list[RigidTransform]:
     rng = np.random.default_rng(debris.seed)
     x_min, x_max, y_min, y_max = debris.region
     poses = []
+    blocks = terrain_blocks(terrain)
     for _ in range(debris.count):
         x, y = rng.uniform(x_min, x_max), rng.uniform(y_min, y_max)
-        z = ground_height(terrain, x, y) + debris.size[2] / 2 + 1e-3
+        z = ground_height(terrain, x, y, blocks) + debris.size[2] / 2 + 1e-3
         poses.append(RigidTransform(RollPitchYaw(0.0, 0.0, rng.uniform(-math.pi, math.pi)), [x, y, z]))
     return poses
