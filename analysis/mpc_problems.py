@@ -1,0 +1,120 @@
+"""Force-planning problems recorded from closed-loop runs, for the MPC
+benchmark and for the regression test that guards the planner's solutions.
+
+A recorded problem is everything `CondensedForcePlanner.solve` receives in one
+MPC update: x0 (13), the reference (k, 13), the contact schedule (k, 4), the
+feet relative to the CoM (k, 4, 3), the MPC step dt and the warm-start shift,
+plus the plan the planner returned (k, 4, 3).
+
+  .venv/bin/python analysis/mpc_problems.py   # rewrites tests/data/mpc_problems.npz
+"""
+
+import dataclasses
+import pathlib
+
+import numpy as np
+
+from diagrams import SCENARIOS_DIR
+from diagrams.scenario import load_scenario
+from diagrams.simulation import build_simulation, run_simulation
+
+FIXTURE = pathlib.Path(__file__).resolve().parents[1] / "tests" / "data" / "mpc_problems.npz"
+# gait -> (scenario, seconds of it to record): the run reaches the gait and its speed
+GAIT_RUNS = {"trot": ("trot.yaml", 4.0), "bound": ("bound.yaml", 3.0), "gallop": ("gallop.yaml", 5.0)}
+FIELDS = ("x0", "reference", "contact_schedule", "foot_positions_relative", "dt", "shift", "forces")
+
+
+@dataclasses.dataclass
+class RecordedProblems:
+    """Stacked problems of one gait and horizon (first axis: the update)."""
+
+    gait: str
+    horizon: int
+    x0: np.ndarray
+    reference: np.ndarray
+    contact_schedule: np.ndarray
+    foot_positions_relative: np.ndarray
+    dt: np.ndarray
+    shift: np.ndarray
+    forces: np.ndarray
+    body: tuple[float, np.ndarray, float]  # mass (kg), body inertia (3 x 3), gravity
+
+    def __len__(self) -> int:
+        return len(self.dt)
+
+    def arguments(self, index: int) -> tuple:
+        """The positional arguments of `CondensedForcePlanner.solve` for one problem."""
+        return (
+            self.x0[index],
+            self.reference[index],
+            self.contact_schedule[index],
+            self.foot_positions_relative[index],
+            float(self.dt[index]),
+            int(self.shift[index]),
+        )
+
+
+def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, start: float = 1.0):
+    """Runs the gait's scenario with the given horizon and records every MPC
+    problem after `start` seconds; returns the RecordedProblems and the
+    simulation (its MPC `records` hold the closed-loop update times)."""
+    scenario_file, default_seconds = GAIT_RUNS[gait]
+    scenario = load_scenario(SCENARIOS_DIR / scenario_file)
+    scenario.duration = default_seconds if seconds is None else seconds
+    scenario.controller.mpc.horizon = horizon
+    simulation = build_simulation(scenario)
+    planner = simulation.controller.mpc.planner
+    mpc = simulation.controller.mpc
+    solve = planner.solve
+    rows: list[tuple] = []
+
+    def recording_solve(x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve=1, **kw):
+        plan = solve(x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve, **kw)
+        if mpc.records and mpc.records[-1].time >= start or not mpc.records and start <= 0:
+            rows.append((x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve))
+            rows[-1] = rows[-1] + (plan.forces,)
+        return plan
+
+    planner.solve = recording_solve
+    run_simulation(simulation)
+    body = simulation.controller.body
+    stacked = {name: np.array([np.asarray(row[i], dtype=float) for row in rows]) for i, name in enumerate(FIELDS)}
+    problems = RecordedProblems(gait, horizon, **stacked, body=(body.mass, np.asarray(body.inertia), body.gravity))
+    return problems, simulation
+
+
+def save_fixture(problem_sets: list[RecordedProblems], every: int, path: pathlib.Path = FIXTURE) -> None:
+    """Writes every `every`-th problem of each set to one .npz file."""
+    arrays = {}
+    for problems in problem_sets:
+        key = f"{problems.gait}_h{problems.horizon}"
+        for name in FIELDS:
+            arrays[f"{key}/{name}"] = getattr(problems, name)[::every]
+    mass, inertia, gravity = problem_sets[0].body
+    arrays["body/mass"], arrays["body/inertia"], arrays["body/gravity"] = mass, inertia, gravity
+    np.savez_compressed(path, **arrays)
+
+
+def load_fixture(path: pathlib.Path = FIXTURE) -> list[RecordedProblems]:
+    """The problem sets of `save_fixture`, one per gait and horizon."""
+    with np.load(path) as data:
+        body = (float(data["body/mass"]), data["body/inertia"], float(data["body/gravity"]))
+        keys = sorted({name.split("/")[0] for name in data.files if not name.startswith("body/")})
+        sets = []
+        for key in keys:
+            gait, horizon = key.rsplit("_h", 1)
+            fields = {name: data[f"{key}/{name}"] for name in FIELDS}
+            sets.append(RecordedProblems(gait, int(horizon), **fields, body=body))
+    return sets
+
+
+def main() -> None:
+    sets = [record_problems(gait, horizon)[0] for gait in GAIT_RUNS for horizon in (10, 16)]
+    save_fixture(sets, every=4)
+    for problems in sets:
+        print(f"{problems.gait:>7} horizon {problems.horizon:2d}: {len(problems)} problems recorded")
+    print(f"wrote {FIXTURE}")
+
+
+if __name__ == "__main__":
+    main()
