@@ -1,12 +1,20 @@
-"""MPC update time over problems recorded from a closed-loop trot.
+"""MPC update time over problems recorded from closed-loop runs.
 
-Runs the trot scenario for a few seconds, records every force-planning
-problem the ConvexMpc solved, then re-solves them with each solver and
-prints the distribution of the whole update (model, condensing, solve) for
-the persistent planner, beside a baseline that rebuilds the program from
-scratch each update.
+For each gait (trot, bound, gallop) and horizon (10, 16), runs the gait's
+scenario and records every force-planning problem the ConvexMpc solved
+(analysis/mpc_problems.py). It prints two distributions (median, p99, max):
 
-  .venv/bin/python analysis/bench_mpc.py [--seconds 4]
+- closed loop: the whole periodic update as it ran in the simulation
+  (inputs, the reference included, leg kinematics, model matrices,
+  condensing, coefficient updates, solve), default solver (OSQP);
+- replay: the MPC's own computation (the reference from ReferenceTrajectory's
+  recorded inputs, model matrices, condensing, coefficient updates, solve)
+  re-run on the recorded problems with each solver, for the
+  persistent planner and for a baseline that rebuilds its program from
+  scratch every update, with the ratio of their medians, so that the figure
+  holds on a noisy machine.
+
+  .venv/bin/python analysis/bench_mpc.py [--gaits trot bound gallop] [--horizons 10 16]
 """
 
 import argparse
@@ -14,61 +22,59 @@ import time
 
 import numpy as np
 
-from cheetah3.controller_config import MpcConfig
+from analysis.mpc_problems import GAIT_RUNS, RecordedProblems, record_problems
+from cheetah3.controller_config import SOLVERS, MpcConfig
 from cheetah3.mpc.force_planner import CondensedForcePlanner
-from diagrams import SCENARIOS_DIR
-from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation
 
 
-def record_problems(seconds: float) -> tuple[list[tuple], object]:
-    scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
-    scenario.duration = seconds
-    simulation = build_simulation(scenario)
-    planner = simulation.controller.mpc.planner
-    problems = []
-    solve = planner.solve
+def replay_times(problems: RecordedProblems, solver: str, repeats: int) -> tuple[np.ndarray, np.ndarray]:
+    """Update times (ms) over the recorded problems: the reference from
+    ReferenceTrajectory's recorded inputs, then the planner's solve. Returns
+    (persistent, rebuilt), pooled over `repeats` passes of each, alternating,
+    so that both see the machine in the same state."""
+    config = MpcConfig(horizon=problems.horizon, solver=solver)
+    persistent, rebuilt = [], []
+    for _ in range(repeats):
+        for times, rebuild in ((rebuilt, True), (persistent, False)):
+            planner = CondensedForcePlanner(config, *problems.body, prebuild=not rebuild)
+            for index in range(len(problems)):
+                x0, recorded_reference, *rest = problems.arguments(index)
+                start = time.perf_counter()
+                reference = problems.recompute_reference(index)
+                if rebuild:
+                    planner = CondensedForcePlanner(config, *problems.body, prebuild=False)
+                planner.solve(x0, reference, *rest)
+                times.append(time.perf_counter() - start)
+                np.testing.assert_allclose(reference, recorded_reference, atol=1e-9)
+    return np.array(persistent) * 1e3, np.array(rebuilt) * 1e3
 
-    def recording_solve(*args, **kwargs):
-        problems.append(tuple(np.copy(a) if isinstance(a, np.ndarray) else a for a in args))
-        return solve(*args, **kwargs)
 
-    planner.solve = recording_solve
-    run_simulation(simulation)
-    return problems, simulation.controller.body
-
-
-def time_updates(problems, body, solver: str, rebuild: bool) -> np.ndarray:
-    config = MpcConfig(solver=solver)
-    planner = CondensedForcePlanner(config, body.mass, body.inertia, body.gravity)
-    times = []
-    for problem in problems:
-        if rebuild:
-            start = time.perf_counter()
-            planner = CondensedForcePlanner(config, body.mass, body.inertia, body.gravity)
-            planner.solve(*problem)
-            times.append(time.perf_counter() - start)
-        else:
-            times.append(planner.solve(*problem).solve_time)
-    return np.array(times) * 1e3
+def _row(label: str, times: np.ndarray, baseline: np.ndarray | None = None) -> str:
+    ratio = f"{np.median(baseline) / np.median(times):8.2f}x" if baseline is not None else ""
+    return (
+        f"  {label:28s} {np.median(times):8.3f} {np.percentile(times, 99):8.3f} {np.max(times):8.3f} "
+        f"{len(times):6d} {ratio}"
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--seconds", type=float, default=4.0, help="simulated trot to record (s)")
+    parser.add_argument("--gaits", nargs="+", default=list(GAIT_RUNS), choices=list(GAIT_RUNS))
+    parser.add_argument("--horizons", nargs="+", type=int, default=[10, 16])
+    parser.add_argument("--repeats", type=int, default=3, help="replay passes over the recorded problems")
     args = parser.parse_args()
-    problems, body = record_problems(args.seconds)
-    print(f"{len(problems)} MPC problems recorded from {args.seconds:g} s of trot (horizon 10, 33 ms)")
-    print(f"{'solver':>9} {'variant':>11} {'median ms':>10} {'p99 ms':>8} {'max ms':>8} {'speed-up':>9}")
-    for solver in ("osqp", "clarabel"):
-        baseline = time_updates(problems, body, solver, rebuild=True)
-        persistent = time_updates(problems, body, solver, rebuild=False)
-        for name, times in (("rebuilt", baseline), ("persistent", persistent)):
-            ratio = np.median(baseline) / np.median(times)
-            print(
-                f"{solver:>9} {name:>11} {np.median(times):10.3f} {np.percentile(times, 99):8.3f} "
-                f"{np.max(times):8.3f} {ratio:8.2f}x"
-            )
+    print(f"  {'':28s} {'median':>8} {'p99':>8} {'max':>8} {'count':>6} {'speed-up':>9}   (ms)")
+    for gait in args.gaits:
+        for horizon in args.horizons:
+            problems, run = record_problems(gait, horizon)
+            fell = f" (fell at {run.time_of_fall:.1f} s)" if run.fell else ""
+            print(f"{gait}, horizon {horizon}: {len(problems)} problems from {GAIT_RUNS[gait][0]}{fell}")
+            records = [r for r in run.mpc_records if r.time >= 1.0]
+            print(_row("closed loop, whole update", np.array([r.update_time for r in records]) * 1e3))
+            for solver in SOLVERS:
+                persistent, baseline = replay_times(problems, solver, args.repeats)
+                print(_row(f"replay {solver}, rebuilt", baseline, baseline))
+                print(_row(f"replay {solver}, persistent", persistent, baseline))
 
 
 if __name__ == "__main__":

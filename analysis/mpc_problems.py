@@ -4,7 +4,10 @@ benchmark and for the regression test that guards the planner's solutions.
 A recorded problem is everything `CondensedForcePlanner.solve` receives in one
 MPC update: x0 (13), the reference (k, 13), the contact schedule (k, 4), the
 feet relative to the CoM (k, 4, 3), the MPC step dt and the warm-start shift,
-plus the plan the planner returned (k, 4, 3).
+plus the plan the planner returned (k, 4, 3). The recorder also keeps what
+ReferenceTrajectory was given for that update (the operator command and the
+ground under the body), so that a benchmark can time the reference too; the
+fixture file leaves those out.
 
   .venv/bin/python analysis/mpc_problems.py   # rewrites tests/data/mpc_problems.npz
 """
@@ -14,6 +17,8 @@ import pathlib
 
 import numpy as np
 
+from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
+from cheetah3.systems import reference as reference_system
 from diagrams import SCENARIOS_DIR
 from diagrams.scenario import load_scenario
 from diagrams.simulation import build_simulation, run_simulation
@@ -38,6 +43,10 @@ class RecordedProblems:
     shift: np.ndarray
     forces: np.ndarray
     body: tuple[float, np.ndarray, float]  # mass (kg), body inertia (3 x 3), gravity
+    # ReferenceTrajectory's inputs: command (4) and ground height, CoM height
+    # offset and the two ground slopes (4); absent in the fixture
+    command: np.ndarray | None = None
+    ground: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.dt)
@@ -53,11 +62,25 @@ class RecordedProblems:
             int(self.shift[index]),
         )
 
+    def recompute_reference(self, index: int) -> np.ndarray:
+        """Recomputes the reference of one problem from ReferenceTrajectory's
+        recorded inputs (what the MPC update evaluates first)."""
+        height, offset, slope_x, slope_y = self.ground[index]
+        return reference_trajectory(
+            self.x0[index],
+            OperatorCommand.from_vector(self.command[index]),
+            float(self.dt[index]),
+            self.horizon,
+            ground_height=height,
+            com_height_offset=offset,
+            ground_slope=(slope_x, slope_y),
+        )
+
 
 def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, start: float = 1.0):
     """Runs the gait's scenario with the given horizon and records every MPC
     problem after `start` seconds; returns the RecordedProblems and the
-    simulation (its MPC `records` hold the closed-loop update times)."""
+    SimulationRun (its `mpc_records` hold the closed-loop update times)."""
     scenario_file, default_seconds = GAIT_RUNS[gait]
     scenario = load_scenario(SCENARIOS_DIR / scenario_file)
     scenario.duration = default_seconds if seconds is None else seconds
@@ -68,19 +91,30 @@ def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, 
     solve = planner.solve
     rows: list[tuple] = []
 
+    last_reference_inputs: list = []
+
+    def recording_reference(x0, command, dt, horizon, ground_height, com_height_offset, ground_slope):
+        last_reference_inputs[:] = [command.to_vector(), [ground_height, com_height_offset, *ground_slope]]
+        return reference_trajectory(x0, command, dt, horizon, ground_height, com_height_offset, ground_slope)
+
     def recording_solve(x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve=1, **kw):
         plan = solve(x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve, **kw)
         if mpc.records and mpc.records[-1].time >= start or not mpc.records and start <= 0:
-            rows.append((x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve))
-            rows[-1] = rows[-1] + (plan.forces,)
+            problem = (x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve)
+            rows.append((*problem, plan.forces, *last_reference_inputs))
         return plan
 
     planner.solve = recording_solve
-    run_simulation(simulation)
+    reference_system.reference_trajectory = recording_reference
+    try:
+        run = run_simulation(simulation)
+    finally:
+        reference_system.reference_trajectory = reference_trajectory
     body = simulation.controller.body
-    stacked = {name: np.array([np.asarray(row[i], dtype=float) for row in rows]) for i, name in enumerate(FIELDS)}
+    names = (*FIELDS, "command", "ground")
+    stacked = {name: np.array([np.asarray(row[i], dtype=float) for row in rows]) for i, name in enumerate(names)}
     problems = RecordedProblems(gait, horizon, **stacked, body=(body.mass, np.asarray(body.inertia), body.gravity))
-    return problems, simulation
+    return problems, run
 
 
 def save_fixture(problem_sets: list[RecordedProblems], every: int, path: pathlib.Path = FIXTURE) -> None:

@@ -49,3 +49,13 @@ def test_stance_columns_drop_swing_feet():
     schedule = np.array([[1, 0, 0, 1], [0, 1, 1, 0]])
     np.testing.assert_array_equal(stance_columns(schedule), [0, 1, 2, 9, 10, 11, 15, 16, 17, 18, 19, 20])
     assert len(stance_columns(np.zeros((3, 4)))) == 0
+
+
+def test_prediction_of_selected_columns_equals_the_full_matrix_sliced(rng):
+    A, B_steps = _random_system(rng)
+    _, B_qp = condensed_prediction(A, B_steps)
+    schedule = np.array([[1, 0, 0, 1], [1, 1, 0, 0], [0, 0, 0, 0], [0, 1, 1, 1], [1, 1, 1, 1], [0, 0, 1, 0]])
+    columns = stance_columns(schedule)
+    A_qp, B_selected = condensed_prediction(A, B_steps, columns)
+    np.testing.assert_array_equal(B_selected, B_qp[:, columns])
+    assert A_qp.shape == (6 * 13, 13)

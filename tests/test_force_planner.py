@@ -69,6 +69,9 @@ def test_friction_pyramid_binds_when_the_reference_asks_for_too_much():
 def test_programs_are_built_once_and_updated_in_place():
     config = MpcConfig()
     planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+    # one program per number of stance foot-steps, all built up front
+    assert sorted(planner._programs) == list(range(3, 3 * 4 * config.horizon + 1, 3))
+    built = dict(planner._programs)
     x0, reference, feet = _problem(config)
     trot = np.array([[1, 0, 0, 1]] * 5 + [[0, 1, 1, 0]] * 5, dtype=float)
     planner.solve(x0, reference, trot, feet, DT)
@@ -77,7 +80,7 @@ def test_programs_are_built_once_and_updated_in_place():
     moved = x0.copy()
     moved[5] -= 0.05
     planner.solve(moved, reference, trot, feet, DT)
-    assert planner._programs[60] is program and len(planner._programs) == 1
+    assert planner._programs == built and planner._programs[60] is program
     assert not np.allclose(program.cost.evaluator().b(), 0.0)
     np.testing.assert_allclose(program.cost.evaluator().Q(), hessian_before)  # same contact, same H
 
@@ -105,7 +108,7 @@ def test_bad_configuration_is_named():
 
 
 def test_torque_bounds_cap_the_planned_forces_where_they_apply():
-    config = MpcConfig(solver="clarabel")
+    config = MpcConfig(solver="clarabel", torque_limits=True)
     planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
     x0, reference, feet = _problem(config, OperatorCommand(vx=3.0))
     rng = np.random.default_rng(3)
@@ -122,3 +125,7 @@ def test_torque_bounds_cap_the_planned_forces_where_they_apply():
     assert np.all(np.abs(torques[:3]) <= 40.0 + 1e-2)
     assert np.abs(np.einsum("fij,sfj->sfi", maps, free.forces)[:3]).max() > 45.0  # the bound did bind
     assert np.abs(torques[3:]).max() > 40.5  # later steps are left free
+    with pytest.raises(ValueError, match="torque_limits"):
+        CondensedForcePlanner(MpcConfig(), MASS, INERTIA, GRAVITY).solve(
+            x0, reference, np.ones((config.horizon, 4)), feet, DT, torque_bounds=bounds
+        )

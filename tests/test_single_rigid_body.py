@@ -44,6 +44,10 @@ def test_closed_form_hold_equals_matrix_exponential(dt):
     M[:13, :13], M[:13, 13:] = A, B
     assert np.abs(np.linalg.matrix_power(M, 3)).max() == 0.0
     assert np.abs(np.linalg.matrix_power(M, 2)).max() > 0.0
+    # the powers of A_d in closed form
+    powers = srb.transition_powers(A, dt, 16)
+    for j in (0, 1, 7, 16):
+        np.testing.assert_allclose(powers[j], np.linalg.matrix_power(A_expm, j), atol=1e-10)
 
 
 def test_discretisation_matches_a_fine_euler_rollout():

@@ -8,6 +8,12 @@ solve only the cost coefficients (H, g) change, in place
 (`QuadraticCost.UpdateCoefficients`); the friction-pyramid constraint of a
 given size never changes. Each solve is warm-started from the previous plan,
 shifted by the steps that have elapsed.
+
+For speed (analysis/bench_mpc.py): the programs of every size are built when
+the planner is, the decision variables are the forces in units of
+FORCE_SCALE (so that the solver sees coefficients near one), and OSQP runs
+with a small rho and no Ruiz scaling of its own, which brings a warm-started
+trot problem from about 125 ADMM iterations to 20.
 """
 
 from __future__ import annotations
@@ -20,10 +26,22 @@ from pydrake.solvers import ClarabelSolver, MathematicalProgram, OsqpSolver, Sol
 
 from cheetah3.controller_config import SOLVERS, MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.mpc.condensed_qp import condensed_cost, condensed_prediction, stance_columns
+from cheetah3.mpc.condensed_qp import condensed_hessian_and_gradient, condensed_prediction, stance_columns
 from cheetah3.mpc.friction_pyramid import friction_pyramid
 
 NUM_FEET = 4
+FORCE_SCALE = 100.0  # N per unit of the decision variables
+# OSQP settings (see the module docstring); eps in the scaled units, 1e-3 N
+OSQP_OPTIONS = (
+    ("eps_abs", 1e-5),
+    ("eps_rel", 1e-5),
+    ("max_iter", 4000),
+    ("rho", 0.01),
+    ("scaling", 0),
+    ("check_termination", 5),
+    ("verbose", 0),
+    ("polishing", 0),
+)
 
 
 class SolveStatus:
@@ -68,7 +86,16 @@ class _Program:
 class CondensedForcePlanner:
     """Plans the ground reaction forces over the horizon (eq. 18-32)."""
 
-    def __init__(self, config: MpcConfig, mass: float, inertia_body: np.ndarray, gravity: float = 9.81):
+    def __init__(
+        self,
+        config: MpcConfig,
+        mass: float,
+        inertia_body: np.ndarray,
+        gravity: float = 9.81,
+        prebuild: bool = True,
+    ):
+        """prebuild: build the programs of every size now (else each when
+        first needed)."""
         if config.solver not in SOLVERS:
             raise ValueError(f"mpc.solver: unknown solver {config.solver!r}; choose one of {SOLVERS}")
         if len(config.state_weights) != 12:
@@ -82,15 +109,11 @@ class CondensedForcePlanner:
         self._solver = OsqpSolver() if config.solver == "osqp" else ClarabelSolver()
         self._options = SolverOptions()
         if config.solver == "osqp":
-            for name, value in (
-                ("eps_abs", 1e-5),
-                ("eps_rel", 1e-5),
-                ("max_iter", 4000),
-                ("verbose", 0),
-                ("polishing", 0),
-            ):
+            for name, value in OSQP_OPTIONS:
                 self._options.SetOption(OsqpSolver.id(), name, value)
         self._programs: dict[int, _Program] = {}
+        for num_foot_steps in range(1, NUM_FEET * config.horizon + 1 if prebuild else 1):
+            self._program(3 * num_foot_steps)
         self._previous_forces: np.ndarray | None = None
 
     def _program(self, num_variables: int) -> _Program:
@@ -99,10 +122,14 @@ class CondensedForcePlanner:
             prog = MathematicalProgram()
             variables = prog.NewContinuousVariables(num_variables, "f")
             cost = prog.AddQuadraticCost(np.eye(num_variables), np.zeros(num_variables), variables, is_convex=True)
-            C, lower, upper = friction_pyramid(num_variables // 3, self.config.mu, self.config.f_min, self.config.f_max)
+            C, lower, upper = friction_pyramid(
+                num_variables // 3, self.config.mu, self.config.f_min / FORCE_SCALE, self.config.f_max / FORCE_SCALE
+            )
             prog.AddLinearConstraint(C, lower, upper, variables)
-            unbounded = np.full(num_variables, np.inf)
-            torque = prog.AddLinearConstraint(np.eye(num_variables), -unbounded, unbounded, variables)
+            torque = None
+            if self.config.torque_limits:
+                unbounded = np.full(num_variables, np.inf)
+                torque = prog.AddLinearConstraint(np.eye(num_variables), -unbounded, unbounded, variables)
             program = self._programs[num_variables] = _Program(prog, variables, cost, torque)
         return program
 
@@ -114,21 +141,26 @@ class CondensedForcePlanner:
         matrix = np.eye(n)
         lower = np.full(n, -np.inf)
         upper = np.full(n, np.inf)
-        if bounds is not None:
+        if bounds is not None:  # maps f = maps FORCE_SCALE u: bounds on maps u
             foot_steps = columns[::3] // 3
             steps, feet = np.divmod(foot_steps, NUM_FEET)
             for row, (step, foot) in enumerate(zip(steps, feet)):
                 if bounds.applies[step, foot]:
                     block = slice(3 * row, 3 * row + 3)
                     matrix[block, block] = bounds.maps[foot]
-                    lower[block] = bounds.lower[foot]
-                    upper[block] = bounds.upper[foot]
+                    lower[block] = bounds.lower[foot] / FORCE_SCALE
+                    upper[block] = bounds.upper[foot] / FORCE_SCALE
         return matrix, lower, upper
 
     def prediction_matrices(
-        self, reference: np.ndarray, foot_positions_relative: np.ndarray, dt: float
+        self,
+        reference: np.ndarray,
+        foot_positions_relative: np.ndarray,
+        dt: float,
+        columns: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """A_qp, B_qp (eq. 27) for the reference (k, 13) and feet r (k, 4, 3).
+        """A_qp, B_qp (eq. 27) for the reference (k, 13) and feet r (k, 4, 3);
+        only the given columns of B_qp if `columns` is set.
 
         A_c uses the average yaw of the reference; B_c of step j the yaw and
         foot positions of step j (Sec. IV-C)."""
@@ -136,7 +168,25 @@ class CondensedForcePlanner:
         A_c = srb.continuous_state_matrix(float(np.mean(yaws)))
         B_c = srb.continuous_input_matrices(yaws, foot_positions_relative, self.mass, self._inertia_body_inverse)
         A_d, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
-        return condensed_prediction(A_d, B_steps)
+        powers = srb.transition_powers(A_c, dt, self.config.horizon)
+        return condensed_prediction(A_d, B_steps, columns, powers)
+
+    def objective(
+        self,
+        x0: np.ndarray,
+        reference: np.ndarray,
+        contact_schedule: np.ndarray,
+        foot_positions_relative: np.ndarray,
+        dt: float,
+        forces: np.ndarray,
+    ) -> float:
+        """The cost of eq. 28 of a force plan (k, 4, 3) for the problem that
+        `solve` takes (swing-foot forces are ignored, as in the QP)."""
+        columns = stance_columns(np.asarray(contact_schedule, dtype=float))
+        A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative, dt, columns)
+        u = np.asarray(forces, dtype=float).ravel()[columns]
+        error = A_qp @ x0 + B_qp @ u - reference.ravel()
+        return float(error @ (self._state_weights * error) + self.config.force_weight * u @ u)
 
     def solve(
         self,
@@ -158,31 +208,38 @@ class CondensedForcePlanner:
           dt: the MPC step (s).
           steps_since_last_solve: how far to shift the last plan for the warm
             start.
-          torque_bounds: joint-torque limits on the forces, or None.
+          torque_bounds: joint-torque limits on the forces, or None; the
+            programs carry the rows for them only with config.torque_limits.
         """
         start = time.perf_counter()
+        if torque_bounds is not None and not self.config.torque_limits:
+            raise ValueError("torque_bounds given to a planner built without mpc.torque_limits")
         k = self.config.horizon
         contact_schedule = np.asarray(contact_schedule, dtype=float)
         columns = stance_columns(contact_schedule)
         forces = np.zeros(k * NUM_FEET * 3)
         if len(columns) == 0:
             return ForcePlan(forces.reshape(k, NUM_FEET, 3), SolveStatus.NO_CONTACT, time.perf_counter() - start, 0)
-        A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative, dt)
-        H, g = condensed_cost(
-            A_qp,
-            B_qp[:, columns],
-            x0,
-            reference.ravel(),
-            self._state_weights,
-            np.full(len(columns), self.config.force_weight),
+        # eq. 27 from the model's structure (equal to prediction_matrices)
+        yaws = reference[:, 2]
+        state_yaw = float(yaws.mean())
+        free = srb.free_response(x0, srb.continuous_state_matrix(state_yaw), dt, k)
+        B_qp = srb.condensed_input_columns(
+            yaws, foot_positions_relative, columns, self.mass, self._inertia_body_inverse, dt, state_yaw
+        )
+        # in the scaled variables u = f / FORCE_SCALE: B_qp u FORCE_SCALE, K FORCE_SCALE^2
+        B_qp *= FORCE_SCALE
+        H, g = condensed_hessian_and_gradient(
+            B_qp, free - reference.ravel(), self._state_weights, self.config.force_weight * FORCE_SCALE**2
         )
         program = self._program(len(columns))
         program.cost.evaluator().UpdateCoefficients(H, g, 0.0, is_convex=True)
-        program.torque.evaluator().UpdateCoefficients(*self._torque_rows(columns, torque_bounds))
+        if program.torque is not None:
+            program.torque.evaluator().UpdateCoefficients(*self._torque_rows(columns, torque_bounds))
         guess = self._warm_start(contact_schedule, steps_since_last_solve)[columns]
-        result = self._solver.Solve(program.prog, guess, self._options)
+        result = self._solver.Solve(program.prog, guess / FORCE_SCALE, self._options)
         if result.is_success():
-            forces[columns] = result.GetSolution(program.variables)
+            forces[columns] = result.get_x_val() * FORCE_SCALE  # the program's only variables
             status = SolveStatus.SOLVED
         else:
             forces[columns] = guess
@@ -198,7 +255,7 @@ class CondensedForcePlanner:
         if self._previous_forces is None:
             guess = self.fallback_plan(contact_schedule)
         else:
-            shift = int(np.clip(shift, 0, k - 1))
+            shift = min(max(int(shift), 0), k - 1)
             guess = np.concatenate(
                 [self._previous_forces[shift:], np.repeat(self._previous_forces[-1:], shift, axis=0)]
             )

@@ -4,6 +4,7 @@ periodic discrete update that holds its force plan in discrete state."""
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -19,12 +20,16 @@ from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 
 @dataclasses.dataclass
 class MpcSolveRecord:
-    """One MPC update: time (s), solve_time (s), status, num_variables."""
+    """One MPC update: time (s), solve_time (s: the planner's model,
+    condensing and solve), status, num_variables, update_time (s: the whole
+    update, with its inputs' evaluation, the reference included, and the leg
+    kinematics)."""
 
     time: float
     solve_time: float
     status: int
     num_variables: int
+    update_time: float = float("nan")
 
 
 def horizon_foot_positions(
@@ -141,6 +146,7 @@ class ConvexMpc(LeafSystem):
             self._update_plan(context, discrete_state, regular=due)
 
     def _update_plan(self, context, discrete_state, regular: bool = True):
+        start = time.perf_counter()
         k = self._config.horizon
         dt = float(self._mpc_dt.Eval(context)[0])
         robot = RobotState.from_vector(self._robot_state.Eval(context))
@@ -164,7 +170,6 @@ class ConvexMpc(LeafSystem):
         plan = self._planner.solve(
             x0, reference, schedule, relative, dt, steps_since_last_solve=shift, torque_bounds=bounds
         )
-        self.records.append(MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables))
         regular_time = t if regular else state[-1]
         discrete_state.get_mutable_vector(self._state_index).set_value(
             np.concatenate(
@@ -176,6 +181,8 @@ class ConvexMpc(LeafSystem):
                 ]
             )
         )
+        record = MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables, time.perf_counter() - start)
+        self.records.append(record)
 
     def _torque_bounds(self, robot: RobotState, legs, schedule: np.ndarray) -> TorqueBounds:
         """Eq. 4, tau_i = C_i qdot_i + G_i - J_i^T R^T f_i, kept within what
