@@ -32,7 +32,7 @@ def replay_times(problems: RecordedProblems, solver: str, repeats: int) -> tuple
     ReferenceTrajectory's recorded inputs, then the planner's solve. Returns
     (persistent, rebuilt), pooled over `repeats` passes of each, alternating,
     so that both see the machine in the same state."""
-    config = MpcConfig(horizon=problems.horizon, solver=solver)
+    config = MpcConfig(horizon=problems.horizon, solver=solver, **problems.weights)
     persistent, rebuilt = [], []
     for _ in range(repeats):
         for times, rebuild in ((rebuilt, True), (persistent, False)):

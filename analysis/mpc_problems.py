@@ -26,6 +26,7 @@ from diagrams.simulation import build_simulation, run_simulation
 FIXTURE = pathlib.Path(__file__).resolve().parents[1] / "tests" / "data" / "mpc_problems.npz"
 # gait -> (scenario, seconds of it to record): the run reaches the gait and its speed
 GAIT_RUNS = {"trot": ("trot.yaml", 4.0), "bound": ("bound.yaml", 3.0), "gallop": ("gallop.yaml", 5.0)}
+MPC_FIELDS = ("state_weights", "force_weight", "mu", "f_min", "f_max")
 FIELDS = ("x0", "reference", "contact_schedule", "foot_positions_relative", "dt", "shift", "forces")
 
 
@@ -43,6 +44,9 @@ class RecordedProblems:
     shift: np.ndarray
     forces: np.ndarray
     body: tuple[float, np.ndarray, float]  # mass (kg), body inertia (3 x 3), gravity
+    # the MpcConfig fields the problems were posed with (state_weights,
+    # force_weight, mu, f_min, f_max)
+    weights: dict
     # ReferenceTrajectory's inputs: command (4) and ground height, CoM height
     # offset and the two ground slopes (4); absent in the fixture
     command: np.ndarray | None = None
@@ -113,7 +117,10 @@ def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, 
     body = simulation.controller.body
     names = (*FIELDS, "command", "ground")
     stacked = {name: np.array([np.asarray(row[i], dtype=float) for row in rows]) for i, name in enumerate(names)}
-    problems = RecordedProblems(gait, horizon, **stacked, body=(body.mass, np.asarray(body.inertia), body.gravity))
+    config = planner.config
+    weights = {name: getattr(config, name) for name in MPC_FIELDS}
+    body = (body.mass, np.asarray(body.inertia), body.gravity)
+    problems = RecordedProblems(gait, horizon, **stacked, body=body, weights=weights)
     return problems, run
 
 
@@ -126,6 +133,8 @@ def save_fixture(problem_sets: list[RecordedProblems], every: int, path: pathlib
             arrays[f"{key}/{name}"] = getattr(problems, name)[::every]
     mass, inertia, gravity = problem_sets[0].body
     arrays["body/mass"], arrays["body/inertia"], arrays["body/gravity"] = mass, inertia, gravity
+    for name in MPC_FIELDS:
+        arrays[f"mpc/{name}"] = np.asarray(problem_sets[0].weights[name])
     np.savez_compressed(path, **arrays)
 
 
@@ -133,12 +142,13 @@ def load_fixture(path: pathlib.Path = FIXTURE) -> list[RecordedProblems]:
     """The problem sets of `save_fixture`, one per gait and horizon."""
     with np.load(path) as data:
         body = (float(data["body/mass"]), data["body/inertia"], float(data["body/gravity"]))
-        keys = sorted({name.split("/")[0] for name in data.files if not name.startswith("body/")})
+        weights = {name: data[f"mpc/{name}"].tolist() for name in MPC_FIELDS}
+        keys = sorted({name.split("/")[0] for name in data.files if not name.startswith(("body/", "mpc/"))})
         sets = []
         for key in keys:
             gait, horizon = key.rsplit("_h", 1)
             fields = {name: data[f"{key}/{name}"] for name in FIELDS}
-            sets.append(RecordedProblems(gait, int(horizon), **fields, body=body))
+            sets.append(RecordedProblems(gait, int(horizon), **fields, body=body, weights=weights))
     return sets
 
 

@@ -27,7 +27,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from cheetah3 import CHEETAH3_URDF  # noqa: E402
-from cheetah3.controller_config import MpcConfig  # noqa: E402
+from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig  # noqa: E402
 from cheetah3.mpc import single_rigid_body as srb  # noqa: E402
 from cheetah3.mpc.interior_feedback import NEUTRAL_STATES, interior_feedback  # noqa: E402
 from cheetah3.mpc.lumped_body import LumpedBody  # noqa: E402
@@ -44,7 +44,7 @@ from diagrams.linearization import (  # noqa: E402
 
 STEPS = [0.01, 0.02, 0.033, 0.05, 0.075, 0.1, 0.15, 0.2, 0.3]
 HORIZONS = [1, 2, 3, 4, 6, 8, 10, 12, 16]
-SAMPLED_STEPS_MS = [10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 120, 150, 200]
+SAMPLED_STEPS_MS = [10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 120, 150, 200, 250, 300]
 SAMPLED_HORIZONS = [1, 2, 4, 6, 10, 16]
 PUSH = "disturbances: [{time: 0.5, duration: 0.1, force: [30.0, 30.0, 0.0]}]"
 
@@ -66,12 +66,26 @@ def standing_feet(description: RobotDescription, body: LumpedBody) -> np.ndarray
     return LegKinematics(description).foot_positions(description.standing_joint_positions(0.45)) - body.center_of_mass
 
 
-def flip_mode(linear: ForceLinearization, body: LumpedBody, feet: np.ndarray, step_ms: int, horizon: int) -> float:
+def _config(horizon: int, state_weights: list[float] | None) -> MpcConfig:
+    config = MpcConfig(horizon=horizon)
+    if state_weights is not None:
+        config.state_weights = list(state_weights)
+    return config
+
+
+def flip_mode(
+    linear: ForceLinearization,
+    body: LumpedBody,
+    feet: np.ndarray,
+    step_ms: int,
+    horizon: int,
+    state_weights: list[float] | None = None,
+) -> float:
     """The most negative real eigenvalue of the sampled-data loop over one
     MPC step (the period-2 roll sway that grows when the step is too long);
-    0 if the loop has none."""
+    0 if the loop has none. state_weights: Q of the law (None: the default)."""
     law = interior_feedback(
-        MpcConfig(horizon=horizon), body.mass, body.inertia, feet, np.ones((horizon, 4)), step_ms / 1e3
+        _config(horizon, state_weights), body.mass, body.inertia, feet, np.ones((horizon, 4)), step_ms / 1e3
     )
     eigenvalues = np.linalg.eigvals(sampled_data_closed_loop(linear, law.K, step_ms / 1e3))
     real = eigenvalues[np.abs(eigenvalues.imag) < 1e-9].real
@@ -79,23 +93,31 @@ def flip_mode(linear: ForceLinearization, body: LumpedBody, feet: np.ndarray, st
 
 
 def flip_boundary(
-    linear: ForceLinearization, body: LumpedBody, feet: np.ndarray, horizon: int, low: int, high: int
+    linear: ForceLinearization,
+    body: LumpedBody,
+    feet: np.ndarray,
+    horizon: int,
+    low: int,
+    high: int,
+    state_weights: list[float] | None = None,
 ) -> int:
     """The shortest MPC step (whole ms, in (low, high]) at which the flip
     mode leaves the unit circle, by bisection (low stable, high unstable)."""
     while high - low > 1:
         middle = (low + high) // 2
-        if flip_mode(linear, body, feet, middle, horizon) < -1.0:
+        if flip_mode(linear, body, feet, middle, horizon, state_weights) < -1.0:
             high = middle
         else:
             low = middle
     return high
 
 
-def standing_roll_growth(step_ms: int, horizon: int, seconds: float = 4.0) -> tuple[float, bool]:
+def standing_roll_growth(
+    step_ms: int, horizon: int, seconds: float = 4.0, state_weights: list[float] | None = None
+) -> tuple[float, bool, float]:
     """Simulates standing with a push at 0.5 s; returns the ratio of the
     roll oscillation's rms in the last second to its rms from 1 to 2 s
-    (< 1: it dies out), and whether the robot fell."""
+    (< 1: it dies out), whether the robot fell, and that last rms (deg)."""
     from diagrams.metrics import body_motion
     from diagrams.scenario import parse_scenario
     from diagrams.simulation import build_simulation, run_simulation
@@ -104,13 +126,15 @@ def standing_roll_growth(step_ms: int, horizon: int, seconds: float = 4.0) -> tu
         f"duration: {seconds}\nstate_source: ground_truth\ncommands: [{{time: 0.0, gait: stand}}]\n{PUSH}\n"
         f"controller: {{mpc: {{dt: {step_ms / 1e3}, horizon: {horizon}}}}}"
     )
+    if state_weights is not None:
+        scenario.controller.mpc.state_weights = list(state_weights)
     run = run_simulation(build_simulation(scenario))
     motion = body_motion(run)
     roll, times = motion["roll"] - np.mean(motion["roll"][motion["time"] < 0.5]), motion["time"]
     early = roll[(times >= 1.0) & (times < 2.0)]
     late = roll[times >= times[-1] - 1.0]
     growth = float(np.sqrt(np.mean(late**2)) / max(np.sqrt(np.mean(early**2)), 1e-9))
-    return growth, run.fell
+    return growth, run.fell, float(np.degrees(np.sqrt(np.mean(late**2))))
 
 
 def main() -> None:
@@ -145,41 +169,45 @@ def main() -> None:
         rate = np.log(np.abs(eigenvalues[i])) / 1e-3
         print(f"  |lambda| {np.abs(eigenvalues[i]):.6f} (growth {rate:+.2f} 1/s): {dominant}")
 
-    print("\nfull MultibodyPlant, sampled data: the law evaluated once per MPC step and held")
     force_analysis = make_standing_analysis(description, force_input=True)
     linear = linearize_with_force_input(force_analysis, settle(force_analysis, 2.0))
-    flips = np.array([[flip_mode(linear, plant, feet, ms, k) for k in SAMPLED_HORIZONS] for ms in SAMPLED_STEPS_MS])
-    print("  flip-mode eigenvalue (rows: MPC step in ms; columns: horizon; below -1: unstable)")
-    print("  step " + "".join(f"{k:>8}" for k in SAMPLED_HORIZONS))
-    for ms, row in zip(SAMPLED_STEPS_MS, flips):
-        print(f"{ms:6d} " + "".join(f"{r:8.3f}" for r in row))
-    boundaries = {}
-    for column, horizon in enumerate(SAMPLED_HORIZONS):
-        unstable = [ms for ms, value in zip(SAMPLED_STEPS_MS, flips[:, column]) if value < -1.0]
-        stable = [
-            ms
-            for ms, value in zip(SAMPLED_STEPS_MS, flips[:, column])
-            if value >= -1.0 and ms < min(unstable, default=0)
-        ]
-        if unstable and stable:
-            boundaries[horizon] = flip_boundary(linear, plant, feet, horizon, max(stable), min(unstable))
-    print(
-        "  stability lost from an MPC step of (ms): " + ", ".join(f"horizon {k}: {ms}" for k, ms in boundaries.items())
-    )
     creep = np.max(np.abs(np.linalg.eigvals(linear.A)))
-    print(f"  (open loop, 1 ms: largest |lambda| {creep:.6f}, the slow foot-creep modes, present at every step)")
-    grids["full plant, sampled data: flip mode"] = (np.abs(flips), SAMPLED_STEPS_MS, SAMPLED_HORIZONS)
-    if not args.no_simulate and 10 in boundaries:
-        print("\nsimulated standing after a 3 N s push (ground truth), horizon 10: roll oscillation growth")
-        print("  (rms of the last second over rms from 1 to 2 s; below 1: it dies out)")
-        for ms in (boundaries[10] - 15, boundaries[10] - 5, boundaries[10] + 5, boundaries[10] + 15):
-            growth, fell = standing_roll_growth(ms, 10)
-            side = "stable" if ms < boundaries[10] else "unstable"
-            print(f"  {ms:4d} ms (analysis: {side:8s}): growth {growth:8.2f}{'  fell' if fell else ''}")
+    for label, weights in (("the default Q", None), ("Table I's Q", TABLE_ONE_STATE_WEIGHTS)):
+        print(f"\nfull MultibodyPlant, sampled data, {label}: the law evaluated once per MPC step and held")
+        flips = np.array(
+            [[flip_mode(linear, plant, feet, ms, k, weights) for k in SAMPLED_HORIZONS] for ms in SAMPLED_STEPS_MS]
+        )
+        print("  flip-mode eigenvalue (rows: MPC step in ms; columns: horizon; below -1: unstable)")
+        print("  step " + "".join(f"{k:>8}" for k in SAMPLED_HORIZONS))
+        for ms, row in zip(SAMPLED_STEPS_MS, flips):
+            print(f"{ms:6d} " + "".join(f"{r:8.3f}" for r in row))
+        boundaries = {}
+        for column, horizon in enumerate(SAMPLED_HORIZONS):
+            unstable = [ms for ms, value in zip(SAMPLED_STEPS_MS, flips[:, column]) if value < -1.0]
+            stable = [
+                ms
+                for ms, value in zip(SAMPLED_STEPS_MS, flips[:, column])
+                if value >= -1.0 and ms < min(unstable, default=0)
+            ]
+            if unstable and stable:
+                boundaries[horizon] = flip_boundary(linear, plant, feet, horizon, max(stable), min(unstable), weights)
+        lost = ", ".join(f"horizon {k}: {ms}" for k, ms in boundaries.items())
+        print(f"  stability lost from an MPC step of (ms): {lost}")
+        print(f"  (open loop, 1 ms: largest |lambda| {creep:.6f}, the slow foot-creep modes, present at every step)")
+        grids[f"sampled data, {label}: flip mode"] = (np.abs(flips), SAMPLED_STEPS_MS, SAMPLED_HORIZONS)
+        if not args.no_simulate and 10 in boundaries:
+            print(f"  simulated standing after a 3 N s push (ground truth), horizon 10, {label}:")
+            print("  roll growth (rms of the last second over rms from 1 to 2 s; below 1: it dies out)")
+            for ms in (boundaries[10] - 15, boundaries[10] - 5, boundaries[10] + 5, boundaries[10] + 15):
+                growth, fell, late = standing_roll_growth(ms, 10, state_weights=weights)
+                side = "stable" if ms < boundaries[10] else "unstable"
+                print(
+                    f"  {ms:4d} ms (analysis: {side:8s}): growth {growth:6.2f}, last rms {late:5.2f} deg{'  fell' if fell else ''}"
+                )
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    figure, axes = plt.subplots(1, len(grids), figsize=(16, 4.5))
+    figure, axes = plt.subplots(1, len(grids), figsize=(20, 4.5))
     for axis, (label, (grid, steps, horizons)) in zip(axes, grids.items()):
         image = axis.imshow(grid, origin="lower", cmap="viridis", vmin=0, vmax=max(1.0, grid.max()))
         axis.contour(grid, levels=[1.0], colors="red")

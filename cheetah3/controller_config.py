@@ -10,6 +10,10 @@ from cheetah3.estimation.position_velocity_filter import FilterNoise
 
 SOLVERS = ("osqp", "clarabel")
 
+# Q of the paper's Table I: Theta 1, z 50, yaw rate 1, v 1 (roll, pitch, yaw,
+# x, y, z, omega_x, omega_y, omega_z, vx, vy, vz)
+TABLE_ONE_STATE_WEIGHTS = (1.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0)
+
 
 @dataclasses.dataclass
 class MpcConfig:
@@ -20,6 +24,12 @@ class MpcConfig:
     trot), a number forces one step for every gait (rate studies).
     solver: "osqp" or "clarabel". state_weights: the 12 diagonal entries of Q
     for (roll, pitch, yaw, x, y, z, omega_x, omega_y, omega_z, vx, vy, vz).
+    They are Table I's (TABLE_ONE_STATE_WEIGHTS) but for roll and pitch 3
+    (not 1) and roll and pitch rates 0.2 (not 0): with Table I's, a 60 N s
+    sideways kick rolled the trotting robot 18 deg (pitch 9 deg), with these
+    7 deg (pitch 2 deg), and the standing loop's flip mode (analysis/
+    stability.py) stays inside the unit circle up to a 200 ms MPC step
+    instead of 67 ms. Every gait scenario still meets its test.
     force_weight: alpha of K = alpha I. mu, f_min, f_max: eq. 22-24.
     mass (kg) and inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
     them from the model (the composite rigid body at the standing pose).
@@ -36,7 +46,7 @@ class MpcConfig:
     dt: float | None = None
     solver: str = "osqp"
     state_weights: list[float] = dataclasses.field(
-        default_factory=lambda: [1.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]
+        default_factory=lambda: [3.0, 3.0, 1.0, 0.0, 0.0, 50.0, 0.2, 0.2, 1.0, 1.0, 1.0, 1.0]
     )
     force_weight: float = 1e-6
     mu: float = 0.6

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from analysis.stability import flip_boundary, flip_mode, standing_feet, standing_roll_growth
-from cheetah3.controller_config import MpcConfig
+from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 from diagrams.linearization import (
     finite_difference_column,
@@ -67,15 +67,27 @@ def test_sampled_data_loop_at_the_plant_step_is_the_linearised_closed_loop(force
         sampled_data_closed_loop(linear, analysis.gain, 0.0335)
 
 
-def test_standing_loses_stability_past_67_ms_and_simulation_agrees(description, force_linearization):
+def test_table_one_weights_lose_standing_stability_past_67_ms_and_simulation_agrees(description, force_linearization):
     _, linear, _ = force_linearization
     body = LumpedBody.from_model(description, MpcConfig())
     feet = standing_feet(description, body)
-    assert flip_mode(linear, body, feet, 50, 10) > -0.8
-    assert flip_mode(linear, body, feet, 100, 10) < -1.3
-    assert flip_boundary(linear, body, feet, 10, 50, 100) == pytest.approx(67, abs=2)
+    weights = TABLE_ONE_STATE_WEIGHTS
+    assert flip_mode(linear, body, feet, 50, 10, weights) > -0.8
+    assert flip_mode(linear, body, feet, 100, 10, weights) < -1.3
+    assert flip_boundary(linear, body, feet, 10, 50, 100, weights) == pytest.approx(67, abs=2)
     # the simulated robot: the roll sway after a push dies out at 50 ms and grows at 90 ms
-    growth, fell = standing_roll_growth(50, 10)
+    growth, fell, _ = standing_roll_growth(50, 10, state_weights=weights)
     assert growth < 1.0 and not fell
-    growth, fell = standing_roll_growth(90, 10)
+    growth, fell, _ = standing_roll_growth(90, 10, state_weights=weights)
     assert growth > 2.0 or fell
+
+
+def test_default_weights_keep_standing_stable_to_a_200_ms_step(description, force_linearization):
+    _, linear, _ = force_linearization
+    body = LumpedBody.from_model(description, MpcConfig())
+    feet = standing_feet(description, body)
+    assert flip_mode(linear, body, feet, 33, 10) > -0.7  # the trot's step, far inside
+    assert flip_boundary(linear, body, feet, 10, 100, 300) == pytest.approx(200, abs=10)
+    # past the boundary the simulated robot sways by degrees (Table I's Q had fallen by then)
+    _, fell, late_rms_deg = standing_roll_growth(250, 10)
+    assert fell or late_rms_deg > 2.0

@@ -18,7 +18,7 @@ PROBLEM_SETS = load_fixture()
 @pytest.mark.parametrize("solver", ["osqp", "clarabel"])
 @pytest.mark.parametrize("problems", PROBLEM_SETS, ids=[f"{p.gait}-h{p.horizon}" for p in PROBLEM_SETS])
 def test_plans_agree_with_the_recorded_plans(problems, solver):
-    config = MpcConfig(horizon=problems.horizon, solver=solver)
+    config = MpcConfig(horizon=problems.horizon, solver=solver, **problems.weights)
     planner = CondensedForcePlanner(config, *problems.body)
     force_errors, cost_errors = [], []
     for index in range(len(problems)):
