@@ -201,9 +201,8 @@ def main() -> None:
             for ms in (boundaries[10] - 15, boundaries[10] - 5, boundaries[10] + 5, boundaries[10] + 15):
                 growth, fell, late = standing_roll_growth(ms, 10, state_weights=weights)
                 side = "stable" if ms < boundaries[10] else "unstable"
-                print(
-                    f"  {ms:4d} ms (analysis: {side:8s}): growth {growth:6.2f}, last rms {late:5.2f} deg{'  fell' if fell else ''}"
-                )
+                fall = "  fell" if fell else ""
+                print(f"  {ms:4d} ms (analysis: {side:8s}): growth {growth:6.2f}, last rms {late:5.2f} deg{fall}")
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
