@@ -24,12 +24,13 @@ class MpcConfig:
     trot), a number forces one step for every gait (rate studies).
     solver: "osqp" or "clarabel". state_weights: the 12 diagonal entries of Q
     for (roll, pitch, yaw, x, y, z, omega_x, omega_y, omega_z, vx, vy, vz).
-    They are Table I's (TABLE_ONE_STATE_WEIGHTS) but for roll and pitch 3
-    (not 1) and roll and pitch rates 0.2 (not 0): with Table I's, a 60 N s
-    sideways kick rolled the trotting robot 18 deg (pitch 9 deg), with these
-    7 deg (pitch 2 deg), and the standing loop's flip mode (analysis/
-    stability.py) stays inside the unit circle up to a 200 ms MPC step
-    instead of 67 ms. Every gait scenario still meets its test.
+    They are Table I's (TABLE_ONE_STATE_WEIGHTS) but for roll, 5 instead of
+    1: with Table I's, a 60 N s sideways kick rolled the trotting robot
+    18 deg, with these 7.5 deg (pitch 8 deg either way), and the bound still
+    spins at 180 deg/s (a roll-rate weight of 0.2 also cut the kick's roll,
+    but slowed that spin to 148 deg/s). The price: standing loses stability
+    from a 43 ms MPC step instead of 67 ms (analysis/stability.py); the
+    stand's step is 33 ms.
     force_weight: alpha of K = alpha I. mu, f_min, f_max: eq. 22-24.
     mass (kg) and inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
     them from the model (the composite rigid body at the standing pose).
@@ -46,7 +47,7 @@ class MpcConfig:
     dt: float | None = None
     solver: str = "osqp"
     state_weights: list[float] = dataclasses.field(
-        default_factory=lambda: [3.0, 3.0, 1.0, 0.0, 0.0, 50.0, 0.2, 0.2, 1.0, 1.0, 1.0, 1.0]
+        default_factory=lambda: [5.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]
     )
     force_weight: float = 1e-6
     mu: float = 0.6

@@ -82,12 +82,13 @@ def test_table_one_weights_lose_standing_stability_past_67_ms_and_simulation_agr
     assert growth > 2.0 or fell
 
 
-def test_default_weights_keep_standing_stable_to_a_200_ms_step(description, force_linearization):
+def test_default_weights_lose_standing_stability_past_43_ms_and_simulation_agrees(description, force_linearization):
     _, linear, _ = force_linearization
     body = LumpedBody.from_model(description, MpcConfig())
     feet = standing_feet(description, body)
-    assert flip_mode(linear, body, feet, 33, 10) > -0.7  # the trot's step, far inside
-    assert flip_boundary(linear, body, feet, 10, 100, 300) == pytest.approx(200, abs=10)
-    # past the boundary the simulated robot sways by degrees (Table I's Q had fallen by then)
-    _, fell, late_rms_deg = standing_roll_growth(250, 10)
-    assert fell or late_rms_deg > 2.0
+    assert flip_mode(linear, body, feet, 33, 10) > -0.8  # the stand's step, inside the circle
+    assert flip_boundary(linear, body, feet, 10, 20, 100) == pytest.approx(43, abs=2)
+    growth, fell, _ = standing_roll_growth(35, 10)
+    assert growth < 1.0 and not fell
+    growth, fell, _ = standing_roll_growth(50, 10)
+    assert growth > 2.0 or fell
