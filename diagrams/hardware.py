@@ -23,6 +23,7 @@ from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.motor_layout import MotorAssignment, MotorLayout, default_layout
 from cheetah3.hardware.motor_protocol import CHEETAH3_RANGES, MINI_CHEETAH_RANGES
 from cheetah3.hardware.safety_supervisor import SafetyLimits, SafetySupervisor, SupervisorState
+from cheetah3.hardware.vectornav import VectorNavImu, serial_reader
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.systems.can_leg_hardware import CanLegHardware
 from cheetah3.systems.imu_input import ImuInput
@@ -82,8 +83,10 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
         )
         imu_read = rig.imu_sample
         device_step = rig.step
+    elif imu_read is None and settings.imu_port:
+        imu_read = VectorNavImu(serial_reader(settings.imu_port, settings.imu_baud)).read
     elif imu_read is None:
-        raise ValueError("hardware: a real robot needs an IMU driver (imu_read); run with --emulate")
+        raise ValueError("hardware: a real robot needs an IMU: set hardware.imu_port, or run with --emulate")
 
     builder = DiagramBuilder()
     supervisor = SafetySupervisor(SafetyLimits.from_model(description))

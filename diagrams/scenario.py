@@ -65,7 +65,9 @@ class HardwareSettings:
     HR, HL); empty means "<channel_prefix>_<leg>". ranges: "cheetah3" or
     "mini_cheetah" motor encoding ranges. reply_budget: how long to wait for
     the replies after sending (s). The loop runs at
-    controller.leg_control_period.
+    controller.leg_control_period. imu_port, imu_baud: the serial port of the
+    VectorNav IMU in the Cheetah 3's binary output (cheetah3.hardware.vectornav;
+    needs pyserial); empty for none (only --emulate then runs).
     """
 
     interface: str = "virtual"
@@ -73,6 +75,8 @@ class HardwareSettings:
     channel_prefix: str = "leg"
     ranges: str = "cheetah3"
     reply_budget: float = 0.0006
+    imu_port: str = ""
+    imu_baud: int = 115200
 
 
 @dataclasses.dataclass
@@ -213,6 +217,7 @@ def validate_scenario(scenario: Scenario) -> None:
         len(hardware.channels) in (0, 4), f"hardware.channels: needs 4 buses (FR, FL, HR, HL), got {hardware.channels}"
     )
     _require(hardware.reply_budget > 0, "hardware.reply_budget: must be positive")
+    _require(hardware.imu_baud > 0, f"hardware.imu_baud: must be positive, got {hardware.imu_baud}")
     validate_controller(scenario.controller, scenario.plant_time_step)
 
 

@@ -1,0 +1,201 @@
+"""The IMU driver of the Cheetah 3: a VectorNav in binary output mode.
+
+The Cheetah 3 streams the VectorNav's quaternion, angular rate and
+acceleration at 200 Hz, 115200 baud (cheetah-software-notes.md, section
+6.1). One binary packet of that output is
+
+  0xFA | group 0x01 | fields 0x0130 (u16, little-endian) | payload | CRC
+                                                                 (u16, big-endian)
+
+with the payload, little-endian float32: Quaternion (x, y, z, w; common
+group bit 4), AngularRate (rad/s, bit 5) and Accel (m/s^2, bit 8), 40 bytes.
+The CRC is CRC-16-CCITT (polynomial 0x1021, initial 0) over everything after
+the sync byte; over the whole packet with its CRC it is 0.
+
+The VectorNav's frames have z down (body: x forward, y right; world: north,
+east, down). The robot's have z up (body: x forward, y left). Both differ by
+a half turn about x, M = diag(1, -1, -1): R_robot = M R_vn M, so the
+quaternion (w, x, y, z) becomes (w, x, -y, -z) and body vectors v become M v.
+A mount that is not aligned with the body adds a fixed rotation
+(`mount_rotation`, IMU axes to robot-body axes).
+
+`VectorNavImu.read()` returns the 10-vector of cheetah3.systems.simulated_sensors
+(quaternion w, x, y, z; body angular velocity; body specific force) for
+`ImuInput`: it drains the bytes waiting on the port, keeps the newest good
+packet, and raises when none has come for `stale_after` seconds, so that
+ImuInput holds the last sample, counts the failure and logs it.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+SYNC = 0xFA
+COMMON_GROUP = 0x01
+QUATERNION, ANGULAR_RATE, ACCEL = 1 << 4, 1 << 5, 1 << 8
+OUTPUT_FIELDS = QUATERNION | ANGULAR_RATE | ACCEL  # 0x0130
+PAYLOAD = struct.Struct("<10f")  # quaternion x, y, z, w; angular rate (3); accel (3)
+HEADER_SIZE = 4  # sync, group, two field bytes
+PACKET_SIZE = HEADER_SIZE + PAYLOAD.size + 2
+_Z_DOWN_TO_Z_UP = np.diag([1.0, -1.0, -1.0])
+
+
+def crc16(data: bytes) -> int:
+    """The VectorNav's CRC-16-CCITT (0x1021, initial 0) of `data`."""
+    crc = 0
+    for byte in data:
+        crc = ((crc >> 8) | (crc << 8)) & 0xFFFF
+        crc ^= byte
+        crc ^= (crc & 0xFF) >> 4
+        crc ^= (crc << 12) & 0xFFFF
+        crc ^= ((crc & 0xFF) << 5) & 0xFFFF
+    return crc
+
+
+def encode_packet(quaternion_xyzw, angular_rate, accel) -> bytes:
+    """One binary packet of the Cheetah 3's output, as the VectorNav sends it
+    (its own frames): used by tests and by emulators."""
+    body = bytes([COMMON_GROUP]) + struct.pack("<H", OUTPUT_FIELDS)
+    body += PAYLOAD.pack(*quaternion_xyzw, *angular_rate, *accel)
+    return bytes([SYNC]) + body + struct.pack(">H", crc16(body))
+
+
+class VectorNavParser:
+    """Splits a byte stream into samples of the Cheetah 3's output.
+
+    Bytes before a sync byte, packets of another output configuration and
+    packets with a bad CRC are dropped and counted (`discarded_bytes`,
+    `crc_errors`, `unexpected_packets`); a packet cut across reads is
+    completed by the next ones.
+    """
+
+    def __init__(self) -> None:
+        self._buffer = bytearray()
+        self.discarded_bytes = 0
+        self.crc_errors = 0
+        self.unexpected_packets = 0
+
+    def feed(self, data: bytes) -> list[np.ndarray]:
+        """Adds bytes; returns the 10 payload floats (VectorNav frames:
+        quaternion x, y, z, w; angular rate; accel) of each complete good
+        packet, oldest first."""
+        self._buffer += data
+        samples = []
+        while True:
+            start = self._buffer.find(SYNC)
+            if start < 0:
+                self.discarded_bytes += len(self._buffer)
+                self._buffer.clear()
+                return samples
+            if start > 0:
+                self.discarded_bytes += start
+                del self._buffer[:start]
+            if len(self._buffer) < HEADER_SIZE:
+                return samples
+            group, fields = self._buffer[1], struct.unpack_from("<H", self._buffer, 2)[0]
+            if group != COMMON_GROUP or fields != OUTPUT_FIELDS:
+                # another output (or a sync value inside one): skip this byte
+                self.unexpected_packets += 1
+                self.discarded_bytes += 1
+                del self._buffer[:1]
+                continue
+            if len(self._buffer) < PACKET_SIZE:
+                return samples
+            packet = bytes(self._buffer[:PACKET_SIZE])
+            if crc16(packet[1:]) != 0:
+                self.crc_errors += 1
+                self.discarded_bytes += 1
+                del self._buffer[:1]
+                continue
+            del self._buffer[:PACKET_SIZE]
+            samples.append(np.array(PAYLOAD.unpack_from(packet, HEADER_SIZE)))
+
+
+def robot_imu_sample(payload: np.ndarray, mount_rotation: np.ndarray | None = None) -> np.ndarray:
+    """The robot's 10-vector IMU sample (quaternion w, x, y, z of the body in
+    a z-up world; body angular velocity, rad/s; body specific force, m/s^2)
+    from one packet's payload in the VectorNav's z-down frames.
+
+    mount_rotation: R (3 x 3) from the IMU's (z-up-converted) axes to the
+    robot body's, for a mount that is not aligned; None for an aligned one.
+    """
+    x, y, z, w = payload[:4]
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    if not norm > 0.5:  # not a rotation (zero, NaN): a sensor fault, not an attitude
+        raise ValueError(f"VectorNav quaternion has norm {norm:.3g}")
+    quaternion = np.array([w, x, -y, -z]) / norm
+    angular_velocity = _Z_DOWN_TO_Z_UP @ payload[4:7]
+    specific_force = _Z_DOWN_TO_Z_UP @ payload[7:10]
+    if mount_rotation is not None:
+        quaternion = _quaternion_times_rotation(quaternion, np.asarray(mount_rotation).T)
+        angular_velocity = mount_rotation @ angular_velocity
+        specific_force = mount_rotation @ specific_force
+    if not (np.all(np.isfinite(angular_velocity)) and np.all(np.isfinite(specific_force))):
+        raise ValueError("VectorNav angular rate or acceleration is not finite")
+    return np.concatenate([quaternion, angular_velocity, specific_force])
+
+
+def _quaternion_times_rotation(quaternion: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """The quaternion of R(q) @ rotation (w, x, y, z)."""
+    from pydrake.common.eigen_geometry import Quaternion
+    from pydrake.math import RotationMatrix
+
+    product = RotationMatrix(Quaternion(quaternion)) @ RotationMatrix(rotation)
+    return product.ToQuaternion().wxyz()
+
+
+class VectorNavImu:
+    """Reads the Cheetah 3's VectorNav output from a byte stream.
+
+    Args:
+      read_available: returns the bytes waiting now (b"" if none); never
+        blocks. `serial_reader(port, baud)` makes one for a serial port.
+      stale_after: seconds without a good packet before `read` raises (the
+        output is 200 Hz; 25 ms is five packets).
+      mount_rotation: see `robot_imu_sample`.
+      clock: time source (s), for tests.
+    """
+
+    def __init__(
+        self,
+        read_available: Callable[[], bytes],
+        stale_after: float = 0.025,
+        mount_rotation: np.ndarray | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ):
+        self._read_available = read_available
+        self._stale_after = stale_after
+        self._mount_rotation = mount_rotation
+        self._clock = clock
+        self.parser = VectorNavParser()
+        self.packets = 0
+        self._latest: np.ndarray | None = None
+        self._latest_time = -math.inf
+
+    def read(self) -> np.ndarray:
+        """The newest IMU sample (10), from the packets received so far."""
+        samples = self.parser.feed(self._read_available())
+        now = self._clock()
+        if samples:
+            self.packets += len(samples)
+            self._latest = robot_imu_sample(samples[-1], self._mount_rotation)
+            self._latest_time = now
+        if self._latest is None or now - self._latest_time > self._stale_after:
+            age = "none yet" if self._latest is None else f"last {1e3 * (now - self._latest_time):.0f} ms ago"
+            raise TimeoutError(f"VectorNav IMU: no good packet ({age}; {self.parser.crc_errors} CRC errors)")
+        return self._latest
+
+
+def serial_reader(port: str, baud: int = 115200) -> Callable[[], bytes]:
+    """A non-blocking `read_available` for a serial port (needs pyserial)."""
+    try:
+        import serial
+    except ImportError as error:
+        raise RuntimeError("hardware.imu_port needs pyserial: pip install pyserial") from error
+    connection = serial.Serial(port, baud, timeout=0)
+    return lambda: connection.read(connection.in_waiting or 1)
