@@ -30,7 +30,10 @@ class MpcConfig:
     spins at 180 deg/s (a roll-rate weight of 0.2 also cut the kick's roll,
     but slowed that spin to 148 deg/s). The price: standing loses stability
     from a 43 ms MPC step instead of 67 ms (analysis/stability.py); the
-    stand's step is 33 ms.
+    stand's step is 33 ms, but the pronk's is 50 ms, and its roll sways by
+    15.6 deg rms (1.6 with Table I's weights) without falling. Roll-rate
+    weights of 0.02 and 0.05 moved the boundary to 65 and 92 ms and calmed
+    the pronk, but felled 2 of the first 4 stairs layouts.
     force_weight: alpha of K = alpha I. mu, f_min, f_max: eq. 22-24.
     mass (kg) and inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
     them from the model (the composite rigid body at the standing pose).
