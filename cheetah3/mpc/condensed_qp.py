@@ -85,12 +85,15 @@ def condensed_hessian_and_gradient(
     state_weights: np.ndarray,
     force_weights: np.ndarray | float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """H and g of eq. 31-32 given the unforced error A_qp x0 - x_ref."""
-    weighted = B_qp.T * state_weights
-    H = weighted @ B_qp
+    """H and g of eq. 31-32 given the unforced error A_qp x0 - x_ref. Rows
+    of zero weight (x, y, gravity, ...) add nothing and are left out."""
+    rows = np.flatnonzero(state_weights)
+    B_weighted_rows = B_qp[rows]
+    weighted = B_weighted_rows.T * state_weights[rows]
+    H = weighted @ B_weighted_rows
     H.flat[:: len(H) + 1] += force_weights
     H *= 2.0
-    g = weighted @ free_error
+    g = weighted @ free_error[rows]
     g *= 2.0
     return H, g
 
