@@ -103,7 +103,8 @@ def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, 
 
     def recording_solve(x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve=1, **kw):
         plan = solve(x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve, **kw)
-        if mpc.records and mpc.records[-1].time >= start or not mpc.records and start <= 0:
+        last_update_time = mpc.records[-1].time if mpc.records else 0.0
+        if last_update_time >= start:
             problem = (x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve)
             rows.append((*problem, plan.forces, *last_reference_inputs))
         return plan

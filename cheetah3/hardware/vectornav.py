@@ -34,6 +34,8 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RotationMatrix
 
 SYNC = 0xFA
 COMMON_GROUP = 0x01
@@ -142,9 +144,6 @@ def robot_imu_sample(payload: np.ndarray, mount_rotation: np.ndarray | None = No
 
 def _quaternion_times_rotation(quaternion: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """The quaternion of R(q) @ rotation (w, x, y, z)."""
-    from pydrake.common.eigen_geometry import Quaternion
-    from pydrake.math import RotationMatrix
-
     product = RotationMatrix(Quaternion(quaternion)) @ RotationMatrix(rotation)
     return product.ToQuaternion().wxyz()
 
