@@ -25,6 +25,10 @@ from scipy.special import ndtr as _normal_cdf
 # off a step), the force implied by the torques is strong evidence.
 PRIOR_BOUNDS = (0.1, 0.9)
 FORCE_BOUNDS = (1e-3, 1.0 - 1e-3)
+# Above this |det J| (m^3) a leg's smallest singular value exceeds 1e-6 of its
+# largest (at most 1.2 m for legs under 0.7 m long), so the plain inverse
+# equals the rcond=1e-6 pseudo-inverse; below it the pseudo-inverse is used.
+SINGULAR_DETERMINANT = 1e-5
 
 
 @dataclasses.dataclass
@@ -83,11 +87,12 @@ def force_probability(normal_force: np.ndarray, threshold: float, sigma: float) 
 def fuse(phase: np.ndarray, height: np.ndarray, force: np.ndarray) -> np.ndarray:
     """The three estimates combined as independent evidence: the product of
     their odds, each first bounded (PRIOR_BOUNDS, FORCE_BOUNDS)."""
-    stacked = np.array(
-        [np.clip(phase, *PRIOR_BOUNDS), np.clip(height, *PRIOR_BOUNDS), np.clip(force, *FORCE_BOUNDS)], dtype=float
-    )
-    yes = np.prod(stacked, axis=0)
-    no = np.prod(1.0 - stacked, axis=0)
+    low, high = PRIOR_BOUNDS
+    phase = np.minimum(np.maximum(phase, low), high)
+    height = np.minimum(np.maximum(height, low), high)
+    force = np.minimum(np.maximum(force, FORCE_BOUNDS[0]), FORCE_BOUNDS[1])
+    yes = phase * height * force
+    no = (1.0 - phase) * (1.0 - height) * (1.0 - force)
     return yes / (yes + no)
 
 
@@ -104,26 +109,39 @@ def ground_forces(
     M qddot + C qdot + G = tau + J^T R^T f solved for f, with
     J^-T M qddot = Lambda J qddot (square leg Jacobians)."""
     residual = (np.asarray(joint_torques, dtype=float).reshape(-1, 3) - coriolis_gravity)[:, :, None]
-    # a pseudo-inverse: a straight (singular) leg gives a finite estimate
-    operational = -(np.linalg.pinv(jacobians.transpose(0, 2, 1), rcond=1e-6) @ residual)[:, :, 0]
+    transposed = jacobians.transpose(0, 2, 1)
+    if np.abs(np.linalg.det(jacobians)).min() > SINGULAR_DETERMINANT:
+        operational = -np.linalg.solve(transposed, residual)[:, :, 0]
+    else:
+        # a pseudo-inverse: a straight (singular) leg gives a finite estimate
+        operational = -(np.linalg.pinv(transposed, rcond=1e-6) @ residual)[:, :, 0]
     foot_accelerations = (jacobians @ np.asarray(joint_accelerations, dtype=float).reshape(-1, 3, 1))[:, :, 0]
     inertial = np.einsum("lij,lj->li", operational_space_inertias, foot_accelerations)
     return (operational + inertial) @ rotation.T
 
 
-# Ridge penalties on the slopes (m^2): four footholds on a staircase fix the
-# slope along it, but the one across it only weakly; it is pulled to level.
-SLOPE_PRIOR = np.diag([0.0, 0.01, 0.2])
+# Ridge penalties on the slopes b (along x) and c (across, y), m^2: four
+# footholds on a staircase fix the slope along it, but the one across it only
+# weakly; it is pulled to level.
+SLOPE_PRIORS = (0.01, 0.2)
 
 
 def fit_ground_plane(points: np.ndarray) -> np.ndarray:
     """(a, b, c) of z = a + b x + c y through (n, 3) points (x, y about
     their mean), least squares with the slopes pulled towards level."""
     points = np.asarray(points, dtype=float)
-    center = points[:, :2].mean(axis=0)
-    design = np.column_stack([np.ones(len(points)), points[:, :2] - center])
-    local = np.linalg.solve(design.T @ design + SLOPE_PRIOR, design.T @ points[:, 2])
-    return np.array([local[0] - local[1] * center[0] - local[2] * center[1], local[1], local[2]])
+    center = points.mean(axis=0)
+    # About the mean the intercept decouples: a = mean z; the slopes solve
+    # the 2x2 ridge-regularised normal equations.
+    dx, dy, dz = (points - center).T
+    sxx = float(dx @ dx) + SLOPE_PRIORS[0]
+    syy = float(dy @ dy) + SLOPE_PRIORS[1]
+    sxy, sxz, syz = float(dx @ dy), float(dx @ dz), float(dy @ dz)
+    determinant = sxx * syy - sxy * sxy
+    b = (syy * sxz - sxy * syz) / determinant
+    c = (sxx * syz - sxy * sxz) / determinant
+    cx, cy, cz = center.tolist()
+    return np.array([cz - b * cx - c * cy, b, c])
 
 
 def plane_height(plane: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:

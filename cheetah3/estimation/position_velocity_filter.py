@@ -53,9 +53,12 @@ def slip_trust(trust: np.ndarray, body_velocities: np.ndarray, slip_speed: float
     world) is far from the trusted feet's median (a slipping foot):
     trust / (1 + (d / slip_speed)^4) for a disagreement d (m/s)."""
     trusted = trust > 0.5
-    if np.count_nonzero(trusted) < 2:
+    count = int(np.count_nonzero(trusted))
+    if count < 2:
         return trust
-    consensus = np.median(body_velocities[trusted], axis=0)
+    # the median of 2-4 rows, per axis (np.median costs 10x more)
+    ordered = np.sort(body_velocities[trusted], axis=0)
+    consensus = 0.5 * (ordered[(count - 1) // 2] + ordered[count // 2])
     disagreement = np.linalg.norm(body_velocities - consensus, axis=1)
     return trust / (1.0 + (disagreement / slip_speed) ** 4)
 
@@ -78,15 +81,17 @@ class PositionVelocityFilter:
             self._C[3 * i : 3 * i + 3, 6 + 3 * i : 9 + 3 * i] = -np.eye(3)
             self._C[12 + 3 * i : 15 + 3 * i, 3:6] = np.eye(3)
         n = self.noise
-        self._Q0 = np.diag(
-            np.concatenate(
-                [
-                    np.full(3, dt / 20.0 * n.process_position),
-                    np.full(3, dt * 9.8 / 20.0 * n.process_velocity),
-                    np.full(12, dt * n.process_foot),
-                ]
-            )
-        )
+        self._Q0 = np.concatenate(
+            [
+                np.full(3, dt / 20.0 * n.process_position),
+                np.full(3, dt * 9.8 / 20.0 * n.process_velocity),
+                np.full(12, dt * n.process_foot),
+            ]
+        )  # the diagonal of the process noise covariance
+        self._position_noise = np.full(12, n.measurement_position)
+        self._identity = np.eye(STATE_SIZE)
+        self._state_diagonal = (np.arange(STATE_SIZE), np.arange(STATE_SIZE))
+        self._measurement_diagonal = (np.arange(24), np.arange(24))
 
     @staticmethod
     def initial(
@@ -119,17 +124,20 @@ class PositionVelocityFilter:
         """
         n = self.noise
         x = self._A @ x + self._B @ acceleration_world
-        suspicion = 1.0 + n.suspicion * (1.0 - np.repeat(trust, 3))
+        trust_per_axis = np.repeat(trust, 3)
+        suspicion = 1.0 + n.suspicion * (1.0 - trust_per_axis)
         Q = self._Q0.copy()
-        Q[6:, 6:] *= np.diag(suspicion)
-        P = self._A @ P @ self._A.T + Q
+        Q[6:] *= suspicion
+        P = self._A @ P @ self._A.T
+        P[self._state_diagonal] += Q
         measured_velocity = -feet_velocity_world.ravel()
-        blended_velocity = np.repeat(trust, 3) * measured_velocity + (1.0 - np.repeat(trust, 3)) * np.tile(x[3:6], 4)
+        blended_velocity = trust_per_axis * measured_velocity + (1.0 - trust_per_axis) * np.tile(x[3:6], NUM_FEET)
         y = np.concatenate([-feet_relative_world.ravel(), blended_velocity])
-        R = np.diag(np.concatenate([np.full(12, n.measurement_position), n.measurement_velocity * suspicion]))
         innovation = y - self._C @ x
-        S = self._C @ P @ self._C.T + R
-        gain = np.linalg.solve(S, self._C @ P).T
+        CP = self._C @ P
+        S = CP @ self._C.T
+        S[self._measurement_diagonal] += np.concatenate([self._position_noise, n.measurement_velocity * suspicion])
+        gain = np.linalg.solve(S, CP).T
         x = x + gain @ innovation
-        P = (np.eye(STATE_SIZE) - gain @ self._C) @ P
+        P = (self._identity - gain @ self._C) @ P
         return x, 0.5 * (P + P.T)

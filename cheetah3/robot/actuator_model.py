@@ -39,7 +39,7 @@ class ActuatorConfig:
 
     def joint_gear_ratios(self) -> np.ndarray:
         """(12,) gear ratio of every joint, canonical order."""
-        return np.tile(np.asarray(self.gear_ratios, dtype=float), 4)
+        return np.array(list(self.gear_ratios) * 4, dtype=float)
 
     def no_load_speeds(self) -> np.ndarray:
         """(3,) joint speeds (rad/s) at which no torque is left: V / (2 K_t N)."""

@@ -69,9 +69,10 @@ class LegKinematics:
         self._upper_mask = np.triu(np.ones((3, 3)))
         self._diagonal_mask = np.eye(3)
         self._level_gravity = np.array([0.0, 0.0, -GRAVITY])
+        self._regularization = SINGULARITY_REGULARIZATION * np.eye(3)
         self._q = np.zeros(self._model.nq)
         self._v = np.zeros(self._model.nv)
-        self._last_key: bytes | None = None
+        self._last_key: tuple | None = None
         self._last_state: LegState | None = None
 
     def _load(self, joint_positions: np.ndarray, joint_velocities: np.ndarray | None) -> None:
@@ -116,7 +117,7 @@ class LegKinematics:
         gravity acceleration vector in body coordinates (default: body level,
         (0, 0, -9.81))."""
         gravity = self._level_gravity if gravity_in_body is None else np.asarray(gravity_in_body, dtype=float)
-        key = b"".join(
+        key = tuple(
             np.ascontiguousarray(a, dtype=float).tobytes() for a in (joint_positions, joint_velocities, gravity)
         )
         if key == self._last_key:
@@ -146,7 +147,7 @@ class LegKinematics:
         # small regularisation so that a straight (singular) leg gives a
         # large but finite apparent mass (at most 1e6 kg along the leg).
         inverse_lambda = jacobians @ np.linalg.solve(mass_blocks, jacobians.transpose(0, 2, 1))
-        lambdas = np.linalg.inv(inverse_lambda + SINGULARITY_REGULARIZATION * np.eye(3))
+        lambdas = np.linalg.inv(inverse_lambda + self._regularization)
         coriolis_gravity = data.nle[self._leg_columns]
         velocities = (jacobians @ joint_velocities.reshape(NUM_LEGS, 3, 1))[:, :, 0]
         self._last_key = key

@@ -32,7 +32,7 @@ JOINT_VELOCITIES = slice(25, 37)
 def rotation_from_quaternion(quaternion_wxyz: np.ndarray) -> np.ndarray:
     """3x3 rotation matrix (body to world) of a (w, x, y, z) quaternion,
     normalised first."""
-    w, x, y, z = (float(value) for value in quaternion_wxyz)
+    w, x, y, z = np.asarray(quaternion_wxyz, dtype=float).tolist()
     norm = (w * w + x * x + y * y + z * z) ** 0.5
     w, x, y, z = w / norm, x / norm, y / norm, z / norm
     return np.array(
@@ -42,6 +42,13 @@ def rotation_from_quaternion(quaternion_wxyz: np.ndarray) -> np.ndarray:
             [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
         ]
     )
+
+
+def skew(vector: np.ndarray) -> np.ndarray:
+    """The 3x3 matrix [v]x with [v]x u = v x u; for rows u_i of U (n, 3),
+    U @ skew(v).T holds the v x u_i (faster than np.cross on small arrays)."""
+    x, y, z = np.asarray(vector, dtype=float).tolist()
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
 def roll_pitch_yaw(rotation: np.ndarray) -> np.ndarray:
@@ -55,7 +62,7 @@ def roll_pitch_yaw(rotation: np.ndarray) -> np.ndarray:
 
 def yaw_from_quaternion(quaternion_wxyz: np.ndarray) -> float:
     """The yaw of eq. 8 (Z-Y-X) straight from a (w, x, y, z) quaternion."""
-    w, x, y, z = (float(value) for value in quaternion_wxyz)
+    w, x, y, z = np.asarray(quaternion_wxyz, dtype=float).tolist()
     return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
 
 
@@ -93,4 +100,4 @@ class RobotState:
     @property
     def gravity_in_body(self) -> np.ndarray:
         """Gravity acceleration (0, 0, -9.81) expressed in body coordinates."""
-        return self.rotation.T @ np.array([0.0, 0.0, -GRAVITY])
+        return -GRAVITY * self.rotation[2]  # R^T (0, 0, -g)

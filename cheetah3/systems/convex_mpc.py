@@ -4,6 +4,7 @@ periodic discrete update that holds its force plan in discrete state."""
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 
 import numpy as np
@@ -205,7 +206,9 @@ class ConvexMpc(LeafSystem):
     def _calc_foot_forces(self, context, output):
         state = self._state(context)
         elapsed = context.get_time() - state[self._plan_size + 2]
-        step = int(np.clip(np.floor(elapsed / state[self._plan_size + 3] + 1e-6), 0, self._config.horizon - 1))
+        steps = elapsed / state[self._plan_size + 3] + 1e-6
+        last = self._config.horizon - 1
+        step = max(math.floor(steps), 0) if steps < last else last  # (before the first plan elapsed is inf)
         output.SetFromVector(state[12 * step : 12 * step + 12])
 
     def _calc_solve_time(self, context, output):

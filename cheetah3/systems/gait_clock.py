@@ -3,6 +3,8 @@ horizon (Sec. II-C: fixed-timing foot placement and lift-off)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
@@ -58,6 +60,8 @@ class GaitClock(LeafSystem):
         self._horizon = horizon
         self._fixed_mpc_dt = fixed_mpc_dt
         self._default_swing_height = default_swing_height
+        # each gait's leg_schedule with its constant entries filled in
+        self._schedule_templates = [self._schedule_template(gait) for gait in self._gaits]
         self._gait_index = self.DeclareVectorInputPort("gait_index", 1)
         self._state_index = self.DeclareDiscreteState(2)  # active gait, cycle start time
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update_active_gait)
@@ -76,6 +80,14 @@ class GaitClock(LeafSystem):
             prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
         )
 
+    def _schedule_template(self, gait: GaitTable) -> np.ndarray:
+        template = np.zeros(LEG_SCHEDULE_SIZE)
+        template[STANCE_DURATION] = gait.stance_durations
+        template[SWING_DURATION] = gait.swing_durations
+        template[SWING_HEIGHT] = self._default_swing_height if gait.swing_height is None else gait.swing_height
+        template[FOOTHOLD_OFFSETS] = gait.foothold_offset_array.ravel()
+        return template
+
     def _mpc_dt(self, context) -> float:
         if self._fixed_mpc_dt is not None:
             return self._fixed_mpc_dt
@@ -88,14 +100,14 @@ class GaitClock(LeafSystem):
         return index
 
     def _active(self, context) -> tuple[int, float]:
-        active, start = context.get_discrete_state(self._state_index).get_value()
-        return int(active), float(start)
+        active, start = context.get_discrete_state(self._state_index).get_value().tolist()
+        return int(active), start
 
     def _next_boundary(self, context) -> float:
         """End of the active gait's current cycle (s)."""
         active, start = self._active(context)
         period = self._gaits[active].period
-        return start + period * np.ceil((context.get_time() - start) / period - 1e-9)
+        return start + period * math.ceil((context.get_time() - start) / period - 1e-9)
 
     def _update_active_gait(self, context, discrete_state):
         active, _ = self._active(context)
@@ -106,22 +118,11 @@ class GaitClock(LeafSystem):
 
     def _calc_leg_schedule(self, context, output):
         active, start = self._active(context)
-        gait = self._gaits[active]
-        contact, phase, time_to_touchdown = gait.leg_state(context.get_time() - start)
-        height = self._default_swing_height if gait.swing_height is None else gait.swing_height
-        output.SetFromVector(
-            np.concatenate(
-                [
-                    contact,
-                    phase,
-                    gait.stance_durations,
-                    gait.swing_durations,
-                    time_to_touchdown,
-                    [height],
-                    gait.foothold_offset_array.ravel(),
-                ]
-            )
+        schedule = self._schedule_templates[active].copy()
+        schedule[CONTACT], schedule[PHASE], schedule[TIME_TO_TOUCHDOWN] = self._gaits[active].leg_state(
+            context.get_time() - start
         )
+        output.SetFromVector(schedule)
 
     def _calc_contact_schedule(self, context, output):
         active, start = self._active(context)

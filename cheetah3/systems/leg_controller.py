@@ -12,7 +12,7 @@ from cheetah3.legs.swing_leg_controller import SwingLegController
 from cheetah3.legs.swing_trajectory import swing_trajectory
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import NUM_JOINTS, NUM_LEGS, RobotDescription
-from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState, skew
 from cheetah3.systems import gait_clock
 
 
@@ -89,14 +89,7 @@ class LegController(LeafSystem):
         omega = robot.angular_velocity
         # Body-frame references relative to the (moving, turning) body.
         p_body = relative @ rotation
-        omega_cross_relative = np.stack(
-            [
-                omega[1] * relative[:, 2] - omega[2] * relative[:, 1],
-                omega[2] * relative[:, 0] - omega[0] * relative[:, 2],
-                omega[0] * relative[:, 1] - omega[1] * relative[:, 0],
-            ],
-            axis=1,
-        )
+        omega_cross_relative = relative @ skew(omega).T
         v_body = (v_ref - robot.linear_velocity - omega_cross_relative) @ rotation
         a_body = a_ref @ rotation
         # A leg that never touches down in this gait (the raised leg of the
@@ -114,7 +107,7 @@ class LegController(LeafSystem):
             p_ref[late] = previous[late] + down * self._period
             relative_late = p_ref[late] - robot.position
             p_body[late] = relative_late @ rotation
-            v_body[late] = (down - robot.linear_velocity - np.cross(omega, relative_late)) @ rotation
+            v_body[late] = (down - robot.linear_velocity - relative_late @ skew(omega).T) @ rotation
             a_body[late] = 0.0
         swing_torques = self._swing.torques(legs, p_body, v_body, a_body)
 

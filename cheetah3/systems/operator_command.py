@@ -1,5 +1,6 @@
 """OperatorCommandSource: the operator's commands from a time schedule."""
 
+import bisect
 import dataclasses
 
 import numpy as np
@@ -85,19 +86,20 @@ class OperatorCommandSource(LeafSystem):
         times = [segment.time for segment in schedule]
         if any(later < earlier for earlier, later in zip(times, times[1:])):
             raise ValueError(f"commands: segment times must be in increasing order, got {times}")
-        self._segment_times = np.array(times)
         names = list(dict.fromkeys(segment.gait for segment in schedule))
         self.gaits: list[GaitTable] = [gait_by_name(name) for name in names]
-        self._segment_gait_indices = np.array([names.index(segment.gait) for segment in schedule], dtype=float)
+        self._segment_time_list = times
+        self._segment_gait_indices = [names.index(segment.gait) for segment in schedule]
         height = schedule[0].body_height if initial_body_height is None else initial_body_height
         self._profile_times, self._profile_values = command_profile(schedule, limits or CommandRateLimits(), height)
+        self._profile_time_list = self._profile_times.tolist()
         self.DeclareVectorOutputPort("command", 4, self._calc_command, prerequisites_of_calc={self.time_ticket()})
         self.DeclareVectorOutputPort("gait_index", 1, self._calc_gait_index, prerequisites_of_calc={self.time_ticket()})
 
     def command_at(self, t: float) -> np.ndarray:
         """The (vx, vy, yaw_rate, body_height) command at time t."""
         times, values = self._profile_times, self._profile_values
-        i = int(np.searchsorted(times, t, side="right"))
+        i = bisect.bisect_right(self._profile_time_list, t)
         if i == 0:
             return values[0].copy()
         if i == len(times):
@@ -107,8 +109,8 @@ class OperatorCommandSource(LeafSystem):
 
     def gait_index_at(self, t: float) -> int:
         """Index in `gaits` of the gait of the segment active at time t."""
-        segment = max(int(np.searchsorted(self._segment_times, t, side="right")) - 1, 0)
-        return int(self._segment_gait_indices[segment])
+        segment = max(bisect.bisect_right(self._segment_time_list, t) - 1, 0)
+        return self._segment_gait_indices[segment]
 
     def gait_at(self, t: float) -> GaitTable:
         """The gait table of the segment active at time t."""

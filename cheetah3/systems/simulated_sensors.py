@@ -9,6 +9,7 @@ encoder resolution plus noise, then joint velocities plus noise.
 """
 
 import dataclasses
+import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -22,6 +23,7 @@ from cheetah3.robot.robot_state import (
     QUATERNION,
     ROBOT_STATE_SIZE,
     rotation_from_quaternion,
+    skew,
 )
 
 IMU_SIZE = 10
@@ -57,21 +59,23 @@ class EncoderConfig:
 
 
 def _small_rotation(rotation_vector: np.ndarray) -> np.ndarray:
-    angle = np.linalg.norm(rotation_vector)
+    """exp([v]x) by Rodrigues' formula."""
+    x, y, z = rotation_vector.tolist()
+    angle = math.sqrt(x * x + y * y + z * z)
     if angle < 1e-12:
         return np.eye(3)
-    k = rotation_vector / angle
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * K @ K
+    K = skew(rotation_vector / angle)
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
 
 
 def _quaternion_from_rotation(R: np.ndarray) -> np.ndarray:
-    w = np.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
-    x = np.copysign(np.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2.0, R[2, 1] - R[1, 2])
-    y = np.copysign(np.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2.0, R[0, 2] - R[2, 0])
-    z = np.copysign(np.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2.0, R[1, 0] - R[0, 1])
-    q = np.array([w, x, y, z])
-    return q / np.linalg.norm(q)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    w = math.sqrt(max(0.0, 1.0 + r00 + r11 + r22)) / 2.0
+    x = math.copysign(math.sqrt(max(0.0, 1.0 + r00 - r11 - r22)) / 2.0, r21 - r12)
+    y = math.copysign(math.sqrt(max(0.0, 1.0 - r00 + r11 - r22)) / 2.0, r02 - r20)
+    z = math.copysign(math.sqrt(max(0.0, 1.0 - r00 - r11 + r22)) / 2.0, r10 - r01)
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    return np.array([w / norm, x / norm, y / norm, z / norm])
 
 
 class SimulatedImu(LeafSystem):

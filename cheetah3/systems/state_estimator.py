@@ -31,7 +31,7 @@ from cheetah3.estimation.position_velocity_filter import (
 )
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
-from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, rotation_from_quaternion
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, rotation_from_quaternion, skew
 from cheetah3.systems import gait_clock
 from cheetah3.systems.simulated_sensors import IMU_ACCELEROMETER, IMU_GYRO, IMU_QUATERNION, IMU_SIZE
 
@@ -49,6 +49,7 @@ class StateEstimator(LeafSystem):
         self._description = description
         self._kinematics = LegKinematics(description)
         self._filter = PositionVelocityFilter(period, noise)
+        self._gravity = np.array([0.0, 0.0, GRAVITY])
         self._imu = self.DeclareVectorInputPort("imu", IMU_SIZE)
         self._encoders = self.DeclareVectorInputPort("joint_encoders", 24)
         self._schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)
@@ -84,7 +85,7 @@ class StateEstimator(LeafSystem):
         """The discrete state after one update from `state`."""
         imu = self._imu.Eval(context)
         encoders = self._encoders.Eval(context)
-        valid = np.all(np.isfinite(imu)) and np.all(np.isfinite(encoders)) and np.linalg.norm(imu[IMU_QUATERNION]) > 0.5
+        valid = np.isfinite(imu).all() and np.isfinite(encoders).all() and np.linalg.norm(imu[IMU_QUATERNION]) > 0.5
         if not valid:
             state[_REJECTED] += 1
             return state
@@ -95,15 +96,13 @@ class StateEstimator(LeafSystem):
         legs = self._kinematics.foot_motion(q, qd)
         # The stance foot's contact point, one foot radius below the sphere's
         # centre, is what stays still: the sphere rolls as the shank turns.
-        down = rotation.T @ np.array([0.0, 0.0, -self._description.foot_radius])
+        down = -self._description.foot_radius * rotation[2]  # R^T (0, 0, -r)
         contact_points = legs.foot_positions + down
-        shank_rates = gyro + legs.foot_angular_velocities
         feet_relative = contact_points @ rotation.T
+        # omega x p + J qdot + (omega + omega_shank) x down - omega x down,
+        # the rows as U @ skew(a).T = a x u
         feet_velocity = (
-            np.cross(gyro, legs.foot_positions)
-            + legs.foot_velocities
-            + np.cross(shank_rates, down)
-            - np.cross(gyro, down)
+            legs.foot_velocities - legs.foot_positions @ skew(gyro) + legs.foot_angular_velocities @ skew(down)
         ) @ rotation.T
         if state[_INITIALIZED] < 0.5:
             # The robot starts at rest with its feet on the ground at z = 0.
@@ -113,7 +112,7 @@ class StateEstimator(LeafSystem):
             state[_INITIALIZED] = 1.0
         else:
             schedule = self._schedule.Eval(context)
-            acceleration = rotation @ imu[IMU_ACCELEROMETER] - np.array([0.0, 0.0, GRAVITY])
+            acceleration = rotation @ imu[IMU_ACCELEROMETER] - self._gravity
             noise = self._filter.noise
             trust = contact_trust(schedule[gait_clock.CONTACT], schedule[gait_clock.PHASE], noise.trust_window)
             trust = slip_trust(trust, -feet_velocity, noise.slip_speed)
