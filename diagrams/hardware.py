@@ -120,7 +120,13 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
 @dataclasses.dataclass
 class LoopTiming:
     """Control-loop statistics (s): period between ticks, time in the CAN
-    exchange, and how many periods exceeded 1.5 x the nominal one."""
+    exchange, and how many periods exceeded 1.5 x the nominal one.
+
+    In emulation the motors' side (the emulated boards and the plant, which
+    a robot's motor controllers would run on their own) is timed inside the
+    exchange: emulator_p50 is its median, and host_period_p50 / p99 and
+    host_missed_deadlines are the periods with it taken out, an estimate of
+    the loop on a robot when the host runs behind (no pacing sleep then)."""
 
     period_p50: float
     period_p99: float
@@ -129,6 +135,10 @@ class LoopTiming:
     exchange_p99: float
     missed_deadlines: int
     ticks: int
+    emulator_p50: float = 0.0
+    host_period_p50: float = 0.0
+    host_period_p99: float = 0.0
+    host_missed_deadlines: int = 0
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -138,6 +148,9 @@ def loop_timing(hardware: CanLegHardware, nominal: float) -> LoopTiming:
     starts = np.array(hardware.tick_starts[2:])
     periods = np.diff(starts) if len(starts) > 1 else np.array([nominal])
     durations = np.array(hardware.tick_durations[2:] or [0.0])
+    # the emulator's time inside each period (the exchange that began it)
+    device = np.array(hardware.device_durations[2 : 2 + len(periods)] or [0.0])
+    host_periods = periods[: len(device)] - device[: len(periods)]
     return LoopTiming(
         float(np.median(periods)),
         float(np.percentile(periods, 99)),
@@ -146,6 +159,10 @@ def loop_timing(hardware: CanLegHardware, nominal: float) -> LoopTiming:
         float(np.percentile(durations, 99)),
         int(np.sum(periods > 1.5 * nominal)),
         len(starts),
+        float(np.median(device)),
+        float(np.median(host_periods)),
+        float(np.percentile(host_periods, 99)),
+        int(np.sum(host_periods > 1.5 * nominal)),
     )
 
 

@@ -53,6 +53,7 @@ class CanLegHardware(LeafSystem):
         self._device_step = device_step
         self.tick_starts: list[float] = []
         self.tick_durations: list[float] = []
+        self.device_durations: list[float] = []  # of each tick, in device_step (the emulator)
         self._torques = self.DeclareVectorInputPort("joint_torques", 12)
         self._imu = self.DeclareVectorInputPort("imu", IMU_SIZE)
         self._estop = self.DeclareVectorInputPort("estop", 1)
@@ -89,8 +90,10 @@ class CanLegHardware(LeafSystem):
         desired = JointCommands.torque_only(torques, np.nan_to_num(measured.position))
         output = self.supervisor.step(now, desired, measured, roll_pitch, estop)
         self.transport.send(output.commands, output.special)
+        device_start = time.perf_counter()
         if self._device_step is not None:
             self._device_step(now)
+        self.device_durations.append(time.perf_counter() - device_start)
         measured = self.transport.collect(self.transport.clock() + self._reply_budget)
         age = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
         value = np.concatenate(

@@ -81,7 +81,8 @@ class ContactDetector(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         ticket = {self.discrete_state_ticket(self._state)}
         ticket_and_schedule = ticket | {self._leg_schedule.ticket()}
-        self.DeclareVectorOutputPort("contact", 4, self._calc_contact, ticket_and_schedule)
+        # the other outputs read this one's cached value
+        self._contact_output = self.DeclareVectorOutputPort("contact", 4, self._calc_contact, ticket_and_schedule)
         self.DeclareVectorOutputPort("contact_probability", 4, self._calc_probability, ticket)
         self.DeclareVectorOutputPort("contact_surprise", 4, self._calc_surprise, ticket_and_schedule)
         self.DeclareVectorOutputPort(
@@ -101,29 +102,26 @@ class ContactDetector(LeafSystem):
     def _values(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state).get_value()
 
-    def _detected(self, context) -> np.ndarray:
+    def _calc_contact(self, context, output):
         """The detected contacts; where the schedule has changed since the
         last update (or before the first), the schedule's."""
         state = self._values(context)
         scheduled = self._leg_schedule.Eval(context)[gait_clock.CONTACT]
         if state[_INITIALIZED] < 0.5 or not self._config.enabled:
-            return scheduled
-        return np.where((scheduled > 0.5) == (state[_SCHEDULED] > 0.5), state[_CONTACT], scheduled)
-
-    def _calc_contact(self, context, output):
-        output.SetFromVector(self._detected(context))
+            output.SetFromVector(scheduled)
+            return
+        output.SetFromVector(np.where((scheduled > 0.5) == (state[_SCHEDULED] > 0.5), state[_CONTACT], scheduled))
 
     def _calc_surprise(self, context, output):
         scheduled = self._leg_schedule.Eval(context)[gait_clock.CONTACT] > 0.5
-        detected = self._detected(context) > 0.5
-        output.SetFromVector(detected.astype(float) - scheduled.astype(float))
+        output.SetFromVector((self._contact_output.Eval(context) > 0.5) * 1.0 - scheduled)
 
     def _calc_probability(self, context, output):
         output.SetFromVector(self._values(context)[_PROBABILITY])
 
     def _calc_leg_schedule(self, context, output):
         schedule = self._leg_schedule.Eval(context).copy()
-        schedule[gait_clock.CONTACT] = self._detected(context)
+        schedule[gait_clock.CONTACT] = self._contact_output.Eval(context)
         output.SetFromVector(schedule)
 
     def _calc_contact_schedule(self, context, output):
@@ -131,7 +129,7 @@ class ContactDetector(LeafSystem):
         # samples its steps at their middles, which the others keep.
         schedule = self._contact_schedule.Eval(context).copy()
         scheduled = self._leg_schedule.Eval(context)[gait_clock.CONTACT] > 0.5
-        detected = self._detected(context) > 0.5
+        detected = self._contact_output.Eval(context) > 0.5
         first = schedule[:NUM_LEGS]
         first[detected & ~scheduled] = 1.0
         first[scheduled & ~detected] = 0.0
