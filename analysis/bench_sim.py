@@ -4,6 +4,8 @@ MPC at the gait's step, estimator on), and where the time goes.
 Runs the trot scenario twice: once plain, for the real-time factor (best of
 `--repeats`), once under cProfile, whose exclusive times are summed per
 system (by the module the code lives in) to show each system's share.
+Between the two it times the plant alone, held standing by Drake's C++ PID
+controller: the floor under the real-time factor of any controller.
 
   .venv/bin/python analysis/bench_sim.py [--seconds 4] [--repeats 2] [--ground-truth]
 """
@@ -12,10 +14,19 @@ import argparse
 import collections
 import cProfile
 import pstats
+import time
 
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.controllers import PidController
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
+
+from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
+from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
 from diagrams import SCENARIOS_DIR
 from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation
+from diagrams.simulation import add_robot_on_terrain, build_simulation, place_standing, run_simulation
 
 # module path fragment -> the system (or part) it belongs to
 OWNERS = [
@@ -48,6 +59,38 @@ def _scenario(seconds: float, estimator: bool):
     return scenario
 
 
+def plant_alone_step_time(seconds: float) -> float:
+    """Wall time (s) of one plant step with no Python in the loop: the same
+    plant and terrain, the robot held standing by Drake's C++ joint PID
+    controller (the floor under any controller's real-time factor)."""
+    scenario = _scenario(seconds, estimator=False)
+    description = RobotDescription.from_urdf(scenario.robot_model_path)
+    builder = DiagramBuilder()
+    robot = add_robot_on_terrain(builder, description, scenario.plant_time_step, scenario.terrain)
+    height = scenario.commands[0].body_height
+    select = np.zeros((2 * NUM_JOINTS, ROBOT_STATE_SIZE))
+    select[:NUM_JOINTS, JOINT_POSITIONS] = np.eye(NUM_JOINTS)
+    select[NUM_JOINTS:, JOINT_VELOCITIES] = np.eye(NUM_JOINTS)
+    joint_state = builder.AddSystem(MatrixGain(select))
+    builder.Connect(robot.ground_truth.get_output_port(), joint_state.get_input_port())
+    pid = builder.AddSystem(PidController(np.full(NUM_JOINTS, 300.0), np.zeros(NUM_JOINTS), np.full(NUM_JOINTS, 8.0)))
+    builder.Connect(joint_state.get_output_port(), pid.get_input_port_estimated_state())
+    desired = np.concatenate([description.standing_joint_positions(height), np.zeros(NUM_JOINTS)])
+    setpoint = builder.AddSystem(ConstantVectorSource(desired))
+    builder.Connect(setpoint.get_output_port(), pid.get_input_port_desired_state())
+    to_actuation = np.zeros((NUM_JOINTS, NUM_JOINTS))
+    to_actuation[robot.actuation_rows, np.arange(NUM_JOINTS)] = 1.0
+    actuation = builder.AddSystem(MatrixGain(to_actuation))
+    builder.Connect(pid.get_output_port_control(), actuation.get_input_port())
+    builder.Connect(actuation.get_output_port(), robot.plant.get_actuation_input_port(robot.model))
+    simulator = Simulator(builder.Build())
+    place_standing(robot.plant, robot.body, robot.drake_positions, description, simulator.get_mutable_context(), height)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(seconds)
+    return (time.perf_counter() - start) / (seconds / scenario.plant_time_step)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=4.0)
@@ -63,6 +106,12 @@ def main() -> None:
         f"trot, {args.seconds:g} s simulated, estimator {'on' if estimator else 'off'}: real-time factor "
         f"best {max(factors):.2f}, all {[round(f, 2) for f in factors]} "
         f"({1e6 / max(factors) / 1000:.0f} us of wall time per 1 ms step)"
+    )
+    plant_step = plant_alone_step_time(args.seconds)
+    print(
+        f"the plant alone (standing under Drake's C++ PID, no Python systems): {plant_step * 1e6:.0f} us a step, "
+        f"a real-time factor of {1e-3 / plant_step:.1f}; the controller and sensors take the other "
+        f"{1e3 / max(factors) - plant_step * 1e6:.0f} us"
     )
     simulation = build_simulation(_scenario(args.seconds, estimator))
     profiler = cProfile.Profile()
