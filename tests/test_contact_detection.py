@@ -80,6 +80,35 @@ def test_ground_plane_through_footholds_on_stairs():
     np.testing.assert_allclose(level, [0.1, 0.0, 0.0], atol=1e-9)
 
 
+def test_ground_forces_of_a_straight_leg_stay_finite(kinematics, description):
+    # a straight leg (knee at 0) has a singular Jacobian: the pseudo-inverse
+    # branch gives the force along the directions the leg can push in
+    q = description.standing_joint_positions(0.45)
+    q[2] = 0.0  # the first leg's knee
+    legs = kinematics.evaluate(q, np.zeros(12))
+    assert abs(np.linalg.det(legs.jacobians[0])) < detection.SINGULAR_DETERMINANT
+    rotation = np.eye(3)
+    forces = np.array([[0.0, 0.0, 150.0]] * 4)
+    torques = legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, forces)
+    estimated = detection.ground_forces(
+        legs.jacobians, legs.operational_space_inertias, rotation, torques.ravel(), legs.coriolis_gravity, np.zeros(12)
+    )
+    assert np.all(np.isfinite(estimated))
+    np.testing.assert_allclose(estimated[1:], forces[1:], atol=1e-6)  # the bent legs, exactly
+    # the straight leg's joint torques are reproduced by the estimate
+    np.testing.assert_allclose(legs.jacobians[0].T @ estimated[0], legs.jacobians[0].T @ forces[0], atol=1e-6)
+
+
+def test_ground_plane_fit_is_the_ridge_least_squares_solution(rng):
+    points = rng.normal(0.0, 0.3, (4, 3))
+    center = points[:, :2].mean(axis=0)
+    design = np.column_stack([np.ones(4), points[:, :2] - center])
+    prior = np.diag([0.0, *detection.SLOPE_PRIORS])
+    local = np.linalg.solve(design.T @ design + prior, design.T @ points[:, 2])
+    expected = [local[0] - local[1] * center[0] - local[2] * center[1], local[1], local[2]]
+    np.testing.assert_allclose(detection.fit_ground_plane(points), expected, atol=1e-12)
+
+
 def _detector(description, schedule_contact, phase, torques, state=None, config=CONFIG):
     horizon = 10
     detector = ContactDetector(description, config, horizon, 0.001)

@@ -268,3 +268,11 @@ def test_gait_foothold_offsets_move_the_footholds(description):
     footholds = planner.GetOutputPort("footholds").Eval(context).reshape(4, 3)
     assert footholds[1, 1] == pytest.approx(description.hip_positions[1, 1] - 0.17)
     np.testing.assert_allclose(footholds[[0, 2, 3], :2], description.hip_positions[[0, 2, 3], :2])
+
+
+def test_skew_products_are_cross_products(rng):
+    from cheetah3.robot.robot_state import skew
+
+    vector, rows = rng.normal(size=3), rng.normal(size=(4, 3))
+    np.testing.assert_allclose(rows @ skew(vector).T, np.cross(vector, rows), atol=1e-15)
+    np.testing.assert_allclose(skew(vector), -skew(vector).T)
