@@ -26,7 +26,13 @@ from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
 from diagrams import SCENARIOS_DIR
 from diagrams.scenario import load_scenario
-from diagrams.simulation import add_robot_on_terrain, build_simulation, place_standing, run_simulation
+from diagrams.simulation import (
+    add_robot_on_terrain,
+    build_simulation,
+    permutation_matrix,
+    place_standing,
+    run_simulation,
+)
 
 # module path fragment -> the system (or part) it belongs to
 OWNERS = [
@@ -78,9 +84,7 @@ def plant_alone_step_time(seconds: float) -> float:
     desired = np.concatenate([description.standing_joint_positions(height), np.zeros(NUM_JOINTS)])
     setpoint = builder.AddSystem(ConstantVectorSource(desired))
     builder.Connect(setpoint.get_output_port(), pid.get_input_port_desired_state())
-    to_actuation = np.zeros((NUM_JOINTS, NUM_JOINTS))
-    to_actuation[robot.actuation_rows, np.arange(NUM_JOINTS)] = 1.0
-    actuation = builder.AddSystem(MatrixGain(to_actuation))
+    actuation = builder.AddSystem(MatrixGain(permutation_matrix(robot.actuation_rows, NUM_JOINTS).T))
     builder.Connect(pid.get_output_port_control(), actuation.get_input_port())
     builder.Connect(actuation.get_output_port(), robot.plant.get_actuation_input_port(robot.model))
     simulator = Simulator(builder.Build())

@@ -148,9 +148,11 @@ def loop_timing(hardware: CanLegHardware, nominal: float) -> LoopTiming:
     starts = np.array(hardware.tick_starts[2:])
     periods = np.diff(starts) if len(starts) > 1 else np.array([nominal])
     durations = np.array(hardware.tick_durations[2:] or [0.0])
-    # the emulator's time inside each period (the exchange that began it)
-    device = np.array(hardware.device_durations[2 : 2 + len(periods)] or [0.0])
-    host_periods = periods[: len(device)] - device[: len(periods)]
+    # the emulator's time inside each period (in the exchange that began it)
+    device = np.zeros(len(periods))
+    measured = hardware.device_durations[2 : 2 + len(periods)]
+    device[: len(measured)] = measured
+    host_periods = periods - device
     return LoopTiming(
         float(np.median(periods)),
         float(np.percentile(periods, 99)),

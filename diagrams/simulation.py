@@ -85,7 +85,8 @@ def _state_permutation(plant, model) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return rows, q_index, actuation
 
 
-def _permutation_matrix(rows: np.ndarray, columns: int) -> np.ndarray:
+def permutation_matrix(rows: np.ndarray, columns: int) -> np.ndarray:
+    """The (len(rows), columns) matrix that picks entry rows[i] into row i."""
     matrix = np.zeros((len(rows), columns))
     matrix[np.arange(len(rows)), rows] = 1.0
     return matrix
@@ -142,7 +143,7 @@ def add_robot_on_terrain(
     _set_robot_friction(plant, scene_graph, model, terrain.friction)
     state_rows, drake_positions, actuation_rows = _state_permutation(plant, model)
     ground_truth = builder.AddNamedSystem(
-        "ground_truth_state", MatrixGain(_permutation_matrix(state_rows, plant.num_multibody_states(model)))
+        "ground_truth_state", MatrixGain(permutation_matrix(state_rows, plant.num_multibody_states(model)))
     )
     builder.Connect(plant.get_state_output_port(model), ground_truth.get_input_port())
     return RobotOnTerrain(
@@ -184,7 +185,7 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
     builder.Connect(control.GetOutputPort("joint_torques"), actuators.GetInputPort("commanded_torques"))
     builder.Connect(ground_truth.get_output_port(), actuators.GetInputPort("robot_state"))
     to_actuation = builder.AddNamedSystem(
-        "joint_torques_to_actuation", MatrixGain(_permutation_matrix(actuation_rows, NUM_JOINTS).T)
+        "joint_torques_to_actuation", MatrixGain(permutation_matrix(actuation_rows, NUM_JOINTS).T)
     )
     builder.Connect(actuators.GetOutputPort("joint_torques"), to_actuation.get_input_port())
     builder.Connect(to_actuation.get_output_port(), plant.get_actuation_input_port(model))
