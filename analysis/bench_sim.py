@@ -25,7 +25,7 @@ from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
 from diagrams import SCENARIOS_DIR
-from diagrams.scenario import load_scenario
+from diagrams.scenario import CONTACT_APPROXIMATIONS, DEFAULT_CONTACT_APPROXIMATION, load_scenario
 from diagrams.simulation import (
     add_robot_on_terrain,
     build_simulation,
@@ -65,14 +65,17 @@ def _scenario(seconds: float, estimator: bool):
     return scenario
 
 
-def plant_alone_step_time(seconds: float) -> float:
+def plant_alone_step_time(seconds: float, approximation: str = DEFAULT_CONTACT_APPROXIMATION) -> float:
     """Wall time (s) of one plant step with no Python in the loop: the same
-    plant and terrain, the robot held standing by Drake's C++ joint PID
-    controller (the floor under any controller's real-time factor)."""
+    plant and terrain (with the given discrete contact approximation), the
+    robot held standing by Drake's C++ joint PID controller (the floor under
+    any controller's real-time factor)."""
     scenario = _scenario(seconds, estimator=False)
     description = RobotDescription.from_urdf(scenario.robot_model_path)
     builder = DiagramBuilder()
-    robot = add_robot_on_terrain(builder, description, scenario.plant_time_step, scenario.terrain)
+    robot = add_robot_on_terrain(
+        builder, description, scenario.plant_time_step, scenario.terrain, contact_approximation=approximation
+    )
     height = scenario.commands[0].body_height
     select = np.zeros((2 * NUM_JOINTS, ROBOT_STATE_SIZE))
     select[:NUM_JOINTS, JOINT_POSITIONS] = np.eye(NUM_JOINTS)
@@ -111,12 +114,15 @@ def main() -> None:
         f"best {max(factors):.2f}, all {[round(f, 2) for f in factors]} "
         f"({1e6 / max(factors) / 1000:.0f} us of wall time per 1 ms step)"
     )
-    plant_step = plant_alone_step_time(args.seconds)
+    plant_steps = {name: plant_alone_step_time(args.seconds, name) for name in CONTACT_APPROXIMATIONS}
+    plant_step = plant_steps[DEFAULT_CONTACT_APPROXIMATION]
     print(
-        f"the plant alone (standing under Drake's C++ PID, no Python systems): {plant_step * 1e6:.0f} us a step, "
-        f"a real-time factor of {1e-3 / plant_step:.1f}; the controller and sensors take the other "
-        f"{1e3 / max(factors) - plant_step * 1e6:.0f} us"
+        f"the plant alone (standing under Drake's C++ PID, no Python systems, {DEFAULT_CONTACT_APPROXIMATION!r} "
+        f"contact): {plant_step * 1e6:.0f} us a step, a real-time factor of {1e-3 / plant_step:.1f}; the "
+        f"controller and sensors take the other {1e3 / max(factors) - plant_step * 1e6:.0f} us"
     )
+    others = ", ".join(f"{name} {step * 1e6:.0f} us" for name, step in plant_steps.items())
+    print(f"the plant alone per contact approximation: {others}")
     simulation = build_simulation(_scenario(args.seconds, estimator))
     profiler = cProfile.Profile()
     profiler.enable()

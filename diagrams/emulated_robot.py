@@ -17,6 +17,7 @@ from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import MotorLayout
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
 from cheetah3.robot.robot_state import ANGULAR_VELOCITY, LINEAR_VELOCITY, QUATERNION, rotation_from_quaternion
+from diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
 from diagrams.simulation import add_robot_on_terrain, place_debris, place_standing
 from diagrams.terrain import Terrain
 
@@ -34,6 +35,7 @@ class EmulatedRobot:
         plant_time_step: float = 0.001,
         terrain: Terrain | None = None,
         body_height: float = 0.45,
+        contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION,
     ):
         steps = control_period / plant_time_step
         if abs(steps - round(steps)) > 1e-6:
@@ -42,7 +44,9 @@ class EmulatedRobot:
         self._steps_per_tick = int(round(steps))
         self._dt = plant_time_step
         builder = DiagramBuilder()
-        self._robot = add_robot_on_terrain(builder, description, plant_time_step, terrain)
+        self._robot = add_robot_on_terrain(
+            builder, description, plant_time_step, terrain, contact_approximation=contact_approximation
+        )
         self._diagram = builder.Build()
         self._simulator = Simulator(self._diagram)
         self._context = self._simulator.get_mutable_context()

@@ -79,7 +79,14 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
         buses += list(device_buses.values())
         height = scenario.initial_body_height or scenario.commands[0].body_height
         rig = EmulatedRobot(
-            description, layout, device_buses, period, scenario.plant_time_step, scenario.terrain, height
+            description,
+            layout,
+            device_buses,
+            period,
+            scenario.plant_time_step,
+            scenario.terrain,
+            height,
+            scenario.contact_approximation,
         )
         imu_read = rig.imu_sample
         device_step = rig.step

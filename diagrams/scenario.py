@@ -21,6 +21,12 @@ from diagrams.schema_check import SchemaError, check_against_schema
 from diagrams.terrain import Terrain, validate_terrain
 
 STATE_SOURCES = ("ground_truth", "estimator")
+# MultibodyPlant discrete contact approximations. "similar" is the default:
+# "lagged" bounds friction by the normal force of the previous step, and the
+# impacts of a gallop's single-foot landings then slide the foot (the
+# gallop fell at 2 m/s on it, and holds 2.9 m/s on "similar" or "sap").
+CONTACT_APPROXIMATIONS = ("similar", "sap", "lagged", "tamsi")
+DEFAULT_CONTACT_APPROXIMATION = "similar"
 
 
 class ScenarioError(ValueError):
@@ -87,7 +93,8 @@ class Scenario:
     duration: simulated seconds. commands: the operator's schedule.
     command_limits: how fast commands change. initial_body_height: where the
     body starts (m; default: the first command's height). plant_time_step:
-    the MultibodyPlant step (s). state_source: what feeds the controller:
+    the MultibodyPlant step (s). contact_approximation: its discrete contact
+    approximation, one of CONTACT_APPROXIMATIONS. state_source: what feeds the controller:
     "estimator" (the default: the StateEstimator on the simulated IMU and
     encoders, configured by `sensors`, as on the robot) or "ground_truth"
     (the plant's state, for studies that leave estimation out). log_period: sampling
@@ -107,6 +114,7 @@ class Scenario:
     sensors: Sensors = dataclasses.field(default_factory=Sensors)
     hardware: HardwareSettings = dataclasses.field(default_factory=HardwareSettings)
     plant_time_step: float = 0.001
+    contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION
     state_source: str = "estimator"
     log_period: float = 0.01
 
@@ -164,6 +172,11 @@ def validate_scenario(scenario: Scenario) -> None:
     _require(scenario.robot_model_path.is_file(), f"robot_model: no such file {scenario.robot_model}")
     _require(scenario.plant_time_step > 0, f"plant_time_step: must be positive, got {scenario.plant_time_step}")
     _require(scenario.log_period > 0, f"log_period: must be positive, got {scenario.log_period}")
+    _require(
+        scenario.contact_approximation in CONTACT_APPROXIMATIONS,
+        f"contact_approximation: unknown approximation {scenario.contact_approximation!r}; "
+        f"choose one of {CONTACT_APPROXIMATIONS}",
+    )
     _require(
         scenario.state_source in STATE_SOURCES,
         f"state_source: unknown source {scenario.state_source!r}; choose one of {STATE_SOURCES}",

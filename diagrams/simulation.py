@@ -27,7 +27,7 @@ from cheetah3.systems.simulated_sensors import JointEncoders, SimulatedImu
 from cheetah3.systems.state_estimator import StateEstimator
 from diagrams.contact_logger import FootContactLogger
 from diagrams.controller import LocomotionController, make_locomotion_controller
-from diagrams.scenario import Scenario
+from diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION, Scenario
 from diagrams.terrain import Terrain, add_terrain, debris_poses
 
 LOGGED_SIGNALS = (
@@ -120,15 +120,20 @@ class RobotOnTerrain:
 
 
 def add_robot_on_terrain(
-    builder, description: RobotDescription, time_step: float, terrain: Terrain | None = None, payload=None
+    builder,
+    description: RobotDescription,
+    time_step: float,
+    terrain: Terrain | None = None,
+    payload=None,
+    contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION,
 ):
-    """Adds a discrete MultibodyPlant (lagged, point contact) with the
-    terrain (default: flat ground) and the robot (plus an optional welded
-    payload), and the ground-truth robot-state output; returns a
-    RobotOnTerrain."""
+    """Adds a discrete MultibodyPlant (point contact, the given discrete
+    contact approximation, see CONTACT_APPROXIMATIONS) with the terrain
+    (default: flat ground) and the robot (plus an optional welded payload),
+    and the ground-truth robot-state output; returns a RobotOnTerrain."""
     terrain = Terrain() if terrain is None else terrain
     plant_config = MultibodyPlantConfig(
-        time_step=time_step, discrete_contact_approximation="lagged", contact_model="point"
+        time_step=time_step, discrete_contact_approximation=contact_approximation, contact_model="point"
     )
     plant, scene_graph = AddMultibodyPlant(plant_config, SceneGraphConfig(), builder)
     (model,) = Parser(plant).AddModels(str(description.urdf_path))
@@ -156,7 +161,9 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
     description = RobotDescription.from_urdf(scenario.robot_model_path)
     builder = DiagramBuilder()
     payload = scenario.payload if scenario.payload is not None and scenario.payload.mass > 0 else None
-    robot = add_robot_on_terrain(builder, description, scenario.plant_time_step, scenario.terrain, payload)
+    robot = add_robot_on_terrain(
+        builder, description, scenario.plant_time_step, scenario.terrain, payload, scenario.contact_approximation
+    )
     plant, body, drake_positions, ground_truth = robot.plant, robot.body, robot.drake_positions, robot.ground_truth
     actuation_rows, model = robot.actuation_rows, robot.model
 
