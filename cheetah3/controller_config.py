@@ -91,10 +91,14 @@ class SwingConfig:
 
 @dataclasses.dataclass
 class StanceConfig:
-    """Stance-leg control (eq. 4) plus a small Cartesian damping of the foot
-    velocity relative to the body (N s/m), as the MIT code adds."""
+    """Stance-leg control (eq. 4) plus a Cartesian damping, foot_damping
+    (N s/m), of each foot's velocity towards the one it has while it stands
+    still (cheetah3.legs.stance_controller), as the MIT code's stance gains
+    do. 40 N s/m: without it a 3 m/s gallop fell in 1 of 4 runs (legs that
+    left the ground before the end of their stance whipped round under
+    eq. 4), with it in none of 8; 80 N s/m felled 2 of 4."""
 
-    foot_damping: float = 0.0
+    foot_damping: float = 40.0
 
 
 @dataclasses.dataclass

@@ -3,6 +3,10 @@ and hardware.
 
 Input ports:
   robot_state (37): from the plant (ground truth) or a state estimator.
+  measured_torques (12): the joint torques the motors deliver (N m, from
+    their currents on the robot, from the actuator model in simulation),
+    for the contact detector's foot-force estimate: at a joint's speed limit
+    the command overstates them, and a foot in the air reads as loaded.
 Output ports:
   joint_torques (12): canonical joint order (N m).
   detected_leg_schedule (29): the gait schedule with the detected contacts
@@ -88,7 +92,6 @@ def make_locomotion_controller(
     connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))
     connect(clock.GetOutputPort("leg_schedule"), detector.GetInputPort("leg_schedule"))
     connect(clock.GetOutputPort("contact_schedule"), detector.GetInputPort("contact_schedule"))
-    connect(legs.GetOutputPort("joint_torques"), detector.GetInputPort("joint_torques"))
     connect(detector.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
     connect(detector.GetOutputPort("contact"), legs.GetInputPort("contact"))
     connect(detector.GetOutputPort("contact_surprise"), mpc.GetInputPort("contact_surprise"))
@@ -101,6 +104,7 @@ def make_locomotion_controller(
     connect(mpc.GetOutputPort("foot_forces"), legs.GetInputPort("foot_forces"))
     connect(footsteps.GetOutputPort("footholds"), legs.GetInputPort("footholds"))
     builder.ExportInput(reference.GetInputPort("robot_state"), "robot_state")
+    builder.ExportInput(detector.GetInputPort("joint_torques"), "measured_torques")
     for system in (footsteps, mpc, legs, detector):
         builder.ConnectInput("robot_state", system.GetInputPort("robot_state"))
 

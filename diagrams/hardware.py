@@ -115,6 +115,7 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
     builder.Connect(control.GetOutputPort("detected_leg_schedule"), estimator.GetInputPort("leg_schedule"))
     builder.Connect(estimator.get_output_port(), control.GetInputPort("robot_state"))
     builder.Connect(control.GetOutputPort("joint_torques"), hardware.GetInputPort("joint_torques"))
+    builder.Connect(hardware.GetOutputPort("measured_torques"), control.GetInputPort("measured_torques"))
     loggers = {
         name: LogVectorOutput(control.GetOutputPort(name), builder, scenario.log_period) for name in LOGGED_SIGNALS
     }

@@ -195,6 +195,7 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
         "joint_torques_to_actuation", MatrixGain(permutation_matrix(actuation_rows, NUM_JOINTS).T)
     )
     builder.Connect(actuators.GetOutputPort("joint_torques"), to_actuation.get_input_port())
+    builder.Connect(actuators.GetOutputPort("joint_torques"), control.GetInputPort("measured_torques"))
     builder.Connect(to_actuation.get_output_port(), plant.get_actuation_input_port(model))
 
     if scenario.disturbances:

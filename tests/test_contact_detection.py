@@ -8,7 +8,7 @@ import pytest
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.estimation import contact_detection as detection
 from cheetah3.estimation.contact_detection import ContactDetectionConfig
-from cheetah3.robot.robot_state import RobotState
+from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, RobotState
 from cheetah3.systems import gait_clock
 from cheetah3.systems.contact_detector import ContactDetector
 from tests.test_systems import apply_discrete_update, standing_state
@@ -179,6 +179,61 @@ def test_detector_holds_a_late_foot_up_until_it_has_searched_far_enough(descript
     detector.GetInputPort("leg_schedule").FixValue(context, schedule)
     apply_discrete_update(detector, context)
     assert list(detector.GetOutputPort("contact").Eval(context)) == [1, 1, 1, 1]
+
+
+def _standing_torques(legs, loads):
+    """Joint torques with which each foot pushes down with its load (N)."""
+    forces = np.zeros((4, 3))
+    forces[:, 2] = loads
+    return (legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, forces)).ravel()
+
+
+def _raise_front_right_foot(description, state, lift):
+    """The state with FR's foot `lift` (m) higher under its hip."""
+    raised = state.copy()
+    raised[JOINT_POSITIONS][:3] = description.standing_joint_positions(0.45 - lift)[:3]
+    return raised
+
+
+@pytest.mark.parametrize("early_liftoff", [True, False])
+def test_detector_lifts_a_stance_foot_that_left_the_ground_early(description, kinematics, early_liftoff):
+    config = ContactDetectionConfig(early_liftoff=early_liftoff)
+    legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
+    detector, context, _ = _detector(description, [1] * 4, [0.5] * 4, _standing_torques(legs, 105.0), config=config)
+    apply_discrete_update(detector, context)
+    assert list(detector.GetOutputPort("contact").Eval(context)) == [1, 1, 1, 1]
+    # mid-stance FR's foot is 6 cm up with nothing under it: its leg ran out of reach
+    state = _raise_front_right_foot(description, standing_state(description), 0.06)
+    detector.GetInputPort("robot_state").FixValue(context, state)
+    detector.GetInputPort("joint_torques").FixValue(context, _standing_torques(legs, [0.0, 140.0, 140.0, 140.0]))
+    apply_discrete_update(detector, context)
+    contact = detector.GetOutputPort("contact").Eval(context)
+    assert list(contact) == ([0, 1, 1, 1] if early_liftoff else [1, 1, 1, 1])
+    if early_liftoff:
+        # late as far as the MPC goes: no force planned for it in the first step
+        assert detector.GetOutputPort("contact_surprise").Eval(context)[0] == -1.0
+        assert detector.GetOutputPort("contact_schedule").Eval(context)[0] == 0.0
+    # the foot in the air does not drag the ground plane up with it
+    np.testing.assert_allclose(detector.GetOutputPort("ground_plane").Eval(context), 0.0, atol=2e-3)
+
+
+def test_ground_plane_moves_only_under_feet_that_stand_still(description, kinematics):
+    legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
+    torques = _standing_torques(legs, 105.0)
+    detector, context, _ = _detector(description, [1] * 4, [0.5] * 4, torques)
+    apply_discrete_update(detector, context)
+    # FR's foot, loaded, is 5 cm higher but still moving (1.6 rad/s at the knee: about 0.5 m/s)
+    state = _raise_front_right_foot(description, standing_state(description), 0.05)
+    state[JOINT_VELOCITIES][2] = 1.6
+    detector.GetInputPort("robot_state").FixValue(context, state)
+    apply_discrete_update(detector, context)
+    assert detector.GetOutputPort("contact").Eval(context)[0] == 1.0
+    np.testing.assert_allclose(detector.GetOutputPort("ground_plane").Eval(context), 0.0, atol=2e-3)
+    # once it stands still there, the ground under it is higher
+    state[JOINT_VELOCITIES] = 0.0
+    detector.GetInputPort("robot_state").FixValue(context, state)
+    apply_discrete_update(detector, context)
+    assert detector.GetOutputPort("ground_plane").Eval(context)[0] > 0.01
 
 
 def test_disabled_detection_passes_the_schedule_through(description):

@@ -118,13 +118,20 @@ def test_stance_torques_against_finite_difference_jacobian(kinematics, descripti
         np.testing.assert_allclose(torques[leg], expected, rtol=1e-6, atol=1e-6)
 
 
-def test_stance_controller_damps_foot_motion(kinematics, description):
+def test_stance_controller_damps_feet_towards_standing_still(kinematics, description):
     q = description.standing_joint_positions(0.45)
     qd = np.tile([0.0, 0.5, -0.5], 4)
     legs = kinematics.evaluate(q, qd)
     forces = np.tile([0.0, 0.0, 116.0], (4, 1))
     plain = StanceController().torques(legs, np.eye(3), forces)
-    damped = StanceController(foot_damping=7.0).torques(legs, np.eye(3), forces)
-    expected = -7.0 * np.einsum("lji,lj->li", legs.jacobians, legs.foot_velocities)
-    np.testing.assert_allclose(damped - plain, expected, atol=1e-12)
-    assert np.max(np.abs(expected)) > 0.1
+    damped = StanceController(foot_damping=40.0)
+    # feet moving as feet standing on the ground do feel nothing
+    np.testing.assert_allclose(damped.torques(legs, np.eye(3), forces, legs.foot_velocities), plain, atol=1e-12)
+    # a foot that moves otherwise (slips, or is in the air) is held back
+    planted = legs.foot_velocities + [0.0, 0.0, 0.5]
+    expected = 40.0 * np.einsum("lji,lj->li", legs.jacobians, np.tile([0.0, 0.0, 0.5], (4, 1)))
+    np.testing.assert_allclose(damped.torques(legs, np.eye(3), forces, planted) - plain, expected, atol=1e-12)
+    assert np.max(np.abs(expected)) > 1.0
+    # with no planted velocities, towards rest relative to the body
+    rest = -40.0 * np.einsum("lji,lj->li", legs.jacobians, legs.foot_velocities)
+    np.testing.assert_allclose(damped.torques(legs, np.eye(3), forces) - plain, rest, atol=1e-12)

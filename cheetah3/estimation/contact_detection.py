@@ -50,6 +50,14 @@ class ContactDetectionConfig:
     plane: on level ground a foot that lands a little before its time, at
     the plane, stays on schedule (switching it to stance early cost a 1 m/s
     bound 10 % of its speed); one stopped above the plane (a stair) does not.
+    early_liftoff: a stance foot found more than liftoff_height (m) above
+    the ground plane with less than force_threshold under it has left the
+    ground before its time (it slipped, or the leg ran out of reach at the
+    end of a fast stance); it is out of stance until it touches down again,
+    so that the MPC plans no force for it and its leg is not driven by
+    eq. 4 against nothing (in a 3 m/s gallop such legs whipped at 27 rad/s).
+    standing_speed (m/s): a foot in stance, loaded, and slower than this
+    (world frame) marks the ground where it stands, for the ground plane.
     """
 
     enabled: bool = True
@@ -64,6 +72,9 @@ class ContactDetectionConfig:
     early_phase: float = 0.5
     early_height: float = 0.2
     early_min_height: float = 0.015
+    early_liftoff: bool = True
+    liftoff_height: float = 0.04
+    standing_speed: float = 0.3
 
 
 def phase_probability(scheduled_contact: np.ndarray, phase: np.ndarray, sigma: float) -> np.ndarray:

@@ -24,15 +24,29 @@ def stance_leg_torques(
 
 
 class StanceController:
-    """Eq. 4 plus an optional Cartesian damping of the foot velocity relative
-    to the body, foot_damping (N s/m), as the MIT code adds in stance."""
+    """Eq. 4 plus a Cartesian damping, foot_damping (N s/m), of each foot's
+    velocity towards the velocity it has relative to the body while it
+    stands still on the ground, as the MIT code's stance gains do. A foot on
+    the ground moves that way already and feels nothing; one that slips, or
+    leaves the ground while eq. 4 still pushes it (a leg out of reach at the
+    end of a fast stance), is held back instead of whipping."""
 
     def __init__(self, foot_damping: float = 0.0):
         self.foot_damping = float(foot_damping)
 
-    def torques(self, legs: LegState, rotation: np.ndarray, forces_world: np.ndarray) -> np.ndarray:
-        """(n, 3) joint torques realising the planned forces (world, on the robot)."""
+    def torques(
+        self,
+        legs: LegState,
+        rotation: np.ndarray,
+        forces_world: np.ndarray,
+        planted_velocities: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """(n, 3) joint torques realising the planned forces (world, on the
+        robot). planted_velocities: (n, 3) body-frame velocity of each foot
+        relative to the body were it standing still, -R^T (v + omega x r)
+        (m/s); None damps towards zero (a body at rest)."""
         torques = stance_leg_torques(legs.jacobians, rotation, forces_world, legs.coriolis_gravity)
         if self.foot_damping > 0:
-            torques -= self.foot_damping * np.einsum("lji,lj->li", legs.jacobians, legs.foot_velocities)
+            error = -legs.foot_velocities if planted_velocities is None else planted_velocities - legs.foot_velocities
+            torques += self.foot_damping * np.einsum("lji,lj->li", legs.jacobians, error)
         return torques

@@ -5,7 +5,9 @@ and the ground plane under the robot from where the feet last stood.
 Per leg, every control period:
   * scheduled stance: the foot is down once the fused probability passes
     one half; until then it is late, and it is put down anyway once a late
-    foot has searched max_extension below its foothold;
+    foot has searched max_extension below its foothold; a foot that is down
+    and then found well above the ground with no force under it (with
+    early_liftoff) has lifted off early, and is up again until it lands;
   * scheduled swing: the foot is up, unless (with early_touchdown) from
     swing phase early_phase on
     and between early_min_height and early_height above the ground plane,
@@ -15,15 +17,16 @@ Per leg, every control period:
 Input ports:
   robot_state (37): the estimate (or ground truth).
   leg_schedule (29): from GaitClock.
-  joint_torques (12): the torques the leg motors apply (N m; in simulation
-    the LegController's command of the previous period).
+  joint_torques (12): the torques the leg motors apply (N m: measured,
+    from the motor currents; in simulation what the actuator model
+    delivers of the LegController's command).
 Output ports:
   contact (4): detected contact, 1 or 0, legs FR, FL, HR, HL (the
     schedule's own where it has changed since the last update, so that
     on-time feet switch without a period's delay).
   contact_probability (4): the fused probability.
-  contact_surprise (4): +1 for a foot down early, -1 for one late, 0 on
-    schedule (for the MPC, which replans when a new surprise appears).
+  contact_surprise (4): +1 for a foot down early, -1 for one late (or
+    lifted off early), 0 on schedule (for the MPC, which replans when a new surprise appears).
   leg_schedule (29): the clock's schedule with its contact states replaced
     by the detected ones (for the state estimator's trust in each leg).
   contact_schedule (4 k): the clock's horizon schedule, its first step
@@ -39,7 +42,7 @@ from cheetah3.estimation import contact_detection as detection
 from cheetah3.estimation.contact_detection import ContactDetectionConfig
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import NUM_LEGS, RobotDescription
-from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState, skew
 from cheetah3.systems import gait_clock
 
 ACCELERATION_FILTER_TIME = 0.005  # s: low-pass on the differenced joint speeds
@@ -185,12 +188,22 @@ class ContactDetector(LeafSystem):
         touched = probability > 0.5
         early = touched & (phase >= config.early_phase) & config.early_touchdown
         early &= (heights > config.early_min_height) & (heights < config.early_height)
-        detected = np.where(scheduled, latched | touched | overdue, latched | early)
+        airborne = (heights > config.liftoff_height) & (forces[:, 2] < config.force_threshold)
+        lifted = airborne & ~overdue & config.early_liftoff
+        detected = np.where(scheduled, ((latched | touched) & ~lifted) | overdue, latched | early)
         if not config.enabled:
             detected = scheduled
-        # Where each foot stands now is the ground there.
+        # Where each foot stands still and loaded is the ground there. A foot
+        # in stance that is still falling (the force estimate reads the
+        # command for a few ms), or rising, would drag the plane with it and
+        # never look lifted.
+        relative = legs.foot_positions @ rotation.T
+        foot_velocities = robot.linear_velocity + relative @ skew(robot.angular_velocity).T
+        foot_velocities += legs.foot_velocities @ rotation.T
+        still = np.einsum("li,li->l", foot_velocities, foot_velocities) < config.standing_speed**2
         stood = state[_STOOD].reshape(NUM_LEGS, 3)
-        stood[detected] = contact_points[detected]
+        standing = detected & still & (forces[:, 2] > config.force_threshold)
+        stood[standing] = contact_points[standing]
         state[_STOOD] = stood.ravel()
         state[_PLANE] = detection.fit_ground_plane(stood)
         state[_CONTACT] = detected

@@ -76,8 +76,6 @@ class LegController(LeafSystem):
         latch = (last_contact != 0.0) & ~contact
         liftoff[latch] = feet_world[latch]
 
-        stance_torques = self._stance.torques(legs, rotation, self._foot_forces.Eval(context).reshape(NUM_LEGS, 3))
-
         p_ref, v_ref, a_ref = swing_trajectory(
             liftoff,
             self._footholds.Eval(context).reshape(NUM_LEGS, 3),
@@ -85,8 +83,14 @@ class LegController(LeafSystem):
             schedule[gait_clock.PHASE],
             schedule[gait_clock.SWING_DURATION],
         )
-        relative = p_ref - robot.position
         omega = robot.angular_velocity
+        # How each foot moves relative to the body while it stands still.
+        feet_relative = feet_world - robot.position
+        planted = -(robot.linear_velocity + feet_relative @ skew(omega).T) @ rotation
+        stance_torques = self._stance.torques(
+            legs, rotation, self._foot_forces.Eval(context).reshape(NUM_LEGS, 3), planted
+        )
+        relative = p_ref - robot.position
         # Body-frame references relative to the (moving, turning) body.
         p_body = relative @ rotation
         omega_cross_relative = relative @ skew(omega).T
