@@ -43,7 +43,9 @@ class MpcConfig:
     fraction torque_margin of the limit), so that the plan is one the legs
     can carry out. Off by default: it keeps a 2.5 m/s bound on its feet but
     slows it to 1.5 m/s, and lifts the gallop's top speed only from 2.1 to
-    2.2 m/s (the swing legs, not the stance legs, reach their speed limit).
+    2.2 m/s (the swing legs, not the stance legs, reach their speed limit);
+    both measured on the plant's earlier "lagged" contact, on which the
+    gallop slid at 2 m/s.
     """
 
     horizon: int = 10
