@@ -55,7 +55,13 @@ STUDIES = [
     Study("pronk", [0.0], [], None, None, level_duration=30.0),
     Study("gallop", [1.0, 2.0, 2.5, 3.0], [], 3.0, None),
     Study(
-        "gallop", [3.0, 4.0, 5.0, 6.0], [], 6.0, None, extra_yaml="actuators: {voltage: 130.0}", label="gallop_30rad_s"
+        "gallop",
+        [2.0, 3.0, 4.0, 5.0, 6.0],
+        [],
+        6.0,
+        None,
+        extra_yaml="actuators: {voltage: 130.0}",
+        label="gallop_30rad_s",
     ),
     Study("three_legged", [0.25, 0.5], [], 0.5, None, level_duration=10.0),
 ]

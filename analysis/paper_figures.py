@@ -3,8 +3,7 @@ puts our numbers beside the paper's.
 
   Fig. 4  MPC solve-time distribution while galloping
   Fig. 5  turning in place while trotting, and -1 -> 1 m/s in 2 s
-  Fig. 6  orientation while bounding (2.25 m/s in the paper; the highest
-          bound speed this controller holds is used when that fails)
+  Fig. 6  orientation while bounding at the paper's 2.25 m/s
   Fig. 7  velocity and orientation after a sideways kick
   Fig. 8  leg data (joint speeds and torques against the actuator limits)
           while galloping at 2.5 m/s
@@ -37,6 +36,9 @@ class Figure:
     name: str
     scenario: str
     paper: str
+
+
+BOUND_SPEED = 2.25  # m/s, the paper's Fig. 6
 
 
 def _scenarios(short: bool) -> list[Figure]:
@@ -75,7 +77,7 @@ command_limits: {{acceleration: 1.0}}
 commands:
   - {{time: 0.0, gait: stand}}
   - {{time: 0.5, gait: bound}}
-  - {{time: 1.0, gait: bound, vx: 2.0}}
+  - {{time: 1.0, gait: bound, vx: {BOUND_SPEED}}}
 """,
             "2.25 m/s bound, roll and pitch within a few degrees",
         ),
@@ -240,7 +242,7 @@ def make_figures(out: Path, short: bool = False) -> list[str]:
             _plot_motion(run, motion, keys, out / f"{figure.name}.png", "Fig. 6: orientation while bounding")
             late = t > t[-1] - 2.0
             ours = (
-                f"2.0 m/s commanded: vx {motion['vx'][late].mean():.2f} m/s, roll within "
+                f"{BOUND_SPEED} m/s commanded: vx {motion['vx'][late].mean():.2f} m/s, roll within "
                 f"{np.abs(motion['roll'][late]).max() * degrees:.1f} deg, pitch within "
                 f"{np.abs(motion['pitch'][late]).max() * degrees:.1f} deg{fell}"
             )

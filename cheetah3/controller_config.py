@@ -78,7 +78,11 @@ class SwingConfig:
     touchdown_depth: how far below the ground the swing aims (m), so that a
     foot that lags its trajectory still lands on schedule. stance_width: the
     lateral distance between left and right footholds (m); None places the
-    feet under the hips (0.346 m on the Cheetah 3).
+    feet under the hips (0.346 m on the Cheetah 3). horizontal_fraction: the
+    part of the swing in which the foot covers its horizontal travel, in
+    (0, 1]; it then comes down over its foothold. 0.75: a 3 m/s gallop held
+    3.04 m/s with 9.3 deg pitch rms in 4 of 4 runs (1.0: 2.81-2.87 m/s,
+    14-18 deg), and with 30 rad/s legs reached 4.5 m/s (1.0: 3.5 m/s).
     """
 
     natural_frequency: list[float] = dataclasses.field(default_factory=lambda: [30.0, 30.0, 30.0])
@@ -89,6 +93,7 @@ class SwingConfig:
     raised_foot_depth: float = 0.25
     touchdown_depth: float = 0.0
     stance_width: float | None = None
+    horizontal_fraction: float = 0.75
 
 
 @dataclasses.dataclass

@@ -268,3 +268,7 @@ def validate_controller(config: ControllerConfig, plant_time_step: float) -> Non
         swing.stance_width is None or 0.0 <= swing.stance_width <= 0.6,
         f"controller.swing.stance_width: must lie in [0, 0.6] m, got {swing.stance_width}",
     )
+    _require(
+        0.0 < swing.horizontal_fraction <= 1.0,
+        f"controller.swing.horizontal_fraction: must lie in (0, 1], got {swing.horizontal_fraction}",
+    )

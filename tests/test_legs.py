@@ -71,6 +71,32 @@ def test_swing_trajectory_ends_apex_and_derivatives():
         np.testing.assert_allclose(a, (v_ahead - v_behind) / (2 * h), rtol=1e-4, atol=1e-5)
 
 
+def test_swing_trajectory_covers_its_horizontal_travel_first():
+    start = np.array([[0.0, 0.0, 0.02]] * 4)
+    target = np.array([[0.3, 0.1, 0.02]] * 4)
+    duration = np.full(4, 0.2)
+    # by three quarters of the swing the foot is over its foothold, at rest
+    # horizontally, and still coming down
+    p, v, a = swing_trajectory(start, target, 0.1, np.full(4, 0.8), duration, horizontal_fraction=0.75)
+    np.testing.assert_allclose(p[:, :2], target[:, :2], atol=1e-12)
+    np.testing.assert_allclose(v[:, :2], 0.0, atol=1e-12)
+    np.testing.assert_allclose(a[:, :2], 0.0, atol=1e-12)
+    assert np.all(p[:, 2] > 0.05) and np.all(v[:, 2] < -0.5)
+    # halfway through its horizontal travel at 3/8 of the swing, its peak speed
+    # 1.5 travel / (0.75 duration)
+    p, v, _ = swing_trajectory(start, target, 0.1, np.full(4, 0.375), duration, horizontal_fraction=0.75)
+    np.testing.assert_allclose(p[:, :2], (start + target)[:, :2] / 2, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(v[:, :2], axis=1), 1.5 * np.hypot(0.3, 0.1) / 0.15, rtol=1e-9)
+    # velocity and acceleration are the time derivatives of the position
+    for phase in (0.2, 0.6, 0.9):
+        h = 1e-6
+        ahead, v_ahead, _ = swing_trajectory(start, target, 0.1, np.full(4, phase + h / 0.2), duration, 0.75)
+        behind, v_behind, _ = swing_trajectory(start, target, 0.1, np.full(4, phase - h / 0.2), duration, 0.75)
+        _, v, a = swing_trajectory(start, target, 0.1, np.full(4, phase), duration, 0.75)
+        np.testing.assert_allclose(v, (ahead - behind) / (2 * h), rtol=1e-5, atol=1e-8)
+        np.testing.assert_allclose(a, (v_ahead - v_behind) / (2 * h), rtol=1e-4, atol=1e-5)
+
+
 def test_swing_gains_scale_with_apparent_mass(kinematics, description):
     legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
     kp, kd = swing_gains(legs.operational_space_inertias, [30.0, 30.0, 30.0], 0.8)

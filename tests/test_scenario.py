@@ -46,6 +46,8 @@ def test_shipped_scenarios_load(name):
         ("terrain: {debris: {mass: 0}}", "terrain.debris.mass: must be positive"),
         ("payload: {mass: -3}", "payload.mass: must not be negative"),
         ("state_source: oracle", "state_source: unknown source 'oracle'"),
+        ("contact_approximation: hydro", "contact_approximation: unknown approximation 'hydro'"),
+        ("controller: {swing: {horizontal_fraction: 0}}", "controller.swing.horizontal_fraction: must lie in (0, 1]"),
         ("sensors: {imu: {gyro_noise: -1}}", "sensors.imu.gyro_noise: must not be negative"),
         ("duration: [", "not valid YAML"),
         ("actuators: {voltage: 0}", "actuators.voltage: must be positive"),

@@ -39,6 +39,7 @@ class LegController(LeafSystem):
     ):
         super().__init__()
         self._late_speed = config.contact_detection.late_touchdown_speed
+        self._horizontal_fraction = config.swing.horizontal_fraction
         self._period = config.leg_control_period
         self._description = description
         self._swing = SwingLegController(config.swing.natural_frequency, config.swing.damping_ratio)
@@ -82,6 +83,7 @@ class LegController(LeafSystem):
             schedule[gait_clock.SWING_HEIGHT],
             schedule[gait_clock.PHASE],
             schedule[gait_clock.SWING_DURATION],
+            self._horizontal_fraction,
         )
         omega = robot.angular_velocity
         # How each foot moves relative to the body while it stands still.
