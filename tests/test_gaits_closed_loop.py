@@ -114,10 +114,39 @@ def test_kick_recovery():
     after = motion["time"] > 2.9
     assert np.max(motion["vy"][after]) > 1.0  # pushed past 1 m/s sideways
     assert abs(_window_mean(run, "vy", 5.0, 6.0)) < 0.1  # and back to the commanded standstill
-    # the paper keeps roll and pitch within 10 deg; this controller, with the
-    # model-derived body inertia, within about 20 deg
-    assert np.degrees(np.max(np.abs(motion["roll"][after]))) < 25.0
-    assert np.degrees(np.max(np.abs(motion["pitch"][after]))) < 15.0
+    # roll and pitch within the paper's 10 deg (8.7 and 7.8 deg measured)
+    assert np.degrees(np.max(np.abs(motion["roll"][after]))) < 10.0
+    assert np.degrees(np.max(np.abs(motion["pitch"][after]))) < 10.0
+
+
+def test_bound_at_2_5_m_per_s():
+    metrics, run = _shipped("bound", 5.0)
+    assert not metrics["fell"]
+    assert _window_mean(run, "vx", 4.0, 5.0) == pytest.approx(2.5, rel=0.1)
+    assert abs(_window_mean(run, "vy", 4.0, 5.0)) < 0.1
+
+
+def test_bound_spins_at_180_deg_per_s():
+    scenario = parse_scenario(
+        """
+duration: 4.0
+commands:
+  - {time: 0.0, gait: stand}
+  - {time: 0.5, gait: bound}
+  - {time: 1.0, gait: bound, yaw_rate: 3.1416}
+"""
+    )
+    metrics, run = _simulate(scenario)
+    assert not metrics["fell"]
+    assert _window_mean(run, "yaw_rate", 2.5, 4.0) == pytest.approx(np.pi, rel=0.1)
+
+
+def test_gallop_at_3_m_per_s():
+    # trot, gallop at 1 m/s, then the command ramps to 3 m/s by 5.5 s
+    metrics, run = _shipped("gallop", 8.0)
+    assert not metrics["fell"]
+    assert _window_mean(run, "vx", 6.5, 8.0) == pytest.approx(3.0, rel=0.1)
+    assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 25.0
 
 
 def test_bound_with_feet_10_cm_apart():
