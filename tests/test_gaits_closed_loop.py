@@ -36,14 +36,15 @@ def test_flying_trot_at_1_7_m_per_s():
     assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 15.0
 
 
-def test_flying_trot_spins_at_180_deg_per_s():
+@pytest.mark.parametrize("gait", ["flying_trot", "bound"])
+def test_spins_in_place_at_180_deg_per_s(gait):
     scenario = parse_scenario(
-        """
+        f"""
 duration: 4.0
 commands:
-  - {time: 0.0, gait: stand}
-  - {time: 0.5, gait: flying_trot}
-  - {time: 1.0, gait: flying_trot, yaw_rate: 3.1416}
+  - {{time: 0.0, gait: stand}}
+  - {{time: 0.5, gait: {gait}}}
+  - {{time: 1.0, gait: {gait}, yaw_rate: 3.1416}}
 """
     )
     metrics, run = _simulate(scenario)
@@ -124,21 +125,6 @@ def test_bound_at_2_5_m_per_s():
     assert not metrics["fell"]
     assert _window_mean(run, "vx", 4.0, 5.0) == pytest.approx(2.5, rel=0.1)
     assert abs(_window_mean(run, "vy", 4.0, 5.0)) < 0.1
-
-
-def test_bound_spins_at_180_deg_per_s():
-    scenario = parse_scenario(
-        """
-duration: 4.0
-commands:
-  - {time: 0.0, gait: stand}
-  - {time: 0.5, gait: bound}
-  - {time: 1.0, gait: bound, yaw_rate: 3.1416}
-"""
-    )
-    metrics, run = _simulate(scenario)
-    assert not metrics["fell"]
-    assert _window_mean(run, "yaw_rate", 2.5, 4.0) == pytest.approx(np.pi, rel=0.1)
 
 
 def test_gallop_at_3_m_per_s():
