@@ -9,9 +9,9 @@ Input ports:
     the command overstates them, and a foot in the air reads as loaded.
 Output ports:
   joint_torques (12): canonical joint order (N m).
-  detected_leg_schedule (29): the gait schedule with the detected contacts
+  detected_leg_schedule (30): the gait schedule with the detected contacts
     (for a state estimator).
-  command (4), leg_schedule (29), foot_forces (12), force_plan (12 k),
+  command (4), leg_schedule (30), foot_forces (12), force_plan (12 k),
   footholds (12), swing_targets (12), mpc_solve_time (1), mpc_status (1),
   contact (4), contact_probability (4), ground_plane (3): signals for
   logging and analysis.
@@ -70,7 +70,12 @@ def make_locomotion_controller(
     clock = builder.AddNamedSystem(
         "gait_clock",
         GaitClock(
-            operator.gaits, config.mpc.horizon, config.mpc.dt, config.swing.swing_height, config.leg_control_period
+            operator.gaits,
+            config.mpc.horizon,
+            config.mpc.dt,
+            config.swing.swing_height,
+            config.leg_control_period,
+            default_horizontal_fraction=config.swing.horizontal_fraction,
         ),
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))

@@ -51,3 +51,5 @@ def test_bad_tables_and_names():
         GaitTable("bad", 0.3, [0.0] * 4, [1.5] * 4)
     with pytest.raises(ValueError, match="period"):
         GaitTable("bad", 0.0)
+    with pytest.raises(ValueError, match="swing_horizontal_fraction must lie in"):
+        GaitTable("bad", 0.3, swing_horizontal_fraction=1.2)

@@ -52,8 +52,15 @@ def test_operator_command_source_ramps_and_switches_gait():
 
 
 def test_gait_clock_outputs():
-    high_trot = GaitTable("high", 0.33, [0, 0.5, 0.5, 0], [0.5] * 4, 0.2)
-    clock = GaitClock([gait_by_name("trot"), high_trot], 10, None, default_swing_height=0.1, period=0.001)
+    high_trot = GaitTable("high", 0.33, [0, 0.5, 0.5, 0], [0.5] * 4, 0.2, swing_horizontal_fraction=0.9)
+    clock = GaitClock(
+        [gait_by_name("trot"), high_trot],
+        10,
+        None,
+        default_swing_height=0.1,
+        period=0.001,
+        default_horizontal_fraction=0.75,
+    )
     context = clock.CreateDefaultContext()
     clock.GetInputPort("gait_index").FixValue(context, [0])
     assert clock.GetOutputPort("mpc_dt").Eval(context)[0] == pytest.approx(0.033)
@@ -61,11 +68,14 @@ def test_gait_clock_outputs():
     schedule = clock.GetOutputPort("leg_schedule").Eval(context)
     np.testing.assert_array_equal(schedule[gait_clock.CONTACT], [0, 1, 1, 0])
     assert schedule[gait_clock.SWING_HEIGHT] == 0.1
+    assert schedule[gait_clock.SWING_HORIZONTAL_FRACTION] == 0.75
     np.testing.assert_allclose(schedule[gait_clock.SWING_DURATION], 0.165)
     contacts = clock.GetOutputPort("contact_schedule").Eval(context).reshape(10, 4)
     np.testing.assert_array_equal(contacts[0], [0, 1, 1, 0])
     context.SetDiscreteState([1, 0.0])  # as after a switch to the high trot
-    assert clock.GetOutputPort("leg_schedule").Eval(context)[gait_clock.SWING_HEIGHT] == 0.2
+    high_schedule = clock.GetOutputPort("leg_schedule").Eval(context)
+    assert high_schedule[gait_clock.SWING_HEIGHT] == 0.2
+    assert high_schedule[gait_clock.SWING_HORIZONTAL_FRACTION] == 0.9
     clock.GetInputPort("gait_index").FixValue(context, [2])
     with pytest.raises(ValueError, match="gait_index 2"):
         clock.GetOutputPort("contact_schedule").Eval(context)
@@ -179,6 +189,7 @@ def test_leg_controller_stance_and_swing(description, lumped_body):
     schedule[gait_clock.SWING_DURATION] = 0.165
     schedule[gait_clock.STANCE_DURATION] = [0.165, 0.165, 0.165, 0.0]  # HL would be a raised leg
     schedule[gait_clock.SWING_HEIGHT] = 0.1
+    schedule[gait_clock.SWING_HORIZONTAL_FRACTION] = 0.75
     controller.GetInputPort("leg_schedule").FixValue(context, schedule)
     controller.GetInputPort("contact").FixValue(context, schedule[gait_clock.CONTACT])
     forces = np.tile([0.0, 0.0, lumped_body.mass * 9.81 / 2], 4)
@@ -212,6 +223,7 @@ def test_leg_controller_late_and_early_touchdown(description, lumped_body):
     schedule[gait_clock.SWING_DURATION] = 0.165
     schedule[gait_clock.STANCE_DURATION] = 0.165
     schedule[gait_clock.SWING_HEIGHT] = 0.1
+    schedule[gait_clock.SWING_HORIZONTAL_FRACTION] = 0.75
     controller.GetInputPort("leg_schedule").FixValue(context, schedule)
     controller.GetInputPort("foot_forces").FixValue(context, np.zeros(12))
     feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])

@@ -4,8 +4,8 @@ A gait is one cycle of `period` seconds; leg i's stance starts at the fraction
 `offsets[i]` of the cycle and lasts `duty_factors[i]` of it. Times given to a
 table's methods count from the start of the gait's first cycle. A duty factor of
 1 keeps the leg in stance (stand); 0 keeps it in the air (the raised leg of a
-3-legged gait). Gaits may carry their own swing height and body height; the
-gains stay the same for every gait.
+3-legged gait). Gaits may carry their own swing height, swing shape and body
+height; the gains stay the same for every gait.
 """
 
 import dataclasses
@@ -19,6 +19,9 @@ NUM_LEGS = 4
 class GaitTable:
     """name; period (s); offsets and duty_factors (4 each, fractions of the
     cycle, legs FR, FL, HR, HL); optional swing_height and body_height (m);
+    optional swing_horizontal_fraction: the part of the swing in which the
+    foot covers its horizontal travel, in (0, 1] (None: the controller's
+    SwingConfig.horizontal_fraction);
     segments: the MPC steps per cycle, so that the MPC step is
     period / segments and the gait's events fall on step boundaries (the
     paper's horizon of one cycle in 10 to 16 steps, 25 to 50 Hz);
@@ -33,6 +36,7 @@ class GaitTable:
     body_height: float | None = None
     segments: int = 10
     foothold_offsets: list[float] | None = None
+    swing_horizontal_fraction: float | None = None
 
     def __post_init__(self):
         if not self.period > 0:
@@ -45,6 +49,9 @@ class GaitTable:
             raise ValueError(f"gait {self.name}: foothold_offsets needs 8 values, got {len(self.foothold_offsets)}")
         if self.segments < 1:
             raise ValueError(f"gait {self.name}: segments must be at least 1, got {self.segments}")
+        fraction = self.swing_horizontal_fraction
+        if fraction is not None and not 0.0 < fraction <= 1.0:
+            raise ValueError(f"gait {self.name}: swing_horizontal_fraction must lie in (0, 1], got {fraction}")
         if any(not 0.0 <= d <= 1.0 for d in self.duty_factors):
             raise ValueError(f"gait {self.name}: duty_factors must lie in [0, 1], got {self.duty_factors}")
         self._offsets = np.asarray(self.offsets, dtype=float) % 1.0
@@ -131,8 +138,15 @@ def _gait_library() -> dict[str, GaitTable]:
         "bound": GaitTable("bound", 0.3, [0.5, 0.5, 0.0, 0.0], [0.3] * 4),
         # All four together: 150 ms stance, 350 ms flight.
         "pronk": GaitTable("pronk", 0.5, [0.0] * 4, [0.3] * 4),
-        # A gallop: FR, FL, then HR, HL, each 4 of 10 segments on the ground.
-        "gallop": GaitTable("gallop", 0.33, [0.0, 0.2, 0.7, 0.9], [0.4] * 4),
+        # A rotary gallop: HL, HR, then FR, FL (the footfalls go round the
+        # body), each 3 of 10 segments of a 0.27 s cycle on the ground, the
+        # swing covering its horizontal travel in its first 90 %; a cycle
+        # starts with the hind feet, which a bound's cycle leaves longest in
+        # the air. With 30 rad/s legs, on the estimator, this timing held
+        # 4 m/s in 6 of 6 staircases (3 seeds, either start) and 5 m/s in 3
+        # of 6 (the MIT code's transverse gallop, a 0.33 s cycle at 4 of 10:
+        # 3 m/s).
+        "gallop": GaitTable("gallop", 0.27, [0.3, 0.5, 0.2, 0.0], [0.3] * 4, swing_horizontal_fraction=0.9),
         # FR held up; the other three step in turn, two on the ground at a
         # time (the MIT GaitScheduler's THREE_FOOT timing: 0.4 s, 2/3 duty),
         # with the front-left foot brought under the body's centre line.

@@ -16,7 +16,7 @@ Per leg, every control period:
 
 Input ports:
   robot_state (37): the estimate (or ground truth).
-  leg_schedule (29): from GaitClock.
+  leg_schedule (30): from GaitClock.
   joint_torques (12): the torques the leg motors apply (N m: measured,
     from the motor currents; in simulation what the actuator model
     delivers of the LegController's command).
@@ -27,7 +27,7 @@ Output ports:
   contact_probability (4): the fused probability.
   contact_surprise (4): +1 for a foot down early, -1 for one late (or
     lifted off early), 0 on schedule (for the MPC, which replans when a new surprise appears).
-  leg_schedule (29): the clock's schedule with its contact states replaced
+  leg_schedule (30): the clock's schedule with its contact states replaced
     by the detected ones (for the state estimator's trust in each leg).
   contact_schedule (4 k): the clock's horizon schedule, its first step
     corrected for the feet down early or late (for the MPC).

@@ -15,7 +15,7 @@ from cheetah3.systems import gait_clock
 
 class FootstepPlanner(LeafSystem):
     """Input ports:
-      robot_state (37), command (4), leg_schedule (29, from GaitClock; its
+      robot_state (37), command (4), leg_schedule (30, from GaitClock; its
         foothold offsets shift the nominal footholds), ground_plane (3,
         ContactDetector: z = a + b x + c y, where the footholds are put).
     Output ports:

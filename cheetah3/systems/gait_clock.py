@@ -18,7 +18,8 @@ SWING_DURATION = slice(12, 16)
 TIME_TO_TOUCHDOWN = slice(16, 20)
 SWING_HEIGHT = 20
 FOOTHOLD_OFFSETS = slice(21, 29)
-LEG_SCHEDULE_SIZE = 29
+SWING_HORIZONTAL_FRACTION = 29
+LEG_SCHEDULE_SIZE = 30
 
 
 class GaitClock(LeafSystem):
@@ -32,10 +33,12 @@ class GaitClock(LeafSystem):
     Input ports:
       gait_index (1): which of the `gaits` given at construction is requested.
     Output ports:
-      leg_schedule (29): contact state (1 stance, 0 swing), phase within the
+      leg_schedule (30): contact state (1 stance, 0 swing), phase within the
         current stance or swing [0, 1), stance and swing durations (s), time to
         the next touchdown (s), each for the 4 legs; then the swing apex
-        height (m); then the gait's foothold offsets, (x, y) per leg (m).
+        height (m); then the gait's foothold offsets, (x, y) per leg (m);
+        then the part of the swing in which the foot covers its horizontal
+        travel.
       contact_schedule (4 k): contact of each leg at each of the k MPC steps
         starting now, step-major.
       active_gait (1): index of the gait being executed (and the time its
@@ -52,6 +55,7 @@ class GaitClock(LeafSystem):
         fixed_mpc_dt: float | None,
         default_swing_height: float,
         period: float,
+        default_horizontal_fraction: float = 1.0,
     ):
         super().__init__()
         if not gaits:
@@ -60,6 +64,7 @@ class GaitClock(LeafSystem):
         self._horizon = horizon
         self._fixed_mpc_dt = fixed_mpc_dt
         self._default_swing_height = default_swing_height
+        self._default_horizontal_fraction = default_horizontal_fraction
         # each gait's leg_schedule with its constant entries filled in
         self._schedule_templates = [self._schedule_template(gait) for gait in self._gaits]
         self._gait_index = self.DeclareVectorInputPort("gait_index", 1)
@@ -86,6 +91,8 @@ class GaitClock(LeafSystem):
         template[SWING_DURATION] = gait.swing_durations
         template[SWING_HEIGHT] = self._default_swing_height if gait.swing_height is None else gait.swing_height
         template[FOOTHOLD_OFFSETS] = gait.foothold_offset_array.ravel()
+        fraction = gait.swing_horizontal_fraction
+        template[SWING_HORIZONTAL_FRACTION] = self._default_horizontal_fraction if fraction is None else fraction
         return template
 
     def _mpc_dt(self, context) -> float:

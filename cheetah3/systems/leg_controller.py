@@ -18,7 +18,7 @@ from cheetah3.systems import gait_clock
 
 class LegController(LeafSystem):
     """Input ports:
-      robot_state (37), leg_schedule (29, GaitClock), foot_forces (12,
+      robot_state (37), leg_schedule (30, GaitClock), foot_forces (12,
       ConvexMpc, world-frame GRFs on the robot), footholds (12,
       FootstepPlanner, world frame), contact (4, ContactDetector: the
       detected contacts; a foot down earlier than scheduled is in stance at
@@ -39,7 +39,6 @@ class LegController(LeafSystem):
     ):
         super().__init__()
         self._late_speed = config.contact_detection.late_touchdown_speed
-        self._horizontal_fraction = config.swing.horizontal_fraction
         self._period = config.leg_control_period
         self._description = description
         self._swing = SwingLegController(config.swing.natural_frequency, config.swing.damping_ratio)
@@ -83,7 +82,7 @@ class LegController(LeafSystem):
             schedule[gait_clock.SWING_HEIGHT],
             schedule[gait_clock.PHASE],
             schedule[gait_clock.SWING_DURATION],
-            self._horizontal_fraction,
+            schedule[gait_clock.SWING_HORIZONTAL_FRACTION],
         )
         omega = robot.angular_velocity
         # How each foot moves relative to the body while it stands still.

@@ -12,7 +12,7 @@ in the state (and in `rejected_samples`, for metrics).
 Input ports:
   imu (10): see cheetah3.systems.simulated_sensors.
   joint_encoders (24): joint positions then velocities.
-  leg_schedule (29): from GaitClock (contact states and phases).
+  leg_schedule (30): from GaitClock (contact states and phases).
 Output ports:
   robot_state (37): the same layout as the ground truth.
 """
