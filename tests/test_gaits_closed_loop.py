@@ -52,11 +52,15 @@ commands:
     assert _window_mean(run, "yaw_rate", 2.5, 4.0) == pytest.approx(np.pi, rel=0.1)
 
 
-def test_pace_at_1_m_per_s():
-    metrics, run = _shipped("pace", 5.0)
+@pytest.mark.parametrize(
+    ("name", "speed", "window_start", "duration"),
+    [("pace", 1.0, 3.0, 5.0), ("bound", 2.5, 4.0, 5.0)],
+)
+def test_gait_holds_its_target_speed_straight_ahead(name, speed, window_start, duration):
+    metrics, run = _shipped(name, duration)
     assert not metrics["fell"]
-    assert _window_mean(run, "vx", 3.0, 5.0) == pytest.approx(1.0, rel=0.1)
-    assert abs(_window_mean(run, "vy", 3.0, 5.0)) < 0.1
+    assert _window_mean(run, "vx", window_start, duration) == pytest.approx(speed, rel=0.1)
+    assert abs(_window_mean(run, "vy", window_start, duration)) < 0.1
 
 
 def test_trot_targets_of_the_paper():
@@ -118,13 +122,6 @@ def test_kick_recovery():
     # roll and pitch within the paper's 10 deg (8.7 and 7.8 deg measured)
     assert np.degrees(np.max(np.abs(motion["roll"][after]))) < 10.0
     assert np.degrees(np.max(np.abs(motion["pitch"][after]))) < 10.0
-
-
-def test_bound_at_2_5_m_per_s():
-    metrics, run = _shipped("bound", 5.0)
-    assert not metrics["fell"]
-    assert _window_mean(run, "vx", 4.0, 5.0) == pytest.approx(2.5, rel=0.1)
-    assert abs(_window_mean(run, "vy", 4.0, 5.0)) < 0.1
 
 
 def test_gallop_at_3_m_per_s():

@@ -8,6 +8,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from cheetah3.controller_config import SwingConfig
 from cheetah3.gait.gait_table import NUM_LEGS, GaitTable
 
 # Layout of the leg_schedule output (4 entries each, legs FR, FL, HR, HL).
@@ -55,7 +56,7 @@ class GaitClock(LeafSystem):
         fixed_mpc_dt: float | None,
         default_swing_height: float,
         period: float,
-        default_horizontal_fraction: float = 1.0,
+        default_horizontal_fraction: float = SwingConfig.horizontal_fraction,
     ):
         super().__init__()
         if not gaits:
