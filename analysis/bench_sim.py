@@ -76,7 +76,7 @@ def plant_alone_step_time(seconds: float, approximation: str = DEFAULT_CONTACT_A
     robot = add_robot_on_terrain(
         builder, description, scenario.plant_time_step, scenario.terrain, contact_approximation=approximation
     )
-    height = scenario.commands[0].body_height
+    height = scenario.commands[0].commanded_body_height()
     select = np.zeros((2 * NUM_JOINTS, ROBOT_STATE_SIZE))
     select[:NUM_JOINTS, JOINT_POSITIONS] = np.eye(NUM_JOINTS)
     select[NUM_JOINTS:, JOINT_VELOCITIES] = np.eye(NUM_JOINTS)

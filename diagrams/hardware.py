@@ -77,7 +77,7 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
     if emulate:
         device_buses = {channel: can.Bus(interface="virtual", channel=channel) for channel in layout.channels}
         buses += list(device_buses.values())
-        height = scenario.initial_body_height or scenario.commands[0].body_height
+        height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
         rig = EmulatedRobot(
             description,
             layout,

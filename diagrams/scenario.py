@@ -192,9 +192,8 @@ def validate_scenario(scenario: Scenario) -> None:
         _require(
             segment.time >= previous, f"{field}.time: {segment.time} s comes before the previous segment's {previous} s"
         )
-        _require(
-            0.2 < segment.body_height < 0.65, f"{field}.body_height: {segment.body_height} m is outside (0.2, 0.65)"
-        )
+        height = segment.commanded_body_height()
+        _require(0.2 < height < 0.65, f"{field}.body_height: {height} m is outside (0.2, 0.65)")
         previous = segment.time
     if scenario.initial_body_height is not None:
         _require(0.2 < scenario.initial_body_height < 0.65, "initial_body_height: must lie in (0.2, 0.65) m")

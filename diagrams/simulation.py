@@ -235,7 +235,7 @@ def set_initial_state(simulation: SimulationDiagram, context) -> None:
     """The robot at rest, standing at the initial height on the ground at
     the origin, and the debris at its seeded random places."""
     scenario = simulation.scenario
-    height = scenario.initial_body_height or scenario.commands[0].body_height
+    height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
     place_standing(
         simulation.plant, simulation.body, simulation.drake_positions, simulation.description, context, height
     )

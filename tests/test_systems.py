@@ -5,7 +5,7 @@ import pytest
 from pydrake.multibody.tree import BodyIndex
 
 from cheetah3.controller_config import ControllerConfig, MpcConfig
-from cheetah3.gait.gait_table import GaitTable, gait_by_name
+from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.systems import gait_clock
 from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
@@ -13,7 +13,12 @@ from cheetah3.systems.convex_mpc import ConvexMpc
 from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.gait_clock import GaitClock
 from cheetah3.systems.leg_controller import LegController
-from cheetah3.systems.operator_command import CommandSegment, OperatorCommandSource
+from cheetah3.systems.operator_command import (
+    DEFAULT_BODY_HEIGHT,
+    CommandRateLimits,
+    CommandSegment,
+    OperatorCommandSource,
+)
 from cheetah3.systems.reference import ReferenceTrajectory
 
 
@@ -49,6 +54,21 @@ def test_operator_command_source_ramps_and_switches_gait():
         OperatorCommandSource([CommandSegment(2.0), CommandSegment(1.0)])
     with pytest.raises(ValueError, match="unknown gait"):
         OperatorCommandSource([CommandSegment(0.0, "moonwalk")])
+
+
+def test_a_gait_tables_body_height_is_held_where_a_segment_names_none(monkeypatch):
+    monkeypatch.setitem(GAITS, "low_trot", GaitTable("low_trot", 0.33, [0, 0.5, 0.5, 0], [0.5] * 4, body_height=0.4))
+    schedule = [
+        CommandSegment(0.0, "stand"),
+        CommandSegment(1.0, "low_trot"),
+        CommandSegment(2.0, "low_trot", body_height=0.5),
+    ]
+    assert [segment.commanded_body_height() for segment in schedule] == [DEFAULT_BODY_HEIGHT, 0.4, 0.5]
+    source = OperatorCommandSource(schedule, CommandRateLimits(height_rate=0.2))
+    context = source.CreateDefaultContext()
+    for time, height in [(0.5, DEFAULT_BODY_HEIGHT), (1.1, DEFAULT_BODY_HEIGHT - 0.02), (1.9, 0.4), (2.5, 0.5)]:
+        context.SetTime(time)
+        assert source.GetOutputPort("command").Eval(context)[3] == pytest.approx(height)
 
 
 def test_gait_clock_outputs():

@@ -18,7 +18,8 @@ NUM_LEGS = 4
 @dataclasses.dataclass
 class GaitTable:
     """name; period (s); offsets and duty_factors (4 each, fractions of the
-    cycle, legs FR, FL, HR, HL); optional swing_height and body_height (m);
+    cycle, legs FR, FL, HR, HL); optional swing_height and body_height (m),
+    the latter held by command segments of this gait that name none;
     optional swing_horizontal_fraction: the part of the swing in which the
     foot covers its horizontal travel, in (0, 1] (None: the controller's
     SwingConfig.horizontal_fraction);

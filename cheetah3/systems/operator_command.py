@@ -8,19 +8,29 @@ from pydrake.systems.framework import LeafSystem
 
 from cheetah3.gait.gait_table import GaitTable, gait_by_name
 
+DEFAULT_BODY_HEIGHT = 0.45  # m, of the body origin above the ground
+
 
 @dataclasses.dataclass
 class CommandSegment:
     """From `time` (s) on, walk with `gait` at (vx, vy) in the body heading
     frame (m/s), turn at `yaw_rate` (rad/s), and hold the body origin
-    `body_height` (m) above the ground."""
+    `body_height` (m) above the ground; None holds the gait table's body
+    height, or DEFAULT_BODY_HEIGHT where the table names none."""
 
     time: float = 0.0
     gait: str = "stand"
     vx: float = 0.0
     vy: float = 0.0
     yaw_rate: float = 0.0
-    body_height: float = 0.45
+    body_height: float | None = None
+
+    def commanded_body_height(self) -> float:
+        """The body height this segment holds (m)."""
+        if self.body_height is not None:
+            return self.body_height
+        gait_height = gait_by_name(self.gait).body_height
+        return DEFAULT_BODY_HEIGHT if gait_height is None else gait_height
 
 
 @dataclasses.dataclass
@@ -46,7 +56,7 @@ def command_profile(
     value = np.array([0.0, 0.0, 0.0, initial_body_height])
     times, values = [0.0], [value.copy()]
     for index, segment in enumerate(schedule):
-        target = np.array([segment.vx, segment.vy, segment.yaw_rate, segment.body_height])
+        target = np.array([segment.vx, segment.vy, segment.yaw_rate, segment.commanded_body_height()])
         start = max(segment.time, times[-1])
         end_of_segment = schedule[index + 1].time if index + 1 < len(schedule) else np.inf
         ramp = float(np.max(np.abs(target - value) / rates))
@@ -90,7 +100,7 @@ class OperatorCommandSource(LeafSystem):
         self.gaits: list[GaitTable] = [gait_by_name(name) for name in names]
         self._segment_time_list = times
         self._segment_gait_indices = [names.index(segment.gait) for segment in schedule]
-        height = schedule[0].body_height if initial_body_height is None else initial_body_height
+        height = schedule[0].commanded_body_height() if initial_body_height is None else initial_body_height
         self._profile_times, self._profile_values = command_profile(schedule, limits or CommandRateLimits(), height)
         self._profile_time_list = self._profile_times.tolist()
         self.DeclareVectorOutputPort("command", 4, self._calc_command, prerequisites_of_calc={self.time_ticket()})
