@@ -48,7 +48,7 @@ class Rig:
         self.supervisor = SafetySupervisor(SafetyLimits.from_model(description))
         self.silent: set[int] = set()
 
-    def tick(self, desired=None, roll_pitch=(0.0, 0.0), estop=False):
+    def tick(self, desired=None, roll_pitch=(0.0, 0.0), estop=False, reply_window=0.0008):
         now = self.clock()
         measured = self.transport.measurements
         if desired is None:
@@ -59,7 +59,7 @@ class Rig:
             for assignment in self.layout.on_channel(channel):
                 board.motors[assignment.can_id].position = self.motors[assignment.joint].position
             self._service(board, channel, now)
-        self.transport.collect(self.clock() + 0.0008)
+        self.transport.collect(self.clock() + reply_window)
         self.clock.t += TICK
         return output
 
@@ -137,6 +137,27 @@ def _assert_safe(rig, caplog, text):
         output = rig.tick()
     assert output.state == SupervisorState.STOPPED
     assert all(not m.motor_mode for m in rig.motors.values())
+
+
+def test_replies_queued_by_the_deadline_are_read_however_late(rig):
+    # the deadline has passed before the first read (a slow host), but
+    # every reply was waiting on its bus by then
+    rig.tick(reply_window=-1.0)
+    assert rig.transport.counters.received == 12 and rig.transport.counters.missed_replies == 0
+
+
+def test_a_babbling_bus_cannot_hold_the_reply_loop(rig):
+    channel = rig.layout.channels[0]
+    rig.silent = {rig.layout.on_channel(channel)[0].joint}
+    junk = can.Message(arbitration_id=HOST_ID, data=bytes([9, 0, 0, 0, 0, 0]), is_extended_id=False)
+    for _ in range(200):
+        rig.boards[channel].bus.send(junk)
+    rig.tick(reply_window=-1.0)
+    counters = rig.transport.counters
+    # past the deadline, at most one more pass per motor (13 frames read
+    # from the babbling bus); its motors' replies queued behind count missed
+    assert counters.unknown_ids == len(rig.layout.motors) + 1
+    assert counters.missed_replies == 3 and counters.received == 9
 
 
 def test_motor_that_stops_replying(rig, caplog):

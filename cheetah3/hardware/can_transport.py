@@ -93,9 +93,14 @@ class CanMotorTransport:
 
     def collect(self, deadline: float) -> JointMeasurements:
         """Reads replies until every motor sent this tick has answered or
-        the clock passes `deadline`; returns the latest measurements."""
+        the clock passes `deadline`; returns the latest measurements. A
+        reply already queued by the deadline came in time, however long
+        reading the queue takes: past the deadline the queues are read on
+        while they hold frames, for at most one pass per motor (so that a
+        babbling bus cannot hold the loop)."""
         channels = self.layout.channels
-        while self._awaiting and self.clock() < deadline:
+        late_passes = 0
+        while self._awaiting:
             got_any = False
             for channel in channels:
                 try:
@@ -106,7 +111,11 @@ class CanMotorTransport:
                 if message is not None:
                     got_any = True
                     self._handle(channel, message)
-            if not got_any:
+            if self.clock() >= deadline:
+                late_passes += 1
+                if not got_any or late_passes > len(self.layout.motors):
+                    break
+            elif not got_any:
                 time.sleep(20e-6)
         self.counters.missed_replies += len(self._awaiting)
         for joint in self._awaiting:
