@@ -85,10 +85,12 @@ class SwingConfig:
     14-18 deg), and with 30 rad/s legs reached 4.5 m/s (1.0: 3.5 m/s), both
     on the 0.33 s transverse gallop of before; the default for every gait
     whose table names none (GaitTable.swing_horizontal_fraction; the rotary
-    gallop's is 0.9).
+    gallop's is 0.9). horizontal_ramp_fraction: the part of that travel's
+    time, in (0, 0.5], over which the foot's horizontal speed ramps up, and
+    again down (cheetah3.legs.swing_trajectory).
     """
 
-    natural_frequency: list[float] = dataclasses.field(default_factory=lambda: [30.0, 30.0, 30.0])
+    natural_frequency: list[float] = dataclasses.field(default_factory=lambda: [45.0, 45.0, 45.0])
     damping_ratio: float = 0.8
     velocity_feedback_gain: float = 0.03
     max_footstep_offset: float = 0.3
@@ -97,6 +99,7 @@ class SwingConfig:
     touchdown_depth: float = 0.0
     stance_width: float | None = None
     horizontal_fraction: float = 0.75
+    horizontal_ramp_fraction: float = 0.25
 
 
 @dataclasses.dataclass

@@ -271,3 +271,7 @@ def validate_controller(config: ControllerConfig, plant_time_step: float) -> Non
         0.0 < swing.horizontal_fraction <= 1.0,
         f"controller.swing.horizontal_fraction: must lie in (0, 1], got {swing.horizontal_fraction}",
     )
+    _require(
+        0.0 < swing.horizontal_ramp_fraction <= 0.5,
+        f"controller.swing.horizontal_ramp_fraction: must lie in (0, 0.5], got {swing.horizontal_ramp_fraction}",
+    )

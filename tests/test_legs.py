@@ -82,19 +82,44 @@ def test_swing_trajectory_covers_its_horizontal_travel_first():
     np.testing.assert_allclose(v[:, :2], 0.0, atol=1e-12)
     np.testing.assert_allclose(a[:, :2], 0.0, atol=1e-12)
     assert np.all(p[:, 2] > 0.05) and np.all(v[:, 2] < -0.5)
-    # halfway through its horizontal travel at 3/8 of the swing, its peak speed
-    # 1.5 travel / (0.75 duration)
-    p, v, _ = swing_trajectory(start, target, 0.1, np.full(4, 0.375), duration, horizontal_fraction=0.75)
-    np.testing.assert_allclose(p[:, :2], (start + target)[:, :2] / 2, atol=1e-12)
-    np.testing.assert_allclose(np.linalg.norm(v[:, :2], axis=1), 1.5 * np.hypot(0.3, 0.1) / 0.15, rtol=1e-9)
+    # halfway through its horizontal travel at 3/8 of the swing, at its peak
+    # speed travel / ((1 - ramp) 0.75 duration), reached after a quarter of it
+    travel = np.hypot(0.3, 0.1)
+    for phase in (0.375, 0.25, 0.5):
+        p, v, a = swing_trajectory(start, target, 0.1, np.full(4, phase), duration, horizontal_fraction=0.75)
+        np.testing.assert_allclose(np.linalg.norm(v[:, :2], axis=1), travel / (0.75 * 0.15), rtol=1e-9)
+        np.testing.assert_allclose(a[:, :2], 0.0, atol=1e-12)
+    np.testing.assert_allclose(
+        swing_trajectory(start, target, 0.1, np.full(4, 0.375), duration, 0.75)[0][:, :2],
+        (start + target)[:, :2] / 2,
+        atol=1e-12,
+    )
+    # while it speeds up, a constant acceleration of travel / (r (1 - r) T^2)
+    _, _, a = swing_trajectory(start, target, 0.1, np.full(4, 0.1), duration, horizontal_fraction=0.75)
+    np.testing.assert_allclose(np.linalg.norm(a[:, :2], axis=1), travel / (0.25 * 0.75 * 0.15**2), rtol=1e-9)
     # velocity and acceleration are the time derivatives of the position
-    for phase in (0.2, 0.6, 0.9):
+    for phase in (0.1, 0.3, 0.6, 0.9):
         h = 1e-6
         ahead, v_ahead, _ = swing_trajectory(start, target, 0.1, np.full(4, phase + h / 0.2), duration, 0.75)
         behind, v_behind, _ = swing_trajectory(start, target, 0.1, np.full(4, phase - h / 0.2), duration, 0.75)
         _, v, a = swing_trajectory(start, target, 0.1, np.full(4, phase), duration, 0.75)
         np.testing.assert_allclose(v, (ahead - behind) / (2 * h), rtol=1e-5, atol=1e-8)
         np.testing.assert_allclose(a, (v_ahead - v_behind) / (2 * h), rtol=1e-4, atol=1e-5)
+
+
+def test_swing_trajectory_ramp_fraction_sets_its_peak_speed():
+    start = np.array([[0.0, 0.0, 0.02]])
+    target = np.array([[0.4, 0.0, 0.02]])
+    duration = np.array([0.2])
+    peaks = []
+    for ramp in (0.1, 0.25, 0.5):
+        phases = np.linspace(0.0, 1.0, 2001)
+        speeds = [
+            abs(swing_trajectory(start, target, 0.1, np.array([s]), duration, 1.0, ramp)[1][0, 0]) for s in phases
+        ]
+        peaks.append(max(speeds))
+    # travel / ((1 - r) T): 2.22, 2.67 and 4 m/s; a cubic blend peaks at 3 m/s
+    np.testing.assert_allclose(peaks, [0.4 / (0.9 * 0.2), 0.4 / (0.75 * 0.2), 0.4 / (0.5 * 0.2)], rtol=1e-3)
 
 
 def test_swing_gains_scale_with_apparent_mass(kinematics, description):

@@ -48,6 +48,10 @@ def test_shipped_scenarios_load(name):
         ("state_source: oracle", "state_source: unknown source 'oracle'"),
         ("contact_approximation: hydro", "contact_approximation: unknown approximation 'hydro'"),
         ("controller: {swing: {horizontal_fraction: 0}}", "controller.swing.horizontal_fraction: must lie in (0, 1]"),
+        (
+            "controller: {swing: {horizontal_ramp_fraction: 0.6}}",
+            "controller.swing.horizontal_ramp_fraction: must lie in (0, 0.5]",
+        ),
         ("sensors: {imu: {gyro_noise: -1}}", "sensors.imu.gyro_noise: must not be negative"),
         ("duration: [", "not valid YAML"),
         ("actuators: {voltage: 0}", "actuators.voltage: must be positive"),

@@ -40,6 +40,7 @@ class LegController(LeafSystem):
         super().__init__()
         self._late_speed = config.contact_detection.late_touchdown_speed
         self._period = config.leg_control_period
+        self._ramp_fraction = config.swing.horizontal_ramp_fraction
         self._description = description
         self._swing = SwingLegController(config.swing.natural_frequency, config.swing.damping_ratio)
         self._stance = StanceController(config.stance.foot_damping)
@@ -83,6 +84,7 @@ class LegController(LeafSystem):
             schedule[gait_clock.PHASE],
             schedule[gait_clock.SWING_DURATION],
             schedule[gait_clock.SWING_HORIZONTAL_FRACTION],
+            self._ramp_fraction,
         )
         omega = robot.angular_velocity
         # How each foot moves relative to the body while it stands still.
