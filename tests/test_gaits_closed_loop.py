@@ -132,6 +132,20 @@ def test_gallop_at_3_m_per_s():
     assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 25.0
 
 
+def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs():
+    # the paper's simulation result: trot, gallop at 1 m/s, then the command
+    # ramps to 6 m/s by 8.5 s on legs twice as fast (130 V)
+    metrics, run = _shipped("gallop_fast_legs", 11.0)
+    assert not metrics["fell"]
+    assert _window_mean(run, "vx", 9.5, 11.0) == pytest.approx(6.0, rel=0.1)
+    # at 6 m/s: roll / pitch rms 11.2 / 9.0-9.9 deg measured, peaks 30 / 17 deg
+    motion = body_motion(run)
+    at_speed = motion["time"] >= 9.5
+    for angle in ("roll", "pitch"):
+        assert np.degrees(np.sqrt(np.mean(motion[angle][at_speed] ** 2))) < 15.0
+    assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 40.0
+
+
 def test_bound_with_feet_10_cm_apart():
     metrics, run = _shipped("bound_narrow", 12.0)
     assert not metrics["fell"]

@@ -143,11 +143,18 @@ def _gait_library() -> dict[str, GaitTable]:
         # body), each 3 of 10 segments of a 0.27 s cycle on the ground, the
         # swing covering its horizontal travel in its first 90 %; a cycle
         # starts with the hind feet, which a bound's cycle leaves longest in
-        # the air. With 30 rad/s legs, on the estimator, this timing held
-        # 4 m/s in 6 of 6 staircases (3 seeds, either start) and 5 m/s in 3
-        # of 6 (the MIT code's transverse gallop, a 0.33 s cycle at 4 of 10:
-        # 3 m/s).
-        "gallop": GaitTable("gallop", 0.27, [0.3, 0.5, 0.2, 0.0], [0.3] * 4, swing_horizontal_fraction=0.9),
+        # the air. Each foot lands 5 cm inside its hip (0.246 m between left
+        # and right feet): a lone stance foot then rolls the body less. With
+        # 30 rad/s legs, on the estimator, staircases to 6 m/s held 6 m/s in
+        # 8 of 8 (sensor seeds; feet under the hips: 5 of 8, two falls).
+        "gallop": GaitTable(
+            "gallop",
+            0.27,
+            [0.3, 0.5, 0.2, 0.0],
+            [0.3] * 4,
+            swing_horizontal_fraction=0.9,
+            foothold_offsets=[0.0, 0.05, 0.0, -0.05, 0.0, 0.05, 0.0, -0.05],
+        ),
         # FR held up; the other three step in turn, two on the ground at a
         # time (the MIT GaitScheduler's THREE_FOOT timing: 0.4 s, 2/3 duty),
         # with the front-left foot brought under the body's centre line.
