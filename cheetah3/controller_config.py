@@ -69,7 +69,12 @@ class SwingConfig:
     """Swing-leg control (eq. 1-3) and footstep placement (eq. 33).
 
     natural_frequency: omega of eq. 3 per body axis (rad/s); the gains are
-    Kp = omega^2 Lambda_ii and Kd = 2 zeta omega Lambda_ii. damping_ratio: zeta.
+    Kp = omega^2 Lambda_ii and Kd = 2 zeta omega Lambda_ii. 45 rad/s: at
+    30 rad/s a 5 m/s gallop's swing feet trailed their references by 3-4 cm
+    in height late in the swing, scuffed the ground and landed late, and
+    staircases with 30 rad/s legs fell at 4-5 m/s; at 45 rad/s they held
+    5 m/s in 8 of 8 and 6 m/s in 5 of 8 (40, 50, 60 rad/s no better).
+    damping_ratio: zeta.
     velocity_feedback_gain: k of the footstep correction k (v - v_cmd) (s),
     added to eq. 33 as in the MIT code. max_footstep_offset: clamp on the
     velocity terms of the footstep (m). swing_height: default apex height (m)
