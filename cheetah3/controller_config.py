@@ -85,7 +85,8 @@ class SwingConfig:
     lateral distance between left and right footholds (m); None places the
     feet under the hips (0.346 m on the Cheetah 3). horizontal_fraction: the
     part of the swing in which the foot covers its horizontal travel, in
-    (0, 1]; it then comes down over its foothold. 0.75: a 3 m/s gallop held
+    (0, 1]; it then comes down over its foothold. 0.75 (measured on the
+    cubic blend and 30 rad/s swing gains of before): a 3 m/s gallop held
     3.04 m/s with 9.3 deg pitch rms in 4 of 4 runs (1.0: 2.81-2.87 m/s,
     14-18 deg), and with 30 rad/s legs reached 4.5 m/s (1.0: 3.5 m/s), both
     on the 0.33 s transverse gallop of before; the default for every gait

@@ -14,8 +14,8 @@ For a travel D in a time T, the ramp fraction r gives a peak speed
 D / ((1 - r) T) and a peak acceleration D / (r (1 - r) T^2): with r = 0.25,
 1.33 D / T and 5.3 D / T^2, against 1.5 D / T and 6 D / T^2 for a cubic
 blend. The peak speed is what the hips must reach in a fast gallop: with
-30 rad/s legs at 5 m/s they peaked at 29-30 rad/s on the cubic blend and
-21 rad/s on the trapezoid (r = 0.25)."""
+30 rad/s legs at 5 m/s (and 45 rad/s swing gains) they peaked at
+29-30 rad/s on the cubic blend and 21 rad/s on the trapezoid (r = 0.25)."""
 
 from __future__ import annotations
 
