@@ -138,7 +138,7 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs():
     metrics, run = _shipped("gallop_fast_legs", 11.0)
     assert not metrics["fell"]
     assert _window_mean(run, "vx", 9.5, 11.0) == pytest.approx(6.0, rel=0.1)
-    # at 6 m/s: roll / pitch rms 11.2 / 9.0-9.9 deg measured, peaks 30 / 17 deg
+    # at 6 m/s: roll / pitch rms 7.8-8.4 / 6.7-6.9 deg measured, peaks 16 / 14 deg
     motion = body_motion(run)
     at_speed = motion["time"] >= 9.5
     for angle in ("roll", "pitch"):
