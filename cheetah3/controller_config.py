@@ -75,7 +75,8 @@ class SwingConfig:
     30 rad/s a 5 m/s gallop's swing feet trailed their references by 3-4 cm
     in height late in the swing, scuffed the ground and landed late, and
     staircases with 30 rad/s legs fell at 4-5 m/s; at 45 rad/s they held
-    5 m/s in 8 of 8 and 6 m/s in 5 of 8 (40, 50, 60 rad/s no better).
+    5 m/s in 8 of 8 and 6 m/s in 5 of 8, feet under the hips (40, 50,
+    60 rad/s no better).
     damping_ratio: zeta.
     velocity_feedback_gain: k of the footstep correction k (v - v_cmd) (s),
     added to eq. 33 as in the MIT code. max_footstep_offset: clamp on the
