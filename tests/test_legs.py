@@ -108,16 +108,14 @@ def test_swing_trajectory_covers_its_horizontal_travel_first():
 
 
 def test_swing_trajectory_ramp_fraction_sets_its_peak_speed():
-    start = np.array([[0.0, 0.0, 0.02]])
-    target = np.array([[0.4, 0.0, 0.02]])
-    duration = np.array([0.2])
-    peaks = []
-    for ramp in (0.1, 0.25, 0.5):
-        phases = np.linspace(0.0, 1.0, 2001)
-        speeds = [
-            abs(swing_trajectory(start, target, 0.1, np.array([s]), duration, 1.0, ramp)[1][0, 0]) for s in phases
-        ]
-        peaks.append(max(speeds))
+    phases = np.linspace(0.0, 1.0, 2001)  # one foot per phase
+    start = np.tile([0.0, 0.0, 0.02], (len(phases), 1))
+    target = np.tile([0.4, 0.0, 0.02], (len(phases), 1))
+    duration = np.full(len(phases), 0.2)
+    peaks = [
+        np.max(np.abs(swing_trajectory(start, target, 0.1, phases, duration, 1.0, ramp)[1][:, 0]))
+        for ramp in (0.1, 0.25, 0.5)
+    ]
     # travel / ((1 - r) T): 2.22, 2.67 and 4 m/s; a cubic blend peaks at 3 m/s
     np.testing.assert_allclose(peaks, [0.4 / (0.9 * 0.2), 0.4 / (0.75 * 0.2), 0.4 / (0.5 * 0.2)], rtol=1e-3)
 

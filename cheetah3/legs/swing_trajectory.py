@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from cheetah3.controller_config import SwingConfig
+
 
 def _blend(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """b(s) = 3 s^2 - 2 s^3 and its first two derivatives."""
@@ -30,16 +32,15 @@ def _blend(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def _trapezoid(s: np.ndarray, ramp_fraction: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Travel b(s) from 0 to 1 on a trapezoidal speed profile that ramps up
     over [0, r] and down over [1 - r, 1] (r = ramp_fraction in (0, 0.5]),
-    and its first two derivatives."""
+    and its first two derivatives: the cruise line peak (s - r / 2) less
+    what the two ramps, each parabolic, take off it."""
     r = ramp_fraction
     peak = 1.0 / (1.0 - r)
-    rising, falling = s < r, s > 1.0 - r
-    remaining = 1.0 - s
-    b = np.where(
-        rising, peak * s**2 / (2 * r), np.where(falling, 1.0 - peak * remaining**2 / (2 * r), peak * (s - r / 2))
-    )
-    db = np.where(rising, peak * s / r, np.where(falling, peak * remaining / r, peak))
-    ddb = np.where(rising, peak / r, np.where(falling, -peak / r, 0.0))
+    early = np.maximum(r - s, 0.0) / r  # 1 -> 0 over the ramp up, 0 after
+    late = np.maximum(s - (1.0 - r), 0.0) / r  # 0 -> 1 over the ramp down
+    b = peak * (s - r / 2 + r * (early**2 - late**2) / 2)
+    db = peak * (1.0 - early - late)
+    ddb = peak / r * ((early > 0).astype(float) - (late > 0))
     return b, db, ddb
 
 
@@ -50,7 +51,7 @@ def swing_trajectory(
     phase: np.ndarray,
     duration: np.ndarray,
     horizontal_fraction: float | np.ndarray = 1.0,
-    ramp_fraction: float = 0.25,
+    ramp_fraction: float = SwingConfig.horizontal_ramp_fraction,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Position, velocity and acceleration (each (n, 3)) of n swing feet.
 
