@@ -36,6 +36,60 @@ def test_hand_computed_command_and_reply():
     assert pack_reply(3, -12.5, 65.0, 0.0, MINI_CHEETAH_RANGES).hex(" ") == "03 00 00 ff f7 ff"
 
 
+# Frames with a distinct, unsaturated value in every field, so that two
+# fields swapped, shifted or scaled show even when pack and unpack share the
+# mistake. Each integer is worked out by hand from the firmware's
+# u = int((x - low) (2^bits - 1) / (high - low)), then laid out as
+# [p 16][v 12][kp 12][kd 12][t 12] (command) and [id 8][p 16][v 12][t 12] (reply).
+HAND_COMMANDS = [
+    # Cheetah 3 ranges: p 1.25 -> 36044.25 -> 0x8ccc; v -6.5 -> 1842.75 -> 0x732;
+    # kp 250 -> 1023.75 -> 0x3ff; kd 2 -> 409.5 -> 0x199; t 25 -> 2252.25 -> 0x8cc
+    (
+        CHEETAH3_RANGES,
+        MotorCommand(1.25, -6.5, 250.0, 2.0, 25.0),
+        "8c cc 73 23 ff 19 98 cc",
+        (36044, 1842, 1023, 409, 2252),
+    ),
+    # Mini Cheetah ranges: p -3 -> 24903.3 -> 0x6147; v 20 -> 2677.5 -> 0xa75;
+    # kp 40 -> 327.6 -> 0x147; kd 1.5 -> 1228.5 -> 0x4cc; t -6 -> 1365 exactly
+    # (12 * 4095 / 36: dividing first would give 1364.99.. and 0x554)
+    (
+        MINI_CHEETAH_RANGES,
+        MotorCommand(-3.0, 20.0, 40.0, 1.5, -6.0),
+        "61 47 a7 51 47 4c c5 55",
+        (24903, 2677, 327, 1228, 1365),
+    ),
+]
+# Cheetah 3 ranges, motor 2: p -2 -> 27524.7 -> 0x6b84; v 10 -> 2362.5 -> 0x93a;
+# t -40 -> 1719.9 -> 0x6b7
+HAND_REPLY = (CHEETAH3_RANGES, (2, -2.0, 10.0, -40.0), "02 6b 84 93 a6 b7", (27524, 2362, 1719))
+
+
+def _decoded(u: int, field_range: tuple[float, float], bits: int) -> float:
+    low, high = field_range
+    return u * (high - low) / ((1 << bits) - 1) + low
+
+
+@pytest.mark.parametrize("ranges, command, frame, integers", HAND_COMMANDS, ids=["cheetah3", "mini_cheetah"])
+def test_command_with_distinct_fields_matches_hand_computed_bytes(ranges, command, frame, integers):
+    assert pack_command(command, ranges).hex(" ") == frame
+    decoded = unpack_command(bytes.fromhex(frame), ranges)
+    fields = ("position", "velocity", "kp", "kd", "torque")
+    for field, u in zip(fields, integers):
+        bits = 16 if field == "position" else 12
+        assert getattr(decoded, field) == pytest.approx(_decoded(u, getattr(ranges, field), bits), abs=1e-12), field
+
+
+def test_reply_with_distinct_fields_matches_hand_computed_bytes():
+    ranges, (motor_id, p, v, t), frame, (up, uv, ut) = HAND_REPLY
+    assert pack_reply(motor_id, p, v, t, ranges).hex(" ") == frame
+    reply = unpack_reply(bytes.fromhex(frame), ranges)
+    assert reply.motor_id == motor_id
+    assert reply.position == pytest.approx(_decoded(up, ranges.position, 16), abs=1e-12)
+    assert reply.velocity == pytest.approx(_decoded(uv, ranges.velocity, 12), abs=1e-12)
+    assert reply.torque == pytest.approx(_decoded(ut, ranges.torque, 12), abs=1e-12)
+
+
 def _field(draw_range):
     low, high = draw_range
     return st.floats(min_value=low, max_value=high, allow_nan=False)

@@ -1,0 +1,231 @@
+"""The per-tick laws reproduce the golden data of tests/data/core_fixtures.npz
+(analysis/record_core_fixtures.py: every tick of 2 s of trot and of bound,
+recorded from closed-loop runs): the leg controller's torques, swing targets
+and memory, the contact detector's state, the state estimator's estimate,
+filter state and covariance on the seeded noisy sensors, and the footstep
+planner's footholds; and a 2 s trot on ground truth reproduces its states.
+
+Each stateful law is replayed from its state when the window opened, on the
+recorded inputs, so an error anywhere in it shows at the tick it first
+matters and in every tick after."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cheetah3.controller_config import ControllerConfig
+from cheetah3.systems.contact_detector import ContactDetector
+from cheetah3.systems.footstep_planner import FootstepPlanner
+from cheetah3.systems.leg_controller import LegController
+from cheetah3.systems.state_estimator import StateEstimator
+from diagrams import SCENARIOS_DIR
+from diagrams.scenario import load_scenario
+from diagrams.simulation import build_simulation, run_simulation
+
+FIXTURE = np.load(Path(__file__).parent / "data" / "core_fixtures.npz")
+SCENARIOS = ["trot", "bound"]
+TOLERANCE = 1e-9  # the same arithmetic, up to the order of floating-point operations
+
+
+def _data(scenario: str, key: str) -> np.ndarray:
+    return FIXTURE[f"{scenario}/{key}"]
+
+
+def _replay(system, initial_groups: list[np.ndarray], inputs: dict[str, np.ndarray]):
+    """Runs `system`'s periodic update once per recorded tick from the given
+    state groups, on the recorded inputs; yields the state groups after each."""
+    context = system.CreateDefaultContext()
+    for index, value in enumerate(initial_groups):
+        context.SetDiscreteState(index, value)
+    times = next(iter(inputs.values()))
+    for tick in range(len(times)):
+        for name, values in inputs.items():
+            if name != "time":
+                system.GetInputPort(name).FixValue(context, values[tick])
+        context.SetTime(inputs["time"][tick])
+        update = system.EvalUniquePeriodicDiscreteUpdate(context)
+        groups = [update.get_vector(i).get_value().copy() for i in range(len(initial_groups))]
+        for index, value in enumerate(groups):
+            context.SetDiscreteState(index, value)
+        yield groups
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_leg_controller_reproduces_every_tick(scenario, description):
+    config = load_scenario(SCENARIOS_DIR / f"{scenario}.yaml").controller
+    system = LegController(description, config)
+    initial = [_data(scenario, f"leg_controller/initial_{name}") for name in ("torques", "memory", "swing_targets")]
+    inputs = {
+        "time": _data(scenario, "time"),
+        "robot_state": _data(scenario, "robot_state"),
+        "leg_schedule": _data(scenario, "leg_schedule"),
+        "foot_forces": _data(scenario, "leg_controller/foot_forces"),
+        "footholds": _data(scenario, "leg_controller/footholds"),
+        "contact": _data(scenario, "leg_controller/contact"),
+    }
+    torques, memory, targets = (np.array(rows) for rows in zip(*_replay(system, initial, inputs)))
+    np.testing.assert_allclose(torques, _data(scenario, "leg_controller/torques"), rtol=0, atol=TOLERANCE * 1e3)
+    np.testing.assert_allclose(memory, _data(scenario, "leg_controller/memory"), rtol=0, atol=TOLERANCE)
+    np.testing.assert_allclose(targets, _data(scenario, "leg_controller/swing_targets"), rtol=0, atol=TOLERANCE)
+    # the window holds swings and stances of every leg, and torques well away from zero
+    contact = inputs["contact"]
+    assert contact.min(axis=0).max() == 0.0 and contact.max(axis=0).min() == 1.0
+    assert np.abs(torques).max() > 50.0
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_contact_detector_reproduces_every_tick(scenario, description):
+    config = ControllerConfig()
+    system = ContactDetector(description, config.contact_detection, config.mpc.horizon, config.leg_control_period)
+    velocity = slice(27, 39)  # the detector's copy of the joint speeds, not in the fixture
+    robot_state = _data(scenario, "robot_state")
+    initial = _data(scenario, "contact_detector/initial_state")
+    inputs = {
+        "time": _data(scenario, "time"),
+        "robot_state": robot_state,
+        "leg_schedule": _data(scenario, "leg_schedule"),
+        "joint_torques": _data(scenario, "contact_detector/joint_torques"),
+        "contact_schedule": np.zeros((len(robot_state), 4 * config.mpc.horizon)),
+    }
+    states = np.array([groups[0] for groups in _replay(system, [initial], inputs)])
+    np.testing.assert_allclose(
+        np.delete(states, velocity, axis=1), _data(scenario, "contact_detector/state"), rtol=0, atol=TOLERANCE
+    )
+    # the window has feet landing and lifting off, loaded and not
+    contact = states[:, 0:4]
+    assert contact.min(axis=0).max() == 0.0 and contact.max(axis=0).min() == 1.0
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_state_estimator_reproduces_every_tick(scenario, description):
+    config = ControllerConfig()
+    system = StateEstimator(description, config.leg_control_period, config.estimator)
+    schedule = _data(scenario, "leg_schedule").copy()
+    schedule[:, 0:4] = _data(scenario, "state_estimator/detected_contact")
+    inputs = {
+        "time": _data(scenario, "time"),
+        "imu": _data(scenario, "state_estimator/imu"),
+        "joint_encoders": _data(scenario, "state_estimator/joint_encoders"),
+        "leg_schedule": schedule,
+    }
+    states = np.array(
+        [groups[0] for groups in _replay(system, [_data(scenario, "state_estimator/initial_state")], inputs)]
+    )
+    estimate = states[:, :37]
+    filter_size = 18
+    x = states[:, 37 : 37 + filter_size]
+    covariance = states[:, 37 + filter_size : 37 + filter_size + filter_size**2].reshape(-1, filter_size, filter_size)
+    np.testing.assert_allclose(estimate[:-1], _data(scenario, "robot_state")[1:], rtol=0, atol=TOLERANCE)
+    np.testing.assert_allclose(
+        estimate[-1], _data(scenario, "state_estimator/last_robot_state"), rtol=0, atol=TOLERANCE
+    )
+    np.testing.assert_allclose(x, _data(scenario, "state_estimator/filter_state"), rtol=0, atol=TOLERANCE)
+    np.testing.assert_allclose(
+        np.diagonal(covariance, axis1=1, axis2=2), _data(scenario, "state_estimator/covariance_diagonal"), rtol=1e-9
+    )
+    np.testing.assert_array_equal(states[:, -2:], _data(scenario, "state_estimator/counters"))
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_footstep_planner_reproduces_every_tick(scenario, description):
+    config = load_scenario(SCENARIOS_DIR / f"{scenario}.yaml").controller
+    system = FootstepPlanner(description, config.swing)
+    context = system.CreateDefaultContext()
+    port = system.GetOutputPort("footholds")
+    inputs = {
+        "robot_state": _data(scenario, "robot_state"),
+        "command": _data(scenario, "footstep_planner/command"),
+        "leg_schedule": _data(scenario, "leg_schedule"),
+        "ground_plane": _data(scenario, "footstep_planner/ground_plane"),
+    }
+    footholds = []
+    for tick in range(len(inputs["robot_state"])):
+        for name, values in inputs.items():
+            system.GetInputPort(name).FixValue(context, values[tick])
+        footholds.append(port.Eval(context).copy())
+    np.testing.assert_allclose(footholds, _data(scenario, "footstep_planner/footholds"), rtol=0, atol=TOLERANCE)
+
+
+def test_ground_truth_trot_reproduces_its_states():
+    """2 s of trot on ground truth, the whole closed loop: the states agree
+    with the recorded ones to 1e-6."""
+    scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
+    scenario.duration = 2.0
+    scenario.state_source = "ground_truth"
+    run = run_simulation(build_simulation(scenario), stop_on_fall=False)
+    np.testing.assert_array_equal(run.times, FIXTURE["ground_truth_trot/times"])
+    np.testing.assert_allclose(run.robot_states, FIXTURE["ground_truth_trot/robot_states"], rtol=0, atol=1e-6)
+    assert run.robot_states[-1, 4] > 0.3  # it trotted forward
+
+
+def _cases(kind: str, field: str) -> np.ndarray:
+    return FIXTURE[f"cases/{kind}/{field}"]
+
+
+def test_footsteps_far_off_the_hips_match_the_recorded_cases():
+    from cheetah3.legs.footstep_planner import footstep_targets
+
+    swing = ControllerConfig().swing
+    inputs, hips, timing = _cases("footstep", "inputs"), _cases("footstep", "hips"), _cases("footstep", "timing")
+
+    def plan(max_offset):
+        targets = []
+        for row, hip, times in zip(inputs, hips, timing):
+            position, yaw, velocity, command, yaw_rate, ground = row[0:3], row[3], row[4:7], row[7:9], row[9], row[10]
+            targets.append(
+                footstep_targets(
+                    position,
+                    yaw,
+                    velocity,
+                    command,
+                    yaw_rate,
+                    hip,
+                    times[:4],
+                    times[4:],
+                    swing.velocity_feedback_gain,
+                    max_offset,
+                    ground,
+                )
+            )
+        return np.array(targets)
+
+    recorded = _cases("footstep", "targets")
+    np.testing.assert_allclose(plan(swing.max_footstep_offset), recorded, rtol=0, atol=TOLERANCE)
+    # the cases reach the offset clamp: without it, most footholds land elsewhere
+    unclamped = plan(np.inf)
+    assert np.mean(np.abs(unclamped - recorded).max(axis=(1, 2)) > 1e-3) > 0.5
+
+
+def test_kinematics_across_the_legs_range_match_the_recorded_cases(kinematics):
+    fields = (
+        "foot_positions",
+        "foot_velocities",
+        "jacobians",
+        "operational_space_inertias",
+        "bias_accelerations",
+        "coriolis_gravity",
+        "foot_angular_velocities",
+    )
+    q, qd, gravity = _cases("kinematics", "q"), _cases("kinematics", "qd"), _cases("kinematics", "gravity")
+    for index in range(len(q)):
+        legs = kinematics.evaluate(q[index], qd[index], gravity[index])
+        for field in fields:
+            recorded = _cases("kinematics", field)[index]
+            scale = max(1.0, np.abs(recorded).max())
+            np.testing.assert_allclose(getattr(legs, field), recorded, rtol=0, atol=TOLERANCE * scale, err_msg=field)
+
+
+def test_actuator_model_matches_the_recorded_cases(description):
+    from cheetah3.robot.actuator_model import ActuatorConfig, delivered_torques, torque_limits
+
+    for index, voltage in enumerate(_cases("actuator", "voltage")[:, 0]):
+        config = ActuatorConfig(voltage=float(voltage))
+        commanded, speeds = _cases("actuator", "commanded")[index], _cases("actuator", "speeds")[index]
+        delivered = delivered_torques(config, commanded, speeds)
+        lower, upper = torque_limits(config, speeds, description.effort_limits)
+        np.testing.assert_allclose(delivered, _cases("actuator", "delivered")[index], rtol=0, atol=TOLERANCE)
+        np.testing.assert_allclose(lower, _cases("actuator", "lower")[index], rtol=0, atol=TOLERANCE)
+        np.testing.assert_allclose(upper, _cases("actuator", "upper")[index], rtol=0, atol=TOLERANCE)
+    # the cases reach past the knee of the torque-speed curve at both voltages
+    assert np.mean(np.abs(_cases("actuator", "delivered")) < np.abs(_cases("actuator", "commanded")) - 1) > 0.3
