@@ -1,12 +1,22 @@
-# Set-up and the two commands of the README. Everything installs into .venv.
+# Set-up and the two commands of the README. Everything installs into .venv;
+# the compiled core (cheetah3._core) builds during the install and again
+# whenever its sources change.
 PYTHON ?= python3
+CXX ?= c++
 VENV := .venv
 STAMP := $(VENV)/.installed
+CORE_SOURCES := CMakeLists.txt $(shell find core -name '*.cpp' -o -name '*.hpp' 2>/dev/null)
+# the build requirements of pyproject.toml, installed into .venv so that the
+# editable install builds the core there (and incrementally, in build/)
+BUILD_REQUIREMENTS = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) for r in tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
 
-$(STAMP): pyproject.toml
-	$(PYTHON) -m venv $(VENV)
+$(STAMP): pyproject.toml $(CORE_SOURCES)
+	@printf 'int main() { if constexpr (sizeof(long) >= 4) { return 0; } }\n' | $(CXX) -std=c++17 -x c++ - -o /dev/null 2>/dev/null \
+		|| { echo "cheetah3 set-up: a C++17 compiler is needed to build the compiled core, and '$(CXX)' is not one (install g++ or clang++, or set CXX)" >&2; exit 1; }
+	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip
-	$(VENV)/bin/pip install --quiet -e ".[dev]"
+	$(VENV)/bin/pip install --quiet $(BUILD_REQUIREMENTS)
+	$(VENV)/bin/pip install --quiet --no-build-isolation -e ".[dev]"
 	touch $(STAMP)
 
 .PHONY: setup demo test lint
@@ -18,6 +28,7 @@ demo: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/clang-format --dry-run --Werror $(filter-out CMakeLists.txt,$(CORE_SOURCES))
 
 test: lint
 	$(VENV)/bin/pytest

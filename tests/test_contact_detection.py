@@ -50,22 +50,20 @@ def test_fused_probability_on_synthetic_signals(case, scheduled, phase, height, 
 
 
 def test_ground_forces_invert_eq_4(kinematics, description, rng):
-    legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
-    rotation = RobotState.from_vector(standing_state(description)).rotation
+    q, qd = description.standing_joint_positions(0.45), np.zeros(12)
+    robot = RobotState.from_vector(standing_state(description))
+    rotation, gravity = robot.rotation, robot.gravity_in_body
+    legs = kinematics.evaluate(q, qd, gravity)
     forces = rng.normal(0.0, 50.0, (4, 3)) + [0.0, 0.0, 120.0]
     torques = legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, forces @ rotation)
-    estimated = detection.ground_forces(
-        legs.jacobians, legs.operational_space_inertias, rotation, torques.ravel(), legs.coriolis_gravity, np.zeros(12)
-    )
+    estimated = detection.ground_forces(kinematics, q, qd, gravity, rotation, torques.ravel(), np.zeros(12))
     np.testing.assert_allclose(estimated, forces, atol=1e-6)
     # a swinging leg accelerating its foot upwards needs torque that is no ground force
     accelerations = np.linalg.solve(legs.jacobians, np.tile([0.0, 0.0, 30.0], (4, 1))[:, :, None])[:, :, 0]
     swing = legs.coriolis_gravity + np.einsum(
         "lji,lj->li", legs.jacobians, np.einsum("lij,lj->li", legs.operational_space_inertias, [[0, 0, 30.0]] * 4)
     )
-    estimated = detection.ground_forces(
-        legs.jacobians, legs.operational_space_inertias, rotation, swing.ravel(), legs.coriolis_gravity, accelerations
-    )
+    estimated = detection.ground_forces(kinematics, q, qd, gravity, rotation, swing.ravel(), accelerations.ravel())
     np.testing.assert_allclose(estimated, 0.0, atol=1e-3)
 
 
@@ -85,14 +83,13 @@ def test_ground_forces_of_a_straight_leg_stay_finite(kinematics, description):
     # branch gives the force along the directions the leg can push in
     q = description.standing_joint_positions(0.45)
     q[2] = 0.0  # the first leg's knee
-    legs = kinematics.evaluate(q, np.zeros(12))
+    level = np.array([0.0, 0.0, -9.81])
+    legs = kinematics.evaluate(q, np.zeros(12), level)
     assert abs(np.linalg.det(legs.jacobians[0])) < detection.SINGULAR_DETERMINANT
     rotation = np.eye(3)
     forces = np.array([[0.0, 0.0, 150.0]] * 4)
     torques = legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, forces)
-    estimated = detection.ground_forces(
-        legs.jacobians, legs.operational_space_inertias, rotation, torques.ravel(), legs.coriolis_gravity, np.zeros(12)
-    )
+    estimated = detection.ground_forces(kinematics, q, np.zeros(12), level, rotation, torques.ravel(), np.zeros(12))
     assert np.all(np.isfinite(estimated))
     np.testing.assert_allclose(estimated[1:], forces[1:], atol=1e-6)  # the bent legs, exactly
     # the straight leg's joint torques are reproduced by the estimate

@@ -3,8 +3,8 @@
 import numpy as np
 
 from cheetah3.legs.footstep_planner import footstep_targets
-from cheetah3.legs.stance_controller import StanceController, stance_leg_torques
-from cheetah3.legs.swing_leg_controller import swing_gains, swing_leg_torques
+from cheetah3.legs.stance_controller import stance_leg_torques
+from cheetah3.legs.swing_leg_controller import swing_leg_torques
 from cheetah3.legs.swing_trajectory import swing_trajectory
 from cheetah3.robot.robot_state import rotation_z
 
@@ -121,11 +121,21 @@ def test_swing_trajectory_ramp_fraction_sets_its_peak_speed():
 
 
 def test_swing_gains_scale_with_apparent_mass(kinematics, description):
+    # eq. 3: an error dp along each axis pushes with J^T (omega^2 Lambda_ii dp),
+    # a velocity error dv damps with J^T (2 zeta omega Lambda_ii dv)
     legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
-    kp, kd = swing_gains(legs.operational_space_inertias, [30.0, 30.0, 30.0], 0.8)
     lambdas = np.diagonal(legs.operational_space_inertias, axis1=1, axis2=2)
-    np.testing.assert_allclose(kp, 900.0 * lambdas)  # eq. 3
-    np.testing.assert_allclose(kd, 2 * 0.8 * 30.0 * lambdas)
+    zero = np.zeros((4, 3))
+    on_target = swing_leg_torques(legs, legs.foot_positions, zero, zero, [30.0, 30.0, 30.0], 0.8)
+    error = np.array([0.01, -0.02, 0.03])
+    pushed = swing_leg_torques(legs, legs.foot_positions + error, zero, zero, [30.0, 30.0, 30.0], 0.8)
+    damped = swing_leg_torques(legs, legs.foot_positions, zero + error, zero, [30.0, 30.0, 30.0], 0.8)
+    np.testing.assert_allclose(
+        pushed - on_target, np.einsum("lji,lj->li", legs.jacobians, 900.0 * lambdas * error), rtol=1e-9
+    )
+    np.testing.assert_allclose(
+        damped - on_target, np.einsum("lji,lj->li", legs.jacobians, 2 * 0.8 * 30.0 * lambdas * error), rtol=1e-9
+    )
 
 
 def test_swing_torque_on_target_is_the_feedforward(kinematics, description, rng):
@@ -141,7 +151,7 @@ def test_swing_torque_on_target_is_the_feedforward(kinematics, description, rng)
     pushed = swing_leg_torques(
         legs, legs.foot_positions + [0, 0, 0.01], legs.foot_velocities, acceleration, np.full(3, 30.0), 0.8
     )
-    kp, _ = swing_gains(legs.operational_space_inertias, np.full(3, 30.0), 0.8)
+    kp = 900.0 * np.diagonal(legs.operational_space_inertias, axis1=1, axis2=2)
     np.testing.assert_allclose(
         pushed - torque, np.einsum("lji,lj->li", legs.jacobians, kp * [0, 0, 0.01]), rtol=1e-9, atol=1e-12
     )
@@ -152,7 +162,7 @@ def test_stance_torques_against_finite_difference_jacobian(kinematics, descripti
     legs = kinematics.evaluate(q, np.zeros(12))
     rotation = rotation_z(0.4) @ np.array([[1, 0, 0], [0, np.cos(0.1), -np.sin(0.1)], [0, np.sin(0.1), np.cos(0.1)]])
     forces = rng.normal(0, 30, (4, 3)) + [0, 0, 100]
-    torques = stance_leg_torques(legs.jacobians, rotation, forces, legs.coriolis_gravity)
+    torques = stance_leg_torques(legs, rotation, forces)
     step = 1e-6
     for leg in range(4):
         jacobian = np.empty((3, 3))
@@ -172,15 +182,18 @@ def test_stance_controller_damps_feet_towards_standing_still(kinematics, descrip
     qd = np.tile([0.0, 0.5, -0.5], 4)
     legs = kinematics.evaluate(q, qd)
     forces = np.tile([0.0, 0.0, 116.0], (4, 1))
-    plain = StanceController().torques(legs, np.eye(3), forces)
-    damped = StanceController(foot_damping=40.0)
+    plain = stance_leg_torques(legs, np.eye(3), forces)
+
+    def damped(planted=None):
+        return stance_leg_torques(legs, np.eye(3), forces, planted, foot_damping=40.0)
+
     # feet moving as feet standing on the ground do feel nothing
-    np.testing.assert_allclose(damped.torques(legs, np.eye(3), forces, legs.foot_velocities), plain, atol=1e-12)
+    np.testing.assert_allclose(damped(legs.foot_velocities), plain, atol=1e-12)
     # a foot that moves otherwise (slips, or is in the air) is held back
     planted = legs.foot_velocities + [0.0, 0.0, 0.5]
     expected = 40.0 * np.einsum("lji,lj->li", legs.jacobians, np.tile([0.0, 0.0, 0.5], (4, 1)))
-    np.testing.assert_allclose(damped.torques(legs, np.eye(3), forces, planted) - plain, expected, atol=1e-12)
+    np.testing.assert_allclose(damped(planted) - plain, expected, atol=1e-12)
     assert np.max(np.abs(expected)) > 1.0
     # with no planted velocities, towards rest relative to the body
     rest = -40.0 * np.einsum("lji,lj->li", legs.jacobians, legs.foot_velocities)
-    np.testing.assert_allclose(damped.torques(legs, np.eye(3), forces) - plain, rest, atol=1e-12)
+    np.testing.assert_allclose(damped() - plain, rest, atol=1e-12)

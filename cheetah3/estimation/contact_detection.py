@@ -13,22 +13,24 @@ their odds.
 And the ground itself: a plane z = a + b x + c y through the points where
 the feet last stood, for the reference height and the footholds on stairs
 and slopes (the controller is told nothing of the terrain).
+
+The laws are computed by the compiled core (cheetah3._core.ContactDetector
+and the functions below, its Python face). The schedule and the foot height
+are weak evidence (a foot can land early on a stair it did not know of, or
+late off a step), the force implied by the torques is strong evidence.
 """
 
 import dataclasses
 
 import numpy as np
-from scipy.special import ndtr as _normal_cdf
 
-# Bounds on each estimate before fusion: the schedule and the foot height are
-# weak evidence (a foot can land early on a stair it did not know of, or late
-# off a step), the force implied by the torques is strong evidence.
-PRIOR_BOUNDS = (0.1, 0.9)
-FORCE_BOUNDS = (1e-3, 1.0 - 1e-3)
-# Above this |det J| (m^3) a leg's smallest singular value exceeds 1e-6 of its
-# largest (at most 1.2 m for legs under 0.7 m long), so the plain inverse
-# equals the rcond=1e-6 pseudo-inverse; below it the pseudo-inverse is used.
-SINGULAR_DETERMINANT = 1e-5
+from cheetah3 import _core
+
+# Ridge penalties on the ground plane's slopes b (along x) and c (across, y),
+# m^2; above SINGULAR_DETERMINANT (m^3) of |det J| the force estimate inverts
+# J^T plainly, below it with a pseudo-inverse.
+SLOPE_PRIORS: tuple[float, float] = _core.SLOPE_PRIORS
+SINGULAR_DETERMINANT: float = _core.SINGULAR_DETERMINANT
 
 
 @dataclasses.dataclass
@@ -77,82 +79,74 @@ class ContactDetectionConfig:
     standing_speed: float = 0.3
 
 
+def core_config(config: ContactDetectionConfig) -> _core.ContactDetectionConfig:
+    """The core's copy of the detection settings."""
+    values = _core.ContactDetectionConfig()
+    for field in dataclasses.fields(ContactDetectionConfig):
+        setattr(values, field.name, getattr(config, field.name))
+    return values
+
+
+_phase = np.vectorize(_core.phase_probability, otypes=[float])
+_height = np.vectorize(_core.height_probability, otypes=[float])
+_force = np.vectorize(_core.force_probability, otypes=[float])
+_fuse = np.vectorize(_core.fuse_probabilities, otypes=[float])
+
+
 def phase_probability(scheduled_contact: np.ndarray, phase: np.ndarray, sigma: float) -> np.ndarray:
     """P(contact) from the schedule: near 1 mid-stance, near 0 mid-swing,
     one half at the scheduled touchdown and lift-off instants."""
-    phase = np.asarray(phase, dtype=float)
-    inside = _normal_cdf(phase / sigma) + _normal_cdf((1.0 - phase) / sigma) - 1.0
-    return np.where(np.asarray(scheduled_contact) > 0.5, 0.5 + 0.5 * inside, 0.5 - 0.5 * inside)
+    return _phase(np.asarray(scheduled_contact) > 0.5, phase, sigma)
 
 
 def height_probability(height_above_ground: np.ndarray, offset: float, sigma: float) -> np.ndarray:
     """P(contact) from the foot's height above the ground (m)."""
-    return 1.0 - _normal_cdf((np.asarray(height_above_ground, dtype=float) - offset) / sigma)
+    return _height(height_above_ground, offset, sigma)
 
 
 def force_probability(normal_force: np.ndarray, threshold: float, sigma: float) -> np.ndarray:
     """P(contact) from the estimated upward ground force on the foot (N)."""
-    return _normal_cdf((np.asarray(normal_force, dtype=float) - threshold) / sigma)
+    return _force(normal_force, threshold, sigma)
 
 
 def fuse(phase: np.ndarray, height: np.ndarray, force: np.ndarray) -> np.ndarray:
     """The three estimates combined as independent evidence: the product of
-    their odds, each first bounded (PRIOR_BOUNDS, FORCE_BOUNDS)."""
-    low, high = PRIOR_BOUNDS
-    phase = np.minimum(np.maximum(phase, low), high)
-    height = np.minimum(np.maximum(height, low), high)
-    force = np.minimum(np.maximum(force, FORCE_BOUNDS[0]), FORCE_BOUNDS[1])
-    yes = phase * height * force
-    no = (1.0 - phase) * (1.0 - height) * (1.0 - force)
-    return yes / (yes + no)
+    their odds, each first bounded (the schedule and the height to
+    [0.1, 0.9], the force to [1e-3, 1 - 1e-3])."""
+    return _fuse(phase, height, force)
 
 
 def ground_forces(
-    jacobians: np.ndarray,
-    operational_space_inertias: np.ndarray,
+    kinematics,
+    joint_positions: np.ndarray,
+    joint_velocities: np.ndarray,
+    gravity_in_body: np.ndarray,
     rotation: np.ndarray,
     joint_torques: np.ndarray,
-    coriolis_gravity: np.ndarray,
     joint_accelerations: np.ndarray,
 ) -> np.ndarray:
     """(4, 3) world-frame forces of the ground on the feet (on the robot)
-    implied by the joint torques: the leg's dynamics
-    M qddot + C qdot + G = tau + J^T R^T f solved for f, with
-    J^-T M qddot = Lambda J qddot (square leg Jacobians)."""
-    residual = (np.asarray(joint_torques, dtype=float).reshape(-1, 3) - coriolis_gravity)[:, :, None]
-    transposed = jacobians.transpose(0, 2, 1)
-    if np.abs(np.linalg.det(jacobians)).min() > SINGULAR_DETERMINANT:
-        operational = -np.linalg.solve(transposed, residual)[:, :, 0]
-    else:
-        # a pseudo-inverse: a straight (singular) leg gives a finite estimate
-        operational = -(np.linalg.pinv(transposed, rcond=1e-6) @ residual)[:, :, 0]
-    foot_accelerations = (jacobians @ np.asarray(joint_accelerations, dtype=float).reshape(-1, 3, 1))[:, :, 0]
-    inertial = np.einsum("lij,lj->li", operational_space_inertias, foot_accelerations)
-    return (operational + inertial) @ rotation.T
-
-
-# Ridge penalties on the slopes b (along x) and c (across, y), m^2: four
-# footholds on a staircase fix the slope along it, but the one across it only
-# weakly; it is pulled to level.
-SLOPE_PRIORS = (0.01, 0.2)
+    implied by the joint torques at (q, qdot) (`kinematics` a LegKinematics):
+    the leg's dynamics M qddot + C qdot + G = tau + J^T R^T f solved for f,
+    with J^-T M qddot = Lambda J qddot; a pseudo-inverse for a straight
+    (singular) leg."""
+    return _core.ground_forces(
+        kinematics.core,
+        np.asarray(joint_positions, dtype=float),
+        np.asarray(joint_velocities, dtype=float),
+        np.asarray(gravity_in_body, dtype=float),
+        np.asarray(rotation, dtype=float),
+        np.asarray(joint_torques, dtype=float),
+        np.asarray(joint_accelerations, dtype=float),
+    )
 
 
 def fit_ground_plane(points: np.ndarray) -> np.ndarray:
-    """(a, b, c) of z = a + b x + c y through (n, 3) points (x, y about
-    their mean), least squares with the slopes pulled towards level."""
-    points = np.asarray(points, dtype=float)
-    center = points.mean(axis=0)
-    # About the mean the intercept decouples: a = mean z; the slopes solve
-    # the 2x2 ridge-regularised normal equations.
-    dx, dy, dz = (points - center).T
-    sxx = float(dx @ dx) + SLOPE_PRIORS[0]
-    syy = float(dy @ dy) + SLOPE_PRIORS[1]
-    sxy, sxz, syz = float(dx @ dy), float(dx @ dz), float(dy @ dz)
-    determinant = sxx * syy - sxy * sxy
-    b = (syy * sxz - sxy * syz) / determinant
-    c = (sxx * syz - sxy * sxz) / determinant
-    cx, cy, cz = center.tolist()
-    return np.array([cz - b * cx - c * cy, b, c])
+    """(a, b, c) of z = a + b x + c y through four points (4, 3) (x, y about
+    their mean), least squares with the slopes pulled towards level (ridge
+    penalties 0.01 m^2 along x, 0.2 m^2 across: four footholds on a
+    staircase fix the slope along it, but the one across it only weakly)."""
+    return _core.fit_ground_plane(np.asarray(points, dtype=float))
 
 
 def plane_height(plane: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -13,11 +13,16 @@ touchdown and lift-off, its process and velocity noises grow by
 current estimate. A stance foot whose kinematic velocity disagrees with the
 other stance feet by more than about slip_speed is slipping (off a stair
 edge, on debris) and loses its trust the same way.
+
+The filter is computed by the compiled core (cheetah3._core); the state
+estimator calls it there each tick, this module is its Python face.
 """
 
 import dataclasses
 
 import numpy as np
+
+from cheetah3 import _core
 
 NUM_FEET = 4
 STATE_SIZE = 6 + 3 * NUM_FEET
@@ -40,58 +45,35 @@ class FilterNoise:
     slip_speed: float = 0.3
 
 
+def core_noise(noise: FilterNoise) -> _core.FilterNoise:
+    """The core's copy of the noise settings."""
+    values = _core.FilterNoise()
+    for field in dataclasses.fields(FilterNoise):
+        setattr(values, field.name, float(getattr(noise, field.name)))
+    return values
+
+
 def contact_trust(contact: np.ndarray, phase: np.ndarray, window: float) -> np.ndarray:
     """(4,) trust in each foot's kinematics: 0 in swing, rising over the
     first `window` of stance and falling over the last, 1 in between."""
-    rising = np.minimum(phase / window, 1.0)
-    falling = np.minimum((1.0 - phase) / window, 1.0)
-    return np.where(contact > 0.5, np.minimum(rising, falling), 0.0)
+    return _core.contact_trust(np.asarray(contact, dtype=float), np.asarray(phase, dtype=float), window)
 
 
 def slip_trust(trust: np.ndarray, body_velocities: np.ndarray, slip_speed: float) -> np.ndarray:
     """`trust` (4,) lowered for the feet whose implied body velocity (4, 3,
     world) is far from the trusted feet's median (a slipping foot):
     trust / (1 + (d / slip_speed)^4) for a disagreement d (m/s)."""
-    trusted = trust > 0.5
-    count = int(np.count_nonzero(trusted))
-    if count < 2:
-        return trust
-    # the median of 2-4 rows, per axis (np.median costs 10x more)
-    ordered = np.sort(body_velocities[trusted], axis=0)
-    consensus = 0.5 * (ordered[(count - 1) // 2] + ordered[count // 2])
-    disagreement = np.linalg.norm(body_velocities - consensus, axis=1)
-    return trust / (1.0 + (disagreement / slip_speed) ** 4)
+    return _core.slip_trust(np.asarray(trust, dtype=float), np.asarray(body_velocities, dtype=float), slip_speed)
 
 
 class PositionVelocityFilter:
-    """The filter's matrices; `initial` and `step` map (x, P) to (x, P), so
-    the caller keeps the filter state (in a Drake context)."""
+    """`initial` and `step` map (x, P) to (x, P), so the caller keeps the
+    filter state (in a Drake context)."""
 
     def __init__(self, dt: float, noise: FilterNoise | None = None):
         self.dt = dt
         self.noise = noise or FilterNoise()
-        self._A = np.eye(STATE_SIZE)
-        self._A[0:3, 3:6] = dt * np.eye(3)
-        self._B = np.zeros((STATE_SIZE, 3))
-        self._B[3:6] = dt * np.eye(3)
-        # Measurements: 12 relative positions (p - p_foot), 12 velocities (v).
-        self._C = np.zeros((24, STATE_SIZE))
-        for i in range(NUM_FEET):
-            self._C[3 * i : 3 * i + 3, 0:3] = np.eye(3)
-            self._C[3 * i : 3 * i + 3, 6 + 3 * i : 9 + 3 * i] = -np.eye(3)
-            self._C[12 + 3 * i : 15 + 3 * i, 3:6] = np.eye(3)
-        n = self.noise
-        self._Q0 = np.concatenate(
-            [
-                np.full(3, dt / 20.0 * n.process_position),
-                np.full(3, dt * 9.8 / 20.0 * n.process_velocity),
-                np.full(12, dt * n.process_foot),
-            ]
-        )  # the diagonal of the process noise covariance
-        self._position_noise = np.full(12, n.measurement_position)
-        self._identity = np.eye(STATE_SIZE)
-        self._state_diagonal = (np.arange(STATE_SIZE), np.arange(STATE_SIZE))
-        self._measurement_diagonal = (np.arange(24), np.arange(24))
+        self.core = _core.PositionVelocityFilter(dt, core_noise(self.noise))
 
     @staticmethod
     def initial(
@@ -122,22 +104,11 @@ class PositionVelocityFilter:
             world axes (omega x R p_rel + R J qdot).
           trust: (4,) in [0, 1].
         """
-        n = self.noise
-        x = self._A @ x + self._B @ acceleration_world
-        trust_per_axis = np.repeat(trust, 3)
-        suspicion = 1.0 + n.suspicion * (1.0 - trust_per_axis)
-        Q = self._Q0.copy()
-        Q[6:] *= suspicion
-        P = self._A @ P @ self._A.T
-        P[self._state_diagonal] += Q
-        measured_velocity = -feet_velocity_world.ravel()
-        blended_velocity = trust_per_axis * measured_velocity + (1.0 - trust_per_axis) * np.tile(x[3:6], NUM_FEET)
-        y = np.concatenate([-feet_relative_world.ravel(), blended_velocity])
-        innovation = y - self._C @ x
-        CP = self._C @ P
-        S = CP @ self._C.T
-        S[self._measurement_diagonal] += np.concatenate([self._position_noise, n.measurement_velocity * suspicion])
-        gain = np.linalg.solve(S, CP).T
-        x = x + gain @ innovation
-        P = (self._identity - gain @ self._C) @ P
-        return x, 0.5 * (P + P.T)
+        return self.core.step(
+            np.asarray(x, dtype=float),
+            np.asarray(P, dtype=float),
+            np.asarray(acceleration_world, dtype=float),
+            np.asarray(feet_relative_world, dtype=float),
+            np.asarray(feet_velocity_world, dtype=float),
+            np.asarray(trust, dtype=float),
+        )

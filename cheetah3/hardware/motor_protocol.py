@@ -10,23 +10,27 @@ shared/reference/can-protocol-and-realtime.md, section 1.
 
 Values are clamped to their range before packing: the firmware neither clamps
 nor checks, and an out-of-range value would spill into the next bit field.
+
+The codec is computed by the compiled core (cheetah3._core), which the
+hardware loop and the emulator share; tests/test_motor_protocol.py holds it to
+frames worked out by hand.
 """
 
 import dataclasses
+import functools
 
-import numpy as np
+from cheetah3 import _core
 
-ENTER_MOTOR_MODE = bytes([0xFF] * 7 + [0xFC])
-EXIT_MOTOR_MODE = bytes([0xFF] * 7 + [0xFD])
-ZERO_POSITION = bytes([0xFF] * 7 + [0xFE])
+ENTER_MOTOR_MODE: bytes = _core.ENTER_MOTOR_MODE
+EXIT_MOTOR_MODE: bytes = _core.EXIT_MOTOR_MODE
+ZERO_POSITION: bytes = _core.ZERO_POSITION
 SPECIAL_FRAMES = {ENTER_MOTOR_MODE: "enter", EXIT_MOTOR_MODE: "exit", ZERO_POSITION: "zero"}
 
 POSITION_BITS = 16
 FIELD_BITS = 12
 
-
-class ProtocolError(ValueError):
-    """A frame that is not a valid command or reply."""
+# A frame that is not a valid command or reply (a ValueError).
+ProtocolError = _core.ProtocolError
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,6 +44,11 @@ class MotorRanges:
     kp: tuple[float, float] = (0.0, 500.0)
     kd: tuple[float, float] = (0.0, 5.0)
     torque: tuple[float, float] = (-18.0, 18.0)
+
+    @functools.cached_property
+    def core(self) -> _core.MotorRanges:
+        """The core's copy of the ranges."""
+        return _core.MotorRanges(self.position, self.velocity, self.kp, self.kd, self.torque)
 
     def resolution(self, field: str) -> float:
         """One quantisation step of a field."""
@@ -59,15 +68,12 @@ CHEETAH3_RANGES = MotorRanges(kp=(0.0, 1000.0), kd=(0.0, 20.0), torque=(-250.0, 
 def float_to_uint(x: float, low: float, high: float, bits: int) -> int:
     """Clamps x to [low, high] and maps it to 0 .. 2^bits - 1 (truncating, as
     the firmware does). NaN is rejected."""
-    if not np.isfinite(x):
-        raise ProtocolError(f"cannot encode a non-finite value {x}")
-    x = min(max(float(x), low), high)
-    return int((x - low) * ((1 << bits) - 1) / (high - low))
+    return _core.float_to_uint(float(x), low, high, bits)
 
 
 def uint_to_float(u: int, low: float, high: float, bits: int) -> float:
     """The inverse map of float_to_uint."""
-    return u * (high - low) / ((1 << bits) - 1) + low
+    return _core.uint_to_float(u, low, high, bits)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -93,65 +99,19 @@ class MotorReply:
 
 def pack_command(command: MotorCommand, ranges: MotorRanges) -> bytes:
     """The 8-byte command frame."""
-    p = float_to_uint(command.position, *ranges.position, POSITION_BITS)
-    v = float_to_uint(command.velocity, *ranges.velocity, FIELD_BITS)
-    kp = float_to_uint(command.kp, *ranges.kp, FIELD_BITS)
-    kd = float_to_uint(command.kd, *ranges.kd, FIELD_BITS)
-    t = float_to_uint(command.torque, *ranges.torque, FIELD_BITS)
-    return bytes(
-        [
-            p >> 8,
-            p & 0xFF,
-            v >> 4,
-            ((v & 0xF) << 4) | (kp >> 8),
-            kp & 0xFF,
-            kd >> 4,
-            ((kd & 0xF) << 4) | (t >> 8),
-            t & 0xFF,
-        ]
-    )
+    return _core.pack_command(command.position, command.velocity, command.kp, command.kd, command.torque, ranges.core)
 
 
 def unpack_command(data: bytes, ranges: MotorRanges) -> MotorCommand:
     """Decodes an 8-byte command frame (the motor side, for the emulator)."""
-    if len(data) != 8:
-        raise ProtocolError(f"a command frame has 8 bytes, got {len(data)}")
-    if bytes(data) in SPECIAL_FRAMES:
-        raise ProtocolError(f"{bytes(data).hex()} is a special frame, not a command")
-    p = (data[0] << 8) | data[1]
-    v = (data[2] << 4) | (data[3] >> 4)
-    kp = ((data[3] & 0xF) << 8) | data[4]
-    kd = (data[5] << 4) | (data[6] >> 4)
-    t = ((data[6] & 0xF) << 8) | data[7]
-    return MotorCommand(
-        uint_to_float(p, *ranges.position, POSITION_BITS),
-        uint_to_float(v, *ranges.velocity, FIELD_BITS),
-        uint_to_float(kp, *ranges.kp, FIELD_BITS),
-        uint_to_float(kd, *ranges.kd, FIELD_BITS),
-        uint_to_float(t, *ranges.torque, FIELD_BITS),
-    )
+    return MotorCommand(*_core.unpack_command(bytes(data), ranges.core))
 
 
 def pack_reply(motor_id: int, position: float, velocity: float, torque: float, ranges: MotorRanges) -> bytes:
     """The 6-byte reply frame (the motor side, for the emulator)."""
-    if not 0 <= motor_id <= 0xFF:
-        raise ProtocolError(f"motor id {motor_id} does not fit in one byte")
-    p = float_to_uint(position, *ranges.position, POSITION_BITS)
-    v = float_to_uint(velocity, *ranges.velocity, FIELD_BITS)
-    t = float_to_uint(torque, *ranges.torque, FIELD_BITS)
-    return bytes([motor_id, p >> 8, p & 0xFF, v >> 4, ((v & 0xF) << 4) | (t >> 8), t & 0xFF])
+    return _core.pack_reply(motor_id, position, velocity, torque, ranges.core)
 
 
 def unpack_reply(data: bytes, ranges: MotorRanges) -> MotorReply:
     """Decodes a reply of 6 to 8 bytes (extra bytes are firmware extras)."""
-    if not 6 <= len(data) <= 8:
-        raise ProtocolError(f"a reply frame has 6 to 8 bytes, got {len(data)}")
-    p = (data[1] << 8) | data[2]
-    v = (data[3] << 4) | (data[4] >> 4)
-    t = ((data[4] & 0xF) << 8) | data[5]
-    return MotorReply(
-        int(data[0]),
-        uint_to_float(p, *ranges.position, POSITION_BITS),
-        uint_to_float(v, *ranges.velocity, FIELD_BITS),
-        uint_to_float(t, *ranges.torque, FIELD_BITS),
-    )
+    return MotorReply(*_core.unpack_reply(bytes(data), ranges.core))

@@ -13,11 +13,15 @@ limit tau_m,max (the MIT ActuatorModel's physics, Cheetah 3 constants):
 so full torque holds up to the knee speed and falls linearly to zero at the
 no-load speed V / (2 K_t N): 15.9 rad/s at the Cheetah 3's hips and 13.8 rad/s
 at its knees at 65 V. Twice the voltage doubles those speeds ("30 rad/s legs").
+
+The model is computed by the compiled core (cheetah3._core.ActuatorModel).
 """
 
 import dataclasses
 
 import numpy as np
+
+from cheetah3 import _core
 
 
 @dataclasses.dataclass
@@ -53,17 +57,22 @@ class ActuatorConfig:
         )
 
 
+def core_model(config: ActuatorConfig) -> _core.ActuatorModel:
+    """The compiled model of `config` (cheetah3._core.ActuatorModel)."""
+    return _core.ActuatorModel(
+        np.asarray(config.gear_ratios, dtype=float),
+        config.motor_torque_limit,
+        config.torque_constant,
+        config.resistance,
+        config.voltage,
+        config.enabled,
+    )
+
+
 def delivered_torques(config: ActuatorConfig, commanded: np.ndarray, joint_velocities: np.ndarray) -> np.ndarray:
     """(12,) joint torques the actuators deliver for the commanded ones at
     the given joint speeds (see the module docstring)."""
-    gear = config.joint_gear_ratios()
-    kt, resistance = config.torque_constant, config.resistance
-    current = commanded / (gear * 1.5 * kt)
-    back_emf = 2.0 * kt * gear * joint_velocities
-    voltage = np.minimum(np.maximum(current * resistance + back_emf, -config.voltage), config.voltage)
-    motor_torque = 1.5 * kt * (voltage - back_emf) / resistance
-    limit = config.motor_torque_limit
-    return gear * np.minimum(np.maximum(motor_torque, -limit), limit)
+    return core_model(config).delivered_torques(np.asarray(commanded, dtype=float), np.asarray(joint_velocities))
 
 
 def torque_limits(
@@ -72,10 +81,6 @@ def torque_limits(
     """(lower, upper), each (12,): the most negative and most positive joint
     torques the actuators can deliver at these joint speeds (N m), also
     within the joints' effort limits."""
-    effort_limits = np.asarray(effort_limits, dtype=float)
-    if not config.enabled:
-        return -effort_limits, effort_limits
-    saturating = 1e3 * effort_limits
-    upper = np.minimum(delivered_torques(config, saturating, joint_velocities), effort_limits)
-    lower = np.maximum(delivered_torques(config, -saturating, joint_velocities), -effort_limits)
-    return lower, upper
+    return core_model(config).torque_limits(
+        np.asarray(joint_velocities, dtype=float), np.asarray(effort_limits, dtype=float)
+    )

@@ -1,10 +1,9 @@
 """Actuators: the torque-speed limits of the leg motors between the
 controller and the plant (or the hardware model)."""
 
-import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from cheetah3.robot.actuator_model import ActuatorConfig, delivered_torques
+from cheetah3.robot.actuator_model import ActuatorConfig, core_model
 from cheetah3.robot.robot_state import JOINT_VELOCITIES, ROBOT_STATE_SIZE
 
 
@@ -19,6 +18,7 @@ class Actuators(LeafSystem):
     def __init__(self, config: ActuatorConfig):
         super().__init__()
         self._config = config
+        self._model = core_model(config)
         self._commanded = self.DeclareVectorInputPort("commanded_torques", 12)
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self.DeclareVectorOutputPort(
@@ -34,4 +34,4 @@ class Actuators(LeafSystem):
             output.SetFromVector(commanded)
             return
         speeds = self._robot_state.Eval(context)[JOINT_VELOCITIES]
-        output.SetFromVector(delivered_torques(self._config, np.asarray(commanded), speeds))
+        output.SetFromVector(self._model.delivered_torques(commanded, speeds))

@@ -1,6 +1,7 @@
 """ContactDetector: which feet are on the ground, from the gait schedule,
-the foot heights and the joint torques (cheetah3.estimation.contact_detection),
-and the ground plane under the robot from where the feet last stood.
+the foot heights and the joint torques (cheetah3.estimation.contact_detection,
+computed by the compiled core's ContactDetector), and the ground plane under
+the robot from where the feet last stood.
 
 Per leg, every control period:
   * scheduled stance: the foot is down once the fused probability passes
@@ -38,25 +39,21 @@ Output ports:
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from cheetah3.estimation import contact_detection as detection
-from cheetah3.estimation.contact_detection import ContactDetectionConfig
+from cheetah3 import _core
+from cheetah3.estimation.contact_detection import ContactDetectionConfig, core_config
 from cheetah3.robot.leg_kinematics import LegKinematics
-from cheetah3.robot.robot_description import NUM_LEGS, RobotDescription
-from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState, skew
+from cheetah3.robot.robot_description import GRAVITY, NUM_LEGS, RobotDescription
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.systems import gait_clock
 
-ACCELERATION_FILTER_TIME = 0.005  # s: low-pass on the differenced joint speeds
-
-# Layout of the discrete state.
-_CONTACT = slice(0, 4)
-_PROBABILITY = slice(4, 8)
-_SCHEDULED = slice(8, 12)  # the scheduled contact the decisions were made under
-_STOOD = slice(12, 24)  # contact point of each foot where it last stood (world)
-_PLANE = slice(24, 27)
-_VELOCITY = slice(27, 39)  # joint speeds of the previous period
-_ACCELERATION = slice(39, 51)  # filtered joint accelerations
-_INITIALIZED = 51
-_SIZE = 52
+# Layout of the discrete state (the core's ContactDetectorState), by name.
+_LAYOUT = _core.DETECTOR_STATE_LAYOUT
+_CONTACT = slice(*_LAYOUT["contact"])
+_PROBABILITY = slice(*_LAYOUT["probability"])
+_SCHEDULED = slice(*_LAYOUT["scheduled"])  # the scheduled contact the decisions were made under
+_PLANE = slice(*_LAYOUT["plane"])
+_INITIALIZED = _LAYOUT["initialized"][0]
+_SIZE = _LAYOUT["size"]
 
 
 class ContactDetector(LeafSystem):
@@ -72,10 +69,11 @@ class ContactDetector(LeafSystem):
     ):
         super().__init__()
         self._config = config
-        self._period = period
         self._horizon = horizon
-        self._foot_radius = description.foot_radius
-        self._kinematics = LegKinematics(description) if kinematics is None else kinematics
+        kinematics = LegKinematics(description) if kinematics is None else kinematics
+        self._detector = _core.ContactDetector(
+            kinematics.core, core_config(config), description.foot_radius, period, GRAVITY
+        )
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._leg_schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)
         self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_LEGS * horizon)
@@ -142,71 +140,12 @@ class ContactDetector(LeafSystem):
         output.SetFromVector(self._values(context)[_PLANE])
 
     def _update(self, context, discrete_state):
-        state = self._values(context).copy()
-        config = self._config
-        robot_state = self._robot_state.Eval(context)
-        torques = self._joint_torques.Eval(context)
-        if not (np.all(np.isfinite(robot_state)) and np.all(np.isfinite(torques))):
-            return  # a bad sample: hold the last decisions (the estimator flags it)
-        robot = RobotState.from_vector(robot_state)
         schedule = self._leg_schedule.Eval(context)
-        scheduled = schedule[gait_clock.CONTACT] > 0.5
-        phase = schedule[gait_clock.PHASE]
-        legs = self._kinematics.evaluate(robot.joint_positions, robot.joint_velocities, robot.gravity_in_body)
-        rotation = robot.rotation
-        contact_points = robot.position + legs.foot_positions @ rotation.T - [0.0, 0.0, self._foot_radius]
-        if state[_INITIALIZED] < 0.5:
-            # The robot starts standing: every foot on the ground.
-            state[_STOOD] = contact_points.ravel()
-            state[_PLANE] = detection.fit_ground_plane(contact_points)
-            state[_VELOCITY] = robot.joint_velocities
-            state[_CONTACT] = scheduled
-            state[_SCHEDULED] = scheduled
-            state[_INITIALIZED] = 1.0
-        blend = self._period / (self._period + ACCELERATION_FILTER_TIME)
-        accelerations = (robot.joint_velocities - state[_VELOCITY]) / self._period
-        state[_ACCELERATION] += blend * (accelerations - state[_ACCELERATION])
-        state[_VELOCITY] = robot.joint_velocities
-
-        plane = state[_PLANE]
-        heights = contact_points[:, 2] - detection.plane_height(plane, contact_points[:, 0], contact_points[:, 1])
-        forces = detection.ground_forces(
-            legs.jacobians,
-            legs.operational_space_inertias,
-            rotation,
-            torques,
-            legs.coriolis_gravity,
-            state[_ACCELERATION],
+        self._detector.update(
+            discrete_state.get_mutable_vector(self._state).get_mutable_value(),
+            self._robot_state.Eval(context),
+            schedule[gait_clock.CONTACT],
+            schedule[gait_clock.PHASE],
+            schedule[gait_clock.STANCE_DURATION],
+            self._joint_torques.Eval(context),
         )
-        probability = detection.fuse(
-            detection.phase_probability(scheduled, phase, config.phase_sigma),
-            detection.height_probability(heights, config.height_offset, config.height_sigma),
-            detection.force_probability(forces[:, 2], config.force_threshold, config.force_sigma),
-        )
-        latched = (state[_CONTACT] > 0.5) & ((state[_SCHEDULED] > 0.5) == scheduled)
-        overdue = phase * schedule[gait_clock.STANCE_DURATION] * config.late_touchdown_speed > config.max_extension
-        touched = probability > 0.5
-        early = touched & (phase >= config.early_phase) & config.early_touchdown
-        early &= (heights > config.early_min_height) & (heights < config.early_height)
-        airborne = (heights > config.liftoff_height) & (forces[:, 2] < config.force_threshold)
-        lifted = airborne & ~overdue & config.early_liftoff
-        detected = np.where(scheduled, ((latched | touched) & ~lifted) | overdue, latched | early)
-        if not config.enabled:
-            detected = scheduled
-        # Where each foot stands still and loaded is the ground there. A foot
-        # in stance that is still falling (the force estimate reads the
-        # command for a few ms), or rising, would drag the plane with it and
-        # never look lifted.
-        relative = legs.foot_positions @ rotation.T
-        foot_velocities = robot.linear_velocity + relative @ skew(robot.angular_velocity).T
-        foot_velocities += legs.foot_velocities @ rotation.T
-        still = np.einsum("li,li->l", foot_velocities, foot_velocities) < config.standing_speed**2
-        stood = state[_STOOD].reshape(NUM_LEGS, 3)
-        standing = detected & still & (forces[:, 2] > config.force_threshold)
-        stood[standing] = contact_points[standing]
-        state[_STOOD] = stood.ravel()
-        state[_PLANE] = detection.fit_ground_plane(stood)
-        state[_CONTACT] = detected
-        state[_SCHEDULED] = scheduled
-        state[_PROBABILITY] = probability
-        discrete_state.get_mutable_vector(self._state).set_value(state)

@@ -1,0 +1,59 @@
+# The compiled core of cheetah3: the per-tick (1 kHz) laws in C++17, built
+# by scikit-build-core during `pip install` into the extension module
+# cheetah3._core (nanobind), against Pinocchio's C++ API from the pin wheel.
+cmake_minimum_required(VERSION 3.18)
+project(cheetah3_core LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
+
+# Pinocchio, Eigen, Boost and urdfdom come as cmeel wheels (pin, cmeel-eigen,
+# cmeel-urdfdom-headers) under site-packages/cmeel.prefix.
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -m cmeel cmake
+  OUTPUT_VARIABLE CMEEL_PREFIX
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+list(APPEND CMAKE_PREFIX_PATH "${CMEEL_PREFIX}")
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+  OUTPUT_VARIABLE nanobind_ROOT
+  OUTPUT_STRIP_TRAILING_WHITESPACE)
+find_package(nanobind CONFIG REQUIRED)
+find_package(pinocchio REQUIRED)
+
+# The laws, one source per concept; warnings are errors in our code (the
+# dependencies' headers are system headers).
+add_library(cheetah3_laws STATIC
+  core/src/actuator_model.cpp
+  core/src/contact_detection.cpp
+  core/src/leg_control.cpp
+  core/src/leg_kinematics.cpp
+  core/src/motor_protocol.cpp
+  core/src/position_velocity_filter.cpp
+  core/src/robot_state.cpp
+  core/src/stance_leg_law.cpp
+  core/src/state_estimation.cpp
+  core/src/swing_leg_law.cpp
+  core/src/swing_trajectory.cpp)
+target_include_directories(cheetah3_laws PUBLIC core/include)
+target_link_libraries(cheetah3_laws PUBLIC pinocchio::pinocchio)
+set_target_properties(cheetah3_laws PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(cheetah3_laws PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror)
+
+nanobind_add_module(_core NB_STATIC
+  core/bindings/module.cpp
+  core/bindings/bind_hardware.cpp
+  core/bindings/bind_kinematics.cpp
+  core/bindings/bind_laws.cpp)
+target_link_libraries(_core PRIVATE cheetah3_laws)
+target_compile_options(_core PRIVATE -Wall -Wextra -Werror)
+# The module sits in site-packages/cheetah3 (wheel and editable install
+# alike); Pinocchio's libraries in site-packages/cmeel.prefix/lib.
+set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+install(TARGETS _core LIBRARY DESTINATION cheetah3)

@@ -1,0 +1,352 @@
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/shared_ptr.h>
+
+#include "arrays.hpp"
+#include "cheetah3/actuator_model.hpp"
+#include "cheetah3/contact_detection.hpp"
+#include "cheetah3/leg_control.hpp"
+#include "cheetah3/position_velocity_filter.hpp"
+#include "cheetah3/stance_leg_law.hpp"
+#include "cheetah3/state_estimation.hpp"
+#include "cheetah3/swing_trajectory.hpp"
+
+namespace cheetah3::bindings {
+namespace {
+
+using Memory = Eigen::Matrix<double, 16, 1>;
+using RowMajor3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+
+LegState LegStateFrom(const InArray& jacobians, const InArray& operational_space_inertias,
+                      const InArray& foot_positions, const InArray& foot_velocities, const InArray& bias_accelerations,
+                      const InArray& coriolis_gravity) {
+  LegState legs;
+  const auto J = Read<Eigen::Matrix<double, 36, 1>>(jacobians, "jacobians");
+  const auto L = Read<Eigen::Matrix<double, 36, 1>>(operational_space_inertias, "operational_space_inertias");
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    legs.jacobians[static_cast<size_t>(leg)] = Eigen::Map<const RowMajor3>(J.data() + 9 * leg);
+    legs.operational_space_inertias[static_cast<size_t>(leg)] = Eigen::Map<const RowMajor3>(L.data() + 9 * leg);
+  }
+  legs.foot_positions = Read<LegRows>(foot_positions, "foot_positions");
+  legs.foot_velocities = Read<LegRows>(foot_velocities, "foot_velocities");
+  legs.bias_accelerations = Read<LegRows>(bias_accelerations, "bias_accelerations");
+  legs.coriolis_gravity = Read<LegRows>(coriolis_gravity, "coriolis_gravity");
+  legs.foot_angular_velocities.setZero();
+  return legs;
+}
+
+nb::dict Layout(std::initializer_list<std::pair<const char*, Slice>> slices, int size) {
+  nb::dict layout;
+  layout["size"] = size;
+  for (const auto& [name, s] : slices) {
+    layout[name] = nb::make_tuple(s.start, s.start + s.size);
+  }
+  return layout;
+}
+
+void BindLegControl(nb::module_& m) {
+  nb::class_<LegControlLaw>(m, "LegControlLaw",
+                            "Per leg, swing control (eq. 1-3) or ground-force control (eq. 4) by the detected "
+                            "contact, one tick at a time.")
+      .def(
+          "__init__",
+          [](LegControlLaw* self, std::shared_ptr<LegKinematics> kinematics, const InArray& natural_frequency,
+             double damping_ratio, double ramp_fraction, double foot_damping, double late_touchdown_speed,
+             double period, double gravity, const InArray& effort_limits, const InArray& raised_foot) {
+            LegControlConfig config{{Read<Vector3>(natural_frequency, "natural_frequency"), damping_ratio},
+                                    ramp_fraction,
+                                    foot_damping,
+                                    late_touchdown_speed,
+                                    period,
+                                    gravity,
+                                    Read<JointVector>(effort_limits, "effort_limits"),
+                                    Read<LegRows>(raised_foot, "raised_foot")};
+            new (self) LegControlLaw(std::move(kinematics), config);
+          },
+          nb::arg("kinematics"), nb::arg("natural_frequency"), nb::arg("damping_ratio"), nb::arg("ramp_fraction"),
+          nb::arg("foot_damping"), nb::arg("late_touchdown_speed"), nb::arg("period"), nb::arg("gravity"),
+          nb::arg("effort_limits"), nb::arg("raised_foot"))
+      .def(
+          "update",
+          [](const LegControlLaw& self, const InArray& robot_state, const InArray& scheduled_contact,
+             const InArray& phase, const InArray& stance_duration, const InArray& swing_duration, double swing_height,
+             double horizontal_fraction, const InArray& foot_forces, const InArray& footholds, const InArray& contact,
+             OutArray memory, OutArray swing_targets) {
+            const LegSchedule schedule{Read<Vector4>(scheduled_contact, "scheduled_contact"),
+                                       Read<Vector4>(phase, "phase"),
+                                       Read<Vector4>(stance_duration, "stance_duration"),
+                                       Read<Vector4>(swing_duration, "swing_duration"),
+                                       swing_height,
+                                       horizontal_fraction};
+            auto memory_values = Writable<Memory>(memory, "memory");
+            auto targets = Writable<LegRows>(swing_targets, "swing_targets");
+            LegControlMemory state;
+            state.liftoff = Eigen::Map<const LegRows>(memory_values.data());
+            state.last_contact = memory_values.tail<4>();
+            state.swing_targets = targets;
+            const JointVector torques = self.Update(
+                Read<RobotStateVector>(robot_state, "robot_state"), schedule, Read<LegRows>(foot_forces, "foot_forces"),
+                Read<LegRows>(footholds, "footholds"), Read<Vector4>(contact, "contact"), state);
+            Eigen::Map<LegRows>(memory_values.data()) = state.liftoff;
+            memory_values.tail<4>() = state.last_contact;
+            targets = state.swing_targets;
+            return ToNumpy(torques, {12});
+          },
+          nb::arg("robot_state"), nb::arg("scheduled_contact"), nb::arg("phase"), nb::arg("stance_duration"),
+          nb::arg("swing_duration"), nb::arg("swing_height"), nb::arg("horizontal_fraction"), nb::arg("foot_forces"),
+          nb::arg("footholds"), nb::arg("contact"), nb::arg("memory").noconvert(), nb::arg("swing_targets").noconvert(),
+          "The joint torques (12) of one tick; `memory` (lift-off points 12, last contact 4) and "
+          "`swing_targets` (12) are updated in place.");
+
+  m.def(
+      "swing_leg_torques",
+      [](const InArray& jacobians, const InArray& operational_space_inertias, const InArray& foot_positions,
+         const InArray& foot_velocities, const InArray& bias_accelerations, const InArray& coriolis_gravity,
+         const InArray& position_reference, const InArray& velocity_reference, const InArray& acceleration_reference,
+         const InArray& natural_frequency, double damping_ratio) {
+        const LegState legs = LegStateFrom(jacobians, operational_space_inertias, foot_positions, foot_velocities,
+                                           bias_accelerations, coriolis_gravity);
+        const LegRows p = Read<LegRows>(position_reference, "position_reference");
+        const LegRows v = Read<LegRows>(velocity_reference, "velocity_reference");
+        const LegRows a = Read<LegRows>(acceleration_reference, "acceleration_reference");
+        const SwingGains gains{Read<Vector3>(natural_frequency, "natural_frequency"), damping_ratio};
+        LegRows torques;
+        for (int leg = 0; leg < kNumLegs; ++leg) {
+          torques.row(leg) =
+              SwingLegTorques(legs, leg, p.row(leg).transpose(), v.row(leg).transpose(), a.row(leg).transpose(), gains)
+                  .transpose();
+        }
+        return ToNumpy(torques, {4, 3});
+      },
+      nb::arg("jacobians"), nb::arg("operational_space_inertias"), nb::arg("foot_positions"),
+      nb::arg("foot_velocities"), nb::arg("bias_accelerations"), nb::arg("coriolis_gravity"),
+      nb::arg("position_reference"), nb::arg("velocity_reference"), nb::arg("acceleration_reference"),
+      nb::arg("natural_frequency"), nb::arg("damping_ratio"), "(4, 3) joint torques of eq. 1-3.");
+  m.def(
+      "stance_leg_torques",
+      [](const InArray& jacobians, const InArray& foot_velocities, const InArray& coriolis_gravity,
+         const InArray& rotation, const InArray& forces_world, const InArray& planted_velocities, double foot_damping) {
+        LegState legs;
+        const auto J = Read<Eigen::Matrix<double, 36, 1>>(jacobians, "jacobians");
+        for (int leg = 0; leg < kNumLegs; ++leg) {
+          legs.jacobians[static_cast<size_t>(leg)] = Eigen::Map<const RowMajor3>(J.data() + 9 * leg);
+        }
+        legs.foot_velocities = Read<LegRows>(foot_velocities, "foot_velocities");
+        legs.coriolis_gravity = Read<LegRows>(coriolis_gravity, "coriolis_gravity");
+        const Matrix3 R = Read<RowMajor3>(rotation, "rotation");
+        const LegRows f = Read<LegRows>(forces_world, "forces_world");
+        const LegRows planted = Read<LegRows>(planted_velocities, "planted_velocities");
+        LegRows torques;
+        for (int leg = 0; leg < kNumLegs; ++leg) {
+          torques.row(leg) =
+              StanceLegTorques(legs, leg, R, f.row(leg).transpose(), planted.row(leg).transpose(), foot_damping)
+                  .transpose();
+        }
+        return ToNumpy(torques, {4, 3});
+      },
+      nb::arg("jacobians"), nb::arg("foot_velocities"), nb::arg("coriolis_gravity"), nb::arg("rotation"),
+      nb::arg("forces_world"), nb::arg("planted_velocities"), nb::arg("foot_damping"),
+      "(4, 3) joint torques of eq. 4 with the foot damping.");
+  m.def(
+      "swing_trajectory",
+      [](const InArray& start, const InArray& target, double height, double phase, double duration,
+         double horizontal_fraction, double ramp_fraction) {
+        const SwingReference r = SwingTrajectory(Read<Vector3>(start, "start"), Read<Vector3>(target, "target"), height,
+                                                 phase, duration, horizontal_fraction, ramp_fraction);
+        Eigen::Matrix<double, 9, 1> out;
+        out << r.position, r.velocity, r.acceleration;
+        return ToNumpy(out, {3, 3});
+      },
+      nb::arg("start"), nb::arg("target"), nb::arg("height"), nb::arg("phase"), nb::arg("duration"),
+      nb::arg("horizontal_fraction"), nb::arg("ramp_fraction"),
+      "One foot's (position, velocity, acceleration) rows of the swing trajectory.");
+}
+
+void BindContactDetection(nb::module_& m) {
+  using namespace detector_state;
+  m.attr("SLOPE_PRIORS") = nb::make_tuple(kSlopePriorX, kSlopePriorY);
+  m.attr("SINGULAR_DETERMINANT") = kSingularDeterminant;
+  m.attr("DETECTOR_STATE_LAYOUT") = Layout({{"contact", kContact},
+                                            {"probability", kProbability},
+                                            {"scheduled", kScheduled},
+                                            {"stood", kStood},
+                                            {"plane", kPlane},
+                                            {"velocity", kVelocity},
+                                            {"acceleration", kAcceleration},
+                                            {"initialized", kInitialized}},
+                                           kSize);
+  nb::class_<ContactDetectionConfig>(m, "ContactDetectionConfig")
+      .def(nb::init<>())
+      .def_rw("enabled", &ContactDetectionConfig::enabled)
+      .def_rw("early_touchdown", &ContactDetectionConfig::early_touchdown)
+      .def_rw("phase_sigma", &ContactDetectionConfig::phase_sigma)
+      .def_rw("height_sigma", &ContactDetectionConfig::height_sigma)
+      .def_rw("height_offset", &ContactDetectionConfig::height_offset)
+      .def_rw("force_threshold", &ContactDetectionConfig::force_threshold)
+      .def_rw("force_sigma", &ContactDetectionConfig::force_sigma)
+      .def_rw("late_touchdown_speed", &ContactDetectionConfig::late_touchdown_speed)
+      .def_rw("max_extension", &ContactDetectionConfig::max_extension)
+      .def_rw("early_phase", &ContactDetectionConfig::early_phase)
+      .def_rw("early_height", &ContactDetectionConfig::early_height)
+      .def_rw("early_min_height", &ContactDetectionConfig::early_min_height)
+      .def_rw("early_liftoff", &ContactDetectionConfig::early_liftoff)
+      .def_rw("liftoff_height", &ContactDetectionConfig::liftoff_height)
+      .def_rw("standing_speed", &ContactDetectionConfig::standing_speed);
+  nb::class_<ContactDetector>(m, "ContactDetector", "Fused contact detection and the ground plane, one tick at a time.")
+      .def(nb::init<std::shared_ptr<LegKinematics>, const ContactDetectionConfig&, double, double, double>(),
+           nb::arg("kinematics"), nb::arg("config"), nb::arg("foot_radius"), nb::arg("period"), nb::arg("gravity"))
+      .def(
+          "update",
+          [](const ContactDetector& self, OutArray state, const InArray& robot_state, const InArray& scheduled_contact,
+             const InArray& phase, const InArray& stance_duration, const InArray& joint_torques) {
+            auto values = Writable<DetectorStateVector>(state, "state");
+            ContactDetectorState unpacked = UnpackDetectorState(values);
+            self.Update(Read<RobotStateVector>(robot_state, "robot_state"),
+                        Read<Vector4>(scheduled_contact, "scheduled_contact"), Read<Vector4>(phase, "phase"),
+                        Read<Vector4>(stance_duration, "stance_duration"),
+                        Read<JointVector>(joint_torques, "joint_torques"), unpacked);
+            values = PackDetectorState(unpacked);
+          },
+          nb::arg("state").noconvert(), nb::arg("robot_state"), nb::arg("scheduled_contact"), nb::arg("phase"),
+          nb::arg("stance_duration"), nb::arg("joint_torques"),
+          "One tick of the detector on its state vector (DETECTOR_STATE_LAYOUT), in place.");
+  m.def(
+      "fuse_contact_probabilities",
+      [](bool scheduled, double phase, double height, double force, const ContactDetectionConfig& c) {
+        return FuseProbabilities(PhaseProbability(scheduled, phase, c.phase_sigma),
+                                 HeightProbability(height, c.height_offset, c.height_sigma),
+                                 ForceProbability(force, c.force_threshold, c.force_sigma));
+      },
+      nb::arg("scheduled"), nb::arg("phase"), nb::arg("height"), nb::arg("force"), nb::arg("config"),
+      "P(contact) from the schedule, the foot height (m) and the vertical force (N), fused.");
+  m.def("phase_probability", &PhaseProbability, nb::arg("scheduled"), nb::arg("phase"), nb::arg("sigma"));
+  m.def("height_probability", &HeightProbability, nb::arg("height"), nb::arg("offset"), nb::arg("sigma"));
+  m.def("force_probability", &ForceProbability, nb::arg("force"), nb::arg("threshold"), nb::arg("sigma"));
+  m.def("fuse_probabilities", &FuseProbabilities, nb::arg("phase"), nb::arg("height"), nb::arg("force"));
+  m.def(
+      "fit_ground_plane",
+      [](const InArray& points) { return ToNumpy(FitGroundPlane(Read<LegRows>(points, "points")), {3}); },
+      nb::arg("points"), "(a, b, c) of z = a + b x + c y through four points (4, 3).");
+  m.def(
+      "ground_forces",
+      [](LegKinematics& kinematics, const InArray& q, const InArray& qd, const InArray& gravity,
+         const InArray& rotation, const InArray& joint_torques, const InArray& joint_accelerations) {
+        const LegState& legs = kinematics.Evaluate(Read<JointVector>(q, "q"), Read<JointVector>(qd, "qd"),
+                                                   Read<Vector3>(gravity, "gravity_in_body"));
+        return ToNumpy(
+            GroundForces(legs, Read<RowMajor3>(rotation, "rotation"), Read<JointVector>(joint_torques, "joint_torques"),
+                         Read<JointVector>(joint_accelerations, "joint_accelerations")),
+            {4, 3});
+      },
+      nb::arg("kinematics"), nb::arg("q"), nb::arg("qd"), nb::arg("gravity_in_body"), nb::arg("rotation"),
+      nb::arg("joint_torques"), nb::arg("joint_accelerations"),
+      "(4, 3) world-frame ground forces on the feet implied by the joint torques.");
+}
+
+void BindEstimation(nb::module_& m) {
+  using namespace estimator_state;
+  m.attr("ESTIMATOR_STATE_LAYOUT") = Layout({{"estimate", kEstimate},
+                                             {"filter", kFilter},
+                                             {"covariance", kCovariance},
+                                             {"initialized", kInitialized},
+                                             {"rejected", kRejected}},
+                                            kSize);
+  m.attr("IMU_LAYOUT") = Layout({{"quaternion", imu_sample::kQuaternion},
+                                 {"gyro", imu_sample::kGyro},
+                                 {"accelerometer", imu_sample::kAccelerometer}},
+                                imu_sample::kSize);
+  nb::class_<FilterNoise>(m, "FilterNoise")
+      .def(nb::init<>())
+      .def_rw("process_position", &FilterNoise::process_position)
+      .def_rw("process_velocity", &FilterNoise::process_velocity)
+      .def_rw("process_foot", &FilterNoise::process_foot)
+      .def_rw("measurement_position", &FilterNoise::measurement_position)
+      .def_rw("measurement_velocity", &FilterNoise::measurement_velocity)
+      .def_rw("trust_window", &FilterNoise::trust_window)
+      .def_rw("suspicion", &FilterNoise::suspicion)
+      .def_rw("slip_speed", &FilterNoise::slip_speed);
+  nb::class_<PositionVelocityFilter>(m, "PositionVelocityFilter",
+                                     "The position and velocity Kalman filter over the stance legs' kinematics.")
+      .def(nb::init<double, const FilterNoise&>(), nb::arg("dt"), nb::arg("noise"))
+      .def(
+          "step",
+          [](const PositionVelocityFilter& self, const InArray& x, const InArray& P, const InArray& acceleration,
+             const InArray& feet_relative, const InArray& feet_velocity, const InArray& trust) {
+            FilterVector state = Read<FilterVector>(x, "x");
+            FilterMatrix covariance = Read<FilterMatrix>(P, "P");
+            self.Step(Read<Vector3>(acceleration, "acceleration_world"), Read<LegRows>(feet_relative, "feet_relative"),
+                      Read<LegRows>(feet_velocity, "feet_velocity"), Read<Vector4>(trust, "trust"), state, covariance);
+            return std::make_pair(ToNumpy(state, {kFilterSize}), ToNumpy(covariance, {kFilterSize, kFilterSize}));
+          },
+          nb::arg("x"), nb::arg("P"), nb::arg("acceleration_world"), nb::arg("feet_relative_world"),
+          nb::arg("feet_velocity_world"), nb::arg("trust"), "One predict + update; the new (x, P).");
+  m.def(
+      "contact_trust",
+      [](const InArray& contact, const InArray& phase, double window) {
+        return ToNumpy(ContactTrust(Read<Vector4>(contact, "contact"), Read<Vector4>(phase, "phase"), window), {4});
+      },
+      nb::arg("contact"), nb::arg("phase"), nb::arg("window"));
+  m.def(
+      "slip_trust",
+      [](const InArray& trust, const InArray& body_velocities, double slip_speed) {
+        return ToNumpy(
+            SlipTrust(Read<Vector4>(trust, "trust"), Read<LegRows>(body_velocities, "body_velocities"), slip_speed),
+            {4});
+      },
+      nb::arg("trust"), nb::arg("body_velocities"), nb::arg("slip_speed"));
+  nb::class_<StateEstimator>(m, "StateEstimator", "The robot state from the IMU, the encoders and the contacts.")
+      .def(nb::init<std::shared_ptr<LegKinematics>, double, double, const FilterNoise&, double>(),
+           nb::arg("kinematics"), nb::arg("foot_radius"), nb::arg("period"), nb::arg("noise"), nb::arg("gravity"))
+      .def(
+          "update",
+          [](const StateEstimator& self, OutArray state, const InArray& imu, const InArray& encoders,
+             const InArray& contact, const InArray& phase) {
+            auto values = Writable<EstimatorStateVector>(state, "state");
+            EstimatorState unpacked = UnpackEstimatorState(values);
+            self.Update(Read<ImuVector>(imu, "imu"), Read<EncoderVector>(encoders, "joint_encoders"),
+                        Read<Vector4>(contact, "contact"), Read<Vector4>(phase, "phase"), unpacked);
+            values = PackEstimatorState(unpacked);
+          },
+          nb::arg("state").noconvert(), nb::arg("imu"), nb::arg("joint_encoders"), nb::arg("contact"), nb::arg("phase"),
+          "One tick on the estimator's state vector (ESTIMATOR_STATE_LAYOUT), in place.");
+}
+
+void BindActuators(nb::module_& m) {
+  nb::class_<ActuatorModel>(m, "ActuatorModel", "The leg motors' torque-speed limits.")
+      .def(
+          "__init__",
+          [](ActuatorModel* self, const InArray& gear_ratios, double motor_torque_limit, double torque_constant,
+             double resistance, double voltage, bool enabled) {
+            new (self) ActuatorModel({Read<Vector3>(gear_ratios, "gear_ratios"), motor_torque_limit, torque_constant,
+                                      resistance, voltage, enabled});
+          },
+          nb::arg("gear_ratios"), nb::arg("motor_torque_limit"), nb::arg("torque_constant"), nb::arg("resistance"),
+          nb::arg("voltage"), nb::arg("enabled"))
+      .def(
+          "delivered_torques",
+          [](const ActuatorModel& self, const InArray& commanded, const InArray& joint_velocities) {
+            return ToNumpy(self.DeliveredTorques(Read<JointVector>(commanded, "commanded"),
+                                                 Read<JointVector>(joint_velocities, "joint_velocities")),
+                           {12});
+          },
+          nb::arg("commanded"), nb::arg("joint_velocities"))
+      .def(
+          "torque_limits",
+          [](const ActuatorModel& self, const InArray& joint_velocities, const InArray& effort_limits) {
+            JointVector lower, upper;
+            self.TorqueLimits(Read<JointVector>(joint_velocities, "joint_velocities"),
+                              Read<JointVector>(effort_limits, "effort_limits"), lower, upper);
+            return std::make_pair(ToNumpy(lower, {12}), ToNumpy(upper, {12}));
+          },
+          nb::arg("joint_velocities"), nb::arg("effort_limits"));
+}
+
+}  // namespace
+
+void BindLaws(nb::module_& m) {
+  BindLegControl(m);
+  BindContactDetection(m);
+  BindEstimation(m);
+  BindActuators(m);
+}
+
+}  // namespace cheetah3::bindings

@@ -1,0 +1,61 @@
+// The per-tick leg controller: per leg, swing control (eq. 1-3) along the
+// swing trajectory, or ground-force control (eq. 4) of the MPC's force, by
+// the detected contact; a foot that is late for its stance keeps moving
+// down; a leg that never touches down in its gait is held below its hip.
+#pragma once
+
+#include <memory>
+
+#include "cheetah3/leg_kinematics.hpp"
+#include "cheetah3/robot_state.hpp"
+#include "cheetah3/swing_leg_law.hpp"
+
+namespace cheetah3 {
+
+struct LegControlConfig {
+  SwingGains swing;
+  double ramp_fraction;         // of the swing trajectory's horizontal travel
+  double foot_damping;          // N s/m, stance
+  double late_touchdown_speed;  // m/s, of a foot late for its stance
+  double period;                // s, of the control tick
+  double gravity;               // m/s^2
+  JointVector effort_limits;    // N m
+  LegRows raised_foot;          // body frame (m): where a leg that never lands is held
+};
+
+// What the gait clock says of each leg now.
+struct LegSchedule {
+  Vector4 contact;          // 1 scheduled stance, 0 swing
+  Vector4 phase;            // progress through the stance or swing, [0, 1]
+  Vector4 stance_duration;  // s
+  Vector4 swing_duration;   // s
+  double swing_height;      // m
+  double horizontal_fraction;
+};
+
+// What the controller remembers between ticks.
+struct LegControlMemory {
+  LegRows liftoff;        // world: where each foot left the ground
+  Vector4 last_contact;   // the contact of the last tick; -1 before the first
+  LegRows swing_targets;  // world: each foot's last reference (its position in stance)
+};
+
+class LegControlLaw {
+ public:
+  LegControlLaw(std::shared_ptr<LegKinematics> kinematics, const LegControlConfig& config);
+
+  // One tick: the joint torques (canonical order, clipped to the effort
+  // limits) for the robot state, the schedule, the planned forces of the
+  // current MPC step (world, on the robot), the footholds (world) and the
+  // detected contacts; updates `memory`.
+  JointVector Update(const RobotStateVector& robot_state, const LegSchedule& schedule, const LegRows& foot_forces,
+                     const LegRows& footholds, const Vector4& contact, LegControlMemory& memory) const;
+
+  const LegControlConfig& config() const { return config_; }
+
+ private:
+  std::shared_ptr<LegKinematics> kinematics_;
+  LegControlConfig config_;
+};
+
+}  // namespace cheetah3

@@ -1,0 +1,77 @@
+// The MIT / Ben Katz motor-controller CAN protocol ("MIT mode"). Command
+// (host to motor, 8 bytes, big-endian bit fields): 16-bit position, 12-bit
+// velocity, kp, kd and feed-forward torque. Reply (motor to host, 6 to 8
+// bytes): motor id, 16-bit position, 12-bit velocity, 12-bit torque. Values
+// are clamped to their range before packing: the firmware neither clamps nor
+// checks, and an out-of-range value would spill into the next field.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace cheetah3 {
+
+constexpr int kPositionBits = 16;
+constexpr int kFieldBits = 12;
+
+// A frame that is not a valid command or reply, or a value that cannot be encoded.
+class ProtocolError : public std::invalid_argument {
+ public:
+  explicit ProtocolError(const std::string& message) : std::invalid_argument(message) {}
+};
+
+struct FieldRange {
+  double low;
+  double high;
+};
+
+// Encoding ranges at the actuator's output (joint side); they must match the
+// motor firmware's settings exactly.
+struct MotorRanges {
+  FieldRange position;  // rad
+  FieldRange velocity;  // rad/s
+  FieldRange kp;        // N m / rad
+  FieldRange kd;        // N m s / rad
+  FieldRange torque;    // N m
+};
+
+struct MotorCommand {
+  double position;
+  double velocity;
+  double kp;
+  double kd;
+  double torque;
+};
+
+struct MotorReply {
+  int motor_id;
+  double position;
+  double velocity;
+  double torque;
+};
+
+using CommandFrame = std::array<std::uint8_t, 8>;
+using ReplyFrame = std::array<std::uint8_t, 6>;
+
+// Clamps x to the range and maps it to 0 .. 2^bits - 1, truncating as the
+// firmware does: u = int((x - low) (2^bits - 1) / (high - low)). NaN and
+// infinities raise ProtocolError.
+std::uint32_t FloatToUint(double x, FieldRange range, int bits);
+double UintToFloat(std::uint32_t u, FieldRange range, int bits);
+
+CommandFrame PackCommand(const MotorCommand& command, const MotorRanges& ranges);
+// Decodes an 8-byte command frame (the motor's side); a special frame or
+// another length raises ProtocolError.
+MotorCommand UnpackCommand(const std::uint8_t* data, std::size_t size, const MotorRanges& ranges);
+ReplyFrame PackReply(int motor_id, double position, double velocity, double torque, const MotorRanges& ranges);
+// Decodes a reply of 6 to 8 bytes (bytes past the sixth are firmware extras).
+MotorReply UnpackReply(const std::uint8_t* data, std::size_t size, const MotorRanges& ranges);
+
+// The special frames: enter and exit motor mode, set the zero position.
+constexpr CommandFrame kEnterMotorMode{0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFC};
+constexpr CommandFrame kExitMotorMode{0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFD};
+constexpr CommandFrame kZeroPosition{0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFE};
+
+}  // namespace cheetah3

@@ -1,0 +1,61 @@
+// The linear Kalman filter for body position and velocity of the MIT
+// reference implementation, without its flat-ground pseudo-measurement.
+// State (18): body position p, body velocity v (world), the four foot
+// positions (world). Process: p += v dt, v += a dt with the IMU acceleration
+// (gravity removed); feet constant. Measurements per leg: p - p_foot = -R
+// p_rel and v = -(omega x R p_rel + R J qdot) for a foot that does not move,
+// trusted by contact phase and by agreement with the other stance feet.
+#pragma once
+
+#include "cheetah3/types.hpp"
+
+namespace cheetah3 {
+
+constexpr int kFilterSize = 6 + 3 * kNumLegs;
+constexpr int kMeasurementSize = 6 * kNumLegs;
+using FilterVector = Eigen::Matrix<double, kFilterSize, 1>;
+using FilterMatrix = Eigen::Matrix<double, kFilterSize, kFilterSize, Eigen::RowMajor>;
+
+struct FilterNoise {
+  double process_position;
+  double process_velocity;
+  double process_foot;
+  double measurement_position;
+  double measurement_velocity;
+  double trust_window;  // fraction of a stance at each end with reduced trust
+  double suspicion;
+  double slip_speed;  // m/s
+};
+
+// (4) trust in each foot's kinematics: 0 in swing, rising over the first
+// `window` of stance and falling over the last, 1 in between.
+Vector4 ContactTrust(const Vector4& contact, const Vector4& phase, double window);
+
+// `trust` lowered for the feet whose implied body velocity (rows, world) is
+// far from the trusted feet's median: trust / (1 + (d / slip_speed)^4).
+Vector4 SlipTrust(const Vector4& trust, const LegRows& body_velocities, double slip_speed);
+
+class PositionVelocityFilter {
+ public:
+  PositionVelocityFilter(double dt, const FilterNoise& noise);
+
+  // (x, P) for a known pose (feet in world), at rest.
+  static void Initial(const Vector3& position, const LegRows& foot_positions, FilterVector& x, FilterMatrix& P);
+
+  // One predict + update of (x, P) in place: body acceleration (world,
+  // gravity removed), feet relative to the body (R p_rel, world axes), the
+  // feet's velocities relative to the body (world axes), trust per foot.
+  void Step(const Vector3& acceleration_world, const LegRows& feet_relative_world, const LegRows& feet_velocity_world,
+            const Vector4& trust, FilterVector& x, FilterMatrix& P) const;
+
+  const FilterNoise& noise() const { return noise_; }
+
+ private:
+  double dt_;
+  FilterNoise noise_;
+  FilterMatrix A_;
+  Eigen::Matrix<double, kMeasurementSize, kFilterSize, Eigen::RowMajor> C_;
+  FilterVector process_noise_;  // the diagonal of Q before the feet's suspicion
+};
+
+}  // namespace cheetah3

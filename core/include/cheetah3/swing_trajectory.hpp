@@ -1,0 +1,27 @@
+// The swing-foot trajectory. In x and y the foot moves from lift-off to
+// touchdown on a trapezoidal speed profile within the first
+// `horizontal_fraction` of the swing: its speed ramps up at a constant
+// acceleration over the first `ramp_fraction` of that time, holds, and ramps
+// down over the last `ramp_fraction`. In z two cubic blends 3 s^2 - 2 s^3
+// take it up to the apex at mid-swing and down to the target. Zero velocity
+// at both ends. For a travel D in a time T the peak speed is
+// D / ((1 - r) T) and the peak acceleration D / (r (1 - r) T^2).
+#pragma once
+
+#include "cheetah3/types.hpp"
+
+namespace cheetah3 {
+
+struct SwingReference {
+  Vector3 position;      // m, world
+  Vector3 velocity;      // m/s
+  Vector3 acceleration;  // m/s^2
+};
+
+// One foot's reference at `phase` in [0, 1] of a swing of `duration` s from
+// `start` to `target`, with its apex `height` above the higher end point;
+// `horizontal_fraction` in (0, 1], `ramp_fraction` in (0, 0.5].
+SwingReference SwingTrajectory(const Vector3& start, const Vector3& target, double height, double phase,
+                               double duration, double horizontal_fraction, double ramp_fraction);
+
+}  // namespace cheetah3

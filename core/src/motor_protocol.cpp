@@ -1,0 +1,91 @@
+#include "cheetah3/motor_protocol.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace cheetah3 {
+namespace {
+
+bool IsSpecial(const std::uint8_t* data) {
+  for (const CommandFrame& special : {kEnterMotorMode, kExitMotorMode, kZeroPosition}) {
+    if (std::memcmp(data, special.data(), special.size()) == 0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::uint8_t Byte(std::uint32_t value) { return static_cast<std::uint8_t>(value & 0xFFu); }
+
+}  // namespace
+
+std::uint32_t FloatToUint(double x, FieldRange range, int bits) {
+  if (!std::isfinite(x)) {
+    throw ProtocolError("cannot encode a non-finite value " + std::to_string(x));
+  }
+  x = std::min(std::max(x, range.low), range.high);
+  const double top = static_cast<double>((1u << bits) - 1u);
+  return static_cast<std::uint32_t>((x - range.low) * top / (range.high - range.low));
+}
+
+double UintToFloat(std::uint32_t u, FieldRange range, int bits) {
+  return static_cast<double>(u) * (range.high - range.low) / static_cast<double>((1u << bits) - 1u) + range.low;
+}
+
+CommandFrame PackCommand(const MotorCommand& command, const MotorRanges& ranges) {
+  const std::uint32_t p = FloatToUint(command.position, ranges.position, kPositionBits);
+  const std::uint32_t v = FloatToUint(command.velocity, ranges.velocity, kFieldBits);
+  const std::uint32_t kp = FloatToUint(command.kp, ranges.kp, kFieldBits);
+  const std::uint32_t kd = FloatToUint(command.kd, ranges.kd, kFieldBits);
+  const std::uint32_t t = FloatToUint(command.torque, ranges.torque, kFieldBits);
+  return {Byte(p >> 8),
+          Byte(p),
+          Byte(v >> 4),
+          Byte(((v & 0xFu) << 4) | (kp >> 8)),
+          Byte(kp),
+          Byte(kd >> 4),
+          Byte(((kd & 0xFu) << 4) | (t >> 8)),
+          Byte(t)};
+}
+
+MotorCommand UnpackCommand(const std::uint8_t* data, std::size_t size, const MotorRanges& ranges) {
+  if (size != 8) {
+    throw ProtocolError("a command frame has 8 bytes, got " + std::to_string(size));
+  }
+  if (IsSpecial(data)) {
+    throw ProtocolError("a special frame, not a command");
+  }
+  const std::uint32_t p = (std::uint32_t{data[0]} << 8) | data[1];
+  const std::uint32_t v = (std::uint32_t{data[2]} << 4) | (data[3] >> 4);
+  const std::uint32_t kp = ((std::uint32_t{data[3]} & 0xFu) << 8) | data[4];
+  const std::uint32_t kd = (std::uint32_t{data[5]} << 4) | (data[6] >> 4);
+  const std::uint32_t t = ((std::uint32_t{data[6]} & 0xFu) << 8) | data[7];
+  return {UintToFloat(p, ranges.position, kPositionBits), UintToFloat(v, ranges.velocity, kFieldBits),
+          UintToFloat(kp, ranges.kp, kFieldBits), UintToFloat(kd, ranges.kd, kFieldBits),
+          UintToFloat(t, ranges.torque, kFieldBits)};
+}
+
+ReplyFrame PackReply(int motor_id, double position, double velocity, double torque, const MotorRanges& ranges) {
+  if (motor_id < 0 || motor_id > 0xFF) {
+    throw ProtocolError("motor id " + std::to_string(motor_id) + " does not fit in one byte");
+  }
+  const std::uint32_t p = FloatToUint(position, ranges.position, kPositionBits);
+  const std::uint32_t v = FloatToUint(velocity, ranges.velocity, kFieldBits);
+  const std::uint32_t t = FloatToUint(torque, ranges.torque, kFieldBits);
+  return {static_cast<std::uint8_t>(motor_id), Byte(p >> 8), Byte(p), Byte(v >> 4),
+          Byte(((v & 0xFu) << 4) | (t >> 8)),  Byte(t)};
+}
+
+MotorReply UnpackReply(const std::uint8_t* data, std::size_t size, const MotorRanges& ranges) {
+  if (size < 6 || size > 8) {
+    throw ProtocolError("a reply frame has 6 to 8 bytes, got " + std::to_string(size));
+  }
+  const std::uint32_t p = (std::uint32_t{data[1]} << 8) | data[2];
+  const std::uint32_t v = (std::uint32_t{data[3]} << 4) | (data[4] >> 4);
+  const std::uint32_t t = ((std::uint32_t{data[4]} & 0xFu) << 8) | data[5];
+  return {data[0], UintToFloat(p, ranges.position, kPositionBits), UintToFloat(v, ranges.velocity, kFieldBits),
+          UintToFloat(t, ranges.torque, kFieldBits)};
+}
+
+}  // namespace cheetah3

@@ -1,0 +1,103 @@
+#include "cheetah3/position_velocity_filter.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+namespace cheetah3 {
+
+Vector4 ContactTrust(const Vector4& contact, const Vector4& phase, double window) {
+  Vector4 trust;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const double rising = std::min(phase[leg] / window, 1.0);
+    const double falling = std::min((1.0 - phase[leg]) / window, 1.0);
+    trust[leg] = contact[leg] > 0.5 ? std::min(rising, falling) : 0.0;
+  }
+  return trust;
+}
+
+Vector4 SlipTrust(const Vector4& trust, const LegRows& body_velocities, double slip_speed) {
+  std::array<int, kNumLegs> trusted{};
+  int count = 0;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    if (trust[leg] > 0.5) {
+      trusted[static_cast<size_t>(count++)] = leg;
+    }
+  }
+  if (count < 2) {
+    return trust;
+  }
+  // the median of the trusted rows, per axis
+  Vector3 consensus;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::array<double, kNumLegs> column{};
+    for (int i = 0; i < count; ++i) {
+      column[static_cast<size_t>(i)] = body_velocities(trusted[static_cast<size_t>(i)], axis);
+    }
+    std::sort(column.begin(), column.begin() + count);
+    consensus[axis] = 0.5 * (column[static_cast<size_t>((count - 1) / 2)] + column[static_cast<size_t>(count / 2)]);
+  }
+  Vector4 lowered;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const double disagreement = (body_velocities.row(leg).transpose() - consensus).norm();
+    lowered[leg] = trust[leg] / (1.0 + std::pow(disagreement / slip_speed, 4));
+  }
+  return lowered;
+}
+
+PositionVelocityFilter::PositionVelocityFilter(double dt, const FilterNoise& noise) : dt_(dt), noise_(noise) {
+  A_.setIdentity();
+  A_.block<3, 3>(0, 3) = dt * Matrix3::Identity();
+  C_.setZero();
+  for (int i = 0; i < kNumLegs; ++i) {
+    C_.block<3, 3>(3 * i, 0).setIdentity();
+    C_.block<3, 3>(3 * i, 6 + 3 * i) = -Matrix3::Identity();
+    C_.block<3, 3>(12 + 3 * i, 3).setIdentity();
+  }
+  process_noise_.segment<3>(0).setConstant(dt / 20.0 * noise.process_position);
+  process_noise_.segment<3>(3).setConstant(dt * 9.8 / 20.0 * noise.process_velocity);
+  process_noise_.segment<12>(6).setConstant(dt * noise.process_foot);
+}
+
+void PositionVelocityFilter::Initial(const Vector3& position, const LegRows& foot_positions, FilterVector& x,
+                                     FilterMatrix& P) {
+  x.setZero();
+  x.segment<3>(0) = position;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    x.segment<3>(6 + 3 * leg) = foot_positions.row(leg).transpose();
+  }
+  P = FilterMatrix::Identity() * 1e-4;
+}
+
+void PositionVelocityFilter::Step(const Vector3& acceleration_world, const LegRows& feet_relative_world,
+                                  const LegRows& feet_velocity_world, const Vector4& trust, FilterVector& x,
+                                  FilterMatrix& P) const {
+  // predict
+  x = (A_ * x).eval();
+  x.segment<3>(3) += dt_ * acceleration_world;
+  Eigen::Matrix<double, kMeasurementSize, 1> measurement_noise;
+  FilterVector process = process_noise_;
+  Eigen::Matrix<double, kMeasurementSize, 1> y;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const double suspicion = 1.0 + noise_.suspicion * (1.0 - trust[leg]);
+    process.segment<3>(6 + 3 * leg) *= suspicion;
+    measurement_noise.segment<3>(3 * leg).setConstant(noise_.measurement_position);
+    measurement_noise.segment<3>(12 + 3 * leg).setConstant(noise_.measurement_velocity * suspicion);
+    y.segment<3>(3 * leg) = -feet_relative_world.row(leg).transpose();
+    const Vector3 measured_velocity = -feet_velocity_world.row(leg).transpose();
+    y.segment<3>(12 + 3 * leg) = trust[leg] * measured_velocity + (1.0 - trust[leg]) * x.segment<3>(3);
+  }
+  P = (A_ * P * A_.transpose()).eval();
+  P.diagonal() += process;
+  // update
+  const Eigen::Matrix<double, kMeasurementSize, 1> innovation = y - C_ * x;
+  const Eigen::Matrix<double, kMeasurementSize, kFilterSize, Eigen::RowMajor> CP = C_ * P;
+  Eigen::Matrix<double, kMeasurementSize, kMeasurementSize, Eigen::RowMajor> S = CP * C_.transpose();
+  S.diagonal() += measurement_noise;
+  const Eigen::Matrix<double, kFilterSize, kMeasurementSize> gain = S.partialPivLu().solve(CP).transpose();
+  x += gain * innovation;
+  P = ((FilterMatrix::Identity() - gain * C_) * P).eval();
+  P = (0.5 * (P + P.transpose())).eval();
+}
+
+}  // namespace cheetah3
