@@ -5,7 +5,9 @@ Runs the trot scenario twice: once plain, for the real-time factor (best of
 `--repeats`), once under cProfile, whose exclusive times are summed per
 system (by the module the code lives in) to show each system's share.
 Between the two it times the plant alone, held standing by Drake's C++ PID
-controller: the floor under the real-time factor of any controller.
+controller: the floor under the real-time factor of any controller; and
+counts the Python callbacks the simulator makes per 1 ms tick (every Python
+function it enters straight from C++), in all and per function.
 
   .venv/bin/python analysis/bench_sim.py [--seconds 4] [--repeats 2] [--ground-truth]
 """
@@ -14,6 +16,7 @@ import argparse
 import collections
 import cProfile
 import pstats
+import sys
 import time
 
 import numpy as np
@@ -22,6 +25,7 @@ from pydrake.systems.controllers import PidController
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
+from cheetah3 import REPOSITORY_ROOT
 from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
 from diagrams import SCENARIOS_DIR
@@ -32,6 +36,7 @@ from diagrams.simulation import (
     permutation_matrix,
     place_standing,
     run_simulation,
+    set_initial_state,
 )
 
 # module path fragment -> the system (or part) it belongs to
@@ -98,6 +103,42 @@ def plant_alone_step_time(seconds: float, approximation: str = DEFAULT_CONTACT_A
     return (time.perf_counter() - start) / (seconds / scenario.plant_time_step)
 
 
+def python_callbacks_per_tick(seconds: float, estimator: bool) -> tuple[float, dict[str, float]]:
+    """How many times per 1 ms tick Drake calls into Python while it
+    simulates the trot (event callbacks and output calcs: every Python frame
+    entered straight from the simulator), in all and per function."""
+    scenario = _scenario(seconds, estimator)
+    simulation = build_simulation(scenario)
+    simulator = Simulator(simulation.diagram)
+    context = simulator.get_mutable_context()
+    set_initial_state(simulation, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.5)  # past the start-up
+    counts: collections.Counter = collections.Counter()
+    in_c_call: collections.Counter = collections.Counter()  # frames inside a call to compiled code
+    ours = tuple(str(REPOSITORY_ROOT / folder) for folder in ("cheetah3", "diagrams", "analysis"))
+
+    def count(frame, event, _argument):
+        # a Python function entered while its caller is inside compiled code
+        # (the simulator, or a port's Eval) is a callback from C++
+        if event == "c_call":
+            in_c_call[id(frame)] += 1
+        elif event in ("c_return", "c_exception"):
+            in_c_call[id(frame)] -= 1
+        elif event == "call" and in_c_call[id(frame.f_back)] > 0 and frame.f_code.co_filename.startswith(ours):
+            code = frame.f_code
+            counts[f"{code.co_filename.rsplit('/', 2)[-1]}:{code.co_name}"] += 1
+
+    advance = simulator.AdvanceTo
+    sys.setprofile(count)
+    try:
+        advance(0.5 + seconds)
+    finally:
+        sys.setprofile(None)
+    ticks = seconds / scenario.plant_time_step
+    return sum(counts.values()) / ticks, {name: n / ticks for name, n in counts.most_common()}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=4.0)
@@ -123,6 +164,10 @@ def main() -> None:
     )
     others = ", ".join(f"{name} {step * 1e6:.0f} us" for name, step in plant_steps.items())
     print(f"the plant alone per contact approximation: {others}")
+    per_tick, per_function = python_callbacks_per_tick(min(args.seconds, 2.0), estimator)
+    print(f"\nPython callbacks per 1 ms tick: {per_tick:.2f}")
+    for name, rate in per_function.items():
+        print(f"  {name:60s} {rate:6.3f}")
     simulation = build_simulation(_scenario(args.seconds, estimator))
     profiler = cProfile.Profile()
     profiler.enable()
