@@ -269,7 +269,9 @@ def test_emulated_robot_trots_through_the_can_codec():
     # a reply can miss its 0.6 ms window when the host is loaded; it is read
     # at the next exchange, and the supervisor only trips after 10 in a row
     assert counters.received >= 0.99 * counters.sent
-    assert timing.ticks > 2000 and timing.period_p50 > 0.0019
+    # paced in real time (the simulator's pacing is soft: after a stall it
+    # runs the ticks it owes back to back, so single periods say little)
+    assert timing.ticks > 2000 and run.wall_time > 0.95 * run.duration
 
 
 def test_hardware_command_needs_emulation_without_an_imu_driver(tmp_path, capsys):

@@ -23,6 +23,16 @@ SWING_HORIZONTAL_FRACTION = 29
 LEG_SCHEDULE_SIZE = 30
 
 
+def boundary_grid(gaits: list[GaitTable], period: float) -> float:
+    """The greatest common divisor of the gaits' periods (s), in whole
+    control periods; the control period itself where a gait's period is not
+    a whole number of them."""
+    ticks = [gait.period / period for gait in gaits]
+    if any(abs(n - round(n)) > 1e-6 for n in ticks):
+        return period
+    return math.gcd(*(round(n) for n in ticks)) * period
+
+
 class GaitClock(LeafSystem):
     """Phases of the legs from time and the current gait table.
 
@@ -46,7 +56,10 @@ class GaitClock(LeafSystem):
         first cycle began).
       mpc_dt (1): the MPC step for the active gait (s): `fixed_mpc_dt` when
         given, else the gait's period / segments.
-    State: the active gait's index and the time its first cycle began.
+    State: the active gait's index and the time its first cycle began. They
+    change only at a cycle's end, which the clock checks on the grid of
+    `boundary_grid` (so its outputs that depend on the state alone are
+    computed only then).
     """
 
     def __init__(
@@ -70,7 +83,11 @@ class GaitClock(LeafSystem):
         self._schedule_templates = [self._schedule_template(gait) for gait in self._gaits]
         self._gait_index = self.DeclareVectorInputPort("gait_index", 1)
         self._state_index = self.DeclareDiscreteState(2)  # active gait, cycle start time
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update_active_gait)
+        # A requested change takes effect at the end of the active gait's
+        # cycle; every gait starts at such an end (the first at 0), so the
+        # ends all lie on the grid of the greatest common divisor of the
+        # gaits' periods: the clock checks there, not every control period.
+        self.DeclarePeriodicDiscreteUpdateEvent(boundary_grid(self._gaits, period), 0.0, self._update_active_gait)
         prerequisites = {self.time_ticket(), self._gait_index.ticket(), self.discrete_state_ticket(self._state_index)}
         self.DeclareVectorOutputPort(
             "leg_schedule", LEG_SCHEDULE_SIZE, self._calc_leg_schedule, prerequisites_of_calc=prerequisites
