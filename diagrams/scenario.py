@@ -56,10 +56,12 @@ class Payload:
 @dataclasses.dataclass
 class Sensors:
     """The simulated IMU and joint encoders (used when the estimator feeds
-    the controller)."""
+    the controller), and the seed of the run's random generator, from which
+    all their noise is drawn (one seed, one trial)."""
 
     imu: ImuConfig = dataclasses.field(default_factory=ImuConfig)
     encoders: EncoderConfig = dataclasses.field(default_factory=EncoderConfig)
+    seed: int = 1
 
 
 @dataclasses.dataclass
@@ -223,6 +225,8 @@ def validate_scenario(scenario: Scenario) -> None:
     encoders = scenario.sensors.encoders
     for name in ("resolution", "position_noise", "velocity_noise"):
         _require(getattr(encoders, name) >= 0, f"sensors.encoders.{name}: must not be negative")
+    _require(encoders.period > 0, f"sensors.encoders.period: must be positive, got {encoders.period}")
+    _require(scenario.sensors.seed >= 0, f"sensors.seed: must not be negative, got {scenario.sensors.seed}")
     hardware = scenario.hardware
     _require(hardware.ranges in ("cheetah3", "mini_cheetah"), f"hardware.ranges: unknown ranges {hardware.ranges!r}")
     _require(

@@ -9,6 +9,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from pydrake.common import RandomGenerator
 from pydrake.geometry import ProximityProperties, RoleAssign, SceneGraphConfig
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
@@ -174,13 +175,18 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
     control = builder.AddNamedSystem("controller", controller.diagram)
     estimator = None
     if scenario.state_source == "estimator":
-        imu = builder.AddNamedSystem("imu", SimulatedImu(scenario.sensors.imu))
+        imu = builder.AddNamedSystem("imu", SimulatedImu(scenario.sensors.imu, body))
         encoders = builder.AddNamedSystem("joint_encoders", JointEncoders(scenario.sensors.encoders))
+        builder.Connect(plant.get_body_poses_output_port(), imu.GetInputPort("body_poses"))
+        builder.Connect(plant.get_body_spatial_velocities_output_port(), imu.GetInputPort("body_spatial_velocities"))
+        builder.Connect(
+            plant.get_body_spatial_accelerations_output_port(), imu.GetInputPort("body_spatial_accelerations")
+        )
         estimator = builder.AddNamedSystem(
             "state_estimator",
             StateEstimator(description, scenario.controller.leg_control_period, scenario.controller.estimator),
         )
-        builder.Connect(ground_truth.get_output_port(), imu.get_input_port())
+        builder.Connect(ground_truth.get_output_port(), imu.GetInputPort("robot_state"))
         builder.Connect(ground_truth.get_output_port(), encoders.get_input_port())
         builder.Connect(imu.get_output_port(), estimator.GetInputPort("imu"))
         builder.Connect(encoders.get_output_port(), estimator.GetInputPort("joint_encoders"))
@@ -232,14 +238,19 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
 
 
 def set_initial_state(simulation: SimulationDiagram, context) -> None:
-    """The robot at rest, standing at the initial height on the ground at
-    the origin, and the debris at its seeded random places."""
+    """The run's random state from its seed (the sensors' noise), the robot
+    at rest, standing at the initial height on the ground at the origin, the
+    debris at its seeded random places, and the IMU holding its first
+    measurement."""
     scenario = simulation.scenario
+    simulation.diagram.SetRandomContext(context, RandomGenerator(scenario.sensors.seed))
     height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
     place_standing(
         simulation.plant, simulation.body, simulation.drake_positions, simulation.description, context, height
     )
     place_debris(simulation.plant, simulation.debris, scenario.terrain, context)
+    if scenario.state_source == "estimator":
+        simulation.diagram.GetSubsystemByName("imu").latch(context)
 
 
 def place_debris(plant, debris: list, terrain: Terrain, context) -> None:

@@ -70,3 +70,18 @@ def test_torque_limits_follow_the_torque_speed_curve_and_the_effort_limits():
     np.testing.assert_allclose(lower, -stall)  # braking still has full torque
     lower, upper = torque_limits(ActuatorConfig(enabled=False), no_load, effort)
     np.testing.assert_allclose(upper, effort)
+
+
+def test_actuators_system_is_the_model_on_the_recorded_cases():
+    from tests.test_core_fixtures import FIXTURE
+
+    for index, voltage in enumerate(FIXTURE["cases/actuator/voltage"][:, 0]):
+        config = ActuatorConfig(voltage=float(voltage))
+        system = Actuators(config)
+        context = system.CreateDefaultContext()
+        state = np.zeros(ROBOT_STATE_SIZE)
+        state[25:37] = FIXTURE["cases/actuator/speeds"][index]
+        system.GetInputPort("robot_state").FixValue(context, state)
+        system.GetInputPort("commanded_torques").FixValue(context, FIXTURE["cases/actuator/commanded"][index])
+        delivered = system.GetOutputPort("joint_torques").Eval(context)
+        np.testing.assert_allclose(delivered, FIXTURE["cases/actuator/delivered"][index], rtol=1e-12, atol=1e-9)

@@ -7,11 +7,11 @@ import pytest
 from cheetah3.estimation.position_velocity_filter import PositionVelocityFilter, contact_trust, slip_trust
 from cheetah3.robot.robot_state import RobotState
 from cheetah3.systems import gait_clock
-from cheetah3.systems.simulated_sensors import ImuConfig, SimulatedImu
+from cheetah3.systems.simulated_sensors import ImuConfig
 from cheetah3.systems.state_estimator import StateEstimator
 from diagrams import SCENARIOS_DIR
 from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation
+from diagrams.simulation import build_simulation, run_simulation, set_initial_state
 from tests.test_systems import standing_state
 
 
@@ -63,16 +63,56 @@ def test_filter_tracks_a_body_moving_over_planted_feet():
     assert np.linalg.norm(x[0:3] - position) < 0.02
 
 
-def test_imu_at_rest_measures_gravity(description):
-    imu = SimulatedImu(ImuConfig(gyro_bias=[0.01, 0.0, 0.0], accelerometer_noise=0.0, gyro_noise=0.0))
-    context = imu.CreateDefaultContext()
-    imu.get_input_port().FixValue(context, standing_state(description))
-    context.SetDiscreteState(imu.EvalUniquePeriodicDiscreteUpdate(context).Clone())
-    context.SetDiscreteState(imu.EvalUniquePeriodicDiscreteUpdate(context).Clone())
-    sample = imu.get_output_port().Eval(context)
-    np.testing.assert_allclose(sample[7:10], [0.0, 0.0, 9.81], atol=1e-9)  # specific force
-    np.testing.assert_allclose(sample[4:7], [0.01, 0.0, 0.0], atol=1e-9)
-    np.testing.assert_allclose(np.abs(sample[0]), 1.0, atol=1e-4)
+def test_simulated_imu_measures_the_body_with_its_noise_and_bias():
+    """A robot standing: the IMU sample of tick k is the body's motion at
+    tick k - 1 (it holds each sample one period) plus the configured bias
+    and noise: gravity as specific force, the angular velocity in body axes,
+    the attitude; the noise has the configured spread and comes from the
+    context's random generator (one seed, one realisation)."""
+    from pydrake.systems.analysis import Simulator
+
+    scenario = load_scenario(SCENARIOS_DIR / "stand.yaml")
+    scenario.sensors.imu = ImuConfig(gyro_bias=[0.01, 0.0, 0.0], accelerometer_noise=0.05, gyro_noise=0.02)
+    simulation = build_simulation(scenario)
+    imu = simulation.diagram.GetSubsystemByName("imu")
+    truth = simulation.diagram.GetSubsystemByName("ground_truth_state")
+    runs = {}
+    for seed in (1, 2):
+        simulator = Simulator(simulation.diagram)
+        context = simulator.get_mutable_context()
+        scenario.sensors.seed = seed
+        set_initial_state(simulation, context)
+        simulator.Initialize()
+        samples, states = [], []
+        for step in range(1, 601):
+            simulator.AdvanceTo(step * 0.001)
+            samples.append(imu.get_output_port().Eval(imu.GetMyContextFromRoot(context)).copy())
+            states.append(truth.get_output_port().Eval(truth.GetMyContextFromRoot(context)).copy())
+        runs[seed] = np.array(samples), np.array(states)
+    samples, states = runs[1]
+    settled = slice(300, None)  # after the start's transient
+    body_rates = np.array([RobotState.from_vector(x).rotation.T @ x[19:22] for x in states])
+    gyro_error = samples[1:, 4:7] - body_rates[:-1]
+    np.testing.assert_allclose(gyro_error.mean(axis=0), [0.01, 0.0, 0.0], atol=0.005)
+    np.testing.assert_allclose(gyro_error.std(axis=0), 0.02, rtol=0.2)
+    # specific force: gravity in body axes (the body stands a little pitched)
+    gravity_in_body = np.array([RobotState.from_vector(x).rotation[2] * 9.81 for x in states])
+    np.testing.assert_allclose(samples[settled, 7:10].mean(axis=0), gravity_in_body[settled].mean(axis=0), atol=0.02)
+    # its spread: the noise's 0.05 m/s^2 and the body's own small vibration
+    assert np.all((samples[settled, 7:10].std(axis=0) > 0.045) & (samples[settled, 7:10].std(axis=0) < 0.1))
+    # attitude: after normalising, a small rotation from the body's of the
+    # configured 0.002 rad about each axis
+    measured = samples[1:, 0:4] / np.linalg.norm(samples[1:, 0:4], axis=1, keepdims=True)
+    errors = np.array(
+        [
+            RobotState.from_vector(np.r_[q, x[4:]]).rotation.T @ RobotState.from_vector(x).rotation
+            for q, x in zip(measured, states[:-1])
+        ]
+    )
+    angles = np.stack([errors[:, 2, 1], errors[:, 0, 2], errors[:, 1, 0]], axis=1)  # small-angle axis components
+    np.testing.assert_allclose(angles.std(axis=0), 0.002, rtol=0.2)
+    assert np.abs(angles.mean(axis=0)).max() < 3e-4
+    assert np.abs(runs[1][0][:, 4:7] - runs[2][0][:, 4:7]).max() > 0.01
 
 
 def test_estimator_rejects_non_finite_samples(description):

@@ -1,42 +1,53 @@
-"""Simulated sensors fed from the plant's (ground-truth) robot state: an IMU
-and the joint encoders. The controller side only ever sees their outputs.
+"""Simulated sensors on the plant: an IMU and the joint encoders, built from
+Drake's own C++ systems (Gyroscope, Accelerometer, RandomSource,
+ZeroOrderHold, WrapToSystem, affine maps), so that no Python runs in them per
+tick and their noise comes from the Drake context's random generator: a run
+is one seed (`diagram.SetRandomContext(context, RandomGenerator(seed))`) and
+does not depend on how often an output is evaluated. The controller side only
+ever sees their outputs.
 
-IMU output (10): orientation quaternion (w, x, y, z) as the IMU's own
-attitude filter reports it, angular velocity (body frame, rad/s), specific
-force (body frame, m/s^2: acceleration minus gravity), each with white noise
-and a constant bias. Encoder output (24): joint positions quantised to the
-encoder resolution plus noise, then joint velocities plus noise.
+IMU output (10, layout IMU_LAYOUT of the core): orientation quaternion
+(w, x, y, z) as the IMU's own attitude filter reports it, angular velocity
+(body frame, rad/s), specific force (body frame, m/s^2: acceleration minus
+gravity), each with white noise and a constant bias, sampled every period.
+The orientation noise is drawn on each quaternion component with half the
+angle's standard deviation: after the normalisation the estimator makes, a
+small rotation of that standard deviation about each axis. Encoder output
+(24): joint positions plus noise, quantised to the encoder resolution, then
+joint velocities plus noise.
 """
 
 import dataclasses
-import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
-
-from cheetah3.robot.robot_description import GRAVITY
-from cheetah3.robot.robot_state import (
-    ANGULAR_VELOCITY,
-    JOINT_POSITIONS,
-    JOINT_VELOCITIES,
-    LINEAR_VELOCITY,
-    QUATERNION,
-    ROBOT_STATE_SIZE,
-    rotation_from_quaternion,
-    skew,
+from pydrake.common import RandomDistribution
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import (
+    AffineSystem,
+    MatrixGain,
+    Multiplexer,
+    RandomSource,
+    WrapToSystem,
+    ZeroOrderHold,
 )
+from pydrake.systems.sensors import Accelerometer, Gyroscope
 
-IMU_SIZE = 10
-IMU_QUATERNION = slice(0, 4)
-IMU_GYRO = slice(4, 7)
-IMU_ACCELEROMETER = slice(7, 10)
+from cheetah3 import _core
+from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS
+from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, QUATERNION, ROBOT_STATE_SIZE
+
+IMU_SIZE = _core.IMU_LAYOUT["size"]
+IMU_QUATERNION = slice(*_core.IMU_LAYOUT["quaternion"])
+IMU_GYRO = slice(*_core.IMU_LAYOUT["gyro"])
+IMU_ACCELEROMETER = slice(*_core.IMU_LAYOUT["accelerometer"])
 
 
 @dataclasses.dataclass
 class ImuConfig:
     """Standard deviations of the white noise (orientation in rad, angular
-    velocity in rad/s, specific force in m/s^2), constant biases, the
-    sample period (s) and the random seed."""
+    velocity in rad/s, specific force in m/s^2), constant biases and the
+    sample period (s)."""
 
     orientation_noise: float = 0.002
     gyro_noise: float = 0.005
@@ -44,115 +55,127 @@ class ImuConfig:
     accelerometer_noise: float = 0.05
     accelerometer_bias: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     period: float = 0.001
-    seed: int = 1
 
 
 @dataclasses.dataclass
 class EncoderConfig:
     """Position resolution (rad: a 14-bit motor encoder behind the 7.67:1
-    gearbox gives 5e-5), noise of positions (rad) and velocities (rad/s)."""
+    gearbox gives 5e-5), noise of positions (rad) and velocities (rad/s),
+    and how often the noise is drawn anew (s)."""
 
     resolution: float = 5e-5
     position_noise: float = 0.0
     velocity_noise: float = 0.02
-    seed: int = 2
+    period: float = 0.001
 
 
-def _small_rotation(rotation_vector: np.ndarray) -> np.ndarray:
-    """exp([v]x) by Rodrigues' formula."""
-    x, y, z = rotation_vector.tolist()
-    angle = math.sqrt(x * x + y * y + z * z)
-    if angle < 1e-12:
-        return np.eye(3)
-    K = skew(rotation_vector / angle)
-    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+def _selection(rows: slice, columns: int) -> np.ndarray:
+    """The matrix that picks entries `rows` of a vector of `columns`."""
+    return np.eye(columns)[rows]
 
 
-def _quaternion_from_rotation(R: np.ndarray) -> np.ndarray:
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
-    w = math.sqrt(max(0.0, 1.0 + r00 + r11 + r22)) / 2.0
-    x = math.copysign(math.sqrt(max(0.0, 1.0 + r00 - r11 - r22)) / 2.0, r21 - r12)
-    y = math.copysign(math.sqrt(max(0.0, 1.0 - r00 + r11 - r22)) / 2.0, r02 - r20)
-    z = math.copysign(math.sqrt(max(0.0, 1.0 - r00 - r11 + r22)) / 2.0, r10 - r01)
-    norm = math.sqrt(w * w + x * x + y * y + z * z)
-    return np.array([w / norm, x / norm, y / norm, z / norm])
-
-
-class SimulatedImu(LeafSystem):
+class SimulatedImu(Diagram):
     """Input ports:
-      robot_state (37): ground truth.
+      robot_state (37): ground truth (for the attitude).
+      body_poses, body_spatial_velocities, body_spatial_accelerations: the
+        plant's (abstract) outputs of those names.
     Output ports:
       imu (10): see the module docstring; sampled every `config.period`.
     """
 
-    def __init__(self, config: ImuConfig):
+    def __init__(self, config: ImuConfig, body):
         super().__init__()
-        self._config = config
-        self._rng = np.random.default_rng(config.seed)
-        self._truth = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
-        initial = np.zeros(IMU_SIZE + 3)
-        initial[0] = 1.0
-        # state: the IMU sample (10), then the last velocity (3) for the accelerometer
-        self._state = self.DeclareDiscreteState(BasicVector(initial))
-        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._sample)
-        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclareVectorOutputPort(
-            "imu", IMU_SIZE, self._calc_imu, prerequisites_of_calc={self.discrete_state_ticket(self._state)}
+        builder = DiagramBuilder()
+        gyroscope = builder.AddNamedSystem("gyroscope", Gyroscope(body, RigidTransform()))
+        accelerometer = builder.AddNamedSystem(
+            "accelerometer", Accelerometer(body, RigidTransform(), np.array([0.0, 0.0, -GRAVITY]))
+        )
+        noise = builder.AddNamedSystem("noise", RandomSource(RandomDistribution.kGaussian, IMU_SIZE, config.period))
+        stacked = builder.AddNamedSystem("stacked", Multiplexer([ROBOT_STATE_SIZE, 3, 3, IMU_SIZE]))
+        # [robot state; gyro; accelerometer; noise] -> sample + bias
+        deviations = np.concatenate(
+            [
+                np.full(4, config.orientation_noise / 2),
+                np.full(3, config.gyro_noise),
+                np.full(3, config.accelerometer_noise),
+            ]
+        )
+        D = np.hstack(
+            [
+                np.vstack([_selection(QUATERNION, ROBOT_STATE_SIZE), np.zeros((6, ROBOT_STATE_SIZE))]),
+                np.vstack([np.zeros((4, 3)), np.eye(3), np.zeros((3, 3))]),
+                np.vstack([np.zeros((7, 3)), np.eye(3)]),
+                np.diag(deviations),
+            ]
+        )
+        bias = np.concatenate([np.zeros(4), config.gyro_bias, config.accelerometer_bias])
+        sample = builder.AddNamedSystem("sample", AffineSystem(D=D, y0=bias))
+        hold = builder.AddNamedSystem("hold", ZeroOrderHold(config.period, IMU_SIZE))
+        builder.ExportInput(stacked.get_input_port(0), "robot_state")
+        for port in ("body_poses", "body_spatial_velocities"):
+            builder.ExportInput(gyroscope.GetInputPort(port), port)
+            builder.ConnectInput(port, accelerometer.GetInputPort(port))
+        builder.ExportInput(accelerometer.GetInputPort("body_spatial_accelerations"), "body_spatial_accelerations")
+        builder.Connect(gyroscope.get_output_port(), stacked.get_input_port(1))
+        builder.Connect(accelerometer.get_output_port(), stacked.get_input_port(2))
+        builder.Connect(noise.get_output_port(), stacked.get_input_port(3))
+        builder.Connect(stacked.get_output_port(), sample.get_input_port())
+        builder.Connect(sample.get_output_port(), hold.get_input_port())
+        builder.ExportOutput(hold.get_output_port(), "imu")
+        builder.BuildInto(self)
+        self._hold = hold
+        self._sample = sample
+
+    def latch(self, context) -> None:
+        """Holds the IMU's present measurement (in the root `context`), so
+        that the first sample read is the robot's start, not zeros."""
+        hold_context = self._hold.GetMyMutableContextFromRoot(context)
+        self._hold.SetVectorState(
+            hold_context, self._sample.get_output_port().Eval(self._sample.GetMyContextFromRoot(context))
         )
 
-    def _initialize(self, context, discrete_state):
-        truth = self._truth.Eval(context)
-        value = np.zeros(IMU_SIZE + 3)
-        value[IMU_QUATERNION] = truth[QUATERNION]
-        rotation = rotation_from_quaternion(truth[QUATERNION])
-        value[IMU_ACCELEROMETER] = rotation.T @ np.array([0.0, 0.0, GRAVITY])
-        value[IMU_SIZE:] = truth[LINEAR_VELOCITY]
-        discrete_state.get_mutable_vector(self._state).set_value(value)
 
-    def _sample(self, context, discrete_state):
-        c, rng = self._config, self._rng
-        truth = self._truth.Eval(context)
-        previous_velocity = context.get_discrete_state(self._state).get_value()[IMU_SIZE:]
-        rotation = rotation_from_quaternion(truth[QUATERNION])
-        measured_rotation = rotation @ _small_rotation(rng.normal(0.0, c.orientation_noise, 3))
-        acceleration = (truth[LINEAR_VELOCITY] - previous_velocity) / c.period
-        value = np.empty(IMU_SIZE + 3)
-        value[IMU_QUATERNION] = _quaternion_from_rotation(measured_rotation)
-        value[IMU_GYRO] = rotation.T @ truth[ANGULAR_VELOCITY] + c.gyro_bias + rng.normal(0.0, c.gyro_noise, 3)
-        specific_force = rotation.T @ (acceleration + np.array([0.0, 0.0, GRAVITY]))
-        value[IMU_ACCELEROMETER] = specific_force + c.accelerometer_bias + rng.normal(0.0, c.accelerometer_noise, 3)
-        value[IMU_SIZE:] = truth[LINEAR_VELOCITY]
-        discrete_state.get_mutable_vector(self._state).set_value(value)
-
-    def _calc_imu(self, context, output):
-        output.SetFromVector(context.get_discrete_state(self._state).get_value()[:IMU_SIZE])
-
-
-class JointEncoders(LeafSystem):
+class JointEncoders(Diagram):
     """Input ports:
       robot_state (37): ground truth.
     Output ports:
-      joint_encoders (24): quantised noisy joint positions, then velocities.
+      joint_encoders (24): noisy joint positions quantised to the encoder
+        resolution, then noisy velocities.
     """
 
     def __init__(self, config: EncoderConfig):
         super().__init__()
-        self._config = config
-        self._rng = np.random.default_rng(config.seed)
-        self._truth = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
-        self.DeclareVectorOutputPort(
-            "joint_encoders", 24, self._calc_encoders, prerequisites_of_calc={self._truth.ticket()}
+        builder = DiagramBuilder()
+        noise = builder.AddNamedSystem(
+            "noise", RandomSource(RandomDistribution.kGaussian, 2 * NUM_JOINTS, config.period)
         )
-
-    def _calc_encoders(self, context, output):
-        c, rng = self._config, self._rng
-        truth = self._truth.Eval(context)
-        positions = (
-            truth[JOINT_POSITIONS] + rng.normal(0.0, c.position_noise, 12)
-            if c.position_noise
-            else truth[JOINT_POSITIONS]
+        stacked = builder.AddNamedSystem("stacked", Multiplexer([ROBOT_STATE_SIZE, 2 * NUM_JOINTS]))
+        builder.ExportInput(stacked.get_input_port(0), "robot_state")
+        builder.Connect(noise.get_output_port(), stacked.get_input_port(1))
+        deviations = np.concatenate(
+            [np.full(NUM_JOINTS, config.position_noise), np.full(NUM_JOINTS, config.velocity_noise)]
         )
-        if c.resolution > 0:
-            positions = np.round(positions / c.resolution) * c.resolution
-        velocities = truth[JOINT_VELOCITIES] + rng.normal(0.0, c.velocity_noise, 12)
-        output.SetFromVector(np.concatenate([positions, velocities]))
+        select = np.vstack(
+            [_selection(JOINT_POSITIONS, ROBOT_STATE_SIZE), _selection(JOINT_VELOCITIES, ROBOT_STATE_SIZE)]
+        )
+        noisy = builder.AddNamedSystem("noisy", MatrixGain(np.hstack([select, np.diag(deviations)])))
+        builder.Connect(stacked.get_output_port(), noisy.get_input_port())
+        output = noisy.get_output_port()
+        if config.resolution > 0:
+            # x - wrap(x) into [-r/2, r/2) is x rounded to a multiple of r;
+            # the velocities pass the wrap unchanged and are not subtracted
+            wrap = builder.AddNamedSystem("wrap", WrapToSystem(2 * NUM_JOINTS))
+            for joint in range(NUM_JOINTS):
+                wrap.set_interval(joint, -config.resolution / 2, config.resolution / 2)
+            difference = builder.AddNamedSystem("quantised_inputs", Multiplexer([2 * NUM_JOINTS, 2 * NUM_JOINTS]))
+            builder.Connect(output, wrap.get_input_port())
+            builder.Connect(output, difference.get_input_port(0))
+            builder.Connect(wrap.get_output_port(), difference.get_input_port(1))
+            positions_only = np.diag(np.r_[np.ones(NUM_JOINTS), np.zeros(NUM_JOINTS)])
+            quantised = builder.AddNamedSystem(
+                "quantised", MatrixGain(np.hstack([np.eye(2 * NUM_JOINTS), -positions_only]))
+            )
+            builder.Connect(difference.get_output_port(), quantised.get_input_port())
+            output = quantised.get_output_port()
+        builder.ExportOutput(output, "joint_encoders")
+        builder.BuildInto(self)
