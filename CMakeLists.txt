@@ -32,7 +32,9 @@ find_package(pinocchio REQUIRED)
 add_library(cheetah3_laws STATIC
   core/src/actuator_model.cpp
   core/src/contact_detection.cpp
+  core/src/gait_schedule.cpp
   core/src/leg_control.cpp
+  core/src/leg_controller.cpp
   core/src/leg_kinematics.cpp
   core/src/motor_protocol.cpp
   core/src/position_velocity_filter.cpp

@@ -42,11 +42,7 @@ from diagrams.simulation import (
 # module path fragment -> the system (or part) it belongs to
 OWNERS = [
     ("systems/leg_controller", "LegController"),
-    ("legs/", "LegController (swing/stance laws)"),
-    ("robot/leg_kinematics", "leg kinematics (Pinocchio)"),
     ("systems/state_estimator", "StateEstimator"),
-    ("estimation/", "StateEstimator (Kalman filter)"),
-    ("systems/simulated_sensors", "SimulatedImu / JointEncoders"),
     ("systems/convex_mpc", "ConvexMpc"),
     ("mpc/", "ConvexMpc (planner)"),
     ("pydrake/solvers", "ConvexMpc (QP solver)"),
@@ -55,8 +51,6 @@ OWNERS = [
     ("gait/", "GaitClock (gait table)"),
     ("systems/operator_command", "OperatorCommandSource"),
     ("systems/reference", "ReferenceTrajectory"),
-    ("systems/actuators", "Actuators"),
-    ("robot/actuator_model", "Actuators"),
     ("robot/robot_state", "robot-state unpacking"),
     ("contact_logger", "logging"),
     ("numpy", "numpy internals"),

@@ -1,5 +1,9 @@
 """The controller sub-diagram of the paper's Fig. 2, the same for simulation
-and hardware.
+and hardware, split by rate: the leg controller runs every control period
+(the gait's schedule, contact detection, swing and stance control, in the
+compiled core); the MPC checks each period whether a plan is due (its step,
+or a contact surprise) and only then has the gait clock's horizon schedule,
+the reference and the footholds computed.
 
 Input ports:
   robot_state (37): from the plant (ground truth) or a state estimator.
@@ -9,26 +13,27 @@ Input ports:
     the command overstates them, and a foot in the air reads as loaded.
 Output ports:
   joint_torques (12): canonical joint order (N m).
-  detected_leg_schedule (30): the gait schedule with the detected contacts
-    (for a state estimator).
-  command (4), leg_schedule (30), foot_forces (12), force_plan (12 k),
-  footholds (12), swing_targets (12), mpc_solve_time (1), mpc_status (1),
-  contact (4), contact_probability (4), ground_plane (3): signals for
-  logging and analysis.
+  leg_state (23): the leg controller's (detected contacts, phases; for a
+    state estimator).
+  command (4), foot_forces (12), force_plan (12 k), footholds (12),
+  swing_targets (12), mpc_solve_time (1), mpc_status (1), contact (4),
+  scheduled_contact (4), contact_probability (4), ground_plane (3):
+  signals for logging and analysis.
 """
 
 from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import MatrixGain
 
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.robot.actuator_model import ActuatorConfig
-from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import RobotDescription
-from cheetah3.systems.contact_detector import ContactDetector
+from cheetah3.systems import leg_controller
 from cheetah3.systems.convex_mpc import ConvexMpc
 from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.gait_clock import GaitClock
@@ -80,50 +85,47 @@ def make_locomotion_controller(
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
     mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))
-    # one kinematics evaluation per control period, shared by the leg
-    # controller and the contact detector
-    kinematics = LegKinematics(description)
-    legs = builder.AddNamedSystem("leg_controller", LegController(description, config, kinematics))
-    detector = builder.AddNamedSystem(
-        "contact_detector",
-        ContactDetector(description, config.contact_detection, config.mpc.horizon, period, kinematics),
-    )
+    legs = builder.AddNamedSystem("leg_controller", LegController(description, config))
 
+    def leg_state_part(name: str, part: slice):
+        selector = builder.AddNamedSystem(name, MatrixGain(np.eye(leg_controller.LEG_STATE_SIZE)[part]))
+        builder.Connect(legs.GetOutputPort("leg_state"), selector.get_input_port())
+        return selector.get_output_port()
+
+    ground_plane = leg_state_part("ground_plane", leg_controller.GROUND_PLANE)
     connect = builder.Connect
     connect(operator.GetOutputPort("command"), reference.GetInputPort("command"))
     connect(operator.GetOutputPort("gait_index"), clock.GetInputPort("gait_index"))
     connect(operator.GetOutputPort("command"), footsteps.GetInputPort("command"))
     connect(clock.GetOutputPort("leg_schedule"), footsteps.GetInputPort("leg_schedule"))
     connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))
-    connect(clock.GetOutputPort("leg_schedule"), detector.GetInputPort("leg_schedule"))
-    connect(clock.GetOutputPort("contact_schedule"), detector.GetInputPort("contact_schedule"))
-    connect(detector.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
-    connect(detector.GetOutputPort("contact"), legs.GetInputPort("contact"))
-    connect(detector.GetOutputPort("contact_surprise"), mpc.GetInputPort("contact_surprise"))
-    connect(detector.GetOutputPort("ground_plane"), reference.GetInputPort("ground_plane"))
-    connect(detector.GetOutputPort("ground_plane"), footsteps.GetInputPort("ground_plane"))
+    connect(clock.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
+    connect(legs.GetOutputPort("leg_state"), mpc.GetInputPort("leg_state"))
+    connect(ground_plane, reference.GetInputPort("ground_plane"))
+    connect(ground_plane, footsteps.GetInputPort("ground_plane"))
     connect(footsteps.GetOutputPort("footholds"), mpc.GetInputPort("footholds"))
-    connect(clock.GetOutputPort("leg_schedule"), legs.GetInputPort("leg_schedule"))
+    connect(clock.GetOutputPort("gait_timing"), legs.GetInputPort("gait_timing"))
     connect(clock.GetOutputPort("mpc_dt"), reference.GetInputPort("mpc_dt"))
     connect(clock.GetOutputPort("mpc_dt"), mpc.GetInputPort("mpc_dt"))
-    connect(mpc.GetOutputPort("foot_forces"), legs.GetInputPort("foot_forces"))
-    connect(footsteps.GetOutputPort("footholds"), legs.GetInputPort("footholds"))
+    connect(mpc.GetOutputPort("plan"), legs.GetInputPort("plan"))
     builder.ExportInput(reference.GetInputPort("robot_state"), "robot_state")
-    builder.ExportInput(detector.GetInputPort("joint_torques"), "measured_torques")
-    for system in (footsteps, mpc, legs, detector):
+    builder.ExportInput(legs.GetInputPort("measured_torques"), "measured_torques")
+    for system in (footsteps, mpc, legs):
         builder.ConnectInput("robot_state", system.GetInputPort("robot_state"))
 
     builder.ExportOutput(legs.GetOutputPort("joint_torques"), "joint_torques")
+    builder.ExportOutput(legs.GetOutputPort("leg_state"), "leg_state")
     builder.ExportOutput(operator.GetOutputPort("command"), "command")
-    builder.ExportOutput(clock.GetOutputPort("leg_schedule"), "leg_schedule")
-    builder.ExportOutput(detector.GetOutputPort("leg_schedule"), "detected_leg_schedule")
-    builder.ExportOutput(detector.GetOutputPort("contact"), "contact")
-    builder.ExportOutput(detector.GetOutputPort("contact_probability"), "contact_probability")
-    builder.ExportOutput(detector.GetOutputPort("ground_plane"), "ground_plane")
+    builder.ExportOutput(leg_state_part("contact", leg_controller.CONTACT), "contact")
+    builder.ExportOutput(leg_state_part("scheduled_contact", leg_controller.SCHEDULED_CONTACT), "scheduled_contact")
+    builder.ExportOutput(
+        leg_state_part("contact_probability", leg_controller.CONTACT_PROBABILITY), "contact_probability"
+    )
+    builder.ExportOutput(ground_plane, "ground_plane")
     builder.ExportOutput(clock.GetOutputPort("active_gait"), "active_gait")
-    builder.ExportOutput(mpc.GetOutputPort("foot_forces"), "foot_forces")
+    builder.ExportOutput(legs.GetOutputPort("foot_forces"), "foot_forces")
     builder.ExportOutput(mpc.GetOutputPort("force_plan"), "force_plan")
-    builder.ExportOutput(footsteps.GetOutputPort("footholds"), "footholds")
+    builder.ExportOutput(mpc.GetOutputPort("footholds"), "footholds")
     builder.ExportOutput(legs.GetOutputPort("swing_targets"), "swing_targets")
     builder.ExportOutput(mpc.GetOutputPort("solve_time"), "mpc_solve_time")
     builder.ExportOutput(mpc.GetOutputPort("status"), "mpc_status")

@@ -112,7 +112,7 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
     builder.Connect(imu.get_output_port(), estimator.GetInputPort("imu"))
     builder.Connect(imu.get_output_port(), hardware.GetInputPort("imu"))
     builder.Connect(hardware.GetOutputPort("joint_encoders"), estimator.GetInputPort("joint_encoders"))
-    builder.Connect(control.GetOutputPort("detected_leg_schedule"), estimator.GetInputPort("leg_schedule"))
+    builder.Connect(control.GetOutputPort("leg_state"), estimator.GetInputPort("leg_state"))
     builder.Connect(estimator.get_output_port(), control.GetInputPort("robot_state"))
     builder.Connect(control.GetOutputPort("joint_torques"), hardware.GetInputPort("joint_torques"))
     builder.Connect(hardware.GetOutputPort("measured_torques"), control.GetInputPort("measured_torques"))

@@ -33,7 +33,7 @@ from diagrams.terrain import Terrain, add_terrain, debris_poses
 
 LOGGED_SIGNALS = (
     "command",
-    "leg_schedule",
+    "scheduled_contact",
     "foot_forces",
     "footholds",
     "swing_targets",
@@ -190,7 +190,7 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
         builder.Connect(ground_truth.get_output_port(), encoders.get_input_port())
         builder.Connect(imu.get_output_port(), estimator.GetInputPort("imu"))
         builder.Connect(encoders.get_output_port(), estimator.GetInputPort("joint_encoders"))
-        builder.Connect(control.GetOutputPort("detected_leg_schedule"), estimator.GetInputPort("leg_schedule"))
+        builder.Connect(control.GetOutputPort("leg_state"), estimator.GetInputPort("leg_state"))
         builder.Connect(estimator.get_output_port(), control.GetInputPort("robot_state"))
     else:
         builder.Connect(ground_truth.get_output_port(), control.GetInputPort("robot_state"))

@@ -1,17 +1,18 @@
 """Contact detection: the fused probability on synthetic schedule, height and
 force signals (on time, early, late), the force implied by the torques, the
-ground plane, and the ContactDetector's decisions."""
+ground plane, and the core's contact detector's decisions."""
 
 import numpy as np
 import pytest
 
+from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.estimation import contact_detection as detection
-from cheetah3.estimation.contact_detection import ContactDetectionConfig
+from cheetah3.estimation.contact_detection import ContactDetectionConfig, core_config
+from cheetah3.robot.leg_kinematics import LegKinematics
+from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, RobotState
-from cheetah3.systems import gait_clock
-from cheetah3.systems.contact_detector import ContactDetector
-from tests.test_systems import apply_discrete_update, standing_state
+from tests.test_systems import standing_state
 
 # early touchdowns on, and counted even at the ground plane's height (the
 # synthetic feet stand on level ground)
@@ -106,20 +107,47 @@ def test_ground_plane_fit_is_the_ridge_least_squares_solution(rng):
     np.testing.assert_allclose(detection.fit_ground_plane(points), expected, atol=1e-12)
 
 
+class _Detector:
+    """The core's detector on fixed inputs, one tick per `update()`: its
+    decisions, probabilities, surprises (detected - scheduled) and plane."""
+
+    def __init__(self, description, config, robot_state, scheduled, phase, torques):
+        self.core = _core.ContactDetector(
+            LegKinematics(description).core, core_config(config), description.foot_radius, 0.001, GRAVITY
+        )
+        self.state = np.zeros(_core.DETECTOR_STATE_LAYOUT["size"])
+        self.robot_state = robot_state
+        self.scheduled = np.asarray(scheduled, dtype=float)
+        self.phase = np.asarray(phase, dtype=float)
+        self.torques = torques
+
+    def update(self):
+        self.core.update(self.state, self.robot_state, self.scheduled, self.phase, np.full(4, 0.165), self.torques)
+
+    def _part(self, name):
+        return self.state[slice(*_core.DETECTOR_STATE_LAYOUT[name])]
+
+    @property
+    def contact(self):
+        return self._part("contact")
+
+    @property
+    def probability(self):
+        return self._part("probability")
+
+    @property
+    def surprise(self):
+        return self.contact - (self.scheduled > 0.5)
+
+    @property
+    def plane(self):
+        return self._part("plane")
+
+
 def _detector(description, schedule_contact, phase, torques, state=None, config=CONFIG):
-    horizon = 10
-    detector = ContactDetector(description, config, horizon, 0.001)
-    context = detector.CreateDefaultContext()
-    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
-    schedule[gait_clock.CONTACT] = schedule_contact
-    schedule[gait_clock.PHASE] = phase
-    schedule[gait_clock.STANCE_DURATION] = 0.165
-    schedule[gait_clock.SWING_DURATION] = 0.165
-    detector.GetInputPort("robot_state").FixValue(context, standing_state(description) if state is None else state)
-    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
-    detector.GetInputPort("contact_schedule").FixValue(context, np.tile(schedule_contact, horizon).astype(float))
-    detector.GetInputPort("joint_torques").FixValue(context, torques)
-    return detector, context, schedule
+    return _Detector(
+        description, config, standing_state(description) if state is None else state, schedule_contact, phase, torques
+    )
 
 
 def test_detector_finds_an_early_and_a_late_foot(description, kinematics):
@@ -130,52 +158,44 @@ def test_detector_finds_an_early_and_a_late_foot(description, kinematics):
     # the schedule: FR in stance, FL late in its swing (it has landed early),
     # HR in stance, HL in stance but carrying nothing: its foot is up (lifted 5 cm)
     state = standing_state(description)
-    detector, context, _ = _detector(description, [1, 0, 1, 1], [0.5, 0.8, 0.5, 0.3], torques, state)
-    apply_discrete_update(detector, context)
-    contact = detector.GetOutputPort("contact").Eval(context)
-    probability = detector.GetOutputPort("contact_probability").Eval(context)
-    assert list(contact[:3]) == [1, 1, 1]
-    assert probability[1] > 0.5 and probability[3] < probability[0]
-    # the MPC's first step follows: FL joins the stance
-    first = detector.GetOutputPort("contact_schedule").Eval(context)[:4]
-    assert first[1] == 1.0
-    # the estimator's schedule carries the detection, the phases unchanged
-    schedule = detector.GetOutputPort("leg_schedule").Eval(context)
-    np.testing.assert_allclose(schedule[gait_clock.PHASE], [0.5, 0.8, 0.5, 0.3])
-    np.testing.assert_allclose(detector.GetOutputPort("ground_plane").Eval(context), 0.0, atol=1e-3)
+    detector = _detector(description, [1, 0, 1, 1], [0.5, 0.8, 0.5, 0.3], torques, state)
+    detector.update()
+    assert list(detector.contact[:3]) == [1, 1, 1]
+    assert detector.probability[1] > 0.5 and detector.probability[3] < detector.probability[0]
+    # a surprise for the MPC: FL is down early (it joins the stance of the first step)
+    assert detector.surprise[1] == 1.0
+    np.testing.assert_allclose(detector.plane, 0.0, atol=1e-3)
     # by default a foot landing early at the ground plane's height stays on schedule, and
     # with early touchdowns off altogether so does any swing foot
     for config in (ContactDetectionConfig(early_touchdown=True), ContactDetectionConfig()):
-        detector, context, _ = _detector(description, [1, 0, 1, 1], [0.5, 0.8, 0.5, 0.3], torques, state, config)
-        apply_discrete_update(detector, context)
-        assert detector.GetOutputPort("contact").Eval(context)[1] == 0.0
+        detector = _detector(description, [1, 0, 1, 1], [0.5, 0.8, 0.5, 0.3], torques, state, config)
+        detector.update()
+        assert detector.contact[1] == 0.0
 
 
 def test_detector_holds_a_late_foot_up_until_it_has_searched_far_enough(description, kinematics):
     legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
     torques = legs.coriolis_gravity.ravel()  # no foot pushes: all in the air as far as force goes
     # standing first (the ground plane at z = 0), then a flight phase 6 cm up
-    detector, context, schedule = _detector(description, [1, 1, 1, 1], [0.5] * 4, torques)
-    apply_discrete_update(detector, context)
+    detector = _detector(description, [1, 1, 1, 1], [0.5] * 4, torques)
+    detector.update()
     state = standing_state(description)
     state[6] += 0.06
-    detector.GetInputPort("robot_state").FixValue(context, state)
-    schedule[gait_clock.CONTACT] = 0.0
-    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
-    apply_discrete_update(detector, context)
+    detector.robot_state = state
+    detector.scheduled = np.zeros(4)
+    detector.update()
     # stance begins with every foot still 6 cm above the ground: all late
-    schedule[gait_clock.CONTACT] = 1.0
-    schedule[gait_clock.PHASE] = 0.02
-    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
-    apply_discrete_update(detector, context)
-    apply_discrete_update(detector, context)
-    assert list(detector.GetOutputPort("contact").Eval(context)) == [0, 0, 0, 0]
+    detector.scheduled = np.ones(4)
+    detector.phase = np.full(4, 0.02)
+    detector.update()
+    detector.update()
+    assert list(detector.contact) == [0, 0, 0, 0]
+    assert list(detector.surprise) == [-1, -1, -1, -1]
     # a late foot is put down once it has gone max_extension below its foothold
     overdue = CONFIG.max_extension / CONFIG.late_touchdown_speed / 0.165 + 0.01
-    schedule[gait_clock.PHASE] = overdue
-    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
-    apply_discrete_update(detector, context)
-    assert list(detector.GetOutputPort("contact").Eval(context)) == [1, 1, 1, 1]
+    detector.phase = np.full(4, overdue)
+    detector.update()
+    assert list(detector.contact) == [1, 1, 1, 1]
 
 
 def _standing_torques(legs, loads):
@@ -196,53 +216,42 @@ def _raise_front_right_foot(description, state, lift):
 def test_detector_lifts_a_stance_foot_that_left_the_ground_early(description, kinematics, early_liftoff):
     config = ContactDetectionConfig(early_liftoff=early_liftoff)
     legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
-    detector, context, _ = _detector(description, [1] * 4, [0.5] * 4, _standing_torques(legs, 105.0), config=config)
-    apply_discrete_update(detector, context)
-    assert list(detector.GetOutputPort("contact").Eval(context)) == [1, 1, 1, 1]
+    detector = _detector(description, [1] * 4, [0.5] * 4, _standing_torques(legs, 105.0), config=config)
+    detector.update()
+    assert list(detector.contact) == [1, 1, 1, 1]
     # mid-stance FR's foot is 6 cm up with nothing under it: its leg ran out of reach
-    state = _raise_front_right_foot(description, standing_state(description), 0.06)
-    detector.GetInputPort("robot_state").FixValue(context, state)
-    detector.GetInputPort("joint_torques").FixValue(context, _standing_torques(legs, [0.0, 140.0, 140.0, 140.0]))
-    apply_discrete_update(detector, context)
-    contact = detector.GetOutputPort("contact").Eval(context)
-    assert list(contact) == ([0, 1, 1, 1] if early_liftoff else [1, 1, 1, 1])
+    detector.robot_state = _raise_front_right_foot(description, standing_state(description), 0.06)
+    detector.torques = _standing_torques(legs, [0.0, 140.0, 140.0, 140.0])
+    detector.update()
+    assert list(detector.contact) == ([0, 1, 1, 1] if early_liftoff else [1, 1, 1, 1])
     if early_liftoff:
         # late as far as the MPC goes: no force planned for it in the first step
-        assert detector.GetOutputPort("contact_surprise").Eval(context)[0] == -1.0
-        assert detector.GetOutputPort("contact_schedule").Eval(context)[0] == 0.0
+        assert detector.surprise[0] == -1.0
     # the foot in the air does not drag the ground plane up with it
-    np.testing.assert_allclose(detector.GetOutputPort("ground_plane").Eval(context), 0.0, atol=2e-3)
+    np.testing.assert_allclose(detector.plane, 0.0, atol=2e-3)
 
 
 def test_ground_plane_moves_only_under_feet_that_stand_still(description, kinematics):
     legs = kinematics.evaluate(description.standing_joint_positions(0.45), np.zeros(12))
     torques = _standing_torques(legs, 105.0)
-    detector, context, _ = _detector(description, [1] * 4, [0.5] * 4, torques)
-    apply_discrete_update(detector, context)
+    detector = _detector(description, [1] * 4, [0.5] * 4, torques)
+    detector.update()
     # FR's foot, loaded, is 5 cm higher but still moving (1.6 rad/s at the knee: about 0.5 m/s)
     state = _raise_front_right_foot(description, standing_state(description), 0.05)
     state[JOINT_VELOCITIES][2] = 1.6
-    detector.GetInputPort("robot_state").FixValue(context, state)
-    apply_discrete_update(detector, context)
-    assert detector.GetOutputPort("contact").Eval(context)[0] == 1.0
-    np.testing.assert_allclose(detector.GetOutputPort("ground_plane").Eval(context), 0.0, atol=2e-3)
+    detector.robot_state = state
+    detector.update()
+    assert detector.contact[0] == 1.0
+    np.testing.assert_allclose(detector.plane, 0.0, atol=2e-3)
     # once it stands still there, the ground under it is higher
     state[JOINT_VELOCITIES] = 0.0
-    detector.GetInputPort("robot_state").FixValue(context, state)
-    apply_discrete_update(detector, context)
-    assert detector.GetOutputPort("ground_plane").Eval(context)[0] > 0.01
+    detector.update()
+    assert detector.plane[0] > 0.01
 
 
 def test_disabled_detection_passes_the_schedule_through(description):
     config = ControllerConfig().contact_detection
     config.enabled = False
-    detector = ContactDetector(description, config, 10, 0.001)
-    context = detector.CreateDefaultContext()
-    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
-    schedule[gait_clock.CONTACT] = [1, 0, 0, 1]
-    detector.GetInputPort("robot_state").FixValue(context, standing_state(description))
-    detector.GetInputPort("leg_schedule").FixValue(context, schedule)
-    detector.GetInputPort("contact_schedule").FixValue(context, np.tile([1.0, 0, 0, 1], 10))
-    detector.GetInputPort("joint_torques").FixValue(context, np.zeros(12))
-    apply_discrete_update(detector, context)
-    assert list(detector.GetOutputPort("contact").Eval(context)) == [1, 0, 0, 1]
+    detector = _detector(description, [1, 0, 0, 1], [0.5] * 4, np.zeros(12), config=config)
+    detector.update()
+    assert list(detector.contact) == [1, 0, 0, 1]

@@ -14,11 +14,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
-from cheetah3.systems.contact_detector import ContactDetector
+from cheetah3.estimation.contact_detection import core_config
+from cheetah3.estimation.position_velocity_filter import core_noise
+from cheetah3.robot.leg_kinematics import LegKinematics
+from cheetah3.robot.robot_description import GRAVITY
+from cheetah3.systems import gait_clock
 from cheetah3.systems.footstep_planner import FootstepPlanner
-from cheetah3.systems.leg_controller import LegController
-from cheetah3.systems.state_estimator import StateEstimator
 from diagrams import SCENARIOS_DIR
 from diagrams.scenario import load_scenario
 from diagrams.simulation import build_simulation, run_simulation
@@ -32,44 +35,56 @@ def _data(scenario: str, key: str) -> np.ndarray:
     return FIXTURE[f"{scenario}/{key}"]
 
 
-def _replay(system, initial_groups: list[np.ndarray], inputs: dict[str, np.ndarray]):
-    """Runs `system`'s periodic update once per recorded tick from the given
-    state groups, on the recorded inputs; yields the state groups after each."""
-    context = system.CreateDefaultContext()
-    for index, value in enumerate(initial_groups):
-        context.SetDiscreteState(index, value)
-    times = next(iter(inputs.values()))
-    for tick in range(len(times)):
-        for name, values in inputs.items():
-            if name != "time":
-                system.GetInputPort(name).FixValue(context, values[tick])
-        context.SetTime(inputs["time"][tick])
-        update = system.EvalUniquePeriodicDiscreteUpdate(context)
-        groups = [update.get_vector(i).get_value().copy() for i in range(len(initial_groups))]
-        for index, value in enumerate(groups):
-            context.SetDiscreteState(index, value)
-        yield groups
+def leg_control_law(description, config) -> _core.LegControlLaw:
+    """The core's leg law for a robot and controller configuration."""
+    swing = config.swing
+    return _core.LegControlLaw(
+        LegKinematics(description).core,
+        np.asarray(swing.natural_frequency, dtype=float),
+        swing.damping_ratio,
+        swing.horizontal_ramp_fraction,
+        config.stance.foot_damping,
+        config.contact_detection.late_touchdown_speed,
+        config.leg_control_period,
+        GRAVITY,
+        description.effort_limits,
+        description.hip_positions - [0.0, 0.0, swing.raised_foot_depth],
+    )
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_leg_controller_reproduces_every_tick(scenario, description):
-    config = load_scenario(SCENARIOS_DIR / f"{scenario}.yaml").controller
-    system = LegController(description, config)
-    initial = [_data(scenario, f"leg_controller/initial_{name}") for name in ("torques", "memory", "swing_targets")]
-    inputs = {
-        "time": _data(scenario, "time"),
-        "robot_state": _data(scenario, "robot_state"),
-        "leg_schedule": _data(scenario, "leg_schedule"),
-        "foot_forces": _data(scenario, "leg_controller/foot_forces"),
-        "footholds": _data(scenario, "leg_controller/footholds"),
-        "contact": _data(scenario, "leg_controller/contact"),
-    }
-    torques, memory, targets = (np.array(rows) for rows in zip(*_replay(system, initial, inputs)))
+    law = leg_control_law(description, load_scenario(SCENARIOS_DIR / f"{scenario}.yaml").controller)
+    memory = _data(scenario, "leg_controller/initial_memory").copy()
+    targets = _data(scenario, "leg_controller/initial_swing_targets").copy()
+    schedule = _data(scenario, "leg_schedule")
+    contact = _data(scenario, "leg_controller/contact")
+    torques, memories, swing_targets = [], [], []
+    for tick, robot_state in enumerate(_data(scenario, "robot_state")):
+        s = schedule[tick]
+        torques.append(
+            law.update(
+                robot_state,
+                s[gait_clock.CONTACT],
+                s[gait_clock.PHASE],
+                s[gait_clock.STANCE_DURATION],
+                s[gait_clock.SWING_DURATION],
+                s[gait_clock.SWING_HEIGHT],
+                s[gait_clock.SWING_HORIZONTAL_FRACTION],
+                _data(scenario, "leg_controller/foot_forces")[tick],
+                _data(scenario, "leg_controller/footholds")[tick],
+                contact[tick],
+                memory,
+                targets,
+            )
+        )
+        memories.append(memory.copy())
+        swing_targets.append(targets.copy())
+    torques = np.array(torques)
     np.testing.assert_allclose(torques, _data(scenario, "leg_controller/torques"), rtol=0, atol=TOLERANCE * 1e3)
-    np.testing.assert_allclose(memory, _data(scenario, "leg_controller/memory"), rtol=0, atol=TOLERANCE)
-    np.testing.assert_allclose(targets, _data(scenario, "leg_controller/swing_targets"), rtol=0, atol=TOLERANCE)
+    np.testing.assert_allclose(memories, _data(scenario, "leg_controller/memory"), rtol=0, atol=TOLERANCE)
+    np.testing.assert_allclose(swing_targets, _data(scenario, "leg_controller/swing_targets"), rtol=0, atol=TOLERANCE)
     # the window holds swings and stances of every leg, and torques well away from zero
-    contact = inputs["contact"]
     assert contact.min(axis=0).max() == 0.0 and contact.max(axis=0).min() == 1.0
     assert np.abs(torques).max() > 50.0
 
@@ -77,18 +92,29 @@ def test_leg_controller_reproduces_every_tick(scenario, description):
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_contact_detector_reproduces_every_tick(scenario, description):
     config = ControllerConfig()
-    system = ContactDetector(description, config.contact_detection, config.mpc.horizon, config.leg_control_period)
+    detector = _core.ContactDetector(
+        LegKinematics(description).core,
+        core_config(config.contact_detection),
+        description.foot_radius,
+        config.leg_control_period,
+        GRAVITY,
+    )
     velocity = slice(27, 39)  # the detector's copy of the joint speeds, not in the fixture
-    robot_state = _data(scenario, "robot_state")
-    initial = _data(scenario, "contact_detector/initial_state")
-    inputs = {
-        "time": _data(scenario, "time"),
-        "robot_state": robot_state,
-        "leg_schedule": _data(scenario, "leg_schedule"),
-        "joint_torques": _data(scenario, "contact_detector/joint_torques"),
-        "contact_schedule": np.zeros((len(robot_state), 4 * config.mpc.horizon)),
-    }
-    states = np.array([groups[0] for groups in _replay(system, [initial], inputs)])
+    state = _data(scenario, "contact_detector/initial_state").copy()
+    schedule = _data(scenario, "leg_schedule")
+    states = []
+    for tick, robot_state in enumerate(_data(scenario, "robot_state")):
+        s = schedule[tick]
+        detector.update(
+            state,
+            robot_state,
+            s[gait_clock.CONTACT],
+            s[gait_clock.PHASE],
+            s[gait_clock.STANCE_DURATION],
+            _data(scenario, "contact_detector/joint_torques")[tick],
+        )
+        states.append(state.copy())
+    states = np.array(states)
     np.testing.assert_allclose(
         np.delete(states, velocity, axis=1), _data(scenario, "contact_detector/state"), rtol=0, atol=TOLERANCE
     )
@@ -100,18 +126,23 @@ def test_contact_detector_reproduces_every_tick(scenario, description):
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_state_estimator_reproduces_every_tick(scenario, description):
     config = ControllerConfig()
-    system = StateEstimator(description, config.leg_control_period, config.estimator)
-    schedule = _data(scenario, "leg_schedule").copy()
-    schedule[:, 0:4] = _data(scenario, "state_estimator/detected_contact")
-    inputs = {
-        "time": _data(scenario, "time"),
-        "imu": _data(scenario, "state_estimator/imu"),
-        "joint_encoders": _data(scenario, "state_estimator/joint_encoders"),
-        "leg_schedule": schedule,
-    }
-    states = np.array(
-        [groups[0] for groups in _replay(system, [_data(scenario, "state_estimator/initial_state")], inputs)]
+    estimator = _core.StateEstimator(
+        LegKinematics(description).core,
+        description.foot_radius,
+        config.leg_control_period,
+        core_noise(config.estimator),
+        GRAVITY,
     )
+    state = _data(scenario, "state_estimator/initial_state").copy()
+    phase = _data(scenario, "leg_schedule")[:, gait_clock.PHASE]
+    contact = _data(scenario, "state_estimator/detected_contact")
+    states = []
+    for tick, imu in enumerate(_data(scenario, "state_estimator/imu")):
+        estimator.update(
+            state, imu, _data(scenario, "state_estimator/joint_encoders")[tick], contact[tick], phase[tick]
+        )
+        states.append(state.copy())
+    states = np.array(states)
     estimate = states[:, :37]
     filter_size = 18
     x = states[:, 37 : 37 + filter_size]

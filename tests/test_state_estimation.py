@@ -6,7 +6,7 @@ import pytest
 
 from cheetah3.estimation.position_velocity_filter import PositionVelocityFilter, contact_trust, slip_trust
 from cheetah3.robot.robot_state import RobotState
-from cheetah3.systems import gait_clock
+from cheetah3.systems.leg_controller import initial_leg_state
 from cheetah3.systems.simulated_sensors import ImuConfig
 from cheetah3.systems.state_estimator import StateEstimator
 from diagrams import SCENARIOS_DIR
@@ -122,10 +122,7 @@ def test_estimator_rejects_non_finite_samples(description):
     imu = np.concatenate([truth[0:4], np.zeros(3), [0.0, 0.0, 9.81]])
     estimator.GetInputPort("imu").FixValue(context, imu)
     estimator.GetInputPort("joint_encoders").FixValue(context, np.concatenate([truth[7:19], truth[25:37]]))
-    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
-    schedule[gait_clock.CONTACT] = 1.0
-    schedule[gait_clock.PHASE] = 0.5
-    estimator.GetInputPort("leg_schedule").FixValue(context, schedule)
+    estimator.GetInputPort("leg_state").FixValue(context, initial_leg_state())
     for _ in range(3):
         context.SetDiscreteState(estimator.EvalUniquePeriodicDiscreteUpdate(context).Clone())
     good = estimator.get_output_port().Eval(context).copy()

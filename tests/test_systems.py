@@ -4,15 +4,16 @@ import numpy as np
 import pytest
 from pydrake.multibody.tree import BodyIndex
 
+from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig, MpcConfig
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
-from cheetah3.systems import gait_clock
+from cheetah3.systems import gait_clock, leg_controller
 from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
 from cheetah3.systems.convex_mpc import ConvexMpc
 from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.gait_clock import GaitClock
-from cheetah3.systems.leg_controller import LegController
+from cheetah3.systems.leg_controller import LegController, initial_leg_state
 from cheetah3.systems.operator_command import (
     DEFAULT_BODY_HEIGHT,
     CommandRateLimits,
@@ -172,7 +173,7 @@ def _fixed_mpc(description, lumped_body, solver="osqp"):
     mpc.GetInputPort("robot_state").FixValue(context, state)
     mpc.GetInputPort("reference").FixValue(context, reference.GetOutputPort("reference").Eval(reference_context))
     mpc.GetInputPort("contact_schedule").FixValue(context, np.ones(4 * config.horizon))
-    mpc.GetInputPort("contact_surprise").FixValue(context, np.zeros(4))
+    mpc.GetInputPort("leg_state").FixValue(context, initial_leg_state())
     feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
     mpc.GetInputPort("footholds").FixValue(context, feet.ravel())
     return mpc, context
@@ -181,87 +182,126 @@ def _fixed_mpc(description, lumped_body, solver="osqp"):
 def test_convex_mpc_update_holds_the_weight(description, lumped_body):
     mpc, context = _fixed_mpc(description, lumped_body)
     apply_discrete_update(mpc, context)
-    forces = mpc.GetOutputPort("foot_forces").Eval(context).reshape(4, 3)
+    plan = mpc.GetOutputPort("plan").Eval(context)
+    layout = _core.mpc_plan_layout(10)
+    forces = plan[slice(*layout["forces"])].reshape(10, 4, 3)[0]
     assert forces[:, 2].sum() == pytest.approx(lumped_body.mass * 9.81, rel=0.02)
+    assert plan[layout["time"]] == 0.0 and plan[layout["step"]] == pytest.approx(0.033)
+    np.testing.assert_allclose(mpc.GetOutputPort("footholds").Eval(context), plan[slice(*layout["footholds"])])
     assert mpc.GetOutputPort("status").Eval(context)[0] == 0
     assert mpc.GetOutputPort("solve_time").Eval(context)[0] > 0
     assert mpc.GetOutputPort("force_plan").size() == 120
     assert len(mpc.records) == 1
-    # the plan is held: later in the step the same forces come out
     context.SetTime(context.get_time() + 0.02)
-    np.testing.assert_allclose(mpc.GetOutputPort("foot_forces").Eval(context).reshape(4, 3), forces)
     apply_discrete_update(mpc, context)
     assert len(mpc.records) == 1  # not due yet
     # a foot down early (a contact surprise) is planned for at once, once
-    mpc.GetInputPort("contact_surprise").FixValue(context, [0.0, 1.0, 0.0, 0.0])
+    surprised = initial_leg_state()
+    surprised[leg_controller.CONTACT_SURPRISE] = [0.0, 1.0, 0.0, 0.0]
+    mpc.GetInputPort("leg_state").FixValue(context, surprised)
     apply_discrete_update(mpc, context)
     apply_discrete_update(mpc, context)
     assert len(mpc.records) == 2
 
 
-def test_leg_controller_stance_and_swing(description, lumped_body):
+def _gait_timing(duty_factors=(0.5, 0.5, 0.5, 0.5)) -> np.ndarray:
+    """A trot's timing (0.33 s, diagonal pairs) as GaitClock publishes it."""
+    layout = gait_clock.GAIT_TIMING
+    timing = np.zeros(gait_clock.GAIT_TIMING_SIZE)
+    timing[layout["period"][0]] = 0.33
+    timing[slice(*layout["offsets"])] = [0.0, 0.5, 0.5, 0.0]
+    timing[slice(*layout["duty_factors"])] = duty_factors
+    timing[layout["swing_height"][0]] = 0.1
+    timing[layout["horizontal_fraction"][0]] = 0.75
+    timing[layout["mpc_step"][0]] = 0.033
+    return timing
+
+
+def _plan(description, forces_per_foot, horizon=10) -> np.ndarray:
+    """A plan made at t = 0 with the same forces at every step, footholds
+    under the hips."""
+    layout = _core.mpc_plan_layout(horizon)
+    plan = np.zeros(layout["size"])
+    plan[slice(*layout["forces"])] = np.tile(np.asarray(forces_per_foot, dtype=float).ravel(), horizon)
+    feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
+    plan[slice(*layout["footholds"])] = feet.ravel()
+    plan[layout["step"]] = 0.033
+    return plan
+
+
+def _loaded_torques(kinematics, description, loads, state=None):
+    """Joint torques with which each foot pushes down with its load (N)."""
+    state = standing_state(description) if state is None else state
+    legs = kinematics.evaluate(state[7:19], state[25:37])
+    forces = np.zeros((4, 3))
+    forces[:, 2] = loads
+    return (legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, forces)).ravel()
+
+
+def _leg_controller(description, kinematics, timing, plan, loads):
     controller = LegController(description, ControllerConfig())
     context = controller.CreateDefaultContext()
     controller.GetInputPort("robot_state").FixValue(context, standing_state(description))
-    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
-    schedule[gait_clock.CONTACT] = [1, 0, 0, 1]
-    schedule[gait_clock.PHASE] = [0.5, 0.5, 0.5, 0.5]
-    schedule[gait_clock.SWING_DURATION] = 0.165
-    schedule[gait_clock.STANCE_DURATION] = [0.165, 0.165, 0.165, 0.0]  # HL would be a raised leg
-    schedule[gait_clock.SWING_HEIGHT] = 0.1
-    schedule[gait_clock.SWING_HORIZONTAL_FRACTION] = 0.75
-    controller.GetInputPort("leg_schedule").FixValue(context, schedule)
-    controller.GetInputPort("contact").FixValue(context, schedule[gait_clock.CONTACT])
-    forces = np.tile([0.0, 0.0, lumped_body.mass * 9.81 / 2], 4)
-    controller.GetInputPort("foot_forces").FixValue(context, forces)
-    feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
-    controller.GetInputPort("footholds").FixValue(context, feet.ravel())
+    controller.GetInputPort("gait_timing").FixValue(context, timing)
+    controller.GetInputPort("plan").FixValue(context, plan)
+    controller.GetInputPort("measured_torques").FixValue(context, _loaded_torques(kinematics, description, loads))
+    return controller, context
+
+
+def test_leg_controller_stance_and_swing(description, kinematics, lumped_body):
+    # a trot a quarter cycle in: FR and HL mid-stance, FL and HR mid-swing
+    half_weight = lumped_body.mass * 9.81 / 2
+    forces = np.array([[0.0, 0.0, half_weight], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, half_weight]])
+    plan = _plan(description, forces)
+    controller, context = _leg_controller(description, kinematics, _gait_timing(), plan, forces[:, 2])
+    context.SetTime(0.0825)
     apply_discrete_update(controller, context)
+    legs = controller.GetOutputPort("leg_state").Eval(context)
+    np.testing.assert_array_equal(legs[leg_controller.CONTACT], [1, 0, 0, 1])
+    np.testing.assert_allclose(legs[leg_controller.PHASE], 0.5, atol=1e-9)
+    np.testing.assert_array_equal(legs[leg_controller.CONTACT_SURPRISE], 0.0)
     torques = controller.GetOutputPort("joint_torques").Eval(context).reshape(4, 3)
     # stance knees push (about 233 N on a 0.43 m leg); swing legs lift the foot
     assert np.all(np.abs(torques[[0, 3], 2]) > 20.0)
     targets = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3)
     np.testing.assert_allclose(targets[[1, 2], 2], description.foot_radius + 0.1, atol=1e-9)
-    # HL is in stance now, so it pushes; raise it and it is held below its hip
-    schedule[gait_clock.CONTACT] = [1, 0, 0, 0]
-    controller.GetInputPort("leg_schedule").FixValue(context, schedule)
-    controller.GetInputPort("contact").FixValue(context, schedule[gait_clock.CONTACT])
+    np.testing.assert_allclose(controller.GetOutputPort("foot_forces").Eval(context), forces.ravel())
+    assert np.all(np.abs(torques) <= description.effort_limits.reshape(4, 3))
+    # a gait that never puts HL down holds it below its hip
+    controller, context = _leg_controller(
+        description, kinematics, _gait_timing([0.5, 0.5, 0.5, 0.0]), plan, [half_weight, 0, 0, 0]
+    )
+    context.SetTime(0.0825)
     apply_discrete_update(controller, context)
     raised = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3)[3]
     np.testing.assert_allclose(raised, description.hip_positions[3] + [0.0, 0.0, 0.45 - 0.25], atol=1e-9)
-    assert np.all(np.abs(torques) <= description.effort_limits.reshape(4, 3))
 
 
-def test_leg_controller_late_and_early_touchdown(description, lumped_body):
+def test_leg_controller_sends_a_foot_that_left_the_ground_early_down(description, kinematics, lumped_body):
     config = ControllerConfig()
-    controller = LegController(description, config)
-    context = controller.CreateDefaultContext()
-    controller.GetInputPort("robot_state").FixValue(context, standing_state(description))
-    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
-    schedule[gait_clock.CONTACT] = [1, 0, 1, 0]
-    schedule[gait_clock.PHASE] = 0.9
-    schedule[gait_clock.SWING_DURATION] = 0.165
-    schedule[gait_clock.STANCE_DURATION] = 0.165
-    schedule[gait_clock.SWING_HEIGHT] = 0.1
-    schedule[gait_clock.SWING_HORIZONTAL_FRACTION] = 0.75
-    controller.GetInputPort("leg_schedule").FixValue(context, schedule)
-    controller.GetInputPort("foot_forces").FixValue(context, np.zeros(12))
-    feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
-    controller.GetInputPort("footholds").FixValue(context, feet.ravel())
-    controller.GetInputPort("contact").FixValue(context, [1, 0, 1, 0])
+    # standing, every foot loaded: all in stance, the ground plane at z = 0
+    loads = np.full(4, lumped_body.mass * 9.81 / 4)
+    forces = np.column_stack([np.zeros((4, 2)), loads])
+    timing = _gait_timing([1.0] * 4)
+    controller, context = _leg_controller(description, kinematics, timing, _plan(description, forces), loads)
     apply_discrete_update(controller, context)
     before = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3).copy()
-    # FR is scheduled down but has not touched: its target keeps going down;
-    # FL touched early: it is in stance, its target is where the foot is
-    controller.GetInputPort("contact").FixValue(context, [0, 1, 1, 0])
-    for _ in range(10):
+    np.testing.assert_array_equal(controller.GetOutputPort("leg_state").Eval(context)[leg_controller.CONTACT], 1.0)
+    # the body 6 cm up and nothing under the feet: they left the ground
+    # early, are late for their stance, and go on down from where they stood
+    lifted = standing_state(description)
+    lifted[6] += 0.06
+    controller.GetInputPort("robot_state").FixValue(context, lifted)
+    controller.GetInputPort("measured_torques").FixValue(context, _loaded_torques(kinematics, description, 0.0))
+    for _ in range(11):
         apply_discrete_update(controller, context)
+    legs = controller.GetOutputPort("leg_state").Eval(context)
+    np.testing.assert_array_equal(legs[leg_controller.CONTACT], 0.0)
+    np.testing.assert_array_equal(legs[leg_controller.CONTACT_SURPRISE], -1.0)
     after = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3)
     speed = config.contact_detection.late_touchdown_speed
-    assert after[0, 2] == pytest.approx(before[0, 2] - 10 * 0.001 * speed)
-    np.testing.assert_allclose(after[0, :2], before[0, :2])
-    np.testing.assert_allclose(after[1], feet[1], atol=1e-6)  # standing: the foot is on the ground
-    assert before[1, 2] > feet[1, 2] + 0.01  # it was in swing, above the ground
+    np.testing.assert_allclose(after[:, 2], before[:, 2] - 11 * 0.001 * speed, atol=1e-12)
+    np.testing.assert_allclose(after[:, :2], before[:, :2], atol=1e-12)
 
 
 def test_body_wrench_schedule():

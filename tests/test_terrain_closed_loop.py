@@ -16,8 +16,8 @@ def test_blind_step_down_lands_late_feet_without_a_fall():
     scenario.log_period = 0.001
     run = run_simulation(build_simulation(scenario))
     assert not run.fell
-    count = min(len(run.signals["contact"]), len(run.signals["leg_schedule"]))
-    scheduled = run.signals["leg_schedule"][:count, :4] > 0.5
+    count = min(len(run.signals["contact"]), len(run.signals["scheduled_contact"]))
+    scheduled = run.signals["scheduled_contact"][:count] > 0.5
     detected = run.signals["contact"][:count] > 0.5
     late = scheduled & ~detected
     past_the_edge = run.robot_states[:count, 4] > 1.2

@@ -12,6 +12,8 @@ import dataclasses
 
 import numpy as np
 
+from cheetah3 import _core
+
 NUM_LEGS = 4
 
 
@@ -57,8 +59,6 @@ class GaitTable:
             raise ValueError(f"gait {self.name}: duty_factors must lie in [0, 1], got {self.duty_factors}")
         self._offsets = np.asarray(self.offsets, dtype=float) % 1.0
         self._duty = np.asarray(self.duty_factors, dtype=float)
-        self._inverse_duty = np.where(self._duty > 0, 1.0 / np.maximum(self._duty, 1e-12), 0.0)
-        self._inverse_swing = 1.0 / np.maximum(1.0 - self._duty, 1e-12)
 
     @property
     def foothold_offset_array(self) -> np.ndarray:
@@ -88,10 +88,7 @@ class GaitTable:
 
     def contact_state(self, t: float) -> np.ndarray:
         """(4,) 1.0 for legs scheduled in stance at time t, else 0.0."""
-        return self._in_stance(self.cycle_progress(t)).astype(float)
-
-    def _in_stance(self, progress: np.ndarray) -> np.ndarray:
-        return (progress < self._duty) | (self._duty >= 1.0)
+        return self.leg_state(t)[0]
 
     def phase(self, t: float) -> np.ndarray:
         """(4,) progress through the current stance or swing, in [0, 1)."""
@@ -99,22 +96,22 @@ class GaitTable:
 
     def leg_state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Contact state (1 stance, 0 swing), phase and time to the next
-        touchdown (s) of the 4 legs at time t, computed together."""
-        progress = self.cycle_progress(t)
-        stance = self._in_stance(progress)
-        phase = np.where(stance, progress * self._inverse_duty, (progress - self._duty) * self._inverse_swing)
-        time_to_touchdown = ((1.0 - progress) % 1.0) * self.period
-        return stance.astype(float), np.minimum(np.maximum(phase, 0.0), 1.0), time_to_touchdown
+        touchdown (s) of the 4 legs at time t, computed together (by the
+        compiled core, whose leg controller computes them every tick)."""
+        return _core.gait_leg_state(self.period, self._offsets, self._duty, float(t))
 
     def time_to_touchdown(self, t: float) -> np.ndarray:
         """(4,) seconds until each leg's next stance begins (for a leg in
         stance: the rest of this stance plus the swing that follows)."""
-        return ((1.0 - self.cycle_progress(t)) % 1.0) * self.period
+        return self.leg_state(t)[2]
 
     def contacts_at(self, times: np.ndarray) -> np.ndarray:
         """(n, 4) contact state of each leg at each of the n times."""
-        progress = (np.asarray(times)[:, None] / self.period - self._offsets[None, :]) % 1.0
-        return self._in_stance(progress).astype(float)
+        return _core.gait_contacts_at(self.period, self._offsets, self._duty, np.asarray(times, dtype=float).ravel())
+
+    def timing(self) -> tuple[float, np.ndarray, np.ndarray]:
+        """(period, offsets, duty factors) as the core's schedule takes them."""
+        return self.period, self._offsets.copy(), self._duty.copy()
 
     def contact_schedule(self, t: float, dt: float, horizon: int) -> np.ndarray:
         """(horizon, 4) contact of each leg over the MPC steps starting at t,

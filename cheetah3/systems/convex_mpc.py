@@ -4,12 +4,12 @@ periodic discrete update that holds its force plan in discrete state."""
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
+from cheetah3 import _core
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc.force_planner import NUM_FEET, CondensedForcePlanner, SolveStatus, TorqueBounds
 from cheetah3.mpc.lumped_body import LumpedBody
@@ -17,6 +17,7 @@ from cheetah3.mpc.single_rigid_body import POSITION, STATE_SIZE
 from cheetah3.robot.actuator_model import ActuatorConfig, torque_limits
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.systems.leg_controller import CONTACT_SURPRISE, LEG_STATE_SIZE
 
 
 @dataclasses.dataclass
@@ -61,21 +62,29 @@ class ConvexMpc(LeafSystem):
     leg-control period) whether a step has elapsed since the last plan, so
     that the plans fall on the gait's step boundaries.
 
+    The reference, the contact schedule and the footholds are read only
+    when a plan is made (their systems compute them then, from the state of
+    that instant); the footholds are published with the plan, for the swing
+    legs until the next.
+
     Input ports:
       robot_state (37): see cheetah3.robot.robot_state.
       reference (13 k): from ReferenceTrajectory.
-      contact_schedule (4 k): from GaitClock.
+      contact_schedule (4 k): from GaitClock; its first step is corrected for
+        the feet the leg controller found down early or late.
       footholds (12): from FootstepPlanner, world frame (m).
       mpc_dt (1): the MPC step (s), from GaitClock.
-      contact_surprise (4): from ContactDetector: +1 a foot down early, -1
-        late; a change from the surprises of the last plan (a new early or
-        late foot, or a late foot landing) triggers a new plan at once
-        (event-based replanning); the regular plans keep their gait-aligned
-        times.
+      leg_state (23): from LegController; its contact surprises (+1 a foot
+        down early, -1 late): a change from the surprises of the last plan (a
+        new early or late foot, or a late foot landing) triggers a new plan
+        at once (event-based replanning); the regular plans keep their
+        gait-aligned times.
     Output ports:
+      plan (cheetah3._core.mpc_plan_layout): the system's state: the force
+        plan, its footholds, when and with which step it was made (for the
+        leg controller, which applies the current step's forces).
       force_plan (12 k): world-frame GRFs on the robot per step and foot (N).
-      foot_forces (12): the plan's forces for the current step (N), held
-        between updates (zero-order hold).
+      footholds (12): the footholds of the plan, world frame (m).
       solve_time (1): duration of the last update (ms).
       status (1): SolveStatus of the last update.
 
@@ -105,29 +114,30 @@ class ConvexMpc(LeafSystem):
         self.records: list[MpcSolveRecord] = []
         k = config.horizon
         self._plan_size = 12 * k
+        self._layout = layout = _core.mpc_plan_layout(k)
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
         self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_FEET * k)
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
         self._mpc_dt = self.DeclareVectorInputPort("mpc_dt", 1)
-        self._surprise = self.DeclareVectorInputPort("contact_surprise", NUM_FEET)
-        # plan (12 k), solve time (ms), status, time of the plan, its step,
-        # the contact surprises it was planned with (4), and the time of the
-        # last regular (not event) plan, which keeps the gait-aligned cadence
-        initial = np.zeros(self._plan_size + 5 + NUM_FEET)
-        initial[self._plan_size + 2] = -np.inf
-        initial[self._plan_size + 3] = 1.0
-        initial[-1] = -np.inf
+        self._leg_state = self.DeclareVectorInputPort("leg_state", LEG_STATE_SIZE)
+        # the plan (12 k) and its footholds (12), solve time (ms), status,
+        # time of the plan, its step, the contact surprises it was planned
+        # with (4), and the time of the last regular (not event) plan, which
+        # keeps the gait-aligned cadence
+        initial = np.zeros(layout["size"])
+        initial[layout["time"]] = -np.inf
+        initial[layout["step"]] = 1.0
+        initial[layout["regular_time"]] = -np.inf
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(check_period, 0.0, self._update_plan_when_due)
         self.DeclareInitializationDiscreteUpdateEvent(self._update_plan)
         state_ticket = {self.discrete_state_ticket(self._state_index)}
+        self.DeclareStateOutputPort("plan", self._state_index)
         self.DeclareVectorOutputPort(
             "force_plan", self._plan_size, self._calc_force_plan, prerequisites_of_calc=state_ticket
         )
-        self.DeclareVectorOutputPort(
-            "foot_forces", 12, self._calc_foot_forces, prerequisites_of_calc=state_ticket | {self.time_ticket()}
-        )
+        self.DeclareVectorOutputPort("footholds", 12, self._calc_footholds, prerequisites_of_calc=state_ticket)
         self.DeclareVectorOutputPort("solve_time", 1, self._calc_solve_time, prerequisites_of_calc=state_ticket)
         self.DeclareVectorOutputPort("status", 1, self._calc_status, prerequisites_of_calc=state_ticket)
 
@@ -135,53 +145,63 @@ class ConvexMpc(LeafSystem):
     def planner(self) -> CondensedForcePlanner:
         return self._planner
 
+    def _surprises(self, context) -> np.ndarray:
+        return self._leg_state.Eval(context)[CONTACT_SURPRISE]
+
     def _update_plan_when_due(self, context, discrete_state):
+        layout = self._layout
         state = self._state(context)
-        regular_time = state[-1]
-        surprise = self._surprise.Eval(context)
-        planned_with = state[self._plan_size + 4 : self._plan_size + 4 + NUM_FEET]
+        surprise = self._surprises(context)
         # a foot down early, one late, or a late one landing at last
-        new_surprise = np.any(surprise != planned_with)
-        due = context.get_time() >= regular_time + float(self._mpc_dt.Eval(context)[0]) - 1e-9
+        new_surprise = np.any(surprise != state[slice(*layout["surprise"])])
+        due = context.get_time() >= state[layout["regular_time"]] + float(self._mpc_dt.Eval(context)[0]) - 1e-9
         if due or new_surprise:
             self._update_plan(context, discrete_state, regular=due)
+            return None
+        return EventStatus.DidNothing()
 
     def _update_plan(self, context, discrete_state, regular: bool = True):
         start = time.perf_counter()
+        layout = self._layout
         k = self._config.horizon
         dt = float(self._mpc_dt.Eval(context)[0])
         robot = RobotState.from_vector(self._robot_state.Eval(context))
         x0 = self._body.state(robot)
         reference = self._reference.Eval(context).reshape(k, STATE_SIZE)
-        schedule = self._contact_schedule.Eval(context).reshape(k, NUM_FEET)
+        schedule = self._contact_schedule.Eval(context).reshape(k, NUM_FEET).copy()
+        # the feet down early or late change the first step; the clock
+        # samples its steps at their middles, which the others keep
+        surprise = self._surprises(context)
+        schedule[0, surprise > 0.5] = 1.0
+        schedule[0, surprise < -0.5] = 0.0
         if self._config.torque_limits:
             legs = self._kinematics.evaluate(robot.joint_positions, robot.joint_velocities, robot.gravity_in_body)
             feet_body = legs.foot_positions
         else:
             feet_body = self._kinematics.foot_positions(robot.joint_positions)
         feet_now = robot.position + feet_body @ robot.rotation.T
-        footholds = self._footholds.Eval(context).reshape(NUM_FEET, 3)
+        footholds = self._footholds.Eval(context)
         com_positions = np.vstack([x0[POSITION], reference[:-1, POSITION]])
-        relative = horizon_foot_positions(feet_now, footholds, schedule, com_positions)
+        relative = horizon_foot_positions(feet_now, footholds.reshape(NUM_FEET, 3), schedule, com_positions)
         state = context.get_discrete_state(self._state_index).get_value()
-        last_time = state[self._plan_size + 2]
+        last_time = state[layout["time"]]
         t = context.get_time()
-        shift = int(round((t - last_time) / state[self._plan_size + 3])) if np.isfinite(last_time) else 0
+        shift = int(round((t - last_time) / state[layout["step"]])) if np.isfinite(last_time) else 0
         bounds = self._torque_bounds(robot, legs, schedule) if self._config.torque_limits else None
         plan = self._planner.solve(
             x0, reference, schedule, relative, dt, steps_since_last_solve=shift, torque_bounds=bounds
         )
-        regular_time = t if regular else state[-1]
-        discrete_state.get_mutable_vector(self._state_index).set_value(
-            np.concatenate(
-                [
-                    plan.forces.ravel(),
-                    [plan.solve_time * 1e3, plan.status, t, dt],
-                    self._surprise.Eval(context),
-                    [regular_time],
-                ]
-            )
-        )
+        new_state = state.copy()
+        new_state[slice(*layout["forces"])] = plan.forces.ravel()
+        new_state[slice(*layout["footholds"])] = footholds
+        new_state[layout["solve_time"]] = plan.solve_time * 1e3
+        new_state[layout["status"]] = plan.status
+        new_state[layout["time"]] = t
+        new_state[layout["step"]] = dt
+        new_state[slice(*layout["surprise"])] = surprise
+        if regular:
+            new_state[layout["regular_time"]] = t
+        discrete_state.get_mutable_vector(self._state_index).set_value(new_state)
         record = MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables, time.perf_counter() - start)
         self.records.append(record)
 
@@ -201,21 +221,16 @@ class ConvexMpc(LeafSystem):
         return context.get_discrete_state(self._state_index).get_value()
 
     def _calc_force_plan(self, context, output):
-        output.SetFromVector(self._state(context)[: self._plan_size])
+        output.SetFromVector(self._state(context)[slice(*self._layout["forces"])])
 
-    def _calc_foot_forces(self, context, output):
-        state = self._state(context)
-        elapsed = context.get_time() - state[self._plan_size + 2]
-        steps = elapsed / state[self._plan_size + 3] + 1e-6
-        last = self._config.horizon - 1
-        step = max(math.floor(steps), 0) if steps < last else last  # (before the first plan elapsed is inf)
-        output.SetFromVector(state[12 * step : 12 * step + 12])
+    def _calc_footholds(self, context, output):
+        output.SetFromVector(self._state(context)[slice(*self._layout["footholds"])])
 
     def _calc_solve_time(self, context, output):
-        output.SetFromVector([self._state(context)[self._plan_size]])
+        output.SetFromVector([self._state(context)[self._layout["solve_time"]]])
 
     def _calc_status(self, context, output):
-        output.SetFromVector([self._state(context)[self._plan_size + 1]])
+        output.SetFromVector([self._state(context)[self._layout["status"]]])
 
 
 __all__ = ["ConvexMpc", "MpcSolveRecord", "SolveStatus", "horizon_foot_positions"]

@@ -17,7 +17,7 @@ class FootstepPlanner(LeafSystem):
     """Input ports:
       robot_state (37), command (4), leg_schedule (30, from GaitClock; its
         foothold offsets shift the nominal footholds), ground_plane (3,
-        ContactDetector: z = a + b x + c y, where the footholds are put).
+        LegController's contact detection: z = a + b x + c y, where the footholds are put).
     Output ports:
       footholds (12): next touchdown point of each foot, world frame (m),
         foot-sphere centres (one foot radius above the ground).

@@ -8,6 +8,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from cheetah3 import _core
 from cheetah3.controller_config import SwingConfig
 from cheetah3.gait.gait_table import NUM_LEGS, GaitTable
 
@@ -21,6 +22,10 @@ SWING_HEIGHT = 20
 FOOTHOLD_OFFSETS = slice(21, 29)
 SWING_HORIZONTAL_FRACTION = 29
 LEG_SCHEDULE_SIZE = 30
+
+# Layout of the gait_timing output (the core's gait_timing), by name.
+GAIT_TIMING = _core.GAIT_TIMING_LAYOUT
+GAIT_TIMING_SIZE = GAIT_TIMING["size"]
 
 
 def boundary_grid(gaits: list[GaitTable], period: float) -> float:
@@ -52,8 +57,13 @@ class GaitClock(LeafSystem):
         travel.
       contact_schedule (4 k): contact of each leg at each of the k MPC steps
         starting now, step-major.
-      active_gait (1): index of the gait being executed (and the time its
-        first cycle began).
+      active_gait (2): index of the gait being executed and the time its
+        first cycle began.
+      gait_timing (14, layout GAIT_TIMING): the active gait's timing for the
+        1 kHz leg controller, which computes the schedule of each tick from
+        it: its first cycle's start, period, offsets and duty factors, swing
+        height and horizontal fraction, MPC step and index. It changes only
+        when the gait does.
       mpc_dt (1): the MPC step for the active gait (s): `fixed_mpc_dt` when
         given, else the gait's period / segments.
     State: the active gait's index and the time its first cycle began. They
@@ -97,6 +107,12 @@ class GaitClock(LeafSystem):
         )
         self.DeclareStateOutputPort("active_gait", self._state_index)
         self.DeclareVectorOutputPort(
+            "gait_timing",
+            GAIT_TIMING_SIZE,
+            self._calc_gait_timing,
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
+        )
+        self.DeclareVectorOutputPort(
             "mpc_dt",
             1,
             lambda context, output: output.SetAtIndex(0, self._mpc_dt(context)),
@@ -112,6 +128,22 @@ class GaitClock(LeafSystem):
         fraction = gait.swing_horizontal_fraction
         template[SWING_HORIZONTAL_FRACTION] = self._default_horizontal_fraction if fraction is None else fraction
         return template
+
+    def _calc_gait_timing(self, context, output):
+        active, start = self._active(context)
+        gait = self._gaits[active]
+        template = self._schedule_templates[active]
+        timing = np.zeros(GAIT_TIMING_SIZE)
+        period, offsets, duty_factors = gait.timing()
+        timing[GAIT_TIMING["cycle_start"][0]] = start
+        timing[GAIT_TIMING["period"][0]] = period
+        timing[slice(*GAIT_TIMING["offsets"])] = offsets
+        timing[slice(*GAIT_TIMING["duty_factors"])] = duty_factors
+        timing[GAIT_TIMING["swing_height"][0]] = template[SWING_HEIGHT]
+        timing[GAIT_TIMING["horizontal_fraction"][0]] = template[SWING_HORIZONTAL_FRACTION]
+        timing[GAIT_TIMING["mpc_step"][0]] = self._mpc_dt(context)
+        timing[GAIT_TIMING["gait_index"][0]] = active
+        output.SetFromVector(timing)
 
     def _mpc_dt(self, context) -> float:
         if self._fixed_mpc_dt is not None:

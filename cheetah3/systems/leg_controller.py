@@ -1,6 +1,23 @@
-"""LegController: per leg, swing control (eq. 1-3) or ground-force control
-(eq. 4) by the contact schedule, 12 joint torques every control period,
-computed by the compiled core (cheetah3._core.LegControlLaw)."""
+"""LegController: the 1 kHz tick of the legs, computed by the compiled core
+(cheetah3._core.LegController): the active gait's schedule at this instant,
+contact detection on it, then per leg swing control (eq. 1-3) or
+ground-force control (eq. 4) of the MPC's planned force.
+
+Contact detection (cheetah3.estimation.contact_detection) fuses the gait
+schedule, the foot heights and the joint torques, per leg, every tick:
+  * scheduled stance: the foot is down once the fused probability passes
+    one half; until then it is late, keeps moving down at
+    late_touchdown_speed from where its swing target was, and is put down
+    anyway once it has searched max_extension below its foothold; a foot
+    that is down and then found well above the ground with no force under it
+    (with early_liftoff) has lifted off early, and is up again until it lands;
+  * scheduled swing: the foot is up, unless (with early_touchdown) from
+    swing phase early_phase on and between early_min_height and early_height
+    above the ground plane the fused probability passes one half;
+  * either decision holds until the schedule itself changes.
+The ground plane z = a + b x + c y (world) goes through the contact points of
+the feet where they last stood, loaded and still.
+"""
 
 from __future__ import annotations
 
@@ -9,37 +26,72 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
+from cheetah3.estimation.contact_detection import core_config
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
-from cheetah3.systems import gait_clock
+from cheetah3.systems.gait_clock import GAIT_TIMING_SIZE
+
+# Layout of the leg_state output (the core's leg_state), by name.
+LEG_STATE = _core.LEG_STATE_LAYOUT
+LEG_STATE_SIZE = LEG_STATE["size"]
+CONTACT = slice(*LEG_STATE["contact"])
+PHASE = slice(*LEG_STATE["phase"])
+SCHEDULED_CONTACT = slice(*LEG_STATE["scheduled"])
+CONTACT_SURPRISE = slice(*LEG_STATE["surprise"])
+CONTACT_PROBABILITY = slice(*LEG_STATE["probability"])
+GROUND_PLANE = slice(*LEG_STATE["ground_plane"])
+_MEMORY = _core.TICK_MEMORY_LAYOUT
+
+
+def initial_leg_state() -> np.ndarray:
+    """The legs' state before the first tick: a robot starts standing, every
+    foot down and mid-stance, on level ground at z = 0."""
+    legs = np.zeros(LEG_STATE_SIZE)
+    legs[CONTACT] = 1.0
+    legs[SCHEDULED_CONTACT] = 1.0
+    legs[PHASE] = 0.5
+    return legs
 
 
 class LegController(LeafSystem):
     """Input ports:
-      robot_state (37), leg_schedule (30, GaitClock), foot_forces (12,
-      ConvexMpc, world-frame GRFs on the robot), footholds (12,
-      FootstepPlanner, world frame), contact (4, ContactDetector: the
-      detected contacts; a foot down earlier than scheduled is in stance at
-      once, a foot not yet down when its stance begins keeps moving down at
-      late_touchdown_speed from where its swing ended).
+      robot_state (37): the estimate (or ground truth).
+      gait_timing (14): GaitClock's timing of the active gait.
+      plan (ConvexMpc's plan layout, cheetah3._core.mpc_plan_layout): the
+        force plan of the MPC's k steps (world-frame GRFs on the robot) and
+        the footholds it planned with (world frame, foot-sphere centres),
+        when and with which step it was made.
+      measured_torques (12): the torques the leg motors apply (N m: measured,
+        from the motor currents; in simulation what the actuator model
+        delivers), for the contact detector's foot-force estimate.
     Output ports:
       joint_torques (12): canonical joint order (N m), held for one period,
         clipped to the model's effort limits.
+      leg_state (23, layout LEG_STATE): per leg the detected contact, the
+        schedule's phase and contact, the surprise (+1 a foot down early, -1
+        late or lifted off early, 0 on schedule), the fused contact
+        probability; then the ground plane (a, b, c).
       swing_targets (12): world-frame swing-foot position references (m);
         the foot's current position for legs in stance.
+      foot_forces (12): the plan's forces of the current MPC step (N).
 
-    State: the torques; each foot's lift-off point and last contact state.
-    `kinematics` may be shared with other systems (see LegKinematics).
+    State: those outputs, and each foot's lift-off point and last contact
+    with the detector's memory (its decisions, where each foot last stood,
+    the filtered joint accelerations). `kinematics` may be shared with other
+    systems (see LegKinematics).
     """
 
     def __init__(
-        self, description: RobotDescription, config: ControllerConfig, kinematics: LegKinematics | None = None
+        self,
+        description: RobotDescription,
+        config: ControllerConfig,
+        kinematics: LegKinematics | None = None,
     ):
         super().__init__()
         kinematics = LegKinematics(description) if kinematics is None else kinematics
         swing = config.swing
-        self._law = _core.LegControlLaw(
+        law = _core.LegControlLaw(
             kinematics.core,
             np.asarray(swing.natural_frequency, dtype=float),
             swing.damping_ratio,
@@ -51,36 +103,38 @@ class LegController(LeafSystem):
             description.effort_limits,
             description.hip_positions - [0.0, 0.0, swing.raised_foot_depth],
         )
+        self._tick = _core.LegController(
+            law, core_config(config.contact_detection), kinematics.core, description.foot_radius, config.mpc.horizon
+        )
+        plan_size = _core.mpc_plan_layout(config.mpc.horizon)["size"]
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
-        self._leg_schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)
-        self._foot_forces = self.DeclareVectorInputPort("foot_forces", 12)
-        self._footholds = self.DeclareVectorInputPort("footholds", 12)
-        self._contact = self.DeclareVectorInputPort("contact", NUM_LEGS)
-        self._torque_index = self.DeclareDiscreteState(NUM_JOINTS)
-        # Lift-off points (12, world) then last contact (4); contact starts at
-        # -1 meaning "not yet seen", so the first update latches the feet.
-        self._memory_index = self.DeclareDiscreteState(BasicVector(np.r_[np.zeros(12), -np.ones(NUM_LEGS)]))
-        self._swing_target_index = self.DeclareDiscreteState(12)
+        self._gait_timing = self.DeclareVectorInputPort("gait_timing", GAIT_TIMING_SIZE)
+        self._plan = self.DeclareVectorInputPort("plan", plan_size)
+        self._measured_torques = self.DeclareVectorInputPort("measured_torques", NUM_JOINTS)
+        self._torques = self.DeclareDiscreteState(NUM_JOINTS)
+        self._leg_state = self.DeclareDiscreteState(BasicVector(initial_leg_state()))
+        self._swing_targets = self.DeclareDiscreteState(3 * NUM_LEGS)
+        self._foot_forces = self.DeclareDiscreteState(3 * NUM_LEGS)
+        # last contact -1: "not yet seen", so the first tick latches the feet
+        memory = np.zeros(_MEMORY["size"])
+        memory[slice(*_MEMORY["last_contact"])] = -1.0
+        self._memory = self.DeclareDiscreteState(BasicVector(memory))
         self.DeclarePeriodicDiscreteUpdateEvent(config.leg_control_period, 0.0, self._update)
-        self.DeclareStateOutputPort("joint_torques", self._torque_index)
-        self.DeclareStateOutputPort("swing_targets", self._swing_target_index)
+        self.DeclareStateOutputPort("joint_torques", self._torques)
+        self.DeclareStateOutputPort("leg_state", self._leg_state)
+        self.DeclareStateOutputPort("swing_targets", self._swing_targets)
+        self.DeclareStateOutputPort("foot_forces", self._foot_forces)
 
     def _update(self, context, discrete_state):
-        schedule = self._leg_schedule.Eval(context)
-        memory = discrete_state.get_mutable_vector(self._memory_index).get_mutable_value()
-        targets = discrete_state.get_mutable_vector(self._swing_target_index).get_mutable_value()
-        torques = self._law.update(
+        self._tick.update(
+            context.get_time(),
             self._robot_state.Eval(context),
-            schedule[gait_clock.CONTACT],
-            schedule[gait_clock.PHASE],
-            schedule[gait_clock.STANCE_DURATION],
-            schedule[gait_clock.SWING_DURATION],
-            schedule[gait_clock.SWING_HEIGHT],
-            schedule[gait_clock.SWING_HORIZONTAL_FRACTION],
-            self._foot_forces.Eval(context),
-            self._footholds.Eval(context),
-            self._contact.Eval(context),
-            memory,
-            targets,
+            self._gait_timing.Eval(context),
+            self._plan.Eval(context),
+            self._measured_torques.Eval(context),
+            discrete_state.get_mutable_vector(self._torques).get_mutable_value(),
+            discrete_state.get_mutable_vector(self._leg_state).get_mutable_value(),
+            discrete_state.get_mutable_vector(self._swing_targets).get_mutable_value(),
+            discrete_state.get_mutable_vector(self._foot_forces).get_mutable_value(),
+            discrete_state.get_mutable_vector(self._memory).get_mutable_value(),
         )
-        discrete_state.get_mutable_vector(self._torque_index).set_value(torques)

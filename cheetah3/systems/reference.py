@@ -17,7 +17,7 @@ class ReferenceTrajectory(LeafSystem):
       robot_state (37): see cheetah3.robot.robot_state.
       command (4): vx, vy (body heading frame, m/s), yaw_rate, body_height.
       mpc_dt (1): the MPC step (s), from GaitClock.
-      ground_plane (3): z = a + b x + c y of the ground (ContactDetector);
+      ground_plane (3): z = a + b x + c y of the ground (LegController's contact detection);
         the commanded body height is above it, under the body, and the
         body pitches with half its slope along the heading.
     Output ports:

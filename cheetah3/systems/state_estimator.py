@@ -13,9 +13,11 @@ in the state (and in `rejected_samples`, for metrics).
 Input ports:
   imu (10): see cheetah3.systems.simulated_sensors.
   joint_encoders (24): joint positions then velocities.
-  leg_schedule (30): from GaitClock (contact states and phases).
+  leg_state (23): from LegController (the detected contacts and the
+    schedule's phases, for the filter's trust in each leg).
 Output ports:
-  robot_state (37): the same layout as the ground truth.
+  robot_state (37): the same layout as the ground truth; the estimate of the
+    last update (the robot at rest at the origin before the first).
 """
 
 import numpy as np
@@ -25,8 +27,7 @@ from cheetah3 import _core
 from cheetah3.estimation.position_velocity_filter import FilterNoise, core_noise
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
-from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
-from cheetah3.systems import gait_clock
+from cheetah3.systems.leg_controller import CONTACT, LEG_STATE_SIZE, PHASE
 from cheetah3.systems.simulated_sensors import IMU_SIZE
 
 # Layout of the estimator's discrete state (the core's EstimatorState), by name.
@@ -48,42 +49,35 @@ class StateEstimator(LeafSystem):
         )
         self._imu = self.DeclareVectorInputPort("imu", IMU_SIZE)
         self._encoders = self.DeclareVectorInputPort("joint_encoders", 24)
-        self._schedule = self.DeclareVectorInputPort("leg_schedule", gait_clock.LEG_SCHEDULE_SIZE)
+        self._leg_state = self.DeclareVectorInputPort("leg_state", LEG_STATE_SIZE)
         initial = np.zeros(_LAYOUT["size"])
         initial[0] = 1.0
         self._state = self.DeclareDiscreteState(BasicVector(initial))
+        self._estimate_index = self.DeclareDiscreteState(BasicVector(initial[_OUT]))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclareVectorOutputPort(
-            "robot_state",
-            ROBOT_STATE_SIZE,
-            self._calc_robot_state,
-            {self.discrete_state_ticket(self._state), self._imu.ticket(), self._encoders.ticket()},
-        )
+        # An unrestricted initialisation runs before the other systems'
+        # (discrete) ones, which then read the first estimate: the MPC's
+        # first plan, at Initialize(), is made on it.
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
+        self.DeclareStateOutputPort("robot_state", self._estimate_index)
 
     def rejected_samples(self, context) -> int:
         """How many sensor samples were rejected as non-finite."""
         return int(self.GetMyContextFromRoot(context).get_discrete_state(self._state).get_value()[_REJECTED])
 
-    def _calc_robot_state(self, context, output):
-        state = context.get_discrete_state(self._state).get_value()
-        if state[_INITIALIZED] < 0.5:
-            # Before the first update (systems initialising at the same
-            # instant read this): the estimate the first update will make.
-            state = state.copy()
-            self._estimate(context, state)
-        output.SetFromVector(state[_OUT])
+    def _initialize(self, context, state):
+        discrete = state.get_mutable_discrete_state()
+        self._tick(context, discrete)
 
     def _update(self, context, discrete_state):
-        self._estimate(context, discrete_state.get_mutable_vector(self._state).get_mutable_value())
+        self._tick(context, discrete_state)
+
+    def _tick(self, context, discrete_state) -> None:
+        values = discrete_state.get_mutable_vector(self._state).get_mutable_value()
+        self._estimate(context, values)
+        discrete_state.get_mutable_vector(self._estimate_index).set_value(values[_OUT])
 
     def _estimate(self, context, state: np.ndarray) -> None:
         """Updates `state` (the discrete state's values) by one tick."""
-        schedule = self._schedule.Eval(context)
-        self._estimator.update(
-            state,
-            self._imu.Eval(context),
-            self._encoders.Eval(context),
-            schedule[gait_clock.CONTACT],
-            schedule[gait_clock.PHASE],
-        )
+        legs = self._leg_state.Eval(context)
+        self._estimator.update(state, self._imu.Eval(context), self._encoders.Eval(context), legs[CONTACT], legs[PHASE])

@@ -4,7 +4,9 @@
 #include "arrays.hpp"
 #include "cheetah3/actuator_model.hpp"
 #include "cheetah3/contact_detection.hpp"
+#include "cheetah3/gait_schedule.hpp"
 #include "cheetah3/leg_control.hpp"
+#include "cheetah3/leg_controller.hpp"
 #include "cheetah3/position_velocity_filter.hpp"
 #include "cheetah3/stance_leg_law.hpp"
 #include "cheetah3/state_estimation.hpp"
@@ -159,6 +161,113 @@ void BindLegControl(nb::module_& m) {
       nb::arg("start"), nb::arg("target"), nb::arg("height"), nb::arg("phase"), nb::arg("duration"),
       nb::arg("horizontal_fraction"), nb::arg("ramp_fraction"),
       "One foot's (position, velocity, acceleration) rows of the swing trajectory.");
+}
+
+void BindLegController(nb::module_& m) {
+  {
+    using namespace gait_timing;
+    m.attr("GAIT_TIMING_LAYOUT") = Layout({{"cycle_start", kCycleStart},
+                                           {"period", kPeriod},
+                                           {"offsets", kOffsets},
+                                           {"duty_factors", kDutyFactors},
+                                           {"swing_height", kSwingHeight},
+                                           {"horizontal_fraction", kHorizontalFraction},
+                                           {"mpc_step", kMpcStep},
+                                           {"gait_index", kGaitIndex}},
+                                          kSize);
+  }
+  {
+    using namespace leg_state;
+    m.attr("LEG_STATE_LAYOUT") = Layout({{"contact", kContact},
+                                         {"phase", kPhase},
+                                         {"scheduled", kScheduled},
+                                         {"surprise", kSurprise},
+                                         {"probability", kProbability},
+                                         {"ground_plane", kGroundPlane}},
+                                        kSize);
+  }
+  m.attr("TICK_MEMORY_LAYOUT") = Layout({{"liftoff", tick_memory::kLiftoff},
+                                         {"last_contact", tick_memory::kLastContact},
+                                         {"detector", tick_memory::kDetector}},
+                                        tick_memory::kSize);
+  m.def(
+      "mpc_plan_layout",
+      [](int horizon) {
+        const PlanLayout p{horizon};
+        nb::dict layout;
+        layout["size"] = p.size();
+        layout["forces"] = nb::make_tuple(p.forces(), p.footholds());
+        layout["footholds"] = nb::make_tuple(p.footholds(), p.solve_time());
+        layout["solve_time"] = p.solve_time();
+        layout["status"] = p.status();
+        layout["time"] = p.time();
+        layout["step"] = p.step();
+        layout["surprise"] = nb::make_tuple(p.surprise(), p.surprise() + 4);
+        layout["regular_time"] = p.regular_time();
+        return layout;
+      },
+      nb::arg("horizon"), "Where each part of the MPC's published plan lies, for a horizon of k steps.");
+  m.def(
+      "gait_leg_state",
+      [](double period, const InArray& offsets, const InArray& duty_factors, double t) {
+        const GaitLegState s =
+            GaitLegStateAt({period, Read<Vector4>(offsets, "offsets"), Read<Vector4>(duty_factors, "duty_factors")}, t);
+        return nb::make_tuple(ToNumpy(s.contact, {4}), ToNumpy(s.phase, {4}), ToNumpy(s.time_to_touchdown, {4}));
+      },
+      nb::arg("period"), nb::arg("offsets"), nb::arg("duty_factors"), nb::arg("t"),
+      "(contact, phase, time to touchdown) of the 4 legs at time t of a gait.");
+  m.def(
+      "gait_contacts_at",
+      [](double period, const InArray& offsets, const InArray& duty_factors, const InArray& times) {
+        const GaitTiming timing{period, Read<Vector4>(offsets, "offsets"), Read<Vector4>(duty_factors, "duty_factors")};
+        Eigen::Matrix<double, Eigen::Dynamic, kNumLegs, Eigen::RowMajor> contacts(
+            static_cast<Eigen::Index>(times.size()), kNumLegs);
+        for (std::size_t i = 0; i < times.size(); ++i) {
+          contacts.row(static_cast<Eigen::Index>(i)) =
+              GaitContactAt(timing, times.data()[i]).cast<double>().transpose();
+        }
+        return ToNumpy(contacts, {times.size(), 4});
+      },
+      nb::arg("period"), nb::arg("offsets"), nb::arg("duty_factors"), nb::arg("times"),
+      "(n, 4) contact of each leg at each of the n times.");
+  nb::class_<LegController>(m, "LegController",
+                            "The leg controller's tick: the gait's schedule now, contact detection, then swing or "
+                            "stance control per leg.")
+      .def(
+          "__init__",
+          [](LegController* self, const LegControlLaw& law, const ContactDetectionConfig& detection,
+             std::shared_ptr<LegKinematics> kinematics, double foot_radius, int horizon) {
+            new (self) LegController(std::move(kinematics), law.config(), detection, foot_radius, horizon);
+          },
+          nb::arg("law"), nb::arg("detection"), nb::arg("kinematics"), nb::arg("foot_radius"), nb::arg("horizon"))
+      .def(
+          "update",
+          [](const LegController& self, double t, const InArray& robot_state, const InArray& gait, const InArray& plan,
+             const InArray& measured_torques, OutArray torques, OutArray legs, OutArray swing_targets,
+             OutArray planned_forces, OutArray memory) {
+            CheckSize(plan.size(), self.plan_size(), "plan");
+            auto memory_values = Writable<TickMemoryVector>(memory, "memory");
+            auto legs_values = Writable<LegStateVector>(legs, "legs");
+            auto targets = Writable<LegRows>(swing_targets, "swing_targets");
+            auto forces = Writable<LegRows>(planned_forces, "planned_forces");
+            TickMemoryVector state = memory_values;
+            LegStateVector leg_values;
+            LegRows target_values = targets;
+            LegRows force_values;
+            Writable<JointVector>(torques, "torques") =
+                self.Update(t, Read<RobotStateVector>(robot_state, "robot_state"), Read<GaitTimingVector>(gait, "gait"),
+                            plan.data(), Read<JointVector>(measured_torques, "measured_torques"), state, leg_values,
+                            target_values, force_values);
+            memory_values = state;
+            legs_values = leg_values;
+            targets = target_values;
+            forces = force_values;
+          },
+          nb::arg("t"), nb::arg("robot_state"), nb::arg("gait"), nb::arg("plan"), nb::arg("measured_torques"),
+          nb::arg("torques").noconvert(), nb::arg("legs").noconvert(), nb::arg("swing_targets").noconvert(),
+          nb::arg("planned_forces").noconvert(), nb::arg("memory").noconvert(),
+          "One tick; writes the torques (12), the legs' state (LEG_STATE_LAYOUT), the swing targets (12) and the "
+          "plan's forces of the current step (12) in place, and updates the memory (TICK_MEMORY_LAYOUT).");
 }
 
 void BindContactDetection(nb::module_& m) {
@@ -344,6 +453,7 @@ void BindActuators(nb::module_& m) {
 
 void BindLaws(nb::module_& m) {
   BindLegControl(m);
+  BindLegController(m);
   BindContactDetection(m);
   BindEstimation(m);
   BindActuators(m);

@@ -1,0 +1,45 @@
+#include "cheetah3/gait_schedule.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cheetah3 {
+namespace {
+
+double CycleProgress(const GaitTiming& timing, int leg, double t) {
+  const double x = t / timing.period - timing.offsets[leg];
+  return x - std::floor(x);
+}
+
+bool InStance(const GaitTiming& timing, int leg, double progress) {
+  return progress < timing.duty_factors[leg] || timing.duty_factors[leg] >= 1.0;
+}
+
+}  // namespace
+
+GaitLegState GaitLegStateAt(const GaitTiming& timing, double t) {
+  GaitLegState state;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const double duty = timing.duty_factors[leg];
+    const double progress = CycleProgress(timing, leg, t);
+    const bool stance = InStance(timing, leg, progress);
+    const double inverse_duty = duty > 0 ? 1.0 / std::max(duty, 1e-12) : 0.0;
+    const double inverse_swing = 1.0 / std::max(1.0 - duty, 1e-12);
+    const double phase = stance ? progress * inverse_duty : (progress - duty) * inverse_swing;
+    const double remaining = 1.0 - progress;
+    state.contact[leg] = stance ? 1.0 : 0.0;
+    state.phase[leg] = std::min(std::max(phase, 0.0), 1.0);
+    state.time_to_touchdown[leg] = (remaining - std::floor(remaining)) * timing.period;
+  }
+  return state;
+}
+
+Eigen::Array<bool, kNumLegs, 1> GaitContactAt(const GaitTiming& timing, double t) {
+  Eigen::Array<bool, kNumLegs, 1> contact;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    contact[leg] = InStance(timing, leg, CycleProgress(timing, leg, t));
+  }
+  return contact;
+}
+
+}  // namespace cheetah3
