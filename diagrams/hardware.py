@@ -25,6 +25,7 @@ from cheetah3.hardware.motor_protocol import CHEETAH3_RANGES, MINI_CHEETAH_RANGE
 from cheetah3.hardware.safety_supervisor import SafetyLimits, SafetySupervisor, SupervisorState
 from cheetah3.hardware.vectornav import VectorNavImu, serial_reader
 from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.systems.can_leg_hardware import CanLegHardware
 from cheetah3.systems.imu_input import ImuInput
 from cheetah3.systems.operator_command import OperatorCommandSource
@@ -100,7 +101,15 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
     supervisor.request_enable()
     transport = CanMotorTransport(layout, host_buses)
     hardware = builder.AddNamedSystem(
-        "can_leg_hardware", CanLegHardware(transport, supervisor, period, settings.reply_budget, device_step)
+        "can_leg_hardware",
+        CanLegHardware(
+            transport,
+            supervisor,
+            period,
+            settings.reply_budget,
+            device_step,
+            log_capacity=int(np.ceil(scenario.duration / period)) + 1000,
+        ),
     )
     imu = builder.AddNamedSystem("imu", ImuInput(imu_read, period))
     estimator = builder.AddNamedSystem(
@@ -127,14 +136,17 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
 
 @dataclasses.dataclass
 class LoopTiming:
-    """Control-loop statistics (s): period between ticks, time in the CAN
-    exchange, and how many periods exceeded 1.5 x the nominal one.
+    """Control-loop statistics (s) of the run loop, which paces the ticks
+    itself: the period between tick starts, the time in the CAN exchange,
+    and how many periods exceeded 1.5 x the nominal one.
 
     In emulation the motors' side (the emulated boards and the plant, which
     a robot's motor controllers would run on their own) is timed inside the
-    exchange: emulator_p50 is its median, and host_period_p50 / p99 and
-    host_missed_deadlines are the periods with it taken out, an estimate of
-    the loop on a robot when the host runs behind (no pacing sleep then)."""
+    exchange: emulator_p50 is its median; host_compute_p50 / p99 are what
+    the host itself spent per tick (the tick's whole step, every system of
+    the controller diagram with the exchange, less the emulator's time), and
+    host_period_p50 / p99 and host_missed_deadlines the periods with the
+    emulator's time taken out: the loop on a robot."""
 
     period_p50: float
     period_p99: float
@@ -144,6 +156,8 @@ class LoopTiming:
     missed_deadlines: int
     ticks: int
     emulator_p50: float = 0.0
+    host_compute_p50: float = 0.0
+    host_compute_p99: float = 0.0
     host_period_p50: float = 0.0
     host_period_p99: float = 0.0
     host_missed_deadlines: int = 0
@@ -152,82 +166,125 @@ class LoopTiming:
         return dataclasses.asdict(self)
 
 
-def loop_timing(hardware: CanLegHardware, nominal: float) -> LoopTiming:
-    starts = np.array(hardware.tick_starts[2:])
-    periods = np.diff(starts) if len(starts) > 1 else np.array([nominal])
-    durations = np.array(hardware.tick_durations[2:] or [0.0])
-    # the emulator's time inside each period (in the exchange that began it)
-    device = np.zeros(len(periods))
-    measured = hardware.device_durations[2 : 2 + len(periods)]
-    device[: len(measured)] = measured
-    host_periods = periods - device
-    return LoopTiming(
-        float(np.median(periods)),
-        float(np.percentile(periods, 99)),
-        float(np.max(periods)),
-        float(np.median(durations)),
-        float(np.percentile(durations, 99)),
-        int(np.sum(periods > 1.5 * nominal)),
-        len(starts),
-        float(np.median(device)),
-        float(np.median(host_periods)),
-        float(np.percentile(host_periods, 99)),
-        int(np.sum(host_periods > 1.5 * nominal)),
-    )
+class TickLog:
+    """Per tick of the run loop, in arrays allocated once: when it started
+    (s), how long its step took, and the emulator's time inside it."""
+
+    def __init__(self, capacity: int):
+        self.starts = np.zeros(capacity)
+        self.steps = np.zeros(capacity)
+        self.device = np.zeros(capacity)
+        self.count = 0
+
+    def record(self, start: float, step: float, device: float) -> None:
+        if self.count < len(self.starts):
+            self.starts[self.count], self.steps[self.count], self.device[self.count] = start, step, device
+            self.count += 1
+
+    def timing(self, exchanges: np.ndarray, nominal: float, skip: int = 2) -> LoopTiming:
+        """The statistics of the ticks after the first `skip` (the start-up)."""
+        starts = self.starts[skip : self.count]
+        periods = np.diff(starts) if len(starts) > 1 else np.array([nominal])
+        device = self.device[skip + 1 : self.count]
+        host_compute = self.steps[skip : self.count] - self.device[skip : self.count]
+        host_periods = periods - device
+        exchanges = exchanges if len(exchanges) else np.zeros(1)
+        host_compute = host_compute if len(host_compute) else np.zeros(1)
+        return LoopTiming(
+            float(np.median(periods)),
+            float(np.percentile(periods, 99)),
+            float(np.max(periods)),
+            float(np.median(exchanges)),
+            float(np.percentile(exchanges, 99)),
+            int(np.sum(periods > 1.5 * nominal)),
+            len(starts),
+            float(np.median(device)) if len(device) else 0.0,
+            float(np.median(host_compute)),
+            float(np.percentile(host_compute, 99)),
+            float(np.median(host_periods)),
+            float(np.percentile(host_periods, 99)),
+            int(np.sum(host_periods > 1.5 * nominal)),
+        )
+
+
+def loop_timing(hardware: HardwareDiagram, ticks: TickLog) -> LoopTiming:
+    log = hardware.hardware.log
+    count = min(log.count, log.capacity)
+    period = hardware.scenario.controller.leg_control_period
+    return ticks.timing(log.durations[2:count], period)
+
+
+def _wait_until(deadline: float) -> None:
+    """Sleeps until shortly before `deadline` (perf_counter s), then spins:
+    the OS wakes a sleeper late by 50-100 us on these machines."""
+    remaining = deadline - time.perf_counter()
+    if remaining > 3e-4:
+        time.sleep(remaining - 2e-4)
+    while time.perf_counter() < deadline:
+        pass
 
 
 def run_hardware(
     hardware: HardwareDiagram, progress: Callable[[float, float, LoopTiming], None] | None = None
 ) -> tuple[SimulationRun, LoopTiming]:
     """Runs the loop in real time for the scenario's duration, or until the
-    supervisor stops the motors or the emulated robot falls."""
+    supervisor stops the motors or the emulated robot falls: one simulator
+    step per control period, started at its own deadline (a late tick starts
+    at once, and the loop does not run the ticks it owes back to back), with
+    the garbage collector's set-up objects frozen and nothing allocated per
+    tick that grows with the run."""
     scenario = hardware.scenario
     period = scenario.controller.leg_control_period
     simulator = Simulator(hardware.diagram)
-    simulator.set_target_realtime_rate(1.0)
     context = simulator.get_mutable_context()
-    truth_times, truth_states = [], []
     rig = hardware.rig
-    if rig is not None:
-        step = rig.step
-
-        def recording_step(now):
-            step(now)
-            if not truth_times or rig.time - truth_times[-1] >= scenario.log_period - 1e-9:
-                truth_times.append(rig.time)
-                truth_states.append(rig.robot_state().copy())
-
-        hardware.hardware._device_step = recording_step
+    total_ticks = int(np.ceil(scenario.duration / period - 1e-9))
+    ticks = TickLog(total_ticks + 1)
+    every = max(1, int(round(scenario.log_period / period)))
+    truth_times = np.zeros(total_ticks // every + 2)
+    truth_states = np.zeros((len(truth_times), ROBOT_STATE_SIZE))
+    truth_count = 0
     simulator.Initialize()
-    simulator.ResetStatistics()
-    start = time.perf_counter()
+    gc.collect()
+    gc.freeze()  # set-up objects out of the collector's reach: no pauses to scan them
     fell_at = None
     interrupted = False
-    gc.disable()  # no collector pauses inside the 1 kHz loop (see the real-time notes)
+    supervisor = hardware.hardware.supervisor
+    start = time.perf_counter()
+    tick = 0
     try:
-        t = 0.0
-        while t < scenario.duration - 1e-9:
-            t = min(t + 0.25, scenario.duration)
-            simulator.AdvanceTo(t)
-            gc.collect(0)
-            if progress is not None:
-                progress(t, scenario.duration, loop_timing(hardware.hardware, period))
-            if rig is not None and has_fallen(rig.robot_state()):
-                fell_at = t
-                break
-            if hardware.hardware.supervisor.state == SupervisorState.STOPPED:
-                break
+        while tick < total_ticks:
+            tick += 1
+            _wait_until(start + (tick - 1) * period)
+            tick_start = time.perf_counter()
+            simulator.AdvanceTo(min(tick * period, scenario.duration))
+            ticks.record(tick_start, time.perf_counter() - tick_start, hardware.hardware.log.last_device_time())
+            if rig is not None and tick % every == 0:
+                truth_times[truth_count] = rig.time
+                truth_states[truth_count] = rig.robot_state()
+                truth_count += 1
+            if tick % max(1, int(round(0.25 / period))) == 0:
+                if progress is not None:
+                    progress(context.get_time(), scenario.duration, loop_timing(hardware, ticks))
+                if rig is not None and has_fallen(rig.robot_state()):
+                    fell_at = context.get_time()
+                    break
+                if supervisor.state == SupervisorState.STOPPED:
+                    break
     except KeyboardInterrupt:
         # Ctrl-C: damp the joints and leave motor mode before returning.
         interrupted = True
-        supervisor = hardware.hardware.supervisor
         supervisor.trip("operator interrupt (Ctrl-C)", hardware.hardware.transport.clock())
-        limit = context.get_time() + supervisor.limits.damping_duration + 10 * period
-        while supervisor.state != SupervisorState.STOPPED and context.get_time() < limit:
+        # the damping lasts its time on the supervisor's (wall) clock: paced
+        resume = time.perf_counter()
+        for extra in range(1, int(np.ceil((supervisor.limits.damping_duration + 0.1) / period)) + 3):
+            _wait_until(resume + (extra - 1) * period)
             simulator.AdvanceTo(context.get_time() + period)
-        simulator.AdvanceTo(context.get_time() + 2 * period)  # the exit-motor-mode frames go out
+            if supervisor.state == SupervisorState.STOPPED:
+                simulator.AdvanceTo(context.get_time() + 2 * period)  # the exit-motor-mode frames go out
+                break
     finally:
-        gc.enable()
+        gc.unfreeze()
         for bus in hardware.buses:
             bus.shutdown()
     wall_time = time.perf_counter() - start
@@ -235,7 +292,7 @@ def run_hardware(
     estimate = hardware.estimate_logger.FindLog(context)
     signals["estimated_state"] = estimate.data().T
     if rig is not None:
-        times, states = np.array(truth_times), np.array(truth_states)
+        times, states = truth_times[:truth_count].copy(), truth_states[:truth_count].copy()
     else:
         times, states = estimate.sample_times(), estimate.data().T
     empty = np.zeros((0, 4, 3))
@@ -253,7 +310,7 @@ def run_hardware(
         wall_time=wall_time,
         interrupted=interrupted,
     )
-    return run, loop_timing(hardware.hardware, period)
+    return run, loop_timing(hardware, ticks)
 
 
 __all__ = ["build_hardware", "run_hardware", "loop_timing", "LoopTiming", "HardwareDiagram"]

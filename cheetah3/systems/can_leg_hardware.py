@@ -4,8 +4,8 @@ a Drake system with the same ports as the simulated encoders.
 Every period it passes the controller's joint torques through the
 SafetySupervisor (nothing reaches the motors otherwise), sends one frame to
 each motor, collects the replies until the reply deadline, and stores the
-measurements. It also records the loop's timing (period between updates and
-time spent in the update) for the run's statistics.
+measurements. It also times each exchange (into `log`, arrays allocated
+once) for the run's statistics.
 
 Input ports:
   joint_torques (12): from the controller (N m, canonical order).
@@ -33,6 +33,28 @@ from cheetah3.systems.simulated_sensors import IMU_QUATERNION, IMU_SIZE
 STATES = list(SupervisorState)
 
 
+class ExchangeLog:
+    """What each exchange took, in arrays allocated once (a 1 kHz loop must
+    not grow a list the garbage collector then scans): its start (s, the
+    host's clock), its duration, and the emulator's time inside it. Holds the
+    last `capacity` exchanges."""
+
+    def __init__(self, capacity: int):
+        self.capacity = int(capacity)
+        self.starts = np.zeros(self.capacity)
+        self.durations = np.zeros(self.capacity)
+        self.device = np.zeros(self.capacity)
+        self.count = 0
+
+    def record(self, start: float, duration: float, device: float) -> None:
+        i = self.count % self.capacity
+        self.starts[i], self.durations[i], self.device[i] = start, duration, device
+        self.count += 1
+
+    def last_device_time(self) -> float:
+        return float(self.device[(self.count - 1) % self.capacity]) if self.count else 0.0
+
+
 class CanLegHardware(LeafSystem):
     def __init__(
         self,
@@ -41,19 +63,19 @@ class CanLegHardware(LeafSystem):
         period: float,
         reply_budget: float = 0.0006,
         device_step=None,
+        log_capacity: int = 600_000,
     ):
         """device_step(now) is called between sending and collecting: the
         emulated motors answer there (lock-step hardware-in-the-loop); None
-        on a real robot, whose motors answer by themselves."""
+        on a real robot, whose motors answer by themselves. The exchanges are
+        timed into an ExchangeLog of `log_capacity` (10 minutes at 1 kHz)."""
         super().__init__()
         self.transport = transport
         self.supervisor = supervisor
         self._period = period
         self._reply_budget = reply_budget
         self._device_step = device_step
-        self.tick_starts: list[float] = []
-        self.tick_durations: list[float] = []
-        self.device_durations: list[float] = []  # of each tick, in device_step (the emulator)
+        self.log = ExchangeLog(log_capacity)
         self._torques = self.DeclareVectorInputPort("joint_torques", 12)
         self._imu = self.DeclareVectorInputPort("imu", IMU_SIZE)
         self._estop = self.DeclareVectorInputPort("estop", 1)
@@ -93,7 +115,7 @@ class CanLegHardware(LeafSystem):
         device_start = time.perf_counter()
         if self._device_step is not None:
             self._device_step(now)
-        self.device_durations.append(time.perf_counter() - device_start)
+        device = time.perf_counter() - device_start
         measured = self.transport.collect(self.transport.clock() + self._reply_budget)
         age = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
         value = np.concatenate(
@@ -106,5 +128,4 @@ class CanLegHardware(LeafSystem):
             ]
         )
         discrete_state.get_mutable_vector(self._state).set_value(value)
-        self.tick_starts.append(start)
-        self.tick_durations.append(time.perf_counter() - start)
+        self.log.record(start, time.perf_counter() - start, device)
