@@ -13,23 +13,27 @@ class FootContactLogger(LeafSystem):
       contact_results (abstract ContactResults) from the MultibodyPlant.
 
     Every `period` seconds it records the total contact force of the ground on
-    each foot body (world frame, N) and the contact point; `times`, `forces`
-    (n, 4, 3) and `points` (n, 4, 3) hold them.
+    each foot body (world frame, N) and the contact point, into arrays
+    allocated once for `capacity` samples (the last ones kept past it);
+    `times`, `forces` (n, 4, 3) and `points` (n, 4, 3) hold them.
     """
 
-    def __init__(self, foot_body_indices, period: float):
+    def __init__(self, foot_body_indices, period: float, capacity: int = 100_000):
         super().__init__()
         self._feet = {int(index): leg for leg, index in enumerate(foot_body_indices)}
         self._contact = self.DeclareAbstractInputPort("contact_results", Value(ContactResults()))
         self.DeclarePeriodicPublishEvent(period, 0.0, self._record)
-        self.times: list[float] = []
-        self._forces: list[np.ndarray] = []
-        self._points: list[np.ndarray] = []
+        self._times = np.zeros(capacity)
+        self._forces = np.zeros((capacity, len(self._feet), 3))
+        self._points = np.zeros((capacity, len(self._feet), 3))
+        self._count = 0
 
     def _record(self, context):
         results = self._contact.Eval(context)
-        forces = np.zeros((len(self._feet), 3))
-        points = np.full((len(self._feet), 3), np.nan)
+        row = self._count % len(self._times)
+        forces, points = self._forces[row], self._points[row]
+        forces[:] = 0.0
+        points[:] = np.nan
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
             # contact_force() acts on body B; the ground is the other body.
@@ -38,14 +42,24 @@ class FootContactLogger(LeafSystem):
                 if leg is not None:
                     forces[leg] += sign * info.contact_force()
                     points[leg] = info.contact_point()
-        self.times.append(context.get_time())
-        self._forces.append(forces)
-        self._points.append(points)
+        self._times[row] = context.get_time()
+        self._count += 1
+
+    def _ordered(self, values: np.ndarray) -> np.ndarray:
+        capacity = len(self._times)
+        if self._count <= capacity:
+            return values[: self._count].copy()
+        start = self._count % capacity
+        return np.concatenate([values[start:], values[:start]])
+
+    @property
+    def times(self) -> np.ndarray:
+        return self._ordered(self._times)
 
     @property
     def forces(self) -> np.ndarray:
-        return np.array(self._forces).reshape(-1, len(self._feet), 3)
+        return self._ordered(self._forces)
 
     @property
     def points(self) -> np.ndarray:
-        return np.array(self._points).reshape(-1, len(self._feet), 3)
+        return self._ordered(self._points)

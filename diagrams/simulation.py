@@ -216,7 +216,9 @@ def build_simulation(scenario: Scenario) -> SimulationDiagram:
     estimate_logger = None if estimator is None else LogVectorOutput(estimator.get_output_port(), builder, period)
     signal_loggers = {name: LogVectorOutput(control.GetOutputPort(name), builder, period) for name in LOGGED_SIGNALS}
     feet = [plant.GetBodyByName(name, model).index() for name in FOOT_FRAME_NAMES]
-    contact_logger = builder.AddNamedSystem("foot_contact_logger", FootContactLogger(feet, period))
+    contact_logger = builder.AddNamedSystem(
+        "foot_contact_logger", FootContactLogger(feet, period, int(np.ceil(scenario.duration / period)) + 2)
+    )
     builder.Connect(plant.get_contact_results_output_port(), contact_logger.get_input_port())
 
     diagram = builder.Build()

@@ -34,6 +34,42 @@ class MpcSolveRecord:
     update_time: float = float("nan")
 
 
+class SolveLog:
+    """The MPC's updates in arrays allocated once (a long run must not grow
+    a list per update): the last `capacity` of them, oldest first when read.
+    Reads as a sequence of MpcSolveRecord (len, index, iteration)."""
+
+    FIELDS = ("time", "solve_time", "status", "num_variables", "update_time")
+
+    def __init__(self, capacity: int = 250_000):
+        self._values = np.zeros((capacity, len(self.FIELDS)))
+        self._count = 0
+
+    def append(self, record: MpcSolveRecord) -> None:
+        row = self._values[self._count % len(self._values)]
+        row[:] = (record.time, record.solve_time, record.status, record.num_variables, record.update_time)
+        self._count += 1
+
+    def __len__(self) -> int:
+        return min(self._count, len(self._values))
+
+    def array(self) -> np.ndarray:
+        """(n, 5) the kept updates, oldest first (columns FIELDS)."""
+        capacity = len(self._values)
+        if self._count <= capacity:
+            return self._values[: self._count].copy()
+        start = self._count % capacity
+        return np.concatenate([self._values[start:], self._values[:start]])
+
+    def __getitem__(self, index: int) -> MpcSolveRecord:
+        time_, solve_time, status, num_variables, update_time = self.array()[index]
+        return MpcSolveRecord(time_, solve_time, int(status), int(num_variables), update_time)
+
+    def __iter__(self):
+        for time_, solve_time, status, num_variables, update_time in self.array():
+            yield MpcSolveRecord(time_, solve_time, int(status), int(num_variables), update_time)
+
+
 def horizon_foot_positions(
     foot_positions_world: np.ndarray,
     footholds: np.ndarray,
@@ -88,8 +124,9 @@ class ConvexMpc(LeafSystem):
       solve_time (1): duration of the last update (ms).
       status (1): SolveStatus of the last update.
 
-    Every update is also appended to `records` (a diagnostics side channel for
-    metrics; the outputs are the system's real interface).
+    Every update is also kept in `records` (a SolveLog, a diagnostics side
+    channel for metrics in arrays allocated once; the outputs are the
+    system's real interface).
     """
 
     def __init__(
@@ -111,7 +148,7 @@ class ConvexMpc(LeafSystem):
         self._body = body
         self._kinematics = LegKinematics(description)
         self._planner = CondensedForcePlanner(config, body.mass, body.inertia, body.gravity)
-        self.records: list[MpcSolveRecord] = []
+        self.records = SolveLog()
         k = config.horizon
         self._plan_size = 12 * k
         self._layout = layout = _core.mpc_plan_layout(k)
@@ -233,4 +270,4 @@ class ConvexMpc(LeafSystem):
         output.SetFromVector([self._state(context)[self._layout["status"]]])
 
 
-__all__ = ["ConvexMpc", "MpcSolveRecord", "SolveStatus", "horizon_foot_positions"]
+__all__ = ["ConvexMpc", "MpcSolveRecord", "SolveLog", "SolveStatus", "horizon_foot_positions"]
