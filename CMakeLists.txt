@@ -31,6 +31,7 @@ find_package(pinocchio REQUIRED)
 # dependencies' headers are system headers).
 add_library(cheetah3_laws STATIC
   core/src/actuator_model.cpp
+  core/src/condensed_qp.cpp
   core/src/contact_detection.cpp
   core/src/gait_schedule.cpp
   core/src/leg_control.cpp

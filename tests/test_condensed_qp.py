@@ -59,3 +59,36 @@ def test_prediction_of_selected_columns_equals_the_full_matrix_sliced(rng):
     A_qp, B_selected = condensed_prediction(A, B_steps, columns)
     np.testing.assert_array_equal(B_selected, B_qp[:, columns])
     assert A_qp.shape == (6 * 13, 13)
+
+
+def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng):
+    """The core forms H and g (eq. 31-32) from the model's structure; they
+    equal the cost of the zero-order-hold prediction (eq. 25-27) of the
+    single-rigid-body model, formed densely."""
+    from cheetah3 import _core
+    from cheetah3.mpc import single_rigid_body as srb
+
+    k, mass, scale = 10, 43.0, 100.0
+    inertia_inverse = np.linalg.inv(np.diag([0.41, 2.1, 2.1]))
+    weights = np.append(rng.uniform(0.0, 5.0, 12), 0.0)
+    for _ in range(5):
+        yaws = 0.3 + np.cumsum(rng.normal(0.0, 0.05, k))
+        feet = rng.normal(0.0, 0.3, (k, 4, 3))
+        x0 = np.append(rng.normal(size=12), -9.81)
+        reference = rng.normal(size=(k, 13))
+        reference[:, 12] = -9.81
+        schedule = (rng.uniform(size=(k, 4)) > 0.4).astype(float)
+        columns = stance_columns(schedule)
+        dt = 0.033
+        state_yaw = float(yaws.mean())
+        A_c = srb.continuous_state_matrix(state_yaw)
+        B_c = srb.continuous_input_matrices(yaws, feet, mass, inertia_inverse)
+        A_d, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
+        A_qp, B_qp = condensed_prediction(A_d, B_steps, columns)
+        H, g = condensed_cost(A_qp, scale * B_qp, x0, reference.ravel(), np.tile(weights, k), 1e-6 * scale**2)
+        core_H, core_g = _core.condensed_cost(
+            x0, reference, yaws, state_yaw, feet, columns, mass, inertia_inverse, dt, weights, 1e-6 * scale**2, scale
+        )
+        np.testing.assert_allclose(core_H, H, rtol=1e-9, atol=1e-9 * np.abs(H).max())
+        np.testing.assert_allclose(core_g, g, rtol=1e-9, atol=1e-9 * np.abs(g).max())
+        assert len(columns) > 20

@@ -24,9 +24,10 @@ import time
 import numpy as np
 from pydrake.solvers import ClarabelSolver, MathematicalProgram, OsqpSolver, SolverOptions
 
+from cheetah3 import _core
 from cheetah3.controller_config import SOLVERS, MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.mpc.condensed_qp import condensed_hessian_and_gradient, condensed_prediction, stance_columns
+from cheetah3.mpc.condensed_qp import condensed_prediction, stance_columns
 from cheetah3.mpc.friction_pyramid import friction_pyramid
 
 NUM_FEET = 4
@@ -105,7 +106,8 @@ class CondensedForcePlanner:
         self.inertia_body = np.asarray(inertia_body, dtype=float)
         self._inertia_body_inverse = np.linalg.inv(self.inertia_body)
         self.gravity = gravity
-        self._state_weights = np.tile(np.append(config.state_weights, 0.0), config.horizon)
+        self._step_weights = np.append(np.asarray(config.state_weights, dtype=float), 0.0)
+        self._state_weights = np.tile(self._step_weights, config.horizon)
         self._solver = OsqpSolver() if config.solver == "osqp" else ClarabelSolver()
         self._options = SolverOptions()
         if config.solver == "osqp":
@@ -220,17 +222,23 @@ class CondensedForcePlanner:
         forces = np.zeros(k * NUM_FEET * 3)
         if len(columns) == 0:
             return ForcePlan(forces.reshape(k, NUM_FEET, 3), SolveStatus.NO_CONTACT, time.perf_counter() - start, 0)
-        # eq. 27 from the model's structure (equal to prediction_matrices)
-        yaws = reference[:, 2]
-        state_yaw = float(yaws.mean())
-        free = srb.free_response(x0, srb.continuous_state_matrix(state_yaw), dt, k)
-        B_qp = srb.condensed_input_columns(
-            yaws, foot_positions_relative, columns, self.mass, self._inertia_body_inverse, dt, state_yaw
-        )
-        # in the scaled variables u = f / FORCE_SCALE: B_qp u FORCE_SCALE, K FORCE_SCALE^2
-        B_qp *= FORCE_SCALE
-        H, g = condensed_hessian_and_gradient(
-            B_qp, free - reference.ravel(), self._state_weights, self.config.force_weight * FORCE_SCALE**2
+        # eq. 27-32 from the model's structure (equal to prediction_matrices
+        # and condensed_cost), in the compiled core; in the scaled variables
+        # u = f / FORCE_SCALE: B_qp u FORCE_SCALE, K FORCE_SCALE^2
+        yaws = np.ascontiguousarray(reference[:, 2])
+        H, g = _core.condensed_cost(
+            np.ascontiguousarray(x0, dtype=float),
+            np.ascontiguousarray(reference, dtype=float),
+            yaws,
+            float(yaws.mean()),
+            np.ascontiguousarray(foot_positions_relative, dtype=float),
+            columns,
+            self.mass,
+            self._inertia_body_inverse,
+            dt,
+            self._step_weights,
+            self.config.force_weight * FORCE_SCALE**2,
+            FORCE_SCALE,
         )
         program = self._program(len(columns))
         program.cost.evaluator().UpdateCoefficients(H, g, 0.0, is_convex=True)

@@ -8,7 +8,6 @@ ground reaction forces f_i on the robot, foot by foot.
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -131,79 +130,6 @@ def transition_powers(A_c: np.ndarray, dt: float, count: int) -> np.ndarray:
     diagonal = np.arange(A_c.shape[0])
     powers[:, diagonal, diagonal] += 1.0
     return powers
-
-
-def free_response(x0: np.ndarray, A_c: np.ndarray, dt: float, horizon: int) -> np.ndarray:
-    """A_qp x0 of eq. 27 (k 13): the states of steps 1..k with no force, in
-    closed form (A_d^j = exp(A_c j dt), A_c^3 = 0)."""
-    elapsed = dt * np.arange(1, horizon + 1)
-    drift = A_c @ x0
-    response = x0 + np.multiply.outer(elapsed, drift)
-    response += np.multiply.outer(0.5 * elapsed * elapsed, A_c @ drift)
-    return response.ravel()
-
-
-def condensed_input_columns(
-    yaws: np.ndarray,
-    foot_positions_relative: np.ndarray,
-    columns: np.ndarray,
-    mass: float,
-    inertia_body_inverse: np.ndarray,
-    dt: float,
-    state_yaw: float,
-) -> np.ndarray:
-    """The columns of B_qp (eq. 27) of the model, (k 13 x len(columns)),
-    formed from its structure rather than by propagating B_d through A_d.
-
-    A force u on foot f at step j, held for one step, changes the state of
-    step i >= j (lag d = i - j) by: omega dt M u, velocity dt / m u,
-    orientation dt^2 (d + 1/2) Rz(psi)^T M u and position dt^2 (d + 1/2) / m u,
-    with M = I_world,j^-1 [r_jf]x (eq. 15-16) and psi the yaw of A_c; nothing
-    before step j. This equals `condensed_prediction` of the zero-order hold
-    (a test checks it) with about half the numpy calls.
-
-    Args:
-      yaws: (k,) reference yaw of each step (for I_world of eq. 15).
-      foot_positions_relative: (k, n, 3) r per step and foot (m).
-      columns: the force variables kept (3 per foot per step, step-major).
-      state_yaw: the yaw of A_c (the reference's average, Sec. IV-C).
-    """
-    k, num_feet, _ = foot_positions_relative.shape
-    steps, feet, axes, lags = _column_structure(k, num_feet, np.asarray(columns, dtype=np.int64).tobytes())
-    cos, sin = np.cos(yaws[steps]), np.sin(yaws[steps])
-    # [r]x e_a, then I_world^-1 of the column's step: Rz I_B^-1 Rz^T
-    skews = (foot_positions_relative[steps, feet] @ _SKEW_OF_VECTOR).reshape(-1, 3, 3)
-    torque_arm = skews[np.arange(len(steps)), :, axes]  # (c, 3)
-    x, y, z = torque_arm.T
-    in_yaw_frame = np.stack([cos * x + sin * y, cos * y - sin * x, z])
-    body = inertia_body_inverse @ in_yaw_frame  # (3, c)
-    angular = np.stack([cos * body[0] - sin * body[1], sin * body[0] + cos * body[1], body[2]])  # M u, (3, c)
-    orientation = rotation_z(state_yaw).T @ angular
-    count = len(steps)
-    # the columns' change per unit of dt^2 (d + 1/2) (orientation, position)
-    # and per unit of dt (angular and linear velocity)
-    per_lever = np.zeros((STATE_SIZE, count))
-    per_hold = np.zeros((STATE_SIZE, count))
-    per_lever[ORIENTATION] = orientation
-    per_lever[POSITION] = per_hold[LINEAR_VELOCITY] = _AXIS_ROWS[axes].T / mass
-    per_hold[ANGULAR_VELOCITY] = angular
-    held = (lags >= 0) * dt  # (k, c): dt where the force acts on step i
-    B = (held * dt * (lags + 0.5))[:, None] * per_lever
-    B += held[:, None] * per_hold
-    return B.reshape(k * STATE_SIZE, count)
-
-
-_AXIS_ROWS = np.eye(3)
-
-
-@functools.lru_cache(maxsize=4096)
-def _column_structure(k: int, num_feet: int, columns_bytes: bytes) -> tuple[np.ndarray, ...]:
-    """Step, foot and axis of each force column (int64 bytes), and the lag
-    i - j of every step i (k, c). Gait schedules repeat, so these repeat."""
-    columns = np.frombuffer(columns_bytes, dtype=np.int64)
-    steps, rest = np.divmod(columns, 3 * num_feet)
-    feet, axes = np.divmod(rest, 3)
-    return steps, feet, axes, np.arange(k)[:, None] - steps[None, :]
 
 
 def srb_state(

@@ -3,6 +3,7 @@
 
 #include "arrays.hpp"
 #include "cheetah3/actuator_model.hpp"
+#include "cheetah3/condensed_qp.hpp"
 #include "cheetah3/contact_detection.hpp"
 #include "cheetah3/gait_schedule.hpp"
 #include "cheetah3/leg_control.hpp"
@@ -419,6 +420,50 @@ void BindEstimation(nb::module_& m) {
           "One tick on the estimator's state vector (ESTIMATOR_STATE_LAYOUT), in place.");
 }
 
+void BindCondensedQp(nb::module_& m) {
+  m.def(
+      "condensed_cost",
+      [](const InArray& x0, const InArray& reference, const InArray& yaws, double state_yaw, const InArray& feet,
+         const nb::ndarray<const std::int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>& columns, double mass,
+         const InArray& inertia_body_inverse, double dt, const InArray& state_weights, double force_weight,
+         double force_scale) {
+        const int k = static_cast<int>(yaws.size());
+        CheckSize(x0.size(), kSrbStateSize, "x0");
+        CheckSize(reference.size(), kSrbStateSize * k, "reference");
+        CheckSize(feet.size(), 3 * kNumLegs * k, "feet");
+        CheckSize(state_weights.size(), kSrbStateSize, "state_weights");
+        const int c = static_cast<int>(columns.size());
+        for (int i = 0; i < c; ++i) {
+          if (columns.data()[i] < 0 || columns.data()[i] >= 3 * kNumLegs * k) {
+            throw nb::value_error("columns: a force variable beyond the horizon's");
+          }
+        }
+        const CondensedQpProblem problem{k,
+                                         x0.data(),
+                                         reference.data(),
+                                         yaws.data(),
+                                         state_yaw,
+                                         feet.data(),
+                                         columns.data(),
+                                         c,
+                                         mass,
+                                         Read<RowMajor3>(inertia_body_inverse, "inertia_body_inverse"),
+                                         dt,
+                                         state_weights.data(),
+                                         force_weight,
+                                         force_scale};
+        Eigen::MatrixXd H(c, c);
+        Eigen::VectorXd g(c);
+        CondensedCost(problem, H, g);
+        return std::make_pair(ToNumpy(H, {static_cast<std::size_t>(c), static_cast<std::size_t>(c)}),
+                              ToNumpy(g, {static_cast<std::size_t>(c)}));
+      },
+      nb::arg("x0"), nb::arg("reference"), nb::arg("yaws"), nb::arg("state_yaw"), nb::arg("feet"), nb::arg("columns"),
+      nb::arg("mass"), nb::arg("inertia_body_inverse"), nb::arg("dt"), nb::arg("state_weights"),
+      nb::arg("force_weight"), nb::arg("force_scale"),
+      "H (c x c) and g (c) of the condensed QP (eq. 31-32) over the given force columns, from the model's structure.");
+}
+
 void BindActuators(nb::module_& m) {
   nb::class_<ActuatorModel>(m, "ActuatorModel", "The leg motors' torque-speed limits.")
       .def(
@@ -456,6 +501,7 @@ void BindLaws(nb::module_& m) {
   BindLegController(m);
   BindContactDetection(m);
   BindEstimation(m);
+  BindCondensedQp(m);
   BindActuators(m);
 }
 
