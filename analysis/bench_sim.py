@@ -159,7 +159,11 @@ def main() -> None:
     others = ", ".join(f"{name} {step * 1e6:.0f} us" for name, step in plant_steps.items())
     print(f"the plant alone per contact approximation: {others}")
     per_tick, per_function = python_callbacks_per_tick(min(args.seconds, 2.0), estimator)
-    print(f"\nPython callbacks per 1 ms tick: {per_tick:.2f}")
+    every_tick = sum(rate for rate in per_function.values() if rate > 0.99)
+    print(
+        f"\nPython callbacks per 1 ms tick: {per_tick:.2f} ({every_tick:.2f} every tick, "
+        f"{per_tick - every_tick:.2f} at the MPC's rate and in the loggers)"
+    )
     for name, rate in per_function.items():
         print(f"  {name:60s} {rate:6.3f}")
     simulation = build_simulation(_scenario(args.seconds, estimator))

@@ -29,6 +29,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
+from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.robot.actuator_model import ActuatorConfig
@@ -125,7 +126,12 @@ def make_locomotion_controller(
     builder.ExportOutput(clock.GetOutputPort("active_gait"), "active_gait")
     builder.ExportOutput(legs.GetOutputPort("foot_forces"), "foot_forces")
     builder.ExportOutput(mpc.GetOutputPort("force_plan"), "force_plan")
-    builder.ExportOutput(mpc.GetOutputPort("footholds"), "footholds")
+    plan_layout = _core.mpc_plan_layout(config.mpc.horizon)
+    footholds = builder.AddNamedSystem(
+        "planned_footholds", MatrixGain(np.eye(plan_layout["size"])[slice(*plan_layout["footholds"])])
+    )
+    connect(mpc.GetOutputPort("plan"), footholds.get_input_port())
+    builder.ExportOutput(footholds.get_output_port(), "footholds")
     builder.ExportOutput(legs.GetOutputPort("swing_targets"), "swing_targets")
     builder.ExportOutput(mpc.GetOutputPort("solve_time"), "mpc_solve_time")
     builder.ExportOutput(mpc.GetOutputPort("status"), "mpc_status")

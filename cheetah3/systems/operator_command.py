@@ -4,7 +4,9 @@ import bisect
 import dataclasses
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 from cheetah3.gait.gait_table import GaitTable, gait_by_name
 
@@ -74,8 +76,10 @@ def command_profile(
     return np.array(times), np.array(values)
 
 
-class OperatorCommandSource(LeafSystem):
-    """The operator: a schedule of command segments, played back in time.
+class OperatorCommandSource(Diagram):
+    """The operator: a schedule of command segments, played back in time by
+    two of Drake's TrajectorySources (piecewise linear command, piecewise
+    constant gait), so that no Python runs when they are read.
 
     Output ports:
       command (4): vx, vy (m/s, body heading frame), yaw_rate (rad/s),
@@ -103,8 +107,28 @@ class OperatorCommandSource(LeafSystem):
         height = schedule[0].commanded_body_height() if initial_body_height is None else initial_body_height
         self._profile_times, self._profile_values = command_profile(schedule, limits or CommandRateLimits(), height)
         self._profile_time_list = self._profile_times.tolist()
-        self.DeclareVectorOutputPort("command", 4, self._calc_command, prerequisites_of_calc={self.time_ticket()})
-        self.DeclareVectorOutputPort("gait_index", 1, self._calc_gait_index, prerequisites_of_calc={self.time_ticket()})
+        builder = DiagramBuilder()
+        command = builder.AddNamedSystem("command", TrajectorySource(self._command_trajectory()))
+        gait = builder.AddNamedSystem("gait_index", TrajectorySource(self._gait_trajectory()))
+        builder.ExportOutput(command.get_output_port(), "command")
+        builder.ExportOutput(gait.get_output_port(), "gait_index")
+        builder.BuildInto(self)
+
+    def _command_trajectory(self) -> PiecewisePolynomial:
+        times, values = self._profile_times, self._profile_values
+        if len(times) == 1:  # one breakpoint: the command holds
+            times, values = np.array([times[0], times[0] + 1.0]), np.vstack([values, values])
+        return PiecewisePolynomial.FirstOrderHold(times, values.T)
+
+    def _gait_trajectory(self) -> PiecewisePolynomial:
+        # the last of the segments that share a time is the one in force
+        starts: dict[float, int] = {}
+        for time, index in zip(self._segment_time_list, self._segment_gait_indices):
+            starts[time] = index
+        times = np.array(sorted(starts))
+        indices = np.array([[float(starts[t]) for t in times]])
+        times, indices = np.append(times, times[-1] + 1.0), np.append(indices, indices[:, -1:], axis=1)
+        return PiecewisePolynomial.ZeroOrderHold(times, indices)
 
     def command_at(self, t: float) -> np.ndarray:
         """The (vx, vy, yaw_rate, body_height) command at time t."""
@@ -125,9 +149,3 @@ class OperatorCommandSource(LeafSystem):
     def gait_at(self, t: float) -> GaitTable:
         """The gait table of the segment active at time t."""
         return self.gaits[self.gait_index_at(t)]
-
-    def _calc_command(self, context, output):
-        output.SetFromVector(self.command_at(context.get_time()))
-
-    def _calc_gait_index(self, context, output):
-        output.SetAtIndex(0, self.gait_index_at(context.get_time()))
