@@ -22,6 +22,7 @@ from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.systems import gait_clock
 from cheetah3.systems.footstep_planner import FootstepPlanner
+from cheetah3.systems.leg_controller import leg_control_law
 from diagrams import SCENARIOS_DIR
 from diagrams.scenario import load_scenario
 from diagrams.simulation import build_simulation, run_simulation
@@ -33,23 +34,6 @@ TOLERANCE = 1e-9  # the same arithmetic, up to the order of floating-point opera
 
 def _data(scenario: str, key: str) -> np.ndarray:
     return FIXTURE[f"{scenario}/{key}"]
-
-
-def leg_control_law(description, config) -> _core.LegControlLaw:
-    """The core's leg law for a robot and controller configuration."""
-    swing = config.swing
-    return _core.LegControlLaw(
-        LegKinematics(description).core,
-        np.asarray(swing.natural_frequency, dtype=float),
-        swing.damping_ratio,
-        swing.horizontal_ramp_fraction,
-        config.stance.foot_damping,
-        config.contact_detection.late_touchdown_speed,
-        config.leg_control_period,
-        GRAVITY,
-        description.effort_limits,
-        description.hip_positions - [0.0, 0.0, swing.raised_foot_depth],
-    )
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)

@@ -130,15 +130,8 @@ def ground_forces(
     the leg's dynamics M qddot + C qdot + G = tau + J^T R^T f solved for f,
     with J^-T M qddot = Lambda J qddot; a pseudo-inverse for a straight
     (singular) leg."""
-    return _core.ground_forces(
-        kinematics.core,
-        np.asarray(joint_positions, dtype=float),
-        np.asarray(joint_velocities, dtype=float),
-        np.asarray(gravity_in_body, dtype=float),
-        np.asarray(rotation, dtype=float),
-        np.asarray(joint_torques, dtype=float),
-        np.asarray(joint_accelerations, dtype=float),
-    )
+    values = (joint_positions, joint_velocities, gravity_in_body, rotation, joint_torques, joint_accelerations)
+    return _core.ground_forces(kinematics.core, *(np.asarray(value, dtype=float) for value in values))
 
 
 def fit_ground_plane(points: np.ndarray) -> np.ndarray:

@@ -104,11 +104,5 @@ class PositionVelocityFilter:
             world axes (omega x R p_rel + R J qdot).
           trust: (4,) in [0, 1].
         """
-        return self.core.step(
-            np.asarray(x, dtype=float),
-            np.asarray(P, dtype=float),
-            np.asarray(acceleration_world, dtype=float),
-            np.asarray(feet_relative_world, dtype=float),
-            np.asarray(feet_velocity_world, dtype=float),
-            np.asarray(trust, dtype=float),
-        )
+        values = (x, P, acceleration_world, feet_relative_world, feet_velocity_world, trust)
+        return self.core.step(*(np.asarray(value, dtype=float) for value in values))

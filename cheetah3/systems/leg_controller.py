@@ -54,6 +54,27 @@ def initial_leg_state() -> np.ndarray:
     return legs
 
 
+def leg_control_law(
+    description: RobotDescription, config: ControllerConfig, kinematics: LegKinematics | None = None
+) -> _core.LegControlLaw:
+    """The core's swing and stance law (eq. 1-4) for a robot and controller
+    configuration (the one the leg controller's tick applies)."""
+    kinematics = LegKinematics(description) if kinematics is None else kinematics
+    swing = config.swing
+    return _core.LegControlLaw(
+        kinematics.core,
+        np.asarray(swing.natural_frequency, dtype=float),
+        swing.damping_ratio,
+        swing.horizontal_ramp_fraction,
+        config.stance.foot_damping,
+        config.contact_detection.late_touchdown_speed,
+        config.leg_control_period,
+        GRAVITY,
+        description.effort_limits,
+        description.hip_positions - [0.0, 0.0, swing.raised_foot_depth],
+    )
+
+
 class LegController(LeafSystem):
     """Input ports:
       robot_state (37): the estimate (or ground truth).
@@ -90,21 +111,12 @@ class LegController(LeafSystem):
     ):
         super().__init__()
         kinematics = LegKinematics(description) if kinematics is None else kinematics
-        swing = config.swing
-        law = _core.LegControlLaw(
-            kinematics.core,
-            np.asarray(swing.natural_frequency, dtype=float),
-            swing.damping_ratio,
-            swing.horizontal_ramp_fraction,
-            config.stance.foot_damping,
-            config.contact_detection.late_touchdown_speed,
-            config.leg_control_period,
-            GRAVITY,
-            description.effort_limits,
-            description.hip_positions - [0.0, 0.0, swing.raised_foot_depth],
-        )
         self._tick = _core.LegController(
-            law, core_config(config.contact_detection), kinematics.core, description.foot_radius, config.mpc.horizon
+            leg_control_law(description, config, kinematics),
+            core_config(config.contact_detection),
+            kinematics.core,
+            description.foot_radius,
+            config.mpc.horizon,
         )
         plan_size = _core.mpc_plan_layout(config.mpc.horizon)["size"]
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
