@@ -23,9 +23,10 @@ class FootContactLogger(LeafSystem):
         self._feet = {int(index): leg for leg, index in enumerate(foot_body_indices)}
         self._contact = self.DeclareAbstractInputPort("contact_results", Value(ContactResults()))
         self.DeclarePeriodicPublishEvent(period, 0.0, self._record)
-        self._times = np.zeros(capacity)
-        self._forces = np.zeros((capacity, len(self._feet), 3))
-        self._points = np.zeros((capacity, len(self._feet), 3))
+        # written through at once (np.full), so that memory does not grow as they fill
+        self._times = np.full(capacity, 0.0)
+        self._forces = np.full((capacity, len(self._feet), 3), 0.0)
+        self._points = np.full((capacity, len(self._feet), 3), 0.0)
         self._count = 0
 
     def _record(self, context):

@@ -171,9 +171,10 @@ class TickLog:
     (s), how long its step took, and the emulator's time inside it."""
 
     def __init__(self, capacity: int):
-        self.starts = np.zeros(capacity)
-        self.steps = np.zeros(capacity)
-        self.device = np.zeros(capacity)
+        # written through at once (np.full), so that memory does not grow as they fill
+        self.starts = np.full(capacity, 0.0)
+        self.steps = np.full(capacity, 0.0)
+        self.device = np.full(capacity, 0.0)
         self.count = 0
 
     def record(self, start: float, step: float, device: float) -> None:
@@ -241,8 +242,8 @@ def run_hardware(
     total_ticks = int(np.ceil(scenario.duration / period - 1e-9))
     ticks = TickLog(total_ticks + 1)
     every = max(1, int(round(scenario.log_period / period)))
-    truth_times = np.zeros(total_ticks // every + 2)
-    truth_states = np.zeros((len(truth_times), ROBOT_STATE_SIZE))
+    truth_times = np.full(total_ticks // every + 2, 0.0)
+    truth_states = np.full((len(truth_times), ROBOT_STATE_SIZE), 0.0)
     truth_count = 0
     simulator.Initialize()
     gc.collect()

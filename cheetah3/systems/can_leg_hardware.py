@@ -41,9 +41,10 @@ class ExchangeLog:
 
     def __init__(self, capacity: int):
         self.capacity = int(capacity)
-        self.starts = np.zeros(self.capacity)
-        self.durations = np.zeros(self.capacity)
-        self.device = np.zeros(self.capacity)
+        # written through at once (np.full), so that memory does not grow as they fill
+        self.starts = np.full(self.capacity, 0.0)
+        self.durations = np.full(self.capacity, 0.0)
+        self.device = np.full(self.capacity, 0.0)
         self.count = 0
 
     def record(self, start: float, duration: float, device: float) -> None:

@@ -41,8 +41,10 @@ class SolveLog:
 
     FIELDS = ("time", "solve_time", "status", "num_variables", "update_time")
 
-    def __init__(self, capacity: int = 250_000):
-        self._values = np.zeros((capacity, len(self.FIELDS)))
+    def __init__(self, capacity: int = 100_000):
+        # written through at once (np.full): the pages are the process's from
+        # the start, so its memory does not grow as the log fills
+        self._values = np.full((capacity, len(self.FIELDS)), 0.0)
         self._count = 0
 
     def append(self, record: MpcSolveRecord) -> None:
