@@ -46,14 +46,6 @@ Vector4 SlipTrust(const Vector4& trust, const LegRows& body_velocities, double s
 }
 
 PositionVelocityFilter::PositionVelocityFilter(double dt, const FilterNoise& noise) : dt_(dt), noise_(noise) {
-  A_.setIdentity();
-  A_.block<3, 3>(0, 3) = dt * Matrix3::Identity();
-  C_.setZero();
-  for (int i = 0; i < kNumLegs; ++i) {
-    C_.block<3, 3>(3 * i, 0).setIdentity();
-    C_.block<3, 3>(3 * i, 6 + 3 * i) = -Matrix3::Identity();
-    C_.block<3, 3>(12 + 3 * i, 3).setIdentity();
-  }
   process_noise_.segment<3>(0).setConstant(dt / 20.0 * noise.process_position);
   process_noise_.segment<3>(3).setConstant(dt * 9.8 / 20.0 * noise.process_velocity);
   process_noise_.segment<12>(6).setConstant(dt * noise.process_foot);
@@ -72,31 +64,52 @@ void PositionVelocityFilter::Initial(const Vector3& position, const LegRows& foo
 void PositionVelocityFilter::Step(const Vector3& acceleration_world, const LegRows& feet_relative_world,
                                   const LegRows& feet_velocity_world, const Vector4& trust, FilterVector& x,
                                   FilterMatrix& P) const {
-  // predict
-  x = (A_ * x).eval();
+  // predict: x = A x + B a; P = A P A^T + Q, with A = I + dt (p <- v)
+  x.segment<3>(0) += dt_ * x.segment<3>(3);
   x.segment<3>(3) += dt_ * acceleration_world;
-  Eigen::Matrix<double, kMeasurementSize, 1> measurement_noise;
+  P.topRows<3>() += dt_ * P.middleRows<3>(3);
+  P.leftCols<3>() += dt_ * P.middleCols<3>(3);
   FilterVector process = process_noise_;
-  Eigen::Matrix<double, kMeasurementSize, 1> y;
+  Eigen::Matrix<double, kFusedMeasurementSize, 1> y;
+  Eigen::Matrix<double, kFusedMeasurementSize, 1> measurement_noise;
+  // The four feet's velocity measurements all measure v, each with its own
+  // isotropic noise: fused into one (their information adds), which updates
+  // exactly as the four would.
+  Vector3 weighted_velocity = Vector3::Zero();
+  double information = 0.0;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const double suspicion = 1.0 + noise_.suspicion * (1.0 - trust[leg]);
     process.segment<3>(6 + 3 * leg) *= suspicion;
     measurement_noise.segment<3>(3 * leg).setConstant(noise_.measurement_position);
-    measurement_noise.segment<3>(12 + 3 * leg).setConstant(noise_.measurement_velocity * suspicion);
     y.segment<3>(3 * leg) = -feet_relative_world.row(leg).transpose();
     const Vector3 measured_velocity = -feet_velocity_world.row(leg).transpose();
-    y.segment<3>(12 + 3 * leg) = trust[leg] * measured_velocity + (1.0 - trust[leg]) * x.segment<3>(3);
+    const Vector3 blended = trust[leg] * measured_velocity + (1.0 - trust[leg]) * x.segment<3>(3);
+    const double leg_information = 1.0 / (noise_.measurement_velocity * suspicion);
+    weighted_velocity += leg_information * blended;
+    information += leg_information;
   }
-  P = (A_ * P * A_.transpose()).eval();
+  y.tail<3>() = weighted_velocity / information;
+  measurement_noise.tail<3>().setConstant(1.0 / information);
   P.diagonal() += process;
-  // update
-  const Eigen::Matrix<double, kMeasurementSize, 1> innovation = y - C_ * x;
-  const Eigen::Matrix<double, kMeasurementSize, kFilterSize, Eigen::RowMajor> CP = C_ * P;
-  Eigen::Matrix<double, kMeasurementSize, kMeasurementSize, Eigen::RowMajor> S = CP * C_.transpose();
+  // update, with C's structure: rows p - p_foot_i for each leg, then v
+  using Rows = Eigen::Matrix<double, kFusedMeasurementSize, kFilterSize, Eigen::RowMajor>;
+  Eigen::Matrix<double, kFusedMeasurementSize, 1> innovation;
+  Rows CP;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    innovation.segment<3>(3 * leg) = y.segment<3>(3 * leg) - (x.segment<3>(0) - x.segment<3>(6 + 3 * leg));
+    CP.middleRows<3>(3 * leg) = P.topRows<3>() - P.middleRows<3>(6 + 3 * leg);
+  }
+  innovation.tail<3>() = y.tail<3>() - x.segment<3>(3);
+  CP.bottomRows<3>() = P.middleRows<3>(3);
+  Eigen::Matrix<double, kFusedMeasurementSize, kFusedMeasurementSize> S;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    S.middleCols<3>(3 * leg) = CP.leftCols<3>() - CP.middleCols<3>(6 + 3 * leg);
+  }
+  S.rightCols<3>() = CP.middleCols<3>(3);
   S.diagonal() += measurement_noise;
-  const Eigen::Matrix<double, kFilterSize, kMeasurementSize> gain = S.partialPivLu().solve(CP).transpose();
+  const Eigen::Matrix<double, kFilterSize, kFusedMeasurementSize> gain = S.llt().solve(CP).transpose();
   x += gain * innovation;
-  P = ((FilterMatrix::Identity() - gain * C_) * P).eval();
+  P -= gain * CP;
   P = (0.5 * (P + P.transpose())).eval();
 }
 

@@ -12,7 +12,8 @@
 namespace cheetah3 {
 
 constexpr int kFilterSize = 6 + 3 * kNumLegs;
-constexpr int kMeasurementSize = 6 * kNumLegs;
+// the feet's positions relative to the body, then their velocities fused into one
+constexpr int kFusedMeasurementSize = 3 * kNumLegs + 3;
 using FilterVector = Eigen::Matrix<double, kFilterSize, 1>;
 using FilterMatrix = Eigen::Matrix<double, kFilterSize, kFilterSize, Eigen::RowMajor>;
 
@@ -53,8 +54,6 @@ class PositionVelocityFilter {
  private:
   double dt_;
   FilterNoise noise_;
-  FilterMatrix A_;
-  Eigen::Matrix<double, kMeasurementSize, kFilterSize, Eigen::RowMajor> C_;
   FilterVector process_noise_;  // the diagonal of Q before the feet's suspicion
 };
 
