@@ -63,3 +63,26 @@ def test_short_trot_with_clarabel():
     metrics, _ = _run("trot", duration=4.0, solver="clarabel")
     assert not metrics["fell"]
     assert metrics["segments"][1]["mean_vx"] == pytest.approx(1.0, abs=0.1)
+
+
+def test_the_first_plan_is_made_on_the_first_estimate():
+    """At Initialize() the estimator's (unrestricted) initialisation runs
+    before the MPC's: its first plan is made on the robot's estimated
+    start, standing, and carries its weight."""
+    from pydrake.systems.analysis import Simulator
+
+    from diagrams.simulation import set_initial_state
+
+    scenario = load_scenario(SCENARIOS_DIR / "stand.yaml")
+    simulation = build_simulation(scenario)
+    simulator = Simulator(simulation.diagram)
+    context = simulator.get_mutable_context()
+    set_initial_state(simulation, context)
+    simulator.Initialize()
+    estimator = simulation.diagram.GetSubsystemByName("state_estimator")
+    estimate = estimator.get_output_port().Eval(estimator.GetMyContextFromRoot(context))
+    assert estimate[6] == pytest.approx(0.45, abs=0.005)  # the body's height from the legs
+    mpc = simulation.controller.mpc
+    assert len(mpc.records) == 1 and mpc.records[0].time == 0.0
+    plan = mpc.GetOutputPort("force_plan").Eval(mpc.GetMyContextFromRoot(context)).reshape(-1, 4, 3)
+    assert plan[0, :, 2].sum() == pytest.approx(simulation.controller.body.mass * 9.81, rel=0.05)

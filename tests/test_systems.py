@@ -348,3 +348,29 @@ def test_skew_products_are_cross_products(rng):
     vector, rows = rng.normal(size=3), rng.normal(size=(4, 3))
     np.testing.assert_allclose(rows @ skew(vector).T, np.cross(vector, rows), atol=1e-15)
     np.testing.assert_allclose(skew(vector), -skew(vector).T)
+
+
+def test_gait_changes_are_checked_on_the_grid_of_the_gaits_periods():
+    from cheetah3.systems.gait_clock import boundary_grid
+
+    trot, bound, gallop = gait_by_name("trot"), gait_by_name("bound"), gait_by_name("gallop")
+    assert boundary_grid([trot], 0.001) == pytest.approx(0.33)
+    assert boundary_grid([trot, bound], 0.001) == pytest.approx(0.03)  # gcd(330, 300) ms
+    assert boundary_grid([trot, bound, gallop], 0.001) == pytest.approx(0.03)  # and 270 ms
+    assert boundary_grid([trot], 0.002) == pytest.approx(0.33)
+    # a period that is no whole number of control periods: every period
+    odd = GaitTable("odd", 0.3333, [0.0, 0.5, 0.5, 0.0], [0.5] * 4)
+    assert boundary_grid([trot, odd], 0.001) == 0.001
+
+
+def test_the_solve_log_keeps_the_last_updates_in_order():
+    from cheetah3.systems.convex_mpc import MpcSolveRecord, SolveLog
+
+    log = SolveLog(capacity=3)
+    assert len(log) == 0 and not log
+    for i in range(5):
+        log.append(MpcSolveRecord(0.1 * i, 1e-4 * i, i % 2, 12 * i, 2e-4 * i))
+    assert len(log) == 3
+    assert [record.time for record in log] == pytest.approx([0.2, 0.3, 0.4])
+    assert log[-1].num_variables == 48 and log[-1].status == 0 and log[0].status == 0
+    np.testing.assert_allclose(log.array()[:, 1], [2e-4, 3e-4, 4e-4])
