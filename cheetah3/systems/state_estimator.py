@@ -73,7 +73,7 @@ class StateEstimator(LeafSystem):
         self._tick(context, discrete_state)
 
     def _tick(self, context, discrete_state) -> None:
-        values = discrete_state.get_mutable_vector(self._state).get_mutable_value()
+        values = discrete_state.get_mutable_value(self._state)
         self._estimate(context, values)
         discrete_state.get_mutable_vector(self._estimate_index).set_value(values[_OUT])
 
