@@ -17,7 +17,7 @@ from cheetah3.robot.robot_state import rotation_z
 
 STATE_SIZE = 13
 ORIENTATION = slice(0, 3)
-POSITION = slice(3, 6)
+COM_POSITION = slice(3, 6)  # the centre of mass (the robot state's POSITION is the body origin)
 ANGULAR_VELOCITY = slice(6, 9)
 LINEAR_VELOCITY = slice(9, 12)
 GRAVITY_STATE = 12
@@ -40,7 +40,7 @@ def continuous_state_matrix(yaw: float) -> np.ndarray:
 
 # A_c with the Rz^T block left for the yaw: p_dot = pdot, pddot_z = -g, omega_z -> yaw rate
 _STATE_MATRIX_WITHOUT_YAW = np.zeros((STATE_SIZE, STATE_SIZE))
-_STATE_MATRIX_WITHOUT_YAW[POSITION, LINEAR_VELOCITY] = np.eye(3)
+_STATE_MATRIX_WITHOUT_YAW[COM_POSITION, LINEAR_VELOCITY] = np.eye(3)
 _STATE_MATRIX_WITHOUT_YAW[11, GRAVITY_STATE] = 1.0
 _STATE_MATRIX_WITHOUT_YAW[2, 8] = 1.0
 

@@ -18,15 +18,18 @@ import math
 
 import numpy as np
 
+from cheetah3 import _core
 from cheetah3.robot.robot_description import GRAVITY
 
-ROBOT_STATE_SIZE = 37
-QUATERNION = slice(0, 4)
-POSITION = slice(4, 7)
-JOINT_POSITIONS = slice(7, 19)
-ANGULAR_VELOCITY = slice(19, 22)
-LINEAR_VELOCITY = slice(22, 25)
-JOINT_VELOCITIES = slice(25, 37)
+# the layout is the compiled core's (defined once, by name)
+_LAYOUT = _core.ROBOT_STATE_LAYOUT
+ROBOT_STATE_SIZE: int = _LAYOUT["size"]
+QUATERNION = slice(*_LAYOUT["quaternion"])
+POSITION = slice(*_LAYOUT["position"])
+JOINT_POSITIONS = slice(*_LAYOUT["joint_positions"])
+ANGULAR_VELOCITY = slice(*_LAYOUT["angular_velocity"])
+LINEAR_VELOCITY = slice(*_LAYOUT["linear_velocity"])
+JOINT_VELOCITIES = slice(*_LAYOUT["joint_velocities"])
 
 
 def rotation_from_quaternion(quaternion_wxyz: np.ndarray) -> np.ndarray:

@@ -13,7 +13,7 @@ from cheetah3 import _core
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc.force_planner import NUM_FEET, CondensedForcePlanner, SolveStatus, TorqueBounds
 from cheetah3.mpc.lumped_body import LumpedBody
-from cheetah3.mpc.single_rigid_body import POSITION, STATE_SIZE
+from cheetah3.mpc.single_rigid_body import COM_POSITION, STATE_SIZE
 from cheetah3.robot.actuator_model import ActuatorConfig, torque_limits
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
@@ -220,7 +220,7 @@ class ConvexMpc(LeafSystem):
             feet_body = self._kinematics.foot_positions(robot.joint_positions)
         feet_now = robot.position + feet_body @ robot.rotation.T
         footholds = self._footholds.Eval(context)
-        com_positions = np.vstack([x0[POSITION], reference[:-1, POSITION]])
+        com_positions = np.vstack([x0[COM_POSITION], reference[:-1, COM_POSITION]])
         relative = horizon_foot_positions(feet_now, footholds.reshape(NUM_FEET, 3), schedule, com_positions)
         state = context.get_discrete_state(self._state_index).get_value()
         last_time = state[layout["time"]]
