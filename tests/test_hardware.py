@@ -113,11 +113,10 @@ def test_running_limits_torque_including_the_motor_pd(rig, description):
     run_until_running(rig)
     q = rig.transport.measurements.position.copy()
     desired = JointCommands(q + 1.0, np.full(12, 100.0), np.full(12, 500.0), np.full(12, 5.0), np.full(12, 1000.0))
-    output = rig.tick(desired)
-    for j, command in enumerate(output.commands):
-        pd = command.kp * (command.position - q[j]) + command.kd * (command.velocity - 0.0)
-        assert abs(command.torque + pd) <= description.effort_limits[j] + 1e-6
-        assert abs(command.velocity) <= description.velocity_limits[j]
+    commands = rig.tick(desired).commands
+    pd = commands.kp * (commands.position - q) + commands.kd * (commands.velocity - 0.0)
+    assert np.all(np.abs(commands.torque + pd) <= description.effort_limits + 1e-6)
+    assert np.all(np.abs(commands.velocity) <= description.velocity_limits)
 
 
 def test_soft_stop_pushes_back_inside_the_limits(rig, description):
@@ -125,9 +124,9 @@ def test_soft_stop_pushes_back_inside_the_limits(rig, description):
     rig.motors[2].position = description.joint_upper_limits[2] + 0.1  # FR knee past its limit
     rig.tick()
     output = rig.tick(JointCommands.torque_only(np.full(12, 50.0), rig.transport.measurements.position))
-    knee = output.commands[2]
-    assert knee.kp == 0.0 and knee.velocity == 0.0 and knee.torque < 0.0
-    assert output.commands[5].torque == pytest.approx(50.0)  # others untouched
+    commands = output.commands
+    assert commands.kp[2] == 0.0 and commands.velocity[2] == 0.0 and commands.torque[2] < 0.0  # the FR knee
+    assert commands.torque[5] == pytest.approx(50.0)  # others untouched
 
 
 def _assert_safe(rig, caplog, text):

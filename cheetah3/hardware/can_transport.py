@@ -17,9 +17,10 @@ import time
 import can
 import numpy as np
 
+from cheetah3 import _core
 from cheetah3.hardware.motor_layout import HOST_ID, MotorLayout
-from cheetah3.hardware.motor_protocol import MotorCommand, ProtocolError, pack_command, unpack_reply
-from cheetah3.hardware.safety_supervisor import JointMeasurements
+from cheetah3.hardware.motor_protocol import ProtocolError, unpack_reply
+from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements
 from cheetah3.robot.robot_description import NUM_JOINTS
 
 LOGGER = logging.getLogger("cheetah3.can")
@@ -50,6 +51,12 @@ class CanMotorTransport:
         self.counters = TransportCounters()
         self._joint_of = {(m.channel, m.can_id): m.joint for m in layout.motors}
         self._motors = sorted(layout.motors, key=lambda m: m.joint)
+        self._send_order = sorted(self._motors, key=lambda m: (m.can_id, m.channel))
+        self._packer = _core.CommandFramePacker(
+            np.array([m.direction for m in self._motors]),
+            np.array([m.offset for m in self._motors]),
+            [m.ranges.core for m in self._motors],
+        )
         self._reported: set = set()
         nan = np.full(NUM_JOINTS, np.nan)
         self.measurements = JointMeasurements(nan.copy(), nan.copy(), nan.copy(), np.full(NUM_JOINTS, -np.inf))
@@ -60,26 +67,16 @@ class CanMotorTransport:
             self._reported.add(key)
             LOGGER.warning(message, *args)
 
-    def send(self, commands: list[MotorCommand], special: list[bytes | None]) -> None:
-        """One frame per motor: `special[j]` if given, else `commands[j]`,
+    def send(self, commands: JointCommands, special: bytes | None = None) -> None:
+        """One frame per motor: `special` to every motor if given, else each
+        joint's command (packed for all motors in one call of the core),
         interleaved across the buses (abad of every leg, then hips, then knees)."""
-        order = sorted(self._motors, key=lambda m: (m.can_id, m.channel))
-        for motor in order:
+        frames = None
+        if special is None:
+            frames = self._packer.pack(commands.position, commands.velocity, commands.kp, commands.kd, commands.torque)
+        for motor in self._send_order:
             j = motor.joint
-            if special[j] is not None:
-                data = special[j]
-            else:
-                c = commands[j]
-                data = pack_command(
-                    MotorCommand(
-                        motor.direction * c.position + motor.offset,
-                        motor.direction * c.velocity,
-                        c.kp,
-                        c.kd,
-                        motor.direction * c.torque,
-                    ),
-                    motor.ranges,
-                )
+            data = special if frames is None else frames[8 * j : 8 * j + 8]
             try:
                 self.buses[motor.channel].send(
                     can.Message(arbitration_id=motor.can_id, data=data, is_extended_id=False)

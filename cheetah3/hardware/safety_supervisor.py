@@ -21,7 +21,7 @@ import logging
 
 import numpy as np
 
-from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, MotorCommand
+from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, EXIT_MOTOR_MODE
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, RobotDescription
 
 LOGGER = logging.getLogger("cheetah3.safety")
@@ -93,10 +93,11 @@ class JointMeasurements:
 
 @dataclasses.dataclass
 class SupervisorOutput:
-    """Per joint: the command to send, or a special frame (bytes) instead."""
+    """The commands to send (joint side, every joint), or one special frame
+    (bytes) for every motor instead."""
 
-    commands: list[MotorCommand]
-    special: list[bytes | None]
+    commands: JointCommands
+    special: bytes | None
     state: SupervisorState
     fault: str | None
 
@@ -138,25 +139,25 @@ class SafetySupervisor:
     ) -> SupervisorOutput:
         """The commands to send this tick."""
         self._check(now, desired, measured, roll_pitch, estop)
-        special: list[bytes | None] = [None] * NUM_JOINTS
+        special: bytes | None = None
         if self.state == SupervisorState.DISABLED:
             if self._enable_requested and self._all_fresh(now, measured):
                 self.state = SupervisorState.ENABLING
             commands = self._hold(measured)
         elif self.state == SupervisorState.ENABLING:
-            special = [ENTER_MOTOR_MODE] * NUM_JOINTS
+            special = ENTER_MOTOR_MODE
             commands = self._hold(measured)
             self.state = SupervisorState.RUNNING
         elif self.state == SupervisorState.RUNNING:
             commands = self._limit(desired, measured)
         elif self.state == SupervisorState.DAMPING:
-            commands = [MotorCommand(position=float(p), kd=self.limits.damping_kd) for p in measured.position]
+            commands = self._hold(measured, kd=self.limits.damping_kd)
             if now - self._damping_since >= self.limits.damping_duration:
                 self.state = SupervisorState.STOPPED
-                special = [EXIT_MOTOR_MODE] * NUM_JOINTS
+                special = EXIT_MOTOR_MODE
         else:
             commands = self._hold(measured)
-            special = [EXIT_MOTOR_MODE] * NUM_JOINTS
+            special = EXIT_MOTOR_MODE
         return SupervisorOutput(commands, special, self.state, self.fault)
 
     def _all_fresh(self, now: float, measured: JointMeasurements) -> bool:
@@ -187,12 +188,13 @@ class SafetySupervisor:
         ):
             self.trip("non-finite command from the controller", now)
 
-    def _hold(self, measured: JointMeasurements) -> list[MotorCommand]:
-        """Zero-gain frames at the measured position: no torque."""
-        position = np.nan_to_num(measured.position)
-        return [MotorCommand(position=float(p)) for p in position]
+    def _hold(self, measured: JointMeasurements, kd: float = 0.0) -> JointCommands:
+        """Frames at the measured position with no stiffness and damping kd
+        (zero: no torque)."""
+        zeros = np.zeros(NUM_JOINTS)
+        return JointCommands(np.nan_to_num(measured.position), zeros, zeros, np.full(NUM_JOINTS, kd), zeros)
 
-    def _limit(self, desired: JointCommands, measured: JointMeasurements) -> list[MotorCommand]:
+    def _limit(self, desired: JointCommands, measured: JointMeasurements) -> JointCommands:
         limits = self.limits
         q = measured.position
         velocity = np.clip(desired.velocity, -limits.velocity, limits.velocity)
@@ -213,7 +215,4 @@ class SafetySupervisor:
             kd = np.where(beyond, limits.soft_stop_kd, kd)
             velocity = np.where(beyond, 0.0, velocity)
             position = np.where(beyond, q, position)
-        return [
-            MotorCommand(float(p), float(v), float(g), float(d), float(t))
-            for p, v, g, d, t in zip(position, velocity, kp, kd, torque)
-        ]
+        return JointCommands(position, velocity, kp, kd, torque)

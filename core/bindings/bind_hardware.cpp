@@ -1,4 +1,5 @@
 #include <nanobind/stl/pair.h>
+#include <nanobind/stl/vector.h>
 
 #include "arrays.hpp"
 #include "cheetah3/motor_protocol.hpp"
@@ -62,6 +63,38 @@ void BindHardware(nb::module_& m) {
         return nb::make_tuple(r.motor_id, r.position, r.velocity, r.torque);
       },
       nb::arg("data"), nb::arg("ranges"), "(motor_id, position, velocity, torque) of a reply frame.");
+  nb::class_<CommandFramePacker>(m, "CommandFramePacker",
+                                 "The command frames of a set of motors (direction, offset, ranges each) in one call.")
+      .def(
+          "__init__",
+          [](CommandFramePacker* self, const InArray& directions, const InArray& offsets,
+             const std::vector<MotorRanges>& ranges) {
+            if (directions.size() != ranges.size() || offsets.size() != ranges.size()) {
+              throw nb::value_error("CommandFramePacker: one direction, offset and ranges per motor");
+            }
+            std::vector<CommandFramePacker::Motor> motors;
+            for (std::size_t j = 0; j < ranges.size(); ++j) {
+              motors.push_back({directions.data()[j], offsets.data()[j], ranges[j]});
+            }
+            new (self) CommandFramePacker(std::move(motors));
+          },
+          nb::arg("directions"), nb::arg("offsets"), nb::arg("ranges"))
+      .def(
+          "pack",
+          [](const CommandFramePacker& self, const InArray& position, const InArray& velocity, const InArray& kp,
+             const InArray& kd, const InArray& torque) {
+            const long n = static_cast<long>(self.size());
+            CheckSize(position.size(), n, "position");
+            CheckSize(velocity.size(), n, "velocity");
+            CheckSize(kp.size(), n, "kp");
+            CheckSize(kd.size(), n, "kd");
+            CheckSize(torque.size(), n, "torque");
+            std::vector<std::uint8_t> frames(8 * self.size());
+            self.Pack(position.data(), velocity.data(), kp.data(), kd.data(), torque.data(), frames.data());
+            return Bytes(frames.data(), frames.size());
+          },
+          nb::arg("position"), nb::arg("velocity"), nb::arg("kp"), nb::arg("kd"), nb::arg("torque"),
+          "8 bytes per motor, in joint order (joint-side commands).");
   m.attr("ENTER_MOTOR_MODE") = Bytes(kEnterMotorMode.data(), kEnterMotorMode.size());
   m.attr("EXIT_MOTOR_MODE") = Bytes(kExitMotorMode.data(), kExitMotorMode.size());
   m.attr("ZERO_POSITION") = Bytes(kZeroPosition.data(), kZeroPosition.size());

@@ -49,6 +49,17 @@ CommandFrame PackCommand(const MotorCommand& command, const MotorRanges& ranges)
           Byte(t)};
 }
 
+void CommandFramePacker::Pack(const double* position, const double* velocity, const double* kp, const double* kd,
+                              const double* torque, std::uint8_t* frames) const {
+  for (std::size_t j = 0; j < motors_.size(); ++j) {
+    const Motor& motor = motors_[j];
+    const MotorCommand command{motor.direction * position[j] + motor.offset, motor.direction * velocity[j], kp[j],
+                               kd[j], motor.direction * torque[j]};
+    const CommandFrame frame = PackCommand(command, motor.ranges);
+    std::copy(frame.begin(), frame.end(), frames + 8 * j);
+  }
+}
+
 MotorCommand UnpackCommand(const std::uint8_t* data, std::size_t size, const MotorRanges& ranges) {
   if (size != 8) {
     throw ProtocolError("a command frame has 8 bytes, got " + std::to_string(size));

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace cheetah3 {
 
@@ -68,6 +69,29 @@ MotorCommand UnpackCommand(const std::uint8_t* data, std::size_t size, const Mot
 ReplyFrame PackReply(int motor_id, double position, double velocity, double torque, const MotorRanges& ranges);
 // Decodes a reply of 6 to 8 bytes (bytes past the sixth are firmware extras).
 MotorReply UnpackReply(const std::uint8_t* data, std::size_t size, const MotorRanges& ranges);
+
+// The command frames of a set of motors in one call: each joint's command
+// (joint side) turned into its motor's (direction, zero offset) and packed
+// in its motor's ranges.
+class CommandFramePacker {
+ public:
+  struct Motor {
+    double direction;  // +1 or -1
+    double offset;     // rad, motor position at joint zero
+    MotorRanges ranges;
+  };
+
+  explicit CommandFramePacker(std::vector<Motor> motors) : motors_(std::move(motors)) {}
+
+  // 8 bytes per motor, in joint order, into `frames` (8 x the number of motors).
+  void Pack(const double* position, const double* velocity, const double* kp, const double* kd, const double* torque,
+            std::uint8_t* frames) const;
+
+  std::size_t size() const { return motors_.size(); }
+
+ private:
+  std::vector<Motor> motors_;
+};
 
 // The special frames: enter and exit motor mode, set the zero position.
 constexpr CommandFrame kEnterMotorMode{0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFC};
