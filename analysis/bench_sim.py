@@ -36,7 +36,7 @@ from diagrams.simulation import (
     permutation_matrix,
     place_standing,
     run_simulation,
-    set_initial_state,
+    start_simulation,
 )
 
 # module path fragment -> the system (or part) it belongs to
@@ -102,11 +102,7 @@ def python_callbacks_per_tick(seconds: float, estimator: bool) -> tuple[float, d
     simulates the trot (event callbacks and output calcs: every Python frame
     entered straight from the simulator), in all and per function."""
     scenario = _scenario(seconds, estimator)
-    simulation = build_simulation(scenario)
-    simulator = Simulator(simulation.diagram)
-    context = simulator.get_mutable_context()
-    set_initial_state(simulation, context)
-    simulator.Initialize()
+    simulator = start_simulation(build_simulation(scenario))
     simulator.AdvanceTo(0.5)  # past the start-up
     counts: collections.Counter = collections.Counter()
     in_c_call: collections.Counter = collections.Counter()  # frames inside a call to compiled code

@@ -11,10 +11,9 @@ import resource
 import time
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
 
 from diagrams.scenario import parse_scenario
-from diagrams.simulation import build_simulation, has_fallen
+from diagrams.simulation import build_simulation, has_fallen, start_simulation
 
 GAITS = ["trot", "flying_trot", "pace"]
 
@@ -49,12 +48,8 @@ def main() -> None:
     args = parser.parse_args()
     scenario = parse_scenario(soak_scenario(args.minutes, args.estimator), "soak")
     simulation = build_simulation(scenario)
-    simulator = Simulator(simulation.diagram)
+    simulator = start_simulation(simulation)
     context = simulator.get_mutable_context()
-    from diagrams.simulation import set_initial_state
-
-    set_initial_state(simulation, context)
-    simulator.Initialize()
     truth = simulation.diagram.GetSubsystemByName("ground_truth_state")
     start = time.perf_counter()
     memory = []

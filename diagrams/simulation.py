@@ -301,6 +301,16 @@ class SimulationRun:
     interrupted: bool = False
 
 
+def start_simulation(simulation: SimulationDiagram) -> Simulator:
+    """A simulator of the diagram at the scenario's initial state (its seed,
+    the robot standing), initialised: the estimator's first estimate and the
+    MPC's first plan made."""
+    simulator = Simulator(simulation.diagram)
+    set_initial_state(simulation, simulator.get_mutable_context())
+    simulator.Initialize()
+    return simulator
+
+
 def run_simulation(
     simulation: SimulationDiagram,
     progress: Callable[[float, float], None] | None = None,
@@ -309,10 +319,8 @@ def run_simulation(
     """Simulates the scenario's duration (stopping early after a fall) and
     returns the recorded data. `progress(t, duration)` is called as it goes."""
     scenario = simulation.scenario
-    simulator = Simulator(simulation.diagram)
+    simulator = start_simulation(simulation)
     context = simulator.get_mutable_context()
-    set_initial_state(simulation, context)
-    simulator.Initialize()
     chunk = min(0.25, scenario.duration)
     ground_truth = simulation.diagram.GetSubsystemByName("ground_truth_state")
     start = time.perf_counter()

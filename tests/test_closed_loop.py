@@ -69,16 +69,10 @@ def test_the_first_plan_is_made_on_the_first_estimate():
     """At Initialize() the estimator's (unrestricted) initialisation runs
     before the MPC's: its first plan is made on the robot's estimated
     start, standing, and carries its weight."""
-    from pydrake.systems.analysis import Simulator
+    from diagrams.simulation import start_simulation
 
-    from diagrams.simulation import set_initial_state
-
-    scenario = load_scenario(SCENARIOS_DIR / "stand.yaml")
-    simulation = build_simulation(scenario)
-    simulator = Simulator(simulation.diagram)
-    context = simulator.get_mutable_context()
-    set_initial_state(simulation, context)
-    simulator.Initialize()
+    simulation = build_simulation(load_scenario(SCENARIOS_DIR / "stand.yaml"))
+    context = start_simulation(simulation).get_mutable_context()
     estimator = simulation.diagram.GetSubsystemByName("state_estimator")
     estimate = estimator.get_output_port().Eval(estimator.GetMyContextFromRoot(context))
     assert estimate[6] == pytest.approx(0.45, abs=0.005)  # the body's height from the legs

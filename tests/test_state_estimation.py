@@ -11,7 +11,7 @@ from cheetah3.systems.simulated_sensors import ImuConfig
 from cheetah3.systems.state_estimator import StateEstimator
 from diagrams import SCENARIOS_DIR
 from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation, set_initial_state
+from diagrams.simulation import build_simulation, run_simulation, start_simulation
 from tests.test_systems import standing_state
 
 
@@ -69,8 +69,6 @@ def test_simulated_imu_measures_the_body_with_its_noise_and_bias():
     and noise: gravity as specific force, the angular velocity in body axes,
     the attitude; the noise has the configured spread and comes from the
     context's random generator (one seed, one realisation)."""
-    from pydrake.systems.analysis import Simulator
-
     scenario = load_scenario(SCENARIOS_DIR / "stand.yaml")
     scenario.sensors.imu = ImuConfig(gyro_bias=[0.01, 0.0, 0.0], accelerometer_noise=0.05, gyro_noise=0.02)
     simulation = build_simulation(scenario)
@@ -78,11 +76,9 @@ def test_simulated_imu_measures_the_body_with_its_noise_and_bias():
     truth = simulation.diagram.GetSubsystemByName("ground_truth_state")
     runs = {}
     for seed in (1, 2):
-        simulator = Simulator(simulation.diagram)
-        context = simulator.get_mutable_context()
         scenario.sensors.seed = seed
-        set_initial_state(simulation, context)
-        simulator.Initialize()
+        simulator = start_simulation(simulation)
+        context = simulator.get_mutable_context()
         samples, states = [], []
         for step in range(1, 601):
             simulator.AdvanceTo(step * 0.001)

@@ -64,7 +64,12 @@ class SolveLog:
         return np.concatenate([self._values[start:], self._values[:start]])
 
     def __getitem__(self, index: int) -> MpcSolveRecord:
-        time_, solve_time, status, num_variables, update_time = self.array()[index]
+        count = len(self)
+        if not -count <= index < count:
+            raise IndexError(f"solve log index {index} out of range for {count} updates")
+        oldest = self._count - count
+        row = self._values[(oldest + index % count) % len(self._values)]
+        time_, solve_time, status, num_variables, update_time = row
         return MpcSolveRecord(time_, solve_time, int(status), int(num_variables), update_time)
 
     def __iter__(self):
