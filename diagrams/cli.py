@@ -1,14 +1,18 @@
 """The `cheetah3` command line.
 
   cheetah3 simulate SCENARIO.yaml --out DIR
-  cheetah3 hardware SCENARIO.yaml --emulate --out DIR
+  cheetah3 hardware SCENARIO.yaml --out DIR [--emulate]
+  cheetah3 emulate SCENARIO.yaml
 
 `simulate` runs one scenario in simulation and writes DIR/metrics.json, DIR/run.rrd (rerun) and PNG
 plots. Exit status 0 when the run completes (a fall is a result, recorded in
 the metrics), 2 with a one-line message for a bad scenario or argument.
-`hardware` runs the same controller over CAN through the safety supervisor
-(--emulate: against emulated motor controllers backed by a simulated robot)
-and adds the loop timing to metrics.json.
+`hardware` runs the same controller over CAN through the safety supervisor,
+on the buses and IMU port of the scenario's hardware section (--emulate:
+against emulated motor controllers backed by a simulated robot, in the same
+process), and adds the loop timing to metrics.json. `emulate` serves an
+emulated robot (motor boards and VectorNav) on those buses and that port,
+in its own process, until SIGTERM or Ctrl-C.
 """
 
 from __future__ import annotations
@@ -133,19 +137,17 @@ def simulate(args) -> int:
 
 
 def hardware(args) -> int:
-    from diagrams.hardware import build_hardware, run_hardware
+    from diagrams.hardware import HardwareUnavailable, build_hardware, run_hardware
 
-    if not args.emulate:
-        print(
-            "cheetah3: error: hardware: no IMU driver is configured for a real robot yet; use --emulate",
-            file=sys.stderr,
-        )
-        return EXIT_BAD_INPUT
     prepared = _prepare(args)
     if isinstance(prepared, int):
         return prepared
     scenario, out = prepared
-    rig = build_hardware(scenario, emulate=True)
+    try:
+        rig = build_hardware(scenario, emulate=args.emulate)
+    except HardwareUnavailable as error:
+        print(f"cheetah3: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     bar = _progress_printer(sys.stdout)
     period = scenario.controller.leg_control_period
 
@@ -153,10 +155,12 @@ def hardware(args) -> int:
         bar(t, duration)
         if int(4 * t) % 4 == 0:
             sys.stdout.write(
-                f"    loop period p50 {timing.period_p50 * 1e3:.2f} ms (nominal {period * 1e3:g}), "
+                f"    t {t:.1f} s: loop period p50 {timing.period_p50 * 1e3:.2f} ms (nominal {period * 1e3:g}), "
                 f"p99 {timing.period_p99 * 1e3:.2f} ms, missed {timing.missed_deadlines}; "
+                f"missed replies {rig.hardware.transport.counters.missed_replies}; "
                 f"supervisor {rig.hardware.supervisor.state.value}\n"
             )
+            sys.stdout.flush()
 
     run, timing = run_hardware(rig, progress=progress)
     supervisor = rig.hardware.supervisor
@@ -175,6 +179,20 @@ def hardware(args) -> int:
     return 0
 
 
+def emulate(args) -> int:
+    from diagrams.emulator import run_emulator
+
+    try:
+        scenario = load_scenario(args.scenario)
+    except ScenarioError as error:
+        print(f"cheetah3: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if not scenario.hardware.imu_port:
+        print("cheetah3: error: hardware.imu_port: the emulator serves its IMU there, and none is set", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return run_emulator(scenario)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = _ArgumentParser(prog="cheetah3", description="MIT Cheetah 3 convex-MPC locomotion on Drake")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -189,8 +207,12 @@ def main(argv: list[str] | None = None) -> int:
     hardware_parser.add_argument("--emulate", action="store_true", help="emulated motors backed by a simulated robot")
     hardware_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")
     hardware_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
+    emulate_parser = commands.add_parser(
+        "emulate", help="serve an emulated robot on the scenario's buses and IMU port, for `hardware`"
+    )
+    emulate_parser.add_argument("scenario", help="scenario YAML file (with its hardware section)")
     args = parser.parse_args(argv)
-    return {"simulate": simulate, "hardware": hardware}[args.command](args)
+    return {"simulate": simulate, "hardware": hardware, "emulate": emulate}[args.command](args)
 
 
 if __name__ == "__main__":

@@ -66,6 +66,7 @@ class EmulatedRobot:
         self._actuation = np.zeros(robot.plant.num_actuators())
         self._simulator.Initialize()
         self._sync_motors()
+        self._frames_at_advance = {joint: 0 for joint in self._motors}
 
     def robot_state(self) -> np.ndarray:
         """Ground truth (37, canonical layout)."""
@@ -91,18 +92,22 @@ class EmulatedRobot:
         for joint, motor in self._motors.items():
             motor.position, motor.velocity = float(positions[joint]), float(velocities[joint])
 
-    def step(self, now: float) -> None:
-        """Answers the frames waiting on the buses, then advances the plant
-        by one control period under the motors' torques.
-
-        The motors' own clock (their 25 ms watchdog) is the emulated time,
-        not the host's `now`: in lock step the host never stops sending, and
-        a host stall on a loaded machine must not make the emulation differ
-        from run to run."""
+    def answer_frames(self) -> int:
+        """Answers the frames waiting on the buses (each motor with its state
+        before the frame, on the emulated clock); returns how many."""
         now = self._context.get_time()
-        self._sync_motors()
-        for board in self.boards:
-            board.service(now)
+        return sum(board.service(now) for board in self.boards)
+
+    def every_motor_commanded(self) -> bool:
+        """Whether every motor has had a frame since the last `advance`."""
+        return all(motor.frames > self._frames_at_advance[joint] for joint, motor in self._motors.items())
+
+    def any_motor_commanded(self) -> bool:
+        return any(motor.frames > self._frames_at_advance[joint] for joint, motor in self._motors.items())
+
+    def advance(self) -> None:
+        """Advances the plant by one control period under the motors' torques
+        (recomputed at every plant step)."""
         self._previous_velocity = self.robot_state()[LINEAR_VELOCITY].copy()
         plant = self._robot.plant
         for _ in range(self._steps_per_tick):
@@ -112,3 +117,15 @@ class EmulatedRobot:
             plant.get_actuation_input_port(self._robot.model).FixValue(self._plant_context, self._actuation)
             self._simulator.AdvanceTo(self._context.get_time() + self._dt)
         self._sync_motors()
+        self._frames_at_advance = {joint: motor.frames for joint, motor in self._motors.items()}
+
+    def step(self, now: float) -> None:
+        """Answers the frames waiting on the buses, then advances the plant
+        by one control period (lock step, in the host's process).
+
+        The motors' own clock (their 25 ms watchdog) is the emulated time,
+        not the host's `now`: in lock step the host never stops sending, and
+        a host stall on a loaded machine must not make the emulation differ
+        from run to run."""
+        self.answer_frames()
+        self.advance()

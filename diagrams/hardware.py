@@ -4,8 +4,11 @@ leg motors over CAN through the safety supervisor, paced in real time.
 
 With `emulate=True` the buses are python-can virtual buses and the motors
 are the emulated controllers of diagrams.emulated_robot, backed by a
-MultibodyPlant (hardware-in-the-loop); otherwise the buses are opened with
-the scenario's `hardware.interface` and an IMU driver must be supplied.
+MultibodyPlant, in this process and in lock step (hardware-in-the-loop);
+otherwise the buses are opened with the scenario's `hardware.interface` and
+`channels`, and the IMU is the VectorNav at `hardware.imu_port`: a robot's,
+or the emulator's of `cheetah3 emulate` (diagrams.emulator) in another
+process.
 """
 
 import dataclasses
@@ -64,6 +67,30 @@ def motor_layout(scenario: Scenario) -> MotorLayout:
     return MotorLayout(tuple(motors))
 
 
+class HardwareUnavailable(RuntimeError):
+    """A bus or the IMU that cannot be opened; the message is one line."""
+
+
+def _shut_down(buses) -> None:
+    for bus in buses:
+        bus.shutdown()
+
+
+def open_buses(interface: str, channels: list[str]) -> dict:
+    """channel -> python-can bus of `interface`; HardwareUnavailable (and
+    none left open) if one cannot be opened."""
+    buses = {}
+    for channel in channels:
+        try:
+            buses[channel] = can.Bus(interface=interface, channel=channel)
+        except (can.CanError, OSError, NotImplementedError, ValueError) as error:
+            _shut_down(buses.values())
+            detail = str(error).splitlines()[0] if str(error) else type(error).__name__
+            message = f"hardware: cannot open CAN channel {channel!r} on {interface!r}: {detail}"
+            raise HardwareUnavailable(message) from error
+    return buses
+
+
 def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None = None) -> HardwareDiagram:
     """Assembles the hardware diagram (see the module docstring)."""
     description = RobotDescription.from_urdf(scenario.robot_model_path)
@@ -71,12 +98,12 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
     period = scenario.controller.leg_control_period
     layout = motor_layout(scenario)
     interface = "virtual" if emulate else settings.interface
-    host_buses = {channel: can.Bus(interface=interface, channel=channel) for channel in layout.channels}
+    host_buses = open_buses(interface, layout.channels)
     buses = list(host_buses.values())
     rig = None
     device_step = None
     if emulate:
-        device_buses = {channel: can.Bus(interface="virtual", channel=channel) for channel in layout.channels}
+        device_buses = open_buses("virtual", layout.channels)
         buses += list(device_buses.values())
         height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
         rig = EmulatedRobot(
@@ -92,9 +119,14 @@ def build_hardware(scenario: Scenario, emulate: bool, imu_read: Callable | None 
         imu_read = rig.imu_sample
         device_step = rig.step
     elif imu_read is None and settings.imu_port:
-        imu_read = VectorNavImu(serial_reader(settings.imu_port, settings.imu_baud)).read
+        try:
+            imu_read = VectorNavImu(serial_reader(settings.imu_port, settings.imu_baud)).read
+        except OSError as error:  # pyserial's SerialException is one
+            _shut_down(buses)
+            raise HardwareUnavailable(f"hardware.imu_port: cannot open {settings.imu_port}: {error}") from error
     elif imu_read is None:
-        raise ValueError("hardware: a real robot needs an IMU: set hardware.imu_port, or run with --emulate")
+        _shut_down(buses)
+        raise HardwareUnavailable("hardware.imu_port: a real robot needs an IMU; set it, or run with --emulate")
 
     builder = DiagramBuilder()
     supervisor = SafetySupervisor(SafetyLimits.from_model(description))
@@ -225,6 +257,19 @@ def _wait_until(deadline: float) -> None:
         pass
 
 
+def _run_damped_stop(simulator, supervisor: SafetySupervisor, period: float) -> None:
+    """Runs the loop, paced, while the supervisor damps the joints (its time,
+    on its wall clock) and until it has taken the motors out of motor mode."""
+    context = simulator.get_context()
+    resume = time.perf_counter()
+    for extra in range(1, int(np.ceil((supervisor.limits.damping_duration + 0.1) / period)) + 3):
+        if supervisor.state == SupervisorState.STOPPED:
+            simulator.AdvanceTo(context.get_time() + 2 * period)  # the exit-motor-mode frames go out
+            return
+        _wait_until(resume + (extra - 1) * period)
+        simulator.AdvanceTo(context.get_time() + period)
+
+
 def run_hardware(
     hardware: HardwareDiagram, progress: Callable[[float, float, LoopTiming], None] | None = None
 ) -> tuple[SimulationRun, LoopTiming]:
@@ -272,23 +317,20 @@ def run_hardware(
                     break
                 if supervisor.state == SupervisorState.STOPPED:
                     break
+        duration, wall_time = float(context.get_time()), time.perf_counter() - start
+        if supervisor.state not in (SupervisorState.DAMPING, SupervisorState.STOPPED):
+            supervisor.stop("end of the scenario", hardware.hardware.transport.clock())
+        _run_damped_stop(simulator, supervisor, period)
     except KeyboardInterrupt:
         # Ctrl-C: damp the joints and leave motor mode before returning.
         interrupted = True
+        duration, wall_time = float(context.get_time()), time.perf_counter() - start
         supervisor.trip("operator interrupt (Ctrl-C)", hardware.hardware.transport.clock())
-        # the damping lasts its time on the supervisor's (wall) clock: paced
-        resume = time.perf_counter()
-        for extra in range(1, int(np.ceil((supervisor.limits.damping_duration + 0.1) / period)) + 3):
-            _wait_until(resume + (extra - 1) * period)
-            simulator.AdvanceTo(context.get_time() + period)
-            if supervisor.state == SupervisorState.STOPPED:
-                simulator.AdvanceTo(context.get_time() + 2 * period)  # the exit-motor-mode frames go out
-                break
+        _run_damped_stop(simulator, supervisor, period)
     finally:
         gc.unfreeze()
         for bus in hardware.buses:
             bus.shutdown()
-    wall_time = time.perf_counter() - start
     signals = {name: logger.FindLog(context).data().T for name, logger in hardware.signal_loggers.items()}
     estimate = hardware.estimate_logger.FindLog(context)
     signals["estimated_state"] = estimate.data().T
@@ -307,11 +349,20 @@ def run_hardware(
         mpc_records=list(hardware.controller.mpc.records),
         fell=fell_at is not None,
         time_of_fall=fell_at,
-        duration=float(context.get_time()),
+        duration=duration,
         wall_time=wall_time,
         interrupted=interrupted,
     )
     return run, loop_timing(hardware, ticks)
 
 
-__all__ = ["build_hardware", "run_hardware", "loop_timing", "LoopTiming", "HardwareDiagram"]
+__all__ = [
+    "build_hardware",
+    "run_hardware",
+    "loop_timing",
+    "open_buses",
+    "motor_layout",
+    "LoopTiming",
+    "HardwareDiagram",
+    "HardwareUnavailable",
+]

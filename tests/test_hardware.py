@@ -261,7 +261,9 @@ def test_emulated_robot_trots_through_the_can_codec():
     run, timing = run_hardware(rig)
     metrics = compute_metrics(scenario, run)
     assert not metrics["fell"]
-    assert rig.hardware.supervisor.state == SupervisorState.RUNNING and rig.hardware.supervisor.fault is None
+    # the run ends in the orderly damped stop: no fault, the motors out of motor mode
+    assert rig.hardware.supervisor.state == SupervisorState.STOPPED and rig.hardware.supervisor.fault is None
+    assert not any(motor.motor_mode for board in rig.rig.boards for motor in board.motors.values())
     assert metrics["segments"][-1]["mean_vx"] == pytest.approx(0.5, rel=0.2)
     assert metrics["final_position"][0] > 0.6
     counters = rig.hardware.transport.counters
@@ -273,12 +275,27 @@ def test_emulated_robot_trots_through_the_can_codec():
     assert timing.ticks > 2000 and run.wall_time > 0.95 * run.duration
 
 
-def test_hardware_command_needs_emulation_without_an_imu_driver(tmp_path, capsys):
+def test_hardware_command_needs_an_imu_port_or_emulation(tmp_path, capsys):
     from diagrams import SCENARIOS_DIR
     from diagrams.cli import main
 
     assert main(["hardware", str(SCENARIOS_DIR / "hardware_trot.yaml"), "--out", str(tmp_path)]) == 2
-    assert "use --emulate" in capsys.readouterr().err
+    error = capsys.readouterr().err.strip()
+    assert error == "cheetah3: error: hardware.imu_port: a real robot needs an IMU; set it, or run with --emulate"
+
+
+def test_hardware_command_names_the_bus_it_cannot_open(tmp_path, capsys):
+    from diagrams.cli import main
+
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("")
+    scenario = tmp_path / "robot.yaml"
+    hardware = f"{{interface: unix_datagram, channel_prefix: '{blocker}/can', imu_port: /dev/null}}"
+    scenario.write_text(f"hardware: {hardware}\n")
+    assert main(["hardware", str(scenario), "--out", str(tmp_path / "out")]) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1
+    assert error[0].startswith(f"cheetah3: error: hardware: cannot open CAN channel '{blocker}/can_")
 
 
 def test_ctrl_c_on_hardware_damps_then_leaves_motor_mode():

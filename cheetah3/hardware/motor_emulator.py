@@ -49,11 +49,13 @@ class EmulatedMotor:
     command: MotorCommand = dataclasses.field(default_factory=MotorCommand)
     last_command_time: float = float("-inf")
     zero_offset: float = 0.0
+    frames: int = 0  # frames received
 
     def receive(self, data: bytes, now: float) -> bytes:
         """Handles one frame at time `now` and returns the reply (the state
         before the frame)."""
         reply = pack_reply(self.can_id, self.position - self.zero_offset, self.velocity, self.torque(now), self.ranges)
+        self.frames += 1
         data = bytes(data)
         if data == ENTER_MOTOR_MODE:
             self.motor_mode = True

@@ -118,11 +118,22 @@ class SafetySupervisor:
             self._enable_requested = True
 
     def trip(self, reason: str, now: float) -> None:
-        """Enters DAMPING for `reason` (first fault wins), logging one line."""
+        """Enters DAMPING for the fault `reason` (first fault wins), logging one line."""
         if self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED):
             return
         self.fault = reason
         LOGGER.error("safety fault: %s; damping the joints, then leaving motor mode", reason)
+        self._begin_damping(now)
+
+    def stop(self, reason: str, now: float) -> None:
+        """The orderly end (no fault): the same damped stop as a fault's,
+        logged as information."""
+        if self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED):
+            return
+        LOGGER.info("%s: damping the joints, then leaving motor mode", reason)
+        self._begin_damping(now)
+
+    def _begin_damping(self, now: float) -> None:
         if self.state in (SupervisorState.DISABLED, SupervisorState.ENABLING):
             self.state = SupervisorState.STOPPED
         else:

@@ -142,6 +142,15 @@ def robot_imu_sample(payload: np.ndarray, mount_rotation: np.ndarray | None = No
     return np.concatenate([quaternion, angular_velocity, specific_force])
 
 
+def packet_from_robot_sample(sample: np.ndarray) -> bytes:
+    """The VectorNav packet (its z-down frames) of a robot IMU sample (10:
+    quaternion w, x, y, z; body angular velocity; body specific force, z up),
+    the inverse of `robot_imu_sample` for an aligned mount: what an
+    emulated VectorNav sends."""
+    w, x, y, z = sample[:4]
+    return encode_packet([x, -y, -z, w], _Z_DOWN_TO_Z_UP @ sample[4:7], _Z_DOWN_TO_Z_UP @ sample[7:10])
+
+
 def _quaternion_times_rotation(quaternion: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """The quaternion of R(q) @ rotation (w, x, y, z)."""
     product = RotationMatrix(Quaternion(quaternion)) @ RotationMatrix(rotation)

@@ -1,0 +1,193 @@
+"""UnixDatagramBus: a python-can interface whose bus is a folder of Unix
+domain datagram sockets, so that processes on one machine share a CAN bus
+with no network traffic (python-can's `virtual` bus is in-process only, and
+SocketCAN's `vcan` needs a kernel module these machines lack).
+
+    can.Bus(interface="unix_datagram", channel="/tmp/robot/can0")
+
+The channel is a folder (created if missing). Every bus opened on it binds
+one socket there, and a frame sent on it goes to every other socket in the
+folder, as a frame on a CAN bus reaches every other node. A frame travels in
+SocketCAN's own layout (struct can_frame, 16 bytes, or struct canfd_frame,
+72 bytes for CAN FD), so that it reads the same as on a robot's `socketcan`
+bus. Sending never blocks: a node whose receive queue is full loses the
+frame (a CAN controller with a full receive FIFO does too), and a node that
+is gone (its socket refuses) is dropped from the bus. Frames are not echoed
+to the sender unless `receive_own_messages=True`.
+
+Registered with python-can as the `unix_datagram` interface (the
+`can.interface` entry point in pyproject.toml).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import itertools
+import os
+import select
+import socket
+import struct
+import time
+from pathlib import Path
+
+import can
+
+# struct can_frame / canfd_frame (linux/can.h): id with flags, length, flags, 2 reserved bytes, data
+_CLASSIC = struct.Struct("=IB3x8s")
+_FD = struct.Struct("=IBB2x64s")
+CAN_EFF_FLAG = 0x80000000
+CAN_RTR_FLAG = 0x40000000
+CAN_ERR_FLAG = 0x20000000
+CAN_EFF_MASK = 0x1FFFFFFF
+CANFD_BRS = 0x01
+CANFD_ESI = 0x02
+_SOCKET_SUFFIX = ".sock"
+_instances = itertools.count()
+
+
+def encode_frame(message: can.Message) -> bytes:
+    """The SocketCAN bytes of `message`."""
+    can_id = message.arbitration_id & CAN_EFF_MASK
+    if message.is_extended_id:
+        can_id |= CAN_EFF_FLAG
+    if message.is_remote_frame:
+        can_id |= CAN_RTR_FLAG
+    if message.is_error_frame:
+        can_id |= CAN_ERR_FLAG
+    data = bytes(message.data)
+    if message.is_fd:
+        flags = (CANFD_BRS if message.bitrate_switch else 0) | (CANFD_ESI if message.error_state_indicator else 0)
+        return _FD.pack(can_id, len(data), flags, data)
+    return _CLASSIC.pack(can_id, message.dlc if message.is_remote_frame else len(data), data)
+
+
+def decode_frame(frame: bytes, channel: str) -> can.Message:
+    """The message in SocketCAN bytes; ValueError for bytes of another size."""
+    if len(frame) == _CLASSIC.size:
+        can_id, length, data = _CLASSIC.unpack(frame)
+        flags, is_fd = 0, False
+    elif len(frame) == _FD.size:
+        can_id, length, flags, data = _FD.unpack(frame)
+        is_fd = True
+    else:
+        raise ValueError(f"a CAN frame is {_CLASSIC.size} or {_FD.size} bytes, got {len(frame)}")
+    remote = bool(can_id & CAN_RTR_FLAG)
+    return can.Message(
+        timestamp=time.time(),
+        arbitration_id=can_id & CAN_EFF_MASK,
+        is_extended_id=bool(can_id & CAN_EFF_FLAG),
+        is_remote_frame=remote,
+        is_error_frame=bool(can_id & CAN_ERR_FLAG),
+        dlc=length,
+        data=None if remote else data[:length],
+        is_fd=is_fd,
+        bitrate_switch=bool(flags & CANFD_BRS),
+        error_state_indicator=bool(flags & CANFD_ESI),
+        channel=channel,
+        check=False,
+    )
+
+
+class UnixDatagramBus(can.BusABC):
+    """See the module docstring. `channel`: the bus's folder."""
+
+    def __init__(
+        self,
+        channel: str,
+        can_filters=None,
+        receive_own_messages: bool = False,
+        fd: bool = True,
+        **kwargs,
+    ):
+        if not channel:
+            raise can.CanInitializationError("unix_datagram: the channel must name a folder")
+        self.channel = str(channel)
+        self.channel_info = f"Unix datagram CAN bus in {self.channel}"
+        self._folder = Path(self.channel)
+        self._receive_own = receive_own_messages
+        self.dropped_frames = 0  # frames a full peer queue lost
+        try:
+            self._folder.mkdir(parents=True, exist_ok=True)
+            self._address = str(self._folder / f"node-{os.getpid()}-{next(_instances)}{_SOCKET_SUFFIX}")
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self._address)
+            self._socket = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+            self._socket.bind(self._address)
+        except OSError as error:
+            raise can.CanInitializationError(f"unix_datagram: cannot open a node in {self.channel}: {error}") from error
+        self._socket.setblocking(False)
+        self._peers: list[str] = []
+        self._folder_version = -1
+        self._can_protocol = can.CanProtocol.CAN_FD if fd else can.CanProtocol.CAN_20
+        super().__init__(channel=channel, can_filters=can_filters, **kwargs)
+
+    def _refresh_peers(self) -> None:
+        """The other sockets in the folder, re-read when the folder changes."""
+        try:
+            version = os.stat(self._folder).st_mtime_ns
+        except FileNotFoundError:
+            self._peers = []
+            return
+        if version == self._folder_version:
+            return
+        self._folder_version = version
+        own = os.path.basename(self._address)
+        self._peers = [
+            entry.path
+            for entry in os.scandir(self._folder)
+            if entry.name.endswith(_SOCKET_SUFFIX) and (entry.name != own or self._receive_own)
+        ]
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        """Sends `msg` to every other node of the bus; never blocks."""
+        if self._is_shutdown:
+            raise can.CanOperationError("unix_datagram: the bus is shut down")
+        frame = encode_frame(msg)
+        self._refresh_peers()
+        gone = []
+        for peer in self._peers:
+            try:
+                self._socket.sendto(frame, peer)
+            except BlockingIOError:
+                self.dropped_frames += 1
+            except (ConnectionRefusedError, FileNotFoundError):
+                gone.append(peer)  # a node that closed, or a process that died
+            except OSError as error:
+                if error.errno != errno.ENOBUFS:
+                    raise can.CanOperationError(f"unix_datagram: send to {peer} failed: {error}") from error
+                self.dropped_frames += 1
+        for peer in gone:
+            self._peers.remove(peer)
+            with contextlib.suppress(OSError):
+                os.unlink(peer)  # nobody is bound to it: a dead node's file
+
+    def _recv_internal(self, timeout: float | None):
+        if timeout is None or timeout > 0:
+            ready, _, _ = select.select([self._socket], [], [], timeout)
+            if not ready:
+                return None, False
+        try:
+            frame = self._socket.recv(_FD.size)
+        except BlockingIOError:
+            return None, False
+        except OSError as error:
+            raise can.CanOperationError(f"unix_datagram: receive failed: {error}") from error
+        try:
+            return decode_frame(frame, self.channel), False
+        except ValueError as error:
+            raise can.CanOperationError(f"unix_datagram: {error}") from error
+
+    def fileno(self) -> int:
+        return self._socket.fileno()
+
+    def shutdown(self) -> None:
+        if self._is_shutdown:
+            return
+        super().shutdown()
+        self._socket.close()
+        with contextlib.suppress(OSError):
+            os.unlink(self._address)
+
+
+__all__ = ["UnixDatagramBus", "encode_frame", "decode_frame"]

@@ -1,0 +1,159 @@
+"""The emulated robot in its own process (`cheetah3 emulate SCENARIO`), for
+`cheetah3 hardware SCENARIO` to run on as on a robot.
+
+It serves the emulated motor boards of diagrams.emulated_robot on the buses
+the scenario's hardware section names (`interface` and `channels`: on one
+machine the `unix_datagram` interface, whose channels are folders), and an
+emulated VectorNav on a pseudo-terminal linked at `hardware.imu_port`. The
+host then uses its real transport, IMU driver and pacing, in another
+process, and nothing but those buses and that port joins the two.
+
+The emulated world moves in lock step with the host: it advances one
+control period once every motor has had its frame of the round (or, should
+a frame be lost, once the round's first frame is 1.5 periods old), and
+stands still while no frames come. The IMU sends a packet after every
+advance, and every 5 ms while the world stands still (the VectorNav streams
+whether or not anyone listens).
+
+Once per emulated second it prints one status line with the ground truth
+(body position, roll and pitch, whether it has fallen), which a test or an
+operator reads; SIGTERM or Ctrl-C ends it cleanly (the buses' sockets and
+the IMU link removed).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import select
+import signal
+import sys
+import time
+from collections.abc import Callable
+
+import can
+
+from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
+from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.robot.robot_state import POSITION, QUATERNION, roll_pitch_yaw, rotation_from_quaternion
+from diagrams.emulated_robot import EmulatedRobot
+from diagrams.hardware import motor_layout
+from diagrams.scenario import Scenario
+from diagrams.simulation import has_fallen
+
+IDLE_IMU_PERIOD = 0.005  # s between IMU packets while the world stands still
+
+
+@dataclasses.dataclass
+class EmulatorCounters:
+    """Rounds advanced, those advanced with a frame missing, and frames answered."""
+
+    rounds: int = 0
+    incomplete_rounds: int = 0
+    frames: int = 0
+
+
+def status_line(rig: EmulatedRobot, counters: EmulatorCounters) -> str:
+    """One line of ground truth, as the emulator prints it."""
+    state = rig.robot_state()
+    roll, pitch, _ = roll_pitch_yaw(rotation_from_quaternion(state[QUATERNION]))
+    x, y, z = state[POSITION]
+    return (
+        f"emulator: t {rig.time:.2f} s, body x {x:+.3f} y {y:+.3f} z {z:.3f} m, "
+        f"roll {math.degrees(roll):+.1f} pitch {math.degrees(pitch):+.1f} deg, "
+        f"fallen {'yes' if has_fallen(state) else 'no'}, rounds {counters.rounds}, "
+        f"incomplete {counters.incomplete_rounds}"
+    )
+
+
+def serve(
+    scenario: Scenario,
+    should_stop: Callable[[], bool] = lambda: False,
+    report: Callable[[str], None] = print,
+) -> EmulatorCounters:
+    """Serves the emulated robot of `scenario` until `should_stop()`."""
+    settings = scenario.hardware
+    if not settings.imu_port:
+        raise ValueError("hardware.imu_port: the emulator serves its IMU there, and none is set")
+    description = RobotDescription.from_urdf(scenario.robot_model_path)
+    layout = motor_layout(scenario)
+    period = scenario.controller.leg_control_period
+    buses = {}
+    imu = None
+    counters = EmulatorCounters()
+    try:
+        for channel in layout.channels:
+            buses[channel] = can.Bus(interface=settings.interface, channel=channel)
+        height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
+        rig = EmulatedRobot(
+            description,
+            layout,
+            buses,
+            period,
+            scenario.plant_time_step,
+            scenario.terrain,
+            height,
+            scenario.contact_approximation,
+        )
+        imu = EmulatedVectorNav(settings.imu_port)
+        imu.send(rig.imu_sample())
+        report(
+            f"emulator: ready: {len(layout.motors)} motors on {settings.interface} "
+            f"{', '.join(layout.channels)}; IMU at {settings.imu_port} ({imu.port})"
+        )
+        descriptors = [bus.fileno() for bus in buses.values()]
+        round_started = None  # wall time of the first frame of the round not yet advanced
+        last_imu = time.monotonic()
+        next_report = 1.0
+        while not should_stop():
+            select.select(descriptors, [], [], IDLE_IMU_PERIOD)
+            counters.frames += rig.answer_frames()
+            now = time.monotonic()
+            if rig.any_motor_commanded() and round_started is None:
+                round_started = now
+            complete = rig.every_motor_commanded()
+            if complete or (round_started is not None and now - round_started > 1.5 * period):
+                rig.advance()
+                counters.rounds += 1
+                counters.incomplete_rounds += 0 if complete else 1
+                round_started = None
+                imu.send(rig.imu_sample())
+                last_imu = now
+                if rig.time >= next_report - 1e-9:
+                    report(status_line(rig, counters))
+                    next_report += 1.0
+            elif now - last_imu >= IDLE_IMU_PERIOD:
+                imu.send(rig.imu_sample())
+                last_imu = now
+    finally:
+        for bus in buses.values():
+            bus.shutdown()
+        if imu is not None:
+            imu.close()
+    return counters
+
+
+def run_emulator(scenario: Scenario) -> int:
+    """`cheetah3 emulate`: serves until SIGTERM or Ctrl-C; exit status 0."""
+    stop = {"requested": False}
+
+    def request_stop(_signal, _frame):
+        stop["requested"] = True
+
+    signal.signal(signal.SIGTERM, request_stop)
+
+    def report(line: str) -> None:
+        print(line, flush=True)
+
+    try:
+        counters = serve(scenario, lambda: stop["requested"], report)
+    except KeyboardInterrupt:
+        return 0
+    print(
+        f"emulator: stopped after {counters.rounds} rounds ({counters.incomplete_rounds} with a frame missing)",
+        file=sys.stderr,
+    )
+    return 0
+
+
+__all__ = ["serve", "run_emulator", "status_line", "EmulatorCounters"]
