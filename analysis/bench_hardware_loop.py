@@ -15,7 +15,7 @@ periods with it taken out: the host loop's estimate.
 import argparse
 
 from diagrams import SCENARIOS_DIR
-from diagrams.hardware import build_hardware, run_hardware
+from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
 
 
@@ -24,7 +24,8 @@ def measure(rate_hz: float, seconds: float):
     scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
     scenario.duration = seconds
     scenario.controller.leg_control_period = 1.0 / rate_hz
-    run, timing = run_hardware(build_hardware(scenario, emulate=True))
+    run = run_diagram(build_diagram(scenario, hardware=True, emulate=True))
+    timing = run.loop_timing
     return timing, run.fell
 
 

@@ -29,15 +29,9 @@ from cheetah3 import REPOSITORY_ROOT
 from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
 from diagrams import SCENARIOS_DIR
+from diagrams.runner import build_diagram, run_diagram, start_simulator
 from diagrams.scenario import CONTACT_APPROXIMATIONS, DEFAULT_CONTACT_APPROXIMATION, load_scenario
-from diagrams.simulation import (
-    add_robot_on_terrain,
-    build_simulation,
-    permutation_matrix,
-    place_standing,
-    run_simulation,
-    start_simulation,
-)
+from diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_standing
 
 # module path fragment -> the system (or part) it belongs to
 OWNERS = [
@@ -102,7 +96,7 @@ def python_callbacks_per_tick(seconds: float, estimator: bool) -> tuple[float, d
     simulates the trot (event callbacks and output calcs: every Python frame
     entered straight from the simulator), in all and per function."""
     scenario = _scenario(seconds, estimator)
-    simulator = start_simulation(build_simulation(scenario))
+    simulator = start_simulator(build_diagram(scenario))
     simulator.AdvanceTo(0.5)  # past the start-up
     counts: collections.Counter = collections.Counter()
     in_c_call: collections.Counter = collections.Counter()  # frames inside a call to compiled code
@@ -138,7 +132,7 @@ def main() -> None:
     estimator = not args.ground_truth
     factors = []
     for _ in range(args.repeats):
-        run = run_simulation(build_simulation(_scenario(args.seconds, estimator)))
+        run = run_diagram(build_diagram(_scenario(args.seconds, estimator)))
         factors.append(run.duration / run.wall_time)
     print(
         f"trot, {args.seconds:g} s simulated, estimator {'on' if estimator else 'off'}: real-time factor "
@@ -162,10 +156,10 @@ def main() -> None:
     )
     for name, rate in per_function.items():
         print(f"  {name:60s} {rate:6.3f}")
-    simulation = build_simulation(_scenario(args.seconds, estimator))
+    simulation = build_diagram(_scenario(args.seconds, estimator))
     profiler = cProfile.Profile()
     profiler.enable()
-    run_simulation(simulation)
+    run_diagram(simulation)
     profiler.disable()
     stats = pstats.Stats(profiler).stats
     shares = collections.defaultdict(float)

@@ -22,8 +22,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from diagrams.metrics import body_motion  # noqa: E402
+from diagrams.runner import build_diagram, run_diagram  # noqa: E402
 from diagrams.scenario import parse_scenario  # noqa: E402
-from diagrams.simulation import build_simulation, run_simulation  # noqa: E402
 
 SETTLE = 1.0  # s at the start of a level left out of its mean
 TOLERANCE = 0.1  # a level is held within 10 % of its command
@@ -85,7 +85,7 @@ def staircase_scenario(study: Study, key: str, levels: list[float]) -> str:
 def run_staircase(study: Study, key: str, levels: list[float]) -> dict:
     """Runs one staircase; returns the levels held and the orientation RMS."""
     scenario = parse_scenario(staircase_scenario(study, key, levels), f"{study.name}-{key}")
-    run = run_simulation(build_simulation(scenario))
+    run = run_diagram(build_diagram(scenario))
     motion = body_motion(run)
     measured = {"vx": motion["vx"], "yaw_rate": motion["yaw_rate"]}[key]
     t = motion["time"]

@@ -20,8 +20,8 @@ import numpy as np
 from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
 from cheetah3.systems import reference as reference_system
 from diagrams import SCENARIOS_DIR
+from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation
 
 FIXTURE = pathlib.Path(__file__).resolve().parents[1] / "tests" / "data" / "mpc_problems.npz"
 # gait -> (scenario, seconds of it to record): the run reaches the gait and its speed
@@ -84,12 +84,12 @@ class RecordedProblems:
 def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, start: float = 1.0):
     """Runs the gait's scenario with the given horizon and records every MPC
     problem after `start` seconds; returns the RecordedProblems and the
-    SimulationRun (its `mpc_records` hold the closed-loop update times)."""
+    ScenarioRun (its `mpc_records` hold the closed-loop update times)."""
     scenario_file, default_seconds = GAIT_RUNS[gait]
     scenario = load_scenario(SCENARIOS_DIR / scenario_file)
     scenario.duration = default_seconds if seconds is None else seconds
     scenario.controller.mpc.horizon = horizon
-    simulation = build_simulation(scenario)
+    simulation = build_diagram(scenario)
     planner = simulation.controller.mpc.planner
     mpc = simulation.controller.mpc
     solve = planner.solve
@@ -112,7 +112,7 @@ def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, 
     planner.solve = recording_solve
     reference_system.reference_trajectory = recording_reference
     try:
-        run = run_simulation(simulation)
+        run = run_diagram(simulation)
     finally:
         reference_system.reference_trajectory = reference_trajectory
     body = simulation.controller.body

@@ -27,8 +27,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from diagrams.metrics import body_motion  # noqa: E402
+from diagrams.runner import build_diagram, run_diagram  # noqa: E402
 from diagrams.scenario import parse_scenario  # noqa: E402
-from diagrams.simulation import build_simulation, run_simulation  # noqa: E402
 
 
 @dataclasses.dataclass
@@ -215,7 +215,7 @@ def make_figures(out: Path, short: bool = False) -> list[str]:
     degrees = 180.0 / np.pi
     for figure in _scenarios(short):
         scenario = parse_scenario(figure.scenario, figure.name)
-        run = run_simulation(build_simulation(scenario))
+        run = run_diagram(build_diagram(scenario))
         motion = body_motion(run)
         t = motion["time"]
         fell = f" (FELL at {run.time_of_fall:.1f} s)" if run.fell else ""

@@ -23,8 +23,8 @@ import pathlib
 import numpy as np
 
 from diagrams import SCENARIOS_DIR
+from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation
 
 FIXTURE = pathlib.Path(__file__).resolve().parents[1] / "tests" / "data" / "core_fixtures.npz"
 GROUND_TRUTH_TROT_SECONDS = 2.0
@@ -34,7 +34,7 @@ def record_ground_truth_trot() -> dict[str, np.ndarray]:
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     scenario.duration = GROUND_TRUTH_TROT_SECONDS
     scenario.state_source = "ground_truth"
-    run = run_simulation(build_simulation(scenario), stop_on_fall=False)
+    run = run_diagram(build_diagram(scenario), stop_on_fall=False)
     return {"ground_truth_trot/times": run.times, "ground_truth_trot/robot_states": run.robot_states}
 
 

@@ -12,8 +12,9 @@ import time
 
 import numpy as np
 
+from diagrams.runner import build_diagram, start_simulator
 from diagrams.scenario import parse_scenario
-from diagrams.simulation import build_simulation, has_fallen, start_simulation
+from diagrams.simulated_robot import has_fallen
 
 GAITS = ["trot", "flying_trot", "pace"]
 
@@ -47,10 +48,10 @@ def main() -> None:
     parser.add_argument("--estimator", action="store_true")
     args = parser.parse_args()
     scenario = parse_scenario(soak_scenario(args.minutes, args.estimator), "soak")
-    simulation = build_simulation(scenario)
-    simulator = start_simulation(simulation)
+    simulation = build_diagram(scenario)
+    simulator = start_simulator(simulation)
     context = simulator.get_mutable_context()
-    truth = simulation.diagram.GetSubsystemByName("ground_truth_state")
+    truth = simulation.station.robot.ground_truth
     start = time.perf_counter()
     memory = []
     fell_at = None

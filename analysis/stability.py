@@ -119,8 +119,8 @@ def standing_roll_growth(
     roll oscillation's rms in the last second to its rms from 1 to 2 s
     (< 1: it dies out), whether the robot fell, and that last rms (deg)."""
     from diagrams.metrics import body_motion
+    from diagrams.runner import build_diagram, run_diagram
     from diagrams.scenario import parse_scenario
-    from diagrams.simulation import build_simulation, run_simulation
 
     scenario = parse_scenario(
         f"duration: {seconds}\nstate_source: ground_truth\ncommands: [{{time: 0.0, gait: stand}}]\n{PUSH}\n"
@@ -128,7 +128,7 @@ def standing_roll_growth(
     )
     if state_weights is not None:
         scenario.controller.mpc.state_weights = list(state_weights)
-    run = run_simulation(build_simulation(scenario))
+    run = run_diagram(build_diagram(scenario))
     motion = body_motion(run)
     roll, times = motion["roll"] - np.mean(motion["roll"][motion["time"] < 0.5]), motion["time"]
     early = roll[(times >= 1.0) & (times < 2.0)]

@@ -16,12 +16,12 @@ import numpy as np
 def attempt(seed: int) -> dict:
     from diagrams import SCENARIOS_DIR
     from diagrams.metrics import body_motion
+    from diagrams.runner import build_diagram, run_diagram
     from diagrams.scenario import load_scenario
-    from diagrams.simulation import build_simulation, run_simulation
 
     scenario = load_scenario(SCENARIOS_DIR / "stairs.yaml")
     scenario.terrain.debris.seed = seed
-    run = run_simulation(build_simulation(scenario))
+    run = run_diagram(build_diagram(scenario))
     motion = body_motion(run)
     stairs = scenario.terrain.stairs
     far_side = stairs.start + 2 * stairs.steps * stairs.tread + stairs.landing

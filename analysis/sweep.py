@@ -72,13 +72,13 @@ def apply_point(base: dict, point: dict) -> dict:
 def run_point(base: dict, point: dict) -> dict:
     """Simulates one point (in a worker) and returns its result row."""
     from diagrams.metrics import compute_metrics
+    from diagrams.runner import build_diagram, run_diagram
     from diagrams.scenario import ScenarioError, parse_scenario
-    from diagrams.simulation import build_simulation, run_simulation
 
     row = {**point, "key": point_key(point), "error": ""}
     try:
         scenario = parse_scenario(yaml.safe_dump(apply_point(base, point)), f"point {row['key']}")
-        metrics = compute_metrics(scenario, run_simulation(build_simulation(scenario)))
+        metrics = compute_metrics(scenario, run_diagram(build_diagram(scenario)))
     except ScenarioError as error:
         row["error"] = str(error)
         return row

@@ -120,31 +120,28 @@ def _write_outputs(args, scenario, run, description, out: Path, extra: dict | No
     return metrics
 
 
-def simulate(args) -> int:
+def _loop_line(t: float, timing, station, period: float) -> str:
+    legs = station.legs
+    return (
+        f"    t {t:.1f} s: loop period p50 {timing.period_p50 * 1e3:.2f} ms (nominal {period * 1e3:g}), "
+        f"p99 {timing.period_p99 * 1e3:.2f} ms, missed {timing.missed_deadlines}; "
+        f"missed replies {legs.transport.counters.missed_replies}; supervisor {legs.supervisor.state.value}\n"
+    )
+
+
+def _run(args, hardware: bool) -> int:
+    """`simulate` and `hardware`: one station (simulated or real), one run
+    loop, one set of outputs."""
     # Imported here so that argument errors answer without loading Drake.
-    from diagrams.simulation import build_simulation, run_simulation
-
-    prepared = _prepare(args)
-    if isinstance(prepared, int):
-        return prepared
-    scenario, out = prepared
-    simulation = build_simulation(scenario)
-    run = run_simulation(simulation, progress=_progress_printer(sys.stdout))
-    if sys.stdout.isatty():
-        print()
-    _write_outputs(args, scenario, run, simulation.description, out)
-    return 0
-
-
-def hardware(args) -> int:
-    from diagrams.hardware import HardwareUnavailable, build_hardware, run_hardware
+    from diagrams.hardware import HardwareUnavailable
+    from diagrams.runner import build_diagram, run_diagram
 
     prepared = _prepare(args)
     if isinstance(prepared, int):
         return prepared
     scenario, out = prepared
     try:
-        rig = build_hardware(scenario, emulate=args.emulate)
+        diagram = build_diagram(scenario, hardware=hardware, emulate=getattr(args, "emulate", False))
     except HardwareUnavailable as error:
         print(f"cheetah3: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -153,30 +150,39 @@ def hardware(args) -> int:
 
     def progress(t, duration, timing):
         bar(t, duration)
-        if int(4 * t) % 4 == 0:
-            sys.stdout.write(
-                f"    t {t:.1f} s: loop period p50 {timing.period_p50 * 1e3:.2f} ms (nominal {period * 1e3:g}), "
-                f"p99 {timing.period_p99 * 1e3:.2f} ms, missed {timing.missed_deadlines}; "
-                f"missed replies {rig.hardware.transport.counters.missed_replies}; "
-                f"supervisor {rig.hardware.supervisor.state.value}\n"
-            )
+        if timing is not None and int(4 * t) % 4 == 0:
+            sys.stdout.write(_loop_line(t, timing, diagram.station, period))
             sys.stdout.flush()
 
-    run, timing = run_hardware(rig, progress=progress)
-    supervisor = rig.hardware.supervisor
-    extra = {
-        "loop_timing": timing.as_dict(),
-        "supervisor_state": supervisor.state.value,
-        "supervisor_fault": supervisor.fault,
-        "can_counters": dataclasses.asdict(rig.hardware.transport.counters),
-    }
-    _write_outputs(args, scenario, run, rig.description, out, extra)
-    print(
-        f"  loop: period p50 {timing.period_p50 * 1e3:.2f} ms, p99 {timing.period_p99 * 1e3:.2f} ms, "
-        f"max {timing.period_max * 1e3:.2f} ms; {timing.missed_deadlines} of {timing.ticks} periods over 1.5x; "
-        f"supervisor {supervisor.state.value}" + (f" ({supervisor.fault})" if supervisor.fault else "")
-    )
+    run = run_diagram(diagram, progress=progress)
+    if sys.stdout.isatty():
+        print()
+    extra = None
+    if hardware:
+        legs = diagram.station.legs
+        extra = {
+            "loop_timing": run.loop_timing.as_dict(),
+            "supervisor_state": legs.supervisor.state.value,
+            "supervisor_fault": legs.supervisor.fault,
+            "can_counters": dataclasses.asdict(legs.transport.counters),
+        }
+    _write_outputs(args, scenario, run, diagram.description, out, extra)
+    if hardware:
+        timing, supervisor = run.loop_timing, diagram.station.legs.supervisor
+        print(
+            f"  loop: period p50 {timing.period_p50 * 1e3:.2f} ms, p99 {timing.period_p99 * 1e3:.2f} ms, "
+            f"max {timing.period_max * 1e3:.2f} ms; {timing.missed_deadlines} of {timing.ticks} periods over 1.5x; "
+            f"supervisor {supervisor.state.value}" + (f" ({supervisor.fault})" if supervisor.fault else "")
+        )
     return 0
+
+
+def simulate(args) -> int:
+    return _run(args, hardware=False)
+
+
+def hardware(args) -> int:
+    return _run(args, hardware=True)
 
 
 def emulate(args) -> int:

@@ -111,12 +111,14 @@ def make_locomotion_controller(
     connect(mpc.GetOutputPort("plan"), legs.GetInputPort("plan"))
     builder.ExportInput(reference.GetInputPort("robot_state"), "robot_state")
     builder.ExportInput(legs.GetInputPort("measured_torques"), "measured_torques")
+    builder.ExportInput(mpc.GetInputPort("operator_mode"), "operator_mode")
     for system in (footsteps, mpc, legs):
         builder.ConnectInput("robot_state", system.GetInputPort("robot_state"))
 
     builder.ExportOutput(legs.GetOutputPort("joint_torques"), "joint_torques")
     builder.ExportOutput(legs.GetOutputPort("leg_state"), "leg_state")
     builder.ExportOutput(operator.GetOutputPort("command"), "command")
+    builder.ExportOutput(operator.GetOutputPort("mode_request"), "mode_request")
     builder.ExportOutput(leg_state_part("contact", leg_controller.CONTACT), "contact")
     builder.ExportOutput(leg_state_part("scheduled_contact", leg_controller.SCHEDULED_CONTACT), "scheduled_contact")
     builder.ExportOutput(

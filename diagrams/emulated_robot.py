@@ -18,7 +18,7 @@ from cheetah3.hardware.motor_layout import MotorLayout
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
 from cheetah3.robot.robot_state import ANGULAR_VELOCITY, LINEAR_VELOCITY, QUATERNION, rotation_from_quaternion
 from diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
-from diagrams.simulation import add_robot_on_terrain, place_debris, place_standing
+from diagrams.simulated_robot import add_robot_on_terrain, place_debris, place_robot
 from diagrams.terrain import Terrain
 
 
@@ -36,7 +36,11 @@ class EmulatedRobot:
         terrain: Terrain | None = None,
         body_height: float = 0.45,
         contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION,
+        joint_positions: np.ndarray | None = None,
     ):
+        """The robot starts at rest with its body origin `body_height` above
+        the ground, standing, or with its joints at `joint_positions`
+        (canonical order; e.g. lying, operator_modes.lying_posture)."""
         steps = control_period / plant_time_step
         if abs(steps - round(steps)) > 1e-6:
             raise ValueError(f"control period {control_period} s is not a multiple of the plant step {plant_time_step}")
@@ -51,7 +55,9 @@ class EmulatedRobot:
         self._simulator = Simulator(self._diagram)
         self._context = self._simulator.get_mutable_context()
         robot = self._robot
-        place_standing(robot.plant, robot.body, robot.drake_positions, description, self._context, body_height)
+        if joint_positions is None:
+            joint_positions = description.standing_joint_positions(body_height)
+        place_robot(robot.plant, robot.body, robot.drake_positions, self._context, body_height, joint_positions)
         place_debris(robot.plant, robot.debris, robot.terrain, self._context)
         self._plant_context = robot.plant.GetMyMutableContextFromRoot(self._context)
         self._truth_context = robot.ground_truth.GetMyContextFromRoot(self._context)

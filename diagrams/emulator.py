@@ -36,10 +36,12 @@ import can
 from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.robot.robot_state import POSITION, QUATERNION, roll_pitch_yaw, rotation_from_quaternion
+from cheetah3.systems.operator_command import scheduled_modes
 from diagrams.emulated_robot import EmulatedRobot
 from diagrams.hardware import motor_layout
 from diagrams.scenario import Scenario
-from diagrams.simulation import has_fallen
+from diagrams.simulated_robot import has_fallen
+from diagrams.station import make_emulated_robot
 
 IDLE_IMU_PERIOD = 0.005  # s between IMU packets while the world stands still
 
@@ -84,17 +86,7 @@ def serve(
     try:
         for channel in layout.channels:
             buses[channel] = can.Bus(interface=settings.interface, channel=channel)
-        height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
-        rig = EmulatedRobot(
-            description,
-            layout,
-            buses,
-            period,
-            scenario.plant_time_step,
-            scenario.terrain,
-            height,
-            scenario.contact_approximation,
-        )
+        rig = make_emulated_robot(scenario, description, layout, buses, scheduled_modes(scenario.commands)[0])
         imu = EmulatedVectorNav(settings.imu_port)
         imu.send(rig.imu_sample())
         report(

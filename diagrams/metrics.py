@@ -6,14 +6,14 @@ import numpy as np
 
 from cheetah3.mpc.force_planner import SolveStatus
 from cheetah3.robot.robot_state import POSITION, RobotState
+from diagrams.runner import ScenarioRun
 from diagrams.scenario import Scenario
-from diagrams.simulation import SimulationRun
 
 SETTLE_TIME = 1.0  # s after each command change excluded from steady-state means
 FINAL_WINDOW = 2.0  # s at the end for mean_vx, mean_vy, mean_yaw_rate
 
 
-def body_motion(run: SimulationRun) -> dict[str, np.ndarray]:
+def body_motion(run: ScenarioRun) -> dict[str, np.ndarray]:
     """Per sample: roll, pitch, yaw (rad), vx, vy in the body heading frame,
     yaw rate (rad/s), body height (m)."""
     states = [RobotState.from_vector(x) for x in run.robot_states]
@@ -41,7 +41,7 @@ def _rms(values: np.ndarray, mask: np.ndarray) -> float | None:
     return float(np.sqrt(np.mean(values[mask] ** 2))) if np.any(mask) else None
 
 
-def segment_metrics(scenario: Scenario, run: SimulationRun, motion: dict) -> list[dict]:
+def segment_metrics(scenario: Scenario, run: ScenarioRun, motion: dict) -> list[dict]:
     """Steady-state tracking per command segment: the means over each segment
     from SETTLE_TIME after its start to its end (or the end of the run)."""
     segments = []
@@ -66,7 +66,7 @@ def segment_metrics(scenario: Scenario, run: SimulationRun, motion: dict) -> lis
     return segments
 
 
-def compute_metrics(scenario: Scenario, run: SimulationRun, name: str = "") -> dict:
+def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dict:
     """The metrics.json dictionary (SI units, angles in rad)."""
     motion = body_motion(run)
     times = motion["time"]

@@ -13,10 +13,10 @@ import numpy as np  # noqa: E402
 
 from cheetah3.robot.robot_description import LEG_NAMES  # noqa: E402
 from diagrams.metrics import body_motion  # noqa: E402
-from diagrams.simulation import SimulationRun  # noqa: E402
+from diagrams.runner import ScenarioRun  # noqa: E402
 
 
-def write_plots(run: SimulationRun, out_dir: Path) -> list[Path]:
+def write_plots(run: ScenarioRun, out_dir: Path) -> list[Path]:
     """Writes the four PNGs into out_dir and returns their paths."""
     motion = body_motion(run)
     count = min(len(motion["time"]), len(run.signals["command"]))

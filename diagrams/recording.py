@@ -11,12 +11,12 @@ import rerun as rr
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import JOINT_NAMES, LEG_NAMES, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, RobotState
-from diagrams.simulation import SimulationRun
+from diagrams.runner import ScenarioRun
 
 FORCE_ARROW_SCALE = 1.0 / 500.0  # m of arrow per N
 
 
-def write_recording(run: SimulationRun, description: RobotDescription, path: Path) -> Path:
+def write_recording(run: ScenarioRun, description: RobotDescription, path: Path) -> Path:
     """Writes the rerun recording of `run` to `path`."""
     recording = rr.RecordingStream("cheetah3")
     recording.save(str(path))

@@ -14,6 +14,7 @@ from pydrake.common.yaml import yaml_load_typed
 from cheetah3 import REPOSITORY_ROOT
 from cheetah3.controller_config import SOLVERS, ControllerConfig
 from cheetah3.gait.gait_table import GAITS
+from cheetah3.hardware.operator_modes import MODES, OperatorModeConfig
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.systems.operator_command import CommandRateLimits, CommandSegment
 from cheetah3.systems.simulated_sensors import EncoderConfig, ImuConfig
@@ -21,6 +22,7 @@ from diagrams.schema_check import SchemaError, check_against_schema
 from diagrams.terrain import Terrain, validate_terrain
 
 STATE_SOURCES = ("ground_truth", "estimator")
+OPERATOR_MODE_NAMES = tuple(mode.value for mode in MODES)
 # MultibodyPlant discrete contact approximations. "similar" is the default:
 # "lagged" bounds friction by the normal force of the previous step, and the
 # impacts of a gallop's single-foot landings then slide the foot (the
@@ -74,8 +76,9 @@ class HardwareSettings:
     "mini_cheetah" motor encoding ranges. reply_budget: how long to wait for
     the replies after sending (s). The loop runs at
     controller.leg_control_period. imu_port, imu_baud: the serial port of the
-    VectorNav IMU in the Cheetah 3's binary output (cheetah3.hardware.vectornav;
-    needs pyserial); empty for none (only --emulate then runs).
+    VectorNav IMU in the Cheetah 3's binary output (cheetah3.hardware.vectornav);
+    empty for none (only --emulate then runs). modes: the operator modes'
+    gains and postures (the commands' `mode` fields ask for the modes).
     """
 
     interface: str = "virtual"
@@ -85,6 +88,7 @@ class HardwareSettings:
     reply_budget: float = 0.0006
     imu_port: str = ""
     imu_baud: int = 115200
+    modes: OperatorModeConfig = dataclasses.field(default_factory=OperatorModeConfig)
 
 
 @dataclasses.dataclass
@@ -194,6 +198,10 @@ def validate_scenario(scenario: Scenario) -> None:
         _require(
             segment.time >= previous, f"{field}.time: {segment.time} s comes before the previous segment's {previous} s"
         )
+        _require(
+            segment.mode is None or segment.mode in OPERATOR_MODE_NAMES,
+            f"{field}.mode: unknown operator mode {segment.mode!r}; known modes: {', '.join(OPERATOR_MODE_NAMES)}",
+        )
         height = segment.commanded_body_height()
         _require(0.2 < height < 0.65, f"{field}.body_height: {height} m is outside (0.2, 0.65)")
         previous = segment.time
@@ -234,6 +242,12 @@ def validate_scenario(scenario: Scenario) -> None:
     )
     _require(hardware.reply_budget > 0, "hardware.reply_budget: must be positive")
     _require(hardware.imu_baud > 0, f"hardware.imu_baud: must be positive, got {hardware.imu_baud}")
+    modes = hardware.modes
+    _require(len(modes.kp) == 3 and len(modes.kd) == 3, "hardware.modes: kp and kd need 3 values (abad, hip, knee)")
+    _require(all(k >= 0 for k in modes.kp + modes.kd), "hardware.modes: kp and kd must not be negative")
+    _require(modes.stand_up_duration > 0, "hardware.modes.stand_up_duration: must be positive")
+    _require(0.2 < modes.body_height < 0.65, "hardware.modes.body_height: must lie in (0.2, 0.65) m")
+    _require(modes.fold_margin >= 0, "hardware.modes.fold_margin: must not be negative")
     validate_controller(scenario.controller, scenario.plant_time_step)
 
 

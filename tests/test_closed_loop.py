@@ -6,8 +6,8 @@ import pytest
 
 from diagrams import SCENARIOS_DIR
 from diagrams.metrics import compute_metrics
+from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation
 
 
 def _run(name, duration=None, **controller_overrides):
@@ -16,7 +16,7 @@ def _run(name, duration=None, **controller_overrides):
         scenario.duration = duration
     for key, value in controller_overrides.items():
         setattr(scenario.controller.mpc, key, value)
-    run = run_simulation(build_simulation(scenario))
+    run = run_diagram(build_diagram(scenario))
     return compute_metrics(scenario, run), run
 
 
@@ -69,11 +69,11 @@ def test_the_first_plan_is_made_on_the_first_estimate():
     """At Initialize() the estimator's (unrestricted) initialisation runs
     before the MPC's: its first plan is made on the robot's estimated
     start, standing, and carries its weight."""
-    from diagrams.simulation import start_simulation
+    from diagrams.runner import start_simulator
 
-    simulation = build_simulation(load_scenario(SCENARIOS_DIR / "stand.yaml"))
-    context = start_simulation(simulation).get_mutable_context()
-    estimator = simulation.diagram.GetSubsystemByName("state_estimator")
+    simulation = build_diagram(load_scenario(SCENARIOS_DIR / "stand.yaml"))
+    context = start_simulator(simulation).get_mutable_context()
+    estimator = simulation.estimator
     estimate = estimator.get_output_port().Eval(estimator.GetMyContextFromRoot(context))
     assert estimate[6] == pytest.approx(0.45, abs=0.005)  # the body's height from the legs
     mpc = simulation.controller.mpc

@@ -24,8 +24,8 @@ from cheetah3.systems import gait_clock
 from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.leg_controller import leg_control_law
 from diagrams import SCENARIOS_DIR
+from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation
 
 FIXTURE = np.load(Path(__file__).parent / "data" / "core_fixtures.npz")
 SCENARIOS = ["trot", "bound"]
@@ -168,7 +168,7 @@ def test_ground_truth_trot_reproduces_its_states():
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     scenario.duration = 2.0
     scenario.state_source = "ground_truth"
-    run = run_simulation(build_simulation(scenario), stop_on_fall=False)
+    run = run_diagram(build_diagram(scenario), stop_on_fall=False)
     np.testing.assert_array_equal(run.times, FIXTURE["ground_truth_trot/times"])
     np.testing.assert_allclose(run.robot_states, FIXTURE["ground_truth_trot/robot_states"], rtol=0, atol=1e-6)
     assert run.robot_states[-1, 4] > 0.3  # it trotted forward

@@ -8,12 +8,12 @@ import pytest
 
 from diagrams import SCENARIOS_DIR
 from diagrams.metrics import body_motion, compute_metrics
+from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario, parse_scenario
-from diagrams.simulation import build_simulation, run_simulation
 
 
 def _simulate(scenario):
-    run = run_simulation(build_simulation(scenario))
+    run = run_diagram(build_diagram(scenario))
     return compute_metrics(scenario, run), run
 
 

@@ -127,6 +127,10 @@ def test_soft_stop_pushes_back_inside_the_limits(rig, description):
     commands = output.commands
     assert commands.kp[2] == 0.0 and commands.velocity[2] == 0.0 and commands.torque[2] < 0.0  # the FR knee
     assert commands.torque[5] == pytest.approx(50.0)  # others untouched
+    # a command that pushes the knee back inside harder than the soft stop stands
+    inward = JointCommands.torque_only(np.full(12, -40.0), rig.transport.measurements.position)
+    commands = rig.tick(inward).commands
+    assert commands.torque[2] == pytest.approx(-40.0)
 
 
 def _assert_safe(rig, caplog, text):
@@ -251,22 +255,23 @@ def test_emulated_motor_firmware_behaviour():
 
 def test_emulated_robot_trots_through_the_can_codec():
     from diagrams import SCENARIOS_DIR
-    from diagrams.hardware import build_hardware, run_hardware
     from diagrams.metrics import compute_metrics
+    from diagrams.runner import build_diagram, run_diagram
     from diagrams.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
     scenario.duration = 4.5
-    rig = build_hardware(scenario, emulate=True)
-    run, timing = run_hardware(rig)
+    rig = build_diagram(scenario, hardware=True, emulate=True)
+    run = run_diagram(rig)
+    timing = run.loop_timing
     metrics = compute_metrics(scenario, run)
     assert not metrics["fell"]
     # the run ends in the orderly damped stop: no fault, the motors out of motor mode
-    assert rig.hardware.supervisor.state == SupervisorState.STOPPED and rig.hardware.supervisor.fault is None
-    assert not any(motor.motor_mode for board in rig.rig.boards for motor in board.motors.values())
+    assert rig.station.legs.supervisor.state == SupervisorState.STOPPED and rig.station.legs.supervisor.fault is None
+    assert not any(motor.motor_mode for board in rig.station.rig.boards for motor in board.motors.values())
     assert metrics["segments"][-1]["mean_vx"] == pytest.approx(0.5, rel=0.2)
     assert metrics["final_position"][0] > 0.6
-    counters = rig.hardware.transport.counters
+    counters = rig.station.legs.transport.counters
     # a reply can miss its 0.6 ms window when the host is loaded; it is read
     # at the next exchange, and the supervisor only trips after 10 in a row
     assert counters.received >= 0.99 * counters.sent
@@ -300,20 +305,20 @@ def test_hardware_command_names_the_bus_it_cannot_open(tmp_path, capsys):
 
 def test_ctrl_c_on_hardware_damps_then_leaves_motor_mode():
     from diagrams import SCENARIOS_DIR
-    from diagrams.hardware import build_hardware, run_hardware
+    from diagrams.runner import build_diagram, run_diagram
     from diagrams.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
-    rig = build_hardware(scenario, emulate=True)
-    rig.hardware.supervisor.limits.damping_duration = 0.2
+    rig = build_diagram(scenario, hardware=True, emulate=True)
+    rig.station.legs.supervisor.limits.damping_duration = 0.2
 
     def interrupt(t, duration, timing):
         if t >= 0.5:
             raise KeyboardInterrupt
 
-    run, _ = run_hardware(rig, progress=interrupt)
+    run = run_diagram(rig, progress=interrupt)
     assert run.interrupted and run.duration < 1.0
-    assert rig.hardware.supervisor.state == SupervisorState.STOPPED
-    assert "Ctrl-C" in rig.hardware.supervisor.fault
-    motors = [motor for board in rig.rig.boards for motor in board.motors.values()]
+    assert rig.station.legs.supervisor.state == SupervisorState.STOPPED
+    assert "Ctrl-C" in rig.station.legs.supervisor.fault
+    motors = [motor for board in rig.station.rig.boards for motor in board.motors.values()]
     assert len(motors) == 12 and not any(motor.motor_mode for motor in motors)

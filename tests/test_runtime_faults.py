@@ -11,14 +11,14 @@ from pydrake.solvers import MathematicalProgramResult
 from cheetah3.mpc.force_planner import SolveStatus
 from diagrams import SCENARIOS_DIR
 from diagrams.metrics import compute_metrics
+from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario, parse_scenario
-from diagrams.simulation import build_simulation, run_simulation
 
 
 def test_failed_qps_fall_back_and_are_counted():
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     scenario.duration = 3.0
-    simulation = build_simulation(scenario)
+    simulation = build_diagram(scenario)
     planner = simulation.controller.mpc.planner
     solver = planner._solver
     calls = {"n": 0}
@@ -29,7 +29,7 @@ def test_failed_qps_fall_back_and_are_counted():
             return MathematicalProgramResult() if calls["n"] % 3 == 0 else solver.Solve(*args)
 
     planner._solver = FlakySolver()
-    run = run_simulation(simulation)
+    run = run_diagram(simulation)
     metrics = compute_metrics(scenario, run)
     assert not metrics["fell"]
     assert metrics["mpc_failures"] == sum(r.status == SolveStatus.FAILED for r in run.mpc_records) >= 25
@@ -63,7 +63,7 @@ controller: {mpc: {mass: 10.0, f_max: 40.0}}
 commands: [{time: 0, gait: trot, vx: 1.0}]
 """
     )
-    run = run_simulation(build_simulation(scenario))
+    run = run_diagram(build_diagram(scenario))
     metrics = compute_metrics(scenario, run)
     assert metrics["fell"] is True
     assert 0.0 < metrics["time_of_fall"] < metrics["duration"] < 6.0

@@ -10,8 +10,8 @@ from cheetah3.systems.leg_controller import initial_leg_state
 from cheetah3.systems.simulated_sensors import ImuConfig
 from cheetah3.systems.state_estimator import StateEstimator
 from diagrams import SCENARIOS_DIR
+from diagrams.runner import build_diagram, run_diagram, start_simulator
 from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation, start_simulation
 from tests.test_systems import standing_state
 
 
@@ -71,13 +71,13 @@ def test_simulated_imu_measures_the_body_with_its_noise_and_bias():
     context's random generator (one seed, one realisation)."""
     scenario = load_scenario(SCENARIOS_DIR / "stand.yaml")
     scenario.sensors.imu = ImuConfig(gyro_bias=[0.01, 0.0, 0.0], accelerometer_noise=0.05, gyro_noise=0.02)
-    simulation = build_simulation(scenario)
-    imu = simulation.diagram.GetSubsystemByName("imu")
-    truth = simulation.diagram.GetSubsystemByName("ground_truth_state")
+    simulation = build_diagram(scenario)
+    imu = simulation.station.imu
+    truth = simulation.station.robot.ground_truth
     runs = {}
     for seed in (1, 2):
         scenario.sensors.seed = seed
-        simulator = start_simulation(simulation)
+        simulator = start_simulator(simulation)
         context = simulator.get_mutable_context()
         samples, states = [], []
         for step in range(1, 601):
@@ -135,7 +135,7 @@ def test_trot_on_the_estimate():
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     scenario.duration = 6.0
     scenario.state_source = "estimator"
-    run = run_simulation(build_simulation(scenario))
+    run = run_diagram(build_diagram(scenario))
     assert not run.fell
     estimate = run.signals["estimated_state"]
     n = min(len(estimate), len(run.robot_states))

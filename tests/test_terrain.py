@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from diagrams.simulation import add_robot_on_terrain, place_debris, place_standing
+from diagrams.simulated_robot import add_robot_on_terrain, place_debris, place_standing
 from diagrams.terrain import Debris, Rough, Slope, Stairs, Step, Terrain, ground_height, terrain_blocks
 
 

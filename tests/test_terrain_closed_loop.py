@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 
 from diagrams import SCENARIOS_DIR
+from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
-from diagrams.simulation import build_simulation, run_simulation
 
 
 def test_blind_step_down_lands_late_feet_without_a_fall():
     scenario = load_scenario(SCENARIOS_DIR / "step_down.yaml")
     scenario.state_source = "estimator"
     scenario.log_period = 0.001
-    run = run_simulation(build_simulation(scenario))
+    run = run_diagram(build_diagram(scenario))
     assert not run.fell
     count = min(len(run.signals["contact"]), len(run.signals["scheduled_contact"]))
     scheduled = run.signals["scheduled_contact"][:count] > 0.5
@@ -31,7 +31,7 @@ def test_blind_step_down_lands_late_feet_without_a_fall():
 def test_blind_stairs_with_debris_up_to_the_landing():
     scenario = load_scenario(SCENARIOS_DIR / "stairs.yaml")
     scenario.duration = 7.0
-    run = run_simulation(build_simulation(scenario))
+    run = run_diagram(build_diagram(scenario))
     assert not run.fell
     x, z = run.robot_states[-1, 4], run.robot_states[-1, 6]
     stairs = scenario.terrain.stairs

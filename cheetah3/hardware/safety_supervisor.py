@@ -12,7 +12,8 @@ that missed max_missed_replies exchanges in a row (a missing or stopped
 motor, or a bus that cannot send),
 non-finite commands or measurements. Limits applied while running: joint
 torque (feed-forward and the torque the motor's PD will add, predicted from
-the last reply), velocity setpoints, soft stops near the position limits.
+the last reply), velocity setpoints, soft stops near the position limits
+(which give way to a command that pushes the joint back inside harder).
 """
 
 import dataclasses
@@ -217,10 +218,14 @@ class SafetySupervisor:
         position = desired.position.copy()
         lower = limits.position_lower + limits.soft_stop_margin
         upper = limits.position_upper - limits.soft_stop_margin
-        beyond = (q < lower) | (q > upper)
+        # A joint past a soft stop is pushed back, unless its command already
+        # pushes it back harder (a stand-up from folded knees, say): the
+        # command then stands.
+        outward = np.where(q > upper, 1.0, -1.0)
+        push_back = limits.soft_stop_kp * (np.where(q < lower, lower, upper) - q)
+        beyond = ((q < lower) | (q > upper)) & (outward * (torque + pd) > outward * push_back)
         if np.any(beyond):
-            target = np.where(q < lower, lower, upper)
-            torque = np.where(beyond, limits.soft_stop_kp * (target - q), torque)
+            torque = np.where(beyond, push_back, torque)
             torque = np.clip(torque, -limits.torque, limits.torque)
             kp = np.where(beyond, 0.0, kp)
             kd = np.where(beyond, limits.soft_stop_kd, kd)

@@ -1,16 +1,20 @@
 """CanLegHardware: the leg motors over CAN, behind the safety supervisor, as
 a Drake system with the same ports as the simulated encoders.
 
-Every period it passes the controller's joint torques through the
-SafetySupervisor (nothing reaches the motors otherwise), sends one frame to
-each motor, collects the replies until the reply deadline, and stores the
-measurements. It also times each exchange (into `log`, arrays allocated
+Every period it turns the controller's joint torques into joint commands
+through the operator's modes (cheetah3.hardware.operator_modes: passive,
+stand up, locomotion, lie down, damped stop; with no modes, locomotion
+throughout), passes them through the SafetySupervisor (nothing reaches the
+motors otherwise), sends one frame to each motor, collects the replies until
+the reply deadline, and stores the measurements. It also times each exchange (into `log`, arrays allocated
 once) for the run's statistics.
 
 Input ports:
   joint_torques (12): from the controller (N m, canonical order).
   imu (10): the IMU sample; its orientation feeds the tilt check.
   estop (1): > 0.5 stops the motors (optional: unconnected means released).
+  mode_request (1): index in operator_modes.MODES of the mode the operator
+    asks for; a change is a request (optional: unconnected asks nothing).
 Output ports:
   joint_encoders (24): measured joint positions, then velocities (the
     layout of cheetah3.systems.simulated_sensors.JointEncoders); NaN for a
@@ -18,6 +22,7 @@ Output ports:
   measured_torques (12): the motors' torque estimates (N m).
   reply_age (12): seconds since each motor's last reply.
   supervisor_state (1): index of the SupervisorState.
+  operator_mode (1): index of the operator mode in operator_modes.MODES.
 """
 
 import time
@@ -26,6 +31,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from cheetah3.hardware.can_transport import CanMotorTransport
+from cheetah3.hardware.operator_modes import MODES, OperatorMode, OperatorModes
 from cheetah3.hardware.safety_supervisor import JointCommands, SafetySupervisor, SupervisorState
 from cheetah3.robot.robot_state import roll_pitch_yaw, rotation_from_quaternion
 from cheetah3.systems.simulated_sensors import IMU_QUATERNION, IMU_SIZE
@@ -65,6 +71,7 @@ class CanLegHardware(LeafSystem):
         reply_budget: float = 0.0006,
         device_step=None,
         log_capacity: int = 600_000,
+        modes: OperatorModes | None = None,
     ):
         """device_step(now) is called between sending and collecting: the
         emulated motors answer there (lock-step hardware-in-the-loop); None
@@ -76,15 +83,19 @@ class CanLegHardware(LeafSystem):
         self._period = period
         self._reply_budget = reply_budget
         self._device_step = device_step
+        self.modes = modes
+        self._last_request = -1
         self.log = ExchangeLog(log_capacity)
         self._torques = self.DeclareVectorInputPort("joint_torques", 12)
         self._imu = self.DeclareVectorInputPort("imu", IMU_SIZE)
         self._estop = self.DeclareVectorInputPort("estop", 1)
-        # q (12), qd (12), torque (12), reply age (12), supervisor state (1)
-        # Unknown (NaN) until the motors answer, so no consumer mistakes the
-        # start-up for a robot with straight legs.
-        initial = np.full(49, np.nan)
+        self._mode_request = self.DeclareVectorInputPort("mode_request", 1)
+        # q (12), qd (12), torque (12), reply age (12), supervisor state (1),
+        # operator mode (1). Unknown (NaN) until the motors answer, so no
+        # consumer mistakes the start-up for a robot with straight legs.
+        initial = np.full(50, np.nan)
         initial[48] = STATES.index(SupervisorState.DISABLED)
+        initial[49] = MODES.index(OperatorMode.LOCOMOTION if modes is None else modes.mode)
         self._state = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._exchange)
         self.DeclareInitializationDiscreteUpdateEvent(self._exchange)
@@ -93,12 +104,27 @@ class CanLegHardware(LeafSystem):
         self.DeclareVectorOutputPort("measured_torques", 12, self._calc(24, 36), ticket)
         self.DeclareVectorOutputPort("reply_age", 12, self._calc(36, 48), ticket)
         self.DeclareVectorOutputPort("supervisor_state", 1, self._calc(48, 49), ticket)
+        self.DeclareVectorOutputPort("operator_mode", 1, self._calc(49, 50), ticket)
 
     def _calc(self, start: int, stop: int):
         def calc(context, output):
             output.SetFromVector(context.get_discrete_state(self._state).get_value()[start:stop])
 
         return calc
+
+    def _desired(self, context, now: float, torques: np.ndarray, measured) -> JointCommands:
+        """The joint commands of the operator's mode (torque only without modes)."""
+        modes = self.modes
+        if modes is None:
+            return JointCommands.torque_only(torques, np.nan_to_num(measured.position))
+        if self._mode_request.HasValue(context):
+            request = int(round(float(self._mode_request.Eval(context)[0])))
+            if request != self._last_request and 0 <= request < len(MODES):
+                self._last_request = request
+                modes.request(MODES[request], now)
+        if modes.mode == OperatorMode.DAMPED_STOP:
+            self.supervisor.stop("operator: damped stop", now)
+        return modes.commands(now, torques, measured)
 
     def _exchange(self, context, discrete_state):
         start = time.perf_counter()
@@ -110,7 +136,7 @@ class CanLegHardware(LeafSystem):
         roll_pitch = (0.0, 0.0)
         if np.all(np.isfinite(imu[IMU_QUATERNION])) and np.linalg.norm(imu[IMU_QUATERNION]) > 0.5:
             roll_pitch = tuple(roll_pitch_yaw(rotation_from_quaternion(imu[IMU_QUATERNION]))[:2])
-        desired = JointCommands.torque_only(torques, np.nan_to_num(measured.position))
+        desired = self._desired(context, now, torques, measured)
         output = self.supervisor.step(now, desired, measured, roll_pitch, estop)
         self.transport.send(output.commands, output.special)
         device_start = time.perf_counter()
@@ -126,6 +152,7 @@ class CanLegHardware(LeafSystem):
                 measured.torque,
                 age,
                 [STATES.index(output.state)],
+                [MODES.index(OperatorMode.LOCOMOTION if self.modes is None else self.modes.mode)],
             ]
         )
         discrete_state.get_mutable_vector(self._state).set_value(value)

@@ -11,6 +11,7 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from cheetah3 import _core
 from cheetah3.controller_config import MpcConfig
+from cheetah3.hardware.operator_modes import MODES, OperatorMode
 from cheetah3.mpc.force_planner import NUM_FEET, CondensedForcePlanner, SolveStatus, TorqueBounds
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.single_rigid_body import COM_POSITION, STATE_SIZE
@@ -18,6 +19,8 @@ from cheetah3.robot.actuator_model import ActuatorConfig, torque_limits
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 from cheetah3.systems.leg_controller import CONTACT_SURPRISE, LEG_STATE_SIZE
+
+_LOCOMOTION = float(MODES.index(OperatorMode.LOCOMOTION))  # the operator_mode input while walking
 
 
 @dataclasses.dataclass
@@ -122,6 +125,9 @@ class ConvexMpc(LeafSystem):
         new early or late foot, or a late foot landing) triggers a new plan
         at once (event-based replanning); the regular plans keep their
         gait-aligned times.
+      operator_mode (1, optional): on a robot, the operator mode (index in
+        cheetah3.hardware.operator_modes.MODES); no plans are made outside
+        locomotion, and the first one in it at once. Unconnected: walking.
     Output ports:
       plan (cheetah3._core.mpc_plan_layout): the system's state: the force
         plan, its footholds, when and with which step it was made (for the
@@ -165,6 +171,7 @@ class ConvexMpc(LeafSystem):
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
         self._mpc_dt = self.DeclareVectorInputPort("mpc_dt", 1)
         self._leg_state = self.DeclareVectorInputPort("leg_state", LEG_STATE_SIZE)
+        self._operator_mode = self.DeclareVectorInputPort("operator_mode", 1)
         # the plan (12 k) and its footholds (12), solve time (ms), status,
         # time of the plan, its step, the contact surprises it was planned
         # with (4), and the time of the last regular (not event) plan, which
@@ -195,6 +202,15 @@ class ConvexMpc(LeafSystem):
     def _update_plan_when_due(self, context, discrete_state):
         layout = self._layout
         state = self._state(context)
+        if self._operator_mode.HasValue(context) and self._operator_mode.Eval(context)[0] != _LOCOMOTION:
+            # not walking (lying, standing up): no plan; the first one in
+            # locomotion is due at once
+            if state[layout["regular_time"]] == -np.inf:
+                return EventStatus.DidNothing()
+            new_state = state.copy()
+            new_state[layout["regular_time"]] = -np.inf
+            discrete_state.get_mutable_vector(self._state_index).set_value(new_state)
+            return None
         surprise = self._surprises(context)
         # a foot down early, one late, or a late one landing at last
         new_surprise = np.any(surprise != state[slice(*layout["surprise"])])
@@ -244,7 +260,11 @@ class ConvexMpc(LeafSystem):
         new_state[layout["step"]] = dt
         new_state[slice(*layout["surprise"])] = surprise
         if regular:
-            new_state[layout["regular_time"]] = t
+            # the regular plans keep to the gait's steps (multiples of dt):
+            # a first plan off them (walking begins mid-step) is anchored to
+            # the step it falls in
+            first = not np.isfinite(state[layout["regular_time"]])
+            new_state[layout["regular_time"]] = np.floor(t / dt + 1e-9) * dt if first else t
         discrete_state.get_mutable_vector(self._state_index).set_value(new_state)
         record = MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables, time.perf_counter() - start)
         self.records.append(record)

@@ -9,6 +9,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from cheetah3.gait.gait_table import GaitTable, gait_by_name
+from cheetah3.hardware.operator_modes import MODES, OperatorMode, mode_by_name
 
 DEFAULT_BODY_HEIGHT = 0.45  # m, of the body origin above the ground
 
@@ -26,6 +27,7 @@ class CommandSegment:
     vy: float = 0.0
     yaw_rate: float = 0.0
     body_height: float | None = None
+    mode: str | None = None
 
     def commanded_body_height(self) -> float:
         """The body height this segment holds (m)."""
@@ -76,6 +78,17 @@ def command_profile(
     return np.array(times), np.array(values)
 
 
+def scheduled_modes(schedule: list[CommandSegment]) -> list[OperatorMode]:
+    """The operator mode of each segment: its own, else the previous one's;
+    locomotion before any segment names one."""
+    modes, mode = [], OperatorMode.LOCOMOTION
+    for segment in schedule:
+        if segment.mode is not None:
+            mode = mode_by_name(segment.mode)
+        modes.append(mode)
+    return modes
+
+
 class OperatorCommandSource(Diagram):
     """The operator: a schedule of command segments, played back in time by
     two of Drake's TrajectorySources (piecewise linear command, piecewise
@@ -86,6 +99,7 @@ class OperatorCommandSource(Diagram):
         body_height (m); rate-limited between segments.
       gait_index (1): index of the current segment's gait in `gaits`, the
         gait tables this schedule uses (in order of first use).
+      mode_request (1): index in operator_modes.MODES of the mode asked for.
     """
 
     def __init__(
@@ -104,14 +118,18 @@ class OperatorCommandSource(Diagram):
         self.gaits: list[GaitTable] = [gait_by_name(name) for name in names]
         self._segment_time_list = times
         self._segment_gait_indices = [names.index(segment.gait) for segment in schedule]
+        self.modes = scheduled_modes(schedule)
         height = schedule[0].commanded_body_height() if initial_body_height is None else initial_body_height
         self._profile_times, self._profile_values = command_profile(schedule, limits or CommandRateLimits(), height)
         self._profile_time_list = self._profile_times.tolist()
         builder = DiagramBuilder()
         command = builder.AddNamedSystem("command", TrajectorySource(self._command_trajectory()))
-        gait = builder.AddNamedSystem("gait_index", TrajectorySource(self._gait_trajectory()))
+        gait = builder.AddNamedSystem("gait_index", TrajectorySource(self._step_trajectory(self._segment_gait_indices)))
+        mode_indices = [MODES.index(mode) for mode in self.modes]
+        mode = builder.AddNamedSystem("mode_request", TrajectorySource(self._step_trajectory(mode_indices)))
         builder.ExportOutput(command.get_output_port(), "command")
         builder.ExportOutput(gait.get_output_port(), "gait_index")
+        builder.ExportOutput(mode.get_output_port(), "mode_request")
         builder.BuildInto(self)
 
     def _command_trajectory(self) -> PiecewisePolynomial:
@@ -120,10 +138,11 @@ class OperatorCommandSource(Diagram):
             times, values = np.array([times[0], times[0] + 1.0]), np.vstack([values, values])
         return PiecewisePolynomial.FirstOrderHold(times, values.T)
 
-    def _gait_trajectory(self) -> PiecewisePolynomial:
+    def _step_trajectory(self, segment_values: list[int]) -> PiecewisePolynomial:
+        """The segments' values (gait or mode indices), piecewise constant."""
         # the last of the segments that share a time is the one in force
         starts: dict[float, int] = {}
-        for time, index in zip(self._segment_time_list, self._segment_gait_indices):
+        for time, index in zip(self._segment_time_list, segment_values):
             starts[time] = index
         times = np.array(sorted(starts))
         indices = np.array([[float(starts[t]) for t in times]])

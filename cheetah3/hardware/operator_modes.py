@@ -1,0 +1,170 @@
+"""The operator's modes on a robot: the state machine, in front of the safety
+supervisor, that takes the robot from lying on the ground to walking and
+back, as an operator does on a first stand-up.
+
+    PASSIVE -> STAND_UP -> LOCOMOTION -> LIE_DOWN -> PASSIVE -> ...
+    STAND_UP -> LIE_DOWN;  LIE_DOWN -> STAND_UP;  any -> DAMPED_STOP (the end)
+    (LOCOMOTION only once the stand-up has finished)
+
+PASSIVE      no stiffness, no damping, no torque: the legs are limp.
+STAND_UP     the joints move from where they were when it began to the
+             standing posture along a smooth step (5th order: zero speed and
+             acceleration at both ends) over `stand_up_duration`, held by the
+             motors' own PD (kp, kd in the CAN frame), then hold it.
+LOCOMOTION   the controller's joint torques (the convex MPC and leg control).
+LIE_DOWN     the same interpolation to the lying posture (feet under the
+             hips, knees folded to `fold_margin` inside their limit), then
+             PASSIVE.
+DAMPED_STOP  the supervisor's damped stop, then out of motor mode; nothing
+             leaves it.
+
+A request the machine cannot take now (locomotion from passive, say) is
+refused with one log line and changes nothing. Requests are mode indices
+(`MODES`), as an input port carries them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import logging
+
+import numpy as np
+
+from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements
+from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
+
+LOGGER = logging.getLogger("cheetah3.modes")
+
+
+class OperatorMode(enum.Enum):
+    PASSIVE = "passive"
+    STAND_UP = "stand_up"
+    LOCOMOTION = "locomotion"
+    LIE_DOWN = "lie_down"
+    DAMPED_STOP = "damped_stop"
+
+
+MODES = list(OperatorMode)
+_ALLOWED = {
+    OperatorMode.PASSIVE: {OperatorMode.STAND_UP},
+    OperatorMode.STAND_UP: {OperatorMode.LOCOMOTION, OperatorMode.LIE_DOWN},
+    OperatorMode.LOCOMOTION: {OperatorMode.LIE_DOWN},
+    OperatorMode.LIE_DOWN: {OperatorMode.STAND_UP, OperatorMode.PASSIVE},
+    OperatorMode.DAMPED_STOP: set(),
+}
+
+
+def mode_by_name(name: str) -> OperatorMode:
+    try:
+        return OperatorMode(name)
+    except ValueError:
+        known = ", ".join(mode.value for mode in MODES)
+        raise ValueError(f"unknown operator mode {name!r}; known modes: {known}") from None
+
+
+@dataclasses.dataclass
+class OperatorModeConfig:
+    """Gains (per joint of a leg: abad, hip, knee) of the motors' PD while
+    standing up and lying down, the interpolations' duration (s), the body
+    height stood up to (m), and how far inside the knee's limit the lying
+    posture folds it (rad)."""
+
+    kp: list[float] = dataclasses.field(default_factory=lambda: [300.0, 300.0, 300.0])
+    kd: list[float] = dataclasses.field(default_factory=lambda: [6.0, 6.0, 6.0])
+    stand_up_duration: float = 1.5
+    body_height: float = 0.45
+    fold_margin: float = 0.1
+
+
+def lying_posture(description: RobotDescription, fold_margin: float = 0.1) -> tuple[np.ndarray, float]:
+    """The folded posture: (12,) joint positions that put each foot under
+    its hip with the knee `fold_margin` inside its upper limit, and the
+    height of the body origin (m) with the feet then on the ground."""
+    knee = float(np.min(description.joint_upper_limits[2::3])) - fold_margin
+    l2, l3 = description.thigh_length, description.shank_length
+    height = float(np.sqrt(l2**2 + l3**2 + 2 * l2 * l3 * np.cos(knee))) + description.foot_radius
+    return description.standing_joint_positions(height), height
+
+
+def smooth_step(s: float) -> float:
+    """10 s^3 - 15 s^4 + 6 s^5 on [0, 1], clamped: from 0 to 1 with zero
+    first and second derivatives at both ends."""
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+
+
+class OperatorModes:
+    """See the module docstring. Call `request(mode, now)` when the operator
+    asks, and `commands(now, torques, measured)` once per control tick."""
+
+    def __init__(self, description: RobotDescription, config: OperatorModeConfig, initial=OperatorMode.PASSIVE):
+        self.config = config
+        self.mode = initial
+        self.standing = description.standing_joint_positions(config.body_height)
+        self.lying, _ = lying_posture(description, config.fold_margin)
+        self._kp = np.tile(np.asarray(config.kp, dtype=float), NUM_JOINTS // 3)
+        self._kd = np.tile(np.asarray(config.kd, dtype=float), NUM_JOINTS // 3)
+        self._from = None  # joint positions where the interpolation began
+        self._since = 0.0
+        self._interpolated = False  # the interpolation has reached its target
+
+    def request(self, mode: OperatorMode, now: float) -> bool:
+        """Takes the request if the machine can; True if the mode changed."""
+        if mode == self.mode:
+            return False
+        refused = None
+        if mode != OperatorMode.DAMPED_STOP and mode not in _ALLOWED[self.mode]:
+            refused = f"in mode {self.mode.value}"
+        elif mode == OperatorMode.LOCOMOTION and not self.stood_up:
+            refused = "before the stand-up has finished"
+        if refused is not None:
+            LOGGER.warning("operator mode %s refused %s", mode.value, refused)
+            return False
+        self._enter(mode, now)
+        return True
+
+    def _enter(self, mode: OperatorMode, now: float) -> None:
+        LOGGER.info("operator mode: %s -> %s", self.mode.value, mode.value)
+        self.mode = mode
+        self._from = None
+        self._since = now
+        self._interpolated = False
+
+    @property
+    def stood_up(self) -> bool:
+        """Whether the robot is up: locomotion, or a finished stand-up."""
+        return self.mode == OperatorMode.LOCOMOTION or (self.mode == OperatorMode.STAND_UP and self._interpolated)
+
+    def commands(self, now: float, torques: np.ndarray, measured: JointMeasurements) -> JointCommands:
+        """What the joints should do this tick (the supervisor limits it)."""
+        zeros = np.zeros(NUM_JOINTS)
+        position = np.nan_to_num(measured.position)
+        mode = self.mode
+        if mode == OperatorMode.LOCOMOTION:
+            return JointCommands.torque_only(torques, position)
+        if mode in (OperatorMode.STAND_UP, OperatorMode.LIE_DOWN):
+            if self._from is None:
+                if not np.all(np.isfinite(measured.position)):
+                    return JointCommands(position, zeros, zeros.copy(), zeros.copy(), zeros.copy())
+                self._from, self._since = measured.position.copy(), now
+            target = self.standing if mode == OperatorMode.STAND_UP else self.lying
+            s = smooth_step((now - self._since) / self.config.stand_up_duration)
+            self._interpolated = s >= 1.0
+            setpoint = self._from + s * (target - self._from)
+            if mode == OperatorMode.LIE_DOWN and self._interpolated:
+                self._enter(OperatorMode.PASSIVE, now)  # down: the legs go limp from the next tick
+            return JointCommands(setpoint, zeros, self._kp.copy(), self._kd.copy(), zeros.copy())
+        # PASSIVE, and DAMPED_STOP until the supervisor takes over
+        return JointCommands(position, zeros, zeros.copy(), zeros.copy(), zeros.copy())
+
+
+__all__ = [
+    "OperatorMode",
+    "OperatorModes",
+    "OperatorModeConfig",
+    "MODES",
+    "mode_by_name",
+    "lying_posture",
+    "smooth_step",
+]
