@@ -2,6 +2,7 @@
 
   cheetah3 simulate SCENARIO.yaml --out DIR
   cheetah3 hardware SCENARIO.yaml --out DIR [--emulate]
+  cheetah3 hardware SCENARIO.yaml --check [--emulate]
   cheetah3 emulate SCENARIO.yaml
 
 `simulate` runs one scenario in simulation and writes DIR/metrics.json, DIR/run.rrd (rerun) and PNG
@@ -182,7 +183,24 @@ def simulate(args) -> int:
 
 
 def hardware(args) -> int:
+    if args.check:
+        return _check(args)
+    if args.out is None:
+        print("cheetah3: error: hardware: --out is needed for a run (or --check the wiring)", file=sys.stderr)
+        return EXIT_BAD_INPUT
     return _run(args, hardware=True)
+
+
+def _check(args) -> int:
+    from diagrams.hardware import HardwareUnavailable
+    from diagrams.wiring_check import check_wiring
+
+    try:
+        scenario = load_scenario(args.scenario)
+        return 0 if check_wiring(scenario, emulate=args.emulate) else 1
+    except (ScenarioError, HardwareUnavailable) as error:
+        print(f"cheetah3: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 def emulate(args) -> int:
@@ -209,7 +227,10 @@ def main(argv: list[str] | None = None) -> int:
     simulate_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
     hardware_parser = commands.add_parser("hardware", help="run the controller on the robot's CAN buses")
     hardware_parser.add_argument("scenario", help="scenario YAML file (with its hardware section)")
-    hardware_parser.add_argument("--out", required=True, help="output directory")
+    hardware_parser.add_argument("--out", help="output directory (needed for a run)")
+    hardware_parser.add_argument(
+        "--check", action="store_true", help="read every motor and the IMU, enabling nothing, and exit"
+    )
     hardware_parser.add_argument("--emulate", action="store_true", help="emulated motors backed by a simulated robot")
     hardware_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")
     hardware_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")

@@ -1,8 +1,9 @@
 """The real hardware path across processes: `cheetah3 emulate` serves the
 emulated robot on unix_datagram CAN buses and a pseudo-terminal VectorNav,
-and `cheetah3 hardware` runs the controller on them as on a robot; then the
-emulator is killed mid-run, and the host must damp, leave motor mode, say so
-in one line and still write its metrics."""
+`cheetah3 hardware --check` reads its wiring, and `cheetah3 hardware` runs
+the controller on it as on a robot; then the emulator is killed mid-run, and
+the host must damp, leave motor mode, say so in one line and still write its
+metrics."""
 
 import json
 import re
@@ -63,6 +64,12 @@ def test_the_host_trots_on_the_emulator_process_and_damps_when_it_dies(scenario_
     try:
         ready = next((line for line in emulator.stdout if line.startswith("emulator: ready")), None)
         assert ready is not None, "the emulator never became ready"
+        # the wiring check first, as on a robot: every motor and the IMU read, nothing enabled
+        check = subprocess.run(
+            _command("hardware", str(scenario_file), "--check"), capture_output=True, text=True, timeout=120
+        )
+        assert check.returncode == 0, check.stdout + check.stderr
+        assert "wiring check passed: 12 of 12 motors answered" in check.stdout
         host_output = tmp_path / "host.log"
         with open(host_output, "w") as log:
             host = subprocess.Popen(

@@ -3,6 +3,7 @@ virtual bus: the enable sequence, limits, and fault injection (each fault
 ends in the safe state with one clear log line and no exception)."""
 
 import logging
+import threading
 
 import can
 import numpy as np
@@ -322,3 +323,52 @@ def test_ctrl_c_on_hardware_damps_then_leaves_motor_mode():
     assert "Ctrl-C" in rig.station.legs.supervisor.fault
     motors = [motor for board in rig.station.rig.boards for motor in board.motors.values()]
     assert len(motors) == 12 and not any(motor.motor_mode for motor in motors)
+
+
+def test_the_wiring_check_reads_every_motor_and_the_imu_in_emulation(capsys):
+    from diagrams import SCENARIOS_DIR
+    from diagrams.cli import main
+
+    assert main(["hardware", str(SCENARIOS_DIR / "hardware_stand_up.yaml"), "--check", "--emulate"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    motors = [line for line in lines if "replies, position" in line]
+    assert len(motors) == 12 and all("20/20 replies" in line and "OUTSIDE" not in line for line in motors)
+    # lying folded: the knees read near their upper limit
+    assert all("+2.700 rad" in line for line in motors if "knee" in line)
+    assert lines[-1].startswith("wiring check passed: 12 of 12 motors answered")
+
+
+def test_the_wiring_check_names_the_motors_that_do_not_answer(tmp_path, capsys):
+    from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
+    from diagrams.cli import main
+
+    imu = EmulatedVectorNav(tmp_path / "imu")
+    streaming = threading.Event()
+
+    def stream():  # the VectorNav streams whether or not anyone listens
+        while not streaming.wait(0.005):
+            imu.send(np.array([1.0, 0, 0, 0, 0, 0, 0, 0, 0, 9.81]))
+
+    streamer = threading.Thread(target=stream)
+    streamer.start()
+    try:
+        scenario = tmp_path / "robot.yaml"
+        hardware = f"{{interface: unix_datagram, channel_prefix: '{tmp_path}/can', imu_port: '{tmp_path}/imu'}}"
+        scenario.write_text(f"hardware: {hardware}\n")
+        assert main(["hardware", str(scenario), "--check"]) == 1
+    finally:
+        streaming.set()
+        streamer.join()
+        imu.close()
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert sum(line.endswith(": no reply") for line in lines) == 12
+    assert any(line.startswith("  IMU: ") and "specific force 9.81" in line for line in lines)
+    assert lines[-1].startswith(f"wiring check FAILED: no reply from FR_abad ({tmp_path}/can_FR id 1)")
+
+
+def test_a_hardware_run_needs_an_output_folder(capsys):
+    from diagrams import SCENARIOS_DIR
+    from diagrams.cli import main
+
+    assert main(["hardware", str(SCENARIOS_DIR / "hardware_trot.yaml"), "--emulate"]) == 2
+    assert "--out is needed" in capsys.readouterr().err
