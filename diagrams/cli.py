@@ -22,10 +22,17 @@ import argparse
 import dataclasses
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
-from diagrams.scenario import ScenarioError, load_scenario
+# The MPC's matrices are small: BLAS threads gain nothing on them, and their
+# spinning takes the cores that the control loop and the emulator process
+# need (missed CAN replies fell from 1.4 % to 0.5 % with one thread). Set
+# before numpy loads.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from diagrams.scenario import ScenarioError, load_scenario  # noqa: E402
 
 EXIT_BAD_INPUT = 2
 
@@ -130,6 +137,17 @@ def _loop_line(t: float, timing, station, period: float) -> str:
     )
 
 
+def _gamepad_operator(path: str, scenario):
+    """The operator on the gamepad at `path` (an evdev event device)."""
+    from cheetah3.hardware.gamepad import EvdevGamepad
+    from cheetah3.systems.gamepad_command import GamepadCommandSource
+    from cheetah3.systems.operator_command import scheduled_modes
+
+    height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
+    mode = scheduled_modes(scenario.commands)[0]
+    return GamepadCommandSource(EvdevGamepad(path), scenario.command_limits, height, mode)
+
+
 def _run(args, hardware: bool) -> int:
     """`simulate` and `hardware`: one station (simulated or real), one run
     loop, one set of outputs."""
@@ -142,8 +160,15 @@ def _run(args, hardware: bool) -> int:
         return prepared
     scenario, out = prepared
     try:
-        diagram = build_diagram(scenario, hardware=hardware, emulate=getattr(args, "emulate", False))
-    except HardwareUnavailable as error:
+        operator = None if args.gamepad is None else _gamepad_operator(args.gamepad, scenario)
+        diagram = build_diagram(
+            scenario,
+            hardware=hardware,
+            emulate=getattr(args, "emulate", False),
+            operator=operator,
+            real_time=operator is not None,
+        )
+    except (HardwareUnavailable, OSError) as error:
         print(f"cheetah3: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     bar = _progress_printer(sys.stdout)
@@ -158,10 +183,13 @@ def _run(args, hardware: bool) -> int:
     run = run_diagram(diagram, progress=progress)
     if sys.stdout.isatty():
         print()
-    extra = None
+    extra = {}
+    if args.gamepad is not None:
+        # a live operator: the scenario's command segments are not what was asked
+        extra.update({"operator": f"gamepad {args.gamepad}", "segments": []})
     if hardware:
         legs = diagram.station.legs
-        extra = {
+        extra |= {
             "loop_timing": run.loop_timing.as_dict(),
             "supervisor_state": legs.supervisor.state.value,
             "supervisor_fault": legs.supervisor.fault,
@@ -225,6 +253,7 @@ def main(argv: list[str] | None = None) -> int:
     simulate_parser.add_argument("--out", required=True, help="output directory")
     simulate_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")
     simulate_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
+    simulate_parser.add_argument("--gamepad", help="drive it from this gamepad (/dev/input/eventN), in real time")
     hardware_parser = commands.add_parser("hardware", help="run the controller on the robot's CAN buses")
     hardware_parser.add_argument("scenario", help="scenario YAML file (with its hardware section)")
     hardware_parser.add_argument("--out", help="output directory (needed for a run)")
@@ -234,6 +263,7 @@ def main(argv: list[str] | None = None) -> int:
     hardware_parser.add_argument("--emulate", action="store_true", help="emulated motors backed by a simulated robot")
     hardware_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")
     hardware_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
+    hardware_parser.add_argument("--gamepad", help="drive it from this gamepad (/dev/input/eventN)")
     emulate_parser = commands.add_parser(
         "emulate", help="serve an emulated robot on the scenario's buses and IMU port, for `hardware`"
     )

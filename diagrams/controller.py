@@ -39,7 +39,7 @@ from cheetah3.systems.convex_mpc import ConvexMpc
 from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.gait_clock import GaitClock
 from cheetah3.systems.leg_controller import LegController
-from cheetah3.systems.operator_command import OperatorCommandSource
+from cheetah3.systems.operator_input import OperatorInput
 from cheetah3.systems.reference import ReferenceTrajectory
 
 
@@ -48,7 +48,7 @@ class LocomotionController:
     """The built controller diagram and handles to its systems."""
 
     diagram: Diagram
-    operator: OperatorCommandSource
+    operator: OperatorInput
     gait_clock: GaitClock
     mpc: ConvexMpc
     leg_controller: LegController
@@ -58,7 +58,7 @@ class LocomotionController:
 def make_locomotion_controller(
     description: RobotDescription,
     config: ControllerConfig,
-    operator: OperatorCommandSource,
+    operator: OperatorInput,
     actuators: ActuatorConfig | None = None,
 ) -> LocomotionController:
     """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs;

@@ -53,6 +53,10 @@ class EmulatorCounters:
     rounds: int = 0
     incomplete_rounds: int = 0
     frames: int = 0
+    # over the rounds since the last status line: the longest answer (first
+    # frame of the round to its last reply) and the longest advance, s
+    longest_answer: float = 0.0
+    longest_advance: float = 0.0
 
 
 def status_line(rig: EmulatedRobot, counters: EmulatorCounters) -> str:
@@ -64,7 +68,8 @@ def status_line(rig: EmulatedRobot, counters: EmulatorCounters) -> str:
         f"emulator: t {rig.time:.2f} s, body x {x:+.3f} y {y:+.3f} z {z:.3f} m, "
         f"roll {math.degrees(roll):+.1f} pitch {math.degrees(pitch):+.1f} deg, "
         f"fallen {'yes' if has_fallen(state) else 'no'}, rounds {counters.rounds}, "
-        f"incomplete {counters.incomplete_rounds}"
+        f"incomplete {counters.incomplete_rounds}, longest answer {counters.longest_answer * 1e3:.2f} ms, "
+        f"longest advance {counters.longest_advance * 1e3:.2f} ms"
     )
 
 
@@ -105,7 +110,9 @@ def serve(
                 round_started = now
             complete = rig.every_motor_commanded()
             if complete or (round_started is not None and now - round_started > 1.5 * period):
+                counters.longest_answer = max(counters.longest_answer, now - round_started)
                 rig.advance()
+                counters.longest_advance = max(counters.longest_advance, time.monotonic() - now)
                 counters.rounds += 1
                 counters.incomplete_rounds += 0 if complete else 1
                 round_started = None
@@ -113,6 +120,7 @@ def serve(
                 last_imu = now
                 if rig.time >= next_report - 1e-9:
                     report(status_line(rig, counters))
+                    counters.longest_answer = counters.longest_advance = 0.0
                     next_report += 1.0
             elif now - last_imu >= IDLE_IMU_PERIOD:
                 imu.send(rig.imu_sample())

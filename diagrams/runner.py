@@ -34,6 +34,7 @@ from cheetah3.hardware.safety_supervisor import SupervisorState
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.systems.operator_command import OperatorCommandSource
+from cheetah3.systems.operator_input import OperatorInput
 from cheetah3.systems.state_estimator import StateEstimator
 from diagrams.contact_logger import FootContactLogger
 from diagrams.controller import LocomotionController, make_locomotion_controller
@@ -51,6 +52,7 @@ LOGGED_SIGNALS = (
     "joint_torques",
     "contact",
     "ground_plane",
+    "active_gait",
 )
 CHECK_PERIOD = 0.25  # s between progress reports and checks for the end
 
@@ -71,17 +73,28 @@ class RunDiagram:
     estimate_logger: object | None
     signal_loggers: dict
     contact_logger: FootContactLogger | None
+    real_time: bool = False
 
 
-def build_diagram(scenario: Scenario, hardware: bool = False, emulate: bool = False) -> RunDiagram:
+def build_diagram(
+    scenario: Scenario,
+    hardware: bool = False,
+    emulate: bool = False,
+    operator: OperatorInput | None = None,
+    real_time: bool = False,
+) -> RunDiagram:
     """The station of `scenario` (simulated, or real: see make_station),
     the estimator on its sensors (or, in a ground-truth simulation, the
-    plant's state) feeding the controller, and the loggers."""
+    plant's state) feeding the controller, and the loggers. `operator`:
+    who commands (default: the scenario's schedule). `real_time`: a
+    simulation paced at the wall clock's rate (for a live operator; a
+    hardware run always is)."""
     description = RobotDescription.from_urdf(scenario.robot_model_path)
     station = make_station(scenario, description, hardware, emulate)
     builder = DiagramBuilder()
     robot = builder.AddNamedSystem("station", station.diagram)
-    operator = OperatorCommandSource(scenario.commands, scenario.command_limits, scenario.initial_body_height)
+    if operator is None:
+        operator = OperatorCommandSource(scenario.commands, scenario.command_limits, scenario.initial_body_height)
     controller = make_locomotion_controller(description, scenario.controller, operator, scenario.actuators)
     control = builder.AddNamedSystem("controller", controller.diagram)
     estimator = None
@@ -129,6 +142,7 @@ def build_diagram(scenario: Scenario, hardware: bool = False, emulate: bool = Fa
         estimate_logger,
         signal_loggers,
         contact_logger,
+        real_time,
     )
 
 
@@ -162,6 +176,8 @@ def start_simulator(run: RunDiagram) -> Simulator:
     initialised: the estimator's first estimate and the MPC's first plan
     made."""
     simulator = Simulator(run.diagram)
+    if run.real_time and not run.station.hardware:
+        simulator.set_target_realtime_rate(1.0)
     context = simulator.get_mutable_context()
     run.diagram.SetRandomContext(context, RandomGenerator(run.scenario.sensors.seed))
     run.station.set_initial_state(run.scenario, run.description, context)

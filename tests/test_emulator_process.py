@@ -47,6 +47,9 @@ def scenario_file(tmp_path):
             "interface": "unix_datagram",
             "channel_prefix": str(tmp_path / "can"),
             "imu_port": str(tmp_path / "imu"),
+            # the emulator's Python boards answer a round in about 0.5 ms
+            # (a robot's motors in about 0.1 ms): the budget leaves room
+            "reply_budget": 0.0012,
         },
     }
     path = tmp_path / "robot.yaml"
@@ -78,8 +81,12 @@ def test_the_host_trots_on_the_emulator_process_and_damps_when_it_dies(scenario_
                 stderr=subprocess.STDOUT,
                 text=True,
             )
+            # a host that ends early (a fall, a fault) stops the emulator's clock: end its output too
+            threading.Thread(target=lambda: host.wait() is not None and emulator.kill(), daemon=True).start()
             statuses = []
+            emulator_lines = []
             for line in emulator.stdout:
+                emulator_lines.append(line.strip())
                 status = _status(line)
                 if status is not None:
                     statuses.append(status)
@@ -97,7 +104,7 @@ def test_the_host_trots_on_the_emulator_process_and_damps_when_it_dies(scenario_
             host.kill()
 
     # trotting until the kill, on the ground truth of the emulator
-    assert statuses and statuses[-1]["t"] >= KILL_AT - 1e-6
+    assert statuses and statuses[-1]["t"] >= KILL_AT - 1e-6, "\n".join(emulator_lines + output.splitlines()[-20:])
     assert not any(status["fallen"] for status in statuses)
     assert all(status["z"] > 0.35 for status in statuses)
     distance = statuses[-1]["x"] - next(s["x"] for s in statuses if s["t"] >= 2.0 - 1e-6)
@@ -116,10 +123,11 @@ def test_the_host_trots_on_the_emulator_process_and_damps_when_it_dies(scenario_
 
     # the kill: one line naming the fault, damping, then out of motor mode, metrics written
     faults = [line for line in output.splitlines() if "safety fault" in line]
-    assert len(faults) == 1 and "no reply from 12 motor(s)" in faults[0], faults
+    # the motors stop answering together: the fault names those that reached the limit first
+    assert len(faults) == 1 and re.search(r"no reply from \d+ motor\(s\)", faults[0]), faults
     assert "Traceback" not in output
     assert stop_time < 15.0
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert metrics["supervisor_state"] == "stopped"
-    assert metrics["supervisor_fault"].startswith("no reply from 12 motor(s)")
+    assert metrics["supervisor_fault"].startswith("no reply from")
     assert KILL_AT - 1.0 < metrics["duration"] < KILL_AT + 5.0  # ended by the fault, not by the scenario

@@ -1,0 +1,102 @@
+"""GamepadCommandSource: the operator on a gamepad, behind the ports of the
+scripted OperatorCommandSource (one OperatorInput for both).
+
+Every `period` it polls the pad (cheetah3.hardware.gamepad: a live evdev
+device, or recorded events) and updates its state:
+  * with the dead-man held, the sticks set the target speeds (vx, vy, yaw
+    rate, up to the layout's maxima) and the gait buttons the gait; released,
+    the target speeds are zero (the gait stays);
+  * START asks to stand up (from passive or lying down), and once up to walk;
+    BACK to lie down; the guide button for the damped stop;
+  * the command moves towards its target within the CommandRateLimits.
+The body height holds `body_height`.
+
+Output ports (state outputs: no Python runs when they are read):
+  command (4): vx, vy (m/s, body heading frame), yaw_rate (rad/s), body_height (m).
+  gait_index (1): index in `gaits` of the gait asked for.
+  mode_request (1): index in cheetah3.hardware.operator_modes.MODES.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from cheetah3.gait.gait_table import GaitTable, gait_by_name
+from cheetah3.hardware.operator_modes import MODES, OperatorMode
+from cheetah3.systems.operator_command import CommandRateLimits
+
+_GAIT, _MODE = 0, 1  # in the choice state: gait index, mode index
+
+
+class GamepadCommandSource(LeafSystem):
+    def __init__(
+        self,
+        gamepad,
+        limits: CommandRateLimits | None = None,
+        body_height: float = 0.45,
+        initial_mode: OperatorMode = OperatorMode.LOCOMOTION,
+        period: float = 0.02,
+    ):
+        """gamepad: has `reader.layout` and `poll(now) -> GamepadState`
+        (EvdevGamepad, RecordedGamepad)."""
+        super().__init__()
+        self._gamepad = gamepad
+        layout = gamepad.reader.layout
+        self._layout = layout
+        names = list(dict.fromkeys(["stand", *layout.gait_buttons.values()]))
+        self.gaits: list[GaitTable] = [gait_by_name(name) for name in names]
+        self._gait_of_button = {button: names.index(name) for button, name in layout.gait_buttons.items()}
+        limits = CommandRateLimits() if limits is None else limits
+        self._rates = np.array([limits.acceleration, limits.acceleration, limits.yaw_acceleration, limits.height_rate])
+        self._period = period
+        self._body_height = body_height
+        self._command = self.DeclareDiscreteState(BasicVector([0.0, 0.0, 0.0, body_height]))
+        self._choice = self.DeclareDiscreteState(BasicVector([0.0, float(MODES.index(initial_mode))]))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._poll)
+        self.DeclareStateOutputPort("command", self._command)
+        ticket = {self.discrete_state_ticket(self._choice)}
+        self.DeclareVectorOutputPort("gait_index", 1, self._calc(_GAIT), ticket)
+        self.DeclareVectorOutputPort("mode_request", 1, self._calc(_MODE), ticket)
+
+    def _calc(self, index: int):
+        def calc(context, output):
+            output.SetAtIndex(0, context.get_discrete_state(self._choice).GetAtIndex(index))
+
+        return calc
+
+    def _poll(self, context, discrete_state):
+        command = context.get_discrete_state(self._command).CopyToVector()
+        choice = context.get_discrete_state(self._choice).CopyToVector()
+        pad = self._gamepad.poll(context.get_time())
+        layout = self._layout
+        deadman = layout.deadman_button in pad.held
+        target = np.array([0.0, 0.0, 0.0, self._body_height])
+        if deadman:
+            target[0] = -pad.axes.get(layout.forward_axis, 0.0) * layout.max_vx
+            target[1] = -pad.axes.get(layout.sideways_axis, 0.0) * layout.max_vy
+            target[2] = -pad.axes.get(layout.yaw_axis, 0.0) * layout.max_yaw_rate
+        for button in pad.take_presses():
+            if deadman and button in self._gait_of_button:
+                choice[_GAIT] = self._gait_of_button[button]
+            choice[_MODE] = MODES.index(self._mode_after(MODES[int(choice[_MODE])], button))
+        step = self._rates * self._period
+        command += np.clip(target - command, -step, step)
+        discrete_state.get_mutable_vector(self._command).set_value(command)
+        discrete_state.get_mutable_vector(self._choice).set_value(choice)
+
+    def _mode_after(self, mode: OperatorMode, button: int) -> OperatorMode:
+        layout = self._layout
+        if button == layout.damped_stop_button:
+            return OperatorMode.DAMPED_STOP
+        if button == layout.lie_down_button and mode in (OperatorMode.STAND_UP, OperatorMode.LOCOMOTION):
+            return OperatorMode.LIE_DOWN
+        if button == layout.stand_up_button:
+            if mode in (OperatorMode.PASSIVE, OperatorMode.LIE_DOWN):
+                return OperatorMode.STAND_UP
+            if mode == OperatorMode.STAND_UP:
+                return OperatorMode.LOCOMOTION
+        return mode
+
+
+__all__ = ["GamepadCommandSource"]
