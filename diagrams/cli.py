@@ -148,6 +148,17 @@ def _gamepad_operator(path: str, scenario):
     return GamepadCommandSource(EvdevGamepad(path), scenario.command_limits, height, mode)
 
 
+def _live_view(args):
+    """Meshcat for --meshcat (its address printed), else None."""
+    if not args.meshcat:
+        return None
+    from diagrams.live_view import start_meshcat
+
+    meshcat = start_meshcat(args.meshcat_host)
+    print(f"cheetah3: live view at {meshcat.web_url()}", flush=True)
+    return meshcat
+
+
 def _run(args, hardware: bool) -> int:
     """`simulate` and `hardware`: one station (simulated or real), one run
     loop, one set of outputs."""
@@ -161,12 +172,15 @@ def _run(args, hardware: bool) -> int:
     scenario, out = prepared
     try:
         operator = None if args.gamepad is None else _gamepad_operator(args.gamepad, scenario)
+        meshcat = _live_view(args)
         diagram = build_diagram(
             scenario,
             hardware=hardware,
             emulate=getattr(args, "emulate", False),
             operator=operator,
-            real_time=operator is not None,
+            real_time=operator is not None or meshcat is not None,
+            meshcat=meshcat,
+            rerun_address=args.rerun_connect,
         )
     except (HardwareUnavailable, OSError) as error:
         print(f"cheetah3: error: {error}", file=sys.stderr)
@@ -242,7 +256,7 @@ def emulate(args) -> int:
     if not scenario.hardware.imu_port:
         print("cheetah3: error: hardware.imu_port: the emulator serves its IMU there, and none is set", file=sys.stderr)
         return EXIT_BAD_INPUT
-    return run_emulator(scenario)
+    return run_emulator(scenario, _live_view(args))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -268,6 +282,17 @@ def main(argv: list[str] | None = None) -> int:
         "emulate", help="serve an emulated robot on the scenario's buses and IMU port, for `hardware`"
     )
     emulate_parser.add_argument("scenario", help="scenario YAML file (with its hardware section)")
+    for live in (simulate_parser, hardware_parser):
+        live.add_argument(
+            "--rerun-connect",
+            metavar="ADDRESS",
+            help="stream the run live to a rerun viewer (rerun+http://HOST:PORT/proxy)",
+        )
+    for live in (simulate_parser, hardware_parser, emulate_parser):
+        live.add_argument("--meshcat", action="store_true", help="show the robot live in Meshcat (paced in real time)")
+        live.add_argument(
+            "--meshcat-host", default="localhost", help="where Meshcat listens (default localhost; '*' for any)"
+        )
     args = parser.parse_args(argv)
     return {"simulate": simulate, "hardware": hardware, "emulate": emulate}[args.command](args)
 

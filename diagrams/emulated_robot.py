@@ -10,6 +10,7 @@ the ground truth for the run's metrics.
 """
 
 import numpy as np
+from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
@@ -37,10 +38,12 @@ class EmulatedRobot:
         body_height: float = 0.45,
         contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION,
         joint_positions: np.ndarray | None = None,
+        meshcat=None,
     ):
         """The robot starts at rest with its body origin `body_height` above
         the ground, standing, or with its joints at `joint_positions`
-        (canonical order; e.g. lying, operator_modes.lying_posture)."""
+        (canonical order; e.g. lying, operator_modes.lying_posture).
+        `meshcat`: draw the emulated robot there as it moves."""
         steps = control_period / plant_time_step
         if abs(steps - round(steps)) > 1e-6:
             raise ValueError(f"control period {control_period} s is not a multiple of the plant step {plant_time_step}")
@@ -51,6 +54,8 @@ class EmulatedRobot:
         self._robot = add_robot_on_terrain(
             builder, description, plant_time_step, terrain, contact_approximation=contact_approximation
         )
+        if meshcat is not None:
+            MeshcatVisualizer.AddToBuilder(builder, self._robot.scene_graph, meshcat)
         self._diagram = builder.Build()
         self._simulator = Simulator(self._diagram)
         self._context = self._simulator.get_mutable_context()

@@ -77,8 +77,10 @@ def serve(
     scenario: Scenario,
     should_stop: Callable[[], bool] = lambda: False,
     report: Callable[[str], None] = print,
+    meshcat=None,
 ) -> EmulatorCounters:
-    """Serves the emulated robot of `scenario` until `should_stop()`."""
+    """Serves the emulated robot of `scenario` until `should_stop()`,
+    drawing it in `meshcat` if given."""
     settings = scenario.hardware
     if not settings.imu_port:
         raise ValueError("hardware.imu_port: the emulator serves its IMU there, and none is set")
@@ -91,7 +93,7 @@ def serve(
     try:
         for channel in layout.channels:
             buses[channel] = can.Bus(interface=settings.interface, channel=channel)
-        rig = make_emulated_robot(scenario, description, layout, buses, scheduled_modes(scenario.commands)[0])
+        rig = make_emulated_robot(scenario, description, layout, buses, scheduled_modes(scenario.commands)[0], meshcat)
         imu = EmulatedVectorNav(settings.imu_port)
         imu.send(rig.imu_sample())
         report(
@@ -133,7 +135,7 @@ def serve(
     return counters
 
 
-def run_emulator(scenario: Scenario) -> int:
+def run_emulator(scenario: Scenario, meshcat=None) -> int:
     """`cheetah3 emulate`: serves until SIGTERM or Ctrl-C; exit status 0."""
     stop = {"requested": False}
 
@@ -146,7 +148,7 @@ def run_emulator(scenario: Scenario) -> int:
         print(line, flush=True)
 
     try:
-        counters = serve(scenario, lambda: stop["requested"], report)
+        counters = serve(scenario, lambda: stop["requested"], report, meshcat)
     except KeyboardInterrupt:
         return 0
     print(

@@ -25,6 +25,7 @@ from collections.abc import Callable
 
 import numpy as np
 from pydrake.common import RandomGenerator
+from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
@@ -39,6 +40,8 @@ from cheetah3.systems.state_estimator import StateEstimator
 from diagrams.contact_logger import FootContactLogger
 from diagrams.controller import LocomotionController, make_locomotion_controller
 from diagrams.hardware import LoopTiming, TickLog, wait_until
+from diagrams.live_view import EstimatedRobotView, add_plan_drawer
+from diagrams.rerun_stream import add_rerun_streamer
 from diagrams.scenario import Scenario
 from diagrams.simulated_robot import has_fallen
 from diagrams.station import Station, make_station
@@ -82,13 +85,17 @@ def build_diagram(
     emulate: bool = False,
     operator: OperatorInput | None = None,
     real_time: bool = False,
+    meshcat=None,
+    rerun_address: str | None = None,
 ) -> RunDiagram:
     """The station of `scenario` (simulated, or real: see make_station),
     the estimator on its sensors (or, in a ground-truth simulation, the
     plant's state) feeding the controller, and the loggers. `operator`:
     who commands (default: the scenario's schedule). `real_time`: a
-    simulation paced at the wall clock's rate (for a live operator; a
-    hardware run always is)."""
+    simulation paced at the wall clock's rate (for a live operator or view;
+    a hardware run always is). `meshcat`: draw the run there live
+    (diagrams.live_view). `rerun_address`: stream it live to a rerun viewer
+    there (diagrams.rerun_stream)."""
     description = RobotDescription.from_urdf(scenario.robot_model_path)
     station = make_station(scenario, description, hardware, emulate)
     builder = DiagramBuilder()
@@ -121,6 +128,11 @@ def build_diagram(
         estimate_logger if hardware else LogVectorOutput(robot.GetOutputPort("ground_truth"), builder, period)
     )
     signal_loggers = {name: LogVectorOutput(control.GetOutputPort(name), builder, period) for name in LOGGED_SIGNALS}
+    shown_state = estimator.get_output_port() if hardware else robot.GetOutputPort("ground_truth")
+    if meshcat is not None:
+        _add_live_view(builder, description, meshcat, robot, control, shown_state, hardware)
+    if rerun_address is not None:
+        add_rerun_streamer(builder, description, rerun_address, shown_state, control)
     contact_logger = None
     if not hardware:
         plant, model = station.robot.plant, station.robot.model
@@ -144,6 +156,16 @@ def build_diagram(
         contact_logger,
         real_time,
     )
+
+
+def _add_live_view(builder, description, meshcat, robot, control, state_port, hardware: bool) -> None:
+    """The robot in Meshcat (the plant's geometry in simulation, the
+    estimate drawn on hardware) and the plan over it."""
+    if hardware:
+        EstimatedRobotView(builder, description, state_port, meshcat)
+    else:
+        MeshcatVisualizer.AddToBuilder(builder, robot.GetOutputPort("query_object"), meshcat)
+    add_plan_drawer(builder, description, meshcat, state_port, control)
 
 
 @dataclasses.dataclass

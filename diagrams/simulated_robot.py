@@ -25,7 +25,7 @@ FALL_HEIGHT = 0.25  # m: body origin below this means the robot has fallen
 FALL_TILT = 1.0  # rad: roll or pitch beyond this means the robot has fallen
 
 
-def _state_permutation(plant, model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def state_permutation(plant, model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Index in the robot model instance's state of each canonical
     robot-state entry; Drake (whole-plant) position and actuation index of
     each canonical joint."""
@@ -109,7 +109,7 @@ def add_robot_on_terrain(
         plant.WeldFrames(body.body_frame(), extra.body_frame(), RigidTransform(payload.position))
     plant.Finalize()
     _set_robot_friction(plant, scene_graph, model, terrain.friction)
-    state_rows, drake_positions, actuation_rows = _state_permutation(plant, model)
+    state_rows, drake_positions, actuation_rows = state_permutation(plant, model)
     ground_truth = builder.AddNamedSystem(
         "ground_truth_state", MatrixGain(permutation_matrix(state_rows, plant.num_multibody_states(model)))
     )

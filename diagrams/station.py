@@ -193,7 +193,12 @@ def _make_hardware_station(scenario: Scenario, description: RobotDescription, em
 
 
 def make_emulated_robot(
-    scenario: Scenario, description: RobotDescription, layout, device_buses: dict, initial_mode: OperatorMode
+    scenario: Scenario,
+    description: RobotDescription,
+    layout,
+    device_buses: dict,
+    initial_mode: OperatorMode,
+    meshcat=None,
 ) -> EmulatedRobot:
     """The emulated robot of a hardware scenario: standing at the initial
     height when the run starts in locomotion, else lying (folded, feet on
@@ -212,6 +217,7 @@ def make_emulated_robot(
         height,
         scenario.contact_approximation,
         joint_positions,
+        meshcat,
     )
 
 

@@ -1,0 +1,61 @@
+"""RerunStreamer: the run streamed live to a rerun viewer (`--rerun-connect
+ADDRESS`, e.g. rerun+http://127.0.0.1:9876/proxy), with what run.rrd holds
+after the run: the body's pose, the feet, the MPC's forces, the joints.
+
+Input ports:
+  robot_state (37): the ground truth in simulation, the estimate on hardware.
+  foot_forces (12): the current MPC step's forces on the feet (N, world).
+It logs FRAME_RATE times a second of simulated time, on the `sim_time`
+timeline.
+"""
+
+from __future__ import annotations
+
+import rerun as rr
+from pydrake.systems.framework import LeafSystem
+
+from cheetah3.robot.leg_kinematics import LegKinematics
+from cheetah3.robot.robot_description import JOINT_NAMES, NUM_LEGS, RobotDescription
+from cheetah3.robot.robot_state import JOINT_POSITIONS, ROBOT_STATE_SIZE
+from diagrams.recording import log_frame, log_static_scene
+
+FRAME_RATE = 30.0
+
+
+class RerunStreamer(LeafSystem):
+    def __init__(self, description: RobotDescription, address: str):
+        super().__init__()
+        self._description = description
+        self._kinematics = LegKinematics(description)
+        self.recording = rr.RecordingStream("cheetah3")
+        self.recording.connect_grpc(address)
+        log_static_scene(self.recording, description)
+        self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
+        self._foot_forces = self.DeclareVectorInputPort("foot_forces", 3 * NUM_LEGS)
+        self.DeclarePeriodicPublishEvent(1.0 / FRAME_RATE, 0.0, self._log)
+
+    def _log(self, context):
+        state = self._robot_state.Eval(context)
+        recording = self.recording
+        recording.set_time("sim_time", duration=context.get_time())
+        forces = self._foot_forces.Eval(context).reshape(NUM_LEGS, 3)
+        log_frame(recording, self._kinematics, self._description, state, forces)
+        for name, angle in zip(JOINT_NAMES, state[JOINT_POSITIONS]):
+            recording.log(f"joints/{name}", rr.Scalars(float(angle)))
+
+    def close(self) -> None:
+        self.recording.flush()
+        self.recording.disconnect()
+
+
+def add_rerun_streamer(
+    builder, description: RobotDescription, address: str, robot_state_port, control
+) -> RerunStreamer:
+    """A RerunStreamer to `address`, fed by the controller sub-diagram `control`."""
+    streamer = builder.AddNamedSystem("rerun_streamer", RerunStreamer(description, address))
+    builder.Connect(robot_state_port, streamer.GetInputPort("robot_state"))
+    builder.Connect(control.GetOutputPort("foot_forces"), streamer.GetInputPort("foot_forces"))
+    return streamer
+
+
+__all__ = ["RerunStreamer", "add_rerun_streamer"]
