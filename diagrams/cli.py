@@ -2,7 +2,7 @@
 
   cheetah3 simulate SCENARIO.yaml --out DIR
   cheetah3 hardware SCENARIO.yaml --out DIR [--emulate]
-  cheetah3 hardware SCENARIO.yaml --check [--emulate]
+  cheetah3 hardware SCENARIO.yaml --check | --zero [--emulate]
   cheetah3 emulate SCENARIO.yaml
 
 `simulate` runs one scenario in simulation and writes DIR/metrics.json, DIR/run.rrd (rerun) and PNG
@@ -225,21 +225,23 @@ def simulate(args) -> int:
 
 
 def hardware(args) -> int:
-    if args.check:
-        return _check(args)
+    if args.check or args.zero:
+        return _bring_up(args)
     if args.out is None:
         print("cheetah3: error: hardware: --out is needed for a run (or --check the wiring)", file=sys.stderr)
         return EXIT_BAD_INPUT
     return _run(args, hardware=True)
 
 
-def _check(args) -> int:
+def _bring_up(args) -> int:
+    """--check (the wiring) or --zero (the motors' zero in the calibration posture)."""
+    from diagrams.bring_up import check_wiring, zero_motors
     from diagrams.hardware import HardwareUnavailable
-    from diagrams.wiring_check import check_wiring
 
     try:
         scenario = load_scenario(args.scenario)
-        return 0 if check_wiring(scenario, emulate=args.emulate) else 1
+        step = zero_motors if args.zero else check_wiring
+        return 0 if step(scenario, emulate=args.emulate) else 1
     except (ScenarioError, HardwareUnavailable) as error:
         print(f"cheetah3: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -273,6 +275,11 @@ def main(argv: list[str] | None = None) -> int:
     hardware_parser.add_argument("--out", help="output directory (needed for a run)")
     hardware_parser.add_argument(
         "--check", action="store_true", help="read every motor and the IMU, enabling nothing, and exit"
+    )
+    hardware_parser.add_argument(
+        "--zero",
+        action="store_true",
+        help="set every motor's zero where it stands (legs held in the calibration posture), enabling nothing",
     )
     hardware_parser.add_argument("--emulate", action="store_true", help="emulated motors backed by a simulated robot")
     hardware_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")

@@ -372,3 +372,17 @@ def test_a_hardware_run_needs_an_output_folder(capsys):
 
     assert main(["hardware", str(SCENARIOS_DIR / "hardware_trot.yaml"), "--emulate"]) == 2
     assert "--out is needed" in capsys.readouterr().err
+
+
+def test_zeroing_sets_every_motor_to_the_calibration_posture_in_menu_mode(capsys):
+    from diagrams import SCENARIOS_DIR
+    from diagrams.cli import main
+
+    assert main(["hardware", str(SCENARIOS_DIR / "hardware_stand_up.yaml"), "--zero", "--emulate"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    zeroed = [line for line in lines if "calibration posture" in line and "->" in line]
+    assert len(zeroed) == 12
+    # lying folded before, the calibration posture (all joints 0 with the default layout) after
+    assert all(line.split("->")[1].strip().startswith(("+0.000", "-0.000")) for line in zeroed)
+    assert any("+2.700 ->" in line for line in zeroed if "knee" in line)
+    assert lines[-1] == "zeroing done: 12 motors read the calibration posture; nothing was enabled"

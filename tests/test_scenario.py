@@ -27,6 +27,12 @@ def test_shipped_scenarios_load(name):
     "text, message",
     [
         ("durration: 3", "durration: unknown field"),
+        (
+            "commands: [{time: 0, mode: fly}]",
+            "commands[0].mode: unknown operator mode 'fly'; known modes: passive, stand_up, locomotion, lie_down, "
+            "damped_stop",
+        ),
+        ("hardware: {modes: {kp: [1, 2]}}", "hardware.modes: kp and kd need 3 values (abad, hip, knee)"),
         ("duration: fast", "duration: expected a number, got str 'fast'"),
         ("duration: -1", "duration: must be positive"),
         ("controller: {mpc: {horizon: 0}}", "controller.mpc.horizon: must be at least 1"),

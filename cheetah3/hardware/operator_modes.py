@@ -23,8 +23,6 @@ refused with one log line and changes nothing. Requests are mode indices
 (`MODES`), as an input port carries them.
 """
 
-from __future__ import annotations
-
 import dataclasses
 import enum
 import logging
