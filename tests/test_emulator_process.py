@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 TROT_SPEED = 0.5  # m/s, from 2 s
-KILL_AT = 10.0  # s of emulated time: 8 s of trotting before the emulator dies
+KILL_AT = 11.0  # s of emulated time: 10 s of trotting (from 1 s) before the emulator dies
 MISSED_REPLY_BOUND = 0.02  # of the frames sent before the kill
 
 
