@@ -69,8 +69,8 @@ def _prepare(args):
     try:
         scenario = load_scenario(args.scenario)
         if args.duration is not None:
-            if not args.duration > 0:
-                raise ScenarioError(f"--duration: must be positive, got {args.duration}")
+            if not (math.isfinite(args.duration) and args.duration > 0):
+                raise ScenarioError(f"--duration: must be a positive finite number, got {args.duration}")
             scenario.duration = args.duration
     except ScenarioError as error:
         print(f"cheetah3: error: {error}", file=sys.stderr)

@@ -22,6 +22,10 @@ from diagrams.schema_check import SchemaError, check_against_schema
 from diagrams.terrain import Terrain, validate_terrain
 
 STATE_SOURCES = ("ground_truth", "estimator")
+# commands beyond these are beyond what the model can do in any gait (the
+# envelope's fastest: 6 m/s gallop with fast legs; 200 deg/s trot turns)
+MAX_SPEED = 8.0  # m/s
+MAX_YAW_RATE = 6.0  # rad/s
 OPERATOR_MODE_NAMES = tuple(mode.value for mode in MODES)
 # MultibodyPlant discrete contact approximations. "similar" is the default:
 # "lagged" bounds friction by the normal force of the previous step, and the
@@ -169,8 +173,28 @@ def _require(condition: bool, message: str) -> None:
         raise ValueError(message)
 
 
+def require_finite(value, field: str) -> None:
+    """Every number in `value` (a dataclass, list or dict of them, at any
+    depth) is finite: ValueError naming the first that is not (NaN or an
+    infinity, which YAML reads as .nan and .inf)."""
+    if isinstance(value, bool) or value is None or isinstance(value, str | Path):
+        return
+    if isinstance(value, int | float):
+        _require(math.isfinite(value), f"{field}: must be a finite number, got {value}")
+    elif dataclasses.is_dataclass(value):
+        for item in dataclasses.fields(value):
+            require_finite(getattr(value, item.name), f"{field}.{item.name}" if field else item.name)
+    elif isinstance(value, list | tuple):
+        for index, item in enumerate(value):
+            require_finite(item, f"{field}[{index}]")
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            require_finite(item, f"{field}.{key}")
+
+
 def validate_scenario(scenario: Scenario) -> None:
     """Checks values that the types alone do not; ValueError naming the field."""
+    require_finite(scenario, "")
     _require(
         math.isfinite(scenario.duration) and scenario.duration > 0,
         f"duration: must be positive, got {scenario.duration}",
@@ -204,6 +228,15 @@ def validate_scenario(scenario: Scenario) -> None:
         )
         height = segment.commanded_body_height()
         _require(0.2 < height < 0.65, f"{field}.body_height: {height} m is outside (0.2, 0.65)")
+        for name, limit, unit in (
+            ("vx", MAX_SPEED, "m/s"),
+            ("vy", MAX_SPEED, "m/s"),
+            ("yaw_rate", MAX_YAW_RATE, "rad/s"),
+        ):
+            value = getattr(segment, name)
+            _require(
+                abs(value) <= limit, f"{field}.{name}: {value} {unit} is beyond any gait's reach (at most {limit})"
+            )
         previous = segment.time
     if scenario.initial_body_height is not None:
         _require(0.2 < scenario.initial_body_height < 0.65, "initial_body_height: must lie in (0.2, 0.65) m")

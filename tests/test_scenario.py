@@ -27,6 +27,12 @@ def test_shipped_scenarios_load(name):
     "text, message",
     [
         ("durration: 3", "durration: unknown field"),
+        ("commands: [{time: 0, gait: trot, vx: .nan}]", "commands[0].vx: must be a finite number, got nan"),
+        ("commands: [{time: 0, gait: trot, yaw_rate: .inf}]", "commands[0].yaw_rate: must be a finite number, got inf"),
+        ("disturbances: [{time: 1, force: [.nan, 0, 0]}]", "disturbances[0].force[0]: must be a finite number"),
+        ("controller: {mpc: {mu: -.inf}}", "controller.mpc.mu: must be a finite number, got -inf"),
+        ("sensors: {imu: {gyro_bias: [0, .inf, 0]}}", "sensors.imu.gyro_bias[1]: must be a finite number, got inf"),
+        ("commands: [{time: 0, gait: trot, vx: 40}]", "commands[0].vx: 40.0 m/s is beyond any gait's reach"),
         (
             "commands: [{time: 0, mode: fly}]",
             "commands[0].mode: unknown operator mode 'fly'; known modes: passive, stand_up, locomotion, lie_down, "
@@ -88,6 +94,9 @@ def test_cli_rejects_bad_arguments(tmp_path, capsys):
     assert exit_info.value.code == 2
     assert "--out" in capsys.readouterr().err
     assert main(["simulate", str(SCENARIOS_DIR / "stand.yaml"), "--out", str(tmp_path), "--duration", "-2"]) == 2
+    for endless in ("inf", "nan"):
+        assert main(["simulate", str(SCENARIOS_DIR / "stand.yaml"), "--out", str(tmp_path), "--duration", endless]) == 2
+        assert f"--duration: must be a positive finite number, got {endless}" in capsys.readouterr().err
 
 
 def test_cli_writes_metrics_recording_and_plots(tmp_path, capsys):
