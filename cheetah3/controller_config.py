@@ -125,7 +125,9 @@ class StanceConfig:
 
 @dataclasses.dataclass
 class ControllerConfig:
-    """Everything the controller needs besides the robot model."""
+    """Everything the controller needs besides the robot model.
+    fault_damping: the joint damping (N m s / rad) the leg controller holds
+    when its state or plan is not finite."""
 
     mpc: MpcConfig = dataclasses.field(default_factory=MpcConfig)
     swing: SwingConfig = dataclasses.field(default_factory=SwingConfig)
@@ -133,3 +135,4 @@ class ControllerConfig:
     estimator: FilterNoise = dataclasses.field(default_factory=FilterNoise)
     contact_detection: ContactDetectionConfig = dataclasses.field(default_factory=ContactDetectionConfig)
     leg_control_period: float = 0.001
+    fault_damping: float = 3.0

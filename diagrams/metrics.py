@@ -100,6 +100,12 @@ def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dic
         },
         "mpc_solves": len(run.mpc_records),
         "mpc_failures": int(failures),
+        # non-finite values that reached the controller and were kept from the plant or the motors
+        "non_finite": {
+            "estimator_samples": int(run.non_finite.get("estimator_samples", 0)),
+            "mpc_updates": int(sum(record.status == SolveStatus.NON_FINITE for record in run.mpc_records)),
+            "leg_controller_ticks": int(run.non_finite.get("leg_controller_ticks", 0)),
+        },
         "real_time_factor": float(run.duration / run.wall_time) if run.wall_time > 0 else None,
         "wall_time": float(run.wall_time),
         "segments": segment_metrics(scenario, run, motion),

@@ -174,8 +174,9 @@ class ScenarioRun:
     layout: the ground truth in simulation and emulation, the estimate on a
     robot), controller signals by name (n, size), foot contact forces and
     points (n, 4, 3; none on hardware), MPC solve records, fall, wall-clock
-    time, whether the run was interrupted (Ctrl-C) before its end, and on
-    hardware the loop's timing."""
+    time, whether the run was interrupted (Ctrl-C) before its end, on
+    hardware the loop's timing, and how many non-finite values the
+    estimator and the leg controller kept from the robot (`non_finite`)."""
 
     times: np.ndarray
     robot_states: np.ndarray
@@ -190,6 +191,7 @@ class ScenarioRun:
     wall_time: float
     interrupted: bool = False
     loop_timing: LoopTiming | None = None
+    non_finite: dict = dataclasses.field(default_factory=dict)
 
 
 def start_simulator(run: RunDiagram) -> Simulator:
@@ -374,6 +376,10 @@ def _recorded(run, context, clock, fell_at, duration, wall_time, interrupted) ->
         wall_time=wall_time,
         interrupted=interrupted,
         loop_timing=None if clock is None else clock.timing(),
+        non_finite={
+            "estimator_samples": 0 if run.estimator is None else run.estimator.rejected_samples(context),
+            "leg_controller_ticks": run.controller.leg_controller.non_finite_ticks(context),
+        },
     )
 
 

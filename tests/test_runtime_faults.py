@@ -1,6 +1,7 @@
-"""Runtime faults end cleanly or are survived: a failed QP falls back to the
-shifted plan and is counted, Ctrl-C keeps what was recorded, a fall ends the
-run early with fell: true."""
+"""Runtime faults end cleanly or are survived: a failed QP (or a non-finite
+solution) falls back to the shifted plan and is counted, a non-finite state
+or plan never reaches the motors, Ctrl-C keeps what was recorded, a fall
+ends the run early with fell: true."""
 
 import json
 
@@ -68,3 +69,89 @@ commands: [{time: 0, gait: trot, vx: 1.0}]
     assert metrics["fell"] is True
     assert 0.0 < metrics["time_of_fall"] < metrics["duration"] < 6.0
     assert np.isfinite(metrics["max_abs_pitch"])
+
+
+def test_a_non_finite_state_or_plan_never_reaches_the_motors(description, kinematics, lumped_body):
+    """The leg controller holds the joints damped on the speeds it knows
+    and counts the tick; a finite tick afterwards runs the law again."""
+    from tests.test_systems import _gait_timing, _leg_controller, _plan, apply_discrete_update, standing_state
+
+    forces = np.tile([0.0, 0.0, lumped_body.mass * 9.81 / 4], (4, 1))
+    controller, context = _leg_controller(description, kinematics, _gait_timing(), _plan(description, forces), [0] * 4)
+    state = standing_state(description)
+    state[25:37] = np.linspace(-1.0, 1.0, 12)  # joint speeds
+    state[4] = np.nan  # the estimate's x
+    controller.GetInputPort("robot_state").FixValue(context, state)
+    apply_discrete_update(controller, context)
+    torques = controller.GetOutputPort("joint_torques").Eval(context)
+    np.testing.assert_allclose(torques, -3.0 * np.linspace(-1.0, 1.0, 12))
+    assert controller.non_finite_ticks(context) == 1
+    plan = _plan(description, forces)
+    plan[5] = np.inf
+    state[4] = 0.0
+    controller.GetInputPort("robot_state").FixValue(context, state)
+    controller.GetInputPort("plan").FixValue(context, plan)
+    apply_discrete_update(controller, context)
+    assert controller.non_finite_ticks(context) == 2 and np.all(
+        np.isfinite(controller.GetOutputPort("joint_torques").Eval(context))
+    )
+    controller.GetInputPort("plan").FixValue(context, _plan(description, forces))
+    apply_discrete_update(controller, context)
+    assert controller.non_finite_ticks(context) == 2
+    assert np.abs(controller.GetOutputPort("joint_torques").Eval(context)[2::3]).min() > 10.0  # the stance law's knees
+
+
+def test_the_mpc_keeps_its_last_good_plan_when_the_state_is_not_finite(lumped_body):
+    from cheetah3.controller_config import MpcConfig
+    from cheetah3.mpc.force_planner import CondensedForcePlanner
+
+    planner = CondensedForcePlanner(MpcConfig(), lumped_body.mass, lumped_body.inertia, lumped_body.gravity)
+    k = planner.config.horizon
+    x0 = np.zeros(13)
+    x0[5], x0[12] = 0.45, -9.81
+    reference = np.tile(x0, (k, 1))
+    schedule = np.ones((k, 4))
+    feet = np.tile(
+        np.array([[0.3, -0.2, -0.45], [0.3, 0.2, -0.45], [-0.3, -0.2, -0.45], [-0.3, 0.2, -0.45]]), (k, 1, 1)
+    )
+    good = planner.solve(x0, reference, schedule, feet, 0.033)
+    assert good.status == SolveStatus.SOLVED
+    broken = x0.copy()
+    broken[3] = np.nan
+    held = planner.solve(broken, reference, schedule, feet, 0.033, steps_since_last_solve=1)
+    assert held.status == SolveStatus.NON_FINITE
+    np.testing.assert_allclose(held.forces[:-1], good.forces[1:])  # the good plan, one step on
+    assert np.all(np.isfinite(held.forces))
+
+
+def test_non_finite_solutions_fall_back_and_are_counted_in_the_metrics():
+    scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
+    scenario.duration = 3.0
+    simulation = build_diagram(scenario)
+    planner = simulation.controller.mpc.planner
+    solver = planner._solver
+    calls = {"n": 0}
+
+    class NanResult:
+        def is_success(self):
+            return True
+
+        def get_x_val(self):
+            return np.full(self.size, np.nan)
+
+    class NanSolver:
+        def Solve(self, program, guess, options):
+            calls["n"] += 1
+            if calls["n"] % 4:
+                return solver.Solve(program, guess, options)
+            result = NanResult()
+            result.size = len(guess)
+            return result
+
+    planner._solver = NanSolver()
+    run = run_diagram(simulation)
+    metrics = compute_metrics(scenario, run)
+    assert not metrics["fell"]
+    assert metrics["mpc_failures"] >= 20  # a NaN solution is a failed one: the shifted plan stands
+    assert metrics["non_finite"] == {"estimator_samples": 0, "mpc_updates": 0, "leg_controller_ticks": 0}
+    assert all(np.all(np.isfinite(torques)) for torques in run.signals["joint_torques"])

@@ -51,6 +51,7 @@ class SolveStatus:
     SOLVED = 0
     FAILED = 1  # the solver failed; the plan is the fallback
     NO_CONTACT = 2  # no foot in stance anywhere in the horizon: zero forces
+    NON_FINITE = 3  # a non-finite state, reference or foothold: the last good plan, shifted
 
 
 @dataclasses.dataclass
@@ -222,6 +223,11 @@ class CondensedForcePlanner:
         forces = np.zeros(k * NUM_FEET * 3)
         if len(columns) == 0:
             return ForcePlan(forces.reshape(k, NUM_FEET, 3), SolveStatus.NO_CONTACT, time.perf_counter() - start, 0)
+        if not np.isfinite(np.sum(x0) + np.sum(reference) + np.sum(foot_positions_relative)):
+            # nothing to plan on: the last good plan, shifted to now
+            plan = self._warm_start(contact_schedule, steps_since_last_solve).reshape(k, NUM_FEET, 3)
+            self._previous_forces = plan.copy()
+            return ForcePlan(plan, SolveStatus.NON_FINITE, time.perf_counter() - start, len(columns))
         # eq. 27-32 from the model's structure (equal to prediction_matrices
         # and condensed_cost), in the compiled core; in the scaled variables
         # u = f / FORCE_SCALE: B_qp u FORCE_SCALE, K FORCE_SCALE^2
@@ -246,8 +252,9 @@ class CondensedForcePlanner:
             program.torque.evaluator().UpdateCoefficients(*self._torque_rows(columns, torque_bounds))
         guess = self._warm_start(contact_schedule, steps_since_last_solve)[columns]
         result = self._solver.Solve(program.prog, guess / FORCE_SCALE, self._options)
-        if result.is_success():
-            forces[columns] = result.get_x_val() * FORCE_SCALE  # the program's only variables
+        solution = result.get_x_val() if result.is_success() else None
+        if solution is not None and np.isfinite(solution.sum()):
+            forces[columns] = solution * FORCE_SCALE  # the program's only variables
             status = SolveStatus.SOLVED
         else:
             forces[columns] = guess

@@ -29,7 +29,7 @@ from cheetah3.controller_config import ControllerConfig
 from cheetah3.estimation.contact_detection import core_config
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS, RobotDescription
-from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
+from cheetah3.robot.robot_state import JOINT_VELOCITIES, ROBOT_STATE_SIZE
 from cheetah3.systems.gait_clock import GAIT_TIMING_SIZE
 
 # Layout of the leg_state output (the core's leg_state), by name.
@@ -97,6 +97,10 @@ class LegController(LeafSystem):
         the foot's current position for legs in stance.
       foot_forces (12): the plan's forces of the current MPC step (N).
 
+    A tick whose robot state or plan is not finite never reaches the
+    motors: the joints are held damped (config.fault_damping times the joint
+    speeds that are known) and the tick is counted (`non_finite_ticks`).
+
     State: those outputs, and each foot's lift-off point and last contact
     with the detector's memory (its decisions, where each foot last stood,
     the filtered joint accelerations). `kinematics` may be shared with other
@@ -131,18 +135,34 @@ class LegController(LeafSystem):
         memory = np.zeros(_MEMORY["size"])
         memory[slice(*_MEMORY["last_contact"])] = -1.0
         self._memory = self.DeclareDiscreteState(BasicVector(memory))
+        self._non_finite = self.DeclareDiscreteState(1)  # ticks held damped
+        self._fault_damping = config.fault_damping
         self.DeclarePeriodicDiscreteUpdateEvent(config.leg_control_period, 0.0, self._update)
         self.DeclareStateOutputPort("joint_torques", self._torques)
         self.DeclareStateOutputPort("leg_state", self._leg_state)
         self.DeclareStateOutputPort("swing_targets", self._swing_targets)
         self.DeclareStateOutputPort("foot_forces", self._foot_forces)
 
+    def non_finite_ticks(self, context) -> int:
+        """How many ticks found the robot state or the plan not finite (and
+        held the joints damped instead), in the root `context`."""
+        return int(self.GetMyContextFromRoot(context).get_discrete_state(self._non_finite).GetAtIndex(0))
+
     def _update(self, context, discrete_state):
+        robot_state = self._robot_state.Eval(context)
+        plan = self._plan.Eval(context)
+        if not np.isfinite(robot_state.sum() + plan.sum()):
+            # a non-finite estimate or plan never reaches the motors: damp
+            # the joints on the speeds that are known, and count the tick
+            speeds = np.nan_to_num(robot_state[JOINT_VELOCITIES], nan=0.0, posinf=0.0, neginf=0.0)
+            discrete_state.get_mutable_value(self._torques)[:] = -self._fault_damping * speeds
+            discrete_state.get_mutable_value(self._non_finite)[0] += 1
+            return
         self._tick.update(
             context.get_time(),
-            self._robot_state.Eval(context),
+            robot_state,
             self._gait_timing.Eval(context),
-            self._plan.Eval(context),
+            plan,
             self._measured_torques.Eval(context),
             discrete_state.get_mutable_value(self._torques),
             discrete_state.get_mutable_value(self._leg_state),
