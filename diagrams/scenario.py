@@ -138,9 +138,11 @@ def load_scenario(filename: str | Path) -> Scenario:
     """Reads and validates a scenario file; ScenarioError on any problem."""
     filename = Path(filename)
     try:
-        text = filename.read_text()
+        text = filename.read_text(encoding="utf-8")
     except OSError as error:
         raise ScenarioError(f"{filename}: cannot read the scenario ({error.strerror})") from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{filename}: not UTF-8 text") from None
     return parse_scenario(text, str(filename))
 
 
@@ -148,6 +150,8 @@ def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
     """Parses and validates scenario YAML text; ScenarioError on any problem."""
     try:
         data = yaml.safe_load(text)
+    except RecursionError:
+        raise ScenarioError(f"{source}: nested too deeply to be a scenario") from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
@@ -159,6 +163,8 @@ def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
         scenario = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario())
     except SchemaError as error:
         raise ScenarioError(f"{source}: {error}") from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: nested too deeply to be a scenario") from None
     except (RuntimeError, ValueError, TypeError) as error:
         raise ScenarioError(f"{source}: {str(error).splitlines()[0]}") from None
     try:
