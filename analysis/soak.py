@@ -1,12 +1,19 @@
-"""Soak run: 10 simulated minutes of trotting with a gait switch every 20 s
-(trot, flying trot, pace, trot, ...), with the process's memory measured
-every simulated minute. Reports falls, non-finite states and the memory
-growth after the first minute.
+"""Soak run: every gait in turn, over and over, for 10 simulated minutes,
+with the process's memory measured at the end of every cycle. Reports
+falls, non-finite states and the memory growth per simulated minute after
+the first cycle (the first use of each gait builds its MPC programs).
 
-  .venv/bin/python analysis/soak.py [--minutes 10] [--estimator]
+One cycle is GAIT_CYCLE: stand, then each gait at a speed well inside its
+envelope, each entered from the trot (as an operator goes from gait to
+gait), `--segment` seconds each.
+
+  .venv/bin/python analysis/soak.py [--minutes 10] [--segment 10] [--ground-truth]
 """
 
+from __future__ import annotations
+
 import argparse
+import dataclasses
 import resource
 import time
 
@@ -16,20 +23,34 @@ from diagrams.runner import build_diagram, start_simulator
 from diagrams.scenario import parse_scenario
 from diagrams.simulated_robot import has_fallen
 
-GAITS = ["trot", "flying_trot", "pace"]
+# (gait, forward speed m/s): every gait of the paper, each from the trot
+GAIT_CYCLE = [
+    ("stand", 0.0),
+    ("trot", 0.8),
+    ("flying_trot", 1.0),
+    ("trot", 0.8),
+    ("pace", 0.6),
+    ("trot", 0.8),
+    ("bound", 1.0),
+    ("trot", 0.8),
+    ("gallop", 1.5),
+    ("trot", 0.8),
+    ("pronk", 0.0),
+    ("trot", 0.4),
+    ("three_legged", 0.3),
+    ("trot", 0.4),
+]
 
 
-def soak_scenario(minutes: float, estimator: bool) -> str:
-    lines = [f"duration: {60.0 * minutes}", "log_period: 1.0", "commands:"]
+def soak_scenario(cycles: int, segment: float, estimator: bool) -> str:
+    """The scenario YAML of `cycles` turns of GAIT_CYCLE."""
+    lines = [f"duration: {cycles * len(GAIT_CYCLE) * segment}", "log_period: 1.0", "commands:"]
     t = 0.0
-    index = 0
-    while t < 60.0 * minutes:
-        vx = 0.8 if index % 2 == 0 else 0.4
-        lines.append(f"  - {{time: {t}, gait: {GAITS[index % len(GAITS)]}, vx: {vx}}}")
-        t += 20.0
-        index += 1
-    if estimator:
-        lines.append("state_source: estimator")
+    for _ in range(cycles):
+        for gait, vx in GAIT_CYCLE:
+            lines.append(f"  - {{time: {t}, gait: {gait}, vx: {vx}}}")
+            t += segment
+    lines.append(f"state_source: {'estimator' if estimator else 'ground_truth'}")
     return "\n".join(lines) + "\n"
 
 
@@ -42,41 +63,67 @@ def resident_megabytes() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--minutes", type=float, default=10.0)
-    parser.add_argument("--estimator", action="store_true")
-    args = parser.parse_args()
-    scenario = parse_scenario(soak_scenario(args.minutes, args.estimator), "soak")
+@dataclasses.dataclass
+class SoakResult:
+    """simulated and wall time (s), when it fell (None: it did not), whether
+    every state was finite, and the memory (MB) at the end of each cycle."""
+
+    simulated: float
+    wall_time: float
+    fell_at: float | None
+    finite: bool
+    memory: list[float]
+    cycle_seconds: float
+
+    @property
+    def growth_per_minute(self) -> float:
+        """MB per simulated minute after the first cycle."""
+        if len(self.memory) < 2:
+            return 0.0
+        return (self.memory[-1] - self.memory[0]) / ((len(self.memory) - 1) * self.cycle_seconds / 60.0)
+
+
+def run_soak(cycles: int, segment: float = 10.0, estimator: bool = True, report=None) -> SoakResult:
+    """Runs `cycles` turns of GAIT_CYCLE (`segment` s a gait), checking the
+    ground truth every second."""
+    scenario = parse_scenario(soak_scenario(cycles, segment, estimator), "soak")
     simulation = build_diagram(scenario)
     simulator = start_simulator(simulation)
     context = simulator.get_mutable_context()
     truth = simulation.station.robot.ground_truth
+    cycle_seconds = len(GAIT_CYCLE) * segment
     start = time.perf_counter()
-    memory = []
-    fell_at = None
-    finite = True
-    for minute in range(1, int(np.ceil(args.minutes)) + 1):
-        for second in range(60):
-            simulator.AdvanceTo(min(60.0 * (minute - 1) + second + 1.0, scenario.duration))
+    memory, fell_at, finite = [], None, True
+    for cycle in range(cycles):
+        for second in range(int(np.ceil(cycle_seconds))):
+            simulator.AdvanceTo(min(cycle * cycle_seconds + second + 1.0, (cycle + 1) * cycle_seconds))
             state = truth.get_output_port().Eval(truth.GetMyContextFromRoot(context))
             finite = finite and bool(np.all(np.isfinite(state)))
             if has_fallen(state):
                 fell_at = context.get_time()
                 break
         memory.append(resident_megabytes())
-        print(f"  minute {minute}: t = {context.get_time():.0f} s, RSS {memory[-1]:.1f} MB", flush=True)
+        if report is not None:
+            report(f"  cycle {cycle + 1}: t = {context.get_time():.0f} s, RSS {memory[-1]:.1f} MB")
         if fell_at is not None:
             break
-    wall = time.perf_counter() - start
-    growth = memory[-1] - memory[0] if len(memory) > 1 else 0.0
-    per_minute = growth / max(len(memory) - 1, 1)
+    return SoakResult(context.get_time(), time.perf_counter() - start, fell_at, finite, memory, cycle_seconds)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--minutes", type=float, default=10.0)
+    parser.add_argument("--segment", type=float, default=10.0, help="seconds in each gait")
+    parser.add_argument("--ground-truth", action="store_true", help="feed the controller the plant's state")
+    args = parser.parse_args()
+    cycles = max(1, int(round(60.0 * args.minutes / (len(GAIT_CYCLE) * args.segment))))
+    result = run_soak(cycles, args.segment, not args.ground_truth, lambda line: print(line, flush=True))
     print(
-        f"soak: {context.get_time():.0f} s simulated in {wall:.0f} s; fell: {fell_at is not None}"
-        + (f" at {fell_at:.1f} s" if fell_at else "")
-        + f"; all states finite: {finite}; memory {memory[0]:.1f} -> {memory[-1]:.1f} MB "
-        f"({per_minute:+.2f} MB per simulated minute after the first); "
-        f"MPC solves recorded {len(simulation.controller.mpc.records)}"
+        f"soak: {result.simulated:.0f} s simulated ({cycles} cycles of {len(GAIT_CYCLE)} gaits) in "
+        f"{result.wall_time:.0f} s; fell: {result.fell_at is not None}"
+        + (f" at {result.fell_at:.1f} s" if result.fell_at else "")
+        + f"; all states finite: {result.finite}; memory {result.memory[0]:.1f} -> {result.memory[-1]:.1f} MB "
+        f"({result.growth_per_minute:+.2f} MB per simulated minute after the first cycle)"
     )
 
 
