@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import resource
 import time
 
@@ -116,7 +117,7 @@ def main() -> None:
     parser.add_argument("--segment", type=float, default=10.0, help="seconds in each gait")
     parser.add_argument("--ground-truth", action="store_true", help="feed the controller the plant's state")
     args = parser.parse_args()
-    cycles = max(1, int(round(60.0 * args.minutes / (len(GAIT_CYCLE) * args.segment))))
+    cycles = max(1, math.ceil(60.0 * args.minutes / (len(GAIT_CYCLE) * args.segment) - 1e-9))
     result = run_soak(cycles, args.segment, not args.ground_truth, lambda line: print(line, flush=True))
     print(
         f"soak: {result.simulated:.0f} s simulated ({cycles} cycles of {len(GAIT_CYCLE)} gaits) in "

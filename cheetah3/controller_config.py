@@ -25,17 +25,21 @@ class MpcConfig:
     solver: "osqp" or "clarabel". state_weights: the 12 diagonal entries of Q
     for (roll, pitch, yaw, x, y, z, omega_x, omega_y, omega_z, vx, vy, vz).
     They are Table I's (TABLE_ONE_STATE_WEIGHTS) but for roll, 5 instead of
-    1, and for the roll rate omega_x, 0.02 instead of 0. Roll 5: with Table
+    1, and for the roll rate omega_x, 0.05 instead of 0. Roll 5: with Table
     I's, a 60 N s sideways kick rolled the trotting robot 18 deg, with these
     7.5 deg (pitch 8 deg either way), and the bound still spins at 180 deg/s
     (a roll-rate weight of 0.2 also cut the kick's roll, but slowed that spin
     to 148 deg/s). Roll alone cost stability: standing lost it from a 43 ms
     MPC step instead of 67 ms (analysis/stability.py), and the pronk, whose
     step is 50 ms, swayed in roll by 15 deg rms, 39-41 deg at its peaks,
-    leaving each stance rolling at 80-110 deg/s. The roll-rate weight of 0.02
-    (which moved that boundary to 65 ms) holds the pronk's roll within 4 deg
-    (1.3 deg rms). On the swing of before (cubic, 30 rad/s gains) it felled
-    2 of 4 stairs layouts; on this one the stairs pass in 4 of 4.
+    leaving each stance rolling at 80-110 deg/s. A roll-rate weight of 0.02
+    (which moved that boundary to 65 ms) held the pronk in place within 4
+    deg (1.3 deg rms), but not moving on the estimator: at 0.5 m/s the
+    sensors' noise grew a hop-to-hop roll oscillation to 57 deg by 11 s and
+    a fall at 20.6 s of 30. With 0.05 the moving pronk stays within 8.3 deg
+    over 30 s (0.1 and 0.2 hold it too; 0.5 leaves a 13 deg lean). On the
+    swing of before (cubic, 30 rad/s gains) 0.02 felled 2 of 4 stairs
+    layouts; on this one the stairs pass in 4 of 4.
     force_weight: alpha of K = alpha I. mu, f_min, f_max: eq. 22-24.
     mass (kg) and inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
     them from the model (the composite rigid body at the standing pose).
@@ -54,7 +58,7 @@ class MpcConfig:
     dt: float | None = None
     solver: str = "osqp"
     state_weights: list[float] = dataclasses.field(
-        default_factory=lambda: [5.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.02, 0.0, 1.0, 1.0, 1.0, 1.0]
+        default_factory=lambda: [5.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.05, 0.0, 1.0, 1.0, 1.0, 1.0]
     )
     force_weight: float = 1e-6
     mu: float = 0.6

@@ -101,6 +101,25 @@ def test_pronk_in_place():
     assert np.linalg.norm(metrics["final_position"][:2]) < 0.3
 
 
+def test_pronk_moving_holds_its_roll_on_the_estimator():
+    """The moving pronk on the estimator: the sensors' noise excites roll, which
+    grew from hop to hop (57 deg by 11 s, a fall at 20.6 s) until omega_x
+    weighed 0.05 in Q; 12 s here, within the paper's 10 deg."""
+    scenario = parse_scenario(
+        """
+duration: 12.0
+commands:
+  - {time: 0.0, gait: stand}
+  - {time: 0.5, gait: pronk}
+  - {time: 1.5, gait: pronk, vx: 0.5}
+"""
+    )
+    metrics, run = _simulate(scenario)
+    assert not metrics["fell"]
+    assert np.degrees(metrics["max_abs_roll"]) < 10.0
+    assert _window_mean(run, "vx", 4.0, 12.0) == pytest.approx(0.5, rel=0.15)
+
+
 def test_gait_transitions_while_moving():
     metrics, _ = _shipped("gait_transitions", 16.0)
     assert not metrics["fell"]

@@ -82,18 +82,18 @@ def test_table_one_weights_lose_standing_stability_past_67_ms_and_simulation_agr
     assert growth > 2.0 or fell
 
 
-def test_default_weights_lose_standing_stability_past_65_ms_and_simulation_agrees(description, force_linearization):
+def test_default_weights_lose_standing_stability_past_92_ms_and_simulation_agrees(description, force_linearization):
     _, linear, _ = force_linearization
     body = LumpedBody.from_model(description, MpcConfig())
     feet = standing_feet(description, body)
     assert flip_mode(linear, body, feet, 50, 10) > -0.95  # the pronk's step, inside the circle
-    # roll 5 alone (omega_x 0) loses it past 43 ms; the roll-rate weight moves that out
+    # roll 5 alone (omega_x 0) loses it past 43 ms; the roll-rate weight (0.05) moves that out
     no_roll_rate = list(MpcConfig().state_weights)
     no_roll_rate[6] = 0.0
     assert flip_boundary(linear, body, feet, 10, 20, 100, no_roll_rate) == pytest.approx(43, abs=2)
-    assert flip_boundary(linear, body, feet, 10, 20, 120) == pytest.approx(65, abs=2)
-    # the simulated robot: the roll sway after a push dies out at 50 ms and grows at 80 ms
+    assert flip_boundary(linear, body, feet, 10, 20, 120) == pytest.approx(92, abs=2)
+    # the simulated robot: the roll sway after a push dies out at 50 ms and grows at 120 ms
     growth, fell, _ = standing_roll_growth(50, 10)
     assert growth < 1.0 and not fell
-    growth, fell, _ = standing_roll_growth(80, 10)
+    growth, fell, _ = standing_roll_growth(120, 10)
     assert growth > 2.0 or fell
