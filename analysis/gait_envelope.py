@@ -7,6 +7,10 @@ settling second, is within 10 % of the command. Prints a table beside the
 paper's numbers and writes gait_envelope.png.
 
   .venv/bin/python analysis/gait_envelope.py [--out out/gait_envelope] [--workers 2] [--gaits trot bound]
+
+With --long it runs instead each gait for 30 s at half and at full its top
+speed, on the estimator, over 4 sensor seeds (--seeds), and reports falls
+and the largest roll and pitch beside the paper's 10 degrees.
 """
 
 import argparse
@@ -27,6 +31,9 @@ from diagrams.scenario import parse_scenario  # noqa: E402
 
 SETTLE = 1.0  # s at the start of a level left out of its mean
 TOLERANCE = 0.1  # a level is held within 10 % of its command
+LONG_SECONDS = 30.0  # --long: each gait this long at half and full its top speed
+LONG_SEEDS = [1, 2, 3, 4]
+TILT_LIMIT_DEG = 10.0  # the paper's bound on roll and pitch
 
 
 @dataclasses.dataclass
@@ -41,10 +48,17 @@ class Study:
     level_duration: float = 5.0
     extra_yaml: str = ""
     label: str = ""
+    top_speed: float | None = None  # the long runs' full speed (default: the staircase's top)
 
     @property
     def name(self) -> str:
         return self.label or self.gait
+
+    @property
+    def long_speeds(self) -> list[float]:
+        """The long runs' speeds: half and full the top speed."""
+        top = self.speeds[-1] if self.top_speed is None else self.top_speed
+        return [top / 2.0, top]
 
 
 STUDIES = [
@@ -52,7 +66,7 @@ STUDIES = [
     Study("flying_trot", [1.0, 1.5, 1.7, 2.0], [2.0, 3.1416], 1.7, 180),
     Study("pace", [0.5, 1.0, 1.25], [], 1.0, None),
     Study("bound", [1.0, 1.5, 2.0, 2.5], [3.1416], 2.5, 180),
-    Study("pronk", [0.0], [], None, None, level_duration=30.0),
+    Study("pronk", [0.0], [], None, None, level_duration=30.0, top_speed=0.5),
     Study("gallop", [1.0, 2.0, 2.5, 3.0], [], 3.0, None),
     Study(
         "gallop",
@@ -118,13 +132,81 @@ def _job(args):
     return study.name, key, run_staircase(study, key, levels)
 
 
+def long_run(study: Study, speed: float, seed: int, seconds: float = LONG_SECONDS) -> dict:
+    """`seconds` of the study's gait at `speed` on the estimator with sensor
+    seed `seed`: whether it fell, the mean speed and the largest roll and
+    pitch after the first ramp (deg)."""
+    lines = [
+        f"duration: {seconds}",
+        study.extra_yaml,
+        f"sensors: {{seed: {seed}}}",
+        "commands:",
+        "  - {time: 0.0, gait: stand}",
+        f"  - {{time: 0.5, gait: {study.gait}}}",
+        f"  - {{time: 1.5, gait: {study.gait}, vx: {speed}}}",
+    ]
+    scenario = parse_scenario("\n".join(lines) + "\n", f"{study.name}-long")
+    run = run_diagram(build_diagram(scenario))
+    motion = body_motion(run)
+    steady = motion["time"] >= 1.5 + SETTLE + speed  # the ramp to `speed` at 1 m/s^2, then a second
+    return {
+        "gait": study.name,
+        "speed": speed,
+        "seed": seed,
+        "fell": run.fell,
+        "time_of_fall": run.time_of_fall,
+        "mean_vx": float(np.mean(motion["vx"][steady])) if steady.any() else float("nan"),
+        "max_roll_deg": float(np.degrees(np.max(np.abs(motion["roll"][steady])))),
+        "max_pitch_deg": float(np.degrees(np.max(np.abs(motion["pitch"][steady])))),
+    }
+
+
+def _long_job(args):
+    return long_run(*args)
+
+
+def run_long(studies: list[Study], seeds: list[int], workers: int, out: Path) -> list[dict]:
+    """--long: every study for LONG_SECONDS at half and full its top speed,
+    over `seeds`; prints a line a run and the cases past TILT_LIMIT_DEG."""
+    jobs = [(study, speed, seed) for study in studies for speed in study.long_speeds for seed in seeds]
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        results = []
+        for result in pool.imap_unordered(_long_job, jobs):
+            results.append(result)
+            print(
+                f"  {result['gait']:>16} {result['speed']:4.2f} m/s seed {result['seed']}: "
+                f"{_outcome(result)}, "
+                f"mean vx {result['mean_vx']:.2f}, max |roll| {result['max_roll_deg']:.1f} deg, "
+                f"max |pitch| {result['max_pitch_deg']:.1f} deg",
+                flush=True,
+            )
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "long_runs.json").write_text(json.dumps(results, indent=2) + "\n")
+    falls = [r for r in results if r["fell"]]
+    tilted = [r for r in results if max(r["max_roll_deg"], r["max_pitch_deg"]) > TILT_LIMIT_DEG]
+    summary = f"{len(results)} of {LONG_SECONDS:g} s, {len(falls)} falls, {len(tilted)} past {TILT_LIMIT_DEG:g} deg"
+    print(f"long runs: {summary}")
+    return results
+
+
+def _outcome(result: dict) -> str:
+    return f"FELL at {result['time_of_fall']:.1f} s" if result["fell"] else "up"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out/gait_envelope", help="output directory")
     parser.add_argument("--workers", type=int, default=2, help="parallel simulations")
     parser.add_argument("--gaits", nargs="*", help="only these studies (by name)")
+    parser.add_argument(
+        "--long", action="store_true", help=f"{LONG_SECONDS:g} s of each gait at half and full its top speed"
+    )
+    parser.add_argument("--seeds", type=int, nargs="*", default=LONG_SEEDS, help="sensor seeds of the long runs")
     args = parser.parse_args()
     studies = [s for s in STUDIES if not args.gaits or s.name in args.gaits]
+    if args.long:
+        run_long(studies, args.seeds, args.workers, Path(args.out))
+        return
     jobs = [(s, "vx", s.speeds) for s in studies] + [(s, "yaw_rate", s.yaw_rates) for s in studies if s.yaw_rates]
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         results = {}
