@@ -5,6 +5,7 @@ A bad file or value raises ScenarioError with one line that names the file,
 the field and what is wrong."""
 
 import dataclasses
+import logging
 import math
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from cheetah3.systems.simulated_sensors import EncoderConfig, ImuConfig
 from diagrams.schema_check import SchemaError, check_against_schema
 from diagrams.terrain import Terrain, validate_terrain
 
+LOGGER = logging.getLogger("cheetah3.scenario")
 STATE_SOURCES = ("ground_truth", "estimator")
 # commands beyond these are beyond what the model can do in any gait (the
 # envelope's fastest: 6 m/s gallop with fast legs; 200 deg/s trot turns)
@@ -244,6 +246,7 @@ def validate_scenario(scenario: Scenario) -> None:
                 abs(value) <= limit, f"{field}.{name}: {value} {unit} is beyond any gait's reach (at most {limit})"
             )
         previous = segment.time
+    _warn_beyond_envelopes(scenario)
     if scenario.initial_body_height is not None:
         _require(0.2 < scenario.initial_body_height < 0.65, "initial_body_height: must lie in (0.2, 0.65) m")
     limits = scenario.command_limits
@@ -288,6 +291,24 @@ def validate_scenario(scenario: Scenario) -> None:
     _require(0.2 < modes.body_height < 0.65, "hardware.modes.body_height: must lie in (0.2, 0.65) m")
     _require(modes.fold_margin >= 0, "hardware.modes.fold_margin: must not be negative")
     validate_controller(scenario.controller, scenario.plant_time_step)
+
+
+def _warn_beyond_envelopes(scenario: Scenario) -> None:
+    """One warning per gait whose commands go faster than its measured
+    envelope (GaitTable.top_speed): allowed, but the run may not hold it."""
+    warned = set()
+    for index, segment in enumerate(scenario.commands):
+        top = GAITS[segment.gait].top_speed
+        if top is not None and abs(segment.vx) > top + 1e-9 and segment.gait not in warned:
+            warned.add(segment.gait)
+            LOGGER.warning(
+                "commands[%d].vx: %g m/s is beyond the %s's measured envelope (%g m/s with the default motors); "
+                "running it anyway",
+                index,
+                segment.vx,
+                segment.gait,
+                top,
+            )
 
 
 def validate_controller(config: ControllerConfig, plant_time_step: float) -> None:

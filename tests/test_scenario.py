@@ -2,6 +2,7 @@
 line that names the field, and exit code 2."""
 
 import json
+import logging
 
 import pytest
 
@@ -130,3 +131,20 @@ def test_cli_writes_metrics_recording_and_plots(tmp_path, capsys):
     for plot in ("velocity_tracking", "orientation", "ground_reaction_forces", "mpc_solve_times"):
         assert (out / f"{plot}.png").stat().st_size > 10_000
     assert "did not fall" in capsys.readouterr().out
+
+
+def test_a_command_beyond_its_gaits_envelope_is_allowed_and_warned_once(caplog):
+    text = """
+commands:
+  - {time: 0.0, gait: trot, vx: 1.5}
+  - {time: 2.0, gait: trot, vx: 2.0}
+  - {time: 4.0, gait: trot, vx: 2.2}
+  - {time: 6.0, gait: bound, vx: 2.5}
+"""
+    with caplog.at_level(logging.WARNING, logger="cheetah3.scenario"):
+        scenario = parse_scenario(text, "fast.yaml")
+    assert scenario.commands[2].vx == 2.2  # allowed
+    assert [record.getMessage() for record in caplog.records] == [
+        "commands[1].vx: 2 m/s is beyond the trot's measured envelope (1.5 m/s with the default motors); "
+        "running it anyway"
+    ]

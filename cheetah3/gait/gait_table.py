@@ -29,7 +29,10 @@ class GaitTable:
     period / segments and the gait's events fall on step boundaries (the
     paper's horizon of one cycle in 10 to 16 steps, 25 to 50 Hz);
     foothold_offsets: 8 values, (x, y) per leg in the body frame (m), added
-    to the nominal footholds below the hips."""
+    to the nominal footholds below the hips; top_speed: the highest forward
+    speed its envelope holds with the default motors (m/s, measured by
+    analysis/gait_envelope.py), beyond which a command is allowed but
+    warned; None where the gait has none."""
 
     name: str = "stand"
     period: float = 0.33
@@ -40,6 +43,7 @@ class GaitTable:
     segments: int = 10
     foothold_offsets: list[float] | None = None
     swing_horizontal_fraction: float | None = None
+    top_speed: float | None = None
 
     def __post_init__(self):
         if not self.period > 0:
@@ -127,15 +131,15 @@ def _gait_library() -> dict[str, GaitTable]:
     return {
         "stand": GaitTable("stand", 0.33, [0.0] * 4, [1.0] * 4),
         # Diagonal pairs (FR, HL) and (FL, HR) half a cycle apart.
-        "trot": GaitTable("trot", 0.33, [0.0, 0.5, 0.5, 0.0], [0.5] * 4),
+        "trot": GaitTable("trot", 0.33, [0.0, 0.5, 0.5, 0.0], [0.5] * 4, top_speed=1.5),
         # The trot with a flight phase: 4 of 10 segments on the ground.
-        "flying_trot": GaitTable("flying_trot", 0.33, [0.0, 0.5, 0.5, 0.0], [0.4] * 4),
+        "flying_trot": GaitTable("flying_trot", 0.33, [0.0, 0.5, 0.5, 0.0], [0.4] * 4, top_speed=2.0),
         # Lateral pairs (FR, HR) and (FL, HL).
-        "pace": GaitTable("pace", 0.33, [0.5, 0.0, 0.5, 0.0], [0.5] * 4),
+        "pace": GaitTable("pace", 0.33, [0.5, 0.0, 0.5, 0.0], [0.5] * 4, top_speed=1.25),
         # Front pair, then hind pair: 90 ms stance, 210 ms swing (3.3 Hz).
-        "bound": GaitTable("bound", 0.3, [0.5, 0.5, 0.0, 0.0], [0.3] * 4),
+        "bound": GaitTable("bound", 0.3, [0.5, 0.5, 0.0, 0.0], [0.3] * 4, top_speed=2.5),
         # All four together: 150 ms stance, 350 ms flight.
-        "pronk": GaitTable("pronk", 0.5, [0.0] * 4, [0.3] * 4),
+        "pronk": GaitTable("pronk", 0.5, [0.0] * 4, [0.3] * 4, top_speed=0.5),
         # A rotary gallop: HL, HR, then FR, FL (the footfalls go round the
         # body), each 3 of 10 segments of a 0.27 s cycle on the ground, the
         # swing covering its horizontal travel in its first 90 %; a cycle
@@ -151,6 +155,7 @@ def _gait_library() -> dict[str, GaitTable]:
             [0.3] * 4,
             swing_horizontal_fraction=0.9,
             foothold_offsets=[0.0, 0.05, 0.0, -0.05, 0.0, 0.05, 0.0, -0.05],
+            top_speed=3.0,  # 6 m/s with 30 rad/s legs (actuators.voltage 130)
         ),
         # FR held up; the other three step in turn, two on the ground at a
         # time (the MIT GaitScheduler's THREE_FOOT timing: 0.4 s, 2/3 duty),
@@ -161,6 +166,7 @@ def _gait_library() -> dict[str, GaitTable]:
             [0.0, 2.0 / 3.0, 0.0, 1.0 / 3.0],
             [0.0] + [2.0 / 3.0] * 3,
             foothold_offsets=[0.0, 0.0, 0.0, -0.17, 0.0, 0.0, 0.0, 0.0],
+            top_speed=0.5,
         ),
     }
 
