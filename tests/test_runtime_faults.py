@@ -16,7 +16,9 @@ from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario, parse_scenario
 
 
-def test_failed_qps_fall_back_and_are_counted():
+def _trot_with_every_nth_solve_replaced(n: int, replacement):
+    """3 s of trot whose every n-th QP is answered by replacement(guess)
+    instead of the solver; (metrics, run)."""
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     scenario.duration = 3.0
     simulation = build_diagram(scenario)
@@ -24,14 +26,18 @@ def test_failed_qps_fall_back_and_are_counted():
     solver = planner._solver
     calls = {"n": 0}
 
-    class FlakySolver:
-        def Solve(self, *args):
+    class ReplacingSolver:
+        def Solve(self, program, guess, options):
             calls["n"] += 1
-            return MathematicalProgramResult() if calls["n"] % 3 == 0 else solver.Solve(*args)
+            return replacement(guess) if calls["n"] % n == 0 else solver.Solve(program, guess, options)
 
-    planner._solver = FlakySolver()
+    planner._solver = ReplacingSolver()
     run = run_diagram(simulation)
-    metrics = compute_metrics(scenario, run)
+    return compute_metrics(scenario, run), run
+
+
+def test_failed_qps_fall_back_and_are_counted():
+    metrics, run = _trot_with_every_nth_solve_replaced(3, lambda guess: MathematicalProgramResult())
     assert not metrics["fell"]
     assert metrics["mpc_failures"] == sum(r.status == SolveStatus.FAILED for r in run.mpc_records) >= 25
     assert metrics["segments"][1]["mean_vx"] == pytest.approx(1.0, abs=0.15)
@@ -125,32 +131,17 @@ def test_the_mpc_keeps_its_last_good_plan_when_the_state_is_not_finite(lumped_bo
 
 
 def test_non_finite_solutions_fall_back_and_are_counted_in_the_metrics():
-    scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
-    scenario.duration = 3.0
-    simulation = build_diagram(scenario)
-    planner = simulation.controller.mpc.planner
-    solver = planner._solver
-    calls = {"n": 0}
-
     class NanResult:
+        def __init__(self, size):
+            self.size = size
+
         def is_success(self):
             return True
 
         def get_x_val(self):
             return np.full(self.size, np.nan)
 
-    class NanSolver:
-        def Solve(self, program, guess, options):
-            calls["n"] += 1
-            if calls["n"] % 4:
-                return solver.Solve(program, guess, options)
-            result = NanResult()
-            result.size = len(guess)
-            return result
-
-    planner._solver = NanSolver()
-    run = run_diagram(simulation)
-    metrics = compute_metrics(scenario, run)
+    metrics, run = _trot_with_every_nth_solve_replaced(4, lambda guess: NanResult(len(guess)))
     assert not metrics["fell"]
     assert metrics["mpc_failures"] >= 20  # a NaN solution is a failed one: the shifted plan stands
     assert metrics["non_finite"] == {"estimator_samples": 0, "mpc_updates": 0, "leg_controller_ticks": 0}
