@@ -24,6 +24,7 @@ the IMU link removed).
 from __future__ import annotations
 
 import dataclasses
+import gc
 import math
 import select
 import signal
@@ -101,6 +102,8 @@ def serve(
             f"{', '.join(layout.channels)}; IMU at {settings.imu_port} ({imu.port})"
         )
         descriptors = [bus.fileno() for bus in buses.values()]
+        gc.collect()
+        gc.freeze()  # set-up objects out of the collector's reach: no pauses to scan them mid-round
         round_started = None  # wall time of the first frame of the round not yet advanced
         last_imu = time.monotonic()
         next_report = 1.0

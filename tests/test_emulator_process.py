@@ -18,7 +18,9 @@ import yaml
 
 TROT_SPEED = 0.5  # m/s, from 2 s
 KILL_AT = 11.0  # s of emulated time: 10 s of trotting (from 1 s) before the emulator dies
-MISSED_REPLY_BOUND = 0.02  # of the frames sent before the kill
+# of the frames sent before the kill: 0.1-0.6 % on an idle 2-core machine,
+# 3 % with another test running beside it (a missed reply is read a round late)
+MISSED_REPLY_BOUND = 0.05
 
 
 def _command(*arguments):
