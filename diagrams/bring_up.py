@@ -25,13 +25,11 @@ import numpy as np
 from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.motor_protocol import ZERO_POSITION
 from cheetah3.hardware.safety_supervisor import JointCommands
-from cheetah3.hardware.vectornav import VectorNavImu, serial_reader
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import roll_pitch_yaw, rotation_from_quaternion
-from cheetah3.systems.operator_command import scheduled_modes
-from diagrams.hardware import HardwareUnavailable, motor_layout, open_buses
+from diagrams.hardware import motor_layout
 from diagrams.scenario import Scenario
-from diagrams.station import make_emulated_robot
+from diagrams.station import connect_robot
 
 EXCHANGES = 20  # rounds of frames to every motor
 IMU_READ_TIME = 0.5  # s
@@ -45,32 +43,13 @@ class _MotorBench:
 
     def __init__(self, scenario: Scenario, emulate: bool):
         self.description = RobotDescription.from_urdf(scenario.robot_model_path)
-        self.settings = settings = scenario.hardware
-        self.layout = layout = motor_layout(scenario)
-        buses = open_buses("virtual" if emulate else settings.interface, layout.channels)
-        self._opened = list(buses.values())
-        self._device_step = None
-        try:
-            if emulate:
-                device_buses = open_buses("virtual", layout.channels)
-                self._opened += list(device_buses.values())
-                initial_mode = scheduled_modes(scenario.commands)[0]
-                rig = make_emulated_robot(scenario, self.description, layout, device_buses, initial_mode)
-                self._device_step, self.read_imu = rig.answer_frames, rig.imu_sample
-            elif settings.imu_port:
-                try:
-                    reader = serial_reader(settings.imu_port, settings.imu_baud)
-                except OSError as error:
-                    raise HardwareUnavailable(f"hardware.imu_port: cannot open {settings.imu_port}: {error}") from error
-                self.read_imu = VectorNavImu(reader, stale_after=0.1).read
-            else:
-                raise HardwareUnavailable(
-                    "hardware.imu_port: the bring-up reads the IMU; set it, or run with --emulate"
-                )
-        except BaseException:
-            self.close()
-            raise
-        self.transport = CanMotorTransport(layout, buses)
+        self.settings = scenario.hardware
+        self.layout = motor_layout(scenario)
+        self._connection = connect_robot(scenario, self.description, emulate, imu_stale_after=0.1)
+        rig = self._connection.rig
+        self._device_step = None if rig is None else rig.answer_frames
+        self.read_imu = self._connection.read_imu
+        self.transport = CanMotorTransport(self.layout, self._connection.host_buses)
 
     def exchange(self, special: bytes | None = None) -> np.ndarray:
         """One round: `special` to every motor, else a zero-gain frame (kp =
@@ -85,8 +64,7 @@ class _MotorBench:
         return measured.missed == 0
 
     def close(self) -> None:
-        for bus in self._opened:
-            bus.shutdown()
+        self._connection.close()
 
 
 def check_wiring(scenario: Scenario, emulate: bool = False, report: Callable[[str], None] = print) -> bool:

@@ -139,31 +139,63 @@ def _make_simulated_station(scenario: Scenario, description: RobotDescription) -
     return Station(diagram, hardware=False, robot=robot, imu=imu)
 
 
+@dataclasses.dataclass
+class RobotConnection:
+    """The host's ends of a robot's motor buses (`host_buses`, channel ->
+    bus), every bus opened (the emulated motors' too), the in-process
+    emulated robot (None on a robot or the emulator process), and the IMU's
+    `read_imu`."""
+
+    host_buses: dict
+    opened: list
+    rig: EmulatedRobot | None
+    read_imu: object
+
+    def close(self) -> None:
+        for bus in self.opened:
+            bus.shutdown()
+
+
+def connect_robot(
+    scenario: Scenario, description: RobotDescription, emulate: bool, imu_stale_after: float = 0.025
+) -> RobotConnection:
+    """Opens the scenario's motor buses and its VectorNav (or, emulate=True,
+    virtual buses to an emulated robot in this process, lying when the
+    schedule does not start in locomotion); HardwareUnavailable, with
+    nothing left open, for a bus or IMU port that cannot be opened."""
+    settings = scenario.hardware
+    layout = motor_layout(scenario)
+    host_buses = open_buses("virtual" if emulate else settings.interface, layout.channels)
+    connection = RobotConnection(host_buses, list(host_buses.values()), None, None)
+    try:
+        if emulate:
+            device_buses = open_buses("virtual", layout.channels)
+            connection.opened += list(device_buses.values())
+            initial_mode = scheduled_modes(scenario.commands)[0]
+            connection.rig = make_emulated_robot(scenario, description, layout, device_buses, initial_mode)
+            connection.read_imu = connection.rig.imu_sample
+        elif settings.imu_port:
+            try:
+                reader = serial_reader(settings.imu_port, settings.imu_baud)
+            except OSError as error:  # pyserial's SerialException is one
+                raise HardwareUnavailable(f"hardware.imu_port: cannot open {settings.imu_port}: {error}") from error
+            connection.read_imu = VectorNavImu(reader, stale_after=imu_stale_after).read
+        else:
+            raise HardwareUnavailable("hardware.imu_port: a real robot needs an IMU; set it, or run with --emulate")
+    except BaseException:
+        connection.close()
+        raise
+    return connection
+
+
 def _make_hardware_station(scenario: Scenario, description: RobotDescription, emulate: bool) -> Station:
     settings = scenario.hardware
     period = scenario.controller.leg_control_period
     layout = motor_layout(scenario)
-    host_buses = open_buses("virtual" if emulate else settings.interface, layout.channels)
-    buses = list(host_buses.values())
-    rig = None
-    device_step = None
+    connection = connect_robot(scenario, description, emulate)
+    host_buses, buses, rig, imu_read = connection.host_buses, connection.opened, connection.rig, connection.read_imu
+    device_step = None if rig is None else rig.step
     modes = OperatorModes(description, settings.modes, scheduled_modes(scenario.commands)[0])
-    if emulate:
-        device_buses = open_buses("virtual", layout.channels)
-        buses += list(device_buses.values())
-        rig = make_emulated_robot(scenario, description, layout, device_buses, modes.mode)
-        imu_read, device_step = rig.imu_sample, rig.step
-    elif settings.imu_port:
-        try:
-            imu_read = VectorNavImu(serial_reader(settings.imu_port, settings.imu_baud)).read
-        except OSError as error:  # pyserial's SerialException is one
-            for bus in buses:
-                bus.shutdown()
-            raise HardwareUnavailable(f"hardware.imu_port: cannot open {settings.imu_port}: {error}") from error
-    else:
-        for bus in buses:
-            bus.shutdown()
-        raise HardwareUnavailable("hardware.imu_port: a real robot needs an IMU; set it, or run with --emulate")
 
     builder = DiagramBuilder()
     supervisor = SafetySupervisor(SafetyLimits.from_model(description))
@@ -234,4 +266,4 @@ def make_station(
     return _make_simulated_station(scenario, description)
 
 
-__all__ = ["Station", "make_station", "make_emulated_robot"]
+__all__ = ["Station", "RobotConnection", "connect_robot", "make_station", "make_emulated_robot"]
