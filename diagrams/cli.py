@@ -129,11 +129,12 @@ def _write_outputs(args, scenario, run, description, out: Path, extra: dict | No
 
 
 def _loop_line(t: float, timing, station, period: float) -> str:
-    legs = station.legs
+    counters = station.legs.transport.counters
     return (
         f"    t {t:.1f} s: loop period p50 {timing.period_p50 * 1e3:.2f} ms (nominal {period * 1e3:g}), "
         f"p99 {timing.period_p99 * 1e3:.2f} ms, missed {timing.missed_deadlines}; "
-        f"missed replies {legs.transport.counters.missed_replies}; supervisor {legs.supervisor.state.value}\n"
+        f"missed replies {counters.missed_replies} (read late {counters.late_replies}); "
+        f"supervisor {station.legs.supervisor.state.value}\n"
     )
 
 

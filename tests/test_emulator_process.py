@@ -113,10 +113,8 @@ def test_the_host_trots_on_the_emulator_process_and_damps_when_it_dies(scenario_
     assert distance > 0.8 * TROT_SPEED * (KILL_AT - 2.0)
 
     # the supervisor ran the whole time before the kill, with few replies missed
-    progress = [
-        (float(t), int(missed), state)
-        for t, missed, state in re.findall(r"t ([\d.]+) s: loop .*? missed replies (\d+); supervisor (\w+)", output)
-    ]
+    loop_line = r"t ([\d.]+) s: loop .*? missed replies (\d+) \(read late \d+\); supervisor (\w+)"
+    progress = [(float(t), int(missed), state) for t, missed, state in re.findall(loop_line, output)]
     before_kill = [entry for entry in progress if entry[0] <= KILL_AT - 1.0]
     assert len(before_kill) >= 5
     assert all(state == "running" for _, _, state in before_kill)

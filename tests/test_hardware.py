@@ -48,6 +48,7 @@ class Rig:
         self.transport = CanMotorTransport(self.layout, self.host_buses, clock=self.clock)
         self.supervisor = SafetySupervisor(SafetyLimits.from_model(description))
         self.silent: set[int] = set()
+        self.delayed: set[int] = set()  # their replies reach the bus after the deadline
 
     def tick(self, desired=None, roll_pitch=(0.0, 0.0), estop=False, reply_window=0.0008):
         now = self.clock()
@@ -56,21 +57,31 @@ class Rig:
             desired = JointCommands.torque_only(np.zeros(12), np.nan_to_num(measured.position))
         output = self.supervisor.step(now, desired, measured, roll_pitch, estop)
         self.transport.send(output.commands, output.special)
+        late = []
         for channel, board in self.boards.items():
             for assignment in self.layout.on_channel(channel):
                 board.motors[assignment.can_id].position = self.motors[assignment.joint].position
-            self._service(board, channel, now)
+            late.extend(self._service(board, channel, now))
         self.transport.collect(self.clock() + reply_window)
+        for board, reply in late:
+            board.bus.send(reply)
         self.clock.t += TICK
         return output
 
     def _service(self, board, channel, now):
+        """Answers the board's frames; returns the replies held back for later."""
+        held_back = []
         while (message := board.bus.recv(0.0)) is not None:
             joint = self.transport._joint_of.get((channel, message.arbitration_id))
             reply = board.motors[message.arbitration_id].receive(message.data, now)
             if joint in self.silent:
                 continue  # the frame was acted on, its reply is lost
-            board.bus.send(can.Message(arbitration_id=HOST_ID, data=reply, is_extended_id=False))
+            frame = can.Message(arbitration_id=HOST_ID, data=reply, is_extended_id=False)
+            if joint in self.delayed:
+                held_back.append((board, frame))
+            else:
+                board.bus.send(frame)
+        return held_back
 
     def close(self):
         for bus in self.host_buses.values():
@@ -150,6 +161,22 @@ def test_replies_queued_by_the_deadline_are_read_however_late(rig):
     assert rig.transport.counters.received == 12 and rig.transport.counters.missed_replies == 0
 
 
+def test_a_late_reply_does_not_lag_its_motor_from_then_on(rig):
+    # the FL knee's reply (the last of its bus each round) misses its
+    # deadline once, while the joint moves 0.1 rad a round
+    positions = []
+    for i in range(4):
+        rig.motors[5].position = rig.start_positions[5] + 0.1 * i
+        rig.delayed = {5} if i == 1 else set()
+        rig.tick()
+        positions.append(rig.transport.measurements.position[5] - rig.start_positions[5])
+    # the missed round keeps the last measurement; the late reply is read
+    # before the next round goes out, and that round's own reply is current
+    np.testing.assert_allclose(positions, [0.0, 0.0, 0.2, 0.3], atol=1e-3)
+    counters = rig.transport.counters
+    assert counters.missed_replies == 1 and counters.late_replies == 1
+
+
 def test_a_babbling_bus_cannot_hold_the_reply_loop(rig):
     channel = rig.layout.channels[0]
     rig.silent = {rig.layout.on_channel(channel)[0].joint}
@@ -158,9 +185,10 @@ def test_a_babbling_bus_cannot_hold_the_reply_loop(rig):
         rig.boards[channel].bus.send(junk)
     rig.tick(reply_window=-1.0)
     counters = rig.transport.counters
-    # past the deadline, at most one more pass per motor (13 frames read
-    # from the babbling bus); its motors' replies queued behind count missed
-    assert counters.unknown_ids == len(rig.layout.motors) + 1
+    # before the round's frames go out, at most two frames per motor of the
+    # bus read as late replies; past the deadline, at most one more pass per
+    # motor (13 frames); its motors' replies queued behind count missed
+    assert counters.unknown_ids == 2 * len(rig.layout.on_channel(channel)) + len(rig.layout.motors) + 1
     assert counters.missed_replies == 3 and counters.received == 9
 
 

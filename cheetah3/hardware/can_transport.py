@@ -3,7 +3,11 @@
 Each tick it sends one frame to every motor (commands in joint space are
 turned into motor space by the layout, clamped and packed), then collects
 the replies until every motor has answered or a deadline passes, and keeps
-the last reply of each motor with its arrival time. Nothing raises on a bad
+the last reply of each motor with its arrival time. A reply that came after
+its deadline is read before the next round's frames go out: the MIT
+protocol's replies carry no sequence number, so one left queued would be
+taken for the next round's, and that motor would read a round late from
+then on, a further round with every further late reply. Nothing raises on a bad
 bus: send errors, corrupt or unknown frames are counted and logged (once per
 kind and motor, so a 1 kHz loop does not flood the log), and a motor that
 stops answering shows as a growing count of consecutive missed replies,
@@ -36,6 +40,7 @@ class TransportCounters:
     corrupt_frames: int = 0
     unknown_ids: int = 0
     missed_replies: int = 0
+    late_replies: int = 0
 
 
 class CanMotorTransport:
@@ -71,6 +76,7 @@ class CanMotorTransport:
         """One frame per motor: `special` to every motor if given, else each
         joint's command (packed for all motors in one call of the core),
         interleaved across the buses (abad of every leg, then hips, then knees)."""
+        self._read_late_replies()
         frames = None
         if special is None:
             frames = self._packer.pack(commands.position, commands.velocity, commands.kp, commands.kd, commands.torque)
@@ -87,6 +93,22 @@ class CanMotorTransport:
                 self.counters.send_errors += 1
                 self.measurements.missed[j] += 1  # no frame out, so no reply this exchange
                 self._report(("send", motor.channel), "CAN send failed on %s: %s", motor.channel, error)
+
+    def _read_late_replies(self) -> None:
+        """Reads what the buses hold from earlier rounds (replies past their
+        deadline: the freshest measurement there is), at most two frames per
+        motor of the bus so that a babbling bus cannot hold the loop."""
+        for channel in self.layout.channels:
+            for _ in range(2 * len(self.layout.on_channel(channel))):
+                try:
+                    message = self.buses[channel].recv(0.0)
+                except (can.CanError, OSError) as error:
+                    self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
+                    break
+                if message is None:
+                    break
+                if self._handle(channel, message):
+                    self.counters.late_replies += 1
 
     def collect(self, deadline: float) -> JointMeasurements:
         """Reads replies until every motor sent this tick has answered or
@@ -120,26 +142,27 @@ class CanMotorTransport:
         self._awaiting.clear()
         return self.measurements
 
-    def _handle(self, channel: str, message: can.Message) -> None:
+    def _handle(self, channel: str, message: can.Message) -> bool:
+        """Takes one frame from `channel`; True if it was a motor's reply."""
         if message.is_error_frame or message.arbitration_id != HOST_ID:
-            return
+            return False
         data = bytes(message.data)
         if len(data) < 6 or len(data) > 8:
             self.counters.corrupt_frames += 1
             self._report(("corrupt", channel), "corrupt reply on %s: %s", channel, data.hex() or "(empty)")
-            return
+            return False
         joint = self._joint_of.get((channel, data[0]))
         if joint is None:
             self.counters.unknown_ids += 1
             self._report(("unknown", channel, data[0]), "reply from unknown motor id %d on %s", data[0], channel)
-            return
+            return False
         motor = self._motors[joint]
         try:
             reply = unpack_reply(data, motor.ranges)
         except ProtocolError as error:
             self.counters.corrupt_frames += 1
             self._report(("corrupt", channel), "corrupt reply on %s: %s", channel, error)
-            return
+            return False
         m = self.measurements
         m.position[joint] = motor.direction * (reply.position - motor.offset)
         m.velocity[joint] = motor.direction * reply.velocity
@@ -148,3 +171,4 @@ class CanMotorTransport:
         m.missed[joint] = 0
         self.counters.received += 1
         self._awaiting.discard(joint)
+        return True
