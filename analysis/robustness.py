@@ -1,17 +1,39 @@
-"""Monte Carlo robustness study on the sweep runner: random kicks (direction,
-magnitude, timing), ground friction, an unmodelled payload, and rough ground
-(random block heights up to an amplitude, a fresh layout each trial), each
-over a range of levels with N random trials per level. Reports the success rate per
-level with a 95 % Wilson interval, as a table and a plot.
+"""How much disturbance the trot takes: per disturbance kind, the largest
+level at which the robot walks on in at least 90 % of trials, shown with
+a 95 % Wilson lower bound, on the sweep runner (Dask).
 
-A trial succeeds when the robot does not fall and, at the end, walks within
-0.25 m/s of its command.
+The kinds (each a ladder of levels from easy to hard):
+  kick_fore_aft    a 0.1 s push along the body's x axis (forwards or
+                   backwards at random), at a random time in 2-4 s: N s
+  kick_lateral     the same push from the side
+  friction         ground friction coefficient, trotting at 1 m/s with a
+                   random sideways command up to 0.2 m/s
+  payload_mass     an unmodelled mass at the body's centre, 0.1 m up: kg
+  payload_offset   15 kg moved off the centre in a random horizontal
+                   direction: m
+  rough            blind trot over blocks of random height up to the
+                   level (a fresh layout each trial): m
 
-  .venv/bin/python analysis/robustness.py [--trials 20] [--out out/robustness] [--scheduler ADDRESS]
+Every trial also draws its own sensor-noise seed. A trial succeeds when the
+robot does not fall and, over the last second (after every kick), walks
+within 0.25 m/s of its command in x and in y.
+
+A level passes when the 95 % Wilson lower bound of its success rate reaches
+0.9: at least 35 trials without a failure, or 55 with one; a second
+failure fails it. Levels are tried in batches of 7 trials, starting at
+each kind's middle level and stepping up after a pass, down after a fail,
+until the largest passing level has a failing level above it (or is the
+top of the ladder). The trials are kept in `trials.csv`, so an interrupted
+study resumes where it stopped, and a later one with more levels reuses
+every trial run before.
+
+  .venv/bin/python analysis/robustness.py [--out out/robustness] [--workers 2] [--scheduler ADDRESS]
 """
 
 import argparse
+import dataclasses
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
@@ -19,79 +41,96 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
-from analysis.sweep import SweepRunner  # noqa: E402
+from analysis.sweep import SweepRunner, open_client  # noqa: E402
 
 BASE = """
 duration: 6.0
 commands:
   - {time: 0.0, gait: trot}
   - {time: 0.5, gait: trot, vx: 0.5}
+  - {time: 5.0, gait: trot, vx: 0.5}
 disturbances:
   - {time: 3.0, duration: 0.1, force: [0.0, 0.0, 0.0]}
 payload: {mass: 0.0, position: [0.0, 0.0, 0.1]}
 """
-KICK_IMPULSES = [40.0, 60.0, 80.0, 100.0, 120.0, 150.0]  # N s over 0.1 s
-FRICTIONS = [0.3, 0.35, 0.4, 0.5, 0.7]  # trotting at 1 m/s
-PAYLOADS = [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0]  # kg
-ROUGH_AMPLITUDES = [0.02, 0.04, 0.06, 0.08, 0.10, 0.12]  # m, trotting blind at 0.5 m/s
-# condition -> (axis label, whether a higher level is harder)
-CONDITIONS = {
-    "kick": ("kick impulse (N s)", True),
-    "friction": ("friction", False),
-    "payload": ("payload (kg)", True),
-    "rough": ("rough ground amplitude (m)", True),
-}
+BASE_SPEED = 0.5  # m/s, the command of segments 1 and 2 unless a kind sets it
+SPEED_TOLERANCE = 0.25  # m/s, in x and in y over the last segment
+PASSING_LOWER_BOUND = 0.9
+MAX_TRIALS = 56  # a level with one failure passes at 55 trials; two failures fail it
+BATCH = 7  # trials a level gets per round
 
 
-def trial_points(trials: int, seed: int = 7) -> list[dict]:
-    """Every (condition, level, trial) as a sweep point with its random draws."""
-
-    def rng_for(condition: int, level: float) -> np.random.Generator:
-        # one stream per (condition, level): adding levels leaves the others' draws alone
-        return np.random.default_rng([seed, condition, int(round(level * 1000))])
-
-    def kick(rng, impulse):
-        angle = rng.uniform(0, 2 * np.pi)
-        force = [round(10 * impulse * math.cos(angle), 3), round(10 * impulse * math.sin(angle), 3), 0.0]
+def _kick(axis: int) -> Callable[[np.random.Generator, float], dict]:
+    def draw(rng: np.random.Generator, impulse: float) -> dict:
+        force = [0.0, 0.0, 0.0]
+        force[axis] = float(rng.choice([-1.0, 1.0])) * impulse / 0.1
         return {"disturbances.0.force": force, "disturbances.0.time": round(float(rng.uniform(2.0, 4.0)), 3)}
 
-    def friction(rng, level):
-        return {
-            "terrain.friction": level,
-            "commands.1.vx": 1.0,
-            "commands.1.vy": round(float(rng.uniform(-0.2, 0.2)), 3),
-        }
-
-    def payload(rng, mass):
-        position = [round(float(v), 3) for v in rng.uniform(-0.1, 0.1, 2)] + [0.1]
-        return {"payload.mass": mass, "payload.position": position}
-
-    def rough(rng, amplitude):
-        seed = int(rng.integers(1_000_000))
-        return {"terrain.kind": "rough", "terrain.rough.amplitude": amplitude, "terrain.rough.seed": seed}
-
-    draws = [
-        ("kick", KICK_IMPULSES, kick),
-        ("friction", FRICTIONS, friction),
-        ("payload", PAYLOADS, payload),
-        ("rough", ROUGH_AMPLITUDES, rough),
-    ]
-    points = []
-    for index, (condition, levels, draw) in enumerate(draws):
-        for level in levels:
-            rng = rng_for(index, level)
-            for trial in range(trials):
-                points.append({"_condition": condition, "_level": level, "_trial": trial, **draw(rng, level)})
-    return points
+    return draw
 
 
-def first_level_below(rows, condition: str, rate: float = 0.95) -> float | None:
-    """The easiest level of `condition` whose success rate is below `rate`
-    (levels ordered from easy to hard), or None if every level reaches it."""
-    harder_is_higher = CONDITIONS[condition][1]
-    levels = sorted((r for r in rows if r[0] == condition), key=lambda r: r[1], reverse=not harder_is_higher)
-    return next((r[1] for r in levels if r[4] < rate), None)
+def _friction(rng: np.random.Generator, friction: float) -> dict:
+    vy = round(float(rng.uniform(-0.2, 0.2)), 3)
+    return {
+        "terrain.friction": friction,
+        **{f"commands.{i}.{axis}": value for i in (1, 2) for axis, value in (("vx", 1.0), ("vy", vy))},
+    }
+
+
+def _payload_mass(rng: np.random.Generator, mass: float) -> dict:
+    return {"payload.mass": mass}
+
+
+def _payload_offset(rng: np.random.Generator, offset: float) -> dict:
+    angle = rng.uniform(0.0, 2.0 * math.pi)
+    position = [round(offset * math.cos(angle), 4), round(offset * math.sin(angle), 4), 0.1]
+    return {"payload.mass": 15.0, "payload.position": position}
+
+
+def _rough(rng: np.random.Generator, amplitude: float) -> dict:
+    seed = int(rng.integers(1_000_000))
+    return {"terrain.kind": "rough", "terrain.rough.amplitude": amplitude, "terrain.rough.seed": seed}
+
+
+@dataclasses.dataclass(frozen=True)
+class DisturbanceKind:
+    """One kind of disturbance: its levels from easy to hard, the level
+    index tried first, and the draw of one trial's scenario changes."""
+
+    name: str
+    label: str
+    levels: tuple[float, ...]
+    first: int
+    draw: Callable[[np.random.Generator, float], dict]
+
+
+KINDS = (
+    DisturbanceKind("kick_fore_aft", "fore-aft kick impulse (N s)", (40, 60, 80, 100, 120, 150, 180), 2, _kick(0)),
+    DisturbanceKind("kick_lateral", "lateral kick impulse (N s)", (40, 60, 80, 100, 120, 150, 180), 2, _kick(1)),
+    DisturbanceKind("friction", "friction coefficient", (0.7, 0.5, 0.4, 0.35, 0.3, 0.25, 0.2), 2, _friction),
+    DisturbanceKind("payload_mass", "payload at the centre (kg)", (10, 20, 30, 40, 50, 60), 1, _payload_mass),
+    DisturbanceKind(
+        "payload_offset", "15 kg payload offset (m)", (0.05, 0.1, 0.15, 0.2, 0.25, 0.3), 1, _payload_offset
+    ),
+    DisturbanceKind("rough", "rough ground height (m)", (0.02, 0.04, 0.06, 0.08, 0.10, 0.12), 2, _rough),
+)
+KIND_BY_NAME = {kind.name: kind for kind in KINDS}
+
+
+def trial_point(kind: DisturbanceKind, level: float, trial: int, seed: int = 7) -> dict:
+    """The sweep point of one trial: its own random stream, so that a trial
+    is the same whatever else the study runs."""
+    index = KINDS.index(kind)
+    rng = np.random.default_rng([seed, index, int(round(level * 1000)), trial])
+    return {
+        "_kind": kind.name,
+        "_level": level,
+        "_trial": trial,
+        "sensors.seed": int(rng.integers(1, 2**31)),
+        **kind.draw(rng, level),
+    }
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
@@ -104,22 +143,149 @@ def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float
     return max(0.0, center - half), min(1.0, center + half)
 
 
-def summarize(table):
-    """Rows of (condition, level, successes, trials, rate, low, high)."""
+def level_verdict(successes: int, trials: int) -> str:
+    """ "pass", "fail" or "open" (more trials needed) for one level."""
+    if trials and wilson_interval(successes, trials)[0] >= PASSING_LOWER_BOUND:
+        return "pass"
+    best_case = successes + MAX_TRIALS - trials  # every trial still to run succeeds
+    if trials >= MAX_TRIALS or wilson_interval(best_case, MAX_TRIALS)[0] < PASSING_LOWER_BOUND:
+        return "fail"
+    return "open"
+
+
+@dataclasses.dataclass
+class LevelSearch:
+    """Where one kind's search stands, from its trials' outcomes:
+    `outcomes[level index] = (successes, trials)`."""
+
+    kind: DisturbanceKind
+    outcomes: dict[int, tuple[int, int]]
+
+    def verdict(self, index: int) -> str:
+        return level_verdict(*self.outcomes.get(index, (0, 0)))
+
+    def level_to_try(self) -> int | None:
+        """The index of the level that needs trials next, None when settled."""
+        index = self.kind.first
+        while True:
+            verdict = self.verdict(index)
+            if verdict == "open":
+                return index
+            step = 1 if verdict == "pass" else -1
+            neighbour = index + step
+            if not 0 <= neighbour < len(self.kind.levels):
+                return None
+            if self.verdict(neighbour) != "open" and self.verdict(neighbour) != verdict:
+                return None  # a pass next to a fail: the boundary
+            index = neighbour
+
+    def largest_passing(self) -> float | None:
+        passing = [i for i in self.outcomes if self.verdict(i) == "pass"]
+        return self.kind.levels[max(passing)] if passing else None
+
+    def first_failing(self) -> float | None:
+        failing = [i for i in self.outcomes if self.verdict(i) == "fail"]
+        return self.kind.levels[min(failing)] if failing else None
+
+
+def trial_succeeded(row: pd.Series) -> bool:
+    """Did not fall, and walked on at its command over the last segment."""
+    if bool(row["fell"]):
+        return False
+    vx = row.get("commands.2.vx", BASE_SPEED)
+    vy = row.get("commands.2.vy", 0.0)
+    vx = BASE_SPEED if pd.isna(vx) else vx
+    vy = 0.0 if pd.isna(vy) else vy
+    return abs(row["last_segment_vx"] - vx) < SPEED_TOLERANCE and abs(row["last_segment_vy"] - vy) < SPEED_TOLERANCE
+
+
+def searches(table: pd.DataFrame) -> list[LevelSearch]:
+    """Every kind's search, from the trials run so far."""
+    result = []
+    for kind in KINDS:
+        outcomes = {}
+        if len(table):
+            for level, part in table[table["_kind"] == kind.name].groupby("_level"):
+                index = kind.levels.index(next(v for v in kind.levels if math.isclose(v, level)))
+                outcomes[index] = (int(part.apply(trial_succeeded, axis=1).sum()), len(part))
+        result.append(LevelSearch(kind, outcomes))
+    return result
+
+
+def next_round(table: pd.DataFrame) -> list[dict]:
+    """The trials of the next round: one batch at each unsettled kind's level."""
+    points = []
+    for search in searches(table):
+        index = search.level_to_try()
+        if index is not None:
+            done = search.outcomes.get(index, (0, 0))[1]
+            level = search.kind.levels[index]
+            points += [trial_point(search.kind, level, trial) for trial in range(done, done + BATCH)]
+    return points
+
+
+def summary_rows(table: pd.DataFrame) -> list[dict]:
+    """Per kind: the largest passing level, the first failing one, and the
+    tried levels' counts and intervals."""
     rows = []
-    for (condition, level), part in table.groupby(["_condition", "_level"]):
-        command = part["commands.1.vx"].fillna(0.5) if "commands.1.vx" in part else 0.5
-        ok = (~part["fell"].astype(bool)) & (np.abs(part["mean_vx"] - command) < 0.25)
-        successes, trials = int(ok.sum()), len(part)
+    for search in searches(table):
+        tried = []
+        for index in sorted(search.outcomes):
+            successes, trials = search.outcomes[index]
+            tried.append((search.kind.levels[index], successes, trials, *wilson_interval(successes, trials)))
         rows.append(
-            (condition, float(level), successes, trials, successes / trials, *wilson_interval(successes, trials))
+            {
+                "kind": search.kind,
+                "largest_passing": search.largest_passing(),
+                "first_failing": search.first_failing(),
+                "settled": search.level_to_try() is None,
+                "tried": tried,
+            }
         )
     return rows
 
 
+def print_table(rows: list[dict]) -> None:
+    print(f"\n{'kind':>15} {'largest level held':>19} {'its trials':>11} {'95 % low':>9} {'next level':>11}")
+    for row in rows:
+        held = row["largest_passing"]
+        tried = {level: (successes, trials, low) for level, successes, trials, low, _ in row["tried"]}
+        successes, trials, low = tried.get(held, (0, 0, 0.0))
+        failing = row["first_failing"]
+        failing_text = "-" if failing is None else f"{failing:g} ({tried[failing][0]}/{tried[failing][1]})"
+        held_text = "none" if held is None else f"{held:g}"
+        print(f"{row['kind'].name:>15} {held_text:>19} {successes:5d}/{trials:<5d} {low:9.3f} {failing_text:>11}")
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    figure, axes = plt.subplots(2, 3, figsize=(15, 7.5))
+    for axis, row in zip(axes.flat, rows):
+        levels, rates, low, high = zip(*[(lv, s / n, lo, hi) for lv, s, n, lo, hi in row["tried"]]) or ([],) * 4
+        errors = [[r - lo_ for r, lo_ in zip(rates, low)], [hi_ - r for r, hi_ in zip(rates, high)]]
+        axis.errorbar(levels, rates, yerr=errors, fmt="o", capsize=4)
+        for level, s, n, *_ in row["tried"]:
+            axis.annotate(f"{s}/{n}", (level, s / n), textcoords="offset points", xytext=(6, -12), fontsize=8)
+        axis.axhline(PASSING_LOWER_BOUND, color="red", linestyle="--", linewidth=1)
+        if row["largest_passing"] is not None:
+            axis.axvline(row["largest_passing"], color="green", linewidth=1)
+        axis.set_xticks(row["kind"].levels)
+        if row["kind"].levels[0] > row["kind"].levels[-1]:
+            axis.invert_xaxis()  # easy to hard, left to right
+        axis.set_xlabel(row["kind"].label)
+        axis.set_ylabel("success rate")
+        axis.set_ylim(-0.05, 1.05)
+        axis.grid(True)
+    figure.suptitle(
+        "Trot at 0.5 m/s on the estimator: success rate per level (95 % Wilson intervals); "
+        "green: largest level whose lower bound reaches 0.9 (red)"
+    )
+    figure.tight_layout()
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--trials", type=int, default=20)
     parser.add_argument("--out", default="out/robustness")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--scheduler")
@@ -128,33 +294,25 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     base = out / "base.yaml"
     base.write_text(BASE)
-    points = trial_points(args.trials)
-    # the sweep runner sets the dotted paths; _condition, _level and _trial are labels
-    table = SweepRunner(base, points, out / "trials.csv").run(scheduler=args.scheduler, workers=args.workers)
-    rows = summarize(table)
-    print(f"\n{'condition':>10} {'level':>7} {'success':>9} {'rate':>6} {'95 % interval':>15}")
-    for condition, level, successes, trials, rate, low, high in rows:
-        print(f"{condition:>10} {level:7.2f} {successes:4d}/{trials:<4d} {rate:6.2f}   [{low:.2f}, {high:.2f}]")
-    print()
-    for condition in CONDITIONS:
-        level = first_level_below(rows, condition)
-        print(f"{condition:>10}: success first below 95 % at {'no level tried' if level is None else level}")
-    figure, axes = plt.subplots(1, len(CONDITIONS), figsize=(17, 4))
-    for axis, (condition, (label, _)) in zip(axes, CONDITIONS.items()):
-        selected = [r for r in rows if r[0] == condition]
-        levels = [r[1] for r in selected]
-        rates = [r[4] for r in selected]
-        errors = [[max(r[4] - r[5], 0.0) for r in selected], [max(r[6] - r[4], 0.0) for r in selected]]
-        axis.errorbar(levels, rates, yerr=errors, fmt="o-", capsize=4)
-        axis.axhline(0.95, color="red", linestyle="--", linewidth=1)
-        axis.set_xlabel(label)
-        axis.set_ylabel("success rate")
-        axis.set_ylim(-0.05, 1.05)
-        axis.grid(True)
-    figure.suptitle(f"Robustness of the trot, {args.trials} trials per level (95 % Wilson intervals)")
-    figure.tight_layout()
-    figure.savefig(out / "robustness.png", dpi=100)
-    print(f"\nwrote {out}/trials.csv and robustness.png")
+    results = out / "trials.csv"
+    client, cluster = open_client(args.scheduler, args.workers)
+    try:
+        round_number = 0
+        while points := next_round(SweepRunner(base, [], results).finished()):
+            round_number += 1
+            print(f"round {round_number}: {len(points)} trials")
+            table = SweepRunner(base, points, results).run(client=client)
+            errors = table[table["error"].fillna("").astype(str) != ""] if "error" in table else table.iloc[:0]
+            if len(errors):
+                raise SystemExit(f"robustness: a trial's scenario was rejected: {errors['error'].iloc[0]}")
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    rows = summary_rows(SweepRunner(base, [], results).finished())
+    print_table(rows)
+    plot(rows, out / "robustness.png")
+    print(f"\nwrote {results} and {out / 'robustness.png'}")
 
 
 if __name__ == "__main__":

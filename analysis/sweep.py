@@ -84,7 +84,23 @@ def run_point(base: dict, point: dict) -> dict:
         return row
     row.update({name: metrics[name] for name in METRIC_COLUMNS})
     row["mpc_solve_ms_median"] = metrics["mpc_solve_ms"]["median"]
+    # how the run ended: the last command segment's mean velocity
+    last_segment = metrics["segments"][-1]
+    row["last_segment_vx"] = last_segment["mean_vx"]
+    row["last_segment_vy"] = last_segment["mean_vy"]
     return row
+
+
+def open_client(scheduler: str | None = None, workers: int = 2):
+    """(client, cluster): a Client of the cluster at `scheduler`, or of a
+    new local cluster of `workers` one-thread processes (cluster None when
+    the scheduler is given). Close both when done."""
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        return Client(scheduler), None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster), cluster
 
 
 class SweepRunner:
@@ -105,19 +121,18 @@ class SweepRunner:
         done = set(self.finished().get("key", pd.Series(dtype=str)).astype(str))
         return [point for point in self.points if point_key(point) not in done]
 
-    def run(self, scheduler: str | None = None, workers: int = 2, progress: bool = True) -> pd.DataFrame:
-        """Computes the pending points and returns the whole table."""
-        from distributed import Client, LocalCluster, as_completed
+    def run(self, scheduler: str | None = None, workers: int = 2, progress: bool = True, client=None) -> pd.DataFrame:
+        """Computes the pending points and returns the whole table, on
+        `client` (a dask.distributed Client kept open by the caller) if
+        given, else on the cluster at `scheduler` or a local one."""
+        from distributed import as_completed
 
         todo = self.pending()
         if todo:
             self.results.parent.mkdir(parents=True, exist_ok=True)
-            cluster = None
-            if scheduler is None:
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-                client = Client(cluster)
-            else:
-                client = Client(scheduler)
+            own_client = client is None
+            if own_client:
+                client, cluster = open_client(scheduler, workers)
             try:
                 futures = [client.submit(run_point, self.base, point, pure=False) for point in todo]
                 for count, future in enumerate(as_completed(futures), start=1):
@@ -129,9 +144,10 @@ class SweepRunner:
                 if progress:
                     sys.stdout.write("\n")
             finally:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
+                if own_client:
+                    client.close()
+                    if cluster is not None:
+                        cluster.close()
         return self.finished()
 
     def _append(self, row: dict) -> None:

@@ -1,11 +1,16 @@
-"""The Monte Carlo study's bookkeeping: its trial points and intervals (the
-study itself runs as analysis/robustness.py)."""
+"""The robustness study's bookkeeping: its trials, intervals, verdicts and
+the search for each kind's largest passing level (the study itself runs as
+analysis/robustness.py)."""
 
+import numpy as np
+import pandas as pd
 import pytest
+import yaml
 
 from analysis import robustness
-from analysis.robustness import trial_points, wilson_interval
+from analysis.robustness import KIND_BY_NAME, LevelSearch, level_verdict, trial_point, wilson_interval
 from analysis.sweep import apply_point
+from diagrams.scenario import parse_scenario
 
 
 def test_wilson_interval():
@@ -16,44 +21,65 @@ def test_wilson_interval():
     assert low < 0.95 < high
 
 
-def test_trial_points_are_scenarios_with_stable_draws(monkeypatch):
-    points = trial_points(3)
-    conditions = [p["_condition"] for p in points]
-    assert conditions.count("kick") == 3 * len(robustness.KICK_IMPULSES)
-    kick = next(p for p in points if p["_condition"] == "kick" and p["_level"] == 100.0)
+def test_a_level_passes_at_35_clean_trials_or_55_with_one_failure():
+    assert level_verdict(34, 34) == "open" and level_verdict(35, 35) == "pass"
+    assert level_verdict(41, 42) == "open" and level_verdict(54, 55) == "pass"
+    assert level_verdict(5, 7) == "fail"  # two failures: even 56 trials cannot lift it to 0.9
+    assert level_verdict(0, 0) == "open"
+
+
+@pytest.mark.parametrize("name", list(KIND_BY_NAME))
+def test_every_trial_is_a_valid_scenario_with_its_own_draws(name):
+    kind = KIND_BY_NAME[name]
+    base = yaml.safe_load(robustness.BASE)
+    level = kind.levels[-1]
+    first, again, other = trial_point(kind, level, 0), trial_point(kind, level, 0), trial_point(kind, level, 1)
+    assert first == again and first != other
+    assert first["sensors.seed"] != other["sensors.seed"]
+    scenario = parse_scenario(yaml.safe_dump(apply_point(base, first)), "trial")
+    assert scenario.sensors.seed == first["sensors.seed"]
+
+
+def test_the_draws_set_the_level():
+    kick = trial_point(KIND_BY_NAME["kick_lateral"], 100.0, 3)
     force = kick["disturbances.0.force"]
-    assert (force[0] ** 2 + force[1] ** 2) ** 0.5 == pytest.approx(1000.0, rel=1e-3)  # 100 N s over 0.1 s
-    scenario = apply_point({"disturbances": [{"force": [0, 0, 0]}]}, kick)
-    assert scenario["disturbances"][0]["force"] == force and "_trial" not in scenario
-    # adding levels to one condition leaves every other draw unchanged
-    monkeypatch.setattr(robustness, "FRICTIONS", [0.05] + robustness.FRICTIONS)
-    again = trial_points(3)
-    assert kick in again
-    same_friction = [p for p in points if p["_condition"] == "friction" and p["_level"] == 0.3]
-    assert all(p in again for p in same_friction)
+    assert force[0] == 0.0 and abs(force[1]) == pytest.approx(1000.0)  # 100 N s over 0.1 s
+    assert 2.0 <= kick["disturbances.0.time"] <= 4.0
+    offset = trial_point(KIND_BY_NAME["payload_offset"], 0.2, 0)
+    assert np.hypot(*offset["payload.position"][:2]) == pytest.approx(0.2, abs=1e-3)
+    friction = trial_point(KIND_BY_NAME["friction"], 0.3, 0)
+    assert friction["commands.1.vy"] == friction["commands.2.vy"] and friction["commands.2.vx"] == 1.0
 
 
-def test_rough_ground_trials_draw_a_fresh_layout_each():
-    rough = [p for p in trial_points(4) if p["_condition"] == "rough" and p["_level"] == 0.04]
-    assert len(rough) == 4 and all(p["terrain.kind"] == "rough" for p in rough)
-    assert len({p["terrain.rough.seed"] for p in rough}) == 4
-    scenario = apply_point({"terrain": {"friction": 0.8}}, rough[0])
-    assert scenario["terrain"] == {
-        "friction": 0.8,
-        "kind": "rough",
-        "rough": {"amplitude": 0.04, "seed": rough[0]["terrain.rough.seed"]},
-    }
+def _search_against(threshold: int, kind_name: str = "rough") -> LevelSearch:
+    """Runs the search on a robot that succeeds at every level up to
+    `threshold` (an index) and fails two trials of every batch above it."""
+    kind = KIND_BY_NAME[kind_name]
+    search = LevelSearch(kind, {})
+    for _ in range(200):
+        index = search.level_to_try()
+        if index is None:
+            return search
+        successes, trials = search.outcomes.get(index, (0, 0))
+        ok = robustness.BATCH if index <= threshold else robustness.BATCH - 2
+        search.outcomes[index] = (successes + ok, trials + robustness.BATCH)
+    raise AssertionError("the search did not settle")
 
 
-def test_first_level_below_reads_the_direction_of_difficulty():
-    rows = [
-        ("kick", 60.0, 20, 20, 1.0, 0.8, 1.0),
-        ("kick", 100.0, 18, 20, 0.9, 0.7, 1.0),
-        ("kick", 150.0, 5, 20, 0.25, 0.1, 0.5),
-        ("friction", 0.3, 10, 20, 0.5, 0.3, 0.7),
-        ("friction", 0.4, 19, 20, 0.95, 0.76, 1.0),
-        ("friction", 0.5, 20, 20, 1.0, 0.84, 1.0),
-    ]
-    assert robustness.first_level_below(rows, "kick") == 100.0
-    assert robustness.first_level_below(rows, "friction") == 0.3
-    assert robustness.first_level_below(rows, "payload") is None
+@pytest.mark.parametrize("threshold", [-1, 0, 1, 2, 3, 5])
+def test_the_search_finds_the_largest_passing_level(threshold):
+    search = _search_against(threshold)
+    levels = search.kind.levels
+    assert search.largest_passing() == (levels[threshold] if threshold >= 0 else None)
+    assert search.first_failing() == (levels[threshold + 1] if threshold + 1 < len(levels) else None)
+    # the levels that pass were shown with at least 35 trials each
+    assert all(trials >= 35 for successes, trials in search.outcomes.values() if successes == trials)
+
+
+def test_a_trial_succeeds_when_it_walks_on_at_its_command():
+    row = {"fell": False, "last_segment_vx": 0.4, "last_segment_vy": 0.1}
+    assert robustness.trial_succeeded(pd.Series(row))
+    assert not robustness.trial_succeeded(pd.Series({**row, "fell": True}))
+    assert not robustness.trial_succeeded(pd.Series({**row, "last_segment_vy": 0.3}))
+    friction = pd.Series({**row, "commands.2.vx": 1.0, "commands.2.vy": 0.1})
+    assert not robustness.trial_succeeded(friction)  # 0.4 m/s against a 1 m/s command
