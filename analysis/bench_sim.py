@@ -26,7 +26,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
 from cheetah3 import REPOSITORY_ROOT
-from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
+from cheetah3.robot.robot_description import NUM_JOINTS
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
 from diagrams import SCENARIOS_DIR
 from diagrams.runner import build_diagram, run_diagram, start_simulator
@@ -64,12 +64,12 @@ def plant_alone_step_time(seconds: float, approximation: str = DEFAULT_CONTACT_A
     robot held standing by Drake's C++ joint PID controller (the floor under
     any controller's real-time factor)."""
     scenario = _scenario(seconds, estimator=False)
-    description = RobotDescription.from_urdf(scenario.robot_model_path)
+    description = scenario.robot_description()
     builder = DiagramBuilder()
     robot = add_robot_on_terrain(
         builder, description, scenario.plant_time_step, scenario.terrain, contact_approximation=approximation
     )
-    height = scenario.commands[0].commanded_body_height()
+    height = scenario.commands[0].commanded_body_height(scenario.nominal_body_height)
     select = np.zeros((2 * NUM_JOINTS, ROBOT_STATE_SIZE))
     select[:NUM_JOINTS, JOINT_POSITIONS] = np.eye(NUM_JOINTS)
     select[NUM_JOINTS:, JOINT_VELOCITIES] = np.eye(NUM_JOINTS)

@@ -26,7 +26,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from cheetah3 import CHEETAH3_URDF  # noqa: E402
 from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig  # noqa: E402
 from cheetah3.mpc import single_rigid_body as srb  # noqa: E402
 from cheetah3.mpc.interior_feedback import NEUTRAL_STATES, interior_feedback  # noqa: E402
@@ -142,7 +141,7 @@ def main() -> None:
     parser.add_argument("--out", default="out/stability")
     parser.add_argument("--no-simulate", action="store_true", help="skip the confirming simulations")
     args = parser.parse_args()
-    description = RobotDescription.from_urdf(CHEETAH3_URDF)
+    description = RobotDescription.from_robot("cheetah3")
     plant = LumpedBody.from_model(description, MpcConfig())
     table_one = LumpedBody.from_model(description, MpcConfig(mass=43.0, inertia=[0.41, 2.1, 2.1]))
     feet = standing_feet(description, plant)

@@ -25,7 +25,7 @@ import numpy as np
 from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.motor_protocol import ZERO_POSITION
 from cheetah3.hardware.safety_supervisor import JointCommands
-from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, RobotDescription
+from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS
 from cheetah3.robot.robot_state import roll_pitch_yaw, rotation_from_quaternion
 from diagrams.hardware import motor_layout
 from diagrams.scenario import Scenario
@@ -42,7 +42,7 @@ class _MotorBench:
     one round of frames at a time; nothing enables the motors."""
 
     def __init__(self, scenario: Scenario, emulate: bool):
-        self.description = RobotDescription.from_urdf(scenario.robot_model_path)
+        self.description = scenario.robot_description()
         self.settings = scenario.hardware
         self.layout = motor_layout(scenario)
         self._connection = connect_robot(scenario, self.description, emulate, imu_stale_after=0.1)

@@ -144,9 +144,9 @@ def _gamepad_operator(path: str, scenario):
     from cheetah3.systems.gamepad_command import GamepadCommandSource
     from cheetah3.systems.operator_command import scheduled_modes
 
-    height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
+    height = scenario.starting_body_height
     mode = scheduled_modes(scenario.commands)[0]
-    return GamepadCommandSource(EvdevGamepad(path), scenario.command_limits, height, mode)
+    return GamepadCommandSource(EvdevGamepad(path), height, scenario.command_limits, mode)
 
 
 def _live_view(args):

@@ -35,13 +35,13 @@ class EmulatedRobot:
         control_period: float,
         plant_time_step: float = 0.001,
         terrain: Terrain | None = None,
-        body_height: float = 0.45,
+        body_height: float | None = None,
         contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION,
         joint_positions: np.ndarray | None = None,
         meshcat=None,
     ):
         """The robot starts at rest with its body origin `body_height` above
-        the ground, standing, or with its joints at `joint_positions`
+        the ground (None: the robot's standing height), standing, or with its joints at `joint_positions`
         (canonical order; e.g. lying, operator_modes.lying_posture).
         `meshcat`: draw the emulated robot there as it moves."""
         steps = control_period / plant_time_step
@@ -60,6 +60,7 @@ class EmulatedRobot:
         self._simulator = Simulator(self._diagram)
         self._context = self._simulator.get_mutable_context()
         robot = self._robot
+        body_height = description.nominal_body_height if body_height is None else body_height
         if joint_positions is None:
             joint_positions = description.standing_joint_positions(body_height)
         place_robot(robot.plant, robot.body, robot.drake_positions, self._context, body_height, joint_positions)

@@ -35,7 +35,6 @@ from collections.abc import Callable
 import can
 
 from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
-from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.robot.robot_state import POSITION, QUATERNION, roll_pitch_yaw, rotation_from_quaternion
 from cheetah3.systems.operator_command import scheduled_modes
 from diagrams.emulated_robot import EmulatedRobot
@@ -85,7 +84,7 @@ def serve(
     settings = scenario.hardware
     if not settings.imu_port:
         raise ValueError("hardware.imu_port: the emulator serves its IMU there, and none is set")
-    description = RobotDescription.from_urdf(scenario.robot_model_path)
+    description = scenario.robot_description()
     layout = motor_layout(scenario)
     period = scenario.controller.leg_control_period
     buses = {}

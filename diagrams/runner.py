@@ -96,12 +96,14 @@ def build_diagram(
     a hardware run always is). `meshcat`: draw the run there live
     (diagrams.live_view). `rerun_address`: stream it live to a rerun viewer
     there (diagrams.rerun_stream)."""
-    description = RobotDescription.from_urdf(scenario.robot_model_path)
+    description = scenario.robot_description()
     station = make_station(scenario, description, hardware, emulate)
     builder = DiagramBuilder()
     robot = builder.AddNamedSystem("station", station.diagram)
     if operator is None:
-        operator = OperatorCommandSource(scenario.commands, scenario.command_limits, scenario.initial_body_height)
+        operator = OperatorCommandSource(
+            scenario.commands, scenario.nominal_body_height, scenario.command_limits, scenario.initial_body_height
+        )
     controller = make_locomotion_controller(description, scenario.controller, operator, scenario.actuators)
     control = builder.AddNamedSystem("controller", controller.diagram)
     estimator = None

@@ -5,6 +5,7 @@ A bad file or value raises ScenarioError with one line that names the file,
 the field and what is wrong."""
 
 import dataclasses
+import functools
 import logging
 import math
 from pathlib import Path
@@ -12,11 +13,12 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from cheetah3 import REPOSITORY_ROOT
 from cheetah3.controller_config import SOLVERS, ControllerConfig
 from cheetah3.gait.gait_table import GAITS
 from cheetah3.hardware.operator_modes import MODES, OperatorModeConfig
 from cheetah3.robot.actuator_model import ActuatorConfig
+from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.robot.robot_file import RobotFile, RobotFileError, load_robot_file
 from cheetah3.systems.operator_command import CommandRateLimits, CommandSegment
 from cheetah3.systems.simulated_sensors import EncoderConfig, ImuConfig
 from diagrams.schema_check import SchemaError, check_against_schema
@@ -101,7 +103,9 @@ class HardwareSettings:
 class Scenario:
     """One simulation run.
 
-    robot_model: URDF path, relative to the repository root or absolute.
+    robot: the robot, a file of models/robots/ by name (cheetah3, go1, ...)
+        or a robot file's path; it sets the model, the standing height and
+        the actuators' defaults (the `actuators` given here override them).
     duration: simulated seconds. commands: the operator's schedule.
     command_limits: how fast commands change. initial_body_height: where the
     body starts (m; default: the first command's height). plant_time_step:
@@ -113,7 +117,7 @@ class Scenario:
     of the recorded signals (s).
     """
 
-    robot_model: str = "models/cheetah3.urdf"
+    robot: str = "cheetah3"
     duration: float = 10.0
     commands: list[CommandSegment] = dataclasses.field(default_factory=lambda: [CommandSegment()])
     command_limits: CommandRateLimits = dataclasses.field(default_factory=CommandRateLimits)
@@ -130,10 +134,45 @@ class Scenario:
     state_source: str = "estimator"
     log_period: float = 0.01
 
+    def robot_file(self) -> RobotFile:
+        """The robot file of `robot` (read once per process)."""
+        return _robot_file(self.robot)
+
+    def robot_description(self) -> RobotDescription:
+        """The description of the robot, from its canonical URDF."""
+        return RobotDescription.from_robot(self.robot_file())
+
     @property
-    def robot_model_path(self) -> Path:
-        path = Path(self.robot_model)
-        return path if path.is_absolute() else REPOSITORY_ROOT / path
+    def nominal_body_height(self) -> float:
+        """The robot's standing height (m), from its robot file."""
+        return self.robot_file().nominal_body_height
+
+    @property
+    def starting_body_height(self) -> float:
+        """Where the body starts (m): initial_body_height, else the first
+        command's height."""
+        first = self.commands[0].commanded_body_height(self.nominal_body_height)
+        return self.initial_body_height or first
+
+
+@functools.cache
+def _robot_file(robot: str) -> RobotFile:
+    return load_robot_file(robot)
+
+
+def _robot_defaults(data: dict) -> Scenario:
+    """The defaults of a scenario on the robot that `data` names: its
+    actuators from the robot file."""
+    robot = data.get("robot", "cheetah3") if isinstance(data, dict) else "cheetah3"
+    if not isinstance(robot, str):
+        raise ScenarioError(f"robot: must be a robot's name or a robot file's path, got {robot!r}")
+    try:
+        actuators = ActuatorConfig(**_robot_file(robot).actuators)
+    except RobotFileError as error:
+        raise ScenarioError(str(error)) from None
+    except TypeError as error:
+        raise ScenarioError(f"robot {robot}: actuators: {error}") from None
+    return Scenario(robot=robot, actuators=actuators)
 
 
 def load_scenario(filename: str | Path) -> Scenario:
@@ -162,8 +201,9 @@ def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
         data = {}
     try:
         check_against_schema(data, Scenario)
-        scenario = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario())
-    except SchemaError as error:
+        defaults = _robot_defaults(data)
+        scenario = yaml_load_typed(schema=Scenario, data=text, defaults=defaults)
+    except (SchemaError, ScenarioError) as error:
         raise ScenarioError(f"{source}: {error}") from None
     except RecursionError:
         raise ScenarioError(f"{source}: nested too deeply to be a scenario") from None
@@ -207,7 +247,6 @@ def validate_scenario(scenario: Scenario) -> None:
         math.isfinite(scenario.duration) and scenario.duration > 0,
         f"duration: must be positive, got {scenario.duration}",
     )
-    _require(scenario.robot_model_path.is_file(), f"robot_model: no such file {scenario.robot_model}")
     _require(scenario.plant_time_step > 0, f"plant_time_step: must be positive, got {scenario.plant_time_step}")
     _require(scenario.log_period > 0, f"log_period: must be positive, got {scenario.log_period}")
     _require(
@@ -234,8 +273,13 @@ def validate_scenario(scenario: Scenario) -> None:
             segment.mode is None or segment.mode in OPERATOR_MODE_NAMES,
             f"{field}.mode: unknown operator mode {segment.mode!r}; known modes: {', '.join(OPERATOR_MODE_NAMES)}",
         )
-        height = segment.commanded_body_height()
-        _require(0.2 < height < 0.65, f"{field}.body_height: {height} m is outside (0.2, 0.65)")
+        height = segment.commanded_body_height(scenario.nominal_body_height)
+        low, high = 0.5 * scenario.nominal_body_height, 1.4 * scenario.nominal_body_height
+        _require(
+            low < height < high,
+            f"{field}.body_height: {height} m is outside ({low:.3g}, {high:.3g}) "
+            f"(half to 1.4 times the {scenario.robot}'s standing height)",
+        )
         for name, limit, unit in (
             ("vx", MAX_SPEED, "m/s"),
             ("vy", MAX_SPEED, "m/s"),
@@ -288,7 +332,11 @@ def validate_scenario(scenario: Scenario) -> None:
     _require(len(modes.kp) == 3 and len(modes.kd) == 3, "hardware.modes: kp and kd need 3 values (abad, hip, knee)")
     _require(all(k >= 0 for k in modes.kp + modes.kd), "hardware.modes: kp and kd must not be negative")
     _require(modes.stand_up_duration > 0, "hardware.modes.stand_up_duration: must be positive")
-    _require(0.2 < modes.body_height < 0.65, "hardware.modes.body_height: must lie in (0.2, 0.65) m")
+    nominal = scenario.nominal_body_height
+    _require(
+        modes.body_height is None or 0.5 * nominal < modes.body_height < 1.4 * nominal,
+        f"hardware.modes.body_height: must lie in ({0.5 * nominal:.3g}, {1.4 * nominal:.3g}) m on the {scenario.robot}",
+    )
     _require(modes.fold_margin >= 0, "hardware.modes.fold_margin: must not be negative")
     validate_controller(scenario.controller, scenario.plant_time_step)
 

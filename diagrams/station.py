@@ -84,7 +84,7 @@ class Station:
         if self.robot is None:
             return
         robot = self.robot
-        height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
+        height = scenario.starting_body_height
         place_standing(robot.plant, robot.body, robot.drake_positions, description, context, height)
         place_debris(robot.plant, robot.debris, scenario.terrain, context)
         if self.imu is not None:
@@ -235,7 +235,7 @@ def make_emulated_robot(
     """The emulated robot of a hardware scenario: standing at the initial
     height when the run starts in locomotion, else lying (folded, feet on
     the ground), as a robot waits to be stood up."""
-    height = scenario.initial_body_height or scenario.commands[0].commanded_body_height()
+    height = scenario.starting_body_height
     joint_positions = None
     if initial_mode != OperatorMode.LOCOMOTION:
         joint_positions, height = lying_posture(description, scenario.hardware.modes.fold_margin)

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 from hypothesis import settings
 
-from cheetah3 import CHEETAH3_URDF
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.robot.leg_kinematics import LegKinematics
@@ -17,7 +16,7 @@ settings.load_profile("cheetah3")
 
 @pytest.fixture(scope="session")
 def description() -> RobotDescription:
-    return RobotDescription.from_urdf(CHEETAH3_URDF)
+    return RobotDescription.from_robot("cheetah3")
 
 
 @pytest.fixture(scope="session")

@@ -85,7 +85,7 @@ def test_a_gamepad_that_cannot_be_opened_is_one_clear_error(tmp_path):
 
 
 def test_the_buttons_walk_the_operator_modes():
-    source = GamepadCommandSource(RecordedGamepad([]), initial_mode=OperatorMode.PASSIVE)
+    source = GamepadCommandSource(RecordedGamepad([]), 0.45, initial_mode=OperatorMode.PASSIVE)
     mode = OperatorMode.PASSIVE
     sequence = []
     for button in (BTN_START, BTN_START, BTN_START, BTN_SELECT, BTN_START, BTN_MODE, BTN_START):
@@ -123,7 +123,7 @@ def test_recorded_events_drive_the_robot_and_the_deadman_stops_it():
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     scenario.duration = 7.5
     pad = RecordedGamepad(events)
-    operator = GamepadCommandSource(pad, scenario.command_limits, 0.45)
+    operator = GamepadCommandSource(pad, scenario.nominal_body_height, scenario.command_limits)
     run = run_diagram(build_diagram(scenario, operator=operator))
     assert not run.fell
     times, velocities = run.times, run.robot_states[:, LINEAR_VELOCITY]

@@ -15,7 +15,6 @@ from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.gait_clock import GaitClock
 from cheetah3.systems.leg_controller import LegController, initial_leg_state
 from cheetah3.systems.operator_command import (
-    DEFAULT_BODY_HEIGHT,
     CommandRateLimits,
     CommandSegment,
     OperatorCommandSource,
@@ -39,7 +38,7 @@ def standing_state(description, height=0.45, velocity=(0.0, 0.0, 0.0)):
 
 def test_operator_command_source_ramps_and_switches_gait():
     source = OperatorCommandSource(
-        [CommandSegment(0.0, "stand"), CommandSegment(1.0, "trot", vx=1.0)], initial_body_height=0.45
+        [CommandSegment(0.0, "stand"), CommandSegment(1.0, "trot", vx=1.0)], 0.45, initial_body_height=0.45
     )
     context = source.CreateDefaultContext()
     context.SetTime(0.5)
@@ -52,9 +51,9 @@ def test_operator_command_source_ramps_and_switches_gait():
     context.SetTime(3.0)
     np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [1.0, 0, 0, 0.45])
     with pytest.raises(ValueError, match="increasing order"):
-        OperatorCommandSource([CommandSegment(2.0), CommandSegment(1.0)])
+        OperatorCommandSource([CommandSegment(2.0), CommandSegment(1.0)], 0.45)
     with pytest.raises(ValueError, match="unknown gait"):
-        OperatorCommandSource([CommandSegment(0.0, "moonwalk")])
+        OperatorCommandSource([CommandSegment(0.0, "moonwalk")], 0.45)
 
 
 def test_a_gait_tables_body_height_is_held_where_a_segment_names_none(monkeypatch):
@@ -64,10 +63,11 @@ def test_a_gait_tables_body_height_is_held_where_a_segment_names_none(monkeypatc
         CommandSegment(1.0, "low_trot"),
         CommandSegment(2.0, "low_trot", body_height=0.5),
     ]
-    assert [segment.commanded_body_height() for segment in schedule] == [DEFAULT_BODY_HEIGHT, 0.4, 0.5]
-    source = OperatorCommandSource(schedule, CommandRateLimits(height_rate=0.2))
+    nominal = 0.45  # the robot's standing height
+    assert [segment.commanded_body_height(nominal) for segment in schedule] == [nominal, 0.4, 0.5]
+    source = OperatorCommandSource(schedule, nominal, CommandRateLimits(height_rate=0.2))
     context = source.CreateDefaultContext()
-    for time, height in [(0.5, DEFAULT_BODY_HEIGHT), (1.1, DEFAULT_BODY_HEIGHT - 0.02), (1.9, 0.4), (2.5, 0.5)]:
+    for time, height in [(0.5, nominal), (1.1, nominal - 0.02), (1.9, 0.4), (2.5, 0.5)]:
         context.SetTime(time)
         assert source.GetOutputPort("command").Eval(context)[3] == pytest.approx(height)
 

@@ -65,13 +65,13 @@ def mode_by_name(name: str) -> OperatorMode:
 class OperatorModeConfig:
     """Gains (per joint of a leg: abad, hip, knee) of the motors' PD while
     standing up and lying down, the interpolations' duration (s), the body
-    height stood up to (m), and how far inside the knee's limit the lying
+    height stood up to (m; None: the robot's standing height), and how far inside the knee's limit the lying
     posture folds it (rad)."""
 
     kp: list[float] = dataclasses.field(default_factory=lambda: [300.0, 300.0, 300.0])
     kd: list[float] = dataclasses.field(default_factory=lambda: [6.0, 6.0, 6.0])
     stand_up_duration: float = 1.5
-    body_height: float = 0.45
+    body_height: float | None = None
     fold_margin: float = 0.1
 
 
@@ -99,7 +99,8 @@ class OperatorModes:
     def __init__(self, description: RobotDescription, config: OperatorModeConfig, initial=OperatorMode.PASSIVE):
         self.config = config
         self.mode = initial
-        self.standing = description.standing_joint_positions(config.body_height)
+        height = description.nominal_body_height if config.body_height is None else config.body_height
+        self.standing = description.standing_joint_positions(height)
         self.lying, _ = lying_posture(description, config.fold_margin)
         self._kp = np.tile(np.asarray(config.kp, dtype=float), NUM_JOINTS // 3)
         self._kd = np.tile(np.asarray(config.kd, dtype=float), NUM_JOINTS // 3)

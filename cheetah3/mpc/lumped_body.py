@@ -12,8 +12,6 @@ from cheetah3.mpc import single_rigid_body as srb
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription, composite_rigid_body
 from cheetah3.robot.robot_state import RobotState
 
-NOMINAL_BODY_HEIGHT = 0.45
-
 
 @dataclasses.dataclass(frozen=True)
 class LumpedBody:
@@ -30,7 +28,8 @@ class LumpedBody:
         """The composite rigid body of the model at the standing pose, with
         mass and inertia replaced by the configuration's where it sets them
         (as the paper's Table I does)."""
-        composite = composite_rigid_body(description, description.standing_joint_positions(NOMINAL_BODY_HEIGHT))
+        standing = description.standing_joint_positions(description.nominal_body_height)
+        composite = composite_rigid_body(description, standing)
         mass = composite.mass if config.mass is None else config.mass
         if config.inertia is None:
             inertia = composite.inertia

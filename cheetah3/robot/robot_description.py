@@ -17,6 +17,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio
 
+from cheetah3.robot.canonical_urdf import canonical_urdf
+from cheetah3.robot.robot_file import RobotFile, load_robot_file
+
 LEG_NAMES: tuple[str, ...] = ("FR", "FL", "HR", "HL")
 LEG_JOINT_NAMES: tuple[str, ...] = ("abad", "hip", "knee")
 NUM_LEGS = 4
@@ -25,6 +28,9 @@ JOINT_NAMES: tuple[str, ...] = tuple(f"{leg}_{joint}" for leg in LEG_NAMES for j
 FOOT_FRAME_NAMES: tuple[str, ...] = tuple(f"{leg}_foot" for leg in LEG_NAMES)
 BODY_LINK_NAME = "body"
 GRAVITY = 9.81
+# a robot that names no standing height stands with its leg at this part of
+# its full length (thigh + shank): the Cheetah 3's 0.45 m is 0.63 of 0.687 m
+STANDING_LEG_EXTENSION = 0.63
 
 _DRAKE_NAMESPACE = "{http://drake.mit.edu}"
 
@@ -51,6 +57,9 @@ class RobotDescription:
       velocity_limits: (12,) joint speed limits (rad/s).
       rotor_inertias, gear_ratios: (12,) from drake:rotor_inertia and
         drake:gear_ratio; the reflected inertia is rotor_inertia * gear_ratio^2.
+      name: the robot's name (its robot file's, models/robots/NAME.yaml).
+      nominal_body_height: the height of the body origin when standing (m),
+        from the robot file, else STANDING_LEG_EXTENSION of the leg.
     """
 
     urdf_path: Path
@@ -68,6 +77,8 @@ class RobotDescription:
     velocity_limits: np.ndarray
     rotor_inertias: np.ndarray
     gear_ratios: np.ndarray
+    name: str = "robot"
+    nominal_body_height: float = 0.0
 
     @property
     def reflected_inertias(self) -> np.ndarray:
@@ -75,8 +86,18 @@ class RobotDescription:
         return self.rotor_inertias * self.gear_ratios**2
 
     @classmethod
-    def from_urdf(cls, urdf_path: str | Path) -> RobotDescription:
-        """Reads the description from a URDF; raises ModelError on a missing part."""
+    def from_robot(cls, robot: str | RobotFile) -> RobotDescription:
+        """The description of a robot of models/robots/ (a name, a robot
+        file's path, or a loaded RobotFile), from its canonical URDF."""
+        robot_file = robot if isinstance(robot, RobotFile) else load_robot_file(robot)
+        return cls.from_urdf(canonical_urdf(robot_file), robot_file.name, robot_file.nominal_body_height)
+
+    @classmethod
+    def from_urdf(
+        cls, urdf_path: str | Path, name: str | None = None, nominal_body_height: float | None = None
+    ) -> RobotDescription:
+        """Reads the description from a canonical URDF; raises ModelError on
+        a missing part."""
         urdf_path = Path(urdf_path)
         if not urdf_path.is_file():
             raise ModelError(f"robot model {urdf_path} does not exist")
@@ -103,6 +124,9 @@ class RobotDescription:
         rotor_inertias, gear_ratios = _read_transmissions(urdf_path)
         free_model = pinocchio.buildModelFromUrdf(str(urdf_path), pinocchio.JointModelFreeFlyer())
         body_mass = free_model.inertias[1].mass
+        foot_radius = float(_read_collision_shape(urdf_path, FOOT_FRAME_NAMES[0], "sphere").get("radius"))
+        if nominal_body_height is None:
+            nominal_body_height = foot_radius + STANDING_LEG_EXTENSION * float(thigh_lengths[0] + shank_lengths[0])
         return cls(
             urdf_path=urdf_path,
             total_mass=float(sum(inertia.mass for inertia in free_model.inertias)),
@@ -111,7 +135,7 @@ class RobotDescription:
             hip_positions=hip,
             thigh_length=float(thigh_lengths[0]),
             shank_length=float(shank_lengths[0]),
-            foot_radius=float(_read_collision_shape(urdf_path, FOOT_FRAME_NAMES[0], "sphere").get("radius")),
+            foot_radius=foot_radius,
             body_size=tuple(
                 float(v) for v in _read_collision_shape(urdf_path, BODY_LINK_NAME, "box").get("size").split()
             ),
@@ -121,6 +145,8 @@ class RobotDescription:
             velocity_limits=model.velocityLimit[idx_q].copy(),
             rotor_inertias=rotor_inertias,
             gear_ratios=gear_ratios,
+            name=urdf_path.stem if name is None else name,
+            nominal_body_height=float(nominal_body_height),
         )
 
     def standing_joint_positions(self, body_height: float) -> np.ndarray:

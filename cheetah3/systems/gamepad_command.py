@@ -33,8 +33,8 @@ class GamepadCommandSource(LeafSystem):
     def __init__(
         self,
         gamepad,
+        body_height: float,
         limits: CommandRateLimits | None = None,
-        body_height: float = 0.45,
         initial_mode: OperatorMode = OperatorMode.LOCOMOTION,
         period: float = 0.02,
     ):

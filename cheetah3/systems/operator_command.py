@@ -11,15 +11,13 @@ from pydrake.trajectories import PiecewisePolynomial
 from cheetah3.gait.gait_table import GaitTable, gait_by_name
 from cheetah3.hardware.operator_modes import MODES, OperatorMode, mode_by_name
 
-DEFAULT_BODY_HEIGHT = 0.45  # m, of the body origin above the ground
-
 
 @dataclasses.dataclass
 class CommandSegment:
     """From `time` (s) on, walk with `gait` at (vx, vy) in the body heading
     frame (m/s), turn at `yaw_rate` (rad/s), and hold the body origin
     `body_height` (m) above the ground; None holds the gait table's body
-    height, or DEFAULT_BODY_HEIGHT where the table names none."""
+    height, or the robot's nominal one where the table names none."""
 
     time: float = 0.0
     gait: str = "stand"
@@ -29,12 +27,13 @@ class CommandSegment:
     body_height: float | None = None
     mode: str | None = None
 
-    def commanded_body_height(self) -> float:
-        """The body height this segment holds (m)."""
+    def commanded_body_height(self, nominal_body_height: float) -> float:
+        """The body height this segment holds (m) on a robot that stands at
+        `nominal_body_height`."""
         if self.body_height is not None:
             return self.body_height
         gait_height = gait_by_name(self.gait).body_height
-        return DEFAULT_BODY_HEIGHT if gait_height is None else gait_height
+        return nominal_body_height if gait_height is None else gait_height
 
 
 @dataclasses.dataclass
@@ -48,19 +47,22 @@ class CommandRateLimits:
 
 
 def command_profile(
-    schedule: list[CommandSegment], limits: CommandRateLimits, initial_body_height: float
+    schedule: list[CommandSegment], limits: CommandRateLimits, initial_body_height: float, nominal_body_height: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Breakpoint times (m,) and values (m, 4) of the rate-limited command
     (vx, vy, yaw_rate, body_height), linear between breakpoints.
 
     Each segment's values are approached from the previous ones at the rate
     limits, starting at the segment's time; the body starts at rest at
-    `initial_body_height`."""
+    `initial_body_height` (segments that name no height hold
+    `nominal_body_height`, the robot's)."""
     rates = np.array([limits.acceleration, limits.acceleration, limits.yaw_acceleration, limits.height_rate])
     value = np.array([0.0, 0.0, 0.0, initial_body_height])
     times, values = [0.0], [value.copy()]
     for index, segment in enumerate(schedule):
-        target = np.array([segment.vx, segment.vy, segment.yaw_rate, segment.commanded_body_height()])
+        target = np.array(
+            [segment.vx, segment.vy, segment.yaw_rate, segment.commanded_body_height(nominal_body_height)]
+        )
         start = max(segment.time, times[-1])
         end_of_segment = schedule[index + 1].time if index + 1 < len(schedule) else np.inf
         ramp = float(np.max(np.abs(target - value) / rates))
@@ -105,6 +107,7 @@ class OperatorCommandSource(Diagram):
     def __init__(
         self,
         schedule: list[CommandSegment],
+        nominal_body_height: float,
         limits: CommandRateLimits | None = None,
         initial_body_height: float | None = None,
     ):
@@ -119,8 +122,11 @@ class OperatorCommandSource(Diagram):
         self._segment_time_list = times
         self._segment_gait_indices = [names.index(segment.gait) for segment in schedule]
         self.modes = scheduled_modes(schedule)
-        height = schedule[0].commanded_body_height() if initial_body_height is None else initial_body_height
-        self._profile_times, self._profile_values = command_profile(schedule, limits or CommandRateLimits(), height)
+        first = schedule[0].commanded_body_height(nominal_body_height)
+        height = first if initial_body_height is None else initial_body_height
+        self._profile_times, self._profile_values = command_profile(
+            schedule, limits or CommandRateLimits(), height, nominal_body_height
+        )
         self._profile_time_list = self._profile_times.tolist()
         builder = DiagramBuilder()
         command = builder.AddNamedSystem("command", TrajectorySource(self._command_trajectory()))

@@ -1,0 +1,217 @@
+"""A robot's URDF in this code base's conventions, written from the robot's
+own URDF and its robot file (cheetah3.robot.robot_file).
+
+The canonical model names the floating body `body`, the leg joints
+`{FR,FL,HR,HL}_{abad,hip,knee}` with axes abad about +x and hip and knee
+about -y (a joint whose robot file sign is -1 has its axis and limits
+flipped, so that canonical angle = sign * URDF angle), and the feet
+`{leg}_foot`, each with a sphere of the robot file's foot radius. It keeps
+the URDF's masses, inertias and joint placements as they are. Besides:
+
+* a massless root link welded to the body (Unitree's `base`) is removed, so
+  that the body is the floating link;
+* collision geometry is kept only on the body, thighs, shanks and feet, and
+  only primitive shapes (boxes, cylinders, spheres): meshes need a package
+  map and formats Drake may not read; self-collision is filtered out, as
+  these models were not built for it;
+* mesh visuals are replaced by the kept collision shapes;
+* joint friction is dropped (MultibodyPlant does not model it), damping kept;
+* each leg joint gets a transmission with drake:rotor_inertia and
+  drake:gear_ratio from the robot file (Drake makes actuators from them).
+
+The copy is written once per content under the system's temporary folder
+and reused.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import os
+import tempfile
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+
+from cheetah3.robot.robot_file import CANONICAL_JOINTS, CANONICAL_LEGS, RobotFile, RobotFileError
+
+DRAKE_NAMESPACE = "http://drake.mit.edu"
+PRIMITIVE_SHAPES = ("box", "cylinder", "sphere")
+FORMAT_VERSION = "2"  # bump when the writer changes what it writes
+
+ElementTree.register_namespace("drake", DRAKE_NAMESPACE)
+
+
+def _drake(tag: str) -> str:
+    return f"{{{DRAKE_NAMESPACE}}}{tag}"
+
+
+def canonical_urdf(robot: RobotFile) -> Path:
+    """The canonical URDF of `robot` (its own URDF when already canonical)."""
+    if robot.canonical:
+        return robot.urdf_path
+    source = robot.urdf_path.read_bytes()
+    digest = hashlib.sha256(source + robot.path.read_bytes() + FORMAT_VERSION.encode()).hexdigest()[:12]
+    target = Path(tempfile.gettempdir()) / "cheetah3-robots" / f"{robot.name}-{digest}.urdf"
+    if not target.is_file():
+        text = canonical_urdf_text(robot, source)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        partial = target.with_suffix(f".{os.getpid()}.partial")
+        partial.write_text(text)
+        os.replace(partial, target)  # atomic: processes writing at once write the same bytes
+    return target
+
+
+def canonical_urdf_text(robot: RobotFile, source: bytes) -> str:
+    """The canonical URDF of `robot`, from the bytes of its own URDF."""
+    root = ElementTree.fromstring(source)
+    root.set("name", robot.name)
+    links = {link.get("name"): link for link in root.findall("link")}
+    joints = {joint.get("name"): joint for joint in root.findall("joint")}
+
+    def fail(message: str) -> None:
+        raise RobotFileError(f"robot {robot.name}: {message}")
+
+    leg_joints = {}
+    for leg in CANONICAL_LEGS:
+        for joint in CANONICAL_JOINTS:
+            name = robot.urdf_joint(leg, joint)
+            if name not in joints:
+                fail(f"joints: the URDF has no joint {name!r} (the {leg} {joint})")
+            leg_joints[(leg, joint)] = joints[name]
+    for leg in CANONICAL_LEGS:
+        if robot.urdf_foot(leg) not in links:
+            fail(f"foot_link: the URDF has no link {robot.urdf_foot(leg)!r}")
+    if robot.body_link not in links:
+        fail(f"body_link: the URDF has no link {robot.body_link!r}")
+    for field in ("foot_radius", "rotor_inertias", "gear_ratios"):
+        if getattr(robot, field) is None:
+            fail(f"{field}: needed for a URDF that is not canonical")
+
+    _make_body_the_root(root, robot, links, joints, fail)
+    collision_links = {robot.body_link} | {robot.urdf_foot(leg) for leg in CANONICAL_LEGS}
+    collision_links |= {
+        leg_joints[(leg, j)].find("child").get("link") for leg in CANONICAL_LEGS for j in ("hip", "knee")
+    }
+
+    # joints: canonical names, and axes flipped to the canonical directions
+    for (leg, joint), element in leg_joints.items():
+        element.set("name", f"{leg}_{joint}")
+        if robot.joint_signs[CANONICAL_JOINTS.index(joint)] < 0:
+            _flip(element)
+
+    # links: the body, the feet, and no link named like a canonical joint
+    canonical_joint_names = {f"{leg}_{joint}" for leg in CANONICAL_LEGS for joint in CANONICAL_JOINTS}
+    renames = {robot.body_link: "body", **{robot.urdf_foot(leg): f"{leg}_foot" for leg in CANONICAL_LEGS}}
+    for name in links:
+        if name not in renames and name in canonical_joint_names:
+            renames[name] = f"{name}_link"
+    for name, link in links.items():
+        _keep_primitive_geometry(link, keep_collisions=name in collision_links)
+    for leg in CANONICAL_LEGS:
+        _make_foot_sphere(links[robot.urdf_foot(leg)], robot.foot_radius)
+    body = links[robot.body_link]
+    if body.find("collision/geometry/box") is None:
+        if robot.body_size is None:
+            fail("body_size: the body link has no collision box, so the robot file must give one")
+        _add_shape(body, "box", {"size": " ".join(f"{v:g}" for v in robot.body_size)})
+    for name, link in links.items():
+        link.set("name", renames.get(name, name))
+    for joint in root.findall("joint"):
+        for end in ("parent", "child"):
+            element = joint.find(end)
+            element.set("link", renames.get(element.get("link"), element.get("link")))
+
+    for dynamics in root.iter("dynamics"):
+        dynamics.attrib.pop("friction", None)
+    for transmission in root.findall("transmission"):
+        root.remove(transmission)
+    for leg in CANONICAL_LEGS:
+        for index, joint in enumerate(CANONICAL_JOINTS):
+            _add_transmission(root, f"{leg}_{joint}", robot.rotor_inertias[index], robot.gear_ratios[index])
+    group = ElementTree.SubElement(root, _drake("collision_filter_group"), {"name": "robot_links"})
+    for link in root.findall("link"):
+        ElementTree.SubElement(group, _drake("member"), {"link": link.get("name")})
+    ElementTree.SubElement(group, _drake("ignored_collision_filter_group"), {"name": "robot_links"})
+
+    ElementTree.indent(root)
+    header = (
+        f"<!-- Written by cheetah3.robot.canonical_urdf from {robot.urdf} and {robot.path.name}: "
+        "canonical names and axes; do not edit. -->\n"
+    )
+    return '<?xml version="1.0"?>\n' + header + ElementTree.tostring(root, encoding="unicode") + "\n"
+
+
+def _make_body_the_root(root, robot: RobotFile, links: dict, joints: dict, fail) -> None:
+    """Removes a massless root link welded to the body (and its joint)."""
+    parents = [joint for joint in joints.values() if joint.find("child").get("link") == robot.body_link]
+    if not parents:
+        return
+    joint = parents[0]
+    parent = joint.find("parent").get("link")
+    other_children = [j for j in joints.values() if j.find("parent").get("link") == parent and j is not joint]
+    mass = links[parent].find("inertial/mass")
+    massless = mass is None or float(mass.get("value")) < 1e-4
+    if joint.get("type") != "fixed" or other_children or not massless:
+        fail(f"body_link: {robot.body_link!r} is not the URDF's root, nor welded to a massless root link")
+    root.remove(joint)
+    root.remove(links.pop(parent))
+    del joints[joint.get("name")]
+
+
+def _flip(joint) -> None:
+    """Reverses a revolute joint's axis and its position limits."""
+    axis = joint.find("axis")
+    if axis is None:
+        axis = ElementTree.SubElement(joint, "axis", {"xyz": "1 0 0"})
+    axis.set("xyz", " ".join(f"{-float(v):g}" for v in axis.get("xyz").split()))
+    limit = joint.find("limit")
+    if limit is not None and limit.get("lower") is not None and limit.get("upper") is not None:
+        lower, upper = float(limit.get("lower")), float(limit.get("upper"))
+        limit.set("lower", repr(-upper))
+        limit.set("upper", repr(-lower))
+
+
+def _keep_primitive_geometry(link, keep_collisions: bool) -> None:
+    """Drops mesh geometry and, unless kept, the collisions; a link left
+    without visuals shows its primitive collision shapes."""
+    collisions = [c for c in link.findall("collision") if _shape(c) in PRIMITIVE_SHAPES]
+    for element in link.findall("collision") + link.findall("visual"):
+        if _shape(element) not in PRIMITIVE_SHAPES or element.tag == "collision":
+            link.remove(element)
+    if not link.findall("visual"):
+        for collision in collisions:
+            visual = copy.deepcopy(collision)
+            visual.tag = "visual"
+            visual.attrib.pop("name", None)
+            link.append(visual)
+    if keep_collisions:
+        for collision in collisions:
+            link.append(collision)
+
+
+def _shape(element) -> str | None:
+    geometry = element.find("geometry")
+    return None if geometry is None or len(geometry) == 0 else geometry[0].tag
+
+
+def _make_foot_sphere(link, radius: float) -> None:
+    for element in link.findall("collision") + link.findall("visual"):
+        link.remove(element)
+    for tag in ("visual", "collision"):
+        _add_shape(link, "sphere", {"radius": f"{radius:g}"}, tag)
+
+
+def _add_shape(link, shape: str, attributes: dict, tag: str = "collision") -> None:
+    element = ElementTree.SubElement(link, tag)
+    ElementTree.SubElement(element, "origin", {"xyz": "0 0 0", "rpy": "0 0 0"})
+    ElementTree.SubElement(ElementTree.SubElement(element, "geometry"), shape, attributes)
+
+
+def _add_transmission(root, joint: str, rotor_inertia: float, gear_ratio: float) -> None:
+    transmission = ElementTree.SubElement(root, "transmission", {"name": f"{joint}_transmission"})
+    ElementTree.SubElement(transmission, "type").text = "transmission_interface/SimpleTransmission"
+    joint_element = ElementTree.SubElement(transmission, "joint", {"name": joint})
+    ElementTree.SubElement(joint_element, "hardwareInterface").text = "EffortJointInterface"
+    actuator = ElementTree.SubElement(transmission, "actuator", {"name": f"{joint}_motor"})
+    ElementTree.SubElement(actuator, _drake("rotor_inertia"), {"value": repr(rotor_inertia)})
+    ElementTree.SubElement(actuator, _drake("gear_ratio"), {"value": repr(gear_ratio)})

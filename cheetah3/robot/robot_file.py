@@ -1,0 +1,151 @@
+"""Robot files: what a robot's URDF does not say, one small YAML file per
+robot under models/robots/ (ROBOT.yaml; a scenario's `robot:` names it).
+
+A robot file gives:
+  urdf: the model file, a path relative to the repository root or
+    `package://PACKAGE/PATH` inside an installed data package (for now
+    example-robot-data, whose files live under its wheel's
+    cmeel.prefix/share/example-robot-data/).
+  canonical: true when the URDF already has this code base's names, axes
+    and transmissions (the generated Cheetah 3 and Mini Cheetah models);
+    otherwise the fields below map it, and canonical_urdf writes a
+    canonical copy.
+  body_link: the floating body's link.
+  legs: canonical leg (FR, FL, HR, HL) -> the URDF's leg prefix.
+  joints: canonical joint (abad, hip, knee) -> the URDF joint name, with
+    {leg} for the leg prefix.
+  joint_signs: per canonical joint, +1 or -1: canonical angle = sign * URDF
+    angle (canonical axes: abad about +x, hip and knee about -y).
+  foot_link: the URDF's foot link, with {leg}; the foot point is its origin.
+  foot_radius: the foot sphere's radius (m).
+  body_size: the body's collision box (m), where the URDF has none.
+  rotor_inertias, gear_ratios: per canonical joint (kg m^2 at the rotor, and
+    N), where the URDF declares no transmissions.
+  nominal_body_height: the standing height of the body origin (m).
+  actuators: the torque-speed model's constants (ActuatorConfig fields).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.metadata
+from pathlib import Path
+
+import yaml
+
+from cheetah3 import MODELS_DIR, REPOSITORY_ROOT
+
+ROBOTS_DIR = MODELS_DIR / "robots"
+CANONICAL_LEGS = ("FR", "FL", "HR", "HL")
+CANONICAL_JOINTS = ("abad", "hip", "knee")
+# data packages a robot file's `package://` URDF may name: package -> (distribution, folder in it)
+DATA_PACKAGES = {"example-robot-data": ("example-robot-data", "cmeel.prefix/share/example-robot-data")}
+
+
+class RobotFileError(ValueError):
+    """A robot file that cannot be used; the message is one line naming the field."""
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotFile:
+    """One robot file, checked (see the module docstring for the fields)."""
+
+    name: str
+    path: Path
+    urdf: str
+    nominal_body_height: float
+    canonical: bool = False
+    body_link: str = "body"
+    legs: dict[str, str] = dataclasses.field(default_factory=lambda: {leg: leg for leg in CANONICAL_LEGS})
+    joints: dict[str, str] = dataclasses.field(
+        default_factory=lambda: {joint: "{leg}_" + joint for joint in CANONICAL_JOINTS}
+    )
+    joint_signs: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    foot_link: str = "{leg}_foot"
+    foot_radius: float | None = None
+    body_size: tuple[float, float, float] | None = None
+    rotor_inertias: tuple[float, float, float] | None = None
+    gear_ratios: tuple[float, float, float] | None = None
+    actuators: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def urdf_path(self) -> Path:
+        """The URDF as a file on this machine."""
+        if self.urdf.startswith("package://"):
+            package, _, inner = self.urdf[len("package://") :].partition("/")
+            return package_folder(package, self.name) / inner
+        path = Path(self.urdf)
+        return path if path.is_absolute() else REPOSITORY_ROOT / path
+
+    def urdf_joint(self, leg: str, joint: str) -> str:
+        """The URDF's name of canonical `joint` of canonical `leg`."""
+        return self.joints[joint].format(leg=self.legs[leg])
+
+    def urdf_foot(self, leg: str) -> str:
+        return self.foot_link.format(leg=self.legs[leg])
+
+
+def package_folder(package: str, robot: str) -> Path:
+    """Where an installed data package keeps its files."""
+    if package not in DATA_PACKAGES:
+        raise RobotFileError(f"robot {robot}: urdf: unknown package {package!r} (known: {', '.join(DATA_PACKAGES)})")
+    distribution, folder = DATA_PACKAGES[package]
+    try:
+        return Path(importlib.metadata.distribution(distribution).locate_file(folder))
+    except importlib.metadata.PackageNotFoundError:
+        raise RobotFileError(f"robot {robot}: urdf: the package {distribution} is not installed") from None
+
+
+def robot_names() -> list[str]:
+    """The robots that have a file under models/robots/."""
+    return sorted(path.stem for path in ROBOTS_DIR.glob("*.yaml"))
+
+
+def _triple(name: str, field: str, value) -> tuple[float, float, float]:
+    if not (isinstance(value, list) and len(value) == 3 and all(isinstance(v, (int, float)) for v in value)):
+        raise RobotFileError(f"robot {name}: {field}: needs 3 numbers, got {value!r}")
+    return tuple(float(v) for v in value)
+
+
+def load_robot_file(robot: str) -> RobotFile:
+    """The robot file of `robot`: a name under models/robots/ or a path to a
+    YAML file; RobotFileError (one line) on any problem."""
+    path = Path(robot)
+    if path.suffix not in (".yaml", ".yml"):
+        path = ROBOTS_DIR / f"{robot}.yaml"
+        if not path.is_file():
+            raise RobotFileError(f"robot: unknown robot {robot!r} (known: {', '.join(robot_names())})")
+    elif not path.is_absolute() and not path.is_file():
+        path = REPOSITORY_ROOT / path
+    name = path.stem
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
+        raise RobotFileError(f"robot {name}: cannot read {path}: {str(error).splitlines()[0]}") from None
+    if not isinstance(data, dict):
+        raise RobotFileError(f"robot {name}: {path} must hold a mapping of fields")
+    fields = {field.name for field in dataclasses.fields(RobotFile)} - {"name", "path"}
+    unknown = sorted(set(data) - fields)
+    if unknown:
+        raise RobotFileError(f"robot {name}: unknown field {unknown[0]!r}")
+    for required in ("urdf", "nominal_body_height"):
+        if required not in data:
+            raise RobotFileError(f"robot {name}: {required}: missing")
+    values = dict(data)
+    for field in ("joint_signs", "body_size", "rotor_inertias", "gear_ratios"):
+        if values.get(field) is not None:
+            values[field] = _triple(name, field, values[field])
+    if any(abs(sign) != 1.0 for sign in values.get("joint_signs", (1.0,))):
+        raise RobotFileError(f"robot {name}: joint_signs: each must be 1 or -1")
+    height = values["nominal_body_height"]
+    if not isinstance(height, (int, float)) or not 0.05 < height < 2.0:
+        raise RobotFileError(f"robot {name}: nominal_body_height: must be between 0.05 and 2 m, got {height!r}")
+    for field, keys in (("legs", CANONICAL_LEGS), ("joints", CANONICAL_JOINTS)):
+        if field in values and (not isinstance(values[field], dict) or set(values[field]) != set(keys)):
+            raise RobotFileError(f"robot {name}: {field}: needs exactly the keys {', '.join(keys)}")
+    if not isinstance(values.get("actuators", {}), dict):
+        raise RobotFileError(f"robot {name}: actuators: must be a mapping of ActuatorConfig fields")
+    robot_file = RobotFile(name=name, path=path, **values)
+    if not robot_file.urdf_path.is_file():
+        raise RobotFileError(f"robot {name}: urdf: no such file {robot_file.urdf_path}")
+    return robot_file

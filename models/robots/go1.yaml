@@ -1,0 +1,27 @@
+# Unitree Go1, from example-robot-data 6.0.0 (go1_description/urdf/go1.urdf).
+urdf: package://example-robot-data/robots/go1_description/urdf/go1.urdf
+body_link: trunk
+legs: {FR: FR, FL: FL, HR: RR, HL: RL}
+joints: {abad: "{leg}_hip_joint", hip: "{leg}_thigh_joint", knee: "{leg}_calf_joint"}
+# Unitree's thigh and calf turn about +y; the canonical hip and knee about -y
+joint_signs: [1, -1, -1]
+foot_link: "{leg}_foot"
+foot_radius: 0.02  # the URDF's foot sphere
+# the URDF's rotor links: 0.089 kg each, 1.11842e-4 kg m^2 about the spin
+# axis (they are welded to their links, so their spin inertia is added here)
+rotor_inertias: [1.11842e-4, 1.11842e-4, 1.11842e-4]
+# 6.33:1 planetary in every motor; the knee's linkage adds 1.5:1 (the URDF's
+# knee effort limit, 35.55 N m, is 1.5 times the others' 23.7 N m)
+gear_ratios: [6.33, 6.33, 9.495]
+nominal_body_height: 0.29  # m: the legs at the Cheetah 3's extension (63 % of thigh + shank)
+# motor torque limit: the URDF's effort limits over the gear ratios
+# (23.7 / 6.33 = 35.55 / 9.495 = 3.74 N m); torque constant: chosen so that
+# the model's no-load speed V / (2 K_t N) is the URDF's velocity limit
+# (30.1 rad/s at the hips, 20.1 at the knee) at the 24 V battery;
+# resistance: an estimate that keeps the full torque up to 60 % of it
+actuators:
+  gear_ratios: [6.33, 6.33, 9.495]
+  motor_torque_limit: 3.744
+  torque_constant: 0.063
+  resistance: 0.24
+  voltage: 24.0
