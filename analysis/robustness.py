@@ -302,7 +302,8 @@ def main() -> None:
             round_number += 1
             print(f"round {round_number}: {len(points)} trials")
             table = SweepRunner(base, points, results).run(client=client)
-            errors = table[table["error"].fillna("").astype(str) != ""] if "error" in table else table.iloc[:0]
+            rejected = table["error"].notna() & (table["error"].astype(str) != "") if "error" in table else None
+            errors = table.iloc[:0] if rejected is None else table[rejected]
             if len(errors):
                 raise SystemExit(f"robustness: a trial's scenario was rejected: {errors['error'].iloc[0]}")
     finally:

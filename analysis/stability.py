@@ -61,8 +61,9 @@ def closed_loop_radius(model: LumpedBody, plant: LumpedBody, feet: np.ndarray, d
 
 
 def standing_feet(description: RobotDescription, body: LumpedBody) -> np.ndarray:
-    """(4, 3) foot positions from the CoM when standing at 0.45 m (m)."""
-    return LegKinematics(description).foot_positions(description.standing_joint_positions(0.45)) - body.center_of_mass
+    """(4, 3) foot positions from the CoM when standing at the robot's height (m)."""
+    standing = description.standing_joint_positions(description.nominal_body_height)
+    return LegKinematics(description).foot_positions(standing) - body.center_of_mass
 
 
 def _config(horizon: int, state_weights: list[float] | None) -> MpcConfig:

@@ -146,7 +146,9 @@ def _gamepad_operator(path: str, scenario):
 
     height = scenario.starting_body_height
     mode = scheduled_modes(scenario.commands)[0]
-    return GamepadCommandSource(EvdevGamepad(path), height, scenario.command_limits, mode)
+    return GamepadCommandSource(
+        EvdevGamepad(path), height, scenario.command_limits, mode, gaits=scenario.gait_library()
+    )
 
 
 def _live_view(args):

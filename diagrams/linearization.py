@@ -51,15 +51,17 @@ def make_standing_analysis(
     description: RobotDescription,
     config: MpcConfig | None = None,
     mpc_dt: float = 0.033,
-    body_height: float = 0.45,
+    body_height: float | None = None,
     time_step: float = 1e-3,
     friction: float = 0.8,
     force_input: bool = False,
 ) -> StandingAnalysis:
     """Builds the linearisable standing diagram: no inputs and no outputs,
     or with `force_input` the foot-force perturbation (12, added to the
-    law's forces) as its input and the law's SRB state (13) as its output."""
+    law's forces) as its input and the law's SRB state (13) as its output.
+    body_height: where it stands (m; None: the robot's standing height)."""
     config = config or MpcConfig()
+    body_height = description.nominal_body_height if body_height is None else body_height
     builder = DiagramBuilder()
     plant_config = MultibodyPlantConfig(
         time_step=time_step,
@@ -107,9 +109,12 @@ def make_standing_analysis(
     return StandingAnalysis(diagram, plant, controller, description, law.K, time_step)
 
 
-def standing_state(analysis: StandingAnalysis, context, body_height: float = 0.45) -> None:
-    """Puts the robot at rest at the standing pose in `context`."""
+def standing_state(analysis: StandingAnalysis, context, body_height: float | None = None) -> None:
+    """Puts the robot at rest at the standing pose in `context` (at
+    `body_height`, m; None: the robot's standing height)."""
     plant = analysis.plant
+    if body_height is None:
+        body_height = analysis.description.nominal_body_height
     plant_context = plant.GetMyMutableContextFromRoot(context)
     q = np.zeros(plant.num_positions())
     q[5] = body_height

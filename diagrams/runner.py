@@ -102,7 +102,11 @@ def build_diagram(
     robot = builder.AddNamedSystem("station", station.diagram)
     if operator is None:
         operator = OperatorCommandSource(
-            scenario.commands, scenario.nominal_body_height, scenario.command_limits, scenario.initial_body_height
+            scenario.commands,
+            scenario.nominal_body_height,
+            scenario.command_limits,
+            scenario.initial_body_height,
+            scenario.gait_library(),
         )
     controller = make_locomotion_controller(description, scenario.controller, operator, scenario.actuators)
     control = builder.AddNamedSystem("controller", controller.diagram)

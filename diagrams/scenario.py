@@ -14,10 +14,17 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from cheetah3.controller_config import SOLVERS, ControllerConfig
-from cheetah3.gait.gait_table import GAITS
+from cheetah3.controller_scaling import (
+    REFERENCE_ROBOT,
+    RobotScale,
+    scaled_controller_config,
+    scaled_gait_library,
+    with_overrides,
+)
+from cheetah3.gait.gait_table import GAITS, GaitTable
 from cheetah3.hardware.operator_modes import MODES, OperatorModeConfig
 from cheetah3.robot.actuator_model import ActuatorConfig
-from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.robot.robot_description import ModelError, RobotDescription
 from cheetah3.robot.robot_file import RobotFile, RobotFileError, load_robot_file
 from cheetah3.systems.operator_command import CommandRateLimits, CommandSegment
 from cheetah3.systems.simulated_sensors import EncoderConfig, ImuConfig
@@ -151,8 +158,12 @@ class Scenario:
     def starting_body_height(self) -> float:
         """Where the body starts (m): initial_body_height, else the first
         command's height."""
-        first = self.commands[0].commanded_body_height(self.nominal_body_height)
+        first = self.commands[0].commanded_body_height(self.nominal_body_height, self.gait_library())
         return self.initial_body_height or first
+
+    def gait_library(self) -> dict[str, GaitTable]:
+        """The gait tables scaled to the robot (cheetah3.controller_scaling)."""
+        return _gait_library(self.robot)
 
 
 @functools.cache
@@ -160,19 +171,37 @@ def _robot_file(robot: str) -> RobotFile:
     return load_robot_file(robot)
 
 
+@functools.cache
+def _robot_scale(robot: str) -> RobotScale:
+    """The robot against the Cheetah 3, on which the defaults were tuned."""
+    robot_file = _robot_file(robot)
+    if robot_file.name == REFERENCE_ROBOT:
+        return RobotScale()
+    return RobotScale.between(RobotDescription.from_robot(robot_file), RobotDescription.from_robot(REFERENCE_ROBOT))
+
+
+@functools.cache
+def _gait_library(robot: str) -> dict[str, GaitTable]:
+    return scaled_gait_library(GAITS, _robot_scale(robot), _robot_file(robot).mpc_steps_per_segment)
+
+
 def _robot_defaults(data: dict) -> Scenario:
     """The defaults of a scenario on the robot that `data` names: its
-    actuators from the robot file."""
+    actuators from the robot file, and the controller configuration scaled
+    to it, with the robot file's own fields over that."""
     robot = data.get("robot", "cheetah3") if isinstance(data, dict) else "cheetah3"
     if not isinstance(robot, str):
         raise ScenarioError(f"robot: must be a robot's name or a robot file's path, got {robot!r}")
     try:
-        actuators = ActuatorConfig(**_robot_file(robot).actuators)
-    except RobotFileError as error:
+        robot_file = _robot_file(robot)
+        actuators = ActuatorConfig(**robot_file.actuators)
+        derived = scaled_controller_config(ControllerConfig(), _robot_scale(robot), robot_file.mpc_steps_per_segment)
+        controller = with_overrides(derived, robot_file.controller, f"robot {robot_file.name}: controller")
+    except (RobotFileError, ModelError) as error:
         raise ScenarioError(str(error)) from None
-    except TypeError as error:
-        raise ScenarioError(f"robot {robot}: actuators: {error}") from None
-    return Scenario(robot=robot, actuators=actuators)
+    except (TypeError, ValueError) as error:
+        raise ScenarioError(f"robot {robot}: {str(error).splitlines()[0]}") from None
+    return Scenario(robot=robot, actuators=actuators, controller=controller)
 
 
 def load_scenario(filename: str | Path) -> Scenario:
@@ -273,7 +302,7 @@ def validate_scenario(scenario: Scenario) -> None:
             segment.mode is None or segment.mode in OPERATOR_MODE_NAMES,
             f"{field}.mode: unknown operator mode {segment.mode!r}; known modes: {', '.join(OPERATOR_MODE_NAMES)}",
         )
-        height = segment.commanded_body_height(scenario.nominal_body_height)
+        height = segment.commanded_body_height(scenario.nominal_body_height, scenario.gait_library())
         low, high = 0.5 * scenario.nominal_body_height, 1.4 * scenario.nominal_body_height
         _require(
             low < height < high,
@@ -346,7 +375,7 @@ def _warn_beyond_envelopes(scenario: Scenario) -> None:
     envelope (GaitTable.top_speed): allowed, but the run may not hold it."""
     warned = set()
     for index, segment in enumerate(scenario.commands):
-        top = GAITS[segment.gait].top_speed
+        top = scenario.gait_library()[segment.gait].top_speed
         if top is not None and abs(segment.vx) > top + 1e-9 and segment.gait not in warned:
             warned.add(segment.gait)
             LOGGER.warning(

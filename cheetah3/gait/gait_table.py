@@ -174,9 +174,10 @@ def _gait_library() -> dict[str, GaitTable]:
 GAITS: dict[str, GaitTable] = _gait_library()
 
 
-def gait_by_name(name: str) -> GaitTable:
-    """The gait table called `name`; ValueError naming the known gaits otherwise."""
+def gait_by_name(name: str, gaits: dict[str, GaitTable] = GAITS) -> GaitTable:
+    """The gait table called `name` in `gaits` (a robot's tables; default:
+    the Cheetah 3's); ValueError naming the known gaits otherwise."""
     try:
-        return GAITS[name]
+        return gaits[name]
     except KeyError:
-        raise ValueError(f"unknown gait {name!r}; known gaits: {', '.join(sorted(GAITS))}") from None
+        raise ValueError(f"unknown gait {name!r}; known gaits: {', '.join(sorted(gaits))}") from None

@@ -23,6 +23,13 @@ A robot file gives:
     N), where the URDF declares no transmissions.
   nominal_body_height: the standing height of the body origin (m).
   actuators: the torque-speed model's constants (ActuatorConfig fields).
+  controller: fields of the controller configuration (ControllerConfig,
+    nested as in a scenario) that this robot sets itself, over those scaled
+    from the Cheetah 3's (cheetah3.controller_scaling).
+  mpc_steps_per_segment: MPC steps in each of a gait's segments (default
+    1); the horizon grows with it, so that it still spans the same time.
+    For a robot whose standing or trot is not stable at its Froude-scaled
+    MPC step (the held forces of a step too long for its light legs).
 """
 
 from __future__ import annotations
@@ -67,6 +74,8 @@ class RobotFile:
     rotor_inertias: tuple[float, float, float] | None = None
     gear_ratios: tuple[float, float, float] | None = None
     actuators: dict = dataclasses.field(default_factory=dict)
+    controller: dict = dataclasses.field(default_factory=dict)
+    mpc_steps_per_segment: int = 1
 
     @property
     def urdf_path(self) -> Path:
@@ -143,8 +152,12 @@ def load_robot_file(robot: str) -> RobotFile:
     for field, keys in (("legs", CANONICAL_LEGS), ("joints", CANONICAL_JOINTS)):
         if field in values and (not isinstance(values[field], dict) or set(values[field]) != set(keys)):
             raise RobotFileError(f"robot {name}: {field}: needs exactly the keys {', '.join(keys)}")
-    if not isinstance(values.get("actuators", {}), dict):
-        raise RobotFileError(f"robot {name}: actuators: must be a mapping of ActuatorConfig fields")
+    for field, kind in (("actuators", "ActuatorConfig"), ("controller", "ControllerConfig")):
+        if not isinstance(values.get(field, {}), dict):
+            raise RobotFileError(f"robot {name}: {field}: must be a mapping of {kind} fields")
+    steps = values.get("mpc_steps_per_segment", 1)
+    if not isinstance(steps, int) or isinstance(steps, bool) or not 1 <= steps <= 4:
+        raise RobotFileError(f"robot {name}: mpc_steps_per_segment: must be 1, 2, 3 or 4, got {steps!r}")
     robot_file = RobotFile(name=name, path=path, **values)
     if not robot_file.urdf_path.is_file():
         raise RobotFileError(f"robot {name}: urdf: no such file {robot_file.urdf_path}")

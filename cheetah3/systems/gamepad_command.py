@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from cheetah3.gait.gait_table import GaitTable, gait_by_name
+from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.hardware.operator_modes import MODES, OperatorMode
 from cheetah3.systems.operator_command import CommandRateLimits
 
@@ -37,6 +37,7 @@ class GamepadCommandSource(LeafSystem):
         limits: CommandRateLimits | None = None,
         initial_mode: OperatorMode = OperatorMode.LOCOMOTION,
         period: float = 0.02,
+        gaits: dict[str, GaitTable] = GAITS,
     ):
         """gamepad: has `reader.layout` and `poll(now) -> GamepadState`
         (EvdevGamepad, RecordedGamepad)."""
@@ -45,7 +46,7 @@ class GamepadCommandSource(LeafSystem):
         layout = gamepad.reader.layout
         self._layout = layout
         names = list(dict.fromkeys(["stand", *layout.gait_buttons.values()]))
-        self.gaits: list[GaitTable] = [gait_by_name(name) for name in names]
+        self.gaits: list[GaitTable] = [gait_by_name(name, gaits) for name in names]
         self._gait_of_button = {button: names.index(name) for button, name in layout.gait_buttons.items()}
         limits = CommandRateLimits() if limits is None else limits
         self._rates = np.array([limits.acceleration, limits.acceleration, limits.yaw_acceleration, limits.height_rate])

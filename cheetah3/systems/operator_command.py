@@ -8,7 +8,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from cheetah3.gait.gait_table import GaitTable, gait_by_name
+from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.hardware.operator_modes import MODES, OperatorMode, mode_by_name
 
 
@@ -27,12 +27,12 @@ class CommandSegment:
     body_height: float | None = None
     mode: str | None = None
 
-    def commanded_body_height(self, nominal_body_height: float) -> float:
+    def commanded_body_height(self, nominal_body_height: float, gaits: dict[str, GaitTable] = GAITS) -> float:
         """The body height this segment holds (m) on a robot that stands at
-        `nominal_body_height`."""
+        `nominal_body_height`, with the gait tables `gaits` (the robot's)."""
         if self.body_height is not None:
             return self.body_height
-        gait_height = gait_by_name(self.gait).body_height
+        gait_height = gait_by_name(self.gait, gaits).body_height
         return nominal_body_height if gait_height is None else gait_height
 
 
@@ -47,7 +47,11 @@ class CommandRateLimits:
 
 
 def command_profile(
-    schedule: list[CommandSegment], limits: CommandRateLimits, initial_body_height: float, nominal_body_height: float
+    schedule: list[CommandSegment],
+    limits: CommandRateLimits,
+    initial_body_height: float,
+    nominal_body_height: float,
+    gaits: dict[str, GaitTable] = GAITS,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Breakpoint times (m,) and values (m, 4) of the rate-limited command
     (vx, vy, yaw_rate, body_height), linear between breakpoints.
@@ -61,7 +65,7 @@ def command_profile(
     times, values = [0.0], [value.copy()]
     for index, segment in enumerate(schedule):
         target = np.array(
-            [segment.vx, segment.vy, segment.yaw_rate, segment.commanded_body_height(nominal_body_height)]
+            [segment.vx, segment.vy, segment.yaw_rate, segment.commanded_body_height(nominal_body_height, gaits)]
         )
         start = max(segment.time, times[-1])
         end_of_segment = schedule[index + 1].time if index + 1 < len(schedule) else np.inf
@@ -110,7 +114,9 @@ class OperatorCommandSource(Diagram):
         nominal_body_height: float,
         limits: CommandRateLimits | None = None,
         initial_body_height: float | None = None,
+        gaits: dict[str, GaitTable] = GAITS,
     ):
+        """`gaits`: the robot's gait tables by name (default: the Cheetah 3's)."""
         super().__init__()
         if not schedule:
             raise ValueError("commands: the schedule needs at least one segment")
@@ -118,14 +124,14 @@ class OperatorCommandSource(Diagram):
         if any(later < earlier for earlier, later in zip(times, times[1:])):
             raise ValueError(f"commands: segment times must be in increasing order, got {times}")
         names = list(dict.fromkeys(segment.gait for segment in schedule))
-        self.gaits: list[GaitTable] = [gait_by_name(name) for name in names]
+        self.gaits: list[GaitTable] = [gait_by_name(name, gaits) for name in names]
         self._segment_time_list = times
         self._segment_gait_indices = [names.index(segment.gait) for segment in schedule]
         self.modes = scheduled_modes(schedule)
-        first = schedule[0].commanded_body_height(nominal_body_height)
+        first = schedule[0].commanded_body_height(nominal_body_height, gaits)
         height = first if initial_body_height is None else initial_body_height
         self._profile_times, self._profile_values = command_profile(
-            schedule, limits or CommandRateLimits(), height, nominal_body_height
+            schedule, limits or CommandRateLimits(), height, nominal_body_height, gaits
         )
         self._profile_time_list = self._profile_times.tolist()
         builder = DiagramBuilder()

@@ -20,3 +20,8 @@ actuators:
   torque_constant: 0.0565
   resistance: 0.2
   voltage: 21.6
+# At the Froude-scaled MPC step (26 ms for the trot) the A1's trot of
+# diagrams/scenarios/robots/a1.yaml rolled to 6.2 deg and pitched to 9.2,
+# and went sideways at 0.40 m/s for 0.36; at two steps a segment, 1.9 and
+# 6.9 deg, and 0.36 m/s (as the Go1, models/robots/go1.yaml).
+mpc_steps_per_segment: 2

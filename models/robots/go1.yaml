@@ -25,3 +25,7 @@ actuators:
   torque_constant: 0.063
   resistance: 0.24
   voltage: 24.0
+# At the Froude-scaled MPC step (26 ms for the trot) the Go1's trot on the
+# estimator rolled to 44 deg and pitched to 31 deg while speeding up; at
+# half of it (13 ms, the horizon 20 steps: the same 0.26 s), 0.6 and 3.8 deg.
+mpc_steps_per_segment: 2

@@ -23,3 +23,7 @@ actuators:
   torque_constant: 0.0756
   resistance: 0.35
   voltage: 28.8
+# At the Froude-scaled MPC step (26 ms for the trot) the Go2's trot of
+# diagrams/scenarios/robots/go2.yaml went forward at 0.62 m/s for 0.75 and
+# pitched to 21.5 deg; at two steps a segment, 0.76 m/s and 6.0 deg.
+mpc_steps_per_segment: 2
