@@ -12,11 +12,11 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
 from cheetah3 import CHEETAH3_URDF, MODELS_DIR
-from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES
+from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES, RobotDescription
 
 
 def _generator():
-    spec = importlib.util.spec_from_file_location("generate_cheetah3_urdf", MODELS_DIR / "generate_cheetah3_urdf.py")
+    spec = importlib.util.spec_from_file_location("generate_mit_urdf", MODELS_DIR / "generate_mit_urdf.py")
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
@@ -31,8 +31,21 @@ def drake_plant():
     return plant, model
 
 
-def test_committed_urdf_is_what_the_generator_writes():
-    assert CHEETAH3_URDF.read_text() == _generator().urdf_text()
+@pytest.mark.parametrize("name", ["cheetah3", "mini_cheetah"])
+def test_committed_urdf_is_what_the_generator_writes(name):
+    generator = _generator()
+    robot = next(robot for robot in generator.ROBOTS if robot.name == name)
+    assert (MODELS_DIR / f"{name}.urdf").read_text() == generator.urdf_text(robot)
+
+
+def test_mini_cheetah_published_parameters():
+    mini = RobotDescription.from_robot("mini_cheetah")
+    assert mini.total_mass == pytest.approx(8.912, abs=1e-3)  # 3.3 + 4 x 1.238 + 12 x 0.055
+    assert (mini.thigh_length, mini.shank_length) == pytest.approx((0.209, 0.195))
+    np.testing.assert_allclose(mini.effort_limits[:3], [17.0, 17.0, 26.0])
+    np.testing.assert_allclose(mini.gear_ratios[:3], [6.0, 6.0, 9.33])
+    np.testing.assert_allclose(mini.reflected_inertias[:3], [2.268e-3, 2.268e-3, 5.484e-3], rtol=1e-3)
+    np.testing.assert_allclose(mini.abad_positions[1], [0.19, 0.049, 0.0])
 
 
 def test_published_parameters(description):

@@ -5,7 +5,7 @@ Leg order and joint order are defined here once for the whole code base:
 legs FR, FL, HR, HL (0..3), each with joints abad, hip, knee; the 12-vector of
 joint quantities is ordered leg-major, ``[FR_abad, FR_hip, FR_knee, FL_abad,
 ...]``. Sign conventions are those of the model file (see
-``models/generate_cheetah3_urdf.py``): abad about +x, hip and knee about -y.
+``models/generate_mit_urdf.py``): abad about +x, hip and knee about -y.
 """
 
 from __future__ import annotations
@@ -49,7 +49,8 @@ class RobotDescription:
       body_mass: mass of the body link and what is welded to it (kg).
       abad_positions: (4, 3) ab/ad joint origins.
       hip_positions: (4, 3) hip (pitch) joint origins at zero ab/ad angle.
-      thigh_length, shank_length: hip-to-knee and knee-to-foot distances (m).
+      thigh_length, shank_length: hip-to-knee and knee-to-foot distances in
+        the leg's sagittal plane (m).
       foot_radius: radius of the foot sphere (m); the foot point is its centre.
       body_size: length, width, height of the body's collision box (m).
       joint_lower_limits, joint_upper_limits: (12,) position limits (rad).
@@ -115,8 +116,11 @@ class RobotDescription:
         hip = np.array([joint_origin(f"{leg}_hip") for leg in LEG_NAMES])
         knee = np.array([joint_origin(f"{leg}_knee") for leg in LEG_NAMES])
         foot = np.array([data.oMf[model.getFrameId(name)].translation for name in FOOT_FRAME_NAMES])
-        thigh_lengths = np.linalg.norm(knee - hip, axis=1)
-        shank_lengths = np.linalg.norm(foot - knee, axis=1)
+        # in the sagittal plane (x, z) of the leg at q = 0: an offset along
+        # the hip and knee axes (y; the Mini Cheetah's 4 mm foot offset) is
+        # not part of the planar leg
+        thigh_lengths = np.linalg.norm((knee - hip)[:, [0, 2]], axis=1)
+        shank_lengths = np.linalg.norm((foot - knee)[:, [0, 2]], axis=1)
         if np.ptp(thigh_lengths) > 1e-9 or np.ptp(shank_lengths) > 1e-9:
             raise ModelError(f"{urdf_path}: the four legs have different link lengths")
 

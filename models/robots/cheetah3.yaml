@@ -1,5 +1,5 @@
 # MIT Cheetah 3 (Bledt et al., IROS 2018): the model generated from its
-# published parameters by models/generate_cheetah3_urdf.py, already in this
+# published parameters by models/generate_mit_urdf.py, already in this
 # code base's conventions (names, axes, transmissions, foot spheres).
 urdf: models/cheetah3.urdf
 canonical: true
