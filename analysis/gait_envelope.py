@@ -7,6 +7,13 @@ settling second, is within 10 % of the command. Prints a table beside the
 paper's numbers and writes gait_envelope.png.
 
   .venv/bin/python analysis/gait_envelope.py [--out out/gait_envelope] [--workers 2] [--gaits trot bound]
+      [--robot go1]
+
+--robot runs it for another robot of models/robots/ on its scaled
+controller: the staircases' speeds and yaw rates are the Cheetah 3's at the
+same Froude number (speeds times sqrt(h / h_cheetah3), yaw rates divided by
+it, h the standing heights), with one more level, a quarter above the top,
+to find where the robot's own envelope ends.
 
 With --long it runs instead each gait for 30 s at half and at full its top
 speed, on the estimator, over 4 sensor seeds (--seeds), and reports falls
@@ -25,6 +32,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from cheetah3.controller_scaling import REFERENCE_ROBOT  # noqa: E402
+from cheetah3.robot.robot_file import RobotFileError, load_robot_file  # noqa: E402
 from diagrams.metrics import body_motion  # noqa: E402
 from diagrams.runner import build_diagram, run_diagram  # noqa: E402
 from diagrams.scenario import parse_scenario  # noqa: E402
@@ -49,6 +58,7 @@ class Study:
     extra_yaml: str = ""
     label: str = ""
     top_speed: float | None = None  # the long runs' full speed (default: the staircase's top)
+    robot: str = "cheetah3"
 
     @property
     def name(self) -> str:
@@ -81,9 +91,39 @@ STUDIES = [
 ]
 
 
+def froude_factor(robot: str) -> float:
+    """sqrt(h / h_cheetah3): the ratio of speeds at the same Froude number."""
+    height, reference = (load_robot_file(name).nominal_body_height for name in (robot, REFERENCE_ROBOT))
+    return float(np.sqrt(height / reference))
+
+
+def for_robot(study: Study, robot: str) -> Study:
+    """The study on `robot`: its staircases at the Cheetah 3's Froude
+    numbers, each with one more level a quarter above its top."""
+    if robot == REFERENCE_ROBOT:
+        return study
+    factor = froude_factor(robot)
+
+    def levels(values: list[float], scale: float) -> list[float]:
+        scaled = [round(v * scale, 2) for v in values]
+        return scaled + [round(1.25 * scaled[-1], 2)] if scaled and scaled[-1] > 0 else scaled
+
+    top = None if study.top_speed is None else round(study.top_speed * factor, 2)
+    return dataclasses.replace(
+        study,
+        speeds=levels(study.speeds, factor),
+        yaw_rates=levels(study.yaw_rates, 1.0 / factor),
+        target_speed=None,
+        target_yaw_rate_deg=None,
+        top_speed=top,
+        robot=robot,
+    )
+
+
 def staircase_scenario(study: Study, key: str, levels: list[float]) -> str:
     """Scenario YAML: stand, start the gait, then hold each level in turn."""
     lines = [
+        f"robot: {study.robot}",
         f"duration: {1.5 + study.level_duration * len(levels)}",
         study.extra_yaml,
         "command_limits: {acceleration: 1.0, yaw_acceleration: 4.0}",
@@ -137,6 +177,7 @@ def long_run(study: Study, speed: float, seed: int, seconds: float = LONG_SECOND
     seed `seed`: whether it fell, the mean speed and the largest roll and
     pitch after the first ramp (deg)."""
     lines = [
+        f"robot: {study.robot}",
         f"duration: {seconds}",
         study.extra_yaml,
         f"sensors: {{seed: {seed}}}",
@@ -202,8 +243,15 @@ def main() -> None:
         "--long", action="store_true", help=f"{LONG_SECONDS:g} s of each gait at half and full its top speed"
     )
     parser.add_argument("--seeds", type=int, nargs="*", default=LONG_SEEDS, help="sensor seeds of the long runs")
+    parser.add_argument("--robot", default=REFERENCE_ROBOT, help="a robot of models/robots/ (default: cheetah3)")
     args = parser.parse_args()
-    studies = [s for s in STUDIES if not args.gaits or s.name in args.gaits]
+    try:
+        load_robot_file(args.robot)
+    except RobotFileError as error:
+        parser.error(str(error))
+    # the 30 rad/s legs are the Cheetah 3's motors at 130 V: a study of that robot only
+    chosen = [s for s in STUDIES if not args.gaits or s.name in args.gaits]
+    studies = [for_robot(s, args.robot) for s in chosen if args.robot == REFERENCE_ROBOT or not s.extra_yaml]
     if args.long:
         run_long(studies, args.seeds, args.workers, Path(args.out))
         return
@@ -252,7 +300,8 @@ def _plot(rows, path: Path) -> None:
     axis.set_ylabel("forward speed (m/s)")
     axis.legend()
     axis.grid(True, axis="y")
-    figure.suptitle("Gait speed envelope, one set of gains and weights")
+    robot = rows[0][0].robot if rows else REFERENCE_ROBOT
+    figure.suptitle(f"Gait speed envelope of the {robot}, one set of gains and weights")
     figure.tight_layout()
     figure.savefig(path, dpi=100)
     plt.close(figure)

@@ -92,8 +92,8 @@ def check_wiring(scenario: Scenario, emulate: bool = False, report: Callable[[st
 def zero_motors(scenario: Scenario, emulate: bool = False, report: Callable[[str], None] = print) -> bool:
     """`cheetah3 hardware SCENARIO --zero`: sets every motor's zero where it
     stands, with the legs held in the calibration posture (each joint at
-    -direction * offset of the motor layout: all joints at 0 rad with the
-    default layout). The zero-position frame acts in the firmware's menu
+    the joint angle of motor angle 0 in the motor layout: all joints at
+    0 rad with the default layout). The zero-position frame acts in the firmware's menu
     mode only, and nothing here enters motor mode. Reads every motor back
     and checks it reads the calibration posture; True if all did."""
     bench = _MotorBench(scenario, emulate)
@@ -107,7 +107,8 @@ def zero_motors(scenario: Scenario, emulate: bool = False, report: Callable[[str
     finally:
         bench.close()
     motors = sorted(bench.layout.motors, key=lambda motor: motor.joint)
-    expected = np.array([-motor.direction * motor.offset for motor in motors])
+    zeros = np.zeros(NUM_JOINTS)
+    expected = bench.layout.to_joint(zeros, zeros, zeros)[0]
     after = bench.transport.measurements.position
     problems = []
     for motor in motors:

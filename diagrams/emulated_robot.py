@@ -72,8 +72,7 @@ class EmulatedRobot:
             MotorBoardEmulator(device_buses[channel], [self._motors[m.joint] for m in layout.on_channel(channel)])
             for channel in layout.channels
         ]
-        self._directions = layout.directions()
-        self._offsets = layout.offsets()
+        self._no_joint_motion = np.zeros(12)
         self._previous_velocity = np.zeros(3)
         self._actuation = np.zeros(robot.plant.num_actuators())
         self._simulator.Initialize()
@@ -99,8 +98,7 @@ class EmulatedRobot:
 
     def _sync_motors(self) -> None:
         x = self.robot_state()
-        positions = self._directions * x[7:19] + self._offsets
-        velocities = self._directions * x[25:37]
+        positions, velocities, _ = self.layout.to_motor(x[7:19], x[25:37], self._no_joint_motion)
         for joint, motor in self._motors.items():
             motor.position, motor.velocity = float(positions[joint]), float(velocities[joint])
 
@@ -124,7 +122,8 @@ class EmulatedRobot:
         plant = self._robot.plant
         for _ in range(self._steps_per_tick):
             self._sync_motors()
-            torques = np.array([self._motors[j].torque(self._context.get_time()) for j in range(12)]) * self._directions
+            motor_torques = np.array([self._motors[j].torque(self._context.get_time()) for j in range(12)])
+            _, _, torques = self.layout.to_joint(self._no_joint_motion, self._no_joint_motion, motor_torques)
             self._actuation[self._robot.actuation_rows] = torques
             plant.get_actuation_input_port(self._robot.model).FixValue(self._plant_context, self._actuation)
             self._simulator.AdvanceTo(self._context.get_time() + self._dt)

@@ -10,8 +10,9 @@ import time
 import can
 import numpy as np
 
-from cheetah3.hardware.motor_layout import MotorAssignment, MotorLayout, default_layout
+from cheetah3.hardware.motor_layout import MotorAssignment, MotorLayout
 from cheetah3.hardware.motor_protocol import CHEETAH3_RANGES, MINI_CHEETAH_RANGES
+from cheetah3.robot.robot_description import LEG_NAMES, NUM_JOINTS
 from diagrams.scenario import Scenario
 
 RANGES = {"cheetah3": CHEETAH3_RANGES, "mini_cheetah": MINI_CHEETAH_RANGES}
@@ -20,10 +21,19 @@ RANGES = {"cheetah3": CHEETAH3_RANGES, "mini_cheetah": MINI_CHEETAH_RANGES}
 def motor_layout(scenario: Scenario) -> MotorLayout:
     settings = scenario.hardware
     ranges = RANGES[settings.ranges]
-    if not settings.channels:
-        return default_layout(ranges, settings.channel_prefix)
+    channels = settings.channels or [f"{settings.channel_prefix}_{leg}" for leg in LEG_NAMES]
+    directions = settings.directions or [1.0] * NUM_JOINTS
+    offsets = settings.offsets or [0.0] * NUM_JOINTS
     motors = [
-        MotorAssignment(settings.channels[leg], joint + 1, 3 * leg + joint, ranges=ranges)
+        MotorAssignment(
+            channels[leg],
+            joint + 1,
+            3 * leg + joint,
+            direction=float(directions[3 * leg + joint]),
+            offset=float(offsets[3 * leg + joint]),
+            ranges=ranges,
+            transmission=float(settings.transmissions[joint]),
+        )
         for leg in range(4)
         for joint in range(3)
     ]

@@ -88,7 +88,11 @@ class HardwareSettings:
     interface: the python-can interface ("virtual" for the emulator,
     "socketcan" or any other for a robot). channels: one bus per leg (FR, FL,
     HR, HL); empty means "<channel_prefix>_<leg>". ranges: "cheetah3" or
-    "mini_cheetah" motor encoding ranges. reply_budget: how long to wait for
+    "mini_cheetah" motor encoding ranges. transmissions: per joint of a leg
+    (abad, hip, knee), the motor output's turns per joint turn (the Mini
+    Cheetah's knee belt: 1.555). directions and offsets: per joint
+    (canonical order, 12 each; empty: +1 and 0 rad), the motor's sign and
+    its angle at joint zero. reply_budget: how long to wait for
     the replies after sending (s). The loop runs at
     controller.leg_control_period. imu_port, imu_baud: the serial port of the
     VectorNav IMU in the Cheetah 3's binary output (cheetah3.hardware.vectornav);
@@ -100,6 +104,9 @@ class HardwareSettings:
     channels: list[str] = dataclasses.field(default_factory=list)
     channel_prefix: str = "leg"
     ranges: str = "cheetah3"
+    transmissions: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
+    directions: list[float] = dataclasses.field(default_factory=list)
+    offsets: list[float] = dataclasses.field(default_factory=list)
     reply_budget: float = 0.0006
     imu_port: str = ""
     imu_baud: int = 115200
@@ -354,6 +361,17 @@ def validate_scenario(scenario: Scenario) -> None:
     _require(hardware.ranges in ("cheetah3", "mini_cheetah"), f"hardware.ranges: unknown ranges {hardware.ranges!r}")
     _require(
         len(hardware.channels) in (0, 4), f"hardware.channels: needs 4 buses (FR, FL, HR, HL), got {hardware.channels}"
+    )
+    _require(
+        len(hardware.transmissions) == 3 and all(n > 0 for n in hardware.transmissions),
+        f"hardware.transmissions: needs 3 positive values (abad, hip, knee), got {hardware.transmissions}",
+    )
+    _require(
+        len(hardware.directions) in (0, 12) and all(d in (1.0, -1.0) for d in hardware.directions),
+        f"hardware.directions: needs 12 values of 1 or -1 (or none), got {hardware.directions}",
+    )
+    _require(
+        len(hardware.offsets) in (0, 12), f"hardware.offsets: needs 12 values (rad, or none), got {hardware.offsets}"
     )
     _require(hardware.reply_budget > 0, "hardware.reply_budget: must be positive")
     _require(hardware.imu_baud > 0, f"hardware.imu_baud: must be positive, got {hardware.imu_baud}")

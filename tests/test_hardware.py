@@ -282,13 +282,14 @@ def test_emulated_motor_firmware_behaviour():
     assert not motor.motor_mode and motor.command == MotorCommand()
 
 
-def test_emulated_robot_trots_through_the_can_codec():
+@pytest.mark.parametrize("name", ["hardware_trot", "hardware_mini_cheetah"])
+def test_emulated_robot_trots_through_the_can_codec(name):
     from diagrams import SCENARIOS_DIR
     from diagrams.metrics import compute_metrics
     from diagrams.runner import build_diagram, run_diagram
     from diagrams.scenario import load_scenario
 
-    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
+    scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
     scenario.duration = 4.5
     rig = build_diagram(scenario, hardware=True, emulate=True)
     run = run_diagram(rig)
@@ -306,7 +307,13 @@ def test_emulated_robot_trots_through_the_can_codec():
     assert counters.received >= 0.99 * counters.sent
     # paced in real time (the simulator's pacing is soft: after a stall it
     # runs the ticks it owes back to back, so single periods say little)
-    assert timing.ticks > 2000 and run.wall_time > 0.95 * run.duration
+    assert timing.ticks > 0.9 * scenario.duration / scenario.controller.leg_control_period
+    assert run.wall_time > 0.95 * run.duration
+    if name == "hardware_mini_cheetah":
+        # the knee's motor turns 1.555 times its joint, within the Mini Cheetah motors' ranges
+        layout = rig.station.rig.layout
+        knees = [m for m in layout.motors if m.can_id == 3]
+        assert all(m.transmission == 1.555 and m.ranges.torque == (-18.0, 18.0) for m in knees)
 
 
 def test_hardware_command_needs_an_imu_port_or_emulation(tmp_path, capsys):

@@ -148,22 +148,26 @@ def test_special_frames_and_bad_lengths():
         pack_reply(300, 0.0, 0.0, 0.0, MINI_CHEETAH_RANGES)
 
 
-def test_frame_packer_packs_every_motor_in_its_direction_offset_and_ranges():
+def test_frame_packer_packs_every_motor_in_its_direction_offset_transmission_and_ranges():
     import numpy as np
 
     from cheetah3 import _core
 
     directions = np.array([1.0, -1.0, 1.0, -1.0])
     offsets = np.array([0.0, 0.3, -0.2, 1.0])
+    transmissions = np.array([1.0, 1.0, 1.555, 1.555])  # the Mini Cheetah's knee belt on the last two
     ranges = [CHEETAH3_RANGES, MINI_CHEETAH_RANGES, CHEETAH3_RANGES, MINI_CHEETAH_RANGES]
-    packer = _core.CommandFramePacker(directions, offsets, [r.core for r in ranges])
+    packer = _core.CommandFramePacker(directions, offsets, transmissions, [r.core for r in ranges])
     position, velocity = np.array([0.5, -1.0, 2.0, 0.1]), np.array([3.0, -4.0, 5.0, -6.0])
     kp, kd, torque = np.array([10.0, 20.0, 30.0, 40.0]), np.array([0.5, 1.0, 1.5, 2.0]), np.array([5, -6, 7, -8.0])
     frames = packer.pack(position, velocity, kp, kd, torque)
     assert len(frames) == 32
     for j in range(4):
-        d = directions[j]
-        motor_side = MotorCommand(d * position[j] + offsets[j], d * velocity[j], kp[j], kd[j], d * torque[j])
+        d, n = directions[j], transmissions[j]
+        # the motor turns n times the joint, with 1/n of its torque and 1/n^2 of its stiffness
+        motor_side = MotorCommand(
+            d * n * position[j] + offsets[j], d * n * velocity[j], kp[j] / n**2, kd[j] / n**2, d * torque[j] / n
+        )
         assert frames[8 * j : 8 * j + 8] == pack_command(motor_side, ranges[j]), j
     with pytest.raises(ProtocolError, match="non-finite"):
         packer.pack(np.full(4, np.nan), velocity, kp, kd, torque)

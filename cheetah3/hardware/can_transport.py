@@ -60,6 +60,7 @@ class CanMotorTransport:
         self._packer = _core.CommandFramePacker(
             np.array([m.direction for m in self._motors]),
             np.array([m.offset for m in self._motors]),
+            np.array([m.transmission for m in self._motors]),
             [m.ranges.core for m in self._motors],
         )
         self._reported: set = set()
@@ -164,9 +165,10 @@ class CanMotorTransport:
             self._report(("corrupt", channel), "corrupt reply on %s: %s", channel, error)
             return False
         m = self.measurements
-        m.position[joint] = motor.direction * (reply.position - motor.offset)
-        m.velocity[joint] = motor.direction * reply.velocity
-        m.torque[joint] = motor.direction * reply.torque
+        n = motor.transmission
+        m.position[joint] = motor.direction * (reply.position - motor.offset) / n
+        m.velocity[joint] = motor.direction * reply.velocity / n
+        m.torque[joint] = motor.direction * reply.torque * n
         m.reply_time[joint] = self.clock()
         m.missed[joint] = 0
         self.counters.received += 1

@@ -1,10 +1,13 @@
 """Which motor drives which joint: bus, CAN id, direction and zero offset.
 
 Joint quantities are in the model's conventions (cheetah3.robot); motor
-quantities are what travels on the bus. For each joint:
-  motor_position = direction * joint_position + offset
-  motor_velocity = direction * joint_velocity
-  motor_torque   = direction * joint_torque
+quantities are what travels on the bus. For each joint, with n the
+transmission between the motor's output and the joint (the Mini Cheetah's
+knee belt: 1.555; else 1):
+  motor_position = direction * n * joint_position + offset
+  motor_velocity = direction * n * joint_velocity
+  motor_torque   = direction * joint_torque / n
+  motor_kp, motor_kd = joint kp / n^2, joint kd / n^2
 The default layout is the Mini Cheetah's: 4 buses, one leg per bus, CAN ids
 1 (ab/ad), 2 (hip), 3 (knee), host id 0.
 """
@@ -22,7 +25,8 @@ HOST_ID = 0
 @dataclasses.dataclass(frozen=True)
 class MotorAssignment:
     """One motor: the bus `channel` it is on, its `can_id`, the canonical
-    joint index it drives, direction (+1 or -1), offset (rad) and ranges."""
+    joint index it drives, direction (+1 or -1), offset (rad), transmission
+    (motor output turns per joint turn) and ranges."""
 
     channel: str
     can_id: int
@@ -30,10 +34,13 @@ class MotorAssignment:
     direction: float = 1.0
     offset: float = 0.0
     ranges: MotorRanges = CHEETAH3_RANGES
+    transmission: float = 1.0
 
     def __post_init__(self):
         if self.direction not in (1.0, -1.0):
             raise ValueError(f"motor {self.name}: direction must be +1 or -1, got {self.direction}")
+        if not self.transmission > 0:
+            raise ValueError(f"motor {self.name}: transmission must be positive, got {self.transmission}")
         if not 1 <= self.can_id <= 0x7FF:
             raise ValueError(f"motor {self.name}: CAN id {self.can_id} is not a standard id above the host's 0")
 
@@ -69,19 +76,22 @@ class MotorLayout:
     def offsets(self) -> np.ndarray:
         return np.array([self._by_joint[j].offset for j in range(NUM_JOINTS)])
 
+    def transmissions(self) -> np.ndarray:
+        return np.array([self._by_joint[j].transmission for j in range(NUM_JOINTS)])
+
     @property
     def _by_joint(self) -> dict[int, MotorAssignment]:
         return {m.joint: m for m in self.motors}
 
     def to_motor(self, joint_positions, joint_velocities, joint_torques) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Joint quantities (canonical order) to motor quantities (same order)."""
-        d = self.directions()
-        return d * joint_positions + self.offsets(), d * joint_velocities, d * joint_torques
+        d, n = self.directions(), self.transmissions()
+        return d * n * joint_positions + self.offsets(), d * n * joint_velocities, d * joint_torques / n
 
     def to_joint(self, motor_positions, motor_velocities, motor_torques) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The inverse of to_motor."""
-        d = self.directions()
-        return d * (motor_positions - self.offsets()), d * motor_velocities, d * motor_torques
+        d, n = self.directions(), self.transmissions()
+        return d * (motor_positions - self.offsets()) / n, d * motor_velocities / n, d * n * motor_torques
 
 
 def default_layout(ranges: MotorRanges = CHEETAH3_RANGES, channel_prefix: str = "leg") -> MotorLayout:

@@ -64,21 +64,23 @@ void BindHardware(nb::module_& m) {
       },
       nb::arg("data"), nb::arg("ranges"), "(motor_id, position, velocity, torque) of a reply frame.");
   nb::class_<CommandFramePacker>(m, "CommandFramePacker",
-                                 "The command frames of a set of motors (direction, offset, ranges each) in one call.")
+                                 "The command frames of a set of motors (direction, offset, transmission, ranges "
+                                 "each) in one call.")
       .def(
           "__init__",
           [](CommandFramePacker* self, const InArray& directions, const InArray& offsets,
-             const std::vector<MotorRanges>& ranges) {
-            if (directions.size() != ranges.size() || offsets.size() != ranges.size()) {
-              throw nb::value_error("CommandFramePacker: one direction, offset and ranges per motor");
+             const InArray& transmissions, const std::vector<MotorRanges>& ranges) {
+            if (directions.size() != ranges.size() || offsets.size() != ranges.size() ||
+                transmissions.size() != ranges.size()) {
+              throw nb::value_error("CommandFramePacker: one direction, offset, transmission and ranges per motor");
             }
             std::vector<CommandFramePacker::Motor> motors;
             for (std::size_t j = 0; j < ranges.size(); ++j) {
-              motors.push_back({directions.data()[j], offsets.data()[j], ranges[j]});
+              motors.push_back({directions.data()[j], offsets.data()[j], transmissions.data()[j], ranges[j]});
             }
             new (self) CommandFramePacker(std::move(motors));
           },
-          nb::arg("directions"), nb::arg("offsets"), nb::arg("ranges"))
+          nb::arg("directions"), nb::arg("offsets"), nb::arg("transmissions"), nb::arg("ranges"))
       .def(
           "pack",
           [](const CommandFramePacker& self, const InArray& position, const InArray& velocity, const InArray& kp,

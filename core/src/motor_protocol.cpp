@@ -53,8 +53,10 @@ void CommandFramePacker::Pack(const double* position, const double* velocity, co
                               const double* torque, std::uint8_t* frames) const {
   for (std::size_t j = 0; j < motors_.size(); ++j) {
     const Motor& motor = motors_[j];
-    const MotorCommand command{motor.direction * position[j] + motor.offset, motor.direction * velocity[j], kp[j],
-                               kd[j], motor.direction * torque[j]};
+    const double ratio = motor.transmission;
+    const MotorCommand command{motor.direction * ratio * position[j] + motor.offset,
+                               motor.direction * ratio * velocity[j], kp[j] / (ratio * ratio),
+                               kd[j] / (ratio * ratio), motor.direction * torque[j] / ratio};
     const CommandFrame frame = PackCommand(command, motor.ranges);
     std::copy(frame.begin(), frame.end(), frames + 8 * j);
   }

@@ -76,8 +76,9 @@ MotorReply UnpackReply(const std::uint8_t* data, std::size_t size, const MotorRa
 class CommandFramePacker {
  public:
   struct Motor {
-    double direction;  // +1 or -1
-    double offset;     // rad, motor position at joint zero
+    double direction;     // +1 or -1
+    double offset;        // rad, motor position at joint zero
+    double transmission;  // motor output turns per joint turn (a belt or linkage after the actuator)
     MotorRanges ranges;
   };
 

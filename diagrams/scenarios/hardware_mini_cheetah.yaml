@@ -1,0 +1,19 @@
+# The Mini Cheetah's hardware loop (run with: cheetah3 hardware
+# diagrams/scenarios/hardware_mini_cheetah.yaml --emulate --out DIR): one leg
+# per bus (ids 1 ab/ad, 2 hip, 3 knee), the Mini Cheetah motors' CAN ranges
+# (+-12.5 rad, +-65 rad/s, kp 0-500, kd 0-5, +-18 N m at the actuator) and
+# the knee's 1.555:1 belt after its actuator; stand, then trot at 0.5 m/s.
+# The leg loop runs at 1 kHz, as on the Cheetah 3. At the MIT Mini
+# Cheetah's 500 Hz (and a 14 ms MPC step) the emulated robot fell at 6.9 s,
+# though in simulation 500 Hz holds 0.51 m/s; what differs is the hardware
+# path (each reply reports the state before its frame, a tick old; the CAN
+# encoding's resolution), and which of these fells it is not yet known.
+robot: mini_cheetah
+duration: 8.0
+commands:
+  - {time: 0.0, gait: stand}
+  - {time: 1.0, gait: trot}
+  - {time: 2.0, gait: trot, vx: 0.5}
+hardware:
+  ranges: mini_cheetah
+  transmissions: [1.0, 1.0, 1.555]
