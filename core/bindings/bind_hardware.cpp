@@ -68,8 +68,8 @@ void BindHardware(nb::module_& m) {
                                  "each) in one call.")
       .def(
           "__init__",
-          [](CommandFramePacker* self, const InArray& directions, const InArray& offsets,
-             const InArray& transmissions, const std::vector<MotorRanges>& ranges) {
+          [](CommandFramePacker* self, const InArray& directions, const InArray& offsets, const InArray& transmissions,
+             const std::vector<MotorRanges>& ranges) {
             if (directions.size() != ranges.size() || offsets.size() != ranges.size() ||
                 transmissions.size() != ranges.size()) {
               throw nb::value_error("CommandFramePacker: one direction, offset, transmission and ranges per motor");

@@ -55,8 +55,8 @@ void CommandFramePacker::Pack(const double* position, const double* velocity, co
     const Motor& motor = motors_[j];
     const double ratio = motor.transmission;
     const MotorCommand command{motor.direction * ratio * position[j] + motor.offset,
-                               motor.direction * ratio * velocity[j], kp[j] / (ratio * ratio),
-                               kd[j] / (ratio * ratio), motor.direction * torque[j] / ratio};
+                               motor.direction * ratio * velocity[j], kp[j] / (ratio * ratio), kd[j] / (ratio * ratio),
+                               motor.direction * torque[j] / ratio};
     const CommandFrame frame = PackCommand(command, motor.ranges);
     std::copy(frame.begin(), frame.end(), frames + 8 * j);
   }
