@@ -100,7 +100,7 @@ def run_soak(cycles: int, segment: float = 10.0, estimator: bool = True, report=
             simulator.AdvanceTo(min(cycle * cycle_seconds + second + 1.0, (cycle + 1) * cycle_seconds))
             state = truth.get_output_port().Eval(truth.GetMyContextFromRoot(context))
             finite = finite and bool(np.all(np.isfinite(state)))
-            if has_fallen(state):
+            if has_fallen(state, scenario.nominal_body_height):
                 fell_at = context.get_time()
                 break
         memory.append(resident_megabytes())

@@ -48,6 +48,7 @@ class EmulatedRobot:
         if abs(steps - round(steps)) > 1e-6:
             raise ValueError(f"control period {control_period} s is not a multiple of the plant step {plant_time_step}")
         self.layout = layout
+        self.description = description
         self._steps_per_tick = int(round(steps))
         self._dt = plant_time_step
         builder = DiagramBuilder()

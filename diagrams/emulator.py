@@ -67,7 +67,8 @@ def status_line(rig: EmulatedRobot, counters: EmulatorCounters) -> str:
     return (
         f"emulator: t {rig.time:.2f} s, body x {x:+.3f} y {y:+.3f} z {z:.3f} m, "
         f"roll {math.degrees(roll):+.1f} pitch {math.degrees(pitch):+.1f} deg, "
-        f"fallen {'yes' if has_fallen(state) else 'no'}, rounds {counters.rounds}, "
+        f"fallen {'yes' if has_fallen(state, rig.description.nominal_body_height) else 'no'}, "
+        f"rounds {counters.rounds}, "
         f"incomplete {counters.incomplete_rounds}, longest answer {counters.longest_answer * 1e3:.2f} ms, "
         f"longest advance {counters.longest_advance * 1e3:.2f} ms"
     )

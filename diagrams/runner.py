@@ -308,7 +308,9 @@ def run_diagram(
                 checks += 1
                 if progress is not None:
                     progress(t, scenario.duration, None if clock is None else clock.timing())
-                if _can_fall(station) and has_fallen(_truth(run, clock, truth_port, context)):
+                if _can_fall(station) and has_fallen(
+                    _truth(run, clock, truth_port, context), run.description.nominal_body_height
+                ):
                     fell_at = t
                     if stop_on_fall:
                         break
@@ -358,9 +360,12 @@ def _recorded(run, context, clock, fell_at, duration, wall_time, interrupted) ->
         log = run.state_logger.FindLog(context)
         times, states = log.sample_times(), log.data().T.reshape(-1, ROBOT_STATE_SIZE)
     time_of_fall = None
+    standing = run.description.nominal_body_height
     if fell_at is not None:
         # the first sample of the last stretch of fallen ones up to the fall
-        upright = [i for i, (t, x) in enumerate(zip(times, states)) if t <= fell_at + 1e-9 and not has_fallen(x)]
+        upright = [
+            i for i, (t, x) in enumerate(zip(times, states)) if t <= fell_at + 1e-9 and not has_fallen(x, standing)
+        ]
         first = upright[-1] + 1 if upright else 0
         time_of_fall = float(times[first]) if first < len(times) else fell_at
     if run.contact_logger is not None:

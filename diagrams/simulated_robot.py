@@ -21,7 +21,9 @@ from cheetah3.robot.robot_state import RobotState
 from diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
 from diagrams.terrain import Terrain, add_terrain, debris_poses
 
-FALL_HEIGHT = 0.25  # m: body origin below this means the robot has fallen
+# the body origin below this part of the robot's standing height means it
+# has fallen (0.25 m on the Cheetah 3)
+FALL_HEIGHT_FRACTION = 0.55
 FALL_TILT = 1.0  # rad: roll or pitch beyond this means the robot has fallen
 
 
@@ -143,12 +145,14 @@ def place_robot(plant, body, drake_positions, context, height: float, joint_posi
     plant.SetPositions(plant_context, positions)
 
 
-def has_fallen(robot_state: np.ndarray) -> bool:
-    """Fall criterion: body origin below FALL_HEIGHT or tilted past FALL_TILT."""
+def has_fallen(robot_state: np.ndarray, standing_height: float) -> bool:
+    """Fall criterion: body origin below FALL_HEIGHT_FRACTION of the
+    robot's `standing_height` (m) or tilted past FALL_TILT."""
     if not np.all(np.isfinite(robot_state)):
         return True
     robot = RobotState.from_vector(robot_state)
-    return bool(robot.position[2] < FALL_HEIGHT or np.any(np.abs(robot.rpy[:2]) > FALL_TILT))
+    low = robot.position[2] < FALL_HEIGHT_FRACTION * standing_height
+    return bool(low or np.any(np.abs(robot.rpy[:2]) > FALL_TILT))
 
 
 __all__ = [
@@ -159,6 +163,6 @@ __all__ = [
     "place_robot",
     "place_debris",
     "has_fallen",
-    "FALL_HEIGHT",
+    "FALL_HEIGHT_FRACTION",
     "FALL_TILT",
 ]

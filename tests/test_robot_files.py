@@ -17,7 +17,7 @@ from cheetah3.robot.robot_file import RobotFileError, load_robot_file, robot_nam
 from diagrams.scenario import ScenarioError, parse_scenario
 
 # total masses as the URDFs give them (kg)
-MASSES = {"cheetah3": 47.395, "mini_cheetah": 8.912, "go1": 13.101, "a1": 13.741, "go2": 16.085}
+MASSES = {"cheetah3": 47.395, "mini_cheetah": 8.912, "go1": 13.101, "a1": 13.741, "go2": 16.085, "solo12": 2.5}
 
 
 def test_the_shipped_robots():
@@ -66,6 +66,17 @@ def test_unitree_thigh_and_calf_are_turned_to_the_canonical_axes():
     np.testing.assert_allclose(go1.reflected_inertias[2], 1.11842e-4 * 9.495**2)
 
 
+def test_solo12s_hind_knees_bend_in_front_of_the_feet():
+    solo = RobotDescription.from_robot("solo12")
+    np.testing.assert_array_equal(solo.knee_directions, [1.0, 1.0, -1.0, -1.0])
+    standing = solo.standing_joint_positions(solo.nominal_body_height).reshape(4, 3)
+    assert np.all(standing[:2, 2] > 1.5) and np.all(standing[2:, 2] < -1.5)  # the package's pose: +-1.6 rad
+    # the robot file's limits replace the URDF's +-10 rad placeholders, mirrored on the hind legs
+    np.testing.assert_allclose(solo.joint_lower_limits[[2, 8]], [0.1, -3.0])
+    np.testing.assert_allclose(solo.joint_upper_limits[[2, 8]], [3.0, -0.1])
+    np.testing.assert_allclose(solo.effort_limits, 2.7)
+
+
 def test_the_canonical_copy_is_written_once_per_content():
     go1 = load_robot_file("go1")
     first = canonical_urdf(go1)
@@ -78,7 +89,7 @@ def test_the_canonical_copy_is_written_once_per_content():
 @pytest.mark.parametrize(
     "robot, message",
     [
-        ("unicorn", "robot: unknown robot 'unicorn' (known: a1, cheetah3, go1, go2, mini_cheetah)"),
+        ("unicorn", "robot: unknown robot 'unicorn' (known: a1, cheetah3, go1, go2, mini_cheetah, solo12)"),
         ("{dir}/extra.yaml", "robot extra: unknown field 'wings'"),
         ("{dir}/signs.yaml", "robot signs: joint_signs: each must be 1 or -1"),
         ("{dir}/joint.yaml", "robot joint: joints: the URDF has no joint 'FR_thigh' (the FR hip)"),

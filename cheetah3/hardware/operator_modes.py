@@ -79,7 +79,12 @@ def lying_posture(description: RobotDescription, fold_margin: float = 0.1) -> tu
     """The folded posture: (12,) joint positions that put each foot under
     its hip with the knee `fold_margin` inside its upper limit, and the
     height of the body origin (m) with the feet then on the ground."""
-    knee = float(np.min(description.joint_upper_limits[2::3])) - fold_margin
+    # how far each knee can fold: to its upper limit where it bends behind
+    # the foot, to its lower where it bends in front
+    fold = np.where(
+        description.knee_directions > 0, description.joint_upper_limits[2::3], -description.joint_lower_limits[2::3]
+    )
+    knee = float(np.min(fold)) - fold_margin
     l2, l3 = description.thigh_length, description.shank_length
     height = float(np.sqrt(l2**2 + l3**2 + 2 * l2 * l3 * np.cos(knee))) + description.foot_radius
     return description.standing_joint_positions(height), height

@@ -36,7 +36,7 @@ from cheetah3.robot.robot_file import CANONICAL_JOINTS, CANONICAL_LEGS, RobotFil
 
 DRAKE_NAMESPACE = "http://drake.mit.edu"
 PRIMITIVE_SHAPES = ("box", "cylinder", "sphere")
-FORMAT_VERSION = "2"  # bump when the writer changes what it writes
+FORMAT_VERSION = "3"  # bump when the writer changes what it writes
 
 ElementTree.register_namespace("drake", DRAKE_NAMESPACE)
 
@@ -96,8 +96,10 @@ def canonical_urdf_text(robot: RobotFile, source: bytes) -> str:
     # joints: canonical names, and axes flipped to the canonical directions
     for (leg, joint), element in leg_joints.items():
         element.set("name", f"{leg}_{joint}")
-        if robot.joint_signs[CANONICAL_JOINTS.index(joint)] < 0:
+        index = CANONICAL_JOINTS.index(joint)
+        if robot.joint_signs[index] < 0:
             _flip(element)
+        _set_limits(element, robot, leg, index)
 
     # links: the body, the feet, and no link named like a canonical joint
     canonical_joint_names = {f"{leg}_{joint}" for leg in CANONICAL_LEGS for joint in CANONICAL_JOINTS}
@@ -169,6 +171,24 @@ def _flip(joint) -> None:
         lower, upper = float(limit.get("lower")), float(limit.get("upper"))
         limit.set("lower", repr(-upper))
         limit.set("upper", repr(-lower))
+
+
+def _set_limits(joint, robot: RobotFile, leg: str, index: int) -> None:
+    """The robot file's limits of canonical joint `index` where it gives
+    them (the hip's and knee's mirrored on a leg whose knee bends forward)."""
+    limit = joint.find("limit")
+    if limit is None:
+        limit = ElementTree.SubElement(joint, "limit")
+    if robot.joint_limits is not None:
+        lower, upper = robot.joint_limits[index]
+        if index > 0 and leg in robot.knees_forward:
+            lower, upper = -upper, -lower
+        limit.set("lower", repr(lower))
+        limit.set("upper", repr(upper))
+    for field, attribute in (("effort_limits", "effort"), ("velocity_limits", "velocity")):
+        values = getattr(robot, field)
+        if values is not None:
+            limit.set(attribute, repr(values[index]))
 
 
 def _keep_primitive_geometry(link, keep_collisions: bool) -> None:

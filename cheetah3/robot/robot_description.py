@@ -61,6 +61,9 @@ class RobotDescription:
       name: the robot's name (its robot file's, models/robots/NAME.yaml).
       nominal_body_height: the height of the body origin when standing (m),
         from the robot file, else STANDING_LEG_EXTENSION of the leg.
+      knee_directions: (4,) per leg, +1 where the knee bends behind the foot
+        (a positive knee angle, as the Cheetah 3's), -1 where it bends in
+        front of it (Solo12's hind legs).
     """
 
     urdf_path: Path
@@ -80,6 +83,7 @@ class RobotDescription:
     gear_ratios: np.ndarray
     name: str = "robot"
     nominal_body_height: float = 0.0
+    knee_directions: np.ndarray = dataclasses.field(default_factory=lambda: np.ones(NUM_LEGS))
 
     @property
     def reflected_inertias(self) -> np.ndarray:
@@ -91,14 +95,20 @@ class RobotDescription:
         """The description of a robot of models/robots/ (a name, a robot
         file's path, or a loaded RobotFile), from its canonical URDF."""
         robot_file = robot if isinstance(robot, RobotFile) else load_robot_file(robot)
-        return cls.from_urdf(canonical_urdf(robot_file), robot_file.name, robot_file.nominal_body_height)
+        knees = np.array([-1.0 if leg in robot_file.knees_forward else 1.0 for leg in LEG_NAMES])
+        return cls.from_urdf(canonical_urdf(robot_file), robot_file.name, robot_file.nominal_body_height, knees)
 
     @classmethod
     def from_urdf(
-        cls, urdf_path: str | Path, name: str | None = None, nominal_body_height: float | None = None
+        cls,
+        urdf_path: str | Path,
+        name: str | None = None,
+        nominal_body_height: float | None = None,
+        knee_directions: np.ndarray | None = None,
     ) -> RobotDescription:
         """Reads the description from a canonical URDF; raises ModelError on
-        a missing part."""
+        a missing part. knee_directions (4,): None takes -1 for a leg whose
+        knee cannot bend to positive angles (upper limit <= 0), else +1."""
         urdf_path = Path(urdf_path)
         if not urdf_path.is_file():
             raise ModelError(f"robot model {urdf_path} does not exist")
@@ -129,6 +139,9 @@ class RobotDescription:
         free_model = pinocchio.buildModelFromUrdf(str(urdf_path), pinocchio.JointModelFreeFlyer())
         body_mass = free_model.inertias[1].mass
         foot_radius = float(_read_collision_shape(urdf_path, FOOT_FRAME_NAMES[0], "sphere").get("radius"))
+        upper = model.upperPositionLimit[idx_q]
+        if knee_directions is None:
+            knee_directions = np.where(upper[2::3] <= 0.0, -1.0, 1.0)
         if nominal_body_height is None:
             nominal_body_height = foot_radius + STANDING_LEG_EXTENSION * float(thigh_lengths[0] + shank_lengths[0])
         return cls(
@@ -151,12 +164,14 @@ class RobotDescription:
             gear_ratios=gear_ratios,
             name=urdf_path.stem if name is None else name,
             nominal_body_height=float(nominal_body_height),
+            knee_directions=knee_directions,
         )
 
     def standing_joint_positions(self, body_height: float) -> np.ndarray:
         """(12,) joint angles that put each foot straight below its hip joint
         with the foot sphere touching flat ground `body_height` below the body
-        origin (planar two-link inverse kinematics, knee behind the foot)."""
+        origin (planar two-link inverse kinematics; each knee bent the way of
+        its leg's knee_directions)."""
         reach = body_height - self.foot_radius
         l2, l3 = self.thigh_length, self.shank_length
         if not abs(l2 - l3) < reach < l2 + l3:
@@ -164,7 +179,7 @@ class RobotDescription:
         knee = np.arccos((reach**2 - l2**2 - l3**2) / (2 * l2 * l3))
         # Foot x = l2 sin(hip) + l3 sin(hip + knee) = 0 with hip, knee about -y.
         hip = -np.arctan2(l3 * np.sin(knee), l2 + l3 * np.cos(knee))
-        return np.tile([0.0, hip, knee], NUM_LEGS)
+        return np.concatenate([[0.0, side * hip, side * knee] for side in self.knee_directions])
 
 
 def build_leg_model(urdf_path: str | Path) -> pinocchio.Model:

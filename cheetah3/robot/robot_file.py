@@ -26,6 +26,13 @@ A robot file gives:
   controller: fields of the controller configuration (ControllerConfig,
     nested as in a scenario) that this robot sets itself, over those scaled
     from the Cheetah 3's (cheetah3.controller_scaling).
+  knees_forward: the legs (canonical names) whose knees bend in front of
+    the foot (Solo12's hind legs; the others' bend behind it).
+  joint_limits, effort_limits, velocity_limits: per canonical joint (abad,
+    hip, knee; the limits as [lower, upper] in canonical angles, for a leg
+    whose knee bends behind the foot, mirrored for the knees_forward legs'
+    hip and knee), where the URDF's are placeholders (Solo12's +-10 rad and
+    1000 N m).
   mpc_steps_per_segment: MPC steps in each of a gait's segments (default
     1); the horizon grows with it, so that it still spans the same time.
     For a robot whose standing or trot is not stable at its Froude-scaled
@@ -76,6 +83,10 @@ class RobotFile:
     actuators: dict = dataclasses.field(default_factory=dict)
     controller: dict = dataclasses.field(default_factory=dict)
     mpc_steps_per_segment: int = 1
+    knees_forward: tuple[str, ...] = ()
+    joint_limits: tuple[tuple[float, float], ...] | None = None
+    effort_limits: tuple[float, float, float] | None = None
+    velocity_limits: tuple[float, float, float] | None = None
 
     @property
     def urdf_path(self) -> Path:
@@ -141,7 +152,7 @@ def load_robot_file(robot: str) -> RobotFile:
         if required not in data:
             raise RobotFileError(f"robot {name}: {required}: missing")
     values = dict(data)
-    for field in ("joint_signs", "body_size", "rotor_inertias", "gear_ratios"):
+    for field in ("joint_signs", "body_size", "rotor_inertias", "gear_ratios", "effort_limits", "velocity_limits"):
         if values.get(field) is not None:
             values[field] = _triple(name, field, values[field])
     if any(abs(sign) != 1.0 for sign in values.get("joint_signs", (1.0,))):
@@ -155,6 +166,17 @@ def load_robot_file(robot: str) -> RobotFile:
     for field, kind in (("actuators", "ActuatorConfig"), ("controller", "ControllerConfig")):
         if not isinstance(values.get(field, {}), dict):
             raise RobotFileError(f"robot {name}: {field}: must be a mapping of {kind} fields")
+    knees = values.get("knees_forward", [])
+    if not isinstance(knees, list) or not set(knees) <= set(CANONICAL_LEGS):
+        raise RobotFileError(f"robot {name}: knees_forward: a list of legs among {', '.join(CANONICAL_LEGS)}")
+    values["knees_forward"] = tuple(knees)
+    limits = values.get("joint_limits")
+    if limits is not None:
+        pairs = isinstance(limits, list) and len(limits) == 3
+        pairs = pairs and all(isinstance(pair, list) and len(pair) == 2 for pair in limits)
+        if not pairs or not all(lower < upper for lower, upper in limits):
+            raise RobotFileError(f"robot {name}: joint_limits: needs 3 [lower, upper] pairs (abad, hip, knee)")
+        values["joint_limits"] = tuple((float(lower), float(upper)) for lower, upper in limits)
     steps = values.get("mpc_steps_per_segment", 1)
     if not isinstance(steps, int) or isinstance(steps, bool) or not 1 <= steps <= 4:
         raise RobotFileError(f"robot {name}: mpc_steps_per_segment: must be 1, 2, 3 or 4, got {steps!r}")
