@@ -109,8 +109,8 @@ class DisturbanceKind:
 KINDS = (
     DisturbanceKind("kick_fore_aft", "fore-aft kick impulse (N s)", (40, 60, 80, 100, 120, 150, 180), 2, _kick(0)),
     DisturbanceKind("kick_lateral", "lateral kick impulse (N s)", (40, 60, 80, 100, 120, 150, 180), 2, _kick(1)),
-    DisturbanceKind("friction", "friction coefficient", (0.7, 0.5, 0.4, 0.35, 0.3, 0.25, 0.2), 2, _friction),
-    DisturbanceKind("payload_mass", "payload at the centre (kg)", (10, 20, 30, 40, 50, 60), 1, _payload_mass),
+    DisturbanceKind("friction", "friction coefficient", (0.7, 0.5, 0.4, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1), 2, _friction),
+    DisturbanceKind("payload_mass", "payload at the centre (kg)", (10, 20, 30, 40, 50, 60, 80, 100), 1, _payload_mass),
     DisturbanceKind(
         "payload_offset", "15 kg payload offset (m)", (0.05, 0.1, 0.15, 0.2, 0.25, 0.3), 1, _payload_offset
     ),
