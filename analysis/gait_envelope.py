@@ -12,7 +12,7 @@ paper's numbers and writes gait_envelope.png.
 --robot runs it for another robot of models/robots/ on its scaled
 controller: the staircases' speeds and yaw rates are the Cheetah 3's at the
 same Froude number (speeds times sqrt(h / h_cheetah3), yaw rates divided by
-it, h the standing heights), with one more level, a quarter above the top,
+it, h the standing heights), with more levels above the top (BEYOND_THE_TOP)
 to find where the robot's own envelope ends.
 
 With --long it runs instead each gait for 30 s at half and at full its top
@@ -36,9 +36,10 @@ from cheetah3.controller_scaling import REFERENCE_ROBOT  # noqa: E402
 from cheetah3.robot.robot_file import RobotFileError, load_robot_file  # noqa: E402
 from diagrams.metrics import body_motion  # noqa: E402
 from diagrams.runner import build_diagram, run_diagram  # noqa: E402
-from diagrams.scenario import parse_scenario  # noqa: E402
+from diagrams.scenario import MAX_SPEED, MAX_YAW_RATE, parse_scenario  # noqa: E402
 
 SETTLE = 1.0  # s at the start of a level left out of its mean
+BEYOND_THE_TOP = (1.25, 1.5, 1.75, 2.0)  # --robot: more levels, as multiples of the scaled staircase's top
 TOLERANCE = 0.1  # a level is held within 10 % of its command
 LONG_SECONDS = 30.0  # --long: each gait this long at half and full its top speed
 LONG_SEEDS = [1, 2, 3, 4]
@@ -99,20 +100,20 @@ def froude_factor(robot: str) -> float:
 
 def for_robot(study: Study, robot: str) -> Study:
     """The study on `robot`: its staircases at the Cheetah 3's Froude
-    numbers, each with one more level a quarter above its top."""
-    if robot == REFERENCE_ROBOT:
-        return study
+    numbers, each with the levels BEYOND_THE_TOP above its top."""
     factor = froude_factor(robot)
 
-    def levels(values: list[float], scale: float) -> list[float]:
+    def levels(values: list[float], scale: float, limit: float) -> list[float]:
         scaled = [round(v * scale, 2) for v in values]
-        return scaled + [round(1.25 * scaled[-1], 2)] if scaled and scaled[-1] > 0 else scaled
+        if scaled and scaled[-1] > 0:
+            scaled += [round(step * scaled[-1], 2) for step in BEYOND_THE_TOP]
+        return [v for v in scaled if v <= limit]  # within what a scenario accepts
 
     top = None if study.top_speed is None else round(study.top_speed * factor, 2)
     return dataclasses.replace(
         study,
-        speeds=levels(study.speeds, factor),
-        yaw_rates=levels(study.yaw_rates, 1.0 / factor),
+        speeds=levels(study.speeds, factor, MAX_SPEED),
+        yaw_rates=levels(study.yaw_rates, 1.0 / factor, MAX_YAW_RATE),
         target_speed=None,
         target_yaw_rate_deg=None,
         top_speed=top,
@@ -243,15 +244,18 @@ def main() -> None:
         "--long", action="store_true", help=f"{LONG_SECONDS:g} s of each gait at half and full its top speed"
     )
     parser.add_argument("--seeds", type=int, nargs="*", default=LONG_SEEDS, help="sensor seeds of the long runs")
-    parser.add_argument("--robot", default=REFERENCE_ROBOT, help="a robot of models/robots/ (default: cheetah3)")
+    parser.add_argument(
+        "--robot", help="a robot of models/robots/, its staircases scaled and extended (default: the Cheetah 3's own)"
+    )
     args = parser.parse_args()
-    try:
-        load_robot_file(args.robot)
-    except RobotFileError as error:
-        parser.error(str(error))
-    # the 30 rad/s legs are the Cheetah 3's motors at 130 V: a study of that robot only
-    chosen = [s for s in STUDIES if not args.gaits or s.name in args.gaits]
-    studies = [for_robot(s, args.robot) for s in chosen if args.robot == REFERENCE_ROBOT or not s.extra_yaml]
+    studies = [s for s in STUDIES if not args.gaits or s.name in args.gaits]
+    if args.robot is not None:
+        try:
+            load_robot_file(args.robot)
+        except RobotFileError as error:
+            parser.error(str(error))
+        # the 30 rad/s legs are the Cheetah 3's motors at 130 V: a study of that robot only
+        studies = [for_robot(s, args.robot) for s in studies if not s.extra_yaml]
     if args.long:
         run_long(studies, args.seeds, args.workers, Path(args.out))
         return

@@ -159,3 +159,18 @@ def test_a_robot_files_controller_fields_apply(tmp_path):
     (tmp_path / "go1_bad.yaml").write_text(text.replace("foot_damping", "foot_dampng"))
     with pytest.raises(ScenarioError, match=r"robot go1_bad: controller\.stance\.foot_dampng: no such field$"):
         parse_scenario(f"robot: {tmp_path / 'go1_bad.yaml'}")
+
+
+def test_another_robots_envelope_runs_at_the_cheetah3s_froude_numbers():
+    from analysis.gait_envelope import BEYOND_THE_TOP, STUDIES, for_robot, froude_factor
+
+    trot = next(study for study in STUDIES if study.name == "trot")
+    go1 = for_robot(trot, "go1")
+    factor = froude_factor("go1")
+    assert factor == pytest.approx(np.sqrt(0.29 / 0.45))
+    scaled = [round(v * factor, 2) for v in trot.speeds]
+    assert go1.speeds == scaled + [round(step * scaled[-1], 2) for step in BEYOND_THE_TOP]
+    assert go1.yaw_rates[0] == pytest.approx(trot.yaw_rates[0] / factor, abs=0.01)
+    assert go1.robot == "go1" and go1.target_speed is None
+    # no level beyond what a scenario accepts (6 rad/s)
+    assert max(for_robot(trot, "solo12").yaw_rates) <= 6.0
