@@ -87,6 +87,9 @@ STUDIES = [
         None,
         extra_yaml="actuators: {voltage: 130.0}",
         label="gallop_30rad_s",
+        # for 30 s, 6 m/s fell with 2 of 4 sensor seeds (1 and 3); 5 m/s held
+        # with 4 of 4 (5.22 m/s, roll up to 9.7 deg, pitch 10.3)
+        top_speed=5.0,
     ),
     Study("three_legged", [0.25, 0.5], [], 0.5, None, level_duration=10.0),
 ]
