@@ -18,9 +18,16 @@ import yaml
 
 TROT_SPEED = 0.5  # m/s, from 2 s
 KILL_AT = 11.0  # s of emulated time: 10 s of trotting (from 1 s) before the emulator dies
-# of the frames sent before the kill: 0.1-0.6 % on an idle 2-core machine,
-# 3 % with another test running beside it (a missed reply is read a round late)
-MISSED_REPLY_BOUND = 0.05
+# of the frames sent before the kill, the replies that missed their
+# deadline: 0.1-0.6 % on an idle 2-core machine, 3 % with another test
+# running beside it, 15-22 % with two simulations beside it (the robot
+# trotted on); a reply that comes after its deadline is read before the next
+# round's frames go out, a round late
+LATE_REPLY_BOUND = 0.3
+# and of those, the ones not read that way (still on their way when the next
+# round went out, then taken for that round's: 3.3 % with two simulations
+# beside it); a motor that stops answering trips the supervisor instead
+LOST_REPLY_BOUND = 0.05
 
 
 def _command(*arguments):
@@ -113,13 +120,16 @@ def test_the_host_trots_on_the_emulator_process_and_damps_when_it_dies(scenario_
     assert distance > 0.8 * TROT_SPEED * (KILL_AT - 2.0)
 
     # the supervisor ran the whole time before the kill, with few replies missed
-    loop_line = r"t ([\d.]+) s: loop .*? missed replies (\d+) \(read late \d+\); supervisor (\w+)"
-    progress = [(float(t), int(missed), state) for t, missed, state in re.findall(loop_line, output)]
+    loop_line = r"t ([\d.]+) s: loop .*? missed replies (\d+) \(read late (\d+)\); supervisor (\w+)"
+    progress = [(float(t), int(missed), int(late), state) for t, missed, late, state in re.findall(loop_line, output)]
     before_kill = [entry for entry in progress if entry[0] <= KILL_AT - 1.0]
     assert len(before_kill) >= 5
-    assert all(state == "running" for _, _, state in before_kill)
-    frames_sent = 12 * before_kill[-1][0] / 0.002
-    assert before_kill[-1][1] <= MISSED_REPLY_BOUND * frames_sent
+    assert all(state == "running" for *_, state in before_kill)
+    t, missed, late, _ = before_kill[-1]
+    frames_sent = 12 * t / 0.002
+    loop_lines = "\n".join(line for line in output.splitlines() if "s: loop" in line)
+    assert missed <= LATE_REPLY_BOUND * frames_sent, loop_lines
+    assert missed - late <= LOST_REPLY_BOUND * frames_sent, loop_lines
 
     # the kill: one line naming the fault, damping, then out of motor mode, metrics written
     faults = [line for line in output.splitlines() if "safety fault" in line]

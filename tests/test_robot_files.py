@@ -17,7 +17,15 @@ from cheetah3.robot.robot_file import RobotFileError, load_robot_file, robot_nam
 from diagrams.scenario import ScenarioError, parse_scenario
 
 # total masses as the URDFs give them (kg)
-MASSES = {"cheetah3": 47.395, "mini_cheetah": 8.912, "go1": 13.101, "a1": 13.741, "go2": 16.085, "solo12": 2.5}
+MASSES = {
+    "cheetah3": 47.395,
+    "mini_cheetah": 8.912,
+    "go1": 13.101,
+    "a1": 13.741,
+    "go2": 16.085,
+    "solo12": 2.5,
+    "anymal_c": 52.135,
+}
 
 
 def test_the_shipped_robots():
@@ -77,6 +85,18 @@ def test_solo12s_hind_knees_bend_in_front_of_the_feet():
     np.testing.assert_allclose(solo.effort_limits, 2.7)
 
 
+def test_anymals_shanks_point_off_straight_down_and_it_still_stands_feet_below_hips():
+    anymal = RobotDescription.from_robot("anymal_c")
+    np.testing.assert_allclose(anymal.shank_vectors[:, 0], [0.08795, 0.08795, -0.08795, -0.08795])
+    # the legs' planes lie 0.113 m outside the hip joints: the nominal footholds follow them
+    np.testing.assert_allclose(np.abs(anymal.leg_plane_origins[:, 1]), 0.3012, atol=1e-4)
+    q = anymal.standing_joint_positions(0.5)
+    feet = LegKinematics(anymal).foot_positions(q)
+    np.testing.assert_allclose(feet[:, 0], anymal.hip_positions[:, 0], atol=1e-9)
+    np.testing.assert_allclose(feet[:, 2], -0.47, atol=1e-9)
+    assert np.all(q[[2, 5]] > 0) and np.all(q[[8, 11]] < 0)  # hind knees forward
+
+
 def test_the_canonical_copy_is_written_once_per_content():
     go1 = load_robot_file("go1")
     first = canonical_urdf(go1)
@@ -89,7 +109,7 @@ def test_the_canonical_copy_is_written_once_per_content():
 @pytest.mark.parametrize(
     "robot, message",
     [
-        ("unicorn", "robot: unknown robot 'unicorn' (known: a1, cheetah3, go1, go2, mini_cheetah, solo12)"),
+        ("unicorn", "robot: unknown robot 'unicorn' (known: a1, anymal_c, cheetah3, go1, go2, mini_cheetah, solo12)"),
         ("{dir}/extra.yaml", "robot extra: unknown field 'wings'"),
         ("{dir}/signs.yaml", "robot signs: joint_signs: each must be 1 or -1"),
         ("{dir}/joint.yaml", "robot joint: joints: the URDF has no joint 'FR_thigh' (the FR hip)"),

@@ -85,8 +85,7 @@ def lying_posture(description: RobotDescription, fold_margin: float = 0.1) -> tu
         description.knee_directions > 0, description.joint_upper_limits[2::3], -description.joint_lower_limits[2::3]
     )
     knee = float(np.min(fold)) - fold_margin
-    l2, l3 = description.thigh_length, description.shank_length
-    height = float(np.sqrt(l2**2 + l3**2 + 2 * l2 * l3 * np.cos(knee))) + description.foot_radius
+    height = description.leg_reach(knee) + description.foot_radius
     return description.standing_joint_positions(height), height
 
 

@@ -179,7 +179,7 @@ def _set_limits(joint, robot: RobotFile, leg: str, index: int) -> None:
     limit = joint.find("limit")
     if limit is None:
         limit = ElementTree.SubElement(joint, "limit")
-    if robot.joint_limits is not None:
+    if robot.joint_limits is not None and robot.joint_limits[index] is not None:
         lower, upper = robot.joint_limits[index]
         if index > 0 and leg in robot.knees_forward:
             lower, upper = -upper, -lower

@@ -49,6 +49,10 @@ class RobotDescription:
       body_mass: mass of the body link and what is welded to it (kg).
       abad_positions: (4, 3) ab/ad joint origins.
       hip_positions: (4, 3) hip (pitch) joint origins at zero ab/ad angle.
+      leg_plane_origins: (4, 3) where each leg's sagittal plane meets its hip
+        axis: the hip joint's x and z and the foot's y at q = 0 (the hip's
+        own y but for a leg with lateral offsets, as Solo12's 45 mm and the
+        ANYmal's 113 mm); the nominal footholds lie below them.
       thigh_length, shank_length: hip-to-knee and knee-to-foot distances in
         the leg's sagittal plane (m).
       foot_radius: radius of the foot sphere (m); the foot point is its centre.
@@ -61,6 +65,10 @@ class RobotDescription:
       name: the robot's name (its robot file's, models/robots/NAME.yaml).
       nominal_body_height: the height of the body origin when standing (m),
         from the robot file, else STANDING_LEG_EXTENSION of the leg.
+      thigh_vectors, shank_vectors: (4, 2) hip to knee and knee to foot in
+        the leg's sagittal plane (x, z) at q = 0 (the ANYmal's shank points
+        0.088 m forward or back of straight down; the other robots' legs
+        point straight down).
       knee_directions: (4,) per leg, +1 where the knee bends behind the foot
         (a positive knee angle, as the Cheetah 3's), -1 where it bends in
         front of it (Solo12's hind legs).
@@ -71,6 +79,7 @@ class RobotDescription:
     body_mass: float
     abad_positions: np.ndarray
     hip_positions: np.ndarray
+    leg_plane_origins: np.ndarray
     thigh_length: float
     shank_length: float
     foot_radius: float
@@ -84,6 +93,8 @@ class RobotDescription:
     name: str = "robot"
     nominal_body_height: float = 0.0
     knee_directions: np.ndarray = dataclasses.field(default_factory=lambda: np.ones(NUM_LEGS))
+    thigh_vectors: np.ndarray | None = None
+    shank_vectors: np.ndarray | None = None
 
     @property
     def reflected_inertias(self) -> np.ndarray:
@@ -129,8 +140,10 @@ class RobotDescription:
         # in the sagittal plane (x, z) of the leg at q = 0: an offset along
         # the hip and knee axes (y; the Mini Cheetah's 4 mm foot offset) is
         # not part of the planar leg
-        thigh_lengths = np.linalg.norm((knee - hip)[:, [0, 2]], axis=1)
-        shank_lengths = np.linalg.norm((foot - knee)[:, [0, 2]], axis=1)
+        thigh_vectors = (knee - hip)[:, [0, 2]]
+        shank_vectors = (foot - knee)[:, [0, 2]]
+        thigh_lengths = np.linalg.norm(thigh_vectors, axis=1)
+        shank_lengths = np.linalg.norm(shank_vectors, axis=1)
         if np.ptp(thigh_lengths) > 1e-9 or np.ptp(shank_lengths) > 1e-9:
             raise ModelError(f"{urdf_path}: the four legs have different link lengths")
 
@@ -150,6 +163,7 @@ class RobotDescription:
             body_mass=float(body_mass),
             abad_positions=abad,
             hip_positions=hip,
+            leg_plane_origins=np.column_stack([hip[:, 0], foot[:, 1], hip[:, 2]]),
             thigh_length=float(thigh_lengths[0]),
             shank_length=float(shank_lengths[0]),
             foot_radius=foot_radius,
@@ -165,21 +179,45 @@ class RobotDescription:
             name=urdf_path.stem if name is None else name,
             nominal_body_height=float(nominal_body_height),
             knee_directions=knee_directions,
+            thigh_vectors=thigh_vectors,
+            shank_vectors=shank_vectors,
         )
 
     def standing_joint_positions(self, body_height: float) -> np.ndarray:
         """(12,) joint angles that put each foot straight below its hip joint
         with the foot sphere touching flat ground `body_height` below the body
-        origin (planar two-link inverse kinematics; each knee bent the way of
-        its leg's knee_directions)."""
-        reach = body_height - self.foot_radius
-        l2, l3 = self.thigh_length, self.shank_length
-        if not abs(l2 - l3) < reach < l2 + l3:
-            raise ValueError(f"body height {body_height} m is out of the legs' reach")
-        knee = np.arccos((reach**2 - l2**2 - l3**2) / (2 * l2 * l3))
-        # Foot x = l2 sin(hip) + l3 sin(hip + knee) = 0 with hip, knee about -y.
-        hip = -np.arctan2(l3 * np.sin(knee), l2 + l3 * np.cos(knee))
-        return np.concatenate([[0.0, side * hip, side * knee] for side in self.knee_directions])
+        origin (planar two-link inverse kinematics on the legs' sagittal link
+        vectors; each knee bent the way of its leg's knee_directions)."""
+        q = np.zeros(NUM_JOINTS)
+        for leg in range(NUM_LEGS):
+            t, s = self.thigh_vectors[leg], self.shank_vectors[leg]
+            reach = body_height - self.foot_radius + self.hip_positions[leg, 2]
+            # |t + R(k) s|^2 = |t|^2 + |s|^2 + 2 (A cos k + B sin k), R about -y
+            a, b = t @ s, t[1] * s[0] - t[0] * s[1]
+            cosine = (reach**2 - t @ t - s @ s) / (2.0 * np.hypot(a, b))
+            if not -1.0 < cosine < 1.0:
+                raise ValueError(f"body height {body_height} m is out of the legs' reach")
+            knee = np.arctan2(b, a) + self.knee_directions[leg] * np.arccos(cosine)
+            foot = t + _sagittal_rotation(knee) @ s
+            # the hip turns the foot's direction to straight down
+            q[3 * leg + 1 : 3 * leg + 3] = -np.arctan2(foot[0], -foot[1]), knee
+        return q
+
+    def leg_reach(self, knee: float) -> float:
+        """The hip-to-foot distance (m) in the sagittal plane at a knee angle
+        (rad), the shortest of the four legs (each bent its own way)."""
+        reaches = [
+            np.linalg.norm(t + _sagittal_rotation(direction * knee) @ s)
+            for t, s, direction in zip(self.thigh_vectors, self.shank_vectors, self.knee_directions)
+        ]
+        return float(min(reaches))
+
+
+def _sagittal_rotation(angle: float) -> np.ndarray:
+    """(2, 2) rotation of (x, z) vectors by `angle` about -y: a positive angle
+    swings a downward vector forward, (0, -1) to (sin, -cos)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s], [s, c]])
 
 
 def build_leg_model(urdf_path: str | Path) -> pinocchio.Model:

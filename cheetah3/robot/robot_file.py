@@ -32,7 +32,7 @@ A robot file gives:
     hip, knee; the limits as [lower, upper] in canonical angles, for a leg
     whose knee bends behind the foot, mirrored for the knees_forward legs'
     hip and knee), where the URDF's are placeholders (Solo12's +-10 rad and
-    1000 N m).
+    1000 N m); a null keeps the URDF's.
   mpc_steps_per_segment: MPC steps in each of a gait's segments (default
     1); the horizon grows with it, so that it still spans the same time.
     For a robot whose standing or trot is not stable at its Froude-scaled
@@ -84,7 +84,7 @@ class RobotFile:
     controller: dict = dataclasses.field(default_factory=dict)
     mpc_steps_per_segment: int = 1
     knees_forward: tuple[str, ...] = ()
-    joint_limits: tuple[tuple[float, float], ...] | None = None
+    joint_limits: tuple[tuple[float, float] | None, ...] | None = None
     effort_limits: tuple[float, float, float] | None = None
     velocity_limits: tuple[float, float, float] | None = None
 
@@ -173,10 +173,10 @@ def load_robot_file(robot: str) -> RobotFile:
     limits = values.get("joint_limits")
     if limits is not None:
         pairs = isinstance(limits, list) and len(limits) == 3
-        pairs = pairs and all(isinstance(pair, list) and len(pair) == 2 for pair in limits)
-        if not pairs or not all(lower < upper for lower, upper in limits):
-            raise RobotFileError(f"robot {name}: joint_limits: needs 3 [lower, upper] pairs (abad, hip, knee)")
-        values["joint_limits"] = tuple((float(lower), float(upper)) for lower, upper in limits)
+        pairs = pairs and all(pair is None or (isinstance(pair, list) and len(pair) == 2) for pair in limits)
+        if not pairs or not all(pair is None or pair[0] < pair[1] for pair in limits):
+            raise RobotFileError(f"robot {name}: joint_limits: needs 3 [lower, upper] pairs or nulls (abad, hip, knee)")
+        values["joint_limits"] = tuple(None if pair is None else (float(pair[0]), float(pair[1])) for pair in limits)
     steps = values.get("mpc_steps_per_segment", 1)
     if not isinstance(steps, int) or isinstance(steps, bool) or not 1 <= steps <= 4:
         raise RobotFileError(f"robot {name}: mpc_steps_per_segment: must be 1, 2, 3 or 4, got {steps!r}")

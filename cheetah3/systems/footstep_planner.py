@@ -25,7 +25,7 @@ class FootstepPlanner(LeafSystem):
 
     def __init__(self, description: RobotDescription, config: SwingConfig):
         super().__init__()
-        self._hips = description.hip_positions.copy()
+        self._hips = description.leg_plane_origins.copy()
         if config.stance_width is not None:
             self._hips[:, 1] = np.sign(self._hips[:, 1]) * config.stance_width / 2
         self._config = config
