@@ -45,6 +45,8 @@ LENGTH = (0, 1, 0)
 TIME = (0, 0, 1)
 RATE = (0, 0, -1)
 SPEED = (0, 1, -1)
+JOINT_STIFFNESS = (1, 2, -2)  # N m / rad
+JOINT_DAMPING = (1, 2, -1)  # N m s / rad
 DIMENSIONS = {
     "mpc.f_min": FORCE,
     "mpc.f_max": FORCE,
@@ -57,7 +59,7 @@ DIMENSIONS = {
     "swing.touchdown_depth": LENGTH,
     "swing.stance_width": LENGTH,
     "stance.foot_damping": (1, 0, -1),  # N s / m
-    "fault_damping": (1, 2, -1),  # N m s / rad
+    "fault_damping": JOINT_DAMPING,
     "contact_detection.height_sigma": LENGTH,
     "contact_detection.height_offset": LENGTH,
     "contact_detection.force_threshold": FORCE,
@@ -70,6 +72,9 @@ DIMENSIONS = {
     "contact_detection.standing_speed": SPEED,
     "estimator.slip_speed": SPEED,
 }
+# the hardware's own gains and times (HardwareSettings.modes, SafetyLimits)
+OPERATOR_MODE_DIMENSIONS = {"kp": JOINT_STIFFNESS, "kd": JOINT_DAMPING, "stand_up_duration": TIME}
+SAFETY_DIMENSIONS = {"soft_stop_kp": JOINT_STIFFNESS, "soft_stop_kd": JOINT_DAMPING, "damping_kd": JOINT_DAMPING}
 # the MPC state (roll, pitch, yaw, x, y, z, omega_x, omega_y, omega_z, vx,
 # vy, vz): 0 angle, 1 position, 2 angular rate, 3 velocity
 STATE_KINDS = (0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3)
@@ -126,12 +131,7 @@ def scaled_controller_config(
     config.mpc.horizon *= mpc_steps_per_segment
     if scale == RobotScale():
         return config
-    for path, dimension in DIMENSIONS.items():
-        *parents, name = path.split(".")
-        owner = config
-        for parent in parents:
-            owner = getattr(owner, parent)
-        setattr(owner, name, _scaled(getattr(owner, name), scale.factor(dimension)))
+    config = scaled_fields(config, DIMENSIONS, scale)
     mpc = config.mpc
     angle_factors = [value**2 for value in scale.inertia]
     kind_factors = {
@@ -158,6 +158,19 @@ def _deep_copy(value):
         )
     if isinstance(value, list):
         return list(value)
+    return value
+
+
+def scaled_fields(value, dimensions: dict[str, tuple[int, int, int]], scale: RobotScale):
+    """A copy of the dataclass `value` with each field of `dimensions` (a
+    dotted path: its mass, length and time powers) scaled to the robot."""
+    value = copy.deepcopy(value)
+    for path, dimension in dimensions.items():
+        *parents, name = path.split(".")
+        owner = value
+        for parent in parents:
+            owner = getattr(owner, parent)
+        setattr(owner, name, _scaled(getattr(owner, name), scale.factor(dimension)))
     return value
 
 

@@ -15,9 +15,11 @@ from pydrake.common.yaml import yaml_load_typed
 
 from cheetah3.controller_config import SOLVERS, ControllerConfig
 from cheetah3.controller_scaling import (
+    OPERATOR_MODE_DIMENSIONS,
     REFERENCE_ROBOT,
     RobotScale,
     scaled_controller_config,
+    scaled_fields,
     scaled_gait_library,
     with_overrides,
 )
@@ -168,6 +170,10 @@ class Scenario:
         first = self.commands[0].commanded_body_height(self.nominal_body_height, self.gait_library())
         return self.initial_body_height or first
 
+    def robot_scale(self) -> RobotScale:
+        """The robot against the Cheetah 3 (cheetah3.controller_scaling)."""
+        return _robot_scale(self.robot)
+
     def gait_library(self) -> dict[str, GaitTable]:
         """The gait tables scaled to the robot (cheetah3.controller_scaling)."""
         return _gait_library(self.robot)
@@ -208,7 +214,9 @@ def _robot_defaults(data: dict) -> Scenario:
         raise ScenarioError(str(error)) from None
     except (TypeError, ValueError) as error:
         raise ScenarioError(f"robot {robot}: {str(error).splitlines()[0]}") from None
-    return Scenario(robot=robot, actuators=actuators, controller=controller)
+    modes = scaled_fields(OperatorModeConfig(), OPERATOR_MODE_DIMENSIONS, _robot_scale(robot))
+    hardware = HardwareSettings(modes=modes)
+    return Scenario(robot=robot, actuators=actuators, controller=controller, hardware=hardware)
 
 
 def load_scenario(filename: str | Path) -> Scenario:

@@ -38,6 +38,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
+from cheetah3.controller_scaling import SAFETY_DIMENSIONS, scaled_fields
 from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.operator_modes import OperatorMode, OperatorModes, lying_posture
 from cheetah3.hardware.safety_supervisor import SafetyLimits, SafetySupervisor
@@ -198,7 +199,9 @@ def _make_hardware_station(scenario: Scenario, description: RobotDescription, em
     modes = OperatorModes(description, settings.modes, scheduled_modes(scenario.commands)[0])
 
     builder = DiagramBuilder()
-    supervisor = SafetySupervisor(SafetyLimits.from_model(description))
+    # the supervisor's gains are the Cheetah 3's, scaled to the robot
+    limits = scaled_fields(SafetyLimits.from_model(description), SAFETY_DIMENSIONS, scenario.robot_scale())
+    supervisor = SafetySupervisor(limits)
     supervisor.request_enable()
     legs = builder.AddNamedSystem(
         "can_leg_hardware",
