@@ -1,11 +1,13 @@
 """cheetah3: the MIT Cheetah 3 convex-MPC locomotion controller as Drake systems.
 
 Subpackages:
-  robot    the robot description read from the model file, leg kinematics
+  robot    the robot description read from the model file and its robot
+           file (models/robots/), leg kinematics
   mpc      the single-rigid-body model, condensed QP and force planner
   gait     gait tables and the contact schedule
   legs     footstep planner, swing trajectory, swing and stance control laws
   systems  one Drake LeafSystem per controller block
+and controller_scaling, the configuration scaled from the Cheetah 3 to any robot.
 """
 
 from pathlib import Path
