@@ -127,11 +127,11 @@ def scaled_controller_config(
     """`config` (tuned on the reference robot) for the robot of `scale`,
     its MPC horizon `mpc_steps_per_segment` times as many steps (of gaits
     cut that much finer, scaled_gait), so that it spans the same time."""
-    config = copy.deepcopy(config)
+    reference = scale == RobotScale()
+    config = scaled_fields(config, {} if reference else DIMENSIONS, scale)  # a copy either way
     config.mpc.horizon *= mpc_steps_per_segment
-    if scale == RobotScale():
+    if reference:
         return config
-    config = scaled_fields(config, DIMENSIONS, scale)
     mpc = config.mpc
     angle_factors = [value**2 for value in scale.inertia]
     kind_factors = {
@@ -149,16 +149,6 @@ def scaled_controller_config(
     mpc.state_weights = weights
     mpc.force_weight = mpc.force_weight / scale.mass**2
     return config
-
-
-def _deep_copy(value):
-    if dataclasses.is_dataclass(value):
-        return dataclasses.replace(
-            value, **{f.name: _deep_copy(getattr(value, f.name)) for f in dataclasses.fields(value)}
-        )
-    if isinstance(value, list):
-        return list(value)
-    return value
 
 
 def scaled_fields(value, dimensions: dict[str, tuple[int, int, int]], scale: RobotScale):

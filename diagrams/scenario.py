@@ -155,13 +155,19 @@ class Scenario:
         return _robot_file(self.robot)
 
     def robot_description(self) -> RobotDescription:
-        """The description of the robot, from its canonical URDF."""
-        return RobotDescription.from_robot(self.robot_file())
+        """The description of the robot, from its canonical URDF (read once
+        per process)."""
+        return _robot_description(self.robot)
 
     @property
     def nominal_body_height(self) -> float:
         """The robot's standing height (m), from its robot file."""
         return self.robot_file().nominal_body_height
+
+    def body_height_range(self) -> tuple[float, float]:
+        """The body heights (m) a command or a mode may ask for: half to 1.4
+        times the robot's standing height."""
+        return 0.5 * self.nominal_body_height, 1.4 * self.nominal_body_height
 
     @property
     def starting_body_height(self) -> float:
@@ -185,12 +191,16 @@ def _robot_file(robot: str) -> RobotFile:
 
 
 @functools.cache
+def _robot_description(robot: str) -> RobotDescription:
+    return RobotDescription.from_robot(_robot_file(robot))
+
+
+@functools.cache
 def _robot_scale(robot: str) -> RobotScale:
     """The robot against the Cheetah 3, on which the defaults were tuned."""
-    robot_file = _robot_file(robot)
-    if robot_file.name == REFERENCE_ROBOT:
+    if _robot_file(robot).name == REFERENCE_ROBOT:
         return RobotScale()
-    return RobotScale.between(RobotDescription.from_robot(robot_file), RobotDescription.from_robot(REFERENCE_ROBOT))
+    return RobotScale.between(_robot_description(robot), _robot_description(REFERENCE_ROBOT))
 
 
 @functools.cache
@@ -318,7 +328,7 @@ def validate_scenario(scenario: Scenario) -> None:
             f"{field}.mode: unknown operator mode {segment.mode!r}; known modes: {', '.join(OPERATOR_MODE_NAMES)}",
         )
         height = segment.commanded_body_height(scenario.nominal_body_height, scenario.gait_library())
-        low, high = 0.5 * scenario.nominal_body_height, 1.4 * scenario.nominal_body_height
+        low, high = scenario.body_height_range()
         _require(
             low < height < high,
             f"{field}.body_height: {height} m is outside ({low:.3g}, {high:.3g}) "
@@ -387,10 +397,10 @@ def validate_scenario(scenario: Scenario) -> None:
     _require(len(modes.kp) == 3 and len(modes.kd) == 3, "hardware.modes: kp and kd need 3 values (abad, hip, knee)")
     _require(all(k >= 0 for k in modes.kp + modes.kd), "hardware.modes: kp and kd must not be negative")
     _require(modes.stand_up_duration > 0, "hardware.modes.stand_up_duration: must be positive")
-    nominal = scenario.nominal_body_height
+    low, high = scenario.body_height_range()
     _require(
-        modes.body_height is None or 0.5 * nominal < modes.body_height < 1.4 * nominal,
-        f"hardware.modes.body_height: must lie in ({0.5 * nominal:.3g}, {1.4 * nominal:.3g}) m on the {scenario.robot}",
+        modes.body_height is None or low < modes.body_height < high,
+        f"hardware.modes.body_height: must lie in ({low:.3g}, {high:.3g}) m on the {scenario.robot}",
     )
     _require(modes.fold_margin >= 0, "hardware.modes.fold_margin: must not be negative")
     validate_controller(scenario.controller, scenario.plant_time_step)

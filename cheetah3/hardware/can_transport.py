@@ -67,6 +67,8 @@ class CanMotorTransport:
         nan = np.full(NUM_JOINTS, np.nan)
         self.measurements = JointMeasurements(nan.copy(), nan.copy(), nan.copy(), np.full(NUM_JOINTS, -np.inf))
         self._awaiting: set[int] = set()
+        # before a round: at most two frames per motor of each bus read as late replies
+        self._late_frames_read_at_most = {c: 2 * len(layout.on_channel(c)) for c in layout.channels}
 
     def _report(self, key, message: str, *args) -> None:
         if key not in self._reported:
@@ -99,8 +101,8 @@ class CanMotorTransport:
         """Reads what the buses hold from earlier rounds (replies past their
         deadline: the freshest measurement there is), at most two frames per
         motor of the bus so that a babbling bus cannot hold the loop."""
-        for channel in self.layout.channels:
-            for _ in range(2 * len(self.layout.on_channel(channel))):
+        for channel, most in self._late_frames_read_at_most.items():
+            for _ in range(most):
                 try:
                     message = self.buses[channel].recv(0.0)
                 except (can.CanError, OSError) as error:

@@ -13,6 +13,7 @@ The default layout is the Mini Cheetah's: 4 buses, one leg per bus, CAN ids
 """
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -71,27 +72,32 @@ class MotorLayout:
         return [m for m in self.motors if m.channel == channel]
 
     def directions(self) -> np.ndarray:
-        return np.array([self._by_joint[j].direction for j in range(NUM_JOINTS)])
+        return self._per_joint[0].copy()
 
     def offsets(self) -> np.ndarray:
-        return np.array([self._by_joint[j].offset for j in range(NUM_JOINTS)])
+        return self._per_joint[1].copy()
 
     def transmissions(self) -> np.ndarray:
-        return np.array([self._by_joint[j].transmission for j in range(NUM_JOINTS)])
+        return self._per_joint[2].copy()
 
-    @property
-    def _by_joint(self) -> dict[int, MotorAssignment]:
-        return {m.joint: m for m in self.motors}
+    @functools.cached_property
+    def _per_joint(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(12,) directions, offsets and transmissions in canonical joint
+        order, worked out once: to_motor and to_joint run at every step of
+        the emulator."""
+        by_joint = sorted(self.motors, key=lambda m: m.joint)
+        fields = ("direction", "offset", "transmission")
+        return tuple(np.array([getattr(m, field) for m in by_joint]) for field in fields)
 
     def to_motor(self, joint_positions, joint_velocities, joint_torques) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Joint quantities (canonical order) to motor quantities (same order)."""
-        d, n = self.directions(), self.transmissions()
-        return d * n * joint_positions + self.offsets(), d * n * joint_velocities, d * joint_torques / n
+        d, offsets, n = self._per_joint
+        return d * n * joint_positions + offsets, d * n * joint_velocities, d * joint_torques / n
 
     def to_joint(self, motor_positions, motor_velocities, motor_torques) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The inverse of to_motor."""
-        d, n = self.directions(), self.transmissions()
-        return d * (motor_positions - self.offsets()) / n, d * motor_velocities / n, d * n * motor_torques
+        d, offsets, n = self._per_joint
+        return d * (motor_positions - offsets) / n, d * motor_velocities / n, d * n * motor_torques
 
 
 def default_layout(ranges: MotorRanges = CHEETAH3_RANGES, channel_prefix: str = "leg") -> MotorLayout:

@@ -152,7 +152,7 @@ class RobotDescription:
         free_model = pinocchio.buildModelFromUrdf(str(urdf_path), pinocchio.JointModelFreeFlyer())
         body_mass = free_model.inertias[1].mass
         foot_radius = float(_read_collision_shape(urdf_path, FOOT_FRAME_NAMES[0], "sphere").get("radius"))
-        upper = model.upperPositionLimit[idx_q]
+        lower, upper = model.lowerPositionLimit[idx_q].copy(), model.upperPositionLimit[idx_q].copy()
         if knee_directions is None:
             knee_directions = np.where(upper[2::3] <= 0.0, -1.0, 1.0)
         if nominal_body_height is None:
@@ -170,8 +170,8 @@ class RobotDescription:
             body_size=tuple(
                 float(v) for v in _read_collision_shape(urdf_path, BODY_LINK_NAME, "box").get("size").split()
             ),
-            joint_lower_limits=model.lowerPositionLimit[idx_q].copy(),
-            joint_upper_limits=model.upperPositionLimit[idx_q].copy(),
+            joint_lower_limits=lower,
+            joint_upper_limits=upper,
             effort_limits=model.effortLimit[idx_q].copy(),
             velocity_limits=model.velocityLimit[idx_q].copy(),
             rotor_inertias=rotor_inertias,
