@@ -20,9 +20,10 @@ from cheetah3.estimation.contact_detection import core_config
 from cheetah3.estimation.position_velocity_filter import core_noise
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.systems import gait_clock
 from cheetah3.systems.footstep_planner import FootstepPlanner
-from cheetah3.systems.leg_controller import leg_control_law
+from cheetah3.systems.leg_controller import CONTACT, PHASE, initial_leg_state, leg_control_law
 from diagrams import SCENARIOS_DIR
 from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
@@ -121,10 +122,12 @@ def test_state_estimator_reproduces_every_tick(scenario, description):
     phase = _data(scenario, "leg_schedule")[:, gait_clock.PHASE]
     contact = _data(scenario, "state_estimator/detected_contact")
     states = []
+    legs = initial_leg_state()
+    published = np.zeros(ROBOT_STATE_SIZE)
     for tick, imu in enumerate(_data(scenario, "state_estimator/imu")):
-        estimator.update(
-            state, imu, _data(scenario, "state_estimator/joint_encoders")[tick], contact[tick], phase[tick]
-        )
+        legs[CONTACT], legs[PHASE] = contact[tick], phase[tick]
+        estimator.update(state, published, imu, _data(scenario, "state_estimator/joint_encoders")[tick], legs)
+        np.testing.assert_array_equal(published, state[:ROBOT_STATE_SIZE])
         states.append(state.copy())
     states = np.array(states)
     estimate = states[:, :37]

@@ -165,6 +165,8 @@ class ConvexMpc(LeafSystem):
         k = config.horizon
         self._plan_size = 12 * k
         self._layout = layout = _core.mpc_plan_layout(k)
+        self._regular_time_index = layout["regular_time"]
+        self._surprise_slice = slice(*layout["surprise"])
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
         self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_FEET * k)
@@ -200,21 +202,23 @@ class ConvexMpc(LeafSystem):
         return self._leg_state.Eval(context)[CONTACT_SURPRISE]
 
     def _update_plan_when_due(self, context, discrete_state):
-        layout = self._layout
+        # runs every leg-control tick: a few binding calls and no numpy
+        # ufuncs (a 4-vector's `(a != b).any()` costs 13 us inside the
+        # loop, comparing the two as lists 4 us)
         state = self._state(context)
+        regular_time = state[self._regular_time_index]
         if self._operator_mode.HasValue(context) and self._operator_mode.Eval(context)[0] != _LOCOMOTION:
             # not walking (lying, standing up): no plan; the first one in
             # locomotion is due at once
-            if state[layout["regular_time"]] == -np.inf:
+            if regular_time == -np.inf:
                 return EventStatus.DidNothing()
             new_state = state.copy()
-            new_state[layout["regular_time"]] = -np.inf
+            new_state[self._regular_time_index] = -np.inf
             discrete_state.get_mutable_vector(self._state_index).set_value(new_state)
             return None
-        surprise = self._surprises(context)
         # a foot down early, one late, or a late one landing at last
-        new_surprise = np.any(surprise != state[slice(*layout["surprise"])])
-        due = context.get_time() >= state[layout["regular_time"]] + float(self._mpc_dt.Eval(context)[0]) - 1e-9
+        new_surprise = self._surprises(context).tolist() != state[self._surprise_slice].tolist()
+        due = context.get_time() >= regular_time + self._mpc_dt.Eval(context)[0] - 1e-9
         if due or new_surprise:
             self._update_plan(context, discrete_state, regular=due)
             return None

@@ -150,19 +150,13 @@ class LegController(LeafSystem):
 
     def _update(self, context, discrete_state):
         robot_state = self._robot_state.Eval(context)
-        plan = self._plan.Eval(context)
-        if not np.isfinite(robot_state.sum() + plan.sum()):
-            # a non-finite estimate or plan never reaches the motors: damp
-            # the joints on the speeds that are known, and count the tick
-            speeds = np.nan_to_num(robot_state[JOINT_VELOCITIES], nan=0.0, posinf=0.0, neginf=0.0)
-            discrete_state.get_mutable_value(self._torques)[:] = -self._fault_damping * speeds
-            discrete_state.get_mutable_value(self._non_finite)[0] += 1
-            return
-        self._tick.update(
+        # the core checks that the state and the plan are finite (a numpy
+        # check costs more than the law inside the loop)
+        finite = self._tick.update(
             context.get_time(),
             robot_state,
             self._gait_timing.Eval(context),
-            plan,
+            self._plan.Eval(context),
             self._measured_torques.Eval(context),
             discrete_state.get_mutable_value(self._torques),
             discrete_state.get_mutable_value(self._leg_state),
@@ -170,3 +164,9 @@ class LegController(LeafSystem):
             discrete_state.get_mutable_value(self._foot_forces),
             discrete_state.get_mutable_value(self._memory),
         )
+        if not finite:
+            # a non-finite estimate or plan never reaches the motors: damp
+            # the joints on the speeds that are known, and count the tick
+            speeds = np.nan_to_num(robot_state[JOINT_VELOCITIES], nan=0.0, posinf=0.0, neginf=0.0)
+            discrete_state.get_mutable_value(self._torques)[:] = -self._fault_damping * speeds
+            discrete_state.get_mutable_value(self._non_finite)[0] += 1

@@ -27,7 +27,7 @@ from cheetah3 import _core
 from cheetah3.estimation.position_velocity_filter import FilterNoise, core_noise
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
-from cheetah3.systems.leg_controller import CONTACT, LEG_STATE_SIZE, PHASE
+from cheetah3.systems.leg_controller import LEG_STATE_SIZE
 from cheetah3.systems.simulated_sensors import IMU_SIZE
 
 # Layout of the estimator's discrete state (the core's EstimatorState), by name.
@@ -73,11 +73,10 @@ class StateEstimator(LeafSystem):
         self._tick(context, discrete_state)
 
     def _tick(self, context, discrete_state) -> None:
-        values = discrete_state.get_mutable_value(self._state)
-        self._estimate(context, values)
-        discrete_state.get_mutable_vector(self._estimate_index).set_value(values[_OUT])
-
-    def _estimate(self, context, state: np.ndarray) -> None:
-        """Updates `state` (the discrete state's values) by one tick."""
-        legs = self._leg_state.Eval(context)
-        self._estimator.update(state, self._imu.Eval(context), self._encoders.Eval(context), legs[CONTACT], legs[PHASE])
+        self._estimator.update(
+            discrete_state.get_mutable_value(self._state),
+            discrete_state.get_mutable_value(self._estimate_index),
+            self._imu.Eval(context),
+            self._encoders.Eval(context),
+            self._leg_state.Eval(context),
+        )

@@ -247,6 +247,10 @@ void BindLegController(nb::module_& m) {
              const InArray& measured_torques, OutArray torques, OutArray legs, OutArray swing_targets,
              OutArray planned_forces, OutArray memory) {
             CheckSize(plan.size(), self.plan_size(), "plan");
+            const auto robot = Read<RobotStateVector>(robot_state, "robot_state");
+            if (!robot.allFinite() || !Eigen::Map<const Eigen::VectorXd>(plan.data(), self.plan_size()).allFinite()) {
+              return false;  // nothing written: the caller holds the joints
+            }
             auto memory_values = Writable<TickMemoryVector>(memory, "memory");
             auto legs_values = Writable<LegStateVector>(legs, "legs");
             auto targets = Writable<LegRows>(swing_targets, "swing_targets");
@@ -256,19 +260,21 @@ void BindLegController(nb::module_& m) {
             LegRows target_values = targets;
             LegRows force_values;
             Writable<JointVector>(torques, "torques") =
-                self.Update(t, Read<RobotStateVector>(robot_state, "robot_state"), Read<GaitTimingVector>(gait, "gait"),
-                            plan.data(), Read<JointVector>(measured_torques, "measured_torques"), state, leg_values,
-                            target_values, force_values);
+                self.Update(t, robot, Read<GaitTimingVector>(gait, "gait"), plan.data(),
+                            Read<JointVector>(measured_torques, "measured_torques"), state, leg_values, target_values,
+                            force_values);
             memory_values = state;
             legs_values = leg_values;
             targets = target_values;
             forces = force_values;
+            return true;
           },
           nb::arg("t"), nb::arg("robot_state"), nb::arg("gait"), nb::arg("plan"), nb::arg("measured_torques"),
           nb::arg("torques").noconvert(), nb::arg("legs").noconvert(), nb::arg("swing_targets").noconvert(),
           nb::arg("planned_forces").noconvert(), nb::arg("memory").noconvert(),
           "One tick; writes the torques (12), the legs' state (LEG_STATE_LAYOUT), the swing targets (12) and the "
-          "plan's forces of the current step (12) in place, and updates the memory (TICK_MEMORY_LAYOUT).");
+          "plan's forces of the current step (12) in place, and updates the memory (TICK_MEMORY_LAYOUT). False, with "
+          "nothing written, when the robot state or the plan is not finite.");
 }
 
 void BindContactDetection(nb::module_& m) {
@@ -408,16 +414,23 @@ void BindEstimation(nb::module_& m) {
            nb::arg("kinematics"), nb::arg("foot_radius"), nb::arg("period"), nb::arg("noise"), nb::arg("gravity"))
       .def(
           "update",
-          [](const StateEstimator& self, OutArray state, const InArray& imu, const InArray& encoders,
-             const InArray& contact, const InArray& phase) {
+          [](const StateEstimator& self, OutArray state, OutArray estimate, const InArray& imu, const InArray& encoders,
+             const InArray& leg_state) {
             auto values = Writable<EstimatorStateVector>(state, "state");
+            auto published = Writable<RobotStateVector>(estimate, "estimate");
+            const auto legs = Read<LegStateVector>(leg_state, "leg_state");
             EstimatorState unpacked = UnpackEstimatorState(values);
             self.Update(Read<ImuVector>(imu, "imu"), Read<EncoderVector>(encoders, "joint_encoders"),
-                        Read<Vector4>(contact, "contact"), Read<Vector4>(phase, "phase"), unpacked);
+                        legs.segment<leg_state::kContact.size>(leg_state::kContact.start),
+                        legs.segment<leg_state::kPhase.size>(leg_state::kPhase.start), unpacked);
             values = PackEstimatorState(unpacked);
+            published = unpacked.estimate;
           },
-          nb::arg("state").noconvert(), nb::arg("imu"), nb::arg("joint_encoders"), nb::arg("contact"), nb::arg("phase"),
-          "One tick on the estimator's state vector (ESTIMATOR_STATE_LAYOUT), in place.");
+          nb::arg("state").noconvert(), nb::arg("estimate").noconvert(), nb::arg("imu"), nb::arg("joint_encoders"),
+          nb::arg("leg_state"),
+          "One tick on the estimator's state vector (ESTIMATOR_STATE_LAYOUT), in place, from the IMU (10), the "
+          "encoders (24) and the leg controller's leg state (LEG_STATE_LAYOUT: its detected contacts and phases); "
+          "the estimate (37) is also written to `estimate`.");
 }
 
 void BindCondensedQp(nb::module_& m) {
