@@ -10,7 +10,7 @@ import numpy as np
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription, composite_rigid_body
-from cheetah3.robot.robot_state import RobotState
+from cheetah3.robot.robot_state import RobotState, skew
 
 
 @dataclasses.dataclass(frozen=True)
@@ -47,5 +47,5 @@ class LumpedBody:
         """The 13-state of eq. 17 for the robot state: Euler angles, CoM
         position and velocity (world), angular velocity (world), -g."""
         offset = robot.rotation @ self.center_of_mass
-        com_velocity = robot.linear_velocity + np.cross(robot.angular_velocity, offset)
+        com_velocity = robot.linear_velocity + skew(robot.angular_velocity) @ offset
         return srb.srb_state(robot.rpy, robot.position + offset, robot.angular_velocity, com_velocity, self.gravity)
