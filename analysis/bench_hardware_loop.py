@@ -1,5 +1,5 @@
 """Timing of the hardware control loop in emulation: the controller diagram,
-the CAN codec on python-can virtual buses, the safety supervisor and the
+the CAN codec on Unix-datagram buses, the safety supervisor and the
 emulated motor controllers (backed by the MultibodyPlant), paced in real
 time by the run loop. For each leg-loop rate it prints the host's compute
 per tick (the tick's whole step, less the emulator's time: what the robot's

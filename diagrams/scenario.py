@@ -87,8 +87,9 @@ class Sensors:
 class HardwareSettings:
     """The robot's buses, for `cheetah3 hardware`.
 
-    interface: the python-can interface ("virtual" for the emulator,
-    "socketcan" or any other for a robot). channels: one bus per leg (FR, FL,
+    interface: the python-can interface ("socketcan" on a robot,
+    "unix_datagram" for the emulator process, or any other; --emulate
+    ignores it). channels: one bus per leg (FR, FL,
     HR, HL); empty means "<channel_prefix>_<leg>". ranges: "cheetah3" or
     "mini_cheetah" motor encoding ranges. transmissions: per joint of a leg
     (abad, hip, knee), the motor output's turns per joint turn (the Mini

@@ -33,6 +33,8 @@ cost every tick.
 from __future__ import annotations
 
 import dataclasses
+import tempfile
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -67,7 +69,7 @@ class Station:
     """The built station and the handles a run needs: `robot` and `imu` for
     a simulated one; `legs` (the CAN hardware, its supervisor and
     transport), `rig` (the in-process emulated robot, or None on a robot or
-    the emulator process) and `buses` for a real one."""
+    the emulator process) and `connection` (its buses) for a real one."""
 
     diagram: Diagram
     hardware: bool
@@ -75,7 +77,7 @@ class Station:
     imu: SimulatedImu | None = None
     legs: CanLegHardware | None = None
     rig: EmulatedRobot | None = None
-    buses: list = dataclasses.field(default_factory=list)
+    connection: RobotConnection | None = None
 
     def set_initial_state(self, scenario: Scenario, description: RobotDescription, context) -> None:
         """In the root `context`: the run's random state from its seed (the
@@ -93,8 +95,8 @@ class Station:
 
     def close(self) -> None:
         """Shuts the buses down (a real station)."""
-        for bus in self.buses:
-            bus.shutdown()
+        if self.connection is not None:
+            self.connection.close()
 
 
 def _make_simulated_station(scenario: Scenario, description: RobotDescription) -> Station:
@@ -151,26 +153,47 @@ class RobotConnection:
     opened: list
     rig: EmulatedRobot | None
     read_imu: object
+    # the in-process emulation's bus folders, removed with the buses
+    bus_folder: tempfile.TemporaryDirectory | None = None
 
     def close(self) -> None:
         for bus in self.opened:
             bus.shutdown()
+        if self.bus_folder is not None:
+            self.bus_folder.cleanup()
+
+
+def _emulated_buses(channels: list[str], folder: tempfile.TemporaryDirectory) -> dict:
+    """channel -> one node of an in-process bus: a `unix_datagram` bus in
+    `folder` (a kernel socket per node, as a robot's SocketCAN bus is, so
+    that the host's fast frame path runs in emulation too)."""
+    buses = open_buses("unix_datagram", [str(Path(folder.name) / channel) for channel in channels])
+    return dict(zip(channels, buses.values()))
 
 
 def connect_robot(
     scenario: Scenario, description: RobotDescription, emulate: bool, imu_stale_after: float = 0.025
 ) -> RobotConnection:
     """Opens the scenario's motor buses and its VectorNav (or, emulate=True,
-    virtual buses to an emulated robot in this process, lying when the
+    Unix-datagram buses to an emulated robot in this process, lying when the
     schedule does not start in locomotion); HardwareUnavailable, with
     nothing left open, for a bus or IMU port that cannot be opened."""
     settings = scenario.hardware
     layout = motor_layout(scenario)
-    host_buses = open_buses("virtual" if emulate else settings.interface, layout.channels)
-    connection = RobotConnection(host_buses, list(host_buses.values()), None, None)
+    folder = None
+    if emulate:
+        folder = tempfile.TemporaryDirectory(prefix="cheetah3-emulated-can-")
+        try:
+            host_buses = _emulated_buses(layout.channels, folder)
+        except BaseException:
+            folder.cleanup()
+            raise
+    else:
+        host_buses = open_buses(settings.interface, layout.channels)
+    connection = RobotConnection(host_buses, list(host_buses.values()), None, None, folder)
     try:
         if emulate:
-            device_buses = open_buses("virtual", layout.channels)
+            device_buses = _emulated_buses(layout.channels, folder)
             connection.opened += list(device_buses.values())
             initial_mode = scheduled_modes(scenario.commands)[0]
             connection.rig = make_emulated_robot(scenario, description, layout, device_buses, initial_mode)
@@ -194,7 +217,7 @@ def _make_hardware_station(scenario: Scenario, description: RobotDescription, em
     period = scenario.controller.leg_control_period
     layout = motor_layout(scenario)
     connection = connect_robot(scenario, description, emulate)
-    host_buses, buses, rig, imu_read = connection.host_buses, connection.opened, connection.rig, connection.read_imu
+    host_buses, rig, imu_read = connection.host_buses, connection.rig, connection.read_imu
     device_step = None if rig is None else rig.step
     modes = OperatorModes(description, settings.modes, scheduled_modes(scenario.commands)[0])
 
@@ -224,7 +247,7 @@ def _make_hardware_station(scenario: Scenario, description: RobotDescription, em
         builder.ExportOutput(legs.GetOutputPort(name), name)
     diagram = builder.Build()
     diagram.set_name("hardware_station")
-    return Station(diagram, hardware=True, legs=legs, rig=rig, buses=buses)
+    return Station(diagram, hardware=True, legs=legs, rig=rig, connection=connection)
 
 
 def make_emulated_robot(
@@ -260,8 +283,9 @@ def make_station(
     scenario: Scenario, description: RobotDescription, hardware: bool = False, emulate: bool = False
 ) -> Station:
     """The simulated station (hardware=False), or the real one: on the
-    scenario's buses and IMU port, or (emulate=True) on python-can virtual
-    buses to emulated motors backed by a simulated robot, in this process.
+    scenario's buses and IMU port, or (emulate=True) on Unix-datagram buses
+    (in a temporary folder) to emulated motors backed by a simulated robot,
+    in this process.
     HardwareUnavailable (one line) for a bus or IMU port that cannot be
     opened."""
     if hardware:

@@ -1,9 +1,13 @@
-"""The hardware path against emulated motor controllers on python-can's
-virtual bus: the enable sequence, limits, and fault injection (each fault
-ends in the safe state with one clear log line and no exception)."""
+"""The hardware path against emulated motor controllers, on python-can's
+virtual bus (python-can Messages) and on Unix-datagram buses (the
+transport's fast path of raw SocketCAN frames): the enable sequence, limits,
+and fault injection (each fault ends in the safe state with one clear log
+line and no exception)."""
 
 import logging
+import tempfile
 import threading
+from pathlib import Path
 
 import can
 import numpy as np
@@ -14,6 +18,7 @@ from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import HOST_ID, default_layout
 from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, MotorCommand, pack_command
 from cheetah3.hardware.safety_supervisor import JointCommands, SafetyLimits, SafetySupervisor, SupervisorState
+from cheetah3.hardware.unix_datagram_bus import UnixDatagramBus
 
 TICK = 0.001
 
@@ -33,10 +38,15 @@ class Rig:
     """Host transport + supervisor + one emulated board per bus, run in
     lock step: send, let the motors answer, collect."""
 
-    def __init__(self, description, channel_prefix):
+    def __init__(self, description, channel_prefix, interface="virtual", folder=None):
         self.clock = FakeClock()
         self.layout = default_layout(channel_prefix=channel_prefix)
-        self.host_buses = {c: can.Bus(interface="virtual", channel=c) for c in self.layout.channels}
+
+        def bus(channel):
+            path = channel if folder is None else str(folder / channel)
+            return can.Bus(interface=interface, channel=path)
+
+        self.host_buses = {c: bus(c) for c in self.layout.channels}
         self.boards, self.motors = {}, {}
         self.start_positions = description.standing_joint_positions(0.45) + 0.01 * np.arange(12)
         for channel in self.layout.channels:
@@ -44,7 +54,7 @@ class Rig:
             for assignment, motor in zip(self.layout.on_channel(channel), motors):
                 motor.position = self.start_positions[assignment.joint]
                 self.motors[assignment.joint] = motor
-            self.boards[channel] = MotorBoardEmulator(can.Bus(interface="virtual", channel=channel), motors)
+            self.boards[channel] = MotorBoardEmulator(bus(channel), motors)
         self.transport = CanMotorTransport(self.layout, self.host_buses, clock=self.clock)
         self.supervisor = SafetySupervisor(SafetyLimits.from_model(description))
         self.silent: set[int] = set()
@@ -90,9 +100,25 @@ class Rig:
             board.bus.shutdown()
 
 
-@pytest.fixture
+@pytest.fixture(params=["virtual", "unix_datagram"])
 def rig(description, request):
-    rig = Rig(description, channel_prefix=request.node.name)
+    if request.param == "virtual":
+        rig = Rig(description, request.node.name)
+        yield rig
+        rig.close()
+        return
+    # a socket's path has at most 107 bytes: a short folder of its own
+    with tempfile.TemporaryDirectory(prefix="c3-") as folder:
+        rig = Rig(description, "leg", "unix_datagram", Path(folder))
+        yield rig
+        rig.close()
+
+
+@pytest.fixture
+def virtual_rig(description, request):
+    """On python-can's virtual bus, whose queues hold any number of frames
+    (a Unix datagram socket's holds 10)."""
+    rig = Rig(description, request.node.name)
     yield rig
     rig.close()
 
@@ -103,6 +129,34 @@ def run_until_running(rig):
     for _ in range(3):
         rig.tick()
     assert rig.supervisor.state == SupervisorState.RUNNING
+
+
+def test_the_transport_sends_raw_frames_where_the_bus_takes_them(rig):
+    # a Unix-datagram bus takes SocketCAN frames as they are: no python-can
+    # Message is built on the host's side
+    built = []
+    original = can.Message.__init__
+
+    def counting(self, *args, **kwargs):
+        built.append(1)
+        original(self, *args, **kwargs)
+
+    can.Message.__init__ = counting
+    try:
+        rig.transport.send(JointCommands.torque_only(np.zeros(12), np.zeros(12)))
+        for board in rig.boards.values():
+            board.service(0.0)
+        built.clear()
+        rig.transport.collect(rig.clock() + 0.0008)
+        replies_built = len(built)
+        rig.transport.send(JointCommands.torque_only(np.zeros(12), np.zeros(12)))
+    finally:
+        can.Message.__init__ = original
+    assert rig.transport.counters.received == 12
+    if isinstance(rig.transport.buses[rig.layout.channels[0]], UnixDatagramBus):
+        assert replies_built == 0 and len(built) == 0
+    else:  # python-can's API: a Message per frame sent
+        assert len(built) >= 12
 
 
 def test_replies_give_joint_measurements(rig):
@@ -177,7 +231,8 @@ def test_a_late_reply_does_not_lag_its_motor_from_then_on(rig):
     assert counters.missed_replies == 1 and counters.late_replies == 1
 
 
-def test_a_babbling_bus_cannot_hold_the_reply_loop(rig):
+def test_a_babbling_bus_cannot_hold_the_reply_loop(virtual_rig):
+    rig = virtual_rig
     channel = rig.layout.channels[0]
     rig.silent = {rig.layout.on_channel(channel)[0].joint}
     junk = can.Message(arbitration_id=HOST_ID, data=bytes([9, 0, 0, 0, 0, 0]), is_extended_id=False)
@@ -231,10 +286,10 @@ def test_bus_error_on_send(rig, caplog):
     channel = rig.layout.channels[1]
     broken = rig.host_buses[channel]
 
-    def failing_send(message, timeout=None):
+    def failing_send(message_or_frame, timeout=None):
         raise can.CanOperationError("Transmit buffer full")
 
-    broken.send = failing_send
+    broken.send = broken.send_frame = failing_send  # python-can's send, or the raw frame path's
     for _ in range(25):
         rig.tick()
     assert rig.transport.counters.send_errors > 0

@@ -25,6 +25,7 @@ from cheetah3 import _core
 from cheetah3.hardware.motor_layout import HOST_ID, MotorLayout
 from cheetah3.hardware.motor_protocol import ProtocolError, unpack_reply
 from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements
+from cheetah3.hardware.unix_datagram_bus import CLASSIC_FRAME, frame_fields
 from cheetah3.robot.robot_description import NUM_JOINTS
 
 LOGGER = logging.getLogger("cheetah3.can")
@@ -43,6 +44,52 @@ class TransportCounters:
     late_replies: int = 0
 
 
+class _MessageChannel:
+    """One bus through python-can's Messages (any interface)."""
+
+    def __init__(self, bus):
+        self._bus = bus
+
+    def begin_round(self) -> None:
+        pass
+
+    def send(self, can_id: int, data: bytes) -> None:
+        self._bus.send(can.Message(arbitration_id=can_id, data=data, is_extended_id=False))
+
+    def receive(self) -> tuple[int, bool, bytes] | None:
+        message = self._bus.recv(0.0)
+        return None if message is None else (message.arbitration_id, message.is_error_frame, bytes(message.data))
+
+
+class _FrameChannel:
+    """One bus that sends and receives frames in SocketCAN's layout itself
+    (send_frame / recv_frame, as UnixDatagramBus does): no python-can
+    Message is built on either side, a third of the exchange's time."""
+
+    def __init__(self, bus):
+        self._bus = bus
+
+    def begin_round(self) -> None:
+        self._bus.refresh_peers()  # who is on the bus, once a round
+
+    def send(self, can_id: int, data: bytes) -> None:
+        self._bus.send_frame(CLASSIC_FRAME.pack(can_id, len(data), data))
+
+    def receive(self) -> tuple[int, bool, bytes] | None:
+        frame = self._bus.recv_frame()
+        if frame is None:
+            return None
+        try:
+            return frame_fields(frame)
+        except ValueError as error:
+            raise can.CanOperationError(str(error)) from error
+
+
+def _channel(bus):
+    frames = all(hasattr(bus, name) for name in ("send_frame", "recv_frame", "refresh_peers"))
+    return _FrameChannel(bus) if frames else _MessageChannel(bus)
+
+
 class CanMotorTransport:
     """Talks to the motors of `layout` over `buses` (channel -> python-can bus)."""
 
@@ -52,6 +99,7 @@ class CanMotorTransport:
             raise ValueError(f"no CAN bus given for channels {missing}")
         self.layout = layout
         self.buses = buses
+        self._channels = {channel: _channel(bus) for channel, bus in buses.items()}
         self.clock = clock
         self.counters = TransportCounters()
         self._joint_of = {(m.channel, m.can_id): m.joint for m in layout.motors}
@@ -80,6 +128,8 @@ class CanMotorTransport:
         joint's command (packed for all motors in one call of the core),
         interleaved across the buses (abad of every leg, then hips, then knees)."""
         self._read_late_replies()
+        for channel in self._channels.values():
+            channel.begin_round()
         frames = None
         if special is None:
             frames = self._packer.pack(commands.position, commands.velocity, commands.kp, commands.kd, commands.torque)
@@ -87,9 +137,7 @@ class CanMotorTransport:
             j = motor.joint
             data = special if frames is None else frames[8 * j : 8 * j + 8]
             try:
-                self.buses[motor.channel].send(
-                    can.Message(arbitration_id=motor.can_id, data=data, is_extended_id=False)
-                )
+                self._channels[motor.channel].send(motor.can_id, data)
                 self.counters.sent += 1
                 self._awaiting.add(j)
             except (can.CanError, OSError) as error:
@@ -104,13 +152,13 @@ class CanMotorTransport:
         for channel, most in self._late_frames_read_at_most.items():
             for _ in range(most):
                 try:
-                    message = self.buses[channel].recv(0.0)
+                    frame = self._channels[channel].receive()
                 except (can.CanError, OSError) as error:
                     self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
                     break
-                if message is None:
+                if frame is None:
                     break
-                if self._handle(channel, message):
+                if self._handle(channel, *frame):
                     self.counters.late_replies += 1
 
     def collect(self, deadline: float) -> JointMeasurements:
@@ -126,13 +174,13 @@ class CanMotorTransport:
             got_any = False
             for channel in channels:
                 try:
-                    message = self.buses[channel].recv(0.0)
+                    frame = self._channels[channel].receive()
                 except (can.CanError, OSError) as error:
                     self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
                     continue
-                if message is not None:
+                if frame is not None:
                     got_any = True
-                    self._handle(channel, message)
+                    self._handle(channel, *frame)
             if self.clock() >= deadline:
                 late_passes += 1
                 if not got_any or late_passes > len(self.layout.motors):
@@ -145,11 +193,10 @@ class CanMotorTransport:
         self._awaiting.clear()
         return self.measurements
 
-    def _handle(self, channel: str, message: can.Message) -> bool:
+    def _handle(self, channel: str, arbitration_id: int, is_error_frame: bool, data: bytes) -> bool:
         """Takes one frame from `channel`; True if it was a motor's reply."""
-        if message.is_error_frame or message.arbitration_id != HOST_ID:
+        if is_error_frame or arbitration_id != HOST_ID:
             return False
-        data = bytes(message.data)
         if len(data) < 6 or len(data) > 8:
             self.counters.corrupt_frames += 1
             self._report(("corrupt", channel), "corrupt reply on %s: %s", channel, data.hex() or "(empty)")
