@@ -17,7 +17,13 @@ from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import HOST_ID, default_layout
 from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, MotorCommand, pack_command
-from cheetah3.hardware.safety_supervisor import JointCommands, SafetyLimits, SafetySupervisor, SupervisorState
+from cheetah3.hardware.safety_supervisor import (
+    JointCommands,
+    JointMeasurements,
+    SafetyLimits,
+    SafetySupervisor,
+    SupervisorState,
+)
 from cheetah3.hardware.unix_datagram_bus import UnixDatagramBus
 
 TICK = 0.001
@@ -197,6 +203,23 @@ def test_soft_stop_pushes_back_inside_the_limits(rig, description):
     inward = JointCommands.torque_only(np.full(12, -40.0), rig.transport.measurements.position)
     commands = rig.tick(inward).commands
     assert commands.torque[2] == pytest.approx(-40.0)
+
+
+def test_a_joint_at_its_soft_stop_leaves_the_others_commands_alone(description):
+    # the FR knee past its soft stop is pushed back; the FL hip's
+    # feed-forward beyond its torque limit, which its own PD brings back
+    # inside, is not clipped for it
+    limits = SafetyLimits.from_model(description)
+    supervisor = SafetySupervisor(limits)
+    q = description.standing_joint_positions(0.45)
+    q[2] = limits.position_upper[2] + 0.1
+    desired = JointCommands(q.copy(), np.zeros(12), np.full(12, 100.0), np.zeros(12), np.zeros(12))
+    desired.position[4] = q[4] + 1.0  # PD: +100 N m
+    desired.torque[4] = -(limits.torque[4] + 50.0)
+    limited = supervisor._limit(desired, JointMeasurements(q, np.zeros(12), np.zeros(12), np.zeros(12)))
+    assert limited.kp[2] == 0.0 and limited.torque[2] < 0.0
+    assert limited.torque[4] == pytest.approx(desired.torque[4])  # feed-forward + PD = -(limit - 50) N m
+    assert limited.kp[4] == 100.0
 
 
 def _assert_safe(rig, caplog, text):

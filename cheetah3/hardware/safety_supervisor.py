@@ -225,8 +225,9 @@ class SafetySupervisor:
         push_back = limits.soft_stop_kp * (np.where(q < lower, lower, upper) - q)
         beyond = ((q < lower) | (q > upper)) & (outward * (torque + pd) > outward * push_back)
         if np.any(beyond):
-            torque = np.where(beyond, push_back, torque)
-            torque = np.clip(torque, -limits.torque, limits.torque)
+            # only those joints' torques change (clipping every joint's would
+            # cap the others' feed-forward without their PD)
+            torque = np.where(beyond, np.clip(push_back, -limits.torque, limits.torque), torque)
             kp = np.where(beyond, 0.0, kp)
             kd = np.where(beyond, limits.soft_stop_kd, kd)
             velocity = np.where(beyond, 0.0, velocity)
