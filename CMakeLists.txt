@@ -40,6 +40,7 @@ add_library(cheetah3_laws STATIC
   core/src/motor_protocol.cpp
   core/src/position_velocity_filter.cpp
   core/src/robot_state.cpp
+  core/src/safety_limits.cpp
   core/src/stance_leg_law.cpp
   core/src/state_estimation.cpp
   core/src/swing_leg_law.cpp

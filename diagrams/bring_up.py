@@ -56,7 +56,7 @@ class _MotorBench:
         kd = 0, no torque) at the last position read; whether each motor
         answered (12 bools)."""
         zeros = np.zeros(NUM_JOINTS)
-        position = np.nan_to_num(self.transport.measurements.position)
+        position = self.transport.measurements.known_positions()
         self.transport.send(JointCommands(position, zeros, zeros, zeros, zeros), special)
         if self._device_step is not None:
             self._device_step()

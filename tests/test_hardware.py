@@ -205,6 +205,23 @@ def test_soft_stop_pushes_back_inside_the_limits(rig, description):
     assert commands.torque[2] == pytest.approx(-40.0)
 
 
+SAFETY_FIXTURES = Path(__file__).parent / "data" / "safety_fixtures.npz"
+
+
+def test_the_core_limits_every_recorded_command_as_the_numpy_limiter_did(description):
+    # 400 seeded cases of 12 joints across and past every limit, recorded
+    # from the numpy limiter before the port (`git show f4d6b97:analysis/record_safety_fixtures.py`)
+    data = np.load(SAFETY_FIXTURES)
+    supervisor = SafetySupervisor(SafetyLimits.from_model(description))
+    fields = ("position", "velocity", "kp", "kd", "torque")
+    for case in range(len(data["measured/position"])):
+        desired = JointCommands(*(data[f"desired/{f}"][case] for f in fields))
+        q, qd = data["measured/position"][case], data["measured/velocity"][case]
+        limited = supervisor._limit(desired, JointMeasurements(q, qd, np.zeros(12), np.zeros(12)))
+        for f in fields:
+            np.testing.assert_allclose(getattr(limited, f), data[f"limited/{f}"][case], rtol=0, atol=1e-12)
+
+
 def test_a_joint_at_its_soft_stop_leaves_the_others_commands_alone(description):
     # the FR knee past its soft stop is pushed back; the FL hip's
     # feed-forward beyond its torque limit, which its own PD brings back

@@ -314,13 +314,21 @@ def test_body_wrench_schedule():
     np.testing.assert_allclose(push.F_Bq_W.translational(), [0, 300.0, 0])
 
 
-def test_yaw_from_quaternion_matches_the_rotation_matrix(rng):
-    from cheetah3.robot.robot_state import roll_pitch_yaw, rotation_from_quaternion, yaw_from_quaternion
+def test_euler_angles_from_a_quaternion_match_the_rotation_matrix(rng):
+    from cheetah3.robot.robot_state import (
+        roll_pitch_from_quaternion,
+        roll_pitch_yaw,
+        rotation_from_quaternion,
+        yaw_from_quaternion,
+    )
 
     for _ in range(20):
         quaternion = rng.normal(size=4)
+        angles = roll_pitch_yaw(rotation_from_quaternion(quaternion))
+        # roll and pitch from an unnormalised quaternion too
+        np.testing.assert_allclose(roll_pitch_from_quaternion(quaternion), angles[:2], rtol=0, atol=1e-12)
         quaternion /= np.linalg.norm(quaternion)
-        assert yaw_from_quaternion(quaternion) == pytest.approx(roll_pitch_yaw(rotation_from_quaternion(quaternion))[2])
+        assert yaw_from_quaternion(quaternion) == pytest.approx(angles[2])
 
 
 def test_gait_foothold_offsets_move_the_footholds(description):

@@ -142,7 +142,7 @@ class OperatorModes:
     def commands(self, now: float, torques: np.ndarray, measured: JointMeasurements) -> JointCommands:
         """What the joints should do this tick (the supervisor limits it)."""
         zeros = np.zeros(NUM_JOINTS)
-        position = np.nan_to_num(measured.position)
+        position = measured.known_positions()
         mode = self.mode
         if mode == OperatorMode.LOCOMOTION:
             return JointCommands.torque_only(torques, position)

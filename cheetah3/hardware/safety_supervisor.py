@@ -22,10 +22,13 @@ import logging
 
 import numpy as np
 
+from cheetah3 import _core
 from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, EXIT_MOTOR_MODE
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, RobotDescription
 
 LOGGER = logging.getLogger("cheetah3.safety")
+# the core's first_command_fault codes
+_STALE_MOTOR, _TILT, _NON_FINITE_MEASUREMENT, _NON_FINITE_COMMAND = 1, 2, 3, 4
 
 
 class SupervisorState(enum.Enum):
@@ -91,6 +94,10 @@ class JointMeasurements:
     reply_time: np.ndarray
     missed: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(NUM_JOINTS, dtype=int))
 
+    def known_positions(self) -> np.ndarray:
+        """The positions, 0 where a motor has not answered (not finite)."""
+        return np.where(np.isfinite(self.position), self.position, 0.0)
+
 
 @dataclasses.dataclass
 class SupervisorOutput:
@@ -109,6 +116,15 @@ class SafetySupervisor:
 
     def __init__(self, limits: SafetyLimits):
         self.limits = limits
+        self._limiter = _core.JointCommandLimiter(
+            limits.torque,
+            limits.position_lower,
+            limits.position_upper,
+            limits.velocity,
+            limits.soft_stop_margin,
+            limits.soft_stop_kp,
+            limits.soft_stop_kd,
+        )
         self.state = SupervisorState.DISABLED
         self.fault: str | None = None
         self._damping_since = 0.0
@@ -183,53 +199,47 @@ class SafetySupervisor:
             return
         if self.state == SupervisorState.DISABLED:
             return
-        stale = np.nonzero(measured.missed >= self.limits.max_missed_replies)[0]
-        if len(stale):
+        limits = self.limits
+        fault = _core.first_command_fault(
+            measured.missed,
+            limits.max_missed_replies,
+            roll_pitch[0],
+            roll_pitch[1],
+            limits.max_tilt,
+            measured.position,
+            measured.velocity,
+            desired.position,
+            desired.velocity,
+            desired.kp,
+            desired.kd,
+            desired.torque,
+        )
+        if fault == _STALE_MOTOR:
+            stale = np.nonzero(measured.missed >= limits.max_missed_replies)[0]
             missed = ", ".join(f"{JOINT_NAMES[j]} ({measured.missed[j]} missed)" for j in stale[:4])
             self.trip(f"no reply from {len(stale)} motor(s): {missed}", now)
-        elif max(abs(roll_pitch[0]), abs(roll_pitch[1])) > self.limits.max_tilt:
+        elif fault == _TILT:
             self.trip(
                 f"body tilted to roll {np.degrees(roll_pitch[0]):.0f} deg, pitch {np.degrees(roll_pitch[1]):.0f} deg "
-                f"(limit {np.degrees(self.limits.max_tilt):.0f} deg)",
+                f"(limit {np.degrees(limits.max_tilt):.0f} deg)",
                 now,
             )
-        elif not all(np.all(np.isfinite(a)) for a in (measured.position, measured.velocity)):
+        elif fault == _NON_FINITE_MEASUREMENT:
             self.trip("non-finite joint measurement", now)
-        elif not all(
-            np.all(np.isfinite(a)) for a in (desired.position, desired.velocity, desired.kp, desired.kd, desired.torque)
-        ):
+        elif fault == _NON_FINITE_COMMAND:
             self.trip("non-finite command from the controller", now)
 
     def _hold(self, measured: JointMeasurements, kd: float = 0.0) -> JointCommands:
         """Frames at the measured position with no stiffness and damping kd
         (zero: no torque)."""
         zeros = np.zeros(NUM_JOINTS)
-        return JointCommands(np.nan_to_num(measured.position), zeros, zeros, np.full(NUM_JOINTS, kd), zeros)
+        return JointCommands(measured.known_positions(), zeros, zeros, np.full(NUM_JOINTS, kd), zeros)
 
     def _limit(self, desired: JointCommands, measured: JointMeasurements) -> JointCommands:
-        limits = self.limits
-        q = measured.position
-        velocity = np.clip(desired.velocity, -limits.velocity, limits.velocity)
-        kp, kd = np.maximum(desired.kp, 0.0), np.maximum(desired.kd, 0.0)
-        # Cap the feed-forward so that the torque the motor will apply, with
-        # its PD at the last measured state, stays within the limit.
-        pd = kp * (desired.position - q) + kd * (velocity - measured.velocity)
-        torque = np.clip(desired.torque + pd, -limits.torque, limits.torque) - pd
-        position = desired.position.copy()
-        lower = limits.position_lower + limits.soft_stop_margin
-        upper = limits.position_upper - limits.soft_stop_margin
-        # A joint past a soft stop is pushed back, unless its command already
-        # pushes it back harder (a stand-up from folded knees, say): the
-        # command then stands.
-        outward = np.where(q > upper, 1.0, -1.0)
-        push_back = limits.soft_stop_kp * (np.where(q < lower, lower, upper) - q)
-        beyond = ((q < lower) | (q > upper)) & (outward * (torque + pd) > outward * push_back)
-        if np.any(beyond):
-            # only those joints' torques change (clipping every joint's would
-            # cap the others' feed-forward without their PD)
-            torque = np.where(beyond, np.clip(push_back, -limits.torque, limits.torque), torque)
-            kp = np.where(beyond, 0.0, kp)
-            kd = np.where(beyond, limits.soft_stop_kd, kd)
-            velocity = np.where(beyond, 0.0, velocity)
-            position = np.where(beyond, q, position)
-        return JointCommands(position, velocity, kp, kd, torque)
+        """The command within the limits (the core's JointCommandLimiter:
+        velocity setpoints, gains, the torque with the motor's PD, the soft
+        stops)."""
+        d = desired
+        return JointCommands(
+            *self._limiter.limit(d.position, d.velocity, d.kp, d.kd, d.torque, measured.position, measured.velocity)
+        )

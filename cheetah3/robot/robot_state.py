@@ -69,6 +69,18 @@ def yaw_from_quaternion(quaternion_wxyz: np.ndarray) -> float:
     return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
 
 
+def roll_pitch_from_quaternion(quaternion_wxyz) -> tuple[float, float]:
+    """The roll and pitch of eq. 8 (Z-Y-X) straight from a (w, x, y, z)
+    quaternion, normalised first; scalar arithmetic, for the hardware
+    loop's tilt check."""
+    w, x, y, z = (float(c) for c in quaternion_wxyz)
+    squared_norm = w * w + x * x + y * y + z * z
+    sin_pitch = 2.0 * (w * y - x * z) / squared_norm
+    pitch = math.asin(min(1.0, max(-1.0, sin_pitch)))
+    roll = math.atan2(2.0 * (w * x + y * z), w * w - x * x - y * y + z * z)
+    return roll, pitch
+
+
 def rotation_z(yaw: float) -> np.ndarray:
     """Rz(yaw), a positive rotation about the world z axis."""
     c, s = np.cos(yaw), np.sin(yaw)

@@ -25,6 +25,7 @@ Output ports:
   operator_mode (1): index of the operator mode in operator_modes.MODES.
 """
 
+import math
 import time
 
 import numpy as np
@@ -33,7 +34,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.operator_modes import MODES, OperatorMode, OperatorModes
 from cheetah3.hardware.safety_supervisor import JointCommands, SafetySupervisor, SupervisorState
-from cheetah3.robot.robot_state import roll_pitch_yaw, rotation_from_quaternion
+from cheetah3.robot.robot_state import roll_pitch_from_quaternion
 from cheetah3.systems.simulated_sensors import IMU_QUATERNION, IMU_SIZE
 
 STATES = list(SupervisorState)
@@ -116,7 +117,7 @@ class CanLegHardware(LeafSystem):
         """The joint commands of the operator's mode (torque only without modes)."""
         modes = self.modes
         if modes is None:
-            return JointCommands.torque_only(torques, np.nan_to_num(measured.position))
+            return JointCommands.torque_only(torques, measured.known_positions())
         if self._mode_request.HasValue(context):
             request = int(round(float(self._mode_request.Eval(context)[0])))
             if request != self._last_request and 0 <= request < len(MODES):
@@ -133,9 +134,10 @@ class CanLegHardware(LeafSystem):
         torques = self._torques.Eval(context)
         imu = self._imu.Eval(context)
         estop = bool(self._estop.HasValue(context) and self._estop.Eval(context)[0] > 0.5)
+        quaternion = imu[IMU_QUATERNION].tolist()  # scalars: numpy costs tens of us a tick here
         roll_pitch = (0.0, 0.0)
-        if np.all(np.isfinite(imu[IMU_QUATERNION])) and np.linalg.norm(imu[IMU_QUATERNION]) > 0.5:
-            roll_pitch = tuple(roll_pitch_yaw(rotation_from_quaternion(imu[IMU_QUATERNION]))[:2])
+        if all(map(math.isfinite, quaternion)) and sum(c * c for c in quaternion) > 0.25:
+            roll_pitch = roll_pitch_from_quaternion(quaternion)
         desired = self._desired(context, now, torques, measured)
         output = self.supervisor.step(now, desired, measured, roll_pitch, estop)
         self.transport.send(output.commands, output.special)
@@ -144,16 +146,9 @@ class CanLegHardware(LeafSystem):
             self._device_step(now)
         device = time.perf_counter() - device_start
         measured = self.transport.collect(self.transport.clock() + self._reply_budget)
-        age = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
-        value = np.concatenate(
-            [
-                measured.position,
-                measured.velocity,
-                measured.torque,
-                age,
-                [STATES.index(output.state)],
-                [MODES.index(OperatorMode.LOCOMOTION if self.modes is None else self.modes.mode)],
-            ]
-        )
-        discrete_state.get_mutable_vector(self._state).set_value(value)
+        value = discrete_state.get_mutable_value(self._state)
+        value[0:12], value[12:24], value[24:36] = measured.position, measured.velocity, measured.torque
+        value[36:48] = np.minimum(self.transport.clock() - measured.reply_time, 1e3)  # reply ages
+        value[48] = STATES.index(output.state)
+        value[49] = MODES.index(OperatorMode.LOCOMOTION if self.modes is None else self.modes.mode)
         self.log.record(start, time.perf_counter() - start, device)

@@ -3,6 +3,7 @@
 
 #include "arrays.hpp"
 #include "cheetah3/motor_protocol.hpp"
+#include "cheetah3/safety_limits.hpp"
 
 namespace cheetah3::bindings {
 namespace {
@@ -11,9 +12,63 @@ nb::bytes Bytes(const std::uint8_t* data, std::size_t size) {
   return nb::bytes(reinterpret_cast<const char*>(data), size);
 }
 
+JointCommandVectors ReadCommands(const InArray& position, const InArray& velocity, const InArray& kp, const InArray& kd,
+                                 const InArray& torque) {
+  return {Read<JointVector>(position, "position"), Read<JointVector>(velocity, "velocity"), Read<JointVector>(kp, "kp"),
+          Read<JointVector>(kd, "kd"), Read<JointVector>(torque, "torque")};
+}
+
+void BindSafetyLimits(nb::module_& m) {
+  nb::class_<SafetyLimitValues>(m, "JointCommandLimiter",
+                                "The safety supervisor's limits on the joint commands it lets through.")
+      .def(
+          "__init__",
+          [](SafetyLimitValues* self, const InArray& torque, const InArray& position_lower,
+             const InArray& position_upper, const InArray& velocity, double soft_stop_margin, double soft_stop_kp,
+             double soft_stop_kd) {
+            new (self) SafetyLimitValues{Read<JointVector>(torque, "torque"),
+                                         Read<JointVector>(position_lower, "position_lower"),
+                                         Read<JointVector>(position_upper, "position_upper"),
+                                         Read<JointVector>(velocity, "velocity"),
+                                         soft_stop_margin,
+                                         soft_stop_kp,
+                                         soft_stop_kd};
+          },
+          nb::arg("torque"), nb::arg("position_lower"), nb::arg("position_upper"), nb::arg("velocity"),
+          nb::arg("soft_stop_margin"), nb::arg("soft_stop_kp"), nb::arg("soft_stop_kd"))
+      .def(
+          "limit",
+          [](const SafetyLimitValues& self, const InArray& position, const InArray& velocity, const InArray& kp,
+             const InArray& kd, const InArray& torque, const InArray& q, const InArray& qd) {
+            const JointCommandVectors limited =
+                LimitJointCommands(self, ReadCommands(position, velocity, kp, kd, torque), Read<JointVector>(q, "q"),
+                                   Read<JointVector>(qd, "qd"));
+            return nb::make_tuple(ToNumpy(limited.position, {kNumJoints}), ToNumpy(limited.velocity, {kNumJoints}),
+                                  ToNumpy(limited.kp, {kNumJoints}), ToNumpy(limited.kd, {kNumJoints}),
+                                  ToNumpy(limited.torque, {kNumJoints}));
+          },
+          nb::arg("position"), nb::arg("velocity"), nb::arg("kp"), nb::arg("kd"), nb::arg("torque"), nb::arg("q"),
+          nb::arg("qd"),
+          "The command limited for joints measured at q, qd: (position, velocity, kp, kd, torque), 12 each.");
+  m.def(
+      "first_command_fault",
+      [](const InArray& missed, double max_missed, double roll, double pitch, double max_tilt, const InArray& q,
+         const InArray& qd, const InArray& position, const InArray& velocity, const InArray& kp, const InArray& kd,
+         const InArray& torque) {
+        return static_cast<int>(FirstCommandFault(Read<JointVector>(missed, "missed"), max_missed, roll, pitch,
+                                                  max_tilt, Read<JointVector>(q, "q"), Read<JointVector>(qd, "qd"),
+                                                  ReadCommands(position, velocity, kp, kd, torque)));
+      },
+      nb::arg("missed"), nb::arg("max_missed"), nb::arg("roll"), nb::arg("pitch"), nb::arg("max_tilt"), nb::arg("q"),
+      nb::arg("qd"), nb::arg("position"), nb::arg("velocity"), nb::arg("kp"), nb::arg("kd"), nb::arg("torque"),
+      "The running supervisor's first fault, in the order it checks: 0 none, 1 a motor that missed max_missed "
+      "exchanges in a row, 2 roll or pitch beyond max_tilt (rad), 3 a non-finite measurement, 4 a non-finite command.");
+}
+
 }  // namespace
 
 void BindHardware(nb::module_& m) {
+  BindSafetyLimits(m);
   nb::class_<MotorRanges>(m, "MotorRanges", "Encoding ranges of one actuator (joint side).")
       .def(
           "__init__",
