@@ -12,6 +12,9 @@ bus: send errors, corrupt or unknown frames are counted and logged (once per
 kind and motor, so a 1 kHz loop does not flood the log), and a motor that
 stops answering shows as a growing count of consecutive missed replies,
 which the safety supervisor turns into a fault.
+
+A bus that takes SocketCAN frames itself (UnixDatagramBus) is driven with
+raw frames; any other python-can bus through python-can Messages.
 """
 
 import dataclasses
@@ -64,7 +67,8 @@ class _MessageChannel:
 class _FrameChannel:
     """One bus that sends and receives frames in SocketCAN's layout itself
     (send_frame / recv_frame, as UnixDatagramBus does): no python-can
-    Message is built on either side, a third of the exchange's time."""
+    Message is built on either side (in emulation at 1 kHz the round's
+    sends went from 211 to 118 us)."""
 
     def __init__(self, bus):
         self._bus = bus
