@@ -33,6 +33,7 @@ add_library(cheetah3_laws STATIC
   core/src/actuator_model.cpp
   core/src/condensed_qp.cpp
   core/src/contact_detection.cpp
+  core/src/frame_exchange.cpp
   core/src/gait_schedule.cpp
   core/src/leg_control.cpp
   core/src/leg_controller.cpp

@@ -5,6 +5,7 @@ and fault injection (each fault ends in the safe state with one clear log
 line and no exception)."""
 
 import logging
+import socket
 import tempfile
 import threading
 from pathlib import Path
@@ -163,6 +164,15 @@ def test_the_transport_sends_raw_frames_where_the_bus_takes_them(rig):
         assert replies_built == 0 and len(built) == 0
     else:  # python-can's API: a Message per frame sent
         assert len(built) >= 12
+
+
+def test_the_first_round_finds_nothing_amiss(rig, caplog):
+    # the late replies are read before the first frames go out: on frame
+    # sockets the core must already hold every bus's socket then
+    with caplog.at_level(logging.WARNING):
+        rig.tick()
+    assert [record.getMessage() for record in caplog.records] == []
+    assert rig.transport.counters.received == 12
 
 
 def test_replies_give_joint_measurements(rig):
@@ -326,10 +336,14 @@ def test_bus_error_on_send(rig, caplog):
     channel = rig.layout.channels[1]
     broken = rig.host_buses[channel]
 
-    def failing_send(message_or_frame, timeout=None):
-        raise can.CanOperationError("Transmit buffer full")
+    if isinstance(broken, UnixDatagramBus):
+        broken._socket.shutdown(socket.SHUT_WR)  # the core's sends on it fail (EPIPE)
+    else:
 
-    broken.send = broken.send_frame = failing_send  # python-can's send, or the raw frame path's
+        def failing_send(message, timeout=None):
+            raise can.CanOperationError("Transmit buffer full")
+
+        broken.send = failing_send
     for _ in range(25):
         rig.tick()
     assert rig.transport.counters.send_errors > 0

@@ -13,12 +13,16 @@ kind and motor, so a 1 kHz loop does not flood the log), and a motor that
 stops answering shows as a growing count of consecutive missed replies,
 which the safety supervisor turns into a fault.
 
-A bus that takes SocketCAN frames itself (UnixDatagramBus) is driven with
-raw frames; any other python-can bus through python-can Messages.
+When every bus is a frame socket (UnixDatagramBus), a round's frames are
+sent, and the queued replies read and decoded, by the compiled core
+(FrameSocketExchange: one call per send or pass, no Python per frame); on
+any other python-can interface (socketcan, virtual, ...) through
+python-can's Messages.
 """
 
 import dataclasses
 import logging
+import os
 import time
 
 import can
@@ -28,7 +32,6 @@ from cheetah3 import _core
 from cheetah3.hardware.motor_layout import HOST_ID, MotorLayout
 from cheetah3.hardware.motor_protocol import ProtocolError, unpack_reply
 from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements
-from cheetah3.hardware.unix_datagram_bus import CLASSIC_FRAME, frame_fields
 from cheetah3.robot.robot_description import NUM_JOINTS
 
 LOGGER = logging.getLogger("cheetah3.can")
@@ -45,6 +48,7 @@ class TransportCounters:
     unknown_ids: int = 0
     missed_replies: int = 0
     late_replies: int = 0
+    dropped_frames: int = 0  # frames a full peer queue lost (frame sockets)
 
 
 class _MessageChannel:
@@ -52,9 +56,6 @@ class _MessageChannel:
 
     def __init__(self, bus):
         self._bus = bus
-
-    def begin_round(self) -> None:
-        pass
 
     def send(self, can_id: int, data: bytes) -> None:
         self._bus.send(can.Message(arbitration_id=can_id, data=data, is_extended_id=False))
@@ -64,34 +65,10 @@ class _MessageChannel:
         return None if message is None else (message.arbitration_id, message.is_error_frame, bytes(message.data))
 
 
-class _FrameChannel:
-    """One bus that sends and receives frames in SocketCAN's layout itself
-    (send_frame / recv_frame, as UnixDatagramBus does): no python-can
-    Message is built on either side (in emulation at 1 kHz the round's
-    sends went from 211 to 118 us)."""
-
-    def __init__(self, bus):
-        self._bus = bus
-
-    def begin_round(self) -> None:
-        self._bus.refresh_peers()  # who is on the bus, once a round
-
-    def send(self, can_id: int, data: bytes) -> None:
-        self._bus.send_frame(CLASSIC_FRAME.pack(can_id, len(data), data))
-
-    def receive(self) -> tuple[int, bool, bytes] | None:
-        frame = self._bus.recv_frame()
-        if frame is None:
-            return None
-        try:
-            return frame_fields(frame)
-        except ValueError as error:
-            raise can.CanOperationError(str(error)) from error
-
-
-def _channel(bus):
-    frames = all(hasattr(bus, name) for name in ("send_frame", "recv_frame", "refresh_peers"))
-    return _FrameChannel(bus) if frames else _MessageChannel(bus)
+def _is_frame_socket(bus) -> bool:
+    """A bus whose frames the core can send and read on its socket itself
+    (UnixDatagramBus: a Unix datagram socket and its peers' paths)."""
+    return all(hasattr(bus, name) for name in ("fileno", "refresh_peers", "peers", "forget_peer"))
 
 
 class CanMotorTransport:
@@ -103,7 +80,6 @@ class CanMotorTransport:
             raise ValueError(f"no CAN bus given for channels {missing}")
         self.layout = layout
         self.buses = buses
-        self._channels = {channel: _channel(bus) for channel, bus in buses.items()}
         self.clock = clock
         self.counters = TransportCounters()
         self._joint_of = {(m.channel, m.can_id): m.joint for m in layout.motors}
@@ -118,9 +94,28 @@ class CanMotorTransport:
         self._reported: set = set()
         nan = np.full(NUM_JOINTS, np.nan)
         self.measurements = JointMeasurements(nan.copy(), nan.copy(), nan.copy(), np.full(NUM_JOINTS, -np.inf))
-        self._awaiting: set[int] = set()
+        self._awaiting = np.zeros(NUM_JOINTS, dtype=np.uint8)  # 1: sent this round, no reply yet
         # before a round: at most two frames per motor of each bus read as late replies
         self._late_frames_read_at_most = {c: 2 * len(layout.on_channel(c)) for c in layout.channels}
+        self._channels = {channel: _MessageChannel(bus) for channel, bus in buses.items()}
+        self._sockets = None
+        if all(_is_frame_socket(buses[c]) for c in layout.channels):
+            self._sockets = _core.FrameSocketExchange(
+                [layout.channels.index(m.channel) for m in self._motors],
+                [m.can_id for m in self._motors],
+                np.array([m.direction for m in self._motors]),
+                np.array([m.offset for m in self._motors]),
+                np.array([m.transmission for m in self._motors]),
+                [m.ranges.core for m in self._motors],
+                [m.joint for m in self._send_order],
+                len(layout.channels),
+                HOST_ID,
+            )
+            self._socket_buses = [buses[c] for c in layout.channels]
+            for index, bus in enumerate(self._socket_buses):  # their peers come with each round
+                self._sockets.set_channel(index, bus.fileno(), [])
+            self._peers_given = [None] * len(layout.channels)
+            self._send_status = np.zeros(NUM_JOINTS, dtype=np.intc)
 
     def _report(self, key, message: str, *args) -> None:
         if key not in self._reported:
@@ -132,27 +127,83 @@ class CanMotorTransport:
         joint's command (packed for all motors in one call of the core),
         interleaved across the buses (abad of every leg, then hips, then knees)."""
         self._read_late_replies()
-        for channel in self._channels.values():
-            channel.begin_round()
-        frames = None
         if special is None:
             frames = self._packer.pack(commands.position, commands.velocity, commands.kp, commands.kd, commands.torque)
+        else:
+            frames = bytes(special) * NUM_JOINTS
+        if self._sockets is not None:
+            self._send_on_sockets(frames)
+            return
         for motor in self._send_order:
             j = motor.joint
-            data = special if frames is None else frames[8 * j : 8 * j + 8]
             try:
-                self._channels[motor.channel].send(motor.can_id, data)
+                self._channels[motor.channel].send(motor.can_id, frames[8 * j : 8 * j + 8])
                 self.counters.sent += 1
-                self._awaiting.add(j)
+                self._awaiting[j] = 1
             except (can.CanError, OSError) as error:
-                self.counters.send_errors += 1
-                self.measurements.missed[j] += 1  # no frame out, so no reply this exchange
-                self._report(("send", motor.channel), "CAN send failed on %s: %s", motor.channel, error)
+                self._send_failed(j, error)
+
+    def _send_failed(self, joint: int, error) -> None:
+        channel = self._motors[joint].channel
+        self.counters.send_errors += 1
+        self.measurements.missed[joint] += 1  # no frame out, so no reply this exchange
+        self._report(("send", channel), "CAN send failed on %s: %s", channel, error)
+
+    def _send_on_sockets(self, frames: bytes) -> None:
+        """The round's frames through the core, to each bus's peers as of now."""
+        for index, bus in enumerate(self._socket_buses):
+            bus.refresh_peers()
+            if bus.peers is not self._peers_given[index]:
+                self._peers_given[index] = bus.peers
+                self._sockets.set_channel(index, bus.fileno(), list(bus.peers))
+        status = self._send_status
+        report = self._sockets.send(frames, status)
+        self._awaiting[:] = 1
+        self.counters.sent += NUM_JOINTS - report.failed
+        self.counters.dropped_frames += report.dropped
+        if report.failed:
+            for joint in np.flatnonzero(status):
+                self._awaiting[joint] = 0
+                self._send_failed(int(joint), os.strerror(int(status[joint])))
+        for index, peer in zip(report.gone_channels, report.gone):
+            self._socket_buses[index].forget_peer(peer)
+            self._peers_given[index] = None  # the core gets the bus's peers anew next round
+
+    def _receive_on_sockets(self, max_frames: int) -> tuple[int, int]:
+        """One pass of the core over the buses (at most `max_frames` frames
+        each): (frames read, motors' replies taken)."""
+        m = self.measurements
+        report = self._sockets.receive(
+            max_frames, self.clock(), m.position, m.velocity, m.torque, m.reply_time, m.missed, self._awaiting
+        )
+        counters = self.counters
+        counters.received += report.replies
+        if report.corrupt:
+            counters.corrupt_frames += report.corrupt
+            channel = self.layout.channels[report.corrupt_channel]
+            self._report(("corrupt", channel), "corrupt reply on %s: a wrong length, or it does not decode", channel)
+        if report.unknown:
+            counters.unknown_ids += report.unknown
+            channel = self.layout.channels[report.unknown_channel]
+            self._report(
+                ("unknown", channel, report.unknown_id),
+                "reply from unknown motor id %d on %s",
+                report.unknown_id,
+                channel,
+            )
+        if report.failures:
+            channel = self.layout.channels[report.failure_channel]
+            reason = os.strerror(report.failure_errno)
+            self._report(("recv", channel), "CAN receive failed on %s: %s", channel, reason)
+        return report.frames, report.replies
 
     def _read_late_replies(self) -> None:
         """Reads what the buses hold from earlier rounds (replies past their
         deadline: the freshest measurement there is), at most two frames per
         motor of the bus so that a babbling bus cannot hold the loop."""
+        if self._sockets is not None:
+            self.counters.late_replies += self._receive_on_sockets(max(self._late_frames_read_at_most.values()))[1]
+            return
         for channel, most in self._late_frames_read_at_most.items():
             for _ in range(most):
                 try:
@@ -172,30 +223,35 @@ class CanMotorTransport:
         reading the queue takes: past the deadline the queues are read on
         while they hold frames, for at most one pass per motor (so that a
         babbling bus cannot hold the loop)."""
-        channels = self.layout.channels
         late_passes = 0
-        while self._awaiting:
-            got_any = False
-            for channel in channels:
-                try:
-                    frame = self._channels[channel].receive()
-                except (can.CanError, OSError) as error:
-                    self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
-                    continue
-                if frame is not None:
-                    got_any = True
-                    self._handle(channel, *frame)
+        while self._awaiting.any():
+            got_any = self._receive_pass()
             if self.clock() >= deadline:
                 late_passes += 1
                 if not got_any or late_passes > len(self.layout.motors):
                     break
             elif not got_any:
                 time.sleep(20e-6)
-        self.counters.missed_replies += len(self._awaiting)
-        for joint in self._awaiting:
-            self.measurements.missed[joint] += 1
-        self._awaiting.clear()
+        self.counters.missed_replies += int(self._awaiting.sum())
+        self.measurements.missed += self._awaiting
+        self._awaiting[:] = 0
         return self.measurements
+
+    def _receive_pass(self) -> bool:
+        """At most one frame from each bus; whether any came."""
+        if self._sockets is not None:
+            return self._receive_on_sockets(1)[0] > 0
+        got_any = False
+        for channel in self.layout.channels:
+            try:
+                frame = self._channels[channel].receive()
+            except (can.CanError, OSError) as error:
+                self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
+                continue
+            if frame is not None:
+                got_any = True
+                self._handle(channel, *frame)
+        return got_any
 
     def _handle(self, channel: str, arbitration_id: int, is_error_frame: bool, data: bytes) -> bool:
         """Takes one frame from `channel`; True if it was a motor's reply."""
@@ -225,5 +281,5 @@ class CanMotorTransport:
         m.reply_time[joint] = self.clock()
         m.missed[joint] = 0
         self.counters.received += 1
-        self._awaiting.discard(joint)
+        self._awaiting[joint] = 0
         return True

@@ -178,9 +178,21 @@ class UnixDatagramBus(can.BusABC):
                     raise can.CanOperationError(f"unix_datagram: send to {peer} failed: {error}") from error
                 self.dropped_frames += 1
         for peer in gone:
+            self.forget_peer(peer)
+
+    @property
+    def peers(self) -> list[str]:
+        """The other nodes' socket paths as of the last refresh_peers() (the
+        same list until the folder changes)."""
+        return self._peers
+
+    def forget_peer(self, peer: str) -> None:
+        """Drops a node that refused a frame (it closed, or its process
+        died) and removes its socket file, which nobody is bound to."""
+        with contextlib.suppress(ValueError):
             self._peers.remove(peer)
-            with contextlib.suppress(OSError):
-                os.unlink(peer)  # nobody is bound to it: a dead node's file
+        with contextlib.suppress(OSError):
+            os.unlink(peer)
 
     def recv_frame(self) -> bytes | None:
         """The next frame queued for this node in SocketCAN's layout, or

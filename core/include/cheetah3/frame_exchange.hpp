@@ -1,0 +1,86 @@
+// The host's side of the motor buses on frame sockets, a round at a time
+// with no Python per frame (cheetah3.hardware.can_transport): every motor's
+// frame sent in SocketCAN's layout (struct can_frame: id, length, 3 pad
+// bytes, 8 data bytes), and the replies queued on the sockets read, decoded
+// (MIT protocol, motor_protocol.hpp) and turned into joint measurements. A
+// socket is a Unix datagram socket of a `unix_datagram` bus, which sends to
+// each peer's address in turn.
+#pragma once
+
+#include <sys/un.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cheetah3/motor_protocol.hpp"
+
+namespace cheetah3 {
+
+struct ExchangeMotor {
+  int channel;          // index of its bus
+  int can_id;           // its id on that bus
+  double direction;     // +1 or -1
+  double offset;        // rad, motor position at joint zero
+  double transmission;  // motor output turns per joint turn
+  MotorRanges ranges;
+};
+
+// What a send found, beyond the frames that went out.
+struct SendReport {
+  int failed = 0;                  // motors whose frame did not go out (status != 0)
+  int dropped = 0;                 // frames a full peer queue lost
+  std::vector<std::string> gone;   // peers that refused (closed, or their process died)
+  std::vector<int> gone_channels;  // the bus of each
+};
+
+// What a receive pass found.
+struct ReceiveReport {
+  int frames = 0;    // frames read
+  int replies = 0;   // motors' replies taken
+  int corrupt = 0;   // replies of a wrong length, or that did not decode
+  int unknown = 0;   // replies from a motor id not on their bus
+  int failures = 0;  // reads that failed for another reason than an empty queue
+  // the last of each kind, for one log line
+  int corrupt_channel = -1;
+  int unknown_channel = -1;
+  int unknown_id = -1;
+  int failure_channel = -1;
+  int failure_errno = 0;
+};
+
+class FrameSocketExchange {
+ public:
+  // motors: in joint order; send_order: the joints in the order their
+  // frames go out.
+  FrameSocketExchange(std::vector<ExchangeMotor> motors, std::vector<int> send_order, int num_channels, int host_id);
+
+  // The bus's socket and the addresses its frames go to.
+  void SetChannel(int channel, int fd, const std::vector<std::string>& peers);
+
+  // One frame per motor, in send order: `frames` holds 8 bytes per joint
+  // (joint order); status[j] is 0 when joint j's frame went to every live
+  // peer of its bus, else the errno of the send that failed.
+  SendReport Send(const std::uint8_t* frames, int* status) const;
+
+  // Reads at most `max_frames` frames from each bus; each motor's reply
+  // sets its joint's measurement (joint side), reply_time = now, missed = 0
+  // and awaiting = 0.
+  ReceiveReport Receive(int max_frames, double now, double* position, double* velocity, double* torque,
+                        double* reply_time, std::int64_t* missed, std::uint8_t* awaiting) const;
+
+ private:
+  struct Channel {
+    int fd = -1;
+    std::vector<std::string> peers;
+    std::vector<sockaddr_un> addresses;  // of the peers
+  };
+
+  std::vector<ExchangeMotor> motors_;
+  std::vector<int> send_order_;
+  std::vector<Channel> channels_;
+  std::vector<std::vector<int>> joint_of_id_;  // per channel, CAN id -> joint (-1: none)
+  int host_id_;
+};
+
+}  // namespace cheetah3

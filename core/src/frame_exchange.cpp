@@ -1,0 +1,159 @@
+#include "cheetah3/frame_exchange.hpp"
+
+#include <sys/socket.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace cheetah3 {
+namespace {
+
+constexpr std::uint32_t kErrorFlag = 0x20000000U;
+constexpr std::uint32_t kExtendedMask = 0x1FFFFFFFU;
+constexpr std::size_t kClassicFrameSize = 16;
+constexpr std::size_t kFdFrameSize = 72;
+constexpr int kMaxCanId = 2048;
+
+sockaddr_un Address(const std::string& path) {
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  if (path.size() >= sizeof(address.sun_path)) {
+    throw std::invalid_argument("FrameSocketExchange: a socket path is too long: " + path);
+  }
+  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  return address;
+}
+
+}  // namespace
+
+FrameSocketExchange::FrameSocketExchange(std::vector<ExchangeMotor> motors, std::vector<int> send_order,
+                                         int num_channels, int host_id)
+    : motors_(std::move(motors)),
+      send_order_(std::move(send_order)),
+      channels_(static_cast<std::size_t>(num_channels)),
+      joint_of_id_(static_cast<std::size_t>(num_channels), std::vector<int>(kMaxCanId, -1)),
+      host_id_(host_id) {
+  for (std::size_t j = 0; j < motors_.size(); ++j) {
+    const ExchangeMotor& motor = motors_[j];
+    if (motor.channel < 0 || motor.channel >= num_channels || motor.can_id < 0 || motor.can_id >= kMaxCanId) {
+      throw std::invalid_argument("FrameSocketExchange: a motor's channel or CAN id is out of range");
+    }
+    joint_of_id_[static_cast<std::size_t>(motor.channel)][static_cast<std::size_t>(motor.can_id)] = static_cast<int>(j);
+  }
+  for (const int joint : send_order_) {
+    if (joint < 0 || joint >= static_cast<int>(motors_.size())) {
+      throw std::invalid_argument("FrameSocketExchange: the send order names a joint that is not there");
+    }
+  }
+}
+
+void FrameSocketExchange::SetChannel(int channel, int fd, const std::vector<std::string>& peers) {
+  if (channel < 0 || channel >= static_cast<int>(channels_.size())) {
+    throw std::invalid_argument("FrameSocketExchange: no such channel");
+  }
+  Channel& bus = channels_[static_cast<std::size_t>(channel)];
+  bus.fd = fd;
+  bus.peers = peers;
+  bus.addresses.clear();
+  for (const std::string& peer : peers) {
+    bus.addresses.push_back(Address(peer));
+  }
+}
+
+SendReport FrameSocketExchange::Send(const std::uint8_t* frames, int* status) const {
+  SendReport report;
+  std::uint8_t frame[kClassicFrameSize] = {};
+  for (const int joint : send_order_) {
+    const ExchangeMotor& motor = motors_[static_cast<std::size_t>(joint)];
+    const Channel& channel = channels_[static_cast<std::size_t>(motor.channel)];
+    const std::uint32_t id = static_cast<std::uint32_t>(motor.can_id);
+    std::memcpy(frame, &id, sizeof(id));  // native byte order, as the kernel's struct can_frame
+    frame[4] = 8;
+    std::memcpy(frame + 8, frames + 8 * joint, 8);
+    status[joint] = 0;
+    for (std::size_t p = 0; p < channel.addresses.size(); ++p) {
+      if (sendto(channel.fd, frame, sizeof(frame), MSG_DONTWAIT,
+                 reinterpret_cast<const sockaddr*>(&channel.addresses[p]), sizeof(sockaddr_un)) >= 0) {
+        continue;
+      }
+      const int error = errno;
+      if (error == EAGAIN || error == ENOBUFS) {
+        ++report.dropped;  // a full queue loses the frame, as a full CAN receive FIFO does
+      } else if (error == ECONNREFUSED || error == ENOENT) {
+        report.gone.push_back(channel.peers[p]);
+        report.gone_channels.push_back(motor.channel);
+      } else if (status[joint] == 0) {
+        status[joint] = error;
+        ++report.failed;
+      }
+    }
+  }
+  return report;
+}
+
+ReceiveReport FrameSocketExchange::Receive(int max_frames, double now, double* position, double* velocity,
+                                           double* torque, double* reply_time, std::int64_t* missed,
+                                           std::uint8_t* awaiting) const {
+  ReceiveReport report;
+  std::uint8_t frame[kFdFrameSize];
+  for (std::size_t c = 0; c < channels_.size(); ++c) {
+    for (int read = 0; read < max_frames; ++read) {
+      const ssize_t size = recv(channels_[c].fd, frame, sizeof(frame), MSG_DONTWAIT);
+      if (size < 0) {
+        if (errno != EAGAIN && errno != EWOULDBLOCK) {
+          ++report.failures;
+          report.failure_channel = static_cast<int>(c);
+          report.failure_errno = errno;
+        }
+        break;
+      }
+      ++report.frames;
+      if (static_cast<std::size_t>(size) != kClassicFrameSize && static_cast<std::size_t>(size) != kFdFrameSize) {
+        ++report.failures;
+        report.failure_channel = static_cast<int>(c);
+        report.failure_errno = EMSGSIZE;
+        continue;
+      }
+      std::uint32_t id = 0;
+      std::memcpy(&id, frame, sizeof(id));
+      if ((id & kErrorFlag) != 0 || static_cast<int>(id & kExtendedMask) != host_id_) {
+        continue;  // not a reply to the host
+      }
+      const std::size_t length = frame[4];
+      const std::uint8_t* data = frame + 8;
+      if (length < 6 || length > 8) {
+        ++report.corrupt;
+        report.corrupt_channel = static_cast<int>(c);
+        continue;
+      }
+      const int joint = joint_of_id_[c][data[0]];
+      if (joint < 0) {
+        ++report.unknown;
+        report.unknown_channel = static_cast<int>(c);
+        report.unknown_id = data[0];
+        continue;
+      }
+      const ExchangeMotor& motor = motors_[static_cast<std::size_t>(joint)];
+      MotorReply reply{};
+      try {
+        reply = UnpackReply(data, length, motor.ranges);
+      } catch (const ProtocolError&) {
+        ++report.corrupt;
+        report.corrupt_channel = static_cast<int>(c);
+        continue;
+      }
+      const double n = motor.transmission;
+      position[joint] = motor.direction * (reply.position - motor.offset) / n;
+      velocity[joint] = motor.direction * reply.velocity / n;
+      torque[joint] = motor.direction * reply.torque * n;
+      reply_time[joint] = now;
+      missed[joint] = 0;
+      awaiting[joint] = 0;
+      ++report.replies;
+    }
+  }
+  return report;
+}
+
+}  // namespace cheetah3
