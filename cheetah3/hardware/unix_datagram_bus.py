@@ -34,8 +34,8 @@ from pathlib import Path
 import can
 
 # struct can_frame / canfd_frame (linux/can.h): id with flags, length, flags, 2 reserved bytes, data
-CLASSIC_FRAME = struct.Struct("=IB3x8s")
-FD_FRAME = struct.Struct("=IBB2x64s")
+_CLASSIC = struct.Struct("=IB3x8s")
+_FD = struct.Struct("=IBB2x64s")
 CAN_EFF_FLAG = 0x80000000
 CAN_RTR_FLAG = 0x40000000
 CAN_ERR_FLAG = 0x20000000
@@ -58,33 +58,20 @@ def encode_frame(message: can.Message) -> bytes:
     data = bytes(message.data)
     if message.is_fd:
         flags = (CANFD_BRS if message.bitrate_switch else 0) | (CANFD_ESI if message.error_state_indicator else 0)
-        return FD_FRAME.pack(can_id, len(data), flags, data)
-    return CLASSIC_FRAME.pack(can_id, message.dlc if message.is_remote_frame else len(data), data)
-
-
-def frame_fields(frame: bytes) -> tuple[int, bool, bytes]:
-    """(arbitration id, is an error frame, data) of a frame in SocketCAN's
-    layout, without building a python-can Message; ValueError for bytes of
-    another size."""
-    if len(frame) == CLASSIC_FRAME.size:
-        can_id, length, data = CLASSIC_FRAME.unpack(frame)
-    elif len(frame) == FD_FRAME.size:
-        can_id, length, _, data = FD_FRAME.unpack(frame)
-    else:
-        raise ValueError(f"a CAN frame is {CLASSIC_FRAME.size} or {FD_FRAME.size} bytes, got {len(frame)}")
-    return can_id & CAN_EFF_MASK, bool(can_id & CAN_ERR_FLAG), data[:length]
+        return _FD.pack(can_id, len(data), flags, data)
+    return _CLASSIC.pack(can_id, message.dlc if message.is_remote_frame else len(data), data)
 
 
 def decode_frame(frame: bytes, channel: str) -> can.Message:
     """The message in SocketCAN bytes; ValueError for bytes of another size."""
-    if len(frame) == CLASSIC_FRAME.size:
-        can_id, length, data = CLASSIC_FRAME.unpack(frame)
+    if len(frame) == _CLASSIC.size:
+        can_id, length, data = _CLASSIC.unpack(frame)
         flags, is_fd = 0, False
-    elif len(frame) == FD_FRAME.size:
-        can_id, length, flags, data = FD_FRAME.unpack(frame)
+    elif len(frame) == _FD.size:
+        can_id, length, flags, data = _FD.unpack(frame)
         is_fd = True
     else:
-        raise ValueError(f"a CAN frame is {CLASSIC_FRAME.size} or {FD_FRAME.size} bytes, got {len(frame)}")
+        raise ValueError(f"a CAN frame is {_CLASSIC.size} or {_FD.size} bytes, got {len(frame)}")
     remote = bool(can_id & CAN_RTR_FLAG)
     return can.Message(
         timestamp=time.time(),
@@ -137,7 +124,8 @@ class UnixDatagramBus(can.BusABC):
 
     def refresh_peers(self) -> None:
         """The other sockets in the folder, re-read when the folder changes
-        (send does it for every frame, send_frame leaves it to its caller)."""
+        (send does it for every frame; the motor transport, which sends on
+        the socket itself through the core, once a round)."""
         try:
             version = os.stat(self._folder).st_mtime_ns
         except FileNotFoundError:
@@ -155,16 +143,10 @@ class UnixDatagramBus(can.BusABC):
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         """Sends `msg` to every other node of the bus; never blocks."""
-        self.refresh_peers()
-        self.send_frame(encode_frame(msg))
-
-    def send_frame(self, frame: bytes) -> None:
-        """Sends a frame already in SocketCAN's layout (16 or 72 bytes) to
-        every other node of the bus as of the last refresh_peers(), with no
-        python-can Message on the way (the motor transport's fast path, which
-        refreshes once a round); never blocks."""
         if self._is_shutdown:
             raise can.CanOperationError("unix_datagram: the bus is shut down")
+        frame = encode_frame(msg)
+        self.refresh_peers()
         gone = []
         for peer in self._peers:
             try:
@@ -194,24 +176,17 @@ class UnixDatagramBus(can.BusABC):
         with contextlib.suppress(OSError):
             os.unlink(peer)
 
-    def recv_frame(self) -> bytes | None:
-        """The next frame queued for this node in SocketCAN's layout, or
-        None at once if there is none (the fast path's receive)."""
-        try:
-            return self._socket.recv(FD_FRAME.size)
-        except BlockingIOError:
-            return None
-        except OSError as error:
-            raise can.CanOperationError(f"unix_datagram: receive failed: {error}") from error
-
     def _recv_internal(self, timeout: float | None):
         if timeout is None or timeout > 0:
             ready, _, _ = select.select([self._socket], [], [], timeout)
             if not ready:
                 return None, False
-        frame = self.recv_frame()
-        if frame is None:
+        try:
+            frame = self._socket.recv(_FD.size)
+        except BlockingIOError:
             return None, False
+        except OSError as error:
+            raise can.CanOperationError(f"unix_datagram: receive failed: {error}") from error
         try:
             return decode_frame(frame, self.channel), False
         except ValueError as error:
@@ -229,4 +204,4 @@ class UnixDatagramBus(can.BusABC):
             os.unlink(self._address)
 
 
-__all__ = ["UnixDatagramBus", "encode_frame", "decode_frame", "frame_fields", "CLASSIC_FRAME", "FD_FRAME"]
+__all__ = ["UnixDatagramBus", "encode_frame", "decode_frame"]
