@@ -33,11 +33,11 @@ add_library(cheetah3_laws STATIC
   core/src/actuator_model.cpp
   core/src/condensed_qp.cpp
   core/src/contact_detection.cpp
-  core/src/frame_exchange.cpp
   core/src/gait_schedule.cpp
   core/src/leg_control.cpp
   core/src/leg_controller.cpp
   core/src/leg_kinematics.cpp
+  core/src/motor_bus_exchange.cpp
   core/src/motor_protocol.cpp
   core/src/position_velocity_filter.cpp
   core/src/robot_state.cpp

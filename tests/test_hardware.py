@@ -63,6 +63,7 @@ class Rig:
                 self.motors[assignment.joint] = motor
             self.boards[channel] = MotorBoardEmulator(bus(channel), motors)
         self.transport = CanMotorTransport(self.layout, self.host_buses, clock=self.clock)
+        self.joint_of = {(m.channel, m.can_id): m.joint for m in self.layout.motors}
         self.supervisor = SafetySupervisor(SafetyLimits.from_model(description))
         self.silent: set[int] = set()
         self.delayed: set[int] = set()  # their replies reach the bus after the deadline
@@ -89,7 +90,7 @@ class Rig:
         """Answers the board's frames; returns the replies held back for later."""
         held_back = []
         while (message := board.bus.recv(0.0)) is not None:
-            joint = self.transport._joint_of.get((channel, message.arbitration_id))
+            joint = self.joint_of[(channel, message.arbitration_id)]
             reply = board.motors[message.arbitration_id].receive(message.data, now)
             if joint in self.silent:
                 continue  # the frame was acted on, its reply is lost

@@ -15,9 +15,9 @@ which the safety supervisor turns into a fault.
 
 When every bus is a frame socket (UnixDatagramBus), a round's frames are
 sent, and the queued replies read and decoded, by the compiled core
-(FrameSocketExchange: one call per send or pass, no Python per frame); on
+(MotorBusExchange: one call per send or pass, no Python per frame); on
 any other python-can interface (socketcan, virtual, ...) through
-python-can's Messages.
+python-can's Messages, each reply decoded by the same core object.
 """
 
 import dataclasses
@@ -30,11 +30,11 @@ import numpy as np
 
 from cheetah3 import _core
 from cheetah3.hardware.motor_layout import HOST_ID, MotorLayout
-from cheetah3.hardware.motor_protocol import ProtocolError, unpack_reply
 from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements
 from cheetah3.robot.robot_description import NUM_JOINTS
 
 LOGGER = logging.getLogger("cheetah3.can")
+_CORRUPT, _UNKNOWN_MOTOR = 1, 2  # MotorBusExchange.take_reply's outcomes (0: taken)
 
 
 @dataclasses.dataclass
@@ -49,20 +49,6 @@ class TransportCounters:
     missed_replies: int = 0
     late_replies: int = 0
     dropped_frames: int = 0  # frames a full peer queue lost (frame sockets)
-
-
-class _MessageChannel:
-    """One bus through python-can's Messages (any interface)."""
-
-    def __init__(self, bus):
-        self._bus = bus
-
-    def send(self, can_id: int, data: bytes) -> None:
-        self._bus.send(can.Message(arbitration_id=can_id, data=data, is_extended_id=False))
-
-    def receive(self) -> tuple[int, bool, bytes] | None:
-        message = self._bus.recv(0.0)
-        return None if message is None else (message.arbitration_id, message.is_error_frame, bytes(message.data))
 
 
 def _is_frame_socket(bus) -> bool:
@@ -82,7 +68,6 @@ class CanMotorTransport:
         self.buses = buses
         self.clock = clock
         self.counters = TransportCounters()
-        self._joint_of = {(m.channel, m.can_id): m.joint for m in layout.motors}
         self._motors = sorted(layout.motors, key=lambda m: m.joint)
         self._send_order = sorted(self._motors, key=lambda m: (m.can_id, m.channel))
         self._packer = _core.CommandFramePacker(
@@ -97,20 +82,22 @@ class CanMotorTransport:
         self._awaiting = np.zeros(NUM_JOINTS, dtype=np.uint8)  # 1: sent this round, no reply yet
         # before a round: at most two frames per motor of each bus read as late replies
         self._late_frames_read_at_most = {c: 2 * len(layout.on_channel(c)) for c in layout.channels}
-        self._channels = {channel: _MessageChannel(bus) for channel, bus in buses.items()}
+        self._channel_index = {channel: index for index, channel in enumerate(layout.channels)}
+        # decodes every reply; on frame sockets it runs the whole round
+        self._exchange = _core.MotorBusExchange(
+            [self._channel_index[m.channel] for m in self._motors],
+            [m.can_id for m in self._motors],
+            np.array([m.direction for m in self._motors]),
+            np.array([m.offset for m in self._motors]),
+            np.array([m.transmission for m in self._motors]),
+            [m.ranges.core for m in self._motors],
+            [m.joint for m in self._send_order],
+            len(layout.channels),
+            HOST_ID,
+        )
         self._sockets = None
         if all(_is_frame_socket(buses[c]) for c in layout.channels):
-            self._sockets = _core.FrameSocketExchange(
-                [layout.channels.index(m.channel) for m in self._motors],
-                [m.can_id for m in self._motors],
-                np.array([m.direction for m in self._motors]),
-                np.array([m.offset for m in self._motors]),
-                np.array([m.transmission for m in self._motors]),
-                [m.ranges.core for m in self._motors],
-                [m.joint for m in self._send_order],
-                len(layout.channels),
-                HOST_ID,
-            )
+            self._sockets = self._exchange
             self._socket_buses = [buses[c] for c in layout.channels]
             for index, bus in enumerate(self._socket_buses):  # their peers come with each round
                 self._sockets.set_channel(index, bus.fileno(), [])
@@ -137,7 +124,8 @@ class CanMotorTransport:
         for motor in self._send_order:
             j = motor.joint
             try:
-                self._channels[motor.channel].send(motor.can_id, frames[8 * j : 8 * j + 8])
+                message = can.Message(arbitration_id=motor.can_id, data=frames[8 * j : 8 * j + 8], is_extended_id=False)
+                self.buses[motor.channel].send(message)
                 self.counters.sent += 1
                 self._awaiting[j] = 1
             except (can.CanError, OSError) as error:
@@ -207,13 +195,13 @@ class CanMotorTransport:
         for channel, most in self._late_frames_read_at_most.items():
             for _ in range(most):
                 try:
-                    frame = self._channels[channel].receive()
+                    message = self.buses[channel].recv(0.0)
                 except (can.CanError, OSError) as error:
                     self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
                     break
-                if frame is None:
+                if message is None:
                     break
-                if self._handle(channel, *frame):
+                if self._handle(channel, message):
                     self.counters.late_replies += 1
 
     def collect(self, deadline: float) -> JointMeasurements:
@@ -244,42 +232,39 @@ class CanMotorTransport:
         got_any = False
         for channel in self.layout.channels:
             try:
-                frame = self._channels[channel].receive()
+                message = self.buses[channel].recv(0.0)
             except (can.CanError, OSError) as error:
                 self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
                 continue
-            if frame is not None:
+            if message is not None:
                 got_any = True
-                self._handle(channel, *frame)
+                self._handle(channel, message)
         return got_any
 
-    def _handle(self, channel: str, arbitration_id: int, is_error_frame: bool, data: bytes) -> bool:
+    def _handle(self, channel: str, message: can.Message) -> bool:
         """Takes one frame from `channel`; True if it was a motor's reply."""
-        if is_error_frame or arbitration_id != HOST_ID:
+        if message.is_error_frame or message.arbitration_id != HOST_ID:
             return False
-        if len(data) < 6 or len(data) > 8:
+        data = bytes(message.data)
+        m = self.measurements
+        outcome = self._exchange.take_reply(
+            self._channel_index[channel],
+            data,
+            self.clock(),
+            m.position,
+            m.velocity,
+            m.torque,
+            m.reply_time,
+            m.missed,
+            self._awaiting,
+        )
+        if outcome == _CORRUPT:
             self.counters.corrupt_frames += 1
             self._report(("corrupt", channel), "corrupt reply on %s: %s", channel, data.hex() or "(empty)")
             return False
-        joint = self._joint_of.get((channel, data[0]))
-        if joint is None:
+        if outcome == _UNKNOWN_MOTOR:
             self.counters.unknown_ids += 1
             self._report(("unknown", channel, data[0]), "reply from unknown motor id %d on %s", data[0], channel)
             return False
-        motor = self._motors[joint]
-        try:
-            reply = unpack_reply(data, motor.ranges)
-        except ProtocolError as error:
-            self.counters.corrupt_frames += 1
-            self._report(("corrupt", channel), "corrupt reply on %s: %s", channel, error)
-            return False
-        m = self.measurements
-        n = motor.transmission
-        m.position[joint] = motor.direction * (reply.position - motor.offset) / n
-        m.velocity[joint] = motor.direction * reply.velocity / n
-        m.torque[joint] = motor.direction * reply.torque * n
-        m.reply_time[joint] = self.clock()
-        m.missed[joint] = 0
         self.counters.received += 1
-        self._awaiting[joint] = 0
         return True

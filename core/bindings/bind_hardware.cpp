@@ -3,7 +3,7 @@
 #include <nanobind/stl/vector.h>
 
 #include "arrays.hpp"
-#include "cheetah3/frame_exchange.hpp"
+#include "cheetah3/motor_bus_exchange.hpp"
 #include "cheetah3/motor_protocol.hpp"
 #include "cheetah3/safety_limits.hpp"
 
@@ -73,8 +73,17 @@ using IntOut = nb::ndarray<int, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using Int64Out = nb::ndarray<std::int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using FlagsOut = nb::ndarray<std::uint8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
+JointMeasurementArrays Measurements(OutArray& position, OutArray& velocity, OutArray& torque, OutArray& reply_time,
+                                    Int64Out& missed, FlagsOut& awaiting) {
+  for (const auto size :
+       {position.size(), velocity.size(), torque.size(), reply_time.size(), missed.size(), awaiting.size()}) {
+    CheckSize(size, static_cast<long>(kNumJoints), "measurements");
+  }
+  return {position.data(), velocity.data(), torque.data(), reply_time.data(), missed.data(), awaiting.data()};
+}
+
 void BindFrameExchange(nb::module_& m) {
-  nb::class_<ReceiveReport>(m, "ReceiveReport", "What a receive pass of FrameSocketExchange found.")
+  nb::class_<ReceiveReport>(m, "ReceiveReport", "What a receive pass of MotorBusExchange found.")
       .def_ro("frames", &ReceiveReport::frames)
       .def_ro("replies", &ReceiveReport::replies)
       .def_ro("corrupt", &ReceiveReport::corrupt)
@@ -85,17 +94,18 @@ void BindFrameExchange(nb::module_& m) {
       .def_ro("unknown_id", &ReceiveReport::unknown_id)
       .def_ro("failure_channel", &ReceiveReport::failure_channel)
       .def_ro("failure_errno", &ReceiveReport::failure_errno);
-  nb::class_<SendReport>(m, "SendReport", "What a send of FrameSocketExchange found.")
+  nb::class_<SendReport>(m, "SendReport", "What a send of MotorBusExchange found.")
       .def_ro("failed", &SendReport::failed)
       .def_ro("dropped", &SendReport::dropped)
       .def_ro("gone", &SendReport::gone)
       .def_ro("gone_channels", &SendReport::gone_channels);
-  nb::class_<FrameSocketExchange>(m, "FrameSocketExchange",
-                                  "The host's side of the motor buses on Unix datagram frame sockets, a round at a "
-                                  "time (see frame_exchange.hpp).")
+  nb::class_<MotorBusExchange>(
+      m, "MotorBusExchange",
+      "The host's side of the motor buses: replies into joint measurements on any bus, and on Unix "
+      "datagram frame sockets the whole round (see motor_bus_exchange.hpp).")
       .def(
           "__init__",
-          [](FrameSocketExchange* self, const std::vector<int>& channels, const std::vector<int>& can_ids,
+          [](MotorBusExchange* self, const std::vector<int>& channels, const std::vector<int>& can_ids,
              const InArray& directions, const InArray& offsets, const InArray& transmissions,
              const std::vector<MotorRanges>& ranges, const std::vector<int>& send_order, int num_channels,
              int host_id) {
@@ -103,7 +113,7 @@ void BindFrameExchange(nb::module_& m) {
             if (channels.size() != n || can_ids.size() != n || directions.size() != n || offsets.size() != n ||
                 transmissions.size() != n) {
               throw nb::value_error(
-                  "FrameSocketExchange: one channel, id, direction, offset, transmission and "
+                  "MotorBusExchange: one channel, id, direction, offset, transmission and "
                   "ranges per motor");
             }
             std::vector<ExchangeMotor> motors;
@@ -111,15 +121,15 @@ void BindFrameExchange(nb::module_& m) {
               motors.push_back({channels[j], can_ids[j], directions.data()[j], offsets.data()[j],
                                 transmissions.data()[j], ranges[j]});
             }
-            new (self) FrameSocketExchange(std::move(motors), send_order, num_channels, host_id);
+            new (self) MotorBusExchange(std::move(motors), send_order, num_channels, host_id);
           },
           nb::arg("channels"), nb::arg("can_ids"), nb::arg("directions"), nb::arg("offsets"), nb::arg("transmissions"),
           nb::arg("ranges"), nb::arg("send_order"), nb::arg("num_channels"), nb::arg("host_id"))
-      .def("set_channel", &FrameSocketExchange::SetChannel, nb::arg("channel"), nb::arg("fd"), nb::arg("peers"),
+      .def("set_channel", &MotorBusExchange::SetChannel, nb::arg("channel"), nb::arg("fd"), nb::arg("peers"),
            "The bus's socket and the paths of its peers.")
       .def(
           "send",
-          [](const FrameSocketExchange& self, nb::bytes frames, IntOut status) {
+          [](const MotorBusExchange& self, nb::bytes frames, IntOut status) {
             CheckSize(status.size(), static_cast<long>(kNumJoints), "status");
             CheckSize(frames.size(), 8L * kNumJoints, "frames");
             return self.Send(reinterpret_cast<const std::uint8_t*>(frames.c_str()), status.data());
@@ -127,15 +137,24 @@ void BindFrameExchange(nb::module_& m) {
           nb::arg("frames"), nb::arg("status").noconvert(),
           "One frame per motor (8 bytes per joint, joint order); status[j] = 0 if it went out, else the errno.")
       .def(
+          "take_reply",
+          [](const MotorBusExchange& self, int channel, nb::bytes data, double now, OutArray position,
+             OutArray velocity, OutArray torque, OutArray reply_time, Int64Out missed, FlagsOut awaiting) {
+            return static_cast<int>(
+                self.TakeReply(channel, reinterpret_cast<const std::uint8_t*>(data.c_str()), data.size(), now,
+                               Measurements(position, velocity, torque, reply_time, missed, awaiting)));
+          },
+          nb::arg("channel"), nb::arg("data"), nb::arg("now"), nb::arg("position").noconvert(),
+          nb::arg("velocity").noconvert(), nb::arg("torque").noconvert(), nb::arg("reply_time").noconvert(),
+          nb::arg("missed").noconvert(), nb::arg("awaiting").noconvert(),
+          "A reply's data (6 to 8 bytes) from bus `channel` into the measurements: 0 taken, 1 corrupt, 2 from a "
+          "motor id not on that bus.")
+      .def(
           "receive",
-          [](const FrameSocketExchange& self, int max_frames, double now, OutArray position, OutArray velocity,
+          [](const MotorBusExchange& self, int max_frames, double now, OutArray position, OutArray velocity,
              OutArray torque, OutArray reply_time, Int64Out missed, FlagsOut awaiting) {
-            for (const auto size :
-                 {position.size(), velocity.size(), torque.size(), reply_time.size(), missed.size(), awaiting.size()}) {
-              CheckSize(size, static_cast<long>(kNumJoints), "measurements");
-            }
-            return self.Receive(max_frames, now, position.data(), velocity.data(), torque.data(), reply_time.data(),
-                                missed.data(), awaiting.data());
+            return self.Receive(max_frames, now,
+                                Measurements(position, velocity, torque, reply_time, missed, awaiting));
           },
           nb::arg("max_frames"), nb::arg("now"), nb::arg("position").noconvert(), nb::arg("velocity").noconvert(),
           nb::arg("torque").noconvert(), nb::arg("reply_time").noconvert(), nb::arg("missed").noconvert(),

@@ -1,10 +1,10 @@
-// The host's side of the motor buses on frame sockets, a round at a time
-// with no Python per frame (cheetah3.hardware.can_transport): every motor's
-// frame sent in SocketCAN's layout (struct can_frame: id, length, 3 pad
-// bytes, 8 data bytes), and the replies queued on the sockets read, decoded
-// (MIT protocol, motor_protocol.hpp) and turned into joint measurements. A
-// socket is a Unix datagram socket of a `unix_datagram` bus, which sends to
-// each peer's address in turn.
+// The host's side of the motor buses (cheetah3.hardware.can_transport): a
+// motor's reply (MIT protocol, motor_protocol.hpp) decoded and turned into
+// its joint's measurement, on any bus; and on frame sockets the whole round
+// with no Python per frame: every motor's frame sent in SocketCAN's layout
+// (struct can_frame: id, length, 3 pad bytes, 8 data bytes), and the replies
+// queued on the sockets read and taken. A socket is a Unix datagram socket
+// of a `unix_datagram` bus, which sends to each peer's address in turn.
 #pragma once
 
 #include <sys/un.h>
@@ -49,11 +49,23 @@ struct ReceiveReport {
   int failure_errno = 0;
 };
 
-class FrameSocketExchange {
+// Where a joint's measurement is kept (joint side, 12 each).
+struct JointMeasurementArrays {
+  double* position;
+  double* velocity;
+  double* torque;
+  double* reply_time;
+  std::int64_t* missed;
+  std::uint8_t* awaiting;  // 1: sent this round, no reply yet
+};
+
+enum class ReplyOutcome { kTaken = 0, kCorrupt = 1, kUnknownMotor = 2 };
+
+class MotorBusExchange {
  public:
   // motors: in joint order; send_order: the joints in the order their
   // frames go out.
-  FrameSocketExchange(std::vector<ExchangeMotor> motors, std::vector<int> send_order, int num_channels, int host_id);
+  MotorBusExchange(std::vector<ExchangeMotor> motors, std::vector<int> send_order, int num_channels, int host_id);
 
   // The bus's socket and the addresses its frames go to.
   void SetChannel(int channel, int fd, const std::vector<std::string>& peers);
@@ -63,11 +75,15 @@ class FrameSocketExchange {
   // peer of its bus, else the errno of the send that failed.
   SendReport Send(const std::uint8_t* frames, int* status) const;
 
-  // Reads at most `max_frames` frames from each bus; each motor's reply
-  // sets its joint's measurement (joint side), reply_time = now, missed = 0
-  // and awaiting = 0.
-  ReceiveReport Receive(int max_frames, double now, double* position, double* velocity, double* torque,
-                        double* reply_time, std::int64_t* missed, std::uint8_t* awaiting) const;
+  // A reply to the host (its data, 6 to 8 bytes) from `channel`: the
+  // motor's joint gets its measurement, reply_time = now, missed = 0 and
+  // awaiting = 0; or the reply is corrupt (length, decoding), or from a
+  // motor id not on that bus.
+  ReplyOutcome TakeReply(int channel, const std::uint8_t* data, std::size_t length, double now,
+                         const JointMeasurementArrays& measurements) const;
+
+  // Reads at most `max_frames` frames from each bus and takes the replies.
+  ReceiveReport Receive(int max_frames, double now, const JointMeasurementArrays& measurements) const;
 
  private:
   struct Channel {

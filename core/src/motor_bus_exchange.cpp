@@ -1,4 +1,4 @@
-#include "cheetah3/frame_exchange.hpp"
+#include "cheetah3/motor_bus_exchange.hpp"
 
 #include <sys/socket.h>
 
@@ -19,7 +19,7 @@ sockaddr_un Address(const std::string& path) {
   sockaddr_un address{};
   address.sun_family = AF_UNIX;
   if (path.size() >= sizeof(address.sun_path)) {
-    throw std::invalid_argument("FrameSocketExchange: a socket path is too long: " + path);
+    throw std::invalid_argument("MotorBusExchange: a socket path is too long: " + path);
   }
   std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
   return address;
@@ -27,8 +27,8 @@ sockaddr_un Address(const std::string& path) {
 
 }  // namespace
 
-FrameSocketExchange::FrameSocketExchange(std::vector<ExchangeMotor> motors, std::vector<int> send_order,
-                                         int num_channels, int host_id)
+MotorBusExchange::MotorBusExchange(std::vector<ExchangeMotor> motors, std::vector<int> send_order, int num_channels,
+                                   int host_id)
     : motors_(std::move(motors)),
       send_order_(std::move(send_order)),
       channels_(static_cast<std::size_t>(num_channels)),
@@ -37,20 +37,20 @@ FrameSocketExchange::FrameSocketExchange(std::vector<ExchangeMotor> motors, std:
   for (std::size_t j = 0; j < motors_.size(); ++j) {
     const ExchangeMotor& motor = motors_[j];
     if (motor.channel < 0 || motor.channel >= num_channels || motor.can_id < 0 || motor.can_id >= kMaxCanId) {
-      throw std::invalid_argument("FrameSocketExchange: a motor's channel or CAN id is out of range");
+      throw std::invalid_argument("MotorBusExchange: a motor's channel or CAN id is out of range");
     }
     joint_of_id_[static_cast<std::size_t>(motor.channel)][static_cast<std::size_t>(motor.can_id)] = static_cast<int>(j);
   }
   for (const int joint : send_order_) {
     if (joint < 0 || joint >= static_cast<int>(motors_.size())) {
-      throw std::invalid_argument("FrameSocketExchange: the send order names a joint that is not there");
+      throw std::invalid_argument("MotorBusExchange: the send order names a joint that is not there");
     }
   }
 }
 
-void FrameSocketExchange::SetChannel(int channel, int fd, const std::vector<std::string>& peers) {
+void MotorBusExchange::SetChannel(int channel, int fd, const std::vector<std::string>& peers) {
   if (channel < 0 || channel >= static_cast<int>(channels_.size())) {
-    throw std::invalid_argument("FrameSocketExchange: no such channel");
+    throw std::invalid_argument("MotorBusExchange: no such channel");
   }
   Channel& bus = channels_[static_cast<std::size_t>(channel)];
   bus.fd = fd;
@@ -61,7 +61,7 @@ void FrameSocketExchange::SetChannel(int channel, int fd, const std::vector<std:
   }
 }
 
-SendReport FrameSocketExchange::Send(const std::uint8_t* frames, int* status) const {
+SendReport MotorBusExchange::Send(const std::uint8_t* frames, int* status) const {
   SendReport report;
   std::uint8_t frame[kClassicFrameSize] = {};
   for (const int joint : send_order_) {
@@ -92,9 +92,36 @@ SendReport FrameSocketExchange::Send(const std::uint8_t* frames, int* status) co
   return report;
 }
 
-ReceiveReport FrameSocketExchange::Receive(int max_frames, double now, double* position, double* velocity,
-                                           double* torque, double* reply_time, std::int64_t* missed,
-                                           std::uint8_t* awaiting) const {
+ReplyOutcome MotorBusExchange::TakeReply(int channel, const std::uint8_t* data, std::size_t length, double now,
+                                         const JointMeasurementArrays& measurements) const {
+  if (channel < 0 || channel >= static_cast<int>(channels_.size())) {
+    throw std::invalid_argument("MotorBusExchange: no such channel");
+  }
+  if (length < 6 || length > 8) {
+    return ReplyOutcome::kCorrupt;
+  }
+  const int joint = joint_of_id_[static_cast<std::size_t>(channel)][data[0]];
+  if (joint < 0) {
+    return ReplyOutcome::kUnknownMotor;
+  }
+  const ExchangeMotor& motor = motors_[static_cast<std::size_t>(joint)];
+  MotorReply reply{};
+  try {
+    reply = UnpackReply(data, length, motor.ranges);
+  } catch (const ProtocolError&) {
+    return ReplyOutcome::kCorrupt;
+  }
+  const double n = motor.transmission;
+  measurements.position[joint] = motor.direction * (reply.position - motor.offset) / n;
+  measurements.velocity[joint] = motor.direction * reply.velocity / n;
+  measurements.torque[joint] = motor.direction * reply.torque * n;
+  measurements.reply_time[joint] = now;
+  measurements.missed[joint] = 0;
+  measurements.awaiting[joint] = 0;
+  return ReplyOutcome::kTaken;
+}
+
+ReceiveReport MotorBusExchange::Receive(int max_frames, double now, const JointMeasurementArrays& measurements) const {
   ReceiveReport report;
   std::uint8_t frame[kFdFrameSize];
   for (std::size_t c = 0; c < channels_.size(); ++c) {
@@ -120,37 +147,21 @@ ReceiveReport FrameSocketExchange::Receive(int max_frames, double now, double* p
       if ((id & kErrorFlag) != 0 || static_cast<int>(id & kExtendedMask) != host_id_) {
         continue;  // not a reply to the host
       }
-      const std::size_t length = frame[4];
       const std::uint8_t* data = frame + 8;
-      if (length < 6 || length > 8) {
-        ++report.corrupt;
-        report.corrupt_channel = static_cast<int>(c);
-        continue;
+      switch (TakeReply(static_cast<int>(c), data, frame[4], now, measurements)) {
+        case ReplyOutcome::kTaken:
+          ++report.replies;
+          break;
+        case ReplyOutcome::kCorrupt:
+          ++report.corrupt;
+          report.corrupt_channel = static_cast<int>(c);
+          break;
+        case ReplyOutcome::kUnknownMotor:
+          ++report.unknown;
+          report.unknown_channel = static_cast<int>(c);
+          report.unknown_id = data[0];
+          break;
       }
-      const int joint = joint_of_id_[c][data[0]];
-      if (joint < 0) {
-        ++report.unknown;
-        report.unknown_channel = static_cast<int>(c);
-        report.unknown_id = data[0];
-        continue;
-      }
-      const ExchangeMotor& motor = motors_[static_cast<std::size_t>(joint)];
-      MotorReply reply{};
-      try {
-        reply = UnpackReply(data, length, motor.ranges);
-      } catch (const ProtocolError&) {
-        ++report.corrupt;
-        report.corrupt_channel = static_cast<int>(c);
-        continue;
-      }
-      const double n = motor.transmission;
-      position[joint] = motor.direction * (reply.position - motor.offset) / n;
-      velocity[joint] = motor.direction * reply.velocity / n;
-      torque[joint] = motor.direction * reply.torque * n;
-      reply_time[joint] = now;
-      missed[joint] = 0;
-      awaiting[joint] = 0;
-      ++report.replies;
     }
   }
   return report;
