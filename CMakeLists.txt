@@ -27,6 +27,17 @@ execute_process(
 find_package(nanobind CONFIG REQUIRED)
 find_package(pinocchio REQUIRED)
 
+# The signal layouts, defined once in cheetah3/signals/layouts.py, as C++
+# constants (cheetah3/signal_layouts.hpp in the build folder).
+set(GENERATED_INCLUDE "${CMAKE_CURRENT_BINARY_DIR}/generated")
+add_custom_command(
+  OUTPUT "${GENERATED_INCLUDE}/cheetah3/signal_layouts.hpp"
+  COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/core/generate_signal_layouts.py"
+          "${CMAKE_CURRENT_SOURCE_DIR}/cheetah3/signals/layouts.py" "${GENERATED_INCLUDE}/cheetah3/signal_layouts.hpp"
+  DEPENDS core/generate_signal_layouts.py cheetah3/signals/layouts.py
+  COMMENT "Generating the signal layouts")
+add_custom_target(signal_layouts DEPENDS "${GENERATED_INCLUDE}/cheetah3/signal_layouts.hpp")
+
 # The laws, one source per concept; warnings are errors in our code (the
 # dependencies' headers are system headers).
 add_library(cheetah3_laws STATIC
@@ -46,7 +57,8 @@ add_library(cheetah3_laws STATIC
   core/src/state_estimation.cpp
   core/src/swing_leg_law.cpp
   core/src/swing_trajectory.cpp)
-target_include_directories(cheetah3_laws PUBLIC core/include)
+target_include_directories(cheetah3_laws PUBLIC core/include "${GENERATED_INCLUDE}")
+add_dependencies(cheetah3_laws signal_layouts)
 target_link_libraries(cheetah3_laws PUBLIC pinocchio::pinocchio)
 set_target_properties(cheetah3_laws PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(cheetah3_laws PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror)

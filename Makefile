@@ -6,11 +6,13 @@ CXX ?= c++
 VENV := .venv
 STAMP := $(VENV)/.installed
 CORE_SOURCES := CMakeLists.txt $(shell find core -name '*.cpp' -o -name '*.hpp' 2>/dev/null)
+# the core's signal layouts are generated from their one definition
+LAYOUT_SOURCES := cheetah3/signals/layouts.py core/generate_signal_layouts.py
 # the build requirements of pyproject.toml, installed into .venv so that the
 # editable install builds the core there (and incrementally, in build/)
 BUILD_REQUIREMENTS = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) for r in tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
 
-$(STAMP): pyproject.toml $(CORE_SOURCES)
+$(STAMP): pyproject.toml $(CORE_SOURCES) $(LAYOUT_SOURCES)
 	@printf 'int main() { if constexpr (sizeof(long) >= 4) { return 0; } }\n' | $(CXX) -std=c++17 -x c++ - -o /dev/null 2>/dev/null \
 		|| { echo "cheetah3 set-up: a C++17 compiler is needed to build the compiled core, and '$(CXX)' is not one (install g++ or clang++, or set CXX)" >&2; exit 1; }
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)

@@ -37,13 +37,20 @@ def replay_times(problems: RecordedProblems, solver: str, repeats: int) -> tuple
     for _ in range(repeats):
         for times, rebuild in ((rebuilt, True), (persistent, False)):
             planner = CondensedForcePlanner(config, *problems.body, prebuild=not rebuild)
+            previous = None
             for index in range(len(problems)):
                 x0, recorded_reference, *rest = problems.arguments(index)
                 start = time.perf_counter()
                 reference = problems.recompute_reference(index)
                 if rebuild:
                     planner = CondensedForcePlanner(config, *problems.body, prebuild=False)
-                planner.solve(x0, reference, *rest)
+                previous = planner.solve(
+                    x0,
+                    reference,
+                    *rest,
+                    previous_forces=previous,
+                    steps_since_last_solve=problems.warm_start_shift(index),
+                ).forces
                 times.append(time.perf_counter() - start)
                 np.testing.assert_allclose(reference, recorded_reference, atol=1e-9)
     return np.array(persistent) * 1e3, np.array(rebuilt) * 1e3

@@ -17,7 +17,8 @@ import pathlib
 
 import numpy as np
 
-from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
+from cheetah3.mpc.reference_trajectory import reference_trajectory
+from cheetah3.signals import OperatorCommandVector
 from cheetah3.systems import reference as reference_system
 from diagrams import SCENARIOS_DIR
 from diagrams.runner import build_diagram, run_diagram
@@ -56,15 +57,20 @@ class RecordedProblems:
         return len(self.dt)
 
     def arguments(self, index: int) -> tuple:
-        """The positional arguments of `CondensedForcePlanner.solve` for one problem."""
+        """The problem's positional arguments of `CondensedForcePlanner.solve`
+        and `objective` (x0, reference, contact schedule, feet, dt); its
+        warm start is the previous problem's plan, `warm_start_shift(index)` steps on."""
         return (
             self.x0[index],
             self.reference[index],
             self.contact_schedule[index],
             self.foot_positions_relative[index],
             float(self.dt[index]),
-            int(self.shift[index]),
         )
+
+    def warm_start_shift(self, index: int) -> int:
+        """Steps from the previous problem's plan to this one's."""
+        return int(self.shift[index])
 
     def recompute_reference(self, index: int) -> np.ndarray:
         """Recomputes the reference of one problem from ReferenceTrajectory's
@@ -72,7 +78,7 @@ class RecordedProblems:
         height, offset, slope_x, slope_y = self.ground[index]
         return reference_trajectory(
             self.x0[index],
-            OperatorCommand.from_vector(self.command[index]),
+            OperatorCommandVector(self.command[index]),
             float(self.dt[index]),
             self.horizon,
             ground_height=height,
@@ -96,19 +102,36 @@ def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, 
     rows: list[tuple] = []
 
     last_reference_inputs: list = []
+    update_time = [0.0]  # of the update in progress
+    update_plan = mpc._update_plan
+
+    def timed_update(context, discrete_state, regular=True):
+        update_time[0] = context.get_time()
+        return update_plan(context, discrete_state, regular)
 
     def recording_reference(x0, command, dt, horizon, ground_height, com_height_offset, ground_slope):
-        last_reference_inputs[:] = [command.to_vector(), [ground_height, com_height_offset, *ground_slope]]
+        last_reference_inputs[:] = [command.value().copy(), [ground_height, com_height_offset, *ground_slope]]
         return reference_trajectory(x0, command, dt, horizon, ground_height, com_height_offset, ground_slope)
 
-    def recording_solve(x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve=1, **kw):
-        plan = solve(x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve, **kw)
-        last_update_time = mpc.records[-1].time if mpc.records else 0.0
-        if last_update_time >= start:
+    def recording_solve(
+        x0,
+        reference,
+        contact_schedule,
+        foot_positions_relative,
+        dt,
+        previous_forces=None,
+        steps_since_last_solve=1,
+        **kw,
+    ):
+        plan = solve(
+            x0, reference, contact_schedule, foot_positions_relative, dt, previous_forces, steps_since_last_solve, **kw
+        )
+        if update_time[0] >= start:
             problem = (x0, reference, contact_schedule, foot_positions_relative, dt, steps_since_last_solve)
             rows.append((*problem, plan.forces, *last_reference_inputs))
         return plan
 
+    mpc._update_plan = timed_update
     planner.solve = recording_solve
     reference_system.reference_trajectory = recording_reference
     try:

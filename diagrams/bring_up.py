@@ -28,8 +28,8 @@ from cheetah3.hardware.safety_supervisor import JointCommands
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS
 from cheetah3.robot.robot_state import roll_pitch_yaw, rotation_from_quaternion
 from diagrams.hardware import motor_layout
+from diagrams.hardware_station import connect_robot
 from diagrams.scenario import Scenario
-from diagrams.station import connect_robot
 
 EXCHANGES = 20  # rounds of frames to every motor
 IMU_READ_TIME = 0.5  # s

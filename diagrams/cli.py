@@ -19,7 +19,6 @@ in its own process, until SIGTERM or Ctrl-C.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import os
@@ -128,13 +127,13 @@ def _write_outputs(args, scenario, run, description, out: Path, extra: dict | No
     return metrics
 
 
-def _loop_line(t: float, timing, station, period: float) -> str:
-    counters = station.legs.transport.counters
+def _loop_line(t: float, timing, status: dict, period: float) -> str:
+    counters = status["can_counters"]
     return (
         f"    t {t:.1f} s: loop period p50 {timing.period_p50 * 1e3:.2f} ms (nominal {period * 1e3:g}), "
         f"p99 {timing.period_p99 * 1e3:.2f} ms, missed {timing.missed_deadlines}; "
-        f"missed replies {counters.missed_replies} (read late {counters.late_replies}); "
-        f"supervisor {station.legs.supervisor.state.value}\n"
+        f"missed replies {counters['missed_replies']} (read late {counters['late_replies']}); "
+        f"supervisor {status['supervisor_state']}\n"
     )
 
 
@@ -191,34 +190,31 @@ def _run(args, hardware: bool) -> int:
     bar = _progress_printer(sys.stdout)
     period = scenario.controller.leg_control_period
 
-    def progress(t, duration, timing):
+    def progress(t, duration, timing, status):
         bar(t, duration)
         if timing is not None and int(4 * t) % 4 == 0:
-            sys.stdout.write(_loop_line(t, timing, diagram.station, period))
+            sys.stdout.write(_loop_line(t, timing, status, period))
             sys.stdout.flush()
 
-    run = run_diagram(diagram, progress=progress)
+    try:
+        run = run_diagram(diagram, progress=progress)
+    finally:
+        diagram.close()
     if sys.stdout.isatty():
         print()
     extra = {}
     if args.gamepad is not None:
         # a live operator: the scenario's command segments are not what was asked
         extra.update({"operator": f"gamepad {args.gamepad}", "segments": []})
-    if hardware:
-        legs = diagram.station.legs
-        extra |= {
-            "loop_timing": run.loop_timing.as_dict(),
-            "supervisor_state": legs.supervisor.state.value,
-            "supervisor_fault": legs.supervisor.fault,
-            "can_counters": dataclasses.asdict(legs.transport.counters),
-        }
+    if run.loop_timing is not None:
+        extra |= {"loop_timing": run.loop_timing.as_dict(), **run.hardware}
     _write_outputs(args, scenario, run, diagram.description, out, extra)
-    if hardware:
-        timing, supervisor = run.loop_timing, diagram.station.legs.supervisor
+    if run.loop_timing is not None:
+        timing, state, fault = run.loop_timing, run.hardware["supervisor_state"], run.hardware["supervisor_fault"]
         print(
             f"  loop: period p50 {timing.period_p50 * 1e3:.2f} ms, p99 {timing.period_p99 * 1e3:.2f} ms, "
             f"max {timing.period_max * 1e3:.2f} ms; {timing.missed_deadlines} of {timing.ticks} periods over 1.5x; "
-            f"supervisor {supervisor.state.value}" + (f" ({supervisor.fault})" if supervisor.fault else "")
+            f"supervisor {state}" + (f" ({fault})" if fault else "")
         )
     return 0
 

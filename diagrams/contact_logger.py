@@ -1,4 +1,6 @@
-"""FootContactLogger: samples the plant's contact forces on each foot."""
+"""FootContacts: the plant's contact forces on each foot as a vector, for a
+Drake logger (the run's contact forces and points are that logger's log, in
+the context)."""
 
 from __future__ import annotations
 
@@ -7,34 +9,38 @@ from pydrake.common.value import Value
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
+NUM_FEET = 4
+FOOT_CONTACTS_SIZE = 6 * NUM_FEET
 
-class FootContactLogger(LeafSystem):
+
+def split_foot_contacts(log: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(forces, points), each (n, 4, 3), of a log (n, 24) of FootContacts."""
+    log = np.asarray(log).reshape(-1, 2, NUM_FEET, 3)
+    return log[:, 0], log[:, 1]
+
+
+class FootContacts(LeafSystem):
     """Input ports:
       contact_results (abstract ContactResults) from the MultibodyPlant.
-
-    Every `period` seconds it records the total contact force of the ground on
-    each foot body (world frame, N) and the contact point, into arrays
-    allocated once for `capacity` samples (the last ones kept past it);
-    `times`, `forces` (n, 4, 3) and `points` (n, 4, 3) hold them.
+    Output ports:
+      foot_contacts (24): the total contact force of the ground on each foot
+        body (world frame, N; (4, 3)), then each foot's contact point (world
+        frame, m; NaN where the foot touches nothing). Computed only when
+        read (by a logger, at its period).
     """
 
-    def __init__(self, foot_body_indices, period: float, capacity: int = 100_000):
+    def __init__(self, foot_body_indices):
         super().__init__()
         self._feet = {int(index): leg for leg, index in enumerate(foot_body_indices)}
         self._contact = self.DeclareAbstractInputPort("contact_results", Value(ContactResults()))
-        self.DeclarePeriodicPublishEvent(period, 0.0, self._record)
-        # written through at once (np.full), so that memory does not grow as they fill
-        self._times = np.full(capacity, 0.0)
-        self._forces = np.full((capacity, len(self._feet), 3), 0.0)
-        self._points = np.full((capacity, len(self._feet), 3), 0.0)
-        self._count = 0
+        self.DeclareVectorOutputPort(
+            "foot_contacts", FOOT_CONTACTS_SIZE, self._calc_foot_contacts, {self._contact.ticket()}
+        )
 
-    def _record(self, context):
+    def _calc_foot_contacts(self, context, output):
         results = self._contact.Eval(context)
-        row = self._count % len(self._times)
-        forces, points = self._forces[row], self._points[row]
-        forces[:] = 0.0
-        points[:] = np.nan
+        forces = np.zeros((NUM_FEET, 3))
+        points = np.full((NUM_FEET, 3), np.nan)
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
             # contact_force() acts on body B; the ground is the other body.
@@ -43,24 +49,4 @@ class FootContactLogger(LeafSystem):
                 if leg is not None:
                     forces[leg] += sign * info.contact_force()
                     points[leg] = info.contact_point()
-        self._times[row] = context.get_time()
-        self._count += 1
-
-    def _ordered(self, values: np.ndarray) -> np.ndarray:
-        capacity = len(self._times)
-        if self._count <= capacity:
-            return values[: self._count].copy()
-        start = self._count % capacity
-        return np.concatenate([values[start:], values[:start]])
-
-    @property
-    def times(self) -> np.ndarray:
-        return self._ordered(self._times)
-
-    @property
-    def forces(self) -> np.ndarray:
-        return self._ordered(self._forces)
-
-    @property
-    def points(self) -> np.ndarray:
-        return self._ordered(self._points)
+        output.SetFromVector(np.concatenate([forces.ravel(), points.ravel()]))

@@ -39,9 +39,9 @@ from cheetah3.robot.robot_state import POSITION, QUATERNION, roll_pitch_yaw, rot
 from cheetah3.systems.operator_command import scheduled_modes
 from diagrams.emulated_robot import EmulatedRobot
 from diagrams.hardware import motor_layout
+from diagrams.hardware_station import make_emulated_robot
 from diagrams.scenario import Scenario
 from diagrams.simulated_robot import has_fallen
-from diagrams.station import make_emulated_robot
 
 IDLE_IMU_PERIOD = 0.005  # s between IMU packets while the world stands still
 

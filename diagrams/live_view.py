@@ -24,6 +24,7 @@ from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import LEG_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.signals import MpcPlanVector
 from diagrams.simulated_robot import permutation_matrix, state_permutation
 
 FORCE_SCALE = 1.0 / 500.0  # m of line per N
@@ -44,17 +45,18 @@ def start_meshcat(host: str = "localhost", port: int | None = None) -> Meshcat:
 
 class PlanDrawer(LeafSystem):
     """Input ports:
-      robot_state (37): where the robot is (ground truth, or the estimate).
-      footholds (12): the plan's footholds, world frame (m).
+      robot_state (RobotStateVector): where the robot is (ground truth, or
+        the estimate).
+      plan (MpcPlanVector of the horizon k): its footholds, world frame (m).
       foot_forces (12): the current MPC step's forces on the feet (N, world).
     Draws them into `meshcat` under PLAN_PATH every 1 / FRAME_RATE s."""
 
-    def __init__(self, description: RobotDescription, meshcat: Meshcat):
+    def __init__(self, description: RobotDescription, meshcat: Meshcat, horizon: int):
         super().__init__()
         self._meshcat = meshcat
         self._kinematics = LegKinematics(description)
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
-        self._footholds = self.DeclareVectorInputPort("footholds", 3 * NUM_LEGS)
+        self._plan = self.DeclareVectorInputPort("plan", MpcPlanVector.size(horizon))
         self._foot_forces = self.DeclareVectorInputPort("foot_forces", 3 * NUM_LEGS)
         for leg in LEG_NAMES:
             meshcat.SetObject(f"{PLAN_PATH}/footholds/{leg}", Sphere(1.5 * description.foot_radius), FOOTHOLD_COLOUR)
@@ -63,7 +65,7 @@ class PlanDrawer(LeafSystem):
 
     def _draw(self, context):
         robot = RobotState.from_vector(self._robot_state.Eval(context))
-        footholds = self._footholds.Eval(context).reshape(NUM_LEGS, 3)
+        footholds = MpcPlanVector(self._plan.Eval(context)).footholds().reshape(NUM_LEGS, 3)
         forces = self._foot_forces.Eval(context).reshape(NUM_LEGS, 3)
         feet = robot.position + self._kinematics.foot_positions(robot.joint_positions) @ robot.rotation.T
         for leg, name in enumerate(LEG_NAMES):
@@ -100,11 +102,14 @@ class EstimatedRobotView:
         MeshcatVisualizer.AddToBuilder(builder, self.scene_graph, meshcat)
 
 
-def add_plan_drawer(builder, description: RobotDescription, meshcat: Meshcat, robot_state_port, control) -> None:
-    """A PlanDrawer fed by the controller sub-diagram `control`."""
-    drawer = builder.AddNamedSystem("plan_drawer", PlanDrawer(description, meshcat))
+def add_plan_drawer(
+    builder, description: RobotDescription, meshcat: Meshcat, robot_state_port, control, horizon: int
+) -> None:
+    """A PlanDrawer fed by the controller sub-diagram `control` (its MPC's
+    horizon `horizon`)."""
+    drawer = builder.AddNamedSystem("plan_drawer", PlanDrawer(description, meshcat, horizon))
     builder.Connect(robot_state_port, drawer.GetInputPort("robot_state"))
-    builder.Connect(control.GetOutputPort("footholds"), drawer.GetInputPort("footholds"))
+    builder.Connect(control.GetOutputPort("plan"), drawer.GetInputPort("plan"))
     builder.Connect(control.GetOutputPort("foot_forces"), drawer.GetInputPort("foot_forces"))
 
 

@@ -17,7 +17,7 @@ from pydrake.systems.framework import LeafSystem
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, ROBOT_STATE_SIZE
-from diagrams.recording import log_frame, log_static_scene
+from diagrams.rerun_frames import log_frame, log_static_scene
 
 FRAME_RATE = 30.0
 
@@ -30,6 +30,7 @@ class RerunStreamer(LeafSystem):
         self.recording = rr.RecordingStream("cheetah3")
         self.recording.connect_grpc(address)
         log_static_scene(self.recording, description)
+        self._closed = False
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._foot_forces = self.DeclareVectorInputPort("foot_forces", 3 * NUM_LEGS)
         self.DeclarePeriodicPublishEvent(1.0 / FRAME_RATE, 0.0, self._log)
@@ -43,9 +44,17 @@ class RerunStreamer(LeafSystem):
         for name, angle in zip(JOINT_NAMES, state[JOINT_POSITIONS]):
             recording.log(f"joints/{name}", rr.Scalars(float(angle)))
 
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
     def close(self) -> None:
-        self.recording.flush()
-        self.recording.disconnect()
+        """Flushes what is still queued to the viewer, then disconnects
+        (once; a run's diagram closes it at its end)."""
+        if not self._closed:
+            self.recording.flush()
+            self.recording.disconnect()
+            self._closed = True
 
 
 def add_rerun_streamer(

@@ -1,19 +1,23 @@
-"""A run of a scenario, simulated or on hardware: the station (diagrams.station),
-the state estimator and the controller sub-diagram (diagrams.controller) in
-one Diagram, with its loggers; and the one run loop that serves both
-`cheetah3 simulate` and `cheetah3 hardware`.
+"""A run of a scenario, simulated or on hardware: the station (a Station of
+diagrams.station: simulated or real), the state estimator and the
+controller sub-diagram (diagrams.controller) in one Diagram, with its
+loggers; and the one run loop that serves both `cheetah3 simulate` and
+`cheetah3 hardware`. It picks the station (make_station) and the clock
+(make_clock) and asks nothing else of which they are.
 
-The loop advances the simulator in chunks: a quarter second at a time in
-simulation (as fast as the machine goes), one control period at a time on
-hardware, each started at its own deadline on the wall clock (a late tick
-starts at once, and the loop does not run the ticks it owes back to back).
-Every quarter second it reports progress and checks for the end: a fall (on
-the ground truth where there is one, the estimate on a robot), or the
-safety supervisor having stopped the motors. Ctrl-C ends it too, with
-everything recorded so far; on hardware every end goes through the
-supervisor's damped stop. Nothing it keeps per tick grows with the run: the
-loggers are Drake's, the hardware loop's timings go to arrays allocated
-once, and the garbage collector's set-up objects are frozen.
+A run is a function of its context: the built diagram holds no state of its
+own (every system keeps its state in the context, the loggers are Drake's),
+so that running one built diagram twice, from fresh contexts with the same
+seed, gives the same run.
+
+The loop advances the simulator a quarter second at a time (SimulationClock:
+as fast as the machine goes; HardwareClock: tick by tick at the deadlines of
+the wall clock, diagrams.run_clock), reports progress and checks for the
+end: a fall (of the ground truth where there is one, of the estimate on a
+robot), or the station having stopped (a robot's supervisor). Ctrl-C ends
+it too, with everything recorded so far; the station's `finish` then runs
+(on hardware the supervisor's damped stop). Nothing it keeps per tick grows
+with the run, and the garbage collector's set-up objects are frozen.
 """
 
 from __future__ import annotations
@@ -25,46 +29,75 @@ from collections.abc import Callable
 
 import numpy as np
 from pydrake.common import RandomGenerator
-from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from cheetah3.hardware.operator_modes import OperatorMode
-from cheetah3.hardware.safety_supervisor import SupervisorState
-from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, RobotDescription
+from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
+from cheetah3.signals import LegStateVector, MpcPlanVector
+from cheetah3.systems.convex_mpc import MpcSolveRecord, solve_records
 from cheetah3.systems.operator_command import OperatorCommandSource
 from cheetah3.systems.operator_input import OperatorInput
 from cheetah3.systems.state_estimator import StateEstimator
-from diagrams.contact_logger import FootContactLogger
 from diagrams.controller import LocomotionController, make_locomotion_controller
-from diagrams.hardware import LoopTiming, TickLog, wait_until
-from diagrams.live_view import EstimatedRobotView, add_plan_drawer
-from diagrams.rerun_stream import add_rerun_streamer
+from diagrams.hardware import LoopTiming
+from diagrams.hardware_station import HardwareStation
+from diagrams.live_view import add_plan_drawer
+from diagrams.rerun_stream import RerunStreamer, add_rerun_streamer
+from diagrams.run_clock import HardwareClock, SimulationClock
 from diagrams.scenario import Scenario
 from diagrams.simulated_robot import has_fallen
-from diagrams.station import Station, make_station
+from diagrams.simulated_station import SimulatedStation
+from diagrams.station import Station
 
-LOGGED_SIGNALS = (
-    "command",
-    "scheduled_contact",
-    "foot_forces",
-    "footholds",
-    "swing_targets",
-    "joint_torques",
-    "contact",
-    "ground_plane",
-    "active_gait",
-)
+# the controller's outputs logged every log period, by name
+LOGGED_SIGNALS = ("command", "leg_state", "plan", "gait_timing", "foot_forces", "swing_targets", "joint_torques")
+# the fields of the logged named vectors that a run's signals also hold by name
+SIGNAL_FIELDS = {
+    "contact": ("leg_state", LegStateVector, "contact"),
+    "scheduled_contact": ("leg_state", LegStateVector, "scheduled"),
+    "contact_probability": ("leg_state", LegStateVector, "probability"),
+    "ground_plane": ("leg_state", LegStateVector, "ground_plane"),
+    "footholds": ("plan", MpcPlanVector, "footholds"),
+}
 CHECK_PERIOD = 0.25  # s between progress reports and checks for the end
+
+
+def make_station(
+    scenario: Scenario, description: RobotDescription, hardware: bool = False, emulate: bool = False
+) -> Station:
+    """The simulated station (hardware=False), or the real one: on the
+    scenario's buses and IMU port, or (emulate=True) on Unix-datagram buses
+    (in a temporary folder) to emulated motors backed by a simulated robot,
+    in this process. HardwareUnavailable (one line) for a bus or IMU port
+    that cannot be opened."""
+    if hardware:
+        return HardwareStation(scenario, description, emulate)
+    return SimulatedStation(scenario, description)
+
+
+def make_clock(station: Station, scenario: Scenario, real_time: bool) -> SimulationClock | HardwareClock:
+    """The clock of a run on `station`: tick by tick on the wall clock for a
+    robot's (paced) station, else as fast as it goes (`real_time`: at the
+    wall clock's rate)."""
+    if station.paced:
+        return HardwareClock(
+            scenario.controller.leg_control_period,
+            scenario.duration,
+            station.legs.damping_duration,
+            station.device_time,
+            station.exchange_durations,
+        )
+    return SimulationClock(real_time)
 
 
 @dataclasses.dataclass
 class RunDiagram:
-    """The built diagram and the handles a run needs. `state_logger` logs
-    the ground truth in simulation and the estimate on hardware;
-    `contact_logger` is None on hardware."""
+    """The built diagram and the handles a run needs: the logger of the
+    robot state (`state_logger`: the ground truth where there is one, the
+    estimate on a robot), of the estimate (None without an estimator), of
+    the controller's signals, and of the MPC's solve records."""
 
     scenario: Scenario
     description: RobotDescription
@@ -75,8 +108,15 @@ class RunDiagram:
     state_logger: object
     estimate_logger: object | None
     signal_loggers: dict
-    contact_logger: FootContactLogger | None
+    solve_logger: object
     real_time: bool = False
+    rerun_streamer: RerunStreamer | None = None
+
+    def close(self) -> None:
+        """Flushes and closes the live rerun stream (if any); the diagram's
+        station closes with each run."""
+        if self.rerun_streamer is not None:
+            self.rerun_streamer.close()
 
 
 def build_diagram(
@@ -111,7 +151,9 @@ def build_diagram(
     controller = make_locomotion_controller(description, scenario.controller, operator, scenario.actuators)
     control = builder.AddNamedSystem("controller", controller.diagram)
     estimator = None
-    if hardware or scenario.state_source == "estimator":
+    if station.feeds_ground_truth(scenario):
+        builder.Connect(robot.GetOutputPort("ground_truth"), control.GetInputPort("robot_state"))
+    else:
         estimator = builder.AddNamedSystem(
             "state_estimator",
             StateEstimator(description, scenario.controller.leg_control_period, scenario.controller.estimator),
@@ -120,35 +162,29 @@ def build_diagram(
         builder.Connect(robot.GetOutputPort("joint_encoders"), estimator.GetInputPort("joint_encoders"))
         builder.Connect(control.GetOutputPort("leg_state"), estimator.GetInputPort("leg_state"))
         builder.Connect(estimator.get_output_port(), control.GetInputPort("robot_state"))
-    else:
-        builder.Connect(robot.GetOutputPort("ground_truth"), control.GetInputPort("robot_state"))
     builder.Connect(control.GetOutputPort("joint_torques"), robot.GetInputPort("joint_torques"))
     builder.Connect(robot.GetOutputPort("measured_torques"), control.GetInputPort("measured_torques"))
-    if hardware:
-        builder.Connect(control.GetOutputPort("mode_request"), robot.GetInputPort("mode_request"))
-        builder.Connect(robot.GetOutputPort("operator_mode"), control.GetInputPort("operator_mode"))
+    station.connect_modes(builder, robot, control)
 
     period = scenario.log_period
-    estimate_logger = None if estimator is None else LogVectorOutput(estimator.get_output_port(), builder, period)
-    state_logger = (
-        estimate_logger if hardware else LogVectorOutput(robot.GetOutputPort("ground_truth"), builder, period)
-    )
+    estimate_port = None if estimator is None else estimator.get_output_port()
+    estimate_logger = None if estimator is None else LogVectorOutput(estimate_port, builder, period)
+    truth = station.truth_port(robot, estimate_port)
+    state_logger = estimate_logger if truth is estimate_port else LogVectorOutput(truth, builder, period)
     signal_loggers = {name: LogVectorOutput(control.GetOutputPort(name), builder, period) for name in LOGGED_SIGNALS}
-    shown_state = estimator.get_output_port() if hardware else robot.GetOutputPort("ground_truth")
+    # sampled every check of the MPC, so that no update goes unlogged
+    solve_logger = LogVectorOutput(
+        control.GetOutputPort("solve_record"), builder, scenario.controller.leg_control_period
+    )
+    station.add_loggers(builder, robot, period)
     if meshcat is not None:
-        _add_live_view(builder, description, meshcat, robot, control, shown_state, hardware)
+        station.add_live_view(builder, robot, description, meshcat, estimate_port)
+        add_plan_drawer(builder, description, meshcat, truth, control, scenario.controller.mpc.horizon)
+    streamer = None
     if rerun_address is not None:
-        add_rerun_streamer(builder, description, rerun_address, shown_state, control)
-    contact_logger = None
-    if not hardware:
-        plant, model = station.robot.plant, station.robot.model
-        feet = [plant.GetBodyByName(name, model).index() for name in FOOT_FRAME_NAMES]
-        contact_logger = builder.AddNamedSystem(
-            "foot_contact_logger", FootContactLogger(feet, period, int(np.ceil(scenario.duration / period)) + 2)
-        )
-        builder.Connect(robot.GetOutputPort("contact_results"), contact_logger.get_input_port())
+        streamer = add_rerun_streamer(builder, description, rerun_address, truth, control)
     diagram = builder.Build()
-    diagram.set_name("cheetah3_hardware" if hardware else "cheetah3_simulation")
+    diagram.set_name("cheetah3_run")
     return RunDiagram(
         scenario,
         description,
@@ -159,30 +195,23 @@ def build_diagram(
         state_logger,
         estimate_logger,
         signal_loggers,
-        contact_logger,
+        solve_logger,
         real_time,
+        streamer,
     )
-
-
-def _add_live_view(builder, description, meshcat, robot, control, state_port, hardware: bool) -> None:
-    """The robot in Meshcat (the plant's geometry in simulation, the
-    estimate drawn on hardware) and the plan over it."""
-    if hardware:
-        EstimatedRobotView(builder, description, state_port, meshcat)
-    else:
-        MeshcatVisualizer.AddToBuilder(builder, robot.GetOutputPort("query_object"), meshcat)
-    add_plan_drawer(builder, description, meshcat, state_port, control)
 
 
 @dataclasses.dataclass
 class ScenarioRun:
     """What a run recorded: sample times, robot states (n, 37, canonical
     layout: the ground truth in simulation and emulation, the estimate on a
-    robot), controller signals by name (n, size), foot contact forces and
-    points (n, 4, 3; none on hardware), MPC solve records, fall, wall-clock
-    time, whether the run was interrupted (Ctrl-C) before its end, on
-    hardware the loop's timing, and how many non-finite values the
-    estimator and the leg controller kept from the robot (`non_finite`)."""
+    robot), controller signals by name (n, size; the logged named vectors,
+    and the fields of SIGNAL_FIELDS), foot contact forces and points (n, 4,
+    3; none on hardware), MPC solve records, fall, wall-clock time, whether
+    the run was interrupted (Ctrl-C) before its end, on hardware the loop's
+    timing and the station's state (`hardware`), and how many non-finite
+    values the estimator and the leg controller kept from the robot
+    (`non_finite`)."""
 
     times: np.ndarray
     robot_states: np.ndarray
@@ -190,7 +219,7 @@ class ScenarioRun:
     contact_times: np.ndarray
     contact_forces: np.ndarray
     contact_points: np.ndarray
-    mpc_records: list
+    mpc_records: list[MpcSolveRecord]
     fell: bool
     time_of_fall: float | None
     duration: float
@@ -198,167 +227,92 @@ class ScenarioRun:
     interrupted: bool = False
     loop_timing: LoopTiming | None = None
     non_finite: dict = dataclasses.field(default_factory=dict)
+    hardware: dict = dataclasses.field(default_factory=dict)
 
 
-def start_simulator(run: RunDiagram) -> Simulator:
-    """A simulator of the diagram at the scenario's initial state (the
-    random state from its seed; in simulation the robot standing),
+def new_context(run: RunDiagram, seed: int | None = None):
+    """A fresh context of the run's diagram at the scenario's initial state:
+    the random state of `seed` (default: the scenario's sensors.seed) and
+    the station's initial state (in simulation the robot standing)."""
+    context = run.diagram.CreateDefaultContext()
+    run.diagram.SetRandomContext(context, RandomGenerator(run.scenario.sensors.seed if seed is None else seed))
+    run.station.set_initial_state(run.scenario, run.description, context)
+    return context
+
+
+def start_simulator(run: RunDiagram, context=None) -> Simulator:
+    """A simulator of the diagram on `context` (default: new_context(run)),
     initialised: the estimator's first estimate and the MPC's first plan
     made."""
-    simulator = Simulator(run.diagram)
-    if run.real_time and not run.station.hardware:
-        simulator.set_target_realtime_rate(1.0)
-    context = simulator.get_mutable_context()
-    run.diagram.SetRandomContext(context, RandomGenerator(run.scenario.sensors.seed))
-    run.station.set_initial_state(run.scenario, run.description, context)
+    simulator = Simulator(run.diagram, new_context(run) if context is None else context)
     simulator.Initialize()
     return simulator
 
 
-class _HardwareClock:
-    """The hardware loop's pacing and timing: ticks at their deadlines, the
-    emulated robot's ground truth sampled at the log period, into arrays
-    allocated once."""
-
-    def __init__(self, run: RunDiagram):
-        scenario = run.scenario
-        self.period = scenario.controller.leg_control_period
-        self.legs = run.station.legs
-        self.rig = run.station.rig
-        stop_ticks = int(np.ceil((self.legs.supervisor.limits.damping_duration + 0.1) / self.period)) + 3
-        total_ticks = int(np.ceil(scenario.duration / self.period - 1e-9)) + stop_ticks
-        self.ticks = TickLog(total_ticks + 1)
-        self.every = max(1, int(round(scenario.log_period / self.period)))
-        self.truth_times = np.full(total_ticks // self.every + 2, 0.0)
-        self.truth_states = np.full((len(self.truth_times), ROBOT_STATE_SIZE), 0.0)
-        self.truth_count = 0
-        self.tick = 0
-        self.start = time.perf_counter()
-
-    def advance(self, simulator: Simulator, until: float) -> None:
-        """One tick, started at its deadline."""
-        self.tick += 1
-        wait_until(self.start + (self.tick - 1) * self.period)
-        tick_start = time.perf_counter()
-        simulator.AdvanceTo(until)
-        self.ticks.record(tick_start, time.perf_counter() - tick_start, self.legs.log.last_device_time())
-        if self.tick % self.every == 0:
-            self.sample_truth()
-
-    def sample_truth(self) -> None:
-        """Keeps the emulated robot's ground truth now (none on a robot)."""
-        if self.rig is not None and self.truth_count < len(self.truth_times):
-            self.truth_times[self.truth_count] = self.rig.time
-            self.truth_states[self.truth_count] = self.rig.robot_state()
-            self.truth_count += 1
-
-    def timing(self) -> LoopTiming:
-        log = self.legs.log
-        count = min(log.count, log.capacity)
-        return self.ticks.timing(log.durations[2:count], self.period)
-
-    def damped_stop(self, simulator: Simulator) -> None:
-        """Runs the loop, paced, while the supervisor damps the joints (its
-        time, on its wall clock) and until the motors are out of motor mode."""
-        supervisor = self.legs.supervisor
-        context = simulator.get_context()
-        self.start = time.perf_counter() - self.tick * self.period  # a late end does not rush its ticks
-        for _ in range(int(np.ceil((supervisor.limits.damping_duration + 0.1) / self.period)) + 2):
-            stopped = supervisor.state == SupervisorState.STOPPED
-            self.advance(simulator, context.get_time() + self.period)
-            if stopped:
-                self.advance(simulator, context.get_time() + self.period)  # the exit-motor-mode frames go out
-                return
-
-
 def run_diagram(
     run: RunDiagram,
-    progress: Callable[[float, float, LoopTiming | None], None] | None = None,
+    progress: Callable[[float, float, LoopTiming | None, dict], None] | None = None,
     stop_on_fall: bool = True,
+    context=None,
 ) -> ScenarioRun:
-    """Runs the scenario's duration (see the module docstring) and returns
-    what was recorded. `progress(t, duration, loop_timing)` is called every
-    quarter second (loop_timing None in simulation)."""
-    scenario = run.scenario
-    simulator = start_simulator(run)
+    """Runs the scenario's duration (see the module docstring) from
+    `context` (default: a new one, new_context(run)) and returns what was
+    recorded. `progress(t, duration, loop_timing, status)` is called every
+    quarter second (loop_timing None in simulation; status the station's)."""
+    scenario, station = run.scenario, run.station
+    clock = make_clock(station, scenario, run.real_time)
+    simulator = Simulator(run.diagram, new_context(run) if context is None else context)
+    clock.prepare(simulator)
+    simulator.Initialize()
     context = simulator.get_mutable_context()
-    station = run.station
-    clock = _HardwareClock(run) if station.hardware else None
-    if clock is not None:
-        clock.sample_truth()
-    truth_port = None if station.hardware else run.diagram.GetSubsystemByName("station").GetOutputPort("ground_truth")
+    truth_port = run.state_logger.get_input_port()
     gc.collect()
     gc.freeze()  # set-up objects out of the collector's reach: no pauses to scan them
     fell_at = None
     interrupted = False
     start = time.perf_counter()
-    checks = 0
     try:
         try:
-            t = 0.0
+            t = float(context.get_time())
             while t < scenario.duration - 1e-9:
-                if clock is not None:
-                    t = min(clock.tick * clock.period + clock.period, scenario.duration)
-                    clock.advance(simulator, t)
-                else:
-                    t = min(t + CHECK_PERIOD, scenario.duration)
-                    simulator.AdvanceTo(t)
-                if t < (checks + 1) * CHECK_PERIOD - 1e-9 and t < scenario.duration - 1e-9:
-                    continue
-                checks += 1
+                t = min(t + CHECK_PERIOD, scenario.duration)
+                clock.advance_to(simulator, t)
                 if progress is not None:
-                    progress(t, scenario.duration, None if clock is None else clock.timing())
-                if _can_fall(station) and has_fallen(
-                    _truth(run, clock, truth_port, context), run.description.nominal_body_height
+                    progress(t, scenario.duration, clock.timing(context), station.status(context))
+                if station.may_fall(context) and has_fallen(
+                    truth_port.Eval(run.state_logger.GetMyContextFromRoot(context)),
+                    run.description.nominal_body_height,
                 ):
                     fell_at = t
                     if stop_on_fall:
                         break
-                if station.hardware and station.legs.supervisor.state == SupervisorState.STOPPED:
+                if station.has_stopped(context):
                     break
         except KeyboardInterrupt:
             interrupted = True
         duration, wall_time = float(context.get_time()), time.perf_counter() - start
-        if clock is not None:
-            supervisor = station.legs.supervisor
-            now = station.legs.transport.clock()
-            if interrupted:
-                supervisor.trip("operator interrupt (Ctrl-C)", now)
-            elif supervisor.state not in (SupervisorState.DAMPING, SupervisorState.STOPPED):
-                supervisor.stop("end of the scenario", now)
-            clock.damped_stop(simulator)
+        station.finish(simulator, clock, interrupted)
     finally:
         gc.unfreeze()
         station.close()
     return _recorded(run, context, clock, fell_at, duration, wall_time, interrupted)
 
 
-def _can_fall(station: Station) -> bool:
-    """A fall counts in simulation, and on hardware in locomotion (a robot
-    lying, or standing up, is not one that has fallen)."""
-    modes = None if station.legs is None else station.legs.modes
-    return modes is None or modes.mode == OperatorMode.LOCOMOTION
-
-
-def _truth(run: RunDiagram, clock: _HardwareClock | None, truth_port, context) -> np.ndarray:
-    """The robot's state now: the ground truth where there is one."""
-    if clock is None:
-        return truth_port.Eval(run.diagram.GetSubsystemByName("station").GetMyContextFromRoot(context))
-    if clock.rig is not None:
-        return clock.rig.robot_state()
-    return run.estimator.get_output_port().Eval(run.estimator.GetMyContextFromRoot(context))
+def run_signals(run: RunDiagram, context) -> dict:
+    """The logged controller signals by name (n, size), and the fields of
+    SIGNAL_FIELDS read out of them by name."""
+    signals = {name: logger.FindLog(context).data().T for name, logger in run.signal_loggers.items()}
+    for name, (signal, layout, field) in SIGNAL_FIELDS.items():
+        horizon = run.scenario.controller.mpc.horizon if layout.LAYOUT.per_step else 0
+        signals[name] = signals[signal][:, layout.slice(field, horizon)]
+    if run.estimate_logger is not None:
+        signals["estimated_state"] = run.estimate_logger.FindLog(context).data().T
+    return signals
 
 
 def _recorded(run, context, clock, fell_at, duration, wall_time, interrupted) -> ScenarioRun:
-    signals = {name: logger.FindLog(context).data().T for name, logger in run.signal_loggers.items()}
-    if run.estimate_logger is not None:
-        signals["estimated_state"] = run.estimate_logger.FindLog(context).data().T
-    if clock is not None and clock.rig is not None:
-        times = clock.truth_times[: clock.truth_count].copy()
-        states = clock.truth_states[: clock.truth_count].copy()
-    else:
-        log = run.state_logger.FindLog(context)
-        times, states = log.sample_times(), log.data().T.reshape(-1, ROBOT_STATE_SIZE)
+    log = run.state_logger.FindLog(context)
+    times, states = log.sample_times().copy(), log.data().T.reshape(-1, ROBOT_STATE_SIZE)
     time_of_fall = None
     standing = run.description.nominal_body_height
     if fell_at is not None:
@@ -368,30 +322,39 @@ def _recorded(run, context, clock, fell_at, duration, wall_time, interrupted) ->
         ]
         first = upright[-1] + 1 if upright else 0
         time_of_fall = float(times[first]) if first < len(times) else fell_at
-    if run.contact_logger is not None:
-        contact = run.contact_logger
-        contact_times, contact_forces, contact_points = np.array(contact.times), contact.forces, contact.points
-    else:
-        contact_times, contact_forces, contact_points = np.zeros(0), np.zeros((0, 4, 3)), np.zeros((0, 4, 3))
+    record = run.station.record(context)
     return ScenarioRun(
         times=times,
         robot_states=states,
-        signals=signals,
-        contact_times=contact_times,
-        contact_forces=contact_forces,
-        contact_points=contact_points,
-        mpc_records=list(run.controller.mpc.records),
+        signals=run_signals(run, context),
+        contact_times=record.contact_times,
+        contact_forces=record.contact_forces,
+        contact_points=record.contact_points,
+        mpc_records=solve_records(run.solve_logger.FindLog(context).data().T),
         fell=fell_at is not None,
         time_of_fall=time_of_fall,
         duration=duration,
         wall_time=wall_time,
         interrupted=interrupted,
-        loop_timing=None if clock is None else clock.timing(),
+        loop_timing=clock.timing(context),
         non_finite={
             "estimator_samples": 0 if run.estimator is None else run.estimator.rejected_samples(context),
             "leg_controller_ticks": run.controller.leg_controller.non_finite_ticks(context),
         },
+        hardware=record.hardware,
     )
 
 
-__all__ = ["build_diagram", "run_diagram", "start_simulator", "RunDiagram", "ScenarioRun", "LOGGED_SIGNALS"]
+__all__ = [
+    "build_diagram",
+    "make_clock",
+    "make_station",
+    "new_context",
+    "run_diagram",
+    "run_signals",
+    "start_simulator",
+    "RunDiagram",
+    "ScenarioRun",
+    "LOGGED_SIGNALS",
+    "SIGNAL_FIELDS",
+]

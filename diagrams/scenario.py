@@ -24,7 +24,8 @@ from cheetah3.controller_scaling import (
     with_overrides,
 )
 from cheetah3.gait.gait_table import GAITS, GaitTable
-from cheetah3.hardware.operator_modes import MODES, OperatorModeConfig
+from cheetah3.hardware.operator_modes import OperatorModeConfig
+from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.robot.robot_description import ModelError, RobotDescription
 from cheetah3.robot.robot_file import RobotFile, RobotFileError, load_robot_file
@@ -39,7 +40,7 @@ STATE_SOURCES = ("ground_truth", "estimator")
 # envelope's fastest: 6 m/s gallop with fast legs; 200 deg/s trot turns)
 MAX_SPEED = 8.0  # m/s
 MAX_YAW_RATE = 6.0  # rad/s
-OPERATOR_MODE_NAMES = tuple(mode.value for mode in MODES)
+OPERATOR_MODE_NAMES = tuple(mode.value for mode in OperatorMode)
 # MultibodyPlant discrete contact approximations. "similar" is the default:
 # "lagged" bounds friction by the normal force of the previous step, and the
 # impacts of a gallop's single-foot landings then slide the foot (the

@@ -4,6 +4,7 @@ trots (tracking, distance, orientation, not fallen)."""
 import numpy as np
 import pytest
 
+from cheetah3.signals import MpcPlanVector, MpcSolveRecordVector
 from diagrams import SCENARIOS_DIR
 from diagrams.metrics import compute_metrics
 from diagrams.runner import build_diagram, run_diagram
@@ -77,6 +78,8 @@ def test_the_first_plan_is_made_on_the_first_estimate():
     estimate = estimator.get_output_port().Eval(estimator.GetMyContextFromRoot(context))
     assert estimate[6] == pytest.approx(0.45, abs=0.005)  # the body's height from the legs
     mpc = simulation.controller.mpc
-    assert len(mpc.records) == 1 and mpc.records[0].time == 0.0
-    plan = mpc.GetOutputPort("force_plan").Eval(mpc.GetMyContextFromRoot(context)).reshape(-1, 4, 3)
+    mpc_context = mpc.GetMyContextFromRoot(context)
+    record = MpcSolveRecordVector(mpc.GetOutputPort("solve_record").Eval(mpc_context))
+    assert record.updates() == 1 and record.time() == 0.0
+    plan = MpcPlanVector(mpc.GetOutputPort("plan").Eval(mpc_context)).forces().reshape(-1, 4, 3)
     assert plan[0, :, 2].sum() == pytest.approx(simulation.controller.body.mass * 9.81, rel=0.05)

@@ -12,6 +12,7 @@ from cheetah3.estimation.contact_detection import ContactDetectionConfig, core_c
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, RobotState
+from cheetah3.signals import DetectorStateVector
 from tests.test_systems import standing_state
 
 # early touchdowns on, and counted even at the ground plane's height (the
@@ -115,7 +116,7 @@ class _Detector:
         self.core = _core.ContactDetector(
             LegKinematics(description).core, core_config(config), description.foot_radius, 0.001, GRAVITY
         )
-        self.state = np.zeros(_core.DETECTOR_STATE_LAYOUT["size"])
+        self.state = np.zeros(DetectorStateVector.size())
         self.robot_state = robot_state
         self.scheduled = np.asarray(scheduled, dtype=float)
         self.phase = np.asarray(phase, dtype=float)
@@ -125,7 +126,7 @@ class _Detector:
         self.core.update(self.state, self.robot_state, self.scheduled, self.phase, np.full(4, 0.165), self.torques)
 
     def _part(self, name):
-        return self.state[slice(*_core.DETECTOR_STATE_LAYOUT[name])]
+        return self.state[DetectorStateVector.slice(name)]
 
     @property
     def contact(self):

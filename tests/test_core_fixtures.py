@@ -18,12 +18,13 @@ from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.estimation.contact_detection import core_config
 from cheetah3.estimation.position_velocity_filter import core_noise
+from cheetah3.gait.gait_table import gait_by_name
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
-from cheetah3.systems import gait_clock
+from cheetah3.signals import GaitTimingVector, LegStateVector
 from cheetah3.systems.footstep_planner import FootstepPlanner
-from cheetah3.systems.leg_controller import CONTACT, PHASE, initial_leg_state, leg_control_law
+from cheetah3.systems.leg_controller import initial_leg_state, leg_control_law
 from diagrams import SCENARIOS_DIR
 from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
@@ -33,8 +34,53 @@ SCENARIOS = ["trot", "bound"]
 TOLERANCE = 1e-9  # the same arithmetic, up to the order of floating-point operations
 
 
+# The recorded `leg_schedule` (30 per tick): the layout of the gait clock's
+# output of that name when the fixture was recorded (the clock now publishes
+# the gait's timing alone, GaitTimingVector, from which each tick's schedule
+# follows).
+RECORDED_SCHEDULE = {
+    "contact": slice(0, 4),
+    "phase": slice(4, 8),
+    "stance_duration": slice(8, 12),
+    "swing_duration": slice(12, 16),
+    "time_to_touchdown": slice(16, 20),
+    "swing_height": 20,
+    "foothold_offsets": slice(21, 29),
+    "horizontal_fraction": 29,
+}
+
+
 def _data(scenario: str, key: str) -> np.ndarray:
     return FIXTURE[f"{scenario}/{key}"]
+
+
+def _schedule(scenario: str, field: str) -> np.ndarray:
+    return _data(scenario, "leg_schedule")[:, RECORDED_SCHEDULE[field]]
+
+
+def _recorded_gait_timing(scenario: str) -> np.ndarray:
+    """The GaitTimingVector of the gait that ran through the recorded window:
+    the scenario's gait, from the cycle start (on the 1 ms grid) whose
+    schedule is the recorded one at every tick."""
+    gait = gait_by_name(scenario)
+    period, offsets, duty_factors = gait.timing()
+    times = _data(scenario, "time")
+    recorded = np.hstack([_schedule(scenario, name) for name in ("contact", "phase", "time_to_touchdown")])
+
+    def schedule(start: float) -> np.ndarray:
+        return np.array([np.concatenate(_core.gait_leg_state(period, offsets, duty_factors, t - start)) for t in times])
+
+    (start,) = [
+        start
+        for start in np.round(np.arange(0.0, times[0] + 1e-9, 0.001), 6)
+        if np.allclose(
+            np.concatenate(_core.gait_leg_state(period, offsets, duty_factors, times[0] - start)), recorded[0]
+        )
+        and np.allclose(schedule(start), recorded, rtol=0, atol=1e-12)
+    ]
+    timing = GaitTimingVector.of(period=period, offsets=offsets, duty_factors=duty_factors, cycle_start=start)
+    timing.set_foothold_offsets(_data(scenario, "leg_schedule")[0, RECORDED_SCHEDULE["foothold_offsets"]])
+    return timing.value()
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
@@ -42,20 +88,19 @@ def test_leg_controller_reproduces_every_tick(scenario, description):
     law = leg_control_law(description, load_scenario(SCENARIOS_DIR / f"{scenario}.yaml").controller)
     memory = _data(scenario, "leg_controller/initial_memory").copy()
     targets = _data(scenario, "leg_controller/initial_swing_targets").copy()
-    schedule = _data(scenario, "leg_schedule")
+    schedule = {name: _data(scenario, "leg_schedule")[:, part] for name, part in RECORDED_SCHEDULE.items()}
     contact = _data(scenario, "leg_controller/contact")
     torques, memories, swing_targets = [], [], []
     for tick, robot_state in enumerate(_data(scenario, "robot_state")):
-        s = schedule[tick]
         torques.append(
             law.update(
                 robot_state,
-                s[gait_clock.CONTACT],
-                s[gait_clock.PHASE],
-                s[gait_clock.STANCE_DURATION],
-                s[gait_clock.SWING_DURATION],
-                s[gait_clock.SWING_HEIGHT],
-                s[gait_clock.SWING_HORIZONTAL_FRACTION],
+                schedule["contact"][tick],
+                schedule["phase"][tick],
+                schedule["stance_duration"][tick],
+                schedule["swing_duration"][tick],
+                schedule["swing_height"][tick],
+                schedule["horizontal_fraction"][tick],
                 _data(scenario, "leg_controller/foot_forces")[tick],
                 _data(scenario, "leg_controller/footholds")[tick],
                 contact[tick],
@@ -86,16 +131,14 @@ def test_contact_detector_reproduces_every_tick(scenario, description):
     )
     velocity = slice(27, 39)  # the detector's copy of the joint speeds, not in the fixture
     state = _data(scenario, "contact_detector/initial_state").copy()
-    schedule = _data(scenario, "leg_schedule")
     states = []
     for tick, robot_state in enumerate(_data(scenario, "robot_state")):
-        s = schedule[tick]
         detector.update(
             state,
             robot_state,
-            s[gait_clock.CONTACT],
-            s[gait_clock.PHASE],
-            s[gait_clock.STANCE_DURATION],
+            _schedule(scenario, "contact")[tick],
+            _schedule(scenario, "phase")[tick],
+            _schedule(scenario, "stance_duration")[tick],
             _data(scenario, "contact_detector/joint_torques")[tick],
         )
         states.append(state.copy())
@@ -119,14 +162,16 @@ def test_state_estimator_reproduces_every_tick(scenario, description):
         GRAVITY,
     )
     state = _data(scenario, "state_estimator/initial_state").copy()
-    phase = _data(scenario, "leg_schedule")[:, gait_clock.PHASE]
+    phase = _schedule(scenario, "phase")
     contact = _data(scenario, "state_estimator/detected_contact")
     states = []
-    legs = initial_leg_state()
+    legs = LegStateVector(initial_leg_state())
     published = np.zeros(ROBOT_STATE_SIZE)
     for tick, imu in enumerate(_data(scenario, "state_estimator/imu")):
-        legs[CONTACT], legs[PHASE] = contact[tick], phase[tick]
-        estimator.update(state, published, imu, _data(scenario, "state_estimator/joint_encoders")[tick], legs)
+        legs.set_contact(contact[tick])
+        legs.set_phase(phase[tick])
+        encoders = _data(scenario, "state_estimator/joint_encoders")[tick]
+        estimator.update(state, published, imu, encoders, legs.value())
         np.testing.assert_array_equal(published, state[:ROBOT_STATE_SIZE])
         states.append(state.copy())
     states = np.array(states)
@@ -151,16 +196,19 @@ def test_footstep_planner_reproduces_every_tick(scenario, description):
     system = FootstepPlanner(description, config.swing)
     context = system.CreateDefaultContext()
     port = system.GetOutputPort("footholds")
+    legs = LegStateVector(initial_leg_state())
     inputs = {
         "robot_state": _data(scenario, "robot_state"),
         "command": _data(scenario, "footstep_planner/command"),
-        "leg_schedule": _data(scenario, "leg_schedule"),
-        "ground_plane": _data(scenario, "footstep_planner/ground_plane"),
     }
+    system.GetInputPort("gait_timing").FixValue(context, _recorded_gait_timing(scenario))
     footholds = []
-    for tick in range(len(inputs["robot_state"])):
+    for tick, t in enumerate(_data(scenario, "time")):
+        context.SetTime(t)
         for name, values in inputs.items():
             system.GetInputPort(name).FixValue(context, values[tick])
+        legs.set_ground_plane(_data(scenario, "footstep_planner/ground_plane")[tick])
+        system.GetInputPort("leg_state").FixValue(context, legs.value())
         footholds.append(port.Eval(context).copy())
     np.testing.assert_allclose(footholds, _data(scenario, "footstep_planner/footholds"), rtol=0, atol=TOLERANCE)
 

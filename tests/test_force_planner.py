@@ -10,7 +10,8 @@ from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
 from cheetah3.mpc.force_planner import CondensedForcePlanner, SolveStatus, TorqueBounds
 from cheetah3.mpc.friction_pyramid import friction_pyramid, satisfies_friction_pyramid
-from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
+from cheetah3.mpc.reference_trajectory import reference_trajectory
+from cheetah3.signals import OperatorCommandVector
 
 MASS, GRAVITY = 43.0, 9.81
 DT = 0.033
@@ -20,7 +21,7 @@ FEET = np.array([[0.3, -0.17, -0.45], [0.3, 0.17, -0.45], [-0.3, -0.17, -0.45], 
 
 def _problem(config, command=None, x0=None):
     x0 = srb.srb_state([0, 0, 0], [0, 0, 0.45], [0, 0, 0], [0, 0, 0], GRAVITY) if x0 is None else x0
-    reference = reference_trajectory(x0, command or OperatorCommand(body_height=0.45), DT, config.horizon)
+    reference = reference_trajectory(x0, command or OperatorCommandVector.of(body_height=0.45), DT, config.horizon)
     feet = np.repeat(FEET[None], config.horizon, axis=0)
     return x0, reference, feet
 
@@ -44,7 +45,7 @@ def test_clarabel_and_osqp_agree_on_a_trotting_problem():
         config = MpcConfig(solver=solver)
         planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
         x0 = srb.srb_state([0.02, -0.03, 0.1], [0, 0, 0.43], [0.1, 0.2, 0], [0.3, 0.1, 0.05], GRAVITY)
-        x0, reference, feet = _problem(config, OperatorCommand(vx=1.0, yaw_rate=0.5), x0)
+        x0, reference, feet = _problem(config, OperatorCommandVector.of(vx=1.0, yaw_rate=0.5, body_height=0.45), x0)
         schedule = np.array([[1, 0, 0, 1]] * 5 + [[0, 1, 1, 0]] * 5, dtype=float)
         plans[solver] = planner.solve(x0, reference, schedule, feet, DT)
         assert plans[solver].status == SolveStatus.SOLVED
@@ -58,7 +59,7 @@ def test_clarabel_and_osqp_agree_on_a_trotting_problem():
 def test_friction_pyramid_binds_when_the_reference_asks_for_too_much():
     config = MpcConfig(solver="clarabel", mu=0.3)
     planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
-    x0, reference, feet = _problem(config, OperatorCommand(vx=5.0))
+    x0, reference, feet = _problem(config, OperatorCommandVector.of(vx=5.0, body_height=0.45))
     plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet, DT)
     first = plan.forces[0]
     # the planner pushes forward as hard as the pyramid allows
@@ -110,7 +111,7 @@ def test_bad_configuration_is_named():
 def test_torque_bounds_cap_the_planned_forces_where_they_apply():
     config = MpcConfig(solver="clarabel", torque_limits=True)
     planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
-    x0, reference, feet = _problem(config, OperatorCommand(vx=3.0))
+    x0, reference, feet = _problem(config, OperatorCommandVector.of(vx=3.0, body_height=0.45))
     rng = np.random.default_rng(3)
     maps = rng.normal(0.0, 0.3, (4, 3, 3)) + np.eye(3) * 0.4  # stand-ins for J^T R^T (m)
     # at most 40 N m through each "joint": binding for the 3 m/s push

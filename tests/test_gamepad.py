@@ -6,6 +6,7 @@ import os
 import numpy as np
 import pytest
 
+from cheetah3.gait.gait_table import gait_by_name
 from cheetah3.hardware.gamepad import (
     ABS_RX,
     ABS_X,
@@ -24,8 +25,9 @@ from cheetah3.hardware.gamepad import (
     RecordedGamepad,
     decode_events,
 )
-from cheetah3.hardware.operator_modes import OperatorMode
+from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_state import LINEAR_VELOCITY
+from cheetah3.signals import GaitTimingVector
 from cheetah3.systems.gamepad_command import GamepadCommandSource
 
 
@@ -127,9 +129,11 @@ def test_recorded_events_drive_the_robot_and_the_deadman_stops_it():
     run = run_diagram(build_diagram(scenario, operator=operator))
     assert not run.fell
     times, velocities = run.times, run.robot_states[:, LINEAR_VELOCITY]
-    trot = [gait.name for gait in operator.gaits].index("trot")
-    active = run.signals["active_gait"][:, 0]
-    assert np.all(active[times < 2.1] != trot) and np.all(active[times > 3.0] == trot)
+    trot = gait_by_name("trot")
+    # the gait clock's timing in force: the trot's duty factors once it runs
+    duty_factors = run.signals["gait_timing"][:, GaitTimingVector.slice("duty_factors")]
+    trotting = np.all(duty_factors == trot.duty_factors, axis=1)
+    assert not np.any(trotting[times < 2.1]) and np.all(trotting[times > 3.0])
     expected = (0.5 - 0.08) / 0.92 * GamepadLayout().max_vx
     assert np.abs(velocities[(times > 1.0) & (times < 2.0), 0]).max() < 0.1
     assert velocities[(times > 4.5) & (times < 6.0), 0].mean() == pytest.approx(expected, rel=0.15)

@@ -24,6 +24,7 @@ from cheetah3.hardware.safety_supervisor import (
     SafetyLimits,
     SafetySupervisor,
     SupervisorState,
+    SupervisorStatus,
 )
 from cheetah3.hardware.unix_datagram_bus import UnixDatagramBus
 
@@ -65,6 +66,7 @@ class Rig:
         self.transport = CanMotorTransport(self.layout, self.host_buses, clock=self.clock)
         self.joint_of = {(m.channel, m.can_id): m.joint for m in self.layout.motors}
         self.supervisor = SafetySupervisor(SafetyLimits.from_model(description))
+        self.status = SupervisorStatus()  # the supervisor's state, which the rig keeps between ticks
         self.silent: set[int] = set()
         self.delayed: set[int] = set()  # their replies reach the bus after the deadline
 
@@ -73,7 +75,8 @@ class Rig:
         measured = self.transport.measurements
         if desired is None:
             desired = JointCommands.torque_only(np.zeros(12), np.nan_to_num(measured.position))
-        output = self.supervisor.step(now, desired, measured, roll_pitch, estop)
+        output = self.supervisor.step(self.status, now, desired, measured, roll_pitch, estop)
+        self.status = output.status
         self.transport.send(output.commands, output.special)
         late = []
         for channel, board in self.boards.items():
@@ -133,10 +136,10 @@ def virtual_rig(description, request):
 
 def run_until_running(rig):
     rig.tick()  # zero-gain frames: the motors answer with their positions
-    rig.supervisor.request_enable()
+    rig.status = rig.supervisor.request_enable(rig.status)
     for _ in range(3):
         rig.tick()
-    assert rig.supervisor.state == SupervisorState.RUNNING
+    assert rig.status.state == SupervisorState.RUNNING
 
 
 def test_the_transport_sends_raw_frames_where_the_bus_takes_them(rig):
@@ -251,7 +254,7 @@ def test_a_joint_at_its_soft_stop_leaves_the_others_commands_alone(description):
 
 
 def _assert_safe(rig, caplog, text):
-    assert rig.supervisor.state == SupervisorState.DAMPING
+    assert rig.status.state == SupervisorState.DAMPING
     assert any(text in record.getMessage() for record in caplog.records if record.levelno >= logging.ERROR)
     for _ in range(1100):  # damping_duration, then exit motor mode
         output = rig.tick()
@@ -312,7 +315,7 @@ def test_dropped_replies_trip_only_when_stale(rig, caplog):
     for i in range(40):
         rig.silent = {7} if i % 4 == 0 else set()  # every fourth reply lost
         rig.tick()
-    assert rig.supervisor.state == SupervisorState.RUNNING
+    assert rig.status.state == SupervisorState.RUNNING
     rig.silent = {7}
     for _ in range(25):
         rig.tick()
@@ -327,7 +330,7 @@ def test_corrupt_frame_and_unknown_id_are_logged_and_ignored(rig, caplog):
     rig.tick()
     counters = rig.transport.counters
     assert counters.corrupt_frames == 1 and counters.unknown_ids == 1
-    assert rig.supervisor.state == SupervisorState.RUNNING
+    assert rig.status.state == SupervisorState.RUNNING
     messages = [record.getMessage() for record in caplog.records]
     assert any("corrupt reply" in m for m in messages) and any("unknown motor id 9" in m for m in messages)
 
@@ -349,8 +352,8 @@ def test_bus_error_on_send(rig, caplog):
         rig.tick()
     assert rig.transport.counters.send_errors > 0
     assert any("CAN send failed" in record.getMessage() for record in caplog.records)
-    assert rig.supervisor.state in (SupervisorState.DAMPING, SupervisorState.STOPPED)
-    assert "no reply from" in rig.supervisor.fault and "FR_" in rig.supervisor.fault
+    assert rig.status.state in (SupervisorState.DAMPING, SupervisorState.STOPPED)
+    assert "no reply from" in rig.status.fault and "FR_" in rig.status.fault
 
 
 def test_estop(rig, caplog):
@@ -407,7 +410,9 @@ def test_emulated_robot_trots_through_the_can_codec(name):
     metrics = compute_metrics(scenario, run)
     assert not metrics["fell"]
     # the run ends in the orderly damped stop: no fault, the motors out of motor mode
-    assert rig.station.legs.supervisor.state == SupervisorState.STOPPED and rig.station.legs.supervisor.fault is None
+    assert (
+        run.hardware["supervisor_state"] == SupervisorState.STOPPED.value and run.hardware["supervisor_fault"] is None
+    )
     assert not any(motor.motor_mode for board in rig.station.rig.boards for motor in board.motors.values())
     assert metrics["segments"][-1]["mean_vx"] == pytest.approx(0.5, rel=0.2)
     assert metrics["final_position"][0] > 0.6
@@ -458,14 +463,14 @@ def test_ctrl_c_on_hardware_damps_then_leaves_motor_mode():
     rig = build_diagram(scenario, hardware=True, emulate=True)
     rig.station.legs.supervisor.limits.damping_duration = 0.2
 
-    def interrupt(t, duration, timing):
+    def interrupt(t, duration, timing, status):
         if t >= 0.5:
             raise KeyboardInterrupt
 
     run = run_diagram(rig, progress=interrupt)
     assert run.interrupted and run.duration < 1.0
-    assert rig.station.legs.supervisor.state == SupervisorState.STOPPED
-    assert "Ctrl-C" in rig.station.legs.supervisor.fault
+    assert run.hardware["supervisor_state"] == SupervisorState.STOPPED.value
+    assert "Ctrl-C" in run.hardware["supervisor_fault"]
     motors = [motor for board in rig.station.rig.boards for motor in board.motors.values()]
     assert len(motors) == 12 and not any(motor.motor_mode for motor in motors)
 

@@ -7,7 +7,8 @@ from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
 from cheetah3.mpc.force_planner import CondensedForcePlanner
 from cheetah3.mpc.interior_feedback import interior_feedback
-from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
+from cheetah3.mpc.reference_trajectory import reference_trajectory
+from cheetah3.signals import OperatorCommandVector
 
 MASS = 47.4
 INERTIA = np.diag([1.2, 3.3, 3.8])
@@ -20,7 +21,7 @@ def test_gain_reproduces_the_qp_solution_in_the_interior():
     schedule = np.ones((config.horizon, 4))
     law = interior_feedback(config, MASS, INERTIA, FEET, schedule, DT)
     x0 = srb.srb_state([0.02, -0.01, 0.0], [0.01, 0.0, 0.44], [0.05, 0.0, 0.02], [0.05, -0.02, 0.01], 9.81)
-    reference = reference_trajectory(x0, OperatorCommand(body_height=0.45), DT, config.horizon)
+    reference = reference_trajectory(x0, OperatorCommandVector.of(body_height=0.45), DT, config.horizon)
     plan = CondensedForcePlanner(config, MASS, INERTIA).solve(
         x0, reference, schedule, np.repeat(FEET[None], config.horizon, axis=0), DT
     )

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from cheetah3.robot.leg_kinematics import LegKinematics
+from cheetah3.signals import MpcPlanVector
 from diagrams import SCENARIOS_DIR
 from diagrams.live_view import FORCE_SCALE, PlanDrawer, start_meshcat
 from diagrams.runner import build_diagram, start_simulator
@@ -35,16 +36,16 @@ def meshcat():
 
 def test_the_plan_is_drawn_from_the_feet(description):
     drawn = RecordingMeshcat()
-    drawer = PlanDrawer(description, drawn)
+    drawer = PlanDrawer(description, drawn, horizon=10)
     context = drawer.CreateDefaultContext()
     state = np.zeros(37)
     state[0] = 1.0
     state[4:7] = [1.0, 2.0, 0.45]
     state[7:19] = description.standing_joint_positions(0.45)
-    footholds = np.arange(12.0)
+    plan = MpcPlanVector.of(10, footholds=np.arange(12.0))
     forces = np.tile([0.0, 0.0, 250.0], 4)
     drawer.GetInputPort("robot_state").FixValue(context, state)
-    drawer.GetInputPort("footholds").FixValue(context, footholds)
+    drawer.GetInputPort("plan").FixValue(context, plan.value())
     drawer.GetInputPort("foot_forces").FixValue(context, forces)
     drawer.ForcedPublish(context)
     assert set(drawn.objects) == {f"/plan/footholds/{leg}" for leg in ("FR", "FL", "HR", "HL")}
@@ -81,40 +82,28 @@ def test_hardware_shows_the_robot_from_its_estimate(meshcat):
 
 
 def test_a_run_streams_to_a_rerun_viewer_on_its_address():
-    """--rerun-connect: the recording goes out as the run goes (gRPC over
-    HTTP/2 to the address; here a listener on loopback that keeps the bytes)."""
+    """--rerun-connect: the recording goes out as the run goes, to a rerun
+    gRPC server on loopback (the SDK's own, as a viewer's), and the stream
+    closes cleanly at the end: every message flushed, none left to fail at
+    the process's exit."""
     import socket
-    import threading
+
+    import rerun as rr
 
     from diagrams.runner import run_diagram
 
-    listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-    listener.bind(("127.0.0.1", 0))
-    listener.listen(1)
-    listener.settimeout(30.0)
-    received = bytearray()
-
-    def accept():
-        connection, _ = listener.accept()
-        connection.settimeout(5.0)
-        try:
-            while len(received) < 64:
-                data = connection.recv(4096)
-                if not data:
-                    break
-                received.extend(data)
-        except TimeoutError:
-            pass
-        finally:
-            connection.close()
-
-    thread = threading.Thread(target=accept, daemon=True)
-    thread.start()
+    with socket.socket() as probe:  # a free port on loopback
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    viewer_side = rr.RecordingStream("cheetah3-test-viewer")
+    address = rr.serve_grpc(grpc_port=port, recording=viewer_side, server_memory_limit="64MiB")
     scenario = load_scenario(SCENARIOS_DIR / "stand.yaml")
     scenario.duration = 0.3
-    address = f"rerun+http://127.0.0.1:{listener.getsockname()[1]}/proxy"
-    run = run_diagram(build_diagram(scenario, rerun_address=address))
-    thread.join(timeout=30.0)
-    listener.close()
+    simulation = build_diagram(scenario, rerun_address=address)
+    run = run_diagram(simulation)
     assert not run.fell
-    assert bytes(received).startswith(b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n")  # a gRPC client's first bytes
+    streamer = simulation.rerun_streamer
+    assert not streamer.closed
+    simulation.close()  # flushes: raises if the server had not taken the frames
+    assert streamer.closed
+    viewer_side.disconnect()

@@ -21,14 +21,18 @@ def test_plans_agree_with_the_recorded_plans(problems, solver):
     config = MpcConfig(horizon=problems.horizon, solver=solver, **problems.weights)
     planner = CondensedForcePlanner(config, *problems.body)
     force_errors, cost_errors = [], []
+    previous = None  # each problem warm-started from the one before, as recorded
     for index in range(len(problems)):
         arguments = problems.arguments(index)
-        plan = planner.solve(*arguments)
+        plan = planner.solve(
+            *arguments, previous_forces=previous, steps_since_last_solve=problems.warm_start_shift(index)
+        )
+        previous = plan.forces
         assert plan.status == SolveStatus.SOLVED
         stance = arguments[2].astype(bool)
         assert satisfies_friction_pyramid(plan.forces[stance], config.mu, config.f_min, config.f_max, 1e-2)
-        new_cost = planner.objective(*arguments[:5], plan.forces)
-        recorded_cost = planner.objective(*arguments[:5], problems.forces[index])
+        new_cost = planner.objective(*arguments, plan.forces)
+        recorded_cost = planner.objective(*arguments, problems.forces[index])
         cost_errors.append(abs(new_cost - recorded_cost) / recorded_cost)
         force_errors.append(np.abs(plan.forces - problems.forces[index]).max())
     assert len(problems) >= 20

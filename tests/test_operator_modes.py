@@ -7,13 +7,14 @@ import numpy as np
 import pytest
 
 from cheetah3.hardware.operator_modes import (
-    OperatorMode,
+    ModeState,
     OperatorModeConfig,
     OperatorModes,
     lying_posture,
     smooth_step,
 )
 from cheetah3.hardware.safety_supervisor import JointMeasurements, SupervisorState
+from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_state import RobotState
 
 
@@ -44,53 +45,61 @@ def test_the_lying_posture_folds_the_knees_inside_their_limit_with_the_feet_down
 
 def test_passive_is_limp_and_stand_up_interpolates_on_the_motors_pd(machine, description):
     lying, _ = lying_posture(description)
-    passive = machine.commands(0.0, np.full(12, 30.0), measured(lying))
+    state = ModeState(OperatorMode.PASSIVE)
+    passive, state = machine.commands(state, 0.0, np.full(12, 30.0), measured(lying))
     assert not passive.kp.any() and not passive.kd.any() and not passive.torque.any()
-    assert machine.request(OperatorMode.STAND_UP, 1.0)
-    start = machine.commands(1.0, np.zeros(12), measured(lying))
+    state = machine.request(state, OperatorMode.STAND_UP, 1.0)
+    assert state.mode == OperatorMode.STAND_UP
+    start, state = machine.commands(state, 1.0, np.zeros(12), measured(lying))
     np.testing.assert_allclose(start.position, lying)
     assert np.all(start.kp == 300.0) and np.all(start.kd == 6.0) and not start.torque.any()
-    halfway = machine.commands(1.5, np.zeros(12), measured(lying))
+    halfway, state = machine.commands(state, 1.5, np.zeros(12), measured(lying))
     np.testing.assert_allclose(halfway.position, (lying + machine.standing) / 2)
-    assert not machine.stood_up
-    done = machine.commands(2.0, np.zeros(12), measured(machine.standing))
+    assert not state.stood_up
+    done, state = machine.commands(state, 2.0, np.zeros(12), measured(machine.standing))
     np.testing.assert_allclose(done.position, machine.standing)
-    assert machine.stood_up
+    assert state.stood_up
+    # the machine keeps nothing: the state it was given, given again, gives the same
+    again, _ = machine.commands(state, 2.0, np.zeros(12), measured(machine.standing))
+    np.testing.assert_array_equal(again.position, done.position)
 
 
 def test_requests_the_machine_cannot_take_are_refused_with_one_line(machine, description, caplog):
     lying, _ = lying_posture(description)
+    state = ModeState(OperatorMode.PASSIVE)
     with caplog.at_level(logging.WARNING, logger="cheetah3.modes"):
-        assert not machine.request(OperatorMode.LOCOMOTION, 0.0)  # from passive
-        machine.request(OperatorMode.STAND_UP, 0.0)
-        machine.commands(0.0, np.zeros(12), measured(lying))
-        assert not machine.request(OperatorMode.LOCOMOTION, 0.5)  # still standing up
-    assert machine.mode == OperatorMode.STAND_UP
+        assert machine.request(state, OperatorMode.LOCOMOTION, 0.0) is state  # from passive
+        state = machine.request(state, OperatorMode.STAND_UP, 0.0)
+        _, state = machine.commands(state, 0.0, np.zeros(12), measured(lying))
+        assert machine.request(state, OperatorMode.LOCOMOTION, 0.5) is state  # still standing up
+    assert state.mode == OperatorMode.STAND_UP
     assert [record.getMessage() for record in caplog.records] == [
         "operator mode locomotion refused in mode passive",
         "operator mode locomotion refused before the stand-up has finished",
     ]
-    machine.commands(1.0, np.zeros(12), measured(machine.standing))
-    assert machine.request(OperatorMode.LOCOMOTION, 1.0)
+    _, state = machine.commands(state, 1.0, np.zeros(12), measured(machine.standing))
+    state = machine.request(state, OperatorMode.LOCOMOTION, 1.0)
+    assert state.mode == OperatorMode.LOCOMOTION
     torques = np.arange(12.0)
-    walking = machine.commands(1.1, torques, measured(machine.standing))
+    walking, state = machine.commands(state, 1.1, torques, measured(machine.standing))
     np.testing.assert_allclose(walking.torque, torques)
     assert not walking.kp.any() and not walking.kd.any()
 
 
 def test_lie_down_folds_the_legs_then_goes_limp_and_damped_stop_is_the_end(machine, description):
     lying, _ = lying_posture(description)
-    machine.request(OperatorMode.STAND_UP, 0.0)
-    machine.commands(0.0, np.zeros(12), measured(lying))
-    machine.commands(1.0, np.zeros(12), measured(machine.standing))
-    assert machine.request(OperatorMode.LIE_DOWN, 1.0)
-    machine.commands(1.0, np.zeros(12), measured(machine.standing))
-    down = machine.commands(2.0, np.zeros(12), measured(lying))
+    state = machine.request(ModeState(OperatorMode.PASSIVE), OperatorMode.STAND_UP, 0.0)
+    _, state = machine.commands(state, 0.0, np.zeros(12), measured(lying))
+    _, state = machine.commands(state, 1.0, np.zeros(12), measured(machine.standing))
+    state = machine.request(state, OperatorMode.LIE_DOWN, 1.0)
+    assert state.mode == OperatorMode.LIE_DOWN
+    _, state = machine.commands(state, 1.0, np.zeros(12), measured(machine.standing))
+    down, state = machine.commands(state, 2.0, np.zeros(12), measured(lying))
     np.testing.assert_allclose(down.position, lying)
-    assert machine.mode == OperatorMode.PASSIVE
-    assert machine.request(OperatorMode.DAMPED_STOP, 2.5)
-    assert not machine.request(OperatorMode.STAND_UP, 3.0)
-    assert machine.mode == OperatorMode.DAMPED_STOP
+    assert state.mode == OperatorMode.PASSIVE
+    state = machine.request(state, OperatorMode.DAMPED_STOP, 2.5)
+    assert machine.request(state, OperatorMode.STAND_UP, 3.0) is state
+    assert state.mode == OperatorMode.DAMPED_STOP
 
 
 def test_a_first_stand_up_on_the_emulated_robot():
@@ -118,7 +127,7 @@ def test_a_first_stand_up_on_the_emulated_robot():
     trot = next(segment for segment in metrics["segments"] if segment["command"]["vx"] == 0.5)
     assert trot["mean_vx"] == pytest.approx(0.5, rel=0.15)
     assert height_at(12.9) < 0.2  # down again
-    legs = diagram.station.legs
-    assert legs.supervisor.state == SupervisorState.STOPPED and legs.supervisor.fault is None
-    assert legs.modes.mode == OperatorMode.DAMPED_STOP
+    assert run.hardware["supervisor_state"] == SupervisorState.STOPPED.value
+    assert run.hardware["supervisor_fault"] is None
+    assert run.hardware["operator_mode"] == OperatorMode.DAMPED_STOP.value
     assert not any(motor.motor_mode for board in diagram.station.rig.boards for motor in board.motors.values())

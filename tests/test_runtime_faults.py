@@ -124,7 +124,9 @@ def test_the_mpc_keeps_its_last_good_plan_when_the_state_is_not_finite(lumped_bo
     assert good.status == SolveStatus.SOLVED
     broken = x0.copy()
     broken[3] = np.nan
-    held = planner.solve(broken, reference, schedule, feet, 0.033, steps_since_last_solve=1)
+    held = planner.solve(
+        broken, reference, schedule, feet, 0.033, previous_forces=good.forces, steps_since_last_solve=1
+    )
     assert held.status == SolveStatus.NON_FINITE
     np.testing.assert_allclose(held.forces[:-1], good.forces[1:])  # the good plan, one step on
     assert np.all(np.isfinite(held.forces))

@@ -3,16 +3,17 @@
 import numpy as np
 import pytest
 from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.analysis import Simulator
 
-from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig, MpcConfig
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
+from cheetah3.mpc.force_planner import SolveStatus
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
-from cheetah3.systems import gait_clock, leg_controller
+from cheetah3.signals import GaitTimingVector, LegStateVector, MpcPlanVector, MpcSolveRecordVector
 from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
 from cheetah3.systems.convex_mpc import ConvexMpc
 from cheetah3.systems.footstep_planner import FootstepPlanner
-from cheetah3.systems.gait_clock import GaitClock
+from cheetah3.systems.gait_clock import ActiveGait, GaitClock
 from cheetah3.systems.leg_controller import LegController, initial_leg_state
 from cheetah3.systems.operator_command import (
     CommandRateLimits,
@@ -25,6 +26,13 @@ from cheetah3.systems.reference import ReferenceTrajectory
 def apply_discrete_update(system, context):
     """Runs the system's periodic discrete update once and stores the result."""
     context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context).Clone())
+
+
+def legs_on_ground_plane(plane) -> np.ndarray:
+    """The legs' state standing, on the ground plane (a, b, c)."""
+    legs = LegStateVector(initial_leg_state())
+    legs.set_ground_plane(plane)
+    return legs.value()
 
 
 def standing_state(description, height=0.45, velocity=(0.0, 0.0, 0.0)):
@@ -44,10 +52,10 @@ def test_operator_command_source_ramps_and_switches_gait():
     context.SetTime(0.5)
     np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [0, 0, 0, 0.45])
     assert [gait.name for gait in source.gaits] == ["stand", "trot"]
-    assert source.GetOutputPort("gait_index").Eval(context)[0] == 0
+    assert source.GetOutputPort("gait_index").Eval(context) == 0
     context.SetTime(1.25)  # 2 m/s^2 for 0.25 s
     np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [0.5, 0, 0, 0.45])
-    assert source.GetOutputPort("gait_index").Eval(context)[0] == 1 and source.gait_at(1.25).name == "trot"
+    assert source.GetOutputPort("gait_index").Eval(context) == 1
     context.SetTime(3.0)
     np.testing.assert_allclose(source.GetOutputPort("command").Eval(context), [1.0, 0, 0, 0.45])
     with pytest.raises(ValueError, match="increasing order"):
@@ -83,21 +91,20 @@ def test_gait_clock_outputs():
         default_horizontal_fraction=0.75,
     )
     context = clock.CreateDefaultContext()
-    clock.GetInputPort("gait_index").FixValue(context, [0])
+    clock.GetInputPort("gait_index").FixValue(context, 0)
     assert clock.GetOutputPort("mpc_dt").Eval(context)[0] == pytest.approx(0.033)
     context.SetTime(0.2)
-    schedule = clock.GetOutputPort("leg_schedule").Eval(context)
-    np.testing.assert_array_equal(schedule[gait_clock.CONTACT], [0, 1, 1, 0])
-    assert schedule[gait_clock.SWING_HEIGHT] == 0.1
-    assert schedule[gait_clock.SWING_HORIZONTAL_FRACTION] == 0.75
-    np.testing.assert_allclose(schedule[gait_clock.SWING_DURATION], 0.165)
+    timing = GaitTimingVector(clock.GetOutputPort("gait_timing").Eval(context))
+    assert timing.period() == 0.33 and timing.cycle_start() == 0.0 and timing.mpc_step() == pytest.approx(0.033)
+    np.testing.assert_array_equal(timing.offsets(), [0.0, 0.5, 0.5, 0.0])
+    assert timing.swing_height() == 0.1 and timing.horizontal_fraction() == 0.75
     contacts = clock.GetOutputPort("contact_schedule").Eval(context).reshape(10, 4)
     np.testing.assert_array_equal(contacts[0], [0, 1, 1, 0])
-    context.SetDiscreteState([1, 0.0])  # as after a switch to the high trot
-    high_schedule = clock.GetOutputPort("leg_schedule").Eval(context)
-    assert high_schedule[gait_clock.SWING_HEIGHT] == 0.2
-    assert high_schedule[gait_clock.SWING_HORIZONTAL_FRACTION] == 0.9
-    clock.GetInputPort("gait_index").FixValue(context, [2])
+    # the active gait is the clock's state in the context: set, it is used
+    context.SetAbstractState(0, ActiveGait(1, 0.0))  # as after a switch to the high trot
+    high = GaitTimingVector(clock.GetOutputPort("gait_timing").Eval(context))
+    assert high.swing_height() == 0.2 and high.horizontal_fraction() == 0.9
+    clock.GetInputPort("gait_index").FixValue(context, 2)
     with pytest.raises(ValueError, match="gait_index 2"):
         clock.GetOutputPort("contact_schedule").Eval(context)
 
@@ -106,20 +113,22 @@ def test_gait_clock_switches_at_the_end_of_a_cycle():
     trot, bound = gait_by_name("trot"), gait_by_name("bound")
     clock = GaitClock([trot, bound], 10, 0.033, default_swing_height=0.1, period=0.001)
     assert clock.GetOutputPort("mpc_dt").Eval(clock.CreateDefaultContext())[0] == 0.033
-    context = clock.CreateDefaultContext()
-    clock.GetInputPort("gait_index").FixValue(context, [1])  # bound requested during a trot
-    context.SetTime(0.2)
-    apply_discrete_update(clock, context)
-    assert clock.GetOutputPort("active_gait").Eval(context)[0] == 0  # mid-cycle: still trotting
+    simulator = Simulator(clock)
+    context = simulator.get_mutable_context()
+    clock.GetInputPort("gait_index").FixValue(context, 0)
+    simulator.AdvanceTo(0.1)
+    clock.GetInputPort("gait_index").FixValue(context, 1)  # bound requested during a trot
+    simulator.AdvanceTo(0.2)
+    assert clock.GetOutputPort("active_gait").Eval(context) == ActiveGait(0, 0.0)  # mid-cycle: still trotting
     schedule = clock.GetOutputPort("contact_schedule").Eval(context).reshape(10, 4)
     np.testing.assert_array_equal(schedule[0], trot.contact_state(0.2165))
     # steps after the cycle ends at 0.33 s already follow the bound from its start
     np.testing.assert_array_equal(schedule[4], bound.contact_state(0.2 + 4.5 * 0.033 - 0.33))
-    context.SetTime(0.33)
-    apply_discrete_update(clock, context)
-    assert list(clock.GetOutputPort("active_gait").Eval(context)) == [1, pytest.approx(0.33)]
-    context.SetTime(0.34)
-    np.testing.assert_array_equal(clock.GetOutputPort("leg_schedule").Eval(context)[:4], bound.contact_state(0.01))
+    simulator.AdvanceTo(0.34)
+    active = clock.GetOutputPort("active_gait").Eval(context)
+    assert active.index == 1 and active.cycle_start == pytest.approx(0.33)
+    timing = GaitTimingVector(clock.GetOutputPort("gait_timing").Eval(context))
+    assert timing.period() == bound.period and timing.cycle_start() == pytest.approx(0.33)
 
 
 def test_reference_trajectory_system(lumped_body, description):
@@ -128,7 +137,7 @@ def test_reference_trajectory_system(lumped_body, description):
     system.GetInputPort("mpc_dt").FixValue(context, [0.033])
     system.GetInputPort("robot_state").FixValue(context, standing_state(description))
     system.GetInputPort("command").FixValue(context, [1.0, 0.0, 0.5, 0.45])
-    system.GetInputPort("ground_plane").FixValue(context, [0.0, 0.0, 0.0])
+    system.GetInputPort("leg_state").FixValue(context, legs_on_ground_plane([0.0, 0.0, 0.0]))
     reference = system.GetOutputPort("reference").Eval(context).reshape(10, 13)
     np.testing.assert_allclose(reference[:, 2], 0.5 * 0.033 * np.arange(1, 11))  # yaw integrates
     np.testing.assert_allclose(np.hypot(reference[:, 9], reference[:, 10]), 1.0)
@@ -136,8 +145,12 @@ def test_reference_trajectory_system(lumped_body, description):
     assert reference[-1, 3] == pytest.approx(lumped_body.center_of_mass[0] + np.sum(0.033 * np.cos(reference[:, 2])))
     # on a stair 0.16 m up, the commanded height is above the stair
     level = reference[:, 5].copy()
-    system.GetInputPort("ground_plane").FixValue(context, [0.16, 0.0, 0.0])
+    system.GetInputPort("leg_state").FixValue(context, legs_on_ground_plane([0.16, 0.0, 0.0]))
     np.testing.assert_allclose(system.GetOutputPort("reference").Eval(context).reshape(10, 13)[:, 5], level + 0.16)
+
+
+def _trot_timing() -> np.ndarray:
+    return GaitTimingVector.of(period=0.33, offsets=[0.0, 0.5, 0.5, 0.0], duty_factors=[0.5] * 4).value()
 
 
 def test_footstep_planner_system(description):
@@ -145,31 +158,38 @@ def test_footstep_planner_system(description):
     context = system.CreateDefaultContext()
     system.GetInputPort("robot_state").FixValue(context, standing_state(description))
     system.GetInputPort("command").FixValue(context, [0.0, 0.0, 0.0, 0.45])
-    schedule = np.zeros(gait_clock.LEG_SCHEDULE_SIZE)
-    schedule[gait_clock.STANCE_DURATION] = 0.165
-    system.GetInputPort("leg_schedule").FixValue(context, schedule)
-    system.GetInputPort("ground_plane").FixValue(context, [0.0, 0.0, 0.0])
+    system.GetInputPort("gait_timing").FixValue(context, _trot_timing())
+    system.GetInputPort("leg_state").FixValue(context, legs_on_ground_plane([0.0, 0.0, 0.0]))
     footholds = system.GetOutputPort("footholds").Eval(context).reshape(4, 3)
     np.testing.assert_allclose(footholds[:, :2], description.hip_positions[:, :2])
     np.testing.assert_allclose(footholds[:, 2], description.foot_radius)
     # on a slope rising 0.2 m per m along x, the front feet land higher
-    system.GetInputPort("ground_plane").FixValue(context, [0.0, 0.2, 0.0])
+    system.GetInputPort("leg_state").FixValue(context, legs_on_ground_plane([0.0, 0.2, 0.0]))
     sloped = system.GetOutputPort("footholds").Eval(context).reshape(4, 3)
     np.testing.assert_allclose(sloped[:, 2], description.foot_radius + 0.2 * footholds[:, 0])
+    # moving at 1 m/s: a foot landing later lands further ahead (eq. 33)
+    moving = standing_state(description, velocity=(1.0, 0.0, 0.0))
+    system.GetInputPort("robot_state").FixValue(context, moving)
+    system.GetInputPort("command").FixValue(context, [1.0, 0.0, 0.0, 0.45])
+    system.GetInputPort("leg_state").FixValue(context, legs_on_ground_plane([0.0, 0.0, 0.0]))
+    context.SetTime(0.0825)  # FR, HL mid-stance (land in 0.2475 s), FL, HR mid-swing (in 0.0825 s)
+    ahead = system.GetOutputPort("footholds").Eval(context).reshape(4, 3)[:, 0] - description.hip_positions[:, 0]
+    np.testing.assert_allclose(ahead[[0, 3]], 0.2475 + 0.165 / 2, rtol=1e-9)
+    np.testing.assert_allclose(ahead[[1, 2]], 0.0825 + 0.165 / 2, rtol=1e-9)
 
 
 def _fixed_mpc(description, lumped_body, solver="osqp"):
     config = MpcConfig(solver=solver)
     mpc = ConvexMpc(description, lumped_body, config, check_period=0.001)
     context = mpc.CreateDefaultContext()
-    mpc.GetInputPort("mpc_dt").FixValue(context, [0.033])
+    mpc.GetInputPort("gait_timing").FixValue(context, GaitTimingVector.of(mpc_step=0.033).value())
     state = standing_state(description)
     reference = ReferenceTrajectory(lumped_body, config.horizon)
     reference_context = reference.CreateDefaultContext()
     reference.GetInputPort("mpc_dt").FixValue(reference_context, [0.033])
     reference.GetInputPort("robot_state").FixValue(reference_context, state)
     reference.GetInputPort("command").FixValue(reference_context, [0.0, 0.0, 0.0, 0.45])
-    reference.GetInputPort("ground_plane").FixValue(reference_context, [0.0, 0.0, 0.0])
+    reference.GetInputPort("leg_state").FixValue(reference_context, initial_leg_state())
     mpc.GetInputPort("robot_state").FixValue(context, state)
     mpc.GetInputPort("reference").FixValue(context, reference.GetOutputPort("reference").Eval(reference_context))
     mpc.GetInputPort("contact_schedule").FixValue(context, np.ones(4 * config.horizon))
@@ -179,54 +199,79 @@ def _fixed_mpc(description, lumped_body, solver="osqp"):
     return mpc, context
 
 
+def _solve_record(mpc, context) -> MpcSolveRecordVector:
+    return MpcSolveRecordVector(mpc.GetOutputPort("solve_record").Eval(context))
+
+
 def test_convex_mpc_update_holds_the_weight(description, lumped_body):
     mpc, context = _fixed_mpc(description, lumped_body)
     apply_discrete_update(mpc, context)
-    plan = mpc.GetOutputPort("plan").Eval(context)
-    layout = _core.mpc_plan_layout(10)
-    forces = plan[slice(*layout["forces"])].reshape(10, 4, 3)[0]
+    plan = MpcPlanVector(mpc.GetOutputPort("plan").Eval(context))
+    forces = plan.forces().reshape(10, 4, 3)[0]
     assert forces[:, 2].sum() == pytest.approx(lumped_body.mass * 9.81, rel=0.02)
-    assert plan[layout["time"]] == 0.0 and plan[layout["step"]] == pytest.approx(0.033)
-    np.testing.assert_allclose(mpc.GetOutputPort("footholds").Eval(context), plan[slice(*layout["footholds"])])
-    assert mpc.GetOutputPort("status").Eval(context)[0] == 0
-    assert mpc.GetOutputPort("solve_time").Eval(context)[0] > 0
-    assert mpc.GetOutputPort("force_plan").size() == 120
-    assert len(mpc.records) == 1
+    assert plan.time() == 0.0 and plan.step() == pytest.approx(0.033)
+    np.testing.assert_allclose(plan.footholds(), mpc.GetInputPort("footholds").Eval(context))
+    record = _solve_record(mpc, context)
+    assert record.updates() == 1 and record.status() == SolveStatus.SOLVED and record.solve_time() > 0
+    assert record.num_variables() == 120
     context.SetTime(context.get_time() + 0.02)
     apply_discrete_update(mpc, context)
-    assert len(mpc.records) == 1  # not due yet
+    assert _solve_record(mpc, context).updates() == 1  # not due yet
     # a foot down early (a contact surprise) is planned for at once, once
-    surprised = initial_leg_state()
-    surprised[leg_controller.CONTACT_SURPRISE] = [0.0, 1.0, 0.0, 0.0]
-    mpc.GetInputPort("leg_state").FixValue(context, surprised)
+    surprised = LegStateVector(initial_leg_state())
+    surprised.set_surprise([0.0, 1.0, 0.0, 0.0])
+    mpc.GetInputPort("leg_state").FixValue(context, surprised.value())
     apply_discrete_update(mpc, context)
     apply_discrete_update(mpc, context)
-    assert len(mpc.records) == 2
+    assert _solve_record(mpc, context).updates() == 2
+
+
+def test_convex_mpc_warm_starts_from_the_plan_in_its_context(description, lumped_body):
+    """The last plan is the MPC's state: a context given another plan makes
+    the next solve start from it, and a solve with nothing finite to plan on
+    keeps the context's plan, shifted (not one a Python attribute kept)."""
+    mpc, context = _fixed_mpc(description, lumped_body)
+    stored = MpcPlanVector(horizon=10)
+    stored.set_forces(np.arange(120.0))
+    stored.set_time(-0.033)  # one step ago
+    stored.set_step(0.033)
+    context.SetDiscreteState(0, stored.value())
+    broken = standing_state(description)
+    broken[4] = np.nan
+    mpc.GetInputPort("robot_state").FixValue(context, broken)
+    apply_discrete_update(mpc, context)
+    plan = MpcPlanVector(mpc.GetOutputPort("plan").Eval(context))
+    assert _solve_record(mpc, context).status() == SolveStatus.NON_FINITE
+    np.testing.assert_array_equal(plan.forces()[:108], np.arange(12.0, 120.0))  # one step on
+    # a second context of the same system is untouched by the first's plans
+    other = mpc.CreateDefaultContext()
+    assert MpcPlanVector(mpc.GetOutputPort("plan").Eval(other)).time() == -np.inf
 
 
 def _gait_timing(duty_factors=(0.5, 0.5, 0.5, 0.5)) -> np.ndarray:
     """A trot's timing (0.33 s, diagonal pairs) as GaitClock publishes it."""
-    layout = gait_clock.GAIT_TIMING
-    timing = np.zeros(gait_clock.GAIT_TIMING_SIZE)
-    timing[layout["period"][0]] = 0.33
-    timing[slice(*layout["offsets"])] = [0.0, 0.5, 0.5, 0.0]
-    timing[slice(*layout["duty_factors"])] = duty_factors
-    timing[layout["swing_height"][0]] = 0.1
-    timing[layout["horizontal_fraction"][0]] = 0.75
-    timing[layout["mpc_step"][0]] = 0.033
-    return timing
+    timing = GaitTimingVector.of(
+        period=0.33,
+        offsets=[0.0, 0.5, 0.5, 0.0],
+        duty_factors=duty_factors,
+        swing_height=0.1,
+        horizontal_fraction=0.75,
+        mpc_step=0.033,
+    )
+    return timing.value()
 
 
 def _plan(description, forces_per_foot, horizon=10) -> np.ndarray:
     """A plan made at t = 0 with the same forces at every step, footholds
     under the hips."""
-    layout = _core.mpc_plan_layout(horizon)
-    plan = np.zeros(layout["size"])
-    plan[slice(*layout["forces"])] = np.tile(np.asarray(forces_per_foot, dtype=float).ravel(), horizon)
     feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
-    plan[slice(*layout["footholds"])] = feet.ravel()
-    plan[layout["step"]] = 0.033
-    return plan
+    plan = MpcPlanVector.of(
+        horizon,
+        forces=np.tile(np.asarray(forces_per_foot, dtype=float).ravel(), horizon),
+        footholds=feet.ravel(),
+        step=0.033,
+    )
+    return plan.value()
 
 
 def _loaded_torques(kinematics, description, loads, state=None):
@@ -256,10 +301,10 @@ def test_leg_controller_stance_and_swing(description, kinematics, lumped_body):
     controller, context = _leg_controller(description, kinematics, _gait_timing(), plan, forces[:, 2])
     context.SetTime(0.0825)
     apply_discrete_update(controller, context)
-    legs = controller.GetOutputPort("leg_state").Eval(context)
-    np.testing.assert_array_equal(legs[leg_controller.CONTACT], [1, 0, 0, 1])
-    np.testing.assert_allclose(legs[leg_controller.PHASE], 0.5, atol=1e-9)
-    np.testing.assert_array_equal(legs[leg_controller.CONTACT_SURPRISE], 0.0)
+    legs = LegStateVector(controller.GetOutputPort("leg_state").Eval(context))
+    np.testing.assert_array_equal(legs.contact(), [1, 0, 0, 1])
+    np.testing.assert_allclose(legs.phase(), 0.5, atol=1e-9)
+    np.testing.assert_array_equal(legs.surprise(), 0.0)
     torques = controller.GetOutputPort("joint_torques").Eval(context).reshape(4, 3)
     # stance knees push (about 233 N on a 0.43 m leg); swing legs lift the foot
     assert np.all(np.abs(torques[[0, 3], 2]) > 20.0)
@@ -286,7 +331,7 @@ def test_leg_controller_sends_a_foot_that_left_the_ground_early_down(description
     controller, context = _leg_controller(description, kinematics, timing, _plan(description, forces), loads)
     apply_discrete_update(controller, context)
     before = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3).copy()
-    np.testing.assert_array_equal(controller.GetOutputPort("leg_state").Eval(context)[leg_controller.CONTACT], 1.0)
+    np.testing.assert_array_equal(LegStateVector(controller.GetOutputPort("leg_state").Eval(context)).contact(), 1.0)
     # the body 6 cm up and nothing under the feet: they left the ground
     # early, are late for their stance, and go on down from where they stood
     lifted = standing_state(description)
@@ -295,9 +340,9 @@ def test_leg_controller_sends_a_foot_that_left_the_ground_early_down(description
     controller.GetInputPort("measured_torques").FixValue(context, _loaded_torques(kinematics, description, 0.0))
     for _ in range(11):
         apply_discrete_update(controller, context)
-    legs = controller.GetOutputPort("leg_state").Eval(context)
-    np.testing.assert_array_equal(legs[leg_controller.CONTACT], 0.0)
-    np.testing.assert_array_equal(legs[leg_controller.CONTACT_SURPRISE], -1.0)
+    legs = LegStateVector(controller.GetOutputPort("leg_state").Eval(context))
+    np.testing.assert_array_equal(legs.contact(), 0.0)
+    np.testing.assert_array_equal(legs.surprise(), -1.0)
     after = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3)
     speed = config.contact_detection.late_touchdown_speed
     np.testing.assert_allclose(after[:, 2], before[:, 2] - 11 * 0.001 * speed, atol=1e-12)
@@ -335,16 +380,15 @@ def test_gait_foothold_offsets_move_the_footholds(description):
     three_legged = gait_by_name("three_legged")
     clock = GaitClock([three_legged], 10, None, default_swing_height=0.1, period=0.001)
     clock_context = clock.CreateDefaultContext()
-    clock.GetInputPort("gait_index").FixValue(clock_context, [0])
-    schedule = clock.GetOutputPort("leg_schedule").Eval(clock_context)
-    np.testing.assert_allclose(schedule[gait_clock.FOOTHOLD_OFFSETS], three_legged.foothold_offsets)
+    clock.GetInputPort("gait_index").FixValue(clock_context, 0)
+    timing = clock.GetOutputPort("gait_timing").Eval(clock_context)
+    np.testing.assert_allclose(GaitTimingVector(timing).foothold_offsets(), three_legged.foothold_offsets)
     planner = FootstepPlanner(description, ControllerConfig().swing)
     context = planner.CreateDefaultContext()
     planner.GetInputPort("robot_state").FixValue(context, standing_state(description))
     planner.GetInputPort("command").FixValue(context, [0.0, 0.0, 0.0, 0.45])
-    planner.GetInputPort("ground_plane").FixValue(context, [0.0, 0.0, 0.0])
-    schedule[gait_clock.TIME_TO_TOUCHDOWN] = 0.0
-    planner.GetInputPort("leg_schedule").FixValue(context, schedule)
+    planner.GetInputPort("leg_state").FixValue(context, initial_leg_state())
+    planner.GetInputPort("gait_timing").FixValue(context, timing)
     footholds = planner.GetOutputPort("footholds").Eval(context).reshape(4, 3)
     assert footholds[1, 1] == pytest.approx(description.hip_positions[1, 1] - 0.17)
     np.testing.assert_allclose(footholds[[0, 2, 3], :2], description.hip_positions[[0, 2, 3], :2])
@@ -371,14 +415,12 @@ def test_gait_changes_are_checked_on_the_grid_of_the_gaits_periods():
     assert boundary_grid([trot, odd], 0.001) == 0.001
 
 
-def test_the_solve_log_keeps_the_last_updates_in_order():
-    from cheetah3.systems.convex_mpc import MpcSolveRecord, SolveLog
+def test_solve_records_take_one_record_per_update_from_a_log():
+    from cheetah3.systems.convex_mpc import solve_records
 
-    log = SolveLog(capacity=3)
-    assert len(log) == 0 and not log
-    for i in range(5):
-        log.append(MpcSolveRecord(0.1 * i, 1e-4 * i, i % 2, 12 * i, 2e-4 * i))
-    assert len(log) == 3
-    assert [record.time for record in log] == pytest.approx([0.2, 0.3, 0.4])
-    assert log[-1].num_variables == 48 and log[-1].status == 0 and log[0].status == 0
-    np.testing.assert_allclose(log.array()[:, 1], [2e-4, 3e-4, 4e-4])
+    rows = [MpcSolveRecordVector.of(updates=0).value()]
+    for updates, time in ((1, 0.0), (1, 0.0), (2, 0.033), (2, 0.033), (2, 0.033), (3, 0.05)):
+        rows.append(MpcSolveRecordVector.of(updates=updates, time=time, num_variables=12 * updates).value())
+    records = solve_records(np.array(rows))
+    assert [record.time for record in records] == [0.0, 0.033, 0.05]
+    assert [record.num_variables for record in records] == [12, 24, 36]

@@ -119,5 +119,5 @@ def test_imu_input_holds_the_last_sample_when_the_driver_goes_stale():
     assert system.get_output_port().Eval(context)[4] == pytest.approx(0.5)
     now[0] = 1.0  # the IMU stopped sending
     simulator.AdvanceTo(0.0015)
-    assert system.failed_reads == 2  # the periodic samples at 0 and 1 ms
+    assert system.failed_reads(context) == 2  # the periodic samples at 0 and 1 ms, counted in the context
     assert system.get_output_port().Eval(context)[4] == pytest.approx(0.5)

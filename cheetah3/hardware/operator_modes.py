@@ -19,31 +19,21 @@ DAMPED_STOP  the supervisor's damped stop, then out of motor mode; nothing
              leaves it.
 
 A request the machine cannot take now (locomotion from passive, say) is
-refused with one log line and changes nothing. Requests are mode indices
-(`MODES`), as an input port carries them.
+refused with one log line and changes nothing. Requests are OperatorMode
+values (cheetah3.operator_mode), as an abstract input port carries them.
 """
 
 import dataclasses
-import enum
 import logging
 
 import numpy as np
 
 from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements
+from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
 
 LOGGER = logging.getLogger("cheetah3.modes")
 
-
-class OperatorMode(enum.Enum):
-    PASSIVE = "passive"
-    STAND_UP = "stand_up"
-    LOCOMOTION = "locomotion"
-    LIE_DOWN = "lie_down"
-    DAMPED_STOP = "damped_stop"
-
-
-MODES = list(OperatorMode)
 _ALLOWED = {
     OperatorMode.PASSIVE: {OperatorMode.STAND_UP},
     OperatorMode.STAND_UP: {OperatorMode.LOCOMOTION, OperatorMode.LIE_DOWN},
@@ -51,14 +41,6 @@ _ALLOWED = {
     OperatorMode.LIE_DOWN: {OperatorMode.STAND_UP, OperatorMode.PASSIVE},
     OperatorMode.DAMPED_STOP: set(),
 }
-
-
-def mode_by_name(name: str) -> OperatorMode:
-    try:
-        return OperatorMode(name)
-    except ValueError:
-        known = ", ".join(mode.value for mode in MODES)
-        raise ValueError(f"unknown operator mode {name!r}; known modes: {known}") from None
 
 
 @dataclasses.dataclass
@@ -96,78 +78,94 @@ def smooth_step(s: float) -> float:
     return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 
 
-class OperatorModes:
-    """See the module docstring. Call `request(mode, now)` when the operator
-    asks, and `commands(now, torques, measured)` once per control tick."""
+@dataclasses.dataclass(frozen=True)
+class ModeState:
+    """The operator modes' state between ticks (kept in a Drake context, by
+    CanLegHardware): the mode, where its interpolation began (joint
+    positions, a tuple; None until its first tick), when it began (s), and
+    whether the interpolation has reached its target. Immutable."""
 
-    def __init__(self, description: RobotDescription, config: OperatorModeConfig, initial=OperatorMode.PASSIVE):
+    mode: OperatorMode
+    start_positions: tuple[float, ...] | None = None
+    since: float = 0.0
+    interpolated: bool = False
+
+    def __deepcopy__(self, memo) -> "ModeState":
+        return self  # immutable: a Drake context's copy can share it
+
+    @property
+    def stood_up(self) -> bool:
+        """Whether the robot is up: locomotion, or a finished stand-up."""
+        return self.mode == OperatorMode.LOCOMOTION or (self.mode == OperatorMode.STAND_UP and self.interpolated)
+
+
+class OperatorModes:
+    """See the module docstring. A function of the robot and the settings:
+    each call takes the ModeState of the tick before and returns the new one
+    (which the caller keeps). `request(state, mode, now)` when the operator
+    asks, `commands(state, now, torques, measured)` once per control tick."""
+
+    def __init__(self, description: RobotDescription, config: OperatorModeConfig):
         self.config = config
-        self.mode = initial
         height = description.nominal_body_height if config.body_height is None else config.body_height
         self.standing = description.standing_joint_positions(height)
         self.lying, _ = lying_posture(description, config.fold_margin)
         self._kp = np.tile(np.asarray(config.kp, dtype=float), NUM_JOINTS // 3)
         self._kd = np.tile(np.asarray(config.kd, dtype=float), NUM_JOINTS // 3)
-        self._from = None  # joint positions where the interpolation began
-        self._since = 0.0
-        self._interpolated = False  # the interpolation has reached its target
 
-    def request(self, mode: OperatorMode, now: float) -> bool:
-        """Takes the request if the machine can; True if the mode changed."""
-        if mode == self.mode:
-            return False
+    @staticmethod
+    def request(state: ModeState, mode: OperatorMode, now: float) -> ModeState:
+        """The state after the request: the new mode if the machine can take
+        it, else `state` itself (and one log line)."""
+        if mode == state.mode:
+            return state
         refused = None
-        if mode != OperatorMode.DAMPED_STOP and mode not in _ALLOWED[self.mode]:
-            refused = f"in mode {self.mode.value}"
-        elif mode == OperatorMode.LOCOMOTION and not self.stood_up:
+        if mode != OperatorMode.DAMPED_STOP and mode not in _ALLOWED[state.mode]:
+            refused = f"in mode {state.mode.value}"
+        elif mode == OperatorMode.LOCOMOTION and not state.stood_up:
             refused = "before the stand-up has finished"
         if refused is not None:
             LOGGER.warning("operator mode %s refused %s", mode.value, refused)
-            return False
-        self._enter(mode, now)
-        return True
+            return state
+        return _enter(state, mode, now)
 
-    def _enter(self, mode: OperatorMode, now: float) -> None:
-        LOGGER.info("operator mode: %s -> %s", self.mode.value, mode.value)
-        self.mode = mode
-        self._from = None
-        self._since = now
-        self._interpolated = False
-
-    @property
-    def stood_up(self) -> bool:
-        """Whether the robot is up: locomotion, or a finished stand-up."""
-        return self.mode == OperatorMode.LOCOMOTION or (self.mode == OperatorMode.STAND_UP and self._interpolated)
-
-    def commands(self, now: float, torques: np.ndarray, measured: JointMeasurements) -> JointCommands:
-        """What the joints should do this tick (the supervisor limits it)."""
+    def commands(
+        self, state: ModeState, now: float, torques: np.ndarray, measured: JointMeasurements
+    ) -> tuple[JointCommands, ModeState]:
+        """What the joints should do this tick (the supervisor limits it),
+        and the state after it."""
         zeros = np.zeros(NUM_JOINTS)
         position = measured.known_positions()
-        mode = self.mode
+        mode = state.mode
         if mode == OperatorMode.LOCOMOTION:
-            return JointCommands.torque_only(torques, position)
+            return JointCommands.torque_only(torques, position), state
         if mode in (OperatorMode.STAND_UP, OperatorMode.LIE_DOWN):
-            if self._from is None:
+            if state.start_positions is None:
                 if not np.all(np.isfinite(measured.position)):
-                    return JointCommands(position, zeros, zeros.copy(), zeros.copy(), zeros.copy())
-                self._from, self._since = measured.position.copy(), now
+                    return JointCommands(position, zeros, zeros, zeros, zeros), state
+                state = dataclasses.replace(state, start_positions=tuple(measured.position.tolist()), since=now)
+            start = np.array(state.start_positions)
             target = self.standing if mode == OperatorMode.STAND_UP else self.lying
-            s = smooth_step((now - self._since) / self.config.stand_up_duration)
-            self._interpolated = s >= 1.0
-            setpoint = self._from + s * (target - self._from)
-            if mode == OperatorMode.LIE_DOWN and self._interpolated:
-                self._enter(OperatorMode.PASSIVE, now)  # down: the legs go limp from the next tick
-            return JointCommands(setpoint, zeros, self._kp.copy(), self._kd.copy(), zeros.copy())
+            s = smooth_step((now - state.since) / self.config.stand_up_duration)
+            state = dataclasses.replace(state, interpolated=s >= 1.0)
+            setpoint = start + s * (target - start)
+            if mode == OperatorMode.LIE_DOWN and state.interpolated:
+                state = _enter(state, OperatorMode.PASSIVE, now)  # down: the legs go limp from the next tick
+            return JointCommands(setpoint, zeros, self._kp.copy(), self._kd.copy(), zeros), state
         # PASSIVE, and DAMPED_STOP until the supervisor takes over
-        return JointCommands(position, zeros, zeros.copy(), zeros.copy(), zeros.copy())
+        return JointCommands(position, zeros, zeros, zeros, zeros), state
+
+
+def _enter(state: ModeState, mode: OperatorMode, now: float) -> ModeState:
+    LOGGER.info("operator mode: %s -> %s", state.mode.value, mode.value)
+    return ModeState(mode, None, now, False)
 
 
 __all__ = [
+    "ModeState",
     "OperatorMode",
     "OperatorModes",
     "OperatorModeConfig",
-    "MODES",
-    "mode_by_name",
     "lying_posture",
     "smooth_step",
 ]

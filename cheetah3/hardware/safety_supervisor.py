@@ -99,19 +99,51 @@ class JointMeasurements:
         return np.where(np.isfinite(self.position), self.position, 0.0)
 
 
+@dataclasses.dataclass(frozen=True)
+class SupervisorStatus:
+    """The supervisor's state between ticks (kept in a Drake context, by
+    CanLegHardware): its state, the fault that stopped it (the first one;
+    None for none or an orderly stop), when the damping began (s), and
+    whether the enable sequence was asked for. Immutable: every change is a
+    new status."""
+
+    state: SupervisorState = SupervisorState.DISABLED
+    fault: str | None = None
+    damping_since: float = 0.0
+    enable_requested: bool = False
+
+    def __deepcopy__(self, memo) -> "SupervisorStatus":
+        return self  # immutable: a Drake context's copy can share it
+
+    @property
+    def stopping(self) -> bool:
+        """Damping, or stopped."""
+        return self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED)
+
+
 @dataclasses.dataclass
 class SupervisorOutput:
     """The commands to send (joint side, every joint), or one special frame
-    (bytes) for every motor instead."""
+    (bytes) for every motor instead, and the supervisor's status after the
+    tick."""
 
     commands: JointCommands
     special: bytes | None
-    state: SupervisorState
-    fault: str | None
+    status: SupervisorStatus
+
+    @property
+    def state(self) -> SupervisorState:
+        return self.status.state
+
+    @property
+    def fault(self) -> str | None:
+        return self.status.fault
 
 
 class SafetySupervisor:
-    """See the module docstring. Call `request_enable()`, then `step()` once
+    """See the module docstring. A function of its limits: each call takes
+    the status of the tick before and returns the new one (which the caller
+    keeps, in a Drake context). `request_enable(status)`, then `step()` once
     per control tick."""
 
     def __init__(self, limits: SafetyLimits):
@@ -125,80 +157,77 @@ class SafetySupervisor:
             limits.soft_stop_kp,
             limits.soft_stop_kd,
         )
-        self.state = SupervisorState.DISABLED
-        self.fault: str | None = None
-        self._damping_since = 0.0
-        self._enable_requested = False
 
-    def request_enable(self) -> None:
-        if self.state == SupervisorState.DISABLED:
-            self._enable_requested = True
+    @staticmethod
+    def request_enable(status: SupervisorStatus) -> SupervisorStatus:
+        if status.state == SupervisorState.DISABLED:
+            return dataclasses.replace(status, enable_requested=True)
+        return status
 
-    def trip(self, reason: str, now: float) -> None:
-        """Enters DAMPING for the fault `reason` (first fault wins), logging one line."""
-        if self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED):
-            return
-        self.fault = reason
+    def trip(self, status: SupervisorStatus, reason: str, now: float) -> SupervisorStatus:
+        """DAMPING for the fault `reason` (first fault wins), logging one line."""
+        if status.stopping:
+            return status
         LOGGER.error("safety fault: %s; damping the joints, then leaving motor mode", reason)
-        self._begin_damping(now)
+        return self._begin_damping(dataclasses.replace(status, fault=reason), now)
 
-    def stop(self, reason: str, now: float) -> None:
+    def stop(self, status: SupervisorStatus, reason: str, now: float) -> SupervisorStatus:
         """The orderly end (no fault): the same damped stop as a fault's,
         logged as information."""
-        if self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED):
-            return
+        if status.stopping:
+            return status
         LOGGER.info("%s: damping the joints, then leaving motor mode", reason)
-        self._begin_damping(now)
+        return self._begin_damping(status, now)
 
-    def _begin_damping(self, now: float) -> None:
-        if self.state in (SupervisorState.DISABLED, SupervisorState.ENABLING):
-            self.state = SupervisorState.STOPPED
-        else:
-            self.state = SupervisorState.DAMPING
-            self._damping_since = now
+    @staticmethod
+    def _begin_damping(status: SupervisorStatus, now: float) -> SupervisorStatus:
+        if status.state in (SupervisorState.DISABLED, SupervisorState.ENABLING):
+            return dataclasses.replace(status, state=SupervisorState.STOPPED)
+        return dataclasses.replace(status, state=SupervisorState.DAMPING, damping_since=now)
 
     def step(
         self,
+        status: SupervisorStatus,
         now: float,
         desired: JointCommands,
         measured: JointMeasurements,
         roll_pitch: tuple[float, float] = (0.0, 0.0),
         estop: bool = False,
     ) -> SupervisorOutput:
-        """The commands to send this tick."""
-        self._check(now, desired, measured, roll_pitch, estop)
+        """The commands to send this tick, and the status after it."""
+        status = self._check(status, now, desired, measured, roll_pitch, estop)
         special: bytes | None = None
-        if self.state == SupervisorState.DISABLED:
-            if self._enable_requested and self._all_fresh(now, measured):
-                self.state = SupervisorState.ENABLING
+        state = status.state
+        if state == SupervisorState.DISABLED:
+            if status.enable_requested and self._all_fresh(now, measured):
+                status = dataclasses.replace(status, state=SupervisorState.ENABLING)
             commands = self._hold(measured)
-        elif self.state == SupervisorState.ENABLING:
+        elif state == SupervisorState.ENABLING:
             special = ENTER_MOTOR_MODE
             commands = self._hold(measured)
-            self.state = SupervisorState.RUNNING
-        elif self.state == SupervisorState.RUNNING:
+            status = dataclasses.replace(status, state=SupervisorState.RUNNING)
+        elif state == SupervisorState.RUNNING:
             commands = self._limit(desired, measured)
-        elif self.state == SupervisorState.DAMPING:
+        elif state == SupervisorState.DAMPING:
             commands = self._hold(measured, kd=self.limits.damping_kd)
-            if now - self._damping_since >= self.limits.damping_duration:
-                self.state = SupervisorState.STOPPED
+            if now - status.damping_since >= self.limits.damping_duration:
+                status = dataclasses.replace(status, state=SupervisorState.STOPPED)
                 special = EXIT_MOTOR_MODE
         else:
             commands = self._hold(measured)
             special = EXIT_MOTOR_MODE
-        return SupervisorOutput(commands, special, self.state, self.fault)
+        return SupervisorOutput(commands, special, status)
 
     def _all_fresh(self, now: float, measured: JointMeasurements) -> bool:
         return bool(np.all(np.isfinite(measured.reply_time)) and np.all(measured.missed == 0))
 
-    def _check(self, now, desired, measured, roll_pitch, estop) -> None:
-        if self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED):
-            return
+    def _check(self, status, now, desired, measured, roll_pitch, estop) -> SupervisorStatus:
+        if status.stopping:
+            return status
         if estop:
-            self.trip("e-stop pressed", now)
-            return
-        if self.state == SupervisorState.DISABLED:
-            return
+            return self.trip(status, "e-stop pressed", now)
+        if status.state == SupervisorState.DISABLED:
+            return status
         limits = self.limits
         fault = _core.first_command_fault(
             measured.missed,
@@ -217,17 +246,19 @@ class SafetySupervisor:
         if fault == _STALE_MOTOR:
             stale = np.nonzero(measured.missed >= limits.max_missed_replies)[0]
             missed = ", ".join(f"{JOINT_NAMES[j]} ({measured.missed[j]} missed)" for j in stale[:4])
-            self.trip(f"no reply from {len(stale)} motor(s): {missed}", now)
+            return self.trip(status, f"no reply from {len(stale)} motor(s): {missed}", now)
         elif fault == _TILT:
-            self.trip(
+            return self.trip(
+                status,
                 f"body tilted to roll {np.degrees(roll_pitch[0]):.0f} deg, pitch {np.degrees(roll_pitch[1]):.0f} deg "
                 f"(limit {np.degrees(limits.max_tilt):.0f} deg)",
                 now,
             )
         elif fault == _NON_FINITE_MEASUREMENT:
-            self.trip("non-finite joint measurement", now)
+            return self.trip(status, "non-finite joint measurement", now)
         elif fault == _NON_FINITE_COMMAND:
-            self.trip("non-finite command from the controller", now)
+            return self.trip(status, "non-finite command from the controller", now)
+        return status
 
     def _hold(self, measured: JointMeasurements, kd: float = 0.0) -> JointCommands:
         """Frames at the measured position with no stiffness and damping kd

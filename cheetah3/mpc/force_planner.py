@@ -7,7 +7,9 @@ built per such size the first time it is needed and reused afterwards: per
 solve only the cost coefficients (H, g) change, in place
 (`QuadraticCost.UpdateCoefficients`); the friction-pyramid constraint of a
 given size never changes. Each solve is warm-started from the previous plan,
-shifted by the steps that have elapsed.
+shifted by the steps that have elapsed; the caller keeps that plan (in a
+Drake context: ConvexMpc's state) and passes it in, so that a solve is a
+function of its arguments.
 
 For speed (analysis/bench_mpc.py): the programs of every size are built when
 the planner is, the decision variables are the forces in units of
@@ -117,7 +119,6 @@ class CondensedForcePlanner:
         self._programs: dict[int, _Program] = {}
         for num_foot_steps in range(1, NUM_FEET * config.horizon + 1 if prebuild else 1):
             self._program(3 * num_foot_steps)
-        self._previous_forces: np.ndarray | None = None
 
     def _program(self, num_variables: int) -> _Program:
         program = self._programs.get(num_variables)
@@ -198,6 +199,7 @@ class CondensedForcePlanner:
         contact_schedule: np.ndarray,
         foot_positions_relative: np.ndarray,
         dt: float,
+        previous_forces: np.ndarray | None = None,
         steps_since_last_solve: int = 1,
         torque_bounds: TorqueBounds | None = None,
     ) -> ForcePlan:
@@ -209,8 +211,9 @@ class CondensedForcePlanner:
           contact_schedule: (k, 4) 1 where a foot is in stance at a step.
           foot_positions_relative: (k, 4, 3) r_i per step, world frame (m).
           dt: the MPC step (s).
-          steps_since_last_solve: how far to shift the last plan for the warm
-            start.
+          previous_forces: (k, 4, 3) the last plan (None before the first):
+            shifted by `steps_since_last_solve`, the warm start, and the plan
+            kept when nothing finite is given to plan on.
           torque_bounds: joint-torque limits on the forces, or None; the
             programs carry the rows for them only with config.torque_limits.
         """
@@ -225,8 +228,7 @@ class CondensedForcePlanner:
             return ForcePlan(forces.reshape(k, NUM_FEET, 3), SolveStatus.NO_CONTACT, time.perf_counter() - start, 0)
         if not np.isfinite(np.sum(x0) + np.sum(reference) + np.sum(foot_positions_relative)):
             # nothing to plan on: the last good plan, shifted to now
-            plan = self._warm_start(contact_schedule, steps_since_last_solve).reshape(k, NUM_FEET, 3)
-            self._previous_forces = plan.copy()
+            plan = self._warm_start(previous_forces, contact_schedule, steps_since_last_solve).reshape(k, NUM_FEET, 3)
             return ForcePlan(plan, SolveStatus.NON_FINITE, time.perf_counter() - start, len(columns))
         # eq. 27-32 from the model's structure (equal to prediction_matrices
         # and condensed_cost), in the compiled core; in the scaled variables
@@ -250,7 +252,7 @@ class CondensedForcePlanner:
         program.cost.evaluator().UpdateCoefficients(H, g, 0.0, is_convex=True)
         if program.torque is not None:
             program.torque.evaluator().UpdateCoefficients(*self._torque_rows(columns, torque_bounds))
-        guess = self._warm_start(contact_schedule, steps_since_last_solve)[columns]
+        guess = self._warm_start(previous_forces, contact_schedule, steps_since_last_solve)[columns]
         result = self._solver.Solve(program.prog, guess / FORCE_SCALE, self._options)
         solution = result.get_x_val() if result.is_success() else None
         if solution is not None and np.isfinite(solution.sum()):
@@ -259,21 +261,18 @@ class CondensedForcePlanner:
         else:
             forces[columns] = guess
             status = SolveStatus.FAILED
-        plan = forces.reshape(k, NUM_FEET, 3)
-        self._previous_forces = plan.copy()
-        return ForcePlan(plan, status, time.perf_counter() - start, len(columns))
+        return ForcePlan(forces.reshape(k, NUM_FEET, 3), status, time.perf_counter() - start, len(columns))
 
-    def _warm_start(self, contact_schedule: np.ndarray, shift: int) -> np.ndarray:
-        """The previous plan shifted by `shift` steps, its last step repeated;
-        without one, the weight shared among the feet in stance."""
+    def _warm_start(self, previous: np.ndarray | None, contact_schedule: np.ndarray, shift: int) -> np.ndarray:
+        """The previous plan (k, 4, 3) shifted by `shift` steps, its last step
+        repeated; without one, the weight shared among the feet in stance."""
         k = self.config.horizon
-        if self._previous_forces is None:
+        if previous is None:
             guess = self.fallback_plan(contact_schedule)
         else:
+            previous = np.asarray(previous, dtype=float).reshape(k, NUM_FEET, 3)
             shift = min(max(int(shift), 0), k - 1)
-            guess = np.concatenate(
-                [self._previous_forces[shift:], np.repeat(self._previous_forces[-1:], shift, axis=0)]
-            )
+            guess = np.concatenate([previous[shift:], np.repeat(previous[-1:], shift, axis=0)])
             missing = (guess[:, :, 2] < self.config.f_min) & (contact_schedule > 0.5)
             guess[missing, 2] = self.config.f_min
         return guess.ravel()

@@ -9,11 +9,10 @@ slope along the heading, so that the legs keep their reach front and back.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from cheetah3.mpc import single_rigid_body as srb
+from cheetah3.signals import OperatorCommandVector
 
 # How much of the ground's slope the body pitch follows: half keeps the hind
 # legs within reach on a 28 deg staircase without loading the front feet so
@@ -22,27 +21,9 @@ from cheetah3.mpc import single_rigid_body as srb
 PITCH_WITH_SLOPE = 0.5
 
 
-@dataclasses.dataclass
-class OperatorCommand:
-    """vx, vy: velocity in the body heading frame (m/s); yaw_rate (rad/s);
-    body_height: height of the body origin above the ground (m)."""
-
-    vx: float = 0.0
-    vy: float = 0.0
-    yaw_rate: float = 0.0
-    body_height: float = 0.45
-
-    @classmethod
-    def from_vector(cls, vector: np.ndarray) -> OperatorCommand:
-        return cls(*map(float, vector[:4]))
-
-    def to_vector(self) -> np.ndarray:
-        return np.array([self.vx, self.vy, self.yaw_rate, self.body_height])
-
-
 def reference_trajectory(
     x0: np.ndarray,
-    command: OperatorCommand,
+    command: OperatorCommandVector,
     dt: float,
     horizon: int,
     ground_height: float = 0.0,
@@ -60,10 +41,10 @@ def reference_trajectory(
       ground_slope: dz/dx and dz/dy of the ground (world frame).
     """
     steps = np.arange(1, horizon + 1)
-    yaws = x0[2] + command.yaw_rate * dt * steps
+    yaws = x0[2] + command.yaw_rate() * dt * steps
     # Velocity in the body heading frame, rotated with the reference yaw;
     # the positions integrate that velocity over each step exactly.
-    local_velocity = np.array([command.vx, command.vy])
+    local_velocity = np.array([command.vx(), command.vy()])
     world_velocity = np.stack(
         [
             np.cos(yaws) * local_velocity[0] - np.sin(yaws) * local_velocity[1],
@@ -76,8 +57,8 @@ def reference_trajectory(
     # nose up (negative pitch) where the ground rises ahead
     reference[:, 1] = -PITCH_WITH_SLOPE * np.arctan(ground_slope[0] * np.cos(yaws) + ground_slope[1] * np.sin(yaws))
     reference[:, 3:5] = x0[3:5] + np.cumsum(world_velocity * dt, axis=0)
-    reference[:, 5] = ground_height + command.body_height + com_height_offset
-    reference[:, 8] = command.yaw_rate
+    reference[:, 5] = ground_height + command.body_height() + com_height_offset
+    reference[:, 8] = command.yaw_rate()
     reference[:, 9:11] = world_velocity
     reference[:, srb.GRAVITY_STATE] = x0[srb.GRAVITY_STATE]
     return reference

@@ -1,14 +1,8 @@
-"""The robot-state vector that every controller system reads.
-
-One 37-vector, laid out as Drake's floating-base state so that a plant, a
-state estimator or the hardware interface can all produce it:
-
-  [0:4]   body orientation quaternion (w, x, y, z), body to world
-  [4:7]   body origin position in world (m)
-  [7:19]  joint positions, canonical order (rad)
-  [19:22] body angular velocity in world coordinates (rad/s)
-  [22:25] body origin velocity in world coordinates (m/s)
-  [25:37] joint velocities, canonical order (rad/s)
+"""The robot-state vector that every controller system reads
+(RobotStateVector of cheetah3.signals, laid out as Drake's floating-base
+state so that a plant, a state estimator or the hardware interface can all
+produce it), its slices by name, and the rotations and angles derived from
+it.
 """
 
 from __future__ import annotations
@@ -18,18 +12,16 @@ import math
 
 import numpy as np
 
-from cheetah3 import _core
 from cheetah3.robot.robot_description import GRAVITY
+from cheetah3.signals import RobotStateVector
 
-# the layout is the compiled core's (defined once, by name)
-_LAYOUT = _core.ROBOT_STATE_LAYOUT
-ROBOT_STATE_SIZE: int = _LAYOUT["size"]
-QUATERNION = slice(*_LAYOUT["quaternion"])
-POSITION = slice(*_LAYOUT["position"])
-JOINT_POSITIONS = slice(*_LAYOUT["joint_positions"])
-ANGULAR_VELOCITY = slice(*_LAYOUT["angular_velocity"])
-LINEAR_VELOCITY = slice(*_LAYOUT["linear_velocity"])
-JOINT_VELOCITIES = slice(*_LAYOUT["joint_velocities"])
+ROBOT_STATE_SIZE: int = RobotStateVector.size()
+QUATERNION = RobotStateVector.slice("quaternion")
+POSITION = RobotStateVector.slice("position")
+JOINT_POSITIONS = RobotStateVector.slice("joint_positions")
+ANGULAR_VELOCITY = RobotStateVector.slice("angular_velocity")
+LINEAR_VELOCITY = RobotStateVector.slice("linear_velocity")
+JOINT_VELOCITIES = RobotStateVector.slice("joint_velocities")
 
 
 def rotation_from_quaternion(quaternion_wxyz: np.ndarray) -> np.ndarray:

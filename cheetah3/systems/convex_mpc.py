@@ -7,20 +7,18 @@ import dataclasses
 import time
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from cheetah3 import _core
 from cheetah3.controller_config import MpcConfig
-from cheetah3.hardware.operator_modes import MODES, OperatorMode
 from cheetah3.mpc.force_planner import NUM_FEET, CondensedForcePlanner, SolveStatus, TorqueBounds
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.single_rigid_body import COM_POSITION, STATE_SIZE
+from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.actuator_model import ActuatorConfig, torque_limits
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
-from cheetah3.systems.leg_controller import CONTACT_SURPRISE, LEG_STATE_SIZE
-
-_LOCOMOTION = float(MODES.index(OperatorMode.LOCOMOTION))  # the operator_mode input while walking
+from cheetah3.signals import GaitTimingVector, LegStateVector, MpcCadenceVector, MpcPlanVector, MpcSolveRecordVector
 
 
 @dataclasses.dataclass
@@ -37,47 +35,25 @@ class MpcSolveRecord:
     update_time: float = float("nan")
 
 
-class SolveLog:
-    """The MPC's updates in arrays allocated once (a long run must not grow
-    a list per update): the last `capacity` of them, oldest first when read.
-    Reads as a sequence of MpcSolveRecord (len, index, iteration)."""
-
-    FIELDS = ("time", "solve_time", "status", "num_variables", "update_time")
-
-    def __init__(self, capacity: int = 100_000):
-        # written through at once (np.full): the pages are the process's from
-        # the start, so its memory does not grow as the log fills
-        self._values = np.full((capacity, len(self.FIELDS)), 0.0)
-        self._count = 0
-
-    def append(self, record: MpcSolveRecord) -> None:
-        row = self._values[self._count % len(self._values)]
-        row[:] = (record.time, record.solve_time, record.status, record.num_variables, record.update_time)
-        self._count += 1
-
-    def __len__(self) -> int:
-        return min(self._count, len(self._values))
-
-    def array(self) -> np.ndarray:
-        """(n, 5) the kept updates, oldest first (columns FIELDS)."""
-        capacity = len(self._values)
-        if self._count <= capacity:
-            return self._values[: self._count].copy()
-        start = self._count % capacity
-        return np.concatenate([self._values[start:], self._values[:start]])
-
-    def __getitem__(self, index: int) -> MpcSolveRecord:
-        count = len(self)
-        if not -count <= index < count:
-            raise IndexError(f"solve log index {index} out of range for {count} updates")
-        oldest = self._count - count
-        row = self._values[(oldest + index % count) % len(self._values)]
-        time_, solve_time, status, num_variables, update_time = row
-        return MpcSolveRecord(time_, solve_time, int(status), int(num_variables), update_time)
-
-    def __iter__(self):
-        for time_, solve_time, status, num_variables, update_time in self.array():
-            yield MpcSolveRecord(time_, solve_time, int(status), int(num_variables), update_time)
+def solve_records(log: np.ndarray) -> list[MpcSolveRecord]:
+    """The updates in a log of ConvexMpc's `solve_record` output, (n,
+    MpcSolveRecordVector) sampled at least once per update (its check
+    period): one record per update, in order."""
+    records, last = [], 0
+    for row in log:
+        entry = MpcSolveRecordVector(row)
+        if entry.updates() > last:
+            last = entry.updates()
+            records.append(
+                MpcSolveRecord(
+                    entry.time(),
+                    entry.solve_time(),
+                    int(entry.status()),
+                    int(entry.num_variables()),
+                    entry.update_time(),
+                )
+            )
+    return records
 
 
 def horizon_foot_positions(
@@ -103,10 +79,11 @@ def horizon_foot_positions(
 class ConvexMpc(LeafSystem):
     """Plans ground reaction forces once per MPC step.
 
-    The step comes from the mpc_dt input (the gait's step, or the fixed one of
-    the configuration); the system checks every `check_period` seconds (the
-    leg-control period) whether a step has elapsed since the last plan, so
-    that the plans fall on the gait's step boundaries.
+    The step comes from the gait's timing (the gait's step, or the fixed one
+    of the configuration); the system checks every `check_period` seconds
+    (the leg-control period) whether a step has elapsed since the last plan,
+    or a new gait's first cycle has begun since, so that the plans fall on
+    the gait's step boundaries.
 
     The reference, the contact schedule and the footholds are read only
     when a plan is made (their systems compute them then, from the state of
@@ -114,32 +91,34 @@ class ConvexMpc(LeafSystem):
     legs until the next.
 
     Input ports:
-      robot_state (37): see cheetah3.robot.robot_state.
+      robot_state (RobotStateVector).
       reference (13 k): from ReferenceTrajectory.
       contact_schedule (4 k): from GaitClock; its first step is corrected for
         the feet the leg controller found down early or late.
       footholds (12): from FootstepPlanner, world frame (m).
-      mpc_dt (1): the MPC step (s), from GaitClock.
-      leg_state (23): from LegController; its contact surprises (+1 a foot
-        down early, -1 late): a change from the surprises of the last plan (a
-        new early or late foot, or a late foot landing) triggers a new plan
-        at once (event-based replanning); the regular plans keep their
-        gait-aligned times.
-      operator_mode (1, optional): on a robot, the operator mode (index in
-        cheetah3.hardware.operator_modes.MODES); no plans are made outside
-        locomotion, and the first one in it at once. Unconnected: walking.
+      gait_timing (GaitTimingVector): from GaitClock: its MPC step and when
+        the active gait's first cycle began.
+      leg_state (LegStateVector): from LegController; its contact surprises
+        (+1 a foot down early, -1 late): a change from the surprises of the
+        last plan (a new early or late foot, or a late foot landing) triggers
+        a new plan at once (event-based replanning); the regular plans keep
+        their gait-aligned times.
+      operator_mode (abstract OperatorMode, optional): on a robot, the
+        operator's mode; no plans are made outside locomotion, and the first
+        one in it at once. Unconnected: walking.
     Output ports:
-      plan (cheetah3._core.mpc_plan_layout): the system's state: the force
-        plan, its footholds, when and with which step it was made (for the
-        leg controller, which applies the current step's forces).
-      force_plan (12 k): world-frame GRFs on the robot per step and foot (N).
-      footholds (12): the footholds of the plan, world frame (m).
-      solve_time (1): duration of the last update (ms).
-      status (1): SolveStatus of the last update.
+      plan (MpcPlanVector of the horizon k): the published plan: the forces
+        of its k steps, its footholds, the time it was sampled and its step
+        (for the leg controller, which applies the forces of the step it is
+        in).
+      solve_record (MpcSolveRecordVector): the last update (its count, time,
+        status, size and timings), for a logger sampling it every check
+        period (solve_records() turns such a log into records).
 
-    Every update is also kept in `records` (a SolveLog, a diagnostics side
-    channel for metrics in arrays allocated once; the outputs are the
-    system's real interface).
+    State: the plan; the cadence (MpcCadenceVector: the surprises of the last
+    plan, the time of the last regular plan); the solve record. The last plan
+    is also the next solve's warm start, and the one kept when a solve has
+    nothing finite to plan on; nothing changes outside the context.
     """
 
     def __init__(
@@ -161,64 +140,57 @@ class ConvexMpc(LeafSystem):
         self._body = body
         self._kinematics = LegKinematics(description)
         self._planner = CondensedForcePlanner(config, body.mass, body.inertia, body.gravity)
-        self.records = SolveLog()
         k = config.horizon
-        self._plan_size = 12 * k
-        self._layout = layout = _core.mpc_plan_layout(k)
-        self._regular_time_index = layout["regular_time"]
-        self._surprise_slice = slice(*layout["surprise"])
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
         self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_FEET * k)
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
-        self._mpc_dt = self.DeclareVectorInputPort("mpc_dt", 1)
-        self._leg_state = self.DeclareVectorInputPort("leg_state", LEG_STATE_SIZE)
-        self._operator_mode = self.DeclareVectorInputPort("operator_mode", 1)
-        # the plan (12 k) and its footholds (12), solve time (ms), status,
-        # time of the plan, its step, the contact surprises it was planned
-        # with (4), and the time of the last regular (not event) plan, which
-        # keeps the gait-aligned cadence
-        initial = np.zeros(layout["size"])
-        initial[layout["time"]] = -np.inf
-        initial[layout["step"]] = 1.0
-        initial[layout["regular_time"]] = -np.inf
-        self._state_index = self.DeclareDiscreteState(BasicVector(initial))
+        self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())
+        self._mpc_step = GaitTimingVector.slice("mpc_step").start
+        self._cycle_start = GaitTimingVector.slice("cycle_start").start
+        self._leg_state = self.DeclareVectorInputPort("leg_state", LegStateVector.size())
+        self._operator_mode = self.DeclareAbstractInputPort(
+            "operator_mode", AbstractValue.Make(OperatorMode.LOCOMOTION)
+        )
+        self._surprise = LegStateVector.slice("surprise")
+        plan = MpcPlanVector(horizon=k)
+        plan.set_time(-np.inf)
+        plan.set_step(1.0)
+        self._plan_index = self.DeclareDiscreteState(BasicVector(plan.value()))
+        cadence = MpcCadenceVector.of(regular_time=-np.inf)
+        self._cadence_index = self.DeclareDiscreteState(BasicVector(cadence.value()))
+        self._record_index = self.DeclareDiscreteState(MpcSolveRecordVector.size())
+        self._regular_time = MpcCadenceVector.slice("regular_time").start
+        self._cadence_surprise = MpcCadenceVector.slice("surprise")
         self.DeclarePeriodicDiscreteUpdateEvent(check_period, 0.0, self._update_plan_when_due)
         self.DeclareInitializationDiscreteUpdateEvent(self._update_plan)
-        state_ticket = {self.discrete_state_ticket(self._state_index)}
-        self.DeclareStateOutputPort("plan", self._state_index)
-        self.DeclareVectorOutputPort(
-            "force_plan", self._plan_size, self._calc_force_plan, prerequisites_of_calc=state_ticket
-        )
-        self.DeclareVectorOutputPort("footholds", 12, self._calc_footholds, prerequisites_of_calc=state_ticket)
-        self.DeclareVectorOutputPort("solve_time", 1, self._calc_solve_time, prerequisites_of_calc=state_ticket)
-        self.DeclareVectorOutputPort("status", 1, self._calc_status, prerequisites_of_calc=state_ticket)
+        self.DeclareStateOutputPort("plan", self._plan_index)
+        self.DeclareStateOutputPort("solve_record", self._record_index)
 
     @property
     def planner(self) -> CondensedForcePlanner:
         return self._planner
 
-    def _surprises(self, context) -> np.ndarray:
-        return self._leg_state.Eval(context)[CONTACT_SURPRISE]
-
     def _update_plan_when_due(self, context, discrete_state):
         # runs every leg-control tick: a few binding calls and no numpy
         # ufuncs (a 4-vector's `(a != b).any()` costs 13 us inside the
         # loop, comparing the two as lists 4 us)
-        state = self._state(context)
-        regular_time = state[self._regular_time_index]
-        if self._operator_mode.HasValue(context) and self._operator_mode.Eval(context)[0] != _LOCOMOTION:
+        cadence = context.get_discrete_state(self._cadence_index).get_value()
+        regular_time = cadence[self._regular_time]
+        if self._operator_mode.HasValue(context) and self._operator_mode.Eval(context) != OperatorMode.LOCOMOTION:
             # not walking (lying, standing up): no plan; the first one in
             # locomotion is due at once
             if regular_time == -np.inf:
                 return EventStatus.DidNothing()
-            new_state = state.copy()
-            new_state[self._regular_time_index] = -np.inf
-            discrete_state.get_mutable_vector(self._state_index).set_value(new_state)
+            discrete_state.get_mutable_value(self._cadence_index)[self._regular_time] = -np.inf
             return None
         # a foot down early, one late, or a late one landing at last
-        new_surprise = self._surprises(context).tolist() != state[self._surprise_slice].tolist()
-        due = context.get_time() >= regular_time + self._mpc_dt.Eval(context)[0] - 1e-9
+        surprise = self._leg_state.Eval(context)[self._surprise]
+        new_surprise = surprise.tolist() != cadence[self._cadence_surprise].tolist()
+        timing = self._gait_timing.Eval(context)
+        t = context.get_time()
+        # a step since the last regular plan, or a new gait begun since
+        due = t >= regular_time + timing[self._mpc_step] - 1e-9 or regular_time < timing[self._cycle_start] - 1e-9
         if due or new_surprise:
             self._update_plan(context, discrete_state, regular=due)
             return None
@@ -226,16 +198,15 @@ class ConvexMpc(LeafSystem):
 
     def _update_plan(self, context, discrete_state, regular: bool = True):
         start = time.perf_counter()
-        layout = self._layout
         k = self._config.horizon
-        dt = float(self._mpc_dt.Eval(context)[0])
+        dt = float(self._gait_timing.Eval(context)[self._mpc_step])
         robot = RobotState.from_vector(self._robot_state.Eval(context))
         x0 = self._body.state(robot)
         reference = self._reference.Eval(context).reshape(k, STATE_SIZE)
         schedule = self._contact_schedule.Eval(context).reshape(k, NUM_FEET).copy()
         # the feet down early or late change the first step; the clock
         # samples its steps at their middles, which the others keep
-        surprise = self._surprises(context)
+        surprise = self._leg_state.Eval(context)[self._surprise]
         schedule[0, surprise > 0.5] = 1.0
         schedule[0, surprise < -0.5] = 0.0
         if self._config.torque_limits:
@@ -247,31 +218,41 @@ class ConvexMpc(LeafSystem):
         footholds = self._footholds.Eval(context)
         com_positions = np.vstack([x0[COM_POSITION], reference[:-1, COM_POSITION]])
         relative = horizon_foot_positions(feet_now, footholds.reshape(NUM_FEET, 3), schedule, com_positions)
-        state = context.get_discrete_state(self._state_index).get_value()
-        last_time = state[layout["time"]]
+        last = MpcPlanVector(context.get_discrete_state(self._plan_index).get_value())
         t = context.get_time()
-        shift = int(round((t - last_time) / state[layout["step"]])) if np.isfinite(last_time) else 0
+        first_plan = not np.isfinite(last.time())
+        shift = 0 if first_plan else int(round((t - last.time()) / last.step()))
         bounds = self._torque_bounds(robot, legs, schedule) if self._config.torque_limits else None
-        plan = self._planner.solve(
-            x0, reference, schedule, relative, dt, steps_since_last_solve=shift, torque_bounds=bounds
+        solution = self._planner.solve(
+            x0,
+            reference,
+            schedule,
+            relative,
+            dt,
+            previous_forces=None if first_plan else last.forces().reshape(k, NUM_FEET, 3),
+            steps_since_last_solve=shift,
+            torque_bounds=bounds,
         )
-        new_state = state.copy()
-        new_state[slice(*layout["forces"])] = plan.forces.ravel()
-        new_state[slice(*layout["footholds"])] = footholds
-        new_state[layout["solve_time"]] = plan.solve_time * 1e3
-        new_state[layout["status"]] = plan.status
-        new_state[layout["time"]] = t
-        new_state[layout["step"]] = dt
-        new_state[slice(*layout["surprise"])] = surprise
+        plan = MpcPlanVector(discrete_state.get_mutable_value(self._plan_index))
+        plan.set_forces(solution.forces.ravel())
+        plan.set_footholds(footholds)
+        plan.set_time(t)
+        plan.set_step(dt)
+        cadence = MpcCadenceVector(discrete_state.get_mutable_value(self._cadence_index))
+        cadence.set_surprise(surprise)
         if regular:
             # the regular plans keep to the gait's steps (multiples of dt):
             # a first plan off them (walking begins mid-step) is anchored to
             # the step it falls in
-            first = not np.isfinite(state[layout["regular_time"]])
-            new_state[layout["regular_time"]] = np.floor(t / dt + 1e-9) * dt if first else t
-        discrete_state.get_mutable_vector(self._state_index).set_value(new_state)
-        record = MpcSolveRecord(t, plan.solve_time, plan.status, plan.num_variables, time.perf_counter() - start)
-        self.records.append(record)
+            first = not np.isfinite(cadence.regular_time())
+            cadence.set_regular_time(np.floor(t / dt + 1e-9) * dt if first else t)
+        record = MpcSolveRecordVector(discrete_state.get_mutable_value(self._record_index))
+        record.set_updates(record.updates() + 1)
+        record.set_time(t)
+        record.set_solve_time(solution.solve_time)
+        record.set_status(solution.status)
+        record.set_num_variables(solution.num_variables)
+        record.set_update_time(time.perf_counter() - start)
 
     def _torque_bounds(self, robot: RobotState, legs, schedule: np.ndarray) -> TorqueBounds:
         """Eq. 4, tau_i = C_i qdot_i + G_i - J_i^T R^T f_i, kept within what
@@ -285,20 +266,5 @@ class ConvexMpc(LeafSystem):
         applies = np.cumprod(schedule > 0.5, axis=0).astype(bool)
         return TorqueBounds(maps, bias - upper, bias - lower, applies)
 
-    def _state(self, context) -> np.ndarray:
-        return context.get_discrete_state(self._state_index).get_value()
 
-    def _calc_force_plan(self, context, output):
-        output.SetFromVector(self._state(context)[slice(*self._layout["forces"])])
-
-    def _calc_footholds(self, context, output):
-        output.SetFromVector(self._state(context)[slice(*self._layout["footholds"])])
-
-    def _calc_solve_time(self, context, output):
-        output.SetFromVector([self._state(context)[self._layout["solve_time"]]])
-
-    def _calc_status(self, context, output):
-        output.SetFromVector([self._state(context)[self._layout["status"]]])
-
-
-__all__ = ["ConvexMpc", "MpcSolveRecord", "SolveLog", "SolveStatus", "horizon_foot_positions"]
+__all__ = ["ConvexMpc", "MpcSolveRecord", "SolveStatus", "horizon_foot_positions", "solve_records"]

@@ -3,29 +3,25 @@ horizon (Sec. II-C: fixed-timing foot placement and lift-off)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import EventStatus, LeafSystem
 
-from cheetah3 import _core
 from cheetah3.controller_config import SwingConfig
 from cheetah3.gait.gait_table import NUM_LEGS, GaitTable
+from cheetah3.signals import GaitTimingVector
 
-# Layout of the leg_schedule output (4 entries each, legs FR, FL, HR, HL).
-CONTACT = slice(0, 4)
-PHASE = slice(4, 8)
-STANCE_DURATION = slice(8, 12)
-SWING_DURATION = slice(12, 16)
-TIME_TO_TOUCHDOWN = slice(16, 20)
-SWING_HEIGHT = 20
-FOOTHOLD_OFFSETS = slice(21, 29)
-SWING_HORIZONTAL_FRACTION = 29
-LEG_SCHEDULE_SIZE = 30
 
-# Layout of the gait_timing output (the core's gait_timing), by name.
-GAIT_TIMING = _core.GAIT_TIMING_LAYOUT
-GAIT_TIMING_SIZE = GAIT_TIMING["size"]
+@dataclasses.dataclass(frozen=True)
+class ActiveGait:
+    """The gait being executed: its index in the clock's gaits and when its
+    first cycle began (s)."""
+
+    index: int
+    cycle_start: float
 
 
 def boundary_grid(gaits: list[GaitTable], period: float) -> float:
@@ -47,29 +43,22 @@ class GaitClock(LeafSystem):
     contact schedule over the horizon already shows the change.
 
     Input ports:
-      gait_index (1): which of the `gaits` given at construction is requested.
+      gait_index (abstract int): which of the `gaits` given at construction
+        is requested.
     Output ports:
-      leg_schedule (30): contact state (1 stance, 0 swing), phase within the
-        current stance or swing [0, 1), stance and swing durations (s), time to
-        the next touchdown (s), each for the 4 legs; then the swing apex
-        height (m); then the gait's foothold offsets, (x, y) per leg (m);
-        then the part of the swing in which the foot covers its horizontal
-        travel.
+      gait_timing (GaitTimingVector): the active gait's timing, from which
+        the 1 kHz leg controller and the footstep planner compute each
+        instant's schedule: its first cycle's start, period, offsets and
+        duty factors, swing height and horizontal fraction, MPC step and
+        foothold offsets. It changes only when the gait does.
       contact_schedule (4 k): contact of each leg at each of the k MPC steps
-        starting now, step-major.
-      active_gait (2): index of the gait being executed and the time its
-        first cycle began.
-      gait_timing (14, layout GAIT_TIMING): the active gait's timing for the
-        1 kHz leg controller, which computes the schedule of each tick from
-        it: its first cycle's start, period, offsets and duty factors, swing
-        height and horizontal fraction, MPC step and index. It changes only
-        when the gait does.
+        starting now (each sampled at its middle), step-major.
+      active_gait (abstract ActiveGait): the gait being executed.
       mpc_dt (1): the MPC step for the active gait (s): `fixed_mpc_dt` when
         given, else the gait's period / segments.
-    State: the active gait's index and the time its first cycle began. They
-    change only at a cycle's end, which the clock checks on the grid of
-    `boundary_grid` (so its outputs that depend on the state alone are
-    computed only then).
+    State (abstract): the ActiveGait. It changes only at a cycle's end,
+    which the clock checks on the grid of `boundary_grid` (so its outputs
+    that depend on the state alone are computed only then).
     """
 
     def __init__(
@@ -87,107 +76,88 @@ class GaitClock(LeafSystem):
         self._gaits = list(gaits)
         self._horizon = horizon
         self._fixed_mpc_dt = fixed_mpc_dt
-        self._default_swing_height = default_swing_height
-        self._default_horizontal_fraction = default_horizontal_fraction
-        # each gait's leg_schedule with its constant entries filled in
-        self._schedule_templates = [self._schedule_template(gait) for gait in self._gaits]
-        self._gait_index = self.DeclareVectorInputPort("gait_index", 1)
-        self._state_index = self.DeclareDiscreteState(2)  # active gait, cycle start time
+        # each gait's timing with its constant entries filled in
+        self._timings = [
+            self._timing_template(gait, default_swing_height, default_horizontal_fraction) for gait in gaits
+        ]
+        self._gait_index = self.DeclareAbstractInputPort("gait_index", AbstractValue.Make(0))
+        self._active_index = self.DeclareAbstractState(AbstractValue.Make(ActiveGait(0, 0.0)))
         # A requested change takes effect at the end of the active gait's
         # cycle; every gait starts at such an end (the first at 0), so the
         # ends all lie on the grid of the greatest common divisor of the
         # gaits' periods: the clock checks there, not every control period.
-        self.DeclarePeriodicDiscreteUpdateEvent(boundary_grid(self._gaits, period), 0.0, self._update_active_gait)
-        prerequisites = {self.time_ticket(), self._gait_index.ticket(), self.discrete_state_ticket(self._state_index)}
+        self.DeclarePeriodicUnrestrictedUpdateEvent(boundary_grid(self._gaits, period), 0.0, self._update_active_gait)
+        state_ticket = {self.abstract_state_ticket(self._active_index)}
+        prerequisites = {self.time_ticket(), self._gait_index.ticket(), *state_ticket}
         self.DeclareVectorOutputPort(
-            "leg_schedule", LEG_SCHEDULE_SIZE, self._calc_leg_schedule, prerequisites_of_calc=prerequisites
+            "gait_timing", GaitTimingVector.size(), self._calc_gait_timing, prerequisites_of_calc=state_ticket
         )
         self.DeclareVectorOutputPort(
             "contact_schedule", NUM_LEGS * horizon, self._calc_contact_schedule, prerequisites_of_calc=prerequisites
         )
-        self.DeclareStateOutputPort("active_gait", self._state_index)
-        self.DeclareVectorOutputPort(
-            "gait_timing",
-            GAIT_TIMING_SIZE,
-            self._calc_gait_timing,
-            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
-        )
+        self.DeclareStateOutputPort("active_gait", self._active_index)
         self.DeclareVectorOutputPort(
             "mpc_dt",
             1,
-            lambda context, output: output.SetAtIndex(0, self._mpc_dt(context)),
-            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
+            lambda context, output: output.SetAtIndex(0, self._mpc_dt(self._active(context).index)),
+            prerequisites_of_calc=state_ticket,
         )
 
-    def _schedule_template(self, gait: GaitTable) -> np.ndarray:
-        template = np.zeros(LEG_SCHEDULE_SIZE)
-        template[STANCE_DURATION] = gait.stance_durations
-        template[SWING_DURATION] = gait.swing_durations
-        template[SWING_HEIGHT] = self._default_swing_height if gait.swing_height is None else gait.swing_height
-        template[FOOTHOLD_OFFSETS] = gait.foothold_offset_array.ravel()
+    def _timing_template(self, gait: GaitTable, swing_height: float, horizontal_fraction: float) -> GaitTimingVector:
+        timing = GaitTimingVector()
+        period, offsets, duty_factors = gait.timing()
+        timing.set_period(period)
+        timing.set_offsets(offsets)
+        timing.set_duty_factors(duty_factors)
+        timing.set_swing_height(swing_height if gait.swing_height is None else gait.swing_height)
         fraction = gait.swing_horizontal_fraction
-        template[SWING_HORIZONTAL_FRACTION] = self._default_horizontal_fraction if fraction is None else fraction
-        return template
+        timing.set_horizontal_fraction(horizontal_fraction if fraction is None else fraction)
+        timing.set_foothold_offsets(gait.foothold_offset_array.ravel())
+        return timing
 
     def _calc_gait_timing(self, context, output):
-        active, start = self._active(context)
-        gait = self._gaits[active]
-        template = self._schedule_templates[active]
-        timing = np.zeros(GAIT_TIMING_SIZE)
-        period, offsets, duty_factors = gait.timing()
-        timing[GAIT_TIMING["cycle_start"][0]] = start
-        timing[GAIT_TIMING["period"][0]] = period
-        timing[slice(*GAIT_TIMING["offsets"])] = offsets
-        timing[slice(*GAIT_TIMING["duty_factors"])] = duty_factors
-        timing[GAIT_TIMING["swing_height"][0]] = template[SWING_HEIGHT]
-        timing[GAIT_TIMING["horizontal_fraction"][0]] = template[SWING_HORIZONTAL_FRACTION]
-        timing[GAIT_TIMING["mpc_step"][0]] = self._mpc_dt(context)
-        timing[GAIT_TIMING["gait_index"][0]] = active
-        output.SetFromVector(timing)
+        active = self._active(context)
+        timing = GaitTimingVector(self._timings[active.index].value().copy())
+        timing.set_cycle_start(active.cycle_start)
+        timing.set_mpc_step(self._mpc_dt(active.index))
+        output.SetFromVector(timing.value())
 
-    def _mpc_dt(self, context) -> float:
-        if self._fixed_mpc_dt is not None:
-            return self._fixed_mpc_dt
-        return self._gaits[self._active(context)[0]].mpc_dt
+    def _mpc_dt(self, index: int) -> float:
+        return self._gaits[index].mpc_dt if self._fixed_mpc_dt is None else self._fixed_mpc_dt
 
     def _requested(self, context) -> int:
-        index = int(self._gait_index.Eval(context)[0])
+        index = self._gait_index.Eval(context)
         if not 0 <= index < len(self._gaits):
             raise ValueError(f"gait_index {index} is not one of the {len(self._gaits)} gaits of this GaitClock")
         return index
 
-    def _active(self, context) -> tuple[int, float]:
-        active, start = context.get_discrete_state(self._state_index).get_value().tolist()
-        return int(active), start
+    def _active(self, context) -> ActiveGait:
+        return context.get_abstract_state(self._active_index).get_value()
 
     def _next_boundary(self, context) -> float:
         """End of the active gait's current cycle (s)."""
-        active, start = self._active(context)
-        period = self._gaits[active].period
-        return start + period * math.ceil((context.get_time() - start) / period - 1e-9)
+        active = self._active(context)
+        period = self._gaits[active.index].period
+        return active.cycle_start + period * math.ceil((context.get_time() - active.cycle_start) / period - 1e-9)
 
-    def _update_active_gait(self, context, discrete_state):
-        active, _ = self._active(context)
+    def _update_active_gait(self, context, state):
         requested = self._requested(context)
         t = context.get_time()
-        if requested != active and t >= self._next_boundary(context) - 1e-9:
-            discrete_state.get_mutable_vector(self._state_index).set_value([requested, t])
-
-    def _calc_leg_schedule(self, context, output):
-        active, start = self._active(context)
-        schedule = self._schedule_templates[active].copy()
-        schedule[CONTACT], schedule[PHASE], schedule[TIME_TO_TOUCHDOWN] = self._gaits[active].leg_state(
-            context.get_time() - start
-        )
-        output.SetFromVector(schedule)
+        if requested == self._active(context).index or t < self._next_boundary(context) - 1e-9:
+            return EventStatus.DidNothing()
+        state.get_mutable_abstract_state(self._active_index).set_value(ActiveGait(requested, t))
+        return EventStatus.Succeeded()
 
     def _calc_contact_schedule(self, context, output):
-        active, start = self._active(context)
+        active = self._active(context)
         requested = self._requested(context)
-        times = context.get_time() + self._mpc_dt(context) * (np.arange(self._horizon) + 0.5)
-        schedule = self._gaits[active].contacts_at(times - start)
-        if requested != active:
+        times = context.get_time() + self._mpc_dt(active.index) * (np.arange(self._horizon) + 0.5)
+        schedule = self._gaits[active.index].contacts_at(times - active.cycle_start)
+        if requested != active.index:
             boundary = self._next_boundary(context)
             later = times >= boundary
             schedule[later] = self._gaits[requested].contacts_at(times[later] - boundary)
         output.SetFromVector(schedule.ravel())
+
+
+__all__ = ["ActiveGait", "GaitClock", "boundary_grid"]

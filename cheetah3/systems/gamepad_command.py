@@ -12,21 +12,32 @@ device, or recorded events) and updates its state:
 The body height holds `body_height`.
 
 Output ports (state outputs: no Python runs when they are read):
-  command (4): vx, vy (m/s, body heading frame), yaw_rate (rad/s), body_height (m).
-  gait_index (1): index in `gaits` of the gait asked for.
-  mode_request (1): index in cheetah3.hardware.operator_modes.MODES.
+  command (OperatorCommandVector).
+  gait_index (abstract int): index in `gaits` of the gait asked for.
+  mode_request (abstract OperatorMode).
+State: the command (discrete) and the choice (abstract: gait, mode).
+The pad itself is outside the context: it is the world's input.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
-from cheetah3.hardware.operator_modes import MODES, OperatorMode
+from cheetah3.operator_mode import OperatorMode
 from cheetah3.systems.operator_command import CommandRateLimits
 
-_GAIT, _MODE = 0, 1  # in the choice state: gait index, mode index
+
+@dataclasses.dataclass(frozen=True)
+class GamepadChoice:
+    """The gait (index in the source's gaits) and the mode asked for."""
+
+    gait_index: int
+    mode: OperatorMode
 
 
 class GamepadCommandSource(LeafSystem):
@@ -53,22 +64,26 @@ class GamepadCommandSource(LeafSystem):
         self._period = period
         self._body_height = body_height
         self._command = self.DeclareDiscreteState(BasicVector([0.0, 0.0, 0.0, body_height]))
-        self._choice = self.DeclareDiscreteState(BasicVector([0.0, float(MODES.index(initial_mode))]))
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._poll)
+        self._choice = self.DeclareAbstractState(AbstractValue.Make(GamepadChoice(0, initial_mode)))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._poll)
         self.DeclareStateOutputPort("command", self._command)
-        ticket = {self.discrete_state_ticket(self._choice)}
-        self.DeclareVectorOutputPort("gait_index", 1, self._calc(_GAIT), ticket)
-        self.DeclareVectorOutputPort("mode_request", 1, self._calc(_MODE), ticket)
+        ticket = {self.abstract_state_ticket(self._choice)}
+        self.DeclareAbstractOutputPort(
+            "gait_index", lambda: AbstractValue.Make(0), lambda c, o: o.set_value(self._chosen(c).gait_index), ticket
+        )
+        self.DeclareAbstractOutputPort(
+            "mode_request",
+            lambda: AbstractValue.Make(initial_mode),
+            lambda c, o: o.set_value(self._chosen(c).mode),
+            ticket,
+        )
 
-    def _calc(self, index: int):
-        def calc(context, output):
-            output.SetAtIndex(0, context.get_discrete_state(self._choice).GetAtIndex(index))
+    def _chosen(self, context) -> GamepadChoice:
+        return context.get_abstract_state(self._choice).get_value()
 
-        return calc
-
-    def _poll(self, context, discrete_state):
+    def _poll(self, context, state):
         command = context.get_discrete_state(self._command).CopyToVector()
-        choice = context.get_discrete_state(self._choice).CopyToVector()
+        gait, mode = self._chosen(context).gait_index, self._chosen(context).mode
         pad = self._gamepad.poll(context.get_time())
         layout = self._layout
         deadman = layout.deadman_button in pad.held
@@ -79,12 +94,12 @@ class GamepadCommandSource(LeafSystem):
             target[2] = -pad.axes.get(layout.yaw_axis, 0.0) * layout.max_yaw_rate
         for button in pad.take_presses():
             if deadman and button in self._gait_of_button:
-                choice[_GAIT] = self._gait_of_button[button]
-            choice[_MODE] = MODES.index(self._mode_after(MODES[int(choice[_MODE])], button))
+                gait = self._gait_of_button[button]
+            mode = self._mode_after(mode, button)
         step = self._rates * self._period
         command += np.clip(target - command, -step, step)
-        discrete_state.get_mutable_vector(self._command).set_value(command)
-        discrete_state.get_mutable_vector(self._choice).set_value(choice)
+        state.get_mutable_discrete_state(self._command).set_value(command)
+        state.get_mutable_abstract_state(self._choice).set_value(GamepadChoice(gait, mode))
 
     def _mode_after(self, mode: OperatorMode, button: int) -> OperatorMode:
         layout = self._layout

@@ -1,35 +1,41 @@
 """ImuInput: an IMU driver behind the same output port as the simulated IMU.
 
-Every period it calls `read()`, which returns the 10-vector sample
-(quaternion w, x, y, z; body angular velocity; body specific force) of a real
+Every period it calls `read()`, which returns the sample (ImuSampleVector:
+quaternion w, x, y, z; body angular velocity; body specific force) of a real
 IMU driver or of the hardware-in-the-loop rig, and holds it. A read that
-fails or returns a wrong size holds the last sample and is counted.
+fails or returns a wrong size holds the last sample and is counted, in the
+context.
 
 Output ports:
-  imu (10): see cheetah3.systems.simulated_sensors.
+  imu (ImuSampleVector): see cheetah3.systems.simulated_sensors.
+State: the sample; the failed reads (a count).
 """
 
 import logging
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from cheetah3.systems.simulated_sensors import IMU_SIZE
+from cheetah3.signals import ImuSampleVector
 
 LOGGER = logging.getLogger("cheetah3.imu")
+IMU_SIZE = ImuSampleVector.size()
 
 
 class ImuInput(LeafSystem):
     def __init__(self, read, period: float):
         super().__init__()
         self._read = read
-        self.failed_reads = 0
-        initial = np.zeros(IMU_SIZE)
-        initial[0] = 1.0
-        self._state = self.DeclareDiscreteState(BasicVector(initial))
+        initial = ImuSampleVector.of(quaternion=[1.0, 0.0, 0.0, 0.0])
+        self._sample_index = self.DeclareDiscreteState(BasicVector(initial.value()))
+        self._failed_index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample)
         self.DeclareInitializationDiscreteUpdateEvent(self._sample)
-        self.DeclareStateOutputPort("imu", self._state)
+        self.DeclareStateOutputPort("imu", self._sample_index)
+
+    def failed_reads(self, root_context) -> int:
+        """How many reads failed, in the root context."""
+        return int(self.GetMyContextFromRoot(root_context).get_discrete_state(self._failed_index).GetAtIndex(0))
 
     def _sample(self, context, discrete_state):
         try:
@@ -37,8 +43,10 @@ class ImuInput(LeafSystem):
             if sample.shape != (IMU_SIZE,):
                 raise ValueError(f"an IMU sample has {IMU_SIZE} values, got shape {sample.shape}")
         except Exception as error:  # a driver error must not stop the loop
-            self.failed_reads += 1
-            if self.failed_reads == 1:
+            failed = discrete_state.get_mutable_value(self._failed_index)
+            failed[0] += 1
+            if failed[0] == 1:
                 LOGGER.warning("IMU read failed (%s); holding the last sample", error)
-            return
-        discrete_state.get_mutable_vector(self._state).set_value(sample)
+            return EventStatus.Succeeded()
+        discrete_state.get_mutable_value(self._sample_index)[:] = sample
+        return EventStatus.Succeeded()

@@ -30,28 +30,17 @@ from cheetah3.estimation.contact_detection import core_config
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_VELOCITIES, ROBOT_STATE_SIZE
-from cheetah3.systems.gait_clock import GAIT_TIMING_SIZE
-
-# Layout of the leg_state output (the core's leg_state), by name.
-LEG_STATE = _core.LEG_STATE_LAYOUT
-LEG_STATE_SIZE = LEG_STATE["size"]
-CONTACT = slice(*LEG_STATE["contact"])
-PHASE = slice(*LEG_STATE["phase"])
-SCHEDULED_CONTACT = slice(*LEG_STATE["scheduled"])
-CONTACT_SURPRISE = slice(*LEG_STATE["surprise"])
-CONTACT_PROBABILITY = slice(*LEG_STATE["probability"])
-GROUND_PLANE = slice(*LEG_STATE["ground_plane"])
-_MEMORY = _core.TICK_MEMORY_LAYOUT
+from cheetah3.signals import GaitTimingVector, LegStateVector, MpcPlanVector, TickMemoryVector
 
 
 def initial_leg_state() -> np.ndarray:
-    """The legs' state before the first tick: a robot starts standing, every
-    foot down and mid-stance, on level ground at z = 0."""
-    legs = np.zeros(LEG_STATE_SIZE)
-    legs[CONTACT] = 1.0
-    legs[SCHEDULED_CONTACT] = 1.0
-    legs[PHASE] = 0.5
-    return legs
+    """The legs' state (LegStateVector) before the first tick: a robot
+    starts standing, every foot down and mid-stance, on level ground at z = 0."""
+    legs = LegStateVector()
+    legs.set_contact(1.0)
+    legs.set_scheduled(1.0)
+    legs.set_phase(0.5)
+    return legs.value()
 
 
 def leg_control_law(
@@ -77,19 +66,20 @@ def leg_control_law(
 
 class LegController(LeafSystem):
     """Input ports:
-      robot_state (37): the estimate (or ground truth).
-      gait_timing (14): GaitClock's timing of the active gait.
-      plan (ConvexMpc's plan layout, cheetah3._core.mpc_plan_layout): the
-        force plan of the MPC's k steps (world-frame GRFs on the robot) and
-        the footholds it planned with (world frame, foot-sphere centres),
-        when and with which step it was made.
+      robot_state (RobotStateVector): the estimate (or ground truth).
+      gait_timing (GaitTimingVector): GaitClock's timing of the active gait.
+      plan (MpcPlanVector of the horizon k): the force plan of the MPC's k
+        steps (world-frame GRFs on the robot) and the footholds it planned
+        with (world frame, foot-sphere centres), stamped with when it was
+        sampled and its step; the tick applies the forces of the step it
+        falls in.
       measured_torques (12): the torques the leg motors apply (N m: measured,
         from the motor currents; in simulation what the actuator model
         delivers), for the contact detector's foot-force estimate.
     Output ports:
       joint_torques (12): canonical joint order (N m), held for one period,
         clipped to the model's effort limits.
-      leg_state (23, layout LEG_STATE): per leg the detected contact, the
+      leg_state (LegStateVector): per leg the detected contact, the
         schedule's phase and contact, the surprise (+1 a foot down early, -1
         late or lifted off early, 0 on schedule), the fused contact
         probability; then the ground plane (a, b, c).
@@ -102,8 +92,9 @@ class LegController(LeafSystem):
     speeds that are known) and the tick is counted (`non_finite_ticks`).
 
     State: those outputs, and each foot's lift-off point and last contact
-    with the detector's memory (its decisions, where each foot last stood,
-    the filtered joint accelerations). `kinematics` may be shared with other
+    with the detector's memory (TickMemoryVector: its decisions, where each
+    foot last stood, the filtered joint accelerations), and the count of
+    ticks held damped. `kinematics` may be shared with other
     systems (see LegKinematics).
     """
 
@@ -122,19 +113,18 @@ class LegController(LeafSystem):
             description.foot_radius,
             config.mpc.horizon,
         )
-        plan_size = _core.mpc_plan_layout(config.mpc.horizon)["size"]
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
-        self._gait_timing = self.DeclareVectorInputPort("gait_timing", GAIT_TIMING_SIZE)
-        self._plan = self.DeclareVectorInputPort("plan", plan_size)
+        self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())
+        self._plan = self.DeclareVectorInputPort("plan", MpcPlanVector.size(config.mpc.horizon))
         self._measured_torques = self.DeclareVectorInputPort("measured_torques", NUM_JOINTS)
         self._torques = self.DeclareDiscreteState(NUM_JOINTS)
         self._leg_state = self.DeclareDiscreteState(BasicVector(initial_leg_state()))
         self._swing_targets = self.DeclareDiscreteState(3 * NUM_LEGS)
         self._foot_forces = self.DeclareDiscreteState(3 * NUM_LEGS)
         # last contact -1: "not yet seen", so the first tick latches the feet
-        memory = np.zeros(_MEMORY["size"])
-        memory[slice(*_MEMORY["last_contact"])] = -1.0
-        self._memory = self.DeclareDiscreteState(BasicVector(memory))
+        memory = TickMemoryVector()
+        memory.set_last_contact(-1.0)
+        self._memory = self.DeclareDiscreteState(BasicVector(memory.value()))
         self._non_finite = self.DeclareDiscreteState(1)  # ticks held damped
         self._fault_damping = config.fault_damping
         self.DeclarePeriodicDiscreteUpdateEvent(config.leg_control_period, 0.0, self._update)

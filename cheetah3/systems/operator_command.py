@@ -4,12 +4,13 @@ import bisect
 import dataclasses
 
 import numpy as np
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
-from cheetah3.hardware.operator_modes import MODES, OperatorMode, mode_by_name
+from cheetah3.operator_mode import OperatorMode, mode_by_name
 
 
 @dataclasses.dataclass
@@ -95,17 +96,47 @@ def scheduled_modes(schedule: list[CommandSegment]) -> list[OperatorMode]:
     return modes
 
 
-class OperatorCommandSource(Diagram):
-    """The operator: a schedule of command segments, played back in time by
-    two of Drake's TrajectorySources (piecewise linear command, piecewise
-    constant gait), so that no Python runs when they are read.
+class ScheduledChoices(LeafSystem):
+    """The gait and the operator mode of the schedule's segment in force, as
+    abstract values.
 
     Output ports:
-      command (4): vx, vy (m/s, body heading frame), yaw_rate (rad/s),
-        body_height (m); rate-limited between segments.
-      gait_index (1): index of the current segment's gait in `gaits`, the
-        gait tables this schedule uses (in order of first use).
-      mode_request (1): index in operator_modes.MODES of the mode asked for.
+      gait_index (abstract int): index in the schedule's gaits.
+      mode_request (abstract OperatorMode).
+    """
+
+    def __init__(self, segment_times: list[float], gait_indices: list[int], modes: list[OperatorMode]):
+        super().__init__()
+        # the last of the segments that share a time is the one in force
+        self._times = list(segment_times)
+        self._gait_indices, self._modes = list(gait_indices), list(modes)
+        self.DeclareAbstractOutputPort(
+            "gait_index", lambda: AbstractValue.Make(0), self._calc_gait_index, {self.time_ticket()}
+        )
+        self.DeclareAbstractOutputPort(
+            "mode_request", lambda: AbstractValue.Make(OperatorMode.LOCOMOTION), self._calc_mode, {self.time_ticket()}
+        )
+
+    def _segment(self, context) -> int:
+        return max(bisect.bisect_right(self._times, context.get_time()) - 1, 0)
+
+    def _calc_gait_index(self, context, output):
+        output.set_value(self._gait_indices[self._segment(context)])
+
+    def _calc_mode(self, context, output):
+        output.set_value(self._modes[self._segment(context)])
+
+
+class OperatorCommandSource(Diagram):
+    """The operator: a schedule of command segments, played back in time:
+    the piecewise-linear command by Drake's TrajectorySource (no Python runs
+    when it is read), the gait and mode of each segment by ScheduledChoices.
+
+    Output ports:
+      command (OperatorCommandVector): rate-limited between segments.
+      gait_index (abstract int): index of the current segment's gait in
+        `gaits`, the gait tables this schedule uses (in order of first use).
+      mode_request (abstract OperatorMode): the mode asked for.
     """
 
     def __init__(
@@ -125,58 +156,26 @@ class OperatorCommandSource(Diagram):
             raise ValueError(f"commands: segment times must be in increasing order, got {times}")
         names = list(dict.fromkeys(segment.gait for segment in schedule))
         self.gaits: list[GaitTable] = [gait_by_name(name, gaits) for name in names]
-        self._segment_time_list = times
-        self._segment_gait_indices = [names.index(segment.gait) for segment in schedule]
-        self.modes = scheduled_modes(schedule)
         first = schedule[0].commanded_body_height(nominal_body_height, gaits)
         height = first if initial_body_height is None else initial_body_height
-        self._profile_times, self._profile_values = command_profile(
+        profile_times, profile_values = command_profile(
             schedule, limits or CommandRateLimits(), height, nominal_body_height, gaits
         )
-        self._profile_time_list = self._profile_times.tolist()
         builder = DiagramBuilder()
-        command = builder.AddNamedSystem("command", TrajectorySource(self._command_trajectory()))
-        gait = builder.AddNamedSystem("gait_index", TrajectorySource(self._step_trajectory(self._segment_gait_indices)))
-        mode_indices = [MODES.index(mode) for mode in self.modes]
-        mode = builder.AddNamedSystem("mode_request", TrajectorySource(self._step_trajectory(mode_indices)))
+        command = builder.AddNamedSystem(
+            "command", TrajectorySource(_command_trajectory(profile_times, profile_values))
+        )
+        choices = builder.AddNamedSystem(
+            "choices",
+            ScheduledChoices(times, [names.index(segment.gait) for segment in schedule], scheduled_modes(schedule)),
+        )
         builder.ExportOutput(command.get_output_port(), "command")
-        builder.ExportOutput(gait.get_output_port(), "gait_index")
-        builder.ExportOutput(mode.get_output_port(), "mode_request")
+        builder.ExportOutput(choices.GetOutputPort("gait_index"), "gait_index")
+        builder.ExportOutput(choices.GetOutputPort("mode_request"), "mode_request")
         builder.BuildInto(self)
 
-    def _command_trajectory(self) -> PiecewisePolynomial:
-        times, values = self._profile_times, self._profile_values
-        if len(times) == 1:  # one breakpoint: the command holds
-            times, values = np.array([times[0], times[0] + 1.0]), np.vstack([values, values])
-        return PiecewisePolynomial.FirstOrderHold(times, values.T)
 
-    def _step_trajectory(self, segment_values: list[int]) -> PiecewisePolynomial:
-        """The segments' values (gait or mode indices), piecewise constant."""
-        # the last of the segments that share a time is the one in force
-        starts: dict[float, int] = {}
-        for time, index in zip(self._segment_time_list, segment_values):
-            starts[time] = index
-        times = np.array(sorted(starts))
-        indices = np.array([[float(starts[t]) for t in times]])
-        times, indices = np.append(times, times[-1] + 1.0), np.append(indices, indices[:, -1:], axis=1)
-        return PiecewisePolynomial.ZeroOrderHold(times, indices)
-
-    def command_at(self, t: float) -> np.ndarray:
-        """The (vx, vy, yaw_rate, body_height) command at time t."""
-        times, values = self._profile_times, self._profile_values
-        i = bisect.bisect_right(self._profile_time_list, t)
-        if i == 0:
-            return values[0].copy()
-        if i == len(times):
-            return values[-1].copy()
-        fraction = (t - times[i - 1]) / (times[i] - times[i - 1])
-        return values[i - 1] + fraction * (values[i] - values[i - 1])
-
-    def gait_index_at(self, t: float) -> int:
-        """Index in `gaits` of the gait of the segment active at time t."""
-        segment = max(bisect.bisect_right(self._segment_time_list, t) - 1, 0)
-        return self._segment_gait_indices[segment]
-
-    def gait_at(self, t: float) -> GaitTable:
-        """The gait table of the segment active at time t."""
-        return self.gaits[self.gait_index_at(t)]
+def _command_trajectory(times: np.ndarray, values: np.ndarray) -> PiecewisePolynomial:
+    if len(times) == 1:  # one breakpoint: the command holds
+        times, values = np.array([times[0], times[0] + 1.0]), np.vstack([values, values])
+    return PiecewisePolynomial.FirstOrderHold(times, values.T)

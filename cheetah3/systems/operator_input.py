@@ -2,10 +2,11 @@
 scripted schedule (OperatorCommandSource) or a gamepad (GamepadCommandSource).
 
 A Drake system with the output ports
-  command (4): vx, vy (m/s, body heading frame), yaw_rate (rad/s), body_height (m);
-  gait_index (1): index in `gaits` of the gait asked for;
-  mode_request (1): index in cheetah3.hardware.operator_modes.MODES of the
-    operator mode asked for (a robot's; a simulation ignores it);
+  command (OperatorCommandVector): vx, vy (m/s, body heading frame),
+    yaw_rate (rad/s), body_height (m);
+  gait_index (abstract int): index in `gaits` of the gait asked for;
+  mode_request (abstract OperatorMode): the operator mode asked for (a
+    robot's; a simulation ignores it);
 and `gaits`, the gait tables gait_index counts in (the GaitClock is built
 for them).
 """
@@ -16,8 +17,6 @@ from typing import Protocol
 
 from cheetah3.gait.gait_table import GaitTable
 
-OPERATOR_OUTPUT_PORTS = ("command", "gait_index", "mode_request")
-
 
 class OperatorInput(Protocol):
     gaits: list[GaitTable]
@@ -25,4 +24,4 @@ class OperatorInput(Protocol):
     def GetOutputPort(self, name: str): ...  # noqa: N802 (Drake's name)
 
 
-__all__ = ["OperatorInput", "OPERATOR_OUTPUT_PORTS"]
+__all__ = ["OperatorInput"]

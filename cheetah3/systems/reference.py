@@ -7,19 +7,21 @@ from pydrake.systems.framework import LeafSystem
 
 from cheetah3.estimation.contact_detection import plane_height
 from cheetah3.mpc.lumped_body import LumpedBody
-from cheetah3.mpc.reference_trajectory import OperatorCommand, reference_trajectory
+from cheetah3.mpc.reference_trajectory import reference_trajectory
 from cheetah3.mpc.single_rigid_body import STATE_SIZE
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from cheetah3.signals import LegStateVector, OperatorCommandVector
 
 
 class ReferenceTrajectory(LeafSystem):
     """Input ports:
-      robot_state (37): see cheetah3.robot.robot_state.
-      command (4): vx, vy (body heading frame, m/s), yaw_rate, body_height.
+      robot_state (RobotStateVector).
+      command (OperatorCommandVector).
       mpc_dt (1): the MPC step (s), from GaitClock.
-      ground_plane (3): z = a + b x + c y of the ground (LegController's contact detection);
-        the commanded body height is above it, under the body, and the
-        body pitches with half its slope along the heading.
+      leg_state (LegStateVector, from LegController): its ground plane z =
+        a + b x + c y (contact detection's); the commanded body height is
+        above it, under the body, and the body pitches with half its slope
+        along the heading.
     Output ports:
       reference (13 k): the reference 13-states of MPC steps 1..k, step-major.
     """
@@ -29,10 +31,10 @@ class ReferenceTrajectory(LeafSystem):
         self._body = body
         self._horizon = horizon
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
-        self._command = self.DeclareVectorInputPort("command", 4)
+        self._command = self.DeclareVectorInputPort("command", OperatorCommandVector.size())
         self._mpc_dt = self.DeclareVectorInputPort("mpc_dt", 1)
-        self._ground_plane = self.DeclareVectorInputPort("ground_plane", 3)
-        inputs = (self._robot_state, self._command, self._mpc_dt, self._ground_plane)
+        self._leg_state = self.DeclareVectorInputPort("leg_state", LegStateVector.size())
+        inputs = (self._robot_state, self._command, self._mpc_dt, self._leg_state)
         self.DeclareVectorOutputPort(
             "reference",
             STATE_SIZE * horizon,
@@ -42,8 +44,8 @@ class ReferenceTrajectory(LeafSystem):
 
     def _calc_reference(self, context, output):
         robot = RobotState.from_vector(self._robot_state.Eval(context))
-        command = OperatorCommand.from_vector(self._command.Eval(context))
-        plane = self._ground_plane.Eval(context)
+        command = OperatorCommandVector(self._command.Eval(context))
+        plane = LegStateVector(self._leg_state.Eval(context)).ground_plane()
         reference = reference_trajectory(
             self._body.state(robot),
             command,

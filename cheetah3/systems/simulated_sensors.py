@@ -6,7 +6,7 @@ is one seed (`diagram.SetRandomContext(context, RandomGenerator(seed))`) and
 does not depend on how often an output is evaluated. The controller side only
 ever sees their outputs.
 
-IMU output (10, layout IMU_LAYOUT of the core): orientation quaternion
+IMU output (ImuSampleVector of cheetah3.signals): orientation quaternion
 (w, x, y, z) as the IMU's own attitude filter reports it, angular velocity
 (body frame, rad/s), specific force (body frame, m/s^2: acceleration minus
 gravity), each with white noise and a constant bias, sampled every period.
@@ -33,14 +33,12 @@ from pydrake.systems.primitives import (
 )
 from pydrake.systems.sensors import Accelerometer, Gyroscope
 
-from cheetah3 import _core
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, QUATERNION, ROBOT_STATE_SIZE
+from cheetah3.signals import ImuSampleVector, JointEncoderVector
 
-IMU_SIZE = _core.IMU_LAYOUT["size"]
-IMU_QUATERNION = slice(*_core.IMU_LAYOUT["quaternion"])
-IMU_GYRO = slice(*_core.IMU_LAYOUT["gyro"])
-IMU_ACCELEROMETER = slice(*_core.IMU_LAYOUT["accelerometer"])
+IMU_SIZE = ImuSampleVector.size()
+JOINT_ENCODERS_SIZE = JointEncoderVector.size()
 
 
 @dataclasses.dataclass

@@ -11,30 +11,24 @@ non-finite value is rejected: the estimate is held and the rejection counted
 in the state (and in `rejected_samples`, for metrics).
 
 Input ports:
-  imu (10): see cheetah3.systems.simulated_sensors.
-  joint_encoders (24): joint positions then velocities.
-  leg_state (23): from LegController (the detected contacts and the
-    schedule's phases, for the filter's trust in each leg).
+  imu (ImuSampleVector): see cheetah3.systems.simulated_sensors.
+  joint_encoders (JointEncoderVector): joint positions then velocities.
+  leg_state (LegStateVector): from LegController (the detected contacts
+    and the schedule's phases, for the filter's trust in each leg).
 Output ports:
-  robot_state (37): the same layout as the ground truth; the estimate of the
-    last update (the robot at rest at the origin before the first).
+  robot_state (RobotStateVector): the same layout as the ground truth; the
+    estimate of the last update (the robot at rest at the origin before the
+    first).
+State: the filter's (EstimatorStateVector), the rejections counted in it.
 """
 
-import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from cheetah3 import _core
 from cheetah3.estimation.position_velocity_filter import FilterNoise, core_noise
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
-from cheetah3.systems.leg_controller import LEG_STATE_SIZE
-from cheetah3.systems.simulated_sensors import IMU_SIZE
-
-# Layout of the estimator's discrete state (the core's EstimatorState), by name.
-_LAYOUT = _core.ESTIMATOR_STATE_LAYOUT
-_OUT = slice(*_LAYOUT["estimate"])
-_INITIALIZED = _LAYOUT["initialized"][0]
-_REJECTED = _LAYOUT["rejected"][0]
+from cheetah3.signals import EstimatorStateVector, ImuSampleVector, JointEncoderVector, LegStateVector
 
 
 class StateEstimator(LeafSystem):
@@ -47,13 +41,13 @@ class StateEstimator(LeafSystem):
             core_noise(noise or FilterNoise()),
             GRAVITY,
         )
-        self._imu = self.DeclareVectorInputPort("imu", IMU_SIZE)
-        self._encoders = self.DeclareVectorInputPort("joint_encoders", 24)
-        self._leg_state = self.DeclareVectorInputPort("leg_state", LEG_STATE_SIZE)
-        initial = np.zeros(_LAYOUT["size"])
-        initial[0] = 1.0
-        self._state = self.DeclareDiscreteState(BasicVector(initial))
-        self._estimate_index = self.DeclareDiscreteState(BasicVector(initial[_OUT]))
+        self._imu = self.DeclareVectorInputPort("imu", ImuSampleVector.size())
+        self._encoders = self.DeclareVectorInputPort("joint_encoders", JointEncoderVector.size())
+        self._leg_state = self.DeclareVectorInputPort("leg_state", LegStateVector.size())
+        initial = EstimatorStateVector()
+        initial.estimate()[0] = 1.0  # the identity quaternion
+        self._state = self.DeclareDiscreteState(BasicVector(initial.value()))
+        self._estimate_index = self.DeclareDiscreteState(BasicVector(initial.estimate()))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         # An unrestricted initialisation runs before the other systems'
         # (discrete) ones, which then read the first estimate: the MPC's
@@ -63,7 +57,8 @@ class StateEstimator(LeafSystem):
 
     def rejected_samples(self, context) -> int:
         """How many sensor samples were rejected as non-finite."""
-        return int(self.GetMyContextFromRoot(context).get_discrete_state(self._state).get_value()[_REJECTED])
+        state = EstimatorStateVector(self.GetMyContextFromRoot(context).get_discrete_state(self._state).get_value())
+        return int(state.rejected())
 
     def _initialize(self, context, state):
         discrete = state.get_mutable_discrete_state()

@@ -33,17 +33,6 @@ nb::dict LegStateDict(const LegState& legs, bool dynamics) {
 }  // namespace
 
 void BindKinematics(nb::module_& m) {
-  nb::dict layout;
-  auto slice = [](const Slice& s) { return nb::make_tuple(s.start, s.start + s.size); };
-  layout["size"] = robot_state::kSize;
-  layout["quaternion"] = slice(robot_state::kQuaternion);
-  layout["position"] = slice(robot_state::kPosition);
-  layout["joint_positions"] = slice(robot_state::kJointPositions);
-  layout["angular_velocity"] = slice(robot_state::kAngularVelocity);
-  layout["linear_velocity"] = slice(robot_state::kLinearVelocity);
-  layout["joint_velocities"] = slice(robot_state::kJointVelocities);
-  m.attr("ROBOT_STATE_LAYOUT") = layout;
-
   nb::class_<LegKinematics>(m, "LegKinematics",
                             "Per-leg kinematics and dynamics of the four legs (Pinocchio, body fixed).")
       .def(

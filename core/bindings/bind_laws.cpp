@@ -37,15 +37,6 @@ LegState LegStateFrom(const InArray& jacobians, const InArray& operational_space
   return legs;
 }
 
-nb::dict Layout(std::initializer_list<std::pair<const char*, Slice>> slices, int size) {
-  nb::dict layout;
-  layout["size"] = size;
-  for (const auto& [name, s] : slices) {
-    layout[name] = nb::make_tuple(s.start, s.start + s.size);
-  }
-  return layout;
-}
-
 void BindLegControl(nb::module_& m) {
   nb::class_<LegControlLaw>(m, "LegControlLaw",
                             "Per leg, swing control (eq. 1-3) or ground-force control (eq. 4) by the detected "
@@ -165,49 +156,6 @@ void BindLegControl(nb::module_& m) {
 }
 
 void BindLegController(nb::module_& m) {
-  {
-    using namespace gait_timing;
-    m.attr("GAIT_TIMING_LAYOUT") = Layout({{"cycle_start", kCycleStart},
-                                           {"period", kPeriod},
-                                           {"offsets", kOffsets},
-                                           {"duty_factors", kDutyFactors},
-                                           {"swing_height", kSwingHeight},
-                                           {"horizontal_fraction", kHorizontalFraction},
-                                           {"mpc_step", kMpcStep},
-                                           {"gait_index", kGaitIndex}},
-                                          kSize);
-  }
-  {
-    using namespace leg_state;
-    m.attr("LEG_STATE_LAYOUT") = Layout({{"contact", kContact},
-                                         {"phase", kPhase},
-                                         {"scheduled", kScheduled},
-                                         {"surprise", kSurprise},
-                                         {"probability", kProbability},
-                                         {"ground_plane", kGroundPlane}},
-                                        kSize);
-  }
-  m.attr("TICK_MEMORY_LAYOUT") = Layout({{"liftoff", tick_memory::kLiftoff},
-                                         {"last_contact", tick_memory::kLastContact},
-                                         {"detector", tick_memory::kDetector}},
-                                        tick_memory::kSize);
-  m.def(
-      "mpc_plan_layout",
-      [](int horizon) {
-        const PlanLayout p{horizon};
-        nb::dict layout;
-        layout["size"] = p.size();
-        layout["forces"] = nb::make_tuple(p.forces(), p.footholds());
-        layout["footholds"] = nb::make_tuple(p.footholds(), p.solve_time());
-        layout["solve_time"] = p.solve_time();
-        layout["status"] = p.status();
-        layout["time"] = p.time();
-        layout["step"] = p.step();
-        layout["surprise"] = nb::make_tuple(p.surprise(), p.surprise() + 4);
-        layout["regular_time"] = p.regular_time();
-        return layout;
-      },
-      nb::arg("horizon"), "Where each part of the MPC's published plan lies, for a horizon of k steps.");
   m.def(
       "gait_leg_state",
       [](double period, const InArray& offsets, const InArray& duty_factors, double t) {
@@ -272,8 +220,8 @@ void BindLegController(nb::module_& m) {
           nb::arg("t"), nb::arg("robot_state"), nb::arg("gait"), nb::arg("plan"), nb::arg("measured_torques"),
           nb::arg("torques").noconvert(), nb::arg("legs").noconvert(), nb::arg("swing_targets").noconvert(),
           nb::arg("planned_forces").noconvert(), nb::arg("memory").noconvert(),
-          "One tick; writes the torques (12), the legs' state (LEG_STATE_LAYOUT), the swing targets (12) and the "
-          "plan's forces of the current step (12) in place, and updates the memory (TICK_MEMORY_LAYOUT). False, with "
+          "One tick; writes the torques (12), the legs' state (LegStateVector), the swing targets (12) and the "
+          "plan's forces of the current step (12) in place, and updates the memory (TickMemoryVector). False, with "
           "nothing written, when the robot state or the plan is not finite.");
 }
 
@@ -281,15 +229,6 @@ void BindContactDetection(nb::module_& m) {
   using namespace detector_state;
   m.attr("SLOPE_PRIORS") = nb::make_tuple(kSlopePriorX, kSlopePriorY);
   m.attr("SINGULAR_DETERMINANT") = kSingularDeterminant;
-  m.attr("DETECTOR_STATE_LAYOUT") = Layout({{"contact", kContact},
-                                            {"probability", kProbability},
-                                            {"scheduled", kScheduled},
-                                            {"stood", kStood},
-                                            {"plane", kPlane},
-                                            {"velocity", kVelocity},
-                                            {"acceleration", kAcceleration},
-                                            {"initialized", kInitialized}},
-                                           kSize);
   nb::class_<ContactDetectionConfig>(m, "ContactDetectionConfig")
       .def(nb::init<>())
       .def_rw("enabled", &ContactDetectionConfig::enabled)
@@ -324,7 +263,7 @@ void BindContactDetection(nb::module_& m) {
           },
           nb::arg("state").noconvert(), nb::arg("robot_state"), nb::arg("scheduled_contact"), nb::arg("phase"),
           nb::arg("stance_duration"), nb::arg("joint_torques"),
-          "One tick of the detector on its state vector (DETECTOR_STATE_LAYOUT), in place.");
+          "One tick of the detector on its state vector (DetectorStateVector), in place.");
   m.def(
       "fuse_contact_probabilities",
       [](bool scheduled, double phase, double height, double force, const ContactDetectionConfig& c) {
@@ -359,17 +298,6 @@ void BindContactDetection(nb::module_& m) {
 }
 
 void BindEstimation(nb::module_& m) {
-  using namespace estimator_state;
-  m.attr("ESTIMATOR_STATE_LAYOUT") = Layout({{"estimate", kEstimate},
-                                             {"filter", kFilter},
-                                             {"covariance", kCovariance},
-                                             {"initialized", kInitialized},
-                                             {"rejected", kRejected}},
-                                            kSize);
-  m.attr("IMU_LAYOUT") = Layout({{"quaternion", imu_sample::kQuaternion},
-                                 {"gyro", imu_sample::kGyro},
-                                 {"accelerometer", imu_sample::kAccelerometer}},
-                                imu_sample::kSize);
   nb::class_<FilterNoise>(m, "FilterNoise")
       .def(nb::init<>())
       .def_rw("process_position", &FilterNoise::process_position)
@@ -420,7 +348,7 @@ void BindEstimation(nb::module_& m) {
             auto published = Writable<RobotStateVector>(estimate, "estimate");
             const auto legs = Read<LegStateVector>(leg_state, "leg_state");
             EstimatorState unpacked = UnpackEstimatorState(values);
-            self.Update(Read<ImuVector>(imu, "imu"), Read<EncoderVector>(encoders, "joint_encoders"),
+            self.Update(Read<ImuSampleVector>(imu, "imu"), Read<JointEncoderVector>(encoders, "joint_encoders"),
                         legs.segment<leg_state::kContact.size>(leg_state::kContact.start),
                         legs.segment<leg_state::kPhase.size>(leg_state::kPhase.start), unpacked);
             values = PackEstimatorState(unpacked);
@@ -428,8 +356,8 @@ void BindEstimation(nb::module_& m) {
           },
           nb::arg("state").noconvert(), nb::arg("estimate").noconvert(), nb::arg("imu"), nb::arg("joint_encoders"),
           nb::arg("leg_state"),
-          "One tick on the estimator's state vector (ESTIMATOR_STATE_LAYOUT), in place, from the IMU (10), the "
-          "encoders (24) and the leg controller's leg state (LEG_STATE_LAYOUT: its detected contacts and phases); "
+          "One tick on the estimator's state vector (EstimatorStateVector), in place, from the IMU (10), the "
+          "encoders (24) and the leg controller's leg state (LegStateVector: its detected contacts and phases); "
           "the estimate (37) is also written to `estimate`.");
 }
 

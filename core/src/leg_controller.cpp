@@ -4,13 +4,13 @@
 
 namespace cheetah3 {
 
-LegRows PlannedForcesAt(const double* plan, const PlanLayout& layout, double t) {
-  const double elapsed = t - plan[layout.time()];
-  const double steps = elapsed / plan[layout.step()] + 1e-6;
+LegRows PlannedForcesAt(const double* plan, const MpcPlanLayout& layout, double t) {
+  const double elapsed = t - plan[layout.time().start];
+  const double steps = elapsed / plan[layout.step().start] + 1e-6;
   const int last = layout.horizon - 1;
   // before the first plan elapsed is inf
   const int step = steps < last ? std::max(static_cast<int>(std::floor(steps)), 0) : last;
-  return Eigen::Map<const LegRows>(plan + layout.forces() + 12 * step);
+  return Eigen::Map<const LegRows>(plan + layout.forces().start + 12 * step);
 }
 
 LegController::LegController(std::shared_ptr<LegKinematics> kinematics, const LegControlConfig& control,
@@ -35,7 +35,7 @@ JointVector LegController::Update(double t, const RobotStateVector& robot_state,
   memory.segment<detector_state::kSize>(tick_memory::kDetector.start) = PackDetectorState(detection);
 
   planned_forces = PlannedForcesAt(plan, layout_, t);
-  const LegRows footholds = Eigen::Map<const LegRows>(plan + layout_.footholds());
+  const LegRows footholds = Eigen::Map<const LegRows>(plan + layout_.footholds().start);
   LegControlMemory law_memory;
   law_memory.liftoff = Eigen::Map<const LegRows>(memory.data() + tick_memory::kLiftoff.start);
   law_memory.last_contact = memory.segment<4>(tick_memory::kLastContact.start);

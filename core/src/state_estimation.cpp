@@ -32,7 +32,7 @@ StateEstimator::StateEstimator(std::shared_ptr<LegKinematics> kinematics, double
                                const FilterNoise& noise, double gravity)
     : kinematics_(std::move(kinematics)), foot_radius_(foot_radius), filter_(period, noise), gravity_(gravity) {}
 
-void StateEstimator::Update(const ImuVector& imu, const EncoderVector& encoders, const Vector4& contact,
+void StateEstimator::Update(const ImuSampleVector& imu, const JointEncoderVector& encoders, const Vector4& contact,
                             const Vector4& phase, EstimatorState& state) const {
   const Vector4 raw_quaternion = imu.segment<4>(imu_sample::kQuaternion.start);
   const double quaternion_norm = std::sqrt(raw_quaternion.squaredNorm());
@@ -44,7 +44,7 @@ void StateEstimator::Update(const ImuVector& imu, const EncoderVector& encoders,
   const JointVector qd = encoders.tail<kNumJoints>();
   const Vector4 quaternion = raw_quaternion / quaternion_norm;
   const Matrix3 rotation = RotationFromQuaternion(quaternion);
-  const Vector3 gyro = imu.segment<3>(imu_sample::kGyro.start);
+  const Vector3 gyro = imu.segment<3>(imu_sample::kAngularVelocity.start);
   const LegState& legs = kinematics_->FootMotion(q, qd);
   // The stance foot's contact point, one foot radius below the sphere's
   // centre, is what stays still: the sphere rolls as the shank turns.
@@ -69,7 +69,7 @@ void StateEstimator::Update(const ImuVector& imu, const EncoderVector& encoders,
     state.initialized = true;
   } else {
     const Vector3 acceleration =
-        rotation * imu.segment<3>(imu_sample::kAccelerometer.start) - Vector3(0.0, 0.0, gravity_);
+        rotation * imu.segment<3>(imu_sample::kSpecificForce.start) - Vector3(0.0, 0.0, gravity_);
     const FilterNoise& noise = filter_.noise();
     Vector4 trust = ContactTrust(contact, phase, noise.trust_window);
     trust = SlipTrust(trust, -feet_velocity, noise.slip_speed);

@@ -43,19 +43,7 @@ struct ContactDetectorState {
   bool initialized = false;
 };
 
-// Layout of ContactDetectorState as one vector (a Drake discrete state).
-namespace detector_state {
-constexpr int kSize = 52;
-constexpr Slice kContact{0, 4};
-constexpr Slice kProbability{4, 4};
-constexpr Slice kScheduled{8, 4};
-constexpr Slice kStood{12, 12};
-constexpr Slice kPlane{24, 3};
-constexpr Slice kVelocity{27, 12};
-constexpr Slice kAcceleration{39, 12};
-constexpr Slice kInitialized{51, 1};
-}  // namespace detector_state
-using DetectorStateVector = Eigen::Matrix<double, detector_state::kSize, 1>;
+// ContactDetectorState as one vector (DetectorStateVector, a Drake discrete state).
 DetectorStateVector PackDetectorState(const ContactDetectorState& state);
 ContactDetectorState UnpackDetectorState(const DetectorStateVector& vector);
 

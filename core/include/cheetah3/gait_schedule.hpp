@@ -9,20 +9,6 @@
 
 namespace cheetah3 {
 
-// The active gait's timing, as the gait clock publishes it (one vector).
-namespace gait_timing {
-constexpr int kSize = 14;
-constexpr Slice kCycleStart{0, 1};  // s, when the gait's first cycle began
-constexpr Slice kPeriod{1, 1};      // s
-constexpr Slice kOffsets{2, 4};     // fractions of the cycle, in [0, 1)
-constexpr Slice kDutyFactors{6, 4};
-constexpr Slice kSwingHeight{10, 1};         // m
-constexpr Slice kHorizontalFraction{11, 1};  // of the swing
-constexpr Slice kMpcStep{12, 1};             // s
-constexpr Slice kGaitIndex{13, 1};
-}  // namespace gait_timing
-using GaitTimingVector = Eigen::Matrix<double, gait_timing::kSize, 1>;
-
 struct GaitTiming {
   double period;
   Vector4 offsets;

@@ -12,48 +12,15 @@
 
 namespace cheetah3 {
 
-// What the tick publishes of each leg, as one vector.
-namespace leg_state {
-constexpr int kSize = 23;
-constexpr Slice kContact{0, 4};       // detected, 1 or 0
-constexpr Slice kPhase{4, 4};         // of the scheduled stance or swing
-constexpr Slice kScheduled{8, 4};     // the gait's contact, 1 or 0
-constexpr Slice kSurprise{12, 4};     // detected - scheduled: +1 early, -1 late
-constexpr Slice kProbability{16, 4};  // the fused contact probability
-constexpr Slice kGroundPlane{20, 3};  // (a, b, c) of z = a + b x + c y, world
-}  // namespace leg_state
-using LegStateVector = Eigen::Matrix<double, leg_state::kSize, 1>;
+// The tick publishes a LegStateVector, reads the MPC's MpcPlanVector (its
+// layout MpcPlanLayout) and keeps a TickMemoryVector
+// (cheetah3/signal_layouts.hpp).
+static_assert(tick_memory::kDetector.size == detector_state::kSize);
 
-// The MPC's plan as the MPC publishes it: the forces of its k steps
-// (world, on the robot, step-major), the footholds it planned with, then
-// when and with which step it planned. The rest of the MPC's state follows.
-struct PlanLayout {
-  int horizon;
-  int forces() const { return 0; }
-  int footholds() const { return 12 * horizon; }
-  int solve_time() const { return 12 * horizon + 12; }
-  int status() const { return solve_time() + 1; }
-  int time() const { return solve_time() + 2; }
-  int step() const { return solve_time() + 3; }
-  int surprise() const { return solve_time() + 4; }
-  int regular_time() const { return surprise() + 4; }
-  int size() const { return regular_time() + 1; }
-};
-
-// The current step's forces of a plan made at `plan_time` with steps of
-// `step` seconds (the last step's past the horizon; before the first plan,
-// plan_time is -inf and the first step's).
-LegRows PlannedForcesAt(const double* plan, const PlanLayout& layout, double t);
-
-// The memory of the tick: the leg law's lift-off points and last contacts,
-// then the detector's state.
-namespace tick_memory {
-constexpr Slice kLiftoff{0, 12};
-constexpr Slice kLastContact{12, 4};
-constexpr Slice kDetector{16, detector_state::kSize};
-constexpr int kSize = 16 + detector_state::kSize;
-}  // namespace tick_memory
-using TickMemoryVector = Eigen::Matrix<double, tick_memory::kSize, 1>;
+// The forces of the plan's step that time t falls in: step j covers
+// [time + j step, time + (j + 1) step); the last step's past the horizon,
+// and before the first plan (time -inf) the first step's.
+LegRows PlannedForcesAt(const double* plan, const MpcPlanLayout& layout, double t);
 
 class LegController {
  public:
@@ -74,7 +41,7 @@ class LegController {
   std::shared_ptr<LegKinematics> kinematics_;
   ContactDetector detector_;
   LegControlLaw law_;
-  PlanLayout layout_;
+  MpcPlanLayout layout_;
 };
 
 }  // namespace cheetah3

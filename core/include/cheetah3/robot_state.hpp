@@ -1,28 +1,11 @@
-// The robot-state vector every controller system reads (37 entries, laid out
-// as Drake's floating-base state), and the rotations derived from it.
+// The robot-state vector every controller system reads (RobotStateVector of
+// cheetah3/signal_layouts.hpp), and the rotations derived from it.
 #pragma once
 
+#include "cheetah3/signal_layouts.hpp"
 #include "cheetah3/types.hpp"
 
 namespace cheetah3 {
-
-// A named slice of a vector: [start, start + size).
-struct Slice {
-  int start;
-  int size;
-};
-
-namespace robot_state {
-constexpr int kSize = 37;
-constexpr Slice kQuaternion{0, 4};         // (w, x, y, z), body to world
-constexpr Slice kPosition{4, 3};           // body origin, world (m)
-constexpr Slice kJointPositions{7, 12};    // canonical joint order (rad)
-constexpr Slice kAngularVelocity{19, 3};   // world axes (rad/s)
-constexpr Slice kLinearVelocity{22, 3};    // body origin, world (m/s)
-constexpr Slice kJointVelocities{25, 12};  // canonical joint order (rad/s)
-}  // namespace robot_state
-
-using RobotStateVector = Eigen::Matrix<double, robot_state::kSize, 1>;
 
 // The body-to-world rotation of a (w, x, y, z) quaternion, normalised first.
 Matrix3 RotationFromQuaternion(const Vector4& quaternion_wxyz);

@@ -1,0 +1,130 @@
+"""The simulated station: the MultibodyPlant on its terrain, the sensors,
+the actuators and the scenario's kicks, behind the station's ports
+(diagrams.station).
+
+Ports beyond the station's own:
+  ground_truth (RobotStateVector): the plant's state, canonical layout.
+  contact_results: the plant's ContactResults.
+  query_object: SceneGraph's, for visualisers.
+
+A station for a ground-truth run (scenario.state_source "ground_truth") has
+no sensors, and so no imu and joint_encoders ports: nothing would read
+them, and their noise and sample-and-hold would still cost every tick.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+
+from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, NUM_JOINTS, RobotDescription
+from cheetah3.systems.actuators import Actuators
+from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
+from cheetah3.systems.simulated_sensors import JointEncoders, SimulatedImu
+from diagrams.contact_logger import FootContacts, split_foot_contacts
+from diagrams.scenario import Scenario
+from diagrams.simulated_robot import (
+    RobotOnTerrain,
+    add_robot_on_terrain,
+    permutation_matrix,
+    place_debris,
+    place_standing,
+)
+from diagrams.station import Station, StationRecord
+
+
+class SimulatedStation(Station):
+    """See the module docstring. `robot`: the plant and its handles; `imu`:
+    the simulated IMU (None in a ground-truth run)."""
+
+    def __init__(self, scenario: Scenario, description: RobotDescription):
+        builder = DiagramBuilder()
+        payload = scenario.payload if scenario.payload is not None and scenario.payload.mass > 0 else None
+        robot = add_robot_on_terrain(
+            builder, description, scenario.plant_time_step, scenario.terrain, payload, scenario.contact_approximation
+        )
+        plant, ground_truth = robot.plant, robot.ground_truth
+        imu = None
+        if scenario.state_source == "estimator":
+            imu = builder.AddNamedSystem("imu", SimulatedImu(scenario.sensors.imu, robot.body))
+            encoders = builder.AddNamedSystem("joint_encoders", JointEncoders(scenario.sensors.encoders))
+            builder.Connect(plant.get_body_poses_output_port(), imu.GetInputPort("body_poses"))
+            builder.Connect(
+                plant.get_body_spatial_velocities_output_port(), imu.GetInputPort("body_spatial_velocities")
+            )
+            builder.Connect(
+                plant.get_body_spatial_accelerations_output_port(), imu.GetInputPort("body_spatial_accelerations")
+            )
+            builder.Connect(ground_truth.get_output_port(), imu.GetInputPort("robot_state"))
+            builder.Connect(ground_truth.get_output_port(), encoders.get_input_port())
+            builder.ExportOutput(imu.get_output_port(), "imu")
+            builder.ExportOutput(encoders.get_output_port(), "joint_encoders")
+        actuators = builder.AddNamedSystem("actuators", Actuators(scenario.actuators))
+        builder.ExportInput(actuators.GetInputPort("commanded_torques"), "joint_torques")
+        builder.Connect(ground_truth.get_output_port(), actuators.GetInputPort("robot_state"))
+        to_actuation = builder.AddNamedSystem(
+            "joint_torques_to_actuation", MatrixGain(permutation_matrix(robot.actuation_rows, NUM_JOINTS).T)
+        )
+        builder.Connect(actuators.GetOutputPort("joint_torques"), to_actuation.get_input_port())
+        builder.Connect(to_actuation.get_output_port(), plant.get_actuation_input_port(robot.model))
+        builder.ExportOutput(actuators.GetOutputPort("joint_torques"), "measured_torques")
+        if scenario.disturbances:
+            wrenches = [
+                BodyWrench(d.time, d.duration, np.array(d.force), np.array(d.torque)) for d in scenario.disturbances
+            ]
+            kicker = builder.AddNamedSystem("disturbances", BodyWrenchSchedule(robot.body.index(), wrenches))
+            builder.Connect(kicker.get_output_port(), plant.get_applied_spatial_force_input_port())
+        builder.ExportOutput(ground_truth.get_output_port(), "ground_truth")
+        builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+        builder.ExportOutput(robot.scene_graph.get_query_output_port(), "query_object")
+        diagram = builder.Build()
+        diagram.set_name("simulated_station")
+        super().__init__(diagram)
+        self.robot: RobotOnTerrain = robot
+        self.imu: SimulatedImu | None = imu
+        self._contact_logger = None
+
+    def feeds_ground_truth(self, scenario: Scenario) -> bool:
+        return scenario.state_source == "ground_truth"
+
+    def truth_port(self, station_system, estimate_port):
+        return station_system.GetOutputPort("ground_truth")
+
+    def connect_modes(self, builder, station_system, control_system) -> None:
+        """Nothing: a simulation walks throughout (the MPC's operator_mode
+        left unconnected)."""
+
+    def add_loggers(self, builder, station_system, period: float) -> None:
+        plant, model = self.robot.plant, self.robot.model
+        feet = [plant.GetBodyByName(name, model).index() for name in FOOT_FRAME_NAMES]
+        contacts = builder.AddNamedSystem("foot_contacts", FootContacts(feet))
+        builder.Connect(station_system.GetOutputPort("contact_results"), contacts.get_input_port())
+        self._contact_logger = LogVectorOutput(contacts.get_output_port(), builder, period)
+        self._contact_logger.set_name("foot_contact_logger")
+
+    def add_live_view(self, builder, station_system, description, meshcat, estimate_port) -> None:
+        MeshcatVisualizer.AddToBuilder(builder, station_system.GetOutputPort("query_object"), meshcat)
+
+    def set_initial_state(self, scenario: Scenario, description: RobotDescription, root_context) -> None:
+        """The robot at rest, standing at the initial height at the origin,
+        the debris at its seeded places, and the IMU holding its first
+        measurement."""
+        robot = self.robot
+        height = scenario.starting_body_height
+        place_standing(robot.plant, robot.body, robot.drake_positions, description, root_context, height)
+        place_debris(robot.plant, robot.debris, scenario.terrain, root_context)
+        if self.imu is not None:
+            self.imu.latch(root_context)
+
+    def finish(self, simulator, clock, interrupted: bool) -> None:
+        """Nothing: a simulation just ends."""
+
+    def close(self) -> None:
+        """Nothing: a simulation holds nothing open."""
+
+    def record(self, root_context) -> StationRecord:
+        log = self._contact_logger.FindLog(root_context)
+        forces, points = split_foot_contacts(log.data().T)
+        return StationRecord(log.sample_times().copy(), forces, points)
