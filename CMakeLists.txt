@@ -36,7 +36,18 @@ add_custom_command(
           "${CMAKE_CURRENT_SOURCE_DIR}/cheetah3/signals/layouts.py" "${GENERATED_INCLUDE}/cheetah3/signal_layouts.hpp"
   DEPENDS core/generate_signal_layouts.py cheetah3/signals/layouts.py
   COMMENT "Generating the signal layouts")
-add_custom_target(signal_layouts DEPENDS "${GENERATED_INCLUDE}/cheetah3/signal_layouts.hpp")
+# The configuration structs the core holds, defined once in
+# cheetah3/estimation/estimation_config.py, and their bindings.
+add_custom_command(
+  OUTPUT "${GENERATED_INCLUDE}/cheetah3/config_structs.hpp" "${GENERATED_INCLUDE}/cheetah3/config_bindings.hpp"
+  COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/core/generate_config_structs.py"
+          "${CMAKE_CURRENT_SOURCE_DIR}" "${GENERATED_INCLUDE}/cheetah3/config_structs.hpp"
+          "${GENERATED_INCLUDE}/cheetah3/config_bindings.hpp"
+  DEPENDS core/generate_config_structs.py cheetah3/estimation/estimation_config.py cheetah3/config_fields.py
+  COMMENT "Generating the configuration structs")
+add_custom_target(signal_layouts DEPENDS "${GENERATED_INCLUDE}/cheetah3/signal_layouts.hpp"
+                                         "${GENERATED_INCLUDE}/cheetah3/config_structs.hpp"
+                                         "${GENERATED_INCLUDE}/cheetah3/config_bindings.hpp")
 
 # The laws, one source per concept; warnings are errors in our code (the
 # dependencies' headers are system headers).

@@ -6,8 +6,10 @@ CXX ?= c++
 VENV := .venv
 STAMP := $(VENV)/.installed
 CORE_SOURCES := CMakeLists.txt $(shell find core -name '*.cpp' -o -name '*.hpp' 2>/dev/null)
-# the core's signal layouts are generated from their one definition
-LAYOUT_SOURCES := cheetah3/signals/layouts.py core/generate_signal_layouts.py
+# the core's signal layouts and configuration structs are generated from
+# their one definition
+LAYOUT_SOURCES := cheetah3/signals/layouts.py core/generate_signal_layouts.py \
+	cheetah3/estimation/estimation_config.py cheetah3/config_fields.py core/generate_config_structs.py
 # the build requirements of pyproject.toml, installed into .venv so that the
 # editable install builds the core there (and incrementally, in build/)
 BUILD_REQUIREMENTS = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) for r in tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")

@@ -2,6 +2,7 @@
 #include <nanobind/stl/shared_ptr.h>
 
 #include "arrays.hpp"
+#include "cheetah3/config_bindings.hpp"
 #include "cheetah3/actuator_model.hpp"
 #include "cheetah3/condensed_qp.hpp"
 #include "cheetah3/contact_detection.hpp"
@@ -38,27 +39,37 @@ LegState LegStateFrom(const InArray& jacobians, const InArray& operational_space
 }
 
 void BindLegControl(nb::module_& m) {
+  nb::class_<SwingGains>(m, "SwingGains", "The swing law's gains (eq. 3): omega per body axis and zeta.")
+      .def(nb::init<>())
+      .def_prop_rw(
+          "natural_frequency", [](const SwingGains& self) { return ToNumpy(self.natural_frequency, {3}); },
+          [](SwingGains& self, const InArray& value) {
+            self.natural_frequency = Read<Vector3>(value, "natural_frequency");
+          },
+          "omega per body axis (rad/s)")
+      .def_rw("damping_ratio", &SwingGains::damping_ratio, "zeta");
+  nb::class_<LegControlConfig>(m, "LegControlConfig",
+                               "What the leg control law is built from (cheetah3/leg_control.hpp names each field).")
+      .def(nb::init<>())
+      .def_rw("swing", &LegControlConfig::swing)
+      .def_rw("ramp_fraction", &LegControlConfig::ramp_fraction)
+      .def_rw("foot_damping", &LegControlConfig::foot_damping)
+      .def_rw("late_touchdown_speed", &LegControlConfig::late_touchdown_speed)
+      .def_rw("period", &LegControlConfig::period)
+      .def_rw("gravity", &LegControlConfig::gravity)
+      .def_prop_rw(
+          "effort_limits", [](const LegControlConfig& self) { return ToNumpy(self.effort_limits, {12}); },
+          [](LegControlConfig& self, const InArray& value) {
+            self.effort_limits = Read<JointVector>(value, "effort_limits");
+          })
+      .def_prop_rw(
+          "raised_foot", [](const LegControlConfig& self) { return ToNumpy(self.raised_foot, {4, 3}); },
+          [](LegControlConfig& self, const InArray& value) { self.raised_foot = Read<LegRows>(value, "raised_foot"); });
   nb::class_<LegControlLaw>(m, "LegControlLaw",
                             "Per leg, swing control (eq. 1-3) or ground-force control (eq. 4) by the detected "
                             "contact, one tick at a time.")
-      .def(
-          "__init__",
-          [](LegControlLaw* self, std::shared_ptr<LegKinematics> kinematics, const InArray& natural_frequency,
-             double damping_ratio, double ramp_fraction, double foot_damping, double late_touchdown_speed,
-             double period, double gravity, const InArray& effort_limits, const InArray& raised_foot) {
-            LegControlConfig config{{Read<Vector3>(natural_frequency, "natural_frequency"), damping_ratio},
-                                    ramp_fraction,
-                                    foot_damping,
-                                    late_touchdown_speed,
-                                    period,
-                                    gravity,
-                                    Read<JointVector>(effort_limits, "effort_limits"),
-                                    Read<LegRows>(raised_foot, "raised_foot")};
-            new (self) LegControlLaw(std::move(kinematics), config);
-          },
-          nb::arg("kinematics"), nb::arg("natural_frequency"), nb::arg("damping_ratio"), nb::arg("ramp_fraction"),
-          nb::arg("foot_damping"), nb::arg("late_touchdown_speed"), nb::arg("period"), nb::arg("gravity"),
-          nb::arg("effort_limits"), nb::arg("raised_foot"))
+      .def(nb::init<std::shared_ptr<LegKinematics>, const LegControlConfig&>(), nb::arg("kinematics"),
+           nb::arg("config"))
       .def(
           "update",
           [](const LegControlLaw& self, const InArray& robot_state, const InArray& scheduled_contact,
@@ -229,23 +240,6 @@ void BindContactDetection(nb::module_& m) {
   using namespace detector_state;
   m.attr("SLOPE_PRIORS") = nb::make_tuple(kSlopePriorX, kSlopePriorY);
   m.attr("SINGULAR_DETERMINANT") = kSingularDeterminant;
-  nb::class_<ContactDetectionConfig>(m, "ContactDetectionConfig")
-      .def(nb::init<>())
-      .def_rw("enabled", &ContactDetectionConfig::enabled)
-      .def_rw("early_touchdown", &ContactDetectionConfig::early_touchdown)
-      .def_rw("phase_sigma", &ContactDetectionConfig::phase_sigma)
-      .def_rw("height_sigma", &ContactDetectionConfig::height_sigma)
-      .def_rw("height_offset", &ContactDetectionConfig::height_offset)
-      .def_rw("force_threshold", &ContactDetectionConfig::force_threshold)
-      .def_rw("force_sigma", &ContactDetectionConfig::force_sigma)
-      .def_rw("late_touchdown_speed", &ContactDetectionConfig::late_touchdown_speed)
-      .def_rw("max_extension", &ContactDetectionConfig::max_extension)
-      .def_rw("early_phase", &ContactDetectionConfig::early_phase)
-      .def_rw("early_height", &ContactDetectionConfig::early_height)
-      .def_rw("early_min_height", &ContactDetectionConfig::early_min_height)
-      .def_rw("early_liftoff", &ContactDetectionConfig::early_liftoff)
-      .def_rw("liftoff_height", &ContactDetectionConfig::liftoff_height)
-      .def_rw("standing_speed", &ContactDetectionConfig::standing_speed);
   nb::class_<ContactDetector>(m, "ContactDetector", "Fused contact detection and the ground plane, one tick at a time.")
       .def(nb::init<std::shared_ptr<LegKinematics>, const ContactDetectionConfig&, double, double, double>(),
            nb::arg("kinematics"), nb::arg("config"), nb::arg("foot_radius"), nb::arg("period"), nb::arg("gravity"))
@@ -264,15 +258,6 @@ void BindContactDetection(nb::module_& m) {
           nb::arg("state").noconvert(), nb::arg("robot_state"), nb::arg("scheduled_contact"), nb::arg("phase"),
           nb::arg("stance_duration"), nb::arg("joint_torques"),
           "One tick of the detector on its state vector (DetectorStateVector), in place.");
-  m.def(
-      "fuse_contact_probabilities",
-      [](bool scheduled, double phase, double height, double force, const ContactDetectionConfig& c) {
-        return FuseProbabilities(PhaseProbability(scheduled, phase, c.phase_sigma),
-                                 HeightProbability(height, c.height_offset, c.height_sigma),
-                                 ForceProbability(force, c.force_threshold, c.force_sigma));
-      },
-      nb::arg("scheduled"), nb::arg("phase"), nb::arg("height"), nb::arg("force"), nb::arg("config"),
-      "P(contact) from the schedule, the foot height (m) and the vertical force (N), fused.");
   m.def("phase_probability", &PhaseProbability, nb::arg("scheduled"), nb::arg("phase"), nb::arg("sigma"));
   m.def("height_probability", &HeightProbability, nb::arg("height"), nb::arg("offset"), nb::arg("sigma"));
   m.def("force_probability", &ForceProbability, nb::arg("force"), nb::arg("threshold"), nb::arg("sigma"));
@@ -298,16 +283,6 @@ void BindContactDetection(nb::module_& m) {
 }
 
 void BindEstimation(nb::module_& m) {
-  nb::class_<FilterNoise>(m, "FilterNoise")
-      .def(nb::init<>())
-      .def_rw("process_position", &FilterNoise::process_position)
-      .def_rw("process_velocity", &FilterNoise::process_velocity)
-      .def_rw("process_foot", &FilterNoise::process_foot)
-      .def_rw("measurement_position", &FilterNoise::measurement_position)
-      .def_rw("measurement_velocity", &FilterNoise::measurement_velocity)
-      .def_rw("trust_window", &FilterNoise::trust_window)
-      .def_rw("suspicion", &FilterNoise::suspicion)
-      .def_rw("slip_speed", &FilterNoise::slip_speed);
   nb::class_<PositionVelocityFilter>(m, "PositionVelocityFilter",
                                      "The position and velocity Kalman filter over the stance legs' kinematics.")
       .def(nb::init<double, const FilterNoise&>(), nb::arg("dt"), nb::arg("noise"))
@@ -438,6 +413,7 @@ void BindActuators(nb::module_& m) {
 }  // namespace
 
 void BindLaws(nb::module_& m) {
+  BindConfigStructs(m);
   BindLegControl(m);
   BindLegController(m);
   BindContactDetection(m);

@@ -8,28 +8,11 @@
 
 #include <memory>
 
+#include "cheetah3/config_structs.hpp"  // ContactDetectionConfig, generated
 #include "cheetah3/leg_kinematics.hpp"
 #include "cheetah3/robot_state.hpp"
 
 namespace cheetah3 {
-
-struct ContactDetectionConfig {
-  bool enabled;
-  bool early_touchdown;
-  double phase_sigma;
-  double height_sigma;          // m
-  double height_offset;         // m
-  double force_threshold;       // N
-  double force_sigma;           // N
-  double late_touchdown_speed;  // m/s
-  double max_extension;         // m
-  double early_phase;
-  double early_height;      // m
-  double early_min_height;  // m
-  bool early_liftoff;
-  double liftoff_height;  // m
-  double standing_speed;  // m/s
-};
 
 // What the detector keeps between ticks.
 struct ContactDetectorState {

@@ -7,6 +7,7 @@
 // trusted by contact phase and by agreement with the other stance feet.
 #pragma once
 
+#include "cheetah3/config_structs.hpp"  // FilterNoise, generated
 #include "cheetah3/types.hpp"
 
 namespace cheetah3 {
@@ -16,17 +17,6 @@ constexpr int kFilterSize = 6 + 3 * kNumLegs;
 constexpr int kFusedMeasurementSize = 3 * kNumLegs + 3;
 using FilterVector = Eigen::Matrix<double, kFilterSize, 1>;
 using FilterMatrix = Eigen::Matrix<double, kFilterSize, kFilterSize, Eigen::RowMajor>;
-
-struct FilterNoise {
-  double process_position;
-  double process_velocity;
-  double process_foot;
-  double measurement_position;
-  double measurement_velocity;
-  double trust_window;  // fraction of a stance at each end with reduced trust
-  double suspicion;
-  double slip_speed;  // m/s
-};
 
 // (4) trust in each foot's kinematics: 0 in swing, rising over the first
 // `window` of stance and falling over the last, 1 in between.
