@@ -82,7 +82,11 @@ class FieldRules:
         if self.above is not None and self.maximum is not None and not self.above < value <= self.maximum:
             return f"must lie in ({self.above:g}, {self.maximum:g}]{unit}, got {value}"
         if self.above is not None and not value > self.above:
-            return f"must be positive, got {value}" if self.above == 0 else f"must exceed {self.above:g}{unit}, got {value}"
+            return (
+                f"must be positive, got {value}"
+                if self.above == 0
+                else f"must exceed {self.above:g}{unit}, got {value}"
+            )
         if self.minimum is not None and not value >= self.minimum:
             if self.minimum == 0:
                 return f"must not be negative, got {value}"
@@ -122,6 +126,12 @@ def validate(config: Any, where: str) -> None:
             check()
         except ValueError as error:  # "field: what is wrong", of this configuration
             raise ValueError(f"{where}.{error}") from None
+
+
+def is_multiple(value: float, base: float) -> bool:
+    """Whether `value` is a whole number (at least 1) of `base` (to 1e-6)."""
+    ratio = value / base
+    return abs(ratio - round(ratio)) < 1e-6 and round(ratio) >= 1
 
 
 def dimensions(config_type: type, prefix: str = "") -> dict[str, Dimension]:

@@ -1,12 +1,14 @@
 """Typed configuration of the controller: one set of gains and weights for
 every gait. Loaded from YAML by `diagrams.scenario` with
 `pydrake.common.yaml.yaml_load_typed`; the defaults are the paper's Table I
-where the paper gives a value."""
+where the paper gives a value. Each field declares its unit, dimension and
+range beside it (cheetah3.config_fields.setting), each type its rules
+between fields (`check`); `cheetah3.config_fields.validate` applies both."""
 
 import dataclasses
 
-from cheetah3.estimation.contact_detection import ContactDetectionConfig
-from cheetah3.estimation.position_velocity_filter import FilterNoise
+from cheetah3.config_fields import FORCE, JOINT_DAMPING, LENGTH, LINEAR_DAMPING, RATE, TIME, is_multiple, setting
+from cheetah3.estimation.estimation_config import ContactDetectionConfig, FilterNoise
 
 SOLVERS = ("osqp", "clarabel")
 
@@ -54,20 +56,25 @@ class MpcConfig:
     gallop slid at 2 m/s.
     """
 
-    horizon: int = 10
-    dt: float | None = None
-    solver: str = "osqp"
-    state_weights: list[float] = dataclasses.field(
-        default_factory=lambda: [5.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.05, 0.0, 1.0, 1.0, 1.0, 1.0]
+    horizon: int = setting(10, minimum=1)
+    dt: float | None = setting(None, unit="s", dimension=TIME, above=0.0, optional=True)
+    solver: str = setting("osqp", choices=SOLVERS)
+    state_weights: list[float] = setting(
+        default_factory=lambda: [5.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.05, 0.0, 1.0, 1.0, 1.0, 1.0], length=12, minimum=0.0
     )
-    force_weight: float = 1e-6
-    mu: float = 0.6
-    f_min: float = 10.0
-    f_max: float = 666.0
-    mass: float | None = None
-    inertia: list[float] | None = None
+    force_weight: float = setting(1e-6, above=0.0)
+    mu: float = setting(0.6, above=0.0)
+    f_min: float = setting(10.0, unit="N", dimension=FORCE, minimum=0.0)
+    f_max: float = setting(666.0, unit="N", dimension=FORCE, above=0.0)
+    mass: float | None = setting(None, unit="kg", above=0.0, optional=True)
+    inertia: list[float] | None = setting(None, unit="kg m^2", length=3, above=0.0, optional=True)
     torque_limits: bool = False
-    torque_margin: float = 0.95
+    torque_margin: float = setting(0.95, above=0.0, maximum=1.0)
+
+    def check(self) -> None:
+        """The rules between fields (validate() checks each field first)."""
+        if not self.f_min < self.f_max:
+            raise ValueError(f"f_min: must be below f_max ({self.f_max} N), got {self.f_min}")
 
 
 @dataclasses.dataclass
@@ -103,16 +110,18 @@ class SwingConfig:
     again down (cheetah3.legs.swing_trajectory).
     """
 
-    natural_frequency: list[float] = dataclasses.field(default_factory=lambda: [45.0, 45.0, 45.0])
-    damping_ratio: float = 0.8
-    velocity_feedback_gain: float = 0.03
-    max_footstep_offset: float = 0.3
-    swing_height: float = 0.1
-    raised_foot_depth: float = 0.25
-    touchdown_depth: float = 0.0
-    stance_width: float | None = None
-    horizontal_fraction: float = 0.75
-    horizontal_ramp_fraction: float = 0.25
+    natural_frequency: list[float] = setting(
+        default_factory=lambda: [45.0, 45.0, 45.0], unit="rad/s", dimension=RATE, length=3, above=0.0
+    )
+    damping_ratio: float = setting(0.8, above=0.0)
+    velocity_feedback_gain: float = setting(0.03, unit="s", dimension=TIME, minimum=0.0)
+    max_footstep_offset: float = setting(0.3, unit="m", dimension=LENGTH, minimum=0.0)
+    swing_height: float = setting(0.1, unit="m", dimension=LENGTH, above=0.0)
+    raised_foot_depth: float = setting(0.25, unit="m", dimension=LENGTH, minimum=0.0)
+    touchdown_depth: float = setting(0.0, unit="m", dimension=LENGTH, minimum=0.0)
+    stance_width: float | None = setting(None, unit="m", dimension=LENGTH, minimum=0.0, maximum=0.6, optional=True)
+    horizontal_fraction: float = setting(0.75, above=0.0, maximum=1.0)
+    horizontal_ramp_fraction: float = setting(0.25, above=0.0, maximum=0.5)
 
 
 @dataclasses.dataclass
@@ -124,7 +133,7 @@ class StanceConfig:
     left the ground before the end of their stance whipped round under
     eq. 4), with it in none of 8; 80 N s/m felled 2 of 4."""
 
-    foot_damping: float = 40.0
+    foot_damping: float = setting(40.0, unit="N s/m", dimension=LINEAR_DAMPING, minimum=0.0)
 
 
 @dataclasses.dataclass
@@ -138,5 +147,13 @@ class ControllerConfig:
     stance: StanceConfig = dataclasses.field(default_factory=StanceConfig)
     estimator: FilterNoise = dataclasses.field(default_factory=FilterNoise)
     contact_detection: ContactDetectionConfig = dataclasses.field(default_factory=ContactDetectionConfig)
-    leg_control_period: float = 0.001
-    fault_damping: float = 3.0
+    leg_control_period: float = setting(0.001, unit="s", above=0.0)
+    fault_damping: float = setting(3.0, unit="N m s/rad", dimension=JOINT_DAMPING, minimum=0.0)
+
+    def check(self) -> None:
+        """The rules between fields (validate() checks each field first):
+        the MPC's step, when fixed, a whole number of leg-control ticks."""
+        if self.mpc.dt is not None and not is_multiple(self.mpc.dt, self.leg_control_period):
+            raise ValueError(
+                f"mpc.dt: {self.mpc.dt} s is not a multiple of leg_control_period {self.leg_control_period} s"
+            )

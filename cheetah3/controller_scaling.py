@@ -12,7 +12,7 @@ and, per body axis, how the robot's inertia departs from that similarity,
   inertia   s_I = (I / I_ref) / (s_m s_L^2)   (the composite bodies standing).
 
 Every dimensional field of ControllerConfig is scaled by its dimension
-(DIMENSIONS: mass, length and time powers): forces by s_m, lengths by s_L,
+(its mass, length and time powers, declared on the field; DIMENSIONS): forces by s_m, lengths by s_L,
 speeds by sqrt(s_L), rates by 1 / s_t, dampings accordingly. The MPC's cost
 (eq. 29) keeps its balance between state errors and forces: the force
 weight alpha goes with 1 / s_m^2, the position and velocity weights with
@@ -34,47 +34,15 @@ import math
 
 import numpy as np
 
+from cheetah3.config_fields import dimensions
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.gait.gait_table import GaitTable
 from cheetah3.robot.robot_description import RobotDescription, composite_rigid_body
 
 REFERENCE_ROBOT = "cheetah3"  # the robot the defaults were tuned on
-# (mass, length, time) powers of the scaled fields
-FORCE = (1, 1, -2)
-LENGTH = (0, 1, 0)
-TIME = (0, 0, 1)
-RATE = (0, 0, -1)
-SPEED = (0, 1, -1)
-JOINT_STIFFNESS = (1, 2, -2)  # N m / rad
-JOINT_DAMPING = (1, 2, -1)  # N m s / rad
-DIMENSIONS = {
-    "mpc.f_min": FORCE,
-    "mpc.f_max": FORCE,
-    "mpc.dt": TIME,
-    "swing.natural_frequency": RATE,
-    "swing.velocity_feedback_gain": TIME,
-    "swing.max_footstep_offset": LENGTH,
-    "swing.swing_height": LENGTH,
-    "swing.raised_foot_depth": LENGTH,
-    "swing.touchdown_depth": LENGTH,
-    "swing.stance_width": LENGTH,
-    "stance.foot_damping": (1, 0, -1),  # N s / m
-    "fault_damping": JOINT_DAMPING,
-    "contact_detection.height_sigma": LENGTH,
-    "contact_detection.height_offset": LENGTH,
-    "contact_detection.force_threshold": FORCE,
-    "contact_detection.force_sigma": FORCE,
-    "contact_detection.late_touchdown_speed": SPEED,
-    "contact_detection.max_extension": LENGTH,
-    "contact_detection.early_height": LENGTH,
-    "contact_detection.early_min_height": LENGTH,
-    "contact_detection.liftoff_height": LENGTH,
-    "contact_detection.standing_speed": SPEED,
-    "estimator.slip_speed": SPEED,
-}
-# the hardware's own gains and times (HardwareSettings.modes, SafetyLimits)
-OPERATOR_MODE_DIMENSIONS = {"kp": JOINT_STIFFNESS, "kd": JOINT_DAMPING, "stand_up_duration": TIME}
-SAFETY_DIMENSIONS = {"soft_stop_kp": JOINT_STIFFNESS, "soft_stop_kd": JOINT_DAMPING, "damping_kd": JOINT_DAMPING}
+# (mass, length, time) powers of the scaled fields, as each field declares
+# its own (cheetah3.config_fields.setting)
+DIMENSIONS = dimensions(ControllerConfig)
 # the MPC state (roll, pitch, yaw, x, y, z, omega_x, omega_y, omega_z, vx,
 # vy, vz): 0 angle, 1 position, 2 angular rate, 3 velocity
 STATE_KINDS = (0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3)

@@ -32,6 +32,7 @@ import dataclasses
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
+from cheetah3.config_fields import is_multiple, validate
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.robot.actuator_model import ActuatorConfig
@@ -65,11 +66,12 @@ def make_locomotion_controller(
     """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs;
     `actuators` are the motors the MPC keeps its forces within (default: the
     Cheetah 3's)."""
+    validate(config, "controller")
     period = config.leg_control_period
-    steps = [gait.mpc_dt for gait in operator.gaits] if config.mpc.dt is None else [config.mpc.dt]
-    for dt in steps:
-        if abs(dt / period - round(dt / period)) > 1e-6:
-            raise ValueError(f"mpc.dt: {dt} s is not a multiple of the leg control period {period} s")
+    if config.mpc.dt is None:
+        for gait in operator.gaits:
+            if not is_multiple(gait.mpc_dt, period):
+                raise ValueError(f"gait {gait.name}: its MPC step {gait.mpc_dt} s is not a multiple of {period} s")
     body = LumpedBody.from_model(description, config.mpc)
     builder = DiagramBuilder()
     builder.AddNamedSystem("operator", operator)

@@ -23,7 +23,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
-from cheetah3.controller_scaling import SAFETY_DIMENSIONS, scaled_fields
+from cheetah3.config_fields import dimensions
+from cheetah3.controller_scaling import scaled_fields
 from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.operator_modes import OperatorModes, lying_posture
 from cheetah3.hardware.safety_supervisor import SafetyLimits, SafetySupervisor, SupervisorState
@@ -173,7 +174,9 @@ class HardwareStation(Station):
             rig = connection.rig
             builder = DiagramBuilder()
             # the supervisor's gains are the Cheetah 3's, scaled to the robot
-            limits = scaled_fields(SafetyLimits.from_model(description), SAFETY_DIMENSIONS, scenario.robot_scale())
+            limits = scaled_fields(
+                SafetyLimits.from_model(description), dimensions(SafetyLimits), scenario.robot_scale()
+            )
             legs = builder.AddNamedSystem(
                 "can_leg_hardware",
                 CanLegHardware(

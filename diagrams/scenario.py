@@ -13,9 +13,9 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from cheetah3.controller_config import SOLVERS, ControllerConfig
+from cheetah3.config_fields import dimensions, is_multiple, validate
+from cheetah3.controller_config import ControllerConfig
 from cheetah3.controller_scaling import (
-    OPERATOR_MODE_DIMENSIONS,
     REFERENCE_ROBOT,
     RobotScale,
     scaled_controller_config,
@@ -226,7 +226,7 @@ def _robot_defaults(data: dict) -> Scenario:
         raise ScenarioError(str(error)) from None
     except (TypeError, ValueError) as error:
         raise ScenarioError(f"robot {robot}: {str(error).splitlines()[0]}") from None
-    modes = scaled_fields(OperatorModeConfig(), OPERATOR_MODE_DIMENSIONS, _robot_scale(robot))
+    modes = scaled_fields(OperatorModeConfig(), dimensions(OperatorModeConfig), _robot_scale(robot))
     hardware = HardwareSettings(modes=modes)
     return Scenario(robot=robot, actuators=actuators, controller=controller, hardware=hardware)
 
@@ -396,15 +396,12 @@ def validate_scenario(scenario: Scenario) -> None:
     _require(hardware.reply_budget > 0, "hardware.reply_budget: must be positive")
     _require(hardware.imu_baud > 0, f"hardware.imu_baud: must be positive, got {hardware.imu_baud}")
     modes = hardware.modes
-    _require(len(modes.kp) == 3 and len(modes.kd) == 3, "hardware.modes: kp and kd need 3 values (abad, hip, knee)")
-    _require(all(k >= 0 for k in modes.kp + modes.kd), "hardware.modes: kp and kd must not be negative")
-    _require(modes.stand_up_duration > 0, "hardware.modes.stand_up_duration: must be positive")
+    validate(modes, "hardware.modes")
     low, high = scenario.body_height_range()
     _require(
         modes.body_height is None or low < modes.body_height < high,
         f"hardware.modes.body_height: must lie in ({low:.3g}, {high:.3g}) m on the {scenario.robot}",
     )
-    _require(modes.fold_margin >= 0, "hardware.modes.fold_margin: must not be negative")
     validate_controller(scenario.controller, scenario.plant_time_step)
 
 
@@ -427,44 +424,12 @@ def _warn_beyond_envelopes(scenario: Scenario) -> None:
 
 
 def validate_controller(config: ControllerConfig, plant_time_step: float) -> None:
-    """Checks the controller configuration; ValueError naming the field."""
-    mpc = config.mpc
-    _require(mpc.horizon >= 1, f"controller.mpc.horizon: must be at least 1, got {mpc.horizon}")
-    _require(mpc.dt is None or mpc.dt > 0, f"controller.mpc.dt: must be positive, got {mpc.dt}")
-    _require(mpc.solver in SOLVERS, f"controller.mpc.solver: unknown solver {mpc.solver!r}; choose one of {SOLVERS}")
-    _require(
-        len(mpc.state_weights) == 12, f"controller.mpc.state_weights: needs 12 values, got {len(mpc.state_weights)}"
-    )
-    _require(all(w >= 0 for w in mpc.state_weights), "controller.mpc.state_weights: must not be negative")
-    _require(mpc.force_weight > 0, f"controller.mpc.force_weight: must be positive, got {mpc.force_weight}")
-    _require(mpc.mu > 0, f"controller.mpc.mu: must be positive, got {mpc.mu}")
-    _require(0 <= mpc.f_min < mpc.f_max, f"controller.mpc: need 0 <= f_min < f_max, got {mpc.f_min}, {mpc.f_max}")
-    _require(mpc.mass is None or mpc.mass > 0, f"controller.mpc.mass: must be positive, got {mpc.mass}")
-    _require(mpc.inertia is None or len(mpc.inertia) == 3, "controller.mpc.inertia: needs 3 values (Ixx, Iyy, Izz)")
+    """Checks the controller configuration (each field's and each type's
+    own rules, cheetah3.config_fields.validate) and that its tick is a whole
+    number of plant steps; ValueError naming the field."""
+    validate(config, "controller")
     period = config.leg_control_period
-    _require(period > 0, f"controller.leg_control_period: must be positive, got {period}")
-    multiples = [("controller.leg_control_period", period, plant_time_step)]
-    if mpc.dt is not None:
-        multiples.append(("controller.mpc.dt", mpc.dt, period))
-    for name, value, base in multiples:
-        ratio = value / base
-        _require(
-            abs(ratio - round(ratio)) < 1e-6 and round(ratio) >= 1, f"{name}: {value} s is not a multiple of {base} s"
-        )
-    swing = config.swing
-    _require(len(swing.natural_frequency) == 3, "controller.swing.natural_frequency: needs 3 values")
-    _require(all(w > 0 for w in swing.natural_frequency), "controller.swing.natural_frequency: must be positive")
-    _require(swing.damping_ratio > 0, "controller.swing.damping_ratio: must be positive")
-    _require(swing.swing_height > 0, "controller.swing.swing_height: must be positive")
     _require(
-        swing.stance_width is None or 0.0 <= swing.stance_width <= 0.6,
-        f"controller.swing.stance_width: must lie in [0, 0.6] m, got {swing.stance_width}",
-    )
-    _require(
-        0.0 < swing.horizontal_fraction <= 1.0,
-        f"controller.swing.horizontal_fraction: must lie in (0, 1], got {swing.horizontal_fraction}",
-    )
-    _require(
-        0.0 < swing.horizontal_ramp_fraction <= 0.5,
-        f"controller.swing.horizontal_ramp_fraction: must lie in (0, 0.5], got {swing.horizontal_ramp_fraction}",
+        is_multiple(period, plant_time_step),
+        f"controller.leg_control_period: {period} s is not a multiple of {plant_time_step} s",
     )

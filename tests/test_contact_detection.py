@@ -7,8 +7,9 @@ import pytest
 
 from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
+from cheetah3.core_structs import core_struct
 from cheetah3.estimation import contact_detection as detection
-from cheetah3.estimation.contact_detection import ContactDetectionConfig, core_config
+from cheetah3.estimation.estimation_config import ContactDetectionConfig
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, RobotState
@@ -114,7 +115,7 @@ class _Detector:
 
     def __init__(self, description, config, robot_state, scheduled, phase, torques):
         self.core = _core.ContactDetector(
-            LegKinematics(description).core, core_config(config), description.foot_radius, 0.001, GRAVITY
+            LegKinematics(description).core, core_struct(config), description.foot_radius, 0.001, GRAVITY
         )
         self.state = np.zeros(DetectorStateVector.size())
         self.robot_state = robot_state

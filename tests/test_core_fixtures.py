@@ -16,8 +16,7 @@ import pytest
 
 from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
-from cheetah3.estimation.contact_detection import core_config
-from cheetah3.estimation.position_velocity_filter import core_noise
+from cheetah3.core_structs import core_struct
 from cheetah3.gait.gait_table import gait_by_name
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY
@@ -124,7 +123,7 @@ def test_contact_detector_reproduces_every_tick(scenario, description):
     config = ControllerConfig()
     detector = _core.ContactDetector(
         LegKinematics(description).core,
-        core_config(config.contact_detection),
+        core_struct(config.contact_detection),
         description.foot_radius,
         config.leg_control_period,
         GRAVITY,
@@ -158,7 +157,7 @@ def test_state_estimator_reproduces_every_tick(scenario, description):
         LegKinematics(description).core,
         description.foot_radius,
         config.leg_control_period,
-        core_noise(config.estimator),
+        core_struct(config.estimator),
         GRAVITY,
     )
     state = _data(scenario, "state_estimator/initial_state").copy()

@@ -197,7 +197,8 @@ def test_another_robots_envelope_runs_at_the_cheetah3s_froude_numbers():
 
 
 def test_the_hardwares_gains_scale_with_the_robot():
-    from cheetah3.controller_scaling import SAFETY_DIMENSIONS, scaled_fields
+    from cheetah3.config_fields import dimensions
+    from cheetah3.controller_scaling import scaled_fields
     from cheetah3.hardware.safety_supervisor import SafetyLimits
 
     cheetah, mini = parse_scenario("robot: cheetah3"), parse_scenario("robot: mini_cheetah")
@@ -205,7 +206,7 @@ def test_the_hardwares_gains_scale_with_the_robot():
     stiffness = scale.mass * scale.length**2 / scale.time**2  # N m / rad
     assert mini.hardware.modes.kp[0] == pytest.approx(cheetah.hardware.modes.kp[0] * stiffness)
     assert mini.hardware.modes.stand_up_duration == pytest.approx(cheetah.hardware.modes.stand_up_duration * scale.time)
-    limits = scaled_fields(SafetyLimits.from_model(mini.robot_description()), SAFETY_DIMENSIONS, scale)
+    limits = scaled_fields(SafetyLimits.from_model(mini.robot_description()), dimensions(SafetyLimits), scale)
     assert limits.damping_kd == pytest.approx(3.0 * scale.mass * scale.length**2 / scale.time)
     # a scenario's own field still wins over the scaled default
     own = parse_scenario("robot: mini_cheetah\nhardware: {modes: {kd: [1.0, 1.0, 1.0]}}")

@@ -15,12 +15,11 @@ the feet last stood, for the reference height and the footholds on stairs
 and slopes (the controller is told nothing of the terrain).
 
 The laws are computed by the compiled core (cheetah3._core.ContactDetector
-and the functions below, its Python face). The schedule and the foot height
+and the functions below, its Python face); their settings are
+cheetah3.estimation.estimation_config.ContactDetectionConfig. The schedule and the foot height
 are weak evidence (a foot can land early on a stair it did not know of, or
 late off a step), the force implied by the torques is strong evidence.
 """
-
-import dataclasses
 
 import numpy as np
 
@@ -31,60 +30,6 @@ from cheetah3 import _core
 # J^T plainly, below it with a pseudo-inverse.
 SLOPE_PRIORS: tuple[float, float] = _core.SLOPE_PRIORS
 SINGULAR_DETERMINANT: float = _core.SINGULAR_DETERMINANT
-
-
-@dataclasses.dataclass
-class ContactDetectionConfig:
-    """enabled: false passes the gait schedule through unchanged.
-    early_touchdown: also put a swing foot that lands early in stance at
-    once. Off by default: together with the late-touchdown search it made a
-    2 m/s bound fall (at 3.7 s; either one alone keeps it up), and the blind
-    stairs succeed in about half the debris layouts with it or without it.
-    phase_sigma: width of the schedule's uncertainty at the ends of stance
-    and swing (fraction of the phase). height_sigma (m) and height_offset (m):
-    the foot counts as down below about height_offset above the ground.
-    force_threshold and force_sigma (N): the vertical force at which contact
-    is as likely as not, and its spread. late_touchdown_speed (m/s): how fast
-    a late foot keeps moving down; max_extension (m): how far below its
-    planned foothold it searches before it is put in stance anyway.
-    early_phase: a swing foot can land early from this swing phase on, and
-    only between early_min_height and early_height (m) above the ground
-    plane: on level ground a foot that lands a little before its time, at
-    the plane, stays on schedule (switching it to stance early cost a 1 m/s
-    bound 10 % of its speed); one stopped above the plane (a stair) does not.
-    early_liftoff: a stance foot found more than liftoff_height (m) above
-    the ground plane with less than force_threshold under it has left the
-    ground before its time (it slipped, or the leg ran out of reach at the
-    end of a fast stance); it is out of stance until it touches down again,
-    so that the MPC plans no force for it and its leg is not driven by
-    eq. 4 against nothing (in a 3 m/s gallop such legs whipped at 27 rad/s).
-    standing_speed (m/s): a foot in stance, loaded, and slower than this
-    (world frame) marks the ground where it stands, for the ground plane.
-    """
-
-    enabled: bool = True
-    early_touchdown: bool = False
-    phase_sigma: float = 0.1
-    height_sigma: float = 0.015
-    height_offset: float = 0.02
-    force_threshold: float = 40.0
-    force_sigma: float = 15.0
-    late_touchdown_speed: float = 0.6
-    max_extension: float = 0.12
-    early_phase: float = 0.5
-    early_height: float = 0.2
-    early_min_height: float = 0.015
-    early_liftoff: bool = True
-    liftoff_height: float = 0.04
-    standing_speed: float = 0.3
-
-
-def core_config(config: ContactDetectionConfig) -> _core.ContactDetectionConfig:
-    """The core's copy of the detection settings."""
-    values = _core.ContactDetectionConfig()
-    for field in dataclasses.fields(ContactDetectionConfig):
-        setattr(values, field.name, getattr(config, field.name))
-    return values
 
 
 _phase = np.vectorize(_core.phase_probability, otypes=[float])

@@ -9,7 +9,6 @@ standard library and cheetah3.config_fields, so that the build can read it
 before the core exists.
 """
 
-from __future__ import annotations
 
 import dataclasses
 

@@ -18,39 +18,14 @@ The filter is computed by the compiled core (cheetah3._core); the state
 estimator calls it there each tick, this module is its Python face.
 """
 
-import dataclasses
-
 import numpy as np
 
 from cheetah3 import _core
+from cheetah3.core_structs import core_struct
+from cheetah3.estimation.estimation_config import FilterNoise
 
 NUM_FEET = 4
 STATE_SIZE = 6 + 3 * NUM_FEET
-
-
-@dataclasses.dataclass
-class FilterNoise:
-    """Noise settings (the MIT defaults): process noise scales for position,
-    velocity and feet; measurement noises of foot position and velocity;
-    trust window (fraction of a stance at each end with reduced trust) and
-    the suspicion factor."""
-
-    process_position: float = 0.02
-    process_velocity: float = 0.02
-    process_foot: float = 0.002
-    measurement_position: float = 0.001
-    measurement_velocity: float = 0.1
-    trust_window: float = 0.2
-    suspicion: float = 100.0
-    slip_speed: float = 0.3
-
-
-def core_noise(noise: FilterNoise) -> _core.FilterNoise:
-    """The core's copy of the noise settings."""
-    values = _core.FilterNoise()
-    for field in dataclasses.fields(FilterNoise):
-        setattr(values, field.name, float(getattr(noise, field.name)))
-    return values
 
 
 def contact_trust(contact: np.ndarray, phase: np.ndarray, window: float) -> np.ndarray:
@@ -73,7 +48,7 @@ class PositionVelocityFilter:
     def __init__(self, dt: float, noise: FilterNoise | None = None):
         self.dt = dt
         self.noise = noise or FilterNoise()
-        self.core = _core.PositionVelocityFilter(dt, core_noise(self.noise))
+        self.core = _core.PositionVelocityFilter(dt, core_struct(self.noise))
 
     @staticmethod
     def initial(

@@ -28,6 +28,7 @@ import logging
 
 import numpy as np
 
+from cheetah3.config_fields import JOINT_DAMPING, JOINT_STIFFNESS, TIME, setting
 from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements
 from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
@@ -50,11 +51,19 @@ class OperatorModeConfig:
     height stood up to (m; None: the robot's standing height), and how far inside the knee's limit the lying
     posture folds it (rad)."""
 
-    kp: list[float] = dataclasses.field(default_factory=lambda: [300.0, 300.0, 300.0])
-    kd: list[float] = dataclasses.field(default_factory=lambda: [6.0, 6.0, 6.0])
-    stand_up_duration: float = 1.5
-    body_height: float | None = None
-    fold_margin: float = 0.1
+    kp: list[float] = setting(
+        default_factory=lambda: [300.0, 300.0, 300.0],
+        unit="N m/rad",
+        dimension=JOINT_STIFFNESS,
+        length=3,
+        minimum=0.0,
+    )
+    kd: list[float] = setting(
+        default_factory=lambda: [6.0, 6.0, 6.0], unit="N m s/rad", dimension=JOINT_DAMPING, length=3, minimum=0.0
+    )
+    stand_up_duration: float = setting(1.5, unit="s", dimension=TIME, above=0.0)
+    body_height: float | None = setting(None, unit="m", above=0.0, optional=True)
+    fold_margin: float = setting(0.1, unit="rad", minimum=0.0)
 
 
 def lying_posture(description: RobotDescription, fold_margin: float = 0.1) -> tuple[np.ndarray, float]:

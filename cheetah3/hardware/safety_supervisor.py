@@ -23,6 +23,7 @@ import logging
 import numpy as np
 
 from cheetah3 import _core
+from cheetah3.config_fields import JOINT_DAMPING, JOINT_STIFFNESS, setting
 from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, EXIT_MOTOR_MODE
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, RobotDescription
 
@@ -48,11 +49,11 @@ class SafetyLimits:
     position_upper: np.ndarray
     velocity: np.ndarray
     soft_stop_margin: float = 0.05  # rad inside the position limits
-    soft_stop_kp: float = 100.0  # N m / rad pushing back past a soft stop
-    soft_stop_kd: float = 2.0  # N m s / rad
+    soft_stop_kp: float = setting(100.0, unit="N m/rad", dimension=JOINT_STIFFNESS)  # pushing back past a soft stop
+    soft_stop_kd: float = setting(2.0, unit="N m s/rad", dimension=JOINT_DAMPING)
     max_tilt: float = 0.7  # rad of roll or pitch
     max_missed_replies: int = 10  # consecutive exchanges without a reply
-    damping_kd: float = 3.0  # N m s / rad while damping
+    damping_kd: float = setting(3.0, unit="N m s/rad", dimension=JOINT_DAMPING)  # while damping
     damping_duration: float = 1.0  # s of damping before exiting motor mode
 
     @classmethod

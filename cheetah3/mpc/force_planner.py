@@ -27,7 +27,8 @@ import numpy as np
 from pydrake.solvers import ClarabelSolver, MathematicalProgram, OsqpSolver, SolverOptions
 
 from cheetah3 import _core
-from cheetah3.controller_config import SOLVERS, MpcConfig
+from cheetah3.config_fields import validate
+from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
 from cheetah3.mpc.condensed_qp import condensed_prediction, stance_columns
 from cheetah3.mpc.friction_pyramid import friction_pyramid
@@ -100,10 +101,7 @@ class CondensedForcePlanner:
     ):
         """prebuild: build the programs of every size now (else each when
         first needed)."""
-        if config.solver not in SOLVERS:
-            raise ValueError(f"mpc.solver: unknown solver {config.solver!r}; choose one of {SOLVERS}")
-        if len(config.state_weights) != 12:
-            raise ValueError(f"mpc.state_weights: expected 12 weights, got {len(config.state_weights)}")
+        validate(config, "mpc")
         self.config = config
         self.mass = float(mass)
         self.inertia_body = np.asarray(inertia_body, dtype=float)

@@ -10,6 +10,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
+from cheetah3.config_fields import validate
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc.force_planner import NUM_FEET, CondensedForcePlanner, SolveStatus, TorqueBounds
 from cheetah3.mpc.lumped_body import LumpedBody
@@ -132,10 +133,7 @@ class ConvexMpc(LeafSystem):
         super().__init__()
         self._effort_limits = description.effort_limits
         self._actuators = ActuatorConfig() if actuators is None else actuators
-        if config.horizon < 1:
-            raise ValueError(f"mpc.horizon: must be at least 1, got {config.horizon}")
-        if config.dt is not None and not config.dt > 0:
-            raise ValueError(f"mpc.dt: must be positive, got {config.dt}")
+        validate(config, "mpc")
         self._config = config
         self._body = body
         self._kinematics = LegKinematics(description)

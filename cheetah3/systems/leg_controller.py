@@ -26,7 +26,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
-from cheetah3.estimation.contact_detection import core_config
+from cheetah3.core_structs import core_struct
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_VELOCITIES, ROBOT_STATE_SIZE
@@ -50,18 +50,18 @@ def leg_control_law(
     configuration (the one the leg controller's tick applies)."""
     kinematics = LegKinematics(description) if kinematics is None else kinematics
     swing = config.swing
-    return _core.LegControlLaw(
-        kinematics.core,
-        np.asarray(swing.natural_frequency, dtype=float),
-        swing.damping_ratio,
-        swing.horizontal_ramp_fraction,
-        config.stance.foot_damping,
-        config.contact_detection.late_touchdown_speed,
-        config.leg_control_period,
-        GRAVITY,
-        description.effort_limits,
-        description.hip_positions - [0.0, 0.0, swing.raised_foot_depth],
-    )
+    law = _core.LegControlConfig()
+    law.swing = _core.SwingGains()
+    law.swing.natural_frequency = np.asarray(swing.natural_frequency, dtype=float)
+    law.swing.damping_ratio = swing.damping_ratio
+    law.ramp_fraction = swing.horizontal_ramp_fraction
+    law.foot_damping = config.stance.foot_damping
+    law.late_touchdown_speed = config.contact_detection.late_touchdown_speed
+    law.period = config.leg_control_period
+    law.gravity = GRAVITY
+    law.effort_limits = description.effort_limits
+    law.raised_foot = description.hip_positions - [0.0, 0.0, swing.raised_foot_depth]
+    return _core.LegControlLaw(kinematics.core, law)
 
 
 class LegController(LeafSystem):
@@ -108,7 +108,7 @@ class LegController(LeafSystem):
         kinematics = LegKinematics(description) if kinematics is None else kinematics
         self._tick = _core.LegController(
             leg_control_law(description, config, kinematics),
-            core_config(config.contact_detection),
+            core_struct(config.contact_detection),
             kinematics.core,
             description.foot_radius,
             config.mpc.horizon,

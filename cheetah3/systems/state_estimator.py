@@ -25,7 +25,8 @@ State: the filter's (EstimatorStateVector), the rejections counted in it.
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from cheetah3 import _core
-from cheetah3.estimation.position_velocity_filter import FilterNoise, core_noise
+from cheetah3.core_structs import core_struct
+from cheetah3.estimation.estimation_config import FilterNoise
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
 from cheetah3.signals import EstimatorStateVector, ImuSampleVector, JointEncoderVector, LegStateVector
@@ -38,7 +39,7 @@ class StateEstimator(LeafSystem):
             LegKinematics(description).core,
             description.foot_radius,
             period,
-            core_noise(noise or FilterNoise()),
+            core_struct(noise or FilterNoise()),
             GRAVITY,
         )
         self._imu = self.DeclareVectorInputPort("imu", ImuSampleVector.size())
