@@ -14,9 +14,14 @@ The kinds (each a ladder of levels from easy to hard):
   rough            blind trot over blocks of random height up to the
                    level (a fresh layout each trial): m
 
-Every trial also draws its own sensor-noise seed. A trial succeeds when the
-robot does not fall and, over the last second (after every kick), walks
-within 0.25 m/s of its command in x and in y.
+Every trial also draws its own seed: its sensor noise and, for the kicks,
+the kick's time and direction come from it, in the Drake context. The
+trials of a level that differ only in their seed (the kicks, the central
+payload) run on one built diagram in one Dask task, each by Drake's
+RandomSimulation (diagrams.monte_carlo); the others (friction with its
+sideways command, the payload's offset, the rough layout) build their own.
+A trial succeeds when the robot does not fall and, over the last second
+(after every kick), walks within 0.25 m/s of its command in x and in y.
 
 A level passes when the 95 % Wilson lower bound of its success rate reaches
 0.9: at least 35 trials without a failure, or 55 with one; a second
@@ -60,13 +65,23 @@ SPEED_TOLERANCE = 0.25  # m/s, in x and in y over the last segment
 PASSING_LOWER_BOUND = 0.9
 MAX_TRIALS = 56  # a level with one failure passes at 55 trials; two failures fail it
 BATCH = 7  # trials a level gets per round
+KICK_WINDOW = (2.0, 4.0)  # s, when a kick may come
 
 
 def _kick(axis: int) -> Callable[[np.random.Generator, float], dict]:
+    """A kick of the impulse along `axis`; its time in [2, 4] s and its
+    direction are drawn by each trial's seed in the Drake context
+    (Disturbance.time_window, random_direction), so that the trials of a
+    level share one built diagram."""
+
     def draw(rng: np.random.Generator, impulse: float) -> dict:
         force = [0.0, 0.0, 0.0]
-        force[axis] = float(rng.choice([-1.0, 1.0])) * impulse / 0.1
-        return {"disturbances.0.force": force, "disturbances.0.time": round(float(rng.uniform(2.0, 4.0)), 3)}
+        force[axis] = impulse / 0.1
+        return {
+            "disturbances.0.force": force,
+            "disturbances.0.time_window": list(KICK_WINDOW),
+            "disturbances.0.random_direction": True,
+        }
 
     return draw
 
@@ -301,7 +316,7 @@ def main() -> None:
         while points := next_round(SweepRunner(base, [], results).finished()):
             round_number += 1
             print(f"round {round_number}: {len(points)} trials")
-            table = SweepRunner(base, points, results).run(client=client)
+            table = SweepRunner(base, points, results).run(client=client, by_diagram=True)
             rejected = table["error"].notna() & (table["error"].astype(str) != "") if "error" in table else None
             errors = table.iloc[:0] if rejected is None else table[rejected]
             if len(errors):

@@ -82,6 +82,41 @@ def run_point(base: dict, point: dict) -> dict:
     except ScenarioError as error:
         row["error"] = str(error)
         return row
+    return _with_metrics(row, metrics)
+
+
+# the parameters a trial draws from its seed, not from its built diagram
+PER_TRIAL = ("sensors.seed", "_trial")
+
+
+def diagram_key(point: dict) -> str:
+    """What identifies the built diagram of a point: its parameters but its
+    seed (points of one key differ only in their random state)."""
+    return point_key({name: value for name, value in point.items() if name not in PER_TRIAL})
+
+
+def run_trials(base: dict, points: list[dict]) -> list[dict]:
+    """Simulates trials (in a worker) that share one diagram_key on one
+    built diagram, each by Drake's RandomSimulation from its own seed (its
+    sensors.seed), and returns their result rows."""
+    from diagrams.metrics import compute_metrics
+    from diagrams.monte_carlo import random_trial
+    from diagrams.runner import build_diagram
+    from diagrams.scenario import ScenarioError, parse_scenario
+
+    rows = [{**point, "key": point_key(point), "error": ""} for point in points]
+    try:
+        scenario = parse_scenario(yaml.safe_dump(apply_point(base, points[0])), f"point {rows[0]['key']}")
+        run = build_diagram(scenario)
+    except ScenarioError as error:
+        return [{**row, "error": str(error)} for row in rows]
+    for row, point in zip(rows, points):
+        seed = int(point.get("sensors.seed", scenario.sensors.seed))
+        _with_metrics(row, compute_metrics(scenario, random_trial(run, seed)))
+    return rows
+
+
+def _with_metrics(row: dict, metrics: dict) -> dict:
     row.update({name: metrics[name] for name in METRIC_COLUMNS})
     row["mpc_solve_ms_median"] = metrics["mpc_solve_ms"]["median"]
     # how the run ended: the last command segment's mean velocity
@@ -121,10 +156,19 @@ class SweepRunner:
         done = set(self.finished().get("key", pd.Series(dtype=str)).astype(str))
         return [point for point in self.points if point_key(point) not in done]
 
-    def run(self, scheduler: str | None = None, workers: int = 2, progress: bool = True, client=None) -> pd.DataFrame:
+    def run(
+        self,
+        scheduler: str | None = None,
+        workers: int = 2,
+        progress: bool = True,
+        client=None,
+        by_diagram: bool = False,
+    ) -> pd.DataFrame:
         """Computes the pending points and returns the whole table, on
         `client` (a dask.distributed Client kept open by the caller) if
-        given, else on the cluster at `scheduler` or a local one."""
+        given, else on the cluster at `scheduler` or a local one. With
+        `by_diagram`, the points of one diagram_key are one task: one built
+        diagram, each point a trial of Drake's RandomSimulation on it."""
         from distributed import as_completed
 
         todo = self.pending()
@@ -134,9 +178,19 @@ class SweepRunner:
             if own_client:
                 client, cluster = open_client(scheduler, workers)
             try:
-                futures = [client.submit(run_point, self.base, point, pure=False) for point in todo]
-                for count, future in enumerate(as_completed(futures), start=1):
-                    self._append(future.result())
+                if by_diagram:
+                    groups: dict[str, list[dict]] = {}
+                    for point in todo:
+                        groups.setdefault(diagram_key(point), []).append(point)
+                    futures = [client.submit(run_trials, self.base, group, pure=False) for group in groups.values()]
+                else:
+                    futures = [client.submit(run_point, self.base, point, pure=False) for point in todo]
+                count = 0
+                for future in as_completed(futures):
+                    rows = future.result()
+                    for row in rows if by_diagram else [rows]:
+                        self._append(row)
+                    count += len(rows) if by_diagram else 1
                     if progress:
                         bar = "#" * int(30 * count / len(todo))
                         sys.stdout.write(f"\r  sweep [{bar:<30}] {count}/{len(todo)} points")

@@ -239,9 +239,6 @@ class HardwareStation(Station):
     def add_live_view(self, builder, station_system, description, meshcat, estimate_port) -> None:
         EstimatedRobotView(builder, description, estimate_port, meshcat)
 
-    def set_initial_state(self, scenario: Scenario, description: RobotDescription, root_context) -> None:
-        """Nothing: the robot is where it is."""
-
     def may_fall(self, root_context) -> bool:
         return self.legs.mode_state(root_context).mode == OperatorMode.LOCOMOTION
 

@@ -231,12 +231,12 @@ class ScenarioRun:
 
 
 def new_context(run: RunDiagram, seed: int | None = None):
-    """A fresh context of the run's diagram at the scenario's initial state:
-    the random state of `seed` (default: the scenario's sensors.seed) and
-    the station's initial state (in simulation the robot standing)."""
+    """A fresh context of the run's diagram, its random state drawn from
+    `seed` (default: the scenario's sensors.seed). Its default state is the
+    scenario's start (in simulation the robot standing at rest), so this is
+    what Drake's RandomSimulation makes of the diagram too."""
     context = run.diagram.CreateDefaultContext()
     run.diagram.SetRandomContext(context, RandomGenerator(run.scenario.sensors.seed if seed is None else seed))
-    run.station.set_initial_state(run.scenario, run.description, context)
     return context
 
 
@@ -298,6 +298,19 @@ def run_diagram(
     return _recorded(run, context, clock, fell_at, duration, wall_time, interrupted)
 
 
+def recorded_run(run: RunDiagram, context, wall_time: float = 0.0) -> ScenarioRun:
+    """What was recorded in `context`, a simulation of the run's diagram that
+    something else advanced (Drake's RandomSimulation, MonteCarloSimulation
+    or a Simulator of one's own): the run as run_diagram would return it,
+    its fall found in the logged state (the run went on after it)."""
+    log = run.state_logger.FindLog(context)
+    standing = run.description.nominal_body_height
+    fallen = [t for t, x in zip(log.sample_times(), log.data().T) if has_fallen(x, standing)]
+    fell_at = float(fallen[0]) if fallen else None
+    clock = SimulationClock()
+    return _recorded(run, context, clock, fell_at, float(context.get_time()), wall_time, False)
+
+
 def run_signals(run: RunDiagram, context) -> dict:
     """The logged controller signals by name (n, size), and the fields of
     SIGNAL_FIELDS read out of them by name."""
@@ -350,6 +363,7 @@ __all__ = [
     "make_clock",
     "make_station",
     "new_context",
+    "recorded_run",
     "run_diagram",
     "run_signals",
     "start_simulator",

@@ -56,12 +56,18 @@ class ScenarioError(ValueError):
 @dataclasses.dataclass
 class Disturbance:
     """A force (N) and torque (N m), world frame, on the body from `time` for
-    `duration` seconds (a kick)."""
+    `duration` seconds (a kick). Drawn per run from the run's seed (the
+    sensors' seed, or each trial's in Drake's Monte Carlo): with
+    `time_window` [earliest, latest] (s) the kick starts at a time drawn
+    uniformly within it instead of `time`; with `random_direction` its force
+    and torque are reversed in half the runs."""
 
     time: float = 0.0
     duration: float = 0.1
     force: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     torque: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    time_window: list[float] | None = None
+    random_direction: bool = False
 
 
 @dataclasses.dataclass
@@ -358,6 +364,11 @@ def validate_scenario(scenario: Scenario) -> None:
         _require(disturbance.duration > 0, f"{field}.duration: must be positive")
         _require(
             len(disturbance.force) == 3 and len(disturbance.torque) == 3, f"{field}: force and torque need 3 values"
+        )
+        window = disturbance.time_window
+        _require(
+            window is None or (len(window) == 2 and 0 <= window[0] <= window[1]),
+            f"{field}.time_window: needs [earliest, latest] with 0 <= earliest <= latest (s), got {window}",
         )
     if scenario.payload is not None:
         _require(scenario.payload.mass >= 0, f"payload.mass: must not be negative, got {scenario.payload.mass}")

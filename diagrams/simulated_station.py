@@ -21,7 +21,7 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, NUM_JOINTS, RobotDescription
 from cheetah3.systems.actuators import Actuators
-from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
+from cheetah3.systems.body_wrench_schedule import BodyWrench, DrawnBodyWrenches
 from cheetah3.systems.simulated_sensors import JointEncoders, SimulatedImu
 from diagrams.contact_logger import FootContacts, split_foot_contacts
 from diagrams.scenario import Scenario
@@ -72,13 +72,22 @@ class SimulatedStation(Station):
         builder.ExportOutput(actuators.GetOutputPort("joint_torques"), "measured_torques")
         if scenario.disturbances:
             wrenches = [
-                BodyWrench(d.time, d.duration, np.array(d.force), np.array(d.torque)) for d in scenario.disturbances
+                BodyWrench(
+                    d.time,
+                    d.duration,
+                    np.array(d.force),
+                    np.array(d.torque),
+                    None if d.time_window is None else tuple(d.time_window),
+                    d.random_direction,
+                )
+                for d in scenario.disturbances
             ]
-            kicker = builder.AddNamedSystem("disturbances", BodyWrenchSchedule(robot.body.index(), wrenches))
+            kicker = builder.AddNamedSystem("disturbances", DrawnBodyWrenches(robot.body.index(), wrenches))
             builder.Connect(kicker.get_output_port(), plant.get_applied_spatial_force_input_port())
         builder.ExportOutput(ground_truth.get_output_port(), "ground_truth")
         builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
         builder.ExportOutput(robot.scene_graph.get_query_output_port(), "query_object")
+        _stand_by_default(robot, description, scenario)
         diagram = builder.Build()
         diagram.set_name("simulated_station")
         super().__init__(diagram)
@@ -107,17 +116,6 @@ class SimulatedStation(Station):
     def add_live_view(self, builder, station_system, description, meshcat, estimate_port) -> None:
         MeshcatVisualizer.AddToBuilder(builder, station_system.GetOutputPort("query_object"), meshcat)
 
-    def set_initial_state(self, scenario: Scenario, description: RobotDescription, root_context) -> None:
-        """The robot at rest, standing at the initial height at the origin,
-        the debris at its seeded places, and the IMU holding its first
-        measurement."""
-        robot = self.robot
-        height = scenario.starting_body_height
-        place_standing(robot.plant, robot.body, robot.drake_positions, description, root_context, height)
-        place_debris(robot.plant, robot.debris, scenario.terrain, root_context)
-        if self.imu is not None:
-            self.imu.latch(root_context)
-
     def finish(self, simulator, clock, interrupted: bool) -> None:
         """Nothing: a simulation just ends."""
 
@@ -128,3 +126,16 @@ class SimulatedStation(Station):
         log = self._contact_logger.FindLog(root_context)
         forces, points = split_foot_contacts(log.data().T)
         return StationRecord(log.sample_times().copy(), forces, points)
+
+
+def _stand_by_default(robot: RobotOnTerrain, description: RobotDescription, scenario: Scenario) -> None:
+    """Makes the plant's default state the scenario's start: the robot at
+    rest, standing at the initial height at the origin, and the debris at
+    its seeded places. Every context of the diagram then starts there,
+    whatever made it (CreateDefaultContext, SetRandomContext, Drake's
+    RandomSimulation and MonteCarloSimulation)."""
+    plant = robot.plant
+    context = plant.CreateDefaultContext()
+    place_standing(plant, robot.body, robot.drake_positions, description, context, scenario.starting_body_height)
+    place_debris(plant, robot.debris, scenario.terrain, context)
+    plant.SetDefaultPositions(plant.GetPositions(context))

@@ -83,10 +83,6 @@ class Station(abc.ABC):
     def add_live_view(self, builder, station_system, description: RobotDescription, meshcat, estimate_port) -> None:
         """Draws the robot in `meshcat` as it runs."""
 
-    @abc.abstractmethod
-    def set_initial_state(self, scenario: Scenario, description: RobotDescription, root_context) -> None:
-        """The run's initial state (after the random state of its seed)."""
-
     def may_fall(self, root_context) -> bool:
         """Whether a fall counts now (a robot lying, or standing up, has not
         fallen)."""

@@ -9,7 +9,7 @@ import yaml
 
 from analysis import robustness
 from analysis.robustness import KIND_BY_NAME, LevelSearch, level_verdict, trial_point, wilson_interval
-from analysis.sweep import apply_point
+from analysis.sweep import apply_point, diagram_key
 from diagrams.scenario import parse_scenario
 
 
@@ -44,7 +44,11 @@ def test_the_draws_set_the_level():
     kick = trial_point(KIND_BY_NAME["kick_lateral"], 100.0, 3)
     force = kick["disturbances.0.force"]
     assert force[0] == 0.0 and abs(force[1]) == pytest.approx(1000.0)  # 100 N s over 0.1 s
-    assert 2.0 <= kick["disturbances.0.time"] <= 4.0
+    # its time and direction drawn per trial from its seed, in the context
+    assert kick["disturbances.0.time_window"] == [2.0, 4.0] and kick["disturbances.0.random_direction"]
+    assert diagram_key(kick) == diagram_key(trial_point(KIND_BY_NAME["kick_lateral"], 100.0, 4))
+    rough = KIND_BY_NAME["rough"]
+    assert diagram_key(trial_point(rough, 0.04, 0)) != diagram_key(trial_point(rough, 0.04, 1))
     offset = trial_point(KIND_BY_NAME["payload_offset"], 0.2, 0)
     assert np.hypot(*offset["payload.position"][:2]) == pytest.approx(0.2, abs=1e-3)
     friction = trial_point(KIND_BY_NAME["friction"], 0.3, 0)

@@ -3,17 +3,19 @@ fresh contexts with the same seed gives bit-identical logs, and a context
 cloned mid-run and both copies advanced give bit-identical states. The only
 entries that differ are the MPC's wall-clock timings of its solves
 (MpcSolveRecordVector's solve_time and update_time), measurements of the
-machine that nothing reads back into the run."""
+machine that nothing reads back into the run. Drake's own RandomSimulation
+and MonteCarloSimulation run the built diagram the same way."""
 
 import numpy as np
 import pytest
 from pydrake.systems.analysis import InitializeParams, Simulator
 from pydrake.systems.framework import Diagram
 
-from cheetah3.signals import MpcSolveRecordVector
+from cheetah3.signals import MpcSolveRecordVector, RobotStateVector
 from diagrams import SCENARIOS_DIR
+from diagrams.monte_carlo import monte_carlo_trials, random_trial
 from diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
-from diagrams.scenario import load_scenario
+from diagrams.scenario import Disturbance, load_scenario
 
 WALL_CLOCK = [MpcSolveRecordVector.slice("solve_time"), MpcSolveRecordVector.slice("update_time")]
 
@@ -101,3 +103,42 @@ def test_a_cloned_context_and_its_original_advance_alike(trot):
     times, first = np.unique(twin_log.sample_times(), return_index=True)
     np.testing.assert_array_equal(log.sample_times(), times)
     np.testing.assert_array_equal(log.data(), twin_log.data()[:, first])
+
+
+def test_drakes_random_simulation_runs_the_built_diagram_as_run_diagram_does(trot):
+    """RandomSimulation makes its own context of the diagram (default state,
+    then SetRandomContext): the robot starts standing all the same, and the
+    trial is the run of the same seed, bit for bit."""
+    ours = run_diagram(trot, context=new_context(trot, 11))
+    drakes = random_trial(trot, 11)
+    np.testing.assert_array_equal(drakes.robot_states, ours.robot_states)
+    assert drakes.robot_states[0][6] == pytest.approx(trot.scenario.starting_body_height, abs=1e-9)
+    assert not drakes.fell and abs(drakes.robot_states[-1][4] - drakes.robot_states[0][4]) > 0.05  # it walked
+
+
+def test_drakes_monte_carlo_trials_reproduce_one_by_one(trot):
+    first = monte_carlo_trials(trot, 2, seed=5)
+    again = monte_carlo_trials(trot, 2, seed=5)
+    for a, b in zip(first, again):
+        np.testing.assert_array_equal(a.run.robot_states, b.run.robot_states)
+    assert not np.array_equal(first[0].run.robot_states, first[1].run.robot_states)  # each trial its own noise
+    replay = random_trial(trot, first[1].generator)  # the second trial alone, from its generator
+    np.testing.assert_array_equal(replay.robot_states, first[1].run.robot_states)
+
+
+def test_a_kick_drawn_per_run_comes_from_the_seed():
+    scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
+    scenario.duration = 0.3
+    scenario.disturbances = [
+        Disturbance(duration=0.1, force=[0.0, 400.0, 0.0], time_window=[0.1, 0.2], random_direction=True)
+    ]
+    run = build_diagram(scenario)
+    kicker = run.station.diagram.GetSubsystemByName("disturbances").schedule
+    kicks = [kicker.wrenches(kicker.GetMyContextFromRoot(new_context(run, seed)))[0] for seed in range(8)]
+    assert all(0.1 <= kick.start <= 0.2 for kick in kicks) and len({kick.start for kick in kicks}) == 8
+    assert {np.sign(kick.force[1]) for kick in kicks} == {-1.0, 1.0}
+    again = kicker.wrenches(kicker.GetMyContextFromRoot(new_context(run, 3)))[0]
+    assert again.start == kicks[3].start and again.force[1] == kicks[3].force[1]
+    pushed = random_trial(run, 3)
+    lateral_speed = pushed.robot_states[-1][RobotStateVector.slice("linear_velocity")][1]
+    assert np.sign(lateral_speed) == np.sign(kicks[3].force[1]) and abs(lateral_speed) > 0.05

@@ -45,7 +45,10 @@ def test_shipped_scenarios_load(name):
         ("duration: -1", "duration: must be positive"),
         ("controller: {mpc: {horizon: 0}}", "controller.mpc.horizon: must be at least 1"),
         ("controller: {mpc: {horizon: 2.5}}", "controller.mpc.horizon: expected an integer"),
-        ("controller: {mpc: {dt: 0.0333}}", "controller.mpc.dt: 0.0333 s is not a multiple of leg_control_period 0.001 s"),
+        (
+            "controller: {mpc: {dt: 0.0333}}",
+            "controller.mpc.dt: 0.0333 s is not a multiple of leg_control_period 0.001 s",
+        ),
         ("controller: {mpc: {mu: 0}}", "controller.mpc.mu: must be positive"),
         ("controller: {mpc: {solver: qpoases}}", "controller.mpc.solver: unknown value 'qpoases'; choose one of"),
         ("controller: {mpc: {f_min: 700}}", "controller.mpc.f_min: must be below f_max (666.0 N), got 700.0"),

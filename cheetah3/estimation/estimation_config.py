@@ -9,7 +9,6 @@ standard library and cheetah3.config_fields, so that the build can read it
 before the core exists.
 """
 
-
 import dataclasses
 
 from cheetah3.config_fields import FORCE, LENGTH, SPEED, setting

@@ -9,7 +9,8 @@ ever sees their outputs.
 IMU output (ImuSampleVector of cheetah3.signals): orientation quaternion
 (w, x, y, z) as the IMU's own attitude filter reports it, angular velocity
 (body frame, rad/s), specific force (body frame, m/s^2: acceleration minus
-gravity), each with white noise and a constant bias, sampled every period.
+gravity), each with white noise and a constant bias, sampled every period;
+before the first sample it reads AT_REST.
 The orientation noise is drawn on each quaternion component with half the
 angle's standard deviation: after the normalisation the estimator makes, a
 small rotation of that standard deviation about each axis. Encoder output
@@ -38,6 +39,9 @@ from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, QUATER
 from cheetah3.signals import ImuSampleVector, JointEncoderVector
 
 IMU_SIZE = ImuSampleVector.size()
+# what the IMU reads on a robot level and at rest (before its first sample):
+# no rotation, no rate, the ground's support against gravity
+AT_REST = ImuSampleVector.of(quaternion=[1.0, 0.0, 0.0, 0.0], specific_force=[0.0, 0.0, GRAVITY]).value()
 JOINT_ENCODERS_SIZE = JointEncoderVector.size()
 
 
@@ -107,8 +111,12 @@ class SimulatedImu(Diagram):
             ]
         )
         bias = np.concatenate([np.zeros(4), config.gyro_bias, config.accelerometer_bias])
-        sample = builder.AddNamedSystem("sample", AffineSystem(D=D, y0=bias))
+        # the hold keeps the sample's departure from AT_REST, so that its
+        # default (zero) state reads as a robot level and at rest: the state
+        # every run starts from, however its context was made
+        sample = builder.AddNamedSystem("sample", AffineSystem(D=D, y0=bias - AT_REST))
         hold = builder.AddNamedSystem("hold", ZeroOrderHold(config.period, IMU_SIZE))
+        reading = builder.AddNamedSystem("reading", AffineSystem(D=np.eye(IMU_SIZE), y0=AT_REST))
         builder.ExportInput(stacked.get_input_port(0), "robot_state")
         for port in ("body_poses", "body_spatial_velocities"):
             builder.ExportInput(gyroscope.GetInputPort(port), port)
@@ -119,18 +127,9 @@ class SimulatedImu(Diagram):
         builder.Connect(noise.get_output_port(), stacked.get_input_port(3))
         builder.Connect(stacked.get_output_port(), sample.get_input_port())
         builder.Connect(sample.get_output_port(), hold.get_input_port())
-        builder.ExportOutput(hold.get_output_port(), "imu")
+        builder.Connect(hold.get_output_port(), reading.get_input_port())
+        builder.ExportOutput(reading.get_output_port(), "imu")
         builder.BuildInto(self)
-        self._hold = hold
-        self._sample = sample
-
-    def latch(self, context) -> None:
-        """Holds the IMU's present measurement (in the root `context`), so
-        that the first sample read is the robot's start, not zeros."""
-        hold_context = self._hold.GetMyMutableContextFromRoot(context)
-        self._hold.SetVectorState(
-            hold_context, self._sample.get_output_port().Eval(self._sample.GetMyContextFromRoot(context))
-        )
 
 
 class JointEncoders(Diagram):
