@@ -39,14 +39,16 @@ class FootContacts(LeafSystem):
 
     def _calc_foot_contacts(self, context, output):
         results = self._contact.Eval(context)
-        forces = np.zeros((NUM_FEET, 3))
-        points = np.full((NUM_FEET, 3), np.nan)
+        contacts = np.zeros((2, NUM_FEET, 3))  # forces, then points
+        contacts[1] = np.nan
+        feet = self._feet
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
             # contact_force() acts on body B; the ground is the other body.
-            for body, sign in ((info.bodyB_index(), 1.0), (info.bodyA_index(), -1.0)):
-                leg = self._feet.get(int(body))
-                if leg is not None:
-                    forces[leg] += sign * info.contact_force()
-                    points[leg] = info.contact_point()
-        output.SetFromVector(np.concatenate([forces.ravel(), points.ravel()]))
+            leg, sign = feet.get(int(info.bodyB_index())), 1.0
+            if leg is None:
+                leg, sign = feet.get(int(info.bodyA_index())), -1.0
+            if leg is not None:
+                contacts[0, leg] += sign * info.contact_force()
+                contacts[1, leg] = info.contact_point()
+        output.SetFromVector(contacts.ravel())

@@ -20,6 +20,7 @@ state, gait indices) are not in these vectors: they travel as abstract
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 NUM_LEGS = 4
 NUM_JOINTS = 12
@@ -47,14 +48,19 @@ class Layout:
     doc: str
     fields: tuple[Field, ...]
 
-    @property
+    @functools.cached_property
     def per_step(self) -> bool:
         """Whether the layout depends on the MPC horizon."""
         return any(field.per_step for field in self.fields)
 
     def offsets(self, horizon: int = 0) -> dict[str, tuple[int, int]]:
         """name -> (start, size) of each field, for a horizon of `horizon`
-        MPC steps (only used by per-step fields)."""
+        MPC steps (only used by per-step fields). The same dict for the same
+        horizon (vectors are made every tick): do not change it."""
+        return self._offsets(horizon if self.per_step else 0)
+
+    @functools.cache  # noqa: B019 (the layouts live as long as the program)
+    def _offsets(self, horizon: int) -> dict[str, tuple[int, int]]:
         if self.per_step and horizon < 1:
             raise ValueError(f"{self.class_name}: the layout needs the MPC horizon (at least 1), got {horizon}")
         result, start = {}, 0

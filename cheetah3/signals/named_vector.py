@@ -11,9 +11,16 @@ rows (n, size) slice as `log[:, LegStateVector.slice("contact")]`.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from cheetah3.signals.layouts import LAYOUTS, Layout
+
+
+@functools.cache
+def _slices(layout: Layout, horizon: int) -> dict[str, slice]:
+    return {name: slice(start, start + size) for name, (start, size) in layout.offsets(horizon).items()}
 
 
 class NamedVector:
@@ -50,7 +57,8 @@ class NamedVector:
 
     @classmethod
     def slices(cls, horizon: int = 0) -> dict[str, slice]:
-        return {name: slice(start, start + size) for name, (start, size) in cls.LAYOUT.offsets(horizon).items()}
+        """name -> slice of each field (the same dict each time: do not change it)."""
+        return _slices(cls.LAYOUT, horizon if cls.LAYOUT.per_step else 0)
 
     @classmethod
     def slice(cls, name: str, horizon: int = 0) -> slice:
