@@ -92,10 +92,10 @@ def test_a_cloned_context_and_its_original_advance_alike(trot):
     simulator = start_simulator(trot)
     simulator.AdvanceTo(1.0)
     clone = simulator.get_context().Clone()
-    simulator.AdvanceTo(1.6)
+    simulator.AdvanceTo(3.0)
     twin = Simulator(trot.diagram, clone)
     twin.Initialize(InitializeParams(suppress_initialization_events=True))  # it is mid-run, not starting
-    twin.AdvanceTo(1.6)
+    twin.AdvanceTo(3.0)
     _assert_same_states(trot.diagram, simulator.get_context(), twin.get_context())
     # and the clone's own loggers hold the whole run, the same samples (the
     # twin's simulator publishes once more at its start, 1 s: a sample again)

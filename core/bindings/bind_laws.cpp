@@ -2,9 +2,9 @@
 #include <nanobind/stl/shared_ptr.h>
 
 #include "arrays.hpp"
-#include "cheetah3/config_bindings.hpp"
 #include "cheetah3/actuator_model.hpp"
 #include "cheetah3/condensed_qp.hpp"
+#include "cheetah3/config_bindings.hpp"
 #include "cheetah3/contact_detection.hpp"
 #include "cheetah3/gait_schedule.hpp"
 #include "cheetah3/leg_control.hpp"

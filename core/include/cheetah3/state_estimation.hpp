@@ -35,8 +35,8 @@ class StateEstimator {
   // One tick from the IMU sample, the encoders and the detected contact
   // and phase of each leg (for the filter's trust). The first valid sample
   // initialises the filter: the robot at rest, its feet on the ground at z = 0.
-  void Update(const ImuSampleVector& imu, const JointEncoderVector& encoders, const Vector4& contact, const Vector4& phase,
-              EstimatorState& state) const;
+  void Update(const ImuSampleVector& imu, const JointEncoderVector& encoders, const Vector4& contact,
+              const Vector4& phase, EstimatorState& state) const;
 
  private:
   std::shared_ptr<LegKinematics> kinematics_;
