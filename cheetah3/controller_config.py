@@ -54,6 +54,10 @@ class MpcConfig:
     2.2 m/s (the swing legs, not the stance legs, reach their speed limit);
     both measured on the plant's earlier "lagged" contact, on which the
     gallop slid at 2 m/s.
+    latency (s): how long after its sample instant a plan reaches the leg
+    controller, as on a robot whose MPC computes beside the 1 kHz loop
+    (cheetah3.systems.plan_handover); 0 uses each plan from the next tick.
+    The computer's, not the robot's: it is not scaled to other robots.
     """
 
     horizon: int = setting(10, minimum=1)
@@ -70,6 +74,7 @@ class MpcConfig:
     inertia: list[float] | None = setting(None, unit="kg m^2", length=3, above=0.0, optional=True)
     torque_limits: bool = False
     torque_margin: float = setting(0.95, above=0.0, maximum=1.0)
+    latency: float = setting(0.0, unit="s", minimum=0.0, maximum=0.5)
 
     def check(self) -> None:
         """The rules between fields (validate() checks each field first)."""

@@ -42,6 +42,7 @@ from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.gait_clock import GaitClock
 from cheetah3.systems.leg_controller import LegController
 from cheetah3.systems.operator_input import OperatorInput
+from cheetah3.systems.plan_handover import PlanHandover
 from cheetah3.systems.reference import ReferenceTrajectory
 
 
@@ -104,7 +105,12 @@ def make_locomotion_controller(
     connect(clock.GetOutputPort("gait_timing"), legs.GetInputPort("gait_timing"))
     connect(clock.GetOutputPort("mpc_dt"), reference.GetInputPort("mpc_dt"))
     connect(clock.GetOutputPort("gait_timing"), mpc.GetInputPort("gait_timing"))
-    connect(mpc.GetOutputPort("plan"), legs.GetInputPort("plan"))
+    if config.mpc.latency > 0:
+        handover = builder.AddNamedSystem("plan_handover", PlanHandover(config.mpc.horizon, config.mpc.latency, period))
+        connect(mpc.GetOutputPort("plan"), handover.get_input_port())
+        connect(handover.get_output_port(), legs.GetInputPort("plan"))
+    else:
+        connect(mpc.GetOutputPort("plan"), legs.GetInputPort("plan"))
     builder.ExportInput(reference.GetInputPort("robot_state"), "robot_state")
     builder.ExportInput(legs.GetInputPort("measured_torques"), "measured_torques")
     builder.ExportInput(mpc.GetInputPort("operator_mode"), "operator_mode")
