@@ -1,11 +1,19 @@
-"""The motor CAN codec: byte layouts against hand-computed frames, round
-trips within one quantisation step (property-based), clamping, and the
+"""The motor CAN codec: byte layouts against hand-computed frames, the
+reference's single-precision arithmetic bit for bit (recorded vectors on
+quantisation thresholds and either side of every range end,
+tests/data/motor_codec_vectors.json), round trips within one quantisation
+step (property-based), clamping, a board's unclamped replies, and the
 special frames."""
 
+import json
+
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from analysis import record_codec_vectors
+from cheetah3 import REPOSITORY_ROOT
 from cheetah3.hardware.motor_protocol import (
     CHEETAH3_RANGES,
     ENTER_MOTOR_MODE,
@@ -17,11 +25,15 @@ from cheetah3.hardware.motor_protocol import (
     float_to_uint,
     pack_command,
     pack_reply,
+    uint_to_float,
     unpack_command,
     unpack_reply,
 )
 
 RANGES = [MINI_CHEETAH_RANGES, CHEETAH3_RANGES]
+RANGES_BY_NAME = {"mini_cheetah": MINI_CHEETAH_RANGES, "cheetah3": CHEETAH3_RANGES}
+FLOAT_SLACK = 1e-4  # a few single-precision steps of the widest range (500)
+VECTORS = json.loads((REPOSITORY_ROOT / "tests" / "data" / "motor_codec_vectors.json").read_text())
 
 
 def test_zero_command_bytes():
@@ -66,8 +78,7 @@ HAND_REPLY = (CHEETAH3_RANGES, (2, -2.0, 10.0, -40.0), "02 6b 84 93 a6 b7", (275
 
 
 def _decoded(u: int, field_range: tuple[float, float], bits: int) -> float:
-    low, high = field_range
-    return u * (high - low) / ((1 << bits) - 1) + low
+    return record_codec_vectors.uint_to_float(u, *field_range, bits)
 
 
 @pytest.mark.parametrize("ranges, command, frame, integers", HAND_COMMANDS, ids=["cheetah3", "mini_cheetah"])
@@ -104,8 +115,9 @@ def test_command_round_trip_within_one_step(ranges):
         decoded = unpack_command(pack_command(MotorCommand(p, v, kp, kd, t), ranges), ranges)
         for field, value in zip(("position", "velocity", "kp", "kd", "torque"), (p, v, kp, kd, t)):
             error = value - getattr(decoded, field)
-            # truncation: the decoded value is at most one step below
-            assert -1e-9 <= error <= ranges.resolution(field) * (1 + 1e-9), field
+            # truncation: the decoded value is at most one step below (to
+            # the single precision both sides compute in)
+            assert -FLOAT_SLACK <= error <= ranges.resolution(field) + FLOAT_SLACK, field
 
     check()
 
@@ -120,7 +132,7 @@ def test_reply_round_trip_and_lengths(ranges):
         reply = unpack_reply(frame, ranges)
         assert reply.motor_id == motor_id
         for field, value in (("position", p), ("velocity", v), ("torque", t)):
-            assert -1e-9 <= value - getattr(reply, field) <= ranges.resolution(field) * (1 + 1e-9), field
+            assert -FLOAT_SLACK <= value - getattr(reply, field) <= ranges.resolution(field) + FLOAT_SLACK, field
 
     check()
 
@@ -171,3 +183,49 @@ def test_frame_packer_packs_every_motor_in_its_direction_offset_transmission_and
         assert frames[8 * j : 8 * j + 8] == pack_command(motor_side, ranges[j]), j
     with pytest.raises(ProtocolError, match="non-finite"):
         packer.pack(np.full(4, np.nan), velocity, kp, kd, torque)
+
+
+def test_the_recorded_vectors_are_the_reference_arithmetic():
+    """The file holds what the transcription of the reference computes (so
+    that a change to either shows)."""
+    assert record_codec_vectors.record() == VECTORS
+
+
+def test_every_field_encodes_and_decodes_as_the_reference_bit_for_bit():
+    for vector in VECTORS["fields"]:
+        low, high = getattr(RANGES_BY_NAME[vector["ranges"]], vector["field"])
+        bits = 16 if vector["field"] == "position" else 12
+        where = f"{vector['ranges']} {vector['field']} {vector['value']!r}"
+        assert float_to_uint(vector["value"], low, high, bits) == vector["code"], where
+        assert uint_to_float(vector["code"], low, high, bits) == vector["decoded"], where
+
+
+def test_commands_and_board_replies_are_the_reference_frames():
+    for vector in VECTORS["commands"]:
+        ranges = RANGES_BY_NAME[vector["ranges"]]
+        command = MotorCommand(*(vector[field] for field in ("position", "velocity", "kp", "kd", "torque")))
+        assert pack_command(command, ranges).hex(" ") == vector["frame"], vector
+    for vector in VECTORS["replies"]:
+        ranges = RANGES_BY_NAME[vector["ranges"]]
+        frame = pack_reply(vector["motor_id"], vector["position"], vector["velocity"], vector["torque"], ranges)
+        assert frame.hex(" ") == vector["frame"], vector
+
+
+def test_values_at_a_threshold_quantise_as_the_reference_does():
+    """Where double and single precision part: p = 4.809452056884766 is
+    0xb13f in single precision (0xb13e in double), and the float just below
+    P_MAX is 0xffff (0xfffe in double)."""
+    assert pack_command(MotorCommand(position=4.809452056884766), MINI_CHEETAH_RANGES)[:2].hex() == "b13f"
+    below_top = float(np.nextafter(np.float32(12.5), np.float32(0.0)))
+    assert float_to_uint(below_top, -12.5, 12.5, 16) == 0xFFFF
+
+
+def test_a_board_reply_out_of_range_spills_as_the_firmware_does():
+    """The firmware does not clamp its reply: a torque beyond its range adds
+    into the velocity's low bits, a position beyond its range wraps within
+    its 16 bits; the host then reads values no motor had."""
+    ranges = MINI_CHEETAH_RANGES
+    spilled = unpack_reply(pack_reply(1, 0.0, 0.0, 30.0, ranges), ranges)  # torque range +-18 N m
+    assert spilled.velocity != pytest.approx(0.0, abs=ranges.resolution("velocity"))
+    wrapped = unpack_reply(pack_reply(1, -18.0, 0.0, 0.0, ranges), ranges)  # position range +-12.5 rad
+    assert wrapped.position > 0.0

@@ -66,8 +66,9 @@ CHEETAH3_RANGES = MotorRanges(kp=(0.0, 1000.0), kd=(0.0, 20.0), torque=(-250.0, 
 
 
 def float_to_uint(x: float, low: float, high: float, bits: int) -> int:
-    """Clamps x to [low, high] and maps it to 0 .. 2^bits - 1 (truncating, as
-    the firmware does). NaN is rejected."""
+    """Clamps x to [low, high] and maps it to 0 .. 2^bits - 1, truncating,
+    in single precision one rounding an operation, as the reference host
+    code does (the core's FloatToUint). NaN is rejected."""
     return _core.float_to_uint(float(x), low, high, bits)
 
 

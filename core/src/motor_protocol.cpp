@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace cheetah3 {
 namespace {
@@ -20,17 +21,45 @@ std::uint8_t Byte(std::uint32_t value) { return static_cast<std::uint8_t>(value 
 
 }  // namespace
 
-std::uint32_t FloatToUint(double x, FieldRange range, int bits) {
-  if (!std::isfinite(x)) {
-    throw ProtocolError("cannot encode a non-finite value " + std::to_string(x));
+std::uint32_t FloatToUint(double value, FieldRange range, int bits) {
+  if (!std::isfinite(value)) {
+    throw ProtocolError("cannot encode a non-finite value " + std::to_string(value));
   }
-  x = std::min(std::max(x, range.low), range.high);
-  const double top = static_cast<double>((1u << bits) - 1u);
-  return static_cast<std::uint32_t>((x - range.low) * top / (range.high - range.low));
+  // single precision throughout, one rounding an operation, as the host
+  // code's pack_cmd: x clamped with fminf(fmaxf(low, x), high), then
+  // (int)((x - low) * (2^bits - 1) / (high - low))
+  const float low = static_cast<float>(range.low);
+  const float high = static_cast<float>(range.high);
+  const float x = std::fmin(std::fmax(static_cast<float>(value), low), high);
+  const float top = static_cast<float>((1u << bits) - 1u);
+  return static_cast<std::uint32_t>((x - low) * top / (high - low));
 }
 
 double UintToFloat(std::uint32_t u, FieldRange range, int bits) {
-  return static_cast<double>(u) * (range.high - range.low) / static_cast<double>((1u << bits) - 1u) + range.low;
+  // single precision, as the reference's u * (high - low) / (2^bits - 1) + low
+  const float low = static_cast<float>(range.low);
+  const float high = static_cast<float>(range.high);
+  const float top = static_cast<float>((1u << bits) - 1u);
+  return static_cast<double>(static_cast<float>(u) * (high - low) / top + low);
+}
+
+int FirmwareFloatToInt(double value, FieldRange range, int bits) {
+  // the firmware's float_to_uint on its own reply: no clamping; its
+  // float-to-int conversion saturates (the Cortex-M's VCVT)
+  const float low = static_cast<float>(range.low);
+  const float high = static_cast<float>(range.high);
+  const float top = static_cast<float>((1u << bits) - 1u);
+  const float scaled = (static_cast<float>(value) - low) * top / (high - low);
+  if (std::isnan(scaled)) {
+    return 0;
+  }
+  if (scaled >= 2147483520.0f) {  // the largest float below 2^31
+    return std::numeric_limits<int>::max();
+  }
+  if (scaled <= -2147483648.0f) {
+    return std::numeric_limits<int>::min();
+  }
+  return static_cast<int>(scaled);
 }
 
 CommandFrame PackCommand(const MotorCommand& command, const MotorRanges& ranges) {
@@ -83,11 +112,14 @@ ReplyFrame PackReply(int motor_id, double position, double velocity, double torq
   if (motor_id < 0 || motor_id > 0xFF) {
     throw ProtocolError("motor id " + std::to_string(motor_id) + " does not fit in one byte");
   }
-  const std::uint32_t p = FloatToUint(position, ranges.position, kPositionBits);
-  const std::uint32_t v = FloatToUint(velocity, ranges.velocity, kFieldBits);
-  const std::uint32_t t = FloatToUint(torque, ranges.torque, kFieldBits);
-  return {static_cast<std::uint8_t>(motor_id), Byte(p >> 8), Byte(p), Byte(v >> 4),
-          Byte(((v & 0xFu) << 4) | (t >> 8)),  Byte(t)};
+  const int p = FirmwareFloatToInt(position, ranges.position, kPositionBits);
+  const int v = FirmwareFloatToInt(velocity, ranges.velocity, kFieldBits);
+  const int t = FirmwareFloatToInt(torque, ranges.torque, kFieldBits);
+  // the firmware's byte stores: each truncated to 8 bits, the torque's top
+  // bits added (not or-ed) into the velocity's low nibble
+  const auto byte = [](int value) { return static_cast<std::uint8_t>(static_cast<unsigned>(value) & 0xFFu); };
+  return {static_cast<std::uint8_t>(motor_id), byte(p >> 8), byte(p), byte(v >> 4),
+          byte(((v & 0xF) << 4) + (t >> 8)),   byte(t)};
 }
 
 MotorReply UnpackReply(const std::uint8_t* data, std::size_t size, const MotorRanges& ranges) {

@@ -1,9 +1,10 @@
 // The MIT / Ben Katz motor-controller CAN protocol ("MIT mode"). Command
 // (host to motor, 8 bytes, big-endian bit fields): 16-bit position, 12-bit
 // velocity, kp, kd and feed-forward torque. Reply (motor to host, 6 to 8
-// bytes): motor id, 16-bit position, 12-bit velocity, 12-bit torque. Values
-// are clamped to their range before packing: the firmware neither clamps nor
-// checks, and an out-of-range value would spill into the next field.
+// bytes): motor id, 16-bit position, 12-bit velocity, 12-bit torque. The
+// host clamps a command's values to their ranges before packing; the
+// firmware neither clamps nor checks its replies, and an out-of-range value
+// spills into the next field (PackReply does as the firmware does).
 #pragma once
 
 #include <array>
@@ -56,16 +57,23 @@ struct MotorReply {
 using CommandFrame = std::array<std::uint8_t, 8>;
 using ReplyFrame = std::array<std::uint8_t, 6>;
 
-// Clamps x to the range and maps it to 0 .. 2^bits - 1, truncating as the
-// firmware does: u = int((x - low) (2^bits - 1) / (high - low)). NaN and
-// infinities raise ProtocolError.
+// The host's encoding of a command field: x (as a float) clamped to the
+// range and mapped to 0 .. 2^bits - 1, u = int((x - low) (2^bits - 1) /
+// (high - low)), in single precision with one rounding an operation, as the
+// reference host code computes it (so that the same value gives the same
+// bits at a quantisation threshold). NaN and infinities raise ProtocolError.
 std::uint32_t FloatToUint(double x, FieldRange range, int bits);
+// The inverse map, u (high - low) / (2^bits - 1) + low, in single precision.
 double UintToFloat(std::uint32_t u, FieldRange range, int bits);
 
 CommandFrame PackCommand(const MotorCommand& command, const MotorRanges& ranges);
 // Decodes an 8-byte command frame (the motor's side); a special frame or
 // another length raises ProtocolError.
 MotorCommand UnpackCommand(const std::uint8_t* data, std::size_t size, const MotorRanges& ranges);
+// The motor board's reply as its firmware packs it: in single precision and
+// unclamped, so that a value out of its range wraps within its bytes and
+// its 12-bit fields spill into the next (a torque beyond its range adds
+// into the velocity's low bits), as a real board's reply would.
 ReplyFrame PackReply(int motor_id, double position, double velocity, double torque, const MotorRanges& ranges);
 // Decodes a reply of 6 to 8 bytes (bytes past the sixth are firmware extras).
 MotorReply UnpackReply(const std::uint8_t* data, std::size_t size, const MotorRanges& ranges);
