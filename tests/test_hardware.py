@@ -206,8 +206,10 @@ def test_running_limits_torque_including_the_motor_pd(rig, description):
 
 
 def test_soft_stop_pushes_back_inside_the_limits(rig, description):
+    # the FR knee past its limit from the start (moved there, not a jump
+    # between two replies, which the host would reject as implausible)
+    rig.motors[2].position = description.joint_upper_limits[2] + 0.1
     run_until_running(rig)
-    rig.motors[2].position = description.joint_upper_limits[2] + 0.1  # FR knee past its limit
     rig.tick()
     output = rig.tick(JointCommands.torque_only(np.full(12, 50.0), rig.transport.measurements.position))
     commands = output.commands
@@ -271,16 +273,17 @@ def test_replies_queued_by_the_deadline_are_read_however_late(rig):
 
 def test_a_late_reply_does_not_lag_its_motor_from_then_on(rig):
     # the FL knee's reply (the last of its bus each round) misses its
-    # deadline once, while the joint moves 0.1 rad a round
+    # deadline once, while the joint moves 5 mrad a round (a round takes
+    # about a millisecond of the fake clock: within the motor's speed)
     positions = []
     for i in range(4):
-        rig.motors[5].position = rig.start_positions[5] + 0.1 * i
+        rig.motors[5].position = rig.start_positions[5] + 0.005 * i
         rig.delayed = {5} if i == 1 else set()
         rig.tick()
         positions.append(rig.transport.measurements.position[5] - rig.start_positions[5])
     # the missed round keeps the last measurement; the late reply is read
     # before the next round goes out, and that round's own reply is current
-    np.testing.assert_allclose(positions, [0.0, 0.0, 0.2, 0.3], atol=1e-3)
+    np.testing.assert_allclose(positions, [0.0, 0.0, 0.01, 0.015], atol=5e-4)  # a quantisation step
     counters = rig.transport.counters
     assert counters.missed_replies == 1 and counters.late_replies == 1
 
@@ -320,6 +323,22 @@ def test_dropped_replies_trip_only_when_stale(rig, caplog):
     for _ in range(25):
         rig.tick()
     _assert_safe(rig, caplog, "HR_hip")
+
+
+def test_a_reply_no_motor_could_send_faults_that_motor(rig, caplog):
+    """A position that jumps by more than the motor's fastest speed allows
+    between two replies (a corrupt reply, or one its firmware overflowed)
+    is not acted on: the measurement keeps the last good reply, and the
+    supervisor damps the joints naming the motor."""
+    run_until_running(rig)
+    joint = 4
+    before = rig.transport.measurements.position[joint]
+    rig.motors[joint].position += 3.0  # rad at the motor, within one exchange
+    rig.tick()
+    assert rig.transport.measurements.position[joint] == before
+    assert rig.transport.counters.implausible_replies == 1
+    rig.tick()
+    _assert_safe(rig, caplog, "implausible reply from FL_hip")
 
 
 def test_corrupt_frame_and_unknown_id_are_logged_and_ignored(rig, caplog):

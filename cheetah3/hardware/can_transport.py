@@ -31,10 +31,10 @@ import numpy as np
 from cheetah3 import _core
 from cheetah3.hardware.motor_layout import HOST_ID, MotorLayout
 from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements
-from cheetah3.robot.robot_description import NUM_JOINTS
+from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS
 
 LOGGER = logging.getLogger("cheetah3.can")
-_CORRUPT, _UNKNOWN_MOTOR = 1, 2  # MotorBusExchange.take_reply's outcomes (0: taken)
+_CORRUPT, _UNKNOWN_MOTOR, _IMPLAUSIBLE = 1, 2, 3  # MotorBusExchange.take_reply's outcomes (0: taken)
 
 
 @dataclasses.dataclass
@@ -45,6 +45,7 @@ class TransportCounters:
     received: int = 0
     send_errors: int = 0
     corrupt_frames: int = 0
+    implausible_replies: int = 0
     unknown_ids: int = 0
     missed_replies: int = 0
     late_replies: int = 0
@@ -109,6 +110,13 @@ class CanMotorTransport:
             self._reported.add(key)
             LOGGER.warning(message, *args)
 
+    def _report_implausible(self, joint: int) -> None:
+        self._report(
+            ("implausible", joint),
+            "implausible reply from %s: its position jumped beyond the motor's speed; not taken",
+            JOINT_NAMES[joint],
+        )
+
     def send(self, commands: JointCommands, special: bytes | None = None) -> None:
         """One frame per motor: `special` to every motor if given, else each
         joint's command (packed for all motors in one call of the core),
@@ -162,7 +170,15 @@ class CanMotorTransport:
         each): (frames read, motors' replies taken)."""
         m = self.measurements
         report = self._sockets.receive(
-            max_frames, self.clock(), m.position, m.velocity, m.torque, m.reply_time, m.missed, self._awaiting
+            max_frames,
+            self.clock(),
+            m.position,
+            m.velocity,
+            m.torque,
+            m.reply_time,
+            m.missed,
+            self._awaiting,
+            m.implausible,
         )
         counters = self.counters
         counters.received += report.replies
@@ -179,6 +195,9 @@ class CanMotorTransport:
                 report.unknown_id,
                 channel,
             )
+        if report.implausible:
+            counters.implausible_replies += report.implausible
+            self._report_implausible(report.implausible_joint)
         if report.failures:
             channel = self.layout.channels[report.failure_channel]
             reason = os.strerror(report.failure_errno)
@@ -257,6 +276,7 @@ class CanMotorTransport:
             m.reply_time,
             m.missed,
             self._awaiting,
+            m.implausible,
         )
         if outcome == _CORRUPT:
             self.counters.corrupt_frames += 1
@@ -265,6 +285,10 @@ class CanMotorTransport:
         if outcome == _UNKNOWN_MOTOR:
             self.counters.unknown_ids += 1
             self._report(("unknown", channel, data[0]), "reply from unknown motor id %d on %s", data[0], channel)
+            return False
+        if outcome == _IMPLAUSIBLE:
+            self.counters.implausible_replies += 1
+            self._report_implausible(int(np.flatnonzero(m.implausible)[0]))
             return False
         self.counters.received += 1
         return True

@@ -87,13 +87,16 @@ class JointCommands:
 @dataclasses.dataclass
 class JointMeasurements:
     """Last replies: position, velocity, torque, the time of each motor's last
-    reply (s), and how many exchanges in a row each motor has missed."""
+    reply (s), how many exchanges in a row each motor has missed, and how
+    many of its replies were implausible (a jump no motor could make: not
+    taken)."""
 
     position: np.ndarray
     velocity: np.ndarray
     torque: np.ndarray
     reply_time: np.ndarray
     missed: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(NUM_JOINTS, dtype=int))
+    implausible: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(NUM_JOINTS, dtype=np.int64))
 
     def known_positions(self) -> np.ndarray:
         """The positions, 0 where a motor has not answered (not finite)."""
@@ -229,6 +232,11 @@ class SafetySupervisor:
             return self.trip(status, "e-stop pressed", now)
         if status.state == SupervisorState.DISABLED:
             return status
+        if measured.implausible.any():
+            joints = ", ".join(JOINT_NAMES[j] for j in np.flatnonzero(measured.implausible)[:4])
+            return self.trip(
+                status, f"implausible reply from {joints}: a position jump beyond the motor's speed (not acted on)", now
+            )
         limits = self.limits
         fault = _core.first_command_fault(
             measured.missed,

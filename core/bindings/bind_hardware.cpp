@@ -74,12 +74,13 @@ using Int64Out = nb::ndarray<std::int64_t, nb::ndim<1>, nb::c_contig, nb::device
 using FlagsOut = nb::ndarray<std::uint8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 JointMeasurementArrays Measurements(OutArray& position, OutArray& velocity, OutArray& torque, OutArray& reply_time,
-                                    Int64Out& missed, FlagsOut& awaiting) {
-  for (const auto size :
-       {position.size(), velocity.size(), torque.size(), reply_time.size(), missed.size(), awaiting.size()}) {
+                                    Int64Out& missed, FlagsOut& awaiting, Int64Out& implausible) {
+  for (const auto size : {position.size(), velocity.size(), torque.size(), reply_time.size(), missed.size(),
+                          awaiting.size(), implausible.size()}) {
     CheckSize(size, static_cast<long>(kNumJoints), "measurements");
   }
-  return {position.data(), velocity.data(), torque.data(), reply_time.data(), missed.data(), awaiting.data()};
+  return {position.data(), velocity.data(), torque.data(),     reply_time.data(),
+          missed.data(),   awaiting.data(), implausible.data()};
 }
 
 void BindFrameExchange(nb::module_& m) {
@@ -88,6 +89,8 @@ void BindFrameExchange(nb::module_& m) {
       .def_ro("replies", &ReceiveReport::replies)
       .def_ro("corrupt", &ReceiveReport::corrupt)
       .def_ro("unknown", &ReceiveReport::unknown)
+      .def_ro("implausible", &ReceiveReport::implausible)
+      .def_ro("implausible_joint", &ReceiveReport::implausible_joint)
       .def_ro("failures", &ReceiveReport::failures)
       .def_ro("corrupt_channel", &ReceiveReport::corrupt_channel)
       .def_ro("unknown_channel", &ReceiveReport::unknown_channel)
@@ -139,26 +142,27 @@ void BindFrameExchange(nb::module_& m) {
       .def(
           "take_reply",
           [](const MotorBusExchange& self, int channel, nb::bytes data, double now, OutArray position,
-             OutArray velocity, OutArray torque, OutArray reply_time, Int64Out missed, FlagsOut awaiting) {
+             OutArray velocity, OutArray torque, OutArray reply_time, Int64Out missed, FlagsOut awaiting,
+             Int64Out implausible) {
             return static_cast<int>(
                 self.TakeReply(channel, reinterpret_cast<const std::uint8_t*>(data.c_str()), data.size(), now,
-                               Measurements(position, velocity, torque, reply_time, missed, awaiting)));
+                               Measurements(position, velocity, torque, reply_time, missed, awaiting, implausible)));
           },
           nb::arg("channel"), nb::arg("data"), nb::arg("now"), nb::arg("position").noconvert(),
           nb::arg("velocity").noconvert(), nb::arg("torque").noconvert(), nb::arg("reply_time").noconvert(),
-          nb::arg("missed").noconvert(), nb::arg("awaiting").noconvert(),
+          nb::arg("missed").noconvert(), nb::arg("awaiting").noconvert(), nb::arg("implausible").noconvert(),
           "A reply's data (6 to 8 bytes) from bus `channel` into the measurements: 0 taken, 1 corrupt, 2 from a "
-          "motor id not on that bus.")
+          "motor id not on that bus, 3 implausible (a jump no motor could make; counted, not taken).")
       .def(
           "receive",
           [](const MotorBusExchange& self, int max_frames, double now, OutArray position, OutArray velocity,
-             OutArray torque, OutArray reply_time, Int64Out missed, FlagsOut awaiting) {
+             OutArray torque, OutArray reply_time, Int64Out missed, FlagsOut awaiting, Int64Out implausible) {
             return self.Receive(max_frames, now,
-                                Measurements(position, velocity, torque, reply_time, missed, awaiting));
+                                Measurements(position, velocity, torque, reply_time, missed, awaiting, implausible));
           },
           nb::arg("max_frames"), nb::arg("now"), nb::arg("position").noconvert(), nb::arg("velocity").noconvert(),
           nb::arg("torque").noconvert(), nb::arg("reply_time").noconvert(), nb::arg("missed").noconvert(),
-          nb::arg("awaiting").noconvert(),
+          nb::arg("awaiting").noconvert(), nb::arg("implausible").noconvert(),
           "Reads at most max_frames frames per bus and takes the motors' replies into the measurements.");
 }
 

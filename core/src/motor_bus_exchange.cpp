@@ -2,7 +2,9 @@
 
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -112,6 +114,19 @@ ReplyOutcome MotorBusExchange::TakeReply(int channel, const std::uint8_t* data, 
     return ReplyOutcome::kCorrupt;
   }
   const double n = motor.transmission;
+  const double last_position = measurements.position[joint];
+  const double last_time = measurements.reply_time[joint];
+  if (std::isfinite(last_position) && std::isfinite(last_time)) {
+    // at the motor side: the fastest it can turn over the time since its
+    // last reply, and a few steps of quantisation
+    const double fastest = std::max(std::abs(motor.ranges.velocity.low), std::abs(motor.ranges.velocity.high));
+    const double step = (motor.ranges.position.high - motor.ranges.position.low) / ((1u << kPositionBits) - 1u);
+    const double jump = std::abs(reply.position - (motor.direction * last_position * n + motor.offset));
+    if (jump > 1.5 * fastest * std::max(now - last_time, 0.0) + 4.0 * step) {
+      ++measurements.implausible[joint];
+      return ReplyOutcome::kImplausible;
+    }
+  }
   measurements.position[joint] = motor.direction * (reply.position - motor.offset) / n;
   measurements.velocity[joint] = motor.direction * reply.velocity / n;
   measurements.torque[joint] = motor.direction * reply.torque * n;
@@ -160,6 +175,10 @@ ReceiveReport MotorBusExchange::Receive(int max_frames, double now, const JointM
           ++report.unknown;
           report.unknown_channel = static_cast<int>(c);
           report.unknown_id = data[0];
+          break;
+        case ReplyOutcome::kImplausible:
+          ++report.implausible;
+          report.implausible_joint = joint_of_id_[c][data[0]];
           break;
       }
     }

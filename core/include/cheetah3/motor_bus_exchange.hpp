@@ -36,15 +36,17 @@ struct SendReport {
 
 // What a receive pass found.
 struct ReceiveReport {
-  int frames = 0;    // frames read
-  int replies = 0;   // motors' replies taken
-  int corrupt = 0;   // replies of a wrong length, or that did not decode
-  int unknown = 0;   // replies from a motor id not on their bus
-  int failures = 0;  // reads that failed for another reason than an empty queue
+  int frames = 0;       // frames read
+  int replies = 0;      // motors' replies taken
+  int corrupt = 0;      // replies of a wrong length, or that did not decode
+  int unknown = 0;      // replies from a motor id not on their bus
+  int implausible = 0;  // replies no motor could have sent (ReplyOutcome::kImplausible)
+  int failures = 0;     // reads that failed for another reason than an empty queue
   // the last of each kind, for one log line
   int corrupt_channel = -1;
   int unknown_channel = -1;
   int unknown_id = -1;
+  int implausible_joint = -1;
   int failure_channel = -1;
   int failure_errno = 0;
 };
@@ -56,10 +58,15 @@ struct JointMeasurementArrays {
   double* torque;
   double* reply_time;
   std::int64_t* missed;
-  std::uint8_t* awaiting;  // 1: sent this round, no reply yet
+  std::uint8_t* awaiting;     // 1: sent this round, no reply yet
+  std::int64_t* implausible;  // replies not taken because no motor could have sent them
 };
 
-enum class ReplyOutcome { kTaken = 0, kCorrupt = 1, kUnknownMotor = 2 };
+// kImplausible: a position that jumped from the motor's last reply by more
+// than its fastest speed (its velocity range) allows in the time between
+// (a corrupt or overflowed reply, as a board's unclamped firmware sends for
+// a value beyond its range): not taken, and counted.
+enum class ReplyOutcome { kTaken = 0, kCorrupt = 1, kUnknownMotor = 2, kImplausible = 3 };
 
 class MotorBusExchange {
  public:
@@ -77,8 +84,8 @@ class MotorBusExchange {
 
   // A reply to the host (its data, 6 to 8 bytes) from `channel`: the
   // motor's joint gets its measurement, reply_time = now, missed = 0 and
-  // awaiting = 0; or the reply is corrupt (length, decoding), or from a
-  // motor id not on that bus.
+  // awaiting = 0; or the reply is corrupt (length, decoding), from a motor
+  // id not on that bus, or implausible (its joint's implausible count + 1).
   ReplyOutcome TakeReply(int channel, const std::uint8_t* data, std::size_t length, double now,
                          const JointMeasurementArrays& measurements) const;
 
