@@ -4,6 +4,7 @@ transport's fast path of raw SocketCAN frames): the enable sequence, limits,
 and fault injection (each fault ends in the safe state with one clear log
 line and no exception)."""
 
+import dataclasses
 import logging
 import socket
 import tempfile
@@ -17,7 +18,7 @@ import pytest
 from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import HOST_ID, default_layout
-from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, MotorCommand, pack_command
+from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, MINI_CHEETAH_RANGES, MotorCommand, pack_command
 from cheetah3.hardware.safety_supervisor import (
     JointCommands,
     JointMeasurements,
@@ -46,9 +47,14 @@ class Rig:
     """Host transport + supervisor + one emulated board per bus, run in
     lock step: send, let the motors answer, collect."""
 
-    def __init__(self, description, channel_prefix, interface="virtual", folder=None):
+    def __init__(self, description, channel_prefix, interface="virtual", folder=None, layout=None, motor_layout=None):
+        """`layout`: the host's motor layout (default: every motor +1, no
+        offset); `motor_layout`: how the motors are really mounted (default:
+        as the host believes). The rig's joints are `joint_positions` and
+        `joint_velocities`; each tick sets its motors' shafts from them."""
         self.clock = FakeClock()
-        self.layout = default_layout(channel_prefix=channel_prefix)
+        self.layout = default_layout(channel_prefix=channel_prefix) if layout is None else layout
+        self.mounted = self.layout if motor_layout is None else motor_layout
 
         def bus(channel):
             path = channel if folder is None else str(folder / channel)
@@ -56,13 +62,16 @@ class Rig:
 
         self.host_buses = {c: bus(c) for c in self.layout.channels}
         self.boards, self.motors = {}, {}
-        self.start_positions = description.standing_joint_positions(0.45) + 0.01 * np.arange(12)
+        height = 0.45 if description.name == "cheetah3" else description.nominal_body_height
+        self.start_positions = description.standing_joint_positions(height) + 0.01 * np.arange(12)
         for channel in self.layout.channels:
-            motors = [EmulatedMotor(m.can_id, m.ranges) for m in self.layout.on_channel(channel)]
-            for assignment, motor in zip(self.layout.on_channel(channel), motors):
-                motor.position = self.start_positions[assignment.joint]
+            motors = [EmulatedMotor(m.can_id, m.ranges) for m in self.mounted.on_channel(channel)]
+            for assignment, motor in zip(self.mounted.on_channel(channel), motors):
                 self.motors[assignment.joint] = motor
             self.boards[channel] = MotorBoardEmulator(bus(channel), motors)
+        self.joint_positions = self.start_positions.copy()
+        self.joint_velocities = np.zeros(12)
+        self._move_motors()
         self.transport = CanMotorTransport(self.layout, self.host_buses, clock=self.clock)
         self.joint_of = {(m.channel, m.can_id): m.joint for m in self.layout.motors}
         self.supervisor = SafetySupervisor(SafetyLimits.from_model(description))
@@ -80,14 +89,28 @@ class Rig:
         self.transport.send(output.commands, output.special)
         late = []
         for channel, board in self.boards.items():
-            for assignment in self.layout.on_channel(channel):
-                board.motors[assignment.can_id].position = self.motors[assignment.joint].position
             late.extend(self._service(board, channel, now))
         self.transport.collect(self.clock() + reply_window)
         for board, reply in late:
             board.bus.send(reply)
         self.clock.t += TICK
         return output
+
+    def _move_motors(self):
+        positions, velocities, _ = self.mounted.to_motor(self.joint_positions, self.joint_velocities, np.zeros(12))
+        for joint, motor in self.motors.items():
+            motor.position, motor.velocity = positions[joint], velocities[joint]
+
+    def move(self, joint_positions, joint_velocities=None):
+        """The joints' new state (the motors' shafts follow)."""
+        self.joint_positions = np.asarray(joint_positions, dtype=float).copy()
+        self.joint_velocities = np.zeros(12) if joint_velocities is None else np.asarray(joint_velocities, float)
+        self._move_motors()
+
+    def applied_joint_torques(self, now):
+        """The torques the motors apply now, at the joints."""
+        motor_torques = np.array([self.motors[j].torque(now) for j in range(12)])
+        return self.mounted.to_joint(np.zeros(12), np.zeros(12), motor_torques)[2]
 
     def _service(self, board, channel, now):
         """Answers the board's frames; returns the replies held back for later."""
@@ -555,3 +578,88 @@ def test_zeroing_sets_every_motor_to_the_calibration_posture_in_menu_mode(capsys
     assert all(line.split("->")[1].strip().startswith(("+0.000", "-0.000")) for line in zeroed)
     assert any("+2.700 ->" in line for line in zeroed if "knee" in line)
     assert lines[-1] == "zeroing done: 12 motors read the calibration posture; nothing was enabled"
+
+
+def _mini_cheetah_layouts():
+    from diagrams import SCENARIOS_DIR
+    from diagrams.hardware import motor_layout
+    from diagrams.scenario import load_scenario
+
+    scenario = load_scenario(SCENARIOS_DIR / "hardware_mini_cheetah.yaml")
+    mixed = motor_layout(scenario)
+    scenario.hardware.directions, scenario.hardware.offsets = [], []
+    return scenario.robot_description(), mixed, motor_layout(scenario)
+
+
+def _joint_space_run(rig, steps=60):
+    """Moves the joints along a smooth path under a PD plus feed-forward
+    command; the host's measurements and the torques the motors apply, at
+    the joints, every tick."""
+    run_until_running(rig)
+    records = []
+    for k in range(steps):
+        phase = 2 * np.pi * k / steps
+        rig.move(
+            rig.start_positions + 0.02 * np.sin(phase + np.arange(12)),
+            2.0 * np.cos(phase + np.arange(12)) / steps * np.pi,
+        )
+        desired = JointCommands(
+            position=rig.start_positions + 0.03 * np.cos(phase + np.arange(12)),
+            velocity=np.full(12, 0.4),
+            kp=np.full(12, 20.0),
+            kd=np.full(12, 0.5),
+            torque=3.0 * np.sin(phase - np.arange(12)),
+        )
+        rig.tick(desired)
+        m = rig.transport.measurements
+        records.append((m.position.copy(), m.velocity.copy(), m.torque.copy(), rig.applied_joint_torques(rig.clock.t)))
+    return [np.array(column) for column in zip(*records)]
+
+
+def test_the_mini_cheetahs_mixed_motor_layout_is_the_same_robot_in_joint_space():
+    """MIT's signs and offsets (hardware_mini_cheetah.yaml) against every
+    motor +1 with no offset: the same joint positions, velocities and
+    measured torques, and the same torques applied at the joints, to the
+    codec's resolution (one layout's motor angles are another's plus an
+    offset, so they quantise apart by up to a step)."""
+    description, mixed, positive = _mini_cheetah_layouts()
+    assert set(mixed.directions()) == {-1.0, 1.0} and np.abs(mixed.offsets()).max() > 4.0
+    runs = []
+    for layout in (mixed, positive):
+        rig = Rig(description, "leg", layout=layout)
+        try:
+            runs.append(_joint_space_run(rig))
+        finally:
+            rig.close()
+    (q1, v1, tau1, applied1), (q2, v2, tau2, applied2) = runs
+    ranges = MINI_CHEETAH_RANGES
+    np.testing.assert_allclose(q1, q2, atol=2 * ranges.resolution("position"))
+    np.testing.assert_allclose(v1, v2, atol=2 * ranges.resolution("velocity"))
+    # measured torque at the joint: the motor's times the knee's belt; two
+    # steps of the motor's torque quantisation, and the PD on the quantised
+    # angles (kp 20 N m / rad at the joint)
+    atol = 2 * 1.555 * ranges.resolution("torque") + 20.0 * 4 * ranges.resolution("position")
+    np.testing.assert_allclose(tau1, tau2, atol=atol)
+    np.testing.assert_allclose(applied1, applied2, atol=atol)
+    assert np.abs(applied1).max() > 1.0  # the motors did push
+
+
+def test_a_motor_mounted_the_other_way_round_is_caught_before_motor_mode(caplog):
+    """The host believes the FR knee turns +1 where it turns -1: the knee
+    reads on the wrong side of its range, and the supervisor does not enable."""
+    description, mixed, _ = _mini_cheetah_layouts()
+    wrong = list(mixed.motors)
+    knee = wrong[2]
+    wrong[2] = dataclasses.replace(knee, direction=-knee.direction)
+    rig = Rig(description, "leg", layout=type(mixed)(tuple(wrong)), motor_layout=mixed)
+    try:
+        rig.tick()  # the motors answer with their positions
+        rig.status = SafetySupervisor.request_enable(rig.status)
+        for _ in range(5):
+            rig.tick()
+        assert rig.status.state in (SupervisorState.DAMPING, SupervisorState.STOPPED)
+        assert not any(motor.motor_mode for motor in rig.motors.values())
+        messages = [r.getMessage() for r in caplog.records if r.levelno >= logging.ERROR]
+        assert any("FR_knee reads" in m and "direction" in m for m in messages), messages
+    finally:
+        rig.close()

@@ -28,6 +28,9 @@ from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, EXIT_MOTOR_MODE
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, RobotDescription
 
 LOGGER = logging.getLogger("cheetah3.safety")
+# how far outside its range a joint may read before motor mode (rad): a
+# robot folded against its stops reads a little past them
+START_MARGIN = 0.3
 # the core's first_command_fault codes
 _STALE_MOTOR, _TILT, _NON_FINITE_MEASUREMENT, _NON_FINITE_COMMAND = 1, 2, 3, 4
 
@@ -204,7 +207,11 @@ class SafetySupervisor:
         state = status.state
         if state == SupervisorState.DISABLED:
             if status.enable_requested and self._all_fresh(now, measured):
-                status = dataclasses.replace(status, state=SupervisorState.ENABLING)
+                misread = self._misread_joint(measured)
+                if misread is None:
+                    status = dataclasses.replace(status, state=SupervisorState.ENABLING)
+                else:
+                    status = self.trip(status, misread, now)
             commands = self._hold(measured)
         elif state == SupervisorState.ENABLING:
             special = ENTER_MOTOR_MODE
@@ -221,6 +228,24 @@ class SafetySupervisor:
             commands = self._hold(measured)
             special = EXIT_MOTOR_MODE
         return SupervisorOutput(commands, special, status)
+
+    def _misread_joint(self, measured: JointMeasurements) -> str | None:
+        """Before motor mode: a joint read far outside its range (beyond
+        START_MARGIN) is a motor whose direction or offset does not match
+        the robot (a mirrored knee reads on the wrong side of zero); enabling
+        would drive it the wrong way."""
+        limits = self.limits
+        outside = (measured.position < limits.position_lower - START_MARGIN) | (
+            measured.position > limits.position_upper + START_MARGIN
+        )
+        if not outside.any():
+            return None
+        j = int(np.flatnonzero(outside)[0])
+        return (
+            f"{JOINT_NAMES[j]} reads {measured.position[j]:+.2f} rad, outside its range "
+            f"[{limits.position_lower[j]:+.2f}, {limits.position_upper[j]:+.2f}]: check its motor's direction and "
+            "offset (hardware.directions, hardware.offsets); not enabling"
+        )
 
     def _all_fresh(self, now: float, measured: JointMeasurements) -> bool:
         return bool(np.all(np.isfinite(measured.reply_time)) and np.all(measured.missed == 0))

@@ -11,6 +11,10 @@
 namespace cheetah3 {
 namespace {
 
+// s: the least time a plausible reply may have moved over since the last
+// (several control periods: replies queued late are read back to back)
+constexpr double kReplyIntervalFloor = 0.005;
+
 constexpr std::uint32_t kErrorFlag = 0x20000000U;
 constexpr std::uint32_t kExtendedMask = 0x1FFFFFFFU;
 constexpr std::size_t kClassicFrameSize = 16;
@@ -122,7 +126,10 @@ ReplyOutcome MotorBusExchange::TakeReply(int channel, const std::uint8_t* data, 
     const double fastest = std::max(std::abs(motor.ranges.velocity.low), std::abs(motor.ranges.velocity.high));
     const double step = (motor.ranges.position.high - motor.ranges.position.low) / ((1u << kPositionBits) - 1u);
     const double jump = std::abs(reply.position - (motor.direction * last_position * n + motor.offset));
-    if (jump > 1.5 * fastest * std::max(now - last_time, 0.0) + 4.0 * step) {
+    // the host's receive times say little of when the motor sampled: a
+    // late reply and the next round's are read back to back; so at least
+    // kReplyIntervalFloor of motion is allowed
+    if (jump > 1.5 * fastest * std::max(now - last_time, kReplyIntervalFloor) + 4.0 * step) {
       ++measurements.implausible[joint];
       return ReplyOutcome::kImplausible;
     }

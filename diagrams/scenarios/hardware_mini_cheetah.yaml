@@ -2,7 +2,11 @@
 # diagrams/scenarios/hardware_mini_cheetah.yaml --emulate --out DIR): one leg
 # per bus (ids 1 ab/ad, 2 hip, 3 knee), the Mini Cheetah motors' CAN ranges
 # (+-12.5 rad, +-65 rad/s, kp 0-500, kd 0-5, +-18 N m at the actuator) and
-# the knee's 1.555:1 belt after its actuator; stand, then trot at 0.5 m/s.
+# the knee's 1.555:1 belt after its actuator, and the motors mounted as on the
+# MIT robot: signs per leg (ab/ad -1, -1, +1, +1; hip and knee -1, +1, -1, +1
+# for FR, FL, HR, HL) and zero offsets (hips +-pi/2, knees +-4.35 rad), as
+# MIT's host code converts them (the emulator takes the same layout); stand,
+# then trot at 0.5 m/s.
 # The leg loop runs at 1 kHz, as on the Cheetah 3. At the MIT Mini
 # Cheetah's 500 Hz (and a 14 ms MPC step) the emulated robot fell at 6.9 s,
 # though in simulation 500 Hz holds 0.51 m/s; what differs is the hardware
@@ -17,3 +21,6 @@ commands:
 hardware:
   ranges: mini_cheetah
   transmissions: [1.0, 1.0, 1.555]
+  # canonical order: FR, FL, HR, HL, each ab/ad, hip, knee
+  directions: [-1, -1, -1, -1, 1, 1, 1, -1, -1, 1, 1, 1]
+  offsets: [0.0, 1.5708, 4.35, 0.0, -1.5708, -4.35, 0.0, -1.5708, -4.35, 0.0, 1.5708, 4.35]
