@@ -26,7 +26,7 @@ import pandas as pd  # noqa: E402
 
 from analysis.sweep import SweepRunner, grid, open_client  # noqa: E402
 
-LATENCIES = [0.0, 0.01, 0.02, 0.03, 0.04, 0.06, 0.08, 0.1, 0.13, 0.16]  # s
+LATENCIES = [0.0, 0.01, 0.02, 0.025, 0.03, 0.035, 0.04, 0.06, 0.08, 0.1, 0.13, 0.16]  # s
 SEEDS = [1, 2, 3, 4]
 SPEED_TOLERANCE = 0.1  # of the command
 
