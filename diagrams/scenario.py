@@ -414,6 +414,15 @@ def validate_scenario(scenario: Scenario) -> None:
         f"hardware.modes.body_height: must lie in ({low:.3g}, {high:.3g}) m on the {scenario.robot}",
     )
     validate_controller(scenario.controller, scenario.plant_time_step)
+    period = scenario.controller.leg_control_period
+    if scenario.controller.mpc.dt is None:
+        for name in dict.fromkeys(segment.gait for segment in scenario.commands):
+            step = scenario.gait_library()[name].mpc_dt
+            _require(
+                is_multiple(step, period),
+                f"controller.leg_control_period: {period} s does not divide the {name} gait's MPC step "
+                f"({step:.3g} s) on the {scenario.robot}; set controller.mpc.dt to a multiple of it",
+            )
 
 
 def _warn_beyond_envelopes(scenario: Scenario) -> None:

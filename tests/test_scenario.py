@@ -50,6 +50,10 @@ def test_shipped_scenarios_load(name):
             "controller.mpc.dt: 0.0333 s is not a multiple of leg_control_period 0.001 s",
         ),
         ("controller: {mpc: {mu: 0}}", "controller.mpc.mu: must be positive"),
+        (
+            "{robot: mini_cheetah, controller: {leg_control_period: 0.002}}",
+            "controller.leg_control_period: 0.002 s does not divide the stand gait's MPC step (0.013 s)",
+        ),
         ("controller: {mpc: {solver: qpoases}}", "controller.mpc.solver: unknown value 'qpoases'; choose one of"),
         ("controller: {mpc: {f_min: 700}}", "controller.mpc.f_min: must be below f_max (666.0 N), got 700.0"),
         ("controller: {estimator: {trust_window: 0.7}}", "controller.estimator.trust_window: must lie in [0, 0.5]"),

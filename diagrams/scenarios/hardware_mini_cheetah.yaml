@@ -8,10 +8,10 @@
 # MIT's host code converts them (the emulator takes the same layout); stand,
 # then trot at 0.5 m/s.
 # The leg loop runs at 1 kHz, as on the Cheetah 3. At the MIT Mini
-# Cheetah's 500 Hz (and a 14 ms MPC step) the emulated robot fell at 6.9 s,
-# though in simulation 500 Hz holds 0.51 m/s; what differs is the hardware
-# path (each reply reports the state before its frame, a tick old; the CAN
-# encoding's resolution), and which of these fells it is not yet known.
+# Cheetah's 500 Hz (leg_control_period 0.002 and a 14 ms MPC step) an earlier
+# emulated run (all-positive layout, double-precision codec) fell at 6.9 s,
+# cause not identified; with this layout and the single-precision codec one
+# 30 s run at 500 Hz trotted 15.4 m at 0.52 m/s without a fall.
 robot: mini_cheetah
 duration: 8.0
 commands:
