@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from cheetah3.mpc.force_planner import SolveStatus
 from cheetah3.robot.robot_state import POSITION, RobotState
 from diagrams.runner import ScenarioRun
 from diagrams.scenario import Scenario
@@ -76,7 +75,7 @@ def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dic
     final = times >= (run.duration - FINAL_WINDOW)
     after_first_second = times >= 1.0
     solve_ms = np.array([record.solve_time for record in run.mpc_records]) * 1e3
-    failures = sum(record.status == SolveStatus.FAILED for record in run.mpc_records)
+    totals = run.mpc_totals
     return {
         "scenario": name,
         "fell": bool(run.fell),
@@ -96,14 +95,14 @@ def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dic
         "mpc_solve_ms": {
             "median": float(np.median(solve_ms)),
             "p99": float(np.percentile(solve_ms, 99)),
-            "max": float(np.max(solve_ms)),
+            "max": float(max(np.max(solve_ms), 1e3 * totals["max_solve_time"])),
         },
-        "mpc_solves": len(run.mpc_records),
-        "mpc_failures": int(failures),
+        "mpc_solves": totals["updates"],
+        "mpc_failures": totals["failures"],
         # non-finite values that reached the controller and were kept from the plant or the motors
         "non_finite": {
             "estimator_samples": int(run.non_finite.get("estimator_samples", 0)),
-            "mpc_updates": int(sum(record.status == SolveStatus.NON_FINITE for record in run.mpc_records)),
+            "mpc_updates": totals["non_finite"],
             "leg_controller_ticks": int(run.non_finite.get("leg_controller_ticks", 0)),
         },
         "real_time_factor": float(run.duration / run.wall_time) if run.wall_time > 0 else None,

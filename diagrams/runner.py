@@ -35,7 +35,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
-from cheetah3.signals import LegStateVector, MpcPlanVector
+from cheetah3.signals import LegStateVector, MpcPlanVector, MpcSolveRecordVector
 from cheetah3.systems.convex_mpc import MpcSolveRecord, solve_records
 from cheetah3.systems.operator_command import OperatorCommandSource
 from cheetah3.systems.operator_input import OperatorInput
@@ -172,10 +172,10 @@ def build_diagram(
     truth = station.truth_port(robot, estimate_port)
     state_logger = estimate_logger if truth is estimate_port else LogVectorOutput(truth, builder, period)
     signal_loggers = {name: LogVectorOutput(control.GetOutputPort(name), builder, period) for name in LOGGED_SIGNALS}
-    # sampled every check of the MPC, so that no update goes unlogged
-    solve_logger = LogVectorOutput(
-        control.GetOutputPort("solve_record"), builder, scenario.controller.leg_control_period
-    )
+    # sampled at the log period like the other signals (every tick would
+    # take 48 kB a second): an update followed by another within a period
+    # is missed by the log, not by the record's counts (ScenarioRun.mpc_totals)
+    solve_logger = LogVectorOutput(control.GetOutputPort("solve_record"), builder, period)
     station.add_loggers(builder, robot, period)
     if meshcat is not None:
         station.add_live_view(builder, robot, description, meshcat, estimate_port)
@@ -228,6 +228,9 @@ class ScenarioRun:
     loop_timing: LoopTiming | None = None
     non_finite: dict = dataclasses.field(default_factory=dict)
     hardware: dict = dataclasses.field(default_factory=dict)
+    # the MPC's counts over the whole run (updates, failures, non_finite) and
+    # its longest solve (s): exact, where mpc_records is sampled
+    mpc_totals: dict = dataclasses.field(default_factory=dict)
 
 
 def new_context(run: RunDiagram, seed: int | None = None):
@@ -355,7 +358,19 @@ def _recorded(run, context, clock, fell_at, duration, wall_time, interrupted) ->
             "leg_controller_ticks": run.controller.leg_controller.non_finite_ticks(context),
         },
         hardware=record.hardware,
+        mpc_totals=_mpc_totals(run, context),
     )
+
+
+def _mpc_totals(run: RunDiagram, context) -> dict:
+    mpc = run.controller.mpc
+    last = MpcSolveRecordVector(mpc.GetOutputPort("solve_record").Eval(mpc.GetMyContextFromRoot(context)))
+    return {
+        "updates": int(last.updates()),
+        "failures": int(last.failures()),
+        "non_finite": int(last.non_finite()),
+        "max_solve_time": float(last.max_solve_time()),
+    }
 
 
 __all__ = [

@@ -2,7 +2,7 @@
 fresh contexts with the same seed gives bit-identical logs, and a context
 cloned mid-run and both copies advanced give bit-identical states. The only
 entries that differ are the MPC's wall-clock timings of its solves
-(MpcSolveRecordVector's solve_time and update_time), measurements of the
+(MpcSolveRecordVector's solve_time, update_time and max_solve_time), measurements of the
 machine that nothing reads back into the run. Drake's own RandomSimulation
 and MonteCarloSimulation run the built diagram the same way."""
 
@@ -17,7 +17,7 @@ from diagrams.monte_carlo import monte_carlo_trials, random_trial
 from diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
 from diagrams.scenario import Disturbance, load_scenario
 
-WALL_CLOCK = [MpcSolveRecordVector.slice("solve_time"), MpcSolveRecordVector.slice("update_time")]
+WALL_CLOCK = [MpcSolveRecordVector.slice(name) for name in ("solve_time", "update_time", "max_solve_time")]
 
 
 @pytest.fixture(scope="module")

@@ -39,7 +39,11 @@ def _trot_with_every_nth_solve_replaced(n: int, replacement):
 def test_failed_qps_fall_back_and_are_counted():
     metrics, run = _trot_with_every_nth_solve_replaced(3, lambda guess: MathematicalProgramResult())
     assert not metrics["fell"]
-    assert metrics["mpc_failures"] == sum(r.status == SolveStatus.FAILED for r in run.mpc_records) >= 25
+    # every third solve replaced: a third of the updates failed, each counted
+    # (the log samples the records; the MPC's counts hold every update)
+    assert metrics["mpc_failures"] == run.mpc_totals["failures"] >= 25
+    assert abs(metrics["mpc_failures"] - metrics["mpc_solves"] / 3) <= 1
+    assert metrics["mpc_failures"] >= sum(r.status == SolveStatus.FAILED for r in run.mpc_records) > 0
     assert metrics["segments"][1]["mean_vx"] == pytest.approx(1.0, abs=0.15)
 
 

@@ -181,6 +181,9 @@ MPC_SOLVE_RECORD = Layout(
         Field("status", 1, "SolveStatus code of the last update"),
         Field("num_variables", 1, "decision variables of its QP (3 per stance foot-step)"),
         Field("update_time", 1, "the whole update, its inputs' evaluation included (s of wall time)"),
+        Field("failures", 1, "how many updates have failed to solve (a count)"),
+        Field("non_finite", 1, "how many updates found a non-finite input and kept the last plan (a count)"),
+        Field("max_solve_time", 1, "the longest solve_time so far (s of wall time)"),
     ),
 )
 

@@ -38,8 +38,11 @@ class MpcSolveRecord:
 
 def solve_records(log: np.ndarray) -> list[MpcSolveRecord]:
     """The updates in a log of ConvexMpc's `solve_record` output, (n,
-    MpcSolveRecordVector) sampled at least once per update (its check
-    period): one record per update, in order."""
+    MpcSolveRecordVector): one record per update seen, in order. A log
+    sampled at the MPC's check period sees every update; one sampled more
+    slowly (a run's log period) misses an update followed by another within
+    a sample, which the record's counts (updates, failures, non_finite) and
+    its max_solve_time still hold."""
     records, last = [], 0
     for row in log:
         entry = MpcSolveRecordVector(row)
@@ -113,8 +116,9 @@ class ConvexMpc(LeafSystem):
         (for the leg controller, which applies the forces of the step it is
         in).
       solve_record (MpcSolveRecordVector): the last update (its count, time,
-        status, size and timings), for a logger sampling it every check
-        period (solve_records() turns such a log into records).
+        status, size and timings) and the counts of every update, failed
+        and non-finite one, with the longest solve, for a logger
+        (solve_records() turns its log into records).
 
     State: the plan; the cadence (MpcCadenceVector: the surprises of the last
     plan, the time of the last regular plan); the solve record. The last plan
@@ -249,6 +253,11 @@ class ConvexMpc(LeafSystem):
         record.set_time(t)
         record.set_solve_time(solution.solve_time)
         record.set_status(solution.status)
+        if solution.status == SolveStatus.FAILED:
+            record.set_failures(record.failures() + 1)
+        elif solution.status == SolveStatus.NON_FINITE:
+            record.set_non_finite(record.non_finite() + 1)
+        record.set_max_solve_time(max(record.max_solve_time(), solution.solve_time))
         record.set_num_variables(solution.num_variables)
         record.set_update_time(time.perf_counter() - start)
 
