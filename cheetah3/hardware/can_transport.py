@@ -165,21 +165,16 @@ class CanMotorTransport:
             self._socket_buses[index].forget_peer(peer)
             self._peers_given[index] = None  # the core gets the bus's peers anew next round
 
+    def _measurement_arrays(self) -> tuple:
+        """The arrays the core writes a reply into (MotorBusExchange's
+        take_reply and receive), in its order."""
+        m = self.measurements
+        return m.position, m.velocity, m.torque, m.reply_time, m.missed, self._awaiting, m.implausible
+
     def _receive_on_sockets(self, max_frames: int) -> tuple[int, int]:
         """One pass of the core over the buses (at most `max_frames` frames
         each): (frames read, motors' replies taken)."""
-        m = self.measurements
-        report = self._sockets.receive(
-            max_frames,
-            self.clock(),
-            m.position,
-            m.velocity,
-            m.torque,
-            m.reply_time,
-            m.missed,
-            self._awaiting,
-            m.implausible,
-        )
+        report = self._sockets.receive(max_frames, self.clock(), *self._measurement_arrays())
         counters = self.counters
         counters.received += report.replies
         if report.corrupt:
@@ -267,16 +262,7 @@ class CanMotorTransport:
         data = bytes(message.data)
         m = self.measurements
         outcome = self._exchange.take_reply(
-            self._channel_index[channel],
-            data,
-            self.clock(),
-            m.position,
-            m.velocity,
-            m.torque,
-            m.reply_time,
-            m.missed,
-            self._awaiting,
-            m.implausible,
+            self._channel_index[channel], data, self.clock(), *self._measurement_arrays()
         )
         if outcome == _CORRUPT:
             self.counters.corrupt_frames += 1
