@@ -122,6 +122,13 @@ def _write_outputs(args, scenario, run, description, out: Path, extra: dict | No
         f"  MPC update median {solve['median']:.2f} ms, p99 {solve['p99']:.2f} ms, max {solve['max']:.2f} ms; "
         f"{metrics['mpc_failures']} failures; real-time factor {metrics['real_time_factor']:.2f}"
     )
+    if "mpc_planner" in metrics:
+        planner = metrics["mpc_planner"]
+        print(
+            f"  MPC planner process: {planner['requested']} plans asked for, {planner['delivered']} delivered "
+            f"({planner['late']} late, {planner['dropped']} dropped), longest latency "
+            f"{planner['max_latency'] * 1e3:.2f} ms"
+        )
     written = "metrics.json, plots" + ("" if args.no_recording else ", run.rrd")
     print(f"  wrote {written} in {out}")
     return metrics

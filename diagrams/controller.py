@@ -24,6 +24,9 @@ Output ports:
   (MpcSolveRecordVector), foot_forces (12), swing_targets (12): for logging
   and analysis; the fields of a named vector are read by name, no selector
   system stands in for them.
+  With the MPC planning in a process of its own (asynchronous_planner):
+  planner_link (PlannerLinkVector) and planner_fault (abstract str) of
+  AsynchronousMpc, for a robot's safety supervisor.
 """
 
 from __future__ import annotations
@@ -35,12 +38,16 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from cheetah3.config_fields import is_multiple, validate
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
+from cheetah3.mpc.plan_update import ForcePlanUpdate
+from cheetah3.mpc.planner_process import PlannerProcess
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.systems.asynchronous_mpc import AsynchronousMpc
 from cheetah3.systems.convex_mpc import ConvexMpc
 from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.gait_clock import GaitClock
 from cheetah3.systems.leg_controller import LegController
+from cheetah3.systems.mpc_cadence import MpcCadence
 from cheetah3.systems.operator_input import OperatorInput
 from cheetah3.systems.plan_handover import PlanHandover
 from cheetah3.systems.reference import ReferenceTrajectory
@@ -48,14 +55,19 @@ from cheetah3.systems.reference import ReferenceTrajectory
 
 @dataclasses.dataclass
 class LocomotionController:
-    """The built controller diagram and handles to its systems."""
+    """The built controller diagram and handles to its systems; `close()`
+    ends its planner process, if it has one."""
 
     diagram: Diagram
     operator: OperatorInput
     gait_clock: GaitClock
-    mpc: ConvexMpc
+    mpc: MpcCadence
     leg_controller: LegController
     body: LumpedBody
+
+    def close(self) -> None:
+        if isinstance(self.mpc, AsynchronousMpc):
+            self.mpc.planner.close()
 
 
 def make_locomotion_controller(
@@ -63,10 +75,13 @@ def make_locomotion_controller(
     config: ControllerConfig,
     operator: OperatorInput,
     actuators: ActuatorConfig | None = None,
+    asynchronous_planner: bool = False,
 ) -> LocomotionController:
     """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs;
     `actuators` are the motors the MPC keeps its forces within (default: the
-    Cheetah 3's)."""
+    Cheetah 3's). `asynchronous_planner`: the MPC plans in a process of its
+    own beside the loop (AsynchronousMpc, for a robot; started here, ended
+    by the controller's close()), else inside the tick (ConvexMpc)."""
     validate(config, "controller")
     period = config.leg_control_period
     if config.mpc.dt is None:
@@ -89,7 +104,11 @@ def make_locomotion_controller(
         ),
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
-    mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))
+    if asynchronous_planner:
+        planner = PlannerProcess(ForcePlanUpdate, (description, body, config.mpc, actuators), config.mpc.horizon)
+        mpc = builder.AddNamedSystem("mpc", AsynchronousMpc(planner, config.mpc, period))
+    else:
+        mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))
     legs = builder.AddNamedSystem("leg_controller", LegController(description, config))
 
     connect = builder.Connect
@@ -125,6 +144,9 @@ def make_locomotion_controller(
     ):
         for name in names:
             builder.ExportOutput(system.GetOutputPort(name), name)
+    if asynchronous_planner:
+        for name in ("planner_link", "planner_fault"):
+            builder.ExportOutput(mpc.GetOutputPort(name), name)
     diagram = builder.Build()
     diagram.set_name("locomotion_controller")
     return LocomotionController(diagram, operator, clock, mpc, legs, body)

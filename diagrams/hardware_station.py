@@ -6,6 +6,8 @@ boards backed by a MultibodyPlant, diagrams.emulated_robot).
 
 Ports beyond the station's own:
   mode_request (abstract OperatorMode, in): the operator's request.
+  controller_fault (abstract str, in): a fault of the controller (its
+    planner's), for the supervisor; see CanLegHardware.
   operator_mode (abstract OperatorMode), supervisor_status (abstract
     SupervisorStatus), reply_age (12), motor_exchange (MotorExchangeVector):
     see CanLegHardware.
@@ -193,6 +195,7 @@ class HardwareStation(Station):
             builder.Connect(imu.get_output_port(), legs.GetInputPort("imu"))
             builder.ExportInput(legs.GetInputPort("joint_torques"), "joint_torques")
             builder.ExportInput(legs.GetInputPort("mode_request"), "mode_request")
+            builder.ExportInput(legs.GetInputPort("controller_fault"), "controller_fault")
             builder.ExportOutput(imu.get_output_port(), "imu")
             for name in (
                 "joint_encoders",
@@ -228,9 +231,13 @@ class HardwareStation(Station):
     def truth_port(self, station_system, estimate_port):
         return estimate_port if self.rig is None else station_system.GetOutputPort("ground_truth")
 
-    def connect_modes(self, builder, station_system, control_system) -> None:
+    def connect_supervision(self, builder, station_system, control_system) -> None:
         builder.Connect(control_system.GetOutputPort("mode_request"), station_system.GetInputPort("mode_request"))
         builder.Connect(station_system.GetOutputPort("operator_mode"), control_system.GetInputPort("operator_mode"))
+        if control_system.HasOutputPort("planner_fault"):
+            builder.Connect(
+                control_system.GetOutputPort("planner_fault"), station_system.GetInputPort("controller_fault")
+            )
 
     def add_loggers(self, builder, station_system, period: float) -> None:
         self._exchange_logger = LogVectorOutput(station_system.GetOutputPort("motor_exchange"), builder, self.period)

@@ -76,7 +76,7 @@ def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dic
     after_first_second = times >= 1.0
     solve_ms = np.array([record.solve_time for record in run.mpc_records]) * 1e3
     totals = run.mpc_totals
-    return {
+    metrics = {
         "scenario": name,
         "fell": bool(run.fell),
         "interrupted": bool(run.interrupted),
@@ -109,3 +109,7 @@ def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dic
         "wall_time": float(run.wall_time),
         "segments": segment_metrics(scenario, run, motion),
     }
+    if "planner" in totals:
+        # a planner process beside the loop: its plans asked for, delivered, late and dropped
+        metrics["mpc_planner"] = totals["planner"]
+    return metrics

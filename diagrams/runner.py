@@ -35,7 +35,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
-from cheetah3.signals import LegStateVector, MpcPlanVector, MpcSolveRecordVector
+from cheetah3.signals import LegStateVector, MpcPlanVector, MpcSolveRecordVector, PlannerLinkVector
 from cheetah3.systems.convex_mpc import MpcSolveRecord, solve_records
 from cheetah3.systems.operator_command import OperatorCommandSource
 from cheetah3.systems.operator_input import OperatorInput
@@ -148,7 +148,13 @@ def build_diagram(
             scenario.initial_body_height,
             scenario.gait_library(),
         )
-    controller = make_locomotion_controller(description, scenario.controller, operator, scenario.actuators)
+    controller = make_locomotion_controller(
+        description,
+        scenario.controller,
+        operator,
+        scenario.actuators,
+        asynchronous_planner=hardware and scenario.hardware.planner == "process",
+    )
     control = builder.AddNamedSystem("controller", controller.diagram)
     estimator = None
     if station.feeds_ground_truth(scenario):
@@ -164,7 +170,7 @@ def build_diagram(
         builder.Connect(estimator.get_output_port(), control.GetInputPort("robot_state"))
     builder.Connect(control.GetOutputPort("joint_torques"), robot.GetInputPort("joint_torques"))
     builder.Connect(robot.GetOutputPort("measured_torques"), control.GetInputPort("measured_torques"))
-    station.connect_modes(builder, robot, control)
+    station.connect_supervision(builder, robot, control)
 
     period = scenario.log_period
     estimate_port = None if estimator is None else estimator.get_output_port()
@@ -298,6 +304,7 @@ def run_diagram(
     finally:
         gc.unfreeze()
         station.close()
+        run.controller.close()
     return _recorded(run, context, clock, fell_at, duration, wall_time, interrupted)
 
 
@@ -363,14 +370,27 @@ def _recorded(run, context, clock, fell_at, duration, wall_time, interrupted) ->
 
 
 def _mpc_totals(run: RunDiagram, context) -> dict:
+    """The MPC's counts; with a planner process, its link's too (plans
+    requested, delivered, late, dropped, the longest latency, s)."""
     mpc = run.controller.mpc
-    last = MpcSolveRecordVector(mpc.GetOutputPort("solve_record").Eval(mpc.GetMyContextFromRoot(context)))
-    return {
+    mpc_context = mpc.GetMyContextFromRoot(context)
+    last = MpcSolveRecordVector(mpc.GetOutputPort("solve_record").Eval(mpc_context))
+    totals = {
         "updates": int(last.updates()),
         "failures": int(last.failures()),
         "non_finite": int(last.non_finite()),
         "max_solve_time": float(last.max_solve_time()),
     }
+    if mpc.HasOutputPort("planner_link"):
+        link = PlannerLinkVector(mpc.GetOutputPort("planner_link").Eval(mpc_context))
+        totals["planner"] = {
+            "requested": int(link.requested()),
+            "delivered": int(link.delivered()),
+            "late": int(link.late()),
+            "dropped": int(link.dropped()),
+            "max_latency": float(link.max_latency()),
+        }
+    return totals
 
 
 __all__ = [

@@ -46,6 +46,8 @@ OPERATOR_MODE_NAMES = tuple(mode.value for mode in OperatorMode)
 # impacts of a gallop's single-foot landings then slide the foot (the
 # gallop fell at 2 m/s on it, and holds 2.9 m/s on "similar" or "sap").
 CONTACT_APPROXIMATIONS = ("similar", "sap", "lagged", "tamsi")
+# where the MPC plans on hardware (HardwareSettings.planner)
+MPC_PLANNERS = ("process", "in_loop")
 DEFAULT_CONTACT_APPROXIMATION = "similar"
 
 
@@ -108,6 +110,10 @@ class HardwareSettings:
     VectorNav IMU in the Cheetah 3's binary output (cheetah3.hardware.vectornav);
     empty for none (only --emulate then runs). modes: the operator modes'
     gains and postures (the commands' `mode` fields ask for the modes).
+    planner: where the MPC plans, one of MPC_PLANNERS: "process" (the
+    default: in a process of its own beside the loop, AsynchronousMpc, as
+    the paper's Fig. 2 runs it) or "in_loop" (inside the loop's tick,
+    ConvexMpc, as a simulation does: the loop then waits for each plan).
     """
 
     interface: str = "virtual"
@@ -121,6 +127,7 @@ class HardwareSettings:
     imu_port: str = ""
     imu_baud: int = 115200
     modes: OperatorModeConfig = dataclasses.field(default_factory=OperatorModeConfig)
+    planner: str = "process"
 
 
 @dataclasses.dataclass
@@ -405,6 +412,10 @@ def validate_scenario(scenario: Scenario) -> None:
         len(hardware.offsets) in (0, 12), f"hardware.offsets: needs 12 values (rad, or none), got {hardware.offsets}"
     )
     _require(hardware.reply_budget > 0, "hardware.reply_budget: must be positive")
+    _require(
+        hardware.planner in MPC_PLANNERS,
+        f"hardware.planner: unknown planner {hardware.planner!r}; choose one of {MPC_PLANNERS}",
+    )
     _require(hardware.imu_baud > 0, f"hardware.imu_baud: must be positive, got {hardware.imu_baud}")
     modes = hardware.modes
     validate(modes, "hardware.modes")

@@ -101,9 +101,9 @@ class SimulatedStation(Station):
     def truth_port(self, station_system, estimate_port):
         return station_system.GetOutputPort("ground_truth")
 
-    def connect_modes(self, builder, station_system, control_system) -> None:
+    def connect_supervision(self, builder, station_system, control_system) -> None:
         """Nothing: a simulation walks throughout (the MPC's operator_mode
-        left unconnected)."""
+        left unconnected), and no supervisor stops it."""
 
     def add_loggers(self, builder, station_system, period: float) -> None:
         plant, model = self.robot.plant, self.robot.model

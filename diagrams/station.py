@@ -71,9 +71,11 @@ class Station(abc.ABC):
         truth where there is one, else `estimate_port` (the estimator's)."""
 
     @abc.abstractmethod
-    def connect_modes(self, builder, station_system, control_system) -> None:
-        """Connects the operator's mode requests and the station's operator
-        mode (a robot's); a simulation walks throughout."""
+    def connect_supervision(self, builder, station_system, control_system) -> None:
+        """Connects what a robot's operator modes and safety supervisor
+        exchange with the controller: the operator's mode requests, the
+        station's operator mode, and the controller's faults (its planner's);
+        a simulation has none (it walks throughout)."""
 
     @abc.abstractmethod
     def add_loggers(self, builder, station_system, period: float) -> None:

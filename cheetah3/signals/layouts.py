@@ -197,6 +197,47 @@ MPC_CADENCE = Layout(
     ),
 )
 
+MPC_REQUEST = Layout(
+    "MpcRequestVector",
+    "mpc_request",
+    "What one MPC update plans from, sampled at one instant: the robot's state, the reference, the contact "
+    "schedule and the footholds of that instant, and the plan in use then (its warm start). A planner that runs "
+    "beside the control loop (cheetah3.mpc.planner_process) gets it whole and needs nothing else.",
+    (
+        Field("time", 1, "when it was sampled (s): the plan's stamp"),
+        Field("step", 1, "the MPC step to plan with (s)"),
+        Field("robot_state", ROBOT_STATE.size(), "RobotStateVector of that instant"),
+        Field("reference", 13, "per step, the reference single-rigid-body state", True),
+        Field("contact_schedule", NUM_LEGS, "per step, 1 where a foot is planned in stance", True),
+        Field("footholds", 3 * NUM_LEGS, "per foot, the next touchdown, world frame (m)"),
+        Field("previous_forces", 3 * NUM_LEGS, "per step and foot, the forces of the plan in use (N)", True),
+        Field("previous_time", 1, "the plan in use's stamp (s; -inf: none, plan cold)"),
+        Field("previous_step", 1, "the plan in use's step (s)"),
+    ),
+)
+
+PLANNER_LINK = Layout(
+    "PlannerLinkVector",
+    "planner_link",
+    "The link between the control loop and an MPC planner beside it (AsynchronousMpc): the plans asked for and "
+    "delivered, and the fault that ends the run when the planner stops answering. Latencies are wall-clock "
+    "measurements on a robot.",
+    (
+        Field("requested", 1, "plans asked for (a count)"),
+        Field("delivered", 1, "plans that arrived and were put in use (a count)"),
+        Field("late", 1, "of those, the ones that arrived after their own first step had ended (a count)"),
+        Field("dropped", 1, "plans that arrived after a newer one was in use, never used (a count)"),
+        Field("last_latency", 1, "the last delivered plan's arrival minus its stamp (s)"),
+        Field("max_latency", 1, "the longest of those (s)"),
+        Field("oldest_pending", 1, "the stamp of the oldest plan asked for and not yet arrived (s; NaN: none)"),
+        Field(
+            "fault",
+            1,
+            "PlannerFault code: 0 none, 1 the planner stopped (its process ended), 2 no plan within a horizon",
+        ),
+    ),
+)
+
 DETECTOR_STATE = Layout(
     "DetectorStateVector",
     "detector_state",
@@ -259,6 +300,8 @@ LAYOUTS: tuple[Layout, ...] = (
     MPC_PLAN,
     MPC_SOLVE_RECORD,
     MPC_CADENCE,
+    MPC_REQUEST,
+    PLANNER_LINK,
     DETECTOR_STATE,
     TICK_MEMORY,
     ESTIMATOR_STATE,

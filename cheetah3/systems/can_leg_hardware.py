@@ -17,6 +17,10 @@ Input ports:
     released.
   mode_request (abstract OperatorMode, optional): the mode the operator
     asks for; a change is a request. Unconnected: no request.
+  controller_fault (abstract str, optional): a fault of the controller
+    ("" for none: an MPC planner that stopped answering, AsynchronousMpc's
+    planner_fault); one that is not empty trips the supervisor (a damped
+    stop, the fault in its one log line). Unconnected: none.
 Output ports:
   joint_encoders (JointEncoderVector): measured joint positions, then
     velocities; NaN for a motor that has never answered.
@@ -89,6 +93,7 @@ class CanLegHardware(LeafSystem):
         self._imu = self.DeclareVectorInputPort("imu", ImuSampleVector.size())
         self._estop = self.DeclareAbstractInputPort("estop", AbstractValue.Make(False))
         self._mode_request = self.DeclareAbstractInputPort("mode_request", AbstractValue.Make(initial_mode))
+        self._controller_fault = self.DeclareAbstractInputPort("controller_fault", AbstractValue.Make(""))
         # unknown (NaN) until the motors answer, so that no consumer takes
         # the start-up for a robot with straight legs
         unknown = np.full(NUM_JOINTS, np.nan)
@@ -175,6 +180,10 @@ class CanLegHardware(LeafSystem):
         if all(map(math.isfinite, quaternion)) and sum(c * c for c in quaternion) > 0.25:
             roll_pitch = roll_pitch_from_quaternion(quaternion)
         desired, held = self._desired(context, self._held(context), now, torques, measured)
+        if self._controller_fault.HasValue(context):
+            fault = self._controller_fault.Eval(context)
+            if fault:
+                held = dataclasses.replace(held, supervisor=self.supervisor.trip(held.supervisor, fault, now))
         output = self.supervisor.step(held.supervisor, now, desired, measured, roll_pitch, estop)
         self.transport.send(output.commands, output.special)
         device_start = time.perf_counter()

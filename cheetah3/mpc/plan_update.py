@@ -1,0 +1,125 @@
+"""One MPC update as a function: from what it plans on, sampled at one
+instant (an MpcRequestVector: the robot's state, the reference, the contact
+schedule, the footholds and the plan in use), to the published plan (an
+MpcPlanVector stamped with the request's time).
+
+The same function serves the MPC inside the control loop (ConvexMpc) and
+the planner beside it, in its own process (cheetah3.mpc.planner_process),
+so that both plan alike from the same request: nothing but the request goes
+in, and the planner keeps nothing between updates (the warm start is the
+request's plan in use).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cheetah3.controller_config import MpcConfig
+from cheetah3.mpc.force_planner import NUM_FEET, CondensedForcePlanner, ForcePlan, TorqueBounds
+from cheetah3.mpc.lumped_body import LumpedBody
+from cheetah3.mpc.single_rigid_body import COM_POSITION, STATE_SIZE
+from cheetah3.robot.actuator_model import ActuatorConfig, torque_limits
+from cheetah3.robot.leg_kinematics import LegKinematics, LegState
+from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.robot.robot_state import RobotState
+from cheetah3.signals import MpcPlanVector, MpcRequestVector
+
+
+def horizon_foot_positions(
+    foot_positions_world: np.ndarray,
+    footholds: np.ndarray,
+    contact_schedule: np.ndarray,
+    com_positions: np.ndarray,
+) -> np.ndarray:
+    """(k, 4, 3) r_i per MPC step: from the CoM of that step to foot i.
+
+    A foot in stance from now until step j pushes where it stands now; a foot
+    that lands later in the horizon pushes at its planned foothold.
+
+    Args:
+      foot_positions_world: (4, 3) feet now. footholds: (4, 3) next touchdowns.
+      contact_schedule: (k, 4). com_positions: (k, 3) CoM at the start of each step.
+    """
+    in_stance_since_now = np.cumprod(contact_schedule > 0.5, axis=0).astype(bool)
+    feet = np.where(in_stance_since_now[:, :, None], foot_positions_world[None], footholds[None])
+    return feet - com_positions[:, None, :]
+
+
+class ForcePlanUpdate:
+    """The MPC's update of Sec. IV: the single-rigid-body state of the
+    request's robot state, the feet's lever arms over the horizon, the
+    joint-torque bounds (eq. 4, with mpc.torque_limits), and the condensed
+    QP's forces (CondensedForcePlanner), warm-started from the plan in use.
+
+    `actuators`: the motors the forces are kept within (default: the
+    Cheetah 3's)."""
+
+    def __init__(
+        self,
+        description: RobotDescription,
+        body: LumpedBody,
+        config: MpcConfig,
+        actuators: ActuatorConfig | None = None,
+    ):
+        self._config = config
+        self._body = body
+        self._effort_limits = description.effort_limits
+        self._actuators = ActuatorConfig() if actuators is None else actuators
+        self._kinematics = LegKinematics(description)
+        self.planner = CondensedForcePlanner(config, body.mass, body.inertia, body.gravity)
+
+    @property
+    def horizon(self) -> int:
+        return self._config.horizon
+
+    def plan(self, request: MpcRequestVector) -> tuple[np.ndarray, ForcePlan]:
+        """(the MpcPlanVector's values, the planner's ForcePlan) of `request`:
+        the forces of its k steps, its footholds, stamped with its time and
+        step."""
+        k = self._config.horizon
+        dt = float(request.step())
+        robot = RobotState.from_vector(request.robot_state())
+        x0 = self._body.state(robot)
+        reference = request.reference().reshape(k, STATE_SIZE)
+        schedule = request.contact_schedule().reshape(k, NUM_FEET)
+        legs = None
+        if self._config.torque_limits:
+            legs = self._kinematics.evaluate(robot.joint_positions, robot.joint_velocities, robot.gravity_in_body)
+            feet_body = legs.foot_positions
+        else:
+            feet_body = self._kinematics.foot_positions(robot.joint_positions)
+        feet_now = robot.position + feet_body @ robot.rotation.T
+        footholds = request.footholds()
+        com_positions = np.vstack([x0[COM_POSITION], reference[:-1, COM_POSITION]])
+        relative = horizon_foot_positions(feet_now, footholds.reshape(NUM_FEET, 3), schedule, com_positions)
+        previous_time = float(request.previous_time())
+        first_plan = not np.isfinite(previous_time)
+        t = float(request.time())
+        shift = 0 if first_plan else int(round((t - previous_time) / float(request.previous_step())))
+        solution = self.planner.solve(
+            x0,
+            reference,
+            schedule,
+            relative,
+            dt,
+            previous_forces=None if first_plan else request.previous_forces().reshape(k, NUM_FEET, 3),
+            steps_since_last_solve=shift,
+            torque_bounds=None if legs is None else self._torque_bounds(robot, legs, schedule),
+        )
+        plan = MpcPlanVector.of(horizon=k, forces=solution.forces.ravel(), footholds=footholds, time=t, step=dt)
+        return plan.value(), solution
+
+    def _torque_bounds(self, robot: RobotState, legs: LegState, schedule: np.ndarray) -> TorqueBounds:
+        """Eq. 4, tau_i = C_i qdot_i + G_i - J_i^T R^T f_i, kept within what
+        the actuators deliver at the present joint speeds, for the feet in
+        stance from now on (their Jacobians hold while they stay down)."""
+        lower, upper = torque_limits(self._actuators, robot.joint_velocities, self._effort_limits)
+        margin = self._config.torque_margin
+        lower, upper = margin * lower.reshape(NUM_FEET, 3), margin * upper.reshape(NUM_FEET, 3)
+        maps = legs.jacobians.transpose(0, 2, 1) @ robot.rotation.T  # J_i^T R^T
+        bias = legs.coriolis_gravity
+        applies = np.cumprod(schedule > 0.5, axis=0).astype(bool)
+        return TorqueBounds(maps, bias - upper, bias - lower, applies)
+
+
+__all__ = ["ForcePlanUpdate", "horizon_foot_positions"]

@@ -1,0 +1,169 @@
+"""PlannerProcess: the MPC's update (ForcePlanUpdate) in a process of its
+own, beside the 1 kHz control loop, as the paper's Fig. 2 runs it (and as
+MIT's and OCS2's MPC / MRT splits do): the loop sends a request (an
+MpcRequestVector, sampled at the instant a plan is due) and goes on; the
+planner answers with the plan (MpcPlanVector, stamped with the request's
+time) and its solve record (MpcSolveRecordVector: solve and update times,
+status, size), which the loop takes in at a later tick, never waiting.
+
+A process, not a thread: the planner's Python would hold the interpreter's
+lock for most of its 1-2 ms, and the loop would wait for it. The two ends
+are a Unix socket pair (multiprocessing's Pipe); a request or a reply is
+one message of float64s. The planner is stateless (the warm start is the
+request's plan in use) and answers in order. It ignores SIGINT (an
+operator's Ctrl-C is the loop's to handle: a damped stop) and ends when the
+loop's end of the pipe closes.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import signal
+import time
+import weakref
+from collections.abc import Callable
+
+import numpy as np
+
+from cheetah3.mpc.plan_update import ForcePlanUpdate
+from cheetah3.signals import MpcPlanVector, MpcRequestVector, MpcSolveRecordVector
+
+_READY = b"ready"
+_ERROR = b"error: "
+
+
+class PlannerStopped(RuntimeError):
+    """The planner process has ended (or never started); the message is one line."""
+
+
+def _one_line(error: BaseException) -> str:
+    text = str(error).strip().splitlines()
+    return f"{type(error).__name__}: {text[0]}" if text else type(error).__name__
+
+
+def _serve(connection, make_update: Callable[..., ForcePlanUpdate], arguments: tuple) -> None:
+    """The planner process: builds its update, then answers each request in
+    order until the loop's end closes."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        update = make_update(*arguments)
+    except Exception as error:  # reported to the loop as one line
+        connection.send_bytes(_ERROR + _one_line(error).encode())
+        return
+    connection.send_bytes(_READY)
+    k = update.horizon
+    record = MpcSolveRecordVector()
+    while True:
+        try:
+            message = connection.recv_bytes()
+        except (EOFError, OSError):
+            return
+        started = time.perf_counter()
+        request = MpcRequestVector(np.frombuffer(message, dtype=np.float64).copy(), horizon=k)
+        plan, solution = update.plan(request)
+        record.set_time(request.time())
+        record.set_solve_time(solution.solve_time)
+        record.set_status(solution.status)
+        record.set_num_variables(solution.num_variables)
+        record.set_update_time(time.perf_counter() - started)
+        try:
+            connection.send_bytes(np.concatenate([plan, record.value()]).tobytes())
+        except (BrokenPipeError, OSError):
+            return
+
+
+class PlannerProcess:
+    """The loop's end of a planner process (see the module docstring).
+
+    `make_update(*arguments)` builds the planner's ForcePlanUpdate in the new
+    process (a module-level callable and picklable arguments: the process
+    is spawned, not forked, so that it shares nothing with the loop's
+    threads). The constructor waits for it to be ready, up to
+    `start_timeout` seconds; PlannerStopped (one line) if it fails to start.
+    """
+
+    def __init__(
+        self,
+        make_update: Callable[..., ForcePlanUpdate],
+        arguments: tuple,
+        horizon: int,
+        start_timeout: float = 120.0,
+    ):
+        context = multiprocessing.get_context("spawn")
+        self._connection, child = context.Pipe(duplex=True)
+        self._process = context.Process(
+            target=_serve, args=(child, make_update, arguments), name="cheetah3-mpc-planner", daemon=True
+        )
+        self._process.start()
+        child.close()
+        self._closer = weakref.finalize(self, PlannerProcess._shut_down, self._connection, self._process)
+        self.horizon = horizon
+        self._plan_size = MpcPlanVector.size(horizon)
+        self._stopped = False
+        if not self._connection.poll(start_timeout):
+            self.close()
+            raise PlannerStopped(f"MPC planner process: not ready within {start_timeout:.0f} s")
+        try:
+            message = self._connection.recv_bytes()
+        except (EOFError, OSError):
+            self.close()
+            raise PlannerStopped(
+                f"MPC planner process: ended while starting (exit code {self._process.exitcode})"
+            ) from None
+        if message != _READY:
+            self.close()
+            raise PlannerStopped(f"MPC planner process: {message.removeprefix(_ERROR).decode()}")
+
+    @property
+    def pid(self) -> int | None:
+        return self._process.pid
+
+    @property
+    def exit_code(self) -> int | None:
+        """The process's exit status (negative: the signal that ended it);
+        None while it runs."""
+        return self._process.exitcode
+
+    def request(self, request: np.ndarray) -> bool:
+        """Sends a request (MpcRequestVector values); False if the planner
+        has stopped (nothing sent)."""
+        if self._stopped:
+            return False
+        try:
+            self._connection.send_bytes(np.ascontiguousarray(request, dtype=np.float64).tobytes())
+        except (BrokenPipeError, ConnectionResetError, OSError):
+            self._stopped = True
+            return False
+        return True
+
+    def arrived(self, timeout: float = 0.0) -> list[tuple[np.ndarray, MpcSolveRecordVector]]:
+        """The replies that have arrived, oldest first, each (MpcPlanVector
+        values, its MpcSolveRecordVector), waiting up to `timeout` s for the
+        first (0: never waits). PlannerStopped once the process has ended."""
+        replies = []
+        try:
+            while self._connection.poll(timeout if not replies else 0.0):
+                values = np.frombuffer(self._connection.recv_bytes(), dtype=np.float64)
+                replies.append((values[: self._plan_size], MpcSolveRecordVector(values[self._plan_size :].copy())))
+        except (EOFError, OSError):
+            self._stopped = True
+        if self._stopped and not replies:
+            raise PlannerStopped(f"the MPC planner process has ended (exit code {self._process.exitcode})")
+        return replies
+
+    def close(self) -> None:
+        """Ends the process (closing its pipe ends it; then it is waited for,
+        or killed)."""
+        self._stopped = True
+        self._closer()
+
+    @staticmethod
+    def _shut_down(connection, process) -> None:
+        connection.close()
+        process.join(timeout=2.0)
+        if process.is_alive():
+            process.kill()
+            process.join(timeout=2.0)
+
+
+__all__ = ["PlannerProcess", "PlannerStopped"]

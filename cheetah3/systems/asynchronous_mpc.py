@@ -1,0 +1,187 @@
+"""AsynchronousMpc: the MPC as the paper's Fig. 2 runs it on the robot, its
+plans made beside the 1 kHz loop by a planner process (PlannerProcess),
+never inside a tick.
+
+At each tick it takes in the plans that have arrived (the newest is put in
+use at once; the leg controller indexes it by time into its horizon, so a
+plan that arrives late is used from the step the robot is in by then), and
+at a due tick (MpcCadence: the gait's step, a contact surprise, the first
+tick in locomotion) it samples the request of that instant (the estimate,
+the gait's schedule, the command's reference, the footholds, the plan in
+use) and sends it, without waiting. The first plan, at initialisation, is
+waited for: the robot does not move yet.
+
+When the planner stops answering, the run must end safely: a planner
+process that has ended, or a plan asked for and not delivered within one
+horizon (k steps: by then the plan in use has run out), sets the fault, no
+more plans are asked for, and `planner_fault` names it in one line, for the
+safety supervisor (CanLegHardware's `controller_fault`) to begin its damped
+stop.
+
+Ports: MpcCadence's, and
+  planner_link (PlannerLinkVector): plans requested, delivered, late
+    (arrived after their own first step had ended) and dropped (arrived
+    after a newer one was in use); the last and longest latency (arrival
+    tick minus stamp, s); the oldest plan pending; the fault code.
+  planner_fault (abstract str): "" while the planner answers, else the
+    fault in one line.
+State: MpcCadence's, the link (PlannerLinkVector) and the stamps of the
+plans pending (NaN: a free slot). Times are the context's: on a robot's
+paced loop, the wall clock's.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, EventStatus
+
+from cheetah3.controller_config import MpcConfig
+from cheetah3.mpc.planner_process import PlannerProcess, PlannerStopped
+from cheetah3.signals import MpcPlanVector, MpcRequestVector, PlannerLinkVector
+from cheetah3.systems.mpc_cadence import MpcCadence
+
+FIRST_PLAN_TIMEOUT = 30.0  # s the initialisation waits for the first plan
+
+
+class PlannerFault(enum.IntEnum):
+    """PlannerLinkVector's fault codes."""
+
+    NONE = 0
+    STOPPED = 1  # the planner process has ended
+    NO_PLAN = 2  # a plan asked for was not delivered within one horizon
+
+
+class AsynchronousMpc(MpcCadence):
+    """See the module docstring. `planner`: the planner process, started,
+    of the same horizon as `config`; `check_period`: the loop's tick (s)."""
+
+    def __init__(self, planner: PlannerProcess, config: MpcConfig, check_period: float):
+        super().__init__(config, check_period)
+        if planner.horizon != config.horizon:
+            raise ValueError(f"AsynchronousMpc: the planner plans {planner.horizon} steps, the MPC {config.horizon}")
+        self._planner = planner
+        # a horizon's worth of regular plans, and as many made on contact surprises
+        self._capacity = 2 * config.horizon
+        self._link_index = self.DeclareDiscreteState(BasicVector(PlannerLinkVector.of(oldest_pending=np.nan).value()))
+        self._pending_index = self.DeclareDiscreteState(BasicVector(np.full(self._capacity, np.nan)))
+        self._oldest_pending = PlannerLinkVector.slice("oldest_pending").start
+        self._fault = PlannerLinkVector.slice("fault").start
+        self._plan_time = MpcPlanVector.slice("time", config.horizon).start
+        self._plan_step = MpcPlanVector.slice("step", config.horizon).start
+        self.DeclareStateOutputPort("planner_link", self._link_index)
+        self.DeclareAbstractOutputPort(
+            "planner_fault",
+            lambda: AbstractValue.Make(""),
+            self._calc_planner_fault,
+            {self.discrete_state_ticket(self._link_index)},
+        )
+
+    @property
+    def planner(self) -> PlannerProcess:
+        return self._planner
+
+    def _tick(self, context, discrete_state):
+        link = context.get_discrete_state(self._link_index).get_value()
+        if link[self._fault] != PlannerFault.NONE:
+            return EventStatus.DidNothing()
+        arrived = self._take_arrived_plans(context, discrete_state)
+        status = self._update_plan_when_due(context, discrete_state)
+        return None if arrived else status
+
+    def _take_arrived_plans(self, context, discrete_state) -> bool:
+        """Puts the newest arrived plan in use and counts the others; sets a
+        fault for a planner that has ended or is a horizon late. Whether the
+        state changed."""
+        t = context.get_time()
+        try:
+            replies = self._planner.arrived()
+        except PlannerStopped:
+            discrete_state.get_mutable_value(self._link_index)[self._fault] = PlannerFault.STOPPED
+            return True
+        if not replies:
+            oldest = context.get_discrete_state(self._link_index).get_value()[self._oldest_pending]
+            if math.isnan(oldest):
+                return False
+            in_use = context.get_discrete_state(self._plan_index).get_value()
+            if t - oldest <= self._config.horizon * in_use[self._plan_step] + 1e-9:
+                return False
+            discrete_state.get_mutable_value(self._link_index)[self._fault] = PlannerFault.NO_PLAN
+            return True
+        link = PlannerLinkVector(discrete_state.get_mutable_value(self._link_index))
+        pending = discrete_state.get_mutable_value(self._pending_index)
+        for plan, record in replies:
+            stamp = plan[self._plan_time]
+            pending[pending <= stamp] = np.nan  # answered in order: every earlier request too
+            if stamp <= discrete_state.get_value(self._plan_index)[self._plan_time]:
+                link.set_dropped(link.dropped() + 1)
+                continue
+            self._publish(
+                discrete_state,
+                plan,
+                record.solve_time(),
+                int(record.status()),
+                int(record.num_variables()),
+                record.update_time(),
+            )
+            latency = t - stamp
+            link.set_delivered(link.delivered() + 1)
+            link.set_late(link.late() + (1 if latency > plan[self._plan_step] + 1e-9 else 0))
+            link.set_last_latency(latency)
+            link.set_max_latency(max(link.max_latency(), latency))
+        link.set_oldest_pending(np.nanmin(pending) if not np.isnan(pending).all() else np.nan)
+        return True
+
+    def _make_plan(self, context, discrete_state, request: MpcRequestVector, started: float) -> None:
+        link = PlannerLinkVector(discrete_state.get_mutable_value(self._link_index))
+        pending = discrete_state.get_mutable_value(self._pending_index)
+        free = np.flatnonzero(np.isnan(pending))
+        if len(free) == 0:
+            link.set_fault(PlannerFault.NO_PLAN)  # a horizon's plans pending: the planner has fallen behind
+            return
+        if not self._planner.request(request.value()):
+            link.set_fault(PlannerFault.STOPPED)
+            return
+        pending[free[0]] = request.time()
+        link.set_requested(link.requested() + 1)
+        link.set_oldest_pending(np.nanmin(pending))
+
+    def _initialize_plan(self, context, discrete_state):
+        # the first plan, before the robot moves, is waited for
+        self._update_plan(context, discrete_state)
+        self._wait_for_first_plan(context, discrete_state)
+
+    def _wait_for_first_plan(self, context, discrete_state) -> None:
+        try:
+            replies = self._planner.arrived(timeout=FIRST_PLAN_TIMEOUT)
+        except PlannerStopped:
+            replies = []
+        if not replies:
+            raise PlannerStopped(f"the MPC planner process gave no first plan within {FIRST_PLAN_TIMEOUT:.0f} s")
+        link = PlannerLinkVector(discrete_state.get_mutable_value(self._link_index))
+        plan, record = replies[-1]
+        self._publish(discrete_state, plan, record.solve_time(), int(record.status()), int(record.num_variables()), 0.0)
+        link.set_delivered(len(replies))
+        discrete_state.get_mutable_value(self._pending_index)[:] = np.nan
+        link.set_oldest_pending(np.nan)
+
+    def _calc_planner_fault(self, context, output) -> None:
+        link = PlannerLinkVector(context.get_discrete_state(self._link_index).get_value())
+        fault = int(link.fault())
+        if fault == PlannerFault.NONE:
+            output.set_value("")
+        elif fault == PlannerFault.STOPPED:
+            code = self._planner.exit_code
+            output.set_value(f"the MPC planner process has stopped (exit code {code})")
+        else:
+            in_use = MpcPlanVector(context.get_discrete_state(self._plan_index).get_value())
+            output.set_value(
+                f"no MPC plan within a horizon ({self._config.horizon * in_use.step():.3f} s) of the one asked "
+                f"for at t = {link.oldest_pending():.3f} s: the planner has stopped answering"
+            )
+
+
+__all__ = ["AsynchronousMpc", "PlannerFault"]

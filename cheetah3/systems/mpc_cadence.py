@@ -1,0 +1,203 @@
+"""MpcCadence: what every MPC system of the controller shares, whether it
+plans inside the control loop (ConvexMpc) or has a planner beside it plan
+(AsynchronousMpc): the ports, the plan, cadence and solve-record state, when
+a plan is due, and the request a plan is made from (MpcRequestVector: the
+inputs of the instant it is due, and the plan in use for its warm start).
+
+The MPC's step comes from the gait's timing (the gait's step, or the fixed
+one of the configuration); the system checks every `check_period` seconds
+(the leg-control period) whether a step has elapsed since the last regular
+plan, or a new gait's first cycle has begun since, so that the plans fall on
+the gait's step boundaries. The reference, the contact schedule and the
+footholds are read only when a plan is due (their systems compute them
+then, from the state of that instant).
+
+Input ports:
+  robot_state (RobotStateVector).
+  reference (13 k): from ReferenceTrajectory.
+  contact_schedule (4 k): from GaitClock; its first step is corrected for
+    the feet the leg controller found down early or late.
+  footholds (12): from FootstepPlanner, world frame (m).
+  gait_timing (GaitTimingVector): from GaitClock: its MPC step and when the
+    active gait's first cycle began.
+  leg_state (LegStateVector): from LegController; its contact surprises (+1
+    a foot down early, -1 late): a change from the surprises of the last
+    plan (a new early or late foot, or a late foot landing) makes a new plan
+    due at once (event-based replanning); the regular plans keep their
+    gait-aligned times.
+  operator_mode (abstract OperatorMode, optional): on a robot, the
+    operator's mode; no plans are made outside locomotion, and the first one
+    in it is due at once. Unconnected: walking.
+Output ports:
+  plan (MpcPlanVector of the horizon k): the plan in use: the forces of its k
+    steps, its footholds, the time it was sampled at and its step (the leg
+    controller applies the forces of the step it is in).
+  solve_record (MpcSolveRecordVector): the last update (its count, time,
+    status, size and timings) and the counts of every update, failed and
+    non-finite one, with the longest solve, for a logger.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+
+from cheetah3.config_fields import validate
+from cheetah3.controller_config import MpcConfig
+from cheetah3.mpc.force_planner import NUM_FEET, SolveStatus
+from cheetah3.mpc.single_rigid_body import STATE_SIZE
+from cheetah3.operator_mode import OperatorMode
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
+from cheetah3.signals import (
+    GaitTimingVector,
+    LegStateVector,
+    MpcCadenceVector,
+    MpcPlanVector,
+    MpcRequestVector,
+    MpcSolveRecordVector,
+)
+
+
+class MpcCadence(LeafSystem):
+    """See the module docstring. A subclass makes the plans: `_make_plan`
+    (at a due tick, and at initialisation)."""
+
+    def __init__(self, config: MpcConfig, check_period: float):
+        super().__init__()
+        validate(config, "mpc")
+        self._config = config
+        k = config.horizon
+        self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
+        self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
+        self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_FEET * k)
+        self._footholds = self.DeclareVectorInputPort("footholds", 12)
+        self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())
+        self._mpc_step = GaitTimingVector.slice("mpc_step").start
+        self._cycle_start = GaitTimingVector.slice("cycle_start").start
+        self._leg_state = self.DeclareVectorInputPort("leg_state", LegStateVector.size())
+        self._operator_mode = self.DeclareAbstractInputPort(
+            "operator_mode", AbstractValue.Make(OperatorMode.LOCOMOTION)
+        )
+        self._surprise = LegStateVector.slice("surprise")
+        plan = MpcPlanVector(horizon=k)
+        plan.set_time(-np.inf)
+        plan.set_step(1.0)
+        self._plan_index = self.DeclareDiscreteState(BasicVector(plan.value()))
+        cadence = MpcCadenceVector.of(regular_time=-np.inf)
+        self._cadence_index = self.DeclareDiscreteState(BasicVector(cadence.value()))
+        self._record_index = self.DeclareDiscreteState(MpcSolveRecordVector.size())
+        self._regular_time = MpcCadenceVector.slice("regular_time").start
+        self._cadence_surprise = MpcCadenceVector.slice("surprise")
+        self.DeclarePeriodicDiscreteUpdateEvent(check_period, 0.0, self._tick)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize_plan)
+        self.DeclareStateOutputPort("plan", self._plan_index)
+        self.DeclareStateOutputPort("solve_record", self._record_index)
+
+    @property
+    def horizon(self) -> int:
+        return self._config.horizon
+
+    def _initialize_plan(self, context, discrete_state):
+        self._update_plan(context, discrete_state)
+
+    def _tick(self, context, discrete_state):
+        return self._update_plan_when_due(context, discrete_state)
+
+    def _walking(self, context) -> bool:
+        return not self._operator_mode.HasValue(context) or self._operator_mode.Eval(context) == OperatorMode.LOCOMOTION
+
+    def _update_plan_when_due(self, context, discrete_state):
+        # runs every leg-control tick: a few binding calls and no numpy
+        # ufuncs (a 4-vector's `(a != b).any()` costs 13 us inside the
+        # loop, comparing the two as lists 4 us)
+        cadence = context.get_discrete_state(self._cadence_index).get_value()
+        regular_time = cadence[self._regular_time]
+        if not self._walking(context):
+            # not walking (lying, standing up): no plan; the first one in
+            # locomotion is due at once
+            if regular_time == -np.inf:
+                return EventStatus.DidNothing()
+            discrete_state.get_mutable_value(self._cadence_index)[self._regular_time] = -np.inf
+            return None
+        # a foot down early, one late, or a late one landing at last
+        surprise = self._leg_state.Eval(context)[self._surprise]
+        new_surprise = surprise.tolist() != cadence[self._cadence_surprise].tolist()
+        timing = self._gait_timing.Eval(context)
+        t = context.get_time()
+        # a step since the last regular plan, or a new gait begun since
+        due = t >= regular_time + timing[self._mpc_step] - 1e-9 or regular_time < timing[self._cycle_start] - 1e-9
+        if due or new_surprise:
+            self._update_plan(context, discrete_state, regular=due)
+            return None
+        return EventStatus.DidNothing()
+
+    def _update_plan(self, context, discrete_state, regular: bool = True):
+        """A plan is due: its request sampled now, the cadence advanced, and
+        the plan made (`_make_plan`, told when the update began: perf_counter s)."""
+        started = time.perf_counter()
+        request, surprise = self._sample_request(context)
+        cadence = MpcCadenceVector(discrete_state.get_mutable_value(self._cadence_index))
+        cadence.set_surprise(surprise)
+        if regular:
+            # the regular plans keep to the gait's steps (multiples of dt):
+            # a first plan off them (walking begins mid-step) is anchored to
+            # the step it falls in
+            t, dt = request.time(), request.step()
+            first = not np.isfinite(cadence.regular_time())
+            cadence.set_regular_time(np.floor(t / dt + 1e-9) * dt if first else t)
+        self._make_plan(context, discrete_state, request, started)
+
+    def _make_plan(self, context, discrete_state, request: MpcRequestVector, started: float) -> None:
+        raise NotImplementedError
+
+    def _sample_request(self, context) -> tuple[MpcRequestVector, np.ndarray]:
+        """The request of this instant, and the contact surprises it holds."""
+        k = self._config.horizon
+        request = MpcRequestVector(horizon=k)
+        request.set_time(context.get_time())
+        request.set_step(self._gait_timing.Eval(context)[self._mpc_step])
+        request.set_robot_state(self._robot_state.Eval(context))
+        request.set_reference(self._reference.Eval(context))
+        # the feet down early or late change the first step; the clock
+        # samples its steps at their middles, which the others keep
+        surprise = self._leg_state.Eval(context)[self._surprise]
+        schedule = request.contact_schedule()
+        schedule[:] = self._contact_schedule.Eval(context)
+        schedule[:NUM_FEET][surprise > 0.5] = 1.0
+        schedule[:NUM_FEET][surprise < -0.5] = 0.0
+        request.set_footholds(self._footholds.Eval(context))
+        in_use = MpcPlanVector(context.get_discrete_state(self._plan_index).get_value())
+        request.set_previous_forces(in_use.forces())
+        request.set_previous_time(in_use.time())
+        request.set_previous_step(in_use.step())
+        return request, surprise
+
+    def _publish(
+        self,
+        discrete_state,
+        plan: np.ndarray,
+        solve_time: float,
+        status: int,
+        num_variables: int,
+        update_time: float,
+    ) -> None:
+        """Puts `plan` (MpcPlanVector values) in use and counts its update."""
+        discrete_state.get_mutable_value(self._plan_index)[:] = plan
+        record = MpcSolveRecordVector(discrete_state.get_mutable_value(self._record_index))
+        record.set_updates(record.updates() + 1)
+        record.set_time(MpcPlanVector(plan).time())
+        record.set_solve_time(solve_time)
+        record.set_status(status)
+        if status == SolveStatus.FAILED:
+            record.set_failures(record.failures() + 1)
+        elif status == SolveStatus.NON_FINITE:
+            record.set_non_finite(record.non_finite() + 1)
+        record.set_max_solve_time(max(record.max_solve_time(), solve_time))
+        record.set_num_variables(num_variables)
+        record.set_update_time(update_time)
+
+
+__all__ = ["MpcCadence"]
