@@ -1,54 +1,160 @@
-"""Timing of the hardware control loop in emulation: the controller diagram,
-the CAN codec on Unix-datagram buses, the safety supervisor and the
-emulated motor controllers (backed by the MultibodyPlant), paced in real
-time by the run loop. For each leg-loop rate it prints the host's compute
-per tick (the tick's whole step, less the emulator's time: what the robot's
-computer would spend) p50 / p99, the period p50 / p99 / max, the time in the
-CAN exchange, the fraction of periods that missed their deadline (longer
-than 1.5 x the nominal period), then the emulator's own time per tick (the
-motor boards and the plant, which a robot does not run on its host) and the
-periods with it taken out: the host loop's estimate.
+"""Timing of the hardware control loop as users run it: `cheetah3 emulate` in
+a process of its own serves the emulated robot (its motor boards on
+unix_datagram CAN buses, its VectorNav on a pseudo-terminal), and the host
+loop runs here on them, as `cheetah3 hardware` does on a robot: paced in
+real time, the CAN codec, the safety supervisor and the controller diagram.
 
-  .venv/bin/python analysis/bench_hardware_loop.py [--seconds 4] [--rates 1000 500]
+For each leg-loop rate, the same trot (1 s standing, 1 s trotting in place,
+then `--seconds` at 0.5 m/s) once per MPC placement, side by side:
+`in_loop` (ConvexMpc: the MPC's update inside the tick, as a simulation
+runs it) and `process` (AsynchronousMpc: a planner process beside the loop,
+the paper's Fig. 2). It prints the host's compute per tick p50 / p99 (the
+tick's step less the wait for the motors' replies), the wait's median, the
+period p50 / p99 / max, the periods that missed their deadline (longer than
+1.5 x the nominal period), and the MPC's plans: planned, delivered, late
+(arrived after their own first step had ended) and dropped (never used:
+superseded, or still in flight at the end); whether the robot fell, from
+the emulator's ground truth.
+
+  .venv/bin/python analysis/bench_hardware_loop.py [--seconds 30] [--rates 1000 500]
+      [--planners in_loop process] [--in-process]
+
+--in-process runs the emulator inside the host's loop instead (`hardware
+--emulate`; its time is then taken out of the host's figures).
 """
 
+from __future__ import annotations
+
 import argparse
+import contextlib
+import dataclasses
+import re
+import subprocess
+import sys
+import tempfile
+import threading
+from pathlib import Path
+
+import yaml
 
 from diagrams import SCENARIOS_DIR
+from diagrams.hardware import LoopTiming
 from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
 
+TROT_SPEED = 0.5  # m/s
 
-def measure(rate_hz: float, seconds: float):
-    """Runs stand-then-trot in emulation at `rate_hz`; returns (timing, fell)."""
-    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
-    scenario.duration = seconds
-    scenario.controller.leg_control_period = 1.0 / rate_hz
-    run = run_diagram(build_diagram(scenario, hardware=True, emulate=True))
-    timing = run.loop_timing
-    return timing, run.fell
+
+@dataclasses.dataclass
+class LoopRun:
+    """One run's loop timing, its MPC's counts and whether it fell."""
+
+    timing: LoopTiming
+    mpc: dict
+    fell: bool
+
+
+def scenario_file(folder: Path, rate_hz: float, seconds: float, planner: str) -> Path:
+    """The bench's scenario (hardware_trot.yaml's robot and gains) with its
+    buses and IMU port in `folder`."""
+    scenario = yaml.safe_load((SCENARIOS_DIR / "hardware_trot.yaml").read_text())
+    scenario["duration"] = 2.0 + seconds
+    scenario.setdefault("controller", {})["leg_control_period"] = 1.0 / rate_hz
+    scenario["commands"] = [
+        {"time": 0.0, "gait": "stand"},
+        {"time": 1.0, "gait": "trot"},
+        {"time": 2.0, "gait": "trot", "vx": TROT_SPEED},
+    ]
+    hardware = scenario.setdefault("hardware", {})
+    hardware.update(
+        {
+            "interface": "unix_datagram",
+            "channel_prefix": str(folder / "can"),
+            "imu_port": str(folder / "imu"),
+            "planner": planner,
+        }
+    )
+    path = folder / "bench.yaml"
+    path.write_text(yaml.safe_dump(scenario))
+    return path
+
+
+@contextlib.contextmanager
+def emulator_process(path: Path):
+    """`cheetah3 emulate` on the scenario at `path`, ready; yields the list
+    its status lines gather in."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "diagrams.cli", "emulate", str(path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    lines: list[str] = []
+    try:
+        ready = next((line for line in process.stdout if line.startswith("emulator: ready")), None)
+        if ready is None:
+            raise RuntimeError(f"the emulator did not start (exit code {process.wait()})")
+        reader = threading.Thread(target=lambda: lines.extend(process.stdout), daemon=True)
+        reader.start()
+        yield lines
+    finally:
+        process.terminate()
+        process.wait(timeout=30)
+
+
+def measure(rate_hz: float, seconds: float, planner: str, in_process: bool) -> LoopRun:
+    """Runs the bench's trot at `rate_hz` with the MPC `planner`."""
+    with tempfile.TemporaryDirectory(prefix="cheetah3-bench-") as folder:
+        path = scenario_file(Path(folder), rate_hz, seconds, planner)
+        scenario = load_scenario(path)
+        if in_process:
+            run = run_diagram(build_diagram(scenario, hardware=True, emulate=True))
+            return LoopRun(run.loop_timing, run.mpc_totals, run.fell)
+        with emulator_process(path) as status_lines:
+            run = run_diagram(build_diagram(scenario, hardware=True))
+        fell = any(re.search(r"fallen yes", line) for line in status_lines)
+        return LoopRun(run.loop_timing, run.mpc_totals, fell)
+
+
+def plans_line(mpc: dict) -> str:
+    """planned / delivered / late / dropped, and the longest latency."""
+    if "planner" not in mpc:
+        # in the loop: every plan is made and used at its own tick
+        return f"{mpc['updates']:7d} {mpc['updates']:9d} {'-':>5} {'-':>7} {'-':>8}"
+    planner = mpc["planner"]
+    dropped = planner["requested"] - planner["delivered"]
+    return (
+        f"{planner['requested']:7d} {planner['delivered']:9d} {planner['late']:5d} {dropped:7d} "
+        f"{planner['max_latency'] * 1e3:8.2f}"
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--seconds", type=float, default=4.0)
-    parser.add_argument("--rates", type=float, nargs="+", default=[1000.0, 500.0])
+    parser.add_argument("--seconds", type=float, default=30.0, help="of trotting at 0.5 m/s")
+    parser.add_argument("--rates", type=float, nargs="+", default=[1000.0])
+    parser.add_argument("--planners", nargs="+", default=["in_loop", "process"], choices=["in_loop", "process"])
+    parser.add_argument("--in-process", action="store_true", help="the emulator inside the host's loop")
     args = parser.parse_args()
+    where = "in the host's process" if args.in_process else "in its own process"
+    print(f"emulator {where}; {args.seconds:g} s of trot at {TROT_SPEED} m/s after 2 s of standing and stepping")
     print(
-        f"{'rate':>6} {'compute p50':>11} {'p99':>6} | {'period p50':>10} {'p99':>6} {'max':>6} "
-        f"{'exchange':>8} {'missed':>7} | {'emulator':>8} {'host p50':>8} {'p99':>6} {'missed':>7}  (ms)"
+        f"{'rate':>5} {'planner':>8} | {'compute p50':>11} {'p99':>5} {'wait':>5} | {'period p50':>10} {'p99':>5} "
+        f"{'max':>6} {'missed':>7} | {'planned':>7} {'delivered':>9} {'late':>5} {'dropped':>7} {'latency':>8} (ms)"
     )
     for rate in args.rates:
-        timing, fell = measure(rate, args.seconds)
-        ticks = max(timing.ticks, 1)
-        print(
-            f"{rate:6.0f} {timing.host_compute_p50 * 1e3:11.3f} {timing.host_compute_p99 * 1e3:6.3f} | "
-            f"{timing.period_p50 * 1e3:10.2f} {timing.period_p99 * 1e3:6.2f} {timing.period_max * 1e3:6.2f} "
-            f"{timing.exchange_p50 * 1e3:8.2f} {timing.missed_deadlines / ticks:7.1%} | "
-            f"{timing.emulator_p50 * 1e3:8.2f} {timing.host_period_p50 * 1e3:8.2f} "
-            f"{timing.host_period_p99 * 1e3:6.2f} {timing.host_missed_deadlines / ticks:7.1%}  "
-            f"nominal {1e3 / rate:.2f} ms, {timing.ticks} ticks{', FELL' if fell else ''}"
-        )
+        for planner in args.planners:
+            result = measure(rate, args.seconds, planner, args.in_process)
+            timing = result.timing
+            ticks = max(timing.ticks, 1)
+            print(
+                f"{rate:5.0f} {planner:>8} | {timing.host_compute_p50 * 1e3:11.3f} "
+                f"{timing.host_compute_p99 * 1e3:5.2f} {timing.reply_wait_p50 * 1e3:5.2f} | "
+                f"{timing.host_period_p50 * 1e3:10.3f} {timing.host_period_p99 * 1e3:5.2f} "
+                f"{timing.period_max * 1e3:6.2f} {timing.host_missed_deadlines / ticks:7.2%} | "
+                f"{plans_line(result.mpc)}  {timing.ticks} ticks{', FELL' if result.fell else ''}",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

@@ -70,13 +70,17 @@ class LoopTiming:
     itself: the period between tick starts, the time in the CAN exchange,
     and how many periods exceeded 1.5 x the nominal one.
 
-    In emulation the motors' side (the emulated boards and the plant, which
-    a robot's motor controllers would run on their own) is timed inside the
-    exchange: emulator_p50 is its median; host_compute_p50 / p99 are what
-    the host itself spent per tick (the tick's whole step, every system of
-    the controller diagram with the exchange, less the emulator's time), and
-    host_period_p50 / p99 and host_missed_deadlines the periods with the
-    emulator's time taken out: the loop on a robot."""
+    In emulation in the host's process the motors' side (the emulated
+    boards and the plant, which a robot's motor controllers would run on
+    their own) is timed inside the exchange: emulator_p50 is its median, and
+    host_period_p50 / p99 and host_missed_deadlines are the periods with the
+    emulator's time taken out: the loop on a robot (with the emulator in a
+    process of its own, or on a robot, they are the periods).
+    host_compute_p50 / p99 are what the host computed per tick: the tick's
+    whole step (every system of the controller diagram, the exchange's
+    codec), less the emulator's time and less the time spent waiting for
+    the motors' replies after sending (reply_wait_p50 its median: on a
+    robot the motors' answer, with an emulator process the emulator's)."""
 
     period_p50: float
     period_p99: float
@@ -91,6 +95,7 @@ class LoopTiming:
     host_period_p50: float = 0.0
     host_period_p99: float = 0.0
     host_missed_deadlines: int = 0
+    reply_wait_p50: float = 0.0
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -98,18 +103,21 @@ class LoopTiming:
 
 class TickLog:
     """Per tick of the run loop, in arrays allocated once: when it started
-    (s), how long its step took, and the emulator's time inside it."""
+    (s), how long its step took, the emulator's time inside it, and the
+    time then spent waiting for the replies."""
 
     def __init__(self, capacity: int):
         # written through at once (np.full), so that memory does not grow as they fill
         self.starts = np.full(capacity, 0.0)
         self.steps = np.full(capacity, 0.0)
         self.device = np.full(capacity, 0.0)
+        self.reply_wait = np.full(capacity, 0.0)
         self.count = 0
 
-    def record(self, start: float, step: float, device: float) -> None:
+    def record(self, start: float, step: float, device: float, reply_wait: float = 0.0) -> None:
         if self.count < len(self.starts):
-            self.starts[self.count], self.steps[self.count], self.device[self.count] = start, step, device
+            i = self.count
+            self.starts[i], self.steps[i], self.device[i], self.reply_wait[i] = start, step, device, reply_wait
             self.count += 1
 
     def timing(self, exchanges: np.ndarray, nominal: float, skip: int = 2) -> LoopTiming:
@@ -117,7 +125,8 @@ class TickLog:
         starts = self.starts[skip : self.count]
         periods = np.diff(starts) if len(starts) > 1 else np.array([nominal])
         device = self.device[skip + 1 : self.count]
-        host_compute = self.steps[skip : self.count] - self.device[skip : self.count]
+        waits = self.reply_wait[skip : self.count]
+        host_compute = self.steps[skip : self.count] - self.device[skip : self.count] - waits
         host_periods = periods - device
         exchanges = exchanges if len(exchanges) else np.zeros(1)
         host_compute = host_compute if len(host_compute) else np.zeros(1)
@@ -135,6 +144,7 @@ class TickLog:
             float(np.median(host_periods)),
             float(np.percentile(host_periods, 99)),
             int(np.sum(host_periods > 1.5 * nominal)),
+            float(np.median(waits)) if len(waits) else 0.0,
         )
 
 

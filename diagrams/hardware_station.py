@@ -252,10 +252,12 @@ class HardwareStation(Station):
     def has_stopped(self, root_context) -> bool:
         return self.legs.supervisor_status(root_context).state == SupervisorState.STOPPED
 
-    def device_time(self, root_context) -> float:
-        """The emulated motors' time in the last exchange (s; 0 on a robot)."""
+    def exchange_waits(self, root_context) -> tuple[float, float]:
+        """Of the last exchange, the emulated motors' time (s; 0 on a robot)
+        and the time then spent waiting for and reading the replies (s)."""
         port = self.legs.GetOutputPort("motor_exchange")
-        return MotorExchangeVector(port.Eval(self.legs.GetMyContextFromRoot(root_context))).device_time()
+        exchange = MotorExchangeVector(port.Eval(self.legs.GetMyContextFromRoot(root_context)))
+        return exchange.device_time(), exchange.reply_wait()
 
     def exchange_durations(self, root_context) -> np.ndarray:
         """Every exchange's duration so far (s), from the exchange logger."""

@@ -36,8 +36,9 @@ class SimulationClock:
 
 
 class HardwareClock:
-    """Ticks of `period` at their deadlines; `device_time(root_context)` is
-    the emulated motors' share of the last tick (0 on a robot) and
+    """Ticks of `period` at their deadlines; `exchange_waits(root_context)`
+    is the emulated motors' share of the last tick (0 on a robot) and the
+    time it then waited for the motors' replies, and
     `exchange_durations(root_context)` every exchange's duration, for the
     timing statistics (HardwareStation's)."""
 
@@ -46,13 +47,13 @@ class HardwareClock:
         period: float,
         duration: float,
         stop_duration: float,
-        device_time: Callable[[object], float],
+        exchange_waits: Callable[[object], tuple[float, float]],
         exchange_durations: Callable[[object], np.ndarray],
     ):
         self.period = period
         stop_ticks = int(np.ceil((stop_duration + 0.1) / period)) + 3
         self.ticks = TickLog(int(np.ceil(duration / period - 1e-9)) + stop_ticks + 1)
-        self._device_time = device_time
+        self._exchange_waits = exchange_waits
         self._exchange_durations = exchange_durations
         self.tick = 0
         self.start = time.perf_counter()
@@ -65,7 +66,8 @@ class HardwareClock:
         wait_until(self.start + (self.tick - 1) * self.period)
         tick_start = time.perf_counter()
         simulator.AdvanceTo(until)
-        self.ticks.record(tick_start, time.perf_counter() - tick_start, self._device_time(simulator.get_context()))
+        step = time.perf_counter() - tick_start
+        self.ticks.record(tick_start, step, *self._exchange_waits(simulator.get_context()))
 
     def advance_to(self, simulator: Simulator, t: float) -> None:
         """Tick by tick up to `t`."""

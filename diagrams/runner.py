@@ -86,7 +86,7 @@ def make_clock(station: Station, scenario: Scenario, real_time: bool) -> Simulat
             scenario.controller.leg_control_period,
             scenario.duration,
             station.legs.damping_duration,
-            station.device_time,
+            station.exchange_waits,
             station.exchange_durations,
         )
     return SimulationClock(real_time)

@@ -7,21 +7,31 @@ time) and its solve record (MpcSolveRecordVector: solve and update times,
 status, size), which the loop takes in at a later tick, never waiting.
 
 A process, not a thread: the planner's Python would hold the interpreter's
-lock for most of its 1-2 ms, and the loop would wait for it. The two ends
-are a Unix socket pair (multiprocessing's Pipe); a request or a reply is
-one message of float64s. The planner is stateless (the warm start is the
-request's plan in use) and answers in order. It ignores SIGINT (an
-operator's Ctrl-C is the loop's to handle: a damped stop) and ends when the
-loop's end of the pipe closes.
+lock for most of its 1-2 ms, and the loop would wait for it. The process
+is a new interpreter (`python -m cheetah3.mpc.planner_process FD`: it
+imports nothing of the program that starts it, so that any script can
+start one, guarded by `if __name__ == "__main__"` or not), and the two ends
+are a Unix socket pair, with multiprocessing's length-prefixed messages on
+it: first the pickled (make_update, arguments) it builds its update from,
+then a request or a reply a message, float64s. The planner is stateless
+(the warm start is the request's plan in use) and answers in order. It
+ignores SIGINT (an operator's Ctrl-C is the loop's to handle: a damped
+stop) and ends when the loop's end of the socket closes.
 """
 
 from __future__ import annotations
 
-import multiprocessing
+import contextlib
+import os
+import pickle
 import signal
+import socket
+import subprocess
+import sys
 import time
 import weakref
 from collections.abc import Callable
+from multiprocessing.connection import Connection
 
 import numpy as np
 
@@ -41,11 +51,12 @@ def _one_line(error: BaseException) -> str:
     return f"{type(error).__name__}: {text[0]}" if text else type(error).__name__
 
 
-def _serve(connection, make_update: Callable[..., ForcePlanUpdate], arguments: tuple) -> None:
+def _serve(connection: Connection) -> None:
     """The planner process: builds its update, then answers each request in
     order until the loop's end closes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
+        make_update, arguments = pickle.loads(connection.recv_bytes())
         update = make_update(*arguments)
     except Exception as error:  # reported to the loop as one line
         connection.send_bytes(_ERROR + _one_line(error).encode())
@@ -76,8 +87,8 @@ class PlannerProcess:
     """The loop's end of a planner process (see the module docstring).
 
     `make_update(*arguments)` builds the planner's ForcePlanUpdate in the new
-    process (a module-level callable and picklable arguments: the process
-    is spawned, not forked, so that it shares nothing with the loop's
+    process (an importable callable and picklable arguments: the process is
+    a new interpreter, not a fork, so that it shares nothing with the loop's
     threads). The constructor waits for it to be ready, up to
     `start_timeout` seconds; PlannerStopped (one line) if it fails to start.
     """
@@ -89,14 +100,17 @@ class PlannerProcess:
         horizon: int,
         start_timeout: float = 120.0,
     ):
-        context = multiprocessing.get_context("spawn")
-        self._connection, child = context.Pipe(duplex=True)
-        self._process = context.Process(
-            target=_serve, args=(child, make_update, arguments), name="cheetah3-mpc-planner", daemon=True
-        )
-        self._process.start()
-        child.close()
+        ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
+        self._connection = Connection(ours.detach())
+        child = theirs.detach()
+        try:
+            self._process = subprocess.Popen(
+                [sys.executable, "-m", "cheetah3.mpc.planner_process", str(child)], pass_fds=(child,)
+            )
+        finally:
+            os.close(child)
         self._closer = weakref.finalize(self, PlannerProcess._shut_down, self._connection, self._process)
+        self._connection.send_bytes(pickle.dumps((make_update, arguments)))
         self.horizon = horizon
         self._plan_size = MpcPlanVector.size(horizon)
         self._stopped = False
@@ -108,7 +122,7 @@ class PlannerProcess:
         except (EOFError, OSError):
             self.close()
             raise PlannerStopped(
-                f"MPC planner process: ended while starting (exit code {self._process.exitcode})"
+                f"MPC planner process: ended while starting (exit code {self._process.poll()})"
             ) from None
         if message != _READY:
             self.close()
@@ -122,7 +136,7 @@ class PlannerProcess:
     def exit_code(self) -> int | None:
         """The process's exit status (negative: the signal that ended it);
         None while it runs."""
-        return self._process.exitcode
+        return self._process.poll()
 
     def request(self, request: np.ndarray) -> bool:
         """Sends a request (MpcRequestVector values); False if the planner
@@ -147,8 +161,11 @@ class PlannerProcess:
                 replies.append((values[: self._plan_size], MpcSolveRecordVector(values[self._plan_size :].copy())))
         except (EOFError, OSError):
             self._stopped = True
+            # its end closes as it exits: give it a moment to be reaped, for its exit status
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self._process.wait(timeout=0.05)
         if self._stopped and not replies:
-            raise PlannerStopped(f"the MPC planner process has ended (exit code {self._process.exitcode})")
+            raise PlannerStopped(f"the MPC planner process has ended (exit code {self._process.poll()})")
         return replies
 
     def close(self) -> None:
@@ -158,12 +175,16 @@ class PlannerProcess:
         self._closer()
 
     @staticmethod
-    def _shut_down(connection, process) -> None:
+    def _shut_down(connection: Connection, process: subprocess.Popen) -> None:
         connection.close()
-        process.join(timeout=2.0)
-        if process.is_alive():
+        try:
+            process.wait(timeout=2.0)
+        except subprocess.TimeoutExpired:
             process.kill()
-            process.join(timeout=2.0)
+            process.wait(timeout=2.0)
 
 
 __all__ = ["PlannerProcess", "PlannerStopped"]
+
+if __name__ == "__main__":
+    _serve(Connection(int(sys.argv[1])))

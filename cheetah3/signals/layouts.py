@@ -287,6 +287,7 @@ MOTOR_EXCHANGE = Layout(
         Field("start", 1, "when the exchange began (s, the host's perf_counter)"),
         Field("duration", 1, "the whole exchange: commands out, replies in (s)"),
         Field("device_time", 1, "of which the in-process emulated motors' own time (s; 0 on a robot)"),
+        Field("reply_wait", 1, "of which, after that, waiting for and reading the motors' replies (s)"),
     ),
 )
 

@@ -189,8 +189,10 @@ class CanLegHardware(LeafSystem):
         device_start = time.perf_counter()
         if self._device_step is not None:
             self._device_step(now)
-        device = time.perf_counter() - device_start
+        collect_start = time.perf_counter()
+        device = collect_start - device_start
         measured = self.transport.collect(self.transport.clock() + self._reply_budget)
+        reply_wait = time.perf_counter() - collect_start
         encoders = state.get_mutable_discrete_state(self._encoders).get_mutable_value()
         encoders[:NUM_JOINTS], encoders[NUM_JOINTS:] = measured.position, measured.velocity
         state.get_mutable_discrete_state(self._measured_torques).set_value(measured.torque)
@@ -203,3 +205,4 @@ class CanLegHardware(LeafSystem):
         exchange.set_start(start)
         exchange.set_duration(time.perf_counter() - start)
         exchange.set_device_time(device)
+        exchange.set_reply_wait(reply_wait)
