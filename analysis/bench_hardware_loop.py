@@ -38,6 +38,7 @@ from pathlib import Path
 import yaml
 
 from diagrams import SCENARIOS_DIR
+from diagrams.cli import make_realtime
 from diagrams.hardware import LoopTiming
 from diagrams.runner import build_diagram, run_diagram
 from diagrams.scenario import load_scenario
@@ -136,6 +137,8 @@ def main() -> None:
     parser.add_argument("--planners", nargs="+", default=["in_loop", "process"], choices=["in_loop", "process"])
     parser.add_argument("--in-process", action="store_true", help="the emulator inside the host's loop")
     args = parser.parse_args()
+    # as `cheetah3 hardware` runs its loop (the emulator process, as `cheetah3 emulate`, one below)
+    make_realtime(load_scenario(SCENARIOS_DIR / "hardware_trot.yaml").hardware.realtime_priority, "the control loop")
     where = "in the host's process" if args.in_process else "in its own process"
     print(f"emulator {where}; {args.seconds:g} s of trot at {TROT_SPEED} m/s after 2 s of standing and stepping")
     print(

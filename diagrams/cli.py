@@ -168,6 +168,20 @@ def _live_view(args):
     return meshcat
 
 
+def make_realtime(priority: int, what: str) -> None:
+    """`what` (the loop, the emulated robot) on SCHED_FIFO at `priority`, its
+    memory locked, saying so in one line (or why not); 0: left alone."""
+    if priority == 0:
+        return
+    from cheetah3.hardware.realtime import make_loop_realtime, scheduling_policy
+
+    failures = make_loop_realtime(priority)
+    if failures:
+        print(f"cheetah3: note: {what} runs at {scheduling_policy()}: {'; '.join(failures)}", flush=True)
+    else:
+        print(f"cheetah3: {what} runs at {scheduling_policy()}, its memory locked", flush=True)
+
+
 def _run(args, hardware: bool) -> int:
     """`simulate` and `hardware`: one station (simulated or real), one run
     loop, one set of outputs."""
@@ -203,6 +217,9 @@ def _run(args, hardware: bool) -> int:
             sys.stdout.write(_loop_line(t, timing, status, period))
             sys.stdout.flush()
 
+    if hardware:
+        # after the build: the planner process it starts runs at the ordinary priority
+        make_realtime(scenario.hardware.realtime_priority, "the control loop")
     try:
         run = run_diagram(diagram, progress=progress)
     finally:
@@ -264,6 +281,8 @@ def emulate(args) -> int:
     if not scenario.hardware.imu_port:
         print("cheetah3: error: hardware.imu_port: the emulator serves its IMU there, and none is set", file=sys.stderr)
         return EXIT_BAD_INPUT
+    # the emulated robot's boards answer at once, as a robot's do: just below the host's loop
+    make_realtime(max(scenario.hardware.realtime_priority - 1, 0), "the emulated robot")
     return run_emulator(scenario, _live_view(args))
 
 

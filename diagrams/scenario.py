@@ -114,6 +114,10 @@ class HardwareSettings:
     default: in a process of its own beside the loop, AsynchronousMpc, as
     the paper's Fig. 2 runs it) or "in_loop" (inside the loop's tick,
     ConvexMpc, as a simulation does: the loop then waits for each plan).
+    realtime_priority: the SCHED_FIFO priority `cheetah3 hardware` runs its
+    loop at, with its memory locked (cheetah3.hardware.realtime; MIT's 49;
+    0 leaves the scheduler alone); `cheetah3 emulate` runs the emulated
+    robot one below it.
     """
 
     interface: str = "virtual"
@@ -128,6 +132,7 @@ class HardwareSettings:
     imu_baud: int = 115200
     modes: OperatorModeConfig = dataclasses.field(default_factory=OperatorModeConfig)
     planner: str = "process"
+    realtime_priority: int = 49
 
 
 @dataclasses.dataclass
@@ -412,6 +417,10 @@ def validate_scenario(scenario: Scenario) -> None:
         len(hardware.offsets) in (0, 12), f"hardware.offsets: needs 12 values (rad, or none), got {hardware.offsets}"
     )
     _require(hardware.reply_budget > 0, "hardware.reply_budget: must be positive")
+    _require(
+        0 <= hardware.realtime_priority <= 98,
+        f"hardware.realtime_priority: SCHED_FIFO takes 1 to 98 here (0: none), got {hardware.realtime_priority}",
+    )
     _require(
         hardware.planner in MPC_PLANNERS,
         f"hardware.planner: unknown planner {hardware.planner!r}; choose one of {MPC_PLANNERS}",
