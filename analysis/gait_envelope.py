@@ -33,6 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from cheetah3.controller_scaling import REFERENCE_ROBOT  # noqa: E402
+from cheetah3.robot.robot_description import RobotDescription  # noqa: E402
 from cheetah3.robot.robot_file import RobotFileError, load_robot_file  # noqa: E402
 from diagrams.metrics import body_motion  # noqa: E402
 from diagrams.runner import build_diagram, run_diagram  # noqa: E402
@@ -97,7 +98,7 @@ STUDIES = [
 
 def froude_factor(robot: str) -> float:
     """sqrt(h / h_cheetah3): the ratio of speeds at the same Froude number."""
-    height, reference = (load_robot_file(name).nominal_body_height for name in (robot, REFERENCE_ROBOT))
+    height, reference = (RobotDescription.from_robot(name).nominal_body_height for name in (robot, REFERENCE_ROBOT))
     return float(np.sqrt(height / reference))
 
 

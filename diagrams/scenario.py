@@ -26,9 +26,9 @@ from cheetah3.controller_scaling import (
 from cheetah3.gait.gait_table import GAITS, GaitTable
 from cheetah3.hardware.operator_modes import OperatorModeConfig
 from cheetah3.operator_mode import OperatorMode
-from cheetah3.robot.actuator_model import ActuatorConfig
+from cheetah3.robot.actuator_model import ActuatorConfig, robot_actuators
 from cheetah3.robot.robot_description import ModelError, RobotDescription
-from cheetah3.robot.robot_file import RobotFile, RobotFileError, load_robot_file
+from cheetah3.robot.robot_file import RobotFile, RobotFileError, load_robot_file, resolve_robot
 from cheetah3.systems.operator_command import CommandRateLimits, CommandSegment
 from cheetah3.systems.simulated_sensors import EncoderConfig, ImuConfig
 from diagrams.schema_check import SchemaError, check_against_schema
@@ -128,7 +128,8 @@ class Scenario:
     """One simulation run.
 
     robot: the robot, a file of models/robots/ by name (cheetah3, go1, ...)
-        or a robot file's path; it sets the model, the standing height and
+        or a robot file's path, relative to the scenario file's folder (held
+        here made absolute); it sets the model, the standing height and
         the actuators' defaults (the `actuators` given here override them).
     duration: simulated seconds. commands: the operator's schedule.
     command_limits: how fast commands change. initial_body_height: where the
@@ -169,8 +170,9 @@ class Scenario:
 
     @property
     def nominal_body_height(self) -> float:
-        """The robot's standing height (m), from its robot file."""
-        return self.robot_file().nominal_body_height
+        """The robot's standing height (m): its robot file's, else the
+        standing-height rule's (RobotDescription.nominal_body_height)."""
+        return self.robot_description().nominal_body_height
 
     def body_height_range(self) -> tuple[float, float]:
         """The body heights (m) a command or a mode may ask for: half to 1.4
@@ -216,29 +218,38 @@ def _gait_library(robot: str) -> dict[str, GaitTable]:
     return scaled_gait_library(GAITS, _robot_scale(robot), _robot_file(robot).mpc_steps_per_segment)
 
 
-def _robot_defaults(data: dict) -> Scenario:
-    """The defaults of a scenario on the robot that `data` names: its
-    actuators from the robot file, and the controller configuration scaled
-    to it, with the robot file's own fields over that."""
-    robot = data.get("robot", "cheetah3") if isinstance(data, dict) else "cheetah3"
-    if not isinstance(robot, str):
-        raise ScenarioError(f"robot: must be a robot's name or a robot file's path, got {robot!r}")
+@functools.cache
+def _robot_actuators(robot: str) -> ActuatorConfig:
+    """The robot's actuators (derived ones noted once per process)."""
+    return robot_actuators(_robot_file(robot), _robot_description(robot))
+
+
+def _robot_defaults(robot: str) -> Scenario:
+    """The defaults of a scenario on `robot` (resolved): its actuators from
+    the robot file, and the controller configuration scaled to it, with the
+    robot file's own fields over that."""
     try:
         robot_file = _robot_file(robot)
-        actuators = ActuatorConfig(**robot_file.actuators)
+        description = _robot_description(robot)
+    except (RobotFileError, ModelError) as error:
+        raise ScenarioError(str(error)) from None
+    try:
+        shared = _robot_actuators(robot)
+        actuators = dataclasses.replace(shared, gear_ratios=list(shared.gear_ratios))
         derived = scaled_controller_config(ControllerConfig(), _robot_scale(robot), robot_file.mpc_steps_per_segment)
-        controller = with_overrides(derived, robot_file.controller, f"robot {robot_file.name}: controller")
+        controller = with_overrides(derived, robot_file.controller, "controller")
     except (RobotFileError, ModelError) as error:
         raise ScenarioError(str(error)) from None
     except (TypeError, ValueError) as error:
-        raise ScenarioError(f"robot {robot}: {str(error).splitlines()[0]}") from None
+        raise ScenarioError(f"robot {description.name}: {str(error).splitlines()[0]}") from None
     modes = scaled_fields(OperatorModeConfig(), dimensions(OperatorModeConfig), _robot_scale(robot))
     hardware = HardwareSettings(modes=modes)
     return Scenario(robot=robot, actuators=actuators, controller=controller, hardware=hardware)
 
 
 def load_scenario(filename: str | Path) -> Scenario:
-    """Reads and validates a scenario file; ScenarioError on any problem."""
+    """Reads and validates a scenario file (a relative `robot:` path is
+    taken from its folder); ScenarioError on any problem."""
     filename = Path(filename)
     try:
         text = filename.read_text(encoding="utf-8")
@@ -246,11 +257,13 @@ def load_scenario(filename: str | Path) -> Scenario:
         raise ScenarioError(f"{filename}: cannot read the scenario ({error.strerror})") from None
     except UnicodeDecodeError:
         raise ScenarioError(f"{filename}: not UTF-8 text") from None
-    return parse_scenario(text, str(filename))
+    return parse_scenario(text, str(filename), folder=filename.parent)
 
 
-def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
-    """Parses and validates scenario YAML text; ScenarioError on any problem."""
+def parse_scenario(text: str, source: str = "<scenario>", folder: Path | None = None) -> Scenario:
+    """Parses and validates scenario YAML text; ScenarioError on any problem.
+    `folder`: where a relative `robot:` path is taken from (the scenario
+    file's folder; None: the working directory, then the repository root)."""
     try:
         data = yaml.safe_load(text)
     except RecursionError:
@@ -263,8 +276,15 @@ def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
         data = {}
     try:
         check_against_schema(data, Scenario)
-        defaults = _robot_defaults(data)
-        scenario = yaml_load_typed(schema=Scenario, data=text, defaults=defaults)
+        robot = data.get("robot", "cheetah3") if isinstance(data, dict) else "cheetah3"
+        if not isinstance(robot, str):
+            raise ScenarioError(f"robot: must be a robot's name or a robot file's path, got {robot!r}")
+        try:
+            robot = resolve_robot(robot, folder)
+        except RobotFileError as error:
+            raise ScenarioError(str(error)) from None
+        scenario = yaml_load_typed(schema=Scenario, data=text, defaults=_robot_defaults(robot))
+        scenario.robot = robot
     except (SchemaError, ScenarioError) as error:
         raise ScenarioError(f"{source}: {error}") from None
     except RecursionError:
@@ -374,10 +394,7 @@ def validate_scenario(scenario: Scenario) -> None:
         _require(scenario.payload.mass >= 0, f"payload.mass: must not be negative, got {scenario.payload.mass}")
         _require(len(scenario.payload.position) == 3, "payload.position: needs 3 values")
     actuators = scenario.actuators
-    _require(len(actuators.gear_ratios) == 3, "actuators.gear_ratios: needs 3 values (abad, hip, knee)")
-    for name in ("motor_torque_limit", "torque_constant", "resistance", "voltage"):
-        _require(getattr(actuators, name) > 0, f"actuators.{name}: must be positive, got {getattr(actuators, name)}")
-    _require(all(g > 0 for g in actuators.gear_ratios), "actuators.gear_ratios: must be positive")
+    validate(actuators, "actuators")
     imu = scenario.sensors.imu
     _require(imu.period > 0, f"sensors.imu.period: must be positive, got {imu.period}")
     for name in ("orientation_noise", "gyro_noise", "accelerometer_noise"):

@@ -2,19 +2,24 @@
 file, in this code base's conventions, with one-line errors for bad files;
 the controller and the gaits are scaled to each robot from the Cheetah 3's."""
 
+import re
+
 import numpy as np
 import pytest
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
 
+from cheetah3 import REPOSITORY_ROOT
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.controller_scaling import RobotScale, scaled_controller_config, scaled_gait
 from cheetah3.gait.gait_table import GAITS
+from cheetah3.robot.actuator_model import delivered_torques
 from cheetah3.robot.canonical_urdf import canonical_urdf
 from cheetah3.robot.leg_kinematics import LegKinematics
-from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription
+from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription, standing_body_height
 from cheetah3.robot.robot_file import RobotFileError, load_robot_file, robot_names
-from diagrams.scenario import ScenarioError, parse_scenario
+from diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 
 # total masses as the URDFs give them (kg)
 MASSES = {
@@ -211,3 +216,329 @@ def test_the_hardwares_gains_scale_with_the_robot():
     # a scenario's own field still wins over the scaled default
     own = parse_scenario("robot: mini_cheetah\nhardware: {modes: {kd: [1.0, 1.0, 1.0]}}")
     assert own.hardware.modes.kd == [1.0] * 3
+
+
+# --- robots a new user adds: small synthetic quadrupeds written in tmp_path ---
+
+LEG_PLACES = {"fr": (0.2, -0.08), "fl": (0.2, 0.08), "rr": (-0.2, -0.08), "rl": (-0.2, 0.08)}
+THIGH, SHANK, FOOT_RADIUS = 0.2, 0.2, 0.02
+
+
+def _inertial(mass: float | str, inertia: float = 1e-3) -> str:
+    return (
+        f'<inertial><mass value="{mass}"/><origin xyz="0 0 0"/>'
+        f'<inertia ixx="{inertia}" ixy="0" ixz="0" iyy="{inertia}" iyz="0" izz="{inertia}"/></inertial>'
+    )
+
+
+def synthetic_urdf(
+    hip_z: float = 0.0,
+    left_abad_axis: str = "1 0 0",
+    transmissions: str = "",
+    materials: str = "",
+    shank_mass: float | str = 0.2,
+) -> str:
+    """A 9.4 kg quadruped in Unitree's conventions (legs fr, fl, rr, rl; hip and
+    knee about +y; 0.2 m thigh and shank), its hip joints `hip_z` above the
+    body origin, its left ab/ad joints about `left_abad_axis`; limits 20 N m
+    and 20 rad/s everywhere; no transmissions but `transmissions`."""
+    legs = []
+    for leg, (x, y) in LEG_PLACES.items():
+        axis = left_abad_axis if y > 0 else "1 0 0"
+        legs.append(
+            f'<link name="{leg}_hip">{_inertial(0.5)}</link>'
+            f'<joint name="{leg}_haa" type="revolute"><parent link="trunk"/><child link="{leg}_hip"/>'
+            f'<origin xyz="{x} {y} {hip_z}"/><axis xyz="{axis}"/>'
+            '<limit lower="-0.8" upper="0.4" effort="20" velocity="20"/></joint>'
+            f'<link name="{leg}_thigh">{_inertial(0.6)}'
+            '<collision><origin xyz="0 0 -0.1"/>'
+            '<geometry><cylinder radius="0.02" length="0.2"/></geometry></collision>'
+            "</link>"
+            f'<joint name="{leg}_hfe" type="revolute"><parent link="{leg}_hip"/><child link="{leg}_thigh"/>'
+            f'<origin xyz="0 {0.05 if y > 0 else -0.05} 0"/><axis xyz="0 1 0"/>'
+            '<limit lower="-3" upper="3" effort="20" velocity="20"/></joint>'
+            f'<link name="{leg}_shank">{_inertial(shank_mass)}</link>'
+            f'<joint name="{leg}_kfe" type="revolute"><parent link="{leg}_thigh"/><child link="{leg}_shank"/>'
+            f'<origin xyz="0 0 -{THIGH}"/><axis xyz="0 1 0"/>'
+            '<limit lower="-2.6" upper="-0.2" effort="20" velocity="20"/></joint>'
+            f'<link name="{leg}_foot">{_inertial(0.01)}</link>'
+            f'<joint name="{leg}_foot_fixed" type="fixed"><parent link="{leg}_shank"/><child link="{leg}_foot"/>'
+            f'<origin xyz="0 0 -{SHANK}"/></joint>'
+        )
+    body = (
+        f'<link name="trunk">{_inertial(4.2)}'
+        '<collision><geometry><box size="0.5 0.2 0.1"/></geometry></collision></link>'
+    )
+    return f'<?xml version="1.0"?><robot name="synthetic">{materials}{body}{"".join(legs)}{transmissions}</robot>'
+
+
+SYNTHETIC_ROBOT_FILE = """\
+urdf: synthetic.urdf
+body_link: trunk
+legs: {FR: fr, FL: fl, HR: rr, HL: rl}
+joints: {abad: "{leg}_haa", hip: "{leg}_hfe", knee: "{leg}_kfe"}
+joint_signs: [1, -1, -1]
+foot_link: "{leg}_foot"
+foot_radius: 0.02
+rotor_inertias: [1.0e-5, 1.0e-5, 1.0e-5]
+gear_ratios: [10.0, 10.0, 10.0]
+"""
+
+
+def write_robot(folder, urdf: str = None, robot_file: str = SYNTHETIC_ROBOT_FILE, name: str = "synthetic"):
+    """The robot file's path, `urdf` (default: synthetic_urdf()) beside it."""
+    (folder / "synthetic.urdf").write_text(synthetic_urdf() if urdf is None else urdf)
+    path = folder / f"{name}.yaml"
+    path.write_text(robot_file)
+    return path
+
+
+def test_the_standing_height_rule_is_measured_from_the_hip_joints(tmp_path):
+    # hips 5 cm below the body origin: the rule stands them at 63 % of the legs, not 51 %
+    robot = write_robot(tmp_path, synthetic_urdf(hip_z=-0.05))
+    description = RobotDescription.from_robot(str(robot))
+    assert load_robot_file(str(robot)).nominal_body_height is None  # no "nominal_body_height: missing"
+    assert description.nominal_body_height == pytest.approx(0.05 + FOOT_RADIUS + 0.63 * (THIGH + SHANK))
+    assert description.nominal_body_height == pytest.approx(
+        standing_body_height(description.hip_positions[:, 2], THIGH + SHANK, FOOT_RADIUS)
+    )
+    q = description.standing_joint_positions(description.nominal_body_height)
+    feet = LegKinematics(description).foot_positions(q)
+    np.testing.assert_allclose(description.hip_positions[:, 2] - feet[:, 2], 0.63 * (THIGH + SHANK), atol=1e-9)
+    # a robot file's own height still wins
+    robot.write_text(SYNTHETIC_ROBOT_FILE + "nominal_body_height: 0.3\n")
+    assert RobotDescription.from_robot(str(robot)).nominal_body_height == 0.3
+
+
+def test_per_leg_joint_signs_describe_mirrored_abad_axes(tmp_path):
+    # the left ab/ad joints turn about -x, the right ones about +x
+    urdf = synthetic_urdf(left_abad_axis="-1 0 0")
+    per_leg = SYNTHETIC_ROBOT_FILE.replace(
+        "joint_signs: [1, -1, -1]",
+        "joint_signs: {FR: [1, -1, -1], FL: [-1, -1, -1], HR: [1, -1, -1], HL: [-1, -1, -1]}",
+    )
+    mirrored = RobotDescription.from_robot(str(write_robot(tmp_path, urdf, per_leg)))
+    np.testing.assert_allclose(mirrored.joint_axes[0::3], [[1.0, 0.0, 0.0]] * 4, atol=1e-12)
+    kinematics = LegKinematics(mirrored)
+    q = mirrored.standing_joint_positions(0.3)
+    rolled = q.copy()
+    rolled[0::3] += 0.1  # every ab/ad joint +0.1 rad: canonically, every foot moves to +y
+    shift = kinematics.foot_positions(rolled)[:, 1] - kinematics.foot_positions(q)[:, 1]
+    assert np.all(shift > 0.02)
+    # the URDF's FL limits [-0.8, 0.4] about -x are [-0.4, 0.8] about +x; FR's stay
+    np.testing.assert_allclose([mirrored.joint_lower_limits[3], mirrored.joint_upper_limits[3]], [-0.4, 0.8])
+    np.testing.assert_allclose([mirrored.joint_lower_limits[0], mirrored.joint_upper_limits[0]], [-0.8, 0.4])
+    # one sign for all four legs cannot describe it: one line naming the signs that can
+    with pytest.raises(RobotFileError) as error:
+        RobotDescription.from_robot(str(write_robot(tmp_path, urdf, name="one_for_all")))
+    assert str(error.value) == (
+        "robot one_for_all: joint_signs: the FL abad joint ('fl_haa') turns about -x in the body frame, the "
+        "canonical abad about +x; joint_signs: {FR: [1, -1, -1], FL: [-1, -1, -1], HR: [1, -1, -1], "
+        "HL: [-1, -1, -1]} turns every joint so"
+    )
+    with pytest.raises(RobotFileError, match=r"^robot unsigned: joint_signs: the FR hip joint \('fr_hfe'\) turns "):
+        RobotDescription.from_robot(str(write_robot(tmp_path, robot_file=per_leg.replace("-1", "1"), name="unsigned")))
+    bad = per_leg.replace("FL: [-1, -1, -1]", "FL: [-1, 0, -1]")
+    with pytest.raises(RobotFileError, match=r"^robot bad: joint_signs\.FL: each must be 1 or -1$"):
+        load_robot_file(str(write_robot(tmp_path, urdf, bad, name="bad")))
+    with pytest.raises(
+        RobotFileError, match=r"^robot three: joint_signs: per leg needs exactly the keys FR, FL, HR, HL$"
+    ):
+        load_robot_file(str(write_robot(tmp_path, urdf, per_leg.replace(", HL: [-1, -1, -1]", ""), name="three")))
+
+
+def test_knee_directions_follow_the_knee_limits_or_the_file_and_must_agree(tmp_path):
+    # hind knees that bend in front of the feet: the URDF's limits say so about +y
+    urdf = synthetic_urdf()
+    hind = urdf.split('<link name="rr_hip">')[1]
+    urdf = urdf.replace(hind, hind.replace('lower="-2.6" upper="-0.2"', 'lower="0.2" upper="2.6"'))
+    description = RobotDescription.from_robot(str(write_robot(tmp_path, urdf)))
+    np.testing.assert_array_equal(description.knee_directions, [1.0, 1.0, -1.0, -1.0])
+    q = description.standing_joint_positions(0.3)
+    assert np.all(q[[2, 5]] > 0.5) and np.all(q[[8, 11]] < -0.5)
+    given = SYNTHETIC_ROBOT_FILE + "knees_forward: [HR]\n"
+    with pytest.raises(RobotFileError) as error:
+        RobotDescription.from_robot(str(write_robot(tmp_path, urdf, given, name="forward")))
+    assert str(error.value) == (
+        "robot forward: knees_forward: the HL knee's limits [-2.6, -0.2] rad bend it in front of the foot only; "
+        "add it to knees_forward"
+    )
+
+
+DRAKE_TRANSMISSIONS = "".join(
+    f'<transmission name="{leg}_{joint}_t"><joint name="{leg}_{joint}"/>'
+    f'<actuator name="{leg}_{joint}_m"><drake:rotor_inertia value="2e-05"/><drake:gear_ratio value="{gear}"/>'
+    "</actuator></transmission>"
+    for leg in LEG_PLACES
+    for joint, gear in (("haa", 6.0), ("hfe", 6.0), ("kfe", 9.0))
+)
+ROS_TRANSMISSIONS = "".join(
+    f'<transmission name="{leg}_{joint}_t"><type>transmission_interface/SimpleTransmission</type>'
+    f'<joint name="{leg}_{joint}"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>'
+    f'<actuator name="{leg}_{joint}_m"><mechanicalReduction>{gear}</mechanicalReduction></actuator></transmission>'
+    for leg in LEG_PLACES
+    for joint, gear in (("haa", 7.0), ("hfe", 7.0), ("kfe", 11.0))
+)
+WITHOUT_ROTORS = SYNTHETIC_ROBOT_FILE.replace("rotor_inertias: [1.0e-5, 1.0e-5, 1.0e-5]\n", "").replace(
+    "gear_ratios: [10.0, 10.0, 10.0]\n", ""
+)
+
+
+def test_transmissions_come_from_the_urdf_where_it_declares_them(tmp_path):
+    urdf = synthetic_urdf(transmissions=DRAKE_TRANSMISSIONS).replace(
+        '<robot name="synthetic">', '<robot name="synthetic" xmlns:drake="http://drake.mit.edu">'
+    )
+    description = RobotDescription.from_robot(str(write_robot(tmp_path, urdf, WITHOUT_ROTORS)))
+    np.testing.assert_allclose(description.gear_ratios, [6.0, 6.0, 9.0] * 4)
+    np.testing.assert_allclose(description.reflected_inertias[:3], [2e-5 * 36, 2e-5 * 36, 2e-5 * 81])
+    # the robot file's values replace the URDF's
+    replaced = RobotDescription.from_robot(str(write_robot(tmp_path, urdf, name="replaced")))
+    np.testing.assert_allclose(replaced.gear_ratios, 10.0)
+    # a ROS transmission gives the gear ratio; the rotor inertia is then the file's to give
+    ros = synthetic_urdf(transmissions=ROS_TRANSMISSIONS)
+    rotors_only = WITHOUT_ROTORS + "rotor_inertias: [3.0e-5, 3.0e-5, 3.0e-5]\n"
+    description = RobotDescription.from_robot(str(write_robot(tmp_path, ros, rotors_only, name="ros")))
+    np.testing.assert_allclose(description.gear_ratios, [7.0, 7.0, 11.0] * 4)
+    np.testing.assert_allclose(description.rotor_inertias, 3e-5)
+    with pytest.raises(RobotFileError) as error:
+        RobotDescription.from_robot(str(write_robot(tmp_path, ros, WITHOUT_ROTORS, name="norotor")))
+    assert str(error.value) == (
+        "robot norotor: rotor_inertias: the URDF declares no rotor inertia for 'fr_haa' (the FR abad); "
+        "give rotor_inertias (abad, hip, knee) in the robot file"
+    )
+    with pytest.raises(
+        RobotFileError, match=r"^robot nogear: gear_ratios: the URDF declares no gear ratio for 'fr_haa'"
+    ):
+        RobotDescription.from_robot(str(write_robot(tmp_path, None, rotors_only, name="nogear")))
+
+
+def test_a_robot_file_without_actuators_has_them_from_the_urdfs_limits_and_says_so(tmp_path, caplog):
+    robot = write_robot(tmp_path)
+    with caplog.at_level("WARNING", logger="cheetah3.robot"):
+        scenario = parse_scenario(f"robot: {robot}")
+    actuators = scenario.actuators
+    assert "robot synthetic: no actuators in its file; from the URDF's limits" in caplog.text
+    # not the Cheetah 3's 27.2 N m, 65 V and 7.67:1
+    assert actuators.gear_ratios == [10.0, 10.0, 10.0] and actuators.voltage == 24.0
+    assert actuators.motor_torque_limit == pytest.approx(2.0)  # 20 N m over 10:1
+    np.testing.assert_allclose(actuators.no_load_speeds(), 20.0)  # the URDF's velocity limit
+    np.testing.assert_allclose(actuators.knee_speeds(), 12.0)  # full torque up to 60 % of it
+    stall = delivered_torques(actuators, np.full(12, 100.0), np.zeros(12))
+    np.testing.assert_allclose(stall, 20.0)  # the URDF's effort limit
+
+
+@pytest.mark.parametrize(
+    "actuators, message",
+    [
+        (
+            "{motor_torque_limit: 2.0, torque_constant: 0.06, resistance: 0.4}",
+            "robot synthetic: actuators.voltage: missing (give motor_torque_limit, torque_constant, resistance, "
+            "voltage, or leave actuators out)",
+        ),
+        (
+            "{gear_ratios: [7.67, 7.67, 8.85], motor_torque_limit: 2.0, torque_constant: 0.06, resistance: 0.4, "
+            "voltage: 24}",
+            "robot synthetic: actuators.gear_ratios: [7.67, 7.67, 8.85] are not the robot's gear ratios "
+            "[10.0, 10.0, 10.0] (leave them out: the robot's are used)",
+        ),
+        (
+            "{motor_torque_limit: 2.0, torque_constant: 0.06, resistance: -0.4, voltage: 24}",
+            "robot synthetic: actuators.resistance: must be positive, got -0.4",
+        ),
+    ],
+)
+def test_actuators_given_in_part_are_a_one_line_error(tmp_path, actuators, message):
+    robot = write_robot(tmp_path, robot_file=SYNTHETIC_ROBOT_FILE + f"actuators: {actuators}\n")
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario(f"robot: {robot}")
+    assert str(error.value) == f"<scenario>: {message}"
+
+
+def test_a_robot_files_actuators_run_on_its_own_gear_ratios(tmp_path):
+    given = "actuators: {motor_torque_limit: 2.0, torque_constant: 0.06, resistance: 0.4, voltage: 24}\n"
+    scenario = parse_scenario(f"robot: {write_robot(tmp_path, robot_file=SYNTHETIC_ROBOT_FILE + given)}")
+    assert scenario.actuators.gear_ratios == [10.0, 10.0, 10.0]
+    assert (scenario.actuators.torque_constant, scenario.actuators.resistance) == (0.06, 0.4)
+
+
+def test_a_materials_name_defined_twice_is_renamed_apart_in_the_canonical_copy(tmp_path):
+    # example-robot-data's ... : `black` at the top, and again, 0.9 opaque, in a link's visual
+    materials = '<material name="black"><color rgba="0 0 0 1"/></material>'
+    urdf = synthetic_urdf(materials=materials)
+    urdf = urdf.replace(
+        '<link name="trunk">',
+        '<link name="trunk"><visual><geometry><box size="0.5 0.2 0.1"/></geometry><material name="black"/></visual>',
+    ).replace(
+        '<link name="fr_hip">',
+        '<link name="fr_hip"><visual><geometry><sphere radius="0.04"/></geometry>'
+        '<material name="black"><color rgba="0 0 0 0.9"/></material></visual>',
+    )
+    (tmp_path / "raw.urdf").write_text(urdf)
+    with pytest.raises(RuntimeError, match="Material 'black' was previously defined"):
+        Parser(AddMultibodyPlantSceneGraph(DiagramBuilder(), 0.001)[0]).AddModels(str(tmp_path / "raw.urdf"))
+    description = RobotDescription.from_robot(str(write_robot(tmp_path, urdf)))
+    plant = MultibodyPlant(0.001)
+    Parser(plant).AddModels(str(description.urdf_path))
+    plant.Finalize()
+    assert plant.num_actuators() == 12
+    text = description.urdf_path.read_text()
+    assert text.count('<material name="black">') == 1 and '<color rgba="0 0 0 1" />' in text
+    assert text.count('<material name="black_2">') == 1 and '<color rgba="0 0 0 0.9" />' in text
+
+
+@pytest.mark.parametrize(
+    "urdf, message",
+    [
+        ("<robot><link", r"^robot synthetic: urdf: synthetic\.urdf is not valid XML \(unclosed token: line 1"),
+        ("<sdf/>", r"^robot synthetic: urdf: synthetic\.urdf is not a URDF \(its root element is <sdf>"),
+        (
+            synthetic_urdf(shank_mass="heavy"),
+            r"^robot synthetic: urdf: Drake cannot read the canonical copy of synthetic\.urdf: .*heavy",
+        ),
+    ],
+)
+def test_a_urdf_the_canonical_copy_cannot_handle_is_a_one_line_error(tmp_path, urdf, message):
+    robot = write_robot(tmp_path, urdf)
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario(f"robot: {robot}")
+    assert re.search(message, str(error.value).removeprefix("<scenario>: ")) and "\n" not in str(error.value)
+
+
+def test_a_relative_robot_path_is_taken_from_the_scenarios_folder(tmp_path, monkeypatch, caplog):
+    project = tmp_path / "project"
+    (project / "robots").mkdir(parents=True)
+    (project / "scenarios").mkdir()
+    robot = write_robot(project / "robots")
+    scenario_file = project / "scenarios" / "trot.yaml"
+    scenario_file.write_text("robot: ../robots/synthetic.yaml\n")
+    monkeypatch.chdir(tmp_path)  # from here, neither ../robots/ nor robots/ holds the file
+    scenario = load_scenario(scenario_file)
+    assert scenario.robot == str(robot.resolve()) and scenario.robot_description().name == "synthetic"
+    # a scenario as before: the path from the repository root still works, with a warning
+    scenario_file.write_text("robot: models/robots/go1.yaml\n")
+    with caplog.at_level("WARNING", logger="cheetah3.robot"):
+        assert load_scenario(scenario_file).robot_description().name == "go1"
+    assert "robot: models/robots/go1.yaml is not beside the scenario" in caplog.text
+    scenario_file.write_text("robot: robots/synthetic.yaml\n")
+    with pytest.raises(
+        ScenarioError, match=r"trot\.yaml: robot: no robot file robots/synthetic\.yaml beside the scenario"
+    ):
+        load_scenario(scenario_file)
+
+
+def test_the_walkthroughs_hyq_is_read_from_its_urdf():
+    # IIT's HyQ (examples/add_your_robot/hyq.yaml): its URDF defines `black` twice (Drake rejects it as it
+    # is), turns its left and right ab/ad joints about -x and +x, and has its hip joints 8 cm below the body
+    scenario = load_scenario(REPOSITORY_ROOT / "examples" / "add_your_robot" / "trot.yaml")
+    hyq = scenario.robot_description()
+    plant = MultibodyPlant(0.001)
+    Parser(plant).AddModels(str(hyq.urdf_path))
+    plant.Finalize()
+    assert plant.num_actuators() == 12 and hyq.total_mass == pytest.approx(86.774, abs=1e-3)
+    np.testing.assert_allclose(hyq.joint_axes, [[1, 0, 0], [0, -1, 0], [0, -1, 0]] * 4, atol=1e-9)
+    np.testing.assert_allclose(hyq.hip_positions[:, 2], -0.08)
+    assert hyq.foot_radius == 0.02175  # the URDF's foot sphere
+    assert hyq.nominal_body_height == pytest.approx(0.08 + 0.02175 + 0.63 * (0.35 + 0.346))  # 0.540 m
+    np.testing.assert_array_equal(hyq.knee_directions, [1.0, 1.0, -1.0, -1.0])  # from the knees' limits
+    assert scenario.actuators.motor_torque_limit == pytest.approx(150.0)  # from the URDF's 150 N m, 1:1
+    np.testing.assert_allclose(scenario.actuators.no_load_speeds(), 12.0)  # and its 12 rad/s

@@ -4,7 +4,8 @@ own URDF and its robot file (cheetah3.robot.robot_file).
 The canonical model names the floating body `body`, the leg joints
 `{FR,FL,HR,HL}_{abad,hip,knee}` with axes abad about +x and hip and knee
 about -y (a joint whose robot file sign is -1 has its axis and limits
-flipped, so that canonical angle = sign * URDF angle), and the feet
+flipped, so that canonical angle = sign * URDF angle; the signs may
+differ from leg to leg), and the feet
 `{leg}_foot`, each with a sphere of the robot file's foot radius. It keeps
 the URDF's masses, inertias and joint placements as they are. Besides:
 
@@ -15,28 +16,44 @@ the URDF's masses, inertias and joint placements as they are. Besides:
   map and formats Drake may not read; self-collision is filtered out, as
   these models were not built for it;
 * mesh visuals are replaced by the kept collision shapes;
-* joint friction is dropped (MultibodyPlant does not model it), damping kept;
+* materials are written into the visuals that use them, one colour per
+  name (a URDF that defines `black` at the top and again, another colour,
+  in a link is renamed apart: Drake rejects the second definition);
+  textures are dropped;
+* joint friction is dropped (MultibodyPlant does not model it), damping
+  kept, and the joints' ROS safety_controller and calibration dropped;
 * each leg joint gets a transmission with drake:rotor_inertia and
-  drake:gear_ratio from the robot file (Drake makes actuators from them).
+  drake:gear_ratio (Drake makes actuators from them): the robot file's
+  values where it gives them, else the URDF's own transmission's
+  (drake:rotor_inertia, drake:gear_ratio, or ROS's mechanicalReduction);
+  a joint left without one is a one-line RobotFileError.
 
 The copy is written once per content under the system's temporary folder
-and reused.
+and reused; before it is kept, Drake parses it, and a copy Drake cannot
+read is a one-line RobotFileError naming what it said.
 """
 
 from __future__ import annotations
 
 import copy
 import hashlib
+import logging
 import os
 import tempfile
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.framework import DiagramBuilder
+
 from cheetah3.robot.robot_file import CANONICAL_JOINTS, CANONICAL_LEGS, RobotFile, RobotFileError
 
+LOGGER = logging.getLogger("cheetah3.robot")
 DRAKE_NAMESPACE = "http://drake.mit.edu"
 PRIMITIVE_SHAPES = ("box", "cylinder", "sphere")
-FORMAT_VERSION = "3"  # bump when the writer changes what it writes
+UNREAD_JOINT_TAGS = ("safety_controller", "calibration")
+FORMAT_VERSION = "5"  # bump when the writer changes what it writes
 
 ElementTree.register_namespace("drake", DRAKE_NAMESPACE)
 
@@ -52,24 +69,48 @@ def canonical_urdf(robot: RobotFile) -> Path:
     source = robot.urdf_path.read_bytes()
     digest = hashlib.sha256(source + robot.path.read_bytes() + FORMAT_VERSION.encode()).hexdigest()[:12]
     target = Path(tempfile.gettempdir()) / "cheetah3-robots" / f"{robot.name}-{digest}.urdf"
+    text = canonical_urdf_text(robot, source)  # each time: its checks and notes hold for a copy kept too
     if not target.is_file():
-        text = canonical_urdf_text(robot, source)
         target.parent.mkdir(parents=True, exist_ok=True)
-        partial = target.with_suffix(f".{os.getpid()}.partial")
+        partial = target.with_suffix(f".{os.getpid()}.partial.urdf")
         partial.write_text(text)
+        try:
+            _check_drake_reads(partial, robot)
+        except RobotFileError:
+            partial.unlink()
+            raise
         os.replace(partial, target)  # atomic: processes writing at once write the same bytes
     return target
 
 
+def _check_drake_reads(path: Path, robot: RobotFile) -> None:
+    """Parses the canonical copy at `path` into a throwaway plant, as the
+    simulation will; RobotFileError with Drake's first line if it fails."""
+    plant, _ = AddMultibodyPlantSceneGraph(DiagramBuilder(), 0.0)  # the collision filters need a scene graph
+    try:
+        Parser(plant).AddModels(str(path))
+    except RuntimeError as error:
+        said = str(error).strip().splitlines()[0].replace(str(path), "the canonical copy")
+        raise RobotFileError(
+            f"robot {robot.name}: urdf: Drake cannot read the canonical copy of {robot.urdf}: {said}"
+        ) from None
+
+
 def canonical_urdf_text(robot: RobotFile, source: bytes) -> str:
     """The canonical URDF of `robot`, from the bytes of its own URDF."""
-    root = ElementTree.fromstring(source)
-    root.set("name", robot.name)
-    links = {link.get("name"): link for link in root.findall("link")}
-    joints = {joint.get("name"): joint for joint in root.findall("joint")}
 
     def fail(message: str) -> None:
         raise RobotFileError(f"robot {robot.name}: {message}")
+
+    try:
+        root = ElementTree.fromstring(source)
+    except ElementTree.ParseError as error:
+        fail(f"urdf: {robot.urdf} is not valid XML ({error})")
+    if root.tag != "robot":
+        fail(f"urdf: {robot.urdf} is not a URDF (its root element is <{root.tag}>, not <robot>)")
+    root.set("name", robot.name)
+    links = {link.get("name"): link for link in root.findall("link")}
+    joints = {joint.get("name"): joint for joint in root.findall("joint")}
 
     leg_joints = {}
     for leg in CANONICAL_LEGS:
@@ -83,9 +124,10 @@ def canonical_urdf_text(robot: RobotFile, source: bytes) -> str:
             fail(f"foot_link: the URDF has no link {robot.urdf_foot(leg)!r}")
     if robot.body_link not in links:
         fail(f"body_link: the URDF has no link {robot.body_link!r}")
-    for field in ("foot_radius", "rotor_inertias", "gear_ratios"):
-        if getattr(robot, field) is None:
-            fail(f"{field}: needed for a URDF that is not canonical")
+    foot_radius = robot.foot_radius if robot.foot_radius is not None else _foot_sphere_radius(links, robot)
+    if foot_radius is None:
+        fail(f"foot_radius: the URDF's {robot.urdf_foot('FR')!r} has no collision sphere; give foot_radius")
+    transmissions = _leg_transmissions(root, robot, leg_joints, fail)
 
     _make_body_the_root(root, robot, links, joints, fail)
     collision_links = {robot.body_link} | {robot.urdf_foot(leg) for leg in CANONICAL_LEGS}
@@ -97,7 +139,7 @@ def canonical_urdf_text(robot: RobotFile, source: bytes) -> str:
     for (leg, joint), element in leg_joints.items():
         element.set("name", f"{leg}_{joint}")
         index = CANONICAL_JOINTS.index(joint)
-        if robot.joint_signs[index] < 0:
+        if robot.joint_sign(leg, joint) < 0:
             _flip(element)
         _set_limits(element, robot, leg, index)
 
@@ -110,7 +152,7 @@ def canonical_urdf_text(robot: RobotFile, source: bytes) -> str:
     for name, link in links.items():
         _keep_primitive_geometry(link, keep_collisions=name in collision_links)
     for leg in CANONICAL_LEGS:
-        _make_foot_sphere(links[robot.urdf_foot(leg)], robot.foot_radius)
+        _make_foot_sphere(links[robot.urdf_foot(leg)], foot_radius)
     body = links[robot.body_link]
     if body.find("collision/geometry/box") is None:
         if robot.body_size is None:
@@ -125,11 +167,15 @@ def canonical_urdf_text(robot: RobotFile, source: bytes) -> str:
 
     for dynamics in root.iter("dynamics"):
         dynamics.attrib.pop("friction", None)
+    for joint in root.findall("joint"):  # ROS controller settings, which Drake warns of and ignores
+        for tag in UNREAD_JOINT_TAGS:
+            for element in joint.findall(tag):
+                joint.remove(element)
     for transmission in root.findall("transmission"):
         root.remove(transmission)
-    for leg in CANONICAL_LEGS:
-        for index, joint in enumerate(CANONICAL_JOINTS):
-            _add_transmission(root, f"{leg}_{joint}", robot.rotor_inertias[index], robot.gear_ratios[index])
+    for (leg, joint), (rotor_inertia, gear_ratio) in transmissions.items():
+        _add_transmission(root, f"{leg}_{joint}", rotor_inertia, gear_ratio)
+    _resolve_materials(root)
     group = ElementTree.SubElement(root, _drake("collision_filter_group"), {"name": "robot_links"})
     for link in root.findall("link"):
         ElementTree.SubElement(group, _drake("member"), {"link": link.get("name")})
@@ -141,6 +187,124 @@ def canonical_urdf_text(robot: RobotFile, source: bytes) -> str:
         "canonical names and axes; do not edit. -->\n"
     )
     return '<?xml version="1.0"?>\n' + header + ElementTree.tostring(root, encoding="unicode") + "\n"
+
+
+def _foot_sphere_radius(links: dict, robot: RobotFile) -> float | None:
+    """The radius of the foot links' collision sphere (the same on every
+    foot, centred on the foot link's origin), or None."""
+    radii = set()
+    for leg in CANONICAL_LEGS:
+        sphere = links[robot.urdf_foot(leg)].find("collision/geometry/sphere")
+        origin = links[robot.urdf_foot(leg)].find("collision/origin")
+        centred = origin is None or all(float(v) == 0.0 for v in origin.get("xyz", "0 0 0").split())
+        if sphere is None or not centred:
+            return None
+        radii.add(float(sphere.get("radius")))
+    return radii.pop() if len(radii) == 1 else None
+
+
+def _leg_transmissions(root, robot: RobotFile, leg_joints: dict, fail) -> dict[tuple[str, str], tuple[float, float]]:
+    """(leg, joint) -> (rotor inertia, gear ratio): the robot file's where it
+    gives them, else what the URDF's transmission of that joint declares."""
+    declared = urdf_transmissions(root)
+    result = {}
+    for (leg, joint), element in leg_joints.items():
+        index = CANONICAL_JOINTS.index(joint)
+        urdf_name = element.get("name")
+        urdf_rotor, urdf_gear = declared.get(urdf_name, (None, None))
+        values = []
+        for field, urdf_value in (("rotor_inertias", urdf_rotor), ("gear_ratios", urdf_gear)):
+            given = getattr(robot, field)
+            value = given[index] if given is not None else urdf_value
+            if value is None:
+                what = "rotor inertia" if field == "rotor_inertias" else "gear ratio"
+                fail(
+                    f"{field}: the URDF declares no {what} for {urdf_name!r} (the {leg} {joint}); "
+                    f"give {field} (abad, hip, knee) in the robot file"
+                )
+            values.append(value)
+        result[(leg, joint)] = (values[0], values[1])
+    if robot.gear_ratios is None and all(gear == 1.0 for _, gear in result.values()):
+        LOGGER.warning(
+            "robot %s: the URDF's transmissions say 1:1 at every joint (direct drive, or a ROS placeholder?); "
+            "give gear_ratios in the robot file if its motors are geared",
+            robot.name,
+        )
+    return result
+
+
+def urdf_transmissions(root) -> dict[str, tuple[float | None, float | None]]:
+    """URDF joint name -> (rotor inertia, gear ratio) its transmission
+    declares (None where it declares none): drake:rotor_inertia and
+    drake:gear_ratio, or a ROS transmission's mechanicalReduction (on the
+    actuator, or on the transmission itself in the old format)."""
+    result = {}
+    for transmission in root.findall("transmission"):
+        joint = transmission.find("joint")
+        if joint is None or joint.get("name") is None:
+            continue
+        actuator = transmission.find("actuator")
+        places = ([actuator] if actuator is not None else []) + [transmission]
+        rotor = _declared_number(places, _drake("rotor_inertia"))
+        gear = _declared_number(places, _drake("gear_ratio"))
+        result[joint.get("name")] = (
+            rotor,
+            gear if gear is not None else _declared_number(places, "mechanicalReduction"),
+        )
+    return result
+
+
+def _declared_number(places: list, tag: str) -> float | None:
+    """The number of the first <tag> (its value attribute, or its text) in
+    `places`, or None (none there, or not a number)."""
+    for place in places:
+        element = place.find(tag)
+        if element is not None:
+            try:
+                return float(element.get("value", element.text))
+            except (TypeError, ValueError):
+                return None
+    return None
+
+
+def _resolve_materials(root) -> None:
+    """Writes each visual's colour into its own material and drops the
+    top-level definitions: one name, one colour (a name defined again with
+    another colour is renamed, NAME_2, ...); a texture, or a name defined
+    nowhere, leaves the visual without a material."""
+    defined = {}
+    for material in root.findall("material"):
+        if material.find("color") is not None:
+            defined.setdefault(material.get("name"), material.find("color"))
+        root.remove(material)
+    colours = {}  # name written -> rgba
+    for visual in root.iter("visual"):
+        material = visual.find("material")
+        if material is None:
+            continue
+        color = material.find("color")
+        color = defined.get(material.get("name")) if color is None else color
+        rgba = _rgba(color)
+        if rgba is None:
+            visual.remove(material)
+            continue
+        base = material.get("name") or "colour"
+        name, count = base, 1
+        while colours.setdefault(name, rgba) != rgba:
+            count += 1
+            name = f"{base}_{count}"
+        material.clear()
+        material.set("name", name)
+        ElementTree.SubElement(material, "color", {"rgba": rgba})
+
+
+def _rgba(color) -> str | None:
+    """A <color>'s rgba as four numbers, or None (absent or malformed)."""
+    try:
+        values = [float(v) for v in color.get("rgba", "").split()]
+    except (AttributeError, ValueError):
+        return None
+    return " ".join(f"{v:g}" for v in values) if len(values) == 4 else None
 
 
 def _make_body_the_root(root, robot: RobotFile, links: dict, joints: dict, fail) -> None:
@@ -181,7 +345,7 @@ def _set_limits(joint, robot: RobotFile, leg: str, index: int) -> None:
         limit = ElementTree.SubElement(joint, "limit")
     if robot.joint_limits is not None and robot.joint_limits[index] is not None:
         lower, upper = robot.joint_limits[index]
-        if index > 0 and leg in robot.knees_forward:
+        if index > 0 and leg in (robot.knees_forward or ()):
             lower, upper = -upper, -lower
         limit.set("lower", repr(lower))
         limit.set("upper", repr(upper))

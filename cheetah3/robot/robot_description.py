@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio
 
 from cheetah3.robot.canonical_urdf import canonical_urdf
-from cheetah3.robot.robot_file import RobotFile, load_robot_file
+from cheetah3.robot.robot_file import RobotFile, RobotFileError, load_robot_file
 
 LEG_NAMES: tuple[str, ...] = ("FR", "FL", "HR", "HL")
 LEG_JOINT_NAMES: tuple[str, ...] = ("abad", "hip", "knee")
@@ -28,8 +28,10 @@ JOINT_NAMES: tuple[str, ...] = tuple(f"{leg}_{joint}" for leg in LEG_NAMES for j
 FOOT_FRAME_NAMES: tuple[str, ...] = tuple(f"{leg}_foot" for leg in LEG_NAMES)
 BODY_LINK_NAME = "body"
 GRAVITY = 9.81
-# a robot that names no standing height stands with its leg at this part of
-# its full length (thigh + shank): the Cheetah 3's 0.45 m is 0.63 of 0.687 m
+# a robot that names no standing height stands with each foot's centre this
+# part of its leg's full length (thigh + shank) below its hip joint
+# (standing_body_height): the Cheetah 3's, 0.45 m less its 0.02 m foot
+# radius, is 0.63 of its 0.687 m legs
 STANDING_LEG_EXTENSION = 0.63
 
 _DRAKE_NAMESPACE = "{http://drake.mit.edu}"
@@ -64,7 +66,7 @@ class RobotDescription:
         drake:gear_ratio; the reflected inertia is rotor_inertia * gear_ratio^2.
       name: the robot's name (its robot file's, models/robots/NAME.yaml).
       nominal_body_height: the height of the body origin when standing (m),
-        from the robot file, else STANDING_LEG_EXTENSION of the leg.
+        from the robot file, else standing_body_height's rule.
       thigh_vectors, shank_vectors: (4, 2) hip to knee and knee to foot in
         the leg's sagittal plane (x, z) at q = 0 (the ANYmal's shank points
         0.088 m forward or back of straight down; the other robots' legs
@@ -72,6 +74,8 @@ class RobotDescription:
       knee_directions: (4,) per leg, +1 where the knee bends behind the foot
         (a positive knee angle, as the Cheetah 3's), -1 where it bends in
         front of it (Solo12's hind legs).
+      joint_axes: (12, 3) each joint's axis in the body frame at q = 0
+        (canonical: abad +x, hip and knee -y; from_robot holds a robot to it).
     """
 
     urdf_path: Path
@@ -95,6 +99,7 @@ class RobotDescription:
     knee_directions: np.ndarray = dataclasses.field(default_factory=lambda: np.ones(NUM_LEGS))
     thigh_vectors: np.ndarray | None = None
     shank_vectors: np.ndarray | None = None
+    joint_axes: np.ndarray | None = None
 
     @property
     def reflected_inertias(self) -> np.ndarray:
@@ -106,8 +111,18 @@ class RobotDescription:
         """The description of a robot of models/robots/ (a name, a robot
         file's path, or a loaded RobotFile), from its canonical URDF."""
         robot_file = robot if isinstance(robot, RobotFile) else load_robot_file(robot)
-        knees = np.array([-1.0 if leg in robot_file.knees_forward else 1.0 for leg in LEG_NAMES])
-        return cls.from_urdf(canonical_urdf(robot_file), robot_file.name, robot_file.nominal_body_height, knees)
+        knees = None  # from the knees' limits
+        if robot_file.knees_forward is not None:
+            knees = np.array([-1.0 if leg in robot_file.knees_forward else 1.0 for leg in LEG_NAMES])
+        path = canonical_urdf(robot_file)
+        try:
+            description = cls.from_urdf(path, robot_file.name, robot_file.nominal_body_height, knees)
+        except (RuntimeError, ValueError) as error:  # Pinocchio's, and a model lacking a part
+            said = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+            raise ModelError(f"robot {robot_file.name}: urdf: {said}") from None
+        _check_canonical_axes(description, robot_file)
+        _check_knee_directions(description, robot_file)
+        return description
 
     @classmethod
     def from_urdf(
@@ -148,6 +163,7 @@ class RobotDescription:
             raise ModelError(f"{urdf_path}: the four legs have different link lengths")
 
         idx_q = [model.joints[i].idx_q for i in joint_ids]
+        joint_axes = np.array([data.oMi[i].rotation @ _local_axis(model.joints[i]) for i in joint_ids])
         rotor_inertias, gear_ratios = _read_transmissions(urdf_path)
         free_model = pinocchio.buildModelFromUrdf(str(urdf_path), pinocchio.JointModelFreeFlyer())
         body_mass = free_model.inertias[1].mass
@@ -156,7 +172,9 @@ class RobotDescription:
         if knee_directions is None:
             knee_directions = np.where(upper[2::3] <= 0.0, -1.0, 1.0)
         if nominal_body_height is None:
-            nominal_body_height = foot_radius + STANDING_LEG_EXTENSION * float(thigh_lengths[0] + shank_lengths[0])
+            nominal_body_height = standing_body_height(
+                hip[:, 2], float(thigh_lengths[0] + shank_lengths[0]), foot_radius
+            )
         return cls(
             urdf_path=urdf_path,
             total_mass=float(sum(inertia.mass for inertia in free_model.inertias)),
@@ -181,6 +199,7 @@ class RobotDescription:
             knee_directions=knee_directions,
             thigh_vectors=thigh_vectors,
             shank_vectors=shank_vectors,
+            joint_axes=joint_axes,
         )
 
     def standing_joint_positions(self, body_height: float) -> np.ndarray:
@@ -211,6 +230,79 @@ class RobotDescription:
             for t, s, direction in zip(self.thigh_vectors, self.shank_vectors, self.knee_directions)
         ]
         return float(min(reaches))
+
+
+# the canonical joint axes in the body frame (abad, hip, knee), and their names
+CANONICAL_AXES = (np.array([1.0, 0.0, 0.0]), np.array([0.0, -1.0, 0.0]), np.array([0.0, -1.0, 0.0]))
+_AXIS_NAMES = ("+x", "-y", "-y")
+
+
+def _local_axis(joint: pinocchio.JointModel) -> np.ndarray:
+    """A revolute joint's axis in its own frame."""
+    principal = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
+    name = joint.shortname()
+    return np.array(principal[name]) if name in principal else np.asarray(joint.extract().axis, dtype=float)
+
+
+def _check_canonical_axes(description: RobotDescription, robot: RobotFile) -> None:
+    """RobotFileError (one line) where a joint of the canonical copy does not
+    turn about its canonical axis: reversed (naming the joint_signs that
+    turn every joint right) or off the body's axes altogether."""
+    alignment = np.array([axis @ CANONICAL_AXES[i % 3] for i, axis in enumerate(description.joint_axes)])
+    alignment = alignment.reshape(NUM_LEGS, 3)
+    if np.all(alignment > 0.99):
+        return
+    leg, joint = (int(i) for i in np.argwhere(alignment <= 0.99)[0])
+    leg_name, joint_name = LEG_NAMES[leg], LEG_JOINT_NAMES[joint]
+    urdf_axis = description.joint_axes[3 * leg + joint] * robot.joint_sign(leg_name, joint_name)
+    which = f"the {leg_name} {joint_name} joint ({robot.urdf_joint(leg_name, joint_name)!r})"
+    if np.any(np.abs(alignment) < 0.99):
+        raise RobotFileError(
+            f"robot {robot.name}: joints: {which} turns about {np.round(urdf_axis, 3).tolist()} in the body frame "
+            f"at q = 0; the controller needs it about {_AXIS_NAMES[joint]} or its opposite"
+        )
+    needed = {
+        name: [int(robot.joint_sign(name, j) * np.sign(alignment[i, k])) for k, j in enumerate(LEG_JOINT_NAMES)]
+        for i, name in enumerate(LEG_NAMES)
+    }
+    if all(signs == needed["FR"] for signs in needed.values()):
+        given = str(needed["FR"])
+    else:
+        given = "{" + ", ".join(f"{name}: {signs}" for name, signs in needed.items()) + "}"
+    raise RobotFileError(
+        f"robot {robot.name}: joint_signs: {which} turns about {_axis_name(urdf_axis)} in the body frame, "
+        f"the canonical {joint_name} about {_AXIS_NAMES[joint]}; joint_signs: {given} turns every joint so"
+    )
+
+
+def _check_knee_directions(description: RobotDescription, robot: RobotFile) -> None:
+    """RobotFileError (one line) where a knee's canonical limits do not let
+    it bend the way its leg's knee_directions says."""
+    for leg, direction in enumerate(description.knee_directions):
+        lower, upper = description.joint_lower_limits[3 * leg + 2], description.joint_upper_limits[3 * leg + 2]
+        if (direction > 0 and upper <= 0.0) or (direction < 0 and lower >= 0.0):
+            way = "in front of" if direction > 0 else "behind"
+            fix = "add it to" if direction > 0 else "take it out of"
+            raise RobotFileError(
+                f"robot {robot.name}: knees_forward: the {LEG_NAMES[leg]} knee's limits [{lower:.3g}, {upper:.3g}] rad "
+                f"bend it {way} the foot only; {fix} knees_forward"
+            )
+
+
+def _axis_name(axis: np.ndarray) -> str:
+    """ "+x", "-y", ... for an axis along the body's axes."""
+    index = int(np.argmax(np.abs(axis)))
+    return f"{'+' if axis[index] > 0 else '-'}{'xyz'[index]}"
+
+
+def standing_body_height(hip_heights: np.ndarray, leg_length: float, foot_radius: float) -> float:
+    """The standing-height rule, for a robot whose file names no standing
+    height: the body origin's height (m) above flat ground that puts each
+    foot's centre STANDING_LEG_EXTENSION of the leg's length (thigh +
+    shank, m) below its hip joint, the foot spheres (radius m) on the
+    ground. `hip_heights` (4,): the hip joints' heights in the body frame at
+    q = 0 (m; negative below the body origin), averaged over the legs."""
+    return float(-np.mean(hip_heights) + foot_radius + STANDING_LEG_EXTENSION * leg_length)
 
 
 def _sagittal_rotation(angle: float) -> np.ndarray:

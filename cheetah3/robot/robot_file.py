@@ -1,8 +1,9 @@
 """Robot files: what a robot's URDF does not say, one small YAML file per
 robot under models/robots/ (ROBOT.yaml; a scenario's `robot:` names it).
 
-A robot file gives:
-  urdf: the model file, a path relative to the repository root or
+A robot file gives (README, "Add your robot", walks through writing one):
+  urdf: the model file: a path relative to the robot file's folder (or, as
+    the shipped files do, to the repository root), absolute, or
     `package://PACKAGE/PATH` inside an installed data package (for now
     example-robot-data, whose files live under its wheel's
     cmeel.prefix/share/example-robot-data/).
@@ -14,20 +15,37 @@ A robot file gives:
   legs: canonical leg (FR, FL, HR, HL) -> the URDF's leg prefix.
   joints: canonical joint (abad, hip, knee) -> the URDF joint name, with
     {leg} for the leg prefix.
-  joint_signs: per canonical joint, +1 or -1: canonical angle = sign * URDF
-    angle (canonical axes: abad about +x, hip and knee about -y).
+  joint_signs: +1 or -1 per canonical joint: canonical angle = sign * URDF
+    angle (canonical axes: abad about +x, hip and knee about -y). Either
+    three values (abad, hip, knee) for every leg, or per leg, a mapping
+    {FR: [..], FL: [..], HR: [..], HL: [..]} (a robot whose left ab/ad
+    joints turn about -x and right ones about +x).
   foot_link: the URDF's foot link, with {leg}; the foot point is its origin.
-  foot_radius: the foot sphere's radius (m).
+  foot_radius: the foot sphere's radius (m); left out, the radius of the
+    URDF's collision sphere on the foot links (centred on their origins).
   body_size: the body's collision box (m), where the URDF has none.
   rotor_inertias, gear_ratios: per canonical joint (kg m^2 at the rotor, and
-    N), where the URDF declares no transmissions.
-  nominal_body_height: the standing height of the body origin (m).
-  actuators: the torque-speed model's constants (ActuatorConfig fields).
+    N; a rotor inertia may be 0, for a direct-drive or hydraulic joint).
+    The URDF's transmissions give them where it declares them
+    (drake:rotor_inertia and drake:gear_ratio, or a ROS transmission's
+    mechanicalReduction); values here replace the URDF's; a joint left
+    without either is a one-line error.
+  nominal_body_height: the standing height of the body origin (m); left
+    out, the standing-height rule gives it
+    (cheetah3.robot.robot_description.standing_body_height: the hip joints
+    at 63 % of the leg's length above the foot spheres, as the Cheetah 3).
+  actuators: the torque-speed model's constants (ActuatorConfig fields:
+    motor_torque_limit, torque_constant, resistance and voltage, each
+    needed; gear_ratios, if given, must be the robot's). Left out, they are
+    derived from the URDF's effort and velocity limits, and a note says so
+    (cheetah3.robot.actuator_model.actuators_from_limits).
   controller: fields of the controller configuration (ControllerConfig,
     nested as in a scenario) that this robot sets itself, over those scaled
     from the Cheetah 3's (cheetah3.controller_scaling).
   knees_forward: the legs (canonical names) whose knees bend in front of
-    the foot (Solo12's hind legs; the others' bend behind it).
+    the foot (Solo12's hind legs; the others' bend behind it); left out,
+    the legs whose knee limits allow only that (upper limit <= 0 in
+    canonical angles). A leg whose knee limits contradict it is an error.
   joint_limits, effort_limits, velocity_limits: per canonical joint (abad,
     hip, knee; the limits as [lower, upper] in canonical angles, for a leg
     whose knee bends behind the foot, mirrored for the knees_forward legs'
@@ -37,23 +55,30 @@ A robot file gives:
     1); the horizon grows with it, so that it still spans the same time.
     For a robot whose standing or trot is not stable at its Froude-scaled
     MPC step (the held forces of a step too long for its light legs).
+
+A scenario's `robot:` is a robot's name (a file under models/robots/) or
+the path of a robot file, relative to the scenario file's folder
+(resolve_robot).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import importlib.metadata
+import logging
 from pathlib import Path
 
 import yaml
 
 from cheetah3 import MODELS_DIR, REPOSITORY_ROOT
 
+LOGGER = logging.getLogger("cheetah3.robot")
 ROBOTS_DIR = MODELS_DIR / "robots"
 CANONICAL_LEGS = ("FR", "FL", "HR", "HL")
 CANONICAL_JOINTS = ("abad", "hip", "knee")
 # data packages a robot file's `package://` URDF may name: package -> (distribution, folder in it)
 DATA_PACKAGES = {"example-robot-data": ("example-robot-data", "cmeel.prefix/share/example-robot-data")}
+Triple = tuple[float, float, float]
 
 
 class RobotFileError(ValueError):
@@ -62,40 +87,47 @@ class RobotFileError(ValueError):
 
 @dataclasses.dataclass(frozen=True)
 class RobotFile:
-    """One robot file, checked (see the module docstring for the fields)."""
+    """One robot file, checked (see the module docstring for the fields).
+    joint_signs holds three signs (abad, hip, knee) per canonical leg."""
 
     name: str
     path: Path
     urdf: str
-    nominal_body_height: float
+    nominal_body_height: float | None = None
     canonical: bool = False
     body_link: str = "body"
     legs: dict[str, str] = dataclasses.field(default_factory=lambda: {leg: leg for leg in CANONICAL_LEGS})
     joints: dict[str, str] = dataclasses.field(
         default_factory=lambda: {joint: "{leg}_" + joint for joint in CANONICAL_JOINTS}
     )
-    joint_signs: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    joint_signs: dict[str, Triple] = dataclasses.field(
+        default_factory=lambda: dict.fromkeys(CANONICAL_LEGS, (1.0, 1.0, 1.0))
+    )
     foot_link: str = "{leg}_foot"
     foot_radius: float | None = None
-    body_size: tuple[float, float, float] | None = None
-    rotor_inertias: tuple[float, float, float] | None = None
-    gear_ratios: tuple[float, float, float] | None = None
-    actuators: dict = dataclasses.field(default_factory=dict)
+    body_size: Triple | None = None
+    rotor_inertias: Triple | None = None
+    gear_ratios: Triple | None = None
+    actuators: dict | None = None
     controller: dict = dataclasses.field(default_factory=dict)
     mpc_steps_per_segment: int = 1
-    knees_forward: tuple[str, ...] = ()
+    knees_forward: tuple[str, ...] | None = None
     joint_limits: tuple[tuple[float, float] | None, ...] | None = None
-    effort_limits: tuple[float, float, float] | None = None
-    velocity_limits: tuple[float, float, float] | None = None
+    effort_limits: Triple | None = None
+    velocity_limits: Triple | None = None
 
     @property
     def urdf_path(self) -> Path:
-        """The URDF as a file on this machine."""
+        """The URDF as a file on this machine: a relative path from the
+        robot file's folder, else (the shipped files) the repository root."""
         if self.urdf.startswith("package://"):
             package, _, inner = self.urdf[len("package://") :].partition("/")
             return package_folder(package, self.name) / inner
         path = Path(self.urdf)
-        return path if path.is_absolute() else REPOSITORY_ROOT / path
+        if path.is_absolute():
+            return path
+        beside = self.path.parent / path
+        return beside if beside.is_file() or not (REPOSITORY_ROOT / path).is_file() else REPOSITORY_ROOT / path
 
     def urdf_joint(self, leg: str, joint: str) -> str:
         """The URDF's name of canonical `joint` of canonical `leg`."""
@@ -103,6 +135,10 @@ class RobotFile:
 
     def urdf_foot(self, leg: str) -> str:
         return self.foot_link.format(leg=self.legs[leg])
+
+    def joint_sign(self, leg: str, joint: str) -> float:
+        """+1 or -1: canonical angle = sign * URDF angle of `joint` of `leg`."""
+        return self.joint_signs[leg][CANONICAL_JOINTS.index(joint)]
 
 
 def package_folder(package: str, robot: str) -> Path:
@@ -121,17 +157,73 @@ def robot_names() -> list[str]:
     return sorted(path.stem for path in ROBOTS_DIR.glob("*.yaml"))
 
 
-def _triple(name: str, field: str, value) -> tuple[float, float, float]:
-    if not (isinstance(value, list) and len(value) == 3 and all(isinstance(v, (int, float)) for v in value)):
+def is_robot_path(robot: str) -> bool:
+    """Whether a scenario's `robot:` names a robot file's path (a YAML
+    file), rather than a robot of models/robots/."""
+    return Path(robot).suffix in (".yaml", ".yml")
+
+
+def resolve_robot(robot: str, scenario_folder: Path | None = None) -> str:
+    """A scenario's `robot:` made independent of the working directory: a
+    robot's name as it is, a robot file's path made absolute. A relative
+    path is taken from `scenario_folder` (the scenario file's folder);
+    where no such file is there, from the working directory or the
+    repository root, as before scenario-relative paths, with a warning."""
+    if not is_robot_path(robot) or Path(robot).is_absolute():
+        return robot
+    candidates = ([scenario_folder / robot] if scenario_folder is not None else []) + [
+        Path.cwd() / robot,
+        REPOSITORY_ROOT / robot,
+    ]
+    found = next((path for path in candidates if path.is_file()), None)
+    if found is None:
+        where = f"beside the scenario ({scenario_folder})" if scenario_folder is not None else "here"
+        raise RobotFileError(f"robot: no robot file {robot} {where}")
+    if scenario_folder is not None and found != candidates[0]:
+        LOGGER.warning(
+            "robot: %s is not beside the scenario (%s); using %s (write the path from the scenario's folder)",
+            robot,
+            scenario_folder,
+            found,
+        )
+    return str(found.resolve())
+
+
+def _triple(name: str, field: str, value) -> Triple:
+    if not (
+        isinstance(value, list)
+        and len(value) == 3
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    ):
         raise RobotFileError(f"robot {name}: {field}: needs 3 numbers, got {value!r}")
     return tuple(float(v) for v in value)
 
 
+def _joint_signs(name: str, value) -> dict[str, Triple]:
+    """Per leg, the signs of `joint_signs`: one triple for every leg, or a
+    mapping of the four legs to theirs."""
+    if isinstance(value, dict):
+        if set(value) != set(CANONICAL_LEGS):
+            raise RobotFileError(
+                f"robot {name}: joint_signs: per leg needs exactly the keys {', '.join(CANONICAL_LEGS)}"
+            )
+        signs = {leg: _triple(name, f"joint_signs.{leg}", value[leg]) for leg in CANONICAL_LEGS}
+    else:
+        signs = dict.fromkeys(CANONICAL_LEGS, _triple(name, "joint_signs", value))
+    for leg, triple in signs.items():
+        if any(abs(sign) != 1.0 for sign in triple):
+            field = "joint_signs" if not isinstance(value, dict) else f"joint_signs.{leg}"
+            raise RobotFileError(f"robot {name}: {field}: each must be 1 or -1")
+    return signs
+
+
 def load_robot_file(robot: str) -> RobotFile:
     """The robot file of `robot`: a name under models/robots/ or a path to a
-    YAML file; RobotFileError (one line) on any problem."""
+    YAML file (relative: from the working directory, else the repository
+    root; a scenario resolves its own with resolve_robot first);
+    RobotFileError (one line) on any problem."""
     path = Path(robot)
-    if path.suffix not in (".yaml", ".yml"):
+    if not is_robot_path(robot):
         path = ROBOTS_DIR / f"{robot}.yaml"
         if not path.is_file():
             raise RobotFileError(f"robot: unknown robot {robot!r} (known: {', '.join(robot_names())})")
@@ -148,28 +240,37 @@ def load_robot_file(robot: str) -> RobotFile:
     unknown = sorted(set(data) - fields)
     if unknown:
         raise RobotFileError(f"robot {name}: unknown field {unknown[0]!r}")
-    for required in ("urdf", "nominal_body_height"):
-        if required not in data:
-            raise RobotFileError(f"robot {name}: {required}: missing")
+    if "urdf" not in data:
+        raise RobotFileError(f"robot {name}: urdf: missing")
     values = dict(data)
-    for field in ("joint_signs", "body_size", "rotor_inertias", "gear_ratios", "effort_limits", "velocity_limits"):
+    for field in ("body_size", "rotor_inertias", "gear_ratios", "effort_limits", "velocity_limits"):
         if values.get(field) is not None:
             values[field] = _triple(name, field, values[field])
-    if any(abs(sign) != 1.0 for sign in values.get("joint_signs", (1.0,))):
-        raise RobotFileError(f"robot {name}: joint_signs: each must be 1 or -1")
-    height = values["nominal_body_height"]
-    if not isinstance(height, (int, float)) or not 0.05 < height < 2.0:
+    for field, least in (("rotor_inertias", 0.0), ("gear_ratios", None), ("foot_radius", None)):
+        value = values.get(field)
+        numbers = value if isinstance(value, tuple) else (value,)
+        if value is None:
+            continue
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in numbers):
+            raise RobotFileError(f"robot {name}: {field}: must be a number, got {value!r}")
+        if least is None and not all(v > 0 for v in numbers):
+            raise RobotFileError(f"robot {name}: {field}: must be positive, got {value!r}")
+        if least is not None and not all(v >= least for v in numbers):
+            raise RobotFileError(f"robot {name}: {field}: must not be negative, got {value!r}")
+    values["joint_signs"] = _joint_signs(name, values.get("joint_signs", [1, 1, 1]))
+    height = values.get("nominal_body_height")
+    if height is not None and (not isinstance(height, (int, float)) or not 0.05 < height < 2.0):
         raise RobotFileError(f"robot {name}: nominal_body_height: must be between 0.05 and 2 m, got {height!r}")
     for field, keys in (("legs", CANONICAL_LEGS), ("joints", CANONICAL_JOINTS)):
         if field in values and (not isinstance(values[field], dict) or set(values[field]) != set(keys)):
             raise RobotFileError(f"robot {name}: {field}: needs exactly the keys {', '.join(keys)}")
     for field, kind in (("actuators", "ActuatorConfig"), ("controller", "ControllerConfig")):
-        if not isinstance(values.get(field, {}), dict):
+        if field in values and not isinstance(values[field], dict):
             raise RobotFileError(f"robot {name}: {field}: must be a mapping of {kind} fields")
-    knees = values.get("knees_forward", [])
-    if not isinstance(knees, list) or not set(knees) <= set(CANONICAL_LEGS):
+    knees = values.get("knees_forward")
+    if knees is not None and (not isinstance(knees, list) or not set(knees) <= set(CANONICAL_LEGS)):
         raise RobotFileError(f"robot {name}: knees_forward: a list of legs among {', '.join(CANONICAL_LEGS)}")
-    values["knees_forward"] = tuple(knees)
+    values["knees_forward"] = None if knees is None else tuple(knees)
     limits = values.get("joint_limits")
     if limits is not None:
         pairs = isinstance(limits, list) and len(limits) == 3

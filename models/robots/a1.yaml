@@ -14,8 +14,7 @@ nominal_body_height: 0.27  # m: 63 % of thigh + shank, as the Cheetah 3
 # the URDF's limits: 33.5 N m and 21 rad/s at every joint, at the 21.6 V
 # battery (torque constant from the no-load speed, resistance estimated as
 # for the Go1)
-actuators:
-  gear_ratios: [9.1, 9.1, 9.1]
+actuators:  # on the gear_ratios above
   motor_torque_limit: 3.681
   torque_constant: 0.0565
   resistance: 0.2

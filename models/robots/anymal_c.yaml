@@ -25,8 +25,7 @@ nominal_body_height: 0.5  # m (the package's standing pose: 0.528)
 # the URDF's 80 N m and 7.5 rad/s at every joint, at 48 V: motor torque
 # 80 / 50, torque constant from the no-load speed, resistance estimated as
 # for the Unitree robots
-actuators:
-  gear_ratios: [50.0, 50.0, 50.0]
+actuators:  # on the gear_ratios above
   motor_torque_limit: 1.6
   torque_constant: 0.064
   resistance: 1.15

@@ -6,8 +6,7 @@ canonical: true
 nominal_body_height: 0.45  # m, the paper's standing height
 # the actuator model's constants (cheetah3.robot.actuator_model): the MIT
 # ActuatorModel's for the Cheetah 3
-actuators:
-  gear_ratios: [7.66666666667, 7.66666666667, 8.846]
+actuators:  # on the gear ratios of the URDF's transmissions
   motor_torque_limit: 27.2
   torque_constant: 0.266
   resistance: 0.45

@@ -19,8 +19,7 @@ nominal_body_height: 0.29  # m: the legs at the Cheetah 3's extension (63 % of t
 # the model's no-load speed V / (2 K_t N) is the URDF's velocity limit
 # (30.1 rad/s at the hips, 20.1 at the knee) at the 24 V battery;
 # resistance: an estimate that keeps the full torque up to 60 % of it
-actuators:
-  gear_ratios: [6.33, 6.33, 9.495]
+actuators:  # on the gear_ratios above
   motor_torque_limit: 3.744
   torque_constant: 0.063
   resistance: 0.24

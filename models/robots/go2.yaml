@@ -17,8 +17,7 @@ gear_ratios: [6.33, 6.33, 12.14]
 nominal_body_height: 0.29  # m: 63 % of thigh + shank, as the Cheetah 3
 # effort over gear ratio; torque constant from the no-load speed at the
 # 28.8 V battery; resistance estimated as for the Go1
-actuators:
-  gear_ratios: [6.33, 6.33, 12.14]
+actuators:  # on the gear_ratios above
   motor_torque_limit: 3.744
   torque_constant: 0.0756
   resistance: 0.35

@@ -7,8 +7,7 @@ nominal_body_height: 0.29  # m, the MIT controller's standing height
 # the MIT ActuatorModel's constants for the Mini Cheetah: 3 N m at the motor
 # (18/18/28 N m at the joints; the URDF's effort limits, the SpineBoard's
 # 17/17/26, clamp below that), KT 0.05 N m/A, R 0.173 ohm, 24 V
-actuators:
-  gear_ratios: [6.0, 6.0, 9.33]
+actuators:  # on the gear ratios of the URDF's transmissions
   motor_torque_limit: 3.0
   torque_constant: 0.05
   resistance: 0.173

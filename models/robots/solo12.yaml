@@ -24,8 +24,7 @@ velocity_limits: [50.0, 50.0, 50.0]
 # estimates, for a leg whose knee bends behind the foot (mirrored on the hind legs)
 joint_limits: [[-1.2, 1.2], [-3.0, 3.0], [0.1, 3.0]]
 nominal_body_height: 0.235  # m, the package's standing pose
-actuators:
-  gear_ratios: [9.0, 9.0, 9.0]
+actuators:  # on the gear_ratios above
   motor_torque_limit: 0.3
   torque_constant: 0.025
   resistance: 0.3  # an estimate
