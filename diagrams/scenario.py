@@ -360,7 +360,7 @@ def validate_scenario(scenario: Scenario) -> None:
         _require(
             low < height < high,
             f"{field}.body_height: {height} m is outside ({low:.3g}, {high:.3g}) "
-            f"(half to 1.4 times the {scenario.robot}'s standing height)",
+            f"(half to 1.4 times the {scenario.robot_file().name}'s standing height)",
         )
         for name, limit, unit in (
             ("vx", MAX_SPEED, "m/s"),
@@ -428,7 +428,7 @@ def validate_scenario(scenario: Scenario) -> None:
     low, high = scenario.body_height_range()
     _require(
         modes.body_height is None or low < modes.body_height < high,
-        f"hardware.modes.body_height: must lie in ({low:.3g}, {high:.3g}) m on the {scenario.robot}",
+        f"hardware.modes.body_height: must lie in ({low:.3g}, {high:.3g}) m on the {scenario.robot_file().name}",
     )
     validate_controller(scenario.controller, scenario.plant_time_step)
     period = scenario.controller.leg_control_period
@@ -438,7 +438,7 @@ def validate_scenario(scenario: Scenario) -> None:
             _require(
                 is_multiple(step, period),
                 f"controller.leg_control_period: {period} s does not divide the {name} gait's MPC step "
-                f"({step:.3g} s) on the {scenario.robot}; set controller.mpc.dt to a multiple of it",
+                f"({step:.3g} s) on the {scenario.robot_file().name}; set controller.mpc.dt to a multiple of it",
             )
 
 

@@ -1,11 +1,13 @@
 """Every robot of models/robots/ on the controller scaled from the Cheetah
 3's, on the estimator (diagrams/scenarios/robots/ROBOT.yaml): it stands,
 trots forward at Froude number 0.2, sideways at half that and turns at
-90 deg/s, each segment's mean within 10 % of its command."""
+90 deg/s, each segment's mean within 10 % of its command; and so the robot
+of the README's walkthrough (examples/add_your_robot/)."""
 
 import numpy as np
 import pytest
 
+from cheetah3 import REPOSITORY_ROOT
 from cheetah3.robot.robot_file import robot_names
 from diagrams import SCENARIOS_DIR
 from diagrams.metrics import compute_metrics
@@ -19,10 +21,18 @@ def test_every_robot_has_its_scenario():
     assert sorted(path.stem for path in (SCENARIOS_DIR / "robots").glob("*.yaml")) == robot_names()
 
 
-@pytest.mark.parametrize("robot", robot_names())
-def test_the_robot_trots_forward_sideways_and_turns(robot):
-    scenario = load_scenario(SCENARIOS_DIR / "robots" / f"{robot}.yaml")
-    assert scenario.robot == robot and scenario.state_source == "estimator"
+# the README's walkthrough "Add your robot": HyQ, from its URDF and a robot file beside its scenario
+WALKTHROUGH = REPOSITORY_ROOT / "examples" / "add_your_robot" / "trot.yaml"
+
+
+@pytest.mark.parametrize(
+    "robot, scenario_file",
+    [pytest.param(robot, SCENARIOS_DIR / "robots" / f"{robot}.yaml", id=robot) for robot in robot_names()]
+    + [pytest.param("hyq", WALKTHROUGH, id="walkthrough_hyq")],
+)
+def test_the_robot_trots_forward_sideways_and_turns(robot, scenario_file):
+    scenario = load_scenario(scenario_file)
+    assert scenario.robot_description().name == robot and scenario.state_source == "estimator"
     froude_speed = np.sqrt(0.2 * 9.81 * scenario.nominal_body_height)
     assert scenario.commands[2].vx == pytest.approx(froude_speed, abs=0.01)
     metrics = compute_metrics(scenario, run_diagram(build_diagram(scenario)))
