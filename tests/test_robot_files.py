@@ -427,6 +427,16 @@ def test_a_robot_file_without_actuators_has_them_from_the_urdfs_limits_and_says_
     np.testing.assert_allclose(stall, 20.0)  # the URDF's effort limit
 
 
+def test_a_robot_file_without_actuators_nor_the_urdfs_limits_is_a_one_line_error(tmp_path):
+    urdf = synthetic_urdf().replace('velocity="20"', 'velocity="0"')
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario(f"robot: {write_robot(tmp_path, urdf)}")
+    assert str(error.value) == (
+        "<scenario>: robot synthetic: actuators: missing, and the URDF's velocity limits [0.0, 0.0, 0.0] cannot "
+        "give them; give motor_torque_limit, torque_constant, resistance, voltage"
+    )
+
+
 @pytest.mark.parametrize(
     "actuators, message",
     [
