@@ -76,12 +76,14 @@ def make_locomotion_controller(
     operator: OperatorInput,
     actuators: ActuatorConfig | None = None,
     asynchronous_planner: bool = False,
+    planner_priority: int = 0,
 ) -> LocomotionController:
     """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs;
     `actuators` are the motors the MPC keeps its forces within (default: the
     Cheetah 3's). `asynchronous_planner`: the MPC plans in a process of its
     own beside the loop (AsynchronousMpc, for a robot; started here, ended
-    by the controller's close()), else inside the tick (ConvexMpc)."""
+    by the controller's close(); on SCHED_FIFO at `planner_priority` if
+    not 0), else inside the tick (ConvexMpc)."""
     validate(config, "controller")
     period = config.leg_control_period
     if config.mpc.dt is None:
@@ -105,7 +107,8 @@ def make_locomotion_controller(
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
     if asynchronous_planner:
-        planner = PlannerProcess(ForcePlanUpdate, (description, body, config.mpc, actuators), config.mpc.horizon)
+        arguments = (description, body, config.mpc, actuators)
+        planner = PlannerProcess(ForcePlanUpdate, arguments, config.mpc.horizon, realtime_priority=planner_priority)
         mpc = builder.AddNamedSystem("mpc", AsynchronousMpc(planner, config.mpc, period))
     else:
         mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))

@@ -154,6 +154,7 @@ def build_diagram(
         operator,
         scenario.actuators,
         asynchronous_planner=hardware and scenario.hardware.planner == "process",
+        planner_priority=scenario.hardware.planner_priority() if hardware else 0,
     )
     control = builder.AddNamedSystem("controller", controller.diagram)
     estimator = None

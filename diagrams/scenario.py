@@ -48,6 +48,7 @@ OPERATOR_MODE_NAMES = tuple(mode.value for mode in OperatorMode)
 CONTACT_APPROXIMATIONS = ("similar", "sap", "lagged", "tamsi")
 # where the MPC plans on hardware (HardwareSettings.planner)
 MPC_PLANNERS = ("process", "in_loop")
+PLANNER_BELOW_LOOP = 10  # SCHED_FIFO levels between the loop and the planner process
 DEFAULT_CONTACT_APPROXIMATION = "similar"
 
 
@@ -117,7 +118,8 @@ class HardwareSettings:
     realtime_priority: the SCHED_FIFO priority `cheetah3 hardware` runs its
     loop at, with its memory locked (cheetah3.hardware.realtime; MIT's 49;
     0 leaves the scheduler alone); `cheetah3 emulate` runs the emulated
-    robot one below it.
+    robot one below it, and the MPC's planner process plans
+    PLANNER_BELOW_LOOP below it (planner_priority()).
     """
 
     interface: str = "virtual"
@@ -133,6 +135,10 @@ class HardwareSettings:
     modes: OperatorModeConfig = dataclasses.field(default_factory=OperatorModeConfig)
     planner: str = "process"
     realtime_priority: int = 49
+
+    def planner_priority(self) -> int:
+        """The planner process's SCHED_FIFO priority (0: ordinary)."""
+        return max(self.realtime_priority - PLANNER_BELOW_LOOP, 0) if self.realtime_priority else 0
 
 
 @dataclasses.dataclass

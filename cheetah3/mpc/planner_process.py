@@ -12,8 +12,11 @@ is a new interpreter (`python -m cheetah3.mpc.planner_process FD`: it
 imports nothing of the program that starts it, so that any script can
 start one, guarded by `if __name__ == "__main__"` or not), and the two ends
 are a Unix socket pair, with multiprocessing's length-prefixed messages on
-it: first the pickled (make_update, arguments) it builds its update from,
-then a request or a reply a message, float64s. The planner is stateless
+it: first the pickled (make_update, arguments, realtime priority) it builds
+its update from, then a request or a reply a message, float64s. With a
+priority it plans on SCHED_FIFO (cheetah3.hardware.realtime), as MIT's MPC
+thread does, below the loop's: a robot's computer busy with other programs
+then still plans in time. The planner is stateless
 (the warm start is the request's plan in use) and answers in order. It
 ignores SIGINT (an operator's Ctrl-C is the loop's to handle: a damped
 stop) and ends when the loop's end of the socket closes.
@@ -35,6 +38,7 @@ from multiprocessing.connection import Connection
 
 import numpy as np
 
+from cheetah3.hardware.realtime import make_loop_realtime
 from cheetah3.mpc.plan_update import ForcePlanUpdate
 from cheetah3.signals import MpcPlanVector, MpcRequestVector, MpcSolveRecordVector
 
@@ -56,8 +60,10 @@ def _serve(connection: Connection) -> None:
     order until the loop's end closes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        make_update, arguments = pickle.loads(connection.recv_bytes())
+        make_update, arguments, priority = pickle.loads(connection.recv_bytes())
         update = make_update(*arguments)
+        if priority:
+            make_loop_realtime(priority)  # without the privilege, the loop's own note says so
     except Exception as error:  # reported to the loop as one line
         connection.send_bytes(_ERROR + _one_line(error).encode())
         return
@@ -91,6 +97,7 @@ class PlannerProcess:
     a new interpreter, not a fork, so that it shares nothing with the loop's
     threads). The constructor waits for it to be ready, up to
     `start_timeout` seconds; PlannerStopped (one line) if it fails to start.
+    `realtime_priority`: the SCHED_FIFO priority it plans at (0: ordinary).
     """
 
     def __init__(
@@ -99,6 +106,7 @@ class PlannerProcess:
         arguments: tuple,
         horizon: int,
         start_timeout: float = 120.0,
+        realtime_priority: int = 0,
     ):
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
         self._connection = Connection(ours.detach())
@@ -110,7 +118,7 @@ class PlannerProcess:
         finally:
             os.close(child)
         self._closer = weakref.finalize(self, PlannerProcess._shut_down, self._connection, self._process)
-        self._connection.send_bytes(pickle.dumps((make_update, arguments)))
+        self._connection.send_bytes(pickle.dumps((make_update, arguments, realtime_priority)))
         self.horizon = horizon
         self._plan_size = MpcPlanVector.size(horizon)
         self._stopped = False
