@@ -17,7 +17,12 @@ superseded, or still in flight at the end); whether the robot fell, from
 the emulator's ground truth.
 
   .venv/bin/python analysis/bench_hardware_loop.py [--seconds 30] [--rates 1000 500]
-      [--planners in_loop process] [--in-process]
+      [--planners in_loop process] [--in-process] [--scenario hardware_mini_cheetah]
+
+--scenario: the hardware scenario of diagrams/scenarios whose robot, gains
+and motor layout it runs (default hardware_trot: the Cheetah 3); --mpc-dt
+fixes the MPC's step (s), for a robot whose gaits' steps the leg period
+does not divide (the Mini Cheetah's at 500 Hz: 0.014).
 
 --in-process runs the emulator inside the host's loop instead (`hardware
 --emulate`; its time is then taken out of the host's figures).
@@ -55,12 +60,17 @@ class LoopRun:
     fell: bool
 
 
-def scenario_file(folder: Path, rate_hz: float, seconds: float, planner: str) -> Path:
-    """The bench's scenario (hardware_trot.yaml's robot and gains) with its
-    buses and IMU port in `folder`."""
-    scenario = yaml.safe_load((SCENARIOS_DIR / "hardware_trot.yaml").read_text())
+def scenario_file(
+    folder: Path, base: str, rate_hz: float, seconds: float, planner: str, mpc_dt: float | None = None
+) -> Path:
+    """The bench's scenario (the robot, gains and motor layout of the
+    scenario `base`) with its buses and IMU port in `folder`."""
+    scenario = yaml.safe_load((SCENARIOS_DIR / f"{base}.yaml").read_text())
     scenario["duration"] = 2.0 + seconds
-    scenario.setdefault("controller", {})["leg_control_period"] = 1.0 / rate_hz
+    controller = scenario.setdefault("controller", {})
+    controller["leg_control_period"] = 1.0 / rate_hz
+    if mpc_dt is not None:
+        controller.setdefault("mpc", {})["dt"] = mpc_dt
     scenario["commands"] = [
         {"time": 0.0, "gait": "stand"},
         {"time": 1.0, "gait": "trot"},
@@ -103,10 +113,12 @@ def emulator_process(path: Path):
         process.wait(timeout=30)
 
 
-def measure(rate_hz: float, seconds: float, planner: str, in_process: bool) -> LoopRun:
-    """Runs the bench's trot at `rate_hz` with the MPC `planner`."""
+def measure(
+    base: str, rate_hz: float, seconds: float, planner: str, in_process: bool, mpc_dt: float | None = None
+) -> LoopRun:
+    """Runs the bench's trot of scenario `base` at `rate_hz` with the MPC `planner`."""
     with tempfile.TemporaryDirectory(prefix="cheetah3-bench-") as folder:
-        path = scenario_file(Path(folder), rate_hz, seconds, planner)
+        path = scenario_file(Path(folder), base, rate_hz, seconds, planner, mpc_dt)
         scenario = load_scenario(path)
         if in_process:
             run = run_diagram(build_diagram(scenario, hardware=True, emulate=True))
@@ -136,18 +148,24 @@ def main() -> None:
     parser.add_argument("--rates", type=float, nargs="+", default=[1000.0])
     parser.add_argument("--planners", nargs="+", default=["in_loop", "process"], choices=["in_loop", "process"])
     parser.add_argument("--in-process", action="store_true", help="the emulator inside the host's loop")
+    parser.add_argument("--scenario", default="hardware_trot", help="hardware scenario of diagrams/scenarios")
+    parser.add_argument("--mpc-dt", type=float, help="the MPC's step (s; default: the scenario's)")
     args = parser.parse_args()
+    base = load_scenario(SCENARIOS_DIR / f"{args.scenario}.yaml")
     # as `cheetah3 hardware` runs its loop (the emulator process, as `cheetah3 emulate`, one below)
-    make_realtime(load_scenario(SCENARIOS_DIR / "hardware_trot.yaml").hardware.realtime_priority, "the control loop")
+    make_realtime(base.hardware.realtime_priority, "the control loop")
     where = "in the host's process" if args.in_process else "in its own process"
-    print(f"emulator {where}; {args.seconds:g} s of trot at {TROT_SPEED} m/s after 2 s of standing and stepping")
+    print(
+        f"{base.robot}; emulator {where}; {args.seconds:g} s of trot at {TROT_SPEED} m/s after 2 s of standing "
+        "and stepping"
+    )
     print(
         f"{'rate':>5} {'planner':>8} | {'compute p50':>11} {'p99':>5} {'wait':>5} | {'period p50':>10} {'p99':>5} "
         f"{'max':>6} {'missed':>7} | {'planned':>7} {'delivered':>9} {'late':>5} {'dropped':>7} {'latency':>8} (ms)"
     )
     for rate in args.rates:
         for planner in args.planners:
-            result = measure(rate, args.seconds, planner, args.in_process)
+            result = measure(args.scenario, rate, args.seconds, planner, args.in_process, args.mpc_dt)
             timing = result.timing
             ticks = max(timing.ticks, 1)
             print(

@@ -17,7 +17,9 @@ its update from, then a request or a reply a message, float64s. With a
 priority it plans on SCHED_FIFO (cheetah3.hardware.realtime), as MIT's MPC
 thread does, below the loop's: a robot's computer busy with other programs
 then still plans in time. The planner is stateless
-(the warm start is the request's plan in use) and answers in order. It
+(the warm start is the request's plan in use) and answers in order; when
+requests come faster than it plans, it plans on the newest, and the others
+are never answered (a plan made on a stale state would come later still). It
 ignores SIGINT (an operator's Ctrl-C is the loop's to handle: a damped
 stop) and ends when the loop's end of the socket closes.
 """
@@ -43,6 +45,11 @@ from cheetah3.mpc.plan_update import ForcePlanUpdate
 from cheetah3.signals import MpcPlanVector, MpcRequestVector, MpcSolveRecordVector
 
 _READY = b"ready"
+# the planner's matrices are small: one thread each for the linear algebra
+# libraries (their worker threads spin while they wait for work, and would
+# run at the ordinary priority beside a real-time planner: a solve of 1 ms
+# took tens while other programs were busy)
+SINGLE_THREADED = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
 _ERROR = b"error: "
 
 
@@ -73,6 +80,10 @@ def _serve(connection: Connection) -> None:
     while True:
         try:
             message = connection.recv_bytes()
+            # plan on the newest request: the ones it overtook are stale
+            # (the loop counts them as never delivered)
+            while connection.poll(0.0):
+                message = connection.recv_bytes()
         except (EOFError, OSError):
             return
         started = time.perf_counter()
@@ -113,7 +124,9 @@ class PlannerProcess:
         child = theirs.detach()
         try:
             self._process = subprocess.Popen(
-                [sys.executable, "-m", "cheetah3.mpc.planner_process", str(child)], pass_fds=(child,)
+                [sys.executable, "-m", "cheetah3.mpc.planner_process", str(child)],
+                pass_fds=(child,),
+                env=os.environ | SINGLE_THREADED,
             )
         finally:
             os.close(child)

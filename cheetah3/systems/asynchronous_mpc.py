@@ -22,7 +22,10 @@ Ports: MpcCadence's, and
   planner_link (PlannerLinkVector): plans requested, delivered, late
     (arrived after their own first step had ended) and dropped (arrived
     after a newer one was in use); the last and longest latency (arrival
-    tick minus stamp, s); the oldest plan pending; the fault code.
+    tick minus stamp, s); the oldest plan pending; the fault code. A request
+    the planner skipped for a newer one (it plans on the newest) is neither
+    delivered nor dropped: requested - delivered - dropped of them, less
+    those still pending.
   planner_fault (abstract str): "" while the planner answers, else the
     fault in one line.
 State: MpcCadence's, the link (PlannerLinkVector) and the stamps of the
