@@ -13,7 +13,7 @@ tick's step less the wait for the motors' replies), the wait's median, the
 period p50 / p99 / max, the periods that missed their deadline (longer than
 1.5 x the nominal period), and the MPC's plans: planned, delivered, late
 (arrived after their own first step had ended) and dropped (never used:
-superseded, or still in flight at the end); whether the robot fell, from
+the planner skipped them for a newer request); whether the robot fell, from
 the emulator's ground truth.
 
   .venv/bin/python analysis/bench_hardware_loop.py [--seconds 30] [--rates 1000 500]
@@ -135,9 +135,8 @@ def plans_line(mpc: dict) -> str:
         # in the loop: every plan is made and used at its own tick
         return f"{mpc['updates']:7d} {mpc['updates']:9d} {'-':>5} {'-':>7} {'-':>8}"
     planner = mpc["planner"]
-    dropped = planner["requested"] - planner["delivered"]
     return (
-        f"{planner['requested']:7d} {planner['delivered']:9d} {planner['late']:5d} {dropped:7d} "
+        f"{planner['requested']:7d} {planner['delivered']:9d} {planner['late']:5d} {planner['dropped']:7d} "
         f"{planner['max_latency'] * 1e3:8.2f}"
     )
 

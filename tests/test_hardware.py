@@ -466,6 +466,16 @@ def test_emulated_robot_trots_through_the_can_codec(name):
     # runs the ticks it owes back to back, so single periods say little)
     assert timing.ticks > 0.9 * scenario.duration / scenario.controller.leg_control_period
     assert run.wall_time > 0.95 * run.duration
+    # the MPC planned beside the loop, every plan accounted for (one may be in flight at the end)
+    planner = run.mpc_totals["planner"]
+    assert planner["requested"] - 1 <= planner["delivered"] + planner["dropped"] <= planner["requested"]
+    if name == "hardware_trot":
+        # a 1 ms solve every 32 ms: every plan delivered, within its first step
+        assert planner["dropped"] == 0 and planner["late"] <= 0.05 * planner["delivered"]
+    else:
+        # the Mini Cheetah's standing solves (20 steps of four feet) take longer than its 13 ms step: the
+        # planner skips to the newest request there, and keeps up once it trots
+        assert planner["delivered"] >= 0.6 * planner["requested"]
     if name == "hardware_mini_cheetah":
         # the knee's motor turns 1.555 times its joint, within the Mini Cheetah motors' ranges
         layout = rig.station.rig.layout

@@ -226,7 +226,7 @@ PLANNER_LINK = Layout(
         Field("requested", 1, "plans asked for (a count)"),
         Field("delivered", 1, "plans that arrived and were put in use (a count)"),
         Field("late", 1, "of those, the ones that arrived after their own first step had ended (a count)"),
-        Field("dropped", 1, "plans that arrived after a newer one was in use, never used (a count)"),
+        Field("dropped", 1, "plans never used: skipped by the planner for a newer request, or overtaken (a count)"),
         Field("last_latency", 1, "the last delivered plan's arrival minus its stamp (s)"),
         Field("max_latency", 1, "the longest of those (s)"),
         Field("oldest_pending", 1, "the stamp of the oldest plan asked for and not yet arrived (s; NaN: none)"),

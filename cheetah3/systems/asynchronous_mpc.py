@@ -20,12 +20,11 @@ stop.
 
 Ports: MpcCadence's, and
   planner_link (PlannerLinkVector): plans requested, delivered, late
-    (arrived after their own first step had ended) and dropped (arrived
-    after a newer one was in use); the last and longest latency (arrival
-    tick minus stamp, s); the oldest plan pending; the fault code. A request
-    the planner skipped for a newer one (it plans on the newest) is neither
-    delivered nor dropped: requested - delivered - dropped of them, less
-    those still pending.
+    (arrived after their own first step had ended) and dropped (never used:
+    skipped by the planner for a newer request, which it plans on when
+    requests come faster than it plans, or arrived after a newer plan); the
+    last and longest latency (arrival tick minus stamp, s); the oldest plan
+    pending; the fault code. requested - delivered - dropped are pending.
   planner_fault (abstract str): "" while the planner answers, else the
     fault in one line.
 State: MpcCadence's, the link (PlannerLinkVector) and the stamps of the
@@ -118,7 +117,9 @@ class AsynchronousMpc(MpcCadence):
         pending = discrete_state.get_mutable_value(self._pending_index)
         for plan, record in replies:
             stamp = plan[self._plan_time]
-            pending[pending <= stamp] = np.nan  # answered in order: every earlier request too
+            # answered in order: the earlier requests pending were skipped for a newer one
+            link.set_dropped(link.dropped() + int(np.count_nonzero(pending < stamp)))
+            pending[pending <= stamp] = np.nan
             if stamp <= discrete_state.get_value(self._plan_index)[self._plan_time]:
                 link.set_dropped(link.dropped() + 1)
                 continue

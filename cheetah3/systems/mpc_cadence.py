@@ -103,9 +103,6 @@ class MpcCadence(LeafSystem):
     def _initialize_plan(self, context, discrete_state):
         self._update_plan(context, discrete_state)
 
-    def _tick(self, context, discrete_state):
-        return self._update_plan_when_due(context, discrete_state)
-
     def _walking(self, context) -> bool:
         return not self._operator_mode.HasValue(context) or self._operator_mode.Eval(context) == OperatorMode.LOCOMOTION
 
@@ -133,6 +130,9 @@ class MpcCadence(LeafSystem):
             self._update_plan(context, discrete_state, regular=due)
             return None
         return EventStatus.DidNothing()
+
+    # the leg-control tick's event (a subclass may do more at it)
+    _tick = _update_plan_when_due
 
     def _update_plan(self, context, discrete_state, regular: bool = True):
         """A plan is due: its request sampled now, the cadence advanced, and
