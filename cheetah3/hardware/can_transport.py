@@ -23,6 +23,7 @@ python-can's Messages, each reply decoded by the same core object.
 import dataclasses
 import logging
 import os
+import select
 import time
 
 import can
@@ -56,6 +57,20 @@ def _is_frame_socket(bus) -> bool:
     """A bus whose frames the core can send and read on its socket itself
     (UnixDatagramBus: a Unix datagram socket and its peers' paths)."""
     return all(hasattr(bus, name) for name in ("fileno", "refresh_peers", "peers", "forget_peer"))
+
+
+def _descriptors(buses) -> list[int] | None:
+    """The buses' file descriptors, or None if one has none."""
+    descriptors = []
+    for bus in buses:
+        try:
+            descriptor = bus.fileno()
+        except (NotImplementedError, AttributeError, OSError):
+            return None
+        if not isinstance(descriptor, int) or descriptor < 0:
+            return None
+        descriptors.append(descriptor)
+    return descriptors
 
 
 class CanMotorTransport:
@@ -96,6 +111,11 @@ class CanMotorTransport:
             len(layout.channels),
             HOST_ID,
         )
+        # the buses' descriptors, to sleep on until a reply comes (None: a bus
+        # without one, such as python-can's virtual bus, is polled)
+        self._descriptors = _descriptors([buses[c] for c in layout.channels])
+        # at most this many frames of a bus read in one pass: its motors' replies
+        self._frames_per_pass = max(len(layout.on_channel(c)) for c in layout.channels)
         self._sockets = None
         if all(_is_frame_socket(buses[c]) for c in layout.channels):
             self._sockets = self._exchange
@@ -228,21 +248,26 @@ class CanMotorTransport:
         late_passes = 0
         while self._awaiting.any():
             got_any = self._receive_pass()
-            if self.clock() >= deadline:
+            now = self.clock()
+            if now >= deadline:
                 late_passes += 1
                 if not got_any or late_passes > len(self.layout.motors):
                     break
             elif not got_any:
-                time.sleep(20e-6)
+                if self._descriptors is None:
+                    time.sleep(20e-6)
+                else:  # asleep until a bus has a frame, or the deadline (a millisecond at most)
+                    select.select(self._descriptors, [], [], min(deadline - now, 1e-3))
         self.counters.missed_replies += int(self._awaiting.sum())
         self.measurements.missed += self._awaiting
         self._awaiting[:] = 0
         return self.measurements
 
     def _receive_pass(self) -> bool:
-        """At most one frame from each bus; whether any came."""
+        """At most one frame from each bus (on frame sockets, as many as the
+        bus has motors); whether any came."""
         if self._sockets is not None:
-            return self._receive_on_sockets(1)[0] > 0
+            return self._receive_on_sockets(self._frames_per_pass)[0] > 0
         got_any = False
         for channel in self.layout.channels:
             try:

@@ -28,6 +28,7 @@ ImuInput holds the last sample, counts the failure and logs it.
 
 from __future__ import annotations
 
+import binascii
 import math
 import struct
 import time
@@ -48,15 +49,10 @@ _Z_DOWN_TO_Z_UP = np.diag([1.0, -1.0, -1.0])
 
 
 def crc16(data: bytes) -> int:
-    """The VectorNav's CRC-16-CCITT (0x1021, initial 0) of `data`."""
-    crc = 0
-    for byte in data:
-        crc = ((crc >> 8) | (crc << 8)) & 0xFFFF
-        crc ^= byte
-        crc ^= (crc & 0xFF) >> 4
-        crc ^= (crc << 12) & 0xFFFF
-        crc ^= ((crc & 0xFF) << 5) & 0xFFFF
-    return crc
+    """The VectorNav's CRC-16-CCITT (0x1021, initial 0: CRC-16/XMODEM) of
+    `data`, by the standard library's C implementation (binascii's
+    crc_hqx: 0.2 us a packet, where a Python loop took 18)."""
+    return binascii.crc_hqx(data, 0)
 
 
 def encode_packet(quaternion_xyzw, angular_rate, accel) -> bytes:

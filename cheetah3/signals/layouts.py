@@ -70,6 +70,7 @@ class Layout:
             start += size
         return result
 
+    @functools.cache  # noqa: B019 (as _offsets)
     def size(self, horizon: int = 0) -> int:
         return sum(size for _, size in self.offsets(horizon).values())
 
