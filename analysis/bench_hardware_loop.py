@@ -53,11 +53,11 @@ TROT_SPEED = 0.5  # m/s
 
 @dataclasses.dataclass
 class LoopRun:
-    """One run's loop timing, its MPC's counts and whether it fell."""
+    """One run's loop timing, its MPC's counts and when it fell."""
 
     timing: LoopTiming
     mpc: dict
-    fell: bool
+    fell_at: float | None  # s of the run, from the emulator's ground truth (None: did not fall)
 
 
 def scenario_file(
@@ -122,11 +122,12 @@ def measure(
         scenario = load_scenario(path)
         if in_process:
             run = run_diagram(build_diagram(scenario, hardware=True, emulate=True))
-            return LoopRun(run.loop_timing, run.mpc_totals, run.fell)
+            return LoopRun(run.loop_timing, run.mpc_totals, run.time_of_fall)
         with emulator_process(path) as status_lines:
             run = run_diagram(build_diagram(scenario, hardware=True))
-        fell = any(re.search(r"fallen yes", line) for line in status_lines)
-        return LoopRun(run.loop_timing, run.mpc_totals, fell)
+        fallen = [re.match(r"emulator: t ([\d.]+) s, .* fallen yes", line) for line in status_lines]
+        fell_at = next((float(match.group(1)) for match in fallen if match), None)
+        return LoopRun(run.loop_timing, run.mpc_totals, fell_at)
 
 
 def plans_line(mpc: dict) -> str:
@@ -172,7 +173,8 @@ def main() -> None:
                 f"{timing.host_compute_p99 * 1e3:5.2f} {timing.reply_wait_p50 * 1e3:5.2f} | "
                 f"{timing.host_period_p50 * 1e3:10.3f} {timing.host_period_p99 * 1e3:5.2f} "
                 f"{timing.period_max * 1e3:6.2f} {timing.host_missed_deadlines / ticks:7.2%} | "
-                f"{plans_line(result.mpc)}  {timing.ticks} ticks{', FELL' if result.fell else ''}",
+                f"{plans_line(result.mpc)}  {timing.ticks} ticks"
+                + ("" if result.fell_at is None else f", FELL by {result.fell_at:.0f} s"),
                 flush=True,
             )
 
