@@ -24,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import itertools
+import math
 import os
 import select
 import socket
@@ -43,6 +44,7 @@ CAN_EFF_MASK = 0x1FFFFFFF
 CANFD_BRS = 0x01
 CANFD_ESI = 0x02
 _SOCKET_SUFFIX = ".sock"
+PEER_REFRESH_PERIOD = 1e-3  # s between re-reads of the folder's nodes while sending
 _instances = itertools.count()
 
 
@@ -119,6 +121,7 @@ class UnixDatagramBus(can.BusABC):
         self._socket.setblocking(False)
         self._peers: list[str] = []
         self._folder_version = -1
+        self._peers_read_at = -math.inf
         self._can_protocol = can.CanProtocol.CAN_FD if fd else can.CanProtocol.CAN_20
         super().__init__(channel=channel, can_filters=can_filters, **kwargs)
 
@@ -142,11 +145,17 @@ class UnixDatagramBus(can.BusABC):
         ]
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        """Sends `msg` to every other node of the bus; never blocks."""
+        """Sends `msg` to every other node of the bus; never blocks. The
+        peers are re-read at most every PEER_REFRESH_PERIOD (a node that
+        joins misses the frames of that first millisecond, as a CAN node
+        does until it is in step with the bus)."""
         if self._is_shutdown:
             raise can.CanOperationError("unix_datagram: the bus is shut down")
         frame = encode_frame(msg)
-        self.refresh_peers()
+        now = time.monotonic()
+        if now - self._peers_read_at >= PEER_REFRESH_PERIOD:
+            self._peers_read_at = now
+            self.refresh_peers()
         gone = []
         for peer in self._peers:
             try:
