@@ -38,10 +38,12 @@ class Field:
     per_step: bool = False
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class Layout:
     """A named vector: its Python class name, the C++ namespace of its
-    constants, what it is, and its fields in order."""
+    constants, what it is, and its fields in order. Each is defined once, and
+    is known by its identity (its hash too: the caches of its offsets look
+    it up on every vector made, and hashing its fields cost 5 us a time)."""
 
     class_name: str
     cpp_name: str
