@@ -3,7 +3,7 @@
   cheetah3 simulate SCENARIO.yaml --out DIR
   cheetah3 hardware SCENARIO.yaml --out DIR [--emulate]
   cheetah3 hardware SCENARIO.yaml --check | --zero [--emulate]
-  cheetah3 emulate SCENARIO.yaml
+  cheetah3 emulate SCENARIO.yaml [--physics mujoco]
 
 `simulate` runs one scenario in simulation and writes DIR/metrics.json, DIR/run.rrd (rerun) and PNG
 plots. Exit status 0 when the run completes (a fall is a result, recorded in
@@ -31,7 +31,7 @@ from pathlib import Path
 # before numpy loads.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from diagrams.scenario import ScenarioError, load_scenario  # noqa: E402
+from diagrams.scenario import PHYSICS_ENGINES, ScenarioError, load_scenario  # noqa: E402
 
 EXIT_BAD_INPUT = 2
 
@@ -62,11 +62,20 @@ def _progress_printer(stream):
     return show
 
 
+def _load(args):
+    """The scenario of the command line, its physics engine set by
+    --physics where given."""
+    scenario = load_scenario(args.scenario)
+    if getattr(args, "physics", None) is not None:
+        scenario.physics = args.physics
+    return scenario
+
+
 def _prepare(args):
     """Loads the scenario and creates the output folder; (scenario, out) or
     an exit code after a one-line error."""
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = _load(args)
         if args.duration is not None:
             if not (math.isfinite(args.duration) and args.duration > 0):
                 raise ScenarioError(f"--duration: must be a positive finite number, got {args.duration}")
@@ -238,7 +247,7 @@ def _bring_up(args) -> int:
     from diagrams.hardware import HardwareUnavailable
 
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = _load(args)
         step = zero_motors if args.zero else check_wiring
         return 0 if step(scenario, emulate=args.emulate) else 1
     except (ScenarioError, HardwareUnavailable) as error:
@@ -250,7 +259,7 @@ def emulate(args) -> int:
     from diagrams.emulator import run_emulator
 
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = _load(args)
     except ScenarioError as error:
         print(f"cheetah3: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -295,6 +304,11 @@ def main(argv: list[str] | None = None) -> int:
             help="stream the run live to a rerun viewer (rerun+http://HOST:PORT/proxy)",
         )
     for live in (simulate_parser, hardware_parser, emulate_parser):
+        live.add_argument(
+            "--physics",
+            choices=PHYSICS_ENGINES,
+            help="the simulated robot's physics engine (default: the scenario's `physics`, else drake)",
+        )
         live.add_argument("--meshcat", action="store_true", help="show the robot live in Meshcat (paced in real time)")
         live.add_argument(
             "--meshcat-host", default="localhost", help="where Meshcat listens (default localhost; '*' for any)"

@@ -1,5 +1,6 @@
 """The hardware-in-the-loop rig: emulated motor controllers on python-can
-buses, backed by a MultibodyPlant of the robot.
+buses, backed by a simulated robot: a MultibodyPlant (physics "drake") or
+MuJoCo (physics "mujoco", diagrams.mujoco_plant).
 
 The host side (CanLegHardware) sends its frames, then calls `step(now)`:
 each emulated motor answers its frame with the state before it (as the
@@ -13,13 +14,16 @@ import numpy as np
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import MatrixGain
 
 from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import MotorLayout
-from cheetah3.robot.robot_description import GRAVITY, RobotDescription
+from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import ANGULAR_VELOCITY, LINEAR_VELOCITY, QUATERNION, rotation_from_quaternion
 from diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
-from diagrams.simulated_robot import add_robot_on_terrain, place_debris, place_robot
+from diagrams.live_view import EstimatedRobotView
+from diagrams.mujoco_station import make_mujoco_plant
+from diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_debris, place_robot
 from diagrams.terrain import Terrain
 
 
@@ -39,11 +43,13 @@ class EmulatedRobot:
         contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION,
         joint_positions: np.ndarray | None = None,
         meshcat=None,
+        physics: str = "drake",
     ):
         """The robot starts at rest with its body origin `body_height` above
         the ground (None: the robot's standing height), standing, or with its joints at `joint_positions`
         (canonical order; e.g. lying, operator_modes.lying_posture).
-        `meshcat`: draw the emulated robot there as it moves."""
+        `meshcat`: draw the emulated robot there as it moves. `physics`:
+        the engine (diagrams.scenario PHYSICS_ENGINES)."""
         steps = control_period / plant_time_step
         if abs(steps - round(steps)) > 1e-6:
             raise ValueError(f"control period {control_period} s is not a multiple of the plant step {plant_time_step}")
@@ -52,22 +58,37 @@ class EmulatedRobot:
         self._steps_per_tick = int(round(steps))
         self._dt = plant_time_step
         builder = DiagramBuilder()
-        self._robot = add_robot_on_terrain(
-            builder, description, plant_time_step, terrain, contact_approximation=contact_approximation
-        )
-        if meshcat is not None:
-            MeshcatVisualizer.AddToBuilder(builder, self._robot.scene_graph, meshcat)
-        self._diagram = builder.Build()
-        self._simulator = Simulator(self._diagram)
-        self._context = self._simulator.get_mutable_context()
-        robot = self._robot
         body_height = description.nominal_body_height if body_height is None else body_height
         if joint_positions is None:
             joint_positions = description.standing_joint_positions(body_height)
-        place_robot(robot.plant, robot.body, robot.drake_positions, self._context, body_height, joint_positions)
-        place_debris(robot.plant, robot.debris, robot.terrain, self._context)
-        self._plant_context = robot.plant.GetMyMutableContextFromRoot(self._context)
-        self._truth_context = robot.ground_truth.GetMyContextFromRoot(self._context)
+        if physics == "mujoco":
+            plant = builder.AddNamedSystem(
+                "plant",
+                make_mujoco_plant(description, plant_time_step, terrain or Terrain(), body_height, joint_positions),
+            )
+            truth, torques = plant.GetOutputPort("robot_state"), plant.GetInputPort("joint_torques")
+            if meshcat is not None:
+                EstimatedRobotView(builder, description, truth, meshcat)
+        else:
+            robot = add_robot_on_terrain(
+                builder, description, plant_time_step, terrain, contact_approximation=contact_approximation
+            )
+            to_actuation = builder.AddNamedSystem(
+                "joint_torques_to_actuation", MatrixGain(permutation_matrix(robot.actuation_rows, NUM_JOINTS).T)
+            )
+            builder.Connect(to_actuation.get_output_port(), robot.plant.get_actuation_input_port(robot.model))
+            truth, torques = robot.ground_truth.get_output_port(), to_actuation.get_input_port()
+            if meshcat is not None:
+                MeshcatVisualizer.AddToBuilder(builder, robot.scene_graph, meshcat)
+        self._diagram = builder.Build()
+        self._simulator = Simulator(self._diagram)
+        self._context = self._simulator.get_mutable_context()
+        if physics != "mujoco":  # MuJoCo's default state is already this pose
+            place_robot(robot.plant, robot.body, robot.drake_positions, self._context, body_height, joint_positions)
+            place_debris(robot.plant, robot.debris, robot.terrain, self._context)
+        self._truth_port, self._torque_port = truth, torques
+        self._truth_context = truth.get_system().GetMyContextFromRoot(self._context)
+        self._torque_context = torques.get_system().GetMyMutableContextFromRoot(self._context)
         self._motors = {m.joint: EmulatedMotor(m.can_id, m.ranges) for m in layout.motors}
         self.boards = [
             MotorBoardEmulator(device_buses[channel], [self._motors[m.joint] for m in layout.on_channel(channel)])
@@ -75,14 +96,13 @@ class EmulatedRobot:
         ]
         self._no_joint_motion = np.zeros(12)
         self._previous_velocity = np.zeros(3)
-        self._actuation = np.zeros(robot.plant.num_actuators())
         self._simulator.Initialize()
         self._sync_motors()
         self._frames_at_advance = {joint: 0 for joint in self._motors}
 
     def robot_state(self) -> np.ndarray:
         """Ground truth (37, canonical layout)."""
-        return self._robot.ground_truth.get_output_port().Eval(self._truth_context)
+        return self._truth_port.Eval(self._truth_context)
 
     def imu_sample(self) -> np.ndarray:
         """(10) quaternion, body angular velocity, body specific force."""
@@ -120,13 +140,11 @@ class EmulatedRobot:
         """Advances the plant by one control period under the motors' torques
         (recomputed at every plant step)."""
         self._previous_velocity = self.robot_state()[LINEAR_VELOCITY].copy()
-        plant = self._robot.plant
         for _ in range(self._steps_per_tick):
             self._sync_motors()
             motor_torques = np.array([self._motors[j].torque(self._context.get_time()) for j in range(12)])
             _, _, torques = self.layout.to_joint(self._no_joint_motion, self._no_joint_motion, motor_torques)
-            self._actuation[self._robot.actuation_rows] = torques
-            plant.get_actuation_input_port(self._robot.model).FixValue(self._plant_context, self._actuation)
+            self._torque_port.FixValue(self._torque_context, torques)
             self._simulator.AdvanceTo(self._context.get_time() + self._dt)
         self._sync_motors()
         self._frames_at_advance = {joint: motor.frames for joint, motor in self._motors.items()}

@@ -120,9 +120,10 @@ def make_emulated_robot(
     initial_mode: OperatorMode,
     meshcat=None,
 ) -> EmulatedRobot:
-    """The emulated robot of a hardware scenario: standing at the initial
-    height when the run starts in locomotion, else lying (folded, feet on
-    the ground), as a robot waits to be stood up."""
+    """The emulated robot of a hardware scenario, on the scenario's physics
+    engine: standing at the initial height when the run starts in
+    locomotion, else lying (folded, feet on the ground), as a robot waits to
+    be stood up."""
     height = scenario.starting_body_height
     joint_positions = None
     if initial_mode != OperatorMode.LOCOMOTION:
@@ -138,6 +139,7 @@ def make_emulated_robot(
         scenario.contact_approximation,
         joint_positions,
         meshcat,
+        scenario.physics,
     )
 
 

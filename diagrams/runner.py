@@ -44,6 +44,7 @@ from diagrams.controller import LocomotionController, make_locomotion_controller
 from diagrams.hardware import LoopTiming
 from diagrams.hardware_station import HardwareStation
 from diagrams.live_view import add_plan_drawer
+from diagrams.mujoco_station import MujocoStation
 from diagrams.rerun_stream import RerunStreamer, add_rerun_streamer
 from diagrams.run_clock import HardwareClock, SimulationClock
 from diagrams.scenario import Scenario
@@ -67,13 +68,16 @@ CHECK_PERIOD = 0.25  # s between progress reports and checks for the end
 def make_station(
     scenario: Scenario, description: RobotDescription, hardware: bool = False, emulate: bool = False
 ) -> Station:
-    """The simulated station (hardware=False), or the real one: on the
+    """The simulated station (hardware=False; on the scenario's physics
+    engine: Drake's MultibodyPlant or MuJoCo), or the real one: on the
     scenario's buses and IMU port, or (emulate=True) on Unix-datagram buses
     (in a temporary folder) to emulated motors backed by a simulated robot,
     in this process. HardwareUnavailable (one line) for a bus or IMU port
     that cannot be opened."""
     if hardware:
         return HardwareStation(scenario, description, emulate)
+    if scenario.physics == "mujoco":
+        return MujocoStation(scenario, description)
     return SimulatedStation(scenario, description)
 
 

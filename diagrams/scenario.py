@@ -46,6 +46,9 @@ OPERATOR_MODE_NAMES = tuple(mode.value for mode in OperatorMode)
 # impacts of a gallop's single-foot landings then slide the foot (the
 # gallop fell at 2 m/s on it, and holds 2.9 m/s on "similar" or "sap").
 CONTACT_APPROXIMATIONS = ("similar", "sap", "lagged", "tamsi")
+# the physics engines a simulated robot runs on: Drake's MultibodyPlant (the
+# default, on which the controller was tuned) or MuJoCo (diagrams.mujoco_station)
+PHYSICS_ENGINES = ("drake", "mujoco")
 DEFAULT_CONTACT_APPROXIMATION = "similar"
 
 
@@ -133,8 +136,10 @@ class Scenario:
     duration: simulated seconds. commands: the operator's schedule.
     command_limits: how fast commands change. initial_body_height: where the
     body starts (m; default: the first command's height). plant_time_step:
-    the MultibodyPlant step (s). contact_approximation: its discrete contact
-    approximation, one of CONTACT_APPROXIMATIONS. state_source: what feeds the controller:
+    the plant's step (s). physics: the engine of a simulated robot, one of
+    PHYSICS_ENGINES ("drake", the default, or "mujoco"). contact_approximation:
+    the MultibodyPlant's discrete contact approximation, one of
+    CONTACT_APPROXIMATIONS (Drake's only). state_source: what feeds the controller:
     "estimator" (the default: the StateEstimator on the simulated IMU and
     encoders, configured by `sensors`, as on the robot) or "ground_truth"
     (the plant's state, for studies that leave estimation out). log_period: sampling
@@ -154,6 +159,7 @@ class Scenario:
     sensors: Sensors = dataclasses.field(default_factory=Sensors)
     hardware: HardwareSettings = dataclasses.field(default_factory=HardwareSettings)
     plant_time_step: float = 0.001
+    physics: str = "drake"
     contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION
     state_source: str = "estimator"
     log_period: float = 0.01
@@ -311,6 +317,10 @@ def validate_scenario(scenario: Scenario) -> None:
     )
     _require(scenario.plant_time_step > 0, f"plant_time_step: must be positive, got {scenario.plant_time_step}")
     _require(scenario.log_period > 0, f"log_period: must be positive, got {scenario.log_period}")
+    _require(
+        scenario.physics in PHYSICS_ENGINES,
+        f"physics: unknown physics engine {scenario.physics!r}; choose one of {PHYSICS_ENGINES}",
+    )
     _require(
         scenario.contact_approximation in CONTACT_APPROXIMATIONS,
         f"contact_approximation: unknown approximation {scenario.contact_approximation!r}; "

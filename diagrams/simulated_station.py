@@ -41,15 +41,14 @@ class SimulatedStation(Station):
 
     def __init__(self, scenario: Scenario, description: RobotDescription):
         builder = DiagramBuilder()
-        payload = scenario.payload if scenario.payload is not None and scenario.payload.mass > 0 else None
         robot = add_robot_on_terrain(
-            builder, description, scenario.plant_time_step, scenario.terrain, payload, scenario.contact_approximation
+            builder, description, scenario.plant_time_step, scenario.terrain, scenario_payload(scenario),
+            scenario.contact_approximation,
         )
         plant, ground_truth = robot.plant, robot.ground_truth
         imu = None
         if scenario.state_source == "estimator":
             imu = builder.AddNamedSystem("imu", SimulatedImu(scenario.sensors.imu, robot.body))
-            encoders = builder.AddNamedSystem("joint_encoders", JointEncoders(scenario.sensors.encoders))
             builder.Connect(plant.get_body_poses_output_port(), imu.GetInputPort("body_poses"))
             builder.Connect(
                 plant.get_body_spatial_velocities_output_port(), imu.GetInputPort("body_spatial_velocities")
@@ -57,34 +56,14 @@ class SimulatedStation(Station):
             builder.Connect(
                 plant.get_body_spatial_accelerations_output_port(), imu.GetInputPort("body_spatial_accelerations")
             )
-            builder.Connect(ground_truth.get_output_port(), imu.GetInputPort("robot_state"))
-            builder.Connect(ground_truth.get_output_port(), encoders.get_input_port())
-            builder.ExportOutput(imu.get_output_port(), "imu")
-            builder.ExportOutput(encoders.get_output_port(), "joint_encoders")
-        actuators = builder.AddNamedSystem("actuators", Actuators(scenario.actuators))
-        builder.ExportInput(actuators.GetInputPort("commanded_torques"), "joint_torques")
-        builder.Connect(ground_truth.get_output_port(), actuators.GetInputPort("robot_state"))
         to_actuation = builder.AddNamedSystem(
             "joint_torques_to_actuation", MatrixGain(permutation_matrix(robot.actuation_rows, NUM_JOINTS).T)
         )
-        builder.Connect(actuators.GetOutputPort("joint_torques"), to_actuation.get_input_port())
         builder.Connect(to_actuation.get_output_port(), plant.get_actuation_input_port(robot.model))
-        builder.ExportOutput(actuators.GetOutputPort("joint_torques"), "measured_torques")
-        if scenario.disturbances:
-            wrenches = [
-                BodyWrench(
-                    d.time,
-                    d.duration,
-                    np.array(d.force),
-                    np.array(d.torque),
-                    None if d.time_window is None else tuple(d.time_window),
-                    d.random_direction,
-                )
-                for d in scenario.disturbances
-            ]
-            kicker = builder.AddNamedSystem("disturbances", DrawnBodyWrenches(robot.body.index(), wrenches))
+        add_sensors_and_actuators(builder, scenario, ground_truth.get_output_port(), imu, to_actuation.get_input_port())
+        kicker = add_disturbances(builder, scenario, robot.body.index())
+        if kicker is not None:
             builder.Connect(kicker.get_output_port(), plant.get_applied_spatial_force_input_port())
-        builder.ExportOutput(ground_truth.get_output_port(), "ground_truth")
         builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
         builder.ExportOutput(robot.scene_graph.get_query_output_port(), "query_object")
         _stand_by_default(robot, description, scenario)
@@ -126,6 +105,53 @@ class SimulatedStation(Station):
         log = self._contact_logger.FindLog(root_context)
         forces, points = split_foot_contacts(log.data().T)
         return StationRecord(log.sample_times().copy(), forces, points)
+
+
+def scenario_payload(scenario: Scenario):
+    """The scenario's payload, or None without one (or a massless one)."""
+    return scenario.payload if scenario.payload is not None and scenario.payload.mass > 0 else None
+
+
+def add_sensors_and_actuators(builder, scenario: Scenario, ground_truth, imu, joint_torques) -> None:
+    """Wires a simulated robot's side of the station's ports, on either
+    engine: the actuators (cheetah3.systems.actuators) from the exported
+    joint_torques input to the plant's `joint_torques` input port
+    (canonical order), their delivered torques exported as
+    measured_torques; and, in an estimator run, the joint encoders on the
+    `ground_truth` output port and the `imu` (its other inputs connected by
+    the caller), exported as joint_encoders and imu. ground_truth is
+    exported too."""
+    if imu is not None:
+        encoders = builder.AddNamedSystem("joint_encoders", JointEncoders(scenario.sensors.encoders))
+        builder.Connect(ground_truth, imu.GetInputPort("robot_state"))
+        builder.Connect(ground_truth, encoders.get_input_port())
+        builder.ExportOutput(imu.get_output_port(), "imu")
+        builder.ExportOutput(encoders.get_output_port(), "joint_encoders")
+    actuators = builder.AddNamedSystem("actuators", Actuators(scenario.actuators))
+    builder.ExportInput(actuators.GetInputPort("commanded_torques"), "joint_torques")
+    builder.Connect(ground_truth, actuators.GetInputPort("robot_state"))
+    builder.Connect(actuators.GetOutputPort("joint_torques"), joint_torques)
+    builder.ExportOutput(actuators.GetOutputPort("joint_torques"), "measured_torques")
+    builder.ExportOutput(ground_truth, "ground_truth")
+
+
+def add_disturbances(builder, scenario: Scenario, body_index) -> DrawnBodyWrenches | None:
+    """The scenario's kicks on the body (`body_index`: the plant's), or None
+    without any; its output is the plant's applied_spatial_force."""
+    if not scenario.disturbances:
+        return None
+    wrenches = [
+        BodyWrench(
+            d.time,
+            d.duration,
+            np.array(d.force),
+            np.array(d.torque),
+            None if d.time_window is None else tuple(d.time_window),
+            d.random_direction,
+        )
+        for d in scenario.disturbances
+    ]
+    return builder.AddNamedSystem("disturbances", DrawnBodyWrenches(body_index, wrenches))
 
 
 def _stand_by_default(robot: RobotOnTerrain, description: RobotDescription, scenario: Scenario) -> None:

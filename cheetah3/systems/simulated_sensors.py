@@ -76,6 +76,46 @@ def _selection(rows: slice, columns: int) -> np.ndarray:
     return np.eye(columns)[rows]
 
 
+def _add_imu_readout(builder: DiagramBuilder, config: ImuConfig, motion_sizes: list[int]) -> Multiplexer:
+    """Adds the IMU's noise, bias and sample-and-hold after its truth
+    [robot state (37); angular velocity (3, body axes); specific force (3,
+    body axes)], given on the inputs of the returned multiplexer (of
+    `motion_sizes` after the robot state's, 6 values in all), and exports
+    the reading as "imu"."""
+    noise = builder.AddNamedSystem("noise", RandomSource(RandomDistribution.kGaussian, IMU_SIZE, config.period))
+    stacked = builder.AddNamedSystem("stacked", Multiplexer([ROBOT_STATE_SIZE, *motion_sizes, IMU_SIZE]))
+    # [robot state; gyro; accelerometer; noise] -> sample + bias
+    deviations = np.concatenate(
+        [
+            np.full(4, config.orientation_noise / 2),
+            np.full(3, config.gyro_noise),
+            np.full(3, config.accelerometer_noise),
+        ]
+    )
+    D = np.hstack(
+        [
+            np.vstack([_selection(QUATERNION, ROBOT_STATE_SIZE), np.zeros((6, ROBOT_STATE_SIZE))]),
+            np.vstack([np.zeros((4, 3)), np.eye(3), np.zeros((3, 3))]),
+            np.vstack([np.zeros((7, 3)), np.eye(3)]),
+            np.diag(deviations),
+        ]
+    )
+    bias = np.concatenate([np.zeros(4), config.gyro_bias, config.accelerometer_bias])
+    # the hold keeps the sample's departure from AT_REST, so that its
+    # default (zero) state reads as a robot level and at rest: the state
+    # every run starts from, however its context was made
+    sample = builder.AddNamedSystem("sample", AffineSystem(D=D, y0=bias - AT_REST))
+    hold = builder.AddNamedSystem("hold", ZeroOrderHold(config.period, IMU_SIZE))
+    reading = builder.AddNamedSystem("reading", AffineSystem(D=np.eye(IMU_SIZE), y0=AT_REST))
+    builder.ExportInput(stacked.get_input_port(0), "robot_state")
+    builder.Connect(noise.get_output_port(), stacked.get_input_port(1 + len(motion_sizes)))
+    builder.Connect(stacked.get_output_port(), sample.get_input_port())
+    builder.Connect(sample.get_output_port(), hold.get_input_port())
+    builder.Connect(hold.get_output_port(), reading.get_input_port())
+    builder.ExportOutput(reading.get_output_port(), "imu")
+    return stacked
+
+
 class SimulatedImu(Diagram):
     """Input ports:
       robot_state (37): ground truth (for the attitude).
@@ -92,43 +132,33 @@ class SimulatedImu(Diagram):
         accelerometer = builder.AddNamedSystem(
             "accelerometer", Accelerometer(body, RigidTransform(), np.array([0.0, 0.0, -GRAVITY]))
         )
-        noise = builder.AddNamedSystem("noise", RandomSource(RandomDistribution.kGaussian, IMU_SIZE, config.period))
-        stacked = builder.AddNamedSystem("stacked", Multiplexer([ROBOT_STATE_SIZE, 3, 3, IMU_SIZE]))
-        # [robot state; gyro; accelerometer; noise] -> sample + bias
-        deviations = np.concatenate(
-            [
-                np.full(4, config.orientation_noise / 2),
-                np.full(3, config.gyro_noise),
-                np.full(3, config.accelerometer_noise),
-            ]
-        )
-        D = np.hstack(
-            [
-                np.vstack([_selection(QUATERNION, ROBOT_STATE_SIZE), np.zeros((6, ROBOT_STATE_SIZE))]),
-                np.vstack([np.zeros((4, 3)), np.eye(3), np.zeros((3, 3))]),
-                np.vstack([np.zeros((7, 3)), np.eye(3)]),
-                np.diag(deviations),
-            ]
-        )
-        bias = np.concatenate([np.zeros(4), config.gyro_bias, config.accelerometer_bias])
-        # the hold keeps the sample's departure from AT_REST, so that its
-        # default (zero) state reads as a robot level and at rest: the state
-        # every run starts from, however its context was made
-        sample = builder.AddNamedSystem("sample", AffineSystem(D=D, y0=bias - AT_REST))
-        hold = builder.AddNamedSystem("hold", ZeroOrderHold(config.period, IMU_SIZE))
-        reading = builder.AddNamedSystem("reading", AffineSystem(D=np.eye(IMU_SIZE), y0=AT_REST))
-        builder.ExportInput(stacked.get_input_port(0), "robot_state")
+        stacked = _add_imu_readout(builder, config, [3, 3])
         for port in ("body_poses", "body_spatial_velocities"):
             builder.ExportInput(gyroscope.GetInputPort(port), port)
             builder.ConnectInput(port, accelerometer.GetInputPort(port))
         builder.ExportInput(accelerometer.GetInputPort("body_spatial_accelerations"), "body_spatial_accelerations")
         builder.Connect(gyroscope.get_output_port(), stacked.get_input_port(1))
         builder.Connect(accelerometer.get_output_port(), stacked.get_input_port(2))
-        builder.Connect(noise.get_output_port(), stacked.get_input_port(3))
-        builder.Connect(stacked.get_output_port(), sample.get_input_port())
-        builder.Connect(sample.get_output_port(), hold.get_input_port())
-        builder.Connect(hold.get_output_port(), reading.get_input_port())
-        builder.ExportOutput(reading.get_output_port(), "imu")
+        builder.BuildInto(self)
+
+
+class MotionImu(Diagram):
+    """The IMU of SimulatedImu on a plant that reports the body's motion
+    itself (diagrams.mujoco_plant): the same noise, bias and sampling.
+
+    Input ports:
+      robot_state (37): ground truth (for the attitude).
+      body_motion (6): the body's angular velocity and the specific force at
+        its origin, body axes (rad/s, m/s^2).
+    Output ports:
+      imu (10): see the module docstring; sampled every `config.period`.
+    """
+
+    def __init__(self, config: ImuConfig):
+        super().__init__()
+        builder = DiagramBuilder()
+        stacked = _add_imu_readout(builder, config, [6])
+        builder.ExportInput(stacked.get_input_port(1), "body_motion")
         builder.BuildInto(self)
 
 

@@ -1,0 +1,185 @@
+"""MujocoPlant: the robot on its terrain simulated by MuJoCo, as a Drake
+LeafSystem stepping at the plant's time step.
+
+A run is a function of its Drake context: everything MuJoCo's step reads is
+discrete state (qpos, qvel and the constraint solver's warm start), copied
+into one MjData before each mj_step and out of it after, so that one built
+diagram run twice, or a cloned context, gives the same run bit for bit. The
+MjData is scratch memory of the system, not state.
+
+Conventions, as Drake's state vector (cheetah3.signals RobotStateVector):
+MuJoCo's free joint holds the body's position and (w, x, y, z) quaternion,
+and its velocity as the origin's linear velocity in world axes then the
+angular velocity in *body* axes; the robot state holds the angular velocity
+in world axes (R w_B), as Drake's QuaternionFloatingJoint does.
+
+Input ports:
+  joint_torques (12): joint torques (N m, canonical order), clipped to the
+    URDF's effort limits as Drake's plant clips its actuation.
+  applied_spatial_force (abstract list[ExternallyAppliedSpatialForce]; only
+    with `pushes`): wrenches on the robot's body (world frame, at the point
+    p_BoBq_B of the body frame), as MultibodyPlant's port of that name
+    takes them from diagrams' BodyWrenchSchedule. Their body_index is not
+    read: the body is the only body pushed.
+Output ports (each a discrete state group, no Python per read):
+  robot_state (37): ground truth, canonical layout.
+  body_motion (6): the body's angular velocity (body axes, rad/s) and the
+    specific force at its origin (body axes, m/s^2: its acceleration over
+    the last step, minus gravity), what an IMU on the body senses.
+  foot_contacts (24): the contact force of the ground (terrain and debris)
+    on each foot over the last step (world frame, N; (4, 3)), then each
+    foot's contact point (world frame, m; NaN where it touches nothing), as
+    diagrams.contact_logger's FootContacts.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from pydrake.common.value import Value
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS
+from cheetah3.robot.robot_state import (
+    ANGULAR_VELOCITY,
+    JOINT_POSITIONS,
+    JOINT_VELOCITIES,
+    LINEAR_VELOCITY,
+    POSITION,
+    QUATERNION,
+    ROBOT_STATE_SIZE,
+    rotation_from_quaternion,
+)
+from diagrams.mujoco_world import MujocoWorld
+
+BODY_MOTION_SIZE = 6
+# discrete state groups
+MUJOCO_STATE, ROBOT_STATE, BODY_MOTION, FOOT_CONTACTS = range(4)
+
+
+class MujocoPlant(LeafSystem):
+    """See the module docstring. `world`: the compiled model
+    (diagrams.mujoco_world); `initial_qpos`: the default state's positions
+    (at rest); `effort_limits` (12, N m, canonical order)."""
+
+    def __init__(self, world: MujocoWorld, initial_qpos: np.ndarray, effort_limits: np.ndarray, pushes: bool = False):
+        super().__init__()
+        self.world = world
+        model = world.model
+        self._model = model
+        self._data = mujoco.MjData(model)
+        self._nq, self._nv = model.nq, model.nv
+        self._effort_limits = np.asarray(effort_limits, float)
+        self._dt = float(model.opt.timestep)
+        self._body_com = model.body_ipos[world.body].copy()  # body frame (m)
+        self._gravity = np.array([0.0, 0.0, -GRAVITY])
+        free = world.free_qpos
+        self._free_position = slice(free, free + 3)
+        self._free_quaternion = slice(free + 3, free + 7)
+        dof = world.free_dof
+        self._linear = slice(dof, dof + 3)
+        self._angular = slice(dof + 3, dof + 6)
+        self._foot_of_body = {int(body): leg for leg, body in enumerate(world.foot_bodies)}
+        self._contact_force = np.zeros(6)
+        self._torques = self.DeclareVectorInputPort("joint_torques", NUM_JOINTS)
+        self._pushes = None
+        if pushes:
+            self._pushes = self.DeclareAbstractInputPort(
+                "applied_spatial_force", Value[list[ExternallyAppliedSpatialForce]]([])
+            )
+        initial = self.initial_state(initial_qpos)
+        groups = [self.DeclareDiscreteState(BasicVector(values)) for values in initial]
+        self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._step)
+        for name, group in zip(("robot_state", "body_motion", "foot_contacts"), groups[1:]):
+            self.DeclareStateOutputPort(name, group)
+
+    @property
+    def time_step(self) -> float:
+        return self._dt
+
+    def initial_state(self, qpos: np.ndarray) -> list[np.ndarray]:
+        """The discrete state groups of the robot at rest at `qpos` (the
+        IMU's motion reading the ground's support against gravity)."""
+        mujoco_state = np.concatenate([qpos, np.zeros(2 * self._nv)])
+        robot_state = self._robot_state(qpos, np.zeros(self._nv))
+        motion = np.concatenate([np.zeros(3), rotation_from_quaternion(robot_state[QUATERNION]).T @ -self._gravity])
+        contacts = np.zeros((2, NUM_LEGS, 3))
+        contacts[1] = np.nan
+        return [mujoco_state, robot_state, motion, contacts.ravel()]
+
+    def set_qpos(self, root_context, qpos: np.ndarray) -> None:
+        """Puts the world at rest at `qpos` in this system's part of the root
+        context."""
+        context = self.GetMyMutableContextFromRoot(root_context)
+        for group, values in enumerate(self.initial_state(qpos)):
+            context.SetDiscreteState(group, values)
+
+    def _robot_state(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+        world = self.world
+        state = np.empty(ROBOT_STATE_SIZE)
+        quaternion = qpos[self._free_quaternion]
+        state[QUATERNION] = quaternion
+        state[POSITION] = qpos[self._free_position]
+        state[JOINT_POSITIONS] = qpos[world.joint_qpos]
+        state[ANGULAR_VELOCITY] = rotation_from_quaternion(quaternion) @ qvel[self._angular]
+        state[LINEAR_VELOCITY] = qvel[self._linear]
+        state[JOINT_VELOCITIES] = qvel[world.joint_dof]
+        return state
+
+    def _step(self, context, discrete_state) -> None:
+        model, data, nq, nv = self._model, self._data, self._nq, self._nv
+        stored = context.get_discrete_state(MUJOCO_STATE).get_value()
+        data.time = context.get_time()
+        data.qpos[:] = stored[:nq]
+        data.qvel[:] = stored[nq : nq + nv]
+        data.qacc_warmstart[:] = stored[nq + nv :]
+        previous_velocity = data.qvel[self._linear].copy()
+        data.qfrc_applied[:] = 0.0
+        torques = np.clip(self._torques.Eval(context), -self._effort_limits, self._effort_limits)
+        data.qfrc_applied[self.world.joint_dof] = torques
+        data.xfrc_applied[:] = 0.0
+        if self._pushes is not None:
+            self._apply_pushes(context, stored[self._free_quaternion])
+        mujoco.mj_step(model, data)
+        discrete_state.set_value(MUJOCO_STATE, np.concatenate([data.qpos, data.qvel, data.qacc_warmstart]))
+        robot_state = self._robot_state(data.qpos, data.qvel)
+        discrete_state.set_value(ROBOT_STATE, robot_state)
+        rotation = rotation_from_quaternion(robot_state[QUATERNION])
+        acceleration = (data.qvel[self._linear] - previous_velocity) / self._dt
+        motion = np.concatenate([data.qvel[self._angular], rotation.T @ (acceleration - self._gravity)])
+        discrete_state.set_value(BODY_MOTION, motion)
+        discrete_state.set_value(FOOT_CONTACTS, self._foot_contacts())
+
+    def _apply_pushes(self, context, quaternion: np.ndarray) -> None:
+        """The wrenches of the push input, moved to the body's centre of mass
+        (where MuJoCo's xfrc_applied acts)."""
+        rotation = rotation_from_quaternion(quaternion)
+        wrench = self._data.xfrc_applied[self.world.body]
+        for push in self._pushes.Eval(context):
+            force = push.F_Bq_W.translational()
+            arm = rotation @ (np.asarray(push.p_BoBq_B) - self._body_com)
+            wrench[:3] += force
+            wrench[3:] += push.F_Bq_W.rotational() + np.cross(arm, force)
+
+    def _foot_contacts(self) -> np.ndarray:
+        """The step's contact forces on the feet (see foot_contacts)."""
+        model, data = self._model, self._data
+        contacts = np.zeros((2, NUM_LEGS, 3))
+        contacts[1] = np.nan
+        feet = self._foot_of_body
+        for index in range(data.ncon):
+            contact = data.contact[index]
+            # the force of geom1 on geom2 is +f along the normal (frame row 0)
+            leg, sign = feet.get(int(model.geom_bodyid[contact.geom2])), 1.0
+            if leg is None:
+                leg, sign = feet.get(int(model.geom_bodyid[contact.geom1])), -1.0
+            if leg is None:
+                continue
+            mujoco.mj_contactForce(model, data, index, self._contact_force)
+            contacts[0, leg] += sign * (contact.frame.reshape(3, 3).T @ self._contact_force[:3])
+            contacts[1, leg] = contact.pos
+        return contacts.ravel()
+
+
+__all__ = ["MujocoPlant", "BODY_MOTION_SIZE"]
