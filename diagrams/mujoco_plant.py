@@ -102,7 +102,7 @@ class MujocoPlant(LeafSystem):
         """The discrete state groups of the robot at rest at `qpos` (the
         IMU's motion reading the ground's support against gravity)."""
         mujoco_state = np.concatenate([qpos, np.zeros(2 * self._nv)])
-        robot_state = self._robot_state(qpos, np.zeros(self._nv))
+        robot_state = self.robot_state(qpos, np.zeros(self._nv))
         motion = np.concatenate([np.zeros(3), rotation_from_quaternion(robot_state[QUATERNION]).T @ -self._gravity])
         contacts = np.zeros((2, NUM_LEGS, 3))
         contacts[1] = np.nan
@@ -115,7 +115,21 @@ class MujocoPlant(LeafSystem):
         for group, values in enumerate(self.initial_state(qpos)):
             context.SetDiscreteState(group, values)
 
-    def _robot_state(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+    def mujoco_state(self, robot_state: np.ndarray, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """MuJoCo's (qpos, qvel) of a canonical `robot_state` (37), the rest
+        of the world (the debris) at `qpos` and at rest."""
+        qpos, qvel = np.array(qpos, float), np.zeros(self._nv)
+        quaternion = robot_state[QUATERNION]
+        qpos[self._free_position] = robot_state[POSITION]
+        qpos[self._free_quaternion] = quaternion
+        qpos[self.world.joint_qpos] = robot_state[JOINT_POSITIONS]
+        qvel[self._linear] = robot_state[LINEAR_VELOCITY]
+        qvel[self._angular] = rotation_from_quaternion(quaternion).T @ robot_state[ANGULAR_VELOCITY]
+        qvel[self.world.joint_dof] = robot_state[JOINT_VELOCITIES]
+        return qpos, qvel
+
+    def robot_state(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+        """The canonical robot state (37) of MuJoCo's (qpos, qvel)."""
         world = self.world
         state = np.empty(ROBOT_STATE_SIZE)
         quaternion = qpos[self._free_quaternion]
@@ -143,7 +157,7 @@ class MujocoPlant(LeafSystem):
             self._apply_pushes(context, stored[self._free_quaternion])
         mujoco.mj_step(model, data)
         discrete_state.set_value(MUJOCO_STATE, np.concatenate([data.qpos, data.qvel, data.qacc_warmstart]))
-        robot_state = self._robot_state(data.qpos, data.qvel)
+        robot_state = self.robot_state(data.qpos, data.qvel)
         discrete_state.set_value(ROBOT_STATE, robot_state)
         rotation = rotation_from_quaternion(robot_state[QUATERNION])
         acceleration = (data.qvel[self._linear] - previous_velocity) / self._dt

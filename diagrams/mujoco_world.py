@@ -88,13 +88,21 @@ class MujocoWorld:
 
 def _urdf_for_mujoco(urdf_path) -> str:
     """The canonical URDF's text with MuJoCo's compiler extension: visuals
-    discarded, static links kept as bodies, inertias as given."""
+    discarded, static links kept as bodies, masses and inertias as given
+    (none from the geometry: a link without <inertial> is massless, as in
+    Drake)."""
     root = ElementTree.parse(urdf_path).getroot()
     for old in root.findall("mujoco"):
         root.remove(old)
     extension = ElementTree.SubElement(root, "mujoco")
     ElementTree.SubElement(
-        extension, "compiler", discardvisual="true", fusestatic="false", balanceinertia="false", strippath="false"
+        extension,
+        "compiler",
+        discardvisual="true",
+        fusestatic="false",
+        balanceinertia="false",
+        inertiafromgeom="false",
+        strippath="false",
     )
     return ElementTree.tostring(root, encoding="unicode")
 

@@ -1,0 +1,223 @@
+"""The robot on MuJoCo (physics: mujoco): the compiled model agrees with
+Drake's plant (mass, kinematics, the velocity conventions of the state),
+the terrain and pushes are the scenario's, the station has the Drake
+station's ports, the robot stands and trots on it, and a run is a function
+of its context."""
+
+import mujoco
+import numpy as np
+import pytest
+from pydrake.common.value import Value
+from pydrake.math import RollPitchYaw
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
+from diagrams import SCENARIOS_DIR
+from diagrams.metrics import compute_metrics
+from diagrams.mujoco_station import MujocoStation, make_mujoco_plant
+from diagrams.mujoco_world import build_mujoco_world
+from diagrams.runner import build_diagram, new_context, run_diagram
+from diagrams.scenario import Payload, ScenarioError, load_scenario, parse_scenario
+from diagrams.simulated_robot import add_robot_on_terrain, state_permutation
+from diagrams.simulated_station import SimulatedStation
+from diagrams.terrain import Slope, Stairs, Step, Terrain, ground_height
+
+
+def _scenario(name: str, duration: float, **fields):
+    scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
+    scenario.duration = duration
+    scenario.physics = "mujoco"
+    for key, value in fields.items():
+        setattr(scenario, key, value)
+    return scenario
+
+
+def _drake_plant(description):
+    builder = DiagramBuilder()
+    robot = add_robot_on_terrain(builder, description, 0.001)
+    diagram = builder.Build()
+    return robot, diagram.CreateDefaultContext()
+
+
+def test_the_model_has_drakes_mass_kinematics_and_state_conventions(description, rng):
+    robot, root = _drake_plant(description)
+    plant, model = robot.plant, robot.model
+    context = plant.GetMyMutableContextFromRoot(root)
+    mujoco_plant = make_mujoco_plant(description, 0.001, Terrain(), 0.45)
+    world = mujoco_plant.world
+    assert world.model.body_subtreemass[0] == pytest.approx(plant.CalcTotalMass(context), rel=1e-9)
+    np.testing.assert_allclose(
+        world.model.dof_armature[world.joint_dof], description.reflected_inertias, rtol=1e-12
+    )
+    rows, _, _ = state_permutation(plant, model)
+    data = mujoco.MjData(world.model)
+    for _ in range(3):
+        # a random pose and motion of the body and the joints, canonical
+        rotation = RollPitchYaw(rng.uniform(-0.5, 0.5, 3)).ToRotationMatrix()
+        state = np.concatenate(
+            [
+                rotation.ToQuaternion().wxyz(),
+                rng.uniform(-1, 1, 3),
+                description.standing_joint_positions(0.45) + rng.uniform(-0.3, 0.3, 12),
+                rng.uniform(-2, 2, 3),
+                rng.uniform(-1, 1, 3),
+                rng.uniform(-5, 5, 12),
+            ]
+        )
+        drake_state = np.zeros(ROBOT_STATE_SIZE)
+        drake_state[rows] = state
+        plant.SetPositionsAndVelocities(context, model, drake_state)
+        data.qpos[:], data.qvel[:] = mujoco_plant.mujoco_state(state, world.initial_qpos)
+        np.testing.assert_allclose(mujoco_plant.robot_state(data.qpos, data.qvel), state, atol=1e-12)
+        mujoco.mj_forward(world.model, data)
+        translational, rotational = np.zeros((3, world.model.nv)), np.zeros((3, world.model.nv))
+        for foot, name in zip(world.foot_bodies, FOOT_FRAME_NAMES):
+            body = plant.GetBodyByName(name, model)
+            np.testing.assert_allclose(
+                data.xpos[foot], plant.EvalBodyPoseInWorld(context, body).translation(), atol=1e-9
+            )
+            # the velocity of the foot frame's origin, world axes
+            mujoco.mj_jac(world.model, data, translational, rotational, data.xpos[foot], foot)
+            drake_velocity = plant.EvalBodySpatialVelocityInWorld(context, body)
+            np.testing.assert_allclose(translational @ data.qvel, drake_velocity.translational(), atol=1e-9)
+            np.testing.assert_allclose(rotational @ data.qvel, drake_velocity.rotational(), atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "terrain",
+    [
+        Terrain(kind="slope", slope=Slope(start=1.0, angle=12.0, length=2.0)),
+        Terrain(kind="stairs", stairs=Stairs(steps=3, rise=0.12)),
+        Terrain(kind="step", step=Step(position=1.0, height=-0.08)),
+        Terrain(kind="step", step=Step(position=1.0, height=0.06)),
+    ],
+    ids=["slope", "stairs", "step down", "step up"],
+)
+def test_the_terrain_surface_is_the_scenarios(description, terrain):
+    world = build_mujoco_world(description, 0.001, terrain)
+    data = mujoco.MjData(world.model)
+    mujoco.mj_forward(world.model, data)
+    geom = np.zeros(1, dtype=np.int32)
+    for x in np.arange(-0.5, 5.0, 0.05) + 0.013:  # off the edges, where a ray may hit either side
+        # a ray straight down from 2 m up, off to the side of the robot
+        distance = mujoco.mj_ray(
+            world.model, data, np.array([x, 1.0, 2.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, geom
+        )
+        assert 2.0 - distance == pytest.approx(ground_height(terrain, x, 1.0), abs=1e-6), x
+
+
+def test_a_push_changes_the_bodys_momentum_by_its_impulse(description):
+    """Up in the air (no contact), no torques: a 0.1 s push of 200 N across
+    the body's centre of mass gives the whole robot 20 N s."""
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(
+        make_mujoco_plant(
+            description,
+            0.001,
+            Terrain(),
+            2.0,
+            description.standing_joint_positions(0.45),
+            payload=Payload(5.0, [0.1, 0.0, 0.1]),
+            pushes=True,
+        )
+    )
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    plant.GetInputPort("joint_torques").FixValue(context, np.zeros(12))
+    push = ExternallyAppliedSpatialForce()
+    push.p_BoBq_B = plant.world.model.body_ipos[plant.world.body]  # at the body's own centre of mass
+    push.F_Bq_W = SpatialForce(tau=np.zeros(3), f=np.array([0.0, 200.0, 0.0]))
+    plant.GetInputPort("applied_spatial_force").FixValue(context, Value([push]))
+    simulator.AdvanceTo(0.1)
+    plant.GetInputPort("applied_spatial_force").FixValue(context, Value[list[ExternallyAppliedSpatialForce]]([]))
+    simulator.AdvanceTo(0.2)
+    model = plant.world.model
+    mass = model.body_subtreemass[0]
+    data = mujoco.MjData(model)
+    stored = context.get_discrete_state(0).get_value()
+    data.qpos[:], data.qvel[:] = stored[: model.nq], stored[model.nq : model.nq + model.nv]
+    mujoco.mj_forward(model, data)
+    mujoco.mj_subtreeVel(model, data)
+    momentum = mass * data.subtree_linvel[0]
+    assert momentum[1] == pytest.approx(20.0, rel=0.01)
+    assert momentum[0] == pytest.approx(0.0, abs=0.05)
+    assert momentum[2] == pytest.approx(-mass * GRAVITY * 0.2, rel=0.01)  # falling, untouched
+
+
+def test_the_station_has_the_drake_stations_ports(description):
+    scenario = _scenario("trot", 1.0)
+    mujoco_station = MujocoStation(scenario, description).diagram
+    scenario.physics = "drake"
+    drake_station = SimulatedStation(scenario, description).diagram
+    for name in ("joint_torques",):
+        assert mujoco_station.GetInputPort(name).size() == drake_station.GetInputPort(name).size()
+    assert mujoco_station.num_input_ports() == drake_station.num_input_ports() == 1
+    for name in ("imu", "joint_encoders", "measured_torques", "ground_truth"):
+        assert mujoco_station.GetOutputPort(name).size() == drake_station.GetOutputPort(name).size(), name
+    # both start from the same default state: the robot standing at rest
+    mujoco_context = mujoco_station.CreateDefaultContext()
+    drake_context = drake_station.CreateDefaultContext()
+    for name in ("ground_truth", "imu"):
+        np.testing.assert_allclose(
+            mujoco_station.GetOutputPort(name).Eval(mujoco_context),
+            drake_station.GetOutputPort(name).Eval(drake_context),
+            atol=1e-9,
+            err_msg=name,
+        )
+
+
+def test_a_physics_engine_not_known_is_a_one_line_error():
+    with pytest.raises(ScenarioError, match=r"physics: unknown physics engine 'bullet'; choose one of .*mujoco") as error:
+        parse_scenario("physics: bullet\n")
+    assert "\n" not in str(error.value)
+
+
+def test_the_robot_stands_on_mujoco():
+    scenario = _scenario("stand", 2.0)
+    run = run_diagram(build_diagram(scenario))
+    metrics = compute_metrics(scenario, run)
+    assert not metrics["fell"]
+    heights = run.robot_states[run.times > 1.0, 6]
+    assert np.max(np.abs(heights - 0.45)) < 0.01
+    assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 1.0
+    assert np.linalg.norm(metrics["final_position"][:2]) < 0.02
+    # the feet carry the robot's weight
+    weight = 47.53 * GRAVITY
+    support = run.contact_forces[run.contact_times > 1.0, :, 2].sum(axis=1)
+    assert np.mean(support) == pytest.approx(weight, rel=0.01)
+
+
+def test_the_robot_trots_on_mujoco():
+    """1 s standing, then 3 s at 1 m/s: the last 2 s within 10 % of the
+    command, the distance walked within 10 % of what was asked."""
+    scenario = _scenario("trot", 4.0)
+    run = run_diagram(build_diagram(scenario))
+    metrics = compute_metrics(scenario, run)
+    assert not metrics["fell"]
+    assert metrics["mean_vx"] == pytest.approx(1.0, rel=0.1)
+    assert abs(metrics["mean_vy"]) < 0.1
+    start = run.robot_states[np.searchsorted(run.times, 1.5), 4]
+    assert run.robot_states[-1, 4] - start == pytest.approx(2.5, rel=0.1)
+    assert np.degrees(metrics["max_abs_roll"]) < 5.0
+    assert np.degrees(metrics["max_abs_pitch"]) < 10.0
+    assert metrics["mpc_failures"] == 0
+
+
+def test_one_built_diagram_run_twice_gives_the_same_run():
+    run = build_diagram(_scenario("trot", 1.6))  # past the start of the walk at 1 s
+    first = run_diagram(run)
+    second = run_diagram(run, context=new_context(run))
+    assert first.robot_states[-1, 4] > 0.1  # it walked
+    np.testing.assert_array_equal(first.robot_states, second.robot_states)
+    np.testing.assert_array_equal(first.contact_forces, second.contact_forces)
+    for name in first.signals:
+        np.testing.assert_array_equal(first.signals[name], second.signals[name], err_msg=name)
+    # another seed is another run: the sensor noise comes from the context
+    third = run_diagram(run, context=new_context(run, seed=7))
+    assert np.max(np.abs(third.robot_states - first.robot_states)) > 1e-6
+    assert RobotState.from_vector(third.robot_states[-1]).position[2] == pytest.approx(0.45, abs=0.02)
