@@ -55,6 +55,7 @@ class EmulatedRobot:
             raise ValueError(f"control period {control_period} s is not a multiple of the plant step {plant_time_step}")
         self.layout = layout
         self.description = description
+        self.physics = physics
         self._steps_per_tick = int(round(steps))
         self._dt = plant_time_step
         builder = DiagramBuilder()

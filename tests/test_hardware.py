@@ -437,8 +437,10 @@ def test_emulated_motor_firmware_behaviour():
     assert not motor.motor_mode and motor.command == MotorCommand()
 
 
-@pytest.mark.parametrize("name", ["hardware_trot", "hardware_mini_cheetah"])
-def test_emulated_robot_trots_through_the_can_codec(name):
+@pytest.mark.parametrize(
+    "name, physics", [("hardware_trot", "drake"), ("hardware_mini_cheetah", "drake"), ("hardware_trot", "mujoco")]
+)
+def test_emulated_robot_trots_through_the_can_codec(name, physics):
     from diagrams import SCENARIOS_DIR
     from diagrams.metrics import compute_metrics
     from diagrams.runner import build_diagram, run_diagram
@@ -446,7 +448,9 @@ def test_emulated_robot_trots_through_the_can_codec(name):
 
     scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
     scenario.duration = 4.5
+    scenario.physics = physics  # the emulated motors' robot on either engine
     rig = build_diagram(scenario, hardware=True, emulate=True)
+    assert rig.station.rig.physics == physics
     run = run_diagram(rig)
     timing = run.loop_timing
     metrics = compute_metrics(scenario, run)

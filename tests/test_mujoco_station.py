@@ -11,7 +11,7 @@ from pydrake.common.value import Value
 from pydrake.math import RollPitchYaw
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import InitializeParams, Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
@@ -20,7 +20,7 @@ from diagrams import SCENARIOS_DIR
 from diagrams.metrics import compute_metrics
 from diagrams.mujoco_station import MujocoStation, make_mujoco_plant
 from diagrams.mujoco_world import build_mujoco_world
-from diagrams.runner import build_diagram, new_context, run_diagram
+from diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
 from diagrams.scenario import Payload, ScenarioError, load_scenario, parse_scenario
 from diagrams.simulated_robot import add_robot_on_terrain, state_permutation
 from diagrams.simulated_station import SimulatedStation
@@ -208,8 +208,13 @@ def test_the_robot_trots_on_mujoco():
     assert metrics["mpc_failures"] == 0
 
 
-def test_one_built_diagram_run_twice_gives_the_same_run():
-    run = build_diagram(_scenario("trot", 1.6))  # past the start of the walk at 1 s
+@pytest.fixture(scope="module")
+def trot_diagram():
+    return build_diagram(_scenario("trot", 1.6))  # past the start of the walk at 1 s
+
+
+def test_one_built_diagram_run_twice_gives_the_same_run(trot_diagram):
+    run = trot_diagram
     first = run_diagram(run)
     second = run_diagram(run, context=new_context(run))
     assert first.robot_states[-1, 4] > 0.1  # it walked
@@ -221,3 +226,23 @@ def test_one_built_diagram_run_twice_gives_the_same_run():
     third = run_diagram(run, context=new_context(run, seed=7))
     assert np.max(np.abs(third.robot_states - first.robot_states)) > 1e-6
     assert RobotState.from_vector(third.robot_states[-1]).position[2] == pytest.approx(0.45, abs=0.02)
+
+
+def test_a_cloned_context_and_its_original_advance_alike(trot_diagram):
+    simulator = start_simulator(trot_diagram)
+    simulator.AdvanceTo(1.1)
+    clone = simulator.get_context().Clone()
+    simulator.AdvanceTo(1.4)
+    twin = Simulator(trot_diagram.diagram, clone)
+    twin.Initialize(InitializeParams(suppress_initialization_events=True))  # it is mid-run, not starting
+    twin.AdvanceTo(1.4)
+    station = trot_diagram.station
+    plant = station.plant
+    states = [
+        plant.GetMyContextFromRoot(station_context).get_discrete_state().get_vector(group).CopyToVector()
+        for station_context in (simulator.get_context(), twin.get_context())
+        for group in range(4)
+    ]
+    for group in range(4):
+        np.testing.assert_array_equal(states[group], states[4 + group])
+    assert states[1][4] > 0.02  # it moved on after the clone
