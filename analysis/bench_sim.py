@@ -9,7 +9,12 @@ controller: the floor under the real-time factor of any controller; and
 counts the Python callbacks the simulator makes per 1 ms tick (every Python
 function it enters straight from C++), in all and per function.
 
-  .venv/bin/python analysis/bench_sim.py [--seconds 4] [--repeats 2] [--ground-truth]
+With `--physics mujoco` it runs the trot on MuJoCo too and times MuJoCo's
+plant alone the same way (MujocoPlant under the same C++ PID), and a bare
+mj_step, beside Drake's in the same run; the callbacks and the profile are
+then MuJoCo's run's.
+
+  .venv/bin/python analysis/bench_sim.py [--seconds 4] [--repeats 2] [--ground-truth] [--physics mujoco]
 """
 
 import argparse
@@ -19,6 +24,7 @@ import pstats
 import sys
 import time
 
+import mujoco
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.controllers import PidController
@@ -29,8 +35,10 @@ from cheetah3 import REPOSITORY_ROOT
 from cheetah3.robot.robot_description import NUM_JOINTS
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
 from diagrams import SCENARIOS_DIR
+from diagrams.mujoco_station import make_mujoco_plant
+from diagrams.mujoco_world import build_mujoco_world, standing_qpos
 from diagrams.runner import build_diagram, run_diagram, start_simulator
-from diagrams.scenario import CONTACT_APPROXIMATIONS, DEFAULT_CONTACT_APPROXIMATION, load_scenario
+from diagrams.scenario import CONTACT_APPROXIMATIONS, DEFAULT_CONTACT_APPROXIMATION, PHYSICS_ENGINES, load_scenario
 from diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_standing
 
 # module path fragment -> the system (or part) it belongs to
@@ -47,55 +55,90 @@ OWNERS = [
     ("systems/reference", "ReferenceTrajectory"),
     ("robot/robot_state", "robot-state unpacking"),
     ("contact_logger", "logging"),
+    ("diagrams/mujoco_plant", "MujocoPlant"),
     ("numpy", "numpy internals"),
 ]
 
 
-def _scenario(seconds: float, estimator: bool):
+def _scenario(seconds: float, estimator: bool, physics: str = "drake"):
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     scenario.duration = seconds
     scenario.state_source = "estimator" if estimator else "ground_truth"
+    scenario.physics = physics
     return scenario
 
 
-def plant_alone_step_time(seconds: float, approximation: str = DEFAULT_CONTACT_APPROXIMATION) -> float:
-    """Wall time (s) of one plant step with no Python in the loop: the same
-    plant and terrain (with the given discrete contact approximation), the
-    robot held standing by Drake's C++ joint PID controller (the floor under
-    any controller's real-time factor)."""
-    scenario = _scenario(seconds, estimator=False)
-    description = scenario.robot_description()
-    builder = DiagramBuilder()
-    robot = add_robot_on_terrain(
-        builder, description, scenario.plant_time_step, scenario.terrain, contact_approximation=approximation
-    )
-    height = scenario.commands[0].commanded_body_height(scenario.nominal_body_height)
+def _hold_standing(builder, description, height: float, ground_truth, joint_torques) -> None:
+    """Drake's C++ joint PID controller from the `ground_truth` output port
+    (canonical robot state) to the `joint_torques` input port (canonical
+    order), holding the standing posture at `height`."""
     select = np.zeros((2 * NUM_JOINTS, ROBOT_STATE_SIZE))
     select[:NUM_JOINTS, JOINT_POSITIONS] = np.eye(NUM_JOINTS)
     select[NUM_JOINTS:, JOINT_VELOCITIES] = np.eye(NUM_JOINTS)
     joint_state = builder.AddSystem(MatrixGain(select))
-    builder.Connect(robot.ground_truth.get_output_port(), joint_state.get_input_port())
+    builder.Connect(ground_truth, joint_state.get_input_port())
     pid = builder.AddSystem(PidController(np.full(NUM_JOINTS, 300.0), np.zeros(NUM_JOINTS), np.full(NUM_JOINTS, 8.0)))
     builder.Connect(joint_state.get_output_port(), pid.get_input_port_estimated_state())
     desired = np.concatenate([description.standing_joint_positions(height), np.zeros(NUM_JOINTS)])
     setpoint = builder.AddSystem(ConstantVectorSource(desired))
     builder.Connect(setpoint.get_output_port(), pid.get_input_port_desired_state())
-    actuation = builder.AddSystem(MatrixGain(permutation_matrix(robot.actuation_rows, NUM_JOINTS).T))
-    builder.Connect(pid.get_output_port_control(), actuation.get_input_port())
-    builder.Connect(actuation.get_output_port(), robot.plant.get_actuation_input_port(robot.model))
-    simulator = Simulator(builder.Build())
-    place_standing(robot.plant, robot.body, robot.drake_positions, description, simulator.get_mutable_context(), height)
+    builder.Connect(pid.get_output_port_control(), joint_torques)
+
+
+def plant_alone_step_time(
+    seconds: float, approximation: str = DEFAULT_CONTACT_APPROXIMATION, physics: str = "drake"
+) -> float:
+    """Wall time (s) of one plant step with no controller in the loop: the
+    same plant and terrain (Drake's with the given discrete contact
+    approximation, or MuJoCo's, whose step is one Python callback of
+    MujocoPlant), the robot held standing by Drake's C++ joint PID
+    controller (the floor under any controller's real-time factor)."""
+    scenario = _scenario(seconds, estimator=False)
+    description = scenario.robot_description()
+    builder = DiagramBuilder()
+    height = scenario.commands[0].commanded_body_height(scenario.nominal_body_height)
+    if physics == "mujoco":
+        plant = builder.AddSystem(make_mujoco_plant(description, scenario.plant_time_step, scenario.terrain, height))
+        _hold_standing(builder, description, height, plant.GetOutputPort("robot_state"), plant.get_input_port())
+        simulator = Simulator(builder.Build())
+    else:
+        robot = add_robot_on_terrain(
+            builder, description, scenario.plant_time_step, scenario.terrain, contact_approximation=approximation
+        )
+        actuation = builder.AddSystem(MatrixGain(permutation_matrix(robot.actuation_rows, NUM_JOINTS).T))
+        builder.Connect(actuation.get_output_port(), robot.plant.get_actuation_input_port(robot.model))
+        _hold_standing(builder, description, height, robot.ground_truth.get_output_port(), actuation.get_input_port())
+        simulator = Simulator(builder.Build())
+        context = simulator.get_mutable_context()
+        place_standing(robot.plant, robot.body, robot.drake_positions, description, context, height)
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(seconds)
     return (time.perf_counter() - start) / (seconds / scenario.plant_time_step)
 
 
-def python_callbacks_per_tick(seconds: float, estimator: bool) -> tuple[float, dict[str, float]]:
+def mj_step_time(seconds: float) -> float:
+    """Wall time (s) of one bare mj_step of the standing robot's model, no
+    Drake and no controller (zero torques: it sags onto its joint limits),
+    MuJoCo's own floor."""
+    scenario = _scenario(seconds, estimator=False)
+    description = scenario.robot_description()
+    height = scenario.commands[0].commanded_body_height(scenario.nominal_body_height)
+    world = build_mujoco_world(description, scenario.plant_time_step, scenario.terrain)
+    data = mujoco.MjData(world.model)
+    data.qpos[:] = standing_qpos(world, height, description.standing_joint_positions(height))
+    steps = int(round(seconds / scenario.plant_time_step))
+    start = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(world.model, data)
+    return (time.perf_counter() - start) / steps
+
+
+def python_callbacks_per_tick(seconds: float, estimator: bool, physics: str = "drake") -> tuple[float, dict[str, float]]:
     """How many times per 1 ms tick Drake calls into Python while it
     simulates the trot (event callbacks and output calcs: every Python frame
     entered straight from the simulator), in all and per function."""
-    scenario = _scenario(seconds, estimator)
+    scenario = _scenario(seconds, estimator, physics)
     simulator = start_simulator(build_diagram(scenario))
     simulator.AdvanceTo(0.5)  # past the start-up
     counts: collections.Counter = collections.Counter()
@@ -128,27 +171,51 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=4.0)
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--ground-truth", action="store_true", help="feed the controller the plant's state")
+    parser.add_argument(
+        "--physics",
+        choices=PHYSICS_ENGINES,
+        default="drake",
+        help="mujoco: time MuJoCo beside Drake (closed loop and plant alone); the callbacks and profile on it",
+    )
     args = parser.parse_args()
     estimator = not args.ground_truth
-    factors = []
-    for _ in range(args.repeats):
-        run = run_diagram(build_diagram(_scenario(args.seconds, estimator)))
-        factors.append(run.duration / run.wall_time)
-    print(
-        f"trot, {args.seconds:g} s simulated, estimator {'on' if estimator else 'off'}: real-time factor "
-        f"best {max(factors):.2f}, all {[round(f, 2) for f in factors]} "
-        f"({1e6 / max(factors) / 1000:.0f} us of wall time per 1 ms step)"
-    )
+    engines = dict.fromkeys(["drake", args.physics])
+    best = {}
+    for physics in engines:
+        factors = []
+        for _ in range(args.repeats):
+            run = run_diagram(build_diagram(_scenario(args.seconds, estimator, physics)))
+            factors.append(run.duration / run.wall_time)
+        best[physics] = max(factors)
+        print(
+            f"trot on {physics}, {args.seconds:g} s simulated, estimator {'on' if estimator else 'off'}: real-time "
+            f"factor best {max(factors):.2f}, all {[round(f, 2) for f in factors]} "
+            f"({1e6 / max(factors) / 1000:.0f} us of wall time per 1 ms step)"
+        )
     plant_steps = {name: plant_alone_step_time(args.seconds, name) for name in CONTACT_APPROXIMATIONS}
     plant_step = plant_steps[DEFAULT_CONTACT_APPROXIMATION]
     print(
         f"the plant alone (standing under Drake's C++ PID, no Python systems, {DEFAULT_CONTACT_APPROXIMATION!r} "
         f"contact): {plant_step * 1e6:.0f} us a step, a real-time factor of {1e-3 / plant_step:.1f}; the "
-        f"controller and sensors take the other {1e3 / max(factors) - plant_step * 1e6:.0f} us"
+        f"controller and sensors take the other {1e3 / best['drake'] - plant_step * 1e6:.0f} us"
     )
     others = ", ".join(f"{name} {step * 1e6:.0f} us" for name, step in plant_steps.items())
     print(f"the plant alone per contact approximation: {others}")
-    per_tick, per_function = python_callbacks_per_tick(min(args.seconds, 2.0), estimator)
+    if args.physics == "mujoco":
+        wrapped = plant_alone_step_time(args.seconds, physics="mujoco")
+        bare = mj_step_time(args.seconds)
+        print(
+            f"MuJoCo's plant alone (MujocoPlant in the same diagram, one Python callback a step): "
+            f"{wrapped * 1e6:.0f} us a step, a real-time factor of {1e-3 / wrapped:.1f} "
+            f"(bare mj_step {bare * 1e6:.0f} us; the LeafSystem's copies and ports the other "
+            f"{(wrapped - bare) * 1e6:.0f} us); the controller and sensors take the other "
+            f"{1e3 / best['mujoco'] - wrapped * 1e6:.0f} us"
+        )
+        print("\n| engine | plant alone (us a 1 ms step) | its real-time factor | closed-loop trot real-time factor |")
+        print("|---|---|---|---|")
+        for name, step in (("drake", plant_step), ("mujoco", wrapped)):
+            print(f"| {name} | {step * 1e6:.0f} | {1e-3 / step:.1f} | {best[name]:.2f} |")
+    per_tick, per_function = python_callbacks_per_tick(min(args.seconds, 2.0), estimator, args.physics)
     every_tick = sum(rate for rate in per_function.values() if rate > 0.99)
     print(
         f"\nPython callbacks per 1 ms tick: {per_tick:.2f} ({every_tick:.2f} every tick, "
@@ -156,7 +223,7 @@ def main() -> None:
     )
     for name, rate in per_function.items():
         print(f"  {name:60s} {rate:6.3f}")
-    simulation = build_diagram(_scenario(args.seconds, estimator))
+    simulation = build_diagram(_scenario(args.seconds, estimator, args.physics))
     profiler = cProfile.Profile()
     profiler.enable()
     run_diagram(simulation)
@@ -167,6 +234,8 @@ def main() -> None:
     for (filename, _, function), (_, _, exclusive, _, _) in stats.items():
         total += exclusive
         owner = next((name for fragment, name in OWNERS if fragment in filename), None)
+        if owner is None and "mujoco" in function:
+            owner = "MuJoCo (mj_step and its calls, C)"
         if owner is None:
             owner = "Drake (plant, framework, C++)" if "AdvanceTo" in function or filename == "~" else "other Python"
         shares[owner] += exclusive

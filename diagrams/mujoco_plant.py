@@ -178,21 +178,24 @@ class MujocoPlant(LeafSystem):
 
     def _foot_contacts(self) -> np.ndarray:
         """The step's contact forces on the feet (see foot_contacts)."""
-        model, data = self._model, self._data
+        model, data, feet, force = self._model, self._data, self._foot_of_body, self._contact_force
         contacts = np.zeros((2, NUM_LEGS, 3))
         contacts[1] = np.nan
-        feet = self._foot_of_body
+        if data.ncon == 0:
+            return contacts.ravel()
+        found = data.contact  # its fields read once: each read copies them all
+        geoms, frames, points, bodies = found.geom, found.frame, found.pos, model.geom_bodyid
         for index in range(data.ncon):
-            contact = data.contact[index]
+            first, second = geoms[index]
             # the force of geom1 on geom2 is +f along the normal (frame row 0)
-            leg, sign = feet.get(int(model.geom_bodyid[contact.geom2])), 1.0
+            leg, sign = feet.get(int(bodies[second])), 1.0
             if leg is None:
-                leg, sign = feet.get(int(model.geom_bodyid[contact.geom1])), -1.0
+                leg, sign = feet.get(int(bodies[first])), -1.0
             if leg is None:
                 continue
-            mujoco.mj_contactForce(model, data, index, self._contact_force)
-            contacts[0, leg] += sign * (contact.frame.reshape(3, 3).T @ self._contact_force[:3])
-            contacts[1, leg] = contact.pos
+            mujoco.mj_contactForce(model, data, index, force)
+            contacts[0, leg] += sign * (force[:3] @ frames[index].reshape(3, 3))
+            contacts[1, leg] = points[index]
         return contacts.ravel()
 
 
