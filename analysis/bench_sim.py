@@ -134,7 +134,9 @@ def mj_step_time(seconds: float) -> float:
     return (time.perf_counter() - start) / steps
 
 
-def python_callbacks_per_tick(seconds: float, estimator: bool, physics: str = "drake") -> tuple[float, dict[str, float]]:
+def python_callbacks_per_tick(
+    seconds: float, estimator: bool, physics: str = "drake"
+) -> tuple[float, dict[str, float]]:
     """How many times per 1 ms tick Drake calls into Python while it
     simulates the trot (event callbacks and output calcs: every Python frame
     entered straight from the simulator), in all and per function."""

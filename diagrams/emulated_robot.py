@@ -20,9 +20,9 @@ from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import MotorLayout
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import ANGULAR_VELOCITY, LINEAR_VELOCITY, QUATERNION, rotation_from_quaternion
-from diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
 from diagrams.live_view import EstimatedRobotView
 from diagrams.mujoco_station import make_mujoco_plant
+from diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
 from diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_debris, place_robot
 from diagrams.terrain import Terrain
 

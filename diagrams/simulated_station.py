@@ -42,7 +42,11 @@ class SimulatedStation(Station):
     def __init__(self, scenario: Scenario, description: RobotDescription):
         builder = DiagramBuilder()
         robot = add_robot_on_terrain(
-            builder, description, scenario.plant_time_step, scenario.terrain, scenario_payload(scenario),
+            builder,
+            description,
+            scenario.plant_time_step,
+            scenario.terrain,
+            scenario_payload(scenario),
             scenario.contact_approximation,
         )
         plant, ground_truth = robot.plant, robot.ground_truth

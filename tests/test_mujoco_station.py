@@ -17,6 +17,7 @@ from pydrake.systems.framework import DiagramBuilder
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 from diagrams import SCENARIOS_DIR
+from diagrams.cli import main
 from diagrams.metrics import compute_metrics
 from diagrams.mujoco_station import MujocoStation, make_mujoco_plant
 from diagrams.mujoco_world import build_mujoco_world
@@ -50,9 +51,7 @@ def test_the_model_has_drakes_mass_kinematics_and_state_conventions(description,
     mujoco_plant = make_mujoco_plant(description, 0.001, Terrain(), 0.45)
     world = mujoco_plant.world
     assert world.model.body_subtreemass[0] == pytest.approx(plant.CalcTotalMass(context), rel=1e-9)
-    np.testing.assert_allclose(
-        world.model.dof_armature[world.joint_dof], description.reflected_inertias, rtol=1e-12
-    )
+    np.testing.assert_allclose(world.model.dof_armature[world.joint_dof], description.reflected_inertias, rtol=1e-12)
     rows, _, _ = state_permutation(plant, model)
     data = mujoco.MjData(world.model)
     for _ in range(3):
@@ -172,7 +171,9 @@ def test_the_station_has_the_drake_stations_ports(description):
 
 
 def test_a_physics_engine_not_known_is_a_one_line_error():
-    with pytest.raises(ScenarioError, match=r"physics: unknown physics engine 'bullet'; choose one of .*mujoco") as error:
+    with pytest.raises(
+        ScenarioError, match=r"physics: unknown physics engine 'bullet'; choose one of .*mujoco"
+    ) as error:
         parse_scenario("physics: bullet\n")
     assert "\n" not in str(error.value)
 
@@ -246,3 +247,11 @@ def test_a_cloned_context_and_its_original_advance_alike(trot_diagram):
     for group in range(4):
         np.testing.assert_array_equal(states[group], states[4 + group])
     assert states[1][4] > 0.02  # it moved on after the clone
+
+
+def test_the_command_line_names_the_engines_for_an_unknown_one(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_status:
+        main(["emulate", str(SCENARIOS_DIR / "hardware_trot.yaml"), "--physics", "bullet"])
+    assert exit_status.value.code == 2
+    message = capsys.readouterr().err
+    assert message.count("\n") == 1 and "bullet" in message and "drake" in message and "mujoco" in message

@@ -1,0 +1,145 @@
+"""Sim-to-sim: the shipped scenarios on Drake's MultibodyPlant and on MuJoCo,
+side by side: each command segment's mean speed against its command, the
+largest roll and pitch, falls, and whether the run holds the bounds the
+Drake tests hold (each commanded speed or yaw rate within 10 % of its
+command, no fall, roll and pitch under 10 deg for the gaits that Drake
+keeps so; the kick: its peak sideways speed and back to a standstill).
+
+One run at a time, in this process; writes analysis/results/sim_to_sim.md
+(the README's table) and sim_to_sim.json.
+
+  .venv/bin/python analysis/sim_to_sim.py [--scenarios trot bound ...] [--robots] [--engines drake mujoco]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from diagrams import SCENARIOS_DIR
+from diagrams.metrics import body_motion, compute_metrics
+from diagrams.runner import build_diagram, run_diagram
+from diagrams.scenario import PHYSICS_ENGINES, load_scenario
+
+RESULTS = Path(__file__).parent / "results"
+# scenario -> simulated seconds (None: the file's duration)
+SCENARIOS = {
+    "trot": None,
+    "bound": None,
+    "pace": None,
+    "pronk": 10.0,
+    "gallop": None,
+    "kick": None,
+    "stairs": None,
+}
+ROBOTS = ("cheetah3", "mini_cheetah", "go1", "a1", "go2", "solo12", "anymal_c")
+TRACKING = 0.1  # a commanded speed held within this part of it
+TILT_BOUND = 10.0  # deg
+# the gaits whose Drake tests bound roll and pitch at 10 deg
+TILT_BOUNDED = {"trot", "kick", "stairs"} | {f"robots/{robot}" for robot in ROBOTS}
+
+
+def _segment_results(metrics: dict) -> list[dict]:
+    """Each segment with a nonzero command: what was asked and what it did."""
+    rows = []
+    for segment in metrics["segments"]:
+        for name in ("vx", "vy", "yaw_rate"):
+            command, mean = segment["command"][name], segment[f"mean_{name}"]
+            if abs(command) > 1e-9 and mean is not None:
+                held = abs(mean - command) <= TRACKING * abs(command)
+                rows.append({"gait": segment["gait"], "name": name, "command": command, "mean": mean, "held": held})
+    return rows
+
+
+def run_one(name: str, duration: float | None, physics: str) -> dict:
+    """One scenario on one engine: its metrics, the segments, the verdict."""
+    scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
+    if duration is not None:
+        scenario.duration = duration
+    scenario.physics = physics
+    start = time.perf_counter()
+    run = run_diagram(build_diagram(scenario))
+    metrics = compute_metrics(scenario, run, name=name)
+    segments = _segment_results(metrics)
+    roll, pitch = math.degrees(metrics["max_abs_roll"]), math.degrees(metrics["max_abs_pitch"])
+    held = not metrics["fell"] and all(segment["held"] for segment in segments)
+    if name in TILT_BOUNDED:
+        held = held and max(roll, pitch) < TILT_BOUND
+    result = {
+        "scenario": name,
+        "physics": physics,
+        "duration": metrics["duration"],
+        "fell": metrics["fell"],
+        "time_of_fall": metrics["time_of_fall"],
+        "max_roll_deg": roll,
+        "max_pitch_deg": pitch,
+        "segments": segments,
+        "wall_time": time.perf_counter() - start,
+    }
+    if name == "kick":
+        motion = body_motion(run)
+        after = motion["time"] > 2.9
+        result["peak_vy"] = float(np.max(motion["vy"][after])) if after.any() else None
+        last = motion["time"] > metrics["duration"] - 1.0
+        result["final_vy"] = float(np.mean(motion["vy"][last]))
+        held = held and result["peak_vy"] is not None and result["peak_vy"] > 1.0 and abs(result["final_vy"]) < 0.1
+    result["held"] = held
+    return result
+
+
+def _cell(result: dict) -> str:
+    parts = [
+        f"{s['gait']} {s['name']} {s['mean']:+.2f}/{s['command']:+.2f}{'' if s['held'] else ' (off)'}"
+        for s in result["segments"]
+    ]
+    if "peak_vy" in result:
+        parts.append(f"pushed to vy {result['peak_vy']:.2f}, back to {result['final_vy']:+.2f} m/s")
+    return "; ".join(parts) or "stand"
+
+
+def table(results: list[dict]) -> str:
+    """The README's table: one row a scenario and engine."""
+    lines = [
+        "| scenario | engine | segments: mean / command (m/s, rad/s) | max roll, pitch (deg) | fell | holds |",
+        "|---|---|---|---|---|---|",
+    ]
+    for result in results:
+        fell = f"at {result['time_of_fall']:.2f} s" if result["fell"] else "no"
+        lines.append(
+            f"| {result['scenario']} ({result['duration']:g} s) | {result['physics']} | {_cell(result)} | "
+            f"{result['max_roll_deg']:.1f}, {result['max_pitch_deg']:.1f} | {fell} | "
+            f"{'yes' if result['held'] else 'no'} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--scenarios", nargs="*", default=list(SCENARIOS), help="shipped scenarios by name")
+    parser.add_argument("--robots", action="store_true", help="also every robot's diagrams/scenarios/robots/ROBOT.yaml")
+    parser.add_argument("--engines", nargs="*", default=list(PHYSICS_ENGINES), choices=PHYSICS_ENGINES)
+    parser.add_argument("--out", default=str(RESULTS / "sim_to_sim"), help="writes OUT.md and OUT.json")
+    args = parser.parse_args()
+    names = [(name, SCENARIOS.get(name)) for name in args.scenarios]
+    if args.robots:
+        names += [(f"robots/{robot}", None) for robot in ROBOTS]
+    results = []
+    for name, duration in names:
+        for physics in args.engines:
+            result = run_one(name, duration, physics)
+            results.append(result)
+            print(table([result]).splitlines()[-1], f"({result['wall_time']:.0f} s)", flush=True)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".md").write_text(table(results))
+    out.with_suffix(".json").write_text(json.dumps(results, indent=1) + "\n")
+    print(f"\nwrote {out.with_suffix('.md')} and {out.with_suffix('.json')}")
+
+
+if __name__ == "__main__":
+    main()
