@@ -79,6 +79,7 @@ def run_one(name: str, duration: float | None, physics: str) -> dict:
         "max_roll_deg": roll,
         "max_pitch_deg": pitch,
         "segments": segments,
+        "gaits": list(dict.fromkeys(segment["gait"] for segment in metrics["segments"])),
         "wall_time": time.perf_counter() - start,
     }
     if name == "kick":
@@ -99,7 +100,7 @@ def _cell(result: dict) -> str:
     ]
     if "peak_vy" in result:
         parts.append(f"pushed to vy {result['peak_vy']:.2f}, back to {result['final_vy']:+.2f} m/s")
-    return "; ".join(parts) or "stand"
+    return "; ".join(parts) or f"{', '.join(result['gaits'])} in place"
 
 
 def table(results: list[dict]) -> str:
@@ -128,16 +129,17 @@ def main() -> None:
     names = [(name, SCENARIOS.get(name)) for name in args.scenarios]
     if args.robots:
         names += [(f"robots/{robot}", None) for robot in ROBOTS]
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
     results = []
     for name, duration in names:
         for physics in args.engines:
             result = run_one(name, duration, physics)
             results.append(result)
             print(table([result]).splitlines()[-1], f"({result['wall_time']:.0f} s)", flush=True)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.with_suffix(".md").write_text(table(results))
-    out.with_suffix(".json").write_text(json.dumps(results, indent=1) + "\n")
+            # written as it goes: what ran so far survives a later run's failure
+            out.with_suffix(".md").write_text(table(results))
+            out.with_suffix(".json").write_text(json.dumps(results, indent=1) + "\n")
     print(f"\nwrote {out.with_suffix('.md')} and {out.with_suffix('.json')}")
 
 

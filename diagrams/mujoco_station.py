@@ -17,6 +17,7 @@ run has no sensors, as on Drake.
 from __future__ import annotations
 
 import numpy as np
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
@@ -33,7 +34,7 @@ from diagrams.terrain import Terrain
 
 # what the wrench schedule names as the pushed body (MujocoPlant pushes its
 # robot's body whatever the index)
-PUSHED_BODY = 0
+PUSHED_BODY = BodyIndex(0)
 
 
 def make_mujoco_plant(

@@ -18,7 +18,7 @@ from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 from diagrams import SCENARIOS_DIR
 from diagrams.cli import main
-from diagrams.metrics import compute_metrics
+from diagrams.metrics import body_motion, compute_metrics
 from diagrams.mujoco_station import MujocoStation, make_mujoco_plant
 from diagrams.mujoco_world import build_mujoco_world
 from diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
@@ -212,6 +212,23 @@ def test_the_robot_trots_on_mujoco():
 @pytest.fixture(scope="module")
 def trot_diagram():
     return build_diagram(_scenario("trot", 1.6))  # past the start of the walk at 1 s
+
+
+def test_a_kick_pushes_the_trotting_robot_and_it_recovers():
+    """The kick scenario's 60 N s sideways push (here at 2 s), through the
+    station's wrench schedule: pushed past 1 m/s, roll and pitch within
+    10 deg, not fallen."""
+    scenario = _scenario("kick", 3.5)
+    scenario.disturbances[0].time = 2.0
+    run = run_diagram(build_diagram(scenario))
+    metrics = compute_metrics(scenario, run)
+    motion = body_motion(run)
+    after = motion["time"] > 1.9
+    assert not metrics["fell"]
+    assert np.max(np.abs(motion["vy"][motion["time"] < 1.9])) < 0.2  # still before the kick
+    assert np.max(motion["vy"][after]) > 1.0
+    assert np.degrees(np.max(np.abs(motion["roll"][after]))) < 10.0
+    assert np.degrees(np.max(np.abs(motion["pitch"][after]))) < 10.0
 
 
 def test_one_built_diagram_run_twice_gives_the_same_run(trot_diagram):
