@@ -4,6 +4,8 @@ largest roll and pitch, falls, and whether the run holds the bounds the
 Drake tests hold (each commanded speed or yaw rate within 10 % of its
 command, no fall, roll and pitch under 10 deg for the gaits that Drake
 keeps so; the kick: its peak sideways speed and back to a standstill).
+Besides the shipped scenarios, VARIANTS: the trot up a slope and with an
+unmodelled payload.
 
 One run at a time, in this process; writes analysis/results/sim_to_sim.md
 (the README's table) and sim_to_sim.json.
@@ -24,7 +26,8 @@ import numpy as np
 from diagrams import SCENARIOS_DIR
 from diagrams.metrics import body_motion, compute_metrics
 from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import PHYSICS_ENGINES, load_scenario
+from diagrams.scenario import PHYSICS_ENGINES, Payload, load_scenario
+from diagrams.terrain import Slope, Terrain
 
 RESULTS = Path(__file__).parent / "results"
 # scenario -> simulated seconds (None: the file's duration)
@@ -36,12 +39,20 @@ SCENARIOS = {
     "gallop": None,
     "kick": None,
     "stairs": None,
+    "step_down": None,
+}
+# runs made of a shipped scenario: name -> (scenario, seconds, what is changed)
+VARIANTS = {
+    # the trot at 1 m/s up a 10 deg ramp from x = 2 m, 2 m long, then on its top
+    "slope": ("trot", 8.0, lambda s: setattr(s, "terrain", Terrain(kind="slope", slope=Slope(2.0, 10.0, 2.0)))),
+    # the trot at 1 m/s with 15 kg the controller is not told of, 10 cm ahead of the body origin
+    "payload": ("trot", 8.0, lambda s: setattr(s, "payload", Payload(15.0, [0.1, 0.0, 0.1]))),
 }
 ROBOTS = ("cheetah3", "mini_cheetah", "go1", "a1", "go2", "solo12", "anymal_c")
 TRACKING = 0.1  # a commanded speed held within this part of it
 TILT_BOUND = 10.0  # deg
 # the gaits whose Drake tests bound roll and pitch at 10 deg
-TILT_BOUNDED = {"trot", "kick", "stairs"} | {f"robots/{robot}" for robot in ROBOTS}
+TILT_BOUNDED = {"trot", "kick", "stairs", "slope", "payload"} | {f"robots/{robot}" for robot in ROBOTS}
 
 
 def _segment_results(metrics: dict) -> list[dict]:
@@ -57,10 +68,16 @@ def _segment_results(metrics: dict) -> list[dict]:
 
 
 def run_one(name: str, duration: float | None, physics: str) -> dict:
-    """One scenario on one engine: its metrics, the segments, the verdict."""
-    scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
+    """One scenario (shipped, or one of VARIANTS) on one engine: its
+    metrics, the segments, the verdict."""
+    change = None
+    if name in VARIANTS:
+        shipped, duration, change = VARIANTS[name]
+    scenario = load_scenario(SCENARIOS_DIR / f"{shipped if change else name}.yaml")
     if duration is not None:
         scenario.duration = duration
+    if change is not None:
+        change(scenario)
     scenario.physics = physics
     start = time.perf_counter()
     run = run_diagram(build_diagram(scenario))
@@ -121,7 +138,9 @@ def table(results: list[dict]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--scenarios", nargs="*", default=list(SCENARIOS), help="shipped scenarios by name")
+    parser.add_argument(
+        "--scenarios", nargs="*", default=[*SCENARIOS, *VARIANTS], help="shipped scenarios (or VARIANTS) by name"
+    )
     parser.add_argument("--robots", action="store_true", help="also every robot's diagrams/scenarios/robots/ROBOT.yaml")
     parser.add_argument("--engines", nargs="*", default=list(PHYSICS_ENGINES), choices=PHYSICS_ENGINES)
     parser.add_argument("--out", default=str(RESULTS / "sim_to_sim"), help="writes OUT.md and OUT.json")

@@ -94,10 +94,6 @@ class MujocoPlant(LeafSystem):
         for name, group in zip(("robot_state", "body_motion", "foot_contacts"), groups[1:]):
             self.DeclareStateOutputPort(name, group)
 
-    @property
-    def time_step(self) -> float:
-        return self._dt
-
     def initial_state(self, qpos: np.ndarray) -> list[np.ndarray]:
         """The discrete state groups of the robot at rest at `qpos` (the
         IMU's motion reading the ground's support against gravity)."""
@@ -107,13 +103,6 @@ class MujocoPlant(LeafSystem):
         contacts = np.zeros((2, NUM_LEGS, 3))
         contacts[1] = np.nan
         return [mujoco_state, robot_state, motion, contacts.ravel()]
-
-    def set_qpos(self, root_context, qpos: np.ndarray) -> None:
-        """Puts the world at rest at `qpos` in this system's part of the root
-        context."""
-        context = self.GetMyMutableContextFromRoot(root_context)
-        for group, values in enumerate(self.initial_state(qpos)):
-            context.SetDiscreteState(group, values)
 
     def mujoco_state(self, robot_state: np.ndarray, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """MuJoCo's (qpos, qvel) of a canonical `robot_state` (37), the rest

@@ -1,9 +1,10 @@
 """The robot side of a run, simulated or real, behind one interface.
 
 In the manner of manipulation's `MakeHardwareStation(scenario, hardware)` and
-Drake's `hardware_sim`: two implementations of one Station, the simulated
+Drake's `hardware_sim`: implementations of one Station, the simulated
 robot (diagrams.simulated_station: the MultibodyPlant on its terrain, the
-sensors, the actuators, the scenario's kicks) and the real one
+sensors, the actuators, the scenario's kicks; diagrams.mujoco_station: the
+same on MuJoCo, a scenario's `physics: mujoco`) and the real one
 (diagrams.hardware_station: the leg motors over CAN behind the safety
 supervisor, and the IMU), each one Diagram with the same ports and the same
 methods for the run loop (diagrams.runner), which picks one

@@ -137,6 +137,7 @@ def test_a_push_changes_the_bodys_momentum_by_its_impulse(description):
     simulator.AdvanceTo(0.2)
     model = plant.world.model
     mass = model.body_subtreemass[0]
+    assert mass == pytest.approx(description.total_mass + 5.0, rel=1e-9)  # the payload's 5 kg welded on
     data = mujoco.MjData(model)
     stored = context.get_discrete_state(0).get_value()
     data.qpos[:], data.qvel[:] = stored[: model.nq], stored[model.nq : model.nq + model.nv]
