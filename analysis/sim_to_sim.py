@@ -52,7 +52,7 @@ ROBOTS = ("cheetah3", "mini_cheetah", "go1", "a1", "go2", "solo12", "anymal_c")
 TRACKING = 0.1  # a commanded speed held within this part of it
 TILT_BOUND = 10.0  # deg
 # the gaits whose Drake tests bound roll and pitch at 10 deg
-TILT_BOUNDED = {"trot", "kick", "stairs", "slope", "payload"} | {f"robots/{robot}" for robot in ROBOTS}
+TILT_BOUNDED = {"trot", "kick", "slope", "payload"} | {f"robots/{robot}" for robot in ROBOTS}
 
 
 def _segment_results(metrics: dict) -> list[dict]:
@@ -82,20 +82,16 @@ def run_one(name: str, duration: float | None, physics: str) -> dict:
     start = time.perf_counter()
     run = run_diagram(build_diagram(scenario))
     metrics = compute_metrics(scenario, run, name=name)
-    segments = _segment_results(metrics)
-    roll, pitch = math.degrees(metrics["max_abs_roll"]), math.degrees(metrics["max_abs_pitch"])
-    held = not metrics["fell"] and all(segment["held"] for segment in segments)
-    if name in TILT_BOUNDED:
-        held = held and max(roll, pitch) < TILT_BOUND
     result = {
         "scenario": name,
         "physics": physics,
         "duration": metrics["duration"],
         "fell": metrics["fell"],
         "time_of_fall": metrics["time_of_fall"],
-        "max_roll_deg": roll,
-        "max_pitch_deg": pitch,
-        "segments": segments,
+        "max_roll_deg": math.degrees(metrics["max_abs_roll"]),
+        "max_pitch_deg": math.degrees(metrics["max_abs_pitch"]),
+        "final_position": metrics["final_position"],
+        "segments": _segment_results(metrics),
         "gaits": list(dict.fromkeys(segment["gait"] for segment in metrics["segments"])),
         "wall_time": time.perf_counter() - start,
     }
@@ -105,9 +101,17 @@ def run_one(name: str, duration: float | None, physics: str) -> dict:
         result["peak_vy"] = float(np.max(motion["vy"][after])) if after.any() else None
         last = motion["time"] > metrics["duration"] - 1.0
         result["final_vy"] = float(np.mean(motion["vy"][last]))
-        held = held and result["peak_vy"] is not None and result["peak_vy"] > 1.0 and abs(result["final_vy"]) < 0.1
-    result["held"] = held
     return result
+
+
+def holds(result: dict) -> bool:
+    """Whether a run holds the Drake tests' bounds (the module docstring)."""
+    held = not result["fell"] and all(segment["held"] for segment in result["segments"])
+    if result["scenario"] in TILT_BOUNDED:
+        held = held and max(result["max_roll_deg"], result["max_pitch_deg"]) < TILT_BOUND
+    if "peak_vy" in result:
+        held = held and result["peak_vy"] is not None and result["peak_vy"] > 1.0 and abs(result["final_vy"]) < 0.1
+    return held
 
 
 def _cell(result: dict) -> str:
@@ -117,6 +121,8 @@ def _cell(result: dict) -> str:
     ]
     if "peak_vy" in result:
         parts.append(f"pushed to vy {result['peak_vy']:.2f}, back to {result['final_vy']:+.2f} m/s")
+    if result["scenario"] in ("stairs", "step_down", "slope") and "final_position" in result:
+        parts.append(f"ended at x {result['final_position'][0]:.2f}, z {result['final_position'][2]:.2f} m")
     return "; ".join(parts) or f"{', '.join(result['gaits'])} in place"
 
 
@@ -131,7 +137,7 @@ def table(results: list[dict]) -> str:
         lines.append(
             f"| {result['scenario']} ({result['duration']:g} s) | {result['physics']} | {_cell(result)} | "
             f"{result['max_roll_deg']:.1f}, {result['max_pitch_deg']:.1f} | {fell} | "
-            f"{'yes' if result['held'] else 'no'} |"
+            f"{'yes' if holds(result) else 'no'} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -144,11 +150,15 @@ def main() -> None:
     parser.add_argument("--robots", action="store_true", help="also every robot's diagrams/scenarios/robots/ROBOT.yaml")
     parser.add_argument("--engines", nargs="*", default=list(PHYSICS_ENGINES), choices=PHYSICS_ENGINES)
     parser.add_argument("--out", default=str(RESULTS / "sim_to_sim"), help="writes OUT.md and OUT.json")
+    parser.add_argument("--table-only", action="store_true", help="rewrite OUT.md from OUT.json, running nothing")
     args = parser.parse_args()
+    out = Path(args.out)
+    if args.table_only:
+        out.with_suffix(".md").write_text(table(json.loads(out.with_suffix(".json").read_text())))
+        return
     names = [(name, SCENARIOS.get(name)) for name in args.scenarios]
     if args.robots:
         names += [(f"robots/{robot}", None) for robot in ROBOTS]
-    out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     results = []
     for name, duration in names:

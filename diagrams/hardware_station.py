@@ -2,7 +2,8 @@
 (CanLegHardware), and the IMU (ImuInput), behind the station's ports
 (diagrams.station); on a robot, or on an emulated one in this process
 (`emulate`: Unix-datagram buses in a temporary folder to emulated motor
-boards backed by a MultibodyPlant, diagrams.emulated_robot).
+boards backed by a MultibodyPlant or MuJoCo, the scenario's `physics`,
+diagrams.emulated_robot).
 
 Ports beyond the station's own:
   mode_request (abstract OperatorMode, in): the operator's request.
