@@ -164,8 +164,12 @@ def build_mujoco_world(
     for index in range(debris.count):
         box = world.add_body(name=f"debris_{index}")
         box.add_freejoint(name=f"debris_{index}_free")
+        # a solid box's inertia, given: the compiler takes none from geometry
+        box.explicitinertial = True
+        box.mass = debris.mass
+        a, b, c = np.square(debris.size)
+        box.inertia = [debris.mass / 12 * (b + c), debris.mass / 12 * (a + c), debris.mass / 12 * (a + b)]
         geom = box.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[s / 2 for s in debris.size])
-        geom.mass = debris.mass
         set_contact(geom, DEBRIS_COLLISION)
     model = spec.compile()
     return _located(model, terrain)

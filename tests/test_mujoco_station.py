@@ -25,7 +25,7 @@ from diagrams.runner import build_diagram, new_context, run_diagram, start_simul
 from diagrams.scenario import Payload, ScenarioError, load_scenario, parse_scenario
 from diagrams.simulated_robot import add_robot_on_terrain, state_permutation
 from diagrams.simulated_station import SimulatedStation
-from diagrams.terrain import Slope, Stairs, Step, Terrain, ground_height
+from diagrams.terrain import Debris, Slope, Stairs, Step, Terrain, debris_poses, ground_height
 
 
 def _scenario(name: str, duration: float, **fields):
@@ -107,6 +107,16 @@ def test_the_terrain_surface_is_the_scenarios(description, terrain):
             world.model, data, np.array([x, 1.0, 2.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, geom
         )
         assert 2.0 - distance == pytest.approx(ground_height(terrain, x, 1.0), abs=1e-6), x
+
+
+def test_the_debris_lies_at_its_seeded_places_and_weighs_what_it_should(description):
+    terrain = Terrain(kind="stairs", debris=Debris(count=5, mass=0.3, seed=2))
+    world = build_mujoco_world(description, 0.001, terrain)
+    for address, pose, index in zip(world.debris_qpos, debris_poses(terrain), range(5)):
+        np.testing.assert_allclose(world.initial_qpos[address : address + 3], pose.translation())
+        body = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, f"debris_{index}")
+        assert world.model.body_mass[body] == pytest.approx(0.3)
+    assert world.model.body_subtreemass[0] == pytest.approx(description.total_mass + 5 * 0.3)
 
 
 def test_a_push_changes_the_bodys_momentum_by_its_impulse(description):
