@@ -90,8 +90,13 @@ def _urdf_for_mujoco(urdf_path) -> str:
     """The canonical URDF's text with MuJoCo's compiler extension: visuals
     discarded, static links kept as bodies, masses and inertias as given
     (none from the geometry: a link without <inertial> is massless, as in
-    Drake)."""
+    Drake), except an inertia no body can have (the ANYmal's camera links
+    and hatch, which Drake only warns of), which MuJoCo's compiler would
+    refuse: moments that break the triangle inequality are balanced by its
+    `balanceinertia`, ones not positive raised to a floor."""
     root = ElementTree.parse(urdf_path).getroot()
+    for inertia in root.iter("inertia"):
+        _make_positive_definite(inertia)
     for old in root.findall("mujoco"):
         root.remove(old)
     extension = ElementTree.SubElement(root, "mujoco")
@@ -100,11 +105,29 @@ def _urdf_for_mujoco(urdf_path) -> str:
         "compiler",
         discardvisual="true",
         fusestatic="false",
-        balanceinertia="false",
+        balanceinertia="true",
         inertiafromgeom="false",
         strippath="false",
     )
     return ElementTree.tostring(root, encoding="unicode")
+
+
+INERTIA_AXES = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+SMALLEST_PRINCIPAL_MOMENT = 1e-9  # kg m^2: an inertia's floor, where a URDF's is not positive definite
+
+
+def _make_positive_definite(inertia: ElementTree.Element) -> None:
+    """A URDF <inertia> whose principal moments are not all positive (the
+    ANYmal's hatch: MuJoCo's compiler refuses it, Drake warns and takes it)
+    with those moments raised to SMALLEST_PRINCIPAL_MOMENT, its axes kept."""
+    xx, xy, xz, yy, yz, zz = (float(inertia.get(axis, 0.0)) for axis in INERTIA_AXES)
+    matrix = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    moments, axes = np.linalg.eigh(matrix)
+    if moments.min() > 0.0:
+        return
+    fixed = axes @ np.diag(np.maximum(moments, SMALLEST_PRINCIPAL_MOMENT)) @ axes.T
+    for axis, value in zip(INERTIA_AXES, fixed[np.triu_indices(3)]):
+        inertia.set(axis, repr(float(value)))
 
 
 def _quaternion_wxyz(rotation: np.ndarray) -> np.ndarray:
