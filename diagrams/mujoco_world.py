@@ -171,6 +171,7 @@ def build_mujoco_world(
     if payload is not None:
         extra = body.add_body(name="payload", pos=list(payload.position))
         extra.explicitinertial = True
+        extra.ipos, extra.iquat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]  # unset, the compiler would move it
         extra.mass = payload.mass
         extra.inertia = [0.4 * payload.mass * PAYLOAD_RADIUS**2] * 3
     world = spec.worldbody
@@ -189,6 +190,7 @@ def build_mujoco_world(
         box.add_freejoint(name=f"debris_{index}_free")
         # a solid box's inertia, given: the compiler takes none from geometry
         box.explicitinertial = True
+        box.ipos, box.iquat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]
         box.mass = debris.mass
         a, b, c = np.square(debris.size)
         box.inertia = [debris.mass / 12 * (b + c), debris.mass / 12 * (a + c), debris.mass / 12 * (a + b)]

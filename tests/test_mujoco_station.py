@@ -23,7 +23,7 @@ from diagrams.mujoco_station import MujocoStation, make_mujoco_plant
 from diagrams.mujoco_world import build_mujoco_world
 from diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
 from diagrams.scenario import Payload, ScenarioError, load_scenario, parse_scenario
-from diagrams.simulated_robot import add_robot_on_terrain, state_permutation
+from diagrams.simulated_robot import add_robot_on_terrain, place_standing, state_permutation
 from diagrams.simulated_station import SimulatedStation
 from diagrams.terrain import Debris, Slope, Stairs, Step, Terrain, debris_poses, ground_height
 
@@ -107,6 +107,22 @@ def test_the_terrain_surface_is_the_scenarios(description, terrain):
             world.model, data, np.array([x, 1.0, 2.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, geom
         )
         assert 2.0 - distance == pytest.approx(ground_height(terrain, x, 1.0), abs=1e-6), x
+
+
+def test_a_payload_moves_the_centre_of_mass_as_on_drake(description):
+    payload = Payload(15.0, [0.1, 0.05, 0.1])
+    builder = DiagramBuilder()
+    robot = add_robot_on_terrain(builder, description, 0.001, Terrain(), payload)
+    root = builder.Build().CreateDefaultContext()
+    place_standing(robot.plant, robot.body, robot.drake_positions, description, root, 0.45)
+    context = robot.plant.GetMyContextFromRoot(root)
+    plant = make_mujoco_plant(description, 0.001, Terrain(), 0.45, payload=payload)
+    model = plant.world.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = plant.CreateDefaultContext().get_discrete_state(0).get_value()[: model.nq]
+    mujoco.mj_forward(model, data)
+    np.testing.assert_allclose(data.subtree_com[0], robot.plant.CalcCenterOfMassPositionInWorld(context), atol=1e-9)
+    assert model.body_subtreemass[0] == pytest.approx(robot.plant.CalcTotalMass(context), rel=1e-12)
 
 
 def test_the_debris_lies_at_its_seeded_places_and_weighs_what_it_should(description):
