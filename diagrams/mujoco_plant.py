@@ -80,8 +80,8 @@ class MujocoPlant(LeafSystem):
         dof = world.free_dof
         self._linear = slice(dof, dof + 3)
         self._angular = slice(dof + 3, dof + 6)
-        self._foot_of_body = {int(body): leg for leg, body in enumerate(world.foot_bodies)}
-        self._contact_force = np.zeros(6)
+        self._leg_of_body = np.full(model.nbody, -1)
+        self._leg_of_body[world.foot_bodies] = np.arange(NUM_LEGS)
         self._torques = self.DeclareVectorInputPort("joint_torques", NUM_JOINTS)
         self._pushes = None
         if pushes:
@@ -166,25 +166,22 @@ class MujocoPlant(LeafSystem):
             wrench[3:] += push.F_Bq_W.rotational() + np.cross(arm, force)
 
     def _foot_contacts(self) -> np.ndarray:
-        """The step's contact forces on the feet (see foot_contacts)."""
-        model, data, feet, force = self._model, self._data, self._foot_of_body, self._contact_force
-        contacts = np.zeros((2, NUM_LEGS, 3))
+        """The step's contact forces on the feet (see foot_contacts): the
+        force part of each foot's external wrench (MuJoCo's cfrc_ext, world
+        axes, made from the step's contact forces; no push acts on a foot),
+        and where each foot touched."""
+        model, data = self._model, self._data
+        mujoco.mj_rnePostConstraint(model, data)
+        contacts = np.empty((2, NUM_LEGS, 3))
+        contacts[0] = data.cfrc_ext[self.world.foot_bodies, 3:]
         contacts[1] = np.nan
-        if data.ncon == 0:
-            return contacts.ravel()
-        found = data.contact  # its fields read once: each read copies them all
-        geoms, frames, points, bodies = found.geom, found.frame, found.pos, model.geom_bodyid
-        for index in range(data.ncon):
-            first, second = geoms[index]
-            # the force of geom1 on geom2 is +f along the normal (frame row 0)
-            leg, sign = feet.get(int(bodies[second])), 1.0
-            if leg is None:
-                leg, sign = feet.get(int(bodies[first])), -1.0
-            if leg is None:
-                continue
-            mujoco.mj_contactForce(model, data, index, force)
-            contacts[0, leg] += sign * (force[:3] @ frames[index].reshape(3, 3))
-            contacts[1, leg] = points[index]
+        if data.ncon:
+            found = data.contact
+            legs = self._leg_of_body[model.geom_bodyid[found.geom]]  # (ncon, 2): each geom's foot, or -1
+            points = found.pos
+            for side in (0, 1):
+                touching = legs[:, side] >= 0
+                contacts[1, legs[touching, side]] = points[touching]
         return contacts.ravel()
 
 
