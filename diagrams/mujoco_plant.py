@@ -80,6 +80,7 @@ class MujocoPlant(LeafSystem):
         dof = world.free_dof
         self._linear = slice(dof, dof + 3)
         self._angular = slice(dof + 3, dof + 6)
+        self._rotation = np.zeros(9)  # scratch: the body's rotation matrix, row-major
         self._leg_of_body = np.full(model.nbody, -1)
         self._leg_of_body[world.foot_bodies] = np.arange(NUM_LEGS)
         self._torques = self.DeclareVectorInputPort("joint_torques", NUM_JOINTS)
@@ -117,15 +118,18 @@ class MujocoPlant(LeafSystem):
         qvel[self.world.joint_dof] = robot_state[JOINT_VELOCITIES]
         return qpos, qvel
 
-    def robot_state(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
-        """The canonical robot state (37) of MuJoCo's (qpos, qvel)."""
+    def robot_state(self, qpos: np.ndarray, qvel: np.ndarray, rotation: np.ndarray | None = None) -> np.ndarray:
+        """The canonical robot state (37) of MuJoCo's (qpos, qvel);
+        `rotation`: the body's (body to world), when the caller has it."""
         world = self.world
         state = np.empty(ROBOT_STATE_SIZE)
         quaternion = qpos[self._free_quaternion]
+        if rotation is None:
+            rotation = rotation_from_quaternion(quaternion)
         state[QUATERNION] = quaternion
         state[POSITION] = qpos[self._free_position]
         state[JOINT_POSITIONS] = qpos[world.joint_qpos]
-        state[ANGULAR_VELOCITY] = rotation_from_quaternion(quaternion) @ qvel[self._angular]
+        state[ANGULAR_VELOCITY] = rotation @ qvel[self._angular]
         state[LINEAR_VELOCITY] = qvel[self._linear]
         state[JOINT_VELOCITIES] = qvel[world.joint_dof]
         return state
@@ -139,16 +143,16 @@ class MujocoPlant(LeafSystem):
         data.qacc_warmstart[:] = stored[nq + nv :]
         previous_velocity = data.qvel[self._linear].copy()
         data.qfrc_applied[:] = 0.0
-        torques = np.clip(self._torques.Eval(context), -self._effort_limits, self._effort_limits)
-        data.qfrc_applied[self.world.joint_dof] = torques
+        limits = self._effort_limits
+        data.qfrc_applied[self.world.joint_dof] = np.minimum(np.maximum(self._torques.Eval(context), -limits), limits)
         data.xfrc_applied[:] = 0.0
         if self._pushes is not None:
             self._apply_pushes(context, stored[self._free_quaternion])
         mujoco.mj_step(model, data)
         discrete_state.set_value(MUJOCO_STATE, np.concatenate([data.qpos, data.qvel, data.qacc_warmstart]))
-        robot_state = self.robot_state(data.qpos, data.qvel)
-        discrete_state.set_value(ROBOT_STATE, robot_state)
-        rotation = rotation_from_quaternion(robot_state[QUATERNION])
+        mujoco.mju_quat2Mat(self._rotation, data.qpos[self._free_quaternion])
+        rotation = self._rotation.reshape(3, 3)
+        discrete_state.set_value(ROBOT_STATE, self.robot_state(data.qpos, data.qvel, rotation))
         acceleration = (data.qvel[self._linear] - previous_velocity) / self._dt
         motion = np.concatenate([data.qvel[self._angular], rotation.T @ (acceleration - self._gravity)])
         discrete_state.set_value(BODY_MOTION, motion)
