@@ -46,8 +46,8 @@ class MujocoContact:
     """MuJoCo's soft-contact parameters, chosen for a 1 ms step.
 
     solref (time constant 5 ms, critically damped): MuJoCo's guidance is at
-    least two steps; 5 ms keeps a standing Cheetah 3's feet about 1 mm in
-    the ground, as Drake's point contact does. solimp: MuJoCo's defaults.
+    least two steps; with it a standing Cheetah 3's feet sink 0.7 mm (0.2 mm
+    on Drake's point contact). solimp: MuJoCo's defaults.
     An elliptic friction cone (Coulomb's circle, as Drake's) with
     impratio 100, as MuJoCo Menagerie's quadruped scenes use: friction
     constraints that hold a planted foot instead of letting it creep.
