@@ -27,7 +27,8 @@ Output ports (each a discrete state group, no Python per read):
     specific force at its origin (body axes, m/s^2: its acceleration over
     the last step, minus gravity), what an IMU on the body senses.
   foot_contacts (24): the contact force of the ground (terrain and debris)
-    on each foot over the last step (world frame, N; (4, 3)), then each
+    on each foot over the last step that ended at a multiple of
+    `contact_period` (world frame, N; (4, 3)), then each
     foot's contact point (world frame, m; NaN where it touches nothing), as
     diagrams.contact_logger's FootContacts.
 """
@@ -48,7 +49,6 @@ from cheetah3.robot.robot_state import (
     LINEAR_VELOCITY,
     POSITION,
     QUATERNION,
-    ROBOT_STATE_SIZE,
     rotation_from_quaternion,
 )
 from diagrams.mujoco_world import MujocoWorld
@@ -61,9 +61,19 @@ MUJOCO_STATE, ROBOT_STATE, BODY_MOTION, FOOT_CONTACTS = range(4)
 class MujocoPlant(LeafSystem):
     """See the module docstring. `world`: the compiled model
     (diagrams.mujoco_world); `initial_qpos`: the default state's positions
-    (at rest); `effort_limits` (12, N m, canonical order)."""
+    (at rest); `effort_limits` (12, N m, canonical order); `pushes`: with
+    the applied_spatial_force input; `contact_period` (s): foot_contacts
+    is worked out on the steps that end at a multiple of it (a run's log
+    period: what its logger samples), else every step."""
 
-    def __init__(self, world: MujocoWorld, initial_qpos: np.ndarray, effort_limits: np.ndarray, pushes: bool = False):
+    def __init__(
+        self,
+        world: MujocoWorld,
+        initial_qpos: np.ndarray,
+        effort_limits: np.ndarray,
+        pushes: bool = False,
+        contact_period: float | None = None,
+    ):
         super().__init__()
         self.world = world
         model = world.model
@@ -80,6 +90,19 @@ class MujocoPlant(LeafSystem):
         dof = world.free_dof
         self._linear = slice(dof, dof + 3)
         self._angular = slice(dof + 3, dof + 6)
+        nq = model.nq
+        # entry of [qpos; qvel] of each robot-state entry (the angular velocity still in body axes)
+        self._state_rows = np.concatenate(
+            [
+                np.arange(free + 3, free + 7),
+                np.arange(free, free + 3),
+                world.joint_qpos,
+                nq + np.arange(dof + 3, dof + 6),
+                nq + np.arange(dof, dof + 3),
+                nq + world.joint_dof,
+            ]
+        )
+        self._steps_per_contacts = 1 if contact_period is None else max(1, round(contact_period / self._dt))
         self._rotation = np.zeros(9)  # scratch: the body's rotation matrix, row-major
         self._leg_of_body = np.full(model.nbody, -1)
         self._leg_of_body[world.foot_bodies] = np.arange(NUM_LEGS)
@@ -118,20 +141,16 @@ class MujocoPlant(LeafSystem):
         qvel[self.world.joint_dof] = robot_state[JOINT_VELOCITIES]
         return qpos, qvel
 
-    def robot_state(self, qpos: np.ndarray, qvel: np.ndarray, rotation: np.ndarray | None = None) -> np.ndarray:
-        """The canonical robot state (37) of MuJoCo's (qpos, qvel);
-        `rotation`: the body's (body to world), when the caller has it."""
-        world = self.world
-        state = np.empty(ROBOT_STATE_SIZE)
-        quaternion = qpos[self._free_quaternion]
-        if rotation is None:
-            rotation = rotation_from_quaternion(quaternion)
-        state[QUATERNION] = quaternion
-        state[POSITION] = qpos[self._free_position]
-        state[JOINT_POSITIONS] = qpos[world.joint_qpos]
-        state[ANGULAR_VELOCITY] = rotation @ qvel[self._angular]
-        state[LINEAR_VELOCITY] = qvel[self._linear]
-        state[JOINT_VELOCITIES] = qvel[world.joint_dof]
+    def robot_state(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+        """The canonical robot state (37) of MuJoCo's (qpos, qvel)."""
+        mujoco_state = np.concatenate([qpos, qvel])
+        return self._robot_state(mujoco_state, rotation_from_quaternion(qpos[self._free_quaternion]))
+
+    def _robot_state(self, mujoco_state: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+        """The robot state of MuJoCo's [qpos; qvel; ...], the body's
+        `rotation` (body to world) given."""
+        state = mujoco_state[self._state_rows]
+        state[ANGULAR_VELOCITY] = rotation @ state[ANGULAR_VELOCITY]  # MuJoCo's is in body axes
         return state
 
     def _step(self, context, discrete_state) -> None:
@@ -149,14 +168,16 @@ class MujocoPlant(LeafSystem):
         if self._pushes is not None:
             self._apply_pushes(context, stored[self._free_quaternion])
         mujoco.mj_step(model, data)
-        discrete_state.set_value(MUJOCO_STATE, np.concatenate([data.qpos, data.qvel, data.qacc_warmstart]))
+        mujoco_state = np.concatenate([data.qpos, data.qvel, data.qacc_warmstart])
+        discrete_state.set_value(MUJOCO_STATE, mujoco_state)
         mujoco.mju_quat2Mat(self._rotation, data.qpos[self._free_quaternion])
         rotation = self._rotation.reshape(3, 3)
-        discrete_state.set_value(ROBOT_STATE, self.robot_state(data.qpos, data.qvel, rotation))
+        discrete_state.set_value(ROBOT_STATE, self._robot_state(mujoco_state, rotation))
         acceleration = (data.qvel[self._linear] - previous_velocity) / self._dt
         motion = np.concatenate([data.qvel[self._angular], rotation.T @ (acceleration - self._gravity)])
         discrete_state.set_value(BODY_MOTION, motion)
-        discrete_state.set_value(FOOT_CONTACTS, self._foot_contacts())
+        if (round(context.get_time() / self._dt) + 1) % self._steps_per_contacts == 0:
+            discrete_state.set_value(FOOT_CONTACTS, self._foot_contacts())
 
     def _apply_pushes(self, context, quaternion: np.ndarray) -> None:
         """The wrenches of the push input, moved to the body's centre of mass

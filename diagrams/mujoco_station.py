@@ -45,16 +45,20 @@ def make_mujoco_plant(
     joint_positions: np.ndarray | None = None,
     payload=None,
     pushes: bool = False,
+    contact_period: float | None = None,
 ) -> MujocoPlant:
     """The MuJoCo plant of the robot on `terrain` (with an unmodelled
     `payload`, a scenario's Payload, if given), stepping every `time_step`
     s, its default state the robot at rest with its body origin `height`
     (m) up, standing (or its joints at `joint_positions`, canonical order).
-    `pushes`: with the applied_spatial_force input for kicks."""
+    `pushes`: with the applied_spatial_force input for kicks;
+    `contact_period`: how often its foot_contacts are worked out (s; None:
+    every step)."""
     world = build_mujoco_world(description, time_step, terrain, payload)
     if joint_positions is None:
         joint_positions = description.standing_joint_positions(height)
-    return MujocoPlant(world, standing_qpos(world, height, joint_positions), description.effort_limits, pushes)
+    qpos = standing_qpos(world, height, joint_positions)
+    return MujocoPlant(world, qpos, description.effort_limits, pushes, contact_period)
 
 
 class MujocoStation(Station):
@@ -71,6 +75,7 @@ class MujocoStation(Station):
                 scenario.starting_body_height,
                 payload=scenario_payload(scenario),
                 pushes=bool(scenario.disturbances),
+                contact_period=scenario.log_period,  # what the run's contact logger samples
             ),
         )
         imu = None

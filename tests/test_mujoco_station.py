@@ -16,7 +16,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
-from diagrams import SCENARIOS_DIR
+from diagrams import SCENARIOS_DIR, mujoco_station
 from diagrams.cli import main
 from diagrams.metrics import body_motion, compute_metrics
 from diagrams.mujoco_station import MujocoStation, make_mujoco_plant
@@ -299,3 +299,20 @@ def test_the_command_line_names_the_engines_for_an_unknown_one(tmp_path, capsys)
     assert exit_status.value.code == 2
     message = capsys.readouterr().err
     assert message.count("\n") == 1 and "bullet" in message and "drake" in message and "mujoco" in message
+
+
+def test_the_logged_foot_forces_are_those_of_the_logged_steps(monkeypatch):
+    """The plant works the feet's forces out only on the steps the log
+    samples (its contact_period, the log period): the log is the one of a
+    plant that works them out every step."""
+    scenario = _scenario("trot", 1.3)
+    sampled = run_diagram(build_diagram(scenario))
+    every_step = mujoco_station.make_mujoco_plant
+    monkeypatch.setattr(
+        mujoco_station, "make_mujoco_plant", lambda *a, **k: every_step(*a, **{**k, "contact_period": None})
+    )
+    full = run_diagram(build_diagram(scenario))
+    np.testing.assert_array_equal(sampled.robot_states, full.robot_states)
+    np.testing.assert_array_equal(sampled.contact_forces, full.contact_forces)
+    assert np.count_nonzero(np.isnan(sampled.contact_points[:, :, 0])) > 20  # feet in the air, sampled
+    assert np.min(sampled.contact_forces[:, :, 2]) >= 0.0
