@@ -24,7 +24,7 @@ from cheetah3.systems.actuators import Actuators
 from cheetah3.systems.body_wrench_schedule import BodyWrench, DrawnBodyWrenches
 from cheetah3.systems.simulated_sensors import JointEncoders, SimulatedImu
 from diagrams.contact_logger import FootContacts, split_foot_contacts
-from diagrams.scenario import Scenario
+from diagrams.scenario import Payload, Scenario
 from diagrams.simulated_robot import (
     RobotOnTerrain,
     add_robot_on_terrain,
@@ -111,7 +111,7 @@ class SimulatedStation(Station):
         return StationRecord(log.sample_times().copy(), forces, points)
 
 
-def scenario_payload(scenario: Scenario):
+def scenario_payload(scenario: Scenario) -> Payload | None:
     """The scenario's payload, or None without one (or a massless one)."""
     return scenario.payload if scenario.payload is not None and scenario.payload.mass > 0 else None
 
