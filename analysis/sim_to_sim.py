@@ -4,8 +4,8 @@ largest roll and pitch, falls, and whether the run holds the bounds the
 Drake tests hold (each commanded speed or yaw rate within 10 % of its
 command, no fall, roll and pitch under 10 deg for the gaits that Drake
 keeps so; the kick: its peak sideways speed and back to a standstill).
-Besides the shipped scenarios, VARIANTS: the trot up a slope and with an
-unmodelled payload.
+Besides the shipped scenarios, VARIANTS: the trot up a slope, on slippery
+ground and with an unmodelled payload.
 
 One run at a time, in this process; writes analysis/results/sim_to_sim.md
 (the README's table) and sim_to_sim.json.
@@ -45,6 +45,8 @@ SCENARIOS = {
 VARIANTS = {
     # the trot at 1 m/s up a 10 deg ramp from x = 2 m, 2 m long, then on its top
     "slope": ("trot", 8.0, lambda s: setattr(s, "terrain", Terrain(kind="slope", slope=Slope(2.0, 10.0, 2.0)))),
+    # the trot at 1 m/s on ground of friction 0.25 (the robustness study holds 0.2 at 1 m/s on Drake)
+    "low_friction": ("trot", 8.0, lambda s: setattr(s.terrain, "friction", 0.25)),
     # the trot at 1 m/s with 15 kg the controller is not told of, 10 cm ahead of the body origin
     "payload": ("trot", 8.0, lambda s: setattr(s, "payload", Payload(15.0, [0.1, 0.0, 0.1]))),
 }
@@ -52,7 +54,7 @@ ROBOTS = ("cheetah3", "mini_cheetah", "go1", "a1", "go2", "solo12", "anymal_c")
 TRACKING = 0.1  # a commanded speed held within this part of it
 TILT_BOUND = 10.0  # deg
 # the gaits whose Drake tests bound roll and pitch at 10 deg
-TILT_BOUNDED = {"trot", "kick", "slope", "payload"} | {f"robots/{robot}" for robot in ROBOTS}
+TILT_BOUNDED = {"trot", "kick", "slope", "payload", "low_friction"} | {f"robots/{robot}" for robot in ROBOTS}
 
 
 def _segment_results(metrics: dict) -> list[dict]:
