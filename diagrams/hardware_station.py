@@ -2,7 +2,8 @@
 (CanLegHardware), and the IMU (ImuInput), behind the station's ports
 (diagrams.station); on a robot, or on an emulated one in this process
 (`emulate`: Unix-datagram buses in a temporary folder to emulated motor
-boards backed by a MultibodyPlant, diagrams.emulated_robot).
+boards backed by a MultibodyPlant or MuJoCo, the scenario's `physics`,
+diagrams.emulated_robot).
 
 Ports beyond the station's own:
   mode_request (abstract OperatorMode, in): the operator's request.
@@ -122,9 +123,10 @@ def make_emulated_robot(
     initial_mode: OperatorMode,
     meshcat=None,
 ) -> EmulatedRobot:
-    """The emulated robot of a hardware scenario: standing at the initial
-    height when the run starts in locomotion, else lying (folded, feet on
-    the ground), as a robot waits to be stood up."""
+    """The emulated robot of a hardware scenario, on the scenario's physics
+    engine: standing at the initial height when the run starts in
+    locomotion, else lying (folded, feet on the ground), as a robot waits to
+    be stood up."""
     height = scenario.starting_body_height
     joint_positions = None
     if initial_mode != OperatorMode.LOCOMOTION:
@@ -140,6 +142,7 @@ def make_emulated_robot(
         scenario.contact_approximation,
         joint_positions,
         meshcat,
+        scenario.physics,
     )
 
 
