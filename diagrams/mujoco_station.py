@@ -100,7 +100,7 @@ class MujocoStation(Station):
     def truth_port(self, station_system, estimate_port):
         return station_system.GetOutputPort("ground_truth")
 
-    def connect_modes(self, builder, station_system, control_system) -> None:
+    def connect_supervision(self, builder, station_system, control_system) -> None:
         """Nothing: a simulation walks throughout."""
 
     def add_loggers(self, builder, station_system, period: float) -> None:
