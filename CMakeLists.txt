@@ -71,6 +71,11 @@ add_library(cheetah3_laws STATIC
 target_include_directories(cheetah3_laws PUBLIC core/include "${GENERATED_INCLUDE}")
 add_dependencies(cheetah3_laws signal_layouts)
 target_link_libraries(cheetah3_laws PUBLIC pinocchio::pinocchio)
+# Pinocchio's target brings OpenMP, with which Eigen runs a product of more
+# than a few hundred rows on a pool of threads: on a busy 2-core machine the
+# MPC's condensed cost of 240 columns then took 24 ms instead of 2. The laws
+# run in the caller's thread, and nowhere else.
+target_compile_definitions(cheetah3_laws PUBLIC EIGEN_DONT_PARALLELIZE)
 set_target_properties(cheetah3_laws PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(cheetah3_laws PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror)
 

@@ -79,8 +79,10 @@ void CondensedCost(const CondensedQpProblem& p, Eigen::Ref<Eigen::MatrixXd> H, E
   const Eigen::Matrix<double, 6, 1> hold_weights = weights.segment<6>(6);
   const Eigen::Matrix<double, 6, Eigen::Dynamic> weighted_lever = lever_weights.asDiagonal() * lever;
   const Eigen::Matrix<double, 6, Eigen::Dynamic> weighted_hold = hold_weights.asDiagonal() * hold;
-  const Eigen::MatrixXd lever_products = lever.transpose() * weighted_lever;  // (c, c)
-  const Eigen::MatrixXd hold_products = hold.transpose() * weighted_hold;
+  // (c, c) products over the 6 rows, coefficient by coefficient (a blocked GEMM of
+  // inner size 6 took 10 times as long beyond 200 columns)
+  const Eigen::MatrixXd lever_products = lever.transpose().lazyProduct(weighted_lever);
+  const Eigen::MatrixXd hold_products = hold.transpose().lazyProduct(weighted_hold);
   const double dt2 = p.dt * p.dt;
   // sum over the steps both forces act on of their levers' lags
   Eigen::MatrixXd lag_products = Eigen::MatrixXd::Zero(k, k);
