@@ -38,11 +38,10 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from cheetah3.config_fields import is_multiple, validate
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
-from cheetah3.mpc.plan_update import ForcePlanUpdate
 from cheetah3.mpc.planner_process import PlannerProcess
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.robot.robot_description import RobotDescription
-from cheetah3.systems.asynchronous_mpc import AsynchronousMpc
+from cheetah3.systems.asynchronous_mpc import AsynchronousMpc, SnapshotPlanner
 from cheetah3.systems.convex_mpc import ConvexMpc
 from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.gait_clock import GaitClock
@@ -107,8 +106,8 @@ def make_locomotion_controller(
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
     if asynchronous_planner:
-        arguments = (description, body, config.mpc, actuators)
-        planner = PlannerProcess(ForcePlanUpdate, arguments, config.mpc.horizon, realtime_priority=planner_priority)
+        arguments = (description, body, config, actuators)
+        planner = PlannerProcess(SnapshotPlanner, arguments, config.mpc.horizon, realtime_priority=planner_priority)
         mpc = builder.AddNamedSystem("mpc", AsynchronousMpc(planner, config.mpc, period))
     else:
         mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))
@@ -148,6 +147,7 @@ def make_locomotion_controller(
         for name in names:
             builder.ExportOutput(system.GetOutputPort(name), name)
     if asynchronous_planner:
+        connect(operator.GetOutputPort("command"), mpc.GetInputPort("command"))
         for name in ("planner_link", "planner_fault"):
             builder.ExportOutput(mpc.GetOutputPort(name), name)
     diagram = builder.Build()

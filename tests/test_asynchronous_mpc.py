@@ -16,7 +16,7 @@ from cheetah3.hardware.safety_supervisor import SupervisorState
 from cheetah3.mpc.plan_update import ForcePlanUpdate
 from cheetah3.mpc.planner_process import PlannerProcess, PlannerStopped
 from cheetah3.signals import GaitTimingVector, MpcPlanVector, PlannerLinkVector
-from cheetah3.systems.asynchronous_mpc import AsynchronousMpc, PlannerFault
+from cheetah3.systems.asynchronous_mpc import AsynchronousMpc, PlannerFault, SnapshotPlanner
 from cheetah3.systems.convex_mpc import ConvexMpc
 from diagrams import SCENARIOS_DIR
 from diagrams.runner import build_diagram, run_diagram, start_simulator
@@ -36,26 +36,33 @@ def trot_inputs() -> dict:
     simulator.AdvanceTo(1.2)
     mpc = run.controller.mpc
     context = mpc.GetMyContextFromRoot(simulator.get_context())
+    operator = run.controller.operator
+    command = operator.GetOutputPort("command").Eval(operator.GetMyContextFromRoot(simulator.get_context()))
     return {
         "scenario": scenario,
         "description": run.description,
         "body": run.controller.body,
+        "command": command.copy(),
         **{name: mpc.GetInputPort(name).Eval(context).copy() for name in INPUTS},
     }
 
 
+def _planner_process(trot_inputs) -> PlannerProcess:
+    scenario = trot_inputs["scenario"]
+    arguments = (trot_inputs["description"], trot_inputs["body"], scenario.controller, scenario.actuators)
+    return PlannerProcess(SnapshotPlanner, arguments, scenario.controller.mpc.horizon)
+
+
 @pytest.fixture(scope="module")
 def planner(trot_inputs):
-    scenario = trot_inputs["scenario"]
-    arguments = (trot_inputs["description"], trot_inputs["body"], scenario.controller.mpc, scenario.actuators)
-    process = PlannerProcess(ForcePlanUpdate, arguments, scenario.controller.mpc.horizon)
+    process = _planner_process(trot_inputs)
     yield process
     process.close()
 
 
 def _fixed_context(system, inputs: dict, time: float):
     context = system.CreateDefaultContext()
-    for name in INPUTS:
+    for name in INPUTS + (("command",) if system.HasInputPort("command") else ()):
         system.GetInputPort(name).FixValue(context, inputs[name])
     context.SetTime(time)
     return context
@@ -74,7 +81,8 @@ def test_the_planner_process_plans_what_the_loop_would(trot_inputs, planner):
         simulator = Simulator(system, _fixed_context(system, trot_inputs, 1.2))
         simulator.Initialize()  # the first plan; the asynchronous one waits for it
         plans.append(MpcPlanVector(system.GetOutputPort("plan").Eval(simulator.get_context()).copy()))
-    # the same request, the same update, in another process: the same plan
+    # the same instant, the same reference and footholds made from it, the
+    # same update, in another process: the same plan
     assert plans[1].time() == plans[0].time() == 1.2
     assert np.abs(plans[0].forces()).max() > 50.0  # a trot's stance forces (N)
     np.testing.assert_array_equal(plans[1].value(), plans[0].value())
@@ -102,10 +110,8 @@ def test_plans_arrive_while_the_loop_runs_on(trot_inputs, planner):
 
 @pytest.mark.parametrize("fault", ["killed", "hung"])
 def test_a_planner_that_dies_or_hangs_is_a_fault_in_one_line(trot_inputs, fault):
-    scenario = trot_inputs["scenario"]
-    config = scenario.controller.mpc
-    arguments = (trot_inputs["description"], trot_inputs["body"], config, scenario.actuators)
-    process = PlannerProcess(ForcePlanUpdate, arguments, config.horizon)
+    config = trot_inputs["scenario"].controller.mpc
+    process = _planner_process(trot_inputs)
     try:
         system = AsynchronousMpc(process, config, PERIOD)
         simulator = Simulator(system, _fixed_context(system, trot_inputs, 1.2))

@@ -77,6 +77,8 @@ class ForcePlanUpdate:
         the forces of its k steps, its footholds, stamped with its time and
         step."""
         k = self._config.horizon
+        if not isinstance(request, MpcRequestVector):  # its values (a planner process's message)
+            request = MpcRequestVector(request, horizon=k)
         dt = float(request.step())
         robot = RobotState.from_vector(request.robot_state())
         x0 = self._body.state(robot)

@@ -1,7 +1,8 @@
 """PlannerProcess: the MPC's update (ForcePlanUpdate) in a process of its
 own, beside the 1 kHz control loop, as the paper's Fig. 2 runs it (and as
-MIT's and OCS2's MPC / MRT splits do): the loop sends a request (an
-MpcRequestVector, sampled at the instant a plan is due) and goes on; the
+MIT's and OCS2's MPC / MRT splits do): the loop sends a request (the
+values of what the planner's `plan` takes: an MpcRequestVector for
+ForcePlanUpdate, sampled at the instant a plan is due) and goes on; the
 planner answers with the plan (MpcPlanVector, stamped with the request's
 time) and its solve record (MpcSolveRecordVector: solve and update times,
 status, size), which the loop takes in at a later tick, never waiting.
@@ -37,12 +38,13 @@ import time
 import weakref
 from collections.abc import Callable
 from multiprocessing.connection import Connection
+from typing import Protocol
 
 import numpy as np
 
 from cheetah3.hardware.realtime import make_loop_realtime
-from cheetah3.mpc.plan_update import ForcePlanUpdate
-from cheetah3.signals import MpcPlanVector, MpcRequestVector, MpcSolveRecordVector
+from cheetah3.mpc.force_planner import ForcePlan
+from cheetah3.signals import MpcPlanVector, MpcSolveRecordVector
 
 _READY = b"ready"
 # the planner's matrices are small: one thread each for the linear algebra
@@ -60,6 +62,15 @@ class PlannerStopped(RuntimeError):
 def _one_line(error: BaseException) -> str:
     text = str(error).strip().splitlines()
     return f"{type(error).__name__}: {text[0]}" if text else type(error).__name__
+
+
+class Planner(Protocol):
+    """What a planner process runs: ForcePlanUpdate, or anything that plans
+    k steps from the values of a request."""
+
+    horizon: int
+
+    def plan(self, values: np.ndarray) -> tuple[np.ndarray, ForcePlan]: ...
 
 
 def _serve(connection: Connection) -> None:
@@ -87,9 +98,8 @@ def _serve(connection: Connection) -> None:
         except (EOFError, OSError):
             return
         started = time.perf_counter()
-        request = MpcRequestVector(np.frombuffer(message, dtype=np.float64).copy(), horizon=k)
-        plan, solution = update.plan(request)
-        record.set_time(request.time())
+        plan, solution = update.plan(np.frombuffer(message, dtype=np.float64).copy())
+        record.set_time(MpcPlanVector(plan, horizon=k).time())
         record.set_solve_time(solution.solve_time)
         record.set_status(solution.status)
         record.set_num_variables(solution.num_variables)
@@ -103,17 +113,19 @@ def _serve(connection: Connection) -> None:
 class PlannerProcess:
     """The loop's end of a planner process (see the module docstring).
 
-    `make_update(*arguments)` builds the planner's ForcePlanUpdate in the new
-    process (an importable callable and picklable arguments: the process is
-    a new interpreter, not a fork, so that it shares nothing with the loop's
-    threads). The constructor waits for it to be ready, up to
+    `make_update(*arguments)` builds the planner in the new process (an
+    importable callable and picklable arguments: the process is a new
+    interpreter, not a fork, so that it shares nothing with the loop's
+    threads): an object with `horizon` and `plan(values)` -> (MpcPlanVector
+    values, ForcePlan), as ForcePlanUpdate. The constructor waits for it to be
+    ready, up to
     `start_timeout` seconds; PlannerStopped (one line) if it fails to start.
     `realtime_priority`: the SCHED_FIFO priority it plans at (0: ordinary).
     """
 
     def __init__(
         self,
-        make_update: Callable[..., ForcePlanUpdate],
+        make_update: Callable[..., Planner],
         arguments: tuple,
         horizon: int,
         start_timeout: float = 120.0,

@@ -219,6 +219,26 @@ MPC_REQUEST = Layout(
     ),
 )
 
+MPC_SNAPSHOT = Layout(
+    "MpcSnapshotVector",
+    "mpc_snapshot",
+    "The MPC's inputs at one instant, before its reference and footholds are made from them: what the loop sends "
+    "a planner beside it (AsynchronousMpc), which makes the reference (ReferenceTrajectory), the footholds "
+    "(FootstepPlanner) and then the MpcRequestVector itself, so that the loop's tick does none of it.",
+    (
+        Field("time", 1, "when it was sampled (s): the plan's stamp"),
+        Field("step", 1, "the MPC step to plan with (s)"),
+        Field("robot_state", ROBOT_STATE.size(), "RobotStateVector of that instant"),
+        Field("command", OPERATOR_COMMAND.size(), "OperatorCommandVector of that instant"),
+        Field("gait_timing", GAIT_TIMING.size(), "GaitTimingVector of that instant"),
+        Field("leg_state", LEG_STATE.size(), "LegStateVector of that instant (its ground plane)"),
+        Field("contact_schedule", NUM_LEGS, "per step, 1 where a foot is planned in stance", True),
+        Field("previous_forces", 3 * NUM_LEGS, "per step and foot, the forces of the plan in use (N)", True),
+        Field("previous_time", 1, "the plan in use's stamp (s; -inf: none, plan cold)"),
+        Field("previous_step", 1, "the plan in use's step (s)"),
+    ),
+)
+
 PLANNER_LINK = Layout(
     "PlannerLinkVector",
     "planner_link",
@@ -305,6 +325,7 @@ LAYOUTS: tuple[Layout, ...] = (
     MPC_SOLVE_RECORD,
     MPC_CADENCE,
     MPC_REQUEST,
+    MPC_SNAPSHOT,
     PLANNER_LINK,
     DETECTOR_STATE,
     TICK_MEMORY,

@@ -6,10 +6,14 @@ At each tick it takes in the plans that have arrived (the newest is put in
 use at once; the leg controller indexes it by time into its horizon, so a
 plan that arrives late is used from the step the robot is in by then), and
 at a due tick (MpcCadence: the gait's step, a contact surprise, the first
-tick in locomotion) it samples the request of that instant (the estimate,
-the gait's schedule, the command's reference, the footholds, the plan in
-use) and sends it, without waiting. The first plan, at initialisation, is
-waited for: the robot does not move yet.
+tick in locomotion) it samples that instant (an MpcSnapshotVector: the
+estimate, the command, the gait's timing and schedule, the legs' state, the
+plan in use) and sends it, without waiting. The planner (SnapshotPlanner)
+makes the reference and the footholds of that instant itself, with the
+same systems the loop would (ReferenceTrajectory, FootstepPlanner: 0.3 and
+0.2 ms of the tick's Python they took), then the plan (ForcePlanUpdate).
+The first plan, at initialisation, is waited for: the robot does not move
+yet.
 
 When the planner stops answering, the run must end safely: a planner
 process that has ended, or a plan asked for and not delivered within one
@@ -18,7 +22,10 @@ more plans are asked for, and `planner_fault` names it in one line, for the
 safety supervisor (CanLegHardware's `controller_fault`) to begin its damped
 stop.
 
-Ports: MpcCadence's, and
+Ports: MpcCadence's (the reference and footholds left unread: the planner
+makes its own), and
+  command (OperatorCommandVector, in): the operator's command, which the
+    planner's reference and footholds follow.
   planner_link (PlannerLinkVector): plans requested, delivered, late
     (arrived after their own first step had ended) and dropped (never used:
     skipped by the planner for a newer request, which it plans on when
@@ -41,10 +48,23 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus
 
-from cheetah3.controller_config import MpcConfig
+from cheetah3.controller_config import ControllerConfig, MpcConfig
+from cheetah3.mpc.force_planner import ForcePlan
+from cheetah3.mpc.lumped_body import LumpedBody
+from cheetah3.mpc.plan_update import ForcePlanUpdate
 from cheetah3.mpc.planner_process import PlannerProcess, PlannerStopped
-from cheetah3.signals import MpcPlanVector, MpcRequestVector, PlannerLinkVector
+from cheetah3.robot.actuator_model import ActuatorConfig
+from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.signals import (
+    MpcPlanVector,
+    MpcRequestVector,
+    MpcSnapshotVector,
+    OperatorCommandVector,
+    PlannerLinkVector,
+)
+from cheetah3.systems.footstep_planner import FootstepPlanner
 from cheetah3.systems.mpc_cadence import MpcCadence
+from cheetah3.systems.reference import ReferenceTrajectory
 
 FIRST_PLAN_TIMEOUT = 30.0  # s the initialisation waits for the first plan
 
@@ -66,6 +86,7 @@ class AsynchronousMpc(MpcCadence):
         if planner.horizon != config.horizon:
             raise ValueError(f"AsynchronousMpc: the planner plans {planner.horizon} steps, the MPC {config.horizon}")
         self._planner = planner
+        self._command = self.DeclareVectorInputPort("command", OperatorCommandVector.size())
         # a horizon's worth of regular plans, and as many made on contact surprises
         self._capacity = 2 * config.horizon
         self._link_index = self.DeclareDiscreteState(BasicVector(PlannerLinkVector.of(oldest_pending=np.nan).value()))
@@ -139,7 +160,17 @@ class AsynchronousMpc(MpcCadence):
         link.set_oldest_pending(np.nanmin(pending) if not np.isnan(pending).all() else np.nan)
         return True
 
-    def _make_plan(self, context, discrete_state, request: MpcRequestVector, started: float) -> None:
+    def _sample_request(self, context) -> tuple[MpcSnapshotVector, np.ndarray]:
+        """The snapshot of this instant (what SnapshotPlanner plans from),
+        and the contact surprises it holds."""
+        snapshot = MpcSnapshotVector(horizon=self._config.horizon)
+        surprise = self._sample_instant(context, snapshot)
+        snapshot.set_command(self._command.Eval(context))
+        snapshot.set_gait_timing(self._gait_timing.Eval(context))
+        snapshot.set_leg_state(self._leg_state.Eval(context))
+        return snapshot, surprise
+
+    def _make_plan(self, context, discrete_state, request: MpcSnapshotVector, started: float) -> None:
         link = PlannerLinkVector(discrete_state.get_mutable_value(self._link_index))
         pending = discrete_state.get_mutable_value(self._pending_index)
         free = np.flatnonzero(np.isnan(pending))
@@ -188,4 +219,54 @@ class AsynchronousMpc(MpcCadence):
             )
 
 
-__all__ = ["AsynchronousMpc", "PlannerFault"]
+class SnapshotPlanner:
+    """The planner process's side of AsynchronousMpc: from a snapshot
+    (MpcSnapshotVector values) the reference of ReferenceTrajectory and the
+    footholds of FootstepPlanner at the snapshot's instant (those systems
+    themselves, on their own contexts), then the plan of the request they
+    make (ForcePlanUpdate): what ConvexMpc plans inside the loop from the
+    same instant."""
+
+    def __init__(
+        self,
+        description: RobotDescription,
+        body: LumpedBody,
+        config: ControllerConfig,
+        actuators: ActuatorConfig | None = None,
+    ):
+        self.horizon = config.mpc.horizon
+        self._update = ForcePlanUpdate(description, body, config.mpc, actuators)
+        self._reference = ReferenceTrajectory(body, self.horizon)
+        self._reference_context = self._reference.CreateDefaultContext()
+        self._footsteps = FootstepPlanner(description, config.swing)
+        self._footsteps_context = self._footsteps.CreateDefaultContext()
+
+    @property
+    def planner(self):
+        return self._update.planner
+
+    def plan(self, values: np.ndarray) -> tuple[np.ndarray, ForcePlan]:
+        """(MpcPlanVector values, ForcePlan) of the snapshot `values`."""
+        snapshot = MpcSnapshotVector(values, horizon=self.horizon)
+        for system, context, inputs in (
+            (self._reference, self._reference_context, {"mpc_dt": [snapshot.step()]}),
+            (self._footsteps, self._footsteps_context, {"gait_timing": snapshot.gait_timing()}),
+        ):
+            context.SetTime(snapshot.time())
+            inputs |= {
+                "robot_state": snapshot.robot_state(),
+                "command": snapshot.command(),
+                "leg_state": snapshot.leg_state(),
+            }
+            for name, value in inputs.items():
+                system.GetInputPort(name).FixValue(context, value)
+        request = MpcRequestVector(horizon=self.horizon)
+        for name in ("time", "step", "robot_state", "contact_schedule", "previous_forces", "previous_time"):
+            getattr(request, f"set_{name}")(getattr(snapshot, name)())
+        request.set_previous_step(snapshot.previous_step())
+        request.set_reference(self._reference.GetOutputPort("reference").Eval(self._reference_context))
+        request.set_footholds(self._footsteps.GetOutputPort("footholds").Eval(self._footsteps_context))
+        return self._update.plan(request)
+
+
+__all__ = ["AsynchronousMpc", "PlannerFault", "SnapshotPlanner"]

@@ -150,30 +150,38 @@ class MpcCadence(LeafSystem):
             cadence.set_regular_time(np.floor(t / dt + 1e-9) * dt if first else t)
         self._make_plan(context, discrete_state, request, started)
 
-    def _make_plan(self, context, discrete_state, request: MpcRequestVector, started: float) -> None:
+    def _make_plan(self, context, discrete_state, request, started: float) -> None:
+        """Makes (or has made) the plan of `request`, what `_sample_request`
+        sampled."""
         raise NotImplementedError
 
     def _sample_request(self, context) -> tuple[MpcRequestVector, np.ndarray]:
         """The request of this instant, and the contact surprises it holds."""
-        k = self._config.horizon
-        request = MpcRequestVector(horizon=k)
-        request.set_time(context.get_time())
-        request.set_step(self._gait_timing.Eval(context)[self._mpc_step])
-        request.set_robot_state(self._robot_state.Eval(context))
+        request = MpcRequestVector(horizon=self._config.horizon)
+        surprise = self._sample_instant(context, request)
         request.set_reference(self._reference.Eval(context))
+        request.set_footholds(self._footholds.Eval(context))
+        return request, surprise
+
+    def _sample_instant(self, context, sample) -> np.ndarray:
+        """Sets what every sample of an instant holds (an MpcRequestVector or
+        an MpcSnapshotVector: its time, step, robot state, contact schedule
+        and the plan in use); returns the contact surprises."""
+        sample.set_time(context.get_time())
+        sample.set_step(self._gait_timing.Eval(context)[self._mpc_step])
+        sample.set_robot_state(self._robot_state.Eval(context))
         # the feet down early or late change the first step; the clock
         # samples its steps at their middles, which the others keep
         surprise = self._leg_state.Eval(context)[self._surprise]
-        schedule = request.contact_schedule()
+        schedule = sample.contact_schedule()
         schedule[:] = self._contact_schedule.Eval(context)
         schedule[:NUM_FEET][surprise > 0.5] = 1.0
         schedule[:NUM_FEET][surprise < -0.5] = 0.0
-        request.set_footholds(self._footholds.Eval(context))
         in_use = MpcPlanVector(context.get_discrete_state(self._plan_index).get_value())
-        request.set_previous_forces(in_use.forces())
-        request.set_previous_time(in_use.time())
-        request.set_previous_step(in_use.step())
-        return request, surprise
+        sample.set_previous_forces(in_use.forces())
+        sample.set_previous_time(in_use.time())
+        sample.set_previous_step(in_use.step())
+        return surprise
 
     def _publish(
         self,
