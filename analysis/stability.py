@@ -18,6 +18,7 @@ Writes stability.png. Radius >= 1: unstable.
 """
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 import matplotlib
@@ -66,8 +67,8 @@ def standing_feet(description: RobotDescription, body: LumpedBody) -> np.ndarray
     return LegKinematics(description).foot_positions(standing) - body.center_of_mass
 
 
-def _config(horizon: int, state_weights: list[float] | None) -> MpcConfig:
-    config = MpcConfig(horizon=horizon)
+def _config(horizon: int, state_weights: list[float] | None, base: MpcConfig | None = None) -> MpcConfig:
+    config = dataclasses.replace(base or MpcConfig(), horizon=horizon)
     if state_weights is not None:
         config.state_weights = list(state_weights)
     return config
@@ -80,16 +81,14 @@ def flip_mode(
     step_ms: int,
     horizon: int,
     state_weights: list[float] | None = None,
+    config: MpcConfig | None = None,
 ) -> float:
     """The most negative real eigenvalue of the sampled-data loop over one
-    MPC step (the period-2 roll sway that grows when the step is too long);
-    0 if the loop has none. state_weights: Q of the law (None: the default)."""
-    law = interior_feedback(
-        _config(horizon, state_weights), body.mass, body.inertia, feet, np.ones((horizon, 4)), step_ms / 1e3
-    )
-    eigenvalues = np.linalg.eigvals(sampled_data_closed_loop(linear, law.K, step_ms / 1e3))
-    real = eigenvalues[np.abs(eigenvalues.imag) < 1e-9].real
-    return float(min(real.min(), 0.0))
+    MPC step (the period-2 sway that grows when the step is too long); 0 if
+    the loop has none. state_weights: Q of the law (None: the config's);
+    config: the rest of the law's settings (None: MpcConfig's defaults,
+    the Cheetah 3's; another robot's are scaled, StandingModel.config)."""
+    return standing_mode(linear, body, feet, step_ms, _config(horizon, state_weights, config)).eigenvalue
 
 
 def flip_boundary(
@@ -100,16 +99,94 @@ def flip_boundary(
     low: int,
     high: int,
     state_weights: list[float] | None = None,
+    config: MpcConfig | None = None,
 ) -> int:
     """The shortest MPC step (whole ms, in (low, high]) at which the flip
     mode leaves the unit circle, by bisection (low stable, high unstable)."""
     while high - low > 1:
         middle = (low + high) // 2
-        if flip_mode(linear, body, feet, middle, horizon, state_weights) < -1.0:
+        if flip_mode(linear, body, feet, middle, horizon, state_weights, config) < -1.0:
             high = middle
         else:
             low = middle
     return high
+
+
+SRB_NAMES = ("roll", "pitch", "yaw", "x", "y", "z", "roll rate", "pitch rate", "yaw rate", "vx", "vy", "vz")
+
+
+@dataclasses.dataclass(frozen=True)
+class StandingMode:
+    """The flip mode of the sampled-data loop at one MPC step: its
+    eigenvalue (0 when the loop has no negative real one) and the body
+    coordinate (SRB_NAMES) that moves most in it, among the angles and
+    the height (the coordinate a simulation measures it on)."""
+
+    eigenvalue: float
+    coordinate: str
+
+
+def standing_mode(
+    linear: ForceLinearization, body: LumpedBody, feet: np.ndarray, step_ms: int, config: MpcConfig
+) -> StandingMode:
+    """The flip mode (StandingMode) of the full plant under the law of
+    `config` evaluated once per MPC step of step_ms and held."""
+    law = interior_feedback(config, body.mass, body.inertia, feet, np.ones((config.horizon, 4)), step_ms / 1e3)
+    eigenvalues, vectors = np.linalg.eig(sampled_data_closed_loop(linear, law.K, step_ms / 1e3))
+    real = np.flatnonzero((np.abs(eigenvalues.imag) < 1e-9) & (eigenvalues.real < 0.0))
+    if len(real) == 0:
+        return StandingMode(0.0, "roll")
+    index = real[np.argmin(eigenvalues.real[real])]
+    motion = np.abs(linear.C @ np.real(vectors[:, index]))
+    lever = np.linalg.norm(feet[:, :2], axis=1).mean()  # an angle's motion at the feet, as a length
+    candidates = {0: motion[0] * lever, 1: motion[1] * lever, 5: motion[5]}
+    return StandingMode(float(eigenvalues.real[index]), SRB_NAMES[max(candidates, key=candidates.get)])
+
+
+@dataclasses.dataclass
+class StandingModel:
+    """A robot standing on flat ground for the sampled-data analysis: its
+    MPC configuration (the Cheetah 3's scaled to it, with its robot file's
+    fields: what a scenario on it runs), the full plant linearised with the
+    foot forces as input, the MPC's lumped body and the feet from its CoM."""
+
+    robot: str
+    config: MpcConfig
+    linear: ForceLinearization
+    body: LumpedBody
+    feet: np.ndarray
+
+    def mode(self, step_ms: int) -> StandingMode:
+        """The flip mode at an MPC step of step_ms."""
+        return standing_mode(self.linear, self.body, self.feet, step_ms, self.config)
+
+    def boundary(self, low: int = 2, high: int = 400) -> int | None:
+        """The shortest MPC step (whole ms, in (low, high]) whose flip mode
+        is outside the unit circle; None when even `high` is inside. Takes
+        the flip eigenvalue as falling with the step, as it does on every
+        robot here."""
+        if self.mode(high).eigenvalue >= -1.0:
+            return None
+        while high - low > 1:
+            middle = (low + high) // 2
+            low, high = (low, middle) if self.mode(middle).eigenvalue < -1.0 else (middle, high)
+        return high
+
+
+def standing_model(robot: str, lumped_inertia: str | None = None, settle_time: float = 2.0) -> StandingModel:
+    """The StandingModel of `robot` (a robot name or robot file), its MPC's
+    lumped inertia the robot's own or `lumped_inertia`."""
+    from diagrams.scenario import parse_scenario
+
+    scenario = parse_scenario(f"robot: {robot}")
+    description = scenario.robot_description()
+    config = scenario.controller.mpc
+    if lumped_inertia is not None:
+        config.lumped_inertia = lumped_inertia
+    analysis = make_standing_analysis(description, config, force_input=True)
+    linear = linearize_with_force_input(analysis, settle(analysis, settle_time))
+    body = LumpedBody.from_model(description, config)
+    return StandingModel(robot, config, linear, body, standing_feet(description, body))
 
 
 def standing_roll_growth(
@@ -135,6 +212,80 @@ def standing_roll_growth(
     late = roll[times >= times[-1] - 1.0]
     growth = float(np.sqrt(np.mean(late**2)) / max(np.sqrt(np.mean(early**2)), 1e-9))
     return growth, run.fell, float(np.degrees(np.sqrt(np.mean(late**2))))
+
+
+PUSH_SPEED = 0.05  # m/s: the push's impulse over the robot's mass, along x and y
+PUSH_DURATION = 0.02  # s
+GROWTH_STEPS = 20  # MPC steps in each of the two windows the mode's amplitude is compared over
+
+
+def standing_scenario_text(robot: str, step_ms: int, duration: float, lumped_inertia: str | None = None) -> str:
+    """The scenario of a push while standing: `robot` on ground truth,
+    logged every plant step, pushed at 0.5 s by PUSH_SPEED of velocity in
+    x and y over PUSH_DURATION, its MPC step step_ms."""
+    from diagrams.scenario import parse_scenario
+
+    mass = parse_scenario(f"robot: {robot}").robot_description().total_mass
+    force = mass * PUSH_SPEED / PUSH_DURATION
+    inertia = "" if lumped_inertia is None else f", lumped_inertia: {lumped_inertia}"
+    return (
+        f"robot: {robot}\nduration: {duration}\nlog_period: 0.001\nstate_source: ground_truth\n"
+        "commands: [{time: 0.0, gait: stand}]\n"
+        f"disturbances: [{{time: 0.5, duration: {PUSH_DURATION}, force: [{force:.3f}, {force:.3f}, 0.0]}}]\n"
+        f"controller: {{mpc: {{dt: {step_ms / 1e3}{inertia}}}}}\n"
+    )
+
+
+def alternating_amplitude(values: np.ndarray) -> np.ndarray:
+    """Per MPC sample, the amplitude of the part of `values` (one a sample)
+    that changes sign every sample: |x_k - 2 x_k-1 + x_k-2| / 4, blind to
+    offsets and to slow motions (to second order)."""
+    return np.abs(values[2:] - 2.0 * values[1:-1] + values[:-2]) / 4.0
+
+
+def simulated_mode_growth(
+    robot: str,
+    step_ms: int,
+    coordinate: str = "roll",
+    lumped_inertia: str | None = None,
+    steps: int = GROWTH_STEPS,
+) -> dict:
+    """The simulation's reference for the flip mode: standing on ground
+    truth at an MPC step of step_ms, pushed (standing_scenario_text), the
+    mode's amplitude on `coordinate` (roll, pitch or z) sampled at the MPC's
+    instants (alternating_amplitude); `growth` is its rms over the `steps`
+    MPC steps after the first `steps` that follow the push, over its rms in
+    those first (> 1: the mode grows, stability is lost), and
+    `growth_per_step` its steps-th root, comparable with |eigenvalue|.
+    Returns those, whether the robot fell, and the amplitudes (deg or mm)."""
+    from diagrams.runner import build_diagram, run_diagram
+    from diagrams.scenario import parse_scenario
+
+    step = step_ms / 1e3
+    start = 0.5 + PUSH_DURATION + 2 * step  # the first sample after the push's own transient
+    duration = start + (2 * steps + 3) * step
+    scenario = parse_scenario(standing_scenario_text(robot, step_ms, round(duration, 3), lumped_inertia))
+    run = run_diagram(build_diagram(scenario))
+    from diagrams.metrics import body_motion
+
+    motion = body_motion(run)
+    series = {"roll": np.degrees(motion["roll"]), "pitch": np.degrees(motion["pitch"]), "z": 1e3 * motion["height"]}
+    samples = np.searchsorted(motion["time"], start + step * np.arange(2 * steps + 2) - 1e-6)
+    samples = samples[samples < len(motion["time"])]
+    amplitude = alternating_amplitude(series[coordinate][samples])
+    early, late = amplitude[:steps], amplitude[steps:]
+    if run.fell or len(late) < steps // 2:
+        growth = float("inf")
+    else:
+        growth = float(np.sqrt(np.mean(late**2)) / max(np.sqrt(np.mean(early**2)), 1e-12))
+    per_step = growth ** (1.0 / steps) if np.isfinite(growth) else float("inf")
+    return {
+        "growth": growth,
+        "growth_per_step": per_step,
+        "fell": bool(run.fell),
+        "early_amplitude": float(np.sqrt(np.mean(early**2))),
+        "late_amplitude": float(np.sqrt(np.mean(late**2))) if len(late) else float("nan"),
+    }
 
 
 def main() -> None:

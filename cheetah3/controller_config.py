@@ -11,6 +11,7 @@ from cheetah3.config_fields import FORCE, JOINT_DAMPING, LENGTH, LINEAR_DAMPING,
 from cheetah3.estimation.estimation_config import ContactDetectionConfig, FilterNoise
 
 SOLVERS = ("osqp", "clarabel")
+LUMPED_INERTIAS = ("composite", "planted")  # MpcConfig.lumped_inertia
 
 # Q of the paper's Table I: Theta 1, z 50, yaw rate 1, v 1 (roll, pitch, yaw,
 # x, y, z, omega_x, omega_y, omega_z, vx, vy, vz)
@@ -44,7 +45,17 @@ class MpcConfig:
     layouts; on this one the stairs pass in 4 of 4.
     force_weight: alpha of K = alpha I. mu, f_min, f_max: eq. 22-24.
     mass (kg) and inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
-    them from the model (the composite rigid body at the standing pose).
+    them from the model at the standing pose, the inertia as lumped_inertia
+    says: "composite", the composite rigid body (the legs turning with the
+    body as if welded to it), or "planted", the inertia a moment on the body
+    meets with the four feet at rest on the ground (the legs follow through
+    their joints, rotors included; cheetah3.robot.robot_description.
+    planted_rigid_body). Where the legs carry much of the mass low, the
+    composite body overstates the roll inertia (the Go1's 2.4 times): the
+    law then asks for 2.4 times the roll moment a correction needs, each MPC
+    step overshoots the last, and standing sways in roll at half the MPC
+    rate whatever the step (analysis/stability.py). The Cheetah 3's is 1.4
+    times, which its standing holds to a 92 ms step.
     torque_limits: also bound each stance foot's force so that eq. 4 stays
     within the joint torques its actuators can deliver at their present speed
     (for the feet in stance from now on, with their present Jacobians; a
@@ -72,6 +83,7 @@ class MpcConfig:
     f_max: float = setting(666.0, unit="N", dimension=FORCE, above=0.0)
     mass: float | None = setting(None, unit="kg", above=0.0, optional=True)
     inertia: list[float] | None = setting(None, unit="kg m^2", length=3, above=0.0, optional=True)
+    lumped_inertia: str = setting("composite", choices=LUMPED_INERTIAS)
     torque_limits: bool = False
     torque_margin: float = setting(0.95, above=0.0, maximum=1.0)
     latency: float = setting(0.0, unit="s", minimum=0.0, maximum=0.5)

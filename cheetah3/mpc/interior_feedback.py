@@ -52,15 +52,17 @@ def interior_feedback(
     dt: float,
     yaw: float = 0.0,
 ) -> InteriorFeedback:
-    """The unconstrained MPC law for feet at `foot_positions` (n, 3, from the
-    CoM, world frame, held over the horizon) and a (k, n) contact schedule."""
+    """The unconstrained MPC law for feet at `foot_positions` from the CoM
+    (world frame: (n, 3) held over the horizon, or (k, n, 3) per step, as
+    ConvexMpc gives them) and a (k, n) contact schedule."""
     k = len(contact_schedule)
-    num_feet = foot_positions.shape[0]
+    foot_positions = np.asarray(foot_positions, dtype=float)
+    if foot_positions.ndim == 2:
+        foot_positions = np.repeat(foot_positions[None], k, axis=0)
+    num_feet = foot_positions.shape[1]
     yaws = np.full(k, yaw)
     A_c = srb.continuous_state_matrix(yaw)
-    B_c = srb.continuous_input_matrices(
-        yaws, np.repeat(foot_positions[None], k, axis=0), mass, np.linalg.inv(inertia_body)
-    )
+    B_c = srb.continuous_input_matrices(yaws, foot_positions, mass, np.linalg.inv(inertia_body))
     A, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
     A_qp, B_qp = condensed_prediction(A, B_steps)
     columns = stance_columns(contact_schedule)

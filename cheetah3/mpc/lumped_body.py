@@ -9,7 +9,7 @@ import numpy as np
 
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.robot.robot_description import GRAVITY, RobotDescription, composite_rigid_body
+from cheetah3.robot.robot_description import GRAVITY, RobotDescription, composite_rigid_body, planted_rigid_body
 from cheetah3.robot.robot_state import RobotState, skew
 
 
@@ -25,11 +25,13 @@ class LumpedBody:
 
     @classmethod
     def from_model(cls, description: RobotDescription, config: MpcConfig) -> LumpedBody:
-        """The composite rigid body of the model at the standing pose, with
-        mass and inertia replaced by the configuration's where it sets them
-        (as the paper's Table I does)."""
+        """The model's rigid body at the standing pose (composite, or with
+        the feet planted: config.lumped_inertia), with mass and inertia
+        replaced by the configuration's where it sets them (as the paper's
+        Table I does)."""
         standing = description.standing_joint_positions(description.nominal_body_height)
-        composite = composite_rigid_body(description, standing)
+        lump = planted_rigid_body if config.lumped_inertia == "planted" else composite_rigid_body
+        composite = lump(description, standing)
         mass = composite.mass if config.mass is None else config.mass
         if config.inertia is None:
             inertia = composite.inertia

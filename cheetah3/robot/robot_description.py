@@ -294,3 +294,43 @@ def composite_rigid_body(description: RobotDescription, joint_positions: np.ndar
     pinocchio.ccrba(model, data, q, np.zeros(model.nv))
     com = pinocchio.centerOfMass(model, data, q)
     return CompositeRigidBody(mass=float(data.Ig.mass), center_of_mass=com.copy(), inertia=data.Ig.inertia.copy())
+
+
+def planted_rigid_body(description: RobotDescription, joint_positions: np.ndarray) -> CompositeRigidBody:
+    """The rigid body that the stance forces turn when all four feet stay
+    where they are: the whole robot's kinetic energy over the body's motion
+    with each leg's joints following it (q_dot = -J_q^-1 J_b v_b, the feet
+    at rest), the reflected rotor inertias included. Its rotational inertia
+    is the one a pure moment on the body meets (the Schur complement of
+    the translational block: the body's CoM left free to move as the legs
+    make it); mass and centre of mass are the composite body's.
+
+    It differs from composite_rigid_body where the legs carry much of the
+    mass below the body: the composite body turns them with it, as if
+    welded, while planted legs hang from their ab/ad axes and barely roll.
+    The Go1's roll inertia is 0.053 kg m^2 planted, 0.130 composite (its
+    legs are 58 % of its mass); the Cheetah 3's 0.82 and 1.20."""
+    composite = composite_rigid_body(description, joint_positions)
+    model = pinocchio.buildModelFromUrdf(str(description.urdf_path), pinocchio.JointModelFreeFlyer())
+    data = model.createData()
+    q = pinocchio.neutral(model)
+    joint_ids = _pinocchio_joint_ids(model)
+    columns = [model.joints[joint_id].idx_v for joint_id in joint_ids]
+    for i, joint_id in enumerate(joint_ids):
+        q[model.joints[joint_id].idx_q] = joint_positions[i]
+    mass_matrix = pinocchio.crba(model, data, q)
+    mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T
+    mass_matrix[columns, columns] += description.reflected_inertias
+    pinocchio.computeJointJacobians(model, data, q)
+    pinocchio.updateFramePlacements(model, data)
+    # body twist (local frame at the body origin: linear, angular) -> all velocities
+    follow = np.zeros((model.nv, 6))
+    follow[:6] = np.eye(6)
+    for leg, foot in enumerate(FOOT_FRAME_NAMES):
+        jacobian = pinocchio.getFrameJacobian(model, data, model.getFrameId(foot), pinocchio.LOCAL_WORLD_ALIGNED)[:3]
+        leg_columns = columns[3 * leg : 3 * leg + 3]
+        follow[leg_columns] = -np.linalg.solve(jacobian[:, leg_columns], jacobian[:, :6])
+    body_inertia = follow.T @ mass_matrix @ follow  # 6 x 6 at the body origin
+    linear, coupling, angular = body_inertia[:3, :3], body_inertia[3:, :3], body_inertia[3:, 3:]
+    inertia = angular - coupling @ np.linalg.solve(linear, coupling.T)
+    return CompositeRigidBody(composite.mass, composite.center_of_mass, 0.5 * (inertia + inertia.T))
