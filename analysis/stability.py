@@ -35,6 +35,7 @@ from cheetah3.robot.leg_kinematics import LegKinematics  # noqa: E402
 from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription  # noqa: E402
 from diagrams.linearization import (  # noqa: E402
     ForceLinearization,
+    handed_over_closed_loop,
     linearize_standing,
     linearize_with_force_input,
     make_standing_analysis,
@@ -88,7 +89,7 @@ def flip_mode(
     the loop has none. state_weights: Q of the law (None: the config's);
     config: the rest of the law's settings (None: MpcConfig's defaults,
     the Cheetah 3's; another robot's are scaled, StandingModel.config)."""
-    return standing_mode(linear, body, feet, step_ms, _config(horizon, state_weights, config)).eigenvalue
+    return float(np.real(standing_mode(linear, body, feet, step_ms, _config(horizon, state_weights, config)).eigenvalue))
 
 
 def flip_boundary(
@@ -122,25 +123,53 @@ class StandingMode:
     coordinate (SRB_NAMES) that moves most in it, among the angles and
     the height (the coordinate a simulation measures it on)."""
 
-    eigenvalue: float
+    eigenvalue: float | complex
     coordinate: str
+
+    @property
+    def unstable(self) -> bool:
+        """Outside the unit circle."""
+        return abs(self.eigenvalue) > 1.0
 
 
 def standing_mode(
-    linear: ForceLinearization, body: LumpedBody, feet: np.ndarray, step_ms: int, config: MpcConfig
+    linear: ForceLinearization,
+    body: LumpedBody,
+    feet: np.ndarray,
+    step_ms: int,
+    config: MpcConfig,
+    handover: bool = False,
 ) -> StandingMode:
     """The flip mode (StandingMode) of the full plant under the law of
-    `config` evaluated once per MPC step of step_ms and held."""
-    law = interior_feedback(config, body.mass, body.inertia, feet, np.ones((config.horizon, 4)), step_ms / 1e3)
-    eigenvalues, vectors = np.linalg.eig(sampled_data_closed_loop(linear, law.K, step_ms / 1e3))
-    real = np.flatnonzero((np.abs(eigenvalues.imag) < 1e-9) & (eigenvalues.real < 0.0))
-    if len(real) == 0:
+    `config` evaluated once per MPC step of step_ms: held from its sample
+    instant (handover False, the ideal zero-order hold), or handed on as the
+    simulation diagram does (handed_over_closed_loop: two ticks late, the
+    last tick of a step on the plan's second step). With the handover the
+    mode is the largest oscillating one (complex, or negative real: the
+    positive real ones are the slow foot creep of the linearised contact)."""
+    schedule = np.ones((config.horizon, 4))
+    law = interior_feedback(config, body.mass, body.inertia, feet, schedule, step_ms / 1e3)
+    if handover:
+        second = interior_feedback(config, body.mass, body.inertia, feet, schedule, step_ms / 1e3, step=1)
+        loop = handed_over_closed_loop(linear, law.K, second.K, step_ms / 1e3)
+    else:
+        loop = sampled_data_closed_loop(linear, law.K, step_ms / 1e3)
+    eigenvalues, vectors = np.linalg.eig(loop)
+    real = np.abs(eigenvalues.imag) < 1e-9
+    if handover:
+        candidates = np.flatnonzero(~(real & (eigenvalues.real > 0.0)))
+        index = candidates[np.argmax(np.abs(eigenvalues[candidates]))] if len(candidates) else None
+    else:
+        candidates = np.flatnonzero(real & (eigenvalues.real < 0.0))
+        index = candidates[np.argmin(eigenvalues.real[candidates])] if len(candidates) else None
+    if index is None:
         return StandingMode(0.0, "roll")
-    index = real[np.argmin(eigenvalues.real[real])]
-    motion = np.abs(linear.C @ np.real(vectors[:, index]))
+    motion = np.abs(linear.C @ vectors[: len(linear.A), index])
     lever = np.linalg.norm(feet[:, :2], axis=1).mean()  # an angle's motion at the feet, as a length
-    candidates = {0: motion[0] * lever, 1: motion[1] * lever, 5: motion[5]}
-    return StandingMode(float(eigenvalues.real[index]), SRB_NAMES[max(candidates, key=candidates.get)])
+    moves = {0: motion[0] * lever, 1: motion[1] * lever, 5: motion[5]}
+    value = eigenvalues[index]
+    eigenvalue = float(value.real) if abs(value.imag) < 1e-9 else complex(value)
+    return StandingMode(eigenvalue, SRB_NAMES[max(moves, key=moves.get)])
 
 
 @dataclasses.dataclass
@@ -156,20 +185,19 @@ class StandingModel:
     body: LumpedBody
     feet: np.ndarray
 
-    def mode(self, step_ms: int) -> StandingMode:
-        """The flip mode at an MPC step of step_ms."""
-        return standing_mode(self.linear, self.body, self.feet, step_ms, self.config)
+    def mode(self, step_ms: int, handover: bool = True) -> StandingMode:
+        """The flip mode at an MPC step of step_ms (standing_mode)."""
+        return standing_mode(self.linear, self.body, self.feet, step_ms, self.config, handover)
 
-    def boundary(self, low: int = 2, high: int = 400) -> int | None:
-        """The shortest MPC step (whole ms, in (low, high]) whose flip mode
-        is outside the unit circle; None when even `high` is inside. Takes
-        the flip eigenvalue as falling with the step, as it does on every
-        robot here."""
-        if self.mode(high).eigenvalue >= -1.0:
+    def boundary(self, low: int = 4, high: int = 400, handover: bool = True) -> int | None:
+        """The shortest MPC step (whole ms, in (low, high]) whose mode is
+        outside the unit circle, by bisection (low taken as inside); None
+        when even `high` is inside."""
+        if not self.mode(high, handover).unstable:
             return None
         while high - low > 1:
             middle = (low + high) // 2
-            low, high = (low, middle) if self.mode(middle).eigenvalue < -1.0 else (middle, high)
+            low, high = (low, middle) if self.mode(middle, handover).unstable else (middle, high)
         return high
 
 
@@ -215,14 +243,17 @@ def standing_roll_growth(
 
 
 PUSH_SPEED = 0.05  # m/s: the push's impulse over the robot's mass, along x and y
+PUSH_TIME = 0.2  # s: early, before a mode growing from the start has left the linear range
 PUSH_DURATION = 0.02  # s
-GROWTH_STEPS = 20  # MPC steps in each of the two windows the mode's amplitude is compared over
+GROWTH_STEPS = 60  # MPC steps after the push; the mode's growth is fitted over the later half
+LINEAR_RANGE = {"roll": 0.02, "pitch": 0.02, "z": 0.2}  # deg, deg, mm: the fit stops where the mode reaches it
 
 
 def standing_scenario_text(robot: str, step_ms: int, duration: float, lumped_inertia: str | None = None) -> str:
     """The scenario of a push while standing: `robot` on ground truth,
-    logged every plant step, pushed at 0.5 s by PUSH_SPEED of velocity in
-    x and y over PUSH_DURATION, its MPC step step_ms."""
+    logged every plant step, pushed at PUSH_TIME by PUSH_SPEED of velocity
+    in x and y over PUSH_DURATION, its MPC step step_ms (and its MPC's
+    lumped inertia the robot's own, or `lumped_inertia`)."""
     from diagrams.scenario import parse_scenario
 
     mass = parse_scenario(f"robot: {robot}").robot_description().total_mass
@@ -231,7 +262,7 @@ def standing_scenario_text(robot: str, step_ms: int, duration: float, lumped_ine
     return (
         f"robot: {robot}\nduration: {duration}\nlog_period: 0.001\nstate_source: ground_truth\n"
         "commands: [{time: 0.0, gait: stand}]\n"
-        f"disturbances: [{{time: 0.5, duration: {PUSH_DURATION}, force: [{force:.3f}, {force:.3f}, 0.0]}}]\n"
+        f"disturbances: [{{time: {PUSH_TIME}, duration: {PUSH_DURATION}, force: [{force:.3f}, {force:.3f}, 0.0]}}]\n"
         f"controller: {{mpc: {{dt: {step_ms / 1e3}{inertia}}}}}\n"
     )
 
@@ -250,41 +281,48 @@ def simulated_mode_growth(
     lumped_inertia: str | None = None,
     steps: int = GROWTH_STEPS,
 ) -> dict:
-    """The simulation's reference for the flip mode: standing on ground
-    truth at an MPC step of step_ms, pushed (standing_scenario_text), the
-    mode's amplitude on `coordinate` (roll, pitch or z) sampled at the MPC's
-    instants (alternating_amplitude); `growth` is its rms over the `steps`
-    MPC steps after the first `steps` that follow the push, over its rms in
-    those first (> 1: the mode grows, stability is lost), and
-    `growth_per_step` its steps-th root, comparable with |eigenvalue|.
-    Returns those, whether the robot fell, and the amplitudes (deg or mm)."""
+    """The simulation's measure of the flip mode, to hold the analysis to:
+    standing on ground truth at an MPC step of step_ms, pushed
+    (standing_scenario_text); the mode's amplitude on `coordinate` (roll,
+    pitch or z) at the MPC's sample instants (alternating_amplitude), from
+    the second sample after the push for `steps` samples or until it
+    reaches LINEAR_RANGE; `growth_per_step` is the exponential of the slope
+    of its logarithm (least squares) over the later half of those samples
+    (the earlier half lets the other modes the push excites die out, so
+    that what is left is the slowest-decaying or a growing mode; the flip
+    where the analysis puts the boundary), comparable with the analysis's
+    |eigenvalue|: above 1 the mode grows and standing has lost its
+    stability. A fall counts as infinite growth. Also returns whether the
+    robot fell, the samples fitted and the first and last amplitudes."""
+    from diagrams.metrics import body_motion
     from diagrams.runner import build_diagram, run_diagram
     from diagrams.scenario import parse_scenario
 
     step = step_ms / 1e3
-    start = 0.5 + PUSH_DURATION + 2 * step  # the first sample after the push's own transient
-    duration = start + (2 * steps + 3) * step
-    scenario = parse_scenario(standing_scenario_text(robot, step_ms, round(duration, 3), lumped_inertia))
-    run = run_diagram(build_diagram(scenario))
-    from diagrams.metrics import body_motion
-
+    start = PUSH_TIME + PUSH_DURATION + step
+    duration = round(start + (steps + 3) * step, 3)
+    run = run_diagram(build_diagram(parse_scenario(standing_scenario_text(robot, step_ms, duration, lumped_inertia))))
     motion = body_motion(run)
     series = {"roll": np.degrees(motion["roll"]), "pitch": np.degrees(motion["pitch"]), "z": 1e3 * motion["height"]}
-    samples = np.searchsorted(motion["time"], start + step * np.arange(2 * steps + 2) - 1e-6)
-    samples = samples[samples < len(motion["time"])]
-    amplitude = alternating_amplitude(series[coordinate][samples])
-    early, late = amplitude[:steps], amplitude[steps:]
-    if run.fell or len(late) < steps // 2:
+    # the MPC samples at whole multiples of its step
+    first = int(np.ceil(start / step - 1e-9))
+    samples = np.searchsorted(motion["time"], step * np.arange(first - 2, first + steps) - 1e-6)
+    amplitude = alternating_amplitude(series[coordinate][samples[samples < len(motion["time"])]])
+    beyond = np.flatnonzero(amplitude > LINEAR_RANGE[coordinate])
+    linear = amplitude[: beyond[0] if len(beyond) else len(amplitude)]
+    fitted = linear[len(linear) // 2 :]
+    if run.fell:
         growth = float("inf")
+    elif len(fitted) < 4:
+        growth = float(amplitude[-1] / amplitude[0]) ** (1.0 / max(len(amplitude) - 1, 1))
     else:
-        growth = float(np.sqrt(np.mean(late**2)) / max(np.sqrt(np.mean(early**2)), 1e-12))
-    per_step = growth ** (1.0 / steps) if np.isfinite(growth) else float("inf")
+        growth = float(np.exp(np.polyfit(np.arange(len(fitted)), np.log(np.maximum(fitted, 1e-12)), 1)[0]))
     return {
-        "growth": growth,
-        "growth_per_step": per_step,
+        "growth_per_step": growth,
         "fell": bool(run.fell),
-        "early_amplitude": float(np.sqrt(np.mean(early**2))),
-        "late_amplitude": float(np.sqrt(np.mean(late**2))) if len(late) else float("nan"),
+        "fitted_samples": int(len(fitted)),
+        "first_amplitude": float(amplitude[0]),
+        "last_amplitude": float(amplitude[-1]),
     }
 
 

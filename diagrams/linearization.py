@@ -239,13 +239,49 @@ def sampled_data_closed_loop(linear: ForceLinearization, gain: np.ndarray, mpc_d
     the law f = -gain x_srb (gain 12 x 13), or f = -gain x on the plant
     state (gain 12 x n, replanned_force_gain), is evaluated once per step
     and held (zero-order hold) for its mpc_dt / time_step plant steps."""
-    steps = int(round(mpc_dt / linear.time_step))
-    if steps < 1 or abs(steps * linear.time_step - mpc_dt) > 1e-9:
-        raise ValueError(f"mpc_dt {mpc_dt} s is not a multiple of the plant step {linear.time_step} s")
+    steps = _plant_steps(linear, mpc_dt)
     power = np.eye(len(linear.A))
     accumulated = np.zeros_like(linear.A)
     for _ in range(steps):
         accumulated = accumulated + power
         power = linear.A @ power
-    full_gain = gain if gain.shape[1] == len(linear.A) else gain @ linear.C
-    return power - accumulated @ linear.B @ full_gain
+    return power - accumulated @ linear.B @ _on_state(linear, gain)
+
+
+def _plant_steps(linear: ForceLinearization, mpc_dt: float) -> int:
+    steps = int(round(mpc_dt / linear.time_step))
+    if steps < 1 or abs(steps * linear.time_step - mpc_dt) > 1e-9:
+        raise ValueError(f"mpc_dt {mpc_dt} s is not a multiple of the plant step {linear.time_step} s")
+    return steps
+
+
+def _on_state(linear: ForceLinearization, gain: np.ndarray) -> np.ndarray:
+    return gain if gain.shape[1] == len(linear.A) else gain @ linear.C
+
+
+def handed_over_closed_loop(
+    linear: ForceLinearization, gain: np.ndarray, next_gain: np.ndarray, mpc_dt: float
+) -> np.ndarray:
+    """The state-transition matrix over one MPC step when the plans reach
+    the plant as the simulation diagram hands them on (ConvexMpc, then
+    LegController at the same tick): at the tick t_k of a new plan the leg
+    controller still holds the last plan, indexed by time into its second
+    step (next_gain), and the plant steps one tick on that force; the new
+    plan's first-step forces (gain) act from t_k + 1 tick to t_k+1. State:
+    [x; the second-step forces of the plan in use] (n + 12); each gain is
+    12 x 13 on the SRB state or 12 x n on the plant state. The simulated
+    Go1 (composite body) grows its roll sway by 1.065, 1.24 and 1.36 a step
+    at 10, 12 and 14 ms steps; this loop's eigenvalues: 1.068, 1.243, 1.375
+    (sampled_data_closed_loop's: 1.36, 1.49, 1.59)."""
+    steps = _plant_steps(linear, mpc_dt)
+    if steps < 2:
+        raise ValueError(f"mpc_dt {mpc_dt} s: a handover needs at least 2 plant steps")
+    n = len(linear.A)
+    powers = [np.eye(n)]
+    for _ in range(steps):
+        powers.append(linear.A @ powers[-1])
+    loop = np.zeros((n + 12, n + 12))
+    loop[:n, :n] = powers[steps] - sum(powers[j] for j in range(steps - 1)) @ linear.B @ _on_state(linear, gain)
+    loop[:n, n:] = powers[steps - 1] @ linear.B
+    loop[n:, :n] = -_on_state(linear, next_gain)
+    return loop

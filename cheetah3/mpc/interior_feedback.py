@@ -51,10 +51,14 @@ def interior_feedback(
     contact_schedule: np.ndarray,
     dt: float,
     yaw: float = 0.0,
+    step: int = 0,
 ) -> InteriorFeedback:
     """The unconstrained MPC law for feet at `foot_positions` from the CoM
     (world frame: (n, 3) held over the horizon, or (k, n, 3) per step, as
-    ConvexMpc gives them) and a (k, n) contact schedule."""
+    ConvexMpc gives them) and a (k, n) contact schedule. step: the horizon
+    step whose stance forces K and K_ref give (0, the first: the forces
+    applied; 1 the next, which the leg controller applies in the last tick of
+    a step, before the next plan reaches it)."""
     k = len(contact_schedule)
     foot_positions = np.asarray(foot_positions, dtype=float)
     if foot_positions.ndim == 2:
@@ -71,7 +75,7 @@ def interior_feedback(
     weighted = B_stance.T * state_weights
     H = 2.0 * (weighted @ B_stance + config.force_weight * np.eye(len(columns)))
     solve = np.linalg.solve(H, 2.0 * weighted)
-    first = np.arange(len(columns))[columns < 3 * num_feet]
+    first = np.arange(len(columns))[(columns >= 3 * num_feet * step) & (columns < 3 * num_feet * (step + 1))]
     K = (solve @ A_qp)[first]
     K_ref = solve[first]
-    return InteriorFeedback(K=K, K_ref=K_ref, A=A, B=B_steps[0][:, columns[first]])
+    return InteriorFeedback(K=K, K_ref=K_ref, A=A, B=B_steps[step][:, columns[first] - 3 * num_feet * step])
