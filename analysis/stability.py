@@ -89,7 +89,8 @@ def flip_mode(
     the loop has none. state_weights: Q of the law (None: the config's);
     config: the rest of the law's settings (None: MpcConfig's defaults,
     the Cheetah 3's; another robot's are scaled, StandingModel.config)."""
-    return float(np.real(standing_mode(linear, body, feet, step_ms, _config(horizon, state_weights, config)).eigenvalue))
+    mode = standing_mode(linear, body, feet, step_ms, _config(horizon, state_weights, config))
+    return float(np.real(mode.eigenvalue))
 
 
 def flip_boundary(
@@ -269,9 +270,27 @@ def standing_scenario_text(robot: str, step_ms: int, duration: float, lumped_ine
 
 def alternating_amplitude(values: np.ndarray) -> np.ndarray:
     """Per MPC sample, the amplitude of the part of `values` (one a sample)
-    that changes sign every sample: |x_k - 2 x_k-1 + x_k-2| / 4, blind to
-    offsets and to slow motions (to second order)."""
-    return np.abs(values[2:] - 2.0 * values[1:-1] + values[:-2]) / 4.0
+    that changes sign every sample: the fourth difference over 16, which
+    passes (-1)^k whole and a mode decaying by lambda a sample by
+    ((1 - lambda) / 2)^4 (6e-7 at 0.94: the slow sway of the body over its
+    feet, a thousand times the flip after a push, would hide it)."""
+    values = np.asarray(values, dtype=float)
+    return np.abs(values[4:] - 4.0 * values[3:-1] + 6.0 * values[2:-2] - 4.0 * values[1:-3] + values[:-4]) / 16.0
+
+
+def _later_half_in_range(amplitude: np.ndarray, limit: float) -> np.ndarray:
+    """The later half of the longest run of consecutive samples at most
+    `limit` (a growing mode leaves the range, a decaying one enters it)."""
+    inside = np.append(amplitude <= limit, False)
+    best, start = (0, 0), None
+    for index, flag in enumerate(inside):
+        if flag and start is None:
+            start = index
+        elif not flag and start is not None:
+            best = max(best, (index - start, start))
+            start = None
+    length, first = best
+    return amplitude[first + length // 2 : first + length]
 
 
 def simulated_mode_growth(
@@ -288,7 +307,8 @@ def simulated_mode_growth(
     the second sample after the push for `steps` samples or until it
     reaches LINEAR_RANGE; `growth_per_step` is the exponential of the slope
     of its logarithm (least squares) over the later half of those samples
-    (the earlier half lets the other modes the push excites die out, so
+    within the longest stretch inside LINEAR_RANGE (the earlier half lets
+    the other modes the push excites die out, so
     that what is left is the slowest-decaying or a growing mode; the flip
     where the analysis puts the boundary), comparable with the analysis's
     |eigenvalue|: above 1 the mode grows and standing has lost its
@@ -306,11 +326,9 @@ def simulated_mode_growth(
     series = {"roll": np.degrees(motion["roll"]), "pitch": np.degrees(motion["pitch"]), "z": 1e3 * motion["height"]}
     # the MPC samples at whole multiples of its step
     first = int(np.ceil(start / step - 1e-9))
-    samples = np.searchsorted(motion["time"], step * np.arange(first - 2, first + steps) - 1e-6)
+    samples = np.searchsorted(motion["time"], step * np.arange(first - 4, first + steps) - 1e-6)
     amplitude = alternating_amplitude(series[coordinate][samples[samples < len(motion["time"])]])
-    beyond = np.flatnonzero(amplitude > LINEAR_RANGE[coordinate])
-    linear = amplitude[: beyond[0] if len(beyond) else len(amplitude)]
-    fitted = linear[len(linear) // 2 :]
+    fitted = _later_half_in_range(amplitude, LINEAR_RANGE[coordinate])
     if run.fell:
         growth = float("inf")
     elif len(fitted) < 4:

@@ -16,6 +16,7 @@ import hashlib
 import itertools
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
@@ -139,12 +140,26 @@ def open_client(scheduler: str | None = None, workers: int = 2):
 
 
 class SweepRunner:
-    """Runs the points of a sweep, skipping those already in `results`."""
+    """Runs the points of a sweep, skipping those already in `results`.
+    base_scenario: a scenario file, or its data; task: what computes a
+    point's row in a worker, task(base, point) (default run_point, which
+    simulates the scenario and takes its metrics; a study may measure
+    something else, as long as the row keeps the point and its key)."""
 
-    def __init__(self, base_scenario: str | Path, points: list[dict], results: str | Path):
-        self.base = yaml.safe_load(Path(base_scenario).read_text()) or {}
+    def __init__(
+        self,
+        base_scenario: str | Path | dict,
+        points: list[dict],
+        results: str | Path,
+        task: Callable[[dict, dict], dict] | None = None,
+    ):
+        if isinstance(base_scenario, dict):
+            self.base = copy.deepcopy(base_scenario)
+        else:
+            self.base = yaml.safe_load(Path(base_scenario).read_text()) or {}
         self.points = points
         self.results = Path(results)
+        self.task = run_point if task is None else task
 
     def finished(self) -> pd.DataFrame:
         """The rows already on disk (empty when none)."""
@@ -184,7 +199,7 @@ class SweepRunner:
                         groups.setdefault(diagram_key(point), []).append(point)
                     futures = [client.submit(run_trials, self.base, group, pure=False) for group in groups.values()]
                 else:
-                    futures = [client.submit(run_point, self.base, point, pure=False) for point in todo]
+                    futures = [client.submit(self.task, self.base, point, pure=False) for point in todo]
                 count = 0
                 for future in as_completed(futures):
                     rows = future.result()

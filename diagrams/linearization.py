@@ -182,9 +182,16 @@ def linearize_with_force_input(analysis: StandingAnalysis, context) -> ForceLine
 
 
 def replanned_force_gain(
-    analysis: StandingAnalysis, context, config: MpcConfig, body: LumpedBody, mpc_dt: float, step: float = 1e-6
+    analysis: StandingAnalysis,
+    context,
+    config: MpcConfig,
+    body: LumpedBody,
+    mpc_dt: float,
+    step: float = 1e-6,
+    horizon_step: int = 0,
 ) -> np.ndarray:
-    """G (12 x n): the first-step forces of the MPC's unconstrained plan,
+    """G (12 x n): the forces of the MPC's unconstrained plan (of its first
+    step, or of horizon_step),
     f = f_eq - G (x - x_eq), as ConvexMpc makes it from the plant state x
     (n, at the settled `context` of a force_input analysis): the law's
     K x_srb, and also how the plan moves with the state through what
@@ -223,7 +230,8 @@ def replanned_force_gain(
         reference[:, 5] = reference_height
         reference[:, srb.GRAVITY_STATE] = x0[srb.GRAVITY_STATE]
         centres = np.vstack([x0[3:6], reference[:-1, 3:6]])
-        law = interior_feedback(config, body.mass, body.inertia, feet[None] - centres[:, None], schedule, mpc_dt)
+        relative = feet[None] - centres[:, None]
+        law = interior_feedback(config, body.mass, body.inertia, relative, schedule, mpc_dt, step=horizon_step)
         return -law.K @ x0 + law.K_ref @ reference.ravel()
 
     gain = np.zeros((12, len(x_eq)))

@@ -29,3 +29,13 @@ actuators:
 # estimator rolled to 44 deg and pitched to 31 deg while speeding up; at
 # half of it (13 ms, the horizon 20 steps: the same 0.26 s), 0.6 and 3.8 deg.
 mpc_steps_per_segment: 2
+# Its legs are 58 % of its mass and hang below the body: the composite body
+# (the legs turning with it as if welded) has 2.4 times the roll inertia that
+# a moment on the body meets with the feet planted (0.130 against 0.054
+# kg m^2), and on it the MPC's law overshoots every roll correction: standing
+# on ground truth lost stability from a 10 ms MPC step (analysis/
+# standing_boundaries.py), and at its own 13 ms swayed in roll at 38 Hz,
+# 0.5 deg rms. On the planted body that sway decays by 0.86 a step, and the
+# 0.75 m/s trot is as before (0.50 deg roll, 4.6 pitch; 0.52 and 4.7).
+controller:
+  mpc: {lumped_inertia: planted}

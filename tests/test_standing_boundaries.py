@@ -1,0 +1,86 @@
+"""Standing on every robot: the analysis (the full plant under the MPC's law,
+handed on as the diagram does) predicts the MPC step at which standing
+loses stability, and the simulation (a push, then the flip mode's growth a
+step) finds it there; the planted-feet lumped body is what the plant turns."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.stability import simulated_mode_growth, standing_model
+from analysis.standing_boundaries import _next_step, grid_around, simulated_boundary
+from cheetah3.robot.robot_description import RobotDescription, composite_rigid_body, planted_rigid_body
+from cheetah3.robot.robot_state import skew
+
+
+@pytest.fixture(scope="module")
+def go1_composite():
+    return standing_model("go1", "composite")
+
+
+def test_the_planted_body_is_the_inertia_the_standing_go1_turns(go1_composite):
+    description = RobotDescription.from_robot("go1")
+    standing = description.standing_joint_positions(description.nominal_body_height)
+    composite = composite_rigid_body(description, standing)
+    planted = planted_rigid_body(description, standing)
+    assert planted.mass == pytest.approx(composite.mass)
+    assert planted.inertia[0, 0] == pytest.approx(0.054, abs=0.002)
+    assert composite.inertia[0, 0] / planted.inertia[0, 0] == pytest.approx(2.4, abs=0.1)
+    assert planted.inertia[1, 1] == pytest.approx(composite.inertia[1, 1], rel=0.1)  # pitch: the legs move with the hips
+    # the linearised plant under a pure roll moment held 40 ms: roll = M t^2 / (2 I)
+    model = go1_composite
+    wrench = np.vstack([np.hstack([np.eye(3)] * 4), np.hstack([skew(r) for r in model.feet])])
+    forces = np.linalg.pinv(wrench) @ np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
+    x = np.zeros(len(model.linear.A))
+    for _ in range(40):
+        x = model.linear.A @ x + model.linear.B @ forces
+    roll = (model.linear.C @ x)[0]
+    assert 0.04**2 / (2 * roll) == pytest.approx(planted.inertia[0, 0], rel=0.05)
+
+
+def test_the_go1s_standing_boundary_predicted_and_simulated_agree(go1_composite):
+    model = go1_composite
+    assert model.boundary(high=40) == 10
+    mode = model.mode(10)
+    assert mode.coordinate == "roll" and np.real(mode.eigenvalue) < -1.0
+    assert abs(mode.eigenvalue) == pytest.approx(1.068, abs=0.01)
+    assert model.boundary(high=40, handover=False) == 7  # the ideal hold, as the analysis had it
+    below = simulated_mode_growth("go1", 8, "roll", "composite")
+    at = simulated_mode_growth("go1", 10, "roll", "composite")
+    assert below["growth_per_step"] < 0.95 and not below["fell"]
+    assert at["growth_per_step"] > 1.03
+    assert at["growth_per_step"] == pytest.approx(abs(mode.eigenvalue), abs=0.02)
+
+
+def test_the_go1_on_its_planted_body_stands_at_its_own_step(go1_composite):
+    assert abs(go1_composite.mode(13).eigenvalue) > 1.2  # the composite body's flip at 13 ms
+    planted = standing_model("go1")  # its robot file's choice
+    assert planted.config.lumped_inertia == "planted"
+    assert abs(planted.mode(13).eigenvalue) < 0.95
+    growth = simulated_mode_growth("go1", 13, "roll")
+    assert growth["growth_per_step"] < 0.95 and not growth["fell"]
+
+
+def test_the_cheetah3s_standing_boundary_predicted_and_simulated_agree():
+    model = standing_model("cheetah3")
+    assert model.config.lumped_inertia == "composite"
+    assert model.boundary(low=60, high=140) == pytest.approx(98, abs=1)
+    assert model.mode(98).coordinate == "roll"
+    below = simulated_mode_growth("cheetah3", 94, "roll")
+    beyond = simulated_mode_growth("cheetah3", 104, "roll")
+    assert below["growth_per_step"] < 0.99 and not below["fell"]
+    assert beyond["growth_per_step"] > 1.0
+    assert beyond["growth_per_step"] == pytest.approx(abs(model.mode(104).eigenvalue), abs=0.03)
+
+
+def test_the_simulated_boundary_is_the_first_grid_step_that_grows_above_one_that_does_not():
+    rows = pd.DataFrame({"step_ms": [6, 8, 10, 12], "growth_per_step": [0.92, 0.83, 1.07, 1.24]})
+    assert simulated_boundary(rows) == 10
+    assert _next_step(rows) is None
+    assert grid_around(10) == [6, 8, 10, 12] and grid_around(98) == [94, 96, 98, 100]
+    gap = pd.DataFrame({"step_ms": [106, 150, 212], "growth_per_step": [0.87, 0.94, np.inf]})
+    assert simulated_boundary(gap) is None and _next_step(gap) == 180  # bisection on the grid
+    stable = pd.DataFrame({"step_ms": [94, 96], "growth_per_step": [0.97, 0.98]})
+    assert _next_step(stable) == 104
+    fallen = pd.DataFrame({"step_ms": [212, 214], "growth_per_step": [np.inf, np.inf]})
+    assert _next_step(fallen) == 106
