@@ -26,7 +26,8 @@ def test_the_planted_body_is_the_inertia_the_standing_go1_turns(go1_composite):
     assert planted.mass == pytest.approx(composite.mass)
     assert planted.inertia[0, 0] == pytest.approx(0.054, abs=0.002)
     assert composite.inertia[0, 0] / planted.inertia[0, 0] == pytest.approx(2.4, abs=0.1)
-    assert planted.inertia[1, 1] == pytest.approx(composite.inertia[1, 1], rel=0.1)  # pitch: the legs move with the hips
+    # pitch: the legs move up and down with the hips
+    assert planted.inertia[1, 1] == pytest.approx(composite.inertia[1, 1], rel=0.1)
     # the linearised plant under a pure roll moment held 40 ms: roll = M t^2 / (2 I)
     model = go1_composite
     wrench = np.vstack([np.hstack([np.eye(3)] * 4), np.hstack([skew(r) for r in model.feet])])
