@@ -27,3 +27,10 @@ actuators:
 # diagrams/scenarios/robots/go2.yaml went forward at 0.62 m/s for 0.75 and
 # pitched to 21.5 deg; at two steps a segment, 0.76 m/s and 6.0 deg.
 mpc_steps_per_segment: 2
+# Its MPC plans on the body with the feet planted, as the Go1's (go1.yaml):
+# on the composite body (2.5 times the planted roll inertia) standing on
+# ground truth lost stability from a 9 ms MPC step, below its own 13 ms
+# (analysis/standing_boundaries.py); the 0.75 m/s trot is as before (0.53
+# deg roll, 4.6 pitch; 0.58 and 4.6).
+controller:
+  mpc: {lumped_inertia: planted}

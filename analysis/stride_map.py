@@ -1,0 +1,92 @@
+"""Stride maps and Floquet multipliers: the machinery, on any return map.
+
+A gait is a periodic orbit; sampled once a cycle at a fixed phase it is a
+fixed point x* = P(x*) of the return (stride) map P, and its stability is
+that of the map's Jacobian there: its eigenvalues are the orbit's Floquet
+multipliers (the eigenvalues of the monodromy matrix). Directions the
+dynamics do not depend on (a walking robot's x, y and yaw) are neutral:
+moving along them moves the fixed point with them, a multiplier of exactly
+1 that says nothing about stability, so they are taken out (the map is
+restricted to the other coordinates, the neutral ones left free).
+
+This module knows nothing of robots: P is any function of a state vector
+(for a gait, one cycle of the full closed-loop simulation from a state at
+the cycle's phase). It finds the fixed point (Newton's method on x - P(x),
+with the Jacobian by central differences) and the multipliers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+
+@dataclasses.dataclass(frozen=True)
+class StrideMap:
+    """The fixed point of a return map, its Jacobian there on the
+    non-neutral coordinates (`kept`, indices into the state), and the
+    Floquet multipliers (eigenvalues of that Jacobian, largest modulus
+    first) with their eigenvectors (columns, on the kept coordinates)."""
+
+    fixed_point: np.ndarray
+    jacobian: np.ndarray
+    kept: np.ndarray
+    multipliers: np.ndarray
+    modes: np.ndarray
+
+    @property
+    def dominant(self) -> complex:
+        """The multiplier of largest modulus: above 1 the orbit is unstable,
+        a perturbation along its mode growing by that factor a cycle."""
+        return complex(self.multipliers[0])
+
+
+def return_map_jacobian(
+    return_map: Callable[[np.ndarray], np.ndarray],
+    state: np.ndarray,
+    kept: Sequence[int],
+    step: float | Sequence[float] = 1e-6,
+) -> np.ndarray:
+    """d P_kept / d x_kept at `state` by central differences (step per kept
+    coordinate, or one for all); the neutral coordinates are held."""
+    state = np.asarray(state, dtype=float)
+    kept = np.asarray(kept, dtype=int)
+    steps = np.broadcast_to(np.asarray(step, dtype=float), kept.shape)
+    jacobian = np.zeros((len(kept), len(kept)))
+    for column, (index, h) in enumerate(zip(kept, steps)):
+        ahead, behind = state.copy(), state.copy()
+        ahead[index] += h
+        behind[index] -= h
+        jacobian[:, column] = (np.asarray(return_map(ahead))[kept] - np.asarray(return_map(behind))[kept]) / (2 * h)
+    return jacobian
+
+
+def stride_map(
+    return_map: Callable[[np.ndarray], np.ndarray],
+    guess: np.ndarray,
+    neutral: Sequence[int] = (),
+    step: float | Sequence[float] = 1e-6,
+    tolerance: float = 1e-9,
+    iterations: int = 20,
+) -> StrideMap:
+    """The fixed point of `return_map` on the non-neutral coordinates
+    (Newton's method from `guess`, until the kept coordinates return within
+    `tolerance`; the neutral ones drift as they will and are not asked to
+    return), its Jacobian there and the Floquet multipliers. ValueError when
+    Newton's method does not converge in `iterations`."""
+    state = np.asarray(guess, dtype=float).copy()
+    neutral_set = set(int(i) for i in neutral)
+    kept = np.array([i for i in range(len(state)) if i not in neutral_set], dtype=int)
+    for _ in range(iterations):
+        residual = np.asarray(return_map(state))[kept] - state[kept]
+        jacobian = return_map_jacobian(return_map, state, kept, step)
+        if np.max(np.abs(residual)) <= tolerance:
+            break
+        state[kept] -= np.linalg.solve(jacobian - np.eye(len(kept)), residual)
+    else:
+        raise ValueError(f"the return map's fixed point did not converge in {iterations} iterations")
+    multipliers, modes = np.linalg.eig(jacobian)
+    order = np.argsort(-np.abs(multipliers))
+    return StrideMap(state, jacobian, kept, multipliers[order], modes[:, order])
