@@ -97,7 +97,7 @@ def simulated_boundary(rows: pd.DataFrame) -> int | None:
     return None
 
 
-EXPANSIONS = 6  # rounds of grid steps added where the simulations do not bracket a boundary yet
+EXPANSIONS = 8  # rounds of grid steps added where the simulations do not bracket a boundary yet
 
 
 def _next_step(rows: pd.DataFrame) -> int | None:
@@ -163,6 +163,7 @@ def boundary_table(predictions: pd.DataFrame, simulations: pd.DataFrame) -> str:
     for _, prediction in predictions.iterrows():
         robot, inertia = prediction["robot"], prediction["lumped_inertia"]
         rows = simulations[(simulations["robot"] == robot) & (simulations["lumped_inertia"] == inertia)]
+        rows = rows.sort_values("step_ms")
         predicted = prediction["predicted_ms"]
         if predicted is None or (isinstance(predicted, float) and math.isnan(predicted)):
             growth = ", ".join(f"{g:.3f} at {int(s)} ms" for s, g in zip(rows["step_ms"], rows["growth_per_step"]))
@@ -183,6 +184,16 @@ def boundary_table(predictions: pd.DataFrame, simulations: pd.DataFrame) -> str:
             f"{'yes' if agree else 'no'} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def write_table(out: Path) -> str:
+    """The table of every robot and lumped inertia in the results files
+    under `out` (this run's and earlier ones'), written beside them."""
+    predictions = pd.read_csv(out / "standing_predictions.csv")
+    predictions = predictions.astype(object).where(predictions.notna(), None)
+    table = boundary_table(predictions, pd.read_csv(out / "standing_simulations.csv"))
+    (out / "standing_boundaries.md").write_text(table)
+    return table
 
 
 def main() -> None:
@@ -209,8 +220,7 @@ def main() -> None:
         client.close()
         if cluster is not None:
             cluster.close()
-    table = boundary_table(predictions, simulations)
-    (out / "standing_boundaries.md").write_text(table)
+    table = write_table(out)
     print(table)
     print(
         "A mode outside the unit circle grows by |eigenvalue| every MPC step: the robot sways in that coordinate\n"
