@@ -12,6 +12,11 @@ constraint active) feedback law.
 3. Simulations of standing, after a push, on each side of that step: the
    growth of the roll oscillation agrees with the analysis.
 
+For every robot, StandingModel (the robot's own MPC configuration, the
+plans handed on as the simulation diagram does) and simulated_mode_growth
+(the flip mode's growth a step after a push) give the boundary that
+analysis/standing_boundaries.py tabulates.
+
 Writes stability.png. Radius >= 1: unstable.
 
   .venv/bin/python analysis/stability.py [--out out/stability] [--no-simulate]

@@ -181,71 +181,10 @@ def linearize_with_force_input(analysis: StandingAnalysis, context) -> ForceLine
     return ForceLinearization(A_closed + B @ analysis.gain @ C, B, C, analysis.time_step)
 
 
-def replanned_force_gain(
-    analysis: StandingAnalysis,
-    context,
-    config: MpcConfig,
-    body: LumpedBody,
-    mpc_dt: float,
-    step: float = 1e-6,
-    horizon_step: int = 0,
-) -> np.ndarray:
-    """G (12 x n): the forces of the MPC's unconstrained plan (of its first
-    step, or of horizon_step),
-    f = f_eq - G (x - x_eq), as ConvexMpc makes it from the plant state x
-    (n, at the settled `context` of a force_input analysis): the law's
-    K x_srb, and also how the plan moves with the state through what
-    ConvexMpc recomputes at each solve, the feet's vectors from the CoM
-    (from the CoM now for the first step, from the reference CoM for the
-    others, cheetah3.systems.convex_mpc.horizon_foot_positions) and the
-    reference that starts at the measured x, y and yaw
-    (cheetah3.mpc.reference_trajectory). A law with the feet's vectors held
-    at the standing ones (analysis.gain @ C) misses that when the body sways
-    sideways over planted feet the replanned forces shift the weight with
-    it. By central differences (step) of the plan over x."""
-    plant = analysis.plant
-    plant_context = plant.GetMyContextFromRoot(context)
-    x_eq = plant.GetPositionsAndVelocities(plant_context)
-    scratch = context.Clone()
-    scratch_plant = plant.GetMyMutableContextFromRoot(scratch)
-    srb_port = analysis.controller.GetOutputPort("srb_state")
-    controller_context = analysis.controller.GetMyContextFromRoot(scratch)
-    schedule = np.ones((config.horizon, 4))
-    reference_height = srb_port.Eval(analysis.controller.GetMyContextFromRoot(context))[5]
-
-    def first_forces(x: np.ndarray) -> np.ndarray:
-        plant.SetPositionsAndVelocities(scratch_plant, x)
-        x0 = srb_port.Eval(controller_context)
-        feet = np.array(
-            [
-                plant.CalcPointsPositions(scratch_plant, plant.GetFrameByName(name), np.zeros(3), plant.world_frame())[
-                    :, 0
-                ]
-                for name in FOOT_FRAME_NAMES
-            ]
-        )
-        reference = np.zeros((config.horizon, srb.STATE_SIZE))
-        reference[:, 2] = x0[2]
-        reference[:, 3:5] = x0[3:5]
-        reference[:, 5] = reference_height
-        reference[:, srb.GRAVITY_STATE] = x0[srb.GRAVITY_STATE]
-        centres = np.vstack([x0[3:6], reference[:-1, 3:6]])
-        relative = feet[None] - centres[:, None]
-        law = interior_feedback(config, body.mass, body.inertia, relative, schedule, mpc_dt, step=horizon_step)
-        return -law.K @ x0 + law.K_ref @ reference.ravel()
-
-    gain = np.zeros((12, len(x_eq)))
-    for index in range(len(x_eq)):
-        dx = np.zeros_like(x_eq)
-        dx[index] = step
-        gain[:, index] = -(first_forces(x_eq + dx) - first_forces(x_eq - dx)) / (2 * step)
-    return gain
-
-
 def sampled_data_closed_loop(linear: ForceLinearization, gain: np.ndarray, mpc_dt: float) -> np.ndarray:
     """The state-transition matrix over one MPC step of the full plant when
     the law f = -gain x_srb (gain 12 x 13), or f = -gain x on the plant
-    state (gain 12 x n, replanned_force_gain), is evaluated once per step
+    state (gain 12 x n), is evaluated once per step
     and held (zero-order hold) for its mpc_dt / time_step plant steps."""
     steps = _plant_steps(linear, mpc_dt)
     power = np.eye(len(linear.A))
