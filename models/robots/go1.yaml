@@ -35,7 +35,7 @@ mpc_steps_per_segment: 2
 # kg m^2), and on it the MPC's law overshoots every roll correction: standing
 # on ground truth lost stability from a 10 ms MPC step (analysis/
 # standing_boundaries.py), and at its own 13 ms swayed in roll at 38 Hz,
-# 0.5 deg rms. On the planted body that sway decays by 0.86 a step, and the
+# 0.5 deg rms. On the planted body that sway decays by 0.87 a step, and the
 # 0.75 m/s trot is as before (0.50 deg roll, 4.6 pitch; 0.52 and 4.7).
 controller:
   mpc: {lumped_inertia: planted}
