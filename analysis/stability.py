@@ -12,12 +12,18 @@ constraint active) feedback law.
 3. Simulations of standing, after a push, on each side of that step: the
    growth of the roll oscillation agrees with the analysis.
 
+For every robot, StandingModel (the robot's own MPC configuration, the
+plans handed on as the simulation diagram does) and simulated_mode_growth
+(the flip mode's growth a step after a push) give the boundary that
+analysis/standing_boundaries.py tabulates.
+
 Writes stability.png. Radius >= 1: unstable.
 
   .venv/bin/python analysis/stability.py [--out out/stability] [--no-simulate]
 """
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 import matplotlib
@@ -34,6 +40,7 @@ from cheetah3.robot.leg_kinematics import LegKinematics  # noqa: E402
 from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription  # noqa: E402
 from diagrams.linearization import (  # noqa: E402
     ForceLinearization,
+    handed_over_closed_loop,
     linearize_standing,
     linearize_with_force_input,
     make_standing_analysis,
@@ -66,8 +73,8 @@ def standing_feet(description: RobotDescription, body: LumpedBody) -> np.ndarray
     return LegKinematics(description).foot_positions(standing) - body.center_of_mass
 
 
-def _config(horizon: int, state_weights: list[float] | None) -> MpcConfig:
-    config = MpcConfig(horizon=horizon)
+def _config(horizon: int, state_weights: list[float] | None, base: MpcConfig | None = None) -> MpcConfig:
+    config = dataclasses.replace(base or MpcConfig(), horizon=horizon)
     if state_weights is not None:
         config.state_weights = list(state_weights)
     return config
@@ -80,16 +87,15 @@ def flip_mode(
     step_ms: int,
     horizon: int,
     state_weights: list[float] | None = None,
+    config: MpcConfig | None = None,
 ) -> float:
     """The most negative real eigenvalue of the sampled-data loop over one
-    MPC step (the period-2 roll sway that grows when the step is too long);
-    0 if the loop has none. state_weights: Q of the law (None: the default)."""
-    law = interior_feedback(
-        _config(horizon, state_weights), body.mass, body.inertia, feet, np.ones((horizon, 4)), step_ms / 1e3
-    )
-    eigenvalues = np.linalg.eigvals(sampled_data_closed_loop(linear, law.K, step_ms / 1e3))
-    real = eigenvalues[np.abs(eigenvalues.imag) < 1e-9].real
-    return float(min(real.min(), 0.0))
+    MPC step (the period-2 sway that grows when the step is too long); 0 if
+    the loop has none. state_weights: Q of the law (None: the config's);
+    config: the rest of the law's settings (None: MpcConfig's defaults,
+    the Cheetah 3's; another robot's are scaled, StandingModel.config)."""
+    mode = standing_mode(linear, body, feet, step_ms, _config(horizon, state_weights, config))
+    return float(np.real(mode.eigenvalue))
 
 
 def flip_boundary(
@@ -100,16 +106,121 @@ def flip_boundary(
     low: int,
     high: int,
     state_weights: list[float] | None = None,
+    config: MpcConfig | None = None,
 ) -> int:
     """The shortest MPC step (whole ms, in (low, high]) at which the flip
     mode leaves the unit circle, by bisection (low stable, high unstable)."""
     while high - low > 1:
         middle = (low + high) // 2
-        if flip_mode(linear, body, feet, middle, horizon, state_weights) < -1.0:
+        if flip_mode(linear, body, feet, middle, horizon, state_weights, config) < -1.0:
             high = middle
         else:
             low = middle
     return high
+
+
+SRB_NAMES = ("roll", "pitch", "yaw", "x", "y", "z", "roll rate", "pitch rate", "yaw rate", "vx", "vy", "vz")
+
+
+@dataclasses.dataclass(frozen=True)
+class StandingMode:
+    """The flip mode of the sampled-data loop at one MPC step: its
+    eigenvalue (0 when the loop has no negative real one) and the body
+    coordinate (SRB_NAMES) that moves most in it, among the angles and
+    the height (the coordinate a simulation measures it on)."""
+
+    eigenvalue: float | complex
+    coordinate: str
+
+    @property
+    def unstable(self) -> bool:
+        """Outside the unit circle."""
+        return abs(self.eigenvalue) > 1.0
+
+
+def standing_mode(
+    linear: ForceLinearization,
+    body: LumpedBody,
+    feet: np.ndarray,
+    step_ms: int,
+    config: MpcConfig,
+    handover: bool = False,
+) -> StandingMode:
+    """The flip mode (StandingMode) of the full plant under the law of
+    `config` evaluated once per MPC step of step_ms: held from its sample
+    instant (handover False, the ideal zero-order hold), or handed on as the
+    simulation diagram does (handed_over_closed_loop: two ticks late, the
+    last tick of a step on the plan's second step). With the handover the
+    mode is the largest oscillating one (complex, or negative real: the
+    positive real ones are the slow foot creep of the linearised contact)."""
+    schedule = np.ones((config.horizon, 4))
+    law = interior_feedback(config, body.mass, body.inertia, feet, schedule, step_ms / 1e3)
+    if handover:
+        second = interior_feedback(config, body.mass, body.inertia, feet, schedule, step_ms / 1e3, step=1)
+        loop = handed_over_closed_loop(linear, law.K, second.K, step_ms / 1e3)
+    else:
+        loop = sampled_data_closed_loop(linear, law.K, step_ms / 1e3)
+    eigenvalues, vectors = np.linalg.eig(loop)
+    real = np.abs(eigenvalues.imag) < 1e-9
+    if handover:
+        candidates = np.flatnonzero(~(real & (eigenvalues.real > 0.0)))
+        index = candidates[np.argmax(np.abs(eigenvalues[candidates]))] if len(candidates) else None
+    else:
+        candidates = np.flatnonzero(real & (eigenvalues.real < 0.0))
+        index = candidates[np.argmin(eigenvalues.real[candidates])] if len(candidates) else None
+    if index is None:
+        return StandingMode(0.0, "roll")
+    motion = np.abs(linear.C @ vectors[: len(linear.A), index])
+    lever = np.linalg.norm(feet[:, :2], axis=1).mean()  # an angle's motion at the feet, as a length
+    moves = {0: motion[0] * lever, 1: motion[1] * lever, 5: motion[5]}
+    value = eigenvalues[index]
+    eigenvalue = float(value.real) if abs(value.imag) < 1e-9 else complex(value)
+    return StandingMode(eigenvalue, SRB_NAMES[max(moves, key=moves.get)])
+
+
+@dataclasses.dataclass
+class StandingModel:
+    """A robot standing on flat ground for the sampled-data analysis: its
+    MPC configuration (the Cheetah 3's scaled to it, with its robot file's
+    fields: what a scenario on it runs), the full plant linearised with the
+    foot forces as input, the MPC's lumped body and the feet from its CoM."""
+
+    robot: str
+    config: MpcConfig
+    linear: ForceLinearization
+    body: LumpedBody
+    feet: np.ndarray
+
+    def mode(self, step_ms: int, handover: bool = True) -> StandingMode:
+        """The flip mode at an MPC step of step_ms (standing_mode)."""
+        return standing_mode(self.linear, self.body, self.feet, step_ms, self.config, handover)
+
+    def boundary(self, low: int = 4, high: int = 400, handover: bool = True) -> int | None:
+        """The shortest MPC step (whole ms, in (low, high]) whose mode is
+        outside the unit circle, by bisection (low taken as inside); None
+        when even `high` is inside."""
+        if not self.mode(high, handover).unstable:
+            return None
+        while high - low > 1:
+            middle = (low + high) // 2
+            low, high = (low, middle) if self.mode(middle, handover).unstable else (middle, high)
+        return high
+
+
+def standing_model(robot: str, lumped_inertia: str | None = None, settle_time: float = 2.0) -> StandingModel:
+    """The StandingModel of `robot` (a robot name or robot file), its MPC's
+    lumped inertia the robot's own or `lumped_inertia`."""
+    from diagrams.scenario import parse_scenario
+
+    scenario = parse_scenario(f"robot: {robot}")
+    description = scenario.robot_description()
+    config = scenario.controller.mpc
+    if lumped_inertia is not None:
+        config.lumped_inertia = lumped_inertia
+    analysis = make_standing_analysis(description, config, force_input=True)
+    linear = linearize_with_force_input(analysis, settle(analysis, settle_time))
+    body = LumpedBody.from_model(description, config)
+    return StandingModel(robot, config, linear, body, standing_feet(description, body))
 
 
 def standing_roll_growth(
@@ -135,6 +246,107 @@ def standing_roll_growth(
     late = roll[times >= times[-1] - 1.0]
     growth = float(np.sqrt(np.mean(late**2)) / max(np.sqrt(np.mean(early**2)), 1e-9))
     return growth, run.fell, float(np.degrees(np.sqrt(np.mean(late**2))))
+
+
+PUSH_SPEED = 0.05  # m/s: the push's impulse over the robot's mass, along x and y
+PUSH_TIME = 0.2  # s: early, before a mode growing from the start has left the linear range
+PUSH_DURATION = 0.02  # s
+GROWTH_STEPS = 60  # MPC steps after the push; the mode's growth is fitted over the later half
+LINEAR_RANGE = {"roll": 0.02, "pitch": 0.02, "z": 0.2}  # deg, deg, mm: the fit stops where the mode reaches it
+
+
+def standing_scenario_text(robot: str, step_ms: int, duration: float, lumped_inertia: str | None = None) -> str:
+    """The scenario of a push while standing: `robot` on ground truth,
+    logged every plant step, pushed at PUSH_TIME by PUSH_SPEED of velocity
+    in x and y over PUSH_DURATION, its MPC step step_ms (and its MPC's
+    lumped inertia the robot's own, or `lumped_inertia`)."""
+    from diagrams.scenario import parse_scenario
+
+    mass = parse_scenario(f"robot: {robot}").robot_description().total_mass
+    force = mass * PUSH_SPEED / PUSH_DURATION
+    inertia = "" if lumped_inertia is None else f", lumped_inertia: {lumped_inertia}"
+    return (
+        f"robot: {robot}\nduration: {duration}\nlog_period: 0.001\nstate_source: ground_truth\n"
+        "commands: [{time: 0.0, gait: stand}]\n"
+        f"disturbances: [{{time: {PUSH_TIME}, duration: {PUSH_DURATION}, force: [{force:.3f}, {force:.3f}, 0.0]}}]\n"
+        f"controller: {{mpc: {{dt: {step_ms / 1e3}{inertia}}}}}\n"
+    )
+
+
+def alternating_amplitude(values: np.ndarray) -> np.ndarray:
+    """Per MPC sample, the amplitude of the part of `values` (one a sample)
+    that changes sign every sample: the fourth difference over 16, which
+    passes (-1)^k whole and a mode decaying by lambda a sample by
+    ((1 - lambda) / 2)^4 (6e-7 at 0.94: the slow sway of the body over its
+    feet, a thousand times the flip after a push, would hide it)."""
+    values = np.asarray(values, dtype=float)
+    return np.abs(values[4:] - 4.0 * values[3:-1] + 6.0 * values[2:-2] - 4.0 * values[1:-3] + values[:-4]) / 16.0
+
+
+def _later_half_in_range(amplitude: np.ndarray, limit: float) -> np.ndarray:
+    """The later half of the longest run of consecutive samples at most
+    `limit` (a growing mode leaves the range, a decaying one enters it)."""
+    inside = np.append(amplitude <= limit, False)
+    best, start = (0, 0), None
+    for index, flag in enumerate(inside):
+        if flag and start is None:
+            start = index
+        elif not flag and start is not None:
+            best = max(best, (index - start, start))
+            start = None
+    length, first = best
+    return amplitude[first + length // 2 : first + length]
+
+
+def simulated_mode_growth(
+    robot: str,
+    step_ms: int,
+    coordinate: str = "roll",
+    lumped_inertia: str | None = None,
+    steps: int = GROWTH_STEPS,
+) -> dict:
+    """The simulation's measure of the flip mode, to hold the analysis to:
+    standing on ground truth at an MPC step of step_ms, pushed
+    (standing_scenario_text); the mode's amplitude on `coordinate` (roll,
+    pitch or z) at the MPC's sample instants (alternating_amplitude), from
+    the second sample after the push for `steps` samples or until it
+    reaches LINEAR_RANGE; `growth_per_step` is the exponential of the slope
+    of its logarithm (least squares) over the later half of those samples
+    within the longest stretch inside LINEAR_RANGE (the earlier half lets
+    the other modes the push excites die out, so
+    that what is left is the slowest-decaying or a growing mode; the flip
+    where the analysis puts the boundary), comparable with the analysis's
+    |eigenvalue|: above 1 the mode grows and standing has lost its
+    stability. A fall counts as infinite growth. Also returns whether the
+    robot fell, the samples fitted and the first and last amplitudes."""
+    from diagrams.metrics import body_motion
+    from diagrams.runner import build_diagram, run_diagram
+    from diagrams.scenario import parse_scenario
+
+    step = step_ms / 1e3
+    start = PUSH_TIME + PUSH_DURATION + step
+    duration = round(start + (steps + 3) * step, 3)
+    run = run_diagram(build_diagram(parse_scenario(standing_scenario_text(robot, step_ms, duration, lumped_inertia))))
+    motion = body_motion(run)
+    series = {"roll": np.degrees(motion["roll"]), "pitch": np.degrees(motion["pitch"]), "z": 1e3 * motion["height"]}
+    # the MPC samples at whole multiples of its step
+    first = int(np.ceil(start / step - 1e-9))
+    samples = np.searchsorted(motion["time"], step * np.arange(first - 4, first + steps) - 1e-6)
+    amplitude = alternating_amplitude(series[coordinate][samples[samples < len(motion["time"])]])
+    fitted = _later_half_in_range(amplitude, LINEAR_RANGE[coordinate])
+    if run.fell:
+        growth = float("inf")
+    elif len(fitted) < 4:
+        growth = float(amplitude[-1] / amplitude[0]) ** (1.0 / max(len(amplitude) - 1, 1))
+    else:
+        growth = float(np.exp(np.polyfit(np.arange(len(fitted)), np.log(np.maximum(fitted, 1e-12)), 1)[0]))
+    return {
+        "growth_per_step": growth,
+        "fell": bool(run.fell),
+        "fitted_samples": int(len(fitted)),
+        "first_amplitude": float(amplitude[0]),
+        "last_amplitude": float(amplitude[-1]),
+    }
 
 
 def main() -> None:
