@@ -61,7 +61,13 @@ class LoopRun:
 
 
 def scenario_file(
-    folder: Path, base: str, rate_hz: float, seconds: float, planner: str, mpc_dt: float | None = None
+    folder: Path,
+    base: str,
+    rate_hz: float,
+    seconds: float,
+    planner: str,
+    mpc_dt: float | None = None,
+    realtime_priority: int | None = None,
 ) -> Path:
     """The bench's scenario (the robot, gains and motor layout of the
     scenario `base`) with its buses and IMU port in `folder`."""
@@ -85,6 +91,8 @@ def scenario_file(
             "planner": planner,
         }
     )
+    if realtime_priority is not None:
+        hardware["realtime_priority"] = realtime_priority
     path = folder / "bench.yaml"
     path.write_text(yaml.safe_dump(scenario))
     return path
@@ -114,11 +122,17 @@ def emulator_process(path: Path):
 
 
 def measure(
-    base: str, rate_hz: float, seconds: float, planner: str, in_process: bool, mpc_dt: float | None = None
+    base: str,
+    rate_hz: float,
+    seconds: float,
+    planner: str,
+    in_process: bool,
+    mpc_dt: float | None = None,
+    realtime_priority: int | None = None,
 ) -> LoopRun:
     """Runs the bench's trot of scenario `base` at `rate_hz` with the MPC `planner`."""
     with tempfile.TemporaryDirectory(prefix="cheetah3-bench-") as folder:
-        path = scenario_file(Path(folder), base, rate_hz, seconds, planner, mpc_dt)
+        path = scenario_file(Path(folder), base, rate_hz, seconds, planner, mpc_dt, realtime_priority)
         scenario = load_scenario(path)
         if in_process:
             run = run_diagram(build_diagram(scenario, hardware=True, emulate=True))
@@ -126,7 +140,9 @@ def measure(
         with emulator_process(path) as status_lines:
             run = run_diagram(build_diagram(scenario, hardware=True))
         fallen = [re.match(r"emulator: t ([\d.]+) s, .* fallen yes", line) for line in status_lines]
-        fell_at = next((float(match.group(1)) for match in fallen if match), None)
+        # before the scenario's end: its damped stop then lowers the robot to the ground
+        times = [float(match.group(1)) for match in fallen if match]
+        fell_at = next((t for t in times if t < scenario.duration - 1e-6), None)
         return LoopRun(run.loop_timing, run.mpc_totals, fell_at)
 
 
@@ -150,10 +166,14 @@ def main() -> None:
     parser.add_argument("--in-process", action="store_true", help="the emulator inside the host's loop")
     parser.add_argument("--scenario", default="hardware_trot", help="hardware scenario of diagrams/scenarios")
     parser.add_argument("--mpc-dt", type=float, help="the MPC's step (s; default: the scenario's)")
+    parser.add_argument(
+        "--realtime-priority", type=int, help="hardware.realtime_priority (default: the scenario's; 0: none)"
+    )
     args = parser.parse_args()
     base = load_scenario(SCENARIOS_DIR / f"{args.scenario}.yaml")
     # as `cheetah3 hardware` runs its loop (the emulator process, as `cheetah3 emulate`, one below)
-    make_realtime(base.hardware.realtime_priority, "the control loop")
+    priority = base.hardware.realtime_priority if args.realtime_priority is None else args.realtime_priority
+    make_realtime(priority, "the control loop")
     where = "in the host's process" if args.in_process else "in its own process"
     print(
         f"{base.robot}; emulator {where}; {args.seconds:g} s of trot at {TROT_SPEED} m/s after 2 s of standing "
@@ -165,7 +185,9 @@ def main() -> None:
     )
     for rate in args.rates:
         for planner in args.planners:
-            result = measure(args.scenario, rate, args.seconds, planner, args.in_process, args.mpc_dt)
+            result = measure(
+                args.scenario, rate, args.seconds, planner, args.in_process, args.mpc_dt, args.realtime_priority
+            )
             timing = result.timing
             ticks = max(timing.ticks, 1)
             print(

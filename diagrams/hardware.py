@@ -148,12 +148,18 @@ class TickLog:
         )
 
 
-def wait_until(deadline: float) -> None:
-    """Sleeps until shortly before `deadline` (perf_counter s), then spins:
-    the OS wakes a sleeper late by 50-100 us on these machines."""
+SPIN = 2e-4  # s an ordinary thread spins before its deadline
+
+
+def wait_until(deadline: float, spin: float = SPIN) -> None:
+    """Sleeps until `spin` before `deadline` (perf_counter s), then spins:
+    the OS wakes an ordinary sleeper late by 50-100 us on these machines. A
+    SCHED_FIFO thread (cheetah3.hardware.realtime) is woken within about
+    0.1 ms with no timer slack, and spins not at all (spin=0): the 20 % of a
+    core that spinning at 1 kHz took is the planner's and the emulator's."""
     remaining = deadline - time.perf_counter()
-    if remaining > 3e-4:
-        time.sleep(remaining - 2e-4)
+    if remaining > spin + 1e-4:
+        time.sleep(remaining - spin)
     while time.perf_counter() < deadline:
         pass
 

@@ -15,7 +15,8 @@ from collections.abc import Callable
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from diagrams.hardware import LoopTiming, TickLog, wait_until
+from cheetah3.hardware.realtime import is_realtime
+from diagrams.hardware import SPIN, LoopTiming, TickLog, wait_until
 
 
 class SimulationClock:
@@ -57,13 +58,16 @@ class HardwareClock:
         self._exchange_durations = exchange_durations
         self.tick = 0
         self.start = time.perf_counter()
+        self._spin = SPIN
 
     def prepare(self, simulator: Simulator) -> None:
         self.start = time.perf_counter()
+        # a real-time loop sleeps to its deadlines; an ordinary one spins their last 0.2 ms
+        self._spin = 0.0 if is_realtime() else SPIN
 
     def _advance_one(self, simulator: Simulator, until: float) -> None:
         self.tick += 1
-        wait_until(self.start + (self.tick - 1) * self.period)
+        wait_until(self.start + (self.tick - 1) * self.period, self._spin)
         tick_start = time.perf_counter()
         simulator.AdvanceTo(until)
         step = time.perf_counter() - tick_start

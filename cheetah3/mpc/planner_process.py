@@ -16,8 +16,8 @@ are a Unix socket pair, with multiprocessing's length-prefixed messages on
 it: first the pickled (make_update, arguments, realtime priority) it builds
 its update from, then a request or a reply a message, float64s. With a
 priority it plans on SCHED_FIFO (cheetah3.hardware.realtime), as MIT's MPC
-thread does, below the loop's: a robot's computer busy with other programs
-then still plans in time. The planner is stateless
+thread does, below the loop's, its memory not locked: a robot's computer
+busy with other programs then still plans in time. The planner is stateless
 (the warm start is the request's plan in use) and answers in order; when
 requests come faster than it plans, it plans on the newest, and the others
 are never answered (a plan made on a stale state would come later still). It
@@ -81,7 +81,8 @@ def _serve(connection: Connection) -> None:
         make_update, arguments, priority = pickle.loads(connection.recv_bytes())
         update = make_update(*arguments)
         if priority:
-            make_loop_realtime(priority)  # without the privilege, the loop's own note says so
+            # without the privilege, the loop's own note says so
+            make_loop_realtime(priority, lock_memory=False)
     except Exception as error:  # reported to the loop as one line
         connection.send_bytes(_ERROR + _one_line(error).encode())
         return
