@@ -290,8 +290,7 @@ def emulate(args) -> int:
     if not scenario.hardware.imu_port:
         print("cheetah3: error: hardware.imu_port: the emulator serves its IMU there, and none is set", file=sys.stderr)
         return EXIT_BAD_INPUT
-    # the emulated robot's boards answer at once, as a robot's do: just below the host's loop
-    make_realtime(max(scenario.hardware.realtime_priority - 1, 0), "the emulated robot")
+    make_realtime(scenario.hardware.emulator_priority(), "the emulated robot")
     return run_emulator(scenario, _live_view(args))
 
 

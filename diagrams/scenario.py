@@ -120,9 +120,9 @@ class HardwareSettings:
     ConvexMpc, as a simulation does: the loop then waits for each plan).
     realtime_priority: the SCHED_FIFO priority `cheetah3 hardware` runs its
     loop at, with its memory locked (cheetah3.hardware.realtime; MIT's 49;
-    0 leaves the scheduler alone); `cheetah3 emulate` runs the emulated
-    robot one below it, and the MPC's planner process plans
-    PLANNER_BELOW_LOOP below it (planner_priority()).
+    0 leaves the scheduler alone); the MPC's planner process plans
+    PLANNER_BELOW_LOOP below it (planner_priority()), and `cheetah3 emulate`
+    runs the emulated robot one below the planner (emulator_priority()).
     """
 
     interface: str = "virtual"
@@ -142,6 +142,14 @@ class HardwareSettings:
     def planner_priority(self) -> int:
         """The planner process's SCHED_FIFO priority (0: ordinary)."""
         return max(self.realtime_priority - PLANNER_BELOW_LOOP, 0) if self.realtime_priority else 0
+
+    def emulator_priority(self) -> int:
+        """The emulator process's SCHED_FIFO priority (0: ordinary): below
+        the planner's. In lock step the emulated world waits for a round's
+        frames, so an emulator that waits for the planner only slows the
+        world; above it, on two cores with the loop, it starved the planner
+        (12 ms a solve, plans 160 ms late: the robot fell)."""
+        return max(self.planner_priority() - 1, 0)
 
 
 @dataclasses.dataclass

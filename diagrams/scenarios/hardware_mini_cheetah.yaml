@@ -8,10 +8,12 @@
 # MIT's host code converts them (the emulator takes the same layout); stand,
 # then trot at 0.5 m/s.
 # The leg loop runs at 1 kHz, as on the Cheetah 3. At the MIT Mini
-# Cheetah's 500 Hz (leg_control_period 0.002 and a 14 ms MPC step) an earlier
-# emulated run (all-positive layout, double-precision codec) fell at 6.9 s,
-# cause not identified; with this layout and the single-precision codec one
-# 30 s run at 500 Hz trotted 15.4 m at 0.52 m/s without a fall.
+# Cheetah's 500 Hz (leg_control_period 0.002 and a 14 ms MPC step) its MPC
+# inside the tick held the loop up to 40-60 ms: its standing plans (20 steps
+# of four feet, 240 forces) took 12-48 ms, because Pinocchio's OpenMP ran the
+# core's condensed cost on a thread pool (24 ms for 2); with the core single-
+# threaded they take 5.5-7 ms, and the planner process keeps them off the
+# loop. Such stalls are where earlier emulated runs at 500 Hz fell.
 robot: mini_cheetah
 duration: 8.0
 commands:
