@@ -122,7 +122,7 @@ class HardwareSettings:
     loop at, with its memory locked (cheetah3.hardware.realtime; MIT's 49;
     0 leaves the scheduler alone); the MPC's planner process plans
     PLANNER_BELOW_LOOP below it (planner_priority()), and `cheetah3 emulate`
-    runs the emulated robot one below the planner (emulator_priority()).
+    runs the emulated robot one below the loop (emulator_priority()).
     """
 
     interface: str = "virtual"
@@ -144,12 +144,12 @@ class HardwareSettings:
         return max(self.realtime_priority - PLANNER_BELOW_LOOP, 0) if self.realtime_priority else 0
 
     def emulator_priority(self) -> int:
-        """The emulator process's SCHED_FIFO priority (0: ordinary): below
-        the planner's. In lock step the emulated world waits for a round's
-        frames, so an emulator that waits for the planner only slows the
-        world; above it, on two cores with the loop, it starved the planner
-        (12 ms a solve, plans 160 ms late: the robot fell)."""
-        return max(self.planner_priority() - 1, 0)
+        """The emulator process's SCHED_FIFO priority (0: ordinary): one
+        below the loop, above the planner, as a robot's motor boards answer
+        whatever its computer does. Below the planner, the planner's solves
+        held the emulated boards for 10 rounds on two cores (the supervisor
+        found motors not answering, 2 of 10 cross-process runs)."""
+        return max(self.realtime_priority - 1, 0) if self.realtime_priority else 0
 
 
 @dataclasses.dataclass
