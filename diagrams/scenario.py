@@ -48,7 +48,7 @@ OPERATOR_MODE_NAMES = tuple(mode.value for mode in OperatorMode)
 CONTACT_APPROXIMATIONS = ("similar", "sap", "lagged", "tamsi")
 # where the MPC plans on hardware (HardwareSettings.planner)
 MPC_PLANNERS = ("process", "in_loop")
-PLANNER_BELOW_LOOP = 10  # SCHED_FIFO levels between the loop and the planner process
+PLANNER_BELOW_LOOP = 1  # SCHED_FIFO levels between the loop and the planner process
 # the physics engines a simulated robot runs on: Drake's MultibodyPlant (the
 # default, on which the controller was tuned) or MuJoCo (diagrams.mujoco_station)
 PHYSICS_ENGINES = ("drake", "mujoco")
@@ -122,7 +122,7 @@ class HardwareSettings:
     loop at, with its memory locked (cheetah3.hardware.realtime; MIT's 49;
     0 leaves the scheduler alone); the MPC's planner process plans
     PLANNER_BELOW_LOOP below it (planner_priority()), and `cheetah3 emulate`
-    runs the emulated robot one below the loop (emulator_priority()).
+    runs the emulated robot at the planner's (emulator_priority()).
     """
 
     interface: str = "virtual"
@@ -144,12 +144,14 @@ class HardwareSettings:
         return max(self.realtime_priority - PLANNER_BELOW_LOOP, 0) if self.realtime_priority else 0
 
     def emulator_priority(self) -> int:
-        """The emulator process's SCHED_FIFO priority (0: ordinary): one
-        below the loop, above the planner, as a robot's motor boards answer
-        whatever its computer does. Below the planner, the planner's solves
-        held the emulated boards for 10 rounds on two cores (the supervisor
-        found motors not answering, 2 of 10 cross-process runs)."""
-        return max(self.realtime_priority - 1, 0) if self.realtime_priority else 0
+        """The emulator process's SCHED_FIFO priority (0: ordinary): the
+        planner's, one below the loop. On two cores with the loop, neither
+        may starve the other: an emulator above the planner left it plans
+        130 ms late (the emulated trot fell in 1 of 20 cross-process runs),
+        one below it waited out the planner's solves for 10 rounds (the
+        supervisor found motors not answering in 2 of 10); at one priority
+        neither preempts the other (10 of 10)."""
+        return self.planner_priority()
 
 
 @dataclasses.dataclass
