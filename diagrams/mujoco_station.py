@@ -23,13 +23,16 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.systems.simulated_sensors import MotionImu
-from diagrams.contact_logger import split_foot_contacts
 from diagrams.live_view import EstimatedRobotView
 from diagrams.mujoco_plant import MujocoPlant
 from diagrams.mujoco_world import build_mujoco_world, standing_qpos
 from diagrams.scenario import Scenario
-from diagrams.simulated_station import add_disturbances, add_sensors_and_actuators, scenario_payload
-from diagrams.station import Station, StationRecord
+from diagrams.simulated_station import (
+    SimulationStation,
+    add_disturbances,
+    add_sensors_and_actuators,
+    scenario_payload,
+)
 from diagrams.terrain import Terrain
 
 # what the wrench schedule names as the pushed body (MujocoPlant pushes its
@@ -61,7 +64,7 @@ def make_mujoco_plant(
     return MujocoPlant(world, qpos, description.effort_limits, pushes, contact_period)
 
 
-class MujocoStation(Station):
+class MujocoStation(SimulationStation):
     """See the module docstring. `plant`: the MujocoPlant."""
 
     def __init__(self, scenario: Scenario, description: RobotDescription):
@@ -94,15 +97,6 @@ class MujocoStation(Station):
         self.plant: MujocoPlant = plant
         self._contact_logger = None
 
-    def feeds_ground_truth(self, scenario: Scenario) -> bool:
-        return scenario.state_source == "ground_truth"
-
-    def truth_port(self, station_system, estimate_port):
-        return station_system.GetOutputPort("ground_truth")
-
-    def connect_supervision(self, builder, station_system, control_system) -> None:
-        """Nothing: a simulation walks throughout."""
-
     def add_loggers(self, builder, station_system, period: float) -> None:
         self._contact_logger = LogVectorOutput(station_system.GetOutputPort("foot_contacts"), builder, period)
         self._contact_logger.set_name("foot_contact_logger")
@@ -110,17 +104,6 @@ class MujocoStation(Station):
     def add_live_view(self, builder, station_system, description, meshcat, estimate_port) -> None:
         """Draws the ground truth (MuJoCo's world has no SceneGraph)."""
         EstimatedRobotView(builder, description, station_system.GetOutputPort("ground_truth"), meshcat)
-
-    def finish(self, simulator, clock, interrupted: bool) -> None:
-        """Nothing: a simulation just ends."""
-
-    def close(self) -> None:
-        """Nothing: a simulation holds nothing open."""
-
-    def record(self, root_context) -> StationRecord:
-        log = self._contact_logger.FindLog(root_context)
-        forces, points = split_foot_contacts(log.data().T)
-        return StationRecord(log.sample_times().copy(), forces, points)
 
 
 __all__ = ["MujocoStation", "make_mujoco_plant"]

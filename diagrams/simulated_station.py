@@ -35,7 +35,39 @@ from diagrams.simulated_robot import (
 from diagrams.station import Station, StationRecord
 
 
-class SimulatedStation(Station):
+class SimulationStation(Station):
+    """What a simulated station does on any physics engine (Drake's here,
+    MuJoCo's in diagrams.mujoco_station): it has the ground truth (fed to
+    the controller when the scenario's state_source asks for it), no
+    supervisor (it walks throughout), nothing to finish or close, and it
+    records the foot contacts that its add_loggers logs in
+    `_contact_logger`."""
+
+    _contact_logger = None
+
+    def feeds_ground_truth(self, scenario: Scenario) -> bool:
+        return scenario.state_source == "ground_truth"
+
+    def truth_port(self, station_system, estimate_port):
+        return station_system.GetOutputPort("ground_truth")
+
+    def connect_supervision(self, builder, station_system, control_system) -> None:
+        """Nothing: a simulation walks throughout (the MPC's operator_mode
+        left unconnected), and no supervisor stops it."""
+
+    def finish(self, simulator, clock, interrupted: bool) -> None:
+        """Nothing: a simulation just ends."""
+
+    def close(self) -> None:
+        """Nothing: a simulation holds nothing open."""
+
+    def record(self, root_context) -> StationRecord:
+        log = self._contact_logger.FindLog(root_context)
+        forces, points = split_foot_contacts(log.data().T)
+        return StationRecord(log.sample_times().copy(), forces, points)
+
+
+class SimulatedStation(SimulationStation):
     """See the module docstring. `robot`: the plant and its handles; `imu`:
     the simulated IMU (None in a ground-truth run)."""
 
@@ -78,16 +110,6 @@ class SimulatedStation(Station):
         self.imu: SimulatedImu | None = imu
         self._contact_logger = None
 
-    def feeds_ground_truth(self, scenario: Scenario) -> bool:
-        return scenario.state_source == "ground_truth"
-
-    def truth_port(self, station_system, estimate_port):
-        return station_system.GetOutputPort("ground_truth")
-
-    def connect_supervision(self, builder, station_system, control_system) -> None:
-        """Nothing: a simulation walks throughout (the MPC's operator_mode
-        left unconnected), and no supervisor stops it."""
-
     def add_loggers(self, builder, station_system, period: float) -> None:
         plant, model = self.robot.plant, self.robot.model
         feet = [plant.GetBodyByName(name, model).index() for name in FOOT_FRAME_NAMES]
@@ -98,17 +120,6 @@ class SimulatedStation(Station):
 
     def add_live_view(self, builder, station_system, description, meshcat, estimate_port) -> None:
         MeshcatVisualizer.AddToBuilder(builder, station_system.GetOutputPort("query_object"), meshcat)
-
-    def finish(self, simulator, clock, interrupted: bool) -> None:
-        """Nothing: a simulation just ends."""
-
-    def close(self) -> None:
-        """Nothing: a simulation holds nothing open."""
-
-    def record(self, root_context) -> StationRecord:
-        log = self._contact_logger.FindLog(root_context)
-        forces, points = split_foot_contacts(log.data().T)
-        return StationRecord(log.sample_times().copy(), forces, points)
 
 
 def scenario_payload(scenario: Scenario) -> Payload | None:
