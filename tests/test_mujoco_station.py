@@ -11,7 +11,7 @@ from pydrake.common.value import Value
 from pydrake.math import RollPitchYaw
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.analysis import InitializeParams, Simulator
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
@@ -21,11 +21,12 @@ from diagrams.cli import main
 from diagrams.metrics import body_motion, compute_metrics
 from diagrams.mujoco_station import MujocoStation, make_mujoco_plant
 from diagrams.mujoco_world import build_mujoco_world
-from diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
+from diagrams.runner import build_diagram, new_context, run_diagram
 from diagrams.scenario import Payload, ScenarioError, load_scenario, parse_scenario
 from diagrams.simulated_robot import add_robot_on_terrain, place_standing, state_permutation
 from diagrams.simulated_station import SimulatedStation
 from diagrams.terrain import Debris, Slope, Stairs, Step, Terrain, debris_poses, ground_height
+from tests.test_run_reproducibility import advance_with_clone
 
 
 def _scenario(name: str, duration: float, **fields):
@@ -274,13 +275,7 @@ def test_one_built_diagram_run_twice_gives_the_same_run(trot_diagram):
 
 
 def test_a_cloned_context_and_its_original_advance_alike(trot_diagram):
-    simulator = start_simulator(trot_diagram)
-    simulator.AdvanceTo(1.1)
-    clone = simulator.get_context().Clone()
-    simulator.AdvanceTo(1.4)
-    twin = Simulator(trot_diagram.diagram, clone)
-    twin.Initialize(InitializeParams(suppress_initialization_events=True))  # it is mid-run, not starting
-    twin.AdvanceTo(1.4)
+    simulator, twin = advance_with_clone(trot_diagram, 1.1, 1.4)
     station = trot_diagram.station
     plant = station.plant
     states = [

@@ -88,14 +88,22 @@ def test_another_seed_gives_another_run(trot):
     assert np.abs(first.robot_states - other.robot_states).max() > 1e-6
 
 
-def test_a_cloned_context_and_its_original_advance_alike(trot):
-    simulator = start_simulator(trot)
-    simulator.AdvanceTo(1.0)
+def advance_with_clone(run, clone_at: float, until: float):
+    """A run's simulator advanced to `until` and a clone of its context taken
+    at `clone_at` advanced to `until` on its own simulator: (the original's
+    simulator, the clone's)."""
+    simulator = start_simulator(run)
+    simulator.AdvanceTo(clone_at)
     clone = simulator.get_context().Clone()
-    simulator.AdvanceTo(3.0)
-    twin = Simulator(trot.diagram, clone)
+    simulator.AdvanceTo(until)
+    twin = Simulator(run.diagram, clone)
     twin.Initialize(InitializeParams(suppress_initialization_events=True))  # it is mid-run, not starting
-    twin.AdvanceTo(3.0)
+    twin.AdvanceTo(until)
+    return simulator, twin
+
+
+def test_a_cloned_context_and_its_original_advance_alike(trot):
+    simulator, twin = advance_with_clone(trot, 1.0, 3.0)
     _assert_same_states(trot.diagram, simulator.get_context(), twin.get_context())
     # and the clone's own loggers hold the whole run, the same samples (the
     # twin's simulator publishes once more at its start, 1 s: a sample again)
