@@ -12,7 +12,11 @@ restricted to the other coordinates, the neutral ones left free).
 This module knows nothing of robots: P is any function of a state vector
 (for a gait, one cycle of the full closed-loop simulation from a state at
 the cycle's phase). It finds the fixed point (Newton's method on x - P(x),
-with the Jacobian by central differences) and the multipliers.
+with the Jacobian by central differences at the guess, kept while the
+iterates converge: a chord method, one map evaluation an iteration instead
+of a Jacobian's two a coordinate) and the multipliers, from the Jacobian at
+the fixed point (taken again there when the fixed point lies more than a
+difference step from the guess).
 """
 
 from __future__ import annotations
@@ -68,25 +72,29 @@ def stride_map(
     guess: np.ndarray,
     neutral: Sequence[int] = (),
     step: float | Sequence[float] = 1e-6,
-    tolerance: float = 1e-9,
+    tolerance: float | Sequence[float] = 1e-9,
     iterations: int = 20,
 ) -> StrideMap:
     """The fixed point of `return_map` on the non-neutral coordinates
-    (Newton's method from `guess`, until the kept coordinates return within
-    `tolerance`; the neutral ones drift as they will and are not asked to
+    (the chord method from `guess`, until the kept coordinates return within
+    `tolerance` (one for all, or one a kept coordinate); the neutral ones drift as they will and are not asked to
     return), its Jacobian there and the Floquet multipliers. ValueError when
-    Newton's method does not converge in `iterations`."""
+    the iterations do not converge in `iterations`."""
     state = np.asarray(guess, dtype=float).copy()
     neutral_set = set(int(i) for i in neutral)
     kept = np.array([i for i in range(len(state)) if i not in neutral_set], dtype=int)
+    steps = np.broadcast_to(np.asarray(step, dtype=float), kept.shape)
+    jacobian_at = state.copy()
+    jacobian = return_map_jacobian(return_map, state, kept, steps)
     for _ in range(iterations):
         residual = np.asarray(return_map(state))[kept] - state[kept]
-        jacobian = return_map_jacobian(return_map, state, kept, step)
-        if np.max(np.abs(residual)) <= tolerance:
+        if np.all(np.abs(residual) <= tolerance):
             break
         state[kept] -= np.linalg.solve(jacobian - np.eye(len(kept)), residual)
     else:
         raise ValueError(f"the return map's fixed point did not converge in {iterations} iterations")
+    if np.any(np.abs(state[kept] - jacobian_at[kept]) > steps):
+        jacobian = return_map_jacobian(return_map, state, kept, steps)
     multipliers, modes = np.linalg.eig(jacobian)
     order = np.argsort(-np.abs(multipliers))
     return StrideMap(state, jacobian, kept, multipliers[order], modes[:, order])

@@ -1,0 +1,328 @@
+"""A gait's return map on the full closed loop: one cycle of the
+MultibodyPlant with the whole controller, from a state at a fixed phase to
+the state at the same phase a cycle later.
+
+The section is a fixed phase of the gait cycle (section_phase: the MPC
+sample instant farthest from every foot's touchdown and lift-off), reached after the robot has walked at the commanded speed for `settle`
+seconds. Its coordinates (COORDINATE_NAMES, 36) are the plant's: the body's
+position and Z-Y-X angles, the joint angles, the body's angular and linear
+velocity in its heading frame (the frame turned by the body's yaw), and the
+joint speeds. Expressed in the heading frame, x, y and yaw enter nothing
+the robot does on flat ground (the reference starts at the measured state,
+Sec. IV-B): they are the neutral coordinates (NEUTRAL).
+
+One evaluation of the map clones the context at the section, puts the
+plant in the given state and advances the whole diagram one gait period:
+the controller's memory at the section (the torques held for the first
+tick, the swing legs' lift-off points, the plan in use until the MPC's
+first update) is the orbit's, as on the orbit itself; what the memory adds
+to a perturbation that has run for cycles is what the validation
+(`mode_decay`, a perturbation left to run for several cycles in one
+simulation) measures.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.math import RollPitchYaw, RotationMatrix
+from pydrake.systems.analysis import InitializeParams, Simulator
+
+from cheetah3.gait.gait_table import GaitTable
+from cheetah3.robot.robot_description import JOINT_NAMES
+from cheetah3.robot.robot_state import (
+    ANGULAR_VELOCITY,
+    JOINT_POSITIONS,
+    JOINT_VELOCITIES,
+    LINEAR_VELOCITY,
+    POSITION,
+    QUATERNION,
+    ROBOT_STATE_SIZE,
+)
+
+BODY_POSITIONS = ("x", "y", "z", "roll", "pitch", "yaw")
+BODY_VELOCITIES = ("roll_rate", "pitch_rate", "yaw_rate", "forward_speed", "lateral_speed", "vertical_speed")
+COORDINATE_NAMES: tuple[str, ...] = (
+    *BODY_POSITIONS,
+    *(f"{joint}_angle" for joint in JOINT_NAMES),
+    *BODY_VELOCITIES,
+    *(f"{joint}_speed" for joint in JOINT_NAMES),
+)
+NEUTRAL: tuple[int, ...] = tuple(COORDINATE_NAMES.index(name) for name in ("x", "y", "yaw"))
+VELOCITY_START = len(BODY_POSITIONS) + len(JOINT_NAMES)
+# a typical size of each coordinate's motion on a gait (m, rad, m/s, rad/s):
+# the scale on which a mode's coordinates are compared, its perturbation
+# sized and its finite differences taken
+POSITION_SCALE, ANGLE_SCALE, JOINT_SCALE = 0.01, 0.02, 0.02
+RATE_SCALE, SPEED_SCALE, JOINT_SPEED_SCALE = 0.2, 0.1, 0.5
+COORDINATE_SCALES = np.array(
+    [POSITION_SCALE] * 3
+    + [ANGLE_SCALE] * 3
+    + [JOINT_SCALE] * len(JOINT_NAMES)
+    + [RATE_SCALE] * 3
+    + [SPEED_SCALE] * 3
+    + [JOINT_SPEED_SCALE] * len(JOINT_NAMES)
+)
+MODE_WORDS = {
+    "z": "height",
+    "roll": "roll",
+    "pitch": "pitch",
+    "roll_rate": "roll rate",
+    "pitch_rate": "pitch rate",
+    "yaw_rate": "yaw rate",
+    "forward_speed": "forward speed",
+    "lateral_speed": "lateral speed",
+    "vertical_speed": "vertical speed",
+}
+
+
+def _heading(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def coordinates_from_robot_state(robot_state: np.ndarray) -> np.ndarray:
+    """The section's 36 coordinates of a canonical robot state (37)."""
+    robot_state = np.asarray(robot_state, dtype=float)
+    quaternion = robot_state[QUATERNION]
+    rpy = RollPitchYaw(RotationMatrix(_quaternion(quaternion))).vector()
+    turn = _heading(rpy[2]).T
+    return np.concatenate(
+        [
+            robot_state[POSITION],
+            rpy,
+            robot_state[JOINT_POSITIONS],
+            turn @ robot_state[ANGULAR_VELOCITY],
+            turn @ robot_state[LINEAR_VELOCITY],
+            robot_state[JOINT_VELOCITIES],
+        ]
+    )
+
+
+def robot_state_from_coordinates(coordinates: np.ndarray) -> np.ndarray:
+    """The canonical robot state (37) of the section's coordinates."""
+    coordinates = np.asarray(coordinates, dtype=float)
+    n = len(JOINT_NAMES)
+    rpy = coordinates[3:6]
+    quaternion = RollPitchYaw(rpy).ToQuaternion()
+    turn = _heading(rpy[2])
+    state = np.zeros(ROBOT_STATE_SIZE)
+    state[QUATERNION] = [quaternion.w(), quaternion.x(), quaternion.y(), quaternion.z()]
+    state[POSITION] = coordinates[0:3]
+    state[JOINT_POSITIONS] = coordinates[6 : 6 + n]
+    velocities = coordinates[VELOCITY_START:]
+    state[ANGULAR_VELOCITY] = turn @ velocities[0:3]
+    state[LINEAR_VELOCITY] = turn @ velocities[3:6]
+    state[JOINT_VELOCITIES] = velocities[6 : 6 + n]
+    return state
+
+
+def _quaternion(wxyz: np.ndarray):
+    from pydrake.common.eigen_geometry import Quaternion
+
+    return Quaternion(np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz))
+
+
+def mode_name(mode: np.ndarray, kept: np.ndarray) -> str:
+    """The body coordinate that moves most in `mode` (on the kept
+    coordinates; each compared on its COORDINATE_SCALES), in words; a mode
+    that is mostly the legs' says so and names the body's part too."""
+    full = np.zeros(len(COORDINATE_NAMES), dtype=complex)
+    full[np.asarray(kept)] = mode
+    scaled = np.abs(full) / COORDINATE_SCALES
+    body = [COORDINATE_NAMES.index(name) for name in MODE_WORDS]
+    strongest = body[int(np.argmax(scaled[body]))]
+    word = MODE_WORDS[COORDINATE_NAMES[strongest]]
+    if np.max(scaled) > 3.0 * scaled[strongest]:
+        joint = COORDINATE_NAMES[int(np.argmax(scaled))]
+        return f"legs ({joint}), with {word}"
+    return word
+
+
+@dataclasses.dataclass(frozen=True)
+class GaitCase:
+    """One gait to analyse: the robot, the gait and its forward speed
+    (m/s), the MPC step (ms; None: the gait's period / segments) and
+    horizon (None: the robot's), and what feeds the controller (the
+    ground truth, or the estimator with its sensors' noise off)."""
+
+    robot: str = "cheetah3"
+    gait: str = "trot"
+    speed: float = 0.5
+    mpc_dt_ms: int | None = None
+    horizon: int | None = None
+    state_source: str = "ground_truth"
+    solver: str | None = None
+    phase: float | None = None
+
+    def commands(self) -> tuple[str, float]:
+        """The scenario's command list (YAML) and the time the final
+        command's speed is reached (s). A gallop starts from a trot at
+        1 m/s, as the paper's does (diagrams/scenarios/gallop.yaml)."""
+        moving = f"{{time: 1.5, gait: {self.gait}, vx: {self.speed}}}"
+        if self.gait == "gallop":
+            return (
+                "[{time: 0.0, gait: stand}, {time: 0.5, gait: trot}, {time: 1.0, gait: trot, vx: 1.0}, "
+                f"{{time: 2.5, gait: gallop, vx: 1.0}}, {{time: 3.5, gait: gallop, vx: {self.speed}}}]",
+                3.5 + abs(self.speed - 1.0) / ACCELERATION,
+            )
+        return (
+            f"[{{time: 0.0, gait: stand}}, {{time: 0.5, gait: {self.gait}}}, {moving}]",
+            1.5 + abs(self.speed) / ACCELERATION,
+        )
+
+    def scenario_text(self, duration: float) -> str:
+        commands, _ = self.commands()
+        mpc = []
+        if self.mpc_dt_ms is not None:
+            mpc.append(f"dt: {self.mpc_dt_ms / 1e3}")
+        if self.horizon is not None:
+            mpc.append(f"horizon: {self.horizon}")
+        if self.solver is not None:
+            mpc.append(f"solver: {self.solver}")
+        estimator = "sensors: {imu: {noise: false}, encoders: {noise: false}}\n"
+        return (
+            f"robot: {self.robot}\nduration: {duration}\nlog_period: 0.01\n"
+            f"state_source: {self.state_source}\n"
+            f"command_limits: {{acceleration: {ACCELERATION}}}\n"
+            f"commands: {commands}\n"
+            + (f"controller: {{mpc: {{{', '.join(mpc)}}}}}\n" if mpc else "")
+            + (estimator if self.state_source == "estimator" else "")
+        )
+
+
+ACCELERATION = 1.0  # m/s^2: the commanded speed's ramp
+
+
+def section_phase(gait: GaitTable) -> float:
+    """The phase of the gait's cycle at which to cut its orbit: the MPC
+    step boundary farthest from every foot's touchdown and lift-off in the
+    gait table. There the feet on the ground are well on it and those in
+    the air well above it, so that a small change of the state changes no
+    foot's contact and the map is smooth (at a touchdown a change of the
+    body's height would decide whether the foot has landed yet)."""
+    events = [
+        phase % 1.0
+        for offset, duty in zip(gait.offsets, gait.duty_factors)
+        if 0.0 < duty < 1.0
+        for phase in (offset, offset + duty)
+    ]
+    if not events:
+        return 0.0
+
+    def clearance(phase: float) -> float:
+        return min(min(abs(phase - event), 1.0 - abs(phase - event)) for event in events)
+
+    boundaries = [k / gait.segments for k in range(gait.segments)]
+    return max(boundaries, key=lambda phase: (round(clearance(phase), 9), -phase))
+
+
+class GaitReturnMap:
+    """The return map of `case`'s gait (see the module docstring): call it
+    with section coordinates (36) for the coordinates a cycle later.
+    `settled` holds the coordinates at the section on the settled orbit,
+    `period` the gait's period (s) and `section_time` the section's time."""
+
+    def __init__(self, case: GaitCase, settle: float = 3.0):
+        from diagrams.runner import build_diagram, start_simulator
+        from diagrams.scenario import parse_scenario
+        from diagrams.simulated_robot import state_permutation
+
+        _, moving_at = case.commands()
+        self.case = case
+        probe = parse_scenario(case.scenario_text(1.0))
+        gait = probe.gait_library()[case.gait]
+        self.period = gait.period
+        run = build_diagram(parse_scenario(case.scenario_text(moving_at + settle + 20 * gait.period)))
+        self._run = run
+        simulator = start_simulator(run)
+        simulator.AdvanceTo(moving_at + settle)
+        context = simulator.get_context()
+        clock = run.controller.gait_clock
+        active = clock.GetOutputPort("active_gait").Eval(clock.GetMyContextFromRoot(context))
+        self.phase = section_phase(gait) if case.phase is None else case.phase
+        cycles = math.ceil((float(context.get_time()) - active.cycle_start) / self.period - self.phase - 1e-9)
+        step = run.scenario.plant_time_step
+        self.section_time = round((active.cycle_start + (cycles + self.phase) * self.period) / step) * step
+        simulator.AdvanceTo(self.section_time)
+        self._section = simulator.get_context().Clone()
+        self._plant = run.station.robot.plant
+        self._model = run.station.robot.model
+        self._rows = state_permutation(self._plant, self._model)[0]
+        self.settled = self._coordinates(self._section)
+
+    def _coordinates(self, root_context) -> np.ndarray:
+        plant_context = self._plant.GetMyContextFromRoot(root_context)
+        model_state = self._plant.GetPositionsAndVelocities(plant_context, self._model)
+        return coordinates_from_robot_state(model_state[self._rows])
+
+    def _start(self, coordinates: np.ndarray) -> Simulator:
+        context = self._section.Clone()
+        model_state = np.zeros(len(self._rows))
+        model_state[self._rows] = robot_state_from_coordinates(coordinates)
+        plant_context = self._plant.GetMyMutableContextFromRoot(context)
+        self._plant.SetPositionsAndVelocities(plant_context, self._model, model_state)
+        simulator = Simulator(self._run.diagram, context)
+        simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # mid-run, not starting
+        return simulator
+
+    def __call__(self, coordinates: np.ndarray) -> np.ndarray:
+        return self.cycles(coordinates, 1)[-1]
+
+    def cycles(self, coordinates: np.ndarray, count: int) -> np.ndarray:
+        """(count + 1, 36): the coordinates at the section and at each of
+        the next `count` sections of one continuous simulation from them
+        (the controller's memory carried from cycle to cycle)."""
+        simulator = self._start(coordinates)
+        sections = [np.asarray(coordinates, dtype=float).copy()]
+        for cycle in range(1, count + 1):
+            simulator.AdvanceTo(self.section_time + cycle * self.period)
+            sections.append(self._coordinates(simulator.get_context()))
+        return np.array(sections)
+
+
+def finite_difference_steps(kept: np.ndarray, fraction: float = 0.01) -> np.ndarray:
+    """A central difference's step per kept coordinate: `fraction` of its
+    COORDINATE_SCALES (0.1 mm, 0.2 mrad, 1 mm/s ... at 0.01)."""
+    return fraction * COORDINATE_SCALES[np.asarray(kept)]
+
+
+@dataclasses.dataclass(frozen=True)
+class ModeDecay:
+    """A perturbation along a mode left to run: its amplitude on the mode
+    at each section (the mode's coordinate in the eigenvector basis) and
+    the measured factor a cycle (least squares on its logarithm)."""
+
+    amplitudes: np.ndarray
+    factor: float
+
+
+def mode_decay(
+    return_map: GaitReturnMap,
+    fixed_point: np.ndarray,
+    kept: np.ndarray,
+    modes: np.ndarray,
+    index: int = 0,
+    cycles: int = 4,
+    size: float = 0.1,
+) -> ModeDecay:
+    """Starts at the fixed point moved along mode `index` (its real part,
+    scaled so that its largest coordinate is `size` of that coordinate's
+    COORDINATE_SCALES) and runs `cycles` cycles in one simulation; the
+    mode's amplitude at each section is its coordinate in the basis of
+    `modes` (the other modes' parts, excited by what the linear map leaves
+    out, are separated from it), and `factor` its growth a cycle."""
+    kept = np.asarray(kept)
+    direction = np.real(modes[:, index])
+    if np.max(np.abs(direction)) < 1e-12:
+        direction = np.imag(modes[:, index])
+    scaled = np.abs(direction) / COORDINATE_SCALES[kept]
+    start = np.asarray(fixed_point, dtype=float).copy()
+    start[kept] += size * direction / np.max(scaled)
+    sections = return_map.cycles(start, cycles)
+    deviations = sections[:, kept] - np.asarray(fixed_point)[kept]
+    amplitudes = np.abs(np.linalg.solve(modes, deviations.T)[index])
+    slope = np.polyfit(np.arange(len(amplitudes)), np.log(np.maximum(amplitudes, 1e-300)), 1)[0]
+    return ModeDecay(amplitudes, float(np.exp(slope)))

@@ -1,0 +1,218 @@
+"""The gaits' stride maps and Floquet multipliers, on the full closed loop.
+
+For each gait case (analysis.gait_orbit.GaitCase: robot, gait, speed, MPC
+step and horizon, ground truth or estimator), on the MultibodyPlant with
+the whole controller: the return map from one cycle to the next at a fixed
+phase (analysis.gait_orbit.GaitReturnMap), its fixed point (the chord
+method from the settled orbit), its Jacobian by central differences
+(analysis.stride_map; x, y and yaw, which the robot's motion on flat ground
+does not depend on, taken out) and its eigenvalues, the Floquet
+multipliers. Each is validated: a perturbation along the dominant mode,
+left to run for VALIDATION_CYCLES cycles in one simulation, grows or decays
+a cycle by the measured factor, to hold against the dominant multiplier
+(agreement within 20 %).
+
+A multiplier is what a small perturbation along its mode is multiplied by
+each gait cycle: inside the unit circle (|lambda| < 1) it dies out, the
+smaller the faster (0.1: a tenth is left after a cycle); outside, it grows
+until the robot falls or settles into another motion; a negative or
+complex multiplier alternates or rotates from cycle to cycle. The mode is
+named by the body coordinate that moves most in it.
+
+The cases run in parallel on Dask (analysis.sweep.SweepRunner; local by
+default, --scheduler ADDRESS for a cluster), resume from their results file
+(OUT/stride_maps.csv; each case's Jacobian and modes in OUT/stride_maps/),
+and the table is OUT/stride_maps.md.
+
+  .venv/bin/python analysis/gait_stride_maps.py [--out analysis/results] [--workers 2] [--cases trot_0.5 ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from analysis.gait_orbit import (
+    COORDINATE_SCALES,
+    NEUTRAL,
+    GaitCase,
+    GaitReturnMap,
+    finite_difference_steps,
+    mode_decay,
+    mode_name,
+)
+from analysis.stride_map import stride_map
+from analysis.sweep import SweepRunner, open_client, point_key
+
+# the paper's speed of each gait (the pronk's in place, the pace's the
+# scenario's) and another within its envelope
+GAIT_CASES: dict[str, GaitCase] = {
+    f"{robot}_{gait}_{speed:g}": GaitCase(robot, gait, speed)
+    for robot, gait, speed in (
+        ("cheetah3", "trot", 0.5),
+        ("cheetah3", "trot", 1.0),
+        ("cheetah3", "bound", 1.0),
+        ("cheetah3", "bound", 2.5),
+        ("cheetah3", "pace", 0.5),
+        ("cheetah3", "pace", 1.0),
+        ("cheetah3", "pronk", 0.0),
+        ("cheetah3", "pronk", 0.5),
+        ("cheetah3", "gallop", 2.0),
+        ("cheetah3", "gallop", 3.0),
+        ("mini_cheetah", "trot", 0.5),
+        ("go1", "trot", 0.5),
+    )
+}
+DIFFERENCE_FRACTION = 0.01  # of each coordinate's scale: 0.1 mm, 0.2 mrad, 1 mm/s ...
+FIXED_POINT_TOLERANCE = 1e-4  # of each coordinate's scale
+VALIDATION_CYCLES = 4
+VALIDATION_SIZE = 0.1  # the perturbation's largest coordinate, of its scale
+AGREEMENT = 0.2  # the validation's factor within 20 % of the dominant multiplier's modulus
+
+
+def analyse(case: GaitCase, results: Path | None = None) -> dict:
+    """One case's stride map and its validation, as a row of the table;
+    the Jacobian, fixed point and modes saved as results/stride_maps/KEY.npz
+    when `results` (a folder) is given."""
+    started = time.perf_counter()
+    return_map = GaitReturnMap(case)
+    kept = np.array([i for i in range(len(return_map.settled)) if i not in NEUTRAL])
+    result = stride_map(
+        return_map,
+        return_map.settled,
+        neutral=NEUTRAL,
+        step=finite_difference_steps(kept, DIFFERENCE_FRACTION),
+        tolerance=FIXED_POINT_TOLERANCE * COORDINATE_SCALES[kept],
+        iterations=8,
+    )
+    residual = (return_map(result.fixed_point) - result.fixed_point)[kept] / COORDINATE_SCALES[kept]
+    decay = mode_decay(
+        return_map, result.fixed_point, kept, result.modes, cycles=VALIDATION_CYCLES, size=VALIDATION_SIZE
+    )
+    dominant = result.dominant
+    row = {
+        **dataclasses.asdict(case),
+        "phase": return_map.phase,
+        "period": return_map.period,
+        "dominant": abs(dominant),
+        "dominant_angle_deg": float(np.degrees(np.angle(dominant))),
+        "mode": mode_name(result.modes[:, 0], kept),
+        "second": abs(result.multipliers[1]),
+        "second_mode": mode_name(result.modes[:, 1], kept),
+        "multipliers": json.dumps([[round(m.real, 5), round(m.imag, 5)] for m in result.multipliers[:8]]),
+        "residual": float(np.max(np.abs(residual))),
+        "validation_factor": decay.factor,
+        "validation_amplitudes": json.dumps([float(a) for a in decay.amplitudes]),
+        "agrees": bool(abs(decay.factor - abs(dominant)) <= AGREEMENT * abs(dominant)),
+        "seconds": time.perf_counter() - started,
+    }
+    if results is not None:
+        folder = Path(results) / "stride_maps"
+        folder.mkdir(parents=True, exist_ok=True)
+        np.savez(
+            folder / f"{case_name(case)}.npz",
+            jacobian=result.jacobian,
+            fixed_point=result.fixed_point,
+            kept=result.kept,
+            multipliers=result.multipliers,
+            modes=result.modes,
+        )
+    return row
+
+
+def case_name(case: GaitCase) -> str:
+    """A file name for the case: robot, gait and speed, and any MPC step,
+    horizon or estimator it names."""
+    parts = [case.robot, case.gait, f"{case.speed:g}"]
+    if case.mpc_dt_ms is not None:
+        parts.append(f"dt{case.mpc_dt_ms}ms")
+    if case.horizon is not None:
+        parts.append(f"k{case.horizon}")
+    if case.state_source != "ground_truth":
+        parts.append(case.state_source)
+    return "_".join(parts)
+
+
+def analyse_point(base: dict, point: dict) -> dict:
+    """A worker's task (analysis.sweep.SweepRunner): the case of `point`."""
+    fields = {field.name for field in dataclasses.fields(GaitCase)}
+    case = GaitCase(**{name: value for name, value in point.items() if name in fields})
+    return {**point, "key": point_key(point), **analyse(case, base.get("results"))}
+
+
+def case_point(case: GaitCase) -> dict:
+    """The sweep point of a case: its fields that differ from the defaults."""
+    default = GaitCase()
+    return {name: value for name, value in dataclasses.asdict(case).items() if value != getattr(default, name)} | {
+        "robot": case.robot,
+        "gait": case.gait,
+        "speed": case.speed,
+    }
+
+
+def run_cases(cases: list[GaitCase], table: Path, client) -> pd.DataFrame:
+    """The rows of `cases` (computed where not yet in `table`)."""
+    points = [case_point(case) for case in cases]
+    base = {"results": str(table.parent)}
+    rows = SweepRunner(base, points, table, task=analyse_point).run(client=client)
+    return rows[rows["key"].astype(str).isin({point_key(point) for point in points})]
+
+
+def multiplier_table(rows: pd.DataFrame) -> str:
+    """The markdown table of the cases' dominant multipliers and their
+    validation."""
+    lines = [
+        "| robot | gait | speed (m/s) | section phase | dominant multiplier | its mode | second | "
+        "simulated factor a cycle | agree (20 %) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, row in rows.iterrows():
+        angle = row["dominant_angle_deg"]
+        turn = "" if abs(angle) < 0.5 else f" at {angle:+.0f} deg"
+        lines.append(
+            f"| {row['robot']} | {row['gait']} | {row['speed']:g} | {row['phase']:.2f} | "
+            f"{row['dominant']:.3f}{turn} | {row['mode']} | {row['second']:.3f} ({row['second_mode']}) | "
+            f"{row['validation_factor']:.3f} | {'yes' if row['agrees'] else 'no'} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+EXPLANATION = (
+    "A multiplier is what a small perturbation along its mode is multiplied by each gait cycle: inside the\n"
+    "unit circle it dies out (0.1: a tenth of it is left a cycle later), outside it grows until the robot\n"
+    "falls or settles into another motion; an angle means it turns from cycle to cycle (180 deg: it changes\n"
+    "sign). The mode is the body coordinate that moves most in it."
+)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="analysis/results")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--scheduler", default=None, help="a Dask scheduler's address (default: a local cluster)")
+    parser.add_argument("--cases", nargs="+", default=list(GAIT_CASES), choices=list(GAIT_CASES))
+    args = parser.parse_args()
+    out = Path(args.out)
+    client, cluster = open_client(args.scheduler, args.workers)
+    try:
+        print("stride maps: each gait's fixed point, multipliers and a perturbation along its dominant mode")
+        rows = run_cases([GAIT_CASES[name] for name in args.cases], out / "stride_maps.csv", client)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    table = multiplier_table(rows)
+    (out / "stride_maps.md").write_text(table + "\n" + EXPLANATION + "\n")
+    print(table)
+    print(EXPLANATION)
+    print(f"wrote {out}/stride_maps.md")
+
+
+if __name__ == "__main__":
+    main()
