@@ -3,22 +3,28 @@ MultibodyPlant with the whole controller, from a state at a fixed phase to
 the state at the same phase a cycle later.
 
 The section is a fixed phase of the gait cycle (section_phase: the MPC
-sample instant farthest from every foot's touchdown and lift-off), reached after the robot has walked at the commanded speed for `settle`
-seconds. Its coordinates (COORDINATE_NAMES, 36) are the plant's: the body's
+sample instant farthest from every foot's touchdown and lift-off), reached
+after the robot has walked at the commanded speed for `settle` seconds.
+Its first coordinates (PLANT_COORDINATES, 36) are the plant's: the body's
 position and Z-Y-X angles, the joint angles, the body's angular and linear
 velocity in its heading frame (the frame turned by the body's yaw), and the
 joint speeds. Expressed in the heading frame, x, y and yaw enter nothing
 the robot does on flat ground (the reference starts at the measured state,
 Sec. IV-B): they are the neutral coordinates (NEUTRAL).
 
+The leg controller's real-valued memory (MEMORY_PARTS: the torques held
+for the next tick, where the swing feet lifted off, the contact detector's
+filters and ground plane) carries a perturbation from one cycle into the
+next as the plant's state does, so it is part of the coordinates too (its
+world points relative to the body, in the heading frame). What is left out
+is the plan in use for the section's first tick (the MPC replans at the
+section) and the decisions (contact, schedule), which are the orbit's: the
+validation (`mode_decay`, a perturbation left to run for several cycles in
+one simulation) measures whether anything left out matters.
+
 One evaluation of the map clones the context at the section, puts the
-plant in the given state and advances the whole diagram one gait period:
-the controller's memory at the section (the torques held for the first
-tick, the swing legs' lift-off points, the plan in use until the MPC's
-first update) is the orbit's, as on the orbit itself; what the memory adds
-to a perturbation that has run for cycles is what the validation
-(`mode_decay`, a perturbation left to run for several cycles in one
-simulation) measures.
+plant and the memory in the given state and advances the whole diagram one
+gait period.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import InitializeParams, Simulator
 
 from cheetah3.gait.gait_table import GaitTable
-from cheetah3.robot.robot_description import JOINT_NAMES
+from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS
 from cheetah3.robot.robot_state import (
     ANGULAR_VELOCITY,
     JOINT_POSITIONS,
@@ -41,23 +47,23 @@ from cheetah3.robot.robot_state import (
     QUATERNION,
     ROBOT_STATE_SIZE,
 )
+from cheetah3.signals import DetectorStateVector, LegStateVector, TickMemoryVector
 
 BODY_POSITIONS = ("x", "y", "z", "roll", "pitch", "yaw")
 BODY_VELOCITIES = ("roll_rate", "pitch_rate", "yaw_rate", "forward_speed", "lateral_speed", "vertical_speed")
-COORDINATE_NAMES: tuple[str, ...] = (
+PLANT_COORDINATES: tuple[str, ...] = (
     *BODY_POSITIONS,
     *(f"{joint}_angle" for joint in JOINT_NAMES),
     *BODY_VELOCITIES,
     *(f"{joint}_speed" for joint in JOINT_NAMES),
 )
-NEUTRAL: tuple[int, ...] = tuple(COORDINATE_NAMES.index(name) for name in ("x", "y", "yaw"))
 VELOCITY_START = len(BODY_POSITIONS) + len(JOINT_NAMES)
 # a typical size of each coordinate's motion on a gait (m, rad, m/s, rad/s):
 # the scale on which a mode's coordinates are compared, its perturbation
 # sized and its finite differences taken
 POSITION_SCALE, ANGLE_SCALE, JOINT_SCALE = 0.01, 0.02, 0.02
 RATE_SCALE, SPEED_SCALE, JOINT_SPEED_SCALE = 0.2, 0.1, 0.5
-COORDINATE_SCALES = np.array(
+PLANT_SCALES = np.array(
     [POSITION_SCALE] * 3
     + [ANGLE_SCALE] * 3
     + [JOINT_SCALE] * len(JOINT_NAMES)
@@ -65,6 +71,60 @@ COORDINATE_SCALES = np.array(
     + [SPEED_SCALE] * 3
     + [JOINT_SPEED_SCALE] * len(JOINT_NAMES)
 )
+
+
+def _detector(field: str) -> slice:
+    """Where the contact detector's `field` lies in the TickMemoryVector."""
+    start = TickMemoryVector.slice("detector").start
+    part = DetectorStateVector.slice(field)
+    return slice(start + part.start, start + part.stop)
+
+
+@dataclasses.dataclass(frozen=True)
+class MemoryPart:
+    """A part of the leg controller's memory that the section's coordinates
+    hold: the `entries` of its discrete state `group` (LegController.
+    state_group), their scale, and their kind: "values" as they are,
+    "world_points" (3 a point) held relative to the body's position in its
+    heading frame, "ground_plane" (a, b, c of z = a + b x + c y) held as the
+    plane's height below the body and its slopes along the heading frame's
+    axes; so that the orbit repeats in them as the robot moves on."""
+
+    name: str
+    group: str
+    entries: slice
+    scale: float
+    kind: str = "values"
+
+    @property
+    def size(self) -> int:
+        return self.entries.stop - self.entries.start
+
+
+# The leg controller's real-valued memory: what its outputs hold for the
+# next tick (the torques the plant applies until the tick after the
+# section; the contact probabilities and the ground plane the MPC reads)
+# and what it carries between ticks (where the swing feet lifted off and
+# the standing feet stood, the detector's last joint speeds and filtered
+# accelerations). Its decisions (contact, schedule) are those of the orbit.
+MEMORY_PARTS: tuple[MemoryPart, ...] = (
+    MemoryPart("held_torque", "joint_torques", slice(0, NUM_JOINTS), 5.0),
+    MemoryPart("published_contact_probability", "leg_state", LegStateVector.slice("probability"), 0.1),
+    MemoryPart(
+        "published_ground_plane", "leg_state", LegStateVector.slice("ground_plane"), POSITION_SCALE, "ground_plane"
+    ),
+    MemoryPart("liftoff_point", "tick_memory", TickMemoryVector.slice("liftoff"), POSITION_SCALE, "world_points"),
+    MemoryPart("contact_probability", "tick_memory", _detector("probability"), 0.1),
+    MemoryPart("stood_point", "tick_memory", _detector("stood"), POSITION_SCALE, "world_points"),
+    MemoryPart("ground_plane", "tick_memory", _detector("plane"), POSITION_SCALE, "ground_plane"),
+    MemoryPart("last_joint_speed", "tick_memory", _detector("velocity"), JOINT_SPEED_SCALE),
+    MemoryPart("filtered_joint_acceleration", "tick_memory", _detector("acceleration"), 20.0),
+)
+COORDINATE_NAMES: tuple[str, ...] = PLANT_COORDINATES + tuple(
+    f"{part.name}[{i}]" for part in MEMORY_PARTS for i in range(part.size)
+)
+COORDINATE_SCALES = np.concatenate([PLANT_SCALES, *[np.full(part.size, part.scale) for part in MEMORY_PARTS]])
+NEUTRAL: tuple[int, ...] = tuple(COORDINATE_NAMES.index(name) for name in ("x", "y", "yaw"))
 MODE_WORDS = {
     "z": "height",
     "roll": "roll",
@@ -84,7 +144,8 @@ def _heading(yaw: float) -> np.ndarray:
 
 
 def coordinates_from_robot_state(robot_state: np.ndarray) -> np.ndarray:
-    """The section's 36 coordinates of a canonical robot state (37)."""
+    """The section's plant coordinates (PLANT_COORDINATES, 36) of a
+    canonical robot state (37)."""
     robot_state = np.asarray(robot_state, dtype=float)
     quaternion = robot_state[QUATERNION]
     rpy = RollPitchYaw(RotationMatrix(_quaternion(quaternion))).vector()
@@ -102,7 +163,8 @@ def coordinates_from_robot_state(robot_state: np.ndarray) -> np.ndarray:
 
 
 def robot_state_from_coordinates(coordinates: np.ndarray) -> np.ndarray:
-    """The canonical robot state (37) of the section's coordinates."""
+    """The canonical robot state (37) of the section's plant coordinates
+    (the first 36 of `coordinates`)."""
     coordinates = np.asarray(coordinates, dtype=float)
     n = len(JOINT_NAMES)
     rpy = coordinates[3:6]
@@ -136,8 +198,9 @@ def mode_name(mode: np.ndarray, kept: np.ndarray) -> str:
     strongest = body[int(np.argmax(scaled[body]))]
     word = MODE_WORDS[COORDINATE_NAMES[strongest]]
     if np.max(scaled) > 3.0 * scaled[strongest]:
-        joint = COORDINATE_NAMES[int(np.argmax(scaled))]
-        return f"legs ({joint}), with {word}"
+        other = COORDINATE_NAMES[int(np.argmax(scaled))]
+        where = "legs" if other in PLANT_COORDINATES else "controller memory"
+        return f"{where} ({other}), with {word}"
     return word
 
 
@@ -219,11 +282,40 @@ def section_phase(gait: GaitTable) -> float:
     return max(boundaries, key=lambda phase: (round(clearance(phase), 9), -phase))
 
 
+def _body_relative(part: MemoryPart, values: np.ndarray, plant: np.ndarray) -> np.ndarray:
+    """A memory part's coordinates: its `values` as the controller holds
+    them, relative to the body where its kind says (plant: the plant's
+    coordinates)."""
+    turn = _heading(plant[5])
+    if part.kind == "world_points":
+        return ((values.reshape(-1, 3) - plant[0:3]) @ turn).ravel()
+    if part.kind == "ground_plane":
+        height = values[0] + values[1] * plant[0] + values[2] * plant[1]
+        return np.concatenate([[height], turn[:2, :2].T @ values[1:3]])
+    return np.asarray(values, dtype=float).copy()
+
+
+def _world(part: MemoryPart, coordinates: np.ndarray, plant: np.ndarray) -> np.ndarray:
+    """The values the controller holds of a memory part's coordinates
+    (the inverse of _body_relative)."""
+    turn = _heading(plant[5])
+    if part.kind == "world_points":
+        return (coordinates.reshape(-1, 3) @ turn.T + plant[0:3]).ravel()
+    if part.kind == "ground_plane":
+        slopes = turn[:2, :2] @ coordinates[1:3]
+        return np.concatenate([[coordinates[0] - slopes[0] * plant[0] - slopes[1] * plant[1]], slopes])
+    return np.asarray(coordinates, dtype=float).copy()
+
+
 class GaitReturnMap:
     """The return map of `case`'s gait (see the module docstring): call it
-    with section coordinates (36) for the coordinates a cycle later.
+    with section coordinates (COORDINATE_NAMES) for the coordinates a cycle later.
     `settled` holds the coordinates at the section on the settled orbit,
-    `period` the gait's period (s) and `section_time` the section's time."""
+    `period` the gait's period (s) and `section_time` the section's time,
+    a plant step's: the state there is the one the step starts from (the
+    simulation is stopped half a step before it, where nothing happens: at
+    the instant itself a rounding error would decide whether the step had
+    been taken yet)."""
 
     def __init__(self, case: GaitCase, settle: float = 3.0):
         from diagrams.runner import build_diagram, start_simulator
@@ -246,24 +338,44 @@ class GaitReturnMap:
         cycles = math.ceil((float(context.get_time()) - active.cycle_start) / self.period - self.phase - 1e-9)
         step = run.scenario.plant_time_step
         self.section_time = round((active.cycle_start + (cycles + self.phase) * self.period) / step) * step
-        simulator.AdvanceTo(self.section_time)
+        self._half_step = 0.5 * step
+        simulator.AdvanceTo(self.section_time - self._half_step)
         self._section = simulator.get_context().Clone()
         self._plant = run.station.robot.plant
         self._model = run.station.robot.model
         self._rows = state_permutation(self._plant, self._model)[0]
+        self._legs = run.controller.leg_controller
         self.settled = self._coordinates(self._section)
 
     def _coordinates(self, root_context) -> np.ndarray:
         plant_context = self._plant.GetMyContextFromRoot(root_context)
         model_state = self._plant.GetPositionsAndVelocities(plant_context, self._model)
-        return coordinates_from_robot_state(model_state[self._rows])
+        plant = coordinates_from_robot_state(model_state[self._rows])
+        legs = self._legs.GetMyContextFromRoot(root_context)
+        memory = [
+            _body_relative(
+                part, legs.get_discrete_state(self._legs.state_group(part.group)).get_value()[part.entries], plant
+            )
+            for part in MEMORY_PARTS
+        ]
+        return np.concatenate([plant, *memory])
 
     def _start(self, coordinates: np.ndarray) -> Simulator:
+        coordinates = np.asarray(coordinates, dtype=float)
         context = self._section.Clone()
         model_state = np.zeros(len(self._rows))
         model_state[self._rows] = robot_state_from_coordinates(coordinates)
         plant_context = self._plant.GetMyMutableContextFromRoot(context)
         self._plant.SetPositionsAndVelocities(plant_context, self._model, model_state)
+        legs = self._legs.GetMyMutableContextFromRoot(context)
+        start = len(PLANT_COORDINATES)
+        for part in MEMORY_PARTS:
+            values = _world(part, coordinates[start : start + part.size], coordinates)
+            group = legs.get_mutable_discrete_state(self._legs.state_group(part.group))
+            held = group.get_value().copy()
+            held[part.entries] = values
+            group.SetFromVector(held)
+            start += part.size
         simulator = Simulator(self._run.diagram, context)
         simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # mid-run, not starting
         return simulator
@@ -272,13 +384,13 @@ class GaitReturnMap:
         return self.cycles(coordinates, 1)[-1]
 
     def cycles(self, coordinates: np.ndarray, count: int) -> np.ndarray:
-        """(count + 1, 36): the coordinates at the section and at each of
+        """(count + 1, coordinates): the coordinates at the section and at each of
         the next `count` sections of one continuous simulation from them
         (the controller's memory carried from cycle to cycle)."""
         simulator = self._start(coordinates)
         sections = [np.asarray(coordinates, dtype=float).copy()]
         for cycle in range(1, count + 1):
-            simulator.AdvanceTo(self.section_time + cycle * self.period)
+            simulator.AdvanceTo(self.section_time + cycle * self.period - self._half_step)
             sections.append(self._coordinates(simulator.get_context()))
         return np.array(sections)
 
@@ -287,6 +399,9 @@ def finite_difference_steps(kept: np.ndarray, fraction: float = 0.01) -> np.ndar
     """A central difference's step per kept coordinate: `fraction` of its
     COORDINATE_SCALES (0.1 mm, 0.2 mrad, 1 mm/s ... at 0.01)."""
     return fraction * COORDINATE_SCALES[np.asarray(kept)]
+
+
+NOISE_FLOOR = 1e-4  # of the perturbation's start: where a decaying mode's fit stops
 
 
 @dataclasses.dataclass(frozen=True)
@@ -324,5 +439,8 @@ def mode_decay(
     sections = return_map.cycles(start, cycles)
     deviations = sections[:, kept] - np.asarray(fixed_point)[kept]
     amplitudes = np.abs(np.linalg.solve(modes, deviations.T)[index])
-    slope = np.polyfit(np.arange(len(amplitudes)), np.log(np.maximum(amplitudes, 1e-300)), 1)[0]
+    # a decaying mode soon reaches what the rounding of a cycle's
+    # simulation leaves (1e-6 of the start and below): fitted until then
+    fitted = amplitudes[: max(2, int(np.argmax(amplitudes < NOISE_FLOOR * amplitudes[0])) or len(amplitudes))]
+    slope = np.polyfit(np.arange(len(fitted)), np.log(fitted), 1)[0]
     return ModeDecay(amplitudes, float(np.exp(slope)))

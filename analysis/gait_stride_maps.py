@@ -69,8 +69,9 @@ GAIT_CASES: dict[str, GaitCase] = {
         ("go1", "trot", 0.5),
     )
 }
-DIFFERENCE_FRACTION = 0.01  # of each coordinate's scale: 0.1 mm, 0.2 mrad, 1 mm/s ...
+DIFFERENCE_FRACTION = 0.002  # of each coordinate's scale: 20 um, 40 urad, 0.2 mm/s ... (0.01 was past the linear range of the Mini Cheetah's map: 0.146 for 0.091)
 FIXED_POINT_TOLERANCE = 1e-4  # of each coordinate's scale
+FIXED_POINT_ITERATIONS = 8
 VALIDATION_CYCLES = 4
 VALIDATION_SIZE = 0.1  # the perturbation's largest coordinate, of its scale
 AGREEMENT = 0.2  # the validation's factor within 20 % of the dominant multiplier's modulus
@@ -83,14 +84,26 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
     started = time.perf_counter()
     return_map = GaitReturnMap(case)
     kept = np.array([i for i in range(len(return_map.settled)) if i not in NEUTRAL])
-    result = stride_map(
-        return_map,
-        return_map.settled,
-        neutral=NEUTRAL,
-        step=finite_difference_steps(kept, DIFFERENCE_FRACTION),
-        tolerance=FIXED_POINT_TOLERANCE * COORDINATE_SCALES[kept],
-        iterations=8,
-    )
+    try:
+        result = stride_map(
+            return_map,
+            return_map.settled,
+            neutral=NEUTRAL,
+            step=finite_difference_steps(kept, DIFFERENCE_FRACTION),
+            tolerance=FIXED_POINT_TOLERANCE * COORDINATE_SCALES[kept],
+            iterations=FIXED_POINT_ITERATIONS,
+        )
+    except ValueError as error:  # no period-one orbit near the settled motion: a row that says so
+        settled_return = return_map(return_map.settled) - return_map.settled
+        return {
+            **dataclasses.asdict(case),
+            "phase": return_map.phase,
+            "period": return_map.period,
+            "error": str(error),
+            "residual": float(np.max(np.abs(settled_return[kept]) / COORDINATE_SCALES[kept])),
+            "agrees": False,
+            "seconds": time.perf_counter() - started,
+        }
     residual = (return_map(result.fixed_point) - result.fixed_point)[kept] / COORDINATE_SCALES[kept]
     decay = mode_decay(
         return_map, result.fixed_point, kept, result.modes, cycles=VALIDATION_CYCLES, size=VALIDATION_SIZE
@@ -173,6 +186,13 @@ def multiplier_table(rows: pd.DataFrame) -> str:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, row in rows.iterrows():
+        if isinstance(row.get("error"), str):
+            lines.append(
+                f"| {row['robot']} | {row['gait']} | {row['speed']:g} | {row['phase']:.2f} | "
+                f"no fixed point: {row['error']} (the settled motion returns within {row['residual']:.2g} "
+                "of the coordinates' scales) | | | | no |"
+            )
+            continue
         angle = row["dominant_angle_deg"]
         turn = "" if abs(angle) < 0.5 else f" at {angle:+.0f} deg"
         lines.append(

@@ -15,6 +15,7 @@ import numpy as np
 from cheetah3 import _core
 
 NUM_LEGS = 4
+EVENT_TIME_TOLERANCE = 1e-9  # s: an event's instant, rounded either way, counts as the new phase's (the core's too)
 
 
 @dataclasses.dataclass
@@ -87,8 +88,10 @@ class GaitTable:
         return (1.0 - self._duty) * self.period
 
     def cycle_progress(self, t: float) -> np.ndarray:
-        """(4,) fraction of the cycle since each leg's stance began."""
-        return (t / self.period - self._offsets) % 1.0
+        """(4,) fraction of the cycle since each leg's stance began (an
+        event's own instant counts as the new phase's start, within 1 ns,
+        as the core's schedule counts it)."""
+        return ((t + EVENT_TIME_TOLERANCE) / self.period - self._offsets) % 1.0
 
     def contact_state(self, t: float) -> np.ndarray:
         """(4,) 1.0 for legs scheduled in stance at time t, else 0.0."""

@@ -133,6 +133,24 @@ class LegController(LeafSystem):
         self.DeclareStateOutputPort("swing_targets", self._swing_targets)
         self.DeclareStateOutputPort("foot_forces", self._foot_forces)
 
+    def state_group(self, name: str):
+        """The index of the discrete state group `name`: one of
+        "joint_torques", "leg_state", "swing_targets", "foot_forces" (the
+        outputs' held values), "tick_memory" (TickMemoryVector) and
+        "non_finite_ticks"; for analyses that read or set the controller's
+        memory in a context (analysis.gait_orbit)."""
+        groups = {
+            "joint_torques": self._torques,
+            "leg_state": self._leg_state,
+            "swing_targets": self._swing_targets,
+            "foot_forces": self._foot_forces,
+            "tick_memory": self._memory,
+            "non_finite_ticks": self._non_finite,
+        }
+        if name not in groups:
+            raise ValueError(f"LegController has no state group {name!r}; it has {', '.join(groups)}")
+        return groups[name]
+
     def non_finite_ticks(self, context) -> int:
         """How many ticks found the robot state or the plan not finite (and
         held the joints damped instead), in the root `context`."""

@@ -6,8 +6,17 @@
 namespace cheetah3 {
 namespace {
 
+// A foot's event (touchdown, lift-off) falls on a control tick, t a whole
+// number of ticks since the cycle's start; t / period - offset then lands a
+// rounding error either side of a whole number, and the tick would count as
+// the end of one phase in one cycle and as the start of the next in
+// another (a touchdown a tick late every few cycles, an orbit that does not
+// repeat). The tolerance, far above the rounding error and far below a
+// tick, makes the event's tick the new phase's first, every cycle.
+constexpr double kEventTimeTolerance = 1e-9;  // s
+
 double CycleProgress(const GaitTiming& timing, int leg, double t) {
-  const double x = t / timing.period - timing.offsets[leg];
+  const double x = (t + kEventTimeTolerance) / timing.period - timing.offsets[leg];
   return x - std::floor(x);
 }
 

@@ -1,0 +1,77 @@
+"""The gaits' stride maps on the full closed loop (analysis.gait_orbit,
+analysis.gait_stride_maps): the section's coordinates, its phase, the
+neutrality of x, y and yaw, and the Cheetah 3's trot's multipliers held to
+a perturbation left to run in simulation."""
+
+import numpy as np
+import pytest
+
+from analysis.gait_orbit import (
+    COORDINATE_SCALES,
+    NEUTRAL,
+    PLANT_COORDINATES,
+    GaitCase,
+    GaitReturnMap,
+    coordinates_from_robot_state,
+    robot_state_from_coordinates,
+    section_phase,
+)
+from analysis.gait_stride_maps import AGREEMENT, analyse
+from cheetah3.gait.gait_table import GAITS
+from cheetah3.robot.robot_state import LINEAR_VELOCITY
+
+
+def test_the_sections_coordinates_and_the_robot_state_convert_both_ways():
+    rng = np.random.default_rng(3)
+    coordinates = rng.normal(size=len(PLANT_COORDINATES)) * 0.3
+    coordinates[PLANT_COORDINATES.index("yaw")] = 2.5  # far from zero, where the heading frame matters
+    state = robot_state_from_coordinates(coordinates)
+    np.testing.assert_allclose(coordinates_from_robot_state(state), coordinates, atol=1e-12)
+    # the heading frame: a forward speed along the body's heading is world (cos, sin) yaw
+    forward = np.zeros(len(PLANT_COORDINATES))
+    forward[PLANT_COORDINATES.index("yaw")] = np.pi / 2
+    forward[PLANT_COORDINATES.index("forward_speed")] = 1.0
+    np.testing.assert_allclose(robot_state_from_coordinates(forward)[LINEAR_VELOCITY], [0.0, 1.0, 0.0], atol=1e-12)
+
+
+@pytest.mark.parametrize(("gait", "phase"), [("trot", 0.2), ("pace", 0.2), ("pronk", 0.6), ("bound", 0.1)])
+def test_the_section_lies_between_the_feet_events(gait, phase):
+    """Trot and pace: 0.2 of a cycle from each pair's touchdown at 0 and
+    0.5; the pronk: in its flight (stance 0 to 0.3); the bound: 0.1 of a
+    cycle from the hind touchdown at 0 and the front lift-off at 0.8 (the
+    boundaries 0.1 apart, none farther)."""
+    assert section_phase(GAITS[gait]) == pytest.approx(phase)
+
+
+@pytest.fixture(scope="module")
+def trot():
+    return analyse(GaitCase("cheetah3", "trot", 0.5))
+
+
+def test_the_trots_dominant_multiplier_is_what_a_perturbation_along_its_mode_does(trot):
+    """The trot at 0.5 m/s on ground truth: a perturbation along the
+    dominant mode shrinks a cycle by the dominant multiplier's modulus
+    (within 20 %), and that multiplier is the recorded analysis's
+    (analysis/results/stride_maps.md: 0.103, the body's height) within
+    0.01; the fixed point returns within 1e-4 of each coordinate's scale."""
+    assert trot["residual"] < 1e-4
+    assert trot["dominant"] == pytest.approx(0.103, abs=0.01)
+    assert trot["mode"] == "height"
+    assert abs(trot["validation_factor"] - trot["dominant"]) <= AGREEMENT * trot["dominant"]
+    assert trot["agrees"]
+    assert trot["second"] < trot["dominant"] < 1.0  # stable, every mode
+
+
+def test_x_y_and_yaw_are_neutral():
+    """The robot moved and turned at the section returns, on the other
+    coordinates, to where it does unmoved (the heading frame carries its
+    velocities with the turn)."""
+    return_map = GaitReturnMap(GaitCase("cheetah3", "trot", 0.5), settle=1.0)
+    moved = return_map.settled.copy()
+    moved[list(NEUTRAL)] += [0.3, -0.2, 0.4]
+    kept = [i for i in range(len(moved)) if i not in NEUTRAL]
+    unmoved_return = return_map(return_map.settled)[kept]
+    moved_return = return_map(moved)[kept]
+    assert np.abs(moved_return - unmoved_return).max() < 1e-6 * COORDINATE_SCALES.min()
+    # and that is the settled orbit's return: near the section's own coordinates
+    assert np.abs(moved_return - return_map.settled[kept]).max() < 1e-3
