@@ -29,6 +29,7 @@ gait period.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 
@@ -380,8 +381,17 @@ class GaitReturnMap:
         simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # mid-run, not starting
         return simulator
 
+    cycles_per_return = 1  # the map returns after this many cycles (2: a period-two orbit's)
+
+    def returning_after(self, cycles: int) -> GaitReturnMap:
+        """This map returning after `cycles` cycles (the same section and
+        settled orbit): the map of an orbit that repeats every `cycles`."""
+        other = copy.copy(self)
+        other.cycles_per_return = cycles
+        return other
+
     def __call__(self, coordinates: np.ndarray) -> np.ndarray:
-        return self.cycles(coordinates, 1)[-1]
+        return self.cycles(coordinates, self.cycles_per_return)[-1]
 
     def cycles(self, coordinates: np.ndarray, count: int) -> np.ndarray:
         """(count + 1, coordinates): the coordinates at the section and at each of
@@ -425,7 +435,8 @@ def mode_decay(
 ) -> ModeDecay:
     """Starts at the fixed point moved along mode `index` (its real part,
     scaled so that its largest coordinate is `size` of that coordinate's
-    COORDINATE_SCALES) and runs `cycles` cycles in one simulation; the
+    COORDINATE_SCALES) and runs `cycles` returns of the map in one
+    simulation; the
     mode's amplitude at each section is its coordinate in the basis of
     `modes` (the other modes' parts, excited by what the linear map leaves
     out, are separated from it), and `factor` its growth a cycle."""
@@ -436,7 +447,8 @@ def mode_decay(
     scaled = np.abs(direction) / COORDINATE_SCALES[kept]
     start = np.asarray(fixed_point, dtype=float).copy()
     start[kept] += size * direction / np.max(scaled)
-    sections = return_map.cycles(start, cycles)
+    every = return_map.cycles_per_return
+    sections = return_map.cycles(start, cycles * every)[::every]
     deviations = sections[:, kept] - np.asarray(fixed_point)[kept]
     amplitudes = np.abs(np.linalg.solve(modes, deviations.T)[index])
     # a decaying mode soon reaches what the rounding of a cycle's

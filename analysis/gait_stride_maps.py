@@ -69,9 +69,15 @@ GAIT_CASES: dict[str, GaitCase] = {
         ("go1", "trot", 0.5),
     )
 }
-DIFFERENCE_FRACTION = 0.002  # of each coordinate's scale: 20 um, 40 urad, 0.2 mm/s ... (0.01 was past the linear range of the Mini Cheetah's map: 0.146 for 0.091)
+# of each coordinate's scale: 20 um, 40 urad, 0.2 mm/s ... (0.01 was past
+# the linear range of the Mini Cheetah's map: 0.146 for 0.091)
+DIFFERENCE_FRACTION = 0.002
 FIXED_POINT_TOLERANCE = 1e-4  # of each coordinate's scale
 FIXED_POINT_ITERATIONS = 8
+# an orbit that repeats every cycle, else every second cycle (a period-one
+# orbit that has lost its stability to a flip, a multiplier below -1, leaves
+# a period-two orbit beside it: the gallop's)
+RETURN_CYCLES = (1, 2)
 VALIDATION_CYCLES = 4
 VALIDATION_SIZE = 0.1  # the perturbation's largest coordinate, of its scale
 AGREEMENT = 0.2  # the validation's factor within 20 % of the dominant multiplier's modulus
@@ -82,25 +88,34 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
     the Jacobian, fixed point and modes saved as results/stride_maps/KEY.npz
     when `results` (a folder) is given."""
     started = time.perf_counter()
-    return_map = GaitReturnMap(case)
-    kept = np.array([i for i in range(len(return_map.settled)) if i not in NEUTRAL])
-    try:
-        result = stride_map(
-            return_map,
-            return_map.settled,
-            neutral=NEUTRAL,
-            step=finite_difference_steps(kept, DIFFERENCE_FRACTION),
-            tolerance=FIXED_POINT_TOLERANCE * COORDINATE_SCALES[kept],
-            iterations=FIXED_POINT_ITERATIONS,
-        )
-    except ValueError as error:  # no period-one orbit near the settled motion: a row that says so
-        settled_return = return_map(return_map.settled) - return_map.settled
+    settled = GaitReturnMap(case)
+    kept = np.array([i for i in range(len(settled.settled)) if i not in NEUTRAL])
+    errors = []
+    for cycles in RETURN_CYCLES:
+        return_map = settled.returning_after(cycles)
+        try:
+            result = stride_map(
+                return_map,
+                return_map.settled,
+                neutral=NEUTRAL,
+                step=finite_difference_steps(kept, DIFFERENCE_FRACTION),
+                tolerance=FIXED_POINT_TOLERANCE * COORDINATE_SCALES[kept],
+                iterations=FIXED_POINT_ITERATIONS,
+            )
+            break
+        except ValueError:  # no orbit of this period near the settled motion
+            returned = return_map(return_map.settled) - return_map.settled
+            errors.append(f"{cycles}: {float(np.max(np.abs(returned[kept]) / COORDINATE_SCALES[kept])):.2g}")
+    else:
         return {
             **dataclasses.asdict(case),
-            "phase": return_map.phase,
-            "period": return_map.period,
-            "error": str(error),
-            "residual": float(np.max(np.abs(settled_return[kept]) / COORDINATE_SCALES[kept])),
+            "phase": settled.phase,
+            "period": settled.period,
+            "error": "no orbit of period "
+            + " or ".join(str(c) for c in RETURN_CYCLES)
+            + " near the settled motion (it returns after cycles: within "
+            + ", ".join(errors)
+            + " of the coordinates' scales)",
             "agrees": False,
             "seconds": time.perf_counter() - started,
         }
@@ -111,8 +126,9 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
     dominant = result.dominant
     row = {
         **dataclasses.asdict(case),
-        "phase": return_map.phase,
-        "period": return_map.period,
+        "phase": settled.phase,
+        "period": settled.period,
+        "cycles_per_return": cycles,
         "dominant": abs(dominant),
         "dominant_angle_deg": float(np.degrees(np.angle(dominant))),
         "mode": mode_name(result.modes[:, 0], kept),
@@ -189,12 +205,13 @@ def multiplier_table(rows: pd.DataFrame) -> str:
         if isinstance(row.get("error"), str):
             lines.append(
                 f"| {row['robot']} | {row['gait']} | {row['speed']:g} | {row['phase']:.2f} | "
-                f"no fixed point: {row['error']} (the settled motion returns within {row['residual']:.2g} "
-                "of the coordinates' scales) | | | | no |"
+                f"{row['error']} | | | | no |"
             )
             continue
         angle = row["dominant_angle_deg"]
         turn = "" if abs(angle) < 0.5 else f" at {angle:+.0f} deg"
+        if row["cycles_per_return"] != 1:
+            turn += f" (a period-{row['cycles_per_return']} orbit: over {row['cycles_per_return']} cycles)"
         lines.append(
             f"| {row['robot']} | {row['gait']} | {row['speed']:g} | {row['phase']:.2f} | "
             f"{row['dominant']:.3f}{turn} | {row['mode']} | {row['second']:.3f} ({row['second_mode']}) | "

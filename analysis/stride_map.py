@@ -74,12 +74,15 @@ def stride_map(
     step: float | Sequence[float] = 1e-6,
     tolerance: float | Sequence[float] = 1e-9,
     iterations: int = 20,
+    newton: bool = False,
 ) -> StrideMap:
     """The fixed point of `return_map` on the non-neutral coordinates
     (the chord method from `guess`, until the kept coordinates return within
     `tolerance` (one for all, or one a kept coordinate); the neutral ones drift as they will and are not asked to
     return), its Jacobian there and the Floquet multipliers. ValueError when
-    the iterations do not converge in `iterations`."""
+    the iterations do not converge in `iterations`. With `newton` the
+    Jacobian is taken again at every iterate (Newton's method: for a guess
+    far from the fixed point, where the chord's first Jacobian misleads)."""
     state = np.asarray(guess, dtype=float).copy()
     neutral_set = set(int(i) for i in neutral)
     kept = np.array([i for i in range(len(state)) if i not in neutral_set], dtype=int)
@@ -90,6 +93,9 @@ def stride_map(
         residual = np.asarray(return_map(state))[kept] - state[kept]
         if np.all(np.abs(residual) <= tolerance):
             break
+        if newton and not np.array_equal(state, jacobian_at):
+            jacobian_at = state.copy()
+            jacobian = return_map_jacobian(return_map, state, kept, steps)
         state[kept] -= np.linalg.solve(jacobian - np.eye(len(kept)), residual)
     else:
         raise ValueError(f"the return map's fixed point did not converge in {iterations} iterations")

@@ -146,7 +146,10 @@ def scaled_gait(
         name: _scaled(getattr(gait, name), scale.length) for name in ("swing_height", "body_height", "foothold_offsets")
     }
     top_speed = _scaled(gait.top_speed, math.sqrt(scale.length))
-    return dataclasses.replace(gait, period=step * segments, segments=segments, top_speed=top_speed, **lengths)
+    horizon = None if gait.horizon is None else gait.horizon * mpc_steps_per_segment
+    return dataclasses.replace(
+        gait, period=step * segments, segments=segments, top_speed=top_speed, horizon=horizon, **lengths
+    )
 
 
 def scaled_gait_library(

@@ -63,6 +63,7 @@ class LocomotionController:
     mpc: MpcCadence
     leg_controller: LegController
     body: LumpedBody
+    horizon: int  # the plan's steps: the longest of the MPC's and the gaits' horizons
 
     def close(self) -> None:
         if isinstance(self.mpc, AsynchronousMpc):
@@ -90,6 +91,14 @@ def make_locomotion_controller(
             if not is_multiple(gait.mpc_dt, period):
                 raise ValueError(f"gait {gait.name}: its MPC step {gait.mpc_dt} s is not a multiple of {period} s")
     body = LumpedBody.from_model(description, config.mpc)
+    # the plans hold the longest horizon of the MPC's and the gaits' own; a
+    # gait without one plans over the MPC's (and every gait does where the
+    # MPC's step is fixed, mpc.dt)
+    default_steps = config.mpc.horizon
+    own = [gait.horizon for gait in operator.gaits if gait.horizon is not None and config.mpc.dt is None]
+    horizon = max([default_steps, *own])
+    if horizon != default_steps:
+        config = dataclasses.replace(config, mpc=dataclasses.replace(config.mpc, horizon=horizon))
     builder = DiagramBuilder()
     builder.AddNamedSystem("operator", operator)
     reference = builder.AddNamedSystem("reference", ReferenceTrajectory(body, config.mpc.horizon))
@@ -102,6 +111,7 @@ def make_locomotion_controller(
             config.swing.swing_height,
             config.leg_control_period,
             default_horizontal_fraction=config.swing.horizontal_fraction,
+            default_mpc_steps=default_steps,
         ),
     )
     footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
@@ -152,4 +162,4 @@ def make_locomotion_controller(
             builder.ExportOutput(mpc.GetOutputPort(name), name)
     diagram = builder.Build()
     diagram.set_name("locomotion_controller")
-    return LocomotionController(diagram, operator, clock, mpc, legs, body)
+    return LocomotionController(diagram, operator, clock, mpc, legs, body, horizon)

@@ -190,7 +190,7 @@ def build_diagram(
     station.add_loggers(builder, robot, period)
     if meshcat is not None:
         station.add_live_view(builder, robot, description, meshcat, estimate_port)
-        add_plan_drawer(builder, description, meshcat, truth, control, scenario.controller.mpc.horizon)
+        add_plan_drawer(builder, description, meshcat, truth, control, controller.horizon)
     streamer = None
     if rerun_address is not None:
         streamer = add_rerun_streamer(builder, description, rerun_address, truth, control)
@@ -331,7 +331,7 @@ def run_signals(run: RunDiagram, context) -> dict:
     SIGNAL_FIELDS read out of them by name."""
     signals = {name: logger.FindLog(context).data().T for name, logger in run.signal_loggers.items()}
     for name, (signal, layout, field) in SIGNAL_FIELDS.items():
-        horizon = run.scenario.controller.mpc.horizon if layout.LAYOUT.per_step else 0
+        horizon = run.controller.horizon if layout.LAYOUT.per_step else 0
         signals[name] = signals[signal][:, layout.slice(field, horizon)]
     if run.estimate_logger is not None:
         signals["estimated_state"] = run.estimate_logger.FindLog(context).data().T

@@ -33,7 +33,9 @@ class GaitTable:
     to the nominal footholds below the hips; top_speed: the highest forward
     speed its envelope holds with the default motors (m/s, measured by
     analysis/gait_envelope.py), beyond which a command is allowed but
-    warned; None where the gait has none."""
+    warned; None where the gait has none; horizon: the MPC steps this gait
+    plans over (None: the controller's mpc.horizon), for a gait whose steps
+    are finer than the others' (the pronk's)."""
 
     name: str = "stand"
     period: float = 0.33
@@ -45,6 +47,7 @@ class GaitTable:
     foothold_offsets: list[float] | None = None
     swing_horizontal_fraction: float | None = None
     top_speed: float | None = None
+    horizon: int | None = None
 
     def __post_init__(self):
         if not self.period > 0:
@@ -57,6 +60,8 @@ class GaitTable:
             raise ValueError(f"gait {self.name}: foothold_offsets needs 8 values, got {len(self.foothold_offsets)}")
         if self.segments < 1:
             raise ValueError(f"gait {self.name}: segments must be at least 1, got {self.segments}")
+        if self.horizon is not None and self.horizon < 1:
+            raise ValueError(f"gait {self.name}: horizon must be at least 1 step, got {self.horizon}")
         fraction = self.swing_horizontal_fraction
         if fraction is not None and not 0.0 < fraction <= 1.0:
             raise ValueError(f"gait {self.name}: swing_horizontal_fraction must lie in (0, 1], got {fraction}")
@@ -141,8 +146,12 @@ def _gait_library() -> dict[str, GaitTable]:
         "pace": GaitTable("pace", 0.33, [0.5, 0.0, 0.5, 0.0], [0.5] * 4, top_speed=1.25),
         # Front pair, then hind pair: 90 ms stance, 210 ms swing (3.3 Hz).
         "bound": GaitTable("bound", 0.3, [0.5, 0.5, 0.0, 0.0], [0.3] * 4, top_speed=2.5),
-        # All four together: 150 ms stance, 350 ms flight.
-        "pronk": GaitTable("pronk", 0.5, [0.0] * 4, [0.3] * 4, top_speed=0.5),
+        # All four together: 150 ms stance, 350 ms flight; 20 steps of 25 ms
+        # (40 Hz), planned over 16 of them (0.4 s, the paper's longest
+        # horizon): at 10 steps of 50 ms (20 Hz, below the paper's 25-50 Hz)
+        # the stance's three steps left the body pitched 6 to 14 deg at
+        # 0.5 m/s, a lift-off nose-down rate the flight could not undo.
+        "pronk": GaitTable("pronk", 0.5, [0.0] * 4, [0.3] * 4, top_speed=0.5, segments=20, horizon=16),
         # A rotary gallop: HL, HR, then FR, FL (the footfalls go round the
         # body), each 3 of 10 segments of a 0.27 s cycle on the ground, the
         # swing covering its horizontal travel in its first 90 %; a cycle

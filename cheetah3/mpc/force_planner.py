@@ -170,7 +170,7 @@ class CondensedForcePlanner:
         A_c = srb.continuous_state_matrix(float(np.mean(yaws)))
         B_c = srb.continuous_input_matrices(yaws, foot_positions_relative, self.mass, self._inertia_body_inverse)
         A_d, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
-        powers = srb.transition_powers(A_c, dt, self.config.horizon)
+        powers = srb.transition_powers(A_c, dt, len(reference))
         return condensed_prediction(A_d, B_steps, columns, powers)
 
     def objective(
@@ -188,7 +188,7 @@ class CondensedForcePlanner:
         A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative, dt, columns)
         u = np.asarray(forces, dtype=float).ravel()[columns]
         error = A_qp @ x0 + B_qp @ u - reference.ravel()
-        return float(error @ (self._state_weights * error) + self.config.force_weight * u @ u)
+        return float(error @ (self._state_weights[: len(error)] * error) + self.config.force_weight * u @ u)
 
     def solve(
         self,
@@ -205,7 +205,8 @@ class CondensedForcePlanner:
 
         Args:
           x0: the current 13-state.
-          reference: (k, 13) reference states x_{1..k, ref}.
+          reference: (k, 13) reference states x_{1..k, ref}; k at most the
+            config's horizon (a gait's own, shorter horizon: GaitTable.horizon).
           contact_schedule: (k, 4) 1 where a foot is in stance at a step.
           foot_positions_relative: (k, 4, 3) r_i per step, world frame (m).
           dt: the MPC step (s).
@@ -218,8 +219,8 @@ class CondensedForcePlanner:
         start = time.perf_counter()
         if torque_bounds is not None and not self.config.torque_limits:
             raise ValueError("torque_bounds given to a planner built without mpc.torque_limits")
-        k = self.config.horizon
         contact_schedule = np.asarray(contact_schedule, dtype=float)
+        k = len(contact_schedule)
         columns = stance_columns(contact_schedule)
         forces = np.zeros(k * NUM_FEET * 3)
         if len(columns) == 0:
@@ -264,7 +265,7 @@ class CondensedForcePlanner:
     def _warm_start(self, previous: np.ndarray | None, contact_schedule: np.ndarray, shift: int) -> np.ndarray:
         """The previous plan (k, 4, 3) shifted by `shift` steps, its last step
         repeated; without one, the weight shared among the feet in stance."""
-        k = self.config.horizon
+        k = len(contact_schedule)
         if previous is None:
             guess = self.fallback_plan(contact_schedule)
         else:
@@ -279,6 +280,6 @@ class CondensedForcePlanner:
         """Forces that hold the body still: weight shared among the feet in
         stance at each step, (k, 4, 3)."""
         stance = np.maximum(contact_schedule.sum(axis=1, keepdims=True), 1.0)
-        forces = np.zeros((self.config.horizon, NUM_FEET, 3))
+        forces = np.zeros((len(contact_schedule), NUM_FEET, 3))
         forces[:, :, 2] = self.mass * self.gravity / stance * contact_schedule
         return forces

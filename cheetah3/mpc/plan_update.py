@@ -75,15 +75,18 @@ class ForcePlanUpdate:
     def plan(self, request: MpcRequestVector) -> tuple[np.ndarray, ForcePlan]:
         """(the MpcPlanVector's values, the planner's ForcePlan) of `request`:
         the forces of its k steps, its footholds, stamped with its time and
-        step."""
+        step. The QP spans the request's `steps` (its gait's horizon, at
+        most k); the plan's later steps hold no forces."""
         k = self._config.horizon
         if not isinstance(request, MpcRequestVector):  # its values (a planner process's message)
             request = MpcRequestVector(request, horizon=k)
+        steps = request.steps()
+        h = k if not 1 <= steps <= k else int(steps)
         dt = float(request.step())
         robot = RobotState.from_vector(request.robot_state())
         x0 = self._body.state(robot)
-        reference = request.reference().reshape(k, STATE_SIZE)
-        schedule = request.contact_schedule().reshape(k, NUM_FEET)
+        reference = request.reference().reshape(k, STATE_SIZE)[:h]
+        schedule = request.contact_schedule().reshape(k, NUM_FEET)[:h]
         legs = None
         if self._config.torque_limits:
             legs = self._kinematics.evaluate(robot.joint_positions, robot.joint_velocities, robot.gravity_in_body)
@@ -104,11 +107,13 @@ class ForcePlanUpdate:
             schedule,
             relative,
             dt,
-            previous_forces=None if first_plan else request.previous_forces().reshape(k, NUM_FEET, 3),
+            previous_forces=None if first_plan else request.previous_forces().reshape(k, NUM_FEET, 3)[:h],
             steps_since_last_solve=shift,
             torque_bounds=None if legs is None else self._torque_bounds(robot, legs, schedule),
         )
-        plan = MpcPlanVector.of(horizon=k, forces=solution.forces.ravel(), footholds=footholds, time=t, step=dt)
+        forces = np.zeros((k, NUM_FEET, 3))
+        forces[:h] = solution.forces
+        plan = MpcPlanVector.of(horizon=k, forces=forces.ravel(), footholds=footholds, time=t, step=dt)
         return plan.value(), solution
 
     def _torque_bounds(self, robot: RobotState, legs: LegState, schedule: np.ndarray) -> TorqueBounds:

@@ -155,6 +155,7 @@ GAIT_TIMING = Layout(
         Field("horizontal_fraction", 1, "the part of the swing in which the foot covers its horizontal travel"),
         Field("mpc_step", 1, "the MPC's step for this gait (s)"),
         Field("foothold_offsets", 2 * NUM_LEGS, "(x, y) per leg added to the nominal footholds, body frame (m)"),
+        Field("mpc_steps", 1, "the steps the MPC plans over for this gait: its horizon, at most the layouts'"),
     ),
 )
 
@@ -209,6 +210,7 @@ MPC_REQUEST = Layout(
     (
         Field("time", 1, "when it was sampled (s): the plan's stamp"),
         Field("step", 1, "the MPC step to plan with (s)"),
+        Field("steps", 1, "how many of the steps to plan over (the gait's horizon); the later ones plan no forces"),
         Field("robot_state", ROBOT_STATE.size(), "RobotStateVector of that instant"),
         Field("reference", 13, "per step, the reference single-rigid-body state", True),
         Field("contact_schedule", NUM_LEGS, "per step, 1 where a foot is planned in stance", True),

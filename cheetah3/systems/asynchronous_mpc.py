@@ -56,6 +56,7 @@ from cheetah3.mpc.planner_process import PlannerProcess, PlannerStopped
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.signals import (
+    GaitTimingVector,
     MpcPlanVector,
     MpcRequestVector,
     MpcSnapshotVector,
@@ -264,6 +265,7 @@ class SnapshotPlanner:
         for name in ("time", "step", "robot_state", "contact_schedule", "previous_forces", "previous_time"):
             getattr(request, f"set_{name}")(getattr(snapshot, name)())
         request.set_previous_step(snapshot.previous_step())
+        request.set_steps(GaitTimingVector(snapshot.gait_timing()).mpc_steps())
         request.set_reference(self._reference.GetOutputPort("reference").Eval(self._reference_context))
         request.set_footholds(self._footsteps.GetOutputPort("footholds").Eval(self._footsteps_context))
         return self._update.plan(request)

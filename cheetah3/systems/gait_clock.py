@@ -69,6 +69,7 @@ class GaitClock(LeafSystem):
         default_swing_height: float,
         period: float,
         default_horizontal_fraction: float = SwingConfig.horizontal_fraction,
+        default_mpc_steps: int | None = None,
     ):
         super().__init__()
         if not gaits:
@@ -77,8 +78,13 @@ class GaitClock(LeafSystem):
         self._horizon = horizon
         self._fixed_mpc_dt = fixed_mpc_dt
         # each gait's timing with its constant entries filled in
+        default_mpc_steps = horizon if default_mpc_steps is None else default_mpc_steps
+        for gait in gaits:
+            if fixed_mpc_dt is None and gait.horizon is not None and gait.horizon > horizon:
+                raise ValueError(f"gait {gait.name}: its horizon of {gait.horizon} steps exceeds the MPC's {horizon}")
         self._timings = [
-            self._timing_template(gait, default_swing_height, default_horizontal_fraction) for gait in gaits
+            self._timing_template(gait, default_swing_height, default_horizontal_fraction, default_mpc_steps)
+            for gait in gaits
         ]
         self._gait_index = self.DeclareAbstractInputPort("gait_index", AbstractValue.Make(0))
         self._active_index = self.DeclareAbstractState(AbstractValue.Make(ActiveGait(0, 0.0)))
@@ -103,8 +109,13 @@ class GaitClock(LeafSystem):
             prerequisites_of_calc=state_ticket,
         )
 
-    def _timing_template(self, gait: GaitTable, swing_height: float, horizontal_fraction: float) -> GaitTimingVector:
+    def _timing_template(
+        self, gait: GaitTable, swing_height: float, horizontal_fraction: float, mpc_steps: int
+    ) -> GaitTimingVector:
         timing = GaitTimingVector()
+        # a fixed MPC step (mpc.dt) is every gait's, and so is the horizon then
+        own = gait.horizon is not None and self._fixed_mpc_dt is None
+        timing.set_mpc_steps(gait.horizon if own else mpc_steps)
         period, offsets, duty_factors = gait.timing()
         timing.set_period(period)
         timing.set_offsets(offsets)

@@ -76,6 +76,7 @@ class MpcCadence(LeafSystem):
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
         self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())
         self._mpc_step = GaitTimingVector.slice("mpc_step").start
+        self._mpc_steps = GaitTimingVector.slice("mpc_steps").start
         self._cycle_start = GaitTimingVector.slice("cycle_start").start
         self._leg_state = self.DeclareVectorInputPort("leg_state", LegStateVector.size())
         self._operator_mode = self.DeclareAbstractInputPort(
@@ -159,6 +160,7 @@ class MpcCadence(LeafSystem):
         """The request of this instant, and the contact surprises it holds."""
         request = MpcRequestVector(horizon=self._config.horizon)
         surprise = self._sample_instant(context, request)
+        request.set_steps(self._gait_timing.Eval(context)[self._mpc_steps])
         request.set_reference(self._reference.Eval(context))
         request.set_footholds(self._footholds.Eval(context))
         return request, surprise
