@@ -260,13 +260,15 @@ class GaitCase:
 ACCELERATION = 1.0  # m/s^2: the commanded speed's ramp
 
 
-def section_phase(gait: GaitTable) -> float:
+def section_phase(gait: GaitTable, mpc_step: float | None = None) -> float:
     """The phase of the gait's cycle at which to cut its orbit: the MPC
     step boundary farthest from every foot's touchdown and lift-off in the
     gait table. There the feet on the ground are well on it and those in
     the air well above it, so that a small change of the state changes no
     foot's contact and the map is smooth (at a touchdown a change of the
-    body's height would decide whether the foot has landed yet)."""
+    body's height would decide whether the foot has landed yet). With a
+    fixed MPC step (mpc.dt, which must divide the period for the orbit to
+    repeat), its sample instants are the boundaries."""
     events = [
         phase % 1.0
         for offset, duty in zip(gait.offsets, gait.duty_factors)
@@ -279,7 +281,10 @@ def section_phase(gait: GaitTable) -> float:
     def clearance(phase: float) -> float:
         return min(min(abs(phase - event), 1.0 - abs(phase - event)) for event in events)
 
-    boundaries = [k / gait.segments for k in range(gait.segments)]
+    if mpc_step is None:
+        boundaries = [k / gait.segments for k in range(gait.segments)]
+    else:
+        boundaries = [k * mpc_step / gait.period for k in range(round(gait.period / mpc_step))]
     return max(boundaries, key=lambda phase: (round(clearance(phase), 9), -phase))
 
 
@@ -335,7 +340,10 @@ class GaitReturnMap:
         context = simulator.get_context()
         clock = run.controller.gait_clock
         active = clock.GetOutputPort("active_gait").Eval(clock.GetMyContextFromRoot(context))
-        self.phase = section_phase(gait) if case.phase is None else case.phase
+        fixed_step = None if case.mpc_dt_ms is None else case.mpc_dt_ms / 1e3
+        if fixed_step is not None and abs(gait.period / fixed_step - round(gait.period / fixed_step)) > 1e-9:
+            raise ValueError(f"MPC step {case.mpc_dt_ms} ms does not divide the {case.gait}'s period: no orbit repeats")
+        self.phase = section_phase(gait, fixed_step) if case.phase is None else case.phase
         cycles = math.ceil((float(context.get_time()) - active.cycle_start) / self.period - self.phase - 1e-9)
         step = run.scenario.plant_time_step
         self.section_time = round((active.cycle_start + (cycles + self.phase) * self.period) / step) * step
@@ -346,6 +354,7 @@ class GaitReturnMap:
         self._model = run.station.robot.model
         self._rows = state_permutation(self._plant, self._model)[0]
         self._legs = run.controller.leg_controller
+        self.standing_height = run.description.nominal_body_height
         self.settled = self._coordinates(self._section)
 
     def _coordinates(self, root_context) -> np.ndarray:

@@ -46,9 +46,11 @@ from analysis.gait_orbit import (
     finite_difference_steps,
     mode_decay,
     mode_name,
+    robot_state_from_coordinates,
 )
 from analysis.stride_map import stride_map
-from analysis.sweep import SweepRunner, open_client, point_key
+from analysis.sweep import SweepRunner, heat_map, open_client, point_key
+from diagrams.simulated_robot import has_fallen
 
 # the paper's speed of each gait (the pronk's in place, the pace's the
 # scenario's) and another within its envelope
@@ -90,6 +92,15 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
     started = time.perf_counter()
     settled = GaitReturnMap(case)
     kept = np.array([i for i in range(len(settled.settled)) if i not in NEUTRAL])
+    if has_fallen(robot_state_from_coordinates(settled.settled), settled.standing_height):
+        return {
+            **dataclasses.asdict(case),
+            "phase": settled.phase,
+            "period": settled.period,
+            "error": "fell before the section: no orbit",
+            "agrees": False,
+            "seconds": time.perf_counter() - started,
+        }
     errors = []
     for cycles in RETURN_CYCLES:
         return_map = settled.returning_after(cycles)
@@ -193,6 +204,29 @@ def run_cases(cases: list[GaitCase], table: Path, client) -> pd.DataFrame:
     return rows[rows["key"].astype(str).isin({point_key(point) for point in points})]
 
 
+MAP_SPEED = 0.5  # m/s
+MAP_STEPS_MS = (22, 33, 55, 66)  # divisors of the trot's 330 ms cycle, so that its orbit repeats
+MAP_HORIZONS = (5, 10, 15)
+
+
+def map_png(rows: pd.DataFrame, path: Path) -> Path:
+    """The dominant multiplier's modulus over MPC step x horizon (a case
+    without an orbit, fallen or not repeating, drawn as 2: beyond the
+    boundary)."""
+    table = rows.copy()
+    table["MPC step (ms)"] = table["mpc_dt_ms"].astype(int)
+    table["horizon (steps)"] = table["horizon"].astype(int)
+    table["|dominant multiplier|"] = table["dominant"].where(table["dominant"].notna(), 2.0)
+    return heat_map(
+        table,
+        "MPC step (ms)",
+        "horizon (steps)",
+        "|dominant multiplier|",
+        path,
+        "trot 0.5 m/s, ground truth: the stride map's dominant multiplier (>1 unstable; 2: no orbit)",
+    )
+
+
 def multiplier_table(rows: pd.DataFrame) -> str:
     """The markdown table of the cases' dominant multipliers and their
     validation."""
@@ -234,21 +268,37 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--scheduler", default=None, help="a Dask scheduler's address (default: a local cluster)")
     parser.add_argument("--cases", nargs="+", default=list(GAIT_CASES), choices=list(GAIT_CASES))
+    parser.add_argument(
+        "--map", action="store_true", help="the trot's dominant multiplier over MPC step x horizon instead"
+    )
     args = parser.parse_args()
     out = Path(args.out)
     client, cluster = open_client(args.scheduler, args.workers)
+    name = "stride_map_grid" if args.map else "stride_maps"
     try:
-        print("stride maps: each gait's fixed point, multipliers and a perturbation along its dominant mode")
-        rows = run_cases([GAIT_CASES[name] for name in args.cases], out / "stride_maps.csv", client)
+        if args.map:
+            print("stride maps: the trot's dominant multiplier over MPC step and horizon")
+            cases = [
+                GaitCase("cheetah3", "trot", MAP_SPEED, mpc_dt_ms=step, horizon=horizon)
+                for step in MAP_STEPS_MS
+                for horizon in MAP_HORIZONS
+            ]
+        else:
+            print("stride maps: each gait's fixed point, multipliers and a perturbation along its dominant mode")
+            cases = [GAIT_CASES[name] for name in args.cases]
+        rows = run_cases(cases, out / f"{name}.csv", client)
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
     table = multiplier_table(rows)
-    (out / "stride_maps.md").write_text(table + "\n" + EXPLANATION + "\n")
+    if args.map:
+        map_png(rows, out / f"{name}.png")
+        print(f"wrote {out}/{name}.png")
+    (out / f"{name}.md").write_text(table + "\n" + EXPLANATION + "\n")
     print(table)
     print(EXPLANATION)
-    print(f"wrote {out}/stride_maps.md")
+    print(f"wrote {out}/{name}.md")
 
 
 if __name__ == "__main__":

@@ -101,10 +101,13 @@ def test_pronk_in_place():
     assert np.linalg.norm(metrics["final_position"][:2]) < 0.3
 
 
-def test_pronk_moving_holds_its_roll_on_the_estimator():
+def test_pronk_moving_holds_its_roll_and_pitch_on_the_estimator():
     """The moving pronk on the estimator: the sensors' noise excites roll, which
     grew from hop to hop (57 deg by 11 s, a fall at 20.6 s) until omega_x
-    weighed 0.05 in Q; 12 s here, within the paper's 10 deg."""
+    weighed 0.05 in Q; its pitch was 6 to 15 deg at 0.5 m/s until its MPC
+    planned in 25 ms steps over 0.4 s (6 deg: analysis/gait_stride_maps.py,
+    the README's stability section); 12 s here, both within the paper's
+    10 deg."""
     scenario = parse_scenario(
         """
 duration: 12.0
@@ -117,6 +120,7 @@ commands:
     metrics, run = _simulate(scenario)
     assert not metrics["fell"]
     assert np.degrees(metrics["max_abs_roll"]) < 10.0
+    assert np.degrees(metrics["max_abs_pitch"]) < 10.0
     assert _window_mean(run, "vx", 4.0, 12.0) == pytest.approx(0.5, rel=0.15)
 
 

@@ -2,15 +2,17 @@
 gait at the top speed of its envelope for 10 s on the estimator, one sensor
 seed: no fall, the speed held, roll and pitch within the paper's 10 degrees
 except where the gait's own motion needs more (measured with seed 1: the
-bound pitches 13 deg, the moving pronk 15 deg, the 5 m/s gallop of the
-30 rad/s legs rolls and pitches 10 deg)."""
+bound pitches 13 deg, all of it planned by its MPC (analysis/planned_pitch.py:
+its plans pitch up to 16.5 deg), the 5 m/s gallop of the 30 rad/s legs rolls
+and pitches 10 deg; the moving pronk, 15 deg before its MPC planned in 25 ms
+steps, now pitches 6)."""
 
 import pytest
 
 from analysis.gait_envelope import STUDIES, TILT_LIMIT_DEG, long_run
 
 # gait -> (roll, pitch) limits (deg) where its motion needs more than the paper's 10
-OWN_MOTION = {"bound": (10.0, 16.0), "pronk": (10.0, 18.0), "gallop_30rad_s": (12.0, 12.0)}
+OWN_MOTION = {"bound": (10.0, 16.0), "gallop_30rad_s": (12.0, 12.0)}
 
 
 @pytest.mark.parametrize("study", STUDIES, ids=[study.name for study in STUDIES])

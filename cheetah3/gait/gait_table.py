@@ -93,10 +93,11 @@ class GaitTable:
         return (1.0 - self._duty) * self.period
 
     def cycle_progress(self, t: float) -> np.ndarray:
-        """(4,) fraction of the cycle since each leg's stance began (an
-        event's own instant counts as the new phase's start, within 1 ns,
-        as the core's schedule counts it)."""
-        return ((t + EVENT_TIME_TOLERANCE) / self.period - self._offsets) % 1.0
+        """(4,) fraction of the cycle since each leg's stance began (a
+        cycle's start counts as one within 1 ns, as the core's schedule
+        counts it)."""
+        progress = (t / self.period - self._offsets) % 1.0
+        return np.where(progress > 1.0 - EVENT_TIME_TOLERANCE / self.period, 0.0, progress)
 
     def contact_state(self, t: float) -> np.ndarray:
         """(4,) 1.0 for legs scheduled in stance at time t, else 0.0."""

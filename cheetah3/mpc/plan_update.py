@@ -12,6 +12,8 @@ request's plan in use).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from cheetah3.controller_config import MpcConfig
@@ -45,6 +47,20 @@ def horizon_foot_positions(
     return feet - com_positions[:, None, :]
 
 
+class _Problem(NamedTuple):
+    """What one update plans from: the robot, its legs' state (with
+    mpc.torque_limits), the SRB state, the reference, schedule and lever
+    arms over the gait's horizon, and the step."""
+
+    robot: RobotState
+    legs: LegState | None
+    x0: np.ndarray
+    reference: np.ndarray
+    schedule: np.ndarray
+    relative: np.ndarray
+    dt: float
+
+
 class ForcePlanUpdate:
     """The MPC's update of Sec. IV: the single-rigid-body state of the
     request's robot state, the feet's lever arms over the horizon, the
@@ -72,17 +88,10 @@ class ForcePlanUpdate:
     def horizon(self) -> int:
         return self._config.horizon
 
-    def plan(self, request: MpcRequestVector) -> tuple[np.ndarray, ForcePlan]:
-        """(the MpcPlanVector's values, the planner's ForcePlan) of `request`:
-        the forces of its k steps, its footholds, stamped with its time and
-        step. The QP spans the request's `steps` (its gait's horizon, at
-        most k); the plan's later steps hold no forces."""
+    def _problem(self, request: MpcRequestVector) -> _Problem:
         k = self._config.horizon
-        if not isinstance(request, MpcRequestVector):  # its values (a planner process's message)
-            request = MpcRequestVector(request, horizon=k)
         steps = request.steps()
         h = k if not 1 <= steps <= k else int(steps)
-        dt = float(request.step())
         robot = RobotState.from_vector(request.robot_state())
         x0 = self._body.state(robot)
         reference = request.reference().reshape(k, STATE_SIZE)[:h]
@@ -94,9 +103,34 @@ class ForcePlanUpdate:
         else:
             feet_body = self._kinematics.foot_positions(robot.joint_positions)
         feet_now = robot.position + feet_body @ robot.rotation.T
-        footholds = request.footholds()
         com_positions = np.vstack([x0[COM_POSITION], reference[:-1, COM_POSITION]])
-        relative = horizon_foot_positions(feet_now, footholds.reshape(NUM_FEET, 3), schedule, com_positions)
+        relative = horizon_foot_positions(feet_now, request.footholds().reshape(NUM_FEET, 3), schedule, com_positions)
+        return _Problem(robot, legs, x0, reference, schedule, relative, float(request.step()))
+
+    def predicted_states(self, request: MpcRequestVector, plan: np.ndarray) -> np.ndarray:
+        """(h, 13): the single-rigid-body states the MPC's model predicts
+        for steps 1..h of `request` under `plan`'s forces (MpcPlanVector
+        values): the motion the MPC plans (its eq. 27), for analyses."""
+        k = self._config.horizon
+        request = request if isinstance(request, MpcRequestVector) else MpcRequestVector(request, horizon=k)
+        problem = self._problem(request)
+        h = len(problem.reference)
+        A_qp, B_qp = self.planner.prediction_matrices(problem.reference, problem.relative, problem.dt)
+        forces = MpcPlanVector(plan, horizon=k).forces().reshape(k, NUM_FEET * 3)[:h].ravel()
+        return (A_qp @ problem.x0 + B_qp @ forces).reshape(h, STATE_SIZE)
+
+    def plan(self, request: MpcRequestVector) -> tuple[np.ndarray, ForcePlan]:
+        """(the MpcPlanVector's values, the planner's ForcePlan) of `request`:
+        the forces of its k steps, its footholds, stamped with its time and
+        step. The QP spans the request's `steps` (its gait's horizon, at
+        most k); the plan's later steps hold no forces."""
+        k = self._config.horizon
+        if not isinstance(request, MpcRequestVector):  # its values (a planner process's message)
+            request = MpcRequestVector(request, horizon=k)
+        problem = self._problem(request)
+        robot, legs, x0, reference, schedule, relative, dt = problem
+        h = len(reference)
+        footholds = request.footholds()
         previous_time = float(request.previous_time())
         first_plan = not np.isfinite(previous_time)
         t = float(request.time())

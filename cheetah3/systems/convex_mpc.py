@@ -84,6 +84,15 @@ class ConvexMpc(MpcCadence):
     def planner(self) -> CondensedForcePlanner:
         return self._update.planner
 
+    def planned_motion(self, root_context) -> np.ndarray:
+        """(h, 13): the single-rigid-body states (srb layout) that the MPC's
+        model predicts for the next h steps under the plan it would make at
+        this instant (its request and update; the context is not changed):
+        the motion the MPC plans, to compare with the one the robot makes."""
+        request, _ = self._sample_request(self.GetMyContextFromRoot(root_context))
+        plan, _ = self._update.plan(request)
+        return self._update.predicted_states(request, plan)
+
     def _make_plan(self, context, discrete_state, request: MpcRequestVector, started: float) -> None:
         plan, solution = self._update.plan(request)
         update_time = time.perf_counter() - started  # its inputs' evaluation included

@@ -7,21 +7,23 @@ namespace cheetah3 {
 namespace {
 
 // A foot's event (touchdown, lift-off) falls on a control tick, t a whole
-// number of ticks since the cycle's start; t / period - offset then lands a
-// rounding error either side of a whole number, and the tick would count as
+// number of ticks since the cycle's start; the progress then lands a
+// rounding error either side of the event's, and the tick would count as
 // the end of one phase in one cycle and as the start of the next in
 // another (a touchdown a tick late every few cycles, an orbit that does not
-// repeat). The tolerance, far above the rounding error and far below a
-// tick, makes the event's tick the new phase's first, every cycle.
+// repeat). Within the tolerance, far above the rounding error and far below
+// a tick, the event's tick is the new phase's first, every cycle.
 constexpr double kEventTimeTolerance = 1e-9;  // s
 
 double CycleProgress(const GaitTiming& timing, int leg, double t) {
-  const double x = (t + kEventTimeTolerance) / timing.period - timing.offsets[leg];
-  return x - std::floor(x);
+  const double x = t / timing.period - timing.offsets[leg];
+  const double progress = x - std::floor(x);
+  return progress > 1.0 - kEventTimeTolerance / timing.period ? 0.0 : progress;  // a cycle's start
 }
 
 bool InStance(const GaitTiming& timing, int leg, double progress) {
-  return progress < timing.duty_factors[leg] || timing.duty_factors[leg] >= 1.0;
+  const double lift_off = timing.duty_factors[leg] - kEventTimeTolerance / timing.period;
+  return progress < lift_off || timing.duty_factors[leg] >= 1.0;
 }
 
 }  // namespace
