@@ -38,7 +38,7 @@ from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import InitializeParams, Simulator
 
 from cheetah3.gait.gait_table import GaitTable
-from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS
+from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, NUM_LEGS
 from cheetah3.robot.robot_state import (
     ANGULAR_VELOCITY,
     JOINT_POSITIONS,
@@ -48,7 +48,7 @@ from cheetah3.robot.robot_state import (
     QUATERNION,
     ROBOT_STATE_SIZE,
 )
-from cheetah3.signals import DetectorStateVector, LegStateVector, TickMemoryVector
+from cheetah3.signals import DetectorStateVector, EstimatorStateVector, LegStateVector, TickMemoryVector
 
 BODY_POSITIONS = ("x", "y", "z", "roll", "pitch", "yaw")
 BODY_VELOCITIES = ("roll_rate", "pitch_rate", "yaw_rate", "forward_speed", "lateral_speed", "vertical_speed")
@@ -83,23 +83,53 @@ def _detector(field: str) -> slice:
 
 @dataclasses.dataclass(frozen=True)
 class MemoryPart:
-    """A part of the leg controller's memory that the section's coordinates
-    hold: the `entries` of its discrete state `group` (LegController.
-    state_group), their scale, and their kind: "values" as they are,
-    "world_points" (3 a point) held relative to the body's position in its
-    heading frame, "ground_plane" (a, b, c of z = a + b x + c y) held as the
-    plane's height below the body and its slopes along the heading frame's
-    axes; so that the orbit repeats in them as the robot moves on."""
+    """A part of a controller system's memory that the section's coordinates
+    hold: the `entries` of the discrete state `group` of `system` (the
+    "leg_controller", LegController.state_group, or the "state_estimator",
+    StateEstimator.state_group), their scale, and their kind: "values" as
+    they are, "world_points" (3 a point) held relative to the body's
+    position in its heading frame, "ground_plane" (a, b, c of z = a + b x +
+    c y) held as the plane's height below the body and its slopes along the
+    heading frame's axes, "robot_state" (an estimate, 37) as the plant's
+    coordinates (36) with its position and angles relative to the body's,
+    "filter" (the Kalman filter's body position, velocity and feet) with its
+    position relative to the body's and its feet to its own; so that the
+    orbit repeats in them as the robot moves on."""
 
     name: str
     group: str
     entries: slice
     scale: float
     kind: str = "values"
+    system: str = "leg_controller"
 
     @property
     def size(self) -> int:
-        return self.entries.stop - self.entries.start
+        """How many coordinates it is (an estimate's 37 entries are 36)."""
+        return len(PLANT_COORDINATES) if self.kind == "robot_state" else self.entries.stop - self.entries.start
+
+    @property
+    def scales(self) -> np.ndarray:
+        if self.kind == "robot_state":
+            return PLANT_SCALES
+        if self.kind == "filter":
+            return np.array([POSITION_SCALE] * 3 + [SPEED_SCALE] * 3 + [POSITION_SCALE] * 3 * NUM_LEGS)
+        return np.full(self.size, self.scale)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        if self.kind == "robot_state":
+            return tuple(f"{self.name}.{name}" for name in PLANT_COORDINATES)
+        return tuple(f"{self.name}[{i}]" for i in range(self.size))
+
+    @property
+    def neutral(self) -> tuple[int, ...]:
+        """Its coordinates that are neutral: an estimate's and the filter's
+        position relative to the body (where the estimator's world lies
+        moves nothing the robot does: the controller's world points, its
+        ground plane among them, lie in it and are held relative to the
+        estimated body)."""
+        return (0, 1, 2) if self.kind in ("robot_state", "filter") else ()
 
 
 # The leg controller's real-valued memory: what its outputs hold for the
@@ -121,11 +151,47 @@ MEMORY_PARTS: tuple[MemoryPart, ...] = (
     MemoryPart("last_joint_speed", "tick_memory", _detector("velocity"), JOINT_SPEED_SCALE),
     MemoryPart("filtered_joint_acceleration", "tick_memory", _detector("acceleration"), 20.0),
 )
-COORDINATE_NAMES: tuple[str, ...] = PLANT_COORDINATES + tuple(
-    f"{part.name}[{i}]" for part in MEMORY_PARTS for i in range(part.size)
+# The state estimator's: the estimate the controller reads (its position
+# and angles relative to the body's) and the Kalman filter's state. Its
+# covariance follows the contact schedule alone and is the orbit's.
+ESTIMATOR_PARTS: tuple[MemoryPart, ...] = (
+    MemoryPart("estimate", "estimate", slice(0, ROBOT_STATE_SIZE), 0.0, "robot_state", "state_estimator"),
+    MemoryPart("filter", "estimator_state", EstimatorStateVector.slice("filter"), 0.0, "filter", "state_estimator"),
 )
-COORDINATE_SCALES = np.concatenate([PLANT_SCALES, *[np.full(part.size, part.scale) for part in MEMORY_PARTS]])
-NEUTRAL: tuple[int, ...] = tuple(COORDINATE_NAMES.index(name) for name in ("x", "y", "yaw"))
+
+
+@dataclasses.dataclass(frozen=True)
+class SectionCoordinates:
+    """The section's coordinates: the plant's, then each memory part's;
+    their names, scales and the neutral ones (x, y, yaw, and where the
+    estimator's world lies)."""
+
+    parts: tuple[MemoryPart, ...]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return PLANT_COORDINATES + tuple(name for part in self.parts for name in part.names)
+
+    @property
+    def scales(self) -> np.ndarray:
+        return np.concatenate([PLANT_SCALES, *[part.scales for part in self.parts]])
+
+    @property
+    def neutral(self) -> tuple[int, ...]:
+        indices = [PLANT_COORDINATES.index(name) for name in ("x", "y", "yaw")]
+        start = len(PLANT_COORDINATES)
+        for part in self.parts:
+            indices += [start + i for i in part.neutral]
+            start += part.size
+        return tuple(indices)
+
+
+GROUND_TRUTH_COORDINATES = SectionCoordinates(MEMORY_PARTS)
+ESTIMATOR_COORDINATES = SectionCoordinates(MEMORY_PARTS + ESTIMATOR_PARTS)
+# the coordinates of a ground-truth map (an estimator's adds ESTIMATOR_PARTS)
+COORDINATE_NAMES: tuple[str, ...] = GROUND_TRUTH_COORDINATES.names
+COORDINATE_SCALES = GROUND_TRUTH_COORDINATES.scales
+NEUTRAL: tuple[int, ...] = GROUND_TRUTH_COORDINATES.neutral
 MODE_WORDS = {
     "z": "height",
     "roll": "roll",
@@ -188,18 +254,19 @@ def _quaternion(wxyz: np.ndarray):
     return Quaternion(np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz))
 
 
-def mode_name(mode: np.ndarray, kept: np.ndarray) -> str:
+def mode_name(mode: np.ndarray, kept: np.ndarray, coordinates: SectionCoordinates = GROUND_TRUTH_COORDINATES) -> str:
     """The body coordinate that moves most in `mode` (on the kept
     coordinates; each compared on its COORDINATE_SCALES), in words; a mode
     that is mostly the legs' says so and names the body's part too."""
-    full = np.zeros(len(COORDINATE_NAMES), dtype=complex)
+    names = coordinates.names
+    full = np.zeros(len(names), dtype=complex)
     full[np.asarray(kept)] = mode
-    scaled = np.abs(full) / COORDINATE_SCALES
-    body = [COORDINATE_NAMES.index(name) for name in MODE_WORDS]
+    scaled = np.abs(full) / coordinates.scales
+    body = [names.index(name) for name in MODE_WORDS]
     strongest = body[int(np.argmax(scaled[body]))]
-    word = MODE_WORDS[COORDINATE_NAMES[strongest]]
+    word = MODE_WORDS[names[strongest]]
     if np.max(scaled) > 3.0 * scaled[strongest]:
-        other = COORDINATE_NAMES[int(np.argmax(scaled))]
+        other = names[int(np.argmax(scaled))]
         where = "legs" if other in PLANT_COORDINATES else "controller memory"
         return f"{where} ({other}), with {word}"
     return word
@@ -246,7 +313,10 @@ class GaitCase:
             mpc.append(f"horizon: {self.horizon}")
         if self.solver is not None:
             mpc.append(f"solver: {self.solver}")
-        estimator = "sensors: {imu: {noise: false}, encoders: {noise: false}}\n"
+        estimator = (  # its sensors without noise (or quantisation): a smooth map to differentiate
+            "sensors: {imu: {orientation_noise: 0.0, gyro_noise: 0.0, accelerometer_noise: 0.0}, "
+            "encoders: {resolution: 0.0, velocity_noise: 0.0}}\n"
+        )
         return (
             f"robot: {self.robot}\nduration: {duration}\nlog_period: 0.01\n"
             f"state_source: {self.state_source}\n"
@@ -293,10 +363,18 @@ def _body_relative(part: MemoryPart, values: np.ndarray, plant: np.ndarray) -> n
     them, relative to the body where its kind says (plant: the plant's
     coordinates)."""
     turn = _heading(plant[5])
+    if part.kind == "robot_state":
+        coordinates = coordinates_from_robot_state(values)
+        coordinates[0:3] = turn.T @ (coordinates[0:3] - plant[0:3])
+        coordinates[3:6] = np.angle(np.exp(1j * (coordinates[3:6] - plant[3:6])))
+        return coordinates
+    if part.kind == "filter":
+        body, velocity, feet = values[0:3], values[3:6], values[6:].reshape(-1, 3)
+        return np.concatenate([turn.T @ (body - plant[0:3]), turn.T @ velocity, ((feet - body) @ turn).ravel()])
     if part.kind == "world_points":
         return ((values.reshape(-1, 3) - plant[0:3]) @ turn).ravel()
     if part.kind == "ground_plane":
-        height = values[0] + values[1] * plant[0] + values[2] * plant[1]
+        height = values[0] + values[1] * plant[0] + values[2] * plant[1] - plant[2]
         return np.concatenate([[height], turn[:2, :2].T @ values[1:3]])
     return np.asarray(values, dtype=float).copy()
 
@@ -305,11 +383,20 @@ def _world(part: MemoryPart, coordinates: np.ndarray, plant: np.ndarray) -> np.n
     """The values the controller holds of a memory part's coordinates
     (the inverse of _body_relative)."""
     turn = _heading(plant[5])
+    if part.kind == "robot_state":
+        absolute = np.asarray(coordinates, dtype=float).copy()
+        absolute[0:3] = plant[0:3] + turn @ coordinates[0:3]
+        absolute[3:6] = coordinates[3:6] + plant[3:6]
+        return robot_state_from_coordinates(absolute)
+    if part.kind == "filter":
+        body = plant[0:3] + turn @ coordinates[0:3]
+        feet = coordinates[6:].reshape(-1, 3) @ turn.T + body
+        return np.concatenate([body, turn @ coordinates[3:6], feet.ravel()])
     if part.kind == "world_points":
         return (coordinates.reshape(-1, 3) @ turn.T + plant[0:3]).ravel()
     if part.kind == "ground_plane":
         slopes = turn[:2, :2] @ coordinates[1:3]
-        return np.concatenate([[coordinates[0] - slopes[0] * plant[0] - slopes[1] * plant[1]], slopes])
+        return np.concatenate([[coordinates[0] + plant[2] - slopes[0] * plant[0] - slopes[1] * plant[1]], slopes])
     return np.asarray(coordinates, dtype=float).copy()
 
 
@@ -353,7 +440,8 @@ class GaitReturnMap:
         self._plant = run.station.robot.plant
         self._model = run.station.robot.model
         self._rows = state_permutation(self._plant, self._model)[0]
-        self._legs = run.controller.leg_controller
+        self._systems = {"leg_controller": run.controller.leg_controller, "state_estimator": run.estimator}
+        self.coordinates = GROUND_TRUTH_COORDINATES if run.estimator is None else ESTIMATOR_COORDINATES
         self.standing_height = run.description.nominal_body_height
         self.settled = self._coordinates(self._section)
 
@@ -361,14 +449,23 @@ class GaitReturnMap:
         plant_context = self._plant.GetMyContextFromRoot(root_context)
         model_state = self._plant.GetPositionsAndVelocities(plant_context, self._model)
         plant = coordinates_from_robot_state(model_state[self._rows])
-        legs = self._legs.GetMyContextFromRoot(root_context)
+        held = {}
+        for part in self.coordinates.parts:
+            system = self._systems[part.system]
+            group = system.GetMyContextFromRoot(root_context).get_discrete_state(system.state_group(part.group))
+            held[part.name] = group.get_value()[part.entries]
+        frame = self._controller_frame(plant, held.get("estimate"))
         memory = [
-            _body_relative(
-                part, legs.get_discrete_state(self._legs.state_group(part.group)).get_value()[part.entries], plant
-            )
-            for part in MEMORY_PARTS
+            _body_relative(part, held[part.name], plant if part.system == "state_estimator" else frame)
+            for part in self.coordinates.parts
         ]
         return np.concatenate([plant, *memory])
+
+    def _controller_frame(self, plant: np.ndarray, estimate: np.ndarray | None) -> np.ndarray:
+        """The body as the controller sees it (the plant's coordinates on
+        ground truth, the estimate's on the estimator): the leg controller's
+        world points are held relative to it, in the world it believes."""
+        return plant if estimate is None else coordinates_from_robot_state(estimate)
 
     def _start(self, coordinates: np.ndarray) -> Simulator:
         coordinates = np.asarray(coordinates, dtype=float)
@@ -377,15 +474,27 @@ class GaitReturnMap:
         model_state[self._rows] = robot_state_from_coordinates(coordinates)
         plant_context = self._plant.GetMyMutableContextFromRoot(context)
         self._plant.SetPositionsAndVelocities(plant_context, self._model, model_state)
-        legs = self._legs.GetMyMutableContextFromRoot(context)
-        start = len(PLANT_COORDINATES)
-        for part in MEMORY_PARTS:
-            values = _world(part, coordinates[start : start + part.size], coordinates)
-            group = legs.get_mutable_discrete_state(self._legs.state_group(part.group))
-            held = group.get_value().copy()
-            held[part.entries] = values
-            group.SetFromVector(held)
-            start += part.size
+        starts = np.cumsum([len(PLANT_COORDINATES)] + [part.size for part in self.coordinates.parts])
+        parts = {part.name: (part, start) for part, start in zip(self.coordinates.parts, starts)}
+        estimate = None
+        if "estimate" in parts:
+            part, start = parts["estimate"]
+            estimate = _world(part, coordinates[start : start + part.size], coordinates)
+        frame = self._controller_frame(coordinates, estimate)
+        for part, start in parts.values():
+            reference = coordinates if part.system == "state_estimator" else frame
+            values = _world(part, coordinates[start : start + part.size], reference)
+            system = self._systems[part.system]
+            system_context = system.GetMyMutableContextFromRoot(context)
+            # an estimate is the published one and the estimator's own copy
+            copies = [(part.group, part.entries)]
+            if part.kind == "robot_state":
+                copies.append(("estimator_state", EstimatorStateVector.slice("estimate")))
+            for name, entries in copies:
+                group = system_context.get_mutable_discrete_state(system.state_group(name))
+                held = group.get_value().copy()
+                held[entries] = values
+                group.SetFromVector(held)
         simulator = Simulator(self._run.diagram, context)
         simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # mid-run, not starting
         return simulator
@@ -414,10 +523,12 @@ class GaitReturnMap:
         return np.array(sections)
 
 
-def finite_difference_steps(kept: np.ndarray, fraction: float = 0.01) -> np.ndarray:
+def finite_difference_steps(
+    kept: np.ndarray, fraction: float = 0.01, coordinates: SectionCoordinates = GROUND_TRUTH_COORDINATES
+) -> np.ndarray:
     """A central difference's step per kept coordinate: `fraction` of its
     COORDINATE_SCALES (0.1 mm, 0.2 mrad, 1 mm/s ... at 0.01)."""
-    return fraction * COORDINATE_SCALES[np.asarray(kept)]
+    return fraction * coordinates.scales[np.asarray(kept)]
 
 
 NOISE_FLOOR = 1e-4  # of the perturbation's start: where a decaying mode's fit stops
@@ -453,7 +564,7 @@ def mode_decay(
     direction = np.real(modes[:, index])
     if np.max(np.abs(direction)) < 1e-12:
         direction = np.imag(modes[:, index])
-    scaled = np.abs(direction) / COORDINATE_SCALES[kept]
+    scaled = np.abs(direction) / return_map.coordinates.scales[kept]
     start = np.asarray(fixed_point, dtype=float).copy()
     start[kept] += size * direction / np.max(scaled)
     every = return_map.cycles_per_return

@@ -39,8 +39,6 @@ import numpy as np
 import pandas as pd
 
 from analysis.gait_orbit import (
-    COORDINATE_SCALES,
-    NEUTRAL,
     GaitCase,
     GaitReturnMap,
     finite_difference_steps,
@@ -70,6 +68,10 @@ GAIT_CASES: dict[str, GaitCase] = {
         ("mini_cheetah", "trot", 0.5),
         ("go1", "trot", 0.5),
     )
+} | {
+    # the trot with the state estimator in the loop (its sensors' noise off)
+    f"cheetah3_trot_{speed:g}_estimator": GaitCase("cheetah3", "trot", speed, state_source="estimator")
+    for speed in (0.5, 1.0)
 }
 # of each coordinate's scale: 20 um, 40 urad, 0.2 mm/s ... (0.01 was past
 # the linear range of the Mini Cheetah's map: 0.146 for 0.091)
@@ -91,7 +93,9 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
     when `results` (a folder) is given."""
     started = time.perf_counter()
     settled = GaitReturnMap(case)
-    kept = np.array([i for i in range(len(settled.settled)) if i not in NEUTRAL])
+    coordinates = settled.coordinates
+    neutral, scales = coordinates.neutral, coordinates.scales
+    kept = np.array([i for i in range(len(settled.settled)) if i not in neutral])
     if has_fallen(robot_state_from_coordinates(settled.settled), settled.standing_height):
         return {
             **dataclasses.asdict(case),
@@ -108,15 +112,15 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
             result = stride_map(
                 return_map,
                 return_map.settled,
-                neutral=NEUTRAL,
-                step=finite_difference_steps(kept, DIFFERENCE_FRACTION),
-                tolerance=FIXED_POINT_TOLERANCE * COORDINATE_SCALES[kept],
+                neutral=neutral,
+                step=finite_difference_steps(kept, DIFFERENCE_FRACTION, coordinates),
+                tolerance=FIXED_POINT_TOLERANCE * scales[kept],
                 iterations=FIXED_POINT_ITERATIONS,
             )
             break
         except ValueError:  # no orbit of this period near the settled motion
             returned = return_map(return_map.settled) - return_map.settled
-            errors.append(f"{cycles}: {float(np.max(np.abs(returned[kept]) / COORDINATE_SCALES[kept])):.2g}")
+            errors.append(f"{cycles}: {float(np.max(np.abs(returned[kept]) / scales[kept])):.2g}")
     else:
         return {
             **dataclasses.asdict(case),
@@ -130,7 +134,7 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
             "agrees": False,
             "seconds": time.perf_counter() - started,
         }
-    residual = (return_map(result.fixed_point) - result.fixed_point)[kept] / COORDINATE_SCALES[kept]
+    residual = (return_map(result.fixed_point) - result.fixed_point)[kept] / scales[kept]
     decay = mode_decay(
         return_map, result.fixed_point, kept, result.modes, cycles=VALIDATION_CYCLES, size=VALIDATION_SIZE
     )
@@ -142,9 +146,9 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
         "cycles_per_return": cycles,
         "dominant": abs(dominant),
         "dominant_angle_deg": float(np.degrees(np.angle(dominant))),
-        "mode": mode_name(result.modes[:, 0], kept),
+        "mode": mode_name(result.modes[:, 0], kept, coordinates),
         "second": abs(result.multipliers[1]),
-        "second_mode": mode_name(result.modes[:, 1], kept),
+        "second_mode": mode_name(result.modes[:, 1], kept, coordinates),
         "multipliers": json.dumps([[round(m.real, 5), round(m.imag, 5)] for m in result.multipliers[:8]]),
         "residual": float(np.max(np.abs(residual))),
         "validation_factor": decay.factor,
@@ -183,7 +187,11 @@ def analyse_point(base: dict, point: dict) -> dict:
     """A worker's task (analysis.sweep.SweepRunner): the case of `point`."""
     fields = {field.name for field in dataclasses.fields(GaitCase)}
     case = GaitCase(**{name: value for name, value in point.items() if name in fields})
-    return {**point, "key": point_key(point), **analyse(case, base.get("results"))}
+    try:
+        row = analyse(case, base.get("results"))
+    except RuntimeError as error:  # the simulation itself failed: a row that says how
+        row = {**dataclasses.asdict(case), "error": f"the simulation failed: {error}", "agrees": False}
+    return {**point, "key": point_key(point), **row}
 
 
 def case_point(case: GaitCase) -> dict:

@@ -130,3 +130,26 @@ def test_torque_bounds_cap_the_planned_forces_where_they_apply():
         CondensedForcePlanner(MpcConfig(), MASS, INERTIA, GRAVITY).solve(
             x0, reference, np.ones((config.horizon, 4)), feet, DT, torque_bounds=bounds
         )
+
+
+class _GivingUpSolver:
+    """A solver that raises as Drake's OSQP does when its setup fails."""
+
+    def Solve(self, *args):
+        raise RuntimeError("Call to Solve() failed: factorization not ready.")
+
+
+def test_a_solver_that_gives_up_leaves_the_warm_start_as_a_failed_plan():
+    """A solver's exception (OSQP's "factorization not ready", seen on a
+    trot whose MPC step was beyond its stability boundary) is a failed solve
+    whose plan is the warm start, not an error out of the control loop."""
+    config = MpcConfig()
+    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+    x0, reference, feet = _problem(config)
+    schedule = np.ones((config.horizon, 4))
+    solved = planner.solve(x0, reference, schedule, feet, DT)
+    planner._solver = _GivingUpSolver()
+    failed = planner.solve(x0, reference, schedule, feet, DT, previous_forces=solved.forces, steps_since_last_solve=1)
+    assert failed.status == SolveStatus.FAILED
+    np.testing.assert_allclose(failed.forces[:-1], solved.forces[1:])  # the last plan, shifted a step
+    np.testing.assert_allclose(failed.forces[0, :, 2].sum(), MASS * GRAVITY, rtol=0.02)

@@ -252,8 +252,11 @@ class CondensedForcePlanner:
         if program.torque is not None:
             program.torque.evaluator().UpdateCoefficients(*self._torque_rows(columns, torque_bounds))
         guess = self._warm_start(previous_forces, contact_schedule, steps_since_last_solve)[columns]
-        result = self._solver.Solve(program.prog, guess / FORCE_SCALE, self._options)
-        solution = result.get_x_val() if result.is_success() else None
+        try:
+            result = self._solver.Solve(program.prog, guess / FORCE_SCALE, self._options)
+            solution = result.get_x_val() if result.is_success() else None
+        except RuntimeError:  # the solver gave up before solving (OSQP: "factorization not ready")
+            solution = None
         if solution is not None and np.isfinite(solution.sum()):
             forces[columns] = solution * FORCE_SCALE  # the program's only variables
             status = SolveStatus.SOLVED

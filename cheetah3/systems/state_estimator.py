@@ -56,6 +56,16 @@ class StateEstimator(LeafSystem):
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclareStateOutputPort("robot_state", self._estimate_index)
 
+    def state_group(self, name: str):
+        """The index of the discrete state group `name`: "estimator_state"
+        (EstimatorStateVector) or "estimate" (the published RobotStateVector);
+        for analyses that read or set the estimator's memory in a context
+        (analysis.gait_orbit)."""
+        groups = {"estimator_state": self._state, "estimate": self._estimate_index}
+        if name not in groups:
+            raise ValueError(f"StateEstimator has no state group {name!r}; it has {', '.join(groups)}")
+        return groups[name]
+
     def rejected_samples(self, context) -> int:
         """How many sensor samples were rejected as non-finite."""
         state = EstimatorStateVector(self.GetMyContextFromRoot(context).get_discrete_state(self._state).get_value())
