@@ -78,6 +78,11 @@ GAIT_CASES: dict[str, GaitCase] = {
 DIFFERENCE_FRACTION = 0.002
 FIXED_POINT_TOLERANCE = 1e-4  # of each coordinate's scale
 FIXED_POINT_ITERATIONS = 8
+# a Jacobian column that moves a coordinate by more than this many of its
+# scales a cycle for one scale of another is a jump, not a derivative (the
+# bound's at 1 m/s: the contact detector's decision on a front foot's last
+# height, 2e5): taken again at other steps (stride_map.return_map_jacobian)
+JUMP = 1e3
 # an orbit that repeats every cycle, else every second cycle (a period-one
 # orbit that has lost its stability to a flip, a multiplier below -1, leaves
 # a period-two orbit beside it: the gallop's)
@@ -116,6 +121,7 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
                 step=finite_difference_steps(kept, DIFFERENCE_FRACTION, coordinates),
                 tolerance=FIXED_POINT_TOLERANCE * scales[kept],
                 iterations=FIXED_POINT_ITERATIONS,
+                plausible=lambda column, j: bool(np.max(np.abs(column) / scales[kept]) * scales[kept][j] < JUMP),
             )
             break
         except ValueError:  # no orbit of this period near the settled motion
@@ -231,7 +237,7 @@ def map_png(rows: pd.DataFrame, path: Path) -> Path:
         "horizon (steps)",
         "|dominant multiplier|",
         path,
-        "trot 0.5 m/s, ground truth: the stride map's dominant multiplier (>1 unstable; 2: no orbit)",
+        "trot 0.5 m/s, ground truth: |dominant multiplier| (2: no orbit)",
     )
 
 
@@ -239,23 +245,25 @@ def multiplier_table(rows: pd.DataFrame) -> str:
     """The markdown table of the cases' dominant multipliers and their
     validation."""
     lines = [
-        "| robot | gait | speed (m/s) | section phase | dominant multiplier | its mode | second | "
-        "simulated factor a cycle | agree (20 %) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| robot | gait | speed (m/s) | MPC step (ms), horizon | feedback | section phase | dominant multiplier | "
+        "its mode | second | simulated factor a cycle | agree (20 %) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for _, row in rows.iterrows():
+    order = [name for name in ("robot", "gait", "speed", "state_source", "mpc_dt_ms", "horizon") if name in rows]
+    for _, row in rows.sort_values(order, kind="stable").iterrows():
+        step = "the gait's" if pd.isna(row.get("mpc_dt_ms")) else f"{int(row['mpc_dt_ms'])}"
+        horizon = "the gait's" if pd.isna(row.get("horizon")) else f"{int(row['horizon'])}"
+        case = f"| {row['robot']} | {row['gait']} | {row['speed']:g} | {step}, {horizon} | {row['state_source']} | "
         if isinstance(row.get("error"), str):
-            lines.append(
-                f"| {row['robot']} | {row['gait']} | {row['speed']:g} | {row['phase']:.2f} | "
-                f"{row['error']} | | | | no |"
-            )
+            phase = "" if pd.isna(row.get("phase")) else f"{row['phase']:.2f}"
+            lines.append(f"{case}{phase} | {row['error']} | | | | no |")
             continue
         angle = row["dominant_angle_deg"]
         turn = "" if abs(angle) < 0.5 else f" at {angle:+.0f} deg"
         if row["cycles_per_return"] != 1:
             turn += f" (a period-{row['cycles_per_return']} orbit: over {row['cycles_per_return']} cycles)"
         lines.append(
-            f"| {row['robot']} | {row['gait']} | {row['speed']:g} | {row['phase']:.2f} | "
+            f"{case}{row['phase']:.2f} | "
             f"{row['dominant']:.3f}{turn} | {row['mode']} | {row['second']:.3f} ({row['second_mode']}) | "
             f"{row['validation_factor']:.3f} | {'yes' if row['agrees'] else 'no'} |"
         )

@@ -52,18 +52,41 @@ def return_map_jacobian(
     state: np.ndarray,
     kept: Sequence[int],
     step: float | Sequence[float] = 1e-6,
+    plausible: Callable[[np.ndarray, int], bool] | None = None,
 ) -> np.ndarray:
     """d P_kept / d x_kept at `state` by central differences (step per kept
-    coordinate, or one for all); the neutral coordinates are held."""
+    coordinate, or one for all); the neutral coordinates are held. A map
+    that is smooth only piecewise (a hybrid system's: a decision within a
+    step of the state) makes a column a jump over 2 h: where `plausible`
+    (of a column and its place among the kept) says no, the column is taken
+    again at h / 4 and 4 h and one-sided on either side, and the smallest
+    kept (a jump between h / 4 and h, or beyond h, leaves a central one out;
+    one at the state itself, a one-sided one: the derivative of one of the
+    map's smooth pieces)."""
     state = np.asarray(state, dtype=float)
     kept = np.asarray(kept, dtype=int)
     steps = np.broadcast_to(np.asarray(step, dtype=float), kept.shape)
-    jacobian = np.zeros((len(kept), len(kept)))
-    for column, (index, h) in enumerate(zip(kept, steps)):
+
+    def column_at(index: int, h: float) -> np.ndarray:
         ahead, behind = state.copy(), state.copy()
         ahead[index] += h
         behind[index] -= h
-        jacobian[:, column] = (np.asarray(return_map(ahead))[kept] - np.asarray(return_map(behind))[kept]) / (2 * h)
+        return (np.asarray(return_map(ahead))[kept] - np.asarray(return_map(behind))[kept]) / (2 * h)
+
+    def one_sided(index: int, h: float) -> np.ndarray:
+        moved = state.copy()
+        moved[index] += h
+        return (np.asarray(return_map(moved))[kept] - here) / h
+
+    jacobian = np.zeros((len(kept), len(kept)))
+    here = None
+    for column, (index, h) in enumerate(zip(kept, steps)):
+        jacobian[:, column] = column_at(index, h)
+        if plausible is not None and not plausible(jacobian[:, column], column):
+            here = np.asarray(return_map(state))[kept] if here is None else here
+            candidates = [jacobian[:, column], column_at(index, h / 4), column_at(index, 4 * h)]
+            candidates += [one_sided(index, h), one_sided(index, -h)]
+            jacobian[:, column] = min(candidates, key=lambda values: float(np.max(np.abs(values))))
     return jacobian
 
 
@@ -75,6 +98,7 @@ def stride_map(
     tolerance: float | Sequence[float] = 1e-9,
     iterations: int = 20,
     newton: bool = False,
+    plausible: Callable[[np.ndarray, int], bool] | None = None,
 ) -> StrideMap:
     """The fixed point of `return_map` on the non-neutral coordinates
     (the chord method from `guess`, until the kept coordinates return within
@@ -82,25 +106,26 @@ def stride_map(
     return), its Jacobian there and the Floquet multipliers. ValueError when
     the iterations do not converge in `iterations`. With `newton` the
     Jacobian is taken again at every iterate (Newton's method: for a guess
-    far from the fixed point, where the chord's first Jacobian misleads)."""
+    far from the fixed point, where the chord's first Jacobian misleads).
+    `plausible`: see return_map_jacobian."""
     state = np.asarray(guess, dtype=float).copy()
     neutral_set = set(int(i) for i in neutral)
     kept = np.array([i for i in range(len(state)) if i not in neutral_set], dtype=int)
     steps = np.broadcast_to(np.asarray(step, dtype=float), kept.shape)
     jacobian_at = state.copy()
-    jacobian = return_map_jacobian(return_map, state, kept, steps)
+    jacobian = return_map_jacobian(return_map, state, kept, steps, plausible)
     for _ in range(iterations):
         residual = np.asarray(return_map(state))[kept] - state[kept]
         if np.all(np.abs(residual) <= tolerance):
             break
         if newton and not np.array_equal(state, jacobian_at):
             jacobian_at = state.copy()
-            jacobian = return_map_jacobian(return_map, state, kept, steps)
+            jacobian = return_map_jacobian(return_map, state, kept, steps, plausible)
         state[kept] -= np.linalg.solve(jacobian - np.eye(len(kept)), residual)
     else:
         raise ValueError(f"the return map's fixed point did not converge in {iterations} iterations")
     if np.any(np.abs(state[kept] - jacobian_at[kept]) > steps):
-        jacobian = return_map_jacobian(return_map, state, kept, steps)
+        jacobian = return_map_jacobian(return_map, state, kept, steps, plausible)
     multipliers, modes = np.linalg.eig(jacobian)
     order = np.argsort(-np.abs(multipliers))
     return StrideMap(state, jacobian, kept, multipliers[order], modes[:, order])
