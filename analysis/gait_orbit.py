@@ -48,7 +48,13 @@ from cheetah3.robot.robot_state import (
     QUATERNION,
     ROBOT_STATE_SIZE,
 )
-from cheetah3.signals import DetectorStateVector, EstimatorStateVector, LegStateVector, TickMemoryVector
+from cheetah3.signals import (
+    DetectorStateVector,
+    EstimatorStateVector,
+    LegStateVector,
+    MpcPlanVector,
+    TickMemoryVector,
+)
 
 BODY_POSITIONS = ("x", "y", "z", "roll", "pitch", "yaw")
 BODY_VELOCITIES = ("roll_rate", "pitch_rate", "yaw_rate", "forward_speed", "lateral_speed", "vertical_speed")
@@ -135,8 +141,8 @@ class MemoryPart:
 # The leg controller's real-valued memory: what its outputs hold for the
 # next tick (the torques the plant applies until the tick after the
 # section; the contact probabilities and the ground plane the MPC reads)
-# and what it carries between ticks (where the swing feet lifted off and
-# the standing feet stood, the detector's last joint speeds and filtered
+# and what it carries between ticks (where the swing feet lifted off, the
+# swing targets it filters, where the standing feet stood, the detector's last joint speeds and filtered
 # accelerations). Its decisions (contact, schedule) are those of the orbit.
 MEMORY_PARTS: tuple[MemoryPart, ...] = (
     MemoryPart("held_torque", "joint_torques", slice(0, NUM_JOINTS), 5.0),
@@ -145,6 +151,7 @@ MEMORY_PARTS: tuple[MemoryPart, ...] = (
         "published_ground_plane", "leg_state", LegStateVector.slice("ground_plane"), POSITION_SCALE, "ground_plane"
     ),
     MemoryPart("liftoff_point", "tick_memory", TickMemoryVector.slice("liftoff"), POSITION_SCALE, "world_points"),
+    MemoryPart("swing_target", "swing_targets", slice(0, 3 * NUM_LEGS), POSITION_SCALE, "world_points"),
     MemoryPart("contact_probability", "tick_memory", _detector("probability"), 0.1),
     MemoryPart("stood_point", "tick_memory", _detector("stood"), POSITION_SCALE, "world_points"),
     MemoryPart("ground_plane", "tick_memory", _detector("plane"), POSITION_SCALE, "ground_plane"),
@@ -443,7 +450,10 @@ class GaitReturnMap:
         self._systems = {"leg_controller": run.controller.leg_controller, "state_estimator": run.estimator}
         self.coordinates = GROUND_TRUTH_COORDINATES if run.estimator is None else ESTIMATOR_COORDINATES
         self.standing_height = run.description.nominal_body_height
+        self._mpc = run.controller.mpc
+        self._horizon = run.controller.horizon
         self.settled = self._coordinates(self._section)
+        self._orbit_frame = self._frame_of(self.settled)
 
     def _coordinates(self, root_context) -> np.ndarray:
         plant_context = self._plant.GetMyContextFromRoot(root_context)
@@ -460,6 +470,36 @@ class GaitReturnMap:
             for part in self.coordinates.parts
         ]
         return np.concatenate([plant, *memory])
+
+    def _frame_of(self, coordinates: np.ndarray) -> np.ndarray:
+        """The controller's frame (see _controller_frame) of section coordinates."""
+        starts = np.cumsum([len(PLANT_COORDINATES)] + [part.size for part in self.coordinates.parts])
+        for part, start in zip(self.coordinates.parts, starts):
+            if part.name == "estimate":
+                estimate = _world(part, coordinates[start : start + part.size], coordinates)
+                return self._controller_frame(coordinates, estimate)
+        return self._controller_frame(coordinates, None)
+
+    def _move_plan(self, context, frame: np.ndarray) -> None:
+        """The plan in use (world forces and footholds, made on the orbit at
+        the section) moved with the body across the ground and turned with
+        its yaw, as the neutral coordinates say: its one tick in use before
+        the MPC's update at the section then sees the same plan relative to
+        the body wherever the body is."""
+        shift = frame[0:2] - self._orbit_frame[0:2]
+        turn = _heading(frame[5] - self._orbit_frame[5])
+        if not (shift.any() or frame[5] != self._orbit_frame[5]):
+            return
+        group = self._mpc.GetMyMutableContextFromRoot(context).get_mutable_discrete_state(self._mpc.state_group("plan"))
+        plan = MpcPlanVector(group.get_value().copy(), horizon=self._horizon)
+        forces = plan.forces().reshape(-1, 3) @ turn.T
+        footholds = plan.footholds().reshape(-1, 3).copy()
+        footholds[:, 0:2] -= self._orbit_frame[0:2]
+        footholds = footholds @ turn.T
+        footholds[:, 0:2] += self._orbit_frame[0:2] + shift
+        plan.set_forces(forces.ravel())
+        plan.set_footholds(footholds.ravel())
+        group.SetFromVector(plan.value())
 
     def _controller_frame(self, plant: np.ndarray, estimate: np.ndarray | None) -> np.ndarray:
         """The body as the controller sees it (the plant's coordinates on
@@ -481,6 +521,7 @@ class GaitReturnMap:
             part, start = parts["estimate"]
             estimate = _world(part, coordinates[start : start + part.size], coordinates)
         frame = self._controller_frame(coordinates, estimate)
+        self._move_plan(context, frame)
         for part, start in parts.values():
             reference = coordinates if part.system == "state_estimator" else frame
             values = _world(part, coordinates[start : start + part.size], reference)

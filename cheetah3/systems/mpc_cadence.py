@@ -101,6 +101,16 @@ class MpcCadence(LeafSystem):
     def horizon(self) -> int:
         return self._config.horizon
 
+    def state_group(self, name: str):
+        """The index of the discrete state group `name`: "plan"
+        (MpcPlanVector), "cadence" (MpcCadenceVector) or "solve_record"; for
+        analyses that read or set the MPC's memory in a context
+        (analysis.gait_orbit)."""
+        groups = {"plan": self._plan_index, "cadence": self._cadence_index, "solve_record": self._record_index}
+        if name not in groups:
+            raise ValueError(f"{type(self).__name__} has no state group {name!r}; it has {', '.join(groups)}")
+        return groups[name]
+
     def _initialize_plan(self, context, discrete_state):
         self._update_plan(context, discrete_state)
 
