@@ -343,7 +343,8 @@ def section_phase(gait: GaitTable, mpc_step: float | None = None) -> float:
     gait table. There the feet on the ground are well on it and those in
     the air well above it, so that a small change of the state changes no
     foot's contact and the map is smooth (at a touchdown a change of the
-    body's height would decide whether the foot has landed yet). With a
+    body's height would decide whether the foot has landed yet); of those
+    equally far, the one with the fewest feet down. With a
     fixed MPC step (mpc.dt, which must divide the period for the orbit to
     repeat), its sample instants are the boundaries."""
     events = [
@@ -362,7 +363,14 @@ def section_phase(gait: GaitTable, mpc_step: float | None = None) -> float:
         boundaries = [k / gait.segments for k in range(gait.segments)]
     else:
         boundaries = [k * mpc_step / gait.period for k in range(round(gait.period / mpc_step))]
-    return max(boundaries, key=lambda phase: (round(clearance(phase), 9), -phase))
+    def feet_down(phase: float) -> int:
+        return sum(
+            1 for offset, duty in zip(gait.offsets, gait.duty_factors) if (phase - offset) % 1.0 < duty or duty >= 1.0
+        )
+
+    # among equally clear ones, the fewest feet on the ground (in a flight
+    # no contact at all can change), then the earliest
+    return max(boundaries, key=lambda phase: (round(clearance(phase), 9), -feet_down(phase), -phase))
 
 
 def _body_relative(part: MemoryPart, values: np.ndarray, plant: np.ndarray) -> np.ndarray:

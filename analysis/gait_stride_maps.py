@@ -73,9 +73,10 @@ GAIT_CASES: dict[str, GaitCase] = {
     f"cheetah3_trot_{speed:g}_estimator": GaitCase("cheetah3", "trot", speed, state_source="estimator")
     for speed in (0.5, 1.0)
 }
-# of each coordinate's scale: 20 um, 40 urad, 0.2 mm/s ... (0.01 was past
-# the linear range of the Mini Cheetah's map: 0.146 for 0.091)
-DIFFERENCE_FRACTION = 0.002
+# of each coordinate's scale: 5 um, 10 urad, 0.05 mm/s ... (0.01 was past
+# the linear range of the Mini Cheetah's map, 0.146 for the simulation's
+# 0.091; 0.002 past the bound's at 1 m/s, 0.19 for 0.30)
+DIFFERENCE_FRACTION = 0.0005
 FIXED_POINT_TOLERANCE = 1e-4  # of each coordinate's scale
 FIXED_POINT_ITERATIONS = 8
 # a Jacobian column that moves a coordinate by more than this many of its

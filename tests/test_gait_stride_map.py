@@ -34,12 +34,13 @@ def test_the_sections_coordinates_and_the_robot_state_convert_both_ways():
     np.testing.assert_allclose(robot_state_from_coordinates(forward)[LINEAR_VELOCITY], [0.0, 1.0, 0.0], atol=1e-12)
 
 
-@pytest.mark.parametrize(("gait", "phase"), [("trot", 0.2), ("pace", 0.2), ("pronk", 0.65), ("bound", 0.1)])
+@pytest.mark.parametrize(("gait", "phase"), [("trot", 0.2), ("pace", 0.2), ("pronk", 0.65), ("bound", 0.4)])
 def test_the_section_lies_between_the_feet_events(gait, phase):
     """Trot and pace: 0.2 of a cycle from each pair's touchdown at 0 and
-    0.5; the pronk: in its flight (stance 0 to 0.3, 20 steps); the bound: 0.1 of a
-    cycle from the hind touchdown at 0 and the front lift-off at 0.8 (the
-    boundaries 0.1 apart, none farther)."""
+    0.5; the pronk: in its flight (stance 0 to 0.3, 20 steps); the bound:
+    in its flight between the hind lift-off at 0.3 and the front touchdown
+    at 0.5 (six boundaries lie 0.1 from the events, none farther; of them
+    the first with no foot down)."""
     assert section_phase(GAITS[gait]) == pytest.approx(phase)
 
 
