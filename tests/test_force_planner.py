@@ -133,16 +133,16 @@ def test_torque_bounds_cap_the_planned_forces_where_they_apply():
 
 
 class _GivingUpSolver:
-    """A solver that raises as Drake's OSQP does when its setup fails."""
+    """A solver that raises instead of returning a failed result."""
 
     def Solve(self, *args):
-        raise RuntimeError("Call to Solve() failed: factorization not ready.")
+        raise RuntimeError("the solver could not start")
 
 
 def test_a_solver_that_gives_up_leaves_the_warm_start_as_a_failed_plan():
-    """A solver's exception (OSQP's "factorization not ready", seen on a
-    trot whose MPC step was beyond its stability boundary) is a failed solve
-    whose plan is the warm start, not an error out of the control loop."""
+    """A solver's exception is a failed solve whose plan is the warm start,
+    not an error out of the control loop (which on a robot would end the
+    run without the damped stop)."""
     config = MpcConfig()
     planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
     x0, reference, feet = _problem(config)

@@ -255,7 +255,7 @@ class CondensedForcePlanner:
         try:
             result = self._solver.Solve(program.prog, guess / FORCE_SCALE, self._options)
             solution = result.get_x_val() if result.is_success() else None
-        except RuntimeError:  # the solver gave up before solving (OSQP: "factorization not ready")
+        except RuntimeError:  # a solver that raises instead of reporting a failure: a failed solve
             solution = None
         if solution is not None and np.isfinite(solution.sum()):
             forces[columns] = solution * FORCE_SCALE  # the program's only variables
