@@ -363,6 +363,7 @@ def section_phase(gait: GaitTable, mpc_step: float | None = None) -> float:
         boundaries = [k / gait.segments for k in range(gait.segments)]
     else:
         boundaries = [k * mpc_step / gait.period for k in range(round(gait.period / mpc_step))]
+
     def feet_down(phase: float) -> int:
         return sum(
             1 for offset, duty in zip(gait.offsets, gait.duty_factors) if (phase - offset) % 1.0 < duty or duty >= 1.0
