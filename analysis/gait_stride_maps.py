@@ -102,15 +102,20 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
     coordinates = settled.coordinates
     neutral, scales = coordinates.neutral, coordinates.scales
     kept = np.array([i for i in range(len(settled.settled)) if i not in neutral])
-    if has_fallen(robot_state_from_coordinates(settled.settled), settled.standing_height):
+
+    def without_orbit(error: str) -> dict:
+        """The row of a case without an orbit to analyse, saying why."""
         return {
             **dataclasses.asdict(case),
             "phase": settled.phase,
             "period": settled.period,
-            "error": "fell before the section: no orbit",
+            "error": error,
             "agrees": False,
             "seconds": time.perf_counter() - started,
         }
+
+    if has_fallen(robot_state_from_coordinates(settled.settled), settled.standing_height):
+        return without_orbit("fell before the section: no orbit")
     errors = []
     for cycles in RETURN_CYCLES:
         return_map = settled.returning_after(cycles)
@@ -129,18 +134,12 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
             returned = return_map(return_map.settled) - return_map.settled
             errors.append(f"{cycles}: {float(np.max(np.abs(returned[kept]) / scales[kept])):.2g}")
     else:
-        return {
-            **dataclasses.asdict(case),
-            "phase": settled.phase,
-            "period": settled.period,
-            "error": "no orbit of period "
-            + " or ".join(str(c) for c in RETURN_CYCLES)
-            + " near the settled motion (it returns after cycles: within "
+        periods = " or ".join(str(c) for c in RETURN_CYCLES)
+        return without_orbit(
+            f"no orbit of period {periods} near the settled motion (it returns after cycles: within "
             + ", ".join(errors)
-            + " of the coordinates' scales)",
-            "agrees": False,
-            "seconds": time.perf_counter() - started,
-        }
+            + " of the coordinates' scales)"
+        )
     residual = (return_map(result.fixed_point) - result.fixed_point)[kept] / scales[kept]
     decay = mode_decay(
         return_map, result.fixed_point, kept, result.modes, cycles=VALIDATION_CYCLES, size=VALIDATION_SIZE
