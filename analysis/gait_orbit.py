@@ -480,10 +480,14 @@ class GaitReturnMap:
         ]
         return np.concatenate([plant, *memory])
 
+    def _part_starts(self) -> list[tuple[MemoryPart, int]]:
+        """Each memory part and where its coordinates start."""
+        starts = np.cumsum([len(PLANT_COORDINATES)] + [part.size for part in self.coordinates.parts])
+        return [(part, int(start)) for part, start in zip(self.coordinates.parts, starts)]
+
     def _frame_of(self, coordinates: np.ndarray) -> np.ndarray:
         """The controller's frame (see _controller_frame) of section coordinates."""
-        starts = np.cumsum([len(PLANT_COORDINATES)] + [part.size for part in self.coordinates.parts])
-        for part, start in zip(self.coordinates.parts, starts):
+        for part, start in self._part_starts():
             if part.name == "estimate":
                 estimate = _world(part, coordinates[start : start + part.size], coordinates)
                 return self._controller_frame(coordinates, estimate)
@@ -523,15 +527,9 @@ class GaitReturnMap:
         model_state[self._rows] = robot_state_from_coordinates(coordinates)
         plant_context = self._plant.GetMyMutableContextFromRoot(context)
         self._plant.SetPositionsAndVelocities(plant_context, self._model, model_state)
-        starts = np.cumsum([len(PLANT_COORDINATES)] + [part.size for part in self.coordinates.parts])
-        parts = {part.name: (part, start) for part, start in zip(self.coordinates.parts, starts)}
-        estimate = None
-        if "estimate" in parts:
-            part, start = parts["estimate"]
-            estimate = _world(part, coordinates[start : start + part.size], coordinates)
-        frame = self._controller_frame(coordinates, estimate)
+        frame = self._frame_of(coordinates)
         self._move_plan(context, frame)
-        for part, start in parts.values():
+        for part, start in self._part_starts():
             reference = coordinates if part.system == "state_estimator" else frame
             values = _world(part, coordinates[start : start + part.size], reference)
             system = self._systems[part.system]
