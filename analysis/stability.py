@@ -36,10 +36,19 @@ from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig  # noq
 from cheetah3.mpc import single_rigid_body as srb  # noqa: E402
 from cheetah3.mpc.interior_feedback import NEUTRAL_STATES, interior_feedback  # noqa: E402
 from cheetah3.mpc.lumped_body import LumpedBody  # noqa: E402
+from cheetah3.mpc.reference_trajectory import reference_trajectory  # noqa: E402
+from cheetah3.mpc.srb_system import rotation_from_euler_angles  # noqa: E402
 from cheetah3.robot.leg_kinematics import LegKinematics  # noqa: E402
-from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription  # noqa: E402
+from cheetah3.robot.robot_description import (  # noqa: E402
+    FOOT_FRAME_NAMES,  # noqa: E402
+    JOINT_NAMES,
+    RobotDescription,
+)
+from cheetah3.signals import OperatorCommandVector  # noqa: E402
+from cheetah3.systems.standing_controller import single_rigid_body_state  # noqa: E402
 from diagrams.linearization import (  # noqa: E402
     ForceLinearization,
+    StandingAnalysis,
     handed_over_closed_loop,
     linearize_standing,
     linearize_with_force_input,
@@ -119,14 +128,74 @@ def flip_boundary(
     return high
 
 
+class MpcLaw:
+    """The MPC's unconstrained law as the simulation diagram evaluates it,
+    on the state x of the analysis plant (RPY base, 36): the single rigid
+    body state from x, the feet from the CoM r_i(x) = p_foot,i(q) - p_com(q)
+    (world frame, the planted feet where the plant has them), and the
+    reference of Sec. IV-B (cheetah3.mpc.reference_trajectory: standing,
+    its x, y and yaw the measured ones), solved without active constraints
+    (cheetah3.mpc.interior_feedback). With fixed feet and a fixed reference
+    the law would be linear in the body state; here the forces also move
+    with r_i and with the reference: a body shifted over its planted feet
+    gets the forces that hold it there (mg times the shift of roll moment
+    otherwise left to the roll feedback), and heading is not fed back.
+    gains() differentiates it at the settled state."""
+
+    def __init__(self, analysis: StandingAnalysis, settled_state: np.ndarray, body: LumpedBody, config: MpcConfig):
+        self._plant = analysis.plant
+        self._context = self._plant.CreateDefaultContext()
+        self._feet = [self._plant.GetFrameByName(name) for name in FOOT_FRAME_NAMES]
+        self._settled_state = np.asarray(settled_state, dtype=float)
+        self._body = body
+        self._config = config
+        self._body_height = analysis.description.nominal_body_height
+
+    def forces(self, x: np.ndarray, step_ms: int, step: int = 0) -> np.ndarray:
+        """(12,) the plan's forces of horizon step `step` at plant state x (N, world frame)."""
+        plant, context, config = self._plant, self._context, self._config
+        plant.SetPositionsAndVelocities(context, x)
+        x0 = single_rigid_body_state(x, plant.num_positions(), self._body.center_of_mass)
+        world = plant.world_frame()
+        feet = np.array([plant.CalcPointsPositions(context, foot, np.zeros(3), world)[:, 0] for foot in self._feet])
+        relative = feet - x0[3:6]
+        dt = step_ms / 1e3
+        rotation = rotation_from_euler_angles(*x0[0:3])
+        command = OperatorCommandVector.of(body_height=self._body_height)
+        reference = reference_trajectory(
+            x0, command, dt, config.horizon, com_height_offset=float((rotation @ self._body.center_of_mass)[2])
+        )
+        schedule = np.ones((config.horizon, 4))
+        law = interior_feedback(config, self._body.mass, self._body.inertia, relative, schedule, dt, step=step)
+        return -law.K @ x0 + law.K_ref @ reference.ravel()
+
+    def gains(self, step_ms: int, step: int = 0, increment: float = 1e-6) -> np.ndarray:
+        """(12, 36) G with f ~ f(x*) - G (x - x*) at the settled state x*,
+        by central differences."""
+        columns = []
+        for index in range(len(self._settled_state)):
+            dx = np.zeros_like(self._settled_state)
+            dx[index] = increment
+            ahead = self.forces(self._settled_state + dx, step_ms, step)
+            behind = self.forces(self._settled_state - dx, step_ms, step)
+            columns.append(-(ahead - behind) / (2.0 * increment))
+        return np.stack(columns, axis=1)
+
+
+# |eigenvalue - 1| below which a mode of MpcLaw's loop counts as neutral:
+# x, y and yaw make a repeated eigenvalue 1 whose eigenvectors the
+# computation mixes with the posture, split off 1 by up to 3e-7 (the
+# Cheetah 3 at 88 ms: 1 + 5e-8, turning 6e-5 deg a step)
+NEUTRAL_TOLERANCE = 1e-5
+
 SRB_NAMES = ("roll", "pitch", "yaw", "x", "y", "z", "roll rate", "pitch rate", "yaw rate", "vx", "vy", "vz")
 
 
 @dataclasses.dataclass(frozen=True)
 class StandingMode:
-    """The flip mode of the sampled-data loop at one MPC step: its
-    eigenvalue (0 when the loop has no negative real one) and the body
-    coordinate (SRB_NAMES) that moves most in it, among the angles and
+    """The mode of the sampled-data loop at one MPC step that decides its
+    stability: its eigenvalue (0 when the loop has none to choose) and the
+    body coordinate (SRB_NAMES) that moves most in it, among the angles and
     the height (the coordinate a simulation measures it on)."""
 
     eigenvalue: float | complex
@@ -137,6 +206,18 @@ class StandingMode:
         """Outside the unit circle."""
         return abs(self.eigenvalue) > 1.0
 
+    @property
+    def angle(self) -> float:
+        """How far it turns a step (deg, 0 to 180; 180: a flip, changing sign every step)."""
+        return float(abs(np.degrees(np.angle(self.eigenvalue))))
+
+    @property
+    def kind(self) -> str:
+        """ "flip" (turning more than 90 deg a step, the sway at half the MPC's
+        rate) or "slow" (a slow oscillation or divergence over many steps),
+        which the simulation measures differently (simulated_mode_growth)."""
+        return "flip" if self.angle > 90.0 else "slow"
+
 
 def standing_mode(
     linear: ForceLinearization,
@@ -145,24 +226,45 @@ def standing_mode(
     step_ms: int,
     config: MpcConfig,
     handover: bool = False,
+    law: MpcLaw | None = None,
 ) -> StandingMode:
-    """The flip mode (StandingMode) of the full plant under the law of
-    `config` evaluated once per MPC step of step_ms: held from its sample
+    """The mode of the full plant under the MPC's law evaluated once per
+    MPC step of step_ms that decides its stability: held from its sample
     instant (handover False, the ideal zero-order hold), or handed on as the
     simulation diagram does (handed_over_closed_loop: two ticks late, the
-    last tick of a step on the plan's second step). With the handover the
-    mode is the largest oscillating one (complex, or negative real: the
-    positive real ones are the slow foot creep of the linearised contact)."""
-    schedule = np.ones((config.horizon, 4))
-    law = interior_feedback(config, body.mass, body.inertia, feet, schedule, step_ms / 1e3)
-    if handover:
-        second = interior_feedback(config, body.mass, body.inertia, feet, schedule, step_ms / 1e3, step=1)
-        loop = handed_over_closed_loop(linear, law.K, second.K, step_ms / 1e3)
+    last tick of a step on the plan's second step).
+
+    law: the MPC's law as the simulation evaluates it (MpcLaw: the feet and
+    the reference moving with the state); the mode is then the largest one
+    but those that move where the robot stands more than its posture (x, y
+    and yaw, which nothing feeds back: eigenvalue 1; and the linearised
+    contact's creep of the feet, 1.0014 a 6 ms step on the Go1, which the
+    simulation does not show). None: the law on the fixed
+    standing feet `feet` with a fixed reference; its mode is the largest
+    oscillating one with the handover (complex or negative real), the most
+    negative real one without: its positive real modes include slow
+    divergences that the fixed feet make and the simulation does not have
+    (on the Go1's planted body 1.013 a 13 ms step, 1.21 at 150 ms)."""
+    dt = step_ms / 1e3
+    if law is not None:
+        first, second = law.gains(step_ms), (law.gains(step_ms, step=1) if handover else None)
     else:
-        loop = sampled_data_closed_loop(linear, law.K, step_ms / 1e3)
+        schedule = np.ones((config.horizon, 4))
+        first = interior_feedback(config, body.mass, body.inertia, feet, schedule, dt).K
+        second = interior_feedback(config, body.mass, body.inertia, feet, schedule, dt, step=1).K if handover else None
+    loop = (
+        handed_over_closed_loop(linear, first, second, dt) if handover else sampled_data_closed_loop(linear, first, dt)
+    )
     eigenvalues, vectors = np.linalg.eig(loop)
-    real = np.abs(eigenvalues.imag) < 1e-9
-    if handover:
+    real = np.abs(eigenvalues.imag) < 1e-6  # a split neutral pair: 2.5e-8
+    lever = np.linalg.norm(feet[:, :2], axis=1).mean()  # an angle's motion at the feet, as a length
+    motion = np.abs(linear.C @ vectors[: len(linear.A)]) * np.array([lever, lever, lever, 1, 1, 1] + [0] * 7)[:, None]
+    if law is not None:
+        placement = real & (eigenvalues.real > 0.0) & (motion[[0, 1, 5]].max(axis=0) < motion[[2, 3, 4]].max(axis=0))
+        neutral = np.abs(eigenvalues - 1.0) < NEUTRAL_TOLERANCE
+        candidates = np.flatnonzero(~(placement | neutral))
+        index = candidates[np.argmax(np.abs(eigenvalues[candidates]))] if len(candidates) else None
+    elif handover:
         candidates = np.flatnonzero(~(real & (eigenvalues.real > 0.0)))
         index = candidates[np.argmax(np.abs(eigenvalues[candidates]))] if len(candidates) else None
     else:
@@ -170,11 +272,9 @@ def standing_mode(
         index = candidates[np.argmin(eigenvalues.real[candidates])] if len(candidates) else None
     if index is None:
         return StandingMode(0.0, "roll")
-    motion = np.abs(linear.C @ vectors[: len(linear.A), index])
-    lever = np.linalg.norm(feet[:, :2], axis=1).mean()  # an angle's motion at the feet, as a length
-    moves = {0: motion[0] * lever, 1: motion[1] * lever, 5: motion[5]}
+    moves = {coordinate: motion[coordinate, index] for coordinate in (0, 1, 5)}
     value = eigenvalues[index]
-    eigenvalue = float(value.real) if abs(value.imag) < 1e-9 else complex(value)
+    eigenvalue = float(value.real) if abs(value.imag) < 1e-6 else complex(value)
     return StandingMode(eigenvalue, SRB_NAMES[max(moves, key=moves.get)])
 
 
@@ -190,10 +290,12 @@ class StandingModel:
     linear: ForceLinearization
     body: LumpedBody
     feet: np.ndarray
+    law: MpcLaw
 
     def mode(self, step_ms: int, handover: bool = True) -> StandingMode:
-        """The flip mode at an MPC step of step_ms (standing_mode)."""
-        return standing_mode(self.linear, self.body, self.feet, step_ms, self.config, handover)
+        """The deciding mode at an MPC step of step_ms under the law as the
+        simulation evaluates it (standing_mode with MpcLaw)."""
+        return standing_mode(self.linear, self.body, self.feet, step_ms, self.config, handover, self.law)
 
     def boundary(self, low: int = 4, high: int = 400, handover: bool = True) -> int | None:
         """The shortest MPC step (whole ms, in (low, high]) whose mode is
@@ -218,9 +320,13 @@ def standing_model(robot: str, lumped_inertia: str | None = None, settle_time: f
     if lumped_inertia is not None:
         config.lumped_inertia = lumped_inertia
     analysis = make_standing_analysis(description, config, force_input=True)
-    linear = linearize_with_force_input(analysis, settle(analysis, settle_time))
+    settled = settle(analysis, settle_time)
+    linear = linearize_with_force_input(analysis, settled)
     body = LumpedBody.from_model(description, config)
-    return StandingModel(robot, config, linear, body, standing_feet(description, body))
+    state = analysis.plant.GetPositionsAndVelocities(analysis.plant.GetMyContextFromRoot(settled))
+    return StandingModel(
+        robot, config, linear, body, standing_feet(description, body), MpcLaw(analysis, state, body, config)
+    )
 
 
 def standing_roll_growth(
@@ -253,17 +359,25 @@ PUSH_TIME = 0.2  # s: early, before a mode growing from the start has left the l
 PUSH_DURATION = 0.02  # s
 GROWTH_STEPS = 60  # MPC steps after the push; the mode's growth is fitted over the later half
 LINEAR_RANGE = {"roll": 0.02, "pitch": 0.02, "z": 0.2}  # deg, deg, mm: the fit stops where the mode reaches it
+# A slow mode (StandingMode.kind): the steps are long, the MPC answers a push
+# late and the body moves far (the Go1 planted at 150 ms rolled to 24 deg
+# after the flip's push), so a hundredth of that push, and samples over a
+# good part of its oscillation (4 deg a step there: 90 steps a period).
+SLOW_PUSH_SPEED = PUSH_SPEED / 100
+SLOW_GROWTH_STEPS = 120
 
 
-def standing_scenario_text(robot: str, step_ms: int, duration: float, lumped_inertia: str | None = None) -> str:
+def standing_scenario_text(
+    robot: str, step_ms: int, duration: float, lumped_inertia: str | None = None, push_speed: float = PUSH_SPEED
+) -> str:
     """The scenario of a push while standing: `robot` on ground truth,
-    logged every plant step, pushed at PUSH_TIME by PUSH_SPEED of velocity
+    logged every plant step, pushed at PUSH_TIME by push_speed of velocity
     in x and y over PUSH_DURATION, its MPC step step_ms (and its MPC's
     lumped inertia the robot's own, or `lumped_inertia`)."""
     from diagrams.scenario import parse_scenario
 
     mass = parse_scenario(f"robot: {robot}").robot_description().total_mass
-    force = mass * PUSH_SPEED / PUSH_DURATION
+    force = mass * push_speed / PUSH_DURATION
     inertia = "" if lumped_inertia is None else f", lumped_inertia: {lumped_inertia}"
     return (
         f"robot: {robot}\nduration: {duration}\nlog_period: 0.001\nstate_source: ground_truth\n"
@@ -281,6 +395,19 @@ def alternating_amplitude(values: np.ndarray) -> np.ndarray:
     feet, a thousand times the flip after a push, would hide it)."""
     values = np.asarray(values, dtype=float)
     return np.abs(values[4:] - 4.0 * values[3:-1] + 6.0 * values[2:-2] - 4.0 * values[1:-3] + values[:-4]) / 16.0
+
+
+def slow_mode_root(values: np.ndarray) -> complex:
+    """The root of the slow mode in `values` (one a sample, the fast modes
+    died out): its first differences (which drop a constant offset) fitted
+    to d_k+2 = p d_k+1 + q d_k by least squares, the root of z^2 - p z - q
+    of the largest modulus (a slow oscillation lambda, conj(lambda), or a
+    real divergence or decay)."""
+    differences = np.diff(np.asarray(values, dtype=float))
+    history = np.stack([differences[1:-1], differences[:-2]], axis=1)
+    (p, q), *_ = np.linalg.lstsq(history, differences[2:], rcond=None)
+    roots = np.roots([1.0, -p, -q])
+    return complex(roots[np.argmax(np.abs(roots))])
 
 
 def _later_half_in_range(amplitude: np.ndarray, limit: float) -> np.ndarray:
@@ -303,9 +430,14 @@ def simulated_mode_growth(
     step_ms: int,
     coordinate: str = "roll",
     lumped_inertia: str | None = None,
-    steps: int = GROWTH_STEPS,
+    steps: int | None = None,
+    kind: str = "flip",
 ) -> dict:
-    """The simulation's measure of the flip mode, to hold the analysis to:
+    """The simulation's measure of the mode the analysis names
+    (StandingMode.kind), to hold the analysis to. A slow mode: pushed by
+    SLOW_PUSH_SPEED, `coordinate` at the MPC's sample instants for
+    SLOW_GROWTH_STEPS, and its later half's slow_mode_root: growth_per_step
+    its modulus (also its angle a step, deg). The flip mode:
     standing on ground truth at an MPC step of step_ms, pushed
     (standing_scenario_text); the mode's amplitude on `coordinate` (roll,
     pitch or z) at the MPC's sample instants (alternating_amplitude), from
@@ -323,16 +455,34 @@ def simulated_mode_growth(
     from diagrams.runner import build_diagram, run_diagram
     from diagrams.scenario import parse_scenario
 
+    if kind not in ("flip", "slow"):
+        raise ValueError(f"unknown mode kind {kind!r}: flip or slow")
+    slow = kind == "slow"
+    steps = steps if steps is not None else (SLOW_GROWTH_STEPS if slow else GROWTH_STEPS)
     step = step_ms / 1e3
     start = PUSH_TIME + PUSH_DURATION + step
     duration = round(start + (steps + 3) * step, 3)
-    run = run_diagram(build_diagram(parse_scenario(standing_scenario_text(robot, step_ms, duration, lumped_inertia))))
+    push = SLOW_PUSH_SPEED if slow else PUSH_SPEED
+    scenario = standing_scenario_text(robot, step_ms, duration, lumped_inertia, push)
+    run = run_diagram(build_diagram(parse_scenario(scenario)))
     motion = body_motion(run)
     series = {"roll": np.degrees(motion["roll"]), "pitch": np.degrees(motion["pitch"]), "z": 1e3 * motion["height"]}
     # the MPC samples at whole multiples of its step
     first = int(np.ceil(start / step - 1e-9))
     samples = np.searchsorted(motion["time"], step * np.arange(first - 4, first + steps) - 1e-6)
-    amplitude = alternating_amplitude(series[coordinate][samples[samples < len(motion["time"])]])
+    values = series[coordinate][samples[samples < len(motion["time"])]]
+    if slow:
+        later = values[len(values) // 2 :]
+        root = slow_mode_root(later) if not run.fell else complex(np.inf)
+        return {
+            "growth_per_step": float(abs(root)),
+            "angle_deg": float(abs(np.degrees(np.angle(root)))) if np.isfinite(abs(root)) else float("nan"),
+            "fell": bool(run.fell),
+            "fitted_samples": int(len(later)),
+            "first_amplitude": float(np.ptp(values[: len(values) // 2])),
+            "last_amplitude": float(np.ptp(later)),
+        }
+    amplitude = alternating_amplitude(values)
     fitted = _later_half_in_range(amplitude, LINEAR_RANGE[coordinate])
     if run.fell:
         growth = float("inf")

@@ -6,14 +6,19 @@ standing under the stance controller, linearised with the foot forces as
 input, closed by the MPC's unconstrained law at each MPC step as the
 simulation diagram hands the plans on (diagrams.linearization.
 handed_over_closed_loop); the boundary is the shortest whole-ms step at
-which its largest oscillating mode (the flip: a sway that changes sign
-every MPC step) leaves the unit circle, and the mode is named by the body
-coordinate that moves most in it.
+which its deciding mode leaves the unit circle (analysis.stability.
+standing_mode: the largest but those that only move where the robot
+stands), with the MPC's law as the simulation evaluates it (MpcLaw: the
+feet from the CoM and the reference move with the state); the mode is
+named by the body coordinate that moves most in it, and its kind: a flip
+(a sway that changes sign every MPC step) or slow.
 
 Simulation (analysis.stability.simulated_mode_growth): the robot standing on
-ground truth, pushed by 0.05 m/s in x and y over 20 ms at 0.2 s; the named
-coordinate's alternating amplitude at the MPC's sample instants, its growth a
-step fitted over the later half of 60 steps (within the linear range). On a
+ground truth, pushed by 0.05 m/s in x and y over 20 ms at 0.2 s; for a flip,
+the named coordinate's alternating amplitude at the MPC's sample instants,
+its growth a step fitted over the later half of 60 steps (within the linear
+range); for a slow mode, a hundredth of that push and the root of the
+coordinate's later 60 of 120 samples (slow_mode_root). On a
 grid of GRID_MS, the simulated boundary is the first step whose growth
 exceeds 1 above one whose growth does not. The two agree when they differ
 by at most one grid step.
@@ -63,6 +68,8 @@ def predict(base: dict, point: dict) -> dict:
         "key": point_key(point),
         "predicted_ms": boundary,
         "eigenvalue": abs(mode.eigenvalue),
+        "angle_deg": mode.angle,
+        "kind": mode.kind,
         "coordinate": mode.coordinate,
         "ideal_hold_ms": ideal,
     }
@@ -73,7 +80,9 @@ def simulate(base: dict, point: dict) -> dict:
     named coordinate's growth a step after a push."""
     from analysis.stability import simulated_mode_growth
 
-    row = simulated_mode_growth(point["robot"], int(point["step_ms"]), point["coordinate"], point["lumped_inertia"])
+    row = simulated_mode_growth(
+        point["robot"], int(point["step_ms"]), point["coordinate"], point["lumped_inertia"], kind=point["kind"]
+    )
     return {**point, "key": point_key(point), **row}
 
 
@@ -127,15 +136,15 @@ def _bracket(predictions: pd.DataFrame, results: Path, client) -> tuple[pd.DataF
     (above when all grew less than 1, below when all grew more), up to
     EXPANSIONS rounds; returns the simulations and their points."""
     steps = {
-        (row["robot"], row["lumped_inertia"], row["coordinate"]): grid_around(
+        (row["robot"], row["lumped_inertia"], row["coordinate"], row["kind"]): grid_around(
             None if row["predicted_ms"] is None else int(row["predicted_ms"])
         )
         for _, row in predictions.iterrows()
     }
     for _ in range(EXPANSIONS + 1):
         points = [
-            {"robot": robot, "lumped_inertia": inertia, "coordinate": coordinate, "step_ms": step}
-            for (robot, inertia, coordinate), grid in steps.items()
+            {"robot": robot, "lumped_inertia": inertia, "coordinate": coordinate, "kind": kind, "step_ms": step}
+            for (robot, inertia, coordinate, kind), grid in steps.items()
             for step in grid
         ]
         print("simulation: the named mode's growth a step after a push")
@@ -143,7 +152,11 @@ def _bracket(predictions: pd.DataFrame, results: Path, client) -> tuple[pd.DataF
         simulations = simulations[simulations["key"].astype(str).isin({point_key(point) for point in points})]
         grown = False
         for key, grid in steps.items():
-            rows = simulations[(simulations["robot"] == key[0]) & (simulations["lumped_inertia"] == key[1])]
+            rows = simulations[
+                (simulations["robot"] == key[0])
+                & (simulations["lumped_inertia"] == key[1])
+                & (simulations["kind"] == key[3])
+            ]
             step = _next_step(rows) if len(rows) else None
             if step is not None and step not in grid:
                 grid.append(step)
@@ -151,6 +164,13 @@ def _bracket(predictions: pd.DataFrame, results: Path, client) -> tuple[pd.DataF
         if not grown:
             break
     return simulations, points
+
+
+def _mode_words(prediction) -> str:
+    """The named mode: "roll flip", or "roll, slow (4 deg a step)"."""
+    if prediction["kind"] == "flip":
+        return f"{prediction['coordinate']} flip"
+    return f"{prediction['coordinate']}, slow ({prediction['angle_deg']:.0f} deg a step)"
 
 
 def boundary_table(predictions: pd.DataFrame, simulations: pd.DataFrame) -> str:
@@ -162,7 +182,11 @@ def boundary_table(predictions: pd.DataFrame, simulations: pd.DataFrame) -> str:
     ]
     for _, prediction in predictions.iterrows():
         robot, inertia = prediction["robot"], prediction["lumped_inertia"]
-        rows = simulations[(simulations["robot"] == robot) & (simulations["lumped_inertia"] == inertia)]
+        rows = simulations[
+            (simulations["robot"] == robot)
+            & (simulations["lumped_inertia"] == inertia)
+            & (simulations["kind"] == prediction["kind"])
+        ]
         rows = rows.sort_values("step_ms")
         predicted = prediction["predicted_ms"]
         if predicted is None or (isinstance(predicted, float) and math.isnan(predicted)):
@@ -170,7 +194,7 @@ def boundary_table(predictions: pd.DataFrame, simulations: pd.DataFrame) -> str:
             lines.append(
                 f"| {robot} | {inertia} | none up to {SEARCH_LIMIT_MS} | "
                 f"{'none' if (rows['growth_per_step'] <= 1.0).all() else 'lost'} | "
-                f"{prediction['coordinate']} {prediction['eigenvalue']:.3f}; simulated {growth} | "
+                f"{_mode_words(prediction)} {prediction['eigenvalue']:.3f}; simulated {growth} | "
                 f"{'yes' if len(rows) and (rows['growth_per_step'] <= 1.0).all() else 'no'} |"
             )
             continue
@@ -180,7 +204,7 @@ def boundary_table(predictions: pd.DataFrame, simulations: pd.DataFrame) -> str:
         agree = simulated is not None and abs(simulated - predicted) <= GRID_MS
         lines.append(
             f"| {robot} | {inertia} | {int(predicted)} | {simulated if simulated is not None else 'not bracketed'} | "
-            f"{prediction['coordinate']} {prediction['eigenvalue']:.3f} at {int(predicted)} ms; simulated {sides} | "
+            f"{_mode_words(prediction)} {prediction['eigenvalue']:.3f} at {int(predicted)} ms; simulated {sides} | "
             f"{'yes' if agree else 'no'} |"
         )
     return "\n".join(lines) + "\n"

@@ -41,6 +41,19 @@ def _world_angular_velocity(rpy, rates):
     )
 
 
+def single_rigid_body_state(x, num_positions: int, center_of_mass):
+    """The 13-state the MPC feeds back (Euler angles, CoM position, world
+    angular velocity, CoM velocity, gravity state) from the state x of a
+    plant with an RPY base; center_of_mass in the body frame (m). For float
+    and AutoDiffXd."""
+    q, v = x[:num_positions], x[num_positions:]
+    rpy, position = q[0:3], q[3:6]
+    rotation = rotation_from_euler_angles(rpy[0], rpy[1], rpy[2])
+    omega = _world_angular_velocity(rpy, v[0:3])
+    offset = rotation @ center_of_mass
+    return np.concatenate([rpy, position + offset, omega, v[3:6] + np.cross(omega, offset), [-GRAVITY]])
+
+
 @TemplateSystem.define("StandingController_")
 def StandingController_(T):
     class Impl(LeafSystem_[T]):
@@ -62,7 +75,13 @@ def StandingController_(T):
             nx = plant.num_multibody_states()
             self._state = self.DeclareVectorInputPort("plant_state", nx)
             self._perturbation = self.DeclareVectorInputPort("force_perturbation", 12) if force_input else None
-            self.DeclareVectorOutputPort("actuation", plant.num_actuators(), self._calc_actuation)
+            # Prerequisites given, so that Drake's feedthrough check does not
+            # evaluate the law symbolically (on the ANYmal's 30 welded links
+            # that did not finish in 10 minutes).
+            inputs = [port for port in (self._state, self._perturbation) if port is not None]
+            self.DeclareVectorOutputPort(
+                "actuation", plant.num_actuators(), self._calc_actuation, {port.ticket() for port in inputs}
+            )
             self.DeclareVectorOutputPort("srb_state", 13, self._calc_srb_state, {self._state.ticket()})
 
         def _construct_copy(self, other, converter=None):
@@ -77,13 +96,7 @@ def StandingController_(T):
             )
 
         def _srb_state(self, x):
-            nq = self._plant.num_positions()
-            q, v = x[:nq], x[nq:]
-            rpy, position = q[0:3], q[3:6]
-            rotation = rotation_from_euler_angles(rpy[0], rpy[1], rpy[2])
-            omega = _world_angular_velocity(rpy, v[0:3])
-            offset = rotation @ self.center_of_mass
-            return np.concatenate([rpy, position + offset, omega, v[3:6] + np.cross(omega, offset), [-GRAVITY]])
+            return single_rigid_body_state(x, self._plant.num_positions(), self.center_of_mass)
 
         def _calc_srb_state(self, context, output):
             output.SetFromVector(self._srb_state(self._state.Eval(context)))

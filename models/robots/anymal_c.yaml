@@ -34,3 +34,10 @@ actuators:  # on the gear_ratios above
 # diagrams/scenarios/robots/anymal_c.yaml rolled to 13.6 deg and pitched to
 # 10.1; at two steps a segment (16 ms), 2.1 and 5.6 deg.
 mpc_steps_per_segment: 2
+# Its legs hang below the body as the Go1's do: on the composite body (the
+# legs turning with it as if welded) standing lost stability from a 7 ms MPC
+# step, predicted and simulated (analysis/standing_boundaries.py), and at its
+# own 16 ms it swayed in roll 0.80 deg rms after a push; on the planted body
+# 0.0005 deg.
+controller:
+  mpc: {lumped_inertia: planted}
