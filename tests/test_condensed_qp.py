@@ -64,7 +64,8 @@ def test_prediction_of_selected_columns_equals_the_full_matrix_sliced(rng):
 def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng):
     """The core forms H and g (eq. 31-32) from the model's structure; they
     equal the cost of the zero-order-hold prediction (eq. 25-27) of the
-    single-rigid-body model, formed densely."""
+    single-rigid-body model, formed densely, its state weighed in the
+    heading frame of A_c's yaw."""
     from cheetah3 import _core
     from cheetah3.mpc import single_rigid_body as srb
 
@@ -85,10 +86,53 @@ def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng)
         B_c = srb.continuous_input_matrices(yaws, feet, mass, inertia_inverse)
         A_d, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
         A_qp, B_qp = condensed_prediction(A_d, B_steps, columns)
-        H, g = condensed_cost(A_qp, scale * B_qp, x0, reference.ravel(), np.tile(weights, k), 1e-6 * scale**2)
+        H, g = condensed_cost(
+            A_qp,
+            scale * B_qp,
+            x0,
+            reference.ravel(),
+            np.tile(weights, k),
+            1e-6 * scale**2,
+            srb.heading_frame(state_yaw),
+        )
         core_H, core_g = _core.condensed_cost(
             x0, reference, yaws, state_yaw, feet, columns, mass, inertia_inverse, dt, weights, 1e-6 * scale**2, scale
         )
         np.testing.assert_allclose(core_H, H, rtol=1e-9, atol=1e-9 * np.abs(H).max())
         np.testing.assert_allclose(core_g, g, rtol=1e-9, atol=1e-9 * np.abs(g).max())
         assert len(columns) > 20
+
+
+def test_the_cores_cost_is_the_same_whichever_way_the_robot_faces(rng):
+    """The state weights apply in the heading frame (a roll-rate weight to
+    the roll rate, not the world x rate): the whole problem turned about z
+    by 1 rad has the same cost of the same forces, turned."""
+    from cheetah3 import _core
+    from cheetah3.robot.robot_state import rotation_z
+
+    k, mass, scale = 10, 43.0, 100.0
+    inertia_inverse = np.linalg.inv(np.diag([0.41, 2.1, 2.1]))
+    weights = np.array([5.0, 1.0, 1.0, 0.3, 0.7, 50.0, 0.05, 0.0, 1.0, 1.0, 0.5, 1.0, 0.0])  # x, y, roll rate, vy
+    yaws = 0.3 + np.cumsum(rng.normal(0.0, 0.05, k))
+    feet = rng.normal(0.0, 0.3, (k, 4, 3))
+    x0 = np.append(rng.normal(size=12), -9.81)
+    reference = rng.normal(size=(k, 13))
+    reference[:, 12] = -9.81
+    columns = stance_columns(np.ones((k, 4)))
+    turn, angle = rotation_z(1.0), 1.0
+
+    def turned(state):
+        state = np.array(state, dtype=float)
+        state[..., 2] += angle
+        for block in (slice(3, 6), slice(6, 9), slice(9, 12)):
+            state[..., block] = state[..., block] @ turn.T
+        return state
+
+    arguments = (columns, mass, inertia_inverse, 0.033, weights, 1e-6 * scale**2, scale)
+    H, g = _core.condensed_cost(x0, reference, yaws, float(yaws.mean()), feet, *arguments)
+    turned_H, turned_g = _core.condensed_cost(
+        turned(x0), turned(reference), yaws + angle, float(yaws.mean()) + angle, feet @ turn.T, *arguments
+    )
+    forces = np.kron(np.eye(4 * k), turn)  # each foot-step's force turned
+    np.testing.assert_allclose(forces.T @ turned_H @ forces, H, rtol=1e-9, atol=1e-9 * np.abs(H).max())
+    np.testing.assert_allclose(forces.T @ turned_g, g, rtol=1e-9, atol=1e-9 * np.abs(g).max())

@@ -73,10 +73,18 @@ def condensed_cost(
     x_ref: np.ndarray,
     state_weights: np.ndarray,
     force_weights: np.ndarray | float,
+    state_frame: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """H and g of eq. 31-32 for diagonal L = diag(state_weights) (length k n)
-    and K = diag(force_weights) (one per column of B_qp, or one for all)."""
-    return condensed_hessian_and_gradient(B_qp, A_qp @ x0 - x_ref, state_weights, force_weights)
+    """H and g of eq. 31-32 for L = diag(state_weights) (length k n) and
+    K = diag(force_weights) (one per column of B_qp, or one for all), the
+    weights on each step's state turned by `state_frame` (n x n, the MPC's
+    single_rigid_body.heading_frame; None: as it is)."""
+    free_error = A_qp @ x0 - x_ref
+    if state_frame is not None:
+        n = len(state_frame)
+        B_qp = (state_frame @ B_qp.reshape(-1, n, B_qp.shape[1])).reshape(B_qp.shape)
+        free_error = (free_error.reshape(-1, n) @ state_frame.T).ravel()
+    return condensed_hessian_and_gradient(B_qp, free_error, state_weights, force_weights)
 
 
 def condensed_hessian_and_gradient(

@@ -188,6 +188,8 @@ class CondensedForcePlanner:
         A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative, dt, columns)
         u = np.asarray(forces, dtype=float).ravel()[columns]
         error = A_qp @ x0 + B_qp @ u - reference.ravel()
+        # weighed in the heading frame of A_c's yaw, as the core's cost is
+        error = (error.reshape(-1, srb.STATE_SIZE) @ srb.heading_frame(float(np.mean(reference[:, 2]))).T).ravel()
         return float(error @ (self._state_weights[: len(error)] * error) + self.config.force_weight * u @ u)
 
     def solve(

@@ -71,8 +71,10 @@ def interior_feedback(
     A_qp, B_qp = condensed_prediction(A, B_steps)
     columns = stance_columns(contact_schedule)
     B_stance = B_qp[:, columns]
+    # L = diag(weights) on each step's state in the heading frame (as ConvexMpc's)
+    frame = np.kron(np.eye(k), srb.heading_frame(yaw))
     state_weights = np.tile(np.append(config.state_weights, 0.0), k)
-    weighted = B_stance.T * state_weights
+    weighted = (frame @ B_stance).T * state_weights @ frame
     H = 2.0 * (weighted @ B_stance + config.force_weight * np.eye(len(columns)))
     solve = np.linalg.solve(H, 2.0 * weighted)
     first = np.arange(len(columns))[(columns >= 3 * num_feet * step) & (columns < 3 * num_feet * (step + 1))]

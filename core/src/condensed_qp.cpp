@@ -46,18 +46,25 @@ void CondensedCost(const CondensedQpProblem& p, Eigen::Ref<Eigen::MatrixXd> H, E
   const SrbMatrix A = ContinuousStateMatrix(p.state_yaw);
   const SrbVector drift = A * x0;
   const SrbVector curvature = A * drift;
+  // L weighs the position and the angular and linear velocities in the
+  // heading frame of psi (the world turned by the yaw of A_c), so that the
+  // cost is the same whichever way the robot faces
+  const Matrix3 heading_transpose = RotationZ(p.state_yaw).transpose();
   std::vector<SrbVector, Eigen::aligned_allocator<SrbVector>> error(static_cast<size_t>(k));
   for (int i = 0; i < k; ++i) {
     const double elapsed = p.dt * (i + 1);
-    error[static_cast<size_t>(i)] = x0 + elapsed * drift + (0.5 * elapsed * elapsed) * curvature -
-                                    Eigen::Map<const SrbVector>(p.reference + kSrbStateSize * i);
+    SrbVector& e = error[static_cast<size_t>(i)];
+    e = x0 + elapsed * drift + (0.5 * elapsed * elapsed) * curvature -
+        Eigen::Map<const SrbVector>(p.reference + kSrbStateSize * i);
+    for (int block = 3; block < 12; block += 3) {
+      e.segment<3>(block) = heading_transpose * e.segment<3>(block);
+    }
   }
   // per column: its step, and the lever (orientation, position rows) and
   // hold (angular and linear velocity rows) of a unit force
   std::vector<int> steps(static_cast<size_t>(c));
   Eigen::Matrix<double, 6, Eigen::Dynamic> lever(6, c);
   Eigen::Matrix<double, 6, Eigen::Dynamic> hold(6, c);
-  const Matrix3 state_rotation_transpose = RotationZ(p.state_yaw).transpose();
   for (int column = 0; column < c; ++column) {
     const std::int64_t index = p.columns[column];
     const int step = static_cast<int>(index / (3 * kNumLegs));
@@ -68,10 +75,13 @@ void CondensedCost(const CondensedQpProblem& p, Eigen::Ref<Eigen::MatrixXd> H, E
     const Vector3 arm = r.cross(Vector3::Unit(axis));  // [r]x e_axis
     const Matrix3 yaw_rotation = RotationZ(p.yaws[step]);
     const Vector3 angular = yaw_rotation * (p.inertia_body_inverse * (yaw_rotation.transpose() * arm));
-    lever.col(column).head<3>() = state_rotation_transpose * angular;
-    lever.col(column).tail<3>() = Vector3::Unit(axis) / p.mass;
-    hold.col(column).head<3>() = angular;
-    hold.col(column).tail<3>() = Vector3::Unit(axis) / p.mass;
+    // Theta_dot = Rz(psi)^T omega, and the heading frame's p, omega, pdot
+    const Vector3 angular_heading = heading_transpose * angular;
+    const Vector3 linear_heading = heading_transpose.col(axis) / p.mass;
+    lever.col(column).head<3>() = angular_heading;
+    lever.col(column).tail<3>() = linear_heading;
+    hold.col(column).head<3>() = angular_heading;
+    hold.col(column).tail<3>() = linear_heading;
   }
   lever *= p.force_scale;
   hold *= p.force_scale;

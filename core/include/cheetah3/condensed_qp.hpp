@@ -11,7 +11,11 @@
 // with M = I_world,j^-1 [r_jf]x (eq. 15-16) and psi the yaw of A_c. The
 // orientation and position rows (the lever) and the velocity rows (the hold)
 // are disjoint, so each entry of H is a sum over the steps of two products
-// of per-column constants: O(c^2 k) work, nothing formed of B_qp.
+// of per-column constants: O(c^2 k) work, nothing formed of B_qp. L weighs
+// the position, angular and linear velocity in the heading frame of psi
+// (cheetah3.mpc.single_rigid_body.heading_frame), where the orientation's
+// Euler angles already lie: a roll-rate weight weighs the roll rate
+// whichever way the robot faces, not the world x rate.
 #pragma once
 
 #include <Eigen/Core>
@@ -35,7 +39,7 @@ struct CondensedQpProblem {
   double mass;                   // kg
   Matrix3 inertia_body_inverse;  // kg^-1 m^-2, body axes
   double dt;                     // s
-  const double* state_weights;   // (13) the diagonal of L per step (0 for the gravity state)
+  const double* state_weights;   // (13) the diagonal of L per step, heading frame (0 for the gravity state)
   double force_weight;           // alpha of K = alpha I, in the scaled variables
   double force_scale;            // N per unit of the decision variables
 };
