@@ -6,6 +6,7 @@ range beside it (cheetah3.config_fields.setting), each type its rules
 between fields (`check`); `cheetah3.config_fields.validate` applies both."""
 
 import dataclasses
+import math
 
 from cheetah3.config_fields import FORCE, JOINT_DAMPING, LENGTH, LINEAR_DAMPING, RATE, TIME, is_multiple, setting
 from cheetah3.estimation.estimation_config import ContactDetectionConfig, FilterNoise
@@ -69,6 +70,10 @@ class MpcConfig:
     controller, as on a robot whose MPC computes beside the 1 kHz loop
     (cheetah3.systems.plan_handover); 0 uses each plan from the next tick.
     The computer's, not the robot's: it is not scaled to other robots.
+    max_heading_error (rad): how far the reference's heading, integrated
+    from the commanded yaw rate across plans, may lead or trail the measured
+    yaw (cheetah3.mpc.reference_trajectory.held_heading); 0 restarts it at
+    the measured yaw every plan, as MIT's code does.
     """
 
     horizon: int = setting(10, minimum=1)
@@ -87,6 +92,7 @@ class MpcConfig:
     torque_limits: bool = False
     torque_margin: float = setting(0.95, above=0.0, maximum=1.0)
     latency: float = setting(0.0, unit="s", minimum=0.0, maximum=0.5)
+    max_heading_error: float = setting(0.2, unit="rad", minimum=0.0, maximum=math.pi)
 
     def check(self) -> None:
         """The rules between fields (validate() checks each field first)."""

@@ -101,7 +101,9 @@ def make_locomotion_controller(
         config = dataclasses.replace(config, mpc=dataclasses.replace(config.mpc, horizon=horizon))
     builder = DiagramBuilder()
     builder.AddNamedSystem("operator", operator)
-    reference = builder.AddNamedSystem("reference", ReferenceTrajectory(body, config.mpc.horizon))
+    reference = builder.AddNamedSystem(
+        "reference", ReferenceTrajectory(body, config.mpc.horizon, config.mpc.max_heading_error)
+    )
     clock = builder.AddNamedSystem(
         "gait_clock",
         GaitClock(
@@ -129,6 +131,8 @@ def make_locomotion_controller(
     connect(operator.GetOutputPort("command"), footsteps.GetInputPort("command"))
     connect(clock.GetOutputPort("gait_timing"), footsteps.GetInputPort("gait_timing"))
     connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))
+    connect(reference.GetOutputPort("heading"), mpc.GetInputPort("heading"))
+    connect(mpc.GetOutputPort("plan"), reference.GetInputPort("plan"))
     connect(clock.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
     for system in (reference, footsteps, mpc):
         connect(legs.GetOutputPort("leg_state"), system.GetInputPort("leg_state"))

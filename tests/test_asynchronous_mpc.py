@@ -23,7 +23,7 @@ from diagrams.runner import build_diagram, run_diagram, start_simulator
 from diagrams.scenario import load_scenario
 
 PERIOD = 0.001
-INPUTS = ("robot_state", "reference", "contact_schedule", "footholds", "gait_timing", "leg_state")
+INPUTS = ("robot_state", "reference", "heading", "contact_schedule", "footholds", "gait_timing", "leg_state")
 
 
 @pytest.fixture(scope="module")
@@ -43,6 +43,8 @@ def trot_inputs() -> dict:
         "description": run.description,
         "body": run.controller.body,
         "command": command.copy(),
+        # the plan in use, whose warm start and heading the next plan continues
+        "plan": mpc.GetOutputPort("plan").Eval(context).copy(),
         **{name: mpc.GetInputPort(name).Eval(context).copy() for name in INPUTS},
     }
 
@@ -61,9 +63,11 @@ def planner(trot_inputs):
 
 
 def _fixed_context(system, inputs: dict, time: float):
+    """A context of the MPC `system` with the recorded inputs and its plan in use."""
     context = system.CreateDefaultContext()
     for name in INPUTS + (("command",) if system.HasInputPort("command") else ()):
         system.GetInputPort(name).FixValue(context, inputs[name])
+    context.get_mutable_discrete_state(system.state_group("plan")).SetFromVector(inputs["plan"])
     context.SetTime(time)
     return context
 
@@ -81,8 +85,9 @@ def test_the_planner_process_plans_what_the_loop_would(trot_inputs, planner):
         simulator = Simulator(system, _fixed_context(system, trot_inputs, 1.2))
         simulator.Initialize()  # the first plan; the asynchronous one waits for it
         plans.append(MpcPlanVector(system.GetOutputPort("plan").Eval(simulator.get_context()).copy()))
-    # the same instant, the same reference and footholds made from it, the
-    # same update, in another process: the same plan
+    # the same instant and plan in use, the same reference (its heading
+    # continued from that plan's) and footholds made from them, the same
+    # update, in another process: the same plan
     assert plans[1].time() == plans[0].time() == 1.2
     assert np.abs(plans[0].forces()).max() > 50.0  # a trot's stance forces (N)
     np.testing.assert_array_equal(plans[1].value(), plans[0].value())

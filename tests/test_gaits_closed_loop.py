@@ -147,12 +147,20 @@ def test_kick_recovery():
     assert np.degrees(np.max(np.abs(motion["pitch"][after]))) < 10.0
 
 
-def test_gallop_at_3_m_per_s():
+def test_gallop_at_3_m_per_s_holds_its_heading():
     # trot, gallop at 1 m/s, then the command ramps to 3 m/s by 5.5 s
     metrics, run = _shipped("gallop", 8.0)
     assert not metrics["fell"]
     assert _window_mean(run, "vx", 6.5, 8.0) == pytest.approx(3.0, rel=0.1)
     assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 25.0
+    # no yaw rate commanded: the heading stays within 6 deg of where it
+    # started and has stopped turning at 3 m/s (the rotary gallop's roll
+    # and pitch turn its Z-Y-X yaw by 0.05 rad/s at a zero omega_z; with the
+    # reference's heading restarted at the measured yaw every plan it had
+    # turned 0.13 rad by 8 s, at 0.03 rad/s and growing)
+    heading_change = _window_mean(run, "yaw", 7.46, 8.0) - _window_mean(run, "yaw", 6.38, 6.92)  # 2 cycles each
+    assert abs(_window_mean(run, "yaw", 7.46, 8.0)) < np.radians(6.0)
+    assert abs(heading_change) / 1.08 < 0.01  # rad/s
 
 
 def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs():

@@ -149,6 +149,34 @@ def test_reference_trajectory_system(lumped_body, description):
     np.testing.assert_allclose(system.GetOutputPort("reference").Eval(context).reshape(10, 13)[:, 5], level + 0.16)
 
 
+def test_the_reference_heading_continues_the_plan_in_use_within_its_bound(lumped_body, description):
+    """The reference's heading is the plan in use's turned at the commanded
+    yaw rate since its stamp, not the measured yaw, but never more than
+    max_heading_error (0.2 rad) from it; without a plan, the measured yaw."""
+    system = ReferenceTrajectory(lumped_body, horizon=10, max_heading_error=0.2)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("mpc_dt").FixValue(context, [0.033])
+    system.GetInputPort("robot_state").FixValue(context, standing_state(description))  # yaw 0
+    system.GetInputPort("command").FixValue(context, [1.0, 0.0, 0.5, 0.45])
+    system.GetInputPort("leg_state").FixValue(context, legs_on_ground_plane([0.0, 0.0, 0.0]))
+    plan = MpcPlanVector(horizon=10)
+
+    def heading(plan_heading: float, plan_time: float) -> float:
+        plan.set_heading(plan_heading)
+        plan.set_time(plan_time)
+        system.GetInputPort("plan").FixValue(context, plan.value())
+        value = system.GetOutputPort("heading").Eval(context)[0]
+        reference = system.GetOutputPort("reference").Eval(context).reshape(10, 13)
+        np.testing.assert_allclose(reference[:, 2], value + 0.5 * 0.033 * np.arange(1, 11))
+        return value
+
+    context.SetTime(1.0)
+    assert heading(-0.05, 0.9) == pytest.approx(-0.05 + 0.5 * 0.1)  # turned on since the plan
+    assert heading(-0.5, 0.9) == pytest.approx(-0.2)  # kept within 0.2 rad of the measured yaw
+    assert heading(2.0 * np.pi + 0.1, 1.0) == pytest.approx(0.1)  # on the measured yaw's turn
+    assert heading(np.nan, -np.inf) == 0.0  # no plan yet
+
+
 def _trot_timing() -> np.ndarray:
     return GaitTimingVector.of(period=0.33, offsets=[0.0, 0.5, 0.5, 0.0], duty_factors=[0.5] * 4).value()
 

@@ -147,7 +147,9 @@ class ForcePlanUpdate:
         )
         forces = np.zeros((k, NUM_FEET, 3))
         forces[:h] = solution.forces
-        plan = MpcPlanVector.of(horizon=k, forces=forces.ravel(), footholds=footholds, time=t, step=dt)
+        plan = MpcPlanVector.of(
+            horizon=k, forces=forces.ravel(), footholds=footholds, time=t, step=dt, heading=request.heading()
+        )
         return plan.value(), solution
 
     def _torque_bounds(self, robot: RobotState, legs: LegState, schedule: np.ndarray) -> TorqueBounds:

@@ -1,13 +1,31 @@
 """The reference trajectory of Sec. IV-B.
 
 Non-zero only in xy velocity, xy position, z position, yaw and yaw rate; yaw
-and xy position are integrated from the commanded rates, starting at the
-measured state; roll, pitch, their rates and the z velocity are zero, except
-that on sloped ground (stairs, ramps) the pitch follows half the ground's
-slope along the heading, so that the legs keep their reach front and back.
+and xy position are integrated from the commanded rates, xy position from
+the measured state, yaw from the held heading (`held_heading`); roll, pitch,
+their rates and the z velocity are zero, except that on sloped ground
+(stairs, ramps) the pitch follows half the ground's slope along the heading,
+so that the legs keep their reach front and back.
+
+The heading is integrated from the commanded yaw rate across plans, not
+restarted at the measured yaw each plan (as MIT's code does), because the
+MPC's model cannot see every way the heading drifts: its Theta_dot =
+Rz(psi)^T omega (eq. 12) holds for small roll and pitch only, and the yaw
+rate of Z-Y-X angles is psi_dot = omega_z + sin(theta) phi_dot (world
+omega), so a gait whose roll and pitch oscillate out of phase (the rotary
+gallop's) turns its heading cycle after cycle while its omega_z averages to
+the command (measured on ground truth at 3 m/s: sin(theta) phi_dot averages
+-0.05 rad/s, 0.8 deg a 0.27 s cycle). Restarted at the measured yaw, the
+reference leaves that drift, and any yaw moment the model does not hold
+(the swinging legs'), uncorrected: that gallop turned at 0.024 rad/s
+(1.4 deg/s) with no yaw rate commanded. Held, the yaw weight turns it back:
+its heading settles 0.06 rad from the command and stays there, omega_z
+averaging +0.04 rad/s against the drift.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -21,6 +39,29 @@ from cheetah3.signals import OperatorCommandVector
 PITCH_WITH_SLOPE = 0.5
 
 
+def held_heading(
+    yaw: float,
+    previous_heading: float,
+    previous_time: float,
+    time: float,
+    yaw_rate: float,
+    max_error: float,
+) -> float:
+    """The heading the reference starts from at `time` (rad): the previous
+    plan's (`previous_heading` at `previous_time`, s) turned at the
+    commanded `yaw_rate` (rad/s) since, and kept within `max_error` (rad) of
+    the measured `yaw`, on its branch of the angle, as MIT's code keeps its
+    position reference within 0.1 m of the measured position: a robot that
+    lags a commanded turn, or is turned by a push, is led back by at most
+    that much. Without a previous plan (its heading NaN, or its time not
+    finite): the measured yaw."""
+    if not (math.isfinite(previous_heading) and math.isfinite(previous_time)):
+        return float(yaw)
+    error = previous_heading + yaw_rate * (time - previous_time) - yaw
+    error = math.remainder(error, 2.0 * math.pi)  # the nearest turn to the measured yaw
+    return float(yaw + min(max(error, -max_error), max_error))
+
+
 def reference_trajectory(
     x0: np.ndarray,
     command: OperatorCommandVector,
@@ -29,6 +70,7 @@ def reference_trajectory(
     ground_height: float = 0.0,
     com_height_offset: float = 0.0,
     ground_slope: tuple[float, float] = (0.0, 0.0),
+    heading: float | None = None,
 ) -> np.ndarray:
     """(horizon, 13) reference states for steps 1..horizon.
 
@@ -39,9 +81,11 @@ def reference_trajectory(
       ground_height: z of the ground the height is measured from (m).
       com_height_offset: z of the centre of mass above the body origin (m).
       ground_slope: dz/dx and dz/dy of the ground (world frame).
+      heading: the yaw the reference starts from now (rad; `held_heading`);
+        None: the measured yaw x0[2].
     """
     steps = np.arange(1, horizon + 1)
-    yaws = x0[2] + command.yaw_rate() * dt * steps
+    yaws = (x0[2] if heading is None else heading) + command.yaw_rate() * dt * steps
     # Velocity in the body heading frame, rotated with the reference yaw;
     # the positions integrate that velocity over each step exactly.
     local_velocity = np.array([command.vx(), command.vy()])

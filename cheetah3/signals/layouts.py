@@ -170,6 +170,12 @@ MPC_PLAN = Layout(
         Field("footholds", 3 * NUM_LEGS, "per foot, the next touchdown, world frame, foot-sphere centre (m)"),
         Field("time", 1, "when the state it was planned from was sampled (s; -inf before the first plan)"),
         Field("step", 1, "the length of each of its steps (s)"),
+        Field(
+            "heading",
+            1,
+            "the yaw its reference started from at `time` (rad), from which the next plan's continues (NaN: none, "
+            "the next starts from the measured yaw)",
+        ),
     ),
 )
 
@@ -218,6 +224,7 @@ MPC_REQUEST = Layout(
         Field("previous_forces", 3 * NUM_LEGS, "per step and foot, the forces of the plan in use (N)", True),
         Field("previous_time", 1, "the plan in use's stamp (s; -inf: none, plan cold)"),
         Field("previous_step", 1, "the plan in use's step (s)"),
+        Field("heading", 1, "the yaw the reference starts from at `time` (rad; ReferenceTrajectory's heading)"),
     ),
 )
 
@@ -238,6 +245,7 @@ MPC_SNAPSHOT = Layout(
         Field("previous_forces", 3 * NUM_LEGS, "per step and foot, the forces of the plan in use (N)", True),
         Field("previous_time", 1, "the plan in use's stamp (s; -inf: none, plan cold)"),
         Field("previous_step", 1, "the plan in use's step (s)"),
+        Field("previous_heading", 1, "the plan in use's heading (rad; NaN: none)"),
     ),
 )
 

@@ -237,7 +237,7 @@ class SnapshotPlanner:
     ):
         self.horizon = config.mpc.horizon
         self._update = ForcePlanUpdate(description, body, config.mpc, actuators)
-        self._reference = ReferenceTrajectory(body, self.horizon)
+        self._reference = ReferenceTrajectory(body, self.horizon, config.mpc.max_heading_error)
         self._reference_context = self._reference.CreateDefaultContext()
         self._footsteps = FootstepPlanner(description, config.swing)
         self._footsteps_context = self._footsteps.CreateDefaultContext()
@@ -249,8 +249,11 @@ class SnapshotPlanner:
     def plan(self, values: np.ndarray) -> tuple[np.ndarray, ForcePlan]:
         """(MpcPlanVector values, ForcePlan) of the snapshot `values`."""
         snapshot = MpcSnapshotVector(values, horizon=self.horizon)
+        in_use = MpcPlanVector.of(
+            horizon=self.horizon, time=snapshot.previous_time(), heading=snapshot.previous_heading()
+        )
         for system, context, inputs in (
-            (self._reference, self._reference_context, {"mpc_dt": [snapshot.step()]}),
+            (self._reference, self._reference_context, {"mpc_dt": [snapshot.step()], "plan": in_use.value()}),
             (self._footsteps, self._footsteps_context, {"gait_timing": snapshot.gait_timing()}),
         ):
             context.SetTime(snapshot.time())
@@ -267,6 +270,7 @@ class SnapshotPlanner:
         request.set_previous_step(snapshot.previous_step())
         request.set_steps(GaitTimingVector(snapshot.gait_timing()).mpc_steps())
         request.set_reference(self._reference.GetOutputPort("reference").Eval(self._reference_context))
+        request.set_heading(self._reference.GetOutputPort("heading").Eval(self._reference_context)[0])
         request.set_footholds(self._footsteps.GetOutputPort("footholds").Eval(self._footsteps_context))
         return self._update.plan(request)
 

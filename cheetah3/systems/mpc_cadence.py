@@ -15,6 +15,9 @@ then, from the state of that instant).
 Input ports:
   robot_state (RobotStateVector).
   reference (13 k): from ReferenceTrajectory.
+  heading (1): from ReferenceTrajectory: the yaw its reference starts from,
+    which the plan keeps (MpcPlanVector.heading) for the next reference to
+    continue from. Unconnected: the plan keeps none.
   contact_schedule (4 k): from GaitClock; its first step is corrected for
     the feet the leg controller found down early or late.
   footholds (12): from FootstepPlanner, world frame (m).
@@ -57,6 +60,7 @@ from cheetah3.signals import (
     MpcCadenceVector,
     MpcPlanVector,
     MpcRequestVector,
+    MpcSnapshotVector,
     MpcSolveRecordVector,
 )
 
@@ -72,6 +76,7 @@ class MpcCadence(LeafSystem):
         k = config.horizon
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
+        self._heading = self.DeclareVectorInputPort("heading", 1)
         self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_FEET * k)
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
         self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())
@@ -86,6 +91,8 @@ class MpcCadence(LeafSystem):
         plan = MpcPlanVector(horizon=k)
         plan.set_time(-np.inf)
         plan.set_step(1.0)
+        plan.set_heading(np.nan)
+        self._plan_heading = MpcPlanVector.slice("heading", k).start
         self._plan_index = self.DeclareDiscreteState(BasicVector(plan.value()))
         cadence = MpcCadenceVector.of(regular_time=-np.inf)
         self._cadence_index = self.DeclareDiscreteState(BasicVector(cadence.value()))
@@ -129,6 +136,8 @@ class MpcCadence(LeafSystem):
             if regular_time == -np.inf:
                 return EventStatus.DidNothing()
             discrete_state.get_mutable_value(self._cadence_index)[self._regular_time] = -np.inf
+            # and the next walk's reference starts from the measured yaw
+            discrete_state.get_mutable_value(self._plan_index)[self._plan_heading] = np.nan
             return None
         # a foot down early, one late, or a late one landing at last
         surprise = self._leg_state.Eval(context)[self._surprise]
@@ -172,6 +181,7 @@ class MpcCadence(LeafSystem):
         surprise = self._sample_instant(context, request)
         request.set_steps(self._gait_timing.Eval(context)[self._mpc_steps])
         request.set_reference(self._reference.Eval(context))
+        request.set_heading(self._heading.Eval(context)[0] if self._heading.HasValue(context) else np.nan)
         request.set_footholds(self._footholds.Eval(context))
         return request, surprise
 
@@ -193,6 +203,8 @@ class MpcCadence(LeafSystem):
         sample.set_previous_forces(in_use.forces())
         sample.set_previous_time(in_use.time())
         sample.set_previous_step(in_use.step())
+        if isinstance(sample, MpcSnapshotVector):  # a planner beside the loop continues its heading
+            sample.set_previous_heading(in_use.heading())
         return surprise
 
     def _publish(
