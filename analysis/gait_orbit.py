@@ -9,16 +9,19 @@ Its first coordinates (PLANT_COORDINATES, 36) are the plant's: the body's
 position and Z-Y-X angles, the joint angles, the body's angular and linear
 velocity in its heading frame (the frame turned by the body's yaw), and the
 joint speeds. Expressed in the heading frame, x, y and yaw enter nothing
-the robot does on flat ground (the reference starts at the measured state,
-Sec. IV-B): they are the neutral coordinates (NEUTRAL).
+the robot does on flat ground (the reference starts at the measured
+position, Sec. IV-B, its heading at the held one, which is a coordinate
+relative to the yaw, and the MPC weighs the state in its heading frame):
+they are the neutral coordinates (NEUTRAL).
 
 The leg controller's real-valued memory (MEMORY_PARTS: the torques held
 for the next tick, where the swing feet lifted off, the contact detector's
-filters and ground plane) carries a perturbation from one cycle into the
-next as the plant's state does, so it is part of the coordinates too (its
-world points relative to the body, in the heading frame). What is left out
-is the plan in use for the section's first tick (the MPC replans at the
-section) and the decisions (contact, schedule), which are the orbit's: the
+filters and ground plane) and the MPC's held heading (MPC_PARTS) carry a
+perturbation from one cycle into the next as the plant's state does, so
+they are part of the coordinates too (world points relative to the body,
+in the heading frame; the heading relative to the yaw). What is left out
+is the plan in use's forces for the section's first tick (the MPC replans
+at the section) and the decisions (contact, schedule), which are the orbit's: the
 validation (`mode_decay`, a perturbation left to run for several cycles in
 one simulation) measures whether anything left out matters.
 
@@ -91,16 +94,18 @@ def _detector(field: str) -> slice:
 class MemoryPart:
     """A part of a controller system's memory that the section's coordinates
     hold: the `entries` of the discrete state `group` of `system` (the
-    "leg_controller", LegController.state_group, or the "state_estimator",
-    StateEstimator.state_group), their scale, and their kind: "values" as
+    "leg_controller", LegController.state_group, the "state_estimator",
+    StateEstimator.state_group, or the "mpc", MpcCadence.state_group),
+    their scale, and their kind: "values" as
     they are, "world_points" (3 a point) held relative to the body's
     position in its heading frame, "ground_plane" (a, b, c of z = a + b x +
     c y) held as the plane's height below the body and its slopes along the
     heading frame's axes, "robot_state" (an estimate, 37) as the plant's
     coordinates (36) with its position and angles relative to the body's,
     "filter" (the Kalman filter's body position, velocity and feet) with its
-    position relative to the body's and its feet to its own; so that the
-    orbit repeats in them as the robot moves on."""
+    position relative to the body's and its feet to its own, "heading" (an
+    angle, 1) as its turn from the body's yaw; so that the orbit repeats in
+    them as the robot moves on."""
 
     name: str
     group: str
@@ -112,7 +117,11 @@ class MemoryPart:
     @property
     def size(self) -> int:
         """How many coordinates it is (an estimate's 37 entries are 36)."""
-        return len(PLANT_COORDINATES) if self.kind == "robot_state" else self.entries.stop - self.entries.start
+        if self.kind == "robot_state":
+            return len(PLANT_COORDINATES)
+        if self.kind == "heading":
+            return 1
+        return self.entries.stop - self.entries.start
 
     @property
     def scales(self) -> np.ndarray:
@@ -193,8 +202,15 @@ class SectionCoordinates:
         return tuple(indices)
 
 
-GROUND_TRUTH_COORDINATES = SectionCoordinates(MEMORY_PARTS)
-ESTIMATOR_COORDINATES = SectionCoordinates(MEMORY_PARTS + ESTIMATOR_PARTS)
+# The MPC's: the heading of the plan in use, from which the reference of the
+# plan made at the section continues (cheetah3.mpc.reference_trajectory.
+# held_heading); the plan's last entry, whatever its horizon (checked in
+# GaitReturnMap). Its forces and footholds are the orbit's (_move_plan).
+MPC_PARTS: tuple[MemoryPart, ...] = (
+    MemoryPart("held_heading", "plan", slice(-1, None), ANGLE_SCALE, "heading", "mpc"),
+)
+GROUND_TRUTH_COORDINATES = SectionCoordinates(MEMORY_PARTS + MPC_PARTS)
+ESTIMATOR_COORDINATES = SectionCoordinates(MEMORY_PARTS + MPC_PARTS + ESTIMATOR_PARTS)
 # the coordinates of a ground-truth map (an estimator's adds ESTIMATOR_PARTS)
 COORDINATE_NAMES: tuple[str, ...] = GROUND_TRUTH_COORDINATES.names
 COORDINATE_SCALES = GROUND_TRUTH_COORDINATES.scales
@@ -387,6 +403,8 @@ def _body_relative(part: MemoryPart, values: np.ndarray, plant: np.ndarray) -> n
     if part.kind == "filter":
         body, velocity, feet = values[0:3], values[3:6], values[6:].reshape(-1, 3)
         return np.concatenate([turn.T @ (body - plant[0:3]), turn.T @ velocity, ((feet - body) @ turn).ravel()])
+    if part.kind == "heading":
+        return np.remainder(np.asarray(values, dtype=float) - plant[5] + math.pi, 2.0 * math.pi) - math.pi
     if part.kind == "world_points":
         return ((values.reshape(-1, 3) - plant[0:3]) @ turn).ravel()
     if part.kind == "ground_plane":
@@ -408,6 +426,8 @@ def _world(part: MemoryPart, coordinates: np.ndarray, plant: np.ndarray) -> np.n
         body = plant[0:3] + turn @ coordinates[0:3]
         feet = coordinates[6:].reshape(-1, 3) @ turn.T + body
         return np.concatenate([body, turn @ coordinates[3:6], feet.ravel()])
+    if part.kind == "heading":
+        return np.asarray(coordinates, dtype=float) + plant[5]
     if part.kind == "world_points":
         return (coordinates.reshape(-1, 3) @ turn.T + plant[0:3]).ravel()
     if part.kind == "ground_plane":
@@ -456,11 +476,17 @@ class GaitReturnMap:
         self._plant = run.station.robot.plant
         self._model = run.station.robot.model
         self._rows = state_permutation(self._plant, self._model)[0]
-        self._systems = {"leg_controller": run.controller.leg_controller, "state_estimator": run.estimator}
+        self._systems = {
+            "leg_controller": run.controller.leg_controller,
+            "state_estimator": run.estimator,
+            "mpc": run.controller.mpc,
+        }
         self.coordinates = GROUND_TRUTH_COORDINATES if run.estimator is None else ESTIMATOR_COORDINATES
         self.standing_height = run.description.nominal_body_height
         self._mpc = run.controller.mpc
         self._horizon = run.controller.horizon
+        if MpcPlanVector.slice("heading", self._horizon).stop != MpcPlanVector.size(self._horizon):
+            raise AssertionError("the plan's heading is no longer its last entry (MPC_PARTS)")
         self.settled = self._coordinates(self._section)
         self._orbit_frame = self._frame_of(self.settled)
 

@@ -52,12 +52,16 @@ def trot():
 def test_the_trots_dominant_multiplier_is_what_a_perturbation_along_its_mode_does(trot):
     """The trot at 0.5 m/s on ground truth: a perturbation along the
     dominant mode shrinks a cycle by the dominant multiplier's modulus
-    (within 20 %), and that multiplier is the recorded analysis's
-    (analysis/results/stride_maps.md: 0.103, the body's height) within
-    0.01; the fixed point returns within 1e-4 of each coordinate's scale."""
+    (within 20 %), and that multiplier is the recorded analysis's within
+    0.01: 0.905, the reference's held heading turning the body back to it
+    (MpcConfig.max_heading_error; a time constant of 3.3 s on Table I's yaw
+    weight), then 0.104, the body's height; the fixed point returns within
+    1e-4 of each coordinate's scale."""
     assert trot["residual"] < 1e-4
-    assert trot["dominant"] == pytest.approx(0.103, abs=0.01)
-    assert trot["mode"] == "height"
+    assert trot["dominant"] == pytest.approx(0.905, abs=0.01)
+    assert trot["mode"].startswith("controller memory (held_heading[0])")
+    assert trot["second"] == pytest.approx(0.104, abs=0.01)
+    assert trot["second_mode"] == "height"
     assert abs(trot["validation_factor"] - trot["dominant"]) <= AGREEMENT * trot["dominant"]
     assert trot["agrees"]
     assert trot["second"] < trot["dominant"] < 1.0  # stable, every mode
