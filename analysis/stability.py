@@ -134,19 +134,20 @@ class MpcLaw:
     body state from x, the feet from the CoM r_i(x) = p_foot,i(q) - p_com(q)
     (world frame, the planted feet where the plant has them), and the
     reference of Sec. IV-B (cheetah3.mpc.reference_trajectory: standing,
-    its x, y and yaw the measured ones), solved without active constraints
-    (cheetah3.mpc.interior_feedback). With fixed feet and a fixed reference
-    the law would be linear in the body state; here the forces also move
-    with r_i and with the reference: a body shifted over its planted feet
-    gets the forces that hold it there (mg times the shift of roll moment
-    otherwise left to the roll feedback), and heading is not fed back.
-    gains() differentiates it at the settled state."""
+    its x and y the measured ones, its heading the held one: the settled
+    yaw, or with max_heading_error 0 the measured yaw), solved without
+    active constraints (cheetah3.mpc.interior_feedback, its frame turned by
+    that heading). With fixed feet and a fixed reference the law would be
+    linear in the body state; here the forces also move with r_i and with
+    the reference: a body shifted over its planted feet gets the forces
+    that hold it there (mg times the shift of roll moment otherwise left to
+    the roll feedback). gains() differentiates it at the settled state."""
 
     def __init__(self, analysis: StandingAnalysis, settled_state: np.ndarray, body: LumpedBody, config: MpcConfig):
         self._plant = analysis.plant
         self._context = self._plant.CreateDefaultContext()
         self._feet = [self._plant.GetFrameByName(name) for name in FOOT_FRAME_NAMES]
-        self._settled_state = np.asarray(settled_state, dtype=float)
+        self.settled_state = np.asarray(settled_state, dtype=float)
         self._body = body
         self._config = config
         self._body_height = analysis.description.nominal_body_height
@@ -162,22 +163,23 @@ class MpcLaw:
         dt = step_ms / 1e3
         rotation = rotation_from_euler_angles(*x0[0:3])
         command = OperatorCommandVector.of(body_height=self._body_height)
-        reference = reference_trajectory(
-            x0, command, dt, config.horizon, com_height_offset=float((rotation @ self._body.center_of_mass)[2])
-        )
+        heading = float(x0[2] if config.max_heading_error == 0.0 else self.settled_state[2])
+        com_height = float((rotation @ self._body.center_of_mass)[2])
+        reference = reference_trajectory(x0, command, dt, config.horizon, com_height_offset=com_height, heading=heading)
         schedule = np.ones((config.horizon, 4))
-        law = interior_feedback(config, self._body.mass, self._body.inertia, relative, schedule, dt, step=step)
+        body = self._body
+        law = interior_feedback(config, body.mass, body.inertia, relative, schedule, dt, yaw=heading, step=step)
         return -law.K @ x0 + law.K_ref @ reference.ravel()
 
     def gains(self, step_ms: int, step: int = 0, increment: float = 1e-6) -> np.ndarray:
         """(12, 36) G with f ~ f(x*) - G (x - x*) at the settled state x*,
         by central differences."""
         columns = []
-        for index in range(len(self._settled_state)):
-            dx = np.zeros_like(self._settled_state)
+        for index in range(len(self.settled_state)):
+            dx = np.zeros_like(self.settled_state)
             dx[index] = increment
-            ahead = self.forces(self._settled_state + dx, step_ms, step)
-            behind = self.forces(self._settled_state - dx, step_ms, step)
+            ahead = self.forces(self.settled_state + dx, step_ms, step)
+            behind = self.forces(self.settled_state - dx, step_ms, step)
             columns.append(-(ahead - behind) / (2.0 * increment))
         return np.stack(columns, axis=1)
 
@@ -449,7 +451,9 @@ def simulated_mode_growth(
     that what is left is the slowest-decaying or a growing mode; the flip
     where the analysis puts the boundary), comparable with the analysis's
     |eigenvalue|: above 1 the mode grows and standing has lost its
-    stability. A fall counts as infinite growth. Also returns whether the
+    stability; where the flip starts beyond twice LINEAR_RANGE, measured
+    again with the push scaled to start it at half of it. A fall counts as
+    infinite growth. Also returns whether the
     robot fell, the samples fitted and the first and last amplitudes."""
     from diagrams.metrics import body_motion
     from diagrams.runner import build_diagram, run_diagram
@@ -462,15 +466,23 @@ def simulated_mode_growth(
     step = step_ms / 1e3
     start = PUSH_TIME + PUSH_DURATION + step
     duration = round(start + (steps + 3) * step, 3)
-    push = SLOW_PUSH_SPEED if slow else PUSH_SPEED
-    scenario = standing_scenario_text(robot, step_ms, duration, lumped_inertia, push)
-    run = run_diagram(build_diagram(parse_scenario(scenario)))
-    motion = body_motion(run)
-    series = {"roll": np.degrees(motion["roll"]), "pitch": np.degrees(motion["pitch"]), "z": 1e3 * motion["height"]}
-    # the MPC samples at whole multiples of its step
-    first = int(np.ceil(start / step - 1e-9))
-    samples = np.searchsorted(motion["time"], step * np.arange(first - 4, first + steps) - 1e-6)
-    values = series[coordinate][samples[samples < len(motion["time"])]]
+    first = int(np.ceil(start / step - 1e-9))  # the MPC samples at whole multiples of its step
+
+    def sampled(push: float) -> tuple[object, np.ndarray]:
+        text = standing_scenario_text(robot, step_ms, duration, lumped_inertia, push)
+        run = run_diagram(build_diagram(parse_scenario(text)))
+        motion = body_motion(run)
+        series = {"roll": np.degrees(motion["roll"]), "pitch": np.degrees(motion["pitch"]), "z": 1e3 * motion["height"]}
+        samples = np.searchsorted(motion["time"], step * np.arange(first - 4, first + steps) - 1e-6)
+        return run, series[coordinate][samples[samples < len(motion["time"])]]
+
+    run, values = sampled(SLOW_PUSH_SPEED if slow else PUSH_SPEED)
+    opening = alternating_amplitude(values)[0] if not slow else 0.0
+    if opening > 2.0 * LINEAR_RANGE[coordinate]:
+        # a long step answers the push late: the flip starts beyond its linear
+        # range (the ANYmal C planted at 120 ms: 0.08 deg), so again with the
+        # push scaled to start it at half that range
+        run, values = sampled(PUSH_SPEED * 0.5 * LINEAR_RANGE[coordinate] / opening)
     if slow:
         later = values[len(values) // 2 :]
         root = slow_mode_root(later) if not run.fell else complex(np.inf)

@@ -166,6 +166,13 @@ def _bracket(predictions: pd.DataFrame, results: Path, client) -> tuple[pd.DataF
     return simulations, points
 
 
+def _inertia_words(robot: str, inertia: str) -> str:
+    """The lumped inertia, starred where it is the robot's own (its robot file's)."""
+    from diagrams.scenario import parse_scenario
+
+    return f"{inertia} *" if parse_scenario(f"robot: {robot}").controller.mpc.lumped_inertia == inertia else inertia
+
+
 def _mode_words(prediction) -> str:
     """The named mode: "roll flip", or "roll, slow (4 deg a step)"."""
     if prediction["kind"] == "flip":
@@ -177,7 +184,8 @@ def boundary_table(predictions: pd.DataFrame, simulations: pd.DataFrame) -> str:
     """The markdown table: per robot and lumped inertia, predicted and
     simulated boundary, the mode, and the simulated growth either side."""
     lines = [
-        "| robot | lumped inertia | predicted (ms) | simulated (ms) | mode there: analysis, simulation | agree |",
+        "| robot | lumped inertia (the robot's own: *) | predicted (ms) | simulated (ms) "
+        "| mode there: analysis, simulation | agree |",
         "|---|---|---|---|---|---|",
     ]
     for _, prediction in predictions.iterrows():
@@ -192,7 +200,7 @@ def boundary_table(predictions: pd.DataFrame, simulations: pd.DataFrame) -> str:
         if predicted is None or (isinstance(predicted, float) and math.isnan(predicted)):
             growth = ", ".join(f"{g:.3f} at {int(s)} ms" for s, g in zip(rows["step_ms"], rows["growth_per_step"]))
             lines.append(
-                f"| {robot} | {inertia} | none up to {SEARCH_LIMIT_MS} | "
+                f"| {robot} | {_inertia_words(robot, inertia)} | none up to {SEARCH_LIMIT_MS} | "
                 f"{'none' if (rows['growth_per_step'] <= 1.0).all() else 'lost'} | "
                 f"{_mode_words(prediction)} {prediction['eigenvalue']:.3f}; simulated {growth} | "
                 f"{'yes' if len(rows) and (rows['growth_per_step'] <= 1.0).all() else 'no'} |"
@@ -203,7 +211,8 @@ def boundary_table(predictions: pd.DataFrame, simulations: pd.DataFrame) -> str:
         sides = ", ".join(f"{g:.3f} at {int(s)} ms" for s, g in there.items())
         agree = simulated is not None and abs(simulated - predicted) <= GRID_MS
         lines.append(
-            f"| {robot} | {inertia} | {int(predicted)} | {simulated if simulated is not None else 'not bracketed'} | "
+            f"| {robot} | {_inertia_words(robot, inertia)} | {int(predicted)} | "
+            f"{simulated if simulated is not None else 'not bracketed'} | "
             f"{_mode_words(prediction)} {prediction['eigenvalue']:.3f} at {int(predicted)} ms; simulated {sides} | "
             f"{'yes' if agree else 'no'} |"
         )

@@ -1,13 +1,13 @@
 """Standing on every robot: the analysis (the full plant under the MPC's law,
 handed on as the diagram does) predicts the MPC step at which standing
-loses stability, and the simulation (a push, then the flip mode's growth a
+loses stability, and the simulation (a push, then the named mode's growth a
 step) finds it there; the planted-feet lumped body is what the plant turns."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.stability import simulated_mode_growth, standing_model
+from analysis.stability import simulated_mode_growth, slow_mode_root, standing_model
 from analysis.standing_boundaries import _next_step, grid_around, simulated_boundary
 from cheetah3.robot.robot_description import RobotDescription, composite_rigid_body, planted_rigid_body
 from cheetah3.robot.robot_state import skew
@@ -60,6 +60,48 @@ def test_the_go1_on_its_planted_body_stands_at_its_own_step(go1_composite):
     assert abs(planted.mode(13).eigenvalue) < 0.95
     growth = simulated_mode_growth("go1", 13, "roll")
     assert growth["growth_per_step"] < 0.95 and not growth["fell"]
+
+
+def test_the_mpc_law_leaves_where_the_robot_stands_alone(go1_composite):
+    law = go1_composite.law
+    gains = law.gains(13)
+    # the whole robot moved in x or y: nothing changes (the reference follows)
+    assert np.abs(gains[:, 3:5]).max() < 1e-6 * np.abs(gains).max()
+    # at rest it plans the robot's weight, shared so that the CoM stays over the feet
+    forces = law.forces(law.settled_state, 13).reshape(4, 3)
+    assert forces[:, 2].sum() == pytest.approx(go1_composite.body.mass * 9.81, rel=1e-3)
+    assert np.abs(np.cross(go1_composite.feet, forces).sum(axis=0)).max() < 0.05  # N m
+
+
+def test_slow_mode_root_recovers_a_slow_oscillation_over_an_offset():
+    k = np.arange(60)
+    values = 0.3 + 0.1 * 1.004**k * np.cos(np.radians(4.0) * k + 0.5)
+    root = slow_mode_root(values)
+    assert abs(root) == pytest.approx(1.004, abs=1e-9)
+    assert abs(np.degrees(np.angle(root))) == pytest.approx(4.0, abs=1e-6)
+    assert abs(slow_mode_root(0.3 + 0.97**k)) == pytest.approx(0.97, abs=1e-9)
+
+
+def test_the_go1s_planted_body_loses_standing_in_a_slow_roll_oscillation_where_simulated():
+    model = standing_model("go1")  # planted, its robot file's choice
+    assert model.boundary(low=100, high=200) == 149
+    mode = model.mode(149)
+    assert mode.kind == "slow" and mode.coordinate == "roll"
+    assert mode.angle == pytest.approx(4.1, abs=0.2)
+    below = simulated_mode_growth("go1", 148, "roll", kind="slow")
+    beyond = simulated_mode_growth("go1", 150, "roll", kind="slow")
+    assert below["growth_per_step"] < 1.0 < beyond["growth_per_step"] and not beyond["fell"]
+    for row, step in ((below, 148), (beyond, 150)):
+        assert row["growth_per_step"] == pytest.approx(abs(model.mode(step).eigenvalue), abs=0.005)
+        assert row["angle_deg"] == pytest.approx(model.mode(step).angle, abs=0.3)
+
+
+def test_the_anymal_c_sways_on_the_composite_body_at_its_own_step_and_not_on_the_planted():
+    planted = standing_model("anymal_c")  # its robot file's choice
+    assert planted.config.lumped_inertia == "planted"
+    assert abs(planted.mode(16).eigenvalue) < 0.95
+    composite = standing_model("anymal_c", "composite")
+    assert composite.mode(16).kind == "flip" and abs(composite.mode(16).eigenvalue) > 1.2
 
 
 def test_the_cheetah3s_standing_boundary_predicted_and_simulated_agree():
