@@ -67,10 +67,11 @@ def test_the_mpc_law_leaves_where_the_robot_stands_alone(go1_composite):
     gains = law.gains(13)
     # the whole robot moved in x or y: nothing changes (the reference follows)
     assert np.abs(gains[:, 3:5]).max() < 1e-6 * np.abs(gains).max()
-    # at rest it plans the robot's weight, shared so that the CoM stays over the feet
+    # at rest it plans the robot's weight (and 0.5 % for the settled body's
+    # height error), shared so that the CoM stays over the feet
     forces = law.forces(law.settled_state, 13).reshape(4, 3)
-    assert forces[:, 2].sum() == pytest.approx(go1_composite.body.mass * 9.81, rel=1e-3)
-    assert np.abs(np.cross(go1_composite.feet, forces).sum(axis=0)).max() < 0.05  # N m
+    assert forces[:, 2].sum() == pytest.approx(go1_composite.body.mass * 9.81, rel=0.01)
+    assert np.abs(np.cross(go1_composite.feet, forces).sum(axis=0)).max() < 0.05  # N m, of 129 N on 0.15 m
 
 
 def test_slow_mode_root_recovers_a_slow_oscillation_over_an_offset():
