@@ -60,11 +60,12 @@ void CondensedCost(const CondensedQpProblem& p, Eigen::Ref<Eigen::MatrixXd> H, E
       e.segment<3>(block) = heading_transpose * e.segment<3>(block);
     }
   }
-  // per column: its step, and the lever (orientation, position rows) and
-  // hold (angular and linear velocity rows) of a unit force
+  // per column: its step, and the response of the heading-frame state to a
+  // unit force: its angular and linear acceleration, which the orientation
+  // and position rows see through the lever (the lag of each step) and the
+  // angular and linear velocity rows hold directly
   std::vector<int> steps(static_cast<size_t>(c));
-  Eigen::Matrix<double, 6, Eigen::Dynamic> lever(6, c);
-  Eigen::Matrix<double, 6, Eigen::Dynamic> hold(6, c);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> response(6, c);
   for (int column = 0; column < c; ++column) {
     const std::int64_t index = p.columns[column];
     const int step = static_cast<int>(index / (3 * kNumLegs));
@@ -76,23 +77,18 @@ void CondensedCost(const CondensedQpProblem& p, Eigen::Ref<Eigen::MatrixXd> H, E
     const Matrix3 yaw_rotation = RotationZ(p.yaws[step]);
     const Vector3 angular = yaw_rotation * (p.inertia_body_inverse * (yaw_rotation.transpose() * arm));
     // Theta_dot = Rz(psi)^T omega, and the heading frame's p, omega, pdot
-    const Vector3 angular_heading = heading_transpose * angular;
-    const Vector3 linear_heading = heading_transpose.col(axis) / p.mass;
-    lever.col(column).head<3>() = angular_heading;
-    lever.col(column).tail<3>() = linear_heading;
-    hold.col(column).head<3>() = angular_heading;
-    hold.col(column).tail<3>() = linear_heading;
+    response.col(column).head<3>() = heading_transpose * angular;
+    response.col(column).tail<3>() = heading_transpose.col(axis) / p.mass;
   }
-  lever *= p.force_scale;
-  hold *= p.force_scale;
+  response *= p.force_scale;
   const Eigen::Matrix<double, 6, 1> lever_weights = weights.head<6>();
   const Eigen::Matrix<double, 6, 1> hold_weights = weights.segment<6>(6);
-  const Eigen::Matrix<double, 6, Eigen::Dynamic> weighted_lever = lever_weights.asDiagonal() * lever;
-  const Eigen::Matrix<double, 6, Eigen::Dynamic> weighted_hold = hold_weights.asDiagonal() * hold;
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> weighted_lever = lever_weights.asDiagonal() * response;
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> weighted_hold = hold_weights.asDiagonal() * response;
   // (c, c) products over the 6 rows, coefficient by coefficient (a blocked GEMM of
   // inner size 6 took 10 times as long beyond 200 columns)
-  const Eigen::MatrixXd lever_products = lever.transpose().lazyProduct(weighted_lever);
-  const Eigen::MatrixXd hold_products = hold.transpose().lazyProduct(weighted_hold);
+  const Eigen::MatrixXd lever_products = response.transpose().lazyProduct(weighted_lever);
+  const Eigen::MatrixXd hold_products = response.transpose().lazyProduct(weighted_hold);
   const double dt2 = p.dt * p.dt;
   // sum over the steps both forces act on of their levers' lags
   Eigen::MatrixXd lag_products = Eigen::MatrixXd::Zero(k, k);
