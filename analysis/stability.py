@@ -39,11 +39,7 @@ from cheetah3.mpc.lumped_body import LumpedBody  # noqa: E402
 from cheetah3.mpc.reference_trajectory import reference_trajectory  # noqa: E402
 from cheetah3.mpc.srb_system import rotation_from_euler_angles  # noqa: E402
 from cheetah3.robot.leg_kinematics import LegKinematics  # noqa: E402
-from cheetah3.robot.robot_description import (  # noqa: E402
-    FOOT_FRAME_NAMES,  # noqa: E402
-    JOINT_NAMES,
-    RobotDescription,
-)
+from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES, RobotDescription  # noqa: E402
 from cheetah3.signals import OperatorCommandVector  # noqa: E402
 from cheetah3.systems.standing_controller import single_rigid_body_state  # noqa: E402
 from diagrams.linearization import (  # noqa: E402
