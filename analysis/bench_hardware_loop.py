@@ -41,12 +41,12 @@ import threading
 from pathlib import Path
 
 import yaml
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.cli import make_realtime
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario
 
-from diagrams import SCENARIOS_DIR
-from diagrams.cli import make_realtime
-from diagrams.hardware import LoopTiming
-from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import load_scenario
+from cheetah3.hardware.loop_timing import LoopTiming
 
 TROT_SPEED = 0.5  # m/s
 
@@ -103,7 +103,7 @@ def emulator_process(path: Path):
     """`cheetah3 emulate` on the scenario at `path`, ready; yields the list
     its status lines gather in."""
     process = subprocess.Popen(
-        [sys.executable, "-m", "diagrams.cli", "emulate", str(path)],
+        [sys.executable, "-m", "cheetah3.diagrams.cli", "emulate", str(path)],
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,

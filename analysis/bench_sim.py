@@ -23,36 +23,43 @@ import cProfile
 import pstats
 import sys
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.mujoco_station import make_mujoco_plant
+from cheetah3.diagrams.mujoco_world import build_mujoco_world, standing_qpos
+from cheetah3.diagrams.runner import build_diagram, run_diagram, start_simulator
+from cheetah3.diagrams.scenario import (
+    CONTACT_APPROXIMATIONS,
+    DEFAULT_CONTACT_APPROXIMATION,
+    PHYSICS_ENGINES,
+    load_scenario,
+)
+from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_standing
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.controllers import PidController
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
-from cheetah3 import REPOSITORY_ROOT
 from cheetah3.robot.robot_description import NUM_JOINTS
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
-from diagrams import SCENARIOS_DIR
-from diagrams.mujoco_station import make_mujoco_plant
-from diagrams.mujoco_world import build_mujoco_world, standing_qpos
-from diagrams.runner import build_diagram, run_diagram, start_simulator
-from diagrams.scenario import CONTACT_APPROXIMATIONS, DEFAULT_CONTACT_APPROXIMATION, PHYSICS_ENGINES, load_scenario
-from diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_standing
+
+REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 
 # module path fragment -> the system (or part) it belongs to
 OWNERS = [
-    ("systems/leg_controller", "LegController"),
-    ("systems/state_estimator", "StateEstimator"),
-    ("systems/convex_mpc", "ConvexMpc"),
+    ("controller/leg_controller", "LegController"),
+    ("controller/state_estimator", "StateEstimator"),
+    ("controller/convex_mpc", "ConvexMpc"),
     ("mpc/", "ConvexMpc (planner)"),
     ("pydrake/solvers", "ConvexMpc (QP solver)"),
-    ("systems/footstep_planner", "FootstepPlanner"),
-    ("systems/gait_clock", "GaitClock"),
+    ("controller/footstep_planner", "FootstepPlanner"),
+    ("controller/gait_clock", "GaitClock"),
     ("gait/", "GaitClock (gait table)"),
-    ("systems/operator_command", "OperatorCommandSource"),
-    ("systems/reference", "ReferenceTrajectory"),
+    ("controller/operator_command", "OperatorCommandSource"),
+    ("controller/reference", "ReferenceTrajectory"),
     ("robot/robot_state", "robot-state unpacking"),
     ("contact_logger", "logging"),
     ("diagrams/mujoco_plant", "MujocoPlant"),

@@ -31,13 +31,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from cheetah3.diagrams.metrics import body_motion  # noqa: E402
+from cheetah3.diagrams.runner import build_diagram, run_diagram  # noqa: E402
+from cheetah3.diagrams.scenario import MAX_SPEED, MAX_YAW_RATE, parse_scenario  # noqa: E402
 
 from cheetah3.controller_scaling import REFERENCE_ROBOT  # noqa: E402
 from cheetah3.robot.robot_description import RobotDescription  # noqa: E402
 from cheetah3.robot.robot_file import RobotFileError, load_robot_file  # noqa: E402
-from diagrams.metrics import body_motion  # noqa: E402
-from diagrams.runner import build_diagram, run_diagram  # noqa: E402
-from diagrams.scenario import MAX_SPEED, MAX_YAW_RATE, parse_scenario  # noqa: E402
 
 SETTLE = 1.0  # s at the start of a level left out of its mean
 BEYOND_THE_TOP = (1.25, 1.5, 1.75, 2.0)  # --robot: more levels, as multiples of the scaled staircase's top

@@ -447,9 +447,9 @@ class GaitReturnMap:
     been taken yet)."""
 
     def __init__(self, case: GaitCase, settle: float = 3.0):
-        from diagrams.runner import build_diagram, start_simulator
-        from diagrams.scenario import parse_scenario
-        from diagrams.simulated_robot import state_permutation
+        from cheetah3.diagrams.runner import build_diagram, start_simulator
+        from cheetah3.diagrams.scenario import parse_scenario
+        from cheetah3.diagrams.simulated_robot import state_permutation
 
         _, moving_at = case.commands()
         self.case = case

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from cheetah3.diagrams.simulated_robot import has_fallen
 
 from analysis.gait_orbit import (
     GaitCase,
@@ -48,7 +49,6 @@ from analysis.gait_orbit import (
 )
 from analysis.stride_map import stride_map
 from analysis.sweep import SweepRunner, heat_map, open_client, point_key
-from diagrams.simulated_robot import has_fallen
 
 # the paper's speed of each gait (the pronk's in place, the pace's the
 # scenario's) and another within its envelope

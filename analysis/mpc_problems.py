@@ -16,13 +16,13 @@ import dataclasses
 import pathlib
 
 import numpy as np
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario
 
+from cheetah3.controller import reference as reference_system
 from cheetah3.mpc.reference_trajectory import reference_trajectory
 from cheetah3.signals import OperatorCommandVector
-from cheetah3.systems import reference as reference_system
-from diagrams import SCENARIOS_DIR
-from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import load_scenario
 
 FIXTURE = pathlib.Path(__file__).resolve().parents[1] / "tests" / "data" / "mpc_problems.npz"
 # gait -> (scenario, seconds of it to record): the run reaches the gait and its speed

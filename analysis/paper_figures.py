@@ -25,10 +25,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
-from diagrams.metrics import body_motion  # noqa: E402
-from diagrams.runner import build_diagram, run_diagram  # noqa: E402
-from diagrams.scenario import parse_scenario  # noqa: E402
+from cheetah3.diagrams.metrics import body_motion  # noqa: E402
+from cheetah3.diagrams.runner import build_diagram, run_diagram  # noqa: E402
+from cheetah3.diagrams.scenario import parse_scenario  # noqa: E402
 
 
 @dataclasses.dataclass

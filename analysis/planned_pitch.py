@@ -25,9 +25,10 @@ def planned_and_actual(
     largest |pitch| and |roll| (deg) the robot makes, the largest its MPC
     plans (over each plan's first cycle of steps, every MPC step), and
     their means."""
+    from cheetah3.diagrams.runner import build_diagram, start_simulator
+    from cheetah3.diagrams.scenario import parse_scenario
+
     from cheetah3.robot.robot_state import RobotState
-    from diagrams.runner import build_diagram, start_simulator
-    from diagrams.scenario import parse_scenario
 
     text = (
         f"robot: cheetah3\nduration: {seconds}\nstate_source: {state_source}\nsensors: {{seed: {seed}}}\n"

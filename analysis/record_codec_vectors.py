@@ -1,5 +1,8 @@
 """Records the motor codec's test vectors (tests/data/motor_codec_vectors.json)
+from pathlib import Path
 from a line-by-line single-precision transcription of the MIT host and
+
+REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 motor-firmware arithmetic (SPIne's pack_cmd and unpack_reply, the
 firmware's unpack_cmd and pack_reply: each operation rounded to a float, a
 float-to-int conversion truncating), on which the core's codec is held.
@@ -13,12 +16,13 @@ either side of it) for codes spread over the range, and random values.
 """
 
 import json
+from pathlib import Path
 
 import numpy as np
 
-from cheetah3 import REPOSITORY_ROOT
 from cheetah3.hardware.motor_protocol import CHEETAH3_RANGES, MINI_CHEETAH_RANGES, MotorRanges
 
+REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 F = np.float32
 OUTPUT = REPOSITORY_ROOT / "tests" / "data" / "motor_codec_vectors.json"
 FIELDS = ("position", "velocity", "kp", "kd", "torque")

@@ -25,10 +25,9 @@ controller's tick.
 import pathlib
 
 import numpy as np
-
-from diagrams import SCENARIOS_DIR
-from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import load_scenario
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario
 
 FIXTURE = pathlib.Path(__file__).resolve().parents[1] / "tests" / "data" / "core_fixtures.npz"
 GROUND_TRUTH_TROT_SECONDS = 2.0

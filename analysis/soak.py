@@ -19,10 +19,9 @@ import resource
 import time
 
 import numpy as np
-
-from diagrams.runner import build_diagram, start_simulator
-from diagrams.scenario import parse_scenario
-from diagrams.simulated_robot import has_fallen
+from cheetah3.diagrams.runner import build_diagram, start_simulator
+from cheetah3.diagrams.scenario import parse_scenario
+from cheetah3.diagrams.simulated_robot import has_fallen
 
 # (gait, forward speed m/s): every gait of the paper, each from the trot
 GAIT_CYCLE = [

@@ -31,18 +31,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
-from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig  # noqa: E402
-from cheetah3.mpc import single_rigid_body as srb  # noqa: E402
-from cheetah3.mpc.interior_feedback import NEUTRAL_STATES, interior_feedback  # noqa: E402
-from cheetah3.mpc.lumped_body import LumpedBody  # noqa: E402
-from cheetah3.mpc.reference_trajectory import reference_trajectory  # noqa: E402
-from cheetah3.mpc.srb_system import rotation_from_euler_angles  # noqa: E402
-from cheetah3.robot.leg_kinematics import LegKinematics  # noqa: E402
-from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES, RobotDescription  # noqa: E402
-from cheetah3.signals import OperatorCommandVector  # noqa: E402
-from cheetah3.systems.standing_controller import single_rigid_body_state  # noqa: E402
-from diagrams.linearization import (  # noqa: E402
+from cheetah3.diagrams.linearization import (  # noqa: E402
     ForceLinearization,
     StandingAnalysis,
     handed_over_closed_loop,
@@ -52,6 +41,17 @@ from diagrams.linearization import (  # noqa: E402
     sampled_data_closed_loop,
     settle,
 )
+
+from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig  # noqa: E402
+from cheetah3.linearization.interior_feedback import NEUTRAL_STATES, interior_feedback  # noqa: E402
+from cheetah3.linearization.single_rigid_body_system import rotation_from_euler_angles  # noqa: E402
+from cheetah3.linearization.standing_controller import single_rigid_body_state  # noqa: E402
+from cheetah3.mpc import single_rigid_body as srb  # noqa: E402
+from cheetah3.mpc.lumped_body import LumpedBody  # noqa: E402
+from cheetah3.mpc.reference_trajectory import reference_trajectory  # noqa: E402
+from cheetah3.robot.leg_kinematics import LegKinematics  # noqa: E402
+from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES, RobotDescription  # noqa: E402
+from cheetah3.signals import OperatorCommandVector  # noqa: E402
 
 STEPS = [0.01, 0.02, 0.033, 0.05, 0.075, 0.1, 0.15, 0.2, 0.3]
 HORIZONS = [1, 2, 3, 4, 6, 8, 10, 12, 16]
@@ -132,7 +132,7 @@ class MpcLaw:
     reference of Sec. IV-B (cheetah3.mpc.reference_trajectory: standing,
     its x and y the measured ones, its heading the held one: the settled
     yaw, or with max_heading_error 0 the measured yaw), solved without
-    active constraints (cheetah3.mpc.interior_feedback, its frame turned by
+    active constraints (cheetah3.linearization.interior_feedback, its frame turned by
     that heading). With fixed feet and a fixed reference the law would be
     linear in the body state; here the forces also move with r_i and with
     the reference: a body shifted over its planted feet gets the forces
@@ -310,7 +310,7 @@ class StandingModel:
 def standing_model(robot: str, lumped_inertia: str | None = None, settle_time: float = 2.0) -> StandingModel:
     """The StandingModel of `robot` (a robot name or robot file), its MPC's
     lumped inertia the robot's own or `lumped_inertia`."""
-    from diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.scenario import parse_scenario
 
     scenario = parse_scenario(f"robot: {robot}")
     description = scenario.robot_description()
@@ -333,9 +333,9 @@ def standing_roll_growth(
     """Simulates standing with a push at 0.5 s; returns the ratio of the
     roll oscillation's rms in the last second to its rms from 1 to 2 s
     (< 1: it dies out), whether the robot fell, and that last rms (deg)."""
-    from diagrams.metrics import body_motion
-    from diagrams.runner import build_diagram, run_diagram
-    from diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.metrics import body_motion
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import parse_scenario
 
     scenario = parse_scenario(
         f"duration: {seconds}\nstate_source: ground_truth\ncommands: [{{time: 0.0, gait: stand}}]\n{PUSH}\n"
@@ -372,7 +372,7 @@ def standing_scenario_text(
     logged every plant step, pushed at PUSH_TIME by push_speed of velocity
     in x and y over PUSH_DURATION, its MPC step step_ms (and its MPC's
     lumped inertia the robot's own, or `lumped_inertia`)."""
-    from diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.scenario import parse_scenario
 
     mass = parse_scenario(f"robot: {robot}").robot_description().total_mass
     force = mass * push_speed / PUSH_DURATION
@@ -451,9 +451,9 @@ def simulated_mode_growth(
     again with the push scaled to start it at half of it. A fall counts as
     infinite growth. Also returns whether the
     robot fell, the samples fitted and the first and last amplitudes."""
-    from diagrams.metrics import body_motion
-    from diagrams.runner import build_diagram, run_diagram
-    from diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.metrics import body_motion
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import parse_scenario
 
     if kind not in ("flip", "slow"):
         raise ValueError(f"unknown mode kind {kind!r}: flip or slow")

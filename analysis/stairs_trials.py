@@ -14,10 +14,10 @@ import numpy as np
 
 
 def attempt(seed: int) -> dict:
-    from diagrams import SCENARIOS_DIR
-    from diagrams.metrics import body_motion
-    from diagrams.runner import build_diagram, run_diagram
-    from diagrams.scenario import load_scenario
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.metrics import body_motion
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS_DIR / "stairs.yaml")
     scenario.terrain.debris.seed = seed

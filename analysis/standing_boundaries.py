@@ -168,7 +168,7 @@ def _bracket(predictions: pd.DataFrame, results: Path, client) -> tuple[pd.DataF
 
 def _inertia_words(robot: str, inertia: str) -> str:
     """The lumped inertia, starred where it is the robot's own (its robot file's)."""
-    from diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.scenario import parse_scenario
 
     return f"{inertia} *" if parse_scenario(f"robot: {robot}").controller.mpc.lumped_inertia == inertia else inertia
 

@@ -72,9 +72,9 @@ def apply_point(base: dict, point: dict) -> dict:
 
 def run_point(base: dict, point: dict) -> dict:
     """Simulates one point (in a worker) and returns its result row."""
-    from diagrams.metrics import compute_metrics
-    from diagrams.runner import build_diagram, run_diagram
-    from diagrams.scenario import ScenarioError, parse_scenario
+    from cheetah3.diagrams.metrics import compute_metrics
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import ScenarioError, parse_scenario
 
     row = {**point, "key": point_key(point), "error": ""}
     try:
@@ -100,10 +100,10 @@ def run_trials(base: dict, points: list[dict]) -> list[dict]:
     """Simulates trials (in a worker) that share one diagram_key on one
     built diagram, each by Drake's RandomSimulation from its own seed (its
     sensors.seed), and returns their result rows."""
-    from diagrams.metrics import compute_metrics
-    from diagrams.monte_carlo import random_trial
-    from diagrams.runner import build_diagram
-    from diagrams.scenario import ScenarioError, parse_scenario
+    from cheetah3.diagrams.metrics import compute_metrics
+    from cheetah3.diagrams.monte_carlo import random_trial
+    from cheetah3.diagrams.runner import build_diagram
+    from cheetah3.diagrams.scenario import ScenarioError, parse_scenario
 
     rows = [{**point, "key": point_key(point), "error": ""} for point in points]
     try:

@@ -68,7 +68,7 @@ class MpcConfig:
     gallop slid at 2 m/s.
     latency (s): how long after its sample instant a plan reaches the leg
     controller, as on a robot whose MPC computes beside the 1 kHz loop
-    (cheetah3.systems.plan_handover); 0 uses each plan from the next tick.
+    (cheetah3.controller.plan_handover); 0 uses each plan from the next tick.
     The computer's, not the robot's: it is not scaled to other robots.
     max_heading_error (rad): how far the reference's heading, integrated
     from the commanded yaw rate across plans, may lead or trail the measured

@@ -1,6 +1,6 @@
-"""Wiring: whole Diagrams (simulation now; hardware and analysis builds
-later) and the scenario files they read."""
+"""Wiring (installed as ``cheetah3.diagrams``): whole Diagrams for simulation,
+hardware and analysis, the scenario files they read, and the command line."""
 
-from pathlib import Path
+from cheetah3.package_data import scenarios_folder
 
-SCENARIOS_DIR = Path(__file__).resolve().parent / "scenarios"
+SCENARIOS_DIR = scenarios_folder()

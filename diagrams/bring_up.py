@@ -21,15 +21,15 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from cheetah3.diagrams.hardware_buses import motor_layout
+from cheetah3.diagrams.hardware_station import connect_robot
+from cheetah3.diagrams.scenario import Scenario
 
 from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.motor_protocol import ZERO_POSITION
 from cheetah3.hardware.safety_supervisor import JointCommands
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS
 from cheetah3.robot.robot_state import roll_pitch_yaw, rotation_from_quaternion
-from diagrams.hardware import motor_layout
-from diagrams.hardware_station import connect_robot
-from diagrams.scenario import Scenario
 
 EXCHANGES = 20  # rounds of frames to every motor
 IMU_READ_TIME = 0.5  # s

@@ -1,6 +1,6 @@
 """The `cheetah3` command line.
 
-  cheetah3 simulate SCENARIO.yaml --out DIR
+  cheetah3 simulate SCENARIO [--out DIR]      (a shipped scenario's name or a YAML file)
   cheetah3 hardware SCENARIO.yaml --out DIR [--emulate]
   cheetah3 hardware SCENARIO.yaml --check | --zero [--emulate]
   cheetah3 emulate SCENARIO.yaml [--physics mujoco]
@@ -31,7 +31,7 @@ from pathlib import Path
 # before numpy loads.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from diagrams.scenario import PHYSICS_ENGINES, ScenarioError, load_scenario  # noqa: E402
+from cheetah3.diagrams.scenario import PHYSICS_ENGINES, ScenarioError, load_scenario  # noqa: E402
 
 EXIT_BAD_INPUT = 2
 
@@ -62,10 +62,30 @@ def _progress_printer(stream):
     return show
 
 
+def scenario_file(scenario: str) -> Path:
+    """A scenario named on the command line: a YAML file's path, or a shipped
+    scenario's name (`trot`, `go1`, `robots/go1`; `cheetah3 list` lists them).
+    ScenarioError (one line) if it is neither."""
+    from cheetah3.package_data import scenario_path
+
+    path = Path(scenario)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return path
+    try:
+        return scenario_path(scenario)
+    except FileNotFoundError as error:
+        raise ScenarioError(f"scenario: {error}") from None
+
+
+def scenario_name(scenario: str) -> str:
+    """The run's name: the scenario file's stem (a robot's scenario, by its robot)."""
+    return scenario_file(scenario).stem
+
+
 def _load(args):
     """The scenario of the command line, its physics engine set by
     --physics where given."""
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(scenario_file(args.scenario))
     if getattr(args, "physics", None) is not None:
         scenario.physics = args.physics
     return scenario
@@ -83,7 +103,7 @@ def _prepare(args):
     except ScenarioError as error:
         print(f"cheetah3: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    out = Path(args.out)
+    out = Path(args.out) if args.out is not None else Path("out") / scenario_name(args.scenario)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
@@ -91,18 +111,18 @@ def _prepare(args):
         return EXIT_BAD_INPUT
     mpc = scenario.controller.mpc
     step = "each gait's step" if mpc.dt is None else f"every {mpc.dt * 1e3:g} ms"
-    name = Path(args.scenario).stem
+    name = scenario_name(args.scenario)
     print(f"cheetah3: {name}: {scenario.duration:g} s, MPC {mpc.solver} {step}, horizon {mpc.horizon}")
     return scenario, out
 
 
 def _write_outputs(args, scenario, run, description, out: Path, extra: dict | None = None) -> dict:
     """metrics.json, plots and run.rrd, and the summary on stdout."""
-    from diagrams.metrics import compute_metrics
-    from diagrams.plots import write_plots
-    from diagrams.recording import write_recording
+    from cheetah3.diagrams.metrics import compute_metrics
+    from cheetah3.diagrams.plots import write_plots
+    from cheetah3.diagrams.recording import write_recording
 
-    metrics = compute_metrics(scenario, run, name=Path(args.scenario).stem)
+    metrics = compute_metrics(scenario, run, name=scenario_name(args.scenario))
     metrics.update(extra or {})
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     write_plots(run, out)
@@ -155,9 +175,9 @@ def _loop_line(t: float, timing, status: dict, period: float) -> str:
 
 def _gamepad_operator(path: str, scenario):
     """The operator on the gamepad at `path` (an evdev event device)."""
+    from cheetah3.controller.operator_command import scheduled_modes
     from cheetah3.hardware.gamepad import EvdevGamepad
-    from cheetah3.systems.gamepad_command import GamepadCommandSource
-    from cheetah3.systems.operator_command import scheduled_modes
+    from cheetah3.hardware.gamepad_command import GamepadCommandSource
 
     height = scenario.starting_body_height
     mode = scheduled_modes(scenario.commands)[0]
@@ -170,7 +190,7 @@ def _live_view(args):
     """Meshcat for --meshcat (its address printed), else None."""
     if not args.meshcat:
         return None
-    from diagrams.live_view import start_meshcat
+    from cheetah3.diagrams.live_view import start_meshcat
 
     meshcat = start_meshcat(args.meshcat_host)
     print(f"cheetah3: live view at {meshcat.web_url()}", flush=True)
@@ -195,8 +215,8 @@ def _run(args, hardware: bool) -> int:
     """`simulate` and `hardware`: one station (simulated or real), one run
     loop, one set of outputs."""
     # Imported here so that argument errors answer without loading Drake.
-    from diagrams.hardware import HardwareUnavailable
-    from diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.hardware_buses import HardwareUnavailable
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
 
     prepared = _prepare(args)
     if isinstance(prepared, int):
@@ -267,8 +287,8 @@ def hardware(args) -> int:
 
 def _bring_up(args) -> int:
     """--check (the wiring) or --zero (the motors' zero in the calibration posture)."""
-    from diagrams.bring_up import check_wiring, zero_motors
-    from diagrams.hardware import HardwareUnavailable
+    from cheetah3.diagrams.bring_up import check_wiring, zero_motors
+    from cheetah3.diagrams.hardware_buses import HardwareUnavailable
 
     try:
         scenario = _load(args)
@@ -280,7 +300,7 @@ def _bring_up(args) -> int:
 
 
 def emulate(args) -> int:
-    from diagrams.emulator import run_emulator
+    from cheetah3.diagrams.emulator import run_emulator
 
     try:
         scenario = _load(args)
@@ -298,8 +318,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = _ArgumentParser(prog="cheetah3", description="MIT Cheetah 3 convex-MPC locomotion on Drake")
     commands = parser.add_subparsers(dest="command", required=True)
     simulate_parser = commands.add_parser("simulate", help="run one scenario in simulation")
-    simulate_parser.add_argument("scenario", help="scenario YAML file")
-    simulate_parser.add_argument("--out", required=True, help="output directory")
+    simulate_parser.add_argument("scenario", help="a shipped scenario's name (trot, go1, ...) or a YAML file")
+    simulate_parser.add_argument("--out", help="output directory (default: out/SCENARIO)")
     simulate_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")
     simulate_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
     simulate_parser.add_argument("--gamepad", help="drive it from this gamepad (/dev/input/eventN), in real time")

@@ -36,20 +36,20 @@ import dataclasses
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from cheetah3.config_fields import is_multiple, validate
+from cheetah3.controller.asynchronous_mpc import AsynchronousMpc, SnapshotPlanner
+from cheetah3.controller.convex_mpc import ConvexMpc
+from cheetah3.controller.footstep_planner import FootstepPlanner
+from cheetah3.controller.gait_clock import GaitClock
+from cheetah3.controller.leg_controller import LegController
+from cheetah3.controller.mpc_cadence import MpcCadence
+from cheetah3.controller.operator_input import OperatorInput
+from cheetah3.controller.plan_handover import PlanHandover
+from cheetah3.controller.reference import ReferenceTrajectory
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.planner_process import PlannerProcess
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.robot.robot_description import RobotDescription
-from cheetah3.systems.asynchronous_mpc import AsynchronousMpc, SnapshotPlanner
-from cheetah3.systems.convex_mpc import ConvexMpc
-from cheetah3.systems.footstep_planner import FootstepPlanner
-from cheetah3.systems.gait_clock import GaitClock
-from cheetah3.systems.leg_controller import LegController
-from cheetah3.systems.mpc_cadence import MpcCadence
-from cheetah3.systems.operator_input import OperatorInput
-from cheetah3.systems.plan_handover import PlanHandover
-from cheetah3.systems.reference import ReferenceTrajectory
 
 
 @dataclasses.dataclass

@@ -11,6 +11,11 @@ the ground truth for the run's metrics.
 """
 
 import numpy as np
+from cheetah3.diagrams.live_view import EstimatedRobotView
+from cheetah3.diagrams.mujoco_station import make_mujoco_plant
+from cheetah3.diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
+from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_debris, place_robot
+from cheetah3.diagrams.terrain import Terrain
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
@@ -20,11 +25,6 @@ from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import MotorLayout
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import ANGULAR_VELOCITY, LINEAR_VELOCITY, QUATERNION, rotation_from_quaternion
-from diagrams.live_view import EstimatedRobotView
-from diagrams.mujoco_station import make_mujoco_plant
-from diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
-from diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_debris, place_robot
-from diagrams.terrain import Terrain
 
 
 class EmulatedRobot:

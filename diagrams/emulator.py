@@ -33,15 +33,15 @@ import time
 from collections.abc import Callable
 
 import can
+from cheetah3.diagrams.emulated_robot import EmulatedRobot
+from cheetah3.diagrams.hardware_buses import motor_layout
+from cheetah3.diagrams.hardware_station import make_emulated_robot
+from cheetah3.diagrams.scenario import Scenario
+from cheetah3.diagrams.simulated_robot import has_fallen
 
+from cheetah3.controller.operator_command import scheduled_modes
 from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
 from cheetah3.robot.robot_state import POSITION, QUATERNION, roll_pitch_yaw, rotation_from_quaternion
-from cheetah3.systems.operator_command import scheduled_modes
-from diagrams.emulated_robot import EmulatedRobot
-from diagrams.hardware import motor_layout
-from diagrams.hardware_station import make_emulated_robot
-from diagrams.scenario import Scenario
-from diagrams.simulated_robot import has_fallen
 
 IDLE_IMU_PERIOD = 0.005  # s between IMU packets while the world stands still
 

@@ -23,26 +23,26 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from cheetah3.diagrams.emulated_robot import EmulatedRobot
+from cheetah3.diagrams.hardware_buses import HardwareUnavailable, motor_layout, open_buses
+from cheetah3.diagrams.live_view import EstimatedRobotView
+from cheetah3.diagrams.scenario import Scenario
+from cheetah3.diagrams.station import Station, StationRecord, no_contacts
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 from cheetah3.config_fields import dimensions
+from cheetah3.controller.operator_command import scheduled_modes
 from cheetah3.controller_scaling import scaled_fields
+from cheetah3.hardware.can_leg_hardware import CanLegHardware
 from cheetah3.hardware.can_transport import CanMotorTransport
+from cheetah3.hardware.imu_input import ImuInput
 from cheetah3.hardware.operator_modes import OperatorModes, lying_posture
 from cheetah3.hardware.safety_supervisor import SafetyLimits, SafetySupervisor, SupervisorState
 from cheetah3.hardware.vectornav import VectorNavImu, serial_reader
 from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.signals import MotorExchangeVector
-from cheetah3.systems.can_leg_hardware import CanLegHardware
-from cheetah3.systems.imu_input import ImuInput
-from cheetah3.systems.operator_command import scheduled_modes
-from diagrams.emulated_robot import EmulatedRobot
-from diagrams.hardware import HardwareUnavailable, motor_layout, open_buses
-from diagrams.live_view import EstimatedRobotView
-from diagrams.scenario import Scenario
-from diagrams.station import Station, StationRecord, no_contacts
 
 
 @dataclasses.dataclass

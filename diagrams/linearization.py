@@ -21,12 +21,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Linearize
 
 from cheetah3.controller_config import MpcConfig
+from cheetah3.linearization.interior_feedback import interior_feedback
+from cheetah3.linearization.standing_controller import StandingController
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.mpc.interior_feedback import interior_feedback
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES, RobotDescription
-from cheetah3.systems.standing_controller import StandingController
 
 
 @dataclasses.dataclass

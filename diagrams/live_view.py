@@ -13,6 +13,7 @@ FRAME_RATE times a second of simulated time.
 from __future__ import annotations
 
 import numpy as np
+from cheetah3.diagrams.simulated_robot import permutation_matrix, state_permutation
 from pydrake.geometry import Meshcat, MeshcatParams, MeshcatVisualizer, Rgba, SceneGraph, Sphere
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
@@ -25,7 +26,6 @@ from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import LEG_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 from cheetah3.signals import MpcPlanVector
-from diagrams.simulated_robot import permutation_matrix, state_permutation
 
 FORCE_SCALE = 1.0 / 500.0  # m of line per N
 FRAME_RATE = 30.0  # drawings per simulated second

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+from cheetah3.diagrams.runner import ScenarioRun
+from cheetah3.diagrams.scenario import Scenario
 
 from cheetah3.robot.robot_state import POSITION, RobotState
-from diagrams.runner import ScenarioRun
-from diagrams.scenario import Scenario
 
 SETTLE_TIME = 1.0  # s after each command change excluded from steady-state means
 FINAL_WINDOW = 2.0  # s at the end for mean_vx, mean_vy, mean_yaw_rate

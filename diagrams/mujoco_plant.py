@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from cheetah3.diagrams.mujoco_world import MujocoWorld
 from pydrake.common.value import Value
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -51,7 +52,6 @@ from cheetah3.robot.robot_state import (
     QUATERNION,
     rotation_from_quaternion,
 )
-from diagrams.mujoco_world import MujocoWorld
 
 BODY_MOTION_SIZE = 6
 # discrete state groups

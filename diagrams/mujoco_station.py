@@ -17,23 +17,23 @@ run has no sensors, as on Drake.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
-
-from cheetah3.robot.robot_description import RobotDescription
-from cheetah3.systems.simulated_sensors import MotionImu
-from diagrams.live_view import EstimatedRobotView
-from diagrams.mujoco_plant import MujocoPlant
-from diagrams.mujoco_world import build_mujoco_world, standing_qpos
-from diagrams.scenario import Scenario
-from diagrams.simulated_station import (
+from cheetah3.diagrams.live_view import EstimatedRobotView
+from cheetah3.diagrams.mujoco_plant import MujocoPlant
+from cheetah3.diagrams.mujoco_world import build_mujoco_world, standing_qpos
+from cheetah3.diagrams.scenario import Scenario
+from cheetah3.diagrams.simulated_station import (
     SimulationStation,
     add_disturbances,
     add_sensors_and_actuators,
     scenario_payload,
 )
-from diagrams.terrain import Terrain
+from cheetah3.diagrams.terrain import Terrain
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from cheetah3.robot.robot_description import RobotDescription
+from cheetah3.world.simulated_sensors import MotionImu
 
 # what the wrench schedule names as the pushed body (MujocoPlant pushes its
 # robot's body whatever the index)

@@ -6,12 +6,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import rerun as rr
+from cheetah3.diagrams.rerun_frames import log_frame, log_static_scene
+from cheetah3.diagrams.runner import ScenarioRun
 
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS
-from diagrams.rerun_frames import log_frame, log_static_scene
-from diagrams.runner import ScenarioRun
 
 
 def write_recording(run: ScenarioRun, description: RobotDescription, path: Path) -> Path:

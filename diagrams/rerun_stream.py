@@ -12,12 +12,12 @@ timeline.
 from __future__ import annotations
 
 import rerun as rr
+from cheetah3.diagrams.rerun_frames import log_frame, log_static_scene
 from pydrake.systems.framework import LeafSystem
 
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, ROBOT_STATE_SIZE
-from diagrams.rerun_frames import log_frame, log_static_scene
 
 FRAME_RATE = 30.0
 

@@ -15,8 +15,8 @@ from collections.abc import Callable
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
+from cheetah3.hardware.loop_timing import SPIN, LoopTiming, TickLog, wait_until
 from cheetah3.hardware.realtime import is_realtime
-from diagrams.hardware import SPIN, LoopTiming, TickLog, wait_until
 
 
 class SimulationClock:

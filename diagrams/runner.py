@@ -28,29 +28,29 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from cheetah3.diagrams.controller import LocomotionController, make_locomotion_controller
+from cheetah3.diagrams.hardware_station import HardwareStation
+from cheetah3.diagrams.live_view import add_plan_drawer
+from cheetah3.diagrams.mujoco_station import MujocoStation
+from cheetah3.diagrams.rerun_stream import RerunStreamer, add_rerun_streamer
+from cheetah3.diagrams.run_clock import HardwareClock, SimulationClock
+from cheetah3.diagrams.scenario import Scenario
+from cheetah3.diagrams.simulated_robot import has_fallen
+from cheetah3.diagrams.simulated_station import SimulatedStation
+from cheetah3.diagrams.station import Station
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from cheetah3.controller.convex_mpc import MpcSolveRecord, solve_records
+from cheetah3.controller.operator_command import OperatorCommandSource
+from cheetah3.controller.operator_input import OperatorInput
+from cheetah3.controller.state_estimator import StateEstimator
+from cheetah3.hardware.loop_timing import LoopTiming
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.signals import LegStateVector, MpcPlanVector, MpcSolveRecordVector, PlannerLinkVector
-from cheetah3.systems.convex_mpc import MpcSolveRecord, solve_records
-from cheetah3.systems.operator_command import OperatorCommandSource
-from cheetah3.systems.operator_input import OperatorInput
-from cheetah3.systems.state_estimator import StateEstimator
-from diagrams.controller import LocomotionController, make_locomotion_controller
-from diagrams.hardware import LoopTiming
-from diagrams.hardware_station import HardwareStation
-from diagrams.live_view import add_plan_drawer
-from diagrams.mujoco_station import MujocoStation
-from diagrams.rerun_stream import RerunStreamer, add_rerun_streamer
-from diagrams.run_clock import HardwareClock, SimulationClock
-from diagrams.scenario import Scenario
-from diagrams.simulated_robot import has_fallen
-from diagrams.simulated_station import SimulatedStation
-from diagrams.station import Station
 
 # the controller's outputs logged every log period, by name
 LOGGED_SIGNALS = ("command", "leg_state", "plan", "gait_timing", "foot_forces", "swing_targets", "joint_torques")

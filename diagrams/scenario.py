@@ -11,9 +11,12 @@ import math
 from pathlib import Path
 
 import yaml
+from cheetah3.diagrams.schema_check import SchemaError, check_against_schema
+from cheetah3.diagrams.terrain import Terrain, validate_terrain
 from pydrake.common.yaml import yaml_load_typed
 
 from cheetah3.config_fields import dimensions, is_multiple, validate
+from cheetah3.controller.operator_command import CommandRateLimits, CommandSegment
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.controller_scaling import (
     REFERENCE_ROBOT,
@@ -29,10 +32,7 @@ from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.actuator_model import ActuatorConfig, robot_actuators
 from cheetah3.robot.robot_description import ModelError, RobotDescription
 from cheetah3.robot.robot_file import RobotFile, RobotFileError, load_robot_file, resolve_robot
-from cheetah3.systems.operator_command import CommandRateLimits, CommandSegment
-from cheetah3.systems.simulated_sensors import EncoderConfig, ImuConfig
-from diagrams.schema_check import SchemaError, check_against_schema
-from diagrams.terrain import Terrain, validate_terrain
+from cheetah3.world.simulated_sensors import EncoderConfig, ImuConfig
 
 LOGGER = logging.getLogger("cheetah3.scenario")
 STATE_SOURCES = ("ground_truth", "estimator")

@@ -9,6 +9,8 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from cheetah3.diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
+from cheetah3.diagrams.terrain import Terrain, add_terrain, debris_poses
 from pydrake.geometry import ProximityProperties, RoleAssign, SceneGraphConfig
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
@@ -18,8 +20,6 @@ from pydrake.systems.primitives import MatrixGain
 
 from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription
 from cheetah3.robot.robot_state import RobotState
-from diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
-from diagrams.terrain import Terrain, add_terrain, debris_poses
 
 # the body origin below this part of the robot's standing height means it
 # has fallen (0.25 m on the Cheetah 3)

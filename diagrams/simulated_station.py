@@ -15,24 +15,24 @@ them, and their noise and sample-and-hold would still cost every tick.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.geometry import MeshcatVisualizer
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain
-
-from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, NUM_JOINTS, RobotDescription
-from cheetah3.systems.actuators import Actuators
-from cheetah3.systems.body_wrench_schedule import BodyWrench, DrawnBodyWrenches
-from cheetah3.systems.simulated_sensors import JointEncoders, SimulatedImu
-from diagrams.contact_logger import FootContacts, split_foot_contacts
-from diagrams.scenario import Payload, Scenario
-from diagrams.simulated_robot import (
+from cheetah3.diagrams.contact_logger import FootContacts, split_foot_contacts
+from cheetah3.diagrams.scenario import Payload, Scenario
+from cheetah3.diagrams.simulated_robot import (
     RobotOnTerrain,
     add_robot_on_terrain,
     permutation_matrix,
     place_debris,
     place_standing,
 )
-from diagrams.station import Station, StationRecord
+from cheetah3.diagrams.station import Station, StationRecord
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+
+from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, NUM_JOINTS, RobotDescription
+from cheetah3.world.actuators import Actuators
+from cheetah3.world.body_wrench_schedule import BodyWrench, DrawnBodyWrenches
+from cheetah3.world.simulated_sensors import JointEncoders, SimulatedImu
 
 
 class SimulationStation(Station):
@@ -129,7 +129,7 @@ def scenario_payload(scenario: Scenario) -> Payload | None:
 
 def add_sensors_and_actuators(builder, scenario: Scenario, ground_truth, imu, joint_torques) -> None:
     """Wires a simulated robot's side of the station's ports, on either
-    engine: the actuators (cheetah3.systems.actuators) from the exported
+    engine: the actuators (cheetah3.world.actuators) from the exported
     joint_torques input to the plant's `joint_torques` input port
     (canonical order), their delivered torques exported as
     measured_torques; and, in an estimator run, the joint encoders on the

@@ -14,7 +14,7 @@ Input ports (both):
   joint_torques (12): the controller's joint torques (N m, canonical order).
 Output ports (both):
   imu (ImuSampleVector), joint_encoders (JointEncoderVector): the sensors
-    (cheetah3.systems.simulated_sensors; absent from a ground-truth
+    (cheetah3.world.simulated_sensors; absent from a ground-truth
     simulation, which has none).
   measured_torques (12): the torques the joints deliver (N m).
 Each station adds its own (see its module).
@@ -26,10 +26,10 @@ import abc
 import dataclasses
 
 import numpy as np
+from cheetah3.diagrams.scenario import Scenario
 from pydrake.systems.framework import Diagram
 
 from cheetah3.robot.robot_description import RobotDescription
-from diagrams.scenario import Scenario
 
 
 @dataclasses.dataclass

@@ -5,7 +5,7 @@ import pytest
 
 from cheetah3.robot.actuator_model import ActuatorConfig, delivered_torques, torque_limits
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
-from cheetah3.systems.actuators import Actuators
+from cheetah3.world.actuators import Actuators
 
 CHEETAH3 = ActuatorConfig()
 

@@ -3,12 +3,12 @@ trots (tracking, distance, orientation, not fallen)."""
 
 import numpy as np
 import pytest
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.metrics import compute_metrics
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario
 
 from cheetah3.signals import MpcPlanVector, MpcSolveRecordVector
-from diagrams import SCENARIOS_DIR
-from diagrams.metrics import compute_metrics
-from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import load_scenario
 
 
 def _run(name, duration=None, **controller_overrides):
@@ -70,7 +70,7 @@ def test_the_first_plan_is_made_on_the_first_estimate():
     """At Initialize() the estimator's (unrestricted) initialisation runs
     before the MPC's: its first plan is made on the robot's estimated
     start, standing, and carries its weight."""
-    from diagrams.runner import start_simulator
+    from cheetah3.diagrams.runner import start_simulator
 
     simulation = build_diagram(load_scenario(SCENARIOS_DIR / "stand.yaml"))
     context = start_simulator(simulation).get_mutable_context()

@@ -13,8 +13,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario
 
 from cheetah3 import _core
+from cheetah3.controller.footstep_planner import FootstepPlanner
+from cheetah3.controller.leg_controller import initial_leg_state, leg_control_law
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.core_structs import core_struct
 from cheetah3.gait.gait_table import gait_by_name
@@ -22,11 +27,6 @@ from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.signals import GaitTimingVector, LegStateVector
-from cheetah3.systems.footstep_planner import FootstepPlanner
-from cheetah3.systems.leg_controller import initial_leg_state, leg_control_law
-from diagrams import SCENARIOS_DIR
-from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import load_scenario
 
 FIXTURE = np.load(Path(__file__).parent / "data" / "core_fixtures.npz")
 SCENARIOS = ["trot", "bound"]

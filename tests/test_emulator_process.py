@@ -31,7 +31,7 @@ LOST_REPLY_BOUND = 0.05
 
 
 def _command(*arguments):
-    return [sys.executable, "-m", "diagrams.cli", *arguments]
+    return [sys.executable, "-m", "cheetah3.diagrams.cli", *arguments]
 
 
 def _status(line: str) -> dict | None:

@@ -5,11 +5,10 @@ analysis/gait_envelope.py.)"""
 
 import numpy as np
 import pytest
-
-from diagrams import SCENARIOS_DIR
-from diagrams.metrics import body_motion, compute_metrics
-from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import load_scenario, parse_scenario
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.metrics import body_motion, compute_metrics
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario, parse_scenario
 
 
 def _simulate(scenario):

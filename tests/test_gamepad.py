@@ -25,10 +25,10 @@ from cheetah3.hardware.gamepad import (
     RecordedGamepad,
     decode_events,
 )
+from cheetah3.hardware.gamepad_command import GamepadCommandSource
 from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_state import LINEAR_VELOCITY
 from cheetah3.signals import GaitTimingVector
-from cheetah3.systems.gamepad_command import GamepadCommandSource
 
 
 def key(t, code, down=True):
@@ -107,9 +107,9 @@ def test_the_buttons_walk_the_operator_modes():
 def test_recorded_events_drive_the_robot_and_the_deadman_stops_it():
     """In simulation, on the estimator: the dead-man held, B for the trot,
     the left stick half forward, then the dead-man let go."""
-    from diagrams import SCENARIOS_DIR
-    from diagrams.runner import build_diagram, run_diagram
-    from diagrams.scenario import load_scenario
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import load_scenario
 
     events = [
         axis(1.4, ABS_Y, -16384),  # the stick alone does nothing without the dead-man

@@ -441,10 +441,10 @@ def test_emulated_motor_firmware_behaviour():
     "name, physics", [("hardware_trot", "drake"), ("hardware_mini_cheetah", "drake"), ("hardware_trot", "mujoco")]
 )
 def test_emulated_robot_trots_through_the_can_codec(name, physics):
-    from diagrams import SCENARIOS_DIR
-    from diagrams.metrics import compute_metrics
-    from diagrams.runner import build_diagram, run_diagram
-    from diagrams.scenario import load_scenario
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.metrics import compute_metrics
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
     scenario.duration = 4.5
@@ -488,8 +488,8 @@ def test_emulated_robot_trots_through_the_can_codec(name, physics):
 
 
 def test_hardware_command_needs_an_imu_port_or_emulation(tmp_path, capsys):
-    from diagrams import SCENARIOS_DIR
-    from diagrams.cli import main
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.cli import main
 
     assert main(["hardware", str(SCENARIOS_DIR / "hardware_trot.yaml"), "--out", str(tmp_path)]) == 2
     error = capsys.readouterr().err.strip()
@@ -497,7 +497,7 @@ def test_hardware_command_needs_an_imu_port_or_emulation(tmp_path, capsys):
 
 
 def test_hardware_command_names_the_bus_it_cannot_open(tmp_path, capsys):
-    from diagrams.cli import main
+    from cheetah3.diagrams.cli import main
 
     blocker = tmp_path / "not_a_folder"
     blocker.write_text("")
@@ -511,9 +511,9 @@ def test_hardware_command_names_the_bus_it_cannot_open(tmp_path, capsys):
 
 
 def test_ctrl_c_on_hardware_damps_then_leaves_motor_mode():
-    from diagrams import SCENARIOS_DIR
-    from diagrams.runner import build_diagram, run_diagram
-    from diagrams.scenario import load_scenario
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
     rig = build_diagram(scenario, hardware=True, emulate=True)
@@ -532,8 +532,8 @@ def test_ctrl_c_on_hardware_damps_then_leaves_motor_mode():
 
 
 def test_the_wiring_check_reads_every_motor_and_the_imu_in_emulation(capsys):
-    from diagrams import SCENARIOS_DIR
-    from diagrams.cli import main
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.cli import main
 
     assert main(["hardware", str(SCENARIOS_DIR / "hardware_stand_up.yaml"), "--check", "--emulate"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
@@ -545,8 +545,9 @@ def test_the_wiring_check_reads_every_motor_and_the_imu_in_emulation(capsys):
 
 
 def test_the_wiring_check_names_the_motors_that_do_not_answer(tmp_path, capsys):
+    from cheetah3.diagrams.cli import main
+
     from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
-    from diagrams.cli import main
 
     imu = EmulatedVectorNav(tmp_path / "imu")
     streaming = threading.Event()
@@ -573,16 +574,16 @@ def test_the_wiring_check_names_the_motors_that_do_not_answer(tmp_path, capsys):
 
 
 def test_a_hardware_run_needs_an_output_folder(capsys):
-    from diagrams import SCENARIOS_DIR
-    from diagrams.cli import main
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.cli import main
 
     assert main(["hardware", str(SCENARIOS_DIR / "hardware_trot.yaml"), "--emulate"]) == 2
     assert "--out is needed" in capsys.readouterr().err
 
 
 def test_zeroing_sets_every_motor_to_the_calibration_posture_in_menu_mode(capsys):
-    from diagrams import SCENARIOS_DIR
-    from diagrams.cli import main
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.cli import main
 
     assert main(["hardware", str(SCENARIOS_DIR / "hardware_stand_up.yaml"), "--zero", "--emulate"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
@@ -595,9 +596,9 @@ def test_zeroing_sets_every_motor_to_the_calibration_posture_in_menu_mode(capsys
 
 
 def _mini_cheetah_layouts():
-    from diagrams import SCENARIOS_DIR
-    from diagrams.hardware import motor_layout
-    from diagrams.scenario import load_scenario
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.hardware_buses import motor_layout
+    from cheetah3.diagrams.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS_DIR / "hardware_mini_cheetah.yaml")
     mixed = motor_layout(scenario)

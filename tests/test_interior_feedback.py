@@ -4,9 +4,9 @@ constraint binds, and stabilises standing."""
 import numpy as np
 
 from cheetah3.controller_config import MpcConfig
+from cheetah3.linearization.interior_feedback import interior_feedback
 from cheetah3.mpc import single_rigid_body as srb
 from cheetah3.mpc.force_planner import CondensedForcePlanner
-from cheetah3.mpc.interior_feedback import interior_feedback
 from cheetah3.mpc.reference_trajectory import reference_trajectory
 from cheetah3.signals import OperatorCommandVector
 

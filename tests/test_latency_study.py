@@ -5,10 +5,10 @@ an unbroken run from zero."""
 
 import pandas as pd
 import yaml
+from cheetah3.diagrams.scenario import parse_scenario
 
 from analysis.latency_study import CASES, SEEDS, holds, largest_holding
 from analysis.sweep import apply_point
-from diagrams.scenario import parse_scenario
 
 
 def _table(outcomes: dict[float, list[tuple[bool, float]]]) -> pd.DataFrame:

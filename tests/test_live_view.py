@@ -4,13 +4,13 @@ localhost only."""
 
 import numpy as np
 import pytest
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.live_view import FORCE_SCALE, PlanDrawer, start_meshcat
+from cheetah3.diagrams.runner import build_diagram, start_simulator
+from cheetah3.diagrams.scenario import load_scenario
 
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.signals import MpcPlanVector
-from diagrams import SCENARIOS_DIR
-from diagrams.live_view import FORCE_SCALE, PlanDrawer, start_meshcat
-from diagrams.runner import build_diagram, start_simulator
-from diagrams.scenario import load_scenario
 
 
 class RecordingMeshcat:
@@ -89,8 +89,7 @@ def test_a_run_streams_to_a_rerun_viewer_on_its_address():
     import socket
 
     import rerun as rr
-
-    from diagrams.runner import run_diagram
+    from cheetah3.diagrams.runner import run_diagram
 
     with socket.socket() as probe:  # a free port on loopback
         probe.bind(("127.0.0.1", 0))

@@ -6,6 +6,7 @@ step (property-based), clamping, a board's unclamped replies, and the
 special frames."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,7 +14,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from analysis import record_codec_vectors
-from cheetah3 import REPOSITORY_ROOT
 from cheetah3.hardware.motor_protocol import (
     CHEETAH3_RANGES,
     ENTER_MOTOR_MODE,
@@ -29,6 +29,8 @@ from cheetah3.hardware.motor_protocol import (
     unpack_command,
     unpack_reply,
 )
+
+REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 
 RANGES = [MINI_CHEETAH_RANGES, CHEETAH3_RANGES]
 RANGES_BY_NAME = {"mini_cheetah": MINI_CHEETAH_RANGES, "cheetah3": CHEETAH3_RANGES}

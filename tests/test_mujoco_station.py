@@ -7,6 +7,16 @@ of its context."""
 import mujoco
 import numpy as np
 import pytest
+from cheetah3.diagrams import SCENARIOS_DIR, mujoco_station
+from cheetah3.diagrams.cli import main
+from cheetah3.diagrams.metrics import body_motion, compute_metrics
+from cheetah3.diagrams.mujoco_station import MujocoStation, make_mujoco_plant
+from cheetah3.diagrams.mujoco_world import build_mujoco_world
+from cheetah3.diagrams.runner import build_diagram, new_context, run_diagram
+from cheetah3.diagrams.scenario import Payload, ScenarioError, load_scenario, parse_scenario
+from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, place_standing, state_permutation
+from cheetah3.diagrams.simulated_station import SimulatedStation
+from cheetah3.diagrams.terrain import Debris, Slope, Stairs, Step, Terrain, debris_poses, ground_height
 from pydrake.common.value import Value
 from pydrake.math import RollPitchYaw
 from pydrake.multibody.math import SpatialForce
@@ -16,16 +26,6 @@ from pydrake.systems.framework import DiagramBuilder
 
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
-from diagrams import SCENARIOS_DIR, mujoco_station
-from diagrams.cli import main
-from diagrams.metrics import body_motion, compute_metrics
-from diagrams.mujoco_station import MujocoStation, make_mujoco_plant
-from diagrams.mujoco_world import build_mujoco_world
-from diagrams.runner import build_diagram, new_context, run_diagram
-from diagrams.scenario import Payload, ScenarioError, load_scenario, parse_scenario
-from diagrams.simulated_robot import add_robot_on_terrain, place_standing, state_permutation
-from diagrams.simulated_station import SimulatedStation
-from diagrams.terrain import Debris, Slope, Stairs, Step, Terrain, debris_poses, ground_height
 from tests.test_run_reproducibility import advance_with_clone
 
 

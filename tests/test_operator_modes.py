@@ -106,10 +106,10 @@ def test_a_first_stand_up_on_the_emulated_robot():
     """hardware_stand_up.yaml in emulation: lying folded and limp, up on the
     motors' PD, handed to the MPC, trotting at 0.5 m/s, down again, and the
     damped stop; on the emulated robot's ground truth."""
-    from diagrams import SCENARIOS_DIR
-    from diagrams.metrics import compute_metrics
-    from diagrams.runner import build_diagram, run_diagram
-    from diagrams.scenario import load_scenario
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.metrics import compute_metrics
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS_DIR / "hardware_stand_up.yaml")
     diagram = build_diagram(scenario, hardware=True, emulate=True)

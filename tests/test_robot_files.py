@@ -3,14 +3,15 @@ file, in this code base's conventions, with one-line errors for bad files;
 the controller and the gaits are scaled to each robot from the Cheetah 3's."""
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
+from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
-from cheetah3 import REPOSITORY_ROOT
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.controller_scaling import RobotScale, scaled_controller_config, scaled_gait
 from cheetah3.gait.gait_table import GAITS
@@ -19,7 +20,8 @@ from cheetah3.robot.canonical_urdf import canonical_urdf
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription, standing_body_height
 from cheetah3.robot.robot_file import RobotFileError, load_robot_file, robot_names
-from diagrams.scenario import ScenarioError, load_scenario, parse_scenario
+
+REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 
 # total masses as the URDFs give them (kg)
 MASSES = {
@@ -524,8 +526,9 @@ def test_a_relative_robot_path_is_taken_from_the_scenarios_folder(tmp_path, monk
     monkeypatch.chdir(tmp_path)  # from here, neither ../robots/ nor robots/ holds the file
     scenario = load_scenario(scenario_file)
     assert scenario.robot == str(robot.resolve()) and scenario.robot_description().name == "synthetic"
-    # a scenario as before: the path from the repository root still works, with a warning
+    # a path that is not beside the scenario is taken from the working directory, with a warning
     scenario_file.write_text("robot: models/robots/go1.yaml\n")
+    monkeypatch.chdir(REPOSITORY_ROOT)
     with caplog.at_level("WARNING", logger="cheetah3.robot"):
         assert load_scenario(scenario_file).robot_description().name == "go1"
     assert "robot: models/robots/go1.yaml is not beside the scenario" in caplog.text

@@ -4,15 +4,18 @@ trots forward at Froude number 0.2, sideways at half that and turns at
 90 deg/s, each segment's mean within 10 % of its command; and so the robot
 of the README's walkthrough (examples/add_your_robot/)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.metrics import compute_metrics
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario
 
-from cheetah3 import REPOSITORY_ROOT
 from cheetah3.robot.robot_file import robot_names
-from diagrams import SCENARIOS_DIR
-from diagrams.metrics import compute_metrics
-from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import load_scenario
+
+REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 
 AXES = ("vx", "vy", "yaw_rate")
 

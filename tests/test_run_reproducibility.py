@@ -8,14 +8,14 @@ and MonteCarloSimulation run the built diagram the same way."""
 
 import numpy as np
 import pytest
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.monte_carlo import monte_carlo_trials, random_trial
+from cheetah3.diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
+from cheetah3.diagrams.scenario import Disturbance, load_scenario
 from pydrake.systems.analysis import InitializeParams, Simulator
 from pydrake.systems.framework import Diagram
 
 from cheetah3.signals import MpcSolveRecordVector, RobotStateVector
-from diagrams import SCENARIOS_DIR
-from diagrams.monte_carlo import monte_carlo_trials, random_trial
-from diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
-from diagrams.scenario import Disturbance, load_scenario
 
 WALL_CLOCK = [MpcSolveRecordVector.slice(name) for name in ("solve_time", "update_time", "max_solve_time")]
 

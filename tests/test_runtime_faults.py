@@ -7,13 +7,13 @@ import json
 
 import numpy as np
 import pytest
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.metrics import compute_metrics
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario, parse_scenario
 from pydrake.solvers import MathematicalProgramResult
 
 from cheetah3.mpc.force_planner import SolveStatus
-from diagrams import SCENARIOS_DIR
-from diagrams.metrics import compute_metrics
-from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import load_scenario, parse_scenario
 
 
 def _trot_with_every_nth_solve_replaced(n: int, replacement):
@@ -48,7 +48,7 @@ def test_failed_qps_fall_back_and_are_counted():
 
 
 def test_ctrl_c_keeps_the_recording(tmp_path, monkeypatch, capsys):
-    import diagrams.cli as cli
+    import cheetah3.diagrams.cli as cli
 
     def interrupting_printer(stream):
         def progress(t, duration):

@@ -5,10 +5,9 @@ import json
 import logging
 
 import pytest
-
-from diagrams import SCENARIOS_DIR
-from diagrams.cli import main
-from diagrams.scenario import ScenarioError, load_scenario, parse_scenario
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.cli import main
+from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 
 SHIPPED = sorted(path.stem for path in SCENARIOS_DIR.glob("*.yaml"))
 

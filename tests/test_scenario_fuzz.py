@@ -10,11 +10,10 @@ import math
 import numpy as np
 import pytest
 import yaml
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from diagrams import SCENARIOS_DIR
-from diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 
 SHIPPED = {path.stem: yaml.safe_load(path.read_text()) or {} for path in sorted(SCENARIOS_DIR.glob("*.yaml"))}
 NESTED = [[[[[[[[[[[[[[[[[[[[0.0]]]]]]]]]]]]]]]]]]]]
@@ -95,7 +94,7 @@ def test_the_loader_answers_every_mutation_with_a_scenario_or_one_line(text):
 @settings(max_examples=16, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(mutated_scenarios())
 def test_an_accepted_mutation_runs_without_a_non_finite_torque(text):
-    from diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
 
     scenario = _load(text)
     if scenario is None:

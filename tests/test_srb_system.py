@@ -4,8 +4,8 @@ paper's analytic A_c and B_c, and controllability of the force input."""
 import numpy as np
 from pydrake.systems.primitives import Linearize
 
+from cheetah3.linearization.single_rigid_body_system import SingleRigidBodyDynamics
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.mpc.srb_system import SingleRigidBodyDynamics
 
 MASS = 47.4
 INERTIA = np.diag([1.2, 3.3, 3.8])

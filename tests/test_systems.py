@@ -5,22 +5,22 @@ import pytest
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.analysis import Simulator
 
+from cheetah3.controller.convex_mpc import ConvexMpc
+from cheetah3.controller.footstep_planner import FootstepPlanner
+from cheetah3.controller.gait_clock import ActiveGait, GaitClock
+from cheetah3.controller.leg_controller import LegController, initial_leg_state
+from cheetah3.controller.operator_command import (
+    CommandRateLimits,
+    CommandSegment,
+    OperatorCommandSource,
+)
+from cheetah3.controller.reference import ReferenceTrajectory
 from cheetah3.controller_config import ControllerConfig, MpcConfig
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.mpc.force_planner import SolveStatus
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.signals import GaitTimingVector, LegStateVector, MpcPlanVector, MpcSolveRecordVector
-from cheetah3.systems.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
-from cheetah3.systems.convex_mpc import ConvexMpc
-from cheetah3.systems.footstep_planner import FootstepPlanner
-from cheetah3.systems.gait_clock import ActiveGait, GaitClock
-from cheetah3.systems.leg_controller import LegController, initial_leg_state
-from cheetah3.systems.operator_command import (
-    CommandRateLimits,
-    CommandSegment,
-    OperatorCommandSource,
-)
-from cheetah3.systems.reference import ReferenceTrajectory
+from cheetah3.world.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
 
 
 def apply_discrete_update(system, context):
@@ -431,7 +431,7 @@ def test_skew_products_are_cross_products(rng):
 
 
 def test_gait_changes_are_checked_on_the_grid_of_the_gaits_periods():
-    from cheetah3.systems.gait_clock import boundary_grid
+    from cheetah3.controller.gait_clock import boundary_grid
 
     trot, bound, gallop = gait_by_name("trot"), gait_by_name("bound"), gait_by_name("gallop")
     assert boundary_grid([trot], 0.001) == pytest.approx(0.33)
@@ -444,7 +444,7 @@ def test_gait_changes_are_checked_on_the_grid_of_the_gaits_periods():
 
 
 def test_solve_records_take_one_record_per_update_from_a_log():
-    from cheetah3.systems.convex_mpc import solve_records
+    from cheetah3.controller.convex_mpc import solve_records
 
     rows = [MpcSolveRecordVector.of(updates=0).value()]
     for updates, time in ((1, 0.0), (1, 0.0), (2, 0.033), (2, 0.033), (2, 0.033), (3, 0.05)):

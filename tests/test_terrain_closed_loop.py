@@ -4,10 +4,9 @@ touchdowns and the ground plane)."""
 
 import numpy as np
 import pytest
-
-from diagrams import SCENARIOS_DIR
-from diagrams.runner import build_diagram, run_diagram
-from diagrams.scenario import load_scenario
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario
 
 
 def test_blind_step_down_lands_late_feet_without_a_fall():

@@ -9,6 +9,7 @@ import pytest
 from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import Simulator
 
+from cheetah3.hardware.imu_input import ImuInput
 from cheetah3.hardware.vectornav import (
     PACKET_SIZE,
     VectorNavImu,
@@ -17,7 +18,6 @@ from cheetah3.hardware.vectornav import (
     encode_packet,
     robot_imu_sample,
 )
-from cheetah3.systems.imu_input import ImuInput
 
 LEVEL = ([0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, -9.81])  # at rest, level (z-down frames)
 

@@ -19,7 +19,7 @@ quaternion (w, x, y, z) becomes (w, x, -y, -z) and body vectors v become M v.
 A mount that is not aligned with the body adds a fixed rotation
 (`mount_rotation`, IMU axes to robot-body axes).
 
-`VectorNavImu.read()` returns the 10-vector of cheetah3.systems.simulated_sensors
+`VectorNavImu.read()` returns the 10-vector of cheetah3.world.simulated_sensors
 (quaternion w, x, y, z; body angular velocity; body specific force) for
 `ImuInput`: it drains the bytes waiting on the port, keeps the newest good
 packet, and raises when none has come for `stale_after` seconds, so that

@@ -70,10 +70,9 @@ from pathlib import Path
 
 import yaml
 
-from cheetah3 import MODELS_DIR, REPOSITORY_ROOT
+from cheetah3.package_data import models_folder
 
 LOGGER = logging.getLogger("cheetah3.robot")
-ROBOTS_DIR = MODELS_DIR / "robots"
 CANONICAL_LEGS = ("FR", "FL", "HR", "HL")
 CANONICAL_JOINTS = ("abad", "hip", "knee")
 # data packages a robot file's `package://` URDF may name: package -> (distribution, folder in it)
@@ -118,16 +117,16 @@ class RobotFile:
 
     @property
     def urdf_path(self) -> Path:
-        """The URDF as a file on this machine: a relative path from the
-        robot file's folder, else (the shipped files) the repository root."""
+        """The URDF as a file on this machine: a `package://` path into an
+        installed data package, an absolute path, or a path relative to the
+        robot file's folder."""
         if self.urdf.startswith("package://"):
             package, _, inner = self.urdf[len("package://") :].partition("/")
             return package_folder(package, self.name) / inner
         path = Path(self.urdf)
         if path.is_absolute():
             return path
-        beside = self.path.parent / path
-        return beside if beside.is_file() or not (REPOSITORY_ROOT / path).is_file() else REPOSITORY_ROOT / path
+        return self.path.parent / path
 
     def urdf_joint(self, leg: str, joint: str) -> str:
         """The URDF's name of canonical `joint` of canonical `leg`."""
@@ -152,9 +151,14 @@ def package_folder(package: str, robot: str) -> Path:
         raise RobotFileError(f"robot {robot}: urdf: the package {distribution} is not installed") from None
 
 
+def robots_folder() -> Path:
+    """The shipped robot files (cheetah3.models, robots/)."""
+    return models_folder() / "robots"
+
+
 def robot_names() -> list[str]:
     """The robots that have a file under models/robots/."""
-    return sorted(path.stem for path in ROBOTS_DIR.glob("*.yaml"))
+    return sorted(path.stem for path in robots_folder().glob("*.yaml"))
 
 
 def is_robot_path(robot: str) -> bool:
@@ -173,7 +177,6 @@ def resolve_robot(robot: str, scenario_folder: Path | None = None) -> str:
         return robot
     candidates = ([scenario_folder / robot] if scenario_folder is not None else []) + [
         Path.cwd() / robot,
-        REPOSITORY_ROOT / robot,
     ]
     found = next((path for path in candidates if path.is_file()), None)
     if found is None:
@@ -219,16 +222,14 @@ def _joint_signs(name: str, value) -> dict[str, Triple]:
 
 def load_robot_file(robot: str) -> RobotFile:
     """The robot file of `robot`: a name under models/robots/ or a path to a
-    YAML file (relative: from the working directory, else the repository
-    root; a scenario resolves its own with resolve_robot first);
+    YAML file (relative: from the working directory; a scenario resolves
+    its own with resolve_robot first);
     RobotFileError (one line) on any problem."""
     path = Path(robot)
     if not is_robot_path(robot):
-        path = ROBOTS_DIR / f"{robot}.yaml"
+        path = robots_folder() / f"{robot}.yaml"
         if not path.is_file():
             raise RobotFileError(f"robot: unknown robot {robot!r} (known: {', '.join(robot_names())})")
-    elif not path.is_absolute() and not path.is_file():
-        path = REPOSITORY_ROOT / path
     name = path.stem
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))

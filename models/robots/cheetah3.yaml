@@ -1,7 +1,7 @@
 # MIT Cheetah 3 (Bledt et al., IROS 2018): the model generated from its
 # published parameters by models/generate_mit_urdf.py, already in this
 # code base's conventions (names, axes, transmissions, foot spheres).
-urdf: models/cheetah3.urdf
+urdf: ../cheetah3.urdf
 canonical: true
 nominal_body_height: 0.45  # m, the paper's standing height
 # the actuator model's constants (cheetah3.robot.actuator_model): the MIT

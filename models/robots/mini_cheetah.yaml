@@ -1,7 +1,7 @@
 # MIT Mini Cheetah (Katz et al., ICRA 2019): the model generated from its
 # published parameters by models/generate_mit_urdf.py, in this code base's
 # conventions (names, axes, transmissions, foot spheres).
-urdf: models/mini_cheetah.urdf
+urdf: ../mini_cheetah.urdf
 canonical: true
 nominal_body_height: 0.29  # m, the MIT controller's standing height
 # the MIT ActuatorModel's constants for the Mini Cheetah: 3 N m at the motor

@@ -11,7 +11,7 @@ non-finite value is rejected: the estimate is held and the rejection counted
 in the state (and in `rejected_samples`, for metrics).
 
 Input ports:
-  imu (ImuSampleVector): see cheetah3.systems.simulated_sensors.
+  imu (ImuSampleVector): see cheetah3.world.simulated_sensors.
   joint_encoders (JointEncoderVector): joint positions then velocities.
   leg_state (LegStateVector): from LegController (the detected contacts
     and the schedule's phases, for the filter's trust in each leg).

@@ -27,9 +27,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from cheetah3.controller.operator_command import CommandRateLimits
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.operator_mode import OperatorMode
-from cheetah3.systems.operator_command import CommandRateLimits
 
 
 @dataclasses.dataclass(frozen=True)

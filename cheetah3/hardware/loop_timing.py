@@ -1,67 +1,14 @@
-"""The hardware side's pieces: the motor layout and buses a scenario's
-hardware section names, the control loop's pacing, and its timing
-statistics. The hardware station (diagrams.station) is built from them, and
-the run loop (diagrams.runner) paces and times a hardware run with them.
+"""The hardware control loop's pacing and timing statistics: LoopTiming (the
+periods, exchange times and misses of a run), TickLog (the per-tick record it
+is computed from, preallocated) and wait_until (sleep, then spin, to a
+deadline). The run loop (diagrams.run_clock) paces and times a hardware run
+with them.
 """
 
 import dataclasses
 import time
 
-import can
 import numpy as np
-
-from cheetah3.hardware.motor_layout import MotorAssignment, MotorLayout
-from cheetah3.hardware.motor_protocol import CHEETAH3_RANGES, MINI_CHEETAH_RANGES
-from cheetah3.robot.robot_description import LEG_NAMES, NUM_JOINTS
-from diagrams.scenario import Scenario
-
-RANGES = {"cheetah3": CHEETAH3_RANGES, "mini_cheetah": MINI_CHEETAH_RANGES}
-
-
-def motor_layout(scenario: Scenario) -> MotorLayout:
-    settings = scenario.hardware
-    ranges = RANGES[settings.ranges]
-    channels = settings.channels or [f"{settings.channel_prefix}_{leg}" for leg in LEG_NAMES]
-    directions = settings.directions or [1.0] * NUM_JOINTS
-    offsets = settings.offsets or [0.0] * NUM_JOINTS
-    motors = [
-        MotorAssignment(
-            channels[leg],
-            joint + 1,
-            3 * leg + joint,
-            direction=float(directions[3 * leg + joint]),
-            offset=float(offsets[3 * leg + joint]),
-            ranges=ranges,
-            transmission=float(settings.transmissions[joint]),
-        )
-        for leg in range(4)
-        for joint in range(3)
-    ]
-    return MotorLayout(tuple(motors))
-
-
-class HardwareUnavailable(RuntimeError):
-    """A bus or the IMU that cannot be opened; the message is one line."""
-
-
-def _shut_down(buses) -> None:
-    for bus in buses:
-        bus.shutdown()
-
-
-def open_buses(interface: str, channels: list[str]) -> dict:
-    """channel -> python-can bus of `interface`; HardwareUnavailable (and
-    none left open) if one cannot be opened."""
-    buses = {}
-    for channel in channels:
-        try:
-            buses[channel] = can.Bus(interface=interface, channel=channel)
-        except (can.CanError, OSError, NotImplementedError, ValueError) as error:
-            _shut_down(buses.values())
-            detail = str(error).splitlines()[0] if str(error) else type(error).__name__
-            message = f"hardware: cannot open CAN channel {channel!r} on {interface!r}: {detail}"
-            raise HardwareUnavailable(message) from error
-    return buses
 
 
 @dataclasses.dataclass
@@ -165,10 +112,7 @@ def wait_until(deadline: float, spin: float = SPIN) -> None:
 
 
 __all__ = [
-    "motor_layout",
-    "open_buses",
     "wait_until",
-    "HardwareUnavailable",
     "LoopTiming",
     "TickLog",
 ]

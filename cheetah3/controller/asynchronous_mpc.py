@@ -48,6 +48,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus
 
+from cheetah3.controller.footstep_planner import FootstepPlanner
+from cheetah3.controller.mpc_cadence import MpcCadence
+from cheetah3.controller.reference import ReferenceTrajectory
 from cheetah3.controller_config import ControllerConfig, MpcConfig
 from cheetah3.mpc.force_planner import ForcePlan
 from cheetah3.mpc.lumped_body import LumpedBody
@@ -63,9 +66,6 @@ from cheetah3.signals import (
     OperatorCommandVector,
     PlannerLinkVector,
 )
-from cheetah3.systems.footstep_planner import FootstepPlanner
-from cheetah3.systems.mpc_cadence import MpcCadence
-from cheetah3.systems.reference import ReferenceTrajectory
 
 FIRST_PLAN_TIMEOUT = 30.0  # s the initialisation waits for the first plan
 

@@ -7,7 +7,7 @@ fails or returns a wrong size holds the last sample and is counted, in the
 context.
 
 Output ports:
-  imu (ImuSampleVector): see cheetah3.systems.simulated_sensors.
+  imu (ImuSampleVector): see cheetah3.world.simulated_sensors.
 State: the sample; the failed reads (a count).
 """
 

@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 
+from cheetah3.controller.mpc_cadence import MpcCadence
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc.force_planner import CondensedForcePlanner, SolveStatus
 from cheetah3.mpc.lumped_body import LumpedBody
@@ -16,7 +17,6 @@ from cheetah3.mpc.plan_update import ForcePlanUpdate, horizon_foot_positions
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.signals import MpcRequestVector, MpcSolveRecordVector
-from cheetah3.systems.mpc_cadence import MpcCadence
 
 
 @dataclasses.dataclass

@@ -1,5 +1,5 @@
 """StandingController: stance control of all four feet (eq. 4) with the
-forces of the MPC's unconstrained law (cheetah3.mpc.interior_feedback), as a
+forces of the MPC's unconstrained law (cheetah3.linearization.interior_feedback), as a
 stateless system that converts to AutoDiffXd, for linearisation builds.
 
 It reads the state of a MultibodyPlant whose base is an RpyFloatingJoint
@@ -24,7 +24,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from cheetah3.mpc.srb_system import rotation_from_euler_angles
+from cheetah3.linearization.single_rigid_body_system import rotation_from_euler_angles
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
 
 
