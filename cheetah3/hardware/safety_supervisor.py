@@ -23,7 +23,7 @@ import logging
 import numpy as np
 
 from cheetah3 import _core
-from cheetah3.config_fields import JOINT_DAMPING, JOINT_STIFFNESS, setting
+from cheetah3.config_fields import JOINT_DAMPING, JOINT_STIFFNESS, setting, validate
 from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, EXIT_MOTOR_MODE
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, RobotDescription
 
@@ -43,31 +43,52 @@ class SupervisorState(enum.Enum):
     STOPPED = "stopped"
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(kw_only=True)
 class SafetyLimits:
-    """Joint limits (12 each, canonical order) and fault thresholds."""
+    """Joint limits (12 each, canonical order, from the robot's model:
+    `from_model`) and fault thresholds, validated where they are made (a
+    ValueError naming the field)."""
 
-    torque: np.ndarray
-    position_lower: np.ndarray
-    position_upper: np.ndarray
-    velocity: np.ndarray
-    soft_stop_margin: float = 0.05  # rad inside the position limits
-    soft_stop_kp: float = setting(100.0, unit="N m/rad", dimension=JOINT_STIFFNESS)  # pushing back past a soft stop
-    soft_stop_kd: float = setting(2.0, unit="N m s/rad", dimension=JOINT_DAMPING)
-    max_tilt: float = 0.7  # rad of roll or pitch
-    max_missed_replies: int = 10  # consecutive exchanges without a reply
-    damping_kd: float = setting(3.0, unit="N m s/rad", dimension=JOINT_DAMPING)  # while damping
-    damping_duration: float = 1.0  # s of damping before exiting motor mode
+    torque: np.ndarray  # N m, positive
+    position_lower: np.ndarray  # rad
+    position_upper: np.ndarray  # rad, above position_lower
+    velocity: np.ndarray  # rad/s, positive
+    soft_stop_margin: float = setting(0.05, unit="rad", minimum=0.0)  # inside the position limits
+    soft_stop_kp: float = setting(100.0, unit="N m/rad", dimension=JOINT_STIFFNESS, minimum=0.0)  # pushing back
+    soft_stop_kd: float = setting(2.0, unit="N m s/rad", dimension=JOINT_DAMPING, minimum=0.0)
+    max_tilt: float = setting(0.7, unit="rad", above=0.0, maximum=3.15)  # of roll or pitch
+    max_missed_replies: int = setting(10, minimum=1)  # consecutive exchanges without a reply
+    damping_kd: float = setting(3.0, unit="N m s/rad", dimension=JOINT_DAMPING, above=0.0)  # while damping
+    damping_duration: float = setting(1.0, unit="s", minimum=0.0)  # of damping before exiting motor mode
+
+    def __post_init__(self) -> None:
+        for name in ("torque", "position_lower", "position_upper", "velocity"):
+            setattr(self, name, np.array(getattr(self, name), dtype=float))
+        validate(self, "safety_limits")
+
+    def check(self) -> None:
+        """The joint arrays: 12 finite values each, positive torque and
+        velocity limits, each lower position limit below its upper one."""
+        for name in ("torque", "position_lower", "position_upper", "velocity"):
+            value = getattr(self, name)
+            if value.shape != (NUM_JOINTS,) or not np.all(np.isfinite(value)):
+                raise ValueError(f"{name}: needs {NUM_JOINTS} finite values, got {value.tolist()}")
+        for name in ("torque", "velocity"):
+            if np.any(getattr(self, name) <= 0):
+                raise ValueError(f"{name}: must be positive for every joint, got {getattr(self, name).tolist()}")
+        if np.any(self.position_lower >= self.position_upper):
+            joint = JOINT_NAMES[int(np.argmax(self.position_lower >= self.position_upper))]
+            raise ValueError(f"position_lower: must lie below position_upper (joint {joint})")
 
     @classmethod
     def from_model(cls, description: RobotDescription, **overrides) -> "SafetyLimits":
-        return cls(
-            torque=description.effort_limits.copy(),
-            position_lower=description.joint_lower_limits.copy(),
-            position_upper=description.joint_upper_limits.copy(),
-            velocity=description.velocity_limits.copy(),
-            **overrides,
-        )
+        joints = {
+            "torque": description.effort_limits,
+            "position_lower": description.joint_lower_limits,
+            "position_upper": description.joint_upper_limits,
+            "velocity": description.velocity_limits,
+        }
+        return cls(**(joints | overrides))
 
 
 @dataclasses.dataclass
