@@ -1,6 +1,7 @@
 """The analysis build: the Cheetah 3 standing on flat ground under the
 stance controller with the MPC's unconstrained force law, as one discrete
-system that Drake's `Linearize` accepts (drake-notes.md, section 4):
+system that Drake's `Linearize` accepts (it needs scalar-convertible
+systems, no unsampled ports and a contact model with derivatives):
 
 * RpyFloatingJoint base (minimal coordinates: 18 positions, 18 velocities),
 * SAP contact (its AutoDiff derivatives match finite differences),

@@ -2,8 +2,8 @@
 published parameters of the two MIT robots.
 
 The numbers are those of the MIT reference implementation (`Cheetah3.h` and
-`MiniCheetah.h`, see `shared/reference/cheetah-software-notes.md`, section
-1.2; for the Mini Cheetah also Katz et al., ICRA 2019, and the SpineBoard's
+`MiniCheetah.h` of MIT Cheetah-Software's `common/include/Dynamics`; for
+the Mini Cheetah also Katz et al., ICRA 2019, and the SpineBoard's
 17/17/26 N m torque limits). The URDFs, not this script, are the single
 source of truth that the code reads; this script records where every number
 came from and keeps the four legs identical up to their mirror signs.

@@ -1,5 +1,6 @@
 """The linear Kalman filter for body position and velocity of the MIT
-reference implementation (cheetah-software-notes.md, section 6.2), without
+reference implementation (MIT Cheetah-Software's
+`LinearKFPositionVelocityEstimator`), without
 its flat-ground pseudo-measurement, so that feet may stand on steps.
 
 State (18): body position p, body velocity v (world), and the four foot

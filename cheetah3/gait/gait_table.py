@@ -136,7 +136,8 @@ def _gait_library() -> dict[str, GaitTable]:
     """The paper's eight behaviours. Timings from the paper's text where it
     gives them (bound: 90 ms stance, 210 ms swing; pronk: 150 ms stance,
     350 ms flight), otherwise from the MIT code's 10-segment tables of 33 ms
-    segments (cheetah-software-notes.md, section 3.2)."""
+    segments (MIT Cheetah-Software's `OffsetDurationGait` tables in
+    `ConvexMPCLocomotion.cpp`)."""
     return {
         "stand": GaitTable("stand", 0.33, [0.0] * 4, [1.0] * 4),
         # Diagonal pairs (FR, HL) and (FL, HR) half a cycle apart.

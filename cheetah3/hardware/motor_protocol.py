@@ -5,8 +5,10 @@ Command (host -> motor, 8 bytes, big-endian bit fields): 16-bit position,
 closes tau = kp (p_des - p) + kd (v_des - v) + tau_ff itself. Reply (motor ->
 host, 6 to 8 bytes): motor id, 16-bit position, 12-bit velocity, 12-bit torque
 (bytes past the sixth are firmware extras and are ignored). Special 8-byte
-frames enter and exit motor mode and set the zero position. See
-shared/reference/can-protocol-and-realtime.md, section 1.
+frames enter and exit motor mode and set the zero position (the protocol
+of Ben Katz's motor-controller firmware, as MIT Cheetah-Software's
+`rt_spi`/`spine_board` code speaks it; tests/data/motor_codec_vectors.json
+holds its byte-level vectors).
 
 Values are clamped to their range before packing: the firmware neither clamps
 nor checks, and an out-of-range value would spill into the next bit field.

@@ -1,8 +1,8 @@
 """The IMU driver of the Cheetah 3: a VectorNav in binary output mode.
 
 The Cheetah 3 streams the VectorNav's quaternion, angular rate and
-acceleration at 200 Hz, 115200 baud (cheetah-software-notes.md, section
-6.1). One binary packet of that output is
+acceleration at 200 Hz, 115200 baud (MIT Cheetah-Software's VectorNav
+set-up in `rt_vectornav.cpp`). One binary packet of that output is
 
   0xFA | group 0x01 | fields 0x0130 (u16, little-endian) | payload | CRC
                                                                  (u16, big-endian)
