@@ -22,7 +22,7 @@ from cheetah3.diagrams.mujoco_plant import MujocoPlant
 from cheetah3.diagrams.mujoco_world import build_mujoco_world, standing_qpos
 from cheetah3.diagrams.scenario import Scenario
 from cheetah3.diagrams.simulated_station import (
-    SimulationStation,
+    SimulatedStation,
     add_disturbances,
     add_sensors_and_actuators,
     scenario_payload,
@@ -64,7 +64,7 @@ def make_mujoco_plant(
     return MujocoPlant(world, qpos, description.effort_limits, pushes, contact_period)
 
 
-class MujocoStation(SimulationStation):
+class MujocoStation(SimulatedStation):
     """See the module docstring. `plant`: the MujocoPlant."""
 
     def __init__(self, scenario: Scenario, description: RobotDescription):

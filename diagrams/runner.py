@@ -36,7 +36,7 @@ from cheetah3.diagrams.rerun_stream import RerunStreamer, add_rerun_streamer
 from cheetah3.diagrams.run_clock import HardwareClock, SimulationClock
 from cheetah3.diagrams.scenario import Scenario
 from cheetah3.diagrams.simulated_robot import has_fallen
-from cheetah3.diagrams.simulated_station import SimulatedStation
+from cheetah3.diagrams.simulated_station import DrakeStation
 from cheetah3.diagrams.station import Station
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
@@ -78,7 +78,7 @@ def make_station(
         return HardwareStation(scenario, description, emulate)
     if scenario.physics == "mujoco":
         return MujocoStation(scenario, description)
-    return SimulatedStation(scenario, description)
+    return DrakeStation(scenario, description)
 
 
 def make_clock(station: Station, scenario: Scenario, real_time: bool) -> SimulationClock | HardwareClock:

@@ -35,7 +35,7 @@ from cheetah3.world.body_wrench_schedule import BodyWrench, DrawnBodyWrenches
 from cheetah3.world.simulated_sensors import JointEncoders, SimulatedImu
 
 
-class SimulationStation(Station):
+class SimulatedStation(Station):
     """What a simulated station does on any physics engine (Drake's here,
     MuJoCo's in diagrams.mujoco_station): it has the ground truth (fed to
     the controller when the scenario's state_source asks for it), no
@@ -67,7 +67,7 @@ class SimulationStation(Station):
         return StationRecord(log.sample_times().copy(), forces, points)
 
 
-class SimulatedStation(SimulationStation):
+class DrakeStation(SimulatedStation):
     """See the module docstring. `robot`: the plant and its handles; `imu`:
     the simulated IMU (None in a ground-truth run)."""
 

@@ -15,7 +15,7 @@ from cheetah3.diagrams.mujoco_world import build_mujoco_world
 from cheetah3.diagrams.runner import build_diagram, new_context, run_diagram
 from cheetah3.diagrams.scenario import Payload, ScenarioError, load_scenario, parse_scenario
 from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, place_standing, state_permutation
-from cheetah3.diagrams.simulated_station import SimulatedStation
+from cheetah3.diagrams.simulated_station import DrakeStation
 from cheetah3.diagrams.terrain import Debris, Slope, Stairs, Step, Terrain, debris_poses, ground_height
 from pydrake.common.value import Value
 from pydrake.math import RollPitchYaw
@@ -26,7 +26,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
-from tests.test_run_reproducibility import advance_with_clone
+from tests.conftest import advance_with_clone
 
 
 def _scenario(name: str, duration: float, **fields):
@@ -180,7 +180,7 @@ def test_the_station_has_the_drake_stations_ports(description):
     scenario = _scenario("trot", 1.0)
     mujoco_station = MujocoStation(scenario, description).diagram
     scenario.physics = "drake"
-    drake_station = SimulatedStation(scenario, description).diagram
+    drake_station = DrakeStation(scenario, description).diagram
     for name in ("joint_torques",):
         assert mujoco_station.GetInputPort(name).size() == drake_station.GetInputPort(name).size()
     assert mujoco_station.num_input_ports() == drake_station.num_input_ports() == 1
