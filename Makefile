@@ -28,7 +28,7 @@ $(STAMP): pyproject.toml constraints.txt $(CORE_SOURCES) $(LAYOUT_SOURCES)
 	$(VENV)/bin/pip install --quiet -c constraints.txt --no-build-isolation -e ".[dev]"
 	touch $(STAMP)
 
-.PHONY: setup demo test lint
+.PHONY: setup demo test lint fixtures
 setup: $(STAMP)
 
 demo: $(STAMP)
@@ -39,5 +39,14 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/clang-format --dry-run --Werror $(filter-out CMakeLists.txt,$(CORE_SOURCES))
 
+# the tiers (pyproject's markers): everything but the real-time tier on two
+# workers, a module to a worker (its fixtures built once); then the real-time
+# tier alone, since its assertions read the wall clock
 test: lint
-	$(VENV)/bin/pytest
+	$(VENV)/bin/pytest -n 2 --dist loadfile -m "not realtime"
+	$(VENV)/bin/pytest -m realtime
+
+# re-record the golden data of the per-tick laws after a deliberate change;
+# it prints each array that moved and by how much (say why in the commit)
+fixtures: $(STAMP)
+	$(VENV)/bin/python analysis/record_core_fixtures.py

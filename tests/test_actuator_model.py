@@ -72,9 +72,8 @@ def test_torque_limits_follow_the_torque_speed_curve_and_the_effort_limits():
     np.testing.assert_allclose(upper, effort)
 
 
-def test_actuators_system_is_the_model_on_the_recorded_cases():
-    from tests.test_core_fixtures import FIXTURE
-
+def test_actuators_system_is_the_model_on_the_recorded_cases(core_fixtures):
+    FIXTURE = core_fixtures  # noqa: N806
     for index, voltage in enumerate(FIXTURE["cases/actuator/voltage"][:, 0]):
         config = ActuatorConfig(voltage=float(voltage))
         system = Actuators(config)

@@ -22,6 +22,8 @@ from cheetah3.mpc.plan_update import ForcePlanUpdate
 from cheetah3.mpc.planner_process import PlannerProcess, PlannerStopped
 from cheetah3.signals import GaitTimingVector, MpcPlanVector, PlannerLinkVector
 
+pytestmark = pytest.mark.closed_loop
+
 PERIOD = 0.001
 INPUTS = ("robot_state", "reference", "heading", "contact_schedule", "footholds", "gait_timing", "leg_state")
 
@@ -93,6 +95,7 @@ def test_the_planner_process_plans_what_the_loop_would(trot_inputs, planner):
     np.testing.assert_array_equal(plans[1].value(), plans[0].value())
 
 
+@pytest.mark.realtime
 def test_plans_arrive_while_the_loop_runs_on(trot_inputs, planner):
     config = trot_inputs["scenario"].controller.mpc
     system = AsynchronousMpc(planner, config, PERIOD)
@@ -113,6 +116,7 @@ def test_plans_arrive_while_the_loop_runs_on(trot_inputs, planner):
     assert 0.0 < link.max_latency() < 0.3  # s: a horizon
 
 
+@pytest.mark.realtime
 @pytest.mark.parametrize("fault", ["killed", "hung"])
 def test_a_planner_that_dies_or_hangs_is_a_fault_in_one_line(trot_inputs, fault):
     config = trot_inputs["scenario"].controller.mpc
@@ -152,6 +156,7 @@ def test_a_planner_that_cannot_start_says_why_in_one_line(trot_inputs):
         PlannerProcess(ForcePlanUpdate, arguments, 10)
 
 
+@pytest.mark.realtime
 def test_a_robot_whose_planner_dies_is_damped_then_leaves_motor_mode(caplog):
     scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
     scenario.duration = 6.0

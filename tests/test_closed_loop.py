@@ -10,6 +10,8 @@ from cheetah3.diagrams.scenario import load_scenario
 
 from cheetah3.signals import MpcPlanVector, MpcSolveRecordVector
 
+pytestmark = pytest.mark.closed_loop
+
 
 def _run(name, duration=None, **controller_overrides):
     scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")

@@ -14,7 +14,7 @@ from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, RobotState
 from cheetah3.signals import DetectorStateVector
-from tests.test_systems import standing_state
+from tests.conftest import standing_state
 
 # early touchdowns on, and counted even at the ground plane's height (the
 # synthetic feet stand on level ground)

@@ -66,6 +66,7 @@ def scenario_file(tmp_path):
     return path
 
 
+@pytest.mark.realtime
 def test_the_host_trots_on_the_emulator_process_and_damps_when_it_dies(scenario_file, tmp_path):
     emulator = subprocess.Popen(
         _command("emulate", str(scenario_file)), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True

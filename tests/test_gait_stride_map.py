@@ -20,6 +20,8 @@ from analysis.gait_stride_maps import AGREEMENT, analyse
 from cheetah3.gait.gait_table import GAITS
 from cheetah3.robot.robot_state import LINEAR_VELOCITY
 
+pytestmark = pytest.mark.closed_loop
+
 
 def test_the_sections_coordinates_and_the_robot_state_convert_both_ways():
     rng = np.random.default_rng(3)

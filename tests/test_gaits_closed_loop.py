@@ -10,6 +10,8 @@ from cheetah3.diagrams.metrics import body_motion, compute_metrics
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario, parse_scenario
 
+pytestmark = pytest.mark.closed_loop
+
 
 def _simulate(scenario):
     run = run_diagram(build_diagram(scenario))

@@ -437,6 +437,7 @@ def test_emulated_motor_firmware_behaviour():
     assert not motor.motor_mode and motor.command == MotorCommand()
 
 
+@pytest.mark.realtime
 @pytest.mark.parametrize(
     "name, physics", [("hardware_trot", "drake"), ("hardware_mini_cheetah", "drake"), ("hardware_trot", "mujoco")]
 )

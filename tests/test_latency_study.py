@@ -4,11 +4,14 @@ keeps within 10 % of the speed, and the largest latency held is the last of
 an unbroken run from zero."""
 
 import pandas as pd
+import pytest
 import yaml
 from cheetah3.diagrams.scenario import parse_scenario
 
 from analysis.latency_study import CASES, SEEDS, holds, largest_holding
 from analysis.sweep import apply_point
+
+pytestmark = pytest.mark.closed_loop
 
 
 def _table(outcomes: dict[float, list[tuple[bool, float]]]) -> pd.DataFrame:

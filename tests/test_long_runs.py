@@ -11,6 +11,8 @@ import pytest
 
 from analysis.gait_envelope import STUDIES, TILT_LIMIT_DEG, long_run
 
+pytestmark = pytest.mark.closed_loop
+
 # gait -> (roll, pitch) limits (deg) where its motion needs more than the paper's 10
 OWN_MOTION = {"bound": (10.0, 16.0), "gallop_30rad_s": (12.0, 12.0)}
 

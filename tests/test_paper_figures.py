@@ -1,7 +1,11 @@
 """The short version of analysis/paper_figures.py: every figure and the
 report are written, and the report carries numbers."""
 
+import pytest
+
 from analysis.paper_figures import make_figures
+
+pytestmark = pytest.mark.closed_loop
 
 
 def test_paper_figures_short(tmp_path):

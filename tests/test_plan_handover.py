@@ -14,6 +14,8 @@ from pydrake.systems.primitives import LogVectorOutput
 from cheetah3.controller.plan_handover import PlanHandover
 from cheetah3.signals import MpcPlanVector
 
+pytestmark = pytest.mark.closed_loop
+
 HORIZON = 4
 PERIOD = 0.001
 

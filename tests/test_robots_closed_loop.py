@@ -15,6 +15,8 @@ from cheetah3.diagrams.scenario import load_scenario
 
 from cheetah3.robot.robot_file import robot_names
 
+pytestmark = pytest.mark.closed_loop
+
 REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 
 AXES = ("vx", "vy", "yaw_rate")

@@ -12,6 +12,8 @@ from analysis import robustness
 from analysis.robustness import KIND_BY_NAME, LevelSearch, level_verdict, trial_point, wilson_interval
 from analysis.sweep import apply_point, diagram_key
 
+pytestmark = pytest.mark.closed_loop
+
 
 def test_wilson_interval():
     assert wilson_interval(6, 6) == pytest.approx((0.61, 1.0), abs=0.01)

@@ -10,12 +10,14 @@ import numpy as np
 import pytest
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.monte_carlo import monte_carlo_trials, random_trial
-from cheetah3.diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
+from cheetah3.diagrams.runner import build_diagram, new_context, run_diagram
 from cheetah3.diagrams.scenario import Disturbance, load_scenario
-from pydrake.systems.analysis import InitializeParams, Simulator
 from pydrake.systems.framework import Diagram
 
 from cheetah3.signals import MpcSolveRecordVector, RobotStateVector
+from tests.conftest import advance_with_clone
+
+pytestmark = pytest.mark.closed_loop
 
 WALL_CLOCK = [MpcSolveRecordVector.slice(name) for name in ("solve_time", "update_time", "max_solve_time")]
 
@@ -86,20 +88,6 @@ def test_another_seed_gives_another_run(trot):
     first = run_diagram(trot, context=new_context(trot, seed=1))
     other = run_diagram(trot, context=new_context(trot, seed=2))
     assert np.abs(first.robot_states - other.robot_states).max() > 1e-6
-
-
-def advance_with_clone(run, clone_at: float, until: float):
-    """A run's simulator advanced to `until` and a clone of its context taken
-    at `clone_at` advanced to `until` on its own simulator: (the original's
-    simulator, the clone's)."""
-    simulator = start_simulator(run)
-    simulator.AdvanceTo(clone_at)
-    clone = simulator.get_context().Clone()
-    simulator.AdvanceTo(until)
-    twin = Simulator(run.diagram, clone)
-    twin.Initialize(InitializeParams(suppress_initialization_events=True))  # it is mid-run, not starting
-    twin.AdvanceTo(until)
-    return simulator, twin
 
 
 def test_a_cloned_context_and_its_original_advance_alike(trot):

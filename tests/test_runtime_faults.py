@@ -84,10 +84,12 @@ commands: [{time: 0, gait: trot, vx: 1.0}]
 def test_a_non_finite_state_or_plan_never_reaches_the_motors(description, kinematics, lumped_body):
     """The leg controller holds the joints damped on the speeds it knows
     and counts the tick; a finite tick afterwards runs the law again."""
-    from tests.test_systems import _gait_timing, _leg_controller, _plan, apply_discrete_update, standing_state
+    from tests.conftest import apply_discrete_update, leg_controller_on, standing_state, trot_gait_timing, uniform_plan
 
     forces = np.tile([0.0, 0.0, lumped_body.mass * 9.81 / 4], (4, 1))
-    controller, context = _leg_controller(description, kinematics, _gait_timing(), _plan(description, forces), [0] * 4)
+    controller, context = leg_controller_on(
+        description, kinematics, trot_gait_timing(), uniform_plan(description, forces), [0] * 4
+    )
     state = standing_state(description)
     state[25:37] = np.linspace(-1.0, 1.0, 12)  # joint speeds
     state[4] = np.nan  # the estimate's x
@@ -96,7 +98,7 @@ def test_a_non_finite_state_or_plan_never_reaches_the_motors(description, kinema
     torques = controller.GetOutputPort("joint_torques").Eval(context)
     np.testing.assert_allclose(torques, -3.0 * np.linspace(-1.0, 1.0, 12))
     assert controller.non_finite_ticks(context) == 1
-    plan = _plan(description, forces)
+    plan = uniform_plan(description, forces)
     plan[5] = np.inf
     state[4] = 0.0
     controller.GetInputPort("robot_state").FixValue(context, state)
@@ -105,7 +107,7 @@ def test_a_non_finite_state_or_plan_never_reaches_the_motors(description, kinema
     assert controller.non_finite_ticks(context) == 2 and np.all(
         np.isfinite(controller.GetOutputPort("joint_torques").Eval(context))
     )
-    controller.GetInputPort("plan").FixValue(context, _plan(description, forces))
+    controller.GetInputPort("plan").FixValue(context, uniform_plan(description, forces))
     apply_discrete_update(controller, context)
     assert controller.non_finite_ticks(context) == 2
     assert np.abs(controller.GetOutputPort("joint_torques").Eval(context)[2::3]).min() > 10.0  # the stance law's knees

@@ -5,6 +5,8 @@ import pytest
 
 from analysis.soak import GAIT_CYCLE, run_soak
 
+pytestmark = pytest.mark.closed_loop
+
 
 def test_every_gait_in_turn_twice_stays_up_finite_and_flat_in_memory():
     result = run_soak(cycles=2, segment=2.0, estimator=True)

@@ -12,6 +12,8 @@ from analysis.standing_boundaries import _next_step, grid_around, simulated_boun
 from cheetah3.robot.robot_description import RobotDescription, composite_rigid_body, planted_rigid_body
 from cheetah3.robot.robot_state import skew
 
+pytestmark = pytest.mark.closed_loop
+
 
 @pytest.fixture(scope="module")
 def go1_composite():

@@ -12,7 +12,7 @@ from cheetah3.controller.state_estimator import StateEstimator
 from cheetah3.estimation.position_velocity_filter import PositionVelocityFilter, contact_trust, slip_trust
 from cheetah3.robot.robot_state import RobotState
 from cheetah3.world.simulated_sensors import ImuConfig
-from tests.test_systems import standing_state
+from tests.conftest import standing_state
 
 
 def test_contact_trust_window():

@@ -9,6 +9,8 @@ from scipy.linalg import expm
 
 from analysis.stride_map import return_map_jacobian, stride_map
 
+pytestmark = pytest.mark.closed_loop
+
 PERIOD = 0.4
 # x' = A(t) x + b(t), A piecewise constant over the two halves of the cycle
 # (a stance and a flight, say): the monodromy matrix is

@@ -6,6 +6,8 @@ import pytest
 
 from analysis.sweep import SweepRunner, apply_point, grid, heat_map, point_key
 
+pytestmark = pytest.mark.closed_loop
+
 BASE = """
 duration: 1.5
 commands:

@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 from cheetah3.controller.convex_mpc import ConvexMpc
 from cheetah3.controller.footstep_planner import FootstepPlanner
 from cheetah3.controller.gait_clock import ActiveGait, GaitClock
-from cheetah3.controller.leg_controller import LegController, initial_leg_state
+from cheetah3.controller.leg_controller import initial_leg_state
 from cheetah3.controller.operator_command import (
     CommandRateLimits,
     CommandSegment,
@@ -18,14 +18,16 @@ from cheetah3.controller.reference import ReferenceTrajectory
 from cheetah3.controller_config import ControllerConfig, MpcConfig
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.mpc.force_planner import SolveStatus
-from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.signals import GaitTimingVector, LegStateVector, MpcPlanVector, MpcSolveRecordVector
 from cheetah3.world.body_wrench_schedule import BodyWrench, BodyWrenchSchedule
-
-
-def apply_discrete_update(system, context):
-    """Runs the system's periodic discrete update once and stores the result."""
-    context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context).Clone())
+from tests.conftest import (
+    apply_discrete_update,
+    leg_controller_on,
+    loaded_torques,
+    standing_state,
+    trot_gait_timing,
+    uniform_plan,
+)
 
 
 def legs_on_ground_plane(plane) -> np.ndarray:
@@ -33,15 +35,6 @@ def legs_on_ground_plane(plane) -> np.ndarray:
     legs = LegStateVector(initial_leg_state())
     legs.set_ground_plane(plane)
     return legs.value()
-
-
-def standing_state(description, height=0.45, velocity=(0.0, 0.0, 0.0)):
-    x = np.zeros(ROBOT_STATE_SIZE)
-    x[0] = 1.0
-    x[4:7] = [0.0, 0.0, height]
-    x[7:19] = description.standing_joint_positions(height)
-    x[22:25] = velocity
-    return x
 
 
 def test_operator_command_source_ramps_and_switches_gait():
@@ -276,57 +269,12 @@ def test_convex_mpc_warm_starts_from_the_plan_in_its_context(description, lumped
     assert MpcPlanVector(mpc.GetOutputPort("plan").Eval(other)).time() == -np.inf
 
 
-def _gait_timing(duty_factors=(0.5, 0.5, 0.5, 0.5)) -> np.ndarray:
-    """A trot's timing (0.33 s, diagonal pairs) as GaitClock publishes it."""
-    timing = GaitTimingVector.of(
-        period=0.33,
-        offsets=[0.0, 0.5, 0.5, 0.0],
-        duty_factors=duty_factors,
-        swing_height=0.1,
-        horizontal_fraction=0.75,
-        mpc_step=0.033,
-    )
-    return timing.value()
-
-
-def _plan(description, forces_per_foot, horizon=10) -> np.ndarray:
-    """A plan made at t = 0 with the same forces at every step, footholds
-    under the hips."""
-    feet = np.array([[x, y, description.foot_radius] for x, y, _ in description.hip_positions])
-    plan = MpcPlanVector.of(
-        horizon,
-        forces=np.tile(np.asarray(forces_per_foot, dtype=float).ravel(), horizon),
-        footholds=feet.ravel(),
-        step=0.033,
-    )
-    return plan.value()
-
-
-def _loaded_torques(kinematics, description, loads, state=None):
-    """Joint torques with which each foot pushes down with its load (N)."""
-    state = standing_state(description) if state is None else state
-    legs = kinematics.evaluate(state[7:19], state[25:37])
-    forces = np.zeros((4, 3))
-    forces[:, 2] = loads
-    return (legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, forces)).ravel()
-
-
-def _leg_controller(description, kinematics, timing, plan, loads):
-    controller = LegController(description, ControllerConfig())
-    context = controller.CreateDefaultContext()
-    controller.GetInputPort("robot_state").FixValue(context, standing_state(description))
-    controller.GetInputPort("gait_timing").FixValue(context, timing)
-    controller.GetInputPort("plan").FixValue(context, plan)
-    controller.GetInputPort("measured_torques").FixValue(context, _loaded_torques(kinematics, description, loads))
-    return controller, context
-
-
 def test_leg_controller_stance_and_swing(description, kinematics, lumped_body):
     # a trot a quarter cycle in: FR and HL mid-stance, FL and HR mid-swing
     half_weight = lumped_body.mass * 9.81 / 2
     forces = np.array([[0.0, 0.0, half_weight], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, half_weight]])
-    plan = _plan(description, forces)
-    controller, context = _leg_controller(description, kinematics, _gait_timing(), plan, forces[:, 2])
+    plan = uniform_plan(description, forces)
+    controller, context = leg_controller_on(description, kinematics, trot_gait_timing(), plan, forces[:, 2])
     context.SetTime(0.0825)
     apply_discrete_update(controller, context)
     legs = LegStateVector(controller.GetOutputPort("leg_state").Eval(context))
@@ -341,8 +289,8 @@ def test_leg_controller_stance_and_swing(description, kinematics, lumped_body):
     np.testing.assert_allclose(controller.GetOutputPort("foot_forces").Eval(context), forces.ravel())
     assert np.all(np.abs(torques) <= description.effort_limits.reshape(4, 3))
     # a gait that never puts HL down holds it below its hip
-    controller, context = _leg_controller(
-        description, kinematics, _gait_timing([0.5, 0.5, 0.5, 0.0]), plan, [half_weight, 0, 0, 0]
+    controller, context = leg_controller_on(
+        description, kinematics, trot_gait_timing([0.5, 0.5, 0.5, 0.0]), plan, [half_weight, 0, 0, 0]
     )
     context.SetTime(0.0825)
     apply_discrete_update(controller, context)
@@ -355,8 +303,8 @@ def test_leg_controller_sends_a_foot_that_left_the_ground_early_down(description
     # standing, every foot loaded: all in stance, the ground plane at z = 0
     loads = np.full(4, lumped_body.mass * 9.81 / 4)
     forces = np.column_stack([np.zeros((4, 2)), loads])
-    timing = _gait_timing([1.0] * 4)
-    controller, context = _leg_controller(description, kinematics, timing, _plan(description, forces), loads)
+    timing = trot_gait_timing([1.0] * 4)
+    controller, context = leg_controller_on(description, kinematics, timing, uniform_plan(description, forces), loads)
     apply_discrete_update(controller, context)
     before = controller.GetOutputPort("swing_targets").Eval(context).reshape(4, 3).copy()
     np.testing.assert_array_equal(LegStateVector(controller.GetOutputPort("leg_state").Eval(context)).contact(), 1.0)
@@ -365,7 +313,7 @@ def test_leg_controller_sends_a_foot_that_left_the_ground_early_down(description
     lifted = standing_state(description)
     lifted[6] += 0.06
     controller.GetInputPort("robot_state").FixValue(context, lifted)
-    controller.GetInputPort("measured_torques").FixValue(context, _loaded_torques(kinematics, description, 0.0))
+    controller.GetInputPort("measured_torques").FixValue(context, loaded_torques(kinematics, description, 0.0))
     for _ in range(11):
         apply_discrete_update(controller, context)
     legs = LegStateVector(controller.GetOutputPort("leg_state").Eval(context))

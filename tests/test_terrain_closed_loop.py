@@ -8,6 +8,8 @@ from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario
 
+pytestmark = pytest.mark.closed_loop
+
 
 def test_blind_step_down_lands_late_feet_without_a_fall():
     scenario = load_scenario(SCENARIOS_DIR / "step_down.yaml")

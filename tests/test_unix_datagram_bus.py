@@ -76,6 +76,7 @@ def test_bytes_of_the_wrong_size_are_not_a_frame():
         decode_frame(b"12345", "c")
 
 
+@pytest.mark.realtime
 def test_recv_waits_for_its_timeout_and_no_longer(open_bus):
     bus = open_bus()
     start = time.monotonic()
