@@ -75,8 +75,10 @@ def scenario_file(
     scenario["duration"] = 2.0 + seconds
     controller = scenario.setdefault("controller", {})
     controller["leg_control_period"] = 1.0 / rate_hz
+    mpc = controller.setdefault("mpc", {})
+    mpc["planner"] = planner
     if mpc_dt is not None:
-        controller.setdefault("mpc", {})["dt"] = mpc_dt
+        mpc["dt"] = mpc_dt
     scenario["commands"] = [
         {"time": 0.0, "gait": "stand"},
         {"time": 1.0, "gait": "trot"},
@@ -88,7 +90,6 @@ def scenario_file(
             "interface": "unix_datagram",
             "channel_prefix": str(folder / "can"),
             "imu_port": str(folder / "imu"),
-            "planner": planner,
         }
     )
     if realtime_priority is not None:

@@ -13,6 +13,7 @@ from cheetah3.estimation.estimation_config import ContactDetectionConfig, Filter
 
 SOLVERS = ("osqp", "clarabel")
 LUMPED_INERTIAS = ("composite", "planted")  # MpcConfig.lumped_inertia
+MPC_PLANNERS = ("in_loop", "process")  # MpcConfig.planner
 
 # Q of the paper's Table I: Theta 1, z 50, yaw rate 1, v 1 (roll, pitch, yaw,
 # x, y, z, omega_x, omega_y, omega_z, vx, vy, vz)
@@ -66,10 +67,19 @@ class MpcConfig:
     2.2 m/s (the swing legs, not the stance legs, reach their speed limit);
     both measured on the plant's earlier "lagged" contact, on which the
     gallop slid at 2 m/s.
-    latency (s): how long after its sample instant a plan reaches the leg
-    controller, as on a robot whose MPC computes beside the 1 kHz loop
-    (cheetah3.controller.plan_handover); 0 uses each plan from the next tick.
-    The computer's, not the robot's: it is not scaled to other robots.
+    planner: where the MPC plans, one of MPC_PLANNERS, the same in
+    `simulate` and on `hardware`: "in_loop" (ConvexMpc, inside the control
+    tick: a simulation's default, deterministic; the loop waits for each
+    plan) or "process" (AsynchronousMpc: in a process of its own beside the
+    loop, as the paper's Fig. 2 runs it on the robot; its plans arrive when
+    the process delivers them, by the wall clock).
+    latency (s): with the MPC in the loop, how long after its sample instant
+    a plan reaches the leg controller, as on a robot whose MPC computes
+    beside the 1 kHz loop (cheetah3.controller.plan_handover): the planner
+    process's delay, modelled deterministically; 0 uses each plan from the
+    next tick. With planner "process" the delay is the process's own, and a
+    latency is an error. The computer's, not the robot's: it is not scaled
+    to other robots.
     max_heading_error (rad): how far the reference's heading, integrated
     from the commanded yaw rate across plans, may lead or trail the measured
     yaw (cheetah3.mpc.reference_trajectory.held_heading); 0 restarts it at
@@ -91,6 +101,7 @@ class MpcConfig:
     lumped_inertia: str = setting("composite", choices=LUMPED_INERTIAS)
     torque_limits: bool = False
     torque_margin: float = setting(0.95, above=0.0, maximum=1.0)
+    planner: str = setting("in_loop", choices=MPC_PLANNERS)
     latency: float = setting(0.0, unit="s", minimum=0.0, maximum=0.5)
     max_heading_error: float = setting(0.2, unit="rad", minimum=0.0, maximum=math.pi)
 
@@ -98,6 +109,11 @@ class MpcConfig:
         """The rules between fields (validate() checks each field first)."""
         if not self.f_min < self.f_max:
             raise ValueError(f"f_min: must be below f_max ({self.f_max} N), got {self.f_min}")
+        if self.latency > 0 and self.planner == "process":
+            raise ValueError(
+                f"latency: a simulated hand-over ({self.latency} s) models a planner beside the loop with the MPC in "
+                "the loop (planner: in_loop); with planner: process the plans come as late as the process makes them"
+            )
 
 
 @dataclasses.dataclass

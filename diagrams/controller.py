@@ -24,7 +24,7 @@ Output ports:
   (MpcSolveRecordVector), foot_forces (12), swing_targets (12): for logging
   and analysis; the fields of a named vector are read by name, no selector
   system stands in for them.
-  With the MPC planning in a process of its own (asynchronous_planner):
+  With the MPC planning in a process of its own (mpc.planner "process"):
   planner_link (PlannerLinkVector) and planner_fault (abstract str) of
   AsynchronousMpc, for a robot's safety supervisor.
 """
@@ -36,7 +36,7 @@ import dataclasses
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from cheetah3.config_fields import is_multiple, validate
-from cheetah3.controller.asynchronous_mpc import AsynchronousMpc, SnapshotPlanner
+from cheetah3.controller.asynchronous_mpc import AsynchronousMpc
 from cheetah3.controller.convex_mpc import ConvexMpc
 from cheetah3.controller.footstep_planner import FootstepPlanner
 from cheetah3.controller.gait_clock import GaitClock
@@ -48,6 +48,7 @@ from cheetah3.controller.reference import ReferenceTrajectory
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.planner_process import PlannerProcess
+from cheetah3.mpc.snapshot_planner import SnapshotPlanner
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.robot.robot_description import RobotDescription
 
@@ -75,15 +76,17 @@ def make_locomotion_controller(
     config: ControllerConfig,
     operator: OperatorInput,
     actuators: ActuatorConfig | None = None,
-    asynchronous_planner: bool = False,
     planner_priority: int = 0,
 ) -> LocomotionController:
     """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs;
     `actuators` are the motors the MPC keeps its forces within (default: the
-    Cheetah 3's). `asynchronous_planner`: the MPC plans in a process of its
-    own beside the loop (AsynchronousMpc, for a robot; started here, ended
-    by the controller's close(); on SCHED_FIFO at `planner_priority` if
-    not 0), else inside the tick (ConvexMpc)."""
+    Cheetah 3's). Where the MPC plans is config.mpc.planner: "in_loop"
+    (ConvexMpc, inside the tick, its plans handed over config.mpc.latency
+    late if that is not 0) or "process" (AsynchronousMpc: a planner process
+    beside the loop, started here and ended by the controller's close(), on
+    SCHED_FIFO at `planner_priority` if not 0; it makes the reference and
+    footholds itself, so the diagram has no ReferenceTrajectory or
+    FootstepPlanner then)."""
     validate(config, "controller")
     period = config.leg_control_period
     if config.mpc.dt is None:
@@ -101,9 +104,11 @@ def make_locomotion_controller(
         config = dataclasses.replace(config, mpc=dataclasses.replace(config.mpc, horizon=horizon))
     builder = DiagramBuilder()
     builder.AddNamedSystem("operator", operator)
-    reference = builder.AddNamedSystem(
-        "reference", ReferenceTrajectory(body, config.mpc.horizon, config.mpc.max_heading_error)
-    )
+    in_loop = config.mpc.planner == "in_loop"
+    if in_loop:
+        reference = builder.AddNamedSystem(
+            "reference", ReferenceTrajectory(body, config.mpc.horizon, config.mpc.max_heading_error)
+        )
     clock = builder.AddNamedSystem(
         "gait_clock",
         GaitClock(
@@ -116,29 +121,34 @@ def make_locomotion_controller(
             default_mpc_steps=default_steps,
         ),
     )
-    footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
-    if asynchronous_planner:
+    if in_loop:
+        footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
+        mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))
+    else:  # the planner process makes the reference and footholds of each snapshot itself
         arguments = (description, body, config, actuators)
         planner = PlannerProcess(SnapshotPlanner, arguments, config.mpc.horizon, realtime_priority=planner_priority)
         mpc = builder.AddNamedSystem("mpc", AsynchronousMpc(planner, config.mpc, period))
-    else:
-        mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))
     legs = builder.AddNamedSystem("leg_controller", LegController(description, config))
-
     connect = builder.Connect
-    connect(operator.GetOutputPort("command"), reference.GetInputPort("command"))
+    if in_loop:
+        connect(operator.GetOutputPort("command"), reference.GetInputPort("command"))
+        connect(operator.GetOutputPort("command"), footsteps.GetInputPort("command"))
+        connect(clock.GetOutputPort("gait_timing"), footsteps.GetInputPort("gait_timing"))
+        connect(clock.GetOutputPort("mpc_dt"), reference.GetInputPort("mpc_dt"))
+        connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))
+        connect(reference.GetOutputPort("heading"), mpc.GetInputPort("heading"))
+        connect(mpc.GetOutputPort("plan"), reference.GetInputPort("plan"))
+        connect(footsteps.GetOutputPort("footholds"), mpc.GetInputPort("footholds"))
+        for system in (reference, footsteps):
+            connect(legs.GetOutputPort("leg_state"), system.GetInputPort("leg_state"))
+        state_readers = (mpc, legs, reference, footsteps)
+    else:
+        connect(operator.GetOutputPort("command"), mpc.GetInputPort("command"))
+        state_readers = (mpc, legs)
     connect(operator.GetOutputPort("gait_index"), clock.GetInputPort("gait_index"))
-    connect(operator.GetOutputPort("command"), footsteps.GetInputPort("command"))
-    connect(clock.GetOutputPort("gait_timing"), footsteps.GetInputPort("gait_timing"))
-    connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))
-    connect(reference.GetOutputPort("heading"), mpc.GetInputPort("heading"))
-    connect(mpc.GetOutputPort("plan"), reference.GetInputPort("plan"))
     connect(clock.GetOutputPort("contact_schedule"), mpc.GetInputPort("contact_schedule"))
-    for system in (reference, footsteps, mpc):
-        connect(legs.GetOutputPort("leg_state"), system.GetInputPort("leg_state"))
-    connect(footsteps.GetOutputPort("footholds"), mpc.GetInputPort("footholds"))
+    connect(legs.GetOutputPort("leg_state"), mpc.GetInputPort("leg_state"))
     connect(clock.GetOutputPort("gait_timing"), legs.GetInputPort("gait_timing"))
-    connect(clock.GetOutputPort("mpc_dt"), reference.GetInputPort("mpc_dt"))
     connect(clock.GetOutputPort("gait_timing"), mpc.GetInputPort("gait_timing"))
     if config.mpc.latency > 0:
         handover = builder.AddNamedSystem("plan_handover", PlanHandover(config.mpc.horizon, config.mpc.latency, period))
@@ -146,10 +156,10 @@ def make_locomotion_controller(
         connect(handover.get_output_port(), legs.GetInputPort("plan"))
     else:
         connect(mpc.GetOutputPort("plan"), legs.GetInputPort("plan"))
-    builder.ExportInput(reference.GetInputPort("robot_state"), "robot_state")
+    builder.ExportInput(mpc.GetInputPort("robot_state"), "robot_state")
     builder.ExportInput(legs.GetInputPort("measured_torques"), "measured_torques")
     builder.ExportInput(mpc.GetInputPort("operator_mode"), "operator_mode")
-    for system in (footsteps, mpc, legs):
+    for system in state_readers[1:]:
         builder.ConnectInput("robot_state", system.GetInputPort("robot_state"))
 
     for system, names in (
@@ -160,8 +170,7 @@ def make_locomotion_controller(
     ):
         for name in names:
             builder.ExportOutput(system.GetOutputPort(name), name)
-    if asynchronous_planner:
-        connect(operator.GetOutputPort("command"), mpc.GetInputPort("command"))
+    if not in_loop:
         for name in ("planner_link", "planner_fault"):
             builder.ExportOutput(mpc.GetOutputPort(name), name)
     diagram = builder.Build()

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import gc
+import logging
 import time
 from collections.abc import Callable
 
@@ -51,6 +52,8 @@ from cheetah3.hardware.loop_timing import LoopTiming
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.signals import LegStateVector, MpcPlanVector, MpcSolveRecordVector, PlannerLinkVector
+
+LOGGER = logging.getLogger("cheetah3.run")
 
 # the controller's outputs logged every log period, by name
 LOGGED_SIGNALS = ("command", "leg_state", "plan", "gait_timing", "foot_forces", "swing_targets", "joint_torques")
@@ -152,12 +155,16 @@ def build_diagram(
             scenario.initial_body_height,
             scenario.gait_library(),
         )
+    if hardware and scenario.controller.mpc.planner == "in_loop":
+        LOGGER.warning(
+            "controller.mpc.planner is in_loop: the control loop waits for every MPC solve "
+            "(planner: process plans beside it, as the shipped hardware scenarios do)"
+        )
     controller = make_locomotion_controller(
         description,
         scenario.controller,
         operator,
         scenario.actuators,
-        asynchronous_planner=hardware and scenario.hardware.planner == "process",
         planner_priority=scenario.hardware.planner_priority() if hardware else 0,
     )
     control = builder.AddNamedSystem("controller", controller.diagram)

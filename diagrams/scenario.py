@@ -46,8 +46,6 @@ OPERATOR_MODE_NAMES = tuple(mode.value for mode in OperatorMode)
 # impacts of a gallop's single-foot landings then slide the foot (the
 # gallop fell at 2 m/s on it, and holds 2.9 m/s on "similar" or "sap").
 CONTACT_APPROXIMATIONS = ("similar", "sap", "lagged", "tamsi")
-# where the MPC plans on hardware (HardwareSettings.planner)
-MPC_PLANNERS = ("process", "in_loop")
 PLANNER_BELOW_LOOP = 1  # SCHED_FIFO levels between the loop and the planner process
 # the physics engines a simulated robot runs on: Drake's MultibodyPlant (the
 # default, on which the controller was tuned) or MuJoCo (diagrams.mujoco_station)
@@ -114,10 +112,6 @@ class HardwareSettings:
     VectorNav IMU in the Cheetah 3's binary output (cheetah3.hardware.vectornav);
     empty for none (only --emulate then runs). modes: the operator modes'
     gains and postures (the commands' `mode` fields ask for the modes).
-    planner: where the MPC plans, one of MPC_PLANNERS: "process" (the
-    default: in a process of its own beside the loop, AsynchronousMpc, as
-    the paper's Fig. 2 runs it) or "in_loop" (inside the loop's tick,
-    ConvexMpc, as a simulation does: the loop then waits for each plan).
     realtime_priority: the SCHED_FIFO priority `cheetah3 hardware` runs its
     loop at, with its memory locked (cheetah3.hardware.realtime; MIT's 49;
     0 leaves the scheduler alone); the MPC's planner process plans
@@ -136,7 +130,6 @@ class HardwareSettings:
     imu_port: str = ""
     imu_baud: int = 115200
     modes: OperatorModeConfig = dataclasses.field(default_factory=OperatorModeConfig)
-    planner: str = "process"
     realtime_priority: int = 49
 
     def planner_priority(self) -> int:
@@ -463,10 +456,6 @@ def validate_scenario(scenario: Scenario) -> None:
     _require(
         0 <= hardware.realtime_priority <= 98,
         f"hardware.realtime_priority: SCHED_FIFO takes 1 to 98 here (0: none), got {hardware.realtime_priority}",
-    )
-    _require(
-        hardware.planner in MPC_PLANNERS,
-        f"hardware.planner: unknown planner {hardware.planner!r}; choose one of {MPC_PLANNERS}",
     )
     _require(hardware.imu_baud > 0, f"hardware.imu_baud: must be positive, got {hardware.imu_baud}")
     modes = hardware.modes

@@ -15,11 +15,12 @@ from cheetah3.diagrams.runner import build_diagram, run_diagram, start_simulator
 from cheetah3.diagrams.scenario import load_scenario
 from pydrake.systems.analysis import Simulator
 
-from cheetah3.controller.asynchronous_mpc import AsynchronousMpc, PlannerFault, SnapshotPlanner
+from cheetah3.controller.asynchronous_mpc import AsynchronousMpc, PlannerFault
 from cheetah3.controller.convex_mpc import ConvexMpc
 from cheetah3.hardware.safety_supervisor import SupervisorState
 from cheetah3.mpc.plan_update import ForcePlanUpdate
 from cheetah3.mpc.planner_process import PlannerProcess, PlannerStopped
+from cheetah3.mpc.snapshot_planner import SnapshotPlanner
 from cheetah3.signals import GaitTimingVector, MpcPlanVector, PlannerLinkVector
 
 pytestmark = pytest.mark.closed_loop

@@ -22,8 +22,8 @@ more plans are asked for, and `planner_fault` names it in one line, for the
 safety supervisor (CanLegHardware's `controller_fault`) to begin its damped
 stop.
 
-Ports: MpcCadence's (the reference and footholds left unread: the planner
-makes its own), and
+Ports: MpcCadence's (the reference and the footholds are the planner's own
+to make: none come in), and
   command (OperatorCommandVector, in): the operator's command, which the
     planner's reference and footholds follow.
   planner_link (PlannerLinkVector): plans requested, delivered, late
@@ -48,20 +48,11 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus
 
-from cheetah3.controller.footstep_planner import FootstepPlanner
 from cheetah3.controller.mpc_cadence import MpcCadence
-from cheetah3.controller.reference import ReferenceTrajectory
-from cheetah3.controller_config import ControllerConfig, MpcConfig
-from cheetah3.mpc.force_planner import ForcePlan
-from cheetah3.mpc.lumped_body import LumpedBody
-from cheetah3.mpc.plan_update import ForcePlanUpdate
+from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc.planner_process import PlannerProcess, PlannerStopped
-from cheetah3.robot.actuator_model import ActuatorConfig
-from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.signals import (
-    GaitTimingVector,
     MpcPlanVector,
-    MpcRequestVector,
     MpcSnapshotVector,
     OperatorCommandVector,
     PlannerLinkVector,
@@ -220,59 +211,4 @@ class AsynchronousMpc(MpcCadence):
             )
 
 
-class SnapshotPlanner:
-    """The planner process's side of AsynchronousMpc: from a snapshot
-    (MpcSnapshotVector values) the reference of ReferenceTrajectory and the
-    footholds of FootstepPlanner at the snapshot's instant (those systems
-    themselves, on their own contexts), then the plan of the request they
-    make (ForcePlanUpdate): what ConvexMpc plans inside the loop from the
-    same instant."""
-
-    def __init__(
-        self,
-        description: RobotDescription,
-        body: LumpedBody,
-        config: ControllerConfig,
-        actuators: ActuatorConfig | None = None,
-    ):
-        self.horizon = config.mpc.horizon
-        self._update = ForcePlanUpdate(description, body, config.mpc, actuators)
-        self._reference = ReferenceTrajectory(body, self.horizon, config.mpc.max_heading_error)
-        self._reference_context = self._reference.CreateDefaultContext()
-        self._footsteps = FootstepPlanner(description, config.swing)
-        self._footsteps_context = self._footsteps.CreateDefaultContext()
-
-    @property
-    def planner(self):
-        return self._update.planner
-
-    def plan(self, values: np.ndarray) -> tuple[np.ndarray, ForcePlan]:
-        """(MpcPlanVector values, ForcePlan) of the snapshot `values`."""
-        snapshot = MpcSnapshotVector(values, horizon=self.horizon)
-        in_use = MpcPlanVector.of(
-            horizon=self.horizon, time=snapshot.previous_time(), heading=snapshot.previous_heading()
-        )
-        for system, context, inputs in (
-            (self._reference, self._reference_context, {"mpc_dt": [snapshot.step()], "plan": in_use.value()}),
-            (self._footsteps, self._footsteps_context, {"gait_timing": snapshot.gait_timing()}),
-        ):
-            context.SetTime(snapshot.time())
-            inputs |= {
-                "robot_state": snapshot.robot_state(),
-                "command": snapshot.command(),
-                "leg_state": snapshot.leg_state(),
-            }
-            for name, value in inputs.items():
-                system.GetInputPort(name).FixValue(context, value)
-        request = MpcRequestVector(horizon=self.horizon)
-        for name in ("time", "step", "robot_state", "contact_schedule", "previous_forces", "previous_time"):
-            getattr(request, f"set_{name}")(getattr(snapshot, name)())
-        request.set_previous_step(snapshot.previous_step())
-        request.set_steps(GaitTimingVector(snapshot.gait_timing()).mpc_steps())
-        request.set_reference(self._reference.GetOutputPort("reference").Eval(self._reference_context))
-        request.set_heading(self._reference.GetOutputPort("heading").Eval(self._reference_context)[0])
-        request.set_footholds(self._footsteps.GetOutputPort("footholds").Eval(self._footsteps_context))
-        return self._update.plan(request)
-
-
-__all__ = ["AsynchronousMpc", "PlannerFault", "SnapshotPlanner"]
+__all__ = ["AsynchronousMpc", "PlannerFault"]

@@ -14,6 +14,7 @@ from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc.force_planner import CondensedForcePlanner, SolveStatus
 from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.plan_update import ForcePlanUpdate, horizon_foot_positions
+from cheetah3.mpc.single_rigid_body import STATE_SIZE
 from cheetah3.robot.actuator_model import ActuatorConfig
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.signals import MpcRequestVector, MpcSolveRecordVector
@@ -63,6 +64,13 @@ class ConvexMpc(MpcCadence):
     update (ForcePlanUpdate) runs on the request of that instant, and its
     plan is in use from the next tick.
 
+    Input ports besides MpcCadence's:
+      reference (13 k): from ReferenceTrajectory.
+      heading (1): from ReferenceTrajectory: the yaw its reference starts
+        from, which the plan keeps (MpcPlanVector.heading) for the next
+        reference to continue from. Unconnected: the plan keeps none.
+      footholds (12): from FootstepPlanner, world frame (m).
+
     State: the plan; the cadence (MpcCadenceVector: the surprises of the last
     plan, the time of the last regular plan); the solve record. The last plan
     is also the next solve's warm start, and the one kept when a solve has
@@ -78,6 +86,10 @@ class ConvexMpc(MpcCadence):
         actuators: ActuatorConfig | None = None,
     ):
         super().__init__(config, check_period)
+        k = config.horizon
+        self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
+        self._heading = self.DeclareVectorInputPort("heading", 1)
+        self._footholds = self.DeclareVectorInputPort("footholds", 12)
         self._update = ForcePlanUpdate(description, body, config, actuators)
 
     @property
@@ -92,6 +104,16 @@ class ConvexMpc(MpcCadence):
         request, _ = self._sample_request(self.GetMyContextFromRoot(root_context))
         plan, _ = self._update.plan(request)
         return self._update.predicted_states(request, plan)
+
+    def _sample_request(self, context) -> tuple[MpcRequestVector, np.ndarray]:
+        """The request of this instant, and the contact surprises it holds."""
+        request = MpcRequestVector(horizon=self._config.horizon)
+        surprise = self._sample_instant(context, request)
+        request.set_steps(self._gait_timing.Eval(context)[self._mpc_steps])
+        request.set_reference(self._reference.Eval(context))
+        request.set_heading(self._heading.Eval(context)[0] if self._heading.HasValue(context) else np.nan)
+        request.set_footholds(self._footholds.Eval(context))
+        return request, surprise
 
     def _make_plan(self, context, discrete_state, request: MpcRequestVector, started: float) -> None:
         plan, solution = self._update.plan(request)

@@ -8,19 +8,14 @@ The MPC's step comes from the gait's timing (the gait's step, or the fixed
 one of the configuration); the system checks every `check_period` seconds
 (the leg-control period) whether a step has elapsed since the last regular
 plan, or a new gait's first cycle has begun since, so that the plans fall on
-the gait's step boundaries. The reference, the contact schedule and the
-footholds are read only when a plan is due (their systems compute them
-then, from the state of that instant).
+the gait's step boundaries. The inputs are read only when a plan is due
+(their systems compute them then, from the state of that instant).
 
-Input ports:
+Input ports (ConvexMpc adds the reference, heading and footholds it plans
+on; AsynchronousMpc's planner makes its own):
   robot_state (RobotStateVector).
-  reference (13 k): from ReferenceTrajectory.
-  heading (1): from ReferenceTrajectory: the yaw its reference starts from,
-    which the plan keeps (MpcPlanVector.heading) for the next reference to
-    continue from. Unconnected: the plan keeps none.
   contact_schedule (4 k): from GaitClock; its first step is corrected for
     the feet the leg controller found down early or late.
-  footholds (12): from FootstepPlanner, world frame (m).
   gait_timing (GaitTimingVector): from GaitClock: its MPC step and when the
     active gait's first cycle began.
   leg_state (LegStateVector): from LegController; its contact surprises (+1
@@ -51,7 +46,6 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from cheetah3.config_fields import validate
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc.force_planner import NUM_FEET, SolveStatus
-from cheetah3.mpc.single_rigid_body import STATE_SIZE
 from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.signals import (
@@ -75,10 +69,7 @@ class MpcCadence(LeafSystem):
         self._config = config
         k = config.horizon
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
-        self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
-        self._heading = self.DeclareVectorInputPort("heading", 1)
         self._contact_schedule = self.DeclareVectorInputPort("contact_schedule", NUM_FEET * k)
-        self._footholds = self.DeclareVectorInputPort("footholds", 12)
         self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())
         self._mpc_step = GaitTimingVector.slice("mpc_step").start
         self._mpc_steps = GaitTimingVector.slice("mpc_steps").start
@@ -175,15 +166,10 @@ class MpcCadence(LeafSystem):
         sampled."""
         raise NotImplementedError
 
-    def _sample_request(self, context) -> tuple[MpcRequestVector, np.ndarray]:
-        """The request of this instant, and the contact surprises it holds."""
-        request = MpcRequestVector(horizon=self._config.horizon)
-        surprise = self._sample_instant(context, request)
-        request.set_steps(self._gait_timing.Eval(context)[self._mpc_steps])
-        request.set_reference(self._reference.Eval(context))
-        request.set_heading(self._heading.Eval(context)[0] if self._heading.HasValue(context) else np.nan)
-        request.set_footholds(self._footholds.Eval(context))
-        return request, surprise
+    def _sample_request(self, context) -> tuple[MpcRequestVector | MpcSnapshotVector, np.ndarray]:
+        """What a plan of this instant is made from (ConvexMpc's request,
+        AsynchronousMpc's snapshot), and the contact surprises it holds."""
+        raise NotImplementedError
 
     def _sample_instant(self, context, sample) -> np.ndarray:
         """Sets what every sample of an instant holds (an MpcRequestVector or

@@ -16,6 +16,8 @@
 # loop. Such stalls are where earlier emulated runs at 500 Hz fell.
 robot: mini_cheetah
 duration: 8.0
+controller:
+  mpc: {planner: process}
 commands:
   - {time: 0.0, gait: stand}
   - {time: 1.0, gait: trot}
