@@ -158,9 +158,30 @@ def scaled_gait_library(
     return {name: scaled_gait(gait, scale, mpc_steps_per_segment) for name, gait in gaits.items()}
 
 
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _kind_problem(current, value) -> str | None:
+    """Why `value` cannot replace a field holding `current` (a flag, a
+    number, a list of numbers or a name), or None: YAML's true is no number."""
+    if value is None or current is None:
+        return None
+    if isinstance(current, bool):
+        return None if isinstance(value, bool) else "must be true or false"
+    if _is_number(current):
+        return None if _is_number(value) else "must be a number"
+    if isinstance(current, list) and all(map(_is_number, current)):
+        return None if isinstance(value, list) and all(map(_is_number, value)) else "must be a list of numbers"
+    if isinstance(current, str):
+        return None if isinstance(value, str) else "must be a string"
+    return None
+
+
 def with_overrides(config, overrides: dict, where: str):
     """A copy of the dataclass `config` with the fields of `overrides` (a
-    nested mapping, as in YAML) set; ValueError naming an unknown field."""
+    nested mapping, as in YAML) set; ValueError naming an unknown field or a
+    value of the wrong kind (a bool for a number, ...)."""
     changes = {}
     names = {field.name for field in dataclasses.fields(config)}
     for name, value in overrides.items():
@@ -171,5 +192,7 @@ def with_overrides(config, overrides: dict, where: str):
             if not isinstance(value, dict):
                 raise ValueError(f"{where}.{name}: needs a mapping of fields")
             value = with_overrides(current, value, f"{where}.{name}")
+        elif problem := _kind_problem(current, value):
+            raise ValueError(f"{where}.{name}: {problem}, got {value!r}")
         changes[name] = value
     return dataclasses.replace(config, **changes)

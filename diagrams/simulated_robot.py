@@ -18,6 +18,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, Multibod
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.primitives import MatrixGain
 
+from cheetah3.robot.canonical_urdf import add_robot_model
 from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription
 from cheetah3.robot.robot_state import RobotState
 
@@ -101,7 +102,7 @@ def add_robot_on_terrain(
         time_step=time_step, discrete_contact_approximation=contact_approximation, contact_model="point"
     )
     plant, scene_graph = AddMultibodyPlant(plant_config, SceneGraphConfig(), builder)
-    (model,) = Parser(plant).AddModels(str(description.urdf_path))
+    (model,) = add_robot_model(Parser(plant), description.urdf_path)
     debris = add_terrain(plant, terrain)
     body = plant.GetBodyByName("body", model)
     if payload is not None:

@@ -30,15 +30,20 @@ the URDF's masses, inertias and joint placements as they are. Besides:
 
 The copy is written once per content under the system's temporary folder
 and reused; before it is kept, Drake parses it, and a copy Drake cannot
-read is a one-line RobotFileError naming what it said.
+read is a one-line RobotFileError naming what it said. Drake's parser
+warnings on a model (HyQ's dummy links' inertias: 4 warnings of 8 lines)
+are summarised in one line naming the links (add_robot_model), their text
+at DEBUG.
 """
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import hashlib
 import logging
 import os
+import re
 import tempfile
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
@@ -88,12 +93,79 @@ def _check_drake_reads(path: Path, robot: RobotFile) -> None:
     simulation will; RobotFileError with Drake's first line if it fails."""
     plant, _ = AddMultibodyPlantSceneGraph(DiagramBuilder(), 0.0)  # the collision filters need a scene graph
     try:
-        Parser(plant).AddModels(str(path))
+        add_robot_model(Parser(plant), path)
     except RuntimeError as error:
         said = str(error).strip().splitlines()[0].replace(str(path), "the canonical copy")
         raise RobotFileError(
             f"robot {robot.name}: urdf: Drake cannot read the canonical copy of {robot.urdf}: {said}"
         ) from None
+
+
+def add_robot_model(parser: Parser, urdf: str | Path) -> list:
+    """Parser.AddModels of the model file `urdf`, with Drake's warnings on
+    it summarised in one line on the cheetah3.robot logger
+    (summarised_parser_warnings); the model instances added."""
+    with summarised_parser_warnings(Path(urdf)):
+        return parser.AddModels(str(urdf))
+
+
+class _ParserWarnings(logging.Filter):
+    """Holds back the records of Drake's logger that are warnings on one file."""
+
+    def __init__(self, urdf: Path):
+        super().__init__()
+        self.prefix = f"{urdf}:"
+        self.held: list[str] = []
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        message = record.getMessage()
+        if record.levelno == logging.WARNING and message.startswith(self.prefix):
+            self.held.append(message)
+            return False
+        return True
+
+
+@contextlib.contextmanager
+def summarised_parser_warnings(urdf: Path):
+    """While the block parses `urdf`, Drake's warnings on it (`FILE:LINE:
+    warning: ...`, several lines each) are held back; then one WARNING
+    names how many, the links they are on and the first one's first line,
+    and each in full goes to DEBUG."""
+    drake = logging.getLogger("drake")
+    held = _ParserWarnings(urdf)
+    drake.addFilter(held)
+    try:
+        yield
+    finally:
+        drake.removeFilter(held)
+    if not held.held:
+        return
+    lines = urdf.read_text(encoding="utf-8").splitlines()
+    links = []
+    for message in held.held:
+        LOGGER.debug("%s", message)
+        number = re.match(r"(\d+):", message[len(held.prefix) :])
+        link = _enclosing_link(lines, int(number.group(1))) if number else None
+        if link is not None and link not in links:
+            links.append(link)
+    first = held.held[0][len(held.prefix) :].split("warning:", 1)[-1].strip().splitlines()[0]
+    LOGGER.warning(
+        "Drake warns %d times on %s, on the links %s: %s (each in full at DEBUG on the cheetah3.robot logger)",
+        len(held.held),
+        urdf.name,
+        ", ".join(links) if links else "(none named)",
+        first,
+    )
+
+
+def _enclosing_link(lines: list[str], number: int) -> str | None:
+    """The name of the <link> that line `number` (1-based) of a URDF is in."""
+    for line in reversed(lines[:number]):
+        if found := re.search(r"<link\b[^>]*\bname=\"([^\"]+)\"", line):
+            return found.group(1)
+        if re.search(r"<(joint|transmission)\b", line):
+            return None
+    return None
 
 
 def canonical_urdf_text(robot: RobotFile, source: bytes) -> str:

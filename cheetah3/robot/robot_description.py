@@ -305,6 +305,26 @@ def standing_body_height(hip_heights: np.ndarray, leg_length: float, foot_radius
     return float(-np.mean(hip_heights) + foot_radius + STANDING_LEG_EXTENSION * leg_length)
 
 
+def standing_joint_torques(description: RobotDescription) -> np.ndarray:
+    """(12,) the joint torques (N m, canonical order) that hold the robot
+    standing still at its nominal height: each foot straight below its hip
+    (standing_joint_positions) carrying a quarter of the robot's weight,
+    the legs' own weight included."""
+    model = build_leg_model(description.urdf_path)
+    data = model.createData()
+    order = pinocchio_permutation(model)
+    q = np.zeros(model.nq)
+    q[order] = description.standing_joint_positions(description.nominal_body_height)
+    pinocchio.computeJointJacobians(model, data, q)
+    pinocchio.updateFramePlacements(model, data)
+    torques = pinocchio.computeGeneralizedGravity(model, data, q).copy()
+    ground_force = np.array([0.0, 0.0, description.total_mass * GRAVITY / NUM_LEGS])
+    for foot in FOOT_FRAME_NAMES:
+        jacobian = pinocchio.getFrameJacobian(model, data, model.getFrameId(foot), pinocchio.LOCAL_WORLD_ALIGNED)
+        torques -= jacobian[:3].T @ ground_force
+    return torques[order]
+
+
 def _sagittal_rotation(angle: float) -> np.ndarray:
     """(2, 2) rotation of (x, z) vectors by `angle` about -y: a positive angle
     swings a downward vector forward, (0, -1) to (sin, -cos)."""

@@ -34,11 +34,17 @@ A robot file gives (README, "Add your robot", walks through writing one):
     out, the standing-height rule gives it
     (cheetah3.robot.robot_description.standing_body_height: the hip joints
     at 63 % of the leg's length above the foot spheres, as the Cheetah 3).
-  actuators: the torque-speed model's constants (ActuatorConfig fields:
-    motor_torque_limit, torque_constant, resistance and voltage, each
-    needed; gear_ratios, if given, must be the robot's). Left out, they are
-    derived from the URDF's effort and velocity limits, and a note says so
-    (cheetah3.robot.actuator_model.actuators_from_limits).
+  actuators: the torque-speed model (cheetah3.robot.actuator_model): one
+    motor model for every joint (motor_torque_limit, torque_constant,
+    resistance and voltage, each needed; gear_ratios, if given, must be the
+    robot's), and/or per joint (abad, hip, knee) its own: an electric motor
+    by its facts at the joint ({torque_limit, no_load_speed}) or by motor
+    fields (those left out the shared motor's), or a hydraulic joint
+    ({motor: none, torque_limit, speed_limit}); a joint's gear_ratio, if
+    given, must be the robot's. Left out, each joint's is derived from its
+    URDF effort and velocity limits, and a note says so
+    (cheetah3.robot.actuator_model.actuators_from_limits). Actuators that
+    cannot hold the robot standing are a one-line error.
   controller: fields of the controller configuration (ControllerConfig,
     nested as in a scenario) that this robot sets itself, over those scaled
     from the Cheetah 3's (cheetah3.controller_scaling).
@@ -66,6 +72,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.metadata
 import logging
+import math
 from pathlib import Path
 
 import yaml
@@ -192,12 +199,13 @@ def resolve_robot(robot: str, scenario_folder: Path | None = None) -> str:
     return str(found.resolve())
 
 
+def _is_number(value) -> bool:
+    """Whether `value` is a finite number (not a bool: YAML's true is no height)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def _triple(name: str, field: str, value) -> Triple:
-    if not (
-        isinstance(value, list)
-        and len(value) == 3
-        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
-    ):
+    if not (isinstance(value, list) and len(value) == 3 and all(map(_is_number, value))):
         raise RobotFileError(f"robot {name}: {field}: needs 3 numbers, got {value!r}")
     return tuple(float(v) for v in value)
 
@@ -252,7 +260,7 @@ def load_robot_file(robot: str) -> RobotFile:
         numbers = value if isinstance(value, tuple) else (value,)
         if value is None:
             continue
-        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in numbers):
+        if not all(map(_is_number, numbers)):
             raise RobotFileError(f"robot {name}: {field}: must be a number, got {value!r}")
         if least is None and not all(v > 0 for v in numbers):
             raise RobotFileError(f"robot {name}: {field}: must be positive, got {value!r}")
@@ -260,8 +268,13 @@ def load_robot_file(robot: str) -> RobotFile:
             raise RobotFileError(f"robot {name}: {field}: must not be negative, got {value!r}")
     values["joint_signs"] = _joint_signs(name, values.get("joint_signs", [1, 1, 1]))
     height = values.get("nominal_body_height")
-    if height is not None and (not isinstance(height, (int, float)) or not 0.05 < height < 2.0):
+    if height is not None and (not _is_number(height) or not 0.05 < height < 2.0):
         raise RobotFileError(f"robot {name}: nominal_body_height: must be between 0.05 and 2 m, got {height!r}")
+    if not isinstance(values.get("canonical", False), bool):
+        raise RobotFileError(f"robot {name}: canonical: must be true or false, got {values['canonical']!r}")
+    for field in ("urdf", "body_link", "foot_link"):
+        if field in values and not isinstance(values[field], str):
+            raise RobotFileError(f"robot {name}: {field}: must be a string, got {values[field]!r}")
     for field, keys in (("legs", CANONICAL_LEGS), ("joints", CANONICAL_JOINTS)):
         if field in values and (not isinstance(values[field], dict) or set(values[field]) != set(keys)):
             raise RobotFileError(f"robot {name}: {field}: needs exactly the keys {', '.join(keys)}")
@@ -275,7 +288,10 @@ def load_robot_file(robot: str) -> RobotFile:
     limits = values.get("joint_limits")
     if limits is not None:
         pairs = isinstance(limits, list) and len(limits) == 3
-        pairs = pairs and all(pair is None or (isinstance(pair, list) and len(pair) == 2) for pair in limits)
+        pairs = pairs and all(
+            pair is None or (isinstance(pair, list) and len(pair) == 2 and all(map(_is_number, pair)))
+            for pair in limits
+        )
         if not pairs or not all(pair is None or pair[0] < pair[1] for pair in limits):
             raise RobotFileError(f"robot {name}: joint_limits: needs 3 [lower, upper] pairs or nulls (abad, hip, knee)")
         values["joint_limits"] = tuple(None if pair is None else (float(pair[0]), float(pair[1])) for pair in limits)

@@ -2,10 +2,12 @@
 controller and the plant, as a diagram of Drake's own C++ systems (no Python
 runs in it per tick).
 
-The model of cheetah3.robot.actuator_model, in two linear stages and two
-saturations: the drive voltage v = clip(R / (1.5 K_t N) tau + 2 K_t N qdot,
-+-V), then the delivered torque clip(1.5 K_t N / R (v - 2 K_t N qdot),
-+-N tau_m,max), each stage a MatrixGain on [input; robot state].
+The model of cheetah3.robot.actuator_model, joint by joint, in two linear
+stages and two saturations (ActuatorConfig.linear_stages): for an electric
+joint the drive voltage v = clip(R / (1.5 K_t N) tau + 2 K_t N qdot, +-V),
+then the delivered torque clip(1.5 K_t N / R (v - 2 K_t N qdot),
++-N tau_m,max); for a hydraulic one the same in torque units. Each stage is
+a MatrixGain on [input; robot state].
 """
 
 import numpy as np
@@ -29,17 +31,15 @@ class Actuators(Diagram):
     def __init__(self, config: ActuatorConfig):
         super().__init__()
         builder = DiagramBuilder()
-        gear = config.joint_gear_ratios()
-        kt, resistance = config.torque_constant, config.resistance
         # [u; x] -> rows of the two stages, u the stage's input, x the robot state
-        back_emf = np.zeros((NUM_JOINTS, ROBOT_STATE_SIZE))
-        back_emf[:, JOINT_VELOCITIES] = np.diag(2.0 * kt * gear)
         if config.enabled:
-            drive = np.hstack([np.diag(resistance / (gear * 1.5 * kt)), back_emf])
-            torque = (1.5 * kt * gear / resistance)[:, None] * np.hstack([np.eye(NUM_JOINTS), -back_emf])
-            voltage = np.full(NUM_JOINTS, config.voltage)
-            limit = gear * config.motor_torque_limit
-            stages = [(drive, -voltage, voltage), (torque, -limit, limit)]
+            drive, back_emf_gain, drive_limit, torque_gain, limit = config.linear_stages()
+            back_emf = np.zeros((NUM_JOINTS, ROBOT_STATE_SIZE))
+            back_emf[:, JOINT_VELOCITIES] = np.diag(back_emf_gain)
+            stages = [
+                (np.hstack([np.diag(drive), back_emf]), -drive_limit, drive_limit),
+                (torque_gain[:, None] * np.hstack([np.eye(NUM_JOINTS), -back_emf]), -limit, limit),
+            ]
         else:
             stages = [(np.hstack([np.eye(NUM_JOINTS), np.zeros((NUM_JOINTS, ROBOT_STATE_SIZE))]), None, None)]
         source = None

@@ -1,3 +1,4 @@
+#include <nanobind/stl/array.h>
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/shared_ptr.h>
 
@@ -381,16 +382,40 @@ void BindCondensedQp(nb::module_& m) {
 }
 
 void BindActuators(nb::module_& m) {
-  nb::class_<ActuatorModel>(m, "ActuatorModel", "The leg motors' torque-speed limits.")
+  m.attr("HYDRAULIC_FULL_TORQUE_SPEED_FRACTION") = kHydraulicFullTorqueSpeedFraction;
+  nb::class_<ActuatorModel>(m, "ActuatorModel", "The leg actuators' torque-speed limits, one per joint.")
       .def(
           "__init__",
-          [](ActuatorModel* self, const InArray& gear_ratios, double motor_torque_limit, double torque_constant,
-             double resistance, double voltage, bool enabled) {
-            new (self) ActuatorModel({Read<Vector3>(gear_ratios, "gear_ratios"), motor_torque_limit, torque_constant,
-                                      resistance, voltage, enabled});
+          [](ActuatorModel* self, const std::array<bool, 3>& electric, const InArray& gear_ratios,
+             const InArray& motor_torque_limits, const InArray& torque_constants, const InArray& resistances,
+             const InArray& voltages, const InArray& torque_limits, const InArray& speed_limits, bool enabled) {
+            const auto gear = Read<Vector3>(gear_ratios, "gear_ratios");
+            const auto motor = Read<Vector3>(motor_torque_limits, "motor_torque_limits");
+            const auto kt = Read<Vector3>(torque_constants, "torque_constants");
+            const auto resistance = Read<Vector3>(resistances, "resistances");
+            const auto voltage = Read<Vector3>(voltages, "voltages");
+            const auto torque = Read<Vector3>(torque_limits, "torque_limits");
+            const auto speed = Read<Vector3>(speed_limits, "speed_limits");
+            ActuatorParameters parameters{};
+            for (int j = 0; j < 3; ++j) {
+              parameters.joints[static_cast<std::size_t>(j)] = {electric[static_cast<std::size_t>(j)],
+                                                                gear[j],
+                                                                motor[j],
+                                                                kt[j],
+                                                                resistance[j],
+                                                                voltage[j],
+                                                                torque[j],
+                                                                speed[j]};
+            }
+            parameters.enabled = enabled;
+            new (self) ActuatorModel(parameters);
           },
-          nb::arg("gear_ratios"), nb::arg("motor_torque_limit"), nb::arg("torque_constant"), nb::arg("resistance"),
-          nb::arg("voltage"), nb::arg("enabled"))
+          nb::arg("electric"), nb::arg("gear_ratios"), nb::arg("motor_torque_limits"), nb::arg("torque_constants"),
+          nb::arg("resistances"), nb::arg("voltages"), nb::arg("torque_limits"), nb::arg("speed_limits"),
+          nb::arg("enabled"),
+          "Per joint (abad, hip, knee: 3 each): electric (false: hydraulic), the electric joints' gear ratios, "
+          "motor torque limits (N m), torque constants (N m/A), resistances (ohm) and voltages (V), the hydraulic "
+          "joints' torque limits (N m) and speed limits (rad/s); the entries a joint's kind does not use are ignored.")
       .def(
           "delivered_torques",
           [](const ActuatorModel& self, const InArray& commanded, const InArray& joint_velocities) {

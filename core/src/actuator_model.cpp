@@ -3,29 +3,42 @@
 #include <algorithm>
 
 namespace cheetah3 {
+namespace {
 
-ActuatorModel::ActuatorModel(const ActuatorParameters& parameters) : parameters_(parameters) {
-  for (int leg = 0; leg < kNumLegs; ++leg) {
-    gear_.segment<3>(3 * leg) = parameters.gear_ratios;
-  }
+double Clip(double value, double bound) { return std::min(std::max(value, -bound), bound); }
+
+// An electric joint's delivered torque (see the header).
+double ElectricTorque(const JointActuatorParameters& joint, double commanded, double joint_velocity) {
+  const double gear = joint.gear_ratio;
+  const double kt = joint.torque_constant;
+  const double resistance = joint.resistance;
+  const double current = commanded / (gear * 1.5 * kt);
+  const double back_emf = 2.0 * kt * gear * joint_velocity;
+  const double voltage = Clip(current * resistance + back_emf, joint.voltage);
+  const double motor_torque = 1.5 * kt * (voltage - back_emf) / resistance;
+  return gear * Clip(motor_torque, joint.motor_torque_limit);
 }
+
+// A hydraulic joint's delivered torque (see the header).
+double HydraulicTorque(const JointActuatorParameters& joint, double commanded, double joint_velocity) {
+  const double damping = joint.torque_limit / ((1.0 - kHydraulicFullTorqueSpeedFraction) * joint.speed_limit);
+  const double drive = Clip(commanded + damping * joint_velocity, damping * joint.speed_limit);
+  return Clip(drive - damping * joint_velocity, joint.torque_limit);
+}
+
+}  // namespace
+
+ActuatorModel::ActuatorModel(const ActuatorParameters& parameters) : parameters_(parameters) {}
 
 JointVector ActuatorModel::DeliveredTorques(const JointVector& commanded, const JointVector& joint_velocities) const {
   if (!parameters_.enabled) {
     return commanded;
   }
-  const double kt = parameters_.torque_constant;
-  const double resistance = parameters_.resistance;
-  const double supply = parameters_.voltage;
-  const double limit = parameters_.motor_torque_limit;
   JointVector delivered;
   for (int j = 0; j < kNumJoints; ++j) {
-    const double gear = gear_[j];
-    const double current = commanded[j] / (gear * 1.5 * kt);
-    const double back_emf = 2.0 * kt * gear * joint_velocities[j];
-    const double voltage = std::min(std::max(current * resistance + back_emf, -supply), supply);
-    const double motor_torque = 1.5 * kt * (voltage - back_emf) / resistance;
-    delivered[j] = gear * std::min(std::max(motor_torque, -limit), limit);
+    const JointActuatorParameters& joint = parameters_.joints[static_cast<std::size_t>(j % 3)];
+    delivered[j] = joint.electric ? ElectricTorque(joint, commanded[j], joint_velocities[j])
+                                  : HydraulicTorque(joint, commanded[j], joint_velocities[j]);
   }
   return delivered;
 }

@@ -18,6 +18,13 @@ joint_signs: {FR: [1, -1, -1], FL: [-1, -1, -1], HR: [1, -1, -1], HL: [-1, -1, -
 # a ROS placeholder is not needed.
 rotor_inertias: [0.0, 0.0, 0.0]
 gear_ratios: [1.0, 1.0, 1.0]
+# Actuators left out: each joint's from the URDF's 150 N m and 12 rad/s. A
+# HyQ whose ab/ad is electric behind 100:1 (gear_ratios: [100, 1, 1]) gets
+# each joint its own too; or, written out (tests/test_mixed_actuators.py):
+#   actuators:
+#     abad: {torque_limit: 150, no_load_speed: 12}
+#     hip: {motor: none, torque_limit: 150, speed_limit: 12}
+#     knee: {motor: none, torque_limit: 150, speed_limit: 12}
 body_size: [0.9, 0.35, 0.15]  # m, an estimate around the hips (its collision shape is a mesh)
 # At the Froude-scaled MPC step (33 ms for the trot) its trot went sideways
 # at 0.59 m/s for 0.51 and forward at 0.24, pitching to 17.8 deg; at two

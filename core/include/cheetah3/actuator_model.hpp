@@ -1,24 +1,47 @@
-// The leg actuators' torque-speed limits: a permanent-magnet motor behind a
-// gearbox, fed from a battery through a current-controlled drive (the MIT
-// ActuatorModel's physics). For a joint torque command tau at joint speed
-// qdot, gear ratio N, torque constant K_t, resistance R, supply voltage V
-// and motor torque limit tau_m,max:
+// The leg actuators' torque-speed limits, one actuator per canonical joint
+// (abad, hip, knee; the same on every leg).
+//
+// An electric joint: a permanent-magnet motor behind a gearbox, fed from a
+// battery through a current-controlled drive (the MIT ActuatorModel's
+// physics). For a joint torque command tau at joint speed qdot, gear ratio
+// N, torque constant K_t, resistance R, supply voltage V and motor torque
+// limit tau_m,max:
 //   current i = tau / (N 1.5 K_t), back-EMF e = 2 K_t N qdot,
 //   drive voltage v = clip(i R + e, -V, V),
 //   delivered torque = N clip(1.5 K_t (v - e) / R, +-tau_m,max).
+//
+// A hydraulic joint (no motor model): a torque limit T and a speed limit S
+// only. The full torque holds up to kHydraulicFullTorqueSpeedFraction of S
+// and falls linearly to none at S (beyond it, the joint brakes), the same
+// two clips in torque units, with D = T / ((1 - fraction) S):
+//   delivered torque = clip(clip(tau + D qdot, +-D S) - D qdot, +-T).
 #pragma once
+
+#include <array>
 
 #include "cheetah3/types.hpp"
 
 namespace cheetah3 {
 
+// the part of a hydraulic joint's speed limit up to which its full torque
+// holds (a valve-controlled actuator's torque falls as T (1 - (qdot / S)^2);
+// the linear fall from half the speed limit stays within T / 4 of it)
+constexpr double kHydraulicFullTorqueSpeedFraction = 0.5;
+
+struct JointActuatorParameters {
+  bool electric;              // false: hydraulic (torque_limit and speed_limit only)
+  double gear_ratio;          // N (electric)
+  double motor_torque_limit;  // N m at the motor (electric)
+  double torque_constant;     // N m / A (electric)
+  double resistance;          // ohm (electric)
+  double voltage;             // V (electric)
+  double torque_limit;        // N m at the joint (hydraulic)
+  double speed_limit;         // rad/s (hydraulic)
+};
+
 struct ActuatorParameters {
-  Vector3 gear_ratios;        // abad, hip, knee (repeated for every leg)
-  double motor_torque_limit;  // N m at the motor
-  double torque_constant;     // N m / A
-  double resistance;          // ohm
-  double voltage;             // V
-  bool enabled;               // false: torques pass through unchanged
+  std::array<JointActuatorParameters, 3> joints;  // abad, hip, knee (repeated for every leg)
+  bool enabled;                                   // false: torques pass through unchanged
 };
 
 class ActuatorModel {
@@ -38,7 +61,6 @@ class ActuatorModel {
 
  private:
   ActuatorParameters parameters_;
-  JointVector gear_;
 };
 
 }  // namespace cheetah3
