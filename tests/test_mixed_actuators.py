@@ -167,7 +167,7 @@ def test_one_motor_model_that_cannot_hold_the_robot_standing_is_a_one_line_error
     assert "\n" not in message
     assert message.startswith(
         "<scenario>: robot one_motor: actuators: one motor model cannot fit these joints: at gear ratios 100, 1, 1 "
-        "it gives the hip 1.5 N m, and holding the robot standing at 0.46 m needs "
+        "it gives the hip and knee 1.5 and 1.5 N m, and holding the robot standing at 0.46 m needs 4.5 and "
     )
     assert message.endswith("give each joint its own (actuators: {abad: ..., hip: ..., knee: ...})")
     needed = np.abs(standing_joint_torques(RobotDescription.from_robot(str(write_hyq_like(tmp_path))))).max()
@@ -210,7 +210,7 @@ def test_one_motor_model_that_cannot_hold_the_robot_standing_is_a_one_line_error
         (
             "{abad: {torque_limit: 150, no_load_speed: 12}, hip: {motor: none, torque_limit: 150, speed_limit: 12}, "
             "knee: {motor: none, torque_limit: 20, speed_limit: 12}}",
-            "actuators.knee: its 20 N m is too little: holding the robot standing at 0.46 m needs ",
+            "actuators.knee: the knee gets 20 N m, and holding the robot standing at 0.46 m needs ",
         ),
     ],
 )
@@ -236,7 +236,10 @@ def test_drakes_parser_warnings_are_one_line_naming_the_links(tmp_path, caplog):
     drake = [r for r in caplog.records if r.name == "drake"]
     ours = [r.getMessage() for r in caplog.records if r.name == "cheetah3.robot" and r.levelno == logging.WARNING]
     assert drake == [] and len(ours) == 1
-    assert ours[0].startswith("Drake warns 2 times on dummies.urdf, on the links FR_foot, HL_foot: While parsing")
+    assert ours[0].startswith(
+        "Drake warns 2 times on dummies.urdf, on the links FR_foot, HL_foot: While parsing inertia matrix: "
+        "MakeFromMomentsAndProductsOfInertia(): The rotational inertia did not pass the test CouldBePhysicallyValid()"
+    )
     assert len([r for r in caplog.records if r.name == "cheetah3.robot" and r.levelno == logging.DEBUG]) == 2
 
 

@@ -555,3 +555,44 @@ def test_the_walkthroughs_hyq_is_read_from_its_urdf():
     np.testing.assert_array_equal(hyq.knee_directions, [1.0, 1.0, -1.0, -1.0])  # from the knees' limits
     assert scenario.actuators.motor_torque_limit == pytest.approx(150.0)  # from the URDF's 150 N m, 1:1
     np.testing.assert_allclose(scenario.actuators.no_load_speeds(), 12.0)  # and its 12 rad/s
+
+
+@pytest.mark.parametrize(
+    "field, message",
+    [
+        ("nominal_body_height: true", "nominal_body_height: must be between 0.05 and 2 m, got True"),
+        ("nominal_body_height: .inf", "nominal_body_height: must be between 0.05 and 2 m, got inf"),
+        ("foot_radius: true", "foot_radius: must be a number, got True"),
+        ("body_size: [true, 0.2, 0.1]", "body_size: needs 3 numbers, got [True, 0.2, 0.1]"),
+        ("effort_limits: [20, 20, false]", "effort_limits: needs 3 numbers, got [20, 20, False]"),
+        ("joint_limits: [[true, 2.0], null, null]", "joint_limits: needs 3 [lower, upper] pairs or nulls"),
+        ("joint_limits: [['a', 'b'], null, null]", "joint_limits: needs 3 [lower, upper] pairs or nulls"),
+        ("mpc_steps_per_segment: true", "mpc_steps_per_segment: must be 1, 2, 3 or 4, got True"),
+        ("canonical: 'yes'", "canonical: must be true or false, got 'yes'"),
+        ("body_link: 3", "body_link: must be a string, got 3"),
+    ],
+)
+def test_a_bool_or_other_non_number_where_a_robot_file_needs_a_number_is_a_one_line_error(tmp_path, field, message):
+    # YAML's true is the bool True, which Python also counts as the number 1
+    robot = write_robot(tmp_path, robot_file=SYNTHETIC_ROBOT_FILE.replace("foot_radius: 0.02\n", "") + field + "\n")
+    with pytest.raises(RobotFileError) as error:
+        load_robot_file(str(robot))
+    assert str(error.value).startswith(f"robot synthetic: {message}") and "\n" not in str(error.value)
+
+
+@pytest.mark.parametrize(
+    "field, message",
+    [
+        ("controller: {mpc: {force_weight: true}}", "controller.mpc.force_weight: must be a number, got True"),
+        ("controller: {mpc: {horizon: '10'}}", "controller.mpc.horizon: must be a number, got '10'"),
+        (
+            "actuators: {motor_torque_limit: true, torque_constant: 0.06, resistance: 0.4, voltage: 24}",
+            "actuators.motor_torque_limit: must be a number, got True",
+        ),
+    ],
+)
+def test_a_bool_in_a_robot_files_controller_or_actuators_is_a_one_line_error(tmp_path, field, message):
+    robot = write_robot(tmp_path, robot_file=SYNTHETIC_ROBOT_FILE + field + "\n")
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario(f"robot: {robot}")
+    assert str(error.value) == f"<scenario>: robot synthetic: {message}"

@@ -39,8 +39,6 @@ are the Cheetah 3's, for code that builds a configuration by hand; no robot
 file falls back on them.
 """
 
-from __future__ import annotations
-
 import dataclasses
 import logging
 from typing import TYPE_CHECKING
@@ -225,7 +223,7 @@ def _electric_motor(gear: float, torque_limit: float, no_load_speed: float) -> d
     }
 
 
-def _layered(gears: np.ndarray, joints: list[JointActuator], shared: dict[str, float] | None) -> ActuatorConfig:
+def _layered(gears: np.ndarray, joints: list["JointActuator"], shared: dict[str, float] | None) -> "ActuatorConfig":
     """The ActuatorConfig of complete per-joint actuators `joints` (abad, hip,
     knee), on a shared motor: `shared` (the four MOTOR_FIELDS), else the
     first electric joint's; each joint keeps as its own what differs from it."""
@@ -245,7 +243,7 @@ def _layered(gears: np.ndarray, joints: list[JointActuator], shared: dict[str, f
 
 def actuators_from_limits(
     gear_ratios: np.ndarray, effort_limits: np.ndarray, velocity_limits: np.ndarray
-) -> ActuatorConfig:
+) -> "ActuatorConfig":
     """The actuators of a robot whose file gives none, from its joints'
     (abad, hip, knee: (3,) each) gear ratios N, effort limits (N m) and
     velocity limits (rad/s): each joint an electric motor whose torque
@@ -265,7 +263,7 @@ def actuators_from_limits(
     return _layered(gears, [JointActuator(**motor) for motor in motors], None)
 
 
-def robot_actuators(robot: RobotFile, description: RobotDescription) -> ActuatorConfig:
+def robot_actuators(robot: "RobotFile", description: "RobotDescription") -> "ActuatorConfig":
     """The actuators of `robot` (its description gives the gear ratios and
     limits): its file's `actuators` (_file_actuators) on the robot's gear
     ratios, or, where the file has none, derived from the URDF's limits
@@ -407,7 +405,7 @@ def _joint_actuator(where: str, entry, gear: float, shared: dict[str, float] | N
     return JointActuator(**{**(shared or {}), **values})
 
 
-def _check_standing(config: ActuatorConfig, description: RobotDescription, given: dict | None) -> None:
+def _check_standing(config: "ActuatorConfig", description: "RobotDescription", given: dict | None) -> None:
     """ValueError (one line) where a joint's actuator, or its URDF effort
     limit, gives less torque than holding the robot standing at its
     nominal height needs (standing_joint_torques): a robot that could not
@@ -416,27 +414,26 @@ def _check_standing(config: ActuatorConfig, description: RobotDescription, given
 
     needed = np.abs(standing_joint_torques(description)).reshape(4, 3).max(axis=0)
     efforts = description.effort_limits.reshape(4, 3).min(axis=0)
-    stall = config.stall_torques()
-    for index, joint in enumerate(JOINTS):
-        available = min(stall[index], efforts[index])
-        if available >= needed[index]:
-            continue
-        height = description.nominal_body_height
-        standing = f"holding the robot standing at {height:.3g} m needs {needed[index]:.3g} N m"
-        if efforts[index] < stall[index]:
-            raise ValueError(
-                f"effort_limits: the {joint}'s {efforts[index]:.3g} N m (the URDF's effort limit) is too little: "
-                f"{standing}"
-            )
-        one_model = given is not None and not any(joint_name in given for joint_name in JOINTS)
-        if one_model:
-            gears = ", ".join(f"{g:g}" for g in config.gear_ratios)
-            raise ValueError(
-                f"actuators: one motor model cannot fit these joints: at gear ratios {gears} it gives the {joint} "
-                f"{available:.3g} N m, and {standing}; give each joint its own "
-                f"(actuators: {{abad: ..., hip: ..., knee: ...}})"
-            )
-        raise ValueError(f"actuators.{joint}: its {available:.3g} N m is too little: {standing}")
+    available = np.minimum(config.stall_torques(), efforts)
+    short = [index for index in range(len(JOINTS)) if available[index] < needed[index]]
+    if not short:
+        return
+    joints = " and ".join(JOINTS[index] for index in short)
+    torques = " and ".join(f"{available[index]:.3g}" for index in short)
+    standing = (
+        f"holding the robot standing at {description.nominal_body_height:.3g} m needs "
+        f"{' and '.join(f'{needed[index]:.3g}' for index in short)} N m"
+    )
+    if any(efforts[index] < config.stall_torques()[index] for index in short):
+        raise ValueError(f"effort_limits: the URDF's give the {joints} {torques} N m, and {standing}")
+    if given is not None and not any(joint in given for joint in JOINTS):
+        gears = ", ".join(f"{g:g}" for g in config.gear_ratios)
+        raise ValueError(
+            f"actuators: one motor model cannot fit these joints: at gear ratios {gears} it gives the {joints} "
+            f"{torques} N m, and {standing}; give each joint its own (actuators: {{abad: ..., hip: ..., knee: ...}})"
+        )
+    verb = "gets" if len(short) == 1 else "get"
+    raise ValueError(f"actuators.{JOINTS[short[0]]}: the {joints} {verb} {torques} N m, and {standing}")
 
 
 def core_model(config: ActuatorConfig) -> _core.ActuatorModel:

@@ -148,7 +148,10 @@ def summarised_parser_warnings(urdf: Path):
         link = _enclosing_link(lines, int(number.group(1))) if number else None
         if link is not None and link not in links:
             links.append(link)
-    first = held.held[0][len(held.prefix) :].split("warning:", 1)[-1].strip().splitlines()[0]
+    # the first warning in one line, without its matrices' rows
+    first = held.held[0][len(held.prefix) :].split("warning:", 1)[-1]
+    first = " ".join(re.sub(r"\[[^\]]*\]", " ", first).split())
+    first = first if len(first) <= 200 else first[:197] + "..."
     LOGGER.warning(
         "Drake warns %d times on %s, on the links %s: %s (each in full at DEBUG on the cheetah3.robot logger)",
         len(held.held),
