@@ -216,9 +216,9 @@ def _electric_motor(gear: float, torque_limit: float, no_load_speed: float) -> d
     full_torque_current = motor_torque / (1.5 * torque_constant)
     resistance = (1.0 - DERIVED_FULL_TORQUE_SPEED_FRACTION) * DERIVED_VOLTAGE / full_torque_current
     return {
-        "motor_torque_limit": motor_torque,
-        "torque_constant": torque_constant,
-        "resistance": resistance,
+        "motor_torque_limit": float(motor_torque),
+        "torque_constant": float(torque_constant),
+        "resistance": float(resistance),
         "voltage": DERIVED_VOLTAGE,
     }
 
