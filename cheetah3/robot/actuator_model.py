@@ -438,16 +438,20 @@ def _check_standing(config: "ActuatorConfig", description: "RobotDescription", g
 
 def core_model(config: ActuatorConfig) -> _core.ActuatorModel:
     """The compiled model of `config` (cheetah3._core.ActuatorModel)."""
-    # the entries of the kind a joint is not are NaN (the core ignores them)
+    joints = [config.joint_actuator(joint) for joint in JOINTS]
+
+    def values(name: str) -> list[float]:  # NaN for the fields of the kind a joint is not (the core ignores them)
+        return [np.nan if getattr(joint, name) is None else getattr(joint, name) for joint in joints]
+
     return _core.ActuatorModel(
-        electric=[not hydraulic for hydraulic in config.hydraulic_joints()],
+        electric=[not joint.hydraulic for joint in joints],
         gear_ratios=np.asarray(config.gear_ratios, dtype=float),
-        motor_torque_limits=config.joint_values("motor_torque_limit"),
-        torque_constants=config.joint_values("torque_constant"),
-        resistances=config.joint_values("resistance"),
-        voltages=config.joint_values("voltage"),
-        torque_limits=config.joint_values("torque_limit"),
-        speed_limits=config.joint_values("speed_limit"),
+        motor_torque_limits=np.array(values("motor_torque_limit")),
+        torque_constants=np.array(values("torque_constant")),
+        resistances=np.array(values("resistance")),
+        voltages=np.array(values("voltage")),
+        torque_limits=np.array(values("torque_limit")),
+        speed_limits=np.array(values("speed_limit")),
         enabled=config.enabled,
     )
 
