@@ -47,9 +47,9 @@ import numpy as np
 
 from cheetah3 import _core
 from cheetah3.config_fields import rules_of, setting, validate
+from cheetah3.robot.robot_description import RobotDescription, standing_joint_torques
 
 if TYPE_CHECKING:
-    from cheetah3.robot.robot_description import RobotDescription
     from cheetah3.robot.robot_file import RobotFile
 
 LOGGER = logging.getLogger("cheetah3.robot")
@@ -263,7 +263,7 @@ def actuators_from_limits(
     return _layered(gears, [JointActuator(**motor) for motor in motors], None)
 
 
-def robot_actuators(robot: "RobotFile", description: "RobotDescription") -> "ActuatorConfig":
+def robot_actuators(robot: "RobotFile", description: RobotDescription) -> "ActuatorConfig":
     """The actuators of `robot` (its description gives the gear ratios and
     limits): its file's `actuators` (_file_actuators) on the robot's gear
     ratios, or, where the file has none, derived from the URDF's limits
@@ -405,13 +405,11 @@ def _joint_actuator(where: str, entry, gear: float, shared: dict[str, float] | N
     return JointActuator(**{**(shared or {}), **values})
 
 
-def _check_standing(config: "ActuatorConfig", description: "RobotDescription", given: dict | None) -> None:
+def _check_standing(config: "ActuatorConfig", description: RobotDescription, given: dict | None) -> None:
     """ValueError (one line) where a joint's actuator, or its URDF effort
     limit, gives less torque than holding the robot standing at its
     nominal height needs (standing_joint_torques): a robot that could not
     stand, let alone walk."""
-    from cheetah3.robot.robot_description import standing_joint_torques
-
     needed = np.abs(standing_joint_torques(description)).reshape(4, 3).max(axis=0)
     efforts = description.effort_limits.reshape(4, 3).min(axis=0)
     available = np.minimum(config.stall_torques(), efforts)
