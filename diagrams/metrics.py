@@ -9,12 +9,14 @@ from cheetah3.diagrams.scenario import Scenario
 from cheetah3.robot.robot_state import POSITION, RobotState
 
 SETTLE_TIME = 1.0  # s after each command change excluded from steady-state means
-FINAL_WINDOW = 2.0  # s at the end for mean_vx, mean_vy, mean_yaw_rate
+FINAL_WINDOW = 2.0  # s at the end for mean_vx, mean_vy, mean_yaw_rate, mean_omega_z
 
 
 def body_motion(run: ScenarioRun) -> dict[str, np.ndarray]:
-    """Per sample: roll, pitch, yaw (rad), vx, vy in the body heading frame,
-    yaw rate (rad/s), body height (m)."""
+    """Per sample: roll, pitch, yaw (rad; yaw unwrapped), vx, vy in the body
+    heading frame (m/s), `yaw_rate`: the body's angular velocity about the
+    world's z axis, omega_z (rad/s; the heading's rate only while the body is
+    level: omega_z = d(yaw)/dt - d(roll)/dt sin(pitch)), body height (m)."""
     states = [RobotState.from_vector(x) for x in run.robot_states]
     rpy = np.array([s.rpy for s in states]).reshape(-1, 3)
     yaw = np.unwrap(rpy[:, 2])
@@ -34,6 +36,16 @@ def body_motion(run: ScenarioRun) -> dict[str, np.ndarray]:
 
 def _mean(values: np.ndarray, mask: np.ndarray) -> float | None:
     return float(np.mean(values[mask])) if np.any(mask) else None
+
+
+def _heading_rate(yaw: np.ndarray, times: np.ndarray, mask: np.ndarray) -> float | None:
+    """The rate of the heading over the masked samples (rad/s): the change
+    of the unwrapped yaw from the first to the last, over the time between."""
+    (indices,) = np.nonzero(mask)
+    if len(indices) < 2 or times[indices[-1]] <= times[indices[0]]:
+        return None
+    first, last = indices[0], indices[-1]
+    return float((yaw[last] - yaw[first]) / (times[last] - times[first]))
 
 
 def _rms(values: np.ndarray, mask: np.ndarray) -> float | None:
@@ -56,7 +68,8 @@ def segment_metrics(scenario: Scenario, run: ScenarioRun, motion: dict) -> list[
                 "command": {"vx": segment.vx, "vy": segment.vy, "yaw_rate": segment.yaw_rate},
                 "mean_vx": _mean(motion["vx"], mask),
                 "mean_vy": _mean(motion["vy"], mask),
-                "mean_yaw_rate": _mean(motion["yaw_rate"], mask),
+                "mean_yaw_rate": _heading_rate(motion["yaw"], times, mask),
+                "mean_omega_z": _mean(motion["yaw_rate"], mask),
                 "mean_height": _mean(motion["height"], mask),
                 "max_abs_roll": float(np.max(np.abs(motion["roll"][mask]))) if np.any(mask) else None,
                 "max_abs_pitch": float(np.max(np.abs(motion["pitch"][mask]))) if np.any(mask) else None,
@@ -84,7 +97,11 @@ def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dic
         "duration": float(run.duration),
         "mean_vx": _mean(motion["vx"][:count], final),
         "mean_vy": _mean(motion["vy"][:count], final),
-        "mean_yaw_rate": _mean(motion["yaw_rate"][:count], final),
+        # the heading's rate (the unwrapped yaw's change over the window), and
+        # the mean angular velocity about the world's z axis, which differs
+        # from it while the body rolls and pitches together (a gallop)
+        "mean_yaw_rate": _heading_rate(motion["yaw"][:count], times, final),
+        "mean_omega_z": _mean(motion["yaw_rate"][:count], final),
         "rms_vx_error": _rms(motion["vx"][:count] - command[:, 0], after_first_second),
         "rms_vy_error": _rms(motion["vy"][:count] - command[:, 1], after_first_second),
         "rms_yaw_rate_error": _rms(motion["yaw_rate"][:count] - command[:, 2], after_first_second),
