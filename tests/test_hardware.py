@@ -28,6 +28,7 @@ from cheetah3.hardware.safety_supervisor import (
     SupervisorStatus,
 )
 from cheetah3.hardware.unix_datagram_bus import UnixDatagramBus
+from cheetah3.robot.robot_description import JOINT_NAMES
 
 TICK = 0.001
 
@@ -362,6 +363,66 @@ def test_a_reply_no_motor_could_send_faults_that_motor(rig, caplog):
     assert rig.transport.counters.implausible_replies == 1
     rig.tick()
     _assert_safe(rig, caplog, "implausible reply from FL_hip")
+
+
+# the largest jump (rad, at the motor) a reply may make within one exchange:
+# 1.5 times the motor's top speed over the least reply interval the host
+# allows (5 ms), and four steps of the position's quantisation
+# (core/src/motor_bus_exchange.cpp)
+PLAUSIBLE_JUMP = 1.5 * max(map(abs, MINI_CHEETAH_RANGES.velocity)) * 0.005 + 4 * MINI_CHEETAH_RANGES.resolution(
+    "position"
+)
+
+
+@pytest.mark.parametrize("factor, implausible", [(0.5, False), (2.0, True)])
+def test_a_reply_is_implausible_from_twice_the_motors_fastest_jump(virtual_rig, caplog, factor, implausible):
+    """Half the fastest jump a motor can make between two replies is taken
+    as it is; twice it is not taken, and the supervisor damps the joints."""
+    rig = virtual_rig
+    assert PLAUSIBLE_JUMP == pytest.approx(0.489, abs=0.002)
+    run_until_running(rig)
+    joint = 4
+    before = rig.transport.measurements.position[joint]
+    rig.motors[joint].position += factor * PLAUSIBLE_JUMP
+    rig.tick()
+    assert rig.transport.counters.implausible_replies == int(implausible)
+    if implausible:
+        assert rig.transport.measurements.position[joint] == before
+        rig.tick()
+        _assert_safe(rig, caplog, "implausible reply from FL_hip")
+    else:
+        motor = next(m for m in rig.layout.motors if m.joint == joint)
+        jump = motor.direction * (rig.transport.measurements.position[joint] - before)
+        assert jump == pytest.approx(factor * PLAUSIBLE_JUMP / motor.transmission, abs=1e-3)
+        rig.tick()
+        assert rig.status.state == SupervisorState.RUNNING
+
+
+def _start_check(description, joint: int, past: float):
+    """The supervisor's status after the enable request with `joint` read
+    `past` rad beyond its upper limit (past < 0: below its lower limit by
+    -past), every other joint standing, every motor fresh."""
+    supervisor = SafetySupervisor(SafetyLimits.from_model(description))
+    position = description.standing_joint_positions(0.45)
+    if past > 0:
+        position[joint] = description.joint_upper_limits[joint] + past
+    else:
+        position[joint] = description.joint_lower_limits[joint] + past
+    measured = JointMeasurements(position, np.zeros(12), np.zeros(12), np.zeros(12))
+    status = supervisor.request_enable(SupervisorStatus())
+    return supervisor.step(status, 0.001, JointCommands.torque_only(np.zeros(12), position), measured).status
+
+
+@pytest.mark.parametrize("joint", [0, 2, 10])
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_the_start_check_enables_a_joint_0_2_rad_outside_its_range_and_not_0_4(description, caplog, joint, side):
+    """A robot folded against its stops reads a little past them (0.2 rad:
+    it enables); 0.4 rad past is a motor mounted or zeroed wrongly: no motor
+    mode, one line naming the joint."""
+    assert _start_check(description, joint, 0.2 * side).state == SupervisorState.ENABLING
+    status = _start_check(description, joint, 0.4 * side)
+    assert status.state == SupervisorState.STOPPED
+    assert status.fault.startswith(f"{JOINT_NAMES[joint]} reads") and "outside its range" in status.fault
 
 
 def test_corrupt_frame_and_unknown_id_are_logged_and_ignored(rig, caplog):

@@ -4,6 +4,8 @@ the terrain and pushes are the scenario's, the station has the Drake
 station's ports, the robot stands and trots on it, and a run is a function
 of its context."""
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
@@ -311,3 +313,120 @@ def test_the_logged_foot_forces_are_those_of_the_logged_steps(monkeypatch):
     np.testing.assert_array_equal(sampled.contact_forces, full.contact_forces)
     assert np.count_nonzero(np.isnan(sampled.contact_points[:, :, 0])) > 20  # feet in the air, sampled
     assert np.min(sampled.contact_forces[:, :, 2]) >= 0.0
+
+
+# The scenario's parameters on each engine: the friction, the slope, the
+# step, the payload and the actuator model act on MuJoCo as on Drake.
+
+PHYSICS = ["drake", "mujoco"]
+PLANTED_FORCE = 30.0  # N: a foot pressed at least this hard in two log samples in a row is planted
+SLIDING = 0.2  # m/s: a planted foot's contact point faster than this slides
+
+
+def planted_foot_speeds(run, after: float) -> np.ndarray:
+    """The horizontal speeds (m/s) of the planted feet's contact points
+    between log samples after `after` (s): a foot that holds moves its
+    contact point only as it rolls, one that slips at its sliding speed."""
+    planted = (run.contact_forces[1:, :, 2] > PLANTED_FORCE) & (run.contact_forces[:-1, :, 2] > PLANTED_FORCE)
+    speeds = np.linalg.norm(np.diff(run.contact_points[:, :, :2], axis=0), axis=2)
+    speeds /= np.diff(run.contact_times)[:, None]
+    return speeds[planted & (run.contact_times[1:, None] > after)]
+
+
+def _on(physics: str, name: str, duration: float):
+    scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
+    scenario.duration = duration
+    scenario.physics = physics
+    return scenario
+
+
+@pytest.mark.closed_loop
+@pytest.mark.parametrize("physics", PHYSICS)
+def test_planted_feet_slip_at_friction_0_1_and_hold_at_0_25(physics):
+    """The sim-to-sim table's friction row: the trot at 1 m/s on ground of
+    friction 0.25 walks on planted feet that hold (their contact points
+    move at the speed of the feet's rolling, a few cm/s: 3 to 8 % of the
+    planted samples faster than SLIDING, at touchdown and lift-off); on 0.1
+    most of them slide (62 to 75 %, at up to metres a second) from the
+    walk's start at 1 s, and the robot falls."""
+    slippery = _on(physics, "trot", 3.0)
+    slippery.terrain.friction = 0.1
+    run = run_diagram(build_diagram(slippery))
+    assert run.fell
+    assert np.mean(planted_foot_speeds(run, 1.0) > SLIDING) > 0.4
+    holding = _on(physics, "trot", 4.0)
+    holding.terrain.friction = 0.25
+    run = run_diagram(build_diagram(holding))
+    metrics = compute_metrics(holding, run)
+    assert not metrics["fell"]
+    assert metrics["mean_vx"] == pytest.approx(1.0, rel=0.1)
+    speeds = planted_foot_speeds(run, 1.5)
+    assert len(speeds) > 400 and np.mean(speeds > SLIDING) < 0.15
+
+
+@pytest.mark.closed_loop
+@pytest.mark.parametrize("physics", PHYSICS)
+def test_the_trot_climbs_a_slope_to_its_top(physics):
+    """A 10 deg ramp 1.5 m long from x = 1 m: the trot at 1 m/s climbs it
+    and walks on at its top, 0.26 m up, roll and pitch under 10 deg."""
+    scenario = _on(physics, "trot", 5.0)
+    scenario.terrain = Terrain(kind="slope", slope=Slope(start=1.0, angle=10.0, length=1.5))
+    run = run_diagram(build_diagram(scenario))
+    metrics = compute_metrics(scenario, run)
+    top = ground_height(scenario.terrain, 10.0, 0.0)
+    assert top == pytest.approx(1.5 * np.sin(np.radians(10.0)))  # 1.5 m along the ramp
+    assert not metrics["fell"]
+    x, z = metrics["final_position"][0], metrics["final_position"][2]
+    assert x > 3.2
+    assert z == pytest.approx(top + 0.45, abs=0.03)
+    assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 10.0
+
+
+@pytest.mark.closed_loop
+def test_the_blind_step_down_on_mujoco():
+    """step_down.yaml's 5 cm step at x = 1.5 m, 4 s: the robot walks off it
+    and on at its height above the lower ground, as on Drake."""
+    scenario = _scenario("step_down", 4.0)
+    run = run_diagram(build_diagram(scenario))
+    assert not run.fell
+    assert run.robot_states[-1, 4] > 2.3
+    assert run.robot_states[-1, 6] == pytest.approx(0.45 - 0.05, abs=0.02)
+
+
+@pytest.mark.closed_loop
+def test_the_feet_carry_an_unmodelled_payload_alike_on_both_engines():
+    """15 kg the controller is not told of, 10 cm ahead of the body origin:
+    the standing robot's feet carry it with the robot's own weight, and the
+    body sags to the same height on both engines (about 2 cm below 0.45 m:
+    the controller does not know of the load)."""
+    heights = {}
+    for physics in PHYSICS:
+        scenario = _on(physics, "stand", 2.0)
+        scenario.payload = Payload(15.0, [0.1, 0.0, 0.1])
+        run = run_diagram(build_diagram(scenario))
+        assert not run.fell
+        support = run.contact_forces[run.contact_times > 1.0, :, 2].sum(axis=1)
+        assert np.mean(support) == pytest.approx((47.53 + 15.0) * GRAVITY, rel=0.01), physics
+        heights[physics] = run.robot_states[-1, 6]
+    assert 0.40 < heights["drake"] < 0.44
+    assert heights["mujoco"] == pytest.approx(heights["drake"], abs=0.005)
+
+
+@pytest.mark.closed_loop
+def test_weak_actuators_let_the_robot_down_alike_on_both_engines():
+    """The actuator model between the controller and either plant: motors of
+    2 N m (15 to 18 N m at the joints, less than standing takes) let the
+    robot sink and fall, to the same height on both engines; the scenario's
+    own motors hold it at 0.45 m."""
+    heights = {}
+    for physics in PHYSICS:
+        for limit in (None, 2.0):
+            scenario = _on(physics, "stand", 1.5)
+            if limit is not None:
+                scenario.actuators = dataclasses.replace(scenario.actuators, motor_torque_limit=limit)
+            run = run_diagram(build_diagram(scenario))
+            heights[physics, limit] = (run.fell, run.robot_states[-1, 6])
+    for physics in PHYSICS:
+        assert heights[physics, None][0] is False and heights[physics, None][1] == pytest.approx(0.45, abs=0.01)
+        assert heights[physics, 2.0][0] is True and heights[physics, 2.0][1] < 0.2
+    assert heights["mujoco", 2.0][1] == pytest.approx(heights["drake", 2.0][1], abs=0.02)

@@ -147,3 +147,36 @@ def test_trot_on_the_estimate():
     tilt_true = np.array([RobotState.from_vector(x).rpy[:2] for x in truth[steady]])
     tilt_estimated = np.array([RobotState.from_vector(x).rpy[:2] for x in estimate[:n][steady]])
     assert np.degrees(np.max(np.abs(tilt_estimated - tilt_true))) < 1.0
+
+
+def test_a_swinging_foots_position_variance_grows_and_it_does_not_pull_the_body():
+    """The body moving at 0.5 m/s over three planted feet for 0.3 s while
+    the front-right foot swings forward and up at (1.5, 0, 0.4) m/s, its
+    contact trust 0: its process noise inflated by the suspicion, its
+    position's variance grows (from the start's 1e-4 m^2 to past 2.5 times a
+    planted foot's), so that its kinematics move its own estimate, not the
+    body's. (Not inflated, its variance stays a planted foot's, and the same
+    kinematics pull the body's estimate 7.6 cm off in the 0.3 s.)"""
+    dt = 0.001
+    kalman = PositionVelocityFilter(dt)
+    feet = np.array([[0.3, -0.17, 0.0], [0.3, 0.17, 0.0], [-0.3, -0.17, 0.0], [-0.3, 0.17, 0.0]])
+    velocity = np.array([0.5, 0.0, 0.0])
+    swing = np.array([1.5, 0.0, 0.4])
+    position = np.array([0.0, 0.0, 0.45])
+    x, P = kalman.initial(position, feet, velocity)
+    start_variance = P[6, 6]
+    trust = np.array([0.0, 1.0, 1.0, 1.0])
+    for _ in range(300):
+        position = position + velocity * dt
+        feet[0] += swing * dt
+        measured = np.tile(-velocity, (4, 1))  # the foot velocities the legs measure, relative to the body
+        measured[0] += swing
+        x, P = kalman.step(x, P, np.zeros(3), feet - position, measured, trust)
+    variance = np.diag(P)
+    swinging, planted = variance[6:9], variance[9:18]
+    assert swinging.min() > 4.0 * start_variance
+    assert swinging.min() > 2.5 * planted.max()
+    assert np.linalg.norm(x[0:3] - position) < 3e-3
+    np.testing.assert_allclose(x[3:6], velocity, atol=0.01)
+    # the swinging foot's estimate is where its kinematics put it
+    np.testing.assert_allclose(x[6:9], feet[0], atol=0.01)
