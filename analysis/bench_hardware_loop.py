@@ -158,7 +158,7 @@ def plans_line(mpc: dict) -> str:
     )
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=30.0, help="of trotting at 0.5 m/s")
     parser.add_argument("--rates", type=float, nargs="+", default=[1000.0])
@@ -169,7 +169,7 @@ def main() -> None:
     parser.add_argument(
         "--realtime-priority", type=int, help="hardware.realtime_priority (default: the scenario's; 0: none)"
     )
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     base = load_scenario(SCENARIOS_DIR / f"{args.scenario}.yaml")
     # as `cheetah3 hardware` runs its loop (the emulator process, as `cheetah3 emulate`, one below)
     priority = base.hardware.realtime_priority if args.realtime_priority is None else args.realtime_priority

@@ -175,7 +175,7 @@ def python_callbacks_per_tick(
     return sum(counts.values()) / ticks, {name: n / ticks for name, n in counts.most_common()}
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=4.0)
     parser.add_argument("--repeats", type=int, default=2)
@@ -186,7 +186,7 @@ def main() -> None:
         default="drake",
         help="mujoco: time MuJoCo beside Drake (closed loop and plant alone); the callbacks and profile on it",
     )
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     estimator = not args.ground_truth
     engines = dict.fromkeys(["drake", args.physics])
     best = {}

@@ -4,6 +4,7 @@ OUT/multirate.csv (re-running resumes) and writes heat maps of the velocity
 tracking error and falls.
 
   .venv/bin/python analysis/multirate_study.py [--out out/multirate] [--workers 2] [--scheduler ADDRESS]
+      [--seconds S] [--mpc-steps ...] [--horizons ...] [--leg-periods ...]
 """
 
 import argparse
@@ -25,18 +26,24 @@ HORIZONS = [4, 6, 10, 16]
 LEG_PERIODS = [0.004, 0.002, 0.001]  # 250, 500, 1000 Hz
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out/multirate")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
-    args = parser.parse_args()
+    parser.add_argument("--seconds", type=float, help="simulated seconds of each point (default: BASE's 6)")
+    parser.add_argument("--mpc-steps", type=float, nargs="+", default=MPC_STEPS, help="s")
+    parser.add_argument("--horizons", type=int, nargs="+", default=HORIZONS)
+    parser.add_argument("--leg-periods", type=float, nargs="+", default=LEG_PERIODS, help="s")
+    args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     base = out / "base.yaml"
-    base.write_text(BASE)
+    base.write_text(BASE if args.seconds is None else BASE.replace("duration: 6.0", f"duration: {args.seconds}"))
     points = grid(
-        controller__mpc__dt=MPC_STEPS, controller__mpc__horizon=HORIZONS, controller__leg_control_period=LEG_PERIODS
+        controller__mpc__dt=args.mpc_steps,
+        controller__mpc__horizon=args.horizons,
+        controller__leg_control_period=args.leg_periods,
     )
     table = SweepRunner(base, points, out / "multirate.csv").run(scheduler=args.scheduler, workers=args.workers)
     table["mpc_rate_hz"] = np.round(1.0 / table["controller.mpc.dt"]).astype(int)
@@ -55,10 +62,10 @@ def main() -> None:
     print(f"\n{len(table)} points; rms vx error (m/s, F = fell) by MPC rate (rows) and horizon (columns):")
     for leg_rate, part in table.groupby("leg_rate_hz"):
         print(f"\n  leg control {leg_rate} Hz")
-        print("    rate " + "".join(f"{k:>8}" for k in HORIZONS))
+        print("    rate " + "".join(f"{k:>8}" for k in args.horizons))
         for rate in sorted(part["mpc_rate_hz"].unique()):
             cells = []
-            for k in HORIZONS:
+            for k in args.horizons:
                 row = part[(part["mpc_rate_hz"] == rate) & (part["controller.mpc.horizon"] == k)]
                 if row.empty:
                     cells.append(f"{'-':>8}")

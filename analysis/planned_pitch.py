@@ -7,6 +7,7 @@ on its feet (a bound's alternating support cannot hold it level), the rest
 is what the model leaves out.
 
   .venv/bin/python analysis/planned_pitch.py [--gait bound] [--speed 2.5] [--state-source estimator]
+      [--cycles 4] [--seconds 6]
 """
 
 from __future__ import annotations
@@ -65,14 +66,15 @@ def planned_and_actual(
     }
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--gait", default="bound")
     parser.add_argument("--speed", type=float, default=2.5)
     parser.add_argument("--state-source", default="estimator", choices=("estimator", "ground_truth"))
     parser.add_argument("--cycles", type=int, default=4)
-    args = parser.parse_args()
-    row = planned_and_actual(args.gait, args.speed, args.state_source, cycles=args.cycles)
+    parser.add_argument("--seconds", type=float, default=6.0, help="simulated; the last --cycles cycles are measured")
+    args = parser.parse_args(argv)
+    row = planned_and_actual(args.gait, args.speed, args.state_source, seconds=args.seconds, cycles=args.cycles)
     print(
         f"{row['gait']} at {row['speed']:g} m/s ({args.state_source}): pitch up to {row['actual_pitch_max']:.1f} deg; "
         f"the MPC's plans pitch up to {row['planned_pitch_max']:.1f} deg (over each plan's cycle, "

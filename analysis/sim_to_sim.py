@@ -11,6 +11,7 @@ One run at a time, in this process; writes analysis/results/sim_to_sim.md
 (the README's table) and sim_to_sim.json.
 
   .venv/bin/python analysis/sim_to_sim.py [--scenarios trot bound ...] [--robots] [--engines drake mujoco]
+      [--seconds S]
 """
 
 from __future__ import annotations
@@ -68,9 +69,10 @@ def _segment_results(metrics: dict) -> list[dict]:
     return rows
 
 
-def run_one(name: str, duration: float | None, physics: str) -> dict:
+def run_one(name: str, duration: float | None, physics: str, seconds: float | None = None) -> dict:
     """One scenario (shipped, or one of VARIANTS) on one engine: its
-    metrics, the segments, the verdict."""
+    metrics, the segments, the verdict; `seconds`, if given, the simulated
+    time instead of the run's own (a short check)."""
     change = None
     if name in VARIANTS:
         shipped, duration, change = VARIANTS[name]
@@ -79,6 +81,8 @@ def run_one(name: str, duration: float | None, physics: str) -> dict:
         scenario.duration = duration
     if change is not None:
         change(scenario)
+    if seconds is not None:
+        scenario.duration = seconds
     scenario.physics = physics
     start = time.perf_counter()
     run = run_diagram(build_diagram(scenario))
@@ -120,8 +124,10 @@ def _cell(result: dict) -> str:
         f"{s['gait']} {s['name']} {s['mean']:+.2f}/{s['command']:+.2f}{'' if s['held'] else ' (off)'}"
         for s in result["segments"]
     ]
-    if "peak_vy" in result:
+    if result.get("peak_vy") is not None:
         parts.append(f"pushed to vy {result['peak_vy']:.2f}, back to {result['final_vy']:+.2f} m/s")
+    elif "peak_vy" in result:
+        parts.append("ended before the kick")
     if result["scenario"] in ("stairs", "step_down", "slope") and "final_position" in result:
         parts.append(f"ended at x {result['final_position'][0]:.2f}, z {result['final_position'][2]:.2f} m")
     return "; ".join(parts) or f"{', '.join(result['gaits'])} in place"
@@ -143,7 +149,7 @@ def table(results: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument(
         "--scenarios", nargs="*", default=[*SCENARIOS, *VARIANTS], help="shipped scenarios (or VARIANTS) by name"
@@ -152,7 +158,8 @@ def main() -> None:
     parser.add_argument("--engines", nargs="*", default=list(PHYSICS_ENGINES), choices=PHYSICS_ENGINES)
     parser.add_argument("--out", default=str(RESULTS / "sim_to_sim"), help="writes OUT.md and OUT.json")
     parser.add_argument("--table-only", action="store_true", help="rewrite OUT.md from OUT.json, running nothing")
-    args = parser.parse_args()
+    parser.add_argument("--seconds", type=float, help="simulated seconds of every run (default: each run's own)")
+    args = parser.parse_args(argv)
     out = Path(args.out)
     if args.table_only:
         out.with_suffix(".md").write_text(table(json.loads(out.with_suffix(".json").read_text())))
@@ -164,7 +171,7 @@ def main() -> None:
     results = []
     for name, duration in names:
         for physics in args.engines:
-            result = run_one(name, duration, physics)
+            result = run_one(name, duration, physics, args.seconds)
             results.append(result)
             print(table([result]).splitlines()[-1], f"({result['wall_time']:.0f} s)", flush=True)
             # written as it goes: what ran so far survives a later run's failure

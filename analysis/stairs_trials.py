@@ -4,7 +4,7 @@ on the state estimator) once per debris seed. Prints, per layout, whether
 the robot fell, how far it got, its highest body point and its largest roll
 and pitch; the paper's test is 3 attempts.
 
-  .venv/bin/python analysis/stairs_trials.py [--seeds 1 2 3] [--workers 2]
+  .venv/bin/python analysis/stairs_trials.py [--seeds 1 2 3] [--workers 2] [--seconds S]
 """
 
 import argparse
@@ -13,7 +13,9 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 
-def attempt(seed: int) -> dict:
+def attempt(seed: int, seconds: float | None = None) -> dict:
+    """One layout of debris (`seed`): the stairs scenario, for `seconds`
+    simulated (default: the scenario's), and how it went."""
     from cheetah3.diagrams import SCENARIOS_DIR
     from cheetah3.diagrams.metrics import body_motion
     from cheetah3.diagrams.runner import build_diagram, run_diagram
@@ -21,6 +23,8 @@ def attempt(seed: int) -> dict:
 
     scenario = load_scenario(SCENARIOS_DIR / "stairs.yaml")
     scenario.terrain.debris.seed = seed
+    if seconds is not None:
+        scenario.duration = seconds
     run = run_diagram(build_diagram(scenario))
     motion = body_motion(run)
     stairs = scenario.terrain.stairs
@@ -36,13 +40,14 @@ def attempt(seed: int) -> dict:
     }
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--workers", type=int, default=2)
-    args = parser.parse_args()
+    parser.add_argument("--seconds", type=float, help="simulated seconds of each attempt (default: the scenario's)")
+    args = parser.parse_args(argv)
     with ProcessPoolExecutor(args.workers) as pool:
-        results = list(pool.map(attempt, args.seeds))
+        results = list(pool.map(attempt, args.seeds, [args.seconds] * len(args.seeds)))
     print(f"{'seed':>5} {'result':>10} {'final x':>8} {'top z':>6} {'max roll':>9} {'max pitch':>10}")
     for r in results:
         outcome = "FELL" if r["fell"] else ("crossed" if r["crossed"] else "stopped")
