@@ -16,7 +16,8 @@ def body_motion(run: ScenarioRun) -> dict[str, np.ndarray]:
     """Per sample: roll, pitch, yaw (rad; yaw unwrapped), vx, vy in the body
     heading frame (m/s), `yaw_rate`: the body's angular velocity about the
     world's z axis, omega_z (rad/s; the heading's rate only while the body is
-    level: omega_z = d(yaw)/dt - d(roll)/dt sin(pitch)), body height (m)."""
+    level: omega_z = d(yaw)/dt - d(roll)/dt sin(pitch)), `heading_rate`:
+    d(yaw)/dt (rad/s, differenced between samples), body height (m)."""
     states = [RobotState.from_vector(x) for x in run.robot_states]
     rpy = np.array([s.rpy for s in states]).reshape(-1, 3)
     yaw = np.unwrap(rpy[:, 2])
@@ -30,6 +31,7 @@ def body_motion(run: ScenarioRun) -> dict[str, np.ndarray]:
         "vx": cos_yaw * velocity[:, 0] + sin_yaw * velocity[:, 1],
         "vy": -sin_yaw * velocity[:, 0] + cos_yaw * velocity[:, 1],
         "yaw_rate": np.array([s.angular_velocity[2] for s in states]),
+        "heading_rate": np.gradient(yaw, run.times) if len(yaw) > 1 else np.zeros_like(yaw),
         "height": run.robot_states[:, POSITION][:, 2],
     }
 
@@ -104,7 +106,7 @@ def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dic
         "mean_omega_z": _mean(motion["yaw_rate"][:count], final),
         "rms_vx_error": _rms(motion["vx"][:count] - command[:, 0], after_first_second),
         "rms_vy_error": _rms(motion["vy"][:count] - command[:, 1], after_first_second),
-        "rms_yaw_rate_error": _rms(motion["yaw_rate"][:count] - command[:, 2], after_first_second),
+        "rms_yaw_rate_error": _rms(motion["heading_rate"][:count] - command[:, 2], after_first_second),
         "rms_height_error": _rms(motion["height"][:count] - command[:, 3], after_first_second),
         "max_abs_roll": float(np.max(np.abs(motion["roll"]))),
         "max_abs_pitch": float(np.max(np.abs(motion["pitch"]))),

@@ -1,5 +1,6 @@
 """metrics.json's rates (diagrams/metrics.py): `mean_yaw_rate` is the
-heading's rate, the unwrapped yaw's change over the final window; the mean
+heading's rate, the unwrapped yaw's change over the final window (and
+`rms_yaw_rate_error` the heading's rate against the command); the mean
 angular velocity about the world's z axis is `mean_omega_z`, which differs
 from it while the body rolls and pitches out of phase (a gallop)."""
 
@@ -62,6 +63,8 @@ def test_mean_yaw_rate_is_the_headings_rate_not_omega_z(heading_rate):
     assert metrics["mean_yaw_rate"] == pytest.approx(heading_rate, abs=1e-3)
     assert metrics["mean_omega_z"] == pytest.approx(expected_omega_z, abs=0.01)
     assert metrics["mean_yaw_rate"] - metrics["mean_omega_z"] > 0.2
+    # the heading's rate, not omega_z, against the commanded yaw rate from 1 s on
+    assert metrics["rms_yaw_rate_error"] < 1e-3
     turning = metrics["segments"][1]
     assert turning["mean_yaw_rate"] == pytest.approx(heading_rate, abs=1e-3)
     assert turning["mean_omega_z"] == pytest.approx(expected_omega_z, abs=0.01)
