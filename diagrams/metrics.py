@@ -40,16 +40,6 @@ def _mean(values: np.ndarray, mask: np.ndarray) -> float | None:
     return float(np.mean(values[mask])) if np.any(mask) else None
 
 
-def _heading_rate(yaw: np.ndarray, times: np.ndarray, mask: np.ndarray) -> float | None:
-    """The rate of the heading over the masked samples (rad/s): the change
-    of the unwrapped yaw from the first to the last, over the time between."""
-    (indices,) = np.nonzero(mask)
-    if len(indices) < 2 or times[indices[-1]] <= times[indices[0]]:
-        return None
-    first, last = indices[0], indices[-1]
-    return float((yaw[last] - yaw[first]) / (times[last] - times[first]))
-
-
 def _rms(values: np.ndarray, mask: np.ndarray) -> float | None:
     return float(np.sqrt(np.mean(values[mask] ** 2))) if np.any(mask) else None
 
@@ -70,7 +60,7 @@ def segment_metrics(scenario: Scenario, run: ScenarioRun, motion: dict) -> list[
                 "command": {"vx": segment.vx, "vy": segment.vy, "yaw_rate": segment.yaw_rate},
                 "mean_vx": _mean(motion["vx"], mask),
                 "mean_vy": _mean(motion["vy"], mask),
-                "mean_yaw_rate": _heading_rate(motion["yaw"], times, mask),
+                "mean_yaw_rate": _mean(motion["heading_rate"], mask),
                 "mean_omega_z": _mean(motion["yaw_rate"], mask),
                 "mean_height": _mean(motion["height"], mask),
                 "max_abs_roll": float(np.max(np.abs(motion["roll"][mask]))) if np.any(mask) else None,
@@ -99,10 +89,10 @@ def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dic
         "duration": float(run.duration),
         "mean_vx": _mean(motion["vx"][:count], final),
         "mean_vy": _mean(motion["vy"][:count], final),
-        # the heading's rate (the unwrapped yaw's change over the window), and
-        # the mean angular velocity about the world's z axis, which differs
-        # from it while the body rolls and pitches together (a gallop)
-        "mean_yaw_rate": _heading_rate(motion["yaw"][:count], times, final),
+        # the heading's rate (the unwrapped yaw's), and the mean angular
+        # velocity about the world's z axis, which differs from it while the
+        # body rolls and pitches out of phase (a gallop)
+        "mean_yaw_rate": _mean(motion["heading_rate"][:count], final),
         "mean_omega_z": _mean(motion["yaw_rate"][:count], final),
         "rms_vx_error": _rms(motion["vx"][:count] - command[:, 0], after_first_second),
         "rms_vy_error": _rms(motion["vy"][:count] - command[:, 1], after_first_second),

@@ -68,3 +68,18 @@ def test_mean_yaw_rate_is_the_headings_rate_not_omega_z(heading_rate):
     turning = metrics["segments"][1]
     assert turning["mean_yaw_rate"] == pytest.approx(heading_rate, abs=1e-3)
     assert turning["mean_omega_z"] == pytest.approx(expected_omega_z, abs=0.01)
+
+
+def test_a_segment_as_long_as_its_settling_time_has_every_rate():
+    """A segment of exactly SETTLE_TIME (the gallop's 2.5 to 3.5 s) keeps one
+    sample of steady state: its means, the yaw rates included, are numbers
+    (the command line prints them)."""
+    scenario = parse_scenario(
+        f"duration: {DURATION}\ncommands: [{{time: 0.0, gait: trot}}, {{time: 2.5, gait: gallop}}, "
+        f"{{time: 3.5, gait: gallop, yaw_rate: 0.5}}]\n"
+    )
+    short = compute_metrics(scenario, _run(0.5))["segments"][1]
+    assert short["end"] - short["start"] == pytest.approx(1.0)
+    for name in ("mean_vx", "mean_vy", "mean_yaw_rate", "mean_omega_z", "mean_height"):
+        assert isinstance(short[name], float), name
+    assert short["mean_yaw_rate"] == pytest.approx(0.5, abs=1e-6)
