@@ -8,10 +8,12 @@ import dataclasses
 import functools
 import logging
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import yaml
 from cheetah3.diagrams.schema_check import SchemaError, check_against_schema
+from cheetah3.diagrams.settings import SettingError, apply_settings
 from cheetah3.diagrams.terrain import Terrain, validate_terrain
 from pydrake.common.yaml import yaml_load_typed
 
@@ -193,6 +195,54 @@ class Scenario:
     state_source: str = "estimator"
     log_period: float = 0.01
 
+    def __post_init__(self) -> None:
+        """On a robot other than the Cheetah 3, each of the robot-dependent
+        fields (actuators, controller, hardware) left at the class's default
+        (the Cheetah 3's) takes the robot's default instead, as a scenario
+        file naming the robot does: `Scenario(robot="go1")` gets the Go1's
+        gains, not the Cheetah 3's. A field given otherwise stays as given.
+        `robot` is read here, at construction: to move a scenario to another
+        robot, build a new one (for_robot, or dataclasses.replace)."""
+        if not isinstance(self.robot, str) or self.robot == REFERENCE_ROBOT:
+            return
+        plain = [name for name in _ROBOT_FIELDS if getattr(self, name) == _PLAIN_DEFAULTS[name]]
+        if plain:
+            robot_defaults = _robot_default_fields(self.robot)
+            for name in plain:
+                setattr(self, name, robot_defaults[name])
+
+    @classmethod
+    def for_robot(cls, robot: str = "cheetah3", **fields) -> "Scenario":
+        """A scenario on `robot` (a robot's name, `cheetah3`, `go1`, ..., or a
+        robot file's path) with that robot's defaults applied, as a scenario
+        file naming it gets them: its actuators, and the controller and
+        operator modes scaled to it with its robot file's own fields over
+        them. `fields` set the scenario's other fields (duration, commands,
+        terrain, ...) over those defaults, and the result is validated as a
+        file is; ScenarioError (one line) naming the field otherwise.
+        `Scenario(robot="go1")` alone keeps the Cheetah 3's defaults: build
+        scenarios for another robot here."""
+        if "robot" in fields:
+            raise ScenarioError("robot: give the robot as for_robot's first argument")
+        try:
+            resolved = resolve_robot(robot) if isinstance(robot, str) else robot
+        except RobotFileError as error:
+            raise ScenarioError(str(error)) from None
+        if not isinstance(resolved, str):
+            raise ScenarioError(f"robot: must be a robot's name or a robot file's path, got {robot!r}")
+        names = {field.name for field in dataclasses.fields(cls)}
+        unknown = sorted(set(fields) - names)
+        if unknown:
+            raise ScenarioError(f"{unknown[0]}: no such scenario field (fields: {', '.join(sorted(names))})")
+        for name, value in fields.items():
+            _check_type(name, value, _PLAIN_DEFAULTS[name])
+        try:
+            scenario = cls(robot=resolved, **fields)
+            validate_scenario(scenario)
+        except ValueError as error:
+            raise ScenarioError(str(error).splitlines()[0]) from None
+        return scenario
+
     def robot_file(self) -> RobotFile:
         """The robot file of `robot` (read once per process)."""
         return _robot_file(self.robot)
@@ -262,6 +312,13 @@ def _robot_defaults(robot: str) -> Scenario:
     """The defaults of a scenario on `robot` (resolved): its actuators from
     the robot file, and the controller configuration scaled to it, with the
     robot file's own fields over that."""
+    return Scenario(robot=robot, **_robot_default_fields(robot))
+
+
+def _robot_default_fields(robot: str) -> dict:
+    """The robot-dependent fields of a scenario on `robot` (_ROBOT_FIELDS),
+    each a new object; ScenarioError (one line) for a robot that cannot be
+    read."""
     try:
         robot_file = _robot_file(robot)
         description = _robot_description(robot)
@@ -278,12 +335,39 @@ def _robot_defaults(robot: str) -> Scenario:
         raise ScenarioError(f"robot {description.name}: {str(error).splitlines()[0]}") from None
     modes = scaled_fields(OperatorModeConfig(), dimensions(OperatorModeConfig), _robot_scale(robot))
     hardware = HardwareSettings(modes=modes)
-    return Scenario(robot=robot, actuators=actuators, controller=controller, hardware=hardware)
+    return {"actuators": actuators, "controller": controller, "hardware": hardware}
 
 
-def load_scenario(filename: str | Path) -> Scenario:
+# the fields whose defaults depend on the robot (Scenario.__post_init__), and
+# every field's default on the Cheetah 3
+_ROBOT_FIELDS = ("actuators", "controller", "hardware")
+_PLAIN_DEFAULTS = {field.name: getattr(Scenario(), field.name) for field in dataclasses.fields(Scenario)}
+
+
+def _check_type(name: str, value, default) -> None:
+    """A field given in Python has its default's type (a dataclass, a list
+    of the default's items' type, or a number); ScenarioError naming it."""
+    expected = type(default)
+    if dataclasses.is_dataclass(default) or isinstance(default, list | str | bool):
+        wrong = not isinstance(value, expected)
+    elif isinstance(default, int | float):
+        wrong = isinstance(value, bool) or not isinstance(value, int | float)
+    else:  # a field whose default is None: its value is checked by validate_scenario
+        return
+    if not wrong and isinstance(default, list) and default and dataclasses.is_dataclass(default[0]):
+        item_type = type(default[0])
+        bad = next((item for item in value if not isinstance(item, item_type)), None)
+        if bad is not None:
+            raise ScenarioError(f"{name}: needs a list of {item_type.__name__}, got an item {bad!r}")
+    if wrong:
+        raise ScenarioError(f"{name}: needs a {expected.__name__}, got {value!r}")
+
+
+def load_scenario(filename: str | Path, settings: Sequence[str] = ()) -> Scenario:
     """Reads and validates a scenario file (a relative `robot:` path is
-    taken from its folder); ScenarioError on any problem."""
+    taken from its folder), with `settings` (`FIELD=VALUE`, the command
+    line's --set, diagrams.settings) applied over it first; ScenarioError
+    on any problem."""
     filename = Path(filename)
     try:
         text = filename.read_text(encoding="utf-8")
@@ -291,13 +375,17 @@ def load_scenario(filename: str | Path) -> Scenario:
         raise ScenarioError(f"{filename}: cannot read the scenario ({error.strerror})") from None
     except UnicodeDecodeError:
         raise ScenarioError(f"{filename}: not UTF-8 text") from None
-    return parse_scenario(text, str(filename), folder=filename.parent)
+    return parse_scenario(text, str(filename), folder=filename.parent, settings=settings)
 
 
-def parse_scenario(text: str, source: str = "<scenario>", folder: Path | None = None) -> Scenario:
+def parse_scenario(
+    text: str, source: str = "<scenario>", folder: Path | None = None, settings: Sequence[str] = ()
+) -> Scenario:
     """Parses and validates scenario YAML text; ScenarioError on any problem.
     `folder`: where a relative `robot:` path is taken from (the scenario
-    file's folder; None: the working directory, then the repository root)."""
+    file's folder; None: the working directory, then the repository root).
+    `settings`: `FIELD=VALUE` overrides applied to the YAML data before it
+    is validated (diagrams.settings)."""
     try:
         data = yaml.safe_load(text)
     except RecursionError:
@@ -306,6 +394,12 @@ def parse_scenario(text: str, source: str = "<scenario>", folder: Path | None = 
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         raise ScenarioError(f"{source}: not valid YAML{where}: {getattr(error, 'problem', error)}") from None
+    if settings:
+        try:
+            data = apply_settings(data, settings)
+        except SettingError as error:
+            raise ScenarioError(f"{source}: {error}") from None
+        text = yaml.safe_dump(data, sort_keys=False)
     if data is None:
         data = {}
     try:

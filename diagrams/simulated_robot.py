@@ -100,7 +100,12 @@ def add_robot_on_terrain(
     plant_config = MultibodyPlantConfig(
         time_step=time_step, discrete_contact_approximation=contact_approximation, contact_model="point"
     )
-    plant, scene_graph = AddMultibodyPlant(plant_config, SceneGraphConfig(), builder)
+    # point contact only: no hydroelastic or deformable representation (a
+    # default resolution hint would ask for one, and Drake warns that a
+    # half-space ground has none for deformable contact)
+    scene_graph_config = SceneGraphConfig()
+    scene_graph_config.default_proximity_properties.resolution_hint = None
+    plant, scene_graph = AddMultibodyPlant(plant_config, scene_graph_config, builder)
     (model,) = Parser(plant).AddModels(str(description.urdf_path))
     debris = add_terrain(plant, terrain)
     body = plant.GetBodyByName("body", model)
