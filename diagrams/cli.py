@@ -1,25 +1,35 @@
 """The `cheetah3` command line.
 
-  cheetah3 simulate SCENARIO [--out DIR]      (a shipped scenario's name or a YAML file)
-  cheetah3 hardware SCENARIO.yaml --out DIR [--emulate]
-  cheetah3 hardware SCENARIO.yaml --check | --zero [--emulate]
-  cheetah3 emulate SCENARIO.yaml [--physics mujoco]
+  cheetah3 simulate SCENARIO [--out DIR] [--set FIELD=VALUE ...]   (a shipped scenario's name or a YAML file)
+  cheetah3 hardware SCENARIO --out DIR [--emulate]
+  cheetah3 hardware SCENARIO --check | --zero [--emulate]
+  cheetah3 emulate SCENARIO [--physics mujoco]
+  cheetah3 list [scenarios | robots | gaits]
+  cheetah3 --version
 
 `simulate` runs one scenario in simulation and writes DIR/metrics.json, DIR/run.rrd (rerun) and PNG
-plots. Exit status 0 when the run completes (a fall is a result, recorded in
-the metrics), 2 with a one-line message for a bad scenario or argument.
+plots (DIR defaults to out/SCENARIO). Exit status 0 when the run completes (a fall is a result,
+recorded in the metrics), 2 with a one-line message for a bad scenario or argument, 130 after
+Ctrl-C (what the run had is written first).
 `hardware` runs the same controller over CAN through the safety supervisor,
 on the buses and IMU port of the scenario's hardware section (--emulate:
 against emulated motor controllers backed by a simulated robot, in the same
 process), and adds the loop timing to metrics.json. `emulate` serves an
 emulated robot (motor boards and VectorNav) on those buses and that port,
-in its own process, until SIGTERM or Ctrl-C.
+in its own process, until SIGTERM or Ctrl-C. `list` names the shipped
+scenarios, robots and gaits.
+
+`--set FIELD=VALUE` (repeatable) sets a field over the scenario file, as if
+written there (diagrams.settings): `--set controller.mpc.horizon=12`,
+`--set commands[1].vx=0.8`. Results go to stdout; progress, log lines
+(`-v` more, `-q` fewer) and errors to stderr.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import os
 import sys
@@ -31,35 +41,17 @@ from pathlib import Path
 # before numpy loads.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+from cheetah3.diagrams.progress import note, simulation_progress  # noqa: E402
 from cheetah3.diagrams.scenario import PHYSICS_ENGINES, ScenarioError, load_scenario  # noqa: E402
 
 EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports Ctrl-C
 
 
 class _ArgumentParser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2
         print(f"cheetah3: error: {message}", file=sys.stderr)
         raise SystemExit(EXIT_BAD_INPUT)
-
-
-def _progress_printer(stream):
-    """A progress bar redrawn in place on a terminal; elsewhere (CI logs) a
-    line every tenth of the run."""
-    interactive = stream.isatty()
-    shown = {"tenth": -1}
-
-    def show(t: float, duration: float) -> None:
-        width = 30
-        filled = int(width * t / duration)
-        bar = f"  simulating [{'#' * filled}{'.' * (width - filled)}] {t:6.2f} / {duration:.2f} s"
-        if interactive:
-            stream.write("\r" + bar)
-        elif int(10 * t / duration) > shown["tenth"]:
-            shown["tenth"] = int(10 * t / duration)
-            stream.write(bar + "\n")
-        stream.flush()
-
-    return show
 
 
 def scenario_file(scenario: str) -> Path:
@@ -83,9 +75,9 @@ def scenario_name(scenario: str) -> str:
 
 
 def _load(args):
-    """The scenario of the command line, its physics engine set by
-    --physics where given."""
-    scenario = load_scenario(scenario_file(args.scenario))
+    """The scenario of the command line with its --set settings, its physics
+    engine set by --physics where given."""
+    scenario = load_scenario(scenario_file(args.scenario), args.settings or ())
     if getattr(args, "physics", None) is not None:
         scenario.physics = args.physics
     return scenario
@@ -192,7 +184,7 @@ def _live_view(args):
         return None
     from cheetah3.diagrams.live_view import start_meshcat
 
-    meshcat = start_meshcat(args.meshcat_host)
+    meshcat = start_meshcat(args.meshcat_host or "localhost")
     print(f"cheetah3: live view at {meshcat.web_url()}", flush=True)
     return meshcat
 
@@ -237,24 +229,22 @@ def _run(args, hardware: bool) -> int:
     except (HardwareUnavailable, OSError) as error:
         print(f"cheetah3: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    bar = _progress_printer(sys.stdout)
     period = scenario.controller.leg_control_period
-
-    def progress(t, duration, timing, status):
-        bar(t, duration)
-        if timing is not None and int(4 * t) % 4 == 0:
-            sys.stdout.write(_loop_line(t, timing, status, period))
-            sys.stdout.flush()
-
     if hardware:
         # after the build: the planner process it starts runs at the ordinary priority
         make_realtime(scenario.hardware.realtime_priority, "the control loop")
     try:
-        run = run_diagram(diagram, progress=progress)
+        what = "running" if hardware else "simulating"
+        with simulation_progress(scenario.duration, what, args.verbosity >= 0) as bar:
+
+            def progress(t, duration, timing, status):
+                bar(t)
+                if timing is not None and int(4 * t) % 4 == 0:
+                    note(_loop_line(t, timing, status, period))
+
+            run = run_diagram(diagram, progress=progress)
     finally:
         diagram.close()
-    if sys.stdout.isatty():
-        print()
     extra = {}
     if args.gamepad is not None:
         # a live operator: the scenario's command segments are not what was asked
@@ -269,6 +259,9 @@ def _run(args, hardware: bool) -> int:
             f"max {timing.period_max * 1e3:.2f} ms; {timing.missed_deadlines} of {timing.ticks} periods over 1.5x; "
             f"supervisor {state}" + (f" ({fault})" if fault else "")
         )
+    if run.interrupted:
+        print(f"cheetah3: interrupted at {run.duration:.2f} s (Ctrl-C); wrote what the run had", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0
 
 
@@ -278,6 +271,11 @@ def simulate(args) -> int:
 
 def hardware(args) -> int:
     if args.check or args.zero:
+        step = "--check" if args.check else "--zero"
+        given = [option for option, value in _RUN_ONLY_OPTIONS.items() if getattr(args, value) not in (None, False)]
+        if given:
+            print(f"cheetah3: error: hardware {step}: {given[0]} applies to a run, not to {step}", file=sys.stderr)
+            return EXIT_BAD_INPUT
         return _bring_up(args)
     if args.out is None:
         print("cheetah3: error: hardware: --out is needed for a run (or --check the wiring)", file=sys.stderr)
@@ -314,22 +312,90 @@ def emulate(args) -> int:
     return run_emulator(scenario, _live_view(args))
 
 
+def list_names(args) -> int:
+    """`cheetah3 list`: the shipped scenarios, robots and gaits (one kind
+    with its name), a name a line under each kind's heading."""
+    from cheetah3.diagrams.api import gaits, robots, scenarios
+
+    kinds = {"scenarios": scenarios, "robots": robots, "gaits": gaits}
+    chosen = [args.kind] if args.kind else list(kinds)
+    for index, kind in enumerate(chosen):
+        if len(chosen) > 1:
+            print(("\n" if index else "") + f"{kind}:")
+        for name in kinds[kind]():
+            print(("  " if len(chosen) > 1 else "") + name)
+    return 0
+
+
+# hardware options that only a run takes (not --check or --zero): option -> attribute
+_RUN_ONLY_OPTIONS = {
+    "--out": "out",
+    "--duration": "duration",
+    "--gamepad": "gamepad",
+    "--no-recording": "no_recording",
+    "--rerun-connect": "rerun_connect",
+    "--meshcat": "meshcat",
+}
+
+
+def configure_logging(verbosity: int) -> None:
+    """Log lines to stderr: INFO by default (operator-mode changes, the
+    supervisor's stops, notes), DEBUG with -v, WARNING with -q, ERROR with -qq."""
+    level = {-2: logging.ERROR, -1: logging.WARNING, 0: logging.INFO}.get(max(verbosity, -2), logging.DEBUG)
+    logging.basicConfig(level=level, stream=sys.stderr, format="%(name)s: %(levelname)s: %(message)s", force=True)
+
+
+def _verbosity_options() -> argparse.ArgumentParser:
+    """-v and -q (mutually exclusive), for every command."""
+    common = argparse.ArgumentParser(add_help=False)
+    group = common.add_mutually_exclusive_group()
+    group.add_argument("-v", "--verbose", action="count", default=0, help="more log lines (DEBUG)")
+    group.add_argument("-q", "--quiet", action="count", default=0, help="fewer: warnings, no progress (-qq: errors)")
+    return common
+
+
+def _settings_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--set",
+        dest="settings",
+        action="append",
+        metavar="FIELD=VALUE",
+        help="set a scenario field over the file, as if written there (repeatable; e.g. controller.mpc.horizon=12)",
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The command line; its exit status (Ctrl-C outside a run: 130)."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("cheetah3: interrupted (Ctrl-C)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _main(argv: list[str] | None) -> int:
+    from cheetah3 import __version__
+
     parser = _ArgumentParser(prog="cheetah3", description="MIT Cheetah 3 convex-MPC locomotion on Drake")
+    parser.add_argument("--version", action="version", version=f"cheetah3 {__version__}")
+    common = _verbosity_options()
     commands = parser.add_subparsers(dest="command", required=True)
-    simulate_parser = commands.add_parser("simulate", help="run one scenario in simulation")
+    simulate_parser = commands.add_parser("simulate", parents=[common], help="run one scenario in simulation")
     simulate_parser.add_argument("scenario", help="a shipped scenario's name (trot, go1, ...) or a YAML file")
     simulate_parser.add_argument("--out", help="output directory (default: out/SCENARIO)")
     simulate_parser.add_argument("--duration", type=float, help="override the scenario's duration (s)")
     simulate_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
     simulate_parser.add_argument("--gamepad", help="drive it from this gamepad (/dev/input/eventN), in real time")
-    hardware_parser = commands.add_parser("hardware", help="run the controller on the robot's CAN buses")
-    hardware_parser.add_argument("scenario", help="scenario YAML file (with its hardware section)")
+    hardware_parser = commands.add_parser(
+        "hardware", parents=[common], help="run the controller on the robot's CAN buses"
+    )
+    hardware_parser.add_argument("scenario", help="a scenario's name or YAML file (with its hardware section)")
     hardware_parser.add_argument("--out", help="output directory (needed for a run)")
-    hardware_parser.add_argument(
+    bring_up = hardware_parser.add_mutually_exclusive_group()
+    bring_up.add_argument(
         "--check", action="store_true", help="read every motor and the IMU, enabling nothing, and exit"
     )
-    hardware_parser.add_argument(
+    bring_up.add_argument(
         "--zero",
         action="store_true",
         help="set every motor's zero where it stands (legs held in the calibration posture), enabling nothing",
@@ -339,9 +405,13 @@ def main(argv: list[str] | None = None) -> int:
     hardware_parser.add_argument("--no-recording", action="store_true", help="skip run.rrd")
     hardware_parser.add_argument("--gamepad", help="drive it from this gamepad (/dev/input/eventN)")
     emulate_parser = commands.add_parser(
-        "emulate", help="serve an emulated robot on the scenario's buses and IMU port, for `hardware`"
+        "emulate",
+        parents=[common],
+        help="serve an emulated robot on the scenario's buses and IMU port, for `hardware`",
     )
-    emulate_parser.add_argument("scenario", help="scenario YAML file (with its hardware section)")
+    emulate_parser.add_argument("scenario", help="a scenario's name or YAML file (with its hardware section)")
+    list_parser = commands.add_parser("list", parents=[common], help="the shipped scenarios, robots and gaits")
+    list_parser.add_argument("kind", nargs="?", choices=("scenarios", "robots", "gaits"), help="only these")
     for live in (simulate_parser, hardware_parser):
         live.add_argument(
             "--rerun-connect",
@@ -349,17 +419,21 @@ def main(argv: list[str] | None = None) -> int:
             help="stream the run live to a rerun viewer (rerun+http://HOST:PORT/proxy)",
         )
     for live in (simulate_parser, hardware_parser, emulate_parser):
+        _settings_option(live)
         live.add_argument(
             "--physics",
             choices=PHYSICS_ENGINES,
             help="the simulated robot's physics engine (default: the scenario's `physics`, else drake)",
         )
         live.add_argument("--meshcat", action="store_true", help="show the robot live in Meshcat (paced in real time)")
-        live.add_argument(
-            "--meshcat-host", default="localhost", help="where Meshcat listens (default localhost; '*' for any)"
-        )
+        live.add_argument("--meshcat-host", help="where Meshcat listens (default localhost; '*' for any)")
     args = parser.parse_args(argv)
-    return {"simulate": simulate, "hardware": hardware, "emulate": emulate}[args.command](args)
+    if getattr(args, "meshcat_host", None) is not None and not args.meshcat:
+        parser.error("--meshcat-host: applies only with --meshcat")
+    args.verbosity = args.verbose - args.quiet
+    configure_logging(args.verbosity)
+    commands = {"simulate": simulate, "hardware": hardware, "emulate": emulate, "list": list_names}
+    return commands[args.command](args)
 
 
 if __name__ == "__main__":

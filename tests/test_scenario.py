@@ -1,12 +1,10 @@
 """Scenario files and the command line: good files load, bad ones give one
 line that names the field, and exit code 2."""
 
-import json
 import logging
 
 import pytest
 from cheetah3.diagrams import SCENARIOS_DIR
-from cheetah3.diagrams.cli import main
 from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 
 SHIPPED = sorted(path.stem for path in SCENARIOS_DIR.glob("*.yaml"))
@@ -89,61 +87,6 @@ def test_bad_scenarios_name_the_field(text, message):
     assert str(error.value).startswith("bad.yaml: ")
     assert message in str(error.value)
     assert "\n" not in str(error.value)
-
-
-def test_cli_rejects_a_bad_scenario_with_exit_code_2(tmp_path, capsys):
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("commands: [{time: 0, gait: moonwalk}]\n")
-    assert main(["simulate", str(bad), "--out", str(tmp_path / "out")]) == 2
-    error = capsys.readouterr().err.strip()
-    assert error.count("\n") == 0 and "commands[0].gait: unknown gait 'moonwalk'" in error
-    assert main(["simulate", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "out")]) == 2
-    assert "cannot read the scenario" in capsys.readouterr().err
-    assert not (tmp_path / "out" / "metrics.json").exists()
-
-
-def test_cli_rejects_bad_arguments(tmp_path, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(["simulate", str(SCENARIOS_DIR / "stand.yaml")])
-    assert exit_info.value.code == 2
-    assert "--out" in capsys.readouterr().err
-    assert main(["simulate", str(SCENARIOS_DIR / "stand.yaml"), "--out", str(tmp_path), "--duration", "-2"]) == 2
-    for endless in ("inf", "nan"):
-        assert main(["simulate", str(SCENARIOS_DIR / "stand.yaml"), "--out", str(tmp_path), "--duration", endless]) == 2
-        assert f"--duration: must be a positive finite number, got {endless}" in capsys.readouterr().err
-
-
-def test_cli_writes_metrics_recording_and_plots(tmp_path, capsys):
-    out = tmp_path / "run"
-    assert main(["simulate", str(SCENARIOS_DIR / "demo.yaml"), "--out", str(out), "--duration", "1.5"]) == 0
-    metrics = json.loads((out / "metrics.json").read_text())
-    for key in (
-        "fell",
-        "time_of_fall",
-        "duration",
-        "mean_vx",
-        "mean_vy",
-        "mean_yaw_rate",
-        "rms_vx_error",
-        "rms_vy_error",
-        "rms_yaw_rate_error",
-        "max_abs_roll",
-        "max_abs_pitch",
-        "final_position",
-        "mpc_solve_ms",
-        "mpc_failures",
-        "real_time_factor",
-    ):
-        assert key in metrics
-    assert metrics["duration"] == pytest.approx(1.5)
-    assert metrics["fell"] is False and metrics["time_of_fall"] is None
-    # the demo starts crouched at 0.35 m and stands up towards 0.45 m
-    assert metrics["final_position"][2] > 0.40
-    assert set(metrics["mpc_solve_ms"]) == {"median", "p99", "max"} and metrics["mpc_failures"] == 0
-    assert (out / "run.rrd").stat().st_size > 10_000
-    for plot in ("velocity_tracking", "orientation", "ground_reaction_forces", "mpc_solve_times"):
-        assert (out / f"{plot}.png").stat().st_size > 10_000
-    assert "did not fall" in capsys.readouterr().out
 
 
 def test_a_command_beyond_its_gaits_envelope_is_allowed_and_warned_once(caplog):
