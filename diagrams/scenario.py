@@ -222,8 +222,6 @@ class Scenario:
         file is; ScenarioError (one line) naming the field otherwise.
         `Scenario(robot="go1")` alone keeps the Cheetah 3's defaults: build
         scenarios for another robot here."""
-        if "robot" in fields:
-            raise ScenarioError("robot: give the robot as for_robot's first argument")
         try:
             resolved = resolve_robot(robot) if isinstance(robot, str) else robot
         except RobotFileError as error:
