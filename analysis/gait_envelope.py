@@ -31,9 +31,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from cheetah3.diagrams.api import CommandRateLimits, CommandSegment, Scenario  # noqa: E402
 from cheetah3.diagrams.metrics import body_motion  # noqa: E402
 from cheetah3.diagrams.runner import build_diagram, run_diagram  # noqa: E402
-from cheetah3.diagrams.scenario import MAX_SPEED, MAX_YAW_RATE, parse_scenario  # noqa: E402
+from cheetah3.diagrams.scenario import MAX_SPEED, MAX_YAW_RATE, Sensors  # noqa: E402
 
 from cheetah3.controller_scaling import REFERENCE_ROBOT  # noqa: E402
 from cheetah3.robot.robot_description import RobotDescription  # noqa: E402
@@ -57,7 +58,7 @@ class Study:
     target_speed: float | None
     target_yaw_rate_deg: float | None
     level_duration: float = 5.0
-    extra_yaml: str = ""
+    voltage: float | None = None  # the motors' supply voltage (V; None: the robot's)
     label: str = ""
     top_speed: float | None = None  # the long runs' full speed (default: the staircase's top)
     robot: str = "cheetah3"
@@ -86,7 +87,7 @@ STUDIES = [
         [],
         6.0,
         None,
-        extra_yaml="actuators: {voltage: 130.0}",
+        voltage=130.0,
         label="gallop_30rad_s",
         # for 30 s, 6 m/s fell with 2 of 4 sensor seeds (1 and 3); 5 m/s held
         # with 4 of 4 (5.22 m/s, roll up to 9.7 deg, pitch 10.3)
@@ -125,25 +126,28 @@ def for_robot(study: Study, robot: str) -> Study:
     )
 
 
-def staircase_scenario(study: Study, key: str, levels: list[float]) -> str:
-    """Scenario YAML: stand, start the gait, then hold each level in turn."""
-    lines = [
-        f"robot: {study.robot}",
-        f"duration: {1.5 + study.level_duration * len(levels)}",
-        study.extra_yaml,
-        "command_limits: {acceleration: 1.0, yaw_acceleration: 4.0}",
-        "commands:",
-        "  - {time: 0.0, gait: stand}",
-        f"  - {{time: 0.5, gait: {study.gait}}}",
+def study_scenario(study: Study, duration: float, commands: list[CommandSegment], **fields) -> Scenario:
+    """The study's robot (its motors at the study's voltage) standing, then
+    the gait from 0.5 s, then `commands`; `fields`: the scenario's others."""
+    start = [CommandSegment(0.0, "stand"), CommandSegment(0.5, study.gait)]
+    if study.voltage is not None:
+        robots_own = Scenario.for_robot(study.robot).actuators
+        fields["actuators"] = dataclasses.replace(robots_own, voltage=study.voltage)
+    return Scenario.for_robot(study.robot, duration=duration, commands=start + commands, **fields)
+
+
+def staircase_scenario(study: Study, key: str, levels: list[float]) -> Scenario:
+    """Stand, start the gait, then hold each level of `key` (vx or yaw_rate) in turn."""
+    steps = [
+        CommandSegment(1.5 + i * study.level_duration, study.gait, **{key: level}) for i, level in enumerate(levels)
     ]
-    for i, level in enumerate(levels):
-        lines.append(f"  - {{time: {1.5 + i * study.level_duration}, gait: {study.gait}, {key}: {level}}}")
-    return "\n".join(lines) + "\n"
+    limits = CommandRateLimits(acceleration=1.0, yaw_acceleration=4.0)
+    return study_scenario(study, 1.5 + study.level_duration * len(levels), steps, command_limits=limits)
 
 
 def run_staircase(study: Study, key: str, levels: list[float]) -> dict:
     """Runs one staircase; returns the levels held and the orientation RMS."""
-    scenario = parse_scenario(staircase_scenario(study, key, levels), f"{study.name}-{key}")
+    scenario = staircase_scenario(study, key, levels)
     run = run_diagram(build_diagram(scenario))
     motion = body_motion(run)
     measured = {"vx": motion["vx"], "yaw_rate": motion["yaw_rate"]}[key]
@@ -181,17 +185,8 @@ def long_run(study: Study, speed: float, seed: int, seconds: float = LONG_SECOND
     """`seconds` of the study's gait at `speed` on the estimator with sensor
     seed `seed`: whether it fell, the mean speed and the largest roll and
     pitch after the first ramp (deg)."""
-    lines = [
-        f"robot: {study.robot}",
-        f"duration: {seconds}",
-        study.extra_yaml,
-        f"sensors: {{seed: {seed}}}",
-        "commands:",
-        "  - {time: 0.0, gait: stand}",
-        f"  - {{time: 0.5, gait: {study.gait}}}",
-        f"  - {{time: 1.5, gait: {study.gait}, vx: {speed}}}",
-    ]
-    scenario = parse_scenario("\n".join(lines) + "\n", f"{study.name}-long")
+    moving = [CommandSegment(1.5, study.gait, vx=speed)]
+    scenario = study_scenario(study, seconds, moving, sensors=Sensors(seed=seed))
     run = run_diagram(build_diagram(scenario))
     motion = body_motion(run)
     steady = motion["time"] >= 1.5 + SETTLE + speed  # the ramp to `speed` at 1 m/s^2, then a second
@@ -259,7 +254,7 @@ def main() -> None:
         except RobotFileError as error:
             parser.error(str(error))
         # the 30 rad/s legs are the Cheetah 3's motors at 130 V: a study of that robot only
-        studies = [for_robot(s, args.robot) for s in studies if not s.extra_yaml]
+        studies = [for_robot(s, args.robot) for s in studies if s.voltage is None]
     if args.long:
         run_long(studies, args.seeds, args.workers, Path(args.out))
         return

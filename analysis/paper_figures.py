@@ -25,19 +25,25 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from cheetah3.diagrams.api import CommandRateLimits, CommandSegment, Disturbance, Scenario  # noqa: E402
 from cheetah3.diagrams.metrics import body_motion  # noqa: E402
 from cheetah3.diagrams.runner import build_diagram, run_diagram  # noqa: E402
-from cheetah3.diagrams.scenario import parse_scenario  # noqa: E402
 
 
 @dataclasses.dataclass
 class Figure:
     name: str
-    scenario: str
+    scenario: Scenario
     paper: str
 
 
 BOUND_SPEED = 2.25  # m/s, the paper's Fig. 6
+
+
+def _trot_to_gallop(top_speed: float | None = None) -> list[CommandSegment]:
+    """Trot, 1 m/s from 0.5 s, gallop from 2 s (to `top_speed` from 3 s)."""
+    commands = [CommandSegment(0.0, "trot"), CommandSegment(0.5, "trot", vx=1.0), CommandSegment(2.0, "gallop", vx=1.0)]
+    return commands + ([CommandSegment(3.0, "gallop", vx=top_speed)] if top_speed is not None else [])
 
 
 def _scenarios(short: bool) -> list[Figure]:
@@ -45,78 +51,67 @@ def _scenarios(short: bool) -> list[Figure]:
     return [
         Figure(
             "fig4_gallop_solve_times",
-            f"""
-duration: {4.0 + 4.0 * scale}
-command_limits: {{acceleration: 1.0}}
-commands:
-  - {{time: 0.0, gait: trot}}
-  - {{time: 0.5, gait: trot, vx: 1.0}}
-  - {{time: 2.0, gait: gallop, vx: 1.0}}
-""",
+            Scenario.for_robot(
+                duration=4.0 + 4.0 * scale,
+                command_limits=CommandRateLimits(acceleration=1.0),
+                commands=_trot_to_gallop(),
+            ),
             "solve times mostly 0.2-1 ms (qpOASES, C++, 2011 laptop)",
         ),
         Figure(
             "fig5_trot_turn_and_acceleration",
-            f"""
-duration: {6.0 + 4.0 * scale}
-command_limits: {{acceleration: 1.0, yaw_acceleration: 6.0}}
-commands:
-  - {{time: 0.0, gait: trot}}
-  - {{time: 0.5, gait: trot, vx: -1.0}}
-  - {{time: 3.0, gait: trot, vx: 1.0}}
-  - {{time: 5.5, gait: trot, yaw_rate: 2.8}}
-""",
+            Scenario.for_robot(
+                duration=6.0 + 4.0 * scale,
+                command_limits=CommandRateLimits(acceleration=1.0, yaw_acceleration=6.0),
+                commands=[
+                    CommandSegment(0.0, "trot"),
+                    CommandSegment(0.5, "trot", vx=-1.0),
+                    CommandSegment(3.0, "trot", vx=1.0),
+                    CommandSegment(5.5, "trot", yaw_rate=2.8),
+                ],
+            ),
             "turn in place over 150 deg/s; -1 to 1 m/s in 2 s",
         ),
         Figure(
             "fig6_bound_orientation",
-            f"""
-duration: {4.0 + 4.0 * scale}
-command_limits: {{acceleration: 1.0}}
-commands:
-  - {{time: 0.0, gait: stand}}
-  - {{time: 0.5, gait: bound}}
-  - {{time: 1.0, gait: bound, vx: {BOUND_SPEED}}}
-""",
+            Scenario.for_robot(
+                duration=4.0 + 4.0 * scale,
+                command_limits=CommandRateLimits(acceleration=1.0),
+                commands=[
+                    CommandSegment(0.0, "stand"),
+                    CommandSegment(0.5, "bound"),
+                    CommandSegment(1.0, "bound", vx=BOUND_SPEED),
+                ],
+            ),
             "2.25 m/s bound, roll and pitch within a few degrees",
         ),
         Figure(
             "fig7_kick",
-            f"""
-duration: {4.0 + 2.0 * scale}
-state_source: estimator
-commands:
-  - {{time: 0.0, gait: trot}}
-disturbances:
-  - {{time: 3.0, duration: 0.1, force: [0.0, 600.0, 0.0]}}
-""",
+            Scenario.for_robot(
+                duration=4.0 + 2.0 * scale,
+                state_source="estimator",
+                commands=[CommandSegment(0.0, "trot")],
+                disturbances=[Disturbance(time=3.0, duration=0.1, force=[0.0, 600.0, 0.0])],
+            ),
             "kicked to over 1 m/s sideways, roll and pitch within 10 deg",
         ),
         Figure(
             "fig8_9_gallop_leg_data",
-            f"""
-duration: {5.0 + 4.0 * scale}
-state_source: estimator
-command_limits: {{acceleration: 0.5}}
-commands:
-  - {{time: 0.0, gait: trot}}
-  - {{time: 0.5, gait: trot, vx: 1.0}}
-  - {{time: 2.0, gait: gallop, vx: 1.0}}
-  - {{time: 3.0, gait: gallop, vx: 2.5}}
-""",
+            Scenario.for_robot(
+                duration=5.0 + 4.0 * scale,
+                state_source="estimator",
+                command_limits=CommandRateLimits(acceleration=0.5),
+                commands=_trot_to_gallop(2.5),
+            ),
             "2.5 m/s gallop; hips near their 15 rad/s limit; roll and pitch within about 10 deg",
         ),
         Figure(
             "fig10_gallop_tracking",
-            f"""
-duration: {4.0 + 4.0 * scale}
-command_limits: {{acceleration: 0.5}}
-commands:
-  - {{time: 0.0, gait: trot}}
-  - {{time: 0.5, gait: trot, vx: 1.0}}
-  - {{time: 2.0, gait: gallop, vx: 1.0}}
-  - {{time: 3.0, gait: gallop, vx: 3.0}}
-""",
+            Scenario.for_robot(
+                duration=4.0 + 4.0 * scale,
+                command_limits=CommandRateLimits(acceleration=0.5),
+                commands=_trot_to_gallop(3.0),
+            ),
             "gallop tracks the command up to 3 m/s",
         ),
     ]
@@ -213,7 +208,7 @@ def make_figures(out: Path, short: bool = False) -> list[str]:
     lines = ["# The paper's figures in simulation", "", "| figure | paper | this simulation |", "|---|---|---|"]
     degrees = 180.0 / np.pi
     for figure in _scenarios(short):
-        scenario = parse_scenario(figure.scenario, figure.name)
+        scenario = figure.scenario
         run = run_diagram(build_diagram(scenario))
         motion = body_motion(run)
         t = motion["time"]

@@ -19,8 +19,8 @@ import resource
 import time
 
 import numpy as np
+from cheetah3.diagrams.api import CommandSegment, Scenario
 from cheetah3.diagrams.runner import build_diagram, start_simulator
-from cheetah3.diagrams.scenario import parse_scenario
 from cheetah3.diagrams.simulated_robot import has_fallen
 
 # (gait, forward speed m/s): every gait of the paper, each from the trot
@@ -42,16 +42,19 @@ GAIT_CYCLE = [
 ]
 
 
-def soak_scenario(cycles: int, segment: float, estimator: bool) -> str:
-    """The scenario YAML of `cycles` turns of GAIT_CYCLE."""
-    lines = [f"duration: {cycles * len(GAIT_CYCLE) * segment}", "log_period: 1.0", "commands:"]
-    t = 0.0
+def soak_scenario(cycles: int, segment: float, estimator: bool) -> Scenario:
+    """The scenario of `cycles` turns of GAIT_CYCLE, `segment` s a gait."""
+    commands, t = [], 0.0
     for _ in range(cycles):
         for gait, vx in GAIT_CYCLE:
-            lines.append(f"  - {{time: {t}, gait: {gait}, vx: {vx}}}")
+            commands.append(CommandSegment(t, gait, vx=vx))
             t += segment
-    lines.append(f"state_source: {'estimator' if estimator else 'ground_truth'}")
-    return "\n".join(lines) + "\n"
+    return Scenario.for_robot(
+        duration=cycles * len(GAIT_CYCLE) * segment,
+        log_period=1.0,
+        commands=commands,
+        state_source="estimator" if estimator else "ground_truth",
+    )
 
 
 def resident_megabytes() -> float:
@@ -86,7 +89,7 @@ class SoakResult:
 def run_soak(cycles: int, segment: float = 10.0, estimator: bool = True, report=None) -> SoakResult:
     """Runs `cycles` turns of GAIT_CYCLE (`segment` s a gait), checking the
     ground truth every second."""
-    scenario = parse_scenario(soak_scenario(cycles, segment, estimator), "soak")
+    scenario = soak_scenario(cycles, segment, estimator)
     simulation = build_diagram(scenario)
     simulator = start_simulator(simulation)
     context = simulator.get_mutable_context()

@@ -41,6 +41,7 @@ from cheetah3.diagrams.linearization import (  # noqa: E402
     sampled_data_closed_loop,
     settle,
 )
+from cheetah3.diagrams.scenario import Disturbance  # noqa: E402
 
 from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig  # noqa: E402
 from cheetah3.linearization.interior_feedback import NEUTRAL_STATES, interior_feedback  # noqa: E402
@@ -57,7 +58,7 @@ STEPS = [0.01, 0.02, 0.033, 0.05, 0.075, 0.1, 0.15, 0.2, 0.3]
 HORIZONS = [1, 2, 3, 4, 6, 8, 10, 12, 16]
 SAMPLED_STEPS_MS = [10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 120, 150, 200, 250, 300]
 SAMPLED_HORIZONS = [1, 2, 4, 6, 10, 16]
-PUSH = "disturbances: [{time: 0.5, duration: 0.1, force: [30.0, 30.0, 0.0]}]"
+PUSH = Disturbance(time=0.5, duration=0.1, force=[30.0, 30.0, 0.0])
 
 
 def closed_loop_radius(model: LumpedBody, plant: LumpedBody, feet: np.ndarray, dt: float, horizon: int) -> float:
@@ -310,9 +311,9 @@ class StandingModel:
 def standing_model(robot: str, lumped_inertia: str | None = None, settle_time: float = 2.0) -> StandingModel:
     """The StandingModel of `robot` (a robot name or robot file), its MPC's
     lumped inertia the robot's own or `lumped_inertia`."""
-    from cheetah3.diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.scenario import Scenario
 
-    scenario = parse_scenario(f"robot: {robot}")
+    scenario = Scenario.for_robot(robot)
     description = scenario.robot_description()
     config = scenario.controller.mpc
     if lumped_inertia is not None:
@@ -335,12 +336,12 @@ def standing_roll_growth(
     (< 1: it dies out), whether the robot fell, and that last rms (deg)."""
     from cheetah3.diagrams.metrics import body_motion
     from cheetah3.diagrams.runner import build_diagram, run_diagram
-    from cheetah3.diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.scenario import Scenario
 
-    scenario = parse_scenario(
-        f"duration: {seconds}\nstate_source: ground_truth\ncommands: [{{time: 0.0, gait: stand}}]\n{PUSH}\n"
-        f"controller: {{mpc: {{dt: {step_ms / 1e3}, horizon: {horizon}}}}}"
+    scenario = Scenario.for_robot(
+        duration=seconds, state_source="ground_truth", disturbances=[dataclasses.replace(PUSH)]
     )
+    scenario.controller.mpc.dt, scenario.controller.mpc.horizon = step_ms / 1e3, horizon
     if state_weights is not None:
         scenario.controller.mpc.state_weights = list(state_weights)
     run = run_diagram(build_diagram(scenario))
@@ -365,24 +366,25 @@ SLOW_PUSH_SPEED = PUSH_SPEED / 100
 SLOW_GROWTH_STEPS = 120
 
 
-def standing_scenario_text(
+def standing_scenario(
     robot: str, step_ms: int, duration: float, lumped_inertia: str | None = None, push_speed: float = PUSH_SPEED
-) -> str:
+):
     """The scenario of a push while standing: `robot` on ground truth,
     logged every plant step, pushed at PUSH_TIME by push_speed of velocity
     in x and y over PUSH_DURATION, its MPC step step_ms (and its MPC's
     lumped inertia the robot's own, or `lumped_inertia`)."""
-    from cheetah3.diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.scenario import Scenario
 
-    mass = parse_scenario(f"robot: {robot}").robot_description().total_mass
-    force = mass * push_speed / PUSH_DURATION
-    inertia = "" if lumped_inertia is None else f", lumped_inertia: {lumped_inertia}"
-    return (
-        f"robot: {robot}\nduration: {duration}\nlog_period: 0.001\nstate_source: ground_truth\n"
-        "commands: [{time: 0.0, gait: stand}]\n"
-        f"disturbances: [{{time: {PUSH_TIME}, duration: {PUSH_DURATION}, force: [{force:.3f}, {force:.3f}, 0.0]}}]\n"
-        f"controller: {{mpc: {{dt: {step_ms / 1e3}{inertia}}}}}\n"
+    mass = Scenario.for_robot(robot).robot_description().total_mass
+    force = round(mass * push_speed / PUSH_DURATION, 3)
+    push = Disturbance(time=PUSH_TIME, duration=PUSH_DURATION, force=[force, force, 0.0])
+    scenario = Scenario.for_robot(
+        robot, duration=duration, log_period=0.001, state_source="ground_truth", disturbances=[push]
     )
+    scenario.controller.mpc.dt = step_ms / 1e3
+    if lumped_inertia is not None:
+        scenario.controller.mpc.lumped_inertia = lumped_inertia
+    return scenario
 
 
 def alternating_amplitude(values: np.ndarray) -> np.ndarray:
@@ -437,7 +439,7 @@ def simulated_mode_growth(
     SLOW_GROWTH_STEPS, and its later half's slow_mode_root: growth_per_step
     its modulus (also its angle a step, deg). The flip mode:
     standing on ground truth at an MPC step of step_ms, pushed
-    (standing_scenario_text); the mode's amplitude on `coordinate` (roll,
+    (standing_scenario); the mode's amplitude on `coordinate` (roll,
     pitch or z) at the MPC's sample instants (alternating_amplitude), from
     the second sample after the push for `steps` samples or until it
     reaches LINEAR_RANGE; `growth_per_step` is the exponential of the slope
@@ -453,7 +455,6 @@ def simulated_mode_growth(
     robot fell, the samples fitted and the first and last amplitudes."""
     from cheetah3.diagrams.metrics import body_motion
     from cheetah3.diagrams.runner import build_diagram, run_diagram
-    from cheetah3.diagrams.scenario import parse_scenario
 
     if kind not in ("flip", "slow"):
         raise ValueError(f"unknown mode kind {kind!r}: flip or slow")
@@ -465,8 +466,7 @@ def simulated_mode_growth(
     first = int(np.ceil(start / step - 1e-9))  # the MPC samples at whole multiples of its step
 
     def sampled(push: float) -> tuple[object, np.ndarray]:
-        text = standing_scenario_text(robot, step_ms, duration, lumped_inertia, push)
-        run = run_diagram(build_diagram(parse_scenario(text)))
+        run = run_diagram(build_diagram(standing_scenario(robot, step_ms, duration, lumped_inertia, push)))
         motion = body_motion(run)
         series = {"roll": np.degrees(motion["roll"]), "pitch": np.degrees(motion["pitch"]), "z": 1e3 * motion["height"]}
         samples = np.searchsorted(motion["time"], step * np.arange(first - 4, first + steps) - 1e-6)

@@ -168,9 +168,9 @@ def _bracket(predictions: pd.DataFrame, results: Path, client) -> tuple[pd.DataF
 
 def _inertia_words(robot: str, inertia: str) -> str:
     """The lumped inertia, starred where it is the robot's own (its robot file's)."""
-    from cheetah3.diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.scenario import Scenario
 
-    return f"{inertia} *" if parse_scenario(f"robot: {robot}").controller.mpc.lumped_inertia == inertia else inertia
+    return f"{inertia} *" if Scenario.for_robot(robot).controller.mpc.lumped_inertia == inertia else inertia
 
 
 def _mode_words(prediction) -> str:

@@ -235,7 +235,7 @@ class Scenario:
         for name, value in fields.items():
             _check_type(name, value, _PLAIN_DEFAULTS[name])
         try:
-            scenario = cls(robot=resolved, **fields)
+            scenario = cls(robot=resolved, **(_robot_default_fields(resolved) | fields))
             validate_scenario(scenario)
         except ValueError as error:
             raise ScenarioError(str(error).splitlines()[0]) from None
