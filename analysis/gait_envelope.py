@@ -33,6 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from cheetah3.diagrams.api import CommandRateLimits, CommandSegment, Scenario  # noqa: E402
 from cheetah3.diagrams.metrics import body_motion  # noqa: E402
+from cheetah3.diagrams.progress import note, progress_bar  # noqa: E402
 from cheetah3.diagrams.runner import build_diagram, run_diagram  # noqa: E402
 from cheetah3.diagrams.scenario import MAX_SPEED, MAX_YAW_RATE, Sensors  # noqa: E402
 
@@ -261,9 +262,9 @@ def main() -> None:
     jobs = [(s, "vx", s.speeds) for s in studies] + [(s, "yaw_rate", s.yaw_rates) for s in studies if s.yaw_rates]
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         results = {}
-        for name, key, result in pool.imap_unordered(_job, jobs):
+        for name, key, result in progress_bar(pool.imap_unordered(_job, jobs), "staircases", total=len(jobs)):
             results.setdefault(name, {})[key] = result
-            print(f"  done: {name} {key}: held {result['held']}, fell {result['fell']}", flush=True)
+            note(f"  done: {name} {key}: held {result['held']}, fell {result['fell']}")
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

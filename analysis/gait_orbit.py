@@ -311,43 +311,62 @@ class GaitCase:
     solver: str | None = None
     phase: float | None = None
 
-    def commands(self) -> tuple[str, float]:
-        """The scenario's command list (YAML) and the time the final
+    def commands(self) -> tuple[list, float]:
+        """The scenario's commands (CommandSegments) and the time the final
         command's speed is reached (s). A gallop starts from a trot at
         1 m/s, as the paper's does (diagrams/scenarios/gallop.yaml)."""
-        moving = f"{{time: 1.5, gait: {self.gait}, vx: {self.speed}}}"
+        from cheetah3.diagrams.api import CommandSegment
+
         if self.gait == "gallop":
             return (
-                "[{time: 0.0, gait: stand}, {time: 0.5, gait: trot}, {time: 1.0, gait: trot, vx: 1.0}, "
-                f"{{time: 2.5, gait: gallop, vx: 1.0}}, {{time: 3.5, gait: gallop, vx: {self.speed}}}]",
+                [
+                    CommandSegment(0.0, "stand"),
+                    CommandSegment(0.5, "trot"),
+                    CommandSegment(1.0, "trot", vx=1.0),
+                    CommandSegment(2.5, "gallop", vx=1.0),
+                    CommandSegment(3.5, "gallop", vx=self.speed),
+                ],
                 3.5 + abs(self.speed - 1.0) / ACCELERATION,
             )
         return (
-            f"[{{time: 0.0, gait: stand}}, {{time: 0.5, gait: {self.gait}}}, {moving}]",
+            [
+                CommandSegment(0.0, "stand"),
+                CommandSegment(0.5, self.gait),
+                CommandSegment(1.5, self.gait, vx=self.speed),
+            ],
             1.5 + abs(self.speed) / ACCELERATION,
         )
 
-    def scenario_text(self, duration: float) -> str:
+    def scenario(self, duration: float):
+        """The case's Scenario, `duration` s long (the estimator's sensors
+        without noise or quantisation: a smooth map to differentiate)."""
+        from cheetah3.diagrams.api import CommandRateLimits, Scenario
+        from cheetah3.diagrams.scenario import Sensors
+
+        from cheetah3.world.simulated_sensors import EncoderConfig, ImuConfig
+
         commands, _ = self.commands()
-        mpc = []
+        fields = {}
+        if self.state_source == "estimator":
+            imu = ImuConfig(orientation_noise=0.0, gyro_noise=0.0, accelerometer_noise=0.0)
+            fields["sensors"] = Sensors(imu=imu, encoders=EncoderConfig(resolution=0.0, velocity_noise=0.0))
+        scenario = Scenario.for_robot(
+            self.robot,
+            duration=duration,
+            log_period=0.01,
+            state_source=self.state_source,
+            command_limits=CommandRateLimits(acceleration=ACCELERATION),
+            commands=commands,
+            **fields,
+        )
+        mpc = scenario.controller.mpc
         if self.mpc_dt_ms is not None:
-            mpc.append(f"dt: {self.mpc_dt_ms / 1e3}")
+            mpc.dt = self.mpc_dt_ms / 1e3
         if self.horizon is not None:
-            mpc.append(f"horizon: {self.horizon}")
+            mpc.horizon = self.horizon
         if self.solver is not None:
-            mpc.append(f"solver: {self.solver}")
-        estimator = (  # its sensors without noise (or quantisation): a smooth map to differentiate
-            "sensors: {imu: {orientation_noise: 0.0, gyro_noise: 0.0, accelerometer_noise: 0.0}, "
-            "encoders: {resolution: 0.0, velocity_noise: 0.0}}\n"
-        )
-        return (
-            f"robot: {self.robot}\nduration: {duration}\nlog_period: 0.01\n"
-            f"state_source: {self.state_source}\n"
-            f"command_limits: {{acceleration: {ACCELERATION}}}\n"
-            f"commands: {commands}\n"
-            + (f"controller: {{mpc: {{{', '.join(mpc)}}}}}\n" if mpc else "")
-            + (estimator if self.state_source == "estimator" else "")
-        )
+            mpc.solver = self.solver
+        return scenario
 
 
 ACCELERATION = 1.0  # m/s^2: the commanded speed's ramp
@@ -448,15 +467,14 @@ class GaitReturnMap:
 
     def __init__(self, case: GaitCase, settle: float = 3.0):
         from cheetah3.diagrams.runner import build_diagram, start_simulator
-        from cheetah3.diagrams.scenario import parse_scenario
         from cheetah3.diagrams.simulated_robot import state_permutation
 
         _, moving_at = case.commands()
         self.case = case
-        probe = parse_scenario(case.scenario_text(1.0))
+        probe = case.scenario(1.0)
         gait = probe.gait_library()[case.gait]
         self.period = gait.period
-        run = build_diagram(parse_scenario(case.scenario_text(moving_at + settle + 20 * gait.period)))
+        run = build_diagram(case.scenario(moving_at + settle + 20 * gait.period))
         self._run = run
         simulator = start_simulator(run)
         simulator.AdvanceTo(moving_at + settle)

@@ -25,17 +25,16 @@ def planned_and_actual(
     largest |pitch| and |roll| (deg) the robot makes, the largest its MPC
     plans (over each plan's first cycle of steps, every MPC step), and
     their means."""
+    from cheetah3.diagrams.api import CommandSegment, Scenario
     from cheetah3.diagrams.runner import build_diagram, start_simulator
-    from cheetah3.diagrams.scenario import parse_scenario
+    from cheetah3.diagrams.scenario import Sensors
 
     from cheetah3.robot.robot_state import RobotState
 
-    text = (
-        f"robot: cheetah3\nduration: {seconds}\nstate_source: {state_source}\nsensors: {{seed: {seed}}}\n"
-        f"commands: [{{time: 0.0, gait: stand}}, {{time: 0.5, gait: {gait}}}, "
-        f"{{time: 1.5, gait: {gait}, vx: {speed}}}]\n"
+    commands = [CommandSegment(0.0, "stand"), CommandSegment(0.5, gait), CommandSegment(1.5, gait, vx=speed)]
+    scenario = Scenario.for_robot(
+        duration=seconds, state_source=state_source, sensors=Sensors(seed=seed), commands=commands
     )
-    scenario = parse_scenario(text)
     table = scenario.gait_library()[gait]
     run = build_diagram(scenario)
     simulator = start_simulator(run)

@@ -15,12 +15,12 @@ import copy
 import hashlib
 import itertools
 import json
-import sys
 from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
 import yaml
+from cheetah3.diagrams.progress import progress_bar
 
 METRIC_COLUMNS = (
     "fell",
@@ -200,18 +200,12 @@ class SweepRunner:
                     futures = [client.submit(run_trials, self.base, group, pure=False) for group in groups.values()]
                 else:
                     futures = [client.submit(self.task, self.base, point, pure=False) for point in todo]
-                count = 0
-                for future in as_completed(futures):
-                    rows = future.result()
-                    for row in rows if by_diagram else [rows]:
-                        self._append(row)
-                    count += len(rows) if by_diagram else 1
-                    if progress:
-                        bar = "#" * int(30 * count / len(todo))
-                        sys.stdout.write(f"\r  sweep [{bar:<30}] {count}/{len(todo)} points")
-                        sys.stdout.flush()
-                if progress:
-                    sys.stdout.write("\n")
+                with progress_bar(len(todo), "sweep", progress, unit="point") as bar:
+                    for future in as_completed(futures):
+                        rows = future.result()
+                        for row in rows if by_diagram else [rows]:
+                            self._append(row)
+                        bar.update(len(rows) if by_diagram else 1)
             finally:
                 if own_client:
                     client.close()

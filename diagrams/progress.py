@@ -39,12 +39,13 @@ def simulation_progress(
         bar.close()
 
 
-def progress_bar(items, description: str, enabled: bool = True, unit: str = "run"):
-    """`items` (an iterable, or a count as an int) counted on a bar on stderr,
-    for a study's runs."""
+def progress_bar(items, description: str, enabled: bool = True, unit: str = "run", total: int | None = None):
+    """`items` (an iterable, or a count as an int: then update() the bar)
+    counted on a bar on stderr, for a study's runs; `total`: how many an
+    iterable without a length will give."""
     if isinstance(items, int):
-        return tqdm(total=items, desc=description, unit=unit, file=sys.stderr, disable=not enabled)
-    return tqdm(items, desc=description, unit=unit, file=sys.stderr, disable=not enabled)
+        items, total = None, items
+    return tqdm(items, desc=description, unit=unit, total=total, file=sys.stderr, disable=not enabled)
 
 
 def note(line: str) -> None:
