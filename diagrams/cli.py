@@ -28,6 +28,7 @@ written there (diagrams.settings): `--set controller.mpc.horizon=12`,
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import logging
 import math
@@ -338,11 +339,38 @@ _RUN_ONLY_OPTIONS = {
 }
 
 
-def configure_logging(verbosity: int) -> None:
-    """Log lines to stderr: INFO by default (operator-mode changes, the
-    supervisor's stops, notes), DEBUG with -v, WARNING with -q, ERROR with -qq."""
+class _StderrHandler(logging.StreamHandler):
+    """Log lines to sys.stderr as it is at each line (not at set-up)."""
+
+    def __init__(self):
+        super().__init__(sys.stderr)
+        self.setFormatter(logging.Formatter("%(name)s: %(levelname)s: %(message)s"))
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value) -> None:
+        """Always sys.stderr."""
+
+
+@contextlib.contextmanager
+def configured_logging(verbosity: int):
+    """Log lines on stderr for the command's length: INFO by default
+    (operator-mode changes, the supervisor's stops, notes), DEBUG with -v,
+    WARNING with -q, ERROR with -qq; the root logger as it was afterwards
+    (main() called from Python leaves nothing behind)."""
     level = {-2: logging.ERROR, -1: logging.WARNING, 0: logging.INFO}.get(max(verbosity, -2), logging.DEBUG)
-    logging.basicConfig(level=level, stream=sys.stderr, format="%(name)s: %(levelname)s: %(message)s", force=True)
+    root = logging.getLogger()
+    handler, previous = _StderrHandler(), root.level
+    root.addHandler(handler)
+    root.setLevel(level)
+    try:
+        yield
+    finally:
+        root.removeHandler(handler)
+        root.setLevel(previous)
 
 
 def _verbosity_options() -> argparse.ArgumentParser:
@@ -431,9 +459,9 @@ def _main(argv: list[str] | None) -> int:
     if getattr(args, "meshcat_host", None) is not None and not args.meshcat:
         parser.error("--meshcat-host: applies only with --meshcat")
     args.verbosity = args.verbose - args.quiet
-    configure_logging(args.verbosity)
     commands = {"simulate": simulate, "hardware": hardware, "emulate": emulate, "list": list_names}
-    return commands[args.command](args)
+    with configured_logging(args.verbosity):
+        return commands[args.command](args)
 
 
 if __name__ == "__main__":

@@ -28,17 +28,6 @@ from cheetah3.robot.robot_file import robot_names
 TROT = str(SCENARIOS_DIR / "trot.yaml")
 
 
-@pytest.fixture(autouse=True)
-def restored_logging():
-    """main() configures the root logger on the stream of the moment (here
-    capsys's): put it back as it was after each test."""
-    root = logging.getLogger()
-    handlers, level = root.handlers[:], root.level
-    yield
-    root.handlers[:] = handlers
-    root.setLevel(level)
-
-
 def one_line_error(capsys) -> str:
     error = capsys.readouterr().err.strip()
     assert error.count("\n") == 0, error
@@ -147,22 +136,34 @@ def test_a_bad_scenario_file_exits_2_with_one_line(tmp_path, capsys):
     assert not (tmp_path / "out" / "metrics.json").exists()
 
 
-def test_logging_goes_to_stderr_at_info_by_default_and_follows_v_and_q(capsys):
-    modes = logging.getLogger("cheetah3.modes")
-    for arguments, shown in ((["list"], {"INFO", "WARNING"}), (["list", "-q"], {"WARNING"}), (["list", "-v"], None)):
-        assert main(arguments) == 0
-        capsys.readouterr()
+def test_logging_goes_to_stderr_at_info_by_default_and_follows_v_and_q(capsys, monkeypatch):
+    import cheetah3.diagrams.cli as cli
+
+    def logging_command(args) -> int:
+        modes = logging.getLogger("cheetah3.modes")
         modes.debug("a debug line")
         modes.info("operator mode: passive -> stand_up")
         modes.warning("a warning line")
+        modes.error("an error line")
+        return 0
+
+    monkeypatch.setattr(cli, "list_names", logging_command)
+    root_level = logging.getLogger().level
+    expected = {
+        (): {"INFO", "WARNING", "ERROR"},
+        ("-v",): {"DEBUG", "INFO", "WARNING", "ERROR"},
+        ("-q",): {"WARNING", "ERROR"},
+        ("-qq",): {"ERROR"},
+    }
+    for options, shown in expected.items():
+        assert main(["list", *options]) == 0
         captured = capsys.readouterr()
         assert captured.out == ""
-        found = {level for level in ("DEBUG", "INFO", "WARNING") if f"cheetah3.modes: {level}: " in captured.err}
-        assert found == (shown or {"DEBUG", "INFO", "WARNING"}), captured.err
-    main(["list", "-qq"])
-    capsys.readouterr()
-    modes.warning("a warning line")
-    assert capsys.readouterr().err == ""
+        levels = ("DEBUG", "INFO", "WARNING", "ERROR")
+        assert {level for level in levels if f"cheetah3.modes: {level}: " in captured.err} == shown, captured.err
+    # nothing left behind for a caller in Python
+    assert logging.getLogger().level == root_level
+    assert not any(type(handler).__name__ == "_StderrHandler" for handler in logging.getLogger().handlers)
 
 
 @pytest.mark.closed_loop

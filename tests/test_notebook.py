@@ -54,7 +54,8 @@ def test_the_tutorial_stands_trots_turns_and_walks_another_robot(executed):
     stand = re.search(r"fell: False; body height ([0-9.]+) m \(standing height ([0-9.]+) m\)", text)
     assert stand is not None, text[:3000]
     assert float(stand.group(1)) == pytest.approx(float(stand.group(2)), abs=0.02)
-    assert re.search(r"fell: False; x 0\.[0-9]+ m; MPC median", text)
+    trot = re.search(r"fell: False; x (-?[0-9.]+) m; MPC median", text)
+    assert trot is not None and float(trot.group(1)) > 0.05
     turned = re.search(r"heading turned ([-0-9.]+) rad", text)
     assert turned is not None and 0.2 < float(turned.group(1)) < 1.0
     # the Go1's own gains, not the Cheetah 3's

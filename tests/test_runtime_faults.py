@@ -3,6 +3,7 @@ solution) falls back to the shifted plan and is counted, a non-finite state
 or plan never reaches the motors, Ctrl-C keeps what was recorded, a fall
 ends the run early with fell: true."""
 
+import contextlib
 import json
 
 import numpy as np
@@ -50,15 +51,16 @@ def test_failed_qps_fall_back_and_are_counted():
 def test_ctrl_c_keeps_the_recording(tmp_path, monkeypatch, capsys):
     import cheetah3.diagrams.cli as cli
 
-    def interrupting_printer(stream):
-        def progress(t, duration):
+    @contextlib.contextmanager
+    def interrupting_progress(duration, description="simulating", enabled=True):
+        def show(t):
             if t >= 1.0:
                 raise KeyboardInterrupt
 
-        return progress
+        yield show
 
-    monkeypatch.setattr(cli, "_progress_printer", interrupting_printer)
-    assert cli.main(["simulate", str(SCENARIOS_DIR / "trot.yaml"), "--out", str(tmp_path)]) == 0
+    monkeypatch.setattr(cli, "simulation_progress", interrupting_progress)
+    assert cli.main(["simulate", str(SCENARIOS_DIR / "trot.yaml"), "--out", str(tmp_path)]) == 130
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["interrupted"] is True and metrics["duration"] == pytest.approx(1.0)
     assert (tmp_path / "run.rrd").stat().st_size > 10_000
