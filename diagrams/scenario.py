@@ -220,8 +220,11 @@ class Scenario:
         them. `fields` set the scenario's other fields (duration, commands,
         terrain, ...) over those defaults, and the result is validated as a
         file is; ScenarioError (one line) naming the field otherwise.
-        `Scenario(robot="go1")` alone keeps the Cheetah 3's defaults: build
-        scenarios for another robot here."""
+        `Scenario(robot="go1", ...)` takes the robot's defaults too
+        (__post_init__) but checks nothing; this is the scenario a file
+        with the same fields gives, the Cheetah 3's included (whose robot
+        file's gear ratios differ from the class defaults' in the 11th
+        digit)."""
         try:
             resolved = resolve_robot(robot) if isinstance(robot, str) else robot
         except RobotFileError as error:
