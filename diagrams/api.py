@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from cheetah3.diagrams.metrics import body_motion, compute_metrics
 from cheetah3.diagrams.progress import simulation_progress
-from cheetah3.diagrams.runner import ScenarioRun, build_diagram, run_diagram
+from cheetah3.diagrams.runner import ScenarioRun, build_diagram, run_diagram, scheduled_operator
 from cheetah3.diagrams.scenario import Disturbance, Payload, Scenario, ScenarioError, load_scenario
 from cheetah3.diagrams.terrain import Terrain
 
@@ -150,7 +150,7 @@ def add_controller_to_plant(builder, scenario: Scenario, plant, model_instance, 
     torques back to its measured_torques (ideal motors: put an actuator
     model between them to have one). The controller then plans from the
     plant's true state (no estimator). `operator`: who commands (default
-    the scenario's schedule of commands, OperatorCommandSource). Returns the
+    the scenario's schedule of commands, diagrams.runner.scheduled_operator). Returns the
     LocomotionController (its `diagram` holds the ports documented in
     diagrams.controller). The plant's time step should divide
     scenario.controller.leg_control_period."""
@@ -158,18 +158,11 @@ def add_controller_to_plant(builder, scenario: Scenario, plant, model_instance, 
     from cheetah3.diagrams.simulated_robot import permutation_matrix, state_permutation
     from pydrake.systems.primitives import MatrixGain
 
-    from cheetah3.controller.operator_command import OperatorCommandSource
     from cheetah3.robot.robot_description import NUM_JOINTS
 
     description = scenario.robot_description()
     if operator is None:
-        operator = OperatorCommandSource(
-            scenario.commands,
-            scenario.nominal_body_height,
-            scenario.command_limits,
-            scenario.initial_body_height,
-            scenario.gait_library(),
-        )
+        operator = scheduled_operator(scenario)
     controller = make_locomotion_controller(description, scenario.controller, operator, scenario.actuators)
     control = builder.AddNamedSystem("controller", controller.diagram)
     state_rows, _, actuation_rows = state_permutation(plant, model_instance)

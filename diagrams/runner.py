@@ -123,6 +123,18 @@ class RunDiagram:
             self.rerun_streamer.close()
 
 
+def scheduled_operator(scenario: Scenario) -> OperatorCommandSource:
+    """The operator of the scenario's schedule of commands, rate-limited by
+    its command_limits, on its robot's gaits."""
+    return OperatorCommandSource(
+        scenario.commands,
+        scenario.nominal_body_height,
+        scenario.command_limits,
+        scenario.initial_body_height,
+        scenario.gait_library(),
+    )
+
+
 def build_diagram(
     scenario: Scenario,
     hardware: bool = False,
@@ -145,13 +157,7 @@ def build_diagram(
     builder = DiagramBuilder()
     robot = builder.AddNamedSystem("station", station.diagram)
     if operator is None:
-        operator = OperatorCommandSource(
-            scenario.commands,
-            scenario.nominal_body_height,
-            scenario.command_limits,
-            scenario.initial_body_height,
-            scenario.gait_library(),
-        )
+        operator = scheduled_operator(scenario)
     controller = make_locomotion_controller(
         description,
         scenario.controller,
@@ -406,6 +412,7 @@ __all__ = [
     "recorded_run",
     "run_diagram",
     "run_signals",
+    "scheduled_operator",
     "start_simulator",
     "RunDiagram",
     "ScenarioRun",
