@@ -74,6 +74,10 @@ def test_a_setting_is_the_same_as_the_value_written_in_the_file(tmp_path):
     assert load_scenario(TROT, ["commands.1.vx=0.8"]).commands[1].vx == 0.8
     one = load_scenario(TROT, ["commands=[{gait: pace, vx: 0.3}]"]).commands
     assert [(c.gait, c.vx) for c in one] == [("pace", 0.3)]
+    # the robot too, with its defaults, as `robot: go1` in the file
+    go1 = load_scenario(TROT, ["robot=go1"])
+    assert go1.controller.stance.foot_damping == pytest.approx(14.04, abs=0.01)
+    assert go1.controller == load_scenario(SCENARIOS_DIR / "robots" / "go1.yaml").controller
 
 
 @pytest.mark.parametrize(
