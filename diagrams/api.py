@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from cheetah3.diagrams.metrics import body_motion, compute_metrics
@@ -35,6 +36,15 @@ from cheetah3.package_data import scenario_path, shipped_scenarios
 from cheetah3.robot.robot_description import LEG_NAMES, RobotDescription
 from cheetah3.robot.robot_file import robot_names
 from cheetah3.robot.robot_state import POSITION
+
+if TYPE_CHECKING:
+    from cheetah3.diagrams.controller import LocomotionController
+    from pydrake.geometry import Meshcat
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.tree import ModelInstanceIndex
+    from pydrake.systems.framework import DiagramBuilder
+
+    from cheetah3.controller.operator_input import OperatorInput
 
 
 def robots() -> list[str]:
@@ -122,7 +132,9 @@ class Simulation:
         return write_plots(self.run, out)
 
 
-def simulate(scenario: Scenario, meshcat=None, real_time: bool = False, progress: bool = False) -> Simulation:
+def simulate(
+    scenario: Scenario, meshcat: Meshcat | None = None, real_time: bool = False, progress: bool = False
+) -> Simulation:
     """Runs `scenario` (on its physics engine) and returns the Simulation.
     `meshcat`: a pydrake Meshcat to draw the run in (pydrake.geometry.
     StartMeshcat()); `real_time`: paced at the wall clock's rate; `progress`:
@@ -138,7 +150,13 @@ def simulate(scenario: Scenario, meshcat=None, real_time: bool = False, progress
     return Simulation(scenario, run.description, record)
 
 
-def add_controller_to_plant(builder, scenario: Scenario, plant, model_instance, operator=None):
+def add_controller_to_plant(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    plant: MultibodyPlant,
+    model_instance: ModelInstanceIndex,
+    operator: OperatorInput | None = None,
+) -> LocomotionController:
     """Adds the locomotion controller (diagrams.controller, configured by
     `scenario.controller` and `scenario.actuators`) to `builder` for one's
     own finalized MultibodyPlant `plant` whose `model_instance` is the
