@@ -126,6 +126,18 @@ class RunDiagram:
             self.rerun_streamer.close()
 
 
+def scheduled_operator(scenario: Scenario) -> OperatorCommandSource:
+    """The operator of the scenario's schedule of commands, rate-limited by
+    its command_limits, on its robot's gaits."""
+    return OperatorCommandSource(
+        scenario.commands,
+        scenario.nominal_body_height,
+        scenario.command_limits,
+        scenario.initial_body_height,
+        scenario.gait_library(),
+    )
+
+
 def build_diagram(
     scenario: Scenario,
     hardware: bool = False,
@@ -148,13 +160,7 @@ def build_diagram(
     builder = DiagramBuilder()
     robot = builder.AddNamedSystem("station", station.diagram)
     if operator is None:
-        operator = OperatorCommandSource(
-            scenario.commands,
-            scenario.nominal_body_height,
-            scenario.command_limits,
-            scenario.initial_body_height,
-            scenario.gait_library(),
-        )
+        operator = scheduled_operator(scenario)
     if hardware and scenario.controller.mpc.planner == "in_loop":
         LOGGER.warning(
             "controller.mpc.planner is in_loop: the control loop waits for every MPC solve "
@@ -413,6 +419,7 @@ __all__ = [
     "recorded_run",
     "run_diagram",
     "run_signals",
+    "scheduled_operator",
     "start_simulator",
     "RunDiagram",
     "ScenarioRun",

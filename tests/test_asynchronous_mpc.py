@@ -68,8 +68,9 @@ def planner(trot_inputs):
 def _fixed_context(system, inputs: dict, time: float):
     """A context of the MPC `system` with the recorded inputs and its plan in use."""
     context = system.CreateDefaultContext()
-    for name in INPUTS + (("command",) if system.HasInputPort("command") else ()):
-        system.GetInputPort(name).FixValue(context, inputs[name])
+    for name in INPUTS + ("command",):
+        if system.HasInputPort(name):  # the reference and footholds are ConvexMpc's only
+            system.GetInputPort(name).FixValue(context, inputs[name])
     context.get_mutable_discrete_state(system.state_group("plan")).SetFromVector(inputs["plan"])
     context.SetTime(time)
     return context
