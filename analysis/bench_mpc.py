@@ -1,23 +1,36 @@
-"""MPC update time over problems recorded from closed-loop runs.
+"""MPC update time over problems recorded from closed-loop runs, before and
+after the interior solve, back to back.
 
-For each gait (trot, bound, gallop) and horizon (10, 16), runs the gait's
-scenario and records every force-planning problem the ConvexMpc solved
-(analysis/mpc_problems.py). It prints two distributions (median, p99, max):
+For each gait (trot, bound, gallop, and the Mini Cheetah's standing plans of
+240 forces) and horizon (10, 16; the Mini Cheetah its own 20), runs the
+gait's scenario and records every force-planning problem the ConvexMpc
+solved (analysis/mpc_problems.py). It prints distributions (median, p99,
+max, in ms):
 
 - closed loop: the whole periodic update as it ran in the simulation
-  (inputs, the reference included, leg kinematics, model matrices,
-  condensing, coefficient updates, solve), default solver (OSQP);
+  (inputs, the reference included, leg kinematics, condensing, solve);
 - replay: the MPC's own computation (the reference from ReferenceTrajectory's
-  recorded inputs, model matrices, condensing, coefficient updates, solve)
-  re-run on the recorded problems with each solver, for the
-  persistent planner and for a baseline that rebuilds its program from
-  scratch every update, with the ratio of their medians, so that the figure
-  holds on a noisy machine.
+  recorded inputs, then CondensedForcePlanner.solve: condensing in the core,
+  the interior solve, the program's solve where a constraint binds) re-run
+  on the recorded problems, for each solver, in alternating passes of
+  `before` (every plan from the MathematicalProgram's solver, as the
+  planner did before the interior solve) and `after` (the interior first),
+  with the ratio of their medians, and the share of plans the interior
+  solved.
 
-  .venv/bin/python analysis/bench_mpc.py [--gaits trot bound gallop] [--horizons 10 16]
+Before and after it prints the machine's phase (the seconds that
+`python -c "sum(range(3*10**7))"` takes) and its load average: the machine
+is shared, so compare the ratios, and medians over many solves.
+
+  .venv/bin/python analysis/bench_mpc.py [--gaits trot bound gallop mini_cheetah_stand] [--horizons 10 16]
 """
 
+from __future__ import annotations
+
 import argparse
+import os
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -26,62 +39,89 @@ from analysis.mpc_problems import GAIT_RUNS, RecordedProblems, record_problems
 from cheetah3.controller_config import SOLVERS, MpcConfig
 from cheetah3.mpc.force_planner import CondensedForcePlanner
 
+OWN_HORIZON = ("mini_cheetah_stand",)  # gaits benchmarked at their scenario's own horizon
 
-def replay_times(problems: RecordedProblems, solver: str, repeats: int) -> tuple[np.ndarray, np.ndarray]:
-    """Update times (ms) over the recorded problems: the reference from
-    ReferenceTrajectory's recorded inputs, then the planner's solve. Returns
-    (persistent, rebuilt), pooled over `repeats` passes of each, alternating,
-    so that both see the machine in the same state."""
+
+def machine_phase() -> str:
+    """The machine's phase: the wall time of sum(range(3e7)) in a fresh
+    interpreter, and the load average over 1 minute."""
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "sum(range(3*10**7))"], check=True)
+    return f"phase {time.perf_counter() - start:.2f} s (sum(range(3*10**7))), load {os.getloadavg()[0]:.2f}"
+
+
+def replay_times(problems: RecordedProblems, solver: str, repeats: int) -> dict[str, np.ndarray]:
+    """Update times (ms) over the recorded problems, the reference from
+    ReferenceTrajectory's recorded inputs, then the planner's solve, each
+    problem warm-started from the plan before it: "before" (every plan from
+    the solver) and "after" (the interior first), pooled over `repeats`
+    alternating passes of each so that both see the machine in the same
+    state; also "interior", 1 where the after planner's plan was the
+    interior solution."""
     config = MpcConfig(horizon=problems.horizon, solver=solver, **problems.weights)
-    persistent, rebuilt = [], []
+    planners = {
+        "before": CondensedForcePlanner(config, *problems.body, interior_first=False),
+        "after": CondensedForcePlanner(config, *problems.body),
+    }
+    times: dict[str, list] = {"before": [], "after": [], "interior": []}
     for _ in range(repeats):
-        for times, rebuild in ((rebuilt, True), (persistent, False)):
-            planner = CondensedForcePlanner(config, *problems.body, prebuild=not rebuild)
+        for label, planner in planners.items():
             previous = None
             for index in range(len(problems)):
                 x0, recorded_reference, *rest = problems.arguments(index)
                 start = time.perf_counter()
                 reference = problems.recompute_reference(index)
-                if rebuild:
-                    planner = CondensedForcePlanner(config, *problems.body, prebuild=False)
-                previous = planner.solve(
+                plan = planner.solve(
                     x0,
                     reference,
                     *rest,
                     previous_forces=previous,
                     steps_since_last_solve=problems.warm_start_shift(index),
-                ).forces
-                times.append(time.perf_counter() - start)
+                )
+                times[label].append(time.perf_counter() - start)
+                previous = plan.forces
+                if label == "after":
+                    times["interior"].append(float(plan.interior))
                 np.testing.assert_allclose(reference, recorded_reference, atol=1e-9)
-    return np.array(persistent) * 1e3, np.array(rebuilt) * 1e3
+    return {label: np.array(values) * (1e3 if label != "interior" else 1.0) for label, values in times.items()}
 
 
 def _row(label: str, times: np.ndarray, baseline: np.ndarray | None = None) -> str:
     ratio = f"{np.median(baseline) / np.median(times):8.2f}x" if baseline is not None else ""
     return (
-        f"  {label:28s} {np.median(times):8.3f} {np.percentile(times, 99):8.3f} {np.max(times):8.3f} "
+        f"  {label:30s} {np.median(times):8.3f} {np.percentile(times, 99):8.3f} {np.max(times):8.3f} "
         f"{len(times):6d} {ratio}"
     )
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--gaits", nargs="+", default=list(GAIT_RUNS), choices=list(GAIT_RUNS))
     parser.add_argument("--horizons", nargs="+", type=int, default=[10, 16])
-    parser.add_argument("--repeats", type=int, default=3, help="replay passes over the recorded problems")
-    args = parser.parse_args()
-    print(f"  {'':28s} {'median':>8} {'p99':>8} {'max':>8} {'count':>6} {'speed-up':>9}   (ms)")
+    parser.add_argument("--repeats", type=int, default=10, help="replay passes over the recorded problems")
+    parser.add_argument("--seconds", type=float, default=None, help="seconds of each run (default: the gait's)")
+    parser.add_argument("--solvers", nargs="+", default=list(SOLVERS), choices=list(SOLVERS))
+    args = parser.parse_args(argv)
+    print(f"before: {machine_phase()}")
+    print(f"  {'':30s} {'median':>8} {'p99':>8} {'max':>8} {'count':>6} {'speed-up':>9}   (ms)")
     for gait in args.gaits:
-        for horizon in args.horizons:
-            problems, run = record_problems(gait, horizon)
+        for horizon in [None] if gait in OWN_HORIZON else args.horizons:
+            problems, run = record_problems(gait, horizon, seconds=args.seconds)
             fell = f" (fell at {run.time_of_fall:.1f} s)" if run.fell else ""
-            print(f"{gait}, horizon {horizon}: {len(problems)} problems from {GAIT_RUNS[gait][0]}{fell}")
-            records = [r for r in run.mpc_records if r.time >= 1.0]
+            forces = int(np.median([problems.contact_schedule[i].sum() * 3 for i in range(len(problems))]))
+            print(
+                f"{gait}, horizon {problems.horizon}: {len(problems)} problems from {GAIT_RUNS[gait][0]}{fell}, "
+                f"median {forces} forces"
+            )
+            start = GAIT_RUNS[gait][2]
+            records = [r for r in run.mpc_records if r.time >= start]
             print(_row("closed loop, whole update", np.array([r.update_time for r in records]) * 1e3))
-            for solver in SOLVERS:
-                persistent, baseline = replay_times(problems, solver, args.repeats)
-                print(_row(f"replay {solver}, rebuilt", baseline, baseline))
-                print(_row(f"replay {solver}, persistent", persistent, baseline))
+            for solver in args.solvers:
+                times = replay_times(problems, solver, args.repeats)
+                print(_row(f"replay {solver}, before", times["before"], times["before"]))
+                print(_row(f"replay {solver}, after", times["after"], times["before"]))
+                print(f"  {'':30s} (after: {100 * times['interior'].mean():.0f} % of plans solved in the interior)")
+    print(f"after: {machine_phase()}")
 
 
 if __name__ == "__main__":

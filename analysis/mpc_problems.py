@@ -13,6 +13,8 @@ fixture file leaves those out.
 """
 
 import dataclasses
+import inspect
+import math
 import pathlib
 
 import numpy as np
@@ -25,8 +27,15 @@ from cheetah3.mpc.reference_trajectory import reference_trajectory
 from cheetah3.signals import OperatorCommandVector
 
 FIXTURE = pathlib.Path(__file__).resolve().parents[1] / "tests" / "data" / "mpc_problems.npz"
-# gait -> (scenario, seconds of it to record): the run reaches the gait and its speed
-GAIT_RUNS = {"trot": ("trot.yaml", 4.0), "bound": ("bound.yaml", 3.0), "gallop": ("gallop.yaml", 5.0)}
+# gait -> (scenario, seconds of it to run, from when to record): the run reaches the gait and its speed;
+# the Mini Cheetah's standing plans (its scaled controller's horizon of 20: 240 forces) before it trots
+GAIT_RUNS = {
+    "trot": ("trot.yaml", 4.0, 1.0),
+    "bound": ("bound.yaml", 3.0, 1.0),
+    "gallop": ("gallop.yaml", 5.0, 1.0),
+    "mini_cheetah_stand": ("robots/mini_cheetah.yaml", 0.45, 0.1),
+}
+FIXTURE_GAITS = ("trot", "bound", "gallop")  # the problem sets of tests/data/mpc_problems.npz
 MPC_FIELDS = ("state_weights", "force_weight", "mu", "f_min", "f_max")
 FIELDS = ("x0", "reference", "contact_schedule", "foot_positions_relative", "dt", "shift", "forces")
 
@@ -49,7 +58,8 @@ class RecordedProblems:
     # force_weight, mu, f_min, f_max)
     weights: dict
     # ReferenceTrajectory's inputs: command (4) and ground height, CoM height
-    # offset and the two ground slopes (4); absent in the fixture
+    # offset, the two ground slopes and the held heading (5, the heading NaN
+    # where none was held); absent in the fixture
     command: np.ndarray | None = None
     ground: np.ndarray | None = None
 
@@ -74,8 +84,9 @@ class RecordedProblems:
 
     def recompute_reference(self, index: int) -> np.ndarray:
         """Recomputes the reference of one problem from ReferenceTrajectory's
-        recorded inputs (what the MPC update evaluates first)."""
-        height, offset, slope_x, slope_y = self.ground[index]
+        recorded inputs (what the MPC update evaluates first), over the
+        problem's steps (a gait's own horizon may be shorter)."""
+        height, offset, slope_x, slope_y, heading = self.ground[index]
         return reference_trajectory(
             self.x0[index],
             OperatorCommandVector(self.command[index]),
@@ -84,17 +95,26 @@ class RecordedProblems:
             ground_height=height,
             com_height_offset=offset,
             ground_slope=(slope_x, slope_y),
-        )
+            heading=None if math.isnan(heading) else float(heading),
+        )[: len(self.reference[index])]
 
 
-def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, start: float = 1.0):
-    """Runs the gait's scenario with the given horizon and records every MPC
-    problem after `start` seconds; returns the RecordedProblems and the
-    ScenarioRun (its `mpc_records` hold the closed-loop update times)."""
-    scenario_file, default_seconds = GAIT_RUNS[gait]
+def record_problems(
+    gait: str, horizon: int | None = 10, seconds: float | None = None, start: float | None = None
+) -> tuple[RecordedProblems, object]:
+    """Runs the gait's scenario (GAIT_RUNS) for `seconds` (None: its own)
+    with the given MPC horizon (None: the scenario's) and records every MPC
+    problem from `start` seconds (None: the gait's); returns the
+    RecordedProblems and the ScenarioRun (its `mpc_records` hold the
+    closed-loop update times)."""
+    if gait not in GAIT_RUNS:
+        raise ValueError(f"record_problems: unknown gait {gait!r} (one of {', '.join(GAIT_RUNS)})")
+    scenario_file, default_seconds, default_start = GAIT_RUNS[gait]
+    start = default_start if start is None else start
     scenario = load_scenario(SCENARIOS_DIR / scenario_file)
     scenario.duration = default_seconds if seconds is None else seconds
-    scenario.controller.mpc.horizon = horizon
+    if horizon is not None:
+        scenario.controller.mpc.horizon = horizon
     simulation = build_diagram(scenario)
     planner = simulation.controller.mpc.planner
     mpc = simulation.controller.mpc
@@ -109,9 +129,16 @@ def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, 
         update_time[0] = context.get_time()
         return update_plan(context, discrete_state, regular)
 
-    def recording_reference(x0, command, dt, horizon, ground_height, com_height_offset, ground_slope):
-        last_reference_inputs[:] = [command.value().copy(), [ground_height, com_height_offset, *ground_slope]]
-        return reference_trajectory(x0, command, dt, horizon, ground_height, com_height_offset, ground_slope)
+    signature = inspect.signature(reference_trajectory)
+
+    def recording_reference(*args, **kwargs):
+        given = signature.bind(*args, **kwargs)
+        given.apply_defaults()
+        inputs = given.arguments
+        heading = math.nan if inputs["heading"] is None else inputs["heading"]
+        ground = [inputs["ground_height"], inputs["com_height_offset"], *inputs["ground_slope"], heading]
+        last_reference_inputs[:] = [inputs["command"].value().copy(), ground]
+        return reference_trajectory(*args, **kwargs)
 
     def recording_solve(
         x0,
@@ -144,7 +171,7 @@ def record_problems(gait: str, horizon: int = 10, seconds: float | None = None, 
     config = planner.config
     weights = {name: getattr(config, name) for name in MPC_FIELDS}
     body = (body.mass, np.asarray(body.inertia), body.gravity)
-    problems = RecordedProblems(gait, horizon, **stacked, body=body, weights=weights)
+    problems = RecordedProblems(gait, config.horizon, **stacked, body=body, weights=weights)
     return problems, run
 
 
@@ -177,7 +204,7 @@ def load_fixture(path: pathlib.Path = FIXTURE) -> list[RecordedProblems]:
 
 
 def main() -> None:
-    sets = [record_problems(gait, horizon)[0] for gait in GAIT_RUNS for horizon in (10, 16)]
+    sets = [record_problems(gait, horizon)[0] for gait in FIXTURE_GAITS for horizon in (10, 16)]
     save_fixture(sets, every=4)
     for problems in sets:
         print(f"{problems.gait:>7} horizon {problems.horizon:2d}: {len(problems)} problems recorded")

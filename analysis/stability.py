@@ -48,6 +48,7 @@ from cheetah3.linearization.single_rigid_body_system import rotation_from_euler_
 from cheetah3.linearization.standing_controller import single_rigid_body_state  # noqa: E402
 from cheetah3.mpc import single_rigid_body as srb  # noqa: E402
 from cheetah3.mpc.lumped_body import LumpedBody  # noqa: E402
+from cheetah3.mpc.plan_update import horizon_foot_positions  # noqa: E402
 from cheetah3.mpc.reference_trajectory import reference_trajectory  # noqa: E402
 from cheetah3.robot.leg_kinematics import LegKinematics  # noqa: E402
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES, RobotDescription  # noqa: E402
@@ -64,9 +65,7 @@ def closed_loop_radius(model: LumpedBody, plant: LumpedBody, feet: np.ndarray, d
     """Spectral radius of the plant under the MPC law designed on `model`."""
     config = MpcConfig(horizon=horizon)
     law = interior_feedback(config, model.mass, model.inertia, feet, np.ones((horizon, 4)), dt)
-    A_c = srb.continuous_state_matrix(0.0)
-    B_c = srb.continuous_input_matrix(0.0, feet, plant.mass, plant.inertia)
-    A, B = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
+    A, B = srb.model(0.0, feet, plant.mass, plant.inertia, dt)
     keep = [i for i in range(srb.STATE_SIZE) if i not in NEUTRAL_STATES]
     closed = (A - B @ law.K)[np.ix_(keep, keep)]
     return float(np.max(np.abs(np.linalg.eigvals(closed))))
@@ -127,12 +126,15 @@ def flip_boundary(
 class MpcLaw:
     """The MPC's unconstrained law as the simulation diagram evaluates it,
     on the state x of the analysis plant (RPY base, 36): the single rigid
-    body state from x, the feet from the CoM r_i(x) = p_foot,i(q) - p_com(q)
-    (world frame, the planted feet where the plant has them), and the
+    body state from x, the feet's lever arms as ForcePlanUpdate gives them
+    (plan_update.horizon_foot_positions: from the CoM of each step, the
+    present one and then the reference's, to the feet p_foot,i(q), world
+    frame, the planted feet where the plant has them), and the
     reference of Sec. IV-B (cheetah3.mpc.reference_trajectory: standing,
     its x and y the measured ones, its heading the held one: the settled
     yaw, or with max_heading_error 0 the measured yaw), solved without
-    active constraints (cheetah3.linearization.interior_feedback, its frame turned by
+    active constraints (cheetah3.linearization.interior_feedback: the core's
+    condensed cost and gradient maps, the MPC's own, its frame turned by
     that heading). With fixed feet and a fixed reference the law would be
     linear in the body state; here the forces also move with r_i and with
     the reference: a body shifted over its planted feet gets the forces
@@ -155,14 +157,17 @@ class MpcLaw:
         x0 = single_rigid_body_state(x, plant.num_positions(), self._body.center_of_mass)
         world = plant.world_frame()
         feet = np.array([plant.CalcPointsPositions(context, foot, np.zeros(3), world)[:, 0] for foot in self._feet])
-        relative = feet - x0[3:6]
         dt = step_ms / 1e3
-        rotation = rotation_from_euler_angles(*x0[0:3])
+        rotation = rotation_from_euler_angles(*x0[srb.ORIENTATION])
         command = OperatorCommandVector.of(body_height=self._body_height)
-        heading = float(x0[2] if config.max_heading_error == 0.0 else self.settled_state[2])
+        yaw = srb.ORIENTATION.start + 2
+        heading = float(x0[yaw] if config.max_heading_error == 0.0 else self.settled_state[yaw])
         com_height = float((rotation @ self._body.center_of_mass)[2])
         reference = reference_trajectory(x0, command, dt, config.horizon, com_height_offset=com_height, heading=heading)
         schedule = np.ones((config.horizon, 4))
+        # the feet's lever arms as ForcePlanUpdate gives them: from the CoM of each step
+        com_positions = np.vstack([x0[srb.COM_POSITION], reference[:-1, srb.COM_POSITION]])
+        relative = horizon_foot_positions(feet, feet, schedule, com_positions)
         body = self._body
         law = interior_feedback(config, body.mass, body.inertia, relative, schedule, dt, yaw=heading, step=step)
         return -law.K @ x0 + law.K_ref @ reference.ravel()

@@ -1,8 +1,13 @@
-"""The condensed prediction (eq. 27) and cost (eq. 28-32)."""
+"""The condensed prediction (eq. 27) and cost (eq. 28-32): the Python
+transcription (tests/mpc_oracle.py) against a rollout and the objective, and
+the core's (cheetah3.mpc.condensed_qp, which the planner and the analyses
+call) against the transcription."""
 
 import numpy as np
 
-from cheetah3.mpc.condensed_qp import condensed_cost, condensed_prediction, stance_columns
+from cheetah3.mpc import condensed_qp as core_qp
+from cheetah3.mpc.condensed_qp import stance_columns
+from tests.mpc_oracle import condensed_cost, condensed_prediction
 
 
 def _random_system(rng, n=13, m=12, k=6):
@@ -68,6 +73,7 @@ def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng)
     heading frame of A_c's yaw."""
     from cheetah3 import _core
     from cheetah3.mpc import single_rigid_body as srb
+    from tests import mpc_oracle as oracle
 
     k, mass, scale = 10, 43.0, 100.0
     inertia_inverse = np.linalg.inv(np.diag([0.41, 2.1, 2.1]))
@@ -82,10 +88,13 @@ def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng)
         columns = stance_columns(schedule)
         dt = 0.033
         state_yaw = float(yaws.mean())
-        A_c = srb.continuous_state_matrix(state_yaw)
-        B_c = srb.continuous_input_matrices(yaws, feet, mass, inertia_inverse)
-        A_d, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
+        A_c = oracle.continuous_state_matrix(state_yaw)
+        B_c = oracle.continuous_input_matrices(yaws, feet, mass, inertia_inverse)
+        A_d, B_steps = oracle.zero_order_hold_nilpotent(A_c, B_c, dt)
         A_qp, B_qp = condensed_prediction(A_d, B_steps, columns)
+        core_A_qp, core_B_qp = core_qp.condensed_prediction(yaws, feet, columns, mass, inertia_inverse, dt, scale)
+        np.testing.assert_allclose(core_A_qp, A_qp, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(core_B_qp, scale * B_qp, rtol=1e-11, atol=1e-12 * np.abs(B_qp).max())
         H, g = condensed_cost(
             A_qp,
             scale * B_qp,
@@ -101,6 +110,29 @@ def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng)
         np.testing.assert_allclose(core_H, H, rtol=1e-9, atol=1e-9 * np.abs(H).max())
         np.testing.assert_allclose(core_g, g, rtol=1e-9, atol=1e-9 * np.abs(g).max())
         assert len(columns) > 20
+        # the gradient is linear in the state and the reference: its maps
+        G_x, G_ref = core_qp.condensed_gradient_maps(yaws, feet, columns, mass, inertia_inverse, dt, weights, scale)
+        np.testing.assert_allclose(G_x @ x0 + G_ref @ reference.ravel(), g, rtol=1e-9, atol=1e-9 * np.abs(g).max())
+
+
+def test_the_interior_minimizer_solves_the_qp_where_no_constraint_binds(rng):
+    """U = -H^-1 g, and whether it lies in the friction pyramid: inside, it
+    is the solution; a force beyond a bound, outside."""
+    from cheetah3 import _core
+
+    root = rng.normal(size=(12, 12))
+    H = root @ root.T + 12 * np.eye(12)
+    U = np.tile([0.1, -0.2, 2.0], 4)
+    g = -H @ U
+    solution, inside = _core.interior_minimizer(H, g, 0.6, 0.1, 5.0)
+    np.testing.assert_allclose(solution, U, rtol=1e-12)
+    assert inside
+    for index, value in ((2, 5.5), (2, 0.05), (0, 1.3), (4, -1.3)):  # f_z above, below; |f_x|, |f_y| > mu f_z
+        beyond = U.copy()
+        beyond[index] = value
+        assert not _core.interior_minimizer(H, -H @ beyond, 0.6, 0.1, 5.0)[1]
+    assert not _core.interior_minimizer(-H, g, 0.6, 0.1, 5.0)[1]  # not positive definite
+    assert not _core.interior_minimizer(H, np.full(12, np.nan), 0.6, 0.1, 5.0)[1]
 
 
 def test_the_cores_cost_is_the_same_whichever_way_the_robot_faces(rng):

@@ -62,6 +62,7 @@ def test_friction_pyramid_binds_when_the_reference_asks_for_too_much():
     x0, reference, feet = _problem(config, OperatorCommandVector.of(vx=5.0, body_height=0.45))
     plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet, DT)
     first = plan.forces[0]
+    assert not plan.interior  # a bound is active: the program's solver
     # the planner pushes forward as hard as the pyramid allows
     np.testing.assert_allclose(first[:, 0], config.mu * first[:, 2], rtol=1e-3)
     assert satisfies_friction_pyramid(plan.forces.reshape(-1, 3), config.mu, config.f_min, config.f_max, 1e-4)
@@ -69,7 +70,7 @@ def test_friction_pyramid_binds_when_the_reference_asks_for_too_much():
 
 def test_programs_are_built_once_and_updated_in_place():
     config = MpcConfig()
-    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY, interior_first=False)  # every plan a program's
     # one program per number of stance foot-steps, all built up front
     assert sorted(planner._programs) == list(range(3, 3 * 4 * config.horizon + 1, 3))
     built = dict(planner._programs)
@@ -84,6 +85,35 @@ def test_programs_are_built_once_and_updated_in_place():
     assert planner._programs == built and planner._programs[60] is program
     assert not np.allclose(program.cost.evaluator().b(), 0.0)
     np.testing.assert_allclose(program.cost.evaluator().Q(), hessian_before)  # same contact, same H
+
+
+@pytest.mark.parametrize("solver", ["osqp", "clarabel"])
+def test_the_interior_plan_is_the_solvers_plan_where_no_constraint_binds(solver):
+    """The unconstrained minimiser, where it lies within the constraints,
+    is the QP's solution: what the program's solver finds, to its
+    tolerance, at no higher cost; with a bound active the plan is the
+    solver's."""
+    config = MpcConfig(solver=solver)
+    interior = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY, prebuild=False)
+    iterated = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY, prebuild=False, interior_first=False)
+    x0 = srb.srb_state([0.02, -0.03, 0.1], [0, 0, 0.43], [0.1, 0.2, 0], [0.3, 0.1, 0.05], GRAVITY)
+    x0, reference, feet = _problem(config, OperatorCommandVector.of(vx=0.3, body_height=0.45), x0)
+    trot = np.array([[1, 0, 0, 1]] * 5 + [[0, 1, 1, 0]] * 5, dtype=float)
+    for schedule in (trot, np.ones((config.horizon, 4))):
+        exact = interior.solve(x0, reference, schedule, feet, DT)
+        solved = iterated.solve(x0, reference, schedule, feet, DT)
+        assert exact.interior and not solved.interior
+        assert exact.status == solved.status == SolveStatus.SOLVED
+        np.testing.assert_allclose(exact.forces, solved.forces, atol=0.05)  # N, of forces to 300 N
+        arguments = (x0, reference, schedule, feet, DT)
+        assert interior.objective(*arguments, exact.forces) <= interior.objective(*arguments, solved.forces) + 1e-9
+    # an f_max below the weight's share: the bound binds and the solver plans
+    config = dataclasses.replace(config, f_max=80.0)
+    plan = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY, prebuild=False).solve(
+        x0, reference, np.ones((config.horizon, 4)), feet, DT
+    )
+    assert not plan.interior and plan.status == SolveStatus.SOLVED
+    assert plan.forces[:, :, 2].max() == pytest.approx(80.0, abs=0.05)
 
 
 def test_no_stance_foot_gives_zero_forces():
@@ -144,7 +174,7 @@ def test_a_solver_that_gives_up_leaves_the_warm_start_as_a_failed_plan():
     not an error out of the control loop (which on a robot would end the
     run without the damped stop)."""
     config = MpcConfig()
-    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY)
+    planner = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY, interior_first=False)  # every plan a program's
     x0, reference, feet = _problem(config)
     schedule = np.ones((config.horizon, 4))
     solved = planner.solve(x0, reference, schedule, feet, DT)

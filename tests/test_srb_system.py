@@ -27,8 +27,8 @@ def test_standing_is_an_equilibrium_and_linearises_to_the_paper_model():
     system, context = _standing(yaw)
     np.testing.assert_allclose(system.EvalTimeDerivatives(context).CopyToVector(), 0.0, atol=1e-12)
     linear = Linearize(system, context)
-    A_paper = srb.continuous_state_matrix(yaw)[:12, :12]
-    B_paper = srb.continuous_input_matrix(yaw, FEET, MASS, INERTIA)[:12]
+    A_paper, B_paper = srb.model(yaw, FEET, MASS, INERTIA)
+    A_paper, B_paper = A_paper[:12, :12], B_paper[:12]
     np.testing.assert_allclose(linear.A(), A_paper, atol=1e-12)
     np.testing.assert_allclose(linear.B(), B_paper, atol=1e-12)
 
@@ -53,7 +53,7 @@ def test_linearisation_matches_finite_differences_away_from_level():
         np.testing.assert_allclose(taylor.A()[:, j], (ahead - behind) / (2 * step), rtol=1e-6, atol=1e-6)
     context.SetContinuousState(x)
     # away from level the exact model differs from the paper's approximation
-    assert not np.allclose(taylor.A(), srb.continuous_state_matrix(0.4)[:12, :12], atol=1e-3)
+    assert not np.allclose(taylor.A(), srb.model(0.4, FEET, MASS, INERTIA)[0][:12, :12], atol=1e-3)
 
 
 def test_force_input_model_is_controllable():

@@ -13,11 +13,16 @@ import numpy as np
 
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.mpc.condensed_qp import condensed_prediction, stance_columns
+from cheetah3.mpc.condensed_qp import condensed_cost, condensed_gradient_maps, stance_columns
 
 # Modes the standing MPC leaves alone by design: the gravity state, and x, y
 # and yaw, which Table I does not weigh (only yaw rate and velocity).
-NEUTRAL_STATES = (2, 3, 4, srb.GRAVITY_STATE)
+NEUTRAL_STATES = (
+    srb.ORIENTATION.start + 2,
+    srb.COM_POSITION.start,
+    srb.COM_POSITION.start + 1,
+    srb.GRAVITY_STATE,
+)
 
 
 @dataclasses.dataclass
@@ -64,20 +69,17 @@ def interior_feedback(
     if foot_positions.ndim == 2:
         foot_positions = np.repeat(foot_positions[None], k, axis=0)
     num_feet = foot_positions.shape[1]
-    yaws = np.full(k, yaw)
-    A_c = srb.continuous_state_matrix(yaw)
-    B_c = srb.continuous_input_matrices(yaws, foot_positions, mass, np.linalg.inv(inertia_body))
-    A, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
-    A_qp, B_qp = condensed_prediction(A, B_steps)
+    yaws = np.full(k, float(yaw))
+    inertia_inverse = np.linalg.inv(inertia_body)
     columns = stance_columns(contact_schedule)
-    B_stance = B_qp[:, columns]
-    # L = diag(weights) on each step's state in the heading frame (as ConvexMpc's)
-    frame = np.kron(np.eye(k), srb.heading_frame(yaw))
-    state_weights = np.tile(np.append(config.state_weights, 0.0), k)
-    weighted = (frame @ B_stance).T * state_weights @ frame
-    H = 2.0 * (weighted @ B_stance + config.force_weight * np.eye(len(columns)))
-    solve = np.linalg.solve(H, 2.0 * weighted)
-    first = np.arange(len(columns))[(columns >= 3 * num_feet * step) & (columns < 3 * num_feet * (step + 1))]
-    K = (solve @ A_qp)[first]
-    K_ref = solve[first]
-    return InteriorFeedback(K=K, K_ref=K_ref, A=A, B=B_steps[step][:, columns[first] - 3 * num_feet * step])
+    body = (foot_positions, columns, mass, inertia_inverse, dt)
+    weights = np.append(config.state_weights, 0.0)
+    # the condensed cost and its gradient's maps of the core, the MPC's own
+    # (U = -H^-1 g with g = G_x x0 + G_ref x_ref), L in the heading frame of yaw
+    H, _ = condensed_cost(None, None, yaws, *body, weights, config.force_weight)
+    G_x, G_ref = condensed_gradient_maps(yaws, *body, weights)
+    first = np.flatnonzero((columns >= 3 * num_feet * step) & (columns < 3 * num_feet * (step + 1)))
+    K = np.linalg.solve(H, G_x)[first]
+    K_ref = -np.linalg.solve(H, G_ref)[first]
+    A, B = srb.model(yaw, foot_positions[step], mass, inertia_body, dt)
+    return InteriorFeedback(K=K, K_ref=K_ref, A=A, B=B[:, columns[first] - 3 * num_feet * step])

@@ -16,6 +16,16 @@ the planner is, the decision variables are the forces in units of
 FORCE_SCALE (so that the solver sees coefficients near one), and OSQP runs
 with a small rho and no Ruiz scaling of its own, which brings a warm-started
 trot problem from about 125 ADMM iterations to 20.
+
+Before the program, the interior: H is positive definite, so the cost's
+unconstrained minimiser U = -H^-1 g (one Cholesky factorisation, in the
+core) is the QP's solution whenever it lies within the constraints (the
+KKT conditions hold with every multiplier zero; the QP is strictly convex,
+so its solution is unique, and it is the point the solvers converge to).
+Every recorded trot problem and about two thirds of the bound's and
+gallop's are solved so, exactly, at a fraction of a solver's set-up; a plan
+with a force at a bound of the pyramid (or of the joint torques) goes to
+the MathematicalProgram and its solver (config.solver: OSQP or Clarabel).
 """
 
 from __future__ import annotations
@@ -30,10 +40,10 @@ from cheetah3 import _core
 from cheetah3.config_fields import validate
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.mpc.condensed_qp import condensed_prediction, stance_columns
+from cheetah3.mpc.condensed_qp import NUM_FEET, condensed_cost, condensed_prediction, stance_columns
 from cheetah3.mpc.friction_pyramid import friction_pyramid
 
-NUM_FEET = 4
+YAW = srb.ORIENTATION.start + 2  # the yaw in the single-rigid-body state
 FORCE_SCALE = 100.0  # N per unit of the decision variables
 # OSQP settings (see the module docstring); eps in the scaled units, 1e-3 N
 OSQP_OPTIONS = (
@@ -60,12 +70,15 @@ class SolveStatus:
 @dataclasses.dataclass
 class ForcePlan:
     """forces (k, 4, 3) world-frame GRFs on the robot (N); status; solve_time
-    (s, the whole update: model, condensing, solve); num_variables."""
+    (s, the whole update: model, condensing, solve); num_variables;
+    interior: solved as the cost's unconstrained minimiser (no constraint
+    active), without the solver."""
 
     forces: np.ndarray
     status: int
     solve_time: float
     num_variables: int
+    interior: bool = False
 
 
 @dataclasses.dataclass
@@ -98,15 +111,20 @@ class CondensedForcePlanner:
         inertia_body: np.ndarray,
         gravity: float = 9.81,
         prebuild: bool = True,
+        interior_first: bool = True,
     ):
         """prebuild: build the programs of every size now (else each when
-        first needed)."""
+        first needed). interior_first: try the unconstrained minimiser
+        before the program (the module docstring); False: every plan from
+        the solver (the planner before the interior solve, for the
+        benchmark)."""
         validate(config, "mpc")
         self.config = config
         self.mass = float(mass)
         self.inertia_body = np.asarray(inertia_body, dtype=float)
         self._inertia_body_inverse = np.linalg.inv(self.inertia_body)
         self.gravity = gravity
+        self.interior_first = bool(interior_first)
         self._step_weights = np.append(np.asarray(config.state_weights, dtype=float), 0.0)
         self._state_weights = np.tile(self._step_weights, config.horizon)
         self._solver = OsqpSolver() if config.solver == "osqp" else ClarabelSolver()
@@ -166,12 +184,10 @@ class CondensedForcePlanner:
 
         A_c uses the average yaw of the reference; B_c of step j the yaw and
         foot positions of step j (Sec. IV-C)."""
-        yaws = reference[:, 2]
-        A_c = srb.continuous_state_matrix(float(np.mean(yaws)))
-        B_c = srb.continuous_input_matrices(yaws, foot_positions_relative, self.mass, self._inertia_body_inverse)
-        A_d, B_steps = srb.zero_order_hold_nilpotent(A_c, B_c, dt)
-        powers = srb.transition_powers(A_c, dt, len(reference))
-        return condensed_prediction(A_d, B_steps, columns, powers)
+        k = len(reference)
+        columns = np.arange(3 * NUM_FEET * k) if columns is None else columns
+        yaws = reference[:, YAW]
+        return condensed_prediction(yaws, foot_positions_relative, columns, self.mass, self._inertia_body_inverse, dt)
 
     def objective(
         self,
@@ -189,7 +205,7 @@ class CondensedForcePlanner:
         u = np.asarray(forces, dtype=float).ravel()[columns]
         error = A_qp @ x0 + B_qp @ u - reference.ravel()
         # weighed in the heading frame of A_c's yaw, as the core's cost is
-        error = (error.reshape(-1, srb.STATE_SIZE) @ srb.heading_frame(float(np.mean(reference[:, 2]))).T).ravel()
+        error = (error.reshape(-1, srb.STATE_SIZE) @ srb.heading_frame(float(np.mean(reference[:, YAW]))).T).ravel()
         return float(error @ (self._state_weights[: len(error)] * error) + self.config.force_weight * u @ u)
 
     def solve(
@@ -231,16 +247,13 @@ class CondensedForcePlanner:
             # nothing to plan on: the last good plan, shifted to now
             plan = self._warm_start(previous_forces, contact_schedule, steps_since_last_solve).reshape(k, NUM_FEET, 3)
             return ForcePlan(plan, SolveStatus.NON_FINITE, time.perf_counter() - start, len(columns))
-        # eq. 27-32 from the model's structure (equal to prediction_matrices
-        # and condensed_cost), in the compiled core; in the scaled variables
-        # u = f / FORCE_SCALE: B_qp u FORCE_SCALE, K FORCE_SCALE^2
-        yaws = np.ascontiguousarray(reference[:, 2])
-        H, g = _core.condensed_cost(
-            np.ascontiguousarray(x0, dtype=float),
-            np.ascontiguousarray(reference, dtype=float),
-            yaws,
-            float(yaws.mean()),
-            np.ascontiguousarray(foot_positions_relative, dtype=float),
+        # eq. 27-32 from the model's structure, in the compiled core; in the
+        # scaled variables u = f / FORCE_SCALE: B_qp u FORCE_SCALE, K FORCE_SCALE^2
+        H, g = condensed_cost(
+            x0,
+            reference,
+            reference[:, YAW],
+            foot_positions_relative,
             columns,
             self.mass,
             self._inertia_body_inverse,
@@ -249,10 +262,22 @@ class CondensedForcePlanner:
             self.config.force_weight * FORCE_SCALE**2,
             FORCE_SCALE,
         )
+        torque_rows = None if torque_bounds is None else self._torque_rows(columns, torque_bounds)
+        if self.interior_first:
+            mu, f_min, f_max = self.config.mu, self.config.f_min / FORCE_SCALE, self.config.f_max / FORCE_SCALE
+            U, inside = _core.interior_minimizer(H, g, mu, f_min, f_max)
+            if inside and torque_rows is not None:
+                matrix, lower, upper = torque_rows
+                torques = matrix @ U
+                inside = bool(np.all(torques >= lower) and np.all(torques <= upper))
+            if inside:
+                forces[columns] = U * FORCE_SCALE
+                plan = forces.reshape(k, NUM_FEET, 3)
+                return ForcePlan(plan, SolveStatus.SOLVED, time.perf_counter() - start, len(columns), interior=True)
         program = self._program(len(columns))
         program.cost.evaluator().UpdateCoefficients(H, g, 0.0, is_convex=True)
         if program.torque is not None:
-            program.torque.evaluator().UpdateCoefficients(*self._torque_rows(columns, torque_bounds))
+            program.torque.evaluator().UpdateCoefficients(*(torque_rows or self._torque_rows(columns, None)))
         guess = self._warm_start(previous_forces, contact_schedule, steps_since_last_solve)[columns]
         try:
             result = self._solver.Solve(program.prog, guess / FORCE_SCALE, self._options)

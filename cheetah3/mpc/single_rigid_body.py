@@ -1,41 +1,36 @@
 """The single-rigid-body model of the paper (Sec. III) and its zero-order-hold
-discretisation (Sec. IV-C).
+discretisation (Sec. IV-C), as the compiled core computes it (one definition
+of the MPC's dynamics: core/src/condensed_qp.cpp; a Python transcription is
+tests/mpc_oracle.py).
 
 State x (13) = [Theta (roll, pitch, yaw), p (3), omega (3, world), pdot (3),
--g], with the constant gravity state of eq. 17. Input u (3n) = the world-frame
-ground reaction forces f_i on the robot, foot by foot.
+-g], with the constant gravity state of eq. 17 (SrbStateVector of
+cheetah3.signals.layouts, the core's constants generated from the same
+definition). Input u (12) = the world-frame ground reaction forces f_i on
+the robot, foot by foot.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-import scipy.linalg
 
+from cheetah3 import _core
 from cheetah3.robot.robot_state import rotation_z
+from cheetah3.signals.layouts import SRB_STATE
 
-STATE_SIZE = 13
-ORIENTATION = slice(0, 3)
-COM_POSITION = slice(3, 6)  # the centre of mass (the robot state's POSITION is the body origin)
-ANGULAR_VELOCITY = slice(6, 9)
-LINEAR_VELOCITY = slice(9, 12)
-GRAVITY_STATE = 12
+STATE_SIZE = SRB_STATE.size()
 
 
-def skew(vector: np.ndarray) -> np.ndarray:
-    """[v]x, the matrix with [v]x y = v x y."""
-    x, y, z = vector
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+def _slice(name: str) -> slice:
+    start, size = SRB_STATE.offsets()[name]
+    return slice(start, start + size)
 
 
-def continuous_state_matrix(yaw: float) -> np.ndarray:
-    """A_c(psi) of eq. 16-17 (13 x 13): Theta_dot = Rz(psi)^T omega (eq. 12),
-    p_dot = pdot, and pddot_z driven by the gravity state."""
-    A = _STATE_MATRIX_WITHOUT_YAW.copy()
-    c, s = math.cos(yaw), math.sin(yaw)
-    A[0, 6], A[0, 7], A[1, 6], A[1, 7] = c, s, -s, c  # Rz(psi)^T
-    return A
+ORIENTATION = _slice("orientation")
+COM_POSITION = _slice("com_position")  # the centre of mass (the robot state's POSITION is the body origin)
+ANGULAR_VELOCITY = _slice("angular_velocity")
+LINEAR_VELOCITY = _slice("linear_velocity")
+GRAVITY_STATE = SRB_STATE.offsets()["gravity"][0]
 
 
 def heading_frame(yaw: float) -> np.ndarray:
@@ -52,102 +47,39 @@ def heading_frame(yaw: float) -> np.ndarray:
     return frame
 
 
-# A_c with the Rz^T block left for the yaw: p_dot = pdot, pddot_z = -g, omega_z -> yaw rate
-_STATE_MATRIX_WITHOUT_YAW = np.zeros((STATE_SIZE, STATE_SIZE))
-_STATE_MATRIX_WITHOUT_YAW[COM_POSITION, LINEAR_VELOCITY] = np.eye(3)
-_STATE_MATRIX_WITHOUT_YAW[11, GRAVITY_STATE] = 1.0
-_STATE_MATRIX_WITHOUT_YAW[2, 8] = 1.0
-
-
-def continuous_input_matrix(
-    yaw: float, foot_positions_relative: np.ndarray, mass: float, inertia_body: np.ndarray
-) -> np.ndarray:
-    """B_c(r_1..r_n, psi) of eq. 16-17 (13 x 3n).
+def model(
+    yaw: float,
+    foot_positions_relative: np.ndarray,
+    mass: float,
+    inertia_body: np.ndarray,
+    dt: float = 0.0,
+    state_yaw: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) of eq. 16-17 (13 x 13, 13 x 12): A_c(psi) with
+    Theta_dot = Rz(psi)^T omega (eq. 12) and B_c(r_1..r_4, psi) with
+    I_world = Rz I_B Rz^T (eq. 15); with dt > 0 their exact zero-order hold
+    over dt (eq. 25-26).
 
     Args:
-      yaw: psi (rad), used for the world inertia of eq. 15.
-      foot_positions_relative: (n, 3) r_i, from the centre of mass to foot i,
+      yaw: psi (rad) of the world inertia (and of A_c unless `state_yaw`).
+      foot_positions_relative: (4, 3) r_i, from the centre of mass to foot i,
         world frame (m).
-      mass: m (kg).
-      inertia_body: I_B (3 x 3) about the centre of mass, body axes (kg m^2).
+      mass: m (kg). inertia_body: I_B (3 x 3) about the CoM, body axes (kg m^2).
+      dt: the MPC step (s); 0: the continuous model.
+      state_yaw: the yaw of A_c (the MPC uses the reference's average), None: `yaw`.
     """
-    yaw_rotation = rotation_z(yaw)
-    inertia_world_inverse = np.linalg.inv(yaw_rotation @ inertia_body @ yaw_rotation.T)
-    num_feet = len(foot_positions_relative)
-    B = np.zeros((STATE_SIZE, 3 * num_feet))
-    for i, r in enumerate(foot_positions_relative):
-        B[ANGULAR_VELOCITY, 3 * i : 3 * i + 3] = inertia_world_inverse @ skew(r)
-        B[LINEAR_VELOCITY, 3 * i : 3 * i + 3] = np.eye(3) / mass
-    return B
-
-
-def continuous_input_matrices(
-    yaws: np.ndarray, foot_positions_relative: np.ndarray, mass: float, inertia_body_inverse: np.ndarray
-) -> np.ndarray:
-    """B_c of every horizon step at once, (k, 13, 3n): the same matrices as
-    `continuous_input_matrix` for yaws (k,) and feet r (k, n, 3), with
-    I_world^-1 = Rz I_B^-1 Rz^T (eq. 15)."""
-    k, num_feet, _ = foot_positions_relative.shape
-    cos, sin = np.cos(yaws), np.sin(yaws)
-    yaw_rotations = np.zeros((k, 3, 3))
-    yaw_rotations[:, 0, 0], yaw_rotations[:, 0, 1] = cos, -sin
-    yaw_rotations[:, 1, 0], yaw_rotations[:, 1, 1] = sin, cos
-    yaw_rotations[:, 2, 2] = 1.0
-    inertia_world_inverse = yaw_rotations @ inertia_body_inverse @ yaw_rotations.transpose(0, 2, 1)
-    skews = (foot_positions_relative @ _SKEW_OF_VECTOR).reshape(k, num_feet, 3, 3)
-    B = np.zeros((k, STATE_SIZE, 3 * num_feet))
-    angular = inertia_world_inverse[:, None] @ skews  # (k, n, 3, 3)
-    B[:, ANGULAR_VELOCITY, :] = angular.transpose(0, 2, 1, 3).reshape(k, 3, 3 * num_feet)
-    B[:, LINEAR_VELOCITY, :] = np.tile(np.eye(3) / mass, num_feet)
-    return B
-
-
-# r @ _SKEW_OF_VECTOR is [r]x (see `skew`) flattened row-major, for (..., 3) r
-_SKEW_OF_VECTOR = np.array(
-    [
-        [0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0],  # x
-        [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0],  # y
-        [0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0],  # z
-    ]
-)
-
-
-def zero_order_hold(A_c: np.ndarray, B_c: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact discretisation through the matrix exponential of the extended
-    system of eq. 25: exp(dt [[A, B], [0, 0]]) = [[A_d, B_d], [0, I]]."""
-    n, m = B_c.shape
-    extended = np.zeros((n + m, n + m))
-    extended[:n, :n] = A_c
-    extended[:n, n:] = B_c
-    transition = scipy.linalg.expm(extended * dt)
-    return transition[:n, :n], transition[:n, n:]
-
-
-def zero_order_hold_nilpotent(A_c: np.ndarray, B_c: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """The same discretisation as `zero_order_hold`, in closed form for the
-    model of eq. 16: its extended matrix M satisfies M^3 = 0 (orientation and
-    position are integrators of states that only the input drives), so
-    exp(M dt) = I + M dt + M^2 dt^2 / 2 exactly. About 50x cheaper than expm.
-    B_c may be one matrix or a stack (k, 13, m) of them."""
-    A_d = np.eye(A_c.shape[0]) + A_c * dt + (A_c @ A_c) * (0.5 * dt * dt)
-    B_d = B_c * dt + (A_c @ B_c) * (0.5 * dt * dt)
-    return A_d, B_d
-
-
-def transition_powers(A_c: np.ndarray, dt: float, count: int) -> np.ndarray:
-    """A_d^0 .. A_d^count (count + 1, 13, 13) of the zero-order hold of
-    `zero_order_hold_nilpotent`, in closed form: A_c^3 = 0 for the model of
-    eq. 16, so A_d^j = exp(A_c j dt) = I + A_c j dt + A_c^2 (j dt)^2 / 2."""
-    elapsed = dt * np.arange(count + 1)
-    powers = np.multiply.outer(elapsed, A_c)
-    powers += np.multiply.outer(0.5 * elapsed * elapsed, A_c @ A_c)
-    diagonal = np.arange(A_c.shape[0])
-    powers[:, diagonal, diagonal] += 1.0
-    return powers
+    return _core.srb_model(
+        float(yaw if state_yaw is None else state_yaw),
+        float(yaw),
+        np.ascontiguousarray(foot_positions_relative, dtype=float),
+        float(mass),
+        np.linalg.inv(np.asarray(inertia_body, dtype=float)),
+        float(dt),
+    )
 
 
 def srb_state(
     rpy: np.ndarray, position: np.ndarray, angular_velocity: np.ndarray, velocity: np.ndarray, gravity: float
-):
+) -> np.ndarray:
     """Assembles the 13-state of eq. 17 (the last entry is -g)."""
     return np.concatenate([rpy, position, angular_velocity, velocity, [-gravity]])

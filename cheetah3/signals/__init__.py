@@ -4,6 +4,8 @@ compiled core's C++ constants (generated from the same definitions)."""
 
 from cheetah3.signals.named_vector import CLASSES, NamedVector
 
+SrbStateVector = CLASSES["SrbStateVector"]
+FilterStateVector = CLASSES["FilterStateVector"]
 RobotStateVector = CLASSES["RobotStateVector"]
 ImuSampleVector = CLASSES["ImuSampleVector"]
 JointEncoderVector = CLASSES["JointEncoderVector"]

@@ -24,7 +24,6 @@ import functools
 
 NUM_LEGS = 4
 NUM_JOINTS = 12
-FILTER_SIZE = 6 + 3 * NUM_LEGS  # body position, velocity and the four feet
 
 
 @dataclasses.dataclass(frozen=True)
@@ -75,6 +74,33 @@ class Layout:
     @functools.cache  # noqa: B019 (as _offsets)
     def size(self, horizon: int = 0) -> int:
         return sum(size for _, size in self.offsets(horizon).values())
+
+
+SRB_STATE = Layout(
+    "SrbStateVector",
+    "srb_state",
+    "The single rigid body's state of the MPC (Sec. III, eq. 17): what the condensed QP plans on, here and in "
+    "the compiled core.",
+    (
+        Field("orientation", 3, "Euler angles Theta (roll, pitch, yaw) (rad)"),
+        Field("com_position", 3, "the centre of mass p, world (m; the robot state's position is the body origin)"),
+        Field("angular_velocity", 3, "omega, world axes (rad/s)"),
+        Field("linear_velocity", 3, "pdot, the centre of mass's velocity, world (m/s)"),
+        Field("gravity", 1, "the constant gravity state, -g (m/s^2)"),
+    ),
+)
+
+FILTER_STATE = Layout(
+    "FilterStateVector",
+    "filter_state",
+    "The state estimator's Kalman filter state (position and velocity filter): the body and the four feet.",
+    (
+        Field("position", 3, "body origin, world (m)"),
+        Field("velocity", 3, "body origin velocity, world (m/s)"),
+        Field("feet", 3 * NUM_LEGS, "the four feet, leg by leg, world (m)"),
+    ),
+)
+FILTER_SIZE = FILTER_STATE.size()
 
 
 ROBOT_STATE = Layout(
@@ -325,6 +351,8 @@ MOTOR_EXCHANGE = Layout(
 )
 
 LAYOUTS: tuple[Layout, ...] = (
+    SRB_STATE,
+    FILTER_STATE,
     ROBOT_STATE,
     IMU_SAMPLE,
     JOINT_ENCODERS,

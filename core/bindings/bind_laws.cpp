@@ -336,48 +336,125 @@ void BindEstimation(nb::module_& m) {
           "the estimate (37) is also written to `estimate`.");
 }
 
-void BindCondensedQp(nb::module_& m) {
+using Columns = nb::ndarray<const std::int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+// The condensed QP's problem over arrays that outlive it (the call's arguments).
+CondensedQpProblem ReadProblem(const InArray& x0, const InArray& reference, const InArray& yaws, double state_yaw,
+                               const InArray& feet, const Columns& columns, double mass,
+                               const InArray& inertia_body_inverse, double dt, const InArray& state_weights,
+                               double force_weight, double force_scale) {
+  const int k = static_cast<int>(yaws.size());
+  CheckSize(x0.size(), kSrbStateSize, "x0");
+  CheckSize(reference.size(), kSrbStateSize * k, "reference");
+  CheckSize(feet.size(), 3 * kNumLegs * k, "feet");
+  CheckSize(state_weights.size(), kSrbStateSize, "state_weights");
+  const int c = static_cast<int>(columns.size());
+  for (int i = 0; i < c; ++i) {
+    if (columns.data()[i] < 0 || columns.data()[i] >= 3 * kNumLegs * k) {
+      throw nb::value_error("columns: a force variable beyond the horizon's");
+    }
+  }
+  return {k,
+          x0.data(),
+          reference.data(),
+          yaws.data(),
+          state_yaw,
+          feet.data(),
+          columns.data(),
+          c,
+          mass,
+          Read<RowMajor3>(inertia_body_inverse, "inertia_body_inverse"),
+          dt,
+          state_weights.data(),
+          force_weight,
+          force_scale};
+}
+
+template <typename Function>
+void DefProblemFunction(nb::module_& m, const char* name, Function function, const char* doc) {
   m.def(
-      "condensed_cost",
-      [](const InArray& x0, const InArray& reference, const InArray& yaws, double state_yaw, const InArray& feet,
-         const nb::ndarray<const std::int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>& columns, double mass,
-         const InArray& inertia_body_inverse, double dt, const InArray& state_weights, double force_weight,
-         double force_scale) {
-        const int k = static_cast<int>(yaws.size());
-        CheckSize(x0.size(), kSrbStateSize, "x0");
-        CheckSize(reference.size(), kSrbStateSize * k, "reference");
-        CheckSize(feet.size(), 3 * kNumLegs * k, "feet");
-        CheckSize(state_weights.size(), kSrbStateSize, "state_weights");
-        const int c = static_cast<int>(columns.size());
-        for (int i = 0; i < c; ++i) {
-          if (columns.data()[i] < 0 || columns.data()[i] >= 3 * kNumLegs * k) {
-            throw nb::value_error("columns: a force variable beyond the horizon's");
-          }
-        }
-        const CondensedQpProblem problem{k,
-                                         x0.data(),
-                                         reference.data(),
-                                         yaws.data(),
-                                         state_yaw,
-                                         feet.data(),
-                                         columns.data(),
-                                         c,
-                                         mass,
-                                         Read<RowMajor3>(inertia_body_inverse, "inertia_body_inverse"),
-                                         dt,
-                                         state_weights.data(),
-                                         force_weight,
-                                         force_scale};
-        Eigen::MatrixXd H(c, c);
-        Eigen::VectorXd g(c);
-        CondensedCost(problem, H, g);
-        return std::make_pair(ToNumpy(H, {static_cast<std::size_t>(c), static_cast<std::size_t>(c)}),
-                              ToNumpy(g, {static_cast<std::size_t>(c)}));
+      name,
+      [function](const InArray& x0, const InArray& reference, const InArray& yaws, double state_yaw,
+                 const InArray& feet, const Columns& columns, double mass, const InArray& inertia_body_inverse,
+                 double dt, const InArray& state_weights, double force_weight, double force_scale) {
+        return function(ReadProblem(x0, reference, yaws, state_yaw, feet, columns, mass, inertia_body_inverse, dt,
+                                    state_weights, force_weight, force_scale));
       },
       nb::arg("x0"), nb::arg("reference"), nb::arg("yaws"), nb::arg("state_yaw"), nb::arg("feet"), nb::arg("columns"),
       nb::arg("mass"), nb::arg("inertia_body_inverse"), nb::arg("dt"), nb::arg("state_weights"),
-      nb::arg("force_weight"), nb::arg("force_scale"),
+      nb::arg("force_weight"), nb::arg("force_scale"), doc);
+}
+
+std::size_t Size(long n) { return static_cast<std::size_t>(n); }
+
+void BindCondensedQp(nb::module_& m) {
+  DefProblemFunction(
+      m, "condensed_cost",
+      [](const CondensedQpProblem& problem) {
+        const int c = problem.num_columns;
+        Eigen::MatrixXd H(c, c);
+        Eigen::VectorXd g(c);
+        CondensedCost(problem, H, g);
+        return std::make_pair(ToNumpy(H, {Size(c), Size(c)}), ToNumpy(g, {Size(c)}));
+      },
       "H (c x c) and g (c) of the condensed QP (eq. 31-32) over the given force columns, from the model's structure.");
+  DefProblemFunction(
+      m, "condensed_prediction",
+      [](const CondensedQpProblem& problem) {
+        const long rows = kSrbStateSize * problem.horizon;
+        RowMatrix A_qp(rows, kSrbStateSize);
+        RowMatrix B_qp(rows, problem.num_columns);
+        CondensedPrediction(problem, A_qp, B_qp);
+        return std::make_pair(ToNumpy(A_qp, {Size(rows), Size(kSrbStateSize)}),
+                              ToNumpy(B_qp, {Size(rows), Size(problem.num_columns)}));
+      },
+      "A_qp (13k x 13) and B_qp (13k x c) of eq. 27 over the given force columns (x0 and the reference unused).");
+  DefProblemFunction(
+      m, "condensed_gradient_maps",
+      [](const CondensedQpProblem& problem) {
+        const long c = problem.num_columns;
+        const long references = kSrbStateSize * problem.horizon;
+        RowMatrix G_x(c, kSrbStateSize);
+        RowMatrix G_ref(c, references);
+        CondensedGradientMaps(problem, G_x, G_ref);
+        return std::make_pair(ToNumpy(G_x, {Size(c), Size(kSrbStateSize)}),
+                              ToNumpy(G_ref, {Size(c), Size(references)}));
+      },
+      "G_x (c x 13) and G_ref (c x 13k) with g = G_x x0 + G_ref vec(reference), g of eq. 32 (x0 and the reference "
+      "unused).");
+  m.def(
+      "srb_model",
+      [](double state_yaw, double yaw, const InArray& feet, double mass, const InArray& inertia_body_inverse,
+         double dt) {
+        CheckSize(feet.size(), 3 * kNumLegs, "feet");
+        SrbMatrix A;
+        SrbInputMatrix B;
+        const Matrix3 inverse = Read<RowMajor3>(inertia_body_inverse, "inertia_body_inverse");
+        if (dt > 0.0) {
+          DiscreteModel(state_yaw, yaw, feet.data(), mass, inverse, dt, A, B);
+        } else {
+          ContinuousModel(state_yaw, yaw, feet.data(), mass, inverse, A, B);
+        }
+        return std::make_pair(ToNumpy(A, {Size(kSrbStateSize), Size(kSrbStateSize)}),
+                              ToNumpy(B, {Size(kSrbStateSize), Size(3 * kNumLegs)}));
+      },
+      nb::arg("state_yaw"), nb::arg("yaw"), nb::arg("feet"), nb::arg("mass"), nb::arg("inertia_body_inverse"),
+      nb::arg("dt"),
+      "(A, B) of the single rigid body (eq. 16-17; 13 x 13, 13 x 12): A_c(state_yaw) and B_c(feet, yaw) for dt 0, "
+      "else their zero-order hold over dt (eq. 25-26). feet: (4, 3) from the CoM, world (m).");
+  m.def(
+      "interior_minimizer",
+      [](const InArray& H, const InArray& g, double mu, double f_min, double f_max) {
+        const long c = static_cast<long>(g.size());
+        CheckSize(H.size(), c * c, "H");
+        Eigen::VectorXd U(c);
+        const bool inside = InteriorMinimizer(Eigen::Map<const Eigen::MatrixXd>(H.data(), c, c),
+                                              Eigen::Map<const Eigen::VectorXd>(g.data(), c), mu, f_min, f_max, U);
+        return std::make_pair(ToNumpy(U, {Size(c)}), inside);
+      },
+      nb::arg("H"), nb::arg("g"), nb::arg("mu"), nb::arg("f_min"), nb::arg("f_max"),
+      "(U, inside): U = -H^-1 g (H symmetric positive definite) and whether each force triple lies in the friction "
+      "pyramid (|u_x|, |u_y| <= mu u_z, f_min <= u_z <= f_max): then U solves the QP.");
 }
 
 void BindActuators(nb::module_& m) {

@@ -21,11 +21,16 @@
 #include <Eigen/Core>
 #include <cstdint>
 
+#include "cheetah3/signal_layouts.hpp"
 #include "cheetah3/types.hpp"
 
 namespace cheetah3 {
 
-constexpr int kSrbStateSize = 13;
+// the single-rigid-body state of eq. 17 (SrbStateVector of cheetah3/signals/layouts.py)
+constexpr int kSrbStateSize = srb_state::kSize;
+using SrbMatrix = Eigen::Matrix<double, kSrbStateSize, kSrbStateSize, Eigen::RowMajor>;
+using SrbInputMatrix = Eigen::Matrix<double, kSrbStateSize, 3 * kNumLegs, Eigen::RowMajor>;
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 struct CondensedQpProblem {
   int horizon;                  // k
@@ -46,5 +51,34 @@ struct CondensedQpProblem {
 
 // H (c x c) and g (c) of the problem, in the variables u = f / force_scale.
 void CondensedCost(const CondensedQpProblem& problem, Eigen::Ref<Eigen::MatrixXd> H, Eigen::Ref<Eigen::VectorXd> g);
+
+// The model of eq. 16-17 at one step and its zero-order hold (eq. 25-26):
+// A_c(state_yaw), B_c(r_1..r_4, yaw) with I_world^-1 = Rz I_B^-1 Rz^T (eq.
+// 15), and A_d = I + A_c dt + A_c^2 dt^2 / 2, B_d = B_c dt + A_c B_c dt^2 / 2
+// (exact: the extended matrix of eq. 25 cubes to zero). feet: (4, 3) r_i from
+// the CoM, world (m).
+void ContinuousModel(double state_yaw, double yaw, const double* feet, double mass, const Matrix3& inertia_body_inverse,
+                     SrbMatrix& A, SrbInputMatrix& B);
+void DiscreteModel(double state_yaw, double yaw, const double* feet, double mass, const Matrix3& inertia_body_inverse,
+                   double dt, SrbMatrix& A, SrbInputMatrix& B);
+
+// A_qp (13k x 13) and B_qp (13k x c) of eq. 27 over the problem's columns
+// (B_qp in the variables u = f / force_scale): X = A_qp x0 + B_qp U.
+void CondensedPrediction(const CondensedQpProblem& problem, Eigen::Ref<RowMatrix> A_qp, Eigen::Ref<RowMatrix> B_qp);
+
+// The maps of the gradient g of eq. 32, which is linear in the present state
+// and the reference: g = G_x x0 + G_ref vec(reference), with G_x (c x 13) and
+// G_ref (c x 13k); with H they give the law where no constraint is active,
+// U = -H^-1 g.
+void CondensedGradientMaps(const CondensedQpProblem& problem, Eigen::Ref<RowMatrix> G_x, Eigen::Ref<RowMatrix> G_ref);
+
+// The minimiser U = -H^-1 g of the condensed cost (H positive definite,
+// Cholesky) and whether it lies in the friction pyramid of eq. 22-24 (each
+// force triple: |u_x|, |u_y| <= mu u_z, f_min <= u_z <= f_max, in the scaled
+// units). When it does it is the QP's solution (no constraint active, the
+// multipliers zero: the KKT conditions hold); false also when H is not
+// positive definite.
+bool InteriorMinimizer(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
+                       double mu, double f_min, double f_max, Eigen::Ref<Eigen::VectorXd> U);
 
 }  // namespace cheetah3
