@@ -16,7 +16,11 @@ max, in ms):
   `before` (every plan from the MathematicalProgram's solver, as the
   planner did before the interior solve) and `after` (the interior first),
   with the ratio of their medians, and the share of plans the interior
-  solved.
+  solved;
+- the QP alone: on each recorded problem's H and g, the program's solve
+  (coefficients updated, Drake's solver, warm-started from the recorded
+  plan) against the interior minimiser (the core's Cholesky solve and
+  pyramid check), alternating.
 
 Before and after it prints the machine's phase (the seconds that
 `python -c "sum(range(3*10**7))"` takes) and its load average: the machine
@@ -36,8 +40,10 @@ import time
 import numpy as np
 
 from analysis.mpc_problems import GAIT_RUNS, RecordedProblems, record_problems
+from cheetah3 import _core
 from cheetah3.controller_config import SOLVERS, MpcConfig
-from cheetah3.mpc.force_planner import CondensedForcePlanner
+from cheetah3.mpc.condensed_qp import CondensedHorizon, condensed_cost, stance_columns
+from cheetah3.mpc.force_planner import FORCE_SCALE, YAW, CondensedForcePlanner
 
 OWN_HORIZON = ("mini_cheetah_stand",)  # gaits benchmarked at their scenario's own horizon
 
@@ -86,6 +92,37 @@ def replay_times(problems: RecordedProblems, solver: str, repeats: int) -> dict[
     return {label: np.array(values) * (1e3 if label != "interior" else 1.0) for label, values in times.items()}
 
 
+def qp_alone_times(problems: RecordedProblems, solver: str, repeats: int) -> dict[str, np.ndarray]:
+    """Times (ms) of the QP alone on each recorded problem's H and g:
+    "program" (UpdateCoefficients and Drake's Solve, warm-started from the
+    recorded plan) and "interior" (the core's interior minimiser),
+    alternating, `repeats` times each."""
+    config = MpcConfig(horizon=problems.horizon, solver=solver, **problems.weights)
+    planner = CondensedForcePlanner(config, *problems.body, prebuild=False)
+    mass, inertia, _ = problems.body
+    inverse = np.linalg.inv(inertia)
+    weights = np.append(np.asarray(config.state_weights, dtype=float), 0.0)
+    mu, f_min, f_max = config.mu, config.f_min / FORCE_SCALE, config.f_max / FORCE_SCALE
+    times: dict[str, list] = {"program": [], "interior": []}
+    for index in range(len(problems)):
+        x0, reference, schedule, feet, dt = problems.arguments(index)
+        columns = stance_columns(schedule)
+        alpha = config.force_weight * FORCE_SCALE**2
+        horizon = CondensedHorizon(reference[:, YAW], feet, columns, mass, inverse, dt)
+        H, g = condensed_cost(horizon, x0, reference, weights, alpha, FORCE_SCALE)
+        program = planner._program(len(columns))
+        guess = problems.forces[index].ravel()[columns] / FORCE_SCALE
+        for _ in range(repeats):
+            start = time.perf_counter()
+            program.cost.evaluator().UpdateCoefficients(H, g, 0.0, is_convex=True)
+            planner._solver.Solve(program.prog, guess, planner._options)
+            middle = time.perf_counter()
+            _core.interior_minimizer(H, g, mu, f_min, f_max)
+            times["program"].append(middle - start)
+            times["interior"].append(time.perf_counter() - middle)
+    return {label: np.array(values) * 1e3 for label, values in times.items()}
+
+
 def _row(label: str, times: np.ndarray, baseline: np.ndarray | None = None) -> str:
     ratio = f"{np.median(baseline) / np.median(times):8.2f}x" if baseline is not None else ""
     return (
@@ -121,6 +158,9 @@ def main(argv: list[str] | None = None) -> None:
                 print(_row(f"replay {solver}, before", times["before"], times["before"]))
                 print(_row(f"replay {solver}, after", times["after"], times["before"]))
                 print(f"  {'':30s} (after: {100 * times['interior'].mean():.0f} % of plans solved in the interior)")
+                alone = qp_alone_times(problems, solver, args.repeats)
+                print(_row(f"QP alone, {solver} program", alone["program"], alone["program"]))
+                print(_row("QP alone, interior minimiser", alone["interior"], alone["program"]))
     print(f"after: {machine_phase()}")
 
 

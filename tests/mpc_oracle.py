@@ -38,20 +38,6 @@ def continuous_state_matrix(yaw: float) -> np.ndarray:
     return A
 
 
-def heading_frame(yaw: float) -> np.ndarray:
-    """(13 x 13) the state in the heading frame of psi (the world turned by
-    the yaw): the CoM position, angular and linear velocity turned by
-    Rz(psi)^T; the Euler angles and the gravity state as they are. The MPC's
-    state weights L weigh the state in this frame, so that the cost is the
-    same whichever way the robot faces (a roll-rate weight on the world x
-    rate would weigh the pitch rate of a robot heading along y)."""
-    frame = np.eye(STATE_SIZE)
-    turn = rotation_z(yaw).T
-    for block in (COM_POSITION, ANGULAR_VELOCITY, LINEAR_VELOCITY):
-        frame[block, block] = turn
-    return frame
-
-
 # A_c with the Rz^T block left for the yaw: p_dot = pdot, pddot_z = -g, omega_z -> yaw rate
 _STATE_MATRIX_WITHOUT_YAW = np.zeros((STATE_SIZE, STATE_SIZE))
 _STATE_MATRIX_WITHOUT_YAW[COM_POSITION, LINEAR_VELOCITY] = np.eye(3)

@@ -92,7 +92,8 @@ def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng)
         B_c = oracle.continuous_input_matrices(yaws, feet, mass, inertia_inverse)
         A_d, B_steps = oracle.zero_order_hold_nilpotent(A_c, B_c, dt)
         A_qp, B_qp = condensed_prediction(A_d, B_steps, columns)
-        core_A_qp, core_B_qp = core_qp.condensed_prediction(yaws, feet, columns, mass, inertia_inverse, dt, scale)
+        horizon = core_qp.CondensedHorizon(yaws, feet, columns, mass, inertia_inverse, dt)
+        core_A_qp, core_B_qp = core_qp.condensed_prediction(horizon, scale)
         np.testing.assert_allclose(core_A_qp, A_qp, rtol=0, atol=1e-13)
         np.testing.assert_allclose(core_B_qp, scale * B_qp, rtol=1e-11, atol=1e-12 * np.abs(B_qp).max())
         H, g = condensed_cost(
@@ -111,7 +112,7 @@ def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng)
         np.testing.assert_allclose(core_g, g, rtol=1e-9, atol=1e-9 * np.abs(g).max())
         assert len(columns) > 20
         # the gradient is linear in the state and the reference: its maps
-        G_x, G_ref = core_qp.condensed_gradient_maps(yaws, feet, columns, mass, inertia_inverse, dt, weights, scale)
+        G_x, G_ref = core_qp.condensed_gradient_maps(horizon, weights, scale)
         np.testing.assert_allclose(G_x @ x0 + G_ref @ reference.ravel(), g, rtol=1e-9, atol=1e-9 * np.abs(g).max())
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.mpc.condensed_qp import condensed_cost, condensed_gradient_maps, stance_columns
+from cheetah3.mpc.condensed_qp import CondensedHorizon, condensed_cost, condensed_gradient_maps, stance_columns
 
 # Modes the standing MPC leaves alone by design: the gravity state, and x, y
 # and yaw, which Table I does not weigh (only yaw rate and velocity).
@@ -72,12 +72,12 @@ def interior_feedback(
     yaws = np.full(k, float(yaw))
     inertia_inverse = np.linalg.inv(inertia_body)
     columns = stance_columns(contact_schedule)
-    body = (foot_positions, columns, mass, inertia_inverse, dt)
+    horizon = CondensedHorizon(yaws, foot_positions, columns, mass, inertia_inverse, dt)
     weights = np.append(config.state_weights, 0.0)
     # the condensed cost and its gradient's maps of the core, the MPC's own
     # (U = -H^-1 g with g = G_x x0 + G_ref x_ref), L in the heading frame of yaw
-    H, _ = condensed_cost(None, None, yaws, *body, weights, config.force_weight)
-    G_x, G_ref = condensed_gradient_maps(yaws, *body, weights)
+    H, _ = condensed_cost(horizon, None, None, weights, config.force_weight)
+    G_x, G_ref = condensed_gradient_maps(horizon, weights)
     first = np.flatnonzero((columns >= 3 * num_feet * step) & (columns < 3 * num_feet * (step + 1)))
     K = np.linalg.solve(H, G_x)[first]
     K_ref = -np.linalg.solve(H, G_ref)[first]

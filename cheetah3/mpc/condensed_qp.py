@@ -10,16 +10,13 @@ the heading frame of A_c's yaw (single_rigid_body.heading_frame). Columns of
 B_qp that belong to feet in swing are dropped, which removes those force
 variables from the problem altogether.
 
-Every function takes the horizon's yaws (k,), used for each step's world
-inertia (eq. 15), and the yaw of A_c (`state_yaw`, by default their average,
-Sec. IV-C); the feet r (k, 4, 3) from the CoM of each step, world (m); the
-kept columns (`stance_columns`); the body's mass (kg) and inverse body
-inertia (3 x 3, kg^-1 m^-2); the step dt (s); and `force_scale`, the newtons
-per unit of the decision variables U.
+Each function takes the horizon's model (CondensedHorizon) and
+`force_scale`, the newtons per unit of the decision variables U.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 
 import numpy as np
@@ -30,121 +27,69 @@ from cheetah3.mpc.single_rigid_body import STATE_SIZE
 NUM_FEET = 4
 
 
-def _arguments(x0, reference, yaws, state_yaw, feet, columns, mass, inertia_body_inverse, dt, weights, alpha, scale):
-    yaws = np.ascontiguousarray(yaws, dtype=float)
-    k = len(yaws)
-    return (
-        np.zeros(STATE_SIZE) if x0 is None else np.ascontiguousarray(x0, dtype=float),
-        np.zeros((k, STATE_SIZE)) if reference is None else np.ascontiguousarray(reference, dtype=float),
-        yaws,
-        float(yaws.mean() if state_yaw is None else state_yaw),
-        np.ascontiguousarray(feet, dtype=float),
-        np.ascontiguousarray(columns, dtype=np.int64),
-        float(mass),
-        np.ascontiguousarray(inertia_body_inverse, dtype=float),
-        float(dt),
-        np.zeros(STATE_SIZE) if weights is None else np.ascontiguousarray(weights, dtype=float),
-        float(alpha),
-        float(scale),
-    )
+@dataclasses.dataclass(frozen=True)
+class CondensedHorizon:
+    """The model over the horizon: the yaws (k,) of each step's world
+    inertia (eq. 15) and `state_yaw`, the yaw of A_c (None: their average,
+    Sec. IV-C); the feet r (k, 4, 3) from the CoM of each step, world (m);
+    the kept force columns (`stance_columns`); the body's mass (kg) and
+    inverse body inertia (3 x 3, kg^-1 m^-2); the MPC step dt (s)."""
+
+    yaws: np.ndarray
+    foot_positions_relative: np.ndarray
+    columns: np.ndarray
+    mass: float
+    inertia_body_inverse: np.ndarray
+    dt: float
+    state_yaw: float | None = None
+
+    def arguments(self, x0, reference, state_weights, force_weight: float, force_scale: float) -> tuple:
+        """The core's arguments (x0, the reference and the weights None: zeros)."""
+        yaws = np.ascontiguousarray(self.yaws, dtype=float)
+        return (
+            np.zeros(STATE_SIZE) if x0 is None else np.ascontiguousarray(x0, dtype=float),
+            np.zeros((len(yaws), STATE_SIZE)) if reference is None else np.ascontiguousarray(reference, dtype=float),
+            yaws,
+            float(yaws.mean() if self.state_yaw is None else self.state_yaw),
+            np.ascontiguousarray(self.foot_positions_relative, dtype=float),
+            np.ascontiguousarray(self.columns, dtype=np.int64),
+            float(self.mass),
+            np.ascontiguousarray(self.inertia_body_inverse, dtype=float),
+            float(self.dt),
+            np.zeros(STATE_SIZE) if state_weights is None else np.ascontiguousarray(state_weights, dtype=float),
+            float(force_weight),
+            float(force_scale),
+        )
 
 
 def condensed_cost(
+    horizon: CondensedHorizon,
     x0: np.ndarray,
     reference: np.ndarray,
-    yaws: np.ndarray,
-    foot_positions_relative: np.ndarray,
-    columns: np.ndarray,
-    mass: float,
-    inertia_body_inverse: np.ndarray,
-    dt: float,
     state_weights: np.ndarray,
     force_weight: float,
     force_scale: float = 1.0,
-    state_yaw: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """H (c x c) and g (c) of eq. 31-32 for the present state x0 (13) and the
     reference (k, 13) of steps 1..k; L = diag(state_weights) (13, the same
     every step, 0 for the gravity state) and K = force_weight I, in the
     variables U = f / force_scale."""
-    return _core.condensed_cost(
-        *_arguments(
-            x0,
-            reference,
-            yaws,
-            state_yaw,
-            foot_positions_relative,
-            columns,
-            mass,
-            inertia_body_inverse,
-            dt,
-            state_weights,
-            force_weight,
-            force_scale,
-        )
-    )
+    return _core.condensed_cost(*horizon.arguments(x0, reference, state_weights, force_weight, force_scale))
 
 
-def condensed_prediction(
-    yaws: np.ndarray,
-    foot_positions_relative: np.ndarray,
-    columns: np.ndarray,
-    mass: float,
-    inertia_body_inverse: np.ndarray,
-    dt: float,
-    force_scale: float = 1.0,
-    state_yaw: float | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
+def condensed_prediction(horizon: CondensedHorizon, force_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """A_qp (13k x 13) and B_qp (13k x c) of eq. 27: block row i of A_qp is
     A^(i+1); block (i, j) of B_qp is A^(i-j) B_j for j <= i."""
-    return _core.condensed_prediction(
-        *_arguments(
-            None,
-            None,
-            yaws,
-            state_yaw,
-            foot_positions_relative,
-            columns,
-            mass,
-            inertia_body_inverse,
-            dt,
-            None,
-            0.0,
-            force_scale,
-        )
-    )
+    return _core.condensed_prediction(*horizon.arguments(None, None, None, 0.0, force_scale))
 
 
 def condensed_gradient_maps(
-    yaws: np.ndarray,
-    foot_positions_relative: np.ndarray,
-    columns: np.ndarray,
-    mass: float,
-    inertia_body_inverse: np.ndarray,
-    dt: float,
-    state_weights: np.ndarray,
-    force_scale: float = 1.0,
-    state_yaw: float | None = None,
+    horizon: CondensedHorizon, state_weights: np.ndarray, force_scale: float = 1.0
 ) -> tuple[np.ndarray, np.ndarray]:
     """G_x (c x 13) and G_ref (c x 13k): the gradient of eq. 32 is
     g = G_x x0 + G_ref vec(x_ref), so that where no constraint is active
     the plan U = -H^-1 g is a linear law in the state and the reference."""
-    return _core.condensed_gradient_maps(
-        *_arguments(
-            None,
-            None,
-            yaws,
-            state_yaw,
-            foot_positions_relative,
-            columns,
-            mass,
-            inertia_body_inverse,
-            dt,
-            state_weights,
-            0.0,
-            force_scale,
-        )
-    )
+    return _core.condensed_gradient_maps(*horizon.arguments(None, None, state_weights, 0.0, force_scale))
 
 
 def stance_columns(contact_schedule: np.ndarray) -> np.ndarray:

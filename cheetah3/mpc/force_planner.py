@@ -40,7 +40,13 @@ from cheetah3 import _core
 from cheetah3.config_fields import validate
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
-from cheetah3.mpc.condensed_qp import NUM_FEET, condensed_cost, condensed_prediction, stance_columns
+from cheetah3.mpc.condensed_qp import (
+    NUM_FEET,
+    CondensedHorizon,
+    condensed_cost,
+    condensed_prediction,
+    stance_columns,
+)
 from cheetah3.mpc.friction_pyramid import friction_pyramid
 
 YAW = srb.ORIENTATION.start + 2  # the yaw in the single-rigid-body state
@@ -186,8 +192,11 @@ class CondensedForcePlanner:
         foot positions of step j (Sec. IV-C)."""
         k = len(reference)
         columns = np.arange(3 * NUM_FEET * k) if columns is None else columns
-        yaws = reference[:, YAW]
-        return condensed_prediction(yaws, foot_positions_relative, columns, self.mass, self._inertia_body_inverse, dt)
+        return condensed_prediction(self._horizon(reference, foot_positions_relative, columns, dt))
+
+    def _horizon(self, reference: np.ndarray, feet: np.ndarray, columns: np.ndarray, dt: float) -> CondensedHorizon:
+        """The condensed QP's model of this body over the reference's steps."""
+        return CondensedHorizon(reference[:, YAW], feet, columns, self.mass, self._inertia_body_inverse, dt)
 
     def objective(
         self,
@@ -250,14 +259,9 @@ class CondensedForcePlanner:
         # eq. 27-32 from the model's structure, in the compiled core; in the
         # scaled variables u = f / FORCE_SCALE: B_qp u FORCE_SCALE, K FORCE_SCALE^2
         H, g = condensed_cost(
+            self._horizon(reference, foot_positions_relative, columns, dt),
             x0,
             reference,
-            reference[:, YAW],
-            foot_positions_relative,
-            columns,
-            self.mass,
-            self._inertia_body_inverse,
-            dt,
             self._step_weights,
             self.config.force_weight * FORCE_SCALE**2,
             FORCE_SCALE,

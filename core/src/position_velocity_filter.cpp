@@ -45,18 +45,27 @@ Vector4 SlipTrust(const Vector4& trust, const LegRows& body_velocities, double s
   return lowered;
 }
 
+namespace {
+
+// the filter's state (FilterStateVector of cheetah3/signals/layouts.py)
+constexpr int kPosition = filter_state::kPosition.start;
+constexpr int kVelocity = filter_state::kVelocity.start;
+constexpr int kFeet = filter_state::kFeet.start;
+
+}  // namespace
+
 PositionVelocityFilter::PositionVelocityFilter(double dt, const FilterNoise& noise) : dt_(dt), noise_(noise) {
-  process_noise_.segment<3>(0).setConstant(dt / 20.0 * noise.process_position);
-  process_noise_.segment<3>(3).setConstant(dt * 9.8 / 20.0 * noise.process_velocity);
-  process_noise_.segment<12>(6).setConstant(dt * noise.process_foot);
+  process_noise_.segment<3>(kPosition).setConstant(dt / 20.0 * noise.process_position);
+  process_noise_.segment<3>(kVelocity).setConstant(dt * 9.8 / 20.0 * noise.process_velocity);
+  process_noise_.segment<filter_state::kFeet.size>(kFeet).setConstant(dt * noise.process_foot);
 }
 
 void PositionVelocityFilter::Initial(const Vector3& position, const LegRows& foot_positions, FilterVector& x,
                                      FilterMatrix& P) {
   x.setZero();
-  x.segment<3>(0) = position;
+  x.segment<3>(kPosition) = position;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    x.segment<3>(6 + 3 * leg) = foot_positions.row(leg).transpose();
+    x.segment<3>(kFeet + 3 * leg) = foot_positions.row(leg).transpose();
   }
   P = FilterMatrix::Identity() * 1e-4;
 }
@@ -65,10 +74,10 @@ void PositionVelocityFilter::Step(const Vector3& acceleration_world, const LegRo
                                   const LegRows& feet_velocity_world, const Vector4& trust, FilterVector& x,
                                   FilterMatrix& P) const {
   // predict: x = A x + B a; P = A P A^T + Q, with A = I + dt (p <- v)
-  x.segment<3>(0) += dt_ * x.segment<3>(3);
-  x.segment<3>(3) += dt_ * acceleration_world;
-  P.topRows<3>() += dt_ * P.middleRows<3>(3);
-  P.leftCols<3>() += dt_ * P.middleCols<3>(3);
+  x.segment<3>(kPosition) += dt_ * x.segment<3>(kVelocity);
+  x.segment<3>(kVelocity) += dt_ * acceleration_world;
+  P.middleRows<3>(kPosition) += dt_ * P.middleRows<3>(kVelocity);
+  P.middleCols<3>(kPosition) += dt_ * P.middleCols<3>(kVelocity);
   FilterVector process = process_noise_;
   Eigen::Matrix<double, kFusedMeasurementSize, 1> y;
   Eigen::Matrix<double, kFusedMeasurementSize, 1> measurement_noise;
@@ -79,11 +88,11 @@ void PositionVelocityFilter::Step(const Vector3& acceleration_world, const LegRo
   double information = 0.0;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const double suspicion = 1.0 + noise_.suspicion * (1.0 - trust[leg]);
-    process.segment<3>(6 + 3 * leg) *= suspicion;
+    process.segment<3>(kFeet + 3 * leg) *= suspicion;
     measurement_noise.segment<3>(3 * leg).setConstant(noise_.measurement_position);
     y.segment<3>(3 * leg) = -feet_relative_world.row(leg).transpose();
     const Vector3 measured_velocity = -feet_velocity_world.row(leg).transpose();
-    const Vector3 blended = trust[leg] * measured_velocity + (1.0 - trust[leg]) * x.segment<3>(3);
+    const Vector3 blended = trust[leg] * measured_velocity + (1.0 - trust[leg]) * x.segment<3>(kVelocity);
     const double leg_information = 1.0 / (noise_.measurement_velocity * suspicion);
     weighted_velocity += leg_information * blended;
     information += leg_information;
@@ -96,16 +105,16 @@ void PositionVelocityFilter::Step(const Vector3& acceleration_world, const LegRo
   Eigen::Matrix<double, kFusedMeasurementSize, 1> innovation;
   Rows CP;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    innovation.segment<3>(3 * leg) = y.segment<3>(3 * leg) - (x.segment<3>(0) - x.segment<3>(6 + 3 * leg));
-    CP.middleRows<3>(3 * leg) = P.topRows<3>() - P.middleRows<3>(6 + 3 * leg);
+    innovation.segment<3>(3 * leg) = y.segment<3>(3 * leg) - (x.segment<3>(kPosition) - x.segment<3>(kFeet + 3 * leg));
+    CP.middleRows<3>(3 * leg) = P.middleRows<3>(kPosition) - P.middleRows<3>(kFeet + 3 * leg);
   }
-  innovation.tail<3>() = y.tail<3>() - x.segment<3>(3);
-  CP.bottomRows<3>() = P.middleRows<3>(3);
+  innovation.tail<3>() = y.tail<3>() - x.segment<3>(kVelocity);
+  CP.bottomRows<3>() = P.middleRows<3>(kVelocity);
   Eigen::Matrix<double, kFusedMeasurementSize, kFusedMeasurementSize> S;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    S.middleCols<3>(3 * leg) = CP.leftCols<3>() - CP.middleCols<3>(6 + 3 * leg);
+    S.middleCols<3>(3 * leg) = CP.middleCols<3>(kPosition) - CP.middleCols<3>(kFeet + 3 * leg);
   }
-  S.rightCols<3>() = CP.middleCols<3>(3);
+  S.rightCols<3>() = CP.middleCols<3>(kVelocity);
   S.diagonal() += measurement_noise;
   const Eigen::Matrix<double, kFilterSize, kFusedMeasurementSize> gain = S.llt().solve(CP).transpose();
   x += gain * innovation;

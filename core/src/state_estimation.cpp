@@ -76,10 +76,10 @@ void StateEstimator::Update(const ImuSampleVector& imu, const JointEncoderVector
     filter_.Step(acceleration, feet_relative, feet_velocity, trust, state.x, state.P);
   }
   state.estimate.segment<4>(robot_state::kQuaternion.start) = quaternion;
-  state.estimate.segment<3>(robot_state::kPosition.start) = state.x.segment<3>(0);
+  state.estimate.segment<3>(robot_state::kPosition.start) = state.x.segment<3>(filter_state::kPosition.start);
   state.estimate.segment<kNumJoints>(robot_state::kJointPositions.start) = q;
   state.estimate.segment<3>(robot_state::kAngularVelocity.start) = rotation * gyro;
-  state.estimate.segment<3>(robot_state::kLinearVelocity.start) = state.x.segment<3>(3);
+  state.estimate.segment<3>(robot_state::kLinearVelocity.start) = state.x.segment<3>(filter_state::kVelocity.start);
   state.estimate.segment<kNumJoints>(robot_state::kJointVelocities.start) = qd;
 }
 

@@ -8,11 +8,12 @@
 #pragma once
 
 #include "cheetah3/config_structs.hpp"  // FilterNoise, generated
+#include "cheetah3/signal_layouts.hpp"  // FilterStateVector's constants, generated
 #include "cheetah3/types.hpp"
 
 namespace cheetah3 {
 
-constexpr int kFilterSize = 6 + 3 * kNumLegs;
+constexpr int kFilterSize = filter_state::kSize;  // FilterStateVector of cheetah3/signals/layouts.py
 // the feet's positions relative to the body, then their velocities fused into one
 constexpr int kFusedMeasurementSize = 3 * kNumLegs + 3;
 using FilterVector = Eigen::Matrix<double, kFilterSize, 1>;
