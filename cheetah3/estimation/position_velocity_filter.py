@@ -2,8 +2,9 @@
 reference implementation (cheetah-software-notes.md, section 6.2), without
 its flat-ground pseudo-measurement, so that feet may stand on steps.
 
-State (18): body position p, body velocity v (world), and the four foot
-positions (world). Process: p += v dt, v += a dt with a the IMU acceleration
+State (18, FilterStateVector of cheetah3.signals.layouts, as in the core):
+body position p, body velocity v (world), and the four foot positions
+(world). Process: p += v dt, v += a dt with a the IMU acceleration
 in world coordinates (gravity removed); feet constant. Measurements per leg
 (from leg kinematics and the IMU's orientation): p - p_foot = -R p_rel, and
 v = -(omega x R p_rel + R J qdot) for a foot that does not move. A foot's
@@ -23,9 +24,11 @@ import numpy as np
 from cheetah3 import _core
 from cheetah3.core_structs import core_struct
 from cheetah3.estimation.estimation_config import FilterNoise
+from cheetah3.signals import FilterStateVector
+from cheetah3.signals.layouts import FILTER_STATE
 
 NUM_FEET = 4
-STATE_SIZE = 6 + 3 * NUM_FEET
+STATE_SIZE = FILTER_STATE.size()
 
 
 def contact_trust(contact: np.ndarray, phase: np.ndarray, window: float) -> np.ndarray:
@@ -55,11 +58,12 @@ class PositionVelocityFilter:
         position: np.ndarray, foot_positions: np.ndarray, velocity: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
         """(x, P) for a known pose (feet (4, 3) world), at rest unless given."""
-        x = np.zeros(STATE_SIZE)
-        x[0:3] = position
-        x[3:6] = np.zeros(3) if velocity is None else velocity
-        x[6:] = np.asarray(foot_positions).ravel()
-        return x, np.eye(STATE_SIZE) * 1e-4
+        x = FilterStateVector.of(
+            position=position,
+            velocity=np.zeros(3) if velocity is None else velocity,
+            feet=np.asarray(foot_positions).ravel(),
+        )
+        return x.value(), np.eye(STATE_SIZE) * 1e-4
 
     def step(
         self,

@@ -16,21 +16,14 @@ import numpy as np
 
 from cheetah3 import _core
 from cheetah3.robot.robot_state import rotation_z
-from cheetah3.signals.layouts import SRB_STATE
+from cheetah3.signals import SrbStateVector
 
-STATE_SIZE = SRB_STATE.size()
-
-
-def _slice(name: str) -> slice:
-    start, size = SRB_STATE.offsets()[name]
-    return slice(start, start + size)
-
-
-ORIENTATION = _slice("orientation")
-COM_POSITION = _slice("com_position")  # the centre of mass (the robot state's POSITION is the body origin)
-ANGULAR_VELOCITY = _slice("angular_velocity")
-LINEAR_VELOCITY = _slice("linear_velocity")
-GRAVITY_STATE = SRB_STATE.offsets()["gravity"][0]
+STATE_SIZE = SrbStateVector.size()
+ORIENTATION = SrbStateVector.slice("orientation")
+COM_POSITION = SrbStateVector.slice("com_position")  # the CoM (the robot state's POSITION is the body origin)
+ANGULAR_VELOCITY = SrbStateVector.slice("angular_velocity")
+LINEAR_VELOCITY = SrbStateVector.slice("linear_velocity")
+GRAVITY_STATE = SrbStateVector.slice("gravity").start
 
 
 def heading_frame(yaw: float) -> np.ndarray:
