@@ -32,6 +32,7 @@ def _trot_with_every_nth_solve_replaced(n: int, replacement):
             return replacement(guess) if calls["n"] % n == 0 else solver.Solve(program, guess, options)
 
     planner._solver = ReplacingSolver()
+    planner.interior_first = False  # every plan from the (replaced) solver, the trot's interior ones too
     run = run_diagram(simulation)
     return compute_metrics(scenario, run), run
 
