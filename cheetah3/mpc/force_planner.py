@@ -22,10 +22,12 @@ unconstrained minimiser U = -H^-1 g (one Cholesky factorisation, in the
 core) is the QP's solution whenever it lies within the constraints (the
 KKT conditions hold with every multiplier zero; the QP is strictly convex,
 so its solution is unique, and it is the point the solvers converge to).
-Every recorded trot problem and about two thirds of the bound's and
-gallop's are solved so, exactly, at a fraction of a solver's set-up; a plan
-with a force at a bound of the pyramid (or of the joint torques) goes to
-the MathematicalProgram and its solver (config.solver: OSQP or Clarabel).
+Of the problems of analysis/bench_mpc.py's runs, 87 % of the trot's, 60 %
+of the bound's, 80 % of the gallop's and every standing plan of the Mini
+Cheetah (240 forces) are solved so, exactly, for a tenth of the solver's
+time; a plan with a force at a bound of the pyramid (or of the joint
+torques) goes to the MathematicalProgram and its solver (config.solver:
+OSQP or Clarabel).
 """
 
 from __future__ import annotations
