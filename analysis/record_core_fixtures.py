@@ -16,6 +16,16 @@ Each law is replayed here on those inputs, from its state when the window
 opened, so an error anywhere in it shows at the tick it first matters. The
 test holds each replay to the recorded outputs (1e-9; the closed loop 1e-6).
 
+The fixture's history (say why in the commit when it moves): the
+ground-truth trot last moved when the MPC began taking the condensed QP's
+exact unconstrained minimiser where no constraint binds instead of OSQP's
+answer to 1e-5 (its states by up to 5e-5, a joint velocity; the body's
+position by 2e-7 m); before, when the MPC's weights moved to the heading
+frame and its reference began holding the heading across plans (up to
+5e-3), when the roll-rate weight went from 0.02 to 0.05, and when the
+footholds moved to the MPC's rate and the contact detection into the leg
+controller's tick.
+
 When a law changes on purpose, re-record (`make fixtures`, which runs this
 script): every output is recomputed by the current core on the recorded
 inputs, the ground-truth trot is run again, and each array that moved is

@@ -7,6 +7,40 @@ from cheetah3.signals.named_vector import CLASSES as CLASSES
 from cheetah3.signals.named_vector import NamedVector as NamedVector
 
 
+class SrbStateVector(NamedVector):
+    """The single rigid body's state of the MPC (Sec. III, eq. 17): what the condensed QP plans on, here and in the compiled core."""
+
+    def orientation(self) -> np.ndarray:
+        """Euler angles Theta (roll, pitch, yaw) (rad) (3)"""
+    def set_orientation(self, value: np.ndarray | float) -> None: ...
+    def com_position(self) -> np.ndarray:
+        """the centre of mass p, world (m; the robot state's position is the body origin) (3)"""
+    def set_com_position(self, value: np.ndarray | float) -> None: ...
+    def angular_velocity(self) -> np.ndarray:
+        """omega, world axes (rad/s) (3)"""
+    def set_angular_velocity(self, value: np.ndarray | float) -> None: ...
+    def linear_velocity(self) -> np.ndarray:
+        """pdot, the centre of mass's velocity, world (m/s) (3)"""
+    def set_linear_velocity(self, value: np.ndarray | float) -> None: ...
+    def gravity(self) -> float:
+        """the constant gravity state, -g (m/s^2) (1)"""
+    def set_gravity(self, value: float) -> None: ...
+
+
+class FilterStateVector(NamedVector):
+    """The state estimator's Kalman filter state (position and velocity filter): the body and the four feet."""
+
+    def position(self) -> np.ndarray:
+        """body origin, world (m) (3)"""
+    def set_position(self, value: np.ndarray | float) -> None: ...
+    def velocity(self) -> np.ndarray:
+        """body origin velocity, world (m/s) (3)"""
+    def set_velocity(self, value: np.ndarray | float) -> None: ...
+    def feet(self) -> np.ndarray:
+        """the four feet, leg by leg, world (m) (12)"""
+    def set_feet(self, value: np.ndarray | float) -> None: ...
+
+
 class RobotStateVector(NamedVector):
     """The robot's state, laid out as Drake's floating-base state: what a plant, a state estimator or the robot's hardware produce, and what every controller system reads."""
 
@@ -374,4 +408,4 @@ class MotorExchangeVector(NamedVector):
         """of which, after that, waiting for and reading the motors' replies (s) (1)"""
     def set_reply_wait(self, value: float) -> None: ...
 
-__all__ = ["NamedVector", "RobotStateVector", "ImuSampleVector", "JointEncoderVector", "OperatorCommandVector", "LegStateVector", "GaitTimingVector", "MpcPlanVector", "MpcSolveRecordVector", "MpcCadenceVector", "MpcRequestVector", "MpcSnapshotVector", "PlannerLinkVector", "DetectorStateVector", "TickMemoryVector", "EstimatorStateVector", "MotorExchangeVector"]
+__all__ = ["NamedVector", "SrbStateVector", "FilterStateVector", "RobotStateVector", "ImuSampleVector", "JointEncoderVector", "OperatorCommandVector", "LegStateVector", "GaitTimingVector", "MpcPlanVector", "MpcSolveRecordVector", "MpcCadenceVector", "MpcRequestVector", "MpcSnapshotVector", "PlannerLinkVector", "DetectorStateVector", "TickMemoryVector", "EstimatorStateVector", "MotorExchangeVector"]
