@@ -21,6 +21,19 @@ reference leaves that drift, and any yaw moment the model does not hold
 (1.4 deg/s) with no yaw rate commanded. Held, the yaw weight turns it back:
 its heading settles 0.06 rad from the command and stays there, omega_z
 averaging +0.04 rad/s against the drift.
+
+The held heading is the yaw's reference only. The commanded velocity (vx
+forward, vy to the left) is along the body as it faces, the measured yaw
+turned at the commanded yaw rate over the horizon, as the footstep planner
+places the feet for it. Turned with the held heading instead, a heading
+error e asked the body to move v sin(e) sideways of itself: at 6 m/s the
+gallop's 0.1 rad became 0.6 m/s of lateral velocity error, which the MPC
+weighs (vy: 1) far above the heading error (yaw: 1, on 0.1 rad), against
+the feet placed along the body; it ran on its line crabbing (seed 1 of
+gallop_fast_legs.yaml: vy -0.72 m/s in the body frame with the body turned
+6 deg, vx down to 5.1 m/s; seed 4 fell). Along the body, as MIT's code
+turns it by the measured orientation, seeds 1 to 3 hold 6 m/s with
+|mean vy| 0.04-0.15 m/s and the heading within 5 deg.
 """
 
 from __future__ import annotations
@@ -81,18 +94,22 @@ def reference_trajectory(
       ground_height: z of the ground the height is measured from (m).
       com_height_offset: z of the centre of mass above the body origin (m).
       ground_slope: dz/dx and dz/dy of the ground (world frame).
-      heading: the yaw the reference starts from now (rad; `held_heading`);
-        None: the measured yaw x0[2].
+      heading: the yaw the reference's yaw starts from now (rad;
+        `held_heading`); None: the measured yaw x0[2]. The velocity's
+        direction starts from the measured yaw either way.
     """
     steps = np.arange(1, horizon + 1)
-    yaws = (x0[2] if heading is None else heading) + command.yaw_rate() * dt * steps
-    # Velocity in the body heading frame, rotated with the reference yaw;
-    # the positions integrate that velocity over each step exactly.
+    turned = command.yaw_rate() * dt * steps
+    yaws = (x0[2] if heading is None else heading) + turned
+    # The commanded velocity along the body as it faces (the measured yaw,
+    # turning at the commanded rate), not along the held heading; the
+    # positions integrate that velocity over each step exactly.
+    facing = x0[2] + turned
     local_velocity = np.array([command.vx(), command.vy()])
     world_velocity = np.stack(
         [
-            np.cos(yaws) * local_velocity[0] - np.sin(yaws) * local_velocity[1],
-            np.sin(yaws) * local_velocity[0] + np.cos(yaws) * local_velocity[1],
+            np.cos(facing) * local_velocity[0] - np.sin(facing) * local_velocity[1],
+            np.sin(facing) * local_velocity[0] + np.cos(facing) * local_velocity[1],
         ],
         axis=1,
     )
