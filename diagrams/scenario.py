@@ -490,20 +490,30 @@ def validate_scenario(scenario: Scenario) -> None:
 
 def _warn_beyond_envelopes(scenario: Scenario) -> None:
     """One warning per gait whose commands go faster than its measured
-    envelope (GaitTable.top_speed): allowed, but the run may not hold it."""
+    envelope (GaitTable.top_speed, with the robot's default motors) scaled
+    to the scenario's motors by their slowest no-load speed (the gallop's
+    3 m/s on the Cheetah 3's 15 rad/s legs, 6 m/s on 30 rad/s): allowed, but
+    the run may not hold it."""
+    default, motors = _robot_actuators(scenario.robot), scenario.actuators
+    scale = 1.0
+    if default.enabled and motors.enabled:
+        scale = min(float(m / d) for m, d in zip(motors.no_load_speeds(), default.no_load_speeds()))
     warned = set()
     for index, segment in enumerate(scenario.commands):
         top = scenario.gait_library()[segment.gait].top_speed
-        if top is not None and abs(segment.vx) > top + 1e-9 and segment.gait not in warned:
-            warned.add(segment.gait)
-            LOGGER.warning(
-                "commands[%d].vx: %g m/s is beyond the %s's measured envelope (%g m/s with the default motors); "
-                "running it anyway",
-                index,
-                segment.vx,
-                segment.gait,
-                top,
-            )
+        if top is None or segment.gait in warned or abs(segment.vx) <= top * scale + 1e-9:
+            continue
+        warned.add(segment.gait)
+        these = "" if abs(scale - 1.0) < 1e-9 else f", {top * scale:.3g} m/s scaled to these motors' no-load speeds"
+        LOGGER.warning(
+            "commands[%d].vx: %g m/s is beyond the %s's measured envelope (%g m/s with the default motors%s); "
+            "running it anyway",
+            index,
+            segment.vx,
+            segment.gait,
+            top,
+            these,
+        )
 
 
 def validate_controller(config: ControllerConfig, plant_time_step: float) -> None:

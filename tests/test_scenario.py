@@ -9,6 +9,8 @@ from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.cli import main
 from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 
+from cheetah3.package_data import scenario_path
+
 SHIPPED = sorted(path.stem for path in SCENARIOS_DIR.glob("*.yaml"))
 
 
@@ -160,4 +162,29 @@ commands:
     assert [record.getMessage() for record in caplog.records] == [
         "commands[1].vx: 2 m/s is beyond the trot's measured envelope (1.5 m/s with the default motors); "
         "running it anyway"
+    ]
+
+
+def test_the_envelope_warning_reads_the_scenarios_motors(caplog):
+    """The gallop's measured envelope is 3 m/s on the default motors (15
+    rad/s legs at 65 V); at 130 V (30 rad/s legs) it scales to 6 m/s, so the
+    shipped 6 m/s gallop is within it and 7 m/s is beyond it, said with both."""
+    fast = "actuators: {voltage: 130.0}\n"
+    text = """
+commands:
+  - {time: 0.0, gait: gallop, vx: 1.0}
+  - {time: 2.0, gait: gallop, vx: %g}
+"""
+    with caplog.at_level(logging.WARNING, logger="cheetah3.scenario"):
+        parse_scenario(fast + text % 6.0, "fast_legs.yaml")
+        assert caplog.records == []
+        load_scenario(scenario_path("gallop_fast_legs"))
+        assert caplog.records == []
+        parse_scenario(fast + text % 7.0, "faster.yaml")
+        parse_scenario(text % 6.0, "default_legs.yaml")
+    assert [record.getMessage() for record in caplog.records] == [
+        "commands[1].vx: 7 m/s is beyond the gallop's measured envelope (3 m/s with the default motors, 6 m/s "
+        "scaled to these motors' no-load speeds); running it anyway",
+        "commands[1].vx: 6 m/s is beyond the gallop's measured envelope (3 m/s with the default motors); "
+        "running it anyway",
     ]
