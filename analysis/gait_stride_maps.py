@@ -79,6 +79,10 @@ GAIT_CASES: dict[str, GaitCase] = {
 DIFFERENCE_FRACTION = 0.0005
 FIXED_POINT_TOLERANCE = 1e-4  # of each coordinate's scale
 FIXED_POINT_ITERATIONS = 8
+# the chord method's largest step, of each coordinate's scale: an orbit
+# further from the settled motion is not near it (the trot's at a 55 ms MPC
+# step, without one, proposed 2e4 and the plant's contact solver failed)
+MAX_CHORD_STEP = 10.0
 # a Jacobian column that moves a coordinate by more than this many of its
 # scales a cycle for one scale of another is a jump, not a derivative (the
 # bound's at 1 m/s: the contact detector's decision on a front foot's last
@@ -127,6 +131,7 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
                 step=finite_difference_steps(kept, DIFFERENCE_FRACTION, coordinates),
                 tolerance=FIXED_POINT_TOLERANCE * scales[kept],
                 iterations=FIXED_POINT_ITERATIONS,
+                max_step=MAX_CHORD_STEP * scales[kept],
                 plausible=lambda column, j: bool(np.max(np.abs(column) / scales[kept]) * scales[kept][j] < JUMP),
             )
             break

@@ -99,6 +99,7 @@ def stride_map(
     iterations: int = 20,
     newton: bool = False,
     plausible: Callable[[np.ndarray, int], bool] | None = None,
+    max_step: float | Sequence[float] = np.inf,
 ) -> StrideMap:
     """The fixed point of `return_map` on the non-neutral coordinates
     (the chord method from `guess`, until the kept coordinates return within
@@ -107,11 +108,17 @@ def stride_map(
     the iterations do not converge in `iterations`. With `newton` the
     Jacobian is taken again at every iterate (Newton's method: for a guess
     far from the fixed point, where the chord's first Jacobian misleads).
-    `plausible`: see return_map_jacobian."""
+    `plausible`: see return_map_jacobian. `max_step` (one for all, or one a
+    kept coordinate): ValueError, before the map is run there, when a chord
+    step would move a kept coordinate further (or is not finite): far from a
+    fixed point the step can propose states no simulation can start from
+    (the trot's at a 55 ms MPC step, which has no orbit: joint speeds of
+    5e3 rad/s, torques of 1e5 N m)."""
     state = np.asarray(guess, dtype=float).copy()
     neutral_set = set(int(i) for i in neutral)
     kept = np.array([i for i in range(len(state)) if i not in neutral_set], dtype=int)
     steps = np.broadcast_to(np.asarray(step, dtype=float), kept.shape)
+    max_steps = np.broadcast_to(np.asarray(max_step, dtype=float), kept.shape)
     jacobian_at = state.copy()
     jacobian = return_map_jacobian(return_map, state, kept, steps, plausible)
     for _ in range(iterations):
@@ -121,7 +128,13 @@ def stride_map(
         if newton and not np.array_equal(state, jacobian_at):
             jacobian_at = state.copy()
             jacobian = return_map_jacobian(return_map, state, kept, steps, plausible)
-        state[kept] -= np.linalg.solve(jacobian - np.eye(len(kept)), residual)
+        chord_step = np.linalg.solve(jacobian - np.eye(len(kept)), residual)
+        if not np.all(np.abs(chord_step) <= max_steps):
+            raise ValueError(
+                f"the return map's chord step left the guess's region ({np.max(np.abs(chord_step) / max_steps):.3g} "
+                "times its largest step): no fixed point near it"
+            )
+        state[kept] -= chord_step
     else:
         raise ValueError(f"the return map's fixed point did not converge in {iterations} iterations")
     if np.any(np.abs(state[kept] - jacobian_at[kept]) > steps):

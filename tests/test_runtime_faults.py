@@ -111,6 +111,34 @@ def test_a_non_finite_state_or_plan_never_reaches_the_motors(description, kinema
     assert np.abs(controller.GetOutputPort("joint_torques").Eval(context)[2::3]).min() > 10.0  # the stance law's knees
 
 
+def test_a_finite_state_beyond_the_laws_arithmetic_never_reaches_the_motors(description, kinematics, lumped_body):
+    """The trot's stride map at a 55 ms MPC step has no orbit; its chord
+    step proposed joint speeds of 5e3 rad/s and beyond, and at 1e160 rad/s
+    (finite) the law's torques are NaN, which reached the plant (SAP: NaN in
+    its momentum cost). The leg controller holds such a tick damped and
+    counts it, in stance and in swing."""
+    from tests.test_systems import _gait_timing, _leg_controller, _plan, apply_discrete_update, standing_state
+
+    forces = np.tile([0.0, 0.0, lumped_body.mass * 9.81 / 4], (4, 1))
+    for contact in ([1] * 4, [0] * 4):
+        controller, context = _leg_controller(
+            description, kinematics, _gait_timing(), _plan(description, forces), contact
+        )
+        state = standing_state(description)
+        state[25:37] = 1e160 * np.linspace(-1.0, 1.0, 12)  # joint speeds, finite
+        assert np.all(np.isfinite(state))
+        controller.GetInputPort("robot_state").FixValue(context, state)
+        apply_discrete_update(controller, context)
+        torques = controller.GetOutputPort("joint_torques").Eval(context)
+        np.testing.assert_allclose(torques, -3.0e160 * np.linspace(-1.0, 1.0, 12))
+        assert controller.non_finite_ticks(context) == 1
+        state[25:37] = np.linspace(-1.0, 1.0, 12)  # within the law's reach again
+        controller.GetInputPort("robot_state").FixValue(context, state)
+        apply_discrete_update(controller, context)
+        assert controller.non_finite_ticks(context) == 1
+        assert np.all(np.isfinite(controller.GetOutputPort("joint_torques").Eval(context)))
+
+
 def test_the_mpc_keeps_its_last_good_plan_when_the_state_is_not_finite(lumped_body):
     from cheetah3.controller_config import MpcConfig
     from cheetah3.mpc.force_planner import CondensedForcePlanner

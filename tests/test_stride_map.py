@@ -81,3 +81,17 @@ def test_a_perturbation_along_the_dominant_mode_grows_by_the_dominant_multiplier
 def test_a_map_without_a_fixed_point_is_an_error():
     with pytest.raises(ValueError, match="did not converge"):
         stride_map(lambda x: x + 1.0, np.zeros(2), iterations=3)
+
+
+def test_a_chord_step_beyond_its_bound_is_an_error_before_the_map_runs_there():
+    """A map with no fixed point near the guess: the chord step would go
+    1e6 away; with max_step the map is never run beyond it."""
+    visited = []
+
+    def shifted(x):
+        visited.append(np.abs(x).max())
+        return 1.000001 * x + 1.0  # its fixed point at -1e6
+
+    with pytest.raises(ValueError, match="left the guess's region"):
+        stride_map(shifted, np.zeros(2), step=1e-3, max_step=10.0)
+    assert max(visited) <= 1e-3 + 1e-12

@@ -87,7 +87,8 @@ class LegController(LeafSystem):
         the foot's current position for legs in stance.
       foot_forces (12): the plan's forces of the current MPC step (N).
 
-    A tick whose robot state or plan is not finite never reaches the
+    A tick whose robot state or plan is not finite, or whose law's torques
+    are not (a finite state beyond its arithmetic), never reaches the
     motors: the joints are held damped (config.fault_damping times the joint
     speeds that are known) and the tick is counted (`non_finite_ticks`).
 
@@ -172,9 +173,13 @@ class LegController(LeafSystem):
             discrete_state.get_mutable_value(self._foot_forces),
             discrete_state.get_mutable_value(self._memory),
         )
-        if not finite:
-            # a non-finite estimate or plan never reaches the motors: damp
-            # the joints on the speeds that are known, and count the tick
+        torques = discrete_state.get_mutable_value(self._torques)
+        # a finite state can lie beyond the law's arithmetic (joint speeds
+        # of 1e160 rad/s, as a stride map's chord step proposed: torques NaN)
+        if not (finite and np.isfinite(torques).all()):
+            # a non-finite estimate, plan or law's torque never reaches the
+            # motors: damp the joints on the speeds that are known, and count
+            # the tick
             speeds = np.nan_to_num(robot_state[JOINT_VELOCITIES], nan=0.0, posinf=0.0, neginf=0.0)
-            discrete_state.get_mutable_value(self._torques)[:] = -self._fault_damping * speeds
+            torques[:] = np.nan_to_num(-self._fault_damping * speeds, posinf=0.0, neginf=0.0)
             discrete_state.get_mutable_value(self._non_finite)[0] += 1
