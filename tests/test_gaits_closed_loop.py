@@ -10,15 +10,19 @@ from cheetah3.diagrams.metrics import body_motion, compute_metrics
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario, parse_scenario
 
+pytestmark = pytest.mark.closed_loop
+
 
 def _simulate(scenario):
     run = run_diagram(build_diagram(scenario))
     return compute_metrics(scenario, run), run
 
 
-def _shipped(name, duration):
+def _shipped(name, duration, seed=None):
     scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
     scenario.duration = duration
+    if seed is not None:
+        scenario.sensors.seed = seed
     return _simulate(scenario)
 
 
@@ -28,10 +32,21 @@ def _window_mean(run, key, start, end):
     return float(np.mean(motion[key][mask]))
 
 
+def _each_second(run, key, start):
+    """The means of body_motion's `key` over each second from `start` (s)
+    to the end of the run: the whole time at speed, second by second (a
+    drift shows where one mean over it would hide it)."""
+    motion = body_motion(run)
+    time = motion["time"]
+    starts = np.arange(start, run.duration - 1.0 + 1e-9, 1.0)
+    assert len(starts) > 0, f"no whole second between {start} s and the run's end ({run.duration} s)"
+    return np.array([np.mean(motion[key][(time >= a) & (time <= a + 1.0)]) for a in starts])
+
+
 def test_flying_trot_at_1_7_m_per_s():
-    metrics, run = _shipped("flying_trot", 5.0)
+    metrics, run = _shipped("flying_trot", 5.0)  # 1.7 m/s commanded from 1.5 s, reached by 2.35 s
     assert not metrics["fell"]
-    assert _window_mean(run, "vx", 3.0, 5.0) == pytest.approx(1.7, rel=0.1)
+    np.testing.assert_allclose(_each_second(run, "vx", 3.0), 1.7, rtol=0.1)
     assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 15.0
 
 
@@ -48,18 +63,19 @@ commands:
     )
     metrics, run = _simulate(scenario)
     assert not metrics["fell"]
-    assert _window_mean(run, "yaw_rate", 2.5, 4.0) == pytest.approx(np.pi, rel=0.1)
+    # reached by 1.8 s (4 rad/s^2)
+    np.testing.assert_allclose(_each_second(run, "yaw_rate", 2.0), np.pi, rtol=0.1)
 
 
 @pytest.mark.parametrize(
-    ("name", "speed", "window_start", "duration"),
-    [("pace", 1.0, 3.0, 5.0), ("bound", 2.5, 4.0, 5.0)],
+    ("name", "speed", "at_speed", "duration"),
+    [("pace", 1.0, 3.0, 5.0), ("bound", 2.5, 3.0, 5.0)],  # commanded from 1.5 s, reached by 2.0 and 2.75 s
 )
-def test_gait_holds_its_target_speed_straight_ahead(name, speed, window_start, duration):
+def test_gait_holds_its_target_speed_straight_ahead(name, speed, at_speed, duration):
     metrics, run = _shipped(name, duration)
     assert not metrics["fell"]
-    assert _window_mean(run, "vx", window_start, duration) == pytest.approx(speed, rel=0.1)
-    assert abs(_window_mean(run, "vy", window_start, duration)) < 0.1
+    np.testing.assert_allclose(_each_second(run, "vx", at_speed), speed, rtol=0.1)
+    assert np.all(np.abs(_each_second(run, "vy", at_speed)) < 0.1)
 
 
 def test_trot_targets_of_the_paper():
@@ -120,7 +136,7 @@ commands:
     assert not metrics["fell"]
     assert np.degrees(metrics["max_abs_roll"]) < 10.0
     assert np.degrees(metrics["max_abs_pitch"]) < 10.0
-    assert _window_mean(run, "vx", 4.0, 12.0) == pytest.approx(0.5, rel=0.15)
+    np.testing.assert_allclose(_each_second(run, "vx", 3.0), 0.5, rtol=0.15)  # reached by 1.75 s
 
 
 def test_gait_transitions_while_moving():
@@ -150,7 +166,7 @@ def test_gallop_at_3_m_per_s_holds_its_heading():
     # trot, gallop at 1 m/s, then the command ramps to 3 m/s by 5.5 s
     metrics, run = _shipped("gallop", 8.0)
     assert not metrics["fell"]
-    assert _window_mean(run, "vx", 6.5, 8.0) == pytest.approx(3.0, rel=0.1)
+    np.testing.assert_allclose(_each_second(run, "vx", 6.0), 3.0, rtol=0.1)
     assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 25.0
     # no yaw rate commanded: the heading stays within 6 deg of where it
     # started and has stopped turning at 3 m/s (the rotary gallop's roll
@@ -162,18 +178,29 @@ def test_gallop_at_3_m_per_s_holds_its_heading():
     assert abs(heading_change) / 1.08 < 0.01  # rad/s
 
 
-def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs():
-    # the paper's simulation result: trot, gallop at 1 m/s, then the command
-    # ramps to 6 m/s by 8.5 s on legs twice as fast (130 V)
-    metrics, run = _shipped("gallop_fast_legs", 11.0)
+@pytest.fixture(scope="module", params=[1, 2, 3, 4], ids=lambda seed: f"seed{seed}")
+def gallop_at_6_m_per_s(request):
+    """The shipped 6 m/s gallop on 30 rad/s legs (130 V), whole (14 s), on
+    one sensor seed: (metrics, run)."""
+    return _shipped("gallop_fast_legs", 14.0, seed=request.param)
+
+
+def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
+    """The paper's simulation result: trot, gallop at 1 m/s, then the
+    command ramps to 6 m/s by 8.5 s on legs twice as fast. From 9 s to the
+    end, every second: vx within 3 %, and over it all |mean vy| within
+    0.15 m/s, the heading within 5 deg of the command (none turned), roll
+    and pitch no larger than on 9335f2c (before the held heading: 12.5 to
+    13.7 deg of roll, 14.2 to 20.4 of pitch on seeds 1 to 4)."""
+    metrics, run = gallop_at_6_m_per_s
     assert not metrics["fell"]
-    assert _window_mean(run, "vx", 9.5, 11.0) == pytest.approx(6.0, rel=0.1)
-    # at 6 m/s: roll / pitch rms 7.8-8.4 / 6.7-6.9 deg measured, peaks 16 / 14 deg
+    np.testing.assert_allclose(_each_second(run, "vx", 9.0), 6.0, rtol=0.03)
     motion = body_motion(run)
-    at_speed = motion["time"] >= 9.5
-    for angle in ("roll", "pitch"):
-        assert np.degrees(np.sqrt(np.mean(motion[angle][at_speed] ** 2))) < 15.0
-    assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 40.0
+    at_speed = motion["time"] >= 9.0
+    assert abs(np.mean(motion["vy"][at_speed])) <= 0.15
+    assert np.degrees(np.max(np.abs(motion["yaw"][at_speed]))) < 5.0
+    assert np.degrees(np.max(np.abs(motion["roll"][at_speed]))) <= 13.7
+    assert np.degrees(np.max(np.abs(motion["pitch"][at_speed]))) <= 20.4
 
 
 def test_bound_with_feet_10_cm_apart():
@@ -189,6 +216,6 @@ def test_bound_with_feet_10_cm_apart():
 def test_three_legged_gait_at_half_a_metre_per_second():
     metrics, run = _shipped("three_legged", 8.0)
     assert not metrics["fell"]
-    assert _window_mean(run, "vx", 4.0, 8.0) == pytest.approx(0.5, rel=0.1)
+    np.testing.assert_allclose(_each_second(run, "vx", 3.0), 0.5, rtol=0.1)  # reached by 1.75 s
     # the raised front-right foot stays off the ground the whole time
     assert np.all(np.abs(run.contact_forces[run.contact_times > 1.0, 0, 2]) < 1.0)
