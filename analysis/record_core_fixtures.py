@@ -12,9 +12,12 @@ they stay as they were, the reference the core is held to (1e-9).
 This script rewrites only the closed-loop part: the robot's states over a
 2 s trot on ground truth, which the test holds the whole loop to (1e-6).
 Re-record it only when the loop changes on purpose, and say why in the
-commit: last, when the MPC's weights moved to the heading frame and its
-reference began holding the heading across plans (the gallop's heading;
-the trot's states moved by up to 5e-3); before, when the MPC's roll-rate
+commit: last, when the reference's velocity turned with the measured yaw
+instead of the held heading (the 6 m/s gallop's crab; the trot's states
+moved by up to 4.6e-3, its 2 s distance by 1e-5 m); before, when the MPC's
+weights moved to the heading frame and its reference began holding the
+heading across plans (the gallop's heading; the trot's states moved by up
+to 5e-3), when the MPC's roll-rate
 weight went from 0.02 to 0.05 (the moving pronk's roll), and when the
 footholds moved to the MPC's rate and the contact detection into the leg
 controller's tick.
