@@ -32,8 +32,11 @@ weighs (vy: 1) far above the heading error (yaw: 1, on 0.1 rad), against
 the feet placed along the body; it ran on its line crabbing (seed 1 of
 gallop_fast_legs.yaml: vy -0.72 m/s in the body frame with the body turned
 6 deg, vx down to 5.1 m/s; seed 4 fell). Along the body, as MIT's code
-turns it by the measured orientation, seeds 1 to 3 hold 6 m/s with
-|mean vy| 0.04-0.15 m/s and the heading within 5 deg.
+turns it by the measured orientation, seeds 1 to 3 run at 5.77-6.03 m/s
+each second from 9 to 14 s, |vy| 0.03-0.12 m/s each second, the heading
+within 3.3 deg; seed 4 still stumbles at 12 s (a hind foot striking the
+ground in its swing), as 2 of 8 seeds do, which no seed did with the
+heading restarted each plan (max_heading_error 0: 0 of 10, and 9335f2c).
 """
 
 from __future__ import annotations
