@@ -17,7 +17,9 @@ opened, so an error anywhere in it shows at the tick it first matters. The
 test holds each replay to the recorded outputs (1e-9; the closed loop 1e-6).
 
 The fixture's history (say why in the commit when it moves): the
-ground-truth trot last moved when the MPC began taking the condensed QP's
+ground-truth trot last moved when the reference's velocity began turning
+with the measured yaw instead of the held heading (the 6 m/s gallop's crab;
+up to 4.6e-3) together with the MPC taking the condensed QP's
 exact unconstrained minimiser where no constraint binds instead of OSQP's
 answer to 1e-5 (its states by up to 5e-5, a joint velocity; the body's
 position by 2e-7 m); before, when the MPC's weights moved to the heading
