@@ -358,9 +358,11 @@ def changes(fixture, outputs: Arrays) -> list[str]:
             lines.append(f"{key}: shape {fixture[key].shape} -> {value.shape}")
         else:
             change = np.abs(np.asarray(fixture[key], float) - np.asarray(value, float))
-            if change.max(initial=0.0) <= 1e-12 * max(1.0, np.abs(value).max(initial=0.0)):
+            moved = change > 1e-12 * max(1.0, np.abs(value).max(initial=0.0))
+            if not moved.any():
                 continue  # the order of floating-point operations, not a change
-            lines.append(f"{key}: moved by up to {change.max():.3g} ({np.mean(change > 0):.1%} of its entries)")
+            rows = f", {np.mean(moved.reshape(len(moved), -1).any(axis=1)):.1%} of its rows" if value.ndim > 1 else ""
+            lines.append(f"{key}: moved by up to {change.max():.3g} ({np.mean(moved):.1%} of its entries{rows})")
     return lines
 
 
