@@ -27,13 +27,10 @@ import gc
 import logging
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from cheetah3.diagrams.controller import LocomotionController, make_locomotion_controller
-from cheetah3.diagrams.hardware_station import HardwareStation
-from cheetah3.diagrams.live_view import add_plan_drawer
-from cheetah3.diagrams.mujoco_station import MujocoStation
-from cheetah3.diagrams.rerun_stream import RerunStreamer, add_rerun_streamer
 from cheetah3.diagrams.run_clock import HardwareClock, SimulationClock
 from cheetah3.diagrams.scenario import Scenario
 from cheetah3.diagrams.simulated_robot import has_fallen
@@ -43,6 +40,9 @@ from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
+
+if TYPE_CHECKING:  # rerun, MuJoCo and python-can load only for the runs that use them
+    from cheetah3.diagrams.rerun_stream import RerunStreamer
 
 from cheetah3.controller.convex_mpc import MpcSolveRecord, solve_records
 from cheetah3.controller.operator_command import OperatorCommandSource
@@ -78,8 +78,12 @@ def make_station(
     in this process. HardwareUnavailable (one line) for a bus or IMU port
     that cannot be opened."""
     if hardware:
+        from cheetah3.diagrams.hardware_station import HardwareStation
+
         return HardwareStation(scenario, description, emulate)
     if scenario.physics == "mujoco":
+        from cheetah3.diagrams.mujoco_station import MujocoStation  # MuJoCo loads only for its runs
+
         return MujocoStation(scenario, description)
     return DrakeStation(scenario, description)
 
@@ -202,10 +206,14 @@ def build_diagram(
     solve_logger = LogVectorOutput(control.GetOutputPort("solve_record"), builder, period)
     station.add_loggers(builder, robot, period)
     if meshcat is not None:
+        from cheetah3.diagrams.live_view import add_plan_drawer
+
         station.add_live_view(builder, robot, description, meshcat, estimate_port)
         add_plan_drawer(builder, description, meshcat, truth, control, controller.horizon)
     streamer = None
     if rerun_address is not None:
+        from cheetah3.diagrams.rerun_stream import add_rerun_streamer
+
         streamer = add_rerun_streamer(builder, description, rerun_address, truth, control)
     diagram = builder.Build()
     diagram.set_name("cheetah3_run")
