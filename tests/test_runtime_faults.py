@@ -122,12 +122,12 @@ def test_a_finite_state_beyond_the_laws_arithmetic_never_reaches_the_motors(desc
     (finite) the law's torques are NaN, which reached the plant (SAP: NaN in
     its momentum cost). The leg controller holds such a tick damped and
     counts it, in stance and in swing."""
-    from tests.test_systems import _gait_timing, _leg_controller, _plan, apply_discrete_update, standing_state
+    from tests.conftest import apply_discrete_update, leg_controller_on, standing_state, trot_gait_timing, uniform_plan
 
     forces = np.tile([0.0, 0.0, lumped_body.mass * 9.81 / 4], (4, 1))
     for contact in ([1] * 4, [0] * 4):
-        controller, context = _leg_controller(
-            description, kinematics, _gait_timing(), _plan(description, forces), contact
+        controller, context = leg_controller_on(
+            description, kinematics, trot_gait_timing(), uniform_plan(description, forces), contact
         )
         state = standing_state(description)
         state[25:37] = 1e160 * np.linspace(-1.0, 1.0, 12)  # joint speeds, finite
