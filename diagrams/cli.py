@@ -262,6 +262,12 @@ def _run(args, hardware: bool) -> int:
     if run.loop_timing is not None:
         extra |= {"loop_timing": run.loop_timing.as_dict(), **run.hardware}
     _write_outputs(args, scenario, run, diagram.description, out, extra)
+    if meshcat is not None:  # the recorded run, to scrub in the page or open from replay.html
+        from cheetah3.diagrams.live_view import publish_replay, serve_until_interrupted
+
+        publish_replay(meshcat, out / "replay.html")
+        print(f"cheetah3: replay at {meshcat.web_url()} and in {out / 'replay.html'}; Ctrl-C to end", flush=True)
+        serve_until_interrupted(meshcat)
     if run.loop_timing is not None:
         timing, state, fault = run.loop_timing, run.hardware["supervisor_state"], run.hardware["supervisor_fault"]
         print(

@@ -95,6 +95,7 @@ class MujocoStation(SimulationStation):
         diagram.set_name("mujoco_station")
         super().__init__(diagram)
         self.plant: MujocoPlant = plant
+        self.terrain: Terrain = scenario.terrain
         self._contact_logger = None
 
     def add_loggers(self, builder, station_system, period: float) -> None:
@@ -102,8 +103,9 @@ class MujocoStation(SimulationStation):
         self._contact_logger.set_name("foot_contact_logger")
 
     def add_live_view(self, builder, station_system, description, meshcat, estimate_port) -> None:
-        """Draws the ground truth (MuJoCo's world has no SceneGraph)."""
-        EstimatedRobotView(builder, description, station_system.GetOutputPort("ground_truth"), meshcat)
+        """Draws the ground truth and the terrain's blocks (MuJoCo's world has
+        no SceneGraph)."""
+        EstimatedRobotView(builder, description, station_system.GetOutputPort("ground_truth"), meshcat, self.terrain)
 
 
 __all__ = ["MujocoStation", "make_mujoco_plant"]

@@ -30,7 +30,7 @@ from collections.abc import Callable
 import numpy as np
 from cheetah3.diagrams.controller import LocomotionController, make_locomotion_controller
 from cheetah3.diagrams.hardware_station import HardwareStation
-from cheetah3.diagrams.live_view import add_plan_drawer
+from cheetah3.diagrams.live_view import add_camera_follower, add_plan_drawer, start_replay
 from cheetah3.diagrams.mujoco_station import MujocoStation
 from cheetah3.diagrams.rerun_stream import RerunStreamer, add_rerun_streamer
 from cheetah3.diagrams.run_clock import HardwareClock, SimulationClock
@@ -137,8 +137,9 @@ def build_diagram(
     plant's state) feeding the controller, and the loggers. `operator`:
     who commands (default: the scenario's schedule). `real_time`: a
     simulation paced at the wall clock's rate (for a live operator or view;
-    a hardware run always is). `meshcat`: draw the run there live
-    (diagrams.live_view). `rerun_address`: stream it live to a rerun viewer
+    a hardware run always is). `meshcat`: draw the run there live, the
+    camera following the body, and record it for a replay
+    (diagrams.live_view: publish_replay). `rerun_address`: stream it live to a rerun viewer
     there (diagrams.rerun_stream)."""
     description = scenario.robot_description()
     station = make_station(scenario, description, hardware, emulate)
@@ -191,6 +192,8 @@ def build_diagram(
     if meshcat is not None:
         station.add_live_view(builder, robot, description, meshcat, estimate_port)
         add_plan_drawer(builder, description, meshcat, truth, control, controller.horizon)
+        add_camera_follower(builder, description, meshcat, truth)
+        start_replay(meshcat)
     streamer = None
     if rerun_address is not None:
         streamer = add_rerun_streamer(builder, description, rerun_address, truth, control)
