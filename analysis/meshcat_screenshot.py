@@ -2,13 +2,13 @@
 browser (headless Chromium), and the run's self-contained replay page.
 
 Runs the scenario (default `trot`) for `--seconds` with the live view,
-publishes the recording and writes the replay page (live_view.replay_html,
-the page a user opens). Then it loads the same page, held at the run's end
-(its animation not playing), in headless Chromium twice: once as it is,
-once with the robot hidden. The pixels that differ are the robot's: the
+loads Meshcat's self-contained page of the run's end (live_view.replay_html
+before the recording is published) in headless Chromium twice: once as it
+is, once with the robot hidden. The pixels that differ are the robot's: the
 script says how much of the frame they cover and where their centre lies
 (the camera follows the body, so it should lie near the frame's centre).
-(Meshcat's live page is not used: headless Chromium's virtual time never
+Then it publishes the recording and writes the replay page, the page a user
+opens. (Meshcat's live page is not used: headless Chromium's virtual time never
 settles on its open websocket.)
 
   .venv/bin/python analysis/meshcat_screenshot.py [--seconds 10] [--scenario trot]
@@ -128,28 +128,24 @@ def run_and_shoot(
     record = run_diagram(run)
     x, y, z = record.robot_states[-1][4:7]
     print(f"meshcat_screenshot: {scenario_name} {record.duration:g} s, body at ({x:.2f}, {y:.2f}, {z:.2f}) m")
+    found = None
+    if chromium is not None:
+        image.parent.mkdir(parents=True, exist_ok=True)
+        robot = [f"/drake/visualizer/{model_name(run.description.urdf_path)}", PLAN_PATH]
+        with tempfile.TemporaryDirectory() as folder:
+            # the page before the recording is published: held at the run's end
+            still = Path(folder) / "still.html"
+            still.write_text(replay_html(meshcat, run.description))
+            screenshot(chromium, still.as_uri(), image)
+            for path in robot:
+                meshcat.SetProperty(path, "visible", False)
+            still.write_text(replay_html(meshcat, run.description))
+            hidden = screenshot(chromium, still.as_uri(), Path(folder) / "hidden.png")
+            for path in robot:
+                meshcat.SetProperty(path, "visible", True)
+            found = robot_in_view(image, hidden)
     replay.parent.mkdir(parents=True, exist_ok=True)
-    publish_replay(meshcat, replay)
-    if chromium is None:
-        return None
-    image.parent.mkdir(parents=True, exist_ok=True)
-    robot = [f"/drake/visualizer/{model_name(run.description.urdf_path)}", PLAN_PATH]
-    recording = meshcat.get_mutable_recording()
-    recording.set_autoplay(False)  # the page held at the run's end
-    meshcat.PublishRecording()
-    with tempfile.TemporaryDirectory() as folder:
-        still = Path(folder) / "still.html"
-        still.write_text(replay_html(meshcat))
-        screenshot(chromium, still.as_uri(), image)
-        for path in robot:
-            meshcat.SetProperty(path, "visible", False)
-        still.write_text(replay_html(meshcat))
-        hidden = screenshot(chromium, still.as_uri(), Path(folder) / "hidden.png")
-        for path in robot:
-            meshcat.SetProperty(path, "visible", True)
-        found = robot_in_view(image, hidden)
-    recording.set_autoplay(True)
-    meshcat.PublishRecording()
+    publish_replay(meshcat, run.description, replay)
     return found
 
 

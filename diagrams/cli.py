@@ -127,7 +127,7 @@ def _write_outputs(args, scenario, run, description, out: Path, extra: dict | No
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     write_plots(run, out)
     if not args.no_recording:
-        write_recording(run, description, out / "run.rrd")
+        write_recording(run, description, out / "run.rrd", scenario.terrain)
     outcome = f"FELL at {metrics['time_of_fall']:.2f} s" if metrics["fell"] else "did not fall"
     if metrics["interrupted"]:
         outcome = f"interrupted at {metrics['duration']:.2f} s; " + outcome
@@ -262,12 +262,6 @@ def _run(args, hardware: bool) -> int:
     if run.loop_timing is not None:
         extra |= {"loop_timing": run.loop_timing.as_dict(), **run.hardware}
     _write_outputs(args, scenario, run, diagram.description, out, extra)
-    if meshcat is not None:  # the recorded run, to scrub in the page or open from replay.html
-        from cheetah3.diagrams.live_view import publish_replay, serve_until_interrupted
-
-        publish_replay(meshcat, out / "replay.html")
-        print(f"cheetah3: replay at {meshcat.web_url()} and in {out / 'replay.html'}; Ctrl-C to end", flush=True)
-        serve_until_interrupted(meshcat)
     if run.loop_timing is not None:
         timing, state, fault = run.loop_timing, run.hardware["supervisor_state"], run.hardware["supervisor_fault"]
         print(
@@ -275,6 +269,12 @@ def _run(args, hardware: bool) -> int:
             f"max {timing.period_max * 1e3:.2f} ms; {timing.missed_deadlines} of {timing.ticks} periods over 1.5x; "
             f"supervisor {state}" + (f" ({fault})" if fault else "")
         )
+    if meshcat is not None:  # the recorded run, to scrub in the page or open from replay.html
+        from cheetah3.diagrams.live_view import publish_replay, serve_until_interrupted
+
+        publish_replay(meshcat, diagram.description, out / "replay.html")
+        where = f"cheetah3: replay at {meshcat.web_url()} and in {out / 'replay.html'}; Ctrl-C to end"
+        serve_until_interrupted(meshcat, where)
     return 0
 
 

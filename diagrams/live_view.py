@@ -3,7 +3,9 @@ planned footholds and ground-reaction forces drawn, the camera following
 the body, and the run recorded for a replay.
 
 In simulation on Drake's plant (and in the emulator) Drake's
-MeshcatVisualizer draws the plant's own geometry, terrain included. Where
+MeshcatVisualizer draws the plant's own geometry, the terrain's blocks
+included; draw_ground draws the ground under them (a half-space, which no
+visualiser draws). Where
 there is no MultibodyPlant to draw (MuJoCo's world; a robot, drawn from its
 estimated state) the robot is drawn through a MultibodyPlant of the same
 model kept for its geometry alone (MultibodyPositionToGeometryPose), with
@@ -29,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 from cheetah3.diagrams.simulated_robot import permutation_matrix, state_permutation
-from cheetah3.diagrams.terrain import Debris, Terrain, add_terrain
-from pydrake.geometry import Meshcat, MeshcatParams, MeshcatVisualizer, Rgba, SceneGraph, Sphere
+from cheetah3.diagrams.terrain import Debris, Terrain, add_terrain, ground_base_height
+from pydrake.geometry import Box, Meshcat, MeshcatParams, MeshcatVisualizer, Rgba, SceneGraph, Sphere
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
@@ -48,10 +50,13 @@ FRAME_RATE = 30.0  # drawings per simulated second
 PLAN_PATH = "/plan"
 FOOTHOLD_COLOUR = Rgba(0.2, 0.4, 1.0, 0.8)
 FORCE_COLOUR = Rgba(0.9, 0.45, 0.1, 1.0)
-CAMERA_TIME_CONSTANT = 0.5  # s: the low-pass filter between the body's position and the camera's target
+CAMERA_TIME_CONSTANT = 0.3  # s: the low-pass filter between the body's position and the camera's target
 # where the camera stands from its target, in body lengths (world frame: behind, to the right, above)
 CAMERA_OFFSET = np.array([-1.0, -2.2, 1.0])
 CAMERA_TARGET_PATH = "/camera_target"  # a frame at the camera's target, recorded for the replay
+GROUND_PATH = "/terrain/ground"
+GROUND_SIZE = 200.0  # m: the side of the ground drawn
+GROUND_COLOUR = Rgba(0.82, 0.82, 0.8, 1.0)
 
 
 def start_meshcat(host: str = "localhost", port: int | None = None) -> Meshcat:
@@ -141,6 +146,16 @@ class CameraFollower(LeafSystem):
         self._meshcat.SetTransform(CAMERA_TARGET_PATH, RigidTransform(target), context.get_time())
 
 
+def draw_ground(meshcat: Meshcat, terrain: Terrain) -> None:
+    """The ground under the terrain's blocks, at its height, as a slab
+    GROUND_SIZE across (its top a millimetre below, under Meshcat's grid):
+    the ground is a half-space in the simulation, which no visualiser
+    draws."""
+    top = ground_base_height(terrain) - 1e-3
+    meshcat.SetObject(GROUND_PATH, Box(GROUND_SIZE, GROUND_SIZE, 0.1), GROUND_COLOUR)
+    meshcat.SetTransform(GROUND_PATH, RigidTransform([0.0, 0.0, top - 0.05]))
+
+
 def add_camera_follower(builder, description: RobotDescription, meshcat: Meshcat, robot_state_port) -> CameraFollower:
     """A CameraFollower of the body on `robot_state_port`."""
     follower = builder.AddNamedSystem("camera_follower", CameraFollower(description, meshcat))
@@ -199,23 +214,30 @@ def start_replay(meshcat: Meshcat) -> None:
 
 # Played in the replay page: the camera's target (and the camera with it,
 # keeping the viewer's own orbit and zoom) follows the recorded frame
-# CAMERA_TARGET_PATH, which Meshcat's recording cannot do for the camera.
+# CAMERA_TARGET_PATH, which Meshcat's recording cannot do for the camera. It
+# starts CameraFollower's offset from the target; the page's own camera
+# position (the live camera's at the end, whose target the page does not
+# keep) is set aside. three.js's world is y-up: Drake's (x, y, z) is its
+# (x, z, -y).
 _FOLLOW_SCRIPT = """<script>
 (() => {
-  let last = null;
+  const set_property = viewer.set_property.bind(viewer);
+  viewer.set_property = (path, property, value) => {
+    if (!(path.join("/") === "Cameras/default/rotated/<object>" && property === "position")) {
+      set_property(path, property, value);
+    }
+  };
+  let offset = null;
   function follow() {
     const target = viewer.controls.target.clone();
-    viewer.scene_tree.find(%s).object.getWorldPosition(target);
-    if (last === null) {
-      const offset = viewer.camera.position.clone().sub(viewer.controls.target);
-      viewer.controls.target.copy(target);
-      viewer.camera.position.copy(target).add(offset);
+    viewer.scene_tree.find(%(path)s).object.getWorldPosition(target);
+    if (offset === null) {
+      offset = target.clone().set(%(x)r, %(y)r, %(z)r);
     } else {
-      const step = target.clone().sub(last);
-      viewer.controls.target.add(step);
-      viewer.camera.position.add(step);
+      offset = viewer.camera.position.clone().sub(viewer.controls.target);
     }
-    last = target;
+    viewer.controls.target.copy(target);
+    viewer.camera.position.copy(target).add(offset);
     viewer.set_dirty();
     requestAnimationFrame(follow);
   }
@@ -225,31 +247,35 @@ _FOLLOW_SCRIPT = """<script>
 """
 
 
-def replay_html(meshcat: Meshcat) -> str:
+def replay_html(meshcat: Meshcat, description: RobotDescription) -> str:
     """A self-contained page of what `meshcat` holds and its published
-    recording (Meshcat's StaticHtml), the camera following the body as the
-    replay plays."""
+    recording (Meshcat's StaticHtml), the camera following the body of
+    `description`'s robot as the replay plays."""
     html = meshcat.StaticHtml()
+    x, y, z = CAMERA_OFFSET * description.body_size[0]
     path = str([part for part in CAMERA_TARGET_PATH.split("/") if part]).replace("'", '"')
-    return html.replace("</body>", _FOLLOW_SCRIPT % path + "</body>", 1)
+    script = _FOLLOW_SCRIPT % {"path": path, "x": float(x), "y": float(z), "z": float(-y)}
+    return html.replace("</body>", script + "</body>", 1)
 
 
-def publish_replay(meshcat: Meshcat, path: Path | None = None) -> str:
+def publish_replay(meshcat: Meshcat, description: RobotDescription, path: Path | None = None) -> str:
     """Publishes the run recorded in `meshcat` (start_replay) to its page,
     where it can be played and scrubbed; writes the self-contained replay
     page (replay_html) to `path` if given. Returns the page's HTML."""
     meshcat.StopRecording()
     meshcat.PublishRecording()
-    html = replay_html(meshcat)
+    html = replay_html(meshcat, description)
     if path is not None:
         Path(path).write_text(html)
     return html
 
 
-def serve_until_interrupted(meshcat: Meshcat, poll: float = 0.5) -> None:
+def serve_until_interrupted(meshcat: Meshcat, message: str = "", poll: float = 0.5) -> None:
     """Keeps `meshcat` serving its page until Ctrl-C (KeyboardInterrupt,
-    taken here)."""
+    taken here), saying `message` on stdout once it is ready for it."""
     try:
+        if message:
+            print(message, flush=True)
         while True:
             time.sleep(poll)
     except KeyboardInterrupt:
@@ -267,6 +293,7 @@ __all__ = [
     "EstimatedRobotView",
     "add_plan_drawer",
     "add_camera_follower",
+    "draw_ground",
     "FORCE_SCALE",
     "PLAN_PATH",
     "CAMERA_TARGET_PATH",

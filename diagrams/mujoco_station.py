@@ -17,7 +17,7 @@ run has no sensors, as on Drake.
 from __future__ import annotations
 
 import numpy as np
-from cheetah3.diagrams.live_view import EstimatedRobotView
+from cheetah3.diagrams.live_view import EstimatedRobotView, draw_ground
 from cheetah3.diagrams.mujoco_plant import MujocoPlant
 from cheetah3.diagrams.mujoco_world import build_mujoco_world, standing_qpos
 from cheetah3.diagrams.scenario import Scenario
@@ -103,9 +103,10 @@ class MujocoStation(SimulationStation):
         self._contact_logger.set_name("foot_contact_logger")
 
     def add_live_view(self, builder, station_system, description, meshcat, estimate_port) -> None:
-        """Draws the ground truth and the terrain's blocks (MuJoCo's world has
-        no SceneGraph)."""
+        """Draws the ground truth, the terrain's blocks and the ground
+        (MuJoCo's world has no SceneGraph)."""
         EstimatedRobotView(builder, description, station_system.GetOutputPort("ground_truth"), meshcat, self.terrain)
+        draw_ground(meshcat, self.terrain)
 
 
 __all__ = ["MujocoStation", "make_mujoco_plant"]

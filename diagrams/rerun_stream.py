@@ -1,6 +1,8 @@
 """RerunStreamer: the run streamed live to a rerun viewer (`--rerun-connect
-ADDRESS`, e.g. rerun+http://127.0.0.1:9876/proxy), with what run.rrd holds
-after the run: the body's pose, the feet, the MPC's forces, the joints.
+ADDRESS`, e.g. rerun+http://127.0.0.1:9876/proxy), drawn as run.rrd draws
+it (diagrams.rerun_frames): the robot from its URDF, posed by the body's
+and the joints' transforms, on the terrain's boxes; the feet and the MPC's
+forces on them; the joint angles; with the recording's blueprint.
 
 Input ports:
   robot_state (37): the ground truth in simulation, the estimate on hardware.
@@ -12,7 +14,15 @@ timeline.
 from __future__ import annotations
 
 import rerun as rr
-from cheetah3.diagrams.rerun_frames import log_frame, log_static_scene
+from cheetah3.diagrams.rerun_frames import (
+    TIMELINE,
+    blueprint,
+    log_frame,
+    log_pose,
+    log_static_frame_styles,
+    log_static_scene,
+)
+from cheetah3.diagrams.terrain import Terrain
 from pydrake.systems.framework import LeafSystem
 
 from cheetah3.robot.leg_kinematics import LegKinematics
@@ -23,13 +33,17 @@ FRAME_RATE = 30.0
 
 
 class RerunStreamer(LeafSystem):
-    def __init__(self, description: RobotDescription, address: str):
+    """See the module docstring; `terrain`: what the robot walks on (flat
+    ground if None)."""
+
+    def __init__(self, description: RobotDescription, address: str, terrain: Terrain | None = None):
         super().__init__()
         self._description = description
         self._kinematics = LegKinematics(description)
         self.recording = rr.RecordingStream("cheetah3")
-        self.recording.connect_grpc(address)
-        log_static_scene(self.recording, description)
+        self.recording.connect_grpc(address, default_blueprint=blueprint())
+        self._tree = log_static_scene(self.recording, description, terrain)
+        log_static_frame_styles(self.recording, description)
         self._closed = False
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._foot_forces = self.DeclareVectorInputPort("foot_forces", 3 * NUM_LEGS)
@@ -38,11 +52,12 @@ class RerunStreamer(LeafSystem):
     def _log(self, context):
         state = self._robot_state.Eval(context)
         recording = self.recording
-        recording.set_time("sim_time", duration=context.get_time())
+        recording.set_time(TIMELINE, duration=context.get_time())
         forces = self._foot_forces.Eval(context).reshape(NUM_LEGS, 3)
+        log_pose(recording, self._tree, state)
         log_frame(recording, self._kinematics, self._description, state, forces)
         for name, angle in zip(JOINT_NAMES, state[JOINT_POSITIONS]):
-            recording.log(f"joints/{name}", rr.Scalars(float(angle)))
+            recording.log(f"joint_angles/{name}", rr.Scalars(float(angle)))
 
     @property
     def closed(self) -> bool:
@@ -58,10 +73,11 @@ class RerunStreamer(LeafSystem):
 
 
 def add_rerun_streamer(
-    builder, description: RobotDescription, address: str, robot_state_port, control
+    builder, description: RobotDescription, address: str, robot_state_port, control, terrain: Terrain | None = None
 ) -> RerunStreamer:
-    """A RerunStreamer to `address`, fed by the controller sub-diagram `control`."""
-    streamer = builder.AddNamedSystem("rerun_streamer", RerunStreamer(description, address))
+    """A RerunStreamer to `address`, fed by the controller sub-diagram
+    `control`, drawing `terrain`."""
+    streamer = builder.AddNamedSystem("rerun_streamer", RerunStreamer(description, address, terrain))
     builder.Connect(robot_state_port, streamer.GetInputPort("robot_state"))
     builder.Connect(control.GetOutputPort("foot_forces"), streamer.GetInputPort("foot_forces"))
     return streamer

@@ -196,7 +196,7 @@ def build_diagram(
         start_replay(meshcat)
     streamer = None
     if rerun_address is not None:
-        streamer = add_rerun_streamer(builder, description, rerun_address, truth, control)
+        streamer = add_rerun_streamer(builder, description, rerun_address, truth, control, scenario.terrain)
     diagram = builder.Build()
     diagram.set_name("cheetah3_run")
     return RunDiagram(

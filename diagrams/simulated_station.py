@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 from cheetah3.diagrams.contact_logger import FootContacts, split_foot_contacts
+from cheetah3.diagrams.live_view import draw_ground
 from cheetah3.diagrams.scenario import Payload, Scenario
 from cheetah3.diagrams.simulated_robot import (
     RobotOnTerrain,
@@ -25,6 +26,7 @@ from cheetah3.diagrams.simulated_robot import (
     place_standing,
 )
 from cheetah3.diagrams.station import Station, StationRecord
+from cheetah3.diagrams.terrain import Terrain
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
@@ -108,6 +110,7 @@ class SimulatedStation(SimulationStation):
         super().__init__(diagram)
         self.robot: RobotOnTerrain = robot
         self.imu: SimulatedImu | None = imu
+        self.terrain: Terrain = scenario.terrain
         self._contact_logger = None
 
     def add_loggers(self, builder, station_system, period: float) -> None:
@@ -119,7 +122,10 @@ class SimulatedStation(SimulationStation):
         self._contact_logger.set_name("foot_contact_logger")
 
     def add_live_view(self, builder, station_system, description, meshcat, estimate_port) -> None:
+        """The plant's geometry (the robot, the terrain's blocks and the
+        debris) and the ground."""
         MeshcatVisualizer.AddToBuilder(builder, station_system.GetOutputPort("query_object"), meshcat)
+        draw_ground(meshcat, self.terrain)
 
 
 def scenario_payload(scenario: Scenario) -> Payload | None:
