@@ -70,9 +70,12 @@ def find_chromium() -> str | None:
     return None
 
 
-def screenshot(chromium: str, url: str, path: Path, window: tuple[int, int] = WINDOW) -> Path:
+def screenshot(
+    chromium: str, url: str, path: Path, window: tuple[int, int] = WINDOW, page_time_ms: int = PAGE_TIME_MS
+) -> Path:
     """Loads `url` in headless `chromium` (software WebGL) and saves what it
-    draws to `path` (PNG)."""
+    draws in `page_time_ms` of the page's time to `path` (PNG, `window`
+    pixels)."""
     with tempfile.TemporaryDirectory() as profile:
         command = [
             chromium,
@@ -84,7 +87,7 @@ def screenshot(chromium: str, url: str, path: Path, window: tuple[int, int] = WI
             "--hide-scrollbars",
             f"--user-data-dir={profile}",
             f"--window-size={window[0]},{window[1]}",
-            f"--virtual-time-budget={PAGE_TIME_MS}",
+            f"--virtual-time-budget={page_time_ms}",
             f"--screenshot={path}",
             url,
         ]
@@ -116,11 +119,17 @@ def model_name(urdf: Path) -> str:
 
 
 def run_and_shoot(
-    scenario_name: str, seconds: float, image: Path, replay: Path, chromium: str | None
+    scenario_name: str,
+    seconds: float,
+    image: Path,
+    replay: Path,
+    chromium: str | None,
+    window: tuple[int, int] = WINDOW,
+    page_time_ms: int = PAGE_TIME_MS,
 ) -> RobotInView | None:
     """Runs `scenario_name` for `seconds` with the live view; screenshots the
-    page at the end to `image` (None without `chromium`); writes the replay
-    page to `replay`."""
+    page at the end to `image` (`window` pixels; None without `chromium`);
+    writes the replay page to `replay`."""
     scenario = load_scenario(scenario_path(scenario_name))
     scenario.duration = seconds
     meshcat = start_meshcat()
@@ -136,11 +145,11 @@ def run_and_shoot(
             # the page before the recording is published: held at the run's end
             still = Path(folder) / "still.html"
             still.write_text(replay_html(meshcat, run.description))
-            screenshot(chromium, still.as_uri(), image)
+            screenshot(chromium, still.as_uri(), image, window, page_time_ms)
             for path in robot:
                 meshcat.SetProperty(path, "visible", False)
             still.write_text(replay_html(meshcat, run.description))
-            hidden = screenshot(chromium, still.as_uri(), Path(folder) / "hidden.png")
+            hidden = screenshot(chromium, still.as_uri(), Path(folder) / "hidden.png", window, page_time_ms)
             for path in robot:
                 meshcat.SetProperty(path, "visible", True)
             found = robot_in_view(image, hidden)

@@ -236,9 +236,11 @@ _FOLLOW_SCRIPT = """<script>
     } else {
       offset = viewer.camera.position.clone().sub(viewer.controls.target);
     }
-    viewer.controls.target.copy(target);
-    viewer.camera.position.copy(target).add(offset);
-    viewer.set_dirty();
+    if (!target.equals(viewer.controls.target)) {
+      viewer.controls.target.copy(target);
+      viewer.camera.position.copy(target).add(offset);
+      viewer.set_dirty();
+    }
     requestAnimationFrame(follow);
   }
   follow();

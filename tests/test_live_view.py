@@ -243,3 +243,23 @@ def test_meshcat_on_the_command_line_serves_the_replay_until_ctrl_c(tmp_path):
     html = (tmp_path / "replay.html").read_text()
     objects = {c["path"] for c in replay_commands(html) if c["type"] == "set_object"}
     assert "/drake/visualizer/cheetah3/body/cheetah3/Box" in objects and GROUND_PATH in objects
+
+
+def test_the_screenshot_script_shows_the_robot_in_view(tmp_path):
+    """analysis/meshcat_screenshot.py on a 1 s trot: the replay page written
+    and holding the robot; where Chromium is installed, a screenshot in
+    which the robot (the pixels that change when it is hidden) covers part
+    of the frame near its centre."""
+    from analysis import meshcat_screenshot
+
+    image, replay = tmp_path / "trot.png", tmp_path / "replay.html"
+    chromium = meshcat_screenshot.find_chromium()
+    found = meshcat_screenshot.run_and_shoot("trot", 1.0, image, replay, chromium, (480, 270), 800)
+    scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
+    assert_replay_holds_the_run(replay.read_text(), scenario, LINKS, 1.0)
+    if chromium is None:
+        assert found is None and not image.exists()
+        return
+    assert image.stat().st_size > 2_000
+    assert 0.003 < found.coverage < 0.3
+    assert all(abs(c - 0.5) < 0.15 for c in found.centre), found.centre
