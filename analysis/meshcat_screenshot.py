@@ -3,13 +3,13 @@ browser (headless Chromium), and the run's self-contained replay page.
 
 Runs the scenario (default `trot`) for `--seconds` with the live view,
 loads Meshcat's self-contained page of the run's end (live_view.replay_html
-before the recording is published) in headless Chromium twice: once as it
-is, once with the robot hidden. The pixels that differ are the robot's: the
-script says how much of the frame they cover and where their centre lies
-(the camera follows the body, so it should lie near the frame's centre).
-Then it publishes the recording and writes the replay page, the page a user
-opens. (Meshcat's live page is not used: headless Chromium's virtual time never
-settles on its open websocket.)
+before the recording is published) in headless Chromium, driven over its
+DevTools protocol: once the page is drawn (the robot in, the camera's target
+on the body) it takes a screenshot, then another with the robot hidden. The
+pixels that differ are the robot's: the script says how much of the frame
+they cover and where their centre lies (the camera follows the body, so it
+should lie near the frame's centre). Then it publishes the recording and
+writes the replay page, the page a user opens.
 
   .venv/bin/python analysis/meshcat_screenshot.py [--seconds 10] [--scenario trot]
       [--out docs/images/meshcat_trot.png] [--replay out/meshcat_screenshot/replay.html]
@@ -21,19 +21,26 @@ written, a one-line note says what is missing, and the exit status is 1.
 from __future__ import annotations
 
 import argparse
+import base64
+import contextlib
 import dataclasses
+import json
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
+import time
+import urllib.request
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 import numpy as np
-from cheetah3.diagrams.live_view import PLAN_PATH, publish_replay, replay_html, start_meshcat
+from cheetah3.diagrams.live_view import CAMERA_OFFSET, PLAN_PATH, publish_replay, replay_html, start_meshcat
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario
 from PIL import Image
+from websockets.sync.client import connect
 
 from cheetah3.package_data import scenario_path
 
@@ -42,7 +49,7 @@ DEFAULT_IMAGE = REPOSITORY / "docs" / "images" / "meshcat_trot.png"
 DEFAULT_REPLAY = REPOSITORY / "out" / "meshcat_screenshot" / "replay.html"
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome")
 WINDOW = (1280, 720)  # px
-PAGE_TIME_MS = 2000  # the page's (virtual) time to load and draw before the shot
+PAGE_TIMEOUT = 120.0  # s: the longest the page may take to answer or to draw
 DIFFERENCE_THRESHOLD = 30  # of 255, summed over the channels: a pixel the robot changes
 
 
@@ -70,13 +77,12 @@ def find_chromium() -> str | None:
     return None
 
 
-def screenshot(
-    chromium: str, url: str, path: Path, window: tuple[int, int] = WINDOW, page_time_ms: int = PAGE_TIME_MS
-) -> Path:
-    """Loads `url` in headless `chromium` (software WebGL) and saves what it
-    draws in `page_time_ms` of the page's time to `path` (PNG, `window`
-    pixels)."""
-    with tempfile.TemporaryDirectory() as profile:
+class HeadlessPage:
+    """A page in headless `chromium` (software WebGL), driven over the
+    DevTools protocol: open(url), evaluate(expression), screenshot()."""
+
+    def __init__(self, chromium: str, window: tuple[int, int] = WINDOW):
+        self._profile = tempfile.TemporaryDirectory()
         command = [
             chromium,
             "--headless",
@@ -85,16 +91,110 @@ def screenshot(
             "--use-angle=swiftshader",
             "--enable-unsafe-swiftshader",
             "--hide-scrollbars",
-            f"--user-data-dir={profile}",
+            "--remote-debugging-port=0",
+            f"--user-data-dir={self._profile.name}",
             f"--window-size={window[0]},{window[1]}",
-            f"--virtual-time-budget={page_time_ms}",
-            f"--screenshot={path}",
-            url,
+            "about:blank",
         ]
-        subprocess.run(command, capture_output=True, timeout=180, check=True)
-    if not path.is_file() or path.stat().st_size == 0:
-        raise RuntimeError(f"chromium wrote no screenshot to {path}")
-    return path
+        self._process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        port = None
+        for line in self._process.stderr:
+            found = re.search(r"DevTools listening on ws://[^:]+:(\d+)/", line)
+            if found:
+                port = int(found.group(1))
+                break
+        if port is None:
+            self.close()
+            raise RuntimeError("chromium did not open its DevTools port")
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=30) as answer:
+            pages = [target for target in json.load(answer) if target["type"] == "page"]
+        self._connection = contextlib.ExitStack()
+        self._socket = self._connection.enter_context(
+            connect(pages[0]["webSocketDebuggerUrl"], max_size=None, open_timeout=30)
+        )
+        self._next_id = 0
+
+    def _call(self, method: str, **params) -> dict:
+        self._next_id += 1
+        self._socket.send(json.dumps({"id": self._next_id, "method": method, "params": params}))
+        while True:
+            message = json.loads(self._socket.recv(timeout=PAGE_TIMEOUT))
+            if message.get("id") == self._next_id:
+                if "error" in message:
+                    raise RuntimeError(f"chromium: {method}: {message['error'].get('message')}")
+                return message.get("result", {})
+
+    def open(self, url: str) -> None:
+        self._call("Page.enable")
+        self._call("Page.navigate", url=url)
+
+    def evaluate(self, expression: str):
+        """The value of a JavaScript expression in the page (awaited)."""
+        result = self._call("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
+        if "exceptionDetails" in result:
+            raise RuntimeError(f"chromium: {expression[:60]}: {result['exceptionDetails'].get('text')}")
+        return result["result"].get("value")
+
+    def wait_for(self, condition: str, timeout: float = PAGE_TIMEOUT) -> None:
+        """Waits until the JavaScript `condition` holds, then for two frames."""
+        deadline = time.monotonic() + timeout
+        while not self.evaluate(
+            f"(() => {{ try {{ return Boolean({condition}); }} catch (e) {{ return false; }} }})()"
+        ):
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"chromium: the page never got to {condition}")
+            time.sleep(0.2)
+        self.evaluate(_TWO_FRAMES)
+
+    def screenshot(self, path: Path) -> Path:
+        data = self._call("Page.captureScreenshot", format="png")["data"]
+        path.write_bytes(base64.b64decode(data))
+        return path
+
+    def close(self) -> None:
+        if getattr(self, "_connection", None) is not None:
+            self._connection.close()
+        self._process.terminate()
+        try:
+            self._process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self._process.kill()
+            self._process.wait()
+        self._profile.cleanup()
+
+
+_TWO_FRAMES = "new Promise(done => requestAnimationFrame(() => requestAnimationFrame(() => done(true))))"
+# the replay page is drawn: the robot's geometry is in, the camera's target
+# is on its frame and the camera at its distance (m) from it
+_DRAWN = (
+    "viewer.scene_tree.find(%(robot)s).object.children.length > 0 && "
+    "viewer.controls.target.distanceTo(viewer.scene_tree.find(['camera_target']).object"
+    ".getWorldPosition(viewer.controls.target.clone())) < 1e-9 && "
+    "viewer.scene_tree.find(['camera_target']).object.position.length() > 0 && "
+    "Math.abs(viewer.camera.position.distanceTo(viewer.controls.target) - %(distance)r) < 1e-6"
+)
+
+
+def shoot(
+    chromium: str, url: str, robot: list[str], distance: float, image: Path, window: tuple[int, int] = WINDOW
+) -> RobotInView:
+    """Screenshots the replay page at `url` to `image` once it is drawn (the
+    camera `distance` m from its target), then again with the robot (the
+    scene paths `robot`) hidden: where the robot lies in the first."""
+    page = HeadlessPage(chromium, window)
+    try:
+        page.open(url)
+        parts = [[part for part in path.split("/") if part] for path in robot]
+        page.wait_for(_DRAWN % {"robot": json.dumps(parts[0]), "distance": distance})
+        page.screenshot(image)
+        hide = "; ".join(f"viewer.scene_tree.find({json.dumps(p)}).object.visible = false" for p in parts)
+        page.evaluate(f"{hide}; viewer.set_dirty(); true")
+        page.evaluate(_TWO_FRAMES)
+        with tempfile.TemporaryDirectory() as folder:
+            hidden = page.screenshot(Path(folder) / "hidden.png")
+            return robot_in_view(image, hidden)
+    finally:
+        page.close()
 
 
 def robot_in_view(shown: Path, hidden: Path) -> RobotInView:
@@ -125,7 +225,6 @@ def run_and_shoot(
     replay: Path,
     chromium: str | None,
     window: tuple[int, int] = WINDOW,
-    page_time_ms: int = PAGE_TIME_MS,
 ) -> RobotInView | None:
     """Runs `scenario_name` for `seconds` with the live view; screenshots the
     page at the end to `image` (`window` pixels; None without `chromium`);
@@ -145,14 +244,8 @@ def run_and_shoot(
             # the page before the recording is published: held at the run's end
             still = Path(folder) / "still.html"
             still.write_text(replay_html(meshcat, run.description))
-            screenshot(chromium, still.as_uri(), image, window, page_time_ms)
-            for path in robot:
-                meshcat.SetProperty(path, "visible", False)
-            still.write_text(replay_html(meshcat, run.description))
-            hidden = screenshot(chromium, still.as_uri(), Path(folder) / "hidden.png", window, page_time_ms)
-            for path in robot:
-                meshcat.SetProperty(path, "visible", True)
-            found = robot_in_view(image, hidden)
+            distance = float(np.linalg.norm(CAMERA_OFFSET) * run.description.body_size[0])
+            found = shoot(chromium, still.as_uri(), robot, distance, image, window)
     replay.parent.mkdir(parents=True, exist_ok=True)
     publish_replay(meshcat, run.description, replay)
     return found

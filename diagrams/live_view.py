@@ -55,8 +55,8 @@ CAMERA_TIME_CONSTANT = 0.3  # s: the low-pass filter between the body's position
 CAMERA_OFFSET = np.array([-1.0, -2.2, 1.0])
 CAMERA_TARGET_PATH = "/camera_target"  # a frame at the camera's target, recorded for the replay
 GROUND_PATH = "/terrain/ground"
-GROUND_SIZE = 200.0  # m: the side of the ground drawn
-GROUND_COLOUR = Rgba(0.82, 0.82, 0.8, 1.0)
+GROUND_SIZE = 60.0  # m: the side of the ground drawn
+GROUND_COLOUR = Rgba(0.93, 0.93, 0.9, 1.0)
 
 
 def start_meshcat(host: str = "localhost", port: int | None = None) -> Meshcat:
@@ -231,12 +231,13 @@ _FOLLOW_SCRIPT = """<script>
   function follow() {
     const target = viewer.controls.target.clone();
     viewer.scene_tree.find(%(path)s).object.getWorldPosition(target);
-    if (offset === null) {
+    const first = offset === null;
+    if (first) {
       offset = target.clone().set(%(x)r, %(y)r, %(z)r);
     } else {
       offset = viewer.camera.position.clone().sub(viewer.controls.target);
     }
-    if (!target.equals(viewer.controls.target)) {
+    if (first || !target.equals(viewer.controls.target)) {
       viewer.controls.target.copy(target);
       viewer.camera.position.copy(target).add(offset);
       viewer.set_dirty();

@@ -254,7 +254,7 @@ def test_the_screenshot_script_shows_the_robot_in_view(tmp_path):
 
     image, replay = tmp_path / "trot.png", tmp_path / "replay.html"
     chromium = meshcat_screenshot.find_chromium()
-    found = meshcat_screenshot.run_and_shoot("trot", 1.0, image, replay, chromium, (480, 270), 800)
+    found = meshcat_screenshot.run_and_shoot("trot", 1.0, image, replay, chromium, (480, 270))
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     assert_replay_holds_the_run(replay.read_text(), scenario, LINKS, 1.0)
     if chromium is None:
