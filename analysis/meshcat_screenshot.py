@@ -113,6 +113,10 @@ class HeadlessPage:
             connect(pages[0]["webSocketDebuggerUrl"], max_size=None, open_timeout=30)
         )
         self._next_id = 0
+        # the page exactly `window` (the window's own frame takes some of its height)
+        self._call(
+            "Emulation.setDeviceMetricsOverride", width=window[0], height=window[1], deviceScaleFactor=1, mobile=False
+        )
 
     def _call(self, method: str, **params) -> dict:
         self._next_id += 1

@@ -261,5 +261,8 @@ def test_the_screenshot_script_shows_the_robot_in_view(tmp_path):
         assert found is None and not image.exists()
         return
     assert image.stat().st_size > 2_000
+    from PIL import Image
+
+    assert Image.open(image).size == (480, 270)
     assert 0.003 < found.coverage < 0.3
     assert all(abs(c - 0.5) < 0.15 for c in found.centre), found.centre
