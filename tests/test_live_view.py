@@ -245,6 +245,7 @@ def test_meshcat_on_the_command_line_serves_the_replay_until_ctrl_c(tmp_path):
     assert "/drake/visualizer/cheetah3/body/cheetah3/Box" in objects and GROUND_PATH in objects
 
 
+@pytest.mark.closed_loop
 def test_the_screenshot_script_shows_the_robot_in_view(tmp_path):
     """analysis/meshcat_screenshot.py on a 1 s trot: the replay page written
     and holding the robot; where Chromium is installed, a screenshot in
