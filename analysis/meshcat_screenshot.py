@@ -82,7 +82,7 @@ class HeadlessPage:
     DevTools protocol: open(url), evaluate(expression), screenshot()."""
 
     def __init__(self, chromium: str, window: tuple[int, int] = WINDOW):
-        self._profile = tempfile.TemporaryDirectory()
+        self._profile = tempfile.TemporaryDirectory(ignore_cleanup_errors=True)  # chromium may still be writing
         command = [
             chromium,
             "--headless",
