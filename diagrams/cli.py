@@ -360,7 +360,12 @@ def main(argv: list[str] | None = None) -> int:
             choices=PHYSICS_ENGINES,
             help="the simulated robot's physics engine (default: the scenario's `physics`, else drake)",
         )
-        live.add_argument("--meshcat", action="store_true", help="show the robot live in Meshcat (paced in real time)")
+        live.add_argument(
+            "--meshcat",
+            action="store_true",
+            help="show the robot live in Meshcat (paced in real time); after a simulate or hardware run, serve its "
+            "replay until Ctrl-C and write replay.html",
+        )
         live.add_argument(
             "--meshcat-host", default="localhost", help="where Meshcat listens (default localhost; '*' for any)"
         )
