@@ -4,8 +4,8 @@ the body, and the run recorded for a replay.
 
 In simulation on Drake's plant (and in the emulator) Drake's
 MeshcatVisualizer draws the plant's own geometry, the terrain's blocks
-included; draw_ground draws the ground under them (a half-space, which no
-visualiser draws). Where
+included; draw_ground draws the ground under them (collision geometry
+only in the simulation, which no visualiser draws). Where
 there is no MultibodyPlant to draw (MuJoCo's world; a robot, drawn from its
 estimated state) the robot is drawn through a MultibodyPlant of the same
 model kept for its geometry alone (MultibodyPositionToGeometryPose), with
@@ -149,8 +149,8 @@ class CameraFollower(LeafSystem):
 def draw_ground(meshcat: Meshcat, terrain: Terrain) -> None:
     """The ground under the terrain's blocks, at its height, as a slab
     GROUND_SIZE across (its top a millimetre below, under Meshcat's grid):
-    the ground is a half-space in the simulation, which no visualiser
-    draws."""
+    the simulation's ground (a half-space, or under blocks a slab) is
+    collision geometry only, which no visualiser draws."""
     top = ground_base_height(terrain) - 1e-3
     meshcat.SetObject(GROUND_PATH, Box(GROUND_SIZE, GROUND_SIZE, 0.1), GROUND_COLOUR)
     meshcat.SetTransform(GROUND_PATH, RigidTransform([0.0, 0.0, top - 0.05]))
