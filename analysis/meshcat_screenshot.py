@@ -25,8 +25,10 @@ import base64
 import contextlib
 import dataclasses
 import json
+import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -96,7 +98,10 @@ class HeadlessPage:
             f"--window-size={window[0]},{window[1]}",
             "about:blank",
         ]
-        self._process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        # its own process group: the browser's helpers end with it
+        self._process = subprocess.Popen(
+            command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True
+        )
         port = None
         for line in self._process.stderr:
             found = re.search(r"DevTools listening on ws://[^:]+:(\d+)/", line)
@@ -158,11 +163,13 @@ class HeadlessPage:
     def close(self) -> None:
         if getattr(self, "_connection", None) is not None:
             self._connection.close()
-        self._process.terminate()
+        group = os.getpgid(self._process.pid) if self._process.poll() is None else None
+        if group is not None:
+            os.killpg(group, signal.SIGTERM)
         try:
             self._process.wait(timeout=10)
         except subprocess.TimeoutExpired:
-            self._process.kill()
+            os.killpg(group, signal.SIGKILL)
             self._process.wait()
         self._profile.cleanup()
 
