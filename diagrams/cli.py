@@ -120,7 +120,7 @@ def _write_outputs(args, scenario, run, description, out: Path, extra: dict | No
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     write_plots(run, out)
     if not args.no_recording:
-        write_recording(run, description, out / "run.rrd")
+        write_recording(run, description, out / "run.rrd", scenario.terrain)
     outcome = f"FELL at {metrics['time_of_fall']:.2f} s" if metrics["fell"] else "did not fall"
     if metrics["interrupted"]:
         outcome = f"interrupted at {metrics['duration']:.2f} s; " + outcome
@@ -263,6 +263,12 @@ def _run(args, hardware: bool) -> int:
     if run.interrupted:
         print(f"cheetah3: interrupted at {run.duration:.2f} s (Ctrl-C); wrote what the run had", file=sys.stderr)
         return EXIT_INTERRUPTED
+    if meshcat is not None:  # the recorded run, to scrub in the page or open from replay.html
+        from cheetah3.diagrams.live_view import publish_replay, serve_until_interrupted
+
+        publish_replay(meshcat, diagram.description, out / "replay.html")
+        where = f"cheetah3: replay at {meshcat.web_url()} and in {out / 'replay.html'}; Ctrl-C to end"
+        serve_until_interrupted(meshcat, where)
     return 0
 
 
@@ -453,7 +459,12 @@ def _main(argv: list[str] | None) -> int:
             choices=PHYSICS_ENGINES,
             help="the simulated robot's physics engine (default: the scenario's `physics`, else drake)",
         )
-        live.add_argument("--meshcat", action="store_true", help="show the robot live in Meshcat (paced in real time)")
+        live.add_argument(
+            "--meshcat",
+            action="store_true",
+            help="show the robot live in Meshcat (paced in real time); after a simulate or hardware run, serve its "
+            "replay until Ctrl-C and write replay.html",
+        )
         live.add_argument("--meshcat-host", help="where Meshcat listens (default localhost; '*' for any)")
     args = parser.parse_args(argv)
     if getattr(args, "meshcat_host", None) is not None and not args.meshcat:
