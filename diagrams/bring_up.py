@@ -25,7 +25,7 @@ from cheetah3.diagrams.hardware_buses import motor_layout
 from cheetah3.diagrams.hardware_station import connect_robot
 from cheetah3.diagrams.scenario import Scenario
 
-from cheetah3.hardware.can_transport import CanMotorTransport
+from cheetah3.hardware.can_transport import CanMotorTransport, MotorBusState
 from cheetah3.hardware.motor_protocol import ZERO_POSITION
 from cheetah3.hardware.safety_supervisor import JointCommands
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS
@@ -39,7 +39,9 @@ ZERO_TOLERANCE = 0.01  # rad: a zeroed motor reads its calibration angle within 
 class _MotorBench:
     """The motors and the IMU of a scenario's hardware section, opened for
     reading (or, emulate=True, the emulated robot's in this process), and
-    one round of frames at a time; nothing enables the motors."""
+    one round of frames at a time; nothing enables the motors. The bench
+    keeps the measurements and counters between rounds (`bus_state`; no Drake
+    context here: a script of rounds, not a run)."""
 
     def __init__(self, scenario: Scenario, emulate: bool):
         self.description = scenario.robot_description()
@@ -50,17 +52,18 @@ class _MotorBench:
         self._device_step = None if rig is None else rig.answer_frames
         self.read_imu = self._connection.read_imu
         self.transport = CanMotorTransport(self.layout, self._connection.host_buses)
+        self.bus_state = MotorBusState.unknown()
 
     def exchange(self, special: bytes | None = None) -> np.ndarray:
         """One round: `special` to every motor, else a zero-gain frame (kp =
         kd = 0, no torque) at the last position read; whether each motor
         answered (12 bools)."""
         zeros = np.zeros(NUM_JOINTS)
-        position = self.transport.measurements.known_positions()
-        self.transport.send(JointCommands(position, zeros, zeros, zeros, zeros), special)
+        position = self.bus_state.measured.known_positions()
+        self.transport.send(self.bus_state, JointCommands(position, zeros, zeros, zeros, zeros), special)
         if self._device_step is not None:
             self._device_step()
-        measured = self.transport.collect(self.transport.clock() + self.settings.reply_budget + 0.002)
+        measured = self.transport.collect(self.bus_state, self.transport.clock() + self.settings.reply_budget + 0.002)
         return measured.missed == 0
 
     def close(self) -> None:
@@ -86,7 +89,8 @@ def check_wiring(scenario: Scenario, emulate: bool = False, report: Callable[[st
             time.sleep(0.005)
     finally:
         bench.close()
-    return _report(bench.layout, bench.description, bench.transport, answered, sample, imu_samples, imu_errors, report)
+    positions = bench.bus_state.measured.position
+    return _report(bench.layout, bench.description, positions, answered, sample, imu_samples, imu_errors, report)
 
 
 def zero_motors(scenario: Scenario, emulate: bool = False, report: Callable[[str], None] = print) -> bool:
@@ -99,7 +103,7 @@ def zero_motors(scenario: Scenario, emulate: bool = False, report: Callable[[str
     bench = _MotorBench(scenario, emulate)
     try:
         before = bench.exchange()
-        positions_before = bench.transport.measurements.position.copy()
+        positions_before = bench.bus_state.measured.position.copy()
         bench.exchange(ZERO_POSITION)
         answered = np.zeros(NUM_JOINTS, dtype=int)
         for _ in range(EXCHANGES):
@@ -109,7 +113,7 @@ def zero_motors(scenario: Scenario, emulate: bool = False, report: Callable[[str
     motors = sorted(bench.layout.motors, key=lambda motor: motor.joint)
     zeros = np.zeros(NUM_JOINTS)
     expected = bench.layout.to_joint(zeros, zeros, zeros)[0]
-    after = bench.transport.measurements.position
+    after = bench.bus_state.measured.position
     problems = []
     for motor in motors:
         j = motor.joint
@@ -128,9 +132,8 @@ def zero_motors(scenario: Scenario, emulate: bool = False, report: Callable[[str
     return True
 
 
-def _report(layout, description, transport, answered, sample, imu_samples, imu_error, report) -> bool:
+def _report(layout, description, positions, answered, sample, imu_samples, imu_error, report) -> bool:
     problems = []
-    positions = transport.measurements.position
     lower, upper = description.joint_lower_limits, description.joint_upper_limits
     by_joint = {motor.joint: motor for motor in layout.motors}
     for joint in range(NUM_JOINTS):

@@ -280,13 +280,13 @@ class HardwareStation(Station):
 
     def status(self, root_context) -> dict:
         """The supervisor's state and fault, the operator mode, and the CAN
-        counters."""
+        counters, from the root context."""
         status = self.legs.supervisor_status(root_context)
         return {
             "supervisor_state": status.state.value,
             "supervisor_fault": status.fault,
             "operator_mode": self.legs.mode_state(root_context).mode.value,
-            "can_counters": dataclasses.asdict(self.legs.transport.counters),
+            "can_counters": self.legs.can_counters(root_context),
         }
 
     def record(self, root_context) -> StationRecord:

@@ -15,7 +15,7 @@ import can
 import numpy as np
 import pytest
 
-from cheetah3.hardware.can_transport import CanMotorTransport
+from cheetah3.hardware.can_transport import CanMotorTransport, MotorBusState, can_counters
 from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import HOST_ID, default_layout
 from cheetah3.hardware.motor_protocol import ENTER_MOTOR_MODE, MINI_CHEETAH_RANGES, MotorCommand, pack_command
@@ -76,22 +76,33 @@ class Rig:
         self.transport = CanMotorTransport(self.layout, self.host_buses, clock=self.clock)
         self.joint_of = {(m.channel, m.can_id): m.joint for m in self.layout.motors}
         self.supervisor = SafetySupervisor(SafetyLimits.from_model(description))
-        self.status = SupervisorStatus()  # the supervisor's state, which the rig keeps between ticks
+        # the supervisor's state, the measurements and the frame counters, which the rig keeps between ticks
+        # (as CanLegHardware's context does)
+        self.status = SupervisorStatus()
+        self.bus_state = MotorBusState.unknown()
         self.silent: set[int] = set()
         self.delayed: set[int] = set()  # their replies reach the bus after the deadline
 
+    @property
+    def measured(self):
+        return self.bus_state.measured
+
+    @property
+    def counters(self) -> dict[str, int]:
+        return can_counters(self.bus_state.counters)
+
     def tick(self, desired=None, roll_pitch=(0.0, 0.0), estop=False, reply_window=0.0008):
         now = self.clock()
-        measured = self.transport.measurements
+        measured = self.bus_state.measured
         if desired is None:
             desired = JointCommands.torque_only(np.zeros(12), np.nan_to_num(measured.position))
         output = self.supervisor.step(self.status, now, desired, measured, roll_pitch, estop)
         self.status = output.status
-        self.transport.send(output.commands, output.special)
+        self.transport.send(self.bus_state, output.commands, output.special)
         late = []
         for channel, board in self.boards.items():
             late.extend(self._service(board, channel, now))
-        self.transport.collect(self.clock() + reply_window)
+        self.transport.collect(self.bus_state, self.clock() + reply_window)
         for board, reply in late:
             board.bus.send(reply)
         self.clock.t += TICK
@@ -178,16 +189,16 @@ def test_the_transport_sends_raw_frames_where_the_bus_takes_them(rig):
 
     can.Message.__init__ = counting
     try:
-        rig.transport.send(JointCommands.torque_only(np.zeros(12), np.zeros(12)))
+        rig.transport.send(rig.bus_state, JointCommands.torque_only(np.zeros(12), np.zeros(12)))
         for board in rig.boards.values():
             board.service(0.0)
         built.clear()
-        rig.transport.collect(rig.clock() + 0.0008)
+        rig.transport.collect(rig.bus_state, rig.clock() + 0.0008)
         replies_built = len(built)
-        rig.transport.send(JointCommands.torque_only(np.zeros(12), np.zeros(12)))
+        rig.transport.send(rig.bus_state, JointCommands.torque_only(np.zeros(12), np.zeros(12)))
     finally:
         can.Message.__init__ = original
-    assert rig.transport.counters.received == 12
+    assert rig.counters["received"] == 12
     if isinstance(rig.transport.buses[rig.layout.channels[0]], UnixDatagramBus):
         assert replies_built == 0 and len(built) == 0
     else:  # python-can's API: a Message per frame sent
@@ -200,13 +211,13 @@ def test_the_first_round_finds_nothing_amiss(rig, caplog):
     with caplog.at_level(logging.WARNING):
         rig.tick()
     assert [record.getMessage() for record in caplog.records] == []
-    assert rig.transport.counters.received == 12
+    assert rig.counters["received"] == 12
 
 
 def test_replies_give_joint_measurements(rig):
     rig.tick()
-    np.testing.assert_allclose(rig.transport.measurements.position, rig.start_positions, atol=4e-4)
-    assert rig.transport.counters.received == 12 and rig.transport.counters.missed_replies == 0
+    np.testing.assert_allclose(rig.measured.position, rig.start_positions, atol=4e-4)
+    assert rig.counters["received"] == 12 and rig.counters["missed_replies"] == 0
 
 
 def test_enable_sequence_sends_zero_gains_before_motor_mode(rig):
@@ -221,7 +232,7 @@ def test_enable_sequence_sends_zero_gains_before_motor_mode(rig):
 
 def test_running_limits_torque_including_the_motor_pd(rig, description):
     run_until_running(rig)
-    q = rig.transport.measurements.position.copy()
+    q = rig.measured.position.copy()
     desired = JointCommands(q + 1.0, np.full(12, 100.0), np.full(12, 500.0), np.full(12, 5.0), np.full(12, 1000.0))
     commands = rig.tick(desired).commands
     pd = commands.kp * (commands.position - q) + commands.kd * (commands.velocity - 0.0)
@@ -235,12 +246,12 @@ def test_soft_stop_pushes_back_inside_the_limits(rig, description):
     rig.motors[2].position = description.joint_upper_limits[2] + 0.1
     run_until_running(rig)
     rig.tick()
-    output = rig.tick(JointCommands.torque_only(np.full(12, 50.0), rig.transport.measurements.position))
+    output = rig.tick(JointCommands.torque_only(np.full(12, 50.0), rig.measured.position))
     commands = output.commands
     assert commands.kp[2] == 0.0 and commands.velocity[2] == 0.0 and commands.torque[2] < 0.0  # the FR knee
     assert commands.torque[5] == pytest.approx(50.0)  # others untouched
     # a command that pushes the knee back inside harder than the soft stop stands
-    inward = JointCommands.torque_only(np.full(12, -40.0), rig.transport.measurements.position)
+    inward = JointCommands.torque_only(np.full(12, -40.0), rig.measured.position)
     commands = rig.tick(inward).commands
     assert commands.torque[2] == pytest.approx(-40.0)
 
@@ -292,7 +303,7 @@ def test_replies_queued_by_the_deadline_are_read_however_late(rig):
     # the deadline has passed before the first read (a slow host), but
     # every reply was waiting on its bus by then
     rig.tick(reply_window=-1.0)
-    assert rig.transport.counters.received == 12 and rig.transport.counters.missed_replies == 0
+    assert rig.counters["received"] == 12 and rig.counters["missed_replies"] == 0
 
 
 def test_a_late_reply_does_not_lag_its_motor_from_then_on(rig):
@@ -304,12 +315,12 @@ def test_a_late_reply_does_not_lag_its_motor_from_then_on(rig):
         rig.motors[5].position = rig.start_positions[5] + 0.005 * i
         rig.delayed = {5} if i == 1 else set()
         rig.tick()
-        positions.append(rig.transport.measurements.position[5] - rig.start_positions[5])
+        positions.append(rig.measured.position[5] - rig.start_positions[5])
     # the missed round keeps the last measurement; the late reply is read
     # before the next round goes out, and that round's own reply is current
     np.testing.assert_allclose(positions, [0.0, 0.0, 0.01, 0.015], atol=5e-4)  # a quantisation step
-    counters = rig.transport.counters
-    assert counters.missed_replies == 1 and counters.late_replies == 1
+    counters = rig.counters
+    assert counters["missed_replies"] == 1 and counters["late_replies"] == 1
 
 
 def test_a_babbling_bus_cannot_hold_the_reply_loop(virtual_rig):
@@ -320,12 +331,12 @@ def test_a_babbling_bus_cannot_hold_the_reply_loop(virtual_rig):
     for _ in range(200):
         rig.boards[channel].bus.send(junk)
     rig.tick(reply_window=-1.0)
-    counters = rig.transport.counters
+    counters = rig.counters
     # before the round's frames go out, at most two frames per motor of the
     # bus read as late replies; past the deadline, at most one more pass per
     # motor (13 frames); its motors' replies queued behind count missed
-    assert counters.unknown_ids == 2 * len(rig.layout.on_channel(channel)) + len(rig.layout.motors) + 1
-    assert counters.missed_replies == 3 and counters.received == 9
+    assert counters["unknown_ids"] == 2 * len(rig.layout.on_channel(channel)) + len(rig.layout.motors) + 1
+    assert counters["missed_replies"] == 3 and counters["received"] == 9
 
 
 def test_motor_that_stops_replying(rig, caplog):
@@ -334,7 +345,7 @@ def test_motor_that_stops_replying(rig, caplog):
     for _ in range(25):
         rig.tick()
     _assert_safe(rig, caplog, "no reply from 1 motor(s): FL_hip")
-    assert rig.transport.counters.missed_replies >= 20
+    assert rig.counters["missed_replies"] >= 20
 
 
 def test_dropped_replies_trip_only_when_stale(rig, caplog):
@@ -356,11 +367,11 @@ def test_a_reply_no_motor_could_send_faults_that_motor(rig, caplog):
     supervisor damps the joints naming the motor."""
     run_until_running(rig)
     joint = 4
-    before = rig.transport.measurements.position[joint]
+    before = rig.measured.position[joint]
     rig.motors[joint].position += 3.0  # rad at the motor, within one exchange
     rig.tick()
-    assert rig.transport.measurements.position[joint] == before
-    assert rig.transport.counters.implausible_replies == 1
+    assert rig.measured.position[joint] == before
+    assert rig.counters["implausible_replies"] == 1
     rig.tick()
     _assert_safe(rig, caplog, "implausible reply from FL_hip")
 
@@ -382,17 +393,17 @@ def test_a_reply_is_implausible_from_twice_the_motors_fastest_jump(virtual_rig, 
     assert PLAUSIBLE_JUMP == pytest.approx(0.489, abs=0.002)
     run_until_running(rig)
     joint = 4
-    before = rig.transport.measurements.position[joint]
+    before = rig.measured.position[joint]
     rig.motors[joint].position += factor * PLAUSIBLE_JUMP
     rig.tick()
-    assert rig.transport.counters.implausible_replies == int(implausible)
+    assert rig.counters["implausible_replies"] == int(implausible)
     if implausible:
-        assert rig.transport.measurements.position[joint] == before
+        assert rig.measured.position[joint] == before
         rig.tick()
         _assert_safe(rig, caplog, "implausible reply from FL_hip")
     else:
         motor = next(m for m in rig.layout.motors if m.joint == joint)
-        jump = motor.direction * (rig.transport.measurements.position[joint] - before)
+        jump = motor.direction * (rig.measured.position[joint] - before)
         assert jump == pytest.approx(factor * PLAUSIBLE_JUMP / motor.transmission, abs=1e-3)
         rig.tick()
         assert rig.status.state == SupervisorState.RUNNING
@@ -431,8 +442,8 @@ def test_corrupt_frame_and_unknown_id_are_logged_and_ignored(rig, caplog):
     board.bus.send(can.Message(arbitration_id=HOST_ID, data=bytes([1, 2, 3]), is_extended_id=False))
     board.bus.send(can.Message(arbitration_id=HOST_ID, data=bytes([9, 0, 0, 0, 0, 0]), is_extended_id=False))
     rig.tick()
-    counters = rig.transport.counters
-    assert counters.corrupt_frames == 1 and counters.unknown_ids == 1
+    counters = rig.counters
+    assert counters["corrupt_frames"] == 1 and counters["unknown_ids"] == 1
     assert rig.status.state == SupervisorState.RUNNING
     messages = [record.getMessage() for record in caplog.records]
     assert any("corrupt reply" in m for m in messages) and any("unknown motor id 9" in m for m in messages)
@@ -453,7 +464,7 @@ def test_bus_error_on_send(rig, caplog):
         broken.send = failing_send
     for _ in range(25):
         rig.tick()
-    assert rig.transport.counters.send_errors > 0
+    assert rig.counters["send_errors"] > 0
     assert any("CAN send failed" in record.getMessage() for record in caplog.records)
     assert rig.status.state in (SupervisorState.DAMPING, SupervisorState.STOPPED)
     assert "no reply from" in rig.status.fault and "FR_" in rig.status.fault
@@ -473,7 +484,7 @@ def test_orientation_beyond_the_limit(rig, caplog):
 
 def test_non_finite_command(rig, caplog):
     run_until_running(rig)
-    bad = JointCommands.torque_only(np.full(12, np.nan), rig.transport.measurements.position)
+    bad = JointCommands.torque_only(np.full(12, np.nan), rig.measured.position)
     rig.tick(bad)
     _assert_safe(rig, caplog, "non-finite command")
 
@@ -524,10 +535,10 @@ def test_emulated_robot_trots_through_the_can_codec(name, physics):
     assert not any(motor.motor_mode for board in rig.station.rig.boards for motor in board.motors.values())
     assert metrics["segments"][-1]["mean_vx"] == pytest.approx(0.5, rel=0.2)
     assert metrics["final_position"][0] > 0.6
-    counters = rig.station.legs.transport.counters
+    counters = run.hardware["can_counters"]  # from the run's last context
     # a reply can miss its 0.6 ms window when the host is loaded; it is read
     # at the next exchange, and the supervisor only trips after 10 in a row
-    assert counters.received >= 0.99 * counters.sent
+    assert counters["received"] >= 0.99 * counters["sent"]
     # paced in real time (the simulator's pacing is soft: after a stall it
     # runs the ticks it owes back to back, so single periods say little)
     assert timing.ticks > 0.9 * scenario.duration / scenario.controller.leg_control_period
@@ -688,7 +699,7 @@ def _joint_space_run(rig, steps=60):
             torque=3.0 * np.sin(phase - np.arange(12)),
         )
         rig.tick(desired)
-        m = rig.transport.measurements
+        m = rig.measured
         records.append((m.position.copy(), m.velocity.copy(), m.torque.copy(), rig.applied_joint_torques(rig.clock.t)))
     return [np.array(column) for column in zip(*records)]
 

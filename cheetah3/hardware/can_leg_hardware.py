@@ -6,9 +6,20 @@ through the operator's modes (cheetah3.hardware.operator_modes: passive,
 stand up, locomotion, lie down, damped stop; with no modes, locomotion
 throughout), passes them through the SafetySupervisor (nothing reaches the
 motors otherwise), sends one frame to each motor, collects the replies until
-the reply deadline, and stores the measurements. The supervisor's status,
-the modes' state and the last request live in the context (abstract
-state); the buses are the world outside it.
+the reply deadline, and stores the measurements. Everything a decision is
+made on lives in the context: the measurements the supervisor decides on
+(discrete state: the joint encoders, the measured torques and a
+MotorReplyVector of reply times, missed and implausible counts), the buses'
+frame counters (a CanCounterVector), the supervisor's status, the modes'
+state and the last request (abstract state). The transport is handed the
+new state's measurements and counters to update each exchange; the buses
+are the world outside the context.
+
+The wall clock enters the context in three places only: the reply times
+(and reply_age), the motor_exchange timing, and the supervisor's and the
+modes' `now` (when a damped stop or a stand-up began). A reply counts as
+missed by the wall-clock reply deadline; in lock-step emulation every reply
+is queued before the deadline, so none is.
 
 Input ports:
   joint_torques (12): from the controller (N m, canonical order).
@@ -30,6 +41,7 @@ Output ports:
   operator_mode (abstract OperatorMode).
   motor_exchange (MotorExchangeVector): the last exchange's timing (wall
     clock), for a logger.
+  can_counters (CanCounterVector): the buses' frame counts so far.
 """
 
 import dataclasses
@@ -40,15 +52,27 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from cheetah3.hardware.can_transport import CanMotorTransport
+from cheetah3.hardware.can_transport import CanMotorTransport, MotorBusState, can_counters
 from cheetah3.hardware.operator_modes import ModeState, OperatorModes
-from cheetah3.hardware.safety_supervisor import JointCommands, SafetySupervisor, SupervisorStatus
+from cheetah3.hardware.safety_supervisor import (
+    JointCommands,
+    JointMeasurements,
+    SafetySupervisor,
+    SupervisorStatus,
+)
 from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_description import NUM_JOINTS
 from cheetah3.robot.robot_state import roll_pitch_from_quaternion
-from cheetah3.signals import ImuSampleVector, JointEncoderVector, MotorExchangeVector
+from cheetah3.signals import (
+    CanCounterVector,
+    ImuSampleVector,
+    JointEncoderVector,
+    MotorExchangeVector,
+    MotorReplyVector,
+)
 
 _IMU_QUATERNION = ImuSampleVector.slice("quaternion")
+_REPLY_TIME, _MISSED, _IMPLAUSIBLE = (MotorReplyVector.slice(name) for name in ("reply_time", "missed", "implausible"))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -101,6 +125,10 @@ class CanLegHardware(LeafSystem):
         self._measured_torques = self.DeclareDiscreteState(BasicVector(unknown))
         self._reply_age = self.DeclareDiscreteState(BasicVector(unknown))
         self._exchange = self.DeclareDiscreteState(MotorExchangeVector.size())
+        self._replies = self.DeclareDiscreteState(
+            BasicVector(MotorReplyVector.of(reply_time=-np.inf, missed=0.0, implausible=0.0).value())
+        )
+        self._counters = self.DeclareDiscreteState(CanCounterVector.size())
         mode = initial_mode if modes is not None else OperatorMode.LOCOMOTION
         self._status = self.DeclareAbstractState(
             AbstractValue.Make(LegHardwareState(supervisor.request_enable(SupervisorStatus()), ModeState(mode)))
@@ -124,6 +152,7 @@ class CanLegHardware(LeafSystem):
             ticket,
         )
         self.DeclareStateOutputPort("motor_exchange", self._exchange)
+        self.DeclareStateOutputPort("can_counters", self._counters)
 
     @property
     def damping_duration(self) -> float:
@@ -140,6 +169,30 @@ class CanLegHardware(LeafSystem):
     def mode_state(self, root_context) -> ModeState:
         """The operator modes' state in the root context."""
         return self._held(self.GetMyContextFromRoot(root_context)).modes
+
+    def measurements(self, root_context) -> JointMeasurements:
+        """The joint measurements in the root context (copies): what the
+        supervisor decides on at the next tick."""
+        m = self._measurements(self.GetMyContextFromRoot(root_context))
+        copied = (m.position, m.velocity, m.torque, m.reply_time)
+        return JointMeasurements(*(values.copy() for values in copied), m.missed, m.implausible)
+
+    def can_counters(self, root_context) -> dict[str, int]:
+        """The buses' frame counts in the root context, by name (CanCounterVector's fields)."""
+        return can_counters(self.GetMyContextFromRoot(root_context).get_discrete_state(self._counters).get_value())
+
+    def _measurements(self, context) -> JointMeasurements:
+        """The measurements in `context` (views; the counts as integers, copied)."""
+        encoders = context.get_discrete_state(self._encoders).get_value()
+        replies = context.get_discrete_state(self._replies).get_value()
+        return JointMeasurements(
+            encoders[:NUM_JOINTS],
+            encoders[NUM_JOINTS:],
+            context.get_discrete_state(self._measured_torques).get_value(),
+            replies[_REPLY_TIME],
+            replies[_MISSED].astype(np.int64),
+            replies[_IMPLAUSIBLE].astype(np.int64),
+        )
 
     def stop(self, root_context, reason: str, fault: bool = False) -> None:
         """Begins the supervisor's damped stop now, between ticks (an end of
@@ -171,7 +224,7 @@ class CanLegHardware(LeafSystem):
     def _exchange_frames(self, context, state):
         start = time.perf_counter()
         now = self.transport.clock()
-        measured = self.transport.measurements
+        measured = self._measurements(context)
         torques = self._torques.Eval(context)
         imu = self._imu.Eval(context)
         estop = bool(self._estop.HasValue(context) and self._estop.Eval(context))
@@ -185,17 +238,30 @@ class CanLegHardware(LeafSystem):
             if fault:
                 held = dataclasses.replace(held, supervisor=self.supervisor.trip(held.supervisor, fault, now))
         output = self.supervisor.step(held.supervisor, now, desired, measured, roll_pitch, estop)
-        self.transport.send(output.commands, output.special)
+        # the new state's measurements and counters (state starts as the
+        # context's), for the transport to update in place
+        encoders = state.get_mutable_discrete_state(self._encoders).get_mutable_value()
+        replies = state.get_mutable_discrete_state(self._replies).get_mutable_value()
+        bus_state = MotorBusState(
+            JointMeasurements(
+                encoders[:NUM_JOINTS],
+                encoders[NUM_JOINTS:],
+                state.get_mutable_discrete_state(self._measured_torques).get_mutable_value(),
+                replies[_REPLY_TIME],
+                measured.missed,  # integers for the core: copies, stored back below
+                measured.implausible,
+            ),
+            state.get_mutable_discrete_state(self._counters).get_mutable_value(),
+        )
+        self.transport.send(bus_state, output.commands, output.special)
         device_start = time.perf_counter()
         if self._device_step is not None:
             self._device_step(now)
         collect_start = time.perf_counter()
         device = collect_start - device_start
-        measured = self.transport.collect(self.transport.clock() + self._reply_budget)
+        measured = self.transport.collect(bus_state, self.transport.clock() + self._reply_budget)
         reply_wait = time.perf_counter() - collect_start
-        encoders = state.get_mutable_discrete_state(self._encoders).get_mutable_value()
-        encoders[:NUM_JOINTS], encoders[NUM_JOINTS:] = measured.position, measured.velocity
-        state.get_mutable_discrete_state(self._measured_torques).set_value(measured.torque)
+        replies[_MISSED], replies[_IMPLAUSIBLE] = measured.missed, measured.implausible
         ages = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
         state.get_mutable_discrete_state(self._reply_age).set_value(ages)
         state.get_mutable_abstract_state(self._status).set_value(

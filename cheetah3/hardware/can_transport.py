@@ -2,8 +2,13 @@
 
 Each tick it sends one frame to every motor (commands in joint space are
 turned into motor space by the layout, clamped and packed), then collects
-the replies until every motor has answered or a deadline passes, and keeps
-the last reply of each motor with its arrival time. A reply that came after
+the replies until every motor has answered or a deadline passes, and writes
+the last reply of each motor with its arrival time into the measurements it
+is handed (a MotorBusState: the measurements and the frame counters, which
+its owner keeps; CanLegHardware keeps them in its Drake context). The
+transport is I/O only: between exchanges it holds no measurement and no
+count, only the buses, the codec and the log's record of what it already
+reported. A reply that came after
 its deadline is read before the next round's frames go out: the MIT
 protocol's replies carry no sequence number, so one left queued would be
 taken for the next round's, and that motor would read a round late from
@@ -33,24 +38,42 @@ from cheetah3 import _core
 from cheetah3.hardware.motor_layout import HOST_ID, MotorLayout
 from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS
+from cheetah3.signals import CanCounterVector
 
 LOGGER = logging.getLogger("cheetah3.can")
 _CORRUPT, _UNKNOWN_MOTOR, _IMPLAUSIBLE = 1, 2, 3  # MotorBusExchange.take_reply's outcomes (0: taken)
+# where each count lies in a CanCounterVector
+_SENT, _RECEIVED, _SEND_ERRORS, _CORRUPT_FRAMES, _IMPLAUSIBLE_REPLIES, _UNKNOWN_IDS = (
+    CanCounterVector.slice(name).start
+    for name in ("sent", "received", "send_errors", "corrupt_frames", "implausible_replies", "unknown_ids")
+)
+_MISSED_REPLIES, _LATE_REPLIES, _DROPPED_FRAMES = (
+    CanCounterVector.slice(name).start for name in ("missed_replies", "late_replies", "dropped_frames")
+)
 
 
 @dataclasses.dataclass
-class TransportCounters:
-    """Frames sent and received, and every kind of problem seen."""
+class MotorBusState:
+    """What an exchange updates, handed to the transport by whoever keeps it
+    between exchanges: the joint measurements (the last replies, the missed
+    and implausible counts) and the frame counters (`counters`, laid out as
+    CanCounterVector). The transport writes into its arrays in place."""
 
-    sent: int = 0
-    received: int = 0
-    send_errors: int = 0
-    corrupt_frames: int = 0
-    implausible_replies: int = 0
-    unknown_ids: int = 0
-    missed_replies: int = 0
-    late_replies: int = 0
-    dropped_frames: int = 0  # frames a full peer queue lost (frame sockets)
+    measured: JointMeasurements
+    counters: np.ndarray
+
+    @classmethod
+    def unknown(cls) -> "MotorBusState":
+        """Before any exchange: no motor heard from (NaN measurements, reply
+        times -inf), nothing counted."""
+        nan = np.full(NUM_JOINTS, np.nan)
+        measured = JointMeasurements(nan.copy(), nan.copy(), nan.copy(), np.full(NUM_JOINTS, -np.inf))
+        return cls(measured, np.zeros(CanCounterVector.size()))
+
+
+def can_counters(counters: np.ndarray) -> dict[str, int]:
+    """The counts of a CanCounterVector by name."""
+    return {name: int(counters[part][0]) for name, part in CanCounterVector.slices().items()}
 
 
 def _is_frame_socket(bus) -> bool:
@@ -83,7 +106,6 @@ class CanMotorTransport:
         self.layout = layout
         self.buses = buses
         self.clock = clock
-        self.counters = TransportCounters()
         self._motors = sorted(layout.motors, key=lambda m: m.joint)
         self._send_order = sorted(self._motors, key=lambda m: (m.can_id, m.channel))
         self._packer = _core.CommandFramePacker(
@@ -92,10 +114,9 @@ class CanMotorTransport:
             np.array([m.transmission for m in self._motors]),
             [m.ranges.core for m in self._motors],
         )
-        self._reported: set = set()
-        nan = np.full(NUM_JOINTS, np.nan)
-        self.measurements = JointMeasurements(nan.copy(), nan.copy(), nan.copy(), np.full(NUM_JOINTS, -np.inf))
-        self._awaiting = np.zeros(NUM_JOINTS, dtype=np.uint8)  # 1: sent this round, no reply yet
+        self._reported: set = set()  # what the log has said once (not repeated at 1 kHz)
+        # 1: sent this round, no reply yet; within an exchange only (all 0 between exchanges)
+        self._awaiting = np.zeros(NUM_JOINTS, dtype=np.uint8)
         # before a round: at most two frames per motor of each bus read as late replies
         self._late_frames_read_at_most = {c: 2 * len(layout.on_channel(c)) for c in layout.channels}
         self._channel_index = {channel: index for index, channel in enumerate(layout.channels)}
@@ -137,35 +158,37 @@ class CanMotorTransport:
             JOINT_NAMES[joint],
         )
 
-    def send(self, commands: JointCommands, special: bytes | None = None) -> None:
+    def send(self, bus_state: MotorBusState, commands: JointCommands, special: bytes | None = None) -> None:
         """One frame per motor: `special` to every motor if given, else each
         joint's command (packed for all motors in one call of the core),
-        interleaved across the buses (abad of every leg, then hips, then knees)."""
-        self._read_late_replies()
+        interleaved across the buses (abad of every leg, then hips, then
+        knees). The late replies of the round before are read into `bus_state`
+        first."""
+        self._read_late_replies(bus_state)
         if special is None:
             frames = self._packer.pack(commands.position, commands.velocity, commands.kp, commands.kd, commands.torque)
         else:
             frames = bytes(special) * NUM_JOINTS
         if self._sockets is not None:
-            self._send_on_sockets(frames)
+            self._send_on_sockets(bus_state, frames)
             return
         for motor in self._send_order:
             j = motor.joint
             try:
                 message = can.Message(arbitration_id=motor.can_id, data=frames[8 * j : 8 * j + 8], is_extended_id=False)
                 self.buses[motor.channel].send(message)
-                self.counters.sent += 1
+                bus_state.counters[_SENT] += 1
                 self._awaiting[j] = 1
             except (can.CanError, OSError) as error:
-                self._send_failed(j, error)
+                self._send_failed(bus_state, j, error)
 
-    def _send_failed(self, joint: int, error) -> None:
+    def _send_failed(self, bus_state: MotorBusState, joint: int, error) -> None:
         channel = self._motors[joint].channel
-        self.counters.send_errors += 1
-        self.measurements.missed[joint] += 1  # no frame out, so no reply this exchange
+        bus_state.counters[_SEND_ERRORS] += 1
+        bus_state.measured.missed[joint] += 1  # no frame out, so no reply this exchange
         self._report(("send", channel), "CAN send failed on %s: %s", channel, error)
 
-    def _send_on_sockets(self, frames: bytes) -> None:
+    def _send_on_sockets(self, bus_state: MotorBusState, frames: bytes) -> None:
         """The round's frames through the core, to each bus's peers as of now."""
         for index, bus in enumerate(self._socket_buses):
             bus.refresh_peers()
@@ -175,34 +198,34 @@ class CanMotorTransport:
         status = self._send_status
         report = self._sockets.send(frames, status)
         self._awaiting[:] = 1
-        self.counters.sent += NUM_JOINTS - report.failed
-        self.counters.dropped_frames += report.dropped
+        bus_state.counters[_SENT] += NUM_JOINTS - report.failed
+        bus_state.counters[_DROPPED_FRAMES] += report.dropped
         if report.failed:
             for joint in np.flatnonzero(status):
                 self._awaiting[joint] = 0
-                self._send_failed(int(joint), os.strerror(int(status[joint])))
+                self._send_failed(bus_state, int(joint), os.strerror(int(status[joint])))
         for index, peer in zip(report.gone_channels, report.gone):
             self._socket_buses[index].forget_peer(peer)
             self._peers_given[index] = None  # the core gets the bus's peers anew next round
 
-    def _measurement_arrays(self) -> tuple:
+    def _measurement_arrays(self, measured: JointMeasurements) -> tuple:
         """The arrays the core writes a reply into (MotorBusExchange's
         take_reply and receive), in its order."""
-        m = self.measurements
+        m = measured
         return m.position, m.velocity, m.torque, m.reply_time, m.missed, self._awaiting, m.implausible
 
-    def _receive_on_sockets(self, max_frames: int) -> tuple[int, int]:
+    def _receive_on_sockets(self, bus_state: MotorBusState, max_frames: int) -> tuple[int, int]:
         """One pass of the core over the buses (at most `max_frames` frames
         each): (frames read, motors' replies taken)."""
-        report = self._sockets.receive(max_frames, self.clock(), *self._measurement_arrays())
-        counters = self.counters
-        counters.received += report.replies
+        report = self._sockets.receive(max_frames, self.clock(), *self._measurement_arrays(bus_state.measured))
+        counters = bus_state.counters
+        counters[_RECEIVED] += report.replies
         if report.corrupt:
-            counters.corrupt_frames += report.corrupt
+            counters[_CORRUPT_FRAMES] += report.corrupt
             channel = self.layout.channels[report.corrupt_channel]
             self._report(("corrupt", channel), "corrupt reply on %s: a wrong length, or it does not decode", channel)
         if report.unknown:
-            counters.unknown_ids += report.unknown
+            counters[_UNKNOWN_IDS] += report.unknown
             channel = self.layout.channels[report.unknown_channel]
             self._report(
                 ("unknown", channel, report.unknown_id),
@@ -211,7 +234,7 @@ class CanMotorTransport:
                 channel,
             )
         if report.implausible:
-            counters.implausible_replies += report.implausible
+            counters[_IMPLAUSIBLE_REPLIES] += report.implausible
             self._report_implausible(report.implausible_joint)
         if report.failures:
             channel = self.layout.channels[report.failure_channel]
@@ -219,12 +242,13 @@ class CanMotorTransport:
             self._report(("recv", channel), "CAN receive failed on %s: %s", channel, reason)
         return report.frames, report.replies
 
-    def _read_late_replies(self) -> None:
+    def _read_late_replies(self, bus_state: MotorBusState) -> None:
         """Reads what the buses hold from earlier rounds (replies past their
         deadline: the freshest measurement there is), at most two frames per
         motor of the bus so that a babbling bus cannot hold the loop."""
         if self._sockets is not None:
-            self.counters.late_replies += self._receive_on_sockets(max(self._late_frames_read_at_most.values()))[1]
+            most = max(self._late_frames_read_at_most.values())
+            bus_state.counters[_LATE_REPLIES] += self._receive_on_sockets(bus_state, most)[1]
             return
         for channel, most in self._late_frames_read_at_most.items():
             for _ in range(most):
@@ -235,19 +259,19 @@ class CanMotorTransport:
                     break
                 if message is None:
                     break
-                if self._handle(channel, message):
-                    self.counters.late_replies += 1
+                if self._handle(bus_state, channel, message):
+                    bus_state.counters[_LATE_REPLIES] += 1
 
-    def collect(self, deadline: float) -> JointMeasurements:
-        """Reads replies until every motor sent this tick has answered or
-        the clock passes `deadline`; returns the latest measurements. A
+    def collect(self, bus_state: MotorBusState, deadline: float) -> JointMeasurements:
+        """Reads replies into `bus_state` until every motor sent this tick has
+        answered or the clock passes `deadline`; returns its measurements. A
         reply already queued by the deadline came in time, however long
         reading the queue takes: past the deadline the queues are read on
         while they hold frames, for at most one pass per motor (so that a
         babbling bus cannot hold the loop)."""
         late_passes = 0
         while self._awaiting.any():
-            got_any = self._receive_pass()
+            got_any = self._receive_pass(bus_state)
             now = self.clock()
             if now >= deadline:
                 late_passes += 1
@@ -258,16 +282,16 @@ class CanMotorTransport:
                     time.sleep(20e-6)
                 else:  # asleep until a bus has a frame, or the deadline (a millisecond at most)
                     select.select(self._descriptors, [], [], min(deadline - now, 1e-3))
-        self.counters.missed_replies += int(self._awaiting.sum())
-        self.measurements.missed += self._awaiting
+        bus_state.counters[_MISSED_REPLIES] += int(self._awaiting.sum())
+        bus_state.measured.missed += self._awaiting
         self._awaiting[:] = 0
-        return self.measurements
+        return bus_state.measured
 
-    def _receive_pass(self) -> bool:
+    def _receive_pass(self, bus_state: MotorBusState) -> bool:
         """At most one frame from each bus (on frame sockets, as many as the
         bus has motors); whether any came."""
         if self._sockets is not None:
-            return self._receive_on_sockets(self._frames_per_pass)[0] > 0
+            return self._receive_on_sockets(bus_state, self._frames_per_pass)[0] > 0
         got_any = False
         for channel in self.layout.channels:
             try:
@@ -277,29 +301,29 @@ class CanMotorTransport:
                 continue
             if message is not None:
                 got_any = True
-                self._handle(channel, message)
+                self._handle(bus_state, channel, message)
         return got_any
 
-    def _handle(self, channel: str, message: can.Message) -> bool:
-        """Takes one frame from `channel`; True if it was a motor's reply."""
+    def _handle(self, bus_state: MotorBusState, channel: str, message: can.Message) -> bool:
+        """Takes one frame from `channel` into `bus_state`; True if it was a motor's reply."""
         if message.is_error_frame or message.arbitration_id != HOST_ID:
             return False
         data = bytes(message.data)
-        m = self.measurements
+        m, counters = bus_state.measured, bus_state.counters
         outcome = self._exchange.take_reply(
-            self._channel_index[channel], data, self.clock(), *self._measurement_arrays()
+            self._channel_index[channel], data, self.clock(), *self._measurement_arrays(m)
         )
         if outcome == _CORRUPT:
-            self.counters.corrupt_frames += 1
+            counters[_CORRUPT_FRAMES] += 1
             self._report(("corrupt", channel), "corrupt reply on %s: %s", channel, data.hex() or "(empty)")
             return False
         if outcome == _UNKNOWN_MOTOR:
-            self.counters.unknown_ids += 1
+            counters[_UNKNOWN_IDS] += 1
             self._report(("unknown", channel, data[0]), "reply from unknown motor id %d on %s", data[0], channel)
             return False
         if outcome == _IMPLAUSIBLE:
-            self.counters.implausible_replies += 1
+            counters[_IMPLAUSIBLE_REPLIES] += 1
             self._report_implausible(int(np.flatnonzero(m.implausible)[0]))
             return False
-        self.counters.received += 1
+        counters[_RECEIVED] += 1
         return True

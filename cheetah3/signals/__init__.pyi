@@ -374,4 +374,50 @@ class MotorExchangeVector(NamedVector):
         """of which, after that, waiting for and reading the motors' replies (s) (1)"""
     def set_reply_wait(self, value: float) -> None: ...
 
-__all__ = ["NamedVector", "RobotStateVector", "ImuSampleVector", "JointEncoderVector", "OperatorCommandVector", "LegStateVector", "GaitTimingVector", "MpcPlanVector", "MpcSolveRecordVector", "MpcCadenceVector", "MpcRequestVector", "MpcSnapshotVector", "PlannerLinkVector", "DetectorStateVector", "TickMemoryVector", "EstimatorStateVector", "MotorExchangeVector"]
+
+class MotorReplyVector(NamedVector):
+    """What CanLegHardware keeps of the leg motors' replies besides the joint encoders and measured torques, and what the safety supervisor decides on with them: when each motor last answered, the exchanges in a row it missed, and its replies not taken."""
+
+    def reply_time(self) -> np.ndarray:
+        """of each motor's last reply taken (s, the host's clock; -inf: none yet) (12)"""
+    def set_reply_time(self, value: np.ndarray | float) -> None: ...
+    def missed(self) -> np.ndarray:
+        """exchanges in a row each motor did not answer (a count) (12)"""
+    def set_missed(self, value: np.ndarray | float) -> None: ...
+    def implausible(self) -> np.ndarray:
+        """replies of each motor not taken: a jump no motor could make (a count) (12)"""
+    def set_implausible(self, value: np.ndarray | float) -> None: ...
+
+
+class CanCounterVector(NamedVector):
+    """The motor buses' frame counts since the run began, as CanLegHardware keeps them (every kind of problem the transport saw; none raises)."""
+
+    def sent(self) -> float:
+        """command frames that went out (a count) (1)"""
+    def set_sent(self, value: float) -> None: ...
+    def received(self) -> float:
+        """motors' replies taken in their own exchange (a count) (1)"""
+    def set_received(self, value: float) -> None: ...
+    def send_errors(self) -> float:
+        """frames a bus refused to send (a count) (1)"""
+    def set_send_errors(self, value: float) -> None: ...
+    def corrupt_frames(self) -> float:
+        """frames of a wrong length, or that do not decode (a count) (1)"""
+    def set_corrupt_frames(self, value: float) -> None: ...
+    def implausible_replies(self) -> float:
+        """replies not taken: a position jump beyond the motor's speed (a count) (1)"""
+    def set_implausible_replies(self, value: float) -> None: ...
+    def unknown_ids(self) -> float:
+        """replies from a motor id not on their bus (a count) (1)"""
+    def set_unknown_ids(self, value: float) -> None: ...
+    def missed_replies(self) -> float:
+        """motors that did not answer by their exchange's deadline (a count) (1)"""
+    def set_missed_replies(self, value: float) -> None: ...
+    def late_replies(self) -> float:
+        """replies read after their deadline, before the next exchange (a count) (1)"""
+    def set_late_replies(self, value: float) -> None: ...
+    def dropped_frames(self) -> float:
+        """frames a full peer queue lost (frame sockets; a count) (1)"""
+    def set_dropped_frames(self, value: float) -> None: ...
+
+__all__ = ["NamedVector", "RobotStateVector", "ImuSampleVector", "JointEncoderVector", "OperatorCommandVector", "LegStateVector", "GaitTimingVector", "MpcPlanVector", "MpcSolveRecordVector", "MpcCadenceVector", "MpcRequestVector", "MpcSnapshotVector", "PlannerLinkVector", "DetectorStateVector", "TickMemoryVector", "EstimatorStateVector", "MotorExchangeVector", "MotorReplyVector", "CanCounterVector"]

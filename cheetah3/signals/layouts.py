@@ -324,6 +324,37 @@ MOTOR_EXCHANGE = Layout(
     ),
 )
 
+MOTOR_REPLIES = Layout(
+    "MotorReplyVector",
+    "motor_replies",
+    "What CanLegHardware keeps of the leg motors' replies besides the joint encoders and measured torques, and "
+    "what the safety supervisor decides on with them: when each motor last answered, the exchanges in a row it "
+    "missed, and its replies not taken.",
+    (
+        Field("reply_time", NUM_JOINTS, "of each motor's last reply taken (s, the host's clock; -inf: none yet)"),
+        Field("missed", NUM_JOINTS, "exchanges in a row each motor did not answer (a count)"),
+        Field("implausible", NUM_JOINTS, "replies of each motor not taken: a jump no motor could make (a count)"),
+    ),
+)
+
+CAN_COUNTERS = Layout(
+    "CanCounterVector",
+    "can_counters",
+    "The motor buses' frame counts since the run began, as CanLegHardware keeps them (every kind of problem the "
+    "transport saw; none raises).",
+    (
+        Field("sent", 1, "command frames that went out (a count)"),
+        Field("received", 1, "motors' replies taken in their own exchange (a count)"),
+        Field("send_errors", 1, "frames a bus refused to send (a count)"),
+        Field("corrupt_frames", 1, "frames of a wrong length, or that do not decode (a count)"),
+        Field("implausible_replies", 1, "replies not taken: a position jump beyond the motor's speed (a count)"),
+        Field("unknown_ids", 1, "replies from a motor id not on their bus (a count)"),
+        Field("missed_replies", 1, "motors that did not answer by their exchange's deadline (a count)"),
+        Field("late_replies", 1, "replies read after their deadline, before the next exchange (a count)"),
+        Field("dropped_frames", 1, "frames a full peer queue lost (frame sockets; a count)"),
+    ),
+)
+
 LAYOUTS: tuple[Layout, ...] = (
     ROBOT_STATE,
     IMU_SAMPLE,
@@ -341,4 +372,6 @@ LAYOUTS: tuple[Layout, ...] = (
     TICK_MEMORY,
     ESTIMATOR_STATE,
     MOTOR_EXCHANGE,
+    MOTOR_REPLIES,
+    CAN_COUNTERS,
 )
