@@ -10,6 +10,8 @@ every plant step. The rig also serves the IMU samples the host reads, and
 the ground truth for the run's metrics.
 """
 
+import dataclasses
+
 import numpy as np
 from cheetah3.diagrams.live_view import EstimatedRobotView
 from cheetah3.diagrams.mujoco_station import make_mujoco_plant
@@ -17,7 +19,7 @@ from cheetah3.diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
 from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_debris, place_robot
 from cheetah3.diagrams.terrain import Terrain
 from pydrake.geometry import MeshcatVisualizer
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import InitializeParams, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
@@ -25,6 +27,18 @@ from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import MotorLayout
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import ANGULAR_VELOCITY, LINEAR_VELOCITY, QUATERNION, rotation_from_quaternion
+
+
+@dataclasses.dataclass(frozen=True)
+class RigSnapshot:
+    """The emulated robot's own state at one instant (EmulatedRobot.snapshot):
+    its plant's context, its motors (copies) and the velocity its IMU
+    differentiates from. None of it is in the host diagram's context."""
+
+    plant_context: object
+    motors: dict
+    previous_velocity: np.ndarray
+    frames_at_advance: dict
 
 
 class EmulatedRobot:
@@ -149,6 +163,25 @@ class EmulatedRobot:
             self._simulator.AdvanceTo(self._context.get_time() + self._dt)
         self._sync_motors()
         self._frames_at_advance = {joint: motor.frames for joint, motor in self._motors.items()}
+
+    def snapshot(self) -> RigSnapshot:
+        """The rig's state now, between two steps, for `restore` (with a
+        clone of the host's context: a run taken up again from a past
+        instant)."""
+        motors = {joint: dataclasses.replace(motor) for joint, motor in self._motors.items()}
+        return RigSnapshot(self._context.Clone(), motors, self._previous_velocity.copy(), dict(self._frames_at_advance))
+
+    def restore(self, snapshot: RigSnapshot) -> None:
+        """Puts the rig back to `snapshot` (either engine: the plant is a
+        function of its context)."""
+        self._context.SetTimeStateAndParametersFrom(snapshot.plant_context)
+        self._simulator.Initialize(InitializeParams(suppress_initialization_events=True))
+        for joint, motor in self._motors.items():  # in place: the boards hold the same motors
+            saved = snapshot.motors[joint]
+            for field in dataclasses.fields(motor):
+                setattr(motor, field.name, getattr(saved, field.name))
+        self._previous_velocity = snapshot.previous_velocity.copy()
+        self._frames_at_advance = dict(snapshot.frames_at_advance)
 
     def step(self, now: float) -> None:
         """Answers the frames waiting on the buses, then advances the plant

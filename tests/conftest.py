@@ -113,14 +113,21 @@ def leg_controller_on(description, kinematics, timing, plan, loads):
 def advance_with_clone(run, clone_at: float, until: float):
     """A run's simulator advanced to `until` and a clone of its context taken
     at `clone_at` advanced to `until` on its own simulator: (the original's
-    simulator, the clone's)."""
+    simulator, the clone's). On an emulated robot (the station's `rig`, whose
+    simulator is outside the diagram's context) the rig is put back to its
+    state at `clone_at` before the clone runs: the clone gets the same
+    replies."""
     from cheetah3.diagrams.runner import start_simulator
     from pydrake.systems.analysis import InitializeParams, Simulator
 
+    rig = getattr(run.station, "rig", None)
     simulator = start_simulator(run)
     simulator.AdvanceTo(clone_at)
     clone = simulator.get_context().Clone()
+    rig_at_clone = None if rig is None else rig.snapshot()
     simulator.AdvanceTo(until)
+    if rig is not None:
+        rig.restore(rig_at_clone)
     twin = Simulator(run.diagram, clone)
     twin.Initialize(InitializeParams(suppress_initialization_events=True))  # it is mid-run, not starting
     twin.AdvanceTo(until)

@@ -214,6 +214,55 @@ def test_the_first_round_finds_nothing_amiss(rig, caplog):
     assert rig.counters["received"] == 12
 
 
+def test_the_supervisor_decides_on_the_measurements_in_the_context(description):
+    """CanLegHardware on the rig's buses: two contexts of one system, on one
+    transport, that differ only in one motor's count of missed replies
+    decide differently at their next tick; the transport keeps nothing
+    between exchanges that the context does not."""
+    from pydrake.systems.analysis import InitializeParams, Simulator
+
+    from cheetah3.hardware.can_leg_hardware import CanLegHardware
+    from cheetah3.signals import MotorReplyVector
+
+    rig = Rig(description, "context")
+
+    def motors_answer(now):
+        for channel, board in rig.boards.items():
+            rig._service(board, channel, now)
+
+    try:
+        legs = CanLegHardware(rig.transport, rig.supervisor, TICK, device_step=motors_answer)
+        context = legs.CreateDefaultContext()
+        legs.GetInputPort("joint_torques").FixValue(context, np.zeros(12))
+        legs.GetInputPort("imu").FixValue(context, np.array([1.0, 0, 0, 0, 0, 0, 0, 0, 0, 9.81]))
+        simulator = Simulator(legs, context)
+        simulator.AdvanceTo(3 * TICK)
+        assert legs.supervisor_status(context).state == SupervisorState.RUNNING
+        assert legs.can_counters(context)["received"] == 12 * 4 and np.all(legs.measurements(context).missed == 0)
+        stale = context.Clone()
+        # the MotorReplyVector group (the only one of its size)
+        replies = next(
+            stale.get_mutable_discrete_state(group)
+            for group in range(stale.num_discrete_state_groups())
+            if stale.get_discrete_state(group).size() == MotorReplyVector.size()
+        )
+        missed = replies.get_mutable_value()[MotorReplyVector.slice("missed")]
+        missed[4] = rig.supervisor.limits.max_missed_replies
+        simulator.AdvanceTo(4 * TICK)  # the tick at 3 TICK
+        twin = Simulator(legs, stale)
+        twin.Initialize(InitializeParams(suppress_initialization_events=True))
+        twin.AdvanceTo(4 * TICK)
+        assert legs.supervisor_status(context).state == SupervisorState.RUNNING
+        status = legs.supervisor_status(stale)
+        assert status.state == SupervisorState.DAMPING
+        assert status.fault == "no reply from 1 motor(s): FL_hip (10 missed)"
+        # both exchanges took every reply: the stale count is cleared by FL_hip's
+        assert np.all(legs.measurements(stale).missed == 0)
+        assert legs.can_counters(stale)["received"] == legs.can_counters(context)["received"] == 12 * 5
+    finally:
+        rig.close()
+
+
 def test_replies_give_joint_measurements(rig):
     rig.tick()
     np.testing.assert_allclose(rig.measured.position, rig.start_positions, atol=4e-4)

@@ -4,16 +4,29 @@ cloned mid-run and both copies advanced give bit-identical states. The only
 entries that differ are the MPC's wall-clock timings of its solves
 (MpcSolveRecordVector's solve_time, update_time and max_solve_time), measurements of the
 machine that nothing reads back into the run. Drake's own RandomSimulation
-and MonteCarloSimulation run the built diagram the same way."""
+and MonteCarloSimulation run the built diagram the same way.
+
+The hardware diagram on the in-process emulated robot (lock step, the MPC in
+the loop) is a function of its context and of the motors' replies. The
+emulated robot's simulator lives outside the host diagram's context, so one
+built diagram cannot run twice from the start (its robot is where the first
+run left it): the scenario built twice gives the same replies, and the same
+host context, bit for bit; a cloned context advanced after the rig is put
+back to its state at the clone gets the same replies again, and the same
+context. Left out, as the MPC's timings are: the wall-clock entries of
+CanLegHardware (reply times and ages, the exchange's timing), which only the
+log reads; the reply deadline is wall-clock too, and in lock step every
+reply is queued before it (no reply missed, so none lost to a slow host)."""
 
 import numpy as np
 import pytest
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.monte_carlo import monte_carlo_trials, random_trial
-from cheetah3.diagrams.runner import build_diagram, new_context, run_diagram
+from cheetah3.diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
 from cheetah3.diagrams.scenario import Disturbance, load_scenario
 from pydrake.systems.framework import Diagram
 
+from cheetah3.hardware.safety_supervisor import SupervisorState
 from cheetah3.signals import MpcSolveRecordVector, RobotStateVector
 from tests.conftest import advance_with_clone
 
@@ -29,20 +42,26 @@ def trot():
     return build_diagram(scenario)
 
 
-def _leaf_states(system, context, path=""):
+def _leaf_states(system, context, path="", wall_clock=None):
     """(path, group, values) of every discrete group and abstract state of
-    the leaf systems under `system`, the solve records' wall-clock timings
-    taken out."""
+    the leaf systems under `system`, the wall-clock measurements taken out:
+    the solve records' timings, and `wall_clock` (path suffix -> {discrete
+    group: entries}: CanLegHardware.wall_clock_entries)."""
+    wall_clock = wall_clock or {}
     if isinstance(system, Diagram):
         for child in system.GetSystems():
-            yield from _leaf_states(child, system.GetSubsystemContext(child, context), f"{path}/{child.get_name()}")
+            subcontext = system.GetSubsystemContext(child, context)
+            yield from _leaf_states(child, subcontext, f"{path}/{child.get_name()}", wall_clock)
         return
+    measured = next((entries for suffix, entries in wall_clock.items() if path.endswith(suffix)), {})
     discrete = context.get_discrete_state()
     for group in range(discrete.num_groups()):
         values = discrete.get_vector(group).CopyToVector()
         if path.endswith("/mpc") and len(values) == MpcSolveRecordVector.size():
             for part in WALL_CLOCK:
                 values[part] = 0.0
+        if group in measured:
+            values[measured[group]] = 0.0
         yield path, f"discrete {group}", values
     for index in range(context.num_abstract_states()):
         value = context.get_abstract_state(index)
@@ -55,15 +74,22 @@ def _leaf_states(system, context, path=""):
             continue
 
 
-def _assert_same_states(diagram, context, other):
+SIMULATED = ("plant", "imu/hold", "state_estimator", "gait_clock", "mpc", "leg_controller")
+
+
+def _assert_same_states(diagram, context, other, systems=SIMULATED, wall_clock=None, other_diagram=None):
+    """Every leaf state of `context` and `other` (a context of
+    `other_diagram`, default `diagram`) bit for bit, `systems` among them."""
+    first = _leaf_states(diagram, context, wall_clock=wall_clock)
+    second = _leaf_states(other_diagram or diagram, other, wall_clock=wall_clock)
     compared = set()
-    for (path, group, a), (_, _, b) in zip(_leaf_states(diagram, context), _leaf_states(diagram, other)):
+    pairs = zip(first, second, strict=True)
+    for (path, group, a), (_, _, b) in pairs:
         if isinstance(a, np.ndarray):
             np.testing.assert_array_equal(a, b, err_msg=f"{path} {group}")
         else:
             assert a == b, f"{path} {group}: {a} != {b}"
         compared.add(path)
-    systems = ("plant", "imu/hold", "state_estimator", "gait_clock", "mpc", "leg_controller")
     assert all(any(path.endswith(system) for path in compared) for system in systems), compared
 
 
@@ -138,3 +164,57 @@ def test_a_kick_drawn_per_run_comes_from_the_seed():
     pushed = random_trial(run, 3)
     lateral_speed = pushed.robot_states[-1][RobotStateVector.slice("linear_velocity")][1]
     assert np.sign(lateral_speed) == np.sign(kicks[3].force[1]) and abs(lateral_speed) > 0.05
+
+
+HOST_SYSTEMS = ("can_leg_hardware", "imu", "rig_ground_truth", "state_estimator", "gait_clock", "mpc", "leg_controller")
+EMULATED_UNTIL = 1.2  # s: standing, then trotting in place from 1 s
+
+
+@pytest.fixture(scope="module")
+def emulated_runs():
+    """hardware_trot on the in-process emulated robot, the MPC in the loop
+    (no planner process's timing enters), built twice: the first advanced
+    beside a clone of its context taken at 1 s (advance_with_clone), the
+    second on its own; (run, simulator) of each, and the clone's simulator."""
+    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
+    scenario.controller.mpc.planner = "in_loop"
+    first, second = (build_diagram(scenario, hardware=True, emulate=True) for _ in range(2))
+    try:
+        simulator, twin = advance_with_clone(first, 1.0, EMULATED_UNTIL)
+        again = start_simulator(second)
+        again.AdvanceTo(EMULATED_UNTIL)
+        yield (first, simulator), (second, again), twin
+    finally:
+        for run in (first, second):
+            run.station.close()
+            run.controller.close()
+
+
+def _wall_clock(run) -> dict:
+    return {"/can_leg_hardware": run.station.legs.wall_clock_entries()}
+
+
+def test_the_emulated_robot_built_twice_gives_the_same_host_context(emulated_runs):
+    (first, simulator), (second, again), _ = emulated_runs
+    context, other = simulator.get_context(), again.get_context()
+    _assert_same_states(first.diagram, context, other, HOST_SYSTEMS, _wall_clock(first), second.diagram)
+    legs = first.station.legs
+    # it stood and stepped, the supervisor running, every reply taken in its own exchange
+    assert first.station.rig.robot_state()[6] > 0.4
+    assert legs.supervisor_status(context).state == SupervisorState.RUNNING
+    ticks = round(EMULATED_UNTIL / first.scenario.controller.leg_control_period) + 1  # and the initialisation's
+    counters = legs.can_counters(context)
+    assert counters["sent"] == counters["received"] == 12 * ticks
+    assert counters["missed_replies"] == counters["late_replies"] == counters["corrupt_frames"] == 0
+    measured = legs.measurements(context)
+    assert np.all(measured.missed == 0) and np.all(np.isfinite(measured.reply_time))
+    # the measurements the supervisor decides on are the encoders the controller reads
+    encoders = legs.GetOutputPort("joint_encoders").Eval(legs.GetMyContextFromRoot(context))
+    np.testing.assert_array_equal(encoders, np.concatenate([measured.position, measured.velocity]))
+
+
+def test_a_cloned_emulated_robot_context_and_its_original_advance_alike(emulated_runs):
+    (first, simulator), _, twin = emulated_runs
+    _assert_same_states(first.diagram, simulator.get_context(), twin.get_context(), HOST_SYSTEMS, _wall_clock(first))
+    counters = first.station.legs.can_counters(twin.get_context())
+    assert counters["sent"] == counters["received"] > 0

@@ -181,6 +181,18 @@ class CanLegHardware(LeafSystem):
         """The buses' frame counts in the root context, by name (CanCounterVector's fields)."""
         return can_counters(self.GetMyContextFromRoot(root_context).get_discrete_state(self._counters).get_value())
 
+    def wall_clock_entries(self) -> dict[int, slice]:
+        """The discrete state entries that are wall-clock measurements (group
+        index -> entries): the reply ages, the exchange's timing and the
+        reply times. Only whether a reply time is finite (a motor heard
+        from) is read back into the run; a comparison of two runs leaves
+        the values out."""
+        return {
+            int(self._reply_age): slice(None),
+            int(self._exchange): slice(None),
+            int(self._replies): MotorReplyVector.slice("reply_time"),
+        }
+
     def _measurements(self, context) -> JointMeasurements:
         """The measurements in `context` (views; the counts as integers, copied)."""
         encoders = context.get_discrete_state(self._encoders).get_value()

@@ -147,7 +147,6 @@ class PlannerProcess:
         self._connection.send_bytes(pickle.dumps((make_update, arguments, realtime_priority)))
         self.horizon = horizon
         self._plan_size = MpcPlanVector.size(horizon)
-        self._stopped = False
         if not self._connection.poll(start_timeout):
             self.close()
             raise PlannerStopped(f"MPC planner process: not ready within {start_timeout:.0f} s")
@@ -174,13 +173,13 @@ class PlannerProcess:
 
     def request(self, request: np.ndarray) -> bool:
         """Sends a request (MpcRequestVector values); False if the planner
-        has stopped (nothing sent)."""
-        if self._stopped:
-            return False
+        has stopped (its end of the pipe closed, or this one: nothing sent).
+        The handle keeps no flag of its own: whether the planner answers is
+        the pipe's state, asked anew each call, and the fault it leads to is
+        the caller's to keep (AsynchronousMpc's link state, in its context)."""
         try:
             self._connection.send_bytes(np.ascontiguousarray(request, dtype=np.float64).tobytes())
         except (BrokenPipeError, ConnectionResetError, OSError):
-            self._stopped = True
             return False
         return True
 
@@ -189,23 +188,24 @@ class PlannerProcess:
         values, its MpcSolveRecordVector), waiting up to `timeout` s for the
         first (0: never waits). PlannerStopped once the process has ended."""
         replies = []
+        ended = False
         try:
             while self._connection.poll(timeout if not replies else 0.0):
                 values = np.frombuffer(self._connection.recv_bytes(), dtype=np.float64)
                 replies.append((values[: self._plan_size], MpcSolveRecordVector(values[self._plan_size :].copy())))
-        except (EOFError, OSError):
-            self._stopped = True
+        except (EOFError, OSError):  # its end closed (it exited), or this one (closed)
+            ended = True
             # its end closes as it exits: give it a moment to be reaped, for its exit status
             with contextlib.suppress(subprocess.TimeoutExpired):
                 self._process.wait(timeout=0.05)
-        if self._stopped and not replies:
+        if ended and not replies:
             raise PlannerStopped(f"the MPC planner process has ended (exit code {self._process.poll()})")
         return replies
 
     def close(self) -> None:
         """Ends the process (closing its pipe ends it; then it is waited for,
-        or killed)."""
-        self._stopped = True
+        or killed); later requests return False, and `arrived` raises
+        PlannerStopped."""
         self._closer()
 
     @staticmethod
