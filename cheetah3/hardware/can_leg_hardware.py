@@ -9,11 +9,13 @@ motors otherwise), sends one frame to each motor, collects the replies until
 the reply deadline, and stores the measurements. Everything a decision is
 made on lives in the context: the measurements the supervisor decides on
 (discrete state: the joint encoders, the measured torques and a
-MotorReplyVector of reply times, missed and implausible counts), the buses'
-frame counters (a CanCounterVector), the supervisor's status, the modes'
-state and the last request (abstract state). The transport is handed the
-new state's measurements and counters to update each exchange; the buses
-are the world outside the context.
+MotorReplyVector of reply times, missed and implausible counts, which also
+holds the buses' frame counters), the supervisor's status, the modes'
+state and the last request (abstract state). The supervisor decides on the
+measurements the tick starts with (the update's state starts as the
+context's, and is read before the exchange writes it); the transport is
+handed the new state's measurements and counters to update in place; the
+buses are the world outside the context.
 
 The wall clock enters the context in three places only: the reply times
 (and reply_age), the motor_exchange timing, and the supervisor's and the
@@ -41,7 +43,6 @@ Output ports:
   operator_mode (abstract OperatorMode).
   motor_exchange (MotorExchangeVector): the last exchange's timing (wall
     clock), for a logger.
-  can_counters (CanCounterVector): the buses' frame counts so far.
 """
 
 import dataclasses
@@ -64,7 +65,6 @@ from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_description import NUM_JOINTS
 from cheetah3.robot.robot_state import roll_pitch_from_quaternion
 from cheetah3.signals import (
-    CanCounterVector,
     ImuSampleVector,
     JointEncoderVector,
     MotorExchangeVector,
@@ -72,7 +72,9 @@ from cheetah3.signals import (
 )
 
 _IMU_QUATERNION = ImuSampleVector.slice("quaternion")
-_REPLY_TIME, _MISSED, _IMPLAUSIBLE = (MotorReplyVector.slice(name) for name in ("reply_time", "missed", "implausible"))
+_REPLY_TIME, _MISSED, _IMPLAUSIBLE, _COUNTERS = (
+    MotorReplyVector.slice(name) for name in ("reply_time", "missed", "implausible", "counters")
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -87,6 +89,20 @@ class LegHardwareState:
 
     def __deepcopy__(self, memo) -> "LegHardwareState":
         return self  # immutable: a Drake context's copy can share it
+
+
+def _joint_measurements(encoders: np.ndarray, torques: np.ndarray, replies: np.ndarray) -> JointMeasurements:
+    """The measurements of the discrete state's groups (views of the encoders'
+    positions and velocities, the torques and the reply times; the missed and
+    implausible counts as integers, copied: the core counts in int64)."""
+    return JointMeasurements(
+        encoders[:NUM_JOINTS],
+        encoders[NUM_JOINTS:],
+        torques,
+        replies[_REPLY_TIME],
+        replies[_MISSED].astype(np.int64),
+        replies[_IMPLAUSIBLE].astype(np.int64),
+    )
 
 
 class CanLegHardware(LeafSystem):
@@ -128,7 +144,6 @@ class CanLegHardware(LeafSystem):
         self._replies = self.DeclareDiscreteState(
             BasicVector(MotorReplyVector.of(reply_time=-np.inf, missed=0.0, implausible=0.0).value())
         )
-        self._counters = self.DeclareDiscreteState(CanCounterVector.size())
         mode = initial_mode if modes is not None else OperatorMode.LOCOMOTION
         self._status = self.DeclareAbstractState(
             AbstractValue.Make(LegHardwareState(supervisor.request_enable(SupervisorStatus()), ModeState(mode)))
@@ -152,7 +167,6 @@ class CanLegHardware(LeafSystem):
             ticket,
         )
         self.DeclareStateOutputPort("motor_exchange", self._exchange)
-        self.DeclareStateOutputPort("can_counters", self._counters)
 
     @property
     def damping_duration(self) -> float:
@@ -179,7 +193,8 @@ class CanLegHardware(LeafSystem):
 
     def can_counters(self, root_context) -> dict[str, int]:
         """The buses' frame counts in the root context, by name (CanCounterVector's fields)."""
-        return can_counters(self.GetMyContextFromRoot(root_context).get_discrete_state(self._counters).get_value())
+        replies = self.GetMyContextFromRoot(root_context).get_discrete_state(self._replies).get_value()
+        return can_counters(replies[_COUNTERS])
 
     def wall_clock_entries(self) -> dict[int, slice]:
         """The discrete state entries that are wall-clock measurements (group
@@ -195,16 +210,9 @@ class CanLegHardware(LeafSystem):
 
     def _measurements(self, context) -> JointMeasurements:
         """The measurements in `context` (views; the counts as integers, copied)."""
-        encoders = context.get_discrete_state(self._encoders).get_value()
-        replies = context.get_discrete_state(self._replies).get_value()
-        return JointMeasurements(
-            encoders[:NUM_JOINTS],
-            encoders[NUM_JOINTS:],
-            context.get_discrete_state(self._measured_torques).get_value(),
-            replies[_REPLY_TIME],
-            replies[_MISSED].astype(np.int64),
-            replies[_IMPLAUSIBLE].astype(np.int64),
-        )
+        discrete = context.get_discrete_state()
+        groups = (self._encoders, self._measured_torques, self._replies)
+        return _joint_measurements(*(discrete.get_value(group) for group in groups))
 
     def stop(self, root_context, reason: str, fault: bool = False) -> None:
         """Begins the supervisor's damped stop now, between ticks (an end of
@@ -236,7 +244,15 @@ class CanLegHardware(LeafSystem):
     def _exchange_frames(self, context, state):
         start = time.perf_counter()
         now = self.transport.clock()
-        measured = self._measurements(context)
+        # the state to update starts as the context's: its measurements,
+        # read before the exchange, are the context's, for the supervisor;
+        # the transport then updates them in place (a pydrake accessor costs
+        # microseconds: each group is fetched once)
+        discrete = state.get_mutable_discrete_state()
+        replies = discrete.get_mutable_value(self._replies)
+        measured = _joint_measurements(
+            discrete.get_mutable_value(self._encoders), discrete.get_mutable_value(self._measured_torques), replies
+        )
         torques = self._torques.Eval(context)
         imu = self._imu.Eval(context)
         estop = bool(self._estop.HasValue(context) and self._estop.Eval(context))
@@ -250,21 +266,7 @@ class CanLegHardware(LeafSystem):
             if fault:
                 held = dataclasses.replace(held, supervisor=self.supervisor.trip(held.supervisor, fault, now))
         output = self.supervisor.step(held.supervisor, now, desired, measured, roll_pitch, estop)
-        # the new state's measurements and counters (state starts as the
-        # context's), for the transport to update in place
-        encoders = state.get_mutable_discrete_state(self._encoders).get_mutable_value()
-        replies = state.get_mutable_discrete_state(self._replies).get_mutable_value()
-        bus_state = MotorBusState(
-            JointMeasurements(
-                encoders[:NUM_JOINTS],
-                encoders[NUM_JOINTS:],
-                state.get_mutable_discrete_state(self._measured_torques).get_mutable_value(),
-                replies[_REPLY_TIME],
-                measured.missed,  # integers for the core: copies, stored back below
-                measured.implausible,
-            ),
-            state.get_mutable_discrete_state(self._counters).get_mutable_value(),
-        )
+        bus_state = MotorBusState(measured, replies[_COUNTERS])
         self.transport.send(bus_state, output.commands, output.special)
         device_start = time.perf_counter()
         if self._device_step is not None:
@@ -273,13 +275,12 @@ class CanLegHardware(LeafSystem):
         device = collect_start - device_start
         measured = self.transport.collect(bus_state, self.transport.clock() + self._reply_budget)
         reply_wait = time.perf_counter() - collect_start
-        replies[_MISSED], replies[_IMPLAUSIBLE] = measured.missed, measured.implausible
-        ages = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
-        state.get_mutable_discrete_state(self._reply_age).set_value(ages)
+        replies[_MISSED], replies[_IMPLAUSIBLE] = measured.missed, measured.implausible  # the integer copies
+        discrete.get_mutable_value(self._reply_age)[:] = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
         state.get_mutable_abstract_state(self._status).set_value(
             LegHardwareState(output.status, held.modes, held.last_request)
         )
-        exchange = MotorExchangeVector(state.get_mutable_discrete_state(self._exchange).get_mutable_value())
+        exchange = MotorExchangeVector(discrete.get_mutable_value(self._exchange))
         exchange.set_start(start)
         exchange.set_duration(time.perf_counter() - start)
         exchange.set_device_time(device)

@@ -20,7 +20,7 @@ DetectorStateVector = CLASSES["DetectorStateVector"]
 TickMemoryVector = CLASSES["TickMemoryVector"]
 EstimatorStateVector = CLASSES["EstimatorStateVector"]
 MotorExchangeVector = CLASSES["MotorExchangeVector"]
-MotorReplyVector = CLASSES["MotorReplyVector"]
 CanCounterVector = CLASSES["CanCounterVector"]
+MotorReplyVector = CLASSES["MotorReplyVector"]
 
 __all__ = ["NamedVector", *CLASSES]

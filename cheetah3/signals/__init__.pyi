@@ -375,20 +375,6 @@ class MotorExchangeVector(NamedVector):
     def set_reply_wait(self, value: float) -> None: ...
 
 
-class MotorReplyVector(NamedVector):
-    """What CanLegHardware keeps of the leg motors' replies besides the joint encoders and measured torques, and what the safety supervisor decides on with them: when each motor last answered, the exchanges in a row it missed, and its replies not taken."""
-
-    def reply_time(self) -> np.ndarray:
-        """of each motor's last reply taken (s, the host's clock; -inf: none yet) (12)"""
-    def set_reply_time(self, value: np.ndarray | float) -> None: ...
-    def missed(self) -> np.ndarray:
-        """exchanges in a row each motor did not answer (a count) (12)"""
-    def set_missed(self, value: np.ndarray | float) -> None: ...
-    def implausible(self) -> np.ndarray:
-        """replies of each motor not taken: a jump no motor could make (a count) (12)"""
-    def set_implausible(self, value: np.ndarray | float) -> None: ...
-
-
 class CanCounterVector(NamedVector):
     """The motor buses' frame counts since the run began, as CanLegHardware keeps them (every kind of problem the transport saw; none raises)."""
 
@@ -420,4 +406,21 @@ class CanCounterVector(NamedVector):
         """frames a full peer queue lost (frame sockets; a count) (1)"""
     def set_dropped_frames(self, value: float) -> None: ...
 
-__all__ = ["NamedVector", "RobotStateVector", "ImuSampleVector", "JointEncoderVector", "OperatorCommandVector", "LegStateVector", "GaitTimingVector", "MpcPlanVector", "MpcSolveRecordVector", "MpcCadenceVector", "MpcRequestVector", "MpcSnapshotVector", "PlannerLinkVector", "DetectorStateVector", "TickMemoryVector", "EstimatorStateVector", "MotorExchangeVector", "MotorReplyVector", "CanCounterVector"]
+
+class MotorReplyVector(NamedVector):
+    """What CanLegHardware keeps of the motor buses besides the joint encoders and measured torques, updated by each exchange: what the safety supervisor decides on with them (when each motor last answered, the exchanges in a row it missed, its replies not taken), and the buses' frame counters."""
+
+    def reply_time(self) -> np.ndarray:
+        """of each motor's last reply taken (s, the host's clock; -inf: none yet) (12)"""
+    def set_reply_time(self, value: np.ndarray | float) -> None: ...
+    def missed(self) -> np.ndarray:
+        """exchanges in a row each motor did not answer (a count) (12)"""
+    def set_missed(self, value: np.ndarray | float) -> None: ...
+    def implausible(self) -> np.ndarray:
+        """replies of each motor not taken: a jump no motor could make (a count) (12)"""
+    def set_implausible(self, value: np.ndarray | float) -> None: ...
+    def counters(self) -> np.ndarray:
+        """CanCounterVector (9)"""
+    def set_counters(self, value: np.ndarray | float) -> None: ...
+
+__all__ = ["NamedVector", "RobotStateVector", "ImuSampleVector", "JointEncoderVector", "OperatorCommandVector", "LegStateVector", "GaitTimingVector", "MpcPlanVector", "MpcSolveRecordVector", "MpcCadenceVector", "MpcRequestVector", "MpcSnapshotVector", "PlannerLinkVector", "DetectorStateVector", "TickMemoryVector", "EstimatorStateVector", "MotorExchangeVector", "CanCounterVector", "MotorReplyVector"]

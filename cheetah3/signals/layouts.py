@@ -324,19 +324,6 @@ MOTOR_EXCHANGE = Layout(
     ),
 )
 
-MOTOR_REPLIES = Layout(
-    "MotorReplyVector",
-    "motor_replies",
-    "What CanLegHardware keeps of the leg motors' replies besides the joint encoders and measured torques, and "
-    "what the safety supervisor decides on with them: when each motor last answered, the exchanges in a row it "
-    "missed, and its replies not taken.",
-    (
-        Field("reply_time", NUM_JOINTS, "of each motor's last reply taken (s, the host's clock; -inf: none yet)"),
-        Field("missed", NUM_JOINTS, "exchanges in a row each motor did not answer (a count)"),
-        Field("implausible", NUM_JOINTS, "replies of each motor not taken: a jump no motor could make (a count)"),
-    ),
-)
-
 CAN_COUNTERS = Layout(
     "CanCounterVector",
     "can_counters",
@@ -352,6 +339,20 @@ CAN_COUNTERS = Layout(
         Field("missed_replies", 1, "motors that did not answer by their exchange's deadline (a count)"),
         Field("late_replies", 1, "replies read after their deadline, before the next exchange (a count)"),
         Field("dropped_frames", 1, "frames a full peer queue lost (frame sockets; a count)"),
+    ),
+)
+
+MOTOR_REPLIES = Layout(
+    "MotorReplyVector",
+    "motor_replies",
+    "What CanLegHardware keeps of the motor buses besides the joint encoders and measured torques, updated by "
+    "each exchange: what the safety supervisor decides on with them (when each motor last answered, the exchanges "
+    "in a row it missed, its replies not taken), and the buses' frame counters.",
+    (
+        Field("reply_time", NUM_JOINTS, "of each motor's last reply taken (s, the host's clock; -inf: none yet)"),
+        Field("missed", NUM_JOINTS, "exchanges in a row each motor did not answer (a count)"),
+        Field("implausible", NUM_JOINTS, "replies of each motor not taken: a jump no motor could make (a count)"),
+        Field("counters", CAN_COUNTERS.size(), "CanCounterVector"),
     ),
 )
 
@@ -372,6 +373,6 @@ LAYOUTS: tuple[Layout, ...] = (
     TICK_MEMORY,
     ESTIMATOR_STATE,
     MOTOR_EXCHANGE,
-    MOTOR_REPLIES,
     CAN_COUNTERS,
+    MOTOR_REPLIES,
 )
