@@ -6,9 +6,22 @@ through the operator's modes (cheetah3.hardware.operator_modes: passive,
 stand up, locomotion, lie down, damped stop; with no modes, locomotion
 throughout), passes them through the SafetySupervisor (nothing reaches the
 motors otherwise), sends one frame to each motor, collects the replies until
-the reply deadline, and stores the measurements. The supervisor's status,
-the modes' state and the last request live in the context (abstract
-state); the buses are the world outside it.
+the reply deadline, and stores the measurements. Everything a decision is
+made on lives in the context: the measurements the supervisor decides on
+(discrete state: the joint encoders, the measured torques and a
+MotorReplyVector of reply times, missed and implausible counts, which also
+holds the buses' frame counters), the supervisor's status, the modes'
+state and the last request (abstract state). The supervisor decides on the
+measurements the tick starts with (the update's state starts as the
+context's, and is read before the exchange writes it); the transport is
+handed the new state's measurements and counters to update in place; the
+buses are the world outside the context.
+
+The wall clock enters the context in three places only: the reply times
+(and reply_age), the motor_exchange timing, and the supervisor's and the
+modes' `now` (when a damped stop or a stand-up began). A reply counts as
+missed by the wall-clock reply deadline; in lock-step emulation every reply
+is queued before the deadline, so none is.
 
 Input ports:
   joint_torques (12): from the controller (N m, canonical order).
@@ -40,15 +53,28 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from cheetah3.hardware.can_transport import CanMotorTransport
+from cheetah3.hardware.can_transport import CanMotorTransport, MotorBusState, can_counters
 from cheetah3.hardware.operator_modes import ModeState, OperatorModes
-from cheetah3.hardware.safety_supervisor import JointCommands, SafetySupervisor, SupervisorStatus
+from cheetah3.hardware.safety_supervisor import (
+    JointCommands,
+    JointMeasurements,
+    SafetySupervisor,
+    SupervisorStatus,
+)
 from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_description import NUM_JOINTS
 from cheetah3.robot.robot_state import roll_pitch_from_quaternion
-from cheetah3.signals import ImuSampleVector, JointEncoderVector, MotorExchangeVector
+from cheetah3.signals import (
+    ImuSampleVector,
+    JointEncoderVector,
+    MotorExchangeVector,
+    MotorReplyVector,
+)
 
 _IMU_QUATERNION = ImuSampleVector.slice("quaternion")
+_REPLY_TIME, _MISSED, _IMPLAUSIBLE, _COUNTERS = (
+    MotorReplyVector.slice(name) for name in ("reply_time", "missed", "implausible", "counters")
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -63,6 +89,20 @@ class LegHardwareState:
 
     def __deepcopy__(self, memo) -> "LegHardwareState":
         return self  # immutable: a Drake context's copy can share it
+
+
+def _joint_measurements(encoders: np.ndarray, torques: np.ndarray, replies: np.ndarray) -> JointMeasurements:
+    """The measurements of the discrete state's groups (views of the encoders'
+    positions and velocities, the torques and the reply times; the missed and
+    implausible counts as integers, copied: the core counts in int64)."""
+    return JointMeasurements(
+        encoders[:NUM_JOINTS],
+        encoders[NUM_JOINTS:],
+        torques,
+        replies[_REPLY_TIME],
+        replies[_MISSED].astype(np.int64),
+        replies[_IMPLAUSIBLE].astype(np.int64),
+    )
 
 
 class CanLegHardware(LeafSystem):
@@ -101,6 +141,9 @@ class CanLegHardware(LeafSystem):
         self._measured_torques = self.DeclareDiscreteState(BasicVector(unknown))
         self._reply_age = self.DeclareDiscreteState(BasicVector(unknown))
         self._exchange = self.DeclareDiscreteState(MotorExchangeVector.size())
+        self._replies = self.DeclareDiscreteState(
+            BasicVector(MotorReplyVector.of(reply_time=-np.inf, missed=0.0, implausible=0.0).value())
+        )
         mode = initial_mode if modes is not None else OperatorMode.LOCOMOTION
         self._status = self.DeclareAbstractState(
             AbstractValue.Make(LegHardwareState(supervisor.request_enable(SupervisorStatus()), ModeState(mode)))
@@ -141,6 +184,36 @@ class CanLegHardware(LeafSystem):
         """The operator modes' state in the root context."""
         return self._held(self.GetMyContextFromRoot(root_context)).modes
 
+    def measurements(self, root_context) -> JointMeasurements:
+        """The joint measurements in the root context (copies): what the
+        supervisor decides on at the next tick."""
+        m = self._measurements(self.GetMyContextFromRoot(root_context))
+        copied = (m.position, m.velocity, m.torque, m.reply_time)
+        return JointMeasurements(*(values.copy() for values in copied), m.missed, m.implausible)
+
+    def can_counters(self, root_context) -> dict[str, int]:
+        """The buses' frame counts in the root context, by name (CanCounterVector's fields)."""
+        replies = self.GetMyContextFromRoot(root_context).get_discrete_state(self._replies).get_value()
+        return can_counters(replies[_COUNTERS])
+
+    def wall_clock_entries(self) -> dict[int, slice]:
+        """The discrete state entries that are wall-clock measurements (group
+        index -> entries): the reply ages, the exchange's timing and the
+        reply times. Only whether a reply time is finite (a motor heard
+        from) is read back into the run; a comparison of two runs leaves
+        the values out."""
+        return {
+            int(self._reply_age): slice(None),
+            int(self._exchange): slice(None),
+            int(self._replies): MotorReplyVector.slice("reply_time"),
+        }
+
+    def _measurements(self, context) -> JointMeasurements:
+        """The measurements in `context` (views; the counts as integers, copied)."""
+        discrete = context.get_discrete_state()
+        groups = (self._encoders, self._measured_torques, self._replies)
+        return _joint_measurements(*(discrete.get_value(group) for group in groups))
+
     def stop(self, root_context, reason: str, fault: bool = False) -> None:
         """Begins the supervisor's damped stop now, between ticks (an end of
         the run from outside it: the scenario's end, Ctrl-C): a fault
@@ -171,7 +244,15 @@ class CanLegHardware(LeafSystem):
     def _exchange_frames(self, context, state):
         start = time.perf_counter()
         now = self.transport.clock()
-        measured = self.transport.measurements
+        # the state to update starts as the context's: its measurements,
+        # read before the exchange, are the context's, for the supervisor;
+        # the transport then updates them in place (a pydrake accessor costs
+        # microseconds: each group is fetched once)
+        discrete = state.get_mutable_discrete_state()
+        replies = discrete.get_mutable_value(self._replies)
+        measured = _joint_measurements(
+            discrete.get_mutable_value(self._encoders), discrete.get_mutable_value(self._measured_torques), replies
+        )
         torques = self._torques.Eval(context)
         imu = self._imu.Eval(context)
         estop = bool(self._estop.HasValue(context) and self._estop.Eval(context))
@@ -185,23 +266,21 @@ class CanLegHardware(LeafSystem):
             if fault:
                 held = dataclasses.replace(held, supervisor=self.supervisor.trip(held.supervisor, fault, now))
         output = self.supervisor.step(held.supervisor, now, desired, measured, roll_pitch, estop)
-        self.transport.send(output.commands, output.special)
+        bus_state = MotorBusState(measured, replies[_COUNTERS])
+        self.transport.send(bus_state, output.commands, output.special)
         device_start = time.perf_counter()
         if self._device_step is not None:
             self._device_step(now)
         collect_start = time.perf_counter()
         device = collect_start - device_start
-        measured = self.transport.collect(self.transport.clock() + self._reply_budget)
+        measured = self.transport.collect(bus_state, self.transport.clock() + self._reply_budget)
         reply_wait = time.perf_counter() - collect_start
-        encoders = state.get_mutable_discrete_state(self._encoders).get_mutable_value()
-        encoders[:NUM_JOINTS], encoders[NUM_JOINTS:] = measured.position, measured.velocity
-        state.get_mutable_discrete_state(self._measured_torques).set_value(measured.torque)
-        ages = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
-        state.get_mutable_discrete_state(self._reply_age).set_value(ages)
+        replies[_MISSED], replies[_IMPLAUSIBLE] = measured.missed, measured.implausible  # the integer copies
+        discrete.get_mutable_value(self._reply_age)[:] = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
         state.get_mutable_abstract_state(self._status).set_value(
             LegHardwareState(output.status, held.modes, held.last_request)
         )
-        exchange = MotorExchangeVector(state.get_mutable_discrete_state(self._exchange).get_mutable_value())
+        exchange = MotorExchangeVector(discrete.get_mutable_value(self._exchange))
         exchange.set_start(start)
         exchange.set_duration(time.perf_counter() - start)
         exchange.set_device_time(device)

@@ -22,5 +22,7 @@ DetectorStateVector = CLASSES["DetectorStateVector"]
 TickMemoryVector = CLASSES["TickMemoryVector"]
 EstimatorStateVector = CLASSES["EstimatorStateVector"]
 MotorExchangeVector = CLASSES["MotorExchangeVector"]
+CanCounterVector = CLASSES["CanCounterVector"]
+MotorReplyVector = CLASSES["MotorReplyVector"]
 
 __all__ = ["NamedVector", *CLASSES]
