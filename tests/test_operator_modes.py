@@ -102,6 +102,7 @@ def test_lie_down_folds_the_legs_then_goes_limp_and_damped_stop_is_the_end(machi
     assert state.mode == OperatorMode.DAMPED_STOP
 
 
+@pytest.mark.realtime  # the hardware loop paces itself by the wall clock
 def test_a_first_stand_up_on_the_emulated_robot():
     """hardware_stand_up.yaml in emulation: lying folded and limp, up on the
     motors' PD, handed to the MPC, trotting at 0.5 m/s, down again, and the
