@@ -25,9 +25,18 @@ except PackageNotFoundError:  # a source tree that is not installed
 
 
 def __getattr__(name: str):
-    """MODELS_DIR (the shipped robot descriptions) and CHEETAH3_URDF, found
-    when first asked for: the core's build imports this package from a
-    source tree in which cheetah3.models is not yet mapped."""
+    """The compiled core (`from cheetah3 import _core`), MODELS_DIR (the
+    shipped robot descriptions) and CHEETAH3_URDF, loaded when first asked
+    for: the core's build imports this package from a source tree in which
+    neither the core nor cheetah3.models exists yet. The core links against
+    the pin wheel's Pinocchio libraries, found beside it in site-packages;
+    importing pinocchio first loads them wherever pin is installed."""
+    if name == "_core":
+        import importlib
+
+        import pinocchio  # noqa: F401  (loads libpinocchio_*.so for the core)
+
+        return importlib.import_module("cheetah3._core")
     from cheetah3.package_data import models_folder
 
     if name == "MODELS_DIR":
