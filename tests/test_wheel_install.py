@@ -4,9 +4,9 @@ shipped scenario and a robot's scenario by name and the README's Python quick
 start, and nothing it imports comes from the checkout.
 
 The environment reuses the dependencies already installed here (a `.pth`
-file names this environment's site-packages, whose own `.pth` files, this
-checkout's editable install among them, are not run); the wheel itself goes
-in without dependencies.
+file names this environment's site-packages, and its `.pth` hooks are
+copied, all but this checkout's editable install); the wheel itself goes in
+without dependencies.
 """
 
 from __future__ import annotations
@@ -57,7 +57,12 @@ def installed(tmp_path_factory) -> Path:
         text=True,
         check=True,
     ).stdout.strip()
-    Path(purelib, "dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    # this environment's packages, then their own .pth hooks (pin's cmeel prefix), but not the editable install's
+    here = Path(sysconfig.get_paths()["purelib"])
+    Path(purelib, "00-dependencies.pth").write_text(f"{here}\n")
+    for hook in here.glob("*.pth"):
+        if "editable" not in hook.name:
+            Path(purelib, hook.name).write_text(hook.read_text())
     install = subprocess.run(
         [sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "-q", str(wheel)],
         capture_output=True,
@@ -113,9 +118,10 @@ def test_a_shipped_scenario_runs_by_name_from_the_installed_command(installed, t
 def test_the_readme_quick_start_runs_in_the_installed_package(installed, tmp_path):
     check = (
         "\nimport sys\n"
-        f"checkout = {str(REPOSITORY_ROOT)!r}\n"
-        "from_checkout = sorted(name for name, module in list(sys.modules.items())\n"
-        "    if (getattr(module, '__file__', None) or '').startswith(checkout))\n"
+        f"checkout, dependencies = {str(REPOSITORY_ROOT) + '/'!r}, {sysconfig.get_paths()['purelib']!r}\n"
+        "files = {name: getattr(module, '__file__', None) or '' for name, module in list(sys.modules.items())}\n"
+        "from_checkout = sorted(name for name, file in files.items()\n"
+        "    if file.startswith(checkout) and not file.startswith(dependencies))\n"
         "assert not from_checkout, from_checkout\n"
         "print('QUICK START OK')\n"
     )
