@@ -40,7 +40,7 @@ import numpy as np
 from cheetah3.diagrams.mujoco_world import MujocoWorld
 from pydrake.common.value import Value
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS
 from cheetah3.robot.robot_state import (
@@ -52,13 +52,22 @@ from cheetah3.robot.robot_state import (
     QUATERNION,
     rotation_from_quaternion,
 )
+from cheetah3.state_groups import DeclaresState
 
 BODY_MOTION_SIZE = 6
-# discrete state groups
+# discrete state groups, and what they hold (cheetah3.state_groups): MuJoCo's
+# [qpos; qvel; qacc_warmstart], the robot state of it and the body's motion
+# over the last step (the plant's state), the last contacts (for logs)
 MUJOCO_STATE, ROBOT_STATE, BODY_MOTION, FOOT_CONTACTS = range(4)
+STATE_GROUPS = (
+    ("mujoco_state", "plant"),
+    ("robot_state", "plant"),
+    ("body_motion", "plant"),
+    ("foot_contacts", "record"),
+)
 
 
-class MujocoPlant(LeafSystem):
+class MujocoPlant(DeclaresState, LeafSystem):
     """See the module docstring. `world`: the compiled model
     (diagrams.mujoco_world); `initial_qpos`: the default state's positions
     (at rest); `effort_limits` (12, N m, canonical order); `pushes`: with
@@ -113,7 +122,10 @@ class MujocoPlant(LeafSystem):
                 "applied_spatial_force", Value[list[ExternallyAppliedSpatialForce]]([])
             )
         initial = self.initial_state(initial_qpos)
-        groups = [self.DeclareDiscreteState(BasicVector(values)) for values in initial]
+        groups = [
+            self.declare_discrete_state(name, values, meaning)
+            for (name, meaning), values in zip(STATE_GROUPS, initial, strict=True)
+        ]
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._step)
         for name, group in zip(("robot_state", "body_motion", "foot_contacts"), groups[1:]):
             self.DeclareStateOutputPort(name, group)

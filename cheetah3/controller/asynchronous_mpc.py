@@ -46,7 +46,7 @@ import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, EventStatus
+from pydrake.systems.framework import EventStatus
 
 from cheetah3.controller.mpc_cadence import MpcCadence
 from cheetah3.controller_config import MpcConfig
@@ -81,8 +81,10 @@ class AsynchronousMpc(MpcCadence):
         self._command = self.DeclareVectorInputPort("command", OperatorCommandVector.size())
         # a horizon's worth of regular plans, and as many made on contact surprises
         self._capacity = 2 * config.horizon
-        self._link_index = self.DeclareDiscreteState(BasicVector(PlannerLinkVector.of(oldest_pending=np.nan).value()))
-        self._pending_index = self.DeclareDiscreteState(BasicVector(np.full(self._capacity, np.nan)))
+        link = PlannerLinkVector.of(oldest_pending=np.nan)
+        self._link_index = self.declare_discrete_state("planner_link", link, "record", {"oldest_pending": "decision"})
+        # the stamps of the plans asked for and not yet arrived (NaN: none)
+        self._pending_index = self.declare_discrete_state("pending", np.full(self._capacity, np.nan), "decision")
         self._oldest_pending = PlannerLinkVector.slice("oldest_pending").start
         self._fault = PlannerLinkVector.slice("fault").start
         self._plan_time = MpcPlanVector.slice("time", config.horizon).start

@@ -13,6 +13,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from cheetah3.controller_config import SwingConfig
 from cheetah3.gait.gait_table import NUM_LEGS, GaitTable
 from cheetah3.signals import GaitTimingVector
+from cheetah3.state_groups import DeclaresState
 
 
 @dataclasses.dataclass(frozen=True)
@@ -34,7 +35,7 @@ def boundary_grid(gaits: list[GaitTable], period: float) -> float:
     return math.gcd(*(round(n) for n in ticks)) * period
 
 
-class GaitClock(LeafSystem):
+class GaitClock(DeclaresState, LeafSystem):
     """Phases of the legs from time and the current gait table.
 
     A requested gait change waits for the end of the current gait's cycle,
@@ -87,7 +88,7 @@ class GaitClock(LeafSystem):
             for gait in gaits
         ]
         self._gait_index = self.DeclareAbstractInputPort("gait_index", AbstractValue.Make(0))
-        self._active_index = self.DeclareAbstractState(AbstractValue.Make(ActiveGait(0, 0.0)))
+        self._active_index = self.declare_abstract_state("active_gait", AbstractValue.Make(ActiveGait(0, 0.0)))
         # A requested change takes effect at the end of the active gait's
         # cycle; every gait starts at such an end (the first at 0), so the
         # ends all lie on the grid of the greatest common divisor of the

@@ -22,7 +22,7 @@ the feet where they last stood, loaded and still.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
@@ -30,7 +30,25 @@ from cheetah3.core_structs import core_struct
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_VELOCITIES, ROBOT_STATE_SIZE
-from cheetah3.signals import GaitTimingVector, LegStateVector, MpcPlanVector, TickMemoryVector
+from cheetah3.signals import DetectorStateVector, GaitTimingVector, LegStateVector, MpcPlanVector, TickMemoryVector
+from cheetah3.state_groups import DeclaresState
+
+# what the leg controller's memory holds (cheetah3.state_groups); the fields
+# not named are decisions (contact, schedule, phase, flags)
+LEG_STATE_HELD = {"probability": "probability", "ground_plane": "ground_plane"}
+TICK_MEMORY_HELD = {
+    "liftoff": "world_points",
+    "detector": (
+        DetectorStateVector,
+        {
+            "probability": "probability",
+            "stood": "world_points",
+            "plane": "ground_plane",
+            "velocity": "joint_speed",
+            "acceleration": "joint_acceleration",
+        },
+    ),
+}
 
 
 def initial_leg_state() -> np.ndarray:
@@ -64,7 +82,7 @@ def leg_control_law(
     return _core.LegControlLaw(kinematics.core, law)
 
 
-class LegController(LeafSystem):
+class LegController(DeclaresState, LeafSystem):
     """Input ports:
       robot_state (RobotStateVector): the estimate (or ground truth).
       gait_timing (GaitTimingVector): GaitClock's timing of the active gait.
@@ -117,39 +135,22 @@ class LegController(LeafSystem):
         self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())
         self._plan = self.DeclareVectorInputPort("plan", MpcPlanVector.size(config.mpc.horizon))
         self._measured_torques = self.DeclareVectorInputPort("measured_torques", NUM_JOINTS)
-        self._torques = self.DeclareDiscreteState(NUM_JOINTS)
-        self._leg_state = self.DeclareDiscreteState(BasicVector(initial_leg_state()))
-        self._swing_targets = self.DeclareDiscreteState(3 * NUM_LEGS)
-        self._foot_forces = self.DeclareDiscreteState(3 * NUM_LEGS)
+        self._torques = self.declare_discrete_state("joint_torques", NUM_JOINTS, "torque")
+        legs = LegStateVector(initial_leg_state())
+        self._leg_state = self.declare_discrete_state("leg_state", legs, "decision", LEG_STATE_HELD)
+        self._swing_targets = self.declare_discrete_state("swing_targets", 3 * NUM_LEGS, "world_points")
+        self._foot_forces = self.declare_discrete_state("foot_forces", 3 * NUM_LEGS, "record")
         # last contact -1: "not yet seen", so the first tick latches the feet
         memory = TickMemoryVector()
         memory.set_last_contact(-1.0)
-        self._memory = self.DeclareDiscreteState(BasicVector(memory.value()))
-        self._non_finite = self.DeclareDiscreteState(1)  # ticks held damped
+        self._memory = self.declare_discrete_state("tick_memory", memory, "decision", TICK_MEMORY_HELD)
+        self._non_finite = self.declare_discrete_state("non_finite_ticks", 1, "record")  # ticks held damped
         self._fault_damping = config.fault_damping
         self.DeclarePeriodicDiscreteUpdateEvent(config.leg_control_period, 0.0, self._update)
         self.DeclareStateOutputPort("joint_torques", self._torques)
         self.DeclareStateOutputPort("leg_state", self._leg_state)
         self.DeclareStateOutputPort("swing_targets", self._swing_targets)
         self.DeclareStateOutputPort("foot_forces", self._foot_forces)
-
-    def state_group(self, name: str):
-        """The index of the discrete state group `name`: one of
-        "joint_torques", "leg_state", "swing_targets", "foot_forces" (the
-        outputs' held values), "tick_memory" (TickMemoryVector) and
-        "non_finite_ticks"; for analyses that read or set the controller's
-        memory in a context (analysis.gait_orbit)."""
-        groups = {
-            "joint_torques": self._torques,
-            "leg_state": self._leg_state,
-            "swing_targets": self._swing_targets,
-            "foot_forces": self._foot_forces,
-            "tick_memory": self._memory,
-            "non_finite_ticks": self._non_finite,
-        }
-        if name not in groups:
-            raise ValueError(f"LegController has no state group {name!r}; it has {', '.join(groups)}")
-        return groups[name]
 
     def non_finite_ticks(self, context) -> int:
         """How many ticks found the robot state or the plan not finite (and

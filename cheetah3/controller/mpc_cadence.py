@@ -41,7 +41,7 @@ import time
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from cheetah3.config_fields import validate
 from cheetah3.controller_config import MpcConfig
@@ -57,9 +57,19 @@ from cheetah3.signals import (
     MpcSnapshotVector,
     MpcSolveRecordVector,
 )
+from cheetah3.state_groups import DeclaresState, Held
+
+# what a plan in use holds (cheetah3.state_groups): its world forces and
+# footholds, which the MPC replaces at each update, the heading the next
+# plan's reference continues from; its stamp and step are decisions
+PLAN_HELD = {
+    "forces": Held("world_vectors", carried=False),
+    "footholds": Held("world_points", carried=False),
+    "heading": "heading",
+}
 
 
-class MpcCadence(LeafSystem):
+class MpcCadence(DeclaresState, LeafSystem):
     """See the module docstring. A subclass makes the plans: `_make_plan`
     (at a due tick, and at initialisation)."""
 
@@ -84,10 +94,10 @@ class MpcCadence(LeafSystem):
         plan.set_step(1.0)
         plan.set_heading(np.nan)
         self._plan_heading = MpcPlanVector.slice("heading", k).start
-        self._plan_index = self.DeclareDiscreteState(BasicVector(plan.value()))
+        self._plan_index = self.declare_discrete_state("plan", plan, "decision", PLAN_HELD)
         cadence = MpcCadenceVector.of(regular_time=-np.inf)
-        self._cadence_index = self.DeclareDiscreteState(BasicVector(cadence.value()))
-        self._record_index = self.DeclareDiscreteState(MpcSolveRecordVector.size())
+        self._cadence_index = self.declare_discrete_state("cadence", cadence, "decision")
+        self._record_index = self.declare_discrete_state("solve_record", MpcSolveRecordVector(), "record")
         self._regular_time = MpcCadenceVector.slice("regular_time").start
         self._cadence_surprise = MpcCadenceVector.slice("surprise")
         self.DeclarePeriodicDiscreteUpdateEvent(check_period, 0.0, self._tick)
@@ -98,16 +108,6 @@ class MpcCadence(LeafSystem):
     @property
     def horizon(self) -> int:
         return self._config.horizon
-
-    def state_group(self, name: str):
-        """The index of the discrete state group `name`: "plan"
-        (MpcPlanVector), "cadence" (MpcCadenceVector) or "solve_record"; for
-        analyses that read or set the MPC's memory in a context
-        (analysis.gait_orbit)."""
-        groups = {"plan": self._plan_index, "cadence": self._cadence_index, "solve_record": self._record_index}
-        if name not in groups:
-            raise ValueError(f"{type(self).__name__} has no state group {name!r}; it has {', '.join(groups)}")
-        return groups[name]
 
     def _initialize_plan(self, context, discrete_state):
         self._update_plan(context, discrete_state)

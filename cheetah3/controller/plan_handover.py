@@ -24,12 +24,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
+from cheetah3.controller.mpc_cadence import PLAN_HELD
 from cheetah3.signals import MpcPlanVector
+from cheetah3.state_groups import DeclaresState, Held
 
 
-class PlanHandover(LeafSystem):
+class PlanHandover(DeclaresState, LeafSystem):
     """See the module docstring. `period`: the leg controller's tick (s), at
     which plans are taken in and handed over."""
 
@@ -43,9 +45,11 @@ class PlanHandover(LeafSystem):
         self._size = size
         self._capacity = int(math.ceil(latency / period - 1e-9)) + 1
         self._input = self.DeclareVectorInputPort("plan", size)
-        self._in_use = self.DeclareDiscreteState(BasicVector(np.full(size, np.nan)))
-        # per slot: arrival time (NaN: empty), then the plan
-        self._in_flight = self.DeclareDiscreteState(BasicVector(np.full(self._capacity * (1 + size), np.nan)))
+        in_use = MpcPlanVector(np.full(size, np.nan), horizon=horizon)
+        self._in_use = self.declare_discrete_state("plan", in_use, "decision", PLAN_HELD)
+        # per slot: arrival time (NaN: empty), then the plan; replaced as the MPC plans
+        in_flight = np.full(self._capacity * (1 + size), np.nan)
+        self._in_flight = self.declare_discrete_state("in_flight", in_flight, Held("value", carried=False))
         self._time = MpcPlanVector.slice("time", horizon)
         self.DeclareInitializationDiscreteUpdateEvent(self._take_first_plan)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._hand_over)

@@ -22,7 +22,7 @@ Output ports:
 State: the filter's (EstimatorStateVector), the rejections counted in it.
 """
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from cheetah3 import _core
 from cheetah3.core_structs import core_struct
@@ -30,9 +30,15 @@ from cheetah3.estimation.estimation_config import FilterNoise
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
 from cheetah3.signals import EstimatorStateVector, ImuSampleVector, JointEncoderVector, LegStateVector
+from cheetah3.state_groups import DeclaresState, Held
+
+# what the estimator's memory holds (cheetah3.state_groups): its own copy of
+# the published estimate, the filter's state; the covariance follows the
+# contact schedule alone, and the flags and counts are decisions
+ESTIMATOR_STATE_HELD = {"estimate": Held("robot_state", copy_of="estimate"), "filter": "filter"}
 
 
-class StateEstimator(LeafSystem):
+class StateEstimator(DeclaresState, LeafSystem):
     def __init__(self, description: RobotDescription, period: float, noise: FilterNoise | None = None):
         super().__init__()
         self._estimator = _core.StateEstimator(
@@ -47,24 +53,14 @@ class StateEstimator(LeafSystem):
         self._leg_state = self.DeclareVectorInputPort("leg_state", LegStateVector.size())
         initial = EstimatorStateVector()
         initial.estimate()[0] = 1.0  # the identity quaternion
-        self._state = self.DeclareDiscreteState(BasicVector(initial.value()))
-        self._estimate_index = self.DeclareDiscreteState(BasicVector(initial.estimate()))
+        self._state = self.declare_discrete_state("estimator_state", initial, "decision", ESTIMATOR_STATE_HELD)
+        self._estimate_index = self.declare_discrete_state("estimate", initial.estimate(), "robot_state")
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         # An unrestricted initialisation runs before the other systems'
         # (discrete) ones, which then read the first estimate: the MPC's
         # first plan, at Initialize(), is made on it.
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclareStateOutputPort("robot_state", self._estimate_index)
-
-    def state_group(self, name: str):
-        """The index of the discrete state group `name`: "estimator_state"
-        (EstimatorStateVector) or "estimate" (the published RobotStateVector);
-        for analyses that read or set the estimator's memory in a context
-        (analysis.gait_orbit)."""
-        groups = {"estimator_state": self._state, "estimate": self._estimate_index}
-        if name not in groups:
-            raise ValueError(f"StateEstimator has no state group {name!r}; it has {', '.join(groups)}")
-        return groups[name]
 
     def rejected_samples(self, context) -> int:
         """How many sensor samples were rejected as non-finite."""
