@@ -14,16 +14,25 @@ position, Sec. IV-B, its heading at the held one, which is a coordinate
 relative to the yaw, and the MPC weighs the state in its heading frame):
 they are the neutral coordinates (NEUTRAL).
 
-The leg controller's real-valued memory (MEMORY_PARTS: the torques held
-for the next tick, where the swing feet lifted off, the contact detector's
-filters and ground plane) and the MPC's held heading (MPC_PARTS) carry a
-perturbation from one cycle into the next as the plant's state does, so
-they are part of the coordinates too (world points relative to the body,
-in the heading frame; the heading relative to the yaw). What is left out
-is the plan in use's forces for the section's first tick (the MPC replans
-at the section) and the decisions (contact, schedule), which are the orbit's: the
+The controller's real-valued memory carries a perturbation from one cycle
+into the next as the plant's state does, so it is part of the coordinates
+too: every state group the diagram's systems declare (cheetah3.state_groups,
+walked generically: section_coordinates), field by field, where what the
+field holds carries the motion (the held torques, contact probabilities,
+where the swing feet lifted off and the standing feet stood, the ground
+plane, the detector's joint speeds and accelerations, the MPC's held heading,
+the estimator's estimate and filter; world points relative to the body, in
+the heading frame; a heading relative to the yaw). What is left out is what
+the systems declare the orbit's: decisions (contact, schedule, counts,
+stamps, the covariance, which follows the schedule alone), records for logs,
+and the plan in use, which the MPC replaces at the section (its one tick in
+use before is moved with the body: _move_plan). A new state group or layout
+field enters the coordinates as its declaration says, with no edit here. The
 validation (`mode_decay`, a perturbation left to run for several cycles in
 one simulation) measures whether anything left out matters.
+
+The plant is Drake's MultibodyPlant or MuJoCo's MujocoPlant (the scenario's
+physics): its state is read and set as the canonical robot state.
 
 One evaluation of the map clones the context at the section, puts the
 plant and the memory in the given state and advances the whole diagram one
@@ -41,7 +50,7 @@ from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import InitializeParams, Simulator
 
 from cheetah3.gait.gait_table import GaitTable
-from cheetah3.robot.robot_description import JOINT_NAMES, NUM_JOINTS, NUM_LEGS
+from cheetah3.robot.robot_description import JOINT_NAMES, NUM_LEGS
 from cheetah3.robot.robot_state import (
     ANGULAR_VELOCITY,
     JOINT_POSITIONS,
@@ -51,13 +60,7 @@ from cheetah3.robot.robot_state import (
     QUATERNION,
     ROBOT_STATE_SIZE,
 )
-from cheetah3.signals import (
-    DetectorStateVector,
-    EstimatorStateVector,
-    LegStateVector,
-    MpcPlanVector,
-    TickMemoryVector,
-)
+from cheetah3.state_groups import StateField, declared_state, undeclared_state
 
 BODY_POSITIONS = ("x", "y", "z", "roll", "pitch", "yaw")
 BODY_VELOCITIES = ("roll_rate", "pitch_rate", "yaw_rate", "forward_speed", "lateral_speed", "vertical_speed")
@@ -83,57 +86,67 @@ PLANT_SCALES = np.array(
 )
 
 
-def _detector(field: str) -> slice:
-    """Where the contact detector's `field` lies in the TickMemoryVector."""
-    start = TickMemoryVector.slice("detector").start
-    part = DetectorStateVector.slice(field)
-    return slice(start + part.start, start + part.stop)
+# the typical size of a memory field's motion, by what it holds
+# (cheetah3.state_groups.MEANINGS); a value of no declared kind on a scale of 1
+MEMORY_SCALES = {
+    "value": 1.0,
+    "torque": 5.0,
+    "probability": 0.1,
+    "joint_speed": JOINT_SPEED_SCALE,
+    "joint_acceleration": 20.0,
+    "world_points": POSITION_SCALE,
+    "world_vectors": 1.0,
+    "ground_plane": POSITION_SCALE,
+    "heading": ANGLE_SCALE,
+}
+FILTER_SCALES = np.array([POSITION_SCALE] * 3 + [SPEED_SCALE] * 3 + [POSITION_SCALE] * 3 * NUM_LEGS)
+# what a section's coordinates leave out (the orbit's, see the module docstring)
+LEFT_OUT = ("decision", "record", "plant")
+# held relative to the plant's body (the estimator's world); the others are
+# relative to the body as the controller sees it
+PLANT_RELATIVE = ("robot_state", "filter")
 
 
 @dataclasses.dataclass(frozen=True)
 class MemoryPart:
-    """A part of a controller system's memory that the section's coordinates
-    hold: the `entries` of the discrete state `group` of `system` (the
-    "leg_controller", LegController.state_group, the "state_estimator",
-    StateEstimator.state_group, or the "mpc", MpcCadence.state_group),
-    their scale, and their kind: "values" as
-    they are, "world_points" (3 a point) held relative to the body's
-    position in its heading frame, "ground_plane" (a, b, c of z = a + b x +
-    c y) held as the plane's height below the body and its slopes along the
-    heading frame's axes, "robot_state" (an estimate, 37) as the plant's
-    coordinates (36) with its position and angles relative to the body's,
-    "filter" (the Kalman filter's body position, velocity and feet) with its
-    position relative to the body's and its feet to its own, "heading" (an
-    angle, 1) as its turn from the body's yaw; so that the orbit repeats in
-    them as the robot moves on."""
+    """A field of a declared state group that the section's coordinates
+    hold: the `entries` of the discrete state `group` of the system at
+    `system` (its path in the diagram), named `name`, and what they hold
+    (`meaning`, cheetah3.state_groups): values as they are; "world_points"
+    (3 a point) and "world_vectors" relative to the body's position in its
+    heading frame; "ground_plane" (a, b, c of z = a + b x + c y) as the
+    plane's height below the body and its slopes along the heading frame's
+    axes; "robot_state" (an estimate, 37) as the plant's coordinates (36)
+    with its position and angles relative to the body's; "filter" (the
+    Kalman filter's body position, velocity and feet) with its position
+    relative to the body's and its feet to its own; "heading" (an angle, 1)
+    as its turn from the body's yaw; so that the orbit repeats in them as the
+    robot moves on."""
 
     name: str
+    system: str
     group: str
     entries: slice
-    scale: float
-    kind: str = "values"
-    system: str = "leg_controller"
+    meaning: str = "value"
 
     @property
     def size(self) -> int:
         """How many coordinates it is (an estimate's 37 entries are 36)."""
-        if self.kind == "robot_state":
+        if self.meaning == "robot_state":
             return len(PLANT_COORDINATES)
-        if self.kind == "heading":
-            return 1
         return self.entries.stop - self.entries.start
 
     @property
     def scales(self) -> np.ndarray:
-        if self.kind == "robot_state":
+        if self.meaning == "robot_state":
             return PLANT_SCALES
-        if self.kind == "filter":
-            return np.array([POSITION_SCALE] * 3 + [SPEED_SCALE] * 3 + [POSITION_SCALE] * 3 * NUM_LEGS)
-        return np.full(self.size, self.scale)
+        if self.meaning == "filter":
+            return FILTER_SCALES
+        return np.full(self.size, MEMORY_SCALES.get(self.meaning, 1.0))
 
     @property
     def names(self) -> tuple[str, ...]:
-        if self.kind == "robot_state":
+        if self.meaning == "robot_state":
             return tuple(f"{self.name}.{name}" for name in PLANT_COORDINATES)
         return tuple(f"{self.name}[{i}]" for i in range(self.size))
 
@@ -144,36 +157,7 @@ class MemoryPart:
         moves nothing the robot does: the controller's world points, its
         ground plane among them, lie in it and are held relative to the
         estimated body)."""
-        return (0, 1, 2) if self.kind in ("robot_state", "filter") else ()
-
-
-# The leg controller's real-valued memory: what its outputs hold for the
-# next tick (the torques the plant applies until the tick after the
-# section; the contact probabilities and the ground plane the MPC reads)
-# and what it carries between ticks (where the swing feet lifted off, the
-# swing targets it filters, where the standing feet stood, the detector's last joint speeds and filtered
-# accelerations). Its decisions (contact, schedule) are those of the orbit.
-MEMORY_PARTS: tuple[MemoryPart, ...] = (
-    MemoryPart("held_torque", "joint_torques", slice(0, NUM_JOINTS), 5.0),
-    MemoryPart("published_contact_probability", "leg_state", LegStateVector.slice("probability"), 0.1),
-    MemoryPart(
-        "published_ground_plane", "leg_state", LegStateVector.slice("ground_plane"), POSITION_SCALE, "ground_plane"
-    ),
-    MemoryPart("liftoff_point", "tick_memory", TickMemoryVector.slice("liftoff"), POSITION_SCALE, "world_points"),
-    MemoryPart("swing_target", "swing_targets", slice(0, 3 * NUM_LEGS), POSITION_SCALE, "world_points"),
-    MemoryPart("contact_probability", "tick_memory", _detector("probability"), 0.1),
-    MemoryPart("stood_point", "tick_memory", _detector("stood"), POSITION_SCALE, "world_points"),
-    MemoryPart("ground_plane", "tick_memory", _detector("plane"), POSITION_SCALE, "ground_plane"),
-    MemoryPart("last_joint_speed", "tick_memory", _detector("velocity"), JOINT_SPEED_SCALE),
-    MemoryPart("filtered_joint_acceleration", "tick_memory", _detector("acceleration"), 20.0),
-)
-# The state estimator's: the estimate the controller reads (its position
-# and angles relative to the body's) and the Kalman filter's state. Its
-# covariance follows the contact schedule alone and is the orbit's.
-ESTIMATOR_PARTS: tuple[MemoryPart, ...] = (
-    MemoryPart("estimate", "estimate", slice(0, ROBOT_STATE_SIZE), 0.0, "robot_state", "state_estimator"),
-    MemoryPart("filter", "estimator_state", EstimatorStateVector.slice("filter"), 0.0, "filter", "state_estimator"),
-)
+        return (0, 1, 2) if self.meaning in PLANT_RELATIVE else ()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -202,19 +186,32 @@ class SectionCoordinates:
         return tuple(indices)
 
 
-# The MPC's: the heading of the plan in use, from which the reference of the
-# plan made at the section continues (cheetah3.mpc.reference_trajectory.
-# held_heading); the plan's last entry, whatever its horizon (checked in
-# GaitReturnMap). Its forces and footholds are the orbit's (_move_plan).
-MPC_PARTS: tuple[MemoryPart, ...] = (
-    MemoryPart("held_heading", "plan", slice(-1, None), ANGLE_SCALE, "heading", "mpc"),
-)
-GROUND_TRUTH_COORDINATES = SectionCoordinates(MEMORY_PARTS + MPC_PARTS)
-ESTIMATOR_COORDINATES = SectionCoordinates(MEMORY_PARTS + MPC_PARTS + ESTIMATOR_PARTS)
-# the coordinates of a ground-truth map (an estimator's adds ESTIMATOR_PARTS)
-COORDINATE_NAMES: tuple[str, ...] = GROUND_TRUTH_COORDINATES.names
-COORDINATE_SCALES = GROUND_TRUTH_COORDINATES.scales
-NEUTRAL: tuple[int, ...] = GROUND_TRUTH_COORDINATES.neutral
+def _is_coordinate(field: StateField) -> bool:
+    held = field.held
+    return held.carried and held.copy_of is None and held.meaning not in LEFT_OUT
+
+
+def section_coordinates(diagram) -> SectionCoordinates:
+    """The section's coordinates of `diagram`: the plant's, then every field
+    of every discrete state group its systems declare that carries the
+    motion from one cycle into the next (the systems by path, their groups
+    in declaration order, a layout's fields in its order). A field's
+    coordinates are named system.group.field (system.group for a group
+    without a layout)."""
+    parts = []
+    for state in declared_state(diagram):
+        for group in state.groups:
+            if group.kind != "discrete":
+                continue
+            for field in group.fields:
+                if _is_coordinate(field):
+                    name = f"{state.path}.{group.name}" + ("" if field.name == group.name else f".{field.name}")
+                    parts.append(MemoryPart(name, state.path, group.name, field.entries, field.held.meaning))
+    return SectionCoordinates(tuple(parts))
+
+
+# the plant's coordinates' neutral ones (x, y, yaw; a memory's follow them)
+NEUTRAL: tuple[int, ...] = tuple(PLANT_COORDINATES.index(name) for name in ("x", "y", "yaw"))
 MODE_WORDS = {
     "z": "height",
     "roll": "roll",
@@ -277,7 +274,7 @@ def _quaternion(wxyz: np.ndarray):
     return Quaternion(np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz))
 
 
-def mode_name(mode: np.ndarray, kept: np.ndarray, coordinates: SectionCoordinates = GROUND_TRUTH_COORDINATES) -> str:
+def mode_name(mode: np.ndarray, kept: np.ndarray, coordinates: SectionCoordinates) -> str:
     """The body coordinate that moves most in `mode` (on the kept
     coordinates; each compared on its COORDINATE_SCALES), in words; a mode
     that is mostly the legs' says so and names the body's part too."""
@@ -299,8 +296,9 @@ def mode_name(mode: np.ndarray, kept: np.ndarray, coordinates: SectionCoordinate
 class GaitCase:
     """One gait to analyse: the robot, the gait and its forward speed
     (m/s), the MPC step (ms; None: the gait's period / segments) and
-    horizon (None: the robot's), and what feeds the controller (the
-    ground truth, or the estimator with its sensors' noise off)."""
+    horizon (None: the robot's), what feeds the controller (the
+    ground truth, or the estimator with its sensors' noise off), and the
+    plant's physics engine ("drake" or "mujoco")."""
 
     robot: str = "cheetah3"
     gait: str = "trot"
@@ -310,6 +308,7 @@ class GaitCase:
     state_source: str = "ground_truth"
     solver: str | None = None
     phase: float | None = None
+    physics: str = "drake"
 
     def commands(self) -> tuple[list, float]:
         """The scenario's commands (CommandSegments) and the time the final
@@ -346,7 +345,7 @@ class GaitCase:
         from cheetah3.world.simulated_sensors import EncoderConfig, ImuConfig
 
         commands, _ = self.commands()
-        fields = {}
+        fields = {"physics": self.physics}
         if self.state_source == "estimator":
             imu = ImuConfig(orientation_noise=0.0, gyro_noise=0.0, accelerometer_noise=0.0)
             fields["sensors"] = Sensors(imu=imu, encoders=EncoderConfig(resolution=0.0, velocity_noise=0.0))
@@ -411,22 +410,24 @@ def section_phase(gait: GaitTable, mpc_step: float | None = None) -> float:
 
 def _body_relative(part: MemoryPart, values: np.ndarray, plant: np.ndarray) -> np.ndarray:
     """A memory part's coordinates: its `values` as the controller holds
-    them, relative to the body where its kind says (plant: the plant's
+    them, relative to the body where its meaning says (plant: the plant's
     coordinates)."""
     turn = _heading(plant[5])
-    if part.kind == "robot_state":
+    if part.meaning == "robot_state":
         coordinates = coordinates_from_robot_state(values)
         coordinates[0:3] = turn.T @ (coordinates[0:3] - plant[0:3])
         coordinates[3:6] = np.angle(np.exp(1j * (coordinates[3:6] - plant[3:6])))
         return coordinates
-    if part.kind == "filter":
+    if part.meaning == "filter":
         body, velocity, feet = values[0:3], values[3:6], values[6:].reshape(-1, 3)
         return np.concatenate([turn.T @ (body - plant[0:3]), turn.T @ velocity, ((feet - body) @ turn).ravel()])
-    if part.kind == "heading":
+    if part.meaning == "heading":
         return np.remainder(np.asarray(values, dtype=float) - plant[5] + math.pi, 2.0 * math.pi) - math.pi
-    if part.kind == "world_points":
+    if part.meaning == "world_points":
         return ((values.reshape(-1, 3) - plant[0:3]) @ turn).ravel()
-    if part.kind == "ground_plane":
+    if part.meaning == "world_vectors":
+        return (values.reshape(-1, 3) @ turn).ravel()
+    if part.meaning == "ground_plane":
         height = values[0] + values[1] * plant[0] + values[2] * plant[1] - plant[2]
         return np.concatenate([[height], turn[:2, :2].T @ values[1:3]])
     return np.asarray(values, dtype=float).copy()
@@ -436,45 +437,94 @@ def _world(part: MemoryPart, coordinates: np.ndarray, plant: np.ndarray) -> np.n
     """The values the controller holds of a memory part's coordinates
     (the inverse of _body_relative)."""
     turn = _heading(plant[5])
-    if part.kind == "robot_state":
+    if part.meaning == "robot_state":
         absolute = np.asarray(coordinates, dtype=float).copy()
         absolute[0:3] = plant[0:3] + turn @ coordinates[0:3]
         absolute[3:6] = coordinates[3:6] + plant[3:6]
         return robot_state_from_coordinates(absolute)
-    if part.kind == "filter":
+    if part.meaning == "filter":
         body = plant[0:3] + turn @ coordinates[0:3]
         feet = coordinates[6:].reshape(-1, 3) @ turn.T + body
         return np.concatenate([body, turn @ coordinates[3:6], feet.ravel()])
-    if part.kind == "heading":
+    if part.meaning == "heading":
         return np.asarray(coordinates, dtype=float) + plant[5]
-    if part.kind == "world_points":
+    if part.meaning == "world_points":
         return (coordinates.reshape(-1, 3) @ turn.T + plant[0:3]).ravel()
-    if part.kind == "ground_plane":
+    if part.meaning == "world_vectors":
+        return (coordinates.reshape(-1, 3) @ turn.T).ravel()
+    if part.meaning == "ground_plane":
         slopes = turn[:2, :2] @ coordinates[1:3]
         return np.concatenate([[coordinates[0] + plant[2] - slopes[0] * plant[0] - slopes[1] * plant[1]], slopes])
     return np.asarray(coordinates, dtype=float).copy()
 
 
+class DrakePlantState:
+    """The robot's state in a MultibodyPlant's context, as the canonical
+    robot state (37)."""
+
+    def __init__(self, plant, model):
+        from cheetah3.diagrams.simulated_robot import state_permutation
+
+        self.plant, self._model = plant, model
+        self._rows = state_permutation(plant, model)[0]
+
+    def robot_state(self, root_context) -> np.ndarray:
+        plant_context = self.plant.GetMyContextFromRoot(root_context)
+        return self.plant.GetPositionsAndVelocities(plant_context, self._model)[self._rows]
+
+    def set_robot_state(self, root_context, robot_state: np.ndarray) -> None:
+        model_state = np.zeros(len(self._rows))
+        model_state[self._rows] = robot_state
+        plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
+        self.plant.SetPositionsAndVelocities(plant_context, self._model, model_state)
+
+
+class MujocoPlantState:
+    """The robot's state in a MujocoPlant's context (its declared plant
+    groups), as the canonical robot state (37)."""
+
+    def __init__(self, plant):
+        self.plant = plant
+
+    def robot_state(self, root_context) -> np.ndarray:
+        return self.plant.robot_state_of(self.plant.GetMyContextFromRoot(root_context))
+
+    def set_robot_state(self, root_context, robot_state: np.ndarray) -> None:
+        self.plant.set_robot_state(self.plant.GetMyMutableContextFromRoot(root_context), robot_state)
+
+
+def plant_state(station) -> DrakePlantState | MujocoPlantState:
+    """How the robot's state is read and set on `station`'s plant (a
+    DrakeStation's MultibodyPlant or a MujocoStation's MujocoPlant)."""
+    from cheetah3.diagrams.mujoco_plant import MujocoPlant
+
+    plant = getattr(station, "plant", None)
+    if isinstance(plant, MujocoPlant):
+        return MujocoPlantState(plant)
+    return DrakePlantState(station.robot.plant, station.robot.model)
+
+
 class GaitReturnMap:
     """The return map of `case`'s gait (see the module docstring): call it
-    with section coordinates (COORDINATE_NAMES) for the coordinates a cycle later.
+    with section coordinates (`coordinates`: the plant's, then the declared
+    memory's) for the coordinates a cycle later.
     `settled` holds the coordinates at the section on the settled orbit,
     `period` the gait's period (s) and `section_time` the section's time,
     a plant step's: the state there is the one the step starts from (the
     simulation is stopped half a step before it, where nothing happens: at
     the instant itself a rounding error would decide whether the step had
-    been taken yet)."""
+    been taken yet). `undeclared` names the systems whose state is not
+    declared (Drake's own, as a sensor's hold): kept as at the section."""
 
-    def __init__(self, case: GaitCase, settle: float = 3.0):
+    def __init__(self, case: GaitCase, settle: float = 3.0, run=None):
         from cheetah3.diagrams.runner import build_diagram, start_simulator
-        from cheetah3.diagrams.simulated_robot import state_permutation
 
         _, moving_at = case.commands()
         self.case = case
         probe = case.scenario(1.0)
         gait = probe.gait_library()[case.gait]
         self.period = gait.period
-        run = build_diagram(case.scenario(moving_at + settle + 20 * gait.period))
+        run = build_diagram(case.scenario(moving_at + settle + 20 * gait.period)) if run is None else run
         self._run = run
         simulator = start_simulator(run)
         simulator.AdvanceTo(moving_at + settle)
@@ -491,36 +541,35 @@ class GaitReturnMap:
         self._half_step = 0.5 * step
         simulator.AdvanceTo(self.section_time - self._half_step)
         self._section = simulator.get_context().Clone()
-        self._plant = run.station.robot.plant
-        self._model = run.station.robot.model
-        self._rows = state_permutation(self._plant, self._model)[0]
-        self._systems = {
-            "leg_controller": run.controller.leg_controller,
-            "state_estimator": run.estimator,
-            "mpc": run.controller.mpc,
-        }
-        self.coordinates = GROUND_TRUTH_COORDINATES if run.estimator is None else ESTIMATOR_COORDINATES
+        self._plant = plant_state(run.station)
+        self._declared = declared_state(run.diagram)
+        self._systems = {state.path: state.system for state in self._declared}
+        plant_systems = {id(self._plant.plant)}
+        self.undeclared = tuple(
+            path for path, system in undeclared_state(run.diagram) if id(system) not in plant_systems
+        )
+        self.coordinates = section_coordinates(run.diagram)
         self.standing_height = run.description.nominal_body_height
-        self._mpc = run.controller.mpc
-        self._horizon = run.controller.horizon
-        if MpcPlanVector.slice("heading", self._horizon).stop != MpcPlanVector.size(self._horizon):
-            raise AssertionError("the plan's heading is no longer its last entry (MPC_PARTS)")
         self.settled = self._coordinates(self._section)
         self._orbit_frame = self._frame_of(self.settled)
 
+    def _group_value(self, root_context, system_path: str, group: str) -> np.ndarray:
+        system = self._systems[system_path]
+        index = system.state_groups()[group].index
+        return system.GetMyContextFromRoot(root_context).get_discrete_state(index).get_value()
+
     def _coordinates(self, root_context) -> np.ndarray:
-        plant_context = self._plant.GetMyContextFromRoot(root_context)
-        model_state = self._plant.GetPositionsAndVelocities(plant_context, self._model)
-        plant = coordinates_from_robot_state(model_state[self._rows])
-        held = {}
-        for part in self.coordinates.parts:
-            system = self._systems[part.system]
-            group = system.GetMyContextFromRoot(root_context).get_discrete_state(system.state_group(part.group))
-            held[part.name] = group.get_value()[part.entries]
-        frame = self._controller_frame(plant, held.get("estimate"))
+        plant = coordinates_from_robot_state(self._plant.robot_state(root_context))
+        held = [
+            self._group_value(root_context, part.system, part.group)[part.entries] for part in self.coordinates.parts
+        ]
+        frame = self._controller_frame(
+            plant,
+            next((values for part, values in zip(self.coordinates.parts, held) if part.meaning == "robot_state"), None),
+        )
         memory = [
-            _body_relative(part, held[part.name], plant if part.system == "state_estimator" else frame)
-            for part in self.coordinates.parts
+            _body_relative(part, values, plant if part.meaning in PLANT_RELATIVE else frame)
+            for part, values in zip(self.coordinates.parts, held)
         ]
         return np.concatenate([plant, *memory])
 
@@ -532,31 +581,42 @@ class GaitReturnMap:
     def _frame_of(self, coordinates: np.ndarray) -> np.ndarray:
         """The controller's frame (see _controller_frame) of section coordinates."""
         for part, start in self._part_starts():
-            if part.name == "estimate":
+            if part.meaning == "robot_state":
                 estimate = _world(part, coordinates[start : start + part.size], coordinates)
                 return self._controller_frame(coordinates, estimate)
         return self._controller_frame(coordinates, None)
 
     def _move_plan(self, context, frame: np.ndarray) -> None:
-        """The plan in use (world forces and footholds, made on the orbit at
-        the section) moved with the body across the ground and turned with
-        its yaw, as the neutral coordinates say: its one tick in use before
-        the MPC's update at the section then sees the same plan relative to
-        the body wherever the body is."""
+        """What the systems declare not carried (the plan in use: world
+        forces and footholds, made on the orbit at the section) moved with
+        the body across the ground and turned with its yaw, as the neutral
+        coordinates say: its one tick in use before the MPC's update at the
+        section then sees the same plan relative to the body wherever the
+        body is."""
         shift = frame[0:2] - self._orbit_frame[0:2]
         turn = _heading(frame[5] - self._orbit_frame[5])
         if not (shift.any() or frame[5] != self._orbit_frame[5]):
             return
-        group = self._mpc.GetMyMutableContextFromRoot(context).get_mutable_discrete_state(self._mpc.state_group("plan"))
-        plan = MpcPlanVector(group.get_value().copy(), horizon=self._horizon)
-        forces = plan.forces().reshape(-1, 3) @ turn.T
-        footholds = plan.footholds().reshape(-1, 3).copy()
-        footholds[:, 0:2] -= self._orbit_frame[0:2]
-        footholds = footholds @ turn.T
-        footholds[:, 0:2] += self._orbit_frame[0:2] + shift
-        plan.set_forces(forces.ravel())
-        plan.set_footholds(footholds.ravel())
-        group.SetFromVector(plan.value())
+        for state in self._declared:
+            system_context = state.system.GetMyMutableContextFromRoot(context)
+            for group in state.groups:
+                moved = [
+                    f
+                    for f in group.fields
+                    if not f.held.carried and f.held.meaning in ("world_points", "world_vectors")
+                ]
+                if group.kind != "discrete" or not moved:
+                    continue
+                values = system_context.get_discrete_state(group.index).get_value().copy()
+                for field in moved:
+                    entries = values[field.entries].reshape(-1, 3).copy()
+                    if field.held.meaning == "world_points":
+                        entries[:, 0:2] -= self._orbit_frame[0:2]
+                    entries = entries @ turn.T
+                    if field.held.meaning == "world_points":
+                        entries[:, 0:2] += self._orbit_frame[0:2] + shift
+                    values[field.entries] = entries.ravel()
+                system_context.get_mutable_discrete_state(group.index).SetFromVector(values)
 
     def _controller_frame(self, plant: np.ndarray, estimate: np.ndarray | None) -> np.ndarray:
         """The body as the controller sees it (the plant's coordinates on
@@ -567,26 +627,33 @@ class GaitReturnMap:
     def _start(self, coordinates: np.ndarray) -> Simulator:
         coordinates = np.asarray(coordinates, dtype=float)
         context = self._section.Clone()
-        model_state = np.zeros(len(self._rows))
-        model_state[self._rows] = robot_state_from_coordinates(coordinates)
-        plant_context = self._plant.GetMyMutableContextFromRoot(context)
-        self._plant.SetPositionsAndVelocities(plant_context, self._model, model_state)
+        self._plant.set_robot_state(context, robot_state_from_coordinates(coordinates))
         frame = self._frame_of(coordinates)
         self._move_plan(context, frame)
+        written = {}
         for part, start in self._part_starts():
-            reference = coordinates if part.system == "state_estimator" else frame
+            reference = coordinates if part.meaning in PLANT_RELATIVE else frame
             values = _world(part, coordinates[start : start + part.size], reference)
             system = self._systems[part.system]
-            system_context = system.GetMyMutableContextFromRoot(context)
-            # an estimate is the published one and the estimator's own copy
-            copies = [(part.group, part.entries)]
-            if part.kind == "robot_state":
-                copies.append(("estimator_state", EstimatorStateVector.slice("estimate")))
-            for name, entries in copies:
-                group = system_context.get_mutable_discrete_state(system.state_group(name))
-                held = group.get_value().copy()
-                held[entries] = values
-                group.SetFromVector(held)
+            index = system.state_groups()[part.group].index
+            group = system.GetMyMutableContextFromRoot(context).get_mutable_discrete_state(index)
+            held = group.get_value().copy()
+            held[part.entries] = values
+            group.SetFromVector(held)
+            written.setdefault(part.system, set()).add(part.group)
+        # a group's copies (the estimator's own of the published estimate)
+        for state in self._declared:
+            system_context = state.system.GetMyMutableContextFromRoot(context)
+            for group in state.groups:
+                for field in group.fields:
+                    if field.held.copy_of in written.get(state.path, ()):
+                        original = system_context.get_discrete_state(
+                            state.system.state_groups()[field.held.copy_of].index
+                        )
+                        copy_group = system_context.get_mutable_discrete_state(group.index)
+                        held = copy_group.get_value().copy()
+                        held[field.entries] = original.get_value()
+                        copy_group.SetFromVector(held)
         simulator = Simulator(self._run.diagram, context)
         simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # mid-run, not starting
         return simulator
@@ -615,11 +682,9 @@ class GaitReturnMap:
         return np.array(sections)
 
 
-def finite_difference_steps(
-    kept: np.ndarray, fraction: float = 0.01, coordinates: SectionCoordinates = GROUND_TRUTH_COORDINATES
-) -> np.ndarray:
+def finite_difference_steps(kept: np.ndarray, fraction: float, coordinates: SectionCoordinates) -> np.ndarray:
     """A central difference's step per kept coordinate: `fraction` of its
-    COORDINATE_SCALES (0.1 mm, 0.2 mrad, 1 mm/s ... at 0.01)."""
+    scale (0.1 mm, 0.2 mrad, 1 mm/s ... at 0.01)."""
     return fraction * coordinates.scales[np.asarray(kept)]
 
 
@@ -647,7 +712,7 @@ def mode_decay(
 ) -> ModeDecay:
     """Starts at the fixed point moved along mode `index` (its real part,
     scaled so that its largest coordinate is `size` of that coordinate's
-    COORDINATE_SCALES) and runs `cycles` returns of the map in one
+    scale) and runs `cycles` returns of the map in one
     simulation; the
     mode's amplitude at each section is its coordinate in the basis of
     `modes` (the other modes' parts, excited by what the linear map leaves

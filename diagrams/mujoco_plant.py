@@ -158,6 +158,24 @@ class MujocoPlant(DeclaresState, LeafSystem):
         mujoco_state = np.concatenate([qpos, qvel])
         return self._robot_state(mujoco_state, rotation_from_quaternion(qpos[self._free_quaternion]))
 
+    def robot_state_of(self, context) -> np.ndarray:
+        """The canonical robot state (37) held in this system's `context`."""
+        return context.get_discrete_state(ROBOT_STATE).get_value().copy()
+
+    def set_robot_state(self, context, robot_state: np.ndarray) -> None:
+        """Puts the robot in this system's `context` at the canonical
+        `robot_state` (37): its entries of MuJoCo's state (the rest of the
+        world and the solver's warm start as they were) and the robot_state
+        group; body_motion, the last step's, is left as it was."""
+        robot_state = np.asarray(robot_state, float)
+        rotation = rotation_from_quaternion(robot_state[QUATERNION])
+        entries = robot_state.copy()
+        entries[ANGULAR_VELOCITY] = rotation.T @ robot_state[ANGULAR_VELOCITY]  # MuJoCo's is in body axes
+        mujoco_state = context.get_discrete_state(MUJOCO_STATE).get_value().copy()
+        mujoco_state[self._state_rows] = entries
+        context.get_mutable_discrete_state(MUJOCO_STATE).SetFromVector(mujoco_state)
+        context.get_mutable_discrete_state(ROBOT_STATE).SetFromVector(self._robot_state(mujoco_state, rotation))
+
     def _robot_state(self, mujoco_state: np.ndarray, rotation: np.ndarray) -> np.ndarray:
         """The robot state of MuJoCo's [qpos; qvel; ...], the body's
         `rotation` (body to world) given."""
