@@ -71,7 +71,7 @@ def _fixed_context(system, inputs: dict, time: float):
     for name in INPUTS + ("command",):
         if system.HasInputPort(name):  # the reference and footholds are ConvexMpc's only
             system.GetInputPort(name).FixValue(context, inputs[name])
-    context.get_mutable_discrete_state(system.state_group("plan")).SetFromVector(inputs["plan"])
+    context.get_mutable_discrete_state(system.state_groups()["plan"].index).SetFromVector(inputs["plan"])
     context.SetTime(time)
     return context
 

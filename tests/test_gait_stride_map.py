@@ -7,8 +7,6 @@ import numpy as np
 import pytest
 
 from analysis.gait_orbit import (
-    COORDINATE_SCALES,
-    NEUTRAL,
     PLANT_COORDINATES,
     GaitCase,
     GaitReturnMap,
@@ -61,7 +59,7 @@ def test_the_trots_dominant_multiplier_is_what_a_perturbation_along_its_mode_doe
     1e-4 of each coordinate's scale."""
     assert trot["residual"] < 1e-4
     assert trot["dominant"] == pytest.approx(0.905, abs=0.01)
-    assert trot["mode"].startswith("controller memory (held_heading[0])")
+    assert trot["mode"].startswith("controller memory (controller/mpc.plan.heading[0])")
     assert trot["second"] == pytest.approx(0.104, abs=0.01)
     assert trot["second_mode"] == "height"
     assert abs(trot["validation_factor"] - trot["dominant"]) <= AGREEMENT * trot["dominant"]
@@ -78,12 +76,13 @@ def test_x_and_y_are_neutral_and_yaw_nearly():
     turn, is something of the contact detector's ground-plane refit that is
     not turn-invariant: the maps hold yaw fixed, so it does not enter them)."""
     return_map = GaitReturnMap(GaitCase("cheetah3", "trot", 0.5), settle=1.0)
-    kept = [i for i in range(len(return_map.settled)) if i not in NEUTRAL]
+    neutral = return_map.coordinates.neutral
+    kept = [i for i in range(len(return_map.settled)) if i not in neutral]
     unmoved_return = return_map(return_map.settled)[kept]
     moved = return_map.settled.copy()
-    moved[list(NEUTRAL[:2])] += [0.3, -0.2]
+    moved[list(neutral[:2])] += [0.3, -0.2]
     assert np.abs(return_map(moved)[kept] - unmoved_return).max() < 1e-9
     turned = return_map.settled.copy()
-    turned[NEUTRAL[2]] += 0.4
-    change = np.abs(return_map(turned)[kept] - unmoved_return) / COORDINATE_SCALES[kept]
+    turned[neutral[2]] += 0.4
+    change = np.abs(return_map(turned)[kept] - unmoved_return) / return_map.coordinates.scales[kept]
     assert change.max() < 0.25
