@@ -1,5 +1,5 @@
-"""A gait's return map on the full closed loop: one cycle of the
-MultibodyPlant with the whole controller, from a state at a fixed phase to
+"""A gait's return map on the full closed loop: one cycle of the plant
+(Drake's MultibodyPlant or MuJoCo's) with the whole controller, from a state at a fixed phase to
 the state at the same phase a cycle later.
 
 The section is a fixed phase of the gait cycle (section_phase: the MPC
@@ -107,6 +107,10 @@ LEFT_OUT = ("decision", "record", "plant")
 PLANT_RELATIVE = ("robot_state", "filter")
 
 
+# the plant's neutral coordinates (x, y, yaw; a memory's follow them)
+NEUTRAL: tuple[int, ...] = tuple(PLANT_COORDINATES.index(name) for name in ("x", "y", "yaw"))
+
+
 @dataclasses.dataclass(frozen=True)
 class MemoryPart:
     """A field of a declared state group that the section's coordinates
@@ -178,7 +182,7 @@ class SectionCoordinates:
 
     @property
     def neutral(self) -> tuple[int, ...]:
-        indices = [PLANT_COORDINATES.index(name) for name in ("x", "y", "yaw")]
+        indices = list(NEUTRAL)
         start = len(PLANT_COORDINATES)
         for part in self.parts:
             indices += [start + i for i in part.neutral]
@@ -210,8 +214,6 @@ def section_coordinates(diagram) -> SectionCoordinates:
     return SectionCoordinates(tuple(parts))
 
 
-# the plant's coordinates' neutral ones (x, y, yaw; a memory's follow them)
-NEUTRAL: tuple[int, ...] = tuple(PLANT_COORDINATES.index(name) for name in ("x", "y", "yaw"))
 MODE_WORDS = {
     "z": "height",
     "roll": "roll",
@@ -276,7 +278,7 @@ def _quaternion(wxyz: np.ndarray):
 
 def mode_name(mode: np.ndarray, kept: np.ndarray, coordinates: SectionCoordinates) -> str:
     """The body coordinate that moves most in `mode` (on the kept
-    coordinates; each compared on its COORDINATE_SCALES), in words; a mode
+    coordinates; each compared on its scale), in words; a mode
     that is mostly the legs' says so and names the body's part too."""
     names = coordinates.names
     full = np.zeros(len(names), dtype=complex)

@@ -1,8 +1,8 @@
 """The gaits' stride maps and Floquet multipliers, on the full closed loop.
 
 For each gait case (analysis.gait_orbit.GaitCase: robot, gait, speed, MPC
-step and horizon, ground truth or estimator), on the MultibodyPlant with
-the whole controller: the return map from one cycle to the next at a fixed
+step and horizon, ground truth or estimator, physics engine), on its plant
+with the whole controller: the return map from one cycle to the next at a fixed
 phase (analysis.gait_orbit.GaitReturnMap), its fixed point (the chord
 method from the settled orbit), its Jacobian by central differences
 (analysis.stride_map; x, y and yaw, which the robot's motion on flat ground
