@@ -25,6 +25,7 @@ default, --scheduler ADDRESS for a cluster), resume from their results file
 and the table is OUT/stride_maps.md.
 
   .venv/bin/python analysis/gait_stride_maps.py [--out analysis/results] [--workers 2] [--cases trot_0.5 ...]
+      [--physics mujoco]  (tables OUT/stride_maps_mujoco.*)
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from cheetah3.diagrams.scenario import PHYSICS_ENGINES
 from cheetah3.diagrams.simulated_robot import has_fallen
 
 from analysis.gait_orbit import (
@@ -178,7 +180,7 @@ def analyse(case: GaitCase, results: Path | None = None) -> dict:
 
 def case_name(case: GaitCase) -> str:
     """A file name for the case: robot, gait and speed, and any MPC step,
-    horizon or estimator it names."""
+    horizon, estimator or physics engine other than Drake's it names."""
     parts = [case.robot, case.gait, f"{case.speed:g}"]
     if case.mpc_dt_ms is not None:
         parts.append(f"dt{case.mpc_dt_ms}ms")
@@ -186,6 +188,8 @@ def case_name(case: GaitCase) -> str:
         parts.append(f"k{case.horizon}")
     if case.state_source != "ground_truth":
         parts.append(case.state_source)
+    if case.physics != "drake":
+        parts.append(case.physics)
     return "_".join(parts)
 
 
@@ -287,21 +291,22 @@ def main() -> None:
     parser.add_argument(
         "--map", action="store_true", help="the trot's dominant multiplier over MPC step x horizon instead"
     )
+    parser.add_argument("--physics", default="drake", choices=PHYSICS_ENGINES, help="the plant's engine")
     args = parser.parse_args()
     out = Path(args.out)
     client, cluster = open_client(args.scheduler, args.workers)
-    name = "stride_map_grid" if args.map else "stride_maps"
+    name = ("stride_map_grid" if args.map else "stride_maps") + ("" if args.physics == "drake" else f"_{args.physics}")
     try:
         if args.map:
             print("stride maps: the trot's dominant multiplier over MPC step and horizon")
             cases = [
-                GaitCase("cheetah3", "trot", MAP_SPEED, mpc_dt_ms=step, horizon=horizon)
+                GaitCase("cheetah3", "trot", MAP_SPEED, mpc_dt_ms=step, horizon=horizon, physics=args.physics)
                 for step in MAP_STEPS_MS
                 for horizon in MAP_HORIZONS
             ]
         else:
             print("stride maps: each gait's fixed point, multipliers and a perturbation along its dominant mode")
-            cases = [GAIT_CASES[name] for name in args.cases]
+            cases = [dataclasses.replace(GAIT_CASES[name], physics=args.physics) for name in args.cases]
         rows = run_cases(cases, out / f"{name}.csv", client)
     finally:
         client.close()
