@@ -518,7 +518,7 @@ class GaitReturnMap:
     been taken yet). `undeclared` names the systems whose state is not
     declared (Drake's own, as a sensor's hold): kept as at the section."""
 
-    def __init__(self, case: GaitCase, settle: float = 3.0, run=None):
+    def __init__(self, case: GaitCase, settle: float = 3.0):
         from cheetah3.diagrams.runner import build_diagram, start_simulator
 
         _, moving_at = case.commands()
@@ -526,7 +526,7 @@ class GaitReturnMap:
         probe = case.scenario(1.0)
         gait = probe.gait_library()[case.gait]
         self.period = gait.period
-        run = build_diagram(case.scenario(moving_at + settle + 20 * gait.period)) if run is None else run
+        run = build_diagram(case.scenario(moving_at + settle + 20 * gait.period))
         self._run = run
         simulator = start_simulator(run)
         simulator.AdvanceTo(moving_at + settle)
