@@ -40,7 +40,7 @@ import numpy as np
 from cheetah3.diagrams.mujoco_world import MujocoWorld
 from pydrake.common.value import Value
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS
 from cheetah3.robot.robot_state import (
@@ -52,13 +52,22 @@ from cheetah3.robot.robot_state import (
     QUATERNION,
     rotation_from_quaternion,
 )
+from cheetah3.state_groups import DeclaresState
 
 BODY_MOTION_SIZE = 6
-# discrete state groups
+# discrete state groups, and what they hold (cheetah3.state_groups): MuJoCo's
+# [qpos; qvel; qacc_warmstart], the robot state of it and the body's motion
+# over the last step (the plant's state), the last contacts (for logs)
 MUJOCO_STATE, ROBOT_STATE, BODY_MOTION, FOOT_CONTACTS = range(4)
+STATE_GROUPS = (
+    ("mujoco_state", "plant"),
+    ("robot_state", "plant"),
+    ("body_motion", "plant"),
+    ("foot_contacts", "record"),
+)
 
 
-class MujocoPlant(LeafSystem):
+class MujocoPlant(DeclaresState, LeafSystem):
     """See the module docstring. `world`: the compiled model
     (diagrams.mujoco_world); `initial_qpos`: the default state's positions
     (at rest); `effort_limits` (12, N m, canonical order); `pushes`: with
@@ -113,7 +122,10 @@ class MujocoPlant(LeafSystem):
                 "applied_spatial_force", Value[list[ExternallyAppliedSpatialForce]]([])
             )
         initial = self.initial_state(initial_qpos)
-        groups = [self.DeclareDiscreteState(BasicVector(values)) for values in initial]
+        groups = [
+            self.declare_discrete_state(name, values, meaning)
+            for (name, meaning), values in zip(STATE_GROUPS, initial, strict=True)
+        ]
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._step)
         for name, group in zip(("robot_state", "body_motion", "foot_contacts"), groups[1:]):
             self.DeclareStateOutputPort(name, group)
@@ -145,6 +157,24 @@ class MujocoPlant(LeafSystem):
         """The canonical robot state (37) of MuJoCo's (qpos, qvel)."""
         mujoco_state = np.concatenate([qpos, qvel])
         return self._robot_state(mujoco_state, rotation_from_quaternion(qpos[self._free_quaternion]))
+
+    def robot_state_of(self, context) -> np.ndarray:
+        """The canonical robot state (37) held in this system's `context`."""
+        return context.get_discrete_state(ROBOT_STATE).get_value().copy()
+
+    def set_robot_state(self, context, robot_state: np.ndarray) -> None:
+        """Puts the robot in this system's `context` at the canonical
+        `robot_state` (37): its entries of MuJoCo's state (the rest of the
+        world and the solver's warm start as they were) and the robot_state
+        group; body_motion, the last step's, is left as it was."""
+        robot_state = np.asarray(robot_state, float)
+        rotation = rotation_from_quaternion(robot_state[QUATERNION])
+        entries = robot_state.copy()
+        entries[ANGULAR_VELOCITY] = rotation.T @ robot_state[ANGULAR_VELOCITY]  # MuJoCo's is in body axes
+        mujoco_state = context.get_discrete_state(MUJOCO_STATE).get_value().copy()
+        mujoco_state[self._state_rows] = entries
+        context.get_mutable_discrete_state(MUJOCO_STATE).SetFromVector(mujoco_state)
+        context.get_mutable_discrete_state(ROBOT_STATE).SetFromVector(self._robot_state(mujoco_state, rotation))
 
     def _robot_state(self, mujoco_state: np.ndarray, rotation: np.ndarray) -> np.ndarray:
         """The robot state of MuJoCo's [qpos; qvel; ...], the body's
