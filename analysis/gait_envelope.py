@@ -35,6 +35,7 @@ from cheetah3.diagrams.metrics import body_motion  # noqa: E402
 from cheetah3.diagrams.runner import build_diagram, run_diagram  # noqa: E402
 from cheetah3.diagrams.scenario import MAX_SPEED, MAX_YAW_RATE, parse_scenario  # noqa: E402
 
+from analysis import results_file  # noqa: E402
 from cheetah3.controller_scaling import REFERENCE_ROBOT  # noqa: E402
 from cheetah3.robot.robot_description import RobotDescription  # noqa: E402
 from cheetah3.robot.robot_file import RobotFileError, load_robot_file  # noqa: E402
@@ -272,7 +273,7 @@ def main() -> None:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "gait_envelope.json").write_text(json.dumps(results, indent=2) + "\n")
+    results_file.write_json(out / "gait_envelope.json", results)
     columns = ("gait", 16), ("max vx held", 12), ("paper", 6), ("max yaw held", 13), ("paper", 6)
     columns += ("roll rms", 9), ("pitch rms", 10), ("fell", 6)
     print(" ".join(f"{name:>{width}}" for name, width in columns))
