@@ -39,6 +39,7 @@ import numpy as np
 import pandas as pd
 from cheetah3.diagrams.simulated_robot import has_fallen
 
+from analysis import results_file
 from analysis.gait_orbit import (
     GaitCase,
     GaitReturnMap,
@@ -311,7 +312,7 @@ def main() -> None:
     if args.map:
         map_png(rows, out / f"{name}.png")
         print(f"wrote {out}/{name}.png")
-    (out / f"{name}.md").write_text(table + "\n" + EXPLANATION + "\n")
+    results_file.write_text(out / f"{name}.md", table + "\n" + EXPLANATION + "\n")
     print(table)
     print(EXPLANATION)
     print(f"wrote {out}/{name}.md")

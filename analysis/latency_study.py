@@ -24,6 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from analysis import results_file  # noqa: E402
 from analysis.sweep import SweepRunner, grid, open_client  # noqa: E402
 
 LATENCIES = [0.0, 0.01, 0.02, 0.025, 0.03, 0.035, 0.04, 0.06, 0.08, 0.1, 0.13, 0.16]  # s
@@ -151,7 +152,7 @@ def write_table(summaries: list[dict], path: Path) -> str:
         fails = "-" if first is None else f"{1000 * first['latency']:.0f} ms"
         lines.append(f"| {entry['case'].label} | {held} | {fails} | {there} |")
     text = "\n".join(lines) + "\n"
-    path.write_text(text)
+    results_file.write_text(path, text)
     return text
 
 

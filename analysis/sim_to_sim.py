@@ -16,7 +16,6 @@ One run at a time, in this process; writes analysis/results/sim_to_sim.md
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import time
 from pathlib import Path
@@ -27,6 +26,8 @@ from cheetah3.diagrams.metrics import body_motion, compute_metrics
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import PHYSICS_ENGINES, Payload, load_scenario
 from cheetah3.diagrams.terrain import Slope, Terrain
+
+from analysis import results_file
 
 RESULTS = Path(__file__).parent / "results"
 # scenario -> simulated seconds (None: the file's duration)
@@ -155,21 +156,23 @@ def main() -> None:
     args = parser.parse_args()
     out = Path(args.out)
     if args.table_only:
-        out.with_suffix(".md").write_text(table(json.loads(out.with_suffix(".json").read_text())))
+        data, measured = results_file.read_json(out.with_suffix(".json"))
+        results_file.write_text(out.with_suffix(".md"), table(data["runs"]), measured)
         return
     names = [(name, SCENARIOS.get(name)) for name in args.scenarios]
     if args.robots:
         names += [(f"robots/{robot}", None) for robot in ROBOTS]
     out.parent.mkdir(parents=True, exist_ok=True)
     results = []
+    measured = results_file.measured_on()
     for name, duration in names:
         for physics in args.engines:
             result = run_one(name, duration, physics)
             results.append(result)
             print(table([result]).splitlines()[-1], f"({result['wall_time']:.0f} s)", flush=True)
             # written as it goes: what ran so far survives a later run's failure
-            out.with_suffix(".md").write_text(table(results))
-            out.with_suffix(".json").write_text(json.dumps(results, indent=1) + "\n")
+            results_file.write_text(out.with_suffix(".md"), table(results), measured)
+            results_file.write_json(out.with_suffix(".json"), {"runs": results}, measured)
     print(f"\nwrote {out.with_suffix('.md')} and {out.with_suffix('.json')}")
 
 

@@ -45,6 +45,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from analysis import results_file
 from analysis.sweep import SweepRunner, open_client, point_key
 
 ROBOTS = ("cheetah3", "mini_cheetah", "go1", "a1", "go2", "solo12", "anymal_c")
@@ -225,7 +226,7 @@ def write_table(out: Path) -> str:
     predictions = pd.read_csv(out / "standing_predictions.csv")
     predictions = predictions.astype(object).where(predictions.notna(), None)
     table = boundary_table(predictions, pd.read_csv(out / "standing_simulations.csv"))
-    (out / "standing_boundaries.md").write_text(table)
+    results_file.write_text(out / "standing_boundaries.md", table)
     return table
 
 
