@@ -110,6 +110,17 @@ TABLES: dict[str, Callable[[Path], Rendered]] = {
 }
 
 
+def _files(paths: list[Path]) -> str:
+    """One path, or the paths as one pattern where they differ in one folder
+    (analysis/results/gait_envelope/*/gait_envelope.json), else listed."""
+    parts = [path.parts for path in paths]
+    if len(paths) > 1 and len({len(p) for p in parts}) == 1:
+        differing = [i for i in range(len(parts[0])) if len({p[i] for p in parts}) > 1]
+        if len(differing) == 1:
+            return Path(*("*" if i == differing[0] else part for i, part in enumerate(parts[0]))).as_posix()
+    return "`, `".join(path.as_posix() for path in paths)
+
+
 def measured_line(sources: dict[Path, dict[str, str]]) -> str:
     """'Measured on commit C, DATE (`FILE`).', one clause per distinct stamp."""
     by_stamp: dict[tuple[str, str], list[Path]] = {}
@@ -117,8 +128,7 @@ def measured_line(sources: dict[Path, dict[str, str]]) -> str:
         by_stamp.setdefault((measured["commit"], measured["date"]), []).append(path)
     clauses = []
     for (commit, date), paths in sorted(by_stamp.items(), key=lambda item: item[0][1]):
-        files = ", ".join(f"`{path.as_posix()}`" for path in paths)
-        clauses.append(f"commit {commit}, {date} ({files})")
+        clauses.append(f"commit {commit}, {date} (`{_files(paths)}`)")
     return "Measured on " + "; ".join(clauses) + "; rendered by `analysis/docs_tables.py`.\n"
 
 

@@ -32,11 +32,18 @@ def _git(*arguments: str) -> str:
 
 def measured_on() -> dict[str, str]:
     """The commit the code is at (abbreviated; "+changes" when the code
-    under MEASURED_CODE differs from it) and today's date (UTC)."""
+    under MEASURED_CODE differs from it, results files aside) and today's
+    date (UTC)."""
     commit = _git("rev-parse", "--short", "HEAD")
-    if _git("status", "--porcelain", "--", *MEASURED_CODE):
+    if _git("status", "--porcelain", "--", *MEASURED_CODE, ":(exclude)analysis/results"):
         commit += "+changes"
     return {"commit": commit, "date": datetime.datetime.now(datetime.UTC).date().isoformat()}
+
+
+# what the code was at when the study started (this module is imported as it
+# starts): the default stamp, so that commits made while a long study runs do
+# not name code it did not run
+STARTED_ON = measured_on()
 
 
 def stamp_line(measured: dict[str, str]) -> str:
@@ -46,13 +53,14 @@ def stamp_line(measured: dict[str, str]) -> str:
 
 def write_text(path: Path, text: str, measured: dict[str, str] | None = None) -> None:
     """Writes a Markdown or text results file, its first line the stamp
-    (`measured`, or what the code is at now)."""
-    path.write_text(stamp_line(measured or measured_on()) + text)
+    (`measured`, or STARTED_ON)."""
+    path.write_text(stamp_line(measured or STARTED_ON) + text)
 
 
 def write_json(path: Path, data: dict[str, Any], measured: dict[str, str] | None = None) -> None:
-    """Writes a JSON results file: the object `data` with a "measured" entry."""
-    path.write_text(json.dumps({"measured": measured or measured_on(), **data}, indent=1) + "\n")
+    """Writes a JSON results file: the object `data` with a "measured"
+    entry (`measured`, or STARTED_ON)."""
+    path.write_text(json.dumps({"measured": measured or STARTED_ON, **data}, indent=1) + "\n")
 
 
 def read_text(path: Path) -> tuple[str, dict[str, str]]:
