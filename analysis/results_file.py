@@ -21,7 +21,9 @@ from typing import Any
 REPOSITORY = Path(__file__).resolve().parent.parent
 # the code a measurement depends on: a change left uncommitted there marks the commit "+changes"
 MEASURED_CODE = ("cheetah3", "core", "diagrams", "models", "analysis")
-STAMP = re.compile(r"^<!-- measured: commit (?P<commit>[0-9a-f]+(?:\+changes)?), (?P<date>\d{4}-\d{2}-\d{2}) -->\n")
+STAMP = re.compile(
+    r"^<!-- measured: commit (?P<commit>[0-9a-f]+(?:\+changes)?|unknown), (?P<date>\d{4}-\d{2}-\d{2}) -->\n"
+)
 
 
 def _git(*arguments: str) -> str:
@@ -32,11 +34,14 @@ def _git(*arguments: str) -> str:
 
 def measured_on() -> dict[str, str]:
     """The commit the code is at (abbreviated; "+changes" when the code
-    under MEASURED_CODE differs from it, results files aside) and today's
-    date (UTC)."""
-    commit = _git("rev-parse", "--short", "HEAD")
-    if _git("status", "--porcelain", "--", *MEASURED_CODE, ":(exclude)analysis/results"):
-        commit += "+changes"
+    under MEASURED_CODE differs from it, results files aside; "unknown"
+    outside a git checkout) and today's date (UTC)."""
+    try:
+        commit = _git("rev-parse", "--short", "HEAD")
+        if _git("status", "--porcelain", "--", *MEASURED_CODE, ":(exclude)analysis/results"):
+            commit += "+changes"
+    except (OSError, subprocess.CalledProcessError):  # not a git checkout, or no git
+        commit = "unknown"
     return {"commit": commit, "date": datetime.datetime.now(datetime.UTC).date().isoformat()}
 
 
