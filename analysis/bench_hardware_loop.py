@@ -41,11 +41,11 @@ import threading
 from pathlib import Path
 
 import yaml
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.cli import make_realtime
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario
-
 from cheetah3.hardware.loop_timing import LoopTiming
 
 TROT_SPEED = 0.5  # m/s

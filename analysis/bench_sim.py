@@ -27,6 +27,11 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.controllers import PidController
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.mujoco_station import make_mujoco_plant
 from cheetah3.diagrams.mujoco_world import build_mujoco_world, standing_qpos
@@ -38,11 +43,6 @@ from cheetah3.diagrams.scenario import (
     load_scenario,
 )
 from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_standing
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.controllers import PidController
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
-
 from cheetah3.robot.robot_description import NUM_JOINTS
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
 

@@ -31,14 +31,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from analysis import results_file  # noqa: E402
+from cheetah3.controller_scaling import REFERENCE_ROBOT  # noqa: E402
 from cheetah3.diagrams.api import CommandRateLimits, CommandSegment, Scenario  # noqa: E402
 from cheetah3.diagrams.metrics import body_motion  # noqa: E402
 from cheetah3.diagrams.progress import note, progress_bar  # noqa: E402
 from cheetah3.diagrams.runner import build_diagram, run_diagram  # noqa: E402
 from cheetah3.diagrams.scenario import MAX_SPEED, MAX_YAW_RATE, Sensors  # noqa: E402
-
-from analysis import results_file  # noqa: E402
-from cheetah3.controller_scaling import REFERENCE_ROBOT  # noqa: E402
 from cheetah3.robot.robot_description import RobotDescription  # noqa: E402
 from cheetah3.robot.robot_file import RobotFileError, load_robot_file  # noqa: E402
 

@@ -343,7 +343,6 @@ class GaitCase:
         without noise or quantisation: a smooth map to differentiate)."""
         from cheetah3.diagrams.api import CommandRateLimits, Scenario
         from cheetah3.diagrams.scenario import Sensors
-
         from cheetah3.world.simulated_sensors import EncoderConfig, ImuConfig
 
         commands, _ = self.commands()

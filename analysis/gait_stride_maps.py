@@ -38,8 +38,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from cheetah3.diagrams.scenario import PHYSICS_ENGINES
-from cheetah3.diagrams.simulated_robot import has_fallen
 
 from analysis import results_file
 from analysis.gait_orbit import (
@@ -52,6 +50,8 @@ from analysis.gait_orbit import (
 )
 from analysis.stride_map import stride_map
 from analysis.sweep import SweepRunner, heat_map, open_client, point_key
+from cheetah3.diagrams.scenario import PHYSICS_ENGINES
+from cheetah3.diagrams.simulated_robot import has_fallen
 
 # the paper's speed of each gait (the pronk's in place, the pace's the
 # scenario's) and another within its envelope

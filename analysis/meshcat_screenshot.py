@@ -38,12 +38,12 @@ import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 import numpy as np
-from cheetah3.diagrams.live_view import CAMERA_OFFSET, PLAN_PATH, publish_replay, replay_html, start_meshcat
-from cheetah3.diagrams.runner import build_diagram, run_diagram
-from cheetah3.diagrams.scenario import load_scenario
 from PIL import Image
 from websockets.sync.client import connect
 
+from cheetah3.diagrams.live_view import CAMERA_OFFSET, PLAN_PATH, publish_replay, replay_html, start_meshcat
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario
 from cheetah3.package_data import scenario_path
 
 REPOSITORY = Path(__file__).resolve().parents[1]

@@ -18,11 +18,11 @@ import math
 import pathlib
 
 import numpy as np
+
+from cheetah3.controller import reference as reference_system
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario
-
-from cheetah3.controller import reference as reference_system
 from cheetah3.mpc.reference_trajectory import reference_trajectory
 from cheetah3.signals import OperatorCommandVector
 

@@ -25,6 +25,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
 from cheetah3.diagrams.api import CommandRateLimits, CommandSegment, Disturbance, Scenario  # noqa: E402
 from cheetah3.diagrams.metrics import body_motion  # noqa: E402
 from cheetah3.diagrams.runner import build_diagram, run_diagram  # noqa: E402

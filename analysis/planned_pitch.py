@@ -29,7 +29,6 @@ def planned_and_actual(
     from cheetah3.diagrams.api import CommandSegment, Scenario
     from cheetah3.diagrams.runner import build_diagram, start_simulator
     from cheetah3.diagrams.scenario import Sensors
-
     from cheetah3.robot.robot_state import RobotState
 
     commands = [CommandSegment(0.0, "stand"), CommandSegment(0.5, gait), CommandSegment(1.5, gait, vx=speed)]

@@ -43,14 +43,14 @@ import pathlib
 import sys
 
 import numpy as np
-from cheetah3.diagrams import SCENARIOS_DIR
-from cheetah3.diagrams.scenario import load_scenario
 
 from cheetah3 import _core
 from cheetah3.controller.footstep_planner import FootstepPlanner
 from cheetah3.controller.leg_controller import initial_leg_state, leg_control_law
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.core_structs import core_struct
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.scenario import load_scenario
 from cheetah3.gait.gait_table import gait_by_name
 from cheetah3.legs.footstep_planner import footstep_targets
 from cheetah3.robot.actuator_model import ActuatorConfig, delivered_torques, torque_limits

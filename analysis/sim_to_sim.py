@@ -22,13 +22,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from analysis import results_file
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.metrics import body_motion, compute_metrics
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import PHYSICS_ENGINES, Payload, load_scenario
 from cheetah3.diagrams.terrain import Slope, Terrain
-
-from analysis import results_file
 
 RESULTS = Path(__file__).parent / "results"
 # scenario -> simulated seconds (None: the file's duration)

@@ -19,6 +19,7 @@ import resource
 import time
 
 import numpy as np
+
 from cheetah3.diagrams.api import CommandSegment, Scenario
 from cheetah3.diagrams.runner import build_diagram, start_simulator
 from cheetah3.diagrams.simulated_robot import has_fallen

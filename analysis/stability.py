@@ -31,6 +31,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig  # noqa: E402
 from cheetah3.diagrams.linearization import (  # noqa: E402
     ForceLinearization,
     StandingAnalysis,
@@ -42,8 +44,6 @@ from cheetah3.diagrams.linearization import (  # noqa: E402
     settle,
 )
 from cheetah3.diagrams.scenario import Disturbance  # noqa: E402
-
-from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig  # noqa: E402
 from cheetah3.linearization.interior_feedback import NEUTRAL_STATES, interior_feedback  # noqa: E402
 from cheetah3.linearization.single_rigid_body_system import rotation_from_euler_angles  # noqa: E402
 from cheetah3.linearization.standing_controller import single_rigid_body_state  # noqa: E402

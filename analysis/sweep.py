@@ -20,6 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 import yaml
+
 from cheetah3.diagrams.progress import progress_bar
 
 METRIC_COLUMNS = (

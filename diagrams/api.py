@@ -24,13 +24,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from cheetah3.controller.operator_command import CommandRateLimits, CommandSegment
 from cheetah3.diagrams.metrics import body_motion, compute_metrics
 from cheetah3.diagrams.progress import simulation_progress
 from cheetah3.diagrams.runner import ScenarioRun, build_diagram, run_diagram, scheduled_operator
 from cheetah3.diagrams.scenario import Disturbance, Payload, Scenario, ScenarioError, load_scenario
 from cheetah3.diagrams.terrain import Terrain
-
-from cheetah3.controller.operator_command import CommandRateLimits, CommandSegment
 from cheetah3.gait.gait_table import GAITS
 from cheetah3.package_data import scenario_path, shipped_scenarios
 from cheetah3.robot.robot_description import LEG_NAMES, RobotDescription
@@ -38,13 +38,13 @@ from cheetah3.robot.robot_file import robot_names
 from cheetah3.robot.robot_state import POSITION
 
 if TYPE_CHECKING:
-    from cheetah3.diagrams.controller import LocomotionController
     from pydrake.geometry import Meshcat
     from pydrake.multibody.plant import MultibodyPlant
     from pydrake.multibody.tree import ModelInstanceIndex
     from pydrake.systems.framework import DiagramBuilder
 
     from cheetah3.controller.operator_input import OperatorInput
+    from cheetah3.diagrams.controller import LocomotionController
 
 
 def robots() -> list[str]:
@@ -172,10 +172,10 @@ def add_controller_to_plant(
     LocomotionController (its `diagram` holds the ports documented in
     diagrams.controller). The plant's time step should divide
     scenario.controller.leg_control_period."""
-    from cheetah3.diagrams.controller import make_locomotion_controller
-    from cheetah3.diagrams.simulated_robot import permutation_matrix, state_permutation
     from pydrake.systems.primitives import MatrixGain
 
+    from cheetah3.diagrams.controller import make_locomotion_controller
+    from cheetah3.diagrams.simulated_robot import permutation_matrix, state_permutation
     from cheetah3.robot.robot_description import NUM_JOINTS
 
     description = scenario.robot_description()

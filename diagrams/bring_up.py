@@ -21,10 +21,10 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+
 from cheetah3.diagrams.hardware_buses import motor_layout
 from cheetah3.diagrams.hardware_station import connect_robot
 from cheetah3.diagrams.scenario import Scenario
-
 from cheetah3.hardware.can_transport import CanMotorTransport, MotorBusState
 from cheetah3.hardware.motor_protocol import ZERO_POSITION
 from cheetah3.hardware.safety_supervisor import JointCommands

@@ -13,16 +13,16 @@ the ground truth for the run's metrics.
 import dataclasses
 
 import numpy as np
-from cheetah3.diagrams.live_view import EstimatedRobotView
-from cheetah3.diagrams.mujoco_station import make_mujoco_plant
-from cheetah3.diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
-from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_debris, place_robot
-from cheetah3.diagrams.terrain import Terrain
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import InitializeParams, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
+from cheetah3.diagrams.live_view import EstimatedRobotView
+from cheetah3.diagrams.mujoco_station import make_mujoco_plant
+from cheetah3.diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
+from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_debris, place_robot
+from cheetah3.diagrams.terrain import Terrain
 from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import MotorLayout
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, RobotDescription

@@ -33,13 +33,13 @@ import time
 from collections.abc import Callable
 
 import can
+
+from cheetah3.controller.operator_command import scheduled_modes
 from cheetah3.diagrams.emulated_robot import EmulatedRobot
 from cheetah3.diagrams.hardware_buses import motor_layout
 from cheetah3.diagrams.hardware_station import make_emulated_robot
 from cheetah3.diagrams.scenario import Scenario
 from cheetah3.diagrams.simulated_robot import has_fallen
-
-from cheetah3.controller.operator_command import scheduled_modes
 from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
 from cheetah3.robot.robot_state import POSITION, QUATERNION, roll_pitch_yaw, rotation_from_quaternion
 

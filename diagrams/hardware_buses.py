@@ -5,7 +5,6 @@ and transmission) and the python-can buses it opens. The hardware station
 """
 
 from cheetah3.diagrams.scenario import Scenario
-
 from cheetah3.hardware.motor_layout import MotorAssignment, MotorLayout
 from cheetah3.hardware.motor_protocol import CHEETAH3_RANGES, MINI_CHEETAH_RANGES
 from cheetah3.robot.robot_description import LEG_NAMES, NUM_JOINTS

@@ -23,17 +23,17 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from cheetah3.diagrams.emulated_robot import EmulatedRobot
-from cheetah3.diagrams.hardware_buses import HardwareUnavailable, motor_layout, open_buses
-from cheetah3.diagrams.live_view import EstimatedRobotView
-from cheetah3.diagrams.scenario import Scenario
-from cheetah3.diagrams.station import Station, StationRecord, no_contacts
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 from cheetah3.config_fields import dimensions
 from cheetah3.controller.operator_command import scheduled_modes
 from cheetah3.controller_scaling import scaled_fields
+from cheetah3.diagrams.emulated_robot import EmulatedRobot
+from cheetah3.diagrams.hardware_buses import HardwareUnavailable, motor_layout, open_buses
+from cheetah3.diagrams.live_view import EstimatedRobotView
+from cheetah3.diagrams.scenario import Scenario
+from cheetah3.diagrams.station import Station, StationRecord, no_contacts
 from cheetah3.hardware.can_leg_hardware import CanLegHardware
 from cheetah3.hardware.can_transport import CanMotorTransport
 from cheetah3.hardware.imu_input import ImuInput

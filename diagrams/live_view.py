@@ -30,8 +30,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from cheetah3.diagrams.simulated_robot import permutation_matrix, state_permutation
-from cheetah3.diagrams.terrain import Debris, Terrain, add_terrain, ground_base_height
 from pydrake.geometry import Box, Meshcat, MeshcatParams, MeshcatVisualizer, Rgba, SceneGraph, Sphere
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
@@ -40,6 +38,8 @@ from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import MatrixGain
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
+from cheetah3.diagrams.simulated_robot import permutation_matrix, state_permutation
+from cheetah3.diagrams.terrain import Debris, Terrain, add_terrain, ground_base_height
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import LEG_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState

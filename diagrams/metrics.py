@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+
 from cheetah3.diagrams.runner import ScenarioRun
 from cheetah3.diagrams.scenario import Scenario
-
 from cheetah3.robot.robot_state import POSITION, RobotState
 
 SETTLE_TIME = 1.0  # s after each command change excluded from steady-state means

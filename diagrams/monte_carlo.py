@@ -18,9 +18,10 @@ from __future__ import annotations
 import dataclasses
 import time
 
-from cheetah3.diagrams.runner import RunDiagram, ScenarioRun, recorded_run
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import MonteCarloSimulation, RandomSimulation, Simulator
+
+from cheetah3.diagrams.runner import RunDiagram, ScenarioRun, recorded_run
 
 
 @dataclasses.dataclass

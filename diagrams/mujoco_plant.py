@@ -37,11 +37,11 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from cheetah3.diagrams.mujoco_world import MujocoWorld
 from pydrake.common.value import Value
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem
 
+from cheetah3.diagrams.mujoco_world import MujocoWorld
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS
 from cheetah3.robot.robot_state import (
     ANGULAR_VELOCITY,

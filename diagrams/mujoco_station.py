@@ -17,6 +17,10 @@ run has no sensors, as on Drake.
 from __future__ import annotations
 
 import numpy as np
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
 from cheetah3.diagrams.live_view import EstimatedRobotView, draw_ground
 from cheetah3.diagrams.mujoco_plant import MujocoPlant
 from cheetah3.diagrams.mujoco_world import build_mujoco_world, standing_qpos
@@ -28,10 +32,6 @@ from cheetah3.diagrams.simulated_station import (
     scenario_payload,
 )
 from cheetah3.diagrams.terrain import Terrain
-from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
-
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.world.simulated_sensors import MotionImu
 

@@ -27,9 +27,9 @@ import xml.etree.ElementTree as ElementTree
 
 import mujoco
 import numpy as np
-from cheetah3.diagrams.terrain import Terrain, debris_poses, ground_base_height, terrain_blocks
 from pydrake.math import RollPitchYaw
 
+from cheetah3.diagrams.terrain import Terrain, debris_poses, ground_base_height, terrain_blocks
 from cheetah3.robot.robot_description import BODY_LINK_NAME, FOOT_FRAME_NAMES, GRAVITY, JOINT_NAMES, RobotDescription
 
 # Robot geometry collides with the terrain and the debris, never with itself;

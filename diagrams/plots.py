@@ -10,9 +10,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
 from cheetah3.diagrams.metrics import body_motion  # noqa: E402
 from cheetah3.diagrams.runner import ScenarioRun  # noqa: E402
-
 from cheetah3.robot.robot_description import LEG_NAMES  # noqa: E402
 
 

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import rerun as rr
+
 from cheetah3.diagrams.rerun_frames import (
     FORCE_ARROW_SCALE,
     TIMELINE,
@@ -39,7 +40,6 @@ from cheetah3.diagrams.rerun_frames import (
 )
 from cheetah3.diagrams.runner import ScenarioRun
 from cheetah3.diagrams.terrain import Terrain, ground_height, terrain_blocks
-
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, JOINT_NAMES, LEG_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import (

@@ -21,9 +21,9 @@ from __future__ import annotations
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
-from cheetah3.diagrams.terrain import Terrain, ground_base_height, terrain_blocks
 from rerun.urdf import UrdfTree
 
+from cheetah3.diagrams.terrain import Terrain, ground_base_height, terrain_blocks
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import JOINT_NAMES, LEG_NAMES, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, RobotState

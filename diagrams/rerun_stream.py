@@ -14,6 +14,8 @@ timeline.
 from __future__ import annotations
 
 import rerun as rr
+from pydrake.systems.framework import LeafSystem
+
 from cheetah3.diagrams.rerun_frames import (
     TIMELINE,
     blueprint,
@@ -23,8 +25,6 @@ from cheetah3.diagrams.rerun_frames import (
     log_static_scene,
 )
 from cheetah3.diagrams.terrain import Terrain
-from pydrake.systems.framework import LeafSystem
-
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, ROBOT_STATE_SIZE

@@ -30,28 +30,28 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from cheetah3.controller.convex_mpc import MpcSolveRecord, solve_records
+from cheetah3.controller.operator_command import OperatorCommandSource
+from cheetah3.controller.operator_input import OperatorInput
+from cheetah3.controller.state_estimator import StateEstimator
 from cheetah3.diagrams.controller import LocomotionController, make_locomotion_controller
 from cheetah3.diagrams.run_clock import HardwareClock, SimulationClock
 from cheetah3.diagrams.scenario import Scenario
 from cheetah3.diagrams.simulated_robot import has_fallen
 from cheetah3.diagrams.simulated_station import DrakeStation
 from cheetah3.diagrams.station import Station
-from pydrake.common import RandomGenerator
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
-
-if TYPE_CHECKING:  # rerun, MuJoCo and python-can load only for the runs that use them
-    from cheetah3.diagrams.rerun_stream import RerunStreamer
-
-from cheetah3.controller.convex_mpc import MpcSolveRecord, solve_records
-from cheetah3.controller.operator_command import OperatorCommandSource
-from cheetah3.controller.operator_input import OperatorInput
-from cheetah3.controller.state_estimator import StateEstimator
 from cheetah3.hardware.loop_timing import LoopTiming
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.signals import LegStateVector, MpcPlanVector, MpcSolveRecordVector, PlannerLinkVector
+
+if TYPE_CHECKING:  # rerun, MuJoCo and python-can load only for the runs that use them
+    from cheetah3.diagrams.rerun_stream import RerunStreamer
 
 LOGGER = logging.getLogger("cheetah3.run")
 

@@ -12,9 +12,6 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import yaml
-from cheetah3.diagrams.schema_check import SchemaError, check_against_schema
-from cheetah3.diagrams.settings import SettingError, apply_settings
-from cheetah3.diagrams.terrain import Terrain, validate_terrain
 from pydrake.common.yaml import yaml_load_typed
 
 from cheetah3.config_fields import dimensions, is_multiple, validate
@@ -28,6 +25,9 @@ from cheetah3.controller_scaling import (
     scaled_gait_library,
     with_overrides,
 )
+from cheetah3.diagrams.schema_check import SchemaError, check_against_schema
+from cheetah3.diagrams.settings import SettingError, apply_settings
+from cheetah3.diagrams.terrain import Terrain, validate_terrain
 from cheetah3.gait.gait_table import GAITS, GaitTable
 from cheetah3.hardware.operator_modes import OperatorModeConfig
 from cheetah3.operator_mode import OperatorMode

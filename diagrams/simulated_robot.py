@@ -9,8 +9,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from cheetah3.diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
-from cheetah3.diagrams.terrain import Terrain, add_terrain, debris_poses
 from pydrake.geometry import ProximityProperties, RoleAssign, SceneGraphConfig
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
@@ -18,6 +16,8 @@ from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, Multibod
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.primitives import MatrixGain
 
+from cheetah3.diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
+from cheetah3.diagrams.terrain import Terrain, add_terrain, debris_poses
 from cheetah3.robot.canonical_urdf import add_robot_model
 from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription
 from cheetah3.robot.robot_state import RobotState

@@ -15,6 +15,10 @@ them, and their noise and sample-and-hold would still cost every tick.
 from __future__ import annotations
 
 import numpy as np
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+
 from cheetah3.diagrams.contact_logger import FootContacts, split_foot_contacts
 from cheetah3.diagrams.live_view import draw_ground
 from cheetah3.diagrams.scenario import Payload, Scenario
@@ -27,10 +31,6 @@ from cheetah3.diagrams.simulated_robot import (
 )
 from cheetah3.diagrams.station import Station, StationRecord
 from cheetah3.diagrams.terrain import Terrain
-from pydrake.geometry import MeshcatVisualizer
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain
-
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, NUM_JOINTS, RobotDescription
 from cheetah3.world.actuators import Actuators
 from cheetah3.world.body_wrench_schedule import BodyWrench, DrawnBodyWrenches

@@ -26,9 +26,9 @@ import abc
 import dataclasses
 
 import numpy as np
-from cheetah3.diagrams.scenario import Scenario
 from pydrake.systems.framework import Diagram
 
+from cheetah3.diagrams.scenario import Scenario
 from cheetah3.robot.robot_description import RobotDescription
 
 

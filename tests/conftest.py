@@ -117,8 +117,9 @@ def advance_with_clone(run, clone_at: float, until: float):
     simulator is outside the diagram's context) the rig is put back to its
     state at `clone_at` before the clone runs: the clone gets the same
     replies."""
-    from cheetah3.diagrams.runner import start_simulator
     from pydrake.systems.analysis import InitializeParams, Simulator
+
+    from cheetah3.diagrams.runner import start_simulator
 
     rig = getattr(run.station, "rig", None)
     simulator = start_simulator(run)

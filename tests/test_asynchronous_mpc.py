@@ -10,13 +10,13 @@ import signal
 
 import numpy as np
 import pytest
-from cheetah3.diagrams import SCENARIOS_DIR
-from cheetah3.diagrams.runner import build_diagram, run_diagram, start_simulator
-from cheetah3.diagrams.scenario import load_scenario
 from pydrake.systems.analysis import Simulator
 
 from cheetah3.controller.asynchronous_mpc import AsynchronousMpc, PlannerFault
 from cheetah3.controller.convex_mpc import ConvexMpc
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.runner import build_diagram, run_diagram, start_simulator
+from cheetah3.diagrams.scenario import load_scenario
 from cheetah3.hardware.safety_supervisor import SupervisorState
 from cheetah3.mpc.plan_update import ForcePlanUpdate
 from cheetah3.mpc.planner_process import PlannerProcess, PlannerStopped

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import pytest
 import yaml
+
+from cheetah3 import __version__
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.cli import main
 from cheetah3.diagrams.scenario import ScenarioError, load_scenario
-
-from cheetah3 import __version__
 from cheetah3.gait.gait_table import GAITS
 from cheetah3.package_data import shipped_scenarios
 from cheetah3.robot.robot_file import robot_names

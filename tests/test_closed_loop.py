@@ -3,11 +3,11 @@ trots (tracking, distance, orientation, not fallen)."""
 
 import numpy as np
 import pytest
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.metrics import compute_metrics
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario
-
 from cheetah3.signals import MpcPlanVector, MpcSolveRecordVector
 
 pytestmark = pytest.mark.closed_loop

@@ -5,6 +5,7 @@ analysis/gait_envelope.py.)"""
 
 import numpy as np
 import pytest
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.metrics import body_motion, compute_metrics
 from cheetah3.diagrams.runner import build_diagram, run_diagram

@@ -668,7 +668,6 @@ def test_the_wiring_check_reads_every_motor_and_the_imu_in_emulation(capsys):
 
 def test_the_wiring_check_names_the_motors_that_do_not_answer(tmp_path, capsys):
     from cheetah3.diagrams.cli import main
-
     from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
 
     imu = EmulatedVectorNav(tmp_path / "imu")

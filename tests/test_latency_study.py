@@ -6,10 +6,10 @@ an unbroken run from zero."""
 import pandas as pd
 import pytest
 import yaml
-from cheetah3.diagrams.scenario import parse_scenario
 
 from analysis.latency_study import CASES, SEEDS, holds, largest_holding
 from analysis.sweep import apply_point
+from cheetah3.diagrams.scenario import parse_scenario
 
 pytestmark = pytest.mark.closed_loop
 

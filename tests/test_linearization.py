@@ -4,6 +4,9 @@ linearisation has the neutral modes it must have."""
 
 import numpy as np
 import pytest
+
+from analysis.stability import flip_boundary, flip_mode, standing_feet, standing_roll_growth
+from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig
 from cheetah3.diagrams.linearization import (
     finite_difference_column,
     linearize_standing,
@@ -12,9 +15,6 @@ from cheetah3.diagrams.linearization import (
     sampled_data_closed_loop,
     settle,
 )
-
-from analysis.stability import flip_boundary, flip_mode, standing_feet, standing_roll_growth
-from cheetah3.controller_config import TABLE_ONE_STATE_WEIGHTS, MpcConfig
 from cheetah3.mpc.lumped_body import LumpedBody
 
 

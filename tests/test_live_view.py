@@ -13,6 +13,8 @@ import sys
 import msgpack
 import numpy as np
 import pytest
+from pydrake.systems.analysis import Simulator
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.live_view import (
     CAMERA_OFFSET,
@@ -29,8 +31,6 @@ from cheetah3.diagrams.live_view import (
 from cheetah3.diagrams.runner import build_diagram, run_diagram, start_simulator
 from cheetah3.diagrams.scenario import load_scenario
 from cheetah3.diagrams.terrain import terrain_blocks
-from pydrake.systems.analysis import Simulator
-
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.signals import MpcPlanVector
 
@@ -119,6 +119,7 @@ def test_a_run_streams_to_a_rerun_viewer_on_its_address():
     import socket
 
     import rerun as rr
+
     from cheetah3.diagrams.runner import run_diagram
 
     with socket.socket() as probe:  # a free port on loopback

@@ -6,12 +6,12 @@ from it while the body rolls and pitches out of phase (a gallop)."""
 
 import numpy as np
 import pytest
-from cheetah3.diagrams.metrics import compute_metrics
-from cheetah3.diagrams.runner import ScenarioRun
-from cheetah3.diagrams.scenario import parse_scenario
 from pydrake.math import RollPitchYaw
 
 from cheetah3.controller.convex_mpc import MpcSolveRecord
+from cheetah3.diagrams.metrics import compute_metrics
+from cheetah3.diagrams.runner import ScenarioRun
+from cheetah3.diagrams.scenario import parse_scenario
 from cheetah3.robot.robot_state import ANGULAR_VELOCITY, POSITION, QUATERNION, ROBOT_STATE_SIZE
 
 DURATION = 6.0

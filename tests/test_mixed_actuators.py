@@ -15,14 +15,14 @@ import logging
 
 import numpy as np
 import pytest
-from cheetah3.diagrams.metrics import body_motion, compute_metrics
-from cheetah3.diagrams.runner import build_diagram, run_diagram
-from cheetah3.diagrams.scenario import ScenarioError, parse_scenario
-from cheetah3.models.generate_mit_urdf import Inertial, QuadrupedParameters, urdf_text
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
+from cheetah3.diagrams.metrics import body_motion, compute_metrics
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import ScenarioError, parse_scenario
+from cheetah3.models.generate_mit_urdf import Inertial, QuadrupedParameters, urdf_text
 from cheetah3.robot.actuator_model import (
     HYDRAULIC_FULL_TORQUE_SPEED_FRACTION,
     ActuatorConfig,

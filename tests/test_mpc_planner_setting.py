@@ -6,12 +6,12 @@ simulated hand-over latency is for the MPC in the loop, and with a planner
 process it is a one-line error."""
 
 import pytest
-from cheetah3.diagrams.metrics import compute_metrics
-from cheetah3.diagrams.runner import build_diagram, run_diagram
-from cheetah3.diagrams.scenario import ScenarioError, parse_scenario
 
 from cheetah3.controller.asynchronous_mpc import AsynchronousMpc
 from cheetah3.controller.convex_mpc import ConvexMpc
+from cheetah3.diagrams.metrics import compute_metrics
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import ScenarioError, parse_scenario
 
 TROT = """
 duration: {duration}

@@ -9,6 +9,13 @@ import dataclasses
 import mujoco
 import numpy as np
 import pytest
+from pydrake.common.value import Value
+from pydrake.math import RollPitchYaw
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
 from cheetah3.diagrams import SCENARIOS_DIR, mujoco_station
 from cheetah3.diagrams.cli import main
 from cheetah3.diagrams.metrics import body_motion, compute_metrics
@@ -19,13 +26,6 @@ from cheetah3.diagrams.scenario import Payload, ScenarioError, load_scenario, pa
 from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, place_standing, state_permutation
 from cheetah3.diagrams.simulated_station import DrakeStation
 from cheetah3.diagrams.terrain import Debris, Slope, Stairs, Step, Terrain, debris_poses, ground_height
-from pydrake.common.value import Value
-from pydrake.math import RollPitchYaw
-from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 from tests.conftest import advance_with_clone

@@ -4,14 +4,14 @@ still walking with the plans a few MPC steps late."""
 
 import numpy as np
 import pytest
-from cheetah3.diagrams import SCENARIOS_DIR
-from cheetah3.diagrams.runner import build_diagram, run_diagram
-from cheetah3.diagrams.scenario import load_scenario
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 from cheetah3.controller.plan_handover import PlanHandover
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.runner import build_diagram, run_diagram
+from cheetah3.diagrams.scenario import load_scenario
 from cheetah3.signals import MpcPlanVector
 
 pytestmark = pytest.mark.closed_loop

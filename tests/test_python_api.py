@@ -9,6 +9,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+
+from cheetah3.controller_config import ControllerConfig
 from cheetah3.diagrams.api import (
     CommandSegment,
     Scenario,
@@ -21,8 +23,6 @@ from cheetah3.diagrams.api import (
     simulate,
 )
 from cheetah3.diagrams.scenario import load_scenario, parse_scenario
-
-from cheetah3.controller_config import ControllerConfig
 from cheetah3.robot.robot_description import LEG_NAMES
 from cheetah3.signals import MpcPlanVector
 
@@ -125,7 +125,6 @@ def test_a_run_from_python_writes_its_plots(go1_trot, tmp_path):
 
 @pytest.mark.closed_loop
 def test_the_controller_stands_a_drake_plant_of_ones_own():
-    from cheetah3.diagrams.simulated_robot import place_standing, state_permutation
     from pydrake.geometry import HalfSpace
     from pydrake.math import RigidTransform
     from pydrake.multibody.parsing import Parser
@@ -133,6 +132,8 @@ def test_the_controller_stands_a_drake_plant_of_ones_own():
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import LogVectorOutput
+
+    from cheetah3.diagrams.simulated_robot import place_standing, state_permutation
 
     scenario = Scenario.for_robot("cheetah3", state_source="ground_truth", commands=[CommandSegment(gait="stand")])
     description = scenario.robot_description()

@@ -5,14 +5,14 @@ path, and the blueprint's panels."""
 
 import numpy as np
 import pytest
+from rerun.chunk import RrdReader
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.recording import FRAME_RATE, predicted_path, write_recording
 from cheetah3.diagrams.rerun_frames import PANELS, ROOT_LINK, WORLD_FRAME
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario
 from cheetah3.diagrams.terrain import terrain_blocks
-from rerun.chunk import RrdReader
-
 from cheetah3.robot.robot_description import GRAVITY, JOINT_NAMES, LEG_NAMES
 from cheetah3.robot.robot_state import LINEAR_VELOCITY
 from cheetah3.signals import MpcPlanVector

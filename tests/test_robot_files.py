@@ -7,13 +7,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.controller_scaling import RobotScale, scaled_controller_config, scaled_gait
+from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 from cheetah3.gait.gait_table import GAITS
 from cheetah3.robot.actuator_model import delivered_torques
 from cheetah3.robot.canonical_urdf import canonical_urdf

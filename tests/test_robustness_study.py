@@ -6,11 +6,11 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from cheetah3.diagrams.scenario import parse_scenario
 
 from analysis import robustness
 from analysis.robustness import KIND_BY_NAME, LevelSearch, level_verdict, trial_point, wilson_interval
 from analysis.sweep import apply_point, diagram_key
+from cheetah3.diagrams.scenario import parse_scenario
 
 pytestmark = pytest.mark.closed_loop
 

@@ -20,12 +20,12 @@ reply is queued before it (no reply missed, so none lost to a slow host)."""
 
 import numpy as np
 import pytest
+from pydrake.systems.framework import Diagram
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.monte_carlo import monte_carlo_trials, random_trial
 from cheetah3.diagrams.runner import build_diagram, new_context, run_diagram, start_simulator
 from cheetah3.diagrams.scenario import Disturbance, load_scenario
-from pydrake.systems.framework import Diagram
-
 from cheetah3.hardware.safety_supervisor import SupervisorState
 from cheetah3.signals import MpcSolveRecordVector, RobotStateVector
 from tests.conftest import advance_with_clone

@@ -8,12 +8,12 @@ import json
 
 import numpy as np
 import pytest
+from pydrake.solvers import MathematicalProgramResult
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.metrics import compute_metrics
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario, parse_scenario
-from pydrake.solvers import MathematicalProgramResult
-
 from cheetah3.mpc.force_planner import SolveStatus
 
 

@@ -4,9 +4,9 @@ line that names the field, and exit code 2."""
 import logging
 
 import pytest
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
-
 from cheetah3.package_data import scenario_path
 
 SHIPPED = sorted(path.stem for path in SCENARIOS_DIR.glob("*.yaml"))

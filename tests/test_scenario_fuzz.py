@@ -10,10 +10,11 @@ import math
 import numpy as np
 import pytest
 import yaml
-from cheetah3.diagrams import SCENARIOS_DIR
-from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.scenario import ScenarioError, load_scenario, parse_scenario
 
 SHIPPED = {path.stem: yaml.safe_load(path.read_text()) or {} for path in sorted(SCENARIOS_DIR.glob("*.yaml"))}
 NESTED = [[[[[[[[[[[[[[[[[[[[0.0]]]]]]]]]]]]]]]]]]]]

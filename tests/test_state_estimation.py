@@ -3,12 +3,12 @@ alone and in the closed loop."""
 
 import numpy as np
 import pytest
-from cheetah3.diagrams import SCENARIOS_DIR
-from cheetah3.diagrams.runner import build_diagram, run_diagram, start_simulator
-from cheetah3.diagrams.scenario import load_scenario
 
 from cheetah3.controller.leg_controller import initial_leg_state
 from cheetah3.controller.state_estimator import StateEstimator
+from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.runner import build_diagram, run_diagram, start_simulator
+from cheetah3.diagrams.scenario import load_scenario
 from cheetah3.estimation.position_velocity_filter import PositionVelocityFilter, contact_trust, slip_trust
 from cheetah3.robot.robot_state import RobotState
 from cheetah3.world.simulated_sensors import ImuConfig

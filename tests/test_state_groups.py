@@ -6,11 +6,11 @@ edit to the analysis, and the walk works on MuJoCo's plant too."""
 
 import numpy as np
 import pytest
-from cheetah3.diagrams.runner import build_diagram
 from pydrake.systems.framework import LeafSystem
 
 from analysis.gait_orbit import GaitCase, GaitReturnMap, coordinates_from_robot_state, section_coordinates
 from cheetah3.controller.leg_controller import LegController
+from cheetah3.diagrams.runner import build_diagram
 from cheetah3.signals import MpcPlanVector, TickMemoryVector
 from cheetah3.state_groups import DeclaresState, Held, declared_state, undeclared_state
 

@@ -3,12 +3,13 @@ lies on the ground and moves when pushed."""
 
 import numpy as np
 import pytest
-from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, place_debris, place_standing
-from cheetah3.diagrams.terrain import Debris, Rough, Slope, Stairs, Step, Terrain, ground_height, terrain_blocks
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
+
+from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, place_debris, place_standing
+from cheetah3.diagrams.terrain import Debris, Rough, Slope, Stairs, Step, Terrain, ground_height, terrain_blocks
 
 
 def test_stairs_climb_a_landing_and_come_back_down():

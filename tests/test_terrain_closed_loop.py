@@ -4,6 +4,7 @@ touchdowns and the ground plane)."""
 
 import numpy as np
 import pytest
+
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario
