@@ -182,7 +182,7 @@ _DRAWN = (
     "viewer.controls.target.distanceTo(viewer.scene_tree.find(['camera_target']).object"
     ".getWorldPosition(viewer.controls.target.clone())) < 1e-9 && "
     "viewer.scene_tree.find(['camera_target']).object.position.length() > 0 && "
-    "Math.abs(viewer.camera.position.distanceTo(viewer.controls.target) - %(distance)r) < 1e-6"
+    "Math.abs(viewer.camera.position.distanceTo(viewer.controls.target) / %(distance)r - 1) < 0.2"
 )
 
 

@@ -43,7 +43,7 @@ def test_sim_to_sim_on_both_engines_and_its_table(tmp_path, capsys):
     out = tmp_path / "sim_to_sim"
     arguments = ["--out", str(out), "--engines", "drake", "mujoco", "--seconds", "2.5"]
     sim_to_sim.main([*arguments, "--scenarios", "low_friction", "kick"])
-    results = json.loads(out.with_suffix(".json").read_text())
+    results = json.loads(out.with_suffix(".json").read_text())["runs"]
     assert [(row["scenario"], row["physics"]) for row in results] == [
         ("low_friction", "drake"),
         ("low_friction", "mujoco"),

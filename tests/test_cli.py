@@ -238,10 +238,11 @@ def test_ctrl_c_writes_what_the_run_has_and_exits_130(tmp_path):
     assert process.poll() is None, "".join(errors)[-2000:]
     process.send_signal(signal.SIGINT)
     try:
-        stdout, _ = process.communicate(timeout=120)
+        stdout, rest = process.communicate(timeout=120)  # what the reader thread had not read yet
     finally:
         process.kill()
     reader.join(timeout=5)
+    errors.append(rest or "")
     assert process.returncode == 130, "".join(errors)[-2000:]
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["interrupted"] is True

@@ -247,6 +247,7 @@ def test_meshcat_on_the_command_line_serves_the_replay_until_ctrl_c(tmp_path):
 
 
 @pytest.mark.closed_loop
+@pytest.mark.realtime  # a browser drawing the page: alone, not beside other tests
 def test_the_screenshot_script_shows_the_robot_in_view(tmp_path):
     """analysis/meshcat_screenshot.py on a 1 s trot: the replay page written
     and holding the robot; where Chromium is installed, a screenshot in
