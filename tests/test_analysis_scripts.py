@@ -62,7 +62,8 @@ def test_sim_to_sim_on_both_engines_and_its_table(tmp_path, capsys):
     # the table rewritten from the results alone
     out.with_suffix(".md").unlink()
     sim_to_sim.main(["--out", str(out), "--table-only"])
-    table = out.with_suffix(".md").read_text().splitlines()
+    stamp, *table = out.with_suffix(".md").read_text().splitlines()
+    assert stamp.startswith("<!-- measured: commit ")  # the commit and date it was measured on
     assert len(table) == 6 and table[3].startswith("| low_friction (2.5 s) | mujoco | trot vx +1.0")
     assert table[5].startswith("| kick (2.5 s) | mujoco | ended before the kick |") and table[5].endswith("| no |")
 
