@@ -160,8 +160,10 @@ class LegController(DeclaresState, LeafSystem):
 
     def _update(self, context, discrete_state):
         robot_state = self._robot_state.Eval(context)
-        # the core checks that the state and the plan are finite (a numpy
-        # check costs more than the law inside the loop)
+        # the core checks that the state, the plan and the law's torques are
+        # finite (a numpy check costs more than the law inside the loop); a
+        # finite state can lie beyond the law's arithmetic (joint speeds of
+        # 1e160 rad/s, as a stride map's chord step proposed: torques NaN)
         finite = self._tick.update(
             context.get_time(),
             robot_state,
@@ -174,10 +176,8 @@ class LegController(DeclaresState, LeafSystem):
             discrete_state.get_mutable_value(self._foot_forces),
             discrete_state.get_mutable_value(self._memory),
         )
-        torques = discrete_state.get_mutable_value(self._torques)
-        # a finite state can lie beyond the law's arithmetic (joint speeds
-        # of 1e160 rad/s, as a stride map's chord step proposed: torques NaN)
-        if not (finite and np.isfinite(torques).all()):
+        if not finite:
+            torques = discrete_state.get_mutable_value(self._torques)
             # a non-finite estimate, plan or law's torque never reaches the
             # motors: damp the joints on the speeds that are known, and count
             # the tick

@@ -219,22 +219,24 @@ void BindLegController(nb::module_& m) {
             LegStateVector leg_values;
             LegRows target_values = targets;
             LegRows force_values;
-            Writable<JointVector>(torques, "torques") =
-                self.Update(t, robot, Read<GaitTimingVector>(gait, "gait"), plan.data(),
-                            Read<JointVector>(measured_torques, "measured_torques"), state, leg_values, target_values,
-                            force_values);
+            auto torque_values = Writable<JointVector>(torques, "torques");
+            torque_values = self.Update(t, robot, Read<GaitTimingVector>(gait, "gait"), plan.data(),
+                                        Read<JointVector>(measured_torques, "measured_torques"), state, leg_values,
+                                        target_values, force_values);
             memory_values = state;
             legs_values = leg_values;
             targets = target_values;
             forces = force_values;
-            return true;
+            // a finite state can lie beyond the law's arithmetic (joint speeds of 1e160 rad/s: NaN torques)
+            return torque_values.allFinite();
           },
           nb::arg("t"), nb::arg("robot_state"), nb::arg("gait"), nb::arg("plan"), nb::arg("measured_torques"),
           nb::arg("torques").noconvert(), nb::arg("legs").noconvert(), nb::arg("swing_targets").noconvert(),
           nb::arg("planned_forces").noconvert(), nb::arg("memory").noconvert(),
           "One tick; writes the torques (12), the legs' state (LegStateVector), the swing targets (12) and the "
           "plan's forces of the current step (12) in place, and updates the memory (TickMemoryVector). False, with "
-          "nothing written, when the robot state or the plan is not finite.");
+          "nothing written, when the robot state or the plan is not finite; False too when the law's torques are not "
+          "(a finite state beyond its arithmetic), which the caller replaces.");
 }
 
 void BindContactDetection(nb::module_& m) {
