@@ -300,8 +300,10 @@ def run_diagram(
     scenario, station = run.scenario, run.station
     clock = make_clock(station, scenario, run.real_time)
     simulator = Simulator(run.diagram, new_context(run) if context is None else context)
-    clock.prepare(simulator)
     simulator.Initialize()
+    # after the initialisation, which may wait (a planner process's first
+    # plan): a hardware loop's first deadlines then lie ahead, not behind it
+    clock.prepare(simulator)
     context = simulator.get_mutable_context()
     truth_port = run.state_logger.get_input_port()
     gc.collect()
