@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -232,8 +233,13 @@ def test_ctrl_c_writes_what_the_run_has_and_exits_130(tmp_path):
     reader = threading.Thread(target=lambda: errors.extend(iter(lambda: process.stderr.read(1), "")), daemon=True)
     reader.start()
     deadline = time.monotonic() + 120
+
+    def simulated() -> float:  # the progress bar's latest simulated time (it skips updates it has no time for)
+        shown = re.findall(r"([\d.]+)/60\.00 s", "".join(errors))
+        return float(shown[-1]) if shown else 0.0
+
     # interrupt once the run is half a simulated second in
-    while "0.50/60.00 s" not in "".join(errors) and process.poll() is None and time.monotonic() < deadline:
+    while simulated() < 0.5 and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.1)
     assert process.poll() is None, "".join(errors)[-2000:]
     process.send_signal(signal.SIGINT)
