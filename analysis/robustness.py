@@ -32,7 +32,17 @@ top of the ladder). The trials are kept in `trials.csv`, so an interrupted
 study resumes where it stopped, and a later one with more levels reuses
 every trial run before.
 
+It writes OUT/trials.csv, OUT/robustness.png and OUT/robustness.md (the
+table, stamped with the commit and date it was measured on, which
+`analysis/docs_tables.py` renders into docs/studies/robustness.md once
+copied to analysis/results/).
+
   .venv/bin/python analysis/robustness.py [--out out/robustness] [--workers 2] [--scheduler ADDRESS]
+      [--kinds KIND ...] [--rounds N] [--batch N]
+
+`--kinds`, `--rounds` and `--batch` make a partial study (some kinds, at most
+N rounds, N trials a round): a smoke run, whose table says which levels are
+still open.
 """
 
 import argparse
@@ -48,6 +58,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from analysis import results_file  # noqa: E402
 from analysis.sweep import SweepRunner, open_client  # noqa: E402
 
 BASE = """
@@ -227,15 +238,18 @@ def searches(table: pd.DataFrame) -> list[LevelSearch]:
     return result
 
 
-def next_round(table: pd.DataFrame) -> list[dict]:
-    """The trials of the next round: one batch at each unsettled kind's level."""
+def next_round(table: pd.DataFrame, kinds: tuple[str, ...] | None = None, batch: int = BATCH) -> list[dict]:
+    """The trials of the next round: `batch` trials at each unsettled kind's
+    level (of `kinds`, by name; None: every kind)."""
     points = []
     for search in searches(table):
+        if kinds is not None and search.kind.name not in kinds:
+            continue
         index = search.level_to_try()
         if index is not None:
             done = search.outcomes.get(index, (0, 0))[1]
             level = search.kind.levels[index]
-            points += [trial_point(search.kind, level, trial) for trial in range(done, done + BATCH)]
+            points += [trial_point(search.kind, level, trial) for trial in range(done, done + batch)]
     return points
 
 
@@ -260,8 +274,15 @@ def summary_rows(table: pd.DataFrame) -> list[dict]:
     return rows
 
 
-def print_table(rows: list[dict]) -> None:
-    print(f"\n{'kind':>15} {'largest level held':>19} {'its trials':>11} {'95 % low':>9} {'next level':>11}")
+def summary_table(rows: list[dict]) -> str:
+    """The Markdown table of the study: per kind, the largest level held, its
+    trials and 95 % lower bound, the first level that failed, and every
+    level tried."""
+    lines = [
+        "| kind | largest level held | its successes / trials | 95 % lower bound "
+        "| first level failed (successes / trials) | levels tried (successes / trials) |",
+        "|---|---|---|---|---|---|",
+    ]
     for row in rows:
         held = row["largest_passing"]
         tried = {level: (successes, trials, low) for level, successes, trials, low, _ in row["tried"]}
@@ -269,13 +290,21 @@ def print_table(rows: list[dict]) -> None:
         failing = row["first_failing"]
         failing_text = "-" if failing is None else f"{failing:g} ({tried[failing][0]}/{tried[failing][1]})"
         held_text = "none" if held is None else f"{held:g}"
-        print(f"{row['kind'].name:>15} {held_text:>19} {successes:5d}/{trials:<5d} {low:9.3f} {failing_text:>11}")
+        if not row["settled"]:
+            held_text += " (search open)"
+        lines.append(
+            f"| `{row['kind'].name}` ({row['kind'].label}) | {held_text} | {successes}/{trials} | {low:.3f} "
+            f"| {failing_text} | {', '.join(f'{level:g}: {s}/{n}' for level, s, n, _, _ in row['tried'])} |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 def plot(rows: list[dict], path: Path) -> None:
     figure, axes = plt.subplots(2, 3, figsize=(15, 7.5))
     for axis, row in zip(axes.flat, rows):
-        levels, rates, low, high = zip(*[(lv, s / n, lo, hi) for lv, s, n, lo, hi in row["tried"]]) or ([],) * 4
+        if not row["tried"]:
+            continue
+        levels, rates, low, high = zip(*[(lv, s / n, lo, hi) for lv, s, n, lo, hi in row["tried"]])
         errors = [[r - lo_ for r, lo_ in zip(rates, low)], [hi_ - r for r, hi_ in zip(rates, high)]]
         axis.errorbar(levels, rates, yerr=errors, fmt="o", capsize=4)
         for level, s, n, *_ in row["tried"]:
@@ -299,12 +328,16 @@ def plot(rows: list[dict], path: Path) -> None:
     plt.close(figure)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out/robustness")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--scheduler")
-    args = parser.parse_args()
+    parser.add_argument("--kinds", nargs="+", choices=list(KIND_BY_NAME), help="only these kinds (default: all)")
+    parser.add_argument("--rounds", type=int, help="at most this many rounds (default: until settled)")
+    parser.add_argument("--batch", type=int, default=BATCH, help=f"trials a level gets per round (default {BATCH})")
+    args = parser.parse_args(argv)
+    kinds = None if args.kinds is None else tuple(args.kinds)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     base = out / "base.yaml"
@@ -313,7 +346,9 @@ def main() -> None:
     client, cluster = open_client(args.scheduler, args.workers)
     try:
         round_number = 0
-        while points := next_round(SweepRunner(base, [], results).finished()):
+        while (args.rounds is None or round_number < args.rounds) and (
+            points := next_round(SweepRunner(base, [], results).finished(), kinds, args.batch)
+        ):
             round_number += 1
             print(f"round {round_number}: {len(points)} trials")
             table = SweepRunner(base, points, results).run(client=client, by_diagram=True)
@@ -326,9 +361,13 @@ def main() -> None:
         if cluster is not None:
             cluster.close()
     rows = summary_rows(SweepRunner(base, [], results).finished())
-    print_table(rows)
+    if kinds is not None:
+        rows = [row for row in rows if row["kind"].name in kinds]
+    table = summary_table(rows)
+    print("\n" + table)
+    results_file.write_text(out / "robustness.md", table)
     plot(rows, out / "robustness.png")
-    print(f"\nwrote {results} and {out / 'robustness.png'}")
+    print(f"wrote {results}, {out / 'robustness.md'} and {out / 'robustness.png'}")
 
 
 if __name__ == "__main__":
