@@ -50,6 +50,7 @@ from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.planner_process import PlannerProcess
 from cheetah3.mpc.snapshot_planner import SnapshotPlanner
 from cheetah3.robot.actuator_model import ActuatorConfig
+from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import RobotDescription
 
 
@@ -65,6 +66,7 @@ class LocomotionController:
     leg_controller: LegController
     body: LumpedBody
     horizon: int  # the plan's steps: the longest of the MPC's and the gaits' horizons
+    kinematics: LegKinematics  # the legs' one evaluator, shared by its systems (and a state estimator's)
 
     def close(self) -> None:
         if isinstance(self.mpc, AsynchronousMpc):
@@ -77,6 +79,7 @@ def make_locomotion_controller(
     operator: OperatorInput,
     actuators: ActuatorConfig | None = None,
     planner_priority: int = 0,
+    kinematics: LegKinematics | None = None,
 ) -> LocomotionController:
     """Wires operator -> reference -> gait clock -> footsteps -> MPC -> legs;
     `actuators` are the motors the MPC keeps its forces within (default: the
@@ -86,7 +89,9 @@ def make_locomotion_controller(
     beside the loop, started here and ended by the controller's close(), on
     SCHED_FIFO at `planner_priority` if not 0; it makes the reference and
     footholds itself, so the diagram has no ReferenceTrajectory or
-    FootstepPlanner then)."""
+    FootstepPlanner then). The leg controller and the MPC share one
+    LegKinematics (`kinematics`, made from the description if None), which
+    the returned controller hands on (a state estimator's)."""
     validate(config, "controller")
     period = config.leg_control_period
     if config.mpc.dt is None:
@@ -94,6 +99,7 @@ def make_locomotion_controller(
             if not is_multiple(gait.mpc_dt, period):
                 raise ValueError(f"gait {gait.name}: its MPC step {gait.mpc_dt} s is not a multiple of {period} s")
     body = LumpedBody.from_model(description, config.mpc)
+    kinematics = LegKinematics(description) if kinematics is None else kinematics
     # the plans hold the longest horizon of the MPC's and the gaits' own; a
     # gait without one plans over the MPC's (and every gait does where the
     # MPC's step is fixed, mpc.dt)
@@ -123,12 +129,12 @@ def make_locomotion_controller(
     )
     if in_loop:
         footsteps = builder.AddNamedSystem("footstep_planner", FootstepPlanner(description, config.swing))
-        mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators))
+        mpc = builder.AddNamedSystem("mpc", ConvexMpc(description, body, config.mpc, period, actuators, kinematics))
     else:  # the planner process makes the reference and footholds of each snapshot itself
         arguments = (description, body, config, actuators)
         planner = PlannerProcess(SnapshotPlanner, arguments, config.mpc.horizon, realtime_priority=planner_priority)
         mpc = builder.AddNamedSystem("mpc", AsynchronousMpc(planner, config.mpc, period))
-    legs = builder.AddNamedSystem("leg_controller", LegController(description, config))
+    legs = builder.AddNamedSystem("leg_controller", LegController(description, config, kinematics))
     connect = builder.Connect
     if in_loop:
         connect(operator.GetOutputPort("command"), reference.GetInputPort("command"))
@@ -175,4 +181,4 @@ def make_locomotion_controller(
             builder.ExportOutput(mpc.GetOutputPort(name), name)
     diagram = builder.Build()
     diagram.set_name("locomotion_controller")
-    return LocomotionController(diagram, operator, clock, mpc, legs, body, horizon)
+    return LocomotionController(diagram, operator, clock, mpc, legs, body, horizon, kinematics)

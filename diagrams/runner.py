@@ -185,7 +185,12 @@ def build_diagram(
     else:
         estimator = builder.AddNamedSystem(
             "state_estimator",
-            StateEstimator(description, scenario.controller.leg_control_period, scenario.controller.estimator),
+            StateEstimator(
+                description,
+                scenario.controller.leg_control_period,
+                scenario.controller.estimator,
+                controller.kinematics,
+            ),
         )
         builder.Connect(robot.GetOutputPort("imu"), estimator.GetInputPort("imu"))
         builder.Connect(robot.GetOutputPort("joint_encoders"), estimator.GetInputPort("joint_encoders"))

@@ -16,6 +16,7 @@ from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.plan_update import ForcePlanUpdate, horizon_foot_positions
 from cheetah3.mpc.single_rigid_body import STATE_SIZE
 from cheetah3.robot.actuator_model import ActuatorConfig
+from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.signals import MpcRequestVector, MpcSolveRecordVector
 
@@ -75,6 +76,8 @@ class ConvexMpc(MpcCadence):
     plan, the time of the last regular plan); the solve record. The last plan
     is also the next solve's warm start, and the one kept when a solve has
     nothing finite to plan on; nothing changes outside the context.
+    `kinematics`: the legs' evaluator, which the controller diagram shares
+    with the leg controller (None: one of its own).
     """
 
     def __init__(
@@ -84,13 +87,14 @@ class ConvexMpc(MpcCadence):
         config: MpcConfig,
         check_period: float,
         actuators: ActuatorConfig | None = None,
+        kinematics: LegKinematics | None = None,
     ):
         super().__init__(config, check_period)
         k = config.horizon
         self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
         self._heading = self.DeclareVectorInputPort("heading", 1)
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
-        self._update = ForcePlanUpdate(description, body, config, actuators)
+        self._update = ForcePlanUpdate(description, body, config, actuators, kinematics)
 
     @property
     def planner(self) -> CondensedForcePlanner:

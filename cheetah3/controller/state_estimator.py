@@ -20,6 +20,8 @@ Output ports:
     estimate of the last update (the robot at rest at the origin before the
     first).
 State: the filter's (EstimatorStateVector), the rejections counted in it.
+The legs' kinematics (`kinematics`) may be the controller's own
+(diagrams.controller's LocomotionController.kinematics), shared.
 """
 
 from pydrake.systems.framework import LeafSystem
@@ -39,10 +41,17 @@ ESTIMATOR_STATE_HELD = {"estimate": Held("robot_state", copy_of="estimate"), "fi
 
 
 class StateEstimator(DeclaresState, LeafSystem):
-    def __init__(self, description: RobotDescription, period: float, noise: FilterNoise | None = None):
+    def __init__(
+        self,
+        description: RobotDescription,
+        period: float,
+        noise: FilterNoise | None = None,
+        kinematics: LegKinematics | None = None,
+    ):
         super().__init__()
+        kinematics = LegKinematics(description) if kinematics is None else kinematics
         self._estimator = _core.StateEstimator(
-            LegKinematics(description).core,
+            kinematics.core,
             description.foot_radius,
             period,
             core_struct(noise or FilterNoise()),

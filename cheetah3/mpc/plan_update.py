@@ -76,12 +76,13 @@ class ForcePlanUpdate:
         body: LumpedBody,
         config: MpcConfig,
         actuators: ActuatorConfig | None = None,
+        kinematics: LegKinematics | None = None,
     ):
         self._config = config
         self._body = body
         self._effort_limits = description.effort_limits
         self._actuators = ActuatorConfig() if actuators is None else actuators
-        self._kinematics = LegKinematics(description)
+        self._kinematics = LegKinematics(description) if kinematics is None else kinematics
         self.planner = CondensedForcePlanner(config, body.mass, body.inertia, body.gravity)
 
     @property
