@@ -140,7 +140,7 @@ def make_locomotion_controller(
         connect(operator.GetOutputPort("command"), reference.GetInputPort("command"))
         connect(operator.GetOutputPort("command"), footsteps.GetInputPort("command"))
         connect(clock.GetOutputPort("gait_timing"), footsteps.GetInputPort("gait_timing"))
-        connect(clock.GetOutputPort("mpc_dt"), reference.GetInputPort("mpc_dt"))
+        connect(clock.GetOutputPort("gait_timing"), reference.GetInputPort("gait_timing"))
         connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))
         connect(reference.GetOutputPort("heading"), mpc.GetInputPort("heading"))
         connect(mpc.GetOutputPort("plan"), reference.GetInputPort("plan"))

@@ -85,7 +85,6 @@ def test_gait_clock_outputs():
     )
     context = clock.CreateDefaultContext()
     clock.GetInputPort("gait_index").FixValue(context, 0)
-    assert clock.GetOutputPort("mpc_dt").Eval(context)[0] == pytest.approx(0.033)
     context.SetTime(0.2)
     timing = GaitTimingVector(clock.GetOutputPort("gait_timing").Eval(context))
     assert timing.period() == 0.33 and timing.cycle_start() == 0.0 and timing.mpc_step() == pytest.approx(0.033)
@@ -105,7 +104,7 @@ def test_gait_clock_outputs():
 def test_gait_clock_switches_at_the_end_of_a_cycle():
     trot, bound = gait_by_name("trot"), gait_by_name("bound")
     clock = GaitClock([trot, bound], 10, 0.033, default_swing_height=0.1, period=0.001)
-    assert clock.GetOutputPort("mpc_dt").Eval(clock.CreateDefaultContext())[0] == 0.033
+    assert GaitTimingVector(clock.GetOutputPort("gait_timing").Eval(clock.CreateDefaultContext())).mpc_step() == 0.033
     simulator = Simulator(clock)
     context = simulator.get_mutable_context()
     clock.GetInputPort("gait_index").FixValue(context, 0)
@@ -127,7 +126,7 @@ def test_gait_clock_switches_at_the_end_of_a_cycle():
 def test_reference_trajectory_system(lumped_body, description):
     system = ReferenceTrajectory(lumped_body, horizon=10)
     context = system.CreateDefaultContext()
-    system.GetInputPort("mpc_dt").FixValue(context, [0.033])
+    system.GetInputPort("gait_timing").FixValue(context, GaitTimingVector.of(mpc_step=0.033).value())
     system.GetInputPort("robot_state").FixValue(context, standing_state(description))
     system.GetInputPort("command").FixValue(context, [1.0, 0.0, 0.5, 0.45])
     system.GetInputPort("leg_state").FixValue(context, legs_on_ground_plane([0.0, 0.0, 0.0]))
@@ -148,7 +147,7 @@ def test_the_reference_heading_continues_the_plan_in_use_within_its_bound(lumped
     max_heading_error (0.2 rad) from it; without a plan, the measured yaw."""
     system = ReferenceTrajectory(lumped_body, horizon=10, max_heading_error=0.2)
     context = system.CreateDefaultContext()
-    system.GetInputPort("mpc_dt").FixValue(context, [0.033])
+    system.GetInputPort("gait_timing").FixValue(context, GaitTimingVector.of(mpc_step=0.033).value())
     system.GetInputPort("robot_state").FixValue(context, standing_state(description))  # yaw 0
     system.GetInputPort("command").FixValue(context, [1.0, 0.0, 0.5, 0.45])
     system.GetInputPort("leg_state").FixValue(context, legs_on_ground_plane([0.0, 0.0, 0.0]))
@@ -207,7 +206,7 @@ def _fixed_mpc(description, lumped_body, solver="osqp"):
     state = standing_state(description)
     reference = ReferenceTrajectory(lumped_body, config.horizon)
     reference_context = reference.CreateDefaultContext()
-    reference.GetInputPort("mpc_dt").FixValue(reference_context, [0.033])
+    reference.GetInputPort("gait_timing").FixValue(reference_context, GaitTimingVector.of(mpc_step=0.033).value())
     reference.GetInputPort("robot_state").FixValue(reference_context, state)
     reference.GetInputPort("command").FixValue(reference_context, [0.0, 0.0, 0.0, 0.45])
     reference.GetInputPort("leg_state").FixValue(reference_context, initial_leg_state())

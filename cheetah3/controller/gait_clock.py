@@ -55,8 +55,6 @@ class GaitClock(DeclaresState, LeafSystem):
       contact_schedule (4 k): contact of each leg at each of the k MPC steps
         starting now (each sampled at its middle), step-major.
       active_gait (abstract ActiveGait): the gait being executed.
-      mpc_dt (1): the MPC step for the active gait (s): `fixed_mpc_dt` when
-        given, else the gait's period / segments.
     State (abstract): the ActiveGait. It changes only at a cycle's end,
     which the clock checks on the grid of `boundary_grid` (so its outputs
     that depend on the state alone are computed only then).
@@ -103,12 +101,6 @@ class GaitClock(DeclaresState, LeafSystem):
             "contact_schedule", NUM_LEGS * horizon, self._calc_contact_schedule, prerequisites_of_calc=prerequisites
         )
         self.DeclareStateOutputPort("active_gait", self._active_index)
-        self.DeclareVectorOutputPort(
-            "mpc_dt",
-            1,
-            lambda context, output: output.SetAtIndex(0, self._mpc_dt(self._active(context).index)),
-            prerequisites_of_calc=state_ticket,
-        )
 
     def _timing_template(
         self, gait: GaitTable, swing_height: float, horizontal_fraction: float, mpc_steps: int

@@ -10,14 +10,15 @@ from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.reference_trajectory import held_heading, reference_trajectory
 from cheetah3.mpc.single_rigid_body import STATE_SIZE
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
-from cheetah3.signals import LegStateVector, MpcPlanVector, OperatorCommandVector
+from cheetah3.signals import GaitTimingVector, LegStateVector, MpcPlanVector, OperatorCommandVector
 
 
 class ReferenceTrajectory(LeafSystem):
     """Input ports:
       robot_state (RobotStateVector).
       command (OperatorCommandVector).
-      mpc_dt (1): the MPC step (s), from GaitClock.
+      gait_timing (GaitTimingVector, from GaitClock): its mpc_step, the
+        MPC's step (s).
       leg_state (LegStateVector, from LegController): its ground plane z =
         a + b x + c y (contact detection's); the commanded body height is
         above it, under the body, and the body pitches with half its slope
@@ -42,7 +43,7 @@ class ReferenceTrajectory(LeafSystem):
         self._max_heading_error = float(max_heading_error)
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._command = self.DeclareVectorInputPort("command", OperatorCommandVector.size())
-        self._mpc_dt = self.DeclareVectorInputPort("mpc_dt", 1)
+        self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())
         self._leg_state = self.DeclareVectorInputPort("leg_state", LegStateVector.size())
         self._plan = self.DeclareVectorInputPort("plan", MpcPlanVector.size(horizon))
         self._plan_time = MpcPlanVector.slice("time", horizon).start
@@ -52,7 +53,7 @@ class ReferenceTrajectory(LeafSystem):
             *(port.ticket() for port in (self._robot_state, self._command, self._plan)),
         }
         self.DeclareVectorOutputPort("heading", 1, self._calc_heading, prerequisites_of_calc=heading_inputs)
-        inputs = (self._robot_state, self._command, self._mpc_dt, self._leg_state, self._plan)
+        inputs = (self._robot_state, self._command, self._gait_timing, self._leg_state, self._plan)
         self.DeclareVectorOutputPort(
             "reference",
             STATE_SIZE * horizon,
@@ -85,7 +86,7 @@ class ReferenceTrajectory(LeafSystem):
         reference = reference_trajectory(
             self._body.state(robot),
             command,
-            float(self._mpc_dt.Eval(context)[0]),
+            float(GaitTimingVector(self._gait_timing.Eval(context)).mpc_step()),
             self._horizon,
             ground_height=float(plane_height(plane, *robot.position[:2])),
             com_height_offset=float((robot.rotation @ self._body.center_of_mass)[2]),

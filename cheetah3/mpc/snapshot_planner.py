@@ -52,14 +52,15 @@ class SnapshotPlanner:
             horizon=self.horizon, time=snapshot.previous_time(), heading=snapshot.previous_heading()
         )
         for system, context, inputs in (
-            (self._reference, self._reference_context, {"mpc_dt": [snapshot.step()], "plan": in_use.value()}),
-            (self._footsteps, self._footsteps_context, {"gait_timing": snapshot.gait_timing()}),
+            (self._reference, self._reference_context, {"plan": in_use.value()}),
+            (self._footsteps, self._footsteps_context, {}),
         ):
             context.SetTime(snapshot.time())
             inputs |= {
                 "robot_state": snapshot.robot_state(),
                 "command": snapshot.command(),
                 "leg_state": snapshot.leg_state(),
+                "gait_timing": snapshot.gait_timing(),
             }
             for name, value in inputs.items():
                 system.GetInputPort(name).FixValue(context, value)
