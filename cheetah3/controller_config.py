@@ -22,68 +22,41 @@ TABLE_ONE_STATE_WEIGHTS = (1.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.0, 0.0, 1.0, 1.0, 1.
 
 @dataclasses.dataclass
 class MpcConfig:
-    """Convex MPC settings (Sec. IV, Table I).
+    """Convex MPC settings (Sec. IV, Table I); why each default is what it is,
+    with the runs that chose it: docs/controller.md, "Why these weights".
 
-    horizon: k, prediction steps. dt: prediction step and update period (s);
-    None takes each gait's own step (its period / segments: 33 ms for the
-    trot), a number forces one step for every gait (rate studies).
-    solver: "osqp" or "clarabel". state_weights: the 12 diagonal entries of Q
-    for (roll, pitch, yaw, x, y, z, omega_x, omega_y, omega_z, vx, vy, vz).
-    They are Table I's (TABLE_ONE_STATE_WEIGHTS) but for roll, 5 instead of
-    1, and for the roll rate omega_x, 0.05 instead of 0. Roll 5: with Table
-    I's, a 60 N s sideways kick rolled the trotting robot 18 deg, with these
-    7.5 deg (pitch 8 deg either way), and the bound still spins at 180 deg/s
-    (a roll-rate weight of 0.2 also cut the kick's roll, but slowed that spin
-    to 148 deg/s). Roll alone cost stability: standing lost it from a 43 ms
-    MPC step instead of 67 ms (analysis/stability.py), and the pronk, whose
-    step is 50 ms, swayed in roll by 15 deg rms, 39-41 deg at its peaks,
-    leaving each stance rolling at 80-110 deg/s. A roll-rate weight of 0.02
-    (which moved that boundary to 65 ms) held the pronk in place within 4
-    deg (1.3 deg rms), but not moving on the estimator: at 0.5 m/s the
-    sensors' noise grew a hop-to-hop roll oscillation to 57 deg by 11 s and
-    a fall at 20.6 s of 30. With 0.05 the moving pronk stays within 8.3 deg
-    over 30 s (0.1 and 0.2 hold it too; 0.5 leaves a 13 deg lean). On the
-    swing of before (cubic, 30 rad/s gains) 0.02 felled 2 of 4 stairs
-    layouts; on this one the stairs pass in 4 of 4.
+    horizon: k, prediction steps.
+    dt: prediction step and update period (s); None takes each gait's own
+      step (its period / segments: 33 ms for the trot), a number forces one
+      step for every gait (rate studies).
+    solver: "osqp" or "clarabel".
+    state_weights: the 12 diagonal entries of Q for (roll, pitch, yaw, x, y,
+      z, omega_x, omega_y, omega_z, vx, vy, vz): Table I's
+      (TABLE_ONE_STATE_WEIGHTS) but roll 5 and omega_x 0.05.
     force_weight: alpha of K = alpha I. mu, f_min, f_max: eq. 22-24.
-    mass (kg) and inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
-    them from the model at the standing pose, the inertia as lumped_inertia
-    says: "composite", the composite rigid body (the legs turning with the
-    body as if welded to it), or "planted", the inertia a moment on the body
-    meets with the four feet at rest on the ground (the legs follow through
-    their joints, rotors included; cheetah3.robot.robot_description.
-    planted_rigid_body). Where the legs carry much of the mass low, the
-    composite body overstates the roll inertia (the Go1's 2.4 times): the
-    law then asks for 2.4 times the roll moment a correction needs, each MPC
-    step overshoots the last, and standing sways in roll at half the MPC
-    rate whatever the step (analysis/stability.py). The Cheetah 3's is 1.4
-    times, which its standing holds to a 92 ms step.
+    mass (kg), inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
+      them from the model at the standing pose, the inertia as
+      lumped_inertia says: "composite" (the legs as if welded to the body)
+      or "planted" (the inertia a moment on the body meets with the four
+      feet at rest on the ground; cheetah3.robot.robot_description.
+      planted_rigid_body).
     torque_limits: also bound each stance foot's force so that eq. 4 stays
-    within the joint torques its actuators can deliver at their present speed
-    (for the feet in stance from now on, with their present Jacobians; a
-    fraction torque_margin of the limit), so that the plan is one the legs
-    can carry out. Off by default: it keeps a 2.5 m/s bound on its feet but
-    slows it to 1.5 m/s, and lifts the gallop's top speed only from 2.1 to
-    2.2 m/s (the swing legs, not the stance legs, reach their speed limit);
-    both measured on the plant's earlier "lagged" contact, on which the
-    gallop slid at 2 m/s.
+      within what its actuators deliver at their present speed (a fraction
+      torque_margin of the limit, with the present Jacobians). Off by default.
     planner: where the MPC plans, one of MPC_PLANNERS, the same in
-    `simulate` and on `hardware`: "in_loop" (ConvexMpc, inside the control
-    tick: a simulation's default, deterministic; the loop waits for each
-    plan) or "process" (AsynchronousMpc: in a process of its own beside the
-    loop, as the paper's Fig. 2 runs it on the robot; its plans arrive when
-    the process delivers them, by the wall clock).
-    latency (s): with the MPC in the loop, how long after its sample instant
-    a plan reaches the leg controller, as on a robot whose MPC computes
-    beside the 1 kHz loop (cheetah3.controller.plan_handover): the planner
-    process's delay, modelled deterministically; 0 uses each plan from the
-    next tick. With planner "process" the delay is the process's own, and a
-    latency is an error. The computer's, not the robot's: it is not scaled
-    to other robots.
+      `simulate` and on `hardware`: "in_loop" (ConvexMpc, inside the
+      control tick; deterministic) or "process" (AsynchronousMpc, in a
+      process of its own beside the loop, as the paper's Fig. 2 runs it;
+      its plans arrive when the process delivers them).
+    latency (s): with the MPC in the loop, how long after its sample
+      instant a plan reaches the leg controller
+      (cheetah3.controller.plan_handover), a planner beside the loop
+      modelled deterministically; 0 uses each plan from the next tick; with
+      planner "process" a latency is an error. Not scaled to other robots.
     max_heading_error (rad): how far the reference's heading, integrated
-    from the commanded yaw rate across plans, may lead or trail the measured
-    yaw (cheetah3.mpc.reference_trajectory.held_heading); 0 restarts it at
-    the measured yaw every plan, as MIT's code does.
+      from the commanded yaw rate across plans, may lead or trail the
+      measured yaw (cheetah3.mpc.reference_trajectory.held_heading); 0
+      restarts it at the measured yaw every plan, as MIT's code does.
     """
 
     horizon: int = setting(10, minimum=1)
