@@ -37,13 +37,15 @@ add_custom_command(
   DEPENDS core/generate_signal_layouts.py cheetah3/signals/layouts.py
   COMMENT "Generating the signal layouts")
 # The configuration structs the core holds, defined once in
-# cheetah3/estimation/estimation_config.py, and their bindings.
+# cheetah3/estimation/estimation_config.py and cheetah3/controller_config.py,
+# and their bindings.
 add_custom_command(
   OUTPUT "${GENERATED_INCLUDE}/cheetah3/config_structs.hpp" "${GENERATED_INCLUDE}/cheetah3/config_bindings.hpp"
   COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/core/generate_config_structs.py"
           "${CMAKE_CURRENT_SOURCE_DIR}" "${GENERATED_INCLUDE}/cheetah3/config_structs.hpp"
           "${GENERATED_INCLUDE}/cheetah3/config_bindings.hpp"
-  DEPENDS core/generate_config_structs.py cheetah3/estimation/estimation_config.py cheetah3/config_fields.py
+  DEPENDS core/generate_config_structs.py cheetah3/estimation/estimation_config.py cheetah3/controller_config.py
+          cheetah3/config_fields.py
   COMMENT "Generating the configuration structs")
 add_custom_target(signal_layouts DEPENDS "${GENERATED_INCLUDE}/cheetah3/signal_layouts.hpp"
                                          "${GENERATED_INCLUDE}/cheetah3/config_structs.hpp"
@@ -85,6 +87,8 @@ nanobind_add_module(_core NB_STATIC
   core/bindings/bind_kinematics.cpp
   core/bindings/bind_laws.cpp)
 target_link_libraries(_core PRIVATE cheetah3_laws)
+# the generated bindings (config_bindings.hpp) use the bindings' array helpers
+target_include_directories(_core PRIVATE core/bindings)
 target_compile_options(_core PRIVATE -Wall -Wextra -Werror)
 # The module sits in site-packages/cheetah3 (wheel and editable install
 # alike); Pinocchio's libraries in site-packages/cmeel.prefix/lib.

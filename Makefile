@@ -11,7 +11,8 @@ CORE_SOURCES := CMakeLists.txt $(shell find core -name '*.cpp' -o -name '*.hpp' 
 # the core's signal layouts and configuration structs are generated from
 # their one definition
 LAYOUT_SOURCES := cheetah3/signals/layouts.py core/generate_signal_layouts.py \
-	cheetah3/estimation/estimation_config.py cheetah3/config_fields.py core/generate_config_structs.py
+	cheetah3/estimation/estimation_config.py cheetah3/controller_config.py cheetah3/config_fields.py \
+	core/generate_config_structs.py
 # the build requirements of pyproject.toml (read by the chosen interpreter), installed into .venv so that the
 # editable install builds the core there (and incrementally, in build/)
 BUILD_REQUIREMENTS = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) for r in tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")

@@ -3,7 +3,11 @@ every gait. Loaded from YAML by `diagrams.scenario` with
 `pydrake.common.yaml.yaml_load_typed`; the defaults are the paper's Table I
 where the paper gives a value. Each field declares its unit, dimension and
 range beside it (cheetah3.config_fields.setting), each type its rules
-between fields (`check`); `cheetah3.config_fields.validate` applies both."""
+between fields (`check`); `cheetah3.config_fields.validate` applies both.
+SwingConfig and StanceConfig are also the compiled core's structs of the
+same names (CORE_STRUCTS, written by core/generate_config_structs.py), which
+its leg control law reads: like cheetah3.estimation.estimation_config, this
+module imports nothing but the standard library and configuration modules."""
 
 import dataclasses
 import math
@@ -196,3 +200,8 @@ class ControllerConfig:
             raise ValueError(
                 f"mpc.dt: {self.mpc.dt} s is not a multiple of leg_control_period {self.leg_control_period} s"
             )
+
+
+# the configuration types the compiled core holds as structs of its own (the
+# leg control law's, cheetah3/leg_control.hpp)
+CORE_STRUCTS = (SwingConfig, StanceConfig)

@@ -1,14 +1,16 @@
 """Writes the compiled core's configuration structs and their bindings from
-their one definition, the configuration dataclasses of
-cheetah3/estimation/estimation_config.py (CMakeLists.txt runs it when that
-file changes):
+their one definition, the configuration dataclasses named by CORE_STRUCTS in
+the modules of MODULES (CMakeLists.txt runs it when one of them changes):
 
     python core/generate_config_structs.py REPOSITORY_ROOT STRUCTS_HPP BINDINGS_HPP
 
-For each type of CORE_STRUCTS: a struct of the same name and fields (bool or
-double), its defaults the dataclass's and each field's unit in a comment;
-and `BindConfigStructs(module)`, which binds each struct with a default
-constructor and one read-write attribute per field.
+For each type: a struct of the same name and fields, its defaults the
+dataclass's and each field's unit in a comment; and
+`BindConfigStructs(module)`, which binds each struct with a default
+constructor and one read-write attribute per field. Field types: bool, int,
+float (double), `float | None` (std::optional<double>) and `list[float]`
+with a declared length n (an Eigen vector of n, read and written as a numpy
+array).
 """
 
 import dataclasses
@@ -16,28 +18,49 @@ import importlib
 import sys
 from pathlib import Path
 
-MODULE = "cheetah3.estimation.estimation_config"
-CPP_TYPES = {"bool": "bool", "float": "double"}
+MODULES = ("cheetah3.estimation.estimation_config", "cheetah3.controller_config")
+SCALARS = {"bool": "bool", "int": "int", "float": "double", "float | None": "std::optional<double>"}
 
 
 def _load(root: Path):
     sys.path.insert(0, str(root))
-    module = importlib.import_module(MODULE)
     from cheetah3.config_fields import rules_of
 
-    return module, rules_of
+    types = [config_type for name in MODULES for config_type in importlib.import_module(name).CORE_STRUCTS]
+    return types, rules_of
 
 
-def _cpp_type(field: dataclasses.Field) -> str:
-    name = field.type if isinstance(field.type, str) else field.type.__name__
-    if name not in CPP_TYPES:
-        raise SystemExit(f"generate_config_structs: {field.name}: no C++ type for {name!r} (bool or float)")
-    return CPP_TYPES[name]
+def _type_name(field: dataclasses.Field) -> str:
+    kind = field.type
+    return kind if isinstance(kind, str) else kind.__name__ if isinstance(kind, type) else str(kind)
 
 
-def _literal(value) -> str:
+def _default(field: dataclasses.Field):
+    return field.default_factory() if field.default_factory is not dataclasses.MISSING else field.default
+
+
+def _cpp_type(field: dataclasses.Field, rules_of) -> str:
+    name = _type_name(field)
+    if name in SCALARS:
+        return SCALARS[name]
+    length = rules_of(field).length
+    if name == "list[float]" and length is not None:
+        return f"Eigen::Matrix<double, {length}, 1>"
+    raise SystemExit(
+        f"generate_config_structs: {field.name}: no C++ type for {name!r} "
+        "(bool, int, float, float | None, or list[float] with a length)"
+    )
+
+
+def _literal(value, cpp_type: str) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
+    if value is None:
+        return "std::nullopt"
+    if isinstance(value, list):
+        return f"({cpp_type}() << {', '.join(repr(float(entry)) for entry in value)}).finished()"
+    if cpp_type == "int":
+        return str(int(value))
     return repr(float(value))
 
 
@@ -47,39 +70,69 @@ def _struct(config_type, rules_of) -> list[str]:
     for field in dataclasses.fields(config_type):
         unit = rules_of(field).unit
         comment = f"  // {unit}" if unit else ""
-        lines.append(f"  {_cpp_type(field)} {field.name} = {_literal(field.default)};{comment}")
+        cpp_type = _cpp_type(field, rules_of)
+        lines.append(f"  {cpp_type} {field.name} = {_literal(_default(field), cpp_type)};{comment}")
     lines.append("};")
     return lines
 
 
-def _binding(config_type) -> list[str]:
+def _binding(config_type, rules_of) -> list[str]:
     name = config_type.__name__
     lines = [
         f'  nb::class_<{name}>(m, "{name}", "The core\'s copy of cheetah3\'s {name}.")',
         "      .def(nb::init<>())",
     ]
-    lines += [f'      .def_rw("{field.name}", &{name}::{field.name})' for field in dataclasses.fields(config_type)]
+    for field in dataclasses.fields(config_type):
+        length = rules_of(field).length
+        if _type_name(field) == "float | None":  # None in Python, std::nullopt here
+            lines += [
+                "      .def_prop_rw(",
+                f'          "{field.name}",',
+                f"          [](const {name}& self) {{",
+                f"            return self.{field.name} ? nb::cast(*self.{field.name}) : nb::object(nb::none());",
+                "          },",
+                f"          []({name}& self, nb::handle value) {{",
+                f"            self.{field.name} = value.is_none() ? std::nullopt : "
+                "std::optional<double>(nb::cast<double>(value));",
+                "          },",
+                '          nb::for_setter(nb::arg("value").none()))',
+            ]
+            continue
+        if _type_name(field) != "list[float]":
+            lines.append(f'      .def_rw("{field.name}", &{name}::{field.name})')
+            continue
+        vector = f"Eigen::Matrix<double, {length}, 1>"
+        lines += [
+            "      .def_prop_rw(",
+            f'          "{field.name}", [](const {name}& self) {{ return ToNumpy(self.{field.name}, {{{length}}}); }},',
+            f"          []({name}& self, const InArray& value) {{",
+            f'            self.{field.name} = Read<{vector}>(value, "{field.name}");',
+            "          },",
+            "          nb::for_getter(nb::rv_policy::move))",
+        ]
     lines[-1] += ";"
     return lines
 
 
-HEADER = (
-    "// Generated by core/generate_config_structs.py from cheetah3/estimation/estimation_config.py: edit that file."
-)
+def _header(types) -> str:
+    modules = ", ".join(sorted({f"{config_type.__module__.replace('.', '/')}.py" for config_type in types}))
+    return f"// Generated by core/generate_config_structs.py from {modules}: edit those files."
 
 
 def generate(root: Path) -> tuple[str, str]:
-    module, rules_of = _load(root)
-    structs = [HEADER, "#pragma once", "", "namespace cheetah3 {"]
-    for config_type in module.CORE_STRUCTS:
+    types, rules_of = _load(root)
+    header = _header(types)
+    structs = [header, "#pragma once", "", "#include <Eigen/Core>", "#include <optional>", "", "namespace cheetah3 {"]
+    for config_type in types:
         structs += ["", *_struct(config_type, rules_of)]
     structs += ["", "}  // namespace cheetah3", ""]
     bindings = [
-        HEADER,
+        header,
         "#pragma once",
         "",
         "#include <nanobind/nanobind.h>",
         "",
+        '#include "arrays.hpp"',
         '#include "cheetah3/config_structs.hpp"',
         "",
         "namespace cheetah3::bindings {",
@@ -87,8 +140,8 @@ def generate(root: Path) -> tuple[str, str]:
         "inline void BindConfigStructs(nanobind::module_& m) {",
         "  namespace nb = nanobind;",
     ]
-    for config_type in module.CORE_STRUCTS:
-        bindings += _binding(config_type)
+    for config_type in types:
+        bindings += _binding(config_type, rules_of)
     bindings += ["}", "", "}  // namespace cheetah3::bindings", ""]
     return "\n".join(structs), "\n".join(bindings)
 

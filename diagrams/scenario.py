@@ -2,19 +2,23 @@
 with `pydrake.common.yaml.yaml_load_typed`.
 
 A bad file or value raises ScenarioError with one line that names the file,
-the field and what is wrong."""
+the field and what is wrong. Each field declares its rules beside it
+(cheetah3.config_fields.setting), each type the rules between its fields
+(`check`); `validate_scenario` applies them all, through the nested
+configurations (controller, actuators, terrain, sensors, hardware)."""
 
 import dataclasses
 import functools
 import logging
-import math
 from collections.abc import Sequence
 from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from cheetah3.config_fields import dimensions, is_multiple, validate
+from cheetah3.config_fields import dimensions, is_multiple, setting, validate
+from cheetah3.controller.operator_command import MAX_SPEED as MAX_SPEED  # the commands' limits, read from here too
+from cheetah3.controller.operator_command import MAX_YAW_RATE as MAX_YAW_RATE
 from cheetah3.controller.operator_command import CommandRateLimits, CommandSegment
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.controller_scaling import (
@@ -27,22 +31,16 @@ from cheetah3.controller_scaling import (
 )
 from cheetah3.diagrams.schema_check import SchemaError, check_against_schema
 from cheetah3.diagrams.settings import SettingError, apply_settings
-from cheetah3.diagrams.terrain import Terrain, validate_terrain
+from cheetah3.diagrams.terrain import Terrain
 from cheetah3.gait.gait_table import GAITS, GaitTable
 from cheetah3.hardware.operator_modes import OperatorModeConfig
-from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.actuator_model import ActuatorConfig, robot_actuators
-from cheetah3.robot.robot_description import ModelError, RobotDescription
+from cheetah3.robot.robot_description import LEG_NAMES, ModelError, RobotDescription
 from cheetah3.robot.robot_file import RobotFile, RobotFileError, load_robot_file, resolve_robot
 from cheetah3.world.simulated_sensors import EncoderConfig, ImuConfig
 
 LOGGER = logging.getLogger("cheetah3.scenario")
 STATE_SOURCES = ("ground_truth", "estimator")
-# commands beyond these are beyond what the model can do in any gait (the
-# envelope's fastest: 6 m/s gallop with fast legs; 200 deg/s trot turns)
-MAX_SPEED = 8.0  # m/s
-MAX_YAW_RATE = 6.0  # rad/s
-OPERATOR_MODE_NAMES = tuple(mode.value for mode in OperatorMode)
 # MultibodyPlant discrete contact approximations. "similar" is the default:
 # "lagged" bounds friction by the normal force of the previous step, and the
 # impacts of a gallop's single-foot landings then slide the foot (the
@@ -68,12 +66,17 @@ class Disturbance:
     uniformly within it instead of `time`; with `random_direction` its force
     and torque are reversed in half the runs."""
 
-    time: float = 0.0
-    duration: float = 0.1
-    force: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    torque: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    time_window: list[float] | None = None
+    time: float = setting(0.0, unit="s")
+    duration: float = setting(0.1, unit="s", above=0.0)
+    force: list[float] = setting(default_factory=lambda: [0.0, 0.0, 0.0], unit="N", length=3)
+    torque: list[float] = setting(default_factory=lambda: [0.0, 0.0, 0.0], unit="N m", length=3)
+    time_window: list[float] | None = setting(None, unit="s", length=2, entries=("earliest", "latest"), minimum=0.0)
     random_direction: bool = False
+
+    def check(self) -> None:
+        """The rules between fields (validate() checks each field first)."""
+        if self.time_window is not None and not self.time_window[0] <= self.time_window[1]:
+            raise ValueError(f"time_window: needs earliest <= latest (s), got {self.time_window}")
 
 
 @dataclasses.dataclass
@@ -81,8 +84,8 @@ class Payload:
     """An unmodelled point-like mass (kg) fixed to the body at `position`
     (body frame, m); the controller is not told about it."""
 
-    mass: float = 0.0
-    position: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.1])
+    mass: float = setting(0.0, unit="kg", minimum=0.0)
+    position: list[float] = setting(default_factory=lambda: [0.0, 0.0, 0.1], unit="m", length=3)
 
 
 @dataclasses.dataclass
@@ -93,7 +96,7 @@ class Sensors:
 
     imu: ImuConfig = dataclasses.field(default_factory=ImuConfig)
     encoders: EncoderConfig = dataclasses.field(default_factory=EncoderConfig)
-    seed: int = 1
+    seed: int = setting(1, minimum=0)
 
 
 @dataclasses.dataclass
@@ -122,17 +125,19 @@ class HardwareSettings:
     """
 
     interface: str = "virtual"
-    channels: list[str] = dataclasses.field(default_factory=list)
+    channels: list[str] = setting(default_factory=list, length=(0, 4), entries=LEG_NAMES)
     channel_prefix: str = "leg"
-    ranges: str = "cheetah3"
-    transmissions: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
-    directions: list[float] = dataclasses.field(default_factory=list)
-    offsets: list[float] = dataclasses.field(default_factory=list)
-    reply_budget: float = 0.0006
+    ranges: str = setting("cheetah3", choices=("cheetah3", "mini_cheetah"), noun="ranges")
+    transmissions: list[float] = setting(
+        default_factory=lambda: [1.0, 1.0, 1.0], length=3, entries=("abad", "hip", "knee"), above=0.0
+    )
+    directions: list[float] = setting(default_factory=list, length=(0, 12), choices=(1.0, -1.0))
+    offsets: list[float] = setting(default_factory=list, unit="rad", length=(0, 12))
+    reply_budget: float = setting(0.0006, unit="s", above=0.0)
     imu_port: str = ""
-    imu_baud: int = 115200
+    imu_baud: int = setting(115200, above=0)
     modes: OperatorModeConfig = dataclasses.field(default_factory=OperatorModeConfig)
-    realtime_priority: int = 49
+    realtime_priority: int = setting(49, minimum=0, maximum=98)  # SCHED_FIFO's 1 to 98; 0: none
 
     def planner_priority(self) -> int:
         """The planner process's SCHED_FIFO priority (0: ordinary)."""
@@ -171,10 +176,10 @@ class Scenario:
     """
 
     robot: str = "cheetah3"
-    duration: float = 10.0
+    duration: float = setting(10.0, unit="s", above=0.0)
     commands: list[CommandSegment] = dataclasses.field(default_factory=lambda: [CommandSegment()])
     command_limits: CommandRateLimits = dataclasses.field(default_factory=CommandRateLimits)
-    initial_body_height: float | None = None
+    initial_body_height: float | None = setting(None, unit="m", above=0.2, below=0.65)
     terrain: Terrain = dataclasses.field(default_factory=Terrain)
     disturbances: list[Disturbance] = dataclasses.field(default_factory=list)
     payload: Payload | None = None
@@ -182,11 +187,13 @@ class Scenario:
     actuators: ActuatorConfig = dataclasses.field(default_factory=ActuatorConfig)
     sensors: Sensors = dataclasses.field(default_factory=Sensors)
     hardware: HardwareSettings = dataclasses.field(default_factory=HardwareSettings)
-    plant_time_step: float = 0.001
+    plant_time_step: float = setting(0.001, unit="s", above=0.0)
     physics: str = "drake"
-    contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION
-    state_source: str = "estimator"
-    log_period: float = 0.01
+    contact_approximation: str = setting(
+        DEFAULT_CONTACT_APPROXIMATION, choices=CONTACT_APPROXIMATIONS, noun="approximation"
+    )
+    state_source: str = setting("estimator", choices=STATE_SOURCES, noun="source")
+    log_period: float = setting(0.01, unit="s", above=0.0)
 
     def __post_init__(self) -> None:
         """On a robot other than the Cheetah 3, each of the robot-dependent
@@ -203,6 +210,55 @@ class Scenario:
             robot_defaults = _robot_default_fields(self.robot)
             for name in plain:
                 setattr(self, name, robot_defaults[name])
+
+    def check(self) -> None:
+        """The rules between fields and those that depend on the robot
+        (validate() checks each field first): the physics engine; a schedule
+        of at least one segment, in time order, each segment's body height
+        one of the robot's gaits and its body height within the robot's
+        range (body_height_range); the operator modes'
+        body height too; the controller's tick a whole number of plant steps
+        and, where the MPC takes each gait's own step, a divisor of the
+        commanded gaits' steps."""
+        if self.physics not in PHYSICS_ENGINES:
+            raise ValueError(f"physics: unknown physics engine {self.physics!r}; choose one of {PHYSICS_ENGINES}")
+        if not self.commands:
+            raise ValueError("commands: the schedule needs at least one segment")
+        low, high = self.body_height_range()
+        robot = self.robot_file().name
+        gaits = self.gait_library()
+        for index, (segment, previous) in enumerate(zip(self.commands, [None, *self.commands])):
+            if segment.gait not in gaits:
+                raise ValueError(
+                    f"commands[{index}].gait: unknown gait {segment.gait!r}; choose one of {', '.join(sorted(gaits))}"
+                )
+            if previous is not None and segment.time < previous.time:
+                raise ValueError(
+                    f"commands[{index}].time: {segment.time} s comes before the previous segment's {previous.time} s"
+                )
+            height = segment.commanded_body_height(self.nominal_body_height, gaits)
+            if not low < height < high:
+                raise ValueError(
+                    f"commands[{index}].body_height: {height} m is outside ({low:.3g}, {high:.3g}) "
+                    f"(half to 1.4 times the {robot}'s standing height)"
+                )
+        modes = self.hardware.modes
+        if modes.body_height is not None and not low < modes.body_height < high:
+            raise ValueError(
+                f"hardware.modes.body_height: must lie in ({low:.3g}, {high:.3g}) m on the {robot}, "
+                f"got {modes.body_height}"
+            )
+        period = self.controller.leg_control_period
+        if not is_multiple(period, self.plant_time_step):
+            raise ValueError(f"controller.leg_control_period: {period} s is not a multiple of {self.plant_time_step} s")
+        if self.controller.mpc.dt is None:
+            for name in dict.fromkeys(segment.gait for segment in self.commands):
+                step = gaits[name].mpc_dt
+                if not is_multiple(step, period):
+                    raise ValueError(
+                        f"controller.leg_control_period: {period} s does not divide the {name} gait's MPC step "
+                        f"({step:.3g} s) on the {robot}; set controller.mpc.dt to a multiple of it"
+                    )
 
     @classmethod
     def for_robot(cls, robot: str = "cheetah3", **fields) -> "Scenario":
@@ -420,156 +476,13 @@ def parse_scenario(
     return scenario
 
 
-def _require(condition: bool, message: str) -> None:
-    if not condition:
-        raise ValueError(message)
-
-
-def require_finite(value, field: str) -> None:
-    """Every number in `value` (a dataclass, list or dict of them, at any
-    depth) is finite: ValueError naming the first that is not (NaN or an
-    infinity, which YAML reads as .nan and .inf)."""
-    if isinstance(value, bool) or value is None or isinstance(value, str | Path):
-        return
-    if isinstance(value, int | float):
-        _require(math.isfinite(value), f"{field}: must be a finite number, got {value}")
-    elif dataclasses.is_dataclass(value):
-        for item in dataclasses.fields(value):
-            require_finite(getattr(value, item.name), f"{field}.{item.name}" if field else item.name)
-    elif isinstance(value, list | tuple):
-        for index, item in enumerate(value):
-            require_finite(item, f"{field}[{index}]")
-    elif isinstance(value, dict):
-        for key, item in value.items():
-            require_finite(item, f"{field}.{key}")
-
-
 def validate_scenario(scenario: Scenario) -> None:
-    """Checks values that the types alone do not; ValueError naming the field."""
-    require_finite(scenario, "")
-    _require(
-        math.isfinite(scenario.duration) and scenario.duration > 0,
-        f"duration: must be positive, got {scenario.duration}",
-    )
-    _require(scenario.plant_time_step > 0, f"plant_time_step: must be positive, got {scenario.plant_time_step}")
-    _require(scenario.log_period > 0, f"log_period: must be positive, got {scenario.log_period}")
-    _require(
-        scenario.physics in PHYSICS_ENGINES,
-        f"physics: unknown physics engine {scenario.physics!r}; choose one of {PHYSICS_ENGINES}",
-    )
-    _require(
-        scenario.contact_approximation in CONTACT_APPROXIMATIONS,
-        f"contact_approximation: unknown approximation {scenario.contact_approximation!r}; "
-        f"choose one of {CONTACT_APPROXIMATIONS}",
-    )
-    _require(
-        scenario.state_source in STATE_SOURCES,
-        f"state_source: unknown source {scenario.state_source!r}; choose one of {STATE_SOURCES}",
-    )
-    _require(len(scenario.commands) > 0, "commands: the schedule needs at least one segment")
-    previous = -math.inf
-    for index, segment in enumerate(scenario.commands):
-        field = f"commands[{index}]"
-        _require(
-            segment.gait in GAITS,
-            f"{field}.gait: unknown gait {segment.gait!r}; known gaits: {', '.join(sorted(GAITS))}",
-        )
-        _require(
-            segment.time >= previous, f"{field}.time: {segment.time} s comes before the previous segment's {previous} s"
-        )
-        _require(
-            segment.mode is None or segment.mode in OPERATOR_MODE_NAMES,
-            f"{field}.mode: unknown operator mode {segment.mode!r}; known modes: {', '.join(OPERATOR_MODE_NAMES)}",
-        )
-        height = segment.commanded_body_height(scenario.nominal_body_height, scenario.gait_library())
-        low, high = scenario.body_height_range()
-        _require(
-            low < height < high,
-            f"{field}.body_height: {height} m is outside ({low:.3g}, {high:.3g}) "
-            f"(half to 1.4 times the {scenario.robot_file().name}'s standing height)",
-        )
-        for name, limit, unit in (
-            ("vx", MAX_SPEED, "m/s"),
-            ("vy", MAX_SPEED, "m/s"),
-            ("yaw_rate", MAX_YAW_RATE, "rad/s"),
-        ):
-            value = getattr(segment, name)
-            _require(
-                abs(value) <= limit, f"{field}.{name}: {value} {unit} is beyond any gait's reach (at most {limit})"
-            )
-        previous = segment.time
+    """Checks every field of `scenario` against its rules and each type's
+    rules between fields (cheetah3.config_fields.validate; ValueError, one
+    line naming the field), then warns of commands beyond their gait's
+    envelope."""
+    validate(scenario)
     _warn_beyond_envelopes(scenario)
-    if scenario.initial_body_height is not None:
-        _require(0.2 < scenario.initial_body_height < 0.65, "initial_body_height: must lie in (0.2, 0.65) m")
-    limits = scenario.command_limits
-    for name in ("acceleration", "yaw_acceleration", "height_rate"):
-        _require(getattr(limits, name) > 0, f"command_limits.{name}: must be positive")
-    validate_terrain(scenario.terrain)
-    for index, disturbance in enumerate(scenario.disturbances):
-        field = f"disturbances[{index}]"
-        _require(disturbance.duration > 0, f"{field}.duration: must be positive")
-        _require(
-            len(disturbance.force) == 3 and len(disturbance.torque) == 3, f"{field}: force and torque need 3 values"
-        )
-        window = disturbance.time_window
-        _require(
-            window is None or (len(window) == 2 and 0 <= window[0] <= window[1]),
-            f"{field}.time_window: needs [earliest, latest] with 0 <= earliest <= latest (s), got {window}",
-        )
-    if scenario.payload is not None:
-        _require(scenario.payload.mass >= 0, f"payload.mass: must not be negative, got {scenario.payload.mass}")
-        _require(len(scenario.payload.position) == 3, "payload.position: needs 3 values")
-    actuators = scenario.actuators
-    validate(actuators, "actuators")
-    imu = scenario.sensors.imu
-    _require(imu.period > 0, f"sensors.imu.period: must be positive, got {imu.period}")
-    for name in ("orientation_noise", "gyro_noise", "accelerometer_noise"):
-        _require(getattr(imu, name) >= 0, f"sensors.imu.{name}: must not be negative")
-    _require(len(imu.gyro_bias) == 3 and len(imu.accelerometer_bias) == 3, "sensors.imu: biases need 3 values")
-    encoders = scenario.sensors.encoders
-    for name in ("resolution", "position_noise", "velocity_noise"):
-        _require(getattr(encoders, name) >= 0, f"sensors.encoders.{name}: must not be negative")
-    _require(encoders.period > 0, f"sensors.encoders.period: must be positive, got {encoders.period}")
-    _require(scenario.sensors.seed >= 0, f"sensors.seed: must not be negative, got {scenario.sensors.seed}")
-    hardware = scenario.hardware
-    _require(hardware.ranges in ("cheetah3", "mini_cheetah"), f"hardware.ranges: unknown ranges {hardware.ranges!r}")
-    _require(
-        len(hardware.channels) in (0, 4), f"hardware.channels: needs 4 buses (FR, FL, HR, HL), got {hardware.channels}"
-    )
-    _require(
-        len(hardware.transmissions) == 3 and all(n > 0 for n in hardware.transmissions),
-        f"hardware.transmissions: needs 3 positive values (abad, hip, knee), got {hardware.transmissions}",
-    )
-    _require(
-        len(hardware.directions) in (0, 12) and all(d in (1.0, -1.0) for d in hardware.directions),
-        f"hardware.directions: needs 12 values of 1 or -1 (or none), got {hardware.directions}",
-    )
-    _require(
-        len(hardware.offsets) in (0, 12), f"hardware.offsets: needs 12 values (rad, or none), got {hardware.offsets}"
-    )
-    _require(hardware.reply_budget > 0, "hardware.reply_budget: must be positive")
-    _require(
-        0 <= hardware.realtime_priority <= 98,
-        f"hardware.realtime_priority: SCHED_FIFO takes 1 to 98 here (0: none), got {hardware.realtime_priority}",
-    )
-    _require(hardware.imu_baud > 0, f"hardware.imu_baud: must be positive, got {hardware.imu_baud}")
-    modes = hardware.modes
-    validate(modes, "hardware.modes")
-    low, high = scenario.body_height_range()
-    _require(
-        modes.body_height is None or low < modes.body_height < high,
-        f"hardware.modes.body_height: must lie in ({low:.3g}, {high:.3g}) m on the {scenario.robot_file().name}",
-    )
-    validate_controller(scenario.controller, scenario.plant_time_step)
-    period = scenario.controller.leg_control_period
-    if scenario.controller.mpc.dt is None:
-        for name in dict.fromkeys(segment.gait for segment in scenario.commands):
-            step = scenario.gait_library()[name].mpc_dt
-            _require(
-                is_multiple(step, period),
-                f"controller.leg_control_period: {period} s does not divide the {name} gait's MPC step "
-                f"({step:.3g} s) on the {scenario.robot_file().name}; set controller.mpc.dt to a multiple of it",
-            )
 
 
 def _warn_beyond_envelopes(scenario: Scenario) -> None:
@@ -598,15 +511,3 @@ def _warn_beyond_envelopes(scenario: Scenario) -> None:
             top,
             these,
         )
-
-
-def validate_controller(config: ControllerConfig, plant_time_step: float) -> None:
-    """Checks the controller configuration (each field's and each type's
-    own rules, cheetah3.config_fields.validate) and that its tick is a whole
-    number of plant steps; ValueError naming the field."""
-    validate(config, "controller")
-    period = config.leg_control_period
-    _require(
-        is_multiple(period, plant_time_step),
-        f"controller.leg_control_period: {period} s is not a multiple of {plant_time_step} s",
-    )

@@ -17,6 +17,8 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import CoulombFriction
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 
+from cheetah3.config_fields import setting
+
 TERRAIN_KINDS = ("flat", "stairs", "step", "slope", "rough")
 BLOCK_DEPTH = 0.2  # m: how far below its top surface each terrain block reaches
 GROUND_SIZE = 200.0  # m: side of the ground slab under terrain blocks
@@ -29,12 +31,12 @@ class Stairs:
     down. `width` across y (m)."""
 
     start: float = 1.0
-    steps: int = 4
-    rise: float = 0.16
-    tread: float = 0.30
-    landing: float = 1.0
+    steps: int = setting(4, minimum=1)
+    rise: float = setting(0.16, unit="m", above=0.0, maximum=0.3)
+    tread: float = setting(0.30, unit="m", above=0.0)
+    landing: float = setting(1.0, unit="m", above=0.0)
     descend: bool = True
-    width: float = 3.0
+    width: float = setting(3.0, unit="m", above=0.0)
 
 
 @dataclasses.dataclass
@@ -43,7 +45,7 @@ class Step:
     (negative: a step down) (m)."""
 
     position: float = 1.5
-    height: float = -0.05
+    height: float = setting(-0.05, unit="m", minimum=-0.3, maximum=0.3)
 
 
 @dataclasses.dataclass
@@ -52,8 +54,8 @@ class Slope:
     `length` long along x, then level ground at its top."""
 
     start: float = 1.0
-    angle: float = 10.0
-    length: float = 2.0
+    angle: float = setting(10.0, unit="deg", above=-45.0, below=45.0)
+    length: float = setting(2.0, unit="m", above=0.0)
 
 
 @dataclasses.dataclass
@@ -61,12 +63,17 @@ class Rough:
     """Square blocks `cell` wide with tops uniformly random in [0, amplitude]
     (m) over x in [start, end] and |y| <= width / 2; `seed` picks the layout."""
 
-    amplitude: float = 0.03
-    cell: float = 0.25
+    amplitude: float = setting(0.03, unit="m", minimum=0.0, maximum=0.2)
+    cell: float = setting(0.25, unit="m", above=0.02)
     start: float = 0.6
     end: float = 8.0
     width: float = 2.0
     seed: int = 0
+
+    def check(self) -> None:
+        """The rules between fields (validate() checks each field first)."""
+        if not self.end > self.start:
+            raise ValueError(f"end: must lie beyond start ({self.start} m), got {self.end}")
 
 
 @dataclasses.dataclass
@@ -75,11 +82,19 @@ class Debris:
     random positions in region [x_min, x_max, y_min, y_max] (m) and random
     yaw; `seed` picks the layout."""
 
-    count: int = 0
-    size: list[float] = dataclasses.field(default_factory=lambda: [0.10, 0.08, 0.03])
-    mass: float = 0.3
-    region: list[float] = dataclasses.field(default_factory=lambda: [0.6, 4.0, -0.3, 0.3])
+    count: int = setting(0, minimum=0)
+    size: list[float] = setting(default_factory=lambda: [0.10, 0.08, 0.03], unit="m", length=3, above=0.0)
+    mass: float = setting(0.3, unit="kg", above=0.0)
+    region: list[float] = setting(
+        default_factory=lambda: [0.6, 4.0, -0.3, 0.3], unit="m", length=4, entries=("x_min", "x_max", "y_min", "y_max")
+    )
     seed: int = 0
+
+    def check(self) -> None:
+        """The rules between fields (validate() checks each field first)."""
+        x_min, x_max, y_min, y_max = self.region
+        if not (x_min < x_max and y_min < y_max):
+            raise ValueError(f"region: needs [x_min, x_max, y_min, y_max] with min < max, got {self.region}")
 
 
 @dataclasses.dataclass
@@ -88,8 +103,8 @@ class Terrain:
     friction: Coulomb coefficient of every terrain surface; debris: loose
     boxes on top of any kind."""
 
-    kind: str = "flat"
-    friction: float = 0.8
+    kind: str = setting("flat", choices=TERRAIN_KINDS, noun="terrain")
+    friction: float = setting(0.8, above=0.0)
     stairs: Stairs = dataclasses.field(default_factory=Stairs)
     step: Step = dataclasses.field(default_factory=Step)
     slope: Slope = dataclasses.field(default_factory=Slope)
@@ -104,38 +119,6 @@ class TerrainBlock:
     center: np.ndarray
     size: np.ndarray
     pitch: float = 0.0
-
-
-def validate_terrain(terrain: Terrain) -> None:
-    """ValueError naming the field of a terrain that cannot be built."""
-
-    def require(condition: bool, message: str) -> None:
-        if not condition:
-            raise ValueError(f"terrain.{message}")
-
-    require(terrain.kind in TERRAIN_KINDS, f"kind: unknown terrain {terrain.kind!r}; known: {TERRAIN_KINDS}")
-    require(terrain.friction > 0, f"friction: must be positive, got {terrain.friction}")
-    stairs = terrain.stairs
-    require(stairs.steps >= 1, f"stairs.steps: must be at least 1, got {stairs.steps}")
-    for name in ("tread", "landing", "width"):
-        require(getattr(stairs, name) > 0, f"stairs.{name}: must be positive, got {getattr(stairs, name)}")
-    require(0 < stairs.rise <= 0.3, f"stairs.rise: must lie in (0, 0.3] m, got {stairs.rise}")
-    require(abs(terrain.step.height) <= 0.3, f"step.height: must lie in [-0.3, 0.3] m, got {terrain.step.height}")
-    slope = terrain.slope
-    require(abs(slope.angle) < 45, f"slope.angle: must lie in (-45, 45) deg, got {slope.angle}")
-    require(slope.length > 0, f"slope.length: must be positive, got {slope.length}")
-    rough = terrain.rough
-    require(0 <= rough.amplitude <= 0.2, f"rough.amplitude: must lie in [0, 0.2] m, got {rough.amplitude}")
-    require(rough.cell > 0.02, f"rough.cell: must be more than 0.02 m, got {rough.cell}")
-    require(rough.end > rough.start, f"rough: end ({rough.end}) must lie beyond start ({rough.start})")
-    debris = terrain.debris
-    require(debris.count >= 0, f"debris.count: must not be negative, got {debris.count}")
-    require(len(debris.size) == 3 and all(s > 0 for s in debris.size), "debris.size: needs 3 positive values")
-    require(debris.mass > 0, f"debris.mass: must be positive, got {debris.mass}")
-    require(
-        len(debris.region) == 4 and debris.region[0] < debris.region[1] and debris.region[2] < debris.region[3],
-        f"debris.region: needs [x_min, x_max, y_min, y_max] with min < max, got {debris.region}",
-    )
 
 
 def _slab(x_from: float, x_to: float, top: float, width: float, y: float = 0.0) -> TerrainBlock:

@@ -47,9 +47,21 @@ def test_stand_and_raised_leg():
 def test_bad_tables_and_names():
     with pytest.raises(ValueError, match="unknown gait 'gallop2'"):
         gait_by_name("gallop2")
-    with pytest.raises(ValueError, match="duty_factors"):
-        GaitTable("bad", 0.3, [0.0] * 4, [1.5] * 4)
-    with pytest.raises(ValueError, match="period"):
-        GaitTable("bad", 0.0)
-    with pytest.raises(ValueError, match="swing_horizontal_fraction must lie in"):
-        GaitTable("bad", 0.3, swing_horizontal_fraction=1.2)
+
+
+@pytest.mark.parametrize(
+    "fields, message",
+    [
+        ({"duty_factors": [1.5] * 4}, "duty_factors: each value must lie in [0, 1], got 1.5"),
+        ({"period": 0.0}, "period: must be positive, got 0.0"),
+        ({"period": True}, "period: must be a number, got True"),
+        ({"swing_horizontal_fraction": 1.2}, "swing_horizontal_fraction: must lie in (0, 1], got 1.2"),
+        ({"offsets": [0.0, 0.5]}, "offsets: needs 4 values (FR, FL, HR, HL), got [0.0, 0.5]"),
+        ({"segments": 2.5}, "segments: must be an integer, got 2.5"),
+        ({"horizon": 0}, "horizon: must be at least 1, got 0"),
+    ],
+)
+def test_a_bad_table_is_one_line_naming_the_gait_and_the_field(fields, message):
+    with pytest.raises(ValueError) as error:
+        GaitTable("bad", **({"period": 0.3} | fields))
+    assert str(error.value) == f"gait bad: {message}"

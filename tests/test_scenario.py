@@ -32,10 +32,10 @@ def test_shipped_scenarios_load(name):
         ("disturbances: [{time: 1, force: [.nan, 0, 0]}]", "disturbances[0].force[0]: must be a finite number"),
         ("controller: {mpc: {mu: -.inf}}", "controller.mpc.mu: must be a finite number, got -inf"),
         ("sensors: {imu: {gyro_bias: [0, .inf, 0]}}", "sensors.imu.gyro_bias[1]: must be a finite number, got inf"),
-        ("commands: [{time: 0, gait: trot, vx: 40}]", "commands[0].vx: 40.0 m/s is beyond any gait's reach"),
+        ("commands: [{time: 0, gait: trot, vx: 40}]", "commands[0].vx: must lie in [-8, 8] m/s, got 40.0"),
         (
             "commands: [{time: 0, mode: fly}]",
-            "commands[0].mode: unknown operator mode 'fly'; known modes: passive, stand_up, locomotion, lie_down, "
+            "commands[0].mode: unknown operator mode 'fly'; choose one of passive, stand_up, locomotion, lie_down, "
             "damped_stop",
         ),
         ("hardware: {modes: {kp: [1, 2]}}", "hardware.modes.kp: needs 3 values, got [1.0, 2.0]"),

@@ -67,18 +67,14 @@ def leg_control_law(
     """The core's swing and stance law (eq. 1-4) for a robot and controller
     configuration (the one the leg controller's tick applies)."""
     kinematics = LegKinematics(description) if kinematics is None else kinematics
-    swing = config.swing
     law = _core.LegControlConfig()
-    law.swing = _core.SwingGains()
-    law.swing.natural_frequency = np.asarray(swing.natural_frequency, dtype=float)
-    law.swing.damping_ratio = swing.damping_ratio
-    law.ramp_fraction = swing.horizontal_ramp_fraction
-    law.foot_damping = config.stance.foot_damping
-    law.late_touchdown_speed = config.contact_detection.late_touchdown_speed
+    law.swing = core_struct(config.swing)
+    law.stance = core_struct(config.stance)
+    law.contact_detection = core_struct(config.contact_detection)
     law.period = config.leg_control_period
     law.gravity = GRAVITY
     law.effort_limits = description.effort_limits
-    law.raised_foot = description.hip_positions - [0.0, 0.0, swing.raised_foot_depth]
+    law.hip_positions = description.hip_positions
     return _core.LegControlLaw(kinematics.core, law)
 
 
@@ -127,7 +123,6 @@ class LegController(DeclaresState, LeafSystem):
         kinematics = LegKinematics(description) if kinematics is None else kinematics
         self._tick = _core.LegController(
             leg_control_law(description, config, kinematics),
-            core_struct(config.contact_detection),
             kinematics.core,
             description.foot_radius,
             config.mpc.horizon,

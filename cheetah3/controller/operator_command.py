@@ -9,8 +9,15 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from cheetah3.config_fields import setting
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.operator_mode import OperatorMode, mode_by_name
+
+# commands beyond these are beyond what the model can do in any gait (the
+# envelope's fastest: 6 m/s gallop with fast legs; 200 deg/s trot turns)
+MAX_SPEED = 8.0  # m/s
+MAX_YAW_RATE = 6.0  # rad/s
+OPERATOR_MODE_NAMES = tuple(mode.value for mode in OperatorMode)
 
 
 @dataclasses.dataclass
@@ -18,15 +25,18 @@ class CommandSegment:
     """From `time` (s) on, walk with `gait` at (vx, vy) in the body heading
     frame (m/s), turn at `yaw_rate` (rad/s), and hold the body origin
     `body_height` (m) above the ground; None holds the gait table's body
-    height, or the robot's nominal one where the table names none."""
+    height, or the robot's nominal one where the table names none (the
+    range a body height may lie in is the robot's: the scenario checks it).
+    Speeds beyond MAX_SPEED and MAX_YAW_RATE are beyond any gait's reach.
+    mode: the operator mode asked for (OPERATOR_MODE_NAMES), None for none."""
 
-    time: float = 0.0
-    gait: str = "stand"
-    vx: float = 0.0
-    vy: float = 0.0
-    yaw_rate: float = 0.0
-    body_height: float | None = None
-    mode: str | None = None
+    time: float = setting(0.0, unit="s")
+    gait: str = "stand"  # one of the robot's gait tables (the scenario checks it)
+    vx: float = setting(0.0, unit="m/s", minimum=-MAX_SPEED, maximum=MAX_SPEED)
+    vy: float = setting(0.0, unit="m/s", minimum=-MAX_SPEED, maximum=MAX_SPEED)
+    yaw_rate: float = setting(0.0, unit="rad/s", minimum=-MAX_YAW_RATE, maximum=MAX_YAW_RATE)
+    body_height: float | None = setting(None, unit="m", above=0.0)
+    mode: str | None = setting(None, choices=OPERATOR_MODE_NAMES, noun="operator mode")
 
     def commanded_body_height(self, nominal_body_height: float, gaits: dict[str, GaitTable] = GAITS) -> float:
         """The body height this segment holds (m) on a robot that stands at
@@ -42,9 +52,9 @@ class CommandRateLimits:
     """How fast a new command is reached: linear acceleration (m/s^2), yaw
     acceleration (rad/s^2) and height rate (m/s)."""
 
-    acceleration: float = 2.0
-    yaw_acceleration: float = 4.0
-    height_rate: float = 0.2
+    acceleration: float = setting(2.0, unit="m/s^2", above=0.0)
+    yaw_acceleration: float = setting(4.0, unit="rad/s^2", above=0.0)
+    height_rate: float = setting(0.2, unit="m/s", above=0.0)
 
 
 def command_profile(

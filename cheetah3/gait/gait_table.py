@@ -13,8 +13,10 @@ import dataclasses
 import numpy as np
 
 from cheetah3 import _core
+from cheetah3.config_fields import setting, validate
 
 NUM_LEGS = 4
+LEGS = ("FR", "FL", "HR", "HL")
 EVENT_TIME_TOLERANCE = 1e-9  # s: an event's instant, rounded either way, counts as the new phase's (the core's too)
 
 
@@ -35,38 +37,31 @@ class GaitTable:
     analysis/gait_envelope.py), beyond which a command is allowed but
     warned; None where the gait has none; horizon: the MPC steps this gait
     plans over (None: the controller's mpc.horizon), for a gait whose steps
-    are finer than the others' (the pronk's)."""
+    are finer than the others' (the pronk's).
+
+    Each field's rules are declared beside it (cheetah3.config_fields),
+    checked where a table is made: ValueError "gait NAME: field: what is
+    wrong"."""
 
     name: str = "stand"
-    period: float = 0.33
-    offsets: list[float] = dataclasses.field(default_factory=lambda: [0.0] * NUM_LEGS)
-    duty_factors: list[float] = dataclasses.field(default_factory=lambda: [1.0] * NUM_LEGS)
-    swing_height: float | None = None
-    body_height: float | None = None
-    segments: int = 10
-    foothold_offsets: list[float] | None = None
-    swing_horizontal_fraction: float | None = None
-    top_speed: float | None = None
-    horizon: int | None = None
+    period: float = setting(0.33, unit="s", above=0.0)
+    offsets: list[float] = setting(default_factory=lambda: [0.0] * NUM_LEGS, length=NUM_LEGS, entries=LEGS)
+    duty_factors: list[float] = setting(
+        default_factory=lambda: [1.0] * NUM_LEGS, length=NUM_LEGS, entries=LEGS, minimum=0.0, maximum=1.0
+    )
+    swing_height: float | None = setting(None, unit="m", above=0.0)
+    body_height: float | None = setting(None, unit="m", above=0.0)
+    segments: int = setting(10, minimum=1)
+    foothold_offsets: list[float] | None = setting(None, unit="m", length=2 * NUM_LEGS)
+    swing_horizontal_fraction: float | None = setting(None, above=0.0, maximum=1.0)
+    top_speed: float | None = setting(None, unit="m/s", minimum=0.0)
+    horizon: int | None = setting(None, minimum=1)
 
     def __post_init__(self):
-        if not self.period > 0:
-            raise ValueError(f"gait {self.name}: period must be positive, got {self.period}")
-        for field in ("offsets", "duty_factors"):
-            values = getattr(self, field)
-            if len(values) != NUM_LEGS:
-                raise ValueError(f"gait {self.name}: {field} needs {NUM_LEGS} values, got {len(values)}")
-        if self.foothold_offsets is not None and len(self.foothold_offsets) != 2 * NUM_LEGS:
-            raise ValueError(f"gait {self.name}: foothold_offsets needs 8 values, got {len(self.foothold_offsets)}")
-        if self.segments < 1:
-            raise ValueError(f"gait {self.name}: segments must be at least 1, got {self.segments}")
-        if self.horizon is not None and self.horizon < 1:
-            raise ValueError(f"gait {self.name}: horizon must be at least 1 step, got {self.horizon}")
-        fraction = self.swing_horizontal_fraction
-        if fraction is not None and not 0.0 < fraction <= 1.0:
-            raise ValueError(f"gait {self.name}: swing_horizontal_fraction must lie in (0, 1], got {fraction}")
-        if any(not 0.0 <= d <= 1.0 for d in self.duty_factors):
-            raise ValueError(f"gait {self.name}: duty_factors must lie in [0, 1], got {self.duty_factors}")
+        try:
+            validate(self)
+        except ValueError as error:
+            raise ValueError(f"gait {self.name}: {error}") from None
         self._offsets = np.asarray(self.offsets, dtype=float) % 1.0
         self._duty = np.asarray(self.duty_factors, dtype=float)
 

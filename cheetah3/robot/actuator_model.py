@@ -436,22 +436,24 @@ def _check_standing(config: "ActuatorConfig", description: RobotDescription, giv
 
 def core_model(config: ActuatorConfig) -> _core.ActuatorModel:
     """The compiled model of `config` (cheetah3._core.ActuatorModel)."""
-    joints = [config.joint_actuator(joint) for joint in JOINTS]
+    parameters = _core.ActuatorParameters()
+    parameters.joints = [
+        _joint_parameters(config.joint_actuator(joint), gear) for joint, gear in zip(JOINTS, config.gear_ratios)
+    ]
+    parameters.enabled = config.enabled
+    return _core.ActuatorModel(parameters)
 
-    def values(name: str) -> list[float]:  # NaN for the fields of the kind a joint is not (the core ignores them)
-        return [np.nan if getattr(joint, name) is None else getattr(joint, name) for joint in joints]
 
-    return _core.ActuatorModel(
-        electric=[not joint.hydraulic for joint in joints],
-        gear_ratios=np.asarray(config.gear_ratios, dtype=float),
-        motor_torque_limits=np.array(values("motor_torque_limit")),
-        torque_constants=np.array(values("torque_constant")),
-        resistances=np.array(values("resistance")),
-        voltages=np.array(values("voltage")),
-        torque_limits=np.array(values("torque_limit")),
-        speed_limits=np.array(values("speed_limit")),
-        enabled=config.enabled,
-    )
+def _joint_parameters(joint: JointActuator, gear_ratio: float) -> _core.JointActuatorParameters:
+    """The core's parameters of one complete joint actuator, field by field
+    (NaN in the fields of the kind it is not: the core ignores them)."""
+    parameters = _core.JointActuatorParameters()
+    parameters.electric = not joint.hydraulic
+    parameters.gear_ratio = float(gear_ratio)
+    for name in (*MOTOR_FIELDS, *HYDRAULIC_FIELDS):
+        value = getattr(joint, name)
+        setattr(parameters, name, np.nan if value is None else float(value))
+    return parameters
 
 
 def delivered_torques(config: ActuatorConfig, commanded: np.ndarray, joint_velocities: np.ndarray) -> np.ndarray:

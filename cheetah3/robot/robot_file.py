@@ -77,6 +77,7 @@ from pathlib import Path
 
 import yaml
 
+from cheetah3.config_fields import setting, validate
 from cheetah3.package_data import models_folder
 
 LOGGER = logging.getLogger("cheetah3.robot")
@@ -93,13 +94,17 @@ class RobotFileError(ValueError):
 
 @dataclasses.dataclass(frozen=True)
 class RobotFile:
-    """One robot file, checked (see the module docstring for the fields).
-    joint_signs holds three signs (abad, hip, knee) per canonical leg."""
+    """One robot file (see the module docstring for the fields), checked
+    where it is made: each field's type and rules declared beside it
+    (cheetah3.config_fields), the rules between fields in `check`;
+    RobotFileError "robot NAME: field: what is wrong" (one line). The
+    number fields then hold floats, the lists tuples. joint_signs holds
+    three signs (abad, hip, knee) per canonical leg."""
 
     name: str
     path: Path
     urdf: str
-    nominal_body_height: float | None = None
+    nominal_body_height: float | None = setting(None, unit="m", above=0.05, below=2.0)
     canonical: bool = False
     body_link: str = "body"
     legs: dict[str, str] = dataclasses.field(default_factory=lambda: {leg: leg for leg in CANONICAL_LEGS})
@@ -110,17 +115,50 @@ class RobotFile:
         default_factory=lambda: dict.fromkeys(CANONICAL_LEGS, (1.0, 1.0, 1.0))
     )
     foot_link: str = "{leg}_foot"
-    foot_radius: float | None = None
-    body_size: Triple | None = None
-    rotor_inertias: Triple | None = None
-    gear_ratios: Triple | None = None
+    foot_radius: float | None = setting(None, unit="m", above=0.0)
+    body_size: Triple | None = setting(None, unit="m", length=3, above=0.0)
+    rotor_inertias: Triple | None = setting(None, unit="kg m^2", length=3, entries=CANONICAL_JOINTS, minimum=0.0)
+    gear_ratios: Triple | None = setting(None, length=3, entries=CANONICAL_JOINTS, above=0.0)
     actuators: dict | None = None
     controller: dict = dataclasses.field(default_factory=dict)
-    mpc_steps_per_segment: int = 1
-    knees_forward: tuple[str, ...] | None = None
+    mpc_steps_per_segment: int = setting(1, minimum=1, maximum=4)
+    knees_forward: tuple[str, ...] | None = setting(None, choices=CANONICAL_LEGS)
     joint_limits: tuple[tuple[float, float] | None, ...] | None = None
-    effort_limits: Triple | None = None
-    velocity_limits: Triple | None = None
+    effort_limits: Triple | None = setting(None, unit="N m", length=3, entries=CANONICAL_JOINTS, above=0.0)
+    velocity_limits: Triple | None = setting(None, unit="rad/s", length=3, entries=CANONICAL_JOINTS, above=0.0)
+
+    def __post_init__(self) -> None:
+        try:
+            validate(self)
+        except ValueError as error:
+            raise RobotFileError(f"robot {self.name}: {error}") from None
+        for field in ("body_size", "rotor_inertias", "gear_ratios", "effort_limits", "velocity_limits"):
+            if getattr(self, field) is not None:
+                object.__setattr__(self, field, tuple(float(v) for v in getattr(self, field)))
+        if self.knees_forward is not None:
+            object.__setattr__(self, "knees_forward", tuple(self.knees_forward))
+        if self.joint_limits is not None:
+            limits = tuple(None if pair is None else (float(pair[0]), float(pair[1])) for pair in self.joint_limits)
+            object.__setattr__(self, "joint_limits", limits)
+
+    def check(self) -> None:
+        """The rules the fields' types do not say (validate() checks those first)."""
+        for field, keys in (("legs", CANONICAL_LEGS), ("joints", CANONICAL_JOINTS)):
+            if set(getattr(self, field)) != set(keys):
+                raise ValueError(f"{field}: needs exactly the keys {', '.join(keys)}")
+        for field, kind in (("actuators", "ActuatorConfig"), ("controller", "ControllerConfig")):
+            value = getattr(self, field)
+            if not isinstance(value, dict) and (value is not None or field == "controller"):
+                raise ValueError(f"{field}: must be a mapping of {kind} fields")
+        limits = self.joint_limits
+        if limits is not None:
+            pairs = isinstance(limits, (list, tuple)) and len(limits) == 3
+            pairs = pairs and all(
+                pair is None or (isinstance(pair, (list, tuple)) and len(pair) == 2 and all(map(_is_number, pair)))
+                for pair in limits
+            )
+            if not pairs or not all(pair is None or pair[0] < pair[1] for pair in limits):
+                raise ValueError("joint_limits: needs 3 [lower, upper] pairs or nulls (abad, hip, knee)")
 
     @property
     def urdf_path(self) -> Path:
@@ -252,52 +290,7 @@ def load_robot_file(robot: str) -> RobotFile:
     if "urdf" not in data:
         raise RobotFileError(f"robot {name}: urdf: missing")
     values = dict(data)
-    for field in ("body_size", "rotor_inertias", "gear_ratios", "effort_limits", "velocity_limits"):
-        if values.get(field) is not None:
-            values[field] = _triple(name, field, values[field])
-    for field, least in (("rotor_inertias", 0.0), ("gear_ratios", None), ("foot_radius", None)):
-        value = values.get(field)
-        numbers = value if isinstance(value, tuple) else (value,)
-        if value is None:
-            continue
-        if not all(map(_is_number, numbers)):
-            raise RobotFileError(f"robot {name}: {field}: must be a number, got {value!r}")
-        if least is None and not all(v > 0 for v in numbers):
-            raise RobotFileError(f"robot {name}: {field}: must be positive, got {value!r}")
-        if least is not None and not all(v >= least for v in numbers):
-            raise RobotFileError(f"robot {name}: {field}: must not be negative, got {value!r}")
     values["joint_signs"] = _joint_signs(name, values.get("joint_signs", [1, 1, 1]))
-    height = values.get("nominal_body_height")
-    if height is not None and (not _is_number(height) or not 0.05 < height < 2.0):
-        raise RobotFileError(f"robot {name}: nominal_body_height: must be between 0.05 and 2 m, got {height!r}")
-    if not isinstance(values.get("canonical", False), bool):
-        raise RobotFileError(f"robot {name}: canonical: must be true or false, got {values['canonical']!r}")
-    for field in ("urdf", "body_link", "foot_link"):
-        if field in values and not isinstance(values[field], str):
-            raise RobotFileError(f"robot {name}: {field}: must be a string, got {values[field]!r}")
-    for field, keys in (("legs", CANONICAL_LEGS), ("joints", CANONICAL_JOINTS)):
-        if field in values and (not isinstance(values[field], dict) or set(values[field]) != set(keys)):
-            raise RobotFileError(f"robot {name}: {field}: needs exactly the keys {', '.join(keys)}")
-    for field, kind in (("actuators", "ActuatorConfig"), ("controller", "ControllerConfig")):
-        if field in values and not isinstance(values[field], dict):
-            raise RobotFileError(f"robot {name}: {field}: must be a mapping of {kind} fields")
-    knees = values.get("knees_forward")
-    if knees is not None and (not isinstance(knees, list) or not set(knees) <= set(CANONICAL_LEGS)):
-        raise RobotFileError(f"robot {name}: knees_forward: a list of legs among {', '.join(CANONICAL_LEGS)}")
-    values["knees_forward"] = None if knees is None else tuple(knees)
-    limits = values.get("joint_limits")
-    if limits is not None:
-        pairs = isinstance(limits, list) and len(limits) == 3
-        pairs = pairs and all(
-            pair is None or (isinstance(pair, list) and len(pair) == 2 and all(map(_is_number, pair)))
-            for pair in limits
-        )
-        if not pairs or not all(pair is None or pair[0] < pair[1] for pair in limits):
-            raise RobotFileError(f"robot {name}: joint_limits: needs 3 [lower, upper] pairs or nulls (abad, hip, knee)")
-        values["joint_limits"] = tuple(None if pair is None else (float(pair[0]), float(pair[1])) for pair in limits)
-    steps = values.get("mpc_steps_per_segment", 1)
-    if not isinstance(steps, int) or isinstance(steps, bool) or not 1 <= steps <= 4:
-        raise RobotFileError(f"robot {name}: mpc_steps_per_segment: must be 1, 2, 3 or 4, got {steps!r}")
     robot_file = RobotFile(name=name, path=path, **values)
     if not robot_file.urdf_path.is_file():
         raise RobotFileError(f"robot {name}: urdf: no such file {robot_file.urdf_path}")

@@ -34,6 +34,7 @@ from pydrake.systems.primitives import (
 )
 from pydrake.systems.sensors import Accelerometer, Gyroscope
 
+from cheetah3.config_fields import setting
 from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, QUATERNION, ROBOT_STATE_SIZE
 from cheetah3.signals import ImuSampleVector, JointEncoderVector
@@ -51,12 +52,12 @@ class ImuConfig:
     velocity in rad/s, specific force in m/s^2), constant biases and the
     sample period (s)."""
 
-    orientation_noise: float = 0.002
-    gyro_noise: float = 0.005
-    gyro_bias: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    accelerometer_noise: float = 0.05
-    accelerometer_bias: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    period: float = 0.001
+    orientation_noise: float = setting(0.002, unit="rad", minimum=0.0)
+    gyro_noise: float = setting(0.005, unit="rad/s", minimum=0.0)
+    gyro_bias: list[float] = setting(default_factory=lambda: [0.0, 0.0, 0.0], unit="rad/s", length=3)
+    accelerometer_noise: float = setting(0.05, unit="m/s^2", minimum=0.0)
+    accelerometer_bias: list[float] = setting(default_factory=lambda: [0.0, 0.0, 0.0], unit="m/s^2", length=3)
+    period: float = setting(0.001, unit="s", above=0.0)
 
 
 @dataclasses.dataclass
@@ -65,10 +66,10 @@ class EncoderConfig:
     gearbox gives 5e-5), noise of positions (rad) and velocities (rad/s),
     and how often the noise is drawn anew (s)."""
 
-    resolution: float = 5e-5
-    position_noise: float = 0.0
-    velocity_noise: float = 0.02
-    period: float = 0.001
+    resolution: float = setting(5e-5, unit="rad", minimum=0.0)
+    position_noise: float = setting(0.0, unit="rad", minimum=0.0)
+    velocity_noise: float = setting(0.02, unit="rad/s", minimum=0.0)
+    period: float = setting(0.001, unit="s", above=0.0)
 
 
 def _selection(rows: slice, columns: int) -> np.ndarray:

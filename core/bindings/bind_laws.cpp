@@ -40,32 +40,26 @@ LegState LegStateFrom(const InArray& jacobians, const InArray& operational_space
 }
 
 void BindLegControl(nb::module_& m) {
-  nb::class_<SwingGains>(m, "SwingGains", "The swing law's gains (eq. 3): omega per body axis and zeta.")
-      .def(nb::init<>())
-      .def_prop_rw(
-          "natural_frequency", [](const SwingGains& self) { return ToNumpy(self.natural_frequency, {3}); },
-          [](SwingGains& self, const InArray& value) {
-            self.natural_frequency = Read<Vector3>(value, "natural_frequency");
-          },
-          "omega per body axis (rad/s)")
-      .def_rw("damping_ratio", &SwingGains::damping_ratio, "zeta");
   nb::class_<LegControlConfig>(m, "LegControlConfig",
                                "What the leg control law is built from (cheetah3/leg_control.hpp names each field).")
       .def(nb::init<>())
       .def_rw("swing", &LegControlConfig::swing)
-      .def_rw("ramp_fraction", &LegControlConfig::ramp_fraction)
-      .def_rw("foot_damping", &LegControlConfig::foot_damping)
-      .def_rw("late_touchdown_speed", &LegControlConfig::late_touchdown_speed)
+      .def_rw("stance", &LegControlConfig::stance)
+      .def_rw("contact_detection", &LegControlConfig::contact_detection)
       .def_rw("period", &LegControlConfig::period)
       .def_rw("gravity", &LegControlConfig::gravity)
       .def_prop_rw(
           "effort_limits", [](const LegControlConfig& self) { return ToNumpy(self.effort_limits, {12}); },
           [](LegControlConfig& self, const InArray& value) {
             self.effort_limits = Read<JointVector>(value, "effort_limits");
-          })
+          },
+          nb::for_getter(nb::rv_policy::move))
       .def_prop_rw(
-          "raised_foot", [](const LegControlConfig& self) { return ToNumpy(self.raised_foot, {4, 3}); },
-          [](LegControlConfig& self, const InArray& value) { self.raised_foot = Read<LegRows>(value, "raised_foot"); });
+          "hip_positions", [](const LegControlConfig& self) { return ToNumpy(self.hip_positions, {4, 3}); },
+          [](LegControlConfig& self, const InArray& value) {
+            self.hip_positions = Read<LegRows>(value, "hip_positions");
+          },
+          nb::for_getter(nb::rv_policy::move));
   nb::class_<LegControlLaw>(m, "LegControlLaw",
                             "Per leg, swing control (eq. 1-3) or ground-force control (eq. 4) by the detected "
                             "contact, one tick at a time.")
@@ -114,11 +108,13 @@ void BindLegControl(nb::module_& m) {
         const LegRows p = Read<LegRows>(position_reference, "position_reference");
         const LegRows v = Read<LegRows>(velocity_reference, "velocity_reference");
         const LegRows a = Read<LegRows>(acceleration_reference, "acceleration_reference");
-        const SwingGains gains{Read<Vector3>(natural_frequency, "natural_frequency"), damping_ratio};
+        SwingConfig swing;
+        swing.natural_frequency = Read<Vector3>(natural_frequency, "natural_frequency");
+        swing.damping_ratio = damping_ratio;
         LegRows torques;
         for (int leg = 0; leg < kNumLegs; ++leg) {
           torques.row(leg) =
-              SwingLegTorques(legs, leg, p.row(leg).transpose(), v.row(leg).transpose(), a.row(leg).transpose(), gains)
+              SwingLegTorques(legs, leg, p.row(leg).transpose(), v.row(leg).transpose(), a.row(leg).transpose(), swing)
                   .transpose();
         }
         return ToNumpy(torques, {4, 3});
@@ -196,11 +192,11 @@ void BindLegController(nb::module_& m) {
                             "stance control per leg.")
       .def(
           "__init__",
-          [](LegController* self, const LegControlLaw& law, const ContactDetectionConfig& detection,
-             std::shared_ptr<LegKinematics> kinematics, double foot_radius, int horizon) {
-            new (self) LegController(std::move(kinematics), law.config(), detection, foot_radius, horizon);
-          },
-          nb::arg("law"), nb::arg("detection"), nb::arg("kinematics"), nb::arg("foot_radius"), nb::arg("horizon"))
+          [](LegController* self, const LegControlLaw& law, std::shared_ptr<LegKinematics> kinematics,
+             double foot_radius,
+             int horizon) { new (self) LegController(std::move(kinematics), law.config(), foot_radius, horizon); },
+          nb::arg("law"), nb::arg("kinematics"), nb::arg("foot_radius"), nb::arg("horizon"),
+          "The tick of `law`, its contact detection by the law's contact_detection.")
       .def(
           "update",
           [](const LegController& self, double t, const InArray& robot_state, const InArray& gait, const InArray& plan,
@@ -462,39 +458,24 @@ void BindCondensedQp(nb::module_& m) {
 
 void BindActuators(nb::module_& m) {
   m.attr("HYDRAULIC_FULL_TORQUE_SPEED_FRACTION") = kHydraulicFullTorqueSpeedFraction;
+  nb::class_<JointActuatorParameters>(m, "JointActuatorParameters",
+                                      "One joint's actuator (cheetah3/actuator_model.hpp names each field): the "
+                                      "fields its kind (electric or hydraulic) does not use are ignored.")
+      .def(nb::init<>())
+      .def_rw("electric", &JointActuatorParameters::electric)
+      .def_rw("gear_ratio", &JointActuatorParameters::gear_ratio)
+      .def_rw("motor_torque_limit", &JointActuatorParameters::motor_torque_limit)
+      .def_rw("torque_constant", &JointActuatorParameters::torque_constant)
+      .def_rw("resistance", &JointActuatorParameters::resistance)
+      .def_rw("voltage", &JointActuatorParameters::voltage)
+      .def_rw("torque_limit", &JointActuatorParameters::torque_limit)
+      .def_rw("speed_limit", &JointActuatorParameters::speed_limit);
+  nb::class_<ActuatorParameters>(m, "ActuatorParameters", "The actuators of the joints (abad, hip, knee).")
+      .def(nb::init<>())
+      .def_rw("joints", &ActuatorParameters::joints)
+      .def_rw("enabled", &ActuatorParameters::enabled);
   nb::class_<ActuatorModel>(m, "ActuatorModel", "The leg actuators' torque-speed limits, one per joint.")
-      .def(
-          "__init__",
-          [](ActuatorModel* self, const std::array<bool, 3>& electric, const InArray& gear_ratios,
-             const InArray& motor_torque_limits, const InArray& torque_constants, const InArray& resistances,
-             const InArray& voltages, const InArray& torque_limits, const InArray& speed_limits, bool enabled) {
-            const auto gear = Read<Vector3>(gear_ratios, "gear_ratios");
-            const auto motor = Read<Vector3>(motor_torque_limits, "motor_torque_limits");
-            const auto kt = Read<Vector3>(torque_constants, "torque_constants");
-            const auto resistance = Read<Vector3>(resistances, "resistances");
-            const auto voltage = Read<Vector3>(voltages, "voltages");
-            const auto torque = Read<Vector3>(torque_limits, "torque_limits");
-            const auto speed = Read<Vector3>(speed_limits, "speed_limits");
-            ActuatorParameters parameters{};
-            for (int j = 0; j < 3; ++j) {
-              parameters.joints[static_cast<std::size_t>(j)] = {electric[static_cast<std::size_t>(j)],
-                                                                gear[j],
-                                                                motor[j],
-                                                                kt[j],
-                                                                resistance[j],
-                                                                voltage[j],
-                                                                torque[j],
-                                                                speed[j]};
-            }
-            parameters.enabled = enabled;
-            new (self) ActuatorModel(parameters);
-          },
-          nb::arg("electric"), nb::arg("gear_ratios"), nb::arg("motor_torque_limits"), nb::arg("torque_constants"),
-          nb::arg("resistances"), nb::arg("voltages"), nb::arg("torque_limits"), nb::arg("speed_limits"),
-          nb::arg("enabled"),
-          "Per joint (abad, hip, knee: 3 each): electric (false: hydraulic), the electric joints' gear ratios, "
-          "motor torque limits (N m), torque constants (N m/A), resistances (ohm) and voltages (V), the hydraulic "
-          "joints' torque limits (N m) and speed limits (rad/s); the entries a joint's kind does not use are ignored.")
+      .def(nb::init<const ActuatorParameters&>(), nb::arg("parameters"))
       .def(
           "delivered_torques",
           [](const ActuatorModel& self, const InArray& commanded, const InArray& joint_velocities) {

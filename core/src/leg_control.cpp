@@ -33,7 +33,8 @@ JointVector LegControlLaw::Update(const RobotStateVector& robot_state, const Leg
       // How the foot moves relative to the body while it stands still.
       const Vector3 relative = foot_world - robot.position;
       const Vector3 planted = -(rotation.transpose() * (robot.linear_velocity + omega.cross(relative)));
-      torque = StanceLegTorques(legs, leg, rotation, foot_forces.row(leg).transpose(), planted, config_.foot_damping);
+      torque =
+          StanceLegTorques(legs, leg, rotation, foot_forces.row(leg).transpose(), planted, config_.stance.foot_damping);
       reference_world = foot_world;
     } else {
       Vector3 position_body;
@@ -41,20 +42,21 @@ JointVector LegControlLaw::Update(const RobotStateVector& robot_state, const Leg
       Vector3 acceleration_body = Vector3::Zero();
       if (late) {
         // A late foot goes on down from where its swing target last was.
-        const Vector3 down(0.0, 0.0, -config_.late_touchdown_speed);
+        const Vector3 down(0.0, 0.0, -config_.contact_detection.late_touchdown_speed);
         reference_world = memory.swing_targets.row(leg).transpose() + down * config_.period;
         const Vector3 relative = reference_world - robot.position;
         position_body = rotation.transpose() * relative;
         velocity_body = rotation.transpose() * (down - robot.linear_velocity - omega.cross(relative));
       } else if (schedule.stance_duration[leg] <= 0.0) {
         // A leg that never touches down in this gait is held below its hip.
-        position_body = config_.raised_foot.row(leg).transpose();
+        position_body = config_.hip_positions.row(leg).transpose() - Vector3(0.0, 0.0, config_.swing.raised_foot_depth);
         velocity_body.setZero();
         reference_world = robot.position + rotation * position_body;
       } else {
-        const SwingReference swing = SwingTrajectory(
-            memory.liftoff.row(leg).transpose(), footholds.row(leg).transpose(), schedule.swing_height,
-            schedule.phase[leg], schedule.swing_duration[leg], schedule.horizontal_fraction, config_.ramp_fraction);
+        const SwingReference swing =
+            SwingTrajectory(memory.liftoff.row(leg).transpose(), footholds.row(leg).transpose(), schedule.swing_height,
+                            schedule.phase[leg], schedule.swing_duration[leg], schedule.horizontal_fraction,
+                            config_.swing.horizontal_ramp_fraction);
         reference_world = swing.position;
         const Vector3 relative = swing.position - robot.position;
         // Body-frame references relative to the (moving, turning) body.

@@ -14,9 +14,9 @@ LegRows PlannedForcesAt(const double* plan, const MpcPlanLayout& layout, double 
 }
 
 LegController::LegController(std::shared_ptr<LegKinematics> kinematics, const LegControlConfig& control,
-                             const ContactDetectionConfig& detection, double foot_radius, int horizon)
+                             double foot_radius, int horizon)
     : kinematics_(kinematics),
-      detector_(kinematics, detection, foot_radius, control.period, control.gravity),
+      detector_(kinematics, control.contact_detection, foot_radius, control.period, control.gravity),
       law_(kinematics, control),
       layout_{horizon} {}
 

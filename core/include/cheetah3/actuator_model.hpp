@@ -28,20 +28,22 @@ namespace cheetah3 {
 // the linear fall from half the speed limit stays within T / 4 of it)
 constexpr double kHydraulicFullTorqueSpeedFraction = 0.5;
 
+// cheetah3.robot.actuator_model.core_model fills these from an
+// ActuatorConfig, field by field (NaN in the fields a joint's kind does not use).
 struct JointActuatorParameters {
-  bool electric;              // false: hydraulic (torque_limit and speed_limit only)
-  double gear_ratio;          // N (electric)
-  double motor_torque_limit;  // N m at the motor (electric)
-  double torque_constant;     // N m / A (electric)
-  double resistance;          // ohm (electric)
-  double voltage;             // V (electric)
-  double torque_limit;        // N m at the joint (hydraulic)
-  double speed_limit;         // rad/s (hydraulic)
+  bool electric = true;             // false: hydraulic (torque_limit and speed_limit only)
+  double gear_ratio = 1.0;          // N (electric)
+  double motor_torque_limit = 0.0;  // N m at the motor (electric)
+  double torque_constant = 0.0;     // N m / A (electric)
+  double resistance = 0.0;          // ohm (electric)
+  double voltage = 0.0;             // V (electric)
+  double torque_limit = 0.0;        // N m at the joint (hydraulic)
+  double speed_limit = 0.0;         // rad/s (hydraulic)
 };
 
 struct ActuatorParameters {
-  std::array<JointActuatorParameters, 3> joints;  // abad, hip, knee (repeated for every leg)
-  bool enabled;                                   // false: torques pass through unchanged
+  std::array<JointActuatorParameters, 3> joints{};  // abad, hip, knee (repeated for every leg)
+  bool enabled = true;                              // false: torques pass through unchanged
 };
 
 class ActuatorModel {

@@ -6,21 +6,25 @@
 
 #include <memory>
 
+#include "cheetah3/config_structs.hpp"  // SwingConfig, StanceConfig, ContactDetectionConfig, generated
 #include "cheetah3/leg_kinematics.hpp"
 #include "cheetah3/robot_state.hpp"
 #include "cheetah3/swing_leg_law.hpp"
 
 namespace cheetah3 {
 
+// What the law is built from: the controller configuration's parts it reads
+// (cheetah3.controller_config's, their structs generated from it: the swing
+// law's gains, ramp and raised-foot depth; the stance damping; the contact
+// detector's late_touchdown_speed) and the robot's.
 struct LegControlConfig {
-  SwingGains swing;
-  double ramp_fraction;         // of the swing trajectory's horizontal travel
-  double foot_damping;          // N s/m, stance
-  double late_touchdown_speed;  // m/s, of a foot late for its stance
-  double period;                // s, of the control tick
-  double gravity;               // m/s^2
-  JointVector effort_limits;    // N m
-  LegRows raised_foot;          // body frame (m): where a leg that never lands is held
+  SwingConfig swing;
+  StanceConfig stance;
+  ContactDetectionConfig contact_detection;
+  double period;              // s, of the control tick
+  double gravity;             // m/s^2
+  JointVector effort_limits;  // N m
+  LegRows hip_positions;      // body frame (m): a leg that never lands is held swing.raised_foot_depth below its hip
 };
 
 // What the gait clock says of each leg now.

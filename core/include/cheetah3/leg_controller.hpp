@@ -24,8 +24,9 @@ LegRows PlannedForcesAt(const double* plan, const MpcPlanLayout& layout, double 
 
 class LegController {
  public:
-  LegController(std::shared_ptr<LegKinematics> kinematics, const LegControlConfig& control,
-                const ContactDetectionConfig& detection, double foot_radius, int horizon);
+  // Contact detection by control.contact_detection.
+  LegController(std::shared_ptr<LegKinematics> kinematics, const LegControlConfig& control, double foot_radius,
+                int horizon);
 
   // One tick at time t from the robot state, the gait's timing, the MPC's
   // plan and the torques the motors deliver; returns the joint torques and
