@@ -33,8 +33,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
 from cheetah3.diagrams import SCENARIOS_DIR
-from cheetah3.diagrams.mujoco_station import make_mujoco_plant
 from cheetah3.diagrams.mujoco_world import build_mujoco_world, standing_qpos
+from cheetah3.diagrams.physics_engines import RobotStart, engine_plant
 from cheetah3.diagrams.runner import build_diagram, run_diagram, start_simulator
 from cheetah3.diagrams.scenario import (
     CONTACT_APPROXIMATIONS,
@@ -42,7 +42,6 @@ from cheetah3.diagrams.scenario import (
     PHYSICS_ENGINES,
     load_scenario,
 )
-from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, permutation_matrix, place_standing
 from cheetah3.robot.robot_description import NUM_JOINTS
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, ROBOT_STATE_SIZE
 
@@ -100,24 +99,15 @@ def plant_alone_step_time(
     approximation, or MuJoCo's, whose step is one Python callback of
     MujocoPlant), the robot held standing by Drake's C++ joint PID
     controller (the floor under any controller's real-time factor)."""
-    scenario = _scenario(seconds, estimator=False)
+    scenario = _scenario(seconds, estimator=False, physics=physics)
+    scenario.contact_approximation = approximation
     description = scenario.robot_description()
     builder = DiagramBuilder()
     height = scenario.commands[0].commanded_body_height(scenario.nominal_body_height)
-    if physics == "mujoco":
-        plant = builder.AddSystem(make_mujoco_plant(description, scenario.plant_time_step, scenario.terrain, height))
-        _hold_standing(builder, description, height, plant.GetOutputPort("robot_state"), plant.get_input_port())
-        simulator = Simulator(builder.Build())
-    else:
-        robot = add_robot_on_terrain(
-            builder, description, scenario.plant_time_step, scenario.terrain, contact_approximation=approximation
-        )
-        actuation = builder.AddSystem(MatrixGain(permutation_matrix(robot.actuation_rows, NUM_JOINTS).T))
-        builder.Connect(actuation.get_output_port(), robot.plant.get_actuation_input_port(robot.model))
-        _hold_standing(builder, description, height, robot.ground_truth.get_output_port(), actuation.get_input_port())
-        simulator = Simulator(builder.Build())
-        context = simulator.get_mutable_context()
-        place_standing(robot.plant, robot.body, robot.drake_positions, description, context, height)
+    standing = RobotStart.standing(description, height)
+    plant = engine_plant(physics).add_to(builder, scenario, description, standing, payload=None, pushes=False)
+    _hold_standing(builder, description, height, plant.ground_truth, plant.joint_torques)
+    simulator = Simulator(builder.Build())
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(seconds)

@@ -31,8 +31,10 @@ field enters the coordinates as its declaration says, with no edit here. The
 validation (`mode_decay`, a perturbation left to run for several cycles in
 one simulation) measures whether anything left out matters.
 
-The plant is Drake's MultibodyPlant or MuJoCo's MujocoPlant (the scenario's
-physics): its state is read and set as the canonical robot state.
+The plant is the simulated world's on the scenario's physics engine
+(diagrams.simulated_world; Drake's MultibodyPlant or MuJoCo's MujocoPlant):
+its state is read and set as the canonical robot state, through the
+engine's EnginePlant (diagrams.physics_engines).
 
 One evaluation of the map clones the context at the section, puts the
 plant and the memory in the given state and advances the whole diagram one
@@ -459,52 +461,6 @@ def _world(part: MemoryPart, coordinates: np.ndarray, plant: np.ndarray) -> np.n
     return np.asarray(coordinates, dtype=float).copy()
 
 
-class DrakePlantState:
-    """The robot's state in a MultibodyPlant's context, as the canonical
-    robot state (37)."""
-
-    def __init__(self, plant, model):
-        from cheetah3.diagrams.simulated_robot import state_permutation
-
-        self.plant, self._model = plant, model
-        self._rows = state_permutation(plant, model)[0]
-
-    def robot_state(self, root_context) -> np.ndarray:
-        plant_context = self.plant.GetMyContextFromRoot(root_context)
-        return self.plant.GetPositionsAndVelocities(plant_context, self._model)[self._rows]
-
-    def set_robot_state(self, root_context, robot_state: np.ndarray) -> None:
-        model_state = np.zeros(len(self._rows))
-        model_state[self._rows] = robot_state
-        plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
-        self.plant.SetPositionsAndVelocities(plant_context, self._model, model_state)
-
-
-class MujocoPlantState:
-    """The robot's state in a MujocoPlant's context (its declared plant
-    groups), as the canonical robot state (37)."""
-
-    def __init__(self, plant):
-        self.plant = plant
-
-    def robot_state(self, root_context) -> np.ndarray:
-        return self.plant.robot_state_of(self.plant.GetMyContextFromRoot(root_context))
-
-    def set_robot_state(self, root_context, robot_state: np.ndarray) -> None:
-        self.plant.set_robot_state(self.plant.GetMyMutableContextFromRoot(root_context), robot_state)
-
-
-def plant_state(station) -> DrakePlantState | MujocoPlantState:
-    """How the robot's state is read and set on `station`'s plant (a
-    DrakeStation's MultibodyPlant or a MujocoStation's MujocoPlant)."""
-    from cheetah3.diagrams.mujoco_plant import MujocoPlant
-
-    plant = getattr(station, "plant", None)
-    if isinstance(plant, MujocoPlant):
-        return MujocoPlantState(plant)
-    return DrakePlantState(station.robot.plant, station.robot.model)
-
-
 class GaitReturnMap:
     """The return map of `case`'s gait (see the module docstring): call it
     with section coordinates (`coordinates`: the plant's, then the declared
@@ -542,10 +498,10 @@ class GaitReturnMap:
         self._half_step = 0.5 * step
         simulator.AdvanceTo(self.section_time - self._half_step)
         self._section = simulator.get_context().Clone()
-        self._plant = plant_state(run.station)
+        self._plant = run.station.world.plant  # the engine's: reads and sets the robot's state
         self._declared = declared_state(run.diagram)
         self._systems = {state.path: state.system for state in self._declared}
-        plant_systems = {id(self._plant.plant)}
+        plant_systems = {id(self._plant.system)}
         self.undeclared = tuple(
             path for path, system in undeclared_state(run.diagram) if id(system) not in plant_systems
         )

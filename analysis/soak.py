@@ -43,8 +43,9 @@ GAIT_CYCLE = [
 ]
 
 
-def soak_scenario(cycles: int, segment: float, estimator: bool) -> Scenario:
-    """The scenario of `cycles` turns of GAIT_CYCLE, `segment` s a gait."""
+def soak_scenario(cycles: int, segment: float, estimator: bool, physics: str = "drake") -> Scenario:
+    """The scenario of `cycles` turns of GAIT_CYCLE, `segment` s a gait, on
+    the `physics` engine."""
     commands, t = [], 0.0
     for _ in range(cycles):
         for gait, vx in GAIT_CYCLE:
@@ -55,6 +56,7 @@ def soak_scenario(cycles: int, segment: float, estimator: bool) -> Scenario:
         log_period=1.0,
         commands=commands,
         state_source="estimator" if estimator else "ground_truth",
+        physics=physics,
     )
 
 
@@ -87,21 +89,23 @@ class SoakResult:
         return (self.memory[-1] - self.memory[0]) / ((len(self.memory) - 1) * self.cycle_seconds / 60.0)
 
 
-def run_soak(cycles: int, segment: float = 10.0, estimator: bool = True, report=None) -> SoakResult:
-    """Runs `cycles` turns of GAIT_CYCLE (`segment` s a gait), checking the
-    ground truth every second."""
-    scenario = soak_scenario(cycles, segment, estimator)
+def run_soak(
+    cycles: int, segment: float = 10.0, estimator: bool = True, report=None, physics: str = "drake"
+) -> SoakResult:
+    """Runs `cycles` turns of GAIT_CYCLE (`segment` s a gait) on the
+    `physics` engine, checking the ground truth every second."""
+    scenario = soak_scenario(cycles, segment, estimator, physics)
     simulation = build_diagram(scenario)
     simulator = start_simulator(simulation)
     context = simulator.get_mutable_context()
-    truth = simulation.station.robot.ground_truth
+    world = simulation.station.world  # on the scenario's physics engine
     cycle_seconds = len(GAIT_CYCLE) * segment
     start = time.perf_counter()
     memory, fell_at, finite = [], None, True
     for cycle in range(cycles):
         for second in range(int(np.ceil(cycle_seconds))):
             simulator.AdvanceTo(min(cycle * cycle_seconds + second + 1.0, (cycle + 1) * cycle_seconds))
-            state = truth.get_output_port().Eval(truth.GetMyContextFromRoot(context))
+            state = world.robot_state(context)
             finite = finite and bool(np.all(np.isfinite(state)))
             if has_fallen(state, scenario.nominal_body_height):
                 fell_at = context.get_time()

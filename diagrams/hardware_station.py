@@ -2,7 +2,7 @@
 (CanLegHardware), and the IMU (ImuInput), behind the station's ports
 (diagrams.station); on a robot, or on an emulated one in this process
 (`emulate`: Unix-datagram buses in a temporary folder to emulated motor
-boards backed by a MultibodyPlant or MuJoCo, the scenario's `physics`,
+boards backed by the scenario's simulated world on its physics engine,
 diagrams.emulated_robot).
 
 Ports beyond the station's own:
@@ -33,6 +33,7 @@ from cheetah3.diagrams.emulated_robot import EmulatedRobot
 from cheetah3.diagrams.hardware_buses import HardwareUnavailable, motor_layout, open_buses
 from cheetah3.diagrams.live_view import EstimatedRobotView
 from cheetah3.diagrams.scenario import Scenario
+from cheetah3.diagrams.simulated_world import RobotStart
 from cheetah3.diagrams.station import Station, StationRecord, no_contacts
 from cheetah3.hardware.can_leg_hardware import CanLegHardware
 from cheetah3.hardware.can_transport import CanMotorTransport
@@ -123,27 +124,15 @@ def make_emulated_robot(
     initial_mode: OperatorMode,
     meshcat=None,
 ) -> EmulatedRobot:
-    """The emulated robot of a hardware scenario, on the scenario's physics
-    engine: standing at the initial height when the run starts in
+    """The emulated robot of a hardware scenario, in the scenario's simulated
+    world: standing at the initial height when the run starts in
     locomotion, else lying (folded, feet on the ground), as a robot waits to
     be stood up."""
-    height = scenario.starting_body_height
-    joint_positions = None
+    start = None
     if initial_mode != OperatorMode.LOCOMOTION:
         joint_positions, height = lying_posture(description, scenario.hardware.modes.fold_margin)
-    return EmulatedRobot(
-        description,
-        layout,
-        device_buses,
-        scenario.controller.leg_control_period,
-        scenario.plant_time_step,
-        scenario.terrain,
-        height,
-        scenario.contact_approximation,
-        joint_positions,
-        meshcat,
-        scenario.physics,
-    )
+        start = RobotStart(height, joint_positions)
+    return EmulatedRobot(scenario, description, layout, device_buses, start, meshcat)
 
 
 class RigGroundTruth(LeafSystem):

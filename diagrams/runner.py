@@ -43,7 +43,7 @@ from cheetah3.diagrams.controller import LocomotionController, make_locomotion_c
 from cheetah3.diagrams.run_clock import HardwareClock, SimulationClock
 from cheetah3.diagrams.scenario import Scenario
 from cheetah3.diagrams.simulated_robot import has_fallen
-from cheetah3.diagrams.simulated_station import DrakeStation
+from cheetah3.diagrams.simulated_station import SimulatedStation
 from cheetah3.diagrams.station import Station
 from cheetah3.hardware.loop_timing import LoopTiming
 from cheetah3.robot.robot_description import RobotDescription
@@ -71,8 +71,8 @@ CHECK_PERIOD = 0.25  # s between progress reports and checks for the end
 def make_station(
     scenario: Scenario, description: RobotDescription, hardware: bool = False, emulate: bool = False
 ) -> Station:
-    """The simulated station (hardware=False; on the scenario's physics
-    engine: Drake's MultibodyPlant or MuJoCo), or the real one: on the
+    """The simulated station (hardware=False; the scenario's simulated
+    world, diagrams.simulated_world, on its physics engine), or the real one: on the
     scenario's buses and IMU port, or (emulate=True) on Unix-datagram buses
     (in a temporary folder) to emulated motors backed by a simulated robot,
     in this process. HardwareUnavailable (one line) for a bus or IMU port
@@ -81,11 +81,7 @@ def make_station(
         from cheetah3.diagrams.hardware_station import HardwareStation
 
         return HardwareStation(scenario, description, emulate)
-    if scenario.physics == "mujoco":
-        from cheetah3.diagrams.mujoco_station import MujocoStation  # MuJoCo loads only for its runs
-
-        return MujocoStation(scenario, description)
-    return DrakeStation(scenario, description)
+    return SimulatedStation(scenario, description)
 
 
 def make_clock(station: Station, scenario: Scenario, real_time: bool) -> SimulationClock | HardwareClock:

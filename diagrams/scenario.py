@@ -25,6 +25,7 @@ from cheetah3.controller_scaling import (
     scaled_gait_library,
     with_overrides,
 )
+from cheetah3.diagrams.physics_engines import PHYSICS_ENGINES  # the one registry of engines
 from cheetah3.diagrams.schema_check import SchemaError, check_against_schema
 from cheetah3.diagrams.settings import SettingError, apply_settings
 from cheetah3.diagrams.terrain import Terrain, validate_terrain
@@ -49,9 +50,6 @@ OPERATOR_MODE_NAMES = tuple(mode.value for mode in OperatorMode)
 # gallop fell at 2 m/s on it, and holds 2.9 m/s on "similar" or "sap").
 CONTACT_APPROXIMATIONS = ("similar", "sap", "lagged", "tamsi")
 PLANNER_BELOW_LOOP = 1  # SCHED_FIFO levels between the loop and the planner process
-# the physics engines a simulated robot runs on: Drake's MultibodyPlant (the
-# default, on which the controller was tuned) or MuJoCo (diagrams.mujoco_station)
-PHYSICS_ENGINES = ("drake", "mujoco")
 DEFAULT_CONTACT_APPROXIMATION = "similar"
 
 

@@ -1,7 +1,8 @@
-"""The simulated robot: a discrete MultibodyPlant of the robot on its
-terrain, the ground-truth robot-state output in the canonical layout, and
-the index maps between Drake's ordering and the canonical one; placing the
-robot standing and the debris; the fall criterion.
+"""The simulated robot on Drake: a discrete MultibodyPlant of the robot on
+its terrain, the ground-truth robot-state output in the canonical layout,
+and the index maps between Drake's ordering and the canonical one; placing
+the robot standing and the debris; Drake's EnginePlant (DrakePlant, for the
+simulated world of diagrams.simulated_world); the fall criterion.
 """
 
 from __future__ import annotations
@@ -9,18 +10,21 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from pydrake.geometry import ProximityProperties, RoleAssign, SceneGraphConfig
+from pydrake.geometry import MeshcatVisualizer, ProximityProperties, RoleAssign, SceneGraphConfig
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.primitives import MatrixGain
 
+from cheetah3.diagrams.contact_logger import FootContacts
+from cheetah3.diagrams.physics_engines import EnginePlant, RobotStart
 from cheetah3.diagrams.scenario import DEFAULT_CONTACT_APPROXIMATION
 from cheetah3.diagrams.terrain import Terrain, add_terrain, debris_poses
 from cheetah3.robot.canonical_urdf import add_robot_model
-from cheetah3.robot.robot_description import JOINT_NAMES, RobotDescription
+from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, JOINT_NAMES, NUM_JOINTS, RobotDescription
 from cheetah3.robot.robot_state import RobotState
+from cheetah3.world.simulated_sensors import SimulatedImu
 
 # the body origin below this part of the robot's standing height means it
 # has fallen (0.25 m on the Cheetah 3)
@@ -151,6 +155,82 @@ def place_robot(plant, body, drake_positions, context, height: float, joint_posi
     plant.SetPositions(plant_context, positions)
 
 
+class DrakePlant(EnginePlant):
+    """The robot on its terrain on Drake (add_robot_on_terrain, with the
+    scenario's discrete contact approximation), for the simulated world
+    (see EnginePlant): the joint torques into the plant's actuation
+    (joint_torques_to_actuation), the feet's contacts from its contact
+    results (FootContacts), SceneGraph's query_object exported for the live
+    view. `robot`: the plant and its handles."""
+
+    def __init__(self, robot: RobotOnTerrain, to_actuation, pushes: bool, foot_contacts):
+        plant = robot.plant
+        super().__init__(
+            plant,
+            robot.ground_truth.get_output_port(),
+            to_actuation.get_input_port(),
+            plant.get_applied_spatial_force_input_port() if pushes else None,
+            robot.body.index(),
+            foot_contacts,
+        )
+        self.robot = robot
+        self._rows = state_permutation(plant, robot.model)[0]  # of each robot-state entry in the model's state
+
+    @classmethod
+    def add_to(cls, builder, scenario, description, start, payload, pushes) -> DrakePlant:
+        robot = add_robot_on_terrain(
+            builder, description, scenario.plant_time_step, scenario.terrain, payload, scenario.contact_approximation
+        )
+        plant = robot.plant
+        to_actuation = builder.AddNamedSystem(
+            "joint_torques_to_actuation", MatrixGain(permutation_matrix(robot.actuation_rows, NUM_JOINTS).T)
+        )
+        builder.Connect(to_actuation.get_output_port(), plant.get_actuation_input_port(robot.model))
+        feet = [plant.GetBodyByName(name, robot.model).index() for name in FOOT_FRAME_NAMES]
+        contacts = builder.AddNamedSystem("foot_contacts", FootContacts(feet))
+        builder.Connect(plant.get_contact_results_output_port(), contacts.get_input_port())
+        builder.ExportOutput(robot.scene_graph.get_query_output_port(), "query_object")
+        start_by_default(robot, start)
+        return cls(robot, to_actuation, pushes, contacts.get_output_port())
+
+    def add_imu(self, builder, config) -> SimulatedImu:
+        plant = self.robot.plant
+        imu = builder.AddNamedSystem("imu", SimulatedImu(config, self.robot.body))
+        builder.Connect(plant.get_body_poses_output_port(), imu.GetInputPort("body_poses"))
+        builder.Connect(plant.get_body_spatial_velocities_output_port(), imu.GetInputPort("body_spatial_velocities"))
+        builder.Connect(
+            plant.get_body_spatial_accelerations_output_port(), imu.GetInputPort("body_spatial_accelerations")
+        )
+        return imu
+
+    def add_live_view(self, builder, world_system, description, meshcat, terrain) -> None:
+        """The plant's geometry: the robot, the terrain's blocks and the debris."""
+        MeshcatVisualizer.AddToBuilder(builder, world_system.GetOutputPort("query_object"), meshcat)
+
+    def robot_state(self, root_context) -> np.ndarray:
+        plant, model = self.robot.plant, self.robot.model
+        return plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(root_context), model)[self._rows]
+
+    def set_robot_state(self, root_context, robot_state: np.ndarray) -> None:
+        plant, model = self.robot.plant, self.robot.model
+        model_state = np.zeros(len(self._rows))
+        model_state[self._rows] = robot_state
+        plant.SetPositionsAndVelocities(plant.GetMyMutableContextFromRoot(root_context), model, model_state)
+
+
+def start_by_default(robot: RobotOnTerrain, start: RobotStart) -> None:
+    """Makes the plant's default state the start: the robot at rest at
+    `start`, and the debris at its seeded places. Every context of a
+    diagram holding it then starts there, whatever made it
+    (CreateDefaultContext, SetRandomContext, Drake's RandomSimulation and
+    MonteCarloSimulation)."""
+    plant = robot.plant
+    context = plant.CreateDefaultContext()
+    place_robot(plant, robot.body, robot.drake_positions, context, start.height, start.joint_positions)
+    place_debris(plant, robot.debris, robot.terrain, context)
+    plant.SetDefaultPositions(plant.GetPositions(context))
+
+
 def has_fallen(robot_state: np.ndarray, standing_height: float) -> bool:
     """Fall criterion: body origin below FALL_HEIGHT_FRACTION of the
     robot's `standing_height` (m) or tilted past FALL_TILT."""
@@ -162,12 +242,14 @@ def has_fallen(robot_state: np.ndarray, standing_height: float) -> bool:
 
 
 __all__ = [
+    "DrakePlant",
     "RobotOnTerrain",
     "add_robot_on_terrain",
     "permutation_matrix",
     "place_standing",
     "place_robot",
     "place_debris",
+    "start_by_default",
     "has_fallen",
     "FALL_HEIGHT_FRACTION",
     "FALL_TILT",

@@ -16,15 +16,15 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from cheetah3.diagrams import SCENARIOS_DIR, mujoco_station
+from cheetah3.diagrams import SCENARIOS_DIR, mujoco_engine
 from cheetah3.diagrams.cli import main
 from cheetah3.diagrams.metrics import body_motion, compute_metrics
-from cheetah3.diagrams.mujoco_station import MujocoStation, make_mujoco_plant
+from cheetah3.diagrams.mujoco_engine import make_mujoco_plant
 from cheetah3.diagrams.mujoco_world import build_mujoco_world
 from cheetah3.diagrams.runner import build_diagram, new_context, run_diagram
 from cheetah3.diagrams.scenario import Payload, ScenarioError, load_scenario, parse_scenario
 from cheetah3.diagrams.simulated_robot import add_robot_on_terrain, place_standing, state_permutation
-from cheetah3.diagrams.simulated_station import DrakeStation
+from cheetah3.diagrams.simulated_station import SimulatedStation
 from cheetah3.diagrams.terrain import Debris, Slope, Stairs, Step, Terrain, debris_poses, ground_height
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
@@ -180,13 +180,13 @@ def test_a_push_changes_the_bodys_momentum_by_its_impulse(description):
 
 def test_the_station_has_the_drake_stations_ports(description):
     scenario = _scenario("trot", 1.0)
-    mujoco_station = MujocoStation(scenario, description).diagram
+    mujoco_station = SimulatedStation(scenario, description).diagram
     scenario.physics = "drake"
-    drake_station = DrakeStation(scenario, description).diagram
+    drake_station = SimulatedStation(scenario, description).diagram
     for name in ("joint_torques",):
         assert mujoco_station.GetInputPort(name).size() == drake_station.GetInputPort(name).size()
     assert mujoco_station.num_input_ports() == drake_station.num_input_ports() == 1
-    for name in ("imu", "joint_encoders", "measured_torques", "ground_truth"):
+    for name in ("imu", "joint_encoders", "measured_torques", "ground_truth", "foot_contacts"):
         assert mujoco_station.GetOutputPort(name).size() == drake_station.GetOutputPort(name).size(), name
     # both start from the same default state: the robot standing at rest
     mujoco_context = mujoco_station.CreateDefaultContext()
@@ -279,7 +279,7 @@ def test_one_built_diagram_run_twice_gives_the_same_run(trot_diagram):
 def test_a_cloned_context_and_its_original_advance_alike(trot_diagram):
     simulator, twin = advance_with_clone(trot_diagram, 1.1, 1.4)
     station = trot_diagram.station
-    plant = station.plant
+    plant = station.world.plant.system
     states = [
         plant.GetMyContextFromRoot(station_context).get_discrete_state().get_vector(group).CopyToVector()
         for station_context in (simulator.get_context(), twin.get_context())
@@ -304,9 +304,9 @@ def test_the_logged_foot_forces_are_those_of_the_logged_steps(monkeypatch):
     plant that works them out every step."""
     scenario = _scenario("trot", 1.3)
     sampled = run_diagram(build_diagram(scenario))
-    every_step = mujoco_station.make_mujoco_plant
+    every_step = mujoco_engine.make_mujoco_plant
     monkeypatch.setattr(
-        mujoco_station, "make_mujoco_plant", lambda *a, **k: every_step(*a, **{**k, "contact_period": None})
+        mujoco_engine, "make_mujoco_plant", lambda *a, **k: every_step(*a, **{**k, "contact_period": None})
     )
     full = run_diagram(build_diagram(scenario))
     np.testing.assert_array_equal(sampled.robot_states, full.robot_states)

@@ -72,8 +72,7 @@ def test_simulated_imu_measures_the_body_with_its_noise_and_bias():
     scenario = load_scenario(SCENARIOS_DIR / "stand.yaml")
     scenario.sensors.imu = ImuConfig(gyro_bias=[0.01, 0.0, 0.0], accelerometer_noise=0.05, gyro_noise=0.02)
     simulation = build_diagram(scenario)
-    imu = simulation.station.imu
-    truth = simulation.station.robot.ground_truth
+    station = simulation.station.world
     runs = {}
     for seed in (1, 2):
         scenario.sensors.seed = seed
@@ -82,8 +81,9 @@ def test_simulated_imu_measures_the_body_with_its_noise_and_bias():
         samples, states = [], []
         for step in range(1, 601):
             simulator.AdvanceTo(step * 0.001)
-            samples.append(imu.get_output_port().Eval(imu.GetMyContextFromRoot(context)).copy())
-            states.append(truth.get_output_port().Eval(truth.GetMyContextFromRoot(context)).copy())
+            station_context = station.GetMyContextFromRoot(context)
+            samples.append(station.GetOutputPort("imu").Eval(station_context).copy())
+            states.append(station.GetOutputPort("ground_truth").Eval(station_context).copy())
         runs[seed] = np.array(samples), np.array(states)
     samples, states = runs[1]
     settled = slice(300, None)  # after the start's transient
