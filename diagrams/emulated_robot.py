@@ -79,6 +79,7 @@ class EmulatedRobot:
         self._world_context = world.GetMyMutableContextFromRoot(self._context)
         self._truth_port = world.GetOutputPort("ground_truth")
         self._imu_port = world.GetOutputPort("imu")
+        self._delivered_port = world.GetOutputPort("measured_torques")
         self._torque_port = world.GetInputPort("joint_torques")
         self._motors = {m.joint: EmulatedMotor(m.can_id, m.ranges) for m in layout.motors}
         self.boards = [
@@ -95,6 +96,12 @@ class EmulatedRobot:
         """Ground truth (37, canonical layout)."""
         return self._truth_port.Eval(self._world_context)
 
+    def delivered_torques(self) -> np.ndarray:
+        """What the world's actuators deliver to the joints now (12, N m,
+        canonical order): the motors' law torques through the torque-speed
+        model."""
+        return self._delivered_port.Eval(self._world_context)
+
     def imu_sample(self) -> np.ndarray:
         """(10) quaternion, body angular velocity, body specific force: the
         world's simulated IMU (ImuSampleVector), with its noise."""
@@ -103,6 +110,11 @@ class EmulatedRobot:
     @property
     def time(self) -> float:
         return self._context.get_time()
+
+    @property
+    def context(self):
+        """The rig's own context (its world's, inside the rig's diagram)."""
+        return self._context
 
     def _sync_motors(self) -> None:
         x = self.robot_state()
