@@ -2,9 +2,9 @@
 
 In the manner of manipulation's `MakeHardwareStation(scenario, hardware)` and
 Drake's `hardware_sim`: implementations of one Station, the simulated
-robot (diagrams.simulated_station: the MultibodyPlant on its terrain, the
-sensors, the actuators, the scenario's kicks; diagrams.mujoco_station: the
-same on MuJoCo, a scenario's `physics: mujoco`) and the real one
+robot (diagrams.simulated_station: the scenario's simulated world,
+diagrams.simulated_world, on its physics engine: the robot on its terrain,
+the sensors, the actuators, the scenario's kicks) and the real one
 (diagrams.hardware_station: the leg motors over CAN behind the safety
 supervisor, and the IMU), each one Diagram with the same ports and the same
 methods for the run loop (diagrams.runner), which picks one
