@@ -51,6 +51,39 @@ def _emulated_robot(scenario, start: RobotStart) -> tuple[EmulatedRobot, list]:
     return rig, list(buses.values())
 
 
+@pytest.mark.parametrize("physics", PHYSICS_ENGINES)
+def test_the_limp_emulated_robot_is_the_simulated_world_unpowered(physics, description):
+    """The emulated robot's motors limp (no frames) and the simulated world
+    with no torques, one seed: the same motion and the same IMU readings,
+    noise and all, bit for bit (the rig's world is the one simulate builds,
+    and its random sources draw their seeds in the same order)."""
+    from pydrake.common import RandomGenerator
+    from pydrake.systems.analysis import Simulator
+
+    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
+    scenario.physics = physics
+    scenario.sensors.seed = 4
+    rig, buses = _emulated_robot(scenario, None)
+    try:
+        world = SimulatedWorld(scenario, description)
+        simulator = Simulator(world)
+        context = simulator.get_mutable_context()
+        world.SetRandomContext(context, RandomGenerator(4))
+        world.GetInputPort("joint_torques").FixValue(context, np.zeros(12))
+        simulator.Initialize()
+        for _ in range(25):  # 50 ms, the robot sagging
+            rig.advance()
+            simulator.AdvanceTo(rig.time)
+            np.testing.assert_array_equal(rig.robot_state(), world.robot_state(context))
+            np.testing.assert_array_equal(rig.imu_sample(), world.GetOutputPort("imu").Eval(context))
+        assert rig.robot_state()[POSITION][2] < scenario.starting_body_height - 0.005
+        # the orientation's noise, drawn on each quaternion component, leaves it off unit length
+        assert abs(np.linalg.norm(rig.imu_sample()[0:4]) - 1.0) > 1e-5
+    finally:
+        for bus in buses:
+            bus.shutdown()
+
+
 def test_a_kick_pushes_the_emulated_robot_with_its_payload_on(description):
     """In the air, the motors limp: a hardware scenario's 0.1 s, 200 N kick
     gives the emulated robot and its 20 kg payload 20 N s sideways, and
