@@ -122,7 +122,7 @@ def test_pronk_moving_holds_its_roll_and_pitch_on_the_estimator():
     grew from hop to hop (57 deg by 11 s, a fall at 20.6 s) until omega_x
     weighed 0.05 in Q; its pitch was 6 to 15 deg at 0.5 m/s until its MPC
     planned in 25 ms steps over 0.4 s (6 deg: analysis/gait_stride_maps.py,
-    the README's stability section); 12 s here, both within the paper's
+    docs/studies/stride_maps.md); 12 s here, both within the paper's
     10 deg."""
     scenario = parse_scenario(
         """

@@ -2,7 +2,7 @@
 3's, on the estimator (diagrams/scenarios/robots/ROBOT.yaml): it stands,
 trots forward at Froude number 0.2, sideways at half that and turns at
 90 deg/s, each segment's mean within 10 % of its command; and so the robot
-of the README's walkthrough (examples/add_your_robot/)."""
+of the walkthrough "Add your robot" (docs/robots.md, examples/add_your_robot/)."""
 
 from pathlib import Path
 
@@ -26,7 +26,7 @@ def test_every_robot_has_its_scenario():
     assert sorted(path.stem for path in (SCENARIOS_DIR / "robots").glob("*.yaml")) == robot_names()
 
 
-# the README's walkthrough "Add your robot": HyQ, from its URDF and a robot file beside its scenario
+# the walkthrough "Add your robot" (docs/robots.md): HyQ, from its URDF and a robot file beside its scenario
 WALKTHROUGH = REPOSITORY_ROOT / "examples" / "add_your_robot" / "trot.yaml"
 
 

@@ -1,7 +1,7 @@
 """Robot files: what a robot's URDF does not say, one small YAML file per
 robot under models/robots/ (ROBOT.yaml; a scenario's `robot:` names it).
 
-A robot file gives (README, "Add your robot", walks through writing one):
+A robot file gives (docs/robots.md, "Add your robot", walks through writing one):
   urdf: the model file: a path relative to the robot file's folder (or, as
     the shipped files do, to the repository root), absolute, or
     `package://PACKAGE/PATH` inside an installed data package (for now

@@ -1,5 +1,5 @@
-# The README demo: stand up from a crouch, trot forward at 1 m/s, sideways,
-# then turn in place.
+# The README's demo (`make demo`): stand up from a crouch, trot forward at
+# 1 m/s, sideways, then turn in place.
 duration: 12.0
 initial_body_height: 0.35
 commands:

@@ -1,4 +1,4 @@
-# A robot's first stand on its stand (README, "Bringing up a robot"): lying
+# A robot's first stand on its stand (docs/hardware.md, "Bringing up a robot"): lying
 # folded and limp, stand up in joint space on the motors' PD, hold it, lie
 # down, damped stop. The MPC never takes over (no locomotion mode).
 duration: 9.0

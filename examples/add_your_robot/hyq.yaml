@@ -1,6 +1,6 @@
 # IIT's HyQ, from example-robot-data 6.0.0
-# (hyq_description/robots/hyq_no_sensors.urdf): the robot of the README's
-# walkthrough "Add your robot", written from its URDF alone. The rest comes
+# (hyq_description/robots/hyq_no_sensors.urdf): the robot of the
+# walkthrough "Add your robot" (docs/robots.md), written from its URDF alone. The rest comes
 # from the URDF: masses, inertias, joint limits, foot spheres (0.02175 m),
 # the standing height (the
 # rule's: hips at 63 % of the 0.696 m leg, 0.54 m) and the actuators (from
