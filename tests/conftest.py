@@ -37,10 +37,13 @@ def lumped_body(description) -> LumpedBody:
 @pytest.fixture(scope="session")
 def core_fixtures():
     """The golden data of the per-tick laws (tests/data/core_fixtures.npz;
-    analysis/record_core_fixtures.py replays and re-records it)."""
+    analysis/record_core_fixtures.py replays and re-records it), every array
+    decompressed once (an open .npz decompresses an array on each access,
+    and the replays index theirs tick by tick)."""
     from analysis.record_core_fixtures import FIXTURE
 
-    return np.load(FIXTURE)
+    with np.load(FIXTURE) as data:
+        return dict(data)
 
 
 @pytest.fixture

@@ -12,18 +12,21 @@ Each stateful law is replayed from its state when the window opened, on the
 recorded inputs, so an error anywhere in it shows at the tick it first
 matters and in every tick after."""
 
+import contextlib
+import io
+import re
+
 import numpy as np
 import pytest
 
+from analysis import record_core_fixtures
 from analysis.record_core_fixtures import (
+    FIXTURE,
     PUBLISHED,
     SCENARIOS,
-    record_ground_truth_trot,
-    recorded_gait_timing,
     replay_actuator_cases,
     replay_contact_detector,
     replay_footstep_cases,
-    replay_footstep_planner,
     replay_kinematics_cases,
     replay_leg_controller,
     replay_state_estimator,
@@ -40,6 +43,54 @@ def fixture(core_fixtures):
 def assert_reproduces(fixture, replayed: dict, atol: float = TOLERANCE) -> None:
     for key, value in replayed.items():
         np.testing.assert_allclose(value, fixture[key], rtol=0, atol=atol, err_msg=key)
+
+
+# the dear replays (the footstep planner's system, tick by tick, and the
+# search for the recorded gait's timing it runs under; the closed loop),
+# kept from the script's run for the tests that hold them to the fixture
+KEPT = ("replay_footstep_planner", "recorded_gait_timing", "record_ground_truth_trot")
+
+
+@pytest.fixture(scope="module")
+def check():
+    """analysis/record_core_fixtures.py --check, its own command line, run
+    once: its exit status, what it printed, whether the fixture file stayed
+    as it was, and the outputs of the KEPT replays it ran (by function and
+    scenario), as replay_all ran them (the laws on the estimator's replayed
+    estimates)."""
+    kept = {}
+
+    def keeping(name, replay):
+        def run(*args):
+            outputs = replay(*args)
+            kept[(name, *args[1:2])] = dict(outputs) if isinstance(outputs, dict) else outputs
+            return outputs
+
+        return run
+
+    before = FIXTURE.read_bytes()
+    with pytest.MonkeyPatch.context() as patch, contextlib.redirect_stdout(io.StringIO()) as printed:
+        for name in KEPT:
+            patch.setattr(record_core_fixtures, name, keeping(name, getattr(record_core_fixtures, name)))
+        status = record_core_fixtures.main(["--check"])
+    return {"status": status, "printed": printed.getvalue(), "unchanged": FIXTURE.read_bytes() == before, **kept}
+
+
+@pytest.mark.closed_loop
+def test_the_script_checks_the_fixture_against_the_current_code_and_writes_nothing(check):
+    """--check replays every law and the closed loop: nothing moved beyond
+    what the tests below allow (here, on this build, nothing at all; the
+    order of floating-point operations elsewhere may move an array by
+    rounding, which it names with its largest change)."""
+    assert check["status"] == 0 and check["unchanged"]
+    lines = check["printed"].splitlines()
+    if lines != ["nothing moved: the fixture is what the current code computes"]:
+        changes = [re.fullmatch(r"(\S+): moved by up to (\S+) \(.*\)", line) for line in lines]
+        assert all(changes), lines  # no array new or reshaped
+        assert max(float(change[2]) for change in changes) < 1e-6, lines
+    replayed = {key for key in check if isinstance(key, tuple)}
+    laws = {(name, scenario) for name in ("replay_footstep_planner", "recorded_gait_timing") for scenario in SCENARIOS}
+    assert replayed == laws | {("record_ground_truth_trot",)}
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
@@ -77,21 +128,22 @@ def test_state_estimator_reproduces_every_tick(fixture, scenario, description):
     assert_reproduces(fixture, replayed)
 
 
+@pytest.mark.closed_loop  # its replay is the script's check's (with the closed loop)
 @pytest.mark.parametrize("scenario", SCENARIOS)
-def test_footstep_planner_reproduces_every_tick(fixture, scenario, description):
-    (footholds,) = replay_footstep_planner(fixture, scenario, description).values()
+def test_footstep_planner_reproduces_every_tick(fixture, scenario, check):
+    (footholds,) = check[("replay_footstep_planner", scenario)].values()
     # every tick but the few event ticks the recording counted to the phase before
-    _, event_ticks = recorded_gait_timing(fixture, scenario)
+    _, event_ticks = check[("recorded_gait_timing", scenario)]
     assert event_ticks.sum() <= 0.01 * len(event_ticks)
     recorded = fixture[f"{scenario}/footstep_planner/footholds"]
     np.testing.assert_allclose(footholds[~event_ticks], recorded[~event_ticks], rtol=0, atol=TOLERANCE)
 
 
 @pytest.mark.closed_loop
-def test_ground_truth_trot_reproduces_its_states(fixture):
-    """2 s of trot on ground truth, the whole closed loop: the states agree
-    with the recorded ones to 1e-6."""
-    recorded = record_ground_truth_trot()
+def test_ground_truth_trot_reproduces_its_states(fixture, check):
+    """2 s of trot on ground truth, the whole closed loop (record_ground_truth_trot,
+    run by the script's check): the states agree with the recorded ones to 1e-6."""
+    recorded = check[("record_ground_truth_trot",)]
     np.testing.assert_array_equal(recorded["ground_truth_trot/times"], fixture["ground_truth_trot/times"])
     assert_reproduces(fixture, {"ground_truth_trot/robot_states": recorded["ground_truth_trot/robot_states"]}, 1e-6)
     assert recorded["ground_truth_trot/robot_states"][-1, 4] > 0.3  # it trotted forward
