@@ -12,6 +12,8 @@ and the file, then the table. NAME is one of TABLES.
 
   .venv/bin/python analysis/docs_tables.py            # rewrite the tables of every page under docs/ and README.md
   .venv/bin/python analysis/docs_tables.py --check    # exit 1 naming each page whose tables differ from their files
+
+(`--root FOLDER`: the pages and results files of another copy of the repository.)
 """
 
 import argparse
@@ -160,22 +162,26 @@ def stale_pages(root: Path = REPOSITORY) -> list[Path]:
     return [page for page in pages(root) if page.exists() and render_page(page.read_text(), root) != page.read_text()]
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--check", action="store_true", help="change nothing; exit 1 if a page's tables are stale")
-    args = parser.parse_args()
+    parser.add_argument(
+        "--root", type=Path, default=REPOSITORY, help="the folder holding README.md, docs/ and analysis/results/"
+    )
+    args = parser.parse_args(argv)
+    root = args.root
     try:
         if args.check:
-            stale = stale_pages()
+            stale = stale_pages(root)
             for page in stale:
-                print(f"{page.relative_to(REPOSITORY)}: its tables differ from the results files", file=sys.stderr)
+                print(f"{page.relative_to(root)}: its tables differ from the results files", file=sys.stderr)
             if stale:
                 sys.exit("run: .venv/bin/python analysis/docs_tables.py")
             return
-        for page in pages():
-            if page.exists() and (text := render_page(page.read_text())) != page.read_text():
+        for page in pages(root):
+            if page.exists() and (text := render_page(page.read_text(), root)) != page.read_text():
                 page.write_text(text)
-                print(f"rewrote {page.relative_to(REPOSITORY)}")
+                print(f"rewrote {page.relative_to(root)}")
     except (ValueError, OSError) as error:
         sys.exit(f"docs_tables: {error}")
 

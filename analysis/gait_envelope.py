@@ -7,13 +7,16 @@ settling second, is within 10 % of the command. Prints a table beside the
 paper's numbers and writes gait_envelope.png.
 
   .venv/bin/python analysis/gait_envelope.py [--out out/gait_envelope] [--workers 2] [--gaits trot bound]
-      [--robot go1]
+      [--robot go1] [--levels N] [--level-seconds S]
 
 --robot runs it for another robot of models/robots/ on its scaled
 controller: the staircases' speeds and yaw rates are the Cheetah 3's at the
 same Froude number (speeds times sqrt(h / h_cheetah3), yaw rates divided by
 it, h the standing heights), with more levels above the top (BEYOND_THE_TOP)
 to find where the robot's own envelope ends.
+
+--levels N and --level-seconds S run only the first N levels of each
+staircase, S seconds each: a smoke run.
 
 With --long it runs instead each gait for 30 s at half and at full its top
 speed, on the estimator, over 4 sensor seeds (--seeds), and reports falls
@@ -178,6 +181,15 @@ def run_staircase(study: Study, key: str, levels: list[float]) -> dict:
     }
 
 
+def shortened(study: Study, levels: int | None = None, level_seconds: float | None = None) -> Study:
+    """The study with only the first `levels` levels of each staircase, each
+    `level_seconds` long (None: as they are)."""
+    fields = {} if level_seconds is None else {"level_duration": level_seconds}
+    if levels is not None:
+        fields |= {"speeds": study.speeds[:levels], "yaw_rates": study.yaw_rates[:levels]}
+    return dataclasses.replace(study, **fields)
+
+
 def _job(args):
     study, key, levels = args
     return study.name, key, run_staircase(study, key, levels)
@@ -236,7 +248,7 @@ def _outcome(result: dict) -> str:
     return f"FELL at {result['time_of_fall']:.1f} s" if result["fell"] else "up"
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out/gait_envelope", help="output directory")
     parser.add_argument("--workers", type=int, default=2, help="parallel simulations")
@@ -248,7 +260,9 @@ def main() -> None:
     parser.add_argument(
         "--robot", help="a robot of models/robots/, its staircases scaled and extended (default: the Cheetah 3's own)"
     )
-    args = parser.parse_args()
+    parser.add_argument("--levels", type=int, help="only the first N levels of each staircase")
+    parser.add_argument("--level-seconds", type=float, help="each level this long (default: the study's)")
+    args = parser.parse_args(argv)
     studies = [s for s in STUDIES if not args.gaits or s.name in args.gaits]
     if args.robot is not None:
         try:
@@ -257,6 +271,7 @@ def main() -> None:
             parser.error(str(error))
         # the 30 rad/s legs are the Cheetah 3's motors at 130 V: a study of that robot only
         studies = [for_robot(s, args.robot) for s in studies if s.voltage is None]
+    studies = [shortened(s, args.levels, args.level_seconds) for s in studies]
     if args.long:
         run_long(studies, args.seeds, args.workers, Path(args.out))
         return

@@ -288,7 +288,7 @@ EXPLANATION = (
 )
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="analysis/results")
     parser.add_argument("--workers", type=int, default=2)
@@ -298,7 +298,7 @@ def main() -> None:
         "--map", action="store_true", help="the trot's dominant multiplier over MPC step x horizon instead"
     )
     parser.add_argument("--physics", default="drake", choices=PHYSICS_ENGINES, help="the plant's engine")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     out = Path(args.out)
     client, cluster = open_client(args.scheduler, args.workers)
     name = ("stride_map_grid" if args.map else "stride_maps") + ("" if args.physics == "drake" else f"_{args.physics}")

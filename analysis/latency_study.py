@@ -11,6 +11,10 @@ keeps each case's table in OUT/latency_<case>.csv (re-running resumes),
 and writes the table (OUT/latency.md) and a plot (OUT/latency.png).
 
   .venv/bin/python analysis/latency_study.py [--out out/latency] [--workers 2] [--scheduler ADDRESS]
+      [--cases cheetah3_trot ...] [--latencies 0.0 0.02 ...] [--seeds 1 2 ...] [--seconds S]
+
+`--latencies`, `--seeds` and `--seconds` (each case's scenario cut short
+there) make a smaller study: a smoke run.
 """
 
 import argparse
@@ -25,7 +29,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from analysis import results_file  # noqa: E402
-from analysis.sweep import SweepRunner, grid, open_client  # noqa: E402
+from analysis.sweep import SweepRunner, grid, open_client, point_key  # noqa: E402
 
 LATENCIES = [0.0, 0.01, 0.02, 0.025, 0.03, 0.035, 0.04, 0.06, 0.08, 0.1, 0.13, 0.16]  # s
 SEEDS = [1, 2, 3, 4]
@@ -102,24 +106,26 @@ commands:
 )
 
 
-def holds(part: pd.DataFrame, speed: float) -> bool:
-    """Every seed up and within SPEED_TOLERANCE of the speed."""
+def holds(part: pd.DataFrame, speed: float, seeds: int = len(SEEDS)) -> bool:
+    """Every one of the `seeds` seeds up and within SPEED_TOLERANCE of the speed."""
     fell = part["fell"].astype(bool)
     close = (part["last_segment_vx"] - speed).abs() <= SPEED_TOLERANCE * speed
-    return bool(len(part) == len(SEEDS) and not fell.any() and close.all())
+    return bool(len(part) == seeds and not fell.any() and close.all())
 
 
-def largest_holding(table: pd.DataFrame, speed: float) -> float | None:
+def largest_holding(table: pd.DataFrame, speed: float, seeds: int = len(SEEDS)) -> float | None:
     """The largest latency up to which every latency holds (None: not even 0)."""
     held = None
     for latency in sorted(table["controller.mpc.latency"].unique()):
-        if not holds(table[table["controller.mpc.latency"] == latency], speed):
+        if not holds(table[table["controller.mpc.latency"] == latency], speed, seeds):
             break
         held = float(latency)
     return held
 
 
-def summary(case: LatencyCase, table: pd.DataFrame) -> dict:
+def summary(case: LatencyCase, table: pd.DataFrame, seeds: int = len(SEEDS)) -> dict:
+    """The case's rows per latency (falls, speed ratios, whether it holds
+    over `seeds` seeds) and the largest latency held."""
     rows = []
     for latency, part in table.groupby("controller.mpc.latency"):
         rows.append(
@@ -127,10 +133,10 @@ def summary(case: LatencyCase, table: pd.DataFrame) -> dict:
                 "latency": float(latency),
                 "falls": int(part["fell"].astype(bool).sum()),
                 "speed_ratio": part["last_segment_vx"].to_numpy() / case.speed,
-                "holds": holds(part, case.speed),
+                "holds": holds(part, case.speed, seeds),
             }
         )
-    return {"case": case, "largest": largest_holding(table, case.speed), "rows": rows}
+    return {"case": case, "largest": largest_holding(table, case.speed, seeds), "rows": rows, "seeds": seeds}
 
 
 def write_table(summaries: list[dict], path: Path) -> str:
@@ -145,7 +151,7 @@ def write_table(summaries: list[dict], path: Path) -> str:
         there = (
             "-"
             if first is None
-            else f"{first['falls']} of {len(SEEDS)} fell; speed {np.min(first['speed_ratio']):.0%} to "
+            else f"{first['falls']} of {entry['seeds']} fell; speed {np.min(first['speed_ratio']):.0%} to "
             f"{np.max(first['speed_ratio']):.0%} of the command"
         )
         held = "none" if largest is None else f"{1000 * largest:.0f} ms"
@@ -169,7 +175,7 @@ def plot(summaries: list[dict], path: Path) -> None:
         line.set_label(entry["case"].label)
     axis.axhspan(1 - SPEED_TOLERANCE, 1 + SPEED_TOLERANCE, color="green", alpha=0.08)
     axis.set_xlabel("MPC plan latency (ms)")
-    axis.set_ylabel("steady speed / command (4 seeds)")
+    axis.set_ylabel(f"steady speed / command ({summaries[0]['seeds'] if summaries else len(SEEDS)} seeds)")
     axis.set_ylim(0.0, 1.3)
     axis.grid(True)
     axis.legend(fontsize=8)
@@ -179,13 +185,16 @@ def plot(summaries: list[dict], path: Path) -> None:
     plt.close(figure)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out/latency")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
-    parser.add_argument("--cases", nargs="*", default=[case.name for case in CASES])
-    args = parser.parse_args()
+    parser.add_argument("--cases", nargs="*", default=[case.name for case in CASES], choices=[c.name for c in CASES])
+    parser.add_argument("--latencies", type=float, nargs="+", default=LATENCIES, help="plan latencies (s)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=SEEDS, help="sensor seeds of each latency")
+    parser.add_argument("--seconds", type=float, help="end each case's scenario here (default: its own duration)")
+    args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     client, cluster = open_client(args.scheduler, args.workers)
@@ -194,10 +203,13 @@ def main() -> None:
         for case in (case for case in CASES if case.name in args.cases):
             base = out / f"{case.name}.yaml"
             base.write_text(case.scenario)
-            points = grid(controller__mpc__latency=LATENCIES, sensors__seed=SEEDS)
+            # a shortened run is a point of its own (its duration in its key and its row)
+            shortened = {} if args.seconds is None else {"duration": [args.seconds]}
+            points = grid(controller__mpc__latency=args.latencies, sensors__seed=args.seeds, **shortened)
             print(f"{case.label}: {len(points)} runs")
             table = SweepRunner(base, points, out / f"latency_{case.name}.csv").run(client=client, by_diagram=True)
-            summaries.append(summary(case, table))
+            table = table[table["key"].astype(str).isin({point_key(point) for point in points})]
+            summaries.append(summary(case, table, len(args.seeds)))
     finally:
         client.close()
         if cluster is not None:

@@ -12,7 +12,7 @@ should lie near the frame's centre). Then it publishes the recording and
 writes the replay page, the page a user opens.
 
   .venv/bin/python analysis/meshcat_screenshot.py [--seconds 10] [--scenario trot]
-      [--out docs/images/meshcat_trot.png] [--replay out/meshcat_screenshot/replay.html]
+      [--out docs/images/meshcat_trot.png] [--replay out/meshcat_screenshot/replay.html] [--window 1280 720]
 
 Chromium: `apt-get install chromium`. Without it the replay is still
 written, a one-line note says what is missing, and the exit status is 1.
@@ -268,11 +268,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", default="trot", help="a shipped scenario's name")
     parser.add_argument("--out", type=Path, default=DEFAULT_IMAGE, help="the screenshot (PNG)")
     parser.add_argument("--replay", type=Path, default=DEFAULT_REPLAY, help="the replay page (HTML)")
+    parser.add_argument(
+        "--window", type=int, nargs=2, default=WINDOW, metavar=("WIDTH", "HEIGHT"), help="the screenshot's size (px)"
+    )
     args = parser.parse_args(argv)
     if not args.seconds > 0:
         parser.error(f"--seconds: must be positive, got {args.seconds}")
     chromium = find_chromium()
-    found = run_and_shoot(args.scenario, args.seconds, args.out, args.replay, chromium)
+    found = run_and_shoot(args.scenario, args.seconds, args.out, args.replay, chromium, tuple(args.window))
     print(f"meshcat_screenshot: wrote the replay page {args.replay}")
     if found is None:
         missing = ", ".join(CHROMIUM_NAMES)

@@ -10,8 +10,10 @@ ground under the body), so that a benchmark can time the reference too; the
 fixture file leaves those out.
 
   .venv/bin/python analysis/mpc_problems.py   # rewrites tests/data/mpc_problems.npz
+      [--out PATH] [--gaits trot ...] [--horizons 10 16] [--seconds S] [--every 4]
 """
 
+import argparse
 import dataclasses
 import inspect
 import math
@@ -203,12 +205,19 @@ def load_fixture(path: pathlib.Path = FIXTURE) -> list[RecordedProblems]:
     return sets
 
 
-def main() -> None:
-    sets = [record_problems(gait, horizon)[0] for gait in FIXTURE_GAITS for horizon in (10, 16)]
-    save_fixture(sets, every=4)
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=pathlib.Path, default=FIXTURE, help="the problems' file (default: the fixture)")
+    parser.add_argument("--gaits", nargs="+", default=list(FIXTURE_GAITS), choices=list(GAIT_RUNS))
+    parser.add_argument("--horizons", type=int, nargs="+", default=[10, 16], help="MPC horizons (steps)")
+    parser.add_argument("--seconds", type=float, help="run each gait's scenario this long (default: GAIT_RUNS')")
+    parser.add_argument("--every", type=int, default=4, help="keep every N-th problem")
+    args = parser.parse_args(argv)
+    sets = [record_problems(gait, horizon, args.seconds)[0] for gait in args.gaits for horizon in args.horizons]
+    save_fixture(sets, every=args.every, path=args.out)
     for problems in sets:
         print(f"{problems.gait:>7} horizon {problems.horizon:2d}: {len(problems)} problems recorded")
-    print(f"wrote {FIXTURE}")
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":

@@ -266,11 +266,11 @@ def make_figures(out: Path, short: bool = False) -> list[str]:
     return lines
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out/paper_figures")
     parser.add_argument("--short", action="store_true", help="shorter runs (as in the test suite)")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     make_figures(Path(args.out), short=args.short)
     print(f"wrote {args.out}/report.md and the figures")
 

@@ -1,8 +1,5 @@
 """Records the motor codec's test vectors (tests/data/motor_codec_vectors.json)
-from pathlib import Path
 from a line-by-line single-precision transcription of the MIT host and
-
-REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 motor-firmware arithmetic (SPIne's pack_cmd and unpack_reply, the
 firmware's unpack_cmd and pack_reply: each operation rounded to a float, a
 float-to-int conversion truncating), on which the core's codec is held.
@@ -12,9 +9,10 @@ float step either side of each, values on a quantisation threshold (the
 code u's lower edge, u (high - low) / (2^bits - 1) + low, and the floats
 either side of it) for codes spread over the range, and random values.
 
-  .venv/bin/python analysis/record_codec_vectors.py
+  .venv/bin/python analysis/record_codec_vectors.py [--out tests/data/motor_codec_vectors.json]
 """
 
+import argparse
 import json
 from pathlib import Path
 
@@ -109,9 +107,12 @@ def record() -> dict:
     return vectors
 
 
-def main() -> None:
-    OUTPUT.write_text(json.dumps(record(), indent=1) + "\n")
-    print(f"wrote {OUTPUT}")
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=OUTPUT, help=f"the vectors' file (default {OUTPUT})")
+    args = parser.parse_args(argv)
+    args.out.write_text(json.dumps(record(), indent=1) + "\n")
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":

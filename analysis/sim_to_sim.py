@@ -8,7 +8,8 @@ Besides the shipped scenarios, VARIANTS: the trot up a slope, on slippery
 ground and with an unmodelled payload.
 
 One run at a time, in this process; writes analysis/results/sim_to_sim.md
-(the README's table) and sim_to_sim.json.
+(the table of docs/engines.md, "Sim-to-sim", which
+analysis/docs_tables.py renders from it) and sim_to_sim.json.
 
   .venv/bin/python analysis/sim_to_sim.py [--scenarios trot bound ...] [--robots] [--engines drake mujoco]
       [--seconds S]
@@ -135,7 +136,7 @@ def _cell(result: dict) -> str:
 
 
 def table(results: list[dict]) -> str:
-    """The README's table: one row a scenario and engine."""
+    """The sim-to-sim table (docs/engines.md): one row a scenario and engine."""
     lines = [
         "| scenario | engine | segments: mean / command (m/s, rad/s) | max roll, pitch (deg) | fell | holds |",
         "|---|---|---|---|---|---|",

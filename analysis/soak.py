@@ -7,7 +7,7 @@ One cycle is GAIT_CYCLE: stand, then each gait at a speed well inside its
 envelope, each entered from the trot (as an operator goes from gait to
 gait), `--segment` seconds each.
 
-  .venv/bin/python analysis/soak.py [--minutes 10] [--segment 10] [--ground-truth]
+  .venv/bin/python analysis/soak.py [--minutes 10 | --cycles N] [--segment 10] [--ground-truth]
 """
 
 from __future__ import annotations
@@ -114,13 +114,14 @@ def run_soak(cycles: int, segment: float = 10.0, estimator: bool = True, report=
     return SoakResult(context.get_time(), time.perf_counter() - start, fell_at, finite, memory, cycle_seconds)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> SoakResult:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--minutes", type=float, default=10.0)
+    parser.add_argument("--cycles", type=int, help="this many cycles instead of --minutes' worth")
     parser.add_argument("--segment", type=float, default=10.0, help="seconds in each gait")
     parser.add_argument("--ground-truth", action="store_true", help="feed the controller the plant's state")
-    args = parser.parse_args()
-    cycles = max(1, math.ceil(60.0 * args.minutes / (len(GAIT_CYCLE) * args.segment) - 1e-9))
+    args = parser.parse_args(argv)
+    cycles = args.cycles or max(1, math.ceil(60.0 * args.minutes / (len(GAIT_CYCLE) * args.segment) - 1e-9))
     result = run_soak(cycles, args.segment, not args.ground_truth, lambda line: print(line, flush=True))
     print(
         f"soak: {result.simulated:.0f} s simulated ({cycles} cycles of {len(GAIT_CYCLE)} gaits) in "
@@ -129,6 +130,7 @@ def main() -> None:
         + f"; all states finite: {result.finite}; memory {result.memory[0]:.1f} -> {result.memory[-1]:.1f} MB "
         f"({result.growth_per_minute:+.2f} MB per simulated minute after the first cycle)"
     )
+    return result
 
 
 if __name__ == "__main__":

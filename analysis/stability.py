@@ -20,6 +20,7 @@ analysis/standing_boundaries.py tabulates.
 Writes stability.png. Radius >= 1: unstable.
 
   .venv/bin/python analysis/stability.py [--out out/stability] [--no-simulate]
+      [--steps-ms 10 20 ...] [--horizons 1 2 ...]  (the sampled-data grid's)
 """
 
 import argparse
@@ -150,6 +151,7 @@ class MpcLaw:
         self._body = body
         self._config = config
         self._body_height = analysis.description.nominal_body_height
+        self._gains: dict[tuple, np.ndarray] = {}  # gains() by its arguments: each the same wherever asked
 
     def forces(self, x: np.ndarray, step_ms: int, step: int = 0) -> np.ndarray:
         """(12,) the plan's forces of horizon step `step` at plant state x (N, world frame)."""
@@ -175,7 +177,15 @@ class MpcLaw:
 
     def gains(self, step_ms: int, step: int = 0, increment: float = 1e-6) -> np.ndarray:
         """(12, 36) G with f ~ f(x*) - G (x - x*) at the settled state x*,
-        by central differences."""
+        by central differences (computed once for each step_ms, step and
+        increment: a boundary's search, the mode there and the ideal hold's
+        search ask for the same steps again)."""
+        key = (step_ms, step, increment)
+        if key not in self._gains:
+            self._gains[key] = self._differentiate(step_ms, step, increment)
+        return self._gains[key].copy()
+
+    def _differentiate(self, step_ms: int, step: int, increment: float) -> np.ndarray:
         columns = []
         for index in range(len(self.settled_state)):
             dx = np.zeros_like(self.settled_state)
@@ -512,11 +522,16 @@ def simulated_mode_growth(
     }
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out/stability")
     parser.add_argument("--no-simulate", action="store_true", help="skip the confirming simulations")
-    args = parser.parse_args()
+    parser.add_argument(
+        "--steps-ms", type=int, nargs="+", default=SAMPLED_STEPS_MS, help="the sampled-data analysis' MPC steps (ms)"
+    )
+    parser.add_argument("--horizons", type=int, nargs="+", default=SAMPLED_HORIZONS, help="and its horizons")
+    args = parser.parse_args(argv)
+    steps_ms, sampled_horizons = sorted(args.steps_ms), sorted(args.horizons)
     description = RobotDescription.from_robot("cheetah3")
     plant = LumpedBody.from_model(description, MpcConfig())
     table_one = LumpedBody.from_model(description, MpcConfig(mass=43.0, inertia=[0.41, 2.1, 2.1]))
@@ -550,26 +565,24 @@ def main() -> None:
     for label, weights in (("the default Q", None), ("Table I's Q", TABLE_ONE_STATE_WEIGHTS)):
         print(f"\nfull MultibodyPlant, sampled data, {label}: the law evaluated once per MPC step and held")
         flips = np.array(
-            [[flip_mode(linear, plant, feet, ms, k, weights) for k in SAMPLED_HORIZONS] for ms in SAMPLED_STEPS_MS]
+            [[flip_mode(linear, plant, feet, ms, k, weights) for k in sampled_horizons] for ms in steps_ms]
         )
         print("  flip-mode eigenvalue (rows: MPC step in ms; columns: horizon; below -1: unstable)")
-        print("  step " + "".join(f"{k:>8}" for k in SAMPLED_HORIZONS))
-        for ms, row in zip(SAMPLED_STEPS_MS, flips):
+        print("  step " + "".join(f"{k:>8}" for k in sampled_horizons))
+        for ms, row in zip(steps_ms, flips):
             print(f"{ms:6d} " + "".join(f"{r:8.3f}" for r in row))
         boundaries = {}
-        for column, horizon in enumerate(SAMPLED_HORIZONS):
-            unstable = [ms for ms, value in zip(SAMPLED_STEPS_MS, flips[:, column]) if value < -1.0]
+        for column, horizon in enumerate(sampled_horizons):
+            unstable = [ms for ms, value in zip(steps_ms, flips[:, column]) if value < -1.0]
             stable = [
-                ms
-                for ms, value in zip(SAMPLED_STEPS_MS, flips[:, column])
-                if value >= -1.0 and ms < min(unstable, default=0)
+                ms for ms, value in zip(steps_ms, flips[:, column]) if value >= -1.0 and ms < min(unstable, default=0)
             ]
             if unstable and stable:
                 boundaries[horizon] = flip_boundary(linear, plant, feet, horizon, max(stable), min(unstable), weights)
         lost = ", ".join(f"horizon {k}: {ms}" for k, ms in boundaries.items())
         print(f"  stability lost from an MPC step of (ms): {lost}")
         print(f"  (open loop, 1 ms: largest |lambda| {creep:.6f}, the slow foot-creep modes, present at every step)")
-        grids[f"sampled data, {label}: flip mode"] = (np.abs(flips), SAMPLED_STEPS_MS, SAMPLED_HORIZONS)
+        grids[f"sampled data, {label}: flip mode"] = (np.abs(flips), steps_ms, sampled_horizons)
         if not args.no_simulate and 10 in boundaries:
             print(f"  simulated standing after a 3 N s push (ground truth), horizon 10, {label}:")
             print("  roll growth (rms of the last second over rms from 1 to 2 s; below 1: it dies out)")

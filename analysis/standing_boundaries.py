@@ -230,14 +230,14 @@ def write_table(out: Path) -> str:
     return table
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="analysis/results")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--scheduler", default=None, help="a Dask scheduler's address (default: a local cluster)")
     parser.add_argument("--robots", nargs="+", default=list(ROBOTS), choices=ROBOTS)
     parser.add_argument("--inertias", nargs="+", default=list(LUMPED_INERTIAS), choices=LUMPED_INERTIAS)
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     out = Path(args.out)
     cases = [{"robot": robot, "lumped_inertia": inertia} for robot in args.robots for inertia in args.inertias]
     client, cluster = open_client(args.scheduler, args.workers)

@@ -1,7 +1,7 @@
 """Every script under analysis/ runs in the suite: each one that no other
 test runs is run here through its own command line on its tiniest setting
 (a few simulated seconds, one worker), so that an interface change breaks a
-test, not a user; and a new script that no test names fails the first test."""
+test, not a user; and a new script that no test runs fails the first test."""
 
 import json
 import re
@@ -11,25 +11,33 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from analysis import results_file
+
 ANALYSIS = Path(__file__).resolve().parents[1] / "analysis"
 TESTS = Path(__file__).resolve().parent
 NUMBER = r"[-+]?\d+(?:\.\d+)?"
 
 
-def test_every_analysis_script_is_named_in_a_test():
-    """Each analysis/NAME.py is named (as analysis.NAME, analysis/NAME.py or
-    `from analysis import NAME`) in a test file other than this one's list."""
-    scripts = sorted(path.stem for path in ANALYSIS.glob("*.py") if path.stem != "__init__")
-    texts = [path.read_text() for path in TESTS.glob("test_*.py") if path.name != Path(__file__).name]
-    this = Path(__file__).read_text()
-    run_here = set(re.findall(r"from analysis import (\w+)", this))
+def test_every_analysis_script_runs_through_its_command_line_in_a_test():
+    """Each analysis/NAME.py that runs as a script (`if __name__ ==
+    "__main__"`) has a main(argv) that some test calls (`NAME.main(`, on a
+    tiny setting); each library beside them (no __main__) is named
+    (analysis.NAME or `from analysis import NAME`) in a test."""
+    scripts = {path.stem: path.read_text() for path in ANALYSIS.glob("*.py") if path.stem != "__init__"}
+    texts = [path.read_text() for path in TESTS.glob("test_*.py")]
+    runnable = sorted(name for name, text in scripts.items() if 'if __name__ == "__main__":' in text)
+    libraries = sorted(set(scripts) - set(runnable))
+    assert len(runnable) >= 20 and len(libraries) >= 4
+    assert [name for name in runnable if "def main(argv: list[str] | None = None)" not in scripts[name]] == []
+    assert [name for name in runnable if not any(f"{name}.main(" in text for text in texts)] == []
+    own = Path(__file__).read_text()
+    texts = [text for text in texts if text != own]  # not this file's own list of names
 
-    def named(script: str) -> bool:
-        patterns = (f"analysis.{script}", f"analysis/{script}.py", f"from analysis import {script}")
-        return script in run_here or any(pattern in text for text in texts for pattern in patterns)
+    def named(library: str) -> bool:
+        patterns = (f"analysis.{library} import", f"from analysis import {library}")
+        return any(pattern in text for text in texts for pattern in patterns)
 
-    assert len(scripts) >= 20
-    assert [script for script in scripts if not named(script)] == []
+    assert [library for library in libraries if not named(library)] == []
 
 
 def _numbers(line: str) -> list[float]:
@@ -145,3 +153,94 @@ def test_bench_hardware_loop_for_half_a_second(capsys):
     # 2.5 s at 1 kHz, then the damped stop (a loaded machine drops late ticks)
     assert ticks >= 2000 and planned == delivered and planned > 50
     assert np.isfinite(numbers).all()
+
+
+@pytest.mark.closed_loop
+def test_robustness_on_one_trial_of_one_kind(tmp_path, capsys, monkeypatch):
+    from analysis import robustness
+
+    monkeypatch.setenv("DASK_DISTRIBUTED__LOGGING__DISTRIBUTED", "error")
+    arguments = ["--out", str(tmp_path), "--kinds", "kick_lateral", "--rounds", "1", "--batch", "1"]
+    robustness.main([*arguments, "--workers", "1"])
+    kind = robustness.KIND_BY_NAME["kick_lateral"]
+    level = kind.levels[kind.first]
+    [trial] = pd.read_csv(tmp_path / "trials.csv").to_dict("records")
+    expected = robustness.trial_point(kind, level, 0)
+    assert (trial["_kind"], trial["_level"], trial["_trial"]) == ("kick_lateral", level, 0)
+    assert trial["sensors.seed"] == expected["sensors.seed"] and pd.isna(trial["error"])
+    # the 6 s trot at 0.5 m/s, kicked sideways between 2 and 4 s
+    assert trial["duration"] == 6.0 or trial["fell"]
+    assert -0.5 < trial["last_segment_vx"] < 1.5 and abs(trial["last_segment_vy"]) < 1.5
+    succeeded = robustness.trial_succeeded(pd.Series(trial))
+    text, measured = results_file.read_text(tmp_path / "robustness.md")
+    assert measured == results_file.STARTED_ON
+    header, rule, row = text.splitlines()
+    assert header.startswith("| kind | largest level held |") and rule.count("|") == header.count("|")
+    # one trial decides nothing: the search stays open at its first level
+    assert row.startswith(f"| `kick_lateral` ({kind.label}) | none (search open) | 0/0 | 0.000 | ")
+    assert row.endswith(f"| {level:g}: {int(succeeded)}/1 |")
+    assert (tmp_path / "robustness.png").stat().st_size > 10_000
+    assert "round 1: 1 trials" in capsys.readouterr().out
+
+
+@pytest.mark.closed_loop
+def test_latency_study_on_one_latency_and_one_seed(tmp_path, capsys, monkeypatch):
+    from analysis import latency_study
+
+    monkeypatch.setenv("DASK_DISTRIBUTED__LOGGING__DISTRIBUTED", "error")
+    arguments = ["--out", str(tmp_path), "--cases", "cheetah3_trot", "--latencies", "0.02", "--seeds", "1"]
+    latency_study.main([*arguments, "--seconds", "4.5", "--workers", "1"])
+    [run] = pd.read_csv(tmp_path / "latency_cheetah3_trot.csv").to_dict("records")
+    assert (run["controller.mpc.latency"], run["sensors.seed"], run["duration"]) == (0.02, 1, 4.5)
+    # the trot at 1 m/s from 1 s, its plans used 20 ms late: the last segment's
+    # mean (from 4 s, a second after it starts) within 10 % of the command
+    assert not run["fell"] and run["last_segment_vx"] == pytest.approx(1.0, abs=0.1)
+    text, measured = results_file.read_text(tmp_path / "latency.md")
+    assert measured == results_file.STARTED_ON
+    assert text.splitlines()[2] == "| Cheetah 3 trot, 1 m/s | 20 ms | - | - |"
+    assert (tmp_path / "latency.png").stat().st_size > 10_000
+    assert "Cheetah 3 trot, 1 m/s: 1 runs" in capsys.readouterr().out
+
+
+@pytest.mark.closed_loop
+def test_gait_envelope_on_the_trots_first_levels(tmp_path, capsys):
+    from analysis import gait_envelope
+
+    arguments = ["--out", str(tmp_path), "--gaits", "trot", "--levels", "1", "--level-seconds", "2.5"]
+    gait_envelope.main([*arguments, "--workers", "1"])
+    data, measured = results_file.read_json(tmp_path / "gait_envelope.json")
+    assert measured == results_file.STARTED_ON and list(data) == ["trot"]
+    vx, yaw_rate = data["trot"]["vx"], data["trot"]["yaw_rate"]
+    # stand, the trot from 0.5 s, the level from 1.5 s for 2.5 s: its mean over its last 1.5 s
+    assert vx["levels"] == [0.5] and vx["held"] == [0.5] and not vx["fell"] and vx["duration"] == 4.0
+    assert vx["means"][0] == pytest.approx(0.5, abs=0.05) and 0.0 < vx["pitch_rms_deg"] < 5.0
+    assert yaw_rate["levels"] == [1.5] and yaw_rate["held"] == [1.5] and not yaw_rate["fell"]
+    assert yaw_rate["means"][0] == pytest.approx(1.5, abs=0.15) and 0.0 < yaw_rate["roll_rms_deg"] < 5.0
+    row = next(line for line in capsys.readouterr().out.splitlines() if line.split()[:1] == ["trot"])
+    assert row.split()[1:5] == ["0.50", "m/s", "1.20", "85.94"]  # 0.5 m/s held beside the paper's 1.2; 1.5 rad/s
+    assert (tmp_path / "gait_envelope.png").stat().st_size > 10_000
+
+
+@pytest.mark.closed_loop
+def test_stability_without_its_simulations_on_two_mpc_steps(tmp_path, capsys):
+    from analysis import stability
+
+    stability.main(["--out", str(tmp_path), "--no-simulate", "--steps-ms", "50", "100", "--horizons", "6", "10"])
+    printed = capsys.readouterr().out
+    # the single rigid body's loop: stable at the paper's 33 ms, at every horizon
+    grid = printed.split("spectral radius, model = plant")[1].split("unstable")[0]
+    row_33ms = next(line for line in grid.splitlines() if line.split()[:1] == ["33"])
+    radii = _numbers(row_33ms)[1:]
+    assert len(radii) == len(stability.HORIZONS) and all(0.0 < radius < 1.0 for radius in radii)
+    # the full plant's sampled-data loop: stable at 50 ms, not at 100, and its
+    # boundary between them by bisection (the default Q: 92 ms; Table I's: 67)
+    lost = re.findall(r"stability lost from an MPC step of \(ms\): horizon 6: (\d+), horizon 10: (\d+)", printed)
+    assert [[int(ms) for ms in line] for line in lost] == [
+        [pytest.approx(92, abs=2)] * 2,
+        [pytest.approx(67, abs=2)] * 2,
+    ]
+    flips = [
+        _numbers(line) for line in printed.splitlines() if re.fullmatch(r"\s+(50|100)(\s+" + NUMBER + "){2}", line)
+    ]
+    assert [(int(ms), horizon_10 < -1.0) for ms, _, horizon_10 in flips] == [(50, False), (100, True)] * 2
+    assert (tmp_path / "stability.png").stat().st_size > 20_000

@@ -60,10 +60,20 @@ def test_a_changed_result_makes_its_page_stale(copy_of_pages):
     assert first_row.replace("| no |", "| yes |", 1) in page.read_text()
 
 
-def test_a_hand_edited_table_is_stale(copy_of_pages):
+def test_a_hand_edited_table_is_stale_and_the_command_line_renders_it_again(copy_of_pages, capsys):
     page = copy_of_pages / "docs" / "studies" / "standing_stability.md"
-    page.write_text(page.read_text().replace("| cheetah3 | composite * | 99 |", "| cheetah3 | composite * | 98 |"))
+    rendered = page.read_text()
+    page.write_text(rendered.replace("| cheetah3 | composite * | 99 |", "| cheetah3 | composite * | 98 |"))
+    assert page.read_text() != rendered
     assert docs_tables.stale_pages(copy_of_pages) == [page]
+    # the script's own command line: --check fails naming the page, a plain run rewrites it
+    with pytest.raises(SystemExit, match="run: .venv/bin/python analysis/docs_tables.py"):
+        docs_tables.main(["--root", str(copy_of_pages), "--check"])
+    assert capsys.readouterr().err == "docs/studies/standing_stability.md: its tables differ from the results files\n"
+    docs_tables.main(["--root", str(copy_of_pages)])
+    assert capsys.readouterr().out == "rewrote docs/studies/standing_stability.md\n"
+    assert page.read_text() == rendered
+    docs_tables.main(["--root", str(copy_of_pages), "--check"])  # nothing stale: returns
 
 
 def test_a_new_measurement_changes_the_stamp(copy_of_pages):

@@ -1,11 +1,14 @@
 """The gaits' stride maps on the full closed loop (analysis.gait_orbit,
 analysis.gait_stride_maps): the section's coordinates, its phase, the
 neutrality of x, y and yaw, and the Cheetah 3's trot's multipliers held to
-a perturbation left to run in simulation."""
+a perturbation left to run in simulation (the trot's through the script's
+command line, on that one case)."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
+from analysis import gait_stride_maps, results_file
 from analysis.gait_orbit import (
     PLANT_COORDINATES,
     GaitCase,
@@ -14,7 +17,7 @@ from analysis.gait_orbit import (
     robot_state_from_coordinates,
     section_phase,
 )
-from analysis.gait_stride_maps import AGREEMENT, analyse
+from analysis.gait_stride_maps import AGREEMENT
 from cheetah3.gait.gait_table import GAITS
 from cheetah3.robot.robot_state import LINEAR_VELOCITY
 
@@ -45,8 +48,18 @@ def test_the_section_lies_between_the_feet_events(gait, phase):
 
 
 @pytest.fixture(scope="module")
-def trot():
-    return analyse(GaitCase("cheetah3", "trot", 0.5))
+def trot(tmp_path_factory):
+    """The trot's row of analysis/gait_stride_maps.py run through its command
+    line on that one case (one Dask worker), with its table and its saved
+    Jacobian and modes."""
+    out = tmp_path_factory.mktemp("stride_maps")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("DASK_DISTRIBUTED__LOGGING__DISTRIBUTED", "error")
+        gait_stride_maps.main(["--out", str(out), "--cases", "cheetah3_trot_0.5", "--workers", "1"])
+    [row] = pd.read_csv(out / "stride_maps.csv").to_dict("records")
+    table, _ = results_file.read_text(out / "stride_maps.md")
+    with np.load(out / "stride_maps" / "cheetah3_trot_0.5.npz") as saved:
+        return {**row, "table": table, "saved": dict(saved)}
 
 
 def test_the_trots_dominant_multiplier_is_what_a_perturbation_along_its_mode_does(trot):
@@ -65,6 +78,13 @@ def test_the_trots_dominant_multiplier_is_what_a_perturbation_along_its_mode_doe
     assert abs(trot["validation_factor"] - trot["dominant"]) <= AGREEMENT * trot["dominant"]
     assert trot["agrees"]
     assert trot["second"] < trot["dominant"] < 1.0  # stable, every mode
+    # its table row and its saved map: the multipliers the eigenvalues of the Jacobian
+    [row] = [line for line in trot["table"].splitlines() if line.startswith("| cheetah3 | trot | 0.5 |")]
+    assert f"| {trot['dominant']:.3f} | controller memory" in row and row.endswith("| yes |")
+    saved = trot["saved"]
+    assert saved["jacobian"].shape == (len(saved["kept"]), len(saved["kept"]))
+    assert np.abs(np.linalg.eigvals(saved["jacobian"])).max() == pytest.approx(trot["dominant"], rel=1e-6)
+    np.testing.assert_allclose(np.abs(saved["multipliers"][:2]), [trot["dominant"], trot["second"]], rtol=1e-6)
 
 
 def test_x_and_y_are_neutral_and_yaw_nearly():

@@ -248,24 +248,37 @@ def test_meshcat_on_the_command_line_serves_the_replay_until_ctrl_c(tmp_path):
 
 @pytest.mark.closed_loop
 @pytest.mark.realtime  # a browser drawing the page: alone, not beside other tests
-def test_the_screenshot_script_shows_the_robot_in_view(tmp_path):
+def test_the_screenshot_script_shows_the_robot_in_view(tmp_path, capsys):
     """analysis/meshcat_screenshot.py on a 1 s trot: the replay page written
     and holding the robot; where Chromium is installed, a screenshot in
     which the robot (the pixels that change when it is hidden) covers part
     of the frame near its centre."""
     from analysis import meshcat_screenshot
 
+    number = r"\d+(?:\.\d+)?"
     image, replay = tmp_path / "trot.png", tmp_path / "replay.html"
-    chromium = meshcat_screenshot.find_chromium()
-    found = meshcat_screenshot.run_and_shoot("trot", 1.0, image, replay, chromium, (480, 270))
+    arguments = ["--seconds", "1", "--out", str(image), "--replay", str(replay), "--window", "480", "270"]
+    status = meshcat_screenshot.main(arguments)  # its own command line
+    printed = [line for line in capsys.readouterr().out.splitlines() if line.startswith("meshcat_screenshot: ")]
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     assert_replay_holds_the_run(replay.read_text(), scenario, LINKS, 1.0)
-    if chromium is None:
-        assert found is None and not image.exists()
+    ran, wrote, *shot = printed
+    assert re.fullmatch(rf"meshcat_screenshot: trot 1 s, body at \(({number}|-{number}), .*\) m", ran), ran
+    assert wrote == f"meshcat_screenshot: wrote the replay page {replay}"
+    if meshcat_screenshot.find_chromium() is None:
+        assert status == 1 and not image.exists() and shot[0].startswith("meshcat_screenshot: no screenshot")
         return
+    assert status == 0  # the robot in view, its centre within 0.2 of the frame's
     assert image.stat().st_size > 2_000
     from PIL import Image
 
     assert Image.open(image).size == (480, 270)
-    assert 0.003 < found.coverage < 0.3
-    assert all(abs(c - 0.5) < 0.15 for c in found.centre), found.centre
+    found = re.fullmatch(
+        rf"meshcat_screenshot: wrote {re.escape(str(image))}; the robot covers ({number}) % of the frame, "
+        rf"its centre at \(({number}), ({number})\) of the frame's width and height",
+        shot[0],
+    )
+    assert found, shot
+    coverage, *centre = (float(value) for value in found.groups())
+    assert 0.3 < coverage < 30.0  # %
+    assert all(abs(c - 0.5) < 0.15 for c in centre), centre

@@ -187,10 +187,15 @@ def test_frame_packer_packs_every_motor_in_its_direction_offset_transmission_and
         packer.pack(np.full(4, np.nan), velocity, kp, kd, torque)
 
 
-def test_the_recorded_vectors_are_the_reference_arithmetic():
+def test_the_recorded_vectors_are_the_reference_arithmetic(tmp_path, capsys):
     """The file holds what the transcription of the reference computes (so
-    that a change to either shows)."""
-    assert record_codec_vectors.record() == VECTORS
+    that a change to either shows): the script writes it again byte for
+    byte."""
+    recorded = REPOSITORY_ROOT / "tests" / "data" / "motor_codec_vectors.json"
+    record_codec_vectors.main(["--out", str(tmp_path / "vectors.json")])
+    assert capsys.readouterr().out == f"wrote {tmp_path / 'vectors.json'}\n"
+    assert (tmp_path / "vectors.json").read_text() == recorded.read_text()
+    assert json.loads((tmp_path / "vectors.json").read_text()) == VECTORS
 
 
 def test_every_field_encodes_and_decodes_as_the_reference_bit_for_bit():

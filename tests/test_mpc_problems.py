@@ -62,3 +62,25 @@ def test_bench_mpc_runs_on_a_tiny_setting(capsys):
     before, after = rows["replay osqp, before"], rows["replay osqp, after"]
     assert int(before[-2]) == int(after[-2]) >= 2 * 5  # both timed over every problem twice
     assert float(after[-5]) > 0.0 and "% of plans solved in the interior" in out
+
+
+@pytest.mark.closed_loop
+def test_the_recorder_writes_a_problems_file_the_benchmark_and_the_regression_test_read(tmp_path, capsys):
+    from analysis import mpc_problems
+
+    path = tmp_path / "problems.npz"
+    arguments = ["--out", str(path), "--gaits", "trot", "--horizons", "10", "--seconds", "1.1", "--every", "1"]
+    mpc_problems.main(arguments)
+    printed = capsys.readouterr().out.splitlines()
+    [problems] = mpc_problems.load_fixture(path)
+    assert (problems.gait, problems.horizon) == ("trot", 10)
+    assert printed == [f"   trot horizon 10: {len(problems)} problems recorded", f"wrote {path}"]
+    # from 1 s to 1.1 s at the trot's 33 ms step (and any plan on a surprise)
+    assert 3 <= len(problems) <= 5 and problems.command is None
+    np.testing.assert_allclose(problems.dt, 0.033)
+    assert problems.reference.shape == (len(problems), 10, 13) and problems.forces.shape == (len(problems), 10, 4, 3)
+    # each first planned step carries the robot's weight on the feet in stance
+    mass, _, gravity = problems.body
+    weight = problems.forces[:, 0, :, 2].sum(axis=1)
+    np.testing.assert_allclose(weight, mass * abs(gravity), rtol=0.3)
+    assert np.all(problems.forces[:, 0, :, 2][problems.contact_schedule[:, 0] == 0.0] == 0.0)

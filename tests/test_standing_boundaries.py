@@ -7,8 +7,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from analysis import results_file, standing_boundaries
 from analysis.stability import simulated_mode_growth, slow_mode_root, standing_model
 from analysis.standing_boundaries import _next_step, grid_around, simulated_boundary
+from analysis.sweep import point_key
 from cheetah3.robot.robot_description import RobotDescription, composite_rigid_body, planted_rigid_body
 from cheetah3.robot.robot_state import skew
 
@@ -18,6 +20,11 @@ pytestmark = pytest.mark.closed_loop
 @pytest.fixture(scope="module")
 def go1_composite():
     return standing_model("go1", "composite")
+
+
+@pytest.fixture(scope="module")
+def go1_planted():
+    return standing_model("go1")  # planted, its robot file's choice
 
 
 def test_the_planted_body_is_the_inertia_the_standing_go1_turns(go1_composite):
@@ -41,23 +48,41 @@ def test_the_planted_body_is_the_inertia_the_standing_go1_turns(go1_composite):
     assert 0.04**2 / (2 * roll) == pytest.approx(planted.inertia[0, 0], rel=0.05)
 
 
-def test_the_go1s_standing_boundary_predicted_and_simulated_agree(go1_composite):
+def test_the_go1s_standing_boundary_predicted_and_simulated_agree(go1_composite, tmp_path, capsys, monkeypatch):
     model = go1_composite
     assert model.boundary(high=40) == 10
     mode = model.mode(10)
     assert mode.coordinate == "roll" and np.real(mode.eigenvalue) < -1.0
     assert abs(mode.eigenvalue) == pytest.approx(1.068, abs=0.01)
     assert model.boundary(high=40, handover=False) == 7  # the ideal hold, as the analysis had it
-    below = simulated_mode_growth("go1", 8, "roll", "composite")
-    at = simulated_mode_growth("go1", 10, "roll", "composite")
+    # analysis/standing_boundaries.py's command line on this prediction (its
+    # predictions file resumed: the search up to 400 ms is the study's dear
+    # part): it simulates the grid around the boundary and tabulates both
+    case = {"robot": "go1", "lumped_inertia": "composite"}
+    prediction = {"predicted_ms": 10, "eigenvalue": abs(mode.eigenvalue), "angle_deg": mode.angle}
+    prediction |= {"kind": mode.kind, "coordinate": mode.coordinate, "ideal_hold_ms": 7}
+    pd.DataFrame([{**case, "key": point_key(case), **prediction}]).to_csv(
+        tmp_path / "standing_predictions.csv", index=False
+    )
+    monkeypatch.setenv("DASK_DISTRIBUTED__LOGGING__DISTRIBUTED", "error")
+    standing_boundaries.main(["--out", str(tmp_path), "--robots", "go1", "--inertias", "composite", "--workers", "1"])
+    simulations = pd.read_csv(tmp_path / "standing_simulations.csv").set_index("step_ms")
+    assert sorted(simulations.index) == grid_around(10) == [6, 8, 10, 12]  # bracketed at once: no step added
+    below, at = simulations.loc[8], simulations.loc[10]
     assert below["growth_per_step"] < 0.95 and not below["fell"]
     assert at["growth_per_step"] > 1.03
     assert at["growth_per_step"] == pytest.approx(abs(mode.eigenvalue), abs=0.02)
+    table, measured = results_file.read_text(tmp_path / "standing_boundaries.md")
+    [row] = [line for line in table.splitlines() if line.startswith("| go1 |")]
+    assert row.startswith(f"| go1 | composite | 10 | 10 | roll flip {abs(mode.eigenvalue):.3f} at 10 ms; simulated ")
+    assert row.endswith("| yes |") and f"{at['growth_per_step']:.3f} at 10 ms" in row
+    assert measured == results_file.STARTED_ON
+    assert capsys.readouterr().out.rstrip().endswith(f"wrote {tmp_path}/standing_boundaries.md")
 
 
-def test_the_go1_on_its_planted_body_stands_at_its_own_step(go1_composite):
+def test_the_go1_on_its_planted_body_stands_at_its_own_step(go1_composite, go1_planted):
     assert abs(go1_composite.mode(13).eigenvalue) > 1.2  # the composite body's flip at 13 ms
-    planted = standing_model("go1")  # its robot file's choice
+    planted = go1_planted  # its robot file's choice
     assert planted.config.lumped_inertia == "planted"
     assert abs(planted.mode(13).eigenvalue) < 0.95
     growth = simulated_mode_growth("go1", 13, "roll")
@@ -85,8 +110,8 @@ def test_slow_mode_root_recovers_a_slow_oscillation_over_an_offset():
     assert abs(slow_mode_root(0.3 + 0.97**k)) == pytest.approx(0.97, abs=1e-9)
 
 
-def test_the_go1s_planted_body_loses_standing_in_a_slow_roll_oscillation_where_simulated():
-    model = standing_model("go1")  # planted, its robot file's choice
+def test_the_go1s_planted_body_loses_standing_in_a_slow_roll_oscillation_where_simulated(go1_planted):
+    model = go1_planted
     assert model.boundary(low=100, high=200) == 149
     mode = model.mode(149)
     assert mode.kind == "slow" and mode.coordinate == "roll"
