@@ -46,7 +46,7 @@ import numpy as np
 
 from cheetah3 import _core
 from cheetah3.controller.footstep_planner import FootstepPlanner
-from cheetah3.controller.leg_controller import initial_leg_state, leg_control_law
+from cheetah3.controller.leg_controller import initial_leg_state, leg_control_config
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.core_structs import core_struct
 from cheetah3.diagrams import SCENARIOS_DIR
@@ -127,34 +127,38 @@ def recorded_gait_timing(fixture, scenario: str) -> tuple[np.ndarray, np.ndarray
     return timing.value(), events
 
 
+LEG_SCHEDULE_FIELDS = ("contact", "phase", "stance_duration", "swing_duration", "swing_height", "horizontal_fraction")
+
+
 def replay_leg_controller(fixture, scenario: str, description: RobotDescription) -> Arrays:
     """The leg law on the recorded robot states, schedule, foot forces,
-    footholds and contact: its torques, memory and swing targets per tick."""
+    footholds and contact: its torques, memory (lift-off points, last
+    contact) and swing targets per tick."""
     data = lambda key: fixture[f"{scenario}/{key}"]  # noqa: E731
-    law = leg_control_law(description, load_scenario(SCENARIOS_DIR / f"{scenario}.yaml").controller)
-    memory = data("leg_controller/initial_memory").copy()
-    targets = data("leg_controller/initial_swing_targets").copy()
-    schedule = {name: recorded_schedule(fixture, scenario, name) for name in RECORDED_SCHEDULE}
+    config = leg_control_config(description, load_scenario(SCENARIOS_DIR / f"{scenario}.yaml").controller)
+    law = _core.LegControlLaw(LegKinematics(description).core, config)
+    memory = _core.LegControlMemory()
+    memory.liftoff = data("leg_controller/initial_memory")[:12].reshape(4, 3)
+    memory.last_contact = data("leg_controller/initial_memory")[12:]
+    memory.swing_targets = data("leg_controller/initial_swing_targets").reshape(4, 3)
+    recorded = {name: recorded_schedule(fixture, scenario, name) for name in LEG_SCHEDULE_FIELDS}
+    schedule = _core.LegSchedule()
     torques, memories, swing_targets = [], [], []
     for tick, robot_state in enumerate(data("robot_state")):
+        for name, values in recorded.items():
+            setattr(schedule, name, values[tick])
         torques.append(
             law.update(
                 robot_state,
-                schedule["contact"][tick],
-                schedule["phase"][tick],
-                schedule["stance_duration"][tick],
-                schedule["swing_duration"][tick],
-                schedule["swing_height"][tick],
-                schedule["horizontal_fraction"][tick],
-                data("leg_controller/foot_forces")[tick],
-                data("leg_controller/footholds")[tick],
+                schedule,
+                data("leg_controller/foot_forces")[tick].reshape(4, 3),
+                data("leg_controller/footholds")[tick].reshape(4, 3),
                 data("leg_controller/contact")[tick],
                 memory,
-                targets,
             )
         )
-        memories.append(memory.copy())
-        swing_targets.append(targets.copy())
+        memories.append(np.concatenate([memory.liftoff.flatten(), memory.last_contact]))
+        swing_targets.append(memory.swing_targets.flatten())
     return {
         f"{scenario}/leg_controller/torques": np.array(torques),
         f"{scenario}/leg_controller/memory": np.array(memories),
@@ -176,18 +180,18 @@ def replay_contact_detector(fixture, scenario: str, description: RobotDescriptio
         config.leg_control_period,
         GRAVITY,
     )
-    state = fixture[f"{scenario}/contact_detector/initial_state"].copy()
+    state = _core.unpack_detector_state(fixture[f"{scenario}/contact_detector/initial_state"])
     states = []
     for tick, robot_state in enumerate(fixture[f"{scenario}/robot_state"]):
         detector.update(
-            state,
             robot_state,
             recorded_schedule(fixture, scenario, "contact")[tick],
             recorded_schedule(fixture, scenario, "phase")[tick],
             recorded_schedule(fixture, scenario, "stance_duration")[tick],
             fixture[f"{scenario}/contact_detector/joint_torques"][tick],
+            state,
         )
-        states.append(state.copy())
+        states.append(_core.pack_detector_state(state))
     return {f"{scenario}/contact_detector/state": np.delete(np.array(states), CONTACT_DETECTOR_SPEEDS, axis=1)}
 
 

@@ -123,7 +123,7 @@ class SwingConfig:
     whose table names none (GaitTable.swing_horizontal_fraction; the rotary
     gallop's is 0.9). horizontal_ramp_fraction: the part of that travel's
     time, in (0, 0.5], over which the foot's horizontal speed ramps up, and
-    again down (cheetah3.legs.swing_trajectory).
+    again down (core/include/cheetah3/swing_trajectory.hpp).
     """
 
     natural_frequency: list[float] = setting(
@@ -144,7 +144,7 @@ class SwingConfig:
 class StanceConfig:
     """Stance-leg control (eq. 4) plus a Cartesian damping, foot_damping
     (N s/m), of each foot's velocity towards the one it has while it stands
-    still (cheetah3.legs.stance_controller), as the MIT code's stance gains
+    still (core/include/cheetah3/stance_leg_law.hpp), as the MIT code's stance gains
     do. 40 N s/m: without it a 3 m/s gallop fell in 1 of 4 runs (legs that
     left the ground before the end of their stance whipped round under
     eq. 4), with it in none of 8; 80 N s/m felled 2 of 4."""

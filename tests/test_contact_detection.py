@@ -8,12 +8,11 @@ import pytest
 from cheetah3 import _core
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.core_structs import core_struct
-from cheetah3.estimation import contact_detection as detection
+from cheetah3.estimation.contact_detection import plane_height
 from cheetah3.estimation.estimation_config import ContactDetectionConfig
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.robot.robot_state import JOINT_POSITIONS, JOINT_VELOCITIES, RobotState
-from cheetah3.signals import DetectorStateVector
 from tests.conftest import standing_state
 
 # early touchdowns on, and counted even at the ground plane's height (the
@@ -22,16 +21,16 @@ CONFIG = ContactDetectionConfig(early_touchdown=True, early_min_height=-1.0)
 
 
 def _fused(scheduled, phase, height, force):
-    return detection.fuse(
-        detection.phase_probability(np.array([scheduled]), np.array([phase]), CONFIG.phase_sigma),
-        detection.height_probability(np.array([height]), CONFIG.height_offset, CONFIG.height_sigma),
-        detection.force_probability(np.array([force]), CONFIG.force_threshold, CONFIG.force_sigma),
-    )[0]
+    return _core.fuse_probabilities(
+        _core.phase_probability(bool(scheduled), phase, CONFIG.phase_sigma),
+        _core.height_probability(height, CONFIG.height_offset, CONFIG.height_sigma),
+        _core.force_probability(force, CONFIG.force_threshold, CONFIG.force_sigma),
+    )
 
 
 def test_the_schedule_alone_is_uncertain_at_the_ends_of_each_phase():
-    stance = detection.phase_probability(np.ones(3), np.array([0.0, 0.5, 1.0]), 0.1)
-    swing = detection.phase_probability(np.zeros(3), np.array([0.0, 0.5, 1.0]), 0.1)
+    stance = [_core.phase_probability(True, phase, 0.1) for phase in (0.0, 0.5, 1.0)]
+    swing = [_core.phase_probability(False, phase, 0.1) for phase in (0.0, 0.5, 1.0)]
     np.testing.assert_allclose(stance, [0.75, 1.0, 0.75], atol=1e-6)
     np.testing.assert_allclose(swing, [0.25, 0.0, 0.25], atol=1e-6)
 
@@ -59,25 +58,25 @@ def test_ground_forces_invert_eq_4(kinematics, description, rng):
     legs = kinematics.evaluate(q, qd, gravity)
     forces = rng.normal(0.0, 50.0, (4, 3)) + [0.0, 0.0, 120.0]
     torques = legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, forces @ rotation)
-    estimated = detection.ground_forces(kinematics, q, qd, gravity, rotation, torques.ravel(), np.zeros(12))
+    estimated = _core.ground_forces(legs, rotation, torques.ravel(), np.zeros(12))
     np.testing.assert_allclose(estimated, forces, atol=1e-6)
     # a swinging leg accelerating its foot upwards needs torque that is no ground force
     accelerations = np.linalg.solve(legs.jacobians, np.tile([0.0, 0.0, 30.0], (4, 1))[:, :, None])[:, :, 0]
     swing = legs.coriolis_gravity + np.einsum(
         "lji,lj->li", legs.jacobians, np.einsum("lij,lj->li", legs.operational_space_inertias, [[0, 0, 30.0]] * 4)
     )
-    estimated = detection.ground_forces(kinematics, q, qd, gravity, rotation, swing.ravel(), accelerations.ravel())
+    estimated = _core.ground_forces(legs, rotation, swing.ravel(), accelerations.ravel())
     np.testing.assert_allclose(estimated, 0.0, atol=1e-3)
 
 
 def test_ground_plane_through_footholds_on_stairs():
     # four feet on a staircase rising 0.16 m per 0.3 m tread
     feet = np.array([[1.45, -0.17, 0.32], [1.75, 0.17, 0.48], [0.85, -0.17, 0.0], [1.15, 0.17, 0.16]])
-    plane = detection.fit_ground_plane(feet)
+    plane = _core.fit_ground_plane(feet)
     assert plane[1] == pytest.approx(0.16 / 0.3, rel=0.1)
     assert abs(plane[2]) < 0.05
-    np.testing.assert_allclose(detection.plane_height(plane, feet[:, 0], feet[:, 1]), feet[:, 2], atol=0.04)
-    level = detection.fit_ground_plane(np.array([[0.3, 0.0, 0.1], [-0.3, 0.0, 0.1], [0.3, 0.2, 0.1], [0.0, 0.1, 0.1]]))
+    np.testing.assert_allclose(plane_height(plane, feet[:, 0], feet[:, 1]), feet[:, 2], atol=0.04)
+    level = _core.fit_ground_plane(np.array([[0.3, 0.0, 0.1], [-0.3, 0.0, 0.1], [0.3, 0.2, 0.1], [0.0, 0.1, 0.1]]))
     np.testing.assert_allclose(level, [0.1, 0.0, 0.0], atol=1e-9)
 
 
@@ -88,11 +87,11 @@ def test_ground_forces_of_a_straight_leg_stay_finite(kinematics, description):
     q[2] = 0.0  # the first leg's knee
     level = np.array([0.0, 0.0, -9.81])
     legs = kinematics.evaluate(q, np.zeros(12), level)
-    assert abs(np.linalg.det(legs.jacobians[0])) < detection.SINGULAR_DETERMINANT
+    assert abs(np.linalg.det(legs.jacobians[0])) < _core.SINGULAR_DETERMINANT
     rotation = np.eye(3)
     forces = np.array([[0.0, 0.0, 150.0]] * 4)
     torques = legs.coriolis_gravity - np.einsum("lji,lj->li", legs.jacobians, forces)
-    estimated = detection.ground_forces(kinematics, q, np.zeros(12), level, rotation, torques.ravel(), np.zeros(12))
+    estimated = _core.ground_forces(legs, rotation, torques.ravel(), np.zeros(12))
     assert np.all(np.isfinite(estimated))
     np.testing.assert_allclose(estimated[1:], forces[1:], atol=1e-6)  # the bent legs, exactly
     # the straight leg's joint torques are reproduced by the estimate
@@ -103,10 +102,10 @@ def test_ground_plane_fit_is_the_ridge_least_squares_solution(rng):
     points = rng.normal(0.0, 0.3, (4, 3))
     center = points[:, :2].mean(axis=0)
     design = np.column_stack([np.ones(4), points[:, :2] - center])
-    prior = np.diag([0.0, *detection.SLOPE_PRIORS])
+    prior = np.diag([0.0, *_core.SLOPE_PRIORS])
     local = np.linalg.solve(design.T @ design + prior, design.T @ points[:, 2])
     expected = [local[0] - local[1] * center[0] - local[2] * center[1], local[1], local[2]]
-    np.testing.assert_allclose(detection.fit_ground_plane(points), expected, atol=1e-12)
+    np.testing.assert_allclose(_core.fit_ground_plane(points), expected, atol=1e-12)
 
 
 class _Detector:
@@ -117,25 +116,22 @@ class _Detector:
         self.core = _core.ContactDetector(
             LegKinematics(description).core, core_struct(config), description.foot_radius, 0.001, GRAVITY
         )
-        self.state = np.zeros(DetectorStateVector.size())
+        self.state = _core.ContactDetectorState()
         self.robot_state = robot_state
         self.scheduled = np.asarray(scheduled, dtype=float)
         self.phase = np.asarray(phase, dtype=float)
         self.torques = torques
 
     def update(self):
-        self.core.update(self.state, self.robot_state, self.scheduled, self.phase, np.full(4, 0.165), self.torques)
-
-    def _part(self, name):
-        return self.state[DetectorStateVector.slice(name)]
+        self.core.update(self.robot_state, self.scheduled, self.phase, np.full(4, 0.165), self.torques, self.state)
 
     @property
     def contact(self):
-        return self._part("contact")
+        return self.state.contact
 
     @property
     def probability(self):
-        return self._part("probability")
+        return self.state.probability
 
     @property
     def surprise(self):
@@ -143,7 +139,7 @@ class _Detector:
 
     @property
     def plane(self):
-        return self._part("plane")
+        return self.state.plane
 
 
 def _detector(description, schedule_contact, phase, torques, state=None, config=CONFIG):

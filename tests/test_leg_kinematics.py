@@ -88,7 +88,7 @@ def test_gravity_torque_is_the_gradient_of_potential_energy(kinematics, descript
 def test_foot_motion_matches_the_full_evaluation(kinematics, description, rng):
     q, qd = _random_configuration(description, rng)
     full = kinematics.evaluate(q, qd)
-    light = kinematics.foot_motion(q, qd)
+    light = kinematics.core.foot_motion(q, qd)
     np.testing.assert_allclose(light.foot_positions, full.foot_positions, atol=1e-12)
     np.testing.assert_allclose(light.foot_velocities, full.foot_velocities, atol=1e-10)
     np.testing.assert_allclose(light.foot_angular_velocities, full.foot_angular_velocities, atol=1e-10)

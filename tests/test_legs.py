@@ -1,14 +1,48 @@
-"""Footstep heuristic (eq. 33), swing trajectory, swing and stance laws."""
+"""Footstep heuristic (eq. 33), and the core's swing trajectory, swing
+(eq. 1-3) and stance (eq. 4) laws, foot by foot."""
 
 import numpy as np
 
+from cheetah3 import _core
+from cheetah3.controller_config import SwingConfig
 from cheetah3.legs.footstep_planner import footstep_targets
-from cheetah3.legs.stance_controller import stance_leg_torques
-from cheetah3.legs.swing_leg_controller import swing_leg_torques
-from cheetah3.legs.swing_trajectory import swing_trajectory
 from cheetah3.robot.robot_state import rotation_z
 
 HIPS = np.array([[0.3, -0.173, 0.0], [0.3, 0.173, 0.0], [-0.3, -0.173, 0.0], [-0.3, 0.173, 0.0]])
+
+
+def swing_trajectory(
+    start, target, height, phase, duration, horizontal_fraction=1.0, ramp_fraction=SwingConfig.horizontal_ramp_fraction
+):
+    """(positions, velocities, accelerations), each (n, 3), of n swing feet
+    (`height`, `phase`, `duration` and `horizontal_fraction` one or n values)."""
+    n = len(start)
+    scalars = (height, phase, duration, horizontal_fraction)
+    columns = [np.broadcast_to(np.asarray(value, dtype=float), (n,)) for value in scalars]
+    references = [
+        _core.swing_trajectory(start[i], target[i], *(float(column[i]) for column in columns), ramp_fraction)
+        for i in range(n)
+    ]
+    return tuple(np.array([getattr(r, part) for r in references]) for part in ("position", "velocity", "acceleration"))
+
+
+def swing_leg_torques(legs, position, velocity, acceleration, natural_frequency, damping_ratio):
+    """(4, 3): eq. 1-3 of each leg, its references rows of (4, 3)."""
+    swing = _core.SwingConfig()
+    swing.natural_frequency = np.asarray(natural_frequency, dtype=float)
+    swing.damping_ratio = damping_ratio
+    return np.array(
+        [_core.swing_leg_torques(legs, leg, position[leg], velocity[leg], acceleration[leg], swing) for leg in range(4)]
+    )
+
+
+def stance_leg_torques(legs, rotation, forces, planted=None, foot_damping=0.0):
+    """(4, 3): eq. 4 of each leg with the foot damping (towards rest
+    relative to the body with no planted velocities)."""
+    planted = np.zeros((4, 3)) if planted is None else planted
+    return np.array(
+        [_core.stance_leg_torques(legs, leg, rotation, forces[leg], planted[leg], foot_damping) for leg in range(4)]
+    )
 
 
 def _targets(velocity, command, yaw_rate=0.0, yaw=0.0, time_to_touchdown=0.1, gain=0.03):

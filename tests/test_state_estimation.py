@@ -4,57 +4,75 @@ alone and in the closed loop."""
 import numpy as np
 import pytest
 
+from cheetah3 import _core
 from cheetah3.controller.leg_controller import initial_leg_state
 from cheetah3.controller.state_estimator import StateEstimator
+from cheetah3.core_structs import core_struct
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.runner import build_diagram, run_diagram, start_simulator
 from cheetah3.diagrams.scenario import load_scenario
-from cheetah3.estimation.position_velocity_filter import PositionVelocityFilter, contact_trust, slip_trust
+from cheetah3.estimation.estimation_config import FilterNoise
 from cheetah3.robot.robot_state import RobotState
+from cheetah3.signals import FilterStateVector
 from cheetah3.world.simulated_sensors import ImuConfig
 from tests.conftest import standing_state
 
+FILTER_SIZE = FilterStateVector.size()
+
+
+def _kalman_filter(dt):
+    """The core's position and velocity filter, with the default noises."""
+    return _core.PositionVelocityFilter(dt, core_struct(FilterNoise()))
+
+
+def _initial(position, feet, velocity=(0.0, 0.0, 0.0)):
+    """The filter's (x, P) for a known pose (the core's), moving at `velocity`."""
+    x, P = np.zeros(FILTER_SIZE), np.zeros((FILTER_SIZE, FILTER_SIZE))
+    _core.PositionVelocityFilter.initial(position, feet, x, P)
+    x[FilterStateVector.slice("velocity")] = velocity
+    return x, P
+
 
 def test_contact_trust_window():
-    trust = contact_trust(np.array([1, 1, 1, 0]), np.array([0.05, 0.5, 0.95, 0.5]), 0.2)
+    trust = _core.contact_trust(np.array([1.0, 1, 1, 0]), np.array([0.05, 0.5, 0.95, 0.5]), 0.2)
     np.testing.assert_allclose(trust, [0.25, 1.0, 0.25, 0.0])
 
 
 def test_a_slipping_foot_loses_its_trust():
     velocities = np.array([[0.5, 0.0, 0.0], [0.52, 0.01, 0.0], [0.49, -0.01, 0.0], [1.4, 0.0, -0.5]])
-    trust = slip_trust(np.ones(4), velocities, 0.3)
+    trust = _core.slip_trust(np.ones(4), velocities, 0.3)
     assert np.all(trust[:3] > 0.99) and trust[3] < 0.02
     # two feet cannot outvote each other; swing feet do not vote
-    np.testing.assert_array_equal(slip_trust(np.array([1.0, 0, 0, 0]), velocities, 0.3), [1.0, 0, 0, 0])
+    np.testing.assert_array_equal(_core.slip_trust(np.array([1.0, 0, 0, 0]), velocities, 0.3), [1.0, 0, 0, 0])
 
 
 def test_filter_rejects_a_slipping_foot():
     dt = 0.001
-    kalman = PositionVelocityFilter(dt)
+    kalman = _kalman_filter(dt)
     feet = np.array([[0.3, -0.17, 0.0], [0.3, 0.17, 0.0], [-0.3, -0.17, 0.0], [-0.3, 0.17, 0.0]])
     velocity = np.array([0.5, 0.0, 0.0])
     position = np.array([0.0, 0.0, 0.45])
-    x, P = kalman.initial(position, feet, velocity)
+    x, P = _initial(position, feet, velocity)
     for _ in range(300):
         position = position + velocity * dt
         feet[3] += np.array([-1.0, 0.0, -0.3]) * dt  # the hind-left foot slides backwards and down
         measured = np.tile(-velocity, (4, 1))
         measured[3] += [-1.0, 0.0, -0.3]
-        trust = slip_trust(np.ones(4), -measured, 0.3)
-        x, P = kalman.step(x, P, np.zeros(3), feet - position, measured, trust)
+        trust = _core.slip_trust(np.ones(4), -measured, 0.3)
+        kalman.step(np.zeros(3), feet - position, measured, trust, x, P)
     np.testing.assert_allclose(x[3:6], velocity, atol=0.02)
 
 
 def test_filter_tracks_a_body_moving_over_planted_feet():
     dt = 0.001
-    kalman = PositionVelocityFilter(dt)
+    kalman = _kalman_filter(dt)
     feet = np.array([[0.3, -0.17, 0.0], [0.3, 0.17, 0.0], [-0.3, -0.17, 0.0], [-0.3, 0.17, 0.0]])
     velocity = np.array([0.8, -0.2, 0.05])
     position = np.array([0.0, 0.0, 0.45])
-    x, P = kalman.initial(position, feet)
+    x, P = _initial(position, feet)
     for _ in range(500):
         position = position + velocity * dt
-        x, P = kalman.step(x, P, np.zeros(3), feet - position, np.tile(-velocity, (4, 1)), np.ones(4))
+        kalman.step(np.zeros(3), feet - position, np.tile(-velocity, (4, 1)), np.ones(4), x, P)
     np.testing.assert_allclose(x[3:6], velocity, atol=1e-3)
     # the body relative to each planted foot is what the legs measure
     for i in range(4):
@@ -158,12 +176,12 @@ def test_a_swinging_foots_position_variance_grows_and_it_does_not_pull_the_body(
     body's. (Not inflated, its variance stays a planted foot's, and the same
     kinematics pull the body's estimate 7.6 cm off in the 0.3 s.)"""
     dt = 0.001
-    kalman = PositionVelocityFilter(dt)
+    kalman = _kalman_filter(dt)
     feet = np.array([[0.3, -0.17, 0.0], [0.3, 0.17, 0.0], [-0.3, -0.17, 0.0], [-0.3, 0.17, 0.0]])
     velocity = np.array([0.5, 0.0, 0.0])
     swing = np.array([1.5, 0.0, 0.4])
     position = np.array([0.0, 0.0, 0.45])
-    x, P = kalman.initial(position, feet, velocity)
+    x, P = _initial(position, feet, velocity)
     start_variance = P[6, 6]
     trust = np.array([0.0, 1.0, 1.0, 1.0])
     for _ in range(300):
@@ -171,7 +189,7 @@ def test_a_swinging_foots_position_variance_grows_and_it_does_not_pull_the_body(
         feet[0] += swing * dt
         measured = np.tile(-velocity, (4, 1))  # the foot velocities the legs measure, relative to the body
         measured[0] += swing
-        x, P = kalman.step(x, P, np.zeros(3), feet - position, measured, trust)
+        kalman.step(np.zeros(3), feet - position, measured, trust, x, P)
     variance = np.diag(P)
     swinging, planted = variance[6:9], variance[9:18]
     assert swinging.min() > 4.0 * start_variance

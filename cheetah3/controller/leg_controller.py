@@ -61,12 +61,10 @@ def initial_leg_state() -> np.ndarray:
     return legs.value()
 
 
-def leg_control_law(
-    description: RobotDescription, config: ControllerConfig, kinematics: LegKinematics | None = None
-) -> _core.LegControlLaw:
-    """The core's swing and stance law (eq. 1-4) for a robot and controller
-    configuration (the one the leg controller's tick applies)."""
-    kinematics = LegKinematics(description) if kinematics is None else kinematics
+def leg_control_config(description: RobotDescription, config: ControllerConfig) -> _core.LegControlConfig:
+    """What the core's swing and stance law (eq. 1-4) is built from, for a
+    robot and controller configuration (the law the leg controller's tick
+    applies: `_core.LegControlLaw(kinematics.core, leg_control_config(...))`)."""
     law = _core.LegControlConfig()
     law.swing = core_struct(config.swing)
     law.stance = core_struct(config.stance)
@@ -75,7 +73,7 @@ def leg_control_law(
     law.gravity = GRAVITY
     law.effort_limits = description.effort_limits
     law.hip_positions = description.hip_positions
-    return _core.LegControlLaw(kinematics.core, law)
+    return law
 
 
 class LegController(DeclaresState, LeafSystem):
@@ -122,10 +120,7 @@ class LegController(DeclaresState, LeafSystem):
         super().__init__()
         kinematics = LegKinematics(description) if kinematics is None else kinematics
         self._tick = _core.LegController(
-            leg_control_law(description, config, kinematics),
-            kinematics.core,
-            description.foot_radius,
-            config.mpc.horizon,
+            kinematics.core, leg_control_config(description, config), description.foot_radius, config.mpc.horizon
         )
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())

@@ -3,7 +3,7 @@ the IMU, the joint encoders and the contact schedule.
 
 Orientation and angular velocity come from the IMU (as in the MIT code, which
 uses the IMU's own attitude). Body position and velocity come from the
-linear Kalman filter of cheetah3.estimation.position_velocity_filter, fed
+linear Kalman filter of core/include/cheetah3/position_velocity_filter.hpp, fed
 with the IMU acceleration and the stance legs' kinematics; the filter's
 state and covariance live in the system's discrete state, and the tick is
 computed by the compiled core (cheetah3._core.StateEstimator). A sample with a

@@ -160,7 +160,7 @@ class ForcePlanUpdate:
         lower, upper = torque_limits(self._actuators, robot.joint_velocities, self._effort_limits)
         margin = self._config.torque_margin
         lower, upper = margin * lower.reshape(NUM_FEET, 3), margin * upper.reshape(NUM_FEET, 3)
-        maps = legs.jacobians.transpose(0, 2, 1) @ robot.rotation.T  # J_i^T R^T
+        maps = np.transpose(legs.jacobians, (0, 2, 1)) @ robot.rotation.T  # J_i^T R^T (four 3 x 3 J_i)
         bias = legs.coriolis_gravity
         applies = np.cumprod(schedule > 0.5, axis=0).astype(bool)
         return TorqueBounds(maps, bias - upper, bias - lower, applies)

@@ -14,36 +14,17 @@ bounds) and tests; the 1 kHz laws call the core's object directly (`core`).
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from cheetah3 import _core
 from cheetah3.robot.robot_description import FOOT_FRAME_NAMES, GRAVITY, JOINT_NAMES, RobotDescription
 
-
-@dataclasses.dataclass
-class LegState:
-    """Kinematic and dynamic quantities of the four legs (leg index first).
-
-    foot_positions (4, 3) m, foot_velocities (4, 3) m/s, jacobians (4, 3, 3),
-    operational_space_inertias (4, 3, 3) kg, bias_accelerations (4, 3) m/s^2
-    (Jdot qdot), coriolis_gravity (4, 3) N m (C qdot + G of each leg),
-    foot_angular_velocities (4, 3) rad/s (of the shank, relative to the body);
-    the fields a call does not compute are None.
-    """
-
-    foot_positions: np.ndarray
-    foot_velocities: np.ndarray
-    jacobians: np.ndarray | None
-    operational_space_inertias: np.ndarray | None
-    bias_accelerations: np.ndarray | None
-    coriolis_gravity: np.ndarray | None
-    foot_angular_velocities: np.ndarray
-
-
-def _leg_state(values: dict) -> LegState:
-    return LegState(**{field.name: values.get(field.name) for field in dataclasses.fields(LegState)})
+# The core's struct (cheetah3/leg_kinematics.hpp), leg index first:
+# foot_positions (4, 3) m, foot_velocities (4, 3) m/s, jacobians (four 3 x 3),
+# operational_space_inertias (four 3 x 3, kg), bias_accelerations (4, 3)
+# m/s^2 (Jdot qdot), coriolis_gravity (4, 3) N m (C qdot + G of each leg),
+# foot_angular_velocities (4, 3) rad/s (of the shank, relative to the body).
+LegState = _core.LegState
 
 
 class LegKinematics:
@@ -65,11 +46,6 @@ class LegKinematics:
         """(4, 3) foot-sphere centres in the body frame (m)."""
         return self.core.foot_positions(joint_positions)
 
-    def foot_motion(self, joint_positions: np.ndarray, joint_velocities: np.ndarray) -> LegState:
-        """Only what the state estimator needs, without the dynamics: foot
-        positions, velocities (J qdot) and shank angular velocities."""
-        return _leg_state(self.core.foot_motion(joint_positions, joint_velocities))
-
     def evaluate(
         self,
         joint_positions: np.ndarray,
@@ -80,4 +56,4 @@ class LegKinematics:
         gravity acceleration vector in body coordinates (default: body level,
         (0, 0, -9.81))."""
         gravity = self._level_gravity if gravity_in_body is None else gravity_in_body
-        return _leg_state(self.core.evaluate(joint_positions, joint_velocities, gravity))
+        return self.core.evaluate(joint_positions, joint_velocities, gravity)

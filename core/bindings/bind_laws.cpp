@@ -1,3 +1,4 @@
+#include <nanobind/eigen/dense.h>
 #include <nanobind/stl/array.h>
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/shared_ptr.h>
@@ -13,33 +14,30 @@
 #include "cheetah3/position_velocity_filter.hpp"
 #include "cheetah3/stance_leg_law.hpp"
 #include "cheetah3/state_estimation.hpp"
+#include "cheetah3/swing_leg_law.hpp"
 #include "cheetah3/swing_trajectory.hpp"
 
 namespace cheetah3::bindings {
 namespace {
 
-using Memory = Eigen::Matrix<double, 16, 1>;
 using RowMajor3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
-LegState LegStateFrom(const InArray& jacobians, const InArray& operational_space_inertias,
-                      const InArray& foot_positions, const InArray& foot_velocities, const InArray& bias_accelerations,
-                      const InArray& coriolis_gravity) {
-  LegState legs;
-  const auto J = Read<Eigen::Matrix<double, 36, 1>>(jacobians, "jacobians");
-  const auto L = Read<Eigen::Matrix<double, 36, 1>>(operational_space_inertias, "operational_space_inertias");
-  for (int leg = 0; leg < kNumLegs; ++leg) {
-    legs.jacobians[static_cast<size_t>(leg)] = Eigen::Map<const RowMajor3>(J.data() + 9 * leg);
-    legs.operational_space_inertias[static_cast<size_t>(leg)] = Eigen::Map<const RowMajor3>(L.data() + 9 * leg);
-  }
-  legs.foot_positions = Read<LegRows>(foot_positions, "foot_positions");
-  legs.foot_velocities = Read<LegRows>(foot_velocities, "foot_velocities");
-  legs.bias_accelerations = Read<LegRows>(bias_accelerations, "bias_accelerations");
-  legs.coriolis_gravity = Read<LegRows>(coriolis_gravity, "coriolis_gravity");
-  legs.foot_angular_velocities.setZero();
-  return legs;
-}
-
+// The laws of a leg (eq. 1-4, the swing trajectory) and the leg control law
+// that applies them, as the core declares them.
 void BindLegControl(nb::module_& m) {
+  nb::class_<SwingReference>(m, "SwingReference", "One foot's swing reference (world).")
+      .def_rw("position", &SwingReference::position)
+      .def_rw("velocity", &SwingReference::velocity)
+      .def_rw("acceleration", &SwingReference::acceleration);
+  m.def("swing_trajectory", &SwingTrajectory, nb::arg("start"), nb::arg("target"), nb::arg("height"), nb::arg("phase"),
+        nb::arg("duration"), nb::arg("horizontal_fraction"), nb::arg("ramp_fraction"),
+        "One foot's reference at `phase` of its swing (cheetah3/swing_trajectory.hpp).");
+  m.def("swing_leg_torques", &SwingLegTorques, nb::arg("legs"), nb::arg("leg"), nb::arg("position_reference"),
+        nb::arg("velocity_reference"), nb::arg("acceleration_reference"), nb::arg("swing"),
+        "Leg `leg`'s joint torques (3) of eq. 1-3 (cheetah3/swing_leg_law.hpp).");
+  m.def("stance_leg_torques", &StanceLegTorques, nb::arg("legs"), nb::arg("leg"), nb::arg("rotation"),
+        nb::arg("force_world"), nb::arg("planted_velocity"), nb::arg("foot_damping"),
+        "Leg `leg`'s joint torques (3) of eq. 4 with the foot damping (cheetah3/stance_leg_law.hpp).");
   nb::class_<LegControlConfig>(m, "LegControlConfig",
                                "What the leg control law is built from (cheetah3/leg_control.hpp names each field).")
       .def(nb::init<>())
@@ -48,119 +46,29 @@ void BindLegControl(nb::module_& m) {
       .def_rw("contact_detection", &LegControlConfig::contact_detection)
       .def_rw("period", &LegControlConfig::period)
       .def_rw("gravity", &LegControlConfig::gravity)
-      .def_prop_rw(
-          "effort_limits", [](const LegControlConfig& self) { return ToNumpy(self.effort_limits, {12}); },
-          [](LegControlConfig& self, const InArray& value) {
-            self.effort_limits = Read<JointVector>(value, "effort_limits");
-          },
-          nb::for_getter(nb::rv_policy::move))
-      .def_prop_rw(
-          "hip_positions", [](const LegControlConfig& self) { return ToNumpy(self.hip_positions, {4, 3}); },
-          [](LegControlConfig& self, const InArray& value) {
-            self.hip_positions = Read<LegRows>(value, "hip_positions");
-          },
-          nb::for_getter(nb::rv_policy::move));
+      .def_rw("effort_limits", &LegControlConfig::effort_limits)
+      .def_rw("hip_positions", &LegControlConfig::hip_positions);
+  nb::class_<LegSchedule>(m, "LegSchedule", "What the gait clock says of each leg now (cheetah3/leg_control.hpp).")
+      .def(nb::init<>())
+      .def_rw("contact", &LegSchedule::contact)
+      .def_rw("phase", &LegSchedule::phase)
+      .def_rw("stance_duration", &LegSchedule::stance_duration)
+      .def_rw("swing_duration", &LegSchedule::swing_duration)
+      .def_rw("swing_height", &LegSchedule::swing_height)
+      .def_rw("horizontal_fraction", &LegSchedule::horizontal_fraction);
+  nb::class_<LegControlMemory>(m, "LegControlMemory", "What the leg control law remembers between ticks.")
+      .def(nb::init<>())
+      .def_rw("liftoff", &LegControlMemory::liftoff)
+      .def_rw("last_contact", &LegControlMemory::last_contact)
+      .def_rw("swing_targets", &LegControlMemory::swing_targets);
   nb::class_<LegControlLaw>(m, "LegControlLaw",
                             "Per leg, swing control (eq. 1-3) or ground-force control (eq. 4) by the detected "
                             "contact, one tick at a time.")
       .def(nb::init<std::shared_ptr<LegKinematics>, const LegControlConfig&>(), nb::arg("kinematics"),
            nb::arg("config"))
-      .def(
-          "update",
-          [](const LegControlLaw& self, const InArray& robot_state, const InArray& scheduled_contact,
-             const InArray& phase, const InArray& stance_duration, const InArray& swing_duration, double swing_height,
-             double horizontal_fraction, const InArray& foot_forces, const InArray& footholds, const InArray& contact,
-             OutArray memory, OutArray swing_targets) {
-            const LegSchedule schedule{Read<Vector4>(scheduled_contact, "scheduled_contact"),
-                                       Read<Vector4>(phase, "phase"),
-                                       Read<Vector4>(stance_duration, "stance_duration"),
-                                       Read<Vector4>(swing_duration, "swing_duration"),
-                                       swing_height,
-                                       horizontal_fraction};
-            auto memory_values = Writable<Memory>(memory, "memory");
-            auto targets = Writable<LegRows>(swing_targets, "swing_targets");
-            LegControlMemory state;
-            state.liftoff = Eigen::Map<const LegRows>(memory_values.data());
-            state.last_contact = memory_values.tail<4>();
-            state.swing_targets = targets;
-            const JointVector torques = self.Update(
-                Read<RobotStateVector>(robot_state, "robot_state"), schedule, Read<LegRows>(foot_forces, "foot_forces"),
-                Read<LegRows>(footholds, "footholds"), Read<Vector4>(contact, "contact"), state);
-            Eigen::Map<LegRows>(memory_values.data()) = state.liftoff;
-            memory_values.tail<4>() = state.last_contact;
-            targets = state.swing_targets;
-            return ToNumpy(torques, {12});
-          },
-          nb::arg("robot_state"), nb::arg("scheduled_contact"), nb::arg("phase"), nb::arg("stance_duration"),
-          nb::arg("swing_duration"), nb::arg("swing_height"), nb::arg("horizontal_fraction"), nb::arg("foot_forces"),
-          nb::arg("footholds"), nb::arg("contact"), nb::arg("memory").noconvert(), nb::arg("swing_targets").noconvert(),
-          "The joint torques (12) of one tick; `memory` (lift-off points 12, last contact 4) and "
-          "`swing_targets` (12) are updated in place.");
-
-  m.def(
-      "swing_leg_torques",
-      [](const InArray& jacobians, const InArray& operational_space_inertias, const InArray& foot_positions,
-         const InArray& foot_velocities, const InArray& bias_accelerations, const InArray& coriolis_gravity,
-         const InArray& position_reference, const InArray& velocity_reference, const InArray& acceleration_reference,
-         const InArray& natural_frequency, double damping_ratio) {
-        const LegState legs = LegStateFrom(jacobians, operational_space_inertias, foot_positions, foot_velocities,
-                                           bias_accelerations, coriolis_gravity);
-        const LegRows p = Read<LegRows>(position_reference, "position_reference");
-        const LegRows v = Read<LegRows>(velocity_reference, "velocity_reference");
-        const LegRows a = Read<LegRows>(acceleration_reference, "acceleration_reference");
-        SwingConfig swing;
-        swing.natural_frequency = Read<Vector3>(natural_frequency, "natural_frequency");
-        swing.damping_ratio = damping_ratio;
-        LegRows torques;
-        for (int leg = 0; leg < kNumLegs; ++leg) {
-          torques.row(leg) =
-              SwingLegTorques(legs, leg, p.row(leg).transpose(), v.row(leg).transpose(), a.row(leg).transpose(), swing)
-                  .transpose();
-        }
-        return ToNumpy(torques, {4, 3});
-      },
-      nb::arg("jacobians"), nb::arg("operational_space_inertias"), nb::arg("foot_positions"),
-      nb::arg("foot_velocities"), nb::arg("bias_accelerations"), nb::arg("coriolis_gravity"),
-      nb::arg("position_reference"), nb::arg("velocity_reference"), nb::arg("acceleration_reference"),
-      nb::arg("natural_frequency"), nb::arg("damping_ratio"), "(4, 3) joint torques of eq. 1-3.");
-  m.def(
-      "stance_leg_torques",
-      [](const InArray& jacobians, const InArray& foot_velocities, const InArray& coriolis_gravity,
-         const InArray& rotation, const InArray& forces_world, const InArray& planted_velocities, double foot_damping) {
-        LegState legs;
-        const auto J = Read<Eigen::Matrix<double, 36, 1>>(jacobians, "jacobians");
-        for (int leg = 0; leg < kNumLegs; ++leg) {
-          legs.jacobians[static_cast<size_t>(leg)] = Eigen::Map<const RowMajor3>(J.data() + 9 * leg);
-        }
-        legs.foot_velocities = Read<LegRows>(foot_velocities, "foot_velocities");
-        legs.coriolis_gravity = Read<LegRows>(coriolis_gravity, "coriolis_gravity");
-        const Matrix3 R = Read<RowMajor3>(rotation, "rotation");
-        const LegRows f = Read<LegRows>(forces_world, "forces_world");
-        const LegRows planted = Read<LegRows>(planted_velocities, "planted_velocities");
-        LegRows torques;
-        for (int leg = 0; leg < kNumLegs; ++leg) {
-          torques.row(leg) =
-              StanceLegTorques(legs, leg, R, f.row(leg).transpose(), planted.row(leg).transpose(), foot_damping)
-                  .transpose();
-        }
-        return ToNumpy(torques, {4, 3});
-      },
-      nb::arg("jacobians"), nb::arg("foot_velocities"), nb::arg("coriolis_gravity"), nb::arg("rotation"),
-      nb::arg("forces_world"), nb::arg("planted_velocities"), nb::arg("foot_damping"),
-      "(4, 3) joint torques of eq. 4 with the foot damping.");
-  m.def(
-      "swing_trajectory",
-      [](const InArray& start, const InArray& target, double height, double phase, double duration,
-         double horizontal_fraction, double ramp_fraction) {
-        const SwingReference r = SwingTrajectory(Read<Vector3>(start, "start"), Read<Vector3>(target, "target"), height,
-                                                 phase, duration, horizontal_fraction, ramp_fraction);
-        Eigen::Matrix<double, 9, 1> out;
-        out << r.position, r.velocity, r.acceleration;
-        return ToNumpy(out, {3, 3});
-      },
-      nb::arg("start"), nb::arg("target"), nb::arg("height"), nb::arg("phase"), nb::arg("duration"),
-      nb::arg("horizontal_fraction"), nb::arg("ramp_fraction"),
-      "One foot's (position, velocity, acceleration) rows of the swing trajectory.");
+      .def("update", &LegControlLaw::Update, nb::arg("robot_state"), nb::arg("schedule"), nb::arg("foot_forces"),
+           nb::arg("footholds"), nb::arg("contact"), nb::arg("memory"),
+           "The joint torques (12) of one tick; updates `memory` in place.");
 }
 
 void BindLegController(nb::module_& m) {
@@ -190,13 +98,9 @@ void BindLegController(nb::module_& m) {
   nb::class_<LegController>(m, "LegController",
                             "The leg controller's tick: the gait's schedule now, contact detection, then swing or "
                             "stance control per leg.")
-      .def(
-          "__init__",
-          [](LegController* self, const LegControlLaw& law, std::shared_ptr<LegKinematics> kinematics,
-             double foot_radius,
-             int horizon) { new (self) LegController(std::move(kinematics), law.config(), foot_radius, horizon); },
-          nb::arg("law"), nb::arg("kinematics"), nb::arg("foot_radius"), nb::arg("horizon"),
-          "The tick of `law`, its contact detection by the law's contact_detection.")
+      .def(nb::init<std::shared_ptr<LegKinematics>, const LegControlConfig&, double, int>(), nb::arg("kinematics"),
+           nb::arg("control"), nb::arg("foot_radius"), nb::arg("horizon"),
+           "The tick of the law of `control`, its contact detection by control.contact_detection.")
       .def(
           "update",
           [](const LegController& self, double t, const InArray& robot_state, const InArray& gait, const InArray& plan,
@@ -239,78 +143,46 @@ void BindContactDetection(nb::module_& m) {
   using namespace detector_state;
   m.attr("SLOPE_PRIORS") = nb::make_tuple(kSlopePriorX, kSlopePriorY);
   m.attr("SINGULAR_DETERMINANT") = kSingularDeterminant;
+  nb::class_<ContactDetectorState>(m, "ContactDetectorState",
+                                   "What the contact detector keeps between ticks (cheetah3/contact_detection.hpp).")
+      .def(nb::init<>())
+      .def_rw("contact", &ContactDetectorState::contact)
+      .def_rw("probability", &ContactDetectorState::probability)
+      .def_rw("scheduled", &ContactDetectorState::scheduled)
+      .def_rw("stood", &ContactDetectorState::stood)
+      .def_rw("plane", &ContactDetectorState::plane)
+      .def_rw("velocity", &ContactDetectorState::velocity)
+      .def_rw("acceleration", &ContactDetectorState::acceleration)
+      .def_rw("initialized", &ContactDetectorState::initialized);
+  m.def("pack_detector_state", &PackDetectorState, nb::arg("state"), "The state as a DetectorStateVector.");
+  m.def("unpack_detector_state", &UnpackDetectorState, nb::arg("vector"), "A DetectorStateVector's state.");
   nb::class_<ContactDetector>(m, "ContactDetector", "Fused contact detection and the ground plane, one tick at a time.")
       .def(nb::init<std::shared_ptr<LegKinematics>, const ContactDetectionConfig&, double, double, double>(),
            nb::arg("kinematics"), nb::arg("config"), nb::arg("foot_radius"), nb::arg("period"), nb::arg("gravity"))
-      .def(
-          "update",
-          [](const ContactDetector& self, OutArray state, const InArray& robot_state, const InArray& scheduled_contact,
-             const InArray& phase, const InArray& stance_duration, const InArray& joint_torques) {
-            auto values = Writable<DetectorStateVector>(state, "state");
-            ContactDetectorState unpacked = UnpackDetectorState(values);
-            self.Update(Read<RobotStateVector>(robot_state, "robot_state"),
-                        Read<Vector4>(scheduled_contact, "scheduled_contact"), Read<Vector4>(phase, "phase"),
-                        Read<Vector4>(stance_duration, "stance_duration"),
-                        Read<JointVector>(joint_torques, "joint_torques"), unpacked);
-            values = PackDetectorState(unpacked);
-          },
-          nb::arg("state").noconvert(), nb::arg("robot_state"), nb::arg("scheduled_contact"), nb::arg("phase"),
-          nb::arg("stance_duration"), nb::arg("joint_torques"),
-          "One tick of the detector on its state vector (DetectorStateVector), in place.");
+      .def("update", &ContactDetector::Update, nb::arg("robot_state"), nb::arg("scheduled_contact"), nb::arg("phase"),
+           nb::arg("stance_duration"), nb::arg("joint_torques"), nb::arg("state"),
+           "One tick of the detector; updates `state` in place.");
   m.def("phase_probability", &PhaseProbability, nb::arg("scheduled"), nb::arg("phase"), nb::arg("sigma"));
   m.def("height_probability", &HeightProbability, nb::arg("height"), nb::arg("offset"), nb::arg("sigma"));
   m.def("force_probability", &ForceProbability, nb::arg("force"), nb::arg("threshold"), nb::arg("sigma"));
   m.def("fuse_probabilities", &FuseProbabilities, nb::arg("phase"), nb::arg("height"), nb::arg("force"));
-  m.def(
-      "fit_ground_plane",
-      [](const InArray& points) { return ToNumpy(FitGroundPlane(Read<LegRows>(points, "points")), {3}); },
-      nb::arg("points"), "(a, b, c) of z = a + b x + c y through four points (4, 3).");
-  m.def(
-      "ground_forces",
-      [](LegKinematics& kinematics, const InArray& q, const InArray& qd, const InArray& gravity,
-         const InArray& rotation, const InArray& joint_torques, const InArray& joint_accelerations) {
-        const LegState& legs = kinematics.Evaluate(Read<JointVector>(q, "q"), Read<JointVector>(qd, "qd"),
-                                                   Read<Vector3>(gravity, "gravity_in_body"));
-        return ToNumpy(
-            GroundForces(legs, Read<RowMajor3>(rotation, "rotation"), Read<JointVector>(joint_torques, "joint_torques"),
-                         Read<JointVector>(joint_accelerations, "joint_accelerations")),
-            {4, 3});
-      },
-      nb::arg("kinematics"), nb::arg("q"), nb::arg("qd"), nb::arg("gravity_in_body"), nb::arg("rotation"),
-      nb::arg("joint_torques"), nb::arg("joint_accelerations"),
-      "(4, 3) world-frame ground forces on the feet implied by the joint torques.");
+  m.def("fit_ground_plane", &FitGroundPlane, nb::arg("points"),
+        "(a, b, c) of z = a + b x + c y through four points (4, 3).");
+  m.def("ground_forces", &GroundForces, nb::arg("legs"), nb::arg("rotation"), nb::arg("joint_torques"),
+        nb::arg("joint_accelerations"), "(4, 3) world-frame ground forces on the feet implied by the joint torques.");
 }
 
 void BindEstimation(nb::module_& m) {
   nb::class_<PositionVelocityFilter>(m, "PositionVelocityFilter",
                                      "The position and velocity Kalman filter over the stance legs' kinematics.")
       .def(nb::init<double, const FilterNoise&>(), nb::arg("dt"), nb::arg("noise"))
-      .def(
-          "step",
-          [](const PositionVelocityFilter& self, const InArray& x, const InArray& P, const InArray& acceleration,
-             const InArray& feet_relative, const InArray& feet_velocity, const InArray& trust) {
-            FilterVector state = Read<FilterVector>(x, "x");
-            FilterMatrix covariance = Read<FilterMatrix>(P, "P");
-            self.Step(Read<Vector3>(acceleration, "acceleration_world"), Read<LegRows>(feet_relative, "feet_relative"),
-                      Read<LegRows>(feet_velocity, "feet_velocity"), Read<Vector4>(trust, "trust"), state, covariance);
-            return std::make_pair(ToNumpy(state, {kFilterSize}), ToNumpy(covariance, {kFilterSize, kFilterSize}));
-          },
-          nb::arg("x"), nb::arg("P"), nb::arg("acceleration_world"), nb::arg("feet_relative_world"),
-          nb::arg("feet_velocity_world"), nb::arg("trust"), "One predict + update; the new (x, P).");
-  m.def(
-      "contact_trust",
-      [](const InArray& contact, const InArray& phase, double window) {
-        return ToNumpy(ContactTrust(Read<Vector4>(contact, "contact"), Read<Vector4>(phase, "phase"), window), {4});
-      },
-      nb::arg("contact"), nb::arg("phase"), nb::arg("window"));
-  m.def(
-      "slip_trust",
-      [](const InArray& trust, const InArray& body_velocities, double slip_speed) {
-        return ToNumpy(
-            SlipTrust(Read<Vector4>(trust, "trust"), Read<LegRows>(body_velocities, "body_velocities"), slip_speed),
-            {4});
-      },
-      nb::arg("trust"), nb::arg("body_velocities"), nb::arg("slip_speed"));
+      .def_static("initial", &PositionVelocityFilter::Initial, nb::arg("position"), nb::arg("foot_positions"),
+                  nb::arg("x"), nb::arg("P"), "(x, P) for a known pose, at rest, written in place.")
+      .def("step", &PositionVelocityFilter::Step, nb::arg("acceleration_world"), nb::arg("feet_relative_world"),
+           nb::arg("feet_velocity_world"), nb::arg("trust"), nb::arg("x"), nb::arg("P"),
+           "One predict + update of (x, P), in place.");
+  m.def("contact_trust", &ContactTrust, nb::arg("contact"), nb::arg("phase"), nb::arg("window"));
+  m.def("slip_trust", &SlipTrust, nb::arg("trust"), nb::arg("body_velocities"), nb::arg("slip_speed"));
   nb::class_<StateEstimator>(m, "StateEstimator", "The robot state from the IMU, the encoders and the contacts.")
       .def(nb::init<std::shared_ptr<LegKinematics>, double, double, const FilterNoise&, double>(),
            nb::arg("kinematics"), nb::arg("foot_radius"), nb::arg("period"), nb::arg("noise"), nb::arg("gravity"))

@@ -60,8 +60,8 @@ PositionVelocityFilter::PositionVelocityFilter(double dt, const FilterNoise& noi
   process_noise_.segment<filter_state::kFeet.size>(kFeet).setConstant(dt * noise.process_foot);
 }
 
-void PositionVelocityFilter::Initial(const Vector3& position, const LegRows& foot_positions, FilterVector& x,
-                                     FilterMatrix& P) {
+void PositionVelocityFilter::Initial(const Vector3& position, const LegRows& foot_positions, Eigen::Ref<FilterVector> x,
+                                     Eigen::Ref<FilterMatrix> P) {
   x.setZero();
   x.segment<3>(kPosition) = position;
   for (int leg = 0; leg < kNumLegs; ++leg) {
@@ -71,8 +71,8 @@ void PositionVelocityFilter::Initial(const Vector3& position, const LegRows& foo
 }
 
 void PositionVelocityFilter::Step(const Vector3& acceleration_world, const LegRows& feet_relative_world,
-                                  const LegRows& feet_velocity_world, const Vector4& trust, FilterVector& x,
-                                  FilterMatrix& P) const {
+                                  const LegRows& feet_velocity_world, const Vector4& trust, Eigen::Ref<FilterVector> x,
+                                  Eigen::Ref<FilterMatrix> P) const {
   // predict: x = A x + B a; P = A P A^T + Q, with A = I + dt (p <- v)
   x.segment<3>(kPosition) += dt_ * x.segment<3>(kVelocity);
   x.segment<3>(kVelocity) += dt_ * acceleration_world;

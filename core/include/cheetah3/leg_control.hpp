@@ -29,19 +29,19 @@ struct LegControlConfig {
 
 // What the gait clock says of each leg now.
 struct LegSchedule {
-  Vector4 contact;          // 1 scheduled stance, 0 swing
-  Vector4 phase;            // progress through the stance or swing, [0, 1]
-  Vector4 stance_duration;  // s
-  Vector4 swing_duration;   // s
-  double swing_height;      // m
-  double horizontal_fraction;
+  Vector4 contact = Vector4::Zero();          // 1 scheduled stance, 0 swing
+  Vector4 phase = Vector4::Zero();            // progress through the stance or swing, [0, 1]
+  Vector4 stance_duration = Vector4::Zero();  // s
+  Vector4 swing_duration = Vector4::Zero();   // s
+  double swing_height = 0.0;                  // m
+  double horizontal_fraction = 1.0;
 };
 
 // What the controller remembers between ticks.
 struct LegControlMemory {
-  LegRows liftoff;        // world: where each foot left the ground
-  Vector4 last_contact;   // the contact of the last tick; -1 before the first
-  LegRows swing_targets;  // world: each foot's last reference (its position in stance)
+  LegRows liftoff = LegRows::Zero();        // world: where each foot left the ground
+  Vector4 last_contact = -Vector4::Ones();  // the contact of the last tick; -1 before the first
+  LegRows swing_targets = LegRows::Zero();  // world: each foot's last reference (its position in stance)
 };
 
 class LegControlLaw {

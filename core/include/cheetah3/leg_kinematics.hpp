@@ -21,13 +21,13 @@ namespace cheetah3 {
 constexpr double kSingularityRegularization = 1e-6;
 
 struct LegState {
-  LegRows foot_positions;                  // m, foot-sphere centres
-  LegRows foot_velocities;                 // m/s, relative to the body
-  LegMatrices jacobians;                   // d p_i / d q_i
-  LegMatrices operational_space_inertias;  // kg
-  LegRows bias_accelerations;              // m/s^2, Jdot qdot
-  LegRows coriolis_gravity;                // N m, C qdot + G per leg
-  LegRows foot_angular_velocities;         // rad/s, of the shank relative to the body
+  LegRows foot_positions = LegRows::Zero();                 // m, foot-sphere centres
+  LegRows foot_velocities = LegRows::Zero();                // m/s, relative to the body
+  LegMatrices jacobians = ZeroMatrices();                   // d p_i / d q_i
+  LegMatrices operational_space_inertias = ZeroMatrices();  // kg
+  LegRows bias_accelerations = LegRows::Zero();             // m/s^2, Jdot qdot
+  LegRows coriolis_gravity = LegRows::Zero();               // N m, C qdot + G per leg
+  LegRows foot_angular_velocities = LegRows::Zero();        // rad/s, of the shank relative to the body
 };
 
 class LegKinematics {

@@ -1,10 +1,18 @@
 // The linear Kalman filter for body position and velocity of the MIT
-// reference implementation, without its flat-ground pseudo-measurement.
-// State (18): body position p, body velocity v (world), the four foot
-// positions (world). Process: p += v dt, v += a dt with the IMU acceleration
-// (gravity removed); feet constant. Measurements per leg: p - p_foot = -R
-// p_rel and v = -(omega x R p_rel + R J qdot) for a foot that does not move,
-// trusted by contact phase and by agreement with the other stance feet.
+// reference implementation (MIT Cheetah-Software's
+// LinearKFPositionVelocityEstimator), without its flat-ground
+// pseudo-measurement, so that feet may stand on steps. State (18,
+// FilterStateVector): body position p, body velocity v (world), the four
+// foot positions (world). Process: p += v dt, v += a dt with the IMU
+// acceleration (gravity removed); feet constant. Measurements per leg:
+// p - p_foot = -R p_rel and v = -(omega x R p_rel + R J qdot) for a foot
+// that does not move, trusted by contact phase and by agreement with the
+// other stance feet: in swing, or near touchdown and lift-off, a foot's
+// process and velocity noises grow by (1 + suspicion (1 - trust)) and its
+// velocity measurement blends towards the current estimate; a stance foot
+// whose kinematic velocity disagrees with the other stance feet's by more
+// than about slip_speed is slipping (off a stair edge, on debris) and loses
+// its trust the same way.
 #pragma once
 
 #include "cheetah3/config_structs.hpp"  // FilterNoise, generated
@@ -31,14 +39,17 @@ class PositionVelocityFilter {
  public:
   PositionVelocityFilter(double dt, const FilterNoise& noise);
 
-  // (x, P) for a known pose (feet in world), at rest.
-  static void Initial(const Vector3& position, const LegRows& foot_positions, FilterVector& x, FilterMatrix& P);
+  // (x, P) for a known pose (feet in world), at rest. x and P are written
+  // in place (Eigen::Ref: a FilterVector and FilterMatrix, or numpy arrays
+  // of their shapes).
+  static void Initial(const Vector3& position, const LegRows& foot_positions, Eigen::Ref<FilterVector> x,
+                      Eigen::Ref<FilterMatrix> P);
 
   // One predict + update of (x, P) in place: body acceleration (world,
   // gravity removed), feet relative to the body (R p_rel, world axes), the
   // feet's velocities relative to the body (world axes), trust per foot.
   void Step(const Vector3& acceleration_world, const LegRows& feet_relative_world, const LegRows& feet_velocity_world,
-            const Vector4& trust, FilterVector& x, FilterMatrix& P) const;
+            const Vector4& trust, Eigen::Ref<FilterVector> x, Eigen::Ref<FilterMatrix> P) const;
 
   const FilterNoise& noise() const { return noise_; }
 

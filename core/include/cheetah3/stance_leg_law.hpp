@@ -1,6 +1,12 @@
 // Ground-force control of Sec. II-E (eq. 4), plus a Cartesian damping of the
 // foot towards the velocity it has relative to the body while it stands
-// still (the MIT code's stance gains).
+// still (the MIT code's stance gains). The paper's f is the force the foot
+// applies; here it is the reaction on the robot (the MPC's plan), hence the
+// sign. The leg's own Coriolis and gravity torque is added: without it the
+// leg's weight (3.6 kg on the Cheetah 3) shifts the realised foot force by
+// J^-T G, about 7 N per foot when standing. With the damping a foot on the
+// ground feels nothing; one that slips, or leaves the ground while eq. 4
+// still pushes it, is held back instead of whipping.
 #pragma once
 
 #include "cheetah3/leg_kinematics.hpp"

@@ -4,8 +4,18 @@
 // acceleration over the first `ramp_fraction` of that time, holds, and ramps
 // down over the last `ramp_fraction`. In z two cubic blends 3 s^2 - 2 s^3
 // take it up to the apex at mid-swing and down to the target. Zero velocity
-// at both ends. For a travel D in a time T the peak speed is
-// D / ((1 - r) T) and the peak acceleration D / (r (1 - r) T^2).
+// at both ends: the foot lands at rest on the ground, and with a horizontal
+// fraction under 1 it comes down over its foothold instead of striking the
+// ground still moving forward when it lags its height (a 3 m/s gallop, hips
+// at their speed limit, bounced feet off the ground that way and missed
+// whole stances).
+//
+// For a travel D in a time T the peak speed is D / ((1 - r) T) and the peak
+// acceleration D / (r (1 - r) T^2): with r = 0.25, 1.33 D / T and
+// 5.3 D / T^2, against 1.5 D / T and 6 D / T^2 for a cubic blend. The peak
+// speed is what the hips must reach in a fast gallop: with 30 rad/s legs at
+// 5 m/s (and 45 rad/s swing gains) they peaked at 29-30 rad/s on the cubic
+// blend and 21 rad/s on the trapezoid (r = 0.25).
 #pragma once
 
 #include "cheetah3/types.hpp"

@@ -20,4 +20,6 @@ using LegRows = Eigen::Matrix<double, kNumLegs, 3, Eigen::RowMajor>;
 using LegMatrices = std::array<Matrix3, kNumLegs>;
 using LegFlags = Eigen::Array<bool, kNumLegs, 1>;
 
+inline LegMatrices ZeroMatrices() { return {Matrix3::Zero(), Matrix3::Zero(), Matrix3::Zero(), Matrix3::Zero()}; }
+
 }  // namespace cheetah3
