@@ -140,7 +140,6 @@ void BindLegController(nb::module_& m) {
 }
 
 void BindContactDetection(nb::module_& m) {
-  using namespace detector_state;
   m.attr("SLOPE_PRIORS") = nb::make_tuple(kSlopePriorX, kSlopePriorY);
   m.attr("SINGULAR_DETERMINANT") = kSingularDeterminant;
   nb::class_<ContactDetectorState>(m, "ContactDetectorState",
