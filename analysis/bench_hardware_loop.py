@@ -20,7 +20,7 @@ the emulator's ground truth.
       [--planners in_loop process] [--in-process] [--scenario hardware_mini_cheetah]
 
 --scenario: the hardware scenario of diagrams/scenarios whose robot, gains
-and motor layout it runs (default hardware_trot: the Cheetah 3); --mpc-dt
+and motor layout it runs (default hardware_trot: the Cheetah 3); --mpc-step
 fixes the MPC's step (s), for a robot whose gaits' steps the leg period
 does not divide (the Mini Cheetah's at 500 Hz: 0.014).
 
@@ -66,7 +66,7 @@ def scenario_file(
     rate_hz: float,
     seconds: float,
     planner: str,
-    mpc_dt: float | None = None,
+    mpc_step: float | None = None,
     realtime_priority: int | None = None,
 ) -> Path:
     """The bench's scenario (the robot, gains and motor layout of the
@@ -77,8 +77,8 @@ def scenario_file(
     controller["leg_control_period"] = 1.0 / rate_hz
     mpc = controller.setdefault("mpc", {})
     mpc["planner"] = planner
-    if mpc_dt is not None:
-        mpc["dt"] = mpc_dt
+    if mpc_step is not None:
+        mpc["step"] = mpc_step
     scenario["commands"] = [
         {"time": 0.0, "gait": "stand"},
         {"time": 1.0, "gait": "trot"},
@@ -128,12 +128,12 @@ def measure(
     seconds: float,
     planner: str,
     in_process: bool,
-    mpc_dt: float | None = None,
+    mpc_step: float | None = None,
     realtime_priority: int | None = None,
 ) -> LoopRun:
     """Runs the bench's trot of scenario `base` at `rate_hz` with the MPC `planner`."""
     with tempfile.TemporaryDirectory(prefix="cheetah3-bench-") as folder:
-        path = scenario_file(Path(folder), base, rate_hz, seconds, planner, mpc_dt, realtime_priority)
+        path = scenario_file(Path(folder), base, rate_hz, seconds, planner, mpc_step, realtime_priority)
         scenario = load_scenario(path)
         if in_process:
             run = run_diagram(build_diagram(scenario, hardware=True, emulate=True))
@@ -166,7 +166,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--planners", nargs="+", default=["in_loop", "process"], choices=["in_loop", "process"])
     parser.add_argument("--in-process", action="store_true", help="the emulator inside the host's loop")
     parser.add_argument("--scenario", default="hardware_trot", help="hardware scenario of diagrams/scenarios")
-    parser.add_argument("--mpc-dt", type=float, help="the MPC's step (s; default: the scenario's)")
+    parser.add_argument("--mpc-step", type=float, help="the MPC's step (s; default: the scenario's)")
     parser.add_argument(
         "--realtime-priority", type=int, help="hardware.realtime_priority (default: the scenario's; 0: none)"
     )
@@ -187,7 +187,7 @@ def main(argv: list[str] | None = None) -> None:
     for rate in args.rates:
         for planner in args.planners:
             result = measure(
-                args.scenario, rate, args.seconds, planner, args.in_process, args.mpc_dt, args.realtime_priority
+                args.scenario, rate, args.seconds, planner, args.in_process, args.mpc_step, args.realtime_priority
             )
             timing = result.timing
             ticks = max(timing.ticks, 1)

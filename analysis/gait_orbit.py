@@ -305,7 +305,7 @@ class GaitCase:
     robot: str = "cheetah3"
     gait: str = "trot"
     speed: float = 0.5
-    mpc_dt_ms: int | None = None
+    mpc_step_ms: int | None = None
     horizon: int | None = None
     state_source: str = "ground_truth"
     solver: str | None = None
@@ -360,8 +360,8 @@ class GaitCase:
             **fields,
         )
         mpc = scenario.controller.mpc
-        if self.mpc_dt_ms is not None:
-            mpc.dt = self.mpc_dt_ms / 1e3
+        if self.mpc_step_ms is not None:
+            mpc.step = self.mpc_step_ms / 1e3
         if self.horizon is not None:
             mpc.horizon = self.horizon
         if self.solver is not None:
@@ -380,7 +380,7 @@ def section_phase(gait: GaitTable, mpc_step: float | None = None) -> float:
     foot's contact and the map is smooth (at a touchdown a change of the
     body's height would decide whether the foot has landed yet); of those
     equally far, the one with the fewest feet down. With a
-    fixed MPC step (mpc.dt, which must divide the period for the orbit to
+    fixed MPC step (mpc.step, which must divide the period for the orbit to
     repeat), its sample instants are the boundaries."""
     events = [
         phase % 1.0
@@ -532,9 +532,11 @@ class GaitReturnMap:
         context = simulator.get_context()
         clock = run.controller.gait_clock
         active = clock.GetOutputPort("active_gait").Eval(clock.GetMyContextFromRoot(context))
-        fixed_step = None if case.mpc_dt_ms is None else case.mpc_dt_ms / 1e3
+        fixed_step = None if case.mpc_step_ms is None else case.mpc_step_ms / 1e3
         if fixed_step is not None and abs(gait.period / fixed_step - round(gait.period / fixed_step)) > 1e-9:
-            raise ValueError(f"MPC step {case.mpc_dt_ms} ms does not divide the {case.gait}'s period: no orbit repeats")
+            raise ValueError(
+                f"MPC step {case.mpc_step_ms} ms does not divide the {case.gait}'s period: no orbit repeats"
+            )
         self.phase = section_phase(gait, fixed_step) if case.phase is None else case.phase
         cycles = math.ceil((float(context.get_time()) - active.cycle_start) / self.period - self.phase - 1e-9)
         step = run.scenario.plant_time_step

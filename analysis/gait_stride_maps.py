@@ -188,8 +188,8 @@ def case_name(case: GaitCase) -> str:
     """A file name for the case: robot, gait and speed, and any MPC step,
     horizon, estimator or physics engine other than Drake's it names."""
     parts = [case.robot, case.gait, f"{case.speed:g}"]
-    if case.mpc_dt_ms is not None:
-        parts.append(f"dt{case.mpc_dt_ms}ms")
+    if case.mpc_step_ms is not None:
+        parts.append(f"step{case.mpc_step_ms}ms")
     if case.horizon is not None:
         parts.append(f"k{case.horizon}")
     if case.state_source != "ground_truth":
@@ -238,7 +238,7 @@ def map_png(rows: pd.DataFrame, path: Path) -> Path:
     without an orbit, fallen or not repeating, drawn as 2: beyond the
     boundary)."""
     table = rows.copy()
-    table["MPC step (ms)"] = table["mpc_dt_ms"].astype(int)
+    table["MPC step (ms)"] = table["mpc_step_ms"].astype(int)
     table["horizon (steps)"] = table["horizon"].astype(int)
     table["|dominant multiplier|"] = table["dominant"].where(table["dominant"].notna(), 2.0)
     return heat_map(
@@ -259,9 +259,9 @@ def multiplier_table(rows: pd.DataFrame) -> str:
         "its mode | second | simulated factor a cycle | agree (20 %) |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    order = [name for name in ("robot", "gait", "speed", "state_source", "mpc_dt_ms", "horizon") if name in rows]
+    order = [name for name in ("robot", "gait", "speed", "state_source", "mpc_step_ms", "horizon") if name in rows]
     for _, row in rows.sort_values(order, kind="stable").iterrows():
-        step = "the gait's" if pd.isna(row.get("mpc_dt_ms")) else f"{int(row['mpc_dt_ms'])}"
+        step = "the gait's" if pd.isna(row.get("mpc_step_ms")) else f"{int(row['mpc_step_ms'])}"
         horizon = "the gait's" if pd.isna(row.get("horizon")) else f"{int(row['horizon'])}"
         case = f"| {row['robot']} | {row['gait']} | {row['speed']:g} | {step}, {horizon} | {row['state_source']} | "
         if isinstance(row.get("error"), str):
@@ -306,7 +306,7 @@ def main() -> None:
         if args.map:
             print("stride maps: the trot's dominant multiplier over MPC step and horizon")
             cases = [
-                GaitCase("cheetah3", "trot", MAP_SPEED, mpc_dt_ms=step, horizon=horizon, physics=args.physics)
+                GaitCase("cheetah3", "trot", MAP_SPEED, mpc_step_ms=step, horizon=horizon, physics=args.physics)
                 for step in MAP_STEPS_MS
                 for horizon in MAP_HORIZONS
             ]

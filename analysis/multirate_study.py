@@ -41,12 +41,12 @@ def main(argv: list[str] | None = None) -> None:
     base = out / "base.yaml"
     base.write_text(BASE if args.seconds is None else BASE.replace("duration: 6.0", f"duration: {args.seconds}"))
     points = grid(
-        controller__mpc__dt=args.mpc_steps,
+        controller__mpc__step=args.mpc_steps,
         controller__mpc__horizon=args.horizons,
         controller__leg_control_period=args.leg_periods,
     )
     table = SweepRunner(base, points, out / "multirate.csv").run(scheduler=args.scheduler, workers=args.workers)
-    table["mpc_rate_hz"] = np.round(1.0 / table["controller.mpc.dt"]).astype(int)
+    table["mpc_rate_hz"] = np.round(1.0 / table["controller.mpc.step"]).astype(int)
     table["leg_rate_hz"] = np.round(1.0 / table["controller.leg_control_period"]).astype(int)
     table["fell"] = table["fell"].astype(float)
     for leg_rate, part in table.groupby("leg_rate_hz"):

@@ -40,7 +40,7 @@ def planned_and_actual(
     simulator = start_simulator(run)
     mpc = run.controller.mpc
     truth = run.state_logger.get_input_port()
-    step = table.mpc_dt
+    step = table.mpc_step
     start = seconds - cycles * table.period
     planned, actual = [], []
     t = np.ceil(start / step) * step

@@ -346,7 +346,7 @@ def standing_roll_growth(
     scenario = Scenario.for_robot(
         duration=seconds, state_source="ground_truth", disturbances=[dataclasses.replace(PUSH)]
     )
-    scenario.controller.mpc.dt, scenario.controller.mpc.horizon = step_ms / 1e3, horizon
+    scenario.controller.mpc.step, scenario.controller.mpc.horizon = step_ms / 1e3, horizon
     if state_weights is not None:
         scenario.controller.mpc.state_weights = list(state_weights)
     run = run_diagram(build_diagram(scenario))
@@ -386,7 +386,7 @@ def standing_scenario(
     scenario = Scenario.for_robot(
         robot, duration=duration, log_period=0.001, state_source="ground_truth", disturbances=[push]
     )
-    scenario.controller.mpc.dt = step_ms / 1e3
+    scenario.controller.mpc.step = step_ms / 1e3
     if lumped_inertia is not None:
         scenario.controller.mpc.lumped_inertia = lumped_inertia
     return scenario

@@ -4,7 +4,7 @@ default, or the cluster at `scheduler`), with the results kept in a CSV table
 that the next run resumes from.
 
 A point is a mapping from dotted paths into the scenario YAML to values,
-e.g. {"controller.mpc.dt": 0.02, "controller.mpc.horizon": 6,
+e.g. {"controller.mpc.step": 0.02, "controller.mpc.horizon": 6,
 "commands.1.vx": 1.0} (integers index lists); keys that start with "_" are
 labels, kept in the table but not applied. Each finished point adds one
 row: its parameters, a key, and the run's metrics (fell, tracking errors,
@@ -43,7 +43,7 @@ METRIC_COLUMNS = (
 
 def grid(**axes) -> list[dict]:
     """Every combination of the axes' values; axis names are dotted paths
-    (use `__` for `.` in keyword names: controller__mpc__dt)."""
+    (use `__` for `.` in keyword names: controller__mpc__step)."""
     names = [name.replace("__", ".") for name in axes]
     return [dict(zip(names, values)) for values in itertools.product(*axes.values())]
 

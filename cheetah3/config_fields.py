@@ -13,8 +13,11 @@ the type's own `check()` for the rules that tie fields together (a
 ValueError "field: what is wrong"), raising one
 ValueError that names the field (`controller.stance.foot_damping: must not be
 negative, got -1.0`). `dimensions(config)` lists the dimensional fields by
-dotted path, for cheetah3.controller_scaling. The compiled core's structs of
-these types are written from the same definition (core/generate_config_structs.py).
+dotted path, for cheetah3.controller_scaling. A type that renamed a field
+lists it in a class attribute `RENAMED` (old name: new name), and a file
+that still gives the old name is told the new one (`renamed_field`). The
+compiled core's structs of these types are written from the same definition
+(core/generate_config_structs.py).
 
 This module imports nothing but the standard library, so that the build can
 read the configuration types before the core exists.
@@ -208,6 +211,12 @@ def field_problem(config_type: type, field: dataclasses.Field, value: Any) -> st
     if hint is not None and (problem := type_problem(value, hint)):
         return problem
     return rules_of(field).problem(value)
+
+
+def renamed_field(config_type: type, name: str) -> str | None:
+    """The present name of the field of `config_type` once called `name`
+    (the type's `RENAMED` mapping, old name: new name), or None."""
+    return getattr(config_type, "RENAMED", {}).get(name)
 
 
 def _join(where: str, name: str) -> str:

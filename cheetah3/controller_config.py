@@ -11,6 +11,7 @@ module imports nothing but the standard library and configuration modules."""
 
 import dataclasses
 import math
+import typing
 
 from cheetah3.config_fields import FORCE, JOINT_DAMPING, LENGTH, LINEAR_DAMPING, RATE, TIME, is_multiple, setting
 from cheetah3.estimation.estimation_config import ContactDetectionConfig, FilterNoise
@@ -30,9 +31,11 @@ class MpcConfig:
     with the runs that chose it: docs/controller.md, "Why these weights".
 
     horizon: k, prediction steps.
-    dt: prediction step and update period (s); None takes each gait's own
-      step (its period / segments: 33 ms for the trot), a number forces one
-      step for every gait (rate studies).
+    step: the prediction step, which is also the update period (s); None
+      takes each gait's own step (GaitTable.mpc_step, its period /
+      segments: 33 ms for the trot), a number forces one step for every
+      gait (rate studies). Beside other things (a gait's, the gait clock's
+      timing) the same quantity is called mpc_step.
     solver: "osqp" or "clarabel".
     state_weights: the 12 diagonal entries of Q for (roll, pitch, yaw, x, y,
       z, omega_x, omega_y, omega_z, vx, vy, vz): Table I's
@@ -63,8 +66,11 @@ class MpcConfig:
       restarts it at the measured yaw every plan, as MIT's code does.
     """
 
+    # fields renamed, old name: new name (a file with the old one is told so)
+    RENAMED: typing.ClassVar[dict[str, str]] = {"dt": "step"}
+
     horizon: int = setting(10, minimum=1)
-    dt: float | None = setting(None, unit="s", dimension=TIME, above=0.0, optional=True)
+    step: float | None = setting(None, unit="s", dimension=TIME, above=0.0, optional=True)
     solver: str = setting("osqp", choices=SOLVERS)
     state_weights: list[float] = setting(
         default_factory=lambda: [5.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.05, 0.0, 1.0, 1.0, 1.0, 1.0], length=12, minimum=0.0
@@ -169,9 +175,9 @@ class ControllerConfig:
     def check(self) -> None:
         """The rules between fields (validate() checks each field first):
         the MPC's step, when fixed, a whole number of leg-control ticks."""
-        if self.mpc.dt is not None and not is_multiple(self.mpc.dt, self.leg_control_period):
+        if self.mpc.step is not None and not is_multiple(self.mpc.step, self.leg_control_period):
             raise ValueError(
-                f"mpc.dt: {self.mpc.dt} s is not a multiple of leg_control_period {self.leg_control_period} s"
+                f"mpc.step: {self.mpc.step} s is not a multiple of leg_control_period {self.leg_control_period} s"
             )
 
 

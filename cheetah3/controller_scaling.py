@@ -34,7 +34,7 @@ import math
 
 import numpy as np
 
-from cheetah3.config_fields import dimensions
+from cheetah3.config_fields import dimensions, renamed_field
 from cheetah3.controller_config import ControllerConfig
 from cheetah3.gait.gait_table import GaitTable
 from cheetah3.robot.robot_description import RobotDescription, composite_rigid_body
@@ -185,6 +185,8 @@ def with_overrides(config, overrides: dict, where: str):
     changes = {}
     names = {field.name for field in dataclasses.fields(config)}
     for name, value in overrides.items():
+        if name not in names and (new := renamed_field(type(config), name)) is not None:
+            raise ValueError(f"{where}.{name}: renamed to {where}.{new}")
         if name not in names:
             raise ValueError(f"{where}.{name}: no such field")
         current = getattr(config, name)

@@ -103,7 +103,7 @@ def _prepare(args):
         print(f"cheetah3: error: --out: cannot create {out} ({error.strerror})", file=sys.stderr)
         return EXIT_BAD_INPUT
     mpc = scenario.controller.mpc
-    step = "each gait's step" if mpc.dt is None else f"every {mpc.dt * 1e3:g} ms"
+    step = "each gait's step" if mpc.step is None else f"every {mpc.step * 1e3:g} ms"
     name = scenario_name(args.scenario)
     print(f"cheetah3: {name}: {scenario.duration:g} s, MPC {mpc.solver} {step}, horizon {mpc.horizon}")
     return scenario, out

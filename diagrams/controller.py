@@ -94,17 +94,17 @@ def make_locomotion_controller(
     the returned controller hands on (a state estimator's)."""
     validate(config, "controller")
     period = config.leg_control_period
-    if config.mpc.dt is None:
+    if config.mpc.step is None:
         for gait in operator.gaits:
-            if not is_multiple(gait.mpc_dt, period):
-                raise ValueError(f"gait {gait.name}: its MPC step {gait.mpc_dt} s is not a multiple of {period} s")
+            if not is_multiple(gait.mpc_step, period):
+                raise ValueError(f"gait {gait.name}: its MPC step {gait.mpc_step} s is not a multiple of {period} s")
     body = LumpedBody.from_model(description, config.mpc)
     kinematics = LegKinematics(description) if kinematics is None else kinematics
     # the plans hold the longest horizon of the MPC's and the gaits' own; a
     # gait without one plans over the MPC's (and every gait does where the
-    # MPC's step is fixed, mpc.dt)
+    # MPC's step is fixed, mpc.step)
     default_steps = config.mpc.horizon
-    own = [gait.horizon for gait in operator.gaits if gait.horizon is not None and config.mpc.dt is None]
+    own = [gait.horizon for gait in operator.gaits if gait.horizon is not None and config.mpc.step is None]
     horizon = max([default_steps, *own])
     if horizon != default_steps:
         config = dataclasses.replace(config, mpc=dataclasses.replace(config.mpc, horizon=horizon))
@@ -120,7 +120,7 @@ def make_locomotion_controller(
         GaitClock(
             operator.gaits,
             config.mpc.horizon,
-            config.mpc.dt,
+            config.mpc.step,
             config.swing.swing_height,
             config.leg_control_period,
             default_horizontal_fraction=config.swing.horizontal_fraction,

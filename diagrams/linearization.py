@@ -51,7 +51,7 @@ def _fix_inputs(analysis: StandingAnalysis, context) -> None:
 def make_standing_analysis(
     description: RobotDescription,
     config: MpcConfig | None = None,
-    mpc_dt: float = 0.033,
+    mpc_step: float = 0.033,
     body_height: float | None = None,
     time_step: float = 1e-3,
     friction: float = 0.8,
@@ -89,7 +89,7 @@ def make_standing_analysis(
     joints = description.standing_joint_positions(body_height)
     foot_offsets = LegKinematics(description).foot_positions(joints) - body.center_of_mass
     schedule = np.ones((config.horizon, 4))
-    law = interior_feedback(config, body.mass, body.inertia, foot_offsets, schedule, mpc_dt)
+    law = interior_feedback(config, body.mass, body.inertia, foot_offsets, schedule, mpc_step)
     reference_state = srb.srb_state(
         np.zeros(3),
         [body.center_of_mass[0], body.center_of_mass[1], body_height + body.center_of_mass[2]],
@@ -182,12 +182,12 @@ def linearize_with_force_input(analysis: StandingAnalysis, context) -> ForceLine
     return ForceLinearization(A_closed + B @ analysis.gain @ C, B, C, analysis.time_step)
 
 
-def sampled_data_closed_loop(linear: ForceLinearization, gain: np.ndarray, mpc_dt: float) -> np.ndarray:
+def sampled_data_closed_loop(linear: ForceLinearization, gain: np.ndarray, mpc_step: float) -> np.ndarray:
     """The state-transition matrix over one MPC step of the full plant when
     the law f = -gain x_srb (gain 12 x 13), or f = -gain x on the plant
     state (gain 12 x n), is evaluated once per step
-    and held (zero-order hold) for its mpc_dt / time_step plant steps."""
-    steps = _plant_steps(linear, mpc_dt)
+    and held (zero-order hold) for its mpc_step / time_step plant steps."""
+    steps = _plant_steps(linear, mpc_step)
     power = np.eye(len(linear.A))
     accumulated = np.zeros_like(linear.A)
     for _ in range(steps):
@@ -196,10 +196,10 @@ def sampled_data_closed_loop(linear: ForceLinearization, gain: np.ndarray, mpc_d
     return power - accumulated @ linear.B @ _on_state(linear, gain)
 
 
-def _plant_steps(linear: ForceLinearization, mpc_dt: float) -> int:
-    steps = int(round(mpc_dt / linear.time_step))
-    if steps < 1 or abs(steps * linear.time_step - mpc_dt) > 1e-9:
-        raise ValueError(f"mpc_dt {mpc_dt} s is not a multiple of the plant step {linear.time_step} s")
+def _plant_steps(linear: ForceLinearization, mpc_step: float) -> int:
+    steps = int(round(mpc_step / linear.time_step))
+    if steps < 1 or abs(steps * linear.time_step - mpc_step) > 1e-9:
+        raise ValueError(f"mpc_step {mpc_step} s is not a multiple of the plant step {linear.time_step} s")
     return steps
 
 
@@ -208,7 +208,7 @@ def _on_state(linear: ForceLinearization, gain: np.ndarray) -> np.ndarray:
 
 
 def handed_over_closed_loop(
-    linear: ForceLinearization, gain: np.ndarray, next_gain: np.ndarray, mpc_dt: float
+    linear: ForceLinearization, gain: np.ndarray, next_gain: np.ndarray, mpc_step: float
 ) -> np.ndarray:
     """The state-transition matrix over one MPC step when the plans reach
     the plant as the simulation diagram hands them on (ConvexMpc, then
@@ -221,9 +221,9 @@ def handed_over_closed_loop(
     Go1 (composite body) grows its roll sway by 1.065, 1.24 and 1.36 a step
     at 10, 12 and 14 ms steps; this loop's eigenvalues: 1.068, 1.243, 1.375
     (sampled_data_closed_loop's: 1.36, 1.49, 1.59)."""
-    steps = _plant_steps(linear, mpc_dt)
+    steps = _plant_steps(linear, mpc_step)
     if steps < 2:
-        raise ValueError(f"mpc_dt {mpc_dt} s: a handover needs at least 2 plant steps")
+        raise ValueError(f"mpc_step {mpc_step} s: a handover needs at least 2 plant steps")
     n = len(linear.A)
     powers = [np.eye(n)]
     for _ in range(steps):

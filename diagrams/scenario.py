@@ -251,13 +251,13 @@ class Scenario:
         period = self.controller.leg_control_period
         if not is_multiple(period, self.plant_time_step):
             raise ValueError(f"controller.leg_control_period: {period} s is not a multiple of {self.plant_time_step} s")
-        if self.controller.mpc.dt is None:
+        if self.controller.mpc.step is None:
             for name in dict.fromkeys(segment.gait for segment in self.commands):
-                step = gaits[name].mpc_dt
+                step = gaits[name].mpc_step
                 if not is_multiple(step, period):
                     raise ValueError(
                         f"controller.leg_control_period: {period} s does not divide the {name} gait's MPC step "
-                        f"({step:.3g} s) on the {robot}; set controller.mpc.dt to a multiple of it"
+                        f"({step:.3g} s) on the {robot}; set controller.mpc.step to a multiple of it"
                     )
 
     @classmethod

@@ -7,6 +7,8 @@ import dataclasses
 import types
 import typing
 
+from cheetah3.config_fields import renamed_field
+
 
 class SchemaError(ValueError):
     """A value that does not fit the schema; the message names the field."""
@@ -14,6 +16,10 @@ class SchemaError(ValueError):
 
 def _describe(value) -> str:
     return f"{type(value).__name__} {value!r}" if not isinstance(value, (dict, list)) else type(value).__name__
+
+
+def _join(path: str, name: str) -> str:
+    return f"{path}.{name}" if path else name
 
 
 def check_against_schema(data, schema, path: str = "") -> None:
@@ -32,6 +38,8 @@ def check_against_schema(data, schema, path: str = "") -> None:
         hints = typing.get_type_hints(schema)
         names = {field.name for field in dataclasses.fields(schema)}
         for key, value in data.items():
+            if key not in names and (new := renamed_field(schema, key)) is not None:
+                raise SchemaError(f"{_join(path, key)}: renamed to {_join(path, new)}")
             if key not in names:
                 raise SchemaError(
                     f"{path + '.' if path else ''}{key}: unknown field (known: {', '.join(sorted(names))})"

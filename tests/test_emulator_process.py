@@ -46,7 +46,7 @@ def _status(line: str) -> dict | None:
 def scenario_file(tmp_path):
     scenario = {
         "duration": 20.0,
-        "controller": {"leg_control_period": 0.002, "mpc": {"dt": 0.032}},
+        "controller": {"leg_control_period": 0.002, "mpc": {"step": 0.032}},
         "commands": [
             {"time": 0.0, "gait": "stand"},
             {"time": 1.0, "gait": "trot"},

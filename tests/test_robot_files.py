@@ -159,7 +159,7 @@ def test_the_configuration_scales_by_dynamic_similarity():
     assert weights[6] == pytest.approx(base_weights[6] * 0.64)  # roll rate by s_I^2 s_t^2
     assert base == ControllerConfig()  # the tuned configuration itself is left alone
     trot = scaled_gait(GAITS["trot"], scale, mpc_steps_per_segment=2)
-    assert trot.segments == 20 and trot.mpc_dt == pytest.approx(0.013)  # 33 ms x 0.8 / 2, to the ms
+    assert trot.segments == 20 and trot.mpc_step == pytest.approx(0.013)  # 33 ms x 0.8 / 2, to the ms
     assert trot.period == pytest.approx(0.26) and trot.top_speed == pytest.approx(0.8 * GAITS["trot"].top_speed)
 
 
@@ -171,7 +171,7 @@ def test_a_go1_scenario_gets_the_scaled_configuration_and_its_own_overrides():
     ratio = description.total_mass / reference.total_mass
     assert scenario.controller.mpc.f_max == pytest.approx(666.0 * ratio, rel=1e-3)
     assert scenario.controller.mpc.horizon == 20  # the Go1 cuts each segment into two MPC steps
-    assert scenario.gait_library()["trot"].mpc_dt == pytest.approx(0.013)
+    assert scenario.gait_library()["trot"].mpc_step == pytest.approx(0.013)
     assert scenario.actuators.gear_ratios == [6.33, 6.33, 9.495]  # the robot's actuators
     assert scenario.starting_body_height == pytest.approx(0.29)
     with pytest.raises(ScenarioError, match=r"commands\[0\]\.body_height: 0\.45 m is outside \(0\.145, 0\.406\)"):
@@ -186,6 +186,9 @@ def test_a_robot_files_controller_fields_apply(tmp_path):
     (tmp_path / "go1_bad.yaml").write_text(text.replace("foot_damping", "foot_dampng"))
     with pytest.raises(ScenarioError, match=r"robot go1_bad: controller\.stance\.foot_dampng: no such field$"):
         parse_scenario(f"robot: {tmp_path / 'go1_bad.yaml'}")
+    (tmp_path / "go1_old.yaml").write_text(text.replace("stance: {foot_damping: 9.0}", "mpc: {dt: 0.02}"))
+    with pytest.raises(ScenarioError, match=r"robot go1_old: controller\.mpc\.dt: renamed to controller\.mpc\.step$"):
+        parse_scenario(f"robot: {tmp_path / 'go1_old.yaml'}")
 
 
 def test_another_robots_envelope_runs_at_the_cheetah3s_froude_numbers():

@@ -45,8 +45,8 @@ def test_shipped_scenarios_load(name):
         ("controller: {mpc: {horizon: 0}}", "controller.mpc.horizon: must be at least 1"),
         ("controller: {mpc: {horizon: 2.5}}", "controller.mpc.horizon: expected an integer"),
         (
-            "controller: {mpc: {dt: 0.0333}}",
-            "controller.mpc.dt: 0.0333 s is not a multiple of leg_control_period 0.001 s",
+            "controller: {mpc: {step: 0.0333}}",
+            "controller.mpc.step: 0.0333 s is not a multiple of leg_control_period 0.001 s",
         ),
         ("controller: {mpc: {mu: 0}}", "controller.mpc.mu: must be positive"),
         (
@@ -89,6 +89,18 @@ def test_bad_scenarios_name_the_field(text, message):
     assert str(error.value).startswith("bad.yaml: ")
     assert message in str(error.value)
     assert "\n" not in str(error.value)
+
+
+def test_the_mpc_steps_old_name_names_the_new_one():
+    """controller.mpc.dt became controller.mpc.step: a file, or a --set,
+    with the old key is told the new one, in one line."""
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario("controller: {mpc: {dt: 0.02}}", "old.yaml")
+    assert str(error.value) == "old.yaml: controller.mpc.dt: renamed to controller.mpc.step"
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario("", "old.yaml", settings=["controller.mpc.dt=0.02"])
+    assert str(error.value) == "old.yaml: controller.mpc.dt: renamed to controller.mpc.step"
+    assert parse_scenario("controller: {mpc: {step: 0.02}}").controller.mpc.step == 0.02
 
 
 def test_a_command_beyond_its_gaits_envelope_is_allowed_and_warned_once(caplog):

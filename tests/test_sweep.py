@@ -43,8 +43,8 @@ def test_sweep_runs_in_parallel_and_resumes(tmp_path):
     assert len(table) == 3 and len(pd.read_csv(results)) == 3
     bad = SweepRunner(base, [{"controller.mpc.horizon": 0}], tmp_path / "bad.csv").run(workers=1, progress=False)
     assert "controller.mpc.horizon: must be at least 1" in bad["error"][0]
-    table["controller.mpc.dt"] = 0.033
-    path = heat_map(table, "controller.mpc.horizon", "controller.mpc.dt", "rms_vx_error", tmp_path / "map.png")
+    table["controller.mpc.step"] = 0.033
+    path = heat_map(table, "controller.mpc.horizon", "controller.mpc.step", "rms_vx_error", tmp_path / "map.png")
     assert path.stat().st_size > 5_000
 
 

@@ -64,7 +64,7 @@ class GaitClock(DeclaresState, LeafSystem):
         self,
         gaits: list[GaitTable],
         horizon: int,
-        fixed_mpc_dt: float | None,
+        fixed_mpc_step: float | None,
         default_swing_height: float,
         period: float,
         default_horizontal_fraction: float = SwingConfig.horizontal_fraction,
@@ -75,11 +75,11 @@ class GaitClock(DeclaresState, LeafSystem):
             raise ValueError("GaitClock needs at least one gait table")
         self._gaits = list(gaits)
         self._horizon = horizon
-        self._fixed_mpc_dt = fixed_mpc_dt
+        self._fixed_mpc_step = fixed_mpc_step
         # each gait's timing with its constant entries filled in
         default_mpc_steps = horizon if default_mpc_steps is None else default_mpc_steps
         for gait in gaits:
-            if fixed_mpc_dt is None and gait.horizon is not None and gait.horizon > horizon:
+            if fixed_mpc_step is None and gait.horizon is not None and gait.horizon > horizon:
                 raise ValueError(f"gait {gait.name}: its horizon of {gait.horizon} steps exceeds the MPC's {horizon}")
         self._timings = [
             self._timing_template(gait, default_swing_height, default_horizontal_fraction, default_mpc_steps)
@@ -106,8 +106,8 @@ class GaitClock(DeclaresState, LeafSystem):
         self, gait: GaitTable, swing_height: float, horizontal_fraction: float, mpc_steps: int
     ) -> GaitTimingVector:
         timing = GaitTimingVector()
-        # a fixed MPC step (mpc.dt) is every gait's, and so is the horizon then
-        own = gait.horizon is not None and self._fixed_mpc_dt is None
+        # a fixed MPC step (mpc.step) is every gait's, and so is the horizon then
+        own = gait.horizon is not None and self._fixed_mpc_step is None
         timing.set_mpc_steps(gait.horizon if own else mpc_steps)
         period, offsets, duty_factors = gait.timing()
         timing.set_period(period)
@@ -123,11 +123,11 @@ class GaitClock(DeclaresState, LeafSystem):
         active = self._active(context)
         timing = GaitTimingVector(self._timings[active.index].value().copy())
         timing.set_cycle_start(active.cycle_start)
-        timing.set_mpc_step(self._mpc_dt(active.index))
+        timing.set_mpc_step(self._mpc_step(active.index))
         output.SetFromVector(timing.value())
 
-    def _mpc_dt(self, index: int) -> float:
-        return self._gaits[index].mpc_dt if self._fixed_mpc_dt is None else self._fixed_mpc_dt
+    def _mpc_step(self, index: int) -> float:
+        return self._gaits[index].mpc_step if self._fixed_mpc_step is None else self._fixed_mpc_step
 
     def _requested(self, context) -> int:
         index = self._gait_index.Eval(context)
@@ -155,7 +155,7 @@ class GaitClock(DeclaresState, LeafSystem):
     def _calc_contact_schedule(self, context, output):
         active = self._active(context)
         requested = self._requested(context)
-        times = context.get_time() + self._mpc_dt(active.index) * (np.arange(self._horizon) + 0.5)
+        times = context.get_time() + self._mpc_step(active.index) * (np.arange(self._horizon) + 0.5)
         schedule = self._gaits[active.index].contacts_at(times - active.cycle_start)
         if requested != active.index:
             boundary = self._next_boundary(context)

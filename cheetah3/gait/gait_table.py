@@ -73,7 +73,7 @@ class GaitTable:
         return np.asarray(self.foothold_offsets, dtype=float).reshape(NUM_LEGS, 2)
 
     @property
-    def mpc_dt(self) -> float:
+    def mpc_step(self) -> float:
         """The MPC step that divides this gait's cycle into `segments` (s)."""
         return self.period / self.segments
 

@@ -6,7 +6,7 @@
 duration: 14.0
 controller:
   leg_control_period: 0.002
-  mpc: {dt: 0.032, planner: process}
+  mpc: {step: 0.032, planner: process}
 commands:
   - {time: 0.0, gait: stand, mode: passive}
   - {time: 0.5, gait: stand, mode: stand_up}

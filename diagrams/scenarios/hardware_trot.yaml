@@ -8,7 +8,7 @@
 duration: 12.0
 controller:
   leg_control_period: 0.002
-  mpc: {dt: 0.032, planner: process}
+  mpc: {step: 0.032, planner: process}
 commands:
   - {time: 0.0, gait: stand}
   - {time: 1.0, gait: trot}
