@@ -3,7 +3,8 @@
 For each gait, a staircase of forward-speed commands (and one of yaw rates)
 is run until the robot falls or the staircase ends; a level counts as held
 when the robot did not fall during it and its mean over the level, after a
-settling second, is within 10 % of the command. Prints a table beside the
+settling second, is within 10 % of the command (the yaw rate's: the
+heading's rate, d(yaw)/dt, as commanded; not omega_z). Prints a table beside the
 paper's numbers and writes gait_envelope.png.
 
   .venv/bin/python analysis/gait_envelope.py [--out out/gait_envelope] [--workers 2] [--gaits trot bound]
@@ -152,6 +153,7 @@ def run_staircase(study: Study, key: str, levels: list[float]) -> dict:
     scenario = staircase_scenario(study, key, levels)
     run = run_diagram(build_diagram(scenario))
     motion = body_motion(run)
+    # the yaw rate is the heading's (what the command asks for), not omega_z
     measured = {"vx": motion["vx"], "yaw_rate": motion["yaw_rate"]}[key]
     t = motion["time"]
     held, means = [], []

@@ -20,8 +20,9 @@ SOLVERS = ("osqp", "clarabel")
 LUMPED_INERTIAS = ("composite", "planted")  # MpcConfig.lumped_inertia
 MPC_PLANNERS = ("in_loop", "process")  # MpcConfig.planner
 
-# Q of the paper's Table I: Theta 1, z 50, yaw rate 1, v 1 (roll, pitch, yaw,
-# x, y, z, omega_x, omega_y, omega_z, vx, vy, vz)
+# Q of the paper's Table I: Theta 1, z 50, yaw rate 1 (the table's name for
+# omega_z), v 1 (roll, pitch, yaw, x, y, z, omega_x, omega_y, omega_z, vx,
+# vy, vz)
 TABLE_ONE_STATE_WEIGHTS = (1.0, 1.0, 1.0, 0.0, 0.0, 50.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0)
 
 

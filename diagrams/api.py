@@ -94,7 +94,9 @@ class Simulation:
 
     def motion(self) -> dict[str, np.ndarray]:
         """Per logged sample: time (s), roll, pitch, yaw (rad), vx, vy in the
-        body's heading frame (m/s), yaw_rate (rad/s), height (m)."""
+        body's heading frame (m/s), yaw_rate (the heading's rate, rad/s),
+        omega_z (the angular velocity about the world's z axis, rad/s),
+        height (m): cheetah3.diagrams.metrics.body_motion."""
         return body_motion(self.run)
 
     def dataframe(self):

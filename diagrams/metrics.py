@@ -1,4 +1,12 @@
-"""metrics.json: the numbers a run is judged by (the design's contract)."""
+"""metrics.json: the numbers a run is judged by (the design's contract).
+
+Two rates about the vertical, named for what they are: the yaw rate is the
+heading's rate, d(yaw)/dt of the Z-Y-X yaw (what the operator commands as
+`yaw_rate` and the MPC's reference integrates), and omega_z is the body's
+angular velocity about the world's z axis. They differ while the body
+rolls and pitches (omega_z = d(yaw)/dt - d(roll)/dt sin(pitch)): a rotary
+gallop at 6 m/s averages omega_z of +0.08 to +0.11 rad/s at a steady
+heading. Tracking is judged on the yaw rate."""
 
 from __future__ import annotations
 
@@ -13,11 +21,12 @@ FINAL_WINDOW = 2.0  # s at the end for mean_vx, mean_vy, mean_yaw_rate, mean_ome
 
 
 def body_motion(run: ScenarioRun) -> dict[str, np.ndarray]:
-    """Per sample: roll, pitch, yaw (rad; yaw unwrapped), vx, vy in the body
-    heading frame (m/s), `yaw_rate`: the body's angular velocity about the
-    world's z axis, omega_z (rad/s; the heading's rate only while the body is
-    level: omega_z = d(yaw)/dt - d(roll)/dt sin(pitch)), `heading_rate`:
-    d(yaw)/dt (rad/s, differenced between samples), body height (m)."""
+    """Per sample: time (s), roll, pitch, yaw (rad; yaw unwrapped), vx, vy in
+    the body's heading frame (m/s), `yaw_rate`: the heading's rate d(yaw)/dt
+    (rad/s, the unwrapped yaw differenced between samples), `omega_z`: the
+    body's angular velocity about the world's z axis (rad/s; the yaw rate
+    only while the body is level: omega_z = d(yaw)/dt - d(roll)/dt
+    sin(pitch)), body height (m)."""
     states = [RobotState.from_vector(x) for x in run.robot_states]
     rpy = np.array([s.rpy for s in states]).reshape(-1, 3)
     yaw = np.unwrap(rpy[:, 2])
@@ -30,8 +39,8 @@ def body_motion(run: ScenarioRun) -> dict[str, np.ndarray]:
         "yaw": yaw,
         "vx": cos_yaw * velocity[:, 0] + sin_yaw * velocity[:, 1],
         "vy": -sin_yaw * velocity[:, 0] + cos_yaw * velocity[:, 1],
-        "yaw_rate": np.array([s.angular_velocity[2] for s in states]),
-        "heading_rate": np.gradient(yaw, run.times) if len(yaw) > 1 else np.zeros_like(yaw),
+        "yaw_rate": np.gradient(yaw, run.times) if len(yaw) > 1 else np.zeros_like(yaw),
+        "omega_z": np.array([s.angular_velocity[2] for s in states]),
         "height": run.robot_states[:, POSITION][:, 2],
     }
 
@@ -60,8 +69,8 @@ def segment_metrics(scenario: Scenario, run: ScenarioRun, motion: dict) -> list[
                 "command": {"vx": segment.vx, "vy": segment.vy, "yaw_rate": segment.yaw_rate},
                 "mean_vx": _mean(motion["vx"], mask),
                 "mean_vy": _mean(motion["vy"], mask),
-                "mean_yaw_rate": _mean(motion["heading_rate"], mask),
-                "mean_omega_z": _mean(motion["yaw_rate"], mask),
+                "mean_yaw_rate": _mean(motion["yaw_rate"], mask),
+                "mean_omega_z": _mean(motion["omega_z"], mask),
                 "mean_height": _mean(motion["height"], mask),
                 "max_abs_roll": float(np.max(np.abs(motion["roll"][mask]))) if np.any(mask) else None,
                 "max_abs_pitch": float(np.max(np.abs(motion["pitch"][mask]))) if np.any(mask) else None,
@@ -92,11 +101,11 @@ def compute_metrics(scenario: Scenario, run: ScenarioRun, name: str = "") -> dic
         # the heading's rate (the unwrapped yaw's), and the mean angular
         # velocity about the world's z axis, which differs from it while the
         # body rolls and pitches out of phase (a gallop)
-        "mean_yaw_rate": _mean(motion["heading_rate"][:count], final),
-        "mean_omega_z": _mean(motion["yaw_rate"][:count], final),
+        "mean_yaw_rate": _mean(motion["yaw_rate"][:count], final),
+        "mean_omega_z": _mean(motion["omega_z"][:count], final),
         "rms_vx_error": _rms(motion["vx"][:count] - command[:, 0], after_first_second),
         "rms_vy_error": _rms(motion["vy"][:count] - command[:, 1], after_first_second),
-        "rms_yaw_rate_error": _rms(motion["heading_rate"][:count] - command[:, 2], after_first_second),
+        "rms_yaw_rate_error": _rms(motion["yaw_rate"][:count] - command[:, 2], after_first_second),
         "rms_height_error": _rms(motion["height"][:count] - command[:, 3], after_first_second),
         "max_abs_roll": float(np.max(np.abs(motion["roll"]))),
         "max_abs_pitch": float(np.max(np.abs(motion["pitch"]))),

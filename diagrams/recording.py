@@ -8,7 +8,9 @@ the contact forces and the MPC's predicted path of the body over its
 horizon, with the net force it plans at each step. The time series, on the `sim_time` timeline (each under the path
 of its panel, rerun_frames.PANELS):
   velocity/{command,measured}/{vx,vy,yaw_rate}: m/s in the body's heading
-    frame, rad/s.
+    frame, rad/s (the yaw rate the heading's, d(yaw)/dt);
+    velocity/measured/omega_z: the body's angular velocity about the
+    world's z axis (rad/s; cheetah3.diagrams.metrics.body_motion).
   attitude/{roll,pitch} (rad), attitude/height/{command,measured} (m of the
     body origin above the terrain).
   feet/<leg>/{ground_force_z,planned_force_z} (N), feet/<leg>/{contact,
@@ -29,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
+from cheetah3.diagrams.metrics import body_motion
 from cheetah3.diagrams.rerun_frames import (
     FORCE_ARROW_SCALE,
     TIMELINE,
@@ -43,7 +46,6 @@ from cheetah3.diagrams.terrain import Terrain, ground_height, terrain_blocks
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, JOINT_NAMES, LEG_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import (
-    ANGULAR_VELOCITY,
     JOINT_POSITIONS,
     LINEAR_VELOCITY,
     POSITION,
@@ -104,17 +106,14 @@ def _attitudes(states: np.ndarray) -> np.ndarray:
 
 
 def _send_velocity(recording: rr.RecordingStream, run: ScenarioRun) -> None:
-    """The command and the measured velocity in the body's heading frame."""
-    times, states = run.times, run.robot_states
-    yaw = _attitudes(states)[:, 2]
-    v = states[:, LINEAR_VELOCITY]
-    forward = np.cos(yaw) * v[:, 0] + np.sin(yaw) * v[:, 1]
-    sideways = -np.sin(yaw) * v[:, 0] + np.cos(yaw) * v[:, 1]
-    measured = {"vx": forward, "vy": sideways, "yaw_rate": states[:, ANGULAR_VELOCITY][:, 2]}
+    """The command and the measured velocity in the body's heading frame
+    (the yaw rate the heading's, as commanded), and omega_z beside it."""
+    motion = body_motion(run)
     command = run.signals["command"]
     for i, name in enumerate(("vx", "vy", "yaw_rate")):
-        _series(recording, f"velocity/command/{name}", times, command[:, i])
-        _series(recording, f"velocity/measured/{name}", times, measured[name])
+        _series(recording, f"velocity/command/{name}", run.times, command[:, i])
+        _series(recording, f"velocity/measured/{name}", run.times, motion[name])
+    _series(recording, "velocity/measured/omega_z", run.times, motion["omega_z"])
 
 
 def _send_attitude(recording: rr.RecordingStream, run: ScenarioRun, terrain: Terrain) -> None:

@@ -1,15 +1,16 @@
-"""metrics.json's rates (diagrams/metrics.py): `mean_yaw_rate` is the
-heading's rate, the unwrapped yaw's change over the final window (and
-`rms_yaw_rate_error` the heading's rate against the command); the mean
-angular velocity about the world's z axis is `mean_omega_z`, which differs
-from it while the body rolls and pitches out of phase (a gallop)."""
+"""metrics.json's rates (diagrams/metrics.py): the yaw rate is the
+heading's, d(yaw)/dt (body_motion's `yaw_rate`, `mean_yaw_rate` over the
+final window, `rms_yaw_rate_error` against the command); the angular
+velocity about the world's z axis is omega_z (body_motion's `omega_z`,
+`mean_omega_z`), which differs from it while the body rolls and pitches out
+of phase (a gallop)."""
 
 import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw
 
 from cheetah3.controller.convex_mpc import MpcSolveRecord
-from cheetah3.diagrams.metrics import compute_metrics
+from cheetah3.diagrams.metrics import body_motion, compute_metrics
 from cheetah3.diagrams.runner import ScenarioRun
 from cheetah3.diagrams.scenario import parse_scenario
 from cheetah3.robot.robot_state import ANGULAR_VELOCITY, POSITION, QUATERNION, ROBOT_STATE_SIZE
@@ -68,6 +69,23 @@ def test_mean_yaw_rate_is_the_headings_rate_not_omega_z(heading_rate):
     turning = metrics["segments"][1]
     assert turning["mean_yaw_rate"] == pytest.approx(heading_rate, abs=1e-3)
     assert turning["mean_omega_z"] == pytest.approx(expected_omega_z, abs=0.01)
+
+
+def test_the_per_sample_yaw_rate_is_the_headings_and_omega_z_the_angular_velocity():
+    """body_motion, which the plots, the recording and the gait envelope
+    read: `yaw_rate` d(yaw)/dt at every sample (0.5 rad/s), while omega_z =
+    d(yaw)/dt - d(roll)/dt sin(pitch) dips below it twice a cycle, by up to
+    TILT w sin(TILT) = 0.50 rad/s, to 0 rad/s."""
+    run = _run(0.5)
+    motion = body_motion(run)
+    assert set(motion) == {"time", "roll", "pitch", "yaw", "vx", "vy", "yaw_rate", "omega_z", "height"}
+    np.testing.assert_allclose(motion["yaw_rate"], 0.5, atol=1e-4)
+    w = 2 * np.pi * FREQUENCY
+    t = motion["time"]
+    tilt_term = TILT * w * np.cos(w * t) * np.sin(TILT * np.cos(w * t))  # d(roll)/dt sin(pitch)
+    np.testing.assert_allclose(motion["omega_z"], 0.5 - tilt_term, atol=1e-9)
+    assert np.max(motion["omega_z"]) == pytest.approx(0.5, abs=1e-4)
+    assert np.min(motion["omega_z"]) == pytest.approx(0.5 - TILT * w * np.sin(TILT), abs=1e-3)  # 0.0008 rad/s
 
 
 def test_a_segment_as_long_as_its_settling_time_has_every_rate():
