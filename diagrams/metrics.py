@@ -4,9 +4,10 @@ Two rates about the vertical, named for what they are: the yaw rate is the
 heading's rate, d(yaw)/dt of the Z-Y-X yaw (what the operator commands as
 `yaw_rate` and the MPC's reference integrates), and omega_z is the body's
 angular velocity about the world's z axis. They differ while the body
-rolls and pitches (omega_z = d(yaw)/dt - d(roll)/dt sin(pitch)): a rotary
-gallop at 6 m/s averages omega_z of +0.08 to +0.11 rad/s at a steady
-heading. Tracking is judged on the yaw rate."""
+rolls and pitches (omega_z = d(yaw)/dt - d(roll)/dt sin(pitch)): over the
+last 2 s of the shipped gallop (3 m/s) mean_yaw_rate is -0.002 rad/s and
+mean_omega_z +0.069 rad/s, of gallop_fast_legs (6 m/s) +0.020 and +0.085.
+Tracking is judged on the yaw rate."""
 
 from __future__ import annotations
 
