@@ -108,6 +108,7 @@ TABLES: dict[str, Callable[[Path], Rendered]] = {
     "stride_map_grid": markdown_table(RESULTS / "stride_map_grid.md"),
     "hardware_loop": markdown_table(RESULTS / "hardware_loop.md"),
     "latency": markdown_table(RESULTS / "latency.md"),
+    "robustness": markdown_table(RESULTS / "robustness.md"),
     "gait_envelope": envelope_table,
 }
 

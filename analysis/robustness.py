@@ -305,7 +305,8 @@ def plot(rows: list[dict], path: Path) -> None:
         if not row["tried"]:
             continue
         levels, rates, low, high = zip(*[(lv, s / n, lo, hi) for lv, s, n, lo, hi in row["tried"]])
-        errors = [[r - lo_ for r, lo_ in zip(rates, low)], [hi_ - r for r, hi_ in zip(rates, high)]]
+        # the Wilson bounds round to a hair inside a rate of 0 or 1: no negative bar
+        errors = [[max(0.0, r - lo_) for r, lo_ in zip(rates, low)], [max(0.0, hi_ - r) for r, hi_ in zip(rates, high)]]
         axis.errorbar(levels, rates, yerr=errors, fmt="o", capsize=4)
         for level, s, n, *_ in row["tried"]:
             axis.annotate(f"{s}/{n}", (level, s / n), textcoords="offset points", xytext=(6, -12), fontsize=8)
