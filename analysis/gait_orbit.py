@@ -194,7 +194,7 @@ class SectionCoordinates:
 
 def _is_coordinate(field: StateField) -> bool:
     held = field.held
-    return held.carried and held.copy_of is None and held.meaning not in LEFT_OUT
+    return held.carried and held.meaning not in LEFT_OUT
 
 
 def section_coordinates(diagram) -> SectionCoordinates:
@@ -589,7 +589,6 @@ class GaitReturnMap:
         self._plant.set_robot_state(context, robot_state_from_coordinates(coordinates))
         frame = self._frame_of(coordinates)
         self._move_plan(context, frame)
-        written = {}
         for part, start in self._part_starts():
             reference = coordinates if part.meaning in PLANT_RELATIVE else frame
             values = _world(part, coordinates[start : start + part.size], reference)
@@ -599,20 +598,6 @@ class GaitReturnMap:
             held = group.get_value().copy()
             held[part.entries] = values
             group.SetFromVector(held)
-            written.setdefault(part.system, set()).add(part.group)
-        # a group's copies (the estimator's own of the published estimate)
-        for state in self._declared:
-            system_context = state.system.GetMyMutableContextFromRoot(context)
-            for group in state.groups:
-                for field in group.fields:
-                    if field.held.copy_of in written.get(state.path, ()):
-                        original = system_context.get_discrete_state(
-                            state.system.state_groups()[field.held.copy_of].index
-                        )
-                        copy_group = system_context.get_mutable_discrete_state(group.index)
-                        held = copy_group.get_value().copy()
-                        held[field.entries] = original.get_value()
-                        copy_group.SetFromVector(held)
         simulator = Simulator(self._run.diagram, context)
         simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # mid-run, not starting
         return simulator

@@ -17,7 +17,9 @@ opened, so an error anywhere in it shows at the tick it first matters. The
 test holds each replay to the recorded outputs (1e-9; the closed loop 1e-6).
 
 The fixture's history (say why in the commit when it moves): the
-ground-truth trot last moved when the reference's velocity began turning
+estimator's recorded start (`initial_state`) was split into its filter
+memory and `initial_estimate` when the estimate stopped being kept twice (no
+value changed); the ground-truth trot last moved when the reference's velocity began turning
 with the measured yaw instead of the held heading (the 6 m/s gallop's crab;
 up to 4.6e-3) together with the MPC taking the condensed QP's
 exact unconstrained minimiser where no constraint binds instead of OSQP's
@@ -56,8 +58,7 @@ from cheetah3.legs.footstep_planner import footstep_targets
 from cheetah3.robot.actuator_model import ActuatorConfig, delivered_torques, torque_limits
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
-from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
-from cheetah3.signals import GaitTimingVector, LegStateVector
+from cheetah3.signals import EstimatorStateVector, GaitTimingVector, LegStateVector
 
 FIXTURE = pathlib.Path(__file__).resolve().parents[1] / "tests" / "data" / "core_fixtures.npz"
 SCENARIOS = ("trot", "bound")
@@ -200,8 +201,9 @@ def replay_state_estimator(fixture, scenario: str, description: RobotDescription
     contact, per tick: the robot state it publishes (the recorded robot
     states are its estimates: tick k's input to the other laws is tick k-1's
     estimate, the last one `last_robot_state`), its filter state, covariance
-    diagonal and counters; and `published`, what its output port held (the
-    estimate itself, checked by the test, not stored)."""
+    diagonal and counters. It starts from the recorded filter memory
+    (`initial_state`, an EstimatorStateVector) and estimate
+    (`initial_estimate`)."""
     config = ControllerConfig()
     estimator = _core.StateEstimator(
         LegKinematics(description).core,
@@ -211,33 +213,31 @@ def replay_state_estimator(fixture, scenario: str, description: RobotDescription
         GRAVITY,
     )
     state = fixture[f"{scenario}/state_estimator/initial_state"].copy()
+    estimate = fixture[f"{scenario}/state_estimator/initial_estimate"].copy()
     phase = recorded_schedule(fixture, scenario, "phase")
     contact = fixture[f"{scenario}/state_estimator/detected_contact"]
     legs = LegStateVector(initial_leg_state())
-    published = np.zeros(ROBOT_STATE_SIZE)
-    states, publications = [], []
+    states, estimates = [], []
     for tick, imu in enumerate(fixture[f"{scenario}/state_estimator/imu"]):
         legs.set_contact(contact[tick])
         legs.set_phase(phase[tick])
         estimator.update(
-            state, published, imu, fixture[f"{scenario}/state_estimator/joint_encoders"][tick], legs.value()
+            state, estimate, imu, fixture[f"{scenario}/state_estimator/joint_encoders"][tick], legs.value()
         )
         states.append(state.copy())
-        publications.append(published.copy())
-    states = np.array(states)
-    estimate = states[:, :ROBOT_STATE_SIZE]
-    covariance = states[:, 37 + FILTER_SIZE : 37 + FILTER_SIZE + FILTER_SIZE**2].reshape(-1, FILTER_SIZE, FILTER_SIZE)
+        estimates.append(estimate.copy())
+    fields = EstimatorStateVector.slices()
+    states, estimates = np.array(states), np.array(estimates)
+    covariance = states[:, fields["covariance"]].reshape(-1, FILTER_SIZE, FILTER_SIZE)
     return {
-        f"{scenario}/robot_state": np.vstack([fixture[f"{scenario}/robot_state"][:1], estimate[:-1]]),
-        f"{scenario}/state_estimator/last_robot_state": estimate[-1],
-        f"{scenario}/state_estimator/filter_state": states[:, 37 : 37 + FILTER_SIZE],
+        f"{scenario}/robot_state": np.vstack([fixture[f"{scenario}/robot_state"][:1], estimates[:-1]]),
+        f"{scenario}/state_estimator/last_robot_state": estimates[-1],
+        f"{scenario}/state_estimator/filter_state": states[:, fields["filter"]],
         f"{scenario}/state_estimator/covariance_diagonal": np.diagonal(covariance, axis1=1, axis2=2),
-        f"{scenario}/state_estimator/counters": states[:, -2:],
-        PUBLISHED.format(scenario=scenario): np.array(publications),
+        f"{scenario}/state_estimator/counters": np.column_stack(
+            [states[:, fields["initialized"]], states[:, fields["rejected"]]]
+        ),
     }
-
-
-PUBLISHED = "{scenario}/state_estimator/published"  # a replay's own check, not in the fixture
 
 
 def replay_footstep_planner(fixture, scenario: str, description: RobotDescription) -> Arrays:
@@ -339,7 +339,6 @@ def replay_all(fixture) -> Arrays:
     outputs: Arrays = {}
     for scenario in SCENARIOS:
         estimated = replay_state_estimator(fixture, scenario, description)
-        estimated.pop(PUBLISHED.format(scenario=scenario))
         outputs |= estimated
         inputs = fixture | estimated
         for replay in (replay_leg_controller, replay_contact_detector, replay_footstep_planner):

@@ -25,8 +25,7 @@ moves), a record (published for logs; nothing in the loop reads it back) or
 a plant's state (the simulated world's, which the plant's coordinates
 stand for). A field that is not `carried` is rewritten by the system before
 it is read again on a periodic orbit (a plan the MPC replaces at its
-update); one with `copy_of` holds the same values as another group of its
-system.
+update).
 """
 
 from __future__ import annotations
@@ -62,12 +61,11 @@ MEANINGS: tuple[str, ...] = (
 @dataclasses.dataclass(frozen=True)
 class Held:
     """How a field's values are held (see the module docstring): its
-    meaning (one of MEANINGS), whether it is carried from one tick into the
-    next, and the group of the same system it copies (None: none)."""
+    meaning (one of MEANINGS) and whether it is carried from one tick into
+    the next."""
 
     meaning: str = "value"
     carried: bool = True
-    copy_of: str | None = None
 
     def __post_init__(self) -> None:
         if self.meaning not in MEANINGS:

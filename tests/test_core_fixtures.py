@@ -22,7 +22,6 @@ import pytest
 from analysis import record_core_fixtures
 from analysis.record_core_fixtures import (
     FIXTURE,
-    PUBLISHED,
     SCENARIOS,
     replay_actuator_cases,
     replay_contact_detector,
@@ -117,10 +116,6 @@ def test_contact_detector_reproduces_every_tick(fixture, scenario, description):
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_state_estimator_reproduces_every_tick(fixture, scenario, description):
     replayed = replay_state_estimator(fixture, scenario, description)
-    published = replayed.pop(PUBLISHED.format(scenario=scenario))
-    # its output port holds its estimate, tick by tick
-    np.testing.assert_array_equal(published[:-1], replayed[f"{scenario}/robot_state"][1:])
-    np.testing.assert_array_equal(published[-1], replayed[f"{scenario}/state_estimator/last_robot_state"])
     covariance = replayed.pop(f"{scenario}/state_estimator/covariance_diagonal")
     np.testing.assert_allclose(covariance, fixture[f"{scenario}/state_estimator/covariance_diagonal"], rtol=1e-9)
     counters = replayed.pop(f"{scenario}/state_estimator/counters")

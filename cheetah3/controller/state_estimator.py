@@ -19,7 +19,9 @@ Output ports:
   robot_state (RobotStateVector): the same layout as the ground truth; the
     estimate of the last update (the robot at rest at the origin before the
     first).
-State: the filter's (EstimatorStateVector), the rejections counted in it.
+State: the published estimate (`estimate`, a RobotStateVector; the output
+port is this group), and beside it the filter's (EstimatorStateVector: its
+state, covariance, flags and the rejections counted).
 The legs' kinematics (`kinematics`) may be the controller's own
 (diagrams.controller's LocomotionController.kinematics), shared.
 """
@@ -31,13 +33,19 @@ from cheetah3.core_structs import core_struct
 from cheetah3.estimation.estimation_config import FilterNoise
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import GRAVITY, RobotDescription
-from cheetah3.signals import EstimatorStateVector, ImuSampleVector, JointEncoderVector, LegStateVector
-from cheetah3.state_groups import DeclaresState, Held
+from cheetah3.signals import (
+    EstimatorStateVector,
+    ImuSampleVector,
+    JointEncoderVector,
+    LegStateVector,
+    RobotStateVector,
+)
+from cheetah3.state_groups import DeclaresState
 
-# what the estimator's memory holds (cheetah3.state_groups): its own copy of
-# the published estimate, the filter's state; the covariance follows the
-# contact schedule alone, and the flags and counts are decisions
-ESTIMATOR_STATE_HELD = {"estimate": Held("robot_state", copy_of="estimate"), "filter": "filter"}
+# what the filter's memory holds (cheetah3.state_groups): the filter's state;
+# the covariance follows the contact schedule alone, and the flags and counts
+# are decisions
+ESTIMATOR_STATE_HELD = {"filter": "filter"}
 
 
 class StateEstimator(DeclaresState, LeafSystem):
@@ -60,10 +68,12 @@ class StateEstimator(DeclaresState, LeafSystem):
         self._imu = self.DeclareVectorInputPort("imu", ImuSampleVector.size())
         self._encoders = self.DeclareVectorInputPort("joint_encoders", JointEncoderVector.size())
         self._leg_state = self.DeclareVectorInputPort("leg_state", LegStateVector.size())
-        initial = EstimatorStateVector()
-        initial.estimate()[0] = 1.0  # the identity quaternion
-        self._state = self.declare_discrete_state("estimator_state", initial, "decision", ESTIMATOR_STATE_HELD)
-        self._estimate_index = self.declare_discrete_state("estimate", initial.estimate(), "robot_state")
+        self._state = self.declare_discrete_state(
+            "estimator_state", EstimatorStateVector(), "decision", ESTIMATOR_STATE_HELD
+        )
+        at_rest = RobotStateVector()
+        at_rest.quaternion()[0] = 1.0  # the identity
+        self._estimate_index = self.declare_discrete_state("estimate", at_rest.value(), "robot_state")
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         # An unrestricted initialisation runs before the other systems'
         # (discrete) ones, which then read the first estimate: the MPC's

@@ -373,11 +373,8 @@ class TickMemoryVector(NamedVector):
 
 
 class EstimatorStateVector(NamedVector):
-    """The state estimator's memory: the published estimate, the Kalman filter's state and covariance."""
+    """The state estimator's memory beside its published estimate (a state group of its own): the Kalman filter's state and covariance, its flags and counts."""
 
-    def estimate(self) -> np.ndarray:
-        """RobotStateVector, the last estimate (37)"""
-    def set_estimate(self, value: np.ndarray | float) -> None: ...
     def filter(self) -> np.ndarray:
         """body position, velocity (world) and the four feet (world) (m, m/s) (18)"""
     def set_filter(self, value: np.ndarray | float) -> None: ...

@@ -328,9 +328,9 @@ TICK_MEMORY = Layout(
 ESTIMATOR_STATE = Layout(
     "EstimatorStateVector",
     "estimator_state",
-    "The state estimator's memory: the published estimate, the Kalman filter's state and covariance.",
+    "The state estimator's memory beside its published estimate (a state group of its own): the Kalman filter's "
+    "state and covariance, its flags and counts.",
     (
-        Field("estimate", ROBOT_STATE.size(), "RobotStateVector, the last estimate"),
         Field("filter", FILTER_SIZE, "body position, velocity (world) and the four feet (world) (m, m/s)"),
         Field("covariance", FILTER_SIZE * FILTER_SIZE, "of the filter's state, row-major"),
         Field("initialized", 1, "1 once a valid sample has initialised the filter"),

@@ -195,15 +195,14 @@ void BindEstimation(nb::module_& m) {
             EstimatorState unpacked = UnpackEstimatorState(values);
             self.Update(Read<ImuSampleVector>(imu, "imu"), Read<JointEncoderVector>(encoders, "joint_encoders"),
                         legs.segment<leg_state::kContact.size>(leg_state::kContact.start),
-                        legs.segment<leg_state::kPhase.size>(leg_state::kPhase.start), unpacked);
+                        legs.segment<leg_state::kPhase.size>(leg_state::kPhase.start), unpacked, published);
             values = PackEstimatorState(unpacked);
-            published = unpacked.estimate;
           },
           nb::arg("state").noconvert(), nb::arg("estimate").noconvert(), nb::arg("imu"), nb::arg("joint_encoders"),
           nb::arg("leg_state"),
-          "One tick on the estimator's state vector (EstimatorStateVector), in place, from the IMU (10), the "
-          "encoders (24) and the leg controller's leg state (LegStateVector: its detected contacts and phases); "
-          "the estimate (37) is also written to `estimate`.");
+          "One tick on the estimator's state vector (EstimatorStateVector) and its estimate (RobotStateVector, "
+          "37), both in place, from the IMU (10), the encoders (24) and the leg controller's leg state "
+          "(LegStateVector: its detected contacts and phases); a rejected sample leaves the estimate as it was.");
 }
 
 using Columns = nb::ndarray<const std::int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;

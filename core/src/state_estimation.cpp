@@ -7,7 +7,6 @@ namespace cheetah3 {
 EstimatorStateVector PackEstimatorState(const EstimatorState& state) {
   using namespace estimator_state;
   EstimatorStateVector vector;
-  vector.segment<kEstimate.size>(kEstimate.start) = state.estimate;
   vector.segment<kFilter.size>(kFilter.start) = state.x;
   vector.segment<kCovariance.size>(kCovariance.start) =
       Eigen::Map<const Eigen::Matrix<double, kCovariance.size, 1>>(state.P.data());
@@ -19,7 +18,6 @@ EstimatorStateVector PackEstimatorState(const EstimatorState& state) {
 EstimatorState UnpackEstimatorState(const EstimatorStateVector& vector) {
   using namespace estimator_state;
   EstimatorState state;
-  state.estimate = vector.segment<kEstimate.size>(kEstimate.start);
   state.x = vector.segment<kFilter.size>(kFilter.start);
   Eigen::Map<Eigen::Matrix<double, kCovariance.size, 1>>(state.P.data()) =
       vector.segment<kCovariance.size>(kCovariance.start);
@@ -33,7 +31,7 @@ StateEstimator::StateEstimator(std::shared_ptr<LegKinematics> kinematics, double
     : kinematics_(std::move(kinematics)), foot_radius_(foot_radius), filter_(period, noise), gravity_(gravity) {}
 
 void StateEstimator::Update(const ImuSampleVector& imu, const JointEncoderVector& encoders, const Vector4& contact,
-                            const Vector4& phase, EstimatorState& state) const {
+                            const Vector4& phase, EstimatorState& state, Eigen::Ref<RobotStateVector> estimate) const {
   const Vector4 raw_quaternion = imu.segment<4>(imu_sample::kQuaternion.start);
   const double quaternion_norm = std::sqrt(raw_quaternion.squaredNorm());
   if (!imu.allFinite() || !encoders.allFinite() || !(quaternion_norm > 0.5)) {
@@ -75,12 +73,12 @@ void StateEstimator::Update(const ImuSampleVector& imu, const JointEncoderVector
     trust = SlipTrust(trust, -feet_velocity, noise.slip_speed);
     filter_.Step(acceleration, feet_relative, feet_velocity, trust, state.x, state.P);
   }
-  state.estimate.segment<4>(robot_state::kQuaternion.start) = quaternion;
-  state.estimate.segment<3>(robot_state::kPosition.start) = state.x.segment<3>(filter_state::kPosition.start);
-  state.estimate.segment<kNumJoints>(robot_state::kJointPositions.start) = q;
-  state.estimate.segment<3>(robot_state::kAngularVelocity.start) = rotation * gyro;
-  state.estimate.segment<3>(robot_state::kLinearVelocity.start) = state.x.segment<3>(filter_state::kVelocity.start);
-  state.estimate.segment<kNumJoints>(robot_state::kJointVelocities.start) = qd;
+  estimate.segment<4>(robot_state::kQuaternion.start) = quaternion;
+  estimate.segment<3>(robot_state::kPosition.start) = state.x.segment<3>(filter_state::kPosition.start);
+  estimate.segment<kNumJoints>(robot_state::kJointPositions.start) = q;
+  estimate.segment<3>(robot_state::kAngularVelocity.start) = rotation * gyro;
+  estimate.segment<3>(robot_state::kLinearVelocity.start) = state.x.segment<3>(filter_state::kVelocity.start);
+  estimate.segment<kNumJoints>(robot_state::kJointVelocities.start) = qd;
 }
 
 }  // namespace cheetah3

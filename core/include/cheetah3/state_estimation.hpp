@@ -2,7 +2,8 @@
 // velocity from the IMU, body position and velocity from the Kalman filter
 // over the IMU acceleration and the stance legs' kinematics. A sample with a
 // non-finite value (or no valid quaternion) is rejected and counted; the
-// estimate is held.
+// estimate is held. The estimate is not part of EstimatorState: it is the
+// caller's (the system's published state group), read and written in place.
 #pragma once
 
 #include <memory>
@@ -14,7 +15,6 @@
 namespace cheetah3 {
 
 struct EstimatorState {
-  RobotStateVector estimate = RobotStateVector::Zero();
   FilterVector x = FilterVector::Zero();
   FilterMatrix P = FilterMatrix::Zero();
   bool initialized = false;
@@ -35,8 +35,9 @@ class StateEstimator {
   // One tick from the IMU sample, the encoders and the detected contact
   // and phase of each leg (for the filter's trust). The first valid sample
   // initialises the filter: the robot at rest, its feet on the ground at z = 0.
+  // A rejected sample leaves `estimate` as it was.
   void Update(const ImuSampleVector& imu, const JointEncoderVector& encoders, const Vector4& contact,
-              const Vector4& phase, EstimatorState& state) const;
+              const Vector4& phase, EstimatorState& state, Eigen::Ref<RobotStateVector> estimate) const;
 
  private:
   std::shared_ptr<LegKinematics> kinematics_;
