@@ -62,6 +62,7 @@ add_library(cheetah3_laws STATIC
   core/src/leg_controller.cpp
   core/src/leg_kinematics.cpp
   core/src/motor_bus_exchange.cpp
+  core/src/motor_firmware.cpp
   core/src/motor_protocol.cpp
   core/src/position_velocity_filter.cpp
   core/src/robot_state.cpp

@@ -35,7 +35,7 @@ class RigSnapshot:
     context."""
 
     world_context: object
-    motors: dict
+    motors: dict  # joint -> its motor's state row (a copy)
     frames_at_advance: dict
 
 
@@ -152,7 +152,7 @@ class EmulatedRobot:
         """The rig's state now, between two steps, for `restore` (with a
         clone of the host's context: a run taken up again from a past
         instant)."""
-        motors = {joint: dataclasses.replace(motor) for joint, motor in self._motors.items()}
+        motors = {joint: motor.state.copy() for joint, motor in self._motors.items()}
         return RigSnapshot(self._context.Clone(), motors, dict(self._frames_at_advance))
 
     def restore(self, snapshot: RigSnapshot) -> None:
@@ -160,10 +160,8 @@ class EmulatedRobot:
         function of its context)."""
         self._context.SetTimeStateAndParametersFrom(snapshot.world_context)
         self._simulator.Initialize(InitializeParams(suppress_initialization_events=True))
-        for joint, motor in self._motors.items():  # in place: the boards hold the same motors
-            saved = snapshot.motors[joint]
-            for field in dataclasses.fields(motor):
-                setattr(motor, field.name, getattr(saved, field.name))
+        for joint, motor in self._motors.items():  # in place: the boards hold the same states
+            motor.state[:] = snapshot.motors[joint]
         self._frames_at_advance = dict(snapshot.frames_at_advance)
 
     def step(self, now: float) -> None:

@@ -247,9 +247,7 @@ class HardwareStation(Station):
     def exchange_waits(self, root_context) -> tuple[float, float]:
         """Of the last exchange, the emulated motors' time (s; 0 on a robot)
         and the time then spent waiting for and reading the replies (s)."""
-        port = self.legs.GetOutputPort("motor_exchange")
-        exchange = MotorExchangeVector(port.Eval(self.legs.GetMyContextFromRoot(root_context)))
-        return exchange.device_time(), exchange.reply_wait()
+        return self.legs.exchange_waits(root_context)
 
     def exchange_durations(self, root_context) -> np.ndarray:
         """Every exchange's duration so far (s), from the exchange logger."""

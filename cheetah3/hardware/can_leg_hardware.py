@@ -75,6 +75,10 @@ _IMU_QUATERNION = ImuSampleVector.slice("quaternion")
 _REPLY_TIME, _MISSED, _IMPLAUSIBLE, _COUNTERS = (
     MotorReplyVector.slice(name) for name in ("reply_time", "missed", "implausible", "counters")
 )
+# where each of an exchange's times lies in a MotorExchangeVector
+_START, _DURATION, _DEVICE_TIME, _REPLY_WAIT = (
+    MotorExchangeVector.slice(name).start for name in ("start", "duration", "device_time", "reply_wait")
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -196,6 +200,14 @@ class CanLegHardware(LeafSystem):
         replies = self.GetMyContextFromRoot(root_context).get_discrete_state(self._replies).get_value()
         return can_counters(replies[_COUNTERS])
 
+    def exchange_waits(self, root_context) -> tuple[float, float]:
+        """Of the last exchange in the root context, the emulated motors'
+        time (s; 0 on a robot) and the time then spent waiting for and
+        reading the replies (s): the run loop's figures each tick, read from
+        the state (a port's evaluation costs more)."""
+        exchange = self.GetMyContextFromRoot(root_context).get_discrete_state(self._exchange).get_value()
+        return float(exchange[_DEVICE_TIME]), float(exchange[_REPLY_WAIT])
+
     def wall_clock_entries(self) -> dict[int, slice]:
         """The discrete state entries that are wall-clock measurements (group
         index -> entries): the reply ages, the exchange's timing and the
@@ -280,8 +292,6 @@ class CanLegHardware(LeafSystem):
         state.get_mutable_abstract_state(self._status).set_value(
             LegHardwareState(output.status, held.modes, held.last_request)
         )
-        exchange = MotorExchangeVector(discrete.get_mutable_value(self._exchange))
-        exchange.set_start(start)
-        exchange.set_duration(time.perf_counter() - start)
-        exchange.set_device_time(device)
-        exchange.set_reply_wait(reply_wait)
+        exchange = discrete.get_mutable_value(self._exchange)
+        exchange[_START], exchange[_DEVICE_TIME], exchange[_REPLY_WAIT] = start, device, reply_wait
+        exchange[_DURATION] = time.perf_counter() - start

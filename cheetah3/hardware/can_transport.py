@@ -218,6 +218,12 @@ class CanMotorTransport:
         """One pass of the core over the buses (at most `max_frames` frames
         each): (frames read, motors' replies taken)."""
         report = self._sockets.receive(max_frames, self.clock(), *self._measurement_arrays(bus_state.measured))
+        self._count_received(bus_state, report)
+        return report.frames, report.replies
+
+    def _count_received(self, bus_state: MotorBusState, report) -> None:
+        """A receive report of the core's (one pass, or a whole collect)
+        into the counters, each kind of trouble logged once."""
         counters = bus_state.counters
         counters[_RECEIVED] += report.replies
         if report.corrupt:
@@ -240,7 +246,6 @@ class CanMotorTransport:
             channel = self.layout.channels[report.failure_channel]
             reason = os.strerror(report.failure_errno)
             self._report(("recv", channel), "CAN receive failed on %s: %s", channel, reason)
-        return report.frames, report.replies
 
     def _read_late_replies(self, bus_state: MotorBusState) -> None:
         """Reads what the buses hold from earlier rounds (replies past their
@@ -268,7 +273,16 @@ class CanMotorTransport:
         reply already queued by the deadline came in time, however long
         reading the queue takes: past the deadline the queues are read on
         while they hold frames, for at most one pass per motor (so that a
-        babbling bus cannot hold the loop)."""
+        babbling bus cannot hold the loop). On frame sockets read by the
+        monotonic clock, the core's collect does all of it in one call."""
+        if self._sockets is not None and self.clock is time.monotonic:
+            measured = bus_state.measured
+            passes_past_deadline = len(self.layout.motors)
+            report = self._sockets.collect(
+                deadline, self._frames_per_pass, passes_past_deadline, *self._measurement_arrays(measured)
+            )
+            self._count_received(bus_state, report)
+            return self._count_missed(bus_state)
         late_passes = 0
         while self._awaiting.any():
             got_any = self._receive_pass(bus_state)
@@ -282,9 +296,15 @@ class CanMotorTransport:
                     time.sleep(20e-6)
                 else:  # asleep until a bus has a frame, or the deadline (a millisecond at most)
                     select.select(self._descriptors, [], [], min(deadline - now, 1e-3))
-        bus_state.counters[_MISSED_REPLIES] += int(self._awaiting.sum())
-        bus_state.measured.missed += self._awaiting
-        self._awaiting[:] = 0
+        return self._count_missed(bus_state)
+
+    def _count_missed(self, bus_state: MotorBusState) -> JointMeasurements:
+        """The motors still awaited missed this exchange's reply; the exchange ends."""
+        awaiting = self._awaiting
+        if awaiting.any():
+            bus_state.counters[_MISSED_REPLIES] += int(awaiting.sum())
+            bus_state.measured.missed += awaiting
+            awaiting[:] = 0
         return bus_state.measured
 
     def _receive_pass(self, bus_state: MotorBusState) -> bool:

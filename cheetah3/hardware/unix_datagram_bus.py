@@ -144,6 +144,14 @@ class UnixDatagramBus(can.BusABC):
             if entry.name.endswith(_SOCKET_SUFFIX) and (entry.name != own or self._receive_own)
         ]
 
+    def refresh_peers_when_due(self) -> None:
+        """refresh_peers() at most every PEER_REFRESH_PERIOD (send's, and
+        the emulated motor boards' when the core answers on the socket)."""
+        now = time.monotonic()
+        if now - self._peers_read_at >= PEER_REFRESH_PERIOD:
+            self._peers_read_at = now
+            self.refresh_peers()
+
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         """Sends `msg` to every other node of the bus; never blocks. The
         peers are re-read at most every PEER_REFRESH_PERIOD (a node that
@@ -152,10 +160,7 @@ class UnixDatagramBus(can.BusABC):
         if self._is_shutdown:
             raise can.CanOperationError("unix_datagram: the bus is shut down")
         frame = encode_frame(msg)
-        now = time.monotonic()
-        if now - self._peers_read_at >= PEER_REFRESH_PERIOD:
-            self._peers_read_at = now
-            self.refresh_peers()
+        self.refresh_peers_when_due()
         gone = []
         for peer in self._peers:
             try:

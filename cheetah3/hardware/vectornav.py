@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import binascii
 import math
+import os
 import struct
 import time
 from collections.abc import Callable
@@ -46,6 +47,7 @@ PAYLOAD = struct.Struct("<10f")  # quaternion x, y, z, w; angular rate (3); acce
 HEADER_SIZE = 4  # sync, group, two field bytes
 PACKET_SIZE = HEADER_SIZE + PAYLOAD.size + 2
 _Z_DOWN_TO_Z_UP = np.diag([1.0, -1.0, -1.0])
+READ_SIZE = 4096  # bytes read at most at a time: about 90 packets
 
 
 def crc16(data: bytes) -> int:
@@ -122,20 +124,20 @@ def robot_imu_sample(payload: np.ndarray, mount_rotation: np.ndarray | None = No
     mount_rotation: R (3 x 3) from the IMU's (z-up-converted) axes to the
     robot body's, for a mount that is not aligned; None for an aligned one.
     """
-    x, y, z, w = payload[:4]
+    # in scalars: numpy's small-array calls cost tens of us a packet, at every tick of the loop
+    x, y, z, w, rate_x, rate_y, rate_z, accel_x, accel_y, accel_z = (float(v) for v in payload[:10])
     norm = math.sqrt(w * w + x * x + y * y + z * z)
     if not norm > 0.5:  # not a rotation (zero, NaN): a sensor fault, not an attitude
         raise ValueError(f"VectorNav quaternion has norm {norm:.3g}")
-    quaternion = np.array([w, x, -y, -z]) / norm
-    angular_velocity = _Z_DOWN_TO_Z_UP @ payload[4:7]
-    specific_force = _Z_DOWN_TO_Z_UP @ payload[7:10]
+    # M = diag(1, -1, -1) on the quaternion's vector part and on body vectors
+    sample = np.array([w / norm, x / norm, -y / norm, -z / norm, rate_x, -rate_y, -rate_z, accel_x, -accel_y, -accel_z])
     if mount_rotation is not None:
-        quaternion = _quaternion_times_rotation(quaternion, np.asarray(mount_rotation).T)
-        angular_velocity = mount_rotation @ angular_velocity
-        specific_force = mount_rotation @ specific_force
-    if not (np.all(np.isfinite(angular_velocity)) and np.all(np.isfinite(specific_force))):
+        sample[:4] = _quaternion_times_rotation(sample[:4], np.asarray(mount_rotation).T)
+        sample[4:7] = mount_rotation @ sample[4:7]
+        sample[7:10] = mount_rotation @ sample[7:10]
+    if not all(map(math.isfinite, sample[4:10].tolist())):
         raise ValueError("VectorNav angular rate or acceleration is not finite")
-    return np.concatenate([quaternion, angular_velocity, specific_force])
+    return sample
 
 
 def packet_from_robot_sample(sample: np.ndarray) -> bytes:
@@ -202,4 +204,15 @@ def serial_reader(port: str, baud: int = 115200) -> Callable[[], bytes]:
     except ImportError as error:
         raise RuntimeError("hardware.imu_port needs pyserial: pip install pyserial") from error
     connection = serial.Serial(port, baud, timeout=0)
-    return lambda: connection.read(connection.in_waiting or 1)
+    descriptor = connection.fileno()  # opened non-blocking
+
+    def read_available() -> bytes:
+        # straight from the descriptor: pyserial's read (an ioctl, a select
+        # and its own bookkeeping) cost tens of us at every tick
+        try:
+            return os.read(descriptor, READ_SIZE)
+        except BlockingIOError:
+            return b""
+
+    read_available.connection = connection  # the port stays open as long as the reader lives
+    return read_available

@@ -4,6 +4,7 @@
 
 #include "arrays.hpp"
 #include "cheetah3/motor_bus_exchange.hpp"
+#include "cheetah3/motor_firmware.hpp"
 #include "cheetah3/motor_protocol.hpp"
 #include "cheetah3/safety_limits.hpp"
 
@@ -163,12 +164,80 @@ void BindFrameExchange(nb::module_& m) {
           nb::arg("max_frames"), nb::arg("now"), nb::arg("position").noconvert(), nb::arg("velocity").noconvert(),
           nb::arg("torque").noconvert(), nb::arg("reply_time").noconvert(), nb::arg("missed").noconvert(),
           nb::arg("awaiting").noconvert(), nb::arg("implausible").noconvert(),
-          "Reads at most max_frames frames per bus and takes the motors' replies into the measurements.");
+          "Reads at most max_frames frames per bus and takes the motors' replies into the measurements.")
+      .def(
+          "collect",
+          [](const MotorBusExchange& self, double deadline, int frames_per_pass, int max_late_passes, OutArray position,
+             OutArray velocity, OutArray torque, OutArray reply_time, Int64Out missed, FlagsOut awaiting,
+             Int64Out implausible) {
+            const JointMeasurementArrays measurements =
+                Measurements(position, velocity, torque, reply_time, missed, awaiting, implausible);
+            nb::gil_scoped_release released;  // asleep on the sockets: the planner's threads may run
+            return self.Collect(deadline, frames_per_pass, max_late_passes, measurements);
+          },
+          nb::arg("deadline"), nb::arg("frames_per_pass"), nb::arg("max_late_passes"), nb::arg("position").noconvert(),
+          nb::arg("velocity").noconvert(), nb::arg("torque").noconvert(), nb::arg("reply_time").noconvert(),
+          nb::arg("missed").noconvert(), nb::arg("awaiting").noconvert(), nb::arg("implausible").noconvert(),
+          "Receive passes until no joint awaits a reply or time.monotonic() passes the deadline (asleep on the "
+          "sockets between passes), the late queue read on for at most max_late_passes passes: their counts summed.");
+}
+
+void BindMotorBoards(nb::module_& m) {
+  m.attr("MOTOR_STATE_FIELDS") =
+      nb::make_tuple("position", "velocity", "motor_mode", "command_position", "command_velocity", "command_kp",
+                     "command_kd", "command_torque", "last_command_time", "zero_offset", "frames", "watchdog_timeout");
+  m.def(
+      "firmware_receive",
+      [](OutArray state, int can_id, const MotorRanges& ranges, nb::bytes data, double now) {
+        CheckSize(state.size(), kMotorStateSize, "state");
+        const ReplyFrame reply = FirmwareReceive(state.data(), can_id, ranges,
+                                                 reinterpret_cast<const std::uint8_t*>(data.c_str()), data.size(), now);
+        return Bytes(reply.data(), reply.size());
+      },
+      nb::arg("state").noconvert(), nb::arg("can_id"), nb::arg("ranges"), nb::arg("data"), nb::arg("now"),
+      "An emulated motor's firmware handles one frame at `now` (its state row updated in place): the reply, its "
+      "state before the frame.");
+  m.def(
+      "firmware_torque",
+      [](const InArray& state, const MotorRanges& ranges, double now) {
+        CheckSize(state.size(), kMotorStateSize, "state");
+        return FirmwareTorque(state.data(), ranges, now);
+      },
+      nb::arg("state"), nb::arg("ranges"), nb::arg("now"), "The torque an emulated motor applies at `now` (N m).");
+  nb::class_<BoardServiceReport>(m, "BoardServiceReport", "What a service of MotorBoardService found.")
+      .def_ro("answered", &BoardServiceReport::answered)
+      .def_ro("dropped", &BoardServiceReport::dropped)
+      .def_ro("gone", &BoardServiceReport::gone);
+  nb::class_<MotorBoardService>(m, "MotorBoardService",
+                                "The emulated motors of one bus answering the frames queued on its frame socket "
+                                "(see motor_firmware.hpp).")
+      .def(nb::init<std::vector<int>, std::vector<MotorRanges>, int>(), nb::arg("can_ids"), nb::arg("ranges"),
+           nb::arg("host_id"))
+      .def(
+          "service",
+          [](const MotorBoardService& self, int fd, const std::vector<std::string>& peers, OutArray states,
+             double now) {
+            CheckSize(states.size(), static_cast<long>(self.size()) * kMotorStateSize, "states");
+            return self.Service(fd, peers, states.data(), now);
+          },
+          nb::arg("fd"), nb::arg("peers"), nb::arg("states").noconvert(), nb::arg("now"),
+          "Answers every frame queued on socket fd addressed to a motor (a state row each, in place), each reply "
+          "sent to every peer.")
+      .def(
+          "torques",
+          [](const MotorBoardService& self, const InArray& states, double now, OutArray torques) {
+            CheckSize(states.size(), static_cast<long>(self.size()) * kMotorStateSize, "states");
+            CheckSize(torques.size(), static_cast<long>(self.size()), "torques");
+            self.Torques(states.data(), now, torques.data());
+          },
+          nb::arg("states"), nb::arg("now"), nb::arg("torques").noconvert(),
+          "Every motor's torque at `now` (N m), into `torques`.");
 }
 
 void BindHardware(nb::module_& m) {
   BindSafetyLimits(m);
   BindFrameExchange(m);
+  BindMotorBoards(m);
   nb::class_<MotorRanges>(m, "MotorRanges", "Encoding ranges of one actuator (joint side).")
       .def(
           "__init__",

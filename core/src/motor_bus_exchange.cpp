@@ -1,6 +1,8 @@
 #include "cheetah3/motor_bus_exchange.hpp"
 
+#include <poll.h>
 #include <sys/socket.h>
+#include <time.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -29,6 +31,40 @@ sockaddr_un Address(const std::string& path) {
   }
   std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
   return address;
+}
+
+double MonotonicNow() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+bool AnyAwaiting(const JointMeasurementArrays& measurements, std::size_t joints) {
+  return std::any_of(measurements.awaiting, measurements.awaiting + joints, [](std::uint8_t a) { return a != 0; });
+}
+
+// `pass`'s counts added to `total`, its last of each kind kept
+void Accumulate(ReceiveReport& total, const ReceiveReport& pass) {
+  total.frames += pass.frames;
+  total.replies += pass.replies;
+  if (pass.corrupt > 0) {
+    total.corrupt += pass.corrupt;
+    total.corrupt_channel = pass.corrupt_channel;
+  }
+  if (pass.unknown > 0) {
+    total.unknown += pass.unknown;
+    total.unknown_channel = pass.unknown_channel;
+    total.unknown_id = pass.unknown_id;
+  }
+  if (pass.implausible > 0) {
+    total.implausible += pass.implausible;
+    total.implausible_joint = pass.implausible_joint;
+  }
+  if (pass.failures > 0) {
+    total.failures += pass.failures;
+    total.failure_channel = pass.failure_channel;
+    total.failure_errno = pass.failure_errno;
+  }
 }
 
 }  // namespace
@@ -191,6 +227,33 @@ ReceiveReport MotorBusExchange::Receive(int max_frames, double now, const JointM
     }
   }
   return report;
+}
+
+ReceiveReport MotorBusExchange::Collect(double deadline, int frames_per_pass, int max_late_passes,
+                                        const JointMeasurementArrays& measurements) const {
+  ReceiveReport total;
+  std::vector<pollfd> sockets;
+  for (const Channel& channel : channels_) {
+    sockets.push_back({channel.fd, POLLIN, 0});
+  }
+  int late_passes = 0;
+  while (AnyAwaiting(measurements, motors_.size())) {
+    const ReceiveReport pass = Receive(frames_per_pass, MonotonicNow(), measurements);
+    Accumulate(total, pass);
+    const double now = MonotonicNow();
+    if (now >= deadline) {
+      ++late_passes;
+      if (pass.frames == 0 || late_passes > max_late_passes) {
+        break;
+      }
+    } else if (pass.frames == 0) {  // asleep until a bus has a frame, or the deadline
+      const double wait = std::min(deadline - now, 1e-3);
+      timespec timeout{};
+      timeout.tv_nsec = static_cast<long>(wait * 1e9);
+      ppoll(sockets.data(), sockets.size(), &timeout, nullptr);
+    }
+  }
+  return total;
 }
 
 }  // namespace cheetah3

@@ -92,6 +92,17 @@ class MotorBusExchange {
   // Reads at most `max_frames` frames from each bus and takes the replies.
   ReceiveReport Receive(int max_frames, double now, const JointMeasurementArrays& measurements) const;
 
+  // Receive passes of at most `frames_per_pass` frames a bus, each at the
+  // monotonic clock's time (CLOCK_MONOTONIC: Python's time.monotonic),
+  // until no joint awaits a reply or the clock passes `deadline`, asleep on
+  // the sockets between passes that found nothing (a millisecond at most at
+  // a time). A reply queued by the deadline came in time, however long
+  // reading the queues takes: past the deadline they are read on while they
+  // hold frames, for at most `max_late_passes` passes. The passes' counts
+  // summed, the last of each kind kept.
+  ReceiveReport Collect(double deadline, int frames_per_pass, int max_late_passes,
+                        const JointMeasurementArrays& measurements) const;
+
  private:
   struct Channel {
     int fd = -1;
