@@ -17,7 +17,13 @@ the planner skipped them for a newer request); whether the robot fell, from
 the emulator's ground truth.
 
   .venv/bin/python analysis/bench_hardware_loop.py [--seconds 30] [--rates 1000 500]
-      [--planners in_loop process] [--in-process] [--scenario hardware_mini_cheetah]
+      [--planners in_loop process] [--exchanges lock_step pipelined] [--in-process]
+      [--scenario hardware_mini_cheetah]
+
+--exchanges: hardware.exchange, each run once per kind: lock_step (each
+tick waits for its round's replies: the wait is in the period) and
+pipelined (MIT's SPIne: each tick takes the last round's replies, queued
+during the period, and sends without waiting; a period more latency).
 
 --scenario: the hardware scenario of diagrams/scenarios whose robot, gains
 and motor layout it runs (default hardware_trot: the Cheetah 3); --mpc-step
@@ -33,6 +39,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import itertools
 import re
 import subprocess
 import sys
@@ -68,6 +75,7 @@ def scenario_file(
     planner: str,
     mpc_step: float | None = None,
     realtime_priority: int | None = None,
+    exchange: str | None = None,
 ) -> Path:
     """The bench's scenario (the robot, gains and motor layout of the
     scenario `base`) with its buses and IMU port in `folder`."""
@@ -94,6 +102,8 @@ def scenario_file(
     )
     if realtime_priority is not None:
         hardware["realtime_priority"] = realtime_priority
+    if exchange is not None:
+        hardware["exchange"] = exchange
     path = folder / "bench.yaml"
     path.write_text(yaml.safe_dump(scenario))
     return path
@@ -130,10 +140,12 @@ def measure(
     in_process: bool,
     mpc_step: float | None = None,
     realtime_priority: int | None = None,
+    exchange: str | None = None,
 ) -> LoopRun:
-    """Runs the bench's trot of scenario `base` at `rate_hz` with the MPC `planner`."""
+    """Runs the bench's trot of scenario `base` at `rate_hz` with the MPC
+    `planner` and the motor exchange `exchange` (None: the scenario's)."""
     with tempfile.TemporaryDirectory(prefix="cheetah3-bench-") as folder:
-        path = scenario_file(Path(folder), base, rate_hz, seconds, planner, mpc_step, realtime_priority)
+        path = scenario_file(Path(folder), base, rate_hz, seconds, planner, mpc_step, realtime_priority, exchange)
         scenario = load_scenario(path)
         if in_process:
             run = run_diagram(build_diagram(scenario, hardware=True, emulate=True))
@@ -164,6 +176,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seconds", type=float, default=30.0, help="of trotting at 0.5 m/s")
     parser.add_argument("--rates", type=float, nargs="+", default=[1000.0])
     parser.add_argument("--planners", nargs="+", default=["in_loop", "process"], choices=["in_loop", "process"])
+    parser.add_argument(
+        "--exchanges",
+        nargs="+",
+        default=["lock_step", "pipelined"],
+        choices=["lock_step", "pipelined"],
+        help="hardware.exchange: each tick waits for its round's replies, or takes the last round's",
+    )
     parser.add_argument("--in-process", action="store_true", help="the emulator inside the host's loop")
     parser.add_argument("--scenario", default="hardware_trot", help="hardware scenario of diagrams/scenarios")
     parser.add_argument("--mpc-step", type=float, help="the MPC's step (s; default: the scenario's)")
@@ -181,18 +200,25 @@ def main(argv: list[str] | None = None) -> None:
         "and stepping"
     )
     print(
-        f"{'rate':>5} {'planner':>8} | {'compute p50':>11} {'p99':>5} {'wait':>5} | {'period p50':>10} {'p99':>5} "
+        f"{'rate':>5} {'planner':>8} {'exchange':>9} | {'compute p50':>11} {'p99':>5} {'wait':>5} | {'period p50':>10} {'p99':>5} "
         f"{'max':>6} {'missed':>7} | {'planned':>7} {'delivered':>9} {'late':>5} {'dropped':>7} {'latency':>8} (ms)"
     )
     for rate in args.rates:
-        for planner in args.planners:
+        for planner, exchange in itertools.product(args.planners, args.exchanges):
             result = measure(
-                args.scenario, rate, args.seconds, planner, args.in_process, args.mpc_step, args.realtime_priority
+                args.scenario,
+                rate,
+                args.seconds,
+                planner,
+                args.in_process,
+                args.mpc_step,
+                args.realtime_priority,
+                exchange,
             )
             timing = result.timing
             ticks = max(timing.ticks, 1)
             print(
-                f"{rate:5.0f} {planner:>8} | {timing.host_compute_p50 * 1e3:11.3f} "
+                f"{rate:5.0f} {planner:>8} {exchange:>9} | {timing.host_compute_p50 * 1e3:11.3f} "
                 f"{timing.host_compute_p99 * 1e3:5.2f} {timing.reply_wait_p50 * 1e3:5.2f} | "
                 f"{timing.host_period_p50 * 1e3:10.3f} {timing.host_period_p99 * 1e3:5.2f} "
                 f"{timing.period_max * 1e3:6.2f} {timing.host_missed_deadlines / ticks:7.2%} | "

@@ -181,6 +181,7 @@ class HardwareStation(Station):
                     None if rig is None else rig.step,
                     OperatorModes(description, settings.modes),
                     scheduled_modes(scenario.commands)[0],
+                    pipelined=settings.exchange == "pipelined",
                 ),
             )
             imu = builder.AddNamedSystem("imu", ImuInput(connection.read_imu, period))

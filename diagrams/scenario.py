@@ -110,7 +110,12 @@ class HardwareSettings:
     Cheetah's knee belt: 1.555). directions and offsets: per joint
     (canonical order, 12 each; empty: +1 and 0 rad), the motor's sign and
     its angle at joint zero. reply_budget: how long to wait for
-    the replies after sending (s). The loop runs at
+    the replies after sending (s). exchange: "lock_step" (each tick sends
+    the motors' frames and waits, up to reply_budget, for their replies) or
+    "pipelined" (MIT's SPIne: each tick takes the replies of the last
+    round, queued during the period, and sends this round's without
+    waiting; the reply wait leaves the period, the measurements are a
+    period older; see cheetah3.hardware.can_leg_hardware). The loop runs at
     controller.leg_control_period. imu_port, imu_baud: the serial port of the
     VectorNav IMU in the Cheetah 3's binary output (cheetah3.hardware.vectornav);
     empty for none (only --emulate then runs). modes: the operator modes'
@@ -132,6 +137,7 @@ class HardwareSettings:
     directions: list[float] = setting(default_factory=list, length=(0, 12), choices=(1.0, -1.0))
     offsets: list[float] = setting(default_factory=list, unit="rad", length=(0, 12))
     reply_budget: float = setting(0.0006, unit="s", above=0.0)
+    exchange: str = setting("lock_step", choices=("lock_step", "pipelined"), noun="exchange")
     imu_port: str = ""
     imu_baud: int = setting(115200, above=0)
     modes: OperatorModeConfig = dataclasses.field(default_factory=OperatorModeConfig)

@@ -140,10 +140,12 @@ def test_bench_sim_for_half_a_second(capsys):
 def test_bench_hardware_loop_for_half_a_second(capsys):
     from analysis import bench_hardware_loop
 
-    # priority 0: the test's process is not put on SCHED_FIFO
-    arguments = ["--seconds", "0.5", "--planners", "in_loop", "--in-process", "--realtime-priority", "0"]
-    bench_hardware_loop.main(arguments)
-    row = next(line for line in capsys.readouterr().out.splitlines() if line.lstrip().startswith("1000  in_loop"))
+    # priority 0: the test's process is not put on SCHED_FIFO; the pipelined exchange (the lock-step one is
+    # the emulation tests')
+    arguments = ["--seconds", "0.5", "--planners", "in_loop", "--exchanges", "pipelined", "--in-process"]
+    bench_hardware_loop.main([*arguments, "--realtime-priority", "0"])
+    out = capsys.readouterr().out.splitlines()
+    row = next(line for line in out if line.lstrip().startswith("1000  in_loop pipelined"))
     numbers = _numbers(row.replace("%", ""))
     rate, compute_p50, compute_p99, wait, period_p50, period_p99, period_max, missed, planned, delivered, ticks = (
         numbers

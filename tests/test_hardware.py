@@ -91,8 +91,12 @@ class Rig:
     def counters(self) -> dict[str, int]:
         return can_counters(self.bus_state.counters)
 
-    def tick(self, desired=None, roll_pitch=(0.0, 0.0), estop=False, reply_window=0.0008):
+    def tick(self, desired=None, roll_pitch=(0.0, 0.0), estop=False, reply_window=0.0008, pipelined=False):
+        """One exchange in lock step, or pipelined: the last round's replies
+        taken first, this round's left on the buses for the next tick."""
         now = self.clock()
+        if pipelined:
+            self.transport.take_last_round(self.bus_state)
         measured = self.bus_state.measured
         if desired is None:
             desired = JointCommands.torque_only(np.zeros(12), np.nan_to_num(measured.position))
@@ -102,7 +106,10 @@ class Rig:
         late = []
         for channel, board in self.boards.items():
             late.extend(self._service(board, channel, now))
-        self.transport.collect(self.bus_state, self.clock() + reply_window)
+        if pipelined:
+            self.transport.hand_over_round(self.bus_state, self.clock() + reply_window)
+        else:
+            self.transport.collect(self.bus_state, self.clock() + reply_window)
         for board, reply in late:
             board.bus.send(reply)
         self.clock.t += TICK
@@ -393,6 +400,29 @@ def test_motor_that_stops_replying(rig, caplog):
     rig.silent = {4}
     for _ in range(25):
         rig.tick()
+    _assert_safe(rig, caplog, "no reply from 1 motor(s): FL_hip")
+    assert rig.counters["missed_replies"] >= 20
+
+
+def test_the_pipelined_exchange_uses_the_last_rounds_replies_and_still_fails_safe(rig, caplog):
+    # MIT's SPIne exchange: a tick sends its frames and takes the replies to
+    # the last round's, so the measurements are a round older and none is missed
+    rig.tick(pipelined=True)
+    rig.status = rig.supervisor.request_enable(rig.status)
+    for _ in range(4):
+        rig.tick(pipelined=True)
+    assert rig.status.state == SupervisorState.RUNNING
+    before = rig.measured.position.copy()
+    rig.move(rig.joint_positions + 0.05)
+    rig.tick(pipelined=True)  # the motors answered with the new positions: not taken yet
+    np.testing.assert_allclose(rig.measured.position, before, atol=1e-3)
+    rig.tick(pipelined=True)
+    np.testing.assert_allclose(rig.measured.position, rig.joint_positions, atol=1e-3)
+    assert rig.counters["missed_replies"] == 0 and rig.counters["late_replies"] == 0
+    assert rig.bus_state.awaiting.all()  # every motor sent its frame: its reply awaited next tick
+    rig.silent = {4}
+    for _ in range(25):
+        rig.tick(pipelined=True)
     _assert_safe(rig, caplog, "no reply from 1 motor(s): FL_hip")
     assert rig.counters["missed_replies"] >= 20
 

@@ -17,6 +17,20 @@ context's, and is read before the exchange writes it); the transport is
 handed the new state's measurements and counters to update in place; the
 buses are the world outside the context.
 
+The exchange runs in lock step by default: the frames out, then the
+replies of this round collected until the reply deadline, within the tick.
+Pipelined (`pipelined=True`, as MIT's SPIne exchange does), the tick takes
+the replies of the last round, queued during the period, as it starts
+(the supervisor then decides on them), and sends this round's without
+waiting: no reply wait in the period once the replies come within it,
+and the measurements one period older. A reply counts as missed by the
+same deadline as in lock step (reply_budget after its frame went out: a
+tick that starts before it, as ticks owed after a stall do, waits until
+then), and the supervisor's fault (a damped stop) after
+max_missed_replies in a row is the same; which motors are awaited
+between ticks, and until when, is in the context (MotorReplyVector's
+awaiting and reply_deadline).
+
 The wall clock enters the context in three places only: the reply times
 (and reply_age), the motor_exchange timing, and the supervisor's and the
 modes' `now` (when a damped stop or a stand-up began). A reply counts as
@@ -72,8 +86,9 @@ from cheetah3.signals import (
 )
 
 _IMU_QUATERNION = ImuSampleVector.slice("quaternion")
-_REPLY_TIME, _MISSED, _IMPLAUSIBLE, _COUNTERS = (
-    MotorReplyVector.slice(name) for name in ("reply_time", "missed", "implausible", "counters")
+_REPLY_TIME, _MISSED, _IMPLAUSIBLE, _AWAITING, _REPLY_DEADLINE, _COUNTERS = (
+    MotorReplyVector.slice(name)
+    for name in ("reply_time", "missed", "implausible", "awaiting", "reply_deadline", "counters")
 )
 # where each of an exchange's times lies in a MotorExchangeVector
 _START, _DURATION, _DEVICE_TIME, _REPLY_WAIT = (
@@ -119,13 +134,16 @@ class CanLegHardware(LeafSystem):
         device_step=None,
         modes: OperatorModes | None = None,
         initial_mode: OperatorMode = OperatorMode.LOCOMOTION,
+        pipelined: bool = False,
     ):
         """device_step(now) is called between sending and collecting: the
         emulated motors answer there (lock-step hardware-in-the-loop); None
         on a real robot, whose motors answer by themselves. Without `modes`
         the torques pass straight to the supervisor (locomotion
         throughout); with them the modes start in `initial_mode`. The
-        supervisor starts with its enable sequence asked for."""
+        supervisor starts with its enable sequence asked for. `pipelined`:
+        the exchange of MIT's SPIne (see the module docstring) instead of
+        lock step."""
         super().__init__()
         self.transport = transport
         self.supervisor = supervisor
@@ -133,6 +151,7 @@ class CanLegHardware(LeafSystem):
         self._reply_budget = reply_budget
         self._device_step = device_step
         self._modes = modes
+        self._pipelined = pipelined
         self._torques = self.DeclareVectorInputPort("joint_torques", NUM_JOINTS)
         self._imu = self.DeclareVectorInputPort("imu", ImuSampleVector.size())
         self._estop = self.DeclareAbstractInputPort("estop", AbstractValue.Make(False))
@@ -146,7 +165,7 @@ class CanLegHardware(LeafSystem):
         self._reply_age = self.DeclareDiscreteState(BasicVector(unknown))
         self._exchange = self.DeclareDiscreteState(MotorExchangeVector.size())
         self._replies = self.DeclareDiscreteState(
-            BasicVector(MotorReplyVector.of(reply_time=-np.inf, missed=0.0, implausible=0.0).value())
+            BasicVector(MotorReplyVector.of(reply_time=-np.inf).value())
         )
         mode = initial_mode if modes is not None else OperatorMode.LOCOMOTION
         self._status = self.DeclareAbstractState(
@@ -210,14 +229,16 @@ class CanLegHardware(LeafSystem):
 
     def wall_clock_entries(self) -> dict[int, slice]:
         """The discrete state entries that are wall-clock measurements (group
-        index -> entries): the reply ages, the exchange's timing and the
-        reply times. Only whether a reply time is finite (a motor heard
-        from) is read back into the run; a comparison of two runs leaves
-        the values out."""
+        index -> entries): the reply ages, the exchange's timing, the reply
+        times and the pipelined exchange's reply deadline (next to them).
+        Only whether a reply time is finite (a motor heard from), and
+        whether the clock has passed the deadline, are read back into the
+        run; a comparison of two runs leaves the values out."""
+        times = MotorReplyVector.slice("reply_time")
         return {
             int(self._reply_age): slice(None),
             int(self._exchange): slice(None),
-            int(self._replies): MotorReplyVector.slice("reply_time"),
+            int(self._replies): slice(times.start, MotorReplyVector.slice("reply_deadline").stop),
         }
 
     def _measurements(self, context) -> JointMeasurements:
@@ -265,6 +286,9 @@ class CanLegHardware(LeafSystem):
         measured = _joint_measurements(
             discrete.get_mutable_value(self._encoders), discrete.get_mutable_value(self._measured_torques), replies
         )
+        bus_state = MotorBusState(measured, replies[_COUNTERS], replies[_AWAITING], replies[_REPLY_DEADLINE])
+        if self._pipelined:  # the last round's replies, queued during the period
+            self.transport.take_last_round(bus_state)
         torques = self._torques.Eval(context)
         imu = self._imu.Eval(context)
         estop = bool(self._estop.HasValue(context) and self._estop.Eval(context))
@@ -278,14 +302,16 @@ class CanLegHardware(LeafSystem):
             if fault:
                 held = dataclasses.replace(held, supervisor=self.supervisor.trip(held.supervisor, fault, now))
         output = self.supervisor.step(held.supervisor, now, desired, measured, roll_pitch, estop)
-        bus_state = MotorBusState(measured, replies[_COUNTERS])
         self.transport.send(bus_state, output.commands, output.special)
         device_start = time.perf_counter()
         if self._device_step is not None:
             self._device_step(now)
         collect_start = time.perf_counter()
         device = collect_start - device_start
-        measured = self.transport.collect(bus_state, self.transport.clock() + self._reply_budget)
+        if self._pipelined:  # their replies are taken next tick
+            self.transport.hand_over_round(bus_state, self.transport.clock() + self._reply_budget)
+        else:
+            measured = self.transport.collect(bus_state, self.transport.clock() + self._reply_budget)
         reply_wait = time.perf_counter() - collect_start
         replies[_MISSED], replies[_IMPLAUSIBLE] = measured.missed, measured.implausible  # the integer copies
         discrete.get_mutable_value(self._reply_age)[:] = np.minimum(self.transport.clock() - measured.reply_time, 1e3)

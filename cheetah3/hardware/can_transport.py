@@ -61,6 +61,11 @@ class MotorBusState:
 
     measured: JointMeasurements
     counters: np.ndarray
+    # 1 for each motor whose reply to the last round is still to be taken
+    # (the pipelined exchange's, between its rounds; 0 in lock step), and
+    # by when they count as in time (one value, s on the transport's clock)
+    awaiting: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(NUM_JOINTS))
+    reply_deadline: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(1))
 
     @classmethod
     def unknown(cls) -> "MotorBusState":
@@ -256,16 +261,22 @@ class CanMotorTransport:
             bus_state.counters[_LATE_REPLIES] += self._receive_on_sockets(bus_state, most)[1]
             return
         for channel, most in self._late_frames_read_at_most.items():
-            for _ in range(most):
-                try:
-                    message = self.buses[channel].recv(0.0)
-                except (can.CanError, OSError) as error:
-                    self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
-                    break
-                if message is None:
-                    break
-                if self._handle(bus_state, channel, message):
-                    bus_state.counters[_LATE_REPLIES] += 1
+            bus_state.counters[_LATE_REPLIES] += self._read_queued(bus_state, channel, most)
+
+    def _read_queued(self, bus_state: MotorBusState, channel: str, most: int) -> int:
+        """At most `most` frames queued on `channel` (python-can), taken;
+        how many were motors' replies."""
+        replies = 0
+        for _ in range(most):
+            try:
+                message = self.buses[channel].recv(0.0)
+            except (can.CanError, OSError) as error:
+                self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
+                break
+            if message is None:
+                break
+            replies += self._handle(bus_state, channel, message)
+        return replies
 
     def collect(self, bus_state: MotorBusState, deadline: float) -> JointMeasurements:
         """Reads replies into `bus_state` until every motor sent this tick has
@@ -297,6 +308,28 @@ class CanMotorTransport:
                 else:  # asleep until a bus has a frame, or the deadline (a millisecond at most)
                     select.select(self._descriptors, [], [], min(deadline - now, 1e-3))
         return self._count_missed(bus_state)
+
+    def take_last_round(self, bus_state: MotorBusState) -> JointMeasurements:
+        """The pipelined exchange's half at the start of a tick (MIT's SPIne
+        exchange: send this tick's frames, use the replies of the last
+        round): collects the replies to the last round's frames (the motors
+        of `bus_state.awaiting`) until its reply deadline, as `collect`
+        does; past the deadline, as it is once a period has passed, that
+        is one read of what the buses hold. Returns the measurements. A
+        reply that comes later still is read before the next frames go
+        out, as a late one."""
+        self._awaiting[:] = bus_state.awaiting
+        bus_state.awaiting[:] = 0.0
+        return self.collect(bus_state, float(bus_state.reply_deadline[0]))
+
+    def hand_over_round(self, bus_state: MotorBusState, deadline: float) -> None:
+        """After the pipelined exchange's send: the motors sent a frame this
+        round are awaited in `bus_state`, their replies in time until
+        `deadline` (on the transport's clock) and taken next tick; the
+        transport awaits none."""
+        bus_state.awaiting[:] = self._awaiting
+        bus_state.reply_deadline[0] = deadline
+        self._awaiting[:] = 0
 
     def _count_missed(self, bus_state: MotorBusState) -> JointMeasurements:
         """The motors still awaited missed this exchange's reply; the exchange ends."""

@@ -376,8 +376,15 @@ MOTOR_REPLIES = Layout(
     "in a row it missed, its replies not taken), and the buses' frame counters.",
     (
         Field("reply_time", NUM_JOINTS, "of each motor's last reply taken (s, the host's clock; -inf: none yet)"),
+        Field("reply_deadline", 1, "by when the awaited replies (awaiting) count as in time (s, the host's clock)"),
         Field("missed", NUM_JOINTS, "exchanges in a row each motor did not answer (a count)"),
         Field("implausible", NUM_JOINTS, "replies of each motor not taken: a jump no motor could make (a count)"),
+        Field(
+            "awaiting",
+            NUM_JOINTS,
+            "1 for each motor whose reply to the last round's frame is still to be taken (the pipelined exchange's, "
+            "taken as the next tick starts; 0 throughout in lock step)",
+        ),
         Field("counters", CAN_COUNTERS.size(), "CanCounterVector"),
     ),
 )
