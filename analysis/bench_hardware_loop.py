@@ -200,8 +200,8 @@ def main(argv: list[str] | None = None) -> None:
         "and stepping"
     )
     print(
-        f"{'rate':>5} {'planner':>8} {'exchange':>9} | {'compute p50':>11} {'p99':>5} {'wait':>5} | {'period p50':>10} {'p99':>5} "
-        f"{'max':>6} {'missed':>7} | {'planned':>7} {'delivered':>9} {'late':>5} {'dropped':>7} {'latency':>8} (ms)"
+        f"{'rate':>5} {'planner':>8} {'exchange':>9} | {'compute p50':>11} {'p99':>5} {'wait':>5} | "
+        f"{'period p50':>10} {'p99':>5} {'max':>6} {'missed':>7} | {'planned':>7} {'delivered':>9} {'late':>5} {'dropped':>7} {'latency':>8} (ms)"
     )
     for rate in args.rates:
         for planner, exchange in itertools.product(args.planners, args.exchanges):

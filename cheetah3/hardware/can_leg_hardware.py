@@ -164,9 +164,7 @@ class CanLegHardware(LeafSystem):
         self._measured_torques = self.DeclareDiscreteState(BasicVector(unknown))
         self._reply_age = self.DeclareDiscreteState(BasicVector(unknown))
         self._exchange = self.DeclareDiscreteState(MotorExchangeVector.size())
-        self._replies = self.DeclareDiscreteState(
-            BasicVector(MotorReplyVector.of(reply_time=-np.inf).value())
-        )
+        self._replies = self.DeclareDiscreteState(BasicVector(MotorReplyVector.of(reply_time=-np.inf).value()))
         mode = initial_mode if modes is not None else OperatorMode.LOCOMOTION
         self._status = self.DeclareAbstractState(
             AbstractValue.Make(LegHardwareState(supervisor.request_enable(SupervisorStatus()), ModeState(mode)))
