@@ -201,7 +201,8 @@ def main(argv: list[str] | None = None) -> None:
     )
     print(
         f"{'rate':>5} {'planner':>8} {'exchange':>9} | {'compute p50':>11} {'p99':>5} {'wait':>5} | "
-        f"{'period p50':>10} {'p99':>5} {'max':>6} {'missed':>7} | {'planned':>7} {'delivered':>9} {'late':>5} {'dropped':>7} {'latency':>8} (ms)"
+        f"{'period p50':>10} {'p99':>5} {'max':>6} {'missed':>7} | "
+        f"{'planned':>7} {'delivered':>9} {'late':>5} {'dropped':>7} {'latency':>8} (ms)"
     )
     for rate in args.rates:
         for planner, exchange in itertools.product(args.planners, args.exchanges):
