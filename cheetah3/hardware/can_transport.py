@@ -61,6 +61,11 @@ class MotorBusState:
 
     measured: JointMeasurements
     counters: np.ndarray
+    # 1 for each motor whose reply to the last round is still to be taken
+    # (the pipelined exchange's, between its rounds; 0 in lock step), and
+    # by when they count as in time (one value, s on the transport's clock)
+    awaiting: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(NUM_JOINTS))
+    reply_deadline: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(1))
 
     @classmethod
     def unknown(cls) -> "MotorBusState":
@@ -218,6 +223,12 @@ class CanMotorTransport:
         """One pass of the core over the buses (at most `max_frames` frames
         each): (frames read, motors' replies taken)."""
         report = self._sockets.receive(max_frames, self.clock(), *self._measurement_arrays(bus_state.measured))
+        self._count_received(bus_state, report)
+        return report.frames, report.replies
+
+    def _count_received(self, bus_state: MotorBusState, report) -> None:
+        """A receive report of the core's (one pass, or a whole collect)
+        into the counters, each kind of trouble logged once."""
         counters = bus_state.counters
         counters[_RECEIVED] += report.replies
         if report.corrupt:
@@ -240,7 +251,6 @@ class CanMotorTransport:
             channel = self.layout.channels[report.failure_channel]
             reason = os.strerror(report.failure_errno)
             self._report(("recv", channel), "CAN receive failed on %s: %s", channel, reason)
-        return report.frames, report.replies
 
     def _read_late_replies(self, bus_state: MotorBusState) -> None:
         """Reads what the buses hold from earlier rounds (replies past their
@@ -251,16 +261,22 @@ class CanMotorTransport:
             bus_state.counters[_LATE_REPLIES] += self._receive_on_sockets(bus_state, most)[1]
             return
         for channel, most in self._late_frames_read_at_most.items():
-            for _ in range(most):
-                try:
-                    message = self.buses[channel].recv(0.0)
-                except (can.CanError, OSError) as error:
-                    self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
-                    break
-                if message is None:
-                    break
-                if self._handle(bus_state, channel, message):
-                    bus_state.counters[_LATE_REPLIES] += 1
+            bus_state.counters[_LATE_REPLIES] += self._read_queued(bus_state, channel, most)
+
+    def _read_queued(self, bus_state: MotorBusState, channel: str, most: int) -> int:
+        """At most `most` frames queued on `channel` (python-can), taken;
+        how many were motors' replies."""
+        replies = 0
+        for _ in range(most):
+            try:
+                message = self.buses[channel].recv(0.0)
+            except (can.CanError, OSError) as error:
+                self._report(("recv", channel), "CAN receive failed on %s: %s", channel, error)
+                break
+            if message is None:
+                break
+            replies += self._handle(bus_state, channel, message)
+        return replies
 
     def collect(self, bus_state: MotorBusState, deadline: float) -> JointMeasurements:
         """Reads replies into `bus_state` until every motor sent this tick has
@@ -268,7 +284,16 @@ class CanMotorTransport:
         reply already queued by the deadline came in time, however long
         reading the queue takes: past the deadline the queues are read on
         while they hold frames, for at most one pass per motor (so that a
-        babbling bus cannot hold the loop)."""
+        babbling bus cannot hold the loop). On frame sockets read by the
+        monotonic clock, the core's collect does all of it in one call."""
+        if self._sockets is not None and self.clock is time.monotonic:
+            measured = bus_state.measured
+            passes_past_deadline = len(self.layout.motors)
+            report = self._sockets.collect(
+                deadline, self._frames_per_pass, passes_past_deadline, *self._measurement_arrays(measured)
+            )
+            self._count_received(bus_state, report)
+            return self._count_missed(bus_state)
         late_passes = 0
         while self._awaiting.any():
             got_any = self._receive_pass(bus_state)
@@ -282,9 +307,37 @@ class CanMotorTransport:
                     time.sleep(20e-6)
                 else:  # asleep until a bus has a frame, or the deadline (a millisecond at most)
                     select.select(self._descriptors, [], [], min(deadline - now, 1e-3))
-        bus_state.counters[_MISSED_REPLIES] += int(self._awaiting.sum())
-        bus_state.measured.missed += self._awaiting
+        return self._count_missed(bus_state)
+
+    def take_last_round(self, bus_state: MotorBusState) -> JointMeasurements:
+        """The pipelined exchange's half at the start of a tick (MIT's SPIne
+        exchange: send this tick's frames, use the replies of the last
+        round): collects the replies to the last round's frames (the motors
+        of `bus_state.awaiting`) until its reply deadline, as `collect`
+        does; past the deadline, as it is once a period has passed, that
+        is one read of what the buses hold. Returns the measurements. A
+        reply that comes later still is read before the next frames go
+        out, as a late one."""
+        self._awaiting[:] = bus_state.awaiting
+        bus_state.awaiting[:] = 0.0
+        return self.collect(bus_state, float(bus_state.reply_deadline[0]))
+
+    def hand_over_round(self, bus_state: MotorBusState, deadline: float) -> None:
+        """After the pipelined exchange's send: the motors sent a frame this
+        round are awaited in `bus_state`, their replies in time until
+        `deadline` (on the transport's clock) and taken next tick; the
+        transport awaits none."""
+        bus_state.awaiting[:] = self._awaiting
+        bus_state.reply_deadline[0] = deadline
         self._awaiting[:] = 0
+
+    def _count_missed(self, bus_state: MotorBusState) -> JointMeasurements:
+        """The motors still awaited missed this exchange's reply; the exchange ends."""
+        awaiting = self._awaiting
+        if awaiting.any():
+            bus_state.counters[_MISSED_REPLIES] += int(awaiting.sum())
+            bus_state.measured.missed += awaiting
+            awaiting[:] = 0
         return bus_state.measured
 
     def _receive_pass(self, bus_state: MotorBusState) -> bool:
