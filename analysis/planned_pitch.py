@@ -39,7 +39,6 @@ def planned_and_actual(
     run = build_diagram(scenario)
     simulator = start_simulator(run)
     mpc = run.controller.mpc
-    truth = run.state_logger.get_input_port()
     step = table.mpc_step
     start = seconds - cycles * table.period
     planned, actual = [], []
@@ -49,7 +48,7 @@ def planned_and_actual(
         context = simulator.get_context()
         motion = mpc.planned_motion(context)[: table.segments]
         planned.append(np.degrees(np.abs(motion[:, [srb.ORIENTATION.start, srb.ORIENTATION.start + 1]]).max(axis=0)))
-        state = RobotState.from_vector(truth.Eval(run.state_logger.GetMyContextFromRoot(context)))
+        state = RobotState.from_vector(run.state_logger.Eval(context))
         actual.append(np.degrees(np.abs(state.rpy[:2])))
         t += step
     planned, actual = np.array(planned), np.array(actual)

@@ -33,7 +33,6 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
 from cheetah3.controller.convex_mpc import MpcSolveRecord, solve_records
 from cheetah3.controller.operator_command import OperatorCommandSource
@@ -42,6 +41,7 @@ from cheetah3.controller.state_estimator import StateEstimator
 from cheetah3.diagrams.controller import LocomotionController, make_locomotion_controller
 from cheetah3.diagrams.run_clock import HardwareClock, SimulationClock
 from cheetah3.diagrams.scenario import Scenario
+from cheetah3.diagrams.signal_log import LoggedSignal, SignalLog
 from cheetah3.diagrams.simulated_robot import has_fallen
 from cheetah3.diagrams.simulated_station import SimulatedStation
 from cheetah3.diagrams.station import Station
@@ -101,10 +101,11 @@ def make_clock(station: Station, scenario: Scenario, real_time: bool) -> Simulat
 
 @dataclasses.dataclass
 class RunDiagram:
-    """The built diagram and the handles a run needs: the logger of the
-    robot state (`state_logger`: the ground truth where there is one, the
-    estimate on a robot), of the estimate (None without an estimator), of
-    the controller's signals, and of the MPC's solve records."""
+    """The built diagram and the handles a run needs: the logged robot
+    state (`state_logger`: the ground truth where there is one, the
+    estimate on a robot), the logged estimate (None without an estimator),
+    the controller's logged signals, and the MPC's solve records; each a
+    LoggedSignal of the run's one logger (diagrams.signal_log)."""
 
     scenario: Scenario
     description: RobotDescription
@@ -112,10 +113,10 @@ class RunDiagram:
     station: Station
     controller: LocomotionController
     estimator: StateEstimator | None
-    state_logger: object
-    estimate_logger: object | None
-    signal_loggers: dict
-    solve_logger: object
+    state_logger: LoggedSignal
+    estimate_logger: LoggedSignal | None
+    signal_loggers: dict[str, LoggedSignal]
+    solve_logger: LoggedSignal
     real_time: bool = False
     rerun_streamer: RerunStreamer | None = None
 
@@ -198,14 +199,24 @@ def build_diagram(
 
     period = scenario.log_period
     estimate_port = None if estimator is None else estimator.get_output_port()
-    estimate_logger = None if estimator is None else LogVectorOutput(estimate_port, builder, period)
     truth = station.truth_port(robot, estimate_port)
-    state_logger = estimate_logger if truth is estimate_port else LogVectorOutput(truth, builder, period)
-    signal_loggers = {name: LogVectorOutput(control.GetOutputPort(name), builder, period) for name in LOGGED_SIGNALS}
-    # sampled at the log period like the other signals (every tick would
-    # take 48 kB a second): an update followed by another within a period
-    # is missed by the log, not by the record's counts (ScenarioRun.mpc_totals)
-    solve_logger = LogVectorOutput(control.GetOutputPort("solve_record"), builder, period)
+    # every logged signal in one logger (diagrams.signal_log): the robot
+    # state, the estimate, the controller's signals and the MPC's solve
+    # records, the last sampled at the log period like the others (every
+    # tick would take 48 kB a second): an update followed by another within
+    # a period is missed by the log, not by the record's counts
+    # (ScenarioRun.mpc_totals)
+    logged = {"robot_state": truth}
+    if estimate_port is not None and truth is not estimate_port:
+        logged["estimated_state"] = estimate_port
+    logged.update({name: control.GetOutputPort(name) for name in (*LOGGED_SIGNALS, "solve_record")})
+    log = SignalLog(builder, logged, period, "run_log")
+    state_logger = log.signal("robot_state")
+    estimate_logger = None
+    if estimate_port is not None:
+        estimate_logger = state_logger if truth is estimate_port else log.signal("estimated_state")
+    signal_loggers = {name: log.signal(name) for name in LOGGED_SIGNALS}
+    solve_logger = log.signal("solve_record")
     station.add_loggers(builder, robot, period)
     if meshcat is not None:
         from cheetah3.diagrams.live_view import add_camera_follower, add_plan_drawer, start_replay
@@ -306,7 +317,6 @@ def run_diagram(
     # plan): a hardware loop's first deadlines then lie ahead, not behind it
     clock.prepare(simulator)
     context = simulator.get_mutable_context()
-    truth_port = run.state_logger.get_input_port()
     gc.collect()
     gc.freeze()  # set-up objects out of the collector's reach: no pauses to scan them
     fell_at = None
@@ -321,8 +331,7 @@ def run_diagram(
                 if progress is not None:
                     progress(t, scenario.duration, clock.timing(context), station.status(context))
                 if station.may_fall(context) and has_fallen(
-                    truth_port.Eval(run.state_logger.GetMyContextFromRoot(context)),
-                    run.description.nominal_body_height,
+                    run.state_logger.Eval(context), run.description.nominal_body_height
                 ):
                     fell_at = t
                     if stop_on_fall:
