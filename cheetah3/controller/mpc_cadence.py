@@ -59,6 +59,10 @@ from cheetah3.signals import (
 )
 from cheetah3.state_groups import DeclaresState, Held
 
+# a tick's answer when no plan is due (made once: the binding's call costs
+# as much as the check's arithmetic)
+_DID_NOTHING = EventStatus.DidNothing()
+
 # what a plan in use holds (cheetah3.state_groups): its world forces and
 # footholds, which the MPC replaces at each update, the heading the next
 # plan's reference continues from; its stamp and step are decisions
@@ -113,34 +117,34 @@ class MpcCadence(DeclaresState, LeafSystem):
         self._update_plan(context, discrete_state)
 
     def _walking(self, context) -> bool:
-        return not self._operator_mode.HasValue(context) or self._operator_mode.Eval(context) == OperatorMode.LOCOMOTION
+        mode = self._operator_mode
+        return not mode.HasValue(context) or mode.Eval(context) == OperatorMode.LOCOMOTION
 
     def _update_plan_when_due(self, context, discrete_state):
-        # runs every leg-control tick: a few binding calls and no numpy
-        # ufuncs (a 4-vector's `(a != b).any()` costs 13 us inside the
-        # loop, comparing the two as lists 4 us)
-        cadence = context.get_discrete_state(self._cadence_index).get_value()
+        # runs every leg-control tick: a few binding calls, and the rest on
+        # Python floats and lists (numpy's scalars and ufuncs cost several
+        # times more inside the loop: a 4-vector's `(a != b).any()` 13 us)
+        cadence = context.get_discrete_state(self._cadence_index).get_value().tolist()
         regular_time = cadence[self._regular_time]
         if not self._walking(context):
             # not walking (lying, standing up): no plan; the first one in
             # locomotion is due at once
             if regular_time == -np.inf:
-                return EventStatus.DidNothing()
+                return _DID_NOTHING
             discrete_state.get_mutable_value(self._cadence_index)[self._regular_time] = -np.inf
             # and the next walk's reference starts from the measured yaw
             discrete_state.get_mutable_value(self._plan_index)[self._plan_heading] = np.nan
             return None
         # a foot down early, one late, or a late one landing at last
-        surprise = self._leg_state.Eval(context)[self._surprise]
-        new_surprise = surprise.tolist() != cadence[self._cadence_surprise].tolist()
-        timing = self._gait_timing.Eval(context)
+        new_surprise = self._leg_state.Eval(context)[self._surprise].tolist() != cadence[self._cadence_surprise]
+        timing = self._gait_timing.Eval(context).tolist()
         t = context.get_time()
         # a step since the last regular plan, or a new gait begun since
         due = t >= regular_time + timing[self._mpc_step] - 1e-9 or regular_time < timing[self._cycle_start] - 1e-9
         if due or new_surprise:
             self._update_plan(context, discrete_state, regular=due)
             return None
-        return EventStatus.DidNothing()
+        return _DID_NOTHING
 
     # the leg-control tick's event (a subclass may do more at it)
     _tick = _update_plan_when_due

@@ -23,6 +23,17 @@ def _slices(layout: Layout, horizon: int) -> dict[str, slice]:
     return {name: slice(start, start + size) for name, (start, size) in layout.offsets(horizon).items()}
 
 
+@functools.cache
+def _horizon_of(layout: Layout, size: int) -> int:
+    # cached: per-step vectors (the MPC's plan) are wrapped at every update
+    fixed = layout.size(1) - sum(f.size for f in layout.fields if f.per_step)
+    per_step = layout.size(1) - fixed
+    horizon, remainder = divmod(size - fixed, per_step)
+    if remainder or horizon < 1:
+        raise ValueError(f"{layout.class_name}: {size} values is no horizon's size")
+    return horizon
+
+
 class NamedVector:
     """A vector laid out by `LAYOUT`; see the module docstring."""
 
@@ -76,12 +87,7 @@ class NamedVector:
     @classmethod
     def horizon_of(cls, size: int) -> int:
         """The horizon of a per-step layout of `size` entries."""
-        fixed = cls.LAYOUT.size(1) - sum(f.size for f in cls.LAYOUT.fields if f.per_step)
-        per_step = cls.LAYOUT.size(1) - fixed
-        horizon, remainder = divmod(size - fixed, per_step)
-        if remainder or horizon < 1:
-            raise ValueError(f"{cls.LAYOUT.class_name}: {size} values is no horizon's size")
-        return horizon
+        return _horizon_of(cls.LAYOUT, size)
 
     def value(self) -> np.ndarray:
         """The whole vector (not a copy)."""
