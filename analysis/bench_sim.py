@@ -1,13 +1,21 @@
 """Real-time factor of the closed-loop trot (plant 1 ms, leg control 1 kHz,
 MPC at the gait's step, estimator on), and where the time goes.
 
-Runs the trot scenario twice: once plain, for the real-time factor (best of
-`--repeats`), once under cProfile, whose exclusive times are summed per
-system (by the module the code lives in) to show each system's share.
-Between the two it times the plant alone, held standing by Drake's C++ PID
-controller: the floor under the real-time factor of any controller; and
-counts the Python callbacks the simulator makes per 1 ms tick (every Python
-function it enters straight from C++), in all and per function.
+Runs the trot scenario plain, for the real-time factor (best of
+`--repeats`); times the plant alone, held standing by Drake's C++ PID
+controller: the floor under the real-time factor of any controller, and the
+closed loop's ratio to it; times the closed loop's parts in place (each
+per-tick Python callback under a timer, no profiler: the MPC's plans, its
+per-tick check, the leg controller's and the estimator's ticks, MuJoCo's
+step, and the rest, Drake's simulator: its events, state updates and cache
+invalidation, the sensors' and actuators' C++ systems, on Drake the plant);
+counts the diagram's systems and the Python callbacks the simulator makes
+per 1 ms tick (every Python function it enters straight from C++), in all
+and per function; and runs it once under cProfile, whose exclusive times are
+summed per system (by the module the code lives in; a compiled function by
+the module it is bound in: Drake's simulator, Drake's bindings, MuJoCo,
+numpy; the compiled core's calls count in the Python system that makes them)
+to show each system's share.
 
 With `--physics mujoco` it runs the trot on MuJoCo too and times MuJoCo's
 plant alone the same way (MujocoPlant under the same C++ PID), and a bare
@@ -29,9 +37,12 @@ import mujoco
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.controllers import PidController
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, VectorLogSink
 
+from cheetah3.controller.leg_controller import LegController
+from cheetah3.controller.mpc_cadence import MpcCadence
+from cheetah3.controller.state_estimator import StateEstimator
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.mujoco_world import build_mujoco_world, standing_qpos
 from cheetah3.diagrams.physics_engines import RobotStart, engine_plant
@@ -52,18 +63,36 @@ OWNERS = [
     ("controller/leg_controller", "LegController"),
     ("controller/state_estimator", "StateEstimator"),
     ("controller/convex_mpc", "ConvexMpc"),
+    ("controller/mpc_cadence", "MpcCadence (the MPC's check, its requests)"),
     ("mpc/", "ConvexMpc (planner)"),
     ("pydrake/solvers", "ConvexMpc (QP solver)"),
     ("controller/footstep_planner", "FootstepPlanner"),
+    ("legs/footstep_planner", "FootstepPlanner"),
+    ("robot/leg_kinematics", "leg kinematics"),
     ("controller/gait_clock", "GaitClock"),
     ("gait/", "GaitClock (gait table)"),
     ("controller/operator_command", "OperatorCommandSource"),
     ("controller/reference", "ReferenceTrajectory"),
     ("robot/robot_state", "robot-state unpacking"),
+    ("signals/", "named vectors"),
     ("contact_logger", "logging"),
     ("diagrams/mujoco_plant", "MujocoPlant"),
     ("numpy", "numpy internals"),
 ]
+# a compiled function (cProfile's file "~") by the module it is bound in
+COMPILED_OWNERS = [
+    ("AdvanceTo", "Drake's simulator (events, C++ systems, plant)"),
+    ("pydrake", "Drake's bindings (port Eval, state access)"),
+    ("mujoco", "MuJoCo (mj_step and its calls, C)"),
+    ("numpy", "numpy internals"),
+]
+# the closed loop's parts timed in place: (class, method) -> part
+TIMED_PARTS = {
+    (MpcCadence, "_update_plan"): "the MPC's plans",
+    (MpcCadence, "_tick"): "the MPC's per-tick check",
+    (LegController, "_update"): "the leg controller's tick",
+    (StateEstimator, "_update"): "the estimator's tick",
+}
 
 
 def _scenario(seconds: float, estimator: bool, physics: str = "drake"):
@@ -165,6 +194,63 @@ def python_callbacks_per_tick(
     return sum(counts.values()) / ticks, {name: n / ticks for name, n in counts.most_common()}
 
 
+def closed_loop_parts(seconds: float, estimator: bool, physics: str = "drake") -> tuple[float, dict[str, float]]:
+    """Wall time (s) per 1 ms tick of the closed-loop trot after its start,
+    in all and per part (TIMED_PARTS, MuJoCo's step, and the rest: Drake's
+    simulator), each per-tick callback under a perf_counter timer (no
+    profiler; the timers add well under a microsecond a call)."""
+    from cheetah3.diagrams.mujoco_plant import MujocoPlant  # MuJoCo loads only for its runs
+
+    parts = dict(TIMED_PARTS)
+    if physics == "mujoco":
+        parts[(MujocoPlant, "_step")] = "MuJoCo's step (its plant's callback)"
+    spent = dict.fromkeys(parts.values(), 0.0)
+    originals = {key: getattr(*key) for key in parts}
+
+    def timed(method, part):
+        def call(self, *args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return method(self, *args, **kwargs)
+            finally:
+                spent[part] += time.perf_counter() - start
+
+        return call
+
+    for (owner, name), part in parts.items():
+        setattr(owner, name, timed(originals[(owner, name)], part))
+    try:
+        simulator = start_simulator(build_diagram(_scenario(seconds + 0.5, estimator, physics)))
+        simulator.AdvanceTo(0.5)  # past the start-up
+        for part in spent:
+            spent[part] = 0.0
+        start = time.perf_counter()
+        simulator.AdvanceTo(0.5 + seconds)
+        total = time.perf_counter() - start
+    finally:
+        for (owner, name), method in originals.items():
+            setattr(owner, name, method)
+    ticks = seconds / _scenario(seconds, estimator, physics).plant_time_step
+    spent["the MPC's per-tick check"] -= spent["the MPC's plans"]  # the check makes the plans
+    spent["the rest: Drake's simulator"] = total - sum(spent.values())
+    return total / ticks, {part: t / ticks for part, t in spent.items()}
+
+
+def diagram_census(diagram) -> dict[str, int]:
+    """The diagram's leaf systems, those written in Python, and its loggers."""
+    leaves = []
+    pending = [diagram]
+    while pending:
+        system = pending.pop()
+        if isinstance(system, Diagram):
+            pending.extend(system.GetSystems())
+        else:
+            leaves.append(system)
+    python = [s for s in leaves if isinstance(s, LeafSystem) and not type(s).__module__.startswith("pydrake")]
+    loggers = [s for s in leaves if isinstance(s, VectorLogSink)]
+    return {"leaf systems": len(leaves), "in Python": len(python), "loggers": len(loggers)}
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=4.0)
@@ -214,6 +300,21 @@ def main(argv: list[str] | None = None) -> None:
         print("|---|---|---|---|")
         for name, step in (("drake", plant_step), ("mujoco", wrapped)):
             print(f"| {name} | {step * 1e6:.0f} | {1e-3 / step:.1f} | {best[name]:.2f} |")
+    alone = {"drake": plant_step} if args.physics == "drake" else {"drake": plant_step, "mujoco": wrapped}
+    limits = {"drake": 2.0, "mujoco": 2.5}  # issue 37's
+    print("\nthe closed loop against its plant alone, and its parts per 1 ms tick (timed in place):")
+    for name in engines:
+        closed = 1e-3 / best[name]
+        print(
+            f"  {name}: closed loop {closed * 1e6:.0f} us, plant alone {alone[name] * 1e6:.0f} us: "
+            f"{closed / alone[name]:.2f} times (at most {limits[name]:g} asked)"
+        )
+        census = diagram_census(build_diagram(_scenario(args.seconds, estimator, name)).diagram)
+        print("    the diagram: " + ", ".join(f"{count} {what}" for what, count in census.items()))
+        in_place, parts = closed_loop_parts(min(args.seconds, 2.0), estimator, name)
+        print(f"    timed in place, {in_place * 1e6:.0f} us a tick:")
+        for part, seconds in parts.items():
+            print(f"      {part:42s} {seconds * 1e6:6.1f} us")
     per_tick, per_function = python_callbacks_per_tick(min(args.seconds, 2.0), estimator, args.physics)
     every_tick = sum(rate for rate in per_function.values() if rate > 0.99)
     print(
@@ -231,16 +332,17 @@ def main(argv: list[str] | None = None) -> None:
     shares = collections.defaultdict(float)
     total = 0.0
     for (filename, _, function), (_, _, exclusive, _, _) in stats.items():
+        if function == "<built-in method gc.collect>":
+            continue  # run_diagram's collection before its loop: set-up
         total += exclusive
-        owner = next((name for fragment, name in OWNERS if fragment in filename), None)
-        if owner is None and "mujoco" in function:
-            owner = "MuJoCo (mj_step and its calls, C)"
-        if owner is None:
-            owner = "Drake (plant, framework, C++)" if "AdvanceTo" in function or filename == "~" else "other Python"
+        if filename == "~":
+            owner = next((name for fragment, name in COMPILED_OWNERS if fragment in function), "other Python")
+        else:
+            owner = next((name for fragment, name in OWNERS if fragment in filename), "other Python")
         shares[owner] += exclusive
     print(f"\nwhere the time goes (profiled, {total:.2f} s in all; profiling slows Python down):")
     for owner, seconds in sorted(shares.items(), key=lambda item: -item[1]):
-        print(f"  {owner:38s} {seconds:7.3f} s  {100 * seconds / total:5.1f} %")
+        print(f"  {owner:48s} {seconds:7.3f} s  {100 * seconds / total:5.1f} %")
 
 
 if __name__ == "__main__":
