@@ -37,7 +37,7 @@ from types import MappingProxyType
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, Diagram
+from pydrake.systems.framework import AbstractStateIndex, BasicVector, Diagram, DiscreteStateIndex
 
 from cheetah3.signals.named_vector import NamedVector
 
@@ -137,9 +137,44 @@ def _layout_fields(
     return fields
 
 
+class DiscreteGroup(int):
+    """The index of a declared discrete state group: an int to the state's
+    accessors (`get_mutable_value(index)`: the binding takes an int at once,
+    and Drake's DiscreteStateIndex through a call of its __index__, a fifth
+    of a microsecond inside the loop, where a tick makes a dozen), Drake's
+    DiscreteStateIndex to DeclareStateOutputPort (DeclaresState's)."""
+
+
+class AbstractGroup(int):
+    """The index of a declared abstract state group (as DiscreteGroup)."""
+
+
+def _drake_index(index):
+    """Drake's typed index of a declared group (other indices as given)."""
+    if isinstance(index, DiscreteGroup):
+        return DiscreteStateIndex(int(index))
+    if isinstance(index, AbstractGroup):
+        return AbstractStateIndex(int(index))
+    return index
+
+
 class DeclaresState:
     """Mixin of a LeafSystem that declares its state by name (see the
-    module docstring): list it before LeafSystem among the bases."""
+    module docstring): list it before LeafSystem among the bases. The
+    declarations return the groups' indices as DiscreteGroup and
+    AbstractGroup, which DeclareStateOutputPort takes."""
+
+    def DeclareStateOutputPort(self, name, state_index):
+        """LeafSystem's, taking a DiscreteGroup or AbstractGroup too."""
+        return super().DeclareStateOutputPort(name, _drake_index(state_index))
+
+    def discrete_state_ticket(self, index):
+        """LeafSystem's, taking a DiscreteGroup too."""
+        return super().discrete_state_ticket(_drake_index(index))
+
+    def abstract_state_ticket(self, index):
+        """LeafSystem's, taking an AbstractGroup too."""
+        return super().abstract_state_ticket(_drake_index(index))
 
     def _declared(self) -> dict[str, StateGroup]:
         if "_state_group_declarations" not in self.__dict__:
@@ -160,7 +195,7 @@ class DeclaresState:
         fields: Mapping[str, FieldSpec] | None = None,
     ):
         """Declares the discrete state group `name` (DeclareDiscreteState)
-        and returns its index. `initial`: a named vector (its layout and
+        and returns its index (a DiscreteGroup). `initial`: a named vector (its layout and
         value), an array (its value) or a size (zeros). `meaning`: how its
         entries are held (a layout's fields not in `fields`, the whole group
         without a layout); `fields`: per layout field, its meaning, a Held
@@ -175,14 +210,14 @@ class DeclaresState:
         else:
             value = np.zeros(initial) if isinstance(initial, int) else np.asarray(initial, dtype=float)
             described = [StateField(name, slice(0, len(value)), _held(meaning))]
-        index = self.DeclareDiscreteState(BasicVector(np.array(value, dtype=float)))
+        index = DiscreteGroup(int(self.DeclareDiscreteState(BasicVector(np.array(value, dtype=float)))))
         self._record(StateGroup(name, "discrete", index, layout, len(value), tuple(described)))
         return index
 
     def declare_abstract_state(self, name: str, value: AbstractValue, meaning: str | Held = "decision"):
         """Declares the abstract state group `name` (DeclareAbstractState)
-        holding `value`, and returns its index."""
-        index = self.DeclareAbstractState(value)
+        holding `value`, and returns its index (an AbstractGroup)."""
+        index = AbstractGroup(int(self.DeclareAbstractState(value)))
         self._record(StateGroup(name, "abstract", index, None, None, (StateField(name, slice(0, 0), _held(meaning)),)))
         return index
 
