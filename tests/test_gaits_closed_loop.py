@@ -196,7 +196,13 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     1, 3, 4 and 20.8 on seed 2; pitch 16-19 deg, 24.7 on seed 1. The target
     (issue 35: every second from 9 s within 3 %, heading within 5 deg,
     roll and pitch as on 9335f2c, at most 13.7 and 20.4 deg) is not yet met
-    by seeds 1 and 2; these bounds hold what the controller does now."""
+    by seeds 1 and 2; these bounds hold what the controller does now.
+    The cause (a statistical bisect over seeds 1-24, collapse = a fall, a
+    second below 5.6 m/s or roll over 25 deg): the held heading (d6d75d0,
+    max_heading_error 0.2 rad), 0/24 collapses on 9335f2c against 10/24 (5
+    falls) on main; max_heading_error = 0 gives 1/24 and no fall, but the
+    heading within 5 deg on 4 of 24 seeds (9335f2c: 10 of 24), so neither
+    law meets both halves of the target."""
     metrics, run = gallop_at_6_m_per_s
     assert not metrics["fell"]
     np.testing.assert_allclose(_each_second(run, "vx", 9.0), 6.0, rtol=0.1)
