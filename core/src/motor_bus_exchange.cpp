@@ -10,6 +10,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "cheetah3/unix_datagram_address.hpp"
+
 namespace cheetah3 {
 namespace {
 
@@ -22,16 +24,6 @@ constexpr std::uint32_t kExtendedMask = 0x1FFFFFFFU;
 constexpr std::size_t kClassicFrameSize = 16;
 constexpr std::size_t kFdFrameSize = 72;
 constexpr int kMaxCanId = 2048;
-
-sockaddr_un Address(const std::string& path) {
-  sockaddr_un address{};
-  address.sun_family = AF_UNIX;
-  if (path.size() >= sizeof(address.sun_path)) {
-    throw std::invalid_argument("MotorBusExchange: a socket path is too long: " + path);
-  }
-  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
-  return address;
-}
 
 double MonotonicNow() {
   timespec now{};
@@ -99,7 +91,7 @@ void MotorBusExchange::SetChannel(int channel, int fd, const std::vector<std::st
   bus.peers = peers;
   bus.addresses.clear();
   for (const std::string& peer : peers) {
-    bus.addresses.push_back(Address(peer));
+    bus.addresses.push_back(UnixDatagramAddress(peer));
   }
 }
 

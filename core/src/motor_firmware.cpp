@@ -7,6 +7,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "cheetah3/unix_datagram_address.hpp"
+
 namespace cheetah3 {
 namespace {
 
@@ -81,13 +83,7 @@ BoardServiceReport MotorBoardService::Service(int fd, const std::vector<std::str
   BoardServiceReport report;
   std::vector<sockaddr_un> addresses;
   for (const std::string& peer : peers) {
-    sockaddr_un address{};
-    address.sun_family = AF_UNIX;
-    if (peer.size() >= sizeof(address.sun_path)) {
-      throw std::invalid_argument("MotorBoardService: a socket path is too long: " + peer);
-    }
-    std::memcpy(address.sun_path, peer.c_str(), peer.size() + 1);
-    addresses.push_back(address);
+    addresses.push_back(UnixDatagramAddress(peer));
   }
   std::vector<bool> is_gone(peers.size(), false);
   std::uint8_t frame[kFdFrameSize];
