@@ -313,12 +313,14 @@ def run_diagram(
     clock = make_clock(station, scenario, run.real_time)
     simulator = Simulator(run.diagram, new_context(run) if context is None else context)
     simulator.Initialize()
-    # after the initialisation, which may wait (a planner process's first
-    # plan): a hardware loop's first deadlines then lie ahead, not behind it
-    clock.prepare(simulator)
     context = simulator.get_mutable_context()
     gc.collect()
     gc.freeze()  # set-up objects out of the collector's reach: no pauses to scan them
+    # after the initialisation, which may wait (a planner process's first
+    # plan), and after the collection, which may take a tenth of a second on
+    # a loaded machine: a hardware loop's first deadlines then lie ahead, not
+    # behind it (it would otherwise run the ticks it owes back to back)
+    clock.prepare(simulator)
     fell_at = None
     interrupted = False
     start = time.perf_counter()
