@@ -189,12 +189,13 @@ class MpcCadence(DeclaresState, LeafSystem):
         schedule[:] = self._contact_schedule.Eval(context)
         schedule[:NUM_FEET][surprise > 0.5] = 1.0
         schedule[:NUM_FEET][surprise < -0.5] = 0.0
-        in_use = MpcPlanVector(context.get_discrete_state(self._plan_index).get_value())
-        sample.set_previous_forces(in_use.forces())
-        sample.set_previous_time(in_use.time())
-        sample.set_previous_step(in_use.step())
+        in_use = context.get_discrete_state(self._plan_index).get_value()
+        plan = MpcPlanVector.slices(self._config.horizon)
+        sample.set_previous_forces(in_use[plan["forces"]])
+        sample.set_previous_time(in_use[plan["time"].start])
+        sample.set_previous_step(in_use[plan["step"].start])
         if isinstance(sample, MpcSnapshotVector):  # a planner beside the loop continues its heading
-            sample.set_previous_heading(in_use.heading())
+            sample.set_previous_heading(in_use[plan["heading"].start])
         return surprise
 
     def _publish(
@@ -210,7 +211,7 @@ class MpcCadence(DeclaresState, LeafSystem):
         discrete_state.get_mutable_value(self._plan_index)[:] = plan
         record = MpcSolveRecordVector(discrete_state.get_mutable_value(self._record_index))
         record.set_updates(record.updates() + 1)
-        record.set_time(MpcPlanVector(plan).time())
+        record.set_time(plan[MpcPlanVector.slices(self._config.horizon)["time"].start])
         record.set_solve_time(solve_time)
         record.set_status(status)
         if status == SolveStatus.FAILED:

@@ -3,7 +3,8 @@
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from cheetah3.estimation.contact_detection import plane_height
 from cheetah3.mpc.lumped_body import LumpedBody
@@ -32,7 +33,10 @@ class ReferenceTrajectory(LeafSystem):
         max_heading_error of the measured yaw), which the MPC keeps in its
         next plan.
       reference (13 k): the reference 13-states of MPC steps 1..k, step-major.
-    Stateless: the heading it continues lives in the MPC's plan.
+    Stateless: the heading it continues lives in the MPC's plan. Both
+    outputs come from one computation of the instant (a cache entry: the
+    reference's steps, then its heading), which the MPC evaluates at each
+    plan.
     """
 
     def __init__(self, body: LumpedBody, horizon: int, max_heading_error: float = 0.0):
@@ -48,18 +52,17 @@ class ReferenceTrajectory(LeafSystem):
         self._plan = self.DeclareVectorInputPort("plan", MpcPlanVector.size(horizon))
         self._plan_time = MpcPlanVector.slice("time", horizon).start
         self._plan_heading = MpcPlanVector.slice("heading", horizon).start
-        heading_inputs = {
-            self.time_ticket(),
-            *(port.ticket() for port in (self._robot_state, self._command, self._plan)),
-        }
-        self.DeclareVectorOutputPort("heading", 1, self._calc_heading, prerequisites_of_calc=heading_inputs)
         inputs = (self._robot_state, self._command, self._gait_timing, self._leg_state, self._plan)
-        self.DeclareVectorOutputPort(
-            "reference",
-            STATE_SIZE * horizon,
-            self._calc_reference,
+        size = STATE_SIZE * horizon
+        self._trajectory = self.DeclareCacheEntry(
+            "reference and heading",
+            ValueProducer(allocate=AbstractValue.Make(BasicVector(size + 1)).Clone, calc=self._calc_trajectory),
             prerequisites_of_calc={self.time_ticket(), *(port.ticket() for port in inputs)},
         )
+        self._reference_size = size
+        trajectory = {self._trajectory.ticket()}
+        self.DeclareVectorOutputPort("heading", 1, self._calc_heading, prerequisites_of_calc=trajectory)
+        self.DeclareVectorOutputPort("reference", size, self._calc_reference, prerequisites_of_calc=trajectory)
 
     def _heading(self, context, robot: RobotState, command: OperatorCommandVector) -> float:
         if not self._plan.HasValue(context):  # no MPC to keep a heading: the measured yaw
@@ -75,14 +78,17 @@ class ReferenceTrajectory(LeafSystem):
         )
 
     def _calc_heading(self, context, output):
-        robot = RobotState.from_vector(self._robot_state.Eval(context))
-        command = OperatorCommandVector(self._command.Eval(context))
-        output.SetAtIndex(0, self._heading(context, robot, command))
+        output.SetAtIndex(0, self._trajectory.Eval(context).get_value()[self._reference_size])
 
     def _calc_reference(self, context, output):
+        output.SetFromVector(self._trajectory.Eval(context).get_value()[: self._reference_size])
+
+    def _calc_trajectory(self, context, value):
+        """The reference's steps (13 k), then the heading it starts from."""
         robot = RobotState.from_vector(self._robot_state.Eval(context))
         command = OperatorCommandVector(self._command.Eval(context))
         plane = LegStateVector(self._leg_state.Eval(context)).ground_plane()
+        heading = self._heading(context, robot, command)
         reference = reference_trajectory(
             self._body.state(robot),
             command,
@@ -91,6 +97,8 @@ class ReferenceTrajectory(LeafSystem):
             ground_height=float(plane_height(plane, *robot.position[:2])),
             com_height_offset=float((robot.rotation @ self._body.center_of_mass)[2]),
             ground_slope=(float(plane[1]), float(plane[2])),
-            heading=self._heading(context, robot, command),
+            heading=heading,
         )
-        output.SetFromVector(reference.ravel())
+        trajectory = value.get_mutable_value().get_mutable_value()
+        trajectory[: self._reference_size] = reference.ravel()
+        trajectory[self._reference_size] = heading

@@ -50,7 +50,8 @@ class CondensedHorizon:
             np.zeros(STATE_SIZE) if x0 is None else np.ascontiguousarray(x0, dtype=float),
             np.zeros((len(yaws), STATE_SIZE)) if reference is None else np.ascontiguousarray(reference, dtype=float),
             yaws,
-            float(yaws.mean() if self.state_yaw is None else self.state_yaw),
+            # the mean's sum and division (ndarray.mean's, without its Python wrapper)
+            float(np.add.reduce(yaws) / len(yaws) if self.state_yaw is None else self.state_yaw),
             np.ascontiguousarray(self.foot_positions_relative, dtype=float),
             np.ascontiguousarray(self.columns, dtype=np.int64),
             float(self.mass),

@@ -254,7 +254,8 @@ class CondensedForcePlanner:
         forces = np.zeros(k * NUM_FEET * 3)
         if len(columns) == 0:
             return ForcePlan(forces.reshape(k, NUM_FEET, 3), SolveStatus.NO_CONTACT, time.perf_counter() - start, 0)
-        if not np.isfinite(np.sum(x0) + np.sum(reference) + np.sum(foot_positions_relative)):
+        total = np.add.reduce  # np.sum's reduction, without its Python wrapper
+        if not np.isfinite(total(x0, None) + total(reference, None) + total(foot_positions_relative, None)):
             # nothing to plan on: the last good plan, shifted to now
             plan = self._warm_start(previous_forces, contact_schedule, steps_since_last_solve).reshape(k, NUM_FEET, 3)
             return ForcePlan(plan, SolveStatus.NON_FINITE, time.perf_counter() - start, len(columns))

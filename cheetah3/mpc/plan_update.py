@@ -42,7 +42,7 @@ def horizon_foot_positions(
       foot_positions_world: (4, 3) feet now. footholds: (4, 3) next touchdowns.
       contact_schedule: (k, 4). com_positions: (k, 3) CoM at the start of each step.
     """
-    in_stance_since_now = np.cumprod(contact_schedule > 0.5, axis=0).astype(bool)
+    in_stance_since_now = np.logical_and.accumulate(contact_schedule > 0.5, axis=0)
     feet = np.where(in_stance_since_now[:, :, None], foot_positions_world[None], footholds[None])
     return feet - com_positions[:, None, :]
 
@@ -104,7 +104,9 @@ class ForcePlanUpdate:
         else:
             feet_body = self._kinematics.foot_positions(robot.joint_positions)
         feet_now = robot.position + feet_body @ robot.rotation.T
-        com_positions = np.vstack([x0[COM_POSITION], reference[:-1, COM_POSITION]])
+        com_positions = np.empty((h, 3))
+        com_positions[0] = x0[COM_POSITION]
+        com_positions[1:] = reference[:-1, COM_POSITION]
         relative = horizon_foot_positions(feet_now, request.footholds().reshape(NUM_FEET, 3), schedule, com_positions)
         return _Problem(robot, legs, x0, reference, schedule, relative, float(request.step()))
 
@@ -146,12 +148,15 @@ class ForcePlanUpdate:
             steps_since_last_solve=shift,
             torque_bounds=None if legs is None else self._torque_bounds(robot, legs, schedule),
         )
-        forces = np.zeros((k, NUM_FEET, 3))
-        forces[:h] = solution.forces
-        plan = MpcPlanVector.of(
-            horizon=k, forces=forces.ravel(), footholds=footholds, time=t, step=dt, heading=request.heading()
-        )
-        return plan.value(), solution
+        # the plan's values (MpcPlanVector), its steps past h without forces
+        plan = np.zeros(MpcPlanVector.size(k))
+        fields = MpcPlanVector.slices(k)
+        plan[fields["forces"].start : fields["forces"].start + 3 * NUM_FEET * h] = solution.forces.ravel()
+        plan[fields["footholds"]] = footholds
+        plan[fields["time"].start] = t
+        plan[fields["step"].start] = dt
+        plan[fields["heading"].start] = request.heading()
+        return plan, solution
 
     def _torque_bounds(self, robot: RobotState, legs: LegState, schedule: np.ndarray) -> TorqueBounds:
         """Eq. 4, tau_i = C_i qdot_i + G_i - J_i^T R^T f_i, kept within what
@@ -162,7 +167,7 @@ class ForcePlanUpdate:
         lower, upper = margin * lower.reshape(NUM_FEET, 3), margin * upper.reshape(NUM_FEET, 3)
         maps = np.transpose(legs.jacobians, (0, 2, 1)) @ robot.rotation.T  # J_i^T R^T (four 3 x 3 J_i)
         bias = legs.coriolis_gravity
-        applies = np.cumprod(schedule > 0.5, axis=0).astype(bool)
+        applies = np.logical_and.accumulate(schedule > 0.5, axis=0)
         return TorqueBounds(maps, bias - upper, bias - lower, applies)
 
 
