@@ -108,14 +108,11 @@ def reference_trajectory(
     # turning at the commanded rate), not along the held heading; the
     # positions integrate that velocity over each step exactly.
     facing = x0[2] + turned
-    local_velocity = np.array([command.vx(), command.vy()])
-    world_velocity = np.stack(
-        [
-            np.cos(facing) * local_velocity[0] - np.sin(facing) * local_velocity[1],
-            np.sin(facing) * local_velocity[0] + np.cos(facing) * local_velocity[1],
-        ],
-        axis=1,
-    )
+    vx, vy = command.vx(), command.vy()
+    cos_facing, sin_facing = np.cos(facing), np.sin(facing)
+    world_velocity = np.empty((horizon, 2))
+    world_velocity[:, 0] = cos_facing * vx - sin_facing * vy
+    world_velocity[:, 1] = sin_facing * vx + cos_facing * vy
     reference = np.zeros((horizon, srb.STATE_SIZE))
     reference[:, 2] = yaws
     # nose up (negative pitch) where the ground rises ahead
