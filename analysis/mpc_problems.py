@@ -131,12 +131,14 @@ def record_problems(
         update_time[0] = context.get_time()
         return update_plan(context, discrete_state, regular)
 
-    signature = inspect.signature(reference_trajectory)
+    # its arguments by name, bound by hand: Signature.bind costs tens of us
+    # inside the update whose time the run records (the benchmark's closed loop)
+    parameters = inspect.signature(reference_trajectory).parameters
+    names = tuple(parameters)
+    defaults = {name: p.default for name, p in parameters.items() if p.default is not inspect.Parameter.empty}
 
     def recording_reference(*args, **kwargs):
-        given = signature.bind(*args, **kwargs)
-        given.apply_defaults()
-        inputs = given.arguments
+        inputs = {**defaults, **dict(zip(names, args)), **kwargs}
         heading = math.nan if inputs["heading"] is None else inputs["heading"]
         ground = [inputs["ground_height"], inputs["com_height_offset"], *inputs["ground_slope"], heading]
         last_reference_inputs[:] = [inputs["command"].value().copy(), ground]

@@ -113,10 +113,11 @@ class ConvexMpc(MpcCadence):
         """The request of this instant, and the contact surprises it holds."""
         request = MpcRequestVector(horizon=self._config.horizon)
         surprise = self._sample_instant(context, request)
-        request.set_steps(self._gait_timing.Eval(context)[self._mpc_steps])
-        request.set_reference(self._reference.Eval(context))
-        request.set_heading(self._heading.Eval(context)[0] if self._heading.HasValue(context) else np.nan)
-        request.set_footholds(self._footholds.Eval(context))
+        values, fields = request.value(), MpcRequestVector.slices(self._config.horizon)
+        values[fields["steps"].start] = self._gait_timing.Eval(context)[self._mpc_steps]
+        values[fields["reference"]] = self._reference.Eval(context)
+        values[fields["heading"].start] = self._heading.Eval(context)[0] if self._heading.HasValue(context) else np.nan
+        values[fields["footholds"]] = self._footholds.Eval(context)
         return request, surprise
 
     def _make_plan(self, context, discrete_state, request: MpcRequestVector, started: float) -> None:

@@ -179,23 +179,27 @@ class MpcCadence(DeclaresState, LeafSystem):
         """Sets what every sample of an instant holds (an MpcRequestVector or
         an MpcSnapshotVector: its time, step, robot state, contact schedule
         and the plan in use); returns the contact surprises."""
-        sample.set_time(context.get_time())
-        sample.set_step(self._gait_timing.Eval(context)[self._mpc_step])
-        sample.set_robot_state(self._robot_state.Eval(context))
+        # written through the layouts' slices (a plan's few fields: each
+        # named accessor is a Python call)
+        horizon = self._config.horizon
+        values, fields = sample.value(), type(sample).slices(horizon)
+        values[fields["time"].start] = context.get_time()
+        values[fields["step"].start] = self._gait_timing.Eval(context)[self._mpc_step]
+        values[fields["robot_state"]] = self._robot_state.Eval(context)
         # the feet down early or late change the first step; the clock
         # samples its steps at their middles, which the others keep
         surprise = self._leg_state.Eval(context)[self._surprise]
-        schedule = sample.contact_schedule()
+        schedule = values[fields["contact_schedule"]]
         schedule[:] = self._contact_schedule.Eval(context)
         schedule[:NUM_FEET][surprise > 0.5] = 1.0
         schedule[:NUM_FEET][surprise < -0.5] = 0.0
         in_use = context.get_discrete_state(self._plan_index).get_value()
-        plan = MpcPlanVector.slices(self._config.horizon)
-        sample.set_previous_forces(in_use[plan["forces"]])
-        sample.set_previous_time(in_use[plan["time"].start])
-        sample.set_previous_step(in_use[plan["step"].start])
-        if isinstance(sample, MpcSnapshotVector):  # a planner beside the loop continues its heading
-            sample.set_previous_heading(in_use[plan["heading"].start])
+        plan = MpcPlanVector.slices(horizon)
+        values[fields["previous_forces"]] = in_use[plan["forces"]]
+        values[fields["previous_time"].start] = in_use[plan["time"].start]
+        values[fields["previous_step"].start] = in_use[plan["step"].start]
+        if "previous_heading" in fields:  # a planner beside the loop continues its heading (MpcSnapshotVector)
+            values[fields["previous_heading"].start] = in_use[plan["heading"].start]
         return surprise
 
     def _publish(
