@@ -45,9 +45,13 @@ class MpcConfig:
     mass (kg), inertia (Ixx, Iyy, Izz, kg m^2): the lumped body; None takes
       them from the model at the standing pose, the inertia as
       lumped_inertia says: "composite" (the legs as if welded to the body)
-      or "planted" (the inertia a moment on the body meets with the four
-      feet at rest on the ground; cheetah3.robot.robot_description.
-      planted_rigid_body).
+      or "planted" (the inertia a moment on the body meets with the feet in
+      stance at rest on the ground and the swinging legs turning with the
+      body, cheetah3.robot.robot_description.planted_rigid_body: each MPC
+      step's B_c on the inertia of that step's stance, LumpedBody.
+      stance_inertias; the ANYmal C's forward trot rolled 4.6 deg on one
+      inertia for all four feet planted, 2.7 on the stance's, 2.1 on the
+      composite body, which stands less well).
     torque_limits: also bound each stance foot's force so that eq. 4 stays
       within what its actuators deliver at their present speed (a fraction
       torque_margin of the limit, with the present Jacobians). Off by default.

@@ -10,7 +10,9 @@ from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc import single_rigid_body as srb
 from cheetah3.mpc.force_planner import CondensedForcePlanner, SolveStatus, TorqueBounds
 from cheetah3.mpc.friction_pyramid import friction_pyramid, satisfies_friction_pyramid
+from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.reference_trajectory import reference_trajectory
+from cheetah3.robot.robot_description import RobotDescription, composite_rigid_body
 from cheetah3.signals import OperatorCommandVector
 
 MASS, GRAVITY = 43.0, 9.81
@@ -183,3 +185,43 @@ def test_a_solver_that_gives_up_leaves_the_warm_start_as_a_failed_plan():
     assert failed.status == SolveStatus.FAILED
     np.testing.assert_allclose(failed.forces[:-1], solved.forces[1:])  # the last plan, shifted a step
     np.testing.assert_allclose(failed.forces[0, :, 2].sum(), MASS * GRAVITY, rtol=0.02)
+
+
+def test_each_step_plans_on_the_inertia_of_its_stance():
+    """With stance inertias (a body on `lumped_inertia: planted`), B_c of each
+    step is that of the body whose feet in stance at that step are planted
+    and whose other legs turn with it: the Go1's roll inertia is the planted
+    body's with all four feet down, the composite body's with none, and in
+    between for a trot's diagonal pair; the planner's prediction over a
+    mixed schedule is, step by step, that of a planner on that step's
+    inertia."""
+    description = RobotDescription.from_robot("go1")
+    standing = description.standing_joint_positions(description.nominal_body_height)
+    body = LumpedBody.from_model(description, MpcConfig(lumped_inertia="planted"))
+    composite = composite_rigid_body(description, standing).inertia
+    np.testing.assert_allclose(body.stance_inertias[0b0000], composite, atol=1e-9)
+    np.testing.assert_allclose(body.stance_inertias[0b1111], body.inertia, atol=1e-12)
+    diagonal = body.stance_inertias[0b1001][0, 0]  # front left and hind right
+    assert body.inertia[0, 0] * 1.5 < diagonal < composite[0, 0] * 0.8
+    assert LumpedBody.from_model(description, MpcConfig()).stance_inertias is None  # composite: one inertia
+
+    config = dataclasses.replace(MpcConfig(), horizon=4)
+    trot = np.array([[1, 0, 0, 1], [1, 0, 0, 1], [0, 1, 1, 0], [1, 1, 1, 1]], dtype=float)
+    x0, reference, feet = _problem(config)
+    per_step = CondensedForcePlanner(
+        config, body.mass, body.inertia, prebuild=False, stance_inertias=body.stance_inertias
+    )
+    _, B = per_step.prediction_matrices(reference, feet, DT, contact_schedule=trot)
+    np.testing.assert_allclose(body.inertias(trot), body.stance_inertias[[0b1001, 0b1001, 0b0110, 0b1111]])
+    for step, inertia in enumerate(body.inertias(trot)):
+        _, B_step = CondensedForcePlanner(config, body.mass, inertia, prebuild=False).prediction_matrices(
+            reference, feet, DT
+        )
+        forces = slice(12 * step, 12 * step + 12)
+        np.testing.assert_allclose(B[:, forces], B_step[:, forces], rtol=1e-12, atol=1e-15)
+    # a roll moment at a diagonal step turns the body less than on the planted body's inertia
+    _, B_planted = CondensedForcePlanner(config, body.mass, body.inertia, prebuild=False).prediction_matrices(
+        reference, feet, DT
+    )
+    roll_rate = srb.ANGULAR_VELOCITY.start
+    assert abs(B[srb.STATE_SIZE + roll_rate, 1]) < 0.8 * abs(B_planted[srb.STATE_SIZE + roll_rate, 1])

@@ -50,6 +50,7 @@ from cheetah3.mpc.condensed_qp import (
     stance_columns,
 )
 from cheetah3.mpc.friction_pyramid import friction_pyramid
+from cheetah3.mpc.lumped_body import stance_sets
 
 YAW = srb.ORIENTATION.start + 2  # the yaw in the single-rigid-body state
 FORCE_SCALE = 100.0  # N per unit of the decision variables
@@ -120,17 +121,21 @@ class CondensedForcePlanner:
         gravity: float = 9.81,
         prebuild: bool = True,
         interior_first: bool = True,
+        stance_inertias: np.ndarray | None = None,
     ):
         """prebuild: build the programs of every size now (else each when
         first needed). interior_first: try the unconstrained minimiser
         before the program (the module docstring); False: every plan from
         the solver (the planner before the interior solve, for the
-        benchmark)."""
+        benchmark). stance_inertias: (16, 3, 3) the body's inertia for each
+        set of feet in stance (LumpedBody.stance_inertias), each step's B_c
+        then that of its stance; None: inertia_body at every step."""
         validate(config, "mpc")
         self.config = config
         self.mass = float(mass)
         self.inertia_body = np.asarray(inertia_body, dtype=float)
         self._inertia_body_inverse = np.linalg.inv(self.inertia_body)
+        self._stance_inverses = None if stance_inertias is None else np.linalg.inv(stance_inertias)
         self.gravity = gravity
         self.interior_first = bool(interior_first)
         self._step_weights = np.append(np.asarray(config.state_weights, dtype=float), 0.0)
@@ -186,19 +191,34 @@ class CondensedForcePlanner:
         foot_positions_relative: np.ndarray,
         dt: float,
         columns: np.ndarray | None = None,
+        contact_schedule: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """A_qp, B_qp (eq. 27) for the reference (k, 13) and feet r (k, 4, 3);
         only the given columns of B_qp if `columns` is set.
 
         A_c uses the average yaw of the reference; B_c of step j the yaw and
-        foot positions of step j (Sec. IV-C)."""
+        foot positions of step j (Sec. IV-C), and the inertia of its stance
+        in `contact_schedule` (k, 4) where the planner has stance inertias
+        (None: all four feet's)."""
         k = len(reference)
         columns = np.arange(3 * NUM_FEET * k) if columns is None else columns
-        return condensed_prediction(self._horizon(reference, foot_positions_relative, columns, dt))
+        return condensed_prediction(self._horizon(reference, foot_positions_relative, columns, dt, contact_schedule))
 
-    def _horizon(self, reference: np.ndarray, feet: np.ndarray, columns: np.ndarray, dt: float) -> CondensedHorizon:
-        """The condensed QP's model of this body over the reference's steps."""
-        return CondensedHorizon(reference[:, YAW], feet, columns, self.mass, self._inertia_body_inverse, dt)
+    def _horizon(
+        self,
+        reference: np.ndarray,
+        feet: np.ndarray,
+        columns: np.ndarray,
+        dt: float,
+        contact_schedule: np.ndarray | None = None,
+    ) -> CondensedHorizon:
+        """The condensed QP's model of this body over the reference's steps:
+        each step's inertia that of its stance where the planner has stance
+        inertias and a schedule is given, else the body's."""
+        inverse = self._inertia_body_inverse
+        if self._stance_inverses is not None and contact_schedule is not None:
+            inverse = self._stance_inverses[stance_sets(contact_schedule)]
+        return CondensedHorizon(reference[:, YAW], feet, columns, self.mass, inverse, dt)
 
     def objective(
         self,
@@ -212,7 +232,7 @@ class CondensedForcePlanner:
         """The cost of eq. 28 of a force plan (k, 4, 3) for the problem that
         `solve` takes (swing-foot forces are ignored, as in the QP)."""
         columns = stance_columns(np.asarray(contact_schedule, dtype=float))
-        A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative, dt, columns)
+        A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative, dt, columns, contact_schedule)
         u = np.asarray(forces, dtype=float).ravel()[columns]
         error = A_qp @ x0 + B_qp @ u - reference.ravel()
         # weighed in the heading frame of A_c's yaw, as the core's cost is
@@ -261,7 +281,7 @@ class CondensedForcePlanner:
         # eq. 27-32 from the model's structure, in the compiled core; in the
         # scaled variables u = f / FORCE_SCALE: B_qp u FORCE_SCALE, K FORCE_SCALE^2
         H, g = condensed_cost(
-            self._horizon(reference, foot_positions_relative, columns, dt),
+            self._horizon(reference, foot_positions_relative, columns, dt, contact_schedule),
             x0,
             reference,
             self._step_weights,

@@ -83,7 +83,9 @@ class ForcePlanUpdate:
         self._effort_limits = description.effort_limits
         self._actuators = ActuatorConfig() if actuators is None else actuators
         self._kinematics = LegKinematics(description) if kinematics is None else kinematics
-        self.planner = CondensedForcePlanner(config, body.mass, body.inertia, body.gravity)
+        self.planner = CondensedForcePlanner(
+            config, body.mass, body.inertia, body.gravity, stance_inertias=body.stance_inertias
+        )
 
     @property
     def horizon(self) -> int:
@@ -116,7 +118,9 @@ class ForcePlanUpdate:
         request = request if isinstance(request, MpcRequestVector) else MpcRequestVector(request, horizon=k)
         problem = self._problem(request)
         h = len(problem.reference)
-        A_qp, B_qp = self.planner.prediction_matrices(problem.reference, problem.relative, problem.dt)
+        A_qp, B_qp = self.planner.prediction_matrices(
+            problem.reference, problem.relative, problem.dt, contact_schedule=problem.schedule
+        )
         forces = MpcPlanVector(plan, horizon=k).forces().reshape(k, NUM_FEET * 3)[:h].ravel()
         return (A_qp @ problem.x0 + B_qp @ forces).reshape(h, STATE_SIZE)
 

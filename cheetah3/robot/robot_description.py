@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import xml.etree.ElementTree as ElementTree
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -408,14 +409,19 @@ def composite_rigid_body(description: RobotDescription, joint_positions: np.ndar
     return CompositeRigidBody(mass=float(data.Ig.mass), center_of_mass=com.copy(), inertia=data.Ig.inertia.copy())
 
 
-def planted_rigid_body(description: RobotDescription, joint_positions: np.ndarray) -> CompositeRigidBody:
-    """The rigid body that the stance forces turn when all four feet stay
-    where they are: the whole robot's kinetic energy over the body's motion
-    with each leg's joints following it (q_dot = -J_q^-1 J_b v_b, the feet
-    at rest), the reflected rotor inertias included. Its rotational inertia
-    is the one a pure moment on the body meets (the Schur complement of
-    the translational block: the body's CoM left free to move as the legs
-    make it); mass and centre of mass are the composite body's.
+def planted_rigid_body(
+    description: RobotDescription, joint_positions: np.ndarray, planted: Sequence[bool] = (True,) * 4
+) -> CompositeRigidBody:
+    """The rigid body that the stance forces turn when the `planted` feet
+    (all four by default) stay where they are: the whole robot's kinetic
+    energy over the body's motion with each planted leg's joints following
+    it (q_dot = -J_q^-1 J_b v_b, the foot at rest) and the other legs
+    turning with the body, as if welded (their joints held), the reflected
+    rotor inertias included. Its rotational inertia is the one a pure moment
+    on the body meets (the Schur complement of the translational block: the
+    body's CoM left free to move as the legs make it); mass and centre of
+    mass are the composite body's. With no foot planted it is the composite
+    body's inertia.
 
     It differs from composite_rigid_body where the legs carry much of the
     mass below the body: the composite body turns them with it, as if
@@ -439,6 +445,8 @@ def planted_rigid_body(description: RobotDescription, joint_positions: np.ndarra
     follow = np.zeros((model.nv, 6))
     follow[:6] = np.eye(6)
     for leg, foot in enumerate(FOOT_FRAME_NAMES):
+        if not planted[leg]:
+            continue
         jacobian = pinocchio.getFrameJacobian(model, data, model.getFrameId(foot), pinocchio.LOCAL_WORLD_ALIGNED)[:3]
         leg_columns = columns[3 * leg : 3 * leg + 3]
         follow[leg_columns] = -np.linalg.solve(jacobian[:, leg_columns], jacobian[:, :6])

@@ -3,6 +3,8 @@
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/shared_ptr.h>
 
+#include <string>
+
 #include "arrays.hpp"
 #include "cheetah3/actuator_model.hpp"
 #include "cheetah3/condensed_qp.hpp"
@@ -217,6 +219,11 @@ CondensedQpProblem ReadProblem(const InArray& x0, const InArray& reference, cons
   CheckSize(reference.size(), kSrbStateSize * k, "reference");
   CheckSize(feet.size(), 3 * kNumLegs * k, "feet");
   CheckSize(state_weights.size(), kSrbStateSize, "state_weights");
+  if (inertia_body_inverse.size() != 9 && inertia_body_inverse.size() != static_cast<std::size_t>(9 * k)) {
+    const std::string message = "inertia_body_inverse: expected (3, 3), or (k, 3, 3) one per step, got " +
+                                std::to_string(inertia_body_inverse.size()) + " values";
+    throw nb::value_error(message.c_str());
+  }
   const int c = static_cast<int>(columns.size());
   for (int i = 0; i < c; ++i) {
     if (columns.data()[i] < 0 || columns.data()[i] >= 3 * kNumLegs * k) {
@@ -232,7 +239,8 @@ CondensedQpProblem ReadProblem(const InArray& x0, const InArray& reference, cons
           columns.data(),
           c,
           mass,
-          Read<RowMajor3>(inertia_body_inverse, "inertia_body_inverse"),
+          inertia_body_inverse.data(),
+          inertia_body_inverse.size() == 9 ? 0 : 9,
           dt,
           state_weights.data(),
           force_weight,

@@ -91,7 +91,7 @@ void CondensedCost(const CondensedQpProblem& p, Eigen::Ref<Eigen::MatrixXd> H, E
     const Eigen::Map<const Vector3> r(p.feet + 3 * (kNumLegs * step + foot));
     const Vector3 arm = r.cross(Vector3::Unit(axis));  // [r]x e_axis
     const Matrix3 yaw_rotation = RotationZ(p.yaws[step]);
-    const Vector3 angular = yaw_rotation * (p.inertia_body_inverse * (yaw_rotation.transpose() * arm));
+    const Vector3 angular = yaw_rotation * (p.InertiaBodyInverse(step) * (yaw_rotation.transpose() * arm));
     // Theta_dot = Rz(psi)^T omega, and the heading frame's p, omega, pdot
     response.col(column).head<3>() = heading_transpose * angular;
     response.col(column).tail<3>() = heading_transpose.col(axis) / p.mass;
@@ -188,8 +188,8 @@ void CondensedPrediction(const CondensedQpProblem& p, Eigen::Ref<RowMatrix> A_qp
     const std::int64_t index = p.columns[column];
     const int step = static_cast<int>(index / (3 * kNumLegs));
     if (step != cached_step) {
-      DiscreteModel(p.state_yaw, p.yaws[step], p.feet + 3 * kNumLegs * step, p.mass, p.inertia_body_inverse, p.dt, A_d,
-                    B_d);
+      DiscreteModel(p.state_yaw, p.yaws[step], p.feet + 3 * kNumLegs * step, p.mass, p.InertiaBodyInverse(step), p.dt,
+                    A_d, B_d);
       cached_step = step;
     }
     const SrbVector b = B_d.col(static_cast<int>(index % (3 * kNumLegs))) * p.force_scale;

@@ -41,12 +41,19 @@ struct CondensedQpProblem {
   const double* feet;           // (k, 4, 3) r from the CoM to each foot per step (m)
   const std::int64_t* columns;  // the force variables kept (3 per foot per step, step-major)
   int num_columns;
-  double mass;                   // kg
-  Matrix3 inertia_body_inverse;  // kg^-1 m^-2, body axes
-  double dt;                     // s
-  const double* state_weights;   // (13) the diagonal of L per step, heading frame (0 for the gravity state)
-  double force_weight;           // alpha of K = alpha I, in the scaled variables
-  double force_scale;            // N per unit of the decision variables
+  double mass;                          // kg
+  const double* inertia_body_inverses;  // (k, 3, 3) row-major, or one (3, 3) for every step (kg^-1 m^-2, body axes)
+  int inertia_stride;                   // 9: one inverse inertia per step; 0: the same at every step
+  double dt;                            // s
+  const double* state_weights;          // (13) the diagonal of L per step, heading frame (0 for the gravity state)
+  double force_weight;                  // alpha of K = alpha I, in the scaled variables
+  double force_scale;                   // N per unit of the decision variables
+
+  // the body's inverse inertia at `step` (the one the stance of that step meets)
+  Matrix3 InertiaBodyInverse(int step) const {
+    return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(inertia_body_inverses +
+                                                                          inertia_stride * step);
+  }
 };
 
 // H (c x c) and g (c) of the problem, in the variables u = f / force_scale.
