@@ -54,4 +54,8 @@ def test_the_robot_trots_forward_sideways_and_turns(robot, scenario_file):
                 bound = 0.1 * (froude_speed if other != "yaw_rate" else 1.0)
                 assert abs(segment[f"mean_{other}"]) < bound, (other, segment)
     assert np.degrees(max(metrics["max_abs_roll"], metrics["max_abs_pitch"])) < 10.0
+    if robot == "anymal_c":
+        # its MPC plans each step on the inertia of that step's stance (lumped_inertia: planted):
+        # 2.7 deg forward; on one inertia for all four feet planted it rolled to 4.6
+        assert np.degrees(moving[0]["max_abs_roll"]) < 3.5
     assert metrics["mpc_failures"] == 0 and not any(metrics["non_finite"].values())
