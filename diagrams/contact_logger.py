@@ -9,6 +9,8 @@ from pydrake.common.value import Value
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
+from cheetah3.witness_functions import WithoutWitnessFunctions
+
 NUM_FEET = 4
 FOOT_CONTACTS_SIZE = 6 * NUM_FEET
 
@@ -19,7 +21,7 @@ def split_foot_contacts(log: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return log[:, 0], log[:, 1]
 
 
-class FootContacts(LeafSystem):
+class FootContacts(WithoutWitnessFunctions, LeafSystem):
     """Input ports:
       contact_results (abstract ContactResults) from the MultibodyPlant.
     Output ports:

@@ -53,6 +53,7 @@ from cheetah3.robot.robot_state import (
     rotation_from_quaternion,
 )
 from cheetah3.state_groups import DeclaresState
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 BODY_MOTION_SIZE = 6
 # discrete state groups, and what they hold (cheetah3.state_groups): MuJoCo's
@@ -67,7 +68,7 @@ STATE_GROUPS = (
 )
 
 
-class MujocoPlant(DeclaresState, LeafSystem):
+class MujocoPlant(DeclaresState, WithoutWitnessFunctions, LeafSystem):
     """See the module docstring. `world`: the compiled model
     (diagrams.mujoco_world); `initial_qpos`: the default state's positions
     (at rest); `effort_limits` (12, N m, canonical order); `pushes`: with

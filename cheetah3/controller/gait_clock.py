@@ -14,6 +14,7 @@ from cheetah3.controller_config import SwingConfig
 from cheetah3.gait.gait_table import NUM_LEGS, GaitTable
 from cheetah3.signals import GaitTimingVector
 from cheetah3.state_groups import DeclaresState
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 
 @dataclasses.dataclass(frozen=True)
@@ -35,7 +36,7 @@ def boundary_grid(gaits: list[GaitTable], period: float) -> float:
     return math.gcd(*(round(n) for n in ticks)) * period
 
 
-class GaitClock(DeclaresState, LeafSystem):
+class GaitClock(DeclaresState, WithoutWitnessFunctions, LeafSystem):
     """Phases of the legs from time and the current gait table.
 
     A requested gait change waits for the end of the current gait's cycle,

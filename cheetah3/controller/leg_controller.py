@@ -32,6 +32,7 @@ from cheetah3.robot.robot_description import GRAVITY, NUM_JOINTS, NUM_LEGS, Robo
 from cheetah3.robot.robot_state import JOINT_VELOCITIES, ROBOT_STATE_SIZE
 from cheetah3.signals import DetectorStateVector, GaitTimingVector, LegStateVector, MpcPlanVector, TickMemoryVector
 from cheetah3.state_groups import DeclaresState
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 # what the leg controller's memory holds (cheetah3.state_groups); the fields
 # not named are decisions (contact, schedule, phase, flags)
@@ -76,7 +77,7 @@ def leg_control_config(description: RobotDescription, config: ControllerConfig) 
     return law
 
 
-class LegController(DeclaresState, LeafSystem):
+class LegController(DeclaresState, WithoutWitnessFunctions, LeafSystem):
     """Input ports:
       robot_state (RobotStateVector): the estimate (or ground truth).
       gait_timing (GaitTimingVector): GaitClock's timing of the active gait.

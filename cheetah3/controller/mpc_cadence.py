@@ -58,6 +58,7 @@ from cheetah3.signals import (
     MpcSolveRecordVector,
 )
 from cheetah3.state_groups import DeclaresState, Held
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 # a tick's answer when no plan is due (made once: the binding's call costs
 # as much as the check's arithmetic)
@@ -73,7 +74,7 @@ PLAN_HELD = {
 }
 
 
-class MpcCadence(DeclaresState, LeafSystem):
+class MpcCadence(DeclaresState, WithoutWitnessFunctions, LeafSystem):
     """See the module docstring. A subclass makes the plans: `_make_plan`
     (at a due tick, and at initialisation)."""
 

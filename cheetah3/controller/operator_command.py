@@ -12,6 +12,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from cheetah3.config_fields import setting
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.operator_mode import OperatorMode, mode_by_name
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 # commands beyond these are beyond what the model can do in any gait (the
 # envelope's fastest: 6 m/s gallop with fast legs; 200 deg/s trot turns)
@@ -106,7 +107,7 @@ def scheduled_modes(schedule: list[CommandSegment]) -> list[OperatorMode]:
     return modes
 
 
-class ScheduledChoices(LeafSystem):
+class ScheduledChoices(WithoutWitnessFunctions, LeafSystem):
     """The gait and the operator mode of the schedule's segment in force, as
     abstract values.
 

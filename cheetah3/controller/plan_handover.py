@@ -29,9 +29,10 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from cheetah3.controller.mpc_cadence import PLAN_HELD
 from cheetah3.signals import MpcPlanVector
 from cheetah3.state_groups import DeclaresState, Held
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 
-class PlanHandover(DeclaresState, LeafSystem):
+class PlanHandover(DeclaresState, WithoutWitnessFunctions, LeafSystem):
     """See the module docstring. `period`: the leg controller's tick (s), at
     which plans are taken in and handed over."""
 

@@ -41,6 +41,7 @@ from cheetah3.signals import (
     RobotStateVector,
 )
 from cheetah3.state_groups import DeclaresState
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 # what the filter's memory holds (cheetah3.state_groups): the filter's state;
 # the covariance follows the contact schedule alone, and the flags and counts
@@ -48,7 +49,7 @@ from cheetah3.state_groups import DeclaresState
 ESTIMATOR_STATE_HELD = {"filter": "filter"}
 
 
-class StateEstimator(DeclaresState, LeafSystem):
+class StateEstimator(DeclaresState, WithoutWitnessFunctions, LeafSystem):
     def __init__(
         self,
         description: RobotDescription,

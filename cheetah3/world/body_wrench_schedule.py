@@ -19,6 +19,8 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import RandomSource
 
+from cheetah3.witness_functions import WithoutWitnessFunctions
+
 # uniform draws per push: its start within the window, its direction
 DRAWS_PER_WRENCH = 2
 # a RandomSource drawn at the start of a run and not again within any run
@@ -50,7 +52,7 @@ class BodyWrench:
         return BodyWrench(start, self.duration, sign * np.asarray(self.force), sign * np.asarray(self.torque))
 
 
-class BodyWrenchSchedule(LeafSystem):
+class BodyWrenchSchedule(WithoutWitnessFunctions, LeafSystem):
     """Input ports (only when a push is drawn per run):
       draws (2 per push): uniform draws in [0, 1), constant over a run.
     Output ports:
