@@ -124,8 +124,10 @@ class MpcCadence(DeclaresState, WithoutWitnessFunctions, LeafSystem):
     def _update_plan_when_due(self, context, discrete_state):
         # runs every leg-control tick: a few binding calls, and the rest on
         # Python floats and lists (numpy's scalars and ufuncs cost several
-        # times more inside the loop: a 4-vector's `(a != b).any()` 13 us)
-        cadence = context.get_discrete_state(self._cadence_index).get_value().tolist()
+        # times more inside the loop: a 4-vector's `(a != b).any()` 13 us);
+        # the cadence is read from `discrete_state`, which Drake fills with
+        # the context's before the event (one binding call, not two)
+        cadence = discrete_state.get_value(self._cadence_index).tolist()
         regular_time = cadence[self._regular_time]
         if not self._walking(context):
             # not walking (lying, standing up): no plan; the first one in
