@@ -58,6 +58,7 @@ from cheetah3.signals import (
     MpcSolveRecordVector,
 )
 from cheetah3.state_groups import DeclaresState, Held
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 # a tick's answer when no plan is due (made once: the binding's call costs
 # as much as the check's arithmetic)
@@ -73,7 +74,7 @@ PLAN_HELD = {
 }
 
 
-class MpcCadence(DeclaresState, LeafSystem):
+class MpcCadence(DeclaresState, WithoutWitnessFunctions, LeafSystem):
     """See the module docstring. A subclass makes the plans: `_make_plan`
     (at a due tick, and at initialisation)."""
 
@@ -123,8 +124,10 @@ class MpcCadence(DeclaresState, LeafSystem):
     def _update_plan_when_due(self, context, discrete_state):
         # runs every leg-control tick: a few binding calls, and the rest on
         # Python floats and lists (numpy's scalars and ufuncs cost several
-        # times more inside the loop: a 4-vector's `(a != b).any()` 13 us)
-        cadence = context.get_discrete_state(self._cadence_index).get_value().tolist()
+        # times more inside the loop: a 4-vector's `(a != b).any()` 13 us);
+        # the cadence is read from `discrete_state`, which Drake fills with
+        # the context's before the event (one binding call, not two)
+        cadence = discrete_state.get_value(self._cadence_index).tolist()
         regular_time = cadence[self._regular_time]
         if not self._walking(context):
             # not walking (lying, standing up): no plan; the first one in
