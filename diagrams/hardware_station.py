@@ -44,6 +44,7 @@ from cheetah3.hardware.vectornav import VectorNavImu, serial_reader
 from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.signals import MotorExchangeVector
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 
 @dataclasses.dataclass
@@ -135,7 +136,7 @@ def make_emulated_robot(
     return EmulatedRobot(scenario, description, layout, device_buses, start, meshcat)
 
 
-class RigGroundTruth(LeafSystem):
+class RigGroundTruth(WithoutWitnessFunctions, LeafSystem):
     """The emulated robot's ground truth, sampled every `period` (it runs
     its own simulator, outside this diagram: the world the host senses).
 

@@ -44,6 +44,7 @@ from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import LEG_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 from cheetah3.signals import MpcPlanVector
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 FORCE_SCALE = 1.0 / 500.0  # m of line per N
 FRAME_RATE = 30.0  # drawings per simulated second
@@ -68,7 +69,7 @@ def start_meshcat(host: str = "localhost", port: int | None = None) -> Meshcat:
     return Meshcat(params)
 
 
-class PlanDrawer(LeafSystem):
+class PlanDrawer(WithoutWitnessFunctions, LeafSystem):
     """Input ports:
       robot_state (RobotStateVector): where the robot is (ground truth, or
         the estimate).
@@ -103,7 +104,7 @@ class PlanDrawer(LeafSystem):
                 self._meshcat.SetLine(f"{PLAN_PATH}/forces/{name}", line, 4.0, FORCE_COLOUR)
 
 
-class CameraFollower(LeafSystem):
+class CameraFollower(WithoutWitnessFunctions, LeafSystem):
     """Input port:
       robot_state (RobotStateVector): the body to follow (its position, m).
     State: the camera's target (3, m, world), the body's position low-pass

@@ -28,11 +28,12 @@ from cheetah3.diagrams.terrain import Terrain
 from cheetah3.robot.leg_kinematics import LegKinematics
 from cheetah3.robot.robot_description import JOINT_NAMES, NUM_LEGS, RobotDescription
 from cheetah3.robot.robot_state import JOINT_POSITIONS, ROBOT_STATE_SIZE
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 FRAME_RATE = 30.0
 
 
-class RerunStreamer(LeafSystem):
+class RerunStreamer(WithoutWitnessFunctions, LeafSystem):
     """See the module docstring; `terrain`: what the robot walks on (flat
     ground if None)."""
 

@@ -6,23 +6,17 @@ from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, System
 
-from cheetah3.controller.asynchronous_mpc import AsynchronousMpc
 from cheetah3.controller.convex_mpc import ConvexMpc
 from cheetah3.controller.footstep_planner import FootstepPlanner
 from cheetah3.controller.gait_clock import ActiveGait, GaitClock
-from cheetah3.controller.leg_controller import LegController, initial_leg_state
+from cheetah3.controller.leg_controller import initial_leg_state
 from cheetah3.controller.operator_command import (
     CommandRateLimits,
     CommandSegment,
     OperatorCommandSource,
-    ScheduledChoices,
 )
-from cheetah3.controller.plan_handover import PlanHandover
 from cheetah3.controller.reference import ReferenceTrajectory
-from cheetah3.controller.state_estimator import StateEstimator
 from cheetah3.controller_config import ControllerConfig, MpcConfig
-from cheetah3.diagrams.contact_logger import FootContacts
-from cheetah3.diagrams.mujoco_plant import MujocoPlant
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.mpc.force_planner import SolveStatus
 from cheetah3.signals import GaitTimingVector, LegStateVector, MpcPlanVector, MpcSolveRecordVector
@@ -408,14 +402,35 @@ def test_solve_records_take_one_record_per_update_from_a_log():
     assert [record.num_variables for record in records] == [12, 24, 36]
 
 
-def test_the_loops_python_systems_answer_the_witness_query_in_compiled_code():
+def test_every_python_system_answers_the_witness_query_in_compiled_code():
     # the simulator asks again after every unrestricted update (the sensors'
     # RandomSources: every tick); a class that names the compiled
     # System.GetWitnessFunctions is remembered by pybind11 as not
     # overriding it, one without fails an attribute lookup each time
-    loop = [LegController, StateEstimator, GaitClock, ConvexMpc, AsynchronousMpc, PlanHandover, ScheduledChoices]
-    for system_class in [*loop, BodyWrenchSchedule, MujocoPlant, FootContacts]:
-        assert issubclass(system_class, LeafSystem)
+    import importlib
+    import pkgutil
+    from pathlib import Path
+
+    import cheetah3
+    import cheetah3.diagrams
+
+    packages = [
+        ([str(Path(cheetah3.__file__).parent)], "cheetah3."),
+        (cheetah3.diagrams.__path__, "cheetah3.diagrams."),
+    ]
+    systems = set()
+    for module_info in (info for path, prefix in packages for info in pkgutil.walk_packages(path, prefix)):
+        if module_info.name.startswith("cheetah3.linearization"):
+            continue  # systems templated for AutoDiff, linearised, not simulated tick by tick
+        module = importlib.import_module(module_info.name)
+        systems |= {
+            value
+            for value in vars(module).values()
+            if isinstance(value, type) and issubclass(value, LeafSystem) and value.__module__ == module.__name__
+        }
+    names = {system.__name__ for system in systems}
+    assert {"LegController", "StateEstimator", "GaitClock", "ConvexMpc", "MujocoPlant", "CanLegHardware"} <= names
+    for system_class in systems:
         assert system_class.DoGetWitnessFunctions is System.GetWitnessFunctions, system_class.__name__
     builder = DiagramBuilder()
     builder.AddSystem(GaitClock([gait_by_name("trot")], 10, None, default_swing_height=0.1, period=0.001))

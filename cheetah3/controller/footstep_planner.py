@@ -12,9 +12,10 @@ from cheetah3.legs.footstep_planner import footstep_targets
 from cheetah3.robot.robot_description import RobotDescription
 from cheetah3.robot.robot_state import LINEAR_VELOCITY, POSITION, QUATERNION, ROBOT_STATE_SIZE, yaw_from_quaternion
 from cheetah3.signals import GaitTimingVector, LegStateVector, OperatorCommandVector
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 
-class FootstepPlanner(LeafSystem):
+class FootstepPlanner(WithoutWitnessFunctions, LeafSystem):
     """Input ports:
       robot_state (RobotStateVector).
       command (OperatorCommandVector).

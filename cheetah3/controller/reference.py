@@ -12,9 +12,10 @@ from cheetah3.mpc.reference_trajectory import held_heading, reference_trajectory
 from cheetah3.mpc.single_rigid_body import STATE_SIZE
 from cheetah3.robot.robot_state import ROBOT_STATE_SIZE, RobotState
 from cheetah3.signals import GaitTimingVector, LegStateVector, MpcPlanVector, OperatorCommandVector
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 
-class ReferenceTrajectory(LeafSystem):
+class ReferenceTrajectory(WithoutWitnessFunctions, LeafSystem):
     """Input ports:
       robot_state (RobotStateVector).
       command (OperatorCommandVector).

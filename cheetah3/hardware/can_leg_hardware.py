@@ -84,6 +84,7 @@ from cheetah3.signals import (
     MotorExchangeVector,
     MotorReplyVector,
 )
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 _IMU_QUATERNION = ImuSampleVector.slice("quaternion")
 _REPLY_TIME, _MISSED, _IMPLAUSIBLE, _AWAITING, _REPLY_DEADLINE, _COUNTERS = (
@@ -124,7 +125,7 @@ def _joint_measurements(encoders: np.ndarray, torques: np.ndarray, replies: np.n
     )
 
 
-class CanLegHardware(LeafSystem):
+class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
     def __init__(
         self,
         transport: CanMotorTransport,

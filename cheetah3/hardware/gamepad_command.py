@@ -30,6 +30,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from cheetah3.controller.operator_command import CommandRateLimits
 from cheetah3.gait.gait_table import GAITS, GaitTable, gait_by_name
 from cheetah3.operator_mode import OperatorMode
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,7 +41,7 @@ class GamepadChoice:
     mode: OperatorMode
 
 
-class GamepadCommandSource(LeafSystem):
+class GamepadCommandSource(WithoutWitnessFunctions, LeafSystem):
     def __init__(
         self,
         gamepad,

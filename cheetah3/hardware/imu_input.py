@@ -17,12 +17,13 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from cheetah3.signals import ImuSampleVector
+from cheetah3.witness_functions import WithoutWitnessFunctions
 
 LOGGER = logging.getLogger("cheetah3.imu")
 IMU_SIZE = ImuSampleVector.size()
 
 
-class ImuInput(LeafSystem):
+class ImuInput(WithoutWitnessFunctions, LeafSystem):
     def __init__(self, read, period: float):
         super().__init__()
         self._read = read
