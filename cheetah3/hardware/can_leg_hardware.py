@@ -270,6 +270,8 @@ class CanLegHardware(LeafSystem):
         if modes.mode == OperatorMode.DAMPED_STOP:
             status = self.supervisor.stop(status, "operator: damped stop", now)
         desired, modes = self._modes.commands(modes, now, torques, measured)
+        if modes is held.modes and status is held.supervisor and last_request is held.last_request:
+            return desired, held  # nothing changed (every tick of a steady mode): no new state
         return desired, LegHardwareState(status, modes, last_request)
 
     def _exchange_frames(self, context, state):
@@ -291,10 +293,13 @@ class CanLegHardware(LeafSystem):
         imu = self._imu.Eval(context)
         estop = bool(self._estop.HasValue(context) and self._estop.Eval(context))
         quaternion = imu[_IMU_QUATERNION].tolist()  # scalars: numpy costs tens of us a tick here
+        w, x, y, z = quaternion
         roll_pitch = (0.0, 0.0)
-        if all(map(math.isfinite, quaternion)) and sum(c * c for c in quaternion) > 0.25:
+        # finite, and a rotation (the squared norm, NaN for a non-finite one, above 0.25)
+        if w * w + x * x + y * y + z * z > 0.25 and all(map(math.isfinite, quaternion)):
             roll_pitch = roll_pitch_from_quaternion(quaternion)
-        desired, held = self._desired(context, self._held(context), now, torques, measured)
+        before = self._held(context)
+        desired, held = self._desired(context, before, now, torques, measured)
         if self._controller_fault.HasValue(context):
             fault = self._controller_fault.Eval(context)
             if fault:
@@ -313,9 +318,10 @@ class CanLegHardware(LeafSystem):
         reply_wait = time.perf_counter() - collect_start
         replies[_MISSED], replies[_IMPLAUSIBLE] = measured.missed, measured.implausible  # the integer copies
         discrete.get_mutable_value(self._reply_age)[:] = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
-        state.get_mutable_abstract_state(self._status).set_value(
-            LegHardwareState(output.status, held.modes, held.last_request)
-        )
+        if output.status is not held.supervisor or held is not before:  # else the state holds it already
+            state.get_mutable_abstract_state(self._status).set_value(
+                LegHardwareState(output.status, held.modes, held.last_request)
+            )
         exchange = discrete.get_mutable_value(self._exchange)
         exchange[_START], exchange[_DEVICE_TIME], exchange[_REPLY_WAIT] = start, device, reply_wait
         exchange[_DURATION] = time.perf_counter() - start

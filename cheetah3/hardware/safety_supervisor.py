@@ -43,6 +43,10 @@ class SupervisorState(enum.Enum):
     STOPPED = "stopped"
 
 
+# a tuple: its membership test compares identities first, where a set hashes the enum in Python
+_STOPPING = (SupervisorState.DAMPING, SupervisorState.STOPPED)
+
+
 @dataclasses.dataclass(kw_only=True)
 class SafetyLimits:
     """Joint limits (12 each, canonical order, from the robot's model:
@@ -146,7 +150,7 @@ class SupervisorStatus:
     @property
     def stopping(self) -> bool:
         """Damping, or stopped."""
-        return self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED)
+        return self.state in _STOPPING
 
 
 @dataclasses.dataclass
@@ -272,13 +276,13 @@ class SafetySupervisor:
         return bool(np.all(np.isfinite(measured.reply_time)) and np.all(measured.missed == 0))
 
     def _check(self, status, now, desired, measured, roll_pitch, estop) -> SupervisorStatus:
-        if status.stopping:
+        if status.state in _STOPPING:
             return status
         if estop:
             return self.trip(status, "e-stop pressed", now)
         if status.state == SupervisorState.DISABLED:
             return status
-        if measured.implausible.any():
+        if np.count_nonzero(measured.implausible):  # a C call: ndarray.any() costs microseconds more
             joints = ", ".join(JOINT_NAMES[j] for j in np.flatnonzero(measured.implausible)[:4])
             return self.trip(
                 status, f"implausible reply from {joints}: a position jump beyond the motor's speed (not acted on)", now

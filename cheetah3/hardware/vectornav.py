@@ -87,6 +87,8 @@ class VectorNavParser:
         """Adds bytes; returns the 10 payload floats (VectorNav frames:
         quaternion x, y, z, w; angular rate; accel) of each complete good
         packet, oldest first."""
+        if not data and not self._buffer:  # nothing came, nothing held (most reads of a 1 kHz loop)
+            return []
         self._buffer += data
         samples = []
         while True:
@@ -138,7 +140,8 @@ def robot_imu_sample(payload: np.ndarray, mount_rotation: np.ndarray | None = No
         sample[:4] = _quaternion_times_rotation(sample[:4], np.asarray(mount_rotation).T)
         sample[4:7] = mount_rotation @ sample[4:7]
         sample[7:10] = mount_rotation @ sample[7:10]
-    if not all(map(math.isfinite, sample[4:10].tolist())):
+        rate_x, rate_y, rate_z, accel_x, accel_y, accel_z = sample[4:10].tolist()
+    if not all(map(math.isfinite, (rate_x, rate_y, rate_z, accel_x, accel_y, accel_z))):
         raise ValueError("VectorNav angular rate or acceleration is not finite")
     return sample
 
