@@ -71,7 +71,8 @@ add_library(cheetah3_laws STATIC
   core/src/state_estimation.cpp
   core/src/swing_leg_law.cpp
   core/src/swing_trajectory.cpp
-  core/src/unix_datagram_address.cpp)
+  core/src/unix_datagram_address.cpp
+  core/src/unix_datagram_peer.cpp)
 target_include_directories(cheetah3_laws PUBLIC core/include "${GENERATED_INCLUDE}")
 add_dependencies(cheetah3_laws signal_layouts)
 target_link_libraries(cheetah3_laws PUBLIC pinocchio::pinocchio)

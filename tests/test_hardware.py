@@ -534,7 +534,8 @@ def test_bus_error_on_send(rig, caplog):
     broken = rig.host_buses[channel]
 
     if isinstance(broken, UnixDatagramBus):
-        broken._socket.shutdown(socket.SHUT_WR)  # the core's sends on it fail (EPIPE)
+        # the bus's motor board no longer takes frames: the core's sends to it fail (EPIPE)
+        rig.boards[channel].bus._socket.shutdown(socket.SHUT_RD)
     else:
 
         def failing_send(message, timeout=None):

@@ -133,7 +133,7 @@ void BindFrameExchange(nb::module_& m) {
            "The bus's socket and the paths of its peers.")
       .def(
           "send",
-          [](const MotorBusExchange& self, nb::bytes frames, IntOut status) {
+          [](MotorBusExchange& self, nb::bytes frames, IntOut status) {
             CheckSize(status.size(), static_cast<long>(kNumJoints), "status");
             CheckSize(frames.size(), 8L * kNumJoints, "frames");
             return self.Send(reinterpret_cast<const std::uint8_t*>(frames.c_str()), status.data());

@@ -10,8 +10,6 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "cheetah3/unix_datagram_address.hpp"
-
 namespace cheetah3 {
 namespace {
 
@@ -89,29 +87,28 @@ void MotorBusExchange::SetChannel(int channel, int fd, const std::vector<std::st
   Channel& bus = channels_[static_cast<std::size_t>(channel)];
   bus.fd = fd;
   bus.peers = peers;
-  bus.addresses.clear();
+  bus.connections.clear();
   for (const std::string& peer : peers) {
-    bus.addresses.push_back(UnixDatagramAddress(peer));
+    bus.connections.emplace_back(peer);
   }
 }
 
-SendReport MotorBusExchange::Send(const std::uint8_t* frames, int* status) const {
+SendReport MotorBusExchange::Send(const std::uint8_t* frames, int* status) {
   SendReport report;
   std::uint8_t frame[kClassicFrameSize] = {};
   for (const int joint : send_order_) {
     const ExchangeMotor& motor = motors_[static_cast<std::size_t>(joint)];
-    const Channel& channel = channels_[static_cast<std::size_t>(motor.channel)];
+    Channel& channel = channels_[static_cast<std::size_t>(motor.channel)];
     const std::uint32_t id = static_cast<std::uint32_t>(motor.can_id);
     std::memcpy(frame, &id, sizeof(id));  // native byte order, as the kernel's struct can_frame
     frame[4] = 8;
     std::memcpy(frame + 8, frames + 8 * joint, 8);
     status[joint] = 0;
-    for (std::size_t p = 0; p < channel.addresses.size(); ++p) {
-      if (sendto(channel.fd, frame, sizeof(frame), MSG_DONTWAIT,
-                 reinterpret_cast<const sockaddr*>(&channel.addresses[p]), sizeof(sockaddr_un)) >= 0) {
+    for (std::size_t p = 0; p < channel.connections.size(); ++p) {
+      const int error = channel.connections[p].Send(frame, sizeof(frame));
+      if (error == 0) {
         continue;
       }
-      const int error = errno;
       if (error == EAGAIN || error == ENOBUFS) {
         ++report.dropped;  // a full queue loses the frame, as a full CAN receive FIFO does
       } else if (error == ECONNREFUSED || error == ENOENT) {

@@ -4,16 +4,16 @@
 // with no Python per frame: every motor's frame sent in SocketCAN's layout
 // (struct can_frame: id, length, 3 pad bytes, 8 data bytes), and the replies
 // queued on the sockets read and taken. A socket is a Unix datagram socket
-// of a `unix_datagram` bus, which sends to each peer's address in turn.
+// of a `unix_datagram` bus, whose frames go to each of its peers in turn
+// (through a socket connected to each: unix_datagram_peer.hpp).
 #pragma once
-
-#include <sys/un.h>
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "cheetah3/motor_protocol.hpp"
+#include "cheetah3/unix_datagram_peer.hpp"
 
 namespace cheetah3 {
 
@@ -73,14 +73,20 @@ class MotorBusExchange {
   // motors: in joint order; send_order: the joints in the order their
   // frames go out.
   MotorBusExchange(std::vector<ExchangeMotor> motors, std::vector<int> send_order, int num_channels, int host_id);
+  // one owner of its peers' connections
+  MotorBusExchange(const MotorBusExchange&) = delete;
+  MotorBusExchange& operator=(const MotorBusExchange&) = delete;
+  MotorBusExchange(MotorBusExchange&&) = default;
+  MotorBusExchange& operator=(MotorBusExchange&&) = default;
 
-  // The bus's socket and the addresses its frames go to.
+  // The bus's socket (its replies are read there) and the paths of the
+  // peers its frames go to (each connected to now, once).
   void SetChannel(int channel, int fd, const std::vector<std::string>& peers);
 
   // One frame per motor, in send order: `frames` holds 8 bytes per joint
   // (joint order); status[j] is 0 when joint j's frame went to every live
   // peer of its bus, else the errno of the send that failed.
-  SendReport Send(const std::uint8_t* frames, int* status) const;
+  SendReport Send(const std::uint8_t* frames, int* status);
 
   // A reply to the host (its data, 6 to 8 bytes) from `channel`: the
   // motor's joint gets its measurement, reply_time = now, missed = 0 and
@@ -107,7 +113,7 @@ class MotorBusExchange {
   struct Channel {
     int fd = -1;
     std::vector<std::string> peers;
-    std::vector<sockaddr_un> addresses;  // of the peers
+    std::vector<UnixDatagramPeer> connections;  // to the peers
   };
 
   std::vector<ExchangeMotor> motors_;
