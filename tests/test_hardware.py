@@ -324,9 +324,14 @@ def test_the_core_limits_every_recorded_command_as_the_numpy_limiter_did(descrip
     for case in range(len(data["measured/position"])):
         desired = JointCommands(*(data[f"desired/{f}"][case] for f in fields))
         q, qd = data["measured/position"][case], data["measured/velocity"][case]
-        limited = supervisor._limit(desired, JointMeasurements(q, qd, np.zeros(12), np.zeros(12)))
+        measured = JointMeasurements(q, qd, np.zeros(12), np.zeros(12))
+        limited = supervisor._limit(desired, measured)
+        # a running tick's (its checks and the limit in one call of the core)
+        stepped = supervisor.step(SupervisorStatus(SupervisorState.RUNNING), 0.0, desired, measured)
+        assert stepped.state == SupervisorState.RUNNING and stepped.special is None
         for f in fields:
             np.testing.assert_allclose(getattr(limited, f), data[f"limited/{f}"][case], rtol=0, atol=1e-12)
+            np.testing.assert_array_equal(getattr(stepped.commands, f), getattr(limited, f))
 
 
 def test_a_joint_at_its_soft_stop_leaves_the_others_commands_alone(description):

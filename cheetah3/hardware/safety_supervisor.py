@@ -227,7 +227,15 @@ class SafetySupervisor:
         estop: bool = False,
     ) -> SupervisorOutput:
         """The commands to send this tick, and the status after it."""
-        status = self._check(status, now, desired, measured, roll_pitch, estop)
+        if status.state is SupervisorState.RUNNING:
+            # the checks and the limit in one call of the core (every tick of a run)
+            limited = self._check_and_limit(status, now, desired, measured, roll_pitch, estop)
+            if isinstance(limited, SupervisorStatus):
+                status = limited  # tripped: damping from this tick
+            else:
+                return SupervisorOutput(JointCommands(*limited), None, status)
+        else:
+            status = self._check(status, now, desired, measured, roll_pitch, estop)
         special: bytes | None = None
         state = status.state
         if state == SupervisorState.DISABLED:
@@ -242,9 +250,7 @@ class SafetySupervisor:
             special = ENTER_MOTOR_MODE
             commands = self._hold(measured)
             status = dataclasses.replace(status, state=SupervisorState.RUNNING)
-        elif state == SupervisorState.RUNNING:
-            commands = self._limit(desired, measured)
-        elif state == SupervisorState.DAMPING:
+        elif state == SupervisorState.DAMPING:  # (RUNNING returned above, or tripped into DAMPING)
             commands = self._hold(measured, kd=self.limits.damping_kd)
             if now - status.damping_since >= self.limits.damping_duration:
                 status = dataclasses.replace(status, state=SupervisorState.STOPPED)
@@ -283,10 +289,7 @@ class SafetySupervisor:
         if status.state == SupervisorState.DISABLED:
             return status
         if np.count_nonzero(measured.implausible):  # a C call: ndarray.any() costs microseconds more
-            joints = ", ".join(JOINT_NAMES[j] for j in np.flatnonzero(measured.implausible)[:4])
-            return self.trip(
-                status, f"implausible reply from {joints}: a position jump beyond the motor's speed (not acted on)", now
-            )
+            return self._trip_implausible(status, now, measured)
         limits = self.limits
         fault = _core.first_command_fault(
             measured.missed,
@@ -302,6 +305,45 @@ class SafetySupervisor:
             desired.kd,
             desired.torque,
         )
+        return self._trip_for(fault, status, now, measured, roll_pitch)
+
+    def _check_and_limit(self, status, now, desired, measured, roll_pitch, estop):
+        """RUNNING's tick: _check's checks, in its order, and when none
+        faults the command limited (the 5 arrays of JointCommands), in one
+        call of the core; or the status tripped by the first fault."""
+        if estop:
+            return self.trip(status, "e-stop pressed", now)
+        if np.count_nonzero(measured.implausible):
+            return self._trip_implausible(status, now, measured)
+        limits = self.limits
+        d = desired
+        limited = self._limiter.check_and_limit(
+            measured.missed,
+            limits.max_missed_replies,
+            roll_pitch[0],
+            roll_pitch[1],
+            limits.max_tilt,
+            measured.position,
+            measured.velocity,
+            d.position,
+            d.velocity,
+            d.kp,
+            d.kd,
+            d.torque,
+        )
+        if isinstance(limited, int):
+            return self._trip_for(limited, status, now, measured, roll_pitch)
+        return limited
+
+    def _trip_implausible(self, status, now, measured) -> SupervisorStatus:
+        joints = ", ".join(JOINT_NAMES[j] for j in np.flatnonzero(measured.implausible)[:4])
+        return self.trip(
+            status, f"implausible reply from {joints}: a position jump beyond the motor's speed (not acted on)", now
+        )
+
+    def _trip_for(self, fault: int, status, now, measured, roll_pitch) -> SupervisorStatus:
+        """The status tripped by the core's fault code `fault` (0: none, the status as it is)."""
+        limits = self.limits
         if fault == _STALE_MOTOR:
             stale = np.nonzero(measured.missed >= limits.max_missed_replies)[0]
             missed = ", ".join(f"{JOINT_NAMES[j]} ({measured.missed[j]} missed)" for j in stale[:4])

@@ -52,7 +52,30 @@ void BindSafetyLimits(nb::module_& m) {
           },
           nb::arg("position"), nb::arg("velocity"), nb::arg("kp"), nb::arg("kd"), nb::arg("torque"), nb::arg("q"),
           nb::arg("qd"),
-          "The command limited for joints measured at q, qd: (position, velocity, kp, kd, torque), 12 each.");
+          "The command limited for joints measured at q, qd: (position, velocity, kp, kd, torque), 12 each.")
+      .def(
+          "check_and_limit",
+          [](const SafetyLimitValues& self, const InArray& missed, double max_missed, double roll, double pitch,
+             double max_tilt, const InArray& q, const InArray& qd, const InArray& position, const InArray& velocity,
+             const InArray& kp, const InArray& kd, const InArray& torque) -> nb::object {
+            const JointCommandVectors desired = ReadCommands(position, velocity, kp, kd, torque);
+            const JointVector measured_q = Read<JointVector>(q, "q");
+            const JointVector measured_qd = Read<JointVector>(qd, "qd");
+            const CommandFault fault = FirstCommandFault(Read<JointVector>(missed, "missed"), max_missed, roll, pitch,
+                                                         max_tilt, measured_q, measured_qd, desired);
+            if (fault != CommandFault::kNone) {
+              return nb::int_(static_cast<int>(fault));
+            }
+            const JointCommandVectors limited = LimitJointCommands(self, desired, measured_q, measured_qd);
+            return nb::make_tuple(ToNumpy(limited.position, {kNumJoints}), ToNumpy(limited.velocity, {kNumJoints}),
+                                  ToNumpy(limited.kp, {kNumJoints}), ToNumpy(limited.kd, {kNumJoints}),
+                                  ToNumpy(limited.torque, {kNumJoints}));
+          },
+          nb::arg("missed"), nb::arg("max_missed"), nb::arg("roll"), nb::arg("pitch"), nb::arg("max_tilt"),
+          nb::arg("q"), nb::arg("qd"), nb::arg("position"), nb::arg("velocity"), nb::arg("kp"), nb::arg("kd"),
+          nb::arg("torque"),
+          "A running supervisor's tick in one call: first_command_fault's code when there is a fault, else the "
+          "command limited (limit's 5-tuple).");
   m.def(
       "first_command_fault",
       [](const InArray& missed, double max_missed, double roll, double pitch, double max_tilt, const InArray& q,
