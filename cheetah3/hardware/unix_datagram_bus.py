@@ -127,8 +127,9 @@ class UnixDatagramBus(can.BusABC):
 
     def refresh_peers(self) -> None:
         """The other sockets in the folder, re-read when the folder changes
-        (send does it for every frame; the motor transport, which sends on
-        the socket itself through the core, once a round)."""
+        (send does it for every frame; the motor transport, whose core
+        sends the frames to these peers through a socket connected to each
+        and reads the replies on this node's socket, once a round)."""
         try:
             version = os.stat(self._folder).st_mtime_ns
         except FileNotFoundError:
