@@ -43,6 +43,10 @@ class SupervisorState(enum.Enum):
     STOPPED = "stopped"
 
 
+# a tuple: its membership test compares identities first, where a set hashes the enum in Python
+_STOPPING = (SupervisorState.DAMPING, SupervisorState.STOPPED)
+
+
 @dataclasses.dataclass(kw_only=True)
 class SafetyLimits:
     """Joint limits (12 each, canonical order, from the robot's model:
@@ -146,7 +150,7 @@ class SupervisorStatus:
     @property
     def stopping(self) -> bool:
         """Damping, or stopped."""
-        return self.state in (SupervisorState.DAMPING, SupervisorState.STOPPED)
+        return self.state in _STOPPING
 
 
 @dataclasses.dataclass
@@ -223,7 +227,15 @@ class SafetySupervisor:
         estop: bool = False,
     ) -> SupervisorOutput:
         """The commands to send this tick, and the status after it."""
-        status = self._check(status, now, desired, measured, roll_pitch, estop)
+        if status.state is SupervisorState.RUNNING:
+            # the checks and the limit in one call of the core (every tick of a run)
+            limited = self._check_and_limit(status, now, desired, measured, roll_pitch, estop)
+            if isinstance(limited, SupervisorStatus):
+                status = limited  # tripped: damping from this tick
+            else:
+                return SupervisorOutput(JointCommands(*limited), None, status)
+        else:
+            status = self._check(status, now, desired, measured, roll_pitch, estop)
         special: bytes | None = None
         state = status.state
         if state == SupervisorState.DISABLED:
@@ -238,9 +250,7 @@ class SafetySupervisor:
             special = ENTER_MOTOR_MODE
             commands = self._hold(measured)
             status = dataclasses.replace(status, state=SupervisorState.RUNNING)
-        elif state == SupervisorState.RUNNING:
-            commands = self._limit(desired, measured)
-        elif state == SupervisorState.DAMPING:
+        elif state == SupervisorState.DAMPING:  # (RUNNING returned above, or tripped into DAMPING)
             commands = self._hold(measured, kd=self.limits.damping_kd)
             if now - status.damping_since >= self.limits.damping_duration:
                 status = dataclasses.replace(status, state=SupervisorState.STOPPED)
@@ -272,17 +282,14 @@ class SafetySupervisor:
         return bool(np.all(np.isfinite(measured.reply_time)) and np.all(measured.missed == 0))
 
     def _check(self, status, now, desired, measured, roll_pitch, estop) -> SupervisorStatus:
-        if status.stopping:
+        if status.state in _STOPPING:
             return status
         if estop:
             return self.trip(status, "e-stop pressed", now)
         if status.state == SupervisorState.DISABLED:
             return status
-        if measured.implausible.any():
-            joints = ", ".join(JOINT_NAMES[j] for j in np.flatnonzero(measured.implausible)[:4])
-            return self.trip(
-                status, f"implausible reply from {joints}: a position jump beyond the motor's speed (not acted on)", now
-            )
+        if np.count_nonzero(measured.implausible):  # a C call: ndarray.any() costs microseconds more
+            return self._trip_implausible(status, now, measured)
         limits = self.limits
         fault = _core.first_command_fault(
             measured.missed,
@@ -298,6 +305,45 @@ class SafetySupervisor:
             desired.kd,
             desired.torque,
         )
+        return self._trip_for(fault, status, now, measured, roll_pitch)
+
+    def _check_and_limit(self, status, now, desired, measured, roll_pitch, estop):
+        """RUNNING's tick: _check's checks, in its order, and when none
+        faults the command limited (the 5 arrays of JointCommands), in one
+        call of the core; or the status tripped by the first fault."""
+        if estop:
+            return self.trip(status, "e-stop pressed", now)
+        if np.count_nonzero(measured.implausible):
+            return self._trip_implausible(status, now, measured)
+        limits = self.limits
+        d = desired
+        limited = self._limiter.check_and_limit(
+            measured.missed,
+            limits.max_missed_replies,
+            roll_pitch[0],
+            roll_pitch[1],
+            limits.max_tilt,
+            measured.position,
+            measured.velocity,
+            d.position,
+            d.velocity,
+            d.kp,
+            d.kd,
+            d.torque,
+        )
+        if isinstance(limited, int):
+            return self._trip_for(limited, status, now, measured, roll_pitch)
+        return limited
+
+    def _trip_implausible(self, status, now, measured) -> SupervisorStatus:
+        joints = ", ".join(JOINT_NAMES[j] for j in np.flatnonzero(measured.implausible)[:4])
+        return self.trip(
+            status, f"implausible reply from {joints}: a position jump beyond the motor's speed (not acted on)", now
+        )
+
+    def _trip_for(self, fault: int, status, now, measured, roll_pitch) -> SupervisorStatus:
+        """The status tripped by the core's fault code `fault` (0: none, the status as it is)."""
+        limits = self.limits
         if fault == _STALE_MOTOR:
             stale = np.nonzero(measured.missed >= limits.max_missed_replies)[0]
             missed = ", ".join(f"{JOINT_NAMES[j]} ({measured.missed[j]} missed)" for j in stale[:4])

@@ -28,10 +28,13 @@ ImuInput holds the last sample, counts the failure and logs it.
 
 from __future__ import annotations
 
+import array
 import binascii
+import fcntl
 import math
 import os
 import struct
+import termios
 import time
 from collections.abc import Callable
 
@@ -84,6 +87,8 @@ class VectorNavParser:
         """Adds bytes; returns the 10 payload floats (VectorNav frames:
         quaternion x, y, z, w; angular rate; accel) of each complete good
         packet, oldest first."""
+        if not data and not self._buffer:  # nothing came, nothing held (most reads of a 1 kHz loop)
+            return []
         self._buffer += data
         samples = []
         while True:
@@ -135,7 +140,8 @@ def robot_imu_sample(payload: np.ndarray, mount_rotation: np.ndarray | None = No
         sample[:4] = _quaternion_times_rotation(sample[:4], np.asarray(mount_rotation).T)
         sample[4:7] = mount_rotation @ sample[4:7]
         sample[7:10] = mount_rotation @ sample[7:10]
-    if not all(map(math.isfinite, sample[4:10].tolist())):
+        rate_x, rate_y, rate_z, accel_x, accel_y, accel_z = sample[4:10].tolist()
+    if not all(map(math.isfinite, (rate_x, rate_y, rate_z, accel_x, accel_y, accel_z))):
         raise ValueError("VectorNav angular rate or acceleration is not finite")
     return sample
 
@@ -205,10 +211,19 @@ def serial_reader(port: str, baud: int = 115200) -> Callable[[], bytes]:
         raise RuntimeError("hardware.imu_port needs pyserial: pip install pyserial") from error
     connection = serial.Serial(port, baud, timeout=0)
     descriptor = connection.fileno()  # opened non-blocking
+    waiting = array.array("i", [0])
 
     def read_available() -> bytes:
         # straight from the descriptor: pyserial's read (an ioctl, a select
-        # and its own bookkeeping) cost tens of us at every tick
+        # and its own bookkeeping) cost tens of us at every tick. Only when
+        # the line discipline holds bytes (FIONREAD): a read that finds none
+        # first waits for the terminal's buffer work to hand over the bytes
+        # in flight, a kernel thread's turn (about 0.1 ms a tick on a loaded
+        # machine, every tick the IMU's packet was being written); those
+        # bytes are read at the next tick instead
+        fcntl.ioctl(descriptor, termios.FIONREAD, waiting)
+        if not waiting[0]:
+            return b""
         try:
             return os.read(descriptor, READ_SIZE)
         except BlockingIOError:
