@@ -28,13 +28,10 @@ ImuInput holds the last sample, counts the failure and logs it.
 
 from __future__ import annotations
 
-import array
 import binascii
-import fcntl
 import math
 import os
 import struct
-import termios
 import time
 from collections.abc import Callable
 
@@ -211,19 +208,10 @@ def serial_reader(port: str, baud: int = 115200) -> Callable[[], bytes]:
         raise RuntimeError("hardware.imu_port needs pyserial: pip install pyserial") from error
     connection = serial.Serial(port, baud, timeout=0)
     descriptor = connection.fileno()  # opened non-blocking
-    waiting = array.array("i", [0])
 
     def read_available() -> bytes:
         # straight from the descriptor: pyserial's read (an ioctl, a select
-        # and its own bookkeeping) cost tens of us at every tick. Only when
-        # the line discipline holds bytes (FIONREAD): a read that finds none
-        # first waits for the terminal's buffer work to hand over the bytes
-        # in flight, a kernel thread's turn (about 0.1 ms a tick on a loaded
-        # machine, every tick the IMU's packet was being written); those
-        # bytes are read at the next tick instead
-        fcntl.ioctl(descriptor, termios.FIONREAD, waiting)
-        if not waiting[0]:
-            return b""
+        # and its own bookkeeping) cost tens of us at every tick
         try:
             return os.read(descriptor, READ_SIZE)
         except BlockingIOError:
