@@ -290,34 +290,14 @@ class SafetySupervisor:
             return status
         if np.count_nonzero(measured.implausible):  # a C call: ndarray.any() costs microseconds more
             return self._trip_implausible(status, now, measured)
-        limits = self.limits
-        fault = _core.first_command_fault(
-            measured.missed,
-            limits.max_missed_replies,
-            roll_pitch[0],
-            roll_pitch[1],
-            limits.max_tilt,
-            measured.position,
-            measured.velocity,
-            desired.position,
-            desired.velocity,
-            desired.kp,
-            desired.kd,
-            desired.torque,
-        )
+        fault = _core.first_command_fault(*self._check_arguments(desired, measured, roll_pitch))
         return self._trip_for(fault, status, now, measured, roll_pitch)
 
-    def _check_and_limit(self, status, now, desired, measured, roll_pitch, estop):
-        """RUNNING's tick: _check's checks, in its order, and when none
-        faults the command limited (the 5 arrays of JointCommands), in one
-        call of the core; or the status tripped by the first fault."""
-        if estop:
-            return self.trip(status, "e-stop pressed", now)
-        if np.count_nonzero(measured.implausible):
-            return self._trip_implausible(status, now, measured)
-        limits = self.limits
-        d = desired
-        limited = self._limiter.check_and_limit(
+    def _check_arguments(self, desired: JointCommands, measured: JointMeasurements, roll_pitch) -> tuple:
+        """The core's command checks' arguments (first_command_fault's, and
+        JointCommandLimiter.check_and_limit's), in their order."""
+        limits, d = self.limits, desired
+        return (
             measured.missed,
             limits.max_missed_replies,
             roll_pitch[0],
@@ -331,6 +311,16 @@ class SafetySupervisor:
             d.kd,
             d.torque,
         )
+
+    def _check_and_limit(self, status, now, desired, measured, roll_pitch, estop):
+        """RUNNING's tick: _check's checks, in its order, and when none
+        faults the command limited (the 5 arrays of JointCommands), in one
+        call of the core; or the status tripped by the first fault."""
+        if estop:
+            return self.trip(status, "e-stop pressed", now)
+        if np.count_nonzero(measured.implausible):
+            return self._trip_implausible(status, now, measured)
+        limited = self._limiter.check_and_limit(*self._check_arguments(desired, measured, roll_pitch))
         if isinstance(limited, int):
             return self._trip_for(limited, status, now, measured, roll_pitch)
         return limited
