@@ -1,11 +1,9 @@
 #include "cheetah3/leg_kinematics.hpp"
 
 #include <Eigen/LU>
-#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/compute-all-terms.hpp>
 #include <pinocchio/algorithm/frames.hpp>
-#include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
-#include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 #include <stdexcept>
 
@@ -36,7 +34,6 @@ LegKinematics::LegKinematics(const std::string& urdf_path, const std::vector<std
   data_ = pinocchio::Data(model_);
   q_ = Eigen::VectorXd::Zero(model_.nq);
   v_ = Eigen::VectorXd::Zero(model_.nv);
-  a_ = Eigen::VectorXd::Zero(model_.nv);
   frame_jacobian_ = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, model_.nv);
 }
 
@@ -53,15 +50,7 @@ const LegState& LegKinematics::Evaluate(const JointVector& q, const JointVector&
   }
   Load(q, qd);
   model_.gravity.linear(gravity_in_body);
-  // only what the fields need (computeAllTerms adds the centre of mass,
-  // the centroidal momentum and the energies): the mass matrix (upper
-  // triangle, rotor inertia on its diagonal), C qdot + G, then the joints'
-  // placements, velocities and bias accelerations (qddot = 0), their
-  // Jacobians and the feet's placements
-  pinocchio::crba(model_, data_, q_);
-  pinocchio::nonLinearEffects(model_, data_, q_, v_);
-  pinocchio::forwardKinematics(model_, data_, q_, v_, a_);
-  pinocchio::computeJointJacobians(model_, data_);
+  pinocchio::computeAllTerms(model_, data_, q_, v_);
   pinocchio::updateFramePlacements(model_, data_);
   constexpr auto kWorldAligned = pinocchio::LOCAL_WORLD_ALIGNED;
   for (int leg = 0; leg < kNumLegs; ++leg) {

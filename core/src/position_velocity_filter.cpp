@@ -116,12 +116,9 @@ void PositionVelocityFilter::Step(const Vector3& acceleration_world, const LegRo
   }
   S.rightCols<3>() = CP.middleCols<3>(kVelocity);
   S.diagonal() += measurement_noise;
-  // with S = L L^T: x += (CP)^T S^-1 innovation, P -= W^T W with W = L^-1 CP
-  // (one triangular solve of CP, not the two of the gain S^-1 CP)
-  const Eigen::LLT<Eigen::Matrix<double, kFusedMeasurementSize, kFusedMeasurementSize>> factor(S);
-  x += CP.transpose() * factor.solve(innovation);
-  const Rows W = factor.matrixL().solve(CP);
-  P -= W.transpose() * W;
+  const Eigen::Matrix<double, kFilterSize, kFusedMeasurementSize> gain = S.llt().solve(CP).transpose();
+  x += gain * innovation;
+  P -= gain * CP;
   P = (0.5 * (P + P.transpose())).eval();
 }
 

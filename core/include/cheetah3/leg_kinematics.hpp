@@ -63,7 +63,6 @@ class LegKinematics {
   std::array<pinocchio::FrameIndex, kNumLegs> foot_frames_{};
   Eigen::VectorXd q_;
   Eigen::VectorXd v_;
-  Eigen::VectorXd a_;  // zero joint accelerations: the bias accelerations
   Eigen::Matrix<double, 6, Eigen::Dynamic> frame_jacobian_;
   LegState state_;
   bool cached_ = false;
