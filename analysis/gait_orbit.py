@@ -52,7 +52,7 @@ from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import InitializeParams, Simulator
 
 from cheetah3.gait.gait_table import GaitTable
-from cheetah3.robot.robot_description import JOINT_NAMES, NUM_LEGS
+from cheetah3.robot.robot_description import JOINT_NAMES
 from cheetah3.robot.robot_state import (
     ANGULAR_VELOCITY,
     JOINT_POSITIONS,
@@ -62,6 +62,7 @@ from cheetah3.robot.robot_state import (
     QUATERNION,
     ROBOT_STATE_SIZE,
 )
+from cheetah3.signals import FilterStateVector
 from cheetah3.state_groups import StateField, declared_state, undeclared_state
 
 BODY_POSITIONS = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -101,7 +102,14 @@ MEMORY_SCALES = {
     "ground_plane": POSITION_SCALE,
     "heading": ANGLE_SCALE,
 }
-FILTER_SCALES = np.array([POSITION_SCALE] * 3 + [SPEED_SCALE] * 3 + [POSITION_SCALE] * 3 * NUM_LEGS)
+# the Kalman filter's state (FilterStateVector): body position, velocity, the feet
+FILTER_POSITION = FilterStateVector.slice("position")
+FILTER_VELOCITY = FilterStateVector.slice("velocity")
+FILTER_FEET = FilterStateVector.slice("feet")
+FILTER_SCALES = np.empty(FilterStateVector.size())
+FILTER_SCALES[FILTER_POSITION] = POSITION_SCALE
+FILTER_SCALES[FILTER_VELOCITY] = SPEED_SCALE
+FILTER_SCALES[FILTER_FEET] = POSITION_SCALE
 # what a section's coordinates leave out (the orbit's, see the module docstring)
 LEFT_OUT = ("decision", "record", "plant")
 # held relative to the plant's body (the estimator's world); the others are
@@ -422,8 +430,12 @@ def _body_relative(part: MemoryPart, values: np.ndarray, plant: np.ndarray) -> n
         coordinates[3:6] = np.angle(np.exp(1j * (coordinates[3:6] - plant[3:6])))
         return coordinates
     if part.meaning == "filter":
-        body, velocity, feet = values[0:3], values[3:6], values[6:].reshape(-1, 3)
-        return np.concatenate([turn.T @ (body - plant[0:3]), turn.T @ velocity, ((feet - body) @ turn).ravel()])
+        body, velocity = values[FILTER_POSITION], values[FILTER_VELOCITY]
+        coordinates = np.empty(len(values))
+        coordinates[FILTER_POSITION] = turn.T @ (body - plant[0:3])
+        coordinates[FILTER_VELOCITY] = turn.T @ velocity
+        coordinates[FILTER_FEET] = ((values[FILTER_FEET].reshape(-1, 3) - body) @ turn).ravel()
+        return coordinates
     if part.meaning == "heading":
         return np.remainder(np.asarray(values, dtype=float) - plant[5] + math.pi, 2.0 * math.pi) - math.pi
     if part.meaning == "world_points":
@@ -446,9 +458,12 @@ def _world(part: MemoryPart, coordinates: np.ndarray, plant: np.ndarray) -> np.n
         absolute[3:6] = coordinates[3:6] + plant[3:6]
         return robot_state_from_coordinates(absolute)
     if part.meaning == "filter":
-        body = plant[0:3] + turn @ coordinates[0:3]
-        feet = coordinates[6:].reshape(-1, 3) @ turn.T + body
-        return np.concatenate([body, turn @ coordinates[3:6], feet.ravel()])
+        body = plant[0:3] + turn @ coordinates[FILTER_POSITION]
+        values = np.empty(len(coordinates))
+        values[FILTER_POSITION] = body
+        values[FILTER_VELOCITY] = turn @ coordinates[FILTER_VELOCITY]
+        values[FILTER_FEET] = (coordinates[FILTER_FEET].reshape(-1, 3) @ turn.T + body).ravel()
+        return values
     if part.meaning == "heading":
         return np.asarray(coordinates, dtype=float) + plant[5]
     if part.meaning == "world_points":

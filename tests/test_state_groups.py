@@ -8,10 +8,19 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import LeafSystem
 
-from analysis.gait_orbit import GaitCase, GaitReturnMap, coordinates_from_robot_state, section_coordinates
+from analysis.gait_orbit import (
+    PLANT_COORDINATES,
+    GaitCase,
+    GaitReturnMap,
+    MemoryPart,
+    _body_relative,
+    _world,
+    coordinates_from_robot_state,
+    section_coordinates,
+)
 from cheetah3.controller.leg_controller import LegController
 from cheetah3.diagrams.runner import build_diagram
-from cheetah3.signals import MpcPlanVector, TickMemoryVector
+from cheetah3.signals import EstimatorStateVector, FilterStateVector, MpcPlanVector, TickMemoryVector
 from cheetah3.state_groups import DeclaresState, Held, declared_state, undeclared_state
 
 TROT = GaitCase("cheetah3", "trot", 0.5)
@@ -74,6 +83,34 @@ def test_a_declaration_is_checked():
     system = Twice({})
     with pytest.raises(ValueError, match="declares the state group 'memory' twice"):
         system.declare_discrete_state("memory", 3)
+
+
+def test_the_filters_state_is_held_relative_to_the_body_by_its_layout():
+    """A "filter" part (FilterStateVector): its body position relative to
+    the plant's body and its velocity in the heading frame, each foot
+    relative to the filter's body; and back to the values, exactly."""
+    part = MemoryPart(
+        "state_estimator.estimator_state.filter",
+        "state_estimator",
+        "estimator_state",
+        EstimatorStateVector.slice("filter"),
+        "filter",
+    )
+    plant = np.zeros(len(PLANT_COORDINATES))
+    plant[[0, 1, 2, 5]] = [3.0, -1.0, 0.45, np.pi / 2]  # x, y, z and a quarter turn of yaw
+    values = np.arange(FilterStateVector.size(), dtype=float) / 10.0
+    body = values[FilterStateVector.slice("position")]
+    coordinates = _body_relative(part, values, plant)
+    turn_back = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # Rz(pi / 2)^T
+    np.testing.assert_allclose(coordinates[FilterStateVector.slice("position")], turn_back @ (body - plant[:3]))
+    np.testing.assert_allclose(
+        coordinates[FilterStateVector.slice("velocity")], turn_back @ values[FilterStateVector.slice("velocity")]
+    )
+    feet = values[FilterStateVector.slice("feet")].reshape(-1, 3)
+    np.testing.assert_allclose(
+        coordinates[FilterStateVector.slice("feet")].reshape(-1, 3), (feet - body) @ turn_back.T, atol=1e-15
+    )
+    np.testing.assert_allclose(_world(part, coordinates, plant), values, rtol=0, atol=1e-14)
 
 
 @pytest.mark.closed_loop

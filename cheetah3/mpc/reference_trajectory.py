@@ -54,6 +54,14 @@ from cheetah3.signals import OperatorCommandVector
 # layouts, 0.5 climbed all 3).
 PITCH_WITH_SLOPE = 0.5
 
+# the entries of the single-rigid-body state (SrbStateVector) the reference sets
+_PITCH = srb.ORIENTATION.start + 1
+_YAW = srb.ORIENTATION.start + 2
+_HORIZONTAL = slice(srb.COM_POSITION.start, srb.COM_POSITION.start + 2)  # x, y
+_HEIGHT = srb.COM_POSITION.start + 2
+_YAW_RATE = srb.ANGULAR_VELOCITY.start + 2
+_HORIZONTAL_VELOCITY = slice(srb.LINEAR_VELOCITY.start, srb.LINEAR_VELOCITY.start + 2)
+
 
 def held_heading(
     yaw: float,
@@ -98,28 +106,29 @@ def reference_trajectory(
       com_height_offset: z of the centre of mass above the body origin (m).
       ground_slope: dz/dx and dz/dy of the ground (world frame).
       heading: the yaw the reference's yaw starts from now (rad;
-        `held_heading`); None: the measured yaw x0[2]. The velocity's
+        `held_heading`); None: the measured yaw. The velocity's
         direction starts from the measured yaw either way.
     """
     steps = np.arange(1, horizon + 1)
     turned = command.yaw_rate() * dt * steps
-    yaws = (x0[2] if heading is None else heading) + turned
+    yaws = (x0[_YAW] if heading is None else heading) + turned
     # The commanded velocity along the body as it faces (the measured yaw,
     # turning at the commanded rate), not along the held heading; the
     # positions integrate that velocity over each step exactly.
-    facing = x0[2] + turned
+    facing = x0[_YAW] + turned
     vx, vy = command.vx(), command.vy()
     cos_facing, sin_facing = np.cos(facing), np.sin(facing)
     world_velocity = np.empty((horizon, 2))
     world_velocity[:, 0] = cos_facing * vx - sin_facing * vy
     world_velocity[:, 1] = sin_facing * vx + cos_facing * vy
     reference = np.zeros((horizon, srb.STATE_SIZE))
-    reference[:, 2] = yaws
+    reference[:, _YAW] = yaws
     # nose up (negative pitch) where the ground rises ahead
-    reference[:, 1] = -PITCH_WITH_SLOPE * np.arctan(ground_slope[0] * np.cos(yaws) + ground_slope[1] * np.sin(yaws))
-    reference[:, 3:5] = x0[3:5] + np.cumsum(world_velocity * dt, axis=0)
-    reference[:, 5] = ground_height + command.body_height() + com_height_offset
-    reference[:, 8] = command.yaw_rate()
-    reference[:, 9:11] = world_velocity
+    rise = ground_slope[0] * np.cos(yaws) + ground_slope[1] * np.sin(yaws)
+    reference[:, _PITCH] = -PITCH_WITH_SLOPE * np.arctan(rise)
+    reference[:, _HORIZONTAL] = x0[_HORIZONTAL] + np.cumsum(world_velocity * dt, axis=0)
+    reference[:, _HEIGHT] = ground_height + command.body_height() + com_height_offset
+    reference[:, _YAW_RATE] = command.yaw_rate()
+    reference[:, _HORIZONTAL_VELOCITY] = world_velocity
     reference[:, srb.GRAVITY_STATE] = x0[srb.GRAVITY_STATE]
     return reference
