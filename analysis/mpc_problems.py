@@ -70,7 +70,8 @@ class RecordedProblems:
 
     def arguments(self, index: int) -> tuple:
         """The problem's positional arguments of `CondensedForcePlanner.solve`
-        and `objective` (x0, reference, contact schedule, feet, dt); its
+        (x0, reference, contact schedule, feet, dt; the tests' oracle cost
+        tests/mpc_oracle.objective takes them too); its
         warm start is the previous problem's plan, `warm_start_shift(index)` steps on."""
         return (
             self.x0[index],

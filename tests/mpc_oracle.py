@@ -13,14 +13,44 @@ import math
 import numpy as np
 import scipy.linalg
 
+from cheetah3.mpc.condensed_qp import stance_columns
 from cheetah3.mpc.single_rigid_body import (
     ANGULAR_VELOCITY,
     COM_POSITION,
     GRAVITY_STATE,
     LINEAR_VELOCITY,
+    ORIENTATION,
     STATE_SIZE,
 )
 from cheetah3.robot.robot_state import rotation_z
+
+
+def heading_frame(yaw: float) -> np.ndarray:
+    """(13 x 13) the state in the heading frame of psi (the world turned by
+    the yaw): the CoM position, angular and linear velocity turned by
+    Rz(psi)^T; the Euler angles and the gravity state as they are (the
+    frame the core's cost weighs the state in)."""
+    frame = np.eye(STATE_SIZE)
+    turn = rotation_z(yaw).T
+    for block in (COM_POSITION, ANGULAR_VELOCITY, LINEAR_VELOCITY):
+        frame[block, block] = turn
+    return frame
+
+
+def objective(planner, x0, reference, contact_schedule, foot_positions_relative, dt, forces) -> float:
+    """The cost of eq. 28 of a force plan (k, 4, 3) for the problem that
+    `planner.solve` (a CondensedForcePlanner) takes, the states predicted by
+    the core's A_qp, B_qp and weighed in the heading frame of the
+    reference's average yaw (swing-foot forces are ignored, as in the QP)."""
+    contact_schedule = np.asarray(contact_schedule, dtype=float)
+    columns = stance_columns(contact_schedule)
+    A_qp, B_qp = planner.prediction_matrices(reference, foot_positions_relative, dt, columns, contact_schedule)
+    u = np.asarray(forces, dtype=float).ravel()[columns]
+    error = A_qp @ x0 + B_qp @ u - reference.ravel()
+    yaw = ORIENTATION.start + 2
+    error = (error.reshape(-1, STATE_SIZE) @ heading_frame(float(np.mean(reference[:, yaw]))).T).ravel()
+    weights = np.tile(np.append(np.asarray(planner.config.state_weights, dtype=float), 0.0), len(reference))
+    return float(error @ (weights * error) + planner.config.force_weight * u @ u)
 
 
 def skew(vector: np.ndarray) -> np.ndarray:
@@ -195,7 +225,7 @@ def condensed_cost(
     """H and g of eq. 31-32 for L = diag(state_weights) (length k n) and
     K = diag(force_weights) (one per column of B_qp, or one for all), the
     weights on each step's state turned by `state_frame` (n x n, the MPC's
-    single_rigid_body.heading_frame; None: as it is)."""
+    heading_frame; None: as it is)."""
     free_error = A_qp @ x0 - x_ref
     if state_frame is not None:
         n = len(state_frame)

@@ -7,7 +7,7 @@ import numpy as np
 
 from cheetah3.mpc import condensed_qp as core_qp
 from cheetah3.mpc.condensed_qp import stance_columns
-from tests.mpc_oracle import condensed_cost, condensed_prediction
+from tests.mpc_oracle import condensed_cost, condensed_prediction, heading_frame
 
 
 def _random_system(rng, n=13, m=12, k=6):
@@ -72,7 +72,6 @@ def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng)
     single-rigid-body model, formed densely, its state weighed in the
     heading frame of A_c's yaw."""
     from cheetah3 import _core
-    from cheetah3.mpc import single_rigid_body as srb
     from tests import mpc_oracle as oracle
 
     k, mass, scale = 10, 43.0, 100.0
@@ -103,7 +102,7 @@ def test_the_cores_structured_cost_equals_the_dense_prediction_of_the_model(rng)
             reference.ravel(),
             np.tile(weights, k),
             1e-6 * scale**2,
-            srb.heading_frame(state_yaw),
+            heading_frame(state_yaw),
         )
         core_H, core_g = _core.condensed_cost(
             x0, reference, yaws, state_yaw, feet, columns, mass, inertia_inverse, dt, weights, 1e-6 * scale**2, scale

@@ -14,6 +14,7 @@ from cheetah3.mpc.lumped_body import LumpedBody
 from cheetah3.mpc.reference_trajectory import reference_trajectory
 from cheetah3.robot.robot_description import RobotDescription, composite_rigid_body
 from cheetah3.signals import OperatorCommandVector
+from tests.mpc_oracle import objective
 
 MASS, GRAVITY = 43.0, 9.81
 DT = 0.033
@@ -108,7 +109,7 @@ def test_the_interior_plan_is_the_solvers_plan_where_no_constraint_binds(solver)
         assert exact.status == solved.status == SolveStatus.SOLVED
         np.testing.assert_allclose(exact.forces, solved.forces, atol=0.05)  # N, of forces to 300 N
         arguments = (x0, reference, schedule, feet, DT)
-        assert interior.objective(*arguments, exact.forces) <= interior.objective(*arguments, solved.forces) + 1e-9
+        assert objective(interior, *arguments, exact.forces) <= objective(interior, *arguments, solved.forces) + 1e-9
     # an f_max below the weight's share: the bound binds and the solver plans
     config = dataclasses.replace(config, f_max=80.0)
     plan = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY, prebuild=False).solve(

@@ -10,6 +10,7 @@ from analysis import bench_mpc
 from analysis.mpc_problems import record_problems
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc.force_planner import CondensedForcePlanner, SolveStatus
+from tests.mpc_oracle import objective
 
 
 @pytest.mark.closed_loop
@@ -50,7 +51,7 @@ def test_the_mini_cheetahs_standing_plans_are_solved_in_the_interior_as_the_solv
         assert not iterated.interior and iterated.status == SolveStatus.SOLVED
         # OSQP's answer within its tolerance (1e-5 of 100 N) of the exact one; the exact one costs less
         assert np.abs(exact.forces - iterated.forces).max() < 0.05
-        assert interior.objective(*arguments, exact.forces) <= interior.objective(*arguments, iterated.forces) + 1e-9
+        assert objective(interior, *arguments, exact.forces) <= objective(interior, *arguments, iterated.forces) + 1e-9
 
 
 @pytest.mark.closed_loop

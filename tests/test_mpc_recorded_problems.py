@@ -11,6 +11,7 @@ from analysis.mpc_problems import load_fixture
 from cheetah3.controller_config import MpcConfig
 from cheetah3.mpc.force_planner import CondensedForcePlanner, SolveStatus
 from cheetah3.mpc.friction_pyramid import satisfies_friction_pyramid
+from tests.mpc_oracle import objective
 
 PROBLEM_SETS = load_fixture()
 
@@ -31,8 +32,8 @@ def test_plans_agree_with_the_recorded_plans(problems, solver):
         assert plan.status == SolveStatus.SOLVED
         stance = arguments[2].astype(bool)
         assert satisfies_friction_pyramid(plan.forces[stance], config.mu, config.f_min, config.f_max, 1e-2)
-        new_cost = planner.objective(*arguments, plan.forces)
-        recorded_cost = planner.objective(*arguments, problems.forces[index])
+        new_cost = objective(planner, *arguments, plan.forces)
+        recorded_cost = objective(planner, *arguments, problems.forces[index])
         cost_errors.append(abs(new_cost - recorded_cost) / recorded_cost)
         force_errors.append(np.abs(plan.forces - problems.forces[index]).max())
     assert len(problems) >= 20

@@ -6,9 +6,10 @@ With x_{i+1} = A x_i + B_i u_i over a horizon of k steps, the stacked states
 are X = A_qp x0 + B_qp U (eq. 27) and the cost (eq. 28) becomes
 1/2 U^T H U + U^T g with H = 2 (B_qp^T L B_qp + K) (eq. 31) and
 g = 2 B_qp^T L (A_qp x0 - x_ref) (eq. 32), L weighing each step's state in
-the heading frame of A_c's yaw (single_rigid_body.heading_frame). Columns of
-B_qp that belong to feet in swing are dropped, which removes those force
-variables from the problem altogether.
+the heading frame of A_c's yaw (the CoM position, angular and linear
+velocity turned by Rz(psi)^T, so that the cost is the same whichever way
+the robot faces). Columns of B_qp that belong to feet in swing are
+dropped, which removes those force variables from the problem altogether.
 
 Each function takes the horizon's model (CondensedHorizon) and
 `force_scale`, the newtons per unit of the decision variables U.

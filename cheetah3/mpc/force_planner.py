@@ -220,25 +220,6 @@ class CondensedForcePlanner:
             inverse = self._stance_inverses[stance_sets(contact_schedule)]
         return CondensedHorizon(reference[:, YAW], feet, columns, self.mass, inverse, dt)
 
-    def objective(
-        self,
-        x0: np.ndarray,
-        reference: np.ndarray,
-        contact_schedule: np.ndarray,
-        foot_positions_relative: np.ndarray,
-        dt: float,
-        forces: np.ndarray,
-    ) -> float:
-        """The cost of eq. 28 of a force plan (k, 4, 3) for the problem that
-        `solve` takes (swing-foot forces are ignored, as in the QP)."""
-        columns = stance_columns(np.asarray(contact_schedule, dtype=float))
-        A_qp, B_qp = self.prediction_matrices(reference, foot_positions_relative, dt, columns, contact_schedule)
-        u = np.asarray(forces, dtype=float).ravel()[columns]
-        error = A_qp @ x0 + B_qp @ u - reference.ravel()
-        # weighed in the heading frame of A_c's yaw, as the core's cost is
-        error = (error.reshape(-1, srb.STATE_SIZE) @ srb.heading_frame(float(np.mean(reference[:, YAW]))).T).ravel()
-        return float(error @ (self._state_weights[: len(error)] * error) + self.config.force_weight * u @ u)
-
     def solve(
         self,
         x0: np.ndarray,

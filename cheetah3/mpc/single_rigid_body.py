@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 
 from cheetah3 import _core
-from cheetah3.robot.robot_state import rotation_z
 from cheetah3.signals import SrbStateVector
 
 STATE_SIZE = SrbStateVector.size()
@@ -24,20 +23,6 @@ COM_POSITION = SrbStateVector.slice("com_position")  # the CoM (the robot state'
 ANGULAR_VELOCITY = SrbStateVector.slice("angular_velocity")
 LINEAR_VELOCITY = SrbStateVector.slice("linear_velocity")
 GRAVITY_STATE = SrbStateVector.slice("gravity").start
-
-
-def heading_frame(yaw: float) -> np.ndarray:
-    """(13 x 13) the state in the heading frame of psi (the world turned by
-    the yaw): the CoM position, angular and linear velocity turned by
-    Rz(psi)^T; the Euler angles and the gravity state as they are. The MPC's
-    state weights L weigh the state in this frame, so that the cost is the
-    same whichever way the robot faces (a roll-rate weight on the world x
-    rate would weigh the pitch rate of a robot heading along y)."""
-    frame = np.eye(STATE_SIZE)
-    turn = rotation_z(yaw).T
-    for block in (COM_POSITION, ANGULAR_VELOCITY, LINEAR_VELOCITY):
-        frame[block, block] = turn
-    return frame
 
 
 def model(
