@@ -192,7 +192,7 @@ class Scenario:
     sensors: Sensors = dataclasses.field(default_factory=Sensors)
     hardware: HardwareSettings = dataclasses.field(default_factory=HardwareSettings)
     plant_time_step: float = setting(0.001, unit="s", above=0.0)
-    physics: str = "drake"
+    physics: str = setting("drake", choices=PHYSICS_ENGINES, noun="physics engine")
     contact_approximation: str = setting(
         DEFAULT_CONTACT_APPROXIMATION, choices=CONTACT_APPROXIMATIONS, noun="approximation"
     )
@@ -217,15 +217,13 @@ class Scenario:
 
     def check(self) -> None:
         """The rules between fields and those that depend on the robot
-        (validate() checks each field first): the physics engine; a schedule
+        (validate() checks each field first): a schedule
         of at least one segment, in time order, each segment's body height
         one of the robot's gaits and its body height within the robot's
         range (body_height_range); the operator modes'
         body height too; the controller's tick a whole number of plant steps
         and, where the MPC takes each gait's own step, a divisor of the
         commanded gaits' steps."""
-        if self.physics not in PHYSICS_ENGINES:
-            raise ValueError(f"physics: unknown physics engine {self.physics!r}; choose one of {PHYSICS_ENGINES}")
         if not self.commands:
             raise ValueError("commands: the schedule needs at least one segment")
         low, high = self.body_height_range()

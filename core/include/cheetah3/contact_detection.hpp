@@ -30,7 +30,9 @@ struct ContactDetectorState {
 DetectorStateVector PackDetectorState(const ContactDetectorState& state);
 ContactDetectorState UnpackDetectorState(const DetectorStateVector& vector);
 
-// Bounds on each estimate before fusion (see the Python module's notes).
+// Bounds on each estimate before fusion: the schedule and the foot height are
+// weak evidence (a foot can land early on a stair it did not know of, or late
+// off a step), the force implied by the torques is strong evidence.
 constexpr double kPriorLow = 0.1;
 constexpr double kPriorHigh = 0.9;
 constexpr double kForceLow = 1e-3;
