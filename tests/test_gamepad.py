@@ -104,6 +104,7 @@ def test_the_buttons_walk_the_operator_modes():
     ]
 
 
+@pytest.mark.closed_loop
 def test_recorded_events_drive_the_robot_and_the_deadman_stops_it():
     """In simulation, on the estimator: the dead-man held, B for the trot,
     the left stick half forward, then the dead-man let go."""

@@ -668,6 +668,7 @@ def test_hardware_command_names_the_bus_it_cannot_open(tmp_path, capsys):
     assert error[0].startswith(f"cheetah3: error: hardware: cannot open CAN channel '{blocker}/can_")
 
 
+@pytest.mark.closed_loop
 def test_ctrl_c_on_hardware_damps_then_leaves_motor_mode():
     from cheetah3.diagrams import SCENARIOS_DIR
     from cheetah3.diagrams.runner import build_diagram, run_diagram

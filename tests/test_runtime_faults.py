@@ -38,6 +38,7 @@ def _trot_with_every_nth_solve_replaced(n: int, replacement):
     return compute_metrics(scenario, run), run
 
 
+@pytest.mark.closed_loop
 def test_failed_qps_fall_back_and_are_counted():
     metrics, run = _trot_with_every_nth_solve_replaced(3, lambda guess: MathematicalProgramResult())
     assert not metrics["fell"]
@@ -49,6 +50,7 @@ def test_failed_qps_fall_back_and_are_counted():
     assert metrics["segments"][1]["mean_vx"] == pytest.approx(1.0, abs=0.15)
 
 
+@pytest.mark.closed_loop
 def test_ctrl_c_keeps_the_recording(tmp_path, monkeypatch, capsys):
     import cheetah3.diagrams.cli as cli
 
@@ -68,6 +70,7 @@ def test_ctrl_c_keeps_the_recording(tmp_path, monkeypatch, capsys):
     assert "interrupted at 1.00 s" in capsys.readouterr().out
 
 
+@pytest.mark.closed_loop
 def test_a_fall_ends_the_run_early():
     # the controller's model is 37 kg too light and its force limit far too low
     scenario = parse_scenario(
@@ -169,6 +172,7 @@ def test_the_mpc_keeps_its_last_good_plan_when_the_state_is_not_finite(lumped_bo
     assert np.all(np.isfinite(held.forces))
 
 
+@pytest.mark.closed_loop
 def test_non_finite_solutions_fall_back_and_are_counted_in_the_metrics():
     class NanResult:
         def __init__(self, size):

@@ -92,6 +92,7 @@ def test_the_loader_answers_every_mutation_with_a_scenario_or_one_line(text):
     _load(text)
 
 
+@pytest.mark.closed_loop
 @settings(max_examples=16, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(mutated_scenarios())
 def test_an_accepted_mutation_runs_without_a_non_finite_torque(text):

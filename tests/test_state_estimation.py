@@ -149,6 +149,7 @@ def test_estimator_rejects_non_finite_samples(description):
     assert estimator.rejected_samples(context) == 1
 
 
+@pytest.mark.closed_loop
 def test_trot_on_the_estimate():
     scenario = load_scenario(SCENARIOS_DIR / "trot.yaml")
     scenario.duration = 6.0

@@ -4,6 +4,7 @@ one machine) and the emulated VectorNav on a pseudo-terminal."""
 import os
 import subprocess
 import sys
+import threading
 import time
 
 import can
@@ -96,12 +97,26 @@ def test_a_node_that_died_is_dropped_and_sending_goes_on(channel, open_bus):
 
 
 def test_a_full_receive_queue_loses_frames_without_blocking_the_sender(open_bus):
-    sender, _idle = open_bus(), open_bus()
-    start = time.monotonic()
-    for _ in range(5000):
-        sender.send(can.Message(arbitration_id=1, data=b"\x00" * 8, is_extended_id=False))
-    assert time.monotonic() - start < 5.0
-    assert sender.dropped_frames > 0
+    """Nobody reads the idle node: once its queue is full the sender drops
+    each frame and goes on (a blocking send would never return: the join's
+    timeout only keeps a broken build from hanging the suite). Every frame
+    is either in the idle node's queue or counted as dropped."""
+    sender, idle = open_bus(), open_bus()
+    frames = 5000
+
+    def send_all():
+        for _ in range(frames):
+            sender.send(can.Message(arbitration_id=1, data=b"\x00" * 8, is_extended_id=False))
+
+    sending = threading.Thread(target=send_all, daemon=True)
+    sending.start()
+    sending.join(timeout=60)
+    assert not sending.is_alive(), "the sender blocked on a full queue"
+    queued = 0
+    while idle.recv(0.0) is not None:
+        queued += 1
+    assert sender.dropped_frames > 0 and queued > 0
+    assert queued + sender.dropped_frames == frames
 
 
 def test_shutdown_removes_the_node(channel, open_bus):
