@@ -47,7 +47,9 @@ test: lint
 	$(VENV)/bin/pytest -n 2 --dist loadfile -m "not realtime"
 	$(VENV)/bin/pytest -m realtime
 
-# re-record the golden data of the per-tick laws after a deliberate change;
-# it prints each array that moved and by how much (say why in the commit)
+# re-record the golden data of the per-tick laws and the safety limits after
+# a deliberate change; each prints the arrays that moved and by how much (say
+# why in the commit)
 fixtures: $(STAMP)
 	$(VENV)/bin/python analysis/record_core_fixtures.py
+	$(VENV)/bin/python analysis/record_safety_fixtures.py

@@ -316,8 +316,8 @@ SAFETY_FIXTURES = Path(__file__).parent / "data" / "safety_fixtures.npz"
 
 
 def test_the_core_limits_every_recorded_command_as_the_numpy_limiter_did(description):
-    # 400 seeded cases of 12 joints across and past every limit, recorded
-    # from the numpy limiter before the port (`git show f4d6b97:analysis/record_safety_fixtures.py`)
+    # 400 seeded cases of 12 joints across and past every limit, their inputs
+    # recorded with the numpy limiter before the port (analysis/record_safety_fixtures.py)
     data = np.load(SAFETY_FIXTURES)
     supervisor = SafetySupervisor(SafetyLimits.from_model(description))
     fields = ("position", "velocity", "kp", "kd", "torque")
@@ -332,6 +332,20 @@ def test_the_core_limits_every_recorded_command_as_the_numpy_limiter_did(descrip
         for f in fields:
             np.testing.assert_allclose(getattr(limited, f), data[f"limited/{f}"][case], rtol=0, atol=1e-12)
             np.testing.assert_array_equal(getattr(stepped.commands, f), getattr(limited, f))
+
+
+def test_the_safety_fixture_is_what_its_recorder_computes_and_a_move_is_named(capsys):
+    """`make fixtures` re-records the limited commands on the recorded
+    inputs: today nothing moves; a changed command is named with its change."""
+    from analysis import record_safety_fixtures
+    from analysis.record_core_fixtures import changes
+
+    assert record_safety_fixtures.main(["--check"]) == 0
+    assert capsys.readouterr().out.strip() == "nothing moved: the fixture is what the current code computes"
+    fixture = dict(np.load(SAFETY_FIXTURES))
+    outputs = record_safety_fixtures.limited_commands(fixture)
+    outputs["limited/torque"][7, 3] += 0.5
+    assert changes(fixture, outputs) == ["limited/torque: moved by up to 0.5 (0.0% of its entries, 0.2% of its rows)"]
 
 
 def test_a_joint_at_its_soft_stop_leaves_the_others_commands_alone(description):
