@@ -32,4 +32,4 @@ def test_a_bad_limit_is_one_line_naming_it(description, override, message):
 
 def test_limits_are_given_by_name(description):
     with pytest.raises(TypeError):
-        SafetyLimits(description.effort_limits, description.joint_lower_limits)  # noqa: the old positional form
+        SafetyLimits(description.effort_limits, description.joint_lower_limits)  # the old positional form
