@@ -409,6 +409,33 @@ def test_motor_that_stops_replying(rig, caplog):
     assert rig.counters["missed_replies"] >= 20
 
 
+def test_a_board_that_restarts_is_found_again_at_the_next_round(description):
+    """On frame sockets the host reads a bus's nodes again only when its
+    folder changes (or a peer refuses): a board whose process ends and
+    starts again, a new socket in the folder, has its frames from the next
+    round, and its motors' missed count goes back to 0."""
+    with tempfile.TemporaryDirectory(prefix="c3-") as folder:
+        rig = Rig(description, "leg", "unix_datagram", Path(folder))
+        try:
+            run_until_running(rig)
+            channel = rig.layout.channels[1]
+            joints = [m.joint for m in rig.layout.on_channel(channel)]
+            board = rig.boards.pop(channel)
+            board.bus.shutdown()  # its process ends: its socket file goes
+            for _ in range(3):
+                rig.tick()
+            assert rig.measured.missed[joints].tolist() == [3] * len(joints)
+            restarted = can.Bus(interface="unix_datagram", channel=str(Path(folder) / channel))
+            rig.boards[channel] = MotorBoardEmulator(restarted, list(board.motors.values()))
+            received = rig.counters["received"]
+            rig.tick()
+            assert rig.counters["received"] - received == 12
+            assert rig.measured.missed.tolist() == [0] * 12
+            assert rig.status.state == SupervisorState.RUNNING
+        finally:
+            rig.close()
+
+
 def test_the_pipelined_exchange_uses_the_last_rounds_replies_and_still_fails_safe(rig, caplog):
     # MIT's SPIne exchange: a tick sends its frames and takes the replies to
     # the last round's, so the measurements are a round older and none is missed

@@ -84,7 +84,7 @@ def can_counters(counters: np.ndarray) -> dict[str, int]:
 def _is_frame_socket(bus) -> bool:
     """A bus whose frames the core can send and read on its socket itself
     (UnixDatagramBus: a Unix datagram socket and its peers' paths)."""
-    return all(hasattr(bus, name) for name in ("fileno", "refresh_peers", "peers", "forget_peer"))
+    return all(hasattr(bus, name) for name in ("fileno", "refresh_peers", "peers", "forget_peer", "folder_version"))
 
 
 def _descriptors(buses) -> list[int] | None:
@@ -146,9 +146,8 @@ class CanMotorTransport:
         if all(_is_frame_socket(buses[c]) for c in layout.channels):
             self._sockets = self._exchange
             self._socket_buses = [buses[c] for c in layout.channels]
-            for index, bus in enumerate(self._socket_buses):  # their peers come with each round
+            for index, bus in enumerate(self._socket_buses):  # no peers yet: read before the first round
                 self._sockets.set_channel(index, bus.fileno(), [])
-            self._peers_given = [None] * len(layout.channels)
             self._send_status = np.zeros(NUM_JOINTS, dtype=np.intc)
 
     def _report(self, key, message: str, *args) -> None:
@@ -194,12 +193,14 @@ class CanMotorTransport:
         self._report(("send", channel), "CAN send failed on %s: %s", channel, error)
 
     def _send_on_sockets(self, bus_state: MotorBusState, frames: bytes) -> None:
-        """The round's frames through the core, to each bus's peers as of now."""
-        for index, bus in enumerate(self._socket_buses):
+        """The round's frames through the core, to each bus's peers as of
+        now: a bus whose folder changed since its peers were read (a node
+        came or went; the core's check, one fstat a bus), or one of whose
+        peers refused a frame, has them read again first."""
+        for index in self._sockets.stale_channels():
+            bus = self._socket_buses[index]
             bus.refresh_peers()
-            if bus.peers is not self._peers_given[index]:
-                self._peers_given[index] = bus.peers
-                self._sockets.set_channel(index, bus.fileno(), list(bus.peers))
+            self._sockets.set_channel(index, bus.fileno(), list(bus.peers), bus.channel, bus.folder_version)
         status = self._send_status
         report = self._sockets.send(frames, status)
         self._awaiting[:] = 1
@@ -210,8 +211,7 @@ class CanMotorTransport:
                 self._awaiting[joint] = 0
                 self._send_failed(bus_state, int(joint), os.strerror(int(status[joint])))
         for index, peer in zip(report.gone_channels, report.gone):
-            self._socket_buses[index].forget_peer(peer)
-            self._peers_given[index] = None  # the core gets the bus's peers anew next round
+            self._socket_buses[index].forget_peer(peer)  # the core gets the bus's peers anew next round
 
     def _measurement_arrays(self, measured: JointMeasurements) -> tuple:
         """The arrays the core writes a reply into (MotorBusExchange's

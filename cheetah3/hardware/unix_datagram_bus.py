@@ -129,7 +129,8 @@ class UnixDatagramBus(can.BusABC):
         """The other sockets in the folder, re-read when the folder changes
         (send does it for every frame; the motor transport, whose core
         sends the frames to these peers through a socket connected to each
-        and reads the replies on this node's socket, once a round)."""
+        and reads the replies on this node's socket, when the core finds the
+        folder changed since `folder_version`, or a peer gone)."""
         try:
             version = os.stat(self._folder).st_mtime_ns
         except FileNotFoundError:
@@ -176,6 +177,12 @@ class UnixDatagramBus(can.BusABC):
                 self.dropped_frames += 1
         for peer in gone:
             self.forget_peer(peer)
+
+    @property
+    def folder_version(self) -> int:
+        """The folder's modification time (os.stat's st_mtime_ns) when
+        refresh_peers() last read its nodes (-1: never)."""
+        return self._folder_version
 
     @property
     def peers(self) -> list[str]:

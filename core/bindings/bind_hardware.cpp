@@ -153,7 +153,12 @@ void BindFrameExchange(nb::module_& m) {
           nb::arg("channels"), nb::arg("can_ids"), nb::arg("directions"), nb::arg("offsets"), nb::arg("transmissions"),
           nb::arg("ranges"), nb::arg("send_order"), nb::arg("num_channels"), nb::arg("host_id"))
       .def("set_channel", &MotorBusExchange::SetChannel, nb::arg("channel"), nb::arg("fd"), nb::arg("peers"),
-           "The bus's socket and the paths of its peers.")
+           nb::arg("folder") = "", nb::arg("folder_version") = 0,
+           "The bus's socket and the paths of its peers, read from `folder` at its modification time "
+           "`folder_version` (ns, os.stat's st_mtime_ns; no folder: never current).")
+      .def("stale_channels", &MotorBusExchange::StaleChannels,
+           "The channels whose peers may be out of date (their folder changed, or a peer refused a frame since "
+           "set_channel): to be read and set again before the next send.")
       .def(
           "send",
           [](MotorBusExchange& self, nb::bytes frames, IntOut status) {

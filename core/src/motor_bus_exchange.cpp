@@ -80,7 +80,8 @@ MotorBusExchange::MotorBusExchange(std::vector<ExchangeMotor> motors, std::vecto
   }
 }
 
-void MotorBusExchange::SetChannel(int channel, int fd, const std::vector<std::string>& peers) {
+void MotorBusExchange::SetChannel(int channel, int fd, const std::vector<std::string>& peers, const std::string& folder,
+                                  std::int64_t folder_version) {
   if (channel < 0 || channel >= static_cast<int>(channels_.size())) {
     throw std::invalid_argument("MotorBusExchange: no such channel");
   }
@@ -91,6 +92,18 @@ void MotorBusExchange::SetChannel(int channel, int fd, const std::vector<std::st
   for (const std::string& peer : peers) {
     bus.connections.emplace_back(peer);
   }
+  bus.folder = folder.empty() ? UnixDatagramFolder() : UnixDatagramFolder(folder, folder_version);
+  bus.refused = false;
+}
+
+std::vector<int> MotorBusExchange::StaleChannels() const {
+  std::vector<int> stale;
+  for (std::size_t c = 0; c < channels_.size(); ++c) {
+    if (channels_[c].refused || channels_[c].folder.Changed()) {
+      stale.push_back(static_cast<int>(c));
+    }
+  }
+  return stale;
 }
 
 SendReport MotorBusExchange::Send(const std::uint8_t* frames, int* status) {
@@ -114,6 +127,7 @@ SendReport MotorBusExchange::Send(const std::uint8_t* frames, int* status) {
       } else if (error == ECONNREFUSED || error == ENOENT) {
         report.gone.push_back(channel.peers[p]);
         report.gone_channels.push_back(motor.channel);
+        channel.refused = true;
       } else if (status[joint] == 0) {
         status[joint] = error;
         ++report.failed;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cheetah3/motor_protocol.hpp"
+#include "cheetah3/unix_datagram_folder.hpp"
 #include "cheetah3/unix_datagram_peer.hpp"
 
 namespace cheetah3 {
@@ -80,8 +81,16 @@ class MotorBusExchange {
   MotorBusExchange& operator=(MotorBusExchange&&) = default;
 
   // The bus's socket (its replies are read there) and the paths of the
-  // peers its frames go to (each connected to now, once).
-  void SetChannel(int channel, int fd, const std::vector<std::string>& peers);
+  // peers its frames go to (each connected to now, once), read from the
+  // bus's `folder` when its modification time was `folder_version` (ns; an
+  // empty folder: not watched, its peers always stale).
+  void SetChannel(int channel, int fd, const std::vector<std::string>& peers, const std::string& folder = "",
+                  std::int64_t folder_version = 0);
+
+  // The channels whose peers may be out of date, to be read again and set
+  // (SetChannel) before a send: their folder changed since (a node came or
+  // went), or a peer refused a frame.
+  std::vector<int> StaleChannels() const;
 
   // One frame per motor, in send order: `frames` holds 8 bytes per joint
   // (joint order); status[j] is 0 when joint j's frame went to every live
@@ -114,6 +123,8 @@ class MotorBusExchange {
     int fd = -1;
     std::vector<std::string> peers;
     std::vector<UnixDatagramPeer> connections;  // to the peers
+    UnixDatagramFolder folder;                  // where the peers were read
+    bool refused = false;                       // a peer refused a frame since they were set
   };
 
   std::vector<ExchangeMotor> motors_;
