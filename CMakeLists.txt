@@ -73,7 +73,8 @@ add_library(cheetah3_laws STATIC
   core/src/swing_trajectory.cpp
   core/src/unix_datagram_address.cpp
   core/src/unix_datagram_folder.cpp
-  core/src/unix_datagram_peer.cpp)
+  core/src/unix_datagram_peer.cpp
+  core/src/vectornav_packet.cpp)
 target_include_directories(cheetah3_laws PUBLIC core/include "${GENERATED_INCLUDE}")
 add_dependencies(cheetah3_laws signal_layouts)
 target_link_libraries(cheetah3_laws PUBLIC pinocchio::pinocchio)

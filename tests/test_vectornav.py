@@ -121,3 +121,16 @@ def test_imu_input_holds_the_last_sample_when_the_driver_goes_stale():
     simulator.AdvanceTo(0.0015)
     assert system.failed_reads(context) == 2  # the periodic samples at 0 and 1 ms, counted in the context
     assert system.get_output_port().Eval(context)[4] == pytest.approx(0.5)
+
+
+def test_a_non_finite_rate_is_a_named_error_and_the_reader_holds_its_last_sample():
+    with pytest.raises(ValueError, match="angular rate or acceleration is not finite"):
+        robot_imu_sample(np.concatenate(LEVEL[:1] + ([0.0, math.nan, 0.0], LEVEL[2])))
+    port = FakePort()
+    imu = VectorNavImu(port.read_available, stale_after=0.025, clock=lambda: 0.0)
+    port.waiting = encode_packet([0.0, 0.0, 0.0, 1.0], [0.5, 0.0, 0.0], [0.0, 0.0, -9.81])
+    assert imu.read()[4] == pytest.approx(0.5)
+    port.waiting = encode_packet([0.0, 0.0, 0.0, 1.0], [math.inf, 0.0, 0.0], [0.0, 0.0, -9.81])
+    with pytest.raises(ValueError, match="not finite"):
+        imu.read()
+    assert imu.read()[4] == pytest.approx(0.5) and imu.packets == 2  # the last good sample, held

@@ -39,6 +39,8 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
 
+from cheetah3 import _core
+
 SYNC = 0xFA
 COMMON_GROUP = 0x01
 QUATERNION, ANGULAR_RATE, ACCEL = 1 << 4, 1 << 5, 1 << 8
@@ -53,7 +55,8 @@ READ_SIZE = 4096  # bytes read at most at a time: about 90 packets
 def crc16(data: bytes) -> int:
     """The VectorNav's CRC-16-CCITT (0x1021, initial 0: CRC-16/XMODEM) of
     `data`, by the standard library's C implementation (binascii's
-    crc_hqx: 0.2 us a packet, where a Python loop took 18)."""
+    crc_hqx: 0.2 us a packet, where a Python loop took 18; the core's
+    parser has its own, the same)."""
     return binascii.crc_hqx(data, 0)
 
 
@@ -66,7 +69,8 @@ def encode_packet(quaternion_xyzw, angular_rate, accel) -> bytes:
 
 
 class VectorNavParser:
-    """Splits a byte stream into samples of the Cheetah 3's output.
+    """Splits a byte stream into samples of the Cheetah 3's output (the
+    compiled core's parser, `_core.VectorNavParser`).
 
     Bytes before a sync byte, packets of another output configuration and
     packets with a bad CRC are dropped and counted (`discarded_bytes`,
@@ -75,72 +79,55 @@ class VectorNavParser:
     """
 
     def __init__(self) -> None:
-        self._buffer = bytearray()
-        self.discarded_bytes = 0
-        self.crc_errors = 0
-        self.unexpected_packets = 0
+        self.core = _core.VectorNavParser()
 
     def feed(self, data: bytes) -> list[np.ndarray]:
         """Adds bytes; returns the 10 payload floats (VectorNav frames:
         quaternion x, y, z, w; angular rate; accel) of each complete good
         packet, oldest first."""
-        if not data and not self._buffer:  # nothing came, nothing held (most reads of a 1 kHz loop)
-            return []
-        self._buffer += data
-        samples = []
-        while True:
-            start = self._buffer.find(SYNC)
-            if start < 0:
-                self.discarded_bytes += len(self._buffer)
-                self._buffer.clear()
-                return samples
-            if start > 0:
-                self.discarded_bytes += start
-                del self._buffer[:start]
-            if len(self._buffer) < HEADER_SIZE:
-                return samples
-            group, fields = self._buffer[1], struct.unpack_from("<H", self._buffer, 2)[0]
-            if group != COMMON_GROUP or fields != OUTPUT_FIELDS:
-                # another output (or a sync value inside one): skip this byte
-                self.unexpected_packets += 1
-                self.discarded_bytes += 1
-                del self._buffer[:1]
-                continue
-            if len(self._buffer) < PACKET_SIZE:
-                return samples
-            packet = bytes(self._buffer[:PACKET_SIZE])
-            if crc16(packet[1:]) != 0:
-                self.crc_errors += 1
-                self.discarded_bytes += 1
-                del self._buffer[:1]
-                continue
-            del self._buffer[:PACKET_SIZE]
-            samples.append(np.array(PAYLOAD.unpack_from(packet, HEADER_SIZE)))
+        return self.core.feed(data)
+
+    @property
+    def discarded_bytes(self) -> int:
+        return self.core.discarded_bytes
+
+    @property
+    def crc_errors(self) -> int:
+        return self.core.crc_errors
+
+    @property
+    def unexpected_packets(self) -> int:
+        return self.core.unexpected_packets
+
+
+_GOOD, _BAD_QUATERNION = 0, 1  # the core's robot_imu_sample statuses (2: a rate or acceleration not finite)
+
+
+def _checked(sample: np.ndarray, status: int, norm: float, mount_rotation: np.ndarray | None) -> np.ndarray:
+    """The core's converted `sample`, or the ValueError of its `status`; turned by `mount_rotation`."""
+    if status == _BAD_QUATERNION:  # not a rotation (zero, NaN): a sensor fault, not an attitude
+        raise ValueError(f"VectorNav quaternion has norm {norm:.3g}")
+    if status != _GOOD:
+        raise ValueError("VectorNav angular rate or acceleration is not finite")
+    if mount_rotation is not None:
+        sample[:4] = _quaternion_times_rotation(sample[:4], np.asarray(mount_rotation).T)
+        sample[4:7] = mount_rotation @ sample[4:7]
+        sample[7:10] = mount_rotation @ sample[7:10]
+    return sample
 
 
 def robot_imu_sample(payload: np.ndarray, mount_rotation: np.ndarray | None = None) -> np.ndarray:
     """The robot's 10-vector IMU sample (quaternion w, x, y, z of the body in
     a z-up world; body angular velocity, rad/s; body specific force, m/s^2)
-    from one packet's payload in the VectorNav's z-down frames.
+    from one packet's payload in the VectorNav's z-down frames (the
+    compiled core's conversion).
 
     mount_rotation: R (3 x 3) from the IMU's (z-up-converted) axes to the
     robot body's, for a mount that is not aligned; None for an aligned one.
     """
-    # in scalars: numpy's small-array calls cost tens of us a packet, at every tick of the loop
-    x, y, z, w, rate_x, rate_y, rate_z, accel_x, accel_y, accel_z = (float(v) for v in payload[:10])
-    norm = math.sqrt(w * w + x * x + y * y + z * z)
-    if not norm > 0.5:  # not a rotation (zero, NaN): a sensor fault, not an attitude
-        raise ValueError(f"VectorNav quaternion has norm {norm:.3g}")
-    # M = diag(1, -1, -1) on the quaternion's vector part and on body vectors
-    sample = np.array([w / norm, x / norm, -y / norm, -z / norm, rate_x, -rate_y, -rate_z, accel_x, -accel_y, -accel_z])
-    if mount_rotation is not None:
-        sample[:4] = _quaternion_times_rotation(sample[:4], np.asarray(mount_rotation).T)
-        sample[4:7] = mount_rotation @ sample[4:7]
-        sample[7:10] = mount_rotation @ sample[7:10]
-        rate_x, rate_y, rate_z, accel_x, accel_y, accel_z = sample[4:10].tolist()
-    if not all(map(math.isfinite, (rate_x, rate_y, rate_z, accel_x, accel_y, accel_z))):
-        raise ValueError("VectorNav angular rate or acceleration is not finite")
-    return sample
+    sample = np.empty(10)
+    status, norm = _core.robot_imu_sample(np.asarray(payload, dtype=float)[:10], sample)
+    return _checked(sample, status, norm, mount_rotation)
 
 
 def packet_from_robot_sample(sample: np.ndarray) -> bytes:
@@ -184,15 +171,17 @@ class VectorNavImu:
         self.parser = VectorNavParser()
         self.packets = 0
         self._latest: np.ndarray | None = None
+        self._sample = np.empty(10)  # the core writes the newest packet's sample here
         self._latest_time = -math.inf
 
     def read(self) -> np.ndarray:
-        """The newest IMU sample (10), from the packets received so far."""
-        samples = self.parser.feed(self._read_available())
+        """The newest IMU sample (10), from the packets received so far
+        (split, checked and converted in one call of the core)."""
+        packets, status, norm = self.parser.core.feed_newest_sample(self._read_available(), self._sample)
         now = self._clock()
-        if samples:
-            self.packets += len(samples)
-            self._latest = robot_imu_sample(samples[-1], self._mount_rotation)
+        if packets:
+            self.packets += packets
+            self._latest = _checked(self._sample.copy(), status, norm, self._mount_rotation)
             self._latest_time = now
         if self._latest is None or now - self._latest_time > self._stale_after:
             age = "none yet" if self._latest is None else f"last {1e3 * (now - self._latest_time):.0f} ms ago"

@@ -7,6 +7,7 @@
 #include "cheetah3/motor_firmware.hpp"
 #include "cheetah3/motor_protocol.hpp"
 #include "cheetah3/safety_limits.hpp"
+#include "cheetah3/vectornav_packet.hpp"
 
 namespace cheetah3::bindings {
 namespace {
@@ -262,10 +263,65 @@ void BindMotorBoards(nb::module_& m) {
           "Every motor's torque at `now` (N m), into `torques`.");
 }
 
+void BindVectorNav(nb::module_& m) {
+  const auto data_of = [](const nb::bytes& data) { return reinterpret_cast<const std::uint8_t*>(data.c_str()); };
+  m.def(
+      "vectornav_crc", [=](nb::bytes data) { return VectorNavCrc(data_of(data), data.size()); }, nb::arg("data"),
+      "CRC-16/XMODEM (0x1021, initial 0) of the bytes: the VectorNav's.");
+  m.def(
+      "robot_imu_sample",
+      [](const InArray& payload, OutArray sample) {
+        CheckSize(payload.size(), kVectorNavPayloadSize, "payload");
+        CheckSize(sample.size(), kVectorNavPayloadSize, "sample");
+        double norm = 0.0;
+        const ImuSampleStatus status = RobotImuSample(payload.data(), sample.data(), &norm);
+        return nb::make_tuple(static_cast<int>(status), norm);
+      },
+      nb::arg("payload"), nb::arg("sample").noconvert(),
+      "One packet's payload (VectorNav frames) as the robot's IMU sample, aligned mount, into `sample`: (status, "
+      "quaternion norm), status 0 good, 1 a quaternion norm not above 0.5, 2 a rate or acceleration not finite.");
+  nb::class_<VectorNavParser>(m, "VectorNavParser",
+                              "Splits the VectorNav's byte stream into packets of the Cheetah 3's output (see "
+                              "vectornav_packet.hpp).")
+      .def(nb::init<>())
+      .def(
+          "feed",
+          [=](VectorNavParser& self, nb::bytes data) {
+            self.Append(data_of(data), data.size());
+            nb::list payloads;
+            Eigen::Matrix<double, kVectorNavPayloadSize, 1> payload;
+            while (self.Next(payload.data())) {
+              payloads.append(ToNumpy(payload, {kVectorNavPayloadSize}));
+            }
+            return payloads;
+          },
+          nb::arg("data"), "Adds bytes; the payload (10) of each complete good packet, oldest first.")
+      .def(
+          "feed_newest_sample",
+          [=](VectorNavParser& self, nb::bytes data, OutArray sample) {
+            CheckSize(sample.size(), kVectorNavPayloadSize, "sample");
+            double payload[kVectorNavPayloadSize];
+            const int packets = self.FeedNewest(data_of(data), data.size(), payload);
+            if (packets == 0) {
+              return nb::make_tuple(0, 0, 0.0);
+            }
+            double norm = 0.0;
+            const ImuSampleStatus status = RobotImuSample(payload, sample.data(), &norm);
+            return nb::make_tuple(packets, static_cast<int>(status), norm);
+          },
+          nb::arg("data"), nb::arg("sample").noconvert(),
+          "Adds bytes and takes every complete packet; the newest one's robot IMU sample (robot_imu_sample) into "
+          "`sample`: (packets, status, norm), status and norm robot_imu_sample's (0 and 0.0 when none came).")
+      .def_prop_ro("discarded_bytes", &VectorNavParser::discarded_bytes)
+      .def_prop_ro("crc_errors", &VectorNavParser::crc_errors)
+      .def_prop_ro("unexpected_packets", &VectorNavParser::unexpected_packets);
+}
+
 void BindHardware(nb::module_& m) {
   BindSafetyLimits(m);
   BindFrameExchange(m);
   BindMotorBoards(m);
+  BindVectorNav(m);
   nb::class_<MotorRanges>(m, "MotorRanges", "Encoding ranges of one actuator (joint side).")
       .def(
           "__init__",
