@@ -124,6 +124,7 @@ class CanMotorTransport:
         self._awaiting = np.zeros(NUM_JOINTS, dtype=np.uint8)
         # before a round: at most two frames per motor of each bus read as late replies
         self._late_frames_read_at_most = {c: 2 * len(layout.on_channel(c)) for c in layout.channels}
+        self._late_frames_per_socket = max(self._late_frames_read_at_most.values())  # the core's pass: one for all
         self._channel_index = {channel: index for index, channel in enumerate(layout.channels)}
         # decodes every reply; on frame sockets it runs the whole round
         self._exchange = _core.MotorBusExchange(
@@ -204,14 +205,17 @@ class CanMotorTransport:
         status = self._send_status
         report = self._sockets.send(frames, status)
         self._awaiting[:] = 1
-        bus_state.counters[_SENT] += NUM_JOINTS - report.failed
-        bus_state.counters[_DROPPED_FRAMES] += report.dropped
-        if report.failed:
+        failed, dropped, gone = report.failed, report.dropped, report.gone
+        bus_state.counters[_SENT] += NUM_JOINTS - failed
+        if dropped:
+            bus_state.counters[_DROPPED_FRAMES] += dropped
+        if failed:
             for joint in np.flatnonzero(status):
                 self._awaiting[joint] = 0
                 self._send_failed(bus_state, int(joint), os.strerror(int(status[joint])))
-        for index, peer in zip(report.gone_channels, report.gone):
-            self._socket_buses[index].forget_peer(peer)  # the core gets the bus's peers anew next round
+        if gone:
+            for index, peer in zip(report.gone_channels, gone):
+                self._socket_buses[index].forget_peer(peer)  # the core gets the bus's peers anew next round
 
     def _measurement_arrays(self, measured: JointMeasurements) -> tuple:
         """The arrays the core writes a reply into (MotorBusExchange's
@@ -230,7 +234,8 @@ class CanMotorTransport:
         """A receive report of the core's (one pass, or a whole collect)
         into the counters, each kind of trouble logged once."""
         counters = bus_state.counters
-        counters[_RECEIVED] += report.replies
+        if report.replies:
+            counters[_RECEIVED] += report.replies
         if report.corrupt:
             counters[_CORRUPT_FRAMES] += report.corrupt
             channel = self.layout.channels[report.corrupt_channel]
@@ -257,8 +262,9 @@ class CanMotorTransport:
         deadline: the freshest measurement there is), at most two frames per
         motor of the bus so that a babbling bus cannot hold the loop."""
         if self._sockets is not None:
-            most = max(self._late_frames_read_at_most.values())
-            bus_state.counters[_LATE_REPLIES] += self._receive_on_sockets(bus_state, most)[1]
+            late = self._receive_on_sockets(bus_state, self._late_frames_per_socket)[1]
+            if late:
+                bus_state.counters[_LATE_REPLIES] += late
             return
         for channel, most in self._late_frames_read_at_most.items():
             bus_state.counters[_LATE_REPLIES] += self._read_queued(bus_state, channel, most)

@@ -143,11 +143,11 @@ class OperatorModes:
     ) -> tuple[JointCommands, ModeState]:
         """What the joints should do this tick (the supervisor limits it),
         and the state after it."""
+        mode = state.mode
+        if mode == OperatorMode.LOCOMOTION:  # every tick of a run: nothing else computed
+            return JointCommands.torque_only(torques, measured.known_positions()), state
         zeros = np.zeros(NUM_JOINTS)
         position = measured.known_positions()
-        mode = state.mode
-        if mode == OperatorMode.LOCOMOTION:
-            return JointCommands.torque_only(torques, position), state
         if mode in (OperatorMode.STAND_UP, OperatorMode.LIE_DOWN):
             if state.start_positions is None:
                 if not np.all(np.isfinite(measured.position)):
