@@ -33,15 +33,21 @@ def _window_mean(run, key, start, end):
     return float(np.mean(motion[key][mask]))
 
 
-def _each_second(run, key, start):
-    """The means of body_motion's `key` over each second from `start` (s)
-    to the end of the run: the whole time at speed, second by second (a
-    drift shows where one mean over it would hide it)."""
+def _interval_means(run, key, start, end, length):
+    """The means of body_motion's `key` over each `length` (s) from `start`
+    to `end` (s): a whole time at speed, piece by piece (a drift shows where
+    one mean over it would hide it)."""
     motion = body_motion(run)
     time = motion["time"]
-    starts = np.arange(start, run.duration - 1.0 + 1e-9, 1.0)
-    assert len(starts) > 0, f"no whole second between {start} s and the run's end ({run.duration} s)"
-    return np.array([np.mean(motion[key][(time >= a) & (time <= a + 1.0)]) for a in starts])
+    starts = np.arange(start, end - length + 1e-9, length)
+    assert len(starts) > 0, f"no whole {length} s between {start} s and {end} s"
+    return np.array([np.mean(motion[key][(time >= a) & (time <= a + length)]) for a in starts])
+
+
+def _each_second(run, key, start):
+    """The means of body_motion's `key` over each second from `start` (s)
+    to the end of the run."""
+    return _interval_means(run, key, start, run.duration, 1.0)
 
 
 def test_flying_trot_at_1_7_m_per_s():
@@ -97,13 +103,17 @@ commands:
     assert not metrics["fell"]
     motion = body_motion(run)
     t, vx = motion["time"], motion["vx"]
+    # each command's whole time at speed, a quarter second at a time: from
+    # when the 1 m/s^2 (6 rad/s^2) limit lets it be reached, plus a quarter
+    # second, to the next command (measured: -1.02 to -0.99, 1.22 to 1.23,
+    # 1.01 to 1.05 m/s, 2.79 to 2.92 rad/s)
+    np.testing.assert_allclose(_interval_means(run, "vx", 1.75, 2.5, 0.25), -1.0, atol=0.1)
     # -1 -> 1 m/s: commanded from 2.5 s, reached within 2 s (the paper's Fig. 5)
-    assert _window_mean(run, "vx", 2.0, 2.5) == pytest.approx(-1.0, abs=0.1)
     reached = t[(t > 2.5) & (vx > 0.9)]
     assert len(reached) > 0 and reached[0] - 2.5 < 2.0
-    assert _window_mean(run, "vx", 5.8, 6.5) == pytest.approx(1.2, rel=0.1)
-    assert _window_mean(run, "vy", 7.8, 9.0) == pytest.approx(1.0, rel=0.1)
-    assert np.degrees(_window_mean(run, "yaw_rate", 10.5, 12.0)) > 150.0
+    np.testing.assert_allclose(_interval_means(run, "vx", 5.25, 6.5, 0.25), 1.2, rtol=0.1)
+    np.testing.assert_allclose(_interval_means(run, "vy", 7.75, 9.0, 0.25), 1.0, rtol=0.1)
+    np.testing.assert_allclose(_interval_means(run, "yaw_rate", 10.0, 12.0, 0.25), 2.8, rtol=0.1)
 
 
 def test_pronk_in_place():
