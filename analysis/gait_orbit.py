@@ -101,6 +101,7 @@ MEMORY_SCALES = {
     "world_vectors": 1.0,
     "ground_plane": POSITION_SCALE,
     "heading": ANGLE_SCALE,
+    "angle": ANGLE_SCALE,
 }
 # the Kalman filter's state (FilterStateVector): body position, velocity, the feet
 FILTER_POSITION = FilterStateVector.slice("position")

@@ -16,7 +16,6 @@ fixture file leaves those out.
 import argparse
 import dataclasses
 import inspect
-import math
 import pathlib
 
 import numpy as np
@@ -60,8 +59,8 @@ class RecordedProblems:
     # force_weight, mu, f_min, f_max)
     weights: dict
     # ReferenceTrajectory's inputs: command (4) and ground height, CoM height
-    # offset, the two ground slopes and the held heading (5, the heading NaN
-    # where none was held); absent in the fixture
+    # offset, the two ground slopes and the yaw rate's correction (5, rad/s:
+    # the filtered heading error's); absent in the fixture
     command: np.ndarray | None = None
     ground: np.ndarray | None = None
 
@@ -89,7 +88,7 @@ class RecordedProblems:
         """Recomputes the reference of one problem from ReferenceTrajectory's
         recorded inputs (what the MPC update evaluates first), over the
         problem's steps (a gait's own horizon may be shorter)."""
-        height, offset, slope_x, slope_y, heading = self.ground[index]
+        height, offset, slope_x, slope_y, correction = self.ground[index]
         return reference_trajectory(
             self.x0[index],
             OperatorCommandVector(self.command[index]),
@@ -98,7 +97,7 @@ class RecordedProblems:
             ground_height=height,
             com_height_offset=offset,
             ground_slope=(slope_x, slope_y),
-            heading=None if math.isnan(heading) else float(heading),
+            yaw_rate_correction=float(correction),
         )[: len(self.reference[index])]
 
 
@@ -140,8 +139,8 @@ def record_problems(
 
     def recording_reference(*args, **kwargs):
         inputs = {**defaults, **dict(zip(names, args)), **kwargs}
-        heading = math.nan if inputs["heading"] is None else inputs["heading"]
-        ground = [inputs["ground_height"], inputs["com_height_offset"], *inputs["ground_slope"], heading]
+        slope, correction = inputs["ground_slope"], inputs["yaw_rate_correction"]
+        ground = [inputs["ground_height"], inputs["com_height_offset"], *slope, correction]
         last_reference_inputs[:] = [inputs["command"].value().copy(), ground]
         return reference_trajectory(*args, **kwargs)
 

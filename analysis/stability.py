@@ -133,11 +133,12 @@ class MpcLaw:
     present one and then the reference's, to the feet p_foot,i(q), world
     frame, the planted feet where the plant has them), and the
     reference of Sec. IV-B (cheetah3.mpc.reference_trajectory: standing,
-    its x and y the measured ones, its heading the held one: the settled
-    yaw, or with max_heading_error 0 the measured yaw), solved without
-    active constraints (cheetah3.linearization.interior_feedback: the core's
-    condensed cost and gradient maps, the MPC's own, its frame turned by
-    that heading). With fixed feet and a fixed reference the law would be
+    its x, y and yaw the measured ones: the held heading acts through the
+    filtered heading error, the controller's memory, which the law of an
+    instant holds at the settled state's, none), solved without active
+    constraints (cheetah3.linearization.interior_feedback: the core's
+    condensed cost and gradient maps, the MPC's own, its frame turned by the
+    measured yaw). With fixed feet and a fixed reference the law would be
     linear in the body state; here the forces also move with r_i and with
     the reference: a body shifted over its planted feet gets the forces
     that hold it there (mg times the shift of roll moment otherwise left to
@@ -163,10 +164,9 @@ class MpcLaw:
         dt = step_ms / 1e3
         rotation = rotation_from_euler_angles(*x0[srb.ORIENTATION])
         command = OperatorCommandVector.of(body_height=self._body_height)
-        yaw = srb.ORIENTATION.start + 2
-        heading = float(x0[yaw] if config.max_heading_error == 0.0 else self.settled_state[yaw])
+        heading = float(x0[srb.ORIENTATION.start + 2])
         com_height = float((rotation @ self._body.center_of_mass)[2])
-        reference = reference_trajectory(x0, command, dt, config.horizon, com_height_offset=com_height, heading=heading)
+        reference = reference_trajectory(x0, command, dt, config.horizon, com_height_offset=com_height)
         schedule = np.ones((config.horizon, 4))
         # the feet's lever arms as ForcePlanUpdate gives them: from the CoM of each step
         com_positions = np.vstack([x0[srb.COM_POSITION], reference[:-1, srb.COM_POSITION]])

@@ -65,10 +65,27 @@ class MpcConfig:
       (cheetah3.controller.plan_handover), a planner beside the loop
       modelled deterministically; 0 uses each plan from the next tick; with
       planner "process" a latency is an error. Not scaled to other robots.
-    max_heading_error (rad): how far the reference's heading, integrated
-      from the commanded yaw rate across plans, may lead or trail the
-      measured yaw (cheetah3.mpc.reference_trajectory.held_heading); 0
-      restarts it at the measured yaw every plan, as MIT's code does.
+    max_heading_error (rad): how far the held heading, integrated from the
+      commanded yaw rate across plans, may lead or trail the measured yaw
+      (cheetah3.mpc.reference_trajectory.held_heading); the reference's yaw
+      rate turns the body back towards it. 0: no heading is held, the
+      reference turns from the measured yaw at the commanded rate, as MIT's
+      code does.
+    heading_filter_cycles: the time constant, in cycles of the active gait,
+      of the first-order filter the heading error (held heading less
+      measured yaw) passes through across plans before the reference
+      corrects it: a gait's yaw swings within each cycle (the rotary
+      gallop's about +-2.5 deg in its 0.27 s), which the correction must
+      not fight. 0: unfiltered. One cycle: on the 6 m/s gallop
+      (gallop_fast_legs.yaml, sensor seeds 1 to 24) a prototype collapsed
+      on 8 of 24 unfiltered, 5 on one cycle and 3 of 6 on two; as built,
+      one cycle collapses 2 of 24, none falling
+      (cheetah3.mpc.reference_trajectory).
+    heading_correction_time (s): the reference's yaw rate adds the filtered
+      heading error over this time (omega_z = commanded rate + error /
+      time, the yaw from the measured one at that rate): 1 s; with 0.5 s
+      the prototype's 6 m/s gallop collapsed on 4 of 4 seeds, with 2 s
+      seed 3 fell. Not scaled to other robots.
     """
 
     # fields renamed, old name: new name (a file with the old one is told so)
@@ -92,6 +109,8 @@ class MpcConfig:
     planner: str = setting("in_loop", choices=MPC_PLANNERS)
     latency: float = setting(0.0, unit="s", minimum=0.0, maximum=0.5)
     max_heading_error: float = setting(0.2, unit="rad", minimum=0.0, maximum=math.pi)
+    heading_filter_cycles: float = setting(1.0, minimum=0.0, maximum=10.0)
+    heading_correction_time: float = setting(1.0, unit="s", above=0.0)
 
     def check(self) -> None:
         """The rules between fields (validate() checks each field first)."""

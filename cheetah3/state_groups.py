@@ -17,8 +17,8 @@ What a field holds (its meaning, MEANINGS), in the words an analysis needs
 to carry the robot's motion through it: a value in no frame, a torque, a
 probability, joint speeds or accelerations, world points or world vectors
 (3 an entry), a ground plane (a, b, c of z = a + b x + c y, world), a world
-heading (rad), a canonical robot state (RobotStateVector), the Kalman
-filter's state (body position and velocity, the four feet, world), a
+heading (rad), an angle in no frame (rad: a heading error), a canonical
+robot state (RobotStateVector), the Kalman filter's state (body position and velocity, the four feet, world), a
 decision (a contact decision, schedule, count, stamp or flag, or what
 follows the contact schedule alone: nothing a small change of the motion
 moves), a record (published for logs; nothing in the loop reads it back) or
@@ -50,6 +50,7 @@ MEANINGS: tuple[str, ...] = (
     "world_vectors",
     "ground_plane",
     "heading",
+    "angle",
     "robot_state",
     "filter",
     "decision",

@@ -112,9 +112,7 @@ def make_locomotion_controller(
     builder.AddNamedSystem("operator", operator)
     in_loop = config.mpc.planner == "in_loop"
     if in_loop:
-        reference = builder.AddNamedSystem(
-            "reference", ReferenceTrajectory(body, config.mpc.horizon, config.mpc.max_heading_error)
-        )
+        reference = builder.AddNamedSystem("reference", ReferenceTrajectory.of(body, config.mpc))
     clock = builder.AddNamedSystem(
         "gait_clock",
         GaitClock(
@@ -142,7 +140,8 @@ def make_locomotion_controller(
         connect(clock.GetOutputPort("gait_timing"), footsteps.GetInputPort("gait_timing"))
         connect(clock.GetOutputPort("gait_timing"), reference.GetInputPort("gait_timing"))
         connect(reference.GetOutputPort("reference"), mpc.GetInputPort("reference"))
-        connect(reference.GetOutputPort("heading"), mpc.GetInputPort("heading"))
+        for name in ("heading", "heading_error"):
+            connect(reference.GetOutputPort(name), mpc.GetInputPort(name))
         connect(mpc.GetOutputPort("plan"), reference.GetInputPort("plan"))
         connect(footsteps.GetOutputPort("footholds"), mpc.GetInputPort("footholds"))
         for system in (reference, footsteps):

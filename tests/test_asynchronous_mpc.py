@@ -26,7 +26,16 @@ from cheetah3.signals import GaitTimingVector, MpcPlanVector, PlannerLinkVector
 pytestmark = pytest.mark.closed_loop
 
 PERIOD = 0.001
-INPUTS = ("robot_state", "reference", "heading", "contact_schedule", "footholds", "gait_timing", "leg_state")
+INPUTS = (
+    "robot_state",
+    "reference",
+    "heading",
+    "heading_error",
+    "contact_schedule",
+    "footholds",
+    "gait_timing",
+    "leg_state",
+)
 
 
 @pytest.fixture(scope="module")

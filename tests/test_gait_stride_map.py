@@ -66,21 +66,25 @@ def test_the_trots_dominant_multiplier_is_what_a_perturbation_along_its_mode_doe
     """The trot at 0.5 m/s on ground truth: a perturbation along the
     dominant mode shrinks a cycle by the dominant multiplier's modulus
     (within 20 %), and that multiplier is the recorded analysis's within
-    0.01: 0.905, the reference's held heading turning the body back to it
-    (MpcConfig.max_heading_error; a time constant of 3.3 s on Table I's yaw
-    weight), then 0.104, the body's height; the fixed point returns within
-    1e-4 of each coordinate's scale."""
+    0.01: 0.598 at +-16 deg, a complex pair, the reference turning the body
+    back to its held heading at its error low-passed over a cycle
+    (MpcConfig.heading_filter_cycles, heading_correction_time: a time
+    constant of 0.64 s; 0.905 and 3.3 s when the reference's yaw started
+    from the held heading), then 0.104, the body's height; the fixed point
+    returns within 1e-4 of each coordinate's scale."""
     assert trot["residual"] < 1e-4
-    assert trot["dominant"] == pytest.approx(0.905, abs=0.01)
-    assert trot["mode"].startswith("controller memory (controller/mpc.plan.heading[0])")
-    assert trot["second"] == pytest.approx(0.104, abs=0.01)
-    assert trot["second_mode"] == "height"
+    assert trot["dominant"] == pytest.approx(0.598, abs=0.01)
+    assert abs(trot["dominant_angle_deg"]) == pytest.approx(15.8, abs=2.0)
+    assert trot["mode"].startswith("controller memory (controller/mpc.plan.heading_error[0])")
+    assert trot["second"] == pytest.approx(trot["dominant"], rel=1e-9)  # its conjugate
+    multipliers = np.abs(trot["saved"]["multipliers"])
+    assert multipliers[2] == pytest.approx(0.104, abs=0.01)  # the height's
     assert abs(trot["validation_factor"] - trot["dominant"]) <= AGREEMENT * trot["dominant"]
     assert trot["agrees"]
-    assert trot["second"] < trot["dominant"] < 1.0  # stable, every mode
+    assert multipliers[2] < trot["dominant"] < 1.0  # stable, every mode
     # its table row and its saved map: the multipliers the eigenvalues of the Jacobian
     [row] = [line for line in trot["table"].splitlines() if line.startswith("| cheetah3 | trot | 0.5 |")]
-    assert f"| {trot['dominant']:.3f} | controller memory" in row and row.endswith("| yes |")
+    assert f"| {trot['dominant']:.3f} at " in row and "deg | controller memory" in row and row.endswith("| yes |")
     saved = trot["saved"]
     assert saved["jacobian"].shape == (len(saved["kept"]), len(saved["kept"]))
     assert np.abs(np.linalg.eigvals(saved["jacobian"])).max() == pytest.approx(trot["dominant"], rel=1e-6)

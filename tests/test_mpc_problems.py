@@ -21,7 +21,7 @@ def test_recorded_trot_problems_replay_their_reference_and_plans():
     assert 10 <= len(problems) <= 14
     planner = CondensedForcePlanner(MpcConfig(horizon=10, **problems.weights), *problems.body)
     for index in range(len(problems)):
-        # the reference again from ReferenceTrajectory's recorded inputs, the held heading included
+        # the reference again from ReferenceTrajectory's recorded inputs, the yaw rate's correction included
         np.testing.assert_allclose(problems.recompute_reference(index), problems.reference[index], rtol=0, atol=1e-12)
         assert not np.isnan(problems.ground[index, 4])
         if index == 0:

@@ -142,32 +142,46 @@ def test_reference_trajectory_system(lumped_body, description):
     np.testing.assert_allclose(system.GetOutputPort("reference").Eval(context).reshape(10, 13)[:, 5], level + 0.16)
 
 
-def test_the_reference_heading_continues_the_plan_in_use_within_its_bound(lumped_body, description):
-    """The reference's heading is the plan in use's turned at the commanded
-    yaw rate since its stamp, not the measured yaw, but never more than
-    max_heading_error (0.2 rad) from it; without a plan, the measured yaw."""
-    system = ReferenceTrajectory(lumped_body, horizon=10, max_heading_error=0.2)
+def test_the_reference_turns_back_to_the_held_heading_at_its_filtered_error(lumped_body, description):
+    """The held heading is the plan in use's turned at the commanded yaw
+    rate since its stamp, never more than max_heading_error (0.2 rad) from
+    the measured yaw; its error (held less measured) is low-passed from the
+    plan in use's over one gait cycle (0.3 s here), and the reference's yaw
+    turns from the measured one at the commanded rate plus the filtered
+    error over heading_correction_time (0.5 s). Without a plan: the measured
+    yaw, no error; without a previous error: the error itself."""
+    system = ReferenceTrajectory(
+        lumped_body, horizon=10, max_heading_error=0.2, heading_filter_cycles=1.0, heading_correction_time=0.5
+    )
     context = system.CreateDefaultContext()
-    system.GetInputPort("gait_timing").FixValue(context, GaitTimingVector.of(mpc_step=0.033).value())
+    timing = GaitTimingVector.of(mpc_step=0.033, period=0.3).value()
+    system.GetInputPort("gait_timing").FixValue(context, timing)
     system.GetInputPort("robot_state").FixValue(context, standing_state(description))  # yaw 0
     system.GetInputPort("command").FixValue(context, [1.0, 0.0, 0.5, 0.45])
     system.GetInputPort("leg_state").FixValue(context, legs_on_ground_plane([0.0, 0.0, 0.0]))
     plan = MpcPlanVector(horizon=10)
 
-    def heading(plan_heading: float, plan_time: float) -> float:
+    def heading(plan_heading: float, plan_time: float, plan_error: float = np.nan) -> tuple[float, float]:
         plan.set_heading(plan_heading)
         plan.set_time(plan_time)
+        plan.set_heading_error(plan_error)
         system.GetInputPort("plan").FixValue(context, plan.value())
         value = system.GetOutputPort("heading").Eval(context)[0]
+        error = system.GetOutputPort("heading_error").Eval(context)[0]
         reference = system.GetOutputPort("reference").Eval(context).reshape(10, 13)
-        np.testing.assert_allclose(reference[:, 2], value + 0.5 * 0.033 * np.arange(1, 11))
-        return value
+        rate = 0.5 + error / 0.5
+        np.testing.assert_allclose(reference[:, 2], rate * 0.033 * np.arange(1, 11), atol=1e-15)
+        np.testing.assert_allclose(reference[:, 8], rate)
+        return value, error
 
     context.SetTime(1.0)
-    assert heading(-0.05, 0.9) == pytest.approx(-0.05 + 0.5 * 0.1)  # turned on since the plan
-    assert heading(-0.5, 0.9) == pytest.approx(-0.2)  # kept within 0.2 rad of the measured yaw
-    assert heading(2.0 * np.pi + 0.1, 1.0) == pytest.approx(0.1)  # on the measured yaw's turn
-    assert heading(np.nan, -np.inf) == 0.0  # no plan yet
+    assert heading(-0.1, 0.9) == pytest.approx((-0.05, -0.05))  # turned on since the plan
+    # a third of a cycle since the plan: a third of the way from its error
+    assert heading(-0.1, 0.9, 0.1) == pytest.approx((-0.05, 0.1 + (-0.05 - 0.1) / 3.0))
+    assert heading(-0.3, 0.5, 0.1) == pytest.approx((-0.05, -0.05))  # a cycle and more: all the way
+    assert heading(-0.5, 0.9) == pytest.approx((-0.2, -0.2))  # kept within 0.2 rad of the measured yaw
+    assert heading(2.0 * np.pi + 0.1, 1.0) == pytest.approx((0.1, 0.1))  # on the measured yaw's turn
+    assert heading(np.nan, -np.inf, 0.1) == (0.0, 0.0)  # no plan yet
 
 
 def _trot_timing() -> np.ndarray:

@@ -67,9 +67,13 @@ class ConvexMpc(MpcCadence):
 
     Input ports besides MpcCadence's:
       reference (13 k): from ReferenceTrajectory.
-      heading (1): from ReferenceTrajectory: the yaw its reference starts
-        from, which the plan keeps (MpcPlanVector.heading) for the next
-        reference to continue from. Unconnected: the plan keeps none.
+      heading (1): from ReferenceTrajectory: the held heading, which the
+        plan keeps (MpcPlanVector.heading) for the next reference to
+        continue from. Unconnected: the plan keeps none.
+      heading_error (1): from ReferenceTrajectory: the filtered heading
+        error its reference corrects, which the plan keeps
+        (MpcPlanVector.heading_error) for the next reference's filter.
+        Unconnected: the plan keeps none.
       footholds (12): from FootstepPlanner, world frame (m).
 
     State: the plan; the cadence (MpcCadenceVector: the surprises of the last
@@ -93,6 +97,7 @@ class ConvexMpc(MpcCadence):
         k = config.horizon
         self._reference = self.DeclareVectorInputPort("reference", STATE_SIZE * k)
         self._heading = self.DeclareVectorInputPort("heading", 1)
+        self._heading_error = self.DeclareVectorInputPort("heading_error", 1)
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
         self._update = ForcePlanUpdate(description, body, config, actuators, kinematics)
 
@@ -116,7 +121,8 @@ class ConvexMpc(MpcCadence):
         values, fields = request.value(), MpcRequestVector.slices(self._config.horizon)
         values[fields["steps"].start] = self._gait_timing.Eval(context)[self._mpc_steps]
         values[fields["reference"]] = self._reference.Eval(context)
-        values[fields["heading"].start] = self._heading.Eval(context)[0] if self._heading.HasValue(context) else np.nan
+        for name, port in (("heading", self._heading), ("heading_error", self._heading_error)):
+            values[fields[name].start] = port.Eval(context)[0] if port.HasValue(context) else np.nan
         values[fields["footholds"]] = self._footholds.Eval(context)
         return request, surprise
 

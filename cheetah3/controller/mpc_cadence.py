@@ -65,12 +65,14 @@ from cheetah3.witness_functions import WithoutWitnessFunctions
 _DID_NOTHING = EventStatus.DidNothing()
 
 # what a plan in use holds (cheetah3.state_groups): its world forces and
-# footholds, which the MPC replaces at each update, the heading the next
-# plan's reference continues from; its stamp and step are decisions
+# footholds, which the MPC replaces at each update, the held heading and the
+# filtered heading error the next plan's reference continues from; its stamp
+# and step are decisions
 PLAN_HELD = {
     "forces": Held("world_vectors", carried=False),
     "footholds": Held("world_points", carried=False),
     "heading": "heading",
+    "heading_error": "angle",
 }
 
 
@@ -98,7 +100,9 @@ class MpcCadence(DeclaresState, WithoutWitnessFunctions, LeafSystem):
         plan.set_time(-np.inf)
         plan.set_step(1.0)
         plan.set_heading(np.nan)
+        plan.set_heading_error(np.nan)
         self._plan_heading = MpcPlanVector.slice("heading", k).start
+        self._plan_heading_error = MpcPlanVector.slice("heading_error", k).start
         self._plan_index = self.declare_discrete_state("plan", plan, "decision", PLAN_HELD)
         cadence = MpcCadenceVector.of(regular_time=-np.inf)
         self._cadence_index = self.declare_discrete_state("cadence", cadence, "decision")
@@ -136,7 +140,8 @@ class MpcCadence(DeclaresState, WithoutWitnessFunctions, LeafSystem):
                 return _DID_NOTHING
             discrete_state.get_mutable_value(self._cadence_index)[self._regular_time] = -np.inf
             # and the next walk's reference starts from the measured yaw
-            discrete_state.get_mutable_value(self._plan_index)[self._plan_heading] = np.nan
+            plan = discrete_state.get_mutable_value(self._plan_index)
+            plan[self._plan_heading] = plan[self._plan_heading_error] = np.nan
             return None
         # a foot down early, one late, or a late one landing at last
         new_surprise = self._leg_state.Eval(context)[self._surprise].tolist() != cadence[self._cadence_surprise]
@@ -203,6 +208,7 @@ class MpcCadence(DeclaresState, WithoutWitnessFunctions, LeafSystem):
         values[fields["previous_step"].start] = in_use[plan["step"].start]
         if "previous_heading" in fields:  # a planner beside the loop continues its heading (MpcSnapshotVector)
             values[fields["previous_heading"].start] = in_use[plan["heading"].start]
+            values[fields["previous_heading_error"].start] = in_use[plan["heading_error"].start]
         return surprise
 
     def _publish(

@@ -160,6 +160,7 @@ class ForcePlanUpdate:
         plan[fields["time"].start] = t
         plan[fields["step"].start] = dt
         plan[fields["heading"].start] = request.heading()
+        plan[fields["heading_error"].start] = request.heading_error()
         return plan, solution
 
     def _torque_bounds(self, robot: RobotState, legs: LegState, schedule: np.ndarray) -> TorqueBounds:

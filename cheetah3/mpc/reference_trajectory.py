@@ -1,42 +1,55 @@
 """The reference trajectory of Sec. IV-B.
 
-Non-zero only in xy velocity, xy position, z position, yaw and yaw rate; yaw
-and xy position are integrated from the commanded rates, xy position from
-the measured state, yaw from the held heading (`held_heading`); roll, pitch,
-their rates and the z velocity are zero, except that on sloped ground
-(stairs, ramps) the pitch follows half the ground's slope along the heading,
-so that the legs keep their reach front and back.
+Non-zero only in xy velocity, xy position, z position, yaw and yaw rate; xy
+position is integrated from the commanded velocity, from the measured
+state; the yaw from the measured one at the commanded yaw rate plus a
+correction towards the held heading; roll, pitch, their rates and the z
+velocity are zero, except that on sloped ground (stairs, ramps) the pitch
+follows half the ground's slope along the yaw, so that the legs keep their
+reach front and back.
 
-The heading is integrated from the commanded yaw rate across plans, not
-restarted at the measured yaw each plan (as MIT's code does), because the
-MPC's model cannot see every way the heading drifts: its Theta_dot =
-Rz(psi)^T omega (eq. 12) holds for small roll and pitch only, and the yaw
-rate of Z-Y-X angles is psi_dot = omega_z + sin(theta) phi_dot (world
-omega), so a gait whose roll and pitch oscillate out of phase (the rotary
-gallop's) turns its heading cycle after cycle while its omega_z averages to
-the command (measured on ground truth at 3 m/s: sin(theta) phi_dot averages
--0.05 rad/s, 0.8 deg a 0.27 s cycle). Restarted at the measured yaw, the
-reference leaves that drift, and any yaw moment the model does not hold
-(the swinging legs'), uncorrected: that gallop turned at 0.024 rad/s
-(1.4 deg/s) with no yaw rate commanded. Held, the yaw weight turns it back:
-its heading settles 0.06 rad from the command and stays there, omega_z
-averaging +0.04 rad/s against the drift.
+The heading law. A held heading (`held_heading`) is integrated from the
+commanded yaw rate across plans, within MpcConfig.max_heading_error
+(0.2 rad) of the measured yaw. Its error e (held less measured) is
+low-passed over one gait cycle (`filtered_heading_error`,
+heading_filter_cycles), and the reference's yaw starts from the measured
+yaw and turns at the commanded rate plus e_f / T (omega_z's reference the
+same), T = heading_correction_time (1 s). The filter and the held heading
+live in the MPC's plan (MpcPlanVector.heading, heading_error).
 
-The held heading is the yaw's reference only. The commanded velocity (vx
-forward, vy to the left) is along the body as it faces, the measured yaw
-turned at the commanded yaw rate over the horizon, as the footstep planner
-places the feet for it. Turned with the held heading instead, a heading
-error e asked the body to move v sin(e) sideways of itself: at 6 m/s the
-gallop's 0.1 rad became 0.6 m/s of lateral velocity error, which the MPC
-weighs (vy: 1) far above the heading error (yaw: 1, on 0.1 rad), against
-the feet placed along the body; it ran on its line crabbing (seed 1 of
-gallop_fast_legs.yaml: vy -0.72 m/s in the body frame with the body turned
-6 deg, vx down to 5.1 m/s; seed 4 fell). Along the body, as MIT's code
-turns it by the measured orientation, seeds 1 to 3 run at 5.77-6.03 m/s
-each second from 9 to 14 s, |vy| 0.03-0.12 m/s each second, the heading
-within 3.3 deg; seed 4 still stumbles at 12 s (a hind foot striking the
-ground in its swing), as 2 of 8 seeds do, which no seed did with the
-heading restarted each plan (max_heading_error 0: 0 of 10, and 9335f2c).
+Why a heading is held at all, not only restarted at the measured yaw each
+plan as MIT's code does: the MPC's model cannot see every way the heading
+drifts. Its Theta_dot = Rz(psi)^T omega (eq. 12) holds for small roll and
+pitch only; the yaw rate of Z-Y-X angles is psi_dot = omega_z +
+sin(theta) phi_dot (world omega), so a gait whose roll and pitch oscillate
+out of phase (the rotary gallop's) turns its heading cycle after cycle
+while its omega_z averages to the command (at 3 m/s on ground truth,
+sin(theta) phi_dot averages -0.05 rad/s). Restarted each plan, that gallop
+turned at 0.024 rad/s with no yaw rate commanded; at 6 m/s
+(gallop_fast_legs.yaml) its heading stayed within 5 deg on only 4 of 24
+sensor seeds.
+
+Why from the measured yaw, at a filtered rate: the reference used to start
+from the held heading itself, which asked the yaw to jump to it at once,
+each plan; that fought the gallop's own yaw swing (about +-2.5 deg within
+each 0.27 s cycle) and the 6 m/s gallop collapsed (a fall, a second's mean
+vx below 5.6 m/s or roll over 25 deg from 9 s) on 10 of sensor seeds 1 to
+24, 5 of them falls (9335f2c, restarted each plan: none). A prototype on
+that code, restarted at the measured yaw with the correction e / T, had 8
+collapse; on e low-passed over one cycle, 5 (two cycles: 3 of 6; T =
+0.5 s: 4 of 4; 2 s: a fall in 4). As built here, on e low-passed over one
+cycle: 2 collapses, no fall, the heading within 5 deg on 23 of 24 (the
+held heading as the yaw's start, measured on its code: 16). On the trot's stride
+map (0.5 m/s, ground truth) the heading's mode went from 0.905 a cycle (a
+3.3 s time constant) to a pair at 0.598 and +-16 deg (0.64 s).
+
+The commanded velocity (vx forward, vy to the left) is along the body as it
+faces, the measured yaw turned at the commanded yaw rate over the horizon,
+as the footstep planner places the feet for it. Turned with the held
+heading instead, a heading error e asked the body to move v sin(e)
+sideways of itself: at 6 m/s the gallop's 0.1 rad became 0.6 m/s of
+lateral velocity error, and it ran on its line crabbing (vy -0.72 m/s in
+the body frame with the body turned 6 deg).
 """
 
 from __future__ import annotations
@@ -86,6 +99,26 @@ def held_heading(
     return float(yaw + min(max(error, -max_error), max_error))
 
 
+def filtered_heading_error(
+    error: float,
+    previous_error: float,
+    previous_time: float,
+    time: float,
+    time_constant: float,
+) -> float:
+    """The heading error (held heading less measured yaw, rad) low-passed
+    across plans: the previous plan's (`previous_error` at `previous_time`,
+    s) moved towards this plan's `error` by the fraction (time -
+    previous_time) / time_constant (s) of the way, all of it past one time
+    constant (a first-order filter, updated once a plan). Without a previous
+    plan (its error NaN, or its time not finite), or a time constant of 0:
+    `error` itself."""
+    if not (math.isfinite(previous_error) and math.isfinite(previous_time)) or time_constant <= 0.0:
+        return float(error)
+    fraction = min(1.0, max(0.0, (time - previous_time) / time_constant))
+    return float(previous_error + fraction * (error - previous_error))
+
+
 def reference_trajectory(
     x0: np.ndarray,
     command: OperatorCommandVector,
@@ -94,7 +127,7 @@ def reference_trajectory(
     ground_height: float = 0.0,
     com_height_offset: float = 0.0,
     ground_slope: tuple[float, float] = (0.0, 0.0),
-    heading: float | None = None,
+    yaw_rate_correction: float = 0.0,
 ) -> np.ndarray:
     """(horizon, 13) reference states for steps 1..horizon.
 
@@ -105,15 +138,17 @@ def reference_trajectory(
       ground_height: z of the ground the height is measured from (m).
       com_height_offset: z of the centre of mass above the body origin (m).
       ground_slope: dz/dx and dz/dy of the ground (world frame).
-      heading: the yaw the reference's yaw starts from now (rad;
-        `held_heading`); None: the measured yaw. The velocity's
-        direction starts from the measured yaw either way.
+      yaw_rate_correction: added to the commanded yaw rate in the yaw's
+        reference (rad/s): the yaw turns from the measured one at the sum,
+        and omega_z's reference is the sum (the filtered heading error over
+        MpcConfig.heading_correction_time). The velocity's direction turns
+        from the measured yaw at the commanded rate alone.
     """
     steps = np.arange(1, horizon + 1)
     turned = command.yaw_rate() * dt * steps
-    yaws = (x0[_YAW] if heading is None else heading) + turned
+    yaws = x0[_YAW] + turned + yaw_rate_correction * dt * steps
     # The commanded velocity along the body as it faces (the measured yaw,
-    # turning at the commanded rate), not along the held heading; the
+    # turning at the commanded rate), not along the corrected yaw; the
     # positions integrate that velocity over each step exactly.
     facing = x0[_YAW] + turned
     vx, vy = command.vx(), command.vy()
@@ -128,7 +163,7 @@ def reference_trajectory(
     reference[:, _PITCH] = -PITCH_WITH_SLOPE * np.arctan(rise)
     reference[:, _HORIZONTAL] = x0[_HORIZONTAL] + np.cumsum(world_velocity * dt, axis=0)
     reference[:, _HEIGHT] = ground_height + command.body_height() + com_height_offset
-    reference[:, _YAW_RATE] = command.yaw_rate()
+    reference[:, _YAW_RATE] = command.yaw_rate() + yaw_rate_correction
     reference[:, _HORIZONTAL_VELOCITY] = world_velocity
     reference[:, srb.GRAVITY_STATE] = x0[srb.GRAVITY_STATE]
     return reference

@@ -36,7 +36,7 @@ class SnapshotPlanner:
     ):
         self.horizon = config.mpc.horizon
         self._update = ForcePlanUpdate(description, body, config.mpc, actuators)
-        self._reference = ReferenceTrajectory(body, self.horizon, config.mpc.max_heading_error)
+        self._reference = ReferenceTrajectory.of(body, config.mpc)
         self._reference_context = self._reference.CreateDefaultContext()
         self._footsteps = FootstepPlanner(description, config.swing)
         self._footsteps_context = self._footsteps.CreateDefaultContext()
@@ -49,7 +49,10 @@ class SnapshotPlanner:
         """(MpcPlanVector values, ForcePlan) of the snapshot `values`."""
         snapshot = MpcSnapshotVector(values, horizon=self.horizon)
         in_use = MpcPlanVector.of(
-            horizon=self.horizon, time=snapshot.previous_time(), heading=snapshot.previous_heading()
+            horizon=self.horizon,
+            time=snapshot.previous_time(),
+            heading=snapshot.previous_heading(),
+            heading_error=snapshot.previous_heading_error(),
         )
         for system, context, inputs in (
             (self._reference, self._reference_context, {"plan": in_use.value()}),
@@ -70,7 +73,8 @@ class SnapshotPlanner:
         request.set_previous_step(snapshot.previous_step())
         request.set_steps(GaitTimingVector(snapshot.gait_timing()).mpc_steps())
         request.set_reference(self._reference.GetOutputPort("reference").Eval(self._reference_context))
-        request.set_heading(self._reference.GetOutputPort("heading").Eval(self._reference_context)[0])
+        for name in ("heading", "heading_error"):
+            getattr(request, f"set_{name}")(self._reference.GetOutputPort(name).Eval(self._reference_context)[0])
         request.set_footholds(self._footsteps.GetOutputPort("footholds").Eval(self._footsteps_context))
         return self._update.plan(request)
 

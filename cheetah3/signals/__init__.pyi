@@ -177,8 +177,11 @@ class MpcPlanVector(NamedVector):
         """the length of each of its steps (s) (1)"""
     def set_step(self, value: float) -> None: ...
     def heading(self) -> float:
-        """the yaw its reference started from at `time` (rad), from which the next plan's continues (NaN: none, the next starts from the measured yaw) (1)"""
+        """the held heading at `time` (rad): the commanded yaw rate's integral, from which the next plan's continues (NaN: none, the next starts from the measured yaw) (1)"""
     def set_heading(self, value: float) -> None: ...
+    def heading_error(self) -> float:
+        """the held heading less the measured yaw at `time`, low-passed across plans (rad), from which the next plan's filter continues (NaN: none, the next starts from its unfiltered error) (1)"""
+    def set_heading_error(self, value: float) -> None: ...
 
 
 class MpcSolveRecordVector(NamedVector):
@@ -258,8 +261,11 @@ class MpcRequestVector(NamedVector):
         """the plan in use's step (s) (1)"""
     def set_previous_step(self, value: float) -> None: ...
     def heading(self) -> float:
-        """the yaw the reference starts from at `time` (rad; ReferenceTrajectory's heading) (1)"""
+        """the held heading at `time` (rad; ReferenceTrajectory's heading) (1)"""
     def set_heading(self, value: float) -> None: ...
+    def heading_error(self) -> float:
+        """the low-passed heading error at `time` (rad; ReferenceTrajectory's heading_error) (1)"""
+    def set_heading_error(self, value: float) -> None: ...
 
 
 class MpcSnapshotVector(NamedVector):
@@ -298,6 +304,9 @@ class MpcSnapshotVector(NamedVector):
     def previous_heading(self) -> float:
         """the plan in use's heading (rad; NaN: none) (1)"""
     def set_previous_heading(self, value: float) -> None: ...
+    def previous_heading_error(self) -> float:
+        """the plan in use's heading_error (rad; NaN: none) (1)"""
+    def set_previous_heading_error(self, value: float) -> None: ...
 
 
 class PlannerLinkVector(NamedVector):

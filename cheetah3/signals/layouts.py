@@ -199,8 +199,14 @@ MPC_PLAN = Layout(
         Field(
             "heading",
             1,
-            "the yaw its reference started from at `time` (rad), from which the next plan's continues (NaN: none, "
-            "the next starts from the measured yaw)",
+            "the held heading at `time` (rad): the commanded yaw rate's integral, from which the next plan's "
+            "continues (NaN: none, the next starts from the measured yaw)",
+        ),
+        Field(
+            "heading_error",
+            1,
+            "the held heading less the measured yaw at `time`, low-passed across plans (rad), from which the next "
+            "plan's filter continues (NaN: none, the next starts from its unfiltered error)",
         ),
     ),
 )
@@ -250,7 +256,8 @@ MPC_REQUEST = Layout(
         Field("previous_forces", 3 * NUM_LEGS, "per step and foot, the forces of the plan in use (N)", True),
         Field("previous_time", 1, "the plan in use's stamp (s; -inf: none, plan cold)"),
         Field("previous_step", 1, "the plan in use's step (s)"),
-        Field("heading", 1, "the yaw the reference starts from at `time` (rad; ReferenceTrajectory's heading)"),
+        Field("heading", 1, "the held heading at `time` (rad; ReferenceTrajectory's heading)"),
+        Field("heading_error", 1, "the low-passed heading error at `time` (rad; ReferenceTrajectory's heading_error)"),
     ),
 )
 
@@ -272,6 +279,7 @@ MPC_SNAPSHOT = Layout(
         Field("previous_time", 1, "the plan in use's stamp (s; -inf: none, plan cold)"),
         Field("previous_step", 1, "the plan in use's step (s)"),
         Field("previous_heading", 1, "the plan in use's heading (rad; NaN: none)"),
+        Field("previous_heading_error", 1, "the plan in use's heading_error (rad; NaN: none)"),
     ),
 )
 
