@@ -1,20 +1,75 @@
 // numpy arrays at the module's boundary: inputs are read without copying
 // where they are contiguous float64 (converted otherwise), in/out arrays
 // must be contiguous float64 and are written in place.
+//
+// A numpy array of contiguous float64 is read through the buffer protocol
+// (one request, its pointer and length): nanobind's ndarray takes a DLPack
+// capsule of each argument instead (a method call on the array, a tensor
+// allocated and freed), four times the instructions, and a tick of the leg
+// controller passes nine arrays. Anything else (a list, another dtype, a
+// strided view) goes nanobind's way, converted for an input and refused
+// for an in/out array, as before.
 #pragma once
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 
 #include <Eigen/Core>
+#include <cstring>
 #include <string>
 
 namespace cheetah3::bindings {
 
 namespace nb = nanobind;
 
-using InArray = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
-using OutArray = nb::ndarray<double, nb::c_contig, nb::device::cpu>;
+// The float64 values of an argument: `data()` and `size()` as nanobind's
+// ndarray, which holds a converted copy where one was made.
+template <typename Scalar>
+class Float64Array {
+ public:
+  using Converted = nb::ndarray<Scalar, nb::c_contig, nb::device::cpu>;
+
+  Float64Array() = default;
+  Float64Array(Scalar* values, std::size_t count) : values_(values), count_(count) {}
+  explicit Float64Array(const Converted& converted)
+      : values_(converted.data()), count_(converted.size()), converted_(converted) {}
+
+  Scalar* data() const { return values_; }
+  std::size_t size() const { return count_; }
+
+ private:
+  Scalar* values_ = nullptr;
+  std::size_t count_ = 0;
+  Converted converted_;  // empty unless the argument was converted
+};
+
+using InArray = Float64Array<const double>;
+using OutArray = Float64Array<double>;
+
+// Whether `object` is a numpy array of contiguous float64 (writable if
+// asked), and then its values: a numpy array's data stays where it is while
+// the array lives, so the buffer is released at once.
+template <typename Scalar>
+bool ReadNumpyBuffer(PyObject* object, bool writable, Float64Array<Scalar>* array) {
+  if (std::strcmp(Py_TYPE(object)->tp_name, "numpy.ndarray") != 0) {
+    return false;
+  }
+  Py_buffer view;
+  if (PyObject_GetBuffer(object, &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) {
+    PyErr_Clear();
+    return false;
+  }
+  const char* format = view.format == nullptr ? "B" : view.format;
+  if (format[0] == '<' || format[0] == '=' || format[0] == '@') {
+    ++format;
+  }
+  const bool float64 = view.itemsize == sizeof(double) && std::strcmp(format, "d") == 0;
+  if (float64) {
+    *array = Float64Array<Scalar>(static_cast<Scalar*>(view.buf), static_cast<std::size_t>(view.len) / sizeof(double));
+  }
+  PyBuffer_Release(&view);
+  return float64;
+}
 
 inline void CheckSize(std::size_t size, long expected, const char* name) {
   if (static_cast<long>(size) != expected) {
@@ -50,3 +105,28 @@ nb::ndarray<nb::numpy, double> ToNumpy(const Matrix& values, std::initializer_li
 }
 
 }  // namespace cheetah3::bindings
+
+namespace nanobind::detail {
+
+template <typename Scalar>
+struct type_caster<cheetah3::bindings::Float64Array<Scalar>> {
+  using Array = cheetah3::bindings::Float64Array<Scalar>;
+  using Converted = typename Array::Converted;
+  NB_TYPE_CASTER(Array, make_caster<Converted>::Name)
+
+  bool from_python(handle src, uint8_t flags, cleanup_list* cleanup) noexcept {
+    if (cheetah3::bindings::ReadNumpyBuffer(src.ptr(), !std::is_const_v<Scalar>, &value)) {
+      return true;
+    }
+    make_caster<Converted> converted;
+    if (!converted.from_python(src, flags, cleanup)) {
+      return false;
+    }
+    value = Array(converted.value);
+    return true;
+  }
+
+  static handle from_cpp(const Array&, rv_policy, cleanup_list*) noexcept = delete;
+};
+
+}  // namespace nanobind::detail
