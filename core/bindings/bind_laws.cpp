@@ -110,7 +110,7 @@ void BindLegController(nb::module_& m) {
              OutArray planned_forces, OutArray memory) {
             CheckSize(plan.size(), self.plan_size(), "plan");
             const auto robot = Read<RobotStateVector>(robot_state, "robot_state");
-            if (!robot.allFinite() || !Eigen::Map<const Eigen::VectorXd>(plan.data(), self.plan_size()).allFinite()) {
+            if (!robot.allFinite() || !AllFinite(plan)) {
               return false;  // nothing written: the caller holds the joints
             }
             auto memory_values = Writable<TickMemoryVector>(memory, "memory");
