@@ -372,20 +372,27 @@ def changes(fixture, outputs: Arrays) -> list[str]:
     return lines
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def re_record(path: pathlib.Path, compute, description: str, argv: list[str] | None = None) -> int:
+    """The command line of a golden fixture's re-recording: `compute(fixture)`
+    gives the arrays the current code makes of the fixture at `path`; each
+    array that moved is printed with its largest change, and with --check
+    nothing is written."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--check", action="store_true", help="say what would change, write nothing")
     args = parser.parse_args(argv)
-    fixture = dict(np.load(FIXTURE))
-    outputs = replay_all(fixture)
+    fixture = dict(np.load(path))
+    outputs = compute(fixture)
     moved = changes(fixture, outputs)
     print("\n".join(moved) if moved else "nothing moved: the fixture is what the current code computes")
     if args.check or not moved:
         return 0
-    arrays = fixture | outputs
-    np.savez_compressed(FIXTURE, **arrays)
-    print(f"wrote {FIXTURE} ({FIXTURE.stat().st_size / 1e6:.2f} MB): say in the commit why these moved")
+    np.savez_compressed(path, **(fixture | outputs))
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB): say in the commit why these moved")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return re_record(FIXTURE, replay_all, __doc__.splitlines()[0], argv)
 
 
 if __name__ == "__main__":

@@ -20,13 +20,12 @@ change, for the commit message.
 
 from __future__ import annotations
 
-import argparse
 import pathlib
 import sys
 
 import numpy as np
 
-from analysis.record_core_fixtures import changes
+from analysis.record_core_fixtures import re_record
 from cheetah3.hardware.safety_supervisor import JointCommands, JointMeasurements, SafetyLimits, SafetySupervisor
 from cheetah3.robot.robot_description import NUM_JOINTS, RobotDescription
 
@@ -50,18 +49,7 @@ def limited_commands(fixture) -> dict[str, np.ndarray]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--check", action="store_true", help="say what would change, write nothing")
-    args = parser.parse_args(argv)
-    fixture = dict(np.load(FIXTURE))
-    outputs = limited_commands(fixture)
-    moved = changes(fixture, outputs)
-    print("\n".join(moved) if moved else "nothing moved: the fixture is what the current code computes")
-    if args.check or not moved:
-        return 0
-    np.savez_compressed(FIXTURE, **(fixture | outputs))
-    print(f"wrote {FIXTURE}: say in the commit why these moved")
-    return 0
+    return re_record(FIXTURE, limited_commands, __doc__.splitlines()[0], argv)
 
 
 if __name__ == "__main__":
