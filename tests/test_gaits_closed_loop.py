@@ -213,7 +213,7 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     over a cycle (cheetah3.mpc.reference_trajectory). Over sensor seeds 1
     to 24 (a collapse: a fall, a second below 5.6 m/s or roll over 25 deg):
     2 collapses, no fall, the heading within 5 deg on 23 (9335f2c: 0, 0,
-    10; the held heading as the yaw's start: 10, 5, 16)."""
+    10; the held heading as the yaw's start, on 1c43955: 10, 5, 15)."""
     metrics, run = gallop_at_6_m_per_s
     assert not metrics["fell"]
     each_second = _each_second(run, "vx", 9.0)
