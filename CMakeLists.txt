@@ -57,6 +57,7 @@ add_library(cheetah3_laws STATIC
   core/src/actuator_model.cpp
   core/src/condensed_qp.cpp
   core/src/contact_detection.cpp
+  core/src/file_descriptor.cpp
   core/src/gait_schedule.cpp
   core/src/leg_control.cpp
   core/src/leg_controller.cpp

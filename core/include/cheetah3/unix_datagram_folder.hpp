@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <string>
 
+#include "cheetah3/file_descriptor.hpp"
+
 namespace cheetah3 {
 
 class UnixDatagramFolder {
@@ -18,11 +20,6 @@ class UnixDatagramFolder {
   // modification time was `version` (ns since the epoch, as os.stat's
   // st_mtime_ns); a folder that cannot be opened is always changed.
   UnixDatagramFolder(const std::string& path, std::int64_t version);
-  ~UnixDatagramFolder();
-  UnixDatagramFolder(UnixDatagramFolder&& other) noexcept;
-  UnixDatagramFolder& operator=(UnixDatagramFolder&& other) noexcept;
-  UnixDatagramFolder(const UnixDatagramFolder&) = delete;
-  UnixDatagramFolder& operator=(const UnixDatagramFolder&) = delete;
 
   // Whether the folder's entries may differ from those read at `version`:
   // its modification time moved (a node's socket file was made or
@@ -30,7 +27,7 @@ class UnixDatagramFolder {
   bool Changed() const;
 
  private:
-  int fd_ = -1;
+  FileDescriptor folder_;
   std::int64_t version_ = 0;
 };
 

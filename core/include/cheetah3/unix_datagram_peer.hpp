@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <string>
 
+#include "cheetah3/file_descriptor.hpp"
+
 namespace cheetah3 {
 
 class UnixDatagramPeer {
@@ -17,11 +19,6 @@ class UnixDatagramPeer {
   // (gone: ECONNREFUSED, ENOENT; or another errno) answers every Send
   // with that errno.
   explicit UnixDatagramPeer(const std::string& path);
-  ~UnixDatagramPeer();
-  UnixDatagramPeer(UnixDatagramPeer&& other) noexcept;
-  UnixDatagramPeer& operator=(UnixDatagramPeer&& other) noexcept;
-  UnixDatagramPeer(const UnixDatagramPeer&) = delete;
-  UnixDatagramPeer& operator=(const UnixDatagramPeer&) = delete;
 
   // Sends one datagram without blocking: 0, or the errno of the send
   // (EAGAIN, ENOBUFS: the peer's queue is full). Once the peer has
@@ -31,7 +28,7 @@ class UnixDatagramPeer {
   int Send(const void* data, std::size_t size);
 
  private:
-  int fd_ = -1;
+  FileDescriptor socket_;
   int refused_ = 0;  // the errno of a connection or send the peer refused (0: none)
 };
 
