@@ -1,10 +1,12 @@
 """Real-time factor of the closed-loop trot (plant 1 ms, leg control 1 kHz,
 MPC at the gait's step, estimator on), and where the time goes.
 
-Runs the trot scenario plain, for the real-time factor (best of
-`--repeats`); times the plant alone, held standing by Drake's C++ PID
-controller: the floor under the real-time factor of any controller, and the
-closed loop's ratio to it; times the closed loop's parts in place (each
+Runs the trot scenario plain, for the real-time factor, and times the plant
+alone, held standing by Drake's C++ PID controller (the floor under the
+real-time factor of any controller), back to back, `--repeats` times: the
+closed loop's ratio to its plant is printed as the median and range of
+those pairs (the machine's speed drifts between runs; a pair measured
+together shares its phase); times the closed loop's parts in place (each
 per-tick Python callback under a timer, no profiler: the MPC's plans, its
 per-tick check, the leg controller's and the estimator's ticks, MuJoCo's
 step, and the rest, Drake's simulator: its events, state updates and cache
@@ -22,7 +24,7 @@ plant alone the same way (MujocoPlant under the same C++ PID), and a bare
 mj_step, beside Drake's in the same run; the callbacks and the profile are
 then MuJoCo's run's.
 
-  .venv/bin/python analysis/bench_sim.py [--seconds 4] [--repeats 2] [--ground-truth] [--physics mujoco]
+  .venv/bin/python analysis/bench_sim.py [--seconds 4] [--repeats 3] [--ground-truth] [--physics mujoco]
 """
 
 import argparse
@@ -143,6 +145,20 @@ def plant_alone_step_time(
     return (time.perf_counter() - start) / (seconds / scenario.plant_time_step)
 
 
+def interleaved_pairs(seconds: float, estimator: bool, physics: str, repeats: int) -> list[tuple[float, float]]:
+    """`repeats` pairs of wall times (s) of one 1 ms step, each measured back
+    to back: the closed-loop trot (a plain run, its start-up included, as
+    a user runs it) and its plant alone (plant_alone_step_time; on Drake
+    with the default contact approximation)."""
+    pairs = []
+    for _ in range(repeats):
+        scenario = _scenario(seconds, estimator, physics)
+        run = run_diagram(build_diagram(scenario))
+        closed = run.wall_time / (run.duration / scenario.plant_time_step)
+        pairs.append((closed, plant_alone_step_time(seconds, physics=physics)))
+    return pairs
+
+
 def mj_step_time(seconds: float) -> float:
     """Wall time (s) of one bare mj_step of the standing robot's model, no
     Drake and no controller (zero torques: it sags onto its joint limits),
@@ -254,7 +270,7 @@ def diagram_census(diagram) -> dict[str, int]:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=4.0)
-    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=3, help="pairs of runs (closed loop, plant alone)")
     parser.add_argument("--ground-truth", action="store_true", help="feed the controller the plant's state")
     parser.add_argument(
         "--physics",
@@ -265,50 +281,47 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     estimator = not args.ground_truth
     engines = dict.fromkeys(["drake", args.physics])
-    best = {}
-    for physics in engines:
-        factors = []
-        for _ in range(args.repeats):
-            run = run_diagram(build_diagram(_scenario(args.seconds, estimator, physics)))
-            factors.append(run.duration / run.wall_time)
-        best[physics] = max(factors)
+    # the closed loop and its plant alone, back to back, `--repeats` times:
+    # the machine's speed drifts (this 2-core VM has phases 2.5 times
+    # apart), so each ratio is of a pair measured together, and their
+    # median and range are printed
+    pairs = {physics: interleaved_pairs(args.seconds, estimator, physics, args.repeats) for physics in engines}
+    for physics, measured in pairs.items():
+        closed = [pair[0] for pair in measured]
         print(
             f"trot on {physics}, {args.seconds:g} s simulated, estimator {'on' if estimator else 'off'}: real-time "
-            f"factor best {max(factors):.2f}, all {[round(f, 2) for f in factors]} "
-            f"({1e6 / max(factors) / 1000:.0f} us of wall time per 1 ms step)"
+            f"factor best {1e-3 / min(closed):.2f}, all {[round(1e-3 / step, 2) for step in closed]} "
+            f"({min(closed) * 1e6:.0f} us of wall time per 1 ms step at best)"
         )
     plant_steps = {name: plant_alone_step_time(args.seconds, name) for name in CONTACT_APPROXIMATIONS}
-    plant_step = plant_steps[DEFAULT_CONTACT_APPROXIMATION]
-    print(
-        f"the plant alone (standing under Drake's C++ PID, no Python systems, {DEFAULT_CONTACT_APPROXIMATION!r} "
-        f"contact): {plant_step * 1e6:.0f} us a step, a real-time factor of {1e-3 / plant_step:.1f}; the "
-        f"controller and sensors take the other {1e3 / best['drake'] - plant_step * 1e6:.0f} us"
-    )
     others = ", ".join(f"{name} {step * 1e6:.0f} us" for name, step in plant_steps.items())
-    print(f"the plant alone per contact approximation: {others}")
+    print(
+        f"the Drake plant alone (standing under Drake's C++ PID, no Python systems) per contact approximation: {others}"
+    )
     if args.physics == "mujoco":
-        wrapped = plant_alone_step_time(args.seconds, physics="mujoco")
+        wrapped = float(np.median([pair[1] for pair in pairs["mujoco"]]))
         bare = mj_step_time(args.seconds)
         print(
             f"MuJoCo's plant alone (MujocoPlant in the same diagram, one Python callback a step): "
-            f"{wrapped * 1e6:.0f} us a step, a real-time factor of {1e-3 / wrapped:.1f} "
-            f"(bare mj_step {bare * 1e6:.0f} us; the LeafSystem's copies and ports the other "
-            f"{(wrapped - bare) * 1e6:.0f} us); the controller and sensors take the other "
-            f"{1e3 / best['mujoco'] - wrapped * 1e6:.0f} us"
+            f"{wrapped * 1e6:.0f} us a step (median), bare mj_step {bare * 1e6:.0f} us; the LeafSystem's copies "
+            f"and ports the other {(wrapped - bare) * 1e6:.0f} us"
         )
-        print("\n| engine | plant alone (us a 1 ms step) | its real-time factor | closed-loop trot real-time factor |")
-        print("|---|---|---|---|")
-        for name, step in (("drake", plant_step), ("mujoco", wrapped)):
-            print(f"| {name} | {step * 1e6:.0f} | {1e-3 / step:.1f} | {best[name]:.2f} |")
-    alone = {"drake": plant_step} if args.physics == "drake" else {"drake": plant_step, "mujoco": wrapped}
     limits = {"drake": 2.0, "mujoco": 2.5}  # issue 37's
-    print("\nthe closed loop against its plant alone, and its parts per 1 ms tick (timed in place):")
-    for name in engines:
-        closed = 1e-3 / best[name]
+    print(
+        f"\n| engine | closed loop (us a 1 ms step, median) | plant alone (median) | ratio, median of {args.repeats} "
+        "pairs | range | at most |"
+    )
+    print("|---|---|---|---|---|---|")
+    for name, measured in pairs.items():
+        closed, alone = (float(np.median(values)) for values in zip(*measured, strict=True))
+        ratios = [c / a for c, a in measured]
         print(
-            f"  {name}: closed loop {closed * 1e6:.0f} us, plant alone {alone[name] * 1e6:.0f} us: "
-            f"{closed / alone[name]:.2f} times (at most {limits[name]:g} asked)"
+            f"| {name} | {closed * 1e6:.0f} | {alone * 1e6:.0f} | {np.median(ratios):.2f} | "
+            f"{min(ratios):.2f}-{max(ratios):.2f} | {limits[name]:g} |"
         )
+    print("\nthe closed loop's parts per 1 ms tick (timed in place):")
+    for name in engines:
+        print(f"  {name}:")
         census = diagram_census(build_diagram(_scenario(args.seconds, estimator, name)).diagram)
         print("    the diagram: " + ", ".join(f"{count} {what}" for what, count in census.items()))
         in_place, parts = closed_loop_parts(min(args.seconds, 2.0), estimator, name)

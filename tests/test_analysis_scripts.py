@@ -127,6 +127,9 @@ def test_bench_sim_for_half_a_second(capsys):
     printed = capsys.readouterr().out
     factor = re.search(r"real-time factor best (" + NUMBER + ")", printed)
     assert factor and 0.0 < float(factor.group(1)) < 50.0
+    # the closed loop against its plant alone, a pair measured back to back
+    ratio = re.search(r"^\| drake \| \d+ \| \d+ \| (" + NUMBER + r") \|", printed, re.MULTILINE)
+    assert ratio and 1.0 < float(ratio.group(1)) < 20.0, printed
     approximations = re.search(r"per contact approximation: (.*)", printed).group(1)
     steps = [float(us) for us in re.findall(r"(\d+) us", approximations)]
     assert len(steps) >= 3 and all(0.0 < step < 1e5 for step in steps)
