@@ -46,6 +46,15 @@ class StrideMap:
         a perturbation along its mode growing by that factor a cycle."""
         return complex(self.multipliers[0])
 
+    @property
+    def second_index(self) -> int:
+        """Where the largest multiplier of another mode than the dominant's
+        lies: past the dominant's conjugate when the dominant is one of a
+        complex pair (the same mode, turning)."""
+        dominant = self.multipliers[0]
+        pair = dominant.imag != 0.0 and np.isclose(self.multipliers[1], np.conj(dominant))
+        return 2 if pair and len(self.multipliers) > 2 else 1
+
 
 def return_map_jacobian(
     return_map: Callable[[np.ndarray], np.ndarray],

@@ -97,3 +97,18 @@ def test_a_chord_step_beyond_its_bound_is_an_error_before_the_map_runs_there():
     with pytest.raises(ValueError, match="left the guess's region"):
         stride_map(shifted, np.zeros(2), step=1e-3, max_step=10.0)
     assert max(visited) <= 1e-3 + 1e-12
+
+
+def test_the_second_mode_is_past_the_dominant_ones_conjugate():
+    """A linear map with a turning mode (a complex pair of modulus 0.8)
+    and a real one (0.5): the second mode is the real one, not the pair's
+    other half; with real multipliers, the next one."""
+    turning = 0.8 * np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
+    jacobian = np.zeros((3, 3))
+    jacobian[:2, :2], jacobian[2, 2] = turning, 0.5
+    result = stride_map(lambda x: jacobian @ x, np.zeros(3), step=1e-5)
+    assert abs(result.dominant) == pytest.approx(0.8, abs=1e-8)
+    assert result.second_index == 2
+    assert result.multipliers[result.second_index] == pytest.approx(0.5, abs=1e-8)
+    real = stride_map(lambda x: np.diag([0.9, 0.6, 0.3]) @ x, np.zeros(3), step=1e-5)
+    assert real.second_index == 1 and real.multipliers[1] == pytest.approx(0.6, abs=1e-8)
