@@ -198,11 +198,15 @@ class AsynchronousMpc(MpcCadence):
         link.set_oldest_pending(np.nan)
 
     def _calc_planner_fault(self, context, output) -> None:
-        link = PlannerLinkVector(context.get_discrete_state(self._link_index).get_value())
-        fault = int(link.fault())
+        # evaluated every tick (the loop's supervisor reads it): the common
+        # case, no fault, on one entry
+        values = context.get_discrete_state(self._link_index).get_value()
+        fault = int(values[self._fault])
         if fault == PlannerFault.NONE:
             output.set_value("")
-        elif fault == PlannerFault.STOPPED:
+            return
+        link = PlannerLinkVector(values)
+        if fault == PlannerFault.STOPPED:
             code = self._planner.exit_code
             output.set_value(f"the MPC planner process has stopped (exit code {code})")
         else:

@@ -30,6 +30,7 @@ from __future__ import annotations
 import contextlib
 import os
 import pickle
+import select
 import signal
 import socket
 import subprocess
@@ -144,6 +145,11 @@ class PlannerProcess:
         finally:
             os.close(child)
         self._closer = weakref.finalize(self, PlannerProcess._shut_down, self._connection, self._process)
+        # whether a reply waits, asked every tick: one poll object, made once
+        # (the connection's own poll makes a selector each call: 3 us, 14
+        # us on a loaded machine, against 0.4)
+        self._replies_waiting = select.poll()
+        self._replies_waiting.register(self._connection.fileno(), select.POLLIN)
         self._connection.send_bytes(pickle.dumps((make_update, arguments, realtime_priority)))
         self.horizon = horizon
         self._plan_size = MpcPlanVector.size(horizon)
@@ -190,7 +196,7 @@ class PlannerProcess:
         replies = []
         ended = False
         try:
-            while self._connection.poll(timeout if not replies else 0.0):
+            while self._replies_waiting.poll(1e3 * timeout if not replies else 0.0):
                 values = np.frombuffer(self._connection.recv_bytes(), dtype=np.float64)
                 replies.append((values[: self._plan_size], MpcSolveRecordVector(values[self._plan_size :].copy())))
         except (EOFError, OSError):  # its end closed (it exited), or this one (closed)
