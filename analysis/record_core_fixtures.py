@@ -19,9 +19,13 @@ test holds each replay to the recorded outputs (1e-9; the closed loop 1e-6).
 The fixture's history (say why in the commit when it moves): the
 estimator's recorded start (`initial_state`) was split into its filter
 memory and `initial_estimate` when the estimate stopped being kept twice (no
-value changed); the ground-truth trot last moved when the reference's yaw began to start
+value changed); the leg controller's torques and the ground-truth trot last moved when the
+swing law's reference, seen from the turning body, took the Coriolis and centripetal
+accelerations of its axes (issue 35's 6 m/s gallop: the trot's torques by up to 4.0 N m and
+the bound's by 17; the trot's states by up to 1.8 rad/s, a swing joint's velocity, the body's
+position 2.7e-4 m, roll and pitch 0.09 deg); before, when the reference's yaw began to start
 from the measured yaw and turn back to the held heading at its error low-passed over a gait
-cycle (issue 35's 6 m/s gallop; up to 2.9e-3, a joint velocity in rad/s, the roll rate
+cycle (up to 2.9e-3, a joint velocity in rad/s, the roll rate
 2.5e-3 rad/s, the body's position 7e-5 m); before, when the reference's velocity began turning
 with the measured yaw instead of the held heading (the 6 m/s gallop's crab;
 up to 4.6e-3) together with the MPC taking the condensed QP's

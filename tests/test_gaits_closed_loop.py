@@ -200,24 +200,29 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     """The paper's simulation result: trot, gallop at 1 m/s, then the
     command ramps to 6 m/s by 8.5 s on legs twice as fast; the whole time at
     speed, 9 s to the end, on sensor seeds 1 to 4. Measured: no fall; each
-    second within 4.0 % of 6 m/s on seeds 2 to 4 and 8.1 % on seed 1
-    (5.52 m/s from 11 to 12 s), the mean from 9 s within 2.8 %; |mean vy|
-    0.018-0.039 m/s; each second's heading within 4.5 deg; roll 11.9-12.7
-    deg on seeds 2 to 4 and 24.0 on seed 1; pitch 16.7-19.7 deg, 23.3 on
-    seed 1. The target (issue 35: every second within 3 %, roll and pitch
-    as on 9335f2c, at most 13.7 and 20.4 deg) is met by seed 4 alone, the
-    heading's and vy's by all four. The cause of the regression: the held
-    heading as the yaw's starting point fought the gallop's own yaw swing
-    (about +-2.5 deg within each 0.27 s cycle); the reference now starts
-    from the measured yaw and turns it back at the heading error low-passed
-    over a cycle (cheetah3.mpc.reference_trajectory). Over sensor seeds 1
-    to 24 (a collapse: a fall, a second below 5.6 m/s or roll over 25 deg):
-    2 collapses, no fall, the heading within 5 deg on 23 (9335f2c: 0, 0,
-    10; the held heading as the yaw's start, on 1c43955: 10, 5, 15)."""
+    second within 1.7 % of 6 m/s, the mean from 9 s 6.04-6.08 m/s; |mean vy|
+    0.021-0.060 m/s; each second's heading within 2.4 deg; roll 12.1-12.8
+    deg on seeds 2 to 4 and 15.7 on seed 1; pitch 13.4-17.5 deg. The target
+    (issue 35: every second within 3 %, roll and pitch as on 9335f2c, at most
+    13.7 and 20.4 deg) is met but for seed 1's roll. Before the swing law's
+    reference took the Coriolis and centripetal accelerations of the turning
+    body's axes (cheetah3/swing_trajectory.hpp: InBodyFrame), the hind swing
+    feet trailed their height by 2.8-3.1 cm from mid-swing and struck the
+    ground at 85 % of the swing, still moving forward (3 to 6 N s backwards
+    each cycle); where the estimator's height jumped 2 cm (a lone front
+    stance foot that hung unloaded above the ground, moving at up to 3.8 m/s,
+    trusted as planted) they struck at 80 % (12.5 and 17.9 N s on seed 1 at
+    11.24 and 11.30 s): that second's mean 5.52 m/s, roll 24.0 deg. Over
+    sensor seeds 1 to 24 (a collapse: a fall, a second below 5.6 m/s or roll
+    over 25 deg): 1 collapse (seed 13, the same estimator jump), no fall,
+    every second within 3 % on 23, the heading within 5 deg on 23 (before: 2
+    collapses, no fall, every second within 3 % on 19, the heading on 23;
+    9335f2c: 0 collapses, no fall, the heading on 10; the held heading as
+    the yaw's start, on 1c43955: 10 collapses, 5 falls, the heading on 15)."""
     metrics, run = gallop_at_6_m_per_s
     assert not metrics["fell"]
     each_second = _each_second(run, "vx", 9.0)
-    np.testing.assert_allclose(each_second, 6.0, rtol=0.1)
+    np.testing.assert_allclose(each_second, 6.0, rtol=0.03)
     assert np.mean(each_second) == pytest.approx(6.0, rel=0.03)
     motion = body_motion(run)
     at_speed = motion["time"] >= 9.0
@@ -225,8 +230,8 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     # the heading each second (the rotary gallop's yaw swings about 5 deg
     # peak to peak within each 0.27 s cycle)
     assert np.degrees(np.max(np.abs(_each_second(run, "yaw", 9.0)))) < 5.0
-    assert np.degrees(np.max(np.abs(motion["roll"][at_speed]))) <= 25.0
-    assert np.degrees(np.max(np.abs(motion["pitch"][at_speed]))) <= 24.0
+    assert np.degrees(np.max(np.abs(motion["roll"][at_speed]))) <= 18.0
+    assert np.degrees(np.max(np.abs(motion["pitch"][at_speed]))) <= 20.4
 
 
 def test_bound_with_feet_10_cm_apart():

@@ -105,6 +105,39 @@ def test_swing_trajectory_ends_apex_and_derivatives():
         np.testing.assert_allclose(a, (v_ahead - v_behind) / (2 * h), rtol=1e-4, atol=1e-5)
 
 
+def _rotation(axis_angle):
+    """The rotation of a rotation vector (Rodrigues)."""
+    angle = np.linalg.norm(axis_angle)
+    k = np.asarray(axis_angle) / angle
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * K @ K
+
+
+def test_a_swing_reference_in_the_body_frame_is_the_turning_body_s_view():
+    """A galloping body's view of a swing foot's world reference: relative
+    to it, in its axes, and their time derivatives, while it moves at 6 m/s
+    and pitches at 4 rad/s (the Coriolis and centripetal accelerations of
+    its turning axes: here tens of m/s^2)."""
+    start, target = np.array([-0.9, 0.17, 0.02]), np.array([0.7, 0.17, 0.02])
+    velocity, omega = np.array([6.0, 0.0, 0.3]), np.array([0.5, 4.0, -0.3])
+    rotation0 = _rotation([0.05, 0.2, 0.1])
+
+    def seen(t):
+        world = _core.swing_trajectory(start, target, 0.1, 0.4 + t / 0.19, 0.19, 0.9, 0.25)
+        # the body turns at a constant omega (world): R(t) = exp(omega t) R0
+        rotation = _rotation(omega * t) @ rotation0 if t else rotation0
+        return _core.in_body_frame(world, velocity * t, rotation, velocity, omega)
+
+    h = 1e-5
+    now, ahead, behind = seen(0.0), seen(h), seen(-h)
+    world = _core.swing_trajectory(start, target, 0.1, 0.4, 0.19, 0.9, 0.25)
+    np.testing.assert_allclose(now.position, rotation0.T @ world.position, atol=1e-12)
+    np.testing.assert_allclose(now.velocity, (ahead.position - behind.position) / (2 * h), rtol=1e-6, atol=1e-7)
+    np.testing.assert_allclose(now.acceleration, (ahead.velocity - behind.velocity) / (2 * h), rtol=1e-5, atol=1e-4)
+    # which the world reference's acceleration alone misses by tens of m/s^2
+    assert np.linalg.norm(now.acceleration - rotation0.T @ world.acceleration) > 20.0
+
+
 def test_swing_trajectory_covers_its_horizontal_travel_first():
     start = np.array([[0.0, 0.0, 0.02]] * 4)
     target = np.array([[0.3, 0.1, 0.02]] * 4)

@@ -27,13 +27,17 @@ using RowMajor3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 // The laws of a leg (eq. 1-4, the swing trajectory) and the leg control law
 // that applies them, as the core declares them.
 void BindLegControl(nb::module_& m) {
-  nb::class_<SwingReference>(m, "SwingReference", "One foot's swing reference (world).")
+  nb::class_<SwingReference>(
+      m, "SwingReference", "One foot's swing reference (world; from in_body_frame, relative to the body in its axes).")
       .def_rw("position", &SwingReference::position)
       .def_rw("velocity", &SwingReference::velocity)
       .def_rw("acceleration", &SwingReference::acceleration);
   m.def("swing_trajectory", &SwingTrajectory, nb::arg("start"), nb::arg("target"), nb::arg("height"), nb::arg("phase"),
         nb::arg("duration"), nb::arg("horizontal_fraction"), nb::arg("ramp_fraction"),
         "One foot's reference at `phase` of its swing (cheetah3/swing_trajectory.hpp).");
+  m.def("in_body_frame", &InBodyFrame, nb::arg("world"), nb::arg("body_position"), nb::arg("rotation"),
+        nb::arg("body_velocity"), nb::arg("angular_velocity"),
+        "A world reference relative to the moving, turning body, in its axes (cheetah3/swing_trajectory.hpp).");
   m.def("swing_leg_torques", &SwingLegTorques, nb::arg("legs"), nb::arg("leg"), nb::arg("position_reference"),
         nb::arg("velocity_reference"), nb::arg("acceleration_reference"), nb::arg("swing"),
         "Leg `leg`'s joint torques (3) of eq. 1-3 (cheetah3/swing_leg_law.hpp).");

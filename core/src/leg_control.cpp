@@ -37,34 +37,29 @@ JointVector LegControlLaw::Update(const RobotStateVector& robot_state, const Leg
           StanceLegTorques(legs, leg, rotation, foot_forces.row(leg).transpose(), planted, config_.stance.foot_damping);
       reference_world = foot_world;
     } else {
-      Vector3 position_body;
-      Vector3 velocity_body;
-      Vector3 acceleration_body = Vector3::Zero();
+      // the reference relative to the (moving, turning) body, in its axes
+      SwingReference body;
       if (late) {
         // A late foot goes on down from where its swing target last was.
         const Vector3 down(0.0, 0.0, -config_.contact_detection.late_touchdown_speed);
         reference_world = memory.swing_targets.row(leg).transpose() + down * config_.period;
-        const Vector3 relative = reference_world - robot.position;
-        position_body = rotation.transpose() * relative;
-        velocity_body = rotation.transpose() * (down - robot.linear_velocity - omega.cross(relative));
+        body = InBodyFrame({reference_world, down, Vector3::Zero()}, robot.position, rotation, robot.linear_velocity,
+                           omega);
       } else if (schedule.stance_duration[leg] <= 0.0) {
         // A leg that never touches down in this gait is held below its hip.
-        position_body = config_.hip_positions.row(leg).transpose() - Vector3(0.0, 0.0, config_.swing.raised_foot_depth);
-        velocity_body.setZero();
-        reference_world = robot.position + rotation * position_body;
+        body.position = config_.hip_positions.row(leg).transpose() - Vector3(0.0, 0.0, config_.swing.raised_foot_depth);
+        body.velocity.setZero();
+        body.acceleration.setZero();
+        reference_world = robot.position + rotation * body.position;
       } else {
         const SwingReference swing =
             SwingTrajectory(memory.liftoff.row(leg).transpose(), footholds.row(leg).transpose(), schedule.swing_height,
                             schedule.phase[leg], schedule.swing_duration[leg], schedule.horizontal_fraction,
                             config_.swing.horizontal_ramp_fraction);
         reference_world = swing.position;
-        const Vector3 relative = swing.position - robot.position;
-        // Body-frame references relative to the (moving, turning) body.
-        position_body = rotation.transpose() * relative;
-        velocity_body = rotation.transpose() * (swing.velocity - robot.linear_velocity - omega.cross(relative));
-        acceleration_body = rotation.transpose() * swing.acceleration;
+        body = InBodyFrame(swing, robot.position, rotation, robot.linear_velocity, omega);
       }
-      torque = SwingLegTorques(legs, leg, position_body, velocity_body, acceleration_body, config_.swing);
+      torque = SwingLegTorques(legs, leg, body.position, body.velocity, body.acceleration, config_.swing);
     }
     for (int joint = 0; joint < 3; ++joint) {
       const double limit = config_.effort_limits[3 * leg + joint];

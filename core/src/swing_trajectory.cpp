@@ -53,4 +53,14 @@ SwingReference SwingTrajectory(const Vector3& start, const Vector3& target, doub
   return reference;
 }
 
+SwingReference InBodyFrame(const SwingReference& world, const Vector3& body_position, const Matrix3& rotation,
+                           const Vector3& body_velocity, const Vector3& angular_velocity) {
+  const Vector3& omega = angular_velocity;
+  const Vector3 relative = world.position - body_position;
+  const Vector3 relative_velocity = world.velocity - body_velocity;
+  return {rotation.transpose() * relative, rotation.transpose() * (relative_velocity - omega.cross(relative)),
+          rotation.transpose() *
+              (world.acceleration - 2.0 * omega.cross(relative_velocity) + omega.cross(omega.cross(relative)))};
+}
+
 }  // namespace cheetah3

@@ -34,4 +34,19 @@ struct SwingReference {
 SwingReference SwingTrajectory(const Vector3& start, const Vector3& target, double height, double phase,
                                double duration, double horizontal_fraction, double ramp_fraction);
 
+// A world reference as the body sees it (the swing law's, eq. 1-3): relative
+// to the body's origin `body_position` (m, world), in its axes `rotation`
+// (body to world), the body moving at `body_velocity` (m/s) and turning at
+// `angular_velocity` (rad/s), both world. With r the reference relative to
+// the body (world axes): r_b = R^T r, r_b' = R^T (r' - omega x r) and
+// r_b'' = R^T (r'' - 2 omega x r' + omega x (omega x r)), the Coriolis and
+// centripetal accelerations of the turning axes. Without them a 6 m/s
+// gallop's swing feet, moving at up to 12 m/s past a body pitching at
+// 4 rad/s, trailed their height by 2.5-3 cm from mid-swing and struck the
+// ground before touchdown (docs/controller.md). The body's own linear and
+// angular accelerations (in r'' and a term - omega' x r) are not in the
+// robot state: the feedback takes them.
+SwingReference InBodyFrame(const SwingReference& world, const Vector3& body_position, const Matrix3& rotation,
+                           const Vector3& body_velocity, const Vector3& angular_velocity);
+
 }  // namespace cheetah3
