@@ -54,7 +54,7 @@ Output ports:
   measured_torques (12): the motors' torque estimates (N m).
   reply_age (12): seconds since each motor's last reply.
   supervisor_status (abstract SupervisorStatus): its state and fault.
-  operator_mode (abstract OperatorMode).
+  operator_mode (abstract OperatorMode): a state output (held on its own too).
   motor_exchange (MotorExchangeVector): the last exchange's timing (wall
     clock), for a logger.
 """
@@ -182,12 +182,10 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
             lambda context, output: output.set_value(self._held(context).supervisor),
             ticket,
         )
-        self.DeclareAbstractOutputPort(
-            "operator_mode",
-            lambda: AbstractValue.Make(mode),
-            lambda context, output: output.set_value(self._held(context).modes.mode),
-            ticket,
-        )
+        # the mode, read by the MPC every tick, also held on its own (written
+        # when it changes): a state output port runs no Python when read
+        self._mode = self.DeclareAbstractState(AbstractValue.Make(mode))
+        self.DeclareStateOutputPort("operator_mode", self._mode)
         self.DeclareStateOutputPort("motor_exchange", self._exchange)
 
     @property
@@ -323,6 +321,8 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
             state.get_mutable_abstract_state(self._status).set_value(
                 LegHardwareState(output.status, held.modes, held.last_request)
             )
+            if held.modes.mode != before.modes.mode:
+                state.get_mutable_abstract_state(self._mode).set_value(held.modes.mode)
         exchange = discrete.get_mutable_value(self._exchange)
         exchange[_START], exchange[_DEVICE_TIME], exchange[_REPLY_WAIT] = start, device, reply_wait
         exchange[_DURATION] = time.perf_counter() - start
