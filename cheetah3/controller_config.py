@@ -79,8 +79,8 @@ class MpcConfig:
       not fight. 0: unfiltered. One cycle: on the 6 m/s gallop
       (gallop_fast_legs.yaml, sensor seeds 1 to 24) a prototype collapsed
       on 8 of 24 unfiltered, 5 on one cycle and 3 of 6 on two; as built,
-      one cycle collapses 2 of 24, none falling
-      (cheetah3.mpc.reference_trajectory).
+      one cycle collapses 2 of 24 (1 since the swing law's fix of
+      2cdc3b5), none falling (cheetah3.mpc.reference_trajectory).
     heading_correction_time (s): the reference's yaw rate adds the filtered
       heading error over this time (omega_z = commanded rate + error /
       time, the yaw from the measured one at that rate): 1 s; with 0.5 s

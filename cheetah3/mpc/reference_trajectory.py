@@ -39,7 +39,9 @@ that code, restarted at the measured yaw with the correction e / T, had 8
 collapse; on e low-passed over one cycle, 5 (two cycles: 3 of 6; T =
 0.5 s: 4 of 4; 2 s: a fall in 4). As built here, on e low-passed over one
 cycle: 2 collapses, no fall, the heading within 5 deg on 23 of 24 (the
-held heading as the yaw's start, measured on its code: 16). On the trot's stride
+held heading as the yaw's start, measured on its code: 16); with the swing
+law's reference in the turning body's axes since (2cdc3b5), 1 collapse and
+23 of 24. On the trot's stride
 map (0.5 m/s, ground truth) the heading's mode went from 0.905 a cycle (a
 3.3 s time constant) to a pair at 0.598 and +-16 deg (0.64 s).
 
