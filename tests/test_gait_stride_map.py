@@ -76,9 +76,12 @@ def test_the_trots_dominant_multiplier_is_what_a_perturbation_along_its_mode_doe
     assert trot["dominant"] == pytest.approx(0.598, abs=0.01)
     assert abs(trot["dominant_angle_deg"]) == pytest.approx(15.8, abs=2.0)
     assert trot["mode"].startswith("controller memory (controller/mpc.plan.heading_error[0])")
-    assert trot["second"] == pytest.approx(trot["dominant"], rel=1e-9)  # its conjugate
     multipliers = np.abs(trot["saved"]["multipliers"])
-    assert multipliers[2] == pytest.approx(0.104, abs=0.01)  # the height's
+    assert multipliers[1] == pytest.approx(trot["dominant"], rel=1e-9)  # the pair's conjugate
+    # the second mode is the next one past the pair: the height's
+    assert trot["second"] == pytest.approx(multipliers[2], rel=1e-9)
+    assert trot["second"] == pytest.approx(0.104, abs=0.01)
+    assert trot["second_mode"] == "height"
     assert abs(trot["validation_factor"] - trot["dominant"]) <= AGREEMENT * trot["dominant"]
     assert trot["agrees"]
     assert multipliers[2] < trot["dominant"] < 1.0  # stable, every mode
@@ -88,7 +91,7 @@ def test_the_trots_dominant_multiplier_is_what_a_perturbation_along_its_mode_doe
     saved = trot["saved"]
     assert saved["jacobian"].shape == (len(saved["kept"]), len(saved["kept"]))
     assert np.abs(np.linalg.eigvals(saved["jacobian"])).max() == pytest.approx(trot["dominant"], rel=1e-6)
-    np.testing.assert_allclose(np.abs(saved["multipliers"][:2]), [trot["dominant"], trot["second"]], rtol=1e-6)
+    np.testing.assert_allclose(np.abs(saved["multipliers"][[0, 2]]), [trot["dominant"], trot["second"]], rtol=1e-6)
 
 
 def test_x_and_y_are_neutral_and_yaw_nearly():
