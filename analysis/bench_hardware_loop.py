@@ -32,6 +32,16 @@ does not divide (the Mini Cheetah's at 500 Hz: 0.014).
 
 --in-process runs the emulator inside the host's loop instead (`hardware
 --emulate`; its time is then taken out of the host's figures).
+
+--out FILE writes the runs as a Markdown table stamped with the commit
+(analysis/results_file; docs/hardware.md renders
+analysis/results/hardware_loop.md); with --append the runs are added to
+FILE's table, which must have been measured on the same commit (a robot
+needing another --mpc-step runs in an invocation of its own):
+
+  .venv/bin/python analysis/bench_hardware_loop.py --rates 1000 500 --out analysis/results/hardware_loop.md
+  .venv/bin/python analysis/bench_hardware_loop.py --rates 500 --scenario hardware_mini_cheetah \
+      --mpc-step 0.014 --planners process --out analysis/results/hardware_loop.md --append
 """
 
 from __future__ import annotations
@@ -49,6 +59,7 @@ from pathlib import Path
 
 import yaml
 
+from analysis import results_file
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.cli import make_realtime
 from cheetah3.diagrams.runner import build_diagram, run_diagram
@@ -171,6 +182,48 @@ def plans_line(mpc: dict) -> str:
     )
 
 
+TABLE_HEADER = (
+    "| robot | rate | planner | exchange | compute p50 | p99 | wait | period p50 | p99 | max | missed | planned "
+    "| delivered | late | dropped | latency max | fell |\n" + "|---" * 17 + "|\n"
+)
+ROBOT_NAMES = {"cheetah3": "Cheetah 3", "mini_cheetah": "Mini Cheetah"}
+
+
+def table_row(robot: str, rate: float, mpc_step: float | None, planner: str, exchange: str, result: LoopRun) -> str:
+    """One run as a row of the results table (times in ms)."""
+    timing, mpc = result.timing, result.mpc
+    ticks = max(timing.ticks, 1)
+    if "planner" in mpc:
+        p = mpc["planner"]
+        plans = f"{p['requested']} | {p['delivered']} | {p['late']} | {p['dropped']} | {p['max_latency'] * 1e3:.0f}"
+    else:
+        plans = f"{mpc['updates']} | {mpc['updates']} | - | - | -"
+    fell = "no" if result.fell_at is None else f"at {result.fell_at:.0f} s"
+    step = "" if mpc_step is None else f" (MPC {mpc_step * 1e3:g} ms)"
+    return (
+        f"| {ROBOT_NAMES.get(robot, robot)} | {rate:.0f} Hz{step} | {planner} | {exchange} | "
+        f"{timing.host_compute_p50 * 1e3:.3f} | {timing.host_compute_p99 * 1e3:.2f} | "
+        f"{timing.reply_wait_p50 * 1e3:.2f} | {timing.host_period_p50 * 1e3:.3f} | "
+        f"{timing.host_period_p99 * 1e3:.2f} | {timing.period_max * 1e3:.2f} | "
+        f"{timing.host_missed_deadlines / ticks:.2%} | {plans} | {fell} |"
+    ).replace("%", " %")
+
+
+def write_table(path: Path, rows: list[str], append: bool) -> None:
+    """The rows as the stamped results table at `path`; with `append`, after
+    the rows it holds, which must be of the same commit."""
+    measured = results_file.measured_on()
+    if append and path.exists():
+        text, earlier = results_file.read_text(path)
+        if earlier["commit"] != measured["commit"] or measured["commit"].endswith("+changes"):
+            raise SystemExit(
+                f"{path}: measured on {earlier['commit']}, the code is at {measured['commit']}: "
+                "re-run its whole table without --append"
+            )
+        rows = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| robot")] + rows
+    results_file.write_text(path, TABLE_HEADER + "\n".join(rows) + "\n", measured)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=30.0, help="of trotting at 0.5 m/s")
@@ -189,6 +242,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--realtime-priority", type=int, help="hardware.realtime_priority (default: the scenario's; 0: none)"
     )
+    parser.add_argument("--out", type=Path, help="write the runs as a stamped Markdown table there")
+    parser.add_argument("--append", action="store_true", help="with --out: add to its table (same commit only)")
     args = parser.parse_args(argv)
     base = load_scenario(SCENARIOS_DIR / f"{args.scenario}.yaml")
     # as `cheetah3 hardware` runs its loop (the emulator process, as `cheetah3 emulate`, one below)
@@ -204,6 +259,7 @@ def main(argv: list[str] | None = None) -> None:
         f"{'period p50':>10} {'p99':>5} {'max':>6} {'missed':>7} | "
         f"{'planned':>7} {'delivered':>9} {'late':>5} {'dropped':>7} {'latency':>8} (ms)"
     )
+    rows = []
     for rate in args.rates:
         for planner, exchange in itertools.product(args.planners, args.exchanges):
             result = measure(
@@ -227,6 +283,9 @@ def main(argv: list[str] | None = None) -> None:
                 + ("" if result.fell_at is None else f", FELL by {result.fell_at:.0f} s"),
                 flush=True,
             )
+            rows.append(table_row(base.robot, rate, args.mpc_step, planner, exchange, result))
+    if args.out is not None:
+        write_table(args.out, rows, args.append)
 
 
 if __name__ == "__main__":

@@ -140,14 +140,20 @@ def test_bench_sim_for_half_a_second(capsys):
 
 
 @pytest.mark.closed_loop
-def test_bench_hardware_loop_for_half_a_second(capsys):
+def test_bench_hardware_loop_for_half_a_second(capsys, tmp_path):
     from analysis import bench_hardware_loop
 
     # priority 0: the test's process is not put on SCHED_FIFO; the pipelined exchange (the lock-step one is
     # the emulation tests')
     arguments = ["--seconds", "0.5", "--planners", "in_loop", "--exchanges", "pipelined", "--in-process"]
-    bench_hardware_loop.main([*arguments, "--realtime-priority", "0"])
+    table = tmp_path / "hardware_loop.md"
+    bench_hardware_loop.main([*arguments, "--realtime-priority", "0", "--out", str(table)])
     out = capsys.readouterr().out.splitlines()
+    # the run as a row of the stamped results table that docs/hardware.md renders
+    text, measured = results_file.read_text(table)
+    [row_of_table] = [line for line in text.splitlines() if line.startswith("| Cheetah 3 |")]
+    assert "| 1000 Hz | in_loop | pipelined |" in row_of_table and row_of_table.endswith("| no |")
+    assert measured["commit"]
     row = next(line for line in out if line.lstrip().startswith("1000  in_loop pipelined"))
     numbers = _numbers(row.replace("%", ""))
     rate, compute_p50, compute_p99, wait, period_p50, period_p99, period_max, missed, planned, delivered, ticks = (
@@ -249,3 +255,23 @@ def test_stability_without_its_simulations_on_two_mpc_steps(tmp_path, capsys):
     ]
     assert [(int(ms), horizon_10 < -1.0) for ms, _, horizon_10 in flips] == [(50, False), (100, True)] * 2
     assert (tmp_path / "stability.png").stat().st_size > 20_000
+
+
+def test_the_hardware_loop_table_takes_rows_of_its_own_commit_only(tmp_path):
+    from analysis import bench_hardware_loop
+
+    table = tmp_path / "hardware_loop.md"
+    results_file.write_text(
+        table,
+        bench_hardware_loop.TABLE_HEADER + "| Cheetah 3 | 1000 Hz | old |\n",
+        {
+            "commit": "0000000",
+            "date": "2026-01-01",
+        },
+    )
+    with pytest.raises(SystemExit, match="measured on 0000000.*re-run its whole table"):
+        bench_hardware_loop.write_table(table, ["| Mini Cheetah | 500 Hz | new |"], append=True)
+    assert "| old |" in table.read_text()  # nothing lost
+    bench_hardware_loop.write_table(table, ["| Mini Cheetah | 500 Hz | new |"], append=False)
+    text, measured = results_file.read_text(table)
+    assert "| old |" not in text and "| new |" in text and measured == results_file.measured_on()
