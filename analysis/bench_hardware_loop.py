@@ -205,8 +205,8 @@ def table_row(robot: str, rate: float, mpc_step: float | None, planner: str, exc
         f"{timing.host_compute_p50 * 1e3:.3f} | {timing.host_compute_p99 * 1e3:.2f} | "
         f"{timing.reply_wait_p50 * 1e3:.2f} | {timing.host_period_p50 * 1e3:.3f} | "
         f"{timing.host_period_p99 * 1e3:.2f} | {timing.period_max * 1e3:.2f} | "
-        f"{timing.host_missed_deadlines / ticks:.2%} | {plans} | {fell} |"
-    ).replace("%", " %")
+        f"{100 * timing.host_missed_deadlines / ticks:.2f} % | {plans} | {fell} |"
+    )
 
 
 def write_table(path: Path, rows: list[str], append: bool) -> None:

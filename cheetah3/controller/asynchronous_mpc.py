@@ -205,11 +205,11 @@ class AsynchronousMpc(MpcCadence):
         if fault == PlannerFault.NONE:
             output.set_value("")
             return
-        link = PlannerLinkVector(values)
         if fault == PlannerFault.STOPPED:
             code = self._planner.exit_code
             output.set_value(f"the MPC planner process has stopped (exit code {code})")
         else:
+            link = PlannerLinkVector(values)
             in_use = MpcPlanVector(context.get_discrete_state(self._plan_index).get_value())
             output.set_value(
                 f"no MPC plan within a horizon ({self._config.horizon * in_use.step():.3f} s) of the one asked "
