@@ -218,7 +218,16 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     every second within 3 % on 23, the heading within 5 deg on 23 (before: 2
     collapses, no fall, every second within 3 % on 19, the heading on 23;
     9335f2c: 0 collapses, no fall, the heading on 10; the held heading as
-    the yaw's start, on 1c43955: 10 collapses, 5 falls, the heading on 15)."""
+    the yaw's start, on 1c43955: 10 collapses, 5 falls, the heading on 15).
+    The largest roll over those 24 seeds (9 s to the end), measured on
+    b14725a beside 9335f2c: median 12.9 against 12.6 deg, above 13.7 deg on
+    3 seeds besides the collapse (at most 15.7, seed 1's) against 6 (at most
+    18.8); 9335f2c's seeds 1 to 4 were among its calmer ones (12.5-13.7).
+    Seed 1's 15.7 deg comes at 12.62 s, in a front-left stance alone whose
+    knee is at its torque limit (240 N m; the MPC asks f_max, 666 N, and the
+    foot gives 500-550 N, then bounces) after a double stance in which the
+    MPC planned 666 N on the front right against 350 on the front left: the
+    same knee saturates for about 11 ms in most cycles."""
     metrics, run = gallop_at_6_m_per_s
     assert not metrics["fell"]
     each_second = _each_second(run, "vx", 9.0)
