@@ -220,7 +220,7 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     9335f2c: 0 collapses, no fall, the heading on 10; the held heading as
     the yaw's start, on 1c43955: 10 collapses, 5 falls, the heading on 15).
     The largest roll over those 24 seeds (9 s to the end), measured on
-    b14725a beside 9335f2c: median 12.9 against 12.6 deg, above 13.7 deg on
+    b14725a beside 9335f2c: median 12.9 against 12.55 deg, above 13.7 deg on
     3 seeds besides the collapse (at most 15.7, seed 1's) against 6 (at most
     18.8); 9335f2c's seeds 1 to 4 were among its calmer ones (12.5-13.7).
     Seed 1's 15.7 deg comes at 12.62 s, in a front-left stance alone whose
