@@ -222,7 +222,7 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     The largest roll over those 24 seeds (9 s to the end), measured on
     b14725a beside 9335f2c: median 12.9 against 12.55 deg, above 13.7 deg on
     3 seeds besides the collapse (at most 15.7, seed 1's) against 6 (at most
-    18.8); 9335f2c's seeds 1 to 4 were among its calmer ones (12.5-13.7).
+    18.8); 9335f2c's seeds 1 to 4 (12.5-13.7) happened to stay within 13.7.
     Seed 1's 15.7 deg comes at 12.62 s, in a front-left stance alone whose
     knee is at its torque limit (240 N m; the MPC asks f_max, 666 N, and the
     foot gives 500-550 N, then bounces) after a double stance in which the
