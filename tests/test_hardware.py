@@ -423,6 +423,40 @@ def test_motor_that_stops_replying(rig, caplog):
     assert rig.counters["missed_replies"] >= 20
 
 
+def _datagram_sizes(bus) -> list[int]:
+    """The sizes of the datagrams queued on a unix_datagram bus's socket, read off it."""
+    raw = socket.socket(fileno=socket.dup(bus.fileno()))
+    sizes = []
+    try:
+        while True:
+            try:
+                sizes.append(len(raw.recv(4096, socket.MSG_DONTWAIT)))
+            except BlockingIOError:
+                return sizes
+    finally:
+        raw.close()
+
+
+def test_on_frame_sockets_a_bus_round_is_one_datagram_each_way(description):
+    """The core sends a bus's frames of a round in one datagram (each of its
+    boards woken once a round), and a board on the core answers them in
+    one; the frames inside are SocketCAN's, as on a robot's bus."""
+    with tempfile.TemporaryDirectory(prefix="c3-") as folder:
+        rig = Rig(description, "leg", "unix_datagram", Path(folder))
+        try:
+            commands = JointCommands.torque_only(np.zeros(12), np.zeros(12))
+            rig.transport.send(rig.bus_state, commands)
+            for channel, board in rig.boards.items():
+                assert _datagram_sizes(board.bus) == [16 * len(rig.layout.on_channel(channel))]
+            rig.transport.send(rig.bus_state, commands)
+            for board in rig.boards.values():
+                assert board.service(0.0) == len(board.motors)
+            for channel, bus in rig.host_buses.items():
+                assert _datagram_sizes(bus) == [16 * len(rig.layout.on_channel(channel))]
+        finally:
+            rig.close()
+
+
 def test_a_board_that_restarts_is_found_again_at_the_next_round(description):
     """On frame sockets the host reads a bus's nodes again only when its
     folder changes (or a peer refuses): a board whose process ends and

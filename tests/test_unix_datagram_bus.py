@@ -2,6 +2,7 @@
 one machine) and the emulated VectorNav on a pseudo-terminal."""
 
 import os
+import socket
 import subprocess
 import sys
 import threading
@@ -11,7 +12,7 @@ import can
 import numpy as np
 import pytest
 
-from cheetah3.hardware.unix_datagram_bus import UnixDatagramBus, decode_frame, encode_frame
+from cheetah3.hardware.unix_datagram_bus import UnixDatagramBus, decode_frame, encode_frame, split_datagram
 from cheetah3.hardware.vectornav import VectorNavImu, packet_from_robot_sample, robot_imu_sample, serial_reader
 from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
 
@@ -75,6 +76,23 @@ def test_frames_keep_their_kind_through_socketcan_bytes(message):
 def test_bytes_of_the_wrong_size_are_not_a_frame():
     with pytest.raises(ValueError, match="16 or 72 bytes, got 5"):
         decode_frame(b"12345", "c")
+
+
+def test_a_batch_of_frames_in_one_datagram_is_received_frame_by_frame(channel, open_bus):
+    receiver = open_bus()
+    messages = [can.Message(arbitration_id=i, data=bytes([i] * 8), is_extended_id=False) for i in (1, 2, 3)]
+    sender = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+    try:
+        (peer,) = os.listdir(channel)
+        sender.sendto(b"".join(encode_frame(m) for m in messages), os.path.join(channel, peer))
+        sender.sendto(b"x" * 20, os.path.join(channel, peer))
+    finally:
+        sender.close()
+    for message in messages:
+        assert message.equals(receiver.recv(0.5), timestamp_delta=None, check_channel=False)
+    with pytest.raises(can.CanOperationError, match="got 20 bytes"):
+        receiver.recv(0.5)
+    assert split_datagram(encode_frame(messages[0]) * 2) == [encode_frame(messages[0])] * 2
 
 
 @pytest.mark.realtime

@@ -10,7 +10,11 @@ one socket there, and a frame sent on it goes to every other socket in the
 folder, as a frame on a CAN bus reaches every other node. A frame travels in
 SocketCAN's own layout (struct can_frame, 16 bytes, or struct canfd_frame,
 72 bytes for CAN FD), so that it reads the same as on a robot's `socketcan`
-bus. Sending never blocks: a node whose receive queue is full loses the
+bus. A datagram holds one frame, or several classic frames back to back (a
+batch: the motor buses' compiled ends send a bus's frames of a round, and
+their replies, as one, so that each reader wakes once per bus; this bus
+reads a batch's frames one at a time, in order, and sends one frame per
+datagram). Sending never blocks: a node whose receive queue is full loses the
 frame (a CAN controller with a full receive FIFO does too), and a node that
 is gone (its socket refuses) is dropped from the bus. Frames are not echoed
 to the sender unless `receive_own_messages=True`.
@@ -21,6 +25,7 @@ Registered with python-can as the `unix_datagram` interface (the
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import errno
 import itertools
@@ -44,6 +49,8 @@ CAN_EFF_MASK = 0x1FFFFFFF
 CANFD_BRS = 0x01
 CANFD_ESI = 0x02
 _SOCKET_SUFFIX = ".sock"
+MAX_FRAMES_PER_DATAGRAM = 64  # classic frames in a batch at most (the core's kMaxFramesPerDatagram)
+_MAX_DATAGRAM = MAX_FRAMES_PER_DATAGRAM * _CLASSIC.size
 PEER_REFRESH_PERIOD = 1e-3  # s between re-reads of the folder's nodes while sending
 _instances = itertools.count()
 
@@ -91,6 +98,20 @@ def decode_frame(frame: bytes, channel: str) -> can.Message:
     )
 
 
+def split_datagram(datagram: bytes) -> list[bytes]:
+    """The frames of one datagram: itself for an FD frame, else its classic
+    frames in order; ValueError for a size that is neither."""
+    size = len(datagram)
+    if size == _FD.size:
+        return [datagram]
+    if size == 0 or size % _CLASSIC.size or size > _MAX_DATAGRAM:
+        raise ValueError(
+            f"a datagram holds a CAN FD frame ({_FD.size} bytes) or 1 to {MAX_FRAMES_PER_DATAGRAM} frames of "
+            f"{_CLASSIC.size} bytes, got {size} bytes"
+        )
+    return [datagram[start : start + _CLASSIC.size] for start in range(0, size, _CLASSIC.size)]
+
+
 class UnixDatagramBus(can.BusABC):
     """See the module docstring. `channel`: the bus's folder."""
 
@@ -119,6 +140,7 @@ class UnixDatagramBus(can.BusABC):
         except OSError as error:
             raise can.CanInitializationError(f"unix_datagram: cannot open a node in {self.channel}: {error}") from error
         self._socket.setblocking(False)
+        self._batch: collections.deque[bytes] = collections.deque()  # a batch's frames not yet received
         self._peers: list[str] = []
         self._folder_version = -1
         self._peers_read_at = -math.inf
@@ -199,20 +221,23 @@ class UnixDatagramBus(can.BusABC):
             os.unlink(peer)
 
     def _recv_internal(self, timeout: float | None):
-        if timeout is None or timeout > 0:
-            ready, _, _ = select.select([self._socket], [], [], timeout)
-            if not ready:
+        if not self._batch:
+            if timeout is None or timeout > 0:
+                ready, _, _ = select.select([self._socket], [], [], timeout)
+                if not ready:
+                    return None, False
+            try:
+                # MSG_TRUNC: the datagram's own size, should it not fit
+                datagram = self._socket.recv(_MAX_DATAGRAM, socket.MSG_TRUNC)
+            except BlockingIOError:
                 return None, False
-        try:
-            frame = self._socket.recv(_FD.size)
-        except BlockingIOError:
-            return None, False
-        except OSError as error:
-            raise can.CanOperationError(f"unix_datagram: receive failed: {error}") from error
-        try:
-            return decode_frame(frame, self.channel), False
-        except ValueError as error:
-            raise can.CanOperationError(f"unix_datagram: {error}") from error
+            except OSError as error:
+                raise can.CanOperationError(f"unix_datagram: receive failed: {error}") from error
+            try:
+                self._batch.extend(split_datagram(datagram))
+            except ValueError as error:
+                raise can.CanOperationError(f"unix_datagram: {error}") from error
+        return decode_frame(self._batch.popleft(), self.channel), False
 
     def fileno(self) -> int:
         return self._socket.fileno()
@@ -226,4 +251,4 @@ class UnixDatagramBus(can.BusABC):
             os.unlink(self._address)
 
 
-__all__ = ["UnixDatagramBus", "encode_frame", "decode_frame"]
+__all__ = ["UnixDatagramBus", "encode_frame", "decode_frame", "split_datagram"]

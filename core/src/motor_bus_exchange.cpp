@@ -10,6 +10,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "cheetah3/can_frame_datagram.hpp"
+
 namespace cheetah3 {
 namespace {
 
@@ -19,8 +21,6 @@ constexpr double kReplyIntervalFloor = 0.005;
 
 constexpr std::uint32_t kErrorFlag = 0x20000000U;
 constexpr std::uint32_t kExtendedMask = 0x1FFFFFFFU;
-constexpr std::size_t kClassicFrameSize = 16;
-constexpr std::size_t kFdFrameSize = 72;
 constexpr int kMaxCanId = 2048;
 
 double MonotonicNow() {
@@ -63,6 +63,7 @@ MotorBusExchange::MotorBusExchange(std::vector<ExchangeMotor> motors, std::vecto
                                    int host_id)
     : motors_(std::move(motors)),
       send_order_(std::move(send_order)),
+      channel_joints_(static_cast<std::size_t>(num_channels)),
       channels_(static_cast<std::size_t>(num_channels)),
       joint_of_id_(static_cast<std::size_t>(num_channels), std::vector<int>(kMaxCanId, -1)),
       host_id_(host_id) {
@@ -77,7 +78,14 @@ MotorBusExchange::MotorBusExchange(std::vector<ExchangeMotor> motors, std::vecto
     if (joint < 0 || joint >= static_cast<int>(motors_.size())) {
       throw std::invalid_argument("MotorBusExchange: the send order names a joint that is not there");
     }
+    std::vector<int>& on_bus =
+        channel_joints_[static_cast<std::size_t>(motors_[static_cast<std::size_t>(joint)].channel)];
+    on_bus.push_back(joint);
+    if (on_bus.size() > kMaxFramesPerDatagram) {
+      throw std::invalid_argument("MotorBusExchange: more motors on a bus than one datagram carries");
+    }
   }
+  batch_.reserve(kMaxDatagramSize);
 }
 
 void MotorBusExchange::SetChannel(int channel, int fd, const std::vector<std::string>& peers, const std::string& folder,
@@ -108,30 +116,43 @@ std::vector<int> MotorBusExchange::StaleChannels() const {
 
 SendReport MotorBusExchange::Send(const std::uint8_t* frames, int* status) {
   SendReport report;
-  std::uint8_t frame[kClassicFrameSize] = {};
-  for (const int joint : send_order_) {
-    const ExchangeMotor& motor = motors_[static_cast<std::size_t>(joint)];
-    Channel& channel = channels_[static_cast<std::size_t>(motor.channel)];
-    const std::uint32_t id = static_cast<std::uint32_t>(motor.can_id);
-    std::memcpy(frame, &id, sizeof(id));  // native byte order, as the kernel's struct can_frame
-    frame[4] = 8;
-    std::memcpy(frame + 8, frames + 8 * joint, 8);
-    status[joint] = 0;
+  for (std::size_t c = 0; c < channels_.size(); ++c) {
+    const std::vector<int>& joints = channel_joints_[c];
+    if (joints.empty()) {
+      continue;
+    }
+    batch_.assign(joints.size() * kClassicFrameSize, 0);
+    for (std::size_t i = 0; i < joints.size(); ++i) {
+      const int joint = joints[i];
+      std::uint8_t* frame = batch_.data() + i * kClassicFrameSize;
+      const std::uint32_t id = static_cast<std::uint32_t>(motors_[static_cast<std::size_t>(joint)].can_id);
+      std::memcpy(frame, &id, sizeof(id));  // native byte order, as the kernel's struct can_frame
+      frame[4] = 8;
+      std::memcpy(frame + 8, frames + 8 * joint, 8);
+      status[joint] = 0;
+    }
+    Channel& channel = channels_[c];
+    int failure = 0;  // the errno of the first send that failed, for every joint of the bus
     for (std::size_t p = 0; p < channel.connections.size(); ++p) {
-      const int error = channel.connections[p].Send(frame, sizeof(frame));
+      const int error = channel.connections[p].Send(batch_.data(), batch_.size());
       if (error == 0) {
         continue;
       }
       if (error == EAGAIN || error == ENOBUFS) {
-        ++report.dropped;  // a full queue loses the frame, as a full CAN receive FIFO does
+        report.dropped += static_cast<int>(joints.size());  // a full queue loses them, as a full CAN receive FIFO does
       } else if (error == ECONNREFUSED || error == ENOENT) {
         report.gone.push_back(channel.peers[p]);
-        report.gone_channels.push_back(motor.channel);
+        report.gone_channels.push_back(static_cast<int>(c));
         channel.refused = true;
-      } else if (status[joint] == 0) {
-        status[joint] = error;
-        ++report.failed;
+      } else if (failure == 0) {
+        failure = error;
       }
+    }
+    if (failure != 0) {
+      for (const int joint : joints) {
+        status[joint] = failure;
+      }
+      report.failed += static_cast<int>(joints.size());
     }
   }
   return report;
@@ -184,10 +205,11 @@ ReplyOutcome MotorBusExchange::TakeReply(int channel, const std::uint8_t* data, 
 
 ReceiveReport MotorBusExchange::Receive(int max_frames, double now, const JointMeasurementArrays& measurements) const {
   ReceiveReport report;
-  std::uint8_t frame[kFdFrameSize];
+  std::uint8_t datagram[kMaxDatagramSize];
   for (std::size_t c = 0; c < channels_.size(); ++c) {
-    for (int read = 0; read < max_frames; ++read) {
-      const ssize_t size = recv(channels_[c].fd, frame, sizeof(frame), MSG_DONTWAIT);
+    for (int read = 0; read < max_frames;) {
+      // MSG_TRUNC: the datagram's own size, should it not fit
+      const ssize_t size = recv(channels_[c].fd, datagram, sizeof(datagram), MSG_DONTWAIT | MSG_TRUNC);
       if (size < 0) {
         if (errno != EAGAIN && errno != EWOULDBLOCK) {
           ++report.failures;
@@ -196,40 +218,52 @@ ReceiveReport MotorBusExchange::Receive(int max_frames, double now, const JointM
         }
         break;
       }
-      ++report.frames;
-      if (static_cast<std::size_t>(size) != kClassicFrameSize && static_cast<std::size_t>(size) != kFdFrameSize) {
+      std::size_t frame_size = 0;
+      const std::size_t count = FramesInDatagram(static_cast<std::size_t>(size), frame_size);
+      if (count == 0) {
+        ++read;
+        ++report.frames;
         ++report.failures;
         report.failure_channel = static_cast<int>(c);
         report.failure_errno = EMSGSIZE;
         continue;
       }
-      std::uint32_t id = 0;
-      std::memcpy(&id, frame, sizeof(id));
-      if ((id & kErrorFlag) != 0 || static_cast<int>(id & kExtendedMask) != host_id_) {
-        continue;  // not a reply to the host
-      }
-      const std::uint8_t* data = frame + 8;
-      switch (TakeReply(static_cast<int>(c), data, frame[4], now, measurements)) {
-        case ReplyOutcome::kTaken:
-          ++report.replies;
-          break;
-        case ReplyOutcome::kCorrupt:
-          ++report.corrupt;
-          report.corrupt_channel = static_cast<int>(c);
-          break;
-        case ReplyOutcome::kUnknownMotor:
-          ++report.unknown;
-          report.unknown_channel = static_cast<int>(c);
-          report.unknown_id = data[0];
-          break;
-        case ReplyOutcome::kImplausible:
-          ++report.implausible;
-          report.implausible_joint = joint_of_id_[c][data[0]];
-          break;
+      read += static_cast<int>(count);
+      report.frames += static_cast<int>(count);
+      for (std::size_t f = 0; f < count; ++f) {
+        TakeFrame(static_cast<int>(c), datagram + f * frame_size, now, measurements, report);
       }
     }
   }
   return report;
+}
+
+void MotorBusExchange::TakeFrame(int channel, const std::uint8_t* frame, double now,
+                                 const JointMeasurementArrays& measurements, ReceiveReport& report) const {
+  std::uint32_t id = 0;
+  std::memcpy(&id, frame, sizeof(id));
+  if ((id & kErrorFlag) != 0 || static_cast<int>(id & kExtendedMask) != host_id_) {
+    return;  // not a reply to the host
+  }
+  const std::uint8_t* data = frame + 8;
+  switch (TakeReply(channel, data, frame[4], now, measurements)) {
+    case ReplyOutcome::kTaken:
+      ++report.replies;
+      break;
+    case ReplyOutcome::kCorrupt:
+      ++report.corrupt;
+      report.corrupt_channel = channel;
+      break;
+    case ReplyOutcome::kUnknownMotor:
+      ++report.unknown;
+      report.unknown_channel = channel;
+      report.unknown_id = data[0];
+      break;
+    case ReplyOutcome::kImplausible:
+      ++report.implausible;
+      report.implausible_joint = joint_of_id_[static_cast<std::size_t>(channel)][data[0]];
+      break;
+  }
 }
 
 ReceiveReport MotorBusExchange::Collect(double deadline, int frames_per_pass, int max_late_passes,

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "cheetah3/can_frame_datagram.hpp"
 #include "cheetah3/unix_datagram_address.hpp"
 
 namespace cheetah3 {
@@ -15,8 +16,6 @@ namespace {
 constexpr std::uint32_t kErrorFlag = 0x20000000U;
 constexpr std::uint32_t kRemoteFlag = 0x40000000U;
 constexpr std::uint32_t kExtendedMask = 0x1FFFFFFFU;
-constexpr std::size_t kClassicFrameSize = 16;
-constexpr std::size_t kFdFrameSize = 72;
 constexpr int kMaxCanId = 2048;
 
 bool Is(const std::uint8_t* data, std::size_t size, const CommandFrame& special) {
@@ -86,36 +85,45 @@ BoardServiceReport MotorBoardService::Service(int fd, const std::vector<std::str
     addresses.push_back(UnixDatagramAddress(peer));
   }
   std::vector<bool> is_gone(peers.size(), false);
-  std::uint8_t frame[kFdFrameSize];
-  std::uint8_t reply_frame[kClassicFrameSize] = {};
+  std::uint8_t datagram[kMaxDatagramSize];
+  std::uint8_t replies[kMaxDatagramSize] = {};  // the replies to one datagram's frames, sent as one
   const std::uint32_t host = static_cast<std::uint32_t>(host_id_);
-  std::memcpy(reply_frame, &host, sizeof(host));  // native byte order, as the kernel's struct can_frame
   while (true) {
-    const ssize_t size = recv(fd, frame, sizeof(frame), MSG_DONTWAIT);
+    // MSG_TRUNC: the datagram's own size, should it not fit
+    const ssize_t size = recv(fd, datagram, sizeof(datagram), MSG_DONTWAIT | MSG_TRUNC);
     if (size < 0) {
       break;  // nothing queued (or a socket that fails: the host then misses the replies)
     }
-    if (static_cast<std::size_t>(size) != kClassicFrameSize && static_cast<std::size_t>(size) != kFdFrameSize) {
+    std::size_t frame_size = 0;
+    const std::size_t count = FramesInDatagram(static_cast<std::size_t>(size), frame_size);
+    std::size_t answered = 0;
+    for (std::size_t f = 0; f < count; ++f) {
+      const std::uint8_t* frame = datagram + f * frame_size;
+      std::uint32_t id = 0;
+      std::memcpy(&id, frame, sizeof(id));
+      if ((id & (kErrorFlag | kRemoteFlag)) != 0 || (id & kExtendedMask) >= static_cast<std::uint32_t>(kMaxCanId)) {
+        continue;
+      }
+      const int motor = motor_of_id_[id & kExtendedMask];
+      if (motor < 0) {
+        continue;
+      }
+      const std::size_t length = std::min<std::size_t>(frame[4], frame_size - 8);
+      const std::size_t m = static_cast<std::size_t>(motor);
+      const ReplyFrame reply =
+          FirmwareReceive(states + m * kMotorStateSize, can_ids_[m], ranges_[m], frame + 8, length, now);
+      std::uint8_t* reply_frame = replies + answered * kClassicFrameSize;
+      std::memcpy(reply_frame, &host, sizeof(host));  // native byte order, as the kernel's struct can_frame
+      reply_frame[4] = static_cast<std::uint8_t>(reply.size());
+      std::memcpy(reply_frame + 8, reply.data(), reply.size());
+      ++answered;
+    }
+    if (answered == 0) {
       continue;
     }
-    std::uint32_t id = 0;
-    std::memcpy(&id, frame, sizeof(id));
-    if ((id & (kErrorFlag | kRemoteFlag)) != 0 || (id & kExtendedMask) >= static_cast<std::uint32_t>(kMaxCanId)) {
-      continue;
-    }
-    const int motor = motor_of_id_[id & kExtendedMask];
-    if (motor < 0) {
-      continue;
-    }
-    const std::size_t length = std::min<std::size_t>(frame[4], static_cast<std::size_t>(size) - 8);
-    const std::size_t m = static_cast<std::size_t>(motor);
-    const ReplyFrame reply =
-        FirmwareReceive(states + m * kMotorStateSize, can_ids_[m], ranges_[m], frame + 8, length, now);
-    ++report.answered;
-    reply_frame[4] = static_cast<std::uint8_t>(reply.size());
-    std::memcpy(reply_frame + 8, reply.data(), reply.size());
+    report.answered += static_cast<int>(answered);
     for (std::size_t p = 0; p < addresses.size(); ++p) {
-      if (is_gone[p] || sendto(fd, reply_frame, sizeof(reply_frame), MSG_DONTWAIT,
+      if (is_gone[p] || sendto(fd, replies, answered * kClassicFrameSize, MSG_DONTWAIT,
                                reinterpret_cast<const sockaddr*>(&addresses[p]), sizeof(sockaddr_un)) >= 0) {
         continue;
       }
@@ -124,7 +132,7 @@ BoardServiceReport MotorBoardService::Service(int fd, const std::vector<std::str
         is_gone[p] = true;
         report.gone.push_back(peers[p]);
       } else {
-        ++report.dropped;  // a full queue (or another failure) loses the reply, as on a CAN bus
+        report.dropped += static_cast<int>(answered);  // a full queue (or another failure) loses them, as on a CAN bus
       }
     }
   }

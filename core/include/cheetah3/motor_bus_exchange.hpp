@@ -2,10 +2,12 @@
 // motor's reply (MIT protocol, motor_protocol.hpp) decoded and turned into
 // its joint's measurement, on any bus; and on frame sockets the whole round
 // with no Python per frame: every motor's frame sent in SocketCAN's layout
-// (struct can_frame: id, length, 3 pad bytes, 8 data bytes), and the replies
-// queued on the sockets read and taken. A socket is a Unix datagram socket
-// of a `unix_datagram` bus, whose frames go to each of its peers in turn
-// (through a socket connected to each: unix_datagram_peer.hpp).
+// (struct can_frame: id, length, 3 pad bytes, 8 data bytes), a bus's frames
+// of the round in one datagram (can_frame_datagram.hpp: one send, and one
+// wake-up of each peer, per bus), and the replies queued on the sockets
+// read and taken, a datagram of one frame or of several. A socket is a Unix
+// datagram socket of a `unix_datagram` bus, whose frames go to each of its
+// peers in turn (through a socket connected to each: unix_datagram_peer.hpp).
 #pragma once
 
 #include <cstdint>
@@ -30,7 +32,7 @@ struct ExchangeMotor {
 // What a send found, beyond the frames that went out.
 struct SendReport {
   int failed = 0;                  // motors whose frame did not go out (status != 0)
-  int dropped = 0;                 // frames a full peer queue lost
+  int dropped = 0;                 // frames a full peer queue lost (a bus's batch at a time)
   std::vector<std::string> gone;   // peers that refused (closed, or their process died)
   std::vector<int> gone_channels;  // the bus of each
 };
@@ -92,9 +94,10 @@ class MotorBusExchange {
   // went), or a peer refused a frame.
   std::vector<int> StaleChannels() const;
 
-  // One frame per motor, in send order: `frames` holds 8 bytes per joint
-  // (joint order); status[j] is 0 when joint j's frame went to every live
-  // peer of its bus, else the errno of the send that failed.
+  // One frame per motor, in send order, each bus's in one datagram to each
+  // of its peers: `frames` holds 8 bytes per joint (joint order); status[j]
+  // is 0 when joint j's frame went to every live peer of its bus, else the
+  // errno of the send that failed (the same for every joint of that bus).
   SendReport Send(const std::uint8_t* frames, int* status);
 
   // A reply to the host (its data, 6 to 8 bytes) from `channel`: the
@@ -104,7 +107,9 @@ class MotorBusExchange {
   ReplyOutcome TakeReply(int channel, const std::uint8_t* data, std::size_t length, double now,
                          const JointMeasurementArrays& measurements) const;
 
-  // Reads at most `max_frames` frames from each bus and takes the replies.
+  // Reads the datagrams queued on each bus until at least `max_frames`
+  // frames are read from it (a datagram's frames all taken) or none is
+  // left, and takes the replies.
   ReceiveReport Receive(int max_frames, double now, const JointMeasurementArrays& measurements) const;
 
   // Receive passes of at most `frames_per_pass` frames a bus, each at the
@@ -119,6 +124,11 @@ class MotorBusExchange {
                         const JointMeasurementArrays& measurements) const;
 
  private:
+  // One frame read from `channel` (SocketCAN's layout): a reply to the
+  // host taken, its outcome counted in `report`; any other frame skipped.
+  void TakeFrame(int channel, const std::uint8_t* frame, double now, const JointMeasurementArrays& measurements,
+                 ReceiveReport& report) const;
+
   struct Channel {
     int fd = -1;
     std::vector<std::string> peers;
@@ -129,6 +139,8 @@ class MotorBusExchange {
 
   std::vector<ExchangeMotor> motors_;
   std::vector<int> send_order_;
+  std::vector<std::vector<int>> channel_joints_;  // per channel, its joints in send order
+  std::vector<std::uint8_t> batch_;               // a bus's frames of a round, as sent
   std::vector<Channel> channels_;
   std::vector<std::vector<int>> joint_of_id_;  // per channel, CAN id -> joint (-1: none)
   int host_id_;

@@ -58,8 +58,9 @@ class MotorBoardService {
   MotorBoardService(std::vector<int> can_ids, std::vector<MotorRanges> ranges, int host_id);
 
   // Answers every frame queued on socket `fd` addressed to one of the
-  // motors (states: a row per motor, in the order given), each reply sent
-  // to every peer as a frame from host_id; the rest is skipped.
+  // motors (states: a row per motor, in the order given), the replies to a
+  // datagram's frames sent to every peer as frames from host_id in one
+  // datagram (can_frame_datagram.hpp); the rest is skipped.
   BoardServiceReport Service(int fd, const std::vector<std::string>& peers, double* states, double now) const;
 
   // Every motor's torque at `now` (N m), into `torques`.
