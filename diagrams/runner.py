@@ -129,13 +129,15 @@ class RunDiagram:
 
 def scheduled_operator(scenario: Scenario) -> OperatorCommandSource:
     """The operator of the scenario's schedule of commands, rate-limited by
-    its command_limits, on its robot's gaits."""
+    its command_limits, on its robot's gaits; its mode requests read at the
+    leg loop's ticks."""
     return OperatorCommandSource(
         scenario.commands,
         scenario.nominal_body_height,
         scenario.command_limits,
         scenario.initial_body_height,
         scenario.gait_library(),
+        scenario.controller.leg_control_period,
     )
 
 
