@@ -14,7 +14,9 @@ from pathlib import Path
 import can
 import numpy as np
 import pytest
+from pydrake.math import RollPitchYaw
 
+from cheetah3 import _core
 from cheetah3.hardware.can_transport import CanMotorTransport, MotorBusState, can_counters
 from cheetah3.hardware.motor_emulator import EmulatedMotor, MotorBoardEmulator
 from cheetah3.hardware.motor_layout import HOST_ID, default_layout
@@ -332,6 +334,49 @@ def test_the_core_limits_every_recorded_command_as_the_numpy_limiter_did(descrip
         for f in fields:
             np.testing.assert_allclose(getattr(limited, f), data[f"limited/{f}"][case], rtol=0, atol=1e-12)
             np.testing.assert_array_equal(getattr(stepped.commands, f), getattr(limited, f))
+
+
+def test_the_running_frames_are_the_running_steps_commands_packed(description):
+    """The running tick in one call of the core (running_frames: the
+    checks, the limit and the packing) sends the bytes that step's command
+    packs to, on the 400 recorded cases at several tilts, and none where
+    step trips (a tilt beyond the limit, a stale or implausible motor, a
+    non-finite command)."""
+    data = np.load(SAFETY_FIXTURES)
+    limits = SafetyLimits.from_model(description)
+    supervisor = SafetySupervisor(limits)
+    rig = Rig(description, "running_frames")
+    packer = rig.transport.packer
+    rig.close()
+    fields = ("position", "velocity", "kp", "kd", "torque")
+    running = SupervisorStatus(SupervisorState.RUNNING)
+    tilts = [(0.0, 0.0), (0.3, -0.2), (0.0, limits.max_tilt + 0.05)]
+    for case in range(len(data["measured/position"])):
+        desired = JointCommands(*(data[f"desired/{f}"][case] for f in fields))
+        if case % 50 == 7:
+            desired.torque = desired.torque.copy()
+            desired.torque[case % 12] = np.nan
+        q, qd = data["measured/position"][case], data["measured/velocity"][case]
+        missed = np.zeros(12, dtype=np.int64)
+        implausible = np.zeros(12, dtype=np.int64)
+        if case % 40 == 3:
+            missed[case % 12] = limits.max_missed_replies
+        if case % 40 == 5:
+            implausible[case % 12] = 1
+        measured = JointMeasurements(q, qd, np.zeros(12), np.zeros(12), missed, implausible)
+        roll, pitch = tilts[case % len(tilts)]
+        # the body's orientation of that roll and pitch, as the IMU gives it (w, x, y, z), not normalised
+        quaternion = 1.7 * RollPitchYaw(roll, pitch, 0.3).ToQuaternion().wxyz()
+        np.testing.assert_allclose(_core.imu_roll_pitch(quaternion), (roll, pitch), rtol=0, atol=1e-12)
+        frames = supervisor.running_frames(running, desired, measured, quaternion, packer)
+        stepped = supervisor.step(running, 0.0, desired, measured, _core.imu_roll_pitch(quaternion))
+        if stepped.state != SupervisorState.RUNNING:
+            assert frames is None, case
+            continue
+        c = stepped.commands
+        assert frames == packer.pack(c.position, c.velocity, c.kp, c.kd, c.torque), case
+    assert _core.imu_roll_pitch(np.array([0.1, 0.0, 0.0, 0.0])) == (0.0, 0.0)  # no rotation yet
+    assert _core.imu_roll_pitch(np.array([np.nan, 0.0, 0.0, 1.0])) == (0.0, 0.0)
 
 
 def test_the_safety_fixture_is_what_its_recorder_computes_and_a_move_is_named(capsys):

@@ -60,13 +60,13 @@ Output ports:
 """
 
 import dataclasses
-import math
 import time
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from cheetah3 import _core
 from cheetah3.hardware.can_transport import CanMotorTransport, MotorBusState, can_counters
 from cheetah3.hardware.operator_modes import ModeState, OperatorModes
 from cheetah3.hardware.safety_supervisor import (
@@ -77,7 +77,6 @@ from cheetah3.hardware.safety_supervisor import (
 )
 from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_description import NUM_JOINTS
-from cheetah3.robot.robot_state import roll_pitch_from_quaternion
 from cheetah3.signals import (
     ImuSampleVector,
     JointEncoderVector,
@@ -291,20 +290,26 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
         torques = self._torques.Eval(context)
         imu = self._imu.Eval(context)
         estop = bool(self._estop.HasValue(context) and self._estop.Eval(context))
-        quaternion = imu[_IMU_QUATERNION].tolist()  # scalars: numpy costs tens of us a tick here
-        w, x, y, z = quaternion
-        roll_pitch = (0.0, 0.0)
-        # finite, and a rotation (the squared norm, NaN for a non-finite one, above 0.25)
-        if w * w + x * x + y * y + z * z > 0.25 and all(map(math.isfinite, quaternion)):
-            roll_pitch = roll_pitch_from_quaternion(quaternion)
+        quaternion = imu[_IMU_QUATERNION]
         before = self._held(context)
         desired, held = self._desired(context, before, now, torques, measured)
         if self._controller_fault.HasValue(context):
             fault = self._controller_fault.Eval(context)
             if fault:
                 held = dataclasses.replace(held, supervisor=self.supervisor.trip(held.supervisor, fault, now))
-        output = self.supervisor.step(held.supervisor, now, desired, measured, roll_pitch, estop)
-        self.transport.send(bus_state, output.commands, output.special)
+        status = held.supervisor
+        # every tick of a run: checked, limited and packed in one call of the core
+        frames = (
+            None
+            if estop
+            else self.supervisor.running_frames(status, desired, measured, quaternion, self.transport.packer)
+        )
+        if frames is not None:
+            self.transport.send_frames(bus_state, frames)
+        else:  # a fault to trip on, or a tick of another state
+            output = self.supervisor.step(status, now, desired, measured, _core.imu_roll_pitch(quaternion), estop)
+            status = output.status
+            self.transport.send(bus_state, output.commands, output.special)
         device_start = time.perf_counter()
         if self._device_step is not None:
             self._device_step(now)
@@ -317,9 +322,9 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
         reply_wait = time.perf_counter() - collect_start
         replies[_MISSED], replies[_IMPLAUSIBLE] = measured.missed, measured.implausible  # the integer copies
         discrete.get_mutable_value(self._reply_age)[:] = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
-        if output.status is not held.supervisor or held is not before:  # else the state holds it already
+        if status is not held.supervisor or held is not before:  # else the state holds it already
             state.get_mutable_abstract_state(self._status).set_value(
-                LegHardwareState(output.status, held.modes, held.last_request)
+                LegHardwareState(status, held.modes, held.last_request)
             )
             if held.modes.mode != before.modes.mode:
                 state.get_mutable_abstract_state(self._mode).set_value(held.modes.mode)

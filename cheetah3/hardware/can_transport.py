@@ -163,17 +163,29 @@ class CanMotorTransport:
             JOINT_NAMES[joint],
         )
 
+    @property
+    def packer(self):
+        """The core's CommandFramePacker of the motors (joint side in, 8
+        bytes per joint out), for a caller that packs its commands itself
+        (the supervisor's running tick) and sends them with send_frames."""
+        return self._packer
+
     def send(self, bus_state: MotorBusState, commands: JointCommands, special: bytes | None = None) -> None:
         """One frame per motor: `special` to every motor if given, else each
-        joint's command (packed for all motors in one call of the core),
-        interleaved across the buses (abad of every leg, then hips, then
-        knees). The late replies of the round before are read into `bus_state`
-        first."""
-        self._read_late_replies(bus_state)
+        joint's command (packed for all motors in one call of the core);
+        see send_frames."""
         if special is None:
             frames = self._packer.pack(commands.position, commands.velocity, commands.kp, commands.kd, commands.torque)
         else:
             frames = bytes(special) * NUM_JOINTS
+        self.send_frames(bus_state, frames)
+
+    def send_frames(self, bus_state: MotorBusState, frames: bytes) -> None:
+        """Each motor its 8 bytes of `frames` (joint order), interleaved
+        across the buses (abad of every leg, then hips, then knees; on
+        frame sockets each bus's in one datagram). The late replies of the
+        round before are read into `bus_state` first."""
+        self._read_late_replies(bus_state)
         if self._sockets is not None:
             self._send_on_sockets(bus_state, frames)
             return

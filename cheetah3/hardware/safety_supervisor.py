@@ -260,6 +260,34 @@ class SafetySupervisor:
             special = EXIT_MOTOR_MODE
         return SupervisorOutput(commands, special, status)
 
+    def running_frames(
+        self, status: SupervisorStatus, desired: JointCommands, measured: JointMeasurements, quaternion, packer
+    ) -> bytes | None:
+        """A running supervisor's tick when nothing faults, in one call of
+        the core: step's checks (the tilt of the IMU's orientation
+        `quaternion`, w x y z, as _core.imu_roll_pitch reads it) and its
+        limited command, packed by `packer` (the transport's
+        CommandFramePacker): 8 bytes per joint, the status unchanged. None
+        when the supervisor is not running or a check faults: `step` then
+        trips it, naming the fault. The e-stop is the caller's to check."""
+        if status.state is not SupervisorState.RUNNING or np.count_nonzero(measured.implausible):
+            return None
+        d, limits = desired, self.limits
+        return self._limiter.check_limit_and_pack(
+            packer,
+            measured.missed,
+            limits.max_missed_replies,
+            quaternion,
+            limits.max_tilt,
+            measured.position,
+            measured.velocity,
+            d.position,
+            d.velocity,
+            d.kp,
+            d.kd,
+            d.torque,
+        )
+
     def _misread_joint(self, measured: JointMeasurements) -> str | None:
         """Before motor mode: a joint read far outside its range (beyond
         START_MARGIN) is a motor whose direction or offset does not match

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from cheetah3 import _core
 from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.signals import RobotStateVector
 
@@ -63,14 +64,10 @@ def yaw_from_quaternion(quaternion_wxyz: np.ndarray) -> float:
 
 def roll_pitch_from_quaternion(quaternion_wxyz) -> tuple[float, float]:
     """The roll and pitch of eq. 8 (Z-Y-X) straight from a (w, x, y, z)
-    quaternion, normalised first; scalar arithmetic, for the hardware
-    loop's tilt check."""
+    quaternion, normalised first (the compiled core's, which the hardware
+    loop's tilt check runs)."""
     w, x, y, z = (float(c) for c in quaternion_wxyz)
-    squared_norm = w * w + x * x + y * y + z * z
-    sin_pitch = 2.0 * (w * y - x * z) / squared_norm
-    pitch = math.asin(min(1.0, max(-1.0, sin_pitch)))
-    roll = math.atan2(2.0 * (w * x + y * z), w * w - x * x - y * y + z * z)
-    return roll, pitch
+    return _core.roll_pitch_from_quaternion(w, x, y, z)
 
 
 def rotation_z(yaw: float) -> np.ndarray:

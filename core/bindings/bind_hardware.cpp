@@ -76,7 +76,45 @@ void BindSafetyLimits(nb::module_& m) {
           nb::arg("q"), nb::arg("qd"), nb::arg("position"), nb::arg("velocity"), nb::arg("kp"), nb::arg("kd"),
           nb::arg("torque"),
           "A running supervisor's tick in one call: first_command_fault's code when there is a fault, else the "
-          "command limited (limit's 5-tuple).");
+          "command limited (limit's 5-tuple).")
+      .def(
+          "check_limit_and_pack",
+          [](const SafetyLimitValues& self, const CommandFramePacker& packer, const InArray& missed, double max_missed,
+             const InArray& quaternion, double max_tilt, const InArray& q, const InArray& qd, const InArray& position,
+             const InArray& velocity, const InArray& kp, const InArray& kd, const InArray& torque) -> nb::object {
+            CheckSize(quaternion.size(), 4, "quaternion");
+            CheckSize(static_cast<std::size_t>(packer.size()), kNumJoints, "packer's motors");
+            const JointCommandVectors desired = ReadCommands(position, velocity, kp, kd, torque);
+            const JointVector measured_q = Read<JointVector>(q, "q");
+            const JointVector measured_qd = Read<JointVector>(qd, "qd");
+            const auto [roll, pitch] = ImuRollPitch(quaternion.data());
+            if (FirstCommandFault(Read<JointVector>(missed, "missed"), max_missed, roll, pitch, max_tilt, measured_q,
+                                  measured_qd, desired) != CommandFault::kNone) {
+              return nb::none();
+            }
+            const JointCommandVectors limited = LimitJointCommands(self, desired, measured_q, measured_qd);
+            std::uint8_t frames[8 * kNumJoints];
+            packer.Pack(limited.position.data(), limited.velocity.data(), limited.kp.data(), limited.kd.data(),
+                        limited.torque.data(), frames);
+            return Bytes(frames, sizeof(frames));
+          },
+          nb::arg("packer"), nb::arg("missed"), nb::arg("max_missed"), nb::arg("quaternion"), nb::arg("max_tilt"),
+          nb::arg("q"), nb::arg("qd"), nb::arg("position"), nb::arg("velocity"), nb::arg("kp"), nb::arg("kd"),
+          nb::arg("torque"),
+          "A running supervisor's tick when nothing faults, in one call: check_and_limit's checks (the tilt of "
+          "the IMU's orientation quaternion, imu_roll_pitch's), the command limited and packed by `packer` (a "
+          "CommandFramePacker of the 12 motors): 8 bytes per joint; None when a check faults.");
+  m.def("roll_pitch_from_quaternion", &RollPitchFromQuaternion, nb::arg("w"), nb::arg("x"), nb::arg("y"), nb::arg("z"),
+        "The roll and pitch (rad) of eq. 8 (Z-Y-X) of a quaternion, normalised first.");
+  m.def(
+      "imu_roll_pitch",
+      [](const InArray& quaternion) {
+        CheckSize(quaternion.size(), 4, "quaternion");
+        return ImuRollPitch(quaternion.data());
+      },
+      nb::arg("quaternion"),
+      "The roll and pitch the supervisor checks, of an IMU sample's orientation (w, x, y, z): (0, 0) for one "
+      "that is no rotation (not finite, or of squared norm 0.25 or less).");
   m.def(
       "first_command_fault",
       [](const InArray& missed, double max_missed, double roll, double pitch, double max_tilt, const InArray& q,

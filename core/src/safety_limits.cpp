@@ -39,6 +39,24 @@ JointCommandVectors LimitJointCommands(const SafetyLimitValues& limits, const Jo
   return limited;
 }
 
+std::pair<double, double> RollPitchFromQuaternion(double w, double x, double y, double z) {
+  const double squared_norm = w * w + x * x + y * y + z * z;
+  const double sin_pitch = 2.0 * (w * y - x * z) / squared_norm;
+  const double pitch = std::asin(std::fmin(1.0, std::fmax(-1.0, sin_pitch)));
+  const double roll = std::atan2(2.0 * (w * x + y * z), w * w - x * x - y * y + z * z);
+  return {roll, pitch};
+}
+
+std::pair<double, double> ImuRollPitch(const double* wxyz) {
+  const double w = wxyz[0], x = wxyz[1], y = wxyz[2], z = wxyz[3];
+  // the squared norm is NaN for a quaternion that is not finite, and fails the test
+  if (!(w * w + x * x + y * y + z * z > 0.25) || !std::isfinite(w) || !std::isfinite(x) || !std::isfinite(y) ||
+      !std::isfinite(z)) {
+    return {0.0, 0.0};
+  }
+  return RollPitchFromQuaternion(w, x, y, z);
+}
+
 CommandFault FirstCommandFault(const JointVector& missed, double max_missed, double roll, double pitch, double max_tilt,
                                const JointVector& q, const JointVector& qd, const JointCommandVectors& desired) {
   if ((missed.array() >= max_missed).any()) {

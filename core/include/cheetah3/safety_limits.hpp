@@ -3,6 +3,8 @@
 // for a fault. Its state machine and its fault messages stay in Python.
 #pragma once
 
+#include <utility>
+
 #include "cheetah3/types.hpp"
 
 namespace cheetah3 {
@@ -44,6 +46,15 @@ enum class CommandFault {
   kNonFiniteMeasurement = 3,  // a measured position or velocity
   kNonFiniteCommand = 4,      // a field of the controller's command
 };
+
+// The roll and pitch (rad) of eq. 8 (Z-Y-X) of a (w, x, y, z) quaternion,
+// normalised first.
+std::pair<double, double> RollPitchFromQuaternion(double w, double x, double y, double z);
+
+// The body's roll and pitch as the supervisor checks them, from an IMU
+// sample's orientation (w, x, y, z): (0, 0) for one that is no rotation
+// (not finite, or of squared norm 0.25 or less: no sample yet).
+std::pair<double, double> ImuRollPitch(const double* wxyz);
 
 CommandFault FirstCommandFault(const JointVector& missed, double max_missed, double roll, double pitch, double max_tilt,
                                const JointVector& q, const JointVector& qd, const JointCommandVectors& desired);
