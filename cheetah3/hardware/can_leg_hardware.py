@@ -321,7 +321,8 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
             measured = self.transport.collect(bus_state, self.transport.clock() + self._reply_budget)
         reply_wait = time.perf_counter() - collect_start
         replies[_MISSED], replies[_IMPLAUSIBLE] = measured.missed, measured.implausible  # the integer copies
-        discrete.get_mutable_value(self._reply_age)[:] = np.minimum(self.transport.clock() - measured.reply_time, 1e3)
+        age = discrete.get_mutable_value(self._reply_age)  # in place: no arrays made
+        np.minimum(np.subtract(self.transport.clock(), measured.reply_time, out=age), 1e3, out=age)
         if status is not held.supervisor or held is not before:  # else the state holds it already
             state.get_mutable_abstract_state(self._status).set_value(
                 LegHardwareState(status, held.modes, held.last_request)

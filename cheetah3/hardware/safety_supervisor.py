@@ -43,6 +43,9 @@ class SupervisorState(enum.Enum):
     STOPPED = "stopped"
 
 
+# velocity setpoints or gains of zero, shared by the torque-only commands (read-only)
+_NO_GAINS = np.zeros(NUM_JOINTS)
+_NO_GAINS.flags.writeable = False
 # a tuple: its membership test compares identities first, where a set hashes the enum in Python
 _STOPPING = (SupervisorState.DAMPING, SupervisorState.STOPPED)
 
@@ -108,8 +111,9 @@ class JointCommands:
 
     @classmethod
     def torque_only(cls, torque: np.ndarray, position: np.ndarray) -> "JointCommands":
-        zeros = np.zeros(NUM_JOINTS)
-        return cls(np.asarray(position, float), zeros.copy(), zeros.copy(), zeros.copy(), np.asarray(torque, float))
+        """No stiffness, damping or velocity setpoint (one read-only array of
+        zeros for the three: the command of every locomotion tick)."""
+        return cls(np.asarray(position, float), _NO_GAINS, _NO_GAINS, _NO_GAINS, np.asarray(torque, float))
 
 
 @dataclasses.dataclass
