@@ -276,21 +276,7 @@ class SafetySupervisor:
         trips it, naming the fault. The e-stop is the caller's to check."""
         if status.state is not SupervisorState.RUNNING or np.count_nonzero(measured.implausible):
             return None
-        d, limits = desired, self.limits
-        return self._limiter.check_limit_and_pack(
-            packer,
-            measured.missed,
-            limits.max_missed_replies,
-            quaternion,
-            limits.max_tilt,
-            measured.position,
-            measured.velocity,
-            d.position,
-            d.velocity,
-            d.kp,
-            d.kd,
-            d.torque,
-        )
+        return self._limiter.check_limit_and_pack(packer, *self._check_arguments(desired, measured, quaternion))
 
     def _misread_joint(self, measured: JointMeasurements) -> str | None:
         """Before motor mode: a joint read far outside its range (beyond
@@ -322,18 +308,19 @@ class SafetySupervisor:
             return status
         if np.count_nonzero(measured.implausible):  # a C call: ndarray.any() costs microseconds more
             return self._trip_implausible(status, now, measured)
-        fault = _core.first_command_fault(*self._check_arguments(desired, measured, roll_pitch))
+        fault = _core.first_command_fault(*self._check_arguments(desired, measured, *roll_pitch))
         return self._trip_for(fault, status, now, measured, roll_pitch)
 
-    def _check_arguments(self, desired: JointCommands, measured: JointMeasurements, roll_pitch) -> tuple:
+    def _check_arguments(self, desired: JointCommands, measured: JointMeasurements, *tilt) -> tuple:
         """The core's command checks' arguments (first_command_fault's, and
-        JointCommandLimiter.check_and_limit's), in their order."""
+        JointCommandLimiter.check_and_limit's and check_limit_and_pack's
+        after its packer), in their order; `tilt`: roll and pitch, or the
+        IMU's orientation quaternion (check_limit_and_pack's)."""
         limits, d = self.limits, desired
         return (
             measured.missed,
             limits.max_missed_replies,
-            roll_pitch[0],
-            roll_pitch[1],
+            *tilt,
             limits.max_tilt,
             measured.position,
             measured.velocity,
@@ -352,7 +339,7 @@ class SafetySupervisor:
             return self.trip(status, "e-stop pressed", now)
         if np.count_nonzero(measured.implausible):
             return self._trip_implausible(status, now, measured)
-        limited = self._limiter.check_and_limit(*self._check_arguments(desired, measured, roll_pitch))
+        limited = self._limiter.check_and_limit(*self._check_arguments(desired, measured, *roll_pitch))
         if isinstance(limited, int):
             return self._trip_for(limited, status, now, measured, roll_pitch)
         return limited
