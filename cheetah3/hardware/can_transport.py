@@ -185,10 +185,10 @@ class CanMotorTransport:
         across the buses (abad of every leg, then hips, then knees; on
         frame sockets each bus's in one datagram). The late replies of the
         round before are read into `bus_state` first."""
-        self._read_late_replies(bus_state)
         if self._sockets is not None:
             self._send_on_sockets(bus_state, frames)
             return
+        self._read_late_replies(bus_state)
         for motor in self._send_order:
             j = motor.joint
             try:
@@ -207,15 +207,23 @@ class CanMotorTransport:
 
     def _send_on_sockets(self, bus_state: MotorBusState, frames: bytes) -> None:
         """The round's frames through the core, to each bus's peers as of
-        now: a bus whose folder changed since its peers were read (a node
-        came or went; the core's check, one fstat a bus), or one of whose
-        peers refused a frame, has them read again first."""
+        now, the late replies read first in the same call: a bus whose
+        folder changed since its peers were read (a node came or went; the
+        core's check, one fstat a bus), or one of whose peers refused a
+        frame, has them read again first."""
         for index in self._sockets.stale_channels():
             bus = self._socket_buses[index]
             bus.refresh_peers()
             self._sockets.set_channel(index, bus.fileno(), list(bus.peers), bus.channel, bus.folder_version)
         status = self._send_status
-        report = self._sockets.send(frames, status)
+        late, report = self._sockets.send_after_late_replies(
+            frames,
+            status,
+            self._late_frames_per_socket,
+            self.clock(),
+            *self._measurement_arrays(bus_state.measured),
+        )
+        self._count_late(bus_state, late)
         self._awaiting[:] = 1
         failed, dropped, gone = report.failed, report.dropped, report.gone
         bus_state.counters[_SENT] += NUM_JOINTS - failed
@@ -272,14 +280,17 @@ class CanMotorTransport:
     def _read_late_replies(self, bus_state: MotorBusState) -> None:
         """Reads what the buses hold from earlier rounds (replies past their
         deadline: the freshest measurement there is), at most two frames per
-        motor of the bus so that a babbling bus cannot hold the loop."""
-        if self._sockets is not None:
-            late = self._receive_on_sockets(bus_state, self._late_frames_per_socket)[1]
-            if late:
-                bus_state.counters[_LATE_REPLIES] += late
-            return
+        motor of the bus so that a babbling bus cannot hold the loop (on
+        python-can; on frame sockets the core's send does it)."""
         for channel, most in self._late_frames_read_at_most.items():
             bus_state.counters[_LATE_REPLIES] += self._read_queued(bus_state, channel, most)
+
+    def _count_late(self, bus_state: MotorBusState, report) -> None:
+        """A receive report of the core's on what the buses held before a
+        send: its replies were late."""
+        self._count_received(bus_state, report)
+        if report.replies:
+            bus_state.counters[_LATE_REPLIES] += report.replies
 
     def _read_queued(self, bus_state: MotorBusState, channel: str, most: int) -> int:
         """At most `most` frames queued on `channel` (python-can), taken;

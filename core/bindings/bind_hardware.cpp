@@ -208,6 +208,24 @@ void BindFrameExchange(nb::module_& m) {
           nb::arg("frames"), nb::arg("status").noconvert(),
           "One frame per motor (8 bytes per joint, joint order); status[j] = 0 if it went out, else the errno.")
       .def(
+          "send_after_late_replies",
+          [](MotorBusExchange& self, nb::bytes frames, IntOut status, int late_frames, double now, OutArray position,
+             OutArray velocity, OutArray torque, OutArray reply_time, Int64Out missed, FlagsOut awaiting,
+             Int64Out implausible) {
+            CheckSize(status.size(), static_cast<long>(kNumJoints), "status");
+            CheckSize(frames.size(), 8L * kNumJoints, "frames");
+            const ReceiveReport late = self.Receive(
+                late_frames, now, Measurements(position, velocity, torque, reply_time, missed, awaiting, implausible));
+            return std::make_pair(late,
+                                  self.Send(reinterpret_cast<const std::uint8_t*>(frames.c_str()), status.data()));
+          },
+          nb::arg("frames"), nb::arg("status").noconvert(), nb::arg("late_frames"), nb::arg("now"),
+          nb::arg("position").noconvert(), nb::arg("velocity").noconvert(), nb::arg("torque").noconvert(),
+          nb::arg("reply_time").noconvert(), nb::arg("missed").noconvert(), nb::arg("awaiting").noconvert(),
+          nb::arg("implausible").noconvert(),
+          "A round's send as the host makes it, in one call: receive's pass (at most late_frames frames a bus, at "
+          "`now`: the replies of earlier rounds, past their deadline), then send's; (receive report, send report).")
+      .def(
           "take_reply",
           [](const MotorBusExchange& self, int channel, nb::bytes data, double now, OutArray position,
              OutArray velocity, OutArray torque, OutArray reply_time, Int64Out missed, FlagsOut awaiting,
