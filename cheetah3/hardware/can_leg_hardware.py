@@ -255,11 +255,10 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
         context.SetAbstractState(self._status, LegHardwareState(status, held.modes, held.last_request))
 
     def _desired(self, context, held, now: float, torques: np.ndarray, measured):
-        """The joint commands of the operator's mode (without modes, torque
-        only: as OperatorModes's in locomotion), and the held state after
-        the request and the mode's tick."""
+        """The joint commands of the operator's mode (torque only without
+        modes), and the held state after the request and the mode's tick."""
         if self._modes is None:
-            return JointCommands.torque_only(torques, measured.position), held
+            return JointCommands.torque_only(torques, measured.known_positions()), held
         modes, status, last_request = held.modes, held.supervisor, held.last_request
         if self._mode_request.HasValue(context):
             request = self._mode_request.Eval(context)

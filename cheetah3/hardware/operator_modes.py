@@ -142,13 +142,10 @@ class OperatorModes:
         self, state: ModeState, now: float, torques: np.ndarray, measured: JointMeasurements
     ) -> tuple[JointCommands, ModeState]:
         """What the joints should do this tick (the supervisor limits it),
-        and the state after it. In locomotion the torques alone, at the
-        measured positions as they are (NaN for a motor not heard from:
-        only a running supervisor sends this command, and it faults on such
-        a measurement first)."""
+        and the state after it."""
         mode = state.mode
         if mode == OperatorMode.LOCOMOTION:  # every tick of a run: nothing else computed
-            return JointCommands.torque_only(torques, measured.position), state
+            return JointCommands.torque_only(torques, measured.known_positions()), state
         zeros = np.zeros(NUM_JOINTS)
         position = measured.known_positions()
         if mode in (OperatorMode.STAND_UP, OperatorMode.LIE_DOWN):
