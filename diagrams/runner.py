@@ -129,15 +129,13 @@ class RunDiagram:
 
 def scheduled_operator(scenario: Scenario) -> OperatorCommandSource:
     """The operator of the scenario's schedule of commands, rate-limited by
-    its command_limits, on its robot's gaits; its mode requests read at the
-    leg loop's ticks."""
+    its command_limits, on its robot's gaits."""
     return OperatorCommandSource(
         scenario.commands,
         scenario.nominal_body_height,
         scenario.command_limits,
         scenario.initial_body_height,
         scenario.gait_library(),
-        scenario.controller.leg_control_period,
     )
 
 

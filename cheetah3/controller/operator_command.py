@@ -2,7 +2,6 @@
 
 import bisect
 import dataclasses
-import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -112,65 +111,31 @@ class ScheduledChoices(WithoutWitnessFunctions, LeafSystem):
     """The gait and the operator mode of the schedule's segment in force, as
     abstract values.
 
-    The mode, which a robot's leg loop reads every tick, is state (a state
-    output port runs no Python when read): taken at initialisation and by
-    an event before each segment's time, at the readers' tick before it
-    (`reader_period`: the tick at or after the segment's time then reads
-    it, as it reads the gait; None: at the segment's time).
-
     Output ports:
       gait_index (abstract int): index in the schedule's gaits.
-      mode_request (abstract OperatorMode): a state output.
+      mode_request (abstract OperatorMode).
     """
 
-    # the mode events' period (s): each takes the segment in force at its
-    # time, so that later firings, hours apart, change nothing
-    _MODE_EVENT_PERIOD = 3600.0
-
-    def __init__(
-        self,
-        segment_times: list[float],
-        gait_indices: list[int],
-        modes: list[OperatorMode],
-        reader_period: float | None = None,
-    ):
+    def __init__(self, segment_times: list[float], gait_indices: list[int], modes: list[OperatorMode]):
         super().__init__()
         # the last of the segments that share a time is the one in force
         self._times = list(segment_times)
         self._gait_indices, self._modes = list(gait_indices), list(modes)
-        self._reader_period = reader_period
         self.DeclareAbstractOutputPort(
             "gait_index", lambda: AbstractValue.Make(0), self._calc_gait_index, {self.time_ticket()}
         )
-        self._mode = self.DeclareAbstractState(AbstractValue.Make(self._modes[self._segment(self._times[0])]))
-        self.DeclareInitializationUnrestrictedUpdateEvent(lambda context, state: self._take_mode(context, state, 0.0))
-        ahead = reader_period or 0.0
-        for time in sorted(set(self._times[1:])):
-            self.DeclarePeriodicUnrestrictedUpdateEvent(
-                self._MODE_EVENT_PERIOD,
-                self._mode_time(time),
-                lambda context, state: self._take_mode(context, state, ahead),
-            )
-        self.DeclareStateOutputPort("mode_request", self._mode)
+        self.DeclareAbstractOutputPort(
+            "mode_request", lambda: AbstractValue.Make(OperatorMode.LOCOMOTION), self._calc_mode, {self.time_ticket()}
+        )
 
-    def _mode_time(self, time: float) -> float:
-        """When the mode of a segment beginning at `time` is taken: the
-        readers' last tick before it."""
-        if self._reader_period is None:
-            return time
-        return max(math.ceil(time / self._reader_period - 1e-9) - 1, 0) * self._reader_period
-
-    def _segment(self, time: float) -> int:
-        return max(bisect.bisect_right(self._times, time) - 1, 0)
+    def _segment(self, context) -> int:
+        return max(bisect.bisect_right(self._times, context.get_time()) - 1, 0)
 
     def _calc_gait_index(self, context, output):
-        output.set_value(self._gait_indices[self._segment(context.get_time())])
+        output.set_value(self._gait_indices[self._segment(context)])
 
-    def _take_mode(self, context, state, ahead: float):
-        """The mode of the segment in force `ahead` of the context's time (s:
-        at the readers' next tick, or now)."""
-        segment = self._segment(context.get_time() + ahead)
-        state.get_mutable_abstract_state(self._mode).set_value(self._modes[segment])
+    def _calc_mode(self, context, output):
+        output.set_value(self._modes[self._segment(context)])
 
 
 class OperatorCommandSource(Diagram):
@@ -182,8 +147,7 @@ class OperatorCommandSource(Diagram):
       command (OperatorCommandVector): rate-limited between segments.
       gait_index (abstract int): index of the current segment's gait in
         `gaits`, the gait tables this schedule uses (in order of first use).
-      mode_request (abstract OperatorMode): the mode asked for (state:
-        ScheduledChoices's).
+      mode_request (abstract OperatorMode): the mode asked for.
     """
 
     def __init__(
@@ -193,11 +157,8 @@ class OperatorCommandSource(Diagram):
         limits: CommandRateLimits | None = None,
         initial_body_height: float | None = None,
         gaits: dict[str, GaitTable] = GAITS,
-        reader_period: float | None = None,
     ):
-        """`gaits`: the robot's gait tables by name (default: the Cheetah 3's);
-        `reader_period`: the tick of the systems that read mode_request (the
-        leg loop's), see ScheduledChoices."""
+        """`gaits`: the robot's gait tables by name (default: the Cheetah 3's)."""
         super().__init__()
         if not schedule:
             raise ValueError("commands: the schedule needs at least one segment")
@@ -217,9 +178,7 @@ class OperatorCommandSource(Diagram):
         )
         choices = builder.AddNamedSystem(
             "choices",
-            ScheduledChoices(
-                times, [names.index(segment.gait) for segment in schedule], scheduled_modes(schedule), reader_period
-            ),
+            ScheduledChoices(times, [names.index(segment.gait) for segment in schedule], scheduled_modes(schedule)),
         )
         builder.ExportOutput(command.get_output_port(), "command")
         builder.ExportOutput(choices.GetOutputPort("gait_index"), "gait_index")
