@@ -66,6 +66,7 @@ add_library(cheetah3_laws STATIC
   core/src/motor_firmware.cpp
   core/src/motor_protocol.cpp
   core/src/position_velocity_filter.cpp
+  core/src/pyramid_qp.cpp
   core/src/robot_state.cpp
   core/src/safety_limits.cpp
   core/src/stance_leg_law.cpp

@@ -65,7 +65,7 @@ def test_friction_pyramid_binds_when_the_reference_asks_for_too_much():
     x0, reference, feet = _problem(config, OperatorCommandVector.of(vx=5.0, body_height=0.45))
     plan = planner.solve(x0, reference, np.ones((config.horizon, 4)), feet, DT)
     first = plan.forces[0]
-    assert not plan.interior  # a bound is active: the program's solver
+    assert plan.active_set and not plan.interior  # a bound is active: the core's active-set solve
     # the planner pushes forward as hard as the pyramid allows
     np.testing.assert_allclose(first[:, 0], config.mu * first[:, 2], rtol=1e-3)
     assert satisfies_friction_pyramid(plan.forces.reshape(-1, 3), config.mu, config.f_min, config.f_max, 1e-4)
@@ -110,13 +110,13 @@ def test_the_interior_plan_is_the_solvers_plan_where_no_constraint_binds(solver)
         np.testing.assert_allclose(exact.forces, solved.forces, atol=0.05)  # N, of forces to 300 N
         arguments = (x0, reference, schedule, feet, DT)
         assert objective(interior, *arguments, exact.forces) <= objective(interior, *arguments, solved.forces) + 1e-9
-    # an f_max below the weight's share: the bound binds and the solver plans
+    # an f_max below the weight's share: the bound binds and the core's active set plans
     config = dataclasses.replace(config, f_max=80.0)
     plan = CondensedForcePlanner(config, MASS, INERTIA, GRAVITY, prebuild=False).solve(
         x0, reference, np.ones((config.horizon, 4)), feet, DT
     )
-    assert not plan.interior and plan.status == SolveStatus.SOLVED
-    assert plan.forces[:, :, 2].max() == pytest.approx(80.0, abs=0.05)
+    assert plan.active_set and not plan.interior and plan.status == SolveStatus.SOLVED
+    assert plan.forces[:, :, 2].max() == pytest.approx(80.0, abs=1e-6)
 
 
 def test_no_stance_foot_gives_zero_forces():

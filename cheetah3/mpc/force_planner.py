@@ -17,17 +17,22 @@ FORCE_SCALE (so that the solver sees coefficients near one), and OSQP runs
 with a small rho and no Ruiz scaling of its own, which brings a warm-started
 trot problem from about 125 ADMM iterations to 20.
 
-Before the program, the interior: H is positive definite, so the cost's
-unconstrained minimiser U = -H^-1 g (one Cholesky factorisation, in the
-core) is the QP's solution whenever it lies within the constraints (the
-KKT conditions hold with every multiplier zero; the QP is strictly convex,
-so its solution is unique, and it is the point the solvers converge to).
-Of the problems of analysis/bench_mpc.py's runs, 87 % of the trot's, 60 %
-of the bound's, 80 % of the gallop's and every standing plan of the Mini
-Cheetah (240 forces) are solved so, exactly, for a tenth of the solver's
-time; a plan with a force at a bound of the pyramid (or of the joint
-torques) goes to the MathematicalProgram and its solver (config.solver:
-OSQP or Clarabel).
+Before the program, the core: H is positive definite, so the cost's
+unconstrained minimiser U = -H^-1 g (one Cholesky factorisation) is the
+QP's solution whenever it lies within the constraints (the KKT conditions
+hold with every multiplier zero; the QP is strictly convex, so its solution
+is unique, and it is the point the solvers converge to). Of the problems of
+analysis/bench_mpc.py's runs, 87 % of the trot's, 60 % of the bound's, 80 %
+of the gallop's and every standing plan of the Mini Cheetah (240 forces)
+are solved so. Where a force is at a bound of the pyramid, the core goes on
+from that minimiser by Goldfarb and Idnani's dual active-set method
+(cheetah3/pyramid_qp.hpp: the most violated bound made active at each step,
+as MIT's qpOASES-based MPC solves it), to the exact solution; a plan with
+joint-torque bounds (config.torque_limits) that the core's plan breaks, or
+one the core cannot solve, goes to the MathematicalProgram and its solver
+(config.solver: OSQP or Clarabel). On the Mini Cheetah's 240 forces the
+program took 4 to 36 ms where a bound binds (OSQP's set-up and iterations),
+the core 0.5 to 1.9 ms.
 """
 
 from __future__ import annotations
@@ -81,13 +86,16 @@ class ForcePlan:
     """forces (k, 4, 3) world-frame GRFs on the robot (N); status; solve_time
     (s, the whole update: model, condensing, solve); num_variables;
     interior: solved as the cost's unconstrained minimiser (no constraint
-    active), without the solver."""
+    active), without the solver; active_set: solved in the core with
+    constraints of the pyramid active (the dual active-set method), without
+    the solver."""
 
     forces: np.ndarray
     status: int
     solve_time: float
     num_variables: int
     interior: bool = False
+    active_set: bool = False
 
 
 @dataclasses.dataclass
@@ -122,12 +130,15 @@ class CondensedForcePlanner:
         prebuild: bool = True,
         interior_first: bool = True,
         stance_inertias: np.ndarray | None = None,
+        active_set: bool = True,
     ):
         """prebuild: build the programs of every size now (else each when
         first needed). interior_first: try the unconstrained minimiser
         before the program (the module docstring); False: every plan from
         the solver (the planner before the interior solve, for the
-        benchmark). stance_inertias: (16, 3, 3) the body's inertia for each
+        benchmark). active_set: where a bound of the pyramid binds, the
+        core's dual active-set solve before the program (False: the program,
+        as the planner did before it). stance_inertias: (16, 3, 3) the body's inertia for each
         set of feet in stance (LumpedBody.stance_inertias), each step's B_c
         then that of its stance; None: inertia_body at every step."""
         validate(config, "mpc")
@@ -138,6 +149,7 @@ class CondensedForcePlanner:
         self._stance_inverses = None if stance_inertias is None else np.linalg.inv(stance_inertias)
         self.gravity = gravity
         self.interior_first = bool(interior_first)
+        self.active_set = bool(active_set)
         self._step_weights = np.append(np.asarray(config.state_weights, dtype=float), 0.0)
         self._state_weights = np.tile(self._step_weights, config.horizon)
         self._solver = OsqpSolver() if config.solver == "osqp" else ClarabelSolver()
@@ -273,15 +285,26 @@ class CondensedForcePlanner:
         torque_rows = None if torque_bounds is None else self._torque_rows(columns, torque_bounds)
         if self.interior_first:
             mu, f_min, f_max = self.config.mu, self.config.f_min / FORCE_SCALE, self.config.f_max / FORCE_SCALE
-            U, inside = _core.interior_minimizer(H, g, mu, f_min, f_max)
-            if inside and torque_rows is not None:
+            if self.active_set:
+                U, solved, active = _core.pyramid_qp(H, g, mu, f_min, f_max)
+            else:
+                (U, solved), active = _core.interior_minimizer(H, g, mu, f_min, f_max), 0
+            if solved and torque_rows is not None:
+                # the pyramid's solution is the torque-bounded QP's where it keeps those bounds too
                 matrix, lower, upper = torque_rows
                 torques = matrix @ U
-                inside = bool(np.all(torques >= lower) and np.all(torques <= upper))
-            if inside:
+                solved = bool(np.all(torques >= lower) and np.all(torques <= upper))
+            if solved:
                 forces[columns] = U * FORCE_SCALE
                 plan = forces.reshape(k, NUM_FEET, 3)
-                return ForcePlan(plan, SolveStatus.SOLVED, time.perf_counter() - start, len(columns), interior=True)
+                return ForcePlan(
+                    plan,
+                    SolveStatus.SOLVED,
+                    time.perf_counter() - start,
+                    len(columns),
+                    interior=active == 0,
+                    active_set=active > 0,
+                )
         program = self._program(len(columns))
         program.cost.evaluator().UpdateCoefficients(H, g, 0.0, is_convex=True)
         if program.torque is not None:

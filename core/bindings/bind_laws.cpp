@@ -2,6 +2,7 @@
 #include <nanobind/stl/array.h>
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/shared_ptr.h>
+#include <nanobind/stl/tuple.h>
 
 #include <string>
 
@@ -14,6 +15,7 @@
 #include "cheetah3/leg_control.hpp"
 #include "cheetah3/leg_controller.hpp"
 #include "cheetah3/position_velocity_filter.hpp"
+#include "cheetah3/pyramid_qp.hpp"
 #include "cheetah3/stance_leg_law.hpp"
 #include "cheetah3/state_estimation.hpp"
 #include "cheetah3/swing_leg_law.hpp"
@@ -336,6 +338,22 @@ void BindCondensedQp(nb::module_& m) {
       nb::arg("H"), nb::arg("g"), nb::arg("mu"), nb::arg("f_min"), nb::arg("f_max"),
       "(U, inside): U = -H^-1 g (H symmetric positive definite) and whether each force triple lies in the friction "
       "pyramid (|u_x|, |u_y| <= mu u_z, f_min <= u_z <= f_max): then U solves the QP.");
+  m.def(
+      "pyramid_qp",
+      [](const InArray& H, const InArray& g, double mu, double f_min, double f_max) {
+        const long c = static_cast<long>(g.size());
+        CheckSize(H.size(), c * c, "H");
+        Eigen::VectorXd U(c);
+        const PyramidQpResult result =
+            SolvePyramidQp(Eigen::Map<const Eigen::MatrixXd>(H.data(), c, c),
+                           Eigen::Map<const Eigen::VectorXd>(g.data(), c), mu, f_min, f_max, U);
+        return std::make_tuple(ToNumpy(U, {Size(c)}), result.solved, result.active);
+      },
+      nb::arg("H"), nb::arg("g"), nb::arg("mu"), nb::arg("f_min"), nb::arg("f_max"),
+      "(U, solved, active): the minimiser of 1/2 U^T H U + g^T U (H symmetric positive definite) with each force "
+      "triple in the friction pyramid (|u_x|, |u_y| <= mu u_z, f_min <= u_z <= f_max), exactly, by the dual "
+      "active-set method (cheetah3/pyramid_qp.hpp); `active` constraints bind at it (0: the unconstrained "
+      "minimiser); not solved: H not positive definite or an input not finite.");
 }
 
 void BindActuators(nb::module_& m) {
