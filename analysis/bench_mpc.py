@@ -11,16 +11,18 @@ max, in ms):
   (inputs, the reference included, leg kinematics, condensing, solve);
 - replay: the MPC's own computation (the reference from ReferenceTrajectory's
   recorded inputs, then CondensedForcePlanner.solve: condensing in the core,
-  the interior solve, the program's solve where a constraint binds) re-run
-  on the recorded problems, for each solver, in alternating passes of
-  `before` (every plan from the MathematicalProgram's solver, as the
-  planner did before the interior solve) and `after` (the interior first),
-  with the ratio of their medians, and the share of plans the interior
-  solved;
+  the core's solve, the program's where the core cannot) re-run on the
+  recorded problems, for each solver, in alternating passes of `before`
+  (every plan from the MathematicalProgram's solver, as the planner did
+  before the core's solves), `interior` (the unconstrained minimiser first,
+  the program where a bound binds) and `after` (the interior, then the
+  core's dual active-set solve where a bound binds), with the ratio of each
+  median to before's, and the shares of plans the interior and the active
+  set solved;
 - the QP alone: on each recorded problem's H and g, the program's solve
   (coefficients updated, Drake's solver, warm-started from the recorded
-  plan) against the interior minimiser (the core's Cholesky solve and
-  pyramid check), alternating.
+  plan) against the core's (the interior minimiser, or the dual active set
+  from it where a bound binds), alternating.
 
 Before and after it prints the machine's phase (the seconds that
 `python -c "sum(range(3*10**7))"` takes) and its load average: the machine
@@ -60,16 +62,18 @@ def replay_times(problems: RecordedProblems, solver: str, repeats: int) -> dict[
     """Update times (ms) over the recorded problems, the reference from
     ReferenceTrajectory's recorded inputs, then the planner's solve, each
     problem warm-started from the plan before it: "before" (every plan from
-    the solver) and "after" (the interior first), pooled over `repeats`
-    alternating passes of each so that both see the machine in the same
-    state; also "interior", 1 where the after planner's plan was the
-    interior solution."""
+    the solver), "interior" (the interior first, else the solver) and
+    "after" (the interior, else the core's active set), pooled over
+    `repeats` alternating passes of each so that all see the machine in the
+    same state; also "inside" and "active_set", 1 where the after planner's
+    plan was the interior solution, the active set's."""
     config = MpcConfig(horizon=problems.horizon, solver=solver, **problems.weights)
     planners = {
         "before": CondensedForcePlanner(config, *problems.body, interior_first=False),
+        "interior": CondensedForcePlanner(config, *problems.body, active_set=False),
         "after": CondensedForcePlanner(config, *problems.body),
     }
-    times: dict[str, list] = {"before": [], "after": [], "interior": []}
+    times: dict[str, list] = {"before": [], "interior": [], "after": [], "inside": [], "active_set": []}
     for _ in range(repeats):
         for label, planner in planners.items():
             previous = None
@@ -87,23 +91,26 @@ def replay_times(problems: RecordedProblems, solver: str, repeats: int) -> dict[
                 times[label].append(time.perf_counter() - start)
                 previous = plan.forces
                 if label == "after":
-                    times["interior"].append(float(plan.interior))
+                    times["inside"].append(float(plan.interior))
+                    times["active_set"].append(float(plan.active_set))
                 np.testing.assert_allclose(reference, recorded_reference, atol=1e-9)
-    return {label: np.array(values) * (1e3 if label != "interior" else 1.0) for label, values in times.items()}
+    shares = ("inside", "active_set")
+    return {label: np.array(values) * (1.0 if label in shares else 1e3) for label, values in times.items()}
 
 
 def qp_alone_times(problems: RecordedProblems, solver: str, repeats: int) -> dict[str, np.ndarray]:
     """Times (ms) of the QP alone on each recorded problem's H and g:
     "program" (UpdateCoefficients and Drake's Solve, warm-started from the
-    recorded plan) and "interior" (the core's interior minimiser),
-    alternating, `repeats` times each."""
+    recorded plan) and "core" (the core's solve: the interior minimiser,
+    the dual active set from it where a bound binds), alternating,
+    `repeats` times each."""
     config = MpcConfig(horizon=problems.horizon, solver=solver, **problems.weights)
     planner = CondensedForcePlanner(config, *problems.body, prebuild=False)
     mass, inertia, _ = problems.body
     inverse = np.linalg.inv(inertia)
     weights = np.append(np.asarray(config.state_weights, dtype=float), 0.0)
     mu, f_min, f_max = config.mu, config.f_min / FORCE_SCALE, config.f_max / FORCE_SCALE
-    times: dict[str, list] = {"program": [], "interior": []}
+    times: dict[str, list] = {"program": [], "core": []}
     for index in range(len(problems)):
         x0, reference, schedule, feet, dt = problems.arguments(index)
         columns = stance_columns(schedule)
@@ -117,9 +124,9 @@ def qp_alone_times(problems: RecordedProblems, solver: str, repeats: int) -> dic
             program.cost.evaluator().UpdateCoefficients(H, g, 0.0, is_convex=True)
             planner._solver.Solve(program.prog, guess, planner._options)
             middle = time.perf_counter()
-            _core.interior_minimizer(H, g, mu, f_min, f_max)
+            _core.pyramid_qp(H, g, mu, f_min, f_max)
             times["program"].append(middle - start)
-            times["interior"].append(time.perf_counter() - middle)
+            times["core"].append(time.perf_counter() - middle)
     return {label: np.array(values) * 1e3 for label, values in times.items()}
 
 
@@ -156,11 +163,15 @@ def main(argv: list[str] | None = None) -> None:
             for solver in args.solvers:
                 times = replay_times(problems, solver, args.repeats)
                 print(_row(f"replay {solver}, before", times["before"], times["before"]))
+                print(_row(f"replay {solver}, interior", times["interior"], times["before"]))
                 print(_row(f"replay {solver}, after", times["after"], times["before"]))
-                print(f"  {'':30s} (after: {100 * times['interior'].mean():.0f} % of plans solved in the interior)")
+                print(
+                    f"  {'':30s} (after: {100 * times['inside'].mean():.0f} % of plans solved in the interior, "
+                    f"{100 * times['active_set'].mean():.0f} % by the active set)"
+                )
                 alone = qp_alone_times(problems, solver, args.repeats)
                 print(_row(f"QP alone, {solver} program", alone["program"], alone["program"]))
-                print(_row("QP alone, interior minimiser", alone["interior"], alone["program"]))
+                print(_row("QP alone, the core's solve", alone["core"], alone["program"]))
     print(f"after: {machine_phase()}")
 
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from cheetah3.diagrams import SCENARIOS_DIR
+from cheetah3.diagrams.api import CommandSegment, Scenario
 from cheetah3.diagrams.metrics import body_motion, compute_metrics
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import load_scenario, parse_scenario
@@ -241,6 +242,35 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     assert np.degrees(np.max(np.abs(_each_second(run, "yaw", 9.0)))) < 5.0
     assert np.degrees(np.max(np.abs(motion["roll"][at_speed]))) <= 18.0
     assert np.degrees(np.max(np.abs(motion["pitch"][at_speed]))) <= 20.4
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_the_raised_foot_swings_down_from_the_three_legged_gait_into_the_trot(seed):
+    """The soak's three-legged gait (front right held up) then the trot at
+    0.4 m/s. Measured from 5 s (the three-legged cycle's end follows) to the
+    end, sensor seeds 1 to 3: roll 1.3-1.5 deg, pitch 3.1-4.6 deg, each
+    second from 6 s 0.406-0.409 m/s. Before the trot began half-way through
+    its table (GaitClock: entry_phase), it began with the raised foot due on
+    the ground at once: it came down too slowly to carry its share, the
+    hind-left foot stood alone for a whole stance, and the body rolled 12.6-
+    12.9 deg and pitched 24 deg here, and in the soak's run (after 26 s of
+    other gaits) rolled to 72 deg and pitched to 47 deg (its 1 s checks
+    missed it in the first cycle and saw a fall in the second)."""
+    commands = [
+        CommandSegment(0.0, "stand"),
+        CommandSegment(0.5, "trot", vx=0.4),
+        CommandSegment(2.5, "three_legged", vx=0.3),
+        CommandSegment(5.0, "trot", vx=0.4),
+    ]
+    scenario = Scenario.for_robot(duration=9.0, commands=commands)
+    scenario.sensors.seed = seed
+    metrics, run = _simulate(scenario)
+    assert not metrics["fell"]
+    motion = body_motion(run)
+    after = motion["time"] >= 5.0
+    assert np.degrees(np.max(np.abs(motion["roll"][after]))) < 4.0
+    assert np.degrees(np.max(np.abs(motion["pitch"][after]))) < 6.0
+    np.testing.assert_allclose(_each_second(run, "vx", 6.0), 0.4, rtol=0.1)
 
 
 def test_bound_with_feet_10_cm_apart():

@@ -62,7 +62,8 @@ def test_bench_mpc_runs_on_a_tiny_setting(capsys):
     rows = {line.split("  ")[1].strip(): line.split() for line in out.splitlines() if "replay osqp" in line}
     before, after = rows["replay osqp, before"], rows["replay osqp, after"]
     assert int(before[-2]) == int(after[-2]) >= 2 * 5  # both timed over every problem twice
-    assert float(after[-5]) > 0.0 and "% of plans solved in the interior" in out
+    assert float(after[-5]) > 0.0 and "% of plans solved in the interior" in out and "% by the active set" in out
+    assert int(rows["replay osqp, interior"][-2]) == int(before[-2])
 
 
 @pytest.mark.closed_loop

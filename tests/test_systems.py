@@ -8,7 +8,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem, System
 
 from cheetah3.controller.convex_mpc import ConvexMpc
 from cheetah3.controller.footstep_planner import FootstepPlanner
-from cheetah3.controller.gait_clock import ActiveGait, GaitClock
+from cheetah3.controller.gait_clock import ActiveGait, GaitClock, entry_phase
 from cheetah3.controller.leg_controller import initial_leg_state
 from cheetah3.controller.operator_command import (
     CommandRateLimits,
@@ -122,6 +122,33 @@ def test_gait_clock_switches_at_the_end_of_a_cycle():
     assert active.index == 1 and active.cycle_start == pytest.approx(0.33)
     timing = GaitTimingVector(clock.GetOutputPort("gait_timing").Eval(context))
     assert timing.period() == bound.period and timing.cycle_start() == pytest.approx(0.33)
+
+
+def test_a_leg_held_up_swings_down_when_the_next_gait_puts_it_on_the_ground():
+    """From the three-legged gait (its front-right foot held up) to the
+    trot: the trot begins half-way through its table, where the raised foot
+    and its diagonal partner swing and the other pair stands; its cycles
+    count from the switch."""
+    three_legged, trot = gait_by_name("three_legged"), gait_by_name("trot")
+    assert entry_phase(three_legged, trot) == 0.5
+    assert entry_phase(trot, three_legged) == entry_phase(trot, gait_by_name("bound")) == 0.0
+    clock = GaitClock([three_legged, trot], 10, 0.033, default_swing_height=0.1, period=0.001)
+    simulator = Simulator(clock)
+    context = simulator.get_mutable_context()
+    clock.GetInputPort("gait_index").FixValue(context, 0)
+    simulator.AdvanceTo(0.1)
+    clock.GetInputPort("gait_index").FixValue(context, 1)  # the trot requested mid-cycle
+    simulator.AdvanceTo(0.3)
+    # the steps after the cycle's end (0.4 s) already show the trot from its half-way point
+    schedule = clock.GetOutputPort("contact_schedule").Eval(context).reshape(10, 4)
+    np.testing.assert_array_equal(schedule[3], trot.contact_state(0.3 + 3.5 * 0.033 - 0.4 + 0.165))
+    np.testing.assert_array_equal(schedule[3], [0, 1, 1, 0])  # FR swings, FL and HR stand
+    simulator.AdvanceTo(0.41)
+    assert clock.GetOutputPort("active_gait").Eval(context) == ActiveGait(1, pytest.approx(0.4), 0.5)
+    timing = GaitTimingVector(clock.GetOutputPort("gait_timing").Eval(context))
+    assert timing.cycle_start() == pytest.approx(0.4)
+    np.testing.assert_allclose(timing.offsets(), [0.5, 0.0, 0.0, 0.5])
+    np.testing.assert_array_equal(clock.GetOutputPort("contact_schedule").Eval(context)[:4], [0, 1, 1, 0])
 
 
 def test_reference_trajectory_system(lumped_body, description):

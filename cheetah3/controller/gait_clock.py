@@ -19,11 +19,13 @@ from cheetah3.witness_functions import WithoutWitnessFunctions
 
 @dataclasses.dataclass(frozen=True)
 class ActiveGait:
-    """The gait being executed: its index in the clock's gaits and when its
-    first cycle began (s)."""
+    """The gait being executed: its index in the clock's gaits, when its
+    first cycle began (s), and the phase of its table it began at (a
+    fraction of its period; 0: the table's start, see GaitClock)."""
 
     index: int
     cycle_start: float
+    phase: float = 0.0
 
 
 def boundary_grid(gaits: list[GaitTable], period: float) -> float:
@@ -36,13 +38,32 @@ def boundary_grid(gaits: list[GaitTable], period: float) -> float:
     return math.gcd(*(round(n) for n in ticks)) * period
 
 
+def entry_phase(outgoing: GaitTable, incoming: GaitTable) -> float:
+    """The phase (a fraction of its period) `incoming` begins at after
+    `outgoing`: where its swing begins for the first leg that `outgoing`
+    holds up (duty factor 0) and `incoming` puts down; else 0, the start of
+    its table."""
+    _, _, held = outgoing.timing()
+    _, offsets, duty_factors = incoming.timing()
+    for leg in range(NUM_LEGS):
+        if held[leg] <= 0.0 < duty_factors[leg]:
+            return float(np.mod(offsets[leg] + duty_factors[leg], 1.0))
+    return 0.0
+
+
 class GaitClock(DeclaresState, WithoutWitnessFunctions, LeafSystem):
     """Phases of the legs from time and the current gait table.
 
     A requested gait change waits for the end of the current gait's cycle,
     so that a new gait always starts at the beginning of its own cycle (for
     the trot family, with the feet that just landed carrying the body); the
-    contact schedule over the horizon already shows the change.
+    contact schedule over the horizon already shows the change. A leg that
+    the current gait holds up (it never touches down: the three-legged
+    gait's) cannot be on the ground at once: the new gait then begins at
+    the phase of its table where that leg's swing begins (`entry_phase`),
+    so that it swings down to its foothold (from the three-legged gait to
+    the trot: the raised foot and the one lifting off swing, the two that
+    carry the body stand on). Its cycles still count from the switch.
 
     Input ports:
       gait_index (abstract int): which of the `gaits` given at construction
@@ -86,6 +107,7 @@ class GaitClock(DeclaresState, WithoutWitnessFunctions, LeafSystem):
             self._timing_template(gait, default_swing_height, default_horizontal_fraction, default_mpc_steps)
             for gait in gaits
         ]
+        self._entry_phases = [[entry_phase(outgoing, incoming) for incoming in gaits] for outgoing in gaits]
         self._gait_index = self.DeclareAbstractInputPort("gait_index", AbstractValue.Make(0))
         self._active_index = self.declare_abstract_state("active_gait", AbstractValue.Make(ActiveGait(0, 0.0)))
         # A requested change takes effect at the end of the active gait's
@@ -124,6 +146,8 @@ class GaitClock(DeclaresState, WithoutWitnessFunctions, LeafSystem):
         active = self._active(context)
         timing = GaitTimingVector(self._timings[active.index].value().copy())
         timing.set_cycle_start(active.cycle_start)
+        if active.phase:  # begun part-way through its table: every leg's offset moves back by that
+            timing.set_offsets(np.mod(timing.offsets() - active.phase, 1.0))
         timing.set_mpc_step(self._mpc_step(active.index))
         output.SetFromVector(timing.value())
 
@@ -150,19 +174,23 @@ class GaitClock(DeclaresState, WithoutWitnessFunctions, LeafSystem):
         t = context.get_time()
         if requested == self._active(context).index or t < self._next_boundary(context) - 1e-9:
             return EventStatus.DidNothing()
-        state.get_mutable_abstract_state(self._active_index).set_value(ActiveGait(requested, t))
+        phase = self._entry_phases[self._active(context).index][requested]
+        state.get_mutable_abstract_state(self._active_index).set_value(ActiveGait(requested, t, phase))
         return EventStatus.Succeeded()
 
     def _calc_contact_schedule(self, context, output):
         active = self._active(context)
         requested = self._requested(context)
         times = context.get_time() + self._mpc_step(active.index) * (np.arange(self._horizon) + 0.5)
-        schedule = self._gaits[active.index].contacts_at(times - active.cycle_start)
+        gait = self._gaits[active.index]
+        schedule = gait.contacts_at(times - active.cycle_start + active.phase * gait.period)
         if requested != active.index:
             boundary = self._next_boundary(context)
             later = times >= boundary
-            schedule[later] = self._gaits[requested].contacts_at(times[later] - boundary)
+            incoming = self._gaits[requested]
+            entered = boundary - self._entry_phases[active.index][requested] * incoming.period
+            schedule[later] = incoming.contacts_at(times[later] - entered)
         output.SetFromVector(schedule.ravel())
 
 
-__all__ = ["ActiveGait", "GaitClock", "boundary_grid"]
+__all__ = ["ActiveGait", "GaitClock", "boundary_grid", "entry_phase"]

@@ -46,11 +46,13 @@ JointVector LegControlLaw::Update(const RobotStateVector& robot_state, const Leg
         body = InBodyFrame({reference_world, down, Vector3::Zero()}, robot.position, rotation, robot.linear_velocity,
                            omega);
       } else if (schedule.stance_duration[leg] <= 0.0) {
-        // A leg that never touches down in this gait is held below its hip.
+        // A leg that never touches down in this gait is held below its hip;
+        // its swing, when a gait puts it down, starts where it is held.
         body.position = config_.hip_positions.row(leg).transpose() - Vector3(0.0, 0.0, config_.swing.raised_foot_depth);
         body.velocity.setZero();
         body.acceleration.setZero();
         reference_world = robot.position + rotation * body.position;
+        memory.liftoff.row(leg) = foot_world.transpose();
       } else {
         const SwingReference swing =
             SwingTrajectory(memory.liftoff.row(leg).transpose(), footholds.row(leg).transpose(), schedule.swing_height,
