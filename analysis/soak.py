@@ -1,6 +1,7 @@
 """Soak run: every gait in turn, over and over, for 10 simulated minutes,
 with the process's memory measured at the end of every cycle. Reports
-falls, non-finite states and the memory growth per simulated minute after
+falls, non-finite states, the largest roll and pitch (the ground truth
+checked every CHECK_PERIOD) and the memory growth per simulated minute after
 the first cycle (the first use of each gait builds its MPC programs).
 
 One cycle is GAIT_CYCLE: stand, then each gait at a speed well inside its
@@ -23,6 +24,7 @@ import numpy as np
 from cheetah3.diagrams.api import CommandSegment, Scenario
 from cheetah3.diagrams.runner import build_diagram, start_simulator
 from cheetah3.diagrams.simulated_robot import has_fallen
+from cheetah3.robot.robot_state import RobotState
 
 # (gait, forward speed m/s): every gait of the paper, each from the trot
 GAIT_CYCLE = [
@@ -69,10 +71,14 @@ def resident_megabytes() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
 
 
+CHECK_PERIOD = 0.05  # s between the soak's looks at the ground truth
+
+
 @dataclasses.dataclass
 class SoakResult:
     """simulated and wall time (s), when it fell (None: it did not), whether
-    every state was finite, and the memory (MB) at the end of each cycle."""
+    every state was finite, the memory (MB) at the end of each cycle, and
+    the largest |roll| and |pitch| seen (rad)."""
 
     simulated: float
     wall_time: float
@@ -80,6 +86,8 @@ class SoakResult:
     finite: bool
     memory: list[float]
     cycle_seconds: float
+    max_roll: float = 0.0
+    max_pitch: float = 0.0
 
     @property
     def growth_per_minute(self) -> float:
@@ -93,7 +101,7 @@ def run_soak(
     cycles: int, segment: float = 10.0, estimator: bool = True, report=None, physics: str = "drake"
 ) -> SoakResult:
     """Runs `cycles` turns of GAIT_CYCLE (`segment` s a gait) on the
-    `physics` engine, checking the ground truth every second."""
+    `physics` engine, checking the ground truth every CHECK_PERIOD."""
     scenario = soak_scenario(cycles, segment, estimator, physics)
     simulation = build_diagram(scenario)
     simulator = start_simulator(simulation)
@@ -101,12 +109,14 @@ def run_soak(
     world = simulation.station.world  # on the scenario's physics engine
     cycle_seconds = len(GAIT_CYCLE) * segment
     start = time.perf_counter()
-    memory, fell_at, finite = [], None, True
+    memory, fell_at, finite, tilt = [], None, True, np.zeros(2)
     for cycle in range(cycles):
-        for second in range(int(np.ceil(cycle_seconds))):
-            simulator.AdvanceTo(min(cycle * cycle_seconds + second + 1.0, (cycle + 1) * cycle_seconds))
+        for check in range(math.ceil(cycle_seconds / CHECK_PERIOD - 1e-9)):
+            simulator.AdvanceTo(min(cycle * cycle_seconds + (check + 1) * CHECK_PERIOD, (cycle + 1) * cycle_seconds))
             state = world.robot_state(context)
             finite = finite and bool(np.all(np.isfinite(state)))
+            if finite:
+                tilt = np.maximum(tilt, np.abs(RobotState.from_vector(state).rpy[:2]))
             if has_fallen(state, scenario.nominal_body_height):
                 fell_at = context.get_time()
                 break
@@ -115,7 +125,9 @@ def run_soak(
             report(f"  cycle {cycle + 1}: t = {context.get_time():.0f} s, RSS {memory[-1]:.1f} MB")
         if fell_at is not None:
             break
-    return SoakResult(context.get_time(), time.perf_counter() - start, fell_at, finite, memory, cycle_seconds)
+    return SoakResult(
+        context.get_time(), time.perf_counter() - start, fell_at, finite, memory, cycle_seconds, *map(float, tilt)
+    )
 
 
 def main(argv: list[str] | None = None) -> SoakResult:
@@ -131,6 +143,7 @@ def main(argv: list[str] | None = None) -> SoakResult:
         f"soak: {result.simulated:.0f} s simulated ({cycles} cycles of {len(GAIT_CYCLE)} gaits) in "
         f"{result.wall_time:.0f} s; fell: {result.fell_at is not None}"
         + (f" at {result.fell_at:.1f} s" if result.fell_at else "")
+        + f"; largest roll {math.degrees(result.max_roll):.1f} deg, pitch {math.degrees(result.max_pitch):.1f} deg"
         + f"; all states finite: {result.finite}; memory {result.memory[0]:.1f} -> {result.memory[-1]:.1f} MB "
         f"({result.growth_per_minute:+.2f} MB per simulated minute after the first cycle)"
     )
