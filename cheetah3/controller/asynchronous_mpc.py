@@ -103,7 +103,8 @@ class AsynchronousMpc(MpcCadence):
 
     def _tick(self, context, discrete_state):
         link = context.get_discrete_state(self._link_index).get_value()
-        if link[self._fault] != PlannerFault.NONE:
+        # int first: a numpy scalar compared with an IntEnum costs 5 us
+        if int(link[self._fault]) != PlannerFault.NONE:
             return EventStatus.DidNothing()
         arrived = self._take_arrived_plans(context, discrete_state)
         status = self._update_plan_when_due(context, discrete_state)
