@@ -200,35 +200,27 @@ def gallop_at_6_m_per_s(request):
 def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     """The paper's simulation result: trot, gallop at 1 m/s, then the
     command ramps to 6 m/s by 8.5 s on legs twice as fast; the whole time at
-    speed, 9 s to the end, on sensor seeds 1 to 4. Measured: no fall; each
-    second within 1.7 % of 6 m/s, the mean from 9 s 6.04-6.08 m/s; |mean vy|
-    0.021-0.060 m/s; each second's heading within 2.4 deg; roll 12.1-12.8
-    deg on seeds 2 to 4 and 15.7 on seed 1; pitch 13.4-17.5 deg. The target
-    (issue 35: every second within 3 %, roll and pitch as on 9335f2c, at most
-    13.7 and 20.4 deg) is met but for seed 1's roll. Before the swing law's
-    reference took the Coriolis and centripetal accelerations of the turning
-    body's axes (cheetah3/swing_trajectory.hpp: InBodyFrame), the hind swing
-    feet trailed their height by 2.8-3.1 cm from mid-swing and struck the
-    ground at 85 % of the swing, still moving forward (3 to 6 N s backwards
-    each cycle); where the estimator's height jumped 2 cm (a lone front
-    stance foot that hung unloaded above the ground, moving at up to 3.8 m/s,
-    trusted as planted) they struck at 80 % (12.5 and 17.9 N s on seed 1 at
-    11.24 and 11.30 s): that second's mean 5.52 m/s, roll 24.0 deg. Over
-    sensor seeds 1 to 24 (a collapse: a fall, a second below 5.6 m/s or roll
-    over 25 deg): 1 collapse (seed 13, the same estimator jump), no fall,
-    every second within 3 % on 23, the heading within 5 deg on 23 (before: 2
-    collapses, no fall, every second within 3 % on 19, the heading on 23;
-    9335f2c: 0 collapses, no fall, the heading on 10; the held heading as
-    the yaw's start, on 1c43955: 10 collapses, 5 falls, the heading on 15).
-    The largest roll over those 24 seeds (9 s to the end), measured on
-    b14725a beside 9335f2c: median 12.9 against 12.55 deg, above 13.7 deg on
-    3 seeds besides the collapse (at most 15.7, seed 1's) against 6 (at most
-    18.8); 9335f2c's seeds 1 to 4 (12.5-13.7) happened to stay within 13.7.
-    Seed 1's 15.7 deg comes at 12.62 s, in a front-left stance alone whose
-    knee is at its torque limit (240 N m; the MPC asks f_max, 666 N, and the
-    foot gives 500-550 N, then bounces) after a double stance in which the
-    MPC planned 666 N on the front right against 350 on the front left: the
-    same knee saturates for about 11 ms in most cycles."""
+    speed, 9 s to the end, on sensor seeds 1 to 4. Measured (the MPC's
+    binding plans solved exactly by the core's active set): no fall; each
+    second 6.017-6.119 m/s; |mean vy| 0.038-0.056 m/s; each second's heading
+    within 2.1 deg; roll 12.4-13.6 deg, pitch 13.9-16.1 deg: the target of
+    issue 35 (every second within 3 %, roll and pitch as on 9335f2c, at most
+    13.7 and 20.4 deg). The roll's tail over sensor seeds 1 to 24 is as it
+    was (the largest roll from 9 s: median 12.7 deg, 90th percentile 14.5,
+    above 13.7 on 5 seeds, one collapse: seed 11, 20.8 deg and a second at
+    4.86 m/s; with OSQP's plans where a bound binds, 12.9, 14.1, 4 and seed
+    13; on 9335f2c 12.55, 16.4, 6 and none): any change to the plans draws
+    these seeds anew. The excursions are a front stance foot alone with its
+    knee at its torque limit (240 N m; the MPC asks f_max, 666 N, and the
+    foot gives 500-550 N, then bounces) after a front double stance with
+    unequal planned forces; the same knee saturates for about 11 ms in most
+    cycles. Scaling a saturated stance leg's torques to keep the planned
+    force's direction (two ways) and a lower f_max moved seeds 1 to 4 but
+    not the tail over 48 seeds. Before the swing law's reference took the
+    Coriolis and centripetal accelerations of the turning body's axes
+    (cheetah3/swing_trajectory.hpp: InBodyFrame), the hind swing feet
+    trailed their height by 2.8-3.1 cm from mid-swing and struck the ground
+    at 85 % of the swing, still moving forward."""
     metrics, run = gallop_at_6_m_per_s
     assert not metrics["fell"]
     each_second = _each_second(run, "vx", 9.0)
@@ -240,7 +232,7 @@ def test_gallop_at_6_m_per_s_with_30_rad_per_s_legs(gallop_at_6_m_per_s):
     # the heading each second (the rotary gallop's yaw swings about 5 deg
     # peak to peak within each 0.27 s cycle)
     assert np.degrees(np.max(np.abs(_each_second(run, "yaw", 9.0)))) < 5.0
-    assert np.degrees(np.max(np.abs(motion["roll"][at_speed]))) <= 18.0
+    assert np.degrees(np.max(np.abs(motion["roll"][at_speed]))) <= 13.7
     assert np.degrees(np.max(np.abs(motion["pitch"][at_speed]))) <= 20.4
 
 
