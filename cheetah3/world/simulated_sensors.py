@@ -186,24 +186,24 @@ class JointEncoders(Diagram):
         select = np.vstack(
             [_selection(JOINT_POSITIONS, ROBOT_STATE_SIZE), _selection(JOINT_VELOCITIES, ROBOT_STATE_SIZE)]
         )
-        noisy = builder.AddNamedSystem("noisy", MatrixGain(np.hstack([select, np.diag(deviations)])))
-        builder.Connect(stacked.get_output_port(), noisy.get_input_port())
-        output = noisy.get_output_port()
+        noisy = np.hstack([select, np.diag(deviations)])
         if config.resolution > 0:
-            # x - wrap(x) into [-r/2, r/2) is x rounded to a multiple of r;
-            # the velocities pass the wrap unchanged and are not subtracted
-            wrap = builder.AddNamedSystem("wrap", WrapToSystem(2 * NUM_JOINTS))
+            # x - wrap(x) into [-r/2, r/2) is x rounded to a multiple of r:
+            # the gain gives the noisy positions twice, [x; qdot; x], the
+            # wrap wraps the second x, and the last gain takes it from the first
+            noisy = np.vstack([noisy, noisy[:NUM_JOINTS]])
+        noisy_gain = builder.AddNamedSystem("noisy", MatrixGain(noisy))
+        builder.Connect(stacked.get_output_port(), noisy_gain.get_input_port())
+        output = noisy_gain.get_output_port()
+        if config.resolution > 0:
+            wrap = builder.AddNamedSystem("wrap", WrapToSystem(3 * NUM_JOINTS))
             for joint in range(NUM_JOINTS):
-                wrap.set_interval(joint, -config.resolution / 2, config.resolution / 2)
-            difference = builder.AddNamedSystem("quantised_inputs", Multiplexer([2 * NUM_JOINTS, 2 * NUM_JOINTS]))
+                wrap.set_interval(2 * NUM_JOINTS + joint, -config.resolution / 2, config.resolution / 2)
             builder.Connect(output, wrap.get_input_port())
-            builder.Connect(output, difference.get_input_port(0))
-            builder.Connect(wrap.get_output_port(), difference.get_input_port(1))
-            positions_only = np.diag(np.r_[np.ones(NUM_JOINTS), np.zeros(NUM_JOINTS)])
-            quantised = builder.AddNamedSystem(
-                "quantised", MatrixGain(np.hstack([np.eye(2 * NUM_JOINTS), -positions_only]))
-            )
-            builder.Connect(difference.get_output_port(), quantised.get_input_port())
+            # [x; qdot; wrap(x)] -> [x - wrap(x); qdot]
+            wrapped = np.vstack([np.eye(NUM_JOINTS), np.zeros((NUM_JOINTS, NUM_JOINTS))])
+            quantised = builder.AddNamedSystem("quantised", MatrixGain(np.hstack([np.eye(2 * NUM_JOINTS), -wrapped])))
+            builder.Connect(wrap.get_output_port(), quantised.get_input_port())
             output = quantised.get_output_port()
         builder.ExportOutput(output, "joint_encoders")
         builder.BuildInto(self)
