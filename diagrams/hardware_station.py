@@ -233,7 +233,7 @@ class HardwareStation(Station):
                 control_system.GetOutputPort("planner_fault"), station_system.GetInputPort("controller_fault")
             )
 
-    def add_loggers(self, builder, station_system, period: float) -> None:
+    def add_loggers(self, builder, station_system, period: float, log) -> None:
         self._exchange_logger = LogVectorOutput(station_system.GetOutputPort("motor_exchange"), builder, self.period)
         self._exchange_logger.set_name("motor_exchange_logger")
 

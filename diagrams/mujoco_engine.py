@@ -76,7 +76,7 @@ class MujocoEnginePlant(EnginePlant):
             start.joint_positions,
             payload=payload,
             pushes=pushes,
-            contact_period=scenario.log_period,  # what the run's contact logger samples
+            contact_period=scenario.log_period,  # when the run's log samples its foot contacts
         )
         return cls(builder.AddNamedSystem("plant", plant), pushes)
 

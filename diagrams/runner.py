@@ -201,15 +201,17 @@ def build_diagram(
     estimate_port = None if estimator is None else estimator.get_output_port()
     truth = station.truth_port(robot, estimate_port)
     # every logged signal in one logger (diagrams.signal_log): the robot
-    # state, the estimate, the controller's signals and the MPC's solve
-    # records, the last sampled at the log period like the others (every
-    # tick would take 48 kB a second): an update followed by another within
+    # state, the estimate, the controller's signals, the MPC's solve
+    # records and the station's (a simulation's foot contacts), the solve
+    # records sampled at the log period like the others (every tick would
+    # take 48 kB a second): an update followed by another within
     # a period is missed by the log, not by the record's counts
     # (ScenarioRun.mpc_totals)
     logged = {"robot_state": truth}
     if estimate_port is not None and truth is not estimate_port:
         logged["estimated_state"] = estimate_port
     logged.update({name: control.GetOutputPort(name) for name in (*LOGGED_SIGNALS, "solve_record")})
+    logged.update(station.logged_signals(robot))
     log = SignalLog(builder, logged, period, "run_log")
     state_logger = log.signal("robot_state")
     estimate_logger = None
@@ -217,7 +219,7 @@ def build_diagram(
         estimate_logger = state_logger if truth is estimate_port else log.signal("estimated_state")
     signal_loggers = {name: log.signal(name) for name in LOGGED_SIGNALS}
     solve_logger = log.signal("solve_record")
-    station.add_loggers(builder, robot, period)
+    station.add_loggers(builder, robot, period, log)
     if meshcat is not None:
         from cheetah3.diagrams.live_view import add_camera_follower, add_plan_drawer, start_replay
 

@@ -6,7 +6,8 @@ station's ports (diagrams.station).
 Ports beyond the station's own (the world's):
   ground_truth (RobotStateVector): the plant's state, canonical layout.
   foot_contacts (24): the ground's force on each foot and its contact point,
-    which the run records.
+    which the run records (in the run's one logger, with the controller's
+    signals: one logger fewer for the simulator to visit every tick).
   and the engine's for its live view (Drake's query_object).
 
 A station for a ground-truth run (scenario.state_source "ground_truth") has
@@ -15,8 +16,6 @@ them, and their noise and sample-and-hold would still cost every tick.
 """
 
 from __future__ import annotations
-
-from pydrake.systems.primitives import LogVectorOutput
 
 from cheetah3.diagrams.contact_logger import split_foot_contacts
 from cheetah3.diagrams.scenario import Scenario
@@ -37,7 +36,7 @@ class SimulatedStation(Station):
         world.set_name("simulated_station")
         super().__init__(world)
         self.world: SimulatedWorld = world
-        self._contact_logger = None
+        self._contacts = None
 
     def feeds_ground_truth(self, scenario: Scenario) -> bool:
         return scenario.state_source == "ground_truth"
@@ -49,9 +48,11 @@ class SimulatedStation(Station):
         """Nothing: a simulation walks throughout (the MPC's operator_mode
         left unconnected), and no supervisor stops it."""
 
-    def add_loggers(self, builder, station_system, period: float) -> None:
-        self._contact_logger = LogVectorOutput(station_system.GetOutputPort("foot_contacts"), builder, period)
-        self._contact_logger.set_name("foot_contact_logger")
+    def logged_signals(self, station_system) -> dict:
+        return {"foot_contacts": station_system.GetOutputPort("foot_contacts")}
+
+    def add_loggers(self, builder, station_system, period: float, log) -> None:
+        self._contacts = log.signal("foot_contacts")
 
     def add_live_view(self, builder, station_system, description, meshcat, estimate_port) -> None:
         self.world.add_live_view(builder, station_system, description, meshcat)
@@ -63,7 +64,7 @@ class SimulatedStation(Station):
         """Nothing: a simulation holds nothing open."""
 
     def record(self, root_context) -> StationRecord:
-        log = self._contact_logger.FindLog(root_context)
+        log = self._contacts.FindLog(root_context)
         forces, points = split_foot_contacts(log.data().T)
         return StationRecord(log.sample_times().copy(), forces, points)
 

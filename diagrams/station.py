@@ -78,9 +78,16 @@ class Station(abc.ABC):
         station's operator mode, and the controller's faults (its planner's);
         a simulation has none (it walks throughout)."""
 
+    def logged_signals(self, station_system) -> dict:
+        """The station's output ports (of `station_system`, by name) that
+        the run's one logger samples with the controller's signals
+        (diagrams.signal_log), at the log period; none by default."""
+        return {}
+
     @abc.abstractmethod
-    def add_loggers(self, builder, station_system, period: float) -> None:
-        """Adds the station's own loggers (every `period` s)."""
+    def add_loggers(self, builder, station_system, period: float, log) -> None:
+        """Adds the station's own loggers (every `period` s), and takes its
+        logged_signals from `log`, the run's SignalLog."""
 
     @abc.abstractmethod
     def add_live_view(self, builder, station_system, description: RobotDescription, meshcat, estimate_port) -> None:
