@@ -124,9 +124,9 @@ def test_the_interior_minimizer_solves_the_qp_where_no_constraint_binds(rng):
     H = root @ root.T + 12 * np.eye(12)
     U = np.tile([0.1, -0.2, 2.0], 4)
     g = -H @ U
-    solution, inside = _core.interior_minimizer(H, g, 0.6, 0.1, 5.0)
+    solution, inside, active = _core.interior_minimizer(H, g, 0.6, 0.1, 5.0)
     np.testing.assert_allclose(solution, U, rtol=1e-12)
-    assert inside
+    assert inside and active == 0
     for index, value in ((2, 5.5), (2, 0.05), (0, 1.3), (4, -1.3)):  # f_z above, below; |f_x|, |f_y| > mu f_z
         beyond = U.copy()
         beyond[index] = value

@@ -81,7 +81,7 @@ def test_without_an_active_bound_it_is_the_interior_minimizer(rng):
     H = root @ root.T + 12 * np.eye(12)
     g = -H @ np.tile([0.1, -0.2, 2.0], 4)
     U, solved, active = _core.pyramid_qp(H, g, MU, F_MIN, F_MAX)
-    interior, inside = _core.interior_minimizer(H, g, MU, F_MIN, F_MAX)
+    interior, inside, _ = _core.interior_minimizer(H, g, MU, F_MIN, F_MAX)
     assert solved and inside and active == 0
     np.testing.assert_array_equal(U, interior)
 

@@ -288,7 +288,7 @@ class CondensedForcePlanner:
             if self.active_set:
                 U, solved, active = _core.pyramid_qp(H, g, mu, f_min, f_max)
             else:
-                (U, solved), active = _core.interior_minimizer(H, g, mu, f_min, f_max), 0
+                U, solved, active = _core.interior_minimizer(H, g, mu, f_min, f_max)
             if solved and torque_rows is not None:
                 # the pyramid's solution is the torque-bounded QP's where it keeps those bounds too
                 matrix, lower, upper = torque_rows

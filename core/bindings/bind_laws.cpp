@@ -270,6 +270,23 @@ void DefProblemFunction(nb::module_& m, const char* name, Function function, con
 
 std::size_t Size(long n) { return static_cast<std::size_t>(n); }
 
+// Binds `name`(H, g, mu, f_min, f_max) -> (U, solved, active): `solve` of
+// the condensed QP on numpy's H (c x c) and g (c), the sizes checked.
+template <typename Solve>
+void DefCondensedQpSolve(nb::module_& m, const char* name, Solve solve, const char* doc) {
+  m.def(
+      name,
+      [solve](const InArray& H, const InArray& g, double mu, double f_min, double f_max) {
+        const long c = static_cast<long>(g.size());
+        CheckSize(H.size(), c * c, "H");
+        Eigen::VectorXd U(c);
+        const PyramidQpResult result = solve(Eigen::Map<const Eigen::MatrixXd>(H.data(), c, c),
+                                             Eigen::Map<const Eigen::VectorXd>(g.data(), c), mu, f_min, f_max, U);
+        return std::make_tuple(ToNumpy(U, {Size(c)}), result.solved, result.active);
+      },
+      nb::arg("H"), nb::arg("g"), nb::arg("mu"), nb::arg("f_min"), nb::arg("f_max"), doc);
+}
+
 void BindCondensedQp(nb::module_& m) {
   DefProblemFunction(
       m, "condensed_cost",
@@ -325,31 +342,18 @@ void BindCondensedQp(nb::module_& m) {
       nb::arg("dt"),
       "(A, B) of the single rigid body (eq. 16-17; 13 x 13, 13 x 12): A_c(state_yaw) and B_c(feet, yaw) for dt 0, "
       "else their zero-order hold over dt (eq. 25-26). feet: (4, 3) from the CoM, world (m).");
-  m.def(
-      "interior_minimizer",
-      [](const InArray& H, const InArray& g, double mu, double f_min, double f_max) {
-        const long c = static_cast<long>(g.size());
-        CheckSize(H.size(), c * c, "H");
-        Eigen::VectorXd U(c);
-        const bool inside = InteriorMinimizer(Eigen::Map<const Eigen::MatrixXd>(H.data(), c, c),
-                                              Eigen::Map<const Eigen::VectorXd>(g.data(), c), mu, f_min, f_max, U);
-        return std::make_pair(ToNumpy(U, {Size(c)}), inside);
+  DefCondensedQpSolve(
+      m, "interior_minimizer",
+      [](const auto& H, const auto& g, double mu, double f_min, double f_max, Eigen::Ref<Eigen::VectorXd> U) {
+        return PyramidQpResult{InteriorMinimizer(H, g, mu, f_min, f_max, U), 0, 0};
       },
-      nb::arg("H"), nb::arg("g"), nb::arg("mu"), nb::arg("f_min"), nb::arg("f_max"),
-      "(U, inside): U = -H^-1 g (H symmetric positive definite) and whether each force triple lies in the friction "
-      "pyramid (|u_x|, |u_y| <= mu u_z, f_min <= u_z <= f_max): then U solves the QP.");
-  m.def(
-      "pyramid_qp",
-      [](const InArray& H, const InArray& g, double mu, double f_min, double f_max) {
-        const long c = static_cast<long>(g.size());
-        CheckSize(H.size(), c * c, "H");
-        Eigen::VectorXd U(c);
-        const PyramidQpResult result =
-            SolvePyramidQp(Eigen::Map<const Eigen::MatrixXd>(H.data(), c, c),
-                           Eigen::Map<const Eigen::VectorXd>(g.data(), c), mu, f_min, f_max, U);
-        return std::make_tuple(ToNumpy(U, {Size(c)}), result.solved, result.active);
+      "(U, inside, 0): U = -H^-1 g (H symmetric positive definite) and whether each force triple lies in the "
+      "friction pyramid (|u_x|, |u_y| <= mu u_z, f_min <= u_z <= f_max): then U solves the QP.");
+  DefCondensedQpSolve(
+      m, "pyramid_qp",
+      [](const auto& H, const auto& g, double mu, double f_min, double f_max, Eigen::Ref<Eigen::VectorXd> U) {
+        return SolvePyramidQp(H, g, mu, f_min, f_max, U);
       },
-      nb::arg("H"), nb::arg("g"), nb::arg("mu"), nb::arg("f_min"), nb::arg("f_max"),
       "(U, solved, active): the minimiser of 1/2 U^T H U + g^T U (H symmetric positive definite) with each force "
       "triple in the friction pyramid (|u_x|, |u_y| <= mu u_z, f_min <= u_z <= f_max), exactly, by the dual "
       "active-set method (cheetah3/pyramid_qp.hpp); `active` constraints bind at it (0: the unconstrained "
