@@ -25,14 +25,14 @@ is unique, and it is the point the solvers converge to). Of the problems of
 analysis/bench_mpc.py's runs, 87 % of the trot's, 60 % of the bound's, 80 %
 of the gallop's and every standing plan of the Mini Cheetah (240 forces)
 are solved so. Where a force is at a bound of the pyramid, the core goes on
-from that minimiser by Goldfarb and Idnani's dual active-set method
-(cheetah3/pyramid_qp.hpp: the most violated bound made active at each step,
-as MIT's qpOASES-based MPC solves it), to the exact solution; a plan with
-joint-torque bounds (config.torque_limits) that the core's plan breaks, or
-one the core cannot solve, goes to the MathematicalProgram and its solver
-(config.solver: OSQP or Clarabel). On the Mini Cheetah's 240 forces the
-program took 4 to 36 ms where a bound binds (OSQP's set-up and iterations),
-the core 0.5 to 1.9 ms.
+from that minimiser to the exact solution by Goldfarb and Idnani's dual
+active-set method (cheetah3/pyramid_qp.hpp: the most violated bound made
+active at each step; MIT's MPC solves the QP with qpOASES, an active-set
+method too); a plan with joint-torque bounds (config.torque_limits) that
+the core's plan breaks, or one the core cannot solve, goes to the
+MathematicalProgram and its solver (config.solver: OSQP or Clarabel). On
+the Mini Cheetah's 240 forces the program took 4 to 36 ms where a bound
+binds (OSQP's set-up and iterations), the core 0.5 to 1.9 ms.
 """
 
 from __future__ import annotations

@@ -4,8 +4,8 @@
 // f_min <= u_z <= f_max, |u_x| <= mu u_z and |u_y| <= mu u_z.
 //
 // The method is Goldfarb and Idnani's dual active-set method (Math.
-// Programming 27, 1983), which MIT's controller's qpOASES-like solvers also
-// build on: it starts from the unconstrained minimiser -H^-1 g (the
+// Programming 27, 1983; MIT's MPC solves the QP with qpOASES, an active-set
+// method too): it starts from the unconstrained minimiser -H^-1 g (the
 // InteriorMinimizer's), and while a constraint is violated it adds the most
 // violated one, raising its multiplier until the constraint holds; an active
 // constraint whose multiplier would turn negative on the way is dropped. The
