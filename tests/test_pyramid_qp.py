@@ -34,18 +34,6 @@ def _clarabel(H, g, mu, f_min, f_max) -> np.ndarray:
     return result.get_x_val()
 
 
-def _pyramid_margin(U, mu, f_min, f_max) -> float:
-    """The smallest slack of any pyramid row at U (negative: a row broken)."""
-    forces = U.reshape(-1, 3)
-    fz = forces[:, 2]
-    return min(
-        (fz - f_min).min(),
-        (f_max - fz).min(),
-        (mu * fz - np.abs(forces[:, 0])).min(),
-        (mu * fz - np.abs(forces[:, 1])).min(),
-    )
-
-
 def _cost(H, g, U) -> float:
     return 0.5 * U @ H @ U + g @ U
 
@@ -70,7 +58,7 @@ def test_the_active_set_solve_is_the_qps_solution_on_random_problems(rng):
             U, solved, active = _core.pyramid_qp(H, g, MU, F_MIN, F_MAX)
             assert solved and active > 0
             reference = _clarabel(H, g, MU, F_MIN, F_MAX)
-            assert _pyramid_margin(U, MU, F_MIN, F_MAX) >= -1e-9
+            assert satisfies_friction_pyramid(U.reshape(-1, 3), MU, F_MIN, F_MAX, 1e-9)
             np.testing.assert_allclose(U, reference, atol=1e-6)
             # exact: it costs no more than the interior-point solution
             assert _cost(H, g, U) <= _cost(H, g, reference) + 1e-9 * abs(_cost(H, g, reference))
@@ -117,7 +105,7 @@ def test_the_recorded_problems_where_a_bound_binds_are_solved_exactly():
             binding[name] += 1
             U, solved, active = _core.pyramid_qp(H, g, mu, f_min, f_max)
             assert solved and active > 0
-            assert _pyramid_margin(U, mu, f_min, f_max) >= -1e-9
+            assert satisfies_friction_pyramid(U.reshape(-1, 3), mu, f_min, f_max, 1e-9)
             np.testing.assert_allclose(U, _clarabel(H, g, mu, f_min, f_max), atol=1e-6)
     assert sum(binding.values()) >= 10
 
