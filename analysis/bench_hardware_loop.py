@@ -33,6 +33,11 @@ does not divide (the Mini Cheetah's at 500 Hz: 0.014).
 --in-process runs the emulator inside the host's loop instead (`hardware
 --emulate`; its time is then taken out of the host's figures).
 
+--physics: the emulated world's engine (default mujoco: its plant steps in
+about 45 us a period where Drake's takes about 200, so that the emulator
+keeps up beside the host on two cores; on Drake a late host's ticks are
+caught up by the emulator in rounds of several periods).
+
 --out FILE writes the runs as a Markdown table stamped with the commit
 (analysis/results_file; docs/hardware.md renders
 analysis/results/hardware_loop.md); with --append the runs are added to
@@ -63,7 +68,7 @@ from analysis import results_file
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.cli import make_realtime
 from cheetah3.diagrams.runner import build_diagram, run_diagram
-from cheetah3.diagrams.scenario import load_scenario
+from cheetah3.diagrams.scenario import PHYSICS_ENGINES, load_scenario
 from cheetah3.hardware.loop_timing import LoopTiming
 
 TROT_SPEED = 0.5  # m/s
@@ -87,11 +92,15 @@ def scenario_file(
     mpc_step: float | None = None,
     realtime_priority: int | None = None,
     exchange: str | None = None,
+    physics: str | None = None,
 ) -> Path:
     """The bench's scenario (the robot, gains and motor layout of the
-    scenario `base`) with its buses and IMU port in `folder`."""
+    scenario `base`, its world on `physics`: None the scenario's) with its
+    buses and IMU port in `folder`."""
     scenario = yaml.safe_load((SCENARIOS_DIR / f"{base}.yaml").read_text())
     scenario["duration"] = 2.0 + seconds
+    if physics is not None:
+        scenario["physics"] = physics
     controller = scenario.setdefault("controller", {})
     controller["leg_control_period"] = 1.0 / rate_hz
     mpc = controller.setdefault("mpc", {})
@@ -152,11 +161,15 @@ def measure(
     mpc_step: float | None = None,
     realtime_priority: int | None = None,
     exchange: str | None = None,
+    physics: str | None = None,
 ) -> LoopRun:
     """Runs the bench's trot of scenario `base` at `rate_hz` with the MPC
-    `planner` and the motor exchange `exchange` (None: the scenario's)."""
+    `planner`, the motor exchange `exchange` and the world on `physics`
+    (None: the scenario's)."""
     with tempfile.TemporaryDirectory(prefix="cheetah3-bench-") as folder:
-        path = scenario_file(Path(folder), base, rate_hz, seconds, planner, mpc_step, realtime_priority, exchange)
+        path = scenario_file(
+            Path(folder), base, rate_hz, seconds, planner, mpc_step, realtime_priority, exchange, physics
+        )
         scenario = load_scenario(path)
         if in_process:
             run = run_diagram(build_diagram(scenario, hardware=True, emulate=True))
@@ -183,13 +196,16 @@ def plans_line(mpc: dict) -> str:
 
 
 TABLE_HEADER = (
-    "| robot | rate | planner | exchange | compute p50 | p99 | wait | period p50 | p99 | max | missed | planned "
-    "| delivered | late | dropped | latency max | fell |\n" + "|---" * 17 + "|\n"
+    "| robot | world | rate | planner | exchange | compute p50 | p99 | wait | period p50 | p99 | max | missed "
+    "| planned | delivered | late | dropped | latency max | fell |\n" + "|---" * 18 + "|\n"
 )
 ROBOT_NAMES = {"cheetah3": "Cheetah 3", "mini_cheetah": "Mini Cheetah"}
+ENGINE_NAMES = {"drake": "Drake", "mujoco": "MuJoCo"}
 
 
-def table_row(robot: str, rate: float, mpc_step: float | None, planner: str, exchange: str, result: LoopRun) -> str:
+def table_row(
+    robot: str, physics: str, rate: float, mpc_step: float | None, planner: str, exchange: str, result: LoopRun
+) -> str:
     """One run as a row of the results table (times in ms)."""
     timing, mpc = result.timing, result.mpc
     ticks = max(timing.ticks, 1)
@@ -201,7 +217,8 @@ def table_row(robot: str, rate: float, mpc_step: float | None, planner: str, exc
     fell = "no" if result.fell_at is None else f"at {result.fell_at:.0f} s"
     step = "" if mpc_step is None else f" (MPC {mpc_step * 1e3:g} ms)"
     return (
-        f"| {ROBOT_NAMES.get(robot, robot)} | {rate:.0f} Hz{step} | {planner} | {exchange} | "
+        f"| {ROBOT_NAMES.get(robot, robot)} | {ENGINE_NAMES.get(physics, physics)} | {rate:.0f} Hz{step} | "
+        f"{planner} | {exchange} | "
         f"{timing.host_compute_p50 * 1e3:.3f} | {timing.host_compute_p99 * 1e3:.2f} | "
         f"{timing.reply_wait_p50 * 1e3:.2f} | {timing.host_period_p50 * 1e3:.3f} | "
         f"{timing.host_period_p99 * 1e3:.2f} | {timing.period_max * 1e3:.2f} | "
@@ -238,6 +255,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--in-process", action="store_true", help="the emulator inside the host's loop")
     parser.add_argument("--scenario", default="hardware_trot", help="hardware scenario of diagrams/scenarios")
+    parser.add_argument(
+        "--physics", default="mujoco", choices=PHYSICS_ENGINES, help="the emulated world's engine (default mujoco)"
+    )
     parser.add_argument("--mpc-step", type=float, help="the MPC's step (s; default: the scenario's)")
     parser.add_argument(
         "--realtime-priority", type=int, help="hardware.realtime_priority (default: the scenario's; 0: none)"
@@ -251,8 +271,8 @@ def main(argv: list[str] | None = None) -> None:
     make_realtime(priority, "the control loop")
     where = "in the host's process" if args.in_process else "in its own process"
     print(
-        f"{base.robot}; emulator {where}; {args.seconds:g} s of trot at {TROT_SPEED} m/s after 2 s of standing "
-        "and stepping"
+        f"{base.robot}; emulator {where}, its world on {args.physics}; {args.seconds:g} s of trot at "
+        f"{TROT_SPEED} m/s after 2 s of standing and stepping"
     )
     print(
         f"{'rate':>5} {'planner':>8} {'exchange':>9} | {'compute p50':>11} {'p99':>5} {'wait':>5} | "
@@ -271,6 +291,7 @@ def main(argv: list[str] | None = None) -> None:
                 args.mpc_step,
                 args.realtime_priority,
                 exchange,
+                args.physics,
             )
             timing = result.timing
             ticks = max(timing.ticks, 1)
@@ -283,7 +304,7 @@ def main(argv: list[str] | None = None) -> None:
                 + ("" if result.fell_at is None else f", FELL by {result.fell_at:.0f} s"),
                 flush=True,
             )
-            rows.append(table_row(base.robot, rate, args.mpc_step, planner, exchange, result))
+            rows.append(table_row(base.robot, args.physics, rate, args.mpc_step, planner, exchange, result))
     if args.out is not None:
         write_table(args.out, rows, args.append)
 

@@ -135,11 +135,17 @@ class EmulatedRobot:
     def any_motor_commanded(self) -> bool:
         return any(motor.frames > self._frames_at_advance[joint] for joint, motor in self._motors.items())
 
-    def advance(self) -> None:
-        """Advances the world by one control period under the motors' torques
-        (recomputed at every plant step, then through the world's
+    def rounds_commanded(self) -> int:
+        """The most frames a motor has had since the last `advance`: the
+        host's ticks whose frames have come (more than one when the host sent
+        a tick's frames before the emulator had read the last one's)."""
+        return max(motor.frames - self._frames_at_advance[joint] for joint, motor in self._motors.items())
+
+    def advance(self, periods: int = 1) -> None:
+        """Advances the world by `periods` control periods under the motors'
+        torques (recomputed at every plant step, then through the world's
         actuators)."""
-        for _ in range(self._steps_per_tick):
+        for _ in range(periods * self._steps_per_tick):
             self._sync_motors()
             motor_torques = np.array([self._motors[j].torque(self._context.get_time()) for j in range(12)])
             _, _, torques = self.layout.to_joint(self._no_joint_motion, self._no_joint_motion, motor_torques)

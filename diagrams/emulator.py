@@ -11,7 +11,11 @@ process, and nothing but those buses and that port joins the two.
 The emulated world moves in lock step with the host: it advances one
 control period once every motor has had its frame of the round (or, should
 a frame be lost, once the round's first frame is 1.5 periods old), and
-stands still while no frames come. The IMU sends a packet after every
+stands still while no frames come. A host that ran late and sent its next
+tick's frames before the emulator had read the last tick's has them
+answered together, and the world advances one period for each of those
+ticks (under the newest command), so that its clock stays the host's tick
+count: a slow round is caught up, not lost (`caught_up` counts the periods). The IMU sends a packet after every
 advance, and every 5 ms while the world stands still (the VectorNav streams
 whether or not anyone listens).
 
@@ -48,10 +52,13 @@ IDLE_IMU_PERIOD = 0.005  # s between IMU packets while the world stands still
 
 @dataclasses.dataclass
 class EmulatorCounters:
-    """Rounds advanced, those advanced with a frame missing, and frames answered."""
+    """Rounds advanced (control periods: one per host tick), those advanced
+    with a frame missing, those caught up (the periods of host ticks whose
+    frames came in a round with an earlier tick's), and frames answered."""
 
     rounds: int = 0
     incomplete_rounds: int = 0
+    caught_up: int = 0
     frames: int = 0
     # over the rounds since the last status line: the longest answer (first
     # frame of the round to its last reply) and the longest advance, s
@@ -69,9 +76,21 @@ def status_line(rig: EmulatedRobot, counters: EmulatorCounters) -> str:
         f"roll {math.degrees(roll):+.1f} pitch {math.degrees(pitch):+.1f} deg, "
         f"fallen {'yes' if has_fallen(state, rig.description.nominal_body_height) else 'no'}, "
         f"rounds {counters.rounds}, "
-        f"incomplete {counters.incomplete_rounds}, longest answer {counters.longest_answer * 1e3:.2f} ms, "
+        f"incomplete {counters.incomplete_rounds}, caught up {counters.caught_up}, "
+        f"longest answer {counters.longest_answer * 1e3:.2f} ms, "
         f"longest advance {counters.longest_advance * 1e3:.2f} ms"
     )
+
+
+def advance_round(rig: EmulatedRobot, counters: EmulatorCounters, complete: bool) -> None:
+    """Advances the world at the end of a round: one control period for each
+    host tick whose frames came in it (one at least: a round that ended with
+    a frame missing), counted in `counters`."""
+    periods = max(1, rig.rounds_commanded())
+    rig.advance(periods)
+    counters.rounds += periods
+    counters.caught_up += periods - 1
+    counters.incomplete_rounds += 0 if complete else 1
 
 
 def serve(
@@ -116,10 +135,8 @@ def serve(
             complete = rig.every_motor_commanded()
             if complete or (round_started is not None and now - round_started > 1.5 * period):
                 counters.longest_answer = max(counters.longest_answer, now - round_started)
-                rig.advance()
+                advance_round(rig, counters, complete)
                 counters.longest_advance = max(counters.longest_advance, time.monotonic() - now)
-                counters.rounds += 1
-                counters.incomplete_rounds += 0 if complete else 1
                 round_started = None
                 imu.send(rig.imu_sample())
                 last_imu = now
@@ -155,10 +172,11 @@ def run_emulator(scenario: Scenario, meshcat=None) -> int:
     except KeyboardInterrupt:
         return 0
     print(
-        f"emulator: stopped after {counters.rounds} rounds ({counters.incomplete_rounds} with a frame missing)",
+        f"emulator: stopped after {counters.rounds} rounds ({counters.incomplete_rounds} with a frame missing, "
+        f"{counters.caught_up} caught up)",
         file=sys.stderr,
     )
     return 0
 
 
-__all__ = ["serve", "run_emulator", "status_line", "EmulatorCounters"]
+__all__ = ["serve", "run_emulator", "status_line", "advance_round", "EmulatorCounters"]

@@ -235,3 +235,37 @@ def test_simulate_and_emulate_give_the_same_plant_side_motion(simulated_and_emul
     kicked = [np.mean(x[after, 23]) - np.mean(x[before, 23]) for x in (a, b)]
     assert kicked[0] > 0.2
     assert kicked[1] == pytest.approx(kicked[0], rel=KICK_TOLERANCE)
+
+
+def test_a_round_with_two_host_ticks_advances_the_world_two_periods(description):
+    """A host that ran late sends its next tick's frames before the emulator
+    has read the last tick's: the round answers both and the world advances
+    a control period for each (its clock stays the host's tick count, so
+    that the emulator's status lines keep the host's time); a round of one
+    tick advances one."""
+    from cheetah3.diagrams.emulator import EmulatorCounters, advance_round
+    from cheetah3.hardware.motor_protocol import pack_command
+
+    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
+    rig, buses = _emulated_robot(scenario, RobotStart(2.0, description.standing_joint_positions(0.45)))
+    hosts = {channel: can.Bus(interface="virtual", channel=f"world-{channel}") for channel in rig.layout.channels}
+    period = scenario.controller.leg_control_period
+    counters = EmulatorCounters()
+    try:
+        for ticks in (2, 1, 3):
+            for _ in range(ticks):
+                for motor in rig.layout.motors:
+                    frame = pack_command(MotorCommand(torque=1.0), motor.ranges)
+                    message = can.Message(arbitration_id=motor.can_id, data=frame, is_extended_id=False)
+                    hosts[motor.channel].send(message)
+            assert rig.answer_frames() == 12 * ticks
+            assert rig.every_motor_commanded() and rig.rounds_commanded() == ticks
+            advance_round(rig, counters, rig.every_motor_commanded())
+        assert rig.time == pytest.approx(6 * period, abs=1e-12)
+        assert (counters.rounds, counters.caught_up, counters.incomplete_rounds) == (6, 3, 0)
+        # a round that ends with frames missing (none came: the host stopped) still advances one period
+        advance_round(rig, counters, rig.every_motor_commanded())
+        assert rig.time == pytest.approx(7 * period, abs=1e-12) and counters.incomplete_rounds == 1
+    finally:
+        for bus in [*buses, *hosts.values()]:
+            bus.shutdown()
