@@ -315,7 +315,13 @@ def emulate(args) -> int:
     if not scenario.hardware.imu_port:
         print("cheetah3: error: hardware.imu_port: the emulator serves its IMU there, and none is set", file=sys.stderr)
         return EXIT_BAD_INPUT
-    make_realtime(scenario.hardware.emulator_priority(), "the emulated robot")
+    priority = scenario.hardware.emulator_priority()
+    if priority:
+        make_realtime(priority, "the emulated robot")
+    else:  # the host's loop beside it is not real-time either: never preempt it
+        from cheetah3.hardware.realtime import run_beside_the_loop
+
+        run_beside_the_loop()
     return run_emulator(scenario, _live_view(args))
 
 

@@ -107,6 +107,14 @@ def test_the_planner_process_plans_what_the_loop_would(trot_inputs, planner):
 
 
 @pytest.mark.realtime
+def test_a_planner_without_real_time_priority_runs_on_sched_batch(planner):
+    """A planner that is not real-time (priority 0, as here) is on
+    SCHED_BATCH, where the loop's request, which wakes it, never lets it
+    take the loop's core for its solve."""
+    assert os.sched_getscheduler(planner.pid) == os.SCHED_BATCH
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER  # the loop's own policy is not changed
+
+
 def test_plans_arrive_while_the_loop_runs_on(trot_inputs, planner):
     config = trot_inputs["scenario"].controller.mpc
     system = AsynchronousMpc(planner, config, PERIOD)

@@ -56,6 +56,23 @@ def make_loop_realtime(priority: int = LOOP_PRIORITY, lock_memory: bool = True) 
     return failures
 
 
+def run_beside_the_loop() -> bool:
+    """The calling process on SCHED_BATCH, for a process that serves a
+    control loop on the same machine without real-time priority (the MPC's
+    planner, the emulated robot): the scheduler then never lets it preempt
+    the loop that wakes it (on the ordinary policy a planner woken by the
+    loop's request took the loop's core for its solve: one request in ten
+    kept the loop 1.3 ms or more in the write), and it still has its share
+    of the machine. Whether the policy was set."""
+    if not hasattr(os, "SCHED_BATCH"):
+        return False
+    try:
+        os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
+    except OSError:
+        return False
+    return True
+
+
 def is_realtime() -> bool:
     """Whether the calling thread runs on SCHED_FIFO or SCHED_RR."""
     if not hasattr(os, "sched_getscheduler"):
@@ -70,4 +87,4 @@ def scheduling_policy() -> str:
     return f"{names.get(policy, str(policy))} {os.sched_getparam(0).sched_priority}"
 
 
-__all__ = ["LOOP_PRIORITY", "is_realtime", "make_loop_realtime", "scheduling_policy"]
+__all__ = ["LOOP_PRIORITY", "is_realtime", "make_loop_realtime", "run_beside_the_loop", "scheduling_policy"]

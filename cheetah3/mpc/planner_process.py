@@ -43,7 +43,7 @@ from typing import Protocol
 
 import numpy as np
 
-from cheetah3.hardware.realtime import make_loop_realtime
+from cheetah3.hardware.realtime import make_loop_realtime, run_beside_the_loop
 from cheetah3.mpc.force_planner import ForcePlan
 from cheetah3.signals import MpcPlanVector, MpcSolveRecordVector
 
@@ -84,6 +84,9 @@ def _serve(connection: Connection) -> None:
         if priority:
             # without the privilege, the loop's own note says so
             make_loop_realtime(priority, lock_memory=False)
+        else:
+            # not real-time: a planner woken by a request must not take the loop's core
+            run_beside_the_loop()
     except Exception as error:  # reported to the loop as one line
         connection.send_bytes(_ERROR + _one_line(error).encode())
         return
