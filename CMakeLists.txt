@@ -58,6 +58,7 @@ add_library(cheetah3_laws STATIC
   core/src/condensed_qp.cpp
   core/src/contact_detection.cpp
   core/src/file_descriptor.cpp
+  core/src/footstep_placement.cpp
   core/src/gait_schedule.cpp
   core/src/leg_control.cpp
   core/src/leg_controller.cpp
@@ -67,6 +68,7 @@ add_library(cheetah3_laws STATIC
   core/src/motor_protocol.cpp
   core/src/position_velocity_filter.cpp
   core/src/pyramid_qp.cpp
+  core/src/reference_trajectory.cpp
   core/src/robot_state.cpp
   core/src/safety_limits.cpp
   core/src/stance_leg_law.cpp

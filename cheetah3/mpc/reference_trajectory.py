@@ -60,7 +60,7 @@ import math
 
 import numpy as np
 
-from cheetah3.mpc import single_rigid_body as srb
+from cheetah3 import _core
 from cheetah3.signals import OperatorCommandVector
 
 # How much of the ground's slope the body pitch follows: half keeps the hind
@@ -68,14 +68,6 @@ from cheetah3.signals import OperatorCommandVector
 # far forward that they slip off the stair edges (1.0 fell in 3 of 3 debris
 # layouts, 0.5 climbed all 3).
 PITCH_WITH_SLOPE = 0.5
-
-# the entries of the single-rigid-body state (SrbStateVector) the reference sets
-_PITCH = srb.ORIENTATION.start + 1
-_YAW = srb.ORIENTATION.start + 2
-_HORIZONTAL = slice(srb.COM_POSITION.start, srb.COM_POSITION.start + 2)  # x, y
-_HEIGHT = srb.COM_POSITION.start + 2
-_YAW_RATE = srb.ANGULAR_VELOCITY.start + 2
-_HORIZONTAL_VELOCITY = slice(srb.LINEAR_VELOCITY.start, srb.LINEAR_VELOCITY.start + 2)
 
 
 def held_heading(
@@ -131,7 +123,9 @@ def reference_trajectory(
     ground_slope: tuple[float, float] = (0.0, 0.0),
     yaw_rate_correction: float = 0.0,
 ) -> np.ndarray:
-    """(horizon, 13) reference states for steps 1..horizon.
+    """(horizon, 13) reference states for steps 1..horizon, computed by the
+    compiled core (core/src/reference_trajectory.cpp; its Python
+    transcription is tests/planning_targets_oracle.py).
 
     Args:
       x0: the measured 13-state (orientation, CoM position, ...).
@@ -139,33 +133,29 @@ def reference_trajectory(
       dt: the MPC step (s).
       ground_height: z of the ground the height is measured from (m).
       com_height_offset: z of the centre of mass above the body origin (m).
-      ground_slope: dz/dx and dz/dy of the ground (world frame).
+      ground_slope: dz/dx and dz/dy of the ground (world frame); the pitch
+        follows PITCH_WITH_SLOPE of its slope along the yaw (nose up where
+        it rises ahead).
       yaw_rate_correction: added to the commanded yaw rate in the yaw's
         reference (rad/s): the yaw turns from the measured one at the sum,
         and omega_z's reference is the sum (the filtered heading error over
         MpcConfig.heading_correction_time). The velocity's direction turns
-        from the measured yaw at the commanded rate alone.
+        from the measured yaw at the commanded rate alone; the positions
+        integrate the velocity over each step exactly, from the measured
+        position; the gravity state is x0's.
     """
-    steps = np.arange(1, horizon + 1)
-    turned = command.yaw_rate() * dt * steps
-    yaws = x0[_YAW] + turned + yaw_rate_correction * dt * steps
-    # The commanded velocity along the body as it faces (the measured yaw,
-    # turning at the commanded rate), not along the corrected yaw; the
-    # positions integrate that velocity over each step exactly.
-    facing = x0[_YAW] + turned
-    vx, vy = command.vx(), command.vy()
-    cos_facing, sin_facing = np.cos(facing), np.sin(facing)
-    world_velocity = np.empty((horizon, 2))
-    world_velocity[:, 0] = cos_facing * vx - sin_facing * vy
-    world_velocity[:, 1] = sin_facing * vx + cos_facing * vy
-    reference = np.zeros((horizon, srb.STATE_SIZE))
-    reference[:, _YAW] = yaws
-    # nose up (negative pitch) where the ground rises ahead
-    rise = ground_slope[0] * np.cos(yaws) + ground_slope[1] * np.sin(yaws)
-    reference[:, _PITCH] = -PITCH_WITH_SLOPE * np.arctan(rise)
-    reference[:, _HORIZONTAL] = x0[_HORIZONTAL] + np.cumsum(world_velocity * dt, axis=0)
-    reference[:, _HEIGHT] = ground_height + command.body_height() + com_height_offset
-    reference[:, _YAW_RATE] = command.yaw_rate() + yaw_rate_correction
-    reference[:, _HORIZONTAL_VELOCITY] = world_velocity
-    reference[:, srb.GRAVITY_STATE] = x0[srb.GRAVITY_STATE]
-    return reference
+    return _core.reference_trajectory(
+        np.ascontiguousarray(x0, dtype=float),
+        command.vx(),
+        command.vy(),
+        command.yaw_rate(),
+        command.body_height(),
+        float(dt),
+        int(horizon),
+        float(ground_height),
+        float(com_height_offset),
+        float(ground_slope[0]),
+        float(ground_slope[1]),
+        PITCH_WITH_SLOPE,
+        float(yaw_rate_correction),
+    )

@@ -4,6 +4,7 @@
 #include <nanobind/stl/shared_ptr.h>
 #include <nanobind/stl/tuple.h>
 
+#include <stdexcept>
 #include <string>
 
 #include "arrays.hpp"
@@ -11,11 +12,13 @@
 #include "cheetah3/condensed_qp.hpp"
 #include "cheetah3/config_bindings.hpp"
 #include "cheetah3/contact_detection.hpp"
+#include "cheetah3/footstep_placement.hpp"
 #include "cheetah3/gait_schedule.hpp"
 #include "cheetah3/leg_control.hpp"
 #include "cheetah3/leg_controller.hpp"
 #include "cheetah3/position_velocity_filter.hpp"
 #include "cheetah3/pyramid_qp.hpp"
+#include "cheetah3/reference_trajectory.hpp"
 #include "cheetah3/stance_leg_law.hpp"
 #include "cheetah3/state_estimation.hpp"
 #include "cheetah3/swing_leg_law.hpp"
@@ -399,6 +402,45 @@ void BindActuators(nb::module_& m) {
           nb::arg("joint_velocities"), nb::arg("effort_limits"));
 }
 
+// What the MPC plans on besides the robot's state: the reference (Sec.
+// IV-B) and the footholds (eq. 33).
+void BindPlanningTargets(nb::module_& m) {
+  m.def(
+      "reference_trajectory",
+      [](const InArray& x0, double vx, double vy, double yaw_rate, double body_height, double dt, int horizon,
+         double ground_height, double com_height_offset, double slope_x, double slope_y, double pitch_with_slope,
+         double yaw_rate_correction) {
+        if (horizon < 1) {
+          throw std::invalid_argument("reference_trajectory: the horizon must be at least one step");
+        }
+        ReferenceRows reference(horizon, srb_state::kSize);
+        ReferenceTrajectory(Read<SrbStateVector>(x0, "x0"), {vx, vy, yaw_rate, body_height}, dt,
+                            {ground_height, com_height_offset, slope_x, slope_y, pitch_with_slope}, yaw_rate_correction,
+                            reference);
+        return ToNumpy(reference, {static_cast<std::size_t>(horizon), static_cast<std::size_t>(srb_state::kSize)});
+      },
+      nb::arg("x0"), nb::arg("vx"), nb::arg("vy"), nb::arg("yaw_rate"), nb::arg("body_height"), nb::arg("dt"),
+      nb::arg("horizon"), nb::arg("ground_height"), nb::arg("com_height_offset"), nb::arg("slope_x"),
+      nb::arg("slope_y"), nb::arg("pitch_with_slope"), nb::arg("yaw_rate_correction"),
+      "(horizon, 13) reference states of MPC steps 1..horizon (reference_trajectory.hpp).");
+  m.def(
+      "footstep_targets",
+      [](const InArray& body_position, double yaw, const InArray& body_velocity, const InArray& command_velocity,
+         double command_yaw_rate, const InArray& hip_positions, const InArray& time_to_touchdown,
+         const InArray& stance_durations, double velocity_feedback_gain, double max_offset, double ground_height) {
+        const LegRows targets = FootstepTargets(
+            Read<Vector3>(body_position, "body_position"), yaw, Read<Vector3>(body_velocity, "body_velocity"),
+            Read<Eigen::Vector2d>(command_velocity, "command_velocity"), command_yaw_rate,
+            Read<LegRows>(hip_positions, "hip_positions"), Read<Vector4>(time_to_touchdown, "time_to_touchdown"),
+            Read<Vector4>(stance_durations, "stance_durations"), {velocity_feedback_gain, max_offset}, ground_height);
+        return ToNumpy(targets, {4, 3});
+      },
+      nb::arg("body_position"), nb::arg("yaw"), nb::arg("body_velocity"), nb::arg("command_velocity"),
+      nb::arg("command_yaw_rate"), nb::arg("hip_positions"), nb::arg("time_to_touchdown"), nb::arg("stance_durations"),
+      nb::arg("velocity_feedback_gain"), nb::arg("max_offset"), nb::arg("ground_height"),
+      "(4, 3) world-frame touchdown targets of the feet (footstep_placement.hpp).");
+}
+
 }  // namespace
 
 void BindLaws(nb::module_& m) {
@@ -409,6 +451,7 @@ void BindLaws(nb::module_& m) {
   BindEstimation(m);
   BindCondensedQp(m);
   BindActuators(m);
+  BindPlanningTargets(m);
 }
 
 }  // namespace cheetah3::bindings
