@@ -25,6 +25,12 @@ mj_step, beside Drake's in the same run; the callbacks and the profile are
 then MuJoCo's run's.
 
   .venv/bin/python analysis/bench_sim.py [--seconds 4] [--repeats 3] [--ground-truth] [--physics mujoco]
+      [--out analysis/results/bench_sim_mujoco.txt]
+
+The table's last column is what the issue measures: the controller and
+sensors' cost a tick, the closed loop's less its plant's (a plant made
+cheaper lowers both, and raises the ratio). --out writes the report,
+stamped with the commit (docs/engines.md renders its table).
 """
 
 import argparse
@@ -42,6 +48,7 @@ from pydrake.systems.controllers import PidController
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, VectorLogSink
 
+from analysis import results_file
 from cheetah3.controller.leg_controller import LegController
 from cheetah3.controller.mpc_cadence import MpcCadence
 from cheetah3.controller.state_estimator import StateEstimator
@@ -278,8 +285,15 @@ def main(argv: list[str] | None = None) -> None:
         default="drake",
         help="mujoco: time MuJoCo beside Drake (closed loop and plant alone); the callbacks and profile on it",
     )
+    parser.add_argument("--out", type=Path, help="write the report there too, stamped with the commit")
     args = parser.parse_args(argv)
     estimator = not args.ground_truth
+    report: list[str] = []
+
+    def say(line: str = "") -> None:
+        print(line, flush=True)
+        report.append(line)
+
     engines = dict.fromkeys(["drake", args.physics])
     # the closed loop and its plant alone, back to back, `--repeats` times:
     # the machine's speed drifts (this 2-core VM has phases 2.5 times
@@ -288,54 +302,55 @@ def main(argv: list[str] | None = None) -> None:
     pairs = {physics: interleaved_pairs(args.seconds, estimator, physics, args.repeats) for physics in engines}
     for physics, measured in pairs.items():
         closed = [pair[0] for pair in measured]
-        print(
+        say(
             f"trot on {physics}, {args.seconds:g} s simulated, estimator {'on' if estimator else 'off'}: real-time "
             f"factor best {1e-3 / min(closed):.2f}, all {[round(1e-3 / step, 2) for step in closed]} "
             f"({min(closed) * 1e6:.0f} us of wall time per 1 ms step at best)"
         )
     plant_steps = {name: plant_alone_step_time(args.seconds, name) for name in CONTACT_APPROXIMATIONS}
     others = ", ".join(f"{name} {step * 1e6:.0f} us" for name, step in plant_steps.items())
-    print(
+    say(
         f"the Drake plant alone (standing under Drake's C++ PID, no Python systems) per contact approximation: {others}"
     )
     if args.physics == "mujoco":
         wrapped = float(np.median([pair[1] for pair in pairs["mujoco"]]))
         bare = mj_step_time(args.seconds)
-        print(
+        say(
             f"MuJoCo's plant alone (MujocoPlant in the same diagram, one Python callback a step): "
             f"{wrapped * 1e6:.0f} us a step (median), bare mj_step {bare * 1e6:.0f} us; the LeafSystem's copies "
             f"and ports the other {(wrapped - bare) * 1e6:.0f} us"
         )
     limits = {"drake": 2.0, "mujoco": 2.5}  # issue 37's
-    print(
+    say(
         f"\n| engine | closed loop (us a 1 ms step, median) | plant alone (median) | ratio, median of {args.repeats} "
-        "pairs | range | at most |"
+        "pairs | range | at most | controller and sensors (us, closed loop less plant alone, median) |"
     )
-    print("|---|---|---|---|---|---|")
+    say("|---|---|---|---|---|---|---|")
     for name, measured in pairs.items():
         closed, alone = (float(np.median(values)) for values in zip(*measured, strict=True))
         ratios = [c / a for c, a in measured]
-        print(
+        controller = float(np.median([c - a for c, a in measured]))
+        say(
             f"| {name} | {closed * 1e6:.0f} | {alone * 1e6:.0f} | {np.median(ratios):.2f} | "
-            f"{min(ratios):.2f}-{max(ratios):.2f} | {limits[name]:g} |"
+            f"{min(ratios):.2f}-{max(ratios):.2f} | {limits[name]:g} | {controller * 1e6:.0f} |"
         )
-    print("\nthe closed loop's parts per 1 ms tick (timed in place):")
+    say("\nthe closed loop's parts per 1 ms tick (timed in place):")
     for name in engines:
-        print(f"  {name}:")
+        say(f"  {name}:")
         census = diagram_census(build_diagram(_scenario(args.seconds, estimator, name)).diagram)
-        print("    the diagram: " + ", ".join(f"{count} {what}" for what, count in census.items()))
+        say("    the diagram: " + ", ".join(f"{count} {what}" for what, count in census.items()))
         in_place, parts = closed_loop_parts(min(args.seconds, 2.0), estimator, name)
-        print(f"    timed in place, {in_place * 1e6:.0f} us a tick:")
+        say(f"    timed in place, {in_place * 1e6:.0f} us a tick:")
         for part, seconds in parts.items():
-            print(f"      {part:42s} {seconds * 1e6:6.1f} us")
+            say(f"      {part:42s} {seconds * 1e6:6.1f} us")
     per_tick, per_function = python_callbacks_per_tick(min(args.seconds, 2.0), estimator, args.physics)
     every_tick = sum(rate for rate in per_function.values() if rate > 0.99)
-    print(
+    say(
         f"\nPython callbacks per 1 ms tick: {per_tick:.2f} ({every_tick:.2f} every tick, "
         f"{per_tick - every_tick:.2f} at the MPC's rate and in the loggers)"
     )
     for name, rate in per_function.items():
-        print(f"  {name:60s} {rate:6.3f}")
+        say(f"  {name:60s} {rate:6.3f}")
     simulation = build_diagram(_scenario(args.seconds, estimator, args.physics))
     profiler = cProfile.Profile()
     profiler.enable()
@@ -353,9 +368,11 @@ def main(argv: list[str] | None = None) -> None:
         else:
             owner = next((name for fragment, name in OWNERS if fragment in filename), "other Python")
         shares[owner] += exclusive
-    print(f"\nwhere the time goes (profiled, {total:.2f} s in all; profiling slows Python down):")
+    say(f"\nwhere the time goes (profiled, {total:.2f} s in all; profiling slows Python down):")
     for owner, seconds in sorted(shares.items(), key=lambda item: -item[1]):
-        print(f"  {owner:48s} {seconds:7.3f} s  {100 * seconds / total:5.1f} %")
+        say(f"  {owner:48s} {seconds:7.3f} s  {100 * seconds / total:5.1f} %")
+    if args.out is not None:
+        results_file.write_text(args.out, "\n".join(report) + "\n", results_file.measured_on())
 
 
 if __name__ == "__main__":

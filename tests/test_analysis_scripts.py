@@ -120,16 +120,23 @@ def test_multirate_study_on_one_point(tmp_path, capsys, monkeypatch):
 
 
 @pytest.mark.closed_loop
-def test_bench_sim_for_half_a_second(capsys):
+def test_bench_sim_for_half_a_second(capsys, tmp_path):
     from analysis import bench_sim
 
-    bench_sim.main(["--seconds", "0.5", "--repeats", "1"])
+    report = tmp_path / "bench_sim.txt"
+    bench_sim.main(["--seconds", "0.5", "--repeats", "1", "--out", str(report)])
     printed = capsys.readouterr().out
+    # the report as printed, stamped with the commit it was measured on
+    text, measured = results_file.read_text(report)
+    assert measured["commit"] and text.strip() == printed.strip()
     factor = re.search(r"real-time factor best (" + NUMBER + ")", printed)
     assert factor and 0.0 < float(factor.group(1)) < 50.0
     # the closed loop against its plant alone, a pair measured back to back
-    ratio = re.search(r"^\| drake \| \d+ \| \d+ \| (" + NUMBER + r") \|", printed, re.MULTILINE)
-    assert ratio and 1.0 < float(ratio.group(1)) < 20.0, printed
+    ratio = re.search(r"^\| drake \| (\d+) \| (\d+) \| (" + NUMBER + r") \|.* \| (-?\d+) \|$", printed, re.MULTILINE)
+    assert ratio and 1.0 < float(ratio.group(3)) < 20.0, printed
+    # the controller and sensors' cost: the closed loop's less its plant's (pairs' medians: within a few us)
+    closed, alone, controller = int(ratio.group(1)), int(ratio.group(2)), int(ratio.group(4))
+    assert 0 < controller and abs(controller - (closed - alone)) <= 0.1 * closed
     approximations = re.search(r"per contact approximation: (.*)", printed).group(1)
     steps = [float(us) for us in re.findall(r"(\d+) us", approximations)]
     assert len(steps) >= 3 and all(0.0 < step < 1e5 for step in steps)
