@@ -12,7 +12,6 @@ import numpy as np
 
 from cheetah3.mpc import single_rigid_body as srb
 from cheetah3.mpc.reference_trajectory import PITCH_WITH_SLOPE
-from cheetah3.signals import OperatorCommandVector
 
 _PITCH = srb.ORIENTATION.start + 1
 _YAW = srb.ORIENTATION.start + 2
@@ -24,30 +23,9 @@ _QUARTER_TURN = np.array([[0.0, -1.0], [1.0, 0.0]])  # z x (x, y) = (-y, x)
 
 
 def reference_trajectory(
-    x0: np.ndarray,
-    command: OperatorCommandVector,
-    dt: float,
-    horizon: int,
-    ground_height: float = 0.0,
-    com_height_offset: float = 0.0,
-    ground_slope: tuple[float, float] = (0.0, 0.0),
-    yaw_rate_correction: float = 0.0,
+    x0, command, dt, horizon, ground_height=0.0, com_height_offset=0.0, ground_slope=(0.0, 0.0), yaw_rate_correction=0.0
 ) -> np.ndarray:
-    """(horizon, 13) reference states for steps 1..horizon.
-
-    Args:
-      x0: the measured 13-state (orientation, CoM position, ...).
-      command: the operator command.
-      dt: the MPC step (s).
-      ground_height: z of the ground the height is measured from (m).
-      com_height_offset: z of the centre of mass above the body origin (m).
-      ground_slope: dz/dx and dz/dy of the ground (world frame).
-      yaw_rate_correction: added to the commanded yaw rate in the yaw's
-        reference (rad/s): the yaw turns from the measured one at the sum,
-        and omega_z's reference is the sum (the filtered heading error over
-        MpcConfig.heading_correction_time). The velocity's direction turns
-        from the measured yaw at the commanded rate alone.
-    """
+    """cheetah3.mpc.reference_trajectory.reference_trajectory's law, in numpy."""
     steps = np.arange(1, horizon + 1)
     turned = command.yaw_rate() * dt * steps
     yaws = x0[_YAW] + turned + yaw_rate_correction * dt * steps
@@ -74,31 +52,19 @@ def reference_trajectory(
 
 
 def footstep_targets(
-    body_position: np.ndarray,
-    yaw: float,
-    body_velocity: np.ndarray,
-    command_velocity: np.ndarray,
-    command_yaw_rate: float,
-    hip_positions: np.ndarray,
-    time_to_touchdown: np.ndarray,
-    stance_durations: np.ndarray,
-    velocity_feedback_gain: float,
-    max_offset: float,
-    ground_height: float = 0.0,
+    body_position,
+    yaw,
+    body_velocity,
+    command_velocity,
+    command_yaw_rate,
+    hip_positions,
+    time_to_touchdown,
+    stance_durations,
+    velocity_feedback_gain,
+    max_offset,
+    ground_height=0.0,
 ) -> np.ndarray:
-    """(4, 3) world-frame touchdown targets of the feet.
-
-    Args:
-      body_position: body origin, world (m). yaw: body yaw (rad).
-      body_velocity: measured body velocity, world (m/s); only xy is used.
-      command_velocity: commanded (vx, vy) in the body heading frame (m/s).
-      command_yaw_rate: commanded yaw rate (rad/s).
-      hip_positions: (4, 3) hip joints in the body frame (m).
-      time_to_touchdown: (4,) seconds until each foot lands.
-      stance_durations: (4,) dt of eq. 33 per foot (s).
-      velocity_feedback_gain: k (s). max_offset: clamp on the velocity terms (m).
-      ground_height: z of the target (m).
-    """
+    """cheetah3.legs.footstep_planner.footstep_targets's law (eq. 33), in numpy."""
     cos_yaw, sin_yaw = math.cos(yaw), math.sin(yaw)
     command_x, command_y = float(command_velocity[0]), float(command_velocity[1])
     command_world = np.array([cos_yaw * command_x - sin_yaw * command_y, sin_yaw * command_x + cos_yaw * command_y])
