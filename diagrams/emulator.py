@@ -14,8 +14,13 @@ a frame be lost, once the round's first frame is 1.5 periods old), and
 stands still while no frames come. A host that ran late and sent its next
 tick's frames before the emulator had read the last tick's has them
 answered together, and the world advances one period for each of those
-ticks (under the newest command), so that its clock stays the host's tick
-count: a slow round is caught up, not lost (`caught_up` counts the periods). The IMU sends a packet after every
+ticks (under the newest command), up to MAX_PERIODS_A_ROUND, so that its
+clock keeps the host's tick count through a late tick (`caught_up` counts
+those periods); the ticks of a longer backlog beyond them are merged
+(`merged`), so that an emulator behind the host answers the next round
+at once instead of spending it on physics (on Drake at 500 Hz, catching
+up a start-up backlog of ten periods in one round kept the motors silent
+for 21 ms, and the host's supervisor stopped on their missed replies). The IMU sends a packet after every
 advance, and every 5 ms while the world stands still (the VectorNav streams
 whether or not anyone listens).
 
@@ -48,17 +53,22 @@ from cheetah3.hardware.vectornav_emulator import EmulatedVectorNav
 from cheetah3.robot.robot_state import POSITION, QUATERNION, roll_pitch_yaw, rotation_from_quaternion
 
 IDLE_IMU_PERIOD = 0.005  # s between IMU packets while the world stands still
+# the most control periods a round advances: its own and one late tick's
+MAX_PERIODS_A_ROUND = 2
 
 
 @dataclasses.dataclass
 class EmulatorCounters:
-    """Rounds advanced (control periods: one per host tick), those advanced
-    with a frame missing, those caught up (the periods of host ticks whose
-    frames came in a round with an earlier tick's), and frames answered."""
+    """Rounds advanced (control periods: one per host tick but the merged
+    ones), those advanced with a frame missing, the periods caught up (of
+    host ticks whose frames came in a round with an earlier tick's), the
+    host ticks merged into a round without a period of their own (a backlog
+    beyond MAX_PERIODS_A_ROUND), and frames answered."""
 
     rounds: int = 0
     incomplete_rounds: int = 0
     caught_up: int = 0
+    merged: int = 0
     frames: int = 0
     # over the rounds since the last status line: the longest answer (first
     # frame of the round to its last reply) and the longest advance, s
@@ -76,7 +86,7 @@ def status_line(rig: EmulatedRobot, counters: EmulatorCounters) -> str:
         f"roll {math.degrees(roll):+.1f} pitch {math.degrees(pitch):+.1f} deg, "
         f"fallen {'yes' if has_fallen(state, rig.description.nominal_body_height) else 'no'}, "
         f"rounds {counters.rounds}, "
-        f"incomplete {counters.incomplete_rounds}, caught up {counters.caught_up}, "
+        f"incomplete {counters.incomplete_rounds}, caught up {counters.caught_up}, merged {counters.merged}, "
         f"longest answer {counters.longest_answer * 1e3:.2f} ms, "
         f"longest advance {counters.longest_advance * 1e3:.2f} ms"
     )
@@ -84,12 +94,14 @@ def status_line(rig: EmulatedRobot, counters: EmulatorCounters) -> str:
 
 def advance_round(rig: EmulatedRobot, counters: EmulatorCounters, complete: bool) -> None:
     """Advances the world at the end of a round: one control period for each
-    host tick whose frames came in it (one at least: a round that ended with
-    a frame missing), counted in `counters`."""
-    periods = max(1, rig.rounds_commanded())
+    host tick whose frames came in it, up to MAX_PERIODS_A_ROUND (one at
+    least: a round that ended with a frame missing), counted in `counters`."""
+    ticks = max(1, rig.rounds_commanded())
+    periods = min(ticks, MAX_PERIODS_A_ROUND)
     rig.advance(periods)
     counters.rounds += periods
     counters.caught_up += periods - 1
+    counters.merged += ticks - periods
     counters.incomplete_rounds += 0 if complete else 1
 
 
@@ -173,7 +185,7 @@ def run_emulator(scenario: Scenario, meshcat=None) -> int:
         return 0
     print(
         f"emulator: stopped after {counters.rounds} rounds ({counters.incomplete_rounds} with a frame missing, "
-        f"{counters.caught_up} caught up)",
+        f"{counters.caught_up} caught up, {counters.merged} merged)",
         file=sys.stderr,
     )
     return 0

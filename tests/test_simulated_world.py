@@ -237,13 +237,15 @@ def test_simulate_and_emulate_give_the_same_plant_side_motion(simulated_and_emul
     assert kicked[1] == pytest.approx(kicked[0], rel=KICK_TOLERANCE)
 
 
-def test_a_round_with_two_host_ticks_advances_the_world_two_periods(description):
+def test_a_round_with_a_late_hosts_tick_advances_the_world_a_period_for_it(description):
     """A host that ran late sends its next tick's frames before the emulator
     has read the last tick's: the round answers both and the world advances
     a control period for each (its clock stays the host's tick count, so
-    that the emulator's status lines keep the host's time); a round of one
+    that the emulator's status lines keep the host's time). A longer backlog
+    (an emulator behind the host) advances MAX_PERIODS_A_ROUND and merges
+    the rest, so that the next round is answered at once; a round of one
     tick advances one."""
-    from cheetah3.diagrams.emulator import EmulatorCounters, advance_round
+    from cheetah3.diagrams.emulator import MAX_PERIODS_A_ROUND, EmulatorCounters, advance_round
     from cheetah3.hardware.motor_protocol import pack_command
 
     scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
@@ -261,11 +263,12 @@ def test_a_round_with_two_host_ticks_advances_the_world_two_periods(description)
             assert rig.answer_frames() == 12 * ticks
             assert rig.every_motor_commanded() and rig.rounds_commanded() == ticks
             advance_round(rig, counters, rig.every_motor_commanded())
-        assert rig.time == pytest.approx(6 * period, abs=1e-12)
-        assert (counters.rounds, counters.caught_up, counters.incomplete_rounds) == (6, 3, 0)
+        assert MAX_PERIODS_A_ROUND == 2  # the three ticks' round: two periods, one tick merged
+        assert rig.time == pytest.approx(5 * period, abs=1e-12)
+        assert (counters.rounds, counters.caught_up, counters.merged, counters.incomplete_rounds) == (5, 2, 1, 0)
         # a round that ends with frames missing (none came: the host stopped) still advances one period
         advance_round(rig, counters, rig.every_motor_commanded())
-        assert rig.time == pytest.approx(7 * period, abs=1e-12) and counters.incomplete_rounds == 1
+        assert rig.time == pytest.approx(6 * period, abs=1e-12) and counters.incomplete_rounds == 1
     finally:
         for bus in [*buses, *hosts.values()]:
             bus.shutdown()
