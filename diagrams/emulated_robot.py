@@ -128,18 +128,22 @@ class EmulatedRobot:
         now = self._context.get_time()
         return sum(board.service(now) for board in self.boards)
 
+    def frames_since_advance(self) -> list[int]:
+        """How many frames each motor has had since the last `advance` (the
+        host's ticks whose frames have come: more than one when the host sent
+        a tick's frames before the emulator had read the last one's)."""
+        return [motor.frames - self._frames_at_advance[joint] for joint, motor in self._motors.items()]
+
     def every_motor_commanded(self) -> bool:
         """Whether every motor has had a frame since the last `advance`."""
-        return all(motor.frames > self._frames_at_advance[joint] for joint, motor in self._motors.items())
+        return min(self.frames_since_advance()) > 0
 
     def any_motor_commanded(self) -> bool:
-        return any(motor.frames > self._frames_at_advance[joint] for joint, motor in self._motors.items())
+        return max(self.frames_since_advance()) > 0
 
     def rounds_commanded(self) -> int:
-        """The most frames a motor has had since the last `advance`: the
-        host's ticks whose frames have come (more than one when the host sent
-        a tick's frames before the emulator had read the last one's)."""
-        return max(motor.frames - self._frames_at_advance[joint] for joint, motor in self._motors.items())
+        """The most frames a motor has had since the last `advance`."""
+        return max(self.frames_since_advance())
 
     def advance(self, periods: int = 1) -> None:
         """Advances the world by `periods` control periods under the motors'

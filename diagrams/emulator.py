@@ -17,12 +17,12 @@ answered together, and the world advances one period for each of those
 ticks (under the newest command), up to MAX_PERIODS_A_ROUND, so that its
 clock keeps the host's tick count through a late tick (`caught_up` counts
 those periods); the ticks of a longer backlog beyond them are merged
-(`merged`), so that an emulator behind the host answers the next round
-at once instead of spending it on physics (on Drake at 500 Hz, catching
-up a start-up backlog of ten periods in one round kept the motors silent
-for 21 ms, and the host's supervisor stopped on their missed replies). The IMU sends a packet after every
-advance, and every 5 ms while the world stands still (the VectorNav streams
-whether or not anyone listens).
+(`merged`), so that an emulator behind the host answers the next round at
+once instead of spending it on physics (on Drake at 500 Hz, catching up a
+start-up backlog of ten periods in one round kept the motors silent for
+21 ms, and the host's supervisor stopped on their missed replies). The IMU
+sends a packet after every advance, and every 5 ms while the world stands
+still (the VectorNav streams whether or not anyone listens).
 
 Once per emulated second it prints one status line with the ground truth
 (body position, roll and pitch, whether it has fallen), which a test or an

@@ -9,12 +9,13 @@ import pytest
 
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.emulated_robot import EmulatedRobot
+from cheetah3.diagrams.emulator import MAX_PERIODS_A_ROUND, EmulatorCounters, advance_round
 from cheetah3.diagrams.hardware_buses import motor_layout
 from cheetah3.diagrams.physics_engines import ENGINES, PHYSICS_ENGINES, EnginePlant, RobotStart, engine_plant
 from cheetah3.diagrams.runner import build_diagram, recorded_run, run_diagram, start_simulator
 from cheetah3.diagrams.scenario import Disturbance, Payload, load_scenario
 from cheetah3.diagrams.simulated_world import SimulatedWorld
-from cheetah3.hardware.motor_protocol import MotorCommand
+from cheetah3.hardware.motor_protocol import MotorCommand, pack_command
 from cheetah3.robot.actuator_model import delivered_torques
 from cheetah3.robot.robot_description import GRAVITY
 from cheetah3.robot.robot_state import LINEAR_VELOCITY, POSITION, RobotState
@@ -245,9 +246,6 @@ def test_a_round_with_a_late_hosts_tick_advances_the_world_a_period_for_it(descr
     (an emulator behind the host) advances MAX_PERIODS_A_ROUND and merges
     the rest, so that the next round is answered at once; a round of one
     tick advances one."""
-    from cheetah3.diagrams.emulator import MAX_PERIODS_A_ROUND, EmulatorCounters, advance_round
-    from cheetah3.hardware.motor_protocol import pack_command
-
     scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
     rig, buses = _emulated_robot(scenario, RobotStart(2.0, description.standing_joint_positions(0.45)))
     hosts = {channel: can.Bus(interface="virtual", channel=f"world-{channel}") for channel in rig.layout.channels}
