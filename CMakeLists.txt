@@ -66,6 +66,7 @@ add_library(cheetah3_laws STATIC
   core/src/motor_bus_exchange.cpp
   core/src/motor_firmware.cpp
   core/src/motor_protocol.cpp
+  core/src/pipelined_round.cpp
   core/src/position_velocity_filter.cpp
   core/src/pyramid_qp.cpp
   core/src/reference_trajectory.cpp

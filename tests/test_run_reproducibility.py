@@ -218,3 +218,55 @@ def test_a_cloned_emulated_robot_context_and_its_original_advance_alike(emulated
     _assert_same_states(first.diagram, simulator.get_context(), twin.get_context(), HOST_SYSTEMS, _wall_clock(first))
     counters = first.station.legs.can_counters(twin.get_context())
     assert counters["sent"] == counters["received"] > 0
+
+
+@pytest.fixture(scope="module")
+def pipelined_runs():
+    """hardware_trot on the in-process emulated robot with the pipelined
+    exchange, the MPC in the loop, built twice: the first makes its running
+    ticks in one call of the core (the default on frame sockets), the
+    second step by step, as on any other bus; both advanced to the same
+    time. (run, simulator, one-call rounds run) of each."""
+    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
+    scenario.controller.mpc.planner = "in_loop"
+    scenario.hardware.exchange = "pipelined"
+    runs = [build_diagram(scenario, hardware=True, emulate=True) for _ in range(2)]
+    runs[1].station.legs._pipelined_round = None  # the tick's steps one by one
+    try:
+        advanced = []
+        for run in runs:
+            transport, rounds = run.station.legs.transport, []
+            one_call = transport.run_pipelined_round
+
+            def counted(*arguments, one_call=one_call, rounds=rounds):
+                report = one_call(*arguments)
+                rounds.append(report.outcome)
+                return report
+
+            transport.run_pipelined_round = counted
+            simulator = start_simulator(run)
+            simulator.AdvanceTo(EMULATED_UNTIL)
+            advanced.append((run, simulator, rounds))
+        yield advanced
+    finally:
+        for run in runs:
+            run.station.close()
+            run.controller.close()
+
+
+def test_the_pipelined_round_in_one_call_gives_the_host_context_of_its_steps_one_by_one(pipelined_runs):
+    (one_call, simulator, rounds), (by_steps, again, no_rounds) = pipelined_runs
+    context = simulator.get_context()
+    _assert_same_states(
+        one_call.diagram, context, again.get_context(), HOST_SYSTEMS, _wall_clock(one_call), by_steps.diagram
+    )
+    # every running tick was one call that sent its round; the other run made none
+    ticks = round(EMULATED_UNTIL / one_call.scenario.controller.leg_control_period) + 1
+    assert len(rounds) > 0.9 * ticks and set(rounds) == {0} and not no_rounds
+    legs = one_call.station.legs
+    assert one_call.station.rig.robot_state()[6] > 0.4  # it stood
+    assert legs.supervisor_status(context).state == SupervisorState.RUNNING
+    counters = legs.can_counters(context)
+    # each round's replies taken the tick after it was sent: all but the last round's
+    assert counters["sent"] == 12 * ticks and counters["received"] == 12 * (ticks - 1)
+    assert counters["missed_replies"] == counters["late_replies"] == counters["corrupt_frames"] == 0

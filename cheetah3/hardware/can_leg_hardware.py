@@ -73,11 +73,13 @@ from cheetah3.hardware.safety_supervisor import (
     JointCommands,
     JointMeasurements,
     SafetySupervisor,
+    SupervisorState,
     SupervisorStatus,
 )
 from cheetah3.operator_mode import OperatorMode
 from cheetah3.robot.robot_description import NUM_JOINTS
 from cheetah3.signals import (
+    CanCounterVector,
     ImuSampleVector,
     JointEncoderVector,
     MotorExchangeVector,
@@ -86,6 +88,8 @@ from cheetah3.signals import (
 from cheetah3.witness_functions import WithoutWitnessFunctions
 
 _IMU_QUATERNION = ImuSampleVector.slice("quaternion")
+_ROUND_SENT = 0  # a _core.PipelinedRoundReport's outcome: the round went out
+_ROUND_REPLY_FIELDS = ("reply_time", "reply_deadline", "missed", "implausible", "awaiting")
 _REPLY_TIME, _MISSED, _IMPLAUSIBLE, _AWAITING, _REPLY_DEADLINE, _COUNTERS = (
     MotorReplyVector.slice(name)
     for name in ("reply_time", "missed", "implausible", "awaiting", "reply_deadline", "counters")
@@ -152,6 +156,10 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
         self._device_step = device_step
         self._modes = modes
         self._pipelined = pipelined
+        # the pipelined exchange's running tick in one call of the core, on
+        # frame sockets (None elsewhere: the tick's steps one by one)
+        reading = transport.round_reading() if pipelined else None
+        self._pipelined_round = None if reading is None else self._one_call_round(reading)
         self._torques = self.DeclareVectorInputPort("joint_torques", NUM_JOINTS)
         self._imu = self.DeclareVectorInputPort("imu", ImuSampleVector.size())
         self._estop = self.DeclareAbstractInputPort("estop", AbstractValue.Make(False))
@@ -186,6 +194,28 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
         self._mode = self.DeclareAbstractState(AbstractValue.Make(mode))
         self.DeclareStateOutputPort("operator_mode", self._mode)
         self.DeclareStateOutputPort("motor_exchange", self._exchange)
+
+    def _one_call_round(self, reading: dict):
+        """The core's PipelinedRound of this system's supervisor, transport
+        and state: where the vectors' fields lie, from their layouts."""
+        limits = self.supervisor.limits
+        counters = MotorReplyVector.slice("counters").start
+        offsets = {
+            "imu_quaternion": _IMU_QUATERNION.start,
+            "encoder_positions": JointEncoderVector.slice("positions").start,
+            "encoder_velocities": JointEncoderVector.slice("velocities").start,
+            "replies_size": MotorReplyVector.size(),
+            **{name: MotorReplyVector.slice(name).start for name in _ROUND_REPLY_FIELDS},
+            **{name: counters + part.start for name, part in CanCounterVector.slices().items()},
+        }
+        return _core.PipelinedRound(
+            self.supervisor.limiter,
+            limits.max_missed_replies,
+            limits.max_tilt,
+            self.transport.packer,
+            {**reading, "reply_budget": self._reply_budget},
+            offsets,
+        )
 
     @property
     def damping_duration(self) -> float:
@@ -272,15 +302,48 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
             return desired, held  # nothing changed (every tick of a steady mode): no new state
         return desired, LegHardwareState(status, modes, last_request)
 
+    def _runs_in_one_call(self, context, held: LegHardwareState) -> bool:
+        """Whether this tick is a running one in locomotion with nothing to
+        act on (no e-stop, no mode request, no controller fault), so that
+        the core's pipelined round can make it."""
+        if held.supervisor.state is not SupervisorState.RUNNING:
+            return False
+        if self._modes is not None:
+            if held.modes.mode != OperatorMode.LOCOMOTION:
+                return False
+            if self._mode_request.HasValue(context) and self._mode_request.Eval(context) != held.last_request:
+                return False
+        if self._estop.HasValue(context) and self._estop.Eval(context):
+            return False
+        return not (self._controller_fault.HasValue(context) and self._controller_fault.Eval(context))
+
     def _exchange_frames(self, context, state):
         start = time.perf_counter()
         now = self.transport.clock()
+        discrete = state.get_mutable_discrete_state()
+        replies = discrete.get_mutable_value(self._replies)
+        before = self._held(context)
+        if self._pipelined_round is not None and self._runs_in_one_call(context, before):
+            # the whole round in one call of the core; a round it did not
+            # send (a reply or check to trip on, peers to read again) goes on
+            # below, its last round's replies taken already
+            report = self.transport.run_pipelined_round(
+                self._pipelined_round,
+                self._torques.Eval(context),
+                self._imu.Eval(context),
+                discrete.get_mutable_value(self._encoders),
+                discrete.get_mutable_value(self._measured_torques),
+                replies,
+                discrete.get_mutable_value(self._reply_age),
+            )
+            if report.outcome == _ROUND_SENT:
+                device = self._step_device(now)
+                self._record_timing(discrete, start, device, 0.0)
+                return
         # the state to update starts as the context's: its measurements,
         # read before the exchange, are the context's, for the supervisor;
         # the transport then updates them in place (a pydrake accessor costs
         # microseconds: each group is fetched once)
-        discrete = state.get_mutable_discrete_state()
-        replies = discrete.get_mutable_value(self._replies)
         measured = _joint_measurements(
             discrete.get_mutable_value(self._encoders), discrete.get_mutable_value(self._measured_torques), replies
         )
@@ -291,7 +354,6 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
         imu = self._imu.Eval(context)
         estop = bool(self._estop.HasValue(context) and self._estop.Eval(context))
         quaternion = imu[_IMU_QUATERNION]
-        before = self._held(context)
         desired, held = self._desired(context, before, now, torques, measured)
         if self._controller_fault.HasValue(context):
             fault = self._controller_fault.Eval(context)
@@ -310,25 +372,35 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
             output = self.supervisor.step(status, now, desired, measured, _core.imu_roll_pitch(quaternion), estop)
             status = output.status
             self.transport.send(bus_state, output.commands, output.special)
-        device_start = time.perf_counter()
-        if self._device_step is not None:
-            self._device_step(now)
+        device = self._step_device(now)
         collect_start = time.perf_counter()
-        device = collect_start - device_start
         if self._pipelined:  # their replies are taken next tick
             self.transport.hand_over_round(bus_state, self.transport.clock() + self._reply_budget)
         else:
             measured = self.transport.collect(bus_state, self.transport.clock() + self._reply_budget)
         reply_wait = time.perf_counter() - collect_start
         replies[_MISSED], replies[_IMPLAUSIBLE] = measured.missed, measured.implausible  # the integer copies
-        age = discrete.get_mutable_value(self._reply_age)  # in place: no arrays made
-        np.minimum(np.subtract(self.transport.clock(), measured.reply_time, out=age), 1e3, out=age)
         if status is not held.supervisor or held is not before:  # else the state holds it already
             state.get_mutable_abstract_state(self._status).set_value(
                 LegHardwareState(status, held.modes, held.last_request)
             )
             if held.modes.mode != before.modes.mode:
                 state.get_mutable_abstract_state(self._mode).set_value(held.modes.mode)
+        _core.write_reply_ages(self.transport.clock(), measured.reply_time, discrete.get_mutable_value(self._reply_age))
+        self._record_timing(discrete, start, device, reply_wait)
+
+    def _step_device(self, now: float) -> float:
+        """The emulated motors' step (lock-step hardware-in-the-loop; none
+        on a robot): how long it took (s)."""
+        if self._device_step is None:
+            return 0.0
+        device_start = time.perf_counter()
+        self._device_step(now)
+        return time.perf_counter() - device_start
+
+    def _record_timing(self, discrete, start: float, device: float, reply_wait: float):
+        """The exchange's timing in the state (it began at `start`,
+        perf_counter's; the emulated motors' time and the reply wait, s)."""
         exchange = discrete.get_mutable_value(self._exchange)
         exchange[_START], exchange[_DEVICE_TIME], exchange[_REPLY_WAIT] = start, device, reply_wait
         exchange[_DURATION] = time.perf_counter() - start

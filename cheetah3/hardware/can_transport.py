@@ -197,12 +197,15 @@ class CanMotorTransport:
                 bus_state.counters[_SENT] += 1
                 self._awaiting[j] = 1
             except (can.CanError, OSError) as error:
-                self._send_failed(bus_state, j, error)
+                self._send_failed(bus_state.counters, bus_state.measured.missed, j, error)
 
-    def _send_failed(self, bus_state: MotorBusState, joint: int, error) -> None:
+    def _send_failed(self, counters: np.ndarray, missed: np.ndarray, joint: int, error) -> None:
+        counters[_SEND_ERRORS] += 1
+        missed[joint] += 1  # no frame out, so no reply this exchange
+        self._log_send_failed(joint, error)
+
+    def _log_send_failed(self, joint: int, error) -> None:
         channel = self._motors[joint].channel
-        bus_state.counters[_SEND_ERRORS] += 1
-        bus_state.measured.missed[joint] += 1  # no frame out, so no reply this exchange
         self._report(("send", channel), "CAN send failed on %s: %s", channel, error)
 
     def _send_on_sockets(self, bus_state: MotorBusState, frames: bytes) -> None:
@@ -223,19 +226,32 @@ class CanMotorTransport:
             self.clock(),
             *self._measurement_arrays(bus_state.measured),
         )
-        self._count_late(bus_state, late)
         self._awaiting[:] = 1
-        failed, dropped, gone = report.failed, report.dropped, report.gone
-        bus_state.counters[_SENT] += NUM_JOINTS - failed
-        if dropped:
-            bus_state.counters[_DROPPED_FRAMES] += dropped
-        if failed:
-            for joint in np.flatnonzero(status):
-                self._awaiting[joint] = 0
-                self._send_failed(bus_state, int(joint), os.strerror(int(status[joint])))
-        if gone:
-            for index, peer in zip(report.gone_channels, gone):
-                self._socket_buses[index].forget_peer(peer)  # the core gets the bus's peers anew next round
+        failures = ()
+        if report.failed:
+            failures = [(int(joint), int(status[joint])) for joint in np.flatnonzero(status)]
+            self._awaiting[[joint for joint, _ in failures]] = 0
+        self._count_sent(bus_state.counters, bus_state.measured.missed, late, report, failures)
+
+    def _count_sent(self, counters: np.ndarray, missed: np.ndarray, late, report, failures) -> None:
+        """A round's send through the core into the counters (and the
+        missed counts of the joints whose frame did not go out: `failures`,
+        (joint, errno) pairs): the late replies read just before it, the
+        frames sent and dropped; the peers that refused are forgotten."""
+        self._count_late(counters, late)
+        counters[_SENT] += NUM_JOINTS - report.failed
+        if report.dropped:
+            counters[_DROPPED_FRAMES] += report.dropped
+        for joint, error in failures:
+            self._send_failed(counters, missed, joint, os.strerror(error))
+        self._forget_gone_peers(report)
+
+    def _forget_gone_peers(self, report) -> None:
+        """The peers a send found gone forgotten: the core gets the bus's
+        peers anew next round."""
+        if report.gone:
+            for index, peer in zip(report.gone_channels, report.gone):
+                self._socket_buses[index].forget_peer(peer)
 
     def _measurement_arrays(self, measured: JointMeasurements) -> tuple:
         """The arrays the core writes a reply into (MotorBusExchange's
@@ -247,21 +263,28 @@ class CanMotorTransport:
         """One pass of the core over the buses (at most `max_frames` frames
         each): (frames read, motors' replies taken)."""
         report = self._sockets.receive(max_frames, self.clock(), *self._measurement_arrays(bus_state.measured))
-        self._count_received(bus_state, report)
+        self._count_received(bus_state.counters, report)
         return report.frames, report.replies
 
-    def _count_received(self, bus_state: MotorBusState, report) -> None:
+    def _count_received(self, counters: np.ndarray, report) -> None:
         """A receive report of the core's (one pass, or a whole collect)
         into the counters, each kind of trouble logged once."""
-        counters = bus_state.counters
         if report.replies:
             counters[_RECEIVED] += report.replies
         if report.corrupt:
             counters[_CORRUPT_FRAMES] += report.corrupt
+        if report.unknown:
+            counters[_UNKNOWN_IDS] += report.unknown
+        if report.implausible:
+            counters[_IMPLAUSIBLE_REPLIES] += report.implausible
+        self._log_received(report)
+
+    def _log_received(self, report) -> None:
+        """A receive report's kinds of trouble, each logged once."""
+        if report.corrupt:
             channel = self.layout.channels[report.corrupt_channel]
             self._report(("corrupt", channel), "corrupt reply on %s: a wrong length, or it does not decode", channel)
         if report.unknown:
-            counters[_UNKNOWN_IDS] += report.unknown
             channel = self.layout.channels[report.unknown_channel]
             self._report(
                 ("unknown", channel, report.unknown_id),
@@ -270,7 +293,6 @@ class CanMotorTransport:
                 channel,
             )
         if report.implausible:
-            counters[_IMPLAUSIBLE_REPLIES] += report.implausible
             self._report_implausible(report.implausible_joint)
         if report.failures:
             channel = self.layout.channels[report.failure_channel]
@@ -285,12 +307,12 @@ class CanMotorTransport:
         for channel, most in self._late_frames_read_at_most.items():
             bus_state.counters[_LATE_REPLIES] += self._read_queued(bus_state, channel, most)
 
-    def _count_late(self, bus_state: MotorBusState, report) -> None:
+    def _count_late(self, counters: np.ndarray, report) -> None:
         """A receive report of the core's on what the buses held before a
         send: its replies were late."""
-        self._count_received(bus_state, report)
+        self._count_received(counters, report)
         if report.replies:
-            bus_state.counters[_LATE_REPLIES] += report.replies
+            counters[_LATE_REPLIES] += report.replies
 
     def _read_queued(self, bus_state: MotorBusState, channel: str, most: int) -> int:
         """At most `most` frames queued on `channel` (python-can), taken;
@@ -321,7 +343,7 @@ class CanMotorTransport:
             report = self._sockets.collect(
                 deadline, self._frames_per_pass, passes_past_deadline, *self._measurement_arrays(measured)
             )
-            self._count_received(bus_state, report)
+            self._count_received(bus_state.counters, report)
             return self._count_missed(bus_state)
         late_passes = 0
         while self._awaiting.any():
@@ -337,6 +359,37 @@ class CanMotorTransport:
                 else:  # asleep until a bus has a frame, or the deadline (a millisecond at most)
                     select.select(self._descriptors, [], [], min(deadline - now, 1e-3))
         return self._count_missed(bus_state)
+
+    def round_reading(self) -> dict | None:
+        """How the core's one-call round of the pipelined exchange
+        (_core.PipelinedRound) reads these buses: its `reading` but the
+        reply budget; None where it cannot run: a bus that is not a frame
+        socket, or a clock other than time.monotonic (the core's)."""
+        if self._sockets is None or self.clock is not time.monotonic:
+            return None
+        return {
+            "frames_per_pass": self._frames_per_pass,
+            "max_late_passes": len(self.layout.motors),
+            "late_frames": self._late_frames_per_socket,
+        }
+
+    def run_pipelined_round(self, pipelined_round, *vectors) -> "_core.PipelinedRoundReport":
+        """One round of the pipelined exchange in one call of the core (a
+        _core.PipelinedRound made with round_reading): take_last_round, the
+        supervisor's running check and limit, and send_frames, on the
+        vectors of its `run` (the torques and the IMU sample; the encoders,
+        measured torques, motor replies and reply ages updated in place, the
+        replies' counters counted as these steps count them). Its report
+        says whether the round went out, or why not; its trouble is logged
+        here, as theirs is."""
+        report = pipelined_round.run(self._sockets, *vectors)
+        if report.trouble:
+            self._log_received(report.last_round)
+            self._log_received(report.late)
+            for joint, error in zip(report.failed_joints, report.failure_errno):
+                self._log_send_failed(joint, os.strerror(error))
+            self._forget_gone_peers(report.send)
+        return report
 
     def take_last_round(self, bus_state: MotorBusState) -> JointMeasurements:
         """The pipelined exchange's half at the start of a tick (MIT's SPIne

@@ -194,6 +194,13 @@ class SafetySupervisor:
             limits.soft_stop_kd,
         )
 
+    @property
+    def limiter(self) -> "_core.JointCommandLimiter":
+        """The core's limits on the commands (its running checks' and
+        limit's), for a caller that runs the running tick in one call of the
+        core (CanLegHardware's pipelined round)."""
+        return self._limiter
+
     @staticmethod
     def request_enable(status: SupervisorStatus) -> SupervisorStatus:
         if status.state == SupervisorState.DISABLED:

@@ -1,3 +1,4 @@
+#include <nanobind/stl/map.h>
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
@@ -6,11 +7,22 @@
 #include "cheetah3/motor_bus_exchange.hpp"
 #include "cheetah3/motor_firmware.hpp"
 #include "cheetah3/motor_protocol.hpp"
+#include "cheetah3/pipelined_round.hpp"
 #include "cheetah3/safety_limits.hpp"
 #include "cheetah3/vectornav_packet.hpp"
 
 namespace cheetah3::bindings {
 namespace {
+
+// `map[name]`, or a ValueError naming what is missing from `what`
+template <typename Value>
+Value Entry(const std::map<std::string, Value>& map, const char* name, const char* what) {
+  const auto found = map.find(name);
+  if (found == map.end()) {
+    throw nb::value_error((std::string(what) + ": no '" + name + "'").c_str());
+  }
+  return found->second;
+}
 
 nb::bytes Bytes(const std::uint8_t* data, std::size_t size) {
   return nb::bytes(reinterpret_cast<const char*>(data), size);
@@ -267,6 +279,87 @@ void BindFrameExchange(nb::module_& m) {
           "sockets between passes), the late queue read on for at most max_late_passes passes: their counts summed.");
 }
 
+void BindPipelinedRound(nb::module_& m) {
+  nb::class_<PipelinedRoundReport>(m, "PipelinedRoundReport", "What a PipelinedRound did (pipelined_round.hpp).")
+      .def_prop_ro(
+          "outcome", [](const PipelinedRoundReport& self) { return static_cast<int>(self.outcome); },
+          "0 sent; not sent: 1 an implausible reply, 2 a check faulted (fault), 3 a bus's peers stale.")
+      .def_prop_ro(
+          "fault", [](const PipelinedRoundReport& self) { return static_cast<int>(self.fault); },
+          "first_command_fault's code (0: none).")
+      .def_ro("last_round", &PipelinedRoundReport::last_round)
+      .def_ro("missed", &PipelinedRoundReport::missed)
+      .def_ro("late", &PipelinedRoundReport::late)
+      .def_ro("send", &PipelinedRoundReport::send)
+      .def_ro("failed_joints", &PipelinedRoundReport::failed_joints)
+      .def_ro("failure_errno", &PipelinedRoundReport::failure_errno)
+      .def_ro("trouble", &PipelinedRoundReport::trouble,
+              "Anything to log or do besides the counts (a corrupt, unknown or implausible reply, a failed read "
+              "or send, a peer that refused).");
+  m.def(
+      "write_reply_ages",
+      [](double now, const InArray& reply_time, OutArray age) {
+        CheckSize(reply_time.size(), kNumJoints, "reply_time");
+        CheckSize(age.size(), kNumJoints, "age");
+        WriteReplyAges(now, reply_time.data(), age.data());
+      },
+      nb::arg("now"), nb::arg("reply_time"), nb::arg("age").noconvert(),
+      "Each motor's reply age into `age`: seconds from its last reply to `now`, at most 1000.");
+  nb::class_<PipelinedRound>(m, "PipelinedRound",
+                             "The pipelined exchange's tick of a running robot in locomotion, in one call "
+                             "(pipelined_round.hpp).")
+      .def(
+          "__init__",
+          [](PipelinedRound* self, const SafetyLimitValues& limiter, double max_missed, double max_tilt,
+             const CommandFramePacker& packer, const std::map<std::string, double>& reading,
+             const std::map<std::string, int>& offsets) {
+            CheckSize(packer.size(), kNumJoints, "packer's motors");
+            const auto offset = [&offsets](const char* name) { return Entry(offsets, name, "offsets"); };
+            const auto read = [&reading](const char* name) { return Entry(reading, name, "reading"); };
+            const FrameCounterLayout counters{offset("sent"),
+                                              offset("received"),
+                                              offset("send_errors"),
+                                              offset("corrupt_frames"),
+                                              offset("implausible_replies"),
+                                              offset("unknown_ids"),
+                                              offset("missed_replies"),
+                                              offset("late_replies"),
+                                              offset("dropped_frames")};
+            new (self)
+                PipelinedRound(limiter, max_missed, max_tilt, packer,
+                               {static_cast<int>(read("frames_per_pass")), static_cast<int>(read("max_late_passes")),
+                                static_cast<int>(read("late_frames")), read("reply_budget")},
+                               {offset("imu_quaternion"), offset("encoder_positions"), offset("encoder_velocities"),
+                                offset("reply_time"), offset("reply_deadline"), offset("missed"), offset("implausible"),
+                                offset("awaiting"), offset("replies_size"), counters});
+          },
+          nb::arg("limiter"), nb::arg("max_missed"), nb::arg("max_tilt"), nb::arg("packer"), nb::arg("reading"),
+          nb::arg("offsets"),
+          "The supervisor's limiter and thresholds, the motors' packer, how the round reads (frames_per_pass, "
+          "max_late_passes, late_frames, reply_budget) and where the vectors' fields lie (`offsets`, from their "
+          "layouts: imu_quaternion, encoder_positions, encoder_velocities; reply_time, reply_deadline, missed, "
+          "implausible, awaiting and replies_size of the motor replies; each CanCounterVector field, into the motor "
+          "replies).")
+      .def(
+          "run",
+          [](const PipelinedRound& self, MotorBusExchange& exchange, const InArray& torques, const InArray& imu,
+             OutArray encoders, OutArray measured_torques, OutArray replies, OutArray reply_age) {
+            CheckSize(torques.size(), kNumJoints, "torques");
+            CheckSize(reply_age.size(), kNumJoints, "reply_age");
+            CheckSize(encoders.size(), 2 * kNumJoints, "encoders");
+            CheckSize(measured_torques.size(), kNumJoints, "measured_torques");
+            CheckSize(replies.size(), self.replies_size(), "replies");
+            if (static_cast<long>(imu.size()) < self.imu_size()) {
+              throw nb::value_error("imu: too short for its quaternion");
+            }
+            return self.Run(exchange, torques.data(), imu.data(), encoders.data(), measured_torques.data(),
+                            replies.data(), reply_age.data());
+          },
+          nb::arg("exchange"), nb::arg("torques"), nb::arg("imu"), nb::arg("encoders").noconvert(),
+          nb::arg("measured_torques").noconvert(), nb::arg("replies").noconvert(), nb::arg("reply_age").noconvert(),
+          "One round on the exchange's buses (a frame socket each), the state's vectors updated in place.");
+}
+
 void BindMotorBoards(nb::module_& m) {
   m.attr("MOTOR_STATE_FIELDS") =
       nb::make_tuple("position", "velocity", "motor_mode", "command_position", "command_velocity", "command_kp",
@@ -376,6 +469,7 @@ void BindVectorNav(nb::module_& m) {
 void BindHardware(nb::module_& m) {
   BindSafetyLimits(m);
   BindFrameExchange(m);
+  BindPipelinedRound(m);
   BindMotorBoards(m);
   BindVectorNav(m);
   nb::class_<MotorRanges>(m, "MotorRanges", "Encoding ranges of one actuator (joint side).")

@@ -23,12 +23,6 @@ constexpr std::uint32_t kErrorFlag = 0x20000000U;
 constexpr std::uint32_t kExtendedMask = 0x1FFFFFFFU;
 constexpr int kMaxCanId = 2048;
 
-double MonotonicNow() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-}
-
 bool AnyAwaiting(const JointMeasurementArrays& measurements, std::size_t joints) {
   return std::any_of(measurements.awaiting, measurements.awaiting + joints, [](std::uint8_t a) { return a != 0; });
 }
@@ -58,6 +52,12 @@ void Accumulate(ReceiveReport& total, const ReceiveReport& pass) {
 }
 
 }  // namespace
+
+double MonotonicNow() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
 
 MotorBusExchange::MotorBusExchange(std::vector<ExchangeMotor> motors, std::vector<int> send_order, int num_channels,
                                    int host_id)

@@ -65,6 +65,9 @@ struct JointMeasurementArrays {
   std::int64_t* implausible;  // replies not taken because no motor could have sent them
 };
 
+// The monotonic clock (CLOCK_MONOTONIC: Python's time.monotonic), s.
+double MonotonicNow();
+
 // kImplausible: a position that jumped from the motor's last reply by more
 // than its fastest speed (its velocity range) allows in the time between
 // (a corrupt or overflowed reply, as a board's unclamped firmware sends for
