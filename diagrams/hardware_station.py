@@ -246,9 +246,10 @@ class HardwareStation(Station):
     def has_stopped(self, root_context) -> bool:
         return self.legs.supervisor_status(root_context).state == SupervisorState.STOPPED
 
-    def exchange_waits(self, root_context) -> tuple[float, float]:
+    def exchange_waits(self, root_context) -> np.ndarray:
         """Of the last exchange, the emulated motors' time (s; 0 on a robot)
-        and the time then spent waiting for and reading the replies (s)."""
+        and the time then spent waiting for and reading the replies (s): a
+        view into the context's state, which holds each tick's."""
         return self.legs.exchange_waits(root_context)
 
     def exchange_durations(self, root_context) -> np.ndarray:

@@ -38,8 +38,9 @@ class SimulationClock:
 
 class HardwareClock:
     """Ticks of `period` at their deadlines; `exchange_waits(root_context)`
-    is the emulated motors' share of the last tick (0 on a robot) and the
-    time it then waited for the motors' replies, and
+    is a view of the emulated motors' share of the last tick (0 on a robot)
+    and the time it then waited for the motors' replies (made once a run,
+    read after every tick), and
     `exchange_durations(root_context)` every exchange's duration, for the
     timing statistics (HardwareStation's)."""
 
@@ -59,8 +60,10 @@ class HardwareClock:
         self.tick = 0
         self.start = time.perf_counter()
         self._spin = SPIN
+        self._waits = np.zeros(2)  # the last exchange's, a view into the run's context once prepared
 
     def prepare(self, simulator: Simulator) -> None:
+        self._waits = self._exchange_waits(simulator.get_context())
         self.start = time.perf_counter()
         # a real-time loop sleeps to its deadlines; an ordinary one spins their last 0.2 ms
         self._spin = 0.0 if is_realtime() else SPIN
@@ -71,7 +74,8 @@ class HardwareClock:
         tick_start = time.perf_counter()
         simulator.AdvanceTo(until)
         step = time.perf_counter() - tick_start
-        self.ticks.record(tick_start, step, *self._exchange_waits(simulator.get_context()))
+        device, reply_wait = self._waits
+        self.ticks.record(tick_start, step, device, reply_wait)
 
     def advance_to(self, simulator: Simulator, t: float) -> None:
         """Tick by tick up to `t`."""

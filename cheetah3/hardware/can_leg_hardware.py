@@ -245,13 +245,15 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
         replies = self.GetMyContextFromRoot(root_context).get_discrete_state(self._replies).get_value()
         return can_counters(replies[_COUNTERS])
 
-    def exchange_waits(self, root_context) -> tuple[float, float]:
+    def exchange_waits(self, root_context) -> np.ndarray:
         """Of the last exchange in the root context, the emulated motors'
         time (s; 0 on a robot) and the time then spent waiting for and
-        reading the replies (s): the run loop's figures each tick, read from
-        the state (a port's evaluation costs more)."""
+        reading the replies (s): a view of the two in the context's state
+        (Drake updates a context's state in place, so the view holds each
+        tick's once it is made; the run loop reads it every tick, which a
+        port's evaluation or the state's accessors would cost more)."""
         exchange = self.GetMyContextFromRoot(root_context).get_discrete_state(self._exchange).get_value()
-        return float(exchange[_DEVICE_TIME]), float(exchange[_REPLY_WAIT])
+        return exchange[_DEVICE_TIME : _REPLY_WAIT + 1]
 
     def wall_clock_entries(self) -> dict[int, slice]:
         """The discrete state entries that are wall-clock measurements (group
