@@ -33,9 +33,10 @@ to make: none come in), and
     last and longest latency (arrival tick minus stamp, s); the oldest plan
     pending; the fault code. requested - delivered - dropped are pending.
   planner_fault (abstract str): "" while the planner answers, else the
-    fault in one line.
-State: MpcCadence's, the link (PlannerLinkVector) and the stamps of the
-plans pending (NaN: a free slot). Times are the context's: on a robot's
+    fault in one line, within FAULT_MESSAGE_PERIOD of the fault (a state
+    output: the supervisor reads it every tick, and no Python runs then).
+State: MpcCadence's, the link (PlannerLinkVector), the stamps of the
+plans pending (NaN: a free slot) and the fault's message. Times are the context's: on a robot's
 paced loop, the wall clock's.
 """
 
@@ -59,6 +60,7 @@ from cheetah3.signals import (
 )
 
 FIRST_PLAN_TIMEOUT = 30.0  # s the initialisation waits for the first plan
+FAULT_MESSAGE_PERIOD = 0.01  # s: how often planner_fault is brought up to date with the link's fault code
 
 
 class PlannerFault(enum.IntEnum):
@@ -90,12 +92,9 @@ class AsynchronousMpc(MpcCadence):
         self._plan_time = MpcPlanVector.slice("time", config.horizon).start
         self._plan_step = MpcPlanVector.slice("step", config.horizon).start
         self.DeclareStateOutputPort("planner_link", self._link_index)
-        self.DeclareAbstractOutputPort(
-            "planner_fault",
-            lambda: AbstractValue.Make(""),
-            self._calc_planner_fault,
-            {self.discrete_state_ticket(self._link_index)},
-        )
+        self._fault_message = self.declare_abstract_state("planner_fault", AbstractValue.Make(""), "record")
+        self.DeclarePeriodicUnrestrictedUpdateEvent(FAULT_MESSAGE_PERIOD, 0.0, self._update_fault_message)
+        self.DeclareStateOutputPort("planner_fault", self._fault_message)
 
     @property
     def planner(self) -> PlannerProcess:
@@ -198,24 +197,23 @@ class AsynchronousMpc(MpcCadence):
         discrete_state.get_mutable_value(self._pending_index)[:] = np.nan
         link.set_oldest_pending(np.nan)
 
-    def _calc_planner_fault(self, context, output) -> None:
-        # evaluated every tick (the loop's supervisor reads it): the common
-        # case, no fault, on one entry
+    def _update_fault_message(self, context, state):
+        # a fault is for good (no tick acts after it): its message is written once
         values = context.get_discrete_state(self._link_index).get_value()
         fault = int(values[self._fault])
-        if fault == PlannerFault.NONE:
-            output.set_value("")
-            return
+        if fault == PlannerFault.NONE or context.get_abstract_state(self._fault_message).get_value():
+            return EventStatus.DidNothing()
         if fault == PlannerFault.STOPPED:
-            code = self._planner.exit_code
-            output.set_value(f"the MPC planner process has stopped (exit code {code})")
+            message = f"the MPC planner process has stopped (exit code {self._planner.exit_code})"
         else:
             link = PlannerLinkVector(values)
             in_use = MpcPlanVector(context.get_discrete_state(self._plan_index).get_value())
-            output.set_value(
+            message = (
                 f"no MPC plan within a horizon ({self._config.horizon * in_use.step():.3f} s) of the one asked "
                 f"for at t = {link.oldest_pending():.3f} s: the planner has stopped answering"
             )
+        state.get_mutable_abstract_state(self._fault_message).set_value(message)
+        return EventStatus.Succeeded()
 
 
 __all__ = ["AsynchronousMpc", "PlannerFault"]
