@@ -31,6 +31,15 @@ max_missed_replies in a row is the same; which motors are awaited
 between ticks, and until when, is in the context (MotorReplyVector's
 awaiting and reply_deadline).
 
+On frame sockets (unix_datagram buses) a pipelined tick of a running
+robot in locomotion, with nothing to act on (no e-stop, mode request or
+controller fault), is one call of the core (_core.PipelinedRound): the
+last round's replies, the supervisor's checks and limit on the torques,
+the pack, the late replies and the send, the counters and the reply ages.
+A round it does not send (an implausible reply, a check that faults, a
+bus whose peers must be read again) goes on step by step, its replies
+already taken; the two ways give the same context, bit for bit.
+
 The wall clock enters the context in three places only: the reply times
 (and reply_age), the motor_exchange timing, and the supervisor's and the
 modes' `now` (when a damped stop or a stand-up began). A reply counts as
