@@ -810,6 +810,57 @@ def test_ctrl_c_on_hardware_damps_then_leaves_motor_mode():
     assert len(motors) == 12 and not any(motor.motor_mode for motor in motors)
 
 
+@pytest.mark.closed_loop
+def test_a_board_that_goes_silent_trips_the_pipelined_round_made_in_one_call():
+    """The pipelined exchange's running ticks in one call of the core: when
+    a board stops answering mid-trot, the round that finds a motor past its
+    missed replies is not sent, and the tick goes on step by step: the
+    supervisor names the board's motors and damps to a stop."""
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import load_scenario
+
+    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
+    scenario.hardware.exchange = "pipelined"
+    scenario.controller.mpc.planner = "in_loop"
+    rig = build_diagram(scenario, hardware=True, emulate=True)
+    legs = rig.station.legs
+    legs.supervisor.limits.damping_duration = 0.2
+    board = rig.station.rig.boards[0]
+    silenced_at = 1.5  # s: trotting in place
+
+    def silent(now, timeout=0.0):  # reads its frames, answers none
+        while board.bus.recv(0.0) is not None:
+            pass
+        return 0
+
+    def progress(t, duration, timing, status):
+        if t >= silenced_at:
+            board.service = silent
+
+    outcomes = []
+    one_call = legs.transport.run_pipelined_round
+
+    def counted(*arguments):
+        report = one_call(*arguments)
+        outcomes.append(report.outcome)
+        return report
+
+    legs.transport.run_pipelined_round = counted
+    run = run_diagram(rig, progress=progress)
+    assert run.hardware["supervisor_state"] == SupervisorState.STOPPED.value
+    fault = run.hardware["supervisor_fault"]
+    layout = rig.station.rig.layout
+    silent_joints = [JOINT_NAMES[m.joint] for m in layout.on_channel(layout.channels[0])]
+    assert fault.startswith("no reply from 3 motor(s): ") and all(name in fault for name in silent_joints)
+    # the rounds ran in one call until one found the fault (2: a check faulted), then the damped stop
+    assert outcomes.count(0) > 0.8 * silenced_at / scenario.controller.leg_control_period
+    assert outcomes[-1] == 2 and 2 not in outcomes[:-1]
+    assert silenced_at < run.duration < silenced_at + 0.25 + 0.3
+    answering = [motor for other in rig.station.rig.boards[1:] for motor in other.motors.values()]
+    assert len(answering) == 9 and not any(motor.motor_mode for motor in answering)  # they left motor mode
+
+
 def test_the_wiring_check_reads_every_motor_and_the_imu_in_emulation(capsys):
     from cheetah3.diagrams import SCENARIOS_DIR
     from cheetah3.diagrams.cli import main
