@@ -226,24 +226,17 @@ class CanMotorTransport:
             self.clock(),
             *self._measurement_arrays(bus_state.measured),
         )
+        self._count_late(bus_state.counters, late)
         self._awaiting[:] = 1
-        failures = ()
-        if report.failed:
-            failures = [(int(joint), int(status[joint])) for joint in np.flatnonzero(status)]
-            self._awaiting[[joint for joint, _ in failures]] = 0
-        self._count_sent(bus_state.counters, bus_state.measured.missed, late, report, failures)
-
-    def _count_sent(self, counters: np.ndarray, missed: np.ndarray, late, report, failures) -> None:
-        """A round's send through the core into the counters (and the
-        missed counts of the joints whose frame did not go out: `failures`,
-        (joint, errno) pairs): the late replies read just before it, the
-        frames sent and dropped; the peers that refused are forgotten."""
-        self._count_late(counters, late)
-        counters[_SENT] += NUM_JOINTS - report.failed
+        bus_state.counters[_SENT] += NUM_JOINTS - report.failed
         if report.dropped:
-            counters[_DROPPED_FRAMES] += report.dropped
-        for joint, error in failures:
-            self._send_failed(counters, missed, joint, os.strerror(error))
+            bus_state.counters[_DROPPED_FRAMES] += report.dropped
+        if report.failed:
+            for joint in np.flatnonzero(status):
+                self._awaiting[joint] = 0
+                self._send_failed(
+                    bus_state.counters, bus_state.measured.missed, int(joint), os.strerror(int(status[joint]))
+                )
         self._forget_gone_peers(report)
 
     def _forget_gone_peers(self, report) -> None:
