@@ -65,6 +65,7 @@ MotorBusExchange::MotorBusExchange(std::vector<ExchangeMotor> motors, std::vecto
       send_order_(std::move(send_order)),
       channel_joints_(static_cast<std::size_t>(num_channels)),
       channels_(static_cast<std::size_t>(num_channels)),
+      poll_set_(static_cast<std::size_t>(num_channels), pollfd{-1, POLLIN, 0}),
       joint_of_id_(static_cast<std::size_t>(num_channels), std::vector<int>(kMaxCanId, -1)),
       host_id_(host_id) {
   for (std::size_t j = 0; j < motors_.size(); ++j) {
@@ -95,6 +96,7 @@ void MotorBusExchange::SetChannel(int channel, int fd, const std::vector<std::st
   }
   Channel& bus = channels_[static_cast<std::size_t>(channel)];
   bus.fd = fd;
+  poll_set_[static_cast<std::size_t>(channel)].fd = fd;
   bus.peers = peers;
   bus.connections.clear();
   for (const std::string& peer : peers) {
@@ -269,10 +271,6 @@ void MotorBusExchange::TakeFrame(int channel, const std::uint8_t* frame, double 
 ReceiveReport MotorBusExchange::Collect(double deadline, int frames_per_pass, int max_late_passes,
                                         const JointMeasurementArrays& measurements) const {
   ReceiveReport total;
-  std::vector<pollfd> sockets;
-  for (const Channel& channel : channels_) {
-    sockets.push_back({channel.fd, POLLIN, 0});
-  }
   int late_passes = 0;
   while (AnyAwaiting(measurements, motors_.size())) {
     const ReceiveReport pass = Receive(frames_per_pass, MonotonicNow(), measurements);
@@ -287,7 +285,7 @@ ReceiveReport MotorBusExchange::Collect(double deadline, int frames_per_pass, in
       const double wait = std::min(deadline - now, 1e-3);
       timespec timeout{};
       timeout.tv_nsec = static_cast<long>(wait * 1e9);
-      ppoll(sockets.data(), sockets.size(), &timeout, nullptr);
+      ppoll(poll_set_.data(), poll_set_.size(), &timeout, nullptr);
     }
   }
   return total;

@@ -10,6 +10,8 @@
 // peers in turn (through a socket connected to each: unix_datagram_peer.hpp).
 #pragma once
 
+#include <poll.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -145,6 +147,7 @@ class MotorBusExchange {
   std::vector<std::vector<int>> channel_joints_;  // per channel, its joints in send order
   std::vector<std::uint8_t> batch_;               // a bus's frames of a round, as sent
   std::vector<Channel> channels_;
+  mutable std::vector<pollfd> poll_set_;  // the channels' sockets, for Collect's ppoll (which writes their revents)
   std::vector<std::vector<int>> joint_of_id_;  // per channel, CAN id -> joint (-1: none)
   int host_id_;
 };
