@@ -30,6 +30,14 @@ and motor layout it runs (default hardware_trot: the Cheetah 3); --mpc-step
 fixes the MPC's step (s), for a robot whose gaits' steps the leg period
 does not divide (the Mini Cheetah's at 500 Hz: 0.014).
 
+Each rate starts with the machine's floor under those figures: the host
+loop's own pacing (HardwareClock, at the loop's priority) around a busy
+wait of `--floor-compute` ms a tick (default 0.25, the compute the issue
+asks for) in place of the controller, with nothing else running: the
+periods that it misses, and its longest, are this machine's (its
+hypervisor's and kernel's stalls), which no change to the controller
+removes.
+
 --in-process runs the emulator inside the host's loop instead (`hardware
 --emulate`; its time is then taken out of the host's figures).
 
@@ -60,13 +68,16 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from analysis import results_file
 from cheetah3.diagrams import SCENARIOS_DIR
 from cheetah3.diagrams.cli import make_realtime
+from cheetah3.diagrams.run_clock import HardwareClock
 from cheetah3.diagrams.runner import build_diagram, run_diagram
 from cheetah3.diagrams.scenario import PHYSICS_ENGINES, load_scenario
 from cheetah3.hardware.loop_timing import LoopTiming
@@ -183,6 +194,33 @@ def measure(
         return LoopRun(run.loop_timing, run.mpc_totals, fell_at)
 
 
+class _BusyTick:
+    """A stand-in for the loop's simulator: each tick a busy wait of
+    `compute` s (the floor's controller)."""
+
+    def __init__(self, compute: float):
+        self.compute = compute
+
+    def AdvanceTo(self, t: float) -> None:  # noqa: N802 (Simulator's name)
+        end = time.perf_counter() + self.compute
+        while time.perf_counter() < end:
+            pass
+
+    def get_context(self) -> None:
+        return None
+
+
+def machine_floor(rate_hz: float, seconds: float, compute: float) -> LoopTiming:
+    """The floor's loop timing: HardwareClock's ticks at `rate_hz` for
+    `seconds`, each a busy wait of `compute` s, nothing else running."""
+    period = 1.0 / rate_hz
+    clock = HardwareClock(period, seconds, 0.0, lambda context: np.zeros(2), lambda context: np.zeros(0))
+    ticks = _BusyTick(compute)
+    clock.prepare(ticks)
+    clock.advance_to(ticks, seconds)
+    return clock.timing(None)
+
+
 def plans_line(mpc: dict) -> str:
     """planned / delivered / late / dropped, and the longest latency."""
     if "planner" not in mpc:
@@ -226,6 +264,17 @@ def table_row(
     )
 
 
+def floor_row(rate: float, compute: float, timing: LoopTiming) -> str:
+    """The machine's floor as a row of the results table (times in ms)."""
+    ticks = max(timing.ticks, 1)
+    return (
+        f"| the machine's floor | - | {rate:.0f} Hz | none: {compute * 1e3:g} ms busy | - | "
+        f"{timing.host_compute_p50 * 1e3:.3f} | {timing.host_compute_p99 * 1e3:.2f} | - | "
+        f"{timing.host_period_p50 * 1e3:.3f} | {timing.host_period_p99 * 1e3:.2f} | {timing.period_max * 1e3:.2f} | "
+        f"{100 * timing.host_missed_deadlines / ticks:.2f} % | - | - | - | - | - | - |"
+    )
+
+
 def write_table(path: Path, rows: list[str], append: bool) -> None:
     """The rows as the stamped results table at `path`; with `append`, after
     the rows it holds, which must be of the same commit."""
@@ -262,6 +311,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--realtime-priority", type=int, help="hardware.realtime_priority (default: the scenario's; 0: none)"
     )
+    parser.add_argument(
+        "--floor-compute", type=float, default=0.25, help="ms of busy wait a tick of the machine's floor"
+    )
     parser.add_argument("--out", type=Path, help="write the runs as a stamped Markdown table there")
     parser.add_argument("--append", action="store_true", help="with --out: add to its table (same commit only)")
     args = parser.parse_args(argv)
@@ -281,6 +333,17 @@ def main(argv: list[str] | None = None) -> None:
     )
     rows = []
     for rate in args.rates:
+        floor_compute = args.floor_compute * 1e-3
+        floor = machine_floor(rate, 2.0 + args.seconds, floor_compute)
+        print(
+            f"{rate:5.0f} {'floor':>8} {'-':>9} | {floor.host_compute_p50 * 1e3:11.3f} "
+            f"{floor.host_compute_p99 * 1e3:5.2f} {'-':>5} | {floor.host_period_p50 * 1e3:10.3f} "
+            f"{floor.host_period_p99 * 1e3:5.2f} {floor.period_max * 1e3:6.2f} "
+            f"{floor.host_missed_deadlines / max(floor.ticks, 1):7.2%} |  the machine's floor: {floor.ticks} ticks "
+            f"of {args.floor_compute:g} ms busy, nothing else running",
+            flush=True,
+        )
+        rows.append(floor_row(rate, floor_compute, floor))
         for planner, exchange in itertools.product(args.planners, args.exchanges):
             result = measure(
                 args.scenario,

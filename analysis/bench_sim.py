@@ -6,8 +6,13 @@ alone, held standing by Drake's C++ PID controller (the floor under the
 real-time factor of any controller), back to back, `--repeats` times: the
 closed loop's ratio to its plant is printed as the median and range of
 those pairs (the machine's speed drifts between runs; a pair measured
-together shares its phase); times the closed loop's parts in place (each
-per-tick Python callback under a timer, no profiler: the MPC's plans, its
+together shares its phase); and, in each pair, times the plant alone on the
+trot's own states (each 1 ms step of a recorded closed-loop run replayed: the
+plant put at the run's state and stepped once under the run's joint torques),
+so that what the closed loop costs beyond its plant is not taken for what
+the trotting plant's contact costs beyond the standing one's; times the
+closed loop's parts in place (each per-tick Python callback under a timer,
+no profiler: the MPC's plans, its
 per-tick check, the leg controller's and the estimator's ticks, MuJoCo's
 step, and the rest, Drake's simulator: its events, state updates and cache
 invalidation, the sensors' and actuators' C++ systems, on Drake the plant);
@@ -152,18 +157,70 @@ def plant_alone_step_time(
     return (time.perf_counter() - start) / (seconds / scenario.plant_time_step)
 
 
-def interleaved_pairs(seconds: float, estimator: bool, physics: str, repeats: int) -> list[tuple[float, float]]:
-    """`repeats` pairs of wall times (s) of one 1 ms step, each measured back
-    to back: the closed-loop trot (a plain run, its start-up included, as
-    a user runs it) and its plant alone (plant_alone_step_time; on Drake
-    with the default contact approximation)."""
-    pairs = []
+def trot_plant_inputs(seconds: float, estimator: bool, physics: str) -> tuple[np.ndarray, np.ndarray]:
+    """The closed-loop trot's plant inputs at each of its 1 ms steps, from a
+    run advanced step by step: the robot state (steps x 37) and the joint
+    torques (steps x 12) the plant's step from that instant takes (Drake
+    applies an instant's updates at the start of the step from it)."""
+    scenario = _scenario(seconds, estimator, physics)
+    run = build_diagram(scenario)
+    simulator = start_simulator(run)
+    root = simulator.get_context()
+    plant = run.station.world.plant
+    torques_context = plant.joint_torques.get_system().GetMyContextFromRoot(root)
+    steps = int(round(seconds / scenario.plant_time_step))
+    states, torques = np.empty((steps, ROBOT_STATE_SIZE)), np.empty((steps, NUM_JOINTS))
+    for step in range(steps):
+        simulator.AdvanceTo(step * scenario.plant_time_step)
+        states[step] = plant.robot_state(root)
+        torques[step] = plant.joint_torques.Eval(torques_context)
+    return states, torques
+
+
+def plant_on_trot_step_time(states: np.ndarray, torques: np.ndarray, physics: str) -> float:
+    """Wall time (s) of one plant step on the trot's own states: the plant
+    alone (as plant_alone_step_time builds it, its joint torques an input),
+    put at each recorded state with its recorded torques and stepped once
+    (only the step timed, a simulator's AdvanceTo of one step)."""
+    scenario = _scenario(1.0, estimator=False, physics=physics)
+    description = scenario.robot_description()
+    builder = DiagramBuilder()
+    height = scenario.commands[0].commanded_body_height(scenario.nominal_body_height)
+    plant = engine_plant(physics).add_to(
+        builder, scenario, description, RobotStart.standing(description, height), payload=None, pushes=False
+    )
+    torques_input = builder.ExportInput(plant.joint_torques, "joint_torques")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.Initialize()
+    root = simulator.get_mutable_context()
+    dt = scenario.plant_time_step
+    stepping = 0.0
+    for step, (state, torque) in enumerate(zip(states, torques, strict=True)):
+        plant.set_robot_state(root, state)
+        diagram.get_input_port(torques_input).FixValue(root, torque)
+        start = time.perf_counter()
+        simulator.AdvanceTo((step + 1) * dt)
+        stepping += time.perf_counter() - start
+    return stepping / len(states)
+
+
+def interleaved_runs(seconds: float, estimator: bool, physics: str, repeats: int) -> list[tuple[float, float, float]]:
+    """`repeats` triples of wall times (s) of one 1 ms step, each measured
+    back to back: the closed-loop trot (a plain run, its start-up included,
+    as a user runs it), its plant alone standing (plant_alone_step_time; on
+    Drake with the default contact approximation) and its plant alone on
+    the trot's own states and torques (plant_on_trot_step_time, recorded
+    once)."""
+    states, torques = trot_plant_inputs(seconds, estimator, physics)
+    runs = []
     for _ in range(repeats):
         scenario = _scenario(seconds, estimator, physics)
         run = run_diagram(build_diagram(scenario))
         closed = run.wall_time / (run.duration / scenario.plant_time_step)
-        pairs.append((closed, plant_alone_step_time(seconds, physics=physics)))
-    return pairs
+        standing = plant_alone_step_time(seconds, physics=physics)
+        runs.append((closed, standing, plant_on_trot_step_time(states, torques, physics)))
+    return runs
 
 
 def mj_step_time(seconds: float) -> float:
@@ -299,7 +356,7 @@ def main(argv: list[str] | None = None) -> None:
     # the machine's speed drifts (this 2-core VM has phases 2.5 times
     # apart), so each ratio is of a pair measured together, and their
     # median and range are printed
-    pairs = {physics: interleaved_pairs(args.seconds, estimator, physics, args.repeats) for physics in engines}
+    pairs = {physics: interleaved_runs(args.seconds, estimator, physics, args.repeats) for physics in engines}
     for physics, measured in pairs.items():
         closed = [pair[0] for pair in measured]
         say(
@@ -323,16 +380,19 @@ def main(argv: list[str] | None = None) -> None:
     limits = {"drake": 2.0, "mujoco": 2.5}  # issue 37's
     say(
         f"\n| engine | closed loop (us a 1 ms step, median) | plant alone (median) | ratio, median of {args.repeats} "
-        "pairs | range | at most | controller and sensors (us, closed loop less plant alone, median) |"
+        "pairs | range | at most | plant alone on the trot's own states (median) | ratio to it, median | "
+        "controller and sensors (us, closed loop less plant alone, median) |"
     )
-    say("|---|---|---|---|---|---|---|")
+    say("|---|---|---|---|---|---|---|---|---|")
     for name, measured in pairs.items():
-        closed, alone = (float(np.median(values)) for values in zip(*measured, strict=True))
-        ratios = [c / a for c, a in measured]
-        controller = float(np.median([c - a for c, a in measured]))
+        closed, alone, on_trot = (float(np.median(values)) for values in zip(*measured, strict=True))
+        ratios = [c / a for c, a, _ in measured]
+        ratios_on_trot = [c / t for c, _, t in measured]
+        controller = float(np.median([c - a for c, a, _ in measured]))
         say(
             f"| {name} | {closed * 1e6:.0f} | {alone * 1e6:.0f} | {np.median(ratios):.2f} | "
-            f"{min(ratios):.2f}-{max(ratios):.2f} | {limits[name]:g} | {controller * 1e6:.0f} |"
+            f"{min(ratios):.2f}-{max(ratios):.2f} | {limits[name]:g} | {on_trot * 1e6:.0f} | "
+            f"{np.median(ratios_on_trot):.2f} | {controller * 1e6:.0f} |"
         )
     say("\nthe closed loop's parts per 1 ms tick (timed in place):")
     for name in engines:

@@ -132,10 +132,19 @@ def test_bench_sim_for_half_a_second(capsys, tmp_path):
     factor = re.search(r"real-time factor best (" + NUMBER + ")", printed)
     assert factor and 0.0 < float(factor.group(1)) < 50.0
     # the closed loop against its plant alone, a pair measured back to back
-    ratio = re.search(r"^\| drake \| (\d+) \| (\d+) \| (" + NUMBER + r") \|.* \| (-?\d+) \|$", printed, re.MULTILINE)
+    ratio = re.search(
+        r"^\| drake \| (\d+) \| (\d+) \| (" + NUMBER + r") \|.* \| (\d+) \| (" + NUMBER + r") \| (-?\d+) \|$",
+        printed,
+        re.MULTILINE,
+    )
     assert ratio and 1.0 < float(ratio.group(3)) < 20.0, printed
+    # the plant alone on the trot's own states and torques (replayed), and the closed loop's ratio to it
+    on_trot = int(ratio.group(4))
+    assert 0 < on_trot < int(ratio.group(1)) and float(ratio.group(5)) == pytest.approx(
+        int(ratio.group(1)) / on_trot, rel=0.3
+    )
     # the controller and sensors' cost: the closed loop's less its plant's (pairs' medians: within a few us)
-    closed, alone, controller = int(ratio.group(1)), int(ratio.group(2)), int(ratio.group(4))
+    closed, alone, controller = int(ratio.group(1)), int(ratio.group(2)), int(ratio.group(6))
     assert 0 < controller and abs(controller - (closed - alone)) <= 0.1 * closed
     approximations = re.search(r"per contact approximation: (.*)", printed).group(1)
     steps = [float(us) for us in re.findall(r"(\d+) us", approximations)]
@@ -161,6 +170,12 @@ def test_bench_hardware_loop_for_half_a_second(capsys, tmp_path):
     [row_of_table] = [line for line in text.splitlines() if line.startswith("| Cheetah 3 |")]
     assert "| 1000 Hz | in_loop | pipelined |" in row_of_table and row_of_table.endswith("| no |")
     assert measured["commit"]
+    # the machine's floor first: the loop's own pacing around 0.25 ms of busy wait, for the whole run's time
+    floor = _numbers(next(line for line in out if line.lstrip().startswith("1000    floor")).replace("%", ""))
+    assert floor[0] == 1000 and floor[1] == pytest.approx(0.25, abs=0.05) and floor[-2] >= 2400
+    assert 0.0 < floor[3] <= floor[4] <= floor[5] and 0.0 <= floor[6] <= 100.0
+    floor_row = "| the machine's floor | - | 1000 Hz | none: 0.25 ms busy |"
+    assert any(line.startswith(floor_row) for line in text.splitlines())
     row = next(line for line in out if line.lstrip().startswith("1000  in_loop pipelined"))
     numbers = _numbers(row.replace("%", ""))
     rate, compute_p50, compute_p99, wait, period_p50, period_p99, period_max, missed, planned, delivered, ticks = (
