@@ -7,10 +7,8 @@ from pydrake.systems.framework import LeafSystem
 
 from cheetah3 import _core
 from cheetah3.controller_config import SwingConfig
-from cheetah3.estimation.contact_detection import plane_height
-from cheetah3.legs.footstep_planner import footstep_targets
 from cheetah3.robot.robot_description import RobotDescription
-from cheetah3.robot.robot_state import LINEAR_VELOCITY, POSITION, QUATERNION, ROBOT_STATE_SIZE, yaw_from_quaternion
+from cheetah3.robot.robot_state import ROBOT_STATE_SIZE
 from cheetah3.signals import GaitTimingVector, LegStateVector, OperatorCommandVector
 from cheetah3.witness_functions import WithoutWitnessFunctions
 
@@ -34,8 +32,12 @@ class FootstepPlanner(WithoutWitnessFunctions, LeafSystem):
         self._hips = description.leg_plane_origins.copy()
         if config.stance_width is not None:
             self._hips[:, 1] = np.sign(self._hips[:, 1]) * config.stance_width / 2
-        self._config = config
-        self._foot_height = description.foot_radius - config.touchdown_depth
+        self._footholds = _core.FootholdPlanner(
+            self._hips,
+            config.velocity_feedback_gain,
+            config.max_footstep_offset,
+            description.foot_radius - config.touchdown_depth,
+        )
         self._robot_state = self.DeclareVectorInputPort("robot_state", ROBOT_STATE_SIZE)
         self._command = self.DeclareVectorInputPort("command", OperatorCommandVector.size())
         self._gait_timing = self.DeclareVectorInputPort("gait_timing", GaitTimingVector.size())
@@ -49,27 +51,13 @@ class FootstepPlanner(WithoutWitnessFunctions, LeafSystem):
         )
 
     def _calc_footholds(self, context, output):
-        state = self._robot_state.Eval(context)
-        command = OperatorCommandVector(self._command.Eval(context))
-        timing = GaitTimingVector(self._gait_timing.Eval(context))
-        period, duty_factors = timing.period(), timing.duty_factors()
-        _, _, time_to_touchdown = _core.gait_leg_state(
-            period, timing.offsets(), duty_factors, context.get_time() - timing.cycle_start()
+        # one call of the core (FootholdsOfInstant): once a plan, its code
+        # runs cold, where each Python step costs several times its warm time
+        self._footholds.footholds(
+            self._robot_state.Eval(context),
+            self._command.Eval(context),
+            self._gait_timing.Eval(context),
+            self._leg_state.Eval(context),
+            context.get_time(),
+            output.get_mutable_value(),
         )
-        offsets = np.zeros((4, 3))
-        offsets[:, :2] = timing.foothold_offsets().reshape(4, 2)
-        targets = footstep_targets(
-            state[POSITION],
-            yaw_from_quaternion(state[QUATERNION]),
-            state[LINEAR_VELOCITY],
-            np.array([command.vx(), command.vy()]),
-            command.yaw_rate(),
-            self._hips + offsets,
-            time_to_touchdown,
-            duty_factors * period,
-            self._config.velocity_feedback_gain,
-            self._config.max_footstep_offset,
-        )
-        plane = LegStateVector(self._leg_state.Eval(context)).ground_plane()
-        targets[:, 2] = plane_height(plane, targets[:, 0], targets[:, 1]) + self._foot_height
-        output.SetFromVector(targets.ravel())

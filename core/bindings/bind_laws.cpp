@@ -439,6 +439,31 @@ void BindPlanningTargets(nb::module_& m) {
       nb::arg("command_yaw_rate"), nb::arg("hip_positions"), nb::arg("time_to_touchdown"), nb::arg("stance_durations"),
       nb::arg("velocity_feedback_gain"), nb::arg("max_offset"), nb::arg("ground_height"),
       "(4, 3) world-frame touchdown targets of the feet (footstep_placement.hpp).");
+  nb::class_<FootholdPlanner>(m, "FootholdPlanner",
+                              "FootstepPlanner's footholds of an instant (footstep_placement.hpp).")
+      .def(
+          "__init__",
+          [](FootholdPlanner* self, const InArray& hip_positions, double velocity_feedback_gain, double max_offset,
+             double foot_height) {
+            new (self) FootholdPlanner{
+                Read<LegRows>(hip_positions, "hip_positions"), {velocity_feedback_gain, max_offset}, foot_height};
+          },
+          nb::arg("hip_positions"), nb::arg("velocity_feedback_gain"), nb::arg("max_offset"), nb::arg("foot_height"))
+      .def(
+          "footholds",
+          [](const FootholdPlanner& self, const InArray& robot_state, const InArray& command,
+             const InArray& gait_timing, const InArray& leg_state, double t, OutArray footholds) {
+            auto out = Writable<LegRows>(footholds, "footholds");
+            LegRows values;
+            FootholdsOfInstant(self, Read<RobotStateVector>(robot_state, "robot_state"),
+                               Read<OperatorCommandVector>(command, "command"),
+                               Read<GaitTimingVector>(gait_timing, "gait_timing"),
+                               Read<LegStateVector>(leg_state, "leg_state"), t, values);
+            out = values;
+          },
+          nb::arg("robot_state"), nb::arg("command"), nb::arg("gait_timing"), nb::arg("leg_state"), nb::arg("t"),
+          nb::arg("footholds").noconvert(),
+          "Writes the footholds (12: per foot, world frame, the foot-sphere centre) of time t in place.");
 }
 
 }  // namespace

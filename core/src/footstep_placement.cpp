@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cheetah3/gait_schedule.hpp"
+
 namespace cheetah3 {
 
 LegRows FootstepTargets(const Vector3& body_position, double yaw, const Vector3& body_velocity,
@@ -36,6 +38,34 @@ LegRows FootstepTargets(const Vector3& body_position, double yaw, const Vector3&
     targets(leg, 2) = ground_height;
   }
   return targets;
+}
+
+void FootholdsOfInstant(const FootholdPlanner& planner, const Eigen::Ref<const RobotStateVector>& robot,
+                        const Eigen::Ref<const OperatorCommandVector>& command,
+                        const Eigen::Ref<const GaitTimingVector>& timing, const Eigen::Ref<const LegStateVector>& legs,
+                        double t, LegRows& footholds) {
+  const double period = timing(gait_timing::kPeriod.start);
+  const Vector4 duty_factors = timing.segment<4>(gait_timing::kDutyFactors.start);
+  const GaitTiming gait{period, timing.segment<4>(gait_timing::kOffsets.start), duty_factors};
+  const GaitLegState schedule = GaitLegStateAt(gait, t - timing(gait_timing::kCycleStart.start));
+  LegRows hips = planner.hips;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    hips(leg, 0) += timing(gait_timing::kFootholdOffsets.start + 2 * leg);
+    hips(leg, 1) += timing(gait_timing::kFootholdOffsets.start + 2 * leg + 1);
+  }
+  const int q = robot_state::kQuaternion.start;
+  const double w = robot(q), x = robot(q + 1), y = robot(q + 2), z = robot(q + 3);
+  const double yaw = std::atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z);
+  const Eigen::Vector2d command_velocity(command(operator_command::kVx.start), command(operator_command::kVy.start));
+  footholds = FootstepTargets(robot.segment<3>(robot_state::kPosition.start), yaw,
+                              robot.segment<3>(robot_state::kLinearVelocity.start), command_velocity,
+                              command(operator_command::kYawRate.start), hips, schedule.time_to_touchdown,
+                              duty_factors * period, planner.gains, 0.0);
+  const int plane = leg_state::kGroundPlane.start;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const double ground = legs(plane) + legs(plane + 1) * footholds(leg, 0) + legs(plane + 2) * footholds(leg, 1);
+    footholds(leg, 2) = ground + planner.foot_height;
+  }
 }
 
 }  // namespace cheetah3

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "cheetah3/signal_layouts.hpp"
 #include "cheetah3/types.hpp"
 
 namespace cheetah3 {
@@ -28,5 +29,25 @@ LegRows FootstepTargets(const Vector3& body_position, double yaw, const Vector3&
                         const Eigen::Vector2d& command_velocity, double command_yaw_rate, const LegRows& hip_positions,
                         const Vector4& time_to_touchdown, const Vector4& stance_durations, const FootstepGains& gains,
                         double ground_height);
+
+// FootstepPlanner's (cheetah3/controller/footstep_planner.py) fixed
+// parameters.
+struct FootholdPlanner {
+  LegRows hips;         // nominal hip positions, body frame (m), at the stance width
+  FootstepGains gains;  // of eq. 33's velocity terms
+  double foot_height;   // of the foot-sphere centre above the ground plane (m)
+};
+
+// The footholds of an instant, FootstepPlanner's output (rows: each foot's
+// next touchdown, world frame, the foot-sphere centre): FootstepTargets of
+// the robot state (its yaw straight from its quaternion, eq. 8's Z-Y-X), the
+// command, and the gait timing at time t (each leg's time to touchdown; its
+// stance, duty factor times period), the hips moved by the gait's foothold
+// offsets; each put on the leg state's ground plane z = a + b x + c y,
+// foot_height above it.
+void FootholdsOfInstant(const FootholdPlanner& planner, const Eigen::Ref<const RobotStateVector>& robot,
+                        const Eigen::Ref<const OperatorCommandVector>& command,
+                        const Eigen::Ref<const GaitTimingVector>& timing, const Eigen::Ref<const LegStateVector>& legs,
+                        double t, LegRows& footholds);
 
 }  // namespace cheetah3
