@@ -124,6 +124,39 @@ def test_gait_clock_switches_at_the_end_of_a_cycle():
     assert timing.period() == bound.period and timing.cycle_start() == pytest.approx(0.33)
 
 
+def test_the_gait_clocks_schedule_is_its_gaits_tables_over_the_horizon():
+    """The contact schedule (the core's GaitSchedules, one call a plan)
+    against the gait tables it is made of, on seeded random instants: the
+    active gait's from its cycle's start and phase, and from the cycle's end
+    on the requested gait's from where it enters; to the bit."""
+    gaits = [gait_by_name(name) for name in ("trot", "bound", "gallop", "pronk")]
+    horizon = 20
+    clock = GaitClock(gaits, horizon, None, default_swing_height=0.1, period=0.001)
+    context = clock.CreateDefaultContext()
+    schedule = clock.GetOutputPort("contact_schedule")
+    rng = np.random.default_rng(5)
+    transitions = 0
+    for _ in range(300):
+        active = ActiveGait(int(rng.integers(4)), float(rng.uniform(0.0, 1.0)), float(rng.uniform(0.0, 1.0)))
+        requested = int(rng.integers(4))
+        context.SetAbstractState(0, active)
+        clock.GetInputPort("gait_index").FixValue(context, requested)
+        t = active.cycle_start + float(rng.uniform(0.0, 2.0))
+        context.SetTime(t)
+        gait = gaits[active.index]
+        step = GaitTimingVector(clock.GetOutputPort("gait_timing").Eval(context)).mpc_step()
+        times = t + step * (np.arange(horizon) + 0.5)
+        expected = gait.contacts_at(times - active.cycle_start + active.phase * gait.period)
+        if requested != active.index:
+            transitions += 1
+            end = active.cycle_start + gait.period * np.ceil((t - active.cycle_start) / gait.period - 1e-9)
+            later = times >= end
+            entered = end - entry_phase(gait, gaits[requested]) * gaits[requested].period
+            expected[later] = gaits[requested].contacts_at(times[later] - entered)
+        np.testing.assert_array_equal(schedule.Eval(context), expected.ravel())
+    assert transitions > 200
+
+
 def test_a_leg_held_up_swings_down_when_the_next_gait_puts_it_on_the_ground():
     """From the three-legged gait (its front-right foot held up) to the
     trot: the trot begins half-way through its table, where the raised foot

@@ -10,6 +10,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from cheetah3 import _core
 from cheetah3.controller_config import SwingConfig
 from cheetah3.gait.gait_table import NUM_LEGS, GaitTable
 from cheetah3.signals import GaitTimingVector
@@ -108,6 +109,11 @@ class GaitClock(DeclaresState, WithoutWitnessFunctions, LeafSystem):
             for gait in gaits
         ]
         self._entry_phases = [[entry_phase(outgoing, incoming) for incoming in gaits] for outgoing in gaits]
+        self._schedules = _core.GaitSchedules(
+            np.array([gait.period for gait in gaits]),
+            np.concatenate([gait.timing()[1] for gait in gaits]),
+            np.concatenate([gait.timing()[2] for gait in gaits]),
+        )
         self._gait_index = self.DeclareAbstractInputPort("gait_index", AbstractValue.Make(0))
         self._active_index = self.declare_abstract_state("active_gait", AbstractValue.Make(ActiveGait(0, 0.0)))
         # A requested change takes effect at the end of the active gait's
@@ -179,18 +185,25 @@ class GaitClock(DeclaresState, WithoutWitnessFunctions, LeafSystem):
         return EventStatus.Succeeded()
 
     def _calc_contact_schedule(self, context, output):
+        # one call of the core (GaitSchedules): once a plan, its code runs
+        # cold, where each Python step costs several times its warm time
         active = self._active(context)
         requested = self._requested(context)
-        times = context.get_time() + self._mpc_step(active.index) * (np.arange(self._horizon) + 0.5)
-        gait = self._gaits[active.index]
-        schedule = gait.contacts_at(times - active.cycle_start + active.phase * gait.period)
+        incoming, boundary, entered = -1, math.inf, 0.0
         if requested != active.index:
-            boundary = self._next_boundary(context)
-            later = times >= boundary
-            incoming = self._gaits[requested]
-            entered = boundary - self._entry_phases[active.index][requested] * incoming.period
-            schedule[later] = incoming.contacts_at(times[later] - entered)
-        output.SetFromVector(schedule.ravel())
+            incoming, boundary = requested, self._next_boundary(context)
+            entered = boundary - self._entry_phases[active.index][requested] * self._gaits[requested].period
+        self._schedules.contact_schedule(
+            active.index,
+            active.cycle_start,
+            active.phase * self._gaits[active.index].period,
+            incoming,
+            boundary,
+            entered,
+            context.get_time(),
+            self._mpc_step(active.index),
+            output.get_mutable_value(),
+        )
 
 
 __all__ = ["ActiveGait", "GaitClock", "boundary_grid", "entry_phase"]

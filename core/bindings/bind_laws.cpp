@@ -6,6 +6,8 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "arrays.hpp"
 #include "cheetah3/actuator_model.hpp"
@@ -106,6 +108,37 @@ void BindLegController(nb::module_& m) {
       },
       nb::arg("period"), nb::arg("offsets"), nb::arg("duty_factors"), nb::arg("times"),
       "(n, 4) contact of each leg at each of the n times.");
+  nb::class_<GaitSchedules>(m, "GaitSchedules", "A gait clock's gaits and its contact schedule (gait_schedule.hpp).")
+      .def(
+          "__init__",
+          [](GaitSchedules* self, const InArray& periods, const InArray& offsets, const InArray& duty_factors) {
+            const std::size_t count = periods.size();
+            CheckSize(offsets.size(), static_cast<long>(count * kNumLegs), "offsets");
+            CheckSize(duty_factors.size(), static_cast<long>(count * kNumLegs), "duty_factors");
+            std::vector<GaitTiming> gaits;
+            for (std::size_t g = 0; g < count; ++g) {
+              gaits.push_back({periods.data()[g], Eigen::Map<const Vector4>(offsets.data() + kNumLegs * g),
+                               Eigen::Map<const Vector4>(duty_factors.data() + kNumLegs * g)});
+            }
+            new (self) GaitSchedules(std::move(gaits));
+          },
+          nb::arg("periods"), nb::arg("offsets"), nb::arg("duty_factors"),
+          "The gaits' periods (n), and their legs' offsets and duty factors (n x 4).")
+      .def(
+          "contact_schedule",
+          [](const GaitSchedules& self, int active, double cycle_start, double phase_shift, int incoming,
+             double boundary, double entered, double t, double step, OutArray schedule) {
+            if (schedule.size() % kNumLegs != 0) {
+              throw nb::value_error("schedule: expected 4 values a step");
+            }
+            Eigen::Map<ContactRows> rows(schedule.data(), static_cast<Eigen::Index>(schedule.size() / kNumLegs),
+                                         kNumLegs);
+            self.ContactSchedule(active, cycle_start, phase_shift, incoming, boundary, entered, t, step, rows);
+          },
+          nb::arg("active"), nb::arg("cycle_start"), nb::arg("phase_shift"), nb::arg("incoming"), nb::arg("boundary"),
+          nb::arg("entered"), nb::arg("t"), nb::arg("step"), nb::arg("schedule").noconvert(),
+          "Writes the contact schedule (4 a step, its steps as many as it holds) in place "
+          "(GaitSchedules::ContactSchedule).");
   nb::class_<LegController>(m, "LegController",
                             "The leg controller's tick: the gait's schedule now, contact detection, then swing or "
                             "stance control per leg.")

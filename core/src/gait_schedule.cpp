@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <utility>
 
 namespace cheetah3 {
 namespace {
@@ -51,6 +53,28 @@ Eigen::Array<bool, kNumLegs, 1> GaitContactAt(const GaitTiming& timing, double t
     contact[leg] = InStance(timing, leg, CycleProgress(timing, leg, t));
   }
   return contact;
+}
+
+GaitSchedules::GaitSchedules(std::vector<GaitTiming> gaits) : gaits_(std::move(gaits)) {
+  if (gaits_.empty()) {
+    throw std::invalid_argument("GaitSchedules: no gait");
+  }
+}
+
+void GaitSchedules::ContactSchedule(int active, double cycle_start, double phase_shift, int incoming, double boundary,
+                                    double entered, double t, double step, Eigen::Ref<ContactRows> schedule) const {
+  if (active < 0 || active >= size() || incoming < -1 || incoming >= size()) {
+    throw std::out_of_range("GaitSchedules: no such gait");
+  }
+  const GaitTiming& now = gaits_[static_cast<std::size_t>(active)];
+  for (Eigen::Index i = 0; i < schedule.rows(); ++i) {
+    const double time = t + step * (static_cast<double>(i) + 0.5);
+    const bool entering = incoming >= 0 && time >= boundary;
+    const Eigen::Array<bool, kNumLegs, 1> contact =
+        entering ? GaitContactAt(gaits_[static_cast<std::size_t>(incoming)], time - entered)
+                 : GaitContactAt(now, time - cycle_start + phase_shift);
+    schedule.row(i) = contact.cast<double>().transpose();
+  }
 }
 
 }  // namespace cheetah3

@@ -4,6 +4,8 @@
 // air. Times count from the start of the gait's first cycle.
 #pragma once
 
+#include <vector>
+
 #include "cheetah3/robot_state.hpp"
 #include "cheetah3/types.hpp"
 
@@ -26,5 +28,29 @@ GaitLegState GaitLegStateAt(const GaitTiming& timing, double t);
 
 // Whether each leg is in stance at time t.
 Eigen::Array<bool, kNumLegs, 1> GaitContactAt(const GaitTiming& timing, double t);
+
+// Rows of the MPC's contact schedule: per step, 1 stance or 0 swing per leg.
+using ContactRows = Eigen::Matrix<double, Eigen::Dynamic, kNumLegs, Eigen::RowMajor>;
+
+// A gait clock's gaits (cheetah3/controller/gait_clock.py) and the MPC's
+// contact schedule it publishes from them.
+class GaitSchedules {
+ public:
+  explicit GaitSchedules(std::vector<GaitTiming> gaits);
+
+  int size() const { return static_cast<int>(gaits_.size()); }
+
+  // The schedule of the steps of `step` from time t (rows), each sampled at
+  // its middle, t + step (i + 1/2): gait `active`'s contact at that time
+  // less `cycle_start` plus `phase_shift` (its cycle's start, and where in
+  // its cycle it began, s); from `boundary` on, when `incoming` is a gait
+  // (-1: none), the incoming gait's at that time less `entered` (where its
+  // cycle would have begun).
+  void ContactSchedule(int active, double cycle_start, double phase_shift, int incoming, double boundary,
+                       double entered, double t, double step, Eigen::Ref<ContactRows> schedule) const;
+
+ private:
+  std::vector<GaitTiming> gaits_;
+};
 
 }  // namespace cheetah3
