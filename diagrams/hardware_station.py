@@ -186,11 +186,12 @@ class HardwareStation(Station):
                 ),
             )
             imu = builder.AddNamedSystem("imu", ImuInput(connection.read_imu, period))
-            builder.Connect(imu.get_output_port(), legs.GetInputPort("imu"))
+            builder.Connect(imu.GetOutputPort("imu"), legs.GetInputPort("imu"))
+            builder.Connect(imu.GetOutputPort("lost_since"), legs.GetInputPort("imu_lost_since"))
             builder.ExportInput(legs.GetInputPort("joint_torques"), "joint_torques")
             builder.ExportInput(legs.GetInputPort("mode_request"), "mode_request")
             builder.ExportInput(legs.GetInputPort("controller_fault"), "controller_fault")
-            builder.ExportOutput(imu.get_output_port(), "imu")
+            builder.ExportOutput(imu.GetOutputPort("imu"), "imu")
             for name in (
                 "joint_encoders",
                 "measured_torques",

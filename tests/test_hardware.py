@@ -861,6 +861,43 @@ def test_a_board_that_goes_silent_trips_the_pipelined_round_made_in_one_call():
     assert len(answering) == 9 and not any(motor.motor_mode for motor in answering)  # they left motor mode
 
 
+def test_an_imu_that_stops_mid_trot_trips_the_supervisor_to_a_damped_stop():
+    """An IMU whose reads fail from mid-trot on (the VectorNav driver's do
+    once it has sent no good packet for 25 ms): the loop does not walk on the
+    held sample; the supervisor names the IMU and the time its reads began
+    to fail, and damps to a stop."""
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.diagrams.scenario import load_scenario
+
+    scenario = load_scenario(SCENARIOS_DIR / "hardware_trot.yaml")
+    scenario.hardware.exchange = "pipelined"
+    scenario.controller.mpc.planner = "in_loop"
+    rig = build_diagram(scenario, hardware=True, emulate=True)
+    rig.station.legs.supervisor.limits.damping_duration = 0.2
+    imu = rig.station.imu
+    read = imu._read
+    stopped_at = 1.5  # s: trotting in place
+    stopped = []
+
+    def stopping_imu():
+        if stopped:
+            raise TimeoutError("VectorNav IMU: no good packet (last 30 ms ago; 0 CRC errors)")
+        return read()
+
+    def progress(t, duration, timing, status):
+        if t >= stopped_at:
+            stopped.append(t)
+
+    imu._read = stopping_imu
+    run = run_diagram(rig, progress=progress)
+    assert run.hardware["supervisor_state"] == SupervisorState.STOPPED.value
+    fault = run.hardware["supervisor_fault"]
+    lost_since = float(fault.removeprefix("IMU: no sample since ").removesuffix(" s"))
+    assert fault.startswith("IMU: no sample since ") and stopped_at <= lost_since < stopped_at + 0.01
+    assert stopped_at < run.duration < stopped_at + 0.25 + 0.3
+
+
 def test_the_wiring_check_reads_every_motor_and_the_imu_in_emulation(capsys):
     from cheetah3.diagrams import SCENARIOS_DIR
     from cheetah3.diagrams.cli import main

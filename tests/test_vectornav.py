@@ -18,6 +18,7 @@ from cheetah3.hardware.vectornav import (
     encode_packet,
     robot_imu_sample,
 )
+from cheetah3.signals import ImuSampleVector
 
 LEVEL = ([0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, -9.81])  # at rest, level (z-down frames)
 
@@ -116,11 +117,45 @@ def test_imu_input_holds_the_last_sample_when_the_driver_goes_stale():
     simulator = Simulator(system)
     simulator.Initialize()  # the first sample
     context = simulator.get_context()
-    assert system.get_output_port().Eval(context)[4] == pytest.approx(0.5)
+    assert system.GetOutputPort("imu").Eval(context)[4] == pytest.approx(0.5)
     now[0] = 1.0  # the IMU stopped sending
     simulator.AdvanceTo(0.0015)
     assert system.failed_reads(context) == 2  # the periodic samples at 0 and 1 ms, counted in the context
-    assert system.get_output_port().Eval(context)[4] == pytest.approx(0.5)
+    assert system.GetOutputPort("imu").Eval(context)[4] == pytest.approx(0.5)
+
+
+def test_imu_input_keeps_when_its_reads_began_to_fail_and_waits_for_the_first_sample():
+    """lost_since: NaN while the reads succeed, then the run's time of the
+    first that failed, kept (the supervisor trips on it); the initialization
+    waits for an IMU that starts sending late, and one that never does is
+    lost from the start."""
+    level = ImuSampleVector.of(quaternion=[1.0, 0.0, 0.0, 0.0]).value()
+    replies = iter([TimeoutError("none yet")] * 3 + [level, level])
+
+    def late_imu():
+        reply = next(replies, None)
+        if isinstance(reply, Exception) or reply is None:
+            raise reply if reply is not None else TimeoutError("stopped")
+        return reply
+
+    system = ImuInput(late_imu, 0.001)
+    simulator = Simulator(system)
+    simulator.Initialize()  # three failed reads, waited through, then the first sample
+    context = simulator.get_context()
+    lost = system.GetOutputPort("lost_since")
+    assert system.failed_reads(context) == 0 and np.isnan(lost.Eval(context)[0])
+    simulator.AdvanceTo(0.0035)  # the read at 0 ms is the last good one: those at 1, 2 and 3 ms fail
+    assert system.failed_reads(context) == 3 and lost.Eval(context)[0] == 0.001
+    assert system.GetOutputPort("imu").Eval(context)[0] == 1.0  # the last sample held
+
+    def silent():
+        raise TimeoutError("VectorNav IMU: no good packet (none yet; 0 CRC errors)")
+
+    never = ImuInput(silent, 0.001, first_sample_timeout=0.02)
+    simulator = Simulator(never)
+    simulator.Initialize()
+    context = simulator.get_context()
+    assert never.failed_reads(context) == 1 and never.GetOutputPort("lost_since").Eval(context)[0] == 0.0
 
 
 def test_a_non_finite_rate_is_a_named_error_and_the_reader_holds_its_last_sample():

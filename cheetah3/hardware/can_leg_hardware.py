@@ -57,6 +57,9 @@ Input ports:
     ("" for none: an MPC planner that stopped answering, AsynchronousMpc's
     planner_fault); one that is not empty trips the supervisor (a damped
     stop, the fault in its one log line). Unconnected: none.
+  imu_lost_since (1, optional): when the IMU's reads began to fail (s of
+    the run; NaN while they have not: ImuInput's lost_since); a time trips
+    the supervisor ("IMU: no sample since t s"). Unconnected: never.
 Output ports:
   joint_encoders (JointEncoderVector): measured joint positions, then
     velocities; NaN for a motor that has never answered.
@@ -69,6 +72,7 @@ Output ports:
 """
 
 import dataclasses
+import math
 import time
 
 import numpy as np
@@ -174,6 +178,7 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
         self._estop = self.DeclareAbstractInputPort("estop", AbstractValue.Make(False))
         self._mode_request = self.DeclareAbstractInputPort("mode_request", AbstractValue.Make(initial_mode))
         self._controller_fault = self.DeclareAbstractInputPort("controller_fault", AbstractValue.Make(""))
+        self._imu_lost_since = self.DeclareVectorInputPort("imu_lost_since", 1)
         # unknown (NaN) until the motors answer, so that no consumer takes
         # the start-up for a robot with straight legs
         unknown = np.full(NUM_JOINTS, np.nan)
@@ -326,7 +331,21 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
                 return False
         if self._estop.HasValue(context) and self._estop.Eval(context):
             return False
+        if self._imu_lost_since.HasValue(context) and not math.isnan(self._imu_lost_since.Eval(context)[0]):
+            return False
         return not (self._controller_fault.HasValue(context) and self._controller_fault.Eval(context))
+
+    def _faults(self, context) -> list[str]:
+        """The faults of the controller and the IMU at this tick, each one
+        line (none: empty)."""
+        faults = []
+        if self._controller_fault.HasValue(context) and self._controller_fault.Eval(context):
+            faults.append(self._controller_fault.Eval(context))
+        if self._imu_lost_since.HasValue(context):
+            lost_since = float(self._imu_lost_since.Eval(context)[0])
+            if not math.isnan(lost_since):
+                faults.append(f"IMU: no sample since {lost_since:.3f} s")
+        return faults
 
     def _exchange_frames(self, context, state):
         start = time.perf_counter()
@@ -366,10 +385,8 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
         estop = bool(self._estop.HasValue(context) and self._estop.Eval(context))
         quaternion = imu[_IMU_QUATERNION]
         desired, held = self._desired(context, before, now, torques, measured)
-        if self._controller_fault.HasValue(context):
-            fault = self._controller_fault.Eval(context)
-            if fault:
-                held = dataclasses.replace(held, supervisor=self.supervisor.trip(held.supervisor, fault, now))
+        for fault in self._faults(context):
+            held = dataclasses.replace(held, supervisor=self.supervisor.trip(held.supervisor, fault, now))
         status = held.supervisor
         # every tick of a run: checked, limited and packed in one call of the core
         frames = (

@@ -23,7 +23,8 @@ A mount that is not aligned with the body adds a fixed rotation
 (quaternion w, x, y, z; body angular velocity; body specific force) for
 `ImuInput`: it drains the bytes waiting on the port, keeps the newest good
 packet, and raises when none has come for `stale_after` seconds, so that
-ImuInput holds the last sample, counts the failure and logs it.
+ImuInput holds the last sample, counts the failure, logs it and keeps its
+time, on which the loop's supervisor trips (a damped stop).
 """
 
 from __future__ import annotations
