@@ -45,6 +45,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from cheetah3.diagrams.progress import note, simulation_progress  # noqa: E402
 from cheetah3.diagrams.scenario import PHYSICS_ENGINES, ScenarioError, load_scenario  # noqa: E402
 
+EXIT_NOT_RUN = 1  # the run could not start: the MPC's planner process failed
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports Ctrl-C
 
@@ -210,6 +211,7 @@ def _run(args, hardware: bool) -> int:
     # Imported here so that argument errors answer without loading Drake.
     from cheetah3.diagrams.hardware_buses import HardwareUnavailable
     from cheetah3.diagrams.runner import build_diagram, run_diagram
+    from cheetah3.mpc.planner_process import PlannerStopped
 
     prepared = _prepare(args)
     if isinstance(prepared, int):
@@ -230,6 +232,9 @@ def _run(args, hardware: bool) -> int:
     except (HardwareUnavailable, OSError) as error:
         print(f"cheetah3: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except PlannerStopped as error:  # the MPC's planner process did not start
+        print(f"cheetah3: error: {error}", file=sys.stderr)
+        return EXIT_NOT_RUN
     period = scenario.controller.leg_control_period
     if hardware:
         # after the build: the planner process it starts runs at the ordinary priority
@@ -244,6 +249,9 @@ def _run(args, hardware: bool) -> int:
                     note(_loop_line(t, timing, status, period))
 
             run = run_diagram(diagram, progress=progress)
+    except PlannerStopped as error:  # no first plan: the run's loop never started
+        print(f"cheetah3: error: {error}", file=sys.stderr)
+        return EXIT_NOT_RUN
     finally:
         diagram.close()
     extra = {}

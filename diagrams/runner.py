@@ -314,7 +314,12 @@ def run_diagram(
     scenario, station = run.scenario, run.station
     clock = make_clock(station, scenario, run.real_time)
     simulator = Simulator(run.diagram, new_context(run) if context is None else context)
-    simulator.Initialize()
+    try:
+        simulator.Initialize()
+    except BaseException:  # (a planner process's first plan that never came): nothing left open
+        station.close()
+        run.controller.close()
+        raise
     context = simulator.get_mutable_context()
     gc.collect()
     gc.freeze()  # set-up objects out of the collector's reach: no pauses to scan them

@@ -774,6 +774,23 @@ def test_hardware_command_needs_an_imu_port_or_emulation(tmp_path, capsys):
     assert error == "cheetah3: error: hardware.imu_port: a real robot needs an IMU; set it, or run with --emulate"
 
 
+def test_hardware_command_names_a_planner_that_gives_no_first_plan_in_one_line(tmp_path, capsys, monkeypatch):
+    """The MPC's planner process starts but never plans: the run's loop does
+    not start, and the command says why in one line (exit 1), not a
+    traceback."""
+    from cheetah3.controller import asynchronous_mpc
+    from cheetah3.diagrams import SCENARIOS_DIR
+    from cheetah3.diagrams.cli import main
+    from cheetah3.mpc.planner_process import PlannerProcess
+
+    monkeypatch.setattr(asynchronous_mpc, "FIRST_PLAN_TIMEOUT", 0.2)
+    monkeypatch.setattr(PlannerProcess, "arrived", lambda self, timeout=0.0: [])
+    arguments = ["hardware", str(SCENARIOS_DIR / "hardware_trot.yaml"), "--emulate", "--out", str(tmp_path)]
+    assert main(arguments) == 1
+    error = capsys.readouterr().err.strip().splitlines()
+    assert error[-1] == "cheetah3: error: the MPC planner process gave no first plan within 0 s"
+
+
 def test_hardware_command_names_the_bus_it_cannot_open(tmp_path, capsys):
     from cheetah3.diagrams.cli import main
 
