@@ -134,6 +134,18 @@ def _hold_standing(builder, description, height: float, ground_truth, joint_torq
     builder.Connect(pid.get_output_port_control(), joint_torques)
 
 
+def _plant_alone(scenario, physics: str):
+    """A builder holding only the scenario's plant and terrain on `physics`,
+    the robot starting standing: (the builder, its EnginePlant, the robot
+    description, the standing body height)."""
+    description = scenario.robot_description()
+    builder = DiagramBuilder()
+    height = scenario.commands[0].commanded_body_height(scenario.nominal_body_height)
+    standing = RobotStart.standing(description, height)
+    plant = engine_plant(physics).add_to(builder, scenario, description, standing, payload=None, pushes=False)
+    return builder, plant, description, height
+
+
 def plant_alone_step_time(
     seconds: float, approximation: str = DEFAULT_CONTACT_APPROXIMATION, physics: str = "drake"
 ) -> float:
@@ -144,11 +156,7 @@ def plant_alone_step_time(
     controller (the floor under any controller's real-time factor)."""
     scenario = _scenario(seconds, estimator=False, physics=physics)
     scenario.contact_approximation = approximation
-    description = scenario.robot_description()
-    builder = DiagramBuilder()
-    height = scenario.commands[0].commanded_body_height(scenario.nominal_body_height)
-    standing = RobotStart.standing(description, height)
-    plant = engine_plant(physics).add_to(builder, scenario, description, standing, payload=None, pushes=False)
+    builder, plant, description, height = _plant_alone(scenario, physics)
     _hold_standing(builder, description, height, plant.ground_truth, plant.joint_torques)
     simulator = Simulator(builder.Build())
     simulator.Initialize()
@@ -183,12 +191,7 @@ def plant_on_trot_step_time(states: np.ndarray, torques: np.ndarray, physics: st
     put at each recorded state with its recorded torques and stepped once
     (only the step timed, a simulator's AdvanceTo of one step)."""
     scenario = _scenario(1.0, estimator=False, physics=physics)
-    description = scenario.robot_description()
-    builder = DiagramBuilder()
-    height = scenario.commands[0].commanded_body_height(scenario.nominal_body_height)
-    plant = engine_plant(physics).add_to(
-        builder, scenario, description, RobotStart.standing(description, height), payload=None, pushes=False
-    )
+    builder, plant, _, _ = _plant_alone(scenario, physics)
     torques_input = builder.ExportInput(plant.joint_torques, "joint_torques")
     diagram = builder.Build()
     simulator = Simulator(diagram)

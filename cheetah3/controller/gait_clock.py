@@ -109,11 +109,8 @@ class GaitClock(DeclaresState, WithoutWitnessFunctions, LeafSystem):
             for gait in gaits
         ]
         self._entry_phases = [[entry_phase(outgoing, incoming) for incoming in gaits] for outgoing in gaits]
-        self._schedules = _core.GaitSchedules(
-            np.array([gait.period for gait in gaits]),
-            np.concatenate([gait.timing()[1] for gait in gaits]),
-            np.concatenate([gait.timing()[2] for gait in gaits]),
-        )
+        periods, offsets, duty_factors = zip(*(gait.timing() for gait in gaits), strict=True)
+        self._schedules = _core.GaitSchedules(np.array(periods), np.concatenate(offsets), np.concatenate(duty_factors))
         self._gait_index = self.DeclareAbstractInputPort("gait_index", AbstractValue.Make(0))
         self._active_index = self.declare_abstract_state("active_gait", AbstractValue.Make(ActiveGait(0, 0.0)))
         # A requested change takes effect at the end of the active gait's

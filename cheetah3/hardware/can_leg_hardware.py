@@ -331,16 +331,16 @@ class CanLegHardware(WithoutWitnessFunctions, LeafSystem):
                 return False
         if self._estop.HasValue(context) and self._estop.Eval(context):
             return False
-        if self._imu_lost_since.HasValue(context) and not math.isnan(self._imu_lost_since.Eval(context)[0]):
-            return False
-        return not (self._controller_fault.HasValue(context) and self._controller_fault.Eval(context))
+        return not self._faults(context)
 
     def _faults(self, context) -> list[str]:
         """The faults of the controller and the IMU at this tick, each one
         line (none: empty)."""
         faults = []
-        if self._controller_fault.HasValue(context) and self._controller_fault.Eval(context):
-            faults.append(self._controller_fault.Eval(context))
+        if self._controller_fault.HasValue(context):
+            fault = self._controller_fault.Eval(context)
+            if fault:
+                faults.append(fault)
         if self._imu_lost_since.HasValue(context):
             lost_since = float(self._imu_lost_since.Eval(context)[0])
             if not math.isnan(lost_since):
